@@ -1,0 +1,36 @@
+# tourgen — the Quick start of README.md. `make demo` and `make test` install the Debian
+# packages the build needs when they are missing, configure, build, then run.
+BUILD      ?= build/release
+SAN_BUILD  ?= build/sanitize
+JOBS       ?= $(shell nproc)
+TOURGEN    := $(BUILD)/src/cli/tourgen
+CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
+
+.PHONY: demo test sanitize bench deps build clean
+
+demo: build
+	@$(TOURGEN) inspect models/factory.wrl
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# Second configuration with AddressSanitizer + UndefinedBehaviorSanitizer.
+sanitize: deps
+	@tools/build.sh $(SAN_BUILD) RelWithDebInfo -DTOURGEN_SANITIZE=ON -DTOURGEN_BUILD_BENCH=OFF
+	@cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tools/sanitize/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j$(JOBS)
+
+# Benchmarks (not part of `make test`); see README "Performance".
+bench: build
+	@$(BUILD)/bench/bench_load
+
+deps:
+	@tools/deps/install-debian.sh
+
+build: deps
+	@tools/build.sh $(BUILD) Release
+
+clean:
+	rm -rf build

@@ -1,0 +1,4 @@
+# The tourgen command: wires the modules together; no algorithm lives here.
+add_executable(tourgen main.cpp inspect_command.cpp)
+target_link_libraries(tourgen PRIVATE tourgen_warnings tourgen::scene CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(tourgen PRIVATE TOURGEN_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,14 @@
+#pragma once
+// Subcommands of the tourgen command line. Each add*Command registers its options
+// on `app` and returns a callback that runs it and yields the exit status.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace tourgen::cli {
+
+using Run = std::function<int()>;
+
+Run addInspectCommand(CLI::App& app);
+
+}  // namespace tourgen::cli

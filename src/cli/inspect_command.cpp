@@ -1,0 +1,142 @@
+// tourgen inspect MODEL: what the loader found in a model file.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen::cli {
+namespace {
+
+struct InspectOptions {
+  std::string model;
+  bool json = false;
+  std::string up = "auto";
+  double units = 1.0;
+};
+
+nlohmann::json vec(const Vec3f& v) { return {v.x, v.y, v.z}; }
+
+const char* lightType(Light::Type t) {
+  switch (t) {
+    case Light::Type::Directional: return "directional";
+    case Light::Type::Point: return "point";
+    case Light::Type::Spot: return "spot";
+  }
+  return "?";
+}
+
+nlohmann::json toJson(const Scene& s, const Diagnostics& diag, double load_s) {
+  const Bounds3f b = s.bounds();
+  std::size_t textured = 0;
+  for (const Material& m : s.materials) textured += !m.texture_file.empty();
+  nlohmann::json j;
+  j["file"] = s.source_path;
+  j["format"] = s.format;
+  j["triangles"] = s.triangleCount();
+  j["objects"] = s.objects.size();
+  j["materials"] = s.materials.size();
+  j["textured_materials"] = textured;
+  j["bounds_m"] = {{"min", vec(b.min)}, {"max", vec(b.max)}, {"size", vec(b.size())}};
+  j["viewpoints"] = nlohmann::json::array();
+  for (const Viewpoint& vp : s.viewpoints)
+    j["viewpoints"].push_back({{"description", vp.description},
+                               {"position_m", vec(vp.position)},
+                               {"orientation_axis", vec(vp.axis)},
+                               {"orientation_angle_rad", vp.angle_rad},
+                               {"field_of_view_deg", vp.field_of_view_rad * 180.0 / M_PI}});
+  j["lights"] = nlohmann::json::array();
+  for (const Light& l : s.lights) {
+    nlohmann::json lj = {{"type", lightType(l.type)}, {"color", vec(l.color)},
+                         {"intensity", l.intensity}, {"on", l.on}};
+    if (l.type != Light::Type::Directional) lj["position_m"] = vec(l.position);
+    if (l.type != Light::Type::Point) lj["direction"] = vec(l.direction);
+    j["lights"].push_back(lj);
+  }
+  j["background"] = s.has_background ? vec(s.background_color) : nlohmann::json(nullptr);
+  j["warnings"] = nlohmann::json::array();
+  for (const Diagnostic& d : diag.warnings())
+    j["warnings"].push_back({{"file", d.file}, {"line", d.line}, {"message", d.message}});
+  j["load_time_s"] = load_s;
+  return j;
+}
+
+void printText(const Scene& s, const Diagnostics& diag, double load_s) {
+  const Bounds3f b = s.bounds();
+  const Vec3f sz = b.size();
+  int counts[3] = {0, 0, 0};
+  for (const Light& l : s.lights) ++counts[static_cast<int>(l.type)];
+  std::printf("%s\n", s.source_path.c_str());
+  std::printf("  format      %s\n", s.format.c_str());
+  std::printf("  triangles   %zu\n", s.triangleCount());
+  std::printf("  objects     %zu\n", s.objects.size());
+  std::printf("  materials   %zu\n", s.materials.size());
+  std::printf("  bounds      min (%.3f, %.3f, %.3f) m  max (%.3f, %.3f, %.3f) m\n", b.min.x, b.min.y,
+              b.min.z, b.max.x, b.max.y, b.max.z);
+  std::printf("  size        %.3f x %.3f x %.3f m (x, y up, z)\n", sz.x, sz.y, sz.z);
+  std::printf("  viewpoints  %zu\n", s.viewpoints.size());
+  for (const Viewpoint& vp : s.viewpoints)
+    std::printf("    \"%s\" at (%.2f, %.2f, %.2f) m, field of view %.1f deg\n", vp.description.c_str(),
+                vp.position.x, vp.position.y, vp.position.z, vp.field_of_view_rad * 180.0 / M_PI);
+  std::printf("  lights      %zu (%d directional, %d point, %d spot)\n", s.lights.size(), counts[0],
+              counts[1], counts[2]);
+  if (s.has_background)
+    std::printf("  background  (%.2f, %.2f, %.2f)\n", s.background_color.x, s.background_color.y,
+                s.background_color.z);
+  else
+    std::printf("  background  none (renderer default)\n");
+  std::printf("  load time   %.3f s\n", load_s);
+  const auto warnings = diag.warnings();
+  std::printf("  warnings    %zu\n", warnings.size());
+  for (const Diagnostic& d : warnings) std::printf("    %s\n", formatDiagnostic(d).c_str());
+}
+
+int runInspect(const InspectOptions& o) {
+  LoadOptions lo;
+  lo.up = o.up == "y" ? UpAxis::Y : o.up == "z" ? UpAxis::Z : UpAxis::Auto;
+  lo.metres_per_unit = o.units;
+  Diagnostics diag;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::optional<Scene> scene = loadScene(o.model, lo, diag);
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!scene) {
+    const Diagnostic* e = diag.firstError();
+    std::fprintf(stderr, "%s\n", e ? formatDiagnostic(*e).c_str() : "error: the model could not be loaded");
+    return kExitBadInput;
+  }
+  if (o.json)
+    std::cout << toJson(*scene, diag, load_s).dump(2) << "\n";
+  else
+    printText(*scene, diag, load_s);
+  return kExitOk;
+}
+
+}  // namespace
+
+Run addInspectCommand(CLI::App& app) {
+  auto opts = std::make_shared<InspectOptions>();
+  CLI::App* cmd = app.add_subcommand("inspect", "Load a model and report what it holds");
+  cmd->add_option("MODEL", opts->model, "Model file (.wrl .wrz .gltf .glb .obj .dae .fbx .stl .ply .3ds .ifc …)")
+      ->required();
+  cmd->add_flag("--json", opts->json, "Print one JSON object instead of text");
+  cmd->add_option("--up", opts->up, "Up axis of the file: y, z, or auto (the format's convention)")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->default_val("auto");
+  cmd->add_option("--units", opts->units, "Metres per model unit (0.0254 for inches, 0.01 for cm)")
+      ->default_val(1.0);
+  cmd->footer(
+      "Reports format, triangle, object and material counts, the world bounding box (Y up, metres),\n"
+      "viewpoints, lights and every warning (what was skipped, how many, why).\n\n"
+      "Examples:\n"
+      "  tourgen inspect models/factory.wrl\n"
+      "  tourgen inspect --json models/factory.wrl > factory.json\n"
+      "  tourgen inspect --up z --units 0.0254 part.wrl     # a Z-up file in inches\n"
+      "  tourgen inspect scan.stl --up y                     # an STL that is Y-up after all");
+  return [opts] { return runInspect(*opts); };
+}
+
+}  // namespace tourgen::cli

@@ -1,0 +1,42 @@
+// tourgen: guided tours of 3D factory models. See README.md and tourgen --help.
+#include <cstdio>
+#include <exception>
+#include <new>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+#include "tourgen/base/diagnostics.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tourgen — turns a 3D factory model and a list of tour stops into a guided tour:\n"
+               "a guide walks from stop to stop, a camera follows and keeps the guide in view."};
+  app.set_version_flag("--version", std::string("tourgen ") + TOURGEN_VERSION);
+  app.require_subcommand(1);
+  app.footer("Exit status: 0 ok, 1 internal error, 2 bad input (model, tour, layout), 3 infeasible plan.\n"
+             "Run 'tourgen COMMAND --help' for a command's options and examples.");
+
+  const std::vector<std::pair<std::string, tourgen::cli::Run>> commands = {
+      {"inspect", tourgen::cli::addInspectCommand(app)},
+  };
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return tourgen::kExitBadInput;
+  }
+
+  try {
+    for (const auto& [name, run] : commands)
+      if (app.got_subcommand(name)) return run();
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "tourgen: error: out of memory\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tourgen: internal error: %s\n", e.what());
+  }
+  return tourgen::kExitInternal;
+}

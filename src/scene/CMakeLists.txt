@@ -1,0 +1,12 @@
+# tourgen::scene — model files (VRML97 via Coin3D, the rest via assimp) -> Scene.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_library(tourgen_scene
+  load.cpp
+  load_vrml.cpp
+  load_assimp.cpp
+  scene_builder.cpp)
+add_library(tourgen::scene ALIAS tourgen_scene)
+target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tourgen_scene
+  PUBLIC tourgen::base
+  PRIVATE tourgen_warnings Coin::Coin assimp::assimp Eigen3::Eigen ZLIB::ZLIB)

@@ -1,0 +1,32 @@
+#pragma once
+// Loading a model file into a Scene.
+#include <optional>
+#include <string>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+enum class UpAxis { Auto, Y, Z };
+
+struct LoadOptions {
+  UpAxis up = UpAxis::Auto;       ///< Auto: the format's convention (STL, IFC: Z; the rest: Y)
+  double metres_per_unit = 1.0;   ///< scale applied after the up-axis change [Limit: > 0]
+};
+
+/// Loads `path` into a world-space Scene (+Y up, metres).
+/// VRML97 (.wrl, .wrz, gzip or plain; also Open Inventor .iv) through Coin3D with Inline,
+/// PROTO and EXTERNPROTO resolved relative to the including file; X3D is refused
+/// ("not supported yet"); every other extension goes to assimp.
+/// On success returns the Scene; warnings (what was skipped, how many, why) are in `diag`.
+/// On bad input returns nullopt and `diag` holds exactly one error naming the file
+/// (and the line where the format gives one).
+std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options,
+                               Diagnostics& diag);
+
+/// Largest coordinate magnitude a model may have after scaling [m]; beyond it the
+/// file is rejected (1e30 or NaN coordinates are bad data, not a factory).
+constexpr double kMaxCoordinate_m = 1.0e6;
+
+}  // namespace tourgen

@@ -1,0 +1,146 @@
+// loadScene(): checks the path, picks the front end by extension, then brings the
+// result into the world frame (+Y up, metres) and rejects coordinates no factory has.
+#include "tourgen/scene/load.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "loaders.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+/// Rotates (x, y, z) of a Z-up file into Y-up: (x, z, -y).
+/// sign = +1: Z-up -> Y-up; sign = -1: the inverse.
+void rotateUp(Scene& s, int sign) {
+  auto rot = [sign](float* v) {
+    float y = v[1], z = v[2];
+    if (sign > 0) v[1] = z, v[2] = -y;
+    else v[1] = -z, v[2] = y;
+  };
+  for (std::size_t i = 0; i + 2 < s.positions.size(); i += 3) rot(&s.positions[i]);
+  for (std::size_t i = 0; i + 2 < s.normals.size(); i += 3) rot(&s.normals[i]);
+  for (Light& l : s.lights) {
+    rot(&l.position.x);
+    rot(&l.direction.x);
+  }
+  const Eigen::AngleAxisf up_rotation(sign * -static_cast<float>(M_PI) / 2, Eigen::Vector3f::UnitX());
+  for (Viewpoint& vp : s.viewpoints) {
+    rot(&vp.position.x);
+    Eigen::AngleAxisf own(vp.angle_rad, Eigen::Vector3f(vp.axis.x, vp.axis.y, vp.axis.z).normalized());
+    Eigen::AngleAxisf world(Eigen::Quaternionf(up_rotation) * Eigen::Quaternionf(own));
+    vp.axis = {world.axis().x(), world.axis().y(), world.axis().z()};
+    vp.angle_rad = world.angle();
+  }
+}
+
+void scale(Scene& s, float k) {
+  for (float& v : s.positions) v *= k;
+  for (Light& l : s.lights) {
+    l.position = {l.position.x * k, l.position.y * k, l.position.z * k};
+    l.radius_m *= k;
+  }
+  for (Viewpoint& vp : s.viewpoints) vp.position = {vp.position.x * k, vp.position.y * k, vp.position.z * k};
+}
+
+std::string describeVertex(const float* v) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", v[0], v[1], v[2]);
+  return buf;
+}
+
+/// One error for the first vertex that is not finite or lies beyond kMaxCoordinate_m.
+bool checkCoordinates(const Scene& s, const std::string& path, Diagnostics& diag) {
+  for (std::size_t i = 0; i + 2 < s.positions.size(); i += 3) {
+    const float* v = &s.positions[i];
+    const bool finite = std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+    const bool in_range = finite && std::fabs(v[0]) <= kMaxCoordinate_m &&
+                          std::fabs(v[1]) <= kMaxCoordinate_m && std::fabs(v[2]) <= kMaxCoordinate_m;
+    if (in_range) continue;
+    const std::size_t tri = i / 9;
+    const std::string& object = s.objects.at(s.object_ids.at(tri)).name;
+    std::ostringstream msg;
+    msg << "object \"" << object << "\" has a vertex at " << describeVertex(v) << " m"
+        << (finite ? ", beyond ±1e6 m" : ", which is not a number")
+        << "; fix the coordinates in the file (or --units if the scale is wrong)";
+    diag.error(path, 0, msg.str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options,
+                               Diagnostics& diag) {
+  std::error_code ec;
+  if (path.empty()) {
+    diag.error("", 0, "no model file given");
+    return std::nullopt;
+  }
+  if (!fs::exists(path, ec)) {
+    diag.error(path, 0, "no such file");
+    return std::nullopt;
+  }
+  if (fs::is_directory(path, ec)) {
+    diag.error(path, 0, "is a directory, not a model file");
+    return std::nullopt;
+  }
+  if (!fs::is_regular_file(path, ec)) {
+    diag.error(path, 0, "is not a regular file");
+    return std::nullopt;
+  }
+  if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {
+    diag.error(path, 0, "units must be a positive number of metres per model unit");
+    return std::nullopt;
+  }
+  if (fs::file_size(path, ec) == 0) {
+    diag.error(path, 0, "the file is empty");
+    return std::nullopt;
+  }
+
+  const std::string ext = lowerExtension(path);
+  Scene scene;
+  scene.source_path = path;
+  NativeUp native = NativeUp::Y;
+  if (ext == "x3d" || ext == "x3dv" || ext == "x3db" || ext == "x3dz" || ext == "x3dvz") {
+    diag.error(path, 0, "X3D is not supported yet (its own front end is on the way); "
+                        "convert the file to VRML97 (.wrl), e.g. with tovrmlx3d, meanwhile");
+    return std::nullopt;
+  }
+  const bool coin = ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz";
+  const bool ok = coin ? loadVrmlFile(path, scene, diag)
+                       : loadAssimpFile(path, options, scene, native, diag);
+  if (!ok) return std::nullopt;
+
+  // Up axis: the file's convention unless the user says otherwise.
+  int rotate = 0;
+  if (options.up == UpAxis::Z && native != NativeUp::YAlreadyConverted) rotate = +1;
+  if (options.up == UpAxis::Y && native == NativeUp::YAlreadyConverted && ext == "ifc") rotate = -1;
+  if (options.up == UpAxis::Auto && native == NativeUp::Z) rotate = +1;
+  if (rotate != 0) rotateUp(scene, rotate);
+  if (options.metres_per_unit != 1.0) scale(scene, static_cast<float>(options.metres_per_unit));
+
+  if (scene.triangleCount() == 0) {
+    diag.error(path, 0, "the model has no triangles (nothing with a surface to walk around or render)");
+    return std::nullopt;
+  }
+  if (!checkCoordinates(scene, path, diag)) return std::nullopt;
+  return scene;
+}
+
+}  // namespace tourgen

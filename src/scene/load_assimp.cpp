@@ -1,0 +1,269 @@
+// Every format assimp reads (glTF 2.0, OBJ, COLLADA, FBX, STL, PLY, 3DS, IFC, …).
+// We walk the node hierarchy ourselves, so instanced meshes are placed once per node
+// (no aiProcess_PreTransformVertices), and report what assimp skipped.
+#include <assimp/DefaultLogger.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/importerdesc.h>
+#include <assimp/scene.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <vector>
+
+#include "loaders.h"
+#include "scene_builder.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::string formatName(const std::string& ext, const Assimp::Importer& imp) {
+  static const std::map<std::string, std::string> names = {
+      {"gltf", "glTF 2.0"}, {"glb", "glTF 2.0 (binary)"}, {"obj", "Wavefront OBJ"},
+      {"dae", "COLLADA"},   {"fbx", "FBX"},               {"stl", "STL"},
+      {"ply", "PLY"},       {"3ds", "3DS"},               {"ifc", "IFC"}};
+  auto it = names.find(ext);
+  if (it != names.end()) return it->second;
+  int index = static_cast<int>(imp.GetImporterIndex(ext.c_str()));
+  const aiImporterDesc* desc = index >= 0 ? imp.GetImporterInfo(static_cast<size_t>(index)) : nullptr;
+  return desc ? desc->mName : ext;
+}
+
+/// Collects assimp's warnings and errors while one file is read.
+class CollectingStream : public Assimp::LogStream {
+ public:
+  explicit CollectingStream(std::vector<std::string>& out) : out_(out) {}
+  void write(const char* message) override {
+    std::string m = message;
+    while (!m.empty() && (m.back() == '\n' || m.back() == '\r')) m.pop_back();
+    out_.push_back(m);
+  }
+
+ private:
+  std::vector<std::string>& out_;
+};
+
+int lineOf(const std::string& s) {
+  static const std::regex re("[Ll]ine\\s*:?\\s*(\\d+)");
+  std::smatch m;
+  return std::regex_search(s, m, re) ? std::stoi(m[1]) : 0;
+}
+
+Vec3f toVec(const aiVector3D& v) { return {v.x, v.y, v.z}; }
+Vec3f toVec(const aiColor3D& c) { return {c.r, c.g, c.b}; }
+
+Material convertMaterial(const aiMaterial* am, const fs::path& dir) {
+  Material m;
+  aiColor4D c;
+  if (am->Get(AI_MATKEY_BASE_COLOR, c) == AI_SUCCESS) m.diffuse = {c.r, c.g, c.b};
+  else if (am->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) m.diffuse = {c.r, c.g, c.b};
+  if (am->Get(AI_MATKEY_COLOR_SPECULAR, c) == AI_SUCCESS) m.specular = {c.r, c.g, c.b};
+  if (am->Get(AI_MATKEY_COLOR_EMISSIVE, c) == AI_SUCCESS) m.emissive = {c.r, c.g, c.b};
+  float f = 0;
+  if (am->Get(AI_MATKEY_SHININESS, f) == AI_SUCCESS) m.shininess = std::clamp(f / 128.0f, 0.0f, 1.0f);
+  if (am->Get(AI_MATKEY_OPACITY, f) == AI_SUCCESS) m.transparency = std::clamp(1.0f - f, 0.0f, 1.0f);
+  aiString tex;
+  if (am->GetTexture(aiTextureType_BASE_COLOR, 0, &tex) == AI_SUCCESS ||
+      am->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS) {
+    std::string t = tex.C_Str();
+    if (!t.empty() && t[0] == '*') {
+      m.texture_file = t;  // embedded
+    } else if (!t.empty()) {
+      std::replace(t.begin(), t.end(), '\\', '/');
+      if (t.rfind("file://", 0) == 0) t.erase(0, 7);
+      fs::path p(t);
+      m.texture_file = (p.is_absolute() ? p : dir / p).lexically_normal().string();
+    }
+  }
+  return m;
+}
+
+aiMatrix4x4 globalTransform(const aiNode* node) {
+  aiMatrix4x4 m;
+  for (const aiNode* n = node; n; n = n->mParent) m = n->mTransformation * m;
+  return m;
+}
+
+/// VRML axis-angle of the rotation that takes (-Z forward, +Y up) to (forward, up).
+void orientationFrom(const Eigen::Vector3f& forward, const Eigen::Vector3f& up_hint, Viewpoint& vp) {
+  Eigen::Vector3f f = forward.normalized();
+  Eigen::Vector3f r = f.cross(up_hint);
+  if (r.norm() < 1e-6f) r = f.cross(Eigen::Vector3f(0, 0, 1));
+  r.normalize();
+  Eigen::Vector3f u = r.cross(f);
+  Eigen::Matrix3f R;
+  R.col(0) = r, R.col(1) = u, R.col(2) = -f;
+  Eigen::AngleAxisf aa(R);
+  vp.axis = {aa.axis().x(), aa.axis().y(), aa.axis().z()};
+  vp.angle_rad = aa.angle();
+}
+
+struct Walk {
+  const aiScene* ai = nullptr;
+  SceneBuilder* builder = nullptr;
+  std::vector<uint32_t> material_of;  // assimp material index -> ours
+  std::vector<bool> textured;          // per assimp material
+  uint64_t skipped_points = 0, skipped_lines = 0;
+};
+
+void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnamed) {
+  const aiMatrix4x4 m = parent * node->mTransformation;
+  if (node->mNumMeshes > 0) {
+    aiMatrix3x3 nm(m);
+    nm.Inverse().Transpose();
+    std::string name = node->mName.C_Str();
+    if (name.empty() && w.ai->mMeshes[node->mMeshes[0]]->mName.length > 0)
+      name = w.ai->mMeshes[node->mMeshes[0]]->mName.C_Str();
+    if (name.empty()) name = "node#" + std::to_string(unnamed++);
+    const uint32_t object_id = w.builder->addObject(name);
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+      const aiMesh* mesh = w.ai->mMeshes[node->mMeshes[k]];
+      const uint32_t mat = w.material_of[mesh->mMaterialIndex];
+      const bool with_uv = w.textured[mesh->mMaterialIndex] && mesh->HasTextureCoords(0);
+      for (unsigned fi = 0; fi < mesh->mNumFaces; ++fi) {
+        const aiFace& face = mesh->mFaces[fi];
+        if (face.mNumIndices == 1) { ++w.skipped_points; continue; }
+        if (face.mNumIndices == 2) { ++w.skipped_lines; continue; }
+        if (face.mNumIndices != 3) continue;  // aiProcess_Triangulate leaves none
+        float p[9], n[9], uv[6];
+        for (int v = 0; v < 3; ++v) {
+          const unsigned idx = face.mIndices[v];
+          aiVector3D wp = m * mesh->mVertices[idx];
+          p[3 * v] = wp.x, p[3 * v + 1] = wp.y, p[3 * v + 2] = wp.z;
+          if (mesh->HasNormals()) {
+            aiVector3D wn = nm * mesh->mNormals[idx];
+            n[3 * v] = wn.x, n[3 * v + 1] = wn.y, n[3 * v + 2] = wn.z;
+          }
+          if (with_uv) {
+            uv[2 * v] = mesh->mTextureCoords[0][idx].x;
+            uv[2 * v + 1] = mesh->mTextureCoords[0][idx].y;
+          }
+        }
+        w.builder->addTriangle(p, mesh->HasNormals() ? n : nullptr, with_uv ? uv : nullptr,
+                               object_id, mat);
+      }
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) walkNode(w, node->mChildren[c], m, unnamed);
+}
+
+}  // namespace
+
+bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
+                    NativeUp& native_up, Diagnostics& diag) {
+  const std::string ext = lowerExtension(path);
+  Assimp::Importer imp;
+  if (ext == "dae" && options.up != UpAxis::Auto)
+    imp.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+
+  std::vector<std::string> log;
+  Assimp::DefaultLogger::create("", Assimp::Logger::NORMAL);
+  auto* stream = new CollectingStream(log);  // owned by the logger
+  Assimp::DefaultLogger::get()->attachStream(stream, Assimp::Logger::Warn | Assimp::Logger::Err);
+  const aiScene* ai = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType |
+                                             aiProcess_ValidateDataStructure);
+  Assimp::DefaultLogger::kill();
+
+  if (!ai || !ai->mRootNode) {
+    std::string why = imp.GetErrorString();
+    if (why.empty() && !log.empty()) why = log.back();
+    diag.error(path, lineOf(why), "cannot read the model (assimp: " + why + ")");
+    return false;
+  }
+  if (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE) {
+    diag.error(path, 0, "assimp read an incomplete scene (no geometry); check that this is a model file");
+    return false;
+  }
+  scene.format = formatName(ext, imp);
+  native_up = ext == "stl" || ext == "3ds" ? NativeUp::Z
+              : ext == "ifc"               ? NativeUp::YAlreadyConverted
+              : ext == "dae" && options.up == UpAxis::Auto ? NativeUp::YAlreadyConverted
+                                                           : NativeUp::Y;
+
+  const fs::path dir = fs::path(path).parent_path();
+  SceneBuilder builder(scene);
+  Walk w;
+  w.ai = ai;
+  w.builder = &builder;
+  for (unsigned i = 0; i < ai->mNumMaterials; ++i) {
+    Material m = convertMaterial(ai->mMaterials[i], dir);
+    w.textured.push_back(!m.texture_file.empty());
+    w.material_of.push_back(builder.addMaterial(m));
+  }
+  if (ai->mNumMaterials == 0) {
+    w.material_of.push_back(builder.addMaterial(Material{}));
+    w.textured.push_back(false);
+  }
+  int unnamed = 0;
+  walkNode(w, ai->mRootNode, aiMatrix4x4(), unnamed);
+
+  for (unsigned i = 0; i < ai->mNumLights; ++i) {
+    const aiLight* l = ai->mLights[i];
+    const aiNode* node = ai->mRootNode->FindNode(l->mName);
+    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
+    Light out;
+    out.type = l->mType == aiLightSource_DIRECTIONAL ? Light::Type::Directional
+               : l->mType == aiLightSource_SPOT      ? Light::Type::Spot
+                                                     : Light::Type::Point;
+    out.color = toVec(l->mColorDiffuse);
+    float peak = std::max({out.color.x, out.color.y, out.color.z});
+    if (peak > 1.0f) {  // assimp folds intensity into the colour
+      out.intensity = std::min(peak, 1.0f);
+      out.color = {out.color.x / peak, out.color.y / peak, out.color.z / peak};
+    }
+    out.position = toVec(m * l->mPosition);
+    aiVector3D d = aiMatrix3x3(m) * l->mDirection;
+    if (d.Length() > 0) d.Normalize();
+    out.direction = toVec(d);
+    out.attenuation = {l->mAttenuationConstant, l->mAttenuationLinear, l->mAttenuationQuadratic};
+    out.cutoff_rad = l->mAngleOuterCone;
+    scene.lights.push_back(out);
+  }
+  for (unsigned i = 0; i < ai->mNumCameras; ++i) {
+    const aiCamera* c = ai->mCameras[i];
+    const aiNode* node = ai->mRootNode->FindNode(c->mName);
+    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
+    Viewpoint vp;
+    vp.description = c->mName.C_Str();
+    vp.position = toVec(m * c->mPosition);
+    aiVector3D f = aiMatrix3x3(m) * c->mLookAt, u = aiMatrix3x3(m) * c->mUp;
+    orientationFrom({f.x, f.y, f.z}, {u.x, u.y, u.z}, vp);
+    const float half_h = c->mHorizontalFOV;  // assimp: half the horizontal angle
+    vp.field_of_view_rad = c->mAspect > 1.0f ? 2.0f * std::atan(std::tan(half_h) / c->mAspect)
+                                             : 2.0f * half_h;
+    scene.viewpoints.push_back(vp);
+  }
+
+  if (w.skipped_lines > 0)
+    diag.warning(path, 0, "skipped " + std::to_string(w.skipped_lines) +
+                              " line primitives: lines have no surface");
+  if (w.skipped_points > 0)
+    diag.warning(path, 0, "skipped " + std::to_string(w.skipped_points) +
+                              " point primitives: points have no surface");
+  for (const std::string& m : log) {
+    // assimp's own warnings, without its "Warn,  T0: " prefix
+    std::string text = m;
+    std::size_t colon = text.find(": ");
+    if (text.rfind("Warn", 0) == 0 && colon != std::string::npos) text.erase(0, colon + 2);
+    else if (text.rfind("Error", 0) == 0 && colon != std::string::npos) text.erase(0, colon + 2);
+    diag.warning(path, lineOf(text), "assimp: " + text);
+  }
+  return true;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,616 @@
+// VRML97 (and Open Inventor) front end over Coin3D.
+// Coin parses the file (SoDB::readAll); we resolve Inline nodes ourselves so that URLs
+// are taken relative to the including file and cycles are caught, then walk the graph
+// with SoCallbackAction, whose triangle callback hands us every generated triangle
+// with its model matrix and material.
+#include <zlib.h>
+
+#include <Inventor/SbMatrix.h>
+#include <Inventor/SbRotation.h>
+#include <Inventor/SoDB.h>
+#include <Inventor/SoInput.h>
+#include <Inventor/SoPath.h>
+#include <Inventor/SoPrimitiveVertex.h>
+#include <Inventor/VRMLnodes/SoVRMLAppearance.h>
+#include <Inventor/VRMLnodes/SoVRMLBackground.h>
+#include <Inventor/VRMLnodes/SoVRMLDirectionalLight.h>
+#include <Inventor/VRMLnodes/SoVRMLImageTexture.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedLineSet.h>
+#include <Inventor/VRMLnodes/SoVRMLInline.h>
+#include <Inventor/VRMLnodes/SoVRMLPointLight.h>
+#include <Inventor/VRMLnodes/SoVRMLPointSet.h>
+#include <Inventor/VRMLnodes/SoVRMLShape.h>
+#include <Inventor/VRMLnodes/SoVRMLSpotLight.h>
+#include <Inventor/VRMLnodes/SoVRMLText.h>
+#include <Inventor/VRMLnodes/SoVRMLViewpoint.h>
+#include <Inventor/actions/SoCallbackAction.h>
+#include <Inventor/actions/SoSearchAction.h>
+#include <Inventor/errors/SoDebugError.h>
+#include <Inventor/errors/SoReadError.h>
+#include <Inventor/lists/SoPathList.h>
+#include <Inventor/misc/SoProtoInstance.h>
+#include <Inventor/nodes/SoSeparator.h>
+#include <Inventor/nodes/SoShape.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <unordered_map>
+#include <vector>
+
+#include "loaders.h"
+#include "scene_builder.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+
+bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why) {
+  gzFile f = gzopen(path.c_str(), "rb");  // reads plain files unchanged
+  if (!f) {
+    why = std::strerror(errno);
+    return false;
+  }
+  bytes.clear();
+  char buf[1 << 16];
+  for (;;) {
+    int n = gzread(f, buf, sizeof buf);
+    if (n < 0) {
+      int err = 0;
+      why = gzerror(f, &err);
+      gzclose(f);
+      return false;
+    }
+    if (n == 0) break;
+    bytes.append(buf, static_cast<std::size_t>(n));
+  }
+  gzclose(f);
+  return true;
+}
+
+namespace {
+
+// ---- Coin's messages ---------------------------------------------------------------
+
+struct CoinMessage {
+  bool is_error;
+  int line;
+  std::string text;
+};
+
+std::vector<CoinMessage>* g_messages = nullptr;  // Coin's handlers are global
+
+int lineOf(const std::string& s) {
+  static const std::regex re("line\\s+(\\d+)");
+  std::smatch m;
+  return std::regex_search(s, m, re) ? std::stoi(m[1]) : 0;
+}
+
+/// Coin's text minus its "Coin read error: " prefix and location suffix.
+std::string cleanCoinText(std::string s) {
+  for (const char* prefix : {"Coin read error: ", "Coin error in ", "Coin warning in "}) {
+    if (s.rfind(prefix, 0) == 0) s.erase(0, std::strlen(prefix));
+  }
+  std::size_t occ = s.find("Occurred at line");
+  if (occ != std::string::npos) s.erase(occ);
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
+  for (char& c : s)
+    if (c == '\n' || c == '\t') c = ' ';
+  return s;
+}
+
+void onCoinReadError(const SoError* error, void*) {
+  if (!g_messages) return;
+  std::string s = error->getDebugString().getString();
+  g_messages->push_back({true, lineOf(s), cleanCoinText(s)});
+}
+
+void onCoinDebugError(const SoError* error, void*) {
+  if (!g_messages) return;
+  std::string s = error->getDebugString().getString();
+  bool is_error = false;
+  if (error->isOfType(SoDebugError::getClassTypeId()))
+    is_error = static_cast<const SoDebugError*>(error)->getSeverity() == SoDebugError::ERROR;
+  g_messages->push_back({is_error, lineOf(s), cleanCoinText(s)});
+}
+
+void initCoinOnce() {
+  static bool done = false;
+  if (done) return;
+  SoDB::init();
+  SoReadError::setHandlerCallback(onCoinReadError, nullptr);
+  SoDebugError::setHandlerCallback(onCoinDebugError, nullptr);
+  SoError::setHandlerCallback(onCoinDebugError, nullptr);
+  // Textures are the renderer's business: Coin must not try to decode images.
+  SoVRMLImageTexture::setDelayFetchURL(TRUE);
+  done = true;
+}
+
+/// RAII: collect Coin's messages while reading one file.
+struct MessageScope {
+  std::vector<CoinMessage> messages;
+  std::vector<CoinMessage>* previous;
+  MessageScope() : previous(g_messages) { g_messages = &messages; }
+  ~MessageScope() { g_messages = previous; }
+};
+
+// ---- Reading one file with its Inlines -----------------------------------------------
+
+struct ReadContext {
+  std::vector<std::string> stack;            // canonical paths being read (cycle check)
+  std::map<const SoNode*, std::string> inline_file;  // Inline node -> file it loaded
+  std::vector<SoNode*> keep;                 // ref'ed roots, unref'ed at the end
+  std::string root_header;                   // first line of the top-level file
+  Diagnostics* diag = nullptr;
+};
+
+int lineOfText(const std::string& bytes, const std::string& needle) {
+  std::size_t at = bytes.find(needle);
+  if (at == std::string::npos) return 0;
+  return 1 + static_cast<int>(std::count(bytes.begin(), bytes.begin() + at, '\n'));
+}
+
+std::string percentDecode(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+/// A local path for a VRML URL relative to `dir`, or empty for remote URLs.
+std::string localPathOfUrl(const std::string& url, const fs::path& dir) {
+  std::string u = url;
+  std::size_t hash = u.find('#');
+  if (hash != std::string::npos) u.erase(hash);
+  if (u.rfind("file://", 0) == 0) u.erase(0, 7);
+  else if (u.rfind("file:", 0) == 0) u.erase(0, 5);
+  else if (u.find("://") != std::string::npos) return {};
+  u = percentDecode(u);
+  if (u.empty()) return {};
+  fs::path p(u);
+  return (p.is_absolute() ? p : dir / p).lexically_normal().string();
+}
+
+bool headerOk(const std::string& bytes, std::string& first_line) {
+  std::size_t eol = bytes.find('\n');
+  first_line = bytes.substr(0, std::min<std::size_t>(eol == std::string::npos ? bytes.size() : eol, 60));
+  for (char& c : first_line)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return bytes.rfind("#VRML V2.0", 0) == 0 || bytes.rfind("#VRML V1.0", 0) == 0 ||
+         bytes.rfind("#Inventor V", 0) == 0;
+}
+
+SoSeparator* readOne(const std::string& path, ReadContext& ctx);
+
+bool resolveInlines(SoSeparator* root, const std::string& path, const std::string& bytes,
+                    ReadContext& ctx) {
+  SoSearchAction sa;
+  sa.setType(SoVRMLInline::getClassTypeId());
+  sa.setInterest(SoSearchAction::ALL);
+  sa.setSearchingAll(TRUE);
+  sa.apply(root);
+  std::set<SoNode*> seen;
+  const fs::path dir = fs::path(path).parent_path();
+  SoPathList& paths = sa.getPaths();
+  std::vector<SoVRMLInline*> inlines;
+  for (int i = 0; i < paths.getLength(); ++i) {
+    SoNode* n = paths[i]->getTail();
+    if (seen.insert(n).second) inlines.push_back(static_cast<SoVRMLInline*>(n));
+  }
+  for (SoVRMLInline* inl : inlines) {
+    if (inl->url.getNum() == 0) continue;
+    std::string found, tried;
+    for (int u = 0; u < inl->url.getNum() && found.empty(); ++u) {
+      std::string url = inl->url[u].getString();
+      std::string local = localPathOfUrl(url, dir);
+      if (!tried.empty()) tried += ", ";
+      tried += "\"" + url + "\"";
+      if (!local.empty() && fs::is_regular_file(local)) found = local;
+    }
+    std::string first_url = inl->url[0].getString();
+    int line = lineOfText(bytes, "\"" + first_url + "\"");
+    if (found.empty()) {
+      ctx.diag->warning(path, line, "Inline " + tried +
+                                        " not found (looked relative to " +
+                                        (dir.empty() ? std::string(".") : dir.string()) +
+                                        "); skipped");
+      continue;
+    }
+    std::string canonical = fs::weakly_canonical(found).string();
+    for (const std::string& open : ctx.stack) {
+      if (open == canonical) {
+        ctx.diag->error(path, line, "Inline \"" + first_url +
+                                        "\" includes itself (cycle through " + found +
+                                        "); remove the Inline or point it at another file");
+        return false;
+      }
+    }
+    SoSeparator* child = readOne(found, ctx);
+    if (!child) return false;
+    inl->setChildData(child);
+    ctx.inline_file[inl] = found;
+  }
+  return true;
+}
+
+/// Reads `path` and its Inlines; nullptr (one error in ctx.diag) on failure.
+SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
+  std::string bytes, why;
+  if (!readFileMaybeGzip(path, bytes, why)) {
+    ctx.diag->error(path, 0, "cannot read the file (" + why + ")");
+    return nullptr;
+  }
+  if (bytes.empty()) {
+    ctx.diag->error(path, 0, "the file is empty; a VRML97 file starts with '#VRML V2.0 utf8'");
+    return nullptr;
+  }
+  std::string first_line;
+  if (!headerOk(bytes, first_line)) {
+    ctx.diag->error(path, 1, "not a VRML97 file: the first line must be '#VRML V2.0 utf8' (got '" +
+                                 first_line + "')");
+    return nullptr;
+  }
+
+  if (ctx.stack.empty()) ctx.root_header = first_line;
+  const std::string dir = fs::path(path).parent_path().string();
+  MessageScope scope;
+  SoInput in;
+  in.setBuffer(bytes.data(), bytes.size());
+  if (!dir.empty()) SoInput::addDirectoryFirst(dir.c_str());  // EXTERNPROTO and textures
+  SoSeparator* root = SoDB::readAll(&in);
+  if (!dir.empty()) SoInput::removeDirectory(dir.c_str());
+  if (root) root->ref();
+
+  for (const CoinMessage& m : scope.messages) {
+    if (m.is_error || !root) {
+      if (root) root->unref();
+      ctx.diag->error(path, m.line, m.text);
+      return nullptr;
+    }
+  }
+  if (!root) {
+    ctx.diag->error(path, 0, "Coin3D could not read the file (no message given)");
+    return nullptr;
+  }
+  for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
+  ctx.keep.push_back(root);
+
+  ctx.stack.push_back(fs::weakly_canonical(path).string());
+  bool ok = resolveInlines(root, path, bytes, ctx);
+  ctx.stack.pop_back();
+  return ok ? root : nullptr;
+}
+
+// ---- Walking the graph ------------------------------------------------------------
+
+struct WalkContext {
+  Scene* scene = nullptr;
+  SceneBuilder* builder = nullptr;
+  ReadContext* read = nullptr;
+  std::string root_file;
+  // Current shape
+  uint32_t object_id = 0;
+  std::string texture_file;
+  int last_material_index = -1;
+  uint32_t last_material_id = 0;
+  uint64_t shape_triangles = 0;
+  const SoNode* shape = nullptr;
+  SbMatrix normal_matrix;
+  bool textured = false;
+  // Objects keyed by the path to their named node (USE'd instances are separate objects)
+  std::unordered_map<std::string, uint32_t> object_of_path;
+  // Skips, for the warnings
+  std::map<std::string, uint64_t> skipped_shapes;   // type -> shapes without triangles
+  uint64_t line_segments = 0, points = 0;
+  std::set<std::string> line_types, point_types;
+};
+
+void finishShape(WalkContext& w) {
+  if (w.shape && w.shape_triangles == 0) {
+    const SoNode* s = w.shape;
+    // Lines and points are counted by their own callbacks.
+    if (!s->isOfType(SoVRMLIndexedLineSet::getClassTypeId()) &&
+        !s->isOfType(SoVRMLPointSet::getClassTypeId()))
+      ++w.skipped_shapes[s->getTypeId().getName().getString()];
+  }
+  w.shape = nullptr;
+  w.shape_triangles = 0;
+}
+
+std::string nodeTypeName(const SoNode* n) {
+  std::string t = n->getTypeId().getName().getString();
+  if (t.rfind("VRML", 0) == 0) t.erase(0, 4);
+  return t;
+}
+
+uint32_t objectForPath(WalkContext& w, const SoPath* path) {
+  // The nearest named ancestor of the shape names the object.
+  int named = -1;
+  for (int i = path->getLength() - 2; i >= 0 && named < 0; --i) {
+    const SoNode* n = path->getNode(i);
+    if (n->getName().getLength() > 0) named = i;
+  }
+  int key_len = named >= 0 ? named + 1 : std::min(2, path->getLength() - 1);
+  std::string key(reinterpret_cast<const char*>(&key_len), sizeof key_len);
+  for (int i = 0; i < key_len; ++i) {
+    const SoNode* n = path->getNode(i);
+    key.append(reinterpret_cast<const char*>(&n), sizeof n);
+  }
+  auto it = w.object_of_path.find(key);
+  if (it != w.object_of_path.end()) return it->second;
+  std::string name;
+  if (named >= 0) {
+    name = path->getNode(named)->getName().getString();
+  } else {
+    const SoNode* top = path->getNode(key_len - 1);
+    int index = key_len >= 2 ? path->getIndex(key_len - 1) : 0;
+    name = nodeTypeName(top) + "#" + std::to_string(index);
+  }
+  uint32_t id = w.builder->addObject(name);
+  w.object_of_path.emplace(std::move(key), id);
+  return id;
+}
+
+std::string fileOfPath(const WalkContext& w, const SoPath* path) {
+  for (int i = path->getLength() - 1; i >= 0; --i) {
+    auto it = w.read->inline_file.find(path->getNode(i));
+    if (it != w.read->inline_file.end()) return it->second;
+  }
+  return w.root_file;
+}
+
+SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoNode* node) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  finishShape(w);
+  w.shape = node;
+  const SoPath* path = action->getCurPath();
+  w.object_id = objectForPath(w, path);
+  w.last_material_index = -1;
+  w.normal_matrix = action->getModelMatrix().inverse().transpose();
+  // VRML texture: the ImageTexture of the Shape's Appearance (the tail's parent is the Shape).
+  w.texture_file.clear();
+  w.textured = false;
+  for (int i = path->getLength() - 1; i >= 0; --i) {
+    const SoNode* n = path->getNode(i);
+    if (!n->isOfType(SoVRMLShape::getClassTypeId())) continue;
+    const SoNode* app = static_cast<const SoVRMLShape*>(n)->appearance.getValue();
+    if (app && app->isOfType(SoVRMLAppearance::getClassTypeId())) {
+      const SoNode* tex = static_cast<const SoVRMLAppearance*>(app)->texture.getValue();
+      if (tex && tex->isOfType(SoVRMLImageTexture::getClassTypeId())) {
+        const auto* it = static_cast<const SoVRMLImageTexture*>(tex);
+        w.textured = true;
+        const fs::path dir = fs::path(fileOfPath(w, path)).parent_path();
+        for (int u = 0; u < it->url.getNum() && w.texture_file.empty(); ++u) {
+          std::string local = localPathOfUrl(it->url[u].getString(), dir);
+          if (!local.empty()) w.texture_file = local;
+        }
+      }
+    }
+    break;
+  }
+  return SoCallbackAction::CONTINUE;
+}
+
+uint32_t materialFor(WalkContext& w, SoCallbackAction* action, int index) {
+  if (index == w.last_material_index) return w.last_material_id;
+  SbColor ambient, diffuse, specular, emission;
+  float shininess = 0.2f, transparency = 0.0f;
+  action->getMaterial(ambient, diffuse, specular, emission, shininess, transparency, index);
+  Material m;
+  m.diffuse = {diffuse[0], diffuse[1], diffuse[2]};
+  m.specular = {specular[0], specular[1], specular[2]};
+  m.emissive = {emission[0], emission[1], emission[2]};
+  float dsum = diffuse[0] + diffuse[1] + diffuse[2];
+  m.ambient_intensity = dsum > 1e-6f
+                            ? std::fmin(1.0f, (ambient[0] + ambient[1] + ambient[2]) / dsum)
+                            : 0.2f;
+  m.shininess = shininess;
+  m.transparency = transparency;
+  m.texture_file = w.texture_file;
+  w.last_material_index = index;
+  w.last_material_id = w.builder->addMaterial(m);
+  return w.last_material_id;
+}
+
+void onTriangle(void* ud, SoCallbackAction* action, const SoPrimitiveVertex* v1,
+                const SoPrimitiveVertex* v2, const SoPrimitiveVertex* v3) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  const SbMatrix& mm = action->getModelMatrix();
+  const SoPrimitiveVertex* v[3] = {v1, v2, v3};
+  float p[9], n[9], uv[6];
+  for (int i = 0; i < 3; ++i) {
+    SbVec3f wp, wn;
+    mm.multVecMatrix(v[i]->getPoint(), wp);
+    w.normal_matrix.multDirMatrix(v[i]->getNormal(), wn);
+    p[3 * i] = wp[0], p[3 * i + 1] = wp[1], p[3 * i + 2] = wp[2];
+    n[3 * i] = wn[0], n[3 * i + 1] = wn[1], n[3 * i + 2] = wn[2];
+    const SbVec4f& tc = v[i]->getTextureCoords();
+    uv[2 * i] = tc[0], uv[2 * i + 1] = tc[1];
+  }
+  uint32_t mat = materialFor(w, action, v1->getMaterialIndex());
+  w.builder->addTriangle(p, n, w.textured ? uv : nullptr, w.object_id, mat);
+  ++w.shape_triangles;
+}
+
+void onLine(void* ud, SoCallbackAction* action, const SoPrimitiveVertex*, const SoPrimitiveVertex*) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  ++w.line_segments;
+  w.line_types.insert(nodeTypeName(action->getCurPathTail()));
+}
+
+void onPoint(void* ud, SoCallbackAction* action, const SoPrimitiveVertex*) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  ++w.points;
+  w.point_types.insert(nodeTypeName(action->getCurPathTail()));
+}
+
+Vec3f toVec(const SbVec3f& v) { return {v[0], v[1], v[2]}; }
+
+Vec3f worldPoint(SoCallbackAction* action, const SbVec3f& p) {
+  SbVec3f out;
+  action->getModelMatrix().multVecMatrix(p, out);
+  return toVec(out);
+}
+
+Vec3f worldDir(SoCallbackAction* action, const SbVec3f& d) {
+  SbVec3f out;
+  action->getModelMatrix().multDirMatrix(d, out);
+  out.normalize();
+  return toVec(out);
+}
+
+SoCallbackAction::Response onDirectionalLight(void* ud, SoCallbackAction* action, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  const auto* l = static_cast<const SoVRMLDirectionalLight*>(node);
+  Light out;
+  out.type = Light::Type::Directional;
+  out.color = toVec(l->color.getValue());
+  out.intensity = l->intensity.getValue();
+  out.ambient_intensity = l->ambientIntensity.getValue();
+  out.direction = worldDir(action, l->direction.getValue());
+  out.on = l->on.getValue();
+  w->scene->lights.push_back(out);
+  return SoCallbackAction::CONTINUE;
+}
+
+SoCallbackAction::Response onPointLight(void* ud, SoCallbackAction* action, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  const auto* l = static_cast<const SoVRMLPointLight*>(node);
+  Light out;
+  out.type = Light::Type::Point;
+  out.color = toVec(l->color.getValue());
+  out.intensity = l->intensity.getValue();
+  out.ambient_intensity = l->ambientIntensity.getValue();
+  out.position = worldPoint(action, l->location.getValue());
+  out.attenuation = toVec(l->attenuation.getValue());
+  out.radius_m = l->radius.getValue();
+  out.on = l->on.getValue();
+  w->scene->lights.push_back(out);
+  return SoCallbackAction::CONTINUE;
+}
+
+SoCallbackAction::Response onSpotLight(void* ud, SoCallbackAction* action, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  const auto* l = static_cast<const SoVRMLSpotLight*>(node);
+  Light out;
+  out.type = Light::Type::Spot;
+  out.color = toVec(l->color.getValue());
+  out.intensity = l->intensity.getValue();
+  out.ambient_intensity = l->ambientIntensity.getValue();
+  out.position = worldPoint(action, l->location.getValue());
+  out.direction = worldDir(action, l->direction.getValue());
+  out.attenuation = toVec(l->attenuation.getValue());
+  out.radius_m = l->radius.getValue();
+  out.cutoff_rad = l->cutOffAngle.getValue();
+  out.on = l->on.getValue();
+  w->scene->lights.push_back(out);
+  return SoCallbackAction::CONTINUE;
+}
+
+SoCallbackAction::Response onViewpoint(void* ud, SoCallbackAction* action, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  const auto* vp = static_cast<const SoVRMLViewpoint*>(node);
+  Viewpoint out;
+  out.description = vp->description.getValue().getString();
+  out.position = worldPoint(action, vp->position.getValue());
+  SbVec3f t, s;
+  SbRotation r, so;
+  action->getModelMatrix().getTransform(t, r, s, so);
+  SbRotation world = vp->orientation.getValue() * r;  // Coin: a * b applies a first
+  SbVec3f axis;
+  float angle = 0;
+  world.getValue(axis, angle);
+  out.axis = toVec(axis);
+  out.angle_rad = angle;
+  out.field_of_view_rad = vp->fieldOfView.getValue();
+  w->scene->viewpoints.push_back(out);
+  return SoCallbackAction::CONTINUE;
+}
+
+SoCallbackAction::Response onBackground(void* ud, SoCallbackAction*, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  const auto* bg = static_cast<const SoVRMLBackground*>(node);
+  if (!w->scene->has_background && bg->skyColor.getNum() > 0) {
+    w->scene->has_background = true;
+    w->scene->background_color = toVec(bg->skyColor[0]);
+  }
+  return SoCallbackAction::CONTINUE;
+}
+
+std::string joinSet(const std::set<std::string>& s) {
+  std::string out;
+  for (const std::string& x : s) out += (out.empty() ? "" : ", ") + x;
+  return out;
+}
+
+}  // namespace
+
+bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
+  initCoinOnce();
+  ReadContext ctx;
+  ctx.diag = &diag;
+  SoSeparator* root = readOne(path, ctx);
+  struct Unref {
+    ReadContext& c;
+    ~Unref() {
+      for (SoNode* n : c.keep) n->unref();
+    }
+  } unref{ctx};
+  if (!root) return false;
+
+  const std::string& h = ctx.root_header;
+  scene.format = h.rfind("#Inventor", 0) == 0 ? "Open Inventor"
+                 : h.rfind("#VRML V1.0", 0) == 0 ? "VRML 1.0"
+                                                 : "VRML97";
+
+  SceneBuilder builder(scene);
+  WalkContext w;
+  w.scene = &scene;
+  w.builder = &builder;
+  w.read = &ctx;
+  w.root_file = path;
+
+  MessageScope scope;
+  SoCallbackAction ca;
+  ca.addPreCallback(SoShape::getClassTypeId(), onShape, &w);
+  ca.addTriangleCallback(SoShape::getClassTypeId(), onTriangle, &w);
+  ca.addLineSegmentCallback(SoShape::getClassTypeId(), onLine, &w);
+  ca.addPointCallback(SoShape::getClassTypeId(), onPoint, &w);
+  ca.addPreCallback(SoVRMLDirectionalLight::getClassTypeId(), onDirectionalLight, &w);
+  ca.addPreCallback(SoVRMLPointLight::getClassTypeId(), onPointLight, &w);
+  ca.addPreCallback(SoVRMLSpotLight::getClassTypeId(), onSpotLight, &w);
+  ca.addPreCallback(SoVRMLViewpoint::getClassTypeId(), onViewpoint, &w);
+  ca.addPreCallback(SoVRMLBackground::getClassTypeId(), onBackground, &w);
+  ca.apply(root);
+  finishShape(w);
+
+  for (const CoinMessage& m : scope.messages) diag.warning(path, m.line, m.text);
+  for (const auto& [type, count] : w.skipped_shapes) {
+    std::string t = type.rfind("VRML", 0) == 0 ? type.substr(4) : type;
+    diag.warning(path, 0, "skipped " + std::to_string(count) + " " + t + " shape" +
+                              (count == 1 ? "" : "s") +
+                              " that produced no triangles (empty geometry" +
+                              (t == "Text" ? " or no font engine" : "") + ")");
+  }
+  if (w.line_segments > 0)
+    diag.warning(path, 0, "skipped " + std::to_string(w.line_segments) + " line segment" +
+                              (w.line_segments == 1 ? "" : "s") + " (" + joinSet(w.line_types) +
+                              "): lines have no surface");
+  if (w.points > 0)
+    diag.warning(path, 0, "skipped " + std::to_string(w.points) + " point" +
+                              (w.points == 1 ? "" : "s") + " (" + joinSet(w.point_types) +
+                              "): points have no surface");
+  return true;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,23 @@
+#pragma once
+// Internal: the format front ends behind loadScene(). Each fills `scene` in the
+// file's own frame and units (Y-up conversion and scaling happen afterwards in
+// load.cpp) and reports bad input as one error in `diag`, returning false.
+#include <string>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/scene/load.h"
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+/// The file's up axis as the front end found it after its own conversions.
+enum class NativeUp { Y, Z, YAlreadyConverted };
+
+bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag);
+bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
+                    NativeUp& native_up, Diagnostics& diag);
+
+/// Reads a whole file, inflating it when it is gzip-compressed. False if unreadable.
+bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why);
+
+}  // namespace tourgen

@@ -1,0 +1,28 @@
+#pragma once
+// Internal: fills a Scene's flat arrays for the loaders (dedups materials).
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+class SceneBuilder {
+ public:
+  explicit SceneBuilder(Scene& scene) : scene_(scene) {}
+
+  uint32_t addObject(const std::string& name);
+  /// Returns the index of an equal material, adding it when new.
+  uint32_t addMaterial(const Material& m);
+  /// p: 9 floats, world [m]. n: 9 floats or nullptr (then the face normal is used,
+  /// also for zero-length vertex normals). uv: 6 floats or nullptr.
+  void addTriangle(const float* p, const float* n, const float* uv, uint32_t object_id,
+                   uint32_t material_id);
+
+ private:
+  Scene& scene_;
+  std::unordered_map<std::string, uint32_t> material_index_;
+};
+
+}  // namespace tourgen
