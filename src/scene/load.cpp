@@ -136,7 +136,11 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
   if (options.metres_per_unit != 1.0) scale(scene, static_cast<float>(options.metres_per_unit));
 
   if (scene.triangleCount() == 0) {
-    diag.error(path, 0, "the model has no triangles (nothing with a surface to walk around or render)");
+    // The warnings so far usually say why (a missing Inline, only lines); name the first.
+    const auto warnings = diag.warnings();
+    std::string why = warnings.empty() ? std::string("nothing with a surface to walk around or render")
+                                       : "first warning: " + formatDiagnostic(warnings.front());
+    diag.error(path, 0, "the model has no triangles (" + why + ")");
     return std::nullopt;
   }
   if (!checkCoordinates(scene, path, diag)) return std::nullopt;

@@ -255,14 +255,24 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   if (w.skipped_points > 0)
     diag.warning(path, 0, "skipped " + std::to_string(w.skipped_points) +
                               " point primitives: points have no surface");
+  // assimp's own warnings, without its "Warn,  T0: " prefix; repeats of one kind
+  // (the same text up to its numbers) are reported once with their count.
+  static const std::regex digits("[0-9]+");
+  std::vector<std::pair<std::string, int>> kinds;  // first text of a kind, count
+  std::map<std::string, std::size_t> kind_index;
   for (const std::string& m : log) {
-    // assimp's own warnings, without its "Warn,  T0: " prefix
     std::string text = m;
     std::size_t colon = text.find(": ");
-    if (text.rfind("Warn", 0) == 0 && colon != std::string::npos) text.erase(0, colon + 2);
-    else if (text.rfind("Error", 0) == 0 && colon != std::string::npos) text.erase(0, colon + 2);
-    diag.warning(path, lineOf(text), "assimp: " + text);
+    if ((text.rfind("Warn", 0) == 0 || text.rfind("Error", 0) == 0) && colon != std::string::npos)
+      text.erase(0, colon + 2);
+    std::string kind = std::regex_replace(text, digits, "#");
+    auto [it, fresh] = kind_index.emplace(kind, kinds.size());
+    if (fresh) kinds.push_back({text, 0});
+    ++kinds[it->second].second;
   }
+  for (const auto& [text, count] : kinds)
+    diag.warning(path, lineOf(text),
+                 "assimp: " + text + (count > 1 ? " (and " + std::to_string(count - 1) + " more like it)" : ""));
   return true;
 }
 

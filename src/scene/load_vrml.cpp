@@ -126,6 +126,8 @@ void initCoinOnce() {
   SoError::setHandlerCallback(onCoinDebugError, nullptr);
   // Textures are the renderer's business: Coin must not try to decode images.
   SoVRMLImageTexture::setDelayFetchURL(TRUE);
+  // Inlines are resolved by resolveInlines(), relative to the including file.
+  SoVRMLInline::setReadAsSoFile(FALSE);
   done = true;
 }
 
@@ -141,7 +143,6 @@ struct MessageScope {
 
 struct ReadContext {
   std::vector<std::string> stack;            // canonical paths being read (cycle check)
-  std::map<const SoNode*, std::string> inline_file;  // Inline node -> file it loaded
   std::vector<SoNode*> keep;                 // ref'ed roots, unref'ed at the end
   std::string root_header;                   // first line of the top-level file
   Diagnostics* diag = nullptr;
@@ -192,6 +193,37 @@ bool headerOk(const std::string& bytes, std::string& first_line) {
 
 SoSeparator* readOne(const std::string& path, ReadContext& ctx);
 
+/// Makes every ImageTexture URL of this file absolute (relative to the file), so that
+/// textures of inlined files resolve however deep the Inline; warns about missing images.
+void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::string& bytes,
+                        Diagnostics& diag) {
+  SoSearchAction sa;
+  sa.setType(SoVRMLImageTexture::getClassTypeId());
+  sa.setInterest(SoSearchAction::ALL);
+  sa.setSearchingAll(TRUE);
+  sa.apply(root);
+  std::set<SoNode*> seen;
+  const fs::path dir = fs::path(path).parent_path();
+  SoPathList& paths = sa.getPaths();
+  for (int i = 0; i < paths.getLength(); ++i) {
+    // SoPath::getTail() is the last *public* node; the texture hides in an SFNode field.
+    auto* tex = static_cast<SoVRMLImageTexture*>(static_cast<SoFullPath*>(paths[i])->getTail());
+    if (!seen.insert(tex).second || tex->url.getNum() == 0) continue;
+    std::string found;
+    for (int u = 0; u < tex->url.getNum() && found.empty(); ++u) {
+      std::string local = localPathOfUrl(tex->url[u].getString(), dir);
+      if (!local.empty() && fs::is_regular_file(local)) found = local;
+    }
+    if (found.empty()) {
+      std::string first = tex->url[0].getString();
+      diag.warning(path, lineOfText(bytes, "\"" + first + "\""),
+                   "texture \"" + first + "\" not found; the model is drawn without it");
+      continue;
+    }
+    tex->url.setValue(fs::absolute(found).lexically_normal().string().c_str());
+  }
+}
+
 bool resolveInlines(SoSeparator* root, const std::string& path, const std::string& bytes,
                     ReadContext& ctx) {
   SoSearchAction sa;
@@ -204,7 +236,7 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
   SoPathList& paths = sa.getPaths();
   std::vector<SoVRMLInline*> inlines;
   for (int i = 0; i < paths.getLength(); ++i) {
-    SoNode* n = paths[i]->getTail();
+    SoNode* n = static_cast<SoFullPath*>(paths[i])->getTail();
     if (seen.insert(n).second) inlines.push_back(static_cast<SoVRMLInline*>(n));
   }
   for (SoVRMLInline* inl : inlines) {
@@ -238,7 +270,6 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
     SoSeparator* child = readOne(found, ctx);
     if (!child) return false;
     inl->setChildData(child);
-    ctx.inline_file[inl] = found;
   }
   return true;
 }
@@ -285,6 +316,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
   ctx.keep.push_back(root);
 
+  resolveTextureUrls(root, path, bytes, *ctx.diag);
   ctx.stack.push_back(fs::weakly_canonical(path).string());
   bool ok = resolveInlines(root, path, bytes, ctx);
   ctx.stack.pop_back();
@@ -296,8 +328,6 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
 struct WalkContext {
   Scene* scene = nullptr;
   SceneBuilder* builder = nullptr;
-  ReadContext* read = nullptr;
-  std::string root_file;
   // Current shape
   uint32_t object_id = 0;
   std::string texture_file;
@@ -307,7 +337,8 @@ struct WalkContext {
   const SoNode* shape = nullptr;
   SbMatrix normal_matrix;
   bool textured = false;
-  // Objects keyed by the path to their named node (USE'd instances are separate objects)
+  // Objects keyed by the path to their named node (USE'd instances are separate objects).
+  // Coin's paths stop at an Inline, so an inlined part is named by the node placing it.
   std::unordered_map<std::string, uint32_t> object_of_path;
   // Skips, for the warnings
   std::map<std::string, uint64_t> skipped_shapes;   // type -> shapes without triangles
@@ -334,13 +365,17 @@ std::string nodeTypeName(const SoNode* n) {
 }
 
 uint32_t objectForPath(WalkContext& w, const SoPath* path) {
-  // The nearest named ancestor of the shape names the object.
+  // The nearest named node on the *public* path names the object (SoPath, not
+  // SoFullPath: the hidden parts — a Shape's geometry, an Inline's loaded file, a
+  // PROTO's body — are left out, so an inlined or PROTO part is named by the node
+  // that places it in this file: "Press_1", not the "Frame" inside the PROTO).
   int named = -1;
-  for (int i = path->getLength() - 2; i >= 0 && named < 0; --i) {
+  for (int i = path->getLength() - 1; i >= 0 && named < 0; --i) {
     const SoNode* n = path->getNode(i);
     if (n->getName().getLength() > 0) named = i;
   }
-  int key_len = named >= 0 ? named + 1 : std::min(2, path->getLength() - 1);
+  // Unnamed: the top-level node holding the shape (a child of the root) is the object.
+  int key_len = named >= 0 ? named + 1 : std::min(2, path->getLength());
   std::string key(reinterpret_cast<const char*>(&key_len), sizeof key_len);
   for (int i = 0; i < key_len; ++i) {
     const SoNode* n = path->getNode(i);
@@ -359,14 +394,6 @@ uint32_t objectForPath(WalkContext& w, const SoPath* path) {
   uint32_t id = w.builder->addObject(name);
   w.object_of_path.emplace(std::move(key), id);
   return id;
-}
-
-std::string fileOfPath(const WalkContext& w, const SoPath* path) {
-  for (int i = path->getLength() - 1; i >= 0; --i) {
-    auto it = w.read->inline_file.find(path->getNode(i));
-    if (it != w.read->inline_file.end()) return it->second;
-  }
-  return w.root_file;
 }
 
 SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoNode* node) {
@@ -388,11 +415,10 @@ SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoN
       const SoNode* tex = static_cast<const SoVRMLAppearance*>(app)->texture.getValue();
       if (tex && tex->isOfType(SoVRMLImageTexture::getClassTypeId())) {
         const auto* it = static_cast<const SoVRMLImageTexture*>(tex);
-        w.textured = true;
-        const fs::path dir = fs::path(fileOfPath(w, path)).parent_path();
-        for (int u = 0; u < it->url.getNum() && w.texture_file.empty(); ++u) {
-          std::string local = localPathOfUrl(it->url[u].getString(), dir);
-          if (!local.empty()) w.texture_file = local;
+        // resolveTextureUrls() made a found image's URL absolute; others stay untextured.
+        if (it->url.getNum() > 0 && fs::path(it->url[0].getString()).is_absolute()) {
+          w.textured = true;
+          w.texture_file = it->url[0].getString();
         }
       }
     }
@@ -577,8 +603,6 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   WalkContext w;
   w.scene = &scene;
   w.builder = &builder;
-  w.read = &ctx;
-  w.root_file = path;
 
   MessageScope scope;
   SoCallbackAction ca;
