@@ -113,10 +113,13 @@ void orientationFrom(const Eigen::Vector3f& forward, const Eigen::Vector3f& up_h
   vp.angle_rad = aa.angle();
 }
 
+constexpr uint32_t kNoMaterial = UINT32_MAX;
+
 struct Walk {
   const aiScene* ai = nullptr;
   SceneBuilder* builder = nullptr;
-  std::vector<uint32_t> material_of;  // assimp material index -> ours
+  std::vector<Material> materials;    // converted, per assimp material
+  std::vector<uint32_t> material_of;  // assimp material index -> ours, kNoMaterial until used
   std::vector<bool> textured;          // per assimp material
   uint64_t skipped_points = 0, skipped_lines = 0;
 };
@@ -133,8 +136,11 @@ void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnam
     const uint32_t object_id = w.builder->addObject(name);
     for (unsigned k = 0; k < node->mNumMeshes; ++k) {
       const aiMesh* mesh = w.ai->mMeshes[node->mMeshes[k]];
-      const uint32_t mat = w.material_of[mesh->mMaterialIndex];
-      const bool with_uv = w.textured[mesh->mMaterialIndex] && mesh->HasTextureCoords(0);
+      const unsigned mi = mesh->mMaterialIndex;
+      const bool known = mi < w.materials.size();
+      if (known && w.material_of[mi] == kNoMaterial) w.material_of[mi] = w.builder->addMaterial(w.materials[mi]);
+      const uint32_t mat = known ? w.material_of[mi] : w.builder->addMaterial(Material{});
+      const bool with_uv = known && w.textured[mi] && mesh->HasTextureCoords(0);
       for (unsigned fi = 0; fi < mesh->mNumFaces; ++fi) {
         const aiFace& face = mesh->mFaces[fi];
         if (face.mNumIndices == 1) { ++w.skipped_points; continue; }
@@ -200,15 +206,13 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   Walk w;
   w.ai = ai;
   w.builder = &builder;
+  // Materials enter the Scene when a placed mesh uses them (assimp adds unused defaults).
+  w.materials = std::vector<Material>(ai->mNumMaterials);
   for (unsigned i = 0; i < ai->mNumMaterials; ++i) {
-    Material m = convertMaterial(ai->mMaterials[i], dir);
-    w.textured.push_back(!m.texture_file.empty());
-    w.material_of.push_back(builder.addMaterial(m));
+    w.materials[i] = convertMaterial(ai->mMaterials[i], dir);
+    w.textured.push_back(!w.materials[i].texture_file.empty());
   }
-  if (ai->mNumMaterials == 0) {
-    w.material_of.push_back(builder.addMaterial(Material{}));
-    w.textured.push_back(false);
-  }
+  w.material_of.assign(ai->mNumMaterials, kNoMaterial);
   int unnamed = 0;
   walkNode(w, ai->mRootNode, aiMatrix4x4(), unnamed);
 
@@ -234,16 +238,24 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     out.cutoff_rad = l->mAngleOuterCone;
     scene.lights.push_back(out);
   }
+  // assimp 5.2's glTF importer copies the node translation into mPosition as well and
+  // gives the full angle in mHorizontalFOV (the doc says half); glTF cameras look down
+  // their node's -Z by definition, so for glTF we take only the node.
+  const bool gltf = ext == "gltf" || ext == "glb";
   for (unsigned i = 0; i < ai->mNumCameras; ++i) {
     const aiCamera* c = ai->mCameras[i];
     const aiNode* node = ai->mRootNode->FindNode(c->mName);
     const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
+    const aiVector3D local_pos = gltf ? aiVector3D(0, 0, 0) : c->mPosition;
+    const aiVector3D local_look = gltf ? aiVector3D(0, 0, -1) : c->mLookAt;
+    const aiVector3D local_up = gltf ? aiVector3D(0, 1, 0) : c->mUp;
     Viewpoint vp;
     vp.description = c->mName.C_Str();
-    vp.position = toVec(m * c->mPosition);
-    aiVector3D f = aiMatrix3x3(m) * c->mLookAt, u = aiMatrix3x3(m) * c->mUp;
+    vp.position = toVec(m * local_pos);
+    aiVector3D f = aiMatrix3x3(m) * local_look, u = aiMatrix3x3(m) * local_up;
     orientationFrom({f.x, f.y, f.z}, {u.x, u.y, u.z}, vp);
-    const float half_h = c->mHorizontalFOV;  // assimp: half the horizontal angle
+    const float half_h = gltf ? c->mHorizontalFOV / 2 : c->mHorizontalFOV;
+    // VRML's fieldOfView is the smaller of the two angles.
     vp.field_of_view_rad = c->mAspect > 1.0f ? 2.0f * std::atan(std::tan(half_h) / c->mAspect)
                                              : 2.0f * half_h;
     scene.viewpoints.push_back(vp);

@@ -1,0 +1,25 @@
+# Tests mirror src/: tests/scene for the loader, tests/cli for the command line.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(TEST_DEFS
+  TOURGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TOURGEN_SHARED_DIR="${TOURGEN_SHARED_DIR}")
+
+add_executable(test_scene
+  scene/test_load_vrml.cpp
+  scene/test_load_assimp.cpp
+  scene/test_corpus.cpp
+  scene/test_demo_factory.cpp)
+target_link_libraries(test_scene PRIVATE tourgen_warnings tourgen::scene GTest::gtest_main
+  Coin::Coin assimp::assimp ZLIB::ZLIB)
+target_include_directories(test_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_scene PRIVATE ${TEST_DEFS})
+gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
+
+add_executable(test_cli cli/test_inspect.cpp)
+target_link_libraries(test_cli PRIVATE tourgen_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(test_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_cli PRIVATE ${TEST_DEFS} TOURGEN_EXE="$<TARGET_FILE:tourgen>")
+add_dependencies(test_cli tourgen)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,51 @@
+#pragma once
+// Runs the real tourgen executable and captures its exit status, stdout and stderr.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace tourgen::test {
+
+struct RunResult {
+  bool exited = false;  ///< false when killed by a signal (a crash)
+  int status = -1;      ///< exit status when exited
+  std::string out, err;
+};
+
+inline std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// args: already separate words; each is quoted for the shell.
+inline RunResult runTourgen(const std::vector<std::string>& args) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("tourgen_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  std::filesystem::create_directories(dir);
+  std::string cmd = shellQuote(TOURGEN_EXE);
+  for (const std::string& a : args) cmd += " " + shellQuote(a);
+  cmd += " >" + shellQuote((dir / "out").string()) + " 2>" + shellQuote((dir / "err").string()) + " </dev/null";
+  const int raw = std::system(cmd.c_str());
+  RunResult r;
+  r.exited = raw != -1 && WIFEXITED(raw);
+  r.status = r.exited ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(dir / "out");
+  r.err = slurp(dir / "err");
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+}  // namespace tourgen::test

@@ -1,0 +1,96 @@
+// The tourgen command line: inspect, its JSON, and the reject tests for bad input
+// (each bad file exits 2 with one "FILE[:LINE]: error: …" message and no crash).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_tourgen.h"
+#include "test_paths.h"
+
+namespace tourgen {
+namespace {
+
+using test::runTourgen;
+using test::sourcePath;
+
+std::vector<std::string> badInputs() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(sourcePath("tests/data/bad")))
+    files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  files.push_back(sourcePath("tests/data/bad/this_file_does_not_exist.wrl"));
+  return files;
+}
+
+TEST(CliReject, EveryBadInputExitsTwoWithOneMessageNamingTheFile) {
+  const auto files = badInputs();
+  ASSERT_GE(files.size(), 15u);
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    const auto r = runTourgen({"inspect", f});
+    ASSERT_TRUE(r.exited) << "killed by a signal (crash)";
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    // One line: "FILE: error: …" or "FILE:LINE: error: …"
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind(f + ":", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(": error: "), std::string::npos) << r.err;
+  }
+}
+
+TEST(CliReject, ParseErrorsGiveTheLineWhereTheFormatHasOne) {
+  const auto r = runTourgen({"inspect", sourcePath("tests/data/bad/unknown_node.wrl")});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.rfind(sourcePath("tests/data/bad/unknown_node.wrl") + ":5: error: ", 0), 0u) << r.err;
+}
+
+TEST(CliReject, BadOptionsExitTwo) {
+  EXPECT_EQ(runTourgen({"inspect", sourcePath("tests/data/good/one_box.wrl"), "--up", "x"}).status, 2);
+  EXPECT_EQ(runTourgen({"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "-1"}).status, 2);
+  EXPECT_EQ(runTourgen({"inspect"}).status, 2);
+  EXPECT_EQ(runTourgen({"no-such-command"}).status, 2);
+}
+
+TEST(CliInspect, TextReportHasTheCountsAndBounds) {
+  const auto r = runTourgen({"inspect", sourcePath("tests/data/good/one_box.wrl")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("triangles   12"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("min (9.000, 0.000, -5.000) m  max (11.000, 1.000, -1.000) m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"front\""), std::string::npos);
+  EXPECT_NE(r.out.find("warnings    0"), std::string::npos);
+}
+
+TEST(CliInspect, JsonIsOneObjectWithTheSameFacts) {
+  const auto r = runTourgen({"inspect", "--json", sourcePath("tests/data/good/inline_parent.wrl")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["triangles"], 48);
+  EXPECT_EQ(j["objects"], 2);
+  EXPECT_EQ(j["format"], "VRML97");
+  EXPECT_DOUBLE_EQ(j["bounds_m"]["max"][2].get<double>(), 2.25);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_EQ(j["warnings"][0]["line"], 5);
+}
+
+TEST(CliInspect, UnitsAndUpOptions) {
+  const auto r = runTourgen({"inspect", "--json", "--up", "z", "--units", "0.5",
+                             sourcePath("tests/data/good/one_box.wrl")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["bounds_m"]["max"][0].get<double>(), 5.5);
+  EXPECT_DOUBLE_EQ(j["bounds_m"]["min"][1].get<double>(), -2.5);
+}
+
+TEST(CliInspect, HelpHasExamplesAndVersionPrints) {
+  const auto help = runTourgen({"inspect", "--help"});
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("Examples:"), std::string::npos) << help.out;
+  const auto version = runTourgen({"--version"});
+  EXPECT_EQ(version.status, 0);
+  EXPECT_EQ(version.out.rfind("tourgen ", 0), 0u) << version.out;
+}
+
+}  // namespace
+}  // namespace tourgen

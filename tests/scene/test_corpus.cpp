@@ -1,0 +1,232 @@
+// The loader's acceptance corpus: every model in ../shared/models-external loads, with
+// triangle counts and bounding boxes checked against independent routes:
+//  * VRML97: the triangle counts and boxes published in models-external/README.md
+//    (measured there by the corpus's maintainers), and Coin's SoGetBoundingBoxAction
+//    on the file as Coin reads it: it bounds the exact solids (and lines, points and
+//    animation), so our vertex box must lie inside it. (SoGetPrimitiveCountAction is
+//    no reference: it estimates Cylinder/Cone/Sphere counts at another complexity.)
+//  * assimp formats: assimp with aiProcess_PreTransformVertices (assimp flattens the
+//    node hierarchy itself) instead of our own node walk.
+// Skips with a message when ../shared is absent.
+#include <gtest/gtest.h>
+
+#include <Inventor/SbViewportRegion.h>
+#include <Inventor/SoDB.h>
+#include <Inventor/SoInput.h>
+#include <Inventor/actions/SoGetBoundingBoxAction.h>
+#include <Inventor/nodes/SoSeparator.h>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+struct Reference {
+  std::size_t triangles = 0;
+  Bounds3f bounds;
+};
+
+Reference coinReference(const std::string& path) {
+  SoDB::init();
+  SoInput in;
+  EXPECT_TRUE(in.openFile(path.c_str())) << path;
+  SoSeparator* root = SoDB::readAll(&in);
+  EXPECT_NE(root, nullptr) << path;
+  Reference r;
+  if (!root) return r;
+  root->ref();
+  SoGetBoundingBoxAction bba(SbViewportRegion(640, 480));
+  bba.apply(root);
+  const SbBox3f box = bba.getBoundingBox();
+  r.bounds.min = {box.getMin()[0], box.getMin()[1], box.getMin()[2]};
+  r.bounds.max = {box.getMax()[0], box.getMax()[1], box.getMax()[2]};
+  root->unref();
+  return r;
+}
+
+Reference assimpReference(const std::string& path) {
+  Assimp::Importer imp;
+  const aiScene* s = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices);
+  EXPECT_NE(s, nullptr) << path << ": " << imp.GetErrorString();
+  Reference r;
+  if (!s) return r;
+  for (unsigned m = 0; m < s->mNumMeshes; ++m) {
+    const aiMesh* mesh = s->mMeshes[m];
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      if (mesh->mFaces[f].mNumIndices != 3) continue;
+      ++r.triangles;
+      for (int k = 0; k < 3; ++k) {
+        const aiVector3D& v = mesh->mVertices[mesh->mFaces[f].mIndices[k]];
+        r.bounds.extend({v.x, v.y, v.z});
+      }
+    }
+  }
+  return r;
+}
+
+std::string ext(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e;
+}
+
+/// Triangle counts published in models-external/README.md (Coin or assimp, after instancing).
+const std::map<std::string, std::size_t> kPublishedTriangles = {
+    {"kicad-packages3d/Package_TO_SOT_THT.3dshapes/TO-220-3_Vertical.wrl", 280},
+    {"kicad-packages3d/Package_QFP.3dshapes/LQFP-48_7x7mm_P0.5mm.wrl", 6978},
+    {"kicad-packages3d/Heatsink.3dshapes/Heatsink_Stonecold_HS-132_32x14mm_2xFixation1.5mm.wrl", 1190},
+    {"kicad-packages3d/Heatsink.3dshapes/Heatsink_125x35x50mm_3xFixationM3.wrl", 1648},
+    {"kicad-packages3d/Relay_THT.3dshapes/Relay_SPDT_HsinDa_Y14.wrl", 1237},
+    {"kicad-packages3d/Transformer_THT.3dshapes/Transformer_Breve_TEZ-47x57.wrl", 5596},
+    {"kicad-packages3d/Valve.3dshapes/Valve_Mini_Pentode_Linear.wrl", 2406},
+    {"kicad-packages3d/Converter_ACDC.3dshapes/Converter_ACDC_MeanWell_IRM-02-xx_SMD.wrl", 1978},
+    {"kicad-packages3d/Connector_Dsub.3dshapes/DSUB-9_Female_Vertical_P2.77x2.84mm.wrl", 9680},
+    {"assimp-testmodels/WRL/Wuson.wrl", 3732},
+    {"assimp-testmodels/WRL/MotionCaptureROM.WRL", 2000},
+    {"castle-engine-demo-models/vrml_2/cones.wrl", 1024},
+    {"castle-engine-demo-models/prototypes/proto_nested.wrl", 360},
+    {"castle-engine-demo-models/prototypes/proto_nodes.wrl", 3693},
+    {"castle-engine-demo-models/prototypes/proto_other.wrl", 2352},
+    {"aws-robomaker-small-warehouse/assembled/no_roof_small_warehouse.wrl", 13575},
+    {"nist-ariac2024-workcell/assembled/ariac_workcell.wrl", 16060},
+    {"osrf-gazebo_models-willowgarage/assembled/willowgarage_office.wrl", 13839},
+    {"assimp-testmodels/IFC/AC14-FZK-Haus.ifc", 35906},
+    {"assimp-testmodels/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb", 121496},
+    {"assimp-testmodels/glTF2/draco/2CylinderEngine.gltf", 110336},
+    {"assimp-testmodels/Collada/teapot_instancenodes.DAE", 2048},
+};
+
+/// Boxes published in models-external/README.md, in file units (rounded there to 1–2 decimals).
+const std::map<std::string, Bounds3f> kPublishedBounds = {
+    {"kicad-packages3d/Package_TO_SOT_THT.3dshapes/TO-220-3_Vertical.wrl", {{-1.02f, -0.51f, -3.84f}, {3.02f, 1.24f, 7.39f}}},
+    {"kicad-packages3d/Package_QFP.3dshapes/LQFP-48_7x7mm_P0.5mm.wrl", {{-1.772f, -1.772f, 0}, {1.772f, 1.772f, 0.591f}}},
+    {"kicad-packages3d/Heatsink.3dshapes/Heatsink_Stonecold_HS-132_32x14mm_2xFixation1.5mm.wrl", {{-6.30f, -3.54f, -1.10f}, {6.30f, 1.97f, 10.08f}}},
+    {"kicad-packages3d/Heatsink.3dshapes/Heatsink_125x35x50mm_3xFixationM3.wrl", {{-24.61f, -1.0f, 0}, {24.51f, 12.77f, 13.78f}}},
+    {"kicad-packages3d/Relay_THT.3dshapes/Relay_SPDT_HsinDa_Y14.wrl", {{-0.42f, -2.50f, -1.38f}, {4.42f, 0.50f, 4.06f}}},
+    {"kicad-packages3d/Transformer_THT.3dshapes/Transformer_Breve_TEZ-47x57.wrl", {{-5.32f, -3.35f, -1.97f}, {17.13f, 15.16f, 15.39f}}},
+    {"kicad-packages3d/Valve.3dshapes/Valve_Mini_Pentode_Linear.wrl", {{-0.10f, -1.18f, -1.14f}, {4.09f, 1.18f, 16.42f}}},
+    {"kicad-packages3d/Converter_ACDC.3dshapes/Converter_ACDC_MeanWell_IRM-02-xx_SMD.wrl", {{-5.20f, -6.63f, 0}, {5.20f, 6.63f, 6.34f}}},
+    {"kicad-packages3d/Connector_Dsub.3dshapes/DSUB-9_Female_Vertical_P2.77x2.84mm.wrl", {{-8.24f, -3.02f, -1.54f}, {3.88f, 1.90f, 4.25f}}},
+    {"assimp-testmodels/WRL/Wuson.wrl", {{-0.46f, -1.62f, -1.52f}, {0.46f, 1.62f, 0.0006f}}},
+    {"assimp-testmodels/WRL/MotionCaptureROM.WRL", {{-31.6f, 0.90f, -26.8f}, {32.5f, 68.5f, -12.5f}}},
+    {"castle-engine-demo-models/vrml_2/cones.wrl", {{-1, -1, -1}, {16.4f, 1.38f, 1}}},
+    {"castle-engine-demo-models/prototypes/proto_nested.wrl", {{-1.1f, -1, -6.1f}, {11.1f, 1.1f, 1.1f}}},
+    {"castle-engine-demo-models/prototypes/proto_nodes.wrl", {{4.0f, -1, -1}, {32.8f, 2.76f, 0.98f}}},
+    {"castle-engine-demo-models/prototypes/proto_other.wrl", {{-0.99f, -1, -1}, {16.0f, 1, 1}}},
+};
+
+bool isModel(const std::string& e) {
+  return e == ".wrl" || e == ".wrz" || e == ".dae" || e == ".stl" || e == ".glb" || e == ".gltf" ||
+         e == ".ifc" || e == ".obj" || e == ".x3d" || e == ".x3dv" || e == ".fbx" || e == ".ply";
+}
+
+TEST(Corpus, EveryModelLoadsWithIndependentlyCheckedCountsAndBounds) {
+  TOURGEN_REQUIRE_SHARED();
+  const fs::path root = test::sharedModelsDir();
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(root))
+    if (entry.is_regular_file() && isModel(ext(entry.path()))) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 60u) << "the corpus looks incomplete";
+
+  std::size_t published_seen = 0, checked = 0;
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.string());
+    const std::string e = ext(file);
+    const std::string rel = fs::relative(file, root).generic_string();
+    Diagnostics diag;
+    if (e == ".x3d" || e == ".x3dv") {  // refused with one message until the X3D front end lands
+      EXPECT_FALSE(loadScene(file.string(), {}, diag));
+      ASSERT_EQ(diag.errorCount(), 1);
+      EXPECT_NE(diag.firstError()->message.find("not supported yet"), std::string::npos);
+      continue;
+    }
+    LoadOptions options;
+    if (e == ".stl") options.up = UpAxis::Y;  // compare in the file's own frame
+    auto scene = loadScene(file.string(), options, diag);
+    ASSERT_TRUE(scene) << formatDiagnostic(*diag.firstError());
+    const bool coin = e == ".wrl" || e == ".wrz";
+    const Bounds3f ours = scene->bounds();
+    auto published = kPublishedTriangles.find(rel);
+    if (published != kPublishedTriangles.end()) {
+      EXPECT_EQ(scene->triangleCount(), published->second) << "README.md count";
+      ++published_seen;
+    }
+    if (coin) {
+      EXPECT_NE(published, kPublishedTriangles.end()) << "a VRML file without a published count";
+      const Reference ref = coinReference(file.string());
+      const float eps = 1e-4f * std::max({ref.bounds.size().x, ref.bounds.size().y, ref.bounds.size().z});
+      EXPECT_GE(ours.min.x, ref.bounds.min.x - eps);
+      EXPECT_GE(ours.min.y, ref.bounds.min.y - eps);
+      EXPECT_GE(ours.min.z, ref.bounds.min.z - eps);
+      EXPECT_LE(ours.max.x, ref.bounds.max.x + eps);
+      EXPECT_LE(ours.max.y, ref.bounds.max.y + eps);
+      EXPECT_LE(ours.max.z, ref.bounds.max.z + eps);
+      auto box = kPublishedBounds.find(rel);
+      if (box != kPublishedBounds.end()) {
+        const float tol = 0.06f;  // the README rounds to one or two decimals
+        EXPECT_NEAR(ours.min.x, box->second.min.x, tol);
+        EXPECT_NEAR(ours.min.y, box->second.min.y, tol);
+        EXPECT_NEAR(ours.min.z, box->second.min.z, tol);
+        EXPECT_NEAR(ours.max.x, box->second.max.x, tol);
+        EXPECT_NEAR(ours.max.y, box->second.max.y, tol);
+        EXPECT_NEAR(ours.max.z, box->second.max.z, tol);
+      }
+    } else {
+      const Reference ref = assimpReference(file.string());
+      EXPECT_EQ(scene->triangleCount(), ref.triangles);
+      const Vec3f size = ref.bounds.size();
+      const float tol = 1e-5f * std::max({size.x, size.y, size.z}) + 1e-6f;
+      EXPECT_NEAR(ours.min.x, ref.bounds.min.x, tol);
+      EXPECT_NEAR(ours.min.y, ref.bounds.min.y, tol);
+      EXPECT_NEAR(ours.min.z, ref.bounds.min.z, tol);
+      EXPECT_NEAR(ours.max.x, ref.bounds.max.x, tol);
+      EXPECT_NEAR(ours.max.y, ref.bounds.max.y, tol);
+      EXPECT_NEAR(ours.max.z, ref.bounds.max.z, tol);
+    }
+    ++checked;
+  }
+  EXPECT_EQ(published_seen, kPublishedTriangles.size()) << "a published model was not found";
+  EXPECT_GE(checked, 50u);
+}
+
+TEST(Corpus, AssembledScenesAreInMetresYUp) {
+  TOURGEN_REQUIRE_SHARED();
+  // The warehouse from models-external/README.md: x -6.99..7.01, y(Z-up) -10.45..10.47,
+  // z(up) -0.09..10.02 -> in our Y-up world: x, up = z, depth = -y.
+  Diagnostics diag;
+  auto s = loadScene(test::sharedModelsDir() + "/aws-robomaker-small-warehouse/assembled/no_roof_small_warehouse.wrl",
+                     {}, diag);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(diag.warningCount(), 0);
+  const Bounds3f b = s->bounds();
+  EXPECT_NEAR(b.min.x, -6.99f, 0.01f);
+  EXPECT_NEAR(b.max.x, 7.01f, 0.01f);
+  EXPECT_NEAR(b.min.y, -0.09f, 0.01f);
+  EXPECT_NEAR(b.max.y, 10.02f, 0.01f);
+  EXPECT_NEAR(b.min.z, -10.47f, 0.01f);
+  EXPECT_NEAR(b.max.z, 10.45f, 0.01f);
+  std::size_t textured = 0;
+  for (const Material& m : s->materials)
+    if (!m.texture_file.empty()) {
+      ++textured;
+      EXPECT_TRUE(fs::is_regular_file(m.texture_file)) << m.texture_file;
+    }
+  EXPECT_GT(textured, 0u);
+  EXPECT_TRUE(s->has_background);
+  EXPECT_EQ(s->viewpoints.size(), 1u);
+}
+
+}  // namespace
+}  // namespace tourgen

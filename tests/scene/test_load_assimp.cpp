@@ -1,0 +1,88 @@
+// Formats through assimp: OBJ+MTL, STL (Z-up), glTF node transforms and cameras.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+using test::sourcePath;
+
+void expectVec(const Vec3f& v, float x, float y, float z, float tol = 1e-5f) {
+  EXPECT_NEAR(v.x, x, tol);
+  EXPECT_NEAR(v.y, y, tol);
+  EXPECT_NEAR(v.z, z, tol);
+}
+
+TEST(LoadAssimp, ObjWithMtlIsTriangulatedWithItsMaterialAndOutwardNormals) {
+  Diagnostics diag;
+  auto s = loadScene(sourcePath("tests/data/good/box.obj"), {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(s->format, "Wavefront OBJ");
+  EXPECT_EQ(s->triangleCount(), 12u);  // six quads
+  expectVec(s->bounds().min, 0, 0, 0);
+  expectVec(s->bounds().max, 1, 1, 1);
+  ASSERT_EQ(s->materials.size(), 1u);
+  expectVec(s->materials[0].diffuse, 0.25f, 0.5f, 0.75f);
+  ASSERT_EQ(s->objects.size(), 1u);
+  EXPECT_NE(s->objects[0].name.find("Cube"), std::string::npos) << s->objects[0].name;
+  for (std::size_t t = 0; t < s->triangleCount(); ++t) {
+    const float* p = &s->positions[9 * t];
+    const float* n = &s->normals[9 * t];
+    const float c[3] = {(p[0] + p[3] + p[6]) / 3 - 0.5f, (p[1] + p[4] + p[7]) / 3 - 0.5f,
+                        (p[2] + p[5] + p[8]) / 3 - 0.5f};
+    EXPECT_GT(c[0] * n[0] + c[1] * n[1] + c[2] * n[2], 0) << "triangle " << t;
+  }
+}
+
+TEST(LoadAssimp, StlIsZUpUnlessToldOtherwise) {
+  Diagnostics diag;
+  auto zup = loadScene(sourcePath("tests/data/good/tall_zup.stl"), {}, diag);
+  ASSERT_TRUE(zup);
+  EXPECT_NEAR(zup->bounds().max.y, 3.0f, 1e-6);  // the file's z = 3 is up
+  LoadOptions y;
+  y.up = UpAxis::Y;
+  auto yup = loadScene(sourcePath("tests/data/good/tall_zup.stl"), y, diag);
+  ASSERT_TRUE(yup);
+  EXPECT_NEAR(yup->bounds().max.y, 0.0f, 1e-6);
+  EXPECT_NEAR(yup->bounds().max.z, 3.0f, 1e-6);
+}
+
+TEST(LoadAssimp, GltfNodeTransformsInstancesAndCamera) {
+  Diagnostics diag;
+  auto s = loadScene(sourcePath("tests/data/good/two_triangles.gltf"), {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  ASSERT_EQ(s->triangleCount(), 2u);  // one mesh placed by two nodes
+  ASSERT_EQ(s->objects.size(), 2u);
+  EXPECT_EQ(s->objects[0].name, "TriA");
+  EXPECT_EQ(s->objects[1].name, "TriB");
+  // TriA: (0,0,0) (1,0,0) (0,2,0) moved to z = -10; TriB: scaled by 2, moved to x = 5.
+  const float* a = &s->positions[0];
+  const float* b = &s->positions[9];
+  EXPECT_FLOAT_EQ(a[8], -10.0f);
+  EXPECT_FLOAT_EQ(a[7], 2.0f);
+  EXPECT_FLOAT_EQ(b[3], 7.0f);
+  EXPECT_FLOAT_EQ(b[7], 4.0f);
+  ASSERT_EQ(s->materials.size(), 1u);  // assimp's unused default material is not counted
+  expectVec(s->materials[0].diffuse, 0.1f, 0.2f, 0.3f);
+  ASSERT_EQ(s->viewpoints.size(), 1u);
+  expectVec(s->viewpoints[0].position, 0, 1, 5);
+  EXPECT_NEAR(s->viewpoints[0].angle_rad, 0.0f, 1e-6);  // looks down -Z
+  EXPECT_NEAR(s->viewpoints[0].field_of_view_rad, 0.8f, 1e-5);  // yfov, aspect 1
+}
+
+TEST(LoadAssimp, X3dIsRefusedUntilItsFrontEndLands) {
+  // Not through assimp: its X3D importer drops USE instances and aborts on Inline.
+  const std::string path = test::sourcePath("tests/data/good/hello.x3d");
+  Diagnostics diag;
+  EXPECT_FALSE(loadScene(path, {}, diag));
+  ASSERT_EQ(diag.errorCount(), 1);
+  EXPECT_NE(diag.firstError()->message.find("not supported yet"), std::string::npos);
+  EXPECT_EQ(diag.firstError()->file, path);
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -1,0 +1,250 @@
+// VRML97 through Coin3D: exact values of hand-made fixtures in tests/data/good.
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+using test::sourcePath;
+
+std::optional<Scene> load(const std::string& relative, Diagnostics& diag, LoadOptions o = {}) {
+  return loadScene(sourcePath(relative), o, diag);
+}
+
+void expectVec(const Vec3f& v, float x, float y, float z, float tol = 1e-5f) {
+  EXPECT_NEAR(v.x, x, tol);
+  EXPECT_NEAR(v.y, y, tol);
+  EXPECT_NEAR(v.z, z, tol);
+}
+
+/// The direction a VRML orientation (axis, angle) turns the default view (-Z) into.
+Vec3f forwardOf(const Viewpoint& vp) {
+  // Rodrigues' rotation of v = (0, 0, -1) about the unit axis k by angle a.
+  const float kx = vp.axis.x, ky = vp.axis.y, kz = vp.axis.z, a = vp.angle_rad;
+  const float c = std::cos(a), s = std::sin(a);
+  const float v[3] = {0, 0, -1};
+  const float kxv[3] = {ky * v[2] - kz * v[1], kz * v[0] - kx * v[2], kx * v[1] - ky * v[0]};
+  const float kdv = kx * v[0] + ky * v[1] + kz * v[2];
+  const float k[3] = {kx, ky, kz};
+  float r[3];
+  for (int i = 0; i < 3; ++i) r[i] = v[i] * c + kxv[i] * s + k[i] * kdv * (1 - c);
+  return {r[0], r[1], r[2]};
+}
+
+TEST(LoadVrml, OneBoxHasExactGeometryMaterialLightsAndViewpoint) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/one_box.wrl", diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(diag.warningCount(), 0);
+  EXPECT_EQ(s->format, "VRML97");
+  ASSERT_EQ(s->triangleCount(), 12u);
+  const Bounds3f b = s->bounds();
+  expectVec(b.min, 9, 0, -5);
+  expectVec(b.max, 11, 1, -1);
+  ASSERT_EQ(s->objects.size(), 1u);
+  EXPECT_EQ(s->objects[0].name, "Crate");
+  ASSERT_EQ(s->materials.size(), 1u);
+  const Material& m = s->materials[0];
+  expectVec(m.diffuse, 0.9f, 0.5f, 0.1f);
+  expectVec(m.specular, 0.3f, 0.3f, 0.3f);
+  EXPECT_NEAR(m.shininess, 0.5f, 1e-6);
+  EXPECT_NEAR(m.transparency, 0.25f, 1e-6);
+  EXPECT_TRUE(s->has_background);
+  expectVec(s->background_color, 0.2f, 0.3f, 0.4f);
+  ASSERT_EQ(s->lights.size(), 2u);
+  EXPECT_EQ(s->lights[0].type, Light::Type::Directional);
+  expectVec(s->lights[0].direction, 0, -1, 0);
+  EXPECT_NEAR(s->lights[0].intensity, 0.8f, 1e-6);
+  EXPECT_EQ(s->lights[1].type, Light::Type::Point);
+  expectVec(s->lights[1].position, 1, 2, 3);
+  ASSERT_EQ(s->viewpoints.size(), 1u);
+  EXPECT_EQ(s->viewpoints[0].description, "front");
+  expectVec(s->viewpoints[0].position, 10, 2, 5);
+  EXPECT_NEAR(s->viewpoints[0].field_of_view_rad, 0.6f, 1e-6);
+
+  // Every stored normal is the unit outward normal of its (counter-clockwise) face.
+  const Vec3f centre{10, 0.5f, -3};
+  for (std::size_t t = 0; t < s->triangleCount(); ++t) {
+    const float* p = &s->positions[9 * t];
+    const float* n = &s->normals[9 * t];
+    const float e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]};
+    const float e2[3] = {p[6] - p[0], p[7] - p[1], p[8] - p[2]};
+    const float fn[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    const float out[3] = {p[0] - centre.x, p[1] - centre.y, p[2] - centre.z};
+    EXPECT_GT(fn[0] * n[0] + fn[1] * n[1] + fn[2] * n[2], 0) << "triangle " << t;
+    EXPECT_GT(out[0] * n[0] + out[1] * n[1] + out[2] * n[2], 0) << "triangle " << t;
+    EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0f, 1e-5);
+  }
+}
+
+TEST(LoadVrml, ViewpointOrientationComposesTheParentRotation) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/rotated_viewpoint.wrl", diag);
+  ASSERT_TRUE(s);
+  ASSERT_EQ(s->viewpoints.size(), 1u);
+  // +90 deg about +Y takes (5, 0, 0) to (0, 0, -5) and the view direction -Z to -X.
+  expectVec(s->viewpoints[0].position, 0, 0, -5, 1e-5f);
+  expectVec(forwardOf(s->viewpoints[0]), -1, 0, 0, 1e-5f);
+}
+
+TEST(LoadVrml, InlinesResolveRelativeToTheIncludingFile) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/inline_parent.wrl", diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  // Two placements of parts/machine.wrl (a 1 m box) which inlines parts/cabinet.wrl.
+  EXPECT_EQ(s->triangleCount(), 4u * 12u);
+  const Bounds3f b = s->bounds();
+  expectVec(b.min, -5.5f, -1, -0.5f);
+  expectVec(b.max, 5.5f, 1, 2.25f);
+  ASSERT_EQ(s->objects.size(), 2u);
+  EXPECT_EQ(s->objects[0].name, "MachineA");
+  EXPECT_EQ(s->objects[1].name, "MachineB");  // found through its second URL
+  // The missing Inline is one warning that names it and its line.
+  ASSERT_EQ(diag.warningCount(), 1);
+  const Diagnostic w = diag.warnings()[0];
+  EXPECT_EQ(w.line, 5);
+  EXPECT_NE(w.message.find("parts/missing_part.wrl"), std::string::npos) << w.message;
+}
+
+TEST(LoadVrml, AnInlineThatIncludesItselfIsAnError) {
+  Diagnostics diag;
+  auto s = load("tests/data/bad/self_inline.wrl", diag);
+  ASSERT_FALSE(s);
+  ASSERT_EQ(diag.errorCount(), 1);
+  EXPECT_EQ(diag.firstError()->line, 3);
+  EXPECT_NE(diag.firstError()->message.find("includes itself"), std::string::npos);
+}
+
+TEST(LoadVrml, ExternProtoFromALocalFile) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/externproto_user.wrl", diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(diag.warningCount(), 0);
+  ASSERT_EQ(s->objects.size(), 2u);
+  EXPECT_EQ(s->objects[0].name, "Press_1");
+  EXPECT_EQ(s->objects[1].name, "Press_2");
+  EXPECT_EQ(s->triangleCount() % 2, 0u);  // two instances of one PROTO
+  // Press_2's frame is 1 x 3 x 1 at x = 4: its box spans x in [3.5, 4.5].
+  const Bounds3f b = s->bounds();
+  EXPECT_NEAR(b.max.x, 4.5f, 1e-5);
+  EXPECT_NEAR(b.min.y, 0.0f, 1e-5);
+  bool red = false;
+  for (const Material& m : s->materials)
+    red |= std::fabs(m.diffuse.x - 0.8f) < 1e-6 && std::fabs(m.diffuse.y - 0.1f) < 1e-6;
+  EXPECT_TRUE(red) << "the IS-mapped colour of Press_1 is missing";
+}
+
+TEST(LoadVrml, GzipCompressedFileGivesTheSameScene) {
+  const auto dir = std::filesystem::temp_directory_path() / "tourgen_test_gzip";
+  std::filesystem::create_directories(dir);
+  const std::string wrz = (dir / "one_box.wrz").string();
+  std::ifstream in(sourcePath("tests/data/good/one_box.wrl"), std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  gzFile gz = gzopen(wrz.c_str(), "wb9");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, text.data(), static_cast<unsigned>(text.size())), static_cast<int>(text.size()));
+  gzclose(gz);
+  {  // it really is compressed
+    std::ifstream f(wrz, std::ios::binary);
+    unsigned char magic[2] = {0, 0};
+    f.read(reinterpret_cast<char*>(magic), 2);
+    EXPECT_EQ(magic[0], 0x1f);
+    EXPECT_EQ(magic[1], 0x8b);
+  }
+  Diagnostics d1, d2;
+  auto plain = load("tests/data/good/one_box.wrl", d1);
+  auto packed = loadScene(wrz, {}, d2);
+  ASSERT_TRUE(plain && packed);
+  EXPECT_EQ(plain->positions, packed->positions);
+  EXPECT_EQ(plain->normals, packed->normals);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadVrml, UseInstancesAreSeparateObjectsOfOneName) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/use_instances.wrl", diag);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->triangleCount(), 36u);
+  ASSERT_EQ(s->objects.size(), 3u);
+  for (const SceneObject& o : s->objects) EXPECT_EQ(o.name, "Rack");
+  for (std::size_t t = 0; t < 36; ++t) EXPECT_EQ(s->object_ids[t], t / 12);
+  EXPECT_NEAR(s->bounds().max.x, 6.5f, 1e-5);
+}
+
+TEST(LoadVrml, UpAxisZAndUnitsAreApplied) {
+  Diagnostics diag;
+  LoadOptions o;
+  o.up = UpAxis::Z;
+  o.metres_per_unit = 0.5;
+  auto s = load("tests/data/good/one_box.wrl", diag, o);
+  ASSERT_TRUE(s);
+  // (x, y, z) of a Z-up file becomes (x, z, -y), then times 0.5.
+  const Bounds3f b = s->bounds();
+  expectVec(b.min, 4.5f, -2.5f, -0.5f);
+  expectVec(b.max, 5.5f, -0.5f, 0.0f);
+  expectVec(s->viewpoints[0].position, 5, 2.5f, -1);
+  expectVec(s->lights[0].direction, 0, 0, 1);  // was -Y (down in a Z-up file: sideways)
+  // The default view direction -Z becomes -Y: the viewpoint now looks down.
+  expectVec(forwardOf(s->viewpoints[0]), 0, -1, 0, 1e-5f);
+}
+
+TEST(LoadVrml, LinesAndPointsAreCountedAndReported) {
+  const auto dir = std::filesystem::temp_directory_path() / "tourgen_test_lines";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "mixed.wrl").string();
+  std::ofstream(path) << "#VRML V2.0 utf8\n"
+                         "Shape { geometry Box { } }\n"
+                         "Shape { geometry IndexedLineSet { coord Coordinate { point [0 0 0, 1 0 0, 1 1 0] }"
+                         " coordIndex [0 1 2 -1] } }\n"
+                         "Shape { geometry PointSet { coord Coordinate { point [0 0 0, 1 0 0, 2 0 0] } } }\n";
+  Diagnostics diag;
+  auto s = loadScene(path, {}, diag);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->triangleCount(), 12u);
+  ASSERT_EQ(diag.warningCount(), 2);
+  EXPECT_NE(diag.warnings()[0].message.find("skipped 2 line segments"), std::string::npos)
+      << diag.warnings()[0].message;
+  EXPECT_NE(diag.warnings()[1].message.find("skipped 3 points"), std::string::npos)
+      << diag.warnings()[1].message;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadVrml, ParseErrorsCarryTheLine) {
+  struct Case {
+    const char* file;
+    int line;
+    const char* words;
+  } cases[] = {
+      {"tests/data/bad/unknown_node.wrl", 5, "Frobnicator"},
+      {"tests/data/bad/undefined_use.wrl", 5, "Pallet"},
+      {"tests/data/bad/bad_field_value.wrl", 3, "size"},
+      {"tests/data/bad/wrong_header.wrl", 1, "#VRML V2.0 utf8"},
+      {"tests/data/bad/nan_coordinates.wrl", 4, "point"},
+  };
+  for (const Case& c : cases) {
+    Diagnostics diag;
+    EXPECT_FALSE(load(c.file, diag)) << c.file;
+    ASSERT_EQ(diag.errorCount(), 1) << c.file;
+    EXPECT_EQ(diag.firstError()->line, c.line) << c.file;
+    EXPECT_NE(diag.firstError()->message.find(c.words), std::string::npos)
+        << c.file << ": " << diag.firstError()->message;
+  }
+}
+
+TEST(LoadVrml, HugeCoordinatesAreRejectedNamingTheObject) {
+  Diagnostics diag;
+  EXPECT_FALSE(load("tests/data/bad/huge_coordinates.wrl", diag));
+  ASSERT_EQ(diag.errorCount(), 1);
+  EXPECT_NE(diag.firstError()->message.find("FarAway"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tourgen
