@@ -124,6 +124,14 @@ struct Walk {
   uint64_t skipped_points = 0, skipped_lines = 0;
 };
 
+/// Faces placed by `node` and its subtree (meshes count once per node that places them).
+std::size_t placedTriangles(const aiScene* ai, const aiNode* node) {
+  std::size_t n = 0;
+  for (unsigned k = 0; k < node->mNumMeshes; ++k) n += ai->mMeshes[node->mMeshes[k]]->mNumFaces;
+  for (unsigned c = 0; c < node->mNumChildren; ++c) n += placedTriangles(ai, node->mChildren[c]);
+  return n;
+}
+
 void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnamed) {
   const aiMatrix4x4 m = parent * node->mTransformation;
   if (node->mNumMeshes > 0) {
@@ -213,6 +221,7 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     w.textured.push_back(!w.materials[i].texture_file.empty());
   }
   w.material_of.assign(ai->mNumMaterials, kNoMaterial);
+  builder.reserve(placedTriangles(ai, ai->mRootNode));
   int unnamed = 0;
   walkNode(w, ai->mRootNode, aiMatrix4x4(), unnamed);
 

@@ -24,10 +24,13 @@
 #include <Inventor/VRMLnodes/SoVRMLText.h>
 #include <Inventor/VRMLnodes/SoVRMLViewpoint.h>
 #include <Inventor/actions/SoCallbackAction.h>
-#include <Inventor/actions/SoSearchAction.h>
+#include <Inventor/actions/SoGetPrimitiveCountAction.h>
+#include <Inventor/fields/SoMFNode.h>
+#include <Inventor/fields/SoSFNode.h>
+#include <Inventor/lists/SoFieldList.h>
+#include <Inventor/misc/SoChildList.h>
 #include <Inventor/errors/SoDebugError.h>
 #include <Inventor/errors/SoReadError.h>
-#include <Inventor/lists/SoPathList.h>
 #include <Inventor/misc/SoProtoInstance.h>
 #include <Inventor/nodes/SoSeparator.h>
 #include <Inventor/nodes/SoShape.h>
@@ -193,22 +196,43 @@ bool headerOk(const std::string& bytes, std::string& first_line) {
 
 SoSeparator* readOne(const std::string& path, ReadContext& ctx);
 
+/// Every node of `type` reachable from `node` through children and SFNode/MFNode fields,
+/// each once. (SoSearchAction's paths would need the SoPath -> SoFullPath downcast to
+/// reach nodes in fields such as Appearance.texture, which is undefined behaviour.)
+void collectNodes(SoNode* node, const SoType& type, std::set<SoNode*>& visited,
+                  std::vector<SoNode*>& out) {
+  if (!node || !visited.insert(node).second) return;
+  if (node->isOfType(type)) out.push_back(node);
+  if (SoChildList* children = node->getChildren())
+    for (int i = 0; i < children->getLength(); ++i) collectNodes((*children)[i], type, visited, out);
+  SoFieldList fields;
+  node->getFields(fields);
+  for (int i = 0; i < fields.getLength(); ++i) {
+    SoField* f = fields[i];
+    if (f->isOfType(SoSFNode::getClassTypeId())) {
+      collectNodes(static_cast<SoSFNode*>(f)->getValue(), type, visited, out);
+    } else if (f->isOfType(SoMFNode::getClassTypeId())) {
+      auto* mf = static_cast<SoMFNode*>(f);
+      for (int k = 0; k < mf->getNum(); ++k) collectNodes((*mf)[k], type, visited, out);
+    }
+  }
+}
+
+std::vector<SoNode*> nodesOfType(SoNode* root, const SoType& type) {
+  std::set<SoNode*> visited;
+  std::vector<SoNode*> out;
+  collectNodes(root, type, visited, out);
+  return out;
+}
+
 /// Makes every ImageTexture URL of this file absolute (relative to the file), so that
 /// textures of inlined files resolve however deep the Inline; warns about missing images.
 void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::string& bytes,
                         Diagnostics& diag) {
-  SoSearchAction sa;
-  sa.setType(SoVRMLImageTexture::getClassTypeId());
-  sa.setInterest(SoSearchAction::ALL);
-  sa.setSearchingAll(TRUE);
-  sa.apply(root);
-  std::set<SoNode*> seen;
   const fs::path dir = fs::path(path).parent_path();
-  SoPathList& paths = sa.getPaths();
-  for (int i = 0; i < paths.getLength(); ++i) {
-    // SoPath::getTail() is the last *public* node; the texture hides in an SFNode field.
-    auto* tex = static_cast<SoVRMLImageTexture*>(static_cast<SoFullPath*>(paths[i])->getTail());
-    if (!seen.insert(tex).second || tex->url.getNum() == 0) continue;
+  for (SoNode* node : nodesOfType(root, SoVRMLImageTexture::getClassTypeId())) {
+    auto* tex = static_cast<SoVRMLImageTexture*>(node);
+    if (tex->url.getNum() == 0) continue;
     std::string found;
     for (int u = 0; u < tex->url.getNum() && found.empty(); ++u) {
       std::string local = localPathOfUrl(tex->url[u].getString(), dir);
@@ -226,19 +250,10 @@ void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::s
 
 bool resolveInlines(SoSeparator* root, const std::string& path, const std::string& bytes,
                     ReadContext& ctx) {
-  SoSearchAction sa;
-  sa.setType(SoVRMLInline::getClassTypeId());
-  sa.setInterest(SoSearchAction::ALL);
-  sa.setSearchingAll(TRUE);
-  sa.apply(root);
-  std::set<SoNode*> seen;
   const fs::path dir = fs::path(path).parent_path();
-  SoPathList& paths = sa.getPaths();
   std::vector<SoVRMLInline*> inlines;
-  for (int i = 0; i < paths.getLength(); ++i) {
-    SoNode* n = static_cast<SoFullPath*>(paths[i])->getTail();
-    if (seen.insert(n).second) inlines.push_back(static_cast<SoVRMLInline*>(n));
-  }
+  for (SoNode* n : nodesOfType(root, SoVRMLInline::getClassTypeId()))
+    inlines.push_back(static_cast<SoVRMLInline*>(n));
   for (SoVRMLInline* inl : inlines) {
     if (inl->url.getNum() == 0) continue;
     std::string found, tried;
@@ -605,6 +620,12 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   w.builder = &builder;
 
   MessageScope scope;
+  {  // Reserve the flat arrays once: Coin's count is exact for face sets and close for
+     // primitives, and saves the vectors' doubling (about 1.6x the memory at 1M triangles).
+    SoGetPrimitiveCountAction count;
+    count.apply(root);
+    builder.reserve(static_cast<std::size_t>(count.getTriangleCount()) * 21 / 20 + 16);
+  }
   SoCallbackAction ca;
   ca.addPreCallback(SoShape::getClassTypeId(), onShape, &w);
   ca.addTriangleCallback(SoShape::getClassTypeId(), onTriangle, &w);

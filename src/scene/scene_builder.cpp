@@ -17,6 +17,13 @@ Bounds3f Scene::bounds() const {
   return b;
 }
 
+void SceneBuilder::reserve(std::size_t triangles) {
+  scene_.positions.reserve(9 * triangles);
+  scene_.normals.reserve(9 * triangles);
+  scene_.object_ids.reserve(triangles);
+  scene_.material_ids.reserve(triangles);
+}
+
 uint32_t SceneBuilder::addObject(const std::string& name) {
   scene_.objects.push_back({name});
   return static_cast<uint32_t>(scene_.objects.size() - 1);

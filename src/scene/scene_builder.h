@@ -12,6 +12,8 @@ class SceneBuilder {
  public:
   explicit SceneBuilder(Scene& scene) : scene_(scene) {}
 
+  /// Reserves room for about `triangles` triangles (a hint; more may follow).
+  void reserve(std::size_t triangles);
   uint32_t addObject(const std::string& name);
   /// Returns the index of an equal material, adding it when new.
   uint32_t addMaterial(const Material& m);

@@ -1,0 +1,4 @@
+# Benchmarks: separate executables, fixed seeds, print their parameters (make bench).
+find_package(benchmark REQUIRED)
+add_executable(bench_load bench_load.cpp)
+target_link_libraries(bench_load PRIVATE tourgen_warnings tourgen::scene benchmark::benchmark)
