@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 TOURGEN    := $(BUILD)/src/cli/tourgen
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: demo test sanitize bench deps build clean
+.PHONY: demo test sanitize bench fuzz deps build clean
 
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
@@ -25,6 +25,15 @@ sanitize: deps
 # Benchmarks (not part of `make test`); see README "Performance".
 bench: build
 	@$(BUILD)/bench/bench_load
+
+# Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@CC=clang CXX=clang++ tools/build.sh build/fuzz RelWithDebInfo -DTOURGEN_FUZZ=ON \
+	  -DTOURGEN_BUILD_TESTS=OFF -DTOURGEN_BUILD_BENCH=OFF
+	@mkdir -p build/fuzz/corpus && cp tests/data/good/*.wrl tests/data/bad/*.wrl build/fuzz/corpus/ 2>/dev/null || true
+	@ASAN_OPTIONS=detect_leaks=0 build/fuzz/tools/fuzz/fuzz_load_vrml -max_total_time=$(FUZZ_SECONDS) \
+	  -max_len=4096 -artifact_prefix=build/fuzz/ build/fuzz/corpus
 
 deps:
 	@tools/deps/install-debian.sh

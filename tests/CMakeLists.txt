@@ -23,3 +23,11 @@ target_include_directories(test_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_cli PRIVATE ${TEST_DEFS} TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60)
+
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME DemoFactory.GeneratorReproducesTheModel
+           COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/factory_regenerated.wrl
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_factory_generator.cmake)
+endif()

@@ -2,6 +2,16 @@
 
 namespace tourgen {
 
+std::string quoteUserText(const std::string& text, std::size_t max_chars) {
+  std::string out = "\"";
+  for (std::size_t i = 0; i < text.size() && i < max_chars; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    out += c < 0x20 || c == 0x7f ? '?' : static_cast<char>(c);
+  }
+  if (text.size() > max_chars) out += "...";
+  return out + "\"";
+}
+
 std::string formatDiagnostic(const Diagnostic& d) {
   std::string out;
   if (!d.file.empty()) {
@@ -10,7 +20,8 @@ std::string formatDiagnostic(const Diagnostic& d) {
     out += ": ";
   }
   out += d.severity == Severity::Error ? "error: " : "warning: ";
-  out += d.message;
+  // One message, one line: no control characters from the data get through.
+  for (char c : d.message) out += static_cast<unsigned char>(c) < 0x20 ? ' ' : c;
   return out;
 }
 

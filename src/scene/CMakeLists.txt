@@ -4,7 +4,8 @@ add_library(tourgen_scene
   load.cpp
   load_vrml.cpp
   load_assimp.cpp
-  scene_builder.cpp)
+  scene_builder.cpp
+  vrml_validate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)
 target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_scene

@@ -31,6 +31,7 @@
 #include <Inventor/misc/SoChildList.h>
 #include <Inventor/errors/SoDebugError.h>
 #include <Inventor/errors/SoReadError.h>
+#include <Inventor/misc/SoProto.h>
 #include <Inventor/misc/SoProtoInstance.h>
 #include <Inventor/nodes/SoSeparator.h>
 #include <Inventor/nodes/SoShape.h>
@@ -46,6 +47,7 @@
 
 #include "loaders.h"
 #include "scene_builder.h"
+#include "vrml_validate.h"
 
 namespace fs = std::filesystem;
 
@@ -92,8 +94,14 @@ int lineOf(const std::string& s) {
   return std::regex_search(s, m, re) ? std::stoi(m[1]) : 0;
 }
 
-/// Coin's text minus its "Coin read error: " prefix and location suffix.
+/// Coin's text minus its "Coin read error: " prefix and location suffix; its
+/// "Could not find 'X' in any of the following directories …" said shortly.
 std::string cleanCoinText(std::string s) {
+  static const std::regex not_found("Could not find '([^']*)' in any of the following directories");
+  std::smatch m;
+  if (std::regex_search(s, m, not_found))
+    return "file \"" + m[1].str() + "\" not found (looked relative to the including file's folder); "
+           "fix the URL or add the file";
   for (const char* prefix : {"Coin read error: ", "Coin error in ", "Coin warning in "}) {
     if (s.rfind(prefix, 0) == 0) s.erase(0, std::strlen(prefix));
   }
@@ -108,6 +116,8 @@ std::string cleanCoinText(std::string s) {
 void onCoinReadError(const SoError* error, void*) {
   if (!g_messages) return;
   std::string s = error->getDebugString().getString();
+  // A missing image is not a read error for us: resolveTextureUrls() warns about it.
+  if (s.find("Could not read texture file") != std::string::npos) return;
   g_messages->push_back({true, lineOf(s), cleanCoinText(s)});
 }
 
@@ -127,8 +137,11 @@ void initCoinOnce() {
   SoReadError::setHandlerCallback(onCoinReadError, nullptr);
   SoDebugError::setHandlerCallback(onCoinDebugError, nullptr);
   SoError::setHandlerCallback(onCoinDebugError, nullptr);
-  // Textures are the renderer's business: Coin must not try to decode images.
+  // Textures are the renderer's business: Coin must not decode images. The prequalify
+  // hook replaces Coin's image read; resolveTextureUrls() checks the files instead.
   SoVRMLImageTexture::setDelayFetchURL(TRUE);
+  SoVRMLImageTexture::setPrequalifyFileCallBack(
+      [](const SbString&, void*, SoVRMLImageTexture*) -> SbBool { return TRUE; }, nullptr);
   // Inlines are resolved by resolveInlines(), relative to the including file.
   SoVRMLInline::setReadAsSoFile(FALSE);
   done = true;
@@ -146,6 +159,7 @@ struct MessageScope {
 
 struct ReadContext {
   std::vector<std::string> stack;            // canonical paths being read (cycle check)
+  std::vector<std::string> paths;            // the same files as named (for relative URLs)
   std::vector<SoNode*> keep;                 // ref'ed roots, unref'ed at the end
   std::string root_header;                   // first line of the top-level file
   Diagnostics* diag = nullptr;
@@ -169,6 +183,24 @@ std::string percentDecode(const std::string& s) {
     }
   }
   return out;
+}
+
+// std::filesystem without exceptions: a URL from a broken file may be no valid path.
+bool isFile(const std::string& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+std::string canonicalPath(const std::string& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? p : c.string();
+}
+
+std::string absolutePath(const std::string& p) {
+  std::error_code ec;
+  fs::path a = fs::absolute(p, ec);
+  return ec ? p : a.lexically_normal().string();
 }
 
 /// A local path for a VRML URL relative to `dir`, or empty for remote URLs.
@@ -236,15 +268,15 @@ void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::s
     std::string found;
     for (int u = 0; u < tex->url.getNum() && found.empty(); ++u) {
       std::string local = localPathOfUrl(tex->url[u].getString(), dir);
-      if (!local.empty() && fs::is_regular_file(local)) found = local;
+      if (!local.empty() && isFile(local)) found = local;
     }
     if (found.empty()) {
       std::string first = tex->url[0].getString();
       diag.warning(path, lineOfText(bytes, "\"" + first + "\""),
-                   "texture \"" + first + "\" not found; the model is drawn without it");
+                   "texture " + quoteUserText(first) + " not found; the model is drawn without it");
       continue;
     }
-    tex->url.setValue(fs::absolute(found).lexically_normal().string().c_str());
+    tex->url.setValue(absolutePath(found).c_str());
   }
 }
 
@@ -261,8 +293,8 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
       std::string url = inl->url[u].getString();
       std::string local = localPathOfUrl(url, dir);
       if (!tried.empty()) tried += ", ";
-      tried += "\"" + url + "\"";
-      if (!local.empty() && fs::is_regular_file(local)) found = local;
+      tried += quoteUserText(url);
+      if (!local.empty() && isFile(local)) found = local;
     }
     std::string first_url = inl->url[0].getString();
     int line = lineOfText(bytes, "\"" + first_url + "\"");
@@ -273,12 +305,11 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
                                         "); skipped");
       continue;
     }
-    std::string canonical = fs::weakly_canonical(found).string();
+    std::string canonical = canonicalPath(found);
     for (const std::string& open : ctx.stack) {
       if (open == canonical) {
-        ctx.diag->error(path, line, "Inline \"" + first_url +
-                                        "\" includes itself (cycle through " + found +
-                                        "); remove the Inline or point it at another file");
+        ctx.diag->error(path, line, "Inline " + quoteUserText(first_url) + " includes itself (cycle through " +
+                                        found + "); remove the Inline or point it at another file");
         return false;
       }
     }
@@ -308,34 +339,82 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
 
   if (ctx.stack.empty()) ctx.root_header = first_line;
-  const std::string dir = fs::path(path).parent_path().string();
   MessageScope scope;
   SoInput in;
   in.setBuffer(bytes.data(), bytes.size());
-  if (!dir.empty()) SoInput::addDirectoryFirst(dir.c_str());  // EXTERNPROTO and textures
+  ctx.stack.push_back(canonicalPath(path));
+  ctx.paths.push_back(path);
+  // Coin looks for ImageTexture files in its search folders (it only checks them: the
+  // prequalify hook keeps it from decoding); EXTERNPROTOs come back through onExternProto().
+  const std::string dir = fs::path(path).parent_path().string();
+  if (!dir.empty()) SoInput::addDirectoryFirst(dir.c_str());
   SoSeparator* root = SoDB::readAll(&in);
   if (!dir.empty()) SoInput::removeDirectory(dir.c_str());
   if (root) root->ref();
 
-  for (const CoinMessage& m : scope.messages) {
-    if (m.is_error || !root) {
-      if (root) root->unref();
-      ctx.diag->error(path, m.line, m.text);
-      return nullptr;
-    }
-  }
-  if (!root) {
-    ctx.diag->error(path, 0, "Coin3D could not read the file (no message given)");
+  auto fail = [&](int line, const std::string& text) -> SoSeparator* {
+    if (root) root->unref();
+    ctx.stack.pop_back();
+    ctx.paths.pop_back();
+    // A file read on our behalf (an EXTERNPROTO's) may have said what went wrong already.
+    if (!ctx.diag->hasErrors()) ctx.diag->error(path, line, text);
     return nullptr;
-  }
+  };
+  for (const CoinMessage& m : scope.messages)
+    if (m.is_error || !root) return fail(m.line, m.text);
+  if (!root) return fail(0, "Coin3D could not read the file (no message given)");
   for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
   ctx.keep.push_back(root);
+  if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) {
+    ctx.stack.pop_back();
+    ctx.paths.pop_back();
+    return nullptr;
+  }
 
   resolveTextureUrls(root, path, bytes, *ctx.diag);
-  ctx.stack.push_back(fs::weakly_canonical(path).string());
   bool ok = resolveInlines(root, path, bytes, ctx);
   ctx.stack.pop_back();
+  ctx.paths.pop_back();
   return ok ? root : nullptr;
+}
+
+/// Coin's EXTERNPROTO hook: finds the PROTO in a local file relative to the file being
+/// read. (Coin's own fetch passes the URL to a printf-style format when the file is
+/// missing — a URL with "%s" in it crashed it — and looks in the working folder.)
+SoProto* onExternProto(SoInput* in, const SbString* urls, const int num_urls, void* closure) {
+  ReadContext& ctx = *static_cast<ReadContext*>(closure);
+  const std::string including = ctx.paths.empty() ? std::string() : ctx.paths.back();
+  const fs::path dir = fs::path(including).parent_path();
+  SbString where;
+  in->getLocationString(where);
+  const int line = lineOf(where.getString());
+  std::string tried;
+  for (int u = 0; u < num_urls; ++u) {
+    std::string url = urls[u].getString();
+    std::string name;
+    const std::size_t hash = url.find('#');
+    if (hash != std::string::npos) name = url.substr(hash + 1);
+    const std::string local = localPathOfUrl(url, dir);  // drops the #fragment
+    tried += (tried.empty() ? "" : ", ") + quoteUserText(url);
+    if (local.empty() || !isFile(local)) continue;
+    const std::string canonical = canonicalPath(local);
+    if (std::find(ctx.stack.begin(), ctx.stack.end(), canonical) != ctx.stack.end()) {
+      ctx.diag->error(including, line, "EXTERNPROTO " + quoteUserText(url) + " refers back to a file being read (a cycle)");
+      return nullptr;
+    }
+    SoSeparator* root = readOne(local, ctx);
+    if (!root) return nullptr;  // readOne said why
+    for (SoNode* n : nodesOfType(root, SoProto::getClassTypeId())) {
+      auto* proto = static_cast<SoProto*>(n);
+      if (name.empty() || name == proto->getProtoName().getString()) return proto;
+    }
+    ctx.diag->error(including, line, "EXTERNPROTO " + quoteUserText(url) + ": " + local + " has no PROTO" +
+                                         (name.empty() ? std::string() : " named " + quoteUserText(name)));
+    return nullptr;
+  }
+  ctx.diag->error(including, line, "EXTERNPROTO file " + tried + " not found (looked relative to " +
+                                       (dir.empty() ? std::string(".") : dir.string()) + ")");
+  return nullptr;
 }
 
 // ---- Walking the graph ------------------------------------------------------------
@@ -600,7 +679,9 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   initCoinOnce();
   ReadContext ctx;
   ctx.diag = &diag;
+  SoProto::setFetchExternProtoCallback(onExternProto, &ctx);
   SoSeparator* root = readOne(path, ctx);
+  SoProto::setFetchExternProtoCallback(nullptr, nullptr);
   struct Unref {
     ReadContext& c;
     ~Unref() {
@@ -624,7 +705,8 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
      // primitives, and saves the vectors' doubling (about 1.6x the memory at 1M triangles).
     SoGetPrimitiveCountAction count;
     count.apply(root);
-    builder.reserve(static_cast<std::size_t>(count.getTriangleCount()) * 21 / 20 + 16);
+    const int estimate = std::max(0, count.getTriangleCount());
+    builder.reserve(static_cast<std::size_t>(estimate) * 21 / 20 + 16);
   }
   SoCallbackAction ca;
   ca.addPreCallback(SoShape::getClassTypeId(), onShape, &w);

@@ -24,6 +24,10 @@ struct Diagnostic {
   std::string message;
 };
 
+/// A user-given string for a message: in double quotes, control characters as '?',
+/// cut to max_chars with "..." (a URL read from a broken file can be anything).
+std::string quoteUserText(const std::string& text, std::size_t max_chars = 80);
+
 /// Formats like a compiler: "FILE:LINE: error: message" (": LINE" left out when 0).
 std::string formatDiagnostic(const Diagnostic& d);
 

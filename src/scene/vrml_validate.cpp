@@ -1,0 +1,160 @@
+// Index checks for VRML97 indexed geometry (VRML97 spec §6.23 IndexedFaceSet,
+// §6.24 IndexedLineSet: which index list applies per vertex or per face).
+#include "vrml_validate.h"
+
+#include <Inventor/VRMLnodes/SoVRMLColor.h>
+#include <Inventor/VRMLnodes/SoVRMLCoordinate.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedFaceSet.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedLineSet.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedShape.h>
+#include <Inventor/VRMLnodes/SoVRMLNormal.h>
+#include <Inventor/VRMLnodes/SoVRMLTextureCoordinate.h>
+#include <Inventor/fields/SoMFNode.h>
+#include <Inventor/fields/SoSFNode.h>
+#include <Inventor/lists/SoFieldList.h>
+#include <Inventor/misc/SoChildList.h>
+#include <Inventor/nodes/SoNode.h>
+
+#include <algorithm>
+#include <set>
+#include <vector>
+
+namespace tourgen {
+namespace {
+
+struct Found {
+  SoVRMLIndexedShape* shape;
+  std::string owner;  // nearest DEF name above it (or its own)
+};
+
+void collect(SoNode* node, std::string owner, std::set<SoNode*>& visited, std::vector<Found>& out) {
+  if (!node || !visited.insert(node).second) return;
+  if (node->getName().getLength() > 0) owner = node->getName().getString();
+  if (node->isOfType(SoVRMLIndexedShape::getClassTypeId()))
+    out.push_back({static_cast<SoVRMLIndexedShape*>(node), owner});
+  if (SoChildList* children = node->getChildren())
+    for (int i = 0; i < children->getLength(); ++i) collect((*children)[i], owner, visited, out);
+  SoFieldList fields;
+  node->getFields(fields);
+  for (int i = 0; i < fields.getLength(); ++i) {
+    SoField* f = fields[i];
+    if (f->isOfType(SoSFNode::getClassTypeId())) {
+      collect(static_cast<SoSFNode*>(f)->getValue(), owner, visited, out);
+    } else if (f->isOfType(SoMFNode::getClassTypeId())) {
+      auto* mf = static_cast<SoMFNode*>(f);
+      for (int k = 0; k < mf->getNum(); ++k) collect((*mf)[k], owner, visited, out);
+    }
+  }
+}
+
+/// Count of the array a vertex-attribute node holds; -1 when the node is absent.
+int arraySize(const SoNode* n) {
+  if (!n) return -1;
+  if (n->isOfType(SoVRMLCoordinate::getClassTypeId())) return static_cast<const SoVRMLCoordinate*>(n)->point.getNum();
+  if (n->isOfType(SoVRMLNormal::getClassTypeId())) return static_cast<const SoVRMLNormal*>(n)->vector.getNum();
+  if (n->isOfType(SoVRMLColor::getClassTypeId())) return static_cast<const SoVRMLColor*>(n)->color.getNum();
+  if (n->isOfType(SoVRMLTextureCoordinate::getClassTypeId()))
+    return static_cast<const SoVRMLTextureCoordinate*>(n)->point.getNum();
+  return 0;  // a node of the wrong kind holds nothing usable
+}
+
+struct Problem {
+  std::string what;
+};
+
+/// First index of `indices` (skipping the -1 separators) outside [0, size), as text.
+bool checkIndices(const SoMFInt32& indices, const char* list, int size, const char* array, Problem& p) {
+  for (int i = 0; i < indices.getNum(); ++i) {
+    const int32_t v = indices[i];
+    if (v == -1) continue;
+    if (v < -1 || v >= size) {
+      p.what = std::string(list) + "[" + std::to_string(i) + "] = " + std::to_string(v) +
+               " is out of range (its " + array + " has " + std::to_string(size) + " entries)";
+      return false;
+    }
+  }
+  return true;
+}
+
+int faceCount(const SoMFInt32& coord_index) {
+  int faces = 0;
+  bool open = false;
+  for (int i = 0; i < coord_index.getNum(); ++i) {
+    if (coord_index[i] == -1) {
+      faces += open;
+      open = false;
+    } else {
+      open = true;
+    }
+  }
+  return faces + open;
+}
+
+/// One attribute (normal, color): per vertex through its index list or coordIndex; per
+/// face through its index list or the face number.
+bool checkAttribute(const SoVRMLIndexedShape* s, const SoNode* node, bool per_vertex,
+                    const SoMFInt32& index, const char* index_name, const char* array, Problem& p) {
+  const int n = arraySize(node);
+  if (n < 0) return true;
+  if (per_vertex) {
+    return index.getNum() > 0 ? checkIndices(index, index_name, n, array, p)
+                              : checkIndices(s->coordIndex, "coordIndex", n, array, p);
+  }
+  if (index.getNum() > 0) return checkIndices(index, index_name, n, array, p);
+  const int faces = faceCount(s->coordIndex);
+  if (faces > n) {
+    p.what = std::string("there are ") + std::to_string(faces) + " faces but its " + array + " has only " +
+             std::to_string(n) + " entries (one per face)";
+    return false;
+  }
+  return true;
+}
+
+bool checkShape(const SoVRMLIndexedShape* s, Problem& p) {
+  const bool has_indices = s->coordIndex.getNum() > 0;
+  const SoNode* coord = s->coord.getValue();
+  if (has_indices && (!coord || !coord->isOfType(SoVRMLCoordinate::getClassTypeId()))) {
+    p.what = "has a coordIndex but no Coordinate node (coord)";
+    return false;
+  }
+  if (!has_indices) return true;
+  if (!checkIndices(s->coordIndex, "coordIndex", arraySize(coord), "Coordinate", p)) return false;
+  const bool face_set = s->isOfType(SoVRMLIndexedFaceSet::getClassTypeId());
+  if (face_set) {
+    const auto* fs = static_cast<const SoVRMLIndexedFaceSet*>(s);
+    if (!checkAttribute(s, s->normal.getValue(), s->normalPerVertex.getValue(), fs->normalIndex, "normalIndex",
+                        "Normal", p))
+      return false;
+    const SoNode* tex = s->texCoord.getValue();
+    if (tex && !checkAttribute(s, tex, true, fs->texCoordIndex, "texCoordIndex", "TextureCoordinate", p))
+      return false;
+  }
+  return checkAttribute(s, s->color.getValue(), s->colorPerVertex.getValue(), s->colorIndex, "colorIndex",
+                        "Color", p);
+}
+
+}  // namespace
+
+bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::string& bytes,
+                          Diagnostics& diag) {
+  std::set<SoNode*> visited;
+  std::vector<Found> shapes;
+  collect(root, "", visited, shapes);
+  for (const Found& f : shapes) {
+    Problem p;
+    if (checkShape(f.shape, p)) continue;
+    std::string type = f.shape->getTypeId().getName().getString();
+    if (type.rfind("VRML", 0) == 0) type.erase(0, 4);
+    int line = 0;
+    if (!f.owner.empty()) {
+      const std::size_t at = bytes.find("DEF " + f.owner);
+      if (at != std::string::npos) line = 1 + static_cast<int>(std::count(bytes.begin(), bytes.begin() + at, '\n'));
+    }
+    diag.error(path, line, type + (f.owner.empty() ? std::string() : " in " + quoteUserText(f.owner)) + ": " +
+                               p.what + "; fix the indices or the arrays");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace tourgen
