@@ -37,6 +37,7 @@ find_package(ZLIB REQUIRED)
 
 add_subdirectory(src/base)
 add_subdirectory(src/scene)
+add_subdirectory(src/layout)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

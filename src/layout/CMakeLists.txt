@@ -1,0 +1,13 @@
+# tourgen::layout — the 3D scene sliced into 2D walk and sight layouts (paper §3.1).
+# CGAL stays inside simplify_cgal.cpp (one slow translation unit).
+find_package(CGAL REQUIRED)
+add_library(tourgen_layout
+  floor.cpp
+  rasterize.cpp
+  free_space.cpp
+  trace.cpp
+  simplify_cgal.cpp
+  layout.cpp)
+add_library(tourgen::layout ALIAS tourgen_layout)
+target_include_directories(tourgen_layout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tourgen_layout PUBLIC tourgen::scene PRIVATE tourgen_warnings CGAL::CGAL)

@@ -1,0 +1,69 @@
+#pragma once
+// Layout: the 2D workspace of the planners (paper §3.1), sliced from the 3D model.
+// Two grids come out of one model: the walk layout (what stops the guide's body) and
+// the sight layout (what blocks a line of sight between camera and guide).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/layout/free_space.h"
+#include "tourgen/layout/grid.h"
+#include "tourgen/layout/polygons.h"
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+/// A height band above the floor [m]; geometry with any point in [lo, hi] is an obstacle.
+struct Band {
+  double lo_m = 0, hi_m = 0;
+};
+
+struct LayoutOptions {
+  std::optional<double> floor_y_m;   ///< world height of the floor; nullopt = find it (auto)
+  Band walk{0.10, 2.0};              ///< the guide's body
+  Band sight{1.25, 1.75};            ///< camera 1.7 m and look-at 1.3 m, padded by 0.05 m
+  double cell_m = 0.10;              ///< [Limit: > 0, grid <= kMaxGridCells a side]
+  double margin_m = 1.0;             ///< free border around the model's footprint
+};
+
+constexpr int kMaxGridCells = 16384;  ///< per side
+
+/// Where an object of the model stands on the map (from its part inside the walk or
+/// sight band), for labels.
+struct ObjectFootprint {
+  std::string name;
+  double min_u_m, min_v_m, max_u_m, max_v_m;
+};
+
+struct Layout {
+  double floor_y_m = 0;
+  bool floor_auto = true;
+  double floor_area_m2 = 0;  ///< upward-facing area found at the floor height (auto)
+  Band walk, sight;          ///< relative to the floor
+  OccupancyGrid walk_grid, sight_grid;
+  FreeSpace walk_free;       ///< connected components of the walk layout's free cells
+  std::vector<MapPolygon> walk_polygons, sight_polygons;
+  std::vector<ObjectFootprint> footprints;
+  double slice_s = 0, polygons_s = 0, components_s = 0;  ///< stage wall times
+};
+
+/// Finds the floor: the lowest upward-facing horizontal area that covers at least
+/// kFloorMinShare of the model's footprint. nullopt when there is none.
+struct FloorEstimate {
+  double y_m;
+  double area_m2;
+};
+constexpr double kFloorMinShare = 0.10;
+std::optional<FloorEstimate> findFloor(const Scene& scene);
+
+/// Slices `scene` into both layouts. Bad options or a model with nothing in the bands
+/// give nullopt with one error in `diag` naming the option or the model.
+std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& options, Diagnostics& diag);
+
+/// Rasterises the part of every triangle inside world heights [y_lo, y_hi] into `grid`
+/// (already sized): every cell the projected, clipped part touches is blocked — also
+/// vertical faces and zero-thickness walls. O(triangles + touched cells).
+void rasterizeBand(const Scene& scene, double y_lo, double y_hi, OccupancyGrid& grid);
+
+}  // namespace tourgen
