@@ -10,5 +10,6 @@ namespace tourgen::cli {
 using Run = std::function<int()>;
 
 Run addInspectCommand(CLI::App& app);
+Run addSliceCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

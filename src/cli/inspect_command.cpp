@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "model_args.h"
 #include "tourgen/scene/load.h"
 
 namespace tourgen::cli {
@@ -15,8 +16,7 @@ namespace {
 struct InspectOptions {
   std::string model;
   bool json = false;
-  std::string up = "auto";
-  double units = 1.0;
+  ModelArgs model_args;
 };
 
 nlohmann::json vec(const Vec3f& v) { return {v.x, v.y, v.z}; }
@@ -96,18 +96,11 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
 }
 
 int runInspect(const InspectOptions& o) {
-  LoadOptions lo;
-  lo.up = o.up == "y" ? UpAxis::Y : o.up == "z" ? UpAxis::Z : UpAxis::Auto;
-  lo.metres_per_unit = o.units;
   Diagnostics diag;
   const auto t0 = std::chrono::steady_clock::now();
-  std::optional<Scene> scene = loadScene(o.model, lo, diag);
+  std::optional<Scene> scene = loadModel(o.model, o.model_args, diag);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!scene) {
-    const Diagnostic* e = diag.firstError();
-    std::fprintf(stderr, "%s\n", e ? formatDiagnostic(*e).c_str() : "error: the model could not be loaded");
-    return kExitBadInput;
-  }
+  if (!scene) return kExitBadInput;
   if (o.json)
     std::cout << toJson(*scene, diag, load_s).dump(2) << "\n";
   else
@@ -123,11 +116,7 @@ Run addInspectCommand(CLI::App& app) {
   cmd->add_option("MODEL", opts->model, "Model file (.wrl .wrz .gltf .glb .obj .dae .fbx .stl .ply .3ds .ifc …)")
       ->required();
   cmd->add_flag("--json", opts->json, "Print one JSON object instead of text");
-  cmd->add_option("--up", opts->up, "Up axis of the file: y, z, or auto (the format's convention)")
-      ->check(CLI::IsMember({"auto", "y", "z"}))
-      ->default_val("auto");
-  cmd->add_option("--units", opts->units, "Metres per model unit (0.0254 for inches, 0.01 for cm)")
-      ->default_val(1.0);
+  addModelOptions(cmd, opts->model_args);
   cmd->footer(
       "Reports format, triangle, object and material counts, the world bounding box (Y up, metres),\n"
       "viewpoints, lights and every warning (what was skipped, how many, why).\n\n"

@@ -1,6 +1,7 @@
 // Floor height (issue 3): histogram of upward-facing horizontal area over height (1 cm
 // bins, geometric normals), then the lowest height whose area — summed over +-1 bin —
-// covers kFloorMinShare of the model's footprint.
+// covers kFloorMinShare of the model's footprint; its height is the mean height of the
+// largest bin of that window (floor markings 1 cm up do not lift the floor).
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -33,14 +34,15 @@ std::optional<FloorEstimate> findFloor(const Scene& scene) {
     height_sum[bin] += projected * y;
   }
   for (const auto& [bin, a] : area) {
-    double sum = 0, hsum = 0;
+    double sum = 0;
+    long peak = bin;
     for (long k = bin - 1; k <= bin + 1; ++k) {
       auto it = area.find(k);
       if (it == area.end()) continue;
       sum += it->second;
-      hsum += height_sum[k];
+      if (it->second > area[peak]) peak = k;
     }
-    if (sum >= kFloorMinShare * footprint) return FloorEstimate{hsum / sum, sum};
+    if (sum >= kFloorMinShare * footprint) return FloorEstimate{height_sum[peak] / area[peak], sum};
   }
   return std::nullopt;
 }

@@ -1,0 +1,33 @@
+#include "model_args.h"
+
+#include <cstdio>
+
+namespace tourgen::cli {
+
+void addModelOptions(CLI::App* cmd, ModelArgs& args) {
+  cmd->add_option("--up", args.up, "Up axis of the file: y, z, or auto (the format's convention)")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->default_val("auto");
+  cmd->add_option("--units", args.units, "Metres per model unit (0.0254 for inches, 0.01 for cm)")
+      ->default_val(1.0);
+}
+
+LoadOptions toLoadOptions(const ModelArgs& a) {
+  LoadOptions lo;
+  lo.up = a.up == "y" ? UpAxis::Y : a.up == "z" ? UpAxis::Z : UpAxis::Auto;
+  lo.metres_per_unit = a.units;
+  return lo;
+}
+
+void printError(const Diagnostics& diag, const std::string& fallback) {
+  const Diagnostic* e = diag.firstError();
+  std::fprintf(stderr, "%s\n", e ? formatDiagnostic(*e).c_str() : ("error: " + fallback).c_str());
+}
+
+std::optional<Scene> loadModel(const std::string& path, const ModelArgs& args, Diagnostics& diag) {
+  std::optional<Scene> scene = loadScene(path, toLoadOptions(args), diag);
+  if (!scene) printError(diag, "the model could not be loaded");
+  return scene;
+}
+
+}  // namespace tourgen::cli

@@ -1,0 +1,21 @@
+#pragma once
+// The map picture (map.svg + map.png): obstacles of the walk and sight layouts in two
+// shades, a metre grid, axis labels, a scale bar and object names at their footprints.
+// One drawing routine (cairo) serves both files.
+#include <string>
+
+#include "tourgen/layout/layout.h"
+
+namespace tourgen {
+
+struct MapPicture {
+  std::string title;             ///< first line above the map
+  double max_size_px = 1600;     ///< the longer side of the map area [px]
+  double min_label_area_m2 = 1.0;  ///< objects with a smaller footprint get no label
+};
+
+/// Writes both pictures. False with a reason in `why` on failure.
+bool writeMapPictures(const Layout& layout, const MapPicture& picture, const std::string& svg_path,
+                      const std::string& png_path, std::string& why);
+
+}  // namespace tourgen

@@ -1,0 +1,235 @@
+// Map pictures with cairo: the blocked cells of each shade are traced into outline
+// polygons (layout's traceBlockedRegions) and filled even-odd, so the SVG holds a few
+// paths instead of one rectangle per cell.
+#include "tourgen/export/map_image.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+namespace tourgen {
+namespace {
+
+struct View {
+  double scale_px_per_m;
+  double left_px, top_px;
+  double u0, v_top;
+  double map_w_px, map_h_px;
+  double x(double u) const { return left_px + (u - u0) * scale_px_per_m; }
+  double y(double v) const { return top_px + (v_top - v) * scale_px_per_m; }
+};
+
+OccupancyGrid combine(const OccupancyGrid& walk, const OccupancyGrid& sight, int mode) {
+  OccupancyGrid g = walk;
+  for (std::size_t k = 0; k < g.blocked.size(); ++k) {
+    const bool w = walk.blocked[k] != 0, s = sight.blocked[k] != 0;
+    g.blocked[k] = mode == 0 ? (w && s) : mode == 1 ? (w && !s) : (!w && s);
+  }
+  return g;
+}
+
+void fillRegions(cairo_t* cr, const View& view, const OccupancyGrid& g, double r, double gr, double b) {
+  const std::vector<MapPolygon> polys = traceBlockedRegions(g);
+  cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
+  cairo_new_path(cr);
+  auto ringPath = [&](const std::vector<MapPoint>& pts) {
+    if (pts.empty()) return;
+    cairo_move_to(cr, view.x(pts[0].u_m), view.y(pts[0].v_m));
+    for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
+    cairo_close_path(cr);
+  };
+  for (const MapPolygon& p : polys) {
+    ringPath(p.outer);
+    for (const auto& h : p.holes) ringPath(h);
+  }
+  cairo_set_source_rgb(cr, r, gr, b);
+  cairo_fill(cr);
+}
+
+double niceStep(double span_m, int wanted_lines) {
+  const double raw = span_m / wanted_lines;
+  for (double s : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0})
+    if (s >= raw) return s;
+  return 1000.0;
+}
+
+void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x = 0.0) {
+  cairo_set_font_size(cr, size);
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_move_to(cr, x - align_x * e.x_advance, y);
+  cairo_show_text(cr, s.c_str());
+}
+
+bool autoName(const std::string& name) {  // "Shape#3", "node#12": no label
+  return name.empty() || name.find('#') != std::string::npos;
+}
+
+void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view, double width_px, double height_px) {
+  const OccupancyGrid& g = L.walk_grid;
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+
+  // Obstacles: both layouts darkest, walk only (under the line of sight) mid, sight only light.
+  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 0), 0.22, 0.24, 0.28);
+  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 1), 0.45, 0.60, 0.80);
+  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 2), 0.85, 0.72, 0.55);
+
+  // Metre grid: fine lines every metre when they are at least 6 px apart, bold every 10 m.
+  const double u0 = g.origin_u_m, v0 = g.origin_v_m;
+  const double u1 = u0 + g.width * g.cell_m, v1 = v0 + g.height * g.cell_m;
+  auto gridLines = [&](double step, double width, double grey) {
+    cairo_set_line_width(cr, width);
+    cairo_set_source_rgba(cr, grey, grey, grey, 0.6);
+    for (double u = std::ceil(u0 / step) * step; u <= u1; u += step) {
+      cairo_move_to(cr, view.x(u), view.y(v0));
+      cairo_line_to(cr, view.x(u), view.y(v1));
+    }
+    for (double v = std::ceil(v0 / step) * step; v <= v1; v += step) {
+      cairo_move_to(cr, view.x(u0), view.y(v));
+      cairo_line_to(cr, view.x(u1), view.y(v));
+    }
+    cairo_stroke(cr);
+  };
+  if (view.scale_px_per_m >= 6) gridLines(1.0, 0.4, 0.75);
+  gridLines(10.0, 0.9, 0.55);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1.0);
+  cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
+  cairo_stroke(cr);
+
+  // Axes: ticks and numbers.
+  const double tick = niceStep(std::max(u1 - u0, v1 - v0), 8);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  for (double u = std::ceil(u0 / tick) * tick; u <= u1; u += tick) {
+    cairo_move_to(cr, view.x(u), view.top_px + view.map_h_px);
+    cairo_line_to(cr, view.x(u), view.top_px + view.map_h_px + 5);
+    cairo_stroke(cr);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", u);
+    text(cr, view.x(u), view.top_px + view.map_h_px + 18, buf, 11, 0.5);
+  }
+  for (double v = std::ceil(v0 / tick) * tick; v <= v1; v += tick) {
+    cairo_move_to(cr, view.left_px - 5, view.y(v));
+    cairo_line_to(cr, view.left_px, view.y(v));
+    cairo_stroke(cr);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    text(cr, view.left_px - 8, view.y(v) + 4, buf, 11, 1.0);
+  }
+  text(cr, view.left_px + view.map_w_px / 2, view.top_px + view.map_h_px + 36, "u = world x  [m]", 12, 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, 16, view.top_px + view.map_h_px / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  text(cr, 0, 0, "v = world -z  [m]", 12, 0.5);
+  cairo_restore(cr);
+
+  // Object names at their footprints (largest first; no overlapping labels).
+  std::vector<const ObjectFootprint*> fps;
+  const double map_area = (u1 - u0) * (v1 - v0);
+  for (const ObjectFootprint& f : L.footprints) {
+    const double area = (f.max_u_m - f.min_u_m) * (f.max_v_m - f.min_v_m);
+    if (autoName(f.name) || area < pic.min_label_area_m2 || area > 0.25 * map_area) continue;
+    fps.push_back(&f);
+  }
+  std::stable_sort(fps.begin(), fps.end(), [](const ObjectFootprint* a, const ObjectFootprint* b) {
+    return (a->max_u_m - a->min_u_m) * (a->max_v_m - a->min_v_m) > (b->max_u_m - b->min_u_m) * (b->max_v_m - b->min_v_m);
+  });
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> placed;
+  cairo_set_font_size(cr, 10);
+  for (const ObjectFootprint* f : fps) {
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, f->name.c_str(), &e);
+    const double cx = view.x(0.5 * (f->min_u_m + f->max_u_m)), cy = view.y(0.5 * (f->min_v_m + f->max_v_m));
+    Box b{cx - e.x_advance / 2 - 2, cy - 9, cx + e.x_advance / 2 + 2, cy + 4};
+    bool overlaps = false;
+    for (const Box& p : placed) overlaps |= !(b.x1 < p.x0 || b.x0 > p.x1 || b.y1 < p.y0 || b.y0 > p.y1);
+    if (overlaps) continue;
+    placed.push_back(b);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
+    cairo_rectangle(cr, b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    text(cr, cx, cy, f->name, 10, 0.5);
+  }
+
+  // Title, legend and scale bar.
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, view.left_px, 22, pic.title, 14);
+  struct Swatch {
+    double r, g, b;
+    const char* what;
+  } swatches[] = {{0.22, 0.24, 0.28, "blocks walking and sight"},
+                  {0.45, 0.60, 0.80, "blocks walking only"},
+                  {0.85, 0.72, 0.55, "blocks sight only"}};
+  double lx = view.left_px;
+  const double ly = height_px - 18;
+  for (const Swatch& s : swatches) {
+    cairo_set_source_rgb(cr, s.r, s.g, s.b);
+    cairo_rectangle(cr, lx, ly - 10, 14, 12);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, lx + 18, ly, s.what, 11);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s.what, &e);
+    lx += 18 + e.x_advance + 20;
+  }
+  const double bar_m = niceStep(u1 - u0, 5);
+  const double bx1 = width_px - 20, bx0 = bx1 - bar_m * view.scale_px_per_m;
+  cairo_set_line_width(cr, 3);
+  cairo_move_to(cr, bx0, ly - 4);
+  cairo_line_to(cr, bx1, ly - 4);
+  cairo_stroke(cr);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g m", bar_m);
+  text(cr, 0.5 * (bx0 + bx1), ly - 9, buf, 11, 0.5);
+}
+
+}  // namespace
+
+bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path,
+                      const std::string& png_path, std::string& why) {
+  const OccupancyGrid& g = L.walk_grid;
+  const double w_m = g.width * g.cell_m, h_m = g.height * g.cell_m;
+  View view;
+  view.scale_px_per_m = std::clamp(pic.max_size_px / std::max(w_m, h_m), 0.5, 60.0);
+  view.left_px = 70, view.top_px = 36;
+  view.u0 = g.origin_u_m, view.v_top = g.origin_v_m + h_m;
+  view.map_w_px = w_m * view.scale_px_per_m, view.map_h_px = h_m * view.scale_px_per_m;
+  const double width_px = std::ceil(view.left_px + view.map_w_px + 24);
+  const double height_px = std::ceil(view.top_px + view.map_h_px + 80);
+
+  cairo_surface_t* svg = cairo_svg_surface_create(svg_path.c_str(), width_px, height_px);
+  cairo_t* cr = cairo_create(svg);
+  draw(cr, L, pic, view, width_px, height_px);
+  cairo_destroy(cr);
+  cairo_surface_finish(svg);
+  const cairo_status_t svg_status = cairo_surface_status(svg);
+  cairo_surface_destroy(svg);
+  if (svg_status != CAIRO_STATUS_SUCCESS) {
+    why = std::string("cannot write ") + svg_path + ": " + cairo_status_to_string(svg_status);
+    return false;
+  }
+
+  cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width_px), static_cast<int>(height_px));
+  cr = cairo_create(png);
+  draw(cr, L, pic, view, width_px, height_px);
+  cairo_destroy(cr);
+  const cairo_status_t png_status = cairo_surface_write_to_png(png, png_path.c_str());
+  cairo_surface_destroy(png);
+  if (png_status != CAIRO_STATUS_SUCCESS) {
+    why = std::string("cannot write ") + png_path + ": " + cairo_status_to_string(png_status);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace tourgen
