@@ -34,10 +34,12 @@ find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 
 add_subdirectory(src/base)
 add_subdirectory(src/scene)
 add_subdirectory(src/layout)
+add_subdirectory(src/export)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

@@ -31,3 +31,9 @@ if(Python3_Interpreter_FOUND)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/factory_regenerated.wrl
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_factory_generator.cmake)
 endif()
+
+add_executable(test_layout layout/test_layout.cpp layout/test_real_layouts.cpp)
+target_link_libraries(test_layout PRIVATE tourgen_warnings tourgen::layout GTest::gtest_main PNG::PNG)
+target_include_directories(test_layout PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_layout PRIVATE ${TEST_DEFS})
+gtest_discover_tests(test_layout DISCOVERY_TIMEOUT 60)

@@ -4,6 +4,7 @@ find_package(CGAL REQUIRED)
 add_library(tourgen_layout
   floor.cpp
   rasterize.cpp
+  solid_fill.cpp
   free_space.cpp
   trace.cpp
   simplify_cgal.cpp

@@ -105,6 +105,8 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
   auto t0 = std::chrono::steady_clock::now();
   rasterizeBand(scene, L.floor_y_m + o.walk.lo_m, L.floor_y_m + o.walk.hi_m, L.walk_grid);
   rasterizeBand(scene, L.floor_y_m + o.sight.lo_m, L.floor_y_m + o.sight.hi_m, L.sight_grid);
+  L.walk_filled_cells = fillSolidInteriors(scene, L.floor_y_m + 0.5 * (o.walk.lo_m + o.walk.hi_m), L.walk_grid);
+  L.sight_filled_cells = fillSolidInteriors(scene, L.floor_y_m + 0.5 * (o.sight.lo_m + o.sight.hi_m), L.sight_grid);
   L.slice_s = secondsSince(t0);
   const std::size_t walk_blocked = L.walk_grid.blockedCount(), sight_blocked = L.sight_grid.blockedCount();
   if (walk_blocked == 0 && sight_blocked == 0) {

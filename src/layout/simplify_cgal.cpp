@@ -2,11 +2,18 @@
 // outlines with CGAL's Polyline_simplification_2 (Dyken, Dæhlen, Sevaldrud: "Simultaneous
 // curve simplification"), which keeps each polygon-with-holes free of self-intersections.
 // Never union raw triangles with CGAL: the grid is traced first (trace.cpp).
+//
+// "Within half a cell" is measured in the grid's own metric, L∞: every corner of the cell
+// outline stays inside the half-cell square around some point of the simplified outline.
+// (In the Euclidean metric no corner of a diagonal staircase could go: each lies 0.71
+// cells from its neighbours' chord, so half a cell would only merge collinear corners.)
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_with_holes_2.h>
-#include <CGAL/Polyline_simplification_2/Squared_distance_cost.h>
 #include <CGAL/Polyline_simplification_2/Stop_above_cost_threshold.h>
 #include <CGAL/Polyline_simplification_2/simplify.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "tourgen/layout/polygons.h"
 
@@ -18,6 +25,45 @@ using Point = K::Point_2;
 using Polygon = CGAL::Polygon_2<K>;
 using PolygonWithHoles = CGAL::Polygon_with_holes_2<K>;
 namespace PS = CGAL::Polyline_simplification_2;
+
+/// L∞ distance from point (px, py) to the segment a + t (d), t in [0, 1]: the minimum of
+/// the convex piecewise-linear max(|x(t) - px|, |y(t) - py|), found among its kinks.
+double chebyshevToSegment(double ax, double ay, double dx, double dy, double px, double py) {
+  const double ex = ax - px, ey = ay - py;
+  auto f = [&](double t) { return std::max(std::fabs(ex + t * dx), std::fabs(ey + t * dy)); };
+  double best = std::min(f(0), f(1));
+  auto tryT = [&](double num, double den) {
+    if (den != 0) {
+      const double t = num / den;
+      if (t > 0 && t < 1) best = std::min(best, f(t));
+    }
+  };
+  tryT(-ex, dx);
+  tryT(-ey, dy);
+  tryT(-(ex - ey), dx - dy);  // x(t) - px == y(t) - py
+  tryT(-(ex + ey), dx + dy);  // x(t) - px == -(y(t) - py)
+  return best;
+}
+
+/// Cost of removing a vertex: the largest L∞ distance of the original points it
+/// stands for from the new edge (cf. CGAL's Squared_distance_cost).
+struct ChebyshevCost {
+  template <class CDT>
+  boost::optional<typename CDT::Geom_traits::FT> operator()(
+      const CGAL::Constrained_triangulation_plus_2<CDT>& pct,
+      typename CGAL::Constrained_triangulation_plus_2<CDT>::Vertices_in_constraint_iterator vicq) const {
+    using Plus = CGAL::Constrained_triangulation_plus_2<CDT>;
+    auto vicp = boost::prior(vicq), vicr = boost::next(vicq);
+    const auto& p = (*vicp)->point();
+    const auto& r = (*vicr)->point();
+    double worst = 0;
+    typename Plus::Points_in_constraint_iterator pp(vicp), rr(vicr);
+    for (++pp; pp != rr; ++pp)
+      worst = std::max(worst, chebyshevToSegment(p.x(), p.y(), r.x() - p.x(), r.y() - p.y(), pp->x(), pp->y()));
+    (void)pct;
+    return typename CDT::Geom_traits::FT(worst);
+  }
+};
 
 Polygon toCgal(const std::vector<MapPoint>& pts) {
   Polygon p;
@@ -42,8 +88,9 @@ std::vector<MapPolygon> obstaclePolygons(const OccupancyGrid& grid, double max_e
     std::vector<Polygon> holes;
     for (const auto& h : mp.holes) holes.push_back(toCgal(h));
     PolygonWithHoles pwh(toCgal(mp.outer), holes.begin(), holes.end());
+    // The small slack keeps corners exactly half a cell away (floating point) removable.
     PolygonWithHoles simple =
-        PS::simplify(pwh, PS::Squared_distance_cost(), PS::Stop_above_cost_threshold(max_error_m * max_error_m));
+        PS::simplify(pwh, ChebyshevCost(), PS::Stop_above_cost_threshold(max_error_m * (1 + 1e-9)));
     mp.outer = fromCgal(simple.outer_boundary());
     mp.holes.clear();
     for (auto h = simple.holes_begin(); h != simple.holes_end(); ++h) mp.holes.push_back(fromCgal(*h));

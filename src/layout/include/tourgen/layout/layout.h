@@ -45,6 +45,7 @@ struct Layout {
   FreeSpace walk_free;       ///< connected components of the walk layout's free cells
   std::vector<MapPolygon> walk_polygons, sight_polygons;
   std::vector<ObjectFootprint> footprints;
+  std::size_t walk_filled_cells = 0, sight_filled_cells = 0;  ///< solid interiors filled
   double slice_s = 0, polygons_s = 0, components_s = 0;  ///< stage wall times
 };
 
@@ -65,5 +66,9 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& optio
 /// (already sized): every cell the projected, clipped part touches is blocked — also
 /// vertical faces and zero-thickness walls. O(triangles + touched cells).
 void rasterizeBand(const Scene& scene, double y_lo, double y_hi, OccupancyGrid& grid);
+
+/// Blocks the free pockets of `grid` that lie inside a closed object of `scene` at world
+/// height y_mid (see solid_fill.cpp). Returns the number of cells filled.
+std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& grid);
 
 }  // namespace tourgen

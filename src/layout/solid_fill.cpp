@@ -1,0 +1,102 @@
+// Interiors of closed objects. Rasterising surfaces blocks the outline of a solid
+// column but not its inside, which would leave a free pocket within it. A free pocket
+// (a 4-connected free region not touching the grid's border) is filled when, at the
+// band's middle height, rays from one of its cells in all four map directions each
+// cross the surface of one and the same object an odd number of times — the cell
+// lies inside that object's solid (even-odd rule). A closed room has even counts for
+// every wall object and stays free; an open (not watertight) object seldom gives four
+// odd counts. Crossings use the half-open rule, so a ray through a vertex counts once.
+#include <algorithm>
+#include <map>
+#include <unordered_map>
+
+#include "tourgen/layout/free_space.h"
+#include "tourgen/layout/layout.h"
+
+namespace tourgen {
+namespace {
+
+struct Segment {  // a triangle's cross-section at the slicing height, on the map
+  double u0, v0, u1, v1;
+  uint32_t object;
+};
+
+std::vector<Segment> crossSection(const Scene& scene, double y) {
+  std::vector<Segment> out;
+  for (std::size_t t = 0; t < scene.triangleCount(); ++t) {
+    const float* q = &scene.positions[9 * t];
+    double pu[2], pv[2];
+    int n = 0;
+    for (int k = 0; k < 3 && n < 2; ++k) {
+      const float* a = q + 3 * k;
+      const float* b = q + 3 * ((k + 1) % 3);
+      if ((a[1] <= y) == (b[1] <= y)) continue;  // half-open: the edge crosses y once
+      const double s = (y - a[1]) / (b[1] - a[1]);
+      pu[n] = mapU(a[0] + s * (b[0] - a[0]));
+      pv[n] = mapV(a[2] + s * (b[2] - a[2]));
+      ++n;
+    }
+    if (n == 2) out.push_back({pu[0], pv[0], pu[1], pv[1], scene.object_ids[t]});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& grid) {
+  const FreeSpace fs = analyseFreeSpace(grid);
+  // Pockets: components without a cell on the border.
+  std::vector<bool> touches_border(fs.components.size(), false);
+  for (int i = 0; i < grid.width; ++i) {
+    for (int j : {0, grid.height - 1}) {
+      const int32_t l = fs.label[static_cast<std::size_t>(j) * grid.width + i];
+      if (l >= 0) touches_border[l] = true;
+    }
+  }
+  for (int j = 0; j < grid.height; ++j) {
+    for (int i : {0, grid.width - 1}) {
+      const int32_t l = fs.label[static_cast<std::size_t>(j) * grid.width + i];
+      if (l >= 0) touches_border[l] = true;
+    }
+  }
+  std::vector<const FreeComponent*> pockets;
+  for (const FreeComponent& c : fs.components)
+    if (!touches_border[c.id]) pockets.push_back(&c);
+  if (pockets.empty()) return 0;
+
+  const std::vector<Segment> segs = crossSection(scene, y_mid);
+  std::size_t filled = 0;
+  std::vector<uint8_t> fill(fs.components.size(), 0);
+  std::unordered_map<uint32_t, uint8_t> parity;  // object -> bit per direction
+  for (const FreeComponent* c : pockets) {
+    const double u = grid.centreU(c->sample_i), v = grid.centreV(c->sample_j);
+    parity.clear();
+    for (const Segment& s : segs) {
+      // Ray along +u / -u on the line v: the segment crosses it once (half-open).
+      if ((s.v0 <= v) != (s.v1 <= v)) {
+        const double cu = s.u0 + (v - s.v0) / (s.v1 - s.v0) * (s.u1 - s.u0);
+        parity[s.object] ^= cu > u ? 1 : 2;
+      }
+      if ((s.u0 <= u) != (s.u1 <= u)) {
+        const double cv = s.v0 + (u - s.u0) / (s.u1 - s.u0) * (s.v1 - s.v0);
+        parity[s.object] ^= cv > v ? 4 : 8;
+      }
+    }
+    for (const auto& [object, bits] : parity) {
+      if (bits == 15) {
+        fill[c->id] = 1;
+        break;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < grid.blocked.size(); ++k) {
+    const int32_t l = fs.label[k];
+    if (l >= 0 && fill[l]) {
+      grid.blocked[k] = 1;
+      ++filled;
+    }
+  }
+  return filled;
+}
+
+}  // namespace tourgen
