@@ -10,6 +10,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
+	@$(TOURGEN) slice models/factory.wrl --out output/factory-demo
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
@@ -25,6 +26,7 @@ sanitize: deps
 # Benchmarks (not part of `make test`); see README "Performance".
 bench: build
 	@$(BUILD)/bench/bench_load
+	@$(BUILD)/bench/bench_layout
 
 # Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
 FUZZ_SECONDS ?= 60

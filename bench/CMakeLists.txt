@@ -2,3 +2,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE tourgen_warnings tourgen::scene benchmark::benchmark)
+add_executable(bench_layout bench_layout.cpp)
+target_link_libraries(bench_layout PRIVATE tourgen_warnings tourgen::layout benchmark::benchmark)

@@ -111,7 +111,7 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     cairo_line_to(cr, view.x(u), view.top_px + view.map_h_px + 5);
     cairo_stroke(cr);
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", u);
+    std::snprintf(buf, sizeof buf, "%g", u + 0.0 == 0 ? 0.0 : u);  // no "-0"
     text(cr, view.x(u), view.top_px + view.map_h_px + 18, buf, 11, 0.5);
   }
   for (double v = std::ceil(v0 / tick) * tick; v <= v1; v += tick) {
@@ -119,7 +119,7 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     cairo_line_to(cr, view.left_px, view.y(v));
     cairo_stroke(cr);
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
+    std::snprintf(buf, sizeof buf, "%g", v + 0.0 == 0 ? 0.0 : v);
     text(cr, view.left_px - 8, view.y(v) + 4, buf, 11, 1.0);
   }
   text(cr, view.left_px + view.map_w_px / 2, view.top_px + view.map_h_px + 36, "u = world x  [m]", 12, 0.5);

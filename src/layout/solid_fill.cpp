@@ -64,24 +64,41 @@ std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& 
     if (!touches_border[c.id]) pockets.push_back(&c);
   if (pockets.empty()) return 0;
 
+  // Crossings of the slice's segments with the centre lines of the rows and columns
+  // that hold a pocket's sample cell, bucketed by row / column: O(segments x rows spanned).
   const std::vector<Segment> segs = crossSection(scene, y_mid);
+  struct Crossing {
+    double at;  // u on a row line, v on a column line
+    uint32_t object;
+  };
+  std::vector<int> row_slot(grid.height, -1), col_slot(grid.width, -1);
+  std::vector<std::vector<Crossing>> rows, cols;
+  for (const FreeComponent* c : pockets) {
+    if (row_slot[c->sample_j] < 0) row_slot[c->sample_j] = static_cast<int>(rows.size()), rows.emplace_back();
+    if (col_slot[c->sample_i] < 0) col_slot[c->sample_i] = static_cast<int>(cols.size()), cols.emplace_back();
+  }
+  for (const Segment& s : segs) {
+    const int j0 = std::max(0, grid.cellV(std::min(s.v0, s.v1))), j1 = std::min(grid.height - 1, grid.cellV(std::max(s.v0, s.v1)));
+    for (int j = j0; j <= j1; ++j) {
+      const double v = grid.centreV(j);
+      if (row_slot[j] < 0 || (s.v0 <= v) == (s.v1 <= v)) continue;  // half-open: crosses once
+      rows[row_slot[j]].push_back({s.u0 + (v - s.v0) / (s.v1 - s.v0) * (s.u1 - s.u0), s.object});
+    }
+    const int i0 = std::max(0, grid.cellU(std::min(s.u0, s.u1))), i1 = std::min(grid.width - 1, grid.cellU(std::max(s.u0, s.u1)));
+    for (int i = i0; i <= i1; ++i) {
+      const double u = grid.centreU(i);
+      if (col_slot[i] < 0 || (s.u0 <= u) == (s.u1 <= u)) continue;
+      cols[col_slot[i]].push_back({s.v0 + (u - s.u0) / (s.u1 - s.u0) * (s.v1 - s.v0), s.object});
+    }
+  }
   std::size_t filled = 0;
   std::vector<uint8_t> fill(fs.components.size(), 0);
-  std::unordered_map<uint32_t, uint8_t> parity;  // object -> bit per direction
+  std::unordered_map<uint32_t, uint8_t> parity;  // object -> one bit per ray direction
   for (const FreeComponent* c : pockets) {
     const double u = grid.centreU(c->sample_i), v = grid.centreV(c->sample_j);
     parity.clear();
-    for (const Segment& s : segs) {
-      // Ray along +u / -u on the line v: the segment crosses it once (half-open).
-      if ((s.v0 <= v) != (s.v1 <= v)) {
-        const double cu = s.u0 + (v - s.v0) / (s.v1 - s.v0) * (s.u1 - s.u0);
-        parity[s.object] ^= cu > u ? 1 : 2;
-      }
-      if ((s.u0 <= u) != (s.u1 <= u)) {
-        const double cv = s.v0 + (u - s.u0) / (s.u1 - s.u0) * (s.v1 - s.v0);
-        parity[s.object] ^= cv > v ? 4 : 8;
-      }
-    }
+    for (const Crossing& x : rows[row_slot[c->sample_j]]) parity[x.object] ^= x.at > u ? 1 : 2;
+    for (const Crossing& x : cols[col_slot[c->sample_i]]) parity[x.object] ^= x.at > v ? 4 : 8;
     for (const auto& [object, bits] : parity) {
       if (bits == 15) {
         fill[c->id] = 1;
