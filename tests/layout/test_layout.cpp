@@ -17,7 +17,15 @@ using test::addFloor;
 using test::addObject;
 using test::addQuad;
 
-bool blockedAt(const OccupancyGrid& g, double u, double v) { return g.isBlocked(g.cellU(u), g.cellV(v)); }
+/// Blocked at the map point; a point outside the grid fails the test.
+bool blockedAt(const OccupancyGrid& g, double u, double v) {
+  const int i = g.cellU(u), j = g.cellV(v);
+  if (!g.inside(i, j)) {
+    ADD_FAILURE() << "(" << u << ", " << v << ") is outside the grid";
+    return false;
+  }
+  return g.isBlocked(i, j);
+}
 
 Scene room() {
   Scene s;
@@ -146,7 +154,8 @@ TEST(Layout, AZUpModelLoadedWithUpZ) {
   // File (x, y, z) -> world (x, z, -y) -> map (u, v) = (x, y).
   EXPECT_TRUE(blockedAt(L.walk_grid, 4.25, 5.25));
   EXPECT_FALSE(blockedAt(L.walk_grid, 4.25, 5.75));
-  EXPECT_FALSE(blockedAt(L.walk_grid, 4.25, -5.25));
+  // Read as Y-up, the column would stand at map v = -5.25: outside this grid altogether.
+  EXPECT_FALSE(L.walk_grid.inside(L.walk_grid.cellU(4.25), L.walk_grid.cellV(-5.25)));
   std::filesystem::remove_all(dir);
 }
 
