@@ -37,3 +37,9 @@ target_link_libraries(test_layout PRIVATE tourgen_warnings tourgen::layout GTest
 target_include_directories(test_layout PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_layout PRIVATE ${TEST_DEFS})
 gtest_discover_tests(test_layout DISCOVERY_TIMEOUT 60)
+
+add_executable(test_tour tour/test_tour_file.cpp)
+target_link_libraries(test_tour PRIVATE tourgen_warnings tourgen::tour GTest::gtest_main)
+target_include_directories(test_tour PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_tour PRIVATE ${TEST_DEFS})
+gtest_discover_tests(test_tour DISCOVERY_TIMEOUT 60)

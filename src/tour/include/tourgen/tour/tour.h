@@ -1,0 +1,96 @@
+#pragma once
+// Tour: everything a tour file says, as plain data with units in the names. The schema
+// is designed whole (tours/README.md); later stages read the parts they use.
+// Positions are world (x, z) on the floor [m]; headings and angles in degrees as
+// written, counter-clockwise seen from above (map frame, DESIGN.md).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tourgen/base/diagnostics.h"
+
+namespace tourgen {
+
+struct TourStop {
+  double x_m = 0, z_m = 0;
+  double dwell_s = 0;
+  std::string label;
+  std::optional<std::pair<double, double>> face_xz_m;  ///< point to face while dwelling
+  int line = 0;                                        ///< where the stop is in the file
+};
+
+struct GuideSpec {
+  double radius_m = 0.3;
+  double height_m = 1.75;
+  double speed_mps = 1.2;
+  double acceleration_mps2 = 0.8;
+  double turning_radius_m = 0.5;
+  double turn_rate_degps = 90;  ///< turning in place at a stop
+  double start_x_m = 0, start_z_m = 0, start_heading_deg = 0;
+  int start_line = 0;
+  std::vector<TourStop> stops;
+};
+
+struct CameraSpec {
+  double height_m = 1.7;
+  double look_at_height_m = 1.3;
+  double fov_deg = 60;  ///< vertical
+  double radius_m = 0.2;
+  double v_max_mps = 2.0;
+  double l_min_m = 1.0, l_neutral_m = 3.0, l_max_m = 6.0;
+  double angle_range_deg = 110;  ///< alpha in [-range, +range]
+  double angle_step_deg = 3;
+  double start_l_m = 3.0, start_alpha_deg = 0;
+};
+
+/// A viewing-preference window (paper §3.2): in [from, to) the camera prefers
+/// distance l0 and angle alpha0; w1..w4 weigh the terms of equation (1).
+struct PreferenceWindow {
+  double from_s = 0, to_s = 0;
+  double l0_m = 3.0, alpha0_deg = 0;
+  double w[4] = {1, 1, 1, 1};
+  int line = 0;
+};
+
+/// An on-line modification: at time `at_s` an obstacle appears (a box on the map).
+struct OnlineEdit {
+  double at_s = 0;
+  double min_x_m = 0, min_z_m = 0, max_x_m = 0, max_z_m = 0;
+  int line = 0;
+};
+
+struct RenderSpec {
+  int width_px = 1280, height_px = 720;
+  double fps = 30;
+  int samples = 4;
+  std::string avatar = "builtin";  ///< or a model file (relative to the tour file)
+};
+
+struct Tour {
+  std::string file;        ///< the tour file as the user named it
+  std::string name;        ///< output folder name; default: the file's stem
+  std::string model;       ///< resolved path (relative to the tour file's folder)
+  int model_line = 0;
+  double units_m = 1.0;    ///< metres per model unit
+  std::string up = "auto"; ///< auto | y | z
+  double time_step_s = 0.1;
+  // Layout
+  std::optional<double> floor_y_m;  ///< nullopt = auto
+  double cell_m = 0.1;
+  double walk_band_m[2] = {0.10, 2.0};
+  double sight_band_m[2] = {1.25, 1.75};
+  GuideSpec guide;
+  CameraSpec camera;
+  std::vector<PreferenceWindow> preferences;
+  std::string planner = "best-first";  ///< best-first | optimal | reactive
+  std::string online_mode = "none";    ///< none | safe-path | viability
+  std::vector<OnlineEdit> online_edits;
+  RenderSpec render;
+};
+
+/// Reads and checks a tour file. On bad input returns nullopt with exactly one error
+/// naming the file and line ("tours/hall.yaml:17: error: guide.stops[3].dwell must be
+/// >= 0 (got -2)"); unknown keys are errors with a suggestion.
+std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag);
+
+}  // namespace tourgen

@@ -1,0 +1,373 @@
+// Tour files (YAML, yaml-cpp): every key checked, every error one message with the
+// file and line, unknown keys answered with the nearest known one.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "tourgen/tour/tour.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+/// Thrown inside the reader only; readTourFile turns it into the one diagnostic.
+struct TourError {
+  int line;
+  std::string message;
+};
+
+int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string join(const std::string& where, const std::string& key) { return where.empty() ? key : where + "." + key; }
+
+class Reader {
+ public:
+  /// The node must be a mapping whose keys are all in `allowed`.
+  void mapping(const YAML::Node& n, const std::string& where, std::initializer_list<const char*> allowed) {
+    if (!n.IsMap())
+      throw TourError{lineOf(n), (where.empty() ? std::string("the tour") : where) +
+                                     " must be a mapping of keys (key: value)"};
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      bool known = false;
+      std::string best;
+      std::size_t best_d = 1000;
+      for (const char* a : allowed) {
+        if (key == a) known = true;
+        const std::size_t d = editDistance(key, a);
+        if (d < best_d) best_d = d, best = a;
+      }
+      if (!known) {
+        std::string msg = "unknown key " + quoteUserText(join(where, key));
+        if (best_d <= std::max<std::size_t>(2, key.size() / 3)) msg += "; did you mean \"" + best + "\"?";
+        else {
+          msg += "; known keys here:";
+          for (const char* a : allowed) msg += std::string(" ") + a;
+        }
+        throw TourError{lineOf(kv.first), msg};
+      }
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& what) {
+    if (!n.IsScalar()) throw TourError{lineOf(n), what + " must be a number"};
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      throw TourError{lineOf(n), what + " must be a number (got " + quoteUserText(n.Scalar()) + ")"};
+    }
+    if (!std::isfinite(v)) throw TourError{lineOf(n), what + " must be a finite number (got " + n.Scalar() + ")"};
+    return v;
+  }
+
+  /// Reads parent[key] into `out` if present; `check` returns an error text or "".
+  void number(const YAML::Node& parent, const char* key, const std::string& where, double& out,
+              const std::function<std::string(double)>& check = {}) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string what = join(where, key);
+    const double v = number(n, what);
+    if (check) {
+      const std::string why = check(v);
+      if (!why.empty()) throw TourError{lineOf(n), what + " must be " + why + " (got " + fmt(v) + ")"};
+    }
+    out = v;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& what) {
+    if (!n.IsScalar()) throw TourError{lineOf(n), what + " must be text"};
+    return n.Scalar();
+  }
+
+  void choice(const YAML::Node& parent, const char* key, const std::string& where, std::string& out,
+              std::initializer_list<const char*> options) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string v = text(n, join(where, key));
+    std::string list;
+    for (const char* o : options) {
+      if (v == o) {
+        out = v;
+        return;
+      }
+      list += std::string(list.empty() ? "" : ", ") + o;
+    }
+    throw TourError{lineOf(n), join(where, key) + " must be one of " + list + " (got " + quoteUserText(v) + ")"};
+  }
+
+  /// A list of exactly `count` numbers.
+  std::vector<double> numbers(const YAML::Node& n, const std::string& what, std::size_t count) {
+    if (!n.IsSequence() || n.size() != count)
+      throw TourError{lineOf(n), what + " must be a list of " + std::to_string(count) + " numbers, e.g. [" +
+                                     (count == 2 ? "0.1, 2.0" : "1, 1, 1, 1") + "]"};
+    std::vector<double> out;
+    for (std::size_t k = 0; k < count; ++k) out.push_back(number(n[k], what + "[" + std::to_string(k) + "]"));
+    return out;
+  }
+};
+
+const auto positive = [](double v) { return v > 0 ? std::string() : std::string("> 0"); };
+const auto nonNegative = [](double v) { return v >= 0 ? std::string() : std::string(">= 0"); };
+std::function<std::string(double)> within(double lo, double hi) {
+  return [lo, hi](double v) {
+    return v >= lo && v <= hi ? std::string() : "between " + fmt(lo) + " and " + fmt(hi);
+  };
+}
+
+void readLayout(Reader& r, const YAML::Node& n, Tour& t) {
+  r.mapping(n, "layout", {"floor", "cell", "walk_band", "sight_band"});
+  if (const YAML::Node f = n["floor"]) {
+    if (f.IsScalar() && f.Scalar() == "auto") t.floor_y_m.reset();
+    else t.floor_y_m = r.number(f, "layout.floor");
+  }
+  r.number(n, "cell", "layout", t.cell_m, [](double v) { return v > 0 ? "" : std::string("> 0"); });
+  for (auto [key, band] : {std::pair{"walk_band", t.walk_band_m}, std::pair{"sight_band", t.sight_band_m}}) {
+    const YAML::Node b = n[key];
+    if (!b) continue;
+    const auto v = r.numbers(b, std::string("layout.") + key, 2);
+    if (v[0] >= v[1])
+      throw TourError{lineOf(b), std::string("layout.") + key + " must be [LO, HI] with LO < HI (got [" + fmt(v[0]) +
+                                     ", " + fmt(v[1]) + "])"};
+    band[0] = v[0], band[1] = v[1];
+  }
+}
+
+std::pair<double, double> readXZ(Reader& r, const YAML::Node& n, const std::string& what) {
+  const auto v = r.numbers(n, what, 2);
+  return {v[0], v[1]};
+}
+
+void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
+  GuideSpec& g = t.guide;
+  r.mapping(n, "guide", {"radius", "height", "speed", "acceleration", "turning_radius", "turn_rate", "start", "stops"});
+  r.number(n, "radius", "guide", g.radius_m, positive);
+  r.number(n, "height", "guide", g.height_m, positive);
+  r.number(n, "speed", "guide", g.speed_mps, positive);
+  r.number(n, "acceleration", "guide", g.acceleration_mps2, positive);
+  r.number(n, "turning_radius", "guide", g.turning_radius_m, nonNegative);
+  r.number(n, "turn_rate", "guide", g.turn_rate_degps, positive);
+  const YAML::Node start = n["start"];
+  if (!start) throw TourError{lineOf(n), "guide.start is missing: give the guide's start, e.g. start: {position: [0, 19], heading: 90}"};
+  r.mapping(start, "guide.start", {"position", "heading"});
+  if (!start["position"]) throw TourError{lineOf(start), "guide.start.position is missing ([x, z] in metres)"};
+  std::tie(g.start_x_m, g.start_z_m) = readXZ(r, start["position"], "guide.start.position");
+  g.start_line = lineOf(start);
+  r.number(start, "heading", "guide.start", g.start_heading_deg);
+  const YAML::Node stops = n["stops"];
+  if (!stops || !stops.IsSequence() || stops.size() == 0)
+    throw TourError{lineOf(stops ? stops : n), "guide.stops must be a list of at least one stop"};
+  for (std::size_t k = 0; k < stops.size(); ++k) {
+    const YAML::Node s = stops[k];
+    const std::string where = "guide.stops[" + std::to_string(k) + "]";
+    r.mapping(s, where, {"position", "dwell", "label", "face"});
+    TourStop stop;
+    stop.line = lineOf(s);
+    if (!s["position"]) throw TourError{lineOf(s), where + ".position is missing ([x, z] in metres)"};
+    std::tie(stop.x_m, stop.z_m) = readXZ(r, s["position"], where + ".position");
+    r.number(s, "dwell", where, stop.dwell_s, nonNegative);
+    if (s["label"]) stop.label = r.text(s["label"], where + ".label");
+    else stop.label = "Stop " + std::to_string(k + 1);
+    if (s["face"]) stop.face_xz_m = readXZ(r, s["face"], where + ".face");
+    g.stops.push_back(stop);
+  }
+}
+
+void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
+  CameraSpec& c = t.camera;
+  r.mapping(n, "camera", {"height", "look_at_height", "fov", "radius", "v_max", "distance", "angle", "start"});
+  r.number(n, "height", "camera", c.height_m, positive);
+  r.number(n, "look_at_height", "camera", c.look_at_height_m, positive);
+  r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });
+  r.number(n, "radius", "camera", c.radius_m, nonNegative);
+  r.number(n, "v_max", "camera", c.v_max_mps, positive);
+  if (const YAML::Node d = n["distance"]) {
+    r.mapping(d, "camera.distance", {"min", "neutral", "max"});
+    r.number(d, "min", "camera.distance", c.l_min_m, positive);
+    r.number(d, "neutral", "camera.distance", c.l_neutral_m, positive);
+    r.number(d, "max", "camera.distance", c.l_max_m, positive);
+    if (c.l_min_m > c.l_max_m)
+      throw TourError{lineOf(d), "camera.distance.min must be <= camera.distance.max (got " + fmt(c.l_min_m) + " > " +
+                                     fmt(c.l_max_m) + ")"};
+    if (c.l_neutral_m < c.l_min_m || c.l_neutral_m > c.l_max_m)
+      throw TourError{lineOf(d), "camera.distance.neutral must lie between min and max (got " + fmt(c.l_neutral_m) + ")"};
+  }
+  if (const YAML::Node a = n["angle"]) {
+    r.mapping(a, "camera.angle", {"range", "step"});
+    r.number(a, "range", "camera.angle", c.angle_range_deg, [](double v) { return v > 0 && v <= 180 ? "" : std::string("in (0, 180] degrees"); });
+    r.number(a, "step", "camera.angle", c.angle_step_deg, [](double v) { return v > 0 && v <= 90 ? "" : std::string("in (0, 90] degrees"); });
+  }
+  if (const YAML::Node s = n["start"]) {
+    r.mapping(s, "camera.start", {"distance", "angle"});
+    r.number(s, "distance", "camera.start", c.start_l_m, positive);
+    r.number(s, "angle", "camera.start", c.start_alpha_deg);
+  } else {
+    c.start_l_m = c.l_neutral_m;
+  }
+  if (c.start_l_m < c.l_min_m || c.start_l_m > c.l_max_m)
+    throw TourError{lineOf(n["start"] ? n["start"] : n), "camera.start.distance must lie between camera.distance.min and max (got " + fmt(c.start_l_m) + ")"};
+  if (std::fabs(c.start_alpha_deg) > c.angle_range_deg)
+    throw TourError{lineOf(n["start"] ? n["start"] : n), "camera.start.angle must lie within ±camera.angle.range (got " + fmt(c.start_alpha_deg) + ")"};
+}
+
+void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
+  if (!n.IsSequence()) throw TourError{lineOf(n), "preferences must be a list of windows"};
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const YAML::Node p = n[k];
+    const std::string where = "preferences[" + std::to_string(k) + "]";
+    r.mapping(p, where, {"from", "to", "l0", "alpha0", "w"});
+    PreferenceWindow w;
+    w.line = lineOf(p);
+    w.l0_m = t.camera.l_neutral_m;
+    r.number(p, "from", where, w.from_s, nonNegative);
+    r.number(p, "to", where, w.to_s, nonNegative);
+    if (!p["to"]) throw TourError{lineOf(p), where + ".to is missing (the window's end time in seconds)"};
+    if (w.to_s <= w.from_s)
+      throw TourError{lineOf(p), where + " must have from < to (got " + fmt(w.from_s) + " .. " + fmt(w.to_s) + ")"};
+    r.number(p, "l0", where, w.l0_m, positive);
+    r.number(p, "alpha0", where, w.alpha0_deg);
+    if (const YAML::Node ws = p["w"]) {
+      const auto v = r.numbers(ws, where + ".w", 4);
+      for (int i = 0; i < 4; ++i) {
+        if (v[i] < 0) throw TourError{lineOf(ws), where + ".w[" + std::to_string(i) + "] must be >= 0 (got " + fmt(v[i]) + ")"};
+        w.w[i] = v[i];
+      }
+    }
+    t.preferences.push_back(w);
+  }
+}
+
+void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
+  r.mapping(n, "online", {"mode", "edits"});
+  r.choice(n, "mode", "online", t.online_mode, {"none", "safe-path", "viability"});
+  if (const YAML::Node e = n["edits"]) {
+    if (!e.IsSequence()) throw TourError{lineOf(e), "online.edits must be a list"};
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      const std::string where = "online.edits[" + std::to_string(k) + "]";
+      r.mapping(e[k], where, {"at", "box"});
+      OnlineEdit ed;
+      ed.line = lineOf(e[k]);
+      r.number(e[k], "at", where, ed.at_s, nonNegative);
+      if (!e[k]["box"]) throw TourError{lineOf(e[k]), where + ".box is missing ([min_x, min_z, max_x, max_z] in metres)"};
+      const auto b = r.numbers(e[k]["box"], where + ".box", 4);
+      if (b[0] >= b[2] || b[1] >= b[3])
+        throw TourError{lineOf(e[k]["box"]), where + ".box must be [min_x, min_z, max_x, max_z] with min < max"};
+      ed.min_x_m = b[0], ed.min_z_m = b[1], ed.max_x_m = b[2], ed.max_z_m = b[3];
+      t.online_edits.push_back(ed);
+    }
+  }
+}
+
+void readRender(Reader& r, const YAML::Node& n, Tour& t) {
+  r.mapping(n, "render", {"size", "fps", "samples", "avatar"});
+  if (const YAML::Node s = n["size"]) {
+    const auto v = r.numbers(s, "render.size", 2);
+    for (double d : v)
+      if (d < 1 || d > 8192 || d != std::floor(d))
+        throw TourError{lineOf(s), "render.size must be [WIDTH, HEIGHT], whole pixels in 1..8192 (got " + fmt(d) + ")"};
+    t.render.width_px = static_cast<int>(v[0]), t.render.height_px = static_cast<int>(v[1]);
+  }
+  r.number(n, "fps", "render", t.render.fps, within(1, 240));
+  double samples = t.render.samples;
+  r.number(n, "samples", "render", samples, [](double v) { return v == 1 || v == 2 || v == 4 || v == 8 ? "" : std::string("1, 2, 4 or 8"); });
+  t.render.samples = static_cast<int>(samples);
+  if (n["avatar"]) t.render.avatar = r.text(n["avatar"], "render.avatar");
+}
+
+Tour readTour(const YAML::Node& root, const std::string& path) {
+  Reader r;
+  Tour t;
+  t.file = path;
+  t.name = fs::path(path).stem().string();
+  r.mapping(root, "", {"name", "model", "units", "up", "time_step", "layout", "guide", "camera", "preferences",
+                       "planner", "online", "render"});
+  if (root["name"]) t.name = r.text(root["name"], "name");
+  const YAML::Node model = root["model"];
+  if (!model) throw TourError{1, "model is missing: name the model file, relative to this tour file"};
+  const std::string model_rel = r.text(model, "model");
+  t.model_line = lineOf(model);
+  const fs::path dir = fs::path(path).parent_path();
+  t.model = (fs::path(model_rel).is_absolute() ? fs::path(model_rel) : dir / model_rel).lexically_normal().string();
+  std::error_code ec;
+  if (!fs::is_regular_file(t.model, ec))
+    throw TourError{t.model_line, "model file " + quoteUserText(model_rel) + " not found (looked for " + t.model +
+                                      "); the path is relative to the tour file"};
+  r.number(root, "units", "", t.units_m, positive);
+  r.choice(root, "up", "", t.up, {"auto", "y", "z"});
+  r.number(root, "time_step", "", t.time_step_s, within(0.001, 10));
+  if (root["layout"]) readLayout(r, root["layout"], t);
+  if (!root["guide"]) throw TourError{1, "guide is missing: the tour needs a guide with a start and stops"};
+  readGuide(r, root["guide"], t);
+  if (root["camera"]) readCamera(r, root["camera"], t);
+  if (root["preferences"]) readPreferences(r, root["preferences"], t);
+  r.choice(root, "planner", "", t.planner, {"best-first", "optimal", "reactive"});
+  if (root["online"]) readOnline(r, root["online"], t);
+  if (root["render"]) readRender(r, root["render"], t);
+  return t;
+}
+
+}  // namespace
+
+std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    diag.error(path, 0, "no such tour file");
+    return std::nullopt;
+  }
+  if (!fs::is_regular_file(path, ec)) {
+    diag.error(path, 0, "is not a tour file (a folder?)");
+    return std::nullopt;
+  }
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    if (!root || root.IsNull()) {
+      diag.error(path, 1, "the tour file is empty; see tours/README.md for its keys");
+      return std::nullopt;
+    }
+    return readTour(root, path);
+  } catch (const TourError& e) {
+    diag.error(path, e.line, e.message);
+  } catch (const YAML::ParserException& e) {
+    // The parser may notice a problem only past the last line; name the last line then.
+    int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+    std::ifstream in(path);
+    int lines = 0, last_content = 0;
+    for (std::string l; std::getline(in, l);) {
+      ++lines;
+      if (l.find_first_not_of(" \t\r") != std::string::npos) last_content = lines;
+    }
+    if (line > last_content) line = last_content;
+    diag.error(path, line, "not valid YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    diag.error(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, std::string("cannot read the tour: ") + e.msg);
+  }
+  return std::nullopt;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,160 @@
+// Tour files: the demo tour reads; malformed tours give one line-numbered error each.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_paths.h"
+#include "tourgen/tour/tour.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+TEST(TourFile, TheDemoTourReads) {
+  Diagnostics diag;
+  auto t = readTourFile(test::sourcePath("tours/factory-demo.yaml"), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(t->name, "factory-demo");
+  EXPECT_TRUE(fs::equivalent(t->model, test::sourcePath("models/factory.wrl")));
+  EXPECT_GE(t->guide.stops.size(), 6u);
+  EXPECT_LE(t->guide.stops.size(), 10u);
+  EXPECT_EQ(t->guide.stops[0].label, "Entrance");
+  EXPECT_DOUBLE_EQ(t->guide.stops[1].x_m, -15);
+  EXPECT_DOUBLE_EQ(t->guide.stops[1].z_m, 13);
+  ASSERT_TRUE(t->guide.stops[1].face_xz_m);
+  EXPECT_DOUBLE_EQ(t->guide.start_heading_deg, 90);
+  EXPECT_DOUBLE_EQ(t->camera.l_max_m, 6.0);
+  EXPECT_EQ(t->preferences.size(), 3u);
+  EXPECT_DOUBLE_EQ(t->preferences[1].w[2], 2.0);
+  EXPECT_EQ(t->planner, "best-first");
+  EXPECT_FALSE(t->floor_y_m);
+  EXPECT_EQ(t->render.width_px, 1280);
+}
+
+/// A valid tour; each malformed case replaces one line of it (or appends one).
+const char* kBase =
+    "model: m.wrl\n"                                             // 1
+    "time_step: 0.1\n"                                           // 2
+    "layout:\n"                                                  // 3
+    "  walk_band: [0.1, 2.0]\n"                                  // 4
+    "guide:\n"                                                   // 5
+    "  speed: 1.2\n"                                             // 6
+    "  start: {position: [0, 0], heading: 0}\n"                  // 7
+    "  stops:\n"                                                 // 8
+    "    - {position: [1, 2], dwell: 3, label: A}\n"             // 9
+    "    - position: [3, 4]\n"                                   // 10
+    "      dwell: 2\n"                                           // 11
+    "camera:\n"                                                  // 12
+    "  distance: {min: 1, neutral: 3, max: 6}\n"                 // 13
+    "  fov: 60\n"                                                // 14
+    "preferences:\n"                                             // 15
+    "  - {from: 0, to: 30, l0: 3, alpha0: 0, w: [1, 1, 1, 1]}\n"  // 16
+    "planner: optimal\n"                                         // 17
+    "render:\n"                                                  // 18
+    "  size: [640, 480]\n";                                      // 19
+
+std::string replaceLine(const std::string& text, int line, const std::string& with) {
+  std::string out;
+  int n = 1;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string l = text.substr(start, end - start);
+    out += (n == line ? with : l) + "\n";
+    start = end + 1;
+    ++n;
+  }
+  return out;
+}
+
+class TourFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("tourgen_tours_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    fs::copy_file(test::sourcePath("tests/data/good/one_box.wrl"), dir_ / "m.wrl", fs::copy_options::overwrite_existing);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& text) {
+    const std::string p = (dir_ / ("t" + std::to_string(count_++) + ".yaml")).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  fs::path dir_;
+  int count_ = 0;
+};
+
+TEST_F(TourFiles, TheBaseTourIsValid) {
+  Diagnostics diag;
+  auto t = readTourFile(write(kBase), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(t->guide.stops.size(), 2u);
+  EXPECT_EQ(t->guide.stops[1].line, 10);
+  EXPECT_EQ(t->guide.stops[1].label, "Stop 2");
+  EXPECT_EQ(t->planner, "optimal");
+}
+
+TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
+  struct Case {
+    int line;  // the line replaced (0: the whole text is `with`)
+    std::string with;
+    int expect_line;
+    const char* words;
+  };
+  const std::vector<Case> cases = {
+      {0, "guide: [unclosed\n", 1, "not valid YAML"},  // noticed at the end: the last line is named
+      {0, "", 1, "empty"},
+      {0, "- just\n- a list\n", 1, "must be a mapping"},
+      {1, "modle: m.wrl", 1, "did you mean \"model\"?"},
+      {1, "name: x", 1, "model is missing"},
+      {1, "model: no_such_model.wrl", 1, "not found"},
+      {2, "time_step: fast", 2, "time_step must be a number (got \"fast\")"},
+      {2, "time_step: 0", 2, "time_step must be between 0.001 and 10"},
+      {2, "up: x", 2, "up must be one of auto, y, z"},
+      {2, "units: -1", 2, "units must be > 0 (got -1)"},
+      {4, "  walk_band: [2.0, 0.1]", 4, "layout.walk_band must be [LO, HI] with LO < HI"},
+      {4, "  walk_band: 2", 4, "layout.walk_band must be a list of 2 numbers"},
+      {6, "  speed: 0", 6, "guide.speed must be > 0 (got 0)"},
+      {7, "  begin: {position: [0, 0]}", 7, "unknown key \"guide.begin\""},
+      {0, "model: m.wrl\nguide:\n  start: {position: [0, 0]}\n  stops: []\n", 4, "at least one stop"},
+      {9, "    - {position: [1, 2], dwel: 3}", 9, "did you mean \"dwell\"?"},
+      {9, "    - {position: 5, dwell: 3}", 9, "guide.stops[0].position must be a list of 2 numbers"},
+      {11, "      dwell: -2", 11, "guide.stops[1].dwell must be >= 0 (got -2)"},
+      {13, "  distance: {min: 5, neutral: 3, max: 2}", 13, "camera.distance.min must be <= camera.distance.max"},
+      {13, "  distance: {min: 1, neutral: 9, max: 6}", 13, "camera.distance.neutral must lie between min and max"},
+      {14, "  fov: 200", 14, "camera.fov must be in (0, 180) degrees"},
+      {16, "  - {from: 30, to: 10}", 16, "preferences[0] must have from < to"},
+      {16, "  - {from: 0, to: 30, w: [1, 1, -1, 1]}", 16, "preferences[0].w[2] must be >= 0 (got -1)"},
+      {17, "planner: fastest", 17, "planner must be one of best-first, optimal, reactive"},
+      {19, "  size: [0, 480]", 19, "render.size must be [WIDTH, HEIGHT]"},
+      {19, "  size: [640, 480]\nonline: {mode: safe-path, edits: [{at: 3, box: [2, 2, 1, 1]}]}", 20,
+       "online.edits[0].box must be [min_x, min_z, max_x, max_z] with min < max"},
+      {0, "model: m.wrl\nguide: 3\n", 2, "guide must be a mapping"},
+  };
+  ASSERT_GE(cases.size(), 20u);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.words);
+    const std::string text = c.line == 0 ? c.with : replaceLine(kBase, c.line, c.with);
+    const std::string path = write(text);
+    Diagnostics diag;
+    EXPECT_FALSE(readTourFile(path, diag));
+    ASSERT_EQ(diag.errorCount(), 1);
+    const Diagnostic& e = *diag.firstError();
+    EXPECT_EQ(e.file, path);
+    EXPECT_EQ(e.line, c.expect_line) << formatDiagnostic(e);
+    EXPECT_NE(e.message.find(c.words), std::string::npos) << formatDiagnostic(e);
+  }
+}
+
+TEST_F(TourFiles, MissingTourFileAndFolder) {
+  Diagnostics d1, d2;
+  EXPECT_FALSE(readTourFile((dir_ / "nope.yaml").string(), d1));
+  EXPECT_NE(d1.firstError()->message.find("no such tour file"), std::string::npos);
+  EXPECT_FALSE(readTourFile(dir_.string(), d2));
+  EXPECT_EQ(d2.errorCount(), 1);
+}
+
+}  // namespace
+}  // namespace tourgen
