@@ -10,7 +10,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
-	@$(TOURGEN) slice models/factory.wrl --out output/factory-demo
+	@$(TOURGEN) plan tours/factory-demo.yaml --out output/factory-demo
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

@@ -15,7 +15,7 @@ layout:
 guide:
   radius: 0.3
   height: 1.75
-  speed: 1.4
+  speed: 1.5
   acceleration: 0.8
   turning_radius: 0.5
   turn_rate: 90
@@ -24,7 +24,6 @@ guide:
     - {position: [0, 19], dwell: 2, label: "Entrance", face: [0, 0]}
     - {position: [-15, 13], dwell: 3, label: "CNC machining", face: [-15, 8.8]}      # between 3 m machines
     - {position: [-14, -8.65], dwell: 3, label: "Rack aisle", face: [-20, -8.65]}    # 6.5 m racks both sides
-    - {position: [0, -17], dwell: 3, label: "Goods-in", face: [-5, -17]}
     - {position: [17, -11.5], dwell: 3, label: "Robot cells", face: [17, -16.5]}      # behind fences
     - {position: [12, 6], dwell: 3, label: "Press line", face: [12, 9.8]}
     - {position: [20, 11.5], dwell: 3, label: "Office corner", face: [21, 12.5]}      # round the corner

@@ -11,5 +11,6 @@ using Run = std::function<int()>;
 
 Run addInspectCommand(CLI::App& app);
 Run addSliceCommand(CLI::App& app);
+Run addPlanCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, tourgen::cli::Run>> commands = {
       {"inspect", tourgen::cli::addInspectCommand(app)},
       {"slice", tourgen::cli::addSliceCommand(app)},
+      {"plan", tourgen::cli::addPlanCommand(app)},
   };
 
   try {

@@ -161,6 +161,40 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     text(cr, cx, cy, f->name, 10, 0.5);
   }
 
+  // The guide's path and the stops.
+  if (pic.guide_path.size() >= 2) {
+    cairo_set_source_rgba(cr, 0.85, 0.1, 0.1, 0.9);
+    cairo_set_line_width(cr, 2.0);
+    cairo_move_to(cr, view.x(pic.guide_path[0].u_m), view.y(pic.guide_path[0].v_m));
+    for (std::size_t k = 1; k < pic.guide_path.size(); ++k)
+      cairo_line_to(cr, view.x(pic.guide_path[k].u_m), view.y(pic.guide_path[k].v_m));
+    cairo_stroke(cr);
+  }
+  for (const MapStopMarker& m : pic.stops) {
+    const double x = view.x(m.u_m), y = view.y(m.v_m);
+    cairo_new_path(cr);  // show_text leaves a current point that cairo_arc would join
+    cairo_arc(cr, x, y, 9, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, m.number == 0 ? 0.1 : 0.85, m.number == 0 ? 0.55 : 0.1, 0.1);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_set_line_width(cr, 1.5);
+    cairo_stroke(cr);
+    const std::string num = m.number == 0 ? "S" : std::to_string(m.number);
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    text(cr, x, y + 4, num, 11, 0.5);
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    if (!m.label.empty()) {
+      cairo_set_font_size(cr, 12);
+      cairo_text_extents_t e;
+      cairo_text_extents(cr, m.label.c_str(), &e);
+      cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+      cairo_rectangle(cr, x + 12, y - 20, e.x_advance + 6, 16);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.55, 0.05, 0.05);
+      text(cr, x + 15, y - 8, m.label, 12);
+    }
+  }
+
   // Title, legend and scale bar.
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, view.left_px, 22, pic.title, 14);

@@ -8,10 +8,18 @@
 
 namespace tourgen {
 
+struct MapStopMarker {
+  double u_m, v_m;
+  std::string label;
+  int number;  ///< 1-based; 0 = the start
+};
+
 struct MapPicture {
   std::string title;             ///< first line above the map
   double max_size_px = 1600;     ///< the longer side of the map area [px]
   double min_label_area_m2 = 1.0;  ///< objects with a smaller footprint get no label
+  std::vector<MapPoint> guide_path;    ///< drawn as a line, when given
+  std::vector<MapStopMarker> stops;    ///< numbered circles with labels
 };
 
 /// Writes both pictures. False with a reason in `why` on failure.

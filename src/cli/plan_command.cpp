@@ -1,0 +1,219 @@
+// tourgen plan TOUR: the layouts and the guide's walk (the camera comes with issue 5).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "model_args.h"
+#include "tourgen/base/output_folder.h"
+#include "tourgen/export/layout_files.h"
+#include "tourgen/export/map_image.h"
+#include "tourgen/guide/guide.h"
+#include "tourgen/layout/layout.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen::cli {
+namespace {
+
+struct PlanOptions {
+  std::string tour;
+  std::string out;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string xz(double u, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", u, -v);  // map (u, v) -> world [x, z]
+  return buf;
+}
+
+bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "t,x,y,z,heading\n");
+  for (const GuideSample& s : plan.samples) {
+    double deg = s.heading_rad * 180.0 / M_PI;
+    if (std::fabs(deg) < 5e-7) deg = 0;
+    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, s.u_m, floor_y, -s.v_m, deg);
+  }
+  const bool ok = std::ferror(f) == 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+int runPlan(const PlanOptions& o) {
+  const auto t_all = std::chrono::steady_clock::now();
+  Diagnostics diag;
+  std::optional<Tour> tour = readTourFile(o.tour, diag);
+  if (!tour) {
+    printError(diag, "the tour could not be read");
+    return kExitBadInput;
+  }
+  ModelArgs ma;
+  ma.up = tour->up;
+  ma.units = tour->units_m;
+  auto t0 = std::chrono::steady_clock::now();
+  std::optional<Scene> scene = loadModel(tour->model, ma, diag);
+  if (!scene) return kExitBadInput;
+  const double load_s = secondsSince(t0);
+
+  LayoutOptions lo;
+  lo.floor_y_m = tour->floor_y_m;
+  lo.cell_m = tour->cell_m;
+  lo.walk = {tour->walk_band_m[0], tour->walk_band_m[1]};
+  lo.sight = {tour->sight_band_m[0], tour->sight_band_m[1]};
+  t0 = std::chrono::steady_clock::now();
+  std::optional<Layout> layout = buildLayout(*scene, lo, diag);
+  if (!layout) {
+    printError(diag, "the model could not be sliced");
+    return kExitBadInput;
+  }
+  const double layout_s = secondsSince(t0);
+  const OccupancyGrid& g = layout->walk_grid;
+
+  // Positions outside the model are tour errors (exit 2), at their line.
+  auto outside = [&](double x, double z) {
+    return !g.inside(g.cellU(mapU(x)), g.cellV(mapV(z)));
+  };
+  char buf[512];
+  const double x0 = g.origin_u_m, x1 = g.origin_u_m + g.width * g.cell_m;
+  const double z0 = -(g.origin_v_m + g.height * g.cell_m), z1 = -g.origin_v_m;
+  if (outside(tour->guide.start_x_m, tour->guide.start_z_m)) {
+    std::snprintf(buf, sizeof buf, "guide.start.position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+                  tour->guide.start_x_m, tour->guide.start_z_m, x0, x1, z0, z1);
+    diag.error(tour->file, tour->guide.start_line, buf);
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  std::vector<GuideStop> stops;
+  for (std::size_t k = 0; k < tour->guide.stops.size(); ++k) {
+    const TourStop& s = tour->guide.stops[k];
+    if (outside(s.x_m, s.z_m)) {
+      std::snprintf(buf, sizeof buf, "guide.stops[%zu].position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+                    k, s.x_m, s.z_m, x0, x1, z0, z1);
+      diag.error(tour->file, s.line, buf);
+      printError(diag, "");
+      return kExitBadInput;
+    }
+    GuideStop gs;
+    gs.u_m = mapU(s.x_m), gs.v_m = mapV(s.z_m);
+    gs.dwell_s = s.dwell_s;
+    gs.label = s.label;
+    if (s.face_xz_m) gs.face_uv_m = std::make_pair(mapU(s.face_xz_m->first), mapV(s.face_xz_m->second));
+    stops.push_back(gs);
+  }
+  GuideParams gp;
+  gp.radius_m = tour->guide.radius_m;
+  gp.speed_mps = tour->guide.speed_mps;
+  gp.acceleration_mps2 = tour->guide.acceleration_mps2;
+  gp.turning_radius_m = tour->guide.turning_radius_m;
+  gp.turn_rate_radps = tour->guide.turn_rate_degps * M_PI / 180.0;
+  gp.time_step_s = tour->time_step_s;
+  // The start heading: degrees in the map frame.
+  const GuidePlan plan = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
+                                   tour->guide.start_heading_deg * M_PI / 180.0, stops);
+  if (plan.status != GuideStatus::Ok) {
+    const int k = plan.failed_stop;
+    const int line = k >= 0 ? tour->guide.stops[k].line : tour->guide.start_line;
+    const std::string who = k >= 0 ? "stop " + std::to_string(k + 1) + " " + quoteUserText(stops[k].label) + " at " +
+                                         xz(stops[k].u_m, stops[k].v_m)
+                                   : std::string("the guide's start");
+    std::string msg;
+    if (plan.status == GuideStatus::StopInObstacle)
+      msg = who + " lies inside an obstacle; the nearest free point is " +
+            xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
+    else if (plan.status == GuideStatus::StopUnreachable)
+      msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
+                  "guide); the nearest reachable point is " + xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
+    else
+      msg = "no path for the guide to " + who;
+    diag.error(tour->file, line, msg);
+    printError(diag, "");
+    return kExitInfeasible;
+  }
+
+  const std::string out = o.out.empty() ? "output/" + tour->name : o.out;
+  OutputFolder folder;
+  if (!folder.begin(out, diag)) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  MapPicture pic;
+  std::snprintf(buf, sizeof buf, "%s: the guide's walk, %.0f m in %.0f s (%zu stops)", o.tour.c_str(), plan.length_m,
+                plan.duration_s, plan.stops.size());
+  pic.title = buf;
+  for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
+  pic.stops.push_back({mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m), "", 0});
+  for (std::size_t k = 0; k < plan.stops.size(); ++k)
+    pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
+  std::string why;
+  const bool ok = writePgm(layout->walk_grid, folder.file("walk.pgm")) &&
+                  writeMapYaml(layout->walk_grid, "walk.pgm", folder.file("walk.yaml")) &&
+                  writePgm(layout->sight_grid, folder.file("sight.pgm")) &&
+                  writeMapYaml(layout->sight_grid, "sight.pgm", folder.file("sight.yaml")) &&
+                  writeLayoutJson(*layout, tour->model, folder.file("layout.json")) &&
+                  writeObstaclesJson(*layout, folder.file("obstacles.json")) &&
+                  writeGuideCsv(plan, layout->floor_y_m, folder.file("guide.csv")) &&
+                  writeMapPictures(*layout, pic, folder.file("map.svg"), folder.file("map.png"), why);
+  nlohmann::json report;
+  report["tour"] = o.tour;
+  report["model"] = tour->model;
+  report["stage_times_s"] = {{"load", load_s}, {"layout", layout_s}, {"guide", plan.plan_s}};
+  report["grid"] = {{"width", g.width}, {"height", g.height}, {"cell_m", g.cell_m}};
+  nlohmann::json stops_json = nlohmann::json::array();
+  for (std::size_t k = 0; k < plan.stops.size(); ++k)
+    stops_json.push_back({{"label", plan.stops[k].label},
+                          {"position_xz_m", {plan.stops[k].u_m, -plan.stops[k].v_m}},
+                          {"arrival_s", plan.arrival_s[k]},
+                          {"departure_s", plan.departure_s[k]}});
+  report["guide"] = {{"length_m", plan.length_m},       {"duration_s", plan.duration_s},
+                     {"min_clearance_m", plan.min_clearance_m}, {"radius_m", gp.radius_m},
+                     {"pivots", plan.pivots},            {"pieces", plan.pieces.size()},
+                     {"samples", plan.samples.size()},   {"stops", stops_json},
+                     {"warnings", plan.warnings}};
+  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
+  if (!ok) {
+    diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  report["stage_times_s"]["total"] = secondsSince(t_all);
+  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
+  if (!folder.commit(diag)) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  std::printf("%s -> %s/\n", o.tour.c_str(), out.c_str());
+  std::printf("  guide        %.1f m in %.1f s through %zu stops, min clearance %.3f m (radius %.2f m), %d pivot%s\n",
+              plan.length_m, plan.duration_s, plan.stops.size(), plan.min_clearance_m, gp.radius_m, plan.pivots,
+              plan.pivots == 1 ? "" : "s");
+  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s\n", load_s, layout_s, plan.plan_s);
+  std::printf("  files        guide.csv report.json map.svg map.png walk/sight .pgm .yaml layout.json obstacles.json\n");
+  for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", o.tour.c_str(), w.c_str());
+  for (const Diagnostic& d : diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Run addPlanCommand(CLI::App& app) {
+  auto opts = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts and the guide's walk through the stops");
+  cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
+  cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
+  cmd->footer(
+      "Writes guide.csv (t,x,y,z,heading: world metres, heading in degrees counter-clockwise\n"
+      "seen from above, 0 = +x, 90 = -z), the layouts, map.svg/map.png with the stops and the\n"
+      "guide's path, and report.json with the stage times. Exit 3 when a stop cannot be reached.\n\n"
+      "Examples:\n"
+      "  tourgen plan tours/factory-demo.yaml\n"
+      "  tourgen plan tours/factory-demo.yaml --out /tmp/demo");
+  return [opts] { return runPlan(*opts); };
+}
+
+}  // namespace tourgen::cli

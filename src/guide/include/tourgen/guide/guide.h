@@ -1,0 +1,69 @@
+#pragma once
+// The guide's motion (paper §3.1, §5.1: the target's path is known before the camera is
+// planned). The guide is a disk in the walk layout; it walks forward only, along lines
+// and arcs of at least its turning radius (continuous heading, curvature <= 1/R), stops
+// at each stop for its dwell and may turn in place there.
+// All positions here are map coordinates (u, v) [m]; headings in radians,
+// counter-clockwise from +u.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tourgen/guide/clearance.h"
+#include "tourgen/layout/grid.h"
+
+namespace tourgen {
+
+struct GuideParams {
+  double radius_m = 0.3;
+  double speed_mps = 1.2;
+  double acceleration_mps2 = 0.8;  ///< also the limit of sideways acceleration in turns
+  double turning_radius_m = 0.5;
+  double turn_rate_radps = 1.5708;  ///< turning in place
+  double time_step_s = 0.1;
+};
+
+struct GuideStop {
+  double u_m = 0, v_m = 0;
+  double dwell_s = 0;
+  std::optional<std::pair<double, double>> face_uv_m;
+  std::string label;
+};
+
+/// One piece of the path: a line (curvature 0) or an arc, from (u0, v0) heading h0.
+struct PathPiece {
+  double u0_m, v0_m, heading0_rad;
+  double length_m;
+  double curvature_per_m;  ///< 0 for a line; +-1/R for a left/right arc
+  int leg;                 ///< the stop it leads to (0-based)
+};
+
+struct GuideSample {
+  double t_s, u_m, v_m, heading_rad, speed_mps;
+};
+
+enum class GuideStatus { Ok, StopInObstacle, StopUnreachable, NoPath };
+
+struct GuidePlan {
+  GuideStatus status = GuideStatus::Ok;
+  int failed_stop = -1;                       ///< which stop (0-based), for the messages
+  double nearest_free_u_m = 0, nearest_free_v_m = 0;  ///< suggested instead
+  std::vector<std::string> warnings;          ///< e.g. stops moved away from a wall
+  std::vector<GuideStop> stops;               ///< as planned (moved stops moved)
+  std::vector<PathPiece> pieces;
+  std::vector<GuideSample> samples;           ///< every time_step from 0 to the end
+  std::vector<double> arrival_s, departure_s; ///< per stop
+  double length_m = 0, duration_s = 0;
+  double min_clearance_m = 0;                 ///< audited on the path
+  int pivots = 0;  ///< corners too sharp for an arc: the guide stops and turns in place
+  double plan_s = 0;
+};
+
+/// Plans the walk from the start pose through the stops in order.
+GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& params, double start_u_m, double start_v_m,
+                    double start_heading_rad, const std::vector<GuideStop>& stops);
+
+/// The pose at arc length s along a piece.
+void pieceAt(const PathPiece& p, double s, double& u, double& v, double& heading);
+
+}  // namespace tourgen

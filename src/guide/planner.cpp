@@ -1,0 +1,381 @@
+// The guide planner (issue 4). Per leg between stops:
+//  1. A* on the 8-connected grid of cells whose centre keeps r + cell*sqrt(2) + margin
+//     from every blocked cell (so every point of those cells keeps r + margin);
+//  2. string pulling: the cell path becomes the fewest segments that keep r + margin
+//     (r near the stops, which may stand closer to a wall);
+//  3. corners become arcs of the turning radius (continuous heading, curvature 1/R);
+//     an arc cuts into its corner by R (sec(θ/2) − 1), which the margin pays for;
+//  4. an exact audit of every piece against the blocked cells; a corner whose arc does
+//     not fit becomes a pivot (the guide stops and turns in place), counted and warned.
+// Margins are tried from generous to none, so narrow passages still work.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <queue>
+
+#include "timing.h"
+#include "tourgen/guide/guide.h"
+
+namespace tourgen {
+namespace {
+
+constexpr double kSqrt2 = 1.4142135623730951;
+
+struct P2 {
+  double u, v;
+};
+
+double dist(P2 a, P2 b) { return std::hypot(b.u - a.u, b.v - a.v); }
+
+class LegPlanner {
+ public:
+  LegPlanner(const ClearanceMap& cm, const GuideParams& gp) : cm_(cm), g_(cm.grid()), gp_(gp) {}
+
+  /// Clearance the cell centres must keep for margin m.
+  double centreNeed(double m) const { return gp_.radius_m + g_.cell_m * kSqrt2 + m; }
+  bool inC(int i, int j, double m) const { return g_.inside(i, j) && cm_.centreDistance(i, j) >= centreNeed(m); }
+
+  /// Conservative-then-exact check that the segment keeps `need` (and `need_end`
+  /// within `end_zone` of either end).
+  bool segmentClear(P2 a, P2 b, double need, double need_end, double end_zone) const {
+    const double len = dist(a, b);
+    const double step = g_.cell_m * 0.25;
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    const double lip = 0.5 * len / n;  // clearance may dip this much between samples
+    for (int k = 0; k <= n; ++k) {
+      const double t = static_cast<double>(k) / n;
+      const P2 p{a.u + t * (b.u - a.u), a.v + t * (b.v - a.v)};
+      const double from_end = std::min(t, 1 - t) * len;
+      const double want = (from_end < end_zone ? need_end : need) + lip;
+      const int i = g_.cellU(p.u), j = g_.cellV(p.v);
+      if (g_.inside(i, j) && cm_.centreDistance(i, j) - g_.cell_m * kSqrt2 >= want) continue;
+      if (cm_.exactClearance(p.u, p.v, want + 1) < want) return false;
+    }
+    return true;
+  }
+
+  /// The C-cell nearest to p that p reaches in a straight line keeping r.
+  bool attach(P2 p, double m, int& ci, int& cj) const {
+    const int pi = g_.cellU(p.u), pj = g_.cellV(p.v);
+    const int max_ring = static_cast<int>(std::ceil(2.5 / g_.cell_m));
+    for (int ring = 0; ring <= max_ring; ++ring) {
+      double best = 1e300;
+      int bi = -1, bj = -1;
+      for (int dj = -ring; dj <= ring; ++dj)
+        for (int di = -ring; di <= ring; ++di) {
+          if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
+          const int i = pi + di, j = pj + dj;
+          if (!inC(i, j, m)) continue;
+          const P2 c{g_.centreU(i), g_.centreV(j)};
+          const double d = dist(p, c);
+          if (d < best && segmentClear(p, c, gp_.radius_m, gp_.radius_m, 0)) best = d, bi = i, bj = j;
+        }
+      if (bi >= 0) {
+        ci = bi, cj = bj;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// A* between two C-cells; the cell centres of the path, start and goal included.
+  bool astar(int si, int sj, int gi, int gj, double m, std::vector<P2>& out) const {
+    const int W = g_.width;
+    const std::size_t N = static_cast<std::size_t>(W) * g_.height;
+    if (g_cost_.size() != N) g_cost_.assign(N, 0), parent_.assign(N, -1), stamp_.assign(N, 0);
+    ++epoch_;
+    auto idx = [&](int i, int j) { return static_cast<std::size_t>(j) * W + i; };
+    auto h = [&](int i, int j) {
+      const double dx = std::abs(i - gi), dy = std::abs(j - gj);
+      return (std::max(dx, dy) + (kSqrt2 - 1) * std::min(dx, dy));
+    };
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    const std::size_t s = idx(si, sj), goal = idx(gi, gj);
+    stamp_[s] = epoch_;
+    g_cost_[s] = 0;
+    parent_[s] = -1;
+    open.push({h(si, sj), s});
+    const int di[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+    while (!open.empty()) {
+      auto [f, k] = open.top();
+      open.pop();
+      const int i = static_cast<int>(k % W), j = static_cast<int>(k / W);
+      if (f > g_cost_[k] + h(i, j) + 1e-9) continue;  // stale
+      if (k == goal) break;
+      for (int d = 0; d < 8; ++d) {
+        const int ni = i + di[d], nj = j + dj[d];
+        if (!inC(ni, nj, m)) continue;
+        if (d >= 4 && (!inC(i + di[d], j, m) || !inC(i, j + dj[d], m))) continue;  // no corner cutting
+        const std::size_t nk = idx(ni, nj);
+        const double ng = g_cost_[k] + (d >= 4 ? kSqrt2 : 1.0);
+        if (stamp_[nk] == epoch_ && g_cost_[nk] <= ng) continue;
+        stamp_[nk] = epoch_;
+        g_cost_[nk] = ng;
+        parent_[nk] = static_cast<long>(k);
+        open.push({ng + h(ni, nj), nk});
+      }
+    }
+    if (stamp_[goal] != epoch_) return false;
+    out.clear();
+    for (long k = static_cast<long>(goal); k >= 0; k = parent_[k])
+      out.push_back({g_.centreU(static_cast<int>(k % W)), g_.centreV(static_cast<int>(k / W))});
+    std::reverse(out.begin(), out.end());
+    return true;
+  }
+
+  /// Fewest segments through the points keeping r + m (r within 1 m of the two ends).
+  std::vector<P2> pull(const std::vector<P2>& pts, double m) const {
+    std::vector<P2> out{pts.front()};
+    std::size_t i = 0;
+    const double need = gp_.radius_m + m, need_end = gp_.radius_m;
+    const P2 first = pts.front(), last = pts.back();
+    auto clear = [&](P2 a, P2 b) {
+      // the end zones belong to the stops, not to every segment
+      const bool near_end = dist(a, first) < 1e-9 || dist(b, last) < 1e-9;
+      return segmentClear(a, b, need, need_end, near_end ? 1.0 : 0.0);
+    };
+    while (i + 1 < pts.size()) {
+      std::size_t j = i + 1;
+      while (j + 1 < pts.size() && clear(pts[i], pts[j + 1])) ++j;
+      out.push_back(pts[j]);
+      i = j;
+    }
+    return out;
+  }
+
+ private:
+  const ClearanceMap& cm_;
+  const OccupancyGrid& g_;
+  const GuideParams& gp_;
+  mutable std::vector<double> g_cost_;
+  mutable std::vector<long> parent_;
+  mutable std::vector<unsigned> stamp_;
+  mutable unsigned epoch_ = 0;
+};
+
+double wrapAngle(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a < -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+/// Lines and arcs for the polyline; corners in `pivot` stay sharp.
+std::vector<PathPiece> filletPolyline(const std::vector<P2>& w, double R, const std::vector<bool>& pivot, int leg) {
+  const std::size_t n = w.size();
+  std::vector<double> T(n, 0.0);
+  std::vector<double> theta(n, 0.0);
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const double h_in = std::atan2(w[k].v - w[k - 1].v, w[k].u - w[k - 1].u);
+    const double h_out = std::atan2(w[k + 1].v - w[k].v, w[k + 1].u - w[k].u);
+    theta[k] = wrapAngle(h_out - h_in);
+    if (!pivot[k] && std::fabs(theta[k]) > 1e-9) T[k] = R * std::tan(std::fabs(theta[k]) / 2);
+  }
+  std::vector<PathPiece> out;
+  P2 cur = w[0];
+  for (std::size_t k = 1; k < n; ++k) {
+    const double len = dist(w[k - 1], w[k]);
+    const double h = std::atan2(w[k].v - w[k - 1].v, w[k].u - w[k - 1].u);
+    const double end_cut = (k + 1 < n) ? T[k] : 0.0;
+    const double line_len = dist(cur, w[k]) - end_cut;
+    if (line_len > 1e-9) out.push_back({cur.u, cur.v, h, line_len, 0.0, leg});
+    (void)len;
+    if (k + 1 < n && T[k] > 0) {
+      const P2 a{w[k].u - std::cos(h) * T[k], w[k].v - std::sin(h) * T[k]};
+      const double kappa = (theta[k] > 0 ? 1.0 : -1.0) / R;
+      out.push_back({a.u, a.v, h, R * std::fabs(theta[k]), kappa, leg});
+      const double h_out = h + theta[k];
+      cur = {w[k].u + std::cos(h_out) * T[k], w[k].v + std::sin(h_out) * T[k]};
+    } else {
+      cur = w[k];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void pieceAt(const PathPiece& p, double s, double& u, double& v, double& heading) {
+  if (p.curvature_per_m == 0) {
+    u = p.u0_m + std::cos(p.heading0_rad) * s;
+    v = p.v0_m + std::sin(p.heading0_rad) * s;
+    heading = p.heading0_rad;
+    return;
+  }
+  const double k = p.curvature_per_m;
+  heading = p.heading0_rad + k * s;
+  u = p.u0_m + (std::sin(heading) - std::sin(p.heading0_rad)) / k;
+  v = p.v0_m - (std::cos(heading) - std::cos(p.heading0_rad)) / k;
+}
+
+GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su, double sv, double sh,
+                    const std::vector<GuideStop>& stops_in) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GuidePlan plan;
+  plan.stops = stops_in;
+  const ClearanceMap cm(walk);
+  LegPlanner lp(cm, gp);
+  const double r = gp.radius_m;
+  char buf[256];
+
+  // Reachability: cells a disk centre may use (margin 0), connected to the start.
+  int si = -1, sj = -1;
+  const P2 start{su, sv};
+  if (cm.exactClearance(su, sv, r + 1) < r || !lp.attach(start, 0.0, si, sj)) {
+    plan.status = GuideStatus::StopInObstacle;
+    plan.failed_stop = -1;
+    return plan;
+  }
+  const int W = walk.width;
+  std::vector<uint8_t> reach(static_cast<std::size_t>(W) * walk.height, 0);
+  {
+    std::vector<std::pair<int, int>> stack{{si, sj}};
+    reach[static_cast<std::size_t>(sj) * W + si] = 1;
+    while (!stack.empty()) {
+      auto [i, j] = stack.back();
+      stack.pop_back();
+      const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+      for (int d = 0; d < 4; ++d) {
+        const int ni = i + di[d], nj = j + dj[d];
+        if (!lp.inC(ni, nj, 0.0) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
+        reach[static_cast<std::size_t>(nj) * W + ni] = 1;
+        stack.push_back({ni, nj});
+      }
+    }
+  }
+  auto nearestReachable = [&](P2 p, P2& out) {
+    double best = 1e300;
+    for (int j = 0; j < walk.height; ++j)
+      for (int i = 0; i < W; ++i)
+        if (reach[static_cast<std::size_t>(j) * W + i]) {
+          const P2 c{walk.centreU(i), walk.centreV(j)};
+          const double d = dist(p, c);
+          if (d < best) best = d, out = c;
+        }
+    return best < 1e300;
+  };
+
+  // Stops: inside an obstacle or unreachable -> infeasible; too close to a wall -> moved.
+  for (std::size_t k = 0; k < plan.stops.size(); ++k) {
+    GuideStop& s = plan.stops[k];
+    const P2 p{s.u_m, s.v_m};
+    const double c = cm.exactClearance(p.u, p.v, r + 1);
+    P2 near{p.u, p.v};
+    const bool found = nearestReachable(p, near);
+    if (c <= 0) {
+      plan.status = GuideStatus::StopInObstacle;
+      plan.failed_stop = static_cast<int>(k);
+      plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
+      return plan;
+    }
+    int ci, cj;
+    if (c < r) {
+      // Move to the nearest reachable point that keeps r (a reachable cell centre keeps more).
+      plan.status = GuideStatus::Ok;
+      if (!found) {
+        plan.status = GuideStatus::StopUnreachable;
+        plan.failed_stop = static_cast<int>(k);
+        return plan;
+      }
+      std::snprintf(buf, sizeof buf, "stop %zu \"%s\" is %.2f m from an obstacle, closer than the guide's radius %.2f m; moved by %.2f m to (%.2f, %.2f)",
+                    k + 1, s.label.c_str(), c, r, dist(p, near), near.u, -near.v);
+      plan.warnings.push_back(buf);
+      s.u_m = near.u, s.v_m = near.v;
+    } else if (!lp.attach(p, 0.0, ci, cj) || !reach[static_cast<std::size_t>(cj) * W + ci]) {
+      plan.status = GuideStatus::StopUnreachable;
+      plan.failed_stop = static_cast<int>(k);
+      plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
+      return plan;
+    }
+  }
+
+  // Legs.
+  std::vector<P2> points{start};
+  for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
+  const double margins[] = {0.25, 0.12, 0.05, 0.0};
+  for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
+    const P2 a = points[leg], b = points[leg + 1];
+    bool done = false;
+    for (double m : margins) {
+      int ai, aj, bi, bj;
+      if (!lp.attach(a, m, ai, aj) || !lp.attach(b, m, bi, bj)) continue;
+      std::vector<P2> cells;
+      if (!lp.astar(ai, aj, bi, bj, m, cells)) continue;
+      std::vector<P2> pts{a};
+      pts.insert(pts.end(), cells.begin(), cells.end());
+      pts.push_back(b);
+      if (dist(a, b) < 1e-6) pts = {a, b};
+      std::vector<P2> poly = lp.pull(pts, m);
+      // Fillets, turning corners whose arc does not fit into pivots.
+      std::vector<bool> pivot(poly.size(), false);
+      std::vector<PathPiece> pieces;
+      for (int attempt = 0; attempt <= static_cast<int>(poly.size()); ++attempt) {
+        pieces = filletPolyline(poly, std::max(gp.turning_radius_m, 1e-6), pivot, static_cast<int>(leg));
+        // The arcs may only use the room their segments have.
+        bool changed = false;
+        for (std::size_t k = 1; k + 1 < poly.size() && !changed; ++k) {
+          if (pivot[k]) continue;
+          const double h_in = std::atan2(poly[k].v - poly[k - 1].v, poly[k].u - poly[k - 1].u);
+          const double h_out = std::atan2(poly[k + 1].v - poly[k].v, poly[k + 1].u - poly[k].u);
+          const double th = std::fabs(wrapAngle(h_out - h_in));
+          const double T = gp.turning_radius_m * std::tan(th / 2);
+          const double room_in = dist(poly[k - 1], poly[k]) * (k - 1 == 0 ? 1.0 : 0.5);
+          const double room_out = dist(poly[k], poly[k + 1]) * (k + 1 == poly.size() - 1 ? 1.0 : 0.5);
+          if (th > 1e-9 && (T > room_in + 1e-9 || T > room_out + 1e-9 || th > M_PI * 0.95)) pivot[k] = changed = true;
+        }
+        if (changed) continue;
+        // Exact audit of the arcs.
+        for (const PathPiece& p : pieces) {
+          if (p.curvature_per_m == 0) continue;
+          const int n = std::max(2, static_cast<int>(p.length_m / 0.01));
+          for (int q = 0; q <= n && !changed; ++q) {
+            double u, v, h;
+            pieceAt(p, p.length_m * q / n, u, v, h);
+            if (cm.exactClearance(u, v, r + 0.01) < r + 0.005) {
+              // the arc of which corner? the one nearest to this point
+              double best = 1e300;
+              std::size_t bk = 0;
+              for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+                if (!pivot[k] && dist(poly[k], {u, v}) < best) best = dist(poly[k], {u, v}), bk = k;
+              if (bk) pivot[bk] = changed = true;
+            }
+          }
+          if (changed) break;
+        }
+        if (!changed) break;
+      }
+      for (std::size_t k = 1; k + 1 < poly.size(); ++k) plan.pivots += pivot[k];
+      plan.pieces.insert(plan.pieces.end(), pieces.begin(), pieces.end());
+      done = true;
+      break;
+    }
+    if (!done) {
+      plan.status = GuideStatus::NoPath;
+      plan.failed_stop = static_cast<int>(leg);
+      return plan;
+    }
+  }
+
+  // Audit the whole path (a line piece keeps r + margin by construction; check anyway).
+  plan.min_clearance_m = 1e9;
+  for (const PathPiece& p : plan.pieces) {
+    plan.length_m += p.length_m;
+    const int n = std::max(2, static_cast<int>(p.length_m / 0.02));
+    for (int q = 0; q <= n; ++q) {
+      double u, v, h;
+      pieceAt(p, p.length_m * q / n, u, v, h);
+      plan.min_clearance_m = std::min(plan.min_clearance_m, cm.exactClearance(u, v, r + 1));
+    }
+  }
+  if (plan.pivots > 0) {
+    std::snprintf(buf, sizeof buf, "%d corner%s too sharp for the turning radius: the guide stops and turns in place there",
+                  plan.pivots, plan.pivots == 1 ? " is" : "s are");
+    plan.warnings.push_back(buf);
+  }
+  timeParameterise(plan, gp, sh);
+  plan.plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return plan;
+}
+
+}  // namespace tourgen
