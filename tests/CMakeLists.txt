@@ -43,3 +43,9 @@ target_link_libraries(test_tour PRIVATE tourgen_warnings tourgen::tour GTest::gt
 target_include_directories(test_tour PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_tour PRIVATE ${TEST_DEFS})
 gtest_discover_tests(test_tour DISCOVERY_TIMEOUT 60)
+
+add_executable(test_guide guide/test_guide.cpp)
+target_link_libraries(test_guide PRIVATE tourgen_warnings tourgen::guide tourgen::tour GTest::gtest_main)
+target_include_directories(test_guide PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_guide PRIVATE ${TEST_DEFS})
+gtest_discover_tests(test_guide DISCOVERY_TIMEOUT 60)

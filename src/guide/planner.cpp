@@ -32,9 +32,21 @@ class LegPlanner {
  public:
   LegPlanner(const ClearanceMap& cm, const GuideParams& gp) : cm_(cm), g_(cm.grid()), gp_(gp) {}
 
+  /// Margin level kExact: a cell is usable when its centre point keeps r + 1 cm
+  /// (exactly); the segments between centres are then checked one by one.
+  static constexpr double kExact = -1.0;
+
   /// Clearance the cell centres must keep for margin m.
   double centreNeed(double m) const { return gp_.radius_m + g_.cell_m * kSqrt2 + m; }
-  bool inC(int i, int j, double m) const { return g_.inside(i, j) && cm_.centreDistance(i, j) >= centreNeed(m); }
+  bool inC(int i, int j, double m) const {
+    if (!g_.inside(i, j)) return false;
+    const double d = cm_.centreDistance(i, j);
+    if (m != kExact) return d >= centreNeed(m);
+    const double need = gp_.radius_m + 0.01;
+    if (d - g_.cell_m / kSqrt2 >= need) return true;  // the nearest square is at least that far
+    if (d < need) return false;
+    return cm_.exactClearance(g_.centreU(i), g_.centreV(j), need + 0.01) >= need;
+  }
 
   /// Conservative-then-exact check that the segment keeps `need` (and `need_end`
   /// within `end_zone` of either end).
@@ -126,10 +138,11 @@ class LegPlanner {
   }
 
   /// Fewest segments through the points keeping r + m (r within 1 m of the two ends).
+  /// Empty when even neighbouring points do not keep r (possible at kExact).
   std::vector<P2> pull(const std::vector<P2>& pts, double m) const {
     std::vector<P2> out{pts.front()};
     std::size_t i = 0;
-    const double need = gp_.radius_m + m, need_end = gp_.radius_m;
+    const double need = gp_.radius_m + std::max(m, 0.0), need_end = gp_.radius_m;
     const P2 first = pts.front(), last = pts.back();
     auto clear = [&](P2 a, P2 b) {
       // the end zones belong to the stops, not to every segment
@@ -138,6 +151,7 @@ class LegPlanner {
     };
     while (i + 1 < pts.size()) {
       std::size_t j = i + 1;
+      if (!segmentClear(pts[i], pts[j], gp_.radius_m, gp_.radius_m, 0)) return {};
       while (j + 1 < pts.size() && clear(pts[i], pts[j + 1])) ++j;
       out.push_back(pts[j]);
       i = j;
@@ -219,10 +233,11 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
   const double r = gp.radius_m;
   char buf[256];
 
-  // Reachability: cells a disk centre may use (margin 0), connected to the start.
+  // Reachability: cells a disk centre may use (the least conservative level), connected
+  // to the start (4-neighbours: A* never cuts corners either).
   int si = -1, sj = -1;
   const P2 start{su, sv};
-  if (cm.exactClearance(su, sv, r + 1) < r || !lp.attach(start, 0.0, si, sj)) {
+  if (cm.exactClearance(su, sv, r + 1) < r || !lp.attach(start, LegPlanner::kExact, si, sj)) {
     plan.status = GuideStatus::StopInObstacle;
     plan.failed_stop = -1;
     return plan;
@@ -238,7 +253,7 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
       const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
       for (int d = 0; d < 4; ++d) {
         const int ni = i + di[d], nj = j + dj[d];
-        if (!lp.inC(ni, nj, 0.0) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
+        if (!lp.inC(ni, nj, LegPlanner::kExact) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
         reach[static_cast<std::size_t>(nj) * W + ni] = 1;
         stack.push_back({ni, nj});
       }
@@ -282,7 +297,7 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
                     k + 1, s.label.c_str(), c, r, dist(p, near), near.u, -near.v);
       plan.warnings.push_back(buf);
       s.u_m = near.u, s.v_m = near.v;
-    } else if (!lp.attach(p, 0.0, ci, cj) || !reach[static_cast<std::size_t>(cj) * W + ci]) {
+    } else if (!lp.attach(p, LegPlanner::kExact, ci, cj) || !reach[static_cast<std::size_t>(cj) * W + ci]) {
       plan.status = GuideStatus::StopUnreachable;
       plan.failed_stop = static_cast<int>(k);
       plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
@@ -293,10 +308,15 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
   // Legs.
   std::vector<P2> points{start};
   for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
-  const double margins[] = {0.25, 0.12, 0.05, 0.0};
+  const double margins[] = {0.25, 0.12, 0.05, 0.0, LegPlanner::kExact};
   for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
     const P2 a = points[leg], b = points[leg + 1];
+    // Every margin is tried and the shortest leg kept: a generous margin gives room to
+    // the arcs, but may send the guide round an obstacle a narrower gap would save.
     bool done = false;
+    double best_len = 1e300;
+    std::vector<PathPiece> best_pieces;
+    int best_pivots = 0;
     for (double m : margins) {
       int ai, aj, bi, bj;
       if (!lp.attach(a, m, ai, aj) || !lp.attach(b, m, bi, bj)) continue;
@@ -307,6 +327,7 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
       pts.push_back(b);
       if (dist(a, b) < 1e-6) pts = {a, b};
       std::vector<P2> poly = lp.pull(pts, m);
+      if (poly.size() < 2) continue;
       // Fillets, turning corners whose arc does not fit into pivots.
       std::vector<bool> pivot(poly.size(), false);
       std::vector<PathPiece> pieces;
@@ -345,11 +366,17 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
         }
         if (!changed) break;
       }
-      for (std::size_t k = 1; k + 1 < poly.size(); ++k) plan.pivots += pivot[k];
-      plan.pieces.insert(plan.pieces.end(), pieces.begin(), pieces.end());
+      int pivots = 0;
+      for (std::size_t k = 1; k + 1 < poly.size(); ++k) pivots += pivot[k];
+      double len = 0;
+      for (const PathPiece& p : pieces) len += p.length_m;
+      // A pivot breaks the walk (the guide stops and turns in place): only when nothing else fits.
+      const double score = len + 1000.0 * pivots;
+      if (score < best_len) best_len = score, best_pieces = pieces, best_pivots = pivots;
       done = true;
-      break;
     }
+    plan.pivots += best_pivots;
+    plan.pieces.insert(plan.pieces.end(), best_pieces.begin(), best_pieces.end());
     if (!done) {
       plan.status = GuideStatus::NoPath;
       plan.failed_stop = static_cast<int>(leg);
