@@ -27,6 +27,7 @@ sanitize: deps
 bench: build
 	@$(BUILD)/bench/bench_load
 	@$(BUILD)/bench/bench_layout
+	@$(BUILD)/bench/bench_guide
 
 # Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
 FUZZ_SECONDS ?= 60

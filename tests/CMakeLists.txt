@@ -17,7 +17,7 @@ target_include_directories(test_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_scene PRIVATE ${TEST_DEFS})
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
 
-add_executable(test_cli cli/test_inspect.cpp cli/test_slice.cpp)
+add_executable(test_cli cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp)
 target_link_libraries(test_cli PRIVATE tourgen_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(test_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_cli PRIVATE ${TEST_DEFS} TOURGEN_EXE="$<TARGET_FILE:tourgen>")

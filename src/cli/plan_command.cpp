@@ -148,7 +148,7 @@ int runPlan(const PlanOptions& o) {
                 plan.duration_s, plan.stops.size());
   pic.title = buf;
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
-  pic.stops.push_back({mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m), "", 0});
+  pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
   std::string why;

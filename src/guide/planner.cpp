@@ -156,6 +156,18 @@ class LegPlanner {
       out.push_back(pts[j]);
       i = j;
     }
+    // Greedy pulling can keep a corner it did not need: drop every vertex whose
+    // neighbours see each other, until none goes.
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t k = 1; k + 1 < out.size(); ++k) {
+        if (clear(out[k - 1], out[k + 1])) {
+          out.erase(out.begin() + static_cast<long>(k));
+          changed = true;
+          break;
+        }
+      }
+    }
     return out;
   }
 
@@ -233,16 +245,45 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
   const double r = gp.radius_m;
   char buf[256];
 
+  // The start: inside an obstacle -> infeasible; closer to a wall than r -> moved.
+  const int W = walk.width;
+  int si = -1, sj = -1;
+  P2 start{su, sv};
+  auto nearestUsable = [&](P2 p, P2& out) {  // nearest cell centre a disk centre may use
+    double best = 1e300;
+    for (int j = 0; j < walk.height; ++j)
+      for (int i = 0; i < W; ++i)
+        if (lp.inC(i, j, LegPlanner::kExact)) {
+          const P2 c{walk.centreU(i), walk.centreV(j)};
+          if (dist(p, c) < best) best = dist(p, c), out = c;
+        }
+    return best < 1e300;
+  };
+  {
+    const double c = cm.exactClearance(su, sv, r + 1);
+    P2 near = start;
+    const bool found = nearestUsable(start, near);
+    if (c <= 0 || !found) {
+      plan.status = GuideStatus::StopInObstacle;
+      plan.failed_stop = -1;
+      plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
+      return plan;
+    }
+    if (c < r || !lp.attach(start, LegPlanner::kExact, si, sj)) {
+      std::snprintf(buf, sizeof buf, "the start is %.2f m from an obstacle, closer than the guide's radius %.2f m; moved by %.2f m to (%.2f, %.2f)",
+                    c, r, dist(start, near), near.u, -near.v);
+      plan.warnings.push_back(buf);
+      start = near;
+      if (!lp.attach(start, LegPlanner::kExact, si, sj)) {
+        plan.status = GuideStatus::StopInObstacle;
+        return plan;
+      }
+    }
+  }
+  plan.start_u_m = start.u, plan.start_v_m = start.v;
+
   // Reachability: cells a disk centre may use (the least conservative level), connected
   // to the start (4-neighbours: A* never cuts corners either).
-  int si = -1, sj = -1;
-  const P2 start{su, sv};
-  if (cm.exactClearance(su, sv, r + 1) < r || !lp.attach(start, LegPlanner::kExact, si, sj)) {
-    plan.status = GuideStatus::StopInObstacle;
-    plan.failed_stop = -1;
-    return plan;
-  }
-  const int W = walk.width;
   std::vector<uint8_t> reach(static_cast<std::size_t>(W) * walk.height, 0);
   {
     std::vector<std::pair<int, int>> stack{{si, sj}};
@@ -308,11 +349,11 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
   // Legs.
   std::vector<P2> points{start};
   for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
-  const double margins[] = {0.25, 0.12, 0.05, 0.0, LegPlanner::kExact};
+  // Tight margins first: they give the shortest legs, and the first leg whose corners
+  // all take their arcs is kept; wider margins buy the arcs room when they do not.
+  const double margins[] = {LegPlanner::kExact, 0.0, 0.05, 0.12, 0.25};
   for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
     const P2 a = points[leg], b = points[leg + 1];
-    // Every margin is tried and the shortest leg kept: a generous margin gives room to
-    // the arcs, but may send the guide round an obstacle a narrower gap would save.
     bool done = false;
     double best_len = 1e300;
     std::vector<PathPiece> best_pieces;
@@ -374,6 +415,7 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
       const double score = len + 1000.0 * pivots;
       if (score < best_len) best_len = score, best_pieces = pieces, best_pivots = pivots;
       done = true;
+      if (pivots == 0) break;
     }
     plan.pivots += best_pivots;
     plan.pieces.insert(plan.pieces.end(), best_pieces.begin(), best_pieces.end());

@@ -126,6 +126,7 @@ TEST(Guide, FiftyRandomStopSetsInGeneratedLayouts) {
   std::mt19937 rng(4242);
   GuideParams gp;
   double worst_ratio = 0, sum_ratio = 0;
+  std::string worst_case;
   int plans = 0, pivots = 0;
   for (int layout_no = 0; layout_no < 10; ++layout_no) {
     Scene s = generatedRoom(rng, 8);
@@ -158,6 +159,13 @@ TEST(Guide, FiftyRandomStopSetsInGeneratedLayouts) {
       }
       const double ratio = c.length / reference;
       EXPECT_LE(ratio, 1.15) << "length " << c.length << " vs shortest " << reference;
+      if (ratio > worst_ratio) {
+        char w[256];
+        std::snprintf(w, sizeof w, "layout %d, points (%.2f, %.2f) (%.2f, %.2f) (%.2f, %.2f) (%.2f, %.2f)", layout_no,
+                      pts[0].first, pts[0].second, pts[1].first, pts[1].second, pts[2].first, pts[2].second,
+                      pts[3].first, pts[3].second);
+        worst_case = w;
+      }
       worst_ratio = std::max(worst_ratio, ratio);
       sum_ratio += ratio;
       pivots += plan.pivots;
@@ -165,8 +173,8 @@ TEST(Guide, FiftyRandomStopSetsInGeneratedLayouts) {
     }
   }
   EXPECT_GE(plans, 50);
-  std::printf("guide on %d random stop sets: length / exact shortest = %.3f mean, %.3f worst; %d pivots\n", plans,
-              sum_ratio / plans, worst_ratio, pivots);
+  std::printf("guide on %d random stop sets: length / exact shortest = %.3f mean, %.3f worst (%s); %d pivots\n", plans,
+              sum_ratio / plans, worst_ratio, worst_case.c_str(), pivots);
 }
 
 TEST(Guide, TheDemoTour) {

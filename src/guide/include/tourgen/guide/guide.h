@@ -50,6 +50,7 @@ struct GuidePlan {
   double nearest_free_u_m = 0, nearest_free_v_m = 0;  ///< suggested instead
   std::vector<std::string> warnings;          ///< e.g. stops moved away from a wall
   std::vector<GuideStop> stops;               ///< as planned (moved stops moved)
+  double start_u_m = 0, start_v_m = 0;        ///< the start as planned (moved if need be)
   std::vector<PathPiece> pieces;
   std::vector<GuideSample> samples;           ///< every time_step from 0 to the end
   std::vector<double> arrival_s, departure_s; ///< per stop

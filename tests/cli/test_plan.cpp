@@ -1,0 +1,92 @@
+// tourgen plan: the files of a plan, and exit 3 for stops the guide cannot reach.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_tourgen.h"
+#include "test_paths.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+using test::runTourgen;
+using test::slurp;
+
+class CliPlan : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("tourgen_plan_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  /// A tour of tests/data/good/two_rooms.wrl with the given stops (YAML list items).
+  std::string tour(const std::string& stops) {
+    const std::string p = (dir_ / ("tour" + std::to_string(n_++) + ".yaml")).string();
+    std::ofstream(p) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                     << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
+                     << stops;
+    return p;
+  }
+  fs::path dir_;
+  int n_ = 0;
+};
+
+TEST_F(CliPlan, WritesTheGuideCsvReportAndMap) {
+  const fs::path out = dir_ / "out";
+  const std::string t = tour("    - {position: [8, 8], dwell: 2, label: Corner}\n    - {position: [2, 8], dwell: 1}\n");
+  const auto r = runTourgen({"plan", t, "--out", out.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"guide.csv", "report.json", "map.svg", "map.png", "walk.pgm", "walk.yaml", "sight.pgm",
+                        "sight.yaml", "layout.json", "obstacles.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  const std::string csv = slurp(out / "guide.csv");
+  ASSERT_EQ(csv.rfind("t,x,y,z,heading\n0.000,2.0000,", 0), 0u) << csv.substr(0, 80);
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_GT(report["guide"]["length_m"].get<double>(), 10.0);
+  EXPECT_GE(report["guide"]["min_clearance_m"].get<double>(), 0.3);
+  EXPECT_EQ(report["guide"]["stops"].size(), 2u);
+  EXPECT_TRUE(report["stage_times_s"].contains("guide"));
+  // Rows: one per time step, the last at the end of the plan.
+  const auto rows = std::count(csv.begin(), csv.end(), '\n') - 1;
+  EXPECT_EQ(rows, static_cast<long>(std::lround(report["guide"]["duration_s"].get<double>() / 0.1)) + 1);
+}
+
+TEST_F(CliPlan, InfeasibleStopsExitThreeNamingTheStopAndANearFreePoint) {
+  // In the crate (x 4.05..5.95, z 4.05..5.95):
+  std::string t = tour("    - {position: [3, 3], dwell: 1}\n    - {position: [5, 5], dwell: 1, label: Crate}\n");
+  auto r = runTourgen({"plan", t, "--out", (dir_ / "a").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find(t + ":6: error: stop 2 \"Crate\" at (5.00, 5.00) lies inside an obstacle"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nearest free point"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "a"));
+  // In the other room:
+  t = tour("    - {position: [15, 5], dwell: 1, label: East room}\n");
+  r = runTourgen({"plan", t, "--out", (dir_ / "b").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find(":5: error: stop 1 \"East room\" at (15.00, 5.00) cannot be reached from the start"), std::string::npos) << r.err;
+  // Outside the model: a tour error (exit 2).
+  t = tour("    - {position: [50, 5], dwell: 1}\n");
+  r = runTourgen({"plan", t, "--out", (dir_ / "c").string()});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(":5: error: guide.stops[0].position (50, 5) lies outside the model"), std::string::npos) << r.err;
+  // Bad tour files exit 2 through the command as well.
+  t = tour("    - {position: [8, 8], dwel: 1}\n");
+  r = runTourgen({"plan", t, "--out", (dir_ / "d").string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(":5: error: unknown key \"guide.stops[0].dwel\"; did you mean \"dwell\"?"), std::string::npos) << r.err;
+}
+
+TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
+  const std::string t = tour("    - {position: [8, 0.45], dwell: 1, label: Wall}\n");
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "w").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("warning: stop 1 \"Wall\" is"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("moved by"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace tourgen
