@@ -42,6 +42,7 @@ add_subdirectory(src/layout)
 add_subdirectory(src/export)
 add_subdirectory(src/tour)
 add_subdirectory(src/guide)
+add_subdirectory(src/observer)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

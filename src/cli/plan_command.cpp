@@ -13,6 +13,7 @@
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
+#include "tourgen/observer/observer.h"
 #include "tourgen/tour/tour.h"
 
 namespace tourgen::cli {
@@ -21,6 +22,7 @@ namespace {
 struct PlanOptions {
   std::string tour;
   std::string out;
+  std::string planner;  ///< overrides the tour's
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -41,6 +43,24 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& pat
     double deg = s.heading_rad * 180.0 / M_PI;
     if (std::fabs(deg) < 5e-7) deg = 0;
     std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, s.u_m, floor_y, -s.v_m, deg);
+  }
+  const bool ok = std::ferror(f) == 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
+                    const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n");
+  for (std::size_t k = 0; k < cam.steps.size(); ++k) {
+    const CameraStep& s = cam.steps[k];
+    const GuideSample& g = guide.samples[k];
+    double alpha = s.alpha_rad * 180.0 / M_PI;
+    if (std::fabs(alpha) < 5e-7) alpha = 0;
+    // beta = 0: the camera looks straight at the guide's look-at point.
+    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, s.u_m, floor_y + cam_h, -s.v_m, g.u_m,
+                 floor_y + look_h, -g.v_m, s.l_m, alpha, 0.0);
   }
   const bool ok = std::ferror(f) == 0;
   return std::fclose(f) == 0 && ok;
@@ -137,6 +157,47 @@ int runPlan(const PlanOptions& o) {
     return kExitInfeasible;
   }
 
+  // The camera (paper §3–4): CT'' over the guide's samples.
+  std::vector<TargetState> target;
+  for (const GuideSample& smp : plan.samples) target.push_back({smp.u_m, smp.v_m, smp.heading_rad});
+  ObserverParams op;
+  const CameraSpec& cs = tour->camera;
+  op.l_min_m = cs.l_min_m, op.l_max_m = cs.l_max_m, op.l_step_m = tour->cell_m;
+  op.alpha_range_rad = cs.angle_range_deg * M_PI / 180, op.alpha_step_rad = cs.angle_step_deg * M_PI / 180;
+  op.v_max_mps = cs.v_max_mps, op.dt_s = tour->time_step_s, op.camera_radius_m = cs.radius_m;
+  op.start_l_m = cs.start_l_m, op.start_alpha_rad = cs.start_alpha_deg * M_PI / 180;
+  std::vector<ViewPreference> prefs;
+  for (const PreferenceWindow& w : tour->preferences) {
+    ViewPreference vp;
+    vp.from_s = w.from_s, vp.to_s = w.to_s, vp.l0_m = w.l0_m, vp.alpha0_rad = w.alpha0_deg * M_PI / 180;
+    for (int q = 0; q < 4; ++q) vp.w[q] = w.w[q];
+    prefs.push_back(vp);
+  }
+  const std::string planner = o.planner.empty() ? tour->planner : o.planner;
+  CameraPlan cam = planner == "optimal"    ? planOptimal(layout->sight_grid, target, op, prefs)
+                   : planner == "reactive" ? planReactive(layout->sight_grid, target, op, prefs)
+                                           : planBestFirst(layout->sight_grid, target, op, prefs);
+  if (!cam.found) {
+    const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
+    std::snprintf(buf, sizeof buf,
+                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s, no camera "
+                  "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
+                  "raise camera.v_max or move the stop",
+                  planner.c_str(), k * op.dt_s, xz(target[k].u_m, target[k].v_m).c_str(), op.l_min_m, op.l_max_m,
+                  op.v_max_mps);
+    diag.error(tour->file, 0, buf);
+    printError(diag, "");
+    return kExitInfeasible;
+  }
+  if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
+  if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
+    std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
+                  planner.c_str(), cam.occluded_steps, cam.vmax_violations);
+    diag.error(tour->file, 0, buf);
+    printError(diag, "");
+    return kExitInternal;
+  }
+
   const std::string out = o.out.empty() ? "output/" + tour->name : o.out;
   OutputFolder folder;
   if (!folder.begin(out, diag)) {
@@ -148,6 +209,9 @@ int runPlan(const PlanOptions& o) {
                 plan.duration_s, plan.stops.size());
   pic.title = buf;
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
+  for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
+  for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / op.dt_s)))
+    pic.sight_lines.push_back({{cam.steps[k].u_m, cam.steps[k].v_m}, {plan.samples[k].u_m, plan.samples[k].v_m}});
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
@@ -159,6 +223,7 @@ int runPlan(const PlanOptions& o) {
                   writeLayoutJson(*layout, tour->model, folder.file("layout.json")) &&
                   writeObstaclesJson(*layout, folder.file("obstacles.json")) &&
                   writeGuideCsv(plan, layout->floor_y_m, folder.file("guide.csv")) &&
+                  writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, folder.file("camera.csv")) &&
                   writeMapPictures(*layout, pic, folder.file("map.svg"), folder.file("map.png"), why);
   nlohmann::json report;
   report["tour"] = o.tour;
@@ -176,6 +241,18 @@ int runPlan(const PlanOptions& o) {
                      {"pivots", plan.pivots},            {"pieces", plan.pieces.size()},
                      {"samples", plan.samples.size()},   {"stops", stops_json},
                      {"warnings", plan.warnings}};
+  double l_sum = 0, l_min_seen = 1e300;
+  for (const CameraStep& s : cam.steps) l_sum += s.l_m, l_min_seen = std::min(l_min_seen, s.l_m);
+  report["camera"] = {{"planner", planner},
+                      {"ct_cells", static_cast<double>(cam.steps.size()) * makeCTSpace(1, op).n_l * makeCTSpace(1, op).n_alpha},
+                      {"cells_visited", cam.cells_visited},
+                      {"legality_checks", cam.legality_checks},
+                      {"plan_s", cam.plan_s},
+                      {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
+                      {"occluded_steps", cam.occluded_steps},
+                      {"vmax_violations", cam.vmax_violations},
+                      {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
+  report["stage_times_s"]["camera"] = cam.plan_s;
   std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
   if (!ok) {
     diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
@@ -192,8 +269,11 @@ int runPlan(const PlanOptions& o) {
   std::printf("  guide        %.1f m in %.1f s through %zu stops, min clearance %.3f m (radius %.2f m), %d pivot%s\n",
               plan.length_m, plan.duration_s, plan.stops.size(), plan.min_clearance_m, gp.radius_m, plan.pivots,
               plan.pivots == 1 ? "" : "s");
-  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s\n", load_s, layout_s, plan.plan_s);
-  std::printf("  files        guide.csv report.json map.svg map.png walk/sight .pgm .yaml layout.json obstacles.json\n");
+  std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
+              planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
+  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", load_s, layout_s, plan.plan_s,
+              cam.plan_s);
+  std::printf("  files        guide.csv camera.csv report.json map.svg map.png walk/sight .pgm .yaml layout.json obstacles.json\n");
   for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", o.tour.c_str(), w.c_str());
   for (const Diagnostic& d : diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
   return kExitOk;
@@ -206,13 +286,19 @@ Run addPlanCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts and the guide's walk through the stops");
   cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
+  cmd->add_option("--planner", opts->planner, "Camera planner, overriding the tour's")
+      ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
   cmd->footer(
       "Writes guide.csv (t,x,y,z,heading: world metres, heading in degrees counter-clockwise\n"
-      "seen from above, 0 = +x, 90 = -z), the layouts, map.svg/map.png with the stops and the\n"
-      "guide's path, and report.json with the stage times. Exit 3 when a stop cannot be reached.\n\n"
+      "seen from above, 0 = +x, 90 = -z), camera.csv (t,x,y,z,look_x,look_y,look_z,l,alpha,beta:\n"
+      "world metres, l in metres, alpha and beta in degrees), the layouts, map.svg/map.png with\n"
+      "the stops, the guide's and the camera's paths and lines of sight, and report.json with the\n"
+      "stage times and the planners' figures. Exit 3 when a stop cannot be reached or no camera\n"
+      "path keeps the guide in view.\n\n"
       "Examples:\n"
       "  tourgen plan tours/factory-demo.yaml\n"
-      "  tourgen plan tours/factory-demo.yaml --out /tmp/demo");
+      "  tourgen plan tours/factory-demo.yaml --out /tmp/demo\n"
+      "  tourgen plan tours/factory-demo.yaml --planner optimal");
   return [opts] { return runPlan(*opts); };
 }
 

@@ -161,6 +161,22 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     text(cr, cx, cy, f->name, 10, 0.5);
   }
 
+  // The camera's path and lines of sight (like the paper's Figure 3).
+  cairo_set_line_width(cr, 0.8);
+  cairo_set_source_rgba(cr, 0.1, 0.55, 0.2, 0.8);
+  for (const auto& [a, b] : pic.sight_lines) {
+    cairo_move_to(cr, view.x(a.u_m), view.y(a.v_m));
+    cairo_line_to(cr, view.x(b.u_m), view.y(b.v_m));
+  }
+  cairo_stroke(cr);
+  if (pic.camera_path.size() >= 2) {
+    cairo_set_source_rgba(cr, 0.05, 0.45, 0.15, 0.9);
+    cairo_set_line_width(cr, 1.4);
+    cairo_move_to(cr, view.x(pic.camera_path[0].u_m), view.y(pic.camera_path[0].v_m));
+    for (std::size_t k = 1; k < pic.camera_path.size(); ++k)
+      cairo_line_to(cr, view.x(pic.camera_path[k].u_m), view.y(pic.camera_path[k].v_m));
+    cairo_stroke(cr);
+  }
   // The guide's path and the stops.
   if (pic.guide_path.size() >= 2) {
     cairo_set_source_rgba(cr, 0.85, 0.1, 0.1, 0.9);

@@ -20,6 +20,8 @@ struct MapPicture {
   double min_label_area_m2 = 1.0;  ///< objects with a smaller footprint get no label
   std::vector<MapPoint> guide_path;    ///< drawn as a line, when given
   std::vector<MapStopMarker> stops;    ///< numbered circles with labels
+  std::vector<MapPoint> camera_path;   ///< drawn as a thin line, when given
+  std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
 };
 
 /// Writes both pictures. False with a reason in `why` on failure.
