@@ -49,3 +49,9 @@ target_link_libraries(test_guide PRIVATE tourgen_warnings tourgen::guide tourgen
 target_include_directories(test_guide PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_guide PRIVATE ${TEST_DEFS})
 gtest_discover_tests(test_guide DISCOVERY_TIMEOUT 60)
+
+add_executable(test_observer observer/test_observer.cpp)
+target_link_libraries(test_observer PRIVATE tourgen_warnings tourgen::observer GTest::gtest_main)
+target_include_directories(test_observer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_observer PRIVATE ${TEST_DEFS})
+gtest_discover_tests(test_observer DISCOVERY_TIMEOUT 60)

@@ -90,3 +90,27 @@ TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanCamera, TheSameTourTwiceGivesByteIdenticalCameraCsv) {
+  const fs::path a = fs::temp_directory_path() / ("tourgen_det_a_" + std::to_string(::getpid()));
+  const fs::path b = fs::temp_directory_path() / ("tourgen_det_b_" + std::to_string(::getpid()));
+  const std::string tour = test::sourcePath("tours/factory-demo.yaml");
+  ASSERT_EQ(test::runTourgen({"plan", tour, "--out", a.string()}).status, 0);
+  ASSERT_EQ(test::runTourgen({"plan", tour, "--out", b.string()}).status, 0);
+  const std::string ca = test::slurp(a / "camera.csv"), cb = test::slurp(b / "camera.csv");
+  EXPECT_GT(ca.size(), 1000u);
+  EXPECT_EQ(ca, cb);
+  EXPECT_EQ(test::slurp(a / "guide.csv"), test::slurp(b / "guide.csv"));
+  EXPECT_EQ(ca.rfind("t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n", 0), 0u);
+  const auto report = nlohmann::json::parse(test::slurp(a / "report.json"));
+  EXPECT_EQ(report["camera"]["occluded_steps"], 0);
+  EXPECT_EQ(report["camera"]["vmax_violations"], 0);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+}  // namespace
+}  // namespace tourgen
