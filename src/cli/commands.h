@@ -12,5 +12,6 @@ using Run = std::function<int()>;
 Run addInspectCommand(CLI::App& app);
 Run addSliceCommand(CLI::App& app);
 Run addPlanCommand(CLI::App& app);
+Run addBenchCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       {"inspect", tourgen::cli::addInspectCommand(app)},
       {"slice", tourgen::cli::addSliceCommand(app)},
       {"plan", tourgen::cli::addPlanCommand(app)},
+      {"bench", tourgen::cli::addBenchCommand(app)},
   };
 
   try {

@@ -1,0 +1,165 @@
+// tourgen bench paper: the paper's experiment (§5.2) on tours/paper-scenario.yaml, with
+// the two weight sets of its Figure 3, timed here beside the paper's own figures.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "model_args.h"
+#include "tourgen/guide/guide.h"
+#include "tourgen/layout/layout.h"
+#include "tourgen/observer/observer.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen::cli {
+namespace {
+
+struct BenchOptions {
+  std::string what;
+  std::string tour = "tours/paper-scenario.yaml";
+  bool json = false;
+  int runs = 9;
+};
+
+template <class F>
+double medianSeconds(int runs, F f) {
+  std::vector<double> t;
+  for (int r = 0; r < runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+int runBench(const BenchOptions& o) {
+  Diagnostics diag;
+  auto tour = readTourFile(o.tour, diag);
+  if (!tour) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  ModelArgs ma;
+  ma.up = tour->up, ma.units = tour->units_m;
+  auto scene = loadModel(tour->model, ma, diag);
+  if (!scene) return kExitBadInput;
+  LayoutOptions lo;
+  lo.floor_y_m = tour->floor_y_m, lo.cell_m = tour->cell_m;
+  lo.walk = {tour->walk_band_m[0], tour->walk_band_m[1]}, lo.sight = {tour->sight_band_m[0], tour->sight_band_m[1]};
+  auto layout = buildLayout(*scene, lo, diag);
+  if (!layout) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  GuideParams gp;
+  gp.radius_m = tour->guide.radius_m, gp.speed_mps = tour->guide.speed_mps;
+  gp.acceleration_mps2 = tour->guide.acceleration_mps2, gp.turning_radius_m = tour->guide.turning_radius_m;
+  gp.turn_rate_radps = tour->guide.turn_rate_degps * M_PI / 180, gp.time_step_s = tour->time_step_s;
+  std::vector<GuideStop> stops;
+  for (const TourStop& s : tour->guide.stops) stops.push_back({s.x_m, -s.z_m, s.dwell_s, std::nullopt, s.label});
+  const GuidePlan walk = planGuide(layout->walk_grid, gp, tour->guide.start_x_m, -tour->guide.start_z_m,
+                                   tour->guide.start_heading_deg * M_PI / 180, stops);
+  if (walk.status != GuideStatus::Ok) {
+    std::fprintf(stderr, "%s: error: the guide's walk cannot be planned\n", o.tour.c_str());
+    return kExitInfeasible;
+  }
+  std::vector<TargetState> target;
+  for (const GuideSample& s : walk.samples) target.push_back({s.u_m, s.v_m, s.heading_rad});
+  ObserverParams op;
+  const CameraSpec& cs = tour->camera;
+  op.l_min_m = cs.l_min_m, op.l_max_m = cs.l_max_m, op.l_step_m = tour->cell_m;
+  op.alpha_range_rad = cs.angle_range_deg * M_PI / 180, op.alpha_step_rad = cs.angle_step_deg * M_PI / 180;
+  op.v_max_mps = cs.v_max_mps, op.dt_s = tour->time_step_s, op.camera_radius_m = cs.radius_m;
+  op.start_l_m = cs.start_l_m, op.start_alpha_rad = cs.start_alpha_deg * M_PI / 180;
+  const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), op);
+
+  struct WeightSet {
+    const char* name;
+    double w[4];
+  } sets[] = {{"prefer distance (Figure 3a): w = 1, 10, 1, 1", {1, 10, 1, 1}},
+              {"prefer angle (Figure 3b): w = 1, 1, 10, 1", {1, 1, 10, 1}}};
+  nlohmann::json j;
+  j["scenario"] = {{"tour", o.tour},
+                   {"workspace_cells", {layout->walk_grid.width, layout->walk_grid.height}},
+                   {"time_steps", ct.steps},
+                   {"ct_cells", {ct.steps, ct.n_l, ct.n_alpha}},
+                   {"l_min_l0_l_max_units", {op.l_min_m / tour->cell_m, 2.0 / tour->cell_m, op.l_max_m / tour->cell_m}},
+                   {"alpha_deg", {-cs.angle_range_deg, cs.angle_range_deg, cs.angle_step_deg}},
+                   {"runs_per_median", o.runs}};
+  j["paper"] = {{"best_first_with_dm_s", 0.16}, {"best_first_without_dm_s", 1.43}, {"machine", "Celeron 400 MHz, Java"}};
+  j["distance_map"] = "not built yet: every legality check is the exact grid test (the paper's no-DM case)";
+  j["results"] = nlohmann::json::array();
+  for (const WeightSet& ws : sets) {
+    ViewPreference pref;
+    pref.l0_m = 2.0, pref.alpha0_rad = 0;
+    std::copy(ws.w, ws.w + 4, pref.w);
+    const std::vector<ViewPreference> prefs{pref};
+    CameraPlan bf, opt, re;
+    const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(layout->sight_grid, target, op, prefs); });
+    const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(layout->sight_grid, target, op, prefs); });
+    const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
+    auditCameraPlan(layout->sight_grid, target, op, bf);
+    auditCameraPlan(layout->sight_grid, target, op, opt);
+    j["results"].push_back({{"weights", ws.name},
+                            {"best_first", {{"found", bf.found}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
+                                            {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total},
+                                            {"occluded_steps", bf.occluded_steps}, {"vmax_violations", bf.vmax_violations}}},
+                            {"optimal", {{"found", opt.found}, {"median_s", opt_s}, {"cells_evaluated", opt.cells_visited},
+                                         {"cost", opt.cost.total}, {"occluded_steps", opt.occluded_steps},
+                                         {"vmax_violations", opt.vmax_violations}}},
+                            {"reactive", {{"median_s", re_s}, {"cost", re.cost.total}, {"occluded_steps", re.occluded_steps},
+                                          {"pops", re.vmax_violations}}}});
+  }
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("The paper's experiment (§5.2) on %s\n", o.tour.c_str());
+  std::printf("  workspace %d x %d cells, %d time steps, CT'' %d x %d x %d, alpha +-%.0f deg in %.0f deg steps\n",
+              layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
+              cs.angle_range_deg, cs.angle_step_deg);
+  std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
+  std::printf("  distance map: not built yet; our checks are exact grid tests (the paper's no-DM case)\n");
+  for (const auto& r : j["results"]) {
+    std::printf("  %s\n", r["weights"].get<std::string>().c_str());
+    std::printf("    best-first  %8.2f ms  %7zu cells visited  cost %7.1f  occluded %d  v_max violations %d\n",
+                1e3 * r["best_first"]["median_s"].get<double>(), r["best_first"]["cells_visited"].get<std::size_t>(),
+                r["best_first"]["cost"].get<double>(), r["best_first"]["occluded_steps"].get<int>(),
+                r["best_first"]["vmax_violations"].get<int>());
+    std::printf("    optimal     %8.2f ms  %7zu cells evaluated  cost %7.1f  occluded %d  v_max violations %d\n",
+                1e3 * r["optimal"]["median_s"].get<double>(), r["optimal"]["cells_evaluated"].get<std::size_t>(),
+                r["optimal"]["cost"].get<double>(), r["optimal"]["occluded_steps"].get<int>(),
+                r["optimal"]["vmax_violations"].get<int>());
+    std::printf("    reactive    %8.2f ms  cost %7.1f  occluded steps %d  pops (v_max violations) %d\n",
+                1e3 * r["reactive"]["median_s"].get<double>(), r["reactive"]["cost"].get<double>(),
+                r["reactive"]["occluded_steps"].get<int>(), r["reactive"]["pops"].get<int>());
+  }
+  std::printf("  (median of %d runs each; `tourgen bench paper --json` for all figures)\n", o.runs);
+  return kExitOk;
+}
+
+}  // namespace
+
+Run addBenchCommand(CLI::App& app) {
+  auto opts = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand("bench", "Run a built-in benchmark (paper: the paper's experiment, §5.2)");
+  cmd->add_option("WHAT", opts->what, "Which benchmark: paper")->required()->check(CLI::IsMember({"paper"}));
+  cmd->add_option("--tour", opts->tour, "The scenario's tour file")->default_val("tours/paper-scenario.yaml");
+  cmd->add_option("--runs", opts->runs, "Runs per median")->default_val(9)->check(CLI::Range(1, 1000));
+  cmd->add_flag("--json", opts->json, "Print one JSON object");
+  cmd->footer(
+      "The scenario: a 128 x 128 workspace (0.1 m cells), a target walk of 302 steps, 3 deg angle\n"
+      "steps, l_min / l0 / l_max = 12 / 20 / 60 units, alpha +-110 deg, alpha0 behind the target,\n"
+      "with the two weight sets of the paper's Figure 3.\n\n"
+      "Examples:\n"
+      "  tourgen bench paper\n"
+      "  tourgen bench paper --json > paper.json");
+  return [opts] { return runBench(*opts); };
+}
+
+}  // namespace tourgen::cli
