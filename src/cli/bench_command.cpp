@@ -12,6 +12,7 @@
 #include "model_args.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
+#include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/tour/tour.h"
 
@@ -92,21 +93,28 @@ int runBench(const BenchOptions& o) {
                    {"alpha_deg", {-cs.angle_range_deg, cs.angle_range_deg, cs.angle_step_deg}},
                    {"runs_per_median", o.runs}};
   j["paper"] = {{"best_first_with_dm_s", 0.16}, {"best_first_without_dm_s", 1.43}, {"machine", "Celeron 400 MHz, Java"}};
-  j["distance_map"] = "not built yet: every legality check is the exact grid test (the paper's no-DM case)";
+  std::unique_ptr<DistanceMap> dm;
+  const double dm_s = medianSeconds(o.runs, [&] {
+    dm = std::make_unique<DistanceMap>(layout->sight_grid, static_cast<int>(std::lround(360.0 / cs.angle_step_deg)), op.l_max_m);
+  });
+  j["distance_map"] = {{"median_build_s", dm_s}, {"bins", dm->bins()}, {"bytes", dm->bytes()}};
   j["results"] = nlohmann::json::array();
   for (const WeightSet& ws : sets) {
     ViewPreference pref;
     pref.l0_m = 2.0, pref.alpha0_rad = 0;
     std::copy(ws.w, ws.w + 4, pref.w);
     const std::vector<ViewPreference> prefs{pref};
-    CameraPlan bf, opt, re;
-    const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(layout->sight_grid, target, op, prefs); });
-    const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(layout->sight_grid, target, op, prefs); });
+    CameraPlan bf, bf_nodm, opt, re;
+    const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(layout->sight_grid, target, op, prefs, dm.get()); });
+    const double bf_nodm_s = medianSeconds(o.runs, [&] { bf_nodm = planBestFirst(layout->sight_grid, target, op, prefs); });
+    const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(layout->sight_grid, target, op, prefs, dm.get()); });
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
     j["results"].push_back({{"weights", ws.name},
+                            {"best_first_without_dm", {{"median_s", bf_nodm_s}, {"exact_segment_tests", bf_nodm.exact_los_tests}}},
                             {"best_first", {{"found", bf.found}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
+                                            {"exact_segment_tests", bf.exact_los_tests},
                                             {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total},
                                             {"occluded_steps", bf.occluded_steps}, {"vmax_violations", bf.vmax_violations}}},
                             {"optimal", {{"found", opt.found}, {"median_s", opt_s}, {"cells_evaluated", opt.cells_visited},
@@ -124,9 +132,12 @@ int runBench(const BenchOptions& o) {
               layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
               cs.angle_range_deg, cs.angle_step_deg);
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
-  std::printf("  distance map: not built yet; our checks are exact grid tests (the paper's no-DM case)\n");
+  std::printf("  distance map: %d bins, built in %.2f ms (%zu KB)\n", dm->bins(), 1e3 * dm_s, dm->bytes() / 1024);
   for (const auto& r : j["results"]) {
     std::printf("  %s\n", r["weights"].get<std::string>().c_str());
+    std::printf("    best-first without DM %8.2f ms (%zu exact segment tests); with DM:\n",
+                1e3 * r["best_first_without_dm"]["median_s"].get<double>(),
+                r["best_first_without_dm"]["exact_segment_tests"].get<std::size_t>());
     std::printf("    best-first  %8.2f ms  %7zu cells visited  cost %7.1f  occluded %d  v_max violations %d\n",
                 1e3 * r["best_first"]["median_s"].get<double>(), r["best_first"]["cells_visited"].get<std::size_t>(),
                 r["best_first"]["cost"].get<double>(), r["best_first"]["occluded_steps"].get<int>(),

@@ -13,6 +13,7 @@
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
+#include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/tour/tour.h"
 
@@ -23,6 +24,7 @@ struct PlanOptions {
   std::string tour;
   std::string out;
   std::string planner;  ///< overrides the tour's
+  bool distance_map = false;
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -174,9 +176,12 @@ int runPlan(const PlanOptions& o) {
     prefs.push_back(vp);
   }
   const std::string planner = o.planner.empty() ? tour->planner : o.planner;
-  CameraPlan cam = planner == "optimal"    ? planOptimal(layout->sight_grid, target, op, prefs)
+  std::unique_ptr<DistanceMap> dm;
+  if (o.distance_map)
+    dm = std::make_unique<DistanceMap>(layout->sight_grid, static_cast<int>(std::lround(360.0 / cs.angle_step_deg)), op.l_max_m);
+  CameraPlan cam = planner == "optimal"    ? planOptimal(layout->sight_grid, target, op, prefs, dm.get())
                    : planner == "reactive" ? planReactive(layout->sight_grid, target, op, prefs)
-                                           : planBestFirst(layout->sight_grid, target, op, prefs);
+                                           : planBestFirst(layout->sight_grid, target, op, prefs, dm.get());
   if (!cam.found) {
     const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
     std::snprintf(buf, sizeof buf,
@@ -247,6 +252,8 @@ int runPlan(const PlanOptions& o) {
                       {"ct_cells", static_cast<double>(cam.steps.size()) * makeCTSpace(1, op).n_l * makeCTSpace(1, op).n_alpha},
                       {"cells_visited", cam.cells_visited},
                       {"legality_checks", cam.legality_checks},
+                      {"exact_segment_tests", cam.exact_los_tests},
+                      {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
                       {"plan_s", cam.plan_s},
                       {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
                       {"occluded_steps", cam.occluded_steps},
@@ -288,6 +295,8 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+  cmd->add_flag("--distance-map", opts->distance_map,
+                "Build the paper's distance map first (conservative; the plan is the same, with fewer exact tests)");
   cmd->footer(
       "Writes guide.csv (t,x,y,z,heading: world metres, heading in degrees counter-clockwise\n"
       "seen from above, 0 = +x, 90 = -z), camera.csv (t,x,y,z,look_x,look_y,look_z,l,alpha,beta:\n"

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 
 namespace tourgen {
@@ -17,19 +18,37 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
   return ct;
 }
 
-Legality::Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct)
-    : g_(sight), clear_(sight), target_(target), ct_(ct), state_(ct.size(), 0) {}
+Legality::Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct,
+                   const DistanceMap* dm)
+    : dm_(dm), g_(sight), clear_(sight), target_(target), ct_(ct), state_(ct.size(), 0) {
+  // Directions of every (step, alpha): one sin/cos each instead of one per query.
+  dir_.resize(static_cast<std::size_t>(ct.steps) * ct.n_alpha * 2);
+  for (int k = 0; k < ct.steps; ++k)
+    for (int j = 0; j < ct.n_alpha; ++j) {
+      const double a = target[k].heading_rad + M_PI + ct.alphaOf(j);
+      dir_[2 * (static_cast<std::size_t>(k) * ct.n_alpha + j)] = std::cos(a);
+      dir_[2 * (static_cast<std::size_t>(k) * ct.n_alpha + j) + 1] = std::sin(a);
+    }
+}
 
 void Legality::observerAt(int k, int i, int j, double& u, double& v) const {
   const TargetState& t = target_[k];
-  const double a = t.heading_rad + M_PI + ct_.alphaOf(j), l = ct_.lOf(i);
-  u = t.u_m + l * std::cos(a);
-  v = t.v_m + l * std::sin(a);
+  const double l = ct_.lOf(i);
+  const double* d = &dir_[2 * (static_cast<std::size_t>(k) * ct_.n_alpha + j)];
+  u = t.u_m + l * d[0];
+  v = t.v_m + l * d[1];
 }
 
 bool Legality::cameraFree(double u, double v) const {
-  const double r = ct_.p.camera_radius_m;
-  return clear_.exactClearance(u, v, r + 0.01) >= std::max(r, 1e-9);
+  const double r = std::max(ct_.p.camera_radius_m, 1e-9);
+  const int i = g_.cellU(u), j = g_.cellV(v);
+  if (!g_.inside(i, j)) return false;
+  // The distance transform bounds the clearance from below (centre distance minus the
+  // cell's diagonal): most positions need no exact test.
+  const double d = clear_.centreDistance(i, j);
+  if (d - g_.cell_m * 1.4142135623730951 >= r) return true;
+  if (d + g_.cell_m * 1.4142135623730951 < r) return false;
+  return clear_.exactClearance(u, v, r + 0.01) >= r;
 }
 
 bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
@@ -70,7 +89,11 @@ bool Legality::legal(int k, int i, int j) {
   double u, v;
   observerAt(k, i, j, u, v);
   const TargetState& t = target_[k];
-  const bool ok = cameraFree(u, v) && lineOfSight(u, v, t.u_m, t.v_m);
+  bool ok = cameraFree(u, v);
+  if (ok && !(dm_ && dm_->certainlyClear(u, v, t.u_m, t.v_m))) {
+    ++exact_tests_;
+    ok = lineOfSight(u, v, t.u_m, t.v_m);
+  }
   s = ok ? 1 : 2;
   return ok;
 }

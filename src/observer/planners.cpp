@@ -82,12 +82,12 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 }
 
 CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                         const std::vector<ViewPreference>& prefs) {
+                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
   const auto t0 = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct);
+  Legality L(sight, target, ct, dm);
   int si, sj;
   if (target.empty() || !startConfig(L, ct, si, sj)) {
     plan.fail_step = 0;
@@ -133,6 +133,7 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
     }
   }
   plan.legality_checks = L.computed();
+  plan.exact_los_tests = L.exactTests();
   if (goal == SIZE_MAX) {
     plan.fail_step = deepest + 1;
     plan.plan_s = secondsSince(t0);
@@ -155,12 +156,12 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
 }
 
 CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                       const std::vector<ViewPreference>& prefs) {
+                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
   const auto t0 = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::Optimal;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct);
+  Legality L(sight, target, ct, dm);
   int si, sj;
   if (target.empty() || !startConfig(L, ct, si, sj)) {
     plan.fail_step = 0;
@@ -221,6 +222,7 @@ CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState
   }
   plan.found = true;
   plan.legality_checks = L.computed();
+  plan.exact_los_tests = L.exactTests();
   fillSteps(plan, ct, L, ij);
   sumCost(plan, prefs, p);
   plan.plan_s = secondsSince(t0);

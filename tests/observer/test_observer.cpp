@@ -6,6 +6,7 @@
 #include <random>
 
 #include "tourgen/guide/guide.h"
+#include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 
 namespace tourgen {
@@ -155,8 +156,9 @@ TEST(Observer, PlanningIsDeterministic) {
   while (!randomInstance(rng, g, target)) {
   }
   const ObserverParams p = smallParams();
-  for (auto planner : {planBestFirst, planOptimal}) {
-    const CameraPlan a = planner(g, target, p, {}), b = planner(g, target, p, {});
+  for (int which = 0; which < 2; ++which) {
+    auto run = [&] { return which == 0 ? planBestFirst(g, target, p, {}) : planOptimal(g, target, p, {}); };
+    const CameraPlan a = run(), b = run();
     ASSERT_EQ(a.steps.size(), b.steps.size());
     for (std::size_t k = 0; k < a.steps.size(); ++k) {
       EXPECT_EQ(a.steps[k].i, b.steps[k].i);
@@ -196,6 +198,61 @@ TEST(Observer, WeightsAndWindowsShapeThePath) {
   ASSERT_TRUE(pw.found);
   EXPECT_LT(std::fabs(pw.steps[95].l_m - 1.5), std::fabs(pw.steps[95].l_m - 3.5));
   EXPECT_LT(std::fabs(pw.steps[199].l_m - 3.5), std::fabs(pw.steps[199].l_m - 1.5));
+}
+
+TEST(DistanceMap, IsConservativeOnAMillionRandomQueries) {
+  std::mt19937 rng(2024);
+  OccupancyGrid g;
+  std::vector<TargetState> unused;
+  while (!randomInstance(rng, g, unused)) {
+  }
+  const DistanceMap dm(g, 120, 6.0);
+  const CTSpace ct = makeCTSpace(1, smallParams());
+  Legality L(g, unused, ct);
+  std::uniform_real_distribution<double> pos(0.0, 12.0), ang(-M_PI, M_PI), frac(0.0, 1.0);
+  std::size_t queries = 0, positive = 0, wrong = 0;
+  double dm_sum = 0;
+  while (queries < 1000000) {
+    const double u = pos(rng), v = pos(rng), a = ang(rng);
+    const double d = dm.freeDistance(u, v, a);
+    ++queries;
+    if (d <= 0) continue;
+    ++positive;
+    dm_sum += d;
+    const double len = d * frac(rng);
+    if (!L.lineOfSight(u, v, u + len * std::cos(a), v + len * std::sin(a))) ++wrong;
+  }
+  EXPECT_EQ(wrong, 0u) << "DM-visible segments that the exact test finds blocked";
+  EXPECT_GT(positive, queries / 2);
+  std::printf("distance map: %zu queries, %zu with DM > 0 (mean %.2f m), %zu wrong; build %.3f s for %dx%d cells x %d bins\n",
+              queries, positive, dm_sum / positive, wrong, dm.buildSeconds(), g.width, g.height, dm.bins());
+}
+
+TEST(DistanceMap, PlansAreTheSameWithAndWithoutItAndNeedFewerExactTests) {
+  std::mt19937 rng(31);
+  const ObserverParams p = smallParams();
+  int compared = 0;
+  std::size_t exact_with = 0, exact_without = 0;
+  while (compared < 20) {
+    OccupancyGrid g;
+    std::vector<TargetState> target;
+    if (!randomInstance(rng, g, target)) continue;
+    const DistanceMap dm(g, 120, p.l_max_m);
+    for (int which = 0; which < 2; ++which) {
+      const CameraPlan a = which ? planOptimal(g, target, p, {}) : planBestFirst(g, target, p, {});
+      const CameraPlan b = which ? planOptimal(g, target, p, {}, &dm) : planBestFirst(g, target, p, {}, &dm);
+      ASSERT_EQ(a.found, b.found);
+      ASSERT_EQ(a.steps.size(), b.steps.size());
+      for (std::size_t k = 0; k < a.steps.size(); ++k) {
+        EXPECT_EQ(a.steps[k].i, b.steps[k].i);
+        EXPECT_EQ(a.steps[k].j, b.steps[k].j);
+      }
+      exact_without += a.exact_los_tests, exact_with += b.exact_los_tests;
+    }
+    ++compared;
+  }
+  EXPECT_LT(exact_with * 2, exact_without) << "the distance map should settle most segment tests";
+  std::printf("distance map: exact segment tests %zu with it, %zu without\n", exact_with, exact_without);
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 
 namespace tourgen {
 
+class DistanceMap;
+
 struct TargetState {
   double u_m, v_m, heading_rad;
 };
@@ -53,20 +55,27 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p);
 /// cells' squares; line of sight against every cell it touches).
 class Legality {
  public:
-  Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct);
+  /// dm: when given, a segment it certifies clear needs no exact test (the result is
+  /// the same: DM is conservative and the exact test decides the rest).
+  Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct,
+           const DistanceMap* dm = nullptr);
   bool legal(int k, int i, int j);
   void observerAt(int k, int i, int j, double& u, double& v) const;
   /// The exact checks, also used by the audits.
   bool cameraFree(double u, double v) const;
   bool lineOfSight(double u0, double v0, double u1, double v1) const;
   std::size_t computed() const { return computed_; }
+  std::size_t exactTests() const { return exact_tests_; }
 
  private:
+  const DistanceMap* dm_;
+  std::size_t exact_tests_ = 0;
   const OccupancyGrid& g_;
   ClearanceMap clear_;
   const std::vector<TargetState>& target_;
   const CTSpace& ct_;
   std::vector<uint8_t> state_;  // 0 unknown, 1 legal, 2 illegal
+  std::vector<double> dir_;     // cos, sin of heading + pi + alpha per (step, alpha)
   std::size_t computed_ = 0;
 };
 
@@ -90,6 +99,7 @@ struct CameraPlan {
   std::vector<CameraStep> steps;   ///< one per time step when found
   std::size_t cells_visited = 0;   ///< expanded (best-first) or evaluated (optimal)
   std::size_t legality_checks = 0;
+  std::size_t exact_los_tests = 0;  ///< segment tests the distance map could not settle
   CostTerms cost;
   int occluded_steps = 0, vmax_violations = 0;  ///< reactive; 0 for the others (audited)
   int fail_step = -1;              ///< first slice no reachable legal configuration sees
@@ -98,10 +108,10 @@ struct CameraPlan {
 
 /// The paper's best-first search (§3.2, equation (1)).
 CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                         const std::vector<ViewPreference>& prefs);
+                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm = nullptr);
 /// Dynamic programming over the same CT'': the least summed step cost, or no path at all.
 CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                       const std::vector<ViewPreference>& prefs);
+                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm = nullptr);
 /// A game engine's follow camera: hold (l0, α0), pull forward along the line of sight
 /// when it is blocked; no look-ahead, no v_max.
 CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
