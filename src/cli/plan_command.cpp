@@ -37,6 +37,9 @@ std::string xz(double u, double v) {
   return buf;
 }
 
+/// No "-0.0000" in the files: values that print as zero are zero.
+double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
+
 bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
@@ -44,7 +47,7 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& pat
   for (const GuideSample& s : plan.samples) {
     double deg = s.heading_rad * 180.0 / M_PI;
     if (std::fabs(deg) < 5e-7) deg = 0;
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, s.u_m, floor_y, -s.v_m, deg);
+    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, clean(s.u_m), clean(floor_y), clean(-s.v_m), deg);
   }
   const bool ok = std::ferror(f) == 0;
   return std::fclose(f) == 0 && ok;
@@ -58,11 +61,16 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
   for (std::size_t k = 0; k < cam.steps.size(); ++k) {
     const CameraStep& s = cam.steps[k];
     const GuideSample& g = guide.samples[k];
-    double alpha = s.alpha_rad * 180.0 / M_PI;
+    double alpha = s.alpha_rad * 180.0 / M_PI, beta = s.beta_rad * 180.0 / M_PI;
     if (std::fabs(alpha) < 5e-7) alpha = 0;
-    // beta = 0: the camera looks straight at the guide's look-at point.
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, s.u_m, floor_y + cam_h, -s.v_m, g.u_m,
-                 floor_y + look_h, -g.v_m, s.l_m, alpha, 0.0);
+    if (std::fabs(beta) < 5e-7) beta = 0;
+    // The look point: as far as the guide, in the smoothed view direction (beta from the
+    // direction to the guide), at the look-at height.
+    const double d = std::hypot(g.u_m - s.u_m, g.v_m - s.v_m);
+    const double yaw = std::atan2(g.v_m - s.v_m, g.u_m - s.u_m) + s.beta_rad;
+    const double lu = s.u_m + d * std::cos(yaw), lv = s.v_m + d * std::sin(yaw);
+    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
+                 clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
   }
   const bool ok = std::ferror(f) == 0;
   return std::fclose(f) == 0 && ok;
@@ -195,6 +203,10 @@ int runPlan(const PlanOptions& o) {
     return kExitInfeasible;
   }
   if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
+  // beta: keep the guide within 60 % of half the horizontal field of view (16:9 frame).
+  const double render_aspect = static_cast<double>(tour->render.width_px) / tour->render.height_px;
+  const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
+  smoothViewAngles(cam, target, 0.6 * half_hfov);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);

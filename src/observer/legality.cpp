@@ -14,7 +14,8 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
   ct.p = p;
   ct.steps = steps;
   ct.n_l = static_cast<int>(std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9)) + 1;
-  ct.n_alpha = static_cast<int>(std::floor(2 * p.alpha_range_rad / p.alpha_step_rad + 1e-9)) + 1;
+  ct.n_half = static_cast<int>(std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9));
+  ct.n_alpha = 2 * ct.n_half + 1;
   return ct;
 }
 

@@ -23,8 +23,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 /// The legal slice-0 configuration nearest (in index steps) to the start (l, α).
 bool startConfig(Legality& L, const CTSpace& ct, int& si, int& sj) {
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
-  const int j0 = std::clamp(static_cast<int>(std::lround((ct.p.start_alpha_rad + ct.p.alpha_range_rad) / ct.p.alpha_step_rad)), 0,
-                            ct.n_alpha - 1);
+  const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
   for (int ring = 0; ring < std::max(ct.n_l, ct.n_alpha); ++ring)
     for (int di = -ring; di <= ring; ++di)
       for (int dj = -ring; dj <= ring; ++dj) {
@@ -257,7 +256,7 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
       s.u_m = t.u_m + s.l_m * std::cos(a), s.v_m = t.v_m + s.l_m * std::sin(a);
     }
     s.i = std::clamp(static_cast<int>(std::lround((s.l_m - p.l_min_m) / p.l_step_m)), 0, ct.n_l - 1);
-    s.j = std::clamp(static_cast<int>(std::lround((s.alpha_rad + p.alpha_range_rad) / p.alpha_step_rad)), 0, ct.n_alpha - 1);
+    s.j = ct.alphaIndex(s.alpha_rad);
     plan.steps.push_back(s);
   }
   plan.found = !plan.steps.empty();
@@ -265,6 +264,20 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
   auditCameraPlan(sight, target, p, plan);
   plan.plan_s = secondsSince(t0);
   return plan;
+}
+
+void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta, double smoothing) {
+  double look = 0;
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+    CameraStep& s = plan.steps[k];
+    const double to_guide = std::atan2(target[k].v_m - s.v_m, target[k].u_m - s.u_m);
+    if (k == 0) look = to_guide;
+    look += smoothing * std::remainder(to_guide - look, 2 * M_PI);
+    double beta = std::remainder(look - to_guide, 2 * M_PI);
+    beta = std::clamp(beta, -max_beta, max_beta);  // the guide stays in the frame
+    look = to_guide + beta;
+    s.beta_rad = beta;
+  }
 }
 
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,

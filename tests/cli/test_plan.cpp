@@ -114,3 +114,25 @@ TEST(CliPlanCamera, TheSameTourTwiceGivesByteIdenticalCameraCsv) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanCamera, NoCameraPathExitsThreeWithTimeAndPlace) {
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_nocam_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string tour = (dir / "far.yaml").string();
+  // Rooms 9.4 m across: a camera that must stay 9-9.5 m from the guide never sees it.
+  std::ofstream(tour) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                      << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: 1}\n"
+                      << "camera:\n  distance: {min: 9, neutral: 9.2, max: 9.5}\n";
+  const auto r = test::runTourgen({"plan", tour, "--out", (dir / "out").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("no camera path keeps the guide in view"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("from t = 0.0 s, with the guide at (2.00, 2.00)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -44,14 +44,16 @@ TEST(Observer, LegalAndIllegalConfigurations) {
   const CTSpace ct = makeCTSpace(1, p);
   Legality L(g, target, ct);
   // alpha index of 0 deg: behind the guide (-u side), free.
-  const int behind = static_cast<int>(std::lround(p.alpha_range_rad / p.alpha_step_rad));
+  const int behind = ct.alphaIndex(0.0);
+  EXPECT_DOUBLE_EQ(ct.alphaOf(behind), 0.0);
   EXPECT_TRUE(L.legal(0, 0, behind));  // l_min, straight behind
   double u, v;
   L.observerAt(0, 0, behind, u, v);
   EXPECT_NEAR(u, 4.0, 1e-9);
   EXPECT_NEAR(v, 5.0, 1e-9);
-  // The last alpha index is +110 deg: the observer stands at heading + 180 + 110 deg.
+  // The last alpha index is +110 deg (10 deg steps): heading + 180 + 110 deg.
   const int side = ct.n_alpha - 1;
+  EXPECT_NEAR(ct.alphaOf(side), p.alpha_range_rad, 1e-12);
   L.observerAt(0, ct.n_l - 1, side, u, v);
   EXPECT_NEAR(std::atan2(v - 5.0, u - 5.0), (0.0 + M_PI + p.alpha_range_rad) - 2 * M_PI, 1e-9);
   // A camera beyond the wall: guide at (5.5, 5) facing -u (its back towards the wall), l = 1.5 -> (7.0, 5).

@@ -5,6 +5,7 @@
 // and is legal when its disk is free in the sight layout, inside the map, and the
 // segment from it to the guide is clear in the sight layout. Moves go from slice k to
 // k + 1 with |Δl index|, |Δα index| <= 1 and a world-space speed <= v_max.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -37,12 +38,18 @@ struct ViewPreference {
   double w[4] = {1, 1, 1, 1};
 };
 
-/// CT'' as a dense grid: index k·NL·NA + i·NA + j (DESIGN.md).
+/// CT'' as a dense grid: index k·NL·NA + i·NA + j (DESIGN.md). The α grid is centred
+/// on 0 (straight behind): α_j = (j − n_half)·step for |α| <= range, so with 3° steps
+/// a range of ±110° holds ±108°.
 struct CTSpace {
-  int steps = 0, n_l = 0, n_alpha = 0;
+  int steps = 0, n_l = 0, n_alpha = 0, n_half = 0;
   ObserverParams p;
   double lOf(int i) const { return p.l_min_m + i * p.l_step_m; }
-  double alphaOf(int j) const { return -p.alpha_range_rad + j * p.alpha_step_rad; }
+  double alphaOf(int j) const { return (j - n_half) * p.alpha_step_rad; }
+  int alphaIndex(double alpha) const {
+    const int j = n_half + static_cast<int>(std::lround(alpha / p.alpha_step_rad));
+    return j < 0 ? 0 : (j >= n_alpha ? n_alpha - 1 : j);
+  }
   std::size_t index(int k, int i, int j) const {
     return (static_cast<std::size_t>(k) * n_l + i) * n_alpha + j;
   }
@@ -85,6 +92,7 @@ struct CameraStep {
   int i = 0, j = 0;   ///< CT'' indices (reactive: the nearest ones)
   double l_m = 0, alpha_rad = 0;
   double u_m = 0, v_m = 0;
+  double beta_rad = 0;  ///< view angle: the look direction minus the direction to the guide
   bool legal = true;  ///< reactive only may be false
 };
 
@@ -122,6 +130,14 @@ ViewPreference preferenceAt(const std::vector<ViewPreference>& prefs, double t_s
 
 /// Step cost of equation (1) without f1: w2 f2 + w3 f3 + w4 f4, normalised terms.
 double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double moved_m);
+
+/// The view angle β (paper §3.1 post-processing): the camera looks at the guide
+/// (β = 0) through a low-pass on its view direction, so small swings of the line of
+/// sight do not shake the picture; β never exceeds `max_beta_rad` (keep it inside half
+/// the horizontal field of view, so the guide never leaves the frame).
+/// smoothing: the share of the remaining turn taken each step [Limit: (0, 1]].
+void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta_rad,
+                      double smoothing = 0.35);
 
 /// Exact audit of a plan: every step legal, every move within v_max. Counts violations.
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
