@@ -7,3 +7,5 @@ target_link_libraries(bench_layout PRIVATE tourgen_warnings tourgen::layout benc
 add_executable(bench_guide bench_guide.cpp)
 target_link_libraries(bench_guide PRIVATE tourgen_warnings tourgen::guide tourgen::tour benchmark::benchmark)
 target_compile_definitions(bench_guide PRIVATE TOURGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(bench_observer bench_observer.cpp)
+target_link_libraries(bench_observer PRIVATE tourgen_warnings tourgen::observer benchmark::benchmark)
