@@ -55,6 +55,24 @@ bool Legality::cameraFree(double u, double v) const {
 bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
   const OccupancyGrid& g = g_;
   const double c = g.cell_m;
+  // Sphere tracing first: the distance transform bounds the clearance of any point from
+  // below (centre distance minus the cell's diagonal); a disk that free lets the test
+  // jump ahead by its radius. Reaching the far end proves the segment clear; where the
+  // disks get small, the exact cell test below decides.
+  {
+    const double len = std::hypot(u1 - u0, v1 - v0);
+    double t = 0;
+    for (int iter = 0; iter < 64 && t < len; ++iter) {
+      const double f = len > 0 ? t / len : 0;
+      const double u = u0 + f * (u1 - u0), v = v0 + f * (v1 - v0);
+      const int i = g.cellU(u), j = g.cellV(v);
+      if (!g.inside(i, j)) break;
+      const double r = clear_.centreDistance(i, j) - c * 1.4142135623730951;
+      if (r < 0.5 * c) break;
+      t += r * 0.999;
+    }
+    if (t >= len) return true;
+  }
   // Column strips the segment spans (a point on a column line touches both columns).
   const double umin = std::min(u0, u1), umax = std::max(u0, u1);
   const double fu0 = (umin - g.origin_u_m) / c, fu1 = (umax - g.origin_u_m) / c;
