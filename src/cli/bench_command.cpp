@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "model_args.h"
+#include "tour_setup.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
@@ -45,38 +46,23 @@ int runBench(const BenchOptions& o) {
     printError(diag, "");
     return kExitBadInput;
   }
-  ModelArgs ma;
-  ma.up = tour->up, ma.units = tour->units_m;
-  auto scene = loadModel(tour->model, ma, diag);
+  auto scene = loadModel(tour->model, modelArgsOf(*tour), diag);
   if (!scene) return kExitBadInput;
-  LayoutOptions lo;
-  lo.floor_y_m = tour->floor_y_m, lo.cell_m = tour->cell_m;
-  lo.walk = {tour->walk_band_m[0], tour->walk_band_m[1]}, lo.sight = {tour->sight_band_m[0], tour->sight_band_m[1]};
-  auto layout = buildLayout(*scene, lo, diag);
+  auto layout = buildLayout(*scene, layoutOptionsOf(*tour), diag);
   if (!layout) {
     printError(diag, "");
     return kExitBadInput;
   }
-  GuideParams gp;
-  gp.radius_m = tour->guide.radius_m, gp.speed_mps = tour->guide.speed_mps;
-  gp.acceleration_mps2 = tour->guide.acceleration_mps2, gp.turning_radius_m = tour->guide.turning_radius_m;
-  gp.turn_rate_radps = tour->guide.turn_rate_degps * M_PI / 180, gp.time_step_s = tour->time_step_s;
-  std::vector<GuideStop> stops;
-  for (const TourStop& s : tour->guide.stops) stops.push_back({s.x_m, -s.z_m, s.dwell_s, std::nullopt, s.label});
-  const GuidePlan walk = planGuide(layout->walk_grid, gp, tour->guide.start_x_m, -tour->guide.start_z_m,
-                                   tour->guide.start_heading_deg * M_PI / 180, stops);
+  const GuidePlan walk = planGuide(layout->walk_grid, guideParamsOf(*tour), mapU(tour->guide.start_x_m),
+                                   mapV(tour->guide.start_z_m), tour->guide.start_heading_deg * M_PI / 180,
+                                   guideStopsOf(*tour));
   if (walk.status != GuideStatus::Ok) {
     std::fprintf(stderr, "%s: error: the guide's walk cannot be planned\n", o.tour.c_str());
     return kExitInfeasible;
   }
-  std::vector<TargetState> target;
-  for (const GuideSample& s : walk.samples) target.push_back({s.u_m, s.v_m, s.heading_rad});
-  ObserverParams op;
+  const std::vector<TargetState> target = targetOf(walk);
+  const ObserverParams op = observerParamsOf(*tour);
   const CameraSpec& cs = tour->camera;
-  op.l_min_m = cs.l_min_m, op.l_max_m = cs.l_max_m, op.l_step_m = tour->cell_m;
-  op.alpha_range_rad = cs.angle_range_deg * M_PI / 180, op.alpha_step_rad = cs.angle_step_deg * M_PI / 180;
-  op.v_max_mps = cs.v_max_mps, op.dt_s = tour->time_step_s, op.camera_radius_m = cs.radius_m;
-  op.start_l_m = cs.start_l_m, op.start_alpha_rad = cs.start_alpha_deg * M_PI / 180;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), op);
 
   struct WeightSet {

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "model_args.h"
+#include "tour_setup.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
@@ -84,19 +85,12 @@ int runPlan(const PlanOptions& o) {
     printError(diag, "the tour could not be read");
     return kExitBadInput;
   }
-  ModelArgs ma;
-  ma.up = tour->up;
-  ma.units = tour->units_m;
   auto t0 = std::chrono::steady_clock::now();
-  std::optional<Scene> scene = loadModel(tour->model, ma, diag);
+  std::optional<Scene> scene = loadModel(tour->model, modelArgsOf(*tour), diag);
   if (!scene) return kExitBadInput;
   const double load_s = secondsSince(t0);
 
-  LayoutOptions lo;
-  lo.floor_y_m = tour->floor_y_m;
-  lo.cell_m = tour->cell_m;
-  lo.walk = {tour->walk_band_m[0], tour->walk_band_m[1]};
-  lo.sight = {tour->sight_band_m[0], tour->sight_band_m[1]};
+  const LayoutOptions lo = layoutOptionsOf(*tour);
   t0 = std::chrono::steady_clock::now();
   std::optional<Layout> layout = buildLayout(*scene, lo, diag);
   if (!layout) {
@@ -120,7 +114,6 @@ int runPlan(const PlanOptions& o) {
     printError(diag, "");
     return kExitBadInput;
   }
-  std::vector<GuideStop> stops;
   for (std::size_t k = 0; k < tour->guide.stops.size(); ++k) {
     const TourStop& s = tour->guide.stops[k];
     if (outside(s.x_m, s.z_m)) {
@@ -130,20 +123,9 @@ int runPlan(const PlanOptions& o) {
       printError(diag, "");
       return kExitBadInput;
     }
-    GuideStop gs;
-    gs.u_m = mapU(s.x_m), gs.v_m = mapV(s.z_m);
-    gs.dwell_s = s.dwell_s;
-    gs.label = s.label;
-    if (s.face_xz_m) gs.face_uv_m = std::make_pair(mapU(s.face_xz_m->first), mapV(s.face_xz_m->second));
-    stops.push_back(gs);
   }
-  GuideParams gp;
-  gp.radius_m = tour->guide.radius_m;
-  gp.speed_mps = tour->guide.speed_mps;
-  gp.acceleration_mps2 = tour->guide.acceleration_mps2;
-  gp.turning_radius_m = tour->guide.turning_radius_m;
-  gp.turn_rate_radps = tour->guide.turn_rate_degps * M_PI / 180.0;
-  gp.time_step_s = tour->time_step_s;
+  const std::vector<GuideStop> stops = guideStopsOf(*tour);
+  const GuideParams gp = guideParamsOf(*tour);
   // The start heading: degrees in the map frame.
   const GuidePlan plan = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
                                    tour->guide.start_heading_deg * M_PI / 180.0, stops);
@@ -168,21 +150,10 @@ int runPlan(const PlanOptions& o) {
   }
 
   // The camera (paper §3–4): CT'' over the guide's samples.
-  std::vector<TargetState> target;
-  for (const GuideSample& smp : plan.samples) target.push_back({smp.u_m, smp.v_m, smp.heading_rad});
-  ObserverParams op;
+  const std::vector<TargetState> target = targetOf(plan);
+  const ObserverParams op = observerParamsOf(*tour);
   const CameraSpec& cs = tour->camera;
-  op.l_min_m = cs.l_min_m, op.l_max_m = cs.l_max_m, op.l_step_m = tour->cell_m;
-  op.alpha_range_rad = cs.angle_range_deg * M_PI / 180, op.alpha_step_rad = cs.angle_step_deg * M_PI / 180;
-  op.v_max_mps = cs.v_max_mps, op.dt_s = tour->time_step_s, op.camera_radius_m = cs.radius_m;
-  op.start_l_m = cs.start_l_m, op.start_alpha_rad = cs.start_alpha_deg * M_PI / 180;
-  std::vector<ViewPreference> prefs;
-  for (const PreferenceWindow& w : tour->preferences) {
-    ViewPreference vp;
-    vp.from_s = w.from_s, vp.to_s = w.to_s, vp.l0_m = w.l0_m, vp.alpha0_rad = w.alpha0_deg * M_PI / 180;
-    for (int q = 0; q < 4; ++q) vp.w[q] = w.w[q];
-    prefs.push_back(vp);
-  }
+  const std::vector<ViewPreference> prefs = preferencesOf(*tour);
   const std::string planner = o.planner.empty() ? tour->planner : o.planner;
   std::unique_ptr<DistanceMap> dm;
   if (o.distance_map)

@@ -48,6 +48,7 @@
 #include "loaders.h"
 #include "scene_builder.h"
 #include "vrml_validate.h"
+#include "vrml_walk.h"
 
 namespace fs = std::filesystem;
 
@@ -228,32 +229,13 @@ bool headerOk(const std::string& bytes, std::string& first_line) {
 
 SoSeparator* readOne(const std::string& path, ReadContext& ctx);
 
-/// Every node of `type` reachable from `node` through children and SFNode/MFNode fields,
-/// each once. (SoSearchAction's paths would need the SoPath -> SoFullPath downcast to
-/// reach nodes in fields such as Appearance.texture, which is undefined behaviour.)
-void collectNodes(SoNode* node, const SoType& type, std::set<SoNode*>& visited,
-                  std::vector<SoNode*>& out) {
-  if (!node || !visited.insert(node).second) return;
-  if (node->isOfType(type)) out.push_back(node);
-  if (SoChildList* children = node->getChildren())
-    for (int i = 0; i < children->getLength(); ++i) collectNodes((*children)[i], type, visited, out);
-  SoFieldList fields;
-  node->getFields(fields);
-  for (int i = 0; i < fields.getLength(); ++i) {
-    SoField* f = fields[i];
-    if (f->isOfType(SoSFNode::getClassTypeId())) {
-      collectNodes(static_cast<SoSFNode*>(f)->getValue(), type, visited, out);
-    } else if (f->isOfType(SoMFNode::getClassTypeId())) {
-      auto* mf = static_cast<SoMFNode*>(f);
-      for (int k = 0; k < mf->getNum(); ++k) collectNodes((*mf)[k], type, visited, out);
-    }
-  }
-}
-
+/// Every node of `type` reachable from `root`, each once.
 std::vector<SoNode*> nodesOfType(SoNode* root, const SoType& type) {
   std::set<SoNode*> visited;
   std::vector<SoNode*> out;
-  collectNodes(root, type, visited, out);
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
+    if (n->isOfType(type)) out.push_back(n);
+  });
   return out;
 }
 

@@ -1,6 +1,7 @@
 // Index checks for VRML97 indexed geometry (VRML97 spec §6.23 IndexedFaceSet,
 // §6.24 IndexedLineSet: which index list applies per vertex or per face).
 #include "vrml_validate.h"
+#include "vrml_walk.h"
 
 #include <Inventor/VRMLnodes/SoVRMLColor.h>
 #include <Inventor/VRMLnodes/SoVRMLCoordinate.h>
@@ -26,26 +27,6 @@ struct Found {
   SoVRMLIndexedShape* shape;
   std::string owner;  // nearest DEF name above it (or its own)
 };
-
-void collect(SoNode* node, std::string owner, std::set<SoNode*>& visited, std::vector<Found>& out) {
-  if (!node || !visited.insert(node).second) return;
-  if (node->getName().getLength() > 0) owner = node->getName().getString();
-  if (node->isOfType(SoVRMLIndexedShape::getClassTypeId()))
-    out.push_back({static_cast<SoVRMLIndexedShape*>(node), owner});
-  if (SoChildList* children = node->getChildren())
-    for (int i = 0; i < children->getLength(); ++i) collect((*children)[i], owner, visited, out);
-  SoFieldList fields;
-  node->getFields(fields);
-  for (int i = 0; i < fields.getLength(); ++i) {
-    SoField* f = fields[i];
-    if (f->isOfType(SoSFNode::getClassTypeId())) {
-      collect(static_cast<SoSFNode*>(f)->getValue(), owner, visited, out);
-    } else if (f->isOfType(SoMFNode::getClassTypeId())) {
-      auto* mf = static_cast<SoMFNode*>(f);
-      for (int k = 0; k < mf->getNum(); ++k) collect((*mf)[k], owner, visited, out);
-    }
-  }
-}
 
 /// Count of the array a vertex-attribute node holds; -1 when the node is absent.
 int arraySize(const SoNode* n) {
@@ -139,7 +120,9 @@ bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::stri
                           Diagnostics& diag) {
   std::set<SoNode*> visited;
   std::vector<Found> shapes;
-  collect(root, "", visited, shapes);
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string& owner) {
+    if (n->isOfType(SoVRMLIndexedShape::getClassTypeId())) shapes.push_back({static_cast<SoVRMLIndexedShape*>(n), owner});
+  });
   for (const Found& f : shapes) {
     Problem p;
     if (checkShape(f.shape, p)) continue;
