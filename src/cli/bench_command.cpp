@@ -83,7 +83,11 @@ int runBench(const BenchOptions& o) {
   const double dm_s = medianSeconds(o.runs, [&] {
     dm = std::make_unique<DistanceMap>(layout->sight_grid, static_cast<int>(std::lround(360.0 / cs.angle_step_deg)), op.l_max_m);
   });
-  j["distance_map"] = {{"median_build_s", dm_s}, {"bins", dm->bins()}, {"bytes", dm->bytes()}};
+  const double dm_paper_s = medianSeconds(std::max(1, o.runs / 3), [&] {
+    DistanceMap cobst(layout->sight_grid, dm->bins(), op.l_max_m, DistanceMap::Build::CObstacles);
+  });
+  j["distance_map"] = {{"median_build_s", dm_s}, {"c_obstacles_median_build_s", dm_paper_s}, {"bins", dm->bins()},
+                       {"bytes", dm->bytes()}};
   j["results"] = nlohmann::json::array();
   for (const WeightSet& ws : sets) {
     ViewPreference pref;
@@ -118,7 +122,8 @@ int runBench(const BenchOptions& o) {
               layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
               cs.angle_range_deg, cs.angle_step_deg);
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
-  std::printf("  distance map: %d bins, built in %.2f ms (%zu KB)\n", dm->bins(), 1e3 * dm_s, dm->bytes() / 1024);
+  std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by sphere tracing (used below), %.2f ms the paper's way (C-obstacles)\n",
+              dm->bins(), dm->bytes() / 1024, 1e3 * dm_s, 1e3 * dm_paper_s);
   for (const auto& r : j["results"]) {
     std::printf("  %s\n", r["weights"].get<std::string>().c_str());
     std::printf("    best-first without DM %8.2f ms (%zu exact segment tests); with DM:\n",

@@ -202,13 +202,17 @@ TEST(Observer, WeightsAndWindowsShapeThePath) {
   EXPECT_LT(std::fabs(pw.steps[199].l_m - 3.5), std::fabs(pw.steps[199].l_m - 1.5));
 }
 
-TEST(DistanceMap, IsConservativeOnAMillionRandomQueries) {
+class DistanceMapBuilds : public ::testing::TestWithParam<DistanceMap::Build> {};
+
+TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
   std::mt19937 rng(2024);
   OccupancyGrid g;
   std::vector<TargetState> unused;
   while (!randomInstance(rng, g, unused)) {
   }
-  const DistanceMap dm(g, 120, 6.0);
+  // No wall on one side: rays that leave the map must stop at its edge too.
+  for (int j = 1; j < g.height - 1; ++j) g.blocked[static_cast<std::size_t>(j) * g.width + g.width - 1] = 0;
+  const DistanceMap dm(g, 120, 6.0, GetParam());
   const CTSpace ct = makeCTSpace(1, smallParams());
   Legality L(g, unused, ct);
   std::uniform_real_distribution<double> pos(0.0, 12.0), ang(-M_PI, M_PI), frac(0.0, 1.0);
@@ -226,9 +230,13 @@ TEST(DistanceMap, IsConservativeOnAMillionRandomQueries) {
   }
   EXPECT_EQ(wrong, 0u) << "DM-visible segments that the exact test finds blocked";
   EXPECT_GT(positive, queries / 2);
-  std::printf("distance map: %zu queries, %zu with DM > 0 (mean %.2f m), %zu wrong; build %.3f s for %dx%d cells x %d bins\n",
-              queries, positive, dm_sum / positive, wrong, dm.buildSeconds(), g.width, g.height, dm.bins());
+  std::printf("distance map (%s): %zu queries, %zu with DM > 0 (mean %.2f m), %zu wrong; build %.3f s for %dx%d cells x %d bins\n",
+              GetParam() == DistanceMap::Build::CObstacles ? "C-obstacles" : "sphere tracing", queries, positive,
+              dm_sum / positive, wrong, dm.buildSeconds(), g.width, g.height, dm.bins());
 }
+
+INSTANTIATE_TEST_SUITE_P(BothBuilds, DistanceMapBuilds,
+                         ::testing::Values(DistanceMap::Build::SphereTracing, DistanceMap::Build::CObstacles));
 
 TEST(DistanceMap, PlansAreTheSameWithAndWithoutItAndNeedFewerExactTests) {
   std::mt19937 rng(31);

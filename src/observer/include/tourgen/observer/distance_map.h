@@ -21,9 +21,19 @@ namespace tourgen {
 
 class DistanceMap {
  public:
+  /// How to build it.
+  ///  SphereTracing — the default (see above).
+  ///  CObstacles — the paper's way: for every direction bin and every length L from the
+  ///   range down to one cell, the C-obstacle of a segment robot (Lozano-Pérez) around each
+  ///   convex part of the obstacles (maximal rectangles of blocked cells), grown so that it
+  ///   holds every start point in a cell and every direction in the bin: the part ⊕ the
+  ///   cell square ⊕ a triangle holding the reflected sector of the bin. Filled with
+  ///   L − cell in descending L, so each cell keeps the free length of the first C-obstacle
+  ///   that covers its centre. Slower; kept for the comparison the issue asks for.
+  enum class Build { SphereTracing, CObstacles };
   /// bins: directions per cell [Limit: >= 8]; max_range_m: distances beyond are cut
   /// (the camera's l_max is enough) [Limit: <= 255 cells].
-  DistanceMap(const OccupancyGrid& sight, int bins, double max_range_m);
+  DistanceMap(const OccupancyGrid& sight, int bins, double max_range_m, Build how = Build::SphereTracing);
   int bins() const { return bins_; }
   double buildSeconds() const { return build_s_; }
   std::size_t bytes() const { return dm_.size(); }
@@ -37,6 +47,8 @@ class DistanceMap {
   const OccupancyGrid& g_;
   int bins_;
   double build_s_ = 0;
+  void buildSphereTracing(double max_range_m);
+  void buildCObstacles(double max_range_m);
   std::vector<uint8_t> dm_;  // [cell * bins + bin], in whole cells, rounded down
 };
 
