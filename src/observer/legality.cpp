@@ -101,16 +101,19 @@ bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
   return true;
 }
 
-bool Legality::legal(int k, int i, int j) {
+std::size_t Legality::computed() const {
+  return static_cast<std::size_t>(state_.size() - std::count(state_.begin(), state_.end(), uint8_t{0}));
+}
+
+bool Legality::legal(int k, int i, int j, std::size_t* exact_tests) {
   uint8_t& s = state_[ct_.index(k, i, j)];
   if (s) return s == 1;
-  ++computed_;
   double u, v;
   observerAt(k, i, j, u, v);
   const TargetState& t = target_[k];
   bool ok = cameraFree(u, v);
   if (ok && !(dm_ && dm_->certainlyClear(u, v, t.u_m, t.v_m))) {
-    ++exact_tests_;
+    ++(exact_tests ? *exact_tests : exact_tests_);
     ok = lineOfSight(u, v, t.u_m, t.v_m);
   }
   s = ok ? 1 : 2;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <thread>
 
 #include "tourgen/observer/observer.h"
 
@@ -166,43 +167,64 @@ CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState
     plan.fail_step = 0;
     return plan;
   }
-  const int T = ct.steps, S = ct.n_l * ct.n_alpha;
+  const int T = ct.steps, NA = ct.n_alpha, S = ct.n_l * NA;
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> cur(S, inf), next(S, inf);
+  std::vector<double> cur(S, inf), next(S, inf), base(S);
+  std::vector<double> pu(S), pv(S), nu(S), nv(S);  // observer positions of this and the next slice
   std::vector<uint8_t> move(ct.size(), kNoMove);
-  cur[si * ct.n_alpha + sj] = 0;
-  const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
-  std::vector<double> pu(S), pv(S);
+  cur[si * NA + sj] = 0;
+  const double limit2 = std::pow(p.v_max_mps * p.dt_s + 1e-9, 2);
+  const double move_scale = 1.0 / (p.v_max_mps * p.dt_s);
+  for (int n = 0; n < S; ++n) L.observerAt(0, n / NA, n % NA, nu[n], nv[n]);  // slice 0
+  // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
+  // cells of a slice are independent and split between threads; each keeps the first
+  // strictly better move in a fixed order, so the result does not depend on the split.
+  const int threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   for (int k = 0; k + 1 < T; ++k) {
-    std::fill(next.begin(), next.end(), inf);
+    std::swap(pu, nu), std::swap(pv, nv);
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
-    bool any = false;
-    for (int i = 0; i < ct.n_l; ++i)
-      for (int j = 0; j < ct.n_alpha; ++j) {
-        const double c = cur[i * ct.n_alpha + j];
-        if (c == inf) continue;
-        ++plan.cells_visited;
-        double u, v;
-        L.observerAt(k, i, j, u, v);
+    std::vector<std::size_t> exact(threads, 0), reached(threads, 0);
+    auto slice = [&](int n0, int n1, std::size_t* exact_tests, std::size_t* reached_cells) {
+      // This thread's cells of the next slice: their positions and the move-free cost.
+      for (int n = n0; n < n1; ++n) {
+        *reached_cells += cur[n] < inf;
+        const int i = n / NA, j = n % NA;
+        L.observerAt(k + 1, i, j, nu[n], nv[n]);
+        base[n] = stepCost(pref, p, ct.lOf(i), ct.alphaOf(j), 0.0);
+      }
+      for (int n = n0; n < n1; ++n) {
+        const int i = n / NA, j = n % NA;
+        double best = inf;
+        int bm = -1;
         for (int m = 0; m < kMoves; ++m) {
-          const int ni = i + kDi[m], nj = j + kDj[m];
-          if (ni < 0 || nj < 0 || ni >= ct.n_l || nj >= ct.n_alpha) continue;
-          double nu, nv;
-          L.observerAt(k + 1, ni, nj, nu, nv);
-          const double moved = std::hypot(nu - u, nv - v);
-          if (moved > step_limit) continue;
-          const double nc = c + stepCost(pref, p, ct.lOf(ni), ct.alphaOf(nj), moved);
-          const int n = ni * ct.n_alpha + nj;
-          if (nc < next[n] && L.legal(k + 1, ni, nj)) {
-            next[n] = nc;
-            move[ct.index(k + 1, ni, nj)] = static_cast<uint8_t>(m);
-            any = true;
-          }
+          const int qi = i - kDi[m], qj = j - kDj[m];
+          if (qi < 0 || qj < 0 || qi >= ct.n_l || qj >= NA) continue;
+          const int q = qi * NA + qj;
+          const double c = cur[q];
+          if (c == inf) continue;
+          const double du = nu[n] - pu[q], dv = nv[n] - pv[q], d2 = du * du + dv * dv;
+          if (d2 > limit2) continue;
+          const double cost = c + base[n] + pref.w[3] * std::sqrt(d2) * move_scale;
+          if (cost < best) best = cost, bm = m;
+        }
+        if (bm >= 0 && L.legal(k + 1, i, j, exact_tests)) {
+          next[n] = best;
+          move[ct.index(k + 1, i, j)] = static_cast<uint8_t>(bm);
+        } else {
+          next[n] = inf;
         }
       }
-    if (!any) {
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads; ++w)
+      pool.emplace_back(slice, S * w / threads, S * (w + 1) / threads, &exact[w], &reached[w]);
+    slice(0, S / threads, &exact[0], &reached[0]);
+    for (std::thread& th : pool) th.join();
+    for (int w = 0; w < threads; ++w) L.addExactTests(exact[w]), plan.cells_visited += reached[w];
+    if (std::none_of(next.begin(), next.end(), [&](double c) { return c < inf; })) {
       plan.fail_step = k + 1;
       plan.legality_checks = L.computed();
+      plan.exact_los_tests = L.exactTests();
       plan.plan_s = secondsSince(t0);
       return plan;
     }
@@ -212,7 +234,7 @@ CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState
   for (int n = 0; n < S; ++n)
     if (cur[n] < inf && (best < 0 || cur[n] < cur[best])) best = n;
   std::vector<std::pair<int, int>> ij(T);
-  int i = best / ct.n_alpha, j = best % ct.n_alpha;
+  int i = best / NA, j = best % NA;
   for (int k = T - 1; k >= 0; --k) {
     ij[k] = {i, j};
     if (k == 0) break;

@@ -66,13 +66,17 @@ class Legality {
   /// the same: DM is conservative and the exact test decides the rest).
   Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct,
            const DistanceMap* dm = nullptr);
-  bool legal(int k, int i, int j);
+  /// exact_tests: where to count the exact segment tests (nullptr: this object's own
+  /// count; threads pass their own, so no counter is shared).
+  bool legal(int k, int i, int j, std::size_t* exact_tests = nullptr);
   void observerAt(int k, int i, int j, double& u, double& v) const;
   /// The exact checks, also used by the audits.
   bool cameraFree(double u, double v) const;
   bool lineOfSight(double u0, double v0, double u1, double v1) const;
-  std::size_t computed() const { return computed_; }
+  /// legal() is thread-safe for distinct CT'' cells (each cell's state has one writer).
+  std::size_t computed() const;
   std::size_t exactTests() const { return exact_tests_; }
+  void addExactTests(std::size_t n) { exact_tests_ += n; }
 
  private:
   const DistanceMap* dm_;
@@ -83,7 +87,7 @@ class Legality {
   const CTSpace& ct_;
   std::vector<uint8_t> state_;  // 0 unknown, 1 legal, 2 illegal
   std::vector<double> dir_;     // cos, sin of heading + pi + alpha per (step, alpha)
-  std::size_t computed_ = 0;
+
 };
 
 enum class PlannerKind { BestFirst, Optimal, Reactive };
