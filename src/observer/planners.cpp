@@ -179,7 +179,8 @@ CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // cells of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
-  const int threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  // Threads pay off only for large slices (starting them costs tens of microseconds).
+  const int threads = S >= 16384 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1;
   for (int k = 0; k + 1 < T; ++k) {
     std::swap(pu, nu), std::swap(pv, nv);
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
