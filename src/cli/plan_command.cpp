@@ -41,6 +41,23 @@ std::string xz(double u, double v) {
 /// No "-0.0000" in the files: values that print as zero are zero.
 double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
 
+/// " near \"Rack_R4\"": the named object whose footprint is nearest to the map point,
+/// for messages (empty when nothing named is within 5 m).
+std::string nearObject(const Layout& layout, double u, double v) {
+  double best = 5.0;
+  std::string name;
+  const OccupancyGrid& g = layout.walk_grid;
+  const double map_area = g.width * g.cell_m * g.height * g.cell_m;
+  for (const ObjectFootprint& f : layout.footprints) {
+    if (f.name.empty() || f.name.find('#') != std::string::npos) continue;
+    if ((f.max_u_m - f.min_u_m) * (f.max_v_m - f.min_v_m) > 0.25 * map_area) continue;  // floors, halls
+    const double du = std::max({f.min_u_m - u, 0.0, u - f.max_u_m}), dv = std::max({f.min_v_m - v, 0.0, v - f.max_v_m});
+    const double d = std::hypot(du, dv);
+    if (d < best) best = d, name = f.name;
+  }
+  return name.empty() ? std::string() : " near " + quoteUserText(name);
+}
+
 bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
@@ -164,11 +181,11 @@ int runPlan(const PlanOptions& o) {
   if (!cam.found) {
     const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
     std::snprintf(buf, sizeof buf,
-                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s, no camera "
+                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s, no camera "
                   "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
                   "raise camera.v_max or move the stop",
-                  planner.c_str(), k * op.dt_s, xz(target[k].u_m, target[k].v_m).c_str(), op.l_min_m, op.l_max_m,
-                  op.v_max_mps);
+                  planner.c_str(), k * op.dt_s, xz(target[k].u_m, target[k].v_m).c_str(),
+                  nearObject(*layout, target[k].u_m, target[k].v_m).c_str(), op.l_min_m, op.l_max_m, op.v_max_mps);
     diag.error(tour->file, 0, buf);
     printError(diag, "");
     return kExitInfeasible;
