@@ -1,5 +1,5 @@
 # tourgen::layout — the 3D scene sliced into 2D walk and sight layouts (paper §3.1).
-# CGAL stays inside simplify_cgal.cpp (one slow translation unit).
+# CGAL stays inside simplify_cgal.cpp and audit_cgal.cpp (slow translation units).
 find_package(CGAL REQUIRED)
 add_library(tourgen_layout
   floor.cpp
@@ -8,6 +8,7 @@ add_library(tourgen_layout
   free_space.cpp
   trace.cpp
   simplify_cgal.cpp
+  audit_cgal.cpp
   layout.cpp)
 add_library(tourgen::layout ALIAS tourgen_layout)
 target_include_directories(tourgen_layout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,6 +7,7 @@
 #include <queue>
 #include <thread>
 
+#include "tourgen/layout/audit.h"
 #include "tourgen/observer/observer.h"
 
 namespace tourgen {
@@ -305,8 +306,8 @@ void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, 
 
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan) {
-  const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct);
+  // Against the obstacle outlines with CGAL's exact predicates, not the planners' checks.
+  const ObstacleAudit audit(sight);
   plan.occluded_steps = 0;
   plan.vmax_violations = 0;
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
@@ -314,7 +315,7 @@ void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>&
     const TargetState& t = target[k];
     const double a = t.heading_rad + M_PI + s.alpha_rad;
     const double u = t.u_m + s.l_m * std::cos(a), v = t.v_m + s.l_m * std::sin(a);
-    s.legal = L.cameraFree(u, v) && L.lineOfSight(u, v, t.u_m, t.v_m);
+    s.legal = audit.diskClear(u, v, std::max(p.camera_radius_m, 1e-9)) && audit.segmentClear(u, v, t.u_m, t.v_m);
     plan.occluded_steps += !s.legal;
     if (k > 0) {
       const CameraStep& prev = plan.steps[k - 1];

@@ -311,3 +311,32 @@ TEST(Layout, BadOptionsAndModelsAreOneErrorEach) {
 
 }  // namespace
 }  // namespace tourgen
+
+#include "tourgen/layout/audit.h"
+
+namespace tourgen {
+namespace {
+
+TEST(ObstacleAudit, SegmentsAndDisksAgainstTheOutlines) {
+  OccupancyGrid g;
+  g.cell_m = 0.1, g.width = 50, g.height = 50;  // 5 x 5 m
+  g.blocked.assign(2500, 0);
+  for (int j = 20; j < 30; ++j)
+    for (int i = 20; i < 30; ++i) g.blocked[j * 50 + i] = 1;  // the square [2, 3] x [2, 3]
+  for (int j = 24; j < 26; ++j)
+    for (int i = 24; i < 26; ++i) g.blocked[j * 50 + i] = 0;  // a free pocket in it
+  const ObstacleAudit a(g);
+  EXPECT_TRUE(a.segmentClear(0.5, 0.5, 1.9, 4.5));
+  EXPECT_FALSE(a.segmentClear(0.5, 2.5, 4.5, 2.5));   // through the square
+  EXPECT_FALSE(a.segmentClear(1.0, 2.0, 4.0, 2.0));   // along its edge: touching counts
+  EXPECT_TRUE(a.segmentClear(1.0, 1.999, 4.0, 1.999));
+  EXPECT_FALSE(a.segmentClear(0.5, 0.5, 5.5, 0.5));   // leaves the map
+  EXPECT_TRUE(a.segmentClear(2.45, 2.45, 2.55, 2.55)); // inside the pocket
+  EXPECT_TRUE(a.diskClear(1.0, 1.0, 0.5));
+  EXPECT_FALSE(a.diskClear(1.75, 2.5, 0.3));            // reaches the square's edge at 2.0
+  EXPECT_TRUE(a.diskClear(1.75, 2.5, 0.2));
+  EXPECT_FALSE(a.diskClear(0.1, 2.5, 0.2));             // over the map's edge
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "tourgen/guide/guide.h"
+#include "tourgen/layout/audit.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 
@@ -216,7 +217,8 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
   const CTSpace ct = makeCTSpace(1, smallParams());
   Legality L(g, unused, ct);
   std::uniform_real_distribution<double> pos(0.0, 12.0), ang(-M_PI, M_PI), frac(0.0, 1.0);
-  std::size_t queries = 0, positive = 0, wrong = 0;
+  const ObstacleAudit audit(g);  // CGAL's exact predicates on the obstacle outlines
+  std::size_t queries = 0, positive = 0, wrong = 0, wrong_grid = 0;
   double dm_sum = 0;
   while (queries < 1000000) {
     const double u = pos(rng), v = pos(rng), a = ang(rng);
@@ -226,9 +228,12 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
     ++positive;
     dm_sum += d;
     const double len = d * frac(rng);
-    if (!L.lineOfSight(u, v, u + len * std::cos(a), v + len * std::sin(a))) ++wrong;
+    const double u1 = u + len * std::cos(a), v1 = v + len * std::sin(a);
+    if (!audit.segmentClear(u, v, u1, v1)) ++wrong;
+    if (!L.lineOfSight(u, v, u1, v1)) ++wrong_grid;
   }
-  EXPECT_EQ(wrong, 0u) << "DM-visible segments that the exact test finds blocked";
+  EXPECT_EQ(wrong, 0u) << "DM-visible segments that the exact audit finds blocked";
+  EXPECT_EQ(wrong_grid, 0u) << "... or the grid test";
   EXPECT_GT(positive, queries / 2);
   std::printf("distance map (%s): %zu queries, %zu with DM > 0 (mean %.2f m), %zu wrong; build %.3f s for %dx%d cells x %d bins\n",
               GetParam() == DistanceMap::Build::CObstacles ? "C-obstacles" : "sphere tracing", queries, positive,
