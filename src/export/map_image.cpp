@@ -169,23 +169,17 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     cairo_line_to(cr, view.x(b.u_m), view.y(b.v_m));
   }
   cairo_stroke(cr);
-  if (pic.camera_path.size() >= 2) {
-    cairo_set_source_rgba(cr, 0.05, 0.45, 0.15, 0.9);
-    cairo_set_line_width(cr, 1.4);
-    cairo_move_to(cr, view.x(pic.camera_path[0].u_m), view.y(pic.camera_path[0].v_m));
-    for (std::size_t k = 1; k < pic.camera_path.size(); ++k)
-      cairo_line_to(cr, view.x(pic.camera_path[k].u_m), view.y(pic.camera_path[k].v_m));
+  auto polyline = [&](const std::vector<MapPoint>& pts, double r, double g, double b, double width) {
+    if (pts.size() < 2) return;
+    cairo_set_source_rgba(cr, r, g, b, 0.9);
+    cairo_set_line_width(cr, width);
+    cairo_move_to(cr, view.x(pts[0].u_m), view.y(pts[0].v_m));
+    for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
     cairo_stroke(cr);
-  }
+  };
+  polyline(pic.camera_path, 0.05, 0.45, 0.15, 1.4);
   // The guide's path and the stops.
-  if (pic.guide_path.size() >= 2) {
-    cairo_set_source_rgba(cr, 0.85, 0.1, 0.1, 0.9);
-    cairo_set_line_width(cr, 2.0);
-    cairo_move_to(cr, view.x(pic.guide_path[0].u_m), view.y(pic.guide_path[0].v_m));
-    for (std::size_t k = 1; k < pic.guide_path.size(); ++k)
-      cairo_line_to(cr, view.x(pic.guide_path[k].u_m), view.y(pic.guide_path[k].v_m));
-    cairo_stroke(cr);
-  }
+  polyline(pic.guide_path, 0.85, 0.1, 0.1, 2.0);
   for (const MapStopMarker& m : pic.stops) {
     const double x = view.x(m.u_m), y = view.y(m.v_m);
     cairo_new_path(cr);  // show_text leaves a current point that cairo_arc would join
