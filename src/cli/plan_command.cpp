@@ -210,8 +210,8 @@ int runPlan(const PlanOptions& o) {
     return kExitBadInput;
   }
   MapPicture pic;
-  std::snprintf(buf, sizeof buf, "%s: the guide's walk, %.0f m in %.0f s (%zu stops)", o.tour.c_str(), plan.length_m,
-                plan.duration_s, plan.stops.size());
+  std::snprintf(buf, sizeof buf, "%s: the guide (red, %.0f m in %.0f s, %zu stops) and the %s camera (green, lines of sight every 4 s)",
+                o.tour.c_str(), plan.length_m, plan.duration_s, plan.stops.size(), planner.c_str());
   pic.title = buf;
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
   for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
