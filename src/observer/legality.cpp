@@ -60,7 +60,7 @@ bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
   // jump ahead by its radius. Reaching the far end proves the segment clear; where the
   // disks get small, the exact cell test below decides.
   {
-    const double len = std::hypot(u1 - u0, v1 - v0);
+    const double len = std::sqrt((u1 - u0) * (u1 - u0) + (v1 - v0) * (v1 - v0));
     double t = 0;
     for (int iter = 0; iter < 64 && t < len; ++iter) {
       const double f = len > 0 ? t / len : 0;

@@ -126,7 +126,7 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
       if (parent[n] != kNoMove) continue;
       double nu, nv;
       L.observerAt(k + 1, ni, nj, nu, nv);
-      const double moved = std::hypot(nu - u, nv - v);
+      const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));
       if (moved > step_limit || !L.legal(k + 1, ni, nj)) continue;
       parent[n] = static_cast<uint8_t>(m);
       const double f = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0) + stepCost(pref, p, ct.lOf(ni), ct.alphaOf(nj), moved);
