@@ -33,6 +33,7 @@ bench: build
 # Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
 FUZZ_SECONDS ?= 60
 fuzz: deps
+	@tools/deps/install-debian.sh clang libclang-rt-14-dev
 	@CC=clang CXX=clang++ tools/build.sh build/fuzz RelWithDebInfo -DTOURGEN_FUZZ=ON \
 	  -DTOURGEN_BUILD_TESTS=OFF -DTOURGEN_BUILD_BENCH=OFF
 	@mkdir -p build/fuzz/corpus && cp tests/data/good/*.wrl tests/data/bad/*.wrl build/fuzz/corpus/ 2>/dev/null || true

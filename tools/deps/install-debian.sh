@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Installs the Debian packages of tools/deps/debian-packages.txt that are missing.
+# Installs the Debian packages of tools/deps/debian-packages.txt that are missing, and
+# any packages named on the command line (e.g. `install-debian.sh clang` for make fuzz).
 # Quiet when everything is there; uses sudo when not root.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 mapfile -t wanted < <(grep -v '^\s*#' "$here/debian-packages.txt" | sed 's/\s//g' | grep -v '^$')
+wanted+=("$@")
 missing=()
 for p in "${wanted[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
