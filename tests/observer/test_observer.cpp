@@ -241,7 +241,10 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothBuilds, DistanceMapBuilds,
-                         ::testing::Values(DistanceMap::Build::SphereTracing, DistanceMap::Build::CObstacles));
+                         ::testing::Values(DistanceMap::Build::SphereTracing, DistanceMap::Build::CObstacles),
+                         [](const ::testing::TestParamInfo<DistanceMap::Build>& info) {
+                           return std::string(info.param == DistanceMap::Build::CObstacles ? "CObstacles" : "SphereTracing");
+                         });
 
 TEST(DistanceMap, PlansAreTheSameWithAndWithoutItAndNeedFewerExactTests) {
   std::mt19937 rng(31);
