@@ -290,7 +290,7 @@ int runPlan(const PlanOptions& o) {
 
 Run addPlanCommand(CLI::App& app) {
   auto opts = std::make_shared<PlanOptions>();
-  CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts and the guide's walk through the stops");
+  CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts, the guide's walk and the camera that keeps it in view");
   cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->planner, "Camera planner, overriding the tour's")
