@@ -221,12 +221,7 @@ int runPlan(const PlanOptions& o) {
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
   std::string why;
-  const bool ok = writePgm(layout->walk_grid, folder.file("walk.pgm")) &&
-                  writeMapYaml(layout->walk_grid, "walk.pgm", folder.file("walk.yaml")) &&
-                  writePgm(layout->sight_grid, folder.file("sight.pgm")) &&
-                  writeMapYaml(layout->sight_grid, "sight.pgm", folder.file("sight.yaml")) &&
-                  writeLayoutJson(*layout, tour->model, folder.file("layout.json")) &&
-                  writeObstaclesJson(*layout, folder.file("obstacles.json")) &&
+  const bool ok = writeLayoutFiles(*layout, tour->model, folder.path()) &&
                   writeGuideCsv(plan, layout->floor_y_m, folder.file("guide.csv")) &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, folder.file("camera.csv")) &&
                   writeMapPictures(*layout, pic, folder.file("map.svg"), folder.file("map.png"), why);

@@ -83,12 +83,7 @@ int runSlice(const SliceOptions& o) {
     printError(diag, "cannot write the output");
     return kExitBadInput;
   }
-  const bool files_ok = writePgm(layout->walk_grid, folder.file("walk.pgm")) &&
-                        writeMapYaml(layout->walk_grid, "walk.pgm", folder.file("walk.yaml")) &&
-                        writePgm(layout->sight_grid, folder.file("sight.pgm")) &&
-                        writeMapYaml(layout->sight_grid, "sight.pgm", folder.file("sight.yaml")) &&
-                        writeLayoutJson(*layout, o.model, folder.file("layout.json")) &&
-                        writeObstaclesJson(*layout, folder.file("obstacles.json"));
+  const bool files_ok = writeLayoutFiles(*layout, o.model, folder.path());
   std::string why;
   MapPicture pic;
   char title[256];

@@ -98,4 +98,10 @@ bool writeObstaclesJson(const Layout& L, const std::string& path) {
   return writeJson(j, path);
 }
 
+bool writeLayoutFiles(const Layout& L, const std::string& model, const std::string& dir) {
+  return writePgm(L.walk_grid, dir + "/walk.pgm") && writeMapYaml(L.walk_grid, "walk.pgm", dir + "/walk.yaml") &&
+         writePgm(L.sight_grid, dir + "/sight.pgm") && writeMapYaml(L.sight_grid, "sight.pgm", dir + "/sight.yaml") &&
+         writeLayoutJson(L, model, dir + "/layout.json") && writeObstaclesJson(L, dir + "/obstacles.json");
+}
+
 }  // namespace tourgen

@@ -21,4 +21,8 @@ bool writeLayoutJson(const Layout& layout, const std::string& model, const std::
 /// obstacles.json: the simplified obstacle polygons of both layouts [m].
 bool writeObstaclesJson(const Layout& layout, const std::string& path);
 
+/// All of the above into the folder `dir`: walk.pgm/.yaml, sight.pgm/.yaml, layout.json,
+/// obstacles.json. False when any of them cannot be written.
+bool writeLayoutFiles(const Layout& layout, const std::string& model, const std::string& dir);
+
 }  // namespace tourgen
