@@ -8,6 +8,7 @@ time_step: 0.1
 layout:
   floor: 0
   cell: 0.1
+  margin: 0    # the workspace is exactly the 128 x 128 walled square
 guide:
   radius: 0.25
   speed: 1.6

@@ -122,7 +122,7 @@ int runBench(const BenchOptions& o) {
               layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
               cs.angle_range_deg, cs.angle_step_deg);
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
-  std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by sphere tracing (used below), %.2f ms the paper's way (C-obstacles)\n",
+  std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by the rotated sweep (used below), %.2f ms the paper's way (C-obstacles)\n",
               dm->bins(), dm->bytes() / 1024, 1e3 * dm_s, 1e3 * dm_paper_s);
   for (const auto& r : j["results"]) {
     std::printf("  %s\n", r["weights"].get<std::string>().c_str());

@@ -19,6 +19,7 @@ LayoutOptions layoutOptionsOf(const Tour& t) {
   LayoutOptions lo;
   lo.floor_y_m = t.floor_y_m;
   lo.cell_m = t.cell_m;
+  lo.margin_m = t.margin_m;
   lo.walk = {t.walk_band_m[0], t.walk_band_m[1]};
   lo.sight = {t.sight_band_m[0], t.sight_band_m[1]};
   return lo;

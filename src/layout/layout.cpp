@@ -82,11 +82,14 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
   }
 
   // Grid: the model's footprint plus the margin, its origin on a multiple of the cell.
+  // The bounds are single precision: an edge within 1e-4 cells of a cell boundary is
+  // taken to lie on it (a 12.8 m model on 0.1 m cells is 128 cells, not 129).
   const Bounds3f b = scene.bounds();
-  const double u0 = std::floor((mapU(b.min.x) - o.margin_m) / o.cell_m) * o.cell_m;
-  const double v0 = std::floor((mapV(b.max.z) - o.margin_m) / o.cell_m) * o.cell_m;
+  const double snap = 1e-4;
+  const double u0 = std::floor((mapU(b.min.x) - o.margin_m) / o.cell_m + snap) * o.cell_m;
+  const double v0 = std::floor((mapV(b.max.z) - o.margin_m) / o.cell_m + snap) * o.cell_m;
   const double u1 = mapU(b.max.x) + o.margin_m, v1 = mapV(b.min.z) + o.margin_m;
-  const double w = std::ceil((u1 - u0) / o.cell_m), h = std::ceil((v1 - v0) / o.cell_m);
+  const double w = std::max(1.0, std::ceil((u1 - u0) / o.cell_m - snap)), h = std::max(1.0, std::ceil((v1 - v0) / o.cell_m - snap));
   if (w > kMaxGridCells || h > kMaxGridCells) {
     const double need = std::max(u1 - u0, v1 - v0) / kMaxGridCells;
     diag.error(file, 0, "a " + metres(o.cell_m) + " cell makes a " + std::to_string(static_cast<long>(w)) + " x " +

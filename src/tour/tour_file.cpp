@@ -142,12 +142,13 @@ std::function<std::string(double)> within(double lo, double hi) {
 }
 
 void readLayout(Reader& r, const YAML::Node& n, Tour& t) {
-  r.mapping(n, "layout", {"floor", "cell", "walk_band", "sight_band"});
+  r.mapping(n, "layout", {"floor", "cell", "margin", "walk_band", "sight_band"});
   if (const YAML::Node f = n["floor"]) {
     if (f.IsScalar() && f.Scalar() == "auto") t.floor_y_m.reset();
     else t.floor_y_m = r.number(f, "layout.floor");
   }
   r.number(n, "cell", "layout", t.cell_m, [](double v) { return v > 0 ? "" : std::string("> 0"); });
+  r.number(n, "margin", "layout", t.margin_m, nonNegative);
   for (auto [key, band] : {std::pair{"walk_band", t.walk_band_m}, std::pair{"sight_band", t.sight_band_m}}) {
     const YAML::Node b = n[key];
     if (!b) continue;

@@ -67,7 +67,9 @@ Checked checkPlan(const GuidePlan& plan, const std::vector<MapPolygon>& outline,
       EXPECT_NEAR(u, q.u0_m, 1e-6);
       EXPECT_NEAR(v, q.v0_m, 1e-6);
       double dh = std::remainder(h - q.heading0_rad, 2 * M_PI);
-      if (q.leg == p.leg && plan.pivots == 0) EXPECT_NEAR(dh, 0.0, 1e-6) << "heading jumps inside a leg";
+      if (q.leg == p.leg && plan.pivots == 0) {
+        EXPECT_NEAR(dh, 0.0, 1e-6) << "heading jumps inside a leg";
+      }
     }
   }
   // Clearance: 10 samples per time step of travel at full speed.

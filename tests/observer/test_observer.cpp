@@ -236,14 +236,14 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
   EXPECT_EQ(wrong_grid, 0u) << "... or the grid test";
   EXPECT_GT(positive, queries / 2);
   std::printf("distance map (%s): %zu queries, %zu with DM > 0 (mean %.2f m), %zu wrong; build %.3f s for %dx%d cells x %d bins\n",
-              GetParam() == DistanceMap::Build::CObstacles ? "C-obstacles" : "sphere tracing", queries, positive,
+              GetParam() == DistanceMap::Build::CObstacles ? "C-obstacles" : "sweep", queries, positive,
               dm_sum / positive, wrong, dm.buildSeconds(), g.width, g.height, dm.bins());
 }
 
 INSTANTIATE_TEST_SUITE_P(BothBuilds, DistanceMapBuilds,
-                         ::testing::Values(DistanceMap::Build::SphereTracing, DistanceMap::Build::CObstacles),
+                         ::testing::Values(DistanceMap::Build::Sweep, DistanceMap::Build::CObstacles),
                          [](const ::testing::TestParamInfo<DistanceMap::Build>& info) {
-                           return std::string(info.param == DistanceMap::Build::CObstacles ? "CObstacles" : "SphereTracing");
+                           return std::string(info.param == DistanceMap::Build::CObstacles ? "CObstacles" : "Sweep");
                          });
 
 TEST(DistanceMap, PlansAreTheSameWithAndWithoutItAndNeedFewerExactTests) {

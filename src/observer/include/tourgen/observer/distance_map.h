@@ -4,13 +4,8 @@
 // segment that starts anywhere in the cell, points anywhere into the bin and is no
 // longer than DM is clear of the blocked cells (so "DM-visible" implies visible).
 //
-// Built by conservative sphere tracing along each bin's centre ray: the rays from the
-// cell within the bin stay inside a tube of radius cell/sqrt(2) + t·tan(half bin) around
-// the centre ray, and the tube is known free while a lower bound of the clearance (the
-// distance transform) exceeds its radius; the clearance being 1-Lipschitz, each step may
-// advance by (clearance − radius) / (1 + tan(half bin)). (The paper builds DM from
-// Lozano-Pérez C-obstacles of a segment for descending lengths; this is the faster
-// alternative the issue asks to keep beside the exact per-query test.)
+// Two builds (see Build). Stored as one byte per (bin, cell), bin-major, in units of
+// max_range / 255, rounded down.
 #include <cstdint>
 #include <vector>
 
@@ -22,7 +17,10 @@ namespace tourgen {
 class DistanceMap {
  public:
   /// How to build it.
-  ///  SphereTracing — the default (see above).
+  ///  Sweep — the default: per direction pair, a raster rotated so the bin's centre
+  ///   ray runs along its rows; one sweep per row gives every raster cell its free run,
+  ///   and a cell's DM is the longest strip (as wide as the bin's rays spread, plus the
+  ///   cell) whose rows are all free that far. O(bins · cells) with small constants.
   ///  CObstacles — the paper's way: for every direction bin and every length L from the
   ///   range down to one cell, the C-obstacle of a segment robot (Lozano-Pérez) around each
   ///   convex part of the obstacles (maximal rectangles of blocked cells), grown so that it
@@ -30,12 +28,13 @@ class DistanceMap {
   ///   cell square ⊕ a triangle holding the reflected sector of the bin. Filled with
   ///   L − cell in descending L, so each cell keeps the free length of the first C-obstacle
   ///   that covers its centre. Slower; kept for the comparison the issue asks for.
-  enum class Build { SphereTracing, CObstacles };
+  enum class Build { Sweep, CObstacles };
   /// bins: directions per cell [Limit: >= 8]; max_range_m: distances beyond are cut
-  /// (the camera's l_max is enough) [Limit: <= 255 cells].
-  DistanceMap(const OccupancyGrid& sight, int bins, double max_range_m, Build how = Build::SphereTracing);
+  /// (the camera's l_max is enough; CObstacles: [Limit: <= 255 cells]).
+  DistanceMap(const OccupancyGrid& sight, int bins, double max_range_m, Build how = Build::Sweep);
   int bins() const { return bins_; }
   double buildSeconds() const { return build_s_; }
+  double unitMetres() const { return unit_m_; }
   std::size_t bytes() const { return dm_.size(); }
   /// The conservative free distance from the cell of (u, v) in direction `angle_rad` [m];
   /// 0 for blocked cells and points outside the grid.
@@ -47,9 +46,10 @@ class DistanceMap {
   const OccupancyGrid& g_;
   int bins_;
   double build_s_ = 0;
-  void buildSphereTracing(double max_range_m);
+  void buildSweep(double range_m);
   void buildCObstacles(double max_range_m);
-  std::vector<uint8_t> dm_;  // [cell * bins + bin], in whole cells, rounded down
+  double unit_m_ = 0;        // one step of the stored distances
+  std::vector<uint8_t> dm_;  // [bin * cells + cell], in unit_m_, rounded down
 };
 
 }  // namespace tourgen

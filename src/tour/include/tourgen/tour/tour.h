@@ -77,6 +77,7 @@ struct Tour {
   // Layout
   std::optional<double> floor_y_m;  ///< nullopt = auto
   double cell_m = 0.1;
+  double margin_m = 1.0;  ///< free border round the model's footprint
   double walk_band_m[2] = {0.10, 2.0};
   double sight_band_m[2] = {1.25, 1.75};
   GuideSpec guide;
