@@ -12,6 +12,7 @@ DistanceMap::DistanceMap(const OccupancyGrid& g, int bins, double max_range_m, B
   const auto t0 = std::chrono::steady_clock::now();
   const double range_m = std::max(max_range_m, g.cell_m);
   unit_m_ = range_m / 255;
+  plane_ = static_cast<std::size_t>(g.width) * g.height;
   dm_.assign(static_cast<std::size_t>(g.width) * g.height * bins_, 0);
   if (how == Build::CObstacles) buildCObstacles(range_m);
   else buildSweep(range_m);

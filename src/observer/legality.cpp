@@ -1,7 +1,9 @@
 // CT'' legality (paper §3.1): the observer's disk is free in the sight layout, and the
 // segment from it to the guide touches no blocked cell. Both checks are exact against
-// the grid's cell squares (touching counts as blocked), so they are the audit too.
+// the grid's cell squares (touching counts as blocked, so does leaving the map); the
+// per-cell camera classes and the distance map only answer what they can prove.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "tourgen/observer/distance_map.h"
@@ -19,60 +21,35 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
   return ct;
 }
 
-Legality::Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct,
-                   const DistanceMap* dm)
-    : dm_(dm), g_(sight), clear_(sight), target_(target), ct_(ct), state_(ct.size(), 0) {
-  // Directions of every (step, alpha): one sin/cos each instead of one per query.
-  dir_.resize(static_cast<std::size_t>(ct.steps) * ct.n_alpha * 2);
-  for (int k = 0; k < ct.steps; ++k)
-    for (int j = 0; j < ct.n_alpha; ++j) {
-      const double a = target[k].heading_rad + M_PI + ct.alphaOf(j);
-      dir_[2 * (static_cast<std::size_t>(k) * ct.n_alpha + j)] = std::cos(a);
-      dir_[2 * (static_cast<std::size_t>(k) * ct.n_alpha + j) + 1] = std::sin(a);
+SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const DistanceMap* dm)
+    : g_(sight), r_(std::max(camera_radius_m, 1e-9)), dm_(dm), clear_(sight) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int W = g_.width, H = g_.height;
+  const double c = g_.cell_m, half_diag = c * std::sqrt(0.5);
+  camera_.resize(static_cast<std::size_t>(W) * H);
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      // For any point of the cell: clearance >= centre distance - both half diagonals,
+      // and <= centre distance + one (the nearest blocked centre lies in its square);
+      // the map's edge is at least the cell's distance in whole cells away.
+      const double d = clear_.centreDistance(i, j);
+      const double edge = std::min({i, W - 1 - i, j, H - 1 - j}) * c;
+      const std::size_t cell = static_cast<std::size_t>(j) * W + i;
+      if (g_.blocked[cell] || d + half_diag < r_) camera_[cell] = 0;
+      else if (std::min(d - 2 * half_diag, edge) >= r_) camera_[cell] = 1;
+      else camera_[cell] = 2;
     }
+  build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void Legality::observerAt(int k, int i, int j, double& u, double& v) const {
-  const TargetState& t = target_[k];
-  const double l = ct_.lOf(i);
-  const double* d = &dir_[2 * (static_cast<std::size_t>(k) * ct_.n_alpha + j)];
-  u = t.u_m + l * d[0];
-  v = t.v_m + l * d[1];
+bool SightIndex::cameraFree(double u, double v) const {
+  if (!g_.inside(g_.cellU(u), g_.cellV(v))) return false;
+  return clear_.exactClearance(u, v, r_ + 0.01) >= r_;
 }
 
-bool Legality::cameraFree(double u, double v) const {
-  const double r = std::max(ct_.p.camera_radius_m, 1e-9);
-  const int i = g_.cellU(u), j = g_.cellV(v);
-  if (!g_.inside(i, j)) return false;
-  // The distance transform bounds the clearance from below (centre distance minus the
-  // cell's diagonal): most positions need no exact test.
-  const double d = clear_.centreDistance(i, j);
-  if (d - g_.cell_m * 1.4142135623730951 >= r) return true;
-  if (d + g_.cell_m * 1.4142135623730951 < r) return false;
-  return clear_.exactClearance(u, v, r + 0.01) >= r;
-}
-
-bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
+bool SightIndex::lineOfSight(double u0, double v0, double u1, double v1) const {
   const OccupancyGrid& g = g_;
   const double c = g.cell_m;
-  // Sphere tracing first: the distance transform bounds the clearance of any point from
-  // below (centre distance minus the cell's diagonal); a disk that free lets the test
-  // jump ahead by its radius. Reaching the far end proves the segment clear; where the
-  // disks get small, the exact cell test below decides.
-  {
-    const double len = std::sqrt((u1 - u0) * (u1 - u0) + (v1 - v0) * (v1 - v0));
-    double t = 0;
-    for (int iter = 0; iter < 64 && t < len; ++iter) {
-      const double f = len > 0 ? t / len : 0;
-      const double u = u0 + f * (u1 - u0), v = v0 + f * (v1 - v0);
-      const int i = g.cellU(u), j = g.cellV(v);
-      if (!g.inside(i, j)) break;
-      const double r = clear_.centreDistance(i, j) - c * 1.4142135623730951;
-      if (r < 0.5 * c) break;
-      t += r * 0.999;
-    }
-    if (t >= len) return true;
-  }
   // Column strips the segment spans (a point on a column line touches both columns).
   const double umin = std::min(u0, u1), umax = std::max(u0, u1);
   const double fu0 = (umin - g.origin_u_m) / c, fu1 = (umax - g.origin_u_m) / c;
@@ -101,21 +78,126 @@ bool Legality::lineOfSight(double u0, double v0, double u1, double v1) const {
   return true;
 }
 
-std::size_t Legality::computed() const {
-  return static_cast<std::size_t>(state_.size() - std::count(state_.begin(), state_.end(), uint8_t{0}));
+double SightIndex::freeLength(double u0, double v0, double du, double dv, double max_len) const {
+  // Column by column in the order the ray crosses them; in each, the cells its v-range
+  // touches in the order it meets them. The first blocked one gives the contact.
+  const OccupancyGrid& g = g_;
+  const double c = g.cell_m;
+  const double U0 = g.origin_u_m, V0 = g.origin_v_m, U1 = U0 + g.width * c, V1 = V0 + g.height * c;
+  if (!(u0 > U0 && u0 < U1 && v0 > V0 && v0 < V1)) return 0;
+  // Where the ray reaches the map's edge (touching it counts as leaving).
+  double t_end = max_len;
+  if (du > 0) t_end = std::min(t_end, (U1 - u0) / du);
+  if (du < 0) t_end = std::min(t_end, (U0 - u0) / du);
+  if (dv > 0) t_end = std::min(t_end, (V1 - v0) / dv);
+  if (dv < 0) t_end = std::min(t_end, (V0 - v0) / dv);
+  const double inv_c = 1 / c;
+  const double fu0 = (u0 - U0) * inv_c, fu1 = (u0 + t_end * du - U0) * inv_c;
+  // Columns touched: a point on a column line touches both columns.
+  auto columns = [](double a, double b, int& lo, int& hi) {
+    lo = static_cast<int>(std::floor(std::min(a, b))), hi = static_cast<int>(std::floor(std::max(a, b)));
+    if (std::min(a, b) == std::floor(std::min(a, b))) --lo;
+  };
+  int ilo, ihi;
+  columns(fu0, fu1, ilo, ihi);
+  ilo = std::max(ilo, 0), ihi = std::min(ihi, g.width - 1);
+  const int istep = du >= 0 ? 1 : -1;
+  const int ifirst = du >= 0 ? ilo : ihi, ilast = du >= 0 ? ihi : ilo;
+  for (int i = ifirst;; i += istep) {
+    // The ray's t-range inside column i (closed), clipped to [0, t_end].
+    double ta = 0, tb = t_end;
+    if (du != 0) {
+      const double ua = U0 + i * c, ub = ua + c;
+      double t0 = (ua - u0) / du, t1 = (ub - u0) / du;
+      if (t0 > t1) std::swap(t0, t1);
+      ta = std::max(ta, t0), tb = std::min(tb, t1);
+    }
+    if (ta <= tb) {
+      const double fva = (v0 + ta * dv - V0) * inv_c, fvb = (v0 + tb * dv - V0) * inv_c;
+      int jlo, jhi;
+      columns(fva, fvb, jlo, jhi);
+      jlo = std::max(jlo, 0), jhi = std::min(jhi, g.height - 1);
+      const int jstep = dv >= 0 ? 1 : -1;
+      const uint8_t* b = g.blocked.data() + i;
+      for (int j = dv >= 0 ? jlo : jhi; dv >= 0 ? j <= jhi : j >= jlo; j += jstep) {
+        if (!b[static_cast<std::size_t>(j) * g.width]) continue;
+        // First contact with cell (i, j): where v reaches its near edge, not before ta.
+        double t = ta;
+        if (dv > 0) t = std::max(t, (V0 + j * c - v0) / dv);
+        if (dv < 0) t = std::max(t, (V0 + (j + 1) * c - v0) / dv);
+        return std::max(0.0, std::min(t, t_end));
+      }
+    }
+    if (i == ilast) break;
+  }
+  return t_end;
 }
 
-bool Legality::legal(int k, int i, int j, std::size_t* exact_tests) {
-  uint8_t& s = state_[ct_.index(k, i, j)];
-  if (s) return s == 1;
+Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct)
+    : s_(sight), target_(target), ct_(ct) {
+  // One sin/cos per step and per alpha instead of one per query: the camera's direction
+  // from the guide is heading + pi + alpha, the line of sight's is heading + alpha.
+  const DistanceMap* dm = sight.distanceMap();
+  const double per_rad = dm ? dm->bins() / (2 * M_PI) : 0;
+  ch_.resize(ct.steps), sh_.resize(ct.steps), bin_h_.resize(ct.steps);
+  for (int k = 0; k < ct.steps; ++k) {
+    const double h = target[k].heading_rad;
+    ch_[k] = std::cos(h), sh_[k] = std::sin(h);
+    double b = std::fmod(h * per_rad, dm ? dm->bins() : 1.0);
+    bin_h_[k] = b < 0 ? b + (dm ? dm->bins() : 1.0) : b;  // [0, bins)
+  }
+  if (dm) {
+    const std::size_t n = static_cast<std::size_t>(ct.steps) * ct.n_alpha;
+    ray_.reset(new std::atomic<double>[n]);
+    for (std::size_t q = 0; q < n; ++q) ray_[q].store(-1.0, std::memory_order_relaxed);
+  }
+  ca_.resize(ct.n_alpha), sa_.resize(ct.n_alpha), bin_a_.resize(ct.n_alpha);
+  for (int j = 0; j < ct.n_alpha; ++j) {
+    const double a = ct.alphaOf(j);
+    ca_[j] = std::cos(a), sa_[j] = std::sin(a);
+    bin_a_[j] = a * per_rad + (dm ? dm->bins() : 0) + 0.5;  // >= 0.5: |alpha| <= pi; + 0.5 rounds
+  }
+}
+
+bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests) const {
   double u, v;
   observerAt(k, i, j, u, v);
+  const OccupancyGrid& g = s_.grid();
+  const int ci = g.cellU(u), cj = g.cellV(v);
+  if (!g.inside(ci, cj)) return false;
+  const std::size_t cell = static_cast<std::size_t>(cj) * g.width + ci;
+  const uint8_t cls = s_.cameraClass(cell);
+  if (cls == 0 || (cls == 2 && !s_.cameraFree(u, v))) return false;
   const TargetState& t = target_[k];
-  bool ok = cameraFree(u, v);
-  if (ok && !(dm_ && dm_->certainlyClear(u, v, t.u_m, t.v_m))) {
-    ++(exact_tests ? *exact_tests : exact_tests_);
-    ok = lineOfSight(u, v, t.u_m, t.v_m);
+  if (const DistanceMap* dm = s_.distanceMap()) {
+    // The distance map's bin of the direction from the camera to the guide.
+    int bin = static_cast<int>(bin_h_[k] + bin_a_[j]);  // in [0, 3 bins)
+    if (bin >= dm->bins()) bin -= dm->bins();
+    if (bin >= dm->bins()) bin -= dm->bins();
+    if (dm->freeUnits(cell, bin) * dm->unitMetres() >= ct_.lOf(i)) return true;
   }
+  if (!ray_) {
+    ++*exact_tests;
+    return s_.lineOfSight(u, v, t.u_m, t.v_m);
+  }
+  // With the distance map: one exact ray from the guide per (step, alpha) serves every l
+  // (the camera lies on it), cached; a tiny margin keeps rounding on the safe side.
+  std::atomic<double>& r = ray_[static_cast<std::size_t>(k) * ct_.n_alpha + j];
+  double free = r.load(std::memory_order_relaxed);
+  if (free < 0) {
+    ++*exact_tests;
+    free = s_.freeLength(t.u_m, t.v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + g.cell_m);
+    r.store(free, std::memory_order_relaxed);
+  }
+  return ct_.lOf(i) <= free - 1e-9;
+}
+
+bool Legality::legal(int k, int i, int j) {
+  if (state_.empty()) state_.assign(ct_.size(), 0);
+  uint8_t& s = state_[ct_.index(k, i, j)];
+  if (s) return s == 1;
+  ++computed_;
+  const bool ok = evaluate(k, i, j, &exact_tests_);
   s = ok ? 1 : 2;
   return ok;
 }

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <thread>
 
@@ -23,7 +25,8 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 /// The legal slice-0 configuration nearest (in index steps) to the start (l, α).
-bool startConfig(Legality& L, const CTSpace& ct, int& si, int& sj) {
+template <class IsLegal>
+bool startConfig(const CTSpace& ct, IsLegal legal, int& si, int& sj) {
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
   const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
   for (int ring = 0; ring < std::max(ct.n_l, ct.n_alpha); ++ring)
@@ -32,7 +35,7 @@ bool startConfig(Legality& L, const CTSpace& ct, int& si, int& sj) {
         if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
         const int i = i0 + di, j = j0 + dj;
         if (i < 0 || j < 0 || i >= ct.n_l || j >= ct.n_alpha) continue;
-        if (L.legal(0, i, j)) {
+        if (legal(i, j)) {
           si = i, sj = j;
           return true;
         }
@@ -40,7 +43,7 @@ bool startConfig(Legality& L, const CTSpace& ct, int& si, int& sj) {
   return false;
 }
 
-void fillSteps(CameraPlan& plan, const CTSpace& ct, Legality& L, const std::vector<std::pair<int, int>>& ij) {
+void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij) {
   plan.steps.clear();
   for (std::size_t k = 0; k < ij.size(); ++k) {
     CameraStep s;
@@ -65,6 +68,14 @@ void sumCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const O
   }
 }
 
+/// An open-list entry of best-first: f as float bits (f >= 0, so the bits order like the
+/// values) above the CT'' index, so one integer comparison orders by f, then by index.
+uint64_t openKey(float f, std::size_t idx) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return (static_cast<uint64_t>(bits) << 32) | static_cast<uint32_t>(idx);
+}
+
 }  // namespace
 
 ViewPreference preferenceAt(const std::vector<ViewPreference>& prefs, double t, const ObserverParams& p) {
@@ -82,30 +93,33 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
          pref.w[3] * moved / (p.v_max_mps * p.dt_s);
 }
 
-CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                         const std::vector<ViewPreference>& prefs) {
   const auto t0 = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct, dm);
+  Legality L(sight, target, ct);
   int si, sj;
-  if (target.empty() || !startConfig(L, ct, si, sj)) {
+  if (target.empty() || ct.size() > kMaxCTCells ||
+      !startConfig(ct, [&](int i, int j) { return L.legal(0, i, j); }, si, sj)) {
     plan.fail_step = 0;
     return plan;
   }
   const int T = ct.steps;
-  std::vector<uint8_t> parent(ct.size(), kNoMove);  // the move that created the cell; visited when set
+  // The paper's 3D bitmap of visited configurations, holding the move that created each.
+  std::vector<uint8_t> parent(ct.size(), kNoMove);
   const std::size_t s0 = ct.index(0, si, sj);
   parent[s0] = 0;
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;  // ties: lower index first
-  open.push({0.0, s0});
+  std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
+  open.push(openKey(0.0f, s0));
   const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
+  const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
+  const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
   std::size_t goal = SIZE_MAX;
   int deepest = 0;
   while (!open.empty()) {
-    const std::size_t idx = open.top().second;
+    const std::size_t idx = static_cast<uint32_t>(open.top());
     open.pop();
     ++plan.cells_visited;
     const int j = static_cast<int>(idx % ct.n_alpha);
@@ -119,6 +133,8 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
     double u, v;
     L.observerAt(k, i, j, u, v);
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
+    // f1 = (t_e - t) / t_e for the children: the remaining time, normalised like f2..f4.
+    const double f1 = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0);
     for (int m = 0; m < kMoves; ++m) {
       const int ni = i + kDi[m], nj = j + kDj[m];
       if (ni < 0 || nj < 0 || ni >= ct.n_l || nj >= ct.n_alpha) continue;
@@ -129,8 +145,9 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
       const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));
       if (moved > step_limit || !L.legal(k + 1, ni, nj)) continue;
       parent[n] = static_cast<uint8_t>(m);
-      const double f = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0) + stepCost(pref, p, ct.lOf(ni), ct.alphaOf(nj), moved);
-      open.push({f, n});
+      const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
+                       pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + pref.w[3] * moved * inv_move;
+      open.push(openKey(static_cast<float>(f), n));
     }
   }
   plan.legality_checks = L.computed();
@@ -156,85 +173,143 @@ CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetSta
   return plan;
 }
 
-CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+namespace {
+
+/// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
+struct Box {
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+  bool empty() const { return i0 > i1 || j0 > j1; }
+  void add(int i, int j) {
+    if (empty()) *this = {i, i, j, j};
+    else i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
+  }
+  void merge(const Box& b) {
+    if (!b.empty()) add(b.i0, b.j0), add(b.i1, b.j1);
+  }
+};
+
+}  // namespace
+
+CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                       const std::vector<ViewPreference>& prefs) {
   const auto t0 = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::Optimal;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct, dm);
+  const Legality L(sight, target, ct);
+  std::size_t exact_start = 0;
   int si, sj;
-  if (target.empty() || !startConfig(L, ct, si, sj)) {
+  if (target.empty() || ct.size() > kMaxCTCells ||
+      !startConfig(ct, [&](int i, int j) { return L.evaluate(0, i, j, &exact_start); }, si, sj)) {
     plan.fail_step = 0;
     return plan;
   }
-  const int T = ct.steps, NA = ct.n_alpha, S = ct.n_l * NA;
+  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = NL * NA;
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> cur(S, inf), next(S, inf), base(S);
-  std::vector<double> pu(S), pv(S), nu(S), nv(S);  // observer positions of this and the next slice
-  std::vector<uint8_t> move(ct.size(), kNoMove);
+  // Costs and camera positions of slice k (cur, pu, pv) and k + 1 (next, nu, nv). Only
+  // the cells inside each slice's box are written and read.
+  std::vector<double> cur(S, inf), next(S, inf), pu(S), pv(S), nu(S), nv(S);
+  // The move into every reached cell (the path is read back through them; the rest is
+  // never read, so it is not initialised).
+  std::unique_ptr<uint8_t[]> move(new uint8_t[ct.size()]);
   cur[si * NA + sj] = 0;
+  L.observerAt(0, si, sj, pu[si * NA + sj], pv[si * NA + sj]);
+  Box reached;  // the finite cells of slice k
+  reached.add(si, sj);
   const double limit2 = std::pow(p.v_max_mps * p.dt_s + 1e-9, 2);
-  const double move_scale = 1.0 / (p.v_max_mps * p.dt_s);
-  for (int n = 0; n < S; ++n) L.observerAt(0, n / NA, n % NA, nu[n], nv[n]);  // slice 0
+  const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
+  const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
+  std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
-  // cells of a slice are independent and split between threads; each keeps the first
+  // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
   // Threads pay off only for large slices (starting them costs tens of microseconds).
   const int threads = S >= 16384 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1;
+  std::size_t exact_total = exact_start, evaluated_total = 0;
   for (int k = 0; k + 1 < T; ++k) {
-    std::swap(pu, nu), std::swap(pv, nv);
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
-    std::vector<std::size_t> exact(threads, 0), reached(threads, 0);
-    auto slice = [&](int n0, int n1, std::size_t* exact_tests, std::size_t* reached_cells) {
-      // This thread's cells of the next slice: their positions and the move-free cost.
-      for (int n = n0; n < n1; ++n) {
-        *reached_cells += cur[n] < inf;
-        const int i = n / NA, j = n % NA;
-        L.observerAt(k + 1, i, j, nu[n], nv[n]);
-        base[n] = stepCost(pref, p, ct.lOf(i), ct.alphaOf(j), 0.0);
-      }
-      for (int n = n0; n < n1; ++n) {
-        const int i = n / NA, j = n % NA;
-        double best = inf;
-        int bm = -1;
+    for (int i = 0; i < NL; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int j = 0; j < NA; ++j) {
+      fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+      du[j] = L.dir_u(k + 1, j), dv[j] = L.dir_v(k + 1, j);
+    }
+    const double w4 = pref.w[3] * inv_move;
+    const double tu = target[k + 1].u_m, tv = target[k + 1].v_m;
+    // Slice k + 1 can only be reached within one index step of slice k's reached box.
+    const Box span{std::max(0, reached.i0 - 1), std::min(NL - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
+                   std::min(NA - 1, reached.j1 + 1)};
+    struct Part {
+      Box reached;
+      std::size_t exact = 0, evaluated = 0, legal = 0;
+    };
+    std::vector<Part> parts(threads);
+    auto rows = [&](int r0, int r1, Part* part) {
+      std::vector<double> best(NA);
+      std::vector<uint8_t> bm(NA);
+      for (int i = r0; i < r1; ++i) {
+        const double l = ct.lOf(i);
+        double* nur = &nu[static_cast<std::size_t>(i) * NA];
+        double* nvr = &nv[static_cast<std::size_t>(i) * NA];
+        for (int j = span.j0; j <= span.j1; ++j) nur[j] = tu + l * du[j], nvr[j] = tv + l * dv[j];
+        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = kNoMove;
         for (int m = 0; m < kMoves; ++m) {
-          const int qi = i - kDi[m], qj = j - kDj[m];
-          if (qi < 0 || qj < 0 || qi >= ct.n_l || qj >= NA) continue;
-          const int q = qi * NA + qj;
-          const double c = cur[q];
-          if (c == inf) continue;
-          const double du = nu[n] - pu[q], dv = nv[n] - pv[q], d2 = du * du + dv * dv;
-          if (d2 > limit2) continue;
-          const double cost = c + base[n] + pref.w[3] * std::sqrt(d2) * move_scale;
-          if (cost < best) best = cost, bm = m;
+          const int qi = i - kDi[m];
+          if (qi < reached.i0 || qi > reached.i1) continue;
+          // Predecessor (qi, j - dj) inside slice k's reached box.
+          const int ja = std::max(span.j0, reached.j0 + kDj[m]), jb = std::min(span.j1, reached.j1 + kDj[m]);
+          const double* cq = &cur[static_cast<std::size_t>(qi) * NA - kDj[m]];
+          const double* puq = &pu[static_cast<std::size_t>(qi) * NA - kDj[m]];
+          const double* pvq = &pv[static_cast<std::size_t>(qi) * NA - kDj[m]];
+          for (int j = ja; j <= jb; ++j) {
+            const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
+            const double cost = cq[j] + w4 * std::sqrt(d2);  // inf stays inf
+            const bool better = d2 <= limit2 && cost < best[j];
+            best[j] = better ? cost : best[j];
+            bm[j] = better ? static_cast<uint8_t>(m) : bm[j];
+          }
         }
-        if (bm >= 0 && L.legal(k + 1, i, j, exact_tests)) {
-          next[n] = best;
-          move[ct.index(k + 1, i, j)] = static_cast<uint8_t>(bm);
-        } else {
-          next[n] = inf;
+        double* out = &next[static_cast<std::size_t>(i) * NA];
+        uint8_t* mv = &move[ct.index(k + 1, i, 0)];
+        for (int j = span.j0; j <= span.j1; ++j) {
+          out[j] = inf;
+          if (bm[j] == kNoMove) continue;
+          ++part->evaluated;
+          if (!L.evaluate(k + 1, i, j, &part->exact)) continue;
+          ++part->legal;
+          out[j] = best[j] + fl[i] + fa[j];
+          mv[j] = bm[j];
+          part->reached.add(i, j);
         }
       }
     };
+    const int n_rows = span.i1 - span.i0 + 1;
+    const int use = std::min(threads, n_rows);
     std::vector<std::thread> pool;
-    for (int w = 1; w < threads; ++w)
-      pool.emplace_back(slice, S * w / threads, S * (w + 1) / threads, &exact[w], &reached[w]);
-    slice(0, S / threads, &exact[0], &reached[0]);
+    for (int w = 1; w < use; ++w)
+      pool.emplace_back(rows, span.i0 + n_rows * w / use, span.i0 + n_rows * (w + 1) / use, &parts[w]);
+    rows(span.i0, span.i0 + n_rows / use, &parts[0]);
     for (std::thread& th : pool) th.join();
-    for (int w = 0; w < threads; ++w) L.addExactTests(exact[w]), plan.cells_visited += reached[w];
-    if (std::none_of(next.begin(), next.end(), [&](double c) { return c < inf; })) {
+    Box now;
+    for (const Part& part : parts) {
+      now.merge(part.reached);
+      exact_total += part.exact, evaluated_total += part.evaluated, plan.cells_visited += part.legal;
+    }
+    if (now.empty()) {
       plan.fail_step = k + 1;
-      plan.legality_checks = L.computed();
-      plan.exact_los_tests = L.exactTests();
+      plan.legality_checks = evaluated_total;
+      plan.exact_los_tests = exact_total;
       plan.plan_s = secondsSince(t0);
       return plan;
     }
-    std::swap(cur, next);
+    reached = now;
+    std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
   }
   int best = -1;
-  for (int n = 0; n < S; ++n)
-    if (cur[n] < inf && (best < 0 || cur[n] < cur[best])) best = n;
+  for (int i = reached.i0; i <= reached.i1; ++i)
+    for (int j = reached.j0; j <= reached.j1; ++j) {
+      const int n = i * NA + j;
+      if (cur[n] < inf && (best < 0 || cur[n] < cur[best])) best = n;
+    }
   std::vector<std::pair<int, int>> ij(T);
   int i = best / NA, j = best % NA;
   for (int k = T - 1; k >= 0; --k) {
@@ -244,12 +319,24 @@ CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState
     i -= kDi[m], j -= kDj[m];
   }
   plan.found = true;
-  plan.legality_checks = L.computed();
-  plan.exact_los_tests = L.exactTests();
+  plan.legality_checks = evaluated_total;
+  plan.exact_los_tests = exact_total;
   fillSteps(plan, ct, L, ij);
   sumCost(plan, prefs, p);
   plan.plan_s = secondsSince(t0);
   return plan;
+}
+
+CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+  const SightIndex index(sight, p.camera_radius_m, dm);
+  return planBestFirst(index, target, p, prefs);
+}
+
+CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+  const SightIndex index(sight, p.camera_radius_m, dm);
+  return planOptimal(index, target, p, prefs);
 }
 
 CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
@@ -258,7 +345,7 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
   CameraPlan plan;
   plan.kind = PlannerKind::Reactive;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct);
+  const SightIndex S(sight, p.camera_radius_m);
   for (int k = 0; k < ct.steps; ++k) {
     const ViewPreference pref = preferenceAt(prefs, k * p.dt_s, p);
     const TargetState& t = target[k];
@@ -270,7 +357,7 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
     for (double l = std::clamp(pref.l0_m, p.l_min_m, p.l_max_m); l >= p.l_min_m - 1e-9; l -= p.l_step_m) {
       const double u = t.u_m + l * std::cos(a), v = t.v_m + l * std::sin(a);
       s.l_m = l, s.u_m = u, s.v_m = v;
-      if (L.cameraFree(u, v) && L.lineOfSight(u, v, t.u_m, t.v_m)) {
+      if (S.cameraFree(u, v) && S.lineOfSight(u, v, t.u_m, t.v_m)) {
         s.legal = true;
         break;
       }

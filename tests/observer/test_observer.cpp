@@ -43,7 +43,8 @@ TEST(Observer, LegalAndIllegalConfigurations) {
   const std::vector<TargetState> target = {{5.0, 5.0, 0.0}};  // facing +u, towards the wall
   const ObserverParams p = smallParams();
   const CTSpace ct = makeCTSpace(1, p);
-  Legality L(g, target, ct);
+  const SightIndex S(g, p.camera_radius_m);
+  Legality L(S, target, ct);
   // alpha index of 0 deg: behind the guide (-u side), free.
   const int behind = ct.alphaIndex(0.0);
   EXPECT_DOUBLE_EQ(ct.alphaOf(behind), 0.0);
@@ -59,13 +60,13 @@ TEST(Observer, LegalAndIllegalConfigurations) {
   EXPECT_NEAR(std::atan2(v - 5.0, u - 5.0), (0.0 + M_PI + p.alpha_range_rad) - 2 * M_PI, 1e-9);
   // A camera beyond the wall: guide at (5.5, 5) facing -u (its back towards the wall), l = 1.5 -> (7.0, 5).
   const std::vector<TargetState> t2 = {{5.5, 5.0, M_PI}};
-  Legality L2(g, t2, ct);
+  Legality L2(S, t2, ct);
   EXPECT_FALSE(L2.legal(0, 5, behind));  // l = 1.5: behind the wall
-  EXPECT_FALSE(L2.lineOfSight(7.0, 5.0, 5.5, 5.0));
-  EXPECT_TRUE(L2.lineOfSight(5.9, 5.0, 5.5, 5.0));
+  EXPECT_FALSE(S.lineOfSight(7.0, 5.0, 5.5, 5.0));
+  EXPECT_TRUE(S.lineOfSight(5.9, 5.0, 5.5, 5.0));
   // The camera disk touching the wall: (5.85, 5) keeps 0.15 m < 0.2 m.
-  EXPECT_FALSE(L2.cameraFree(5.85, 5.0));
-  EXPECT_TRUE(L2.cameraFree(5.75, 5.0));
+  EXPECT_FALSE(S.cameraFree(5.85, 5.0));
+  EXPECT_TRUE(S.cameraFree(5.75, 5.0));
 }
 
 TEST(Observer, MovesAboveVmaxAreRejected) {
@@ -214,8 +215,7 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
   // No wall on one side: rays that leave the map must stop at its edge too.
   for (int j = 1; j < g.height - 1; ++j) g.blocked[static_cast<std::size_t>(j) * g.width + g.width - 1] = 0;
   const DistanceMap dm(g, 120, 6.0, GetParam());
-  const CTSpace ct = makeCTSpace(1, smallParams());
-  Legality L(g, unused, ct);
+  const SightIndex S(g, smallParams().camera_radius_m);
   std::uniform_real_distribution<double> pos(0.0, 12.0), ang(-M_PI, M_PI), frac(0.0, 1.0);
   const ObstacleAudit audit(g);  // CGAL's exact predicates on the obstacle outlines
   std::size_t queries = 0, positive = 0, wrong = 0, wrong_grid = 0;
@@ -230,7 +230,7 @@ TEST_P(DistanceMapBuilds, IsConservativeOnAMillionRandomQueries) {
     const double len = d * frac(rng);
     const double u1 = u + len * std::cos(a), v1 = v + len * std::sin(a);
     if (!audit.segmentClear(u, v, u1, v1)) ++wrong;
-    if (!L.lineOfSight(u, v, u1, v1)) ++wrong_grid;
+    if (!S.lineOfSight(u, v, u1, v1)) ++wrong_grid;
   }
   EXPECT_EQ(wrong, 0u) << "DM-visible segments that the exact audit finds blocked";
   EXPECT_EQ(wrong_grid, 0u) << "... or the grid test";

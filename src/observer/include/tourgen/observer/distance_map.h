@@ -39,6 +39,9 @@ class DistanceMap {
   /// The conservative free distance from the cell of (u, v) in direction `angle_rad` [m];
   /// 0 for blocked cells and points outside the grid.
   double freeDistance(double u_m, double v_m, double angle_rad) const;
+  /// The stored free distance of cell (j * width + i) along bin b, in unitMetres().
+  /// Bin b holds the directions within half a bin of 2 pi b / bins.
+  uint8_t freeUnits(std::size_t cell, int bin) const { return dm_[bin * plane_ + cell]; }
   /// True when the segment (u0, v0) -> (u1, v1) is certainly clear.
   bool certainlyClear(double u0, double v0, double u1, double v1) const;
 
@@ -49,6 +52,7 @@ class DistanceMap {
   void buildSweep(double range_m);
   void buildCObstacles(double max_range_m);
   double unit_m_ = 0;        // one step of the stored distances
+  std::size_t plane_ = 0;    // cells per bin
   std::vector<uint8_t> dm_;  // [bin * cells + cell], in unit_m_, rounded down
 };
 

@@ -5,8 +5,10 @@
 // and is legal when its disk is free in the sight layout, inside the map, and the
 // segment from it to the guide is clear in the sight layout. Moves go from slice k to
 // k + 1 with |Δl index|, |Δα index| <= 1 and a world-space speed <= v_max.
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,36 +60,79 @@ struct CTSpace {
 
 CTSpace makeCTSpace(int steps, const ObserverParams& p);
 
-/// Legality of CT'' cells, each computed once (exact: camera disk against the blocked
-/// cells' squares; line of sight against every cell it touches).
+/// The largest CT'' the planners take (best-first packs an index into 32 bits).
+constexpr std::size_t kMaxCTCells = (std::size_t{1} << 32) - 1;
+
+/// What the planners ask of the sight layout, built once per layout and camera radius:
+/// per cell, whether the camera's disk is certainly free, certainly not, or needs the
+/// exact test (from the distance transform, the map's edge counted as a wall); the exact
+/// tests themselves; and, optionally, the distance map for lines of sight.
+class SightIndex {
+ public:
+  SightIndex(const OccupancyGrid& sight, double camera_radius_m, const DistanceMap* dm = nullptr);
+  const OccupancyGrid& grid() const { return g_; }
+  const DistanceMap* distanceMap() const { return dm_; }
+  double cameraRadius() const { return r_; }
+  double buildSeconds() const { return build_s_; }
+  /// Exact: the camera's disk at (u, v) touches no blocked cell and stays inside the map.
+  bool cameraFree(double u, double v) const;
+  /// Exact: the segment touches no blocked cell square and stays inside the map (the
+  /// direct segment-against-grid test, no distance map).
+  bool lineOfSight(double u0, double v0, double u1, double v1) const;
+  /// Exact: how far the ray from (u, v) along the unit vector (du, dv) stays clear of
+  /// every blocked cell square and inside the map, up to max_len [m] (0 when the start
+  /// is outside the map). A segment from (u, v) along it is clear iff shorter than this.
+  double freeLength(double u_m, double v_m, double du, double dv, double max_len_m) const;
+  /// Per cell (j * width + i): 0 the disk is certainly blocked, 1 certainly free, 2 ask
+  /// cameraFree.
+  uint8_t cameraClass(std::size_t cell) const { return camera_[cell]; }
+
+ private:
+  const OccupancyGrid& g_;
+  double r_;
+  const DistanceMap* dm_;
+  ClearanceMap clear_;
+  std::vector<uint8_t> camera_;
+  double build_s_ = 0;
+};
+
+/// Legality of CT'' cells (exact: camera disk against the blocked cells' squares; line
+/// of sight against every cell it touches; the distance map only settles segments it
+/// certifies, so the answer is the same with or without it).
 class Legality {
  public:
-  /// dm: when given, a segment it certifies clear needs no exact test (the result is
-  /// the same: DM is conservative and the exact test decides the rest).
-  Legality(const OccupancyGrid& sight, const std::vector<TargetState>& target, const CTSpace& ct,
-           const DistanceMap* dm = nullptr);
-  /// exact_tests: where to count the exact segment tests (nullptr: this object's own
-  /// count; threads pass their own, so no counter is shared).
-  bool legal(int k, int i, int j, std::size_t* exact_tests = nullptr);
-  void observerAt(int k, int i, int j, double& u, double& v) const;
-  /// The exact checks, also used by the audits.
-  bool cameraFree(double u, double v) const;
-  bool lineOfSight(double u0, double v0, double u1, double v1) const;
-  /// legal() is thread-safe for distinct CT'' cells (each cell's state has one writer).
-  std::size_t computed() const;
+  Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct);
+  /// Computes the cell's legality; exact_tests counts the exact tests the distance map
+  /// could not spare (segment tests without it; with it, exact rays cast from the guide,
+  /// one per (step, alpha) at most). Threads pass their own counter.
+  bool evaluate(int k, int i, int j, std::size_t* exact_tests) const;
+  /// As evaluate, but each cell is computed once and remembered (best-first).
+  bool legal(int k, int i, int j);
+  void observerAt(int k, int i, int j, double& u, double& v) const {
+    const double l = ct_.lOf(i);
+    u = target_[k].u_m + l * dir_u(k, j);
+    v = target_[k].v_m + l * dir_v(k, j);
+  }
+  /// The unit vector from the guide to the camera at (k, alpha index j).
+  double dir_u(int k, int j) const { return -(ch_[k] * ca_[j] - sh_[k] * sa_[j]); }
+  double dir_v(int k, int j) const { return -(sh_[k] * ca_[j] + ch_[k] * sa_[j]); }
+  const SightIndex& sight() const { return s_; }
+  /// Cells computed by legal() so far, and exact segment tests made.
+  std::size_t computed() const { return computed_; }
   std::size_t exactTests() const { return exact_tests_; }
   void addExactTests(std::size_t n) { exact_tests_ += n; }
 
  private:
-  const DistanceMap* dm_;
-  std::size_t exact_tests_ = 0;
-  const OccupancyGrid& g_;
-  ClearanceMap clear_;
+  const SightIndex& s_;
   const std::vector<TargetState>& target_;
   const CTSpace& ct_;
-  std::vector<uint8_t> state_;  // 0 unknown, 1 legal, 2 illegal
-  std::vector<double> dir_;     // cos, sin of heading + pi + alpha per (step, alpha)
-
+  std::vector<double> ch_, sh_, ca_, sa_;  // cos, sin of the guide's heading per step; of alpha per index
+  std::vector<double> bin_h_, bin_a_;      // the line of sight's direction in distance-map bins
+  std::vector<uint8_t> state_;             // legal(): 0 unknown, 1 legal, 2 illegal
+  // With a distance map: the exact free length of the ray from the guide per (step,
+  // alpha), -1 until needed (atomic: threads may fill the same entry with the same value).
+  std::unique_ptr<std::atomic<double>[]> ray_;
+  std::size_t computed_ = 0, exact_tests_ = 0;
 };
 
 enum class PlannerKind { BestFirst, Optimal, Reactive };
@@ -118,7 +163,13 @@ struct CameraPlan {
   double plan_s = 0;
 };
 
-/// The paper's best-first search (§3.2, equation (1)).
+/// The paper's best-first search (§3.2, equation (1)): f = w1 f1 + w2 f2 + w3 f3 + w4 f4
+/// with f1 = t_e - t in time steps, as the paper writes it, and f2..f4 normalised to [0, 1].
+CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                         const std::vector<ViewPreference>& prefs);
+CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                       const std::vector<ViewPreference>& prefs);
+/// The same, building the SightIndex for the call.
 CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                          const std::vector<ViewPreference>& prefs, const DistanceMap* dm = nullptr);
 /// Dynamic programming over the same CT'': the least summed step cost, or no path at all.
