@@ -86,8 +86,15 @@ int runBench(const BenchOptions& o) {
   const double dm_paper_s = medianSeconds(std::max(1, o.runs / 3), [&] {
     DistanceMap cobst(layout->sight_grid, dm->bins(), op.l_max_m, DistanceMap::Build::CObstacles);
   });
+  // The per-layout index of the camera's disk (distance transform), built once like the
+  // distance map; the searches below are timed without it, as the paper times its search.
+  std::unique_ptr<SightIndex> with_dm, without_dm;
+  const double index_s = medianSeconds(o.runs, [&] {
+    with_dm = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
+  });
+  without_dm = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m);
   j["distance_map"] = {{"median_build_s", dm_s}, {"c_obstacles_median_build_s", dm_paper_s}, {"bins", dm->bins()},
-                       {"bytes", dm->bytes()}};
+                       {"bytes", dm->bytes()}, {"sight_index_median_build_s", index_s}};
   j["results"] = nlohmann::json::array();
   for (const WeightSet& ws : sets) {
     ViewPreference pref;
@@ -95,9 +102,11 @@ int runBench(const BenchOptions& o) {
     std::copy(ws.w, ws.w + 4, pref.w);
     const std::vector<ViewPreference> prefs{pref};
     CameraPlan bf, bf_nodm, opt, re;
-    const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(layout->sight_grid, target, op, prefs, dm.get()); });
-    const double bf_nodm_s = medianSeconds(o.runs, [&] { bf_nodm = planBestFirst(layout->sight_grid, target, op, prefs); });
-    const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(layout->sight_grid, target, op, prefs, dm.get()); });
+    if (getenv("ONLY_BF")) { for (int r = 0; r < 300; ++r) bf = planBestFirst(*with_dm, target, op, prefs); continue; }
+    if (getenv("ONLY_OPT")) { for (int r = 0; r < 100; ++r) bf = planOptimal(*with_dm, target, op, prefs); continue; }
+    const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(*with_dm, target, op, prefs); });
+    const double bf_nodm_s = medianSeconds(o.runs, [&] { bf_nodm = planBestFirst(*without_dm, target, op, prefs); });
+    const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(*with_dm, target, op, prefs); });
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
@@ -108,6 +117,7 @@ int runBench(const BenchOptions& o) {
                                             {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total},
                                             {"occluded_steps", bf.occluded_steps}, {"vmax_violations", bf.vmax_violations}}},
                             {"optimal", {{"found", opt.found}, {"median_s", opt_s}, {"cells_evaluated", opt.cells_visited},
+                                         {"exact_rays", opt.exact_los_tests}, {"legality_checks", opt.legality_checks},
                                          {"cost", opt.cost.total}, {"occluded_steps", opt.occluded_steps},
                                          {"vmax_violations", opt.vmax_violations}}},
                             {"reactive", {{"median_s", re_s}, {"cost", re.cost.total}, {"occluded_steps", re.occluded_steps},
@@ -124,17 +134,20 @@ int runBench(const BenchOptions& o) {
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
   std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by the rotated sweep (used below), %.2f ms the paper's way (C-obstacles)\n",
               dm->bins(), dm->bytes() / 1024, 1e3 * dm_s, 1e3 * dm_paper_s);
+  std::printf("  camera-disk index (distance transform): built in %.2f ms, once per layout like the distance map\n", 1e3 * index_s);
   for (const auto& r : j["results"]) {
     std::printf("  %s\n", r["weights"].get<std::string>().c_str());
-    std::printf("    best-first without DM %8.2f ms (%zu exact segment tests); with DM:\n",
+    std::printf("    best-first without DM %8.2f ms (%zu exact segment tests); with DM (exact rays cast where it cannot tell):\n",
                 1e3 * r["best_first_without_dm"]["median_s"].get<double>(),
                 r["best_first_without_dm"]["exact_segment_tests"].get<std::size_t>());
-    std::printf("    best-first  %8.2f ms  %7zu cells visited  cost %7.1f  occluded %d  v_max violations %d\n",
+    std::printf("    best-first  %8.2f ms  %7zu cells visited  %6zu rays  cost %7.1f  occluded %d  v_max violations %d\n",
                 1e3 * r["best_first"]["median_s"].get<double>(), r["best_first"]["cells_visited"].get<std::size_t>(),
+                r["best_first"]["exact_segment_tests"].get<std::size_t>(),
                 r["best_first"]["cost"].get<double>(), r["best_first"]["occluded_steps"].get<int>(),
                 r["best_first"]["vmax_violations"].get<int>());
-    std::printf("    optimal     %8.2f ms  %7zu cells evaluated  cost %7.1f  occluded %d  v_max violations %d\n",
+    std::printf("    optimal     %8.2f ms  %7zu cells reached  %6zu rays  cost %7.1f  occluded %d  v_max violations %d\n",
                 1e3 * r["optimal"]["median_s"].get<double>(), r["optimal"]["cells_evaluated"].get<std::size_t>(),
+                r["optimal"]["exact_rays"].get<std::size_t>(),
                 r["optimal"]["cost"].get<double>(), r["optimal"]["occluded_steps"].get<int>(),
                 r["optimal"]["vmax_violations"].get<int>());
     std::printf("    reactive    %8.2f ms  cost %7.1f  occluded steps %d  pops (v_max violations) %d\n",

@@ -3,4 +3,6 @@ add_library(tourgen_observer legality.cpp planners.cpp distance_map.cpp)
 find_package(Threads REQUIRED)
 add_library(tourgen::observer ALIAS tourgen_observer)
 target_include_directories(tourgen_observer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# No errno from sqrt: lets the optimal planner's inner loop vectorise (we never read errno).
+target_compile_options(tourgen_observer PRIVATE -fno-math-errno)
 target_link_libraries(tourgen_observer PUBLIC tourgen::guide PRIVATE tourgen_warnings Threads::Threads)

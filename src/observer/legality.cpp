@@ -134,7 +134,7 @@ double SightIndex::freeLength(double u0, double v0, double du, double dv, double
 }
 
 Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct)
-    : s_(sight), target_(target), ct_(ct) {
+    : s_(sight), target_(target), ct_(ct), inv_cell_(1 / sight.grid().cell_m) {
   // One sin/cos per step and per alpha instead of one per query: the camera's direction
   // from the guide is heading + pi + alpha, the line of sight's is heading + alpha.
   const DistanceMap* dm = sight.distanceMap();
@@ -163,9 +163,9 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests) const {
   double u, v;
   observerAt(k, i, j, u, v);
   const OccupancyGrid& g = s_.grid();
-  const int ci = g.cellU(u), cj = g.cellV(v);
-  if (!g.inside(ci, cj)) return false;
-  const std::size_t cell = static_cast<std::size_t>(cj) * g.width + ci;
+  const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;
+  if (!(fu >= 0 && fv >= 0 && fu < g.width && fv < g.height)) return false;
+  const std::size_t cell = static_cast<std::size_t>(static_cast<int>(fv)) * g.width + static_cast<int>(fu);
   const uint8_t cls = s_.cameraClass(cell);
   if (cls == 0 || (cls == 2 && !s_.cameraFree(u, v))) return false;
   const TargetState& t = target_[k];
@@ -190,16 +190,6 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests) const {
     r.store(free, std::memory_order_relaxed);
   }
   return ct_.lOf(i) <= free - 1e-9;
-}
-
-bool Legality::legal(int k, int i, int j) {
-  if (state_.empty()) state_.assign(ct_.size(), 0);
-  uint8_t& s = state_[ct_.index(k, i, j)];
-  if (s) return s == 1;
-  ++computed_;
-  const bool ok = evaluate(k, i, j, &exact_tests_);
-  s = ok ? 1 : 2;
-  return ok;
 }
 
 }  // namespace tourgen

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -99,18 +101,33 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  Legality L(sight, target, ct);
+  const Legality L(sight, target, ct);
+  std::size_t exact_start = 0;
   int si, sj;
   if (target.empty() || ct.size() > kMaxCTCells ||
-      !startConfig(ct, [&](int i, int j) { return L.legal(0, i, j); }, si, sj)) {
+      !startConfig(ct, [&](int i, int j) { return L.evaluate(0, i, j, &exact_start); }, si, sj)) {
     plan.fail_step = 0;
     return plan;
   }
-  const int T = ct.steps;
-  // The paper's 3D bitmap of visited configurations, holding the move that created each.
-  std::vector<uint8_t> parent(ct.size(), kNoMove);
+  const int T = ct.steps, NA = ct.n_alpha;
+  const std::size_t S = static_cast<std::size_t>(ct.n_l) * NA;
+  // The paper's 3D bitmap of visited configurations, one byte per CT'' cell: the move
+  // that created it in the low bits (kUnseen: not yet), and its legality once known.
+  constexpr uint8_t kUnseen = 0x0F, kLegal = 0x10, kIllegal = 0x20;
+  std::vector<uint8_t> cell(ct.size(), kUnseen);
+  std::size_t legality_checks = 0, exact = exact_start;
+  auto legalAt = [&](uint8_t& c, int k, int i, int j) {
+    if (!(c & (kLegal | kIllegal))) {
+      ++legality_checks;
+      c |= L.evaluate(k, i, j, &exact) ? kLegal : kIllegal;
+    }
+    return (c & kLegal) != 0;
+  };
+  // The preference in force at each step, looked up once.
+  std::vector<ViewPreference> pref_at(T);
+  for (int k = 0; k < T; ++k) pref_at[k] = preferenceAt(prefs, k * p.dt_s, p);
   const std::size_t s0 = ct.index(0, si, sj);
-  parent[s0] = 0;
+  cell[s0] = 0;
   std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
   open.push(openKey(0.0f, s0));
   const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
@@ -122,9 +139,9 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
     const std::size_t idx = static_cast<uint32_t>(open.top());
     open.pop();
     ++plan.cells_visited;
-    const int j = static_cast<int>(idx % ct.n_alpha);
-    const int i = static_cast<int>((idx / ct.n_alpha) % ct.n_l);
-    const int k = static_cast<int>(idx / (static_cast<std::size_t>(ct.n_alpha) * ct.n_l));
+    const int k = static_cast<int>(idx / S);
+    const int rem = static_cast<int>(idx - k * S);
+    const int i = rem / NA, j = rem - i * NA;
     deepest = std::max(deepest, k);
     if (k == T - 1) {
       goal = idx;
@@ -132,26 +149,27 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
     }
     double u, v;
     L.observerAt(k, i, j, u, v);
-    const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
+    const ViewPreference& pref = pref_at[k + 1];
     // f1 = (t_e - t) / t_e for the children: the remaining time, normalised like f2..f4.
     const double f1 = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0);
     for (int m = 0; m < kMoves; ++m) {
       const int ni = i + kDi[m], nj = j + kDj[m];
-      if (ni < 0 || nj < 0 || ni >= ct.n_l || nj >= ct.n_alpha) continue;
-      const std::size_t n = ct.index(k + 1, ni, nj);
-      if (parent[n] != kNoMove) continue;
+      if (ni < 0 || nj < 0 || ni >= ct.n_l || nj >= NA) continue;
+      const std::size_t n = idx + S + kDi[m] * NA + kDj[m];
+      uint8_t& c = cell[n];
+      if ((c & 0x0F) != kUnseen) continue;
       double nu, nv;
       L.observerAt(k + 1, ni, nj, nu, nv);
       const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));
-      if (moved > step_limit || !L.legal(k + 1, ni, nj)) continue;
-      parent[n] = static_cast<uint8_t>(m);
+      if (moved > step_limit || !legalAt(c, k + 1, ni, nj)) continue;
+      c = static_cast<uint8_t>((c & 0xF0) | m);
       const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
                        pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + pref.w[3] * moved * inv_move;
       open.push(openKey(static_cast<float>(f), n));
     }
   }
-  plan.legality_checks = L.computed();
-  plan.exact_los_tests = L.exactTests();
+  plan.legality_checks = legality_checks;
+  plan.exact_los_tests = exact;
   if (goal == SIZE_MAX) {
     plan.fail_step = deepest + 1;
     plan.plan_s = secondsSince(t0);
@@ -163,7 +181,7 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
     const int j = static_cast<int>(idx % ct.n_alpha), i = static_cast<int>((idx / ct.n_alpha) % ct.n_l);
     ij[k] = {i, j};
     if (k == 0) break;
-    const uint8_t m = parent[idx];
+    const uint8_t m = cell[idx] & 0x0F;
     idx = ct.index(k - 1, i - kDi[m], j - kDj[m]);
   }
   plan.found = true;
@@ -174,6 +192,68 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
 }
 
 namespace {
+
+/// One move m of the optimal planner's pull step over a row: for every j in [ja, jb],
+/// the predecessor's cost plus the move's, kept when within v_max and strictly better
+/// than the best so far (moves come in a fixed order, so ties keep the earlier one).
+/// Plain arrays that do not alias, so the compiler vectorises it.
+__attribute__((target_clones("avx2", "default"))) void relaxMove(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
+               const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
+               double* __restrict bm, int ja, int jb, double w4, double limit2, int m) {
+  const double md = m;
+  for (int j = ja; j <= jb; ++j) {
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
+    const double cost = cq[j] + w4 * std::sqrt(d2);  // inf stays inf
+    const bool better = (d2 <= limit2) & (cost < best[j]);  // no branch: it vectorises
+    best[j] = better ? cost : best[j];
+    bm[j] = better ? md : bm[j];
+  }
+}
+
+/// Worker threads kept for a whole plan: run(f) calls f(w) for every member w (the
+/// caller is member 0) and returns when all are done. A slice takes tens of
+/// microseconds, too short to put threads to sleep and wake them, so the members spin
+/// between slices (yielding after a while, so a busy machine is not starved).
+class SliceTeam {
+ public:
+  explicit SliceTeam(int members) {
+    for (int w = 1; w < members; ++w) threads_.emplace_back([this, w] { serve(w); });
+  }
+  ~SliceTeam() {
+    stop_.store(true, std::memory_order_release);
+    for (std::thread& t : threads_) t.join();
+  }
+  int size() const { return static_cast<int>(threads_.size()) + 1; }
+  template <class F>
+  void run(const F& f) {
+    const std::function<void(int)> job = f;
+    job_ = &job;
+    done_.store(0, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    job(0);
+    for (int spins = 0; done_.load(std::memory_order_acquire) < size() - 1; ++spins)
+      if (spins > 4000) std::this_thread::yield();
+  }
+
+ private:
+  void serve(int w) {
+    unsigned seen = 0;
+    for (;;) {
+      for (int spins = 0; generation_.load(std::memory_order_acquire) == seen; ++spins) {
+        if (stop_.load(std::memory_order_acquire)) return;
+        if (spins > 4000) std::this_thread::yield();
+      }
+      seen = generation_.load(std::memory_order_acquire);
+      (*job_)(w);
+      done_.fetch_add(1, std::memory_order_release);
+    }
+  }
+  std::vector<std::thread> threads_;
+  std::atomic<unsigned> generation_{0};
+  std::atomic<int> done_{0};
+  std::atomic<bool> stop_{false};
+  const std::function<void(int)>* job_ = nullptr;
+};
 
 /// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
 struct Box {
@@ -223,8 +303,9 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
-  // Threads pay off only for large slices (starting them costs tens of microseconds).
-  const int threads = S >= 16384 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1;
+  // A team of threads for the whole plan pays off once a slice holds a thousand cells.
+  SliceTeam team(S >= 1024 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1);
+  const int threads = team.size();
   std::size_t exact_total = exact_start, evaluated_total = 0;
   for (int k = 0; k + 1 < T; ++k) {
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
@@ -244,14 +325,13 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
     };
     std::vector<Part> parts(threads);
     auto rows = [&](int r0, int r1, Part* part) {
-      std::vector<double> best(NA);
-      std::vector<uint8_t> bm(NA);
+      std::vector<double> best(NA), bm(NA);  // the move as a double: the loop stays in one lane width
       for (int i = r0; i < r1; ++i) {
         const double l = ct.lOf(i);
         double* nur = &nu[static_cast<std::size_t>(i) * NA];
         double* nvr = &nv[static_cast<std::size_t>(i) * NA];
         for (int j = span.j0; j <= span.j1; ++j) nur[j] = tu + l * du[j], nvr[j] = tv + l * dv[j];
-        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = kNoMove;
+        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
         for (int m = 0; m < kMoves; ++m) {
           const int qi = i - kDi[m];
           if (qi < reached.i0 || qi > reached.i1) continue;
@@ -260,35 +340,24 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
           const double* cq = &cur[static_cast<std::size_t>(qi) * NA - kDj[m]];
           const double* puq = &pu[static_cast<std::size_t>(qi) * NA - kDj[m]];
           const double* pvq = &pv[static_cast<std::size_t>(qi) * NA - kDj[m]];
-          for (int j = ja; j <= jb; ++j) {
-            const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
-            const double cost = cq[j] + w4 * std::sqrt(d2);  // inf stays inf
-            const bool better = d2 <= limit2 && cost < best[j];
-            best[j] = better ? cost : best[j];
-            bm[j] = better ? static_cast<uint8_t>(m) : bm[j];
-          }
+          relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
         }
         double* out = &next[static_cast<std::size_t>(i) * NA];
         uint8_t* mv = &move[ct.index(k + 1, i, 0)];
         for (int j = span.j0; j <= span.j1; ++j) {
           out[j] = inf;
-          if (bm[j] == kNoMove) continue;
+          if (bm[j] < 0) continue;
           ++part->evaluated;
           if (!L.evaluate(k + 1, i, j, &part->exact)) continue;
           ++part->legal;
           out[j] = best[j] + fl[i] + fa[j];
-          mv[j] = bm[j];
+          mv[j] = static_cast<uint8_t>(bm[j]);
           part->reached.add(i, j);
         }
       }
     };
     const int n_rows = span.i1 - span.i0 + 1;
-    const int use = std::min(threads, n_rows);
-    std::vector<std::thread> pool;
-    for (int w = 1; w < use; ++w)
-      pool.emplace_back(rows, span.i0 + n_rows * w / use, span.i0 + n_rows * (w + 1) / use, &parts[w]);
-    rows(span.i0, span.i0 + n_rows / use, &parts[0]);
-    for (std::thread& th : pool) th.join();
+    team.run([&](int w) { rows(span.i0 + n_rows * w / threads, span.i0 + n_rows * (w + 1) / threads, &parts[w]); });
     Box now;
     for (const Part& part : parts) {
       now.merge(part.reached);

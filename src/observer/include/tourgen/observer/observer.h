@@ -106,8 +106,10 @@ class Legality {
   /// could not spare (segment tests without it; with it, exact rays cast from the guide,
   /// one per (step, alpha) at most). Threads pass their own counter.
   bool evaluate(int k, int i, int j, std::size_t* exact_tests) const;
-  /// As evaluate, but each cell is computed once and remembered (best-first).
-  bool legal(int k, int i, int j);
+  bool legal(int k, int i, int j) const {
+    std::size_t exact = 0;
+    return evaluate(k, i, j, &exact);
+  }
   void observerAt(int k, int i, int j, double& u, double& v) const {
     const double l = ct_.lOf(i);
     u = target_[k].u_m + l * dir_u(k, j);
@@ -117,22 +119,17 @@ class Legality {
   double dir_u(int k, int j) const { return -(ch_[k] * ca_[j] - sh_[k] * sa_[j]); }
   double dir_v(int k, int j) const { return -(sh_[k] * ca_[j] + ch_[k] * sa_[j]); }
   const SightIndex& sight() const { return s_; }
-  /// Cells computed by legal() so far, and exact segment tests made.
-  std::size_t computed() const { return computed_; }
-  std::size_t exactTests() const { return exact_tests_; }
-  void addExactTests(std::size_t n) { exact_tests_ += n; }
 
  private:
   const SightIndex& s_;
   const std::vector<TargetState>& target_;
   const CTSpace& ct_;
+  double inv_cell_;
   std::vector<double> ch_, sh_, ca_, sa_;  // cos, sin of the guide's heading per step; of alpha per index
   std::vector<double> bin_h_, bin_a_;      // the line of sight's direction in distance-map bins
-  std::vector<uint8_t> state_;             // legal(): 0 unknown, 1 legal, 2 illegal
   // With a distance map: the exact free length of the ray from the guide per (step,
   // alpha), -1 until needed (atomic: threads may fill the same entry with the same value).
   std::unique_ptr<std::atomic<double>[]> ray_;
-  std::size_t computed_ = 0, exact_tests_ = 0;
 };
 
 enum class PlannerKind { BestFirst, Optimal, Reactive };
