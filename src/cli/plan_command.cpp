@@ -25,7 +25,7 @@ struct PlanOptions {
   std::string tour;
   std::string out;
   std::string planner;  ///< overrides the tour's
-  bool distance_map = false;
+  bool distance_map = true;
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -172,12 +172,18 @@ int runPlan(const PlanOptions& o) {
   const CameraSpec& cs = tour->camera;
   const std::vector<ViewPreference> prefs = preferencesOf(*tour);
   const std::string planner = o.planner.empty() ? tour->planner : o.planner;
+  // The distance map: one bin per camera angle step (at most 180), and no more than
+  // 512 MB; below 24 bins it would settle too little to pay off, so none is built (the
+  // plan is the same, the exact tests decide everything).
   std::unique_ptr<DistanceMap> dm;
-  if (o.distance_map)
-    dm = std::make_unique<DistanceMap>(layout->sight_grid, static_cast<int>(std::lround(360.0 / cs.angle_step_deg)), op.l_max_m);
-  CameraPlan cam = planner == "optimal"    ? planOptimal(layout->sight_grid, target, op, prefs, dm.get())
+  const double cells = static_cast<double>(layout->sight_grid.width) * layout->sight_grid.height;
+  const int dm_bins = static_cast<int>(std::min({180.0, std::round(360.0 / cs.angle_step_deg), std::floor(512e6 / cells)}));
+  if (o.distance_map && planner != "reactive" && dm_bins >= 24)
+    dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
+  const SightIndex sight(layout->sight_grid, op.camera_radius_m, dm.get());
+  CameraPlan cam = planner == "optimal"    ? planOptimal(sight, target, op, prefs)
                    : planner == "reactive" ? planReactive(layout->sight_grid, target, op, prefs)
-                                           : planBestFirst(layout->sight_grid, target, op, prefs, dm.get());
+                                           : planBestFirst(sight, target, op, prefs);
   if (!cam.found) {
     const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
     std::snprintf(buf, sizeof buf,
@@ -194,7 +200,17 @@ int runPlan(const PlanOptions& o) {
   // beta: keep the guide within 60 % of half the horizontal field of view (16:9 frame).
   const double render_aspect = static_cast<double>(tour->render.width_px) / tour->render.height_px;
   const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
-  smoothViewAngles(cam, target, 0.6 * half_hfov);
+  const double max_beta = 0.6 * half_hfov, framing = cs.framing_deg * M_PI / 180;
+  if (std::fabs(framing) > max_beta) {
+    std::snprintf(buf, sizeof buf,
+                  "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
+                  "%.0f deg and a %d x %d frame",
+                  cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, tour->render.width_px, tour->render.height_px);
+    diag.error(tour->file, 0, buf);
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  smoothViewAngles(cam, target, max_beta, 0.35, framing);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);
@@ -249,11 +265,14 @@ int runPlan(const PlanOptions& o) {
                       {"legality_checks", cam.legality_checks},
                       {"exact_segment_tests", cam.exact_los_tests},
                       {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
+                      {"distance_map_bins", dm ? dm->bins() : 0},
+                      {"sight_index_build_s", sight.buildSeconds()},
                       {"plan_s", cam.plan_s},
                       {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
                       {"occluded_steps", cam.occluded_steps},
                       {"vmax_violations", cam.vmax_violations},
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
+  report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
   std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
   if (!ok) {
@@ -290,8 +309,9 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
-  cmd->add_flag("--distance-map", opts->distance_map,
-                "Build the paper's distance map first (conservative; the plan is the same, with fewer exact tests)");
+  cmd->add_flag("--distance-map,!--no-distance-map", opts->distance_map,
+                "Build the paper's distance map first (default; conservative, so the plan is the same as without "
+                "it, with far fewer exact tests)");
   cmd->footer(
       "Writes guide.csv (t,x,y,z,heading: world metres, heading in degrees counter-clockwise\n"
       "seen from above, 0 = +x, 90 = -z), camera.csv (t,x,y,z,look_x,look_y,look_z,l,alpha,beta:\n"

@@ -446,13 +446,14 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
   return plan;
 }
 
-void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta, double smoothing) {
+void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta, double smoothing,
+                      double framing) {
   double look = 0;
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
     CameraStep& s = plan.steps[k];
     const double to_guide = std::atan2(target[k].v_m - s.v_m, target[k].u_m - s.u_m);
-    if (k == 0) look = to_guide;
-    look += smoothing * std::remainder(to_guide - look, 2 * M_PI);
+    if (k == 0) look = to_guide + framing;
+    look += smoothing * std::remainder(to_guide + framing - look, 2 * M_PI);
     double beta = std::remainder(look - to_guide, 2 * M_PI);
     beta = std::clamp(beta, -max_beta, max_beta);  // the guide stays in the frame
     look = to_guide + beta;

@@ -202,10 +202,11 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
 
 void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   CameraSpec& c = t.camera;
-  r.mapping(n, "camera", {"height", "look_at_height", "fov", "radius", "v_max", "distance", "angle", "start"});
+  r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start"});
   r.number(n, "height", "camera", c.height_m, positive);
   r.number(n, "look_at_height", "camera", c.look_at_height_m, positive);
   r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });
+  r.number(n, "framing", "camera", c.framing_deg, [](double v) { return std::fabs(v) < 60 ? "" : std::string("in (-60, 60) degrees"); });
   r.number(n, "radius", "camera", c.radius_m, nonNegative);
   r.number(n, "v_max", "camera", c.v_max_mps, positive);
   if (const YAML::Node d = n["distance"]) {

@@ -136,3 +136,35 @@ TEST(CliPlanCamera, NoCameraPathExitsThreeWithTimeAndPlace) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanCamera, FramingTooNearTheFrameEdgeExitsTwoAndAGoodOneIsKept) {
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_framing_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto tourWith = [&](const std::string& name, const std::string& camera) {
+    const std::string tour = (dir / (name + ".yaml")).string();
+    std::ofstream(tour) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                        << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 6], dwell: 1}\n"
+                        << "camera:\n  fov: 30\n" << camera << "render: {size: [640, 360]}\n";
+    return tour;
+  };
+  // fov 30 deg in a 16:9 frame: half the horizontal field is 25.5 deg, beta at most 15.3 deg.
+  const auto bad = test::runTourgen({"plan", tourWith("bad", "  framing: 20\n"), "--out", (dir / "bad").string()});
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("camera.framing 20.0 deg puts the guide too near the frame's edge: at most 15.3 deg"),
+            std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  const auto good = test::runTourgen({"plan", tourWith("good", "  framing: 10\n"), "--out", (dir / "good").string()});
+  ASSERT_EQ(good.status, 0) << good.err;
+  // The last rows (the guide dwelling at its stop): beta has settled on the framing.
+  const std::string csv = test::slurp(dir / "good" / "camera.csv");
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  const double beta = std::stod(last.substr(last.rfind(',') + 1));
+  EXPECT_NEAR(beta, 10.0, 0.05) << last;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -58,6 +58,16 @@ TEST(Observer, LegalAndIllegalConfigurations) {
   EXPECT_NEAR(ct.alphaOf(side), p.alpha_range_rad, 1e-12);
   L.observerAt(0, ct.n_l - 1, side, u, v);
   EXPECT_NEAR(std::atan2(v - 5.0, u - 5.0), (0.0 + M_PI + p.alpha_range_rad) - 2 * M_PI, 1e-9);
+  // Outside the alpha range: no index reaches beyond +-110 deg (3 deg steps hold +-108),
+  // and asking for 120 deg gives the last index, not a new one.
+  {
+    ObserverParams q = p;
+    q.alpha_step_rad = 3 * M_PI / 180;
+    const CTSpace c3 = makeCTSpace(1, q);
+    EXPECT_NEAR(c3.alphaOf(c3.n_alpha - 1), 108 * M_PI / 180, 1e-12);
+    EXPECT_NEAR(c3.alphaOf(0), -108 * M_PI / 180, 1e-12);
+    EXPECT_EQ(c3.alphaIndex(120 * M_PI / 180), c3.n_alpha - 1);
+  }
   // A camera beyond the wall: guide at (5.5, 5) facing -u (its back towards the wall), l = 1.5 -> (7.0, 5).
   const std::vector<TargetState> t2 = {{5.5, 5.0, M_PI}};
   Legality L2(S, t2, ct);
@@ -202,6 +212,37 @@ TEST(Observer, WeightsAndWindowsShapeThePath) {
   ASSERT_TRUE(pw.found);
   EXPECT_LT(std::fabs(pw.steps[95].l_m - 1.5), std::fabs(pw.steps[95].l_m - 3.5));
   EXPECT_LT(std::fabs(pw.steps[199].l_m - 3.5), std::fabs(pw.steps[199].l_m - 1.5));
+}
+
+TEST(Observer, ViewAngleFollowsTheGuideSmoothlyAndKeepsItInFrame) {
+  // A guide walking with a step-to-step sway (+-0.15 m) and a slow weave (+-0.8 m), the
+  // camera 3 m behind: the line of sight jitters; beta damps the jitter, never exceeds
+  // its limit, and settles on the framing offset once the walk is straight.
+  std::vector<TargetState> target;
+  CameraPlan plan;
+  for (int k = 0; k < 300; ++k) {
+    const double s = 0.1 * k;
+    const double sway = k < 200 ? 0.15 * (k % 2 ? 1 : -1) + 0.8 * std::sin(0.5 * s) : 0.0;
+    target.push_back({5 + 0.5 * s, 5 + sway, 0});
+    CameraStep c;
+    c.u_m = 5 + 0.5 * s - 3, c.v_m = 5;
+    plan.steps.push_back(c);
+  }
+  const double max_beta = 20 * M_PI / 180, framing = 8 * M_PI / 180;
+  for (double f : {0.0, framing}) {
+    smoothViewAngles(plan, target, max_beta, 0.35, f);
+    double turn_look = 0, turn_guide = 0, prev_look = 0, prev_guide = 0;
+    for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+      const CameraStep& c = plan.steps[k];
+      EXPECT_LE(std::fabs(c.beta_rad), max_beta + 1e-12) << "the guide must stay in the frame";
+      const double to_guide = std::atan2(target[k].v_m - c.v_m, target[k].u_m - c.u_m);
+      const double look = to_guide + c.beta_rad;
+      if (k > 0) turn_look += std::fabs(look - prev_look), turn_guide += std::fabs(to_guide - prev_guide);
+      prev_look = look, prev_guide = to_guide;
+    }
+    EXPECT_LT(turn_look, 0.5 * turn_guide) << "the view turns less than the line of sight swings";
+    EXPECT_NEAR(plan.steps.back().beta_rad, f, 1e-6) << "on the straight end, beta settles on the framing";
+  }
 }
 
 class DistanceMapBuilds : public ::testing::TestWithParam<DistanceMap::Build> {};

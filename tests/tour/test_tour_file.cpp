@@ -125,6 +125,8 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {13, "  distance: {min: 5, neutral: 3, max: 2}", 13, "camera.distance.min must be <= camera.distance.max"},
       {13, "  distance: {min: 1, neutral: 9, max: 6}", 13, "camera.distance.neutral must lie between min and max"},
       {14, "  fov: 200", 14, "camera.fov must be in (0, 180) degrees"},
+      {14, "  framing: 75", 14, "camera.framing must be in (-60, 60) degrees"},
+      {4, "  margin: -1", 4, "layout.margin must be >= 0 (got -1)"},
       {16, "  - {from: 30, to: 10}", 16, "preferences[0] must have from < to"},
       {16, "  - {from: 0, to: 30, w: [1, 1, -1, 1]}", 16, "preferences[0].w[2] must be >= 0 (got -1)"},
       {17, "planner: fastest", 17, "planner must be one of best-first, optimal, reactive"},

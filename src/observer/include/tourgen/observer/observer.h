@@ -188,8 +188,10 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 /// sight do not shake the picture; β never exceeds `max_beta_rad` (keep it inside half
 /// the horizontal field of view, so the guide never leaves the frame).
 /// smoothing: the share of the remaining turn taken each step [Limit: (0, 1]].
+/// framing_rad: the β aimed at (the guide sits that far right of the frame's centre)
+/// [Limit: |framing| <= max_beta].
 void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta_rad,
-                      double smoothing = 0.35);
+                      double smoothing = 0.35, double framing_rad = 0);
 
 /// Exact audit of a plan: every step legal, every move within v_max. Counts violations.
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,

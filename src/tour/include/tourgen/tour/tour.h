@@ -35,6 +35,7 @@ struct CameraSpec {
   double height_m = 1.7;
   double look_at_height_m = 1.3;
   double fov_deg = 60;  ///< vertical
+  double framing_deg = 0;  ///< the guide's offset from the frame's centre, to the right
   double radius_m = 0.2;
   double v_max_mps = 2.0;
   double l_min_m = 1.0, l_neutral_m = 3.0, l_max_m = 6.0;
