@@ -110,17 +110,26 @@ int runBench(const BenchOptions& o) {
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
+    // Figure 3's point in numbers: the mean distance of l from l0 and of alpha from alpha0.
+    auto deviation = [&](const CameraPlan& c) {
+      double dl = 0, da = 0;
+      for (const CameraStep& s : c.steps) dl += std::fabs(s.l_m - pref.l0_m), da += std::fabs(s.alpha_rad - pref.alpha0_rad);
+      const double n = std::max<std::size_t>(1, c.steps.size());
+      return nlohmann::json{{"mean_abs_l_minus_l0_m", dl / n}, {"mean_abs_alpha_minus_alpha0_deg", da / n * 180 / M_PI}};
+    };
     j["results"].push_back({{"weights", ws.name},
                             {"best_first_without_dm", {{"median_s", bf_nodm_s}, {"exact_segment_tests", bf_nodm.exact_los_tests}}},
                             {"best_first", {{"found", bf.found}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
                                             {"exact_segment_tests", bf.exact_los_tests},
-                                            {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total},
+                                            {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total}, {"deviation", deviation(bf)},
                                             {"occluded_steps", bf.occluded_steps}, {"vmax_violations", bf.vmax_violations}}},
                             {"optimal", {{"found", opt.found}, {"median_s", opt_s}, {"cells_evaluated", opt.cells_visited},
                                          {"exact_rays", opt.exact_los_tests}, {"legality_checks", opt.legality_checks},
+                                         {"deviation", deviation(opt)},
                                          {"cost", opt.cost.total}, {"occluded_steps", opt.occluded_steps},
                                          {"vmax_violations", opt.vmax_violations}}},
                             {"reactive", {{"median_s", re_s}, {"cost", re.cost.total}, {"occluded_steps", re.occluded_steps},
+                                          {"deviation", deviation(re)},
                                           {"pops", re.vmax_violations}}}});
   }
   if (o.json) {
@@ -153,6 +162,11 @@ int runBench(const BenchOptions& o) {
     std::printf("    reactive    %8.2f ms  cost %7.1f  occluded steps %d  pops (v_max violations) %d\n",
                 1e3 * r["reactive"]["median_s"].get<double>(), r["reactive"]["cost"].get<double>(),
                 r["reactive"]["occluded_steps"].get<int>(), r["reactive"]["pops"].get<int>());
+    std::printf("    mean |l - l0| / |alpha - alpha0|: best-first %.2f m / %.1f deg, optimal %.2f m / %.1f deg\n",
+                r["best_first"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
+                r["best_first"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>(),
+                r["optimal"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
+                r["optimal"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>());
   }
   std::printf("  (median of %d runs each; `tourgen bench paper --json` for all figures)\n", o.runs);
   return kExitOk;

@@ -199,11 +199,14 @@ TEST(Observer, WeightsAndWindowsShapeThePath) {
   };
   ViewPreference prefer_l{0, 1e9, 3.0, 0.0, {1, 10, 0.1, 1}};
   ViewPreference prefer_a{0, 1e9, 3.0, 0.0, {1, 0.1, 10, 1}};
-  const CameraPlan pl = planOptimal(g, target, p, {prefer_l});
-  const CameraPlan pa = planOptimal(g, target, p, {prefer_a});
-  ASSERT_TRUE(pl.found && pa.found);
-  EXPECT_LT(meanDev(pl, true), meanDev(pa, true));
-  EXPECT_LT(meanDev(pa, false), meanDev(pl, false));
+  for (int which = 0; which < 2; ++which) {  // optimal, then the paper's best-first
+    SCOPED_TRACE(which ? "best-first" : "optimal");
+    auto plan = [&](const ViewPreference& w) { return which ? planBestFirst(g, target, p, {w}) : planOptimal(g, target, p, {w}); };
+    const CameraPlan pl = plan(prefer_l), pa = plan(prefer_a);
+    ASSERT_TRUE(pl.found && pa.found);
+    EXPECT_LT(meanDev(pl, true), meanDev(pa, true));
+    EXPECT_LT(meanDev(pa, false), meanDev(pl, false));
+  }
   // Windows: l0 = 1.5 until 10 s, then 3.5; the preference in force switches at the step.
   const std::vector<ViewPreference> windows = {{0, 10, 1.5, 0, {1, 1, 1, 1}}, {10, 1e9, 3.5, 0, {1, 1, 1, 1}}};
   EXPECT_DOUBLE_EQ(preferenceAt(windows, 9.95, p).l0_m, 1.5);
