@@ -1,302 +1,43 @@
-// tourgen plan TOUR: the layouts and the guide's walk (the camera comes with issue 5).
-#include <chrono>
-#include <cmath>
-#include <cstdio>
+// tourgen plan TOUR: the layouts, the guide's walk and the camera (tour_pipeline.h).
 #include <fstream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "model_args.h"
-#include "tour_setup.h"
+#include "tour_pipeline.h"
 #include "tourgen/base/output_folder.h"
-#include "tourgen/export/layout_files.h"
-#include "tourgen/export/map_image.h"
-#include "tourgen/guide/guide.h"
-#include "tourgen/layout/layout.h"
-#include "tourgen/observer/distance_map.h"
-#include "tourgen/observer/observer.h"
-#include "tourgen/tour/tour.h"
 
 namespace tourgen::cli {
 namespace {
 
 struct PlanOptions {
-  std::string tour;
+  PlanRequest req;
   std::string out;
-  std::string planner;  ///< overrides the tour's
-  bool distance_map = true;
 };
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string xz(double u, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", u, -v);  // map (u, v) -> world [x, z]
-  return buf;
-}
-
-/// No "-0.0000" in the files: values that print as zero are zero.
-double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
-
-/// " near \"Rack_R4\"": the named object whose footprint is nearest to the map point,
-/// for messages (empty when nothing named is within 5 m).
-std::string nearObject(const Layout& layout, double u, double v) {
-  double best = 5.0;
-  std::string name;
-  const OccupancyGrid& g = layout.walk_grid;
-  const double map_area = g.width * g.cell_m * g.height * g.cell_m;
-  for (const ObjectFootprint& f : layout.footprints) {
-    if (f.name.empty() || f.name.find('#') != std::string::npos) continue;
-    if ((f.max_u_m - f.min_u_m) * (f.max_v_m - f.min_v_m) > 0.25 * map_area) continue;  // floors, halls
-    const double du = std::max({f.min_u_m - u, 0.0, u - f.max_u_m}), dv = std::max({f.min_v_m - v, 0.0, v - f.max_v_m});
-    const double d = std::hypot(du, dv);
-    if (d < best) best = d, name = f.name;
-  }
-  return name.empty() ? std::string() : " near " + quoteUserText(name);
-}
-
-bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fprintf(f, "t,x,y,z,heading\n");
-  for (const GuideSample& s : plan.samples) {
-    double deg = s.heading_rad * 180.0 / M_PI;
-    if (std::fabs(deg) < 5e-7) deg = 0;
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, clean(s.u_m), clean(floor_y), clean(-s.v_m), deg);
-  }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
-}
-
-bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
-                    const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fprintf(f, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n");
-  for (std::size_t k = 0; k < cam.steps.size(); ++k) {
-    const CameraStep& s = cam.steps[k];
-    const GuideSample& g = guide.samples[k];
-    double alpha = s.alpha_rad * 180.0 / M_PI, beta = s.beta_rad * 180.0 / M_PI;
-    if (std::fabs(alpha) < 5e-7) alpha = 0;
-    if (std::fabs(beta) < 5e-7) beta = 0;
-    // The look point: as far as the guide, in the smoothed view direction (beta from the
-    // direction to the guide), at the look-at height.
-    const double d = std::hypot(g.u_m - s.u_m, g.v_m - s.v_m);
-    const double yaw = std::atan2(g.v_m - s.v_m, g.u_m - s.u_m) + s.beta_rad;
-    const double lu = s.u_m + d * std::cos(yaw), lv = s.v_m + d * std::sin(yaw);
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
-                 clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
-  }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
-}
-
 int runPlan(const PlanOptions& o) {
-  const auto t_all = std::chrono::steady_clock::now();
-  Diagnostics diag;
-  std::optional<Tour> tour = readTourFile(o.tour, diag);
-  if (!tour) {
-    printError(diag, "the tour could not be read");
-    return kExitBadInput;
-  }
-  auto t0 = std::chrono::steady_clock::now();
-  std::optional<Scene> scene = loadModel(tour->model, modelArgsOf(*tour), diag);
-  if (!scene) return kExitBadInput;
-  const double load_s = secondsSince(t0);
-
-  const LayoutOptions lo = layoutOptionsOf(*tour);
-  t0 = std::chrono::steady_clock::now();
-  std::optional<Layout> layout = buildLayout(*scene, lo, diag);
-  if (!layout) {
-    printError(diag, "the model could not be sliced");
-    return kExitBadInput;
-  }
-  const double layout_s = secondsSince(t0);
-  const OccupancyGrid& g = layout->walk_grid;
-
-  // Positions outside the model are tour errors (exit 2), at their line.
-  auto outside = [&](double x, double z) {
-    return !g.inside(g.cellU(mapU(x)), g.cellV(mapV(z)));
-  };
-  char buf[512];
-  const double x0 = g.origin_u_m, x1 = g.origin_u_m + g.width * g.cell_m;
-  const double z0 = -(g.origin_v_m + g.height * g.cell_m), z1 = -g.origin_v_m;
-  if (outside(tour->guide.start_x_m, tour->guide.start_z_m)) {
-    std::snprintf(buf, sizeof buf, "guide.start.position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
-                  tour->guide.start_x_m, tour->guide.start_z_m, x0, x1, z0, z1);
-    diag.error(tour->file, tour->guide.start_line, buf);
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  for (std::size_t k = 0; k < tour->guide.stops.size(); ++k) {
-    const TourStop& s = tour->guide.stops[k];
-    if (outside(s.x_m, s.z_m)) {
-      std::snprintf(buf, sizeof buf, "guide.stops[%zu].position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
-                    k, s.x_m, s.z_m, x0, x1, z0, z1);
-      diag.error(tour->file, s.line, buf);
-      printError(diag, "");
-      return kExitBadInput;
-    }
-  }
-  const std::vector<GuideStop> stops = guideStopsOf(*tour);
-  const GuideParams gp = guideParamsOf(*tour);
-  // The start heading: degrees in the map frame.
-  const GuidePlan plan = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
-                                   tour->guide.start_heading_deg * M_PI / 180.0, stops);
-  if (plan.status != GuideStatus::Ok) {
-    const int k = plan.failed_stop;
-    const int line = k >= 0 ? tour->guide.stops[k].line : tour->guide.start_line;
-    const std::string who = k >= 0 ? "stop " + std::to_string(k + 1) + " " + quoteUserText(stops[k].label) + " at " +
-                                         xz(stops[k].u_m, stops[k].v_m)
-                                   : std::string("the guide's start");
-    std::string msg;
-    if (plan.status == GuideStatus::StopInObstacle)
-      msg = who + " lies inside an obstacle; the nearest free point is " +
-            xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
-    else if (plan.status == GuideStatus::StopUnreachable)
-      msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
-                  "guide); the nearest reachable point is " + xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
-    else
-      msg = "no path for the guide to " + who;
-    diag.error(tour->file, line, msg);
-    printError(diag, "");
-    return kExitInfeasible;
-  }
-
-  // The camera (paper §3–4): CT'' over the guide's samples.
-  const std::vector<TargetState> target = targetOf(plan);
-  const ObserverParams op = observerParamsOf(*tour);
-  const CameraSpec& cs = tour->camera;
-  const std::vector<ViewPreference> prefs = preferencesOf(*tour);
-  const std::string planner = o.planner.empty() ? tour->planner : o.planner;
-  // The distance map: one bin per camera angle step (at most 180), and no more than
-  // 512 MB; below 24 bins it would settle too little to pay off, so none is built (the
-  // plan is the same, the exact tests decide everything).
-  std::unique_ptr<DistanceMap> dm;
-  const double cells = static_cast<double>(layout->sight_grid.width) * layout->sight_grid.height;
-  const int dm_bins = static_cast<int>(std::min({180.0, std::round(360.0 / cs.angle_step_deg), std::floor(512e6 / cells)}));
-  if (o.distance_map && planner != "reactive" && dm_bins >= 24)
-    dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
-  const SightIndex sight(layout->sight_grid, op.camera_radius_m, dm.get());
-  CameraPlan cam = planner == "optimal"    ? planOptimal(sight, target, op, prefs)
-                   : planner == "reactive" ? planReactive(layout->sight_grid, target, op, prefs)
-                                           : planBestFirst(sight, target, op, prefs);
-  if (!cam.found) {
-    const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
-    std::snprintf(buf, sizeof buf,
-                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s, no camera "
-                  "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
-                  "raise camera.v_max or move the stop",
-                  planner.c_str(), k * op.dt_s, xz(target[k].u_m, target[k].v_m).c_str(),
-                  nearObject(*layout, target[k].u_m, target[k].v_m).c_str(), op.l_min_m, op.l_max_m, op.v_max_mps);
-    diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitInfeasible;
-  }
-  if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
-  // beta: keep the guide within 60 % of half the horizontal field of view (16:9 frame).
-  const double render_aspect = static_cast<double>(tour->render.width_px) / tour->render.height_px;
-  const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
-  const double max_beta = 0.6 * half_hfov, framing = cs.framing_deg * M_PI / 180;
-  if (std::fabs(framing) > max_beta) {
-    std::snprintf(buf, sizeof buf,
-                  "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
-                  "%.0f deg and a %d x %d frame",
-                  cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, tour->render.width_px, tour->render.height_px);
-    diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  smoothViewAngles(cam, target, max_beta, 0.35, framing);
-  if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
-    std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
-                  planner.c_str(), cam.occluded_steps, cam.vmax_violations);
-    diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitInternal;
-  }
-
-  const std::string out = o.out.empty() ? "output/" + tour->name : o.out;
+  PlannedTour t;
+  if (const int status = planTour(o.req, t)) return status;
+  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   OutputFolder folder;
-  if (!folder.begin(out, diag)) {
-    printError(diag, "");
+  if (!folder.begin(out, t.diag)) {
+    printError(t.diag, "");
     return kExitBadInput;
   }
-  MapPicture pic;
-  std::snprintf(buf, sizeof buf, "%s: the guide (red, %.0f m in %.0f s, %zu stops) and the %s camera (green, lines of sight every 4 s)",
-                o.tour.c_str(), plan.length_m, plan.duration_s, plan.stops.size(), planner.c_str());
-  pic.title = buf;
-  for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
-  for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
-  for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / op.dt_s)))
-    pic.sight_lines.push_back({{cam.steps[k].u_m, cam.steps[k].v_m}, {plan.samples[k].u_m, plan.samples[k].v_m}});
-  pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
-  for (std::size_t k = 0; k < plan.stops.size(); ++k)
-    pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
-  std::string why;
-  const bool ok = writeLayoutFiles(*layout, tour->model, folder.path()) &&
-                  writeGuideCsv(plan, layout->floor_y_m, folder.file("guide.csv")) &&
-                  writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, folder.file("camera.csv")) &&
-                  writeMapPictures(*layout, pic, folder.file("map.svg"), folder.file("map.png"), why);
   nlohmann::json report;
-  report["tour"] = o.tour;
-  report["model"] = tour->model;
-  report["stage_times_s"] = {{"load", load_s}, {"layout", layout_s}, {"guide", plan.plan_s}};
-  report["grid"] = {{"width", g.width}, {"height", g.height}, {"cell_m", g.cell_m}};
-  nlohmann::json stops_json = nlohmann::json::array();
-  for (std::size_t k = 0; k < plan.stops.size(); ++k)
-    stops_json.push_back({{"label", plan.stops[k].label},
-                          {"position_xz_m", {plan.stops[k].u_m, -plan.stops[k].v_m}},
-                          {"arrival_s", plan.arrival_s[k]},
-                          {"departure_s", plan.departure_s[k]}});
-  report["guide"] = {{"length_m", plan.length_m},       {"duration_s", plan.duration_s},
-                     {"min_clearance_m", plan.min_clearance_m}, {"radius_m", gp.radius_m},
-                     {"pivots", plan.pivots},            {"pieces", plan.pieces.size()},
-                     {"samples", plan.samples.size()},   {"stops", stops_json},
-                     {"warnings", plan.warnings}};
-  double l_sum = 0, l_min_seen = 1e300;
-  for (const CameraStep& s : cam.steps) l_sum += s.l_m, l_min_seen = std::min(l_min_seen, s.l_m);
-  report["camera"] = {{"planner", planner},
-                      {"ct_cells", static_cast<double>(cam.steps.size()) * makeCTSpace(1, op).n_l * makeCTSpace(1, op).n_alpha},
-                      {"cells_visited", cam.cells_visited},
-                      {"legality_checks", cam.legality_checks},
-                      {"exact_segment_tests", cam.exact_los_tests},
-                      {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
-                      {"distance_map_bins", dm ? dm->bins() : 0},
-                      {"sight_index_build_s", sight.buildSeconds()},
-                      {"plan_s", cam.plan_s},
-                      {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
-                      {"occluded_steps", cam.occluded_steps},
-                      {"vmax_violations", cam.vmax_violations},
-                      {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
-  report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
-  report["stage_times_s"]["camera"] = cam.plan_s;
-  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
-  if (!ok) {
-    diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
-    printError(diag, "");
+  std::string why;
+  if (!writePlanFiles(t, folder.path(), report, why)) {
+    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
+    printError(t.diag, "");
     return kExitBadInput;
   }
-  report["stage_times_s"]["total"] = secondsSince(t_all);
+  report["stage_times_s"]["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.t_all).count();
   std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
-  if (!folder.commit(diag)) {
-    printError(diag, "");
+  if (!folder.commit(t.diag)) {
+    printError(t.diag, "");
     return kExitBadInput;
   }
-  std::printf("%s -> %s/\n", o.tour.c_str(), out.c_str());
-  std::printf("  guide        %.1f m in %.1f s through %zu stops, min clearance %.3f m (radius %.2f m), %d pivot%s\n",
-              plan.length_m, plan.duration_s, plan.stops.size(), plan.min_clearance_m, gp.radius_m, plan.pivots,
-              plan.pivots == 1 ? "" : "s");
-  std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
-              planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
-  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", load_s, layout_s, plan.plan_s,
-              cam.plan_s);
-  std::printf("  files        guide.csv camera.csv report.json map.svg map.png walk/sight .pgm .yaml layout.json obstacles.json\n");
-  for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", o.tour.c_str(), w.c_str());
-  for (const Diagnostic& d : diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
+  printPlanSummary(t, out);
   return kExitOk;
 }
 
@@ -305,11 +46,11 @@ int runPlan(const PlanOptions& o) {
 Run addPlanCommand(CLI::App& app) {
   auto opts = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts, the guide's walk and the camera that keeps it in view");
-  cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
+  cmd->add_option("TOUR", opts->req.tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
-  cmd->add_option("--planner", opts->planner, "Camera planner, overriding the tour's")
+  cmd->add_option("--planner", opts->req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
-  cmd->add_flag("--distance-map,!--no-distance-map", opts->distance_map,
+  cmd->add_flag("--distance-map,!--no-distance-map", opts->req.distance_map,
                 "Build the paper's distance map first (default; conservative, so the plan is the same as without "
                 "it, with far fewer exact tests)");
   cmd->footer(

@@ -1,0 +1,60 @@
+#pragma once
+// The pipeline behind `tourgen plan`, `render` and `run`: read the tour, load and slice
+// the model, plan the guide's walk and the camera (paper §3–4), then write the plan's
+// files. Errors are printed here, one message each, and come back as exit statuses.
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/guide/guide.h"
+#include "tourgen/layout/layout.h"
+#include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/observer.h"
+#include "tourgen/scene/scene.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen::cli {
+
+struct PlanRequest {
+  std::string tour;     ///< the tour file
+  std::string planner;  ///< overrides the tour's when not empty
+  bool distance_map = true;
+};
+
+/// Everything a planned tour holds. Not movable: the sight index refers to the layout.
+struct PlannedTour {
+  PlannedTour() = default;
+  PlannedTour(const PlannedTour&) = delete;
+  PlannedTour& operator=(const PlannedTour&) = delete;
+  std::string tour_path;
+  Diagnostics diag;
+  std::optional<Tour> tour;
+  std::optional<Scene> scene;
+  std::optional<Layout> layout;
+  GuideParams gp;
+  GuidePlan walk;
+  std::vector<TargetState> target;
+  ObserverParams op;
+  std::string planner;
+  std::unique_ptr<DistanceMap> dm;
+  std::unique_ptr<SightIndex> sight;
+  CameraPlan cam;
+  double load_s = 0, layout_s = 0;
+  std::chrono::steady_clock::time_point t_all;
+};
+
+/// Plans the tour into `t`: 0, or the exit status after printing the one message
+/// (2 bad input, 3 infeasible, 1 internal).
+int planTour(const PlanRequest& req, PlannedTour& t);
+
+/// The plan's files in `dir` (layouts, guide.csv, camera.csv, map.svg/png), and its
+/// figures in `report` (report.json is the caller's: later stages add to it).
+bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json& report, std::string& why);
+
+/// The plan's summary lines on stdout.
+void printPlanSummary(const PlannedTour& t, const std::string& out);
+
+}  // namespace tourgen::cli
