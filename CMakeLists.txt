@@ -43,6 +43,8 @@ add_subdirectory(src/export)
 add_subdirectory(src/tour)
 add_subdirectory(src/guide)
 add_subdirectory(src/observer)
+add_subdirectory(src/video)
+add_subdirectory(src/render)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

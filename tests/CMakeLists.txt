@@ -21,6 +21,9 @@ tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp LIBS tourgen::observer)
+tourgen_test(test_video SOURCES video/test_video.cpp LIBS tourgen::video)
+tourgen_test(test_avatar SOURCES render/test_avatar.cpp LIBS tourgen::render)
+tourgen_test(test_render SOURCES render/test_render.cpp LIBS tourgen::render tourgen::video)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp
   LIBS nlohmann_json::nlohmann_json

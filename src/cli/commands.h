@@ -12,6 +12,9 @@ using Run = std::function<int()>;
 Run addInspectCommand(CLI::App& app);
 Run addSliceCommand(CLI::App& app);
 Run addPlanCommand(CLI::App& app);
+Run addRenderCommand(CLI::App& app);
+Run addRunCommand(CLI::App& app);
+Run addEncodeCommand(CLI::App& app);
 Run addBenchCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       {"inspect", tourgen::cli::addInspectCommand(app)},
       {"slice", tourgen::cli::addSliceCommand(app)},
       {"plan", tourgen::cli::addPlanCommand(app)},
+      {"render", tourgen::cli::addRenderCommand(app)},
+      {"run", tourgen::cli::addRunCommand(app)},
+      {"encode", tourgen::cli::addEncodeCommand(app)},
       {"bench", tourgen::cli::addBenchCommand(app)},
   };
 

@@ -1,0 +1,580 @@
+// tourgen render / run / encode: frames of a planned tour (OSMesa), the MP4 (FFmpeg).
+//   render TOUR  plans, then writes frames/frame_%06d.png (all, a range, or a shard) with
+//                frames.csv and a marker per finished part;
+//   run TOUR     plans, writes the plan's files, renders every frame and encodes tour.mp4,
+//                all in one folder that appears only when everything is done;
+//   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.h"
+#include "model_args.h"
+#include "tour_pipeline.h"
+#include "tourgen/base/output_folder.h"
+#include "tourgen/render/avatar.h"
+#include "tourgen/render/frame_poses.h"
+#include "tourgen/render/gl_context.h"
+#include "tourgen/render/scene_renderer.h"
+#include "tourgen/scene/load.h"
+#include "tourgen/video/encoder.h"
+#include "tourgen/video/png_io.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen::cli {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct RenderOptions {
+  PlanRequest req;
+  std::string out;
+  std::string size;    ///< "WxH", overrides the tour's
+  double fps = 0;      ///< overrides the tour's
+  int samples = 0;     ///< overrides the tour's
+  std::string frames;  ///< "A:B" (B exclusive)
+  std::string shard;   ///< "I/N", 0-based
+  bool quiet = false;
+};
+
+/// Frames/s and ETA on stderr: a bar redrawn in place on a terminal, else a line every
+/// few seconds; nothing when quiet.
+class Progress {
+ public:
+  Progress(int total, bool quiet) : total_(total), quiet_(quiet), tty_(isatty(2) != 0) {}
+  void update(int done) {
+    if (quiet_) return;
+    const double t = secondsSince(t0_);
+    if (done < total_ && t - last_ < (tty_ ? 0.2 : 5.0)) return;
+    last_ = t;
+    const double fps = t > 0 ? done / t : 0, eta = fps > 0 ? (total_ - done) / fps : 0;
+    char line[160];
+    if (tty_) {
+      const int width = 30, fill = total_ > 0 ? width * done / total_ : width;
+      std::snprintf(line, sizeof line, "\r[%-*s] %d/%d frames  %.1f frames/s  ETA %d:%02d ", width,
+                    std::string(fill, '=').c_str(), done, total_, fps, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+      std::fputs(line, stderr);
+      if (done >= total_) std::fputs("\n", stderr);
+    } else {
+      std::snprintf(line, sizeof line, "render: %d/%d frames, %.1f frames/s, ETA %d:%02d\n", done, total_, fps,
+                    static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+      std::fputs(line, stderr);
+    }
+  }
+
+ private:
+  int total_;
+  bool quiet_, tty_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double last_ = -1e9;
+};
+
+/// PNG files written on a worker thread (at most `depth` frames waiting); the first
+/// failure is kept and stops the writing.
+class PngWriter {
+ public:
+  PngWriter() : worker_([this] { loop(); }) {}
+  ~PngWriter() { finish(); }
+  void push(std::string path, std::vector<uint8_t> rgb, int w, int h) {
+    std::unique_lock<std::mutex> lock(m_);
+    space_.wait(lock, [&] { return queue_.size() < 4 || !error_.empty(); });
+    queue_.push_back({std::move(path), std::move(rgb), w, h});
+    ready_.notify_one();
+  }
+  /// Waits for the queue; the first error, or empty.
+  std::string finish() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      done_ = true;
+      ready_.notify_one();
+    }
+    if (worker_.joinable()) worker_.join();
+    return error_;
+  }
+  std::string error() {
+    std::lock_guard<std::mutex> lock(m_);
+    return error_;
+  }
+
+ private:
+  struct Job {
+    std::string path;
+    std::vector<uint8_t> rgb;
+    int w, h;
+  };
+  void loop() {
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        job = std::move(queue_.front());
+        queue_.pop_front();
+        space_.notify_one();
+        if (!error_.empty()) continue;
+      }
+      // Written beside, then renamed: a frame file is either whole or absent.
+      std::string why;
+      const std::string tmp = job.path + ".part";
+      bool ok = writePng(tmp, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why);
+      std::error_code ec;
+      if (ok) fs::rename(tmp, job.path, ec);
+      if (ok && ec) ok = false, why = "cannot rename " + tmp + ": " + ec.message();
+      if (!ok) {
+        std::lock_guard<std::mutex> lock(m_);
+        if (error_.empty()) error_ = why;
+        space_.notify_all();
+      }
+    }
+  }
+  std::mutex m_;
+  std::condition_variable ready_, space_;
+  std::deque<Job> queue_;
+  bool done_ = false;
+  std::string error_;
+  std::thread worker_;
+};
+
+struct RenderSettings {
+  int width = 1280, height = 720, samples = 4;
+  double fps = 30;
+};
+
+/// The settings from the tour and the options; false with a message for bad options.
+bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s, Diagnostics& diag) {
+  s.width = tour.render.width_px, s.height = tour.render.height_px, s.samples = tour.render.samples, s.fps = tour.render.fps;
+  if (!o.size.empty()) {
+    int w = 0, h = 0;
+    char tail = 0;
+    if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192) {
+      diag.error("--size", 0, "must be WIDTHxHEIGHT in whole pixels, each 1..8192 (got " + quoteUserText(o.size) + ")");
+      return false;
+    }
+    s.width = w, s.height = h;
+  }
+  if (o.fps > 0) s.fps = o.fps;
+  if (o.samples > 0) s.samples = o.samples;
+  return true;
+}
+
+/// The frame range of this run: all, --frames A:B or --shard I/N. False with a message.
+bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagnostics& diag) {
+  first = 0, last = total;
+  char tail = 0;
+  if (!o.frames.empty()) {
+    int a = 0, b = 0;
+    if (std::sscanf(o.frames.c_str(), "%d:%d%c", &a, &b, &tail) != 2 || a < 0 || b <= a || b > total) {
+      diag.error("--frames", 0, "must be A:B with 0 <= A < B <= " + std::to_string(total) + " (this tour has " +
+                                    std::to_string(total) + " frames; got " + quoteUserText(o.frames) + ")");
+      return false;
+    }
+    first = a, last = b;
+  }
+  if (!o.shard.empty()) {
+    int i = 0, n = 0;
+    if (std::sscanf(o.shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n || n > total) {
+      diag.error("--shard", 0, "must be I/N with 0 <= I < N <= " + std::to_string(total) + " (got " + quoteUserText(o.shard) + ")");
+      return false;
+    }
+    first = static_cast<int>(static_cast<long>(total) * i / n), last = static_cast<int>(static_cast<long>(total) * (i + 1) / n);
+  }
+  return true;
+}
+
+std::string frameName(int frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d.png", frame);
+  return name;
+}
+
+struct RenderResult {
+  int frames = 0, snapped = 0, below_half = 0;
+  double min_visible = 1, sum_visible = 0, seconds = 0;
+  std::string csv;  ///< frames.csv rows (frame,t,visible_fraction)
+};
+
+/// Renders frames [first, last) into `frames_dir`, optionally feeding `video` too.
+/// 0, or an exit status after printing the message.
+int renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last, const std::string& frames_dir,
+                 VideoEncoder* video, bool quiet, RenderResult& result) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Diagnostics diag;
+  std::string why;
+  auto gl = GLContext::create(why);
+  if (!gl) {
+    diag.error(t.tour_path, 0, "cannot render: " + why);
+    printError(diag, "");
+    return kExitInternal;
+  }
+  SceneRenderer renderer(*t.scene, rs.width, rs.height, rs.samples, diag);
+  for (const Diagnostic& d : diag.warnings()) std::fprintf(stderr, "%s\n", formatDiagnostic(d).c_str());
+  if (!renderer.ok()) {
+    diag.error(t.tour_path, 0, "cannot render: " + renderer.error());
+    printError(diag, "");
+    return kExitInternal;
+  }
+  // A model as the avatar (render.avatar), standing on its origin and facing -Z.
+  std::optional<Scene> avatar_model;
+  const std::string& avatar_file = t.tour->render.avatar;
+  if (avatar_file != "builtin") {
+    fs::path p(avatar_file);
+    if (p.is_relative()) p = fs::path(t.tour->file).parent_path() / p;
+    Diagnostics ad;
+    avatar_model = loadScene(p.string(), {}, ad);
+    if (!avatar_model) {
+      printError(ad, "render.avatar cannot be loaded");
+      return kExitBadInput;
+    }
+  }
+  const Bounds3f b = t.scene->bounds();
+  FramePoseParams fp;
+  fp.fps = rs.fps;
+  fp.floor_y_m = t.layout->floor_y_m;
+  fp.camera_height_m = t.tour->camera.height_m, fp.look_at_height_m = t.tour->camera.look_at_height_m;
+  fp.fov_y_rad = t.tour->camera.fov_deg * M_PI / 180;
+  const Vec3f size = b.size();
+  fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
+  PngWriter png;
+  Progress progress(last - first, quiet);
+  std::vector<uint8_t> rgb;
+  char row[96];
+  // Poses a chunk at a time (the legality checks are cheap next to a frame).
+  for (int c0 = first; c0 < last; c0 += 256) {
+    const std::vector<FramePose> poses = framePoses(t.walk, t.cam, *t.sight, fp, c0, std::min(last, c0 + 256));
+    for (std::size_t q = 0; q < poses.size(); ++q) {
+      const int frame = c0 + static_cast<int>(q);
+      const FramePose& pose = poses[q];
+      AvatarMesh mesh;
+      if (avatar_model) {
+        const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
+        mesh.positions = avatar_model->positions, mesh.normals = avatar_model->normals;
+        for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
+          // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
+          for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
+            const double x = (*v)[k], z = (*v)[k + 2];
+            (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
+          }
+          mesh.positions[k] += static_cast<float>(pose.guide.x_m), mesh.positions[k + 1] += static_cast<float>(pose.guide.y_m);
+          mesh.positions[k + 2] += static_cast<float>(pose.guide.z_m);
+        }
+        mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
+      } else {
+        mesh = buildAvatar(pose.guide);
+      }
+      const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
+      const double vis = st.visibleFraction();
+      result.frames++, result.snapped += pose.snapped, result.below_half += vis < 0.5;
+      result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
+      std::snprintf(row, sizeof row, "%d,%.4f,%.4f\n", frame, pose.t_s, vis);
+      result.csv += row;
+      if (video && !video->addFrame(rgb.data(), static_cast<std::size_t>(rs.width) * 3, why)) {
+        diag.error(t.tour_path, 0, "cannot encode the video: " + why);
+        printError(diag, "");
+        return kExitBadInput;
+      }
+      png.push(frames_dir + "/" + frameName(frame), std::move(rgb), rs.width, rs.height);
+      rgb = {};
+      const std::string err = png.error();
+      if (!err.empty()) {
+        diag.error(frames_dir, 0, "cannot write the frames: " + err);
+        printError(diag, "");
+        return kExitBadInput;
+      }
+      progress.update(frame - first + 1);
+    }
+  }
+  const std::string err = png.finish();
+  if (!err.empty()) {
+    diag.error(frames_dir, 0, "cannot write the frames: " + err);
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  result.seconds = secondsSince(t0);
+  return kExitOk;
+}
+
+nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int last, const RenderResult& r) {
+  return {{"size", {rs.width, rs.height}},
+          {"fps", rs.fps},
+          {"samples", rs.samples},
+          {"frames_total", total},
+          {"frames", {first, last}},
+          {"seconds", r.seconds},
+          {"frames_per_s", r.seconds > 0 ? r.frames / r.seconds : 0.0},
+          {"snapped_frames", r.snapped},
+          {"guide_visible_fraction", {{"min", r.frames ? r.min_visible : 0.0},
+                                      {"mean", r.frames ? r.sum_visible / r.frames : 0.0},
+                                      {"frames_below_half", r.below_half}}}};
+}
+
+int runRender(const RenderOptions& o) {
+  quietVideoLibraries();
+  PlannedTour t;
+  if (const int status = planTour(o.req, t)) return status;
+  RenderSettings rs;
+  int first, last;
+  const int total = frameCount(t.walk, t.tour->render.fps);
+  if (!renderSettings(o, *t.tour, rs, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  const int frames = frameCount(t.walk, rs.fps);
+  (void)total;
+  if (!frameRange(o, frames, first, last, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  const std::string frames_dir = out + "/frames";
+  std::error_code ec;
+  fs::create_directories(frames_dir, ec);
+  if (ec) {
+    t.diag.error(out, 0, "cannot create the frames folder: " + ec.message());
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  // This part's marker goes only when all its frames are written.
+  char part[64];
+  std::snprintf(part, sizeof part, "part_%06d_%06d", first, last);
+  fs::remove(frames_dir + "/" + part + ".done", ec);
+  RenderResult r;
+  if (const int status = renderFrames(t, rs, first, last, frames_dir, nullptr, o.quiet, r)) return status;
+  std::ofstream(frames_dir + "/" + part + ".csv") << r.csv;
+  nlohmann::json rep = renderReport(rs, frames, first, last, r);
+  rep["tour"] = t.tour_path;
+  std::ofstream(frames_dir + "/" + part + ".json") << rep.dump(1) << "\n";
+  if (first == 0 && last == frames) std::ofstream(out + "/frames.csv") << "frame,t,visible_fraction\n" << r.csv;
+  std::ofstream(frames_dir + "/" + part + ".done") << "done\n";
+  if (!o.quiet)
+    std::printf("%s -> %s/ frames %d..%d of %d at %dx%d, %.1f frames/s; guide visible %.0f %% of its pixels on average "
+                "(min %.0f %%), %d frames below half\n",
+                t.tour_path.c_str(), frames_dir.c_str(), first, last - 1, frames, rs.width, rs.height,
+                r.seconds > 0 ? r.frames / r.seconds : 0.0, 100 * rep["guide_visible_fraction"]["mean"].get<double>(),
+                100 * rep["guide_visible_fraction"]["min"].get<double>(), r.below_half);
+  return kExitOk;
+}
+
+int runRun(const RenderOptions& o) {
+  quietVideoLibraries();
+  PlannedTour t;
+  if (const int status = planTour(o.req, t)) return status;
+  RenderSettings rs;
+  if (!renderSettings(o, *t.tour, rs, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  const int frames = frameCount(t.walk, rs.fps);
+  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  OutputFolder folder;
+  if (!folder.begin(out, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  nlohmann::json report;
+  std::string why;
+  if (!writePlanFiles(t, folder.path(), report, why)) {
+    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  const std::string frames_dir = folder.file("frames");
+  std::error_code ec;
+  fs::create_directories(frames_dir, ec);
+  VideoEncoder video;
+  if (ec || !video.open(folder.file("tour.mp4"), rs.width, rs.height, static_cast<int>(std::lround(rs.fps)), why)) {
+    t.diag.error(out, 0, ec ? "cannot create the frames folder: " + ec.message() : "cannot start the video: " + why);
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  RenderResult r;
+  if (const int status = renderFrames(t, rs, 0, frames, frames_dir, &video, o.quiet, r)) return status;
+  const auto te = std::chrono::steady_clock::now();
+  if (!video.finish(why)) {
+    t.diag.error(out, 0, "cannot finish the video: " + why);
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  std::ofstream(folder.file("frames.csv")) << "frame,t,visible_fraction\n" << r.csv;
+  report["render"] = renderReport(rs, frames, 0, frames, r);
+  report["stage_times_s"]["render"] = r.seconds;
+  report["stage_times_s"]["encode_finish"] = secondsSince(te);
+  report["stage_times_s"]["total"] = secondsSince(t.t_all);
+  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
+  if (!folder.commit(t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  printPlanSummary(t, out);
+  std::printf("  render       %d frames at %dx%d, %.1f frames/s (with PNG and H.264), guide visible %.0f %% of its "
+              "pixels on average (min %.0f %%), %d below half, %d snapped poses\n",
+              r.frames, rs.width, rs.height, r.seconds > 0 ? r.frames / r.seconds : 0.0,
+              100 * report["render"]["guide_visible_fraction"]["mean"].get<double>(),
+              100 * report["render"]["guide_visible_fraction"]["min"].get<double>(), r.below_half, r.snapped);
+  std::printf("  video        %s/tour.mp4\n", out.c_str());
+  return kExitOk;
+}
+
+struct EncodeOptions {
+  std::string dir;
+  double fps = 0;
+  bool quiet = false;
+};
+
+int runEncode(const EncodeOptions& o) {
+  quietVideoLibraries();
+  Diagnostics diag;
+  const std::string frames_dir = o.dir + "/frames";
+  // The finished parts: their ranges must tile 0 .. frames_total.
+  struct Part {
+    int first, last;
+    nlohmann::json info;
+    std::string csv;
+  };
+  std::vector<Part> parts;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    int a = 0, b = 0;
+    if (std::sscanf(name.c_str(), "part_%d_%d.done", &a, &b) != 2 || name.size() < 5 || name.substr(name.size() - 5) != ".done")
+      continue;
+    const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
+    std::ifstream js(stem + ".json"), cs(stem + ".csv");
+    Part p{a, b, nlohmann::json::parse(js, nullptr, false), std::string(std::istreambuf_iterator<char>(cs), {})};
+    if (p.info.is_discarded()) continue;
+    parts.push_back(std::move(p));
+  }
+  if (ec || parts.empty()) {
+    diag.error(frames_dir, 0, ec ? "cannot read the frames folder: " + ec.message()
+                                 : "no finished render part here: run `tourgen render TOUR --out " + o.dir + "` first");
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  std::sort(parts.begin(), parts.end(), [](const Part& a, const Part& b) { return a.first < b.first; });
+  const int total = parts[0].info.value("frames_total", 0);
+  const int w = parts[0].info["size"][0], h = parts[0].info["size"][1];
+  int next = 0;
+  for (const Part& p : parts) {
+    if (p.info.value("frames_total", 0) != total || p.info["size"][0] != w || p.info["size"][1] != h) {
+      diag.error(frames_dir, 0, "the render parts disagree on the frame count or size; render them again with the same options");
+      printError(diag, "");
+      return kExitBadInput;
+    }
+    if (p.first > next) break;
+    next = std::max(next, p.last);
+  }
+  if (next < total) {
+    diag.error(frames_dir, 0, "frames " + std::to_string(next) + ".." + std::to_string(total - 1) +
+                                  " are not rendered yet (a shard is missing or unfinished)");
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  const double fps = o.fps > 0 ? o.fps : parts[0].info.value("fps", 30.0);
+  VideoEncoder video;
+  std::string why;
+  const std::string mp4 = o.dir + "/tour.mp4", tmp = o.dir + "/tour.mp4.part";
+  if (!video.open(tmp, w, h, static_cast<int>(std::lround(fps)), why)) {
+    diag.error(mp4, 0, "cannot start the video: " + why);
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  Progress progress(total, o.quiet);
+  std::vector<uint8_t> rgb;
+  for (int f = 0; f < total; ++f) {
+    int fw = 0, fh = 0;
+    if (!readPng(frames_dir + "/" + frameName(f), rgb, fw, fh, why) || fw != w || fh != h ||
+        !video.addFrame(rgb.data(), static_cast<std::size_t>(w) * 3, why)) {
+      fs::remove(tmp, ec);
+      diag.error(frames_dir + "/" + frameName(f), 0, why.empty() ? "has the wrong size" : why);
+      printError(diag, "");
+      return kExitBadInput;
+    }
+    progress.update(f + 1);
+  }
+  if (!video.finish(why)) {
+    fs::remove(tmp, ec);
+    diag.error(mp4, 0, "cannot finish the video: " + why);
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  fs::rename(tmp, mp4, ec);
+  // frames.csv of the whole tour, from the parts (overlaps keep the first).
+  std::ofstream csv(o.dir + "/frames.csv");
+  csv << "frame,t,visible_fraction\n";
+  int written = 0;
+  for (const Part& p : parts) {
+    std::istringstream in(p.csv);
+    std::string line;
+    while (std::getline(in, line))
+      if (std::atoi(line.c_str()) == written) csv << line << "\n", ++written;
+  }
+  if (!o.quiet) std::printf("%s -> %s (%d frames at %dx%d, %.0f fps)\n", frames_dir.c_str(), mp4.c_str(), total, w, h, fps);
+  return kExitOk;
+}
+
+void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
+  cmd->add_option("TOUR", o.req.tour, "Tour file (YAML, see tours/README.md)")->required();
+  cmd->add_option("--out", o.out, "Output folder (default output/<tour name>)");
+  cmd->add_option("--size", o.size, "Frame size WIDTHxHEIGHT, overriding render.size");
+  cmd->add_option("--fps", o.fps, "Frames per second, overriding render.fps")->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--samples", o.samples, "Multisampling 1, 2, 4 or 8, overriding render.samples")
+      ->check(CLI::IsMember({1, 2, 4, 8}));
+  cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
+      ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+  cmd->add_flag("--quiet", o.quiet, "No progress on stderr");
+}
+
+}  // namespace
+
+Run addRenderCommand(CLI::App& app) {
+  auto opts = std::make_shared<RenderOptions>();
+  CLI::App* cmd = app.add_subcommand("render", "Plan a tour and render its frames (PNG) off-screen");
+  addRenderOptions(cmd, *opts);
+  auto frames = cmd->add_option("--frames", opts->frames, "Only frames A:B (B exclusive)");
+  cmd->add_option("--shard", opts->shard, "Only shard I of N (0-based): frames I*F/N .. (I+1)*F/N")->excludes(frames);
+  cmd->footer(
+      "Writes DIR/frames/frame_%06d.png, and per part (all frames, a range or a shard) a .csv of\n"
+      "frame,t,visible_fraction, a .json summary and a .done marker once every frame of it is\n"
+      "written; a whole run also writes DIR/frames.csv. `tourgen encode DIR` makes the MP4.\n\n"
+      "Examples:\n"
+      "  tourgen render tours/factory-demo.yaml --size 640x360\n"
+      "  tourgen render tours/factory-demo.yaml --shard 0/3 --out /tmp/demo   (and 1/3, 2/3)\n"
+      "  tourgen encode /tmp/demo");
+  return [opts] { return runRender(*opts); };
+}
+
+Run addRunCommand(CLI::App& app) {
+  auto opts = std::make_shared<RenderOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Plan, export and render a tour, and encode tour.mp4");
+  addRenderOptions(cmd, *opts);
+  cmd->footer(
+      "Writes everything `tourgen plan` writes, frames/frame_%06d.png, frames.csv and tour.mp4\n"
+      "(H.264, yuv420p) into one folder that appears only when all of it is done.\n\n"
+      "Examples:\n"
+      "  tourgen run tours/factory-demo.yaml\n"
+      "  tourgen run tours/factory-demo.yaml --size 640x360 --fps 25 --out /tmp/demo");
+  return [opts] { return runRun(*opts); };
+}
+
+Run addEncodeCommand(CLI::App& app) {
+  auto opts = std::make_shared<EncodeOptions>();
+  CLI::App* cmd = app.add_subcommand("encode", "Encode the frames rendered into DIR (all shards) as DIR/tour.mp4");
+  cmd->add_option("DIR", opts->dir, "The render output folder (holding frames/)")->required();
+  cmd->add_option("--fps", opts->fps, "Frames per second (default: the render's)")->check(CLI::Range(1.0, 240.0));
+  cmd->add_flag("--quiet", opts->quiet, "No progress on stderr");
+  return [opts] { return runEncode(*opts); };
+}
+
+}  // namespace tourgen::cli

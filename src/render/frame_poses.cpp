@@ -1,0 +1,85 @@
+#include "tourgen/render/frame_poses.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tourgen {
+
+int frameCount(const GuidePlan& walk, double fps) {
+  if (walk.samples.empty() || fps <= 0) return 0;
+  return static_cast<int>(std::floor(walk.samples.back().t_s * fps + 1e-9)) + 1;
+}
+
+std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camera, const SightIndex& sight,
+                                  const FramePoseParams& p, int first, int last) {
+  std::vector<FramePose> out;
+  const int n = static_cast<int>(walk.samples.size());
+  if (n == 0 || static_cast<int>(camera.steps.size()) != n) return out;
+  first = std::max(first, 0), last = std::min(last, frameCount(walk, p.fps));
+  // Distance walked up to each sample, for the walk cycle.
+  std::vector<double> walked(n, 0.0);
+  for (int k = 1; k < n; ++k)
+    walked[k] = walked[k - 1] + std::hypot(walk.samples[k].u_m - walk.samples[k - 1].u_m,
+                                           walk.samples[k].v_m - walk.samples[k - 1].v_m);
+  const double t0 = walk.samples.front().t_s;
+  const double dt = n > 1 ? (walk.samples.back().t_s - t0) / (n - 1) : 1.0;
+  auto lerp = [](double a, double b, double f) { return a + (b - a) * f; };
+  auto lerpAngle = [](double a, double b, double f) { return a + std::remainder(b - a, 2 * M_PI) * f; };
+  for (int frame = first; frame < last; ++frame) {
+    FramePose fp;
+    fp.t_s = frame / p.fps;
+    const double s = std::clamp((fp.t_s - t0) / dt, 0.0, n - 1.0);
+    const int k = std::min(static_cast<int>(std::floor(s)), n - 2 < 0 ? 0 : n - 2);
+    const int k1 = std::min(k + 1, n - 1);
+    const double f = n > 1 ? s - k : 0.0;
+    const GuideSample &g0 = walk.samples[k], &g1 = walk.samples[k1];
+    const CameraStep &c0 = camera.steps[k], &c1 = camera.steps[k1];
+    // The guide between samples; the camera in the guide's frame between steps.
+    const double gu = lerp(g0.u_m, g1.u_m, f), gv = lerp(g0.v_m, g1.v_m, f);
+    const double heading = lerpAngle(g0.heading_rad, g1.heading_rad, f);
+    const double l = lerp(c0.l_m, c1.l_m, f), alpha = lerp(c0.alpha_rad, c1.alpha_rad, f);
+    const double beta = lerp(c0.beta_rad, c1.beta_rad, f);
+    double cu = gu + l * std::cos(heading + M_PI + alpha), cv = gv + l * std::sin(heading + M_PI + alpha);
+    double b = beta;
+    auto legal = [&](double u, double v) { return sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv); };
+    if (!legal(cu, cv)) {
+      // Not legal between two legal steps (a corner cut): the nearer step's (l, alpha) in
+      // the guide's frame now, else the other step's, else the nearer step's position.
+      fp.snapped = true;
+      const CameraStep& near = f < 0.5 ? c0 : c1;
+      const CameraStep& other = f < 0.5 ? c1 : c0;
+      bool done = false;
+      for (const CameraStep* c : {&near, &other}) {
+        const double u = gu + c->l_m * std::cos(heading + M_PI + c->alpha_rad);
+        const double v = gv + c->l_m * std::sin(heading + M_PI + c->alpha_rad);
+        if (legal(u, v)) {
+          cu = u, cv = v, b = c->beta_rad, done = true;
+          break;
+        }
+      }
+      if (!done) cu = near.u_m, cv = near.v_m, b = near.beta_rad;
+    }
+    fp.camera_u_m = cu, fp.camera_v_m = cv, fp.guide_u_m = gu, fp.guide_v_m = gv;
+    // World: x = u, z = -v. Look along the direction to the guide turned by beta, at the
+    // look-at height as far away as the guide.
+    const double d = std::hypot(gu - cu, gv - cv);
+    const double yaw = std::atan2(gv - cv, gu - cu) + b;
+    RenderCamera& rc = fp.camera;
+    rc.eye[0] = cu, rc.eye[1] = p.floor_y_m + p.camera_height_m, rc.eye[2] = -cv;
+    rc.target[0] = cu + std::max(d, 0.1) * std::cos(yaw);
+    rc.target[1] = p.floor_y_m + p.look_at_height_m;
+    rc.target[2] = -(cv + std::max(d, 0.1) * std::sin(yaw));
+    rc.fov_y_rad = p.fov_y_rad;
+    rc.far_m = p.far_m;
+    // The avatar: feet on the floor, the walk cycle from the distance walked.
+    const double speed = lerp(g0.speed_mps, g1.speed_mps, f);
+    fp.guide.x_m = gu, fp.guide.y_m = p.floor_y_m, fp.guide.z_m = -gv;
+    fp.guide.heading_rad = heading;
+    fp.guide.phase_rad = M_PI * lerp(walked[k], walked[k1], f) / p.step_length_m;
+    fp.guide.stride = std::clamp(speed / p.walk_speed_mps, 0.0, 1.0);
+    out.push_back(fp);
+  }
+  return out;
+}
+
+}  // namespace tourgen

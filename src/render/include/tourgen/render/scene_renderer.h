@@ -1,0 +1,84 @@
+#pragma once
+// Frames of a Scene and the guide's avatar, drawn off-screen with OpenGL 3.3 core into a
+// multisampled framebuffer and read back as RGB. The Scene goes to the GL once: one
+// vertex buffer, triangles grouped by material, a draw per material; per-pixel lighting
+// with the VRML/X3D material model (diffuse, specular, emissive, shininess,
+// transparency), a headlight plus the model's own lights, textures where the model has
+// them. Needs a current GLContext on the calling thread.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/render/avatar.h"
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+/// A pinhole camera in world coordinates (+Y up, metres).
+struct RenderCamera {
+  double eye[3] = {0, 1.7, 5};
+  double target[3] = {0, 1.3, 0};
+  double up[3] = {0, 1, 0};
+  double fov_y_rad = 1.0471976;  ///< vertical field of view
+  double near_m = 0.05, far_m = 1000;
+};
+
+/// Column-major 4 x 4 matrices of a camera for an aspect ratio (OpenGL conventions).
+void viewMatrix(const RenderCamera& cam, float out[16]);
+void projectionMatrix(const RenderCamera& cam, double aspect, float out[16]);
+
+struct FrameStats {
+  long guide_visible_samples = 0;  ///< the avatar's samples that pass the depth test
+  long guide_samples = 0;          ///< the avatar's samples drawn alone (0: out of frame)
+  double visibleFraction() const { return guide_samples > 0 ? double(guide_visible_samples) / guide_samples : 0.0; }
+};
+
+class SceneRenderer {
+ public:
+  /// width, height: pixels [Limit: 1..8192]; samples: multisampling (1 = none, default 4).
+  /// Unreadable textures are warnings in `diag` (the material renders untextured).
+  SceneRenderer(const Scene& scene, int width, int height, int samples, Diagnostics& diag);
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+  /// False (with error()) when the GL could not give the framebuffer or the shaders.
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+  int width() const { return w_; }
+  int height() const { return h_; }
+
+  /// Draws the scene and (when given) the avatar from `cam`; `rgb` gets width x height x 3
+  /// bytes, rows top first. The avatar's visibility against the scene is counted with
+  /// occlusion queries in the same pass (the paper plans in 2D; this is the 3D check).
+  FrameStats draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb);
+
+ private:
+  struct Batch {
+    int first = 0, count = 0;  // vertices
+    int material = 0;
+    unsigned texture = 0;
+    bool transparent = false;
+    Bounds3f box;
+  };
+  void uploadScene(const Scene& scene, Diagnostics& diag);
+  void drawBatches(bool transparent_pass, const double eye[3]);
+  void setMaterial(const Material& m, unsigned texture);
+  void drawAvatar(const AvatarMesh& avatar);
+
+  const Scene& scene_;
+  int w_, h_, samples_;
+  std::string error_;
+  unsigned programs_[4] = {0, 0, 0, 0};  // by (textured, specular)
+  unsigned program_ = 0, vao_ = 0, vbo_ = 0, avatar_vao_ = 0, avatar_vbo_ = 0;
+  unsigned fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ms_ = 0, fbo_ = 0, rb_color_ = 0;
+  unsigned query_[2] = {0, 0};
+  std::vector<Batch> batches_;
+  std::vector<std::pair<double, int>> order_;  // this frame's drawing order
+  std::vector<unsigned> textures_;
+  std::vector<float> avatar_data_;
+  float background_[3] = {0.75f, 0.78f, 0.82f};
+  std::vector<uint8_t> readback_;
+};
+
+}  // namespace tourgen

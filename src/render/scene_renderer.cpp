@@ -1,0 +1,482 @@
+#include "tourgen/render/scene_renderer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_FAILURE_USERMSG
+#include <stb_image.h>
+
+namespace tourgen {
+namespace {
+
+constexpr int kMaxLights = 8;
+constexpr int kFloatsPerVertex = 8;  // position, normal, uv
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_view, u_proj;
+out vec3 v_pos, v_normal;
+out vec2 v_uv;
+void main() {
+  v_pos = a_pos;
+  v_normal = a_normal;
+  v_uv = a_uv;
+  gl_Position = u_proj * u_view * vec4(a_pos, 1.0);
+}
+)";
+
+// VRML97 lighting (its §4.14): emissive + sum over lights of attenuation x spot x
+// colour x (intensity x (diffuse N.L + specular (N.H)^(128 shininess)) + ambient x
+// diffuse). Faces are lit from the side the viewer sees (models rarely say solid). The
+// model's lights do not move, so they are written into the shader as constants (one
+// unrolled term each); llvmpipe runs that several times faster than a loop over
+// uniform arrays. The headlight follows the camera (a uniform).
+const char* kFragmentHead = R"(
+in vec3 v_pos, v_normal;
+in vec2 v_uv;
+uniform vec3 u_eye, u_diffuse, u_specular, u_emissive, u_head_dir;
+uniform float u_ambient, u_shininess, u_alpha, u_head_intensity, u_head_ambient;
+uniform sampler2D u_texture;
+out vec4 frag;
+vec3 n, to_eye, diffuse;
+float shin;
+vec3 term(vec3 l, float att, vec3 colour, float intensity, float ambient) {
+  float nl = max(dot(n, l), 0.0);
+  float spec = 0.0;
+#ifdef SPECULAR
+  if (nl > 0.0) spec = pow(max(dot(n, normalize(l + to_eye)), 0.0), shin);
+#endif
+  return att * colour * (intensity * (diffuse * nl + u_specular * spec) + ambient * u_ambient * diffuse);
+}
+void main() {
+  n = normalize(v_normal);
+  to_eye = normalize(u_eye - v_pos);
+  if (dot(n, to_eye) < 0.0) n = -n;
+  diffuse = u_diffuse;
+  shin = max(128.0 * u_shininess, 1.0);
+  float alpha = u_alpha;
+#ifdef TEXTURED
+  vec4 t = texture(u_texture, v_uv);
+  diffuse *= t.rgb;
+  alpha *= t.a;
+#endif
+  vec3 c = u_emissive + term(-u_head_dir, 1.0, vec3(1.0), u_head_intensity, u_head_ambient);
+)";
+
+std::string glslVec(const Vec3f& v) {
+  char b[128];
+  std::snprintf(b, sizeof b, "vec3(%.6g, %.6g, %.6g)", v.x, v.y, v.z);
+  return b;
+}
+std::string glslFloat(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  std::string s = b;
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+/// The fragment shader for a scene: the head above, one term per light that is on (at
+/// most `max_lights`), then the output.
+std::string fragmentShader(const Scene& scene, int max_lights, bool textured, bool specular) {
+  std::string src = std::string("#version 330 core\n") + (textured ? "#define TEXTURED\n" : "") +
+                    (specular ? "#define SPECULAR\n" : "") + kFragmentHead;
+  int n = 0;
+  for (const Light& l : scene.lights) {
+    if (!l.on || n >= max_lights) continue;
+    ++n;
+    const std::string col = glslVec(l.color), in = glslFloat(l.intensity), amb = glslFloat(l.ambient_intensity);
+    if (l.type == Light::Type::Directional) {
+      Vec3f d{-l.direction.x, -l.direction.y, -l.direction.z};
+      const float len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      if (len > 0) d = {d.x / len, d.y / len, d.z / len};
+      src += "  c += term(" + glslVec(d) + ", 1.0, " + col + ", " + in + ", " + amb + ");\n";
+    } else {
+      const Vec3f& a = l.attenuation;
+      src += "  {\n    vec3 d = " + glslVec(l.position) + " - v_pos;\n    float dist = length(d);\n";
+      src += "    float att = (dist <= " + glslFloat(l.radius_m) + " ? 1.0 : 0.0) / max(" + glslFloat(a.x) + " + " +
+             glslFloat(a.y) + " * dist + " + glslFloat(a.z) + " * dist * dist, 1.0);\n";
+      src += "    vec3 l = d / max(dist, 1e-6);\n";
+      if (l.type == Light::Type::Spot)
+        src += "    if (dot(-l, " + glslVec(l.direction) + ") < " + glslFloat(std::cos(l.cutoff_rad)) + ") att = 0.0;\n";
+      src += "    c += term(l, att, " + col + ", " + in + ", " + amb + ");\n  }\n";
+    }
+  }
+  src += "  frag = vec4(min(c, vec3(1.0)), alpha);\n}\n";
+  return src;
+}
+
+unsigned compile(GLenum type, const char* src, std::string& why) {
+  const unsigned s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    why = std::string("shader does not compile: ") + log;
+  }
+  return s;
+}
+
+void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1], out[1] = a[2] * b[0] - a[0] * b[2], out[2] = a[0] * b[1] - a[1] * b[0];
+}
+void normalise(double v[3]) {
+  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
+}
+
+}  // namespace
+
+void viewMatrix(const RenderCamera& cam, float m[16]) {
+  double f[3] = {cam.target[0] - cam.eye[0], cam.target[1] - cam.eye[1], cam.target[2] - cam.eye[2]};
+  normalise(f);
+  double s[3], u[3];
+  cross(f, cam.up, s);
+  normalise(s);
+  cross(s, f, u);
+  const double e[3] = {cam.eye[0], cam.eye[1], cam.eye[2]};
+  const double r[16] = {s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0,
+                        -(s[0] * e[0] + s[1] * e[1] + s[2] * e[2]), -(u[0] * e[0] + u[1] * e[1] + u[2] * e[2]),
+                        f[0] * e[0] + f[1] * e[1] + f[2] * e[2], 1};
+  for (int k = 0; k < 16; ++k) m[k] = static_cast<float>(r[k]);
+}
+
+void projectionMatrix(const RenderCamera& cam, double aspect, float m[16]) {
+  const double t = 1.0 / std::tan(cam.fov_y_rad / 2), n = cam.near_m, f = cam.far_m;
+  std::fill(m, m + 16, 0.0f);
+  m[0] = static_cast<float>(t / aspect);
+  m[5] = static_cast<float>(t);
+  m[10] = static_cast<float>((f + n) / (n - f));
+  m[11] = -1;
+  m[14] = static_cast<float>(2 * f * n / (n - f));
+}
+
+SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samples, Diagnostics& diag)
+    : scene_(scene), w_(width), h_(height), samples_(std::max(1, samples)) {
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  samples_ = std::min(samples_, static_cast<int>(max_samples));
+  // The framebuffers: multisampled colour and depth, resolved into a plain one.
+  glGenFramebuffers(1, &fbo_ms_);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ms_);
+  glGenRenderbuffers(1, &rb_color_ms_);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb_color_ms_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, w_, h_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color_ms_);
+  glGenRenderbuffers(1, &rb_depth_ms_);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb_depth_ms_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, w_, h_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_ms_);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    error_ = "the GL gives no " + std::to_string(w_) + " x " + std::to_string(h_) + " framebuffer with " +
+             std::to_string(samples_) + " samples";
+    return;
+  }
+  glGenFramebuffers(1, &fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glGenRenderbuffers(1, &rb_color_);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb_color_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w_, h_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color_);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    error_ = "the GL gives no " + std::to_string(w_) + " x " + std::to_string(h_) + " framebuffer";
+    return;
+  }
+  // The shaders: one program per (textured, specular) pair, so llvmpipe, which runs
+  // both sides of a branch, never samples a texture or raises a power it does not need.
+  for (int v = 0; v < 4; ++v) {
+    const unsigned vs = compile(GL_VERTEX_SHADER, kVertexShader, error_);
+    const std::string fragment = fragmentShader(scene, kMaxLights - 1, v & 1, v & 2);
+    const unsigned fs = compile(GL_FRAGMENT_SHADER, fragment.c_str(), error_);
+    if (!error_.empty()) return;
+    programs_[v] = glCreateProgram();
+    glAttachShader(programs_[v], vs);
+    glAttachShader(programs_[v], fs);
+    glLinkProgram(programs_[v]);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint linked = 0;
+    glGetProgramiv(programs_[v], GL_LINK_STATUS, &linked);
+    if (!linked) {
+      error_ = "shaders do not link";
+      return;
+    }
+  }
+  glGenQueries(2, query_);
+  if (scene.has_background)
+    background_[0] = scene.background_color.x, background_[1] = scene.background_color.y,
+    background_[2] = scene.background_color.z;
+  uploadScene(scene, diag);
+}
+
+SceneRenderer::~SceneRenderer() {
+  glDeleteQueries(2, query_);
+  if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+  const unsigned buffers[] = {vbo_, avatar_vbo_};
+  glDeleteBuffers(2, buffers);
+  const unsigned vaos[] = {vao_, avatar_vao_};
+  glDeleteVertexArrays(2, vaos);
+  for (unsigned p : programs_)
+    if (p) glDeleteProgram(p);
+  const unsigned rbs[] = {rb_color_ms_, rb_depth_ms_, rb_color_};
+  glDeleteRenderbuffers(3, rbs);
+  const unsigned fbos[] = {fbo_ms_, fbo_};
+  glDeleteFramebuffers(2, fbos);
+}
+
+void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
+  // Textures: one GL texture per distinct image file, mipmapped, repeating.
+  textures_.clear();
+  std::vector<unsigned> material_texture(scene.materials.size(), 0);
+  std::vector<std::pair<std::string, unsigned>> loaded;
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const std::string& file = scene.materials[m].texture_file;
+    if (file.empty() || !scene.has_uvs) continue;
+    auto it = std::find_if(loaded.begin(), loaded.end(), [&](const auto& p) { return p.first == file; });
+    if (it != loaded.end()) {
+      material_texture[m] = it->second;
+      continue;
+    }
+    unsigned tex = 0;
+    if (file[0] == '*') {
+      diag.warning(scene.source_path, 0, "embedded texture " + file + " is not rendered yet; the material renders untextured");
+    } else {
+      int w = 0, h = 0, n = 0;
+      stbi_set_flip_vertically_on_load(1);  // GL's t = 0 is the image's bottom row
+      unsigned char* px = stbi_load(file.c_str(), &w, &h, &n, 4);
+      if (!px) {
+        diag.warning(scene.source_path, 0, "texture " + quoteUserText(file) + " cannot be read (" + stbi_failure_reason() +
+                                               "); the material renders untextured");
+      } else {
+        glGenTextures(1, &tex);
+        glBindTexture(GL_TEXTURE_2D, tex);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+        glGenerateMipmap(GL_TEXTURE_2D);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+        stbi_image_free(px);
+        textures_.push_back(tex);
+      }
+    }
+    loaded.push_back({file, tex});
+    material_texture[m] = tex;
+  }
+  // Vertices grouped by object, then material (stable: the model's order inside), so
+  // each frame can draw the opaque groups front to back and shade few hidden samples.
+  const std::size_t n = scene.triangleCount();
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return scene.object_ids[a] != scene.object_ids[b] ? scene.object_ids[a] < scene.object_ids[b]
+                                                      : scene.material_ids[a] < scene.material_ids[b];
+  });
+  std::vector<float> data(n * 3 * kFloatsPerVertex);
+  float* out = data.data();
+  for (uint32_t t : order)
+    for (int v = 0; v < 3; ++v) {
+      const float* p = &scene.positions[9 * t + 3 * v];
+      const float* q = &scene.normals[9 * t + 3 * v];
+      *out++ = p[0], *out++ = p[1], *out++ = p[2];
+      *out++ = q[0], *out++ = q[1], *out++ = q[2];
+      if (scene.has_uvs) *out++ = scene.uvs[6 * t + 2 * v], *out++ = scene.uvs[6 * t + 2 * v + 1];
+      else *out++ = 0, *out++ = 0;
+    }
+  for (std::size_t k = 0; k < n;) {
+    const uint32_t m = scene.material_ids[order[k]], obj = scene.object_ids[order[k]];
+    std::size_t e = k;
+    while (e < n && scene.material_ids[order[e]] == m && scene.object_ids[order[e]] == obj) ++e;
+    Batch b;
+    for (std::size_t q = k; q < e; ++q)
+      for (int v = 0; v < 3; ++v) b.box.extend({scene.positions[9 * order[q] + 3 * v], scene.positions[9 * order[q] + 3 * v + 1],
+                                                scene.positions[9 * order[q] + 3 * v + 2]});
+    b.first = static_cast<int>(3 * k), b.count = static_cast<int>(3 * (e - k)), b.material = static_cast<int>(m);
+    b.texture = m < material_texture.size() ? material_texture[m] : 0;
+    b.transparent = m < scene.materials.size() && scene.materials[m].transparency > 0.001f;
+    if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
+    k = e;
+  }
+  auto setupVao = [](unsigned& vao, unsigned& vbo) {
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    for (int a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
+  };
+  auto pointers = [] {
+    const GLsizei stride = kFloatsPerVertex * sizeof(float);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+  };
+  setupVao(vao_, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  pointers();
+  setupVao(avatar_vao_, avatar_vbo_);
+  pointers();
+  glBindVertexArray(0);
+}
+
+void SceneRenderer::setMaterial(const Material& m, unsigned texture) {
+  const int variant = (texture != 0 ? 1 : 0) | (m.specular.x + m.specular.y + m.specular.z > 0 ? 2 : 0);
+  if (programs_[variant] != program_) {
+    program_ = programs_[variant];
+    glUseProgram(program_);
+  }
+  glUniform3f(glGetUniformLocation(program_, "u_diffuse"), m.diffuse.x, m.diffuse.y, m.diffuse.z);
+  glUniform3f(glGetUniformLocation(program_, "u_specular"), m.specular.x, m.specular.y, m.specular.z);
+  glUniform3f(glGetUniformLocation(program_, "u_emissive"), m.emissive.x, m.emissive.y, m.emissive.z);
+  glUniform1f(glGetUniformLocation(program_, "u_ambient"), m.ambient_intensity);
+  glUniform1f(glGetUniformLocation(program_, "u_shininess"), m.shininess);
+  glUniform1f(glGetUniformLocation(program_, "u_alpha"), 1.0f - m.transparency);
+  if (texture) glBindTexture(GL_TEXTURE_2D, texture);
+}
+
+void SceneRenderer::drawBatches(bool transparent_pass, const double eye[3]) {
+  static const Material kDefault;
+  glBindVertexArray(vao_);
+  // Nearest first (the distance from the eye to each group's box): early depth tests
+  // then spare the shading of what is hidden. Transparent groups go farthest first.
+  order_.clear();
+  for (std::size_t k = 0; k < batches_.size(); ++k) {
+    const Batch& b = batches_[k];
+    if (b.transparent != transparent_pass) continue;
+    double d2 = 0;
+    const float lo[3] = {b.box.min.x, b.box.min.y, b.box.min.z}, hi[3] = {b.box.max.x, b.box.max.y, b.box.max.z};
+    for (int a = 0; a < 3; ++a) {
+      const double d = std::max({lo[a] - eye[a], 0.0, eye[a] - hi[a]});
+      d2 += d * d;
+    }
+    order_.push_back({transparent_pass ? -d2 : d2, static_cast<int>(k)});
+  }
+  std::sort(order_.begin(), order_.end());
+  for (const auto& [d2, k] : order_) {
+    const Batch& b = batches_[k];
+    const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
+    setMaterial(m, b.texture);
+    glDrawArrays(GL_TRIANGLES, b.first, b.count);
+  }
+}
+
+void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
+  // Grouped by part, one draw per part with the part's colour as a matte material.
+  avatar_data_.clear();
+  int first[kAvatarParts + 1] = {0};
+  for (int part = 0; part < kAvatarParts; ++part) {
+    first[part] = static_cast<int>(avatar_data_.size() / kFloatsPerVertex);
+    for (std::size_t t = 0; t < avatar.triangleCount(); ++t) {
+      if (static_cast<int>(avatar.parts[t]) != part) continue;
+      for (int v = 0; v < 3; ++v) {
+        const float* p = &avatar.positions[9 * t + 3 * v];
+        const float* q = &avatar.normals[9 * t + 3 * v];
+        avatar_data_.insert(avatar_data_.end(), {p[0], p[1], p[2], q[0], q[1], q[2], 0.0f, 0.0f});
+      }
+    }
+  }
+  first[kAvatarParts] = static_cast<int>(avatar_data_.size() / kFloatsPerVertex);
+  glBindVertexArray(avatar_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, avatar_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(avatar_data_.size() * sizeof(float)), avatar_data_.data(),
+               GL_STREAM_DRAW);
+  for (int part = 0; part < kAvatarParts; ++part) {
+    if (first[part + 1] == first[part]) continue;
+    Material m;
+    float rgb[3];
+    avatarColour(static_cast<AvatarPart>(part), rgb);
+    m.diffuse = {rgb[0], rgb[1], rgb[2]};
+    m.specular = {0.05f, 0.05f, 0.05f};
+    m.ambient_intensity = 0.4f;
+    setMaterial(m, 0);
+    glDrawArrays(GL_TRIANGLES, first[part], first[part + 1] - first[part]);
+  }
+}
+
+FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb) {
+  FrameStats stats;
+  rgb.assign(static_cast<std::size_t>(w_) * h_ * 3, 0);
+  if (!ok()) return stats;
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ms_);
+  glViewport(0, 0, w_, h_);
+  glClearColor(background_[0], background_[1], background_[2], 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glDisable(GL_CULL_FACE);
+  float view[16], proj[16];
+  viewMatrix(cam, view);
+  projectionMatrix(cam, static_cast<double>(w_) / h_, proj);
+  double f[3] = {cam.target[0] - cam.eye[0], cam.target[1] - cam.eye[1], cam.target[2] - cam.eye[2]};
+  normalise(f);
+  // The headlight: along the view, dimmer when the model brings its own lights.
+  const bool own = std::any_of(scene_.lights.begin(), scene_.lights.end(), [](const Light& l) { return l.on; });
+  for (unsigned p : programs_) {
+    glUseProgram(p);
+    glUniformMatrix4fv(glGetUniformLocation(p, "u_view"), 1, GL_FALSE, view);
+    glUniformMatrix4fv(glGetUniformLocation(p, "u_proj"), 1, GL_FALSE, proj);
+    glUniform3f(glGetUniformLocation(p, "u_eye"), static_cast<float>(cam.eye[0]), static_cast<float>(cam.eye[1]),
+                static_cast<float>(cam.eye[2]));
+    glUniform1i(glGetUniformLocation(p, "u_texture"), 0);
+    glUniform3f(glGetUniformLocation(p, "u_head_dir"), static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2]));
+    glUniform1f(glGetUniformLocation(p, "u_head_intensity"), own ? 0.5f : 1.0f);
+    glUniform1f(glGetUniformLocation(p, "u_head_ambient"), own ? 0.0f : 0.3f);
+  }
+  program_ = programs_[3];
+  glActiveTexture(GL_TEXTURE0);
+  glDisable(GL_BLEND);
+  drawBatches(false, cam.eye);
+  if (avatar && avatar->triangleCount() > 0) {
+    glBeginQuery(GL_SAMPLES_PASSED, query_[0]);
+    drawAvatar(*avatar);
+    glEndQuery(GL_SAMPLES_PASSED);
+  }
+  // Transparent parts last, blended, not writing depth.
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  drawBatches(true, cam.eye);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  // Resolve the samples and read the pixels back.
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms_);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_);
+  glBlitFramebuffer(0, 0, w_, h_, 0, 0, w_, h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  readback_.resize(static_cast<std::size_t>(w_) * h_ * 3);
+  glReadPixels(0, 0, w_, h_, GL_RGB, GL_UNSIGNED_BYTE, readback_.data());
+  const std::size_t row = static_cast<std::size_t>(w_) * 3;
+  for (int y = 0; y < h_; ++y) std::memcpy(&rgb[y * row], &readback_[(h_ - 1 - y) * row], row);
+  // The avatar alone (depth cleared, colour untouched): how many samples it covers.
+  if (avatar && avatar->triangleCount() > 0) {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_ms_);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glBeginQuery(GL_SAMPLES_PASSED, query_[1]);
+    drawAvatar(*avatar);
+    glEndQuery(GL_SAMPLES_PASSED);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    GLuint visible = 0, all = 0;
+    glGetQueryObjectuiv(query_[0], GL_QUERY_RESULT, &visible);
+    glGetQueryObjectuiv(query_[1], GL_QUERY_RESULT, &all);
+    stats.guide_visible_samples = visible, stats.guide_samples = all;
+  }
+  return stats;
+}
+
+}  // namespace tourgen

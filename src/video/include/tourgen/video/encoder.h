@@ -1,0 +1,47 @@
+#pragma once
+// H.264 video in an MP4 file through the FFmpeg libraries: RGB frames in, yuv420p out.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace tourgen {
+
+class VideoEncoder {
+ public:
+  VideoEncoder();
+  ~VideoEncoder();
+  VideoEncoder(const VideoEncoder&) = delete;
+  VideoEncoder& operator=(const VideoEncoder&) = delete;
+  /// Starts `path` for width x height RGB frames at `fps`. Odd sizes are padded by one
+  /// pixel (yuv420p needs even ones). crf: x264 quality (lower = better, 18..28 sensible).
+  /// False with `why` (naming what failed) on failure.
+  bool open(const std::string& path, int width, int height, int fps, std::string& why, int crf = 20);
+  /// One frame: rows top first, 3 bytes per pixel, `stride` bytes apart.
+  bool addFrame(const uint8_t* rgb, std::size_t stride, std::string& why);
+  /// Flushes the encoder and closes the file. False with `why` on failure (for example
+  /// a full disk).
+  bool finish(std::string& why);
+  int framesWritten() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What an MP4 holds, read back with libavformat/libavcodec (tests, `tourgen encode`).
+struct VideoInfo {
+  std::string codec;         ///< "h264"
+  std::string pixel_format;  ///< "yuv420p"
+  int width = 0, height = 0;
+  double fps = 0;
+  long frames = 0;           ///< decoded frame count
+  double duration_s = 0;
+};
+std::optional<VideoInfo> probeVideo(const std::string& path, std::string& why);
+
+/// FFmpeg's own log limited to warnings and errors (the command line calls it once).
+void quietVideoLibraries();
+
+}  // namespace tourgen

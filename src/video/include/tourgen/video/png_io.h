@@ -1,0 +1,21 @@
+#pragma once
+// PNG files of 8-bit RGB frames (libpng). Deterministic: the same pixels give the same
+// bytes (fixed compression settings, no time stamp).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tourgen {
+
+/// Writes width x height RGB pixels, rows top first, `stride` bytes apart.
+/// compression: zlib level 0..9 (frames use a fast 1). False with `why` on failure
+/// (the partial file is removed).
+bool writePng(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride,
+              std::string& why, int compression = 1);
+
+/// Reads a PNG as 8-bit RGB (grey, palette, 16-bit and alpha are converted), rows top
+/// first, tightly packed. False with `why` on failure.
+bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why);
+
+}  // namespace tourgen

@@ -1,0 +1,180 @@
+#include "tourgen/video/png_io.h"
+
+#include <png.h>
+
+#include <cerrno>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <new>
+#include <utility>
+
+namespace tourgen {
+namespace {
+
+// What libpng's callbacks report back. The functions that call setjmp below hold only
+// trivially destructible locals, so libpng's longjmp never skips a destructor.
+struct PngContext {
+  std::FILE* file = nullptr;
+  int io_errno = 0;        ///< errno of a failed fread/fwrite, 0 if none
+  char message[256] = {};  ///< libpng's (or our) error text
+};
+
+[[noreturn]] void onError(png_structp png, png_const_charp message) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  std::snprintf(ctx->message, sizeof ctx->message, "%s", message);
+  png_longjmp(png, 1);
+}
+
+void onWarning(png_structp, png_const_charp) {}
+
+void onWrite(png_structp png, png_bytep data, png_size_t size_bytes) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  if (std::fwrite(data, 1, size_bytes, ctx->file) != size_bytes) {
+    ctx->io_errno = errno ? errno : EIO;
+    png_error(png, std::strerror(ctx->io_errno));
+  }
+}
+
+void onFlush(png_structp png) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  if (std::fflush(ctx->file) != 0) {
+    ctx->io_errno = errno ? errno : EIO;
+    png_error(png, std::strerror(ctx->io_errno));
+  }
+}
+
+void onRead(png_structp png, png_bytep data, png_size_t size_bytes) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  if (std::fread(data, 1, size_bytes, ctx->file) != size_bytes) {
+    if (std::feof(ctx->file)) png_error(png, "unexpected end of file (truncated PNG)");
+    ctx->io_errno = errno ? errno : EIO;
+    png_error(png, std::strerror(ctx->io_errno));
+  }
+}
+
+// The libpng part of writePng; false with ctx.message set on failure.
+bool writeImage(png_structp png, png_infop info, const uint8_t* rgb, int width, int height,
+                std::size_t stride, int compression) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_write_fn(png, nullptr, onWrite, onFlush);
+  png_set_compression_level(png, compression);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < height; ++y) png_write_row(png, rgb + static_cast<std::size_t>(y) * stride);
+  png_write_end(png, nullptr);
+  return true;
+}
+
+// The libpng part of readPng after the signature; false with ctx.message set on failure.
+bool readImage(png_structp png, png_infop info, std::vector<uint8_t>& rgb, int& width, int& height,
+               PngContext& ctx) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_read_fn(png, nullptr, onRead);
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  png_set_expand(png);
+  png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  png_set_gray_to_rgb(png);
+  const int passes = png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+  const std::size_t row_bytes = static_cast<std::size_t>(w) * 3;
+  if (png_get_channels(png, info) != 3 || png_get_bit_depth(png, info) != 8 ||
+      png_get_rowbytes(png, info) != row_bytes) {
+    std::snprintf(ctx.message, sizeof ctx.message, "unsupported pixel layout");
+    return false;
+  }
+  if (static_cast<unsigned long long>(w) * h > (1ull << 28)) {
+    std::snprintf(ctx.message, sizeof ctx.message, "image too large (%ux%u)", w, h);
+    return false;
+  }
+  try {
+    rgb.assign(row_bytes * h, 0);
+  } catch (const std::bad_alloc&) {
+    std::snprintf(ctx.message, sizeof ctx.message, "out of memory for %ux%u pixels", w, h);
+    return false;
+  }
+  for (int pass = 0; pass < passes; ++pass)
+    for (png_uint_32 y = 0; y < h; ++y) png_read_row(png, rgb.data() + y * row_bytes, nullptr);
+  png_read_end(png, nullptr);
+  width = static_cast<int>(w);
+  height = static_cast<int>(h);
+  return true;
+}
+
+void removeIfRegular(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
+}
+
+}  // namespace
+
+bool writePng(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride,
+              std::string& why, int compression) {
+  if (!rgb || width <= 0 || height <= 0 || stride < static_cast<std::size_t>(width) * 3 ||
+      compression < 0 || compression > 9) {
+    why = "cannot write " + path + ": invalid image (" + std::to_string(width) + "x" +
+          std::to_string(height) + ", stride " + std::to_string(stride) + " bytes, compression " +
+          std::to_string(compression) + ")";
+    return false;
+  }
+  PngContext ctx;
+  ctx.file = std::fopen(path.c_str(), "wb");
+  if (!ctx.file) {
+    why = "cannot write " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, onError, onWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  bool ok = png && info && writeImage(png, info, rgb, width, height, stride, compression);
+  if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
+  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
+  if (std::fclose(ctx.file) != 0 && ok) {
+    ok = false;
+    std::snprintf(ctx.message, sizeof ctx.message, "%s", std::strerror(errno));
+  }
+  if (!ok) {
+    why = "cannot write " + path + ": " + ctx.message;
+    removeIfRegular(path);
+  }
+  return ok;
+}
+
+bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why) {
+  PngContext ctx;
+  ctx.file = std::fopen(path.c_str(), "rb");
+  if (!ctx.file) {
+    why = "cannot read " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  png_byte signature[8] = {};
+  const std::size_t got_bytes = std::fread(signature, 1, sizeof signature, ctx.file);
+  if (got_bytes != sizeof signature || png_sig_cmp(signature, 0, sizeof signature) != 0) {
+    std::fclose(ctx.file);
+    why = "cannot read " + path + ": not a PNG file";
+    return false;
+  }
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, onError, onWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  std::vector<uint8_t> pixels;
+  int w = 0, h = 0;
+  const bool ok = png && info && readImage(png, info, pixels, w, h, ctx);
+  if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
+  png_destroy_read_struct(png ? &png : nullptr, info ? &info : nullptr, nullptr);
+  std::fclose(ctx.file);
+  if (!ok) {
+    why = "cannot read " + path + ": " + ctx.message;
+    return false;
+  }
+  rgb = std::move(pixels);
+  width = w;
+  height = h;
+  return true;
+}
+
+}  // namespace tourgen
