@@ -25,8 +25,8 @@ tourgen_test(test_video SOURCES video/test_video.cpp LIBS tourgen::video)
 tourgen_test(test_avatar SOURCES render/test_avatar.cpp LIBS tourgen::render)
 tourgen_test(test_render SOURCES render/test_render.cpp LIBS tourgen::render tourgen::video)
 tourgen_test(test_cli
-  SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp
-  LIBS nlohmann_json::nlohmann_json
+  SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp
+  LIBS nlohmann_json::nlohmann_json tourgen::video
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)
 

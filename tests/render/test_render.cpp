@@ -1,1 +1,243 @@
+// The renderer (issue 6): deterministic frames, a box exactly where the camera matrices
+// project it, the avatar visible where the guide stands (and hidden behind a wall), and
+// frame poses that stay legal between planner steps.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tourgen/render/avatar.h"
+#include "tourgen/render/frame_poses.h"
+#include "tourgen/render/gl_context.h"
+#include "tourgen/render/scene_renderer.h"
+
+namespace tourgen {
+namespace {
+
+/// An axis-aligned box of 12 triangles (outward normals) in material `material`.
+void addBox(Scene& s, float x0, float y0, float z0, float x1, float y1, float z1, uint32_t material) {
+  const float c[8][3] = {{x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0},
+                         {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}};
+  const int faces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
+  const float normals[6][3] = {{0, 0, -1}, {0, 0, 1}, {-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}};
+  for (int f = 0; f < 6; ++f)
+    for (int tri : {0, 1}) {
+      const int idx[3] = {faces[f][0], faces[f][tri ? 2 : 1], faces[f][tri ? 3 : 2]};
+      for (int v : idx) {
+        s.positions.insert(s.positions.end(), {c[v][0], c[v][1], c[v][2]});
+        s.normals.insert(s.normals.end(), {normals[f][0], normals[f][1], normals[f][2]});
+      }
+      s.object_ids.push_back(0);
+      s.material_ids.push_back(material);
+    }
+  if (s.objects.empty()) s.objects.push_back({"box"});
+}
+
+Scene oneBox() {
+  Scene s;
+  s.materials.resize(1);
+  s.materials[0].diffuse = {0.9f, 0.1f, 0.1f};
+  s.has_background = true;
+  s.background_color = {0.2f, 0.4f, 0.6f};
+  addBox(s, -1, 0, -1, 1, 2, 1, 0);
+  return s;
+}
+
+class Render : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    gl_ = GLContext::create(why);
+    ASSERT_TRUE(gl_) << why;
+  }
+  std::unique_ptr<GLContext> gl_;
+};
+
+/// Window coordinates (pixels, top row 0) of a world point, through the same matrices.
+bool project(const RenderCamera& cam, int w, int h, const float p[3], double& px, double& py) {
+  float v[16], pr[16];
+  viewMatrix(cam, v);
+  projectionMatrix(cam, double(w) / h, pr);
+  double e[4], c[4];
+  for (int r = 0; r < 4; ++r) e[r] = v[r] * p[0] + v[4 + r] * p[1] + v[8 + r] * p[2] + v[12 + r];
+  for (int r = 0; r < 4; ++r) c[r] = pr[r] * e[0] + pr[4 + r] * e[1] + pr[8 + r] * e[2] + pr[12 + r] * e[3];
+  if (c[3] <= 0) return false;
+  px = (c[0] / c[3] * 0.5 + 0.5) * w;
+  py = (1 - (c[1] / c[3] * 0.5 + 0.5)) * h;
+  return true;
+}
+
+TEST_F(Render, OneBoxIsWhereTheMatricesProjectItAndBackgroundElsewhere) {
+  const Scene scene = oneBox();
+  Diagnostics diag;
+  const int W = 160, H = 120;
+  SceneRenderer r(scene, W, H, 4, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  RenderCamera cam;
+  cam.eye[0] = 3, cam.eye[1] = 2.5, cam.eye[2] = 5;
+  cam.target[0] = 0, cam.target[1] = 1, cam.target[2] = 0;
+  std::vector<uint8_t> rgb;
+  r.draw(cam, nullptr, rgb);
+  ASSERT_EQ(rgb.size(), std::size_t(W) * H * 3);
+  // The box's silhouette: the convex hull of its projected corners.
+  std::vector<std::pair<double, double>> pts;
+  for (float x : {-1.f, 1.f})
+    for (float y : {0.f, 2.f})
+      for (float z : {-1.f, 1.f}) {
+        const float p[3] = {x, y, z};
+        double px, py;
+        ASSERT_TRUE(project(cam, W, H, p, px, py));
+        pts.push_back({px, py});
+      }
+  std::sort(pts.begin(), pts.end());
+  std::vector<std::pair<double, double>> hull;
+  auto cross = [](auto o, auto a, auto b) { return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first); };
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::size_t base = hull.size();
+    for (const auto& p : pts) {
+      while (hull.size() >= base + 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0) hull.pop_back();
+      hull.push_back(p);
+    }
+    hull.pop_back();
+    std::reverse(pts.begin(), pts.end());
+  }
+  // Signed distance of a pixel centre to the hull's outline (negative inside).
+  auto distance = [&](double x, double y) {
+    double dmin = 1e9;
+    int pos = 0, neg = 0;
+    for (std::size_t k = 0; k < hull.size(); ++k) {
+      const auto a = hull[k], b = hull[(k + 1) % hull.size()];
+      const double ex = b.first - a.first, ey = b.second - a.second, len2 = ex * ex + ey * ey;
+      const double c = ex * (y - a.second) - ey * (x - a.first);
+      (c > 0 ? pos : neg)++;
+      const double t = std::clamp(((x - a.first) * ex + (y - a.second) * ey) / len2, 0.0, 1.0);
+      dmin = std::min(dmin, std::hypot(x - a.first - t * ex, y - a.second - t * ey));
+    }
+    return (pos == 0 || neg == 0) ? -dmin : dmin;
+  };
+  const uint8_t bg[3] = {51, 102, 153};  // 0.2, 0.4, 0.6
+  int inside = 0, outside = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const uint8_t* p = &rgb[(std::size_t(y) * W + x) * 3];
+      const double d = distance(x + 0.5, y + 0.5);
+      const bool is_bg = std::abs(p[0] - bg[0]) <= 1 && std::abs(p[1] - bg[1]) <= 1 && std::abs(p[2] - bg[2]) <= 1;
+      if (d > 1.5) {
+        EXPECT_TRUE(is_bg) << "pixel " << x << "," << y << " outside the box";
+        ++outside;
+      } else if (d < -1.5) {
+        EXPECT_FALSE(is_bg) << "pixel " << x << "," << y << " inside the box";
+        EXPECT_GT(p[0], 2 * p[1]) << "the box is red";
+        ++inside;
+      }
+    }
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(outside, 5000);
+}
+
+TEST_F(Render, TheSameFrameTwiceIsByteIdentical) {
+  const Scene scene = oneBox();
+  Diagnostics diag;
+  SceneRenderer a(scene, 200, 150, 4, diag);
+  RenderCamera cam;
+  cam.eye[0] = 2, cam.eye[1] = 1.5, cam.eye[2] = 4;
+  AvatarPose pose;
+  pose.x_m = 1.5, pose.z_m = 1.5, pose.stride = 1, pose.phase_rad = 1;
+  const AvatarMesh avatar = buildAvatar(pose);
+  std::vector<uint8_t> f1, f2, f3;
+  a.draw(cam, &avatar, f1);
+  a.draw(cam, &avatar, f2);
+  EXPECT_EQ(f1, f2);
+  SceneRenderer b(scene, 200, 150, 4, diag);
+  b.draw(cam, &avatar, f3);
+  EXPECT_EQ(f1, f3);
+}
+
+TEST_F(Render, TheAvatarIsVisibleWhereTheGuideStandsAndHiddenBehindAWall) {
+  Scene scene;
+  scene.materials.resize(1);
+  scene.has_background = true;
+  scene.background_color = {0, 0, 0};
+  addBox(scene, -20, -0.1f, -20, 20, 0, 20, 0);  // a floor
+  AvatarPose pose;
+  pose.x_m = 0, pose.z_m = 0, pose.heading_rad = M_PI / 2;  // faces -z, towards the camera's far side
+  const AvatarMesh avatar = buildAvatar(pose);
+  RenderCamera cam;
+  cam.eye[0] = 0, cam.eye[1] = 1.7, cam.eye[2] = 4;
+  cam.target[0] = 0, cam.target[1] = 1.1, cam.target[2] = 0;
+  const int W = 160, H = 120;
+  {
+    Diagnostics diag;
+    SceneRenderer r(scene, W, H, 4, diag);
+    std::vector<uint8_t> rgb;
+    const FrameStats st = r.draw(cam, &avatar, rgb);
+    EXPECT_GT(st.guide_samples, 2000);
+    EXPECT_NEAR(st.visibleFraction(), 1.0, 1e-9);
+    // The torso (1.2 m up) projects to a pixel in the vest's orange.
+    const float torso[3] = {0, 1.2f, 0};
+    double px, py;
+    ASSERT_TRUE(project(cam, W, H, torso, px, py));
+    const uint8_t* p = &rgb[(std::size_t(py) * W + std::size_t(px)) * 3];
+    EXPECT_GT(p[0], 120) << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
+    EXPECT_GT(p[0], p[1]);
+    EXPECT_GT(p[1], p[2]);
+  }
+  addBox(scene, -3, 0, 1.5f, 3, 3, 1.7f, 0);  // a wall between
+  Diagnostics diag;
+  SceneRenderer r(scene, W, H, 4, diag);
+  std::vector<uint8_t> rgb;
+  const FrameStats st = r.draw(cam, &avatar, rgb);
+  EXPECT_GT(st.guide_samples, 2000);
+  EXPECT_LT(st.visibleFraction(), 0.01);
+}
+
+TEST(FramePoses, BetweenStepsTheCameraFollowsInTheGuidesFrameAndStaysLegal) {
+  // A guide walking along +u at 1 m/s past a pillar; the camera 2 m behind.
+  OccupancyGrid g;
+  g.cell_m = 0.1, g.width = 200, g.height = 100;
+  g.blocked.assign(std::size_t(g.width) * g.height, 0);
+  GuidePlan walk;
+  CameraPlan cam;
+  for (int k = 0; k <= 100; ++k) {
+    walk.samples.push_back({0.1 * k, 5 + 0.1 * k, 5, 0, 1.0});
+    CameraStep s;
+    s.l_m = 2, s.alpha_rad = 0;
+    s.u_m = 3 + 0.1 * k, s.v_m = 5;
+    cam.steps.push_back(s);
+  }
+  const SightIndex sight(g, 0.2);
+  FramePoseParams p;
+  p.fps = 25;
+  EXPECT_EQ(frameCount(walk, 25), 251);
+  const auto poses = framePoses(walk, cam, sight, p, 0, 1000);
+  ASSERT_EQ(poses.size(), 251u);
+  for (const FramePose& f : poses) {
+    EXPECT_NEAR(f.guide_u_m, 5 + f.t_s, 1e-9);
+    EXPECT_NEAR(f.camera_u_m, f.guide_u_m - 2, 1e-9) << "2 m behind at every frame, not only at steps";
+    EXPECT_FALSE(f.snapped);
+    EXPECT_NEAR(f.camera.eye[1], 1.7, 1e-12);
+    EXPECT_NEAR(f.camera.eye[2], -5, 1e-12);  // world z = -v
+  }
+  // A shard of the frames is the same poses.
+  const auto part = framePoses(walk, cam, sight, p, 100, 150);
+  ASSERT_EQ(part.size(), 50u);
+  EXPECT_EQ(part[0].t_s, poses[100].t_s);
+  EXPECT_EQ(part[49].camera.eye[0], poses[149].camera.eye[0]);
+  // A post the camera passes at u = 8.0 (0.2 m across): interpolated poses that touch
+  // it are detected and replaced (the steps here ignore it, so the replacements are the
+  // steps' own poses; in a plan those are legal).
+  for (int j = 48; j < 52; ++j) g.blocked[std::size_t(j) * g.width + 80] = g.blocked[std::size_t(j) * g.width + 81] = 1;
+  const SightIndex posted(g, 0.2);
+  int snapped = 0;
+  for (const FramePose& f : framePoses(walk, cam, posted, p, 0, 1000)) {
+    snapped += f.snapped;
+    if (!f.snapped) {
+      EXPECT_TRUE(posted.cameraFree(f.camera_u_m, f.camera_v_m)) << "t = " << f.t_s;
+      EXPECT_TRUE(posted.lineOfSight(f.camera_u_m, f.camera_v_m, f.guide_u_m, f.guide_v_m)) << "t = " << f.t_s;
+    }
+  }
+  EXPECT_GT(snapped, 0);
+}
+
+}  // namespace
+}  // namespace tourgen

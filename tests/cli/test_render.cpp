@@ -1,0 +1,132 @@
+// tourgen render / run / encode: shards that add up to one run, the MP4, bad options,
+// and an unreadable texture that only warns.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_tourgen.h"
+#include "test_paths.h"
+#include "tourgen/video/encoder.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+using test::runTourgen;
+using test::slurp;
+
+class CliRender : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("tourgen_render_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  /// A short walk in two_rooms.wrl (or `model`), small frames at 10 fps.
+  std::string tour(const std::string& model = "") {
+    const std::string p = (dir_ / "walk.yaml").string();
+    std::ofstream(p) << "model: " << (model.empty() ? test::sourcePath("tests/data/good/two_rooms.wrl") : model) << "\n"
+                     << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                     << "render: {size: [64, 48], fps: 10, samples: 2}\n";
+    return p;
+  }
+  static std::vector<std::string> frames(const fs::path& d) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(d / "frames"))
+      if (e.path().extension() == ".png") names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+TEST_F(CliRender, ThreeShardsGiveExactlyTheFramesOfOneRunAndEncodeIntoTheMp4) {
+  const std::string t = tour();
+  const fs::path whole = dir_ / "whole", sharded = dir_ / "sharded";
+  const auto r = runTourgen({"render", t, "--out", whole.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> all = frames(whole);
+  ASSERT_GT(all.size(), 20u);
+  EXPECT_EQ(all.front(), "frame_000000.png");
+  // Encoding before every shard is there is refused.
+  ASSERT_EQ(runTourgen({"render", t, "--out", sharded.string(), "--shard", "0/3", "--quiet"}).status, 0);
+  const auto early = runTourgen({"encode", sharded.string(), "--quiet"});
+  EXPECT_EQ(early.status, 2);
+  EXPECT_NE(early.err.find("are not rendered yet"), std::string::npos) << early.err;
+  for (const char* s : {"2/3", "1/3"}) ASSERT_EQ(runTourgen({"render", t, "--out", sharded.string(), "--shard", s, "--quiet"}).status, 0);
+  EXPECT_EQ(frames(sharded), all);
+  for (const std::string& f : all) EXPECT_EQ(slurp(whole / "frames" / f), slurp(sharded / "frames" / f)) << f;
+  const auto enc = runTourgen({"encode", sharded.string(), "--quiet"});
+  ASSERT_EQ(enc.status, 0) << enc.err;
+  std::string why;
+  const auto info = probeVideo((sharded / "tour.mp4").string(), why);
+  ASSERT_TRUE(info) << why;
+  EXPECT_EQ(info->codec, "h264");
+  EXPECT_EQ(info->pixel_format, "yuv420p");
+  EXPECT_EQ(info->frames, static_cast<long>(all.size()));
+  EXPECT_NEAR(info->fps, 10, 1e-6);
+  // frames.csv from the parts equals the one-run file.
+  EXPECT_EQ(slurp(sharded / "frames.csv"), slurp(whole / "frames.csv"));
+  const std::string csv = slurp(whole / "frames.csv");
+  EXPECT_EQ(csv.rfind("frame,t,visible_fraction\n", 0), 0u);
+}
+
+TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {
+  const fs::path out = dir_ / "run";
+  const auto r = runTourgen({"run", tour(), "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"guide.csv", "camera.csv", "report.json", "map.png", "frames.csv", "tour.mp4"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  const int n = report["render"]["frames_total"];
+  EXPECT_EQ(static_cast<int>(frames(out).size()), n);
+  // The guide stays in view in 3D too on this open walk.
+  EXPECT_GT(report["render"]["guide_visible_fraction"]["mean"].get<double>(), 0.9);
+  std::string why;
+  const auto info = probeVideo((out / "tour.mp4").string(), why);
+  ASSERT_TRUE(info) << why;
+  EXPECT_EQ(info->frames, n);
+  EXPECT_EQ(info->width, 64);
+}
+
+TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
+  const std::string t = tour();
+  struct Case {
+    std::vector<std::string> args;
+    std::string words;
+  } cases[] = {{{"--frames", "0:99999"}, "--frames: error: must be A:B with 0 <= A < B <="},
+               {{"--frames", "5:5"}, "--frames: error"},
+               {{"--shard", "3/3"}, "--shard: error: must be I/N"},
+               {{"--size", "0x48"}, "--size: error: must be WIDTHxHEIGHT"},
+               {{"--size", "9000x10"}, "--size: error"}};
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"render", t, "--out", (dir_ / "bad").string(), "--quiet"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto r = runTourgen(args);
+    EXPECT_EQ(r.status, 2) << c.words;
+    EXPECT_NE(r.err.find(c.words), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  const auto none = runTourgen({"encode", (dir_ / "nothing").string()});
+  EXPECT_EQ(none.status, 2);
+}
+
+TEST_F(CliRender, AnUnreadableTextureWarnsAndTheFrameRendersWithoutIt) {
+  std::ofstream(dir_ / "broken.png") << "this is not an image\n";
+  const fs::path model = dir_ / "textured.wrl";
+  std::ofstream(model) << "#VRML V2.0 utf8\n"
+                       << "Inline { url \"" << test::sourcePath("tests/data/good/two_rooms.wrl") << "\" }\n"
+                       << "Transform { translation 8 1 8 children Shape { appearance Appearance { texture ImageTexture "
+                          "{ url \"broken.png\" } } geometry Box { size 1 1 1 } } }\n";
+  const auto r = runTourgen({"render", tour(model.string()), "--out", (dir_ / "tex").string(), "--frames", "0:2", "--quiet"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("broken.png\" cannot be read"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("renders untextured"), std::string::npos) << r.err;
+  EXPECT_EQ(frames(dir_ / "tex").size(), 2u);
+}
+
+}  // namespace
+}  // namespace tourgen
