@@ -29,6 +29,7 @@ bench: build
 	@$(BUILD)/bench/bench_layout
 	@$(BUILD)/bench/bench_guide
 	@$(BUILD)/bench/bench_observer
+	@$(BUILD)/bench/bench_render
 
 # Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
 FUZZ_SECONDS ?= 60

@@ -1,0 +1,88 @@
+// The renderer's frame rate (issue 6 goals): the scene from its first Viewpoint, no
+// avatar (as view3dscene renders it), 4x multisampling, pixels read back each frame.
+// Scenes: the demo factory (models/factory.wrl, 123,610 triangles) and the generated
+// 100k-triangle scene (tools/bench/make_scene_100k.py, seed 20261212, 102,402 triangles).
+// The reference: view3dscene, about 9 frames/s at 640x480 on the 100k scene here; goal
+// at least 5x that. Prints frames/s as a counter.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "tourgen/render/gl_context.h"
+#include "tourgen/render/scene_renderer.h"
+#include "tourgen/scene/load.h"
+
+namespace {
+
+const tourgen::Scene& scene(const std::string& which) {
+  static std::map<std::string, std::unique_ptr<tourgen::Scene>> cache;
+  auto& s = cache[which];
+  if (!s) {
+    std::string path = std::string(TOURGEN_SOURCE_DIR) + "/models/factory.wrl";
+    if (which == "100k") {
+      path = std::string(TOURGEN_BENCH_DIR) + "/scene100k.wrl";
+      if (!std::filesystem::exists(path)) {
+        const std::string cmd = "python3 " + std::string(TOURGEN_SOURCE_DIR) + "/tools/bench/make_scene_100k.py " + path;
+        if (std::system(cmd.c_str()) != 0) std::abort();
+      }
+    }
+    tourgen::Diagnostics diag;
+    auto loaded = tourgen::loadScene(path, {}, diag);
+    if (!loaded) std::abort();
+    s = std::make_unique<tourgen::Scene>(std::move(*loaded));
+  }
+  return *s;
+}
+
+/// The camera of a scene's first Viewpoint (VRML: looking down -Z, +Y up, rotated).
+tourgen::RenderCamera firstViewpoint(const tourgen::Scene& s) {
+  tourgen::RenderCamera cam;
+  const tourgen::Viewpoint& v = s.viewpoints.at(0);
+  const double a = v.angle_rad, x = v.axis.x, y = v.axis.y, z = v.axis.z, n = std::sqrt(x * x + y * y + z * z);
+  auto rotate = [&](const double p[3], double out[3]) {  // Rodrigues
+    const double k[3] = {x / n, y / n, z / n}, c = std::cos(a), sn = std::sin(a);
+    const double kd = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
+    const double kx[3] = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
+    for (int i = 0; i < 3; ++i) out[i] = p[i] * c + kx[i] * sn + k[i] * kd * (1 - c);
+  };
+  const double fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0};
+  double f[3], u[3];
+  rotate(fwd, f), rotate(up, u);
+  cam.eye[0] = v.position.x, cam.eye[1] = v.position.y, cam.eye[2] = v.position.z;
+  for (int i = 0; i < 3; ++i) cam.target[i] = cam.eye[i] + f[i], cam.up[i] = u[i];
+  cam.fov_y_rad = v.field_of_view_rad;
+  cam.far_m = 500;
+  return cam;
+}
+
+void BM_Render(benchmark::State& state, const std::string& which, int w, int h) {
+  std::string why;
+  static auto gl = tourgen::GLContext::create(why);
+  if (!gl) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  const tourgen::Scene& s = scene(which);
+  tourgen::Diagnostics diag;
+  tourgen::SceneRenderer r(s, w, h, 4, diag);
+  const tourgen::RenderCamera cam = firstViewpoint(s);
+  std::vector<uint8_t> rgb;
+  r.draw(cam, nullptr, rgb);  // shaders compiled, buffers warm
+  for (auto _ : state) r.draw(cam, nullptr, rgb);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["triangles"] = static_cast<double>(s.triangleCount());
+  state.SetLabel(gl->description());
+}
+
+BENCHMARK_CAPTURE(BM_Render, scene100k_640x480, std::string("100k"), 640, 480)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Render, scene100k_1280x720, std::string("100k"), 1280, 720)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Render, factory_640x480, std::string("factory"), 640, 480)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Render, factory_1280x720, std::string("factory"), 1280, 720)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
