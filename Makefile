@@ -6,11 +6,15 @@ JOBS       ?= $(shell nproc)
 TOURGEN    := $(BUILD)/src/cli/tourgen
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
+# The demo renders at 640 x 360 to finish in minutes on a 2-core machine without a GPU;
+# `make demo DEMO_RENDER=` renders the tour's own 1280 x 720 (about 12 minutes here).
+DEMO_RENDER ?= --size 640x360
+
 .PHONY: demo test sanitize bench fuzz deps build clean
 
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
-	@$(TOURGEN) plan tours/factory-demo.yaml --out output/factory-demo
+	@$(TOURGEN) run tours/factory-demo.yaml --out output/factory-demo $(DEMO_RENDER)
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

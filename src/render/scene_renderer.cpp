@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <numeric>
+#include <unordered_map>
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_FAILURE_USERMSG
@@ -226,8 +227,8 @@ SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samp
 SceneRenderer::~SceneRenderer() {
   glDeleteQueries(2, query_);
   if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
-  const unsigned buffers[] = {vbo_, avatar_vbo_};
-  glDeleteBuffers(2, buffers);
+  const unsigned buffers[] = {vbo_, avatar_vbo_, ibo_};
+  glDeleteBuffers(3, buffers);
   const unsigned vaos[] = {vao_, avatar_vao_};
   glDeleteVertexArrays(2, vaos);
   for (unsigned p : programs_)
@@ -287,17 +288,38 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     return scene.object_ids[a] != scene.object_ids[b] ? scene.object_ids[a] < scene.object_ids[b]
                                                       : scene.material_ids[a] < scene.material_ids[b];
   });
-  std::vector<float> data(n * 3 * kFloatsPerVertex);
-  float* out = data.data();
-  for (uint32_t t : order)
-    for (int v = 0; v < 3; ++v) {
-      const float* p = &scene.positions[9 * t + 3 * v];
-      const float* q = &scene.normals[9 * t + 3 * v];
-      *out++ = p[0], *out++ = p[1], *out++ = p[2];
-      *out++ = q[0], *out++ = q[1], *out++ = q[2];
-      if (scene.has_uvs) *out++ = scene.uvs[6 * t + 2 * v], *out++ = scene.uvs[6 * t + 2 * v + 1];
-      else *out++ = 0, *out++ = 0;
-    }
+  // Shared vertices (same position, normal and uv) are stored once and indexed, so the
+  // vertex shader, which llvmpipe runs on one thread, runs about once per vertex of a
+  // smooth mesh instead of six times.
+  std::vector<float> data;
+  std::vector<uint32_t> indices(n * 3);
+  {
+    struct Key {
+      float f[kFloatsPerVertex];
+      bool operator==(const Key& o) const { return std::memcmp(f, o.f, sizeof f) == 0; }
+    };
+    struct Hash {
+      std::size_t operator()(const Key& k) const {
+        uint64_t h = 1469598103934665603ull;
+        const unsigned char* b = reinterpret_cast<const unsigned char*>(k.f);
+        for (std::size_t i = 0; i < sizeof k.f; ++i) h = (h ^ b[i]) * 1099511628211ull;
+        return static_cast<std::size_t>(h);
+      }
+    };
+    std::unordered_map<Key, uint32_t, Hash> seen;
+    seen.reserve(n * 2);
+    std::size_t q = 0;
+    for (uint32_t t : order)
+      for (int v = 0; v < 3; ++v) {
+        const float* p = &scene.positions[9 * t + 3 * v];
+        const float* nn = &scene.normals[9 * t + 3 * v];
+        Key key{{p[0], p[1], p[2], nn[0], nn[1], nn[2], scene.has_uvs ? scene.uvs[6 * t + 2 * v] : 0.0f,
+                 scene.has_uvs ? scene.uvs[6 * t + 2 * v + 1] : 0.0f}};
+        auto [it, fresh] = seen.emplace(key, static_cast<uint32_t>(data.size() / kFloatsPerVertex));
+        if (fresh) data.insert(data.end(), key.f, key.f + kFloatsPerVertex);
+        indices[q++] = it->second;
+      }
+  }
   for (std::size_t k = 0; k < n;) {
     const uint32_t m = scene.material_ids[order[k]], obj = scene.object_ids[order[k]];
     std::size_t e = k;
@@ -328,6 +350,10 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
   setupVao(vao_, vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
   pointers();
+  glGenBuffers(1, &ibo_);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);  // part of the VAO's state
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
+               GL_STATIC_DRAW);
   setupVao(avatar_vao_, avatar_vbo_);
   pointers();
   glBindVertexArray(0);
@@ -370,7 +396,7 @@ void SceneRenderer::drawBatches(bool transparent_pass, const double eye[3]) {
     const Batch& b = batches_[k];
     const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
     setMaterial(m, b.texture);
-    glDrawArrays(GL_TRIANGLES, b.first, b.count);
+    glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
   }
 }
 

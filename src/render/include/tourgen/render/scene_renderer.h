@@ -55,7 +55,7 @@ class SceneRenderer {
 
  private:
   struct Batch {
-    int first = 0, count = 0;  // vertices
+    int first = 0, count = 0;  // indices
     int material = 0;
     unsigned texture = 0;
     bool transparent = false;
@@ -70,7 +70,7 @@ class SceneRenderer {
   int w_, h_, samples_;
   std::string error_;
   unsigned programs_[4] = {0, 0, 0, 0};  // by (textured, specular)
-  unsigned program_ = 0, vao_ = 0, vbo_ = 0, avatar_vao_ = 0, avatar_vbo_ = 0;
+  unsigned program_ = 0, vao_ = 0, vbo_ = 0, avatar_vao_ = 0, avatar_vbo_ = 0, ibo_ = 0;
   unsigned fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ms_ = 0, fbo_ = 0, rb_color_ = 0;
   unsigned query_[2] = {0, 0};
   std::vector<Batch> batches_;
