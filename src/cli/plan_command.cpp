@@ -20,17 +20,8 @@ int runPlan(const PlanOptions& o) {
   if (const int status = planTour(o.req, t)) return status;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   OutputFolder folder;
-  if (!folder.begin(out, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
   nlohmann::json report;
-  std::string why;
-  if (!writePlanFiles(t, folder.path(), report, why)) {
-    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
+  if (const int status = beginPlanOutput(t, out, folder, report)) return status;
   report["stage_times_s"]["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.t_all).count();
   std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
   if (!folder.commit(t.diag)) {

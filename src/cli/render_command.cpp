@@ -379,17 +379,9 @@ int runRun(const RenderOptions& o) {
   const int frames = frameCount(t.walk, rs.fps);
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   OutputFolder folder;
-  if (!folder.begin(out, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
   nlohmann::json report;
+  if (const int status = beginPlanOutput(t, out, folder, report)) return status;
   std::string why;
-  if (!writePlanFiles(t, folder.path(), report, why)) {
-    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
   const std::string frames_dir = folder.file("frames");
   std::error_code ec;
   fs::create_directories(frames_dir, ec);

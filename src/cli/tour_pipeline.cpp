@@ -284,6 +284,20 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   return ok;
 }
 
+int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report) {
+  if (!folder.begin(out, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  std::string why;
+  if (!writePlanFiles(t, folder.path(), report, why)) {
+    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
 void printPlanSummary(const PlannedTour& t, const std::string& out) {
   const GuidePlan& plan = t.walk;
   const CameraPlan& cam = t.cam;

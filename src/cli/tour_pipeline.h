@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tourgen/base/diagnostics.h"
+#include "tourgen/base/output_folder.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
@@ -53,6 +54,10 @@ int planTour(const PlanRequest& req, PlannedTour& t);
 /// The plan's files in `dir` (layouts, guide.csv, camera.csv, map.svg/png), and its
 /// figures in `report` (report.json is the caller's: later stages add to it).
 bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json& report, std::string& why);
+
+/// Starts the staged output folder `out` and writes the plan's files into it: 0, or the
+/// exit status after printing the message.
+int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report);
 
 /// The plan's summary lines on stdout.
 void printPlanSummary(const PlannedTour& t, const std::string& out);
