@@ -1,4 +1,5 @@
 // tourgen: guided tours of 3D factory models. See README.md and tourgen --help.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <new>
@@ -10,6 +11,9 @@
 #include "tourgen/base/diagnostics.h"
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) then fails the write with EFBIG, which we report like a
+  // full disk, instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"tourgen — turns a 3D factory model and a list of tour stops into a guided tour:\n"
                "a guide walks from stop to stop, a camera follows and keeps the guide in view."};
   app.set_version_flag("--version", std::string("tourgen ") + TOURGEN_VERSION);

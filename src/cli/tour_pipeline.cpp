@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 
 #include "commands.h"
 #include "model_args.h"
@@ -245,6 +247,7 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
+  errno = 0;
   const bool ok = writeLayoutFiles(*layout, tour->model, dir) &&
                   writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
@@ -281,6 +284,7 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
   report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
+  if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   return ok;
 }
 

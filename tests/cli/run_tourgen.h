@@ -29,13 +29,14 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-/// args: already separate words; each is quoted for the shell.
-inline RunResult runTourgen(const std::vector<std::string>& args) {
+/// args: already separate words; each is quoted for the shell. shell_prefix: run first
+/// in the same shell (e.g. "ulimit -f 64; ").
+inline RunResult runTourgen(const std::vector<std::string>& args, const std::string& shell_prefix = "") {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("tourgen_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::filesystem::create_directories(dir);
-  std::string cmd = shellQuote(TOURGEN_EXE);
+  std::string cmd = shell_prefix + shellQuote(TOURGEN_EXE);
   for (const std::string& a : args) cmd += " " + shellQuote(a);
   cmd += " >" + shellQuote((dir / "out").string()) + " 2>" + shellQuote((dir / "err").string()) + " </dev/null";
   const int raw = std::system(cmd.c_str());

@@ -114,6 +114,26 @@ TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
   EXPECT_EQ(none.status, 2);
 }
 
+TEST_F(CliRender, AFullDiskEndsWithOneMessageAndNoFolderThatLooksFinished) {
+  // A file-size limit of 8 KB stands in for a full disk: the first frame or the video
+  // that grows past it fails to write (EFBIG).
+  const fs::path out = dir_ / "full";
+  const auto r = runTourgen({"run", tour(), "--out", out.string(), "--quiet", "--size", "320x240"}, "ulimit -f 16; ");
+  ASSERT_TRUE(r.exited);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("error: cannot"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "a failed run leaves no output folder";
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".full.partial"), std::string::npos) << "the staging folder is removed";
+  // render (shards write in place): the part gets no .done marker, so encode refuses it.
+  const fs::path part = dir_ / "part";
+  const auto rr = runTourgen({"render", tour(), "--out", part.string(), "--quiet", "--size", "320x240"}, "ulimit -f 16; ");
+  EXPECT_EQ(rr.status, 2) << rr.err;
+  for (const auto& e : fs::directory_iterator(part / "frames")) EXPECT_NE(e.path().extension(), ".done");
+  EXPECT_EQ(runTourgen({"encode", part.string(), "--quiet"}).status, 2);
+}
+
 TEST_F(CliRender, AnUnreadableTextureWarnsAndTheFrameRendersWithoutIt) {
   std::ofstream(dir_ / "broken.png") << "this is not an image\n";
   const fs::path model = dir_ / "textured.wrl";
