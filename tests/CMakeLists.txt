@@ -21,9 +21,12 @@ tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp LIBS tourgen::observer)
+find_package(pugixml REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+tourgen_test(test_export SOURCES export/test_tour_export.cpp LIBS tourgen::export tourgen::scene pugixml::pugixml Eigen3::Eigen)
 tourgen_test(test_video SOURCES video/test_video.cpp LIBS tourgen::video)
 tourgen_test(test_avatar SOURCES render/test_avatar.cpp LIBS tourgen::render)
-tourgen_test(test_render SOURCES render/test_render.cpp LIBS tourgen::render tourgen::video)
+tourgen_test(test_render SOURCES render/test_render.cpp LIBS tourgen::render tourgen::video tourgen::export Eigen3::Eigen)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp
   LIBS nlohmann_json::nlohmann_json tourgen::video

@@ -12,6 +12,10 @@
 #include "tour_setup.h"
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
+#include "tourgen/export/tour_export.h"
+
+#include <filesystem>
+namespace fs = std::filesystem;
 
 namespace tourgen::cli {
 namespace {
@@ -80,6 +84,53 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
   }
   const bool ok = std::ferror(f) == 0;
   return std::fclose(f) == 0 && ok;
+}
+
+/// tour.wrl, tour.x3d and camera_keyframes.json: the planned poses per step, decimated.
+bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json& report, std::string& why) {
+  const GuidePlan& walk = t.walk;
+  const CameraPlan& cam = t.cam;
+  const CameraSpec& cs = t.tour->camera;
+  const double floor = t.layout->floor_y_m;
+  std::vector<TourPoseSample> samples;
+  for (std::size_t k = 0; k < cam.steps.size() && k < walk.samples.size(); ++k) {
+    const CameraStep& s = cam.steps[k];
+    const GuideSample& g = walk.samples[k];
+    // As camera.csv: look along the direction to the guide turned by beta, at the look-at
+    // height, as far away as the guide.
+    const double d = std::max(0.1, std::hypot(g.u_m - s.u_m, g.v_m - s.v_m));
+    const double yaw = std::atan2(g.v_m - s.v_m, g.u_m - s.u_m) + s.beta_rad;
+    TourPoseSample p;
+    p.t_s = g.t_s;
+    p.camera = {s.u_m, floor + cs.height_m, -s.v_m};
+    p.look = {s.u_m + d * std::cos(yaw), floor + cs.look_at_height_m, -(s.v_m + d * std::sin(yaw))};
+    p.guide = {g.u_m, floor, -g.v_m};
+    p.guide_yaw_rad = g.heading_rad;
+    samples.push_back(p);
+  }
+  std::vector<std::string> labels;
+  std::vector<double> times;
+  for (std::size_t k = 0; k < walk.stops.size(); ++k) {
+    labels.push_back(walk.stops[k].label.empty() ? "stop " + std::to_string(k + 1) : walk.stops[k].label);
+    times.push_back(0.5 * (walk.arrival_s[k] + walk.departure_s[k]));
+  }
+  // The model by a URL relative to the output folder (its staging folder is a sibling of
+  // the final one, so the same relative path holds there), else an absolute file: URL.
+  std::error_code ec;
+  const fs::path model = fs::absolute(t.tour->model, ec);
+  std::string url = fs::relative(model, fs::absolute(dir, ec), ec).generic_string();
+  std::string note;
+  if (ec || url.empty()) {
+    url = "file://" + model.generic_string();
+    note = "the model cannot be reached by a relative URL from the output folder; tour.wrl uses " + url;
+  }
+  const TourExport e = makeTourExport(samples, labels, times, cs.fov_deg * M_PI / 180, url, t.tour->name);
+  report["export"] = {{"model_url", url}, {"camera_keys", e.camera.size()}, {"camera_steps", e.camera_steps},
+                      {"guide_keys", e.guide.size()}, {"position_tolerance_m", e.tol.position_m},
+                      {"angle_tolerance_deg", e.tol.angle_rad * 180 / M_PI}};
+  if (!note.empty()) report["export"]["warning"] = note;
+  return writeTourVrml(e, dir + "/tour.wrl", why) && writeTourX3d(e, dir + "/tour.x3d", why) &&
+         writeCameraKeyframesJson(e, dir + "/camera_keyframes.json", why);
 }
 
 }  // namespace
@@ -251,6 +302,7 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   const bool ok = writeLayoutFiles(*layout, tour->model, dir) &&
                   writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
+                  writeTourFiles(t, dir, report, why) &&
                   writeMapPictures(*layout, pic, dir + "/map.svg", dir + "/map.png", why);
   report["tour"] = t.tour_path;
   report["model"] = tour->model;
@@ -315,7 +367,8 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
               planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
   std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", t.load_s, t.layout_s, plan.plan_s,
               cam.plan_s);
-  std::printf("  files        guide.csv camera.csv report.json map.svg map.png walk/sight .pgm .yaml layout.json obstacles.json\n");
+  std::printf("  files        guide.csv camera.csv tour.wrl tour.x3d camera_keyframes.json report.json map.svg map.png\n"
+              "               walk/sight .pgm .yaml layout.json obstacles.json\n");
   for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", t.tour_path.c_str(), w.c_str());
   for (const Diagnostic& d : t.diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
 }

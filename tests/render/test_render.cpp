@@ -6,10 +6,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+#include <filesystem>
+
+#include "test_paths.h"
+#include "tourgen/export/tour_export.h"
 #include "tourgen/render/avatar.h"
 #include "tourgen/render/frame_poses.h"
 #include "tourgen/render/gl_context.h"
 #include "tourgen/render/scene_renderer.h"
+#include "tourgen/scene/load.h"
+
+namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
@@ -237,6 +245,69 @@ TEST(FramePoses, BetweenStepsTheCameraFollowsInTheGuidesFrameAndStaysLegal) {
     }
   }
   EXPECT_GT(snapped, 0);
+}
+
+}  // namespace
+}  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+/// The camera of a loaded Viewpoint: VRML's default view (down -Z, +Y up) rotated.
+RenderCamera cameraOf(const Viewpoint& v) {
+  RenderCamera cam;
+  const Eigen::AngleAxisd aa(v.angle_rad, Eigen::Vector3d(v.axis.x, v.axis.y, v.axis.z).normalized());
+  const Eigen::Vector3d f = aa * Eigen::Vector3d(0, 0, -1), u = aa * Eigen::Vector3d(0, 1, 0);
+  cam.eye[0] = v.position.x, cam.eye[1] = v.position.y, cam.eye[2] = v.position.z;
+  for (int i = 0; i < 3; ++i) cam.target[i] = cam.eye[i] + f[i], cam.up[i] = u[i];
+  cam.fov_y_rad = v.field_of_view_rad;
+  return cam;
+}
+
+TEST_F(Render, AnExportedStopViewpointShowsTheSamePictureAsThePlannedCamera) {
+  // A tour around the one-box model; its stop Viewpoint read back through Coin from
+  // tour.wrl must frame the scene like the planned camera pose (image diff).
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_vp_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string model = test::sourcePath("tests/data/good/one_box.wrl");
+  Diagnostics diag;
+  const auto scene = loadScene(model, {}, diag);
+  ASSERT_TRUE(scene);
+  std::vector<TourPoseSample> samples;
+  for (int k = 0; k < 100; ++k) {
+    TourPoseSample s;
+    s.t_s = 0.1 * k;
+    const double a = 0.02 * k;
+    s.guide = {0.5, 0, 0.5};
+    s.camera = {4 * std::cos(a), 1.7 + 0.01 * k, 4 * std::sin(a) + 1};
+    s.look = {0.2, 0.6, -0.1};
+    samples.push_back(s);
+  }
+  const TourExport e = makeTourExport(samples, {"the box"}, {5.0}, 0.9, fs::relative(model, dir).string(), "vp");
+  std::string why;
+  ASSERT_TRUE(writeTourVrml(e, (dir / "tour.wrl").string(), why)) << why;
+  Diagnostics d2;
+  const auto tour = loadScene((dir / "tour.wrl").string(), {}, d2);
+  ASSERT_TRUE(tour);
+  const Viewpoint& stop = tour->viewpoints.at(1);
+  ASSERT_EQ(stop.description, "Stop 1: the box");
+  const TourPoseSample& planned = samples[50];  // t = 5.0 s
+  RenderCamera want;
+  for (int i = 0; i < 3; ++i) want.eye[i] = planned.camera[i], want.target[i] = planned.look[i];
+  want.fov_y_rad = 0.9;
+  SceneRenderer r(*scene, 160, 120, 4, diag);
+  std::vector<uint8_t> a, b;
+  r.draw(want, nullptr, a);
+  r.draw(cameraOf(stop), nullptr, b);
+  double sum = 0;
+  int differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const int d = std::abs(int(a[k]) - int(b[k]));
+    sum += d, differing += d > 24;
+  }
+  EXPECT_LT(sum / a.size(), 1.0) << "mean difference per channel";
+  EXPECT_LT(differing, static_cast<int>(a.size() / 100)) << "channels off by more than 24 levels";
+  fs::remove_all(dir);
 }
 
 }  // namespace
