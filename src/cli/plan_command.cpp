@@ -41,6 +41,9 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+  cmd->add_flag("--embed-model", opts->req.embed_model,
+                "Write the model's triangles into tour.wrl/tour.x3d instead of an Inline (always for models "
+                "that are not VRML97)");
   cmd->add_flag("--distance-map,!--no-distance-map", opts->req.distance_map,
                 "Build the paper's distance map first (default; conservative, so the plan is the same as without "
                 "it, with far fewer exact tests)");

@@ -526,6 +526,7 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
   cmd->add_flag("--quiet", o.quiet, "No progress on stderr");
+  cmd->add_flag("--embed-model", o.req.embed_model, "run: the model's triangles in tour.wrl/tour.x3d instead of an Inline");
 }
 
 }  // namespace

@@ -124,8 +124,15 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
     url = "file://" + model.generic_string();
     note = "the model cannot be reached by a relative URL from the output folder; tour.wrl uses " + url;
   }
-  const TourExport e = makeTourExport(samples, labels, times, cs.fov_deg * M_PI / 180, url, t.tour->name);
-  report["export"] = {{"model_url", url}, {"camera_keys", e.camera.size()}, {"camera_steps", e.camera_steps},
+  TourExport e = makeTourExport(samples, labels, times, cs.fov_deg * M_PI / 180, url, t.tour->name);
+  // VRML/X3D browsers inline VRML97 (and X3D), not glTF, OBJ and the rest: those models go
+  // into the files as triangles, like any model with --embed-model.
+  const bool vrml = t.scene->format == "VRML97";
+  if (t.embed_model || !vrml) {
+    e.embed = &*t.scene;
+    url.clear();
+  }
+  report["export"] = {{"model_url", url}, {"model_embedded", e.embed != nullptr}, {"camera_keys", e.camera.size()}, {"camera_steps", e.camera_steps},
                       {"guide_keys", e.guide.size()}, {"position_tolerance_m", e.tol.position_m},
                       {"angle_tolerance_deg", e.tol.angle_rad * 180 / M_PI}};
   if (!note.empty()) report["export"]["warning"] = note;
@@ -137,6 +144,7 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
 
 int planTour(const PlanRequest& req, PlannedTour& t) {
   t.tour_path = req.tour;
+  t.embed_model = req.embed_model;
   t.t_all = std::chrono::steady_clock::now();
   Diagnostics& diag = t.diag;
   t.tour = readTourFile(req.tour, diag);

@@ -23,6 +23,7 @@ struct PlanRequest {
   std::string tour;     ///< the tour file
   std::string planner;  ///< overrides the tour's when not empty
   bool distance_map = true;
+  bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
 };
 
 /// Everything a planned tour holds. Not movable: the sight index refers to the layout.
@@ -40,6 +41,7 @@ struct PlannedTour {
   std::vector<TargetState> target;
   ObserverParams op;
   std::string planner;
+  bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
   CameraPlan cam;

@@ -107,6 +107,58 @@ std::string vrmlString(const std::string& s) {
   return o + "\"";
 }
 
+/// The model's triangles, one shape per material: VRML97 (x3d = false) or X3D XML.
+void writeEmbedded(std::ofstream& f, const Scene& scene, bool x3d) {
+  std::vector<std::vector<uint32_t>> by_material(std::max<std::size_t>(1, scene.materials.size()));
+  for (std::size_t t = 0; t < scene.triangleCount(); ++t)
+    by_material[std::min<std::size_t>(scene.material_ids[t], by_material.size() - 1)].push_back(static_cast<uint32_t>(t));
+  char b[160];
+  for (std::size_t m = 0; m < by_material.size(); ++m) {
+    if (by_material[m].empty()) continue;
+    const Material mat = m < scene.materials.size() ? scene.materials[m] : Material{};
+    std::string points, normals, index, uv;
+    for (std::size_t k = 0; k < by_material[m].size(); ++k) {
+      const uint32_t t = by_material[m][k];
+      for (int v = 0; v < 3; ++v) {
+        const float* p = &scene.positions[9 * t + 3 * v];
+        const float* n = &scene.normals[9 * t + 3 * v];
+        std::snprintf(b, sizeof b, "%.4f %.4f %.4f ", p[0], p[1], p[2]);
+        points += b;
+        std::snprintf(b, sizeof b, "%.4f %.4f %.4f ", n[0], n[1], n[2]);
+        normals += b;
+        if (scene.has_uvs) {
+          std::snprintf(b, sizeof b, "%.5f %.5f ", scene.uvs[6 * t + 2 * v], scene.uvs[6 * t + 2 * v + 1]);
+          uv += b;
+        }
+      }
+      std::snprintf(b, sizeof b, "%zu %zu %zu -1 ", 3 * k, 3 * k + 1, 3 * k + 2);
+      index += b;
+    }
+    const bool textured = scene.has_uvs && !mat.texture_file.empty() && mat.texture_file[0] != '*';
+    const std::string colours = "diffuseColor" + std::string(x3d ? "=\"" : " ") + vec3({mat.diffuse.x, mat.diffuse.y, mat.diffuse.z}) +
+                                (x3d ? "\" specularColor=\"" : " specularColor ") + vec3({mat.specular.x, mat.specular.y, mat.specular.z}) +
+                                (x3d ? "\" emissiveColor=\"" : " emissiveColor ") + vec3({mat.emissive.x, mat.emissive.y, mat.emissive.z}) +
+                                (x3d ? "\" shininess=\"" : " shininess ") + num(mat.shininess) +
+                                (x3d ? "\" transparency=\"" : " transparency ") + num(mat.transparency) +
+                                (x3d ? "\" ambientIntensity=\"" : " ambientIntensity ") + num(mat.ambient_intensity) + (x3d ? "\"" : "");
+    if (!x3d) {
+      f << "Shape { appearance Appearance { material Material { " << colours << " }";
+      if (textured) f << " texture ImageTexture { url " << vrmlString(mat.texture_file) << " }";
+      f << " } geometry IndexedFaceSet { solid FALSE coord Coordinate { point [ " << points << "] } normal Normal { vector [ "
+        << normals << "] }";
+      if (textured) f << " texCoord TextureCoordinate { point [ " << uv << "] }";
+      f << " coordIndex [ " << index << "] } }\n";
+    } else {
+      f << "<Shape><Appearance><Material " << colours << "/>";
+      if (textured) f << "<ImageTexture url='\"" << xmlEscape(mat.texture_file) << "\"'/>";
+      f << "</Appearance><IndexedFaceSet solid=\"false\" coordIndex=\"" << index << "\"><Coordinate point=\"" << points
+        << "\"/><Normal vector=\"" << normals << "\"/>";
+      if (textured) f << "<TextureCoordinate point=\"" << uv << "\"/>";
+      f << "</IndexedFaceSet></Shape>\n";
+    }
+  }
+}
+
 }  // namespace
 
 std::array<double, 4> lookRotation(const std::array<double, 3>& eye, const std::array<double, 3>& look) {
@@ -231,7 +283,8 @@ bool writeTourVrml(const TourExport& e, const std::string& path, std::string& wh
     << "  Transform { translation 0 1.63 0 children Shape { appearance Appearance { material Material { diffuseColor 0.6 0.33 0.21 } } geometry Sphere { radius 0.12 } } }\n"
     << "  Transform { translation 0.13 1.63 0 rotation 0 0 1 -1.5708 children Shape { appearance Appearance { material Material { diffuseColor 0.6 0.33 0.21 } } geometry Cone { bottomRadius 0.03 height 0.06 } } }\n"
     << "] }\n";
-  f << "Inline { url [ " << vrmlString(e.model_url) << " ] }\n";
+  if (e.embed) writeEmbedded(f, *e.embed, false);
+  else f << "Inline { url [ " << vrmlString(e.model_url) << " ] }\n";
   f << "ROUTE TourClock.fraction_changed TO CameraPath.set_fraction\n"
     << "ROUTE TourClock.fraction_changed TO CameraTurn.set_fraction\n"
     << "ROUTE TourClock.fraction_changed TO GuidePath.set_fraction\n"
@@ -279,7 +332,9 @@ bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why
     << "  <Transform translation=\"0 1.63 0\"><Shape><Appearance><Material diffuseColor=\"0.6 0.33 0.21\"/></Appearance><Sphere radius=\"0.12\"/></Shape></Transform>\n"
     << "  <Transform translation=\"0.13 1.63 0\" rotation=\"0 0 1 -1.5708\"><Shape><Appearance><Material diffuseColor=\"0.6 0.33 0.21\"/></Appearance><Cone bottomRadius=\"0.03\" height=\"0.06\"/></Shape></Transform>\n"
     << "</Transform>\n"
-    << "<Inline url='\"" << xmlEscape(e.model_url) << "\"'/>\n";
+    ;
+  if (e.embed) writeEmbedded(f, *e.embed, true);
+  else f << "<Inline url='\"" << xmlEscape(e.model_url) << "\"'/>\n";
   const char* routes[][4] = {{"TourClock", "fraction_changed", "CameraPath", "set_fraction"},
                              {"TourClock", "fraction_changed", "CameraTurn", "set_fraction"},
                              {"TourClock", "fraction_changed", "GuidePath", "set_fraction"},

@@ -168,3 +168,40 @@ TEST_F(TourExportTest, CoinReadsTourWrlWithoutAWarningAndX3dIsWellFormedWithTheS
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(TourExportEmbed, TheModelsTrianglesGoIntoBothFilesInsteadOfAnInline) {
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_embed_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Diagnostics diag;
+  const auto box = loadScene(test::sourcePath("tests/data/good/one_box.wrl"), {}, diag);
+  ASSERT_TRUE(box);
+  TourExport e = makeTourExport(wavyTour(), {"a"}, {3}, 1.0, "", "embedded");
+  e.embed = &*box;
+  std::string why;
+  ASSERT_TRUE(writeTourVrml(e, (dir / "tour.wrl").string(), why)) << why;
+  ASSERT_TRUE(writeTourX3d(e, (dir / "tour.x3d").string(), why)) << why;
+  std::ifstream in(dir / "tour.wrl");
+  const std::string wrl((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(wrl.find("Inline"), std::string::npos);
+  Diagnostics d2;
+  const auto back = loadScene((dir / "tour.wrl").string(), {}, d2);
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(d2.warnings().empty());
+  // The model's triangles, with the same bounds, plus the guide's shapes.
+  EXPECT_GT(back->triangleCount(), box->triangleCount());
+  const Bounds3f a = box->bounds(), b = back->bounds();
+  EXPECT_LE(b.min.x, a.min.x + 1e-3);
+  EXPECT_GE(b.max.y, a.max.y - 1e-3);
+  pugi::xml_document doc;
+  ASSERT_TRUE(doc.load_file((dir / "tour.x3d").c_str()));
+  const pugi::xml_node shape = doc.child("X3D").child("Scene").child("Shape");
+  ASSERT_TRUE(shape);
+  EXPECT_TRUE(shape.child("IndexedFaceSet").child("Coordinate"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -5,6 +5,8 @@
 // animated Transform, one Viewpoint per stop, and a NavigationInfo that leaves the
 // animation alone. World frame (DESIGN.md): +Y up, metres.
 #include <array>
+
+#include "tourgen/scene/scene.h"
 #include <string>
 #include <vector>
 
@@ -59,6 +61,10 @@ struct TourStopView {
 struct TourExport {
   std::string title;
   std::string model_url;        ///< relative to the output folder, or a file: URL
+  /// When set, the model's triangles are written into the files (one IndexedFaceSet per
+  /// material) instead of the Inline: for models VRML/X3D browsers cannot inline (glTF,
+  /// OBJ, ...) and on request. Not owned.
+  const Scene* embed = nullptr;
   double duration_s = 0;
   double field_of_view_rad = 1.0471976;  ///< VRML fieldOfView (the smaller image side)
   std::vector<Keyframe> camera, guide;   ///< decimated
