@@ -221,6 +221,14 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     return kExitInfeasible;
   }
 
+  // A tour of zero length (every stop at the start, no dwell) has nothing to film.
+  if (plan.samples.size() < 2) {
+    diag.error(tour->file, tour->guide.stops.empty() ? tour->guide.start_line : tour->guide.stops[0].line,
+               "the tour has zero length: every stop is at the start and none dwells; move a stop or give it a dwell");
+    printError(diag, "");
+    return kExitBadInput;
+  }
+
   // The camera (paper §3–4): CT'' over the guide's samples.
   t.target = targetOf(plan);
   const std::vector<TargetState>& target = t.target;

@@ -80,6 +80,16 @@ TEST_F(CliPlan, InfeasibleStopsExitThreeNamingTheStopAndANearFreePoint) {
   EXPECT_NE(r.err.find(":5: error: unknown key \"guide.stops[0].dwel\"; did you mean \"dwell\"?"), std::string::npos) << r.err;
 }
 
+TEST_F(CliPlan, AZeroLengthTourExitsTwoAndWritesNothing) {
+  const fs::path out = dir_ / "zero";
+  const auto r = runTourgen({"plan", tour("    - {position: [2, 2], dwell: 0}\n"), "--out", out.string()});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(":5: error: the tour has zero length"), std::string::npos) << r.err;  // the stop's line
+  EXPECT_FALSE(fs::exists(out));
+  // Dwelling at the start is a tour (the guide stands, the camera films it).
+  EXPECT_EQ(runTourgen({"plan", tour("    - {position: [2, 2], dwell: 2}\n"), "--out", out.string()}).status, 0);
+}
+
 TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
   const std::string t = tour("    - {position: [8, 0.45], dwell: 1, label: Wall}\n");
   const auto r = runTourgen({"plan", t, "--out", (dir_ / "w").string()});
