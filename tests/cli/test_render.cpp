@@ -134,6 +134,30 @@ TEST_F(CliRender, AFullDiskEndsWithOneMessageAndNoFolderThatLooksFinished) {
   EXPECT_EQ(runTourgen({"encode", part.string(), "--quiet"}).status, 2);
 }
 
+TEST_F(CliRender, AModelAsTheAvatarIsRenderedInstead) {
+  // render.avatar: a tall box stands in for the guide; the frames differ from the
+  // built-in figure's, and the guide is still seen (its visible share is measured).
+  const std::string t = tour();
+  const std::string figure = (dir_ / "figure.wrl").string();
+  std::ofstream(figure) << "#VRML V2.0 utf8\nTransform { translation 0 0.9 0 children Shape { appearance Appearance { "
+                           "material Material { diffuseColor 0 0.6 1 } } geometry Box { size 0.5 1.8 0.3 } } }\n";
+  std::string text = slurp(t);
+  text.replace(text.find("render: {"), 9, "render: {avatar: " + figure + ", ");
+  std::ofstream(t) << text;
+  const auto r = runTourgen({"render", t, "--out", (dir_ / "box").string(), "--frames", "0:3", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(frames(dir_ / "box").size(), 3u);
+  const std::string csv = slurp(dir_ / "box" / "frames" / "part_000000_000003.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
+  const double visible = std::stod(csv.substr(csv.rfind(',') + 1));
+  EXPECT_GT(visible, 0.0) << csv;
+  // A missing avatar model is a tour error.
+  text.replace(text.find(figure), figure.size(), (dir_ / "nope.wrl").string());
+  std::ofstream(t) << text;
+  const auto bad = runTourgen({"render", t, "--out", (dir_ / "nope").string(), "--frames", "0:3", "--quiet"});
+  EXPECT_EQ(bad.status, 2) << bad.err;
+}
+
 TEST_F(CliRender, AnUnreadableTextureWarnsAndTheFrameRendersWithoutIt) {
   std::ofstream(dir_ / "broken.png") << "this is not an image\n";
   const fs::path model = dir_ / "textured.wrl";
