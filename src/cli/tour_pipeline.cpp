@@ -174,7 +174,7 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
   auto outside = [&](double x, double z) {
     return !g.inside(g.cellU(mapU(x)), g.cellV(mapV(z)));
   };
-  char buf[512];
+  char buf[1024];
   const double x0 = g.origin_u_m, x1 = g.origin_u_m + g.width * g.cell_m;
   const double z0 = -(g.origin_v_m + g.height * g.cell_m), z1 = -g.origin_v_m;
   if (outside(tour->guide.start_x_m, tour->guide.start_z_m)) {
@@ -254,12 +254,24 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
   CameraPlan& cam = t.cam;
   if (!cam.found) {
     const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
+    // A guide turning on the spot swings a far camera faster than v_max allows: say so.
+    std::string turning;
+    if (k > 0 && std::hypot(target[k].u_m - target[k - 1].u_m, target[k].v_m - target[k - 1].v_m) < 1e-6) {
+      const double rate = std::fabs(std::remainder(target[k].heading_rad - target[k - 1].heading_rad, 2 * M_PI)) / op.dt_s;
+      if (rate > 1e-6) {
+        char tb[200];
+        std::snprintf(tb, sizeof tb, " (the guide turns on the spot there at %.0f deg/s: a camera %.1f m away must move %.2f m/s)",
+                      rate * 180 / M_PI, op.start_l_m, rate * op.start_l_m);
+        turning = tb;
+      }
+    }
     std::snprintf(buf, sizeof buf,
-                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s, no camera "
+                  "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s%s, no camera "
                   "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
                   "raise camera.v_max or move the stop",
                   planner.c_str(), k * op.dt_s, xz(target[k].u_m, target[k].v_m).c_str(),
-                  nearObject(*layout, target[k].u_m, target[k].v_m).c_str(), op.l_min_m, op.l_max_m, op.v_max_mps);
+                  nearObject(*layout, target[k].u_m, target[k].v_m).c_str(), turning.c_str(), op.l_min_m, op.l_max_m,
+                  op.v_max_mps);
     diag.error(tour->file, 0, buf);
     printError(diag, "");
     return kExitInfeasible;

@@ -188,3 +188,27 @@ TEST(CliPlanCamera, FramingTooNearTheFrameEdgeExitsTwoAndAGoodOneIsKept) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanCamera, AGuideTurningOnTheSpotIsNamedWhenTheCameraCannotFollow) {
+  // An open floor (and a crate far off): the guide's start heading is 72 deg off its first stop and it turns on
+  // the spot at 90 deg/s, which a camera 3 m behind cannot follow at 2 m/s.
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_spin_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "floor.wrl") << "#VRML V2.0 utf8\nTransform { translation 5 -0.05 5 children Shape { geometry Box { size 12 0.1 12 } } }\n"
+                                   << "Transform { translation 9 1 9 children Shape { geometry Box { size 1 2 1 } } }\n";
+  std::ofstream(dir / "spin.yaml") << "model: floor.wrl\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
+                                   << "    - {position: [3, 5], dwell: 0.5}\n";
+  const auto r = test::runTourgen({"plan", (dir / "spin.yaml").string(), "--out", (dir / "out").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("the guide turns on the spot there at 90 deg/s"), std::string::npos) << r.err;
+  // Starting nearer, the camera can follow.
+  std::ofstream(dir / "spin.yaml", std::ios::app) << "camera:\n  start: {distance: 1.0}\n";
+  EXPECT_EQ(test::runTourgen({"plan", (dir / "spin.yaml").string(), "--out", (dir / "out").string()}).status, 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen
