@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "tour_setup.h"
+#include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
@@ -25,6 +27,7 @@ struct BenchOptions {
   std::string tour = "tours/paper-scenario.yaml";
   bool json = false;
   int runs = 9;
+  std::string maps;  ///< folder for Figure 3's pictures (map of each weight set's paths)
 };
 
 template <class F>
@@ -96,7 +99,7 @@ int runBench(const BenchOptions& o) {
   j["distance_map"] = {{"median_build_s", dm_s}, {"c_obstacles_median_build_s", dm_paper_s}, {"bins", dm->bins()},
                        {"bytes", dm->bytes()}, {"sight_index_median_build_s", index_s}};
   j["results"] = nlohmann::json::array();
-  for (const WeightSet& ws : sets) {
+  for (const WeightSet& ws : sets) {  // (a pointer into sets: Figure 3a, then 3b)
     ViewPreference pref;
     pref.l0_m = 2.0, pref.alpha0_rad = 0;
     std::copy(ws.w, ws.w + 4, pref.w);
@@ -110,6 +113,28 @@ int runBench(const BenchOptions& o) {
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
+    if (!o.maps.empty()) {
+      // Figure 3 as maps: the target's walk, best-first's and optimal's camera paths, and
+      // best-first's lines of sight every 2 s.
+      std::error_code ec;
+      std::filesystem::create_directories(o.maps, ec);
+      const int n = static_cast<int>(&ws - sets);
+      for (const CameraPlan* c : {&bf, &opt}) {
+        MapPicture pic;
+        pic.title = std::string(c == &bf ? "best-first" : "optimal") + ", " + ws.name + " (red: target, green: observer)";
+        pic.max_size_px = 900;
+        for (const TargetState& s : target) pic.guide_path.push_back({s.u_m, s.v_m});
+        for (const CameraStep& s : c->steps) pic.camera_path.push_back({s.u_m, s.v_m});
+        for (std::size_t k = 0; k < c->steps.size(); k += 20)
+          pic.sight_lines.push_back({{c->steps[k].u_m, c->steps[k].v_m}, {target[k].u_m, target[k].v_m}});
+        const std::string stem = o.maps + "/figure3" + (n == 0 ? "a" : "b") + (c == &bf ? "_best_first" : "_optimal");
+        std::string why;
+        if (!writeMapPictures(*layout, pic, stem + ".svg", stem + ".png", why)) {
+          std::fprintf(stderr, "%s: error: %s\n", o.maps.c_str(), why.c_str());
+          return kExitBadInput;
+        }
+      }
+    }
     // Figure 3's point in numbers: the mean distance of l from l0 and of alpha from alpha0.
     auto deviation = [&](const CameraPlan& c) {
       double dl = 0, da = 0;
@@ -181,6 +206,7 @@ Run addBenchCommand(CLI::App& app) {
   cmd->add_option("--tour", opts->tour, "The scenario's tour file")->default_val("tours/paper-scenario.yaml");
   cmd->add_option("--runs", opts->runs, "Runs per median")->default_val(9)->check(CLI::Range(1, 1000));
   cmd->add_flag("--json", opts->json, "Print one JSON object");
+  cmd->add_option("--maps", opts->maps, "Also draw Figure 3 (each weight set's paths) into this folder as SVG and PNG");
   cmd->footer(
       "The scenario: a 128 x 128 workspace (0.1 m cells), a target walk of 302 steps, 3 deg angle\n"
       "steps, l_min / l0 / l_max = 12 / 20 / 60 units, alpha +-110 deg, alpha0 behind the target,\n"

@@ -212,3 +212,32 @@ TEST(CliPlanCamera, AGuideTurningOnTheSpotIsNamedWhenTheCameraCannotFollow) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliBenchPaper, RunsThePapersExperimentAndDrawsFigure3WithItsEffectInNumbers) {
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_fig3_" + std::to_string(::getpid()));
+  const auto r = test::runTourgen({"bench", "paper", "--runs", "1", "--json", "--maps", dir.string(), "--tour",
+                                   test::sourcePath("tours/paper-scenario.yaml")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["scenario"]["workspace_cells"][0], 128);
+  EXPECT_EQ(j["scenario"]["time_steps"], 302);
+  ASSERT_EQ(j["results"].size(), 2u);
+  const auto& a = j["results"][0]["best_first"]["deviation"];  // prefer distance
+  const auto& b = j["results"][1]["best_first"]["deviation"];  // prefer angle
+  EXPECT_LT(a["mean_abs_l_minus_l0_m"].get<double>(), b["mean_abs_l_minus_l0_m"].get<double>());
+  EXPECT_LT(b["mean_abs_alpha_minus_alpha0_deg"].get<double>(), a["mean_abs_alpha_minus_alpha0_deg"].get<double>());
+  for (const auto& res : j["results"]) {
+    EXPECT_EQ(res["best_first"]["occluded_steps"], 0);
+    EXPECT_EQ(res["optimal"]["vmax_violations"], 0);
+    EXPECT_LE(res["optimal"]["cost"].get<double>(), res["best_first"]["cost"].get<double>() + 1e-9);
+  }
+  for (const char* f : {"figure3a_best_first.png", "figure3b_best_first.png", "figure3a_optimal.svg", "figure3b_optimal.svg"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen
