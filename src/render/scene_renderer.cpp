@@ -104,11 +104,22 @@ std::string fragmentShader(const Scene& scene, int max_lights, bool textured, bo
       if (len > 0) d = {d.x / len, d.y / len, d.z / len};
       src += "  c += term(" + glslVec(d) + ", 1.0, " + col + ", " + in + ", " + amb + ");\n";
     } else {
+      // What is constant for this light is folded here: no radius test when the radius
+      // reaches every corner of the scene, no division for attenuation (1, 0, 0).
       const Vec3f& a = l.attenuation;
-      src += "  {\n    vec3 d = " + glslVec(l.position) + " - v_pos;\n    float dist = length(d);\n";
-      src += "    float att = (dist <= " + glslFloat(l.radius_m) + " ? 1.0 : 0.0) / max(" + glslFloat(a.x) + " + " +
-             glslFloat(a.y) + " * dist + " + glslFloat(a.z) + " * dist * dist, 1.0);\n";
-      src += "    vec3 l = d / max(dist, 1e-6);\n";
+      const Bounds3f b = scene.bounds();
+      double reach = 0;
+      for (float x : {b.min.x, b.max.x})
+        for (float y : {b.min.y, b.max.y})
+          for (float z : {b.min.z, b.max.z})
+            reach = std::max(reach, std::sqrt(double(x - l.position.x) * (x - l.position.x) + double(y - l.position.y) * (y - l.position.y) +
+                                              double(z - l.position.z) * (z - l.position.z)));
+      const bool everywhere = l.radius_m >= reach, constant = a.y == 0 && a.z == 0 && a.x <= 1;
+      src += "  {\n    vec3 d = " + glslVec(l.position) + " - v_pos;\n    float inv = inversesqrt(max(dot(d, d), 1e-12));\n";
+      std::string att = everywhere ? "1.0" : "(dot(d, d) <= " + glslFloat(double(l.radius_m) * l.radius_m) + " ? 1.0 : 0.0)";
+      if (!constant)
+        att += " / max(" + glslFloat(a.x) + " + " + glslFloat(a.y) + " / inv + " + glslFloat(a.z) + " * dot(d, d), 1.0)";
+      src += "    float att = " + att + ";\n    vec3 l = d * inv;\n";
       if (l.type == Light::Type::Spot)
         src += "    if (dot(-l, " + glslVec(l.direction) + ") < " + glslFloat(std::cos(l.cutoff_rad)) + ") att = 0.0;\n";
       src += "    c += term(l, att, " + col + ", " + in + ", " + amb + ");\n  }\n";
