@@ -105,8 +105,6 @@ int runBench(const BenchOptions& o) {
     std::copy(ws.w, ws.w + 4, pref.w);
     const std::vector<ViewPreference> prefs{pref};
     CameraPlan bf, bf_nodm, opt, re;
-    if (getenv("ONLY_BF")) { for (int r = 0; r < 300; ++r) bf = planBestFirst(*with_dm, target, op, prefs); continue; }
-    if (getenv("ONLY_OPT")) { for (int r = 0; r < 100; ++r) bf = planOptimal(*with_dm, target, op, prefs); continue; }
     const double bf_s = medianSeconds(o.runs, [&] { bf = planBestFirst(*with_dm, target, op, prefs); });
     const double bf_nodm_s = medianSeconds(o.runs, [&] { bf_nodm = planBestFirst(*without_dm, target, op, prefs); });
     const double opt_s = medianSeconds(o.runs, [&] { opt = planOptimal(*with_dm, target, op, prefs); });
