@@ -19,7 +19,7 @@ guide:
   stops:
     - {position: [5.6, 7.2], dwell: 0.5, label: "Door"}
     - {position: [11.0, 9.0], dwell: 0.5, label: "South-east room"}
-    - {position: [11.0, 3.5], dwell: 0.4, label: "North-east room"}
+    - {position: [10.95, 3.25], dwell: 0.4, label: "North-east room"}
 camera:
   height: 1.7
   look_at_height: 1.3
