@@ -326,13 +326,11 @@ int runRender(const RenderOptions& o) {
   if (const int status = planTour(o.req, t)) return status;
   RenderSettings rs;
   int first, last;
-  const int total = frameCount(t.walk, t.tour->render.fps);
   if (!renderSettings(o, *t.tour, rs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
   const int frames = frameCount(t.walk, rs.fps);
-  (void)total;
   if (!frameRange(o, frames, first, last, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;

@@ -144,18 +144,18 @@ void DistanceMap::buildSweep(double range_m) {
   struct Orientation {
     int fwd, back;  // bins along +x' and -x' (back -1: none)
   };
-  std::vector<Orientation> todo;
+  std::vector<Orientation> orientations;
   if (bins_ % 2 == 0)
-    for (int b = 0; b < bins_ / 2; ++b) todo.push_back({b, b + bins_ / 2});
+    for (int b = 0; b < bins_ / 2; ++b) orientations.push_back({b, b + bins_ / 2});
   else
-    for (int b = 0; b < bins_; ++b) todo.push_back({b, -1});
+    for (int b = 0; b < bins_; ++b) orientations.push_back({b, -1});
   const double Wm = W * c, Hm = H * c;
 
   auto work = [&](std::size_t o0, std::size_t o1) {
     std::vector<uint8_t> blk;
     std::vector<uint16_t> run_f, run_b;  // free cells from X on, forwards / backwards
     for (std::size_t o = o0; o < o1; ++o) {
-      const double phi = 2 * M_PI * todo[o].fwd / bins_;
+      const double phi = 2 * M_PI * orientations[o].fwd / bins_;
       const double cs = std::cos(phi), sn = std::sin(phi);
       // The map rectangle [0, Wm] x [0, Hm] (grid-relative) in the rotated frame, with a
       // blocked frame of k_max + 1 cells round it.
@@ -254,16 +254,16 @@ void DistanceMap::buildSweep(double range_m) {
       q.blocked = g.blocked.data(), q.W = W, q.H = H, q.NY = NY, q.k_max = k_max;
       q.c = c, q.rho = rho, q.cs = cs, q.sn = sn, q.x0 = x0, q.y0 = y0;
       q.inv_sin = inv_sin, q.inv_unit = inv_unit, q.range_m = range_m, q.eps = eps;
-      if (todo[o].back >= 0)
-        stripQueries<true>(q, run_f.data(), run_b.data(), dm_.data() + todo[o].fwd * plane, dm_.data() + todo[o].back * plane);
+      if (orientations[o].back >= 0)
+        stripQueries<true>(q, run_f.data(), run_b.data(), dm_.data() + orientations[o].fwd * plane, dm_.data() + orientations[o].back * plane);
       else
-        stripQueries<false>(q, run_f.data(), run_b.data(), dm_.data() + todo[o].fwd * plane, nullptr);
+        stripQueries<false>(q, run_f.data(), run_b.data(), dm_.data() + orientations[o].fwd * plane, nullptr);
     }
   };
   const int threads = static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency())));
   std::vector<std::thread> pool;
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work, todo.size() * w / threads, todo.size() * (w + 1) / threads);
-  work(0, todo.size() / threads);
+  for (int w = 1; w < threads; ++w) pool.emplace_back(work, orientations.size() * w / threads, orientations.size() * (w + 1) / threads);
+  work(0, orientations.size() / threads);
   for (std::thread& th : pool) th.join();
 }
 
@@ -406,12 +406,7 @@ double DistanceMap::freeDistance(double u, double v, double angle) const {
   double a = std::fmod(angle, 2 * M_PI);
   if (a < 0) a += 2 * M_PI;
   const int b = static_cast<int>(std::lround(a / (2 * M_PI) * bins_)) % bins_;
-  return dm_[b * static_cast<std::size_t>(g_.width) * g_.height + static_cast<std::size_t>(j) * g_.width + i] * unit_m_;
-}
-
-bool DistanceMap::certainlyClear(double u0, double v0, double u1, double v1) const {
-  const double len = std::hypot(u1 - u0, v1 - v0);
-  return len <= freeDistance(u0, v0, std::atan2(v1 - v0, u1 - u0));
+  return freeUnits(static_cast<std::size_t>(j) * g_.width + i, b) * unit_m_;
 }
 
 }  // namespace tourgen

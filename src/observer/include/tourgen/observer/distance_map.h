@@ -42,8 +42,6 @@ class DistanceMap {
   /// The stored free distance of cell (j * width + i) along bin b, in unitMetres().
   /// Bin b holds the directions within half a bin of 2 pi b / bins.
   uint8_t freeUnits(std::size_t cell, int bin) const { return dm_[bin * plane_ + cell]; }
-  /// True when the segment (u0, v0) -> (u1, v1) is certainly clear.
-  bool certainlyClear(double u0, double v0, double u1, double v1) const;
 
  private:
   const OccupancyGrid& g_;
