@@ -26,9 +26,11 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The legal slice-0 configuration nearest (in index steps) to the start (l, α).
-template <class IsLegal>
-bool startConfig(const CTSpace& ct, IsLegal legal, int& si, int& sj) {
+/// The legal slice-0 configuration nearest (in index steps) to the start (l, α); false
+/// when there is none, no guide step, or CT'' is too large. `exact` counts its tests.
+bool startConfig(const CTSpace& ct, const Legality& L, int& si, int& sj, std::size_t& exact) {
+  if (ct.steps == 0 || ct.size() > kMaxCTCells) return false;
+  auto legal = [&](int i, int j) { return L.evaluate(0, i, j, &exact); };
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
   const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
   for (int ring = 0; ring < std::max(ct.n_l, ct.n_alpha); ++ring)
@@ -70,6 +72,15 @@ void sumCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const O
   }
 }
 
+/// A found path: its steps from the (i, j) of every slice, its cost, the time taken.
+void finishPath(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij,
+                const std::vector<ViewPreference>& prefs, const ObserverParams& p, std::chrono::steady_clock::time_point t0) {
+  plan.found = true;
+  fillSteps(plan, ct, L, ij);
+  sumCost(plan, prefs, p);
+  plan.plan_s = secondsSince(t0);
+}
+
 /// An open-list entry of best-first: f as float bits (f >= 0, so the bits order like the
 /// values) above the CT'' index, so one integer comparison orders by f, then by index.
 uint64_t openKey(float f, std::size_t idx) {
@@ -104,8 +115,7 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
   const Legality L(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (target.empty() || ct.size() > kMaxCTCells ||
-      !startConfig(ct, [&](int i, int j) { return L.evaluate(0, i, j, &exact_start); }, si, sj)) {
+  if (!startConfig(ct, L, si, sj, exact_start)) {
     plan.fail_step = 0;
     return plan;
   }
@@ -184,10 +194,7 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
     const uint8_t m = cell[idx] & 0x0F;
     idx = ct.index(k - 1, i - kDi[m], j - kDj[m]);
   }
-  plan.found = true;
-  fillSteps(plan, ct, L, ij);
-  sumCost(plan, prefs, p);
-  plan.plan_s = secondsSince(t0);
+  finishPath(plan, ct, L, ij, prefs, p, t0);
   return plan;
 }
 
@@ -279,8 +286,7 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
   const Legality L(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (target.empty() || ct.size() > kMaxCTCells ||
-      !startConfig(ct, [&](int i, int j) { return L.evaluate(0, i, j, &exact_start); }, si, sj)) {
+  if (!startConfig(ct, L, si, sj, exact_start)) {
     plan.fail_step = 0;
     return plan;
   }
@@ -387,12 +393,9 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
     const uint8_t m = move[ct.index(k, i, j)];
     i -= kDi[m], j -= kDj[m];
   }
-  plan.found = true;
   plan.legality_checks = evaluated_total;
   plan.exact_los_tests = exact_total;
-  fillSteps(plan, ct, L, ij);
-  sumCost(plan, prefs, p);
-  plan.plan_s = secondsSince(t0);
+  finishPath(plan, ct, L, ij, prefs, p, t0);
   return plan;
 }
 
