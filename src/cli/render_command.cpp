@@ -251,50 +251,48 @@ int renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int 
   Progress progress(last - first, quiet);
   std::vector<uint8_t> rgb;
   char row[96];
-  // Poses a chunk at a time (the legality checks are cheap next to a frame).
-  for (int c0 = first; c0 < last; c0 += 256) {
-    const std::vector<FramePose> poses = framePoses(t.walk, t.cam, *t.sight, fp, c0, std::min(last, c0 + 256));
-    for (std::size_t q = 0; q < poses.size(); ++q) {
-      const int frame = c0 + static_cast<int>(q);
-      const FramePose& pose = poses[q];
-      AvatarMesh mesh;
-      if (avatar_model) {
-        const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
-        mesh.positions = avatar_model->positions, mesh.normals = avatar_model->normals;
-        for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
-          // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
-          for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
-            const double x = (*v)[k], z = (*v)[k + 2];
-            (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
-          }
-          mesh.positions[k] += static_cast<float>(pose.guide.x_m), mesh.positions[k + 1] += static_cast<float>(pose.guide.y_m);
-          mesh.positions[k + 2] += static_cast<float>(pose.guide.z_m);
+  // Every frame's pose first (interpolated and checked; cheap next to a frame).
+  const std::vector<FramePose> poses = framePoses(t.walk, t.cam, *t.sight, fp, first, last);
+  for (std::size_t q = 0; q < poses.size(); ++q) {
+    const int frame = first + static_cast<int>(q);
+    const FramePose& pose = poses[q];
+    AvatarMesh mesh;
+    if (avatar_model) {
+      const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
+      mesh.positions = avatar_model->positions, mesh.normals = avatar_model->normals;
+      for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
+        // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
+        for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
+          const double x = (*v)[k], z = (*v)[k + 2];
+          (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
         }
-        mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
-      } else {
-        mesh = buildAvatar(pose.guide);
+        mesh.positions[k] += static_cast<float>(pose.guide.x_m), mesh.positions[k + 1] += static_cast<float>(pose.guide.y_m);
+        mesh.positions[k + 2] += static_cast<float>(pose.guide.z_m);
       }
-      const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
-      const double vis = st.visibleFraction();
-      result.frames++, result.snapped += pose.snapped, result.below_half += vis < 0.5;
-      result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
-      std::snprintf(row, sizeof row, "%d,%.4f,%.4f\n", frame, pose.t_s, vis);
-      result.csv += row;
-      if (video && !video->addFrame(rgb.data(), static_cast<std::size_t>(rs.width) * 3, why)) {
-        diag.error(t.tour_path, 0, "cannot encode the video: " + why);
-        printError(diag, "");
-        return kExitBadInput;
-      }
-      png.push(frames_dir + "/" + frameName(frame), std::move(rgb), rs.width, rs.height);
-      rgb = {};
-      const std::string err = png.error();
-      if (!err.empty()) {
-        diag.error(frames_dir, 0, "cannot write the frames: " + err);
-        printError(diag, "");
-        return kExitBadInput;
-      }
-      progress.update(frame - first + 1);
+      mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
+    } else {
+      mesh = buildAvatar(pose.guide);
     }
+    const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
+    const double vis = st.visibleFraction();
+    result.frames++, result.snapped += pose.snapped, result.below_half += vis < 0.5;
+    result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
+    std::snprintf(row, sizeof row, "%d,%.4f,%.4f\n", frame, pose.t_s, vis);
+    result.csv += row;
+    if (video && !video->addFrame(rgb.data(), static_cast<std::size_t>(rs.width) * 3, why)) {
+      diag.error(t.tour_path, 0, "cannot encode the video: " + why);
+      printError(diag, "");
+      return kExitBadInput;
+    }
+    png.push(frames_dir + "/" + frameName(frame), std::move(rgb), rs.width, rs.height);
+    rgb = {};
+    const std::string err = png.error();
+    if (!err.empty()) {
+      diag.error(frames_dir, 0, "cannot write the frames: " + err);
+      printError(diag, "");
+      return kExitBadInput;
+    }
+    progress.update(frame - first + 1);
   }
   const std::string err = png.finish();
   if (!err.empty()) {

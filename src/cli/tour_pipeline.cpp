@@ -74,11 +74,9 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
     double alpha = s.alpha_rad * 180.0 / M_PI, beta = s.beta_rad * 180.0 / M_PI;
     if (std::fabs(alpha) < 5e-7) alpha = 0;
     if (std::fabs(beta) < 5e-7) beta = 0;
-    // The look point: as far as the guide, in the smoothed view direction (beta from the
-    // direction to the guide), at the look-at height.
-    const double d = std::hypot(g.u_m - s.u_m, g.v_m - s.v_m);
-    const double yaw = std::atan2(g.v_m - s.v_m, g.u_m - s.u_m) + s.beta_rad;
-    const double lu = s.u_m + d * std::cos(yaw), lv = s.v_m + d * std::sin(yaw);
+    // The look point, at the look-at height.
+    double lu, lv;
+    lookPoint(s.u_m, s.v_m, g.u_m, g.v_m, s.beta_rad, lu, lv);
     std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
                  clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
   }
@@ -96,14 +94,12 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   for (std::size_t k = 0; k < cam.steps.size() && k < walk.samples.size(); ++k) {
     const CameraStep& s = cam.steps[k];
     const GuideSample& g = walk.samples[k];
-    // As camera.csv: look along the direction to the guide turned by beta, at the look-at
-    // height, as far away as the guide.
-    const double d = std::max(0.1, std::hypot(g.u_m - s.u_m, g.v_m - s.v_m));
-    const double yaw = std::atan2(g.v_m - s.v_m, g.u_m - s.u_m) + s.beta_rad;
+    double lu, lv;  // as camera.csv
+    lookPoint(s.u_m, s.v_m, g.u_m, g.v_m, s.beta_rad, lu, lv, 0.1);
     TourPoseSample p;
     p.t_s = g.t_s;
     p.camera = {s.u_m, floor + cs.height_m, -s.v_m};
-    p.look = {s.u_m + d * std::cos(yaw), floor + cs.look_at_height_m, -(s.v_m + d * std::sin(yaw))};
+    p.look = {lu, floor + cs.look_at_height_m, -lv};
     p.guide = {g.u_m, floor, -g.v_m};
     p.guide_yaw_rad = g.heading_rad;
     samples.push_back(p);

@@ -464,6 +464,12 @@ void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, 
   }
 }
 
+void lookPoint(double cu, double cv, double gu, double gv, double beta, double& u, double& v, double min_d) {
+  const double d = std::max(min_d, std::hypot(gu - cu, gv - cv));
+  const double yaw = std::atan2(gv - cv, gu - cu) + beta;
+  u = cu + d * std::cos(yaw), v = cv + d * std::sin(yaw);
+}
+
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan) {
   // Against the obstacle outlines with CGAL's exact predicates, not the planners' checks.

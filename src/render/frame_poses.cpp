@@ -60,15 +60,12 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
       if (!done) cu = near.u_m, cv = near.v_m, b = near.beta_rad;
     }
     fp.camera_u_m = cu, fp.camera_v_m = cv, fp.guide_u_m = gu, fp.guide_v_m = gv;
-    // World: x = u, z = -v. Look along the direction to the guide turned by beta, at the
-    // look-at height as far away as the guide.
-    const double d = std::hypot(gu - cu, gv - cv);
-    const double yaw = std::atan2(gv - cv, gu - cu) + b;
+    // World: x = u, z = -v; the look point at the look-at height, as camera.csv's.
+    double lu, lv;
+    lookPoint(cu, cv, gu, gv, b, lu, lv, 0.1);
     RenderCamera& rc = fp.camera;
     rc.eye[0] = cu, rc.eye[1] = p.floor_y_m + p.camera_height_m, rc.eye[2] = -cv;
-    rc.target[0] = cu + std::max(d, 0.1) * std::cos(yaw);
-    rc.target[1] = p.floor_y_m + p.look_at_height_m;
-    rc.target[2] = -(cv + std::max(d, 0.1) * std::sin(yaw));
+    rc.target[0] = lu, rc.target[1] = p.floor_y_m + p.look_at_height_m, rc.target[2] = -lv;
     rc.fov_y_rad = p.fov_y_rad;
     rc.far_m = p.far_m;
     // The avatar: feet on the floor, the walk cycle from the distance walked.

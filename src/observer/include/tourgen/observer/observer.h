@@ -193,6 +193,12 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta_rad,
                       double smoothing = 0.35, double framing_rad = 0);
 
+/// Where a camera at (cam_u, cam_v) with view angle β looks, in the map plane: along the
+/// direction to the guide turned by β, as far away as the guide (at least min_distance_m).
+/// camera.csv, the frames and the VRML/X3D export all aim this way.
+void lookPoint(double cam_u, double cam_v, double guide_u, double guide_v, double beta_rad, double& u, double& v,
+               double min_distance_m = 0);
+
 /// Exact audit of a plan: every step legal, every move within v_max. Counts violations.
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan);
