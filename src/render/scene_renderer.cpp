@@ -227,6 +227,8 @@ SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samp
       error_ = "shaders do not link";
       return;
     }
+    const char* names[6] = {"u_diffuse", "u_specular", "u_emissive", "u_ambient", "u_shininess", "u_alpha"};
+    for (int k = 0; k < 6; ++k) material_uniforms_[v][k] = glGetUniformLocation(programs_[v], names[k]);
   }
   glGenQueries(2, query_);
   if (scene.has_background)
@@ -376,12 +378,13 @@ void SceneRenderer::setMaterial(const Material& m, unsigned texture) {
     program_ = programs_[variant];
     glUseProgram(program_);
   }
-  glUniform3f(glGetUniformLocation(program_, "u_diffuse"), m.diffuse.x, m.diffuse.y, m.diffuse.z);
-  glUniform3f(glGetUniformLocation(program_, "u_specular"), m.specular.x, m.specular.y, m.specular.z);
-  glUniform3f(glGetUniformLocation(program_, "u_emissive"), m.emissive.x, m.emissive.y, m.emissive.z);
-  glUniform1f(glGetUniformLocation(program_, "u_ambient"), m.ambient_intensity);
-  glUniform1f(glGetUniformLocation(program_, "u_shininess"), m.shininess);
-  glUniform1f(glGetUniformLocation(program_, "u_alpha"), 1.0f - m.transparency);
+  const int* u = material_uniforms_[variant];  // looked up once per program
+  glUniform3f(u[0], m.diffuse.x, m.diffuse.y, m.diffuse.z);
+  glUniform3f(u[1], m.specular.x, m.specular.y, m.specular.z);
+  glUniform3f(u[2], m.emissive.x, m.emissive.y, m.emissive.z);
+  glUniform1f(u[3], m.ambient_intensity);
+  glUniform1f(u[4], m.shininess);
+  glUniform1f(u[5], 1.0f - m.transparency);
   if (texture) glBindTexture(GL_TEXTURE_2D, texture);
 }
 

@@ -70,6 +70,7 @@ class SceneRenderer {
   int w_, h_, samples_;
   std::string error_;
   unsigned programs_[4] = {0, 0, 0, 0};  // by (textured, specular)
+  int material_uniforms_[4][6] = {};     // per program: diffuse, specular, emissive, ambient, shininess, alpha
   unsigned program_ = 0, vao_ = 0, vbo_ = 0, avatar_vao_ = 0, avatar_vbo_ = 0, ibo_ = 0;
   unsigned fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ms_ = 0, fbo_ = 0, rb_color_ = 0;
   unsigned query_[2] = {0, 0};
