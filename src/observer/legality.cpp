@@ -138,13 +138,13 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
   // One sin/cos per step and per alpha instead of one per query: the camera's direction
   // from the guide is heading + pi + alpha, the line of sight's is heading + alpha.
   const DistanceMap* dm = sight.distanceMap();
-  const double per_rad = dm ? dm->bins() / (2 * M_PI) : 0;
+  const double bins = dm ? dm->bins() : 0, per_rad = bins / (2 * M_PI);  // no map: bins unused
   ch_.resize(ct.steps), sh_.resize(ct.steps), bin_h_.resize(ct.steps);
   for (int k = 0; k < ct.steps; ++k) {
     const double h = target[k].heading_rad;
     ch_[k] = std::cos(h), sh_[k] = std::sin(h);
-    double b = std::fmod(h * per_rad, dm ? dm->bins() : 1.0);
-    bin_h_[k] = b < 0 ? b + (dm ? dm->bins() : 1.0) : b;  // [0, bins)
+    const double b = dm ? std::fmod(h * per_rad, bins) : 0;
+    bin_h_[k] = b < 0 ? b + bins : b;  // [0, bins)
   }
   if (dm) {
     const std::size_t n = static_cast<std::size_t>(ct.steps) * ct.n_alpha;
@@ -155,7 +155,7 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
   for (int j = 0; j < ct.n_alpha; ++j) {
     const double a = ct.alphaOf(j);
     ca_[j] = std::cos(a), sa_[j] = std::sin(a);
-    bin_a_[j] = a * per_rad + (dm ? dm->bins() : 0) + 0.5;  // >= 0.5: |alpha| <= pi; + 0.5 rounds
+    bin_a_[j] = a * per_rad + bins + 0.5;  // >= 0.5: |alpha| <= pi; + 0.5 rounds
   }
 }
 
