@@ -2,6 +2,9 @@
 // avatar (as view3dscene renders it), 4x multisampling, pixels read back each frame.
 // Scenes: the demo factory (models/factory.wrl, 123,610 triangles) and the generated
 // 100k-triangle scene (tools/bench/make_scene_100k.py, seed 20261212, 102,402 triangles).
+// The factory also from its third Viewpoint, in a rack aisle at eye height, which is
+// what a tour's frames look like (about 9 surfaces behind each other per pixel), with
+// the culling of chunks outside the view on and off. Counters: chunks drawn and culled.
 // The reference: view3dscene, about 9 frames/s at 640x480 on the 100k scene here; goal
 // at least 5x that. Prints frames/s as a counter.
 #include <benchmark/benchmark.h>
@@ -15,6 +18,7 @@
 #include "tourgen/render/gl_context.h"
 #include "tourgen/render/scene_renderer.h"
 #include "tourgen/scene/load.h"
+#include "tourgen/video/png_io.h"
 
 namespace {
 
@@ -38,10 +42,10 @@ const tourgen::Scene& scene(const std::string& which) {
   return *s;
 }
 
-/// The camera of a scene's first Viewpoint (VRML: looking down -Z, +Y up, rotated).
-tourgen::RenderCamera firstViewpoint(const tourgen::Scene& s) {
+/// The camera of a scene's Viewpoint (VRML: looking down -Z, +Y up, rotated).
+tourgen::RenderCamera viewpointCamera(const tourgen::Scene& s, std::size_t index) {
   tourgen::RenderCamera cam;
-  const tourgen::Viewpoint& v = s.viewpoints.at(0);
+  const tourgen::Viewpoint& v = s.viewpoints.at(index);
   const double a = v.angle_rad, x = v.axis.x, y = v.axis.y, z = v.axis.z, n = std::sqrt(x * x + y * y + z * z);
   auto rotate = [&](const double p[3], double out[3]) {  // Rodrigues
     const double k[3] = {x / n, y / n, z / n}, c = std::cos(a), sn = std::sin(a);
@@ -59,7 +63,7 @@ tourgen::RenderCamera firstViewpoint(const tourgen::Scene& s) {
   return cam;
 }
 
-void BM_Render(benchmark::State& state, const std::string& which, int w, int h) {
+void BM_Render(benchmark::State& state, const std::string& which, std::size_t viewpoint, int w, int h, bool culling) {
   std::string why;
   static auto gl = tourgen::GLContext::create(why);
   if (!gl) {
@@ -69,19 +73,28 @@ void BM_Render(benchmark::State& state, const std::string& which, int w, int h) 
   const tourgen::Scene& s = scene(which);
   tourgen::Diagnostics diag;
   tourgen::SceneRenderer r(s, w, h, 4, diag);
-  const tourgen::RenderCamera cam = firstViewpoint(s);
+  r.setCulling(culling);
+  const tourgen::RenderCamera cam = viewpointCamera(s, viewpoint);
   std::vector<uint8_t> rgb;
-  r.draw(cam, nullptr, rgb);  // shaders compiled, buffers warm
+  const tourgen::FrameStats stats = r.draw(cam, nullptr, rgb);  // shaders compiled, buffers warm
+  if (std::getenv("TG_PNG")) { std::string e; tourgen::writePng(std::string("/tmp/view_") + which + std::to_string(viewpoint) + (culling ? "c" : "n") + std::to_string(w) + ".png", rgb.data(), w, h, w * 3, e); }
   for (auto _ : state) r.draw(cam, nullptr, rgb);
+  state.counters["chunks_drawn"] = stats.chunks_drawn;
+  state.counters["chunks_culled"] = stats.chunks_culled;
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["triangles"] = static_cast<double>(s.triangleCount());
   state.SetLabel(gl->description());
 }
 
-BENCHMARK_CAPTURE(BM_Render, scene100k_640x480, std::string("100k"), 640, 480)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Render, scene100k_1280x720, std::string("100k"), 1280, 720)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Render, factory_640x480, std::string("factory"), 640, 480)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Render, factory_1280x720, std::string("factory"), 1280, 720)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+#define TOURGEN_BENCH_RENDER(name, ...) \
+  BENCHMARK_CAPTURE(BM_Render, name, __VA_ARGS__)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime()
+TOURGEN_BENCH_RENDER(scene100k_640x480, std::string("100k"), 0, 640, 480, true);
+TOURGEN_BENCH_RENDER(scene100k_1280x720, std::string("100k"), 0, 1280, 720, true);
+TOURGEN_BENCH_RENDER(factory_640x480, std::string("factory"), 0, 640, 480, true);
+TOURGEN_BENCH_RENDER(factory_1280x720, std::string("factory"), 0, 1280, 720, true);
+TOURGEN_BENCH_RENDER(factory_aisle_640x480, std::string("factory"), 2, 640, 480, true);
+TOURGEN_BENCH_RENDER(factory_aisle_1280x720, std::string("factory"), 2, 1280, 720, true);
+TOURGEN_BENCH_RENDER(factory_aisle_1280x720_no_culling, std::string("factory"), 2, 1280, 720, false);
 
 }  // namespace
 

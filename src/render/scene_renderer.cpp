@@ -20,6 +20,7 @@ namespace tourgen {
 namespace {
 
 constexpr int kMaxLights = 8;
+constexpr std::size_t kChunkTriangles = 256;  // the most triangles in one chunk (one draw)
 constexpr int kFloatsPerVertex = 8;  // position, normal, uv
 
 const char* kVertexShader = R"(#version 330 core
@@ -292,8 +293,10 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     loaded.push_back({file, tex});
     material_texture[m] = tex;
   }
-  // Vertices grouped by object, then material (stable: the model's order inside), so
-  // each frame can draw the opaque groups front to back and shade few hidden samples.
+  // Triangles grouped by object, then material (stable: the model's order inside), and
+  // each group split at the median of its triangles' centres along its longest side
+  // until a chunk has at most kChunkTriangles: chunks are compact, so each frame can
+  // skip those outside the view or hidden, and draw the rest nearest first.
   const std::size_t n = scene.triangleCount();
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
@@ -301,6 +304,43 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     return scene.object_ids[a] != scene.object_ids[b] ? scene.object_ids[a] < scene.object_ids[b]
                                                       : scene.material_ids[a] < scene.material_ids[b];
   });
+  std::vector<std::pair<std::size_t, std::size_t>> chunks;  // ranges of `order`
+  {
+    auto centre = [&](uint32_t t, int axis) {
+      const float* p = &scene.positions[9 * static_cast<std::size_t>(t)];
+      return p[axis] + p[3 + axis] + p[6 + axis];
+    };
+    std::vector<std::pair<std::size_t, std::size_t>> todo;
+    for (std::size_t k = 0; k < n;) {
+      std::size_t e = k;
+      while (e < n && scene.material_ids[order[e]] == scene.material_ids[order[k]] &&
+             scene.object_ids[order[e]] == scene.object_ids[order[k]])
+        ++e;
+      todo.push_back({k, e});
+      while (!todo.empty()) {
+        const auto [b, f] = todo.back();
+        todo.pop_back();
+        if (f - b <= kChunkTriangles) {
+          chunks.push_back({b, f});
+          continue;
+        }
+        float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+        for (std::size_t q = b; q < f; ++q)
+          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], centre(order[q], a)), hi[a] = std::max(hi[a], centre(order[q], a));
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+          if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+        const std::size_t mid = b + (f - b) / 2;
+        std::nth_element(order.begin() + b, order.begin() + mid, order.begin() + f, [&](uint32_t x, uint32_t y) {
+          const float cx = centre(x, axis), cy = centre(y, axis);
+          return cx != cy ? cx < cy : x < y;
+        });
+        todo.push_back({mid, f});  // the lower half first, so chunks keep the model's layout
+        todo.push_back({b, mid});
+      }
+      k = e;
+    }
+  }
   // Shared vertices (same position, normal and uv) are stored once and indexed, so the
   // vertex shader, which llvmpipe runs on one thread, runs about once per vertex of a
   // smooth mesh instead of six times.
@@ -333,10 +373,8 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
         indices[q++] = it->second;
       }
   }
-  for (std::size_t k = 0; k < n;) {
-    const uint32_t m = scene.material_ids[order[k]], obj = scene.object_ids[order[k]];
-    std::size_t e = k;
-    while (e < n && scene.material_ids[order[e]] == m && scene.object_ids[order[e]] == obj) ++e;
+  for (const auto& [k, e] : chunks) {
+    const uint32_t m = scene.material_ids[order[k]];
     Batch b;
     for (std::size_t q = k; q < e; ++q)
       for (int v = 0; v < 3; ++v) b.box.extend({scene.positions[9 * order[q] + 3 * v], scene.positions[9 * order[q] + 3 * v + 1],
@@ -345,7 +383,6 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     b.texture = m < material_texture.size() ? material_texture[m] : 0;
     b.transparent = m < scene.materials.size() && scene.materials[m].transparency > 0.001f;
     if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
-    k = e;
   }
   auto setupVao = [](unsigned& vao, unsigned& vbo) {
     glGenVertexArrays(1, &vao);
@@ -388,30 +425,65 @@ void SceneRenderer::setMaterial(const Material& m, unsigned texture) {
   if (texture) glBindTexture(GL_TEXTURE_2D, texture);
 }
 
-void SceneRenderer::drawBatches(bool transparent_pass, const double eye[3]) {
+void SceneRenderer::drawBatch(const Batch& b) {
   static const Material kDefault;
-  glBindVertexArray(vao_);
-  // Nearest first (the distance from the eye to each group's box): early depth tests
-  // then spare the shading of what is hidden. Transparent groups go farthest first.
+  const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
+  setMaterial(m, b.texture);
+  glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
+}
+
+namespace {
+/// The squared distance from a point to a box (0 inside).
+double distance2(const Bounds3f& box, const double p[3]) {
+  const float lo[3] = {box.min.x, box.min.y, box.min.z}, hi[3] = {box.max.x, box.max.y, box.max.z};
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = std::max({lo[a] - p[a], 0.0, p[a] - hi[a]});
+    d2 += d * d;
+  }
+  return d2;
+}
+/// False when the box is certainly outside the view: all its corners beyond one clip plane.
+bool inView(const Bounds3f& box, const float vp[16]) {
+  int outside[6] = {0, 0, 0, 0, 0, 0};
+  for (int c = 0; c < 8; ++c) {
+    const float x = c & 1 ? box.max.x : box.min.x, y = c & 2 ? box.max.y : box.min.y, z = c & 4 ? box.max.z : box.min.z;
+    float q[4];
+    for (int r = 0; r < 4; ++r) q[r] = vp[r] * x + vp[4 + r] * y + vp[8 + r] * z + vp[12 + r];
+    outside[0] += q[0] < -q[3], outside[1] += q[0] > q[3], outside[2] += q[1] < -q[3];
+    outside[3] += q[1] > q[3], outside[4] += q[2] < -q[3], outside[5] += q[2] > q[3];
+  }
+  return std::none_of(outside, outside + 6, [](int k) { return k == 8; });
+}
+}  // namespace
+
+void SceneRenderer::drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats) {
+  // In view, nearest first (the distance from the eye to each chunk's box), so that
+  // early depth tests spare some of the shading of what is hidden.
   order_.clear();
   for (std::size_t k = 0; k < batches_.size(); ++k) {
     const Batch& b = batches_[k];
-    if (b.transparent != transparent_pass) continue;
-    double d2 = 0;
-    const float lo[3] = {b.box.min.x, b.box.min.y, b.box.min.z}, hi[3] = {b.box.max.x, b.box.max.y, b.box.max.z};
-    for (int a = 0; a < 3; ++a) {
-      const double d = std::max({lo[a] - eye[a], 0.0, eye[a] - hi[a]});
-      d2 += d * d;
+    if (b.transparent) continue;
+    if (culling_ && !inView(b.box, view_proj)) {
+      ++stats.chunks_culled;
+      continue;
     }
-    order_.push_back({transparent_pass ? -d2 : d2, static_cast<int>(k)});
+    order_.push_back({distance2(b.box, cam.eye), static_cast<int>(k)});
   }
   std::sort(order_.begin(), order_.end());
-  for (const auto& [d2, k] : order_) {
-    const Batch& b = batches_[k];
-    const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
-    setMaterial(m, b.texture);
-    glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
-  }
+  glBindVertexArray(vao_);
+  for (const auto& [d2, k] : order_) drawBatch(batches_[k]);
+  stats.chunks_drawn = static_cast<int>(order_.size());
+}
+
+void SceneRenderer::drawTransparent(const double eye[3]) {
+  // Farthest first, blended over what is drawn.
+  order_.clear();
+  for (std::size_t k = 0; k < batches_.size(); ++k)
+    if (batches_[k].transparent) order_.push_back({-distance2(batches_[k].box, eye), static_cast<int>(k)});
+  std::sort(order_.begin(), order_.end());
+  glBindVertexArray(vao_);
+  for (const auto& [d2, k] : order_) drawBatch(batches_[k]);
 }
 
 void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
@@ -479,7 +551,14 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   program_ = programs_[3];
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_BLEND);
-  drawBatches(false, cam.eye);
+  float view_proj[16];
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      float v = 0;
+      for (int k = 0; k < 4; ++k) v += proj[4 * k + r] * view[4 * c + k];
+      view_proj[4 * c + r] = v;
+    }
+  drawOpaque(cam, view_proj, stats);
   if (avatar && avatar->triangleCount() > 0) {
     glBeginQuery(GL_SAMPLES_PASSED, query_[0]);
     drawAvatar(*avatar);
@@ -489,7 +568,7 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
-  drawBatches(true, cam.eye);
+  drawTransparent(cam.eye);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   // Resolve the samples and read the pixels back.

@@ -1,7 +1,8 @@
 #pragma once
 // Frames of a Scene and the guide's avatar, drawn off-screen with OpenGL 3.3 core into a
 // multisampled framebuffer and read back as RGB. The Scene goes to the GL once: one
-// vertex buffer, triangles grouped by material, a draw per material; per-pixel lighting
+// vertex buffer, triangles grouped by object and material and split into compact
+// chunks, a draw per chunk; per-pixel lighting
 // with the VRML/X3D material model (diffuse, specular, emissive, shininess,
 // transparency), a headlight plus the model's own lights, textures where the model has
 // them. Needs a current GLContext on the calling thread.
@@ -31,6 +32,8 @@ void projectionMatrix(const RenderCamera& cam, double aspect, float out[16]);
 struct FrameStats {
   long guide_visible_samples = 0;  ///< the avatar's samples that pass the depth test
   long guide_samples = 0;          ///< the avatar's samples drawn alone (0: out of frame)
+  int chunks_drawn = 0;            ///< opaque chunks drawn
+  int chunks_culled = 0;           ///< opaque chunks outside the view, not drawn
   double visibleFraction() const { return guide_samples > 0 ? double(guide_visible_samples) / guide_samples : 0.0; }
 };
 
@@ -51,7 +54,11 @@ class SceneRenderer {
   /// Draws the scene and (when given) the avatar from `cam`; `rgb` gets width x height x 3
   /// bytes, rows top first. The avatar's visibility against the scene is counted with
   /// occlusion queries in the same pass (the paper plans in 2D; this is the 3D check).
+  /// Opaque chunks whose box is outside the view are not drawn; the rest are drawn
+  /// nearest first. The frame depends on `cam` alone, so shards give one run's bytes.
   FrameStats draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb);
+  /// Off: every opaque chunk is drawn (for comparisons). On by default.
+  void setCulling(bool on) { culling_ = on; }
 
  private:
   struct Batch {
@@ -62,7 +69,9 @@ class SceneRenderer {
     Bounds3f box;
   };
   void uploadScene(const Scene& scene, Diagnostics& diag);
-  void drawBatches(bool transparent_pass, const double eye[3]);
+  void drawBatch(const Batch& b);
+  void drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats);
+  void drawTransparent(const double eye[3]);
   void setMaterial(const Material& m, unsigned texture);
   void drawAvatar(const AvatarMesh& avatar);
 
@@ -76,6 +85,7 @@ class SceneRenderer {
   unsigned query_[2] = {0, 0};
   std::vector<Batch> batches_;
   std::vector<std::pair<double, int>> order_;  // this frame's drawing order
+  bool culling_ = true;
   std::vector<unsigned> textures_;
   std::vector<float> avatar_data_;
   float background_[3] = {0.75f, 0.78f, 0.82f};
