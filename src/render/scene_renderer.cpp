@@ -293,16 +293,19 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     loaded.push_back({file, tex});
     material_texture[m] = tex;
   }
-  // Triangles grouped by object, then material (stable: the model's order inside), and
+  // Triangles grouped by object, material and sidedness (stable: the model's order), and
   // each group split at the median of its triangles' centres along its longest side
   // until a chunk has at most kChunkTriangles: chunks are compact, so each frame can
   // skip those outside the view or hidden, and draw the rest nearest first.
   const std::size_t n = scene.triangleCount();
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
+  const bool sided = scene.one_sided.size() == n;
+  auto oneSided = [&](uint32_t t) { return sided && scene.one_sided[t] != 0; };
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    return scene.object_ids[a] != scene.object_ids[b] ? scene.object_ids[a] < scene.object_ids[b]
-                                                      : scene.material_ids[a] < scene.material_ids[b];
+    if (scene.object_ids[a] != scene.object_ids[b]) return scene.object_ids[a] < scene.object_ids[b];
+    if (scene.material_ids[a] != scene.material_ids[b]) return scene.material_ids[a] < scene.material_ids[b];
+    return oneSided(a) < oneSided(b);
   });
   std::vector<std::pair<std::size_t, std::size_t>> chunks;  // ranges of `order`
   {
@@ -314,7 +317,7 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     for (std::size_t k = 0; k < n;) {
       std::size_t e = k;
       while (e < n && scene.material_ids[order[e]] == scene.material_ids[order[k]] &&
-             scene.object_ids[order[e]] == scene.object_ids[order[k]])
+             scene.object_ids[order[e]] == scene.object_ids[order[k]] && oneSided(order[e]) == oneSided(order[k]))
         ++e;
       todo.push_back({k, e});
       while (!todo.empty()) {
@@ -382,6 +385,7 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     b.first = static_cast<int>(3 * k), b.count = static_cast<int>(3 * (e - k)), b.material = static_cast<int>(m);
     b.texture = m < material_texture.size() ? material_texture[m] : 0;
     b.transparent = m < scene.materials.size() && scene.materials[m].transparency > 0.001f;
+    b.one_sided = oneSided(order[k]);
     if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
   }
   auto setupVao = [](unsigned& vao, unsigned& vbo) {
@@ -425,10 +429,17 @@ void SceneRenderer::setMaterial(const Material& m, unsigned texture) {
   if (texture) glBindTexture(GL_TEXTURE_2D, texture);
 }
 
+void SceneRenderer::setCullFace(bool on) {
+  if (on == cull_face_) return;
+  cull_face_ = on;
+  on ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
+}
+
 void SceneRenderer::drawBatch(const Batch& b) {
   static const Material kDefault;
   const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
   setMaterial(m, b.texture);
+  setCullFace(culling_ && b.one_sided);
   glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
 }
 
@@ -502,6 +513,7 @@ void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
     }
   }
   first[kAvatarParts] = static_cast<int>(avatar_data_.size() / kFloatsPerVertex);
+  setCullFace(false);
   glBindVertexArray(avatar_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, avatar_vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(avatar_data_.size() * sizeof(float)), avatar_data_.data(),
@@ -530,6 +542,9 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+  cull_face_ = false;
   float view[16], proj[16];
   viewMatrix(cam, view);
   projectionMatrix(cam, static_cast<double>(w_) / h_, proj);

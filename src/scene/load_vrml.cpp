@@ -17,7 +17,14 @@
 #include <Inventor/VRMLnodes/SoVRMLImageTexture.h>
 #include <Inventor/VRMLnodes/SoVRMLIndexedLineSet.h>
 #include <Inventor/VRMLnodes/SoVRMLInline.h>
+#include <Inventor/VRMLnodes/SoVRMLBox.h>
+#include <Inventor/VRMLnodes/SoVRMLCone.h>
+#include <Inventor/VRMLnodes/SoVRMLCylinder.h>
+#include <Inventor/VRMLnodes/SoVRMLElevationGrid.h>
+#include <Inventor/VRMLnodes/SoVRMLExtrusion.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedFaceSet.h>
 #include <Inventor/VRMLnodes/SoVRMLPointLight.h>
+#include <Inventor/VRMLnodes/SoVRMLSphere.h>
 #include <Inventor/VRMLnodes/SoVRMLPointSet.h>
 #include <Inventor/VRMLnodes/SoVRMLShape.h>
 #include <Inventor/VRMLnodes/SoVRMLSpotLight.h>
@@ -413,6 +420,7 @@ struct WalkContext {
   const SoNode* shape = nullptr;
   SbMatrix normal_matrix;
   bool textured = false;
+  bool one_sided = false;  // only the front need be drawn (Scene::one_sided)
   // Objects keyed by the path to their named node (USE'd instances are separate objects).
   // Coin's paths stop at an Inline, so an inlined part is named by the node placing it.
   std::unordered_map<std::string, uint32_t> object_of_path;
@@ -472,6 +480,32 @@ uint32_t objectForPath(WalkContext& w, const SoPath* path) {
   return id;
 }
 
+/// True when VRML97 lets a browser draw only the shape's front: the closed primitives
+/// (a Cylinder or Cone only with all its parts), and `solid TRUE` faces whose normals
+/// Coin generates, so that they face the front the `ccw` field names. Faces with normals
+/// of their own stay two-sided: an exporter's normals may point either way.
+bool isOneSided(const SoNode* node) {
+  if (node->isOfType(SoVRMLBox::getClassTypeId()) || node->isOfType(SoVRMLSphere::getClassTypeId())) return true;
+  if (node->isOfType(SoVRMLCylinder::getClassTypeId())) {
+    const auto* c = static_cast<const SoVRMLCylinder*>(node);
+    return c->side.getValue() && c->top.getValue() && c->bottom.getValue();
+  }
+  if (node->isOfType(SoVRMLCone::getClassTypeId())) {
+    const auto* c = static_cast<const SoVRMLCone*>(node);
+    return c->side.getValue() && c->bottom.getValue();
+  }
+  if (node->isOfType(SoVRMLIndexedFaceSet::getClassTypeId())) {
+    const auto* f = static_cast<const SoVRMLIndexedFaceSet*>(node);
+    return f->solid.getValue() && f->normal.getValue() == nullptr;
+  }
+  if (node->isOfType(SoVRMLElevationGrid::getClassTypeId())) {
+    const auto* g = static_cast<const SoVRMLElevationGrid*>(node);
+    return g->solid.getValue() && g->normal.getValue() == nullptr;
+  }
+  if (node->isOfType(SoVRMLExtrusion::getClassTypeId())) return static_cast<const SoVRMLExtrusion*>(node)->solid.getValue();
+  return false;
+}
+
 SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoNode* node) {
   WalkContext& w = *static_cast<WalkContext*>(ud);
   finishShape(w);
@@ -480,6 +514,7 @@ SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoN
   w.object_id = objectForPath(w, path);
   w.last_material_index = -1;
   w.normal_matrix = action->getModelMatrix().inverse().transpose();
+  w.one_sided = isOneSided(node);
   // VRML texture: the ImageTexture of the Shape's Appearance (the tail's parent is the Shape).
   w.texture_file.clear();
   w.textured = false;
@@ -540,7 +575,7 @@ void onTriangle(void* ud, SoCallbackAction* action, const SoPrimitiveVertex* v1,
     uv[2 * i] = tc[0], uv[2 * i + 1] = tc[1];
   }
   uint32_t mat = materialFor(w, action, v1->getMaterialIndex());
-  w.builder->addTriangle(p, n, w.textured ? uv : nullptr, w.object_id, mat);
+  w.builder->addTriangle(p, n, w.textured ? uv : nullptr, w.object_id, mat, w.one_sided);
   ++w.shape_triangles;
 }
 

@@ -22,6 +22,7 @@ void SceneBuilder::reserve(std::size_t triangles) {
   scene_.normals.reserve(9 * triangles);
   scene_.object_ids.reserve(triangles);
   scene_.material_ids.reserve(triangles);
+  scene_.one_sided.reserve(triangles);
 }
 
 uint32_t SceneBuilder::addObject(const std::string& name) {
@@ -42,7 +43,24 @@ uint32_t SceneBuilder::addMaterial(const Material& m) {
 }
 
 void SceneBuilder::addTriangle(const float* p, const float* n, const float* uv,
-                               uint32_t object_id, uint32_t material_id) {
+                               uint32_t object_id, uint32_t material_id, bool one_sided) {
+  if (one_sided && n) {
+    // Counter-clockwise seen from where the normals point: swap vertices 1 and 2 if not.
+    const float e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]};
+    const float e2[3] = {p[6] - p[0], p[7] - p[1], p[8] - p[2]};
+    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    float d = 0;
+    for (int a = 0; a < 3; ++a) d += g[a] * (n[a] + n[3 + a] + n[6 + a]);
+    if (d < 0) {
+      const float q[9] = {p[0], p[1], p[2], p[6], p[7], p[8], p[3], p[4], p[5]};
+      const float m[9] = {n[0], n[1], n[2], n[6], n[7], n[8], n[3], n[4], n[5]};
+      float w[6];
+      if (uv) w[0] = uv[0], w[1] = uv[1], w[2] = uv[4], w[3] = uv[5], w[4] = uv[2], w[5] = uv[3];
+      addTriangle(q, m, uv ? w : nullptr, object_id, material_id, false);
+      scene_.one_sided.back() = 1;
+      return;
+    }
+  }
   scene_.positions.insert(scene_.positions.end(), p, p + 9);
 
   // Face normal, for missing or zero vertex normals (and degenerate triangles: +Y).
@@ -76,6 +94,7 @@ void SceneBuilder::addTriangle(const float* p, const float* n, const float* uv,
   }
   scene_.object_ids.push_back(object_id);
   scene_.material_ids.push_back(material_id);
+  scene_.one_sided.push_back(one_sided ? 1 : 0);
 }
 
 }  // namespace tourgen

@@ -18,9 +18,11 @@ class SceneBuilder {
   /// Returns the index of an equal material, adding it when new.
   uint32_t addMaterial(const Material& m);
   /// p: 9 floats, world [m]. n: 9 floats or nullptr (then the face normal is used,
-  /// also for zero-length vertex normals). uv: 6 floats or nullptr.
+  /// also for zero-length vertex normals). uv: 6 floats or nullptr. one_sided: only
+  /// the side the vertex normals face need be drawn; the triangle is stored with its
+  /// vertices counter-clockwise seen from there (Scene::one_sided).
   void addTriangle(const float* p, const float* n, const float* uv, uint32_t object_id,
-                   uint32_t material_id);
+                   uint32_t material_id, bool one_sided = false);
 
  private:
   Scene& scene_;

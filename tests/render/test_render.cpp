@@ -310,5 +310,40 @@ TEST_F(Render, AnExportedStopViewpointShowsTheSamePictureAsThePlannedCamera) {
   fs::remove_all(dir);
 }
 
+TEST_F(Render, SkippingBackFacesAndChunksOutOfViewLeavesTheDemoFactoryAsItIs) {
+  // The factory's primitives are one-sided (their backs are not drawn) and chunks
+  // outside the view are skipped: a wrongly oriented or wrongly culled part would show
+  // as whole faces missing (tens of percent of the frame). Only pixels where two faces
+  // lie in one plane may differ: the columns are overlapping boxes, whose coplanar
+  // faces fight for depth (measured: 0.04 % to 0.9 % of the pixels of these views).
+  Diagnostics diag;
+  const auto scene = loadScene(test::sourcePath("models/factory.wrl"), {}, diag);
+  ASSERT_TRUE(scene);
+  const int W = 320, H = 180;
+  SceneRenderer culled(scene.value(), W, H, 4, diag), full(scene.value(), W, H, 4, diag);
+  full.setCulling(false);
+  struct View {
+    double eye[3], target[3];
+  } views[] = {{{52, 42, 44}, {0, 0, 0}},                  // the overview
+               {{0, 1.7, 30}, {0, 1.7, 0}},                // the entrance
+               {{-31, 1.7, -13.95}, {-20, 1.7, -13.95}},   // a rack aisle
+               {{5, 1.7, 8}, {-10, 0.5, -5}}};             // among the machines
+  for (const View& v : views) {
+    RenderCamera cam;
+    std::copy(v.eye, v.eye + 3, cam.eye);
+    std::copy(v.target, v.target + 3, cam.target);
+    cam.far_m = 300;
+    std::vector<uint8_t> a, b;
+    const FrameStats sa = culled.draw(cam, nullptr, a), sb = full.draw(cam, nullptr, b);
+    EXPECT_EQ(sb.chunks_culled, 0);
+    int differing = 0;
+    for (std::size_t i = 0; i < a.size(); i += 3)
+      differing += std::max({std::abs(a[i] - b[i]), std::abs(a[i + 1] - b[i + 1]), std::abs(a[i + 2] - b[i + 2])}) > 8;
+    EXPECT_LT(differing, W * H * 3 / 200) << "eye " << v.eye[0] << " " << v.eye[1] << " " << v.eye[2];
+    std::printf("eye (%g, %g, %g): %d of %d chunks culled, %d pixels differ\n", v.eye[0], v.eye[1], v.eye[2], sa.chunks_culled,
+                sa.chunks_culled + sa.chunks_drawn, differing);
+  }
+}
+
 }  // namespace
 }  // namespace tourgen

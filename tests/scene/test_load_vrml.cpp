@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
@@ -244,6 +245,44 @@ TEST(LoadVrml, HugeCoordinatesAreRejectedNamingTheObject) {
   EXPECT_FALSE(load("tests/data/bad/huge_coordinates.wrl", diag));
   ASSERT_EQ(diag.errorCount(), 1);
   EXPECT_NE(diag.firstError()->message.find("FarAway"), std::string::npos);
+}
+
+TEST(LoadVrml, ClosedPrimitivesAndGeneratedSolidFacesAreOneSidedAndFaceTheirFront) {
+  Diagnostics diag;
+  auto s = load("tests/data/good/sidedness.wrl", diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  ASSERT_EQ(s->one_sided.size(), s->triangleCount());
+  const std::map<std::string, bool> expected = {{"Closed", true},        {"Mirrored", true},     {"WholeCylinder", true},
+                                                {"OpenCylinder", false}, {"SolidFace", true},    {"ClockwiseFace", true},
+                                                {"TwoSidedFace", false}, {"OwnNormals", false}};
+  const std::map<std::string, float> centre_x = {{"Closed", 0}, {"Mirrored", 3}, {"WholeCylinder", 6}};
+  std::map<std::string, int> seen;
+  for (std::size_t t = 0; t < s->triangleCount(); ++t) {
+    const std::string& name = s->objects[s->object_ids[t]].name;
+    ASSERT_TRUE(expected.count(name)) << name;
+    ++seen[name];
+    EXPECT_EQ(s->one_sided[t] != 0, expected.at(name)) << name;
+    const float* p = &s->positions[9 * t];
+    const float* n = &s->normals[9 * t];
+    const float e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]}, e2[3] = {p[6] - p[0], p[7] - p[1], p[8] - p[2]};
+    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    if (!s->one_sided[t] || g[0] * g[0] + g[1] * g[1] + g[2] * g[2] < 1e-12f) continue;
+    // Counter-clockwise seen from the side the normals face...
+    EXPECT_GT(g[0] * (n[0] + n[3] + n[6]) + g[1] * (n[1] + n[4] + n[7]) + g[2] * (n[2] + n[5] + n[8]), 0) << name;
+    // ... which is the outside of a closed primitive, mirrored or not.
+    if (centre_x.count(name)) {
+      const float c[3] = {(p[0] + p[3] + p[6]) / 3 - centre_x.at(name), (p[1] + p[4] + p[7]) / 3, (p[2] + p[5] + p[8]) / 3};
+      EXPECT_GT(g[0] * c[0] + g[1] * c[1] + g[2] * c[2], 0) << name;
+    }
+    // A flat face's front is the side its ccw field names.
+    if (name == "SolidFace") {
+      EXPECT_GT(g[2], 0);
+    }
+    if (name == "ClockwiseFace") {
+      EXPECT_LT(g[2], 0);
+    }
+  }
+  EXPECT_EQ(seen.size(), expected.size());
 }
 
 }  // namespace

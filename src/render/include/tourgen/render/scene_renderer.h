@@ -55,9 +55,9 @@ class SceneRenderer {
   /// bytes, rows top first. The avatar's visibility against the scene is counted with
   /// occlusion queries in the same pass (the paper plans in 2D; this is the 3D check).
   /// Opaque chunks whose box is outside the view are not drawn; the rest are drawn
-  /// nearest first. The frame depends on `cam` alone, so shards give one run's bytes.
+  /// nearest first. The backs of one-sided triangles (Scene::one_sided) are not drawn. The frame depends on `cam` alone, so shards give one run's bytes.
   FrameStats draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb);
-  /// Off: every opaque chunk is drawn (for comparisons). On by default.
+  /// Off: every opaque chunk and every back face is drawn (for comparisons). On by default.
   void setCulling(bool on) { culling_ = on; }
 
  private:
@@ -66,6 +66,7 @@ class SceneRenderer {
     int material = 0;
     unsigned texture = 0;
     bool transparent = false;
+    bool one_sided = false;  // its back faces are not drawn (Scene::one_sided)
     Bounds3f box;
   };
   void uploadScene(const Scene& scene, Diagnostics& diag);
@@ -73,6 +74,7 @@ class SceneRenderer {
   void drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats);
   void drawTransparent(const double eye[3]);
   void setMaterial(const Material& m, unsigned texture);
+  void setCullFace(bool on);
   void drawAvatar(const AvatarMesh& avatar);
 
   const Scene& scene_;
@@ -86,6 +88,7 @@ class SceneRenderer {
   std::vector<Batch> batches_;
   std::vector<std::pair<double, int>> order_;  // this frame's drawing order
   bool culling_ = true;
+  bool cull_face_ = false;  // GL_CULL_FACE as last set
   std::vector<unsigned> textures_;
   std::vector<float> avatar_data_;
   float background_[3] = {0.75f, 0.78f, 0.82f};
