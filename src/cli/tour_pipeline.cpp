@@ -149,6 +149,17 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     printError(diag, "the tour could not be read");
     return kExitBadInput;
   }
+  // The schema has on-line modification (the paper's Figure 5), the planner does not yet:
+  // a tour asking for it is refused rather than planned as if it had not.
+  if (tour->online_mode != "none" || !tour->online_edits.empty()) {
+    const std::string what = tour->online_mode != "none"
+                                 ? "online.mode " + tour->online_mode + ": on-line modification (ExecuteSafePath, viability) is not built yet"
+                                 : "online.edits: obstacles that appear during the tour are not simulated yet";
+    const int line = tour->online_mode != "none" ? tour->online_line : tour->online_edits[0].line;
+    diag.error(tour->file, line, what + "; remove the online section to plan without it");
+    printError(diag, "the tour asks for what tourgen cannot do yet");
+    return kExitBadInput;
+  }
   auto t0 = std::chrono::steady_clock::now();
   t.scene = loadModel(tour->model, modelArgsOf(*tour), diag);
   std::optional<Scene>& scene = t.scene;

@@ -267,6 +267,7 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
 
 void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
   r.mapping(n, "online", {"mode", "edits"});
+  t.online_line = n["mode"] ? lineOf(n["mode"]) : lineOf(n);
   r.choice(n, "mode", "online", t.online_mode, {"none", "safe-path", "viability"});
   if (const YAML::Node e = n["edits"]) {
     if (!e.IsSequence()) throw TourError{lineOf(e), "online.edits must be a list"};

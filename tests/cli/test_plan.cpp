@@ -90,6 +90,22 @@ TEST_F(CliPlan, AZeroLengthTourExitsTwoAndWritesNothing) {
   EXPECT_EQ(runTourgen({"plan", tour("    - {position: [2, 2], dwell: 2}\n"), "--out", out.string()}).status, 0);
 }
 
+TEST_F(CliPlan, OnlineModificationIsRefusedAtItsLineNotIgnored) {
+  // Not built yet: a tour that asks for it exits 2 naming the line, and writes nothing.
+  const std::string stops = "    - {position: [3, 6], dwell: 1}\n";
+  for (const std::string online : {"online: {mode: safe-path}\n", "online:\n  edits: [{at: 3, box: [1, 1, 2, 2]}]\n"}) {
+    const std::string p = tour(stops + online);
+    const fs::path out = dir_ / "online_out";
+    const auto r = runTourgen({"plan", p, "--out", out.string()});
+    EXPECT_EQ(r.status, 2) << r.err;
+    const bool mode = online.find("safe-path") != std::string::npos;
+    EXPECT_NE(r.err.find(p + (mode ? ":6:" : ":7:")), std::string::npos) << r.err;  // the mode's line, or the first edit's
+    EXPECT_NE(r.err.find(mode ? "online.mode safe-path" : "online.edits"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  EXPECT_EQ(runTourgen({"plan", tour(stops + "online: {mode: none}\n"), "--out", (dir_ / "none").string()}).status, 0);
+}
+
 TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
   const std::string t = tour("    - {position: [8, 0.45], dwell: 1, label: Wall}\n");
   const auto r = runTourgen({"plan", t, "--out", (dir_ / "w").string()});

@@ -87,6 +87,7 @@ struct Tour {
   std::string planner = "best-first";  ///< best-first | optimal | reactive
   std::string online_mode = "none";    ///< none | safe-path | viability
   std::vector<OnlineEdit> online_edits;
+  int online_line = 0;                 ///< where online.mode (or else `online`) is in the file
   RenderSpec render;
 };
 
