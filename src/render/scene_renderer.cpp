@@ -144,6 +144,29 @@ unsigned compile(GLenum type, const char* src, std::string& why) {
   return s;
 }
 
+/// The squared distance from a point to a box (0 inside).
+double distance2(const Bounds3f& box, const double p[3]) {
+  const float lo[3] = {box.min.x, box.min.y, box.min.z}, hi[3] = {box.max.x, box.max.y, box.max.z};
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = std::max({lo[a] - p[a], 0.0, p[a] - hi[a]});
+    d2 += d * d;
+  }
+  return d2;
+}
+/// False when the box is certainly outside the view: all its corners beyond one clip plane.
+bool inView(const Bounds3f& box, const float vp[16]) {
+  int outside[6] = {0, 0, 0, 0, 0, 0};
+  for (int c = 0; c < 8; ++c) {
+    const float x = c & 1 ? box.max.x : box.min.x, y = c & 2 ? box.max.y : box.min.y, z = c & 4 ? box.max.z : box.min.z;
+    float q[4];
+    for (int r = 0; r < 4; ++r) q[r] = vp[r] * x + vp[4 + r] * y + vp[8 + r] * z + vp[12 + r];
+    outside[0] += q[0] < -q[3], outside[1] += q[0] > q[3], outside[2] += q[1] < -q[3];
+    outside[3] += q[1] > q[3], outside[4] += q[2] < -q[3], outside[5] += q[2] > q[3];
+  }
+  return std::none_of(outside, outside + 6, [](int k) { return k == 8; });
+}
+
 void cross(const double a[3], const double b[3], double out[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1], out[1] = a[2] * b[0] - a[0] * b[2], out[2] = a[0] * b[1] - a[1] * b[0];
 }
@@ -296,7 +319,7 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
   // Triangles grouped by object, material and sidedness (stable: the model's order), and
   // each group split at the median of its triangles' centres along its longest side
   // until a chunk has at most kChunkTriangles: chunks are compact, so each frame can
-  // skip those outside the view or hidden, and draw the rest nearest first.
+  // skip those outside the view and draw the rest nearest first.
   const std::size_t n = scene.triangleCount();
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
@@ -443,30 +466,6 @@ void SceneRenderer::drawBatch(const Batch& b) {
   glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
 }
 
-namespace {
-/// The squared distance from a point to a box (0 inside).
-double distance2(const Bounds3f& box, const double p[3]) {
-  const float lo[3] = {box.min.x, box.min.y, box.min.z}, hi[3] = {box.max.x, box.max.y, box.max.z};
-  double d2 = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double d = std::max({lo[a] - p[a], 0.0, p[a] - hi[a]});
-    d2 += d * d;
-  }
-  return d2;
-}
-/// False when the box is certainly outside the view: all its corners beyond one clip plane.
-bool inView(const Bounds3f& box, const float vp[16]) {
-  int outside[6] = {0, 0, 0, 0, 0, 0};
-  for (int c = 0; c < 8; ++c) {
-    const float x = c & 1 ? box.max.x : box.min.x, y = c & 2 ? box.max.y : box.min.y, z = c & 4 ? box.max.z : box.min.z;
-    float q[4];
-    for (int r = 0; r < 4; ++r) q[r] = vp[r] * x + vp[4 + r] * y + vp[8 + r] * z + vp[12 + r];
-    outside[0] += q[0] < -q[3], outside[1] += q[0] > q[3], outside[2] += q[1] < -q[3];
-    outside[3] += q[1] > q[3], outside[4] += q[2] < -q[3], outside[5] += q[2] > q[3];
-  }
-  return std::none_of(outside, outside + 6, [](int k) { return k == 8; });
-}
-}  // namespace
 
 void SceneRenderer::drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats) {
   // In view, nearest first (the distance from the eye to each chunk's box), so that

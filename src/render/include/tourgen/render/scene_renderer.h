@@ -61,7 +61,7 @@ class SceneRenderer {
   void setCulling(bool on) { culling_ = on; }
 
  private:
-  struct Batch {
+  struct Batch {  // a chunk: triangles of one object and material, one draw
     int first = 0, count = 0;  // indices
     int material = 0;
     unsigned texture = 0;
