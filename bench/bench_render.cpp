@@ -18,7 +18,6 @@
 #include "tourgen/render/gl_context.h"
 #include "tourgen/render/scene_renderer.h"
 #include "tourgen/scene/load.h"
-#include "tourgen/video/png_io.h"
 
 namespace {
 
@@ -77,7 +76,6 @@ void BM_Render(benchmark::State& state, const std::string& which, std::size_t vi
   const tourgen::RenderCamera cam = viewpointCamera(s, viewpoint);
   std::vector<uint8_t> rgb;
   const tourgen::FrameStats stats = r.draw(cam, nullptr, rgb);  // shaders compiled, buffers warm
-  if (std::getenv("TG_PNG")) { std::string e; tourgen::writePng(std::string("/tmp/view_") + which + std::to_string(viewpoint) + (culling ? "c" : "n") + std::to_string(w) + ".png", rgb.data(), w, h, w * 3, e); }
   for (auto _ : state) r.draw(cam, nullptr, rgb);
   state.counters["chunks_drawn"] = stats.chunks_drawn;
   state.counters["chunks_culled"] = stats.chunks_culled;
