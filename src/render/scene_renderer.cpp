@@ -336,16 +336,16 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
       const float* p = &scene.positions[9 * static_cast<std::size_t>(t)];
       return p[axis] + p[3 + axis] + p[6 + axis];
     };
-    std::vector<std::pair<std::size_t, std::size_t>> todo;
+    std::vector<std::pair<std::size_t, std::size_t>> pending;  // ranges still to split
     for (std::size_t k = 0; k < n;) {
       std::size_t e = k;
       while (e < n && scene.material_ids[order[e]] == scene.material_ids[order[k]] &&
              scene.object_ids[order[e]] == scene.object_ids[order[k]] && oneSided(order[e]) == oneSided(order[k]))
         ++e;
-      todo.push_back({k, e});
-      while (!todo.empty()) {
-        const auto [b, f] = todo.back();
-        todo.pop_back();
+      pending.push_back({k, e});
+      while (!pending.empty()) {
+        const auto [b, f] = pending.back();
+        pending.pop_back();
         if (f - b <= kChunkTriangles) {
           chunks.push_back({b, f});
           continue;
@@ -361,8 +361,8 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
           const float cx = centre(x, axis), cy = centre(y, axis);
           return cx != cy ? cx < cy : x < y;
         });
-        todo.push_back({mid, f});  // the lower half first, so chunks keep the model's layout
-        todo.push_back({b, mid});
+        pending.push_back({mid, f});  // the lower half first, so chunks keep the model's layout
+        pending.push_back({b, mid});
       }
       k = e;
     }

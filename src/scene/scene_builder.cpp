@@ -1,5 +1,6 @@
 #include "scene_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -44,6 +45,7 @@ uint32_t SceneBuilder::addMaterial(const Material& m) {
 
 void SceneBuilder::addTriangle(const float* p, const float* n, const float* uv,
                                uint32_t object_id, uint32_t material_id, bool one_sided) {
+  float q[9], m[9], w[6];
   if (one_sided && n) {
     // Counter-clockwise seen from where the normals point: swap vertices 1 and 2 if not.
     const float e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]};
@@ -52,13 +54,13 @@ void SceneBuilder::addTriangle(const float* p, const float* n, const float* uv,
     float d = 0;
     for (int a = 0; a < 3; ++a) d += g[a] * (n[a] + n[3 + a] + n[6 + a]);
     if (d < 0) {
-      const float q[9] = {p[0], p[1], p[2], p[6], p[7], p[8], p[3], p[4], p[5]};
-      const float m[9] = {n[0], n[1], n[2], n[6], n[7], n[8], n[3], n[4], n[5]};
-      float w[6];
-      if (uv) w[0] = uv[0], w[1] = uv[1], w[2] = uv[4], w[3] = uv[5], w[4] = uv[2], w[5] = uv[3];
-      addTriangle(q, m, uv ? w : nullptr, object_id, material_id, false);
-      scene_.one_sided.back() = 1;
-      return;
+      static const int kSwapped[3] = {0, 2, 1};
+      for (int v = 0; v < 3; ++v) {
+        std::copy(p + 3 * kSwapped[v], p + 3 * kSwapped[v] + 3, q + 3 * v);
+        std::copy(n + 3 * kSwapped[v], n + 3 * kSwapped[v] + 3, m + 3 * v);
+        if (uv) std::copy(uv + 2 * kSwapped[v], uv + 2 * kSwapped[v] + 2, w + 2 * v);
+      }
+      p = q, n = m, uv = uv ? w : nullptr;
     }
   }
   scene_.positions.insert(scene_.positions.end(), p, p + 9);
