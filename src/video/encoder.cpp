@@ -10,6 +10,8 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -64,7 +66,27 @@ std::string x264Params() {
   return params;
 }
 
+/// `fps` as text: "12.5", "29.97", "nan".
+std::string rateText(double fps) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", fps);
+  return text;
+}
+
 }  // namespace
+
+bool videoFrameRate(double fps, int& num, int& den) {
+  if (!(fps > 0 && fps <= 1000)) return false;  // NaN too
+  const double ntsc_k = std::round(fps * 1.001);  // 29.97 * 1.001 = 29.99997 -> 30
+  if (ntsc_k >= 1 && std::fabs(fps - ntsc_k * 1000 / 1001) <= 1e-5 * fps && std::fabs(fps - std::round(fps)) > 1e-9) {
+    num = static_cast<int>(ntsc_k) * 1000, den = 1001;
+    return true;
+  }
+  const AVRational q = av_d2q(fps, 1000000);  // the best fraction with |num|, |den| <= 1e6
+  if (q.num <= 0 || q.den <= 0) return false;
+  num = q.num, den = q.den;
+  return true;
+}
 
 struct VideoEncoder::Impl {
   std::unique_ptr<AVFormatContext, OutputFree> format;
@@ -117,15 +139,16 @@ VideoEncoder::~VideoEncoder() = default;
 
 int VideoEncoder::framesWritten() const { return impl_ ? impl_->frames : 0; }
 
-bool VideoEncoder::open(const std::string& path, int width, int height, int fps, std::string& why, int crf) {
+bool VideoEncoder::open(const std::string& path, int width, int height, double fps, std::string& why, int crf) {
   if (impl_ && impl_->writing()) {
     why = "cannot open " + path + ": the encoder is still writing " + impl_->path;
     return false;
   }
-  if (width <= 0 || height <= 0 || width > 16384 || height > 16384 || fps <= 0 || fps > 1000 ||
+  int rate_num = 0, rate_den = 1;  // frames per second = rate_num / rate_den
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384 || !videoFrameRate(fps, rate_num, rate_den) ||
       crf < 0 || crf > 51) {
     why = "cannot open " + path + ": invalid video (" + std::to_string(width) + "x" +
-          std::to_string(height) + " at " + std::to_string(fps) + " fps, crf " + std::to_string(crf) + ")";
+          std::to_string(height) + " at " + rateText(fps) + " fps, crf " + std::to_string(crf) + ")";
     return false;
   }
   impl_.reset();  // the previous video, if any, is finished
@@ -161,8 +184,8 @@ bool VideoEncoder::open(const std::string& path, int width, int height, int fps,
   c->width = even_w;
   c->height = even_h;
   c->pix_fmt = AV_PIX_FMT_YUV420P;
-  c->time_base = AVRational{1, fps};
-  c->framerate = AVRational{fps, 1};
+  c->time_base = AVRational{rate_den, rate_num};  // one tick a frame: frame k has pts k
+  c->framerate = AVRational{rate_num, rate_den};
   c->sample_aspect_ratio = AVRational{1, 1};
   c->color_range = AVCOL_RANGE_MPEG;  // what swscale writes below: BT.709, limited range
   c->colorspace = AVCOL_SPC_BT709;
@@ -186,8 +209,11 @@ bool VideoEncoder::open(const std::string& path, int width, int height, int fps,
     why = "cannot open " + path + ": " + avError(rc);
     return false;
   }
-  m->stream->time_base = c->time_base;  // a hint; the muxer may choose a finer one
+  // A hint: the MP4 muxer takes a multiple of its denominator (12.5 fps: 1/12800 s, 1024
+  // ticks a frame; 29.97: 1/30000 s, 1001 ticks), so every packet's time stays exact.
+  m->stream->time_base = c->time_base;
   m->stream->avg_frame_rate = c->framerate;
+  m->stream->r_frame_rate = c->framerate;
 
   m->frame->format = AV_PIX_FMT_YUV420P;
   m->frame->width = even_w;
@@ -326,7 +352,11 @@ std::optional<VideoInfo> probeVideo(const std::string& path, std::string& why) {
   info.width = par->width;
   info.height = par->height;
   const AVRational rate = stream->avg_frame_rate.num > 0 ? stream->avg_frame_rate : stream->r_frame_rate;
-  info.fps = rate.den > 0 ? av_q2d(rate) : 0;
+  if (rate.num > 0 && rate.den > 0) {
+    info.fps = av_q2d(rate);
+    info.rate_num = rate.num;
+    info.rate_den = rate.den;
+  }
   if (stream->duration != AV_NOPTS_VALUE && stream->duration > 0)
     info.duration_s = stream->duration * av_q2d(stream->time_base);
   else if (input->duration != AV_NOPTS_VALUE)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -125,7 +126,7 @@ class VideoTest : public ::testing::Test {
   static std::string file(const std::string& name) { return (dir_ / name).string(); }
 
   /// Encodes `count` moving frames; true when every call succeeded.
-  static bool encode(const std::string& path, int width, int height, int fps, int count, std::string& why,
+  static bool encode(const std::string& path, int width, int height, double fps, int count, std::string& why,
                      int* frames_written = nullptr) {
     VideoEncoder encoder;
     if (!encoder.open(path, width, height, fps, why)) return false;
@@ -285,6 +286,50 @@ TEST_F(VideoTest, EncodesAndProbesA320x240Video) {
   ASSERT_NE(moov, std::string::npos);
   ASSERT_NE(mdat, std::string::npos);
   EXPECT_LT(moov, mdat);
+}
+
+TEST_F(VideoTest, FractionalFrameRatesAreKeptExactly) {
+  // 12.5 fps is 25/2 exactly; 29.97 is NTSC's 30000/1001. Rounding either to an integer
+  // (the old int rate) makes the video play too fast or too slow: 50 frames at 13 fps
+  // last 3.85 s, not 4 s; 29.97 taken as 30 changes the rate the file says it has.
+  struct Case {
+    double fps;
+    int count, num, den;
+  } cases[] = {{12.5, 50, 25, 2}, {29.97, 60, 30000, 1001}, {23.976, 48, 24000, 1001}, {0.5, 3, 1, 2}};
+  for (const Case& c : cases) {
+    std::string why;
+    const std::string path = file("rate_" + std::to_string(c.num) + "_" + std::to_string(c.den) + ".mp4");
+    ASSERT_TRUE(encode(path, 160, 120, c.fps, c.count, why)) << c.fps << ": " << why;
+    const auto info = probeVideo(path, why);
+    ASSERT_TRUE(info) << why;
+    EXPECT_EQ(info->frames, c.count) << c.fps;
+    EXPECT_EQ(info->rate_num, c.num) << c.fps;
+    EXPECT_EQ(info->rate_den, c.den) << c.fps;
+    const double frame_s = double(c.den) / c.num;
+    EXPECT_NEAR(info->duration_s, c.count * frame_s, frame_s) << c.fps;
+    EXPECT_NEAR(info->fps, double(c.num) / c.den, 1e-9) << c.fps;
+  }
+}
+
+TEST_F(VideoTest, AnIntegerFrameRateStaysAnInteger) {
+  std::string why;
+  const std::string path = file("rate_25.mp4");
+  ASSERT_TRUE(encode(path, 160, 120, 25, 10, why)) << why;
+  const auto info = probeVideo(path, why);
+  ASSERT_TRUE(info) << why;
+  EXPECT_EQ(info->rate_num, 25);
+  EXPECT_EQ(info->rate_den, 1);
+}
+
+TEST_F(VideoTest, InvalidFrameRatesAreRefusedNamingTheRate) {
+  VideoEncoder encoder;
+  for (double fps : {0.0, -12.5, 1000.5, std::nan("")}) {
+    std::string why;
+    EXPECT_FALSE(encoder.open(file("bad_rate.mp4"), 160, 120, fps, why)) << fps;
+    EXPECT_TRUE(contains(why, file("bad_rate.mp4"))) << why;
+    EXPECT_TRUE(contains(why, " fps")) << why;
+  }
+  EXPECT_FALSE(fs::exists(file("bad_rate.mp4")));
 }
 
 TEST_F(VideoTest, OddSizesArePaddedToEvenOnes) {
