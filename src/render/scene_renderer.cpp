@@ -130,18 +130,61 @@ std::string fragmentShader(const Scene& scene, int max_lights, bool textured, bo
   return src;
 }
 
+/// A compiled shader, or 0 with `why` (the GL's log); a shader that fails is deleted.
 unsigned compile(GLenum type, const char* src, std::string& why) {
   const unsigned s = glCreateShader(type);
+  if (!s) {
+    why = "the GL gives no shader object";
+    return 0;
+  }
   glShaderSource(s, 1, &src, nullptr);
   glCompileShader(s);
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) {
-    char log[2048];
+    char log[2048] = {};
     glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    why = std::string("shader does not compile: ") + log;
+    why = std::string(type == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: " + log;
+    glDeleteShader(s);
+    return 0;
   }
   return s;
+}
+
+/// A linked program of the two sources, or 0 with `why`. Either way no shader object is
+/// left (they are detached and deleted once linked) and a program that fails is deleted.
+unsigned buildProgram(const char* vertex_src, const char* fragment_src, std::string& why) {
+  const unsigned vs = compile(GL_VERTEX_SHADER, vertex_src, why);
+  if (!vs) return 0;
+  const unsigned fs = compile(GL_FRAGMENT_SHADER, fragment_src, why);
+  if (!fs) {
+    glDeleteShader(vs);
+    return 0;
+  }
+  unsigned program = glCreateProgram();
+  if (program) {
+    glAttachShader(program, vs);
+    glAttachShader(program, fs);
+    glLinkProgram(program);
+    glDetachShader(program, vs);
+    glDetachShader(program, fs);
+  }
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  if (!program) {
+    why = "the GL gives no program object";
+    return 0;
+  }
+  GLint linked = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &linked);
+  if (!linked) {
+    char log[2048] = {};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    why = std::string("shaders do not link: ") + log;
+    glDeleteProgram(program);
+    return 0;
+  }
+  return program;
 }
 
 /// The squared distance from a point to a box (0 inside).
@@ -234,23 +277,11 @@ SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samp
   }
   // The shaders: one program per (textured, specular) pair, so llvmpipe, which runs
   // both sides of a branch, never samples a texture or raises a power it does not need.
+  // A failure leaves the programs built so far to the destructor.
   for (int v = 0; v < 4; ++v) {
-    const unsigned vs = compile(GL_VERTEX_SHADER, kVertexShader, error_);
     const std::string fragment = fragmentShader(scene, kMaxLights - 1, v & 1, v & 2);
-    const unsigned fs = compile(GL_FRAGMENT_SHADER, fragment.c_str(), error_);
-    if (!error_.empty()) return;
-    programs_[v] = glCreateProgram();
-    glAttachShader(programs_[v], vs);
-    glAttachShader(programs_[v], fs);
-    glLinkProgram(programs_[v]);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint linked = 0;
-    glGetProgramiv(programs_[v], GL_LINK_STATUS, &linked);
-    if (!linked) {
-      error_ = "shaders do not link";
-      return;
-    }
+    programs_[v] = buildProgram(kVertexShader, fragment.c_str(), error_);
+    if (!programs_[v]) return;
     const char* names[6] = {"u_diffuse", "u_specular", "u_emissive", "u_ambient", "u_shininess", "u_alpha"};
     for (int k = 0; k < 6; ++k) material_uniforms_[v][k] = glGetUniformLocation(programs_[v], names[k]);
   }

@@ -9,6 +9,10 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
 #include "test_paths.h"
 #include "tourgen/export/tour_export.h"
 #include "tourgen/render/avatar.h"
@@ -141,6 +145,39 @@ TEST_F(Render, OneBoxIsWhereTheMatricesProjectItAndBackgroundElsewhere) {
     }
   EXPECT_GT(inside, 1000);
   EXPECT_GT(outside, 5000);
+}
+
+/// Shader and program objects alive in the current context, among the names 1..4096
+/// (the context is the test's own, so all of them are a renderer's).
+std::pair<int, int> shadersAndPrograms() {
+  int shaders = 0, programs = 0;
+  for (GLuint id = 1; id <= 4096; ++id) shaders += glIsShader(id) == GL_TRUE, programs += glIsProgram(id) == GL_TRUE;
+  return {shaders, programs};
+}
+
+TEST_F(Render, ShadersAndProgramsAreReleasedWhenTheShadersFailAndWhenTheyWork) {
+  ASSERT_EQ(shadersAndPrograms(), std::make_pair(0, 0));
+  Diagnostics diag;
+  {
+    const Scene scene = oneBox();
+    SceneRenderer r(scene, 64, 48, 1, diag);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_EQ(shadersAndPrograms(), std::make_pair(0, 4)) << "four linked programs, their shaders released";
+  }
+  EXPECT_EQ(shadersAndPrograms(), std::make_pair(0, 0));
+  // A light the GLSL cannot spell (an infinite intensity is written as "inf"): the
+  // first fragment shader does not compile, after its vertex shader did.
+  Scene scene = oneBox();
+  Light light;
+  light.intensity = INFINITY;
+  scene.lights.push_back(light);
+  {
+    SceneRenderer r(scene, 64, 48, 1, diag);
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.error().find("shader does not compile"), std::string::npos) << r.error();
+    EXPECT_EQ(shadersAndPrograms(), std::make_pair(0, 0)) << "nothing of the failed build is left";
+  }
+  EXPECT_EQ(shadersAndPrograms(), std::make_pair(0, 0));
 }
 
 TEST_F(Render, TheSameFrameTwiceIsByteIdentical) {
