@@ -314,14 +314,23 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
   std::vector<std::pair<std::string, unsigned>> loaded;
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     const std::string& file = scene.materials[m].texture_file;
-    if (file.empty() || !scene.has_uvs) continue;
+    if (file.empty()) continue;
     auto it = std::find_if(loaded.begin(), loaded.end(), [&](const auto& p) { return p.first == file; });
     if (it != loaded.end()) {
       material_texture[m] = it->second;
       continue;
     }
     unsigned tex = 0;
-    if (file[0] == '*') {
+    if (!scene.has_uvs) {
+      // The loaders give a mesh without coordinates the material without its texture
+      // (and warn); a Scene made otherwise may still ask for one. Unused: nothing to say.
+      const auto t = std::find(scene.material_ids.begin(), scene.material_ids.end(), static_cast<uint32_t>(m));
+      if (t != scene.material_ids.end())
+        diag.warning(scene.source_path, 0,
+                     "texture " + quoteUserText(file, 240) + " of object " +
+                         quoteUserText(scene.objects.at(scene.object_ids[t - scene.material_ids.begin()]).name) +
+                         " is not drawn: the scene has no texture coordinates");
+    } else if (file[0] == '*') {
       diag.warning(scene.source_path, 0, "embedded texture " + file + " is not rendered yet; the material renders untextured");
     } else {
       int w = 0, h = 0, n = 0;

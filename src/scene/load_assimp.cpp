@@ -121,7 +121,10 @@ struct Walk {
   std::vector<Material> materials;    // converted, per assimp material
   std::vector<uint32_t> material_of;  // assimp material index -> ours, kNoMaterial until used
   std::vector<bool> textured;          // per assimp material
+  std::vector<uint32_t> untextured_of;  // assimp material index -> ours without its texture
   uint64_t skipped_points = 0, skipped_lines = 0;
+  /// Textured meshes without texture coordinates: (object, assimp material) -> triangles.
+  std::map<std::pair<uint32_t, unsigned>, uint64_t> without_uv;
 };
 
 /// Faces placed by `node` and its subtree (meshes count once per node that places them).
@@ -146,9 +149,24 @@ void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnam
       const aiMesh* mesh = w.ai->mMeshes[node->mMeshes[k]];
       const unsigned mi = mesh->mMaterialIndex;
       const bool known = mi < w.materials.size();
-      if (known && w.material_of[mi] == kNoMaterial) w.material_of[mi] = w.builder->addMaterial(w.materials[mi]);
-      const uint32_t mat = known ? w.material_of[mi] : w.builder->addMaterial(Material{});
       const bool with_uv = known && w.textured[mi] && mesh->HasTextureCoords(0);
+      // A texture needs coordinates (an OBJ face without vt has none): such a mesh takes
+      // the material without its texture, and the walk counts its triangles for a warning.
+      const bool texture_lost = known && w.textured[mi] && !with_uv;
+      uint32_t mat = 0;
+      if (!known) {
+        mat = w.builder->addMaterial(Material{});
+      } else if (!texture_lost) {
+        if (w.material_of[mi] == kNoMaterial) w.material_of[mi] = w.builder->addMaterial(w.materials[mi]);
+        mat = w.material_of[mi];
+      } else {
+        if (w.untextured_of[mi] == kNoMaterial) {
+          Material bare = w.materials[mi];
+          bare.texture_file.clear();
+          w.untextured_of[mi] = w.builder->addMaterial(bare);
+        }
+        mat = w.untextured_of[mi];
+      }
       for (unsigned fi = 0; fi < mesh->mNumFaces; ++fi) {
         const aiFace& face = mesh->mFaces[fi];
         if (face.mNumIndices == 1) { ++w.skipped_points; continue; }
@@ -170,6 +188,7 @@ void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnam
         }
         w.builder->addTriangle(p, mesh->HasNormals() ? n : nullptr, with_uv ? uv : nullptr,
                                object_id, mat);
+        if (texture_lost) ++w.without_uv[{object_id, mi}];
       }
     }
   }
@@ -221,6 +240,7 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     w.textured.push_back(!w.materials[i].texture_file.empty());
   }
   w.material_of.assign(ai->mNumMaterials, kNoMaterial);
+  w.untextured_of.assign(ai->mNumMaterials, kNoMaterial);
   builder.reserve(placedTriangles(ai, ai->mRootNode));
   int unnamed = 0;
   walkNode(w, ai->mRootNode, aiMatrix4x4(), unnamed);
@@ -270,6 +290,11 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     scene.viewpoints.push_back(vp);
   }
 
+  for (const auto& [key, triangles] : w.without_uv)
+    diag.warning(path, 0, "object " + quoteUserText(scene.objects[key.first].name) + " has texture " +
+                              quoteUserText(w.materials[key.second].texture_file, 240) +
+                              " but no texture coordinates; its " + std::to_string(triangles) + " triangle" +
+                              (triangles == 1 ? " is" : "s are") + " drawn untextured");
   if (w.skipped_lines > 0)
     diag.warning(path, 0, "skipped " + std::to_string(w.skipped_lines) +
                               " line primitives: lines have no surface");

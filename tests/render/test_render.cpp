@@ -180,6 +180,24 @@ TEST_F(Render, ShadersAndProgramsAreReleasedWhenTheShadersFailAndWhenTheyWork) {
   EXPECT_EQ(shadersAndPrograms(), std::make_pair(0, 0));
 }
 
+TEST_F(Render, ATextureWithoutTextureCoordinatesIsAWarningNamingItAndTheObject) {
+  Scene scene = oneBox();
+  scene.source_path = "hand-made";
+  scene.materials[0].texture_file = test::sourcePath("tests/data/good/checker.png");
+  scene.materials.push_back(scene.materials[0]);  // a second user of the same image: still one warning
+  scene.material_ids.back() = 1;
+  ASSERT_FALSE(scene.has_uvs);
+  Diagnostics diag;
+  SceneRenderer r(scene, 64, 48, 1, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(diag.warningCount(), 1);
+  const Diagnostic& w = diag.items()[0];
+  EXPECT_EQ(w.file, "hand-made");
+  EXPECT_NE(w.message.find("checker.png"), std::string::npos) << w.message;
+  EXPECT_NE(w.message.find("object \"box\""), std::string::npos) << w.message;
+  EXPECT_NE(w.message.find("no texture coordinates"), std::string::npos) << w.message;
+}
+
 TEST_F(Render, TheSameFrameTwiceIsByteIdentical) {
   const Scene scene = oneBox();
   Diagnostics diag;

@@ -38,6 +38,37 @@ TEST(LoadAssimp, ObjWithMtlIsTriangulatedWithItsMaterialAndOutwardNormals) {
   }
 }
 
+TEST(LoadAssimp, ATexturedMeshWithoutTextureCoordinatesIsAWarningNamingItAndDrawnUntextured) {
+  // "Poster" has vt coordinates, "Crate" (the same material) has none.
+  Diagnostics diag;
+  const std::string path = sourcePath("tests/data/good/textured_without_uv.obj");
+  auto s = loadScene(path, {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  ASSERT_EQ(s->triangleCount(), 4u);
+  ASSERT_EQ(s->objects.size(), 2u);
+  ASSERT_TRUE(s->has_uvs);
+  std::vector<Diagnostic> about_uv;
+  for (const Diagnostic& d : diag.warnings())
+    if (d.message.find("texture coordinates") != std::string::npos) about_uv.push_back(d);
+  ASSERT_EQ(about_uv.size(), 1u) << "one warning, for Crate only";
+  EXPECT_EQ(about_uv[0].file, path);
+  EXPECT_NE(about_uv[0].message.find("object \"Crate\""), std::string::npos) << about_uv[0].message;
+  EXPECT_NE(about_uv[0].message.find("checker.png"), std::string::npos) << about_uv[0].message;
+  EXPECT_NE(about_uv[0].message.find("2 triangles are drawn untextured"), std::string::npos) << about_uv[0].message;
+  // Poster keeps the texture, Crate has the same material without it (not the texture
+  // sampled at uv (0, 0)).
+  for (std::size_t t = 0; t < s->triangleCount(); ++t) {
+    const std::string& object = s->objects[s->object_ids[t]].name;
+    const Material& m = s->materials[s->material_ids[t]];
+    EXPECT_EQ(m.diffuse.x, 1.0f);
+    if (object == "Poster")
+      EXPECT_NE(m.texture_file.find("checker.png"), std::string::npos) << "triangle " << t;
+    else
+      EXPECT_EQ(m.texture_file, "") << "triangle " << t << " of " << object;
+  }
+  EXPECT_EQ(s->materials.size(), 2u);
+}
+
 TEST(LoadAssimp, StlIsZUpUnlessToldOtherwise) {
   Diagnostics diag;
   auto zup = loadScene(sourcePath("tests/data/good/tall_zup.stl"), {}, diag);
