@@ -9,11 +9,13 @@
 
 #include "commands.h"
 #include "tourgen/base/diagnostics.h"
+#include "tourgen/base/output_folder.h"
 
 int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) then fails the write with EFBIG, which we report like a
   // full disk, instead of killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  tourgen::setCommandLine(argc, argv);  // recorded in every output folder's marker
   CLI::App app{"tourgen — turns a 3D factory model and a list of tour stops into a guided tour:\n"
                "a guide walks from stop to stop, a camera follows and keeps the guide in view."};
   app.set_version_flag("--version", std::string("tourgen ") + TOURGEN_VERSION);

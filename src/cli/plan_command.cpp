@@ -17,8 +17,10 @@ struct PlanOptions {
 
 int runPlan(const PlanOptions& o) {
   PlannedTour t;
-  if (const int status = planTour(o.req, t)) return status;
+  if (const int status = readTourOf(o.req, t)) return status;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  if (const int status = checkOutput(t, out)) return status;
+  if (const int status = planTour(o.req, t)) return status;
   OutputFolder folder;
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;

@@ -321,19 +321,28 @@ nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int 
 int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
-  if (const int status = planTour(o.req, t)) return status;
+  if (const int status = readTourOf(o.req, t)) return status;
+  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
   int first, last;
   if (!renderSettings(o, *t.tour, rs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
+  PlanRequest req = o.req;  // beta's limit from the frame rendered
+  req.frame_width_px = rs.width, req.frame_height_px = rs.height;
+  if (const int status = planTour(req, t)) return status;
   const int frames = frameCount(t.walk, rs.fps);
   if (!frameRange(o, frames, first, last, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  // Frames go into the folder in place (shards share it): it must be tourgen's.
+  if (!openOutputInPlace(out, {t.tour_path, t.tour->model}, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string frames_dir = out + "/frames";
   std::error_code ec;
   fs::create_directories(frames_dir, ec);
@@ -366,14 +375,18 @@ int runRender(const RenderOptions& o) {
 int runRun(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
-  if (const int status = planTour(o.req, t)) return status;
+  if (const int status = readTourOf(o.req, t)) return status;
+  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
   if (!renderSettings(o, *t.tour, rs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
+  PlanRequest req = o.req;  // beta's limit from the frame rendered
+  req.frame_width_px = rs.width, req.frame_height_px = rs.height;
+  if (const int status = planTour(req, t)) return status;
   const int frames = frameCount(t.walk, rs.fps);
-  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   OutputFolder folder;
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
@@ -382,7 +395,7 @@ int runRun(const RenderOptions& o) {
   std::error_code ec;
   fs::create_directories(frames_dir, ec);
   VideoEncoder video;
-  if (ec || !video.open(folder.file("tour.mp4"), rs.width, rs.height, static_cast<int>(std::lround(rs.fps)), why)) {
+  if (ec || !video.open(folder.file("tour.mp4"), rs.width, rs.height, rs.fps, why)) {
     t.diag.error(out, 0, ec ? "cannot create the frames folder: " + ec.message() : "cannot start the video: " + why);
     printError(t.diag, "");
     return kExitBadInput;
@@ -424,6 +437,16 @@ struct EncodeOptions {
 int runEncode(const EncodeOptions& o) {
   quietVideoLibraries();
   Diagnostics diag;
+  // tour.mp4 and frames.csv go into a folder `render` wrote, never into someone else's.
+  if (!checkOutputTarget(o.dir, {}, diag)) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
+  if (!hasMarker(o.dir)) {
+    diag.error(o.dir, 0, "is not a folder `tourgen render` wrote: run `tourgen render TOUR --out " + o.dir + "` first");
+    printError(diag, "");
+    return kExitBadInput;
+  }
   const std::string frames_dir = o.dir + "/frames";
   // The finished parts: their ranges must tile 0 .. frames_total.
   struct Part {
@@ -473,7 +496,7 @@ int runEncode(const EncodeOptions& o) {
   VideoEncoder video;
   std::string why;
   const std::string mp4 = o.dir + "/tour.mp4", tmp = o.dir + "/tour.mp4.part";
-  if (!video.open(tmp, w, h, static_cast<int>(std::lround(fps)), why)) {
+  if (!video.open(tmp, w, h, fps, why)) {
     diag.error(mp4, 0, "cannot start the video: " + why);
     printError(diag, "");
     return kExitBadInput;

@@ -67,6 +67,11 @@ int runSlice(const SliceOptions& o) {
     printError(diag, "bad option");
     return kExitBadInput;
   }
+  const std::string out = o.out.empty() ? "output/" + fs::path(o.model).stem().string() : o.out;
+  if (!checkOutputTarget(out, {o.model}, diag)) {
+    printError(diag, "");
+    return kExitBadInput;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::optional<Scene> scene = loadModel(o.model, o.model_args, diag);
   if (!scene) return kExitBadInput;
@@ -77,10 +82,9 @@ int runSlice(const SliceOptions& o) {
     return kExitBadInput;
   }
 
-  const std::string out = o.out.empty() ? "output/" + fs::path(o.model).stem().string() : o.out;
   OutputFolder folder;
-  if (!folder.begin(out, diag)) {
-    printError(diag, "cannot write the output");
+  if (!folder.begin(out, {o.model}, diag)) {
+    printError(diag, "");
     return kExitBadInput;
   }
   const bool files_ok = writeLayoutFiles(*layout, o.model, folder.path());

@@ -138,7 +138,7 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
 
 }  // namespace
 
-int planTour(const PlanRequest& req, PlannedTour& t) {
+int readTourOf(const PlanRequest& req, PlannedTour& t) {
   t.tour_path = req.tour;
   t.embed_model = req.embed_model;
   t.t_all = std::chrono::steady_clock::now();
@@ -160,6 +160,18 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     printError(diag, "the tour asks for what tourgen cannot do yet");
     return kExitBadInput;
   }
+  return kExitOk;
+}
+
+int checkOutput(PlannedTour& t, const std::string& out) {
+  if (checkOutputTarget(out, {t.tour_path, t.tour->model}, t.diag)) return kExitOk;
+  printError(t.diag, "");
+  return kExitBadInput;
+}
+
+int planTour(const PlanRequest& req, PlannedTour& t) {
+  Diagnostics& diag = t.diag;
+  std::optional<Tour>& tour = t.tour;
   auto t0 = std::chrono::steady_clock::now();
   t.scene = loadModel(tour->model, modelArgsOf(*tour), diag);
   std::optional<Scene>& scene = t.scene;
@@ -215,9 +227,17 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
                                          xz(stops[k].u_m, stops[k].v_m)
                                    : std::string("the guide's start");
     std::string msg;
+    char radius_buf[32];
+    std::snprintf(radius_buf, sizeof radius_buf, "%.2f", gp.radius_m);
+    const std::string radius = radius_buf;
     if (plan.status == GuideStatus::StopInObstacle)
       msg = who + " lies inside an obstacle; the nearest free point is " +
             xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
+    else if (plan.status == GuideStatus::StartTooNarrow)
+      msg = who + " is free, but in a passage too narrow for the guide (radius " + radius + " m) to walk out of; move the start to a roomier point, such as " +
+            xz(plan.nearest_free_u_m, plan.nearest_free_v_m) + ", or make guide.radius smaller";
+    else if (plan.status == GuideStatus::NoRoom)
+      msg = "no point of the walk layout has room for the guide (radius " + radius + " m): make guide.radius smaller, or check layout.walk_band and layout.floor";
     else if (plan.status == GuideStatus::StopUnreachable)
       msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
                   "guide); the nearest reachable point is " + xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
@@ -284,15 +304,18 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     return kExitInfeasible;
   }
   if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
-  // beta: keep the guide within 60 % of half the horizontal field of view (16:9 frame).
-  const double render_aspect = static_cast<double>(tour->render.width_px) / tour->render.height_px;
+  // beta: keep the guide within 60 % of half the horizontal field of view of the frame
+  // that is rendered (--size when given, else the tour's render.size).
+  const int frame_w = req.frame_width_px > 0 ? req.frame_width_px : tour->render.width_px;
+  const int frame_h = req.frame_height_px > 0 ? req.frame_height_px : tour->render.height_px;
+  const double render_aspect = static_cast<double>(frame_w) / frame_h;
   const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
   const double max_beta = 0.6 * half_hfov, framing = cs.framing_deg * M_PI / 180;
   if (std::fabs(framing) > max_beta) {
     std::snprintf(buf, sizeof buf,
                   "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
                   "%.0f deg and a %d x %d frame",
-                  cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, tour->render.width_px, tour->render.height_px);
+                  cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, frame_w, frame_h);
     diag.error(tour->file, 0, buf);
     printError(diag, "");
     return kExitBadInput;
@@ -376,7 +399,7 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
 }
 
 int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report) {
-  if (!folder.begin(out, t.diag)) {
+  if (!folder.begin(out, {t.tour_path, t.tour->model}, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }

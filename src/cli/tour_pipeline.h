@@ -24,6 +24,8 @@ struct PlanRequest {
   std::string planner;  ///< overrides the tour's when not empty
   bool distance_map = true;
   bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
+  /// The frame actually rendered, which bounds the view angle beta (0: the tour's render.size).
+  int frame_width_px = 0, frame_height_px = 0;
 };
 
 /// Everything a planned tour holds. Not movable: the sight index refers to the layout.
@@ -49,7 +51,15 @@ struct PlannedTour {
   std::chrono::steady_clock::time_point t_all;
 };
 
-/// Plans the tour into `t`: 0, or the exit status after printing the one message
+/// Reads the tour file into `t`: 0, or the exit status after printing the one message.
+int readTourOf(const PlanRequest& req, PlannedTour& t);
+
+/// Whether the run may write `out` (checkOutputTarget, the tour and the model as
+/// inputs): 0, or the exit status after printing the message. Before planning, so a
+/// refused folder costs nothing.
+int checkOutput(PlannedTour& t, const std::string& out);
+
+/// Plans the tour read into `t`: 0, or the exit status after printing the one message
 /// (2 bad input, 3 infeasible, 1 internal).
 int planTour(const PlanRequest& req, PlannedTour& t);
 

@@ -235,105 +235,113 @@ void pieceAt(const PathPiece& p, double s, double& u, double& v, double& heading
   v = p.v0_m - (std::cos(heading) - std::cos(p.heading0_rad)) / k;
 }
 
-GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su, double sv, double sh,
-                    const std::vector<GuideStop>& stops_in) {
-  const auto t0 = std::chrono::steady_clock::now();
-  GuidePlan plan;
-  plan.stops = stops_in;
-  const ClearanceMap cm(walk);
-  LegPlanner lp(cm, gp);
+namespace {
+
+/// Nearest cell centre to p among the cells `usable(i, j)` accepts; false when none.
+template <class Usable>
+bool nearestCell(const OccupancyGrid& g, P2 p, Usable usable, P2& out) {
+  double best = 1e300;
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i)
+      if (usable(i, j)) {
+        const P2 c{g.centreU(i), g.centreV(j)};
+        const double d = dist(p, c);
+        if (d < best) best = d, out = c;
+      }
+  return best < 1e300;
+}
+
+/// The start: inside an obstacle, or with no way out for the guide's disk -> a failed
+/// plan; closer to a wall than r -> moved (with a warning). Sets the C-cell (si, sj) the
+/// walk leaves from.
+bool placeStart(const ClearanceMap& cm, const LegPlanner& lp, const GuideParams& gp, P2& start, int& si, int& sj,
+                GuidePlan& plan) {
+  const OccupancyGrid& walk = cm.grid();
   const double r = gp.radius_m;
-  char buf[256];
-
-  // The start: inside an obstacle -> infeasible; closer to a wall than r -> moved.
-  const int W = walk.width;
-  int si = -1, sj = -1;
-  P2 start{su, sv};
-  auto nearestUsable = [&](P2 p, P2& out) {  // nearest cell centre a disk centre may use
-    double best = 1e300;
-    for (int j = 0; j < walk.height; ++j)
-      for (int i = 0; i < W; ++i)
-        if (lp.inC(i, j, LegPlanner::kExact)) {
-          const P2 c{walk.centreU(i), walk.centreV(j)};
-          if (dist(p, c) < best) best = dist(p, c), out = c;
-        }
-    return best < 1e300;
-  };
-  {
-    const double c = cm.exactClearance(su, sv, r + 1);
-    P2 near = start;
-    const bool found = nearestUsable(start, near);
-    if (c <= 0 || !found) {
-      plan.status = GuideStatus::StopInObstacle;
-      plan.failed_stop = -1;
+  const double c = cm.exactClearance(start.u, start.v, r + 1);
+  P2 near = start;
+  const bool found = nearestCell(walk, start, [&](int i, int j) { return lp.inC(i, j, LegPlanner::kExact); }, near);
+  plan.failed_stop = -1;
+  if (!found) {
+    plan.status = GuideStatus::NoRoom;
+    return false;
+  }
+  if (c <= 0) {
+    plan.status = GuideStatus::StopInObstacle;
+    plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
+    return false;
+  }
+  if (c >= r && !lp.attach(start, LegPlanner::kExact, si, sj)) {
+    // Free, but no roomier point in a straight line: moving it would jump walls.
+    plan.status = GuideStatus::StartTooNarrow;
+    plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
+    return false;
+  }
+  if (c < r) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "the start is %.2f m from an obstacle, closer than the guide's radius %.2f m; moved by %.2f m to (%.2f, %.2f)",
+                  c, r, dist(start, near), near.u, -near.v);
+    plan.warnings.push_back(buf);
+    start = near;
+    if (!lp.attach(start, LegPlanner::kExact, si, sj)) {
+      plan.status = GuideStatus::StartTooNarrow;
       plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
-      return plan;
-    }
-    if (c < r || !lp.attach(start, LegPlanner::kExact, si, sj)) {
-      std::snprintf(buf, sizeof buf, "the start is %.2f m from an obstacle, closer than the guide's radius %.2f m; moved by %.2f m to (%.2f, %.2f)",
-                    c, r, dist(start, near), near.u, -near.v);
-      plan.warnings.push_back(buf);
-      start = near;
-      if (!lp.attach(start, LegPlanner::kExact, si, sj)) {
-        plan.status = GuideStatus::StopInObstacle;
-        return plan;
-      }
+      return false;
     }
   }
-  plan.start_u_m = start.u, plan.start_v_m = start.v;
+  return true;
+}
 
-  // Reachability: cells a disk centre may use (the least conservative level), connected
-  // to the start (4-neighbours: A* never cuts corners either).
+/// Cells a disk centre may use (the least conservative level) connected to (si, sj)
+/// (4-neighbours: A* never cuts corners either), one byte per cell.
+std::vector<uint8_t> reachableCells(const LegPlanner& lp, const OccupancyGrid& walk, int si, int sj) {
+  const int W = walk.width;
   std::vector<uint8_t> reach(static_cast<std::size_t>(W) * walk.height, 0);
-  {
-    std::vector<std::pair<int, int>> stack{{si, sj}};
-    reach[static_cast<std::size_t>(sj) * W + si] = 1;
-    while (!stack.empty()) {
-      auto [i, j] = stack.back();
-      stack.pop_back();
-      const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
-      for (int d = 0; d < 4; ++d) {
-        const int ni = i + di[d], nj = j + dj[d];
-        if (!lp.inC(ni, nj, LegPlanner::kExact) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
-        reach[static_cast<std::size_t>(nj) * W + ni] = 1;
-        stack.push_back({ni, nj});
-      }
+  std::vector<std::pair<int, int>> stack{{si, sj}};
+  reach[static_cast<std::size_t>(sj) * W + si] = 1;
+  while (!stack.empty()) {
+    auto [i, j] = stack.back();
+    stack.pop_back();
+    const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    for (int d = 0; d < 4; ++d) {
+      const int ni = i + di[d], nj = j + dj[d];
+      if (!lp.inC(ni, nj, LegPlanner::kExact) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
+      reach[static_cast<std::size_t>(nj) * W + ni] = 1;
+      stack.push_back({ni, nj});
     }
   }
-  auto nearestReachable = [&](P2 p, P2& out) {
-    double best = 1e300;
-    for (int j = 0; j < walk.height; ++j)
-      for (int i = 0; i < W; ++i)
-        if (reach[static_cast<std::size_t>(j) * W + i]) {
-          const P2 c{walk.centreU(i), walk.centreV(j)};
-          const double d = dist(p, c);
-          if (d < best) best = d, out = c;
-        }
-    return best < 1e300;
-  };
+  return reach;
+}
 
-  // Stops: inside an obstacle or unreachable -> infeasible; too close to a wall -> moved.
+/// Stops: inside an obstacle or unreachable -> a failed plan; too close to a wall ->
+/// moved to the nearest reachable point (with a warning).
+bool placeStops(const ClearanceMap& cm, const LegPlanner& lp, const GuideParams& gp, const std::vector<uint8_t>& reach,
+                GuidePlan& plan) {
+  const OccupancyGrid& walk = cm.grid();
+  const int W = walk.width;
+  const double r = gp.radius_m;
+  auto reachable = [&](int i, int j) { return reach[static_cast<std::size_t>(j) * W + i] != 0; };
   for (std::size_t k = 0; k < plan.stops.size(); ++k) {
     GuideStop& s = plan.stops[k];
     const P2 p{s.u_m, s.v_m};
     const double c = cm.exactClearance(p.u, p.v, r + 1);
     P2 near{p.u, p.v};
-    const bool found = nearestReachable(p, near);
+    const bool found = nearestCell(walk, p, reachable, near);
     if (c <= 0) {
       plan.status = GuideStatus::StopInObstacle;
       plan.failed_stop = static_cast<int>(k);
       plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
-      return plan;
+      return false;
     }
     int ci, cj;
     if (c < r) {
       // Move to the nearest reachable point that keeps r (a reachable cell centre keeps more).
-      plan.status = GuideStatus::Ok;
       if (!found) {
         plan.status = GuideStatus::StopUnreachable;
         plan.failed_stop = static_cast<int>(k);
-        return plan;
+        return false;
       }
+      char buf[256];
       std::snprintf(buf, sizeof buf, "stop %zu \"%s\" is %.2f m from an obstacle, closer than the guide's radius %.2f m; moved by %.2f m to (%.2f, %.2f)",
                     k + 1, s.label.c_str(), c, r, dist(p, near), near.u, -near.v);
       plan.warnings.push_back(buf);
@@ -342,91 +350,88 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
       plan.status = GuideStatus::StopUnreachable;
       plan.failed_stop = static_cast<int>(k);
       plan.nearest_free_u_m = near.u, plan.nearest_free_v_m = near.v;
-      return plan;
+      return false;
     }
   }
+  return true;
+}
 
-  // Legs.
-  std::vector<P2> points{start};
-  for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
+/// One leg from a to b: A*, string pulling and fillets for each margin in turn, the
+/// shortest leg whose corners all take their arcs kept (pivots where none fits). False
+/// when no margin gives a path.
+bool planLeg(const ClearanceMap& cm, const LegPlanner& lp, const GuideParams& gp, P2 a, P2 b, int leg,
+             std::vector<PathPiece>& out, int& out_pivots) {
+  const double r = gp.radius_m;
   // Tight margins first: they give the shortest legs, and the first leg whose corners
   // all take their arcs is kept; wider margins buy the arcs room when they do not.
   const double margins[] = {LegPlanner::kExact, 0.0, 0.05, 0.12, 0.25};
-  for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
-    const P2 a = points[leg], b = points[leg + 1];
-    bool done = false;
-    double best_len = 1e300;
-    std::vector<PathPiece> best_pieces;
-    int best_pivots = 0;
-    for (double m : margins) {
-      int ai, aj, bi, bj;
-      if (!lp.attach(a, m, ai, aj) || !lp.attach(b, m, bi, bj)) continue;
-      std::vector<P2> cells;
-      if (!lp.astar(ai, aj, bi, bj, m, cells)) continue;
-      std::vector<P2> pts{a};
-      pts.insert(pts.end(), cells.begin(), cells.end());
-      pts.push_back(b);
-      if (dist(a, b) < 1e-6) pts = {a, b};
-      std::vector<P2> poly = lp.pull(pts, m);
-      if (poly.size() < 2) continue;
-      // Fillets, turning corners whose arc does not fit into pivots.
-      std::vector<bool> pivot(poly.size(), false);
-      std::vector<PathPiece> pieces;
-      for (int attempt = 0; attempt <= static_cast<int>(poly.size()); ++attempt) {
-        pieces = filletPolyline(poly, std::max(gp.turning_radius_m, 1e-6), pivot, static_cast<int>(leg));
-        // The arcs may only use the room their segments have.
-        bool changed = false;
-        for (std::size_t k = 1; k + 1 < poly.size() && !changed; ++k) {
-          if (pivot[k]) continue;
-          const double h_in = std::atan2(poly[k].v - poly[k - 1].v, poly[k].u - poly[k - 1].u);
-          const double h_out = std::atan2(poly[k + 1].v - poly[k].v, poly[k + 1].u - poly[k].u);
-          const double th = std::fabs(wrapAngle(h_out - h_in));
-          const double T = gp.turning_radius_m * std::tan(th / 2);
-          const double room_in = dist(poly[k - 1], poly[k]) * (k - 1 == 0 ? 1.0 : 0.5);
-          const double room_out = dist(poly[k], poly[k + 1]) * (k + 1 == poly.size() - 1 ? 1.0 : 0.5);
-          if (th > 1e-9 && (T > room_in + 1e-9 || T > room_out + 1e-9 || th > M_PI * 0.95)) pivot[k] = changed = true;
-        }
-        if (changed) continue;
-        // Exact audit of the arcs.
-        for (const PathPiece& p : pieces) {
-          if (p.curvature_per_m == 0) continue;
-          const int n = std::max(2, static_cast<int>(p.length_m / 0.01));
-          for (int q = 0; q <= n && !changed; ++q) {
-            double u, v, h;
-            pieceAt(p, p.length_m * q / n, u, v, h);
-            if (cm.exactClearance(u, v, r + 0.01) < r + 0.005) {
-              // the arc of which corner? the one nearest to this point
-              double best = 1e300;
-              std::size_t bk = 0;
-              for (std::size_t k = 1; k + 1 < poly.size(); ++k)
-                if (!pivot[k] && dist(poly[k], {u, v}) < best) best = dist(poly[k], {u, v}), bk = k;
-              if (bk) pivot[bk] = changed = true;
-            }
-          }
-          if (changed) break;
-        }
-        if (!changed) break;
+  bool done = false;
+  double best_len = 1e300;
+  for (double m : margins) {
+    int ai, aj, bi, bj;
+    if (!lp.attach(a, m, ai, aj) || !lp.attach(b, m, bi, bj)) continue;
+    std::vector<P2> cells;
+    if (!lp.astar(ai, aj, bi, bj, m, cells)) continue;
+    std::vector<P2> pts{a};
+    pts.insert(pts.end(), cells.begin(), cells.end());
+    pts.push_back(b);
+    if (dist(a, b) < 1e-6) pts = {a, b};
+    std::vector<P2> poly = lp.pull(pts, m);
+    if (poly.size() < 2) continue;
+    // Fillets, turning corners whose arc does not fit into pivots.
+    std::vector<bool> pivot(poly.size(), false);
+    std::vector<PathPiece> pieces;
+    for (int attempt = 0; attempt <= static_cast<int>(poly.size()); ++attempt) {
+      pieces = filletPolyline(poly, std::max(gp.turning_radius_m, 1e-6), pivot, leg);
+      // The arcs may only use the room their segments have.
+      bool changed = false;
+      for (std::size_t k = 1; k + 1 < poly.size() && !changed; ++k) {
+        if (pivot[k]) continue;
+        const double h_in = std::atan2(poly[k].v - poly[k - 1].v, poly[k].u - poly[k - 1].u);
+        const double h_out = std::atan2(poly[k + 1].v - poly[k].v, poly[k + 1].u - poly[k].u);
+        const double th = std::fabs(wrapAngle(h_out - h_in));
+        const double T = gp.turning_radius_m * std::tan(th / 2);
+        const double room_in = dist(poly[k - 1], poly[k]) * (k - 1 == 0 ? 1.0 : 0.5);
+        const double room_out = dist(poly[k], poly[k + 1]) * (k + 1 == poly.size() - 1 ? 1.0 : 0.5);
+        if (th > 1e-9 && (T > room_in + 1e-9 || T > room_out + 1e-9 || th > M_PI * 0.95)) pivot[k] = changed = true;
       }
-      int pivots = 0;
-      for (std::size_t k = 1; k + 1 < poly.size(); ++k) pivots += pivot[k];
-      double len = 0;
-      for (const PathPiece& p : pieces) len += p.length_m;
-      // A pivot breaks the walk (the guide stops and turns in place): only when nothing else fits.
-      const double score = len + 1000.0 * pivots;
-      if (score < best_len) best_len = score, best_pieces = pieces, best_pivots = pivots;
-      done = true;
-      if (pivots == 0) break;
+      if (changed) continue;
+      // Exact audit of the arcs.
+      for (const PathPiece& p : pieces) {
+        if (p.curvature_per_m == 0) continue;
+        const int n = std::max(2, static_cast<int>(p.length_m / 0.01));
+        for (int q = 0; q <= n && !changed; ++q) {
+          double u, v, h;
+          pieceAt(p, p.length_m * q / n, u, v, h);
+          if (cm.exactClearance(u, v, r + 0.01) < r + 0.005) {
+            // the arc of which corner? the one nearest to this point
+            double best = 1e300;
+            std::size_t bk = 0;
+            for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+              if (!pivot[k] && dist(poly[k], {u, v}) < best) best = dist(poly[k], {u, v}), bk = k;
+            if (bk) pivot[bk] = changed = true;
+          }
+        }
+        if (changed) break;
+      }
+      if (!changed) break;
     }
-    plan.pivots += best_pivots;
-    plan.pieces.insert(plan.pieces.end(), best_pieces.begin(), best_pieces.end());
-    if (!done) {
-      plan.status = GuideStatus::NoPath;
-      plan.failed_stop = static_cast<int>(leg);
-      return plan;
-    }
+    int pivots = 0;
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k) pivots += pivot[k];
+    double len = 0;
+    for (const PathPiece& p : pieces) len += p.length_m;
+    // A pivot breaks the walk (the guide stops and turns in place): only when nothing else fits.
+    const double score = len + 1000.0 * pivots;
+    if (score < best_len) best_len = score, out = pieces, out_pivots = pivots;
+    done = true;
+    if (pivots == 0) break;
   }
+  return done;
+}
 
-  // Audit the whole path (a line piece keeps r + margin by construction; check anyway).
+/// The path's length and its least clearance, audited exactly every 2 cm (a line piece
+/// keeps r + margin by construction; checked anyway).
+void auditPath(const ClearanceMap& cm, const GuideParams& gp, GuidePlan& plan) {
   plan.min_clearance_m = 1e9;
   for (const PathPiece& p : plan.pieces) {
     plan.length_m += p.length_m;
@@ -434,10 +439,43 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
     for (int q = 0; q <= n; ++q) {
       double u, v, h;
       pieceAt(p, p.length_m * q / n, u, v, h);
-      plan.min_clearance_m = std::min(plan.min_clearance_m, cm.exactClearance(u, v, r + 1));
+      plan.min_clearance_m = std::min(plan.min_clearance_m, cm.exactClearance(u, v, gp.radius_m + 1));
     }
   }
+}
+
+}  // namespace
+
+GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su, double sv, double sh,
+                    const std::vector<GuideStop>& stops_in) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GuidePlan plan;
+  plan.stops = stops_in;
+  const ClearanceMap cm(walk);
+  LegPlanner lp(cm, gp);
+  P2 start{su, sv};
+  int si = -1, sj = -1;
+  if (!placeStart(cm, lp, gp, start, si, sj, plan)) return plan;
+  plan.start_u_m = start.u, plan.start_v_m = start.v;
+  if (!placeStops(cm, lp, gp, reachableCells(lp, walk, si, sj), plan)) return plan;
+  plan.status = GuideStatus::Ok;
+
+  std::vector<P2> points{start};
+  for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
+  for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
+    std::vector<PathPiece> pieces;
+    int pivots = 0;
+    if (!planLeg(cm, lp, gp, points[leg], points[leg + 1], static_cast<int>(leg), pieces, pivots)) {
+      plan.status = GuideStatus::NoPath;
+      plan.failed_stop = static_cast<int>(leg);
+      return plan;
+    }
+    plan.pivots += pivots;
+    plan.pieces.insert(plan.pieces.end(), pieces.begin(), pieces.end());
+  }
+  auditPath(cm, gp, plan);
   if (plan.pivots > 0) {
+    char buf[160];
     std::snprintf(buf, sizeof buf, "%d corner%s too sharp for the turning radius: the guide stops and turns in place there",
                   plan.pivots, plan.pivots == 1 ? " is" : "s are");
     plan.warnings.push_back(buf);

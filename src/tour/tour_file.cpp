@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -303,6 +304,18 @@ void readRender(Reader& r, const YAML::Node& n, Tour& t) {
   if (n["avatar"]) t.render.avatar = r.text(n["avatar"], "render.avatar");
 }
 
+/// Empty when `name` is a plain file name (letters, digits, '-', '_', '.', not starting
+/// with a dot, at most 100 characters); else what is wrong with it.
+std::string plainNameProblem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > 100) return "is longer than 100 characters";
+  if (name[0] == '.') return "starts with a dot";
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
+      return "holds " + quoteUserText(std::string(1, c)) + ", which a plain file name does not";
+  return "";
+}
+
 Tour readTour(const YAML::Node& root, const std::string& path) {
   Reader r;
   Tour t;
@@ -311,6 +324,12 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   r.mapping(root, "", {"name", "model", "units", "up", "time_step", "layout", "guide", "camera", "preferences",
                        "planner", "online", "render"});
   if (root["name"]) t.name = r.text(root["name"], "name");
+  // The name is the default output folder (output/<name>): a plain file name only.
+  if (const std::string bad = plainNameProblem(t.name); !bad.empty())
+    throw TourError{root["name"] ? lineOf(root["name"]) : 1,
+                    (root["name"] ? "name " + quoteUserText(t.name) : "the tour's name, from its file name " + quoteUserText(t.name) +
+                                                                                  ",") +
+                        " " + bad + "; give the tour a name of letters, digits, '-', '_' and '.', not starting with a dot"};
   const YAML::Node model = root["model"];
   if (!model) throw TourError{1, "model is missing: name the model file, relative to this tour file"};
   const std::string model_rel = r.text(model, "model");

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_tourgen.h"
@@ -90,6 +92,55 @@ TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {
   ASSERT_TRUE(info) << why;
   EXPECT_EQ(info->frames, n);
   EXPECT_EQ(info->width, 64);
+}
+
+TEST_F(CliRender, TheViewAngleIsBoundByTheFrameRenderedNotTheToursSize) {
+  // framing 10 deg with fov 60: fine in the tour's 64 x 48 frame (beta up to 22.7 deg),
+  // not in a portrait 24 x 96 frame (half the horizontal field 8.2 deg, beta up to 4.9).
+  const std::string t = (dir_ / "framed.yaml").string();
+  std::ofstream(t) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                   << "camera: {fov: 60, framing: 10}\nrender: {size: [64, 48], fps: 10, samples: 1}\n";
+  for (const char* cmd : {"render", "run"}) {
+    const auto r = runTourgen({cmd, t, "--out", (dir_ / cmd).string(), "--quiet", "--size", "24x96"});
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("at most 4.9 deg with camera.fov 60 deg and a 24 x 96 frame"), std::string::npos) << r.err;
+  }
+  // Without the framing, every planned beta stays within the portrait frame's limit.
+  std::ofstream(t) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: 0.5}\n"
+                   << "    - {position: [2, 8], dwell: 0.5}\n"
+                   << "camera: {fov: 60}\nrender: {size: [64, 48], fps: 10, samples: 1}\n";
+  const auto r = runTourgen({"run", t, "--out", (dir_ / "portrait").string(), "--quiet", "--size", "24x96"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const double limit_deg = 0.6 * std::atan(std::tan(30 * M_PI / 180) * 24 / 96) * 180 / M_PI;
+  std::istringstream csv(slurp(dir_ / "portrait" / "camera.csv"));
+  std::string line;
+  std::getline(csv, line);
+  double max_beta = 0;
+  while (std::getline(csv, line)) max_beta = std::max(max_beta, std::fabs(std::stod(line.substr(line.rfind(',') + 1))));
+  EXPECT_LE(max_beta, limit_deg + 1e-3);
+  EXPECT_GT(max_beta, 0.5) << "the walk should turn the view at all, or the test tests nothing";
+}
+
+TEST_F(CliRender, AFractionalFrameRatePlaysAtItsRate) {
+  const fs::path out = dir_ / "fps";
+  const auto r = runTourgen({"run", tour(), "--out", out.string(), "--quiet", "--fps", "12.5"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string why;
+  const auto info = probeVideo((out / "tour.mp4").string(), why);
+  ASSERT_TRUE(info) << why;
+  EXPECT_EQ(info->rate_num, 25);
+  EXPECT_EQ(info->rate_den, 2);
+  EXPECT_NEAR(info->duration_s, info->frames / 12.5, 1 / 12.5);
+  // render then encode keeps the rate too.
+  const fs::path parts = dir_ / "fps-parts";
+  ASSERT_EQ(runTourgen({"render", tour(), "--out", parts.string(), "--quiet", "--fps", "12.5"}).status, 0);
+  ASSERT_EQ(runTourgen({"encode", parts.string(), "--quiet"}).status, 0);
+  const auto again = probeVideo((parts / "tour.mp4").string(), why);
+  ASSERT_TRUE(again) << why;
+  EXPECT_EQ(again->rate_num, 25);
+  EXPECT_EQ(again->rate_den, 2);
 }
 
 TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {

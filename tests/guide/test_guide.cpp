@@ -260,5 +260,42 @@ TEST(Guide, StopsInObstaclesUnreachableOrNearWalls) {
   EXPECT_LT(std::hypot(plan.stops[0].u_m - 8, plan.stops[0].v_m + 0.45), 0.6);
 }
 
+/// A 10 m x 6 m room (walls one cell thick) and, west of it, a 6 m corridor exactly
+/// `corridor_cells` cells wide (0.1 m cells).
+OccupancyGrid roomAndCorridor(int corridor_cells) {
+  OccupancyGrid g;
+  g.cell_m = 0.1, g.width = 170, g.height = 62;
+  g.blocked.assign(static_cast<std::size_t>(g.width) * g.height, 1);
+  auto open = [&](int i0, int i1, int j0, int j1) {
+    for (int j = j0; j < j1; ++j)
+      for (int i = i0; i < i1; ++i) g.blocked[static_cast<std::size_t>(j) * g.width + i] = 0;
+  };
+  open(69, 169, 1, 61);                                           // the room
+  open(1, 69, 31 - corridor_cells / 2, 31 - corridor_cells / 2 + corridor_cells);  // the corridor
+  return g;
+}
+
+TEST(Guide, AStartWithNoWayOutIsSaidToBeSoNotInsideAnObstacle) {
+  GuideParams gp;
+  gp.radius_m = 0.295;
+  // The corridor is 0.6 m wide: its middle keeps 0.3 m, more than the radius but less
+  // than the r + 1 cm a point the guide walks from must keep: it fits, it cannot walk.
+  const OccupancyGrid g = roomAndCorridor(6);
+  const std::vector<GuideStop> stops{{12, 3, 1, std::nullopt, "room"}};
+  GuidePlan plan = planGuide(g, gp, 1.5, 3.1, 0, stops);
+  EXPECT_EQ(plan.status, GuideStatus::StartTooNarrow);
+  EXPECT_EQ(plan.failed_stop, -1);
+  // The roomier point offered is in the room, not (0, 0).
+  EXPECT_GT(plan.nearest_free_u_m, 6.9);
+  EXPECT_NEAR(plan.nearest_free_v_m, 3.1, 0.5);
+  // A wider corridor is walked.
+  plan = planGuide(roomAndCorridor(10), gp, 1.5, 3.1, 0, stops);
+  EXPECT_EQ(plan.status, GuideStatus::Ok);
+  // A guide wider than every free place: no room anywhere.
+  gp.radius_m = 3.5;
+  plan = planGuide(g, gp, 10, 3.1, 0, stops);
+  EXPECT_EQ(plan.status, GuideStatus::NoRoom);
+}
+
 }  // namespace
 }  // namespace tourgen

@@ -42,11 +42,14 @@ struct GuideSample {
   double t_s, u_m, v_m, heading_rad, speed_mps;
 };
 
-enum class GuideStatus { Ok, StopInObstacle, StopUnreachable, NoPath };
+/// Why a walk could not be planned. StartTooNarrow: the start is free, but no point the
+/// guide's disk fits in lies within reach of it in a straight line (a pocket narrower
+/// than the guide); NoRoom: no point of the walk layout fits the guide's disk at all.
+enum class GuideStatus { Ok, StopInObstacle, StopUnreachable, NoPath, StartTooNarrow, NoRoom };
 
 struct GuidePlan {
   GuideStatus status = GuideStatus::Ok;
-  int failed_stop = -1;                       ///< which stop (0-based), for the messages
+  int failed_stop = -1;                       ///< which stop (0-based), -1 the start; for the messages
   double nearest_free_u_m = 0, nearest_free_v_m = 0;  ///< suggested instead
   std::vector<std::string> warnings;          ///< e.g. stops moved away from a wall
   std::vector<GuideStop> stops;               ///< as planned (moved stops moved)
