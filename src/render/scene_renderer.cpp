@@ -218,6 +218,106 @@ void normalise(double v[3]) {
   if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
 }
 
+using TriangleRange = std::pair<std::size_t, std::size_t>;  // [first, end) of a triangle order
+
+/// True when only the front of triangle `t` need be drawn (Scene::one_sided).
+bool oneSided(const Scene& scene, uint32_t t) {
+  return scene.one_sided.size() == scene.triangleCount() && scene.one_sided[t] != 0;
+}
+
+/// The scene's triangles grouped by object, material and sidedness (stable: the model's order).
+std::vector<uint32_t> groupTriangles(const Scene& scene) {
+  std::vector<uint32_t> order(scene.triangleCount());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (scene.object_ids[a] != scene.object_ids[b]) return scene.object_ids[a] < scene.object_ids[b];
+    if (scene.material_ids[a] != scene.material_ids[b]) return scene.material_ids[a] < scene.material_ids[b];
+    return oneSided(scene, a) < oneSided(scene, b);
+  });
+  return order;
+}
+
+/// The groups of `order` split into compact chunks of at most kChunkTriangles (reordering
+/// triangles within each group); the chunks as ranges of `order`, in its order.
+std::vector<TriangleRange> splitIntoChunks(const Scene& scene, std::vector<uint32_t>& order) {
+  // Each group is split at the median of its triangles' centres along its longest side
+  // until a chunk has at most kChunkTriangles: chunks are compact, so each frame can
+  // skip those outside the view and draw the rest nearest first.
+  const std::size_t n = order.size();
+  auto centre = [&](uint32_t t, int axis) {
+    const float* p = &scene.positions[9 * static_cast<std::size_t>(t)];
+    return p[axis] + p[3 + axis] + p[6 + axis];
+  };
+  std::vector<TriangleRange> chunks;
+  std::vector<TriangleRange> pending;  // ranges still to split
+  for (std::size_t k = 0; k < n;) {
+    std::size_t e = k;
+    while (e < n && scene.material_ids[order[e]] == scene.material_ids[order[k]] &&
+           scene.object_ids[order[e]] == scene.object_ids[order[k]] && oneSided(scene, order[e]) == oneSided(scene, order[k]))
+      ++e;
+    pending.push_back({k, e});
+    while (!pending.empty()) {
+      const auto [b, f] = pending.back();
+      pending.pop_back();
+      if (f - b <= kChunkTriangles) {
+        chunks.push_back({b, f});
+        continue;
+      }
+      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+      for (std::size_t q = b; q < f; ++q)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], centre(order[q], a)), hi[a] = std::max(hi[a], centre(order[q], a));
+      int axis = 0;
+      for (int a = 1; a < 3; ++a)
+        if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+      const std::size_t mid = b + (f - b) / 2;
+      std::nth_element(order.begin() + b, order.begin() + mid, order.begin() + f, [&](uint32_t x, uint32_t y) {
+        const float cx = centre(x, axis), cy = centre(y, axis);
+        return cx != cy ? cx < cy : x < y;
+      });
+      pending.push_back({mid, f});  // the lower half first, so chunks keep the model's layout
+      pending.push_back({b, mid});
+    }
+    k = e;
+  }
+  return chunks;
+}
+
+/// Interleaved vertices (kFloatsPerVertex floats each, equal ones stored once) and three
+/// indices per triangle of `order`, in that order.
+void buildVertexBuffers(const Scene& scene, const std::vector<uint32_t>& order, std::vector<float>& vertices,
+                        std::vector<uint32_t>& indices) {
+  // Shared vertices (same position, normal and uv) are stored once and indexed, so the
+  // vertex shader, which llvmpipe runs on one thread, runs about once per vertex of a
+  // smooth mesh instead of six times.
+  struct Key {
+    float f[kFloatsPerVertex];
+    bool operator==(const Key& o) const { return std::memcmp(f, o.f, sizeof f) == 0; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      uint64_t h = 1469598103934665603ull;
+      const unsigned char* b = reinterpret_cast<const unsigned char*>(k.f);
+      for (std::size_t i = 0; i < sizeof k.f; ++i) h = (h ^ b[i]) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
+  };
+  vertices.clear();
+  indices.assign(order.size() * 3, 0);
+  std::unordered_map<Key, uint32_t, Hash> seen;
+  seen.reserve(order.size() * 2);
+  std::size_t q = 0;
+  for (uint32_t t : order)
+    for (int v = 0; v < 3; ++v) {
+      const float* p = &scene.positions[9 * t + 3 * v];
+      const float* nn = &scene.normals[9 * t + 3 * v];
+      Key key{{p[0], p[1], p[2], nn[0], nn[1], nn[2], scene.has_uvs ? scene.uvs[6 * t + 2 * v] : 0.0f,
+               scene.has_uvs ? scene.uvs[6 * t + 2 * v + 1] : 0.0f}};
+      auto [it, fresh] = seen.emplace(key, static_cast<uint32_t>(vertices.size() / kFloatsPerVertex));
+      if (fresh) vertices.insert(vertices.end(), key.f, key.f + kFloatsPerVertex);
+      indices[q++] = it->second;
+    }
+}
+
 }  // namespace
 
 void viewMatrix(const RenderCamera& cam, float m[16]) {
@@ -308,6 +408,17 @@ SceneRenderer::~SceneRenderer() {
 }
 
 void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
+  const std::vector<unsigned> material_texture = uploadTextures(scene, diag);
+  std::vector<uint32_t> order = groupTriangles(scene);
+  const std::vector<TriangleRange> chunks = splitIntoChunks(scene, order);
+  std::vector<float> vertices;
+  std::vector<uint32_t> indices;
+  buildVertexBuffers(scene, order, vertices, indices);
+  makeBatches(scene, order, chunks, material_texture);
+  uploadBuffers(vertices, indices);
+}
+
+std::vector<unsigned> SceneRenderer::uploadTextures(const Scene& scene, Diagnostics& diag) {
   // Textures: one GL texture per distinct image file, mipmapped, repeating.
   textures_.clear();
   std::vector<unsigned> material_texture(scene.materials.size(), 0);
@@ -356,89 +467,11 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     loaded.push_back({file, tex});
     material_texture[m] = tex;
   }
-  // Triangles grouped by object, material and sidedness (stable: the model's order), and
-  // each group split at the median of its triangles' centres along its longest side
-  // until a chunk has at most kChunkTriangles: chunks are compact, so each frame can
-  // skip those outside the view and draw the rest nearest first.
-  const std::size_t n = scene.triangleCount();
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  const bool sided = scene.one_sided.size() == n;
-  auto oneSided = [&](uint32_t t) { return sided && scene.one_sided[t] != 0; };
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    if (scene.object_ids[a] != scene.object_ids[b]) return scene.object_ids[a] < scene.object_ids[b];
-    if (scene.material_ids[a] != scene.material_ids[b]) return scene.material_ids[a] < scene.material_ids[b];
-    return oneSided(a) < oneSided(b);
-  });
-  std::vector<std::pair<std::size_t, std::size_t>> chunks;  // ranges of `order`
-  {
-    auto centre = [&](uint32_t t, int axis) {
-      const float* p = &scene.positions[9 * static_cast<std::size_t>(t)];
-      return p[axis] + p[3 + axis] + p[6 + axis];
-    };
-    std::vector<std::pair<std::size_t, std::size_t>> pending;  // ranges still to split
-    for (std::size_t k = 0; k < n;) {
-      std::size_t e = k;
-      while (e < n && scene.material_ids[order[e]] == scene.material_ids[order[k]] &&
-             scene.object_ids[order[e]] == scene.object_ids[order[k]] && oneSided(order[e]) == oneSided(order[k]))
-        ++e;
-      pending.push_back({k, e});
-      while (!pending.empty()) {
-        const auto [b, f] = pending.back();
-        pending.pop_back();
-        if (f - b <= kChunkTriangles) {
-          chunks.push_back({b, f});
-          continue;
-        }
-        float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-        for (std::size_t q = b; q < f; ++q)
-          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], centre(order[q], a)), hi[a] = std::max(hi[a], centre(order[q], a));
-        int axis = 0;
-        for (int a = 1; a < 3; ++a)
-          if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
-        const std::size_t mid = b + (f - b) / 2;
-        std::nth_element(order.begin() + b, order.begin() + mid, order.begin() + f, [&](uint32_t x, uint32_t y) {
-          const float cx = centre(x, axis), cy = centre(y, axis);
-          return cx != cy ? cx < cy : x < y;
-        });
-        pending.push_back({mid, f});  // the lower half first, so chunks keep the model's layout
-        pending.push_back({b, mid});
-      }
-      k = e;
-    }
-  }
-  // Shared vertices (same position, normal and uv) are stored once and indexed, so the
-  // vertex shader, which llvmpipe runs on one thread, runs about once per vertex of a
-  // smooth mesh instead of six times.
-  std::vector<float> data;
-  std::vector<uint32_t> indices(n * 3);
-  {
-    struct Key {
-      float f[kFloatsPerVertex];
-      bool operator==(const Key& o) const { return std::memcmp(f, o.f, sizeof f) == 0; }
-    };
-    struct Hash {
-      std::size_t operator()(const Key& k) const {
-        uint64_t h = 1469598103934665603ull;
-        const unsigned char* b = reinterpret_cast<const unsigned char*>(k.f);
-        for (std::size_t i = 0; i < sizeof k.f; ++i) h = (h ^ b[i]) * 1099511628211ull;
-        return static_cast<std::size_t>(h);
-      }
-    };
-    std::unordered_map<Key, uint32_t, Hash> seen;
-    seen.reserve(n * 2);
-    std::size_t q = 0;
-    for (uint32_t t : order)
-      for (int v = 0; v < 3; ++v) {
-        const float* p = &scene.positions[9 * t + 3 * v];
-        const float* nn = &scene.normals[9 * t + 3 * v];
-        Key key{{p[0], p[1], p[2], nn[0], nn[1], nn[2], scene.has_uvs ? scene.uvs[6 * t + 2 * v] : 0.0f,
-                 scene.has_uvs ? scene.uvs[6 * t + 2 * v + 1] : 0.0f}};
-        auto [it, fresh] = seen.emplace(key, static_cast<uint32_t>(data.size() / kFloatsPerVertex));
-        if (fresh) data.insert(data.end(), key.f, key.f + kFloatsPerVertex);
-        indices[q++] = it->second;
-      }
-  }
+  return material_texture;
+}
+
+void SceneRenderer::makeBatches(const Scene& scene, const std::vector<uint32_t>& order,
+                                const std::vector<TriangleRange>& chunks, const std::vector<unsigned>& material_texture) {
   for (const auto& [k, e] : chunks) {
     const uint32_t m = scene.material_ids[order[k]];
     Batch b;
@@ -448,9 +481,12 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     b.first = static_cast<int>(3 * k), b.count = static_cast<int>(3 * (e - k)), b.material = static_cast<int>(m);
     b.texture = m < material_texture.size() ? material_texture[m] : 0;
     b.transparent = m < scene.materials.size() && scene.materials[m].transparency > 0.001f;
-    b.one_sided = oneSided(order[k]);
+    b.one_sided = oneSided(scene, order[k]);
     if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
   }
+}
+
+void SceneRenderer::uploadBuffers(const std::vector<float>& vertices, const std::vector<uint32_t>& indices) {
   auto setupVao = [](unsigned& vao, unsigned& vbo) {
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
@@ -465,7 +501,7 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
   };
   setupVao(vao_, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(), GL_STATIC_DRAW);
   pointers();
   glGenBuffers(1, &ibo_);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);  // part of the VAO's state

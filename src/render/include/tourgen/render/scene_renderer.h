@@ -8,6 +8,7 @@
 // them. Needs a current GLContext on the calling thread.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tourgen/base/diagnostics.h"
@@ -69,7 +70,17 @@ class SceneRenderer {
     bool one_sided = false;  // its back faces are not drawn (Scene::one_sided)
     Bounds3f box;
   };
+  /// The scene to the GL, once: textures, chunks (batches_), vertex and index buffers.
   void uploadScene(const Scene& scene, Diagnostics& diag);
+  /// One GL texture per distinct image of the materials (into textures_); each material's
+  /// texture (0: none). Images not drawn are warnings in `diag`.
+  std::vector<unsigned> uploadTextures(const Scene& scene, Diagnostics& diag);
+  /// A Batch per chunk of `order` (wholly transparent materials left out) into batches_.
+  void makeBatches(const Scene& scene, const std::vector<uint32_t>& order,
+                   const std::vector<std::pair<std::size_t, std::size_t>>& chunks,
+                   const std::vector<unsigned>& material_texture);
+  /// The scene's vertex and index buffers and the avatar's (empty) vertex buffer, each in its VAO.
+  void uploadBuffers(const std::vector<float>& vertices, const std::vector<uint32_t>& indices);
   void drawBatch(const Batch& b);
   void drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats);
   void drawTransparent(const double eye[3]);
