@@ -1,6 +1,7 @@
-// The renderer (issue 6): deterministic frames, a box exactly where the camera matrices
-// project it, the avatar visible where the guide stands (and hidden behind a wall), and
-// frame poses that stay legal between planner steps.
+// The renderer (issue 6): deterministic frames, a box exactly where a look-at written
+// here (not the renderer's matrices) projects it, the avatar visible where the guide
+// stands (and hidden behind a wall), GL objects released, textures it cannot draw said,
+// and frame poses that stay legal between planner steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -65,21 +66,31 @@ class Render : public ::testing::Test {
   std::unique_ptr<GLContext> gl_;
 };
 
-/// Window coordinates (pixels, top row 0) of a world point, through the same matrices.
+/// Window coordinates (pixels, top row 0, x right) of a world point seen by `cam`, by a
+/// look-at and pinhole built here, not with the renderer's matrices: the camera's axes
+/// (right, up, back) from eye, target and up as gluLookAt defines them, then the
+/// perspective divide by the depth in front of the eye with gluPerspective's focal
+/// length 1 / tan(fov_y / 2). False for points not in front of the near plane.
 bool project(const RenderCamera& cam, int w, int h, const float p[3], double& px, double& py) {
-  float v[16], pr[16];
-  viewMatrix(cam, v);
-  projectionMatrix(cam, double(w) / h, pr);
-  double e[4], c[4];
-  for (int r = 0; r < 4; ++r) e[r] = v[r] * p[0] + v[4 + r] * p[1] + v[8 + r] * p[2] + v[12 + r];
-  for (int r = 0; r < 4; ++r) c[r] = pr[r] * e[0] + pr[4 + r] * e[1] + pr[8 + r] * e[2] + pr[12 + r] * e[3];
-  if (c[3] <= 0) return false;
-  px = (c[0] / c[3] * 0.5 + 0.5) * w;
-  py = (1 - (c[1] / c[3] * 0.5 + 0.5)) * h;
+  const Eigen::Vector3d eye(cam.eye[0], cam.eye[1], cam.eye[2]), target(cam.target[0], cam.target[1], cam.target[2]);
+  const Eigen::Vector3d up(cam.up[0], cam.up[1], cam.up[2]);
+  const Eigen::Vector3d back = (eye - target).normalized();
+  const Eigen::Vector3d right = up.cross(back).normalized();
+  Eigen::Matrix3d world_to_camera;
+  world_to_camera.row(0) = right;
+  world_to_camera.row(1) = back.cross(right);
+  world_to_camera.row(2) = back;
+  const Eigen::Vector3d c = world_to_camera * (Eigen::Vector3d(p[0], p[1], p[2]) - eye);
+  const double depth = -c.z();  // the camera looks down its -z
+  if (depth < cam.near_m) return false;
+  const double focal = 1.0 / std::tan(cam.fov_y_rad / 2), aspect = double(w) / h;
+  const double ndc_x = focal / aspect * c.x() / depth, ndc_y = focal * c.y() / depth;
+  px = (ndc_x * 0.5 + 0.5) * w;
+  py = (0.5 - ndc_y * 0.5) * h;
   return true;
 }
 
-TEST_F(Render, OneBoxIsWhereTheMatricesProjectItAndBackgroundElsewhere) {
+TEST_F(Render, OneBoxIsWhereAnIndependentLookAtProjectsItAndBackgroundElsewhere) {
   const Scene scene = oneBox();
   Diagnostics diag;
   const int W = 160, H = 120;
