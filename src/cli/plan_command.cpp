@@ -1,26 +1,27 @@
-// tourgen plan TOUR: the layouts, the guide's walk and the camera (tour_pipeline.h).
+// tourgen plan TOUR: the layouts, the guide's walk and the camera (tourgen/pipeline/pipeline.h).
 #include <fstream>
 #include <memory>
 
 #include "commands.h"
 #include "model_args.h"
-#include "tour_pipeline.h"
+#include "plan_output.h"
 #include "tourgen/base/output_folder.h"
 
 namespace tourgen::cli {
 namespace {
 
 struct PlanOptions {
-  PlanRequest req;
+  std::string tour;
+  PipelineOptions req;
   std::string out;
 };
 
 int runPlan(const PlanOptions& o) {
   PlannedTour t;
-  if (const int status = readTourOf(o.req, t)) return status;
+  if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
-  if (const int status = planTour(o.req, t)) return status;
+  if (const int status = exitStatusOf(planTour(o.req, t), t.diag)) return status;
   OutputFolder folder;
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
@@ -39,7 +40,7 @@ int runPlan(const PlanOptions& o) {
 Run addPlanCommand(CLI::App& app) {
   auto opts = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand("plan", "Plan a tour: the layouts, the guide's walk and the camera that keeps it in view");
-  cmd->add_option("TOUR", opts->req.tour, "Tour file (YAML, see tours/README.md)")->required();
+  cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));

@@ -19,13 +19,10 @@
 
 #include "commands.h"
 #include "model_args.h"
-#include "tour_pipeline.h"
+#include "plan_output.h"
 #include "tourgen/base/output_folder.h"
-#include "tourgen/render/avatar.h"
-#include "tourgen/render/frame_poses.h"
-#include "tourgen/render/gl_context.h"
-#include "tourgen/render/scene_renderer.h"
-#include "tourgen/scene/load.h"
+#include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/render_frames.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
 
@@ -39,7 +36,8 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 struct RenderOptions {
-  PlanRequest req;
+  std::string tour;
+  PipelineOptions req;
   std::string out;
   std::string size;    ///< "WxH", overrides the tour's
   double fps = 0;      ///< overrides the tour's
@@ -81,77 +79,10 @@ class Progress {
   double last_ = -1e9;
 };
 
-/// PNG files written on a worker thread (at most `depth` frames waiting); the first
-/// failure is kept and stops the writing.
-class PngWriter {
- public:
-  PngWriter() : worker_([this] { loop(); }) {}
-  ~PngWriter() { finish(); }
-  void push(std::string path, std::vector<uint8_t> rgb, int w, int h) {
-    std::unique_lock<std::mutex> lock(m_);
-    space_.wait(lock, [&] { return queue_.size() < 4 || !error_.empty(); });
-    queue_.push_back({std::move(path), std::move(rgb), w, h});
-    ready_.notify_one();
-  }
-  /// Waits for the queue; the first error, or empty.
-  std::string finish() {
-    {
-      std::lock_guard<std::mutex> lock(m_);
-      done_ = true;
-      ready_.notify_one();
-    }
-    if (worker_.joinable()) worker_.join();
-    return error_;
-  }
-  std::string error() {
-    std::lock_guard<std::mutex> lock(m_);
-    return error_;
-  }
-
- private:
-  struct Job {
-    std::string path;
-    std::vector<uint8_t> rgb;
-    int w, h;
-  };
-  void loop() {
-    for (;;) {
-      Job job;
-      {
-        std::unique_lock<std::mutex> lock(m_);
-        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
-        if (queue_.empty()) return;
-        job = std::move(queue_.front());
-        queue_.pop_front();
-        space_.notify_one();
-        if (!error_.empty()) continue;
-      }
-      // Written beside, then renamed: a frame file is either whole or absent.
-      std::string why;
-      const std::string tmp = job.path + ".part";
-      bool ok = writePng(tmp, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why);
-      std::error_code ec;
-      if (ok) fs::rename(tmp, job.path, ec);
-      if (ok && ec) ok = false, why = "cannot rename " + tmp + ": " + ec.message();
-      if (!ok) {
-        std::lock_guard<std::mutex> lock(m_);
-        if (error_.empty()) error_ = why;
-        space_.notify_all();
-      }
-    }
-  }
-  std::mutex m_;
-  std::condition_variable ready_, space_;
-  std::deque<Job> queue_;
-  bool done_ = false;
-  std::string error_;
-  std::thread worker_;
-};
-
-struct RenderSettings {
-  int width = 1280, height = 720, samples = 4;
-  double fps = 30;
-};
+/// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
+void printRenderWarnings(const Diagnostics& diag) {
+  for (const Diagnostic& d : diag.warnings()) std::fprintf(stderr, "%s\n", formatDiagnostic(d).c_str());
+}
 
 /// The settings from the tour and the options; false with a message for bad options.
 bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s, Diagnostics& diag) {
@@ -194,134 +125,10 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   return true;
 }
 
-std::string frameName(int frame) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%06d.png", frame);
-  return name;
-}
-
-struct RenderResult {
-  int frames = 0, snapped = 0, below_half = 0;
-  double min_visible = 1, sum_visible = 0, seconds = 0;
-  std::string csv;  ///< frames.csv rows (frame,t,visible_fraction)
-};
-
-/// Renders frames [first, last) into `frames_dir`, optionally feeding `video` too.
-/// 0, or an exit status after printing the message.
-int renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last, const std::string& frames_dir,
-                 VideoEncoder* video, bool quiet, RenderResult& result) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Diagnostics diag;
-  std::string why;
-  auto gl = GLContext::create(why);
-  if (!gl) {
-    diag.error(t.tour_path, 0, "cannot render: " + why);
-    printError(diag, "");
-    return kExitInternal;
-  }
-  SceneRenderer renderer(*t.scene, rs.width, rs.height, rs.samples, diag);
-  for (const Diagnostic& d : diag.warnings()) std::fprintf(stderr, "%s\n", formatDiagnostic(d).c_str());
-  if (!renderer.ok()) {
-    diag.error(t.tour_path, 0, "cannot render: " + renderer.error());
-    printError(diag, "");
-    return kExitInternal;
-  }
-  // A model as the avatar (render.avatar), standing on its origin and facing -Z.
-  std::optional<Scene> avatar_model;
-  const std::string& avatar_file = t.tour->render.avatar;
-  if (avatar_file != "builtin") {
-    fs::path p(avatar_file);
-    if (p.is_relative()) p = fs::path(t.tour->file).parent_path() / p;
-    Diagnostics ad;
-    avatar_model = loadScene(p.string(), {}, ad);
-    if (!avatar_model) {
-      printError(ad, "render.avatar cannot be loaded");
-      return kExitBadInput;
-    }
-  }
-  const Bounds3f b = t.scene->bounds();
-  FramePoseParams fp;
-  fp.fps = rs.fps;
-  fp.floor_y_m = t.layout->floor_y_m;
-  fp.camera_height_m = t.tour->camera.height_m, fp.look_at_height_m = t.tour->camera.look_at_height_m;
-  fp.fov_y_rad = t.tour->camera.fov_deg * M_PI / 180;
-  const Vec3f size = b.size();
-  fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
-  PngWriter png;
-  Progress progress(last - first, quiet);
-  std::vector<uint8_t> rgb;
-  char row[96];
-  // Every frame's pose first (interpolated and checked; cheap next to a frame).
-  const std::vector<FramePose> poses = framePoses(t.walk, t.cam, *t.sight, fp, first, last);
-  for (std::size_t q = 0; q < poses.size(); ++q) {
-    const int frame = first + static_cast<int>(q);
-    const FramePose& pose = poses[q];
-    AvatarMesh mesh;
-    if (avatar_model) {
-      const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
-      mesh.positions = avatar_model->positions, mesh.normals = avatar_model->normals;
-      for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
-        // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
-        for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
-          const double x = (*v)[k], z = (*v)[k + 2];
-          (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
-        }
-        mesh.positions[k] += static_cast<float>(pose.guide.x_m), mesh.positions[k + 1] += static_cast<float>(pose.guide.y_m);
-        mesh.positions[k + 2] += static_cast<float>(pose.guide.z_m);
-      }
-      mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
-    } else {
-      mesh = buildAvatar(pose.guide);
-    }
-    const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
-    const double vis = st.visibleFraction();
-    result.frames++, result.snapped += pose.snapped, result.below_half += vis < 0.5;
-    result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
-    std::snprintf(row, sizeof row, "%d,%.4f,%.4f\n", frame, pose.t_s, vis);
-    result.csv += row;
-    if (video && !video->addFrame(rgb.data(), static_cast<std::size_t>(rs.width) * 3, why)) {
-      diag.error(t.tour_path, 0, "cannot encode the video: " + why);
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    png.push(frames_dir + "/" + frameName(frame), std::move(rgb), rs.width, rs.height);
-    rgb = {};
-    const std::string err = png.error();
-    if (!err.empty()) {
-      diag.error(frames_dir, 0, "cannot write the frames: " + err);
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    progress.update(frame - first + 1);
-  }
-  const std::string err = png.finish();
-  if (!err.empty()) {
-    diag.error(frames_dir, 0, "cannot write the frames: " + err);
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  result.seconds = secondsSince(t0);
-  return kExitOk;
-}
-
-nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int last, const RenderResult& r) {
-  return {{"size", {rs.width, rs.height}},
-          {"fps", rs.fps},
-          {"samples", rs.samples},
-          {"frames_total", total},
-          {"frames", {first, last}},
-          {"seconds", r.seconds},
-          {"frames_per_s", r.seconds > 0 ? r.frames / r.seconds : 0.0},
-          {"snapped_frames", r.snapped},
-          {"guide_visible_fraction", {{"min", r.frames ? r.min_visible : 0.0},
-                                      {"mean", r.frames ? r.sum_visible / r.frames : 0.0},
-                                      {"frames_below_half", r.below_half}}}};
-}
-
 int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
-  if (const int status = readTourOf(o.req, t)) return status;
+  if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -330,9 +137,9 @@ int runRender(const RenderOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  PlanRequest req = o.req;  // beta's limit from the frame rendered
+  PipelineOptions req = o.req;  // beta's limit from the frame rendered
   req.frame_width_px = rs.width, req.frame_height_px = rs.height;
-  if (const int status = planTour(req, t)) return status;
+  if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
   const int frames = frameCount(t.walk, rs.fps);
   if (!frameRange(o, frames, first, last, t.diag)) {
     printError(t.diag, "");
@@ -356,7 +163,12 @@ int runRender(const RenderOptions& o) {
   std::snprintf(part, sizeof part, "part_%06d_%06d", first, last);
   fs::remove(frames_dir + "/" + part + ".done", ec);
   RenderResult r;
-  if (const int status = renderFrames(t, rs, first, last, frames_dir, nullptr, o.quiet, r)) return status;
+  Progress progress(last - first, o.quiet);
+  Diagnostics rdiag;
+  const PipelineStatus rendered =
+      renderFrames(t, rs, first, last, frames_dir, nullptr, [&](int done, int) { progress.update(done); }, r, rdiag);
+  printRenderWarnings(rdiag);
+  if (const int status = exitStatusOf(rendered, rdiag)) return status;
   std::ofstream(frames_dir + "/" + part + ".csv") << r.csv;
   nlohmann::json rep = renderReport(rs, frames, first, last, r);
   rep["tour"] = t.tour_path;
@@ -375,7 +187,7 @@ int runRender(const RenderOptions& o) {
 int runRun(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
-  if (const int status = readTourOf(o.req, t)) return status;
+  if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -383,9 +195,9 @@ int runRun(const RenderOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  PlanRequest req = o.req;  // beta's limit from the frame rendered
+  PipelineOptions req = o.req;  // beta's limit from the frame rendered
   req.frame_width_px = rs.width, req.frame_height_px = rs.height;
-  if (const int status = planTour(req, t)) return status;
+  if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
   const int frames = frameCount(t.walk, rs.fps);
   OutputFolder folder;
   nlohmann::json report;
@@ -401,7 +213,12 @@ int runRun(const RenderOptions& o) {
     return kExitBadInput;
   }
   RenderResult r;
-  if (const int status = renderFrames(t, rs, 0, frames, frames_dir, &video, o.quiet, r)) return status;
+  Progress progress(frames, o.quiet);
+  Diagnostics rdiag;
+  const PipelineStatus rendered =
+      renderFrames(t, rs, 0, frames, frames_dir, &video, [&](int done, int) { progress.update(done); }, r, rdiag);
+  printRenderWarnings(rdiag);
+  if (const int status = exitStatusOf(rendered, rdiag)) return status;
   const auto te = std::chrono::steady_clock::now();
   if (!video.finish(why)) {
     t.diag.error(out, 0, "cannot finish the video: " + why);
@@ -420,10 +237,10 @@ int runRun(const RenderOptions& o) {
   }
   printPlanSummary(t, out);
   std::printf("  render       %d frames at %dx%d, %.1f frames/s (with PNG and H.264), guide visible %.0f %% of its "
-              "pixels on average (min %.0f %%), %d below half, %d snapped poses\n",
+              "pixels on average (min %.0f %%), %d below half, %d snapped poses, %d without a legal pose\n",
               r.frames, rs.width, rs.height, r.seconds > 0 ? r.frames / r.seconds : 0.0,
               100 * report["render"]["guide_visible_fraction"]["mean"].get<double>(),
-              100 * report["render"]["guide_visible_fraction"]["min"].get<double>(), r.below_half, r.snapped);
+              100 * report["render"]["guide_visible_fraction"]["min"].get<double>(), r.below_half, r.snapped, r.illegal);
   std::printf("  video        %s/tour.mp4\n", out.c_str());
   return kExitOk;
 }
@@ -536,7 +353,7 @@ int runEncode(const EncodeOptions& o) {
 }
 
 void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
-  cmd->add_option("TOUR", o.req.tour, "Tour file (YAML, see tours/README.md)")->required();
+  cmd->add_option("TOUR", o.tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", o.out, "Output folder (default output/<tour name>)");
   cmd->add_option("--size", o.size, "Frame size WIDTHxHEIGHT, overriding render.size");
   cmd->add_option("--fps", o.fps, "Frames per second, overriding render.fps")->check(CLI::Range(1.0, 240.0));

@@ -1,22 +1,16 @@
 #pragma once
-// From a Tour (plain data of the tour file) to each stage's parameters, in the map frame
-// (u = x, v = -z, angles in radians). One place, so plan and bench read a tour alike.
-#include <vector>
-
+// bench_command.cpp's view of the tour setup until `bench paper` runs on the pipeline
+// library (then this file goes).
 #include "model_args.h"
-#include "tourgen/guide/guide.h"
-#include "tourgen/layout/layout.h"
-#include "tourgen/observer/observer.h"
-#include "tourgen/tour/tour.h"
+#include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen::cli {
 
-ModelArgs modelArgsOf(const Tour& t);
-LayoutOptions layoutOptionsOf(const Tour& t);
-GuideParams guideParamsOf(const Tour& t);
-std::vector<GuideStop> guideStopsOf(const Tour& t);
-ObserverParams observerParamsOf(const Tour& t);
-std::vector<ViewPreference> preferencesOf(const Tour& t);
-std::vector<TargetState> targetOf(const GuidePlan& walk);
+inline ModelArgs modelArgsOf(const Tour& t) {
+  ModelArgs ma;
+  ma.up = t.up;
+  ma.units = t.units_m;
+  return ma;
+}
 
 }  // namespace tourgen::cli

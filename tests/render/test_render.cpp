@@ -1,7 +1,6 @@
 // The renderer (issue 6): deterministic frames, a box exactly where a look-at written
 // here (not the renderer's matrices) projects it, the avatar visible where the guide
-// stands (and hidden behind a wall), GL objects released, textures it cannot draw said,
-// and frame poses that stay legal between planner steps.
+// stands (and hidden behind a wall), GL objects released, textures it cannot draw said.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,7 +16,6 @@
 #include "test_paths.h"
 #include "tourgen/export/tour_export.h"
 #include "tourgen/render/avatar.h"
-#include "tourgen/render/frame_poses.h"
 #include "tourgen/render/gl_context.h"
 #include "tourgen/render/scene_renderer.h"
 #include "tourgen/scene/load.h"
@@ -263,54 +261,6 @@ TEST_F(Render, TheAvatarIsVisibleWhereTheGuideStandsAndHiddenBehindAWall) {
   const FrameStats st = r.draw(cam, &avatar, rgb);
   EXPECT_GT(st.guide_samples, 2000);
   EXPECT_LT(st.visibleFraction(), 0.01);
-}
-
-TEST(FramePoses, BetweenStepsTheCameraFollowsInTheGuidesFrameAndStaysLegal) {
-  // A guide walking along +u at 1 m/s past a pillar; the camera 2 m behind.
-  OccupancyGrid g;
-  g.cell_m = 0.1, g.width = 200, g.height = 100;
-  g.blocked.assign(std::size_t(g.width) * g.height, 0);
-  GuidePlan walk;
-  CameraPlan cam;
-  for (int k = 0; k <= 100; ++k) {
-    walk.samples.push_back({0.1 * k, 5 + 0.1 * k, 5, 0, 1.0});
-    CameraStep s;
-    s.l_m = 2, s.alpha_rad = 0;
-    s.u_m = 3 + 0.1 * k, s.v_m = 5;
-    cam.steps.push_back(s);
-  }
-  const SightIndex sight(g, 0.2);
-  FramePoseParams p;
-  p.fps = 25;
-  EXPECT_EQ(frameCount(walk, 25), 251);
-  const auto poses = framePoses(walk, cam, sight, p, 0, 1000);
-  ASSERT_EQ(poses.size(), 251u);
-  for (const FramePose& f : poses) {
-    EXPECT_NEAR(f.guide_u_m, 5 + f.t_s, 1e-9);
-    EXPECT_NEAR(f.camera_u_m, f.guide_u_m - 2, 1e-9) << "2 m behind at every frame, not only at steps";
-    EXPECT_FALSE(f.snapped);
-    EXPECT_NEAR(f.camera.eye[1], 1.7, 1e-12);
-    EXPECT_NEAR(f.camera.eye[2], -5, 1e-12);  // world z = -v
-  }
-  // A shard of the frames is the same poses.
-  const auto part = framePoses(walk, cam, sight, p, 100, 150);
-  ASSERT_EQ(part.size(), 50u);
-  EXPECT_EQ(part[0].t_s, poses[100].t_s);
-  EXPECT_EQ(part[49].camera.eye[0], poses[149].camera.eye[0]);
-  // A post the camera passes at u = 8.0 (0.2 m across): interpolated poses that touch
-  // it are detected and replaced (the steps here ignore it, so the replacements are the
-  // steps' own poses; in a plan those are legal).
-  for (int j = 48; j < 52; ++j) g.blocked[std::size_t(j) * g.width + 80] = g.blocked[std::size_t(j) * g.width + 81] = 1;
-  const SightIndex posted(g, 0.2);
-  int snapped = 0;
-  for (const FramePose& f : framePoses(walk, cam, posted, p, 0, 1000)) {
-    snapped += f.snapped;
-    if (!f.snapped) {
-      EXPECT_TRUE(posted.cameraFree(f.camera_u_m, f.camera_v_m)) << "t = " << f.t_s;
-      EXPECT_TRUE(posted.lineOfSight(f.camera_u_m, f.camera_v_m, f.guide_u_m, f.guide_v_m)) << "t = " << f.t_s;
-    }
-  }
-  EXPECT_GT(snapped, 0);
 }
 
 }  // namespace

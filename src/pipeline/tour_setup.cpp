@@ -1,18 +1,19 @@
-#include "tour_setup.h"
+// From a Tour to each stage's parameters (see tour_setup.h).
+#include "tourgen/pipeline/tour_setup.h"
 
 #include <cmath>
 
-namespace tourgen::cli {
+namespace tourgen {
 
 namespace {
 double rad(double deg) { return deg * M_PI / 180.0; }
 }  // namespace
 
-ModelArgs modelArgsOf(const Tour& t) {
-  ModelArgs ma;
-  ma.up = t.up;
-  ma.units = t.units_m;
-  return ma;
+LoadOptions loadOptionsOf(const Tour& t) {
+  LoadOptions lo;
+  lo.up = t.up == "y" ? UpAxis::Y : t.up == "z" ? UpAxis::Z : UpAxis::Auto;
+  lo.metres_per_unit = t.units_m;
+  return lo;
 }
 
 LayoutOptions layoutOptionsOf(const Tour& t) {
@@ -76,4 +77,4 @@ std::vector<TargetState> targetOf(const GuidePlan& walk) {
   return target;
 }
 
-}  // namespace tourgen::cli
+}  // namespace tourgen

@@ -1,4 +1,5 @@
-#include "tourgen/render/frame_poses.h"
+// Frame poses between planner steps (see frame_poses.h).
+#include "tourgen/pipeline/frame_poses.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,21 +44,28 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
     double b = beta;
     auto legal = [&](double u, double v) { return sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv); };
     if (!legal(cu, cv)) {
-      // Not legal between two legal steps (a corner cut): the nearer step's (l, alpha) in
-      // the guide's frame now, else the other step's, else the nearer step's position.
+      // Not legal between two legal steps (a corner cut). In turn: the nearer step's
+      // (l, alpha) in the guide's frame now, the other step's; the nearer step's
+      // position, the other's; the nearer step's direction from the guide, pulled in
+      // towards it. Each is checked like the planned steps; when none is legal the
+      // nearer step's position is kept and the frame flagged.
       fp.snapped = true;
       const CameraStep& near = f < 0.5 ? c0 : c1;
       const CameraStep& other = f < 0.5 ? c1 : c0;
       bool done = false;
-      for (const CameraStep* c : {&near, &other}) {
-        const double u = gu + c->l_m * std::cos(heading + M_PI + c->alpha_rad);
-        const double v = gv + c->l_m * std::sin(heading + M_PI + c->alpha_rad);
-        if (legal(u, v)) {
-          cu = u, cv = v, b = c->beta_rad, done = true;
-          break;
-        }
-      }
-      if (!done) cu = near.u_m, cv = near.v_m, b = near.beta_rad;
+      auto take = [&](double u, double v, double beta_rad) {
+        if (done || !legal(u, v)) return;
+        cu = u, cv = v, b = beta_rad, done = true;
+      };
+      for (const CameraStep* c : {&near, &other})
+        take(gu + c->l_m * std::cos(heading + M_PI + c->alpha_rad), gv + c->l_m * std::sin(heading + M_PI + c->alpha_rad),
+             c->beta_rad);
+      take(near.u_m, near.v_m, near.beta_rad);
+      take(other.u_m, other.v_m, other.beta_rad);
+      const double du = std::cos(heading + M_PI + near.alpha_rad), dv = std::sin(heading + M_PI + near.alpha_rad);
+      const double l_min = sight.cameraRadius() + sight.grid().cell_m;
+      for (double l = near.l_m - 0.05; !done && l >= l_min; l -= 0.05) take(gu + l * du, gv + l * dv, near.beta_rad);
+      if (!done) cu = near.u_m, cv = near.v_m, b = near.beta_rad, fp.illegal = true;
     }
     fp.camera_u_m = cu, fp.camera_v_m = cv, fp.guide_u_m = gu, fp.guide_v_m = gv;
     // World: x = u, z = -v; the look point at the look-at height, as camera.csv's.

@@ -1,5 +1,5 @@
-// The planning pipeline shared by plan, render and run (see tour_pipeline.h).
-#include "tour_pipeline.h"
+// The planning pipeline shared by plan, render, run and bench (see pipeline.h).
+#include "tourgen/pipeline/pipeline.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,17 +7,17 @@
 #include <cstdio>
 #include <cstring>
 
-#include "commands.h"
-#include "model_args.h"
-#include "tour_setup.h"
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
+#include "tourgen/pipeline/plan_csv.h"
+#include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/scene/load.h"
 
 #include <filesystem>
 namespace fs = std::filesystem;
 
-namespace tourgen::cli {
+namespace tourgen {
 namespace {
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -29,9 +29,6 @@ std::string xz(double u, double v) {
   std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", u, -v);  // map (u, v) -> world [x, z]
   return buf;
 }
-
-/// No "-0.0000" in the files: values that print as zero are zero.
-double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
 
 /// " near \"Rack_R4\"": the named object whose footprint is nearest to the map point,
 /// for messages (empty when nothing named is within 5 m).
@@ -48,40 +45,6 @@ std::string nearObject(const Layout& layout, double u, double v) {
     if (d < best) best = d, name = f.name;
   }
   return name.empty() ? std::string() : " near " + quoteUserText(name);
-}
-
-bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fprintf(f, "t,x,y,z,heading\n");
-  for (const GuideSample& s : plan.samples) {
-    double deg = s.heading_rad * 180.0 / M_PI;
-    if (std::fabs(deg) < 5e-7) deg = 0;
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, clean(s.u_m), clean(floor_y), clean(-s.v_m), deg);
-  }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
-}
-
-bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
-                    const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fprintf(f, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n");
-  for (std::size_t k = 0; k < cam.steps.size(); ++k) {
-    const CameraStep& s = cam.steps[k];
-    const GuideSample& g = guide.samples[k];
-    double alpha = s.alpha_rad * 180.0 / M_PI, beta = s.beta_rad * 180.0 / M_PI;
-    if (std::fabs(alpha) < 5e-7) alpha = 0;
-    if (std::fabs(beta) < 5e-7) beta = 0;
-    // The look point, at the look-at height.
-    double lu, lv;
-    lookPoint(s.u_m, s.v_m, g.u_m, g.v_m, s.beta_rad, lu, lv);
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
-                 clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
-  }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
 }
 
 /// tour.wrl, tour.x3d and camera_keyframes.json: the planned poses per step, decimated.
@@ -138,16 +101,15 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
 
 }  // namespace
 
-int readTourOf(const PlanRequest& req, PlannedTour& t) {
-  t.tour_path = req.tour;
-  t.embed_model = req.embed_model;
+PipelineStatus readTour(const std::string& path, PlannedTour& t) {
+  t.tour_path = path;
   t.t_all = std::chrono::steady_clock::now();
   Diagnostics& diag = t.diag;
-  t.tour = readTourFile(req.tour, diag);
+  t.tour = readTourFile(path, diag);
   std::optional<Tour>& tour = t.tour;
   if (!tour) {
-    printError(diag, "the tour could not be read");
-    return kExitBadInput;
+    if (!diag.hasErrors()) diag.error(path, 0, "the tour could not be read");
+    return PipelineStatus::BadInput;
   }
   // The schema has on-line modification (the paper's Figure 5), the planner does not yet:
   // a tour asking for it is refused rather than planned as if it had not.
@@ -157,25 +119,22 @@ int readTourOf(const PlanRequest& req, PlannedTour& t) {
                                  : "online.edits: obstacles that appear during the tour are not simulated yet";
     const int line = tour->online_mode != "none" ? tour->online_line : tour->online_edits[0].line;
     diag.error(tour->file, line, what + "; remove the online section to plan without it");
-    printError(diag, "the tour asks for what tourgen cannot do yet");
-    return kExitBadInput;
+    return PipelineStatus::BadInput;
   }
-  return kExitOk;
+  return PipelineStatus::Ok;
 }
 
-int checkOutput(PlannedTour& t, const std::string& out) {
-  if (checkOutputTarget(out, {t.tour_path, t.tour->model}, t.diag)) return kExitOk;
-  printError(t.diag, "");
-  return kExitBadInput;
-}
-
-int planTour(const PlanRequest& req, PlannedTour& t) {
+PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
   Diagnostics& diag = t.diag;
+  t.embed_model = req.embed_model;
   std::optional<Tour>& tour = t.tour;
   auto t0 = std::chrono::steady_clock::now();
-  t.scene = loadModel(tour->model, modelArgsOf(*tour), diag);
+  t.scene = loadScene(tour->model, loadOptionsOf(*tour), diag);
   std::optional<Scene>& scene = t.scene;
-  if (!scene) return kExitBadInput;
+  if (!scene) {
+    if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be loaded");
+    return PipelineStatus::BadInput;
+  }
   t.load_s = secondsSince(t0);
 
   const LayoutOptions lo = layoutOptionsOf(*tour);
@@ -183,8 +142,8 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
   t.layout = buildLayout(*scene, lo, diag);
   std::optional<Layout>& layout = t.layout;
   if (!layout) {
-    printError(diag, "the model could not be sliced");
-    return kExitBadInput;
+    if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be sliced");
+    return PipelineStatus::BadInput;
   }
   t.layout_s = secondsSince(t0);
   const OccupancyGrid& g = layout->walk_grid;
@@ -200,8 +159,7 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     std::snprintf(buf, sizeof buf, "guide.start.position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
                   tour->guide.start_x_m, tour->guide.start_z_m, x0, x1, z0, z1);
     diag.error(tour->file, tour->guide.start_line, buf);
-    printError(diag, "");
-    return kExitBadInput;
+    return PipelineStatus::BadInput;
   }
   for (std::size_t k = 0; k < tour->guide.stops.size(); ++k) {
     const TourStop& s = tour->guide.stops[k];
@@ -209,8 +167,7 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
       std::snprintf(buf, sizeof buf, "guide.stops[%zu].position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
                     k, s.x_m, s.z_m, x0, x1, z0, z1);
       diag.error(tour->file, s.line, buf);
-      printError(diag, "");
-      return kExitBadInput;
+      return PipelineStatus::BadInput;
     }
   }
   const std::vector<GuideStop> stops = guideStopsOf(*tour);
@@ -244,16 +201,14 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
     else
       msg = "no path for the guide to " + who;
     diag.error(tour->file, line, msg);
-    printError(diag, "");
-    return kExitInfeasible;
+    return PipelineStatus::Infeasible;
   }
 
   // A tour of zero length (every stop at the start, no dwell) has nothing to film.
   if (plan.samples.size() < 2) {
     diag.error(tour->file, tour->guide.stops.empty() ? tour->guide.start_line : tour->guide.stops[0].line,
                "the tour has zero length: every stop is at the start and none dwells; move a stop or give it a dwell");
-    printError(diag, "");
-    return kExitBadInput;
+    return PipelineStatus::BadInput;
   }
 
   // The camera (paper §3–4): CT'' over the guide's samples.
@@ -300,8 +255,7 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
                   nearObject(*layout, target[k].u_m, target[k].v_m).c_str(), turning.c_str(), op.l_min_m, op.l_max_m,
                   op.v_max_mps);
     diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitInfeasible;
+    return PipelineStatus::Infeasible;
   }
   if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
   // beta: keep the guide within 60 % of half the horizontal field of view of the frame
@@ -317,22 +271,21 @@ int planTour(const PlanRequest& req, PlannedTour& t) {
                   "%.0f deg and a %d x %d frame",
                   cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, frame_w, frame_h);
     diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitBadInput;
+    return PipelineStatus::BadInput;
   }
   smoothViewAngles(cam, target, max_beta, 0.35, framing);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);
     diag.error(tour->file, 0, buf);
-    printError(diag, "");
-    return kExitInternal;
+    return PipelineStatus::Internal;
   }
 
-  return kExitOk;
+  return PipelineStatus::Ok;
 }
 
-bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json& report, std::string& why) {
+bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& report, const std::string& shown_as) {
+  std::string why;
   const Tour* tour = &*t.tour;
   const Layout* layout = &*t.layout;
   const GuidePlan& plan = t.walk;
@@ -395,40 +348,9 @@ bool writePlanFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
   if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
+  if (!ok)
+    t.diag.error(shown_as.empty() ? dir : shown_as, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
   return ok;
 }
 
-int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report) {
-  if (!folder.begin(out, {t.tour_path, t.tour->model}, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  std::string why;
-  if (!writePlanFiles(t, folder.path(), report, why)) {
-    t.diag.error(out, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  return kExitOk;
-}
-
-void printPlanSummary(const PlannedTour& t, const std::string& out) {
-  const GuidePlan& plan = t.walk;
-  const CameraPlan& cam = t.cam;
-  const GuideParams& gp = t.gp;
-  const std::string& planner = t.planner;
-  std::printf("%s -> %s/\n", t.tour_path.c_str(), out.c_str());
-  std::printf("  guide        %.1f m in %.1f s through %zu stops, min clearance %.3f m (radius %.2f m), %d pivot%s\n",
-              plan.length_m, plan.duration_s, plan.stops.size(), plan.min_clearance_m, gp.radius_m, plan.pivots,
-              plan.pivots == 1 ? "" : "s");
-  std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
-              planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
-  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", t.load_s, t.layout_s, plan.plan_s,
-              cam.plan_s);
-  std::printf("  files        guide.csv camera.csv tour.wrl tour.x3d camera_keyframes.json report.json map.svg map.png\n"
-              "               walk/sight .pgm .yaml layout.json obstacles.json\n");
-  for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", t.tour_path.c_str(), w.c_str());
-  for (const Diagnostic& d : t.diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
-}
-
-}  // namespace tourgen::cli
+}  // namespace tourgen

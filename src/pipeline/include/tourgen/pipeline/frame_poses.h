@@ -27,7 +27,8 @@ struct FramePose {
   RenderCamera camera;
   AvatarPose guide;
   double camera_u_m = 0, camera_v_m = 0, guide_u_m = 0, guide_v_m = 0;  ///< map frame
-  bool snapped = false;  ///< the interpolated pose was not legal: the nearer planned step's is used
+  bool snapped = false;  ///< the interpolated pose was not legal: a legal one near the planned steps is used
+  bool illegal = false;  ///< not even that: no legal pose was found; the nearer step's position is used
 };
 
 /// Frame count of a walk: one frame per 1/fps from t = 0 to the last sample, inclusive.
@@ -35,7 +36,8 @@ int frameCount(const GuidePlan& walk, double fps);
 
 /// Frames [first, last) (clamped to the tour). The guide's and the camera's steps must be
 /// as many as the walk's samples. Interpolated camera positions the sight index finds
-/// illegal (disk or line of sight) are replaced by the nearer step's legal one.
+/// illegal (disk or line of sight) are replaced by a legal one near the planned steps
+/// (snapped), or, when there is none, flagged illegal.
 std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camera, const SightIndex& sight,
                                   const FramePoseParams& p, int first, int last);
 

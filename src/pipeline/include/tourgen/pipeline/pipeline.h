@@ -1,0 +1,76 @@
+#pragma once
+// The planning pipeline behind `tourgen plan`, `render`, `run` and `bench` (and the
+// on-line executor and the interactive server to come): read the tour, load and slice
+// the model, plan the guide's walk and the camera (paper §3–4), then write the plan's
+// files. A library: it prints nothing and exits nothing; every problem is one error in
+// the tour's Diagnostics and a status the caller turns into an exit status.
+// Not thread-safe: loading a model uses Coin's and assimp's globals (scene/load.h).
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/guide/guide.h"
+#include "tourgen/layout/layout.h"
+#include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/observer.h"
+#include "tourgen/scene/scene.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen {
+
+/// How a pipeline step ended (as OMPL's planner status: one value, the details in the
+/// diagnostics). The command line maps them to exit statuses 0, 2, 3 and 1.
+enum class PipelineStatus {
+  Ok,
+  BadInput,    ///< a model, tour or layout problem the user can fix (one error names it)
+  Infeasible,  ///< no plan exists (one error says where and when)
+  Internal,    ///< a bug of ours (one error says what failed)
+};
+
+struct PipelineOptions {
+  std::string planner;       ///< overrides the tour's when not empty
+  bool distance_map = true;  ///< build the paper's distance map (the plan is the same without)
+  bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
+  /// The frame actually rendered, which bounds the view angle beta (0: the tour's render.size).
+  int frame_width_px = 0, frame_height_px = 0;
+};
+
+/// Everything a planned tour holds. Not movable: the sight index refers to the layout.
+struct PlannedTour {
+  PlannedTour() = default;
+  PlannedTour(const PlannedTour&) = delete;
+  PlannedTour& operator=(const PlannedTour&) = delete;
+  std::string tour_path;
+  Diagnostics diag;  ///< the warnings of every stage, and the one error when a step fails
+  std::optional<Tour> tour;
+  std::optional<Scene> scene;
+  std::optional<Layout> layout;
+  GuideParams gp;
+  GuidePlan walk;
+  std::vector<TargetState> target;
+  ObserverParams op;
+  std::string planner;
+  bool embed_model = false;
+  std::unique_ptr<DistanceMap> dm;
+  std::unique_ptr<SightIndex> sight;
+  CameraPlan cam;
+  double load_s = 0, layout_s = 0;
+  std::chrono::steady_clock::time_point t_all;
+};
+
+/// Reads the tour file `path` into `t` (and refuses what tourgen cannot do yet).
+PipelineStatus readTour(const std::string& path, PlannedTour& t);
+
+/// Plans the tour read into `t`: the model, the layouts, the guide's walk, the camera.
+PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t);
+
+/// The plan's files in `dir` (layouts, guide.csv, camera.csv, tour.wrl/x3d,
+/// camera_keyframes.json, map.svg/png), and its figures in `report` (report.json is the
+/// caller's: later stages add to it). False with one error in t.diag, naming `shown_as`
+/// (the folder as the user knows it; `dir` when empty).
+bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& report, const std::string& shown_as = "");
+
+}  // namespace tourgen

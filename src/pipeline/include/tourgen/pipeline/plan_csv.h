@@ -1,0 +1,21 @@
+#pragma once
+// The plan as CSV (world frame: x = u, z = -v, metres; angles in degrees; tours/README.md):
+//   guide.csv   t,x,y,z,heading
+//   camera.csv  t,x,y,z,look_x,look_y,look_z,l,alpha,beta
+// Values that print as zero are written as zero (no "-0.0000").
+#include <string>
+
+#include "tourgen/guide/guide.h"
+#include "tourgen/observer/observer.h"
+
+namespace tourgen {
+
+/// One row per guide sample, feet at floor_y [m]. False on I/O error (errno tells).
+bool writeGuideCsv(const GuidePlan& plan, double floor_y_m, const std::string& path);
+
+/// One row per camera step (as many as the guide's samples): the camera at cam_h above the
+/// floor, looking at lookPoint() at look_h above it. False on I/O error (errno tells).
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y_m, double cam_h_m, double look_h_m,
+                    const std::string& path);
+
+}  // namespace tourgen

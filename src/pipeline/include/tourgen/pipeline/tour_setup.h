@@ -1,0 +1,22 @@
+#pragma once
+// From a Tour (plain data of the tour file) to each stage's parameters, in the map frame
+// (u = x, v = -z, angles in radians). One place, so plan and bench read a tour alike.
+#include <vector>
+
+#include "tourgen/guide/guide.h"
+#include "tourgen/layout/layout.h"
+#include "tourgen/observer/observer.h"
+#include "tourgen/scene/load.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen {
+
+LoadOptions loadOptionsOf(const Tour& t);
+LayoutOptions layoutOptionsOf(const Tour& t);
+GuideParams guideParamsOf(const Tour& t);
+std::vector<GuideStop> guideStopsOf(const Tour& t);
+ObserverParams observerParamsOf(const Tour& t);
+std::vector<ViewPreference> preferencesOf(const Tour& t);
+std::vector<TargetState> targetOf(const GuidePlan& walk);
+
+}  // namespace tourgen
