@@ -1,3 +1,6 @@
+// The distance map of the paper's §4.2, built two ways (distance_map.h): a rotated sweep of
+// free runs (ours), and the paper's C-obstacles of a segment robot (Lozano-Pérez, "Spatial
+// planning: a configuration space approach", 1983), grown to be conservative per cell and bin.
 #include "tourgen/observer/distance_map.h"
 
 #include <algorithm>
@@ -303,7 +306,9 @@ void DistanceMap::buildCObstacles(double max_range_m) {
   auto stored = [&](int level) {  // the free length L - cell in the map's units
     return static_cast<uint8_t>(std::clamp(std::floor(((level - 1) * c + 1e-9) / unit_m_), 0.0, 255.0));
   };
-  // Convex parts: maximal rectangles of blocked cells (runs per row, merged downwards).
+  // Convex parts: rectangles of blocked cells. Each row's runs of blocked cells; a run with
+  // exactly the columns of a rectangle still open from the row above extends it, every
+  // other run opens a new one, and open rectangles no run extended are closed.
   struct Rect {
     int i0, i1, j0, j1;  // inclusive cells
   };

@@ -9,7 +9,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "tourgen/guide/clearance.h"
 #include "tourgen/layout/grid.h"
 
 namespace tourgen {
@@ -23,11 +22,15 @@ class DistanceMap {
   ///   cell) whose rows are all free that far. O(bins · cells) with small constants.
   ///  CObstacles — the paper's way: for every direction bin and every length L from the
   ///   range down to one cell, the C-obstacle of a segment robot (Lozano-Pérez) around each
-  ///   convex part of the obstacles (maximal rectangles of blocked cells), grown so that it
+  ///   convex part of the obstacles, grown so that it
   ///   holds every start point in a cell and every direction in the bin: the part ⊕ the
   ///   cell square ⊕ a triangle holding the reflected sector of the bin. Filled with
   ///   L − cell in descending L, so each cell keeps the free length of the first C-obstacle
-  ///   that covers its centre. Slower; kept for the comparison the issue asks for.
+  ///   that covers its centre. The convex parts are rectangles of blocked cells: each row's
+  ///   runs of blocked cells, a run joined to the rectangle above when that one ends in the
+  ///   row above with exactly the same columns (not maximal rectangles: an L or a run wider
+  ///   than the one above starts new rectangles). Slower; kept for the comparison the issue
+  ///   asks for.
   enum class Build { Sweep, CObstacles };
   /// bins: directions per cell [Limit: >= 8]; max_range_m: distances beyond are cut
   /// (the camera's l_max is enough; CObstacles: [Limit: <= 255 cells]).
