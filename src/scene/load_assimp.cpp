@@ -11,10 +11,11 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cctype>
+#include <climits>
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <regex>
 #include <vector>
 
 #include "loaders.h"
@@ -58,10 +59,38 @@ class CollectingStream : public Assimp::LogStream {
   std::vector<std::string>& out_;
 };
 
+/// The number after the first "line" or "Line" (then blanks, an optional ':' and
+/// blanks) in assimp's text that fits an int; 0 when there is none. By hand, not with
+/// std::regex and std::stoi: assimp quotes the file's own text (a material's name),
+/// which may read "line 99999999999" (std::stoi threw) or be of any length.
 int lineOf(const std::string& s) {
-  static const std::regex re("[Ll]ine\\s*:?\\s*(\\d+)");
-  std::smatch m;
-  return std::regex_search(s, m, re) ? std::stoi(m[1]) : 0;
+  for (std::size_t at = s.find("ine"); at != std::string::npos; at = s.find("ine", at + 1)) {
+    if (at == 0 || (s[at - 1] != 'l' && s[at - 1] != 'L')) continue;
+    std::size_t i = at + 3;
+    auto blanks = [&] {
+      while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    };
+    blanks();
+    if (i < s.size() && s[i] == ':') ++i;
+    blanks();
+    long long v = 0;
+    std::size_t digits = 0;
+    for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, ++digits)
+      if (v <= INT_MAX) v = 10 * v + (s[i] - '0');  // stops growing once too big
+    if (digits > 0 && v <= INT_MAX) return static_cast<int>(v);
+  }
+  return 0;
+}
+
+/// `text` with each run of digits replaced by one '#' (warnings of one kind compare equal).
+std::string withoutNumbers(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const bool digit = text[i] >= '0' && text[i] <= '9';
+    if (!digit) out += text[i];
+    else if (i == 0 || text[i - 1] < '0' || text[i - 1] > '9') out += '#';
+  }
+  return out;
 }
 
 Vec3f toVec(const aiVector3D& v) { return {v.x, v.y, v.z}; }
@@ -303,7 +332,6 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
                               " point primitives: points have no surface");
   // assimp's own warnings, without its "Warn,  T0: " prefix; repeats of one kind
   // (the same text up to its numbers) are reported once with their count.
-  static const std::regex digits("[0-9]+");
   std::vector<std::pair<std::string, int>> kinds;  // first text of a kind, count
   std::map<std::string, std::size_t> kind_index;
   for (const std::string& m : log) {
@@ -311,7 +339,7 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     std::size_t colon = text.find(": ");
     if ((text.rfind("Warn", 0) == 0 || text.rfind("Error", 0) == 0) && colon != std::string::npos)
       text.erase(0, colon + 2);
-    std::string kind = std::regex_replace(text, digits, "#");
+    std::string kind = withoutNumbers(text);
     auto [it, fresh] = kind_index.emplace(kind, kinds.size());
     if (fresh) kinds.push_back({text, 0});
     ++kinds[it->second].second;

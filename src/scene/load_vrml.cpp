@@ -43,13 +43,16 @@
 #include <Inventor/nodes/SoSeparator.h>
 #include <Inventor/nodes/SoShape.h>
 
+#include <algorithm>
+#include <cctype>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <regex>
 #include <set>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "loaders.h"
@@ -60,6 +63,8 @@
 namespace fs = std::filesystem;
 
 namespace tourgen {
+
+void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root) = nullptr;
 
 bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why) {
   gzFile f = gzopen(path.c_str(), "rb");  // reads plain files unchanged
@@ -96,20 +101,43 @@ struct CoinMessage {
 
 std::vector<CoinMessage>* g_messages = nullptr;  // Coin's handlers are global
 
+/// The number after blanks at s[i], when there is one and it fits an int.
+bool numberAfterBlanks(const std::string& s, std::size_t i, int& out) {
+  const std::size_t start = i;
+  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+  if (i == start) return false;
+  long long v = 0;
+  std::size_t digits = 0;
+  for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, ++digits)
+    if (v <= INT_MAX) v = 10 * v + (s[i] - '0');  // stops growing once too big
+  if (digits == 0 || v > INT_MAX) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
+/// The line Coin names in its text: its "Occurred at line N", else the first "line N";
+/// 0 when none fits an int. By hand, not with std::regex or std::stoi: Coin quotes the
+/// file's own text (a File node's name), which may be of any length (the regex recursed
+/// once per character) or read "line 99999999999" (std::stoi threw).
 int lineOf(const std::string& s) {
-  static const std::regex re("line\\s+(\\d+)");
-  std::smatch m;
-  return std::regex_search(s, m, re) ? std::stoi(m[1]) : 0;
+  int line = 0;
+  const char* kOccurred = "Occurred at line";
+  const std::size_t occurred = s.rfind(kOccurred);
+  if (occurred != std::string::npos && numberAfterBlanks(s, occurred + std::strlen(kOccurred), line)) return line;
+  for (std::size_t at = s.find("line"); at != std::string::npos; at = s.find("line", at + 1))
+    if (numberAfterBlanks(s, at + 4, line)) return line;
+  return 0;
 }
 
 /// Coin's text minus its "Coin read error: " prefix and location suffix; its
 /// "Could not find 'X' in any of the following directories …" said shortly.
 std::string cleanCoinText(std::string s) {
-  static const std::regex not_found("Could not find '([^']*)' in any of the following directories");
-  std::smatch m;
-  if (std::regex_search(s, m, not_found))
-    return "file \"" + m[1].str() + "\" not found (looked relative to the including file's folder); "
-           "fix the URL or add the file";
+  const std::string not_found = "Could not find '", in_dirs = "' in any of the following directories";
+  const std::size_t name_at = s.find(not_found);
+  const std::size_t name_end = name_at == std::string::npos ? name_at : s.find(in_dirs, name_at + not_found.size());
+  if (name_end != std::string::npos)
+    return "file " + quoteUserText(s.substr(name_at + not_found.size(), name_end - name_at - not_found.size())) +
+           " not found (looked relative to the including file's folder); fix the URL or add the file";
   for (const char* prefix : {"Coin read error: ", "Coin error in ", "Coin warning in "}) {
     if (s.rfind(prefix, 0) == 0) s.erase(0, std::strlen(prefix));
   }
@@ -165,10 +193,23 @@ struct MessageScope {
 
 // ---- Reading one file with its Inlines -----------------------------------------------
 
+/// Owns one reference to a Coin node.
+struct CoinRef {
+  SoNode* node;
+  explicit CoinRef(SoNode* n) : node(n) { node->ref(); }
+  CoinRef(CoinRef&& o) noexcept : node(std::exchange(o.node, nullptr)) {}
+  CoinRef(const CoinRef&) = delete;
+  CoinRef& operator=(const CoinRef&) = delete;
+  CoinRef& operator=(CoinRef&&) = delete;
+  ~CoinRef() {
+    if (node) node->unref();
+  }
+};
+
 struct ReadContext {
   std::vector<std::string> stack;            // canonical paths being read (cycle check)
   std::vector<std::string> paths;            // the same files as named (for relative URLs)
-  std::vector<SoNode*> keep;                 // ref'ed roots, unref'ed at the end
+  std::vector<CoinRef> keep;                 // every root read, released with the context
   std::string root_header;                   // first line of the top-level file
   Diagnostics* diag = nullptr;
 };
@@ -233,6 +274,45 @@ bool headerOk(const std::string& bytes, std::string& first_line) {
   return bytes.rfind("#VRML V2.0", 0) == 0 || bytes.rfind("#VRML V1.0", 0) == 0 ||
          bytes.rfind("#Inventor V", 0) == 0;
 }
+
+/// RAII: `path` is on the context's stacks (being read) while this lives.
+struct FileBeingRead {
+  ReadContext& ctx;
+  FileBeingRead(ReadContext& c, const std::string& path) : ctx(c) {
+    ctx.stack.push_back(canonicalPath(path));
+    ctx.paths.push_back(path);
+  }
+  ~FileBeingRead() {
+    ctx.stack.pop_back();
+    ctx.paths.pop_back();
+  }
+  FileBeingRead(const FileBeingRead&) = delete;
+  FileBeingRead& operator=(const FileBeingRead&) = delete;
+};
+
+/// RAII: `dir` is first in Coin's (global) search folders while this lives.
+struct SearchFolder {
+  std::string dir;
+  explicit SearchFolder(std::string d) : dir(std::move(d)) {
+    if (!dir.empty()) SoInput::addDirectoryFirst(dir.c_str());
+  }
+  ~SearchFolder() {
+    if (!dir.empty()) SoInput::removeDirectory(dir.c_str());
+  }
+  SearchFolder(const SearchFolder&) = delete;
+  SearchFolder& operator=(const SearchFolder&) = delete;
+};
+
+SoProto* onExternProto(SoInput* in, const SbString* urls, const int num_urls, void* closure);
+
+/// RAII: Coin's (global) EXTERNPROTO fetch goes to onExternProto() with `ctx` while this
+/// lives, and back to Coin's own afterwards, whichever way the read ends.
+struct ExternProtoHook {
+  explicit ExternProtoHook(ReadContext& ctx) { SoProto::setFetchExternProtoCallback(onExternProto, &ctx); }
+  ~ExternProtoHook() { SoProto::setFetchExternProtoCallback(nullptr, nullptr); }
+  ExternProtoHook(const ExternProtoHook&) = delete;
+  ExternProtoHook& operator=(const ExternProtoHook&) = delete;
+};
 
 SoSeparator* readOne(const std::string& path, ReadContext& ctx);
 
@@ -331,20 +411,18 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   MessageScope scope;
   SoInput in;
   in.setBuffer(bytes.data(), bytes.size());
-  ctx.stack.push_back(canonicalPath(path));
-  ctx.paths.push_back(path);
-  // Coin looks for ImageTexture files in its search folders (it only checks them: the
-  // prequalify hook keeps it from decoding); EXTERNPROTOs come back through onExternProto().
-  const std::string dir = fs::path(path).parent_path().string();
-  if (!dir.empty()) SoInput::addDirectoryFirst(dir.c_str());
-  SoSeparator* root = SoDB::readAll(&in);
-  if (!dir.empty()) SoInput::removeDirectory(dir.c_str());
-  if (root) root->ref();
+  const FileBeingRead being_read(ctx, path);
+  SoSeparator* root = nullptr;
+  {
+    // Coin looks for ImageTexture files in its search folders (it only checks them: the
+    // prequalify hook keeps it from decoding); EXTERNPROTOs come back through onExternProto().
+    const SearchFolder folder(fs::path(path).parent_path().string());
+    root = SoDB::readAll(&in);
+    if (root) ctx.keep.push_back(CoinRef(root));  // released with ctx, however the load ends
+    if (g_vrml_parsed_hook) g_vrml_parsed_hook(path, root);
+  }
 
   auto fail = [&](int line, const std::string& text) -> SoSeparator* {
-    if (root) root->unref();
-    ctx.stack.pop_back();
-    ctx.paths.pop_back();
     // A file read on our behalf (an EXTERNPROTO's) may have said what went wrong already.
     if (!ctx.diag->hasErrors()) ctx.diag->error(path, line, text);
     return nullptr;
@@ -353,18 +431,10 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     if (m.is_error || !root) return fail(m.line, m.text);
   if (!root) return fail(0, "Coin3D could not read the file (no message given)");
   for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
-  ctx.keep.push_back(root);
-  if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) {
-    ctx.stack.pop_back();
-    ctx.paths.pop_back();
-    return nullptr;
-  }
+  if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) return nullptr;
 
   resolveTextureUrls(root, path, bytes, *ctx.diag);
-  bool ok = resolveInlines(root, path, bytes, ctx);
-  ctx.stack.pop_back();
-  ctx.paths.pop_back();
-  return ok ? root : nullptr;
+  return resolveInlines(root, path, bytes, ctx) ? root : nullptr;
 }
 
 /// Coin's EXTERNPROTO hook: finds the PROTO in a local file relative to the file being
@@ -694,17 +764,13 @@ std::string joinSet(const std::set<std::string>& s) {
 
 bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   initCoinOnce();
-  ReadContext ctx;
+  ReadContext ctx;  // holds the roots until the walk below is done
   ctx.diag = &diag;
-  SoProto::setFetchExternProtoCallback(onExternProto, &ctx);
-  SoSeparator* root = readOne(path, ctx);
-  SoProto::setFetchExternProtoCallback(nullptr, nullptr);
-  struct Unref {
-    ReadContext& c;
-    ~Unref() {
-      for (SoNode* n : c.keep) n->unref();
-    }
-  } unref{ctx};
+  SoSeparator* root = nullptr;
+  {
+    const ExternProtoHook hook(ctx);
+    root = readOne(path, ctx);
+  }
   if (!root) return false;
 
   const std::string& h = ctx.root_header;

@@ -8,7 +8,15 @@
 #include "tourgen/scene/load.h"
 #include "tourgen/scene/scene.h"
 
+class SoNode;
+
 namespace tourgen {
+
+/// Test-only: when set, the VRML reader calls it with each file's path and Coin root
+/// (referenced) right after Coin parsed the file, while the reader holds Coin's search
+/// folder and EXTERNPROTO hook for it. Tests throw from it to check that the reader
+/// releases everything on every exit. Null in tourgen.
+extern void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root);
 
 /// The file's up axis as the front end found it after its own conversions.
 enum class NativeUp { Y, Z, YAlreadyConverted };

@@ -69,6 +69,20 @@ TEST(LoadAssimp, ATexturedMeshWithoutTextureCoordinatesIsAWarningNamingItAndDraw
   EXPECT_EQ(s->materials.size(), 2u);
 }
 
+TEST(LoadAssimp, AWarningQuotingALineNumberBeyondAnIntIsNoCrash) {
+  // assimp's warning quotes the material name "line 99999999999"; that is no line.
+  Diagnostics diag;
+  auto s = loadScene(sourcePath("tests/data/good/material_named_like_a_line.obj"), {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(s->triangleCount(), 1u);
+  bool quoted = false;
+  for (const Diagnostic& d : diag.warnings()) {
+    quoted |= d.message.find("line 99999999999") != std::string::npos;
+    EXPECT_EQ(d.line, 0) << d.message;
+  }
+  EXPECT_TRUE(quoted) << "assimp's warning about the material is reported";
+}
+
 TEST(LoadAssimp, StlIsZUpUnlessToldOtherwise) {
   Diagnostics diag;
   auto zup = loadScene(sourcePath("tests/data/good/tall_zup.stl"), {}, diag);

@@ -2,11 +2,20 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <Inventor/SoDB.h>
+#include <Inventor/SoInput.h>
+#include <Inventor/lists/SbStringList.h>
+#include <Inventor/nodes/SoSeparator.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
+#include <unistd.h>
+#include <vector>
 
+#include "../../src/scene/loaders.h"  // g_vrml_parsed_hook (test-only)
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
 
@@ -141,6 +150,107 @@ TEST(LoadVrml, ExternProtoFromALocalFile) {
   for (const Material& m : s->materials)
     red |= std::fabs(m.diffuse.x - 0.8f) < 1e-6 && std::fabs(m.diffuse.y - 0.1f) < 1e-6;
   EXPECT_TRUE(red) << "the IS-mapped colour of Press_1 is missing";
+}
+
+// Files the reader has parsed, for the hook below (each root referenced once more).
+std::vector<std::pair<std::string, SoNode*>> g_parsed;
+std::string g_throw_after;  // the hook throws after parsing a path ending so
+
+void recordAndMaybeThrow(const std::string& path, SoNode* root) {
+  if (root) root->ref();
+  g_parsed.push_back({path, root});
+  if (!g_throw_after.empty() && path.size() >= g_throw_after.size() &&
+      path.compare(path.size() - g_throw_after.size(), g_throw_after.size(), g_throw_after) == 0)
+    throw std::runtime_error("thrown by the test after reading " + path);
+}
+
+bool hasSearchFolder(const std::string& dir) {
+  const SbStringList& dirs = SoInput::getDirectories();
+  for (int i = 0; i < dirs.getLength(); ++i)
+    if (dir == dirs[i]->getString()) return true;
+  return false;
+}
+
+TEST(LoadVrml, AnExceptionWhileReadingReleasesTheRootsTheSearchFolderAndTheExternProtoHook) {
+  // std::bad_alloc is the exception a read can meet; the test-only hook stands in for it,
+  // thrown after the top-level file is parsed: by then its EXTERNPROTO file has been read
+  // (its root kept), Coin's EXTERNPROTO hook points at the reader's state and the file's
+  // folder is first in Coin's search list.
+  const std::string user = sourcePath("tests/data/good/externproto_user.wrl");
+  const std::string folder = sourcePath("tests/data/good");
+  SoDB::init();  // as the loader does (again: no-op), before asking Coin for its folders
+  const int folders = SoInput::getDirectories().getLength();
+  g_parsed.clear();
+  g_throw_after = "externproto_user.wrl";
+  g_vrml_parsed_hook = recordAndMaybeThrow;
+  {
+    Diagnostics diag;
+    EXPECT_THROW(loadScene(user, {}, diag), std::runtime_error);
+  }
+  g_vrml_parsed_hook = nullptr;
+  ASSERT_EQ(g_parsed.size(), 2u);
+  EXPECT_NE(g_parsed[0].first.find("press_proto.wrl"), std::string::npos) << g_parsed[0].first;
+  EXPECT_EQ(g_parsed[1].first, user);
+  for (const auto& [path, root] : g_parsed) {
+    ASSERT_NE(root, nullptr) << path;
+    EXPECT_EQ(root->getRefCount(), 1) << path << ": the reader still holds it";
+    root->unref();
+  }
+  EXPECT_EQ(SoInput::getDirectories().getLength(), folders);
+  EXPECT_FALSE(hasSearchFolder(folder));
+
+  // Coin's own EXTERNPROTO fetch is back: a read outside loadScene does not reach the
+  // reader's (dead) state, which would read the PROTO file through the hook.
+  g_parsed.clear();
+  g_throw_after.clear();
+  g_vrml_parsed_hook = recordAndMaybeThrow;
+  const std::string text = "#VRML V2.0 utf8\nEXTERNPROTO Press [ field SFColor colour field SFVec3f frame ] \"" + folder +
+                           "/protos/press_proto.wrl#Press\"\nPress { }\n";
+  SoInput in;
+  in.setBuffer(text.data(), text.size());
+  SoSeparator* root = SoDB::readAll(&in);
+  EXPECT_NE(root, nullptr);
+  if (root) {
+    root->ref();
+    root->unref();
+  }
+  EXPECT_TRUE(g_parsed.empty()) << "the reader's EXTERNPROTO hook was still installed";
+  for (const auto& [path, r] : g_parsed)
+    if (r) r->unref();
+  g_vrml_parsed_hook = nullptr;
+
+  // And the next load in this process reads its EXTERNPROTO as usual.
+  Diagnostics diag;
+  auto s = loadScene(user, {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(s->objects.size(), 2u);
+  EXPECT_EQ(diag.warningCount(), 0);
+}
+
+TEST(LoadVrml, AMessageQuotingTheFileWithALineNumberBeyondAnIntGivesTheRealLine) {
+  // Coin quotes the File node's name in its error: "line 99999999999" in it is no line.
+  Diagnostics diag;
+  EXPECT_FALSE(load("tests/data/bad/file_named_like_a_line.iv", diag));
+  ASSERT_EQ(diag.errorCount(), 1);
+  EXPECT_EQ(diag.firstError()->line, 4);
+  EXPECT_NE(diag.firstError()->message.find("\"line 99999999999.iv\" not found"), std::string::npos)
+      << diag.firstError()->message;
+}
+
+TEST(LoadVrml, AMessageQuotingAVeryLongNameIsNoCrash) {
+  // A 300,000-character File name in Coin's message (a recursive regex overflowed the stack on it).
+  const auto dir = std::filesystem::temp_directory_path() / ("tourgen_test_long_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "long_name.iv").string();
+  std::ofstream(path) << "#Inventor V2.1 ascii\nSeparator {\n File { name \"line " << std::string(300000, 'a')
+                      << ".iv\" }\n Cube { }\n}\n";
+  Diagnostics diag;
+  EXPECT_FALSE(loadScene(path, {}, diag));
+  ASSERT_EQ(diag.errorCount(), 1);
+  EXPECT_EQ(diag.firstError()->line, 3);
+  EXPECT_NE(diag.firstError()->message.find("not found"), std::string::npos) << diag.firstError()->message.substr(0, 200);
+  EXPECT_LT(diag.firstError()->message.size(), 400u) << "the name is cut";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(LoadVrml, GzipCompressedFileGivesTheSameScene) {
