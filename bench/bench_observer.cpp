@@ -3,7 +3,8 @@
 // a CT'' of ~100 M cells, 3000 steps x 201 distances x 171 angles (optimal <= 3 s,
 // best-first <= 0.5 s, <= 1 GB). The target circles the middle of the map. The planners
 // run as `tourgen plan` runs them: on a SightIndex with a 120-bin distance map, built
-// once beforehand (its build is timed by the first benchmark).
+// once beforehand (its build is timed by the first benchmark). Each planner runs with both
+// f4 modes (argument 0: the paper's, in the guide's frame; 1: the world displacement).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -78,26 +79,36 @@ void BM_DistanceMap1024x1024x120(benchmark::State& state) {
 }
 BENCHMARK(BM_DistanceMap1024x1024x120)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+tourgen::ObserverParams paramsFor(const benchmark::State& state) {
+  tourgen::ObserverParams p = params();
+  p.f4 = state.range(0) ? tourgen::F4Mode::World : tourgen::F4Mode::Paper;
+  return p;
+}
+
+const char* f4Name(const benchmark::State& state) { return state.range(0) ? "f4 world" : "f4 paper"; }
+
 void BM_Optimal100M(benchmark::State& state) {
   const auto t = target(3000);
-  const auto p = params();
+  const auto p = paramsFor(state);
   const tourgen::CTSpace ct = tourgen::makeCTSpace(3000, p);
   sightIndex();
   for (auto _ : state) {
     auto plan = tourgen::planOptimal(sightIndex(), t, p, {});
     state.counters["found"] = plan.found;
-    state.counters["cells_reached"] = static_cast<double>(plan.cells_visited);
+    state.counters["legal_cells_reached"] = static_cast<double>(plan.cells_visited);
+    state.counters["threads"] = plan.threads;
     state.counters["exact_rays"] = static_cast<double>(plan.exact_los_tests);
   }
   state.counters["ct_cells"] = static_cast<double>(ct.size());
   state.counters["peak_rss_MB"] = peakRssMB();
-  state.SetLabel(std::to_string(ct.steps) + " x " + std::to_string(ct.n_l) + " x " + std::to_string(ct.n_alpha));
+  state.SetLabel(std::to_string(ct.steps) + " x " + std::to_string(ct.n_l) + " x " + std::to_string(ct.n_alpha) + ", " +
+                 f4Name(state));
 }
-BENCHMARK(BM_Optimal100M)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Optimal100M)->Unit(benchmark::kMillisecond)->Iterations(1)->Arg(0)->Arg(1);
 
 void BM_BestFirst100M(benchmark::State& state) {
   const auto t = target(3000);
-  const auto p = params();
+  const auto p = paramsFor(state);
   sightIndex();
   for (auto _ : state) {
     auto plan = tourgen::planBestFirst(sightIndex(), t, p, {});
@@ -105,8 +116,9 @@ void BM_BestFirst100M(benchmark::State& state) {
     state.counters["cells_visited"] = static_cast<double>(plan.cells_visited);
   }
   state.counters["peak_rss_MB"] = peakRssMB();
+  state.SetLabel(f4Name(state));
 }
-BENCHMARK(BM_BestFirst100M)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_BestFirst100M)->Unit(benchmark::kMillisecond)->Iterations(1)->Arg(0)->Arg(1);
 
 }  // namespace
 

@@ -28,6 +28,7 @@ struct BenchOptions {
   bool json = false;
   int runs = 9;
   std::string maps;  ///< folder for Figure 3's pictures (map of each weight set's paths)
+  std::string f4 = "paper";  ///< equation (1)'s f4: "paper" (guide's frame) or "world" (F4Mode)
 };
 
 template <class F>
@@ -64,7 +65,8 @@ int runBench(const BenchOptions& o) {
     return kExitInfeasible;
   }
   const std::vector<TargetState> target = targetOf(walk);
-  const ObserverParams op = observerParamsOf(*tour);
+  ObserverParams op = observerParamsOf(*tour);
+  op.f4 = o.f4 == "world" ? F4Mode::World : F4Mode::Paper;
   const CameraSpec& cs = tour->camera;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), op);
 
@@ -80,7 +82,8 @@ int runBench(const BenchOptions& o) {
                    {"ct_cells", {ct.steps, ct.n_l, ct.n_alpha}},
                    {"l_min_l0_l_max_units", {op.l_min_m / tour->cell_m, 2.0 / tour->cell_m, op.l_max_m / tour->cell_m}},
                    {"alpha_deg", {-cs.angle_range_deg, cs.angle_range_deg, cs.angle_step_deg}},
-                   {"runs_per_median", o.runs}};
+                   {"runs_per_median", o.runs},
+                   {"f4", o.f4}};
   j["paper"] = {{"best_first_with_dm_s", 0.16}, {"best_first_without_dm_s", 1.43}, {"machine", "Celeron 400 MHz, Java"}};
   std::unique_ptr<DistanceMap> dm;
   const double dm_s = medianSeconds(o.runs, [&] {
@@ -142,11 +145,11 @@ int runBench(const BenchOptions& o) {
     };
     j["results"].push_back({{"weights", ws.name},
                             {"best_first_without_dm", {{"median_s", bf_nodm_s}, {"exact_segment_tests", bf_nodm.exact_los_tests}}},
-                            {"best_first", {{"found", bf.found}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
+                            {"best_first", {{"found", bf.found}, {"status", toString(bf.status)}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
                                             {"exact_segment_tests", bf.exact_los_tests},
                                             {"legality_checks", bf.legality_checks}, {"cost", bf.cost.total}, {"deviation", deviation(bf)},
                                             {"occluded_steps", bf.occluded_steps}, {"vmax_violations", bf.vmax_violations}}},
-                            {"optimal", {{"found", opt.found}, {"median_s", opt_s}, {"cells_evaluated", opt.cells_visited},
+                            {"optimal", {{"found", opt.found}, {"status", toString(opt.status)}, {"median_s", opt_s}, {"legal_cells_reached", opt.cells_visited},
                                          {"exact_rays", opt.exact_los_tests}, {"legality_checks", opt.legality_checks},
                                          {"deviation", deviation(opt)},
                                          {"cost", opt.cost.total}, {"occluded_steps", opt.occluded_steps},
@@ -163,6 +166,8 @@ int runBench(const BenchOptions& o) {
   std::printf("  workspace %d x %d cells, %d time steps, CT'' %d x %d x %d, alpha +-%.0f deg in %.0f deg steps\n",
               layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
               cs.angle_range_deg, cs.angle_step_deg);
+  std::printf("  f4 (equation (1)): %s\n", o.f4 == "world" ? "world displacement, the guide's motion included, / (v_max dt)"
+                                                            : "the paper's, in the guide's frame at the parent's time, / its largest move");
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
   std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by the rotated sweep (used below), %.2f ms the paper's way (C-obstacles)\n",
               dm->bins(), dm->bytes() / 1024, 1e3 * dm_s, 1e3 * dm_paper_s);
@@ -178,7 +183,7 @@ int runBench(const BenchOptions& o) {
                 r["best_first"]["cost"].get<double>(), r["best_first"]["occluded_steps"].get<int>(),
                 r["best_first"]["vmax_violations"].get<int>());
     std::printf("    optimal     %8.2f ms  %7zu cells reached  %6zu rays  cost %7.1f  occluded %d  v_max violations %d\n",
-                1e3 * r["optimal"]["median_s"].get<double>(), r["optimal"]["cells_evaluated"].get<std::size_t>(),
+                1e3 * r["optimal"]["median_s"].get<double>(), r["optimal"]["legal_cells_reached"].get<std::size_t>(),
                 r["optimal"]["exact_rays"].get<std::size_t>(),
                 r["optimal"]["cost"].get<double>(), r["optimal"]["occluded_steps"].get<int>(),
                 r["optimal"]["vmax_violations"].get<int>());
@@ -205,12 +210,18 @@ Run addBenchCommand(CLI::App& app) {
   cmd->add_option("--runs", opts->runs, "Runs per median")->default_val(9)->check(CLI::Range(1, 1000));
   cmd->add_flag("--json", opts->json, "Print one JSON object");
   cmd->add_option("--maps", opts->maps, "Also draw Figure 3 (each weight set's paths) into this folder as SVG and PNG");
+  cmd->add_option("--f4", opts->f4,
+                  "Equation (1)'s f4: paper (the camera's move in the guide's frame, the default) or world (its "
+                  "displacement in the world, the guide's motion included)")
+      ->default_val("paper")
+      ->check(CLI::IsMember({"paper", "world"}));
   cmd->footer(
       "The scenario: a 128 x 128 workspace (0.1 m cells), a target walk of 302 steps, 3 deg angle\n"
       "steps, l_min / l0 / l_max = 12 / 20 / 60 units, alpha +-110 deg, alpha0 behind the target,\n"
       "with the two weight sets of the paper's Figure 3.\n\n"
       "Examples:\n"
       "  tourgen bench paper\n"
+      "  tourgen bench paper --f4 world\n"
       "  tourgen bench paper --json > paper.json");
   return [opts] { return runBench(*opts); };
 }

@@ -1,9 +1,12 @@
 // The camera planners over CT'' (paper §3.2): best-first on equation (1), optimal
-// dynamic programming on its step cost, and the reactive baseline.
+// dynamic programming on its step cost, and the reactive baseline; planCamera checks a
+// request once and runs one of them. f4 follows the paper's definition unless the request
+// asks for the world displacement (F4Mode in observer.h).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -27,9 +30,8 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 /// The legal slice-0 configuration nearest (in index steps) to the start (l, α); false
-/// when there is none, no guide step, or CT'' is too large. `exact` counts its tests.
+/// when there is none. `exact` counts its tests.
 bool startConfig(const CTSpace& ct, const Legality& L, int& si, int& sj, std::size_t& exact) {
-  if (ct.steps == 0 || ct.size() > kMaxCTCells) return false;
   auto legal = [&](int i, int j) { return L.evaluate(0, i, j, &exact); };
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
   const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
@@ -47,6 +49,33 @@ bool startConfig(const CTSpace& ct, const Legality& L, int& si, int& sj, std::si
   return false;
 }
 
+/// The Paper-mode f4 of every move, normalised: entry m * n_l + i is the move m into l
+/// index i (from l index i − kDi[m]; 0 where that lies outside the grid). Heading-free,
+/// so one table serves every slice.
+std::vector<double> paperF4Table(const CTSpace& ct) {
+  const double range = f4Range(ct.p), inv = range > 0 ? 1 / range : 0;
+  std::vector<double> tab(static_cast<std::size_t>(kMoves) * ct.n_l, 0.0);
+  for (int m = 0; m < kMoves; ++m)
+    for (int i = 0; i < ct.n_l; ++i) {
+      const int qi = i - kDi[m];
+      if (qi < 0 || qi >= ct.n_l) continue;
+      tab[static_cast<std::size_t>(m) * ct.n_l + i] =
+          guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * ct.p.alpha_step_rad) * inv;
+    }
+  return tab;
+}
+
+/// The three weighted, normalised terms of a step (stepCost's, one definition for all).
+struct StepTerms {
+  double f2, f3, f4;
+};
+StepTerms stepTerms(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_m,
+                    double f4_range) {
+  return {pref.w[1] * std::fabs(l - pref.l0_m) / (p.l_max_m - p.l_min_m),
+          pref.w[2] * std::fabs(alpha - pref.alpha0_rad) / (2 * p.alpha_range_rad),
+          f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0};
+}
+
 void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij) {
   plan.steps.clear();
   for (std::size_t k = 0; k < ij.size(); ++k) {
@@ -60,22 +89,21 @@ void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std
 
 void sumCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const ObserverParams& p) {
   plan.cost = {};
+  const double range = f4Range(p);
   for (std::size_t k = 1; k < plan.steps.size(); ++k) {
     const CameraStep& a = plan.steps[k - 1];
     const CameraStep& b = plan.steps[k];
     const ViewPreference pref = preferenceAt(prefs, k * p.dt_s, p);
-    const double moved = std::hypot(b.u_m - a.u_m, b.v_m - a.v_m);
-    plan.cost.f2 += pref.w[1] * std::fabs(b.l_m - pref.l0_m) / (p.l_max_m - p.l_min_m);
-    plan.cost.f3 += pref.w[2] * std::fabs(b.alpha_rad - pref.alpha0_rad) / (2 * p.alpha_range_rad);
-    plan.cost.f4 += pref.w[3] * moved / (p.v_max_mps * p.dt_s);
-    plan.cost.total += stepCost(pref, p, b.l_m, b.alpha_rad, moved);
+    const StepTerms t = stepTerms(pref, p, b.l_m, b.alpha_rad, f4Distance(p, a, b), range);
+    plan.cost.f2 += t.f2, plan.cost.f3 += t.f3, plan.cost.f4 += t.f4;
+    plan.cost.total += t.f2 + t.f3 + t.f4;
   }
 }
 
 /// A found path: its steps from the (i, j) of every slice, its cost, the time taken.
 void finishPath(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij,
                 const std::vector<ViewPreference>& prefs, const ObserverParams& p, std::chrono::steady_clock::time_point t0) {
-  plan.found = true;
+  plan.status = CameraStatus::Found;
   fillSteps(plan, ct, L, ij);
   sumCost(plan, prefs, p);
   plan.plan_s = secondsSince(t0);
@@ -89,26 +117,83 @@ uint64_t openKey(float f, std::size_t idx) {
   return (static_cast<uint64_t>(bits) << 32) | static_cast<uint32_t>(idx);
 }
 
-}  // namespace
-
-ViewPreference preferenceAt(const std::vector<ViewPreference>& prefs, double t, const ObserverParams& p) {
-  ViewPreference out;
-  out.l0_m = std::clamp(p.start_l_m, p.l_min_m, p.l_max_m);
-  out.alpha0_rad = 0;
-  for (const ViewPreference& w : prefs)
-    if (t >= w.from_s - 1e-9 && t < w.to_s - 1e-9) out = w;
-  return out;
+/// Checks a request once (what the searches then take for granted). False, with the
+/// plan's status and message set, when it cannot be planned.
+bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
+  auto bad = [&](CameraStatus s, const std::string& why) {
+    plan.status = s, plan.message = why;
+    return false;
+  };
+  auto num = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", x);
+    return std::string(b);
+  };
+  if (r.kind != PlannerKind::BestFirst && r.kind != PlannerKind::Optimal && r.kind != PlannerKind::Reactive)
+    return bad(CameraStatus::BadRequest, "unknown planner kind");
+  if (!r.sight) return bad(CameraStatus::BadRequest, "no sight index");
+  if (!r.target) return bad(CameraStatus::BadRequest, "no guide trajectory");
+  if (r.target->empty()) return bad(CameraStatus::BadRequest, "the guide trajectory has no time step");
+  const ObserverParams& p = r.params;
+  struct Limit {
+    const char* name;
+    double value;
+    bool ok;
+    const char* rule;
+  };
+  const Limit limits[] = {
+      {"l_min_m", p.l_min_m, p.l_min_m >= 0 && std::isfinite(p.l_min_m), ">= 0"},
+      {"l_max_m", p.l_max_m, p.l_max_m >= p.l_min_m && std::isfinite(p.l_max_m), ">= l_min_m"},
+      {"l_step_m", p.l_step_m, p.l_step_m > 0 && std::isfinite(p.l_step_m), "> 0"},
+      {"alpha_range_rad", p.alpha_range_rad, p.alpha_range_rad >= 0 && p.alpha_range_rad <= M_PI, "in [0, pi]"},
+      {"alpha_step_rad", p.alpha_step_rad, p.alpha_step_rad > 0 && std::isfinite(p.alpha_step_rad), "> 0"},
+      {"v_max_mps", p.v_max_mps, p.v_max_mps > 0 && std::isfinite(p.v_max_mps), "> 0"},
+      {"dt_s", p.dt_s, p.dt_s > 0 && std::isfinite(p.dt_s), "> 0"},
+      {"camera_radius_m", p.camera_radius_m, p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m), ">= 0"},
+      {"start_l_m", p.start_l_m, std::isfinite(p.start_l_m), "finite"},
+      {"start_alpha_rad", p.start_alpha_rad, std::isfinite(p.start_alpha_rad), "finite"},
+      {"time_budget_s", r.time_budget_s, r.time_budget_s >= 0 && std::isfinite(r.time_budget_s), ">= 0"},
+      {"threads", static_cast<double>(r.threads), r.threads >= 0 && r.threads <= 64, "in [0, 64]"},
+  };
+  for (const Limit& l : limits)
+    if (!l.ok) return bad(CameraStatus::BadRequest, std::string(l.name) + " must be " + l.rule + " (got " + num(l.value) + ")");
+  if (p.f4 != F4Mode::Paper && p.f4 != F4Mode::World) return bad(CameraStatus::BadRequest, "unknown f4 mode");
+  const double r_index = r.sight->cameraRadius(), r_asked = std::max(p.camera_radius_m, 1e-9);
+  if (std::fabs(r_index - r_asked) > 1e-12)
+    return bad(CameraStatus::BadRequest, "the sight index was built for a camera radius of " + num(r_index) +
+                                             " m, the request asks for " + num(r_asked) + " m");
+  for (std::size_t k = 0; k < r.target->size(); ++k) {
+    const TargetState& t = (*r.target)[k];
+    if (!std::isfinite(t.u_m) || !std::isfinite(t.v_m) || !std::isfinite(t.heading_rad))
+      return bad(CameraStatus::BadRequest, "guide state " + std::to_string(k) + " is not finite");
+  }
+  for (std::size_t n = 0; n < r.prefs.size(); ++n) {
+    const ViewPreference& w = r.prefs[n];
+    if (!std::isfinite(w.l0_m) || !std::isfinite(w.alpha0_rad) || std::isnan(w.from_s) || std::isnan(w.to_s))
+      return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + " is not finite");
+    for (int q = 0; q < 4; ++q)
+      if (!(w.w[q] >= 0) || !std::isfinite(w.w[q]))
+        return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + ": w" + std::to_string(q + 1) +
+                                                 " must be finite and >= 0 (got " + num(w.w[q]) + ")");
+  }
+  // Sizes, in floating point before anything is cast or allocated.
+  const double n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
+  const double n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
+  if (n_l > kMaxAxisCells || n_alpha > kMaxAxisCells)
+    return bad(CameraStatus::TooLarge, "CT'' would have " + num(n_l) + " distances and " + num(n_alpha) +
+                                           " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each");
+  const double cells = static_cast<double>(r.target->size()) * n_l * n_alpha;
+  if (r.target->size() > static_cast<std::size_t>(std::numeric_limits<int>::max()) ||
+      (r.kind != PlannerKind::Reactive && cells > static_cast<double>(kMaxCTCells)))
+    return bad(CameraStatus::TooLarge, "CT'' would have " + num(cells) + " cells (" + std::to_string(r.target->size()) +
+                                           " steps); the planners take at most " + num(static_cast<double>(kMaxCTCells)));
+  return true;
 }
 
-double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double moved) {
-  return pref.w[1] * std::fabs(l - pref.l0_m) / (p.l_max_m - p.l_min_m) +
-         pref.w[2] * std::fabs(alpha - pref.alpha0_rad) / (2 * p.alpha_range_rad) +
-         pref.w[3] * moved / (p.v_max_mps * p.dt_s);
-}
-
-CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                         const std::vector<ViewPreference>& prefs) {
-  const auto t0 = std::chrono::steady_clock::now();
+CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
+  const SightIndex& sight = *req.sight;
+  const std::vector<TargetState>& target = *req.target;
+  const ObserverParams& p = req.params;
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
@@ -116,11 +201,14 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
   std::size_t exact_start = 0;
   int si, sj;
   if (!startConfig(ct, L, si, sj, exact_start)) {
+    plan.status = CameraStatus::NoPath;
     plan.fail_step = 0;
+    plan.exact_los_tests = exact_start;
+    plan.plan_s = secondsSince(t0);
     return plan;
   }
-  const int T = ct.steps, NA = ct.n_alpha;
-  const std::size_t S = static_cast<std::size_t>(ct.n_l) * NA;
+  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha;
+  const std::size_t S = static_cast<std::size_t>(NL) * NA;
   // The paper's 3D bitmap of visited configurations, one byte per CT'' cell: the move
   // that created it in the low bits (kUnseen: not yet), and its legality once known.
   constexpr uint8_t kUnseen = 0x0F, kLegal = 0x10, kIllegal = 0x20;
@@ -135,17 +223,28 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
   };
   // The preference in force at each step, looked up once.
   std::vector<ViewPreference> pref_at(T);
-  for (int k = 0; k < T; ++k) pref_at[k] = preferenceAt(prefs, k * p.dt_s, p);
+  for (int k = 0; k < T; ++k) pref_at[k] = preferenceAt(req.prefs, k * p.dt_s, p);
   const std::size_t s0 = ct.index(0, si, sj);
   cell[s0] = 0;
   std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
   open.push(openKey(0.0f, s0));
   const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
   const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
+  // f4: the world move over v_max dt, or the Paper table (already normalised).
+  const bool world = p.f4 == F4Mode::World;
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
+  const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
+  const std::size_t max_nodes = req.max_nodes;
+  const double budget_s = req.time_budget_s;
   std::size_t goal = SIZE_MAX;
   int deepest = 0;
+  bool exhausted = false;
   while (!open.empty()) {
+    if ((max_nodes && plan.cells_visited >= max_nodes) ||
+        (budget_s > 0 && (plan.cells_visited & 1023) == 0 && secondsSince(t0) > budget_s)) {
+      exhausted = true;
+      break;
+    }
     const std::size_t idx = static_cast<uint32_t>(open.top());
     open.pop();
     ++plan.cells_visited;
@@ -164,23 +263,25 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
     const double f1 = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0);
     for (int m = 0; m < kMoves; ++m) {
       const int ni = i + kDi[m], nj = j + kDj[m];
-      if (ni < 0 || nj < 0 || ni >= ct.n_l || nj >= NA) continue;
+      if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
       const std::size_t n = idx + S + kDi[m] * NA + kDj[m];
       uint8_t& c = cell[n];
       if ((c & 0x0F) != kUnseen) continue;
       double nu, nv;
       L.observerAt(k + 1, ni, nj, nu, nv);
-      const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));
+      const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));  // v_max: always the world move
       if (moved > step_limit || !legalAt(c, k + 1, ni, nj)) continue;
       c = static_cast<uint8_t>((c & 0xF0) | m);
+      const double w4f4 = world ? pref.w[3] * moved * inv_move : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + ni];
       const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
-                       pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + pref.w[3] * moved * inv_move;
+                       pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + w4f4;
       open.push(openKey(static_cast<float>(f), n));
     }
   }
   plan.legality_checks = legality_checks;
   plan.exact_los_tests = exact;
   if (goal == SIZE_MAX) {
+    plan.status = exhausted ? CameraStatus::BudgetExhausted : CameraStatus::NoPath;
     plan.fail_step = deepest + 1;
     plan.plan_s = secondsSince(t0);
     return plan;
@@ -188,14 +289,66 @@ CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>
   std::vector<std::pair<int, int>> ij(T);
   std::size_t idx = goal;
   for (int k = T - 1; k >= 0; --k) {
-    const int j = static_cast<int>(idx % ct.n_alpha), i = static_cast<int>((idx / ct.n_alpha) % ct.n_l);
+    const int j = static_cast<int>(idx % NA), i = static_cast<int>((idx / NA) % NL);
     ij[k] = {i, j};
     if (k == 0) break;
     const uint8_t m = cell[idx] & 0x0F;
     idx = ct.index(k - 1, i - kDi[m], j - kDj[m]);
   }
-  finishPath(plan, ct, L, ij, prefs, p, t0);
+  finishPath(plan, ct, L, ij, req.prefs, p, t0);
   return plan;
+}
+
+}  // namespace
+
+const char* toString(CameraStatus s) {
+  switch (s) {
+    case CameraStatus::Found: return "found";
+    case CameraStatus::NoPath: return "no path";
+    case CameraStatus::BudgetExhausted: return "budget exhausted";
+    case CameraStatus::TooLarge: return "too large";
+    case CameraStatus::BadRequest: return "bad request";
+  }
+  return "unknown";
+}
+
+ViewPreference preferenceAt(const std::vector<ViewPreference>& prefs, double t, const ObserverParams& p) {
+  ViewPreference out;
+  out.l0_m = std::clamp(p.start_l_m, p.l_min_m, p.l_max_m);
+  out.alpha0_rad = 0;
+  for (const ViewPreference& w : prefs)
+    if (t >= w.from_s - 1e-9 && t < w.to_s - 1e-9) out = w;
+  return out;
+}
+
+double guideFrameDistance(double l_from, double alpha_from, double l_to, double alpha_to) {
+  const double dl = l_to - l_from, s = std::sin(0.5 * (alpha_to - alpha_from));
+  return std::sqrt(dl * dl + 4 * l_from * l_to * s * s);  // the law of cosines, without its cancellation
+}
+
+double f4Range(const ObserverParams& p) {
+  if (p.f4 == F4Mode::World) return p.v_max_mps * p.dt_s;
+  // The distance grows with l_p l for the same |Δl| and |Δα|, so the largest is a move into
+  // the last l index (from it or from the one below).
+  const CTSpace ct = makeCTSpace(1, p);
+  const int top = ct.n_l - 1;
+  double range = 0;
+  for (int m = 0; m < kMoves; ++m) {
+    const int qi = top - kDi[m];
+    if (qi < 0 || qi > top || (kDj[m] != 0 && ct.n_alpha < 2)) continue;
+    range = std::max(range, guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(top), kDj[m] * p.alpha_step_rad));
+  }
+  return range;
+}
+
+double f4Distance(const ObserverParams& p, const CameraStep& a, const CameraStep& b) {
+  return p.f4 == F4Mode::World ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m)
+                               : guideFrameDistance(a.l_m, a.alpha_rad, b.l_m, b.alpha_rad);
+}
+
+double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_m) {
+  const StepTerms t = stepTerms(pref, p, l, alpha, f4_m, f4Range(p));
+  return t.f2 + t.f3 + t.f4;
 }
 
 namespace {
@@ -203,7 +356,8 @@ namespace {
 /// One move m of the optimal planner's pull step over a row: for every j in [ja, jb],
 /// the predecessor's cost plus the move's, kept when within v_max and strictly better
 /// than the best so far (moves come in a fixed order, so ties keep the earlier one).
-/// Plain arrays that do not alias, so the compiler vectorises it.
+/// Plain arrays that do not alias, so the compiler vectorises it. World f4: the move's
+/// cost is w4 times the world distance moved (w4 already divided by v_max dt).
 __attribute__((target_clones("avx2", "default"))) void relaxMove(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
                const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
                double* __restrict bm, int ja, int jb, double w4, double limit2, int m) {
@@ -212,6 +366,21 @@ __attribute__((target_clones("avx2", "default"))) void relaxMove(const double* _
     const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
     const double cost = cq[j] + w4 * std::sqrt(d2);  // inf stays inf
     const bool better = (d2 <= limit2) & (cost < best[j]);  // no branch: it vectorises
+    best[j] = better ? cost : best[j];
+    bm[j] = better ? md : bm[j];
+  }
+}
+
+/// The same with the Paper f4: the move's cost w4 f4 is the same for the whole row (it
+/// depends on the move and l only), so only the v_max test needs the world positions.
+__attribute__((target_clones("avx2", "default"))) void relaxMovePaper(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
+               const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
+               double* __restrict bm, int ja, int jb, double w4f4, double limit2, int m) {
+  const double md = m;
+  for (int j = ja; j <= jb; ++j) {
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
+    const double cost = cq[j] + w4f4;  // inf stays inf
+    const bool better = (d2 <= limit2) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -275,11 +444,10 @@ struct Box {
   }
 };
 
-}  // namespace
-
-CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                       const std::vector<ViewPreference>& prefs) {
-  const auto t0 = std::chrono::steady_clock::now();
+CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
+  const SightIndex& sight = *req.sight;
+  const std::vector<TargetState>& target = *req.target;
+  const ObserverParams& p = req.params;
   CameraPlan plan;
   plan.kind = PlannerKind::Optimal;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
@@ -287,10 +455,13 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
   std::size_t exact_start = 0;
   int si, sj;
   if (!startConfig(ct, L, si, sj, exact_start)) {
+    plan.status = CameraStatus::NoPath;
     plan.fail_step = 0;
+    plan.exact_los_tests = exact_start;
+    plan.plan_s = secondsSince(t0);
     return plan;
   }
-  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = NL * NA;
+  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = NL * NA;  // S <= 2^30 (kMaxAxisCells)
   const double inf = std::numeric_limits<double>::infinity();
   // Costs and camera positions of slice k (cur, pu, pv) and k + 1 (next, nu, nv). Only
   // the cells inside each slice's box are written and read.
@@ -305,16 +476,36 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
   const double limit2 = std::pow(p.v_max_mps * p.dt_s + 1e-9, 2);
   const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
+  const bool world = p.f4 == F4Mode::World;
+  const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
   std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
   // A team of threads for the whole plan pays off once a slice holds a thousand cells.
-  SliceTeam team(S >= 1024 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1);
+  const int automatic = S >= 1024 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1;
+  SliceTeam team(req.threads > 0 ? req.threads : automatic);
   const int threads = team.size();
+  plan.threads = threads;
   std::size_t exact_total = exact_start, evaluated_total = 0;
+  auto stop = [&](CameraStatus status, int fail_step) {
+    plan.status = status;
+    plan.fail_step = fail_step;
+    plan.legality_checks = evaluated_total;
+    plan.exact_los_tests = exact_total;
+    plan.plan_s = secondsSince(t0);
+    return plan;
+  };
   for (int k = 0; k + 1 < T; ++k) {
-    const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
+    // Slice k + 1 can only be reached within one index step of slice k's reached box.
+    const Box span{std::max(0, reached.i0 - 1), std::min(NL - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
+                   std::min(NA - 1, reached.j1 + 1)};
+    // The budget, before the slice: the cells it may evaluate must fit, and the clock.
+    const std::size_t span_cells = static_cast<std::size_t>(span.i1 - span.i0 + 1) * (span.j1 - span.j0 + 1);
+    if ((req.max_nodes && evaluated_total + span_cells > req.max_nodes) ||
+        (req.time_budget_s > 0 && secondsSince(t0) > req.time_budget_s))
+      return stop(CameraStatus::BudgetExhausted, k + 1);
+    const ViewPreference pref = preferenceAt(req.prefs, (k + 1) * p.dt_s, p);
     for (int i = 0; i < NL; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
     for (int j = 0; j < NA; ++j) {
       fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
@@ -322,9 +513,6 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
     }
     const double w4 = pref.w[3] * inv_move;
     const double tu = target[k + 1].u_m, tv = target[k + 1].v_m;
-    // Slice k + 1 can only be reached within one index step of slice k's reached box.
-    const Box span{std::max(0, reached.i0 - 1), std::min(NL - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
-                   std::min(NA - 1, reached.j1 + 1)};
     struct Part {
       Box reached;
       std::size_t exact = 0, evaluated = 0, legal = 0;
@@ -346,7 +534,11 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
           const double* cq = &cur[static_cast<std::size_t>(qi) * NA - kDj[m]];
           const double* puq = &pu[static_cast<std::size_t>(qi) * NA - kDj[m]];
           const double* pvq = &pv[static_cast<std::size_t>(qi) * NA - kDj[m]];
-          relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
+          if (world)
+            relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
+          else
+            relaxMovePaper(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb,
+                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + i], limit2, m);
         }
         double* out = &next[static_cast<std::size_t>(i) * NA];
         uint8_t* mv = &move[ct.index(k + 1, i, 0)];
@@ -369,13 +561,7 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
       now.merge(part.reached);
       exact_total += part.exact, evaluated_total += part.evaluated, plan.cells_visited += part.legal;
     }
-    if (now.empty()) {
-      plan.fail_step = k + 1;
-      plan.legality_checks = evaluated_total;
-      plan.exact_los_tests = exact_total;
-      plan.plan_s = secondsSince(t0);
-      return plan;
-    }
+    if (now.empty()) return stop(CameraStatus::NoPath, k + 1);
     reached = now;
     std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
   }
@@ -395,31 +581,19 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
   }
   plan.legality_checks = evaluated_total;
   plan.exact_los_tests = exact_total;
-  finishPath(plan, ct, L, ij, prefs, p, t0);
+  finishPath(plan, ct, L, ij, req.prefs, p, t0);
   return plan;
 }
 
-CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
-  const SightIndex index(sight, p.camera_radius_m, dm);
-  return planBestFirst(index, target, p, prefs);
-}
-
-CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
-  const SightIndex index(sight, p.camera_radius_m, dm);
-  return planOptimal(index, target, p, prefs);
-}
-
-CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
-                        const std::vector<ViewPreference>& prefs) {
-  const auto t0 = std::chrono::steady_clock::now();
+CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
+  const SightIndex& S = *req.sight;
+  const std::vector<TargetState>& target = *req.target;
+  const ObserverParams& p = req.params;
   CameraPlan plan;
   plan.kind = PlannerKind::Reactive;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  const SightIndex S(sight, p.camera_radius_m);
   for (int k = 0; k < ct.steps; ++k) {
-    const ViewPreference pref = preferenceAt(prefs, k * p.dt_s, p);
+    const ViewPreference pref = preferenceAt(req.prefs, k * p.dt_s, p);
     const TargetState& t = target[k];
     const double a = t.heading_rad + M_PI + std::clamp(pref.alpha0_rad, -p.alpha_range_rad, p.alpha_range_rad);
     CameraStep s;
@@ -442,11 +616,70 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
     s.j = ct.alphaIndex(s.alpha_rad);
     plan.steps.push_back(s);
   }
-  plan.found = !plan.steps.empty();
-  sumCost(plan, prefs, p);
-  auditCameraPlan(sight, target, p, plan);
+  plan.status = CameraStatus::Found;  // a step for every time step (checked: at least one)
+  sumCost(plan, req.prefs, p);
+  auditCameraPlan(S.grid(), target, p, plan);
   plan.plan_s = secondsSince(t0);
   return plan;
+}
+
+}  // namespace
+
+CameraPlan planCamera(const CameraRequest& req) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CameraPlan plan;
+  if (checkRequest(req, plan)) {
+    switch (req.kind) {
+      case PlannerKind::BestFirst: plan = bestFirst(req, t0); break;
+      case PlannerKind::Optimal: plan = optimal(req, t0); break;
+      case PlannerKind::Reactive: plan = reactive(req, t0); break;
+    }
+  } else {
+    plan.kind = req.kind;
+    plan.fail_step = -1;
+    plan.plan_s = secondsSince(t0);
+  }
+  plan.found = plan.status == CameraStatus::Found;
+  return plan;
+}
+
+namespace {
+
+CameraPlan planWith(PlannerKind kind, const SightIndex& sight, const std::vector<TargetState>& target,
+                    const ObserverParams& p, const std::vector<ViewPreference>& prefs) {
+  CameraRequest r;
+  r.kind = kind, r.sight = &sight, r.target = &target, r.params = p, r.prefs = prefs;
+  return planCamera(r);
+}
+
+}  // namespace
+
+CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                         const std::vector<ViewPreference>& prefs) {
+  return planWith(PlannerKind::BestFirst, sight, target, p, prefs);
+}
+
+CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                       const std::vector<ViewPreference>& prefs) {
+  return planWith(PlannerKind::Optimal, sight, target, p, prefs);
+}
+
+CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                         const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+  const SightIndex index(sight, p.camera_radius_m, dm);
+  return planBestFirst(index, target, p, prefs);
+}
+
+CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                       const std::vector<ViewPreference>& prefs, const DistanceMap* dm) {
+  const SightIndex index(sight, p.camera_radius_m, dm);
+  return planOptimal(index, target, p, prefs);
+}
+
+CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs) {
+  const SightIndex index(sight, p.camera_radius_m);
+  return planWith(PlannerKind::Reactive, index, target, p, prefs);
 }
 
 void smoothViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double max_beta, double smoothing,

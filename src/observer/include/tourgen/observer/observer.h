@@ -23,14 +23,31 @@ struct TargetState {
   double u_m, v_m, heading_rad;
 };
 
+/// What f4, the motion term of equation (1), measures for the move from the parent (l_p, α_p)
+/// at step k − 1 to (l, α) at step k. Both are normalised by their range, like f2 and f3,
+/// so f4 lies in [0, 1] for every legal move of the grid (f4Range gives the divisor).
+///  Paper — the paper's f4 = dist(p(l, α, dir), p(l, α, 0)): the distance between the
+///   parent's position and the position the camera would have had at the parent's time for
+///   direction 0 (l, α unchanged), both relative to the guide's pose at the parent's time, so
+///   the guide's own motion does not count: sqrt(l_p² + l² − 2 l_p l cos(α − α_p)) [m]
+///   (guideFrameDistance). It does not depend on the heading. Divided by the largest such
+///   distance of any move in the grid (the diagonal or sideways step at the largest l).
+///  World — the camera's displacement in the world between its positions at k − 1 and k,
+///   the guide's own motion included [m]. Divided by v_max · dt, the longest legal move.
+/// The v_max constraint is the world displacement in both modes (legality, not cost).
+enum class F4Mode { Paper, World };
+
 struct ObserverParams {
   double l_min_m = 1.0, l_max_m = 6.0, l_step_m = 0.1;
-  double alpha_range_rad = 1.91986;  ///< ±110°
+  double alpha_range_rad = 1.91986;  ///< ±110° [Limit: <= π]
   double alpha_step_rad = 0.0523599; ///< 3°
   double v_max_mps = 2.0;
   double dt_s = 0.1;
   double camera_radius_m = 0.2;
+  /// The start: the legal slice-0 configuration nearest to it in index steps (Chebyshev
+  /// rings; ties: the smaller l index, then the smaller α index).
   double start_l_m = 3.0, start_alpha_rad = 0.0;
+  F4Mode f4 = F4Mode::Paper;
 };
 
 /// A viewing-preference set P = (l0, α0, w1..w4) in force for t in [from, to) (§3.2).
@@ -134,6 +151,46 @@ class Legality {
 
 enum class PlannerKind { BestFirst, Optimal, Reactive };
 
+/// How a plan came out (a search outcome the caller decides on, not an error channel).
+///  Found — a path through every time step (reactive: always, when there is a step).
+///  NoPath — none exists (optimal; best-first's search is complete too); fail_step is the
+///   first slice no reachable legal configuration sees (0: no legal start).
+///  BudgetExhausted — max_nodes or time_budget_s ran out first; no steps. fail_step is the
+///   slice after the deepest one best-first expanded, or the first one optimal did not compute.
+///  TooLarge — CT'' holds more cells than the planners index (kMaxCTCells), or its l or α
+///   axis more than kMaxAxisCells; nothing was allocated.
+///  BadRequest — a null pointer, no time step, a parameter out of its limits, a non-finite
+///   guide state, a negative weight, or a sight index built for another camera radius.
+/// For the last two, CameraPlan::message says what, and fail_step is -1.
+enum class CameraStatus { Found, NoPath, BudgetExhausted, TooLarge, BadRequest };
+const char* toString(CameraStatus s);
+
+/// The longest l or α axis the planners take [cells] (so a slice's index fits an int).
+constexpr int kMaxAxisCells = 1 << 15;
+
+/// One planning request, for every planner (planCamera).
+struct CameraRequest {
+  PlannerKind kind = PlannerKind::BestFirst;
+  /// The sight layout's index, built for params.camera_radius_m (the reactive planner uses
+  /// its grid() and exact tests). Not owned; must outlive the call.
+  const SightIndex* sight = nullptr;
+  /// The guide, one state per time step, dt_s apart [Limit: >= 1 step]. Not owned.
+  const std::vector<TargetState>* target = nullptr;
+  ObserverParams params;
+  std::vector<ViewPreference> prefs;
+  /// Work limit, 0 = none. Best-first: expansions (cells_visited never exceeds it);
+  /// optimal: cells evaluated (legality_checks never exceeds it: a slice is only started
+  /// when all of its candidate cells fit). The reactive planner ignores it.
+  std::size_t max_nodes = 0;
+  /// Wall-clock limit [s], 0 = none. Checked every 1,024 expansions (best-first) and
+  /// before every slice (optimal), so it may be overrun by that much work. Reactive: ignored.
+  double time_budget_s = 0;
+  /// The optimal planner's team [threads], 0 = automatic (min(4, hardware threads) once a
+  /// slice holds 1,024 cells, else 1), n >= 1: exactly n [Limit: 0..64]. The path does not
+  /// depend on it. Best-first and reactive run on the calling thread.
+  int threads = 0;
+};
+
 struct CameraStep {
   int i = 0, j = 0;   ///< CT'' indices (reactive: the nearest ones)
   double l_m = 0, alpha_rad = 0;
@@ -142,26 +199,38 @@ struct CameraStep {
   bool legal = true;  ///< reactive only may be false
 };
 
+/// The plan's summed step costs. f1 (the remaining time) is not summed: over a path through
+/// every slice its sum is the same for every path, so it only steers best-first's order.
 struct CostTerms {
-  double f1 = 0, f2 = 0, f3 = 0, f4 = 0;  ///< summed normalised terms (weighted by w)
-  double total = 0;                        ///< summed step cost w2 f2 + w3 f3 + w4 f4
+  double f2 = 0, f3 = 0, f4 = 0;  ///< summed normalised terms, each weighted by its w
+  double total = 0;               ///< summed step cost w2 f2 + w3 f3 + w4 f4 (stepCost)
 };
 
 struct CameraPlan {
-  bool found = false;
+  CameraStatus status = CameraStatus::NoPath;
+  bool found = false;              ///< status == CameraStatus::Found
   PlannerKind kind = PlannerKind::BestFirst;
+  std::string message;             ///< TooLarge, BadRequest: what is wrong
   std::vector<CameraStep> steps;   ///< one per time step when found
-  std::size_t cells_visited = 0;   ///< expanded (best-first) or evaluated (optimal)
-  std::size_t legality_checks = 0;
+  std::size_t cells_visited = 0;   ///< expanded (best-first) or legal cells reached (optimal)
+  std::size_t legality_checks = 0; ///< cells whose legality was decided (optimal: evaluated)
   std::size_t exact_los_tests = 0;  ///< segment tests the distance map could not settle
   CostTerms cost;
   int occluded_steps = 0, vmax_violations = 0;  ///< reactive; 0 for the others (audited)
-  int fail_step = -1;              ///< first slice no reachable legal configuration sees
+  int fail_step = -1;              ///< NoPath, BudgetExhausted: see CameraStatus
+  int threads = 1;                 ///< the team that ran it (optimal; 1 for the others)
   double plan_s = 0;
 };
 
-/// The paper's best-first search (§3.2, equation (1)): f = w1 f1 + w2 f2 + w3 f3 + w4 f4
-/// with f1 = t_e - t in time steps, as the paper writes it, and f2..f4 normalised to [0, 1].
+/// Plans the camera as the request says; checks the request once, then searches.
+/// Best-first: the paper's search (§3.2) on equation (1), f = w1 f1 + w2 f2 + w3 f3 + w4 f4
+/// with f1 = (t_e − t) / t_e, f2 = |l − l0| / (l_max − l_min), f3 = |α − α0| / (2 α_range)
+/// and f4 as params.f4 says, all normalised to [0, 1], evaluated at each node on its own
+/// (not summed along the path). Optimal: dynamic programming, the least summed step cost
+/// w2 f2 + w3 f3 + w4 f4 (stepCost), or no path at all. Reactive: see planReactive.
+CameraPlan planCamera(const CameraRequest& request);
+
+/// The same as planCamera with that planner, no budget and automatic threads.
 CameraPlan planBestFirst(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                          const std::vector<ViewPreference>& prefs);
 CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
@@ -169,7 +238,6 @@ CameraPlan planOptimal(const SightIndex& sight, const std::vector<TargetState>& 
 /// The same, building the SightIndex for the call.
 CameraPlan planBestFirst(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                          const std::vector<ViewPreference>& prefs, const DistanceMap* dm = nullptr);
-/// Dynamic programming over the same CT'': the least summed step cost, or no path at all.
 CameraPlan planOptimal(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                        const std::vector<ViewPreference>& prefs, const DistanceMap* dm = nullptr);
 /// A game engine's follow camera: hold (l0, α0), pull forward along the line of sight
@@ -180,8 +248,20 @@ CameraPlan planReactive(const OccupancyGrid& sight, const std::vector<TargetStat
 /// The preference in force at time t (the last window containing t; defaults otherwise).
 ViewPreference preferenceAt(const std::vector<ViewPreference>& prefs, double t_s, const ObserverParams& p);
 
-/// Step cost of equation (1) without f1: w2 f2 + w3 f3 + w4 f4, normalised terms.
-double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double moved_m);
+/// f4's distance in the Paper mode [m]: from the camera at (l_from, α_from) to the camera at
+/// (l_to, α_to), both relative to one and the same guide pose.
+double guideFrameDistance(double l_from_m, double alpha_from_rad, double l_to_m, double alpha_to_rad);
+/// What f4's distance is divided by [m] (F4Mode): v_max · dt (World), or the largest
+/// guideFrameDistance of a move of the CT'' grid of p (Paper; 0 when the grid has one cell,
+/// and then f4 is 0).
+double f4Range(const ObserverParams& p);
+/// f4's distance [m], by p.f4, of the move from one step of a plan (at k − 1) to the next.
+double f4Distance(const ObserverParams& p, const CameraStep& from, const CameraStep& to);
+
+/// Step cost of equation (1) without f1: w2 f2 + w3 f3 + w4 f4, normalised terms, with
+/// f4 = f4_distance_m / f4Range(p) (f4_distance_m as f4Distance gives it). The optimal
+/// planner minimises its sum; CameraPlan::cost sums it for every planner.
+double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_distance_m);
 
 /// The view angle β (paper §3.1 post-processing): the camera looks at the guide
 /// (β = 0) through a low-pass on its view direction, so small swings of the line of
