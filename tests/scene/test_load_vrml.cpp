@@ -196,11 +196,14 @@ TEST(LoadVrml, AnExceptionWhileReadingReleasesTheRootsTheSearchFolderAndTheExter
     EXPECT_EQ(root->getRefCount(), 1) << path << ": the reader still holds it";
     root->unref();
   }
+  // (Coin's ~SoInput also drops the folders added while it lived, so this held before the
+  // guard too; the reader does not count on it.)
   EXPECT_EQ(SoInput::getDirectories().getLength(), folders);
   EXPECT_FALSE(hasSearchFolder(folder));
 
   // Coin's own EXTERNPROTO fetch is back: a read outside loadScene does not reach the
-  // reader's (dead) state, which would read the PROTO file through the hook.
+  // reader's dead state (before the guard it did: a heap-use-after-free under ASan, a
+  // std::bad_alloc from the freed paths without), nor reads the PROTO through the hook.
   g_parsed.clear();
   g_throw_after.clear();
   g_vrml_parsed_hook = recordAndMaybeThrow;
