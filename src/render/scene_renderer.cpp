@@ -445,7 +445,7 @@ std::vector<unsigned> SceneRenderer::uploadTextures(const Scene& scene, Diagnost
       diag.warning(scene.source_path, 0, "embedded texture " + file + " is not rendered yet; the material renders untextured");
     } else {
       int w = 0, h = 0, n = 0;
-      stbi_set_flip_vertically_on_load(1);  // GL's t = 0 is the image's bottom row
+      stbi_set_flip_vertically_on_load_thread(1);  // GL's t = 0 is the image's bottom row (this thread's flag)
       unsigned char* px = stbi_load(file.c_str(), &w, &h, &n, 4);
       if (!px) {
         diag.warning(scene.source_path, 0, "texture " + quoteUserText(file) + " cannot be read (" + stbi_failure_reason() +

@@ -6,6 +6,14 @@
 // with the VRML/X3D material model (diffuse, specular, emissive, shininess,
 // transparency), a headlight plus the model's own lights, textures where the model has
 // them. Needs a current GLContext on the calling thread.
+//
+// Threads: not thread-safe. A SceneRenderer calls into whichever GL context is current,
+// so construct it, draw with it and destroy it on the thread of its GLContext, while that
+// context is current and alive. Renderers sharing one context draw one after the other
+// (draw() sets all the GL state it uses). The Scene is held by reference: it must outlive
+// the renderer and not change meanwhile. Renderers on different threads, each with its own
+// GLContext, share no state of tourgen's (stb_image's flip flag is set per thread);
+// whether OSMesa then renders them concurrently is not tested here.
 #include <cstdint>
 #include <string>
 #include <utility>

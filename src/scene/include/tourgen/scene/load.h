@@ -21,7 +21,14 @@ struct LoadOptions {
 /// ("not supported yet"); every other extension goes to assimp.
 /// On success returns the Scene; warnings (what was skipped, how many, why) are in `diag`.
 /// On bad input returns nullopt and `diag` holds exactly one error naming the file
-/// (and the line where the format gives one).
+/// (and the line where the format gives one). An exception thrown while reading
+/// (std::bad_alloc) propagates; the loader releases its hold on Coin's state first.
+///
+/// Not thread-safe: Coin3D and assimp keep process-wide state that a load changes while
+/// it reads (Coin's error handlers, search folders, EXTERNPROTO fetch and texture hooks;
+/// assimp's DefaultLogger). Load from one thread at a time, and do not use Coin or
+/// assimp's logger elsewhere in the process meanwhile. The Scene returned is plain data:
+/// threads may share it read-only.
 std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options,
                                Diagnostics& diag);
 
