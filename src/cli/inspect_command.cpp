@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "model_args.h"
+#include "tourgen/base/units.h"
 #include "tourgen/scene/load.h"
 
 namespace tourgen::cli {
@@ -48,7 +49,7 @@ nlohmann::json toJson(const Scene& s, const Diagnostics& diag, double load_s) {
                                {"position_m", vec(vp.position)},
                                {"orientation_axis", vec(vp.axis)},
                                {"orientation_angle_rad", vp.angle_rad},
-                               {"field_of_view_deg", vp.field_of_view_rad * 180.0 / M_PI}});
+                               {"field_of_view_deg", degrees(vp.field_of_view_rad)}});
   j["lights"] = nlohmann::json::array();
   for (const Light& l : s.lights) {
     nlohmann::json lj = {{"type", lightType(l.type)}, {"color", vec(l.color)},
@@ -81,7 +82,7 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   std::printf("  viewpoints  %zu\n", s.viewpoints.size());
   for (const Viewpoint& vp : s.viewpoints)
     std::printf("    \"%s\" at (%.2f, %.2f, %.2f) m, field of view %.1f deg\n", vp.description.c_str(),
-                vp.position.x, vp.position.y, vp.position.z, vp.field_of_view_rad * 180.0 / M_PI);
+                vp.position.x, vp.position.y, vp.position.z, degrees(vp.field_of_view_rad));
   std::printf("  lights      %zu (%d directional, %d point, %d spot)\n", s.lights.size(), counts[0],
               counts[1], counts[2]);
   if (s.has_background)

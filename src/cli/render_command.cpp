@@ -20,6 +20,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
+#include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/render_frames.h"
@@ -30,10 +31,6 @@ namespace fs = std::filesystem;
 
 namespace tourgen::cli {
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct RenderOptions {
   std::string tour;

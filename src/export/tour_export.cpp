@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tourgen/base/units.h"
+
 namespace tourgen {
 namespace {
 
@@ -70,7 +72,7 @@ std::string header(const TourExport& e, const char* open, const char* close) {
                 "planner's steps with bounded error: at every step the interpolated camera and guide are\n"
                 "within %.0f cm of the plan and their orientation within %.2f deg (camera: %zu steps -> %zu keys,\n"
                 "guide: %zu -> %zu). Orientation keys are less than 180 deg apart. %s\n",
-                open, e.title.c_str(), e.duration_s, 100 * e.tol.position_m, e.tol.angle_rad * 180 / M_PI,
+                open, e.title.c_str(), e.duration_s, 100 * e.tol.position_m, degrees(e.tol.angle_rad),
                 e.camera_steps, e.camera.size(), e.guide_steps, e.guide.size(), close);
   return b;
 }
@@ -355,7 +357,7 @@ bool writeCameraKeyframesJson(const TourExport& e, const std::string& path, std:
   j["duration_s"] = e.duration_s;
   j["field_of_view_rad"] = e.field_of_view_rad;
   j["frame"] = "world: +Y up, metres; orientation rotates the default view (looking down -Z, +Y up)";
-  j["tolerance"] = {{"position_m", e.tol.position_m}, {"angle_deg", e.tol.angle_rad * 180 / M_PI}};
+  j["tolerance"] = {{"position_m", e.tol.position_m}, {"angle_deg", degrees(e.tol.angle_rad)}};
   j["planner_steps"] = e.camera_steps;
   j["keyframes"] = nlohmann::json::array();
   for (const Keyframe& k : e.camera) {

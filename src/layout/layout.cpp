@@ -5,14 +5,11 @@
 #include <cstdio>
 #include <map>
 
+#include "tourgen/base/timing.h"
 #include "tourgen/layout/layout.h"
 
 namespace tourgen {
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::string metres(double v) {
   char buf[32];

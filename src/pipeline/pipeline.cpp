@@ -2,11 +2,14 @@
 #include "tourgen/pipeline/pipeline.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
+#include "tourgen/base/timing.h"
+#include "tourgen/base/units.h"
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
@@ -14,15 +17,10 @@
 #include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/scene/load.h"
 
-#include <filesystem>
 namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::string xz(double u, double v) {
   char buf[64];
@@ -83,7 +81,7 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
     url = "file://" + model.generic_string();
     note = "the model cannot be reached by a relative URL from the output folder; tour.wrl uses " + url;
   }
-  TourExport e = makeTourExport(samples, labels, times, cs.fov_deg * M_PI / 180, url, t.tour->name);
+  TourExport e = makeTourExport(samples, labels, times, radians(cs.fov_deg), url, t.tour->name);
   // VRML/X3D browsers inline VRML97 (and X3D), not glTF, OBJ and the rest: those models go
   // into the files as triangles, like any model with --embed-model.
   const bool vrml = t.scene->format == "VRML97";
@@ -93,7 +91,7 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   }
   report["export"] = {{"model_url", url}, {"model_embedded", e.embed != nullptr}, {"camera_keys", e.camera.size()}, {"camera_steps", e.camera_steps},
                       {"guide_keys", e.guide.size()}, {"position_tolerance_m", e.tol.position_m},
-                      {"angle_tolerance_deg", e.tol.angle_rad * 180 / M_PI}};
+                      {"angle_tolerance_deg", degrees(e.tol.angle_rad)}};
   if (!note.empty()) report["export"]["warning"] = note;
   return writeTourVrml(e, dir + "/tour.wrl", why) && writeTourX3d(e, dir + "/tour.x3d", why) &&
          writeCameraKeyframesJson(e, dir + "/camera_keyframes.json", why);
@@ -175,7 +173,7 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
   const GuideParams& gp = t.gp;
   // The start heading: degrees in the map frame.
   t.walk = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
-                                   tour->guide.start_heading_deg * M_PI / 180.0, stops);
+                                   radians(tour->guide.start_heading_deg), stops);
   const GuidePlan& plan = t.walk;
   if (plan.status != GuideStatus::Ok) {
     const int k = plan.failed_stop;
@@ -243,7 +241,7 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
       if (rate > 1e-6) {
         char tb[200];
         std::snprintf(tb, sizeof tb, " (the guide turns on the spot there at %.0f deg/s: a camera %.1f m away must move %.2f m/s)",
-                      rate * 180 / M_PI, op.start_l_m, rate * op.start_l_m);
+                      degrees(rate), op.start_l_m, rate * op.start_l_m);
         turning = tb;
       }
     }
@@ -264,12 +262,12 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
   const int frame_h = req.frame_height_px > 0 ? req.frame_height_px : tour->render.height_px;
   const double render_aspect = static_cast<double>(frame_w) / frame_h;
   const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
-  const double max_beta = 0.6 * half_hfov, framing = cs.framing_deg * M_PI / 180;
+  const double max_beta = 0.6 * half_hfov, framing = radians(cs.framing_deg);
   if (std::fabs(framing) > max_beta) {
     std::snprintf(buf, sizeof buf,
                   "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
                   "%.0f deg and a %d x %d frame",
-                  cs.framing_deg, max_beta * 180 / M_PI, cs.fov_deg, frame_w, frame_h);
+                  cs.framing_deg, degrees(max_beta), cs.fov_deg, frame_w, frame_h);
     diag.error(tour->file, 0, buf);
     return PipelineStatus::BadInput;
   }

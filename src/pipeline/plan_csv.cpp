@@ -1,6 +1,8 @@
 // guide.csv and camera.csv (see plan_csv.h).
 #include "tourgen/pipeline/plan_csv.h"
 
+#include "tourgen/base/units.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -17,7 +19,7 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& pat
   if (!f) return false;
   std::fprintf(f, "t,x,y,z,heading\n");
   for (const GuideSample& s : plan.samples) {
-    double deg = s.heading_rad * 180.0 / M_PI;
+    double deg = degrees(s.heading_rad);
     if (std::fabs(deg) < 5e-7) deg = 0;
     std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, clean(s.u_m), clean(floor_y), clean(-s.v_m), deg);
   }
@@ -33,7 +35,7 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
   for (std::size_t k = 0; k < cam.steps.size(); ++k) {
     const CameraStep& s = cam.steps[k];
     const GuideSample& g = guide.samples[k];
-    double alpha = s.alpha_rad * 180.0 / M_PI, beta = s.beta_rad * 180.0 / M_PI;
+    double alpha = degrees(s.alpha_rad), beta = degrees(s.beta_rad);
     if (std::fabs(alpha) < 5e-7) alpha = 0;
     if (std::fabs(beta) < 5e-7) beta = 0;
     // The look point, at the look-at height.

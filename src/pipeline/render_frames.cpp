@@ -11,6 +11,8 @@
 #include <optional>
 #include <thread>
 
+#include "tourgen/base/timing.h"
+#include "tourgen/base/units.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/render/avatar.h"
 #include "tourgen/render/gl_context.h"
@@ -22,10 +24,6 @@ namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// PNG files written on a worker thread (at most `depth` frames waiting); the first
 /// failure is kept and stops the writing.
@@ -137,7 +135,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   fp.fps = rs.fps;
   fp.floor_y_m = t.layout->floor_y_m;
   fp.camera_height_m = t.tour->camera.height_m, fp.look_at_height_m = t.tour->camera.look_at_height_m;
-  fp.fov_y_rad = t.tour->camera.fov_deg * M_PI / 180;
+  fp.fov_y_rad = radians(t.tour->camera.fov_deg);
   const Vec3f size = b.size();
   fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
   PngWriter png;

@@ -1,13 +1,11 @@
 // From a Tour to each stage's parameters (see tour_setup.h).
 #include "tourgen/pipeline/tour_setup.h"
 
+#include "tourgen/base/units.h"
+
 #include <cmath>
 
 namespace tourgen {
-
-namespace {
-double rad(double deg) { return deg * M_PI / 180.0; }
-}  // namespace
 
 LoadOptions loadOptionsOf(const Tour& t) {
   LoadOptions lo;
@@ -32,7 +30,7 @@ GuideParams guideParamsOf(const Tour& t) {
   gp.speed_mps = t.guide.speed_mps;
   gp.acceleration_mps2 = t.guide.acceleration_mps2;
   gp.turning_radius_m = t.guide.turning_radius_m;
-  gp.turn_rate_radps = rad(t.guide.turn_rate_degps);
+  gp.turn_rate_radps = radians(t.guide.turn_rate_degps);
   gp.time_step_s = t.time_step_s;
   return gp;
 }
@@ -54,9 +52,9 @@ ObserverParams observerParamsOf(const Tour& t) {
   const CameraSpec& cs = t.camera;
   ObserverParams op;
   op.l_min_m = cs.l_min_m, op.l_max_m = cs.l_max_m, op.l_step_m = t.cell_m;
-  op.alpha_range_rad = rad(cs.angle_range_deg), op.alpha_step_rad = rad(cs.angle_step_deg);
+  op.alpha_range_rad = radians(cs.angle_range_deg), op.alpha_step_rad = radians(cs.angle_step_deg);
   op.v_max_mps = cs.v_max_mps, op.dt_s = t.time_step_s, op.camera_radius_m = cs.radius_m;
-  op.start_l_m = cs.start_l_m, op.start_alpha_rad = rad(cs.start_alpha_deg);
+  op.start_l_m = cs.start_l_m, op.start_alpha_rad = radians(cs.start_alpha_deg);
   return op;
 }
 
@@ -64,7 +62,7 @@ std::vector<ViewPreference> preferencesOf(const Tour& t) {
   std::vector<ViewPreference> prefs;
   for (const PreferenceWindow& w : t.preferences) {
     ViewPreference vp;
-    vp.from_s = w.from_s, vp.to_s = w.to_s, vp.l0_m = w.l0_m, vp.alpha0_rad = rad(w.alpha0_deg);
+    vp.from_s = w.from_s, vp.to_s = w.to_s, vp.l0_m = w.l0_m, vp.alpha0_rad = radians(w.alpha0_deg);
     for (int q = 0; q < 4; ++q) vp.w[q] = w.w[q];
     prefs.push_back(vp);
   }

@@ -1,0 +1,12 @@
+#pragma once
+// Angle units. Tour files and CSV files speak degrees, the planners radians. Evaluated as
+// deg * pi / 180 (and rad * 180 / pi), the order the code has always used, so results are
+// bit for bit what they were.
+#include <cmath>
+
+namespace tourgen {
+
+constexpr double radians(double deg) { return deg * M_PI / 180.0; }
+constexpr double degrees(double rad) { return rad * 180.0 / M_PI; }
+
+}  // namespace tourgen
