@@ -1,4 +1,4 @@
-#include "tourgen/guide/clearance.h"
+#include "tourgen/layout/clearance.h"
 
 #include <algorithm>
 #include <cmath>
