@@ -71,10 +71,14 @@ struct StepTerms {
 };
 StepTerms stepTerms(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_m,
                     double f4_range) {
-  return {pref.w[1] * std::fabs(l - pref.l0_m) / (p.l_max_m - p.l_min_m),
-          pref.w[2] * std::fabs(alpha - pref.alpha0_rad) / (2 * p.alpha_range_rad),
+  const double l_range = p.l_max_m - p.l_min_m, a_range = 2 * p.alpha_range_rad;
+  return {l_range > 0 ? pref.w[1] * std::fabs(l - pref.l0_m) / l_range : 0.0,
+          a_range > 0 ? pref.w[2] * std::fabs(alpha - pref.alpha0_rad) / a_range : 0.0,
           f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0};
 }
+
+/// 1 / range, or 0 for an axis of one value (its term is then 0, not 0 / 0).
+double inverseRange(double range) { return range > 0 ? 1 / range : 0; }
 
 void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij) {
   plan.steps.clear();
@@ -229,7 +233,7 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
   open.push(openKey(0.0f, s0));
   const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
-  const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
+  const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
   // f4: the world move over v_max dt, or the Paper table (already normalised).
   const bool world = p.f4 == F4Mode::World;
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
@@ -474,7 +478,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   Box reached;  // the finite cells of slice k
   reached.add(si, sj);
   const double limit2 = std::pow(p.v_max_mps * p.dt_s + 1e-9, 2);
-  const double inv_l = 1.0 / (p.l_max_m - p.l_min_m), inv_a = 1.0 / (2 * p.alpha_range_rad);
+  const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
   const bool world = p.f4 == F4Mode::World;
   const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);

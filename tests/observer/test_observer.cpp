@@ -575,6 +575,22 @@ TEST(Observer, PlanCameraReportsEachStatus) {
                                                           : planReactive(g, target, p, request(kind).prefs);
     EXPECT_EQ(old.cost.total, plan.cost.total);
   }
+  // A single distance and a single angle (camera.distance min = max is a valid tour): f2
+  // and f3 are 0, not 0 / 0, and so is the paper's f4 (no move); the world's f4 still counts.
+  for (PlannerKind kind : {PlannerKind::BestFirst, PlannerKind::Optimal}) {
+    CameraRequest r = request(kind);
+    r.params.l_min_m = r.params.l_max_m = r.params.start_l_m = 2.0;
+    r.params.alpha_range_rad = 0;
+    CameraPlan plan = planCamera(r);
+    ASSERT_EQ(plan.status, CameraStatus::Found);
+    EXPECT_EQ(plan.cost.total, 0.0);
+    r.params.f4 = F4Mode::World;
+    plan = planCamera(r);
+    ASSERT_EQ(plan.status, CameraStatus::Found);
+    EXPECT_GT(plan.cost.total, 0.0);
+    EXPECT_TRUE(std::isfinite(plan.cost.total));
+    EXPECT_EQ(plan.cost.f2 + plan.cost.f3, 0.0);
+  }
   // NoPath: the guide jumps 2 m (no legal move at 2 m/s) at step 50; and no legal start.
   {
     std::vector<TargetState> jump = target;

@@ -38,8 +38,8 @@ struct TargetState {
 enum class F4Mode { Paper, World };
 
 struct ObserverParams {
-  double l_min_m = 1.0, l_max_m = 6.0, l_step_m = 0.1;
-  double alpha_range_rad = 1.91986;  ///< ±110° [Limit: <= π]
+  double l_min_m = 1.0, l_max_m = 6.0, l_step_m = 0.1;  ///< [Limit: 0 <= l_min <= l_max, step > 0]
+  double alpha_range_rad = 1.91986;  ///< ±110° [Limit: [0, π]]
   double alpha_step_rad = 0.0523599; ///< 3°
   double v_max_mps = 2.0;
   double dt_s = 0.1;
