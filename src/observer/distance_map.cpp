@@ -8,6 +8,8 @@
 #include <cmath>
 #include <thread>
 
+#include "tourgen/base/threads.h"
+
 namespace tourgen {
 
 DistanceMap::DistanceMap(const OccupancyGrid& g, int bins, double max_range_m, Build how)
@@ -263,7 +265,7 @@ void DistanceMap::buildSweep(double range_m) {
         stripQueries<false>(q, run_f.data(), run_b.data(), dm_.data() + orientations[o].fwd * plane, nullptr);
     }
   };
-  const int threads = static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency())));
+  const int threads = workerThreads(4);
   std::vector<std::thread> pool;
   for (int w = 1; w < threads; ++w) pool.emplace_back(work, orientations.size() * w / threads, orientations.size() * (w + 1) / threads);
   work(0, orientations.size() / threads);
@@ -399,7 +401,7 @@ void DistanceMap::buildCObstacles(double max_range_m) {
       }
     }
   };
-  const int threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  const int threads = workerThreads(4);
   std::vector<std::thread> pool;
   for (int w = 0; w < threads; ++w) pool.emplace_back(work, bins_ * w / threads, bins_ * (w + 1) / threads);
   for (std::thread& th : pool) th.join();

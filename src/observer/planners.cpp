@@ -14,6 +14,8 @@
 #include <queue>
 #include <thread>
 
+#include "tourgen/base/threads.h"
+#include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/observer.h"
 
@@ -24,10 +26,6 @@ constexpr int kMoves = 9;
 constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
 constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
 constexpr uint8_t kNoMove = 255;
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// The legal slice-0 configuration nearest (in index steps) to the start (l, α); false
 /// when there is none. `exact` counts its tests.
@@ -487,7 +485,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
   // A team of threads for the whole plan pays off once a slice holds a thousand cells.
-  const int automatic = S >= 1024 ? static_cast<int>(std::max(1u, std::min(4u, std::thread::hardware_concurrency()))) : 1;
+  const int automatic = S >= 1024 ? workerThreads(4) : 1;
   SliceTeam team(req.threads > 0 ? req.threads : automatic);
   const int threads = team.size();
   plan.threads = threads;

@@ -228,10 +228,26 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
     dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
   const SightIndex& sight = *t.sight;
-  t.cam = planner == "optimal"    ? planOptimal(sight, target, op, prefs)
-                   : planner == "reactive" ? planReactive(layout->sight_grid, target, op, prefs)
-                                           : planBestFirst(sight, target, op, prefs);
+  CameraRequest creq;
+  creq.kind = planner == "optimal" ? PlannerKind::Optimal : planner == "reactive" ? PlannerKind::Reactive : PlannerKind::BestFirst;
+  creq.sight = &sight, creq.target = &target, creq.params = op, creq.prefs = prefs;
+  creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
+  t.cam = planCamera(creq);
   CameraPlan& cam = t.cam;
+  if (cam.status == CameraStatus::TooLarge || cam.status == CameraStatus::BadRequest) {
+    // The tour's camera settings make a CT'' the planners do not take.
+    diag.error(tour->file, 0,
+               "the camera cannot be planned with these settings (" + cam.message +
+                   "); make the tour shorter or time_step larger, or camera.distance's range, camera.angle.range or "
+                   "layout.cell coarser");
+    return PipelineStatus::BadInput;
+  }
+  if (cam.status == CameraStatus::BudgetExhausted) {
+    std::snprintf(buf, sizeof buf, "the %s camera planner used up its budget at t = %.1f s without a path; give it more",
+                  planner.c_str(), std::max(cam.fail_step, 0) * op.dt_s);
+    diag.error(tour->file, 0, buf);
+    return PipelineStatus::Infeasible;
+  }
   if (!cam.found) {
     const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
     // A guide turning on the spot swings a far camera faster than v_max allows: say so.
@@ -331,6 +347,8 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   double l_sum = 0, l_min_seen = 1e300;
   for (const CameraStep& s : cam.steps) l_sum += s.l_m, l_min_seen = std::min(l_min_seen, s.l_m);
   report["camera"] = {{"planner", planner},
+                      {"status", toString(cam.status)},
+                      {"f4", op.f4 == F4Mode::World ? "world" : "paper"},
                       {"ct_cells", static_cast<double>(cam.steps.size()) * makeCTSpace(1, op).n_l * makeCTSpace(1, op).n_alpha},
                       {"cells_visited", cam.cells_visited},
                       {"legality_checks", cam.legality_checks},

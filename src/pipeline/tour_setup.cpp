@@ -55,6 +55,7 @@ ObserverParams observerParamsOf(const Tour& t) {
   op.alpha_range_rad = radians(cs.angle_range_deg), op.alpha_step_rad = radians(cs.angle_step_deg);
   op.v_max_mps = cs.v_max_mps, op.dt_s = t.time_step_s, op.camera_radius_m = cs.radius_m;
   op.start_l_m = cs.start_l_m, op.start_alpha_rad = radians(cs.start_alpha_deg);
+  op.f4 = cs.f4 == "world" ? F4Mode::World : F4Mode::Paper;
   return op;
 }
 

@@ -203,7 +203,8 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
 
 void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   CameraSpec& c = t.camera;
-  r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start"});
+  r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start", "f4"});
+  r.choice(n, "f4", "camera", c.f4, {"paper", "world"});
   r.number(n, "height", "camera", c.height_m, positive);
   r.number(n, "look_at_height", "camera", c.look_at_height_m, positive);
   r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });

@@ -106,6 +106,26 @@ TEST_F(CliPlan, OnlineModificationIsRefusedAtItsLineNotIgnored) {
   EXPECT_EQ(runTourgen({"plan", tour(stops + "online: {mode: none}\n"), "--out", (dir_ / "none").string()}).status, 0);
 }
 
+TEST_F(CliPlan, CameraF4ChoosesThePapersOrTheWorldMoveCostAndReportsIt) {
+  const std::string stops = "    - {position: [8, 8], dwell: 1}\n    - {position: [2, 8], dwell: 1}\n";
+  const std::string paper = tour(stops), world = tour(stops);
+  std::ofstream(world, std::ios::app) << "camera: {f4: world}\n";
+  ASSERT_EQ(runTourgen({"plan", paper, "--out", (dir_ / "paper").string()}).status, 0);
+  ASSERT_EQ(runTourgen({"plan", world, "--out", (dir_ / "world").string()}).status, 0);
+  const auto rp = nlohmann::json::parse(slurp(dir_ / "paper" / "report.json"));
+  const auto rw = nlohmann::json::parse(slurp(dir_ / "world" / "report.json"));
+  EXPECT_EQ(rp["camera"]["f4"], "paper");
+  EXPECT_EQ(rw["camera"]["f4"], "world");
+  EXPECT_EQ(rp["camera"]["status"], "found");
+  EXPECT_EQ(slurp(dir_ / "paper" / "guide.csv"), slurp(dir_ / "world" / "guide.csv"));
+  EXPECT_NE(slurp(dir_ / "paper" / "camera.csv"), slurp(dir_ / "world" / "camera.csv"));
+  const std::string bad = tour(stops);
+  std::ofstream(bad, std::ios::app) << "camera:\n  f4: both\n";
+  const auto r = runTourgen({"plan", bad, "--out", (dir_ / "bad").string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(":8: error: camera.f4"), std::string::npos) << r.err;
+}
+
 TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
   const std::string t = tour("    - {position: [8, 0.45], dwell: 1, label: Wall}\n");
   const auto r = runTourgen({"plan", t, "--out", (dir_ / "w").string()});

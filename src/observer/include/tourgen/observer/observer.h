@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "tourgen/guide/clearance.h"
+#include "tourgen/layout/clearance.h"
 #include "tourgen/layout/grid.h"
 
 namespace tourgen {

@@ -36,6 +36,9 @@ struct PipelineOptions {
   bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
   /// The frame actually rendered, which bounds the view angle beta (0: the tour's render.size).
   int frame_width_px = 0, frame_height_px = 0;
+  /// The camera planner's budgets (CameraRequest), 0 = none.
+  std::size_t max_nodes = 0;
+  double time_budget_s = 0;
 };
 
 /// Everything a planned tour holds. Not movable: the sight index refers to the layout.

@@ -42,6 +42,7 @@ struct CameraSpec {
   double angle_range_deg = 110;  ///< alpha in [-range, +range]
   double angle_step_deg = 3;
   double start_l_m = 3.0, start_alpha_deg = 0;
+  std::string f4 = "paper";  ///< equation (1)'s f4: "paper" (moves in the guide's frame) or "world"
 };
 
 /// A viewing-preference window (paper §3.2): in [from, to) the camera prefers
