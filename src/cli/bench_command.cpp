@@ -11,7 +11,9 @@
 
 #include "commands.h"
 #include "model_args.h"
-#include "tour_setup.h"
+#include "plan_output.h"
+#include "tourgen/base/output_folder.h"
+#include "tourgen/base/units.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
@@ -28,7 +30,7 @@ struct BenchOptions {
   bool json = false;
   int runs = 9;
   std::string maps;  ///< folder for Figure 3's pictures (map of each weight set's paths)
-  std::string f4 = "paper";  ///< equation (1)'s f4: "paper" (guide's frame) or "world" (F4Mode)
+  std::string f4;  ///< equation (1)'s f4: "paper" (guide's frame) or "world" (F4Mode); empty: the tour's camera.f4
 };
 
 template <class F>
@@ -44,29 +46,16 @@ double medianSeconds(int runs, F f) {
 }
 
 int runBench(const BenchOptions& o) {
-  Diagnostics diag;
-  auto tour = readTourFile(o.tour, diag);
-  if (!tour) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  auto scene = loadModel(tour->model, modelArgsOf(*tour), diag);
-  if (!scene) return kExitBadInput;
-  auto layout = buildLayout(*scene, layoutOptionsOf(*tour), diag);
-  if (!layout) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  const GuidePlan walk = planGuide(layout->walk_grid, guideParamsOf(*tour), mapU(tour->guide.start_x_m),
-                                   mapV(tour->guide.start_z_m), tour->guide.start_heading_deg * M_PI / 180,
-                                   guideStopsOf(*tour));
-  if (walk.status != GuideStatus::Ok) {
-    std::fprintf(stderr, "%s: error: the guide's walk cannot be planned\n", o.tour.c_str());
-    return kExitInfeasible;
-  }
-  const std::vector<TargetState> target = targetOf(walk);
-  ObserverParams op = observerParamsOf(*tour);
-  op.f4 = o.f4 == "world" ? F4Mode::World : F4Mode::Paper;
+  // The same path as `tourgen plan` up to the guide's walk (tourgen/pipeline/pipeline.h).
+  PlannedTour t;
+  if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
+  if (!o.maps.empty() && checkOutput(t, o.maps)) return kExitBadInput;
+  if (const int status = exitStatusOf(planWalk(t), t.diag)) return status;
+  const std::optional<Tour>& tour = t.tour;
+  const std::optional<Layout>& layout = t.layout;
+  const std::vector<TargetState>& target = t.target;
+  ObserverParams op = t.op;
+  if (!o.f4.empty()) op.f4 = o.f4 == "world" ? F4Mode::World : F4Mode::Paper;
   const CameraSpec& cs = tour->camera;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), op);
 
@@ -83,7 +72,7 @@ int runBench(const BenchOptions& o) {
                    {"l_min_l0_l_max_units", {op.l_min_m / tour->cell_m, 2.0 / tour->cell_m, op.l_max_m / tour->cell_m}},
                    {"alpha_deg", {-cs.angle_range_deg, cs.angle_range_deg, cs.angle_step_deg}},
                    {"runs_per_median", o.runs},
-                   {"f4", o.f4}};
+                   {"f4", op.f4 == F4Mode::World ? "world" : "paper"}};
   j["paper"] = {{"best_first_with_dm_s", 0.16}, {"best_first_without_dm_s", 1.43}, {"machine", "Celeron 400 MHz, Java"}};
   std::unique_ptr<DistanceMap> dm;
   const double dm_s = medianSeconds(o.runs, [&] {
@@ -102,6 +91,15 @@ int runBench(const BenchOptions& o) {
   j["distance_map"] = {{"median_build_s", dm_s}, {"c_obstacles_median_build_s", dm_paper_s}, {"bins", dm->bins()},
                        {"bytes", dm->bytes()}, {"sight_index_median_build_s", index_s}};
   j["results"] = nlohmann::json::array();
+  // --maps DIR: a staged output folder like plan's, checked above before any work.
+  std::unique_ptr<OutputFolder> maps_folder;
+  if (!o.maps.empty()) {
+    maps_folder = std::make_unique<OutputFolder>();
+    if (!maps_folder->begin(o.maps, {t.tour_path, tour->model}, t.diag)) {
+      printError(t.diag, "");
+      return kExitBadInput;
+    }
+  }
   for (const WeightSet& ws : sets) {  // (a pointer into sets: Figure 3a, then 3b)
     ViewPreference pref;
     pref.l0_m = 2.0, pref.alpha0_rad = 0;
@@ -114,11 +112,9 @@ int runBench(const BenchOptions& o) {
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
-    if (!o.maps.empty()) {
+    if (maps_folder) {
       // Figure 3 as maps: the target's walk, best-first's and optimal's camera paths, and
       // best-first's lines of sight every 2 s.
-      std::error_code ec;
-      std::filesystem::create_directories(o.maps, ec);
       const int n = static_cast<int>(&ws - sets);
       for (const CameraPlan* c : {&bf, &opt}) {
         MapPicture pic;
@@ -128,7 +124,7 @@ int runBench(const BenchOptions& o) {
         for (const CameraStep& s : c->steps) pic.camera_path.push_back({s.u_m, s.v_m});
         for (std::size_t k = 0; k < c->steps.size(); k += 20)
           pic.sight_lines.push_back({{c->steps[k].u_m, c->steps[k].v_m}, {target[k].u_m, target[k].v_m}});
-        const std::string stem = o.maps + "/figure3" + (n == 0 ? "a" : "b") + (c == &bf ? "_best_first" : "_optimal");
+        const std::string stem = maps_folder->file(std::string("figure3") + (n == 0 ? "a" : "b") + (c == &bf ? "_best_first" : "_optimal"));
         std::string why;
         if (!writeMapPictures(*layout, pic, stem + ".svg", stem + ".png", why)) {
           std::fprintf(stderr, "%s: error: %s\n", o.maps.c_str(), why.c_str());
@@ -141,7 +137,7 @@ int runBench(const BenchOptions& o) {
       double dl = 0, da = 0;
       for (const CameraStep& s : c.steps) dl += std::fabs(s.l_m - pref.l0_m), da += std::fabs(s.alpha_rad - pref.alpha0_rad);
       const double n = std::max<std::size_t>(1, c.steps.size());
-      return nlohmann::json{{"mean_abs_l_minus_l0_m", dl / n}, {"mean_abs_alpha_minus_alpha0_deg", da / n * 180 / M_PI}};
+      return nlohmann::json{{"mean_abs_l_minus_l0_m", dl / n}, {"mean_abs_alpha_minus_alpha0_deg", degrees(da / n)}};
     };
     j["results"].push_back({{"weights", ws.name},
                             {"best_first_without_dm", {{"median_s", bf_nodm_s}, {"exact_segment_tests", bf_nodm.exact_los_tests}}},
@@ -158,6 +154,10 @@ int runBench(const BenchOptions& o) {
                                           {"deviation", deviation(re)},
                                           {"pops", re.vmax_violations}}}});
   }
+  if (maps_folder && !maps_folder->commit(t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
     return kExitOk;
@@ -166,7 +166,7 @@ int runBench(const BenchOptions& o) {
   std::printf("  workspace %d x %d cells, %d time steps, CT'' %d x %d x %d, alpha +-%.0f deg in %.0f deg steps\n",
               layout->walk_grid.width, layout->walk_grid.height, ct.steps, ct.steps, ct.n_l, ct.n_alpha,
               cs.angle_range_deg, cs.angle_step_deg);
-  std::printf("  f4 (equation (1)): %s\n", o.f4 == "world" ? "world displacement, the guide's motion included, / (v_max dt)"
+  std::printf("  f4 (equation (1)): %s\n", op.f4 == F4Mode::World ? "world displacement, the guide's motion included, / (v_max dt)"
                                                             : "the paper's, in the guide's frame at the parent's time, / its largest move");
   std::printf("  paper (Celeron 400 MHz, Java): best-first 0.16 s with its distance map, 1.43 s without\n");
   std::printf("  distance map: %d bins, %zu KB; built in %.2f ms by the rotated sweep (used below), %.2f ms the paper's way (C-obstacles)\n",
@@ -212,8 +212,7 @@ Run addBenchCommand(CLI::App& app) {
   cmd->add_option("--maps", opts->maps, "Also draw Figure 3 (each weight set's paths) into this folder as SVG and PNG");
   cmd->add_option("--f4", opts->f4,
                   "Equation (1)'s f4: paper (the camera's move in the guide's frame, the default) or world (its "
-                  "displacement in the world, the guide's motion included)")
-      ->default_val("paper")
+                  "displacement in the world, the guide's motion included); default: the tour's camera.f4")
       ->check(CLI::IsMember({"paper", "world"}));
   cmd->footer(
       "The scenario: a 128 x 128 workspace (0.1 m cells), a target walk of 302 steps, 3 deg angle\n"

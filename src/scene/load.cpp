@@ -11,18 +11,12 @@
 #include <sstream>
 
 #include "loaders.h"
+#include "tourgen/base/paths.h"
 
 namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  if (!ext.empty()) ext.erase(0, 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 /// Rotates (x, y, z) of a Z-up file into Y-up: (x, z, -y).
 /// sign = +1: Z-up -> Y-up; sign = -1: the inverse.

@@ -20,18 +20,12 @@
 
 #include "loaders.h"
 #include "scene_builder.h"
+#include "tourgen/base/paths.h"
 
 namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  if (!ext.empty()) ext.erase(0, 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 std::string formatName(const std::string& ext, const Assimp::Importer& imp) {
   static const std::map<std::string, std::string> names = {
