@@ -97,6 +97,34 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
          writeCameraKeyframesJson(e, dir + "/camera_keyframes.json", why);
 }
 
+/// The one message for a walk that could not be planned, and its tour line.
+std::string guideFailure(const Tour* tour, const std::vector<GuideStop>& stops, const GuideParams& gp,
+                         const GuidePlan& plan, int& line) {
+  const int k = plan.failed_stop;
+  line = k >= 0 ? tour->guide.stops[k].line : tour->guide.start_line;
+  const std::string who = k >= 0 ? "stop " + std::to_string(k + 1) + " " + quoteUserText(stops[k].label) + " at " +
+                                       xz(stops[k].u_m, stops[k].v_m)
+                                 : std::string("the guide's start");
+  std::string msg;
+  char radius_buf[32];
+  std::snprintf(radius_buf, sizeof radius_buf, "%.2f", gp.radius_m);
+  const std::string radius = radius_buf;
+  if (plan.status == GuideStatus::StopInObstacle)
+    msg = who + " lies inside an obstacle; the nearest free point is " +
+          xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
+  else if (plan.status == GuideStatus::StartTooNarrow)
+    msg = who + " is free, but in a passage too narrow for the guide (radius " + radius + " m) to walk out of; move the start to a roomier point, such as " +
+          xz(plan.nearest_free_u_m, plan.nearest_free_v_m) + ", or make guide.radius smaller";
+  else if (plan.status == GuideStatus::NoRoom)
+    msg = "no point of the walk layout has room for the guide (radius " + radius + " m): make guide.radius smaller, or check layout.walk_band and layout.floor";
+  else if (plan.status == GuideStatus::StopUnreachable)
+    msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
+                "guide); the nearest reachable point is " + xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
+  else
+    msg = "no path for the guide to " + who;
+  return msg;
+}
+
 }  // namespace
 
 PipelineStatus readTour(const std::string& path, PlannedTour& t) {
@@ -122,9 +150,13 @@ PipelineStatus readTour(const std::string& path, PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
-PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
+PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t) {
+  const PipelineStatus walked = planWalk(t);
+  return walked == PipelineStatus::Ok ? planCameraOf(options, t) : walked;
+}
+
+PipelineStatus planWalk(PlannedTour& t) {
   Diagnostics& diag = t.diag;
-  t.embed_model = req.embed_model;
   std::optional<Tour>& tour = t.tour;
   auto t0 = std::chrono::steady_clock::now();
   t.scene = loadScene(tour->model, loadOptionsOf(*tour), diag);
@@ -176,28 +208,8 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
                                    radians(tour->guide.start_heading_deg), stops);
   const GuidePlan& plan = t.walk;
   if (plan.status != GuideStatus::Ok) {
-    const int k = plan.failed_stop;
-    const int line = k >= 0 ? tour->guide.stops[k].line : tour->guide.start_line;
-    const std::string who = k >= 0 ? "stop " + std::to_string(k + 1) + " " + quoteUserText(stops[k].label) + " at " +
-                                         xz(stops[k].u_m, stops[k].v_m)
-                                   : std::string("the guide's start");
-    std::string msg;
-    char radius_buf[32];
-    std::snprintf(radius_buf, sizeof radius_buf, "%.2f", gp.radius_m);
-    const std::string radius = radius_buf;
-    if (plan.status == GuideStatus::StopInObstacle)
-      msg = who + " lies inside an obstacle; the nearest free point is " +
-            xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
-    else if (plan.status == GuideStatus::StartTooNarrow)
-      msg = who + " is free, but in a passage too narrow for the guide (radius " + radius + " m) to walk out of; move the start to a roomier point, such as " +
-            xz(plan.nearest_free_u_m, plan.nearest_free_v_m) + ", or make guide.radius smaller";
-    else if (plan.status == GuideStatus::NoRoom)
-      msg = "no point of the walk layout has room for the guide (radius " + radius + " m): make guide.radius smaller, or check layout.walk_band and layout.floor";
-    else if (plan.status == GuideStatus::StopUnreachable)
-      msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
-                  "guide); the nearest reachable point is " + xz(plan.nearest_free_u_m, plan.nearest_free_v_m);
-    else
-      msg = "no path for the guide to " + who;
+    int line = 0;
+    const std::string msg = guideFailure(&*tour, stops, gp, plan, line);
     diag.error(tour->file, line, msg);
     return PipelineStatus::Infeasible;
   }
@@ -209,10 +221,19 @@ PipelineStatus planTour(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
 
-  // The camera (paper §3–4): CT'' over the guide's samples.
   t.target = targetOf(plan);
-  const std::vector<TargetState>& target = t.target;
   t.op = observerParamsOf(*tour);
+  return PipelineStatus::Ok;
+}
+
+PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
+  Diagnostics& diag = t.diag;
+  t.embed_model = req.embed_model;
+  const std::optional<Tour>& tour = t.tour;
+  const std::optional<Layout>& layout = t.layout;
+  char buf[1024];
+  // The camera (paper §3–4): CT'' over the guide's samples.
+  const std::vector<TargetState>& target = t.target;
   const ObserverParams& op = t.op;
   const CameraSpec& cs = tour->camera;
   const std::vector<ViewPreference> prefs = preferencesOf(*tour);

@@ -67,8 +67,18 @@ struct PlannedTour {
 /// Reads the tour file `path` into `t` (and refuses what tourgen cannot do yet).
 PipelineStatus readTour(const std::string& path, PlannedTour& t);
 
-/// Plans the tour read into `t`: the model, the layouts, the guide's walk, the camera.
+/// Plans the tour read into `t`: planWalk, then planCameraOf.
 PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t);
+
+/// The first half: loads the model, slices the layouts, plans the guide's walk (t.scene,
+/// t.layout, t.gp, t.walk, t.target, t.op). Positions outside the model and a tour of zero
+/// length are BadInput, a stop the guide cannot reach Infeasible.
+PipelineStatus planWalk(PlannedTour& t);
+
+/// The second half: the distance map and sight index, the camera plan (paper §3–4),
+/// its exact audit, and the view angle beta within the rendered frame (t.dm, t.sight,
+/// t.cam, t.planner). Needs planWalk's results.
+PipelineStatus planCameraOf(const PipelineOptions& options, PlannedTour& t);
 
 /// The plan's files in `dir` (layouts, guide.csv, camera.csv, tour.wrl/x3d,
 /// camera_keyframes.json, map.svg/png), and its figures in `report` (report.json is the
