@@ -44,7 +44,7 @@ add_subdirectory(src/tour)
 add_subdirectory(src/guide)
 add_subdirectory(src/observer)
 add_subdirectory(src/video)
-add_subdirectory(src/render)
+add_subdirectory(renderer)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/cli)
 

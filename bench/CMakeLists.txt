@@ -10,6 +10,6 @@ target_compile_definitions(bench_guide PRIVATE TOURGEN_SOURCE_DIR="${CMAKE_SOURC
 add_executable(bench_observer bench_observer.cpp)
 target_link_libraries(bench_observer PRIVATE tourgen_warnings tourgen::observer benchmark::benchmark)
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE tourgen_warnings tourgen::render benchmark::benchmark)
+target_link_libraries(bench_render PRIVATE tourgen_warnings tourgen::renderer benchmark::benchmark)
 target_compile_definitions(bench_render PRIVATE TOURGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            TOURGEN_BENCH_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -15,8 +15,7 @@
 #include <map>
 #include <memory>
 
-#include "tourgen/render/gl_context.h"
-#include "tourgen/render/scene_renderer.h"
+#include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
 
 namespace {

@@ -14,9 +14,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/pipeline/frame_poses.h"
-#include "tourgen/render/avatar.h"
-#include "tourgen/render/gl_context.h"
-#include "tourgen/render/scene_renderer.h"
+#include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
 #include "tourgen/video/png_io.h"
 

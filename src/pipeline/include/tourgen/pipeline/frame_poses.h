@@ -7,8 +7,7 @@
 
 #include "tourgen/guide/guide.h"
 #include "tourgen/observer/observer.h"
-#include "tourgen/render/avatar.h"
-#include "tourgen/render/scene_renderer.h"
+#include "tourgen/renderer/renderer.h"
 
 namespace tourgen {
 

@@ -1,6 +1,6 @@
 #pragma once
 // The frames of a planned tour (render, run): every frame's pose (frame_poses.h), the
-// scene and the guide drawn off-screen (tourgen::render), written as PNG files on a
+// scene and the guide drawn off-screen (tourgen::renderer), written as PNG files on a
 // worker thread and optionally fed to the video encoder. Prints nothing: progress goes
 // to a callback, problems into a Diagnostics.
 // Not thread-safe: one GL context per call, on the calling thread.

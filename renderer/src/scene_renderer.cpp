@@ -1,4 +1,4 @@
-#include "tourgen/render/scene_renderer.h"
+#include "tourgen/renderer/renderer.h"
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>

@@ -15,9 +15,7 @@
 
 #include "test_paths.h"
 #include "tourgen/export/tour_export.h"
-#include "tourgen/render/avatar.h"
-#include "tourgen/render/gl_context.h"
-#include "tourgen/render/scene_renderer.h"
+#include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
 
 namespace fs = std::filesystem;

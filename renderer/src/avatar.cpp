@@ -2,7 +2,7 @@
 // walk cycle. Body frame: x forward, y up, z to the figure's right (right-handed), origin
 // on the floor between the feet; rotY(heading) turns body +x into world (cos h, 0, -sin h).
 // Dimensions are for a 1.75 m figure and scale with the height.
-#include "tourgen/render/avatar.h"
+#include "tourgen/renderer/renderer.h"
 
 #include <algorithm>
 #include <cmath>

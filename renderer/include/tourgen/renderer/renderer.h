@@ -1,4 +1,84 @@
 #pragma once
+// tourgen::renderer — the off-screen renderer, the one public header of the component
+// (renderer/ at the top level; swap it for another backend behind the same calls).
+// It knows scenes, cameras and the guide's figure, nothing of planners: the frame poses
+// between planner steps are the pipeline's (tourgen/pipeline/frame_poses.h).
+//
+// Three parts, in the order a caller needs them:
+//   GLContext      an OSMesa context, current on the creating thread;
+//   SceneRenderer  a Scene drawn for a RenderCamera, with the guide's avatar and its
+//                  visibility counted (FrameStats);
+//   the avatar     the guide as a procedural figure posed for a walk cycle.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tourgen/base/diagnostics.h"
+#include "tourgen/scene/scene.h"
+
+namespace tourgen {
+
+// ---- The guide's avatar ------------------------------------------------------------
+// The guide's avatar: a simple, recognisable human figure built in code (head, hair,
+// torso, arms, legs, shoes), posed for one frame of a walk cycle. World frame (DESIGN.md):
+// +Y up, metres; the figure stands on its feet point and faces its heading.
+
+enum class AvatarPart : uint8_t { Skin = 0, Shirt = 1, Trousers = 2, Shoes = 3, Hair = 4 };
+constexpr int kAvatarParts = 5;
+
+struct AvatarPose {
+  double x_m = 0, y_m = 0, z_m = 0;  ///< the point between the feet, on the floor (world)
+  double heading_rad = 0;            ///< map frame: counter-clockwise seen from above, 0 = +x,
+                                     ///< so the figure faces world (cos h, 0, -sin h)
+  double phase_rad = 0;              ///< walk cycle phase: 2 pi per two steps
+  double stride = 0;                 ///< swing amplitude 0 (standing still) .. 1 (full walk)
+};
+
+/// Triangles like Scene's (9 floats per triangle, positions and unit normals at the same
+/// offsets, counter-clockwise seen from outside), one part per triangle for its colour.
+struct AvatarMesh {
+  std::vector<float> positions, normals;
+  std::vector<AvatarPart> parts;
+  std::size_t triangleCount() const { return parts.size(); }
+};
+
+/// The figure `height_m` tall (head top), posed. Deterministic; a few thousand triangles.
+AvatarMesh buildAvatar(const AvatarPose& pose, double height_m = 1.75);
+
+/// The part colours (linear RGB in [0, 1]): a high-visibility vest, dark trousers, so the
+/// guide stands out in a grey factory.
+void avatarColour(AvatarPart part, float rgb[3]);
+
+// ---- The off-screen context ----------------------------------------------------------
+// An off-screen OpenGL context: OSMesa (Mesa's llvmpipe, no display, no GPU) with an
+// OpenGL 3.3+ core profile, current on the creating thread. The GL entry points come
+// straight from libOSMesa (it exports the whole API), so no loader is needed.
+//
+// Threads: a context is current on one thread only. create() makes the new context
+// current on the calling thread (in place of the one current there before, if any). Make
+// every GL call that should reach it (SceneRenderer's) on that thread while it is current,
+// and destroy it there, after the SceneRenderers that use it. A thread that renders needs
+// a GLContext of its own; a GLContext is not to be handed to or shared with another thread.
+
+class GLContext {
+ public:
+  /// nullptr with `why` when OSMesa cannot give a 3.3 core context.
+  static std::unique_ptr<GLContext> create(std::string& why);
+  ~GLContext();
+  GLContext(const GLContext&) = delete;
+  GLContext& operator=(const GLContext&) = delete;
+  /// "llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6"
+  std::string description() const;
+
+ private:
+  GLContext() = default;
+  void* ctx_ = nullptr;                 // OSMesaContext
+  std::vector<unsigned char> buffer_;   // the 16 x 16 default framebuffer (frames use FBOs)
+};
+
+// ---- The scene renderer --------------------------------------------------------------
 // Frames of a Scene and the guide's avatar, drawn off-screen with OpenGL 3.3 core into a
 // multisampled framebuffer and read back as RGB. The Scene goes to the GL once: one
 // vertex buffer, triangles grouped by object and material and split into compact
@@ -14,16 +94,6 @@
 // the renderer and not change meanwhile. Renderers on different threads, each with its own
 // GLContext, share no state of tourgen's (stb_image's flip flag is set per thread);
 // whether OSMesa then renders them concurrently is not tested here.
-#include <cstdint>
-#include <string>
-#include <utility>
-#include <vector>
-
-#include "tourgen/base/diagnostics.h"
-#include "tourgen/render/avatar.h"
-#include "tourgen/scene/scene.h"
-
-namespace tourgen {
 
 /// A pinhole camera in world coordinates (+Y up, metres).
 struct RenderCamera {

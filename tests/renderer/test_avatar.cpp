@@ -1,5 +1,5 @@
 // The guide's avatar: its size, orientation, walk cycle and mesh hygiene.
-#include "tourgen/render/avatar.h"
+#include "tourgen/renderer/renderer.h"
 
 #include <gtest/gtest.h>
 
