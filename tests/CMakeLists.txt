@@ -21,6 +21,7 @@ tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp LIBS tourgen::observer tourgen::guide)
+tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::observer tourgen::guide)
 find_package(pugixml REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 tourgen_test(test_export SOURCES export/test_tour_export.cpp LIBS tourgen::export tourgen::scene pugixml::pugixml Eigen3::Eigen)

@@ -1,0 +1,664 @@
+// On-line execution of a camera plan under user commands. Paper mode: the paper's §4.1 and
+// Figure 5 (ExecuteSafePath, StartTime, FindPath), with the CT'' marks kept between steps
+// ("this region is visited incrementally"). Viability mode, beyond the paper: the optimal
+// planner's dynamic programming (planners.cpp) run backward from the last slice, so every
+// cell knows whether the end of the tour is reachable from it, its cost-to-go and its move.
+//
+// What persists in Paper mode, and why it stays correct. One byte per CT'' cell (pstate):
+//  - legality, once computed (kKnown, kLegal): a fixed property of the cell;
+//  - a successor move (low four bits, kNoSucc when none, kEndSucc in the last slice), set
+//    only when the cell is proven safe: it is legal and the move leads, within v_max and
+//    one index step, to a cell that is itself safe (or it is a legal cell of the last
+//    slice). The cells of every safe path the executor adopts (the plan's, then each new
+//    one) are marked so, and FindPath marks every cell it generates, with the move towards
+//    the cell it was generated from (that cell is safe: q(t_s) on the safe path, or one
+//    generated before). Marks are never removed, and a mark is never overwritten, so by
+//    induction over the slices (moves only point forward in time) following the moves from
+//    any marked cell is a legal path to the last slice. This is the part of R_b (§4.1) the
+//    searches have visited; a q'' inside it is connected without a search ("settled").
+// A second byte per cell (search) holds FindPath's own visited flag and the move towards
+// the cell it was generated from in this search (so the new safe path is exactly the
+// returning sub-path t_r plus the old path from t_s, Figure 5 line 11); it is cleared after
+// every search through the search's own queue, so no step pays for clearing the grid.
+// What does not persist: a failed search proves only that q'' cannot reach q(t_s) through
+// that cone, not that it is unsafe, so nothing negative is kept beyond illegality.
+#include "tourgen/observer/executor.h"
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+
+#include "tourgen/base/timing.h"
+
+namespace tourgen {
+namespace {
+
+// The nine moves between slices, in the planners' order (planners.cpp).
+constexpr int kMoves = 9;
+constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
+constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
+
+int moveOf(int di, int dj) {
+  for (int m = 0; m < kMoves; ++m)
+    if (kDi[m] == di && kDj[m] == dj) return m;
+  return -1;
+}
+
+// Paper marks (pstate), one byte per cell.
+constexpr uint8_t kSuccMask = 0x0F, kNoSucc = 0x0F, kEndSucc = 9;
+constexpr uint8_t kKnown = 0x10, kLegal = 0x20;
+// FindPath's per-search byte: visited, and the move towards the cell it was generated from.
+constexpr uint8_t kVisited = 0x80;
+// Viability table (vmove), one byte per cell: 0..8 viable with that next move, kVEnd a
+// legal cell of the last slice, else not viable: kVIllegal, kVLegalDead (legal), kVUnknown
+// (no viable successor, so not viable; legality not computed by the pass).
+constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0xFF;
+
+/// A rectangle of slice indices, inclusive; empty when i0 > i1.
+struct Box {
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+  bool empty() const { return i0 > i1 || j0 > j1; }
+  void add(int i, int j) {
+    if (empty()) *this = {i, i, j, j};
+    else i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
+  }
+};
+
+/// One move m of the backward pass over a row (the optimal planner's relaxMove, pulling from
+/// the successors): for every j in [ja, jb], the successor's base cost (its cost-to-go plus
+/// its f2, f3) plus the move's w4 f4, kept when within v_max and strictly better (moves come
+/// in a fixed order, so ties keep the earlier one). World f4: w4 (already over v_max dt)
+/// times the world distance.
+__attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
+    const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
+    const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
+    int ja, int jb, double w4, double limit2, int m) {
+  const double md = m;
+  for (int j = ja; j <= jb; ++j) {
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
+    const double cost = bq[j] + w4 * std::sqrt(d2);  // inf stays inf
+    const bool better = (d2 <= limit2) & (cost < best[j]);
+    best[j] = better ? cost : best[j];
+    bm[j] = better ? md : bm[j];
+  }
+}
+
+/// The same with the Paper f4 (w4 f4 is the same for the whole row: it depends on m and l).
+__attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
+    const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
+    const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
+    int ja, int jb, double w4f4, double limit2, int m) {
+  const double md = m;
+  for (int j = ja; j <= jb; ++j) {
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
+    const double cost = bq[j] + w4f4;
+    const bool better = (d2 <= limit2) & (cost < best[j]);
+    best[j] = better ? cost : best[j];
+    bm[j] = better ? md : bm[j];
+  }
+}
+
+}  // namespace
+
+const char* toString(OnlineMode m) {
+  switch (m) {
+    case OnlineMode::Paper: return "paper";
+    case OnlineMode::Viability: return "viability";
+  }
+  return "unknown";
+}
+
+const char* toString(OnlineReason r) {
+  switch (r) {
+    case OnlineReason::None: return "accepted";
+    case OnlineReason::Collision: return "collision";
+    case OnlineReason::NoReturn: return "no return";
+    case OnlineReason::Speed: return "speed";
+    case OnlineReason::OutOfRange: return "out of range";
+    case OnlineReason::Finished: return "finished";
+    case OnlineReason::NoPlan: return "no plan";
+  }
+  return "unknown";
+}
+
+struct OnlineExecutor::Impl {
+  Impl(const SightIndex& s, const std::vector<TargetState>& t, const ObserverParams& params,
+       const std::vector<ViewPreference>& w, OnlineMode m, bool cmp)
+      : sight(s), target(t), p(params), prefs(w), mode(m), compare(cmp && m == OnlineMode::Viability) {}
+
+  const SightIndex& sight;
+  const std::vector<TargetState>& target;
+  const ObserverParams p;
+  const std::vector<ViewPreference> prefs;
+  const OnlineMode mode;
+  const bool compare;  // Viability: also decide every command as Figure 5 does
+  CTSpace ct;
+  std::unique_ptr<Legality> L;
+  bool ready = false;
+  std::string message;
+  int T = 0, NL = 0, NA = 0;
+  std::size_t S = 0;  // cells per slice
+  double limit = 0, limit2 = 0;  // one step's v_max distance [m] (with the planners' 1e-9), squared
+
+  // path[k]: the executed configuration for k <= tc, the safe path's for k > tc.
+  std::vector<CameraStep> path;
+  std::vector<CameraStep> executed;
+  int tc = 0;
+  OnlineCounts counts;
+  double precompute_s = 0;
+
+  // Paper marks (see the top of this file) and FindPath's queue.
+  struct Node {
+    int k, i, j;
+  };
+  std::vector<uint8_t> pstate, search;
+  std::vector<Node> queue;
+
+  // Viability: the table and the cost-to-go; path[k] for k >= chain_from follows vmove.
+  std::vector<uint8_t> vmove;
+  std::vector<float> vcost;
+  int chain_from = 0;
+
+  CameraStep makeStep(int k, int i, int j) const {
+    CameraStep s;
+    s.i = i, s.j = j;
+    s.l_m = ct.lOf(i), s.alpha_rad = ct.alphaOf(j);
+    L->observerAt(k, i, j, s.u_m, s.v_m);
+    return s;
+  }
+
+  bool fail(const std::string& why) {
+    message = why;
+    return false;
+  }
+  bool setUp(const CameraPlan& plan);
+  void viabilityPass();
+
+  // Paper mode.
+  bool legalP(std::size_t idx, int k, int i, int j, std::size_t& checks) {
+    uint8_t& s = pstate[idx];
+    if (!(s & kKnown)) {
+      std::size_t exact = 0;
+      ++checks;
+      s |= kKnown | (L->evaluate(k, i, j, &exact) ? kLegal : 0);
+    }
+    return (s & kLegal) != 0;
+  }
+  bool safeP(std::size_t idx) const { return (pstate[idx] & kSuccMask) != kNoSucc; }
+  void markSafeP(std::size_t idx, uint8_t succ) {
+    uint8_t& s = pstate[idx];
+    s |= kKnown | kLegal;
+    if ((s & kSuccMask) == kNoSucc) s = static_cast<uint8_t>((s & ~kSuccMask) | succ);
+  }
+  void markPathP(int from, int to) {  // the path's cells from..to (inclusive) as safe
+    for (int k = from; k <= to; ++k) {
+      const CameraStep& a = path[k];
+      const uint8_t succ =
+          k + 1 < T ? static_cast<uint8_t>(moveOf(path[k + 1].i - a.i, path[k + 1].j - a.j)) : kEndSucc;
+      markSafeP(ct.index(k, a.i, a.j), succ);
+    }
+  }
+  int startTime(int qi, int qj, double qu, double qv) const;
+  bool findPath(int ts, int qi, int qj, double qu, double qv, std::size_t& visited, std::size_t& checks);
+  void clearSearch() {
+    for (const Node& n : queue) search[ct.index(n.k, n.i, n.j)] = 0;
+    queue.clear();
+  }
+  struct PaperDecision {
+    bool accept = false, on_path = false, settled = false, searched = false;
+    int ts = -1;
+  };
+  PaperDecision decidePaper(int qi, int qj, double qu, double qv, OnlineStepResult& r);
+  void executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r);
+  void followMarksP(int qi, int qj);
+
+  // Viability mode.
+  void executeViable(int qi, int qj, double qu, double qv, OnlineStepResult& r);
+
+  OnlineStepResult step(const OnlineCommand& u);
+};
+
+bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
+  auto num = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", x);
+    return std::string(b);
+  };
+  if (mode != OnlineMode::Paper && mode != OnlineMode::Viability) return fail("unknown on-line mode");
+  if (target.empty()) return fail("the guide trajectory has no time step");
+  if (!plan.found || plan.status != CameraStatus::Found)
+    return fail(std::string("the camera plan was not found (status: ") + toString(plan.status) + ")");
+  if (plan.kind != PlannerKind::BestFirst && plan.kind != PlannerKind::Optimal)
+    return fail("only best-first and optimal plans can be executed (the reactive one is not safe)");
+  if (plan.steps.size() != target.size())
+    return fail("the plan has " + std::to_string(plan.steps.size()) + " steps, the guide " +
+                std::to_string(target.size()));
+  const bool params_ok = p.l_min_m >= 0 && std::isfinite(p.l_max_m) && p.l_max_m >= p.l_min_m && p.l_step_m > 0 &&
+                         std::isfinite(p.l_step_m) && p.alpha_range_rad >= 0 && p.alpha_range_rad <= M_PI &&
+                         p.alpha_step_rad > 0 && std::isfinite(p.alpha_step_rad) && p.v_max_mps > 0 &&
+                         std::isfinite(p.v_max_mps) && p.dt_s > 0 && std::isfinite(p.dt_s) &&
+                         p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m);
+  if (!params_ok) return fail("the observer parameters are out of their limits (observer.h)");
+  if (std::fabs(sight.cameraRadius() - std::max(p.camera_radius_m, 1e-9)) > 1e-12)
+    return fail("the sight index was built for a camera radius of " + num(sight.cameraRadius()) + " m, the params say " +
+                num(p.camera_radius_m) + " m");
+  ct = makeCTSpace(static_cast<int>(target.size()), p);
+  if (ct.n_l > kMaxAxisCells || ct.n_alpha > kMaxAxisCells || static_cast<double>(ct.steps) * ct.n_l * ct.n_alpha > static_cast<double>(kMaxCTCells))
+    return fail("CT'' is larger than the planners take");
+  T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = static_cast<std::size_t>(NL) * NA;
+  L = std::make_unique<Legality>(sight, target, ct);
+  limit = p.v_max_mps * p.dt_s + 1e-9, limit2 = limit * limit;
+  // The plan must be safe itself: every step inside CT'' and legal, every move one index
+  // step at most and within v_max.
+  path.resize(T);
+  for (int k = 0; k < T; ++k) {
+    const CameraStep& s = plan.steps[k];
+    if (s.i < 0 || s.i >= NL || s.j < 0 || s.j >= NA)
+      return fail("plan step " + std::to_string(k) + " lies outside CT'' (another grid?)");
+    path[k] = makeStep(k, s.i, s.j);
+    if (!L->legal(k, s.i, s.j)) return fail("plan step " + std::to_string(k) + " is not legal here");
+    if (k > 0) {
+      const CameraStep& a = path[k - 1];
+      if (std::abs(s.i - a.i) > 1 || std::abs(s.j - a.j) > 1)
+        return fail("plan step " + std::to_string(k) + " moves more than one CT'' index step");
+      if (std::hypot(path[k].u_m - a.u_m, path[k].v_m - a.v_m) > limit)
+        return fail("plan step " + std::to_string(k) + " moves faster than v_max");
+    }
+  }
+  executed.reserve(T);
+  executed.push_back(path[0]);
+  if (mode == OnlineMode::Paper || compare) {
+    pstate.assign(ct.size(), kNoSucc);
+    search.assign(ct.size(), 0);
+    queue.reserve(4096);
+    markPathP(0, T - 1);
+  }
+  if (mode == OnlineMode::Viability) {
+    viabilityPass();
+    chain_from = T;  // the plan is not the cheapest continuation: no merging with it
+  }
+  return true;
+}
+
+void OnlineExecutor::Impl::viabilityPass() {
+  const double inf = std::numeric_limits<double>::infinity();
+  vmove.assign(ct.size(), kVUnknown);
+  vcost.assign(ct.size(), std::numeric_limits<float>::infinity());
+  // Only cells within k index steps of the start can ever be executed at slice k.
+  const int si = path[0].i, sj = path[0].j;
+  auto forward = [&](int k) {
+    return Box{std::max(0, si - k), std::min(NL - 1, si + k), std::max(0, sj - k), std::min(NA - 1, sj + k)};
+  };
+  // Slices k (cur, pu, pv) and k + 1 (next, nu, nv): cost-to-go and camera positions; base:
+  // slice k + 1's cost-to-go plus its cells' f2 + f3. Only cells inside the boxes are read.
+  std::vector<double> cur(S, inf), next(S, inf), base(S, inf), pu(S), pv(S), nu(S), nv(S);
+  std::vector<double> fl(NL), fa(NA), best(NA), bm(NA);
+  const double inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
+  const double inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
+  const bool world = p.f4 == F4Mode::World;
+  const double inv_move = 1 / (p.v_max_mps * p.dt_s);
+  // The Paper f4 of move m into l index i (from i - kDi[m]), normalised (planners.cpp's table).
+  std::vector<double> f4_paper(static_cast<std::size_t>(kMoves) * NL, 0.0);
+  if (!world) {
+    const double range = f4Range(p), inv = range > 0 ? 1 / range : 0;
+    for (int m = 0; m < kMoves; ++m)
+      for (int i = 0; i < NL; ++i) {
+        const int qi = i - kDi[m];
+        if (qi < 0 || qi >= NL) continue;
+        f4_paper[static_cast<std::size_t>(m) * NL + i] =
+            guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * p.alpha_step_rad) * inv;
+      }
+  }
+  std::size_t exact = 0;
+  // The last slice: every legal cell is viable, at no cost.
+  Box reached;
+  {
+    const int k = T - 1;
+    const Box b = forward(k);
+    for (int i = b.i0; i <= b.i1; ++i)
+      for (int j = b.j0; j <= b.j1; ++j) {
+        const std::size_t c = static_cast<std::size_t>(i) * NA + j;
+        L->observerAt(k, i, j, nu[c], nv[c]);
+        const std::size_t idx = ct.index(k, i, j);
+        if (L->evaluate(k, i, j, &exact)) {
+          vmove[idx] = kVEnd, vcost[idx] = 0, next[c] = 0;
+          reached.add(i, j);
+        } else {
+          vmove[idx] = kVIllegal, next[c] = inf;
+        }
+      }
+  }
+  for (int k = T - 2; k >= 0 && !reached.empty(); --k) {
+    const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
+    for (int i = reached.i0; i <= reached.i1; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int j = reached.j0; j <= reached.j1; ++j) fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+    for (int i = reached.i0; i <= reached.i1; ++i)
+      for (int j = reached.j0; j <= reached.j1; ++j) {
+        const std::size_t c = static_cast<std::size_t>(i) * NA + j;
+        base[c] = next[c] + fl[i] + fa[j];  // inf stays inf
+      }
+    const Box fw = forward(k);
+    const Box span{std::max(fw.i0, reached.i0 - 1), std::min(fw.i1, reached.i1 + 1), std::max(fw.j0, reached.j0 - 1),
+                   std::min(fw.j1, reached.j1 + 1)};
+    const double tu = target[k].u_m, tv = target[k].v_m;
+    const double w4 = pref.w[3] * inv_move;
+    Box now;
+    for (int i = span.i0; i <= span.i1; ++i) {
+      const double l = ct.lOf(i);
+      double* pur = &pu[static_cast<std::size_t>(i) * NA];
+      double* pvr = &pv[static_cast<std::size_t>(i) * NA];
+      for (int j = span.j0; j <= span.j1; ++j) pur[j] = tu + l * L->dir_u(k, j), pvr[j] = tv + l * L->dir_v(k, j);
+      for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
+      for (int m = 0; m < kMoves; ++m) {
+        const int qi = i + kDi[m];  // the successor's row in slice k + 1
+        if (qi < reached.i0 || qi > reached.i1) continue;
+        const int ja = std::max(span.j0, reached.j0 - kDj[m]), jb = std::min(span.j1, reached.j1 - kDj[m]);
+        // Successor (qi, j + dj): pointers shifted by dj, so index j reads it.
+        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA + kDj[m];
+        const double* bq = base.data() + off;
+        const double* nuq = nu.data() + off;
+        const double* nvq = nv.data() + off;
+        if (world)
+          relaxBackWorld(bq, nuq, nvq, pur, pvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
+        else
+          relaxBackPaper(bq, nuq, nvq, pur, pvr, best.data(), bm.data(), ja, jb,
+                         pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
+      }
+      double* out = &cur[static_cast<std::size_t>(i) * NA];
+      for (int j = span.j0; j <= span.j1; ++j) {
+        out[j] = inf;
+        if (bm[j] < 0) continue;  // no viable successor: not viable, legality not needed
+        const std::size_t idx = ct.index(k, i, j);
+        if (!L->evaluate(k, i, j, &exact)) {
+          vmove[idx] = kVIllegal;
+          continue;
+        }
+        out[j] = best[j];
+        vmove[idx] = static_cast<uint8_t>(bm[j]);
+        vcost[idx] = static_cast<float>(best[j]);
+        now.add(i, j);
+      }
+    }
+    reached = now;
+    std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
+  }
+}
+
+int OnlineExecutor::Impl::startTime(int qi, int qj, double qu, double qv) const {
+  // StartTime (Figure 5, line 8): the first t_s > t_c whose q(t_s) lies in the cone of q''
+  // at t_n = t_c + 1: at most one index step per slice on each axis, and v_max in the world.
+  // Both distances grow by at most one step per slice along the safe path, so once inside,
+  // the safe path stays inside; the first slice is the nearest return.
+  const int tn = tc + 1;
+  for (int k = tn; k < T; ++k) {
+    const CameraStep& s = path[k];
+    const int d = std::max(std::abs(s.i - qi), std::abs(s.j - qj));
+    if (d <= k - tn && std::hypot(s.u_m - qu, s.v_m - qv) <= limit * (k - tn)) return k;
+  }
+  return -1;
+}
+
+bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv, std::size_t& visited,
+                                    std::size_t& checks) {
+  // FindPath (Figure 5, line 9): breadth-first, backward in time from q(t_s), inside the
+  // cone of q'' (a cell at slice k further than k − t_n index steps, or v_max · dt · (k − t_n)
+  // metres, from q'' cannot be reached from it, so the cone holds every cell the search
+  // needs). Success as soon as q'' is generated; failure when the cone is exhausted.
+  const int tn = tc + 1;
+  assert(queue.empty());
+  const CameraStep& s = path[ts];
+  search[ct.index(ts, s.i, s.j)] = kVisited | kNoSucc;
+  queue.push_back({ts, s.i, s.j});
+  visited = 1;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const Node x = queue[head];
+    const int k = x.k - 1, left = k - tn;  // the predecessors' slice, its steps after t_n
+    double xu, xv;
+    L->observerAt(x.k, x.i, x.j, xu, xv);
+    for (int m = 0; m < kMoves; ++m) {
+      const int i = x.i - kDi[m], j = x.j - kDj[m];  // the predecessor, moving to x by m
+      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+      if (std::abs(i - qi) > left || std::abs(j - qj) > left) continue;
+      const std::size_t idx = ct.index(k, i, j);
+      if (search[idx] & kVisited) continue;
+      double u, v;
+      L->observerAt(k, i, j, u, v);
+      if ((xu - u) * (xu - u) + (xv - v) * (xv - v) > limit2) continue;
+      if (std::hypot(u - qu, v - qv) > limit * left) continue;
+      if (!legalP(idx, k, i, j, checks)) continue;
+      search[idx] = static_cast<uint8_t>(kVisited | m);
+      markSafeP(idx, static_cast<uint8_t>(m));  // it reaches x, which is safe
+      queue.push_back({k, i, j});
+      ++visited;
+      if (left == 0) return true;  // the cone's apex at t_n is q'' itself
+    }
+  }
+  return false;
+}
+
+OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, int qj, double qu, double qv,
+                                                                      OnlineStepResult& r) {
+  PaperDecision d;
+  const int tn = tc + 1;
+  const std::size_t idx = ct.index(tn, qi, qj);
+  if (path[tn].i == qi && path[tn].j == qj) {  // the push lands on the safe path: nothing to find
+    d.accept = d.on_path = true;
+    return d;
+  }
+  if (safeP(idx)) {  // connected by an earlier search, or on a safe path adopted before
+    d.accept = d.settled = true;
+    return d;
+  }
+  if (tn == T - 1) {  // the end of the tour: a legal q'' needs no way back
+    markSafeP(idx, kEndSucc);
+    d.accept = true;
+    return d;
+  }
+  d.ts = startTime(qi, qj, qu, qv);
+  if (d.ts < 0) return d;
+  d.searched = true;
+  std::size_t visited = 0;
+  d.accept = findPath(d.ts, qi, qj, qu, qv, visited, r.legality_checks);
+  r.visited += visited;
+  return d;
+}
+
+void OnlineExecutor::Impl::followMarksP(int qi, int qj) {
+  // The new safe path from q'' along the marks, until it meets the old one (from there on
+  // the old one is kept) or ends.
+  int i = qi, j = qj;
+  for (int k = tc + 1; k < T; ++k) {
+    if (k > tc + 1 && path[k].i == i && path[k].j == j) break;
+    path[k] = makeStep(k, i, j);
+    const uint8_t m = pstate[ct.index(k, i, j)] & kSuccMask;
+    if (k + 1 < T) {
+      assert(m < kMoves);
+      i += kDi[m], j += kDj[m];
+    }
+  }
+}
+
+void OnlineExecutor::Impl::executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r) {
+  // ExecuteSafePath's loop body (Figure 5, lines 8-14) for q'' = q' + u (legal, within speed).
+  const int tn = tc + 1;
+  const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+  r.t_s = d.ts;
+  r.settled = d.settled;
+  if (d.accept && d.searched) {
+    // Line 11: t' <- t_r + t*(t_s), t_r read back from the search's own moves.
+    int i = qi, j = qj;
+    for (int k = tn; k < d.ts; ++k) {
+      path[k] = makeStep(k, i, j);
+      const uint8_t m = search[ct.index(k, i, j)] & kSuccMask;
+      i += kDi[m], j += kDj[m];
+    }
+    assert(i == path[d.ts].i && j == path[d.ts].j);
+  } else if (d.accept && !d.on_path) {
+    followMarksP(qi, qj);
+  }
+  clearSearch();
+  r.accepted = d.accept;
+  r.reason = d.accept ? OnlineReason::None : OnlineReason::NoReturn;
+}
+
+void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, OnlineStepResult& r) {
+  const int tn = tc + 1;
+  const std::size_t idx = ct.index(tn, qi, qj);
+  uint8_t& v = vmove[idx];
+  if (v == kVUnknown) {  // the pass did not need its legality: only to name the reason
+    std::size_t exact = 0;
+    ++r.legality_checks;
+    v = L->evaluate(tn, qi, qj, &exact) ? kVLegalDead : kVIllegal;
+  }
+  if (v == kVIllegal) {
+    r.reason = OnlineReason::Collision;
+    return;
+  }
+  const bool viable = v <= kVEnd;
+  if (compare) {  // what Figure 5 would decide from this same state
+    const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+    clearSearch();
+    r.paper_checked = true, r.paper_accepts = d.accept;
+    ++counts.paper_compared;
+    if (viable && !d.accept) ++counts.paper_refused_safe;
+    if (!viable && d.accept) ++counts.paper_accepted_unsafe;
+  }
+  if (!viable) {
+    r.reason = OnlineReason::NoReturn;
+    return;
+  }
+  // The cheapest continuation from q'', until it meets the safe path where that one is
+  // already the cheapest continuation (from chain_from on).
+  int i = qi, j = qj;
+  for (int k = tn; k < T; ++k) {
+    if (k > tn && k >= chain_from && path[k].i == i && path[k].j == j) break;
+    path[k] = makeStep(k, i, j);
+    const std::size_t c = ct.index(k, i, j);
+    const uint8_t m = vmove[c];
+    if (compare) markSafeP(c, m);  // a safe path adopted: the paper's marks know it too
+    if (k + 1 < T) {
+      assert(m < kMoves);
+      i += kDi[m], j += kDj[m];
+    }
+  }
+  chain_from = tn;
+  r.accepted = true;
+  r.reason = OnlineReason::None;
+}
+
+OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
+  const auto t0 = std::chrono::steady_clock::now();
+  OnlineStepResult r;
+  auto done = [&](OnlineStepResult& res) {
+    res.micros = secondsSince(t0) * 1e6;
+    return res;
+  };
+  if (!ready) {
+    r.reason = OnlineReason::NoPlan;
+    ++counts.no_plan;
+    return done(r);
+  }
+  if (tc + 1 >= T) {
+    r.reason = OnlineReason::Finished;
+    r.executed = path[tc];
+    ++counts.finished;
+    return done(r);
+  }
+  const int tn = tc + 1;
+  r.t_n = tn;
+  const CameraStep& q1 = path[tc];  // q'
+  auto decide = [&] {
+    if (!std::isfinite(u.dl_m) || !std::isfinite(u.dalpha_rad) || std::fabs(u.dl_m) > 4 * p.l_step_m ||
+        std::fabs(u.dalpha_rad) > 4 * p.alpha_step_rad)
+      return (void)(r.reason = OnlineReason::Speed);  // far beyond one index step (and no overflow in lround)
+    const long di = std::lround(u.dl_m / p.l_step_m), dj = std::lround(u.dalpha_rad / p.alpha_step_rad);
+    if (std::abs(di) > 1 || std::abs(dj) > 1) return (void)(r.reason = OnlineReason::Speed);
+    const int qi = q1.i + static_cast<int>(di), qj = q1.j + static_cast<int>(dj);
+    if (qi < 0 || qj < 0 || qi >= NL || qj >= NA) return (void)(r.reason = OnlineReason::OutOfRange);
+    if (di == 0 && dj == 0) {
+      r.zero_command = r.accepted = true;
+      return;
+    }
+    double qu, qv;
+    L->observerAt(tn, qi, qj, qu, qv);
+    if (std::hypot(qu - q1.u_m, qv - q1.v_m) > limit) return (void)(r.reason = OnlineReason::Speed);
+    if (mode == OnlineMode::Paper) {
+      if (!legalP(ct.index(tn, qi, qj), tn, qi, qj, r.legality_checks))
+        return (void)(r.reason = OnlineReason::Collision);
+      executeSafePath(qi, qj, qu, qv, r);
+    } else {
+      executeViable(qi, qj, qu, qv, r);
+    }
+  };
+  decide();
+  // Figure 5, line 14: the camera moves to the safe path's configuration at t_n (q'' when
+  // accepted: the accepted branches put it there).
+  r.executed = path[tn];
+  executed.push_back(path[tn]);
+  tc = tn;
+  ++counts.executed;
+  if (r.accepted) {
+    ++counts.accepted;
+    counts.zero += r.zero_command;
+    counts.settled += r.settled;
+  } else {
+    switch (r.reason) {
+      case OnlineReason::Collision: ++counts.collision; break;
+      case OnlineReason::NoReturn: ++counts.no_return; break;
+      case OnlineReason::Speed: ++counts.speed; break;
+      case OnlineReason::OutOfRange: ++counts.out_of_range; break;
+      default: assert(false && "a refused command has a reason"); break;
+    }
+  }
+  return done(r);
+}
+
+OnlineExecutor::OnlineExecutor(const CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
+                               const ObserverParams& params, const std::vector<ViewPreference>& prefs, OnlineMode mode,
+                               bool compare_with_paper)
+    : impl_(std::make_unique<Impl>(sight, target, params, prefs, mode, compare_with_paper)) {
+  const auto t0 = std::chrono::steady_clock::now();
+  impl_->ready = impl_->setUp(plan);
+  impl_->precompute_s = secondsSince(t0);
+}
+
+OnlineExecutor::~OnlineExecutor() = default;
+OnlineExecutor::OnlineExecutor(OnlineExecutor&&) noexcept = default;
+OnlineExecutor& OnlineExecutor::operator=(OnlineExecutor&&) noexcept = default;
+
+bool OnlineExecutor::ready() const { return impl_->ready; }
+const std::string& OnlineExecutor::message() const { return impl_->message; }
+OnlineMode OnlineExecutor::mode() const { return impl_->mode; }
+OnlineStepResult OnlineExecutor::step(const OnlineCommand& u) { return impl_->step(u); }
+int OnlineExecutor::currentStep() const { return impl_->tc; }
+int OnlineExecutor::steps() const { return impl_->T; }
+const std::vector<CameraStep>& OnlineExecutor::executedPath() const { return impl_->executed; }
+const OnlineCounts& OnlineExecutor::counts() const { return impl_->counts; }
+double OnlineExecutor::precomputeSeconds() const { return impl_->precompute_s; }
+
+std::vector<CameraStep> OnlineExecutor::safePath() const {
+  if (!impl_->ready) return {};
+  return std::vector<CameraStep>(impl_->path.begin() + impl_->tc, impl_->path.end());
+}
+
+std::size_t OnlineExecutor::bytesPerCell() const {
+  const Impl& m = *impl_;
+  return (m.pstate.empty() ? 0 : 2) + (m.vmove.empty() ? 0 : sizeof(uint8_t) + sizeof(float));
+}
+
+bool OnlineExecutor::viable(int k, int i, int j) const {
+  const Impl& m = *impl_;
+  if (m.vmove.empty() || k < 0 || i < 0 || j < 0 || k >= m.T || i >= m.NL || j >= m.NA) return false;
+  return m.vmove[m.ct.index(k, i, j)] <= kVEnd;
+}
+
+double OnlineExecutor::costToGo(int k, int i, int j) const {
+  if (!viable(k, i, j)) return std::numeric_limits<double>::infinity();
+  return impl_->vcost[impl_->ct.index(k, i, j)];
+}
+
+}  // namespace tourgen

@@ -1,0 +1,148 @@
+#pragma once
+// On-line modification of the camera's motion (paper §3.3, §4.1, Figure 5): a found plan is
+// executed one time step at a time while a user pushes the camera off it; every executed
+// configuration stays legal, every move within v_max, and from every executed configuration
+// a legal way to the end of the tour is kept (the safe path).
+//
+// Commands and the CT'' grid. step() is called at t_c = 0, 1, …, steps − 2 with the user's
+// push u = (dl_m, dalpha_rad) for t_n = t_c + 1. It is quantised to the nearest CT'' index
+// offset, di = lround(dl_m / l_step_m), dj = lround(dalpha_rad / alpha_step_rad), and
+// q'' = (i' + di, j' + dj) at t_n, where q' = (i', j') is the configuration executed at t_c.
+// |di| > 1 or |dj| > 1 is Speed (more than one CT'' index step per execution step), as is a
+// world move from q' to q'' longer than v_max · dt (+1e-9 m, the planners' tolerance). A
+// command that quantises to (0, 0) is "no push": the camera follows the safe path (accepted,
+// no search), which is why a held (l, α) needs a push, not a zero command.
+// The checks run in this order; the first that fails is the reason: Finished, Speed (index
+// offset, or a non-finite command), OutOfRange, zero command (accepted), Speed (v_max),
+// Collision, NoReturn.
+// A refused command is cancelled: the camera executes the safe path's configuration at t_n.
+//
+// Modes.
+//  Paper — ExecuteSafePath as Figure 5: StartTime(q'') is the first t_s > t_c at which the
+//   safe path's q(t_s) lies in the cone reachable from q'' (Chebyshev index distance <=
+//   t_s − t_n, world distance <= v_max · dt · (t_s − t_n)); FindPath(q(t_s), q'') searches
+//   backward in time, breadth-first, from q(t_s) down to t_n inside that cone until it
+//   generates q'' (success: the safe path becomes the returning sub-path plus the old path
+//   from t_s) or exhausts the cone (NoReturn). CT'' marks persist between steps (§4.1; what
+//   and why in executor.cpp): a q'' an earlier search already connected is accepted from
+//   its marks without a search (OnlineStepResult::settled), and no cell's legality is ever
+//   computed twice. A legal q'' in the last slice needs no way back and is accepted.
+//  Viability — beyond the paper: one backward dynamic-programming pass over CT'' at
+//   construction (the step cost of equation (1) without f1, the params' f4 mode, the same
+//   legality and v_max) marks every viable cell (one from which the last slice is reachable)
+//   with its cost-to-go and its next move. A command is accepted exactly when q'' is viable
+//   (and passes the speed and range checks); the safe path is then the cheapest continuation
+//   from q''. Each check is O(1) (one table entry; a refused q'' whose legality the pass did
+//   not need costs one legality test, to tell Collision from NoReturn).
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tourgen/observer/observer.h"
+
+namespace tourgen {
+
+enum class OnlineMode { Paper, Viability };
+const char* toString(OnlineMode m);
+
+/// Why a command was refused (None: accepted).
+///  Collision — q'' itself is illegal: the camera's disk touches an obstacle or leaves the
+///   map, or the segment to the guide is blocked (Legality, exact).
+///  NoReturn — q'' is legal, but no safe way back: Paper, StartTime found no t_s or FindPath
+///   exhausted its cone; Viability, q'' is not viable.
+///  Speed — more than one CT'' index step in l or α, a world move q' → q'' above v_max · dt,
+///   or a non-finite command.
+///  OutOfRange — q'' lies outside CT''s l range or α range.
+///  Finished — step() at the last slice (or after it): there is no t_n; nothing is executed,
+///   OnlineStepResult::t_n is -1 and `executed` is the last executed configuration.
+///  NoPlan — the executor could not be built (ready() is false, message() says why).
+enum class OnlineReason { None, Collision, NoReturn, Speed, OutOfRange, Finished, NoPlan };
+const char* toString(OnlineReason r);
+
+/// The user's push for the next execution step: dl [m], dα [rad] (see the top of this file).
+struct OnlineCommand {
+  double dl_m = 0, dalpha_rad = 0;
+};
+
+struct OnlineStepResult {
+  bool accepted = false;
+  OnlineReason reason = OnlineReason::None;
+  int t_n = -1;              ///< the slice executed (t_c + 1); -1 when nothing was executed
+  CameraStep executed;       ///< the configuration executed at t_n (q'' when accepted)
+  bool zero_command = false; ///< the command quantised to (0, 0): the safe path was followed
+  bool settled = false;      ///< Paper: q'' was connected by an earlier search (no search now)
+  int t_s = -1;              ///< Paper: StartTime's answer (-1: none, or no search ran)
+  std::size_t visited = 0;   ///< CT'' cells FindPath marked this step (Viability: 0, or the comparison's)
+  std::size_t legality_checks = 0;  ///< cells whose legality was computed this step
+  double micros = 0;         ///< wall time of this step() [µs]
+  /// Viability with compare_with_paper, for a legal q'' within speed and range: what
+  /// Figure 5 decides from the same state (the same q' and safe path).
+  bool paper_checked = false, paper_accepts = false;
+};
+
+/// Counts over all step() calls so far, by outcome.
+struct OnlineCounts {
+  int executed = 0;  ///< calls that executed a slice (accepted + refused below)
+  int accepted = 0;  ///< of which accepted, zero commands included
+  int zero = 0;      ///< of which zero commands
+  int settled = 0;   ///< Paper: of the accepted, connected by an earlier search
+  int collision = 0, no_return = 0, speed = 0, out_of_range = 0;  ///< refused, by reason
+  int finished = 0, no_plan = 0;  ///< calls that executed nothing
+  /// Viability with compare_with_paper: commands both decided on their merits (legal q''
+  /// within speed and range); of those, the viable ones Figure 5 refuses from the same
+  /// state ("refused by the paper's mode although safe"), and the ones it accepts that are
+  /// not viable (0 unless something is wrong: Figure 5 only accepts safe commands).
+  int paper_compared = 0, paper_refused_safe = 0, paper_accepted_unsafe = 0;
+};
+
+/// Executes a found camera plan under user commands (see the top of this file).
+class OnlineExecutor {
+ public:
+  /// plan: found by best-first or optimal with these sight, target, params and prefs (its
+  /// steps are checked: one per target step, inside CT'', legal, moves of one index step
+  /// within v_max). sight and target are not owned and must outlive the executor.
+  /// compare_with_paper: Viability only, also run Figure 5 on every command (counts()).
+  /// When the inputs do not fit, ready() is false and message() says why.
+  OnlineExecutor(const CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
+                 const ObserverParams& params, const std::vector<ViewPreference>& prefs, OnlineMode mode,
+                 bool compare_with_paper = false);
+  ~OnlineExecutor();
+  OnlineExecutor(OnlineExecutor&&) noexcept;
+  OnlineExecutor& operator=(OnlineExecutor&&) noexcept;
+  OnlineExecutor(const OnlineExecutor&) = delete;
+  OnlineExecutor& operator=(const OnlineExecutor&) = delete;
+
+  bool ready() const;
+  const std::string& message() const;
+  OnlineMode mode() const;
+
+  /// One execution step at t_c = currentStep(): decides the command, executes t_n, and
+  /// advances t_c (unless Finished or NoPlan). Paper mode: ExecuteSafePath's loop body.
+  OnlineStepResult step(const OnlineCommand& u);
+
+  int currentStep() const;  ///< t_c: the slice executed last (0 before the first step)
+  int steps() const;        ///< the tour's time steps (CT'' slices)
+  /// The current safe path: one step per slice t_c … steps − 1 (its first is q').
+  std::vector<CameraStep> safePath() const;
+  /// The executed path so far: one step per slice 0 … t_c.
+  const std::vector<CameraStep>& executedPath() const;
+  const OnlineCounts& counts() const;
+
+  /// Construction's own work [s]: checking the plan, and in Viability the backward pass.
+  double precomputeSeconds() const;
+  /// Memory held per CT'' cell [bytes] (Paper: 2; Viability: 5, +2 with compare_with_paper).
+  std::size_t bytesPerCell() const;
+  /// Viability: whether (k, i, j) can reach the last slice, and its least summed step cost
+  /// from there (float precision; infinity when not viable, or in Paper mode). Cells more
+  /// than k index steps from the plan's start (which no execution reaches) are not computed
+  /// and answer false.
+  bool viable(int k, int i, int j) const;
+  double costToGo(int k, int i, int j) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tourgen

@@ -1,0 +1,485 @@
+// The on-line executor (issue 13; paper §4.1, Figure 5): random command sequences on random
+// instances, each run audited exactly and checked after every step by the test's own search
+// for a way to the end; viability against that search (accepts exactly the safe commands),
+// the paper's mode a subset; each refusal reason on a hand-made case; and the paper
+// scenario's sizes with a scripted drag (timings printed, not asserted).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "tourgen/guide/guide.h"
+#include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/executor.h"
+#include "tourgen/observer/observer.h"
+
+namespace tourgen {
+namespace {
+
+/// A grid of `w` x `h` cells of 0.1 m with a wall round the edge.
+OccupancyGrid room(int w, int h) {
+  OccupancyGrid g;
+  g.cell_m = 0.1, g.width = w, g.height = h;
+  g.blocked.assign(static_cast<std::size_t>(w) * h, 0);
+  for (int i = 0; i < w; ++i) g.blocked[i] = g.blocked[static_cast<std::size_t>(h - 1) * w + i] = 1;
+  for (int j = 0; j < h; ++j) g.blocked[static_cast<std::size_t>(j) * w] = g.blocked[static_cast<std::size_t>(j) * w + w - 1] = 1;
+  return g;
+}
+
+void block(OccupancyGrid& g, int i0, int j0, int i1, int j1) {
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) g.blocked[static_cast<std::size_t>(j) * g.width + i] = 1;
+}
+
+ObserverParams smallParams() {
+  ObserverParams p;
+  p.l_min_m = 1.0, p.l_max_m = 4.0, p.l_step_m = 0.1;
+  p.alpha_range_rad = 110 * M_PI / 180, p.alpha_step_rad = 10 * M_PI / 180;
+  p.v_max_mps = 2.0, p.dt_s = 0.1, p.camera_radius_m = 0.2;
+  p.start_l_m = 2.0, p.start_alpha_rad = 0;
+  return p;
+}
+
+/// The camera at (l, α) from the guide state t, by the formula of observer.h.
+void cameraAt(const TargetState& t, double l, double alpha, double& u, double& v) {
+  u = t.u_m + l * std::cos(t.heading_rad + M_PI + alpha);
+  v = t.v_m + l * std::sin(t.heading_rad + M_PI + alpha);
+}
+
+/// A guide walk from `start` through `stops` in g (at most max_steps samples); empty when
+/// the guide planner finds none.
+std::vector<TargetState> walk(const OccupancyGrid& g, std::pair<double, double> start,
+                              const std::vector<std::pair<double, double>>& stops, std::size_t max_steps,
+                              double speed_mps = 1.2) {
+  GuideParams gp;
+  gp.turn_rate_radps = 0.5, gp.speed_mps = speed_mps;
+  std::vector<GuideStop> s;
+  for (const auto& p : stops) s.push_back({p.first, p.second, 0.5, std::nullopt, "stop"});
+  const GuidePlan plan = planGuide(g, gp, start.first, start.second, 0.0, s);
+  std::vector<TargetState> target;
+  if (plan.status != GuideStatus::Ok) return target;
+  for (std::size_t k = 0; k < plan.samples.size() && k < max_steps; ++k)
+    target.push_back({plan.samples[k].u_m, plan.samples[k].v_m, plan.samples[k].heading_rad});
+  return target;
+}
+
+/// A random instance: a w x w cell room (0.1 m cells) with boxes and a guide walk.
+bool randomInstance(std::mt19937& rng, int w, std::size_t steps, OccupancyGrid& g, std::vector<TargetState>& target) {
+  g = room(w, w);
+  std::uniform_int_distribution<int> pos(5, w - 15), size(2, std::max(3, w / 6));
+  const int boxes = std::uniform_int_distribution<int>(2, 9)(rng);
+  for (int b = 0; b < boxes; ++b) {
+    const int i = pos(rng), j = pos(rng);
+    block(g, i, j, std::min(w - 2, i + size(rng)), std::min(w - 2, j + size(rng)));
+  }
+  const ClearanceMap cm(g);
+  std::uniform_real_distribution<double> P(1.0, 0.1 * w - 1.0);
+  std::vector<std::pair<double, double>> pts;
+  for (int tries = 0; tries < 200 && pts.size() < 3; ++tries) {
+    const double u = P(rng), v = P(rng);
+    if (cm.exactClearance(u, v, 2) > 0.6) pts.push_back({u, v});
+  }
+  if (pts.size() < 3) return false;
+  target = walk(g, pts[0], {pts[1], pts[2]}, steps);
+  return target.size() >= 10;
+}
+
+/// The test's own answer to "is there a legal path from (k, i, j) to the last slice?": a
+/// memoised depth-first search over CT'' on Legality (the exact tests) and the v_max
+/// formula, written here and sharing nothing with the executor. `near_limit` is set when a
+/// move it looked at lies within 1e-7 m of v_max dt (where rounding could decide).
+class Oracle {
+ public:
+  Oracle(const SightIndex& S, const std::vector<TargetState>& target, const ObserverParams& p)
+      : target_(target), p_(p), ct_(makeCTSpace(static_cast<int>(target.size()), p)), L_(S, target, ct_),
+        legal_(ct_.size(), -1), safe_(ct_.size(), -1) {}
+  const CTSpace& ct() const { return ct_; }
+  bool legal(int k, int i, int j) {
+    int8_t& m = legal_[ct_.index(k, i, j)];
+    if (m < 0) m = L_.legal(k, i, j) ? 1 : 0;
+    return m == 1;
+  }
+  double moved(int k, int i, int j, int ni, int nj) {  // from (k, i, j) to (k + 1, ni, nj) [m]
+    double u0, v0, u1, v1;
+    cameraAt(target_[k], ct_.lOf(i), ct_.alphaOf(j), u0, v0);
+    cameraAt(target_[k + 1], ct_.lOf(ni), ct_.alphaOf(nj), u1, v1);
+    const double d = std::hypot(u1 - u0, v1 - v0);
+    if (std::fabs(d - p_.v_max_mps * p_.dt_s) < 1e-7) near_limit = true;
+    return d;
+  }
+  bool withinVmax(int k, int i, int j, int ni, int nj) { return moved(k, i, j, ni, nj) <= p_.v_max_mps * p_.dt_s + 1e-9; }
+  bool reachesEnd(int k, int i, int j) {
+    int8_t& m = safe_[ct_.index(k, i, j)];
+    if (m >= 0) return m == 1;
+    bool ok = legal(k, i, j);
+    if (ok && k + 1 < ct_.steps) {
+      ok = false;
+      for (int ni = i - 1; ni <= i + 1 && !ok; ++ni)
+        for (int nj = j - 1; nj <= j + 1 && !ok; ++nj)
+          if (ni >= 0 && nj >= 0 && ni < ct_.n_l && nj < ct_.n_alpha && withinVmax(k, i, j, ni, nj))
+            ok = reachesEnd(k + 1, ni, nj);
+    }
+    safe_[ct_.index(k, i, j)] = ok ? 1 : 0;
+    return ok;
+  }
+  /// The least summed step cost (stepCost, f4 from positions) from (k, i, j) to the last
+  /// slice, infinity when there is no way.
+  double minCost(int k, int i, int j, const std::vector<ViewPreference>& prefs) {
+    if (cost_.empty()) cost_.assign(ct_.size(), -1);
+    double& c = cost_[ct_.index(k, i, j)];
+    if (c >= 0) return c;
+    c = std::numeric_limits<double>::infinity();
+    if (!legal(k, i, j)) return c;
+    if (k + 1 == ct_.steps) return c = 0;
+    for (int ni = i - 1; ni <= i + 1; ++ni)
+      for (int nj = j - 1; nj <= j + 1; ++nj) {
+        if (ni < 0 || nj < 0 || ni >= ct_.n_l || nj >= ct_.n_alpha || !withinVmax(k, i, j, ni, nj)) continue;
+        double u0, v0, u1, v1;  // f4: Paper at the parent's pose for both, World each at its time
+        cameraAt(target_[k], ct_.lOf(i), ct_.alphaOf(j), u0, v0);
+        cameraAt(target_[p_.f4 == F4Mode::Paper ? k : k + 1], ct_.lOf(ni), ct_.alphaOf(nj), u1, v1);
+        const double step = stepCost(preferenceAt(prefs, (k + 1) * p_.dt_s, p_), p_, ct_.lOf(ni), ct_.alphaOf(nj),
+                                     std::hypot(u1 - u0, v1 - v0));
+        c = std::min(c, step + minCost(k + 1, ni, nj, prefs));
+      }
+    return c;
+  }
+  bool near_limit = false;
+
+ private:
+  const std::vector<TargetState>& target_;
+  ObserverParams p_;
+  CTSpace ct_;
+  Legality L_;
+  std::vector<int8_t> legal_, safe_;
+  std::vector<double> cost_;
+};
+
+/// A random command: mostly runs of one push (a drag), some zero commands with a little
+/// noise below half an index step, some too large (more than 1.5 index steps).
+struct CommandSource {
+  std::mt19937& rng;
+  const ObserverParams& p;
+  int run_left = 0, di = 0, dj = 0;
+  OnlineCommand next() {
+    std::uniform_real_distribution<double> U(0, 1);
+    const double r = U(rng);
+    if (r < 0.2) {
+      const double s = 0.45 * (2 * U(rng) - 1);
+      return {s * p.l_step_m, 0.45 * (2 * U(rng) - 1) * p.alpha_step_rad};  // zero after quantisation
+    }
+    if (r < 0.27) {  // too large on one axis
+      const double f = (1.55 + 2 * U(rng)) * (U(rng) < 0.5 ? -1 : 1);
+      return U(rng) < 0.5 ? OnlineCommand{f * p.l_step_m, 0} : OnlineCommand{0, f * p.alpha_step_rad};
+    }
+    if (run_left <= 0) {
+      run_left = std::uniform_int_distribution<int>(1, 12)(rng);
+      do {
+        di = std::uniform_int_distribution<int>(-1, 1)(rng), dj = std::uniform_int_distribution<int>(-1, 1)(rng);
+      } while (di == 0 && dj == 0);
+    }
+    --run_left;
+    return {di * (0.55 + 0.9 * U(rng)) * p.l_step_m, dj * (0.55 + 0.9 * U(rng)) * p.alpha_step_rad};
+  }
+};
+
+bool sameCell(const CameraStep& a, const CameraStep& b) { return a.i == b.i && a.j == b.j; }
+
+/// The checks made after every step of every run: what was executed, that it is the
+/// command's q'' exactly when accepted, and that the test's own search finds a way to the
+/// end from it; that the safe path is legal, within v_max and one index step per slice;
+/// and, in Viability, that acceptance is exactly safety.
+struct StepChecker {
+  StepChecker(Oracle& o, const ObserverParams& params) : oracle(o), p(params) {}
+  Oracle& oracle;
+  const ObserverParams& p;
+  int accepted_unsafe = 0, viability_mismatch = 0, paper_refused_safe = 0, paper_accepted = 0;
+  int no_return = 0, collision = 0, speed = 0, range = 0;
+  OnlineStepResult last;  // the last step's result
+
+  void check(OnlineExecutor& ex, const OnlineCommand& u, bool check_safe_path) {
+    const CTSpace& ct = oracle.ct();
+    const int tc = ex.currentStep(), tn = tc + 1;
+    const std::vector<CameraStep> before = ex.safePath();
+    const CameraStep q1 = before[0];
+    const OnlineStepResult r = last = ex.step(u);
+    ASSERT_EQ(r.t_n, tn);
+    ASSERT_EQ(ex.currentStep(), tn);
+    ASSERT_TRUE(sameCell(r.executed, ex.executedPath().back()));
+    ASSERT_EQ(ex.executedPath().size(), static_cast<std::size_t>(tn + 1));
+    // The command's q'' as the executor's header defines it.
+    const long di = std::lround(u.dl_m / p.l_step_m), dj = std::lround(u.dalpha_rad / p.alpha_step_rad);
+    const int qi = q1.i + static_cast<int>(di), qj = q1.j + static_cast<int>(dj);
+    const bool index_ok = std::abs(di) <= 1 && std::abs(dj) <= 1;
+    const bool in_range = qi >= 0 && qj >= 0 && qi < ct.n_l && qj < ct.n_alpha;
+    const bool zero = di == 0 && dj == 0;
+    if (!index_ok) {
+      EXPECT_EQ(r.reason, OnlineReason::Speed);
+    }
+    if (index_ok && !in_range) {
+      EXPECT_EQ(r.reason, OnlineReason::OutOfRange);
+    }
+    speed += r.reason == OnlineReason::Speed, range += r.reason == OnlineReason::OutOfRange;
+    if (index_ok && in_range && zero) {
+      EXPECT_TRUE(r.accepted);
+      EXPECT_TRUE(r.zero_command);
+    }
+    bool safe_command = false;  // q'' within speed and range, legal, with a way to the end
+    if (index_ok && in_range && !zero) {
+      const bool fast = !oracle.withinVmax(tc, q1.i, q1.j, qi, qj);
+      const bool legal = oracle.legal(tn, qi, qj);
+      safe_command = !fast && legal && oracle.reachesEnd(tn, qi, qj);
+      if (fast) {
+        EXPECT_EQ(r.reason, OnlineReason::Speed);
+      } else if (!legal) {
+        EXPECT_EQ(r.reason, OnlineReason::Collision);
+      }
+      if (r.accepted && !safe_command) ++accepted_unsafe;
+      if (ex.mode() == OnlineMode::Viability && !fast && legal && r.accepted != safe_command) ++viability_mismatch;
+      if (ex.mode() == OnlineMode::Paper && safe_command && !r.accepted) ++paper_refused_safe;
+      if (ex.mode() == OnlineMode::Paper && r.accepted) ++paper_accepted;
+      if (r.paper_checked && r.paper_accepts && !safe_command) ++accepted_unsafe;
+      no_return += r.reason == OnlineReason::NoReturn, collision += r.reason == OnlineReason::Collision;
+    }
+    // What was executed: q'' when accepted (not a zero command), else the safe path's next.
+    if (r.accepted && !zero) {
+      EXPECT_EQ(r.executed.i, qi);
+      EXPECT_EQ(r.executed.j, qj);
+    } else {
+      EXPECT_TRUE(sameCell(r.executed, before[1])) << "a refused or zero command keeps the saved safe path";
+    }
+    EXPECT_TRUE(oracle.reachesEnd(tn, r.executed.i, r.executed.j)) << "a way to the end from the executed step";
+    if (check_safe_path) {
+      const std::vector<CameraStep> sp = ex.safePath();
+      ASSERT_EQ(sp.size(), static_cast<std::size_t>(ct.steps - tn));
+      ASSERT_TRUE(sameCell(sp[0], r.executed));
+      for (std::size_t n = 0; n < sp.size(); ++n) {
+        const int k = tn + static_cast<int>(n);
+        ASSERT_TRUE(oracle.legal(k, sp[n].i, sp[n].j)) << "safe path step " << k;
+        if (n == 0) continue;
+        ASSERT_LE(std::abs(sp[n].i - sp[n - 1].i), 1);
+        ASSERT_LE(std::abs(sp[n].j - sp[n - 1].j), 1);
+        ASSERT_TRUE(oracle.withinVmax(k - 1, sp[n - 1].i, sp[n - 1].j, sp[n].i, sp[n].j));
+      }
+    }
+  }
+};
+
+/// The executed path as a plan, audited exactly (CGAL's predicates, not the executor's).
+void expectAuditClean(const OnlineExecutor& ex, const OccupancyGrid& g, const std::vector<TargetState>& target,
+                      const ObserverParams& p) {
+  CameraPlan run;
+  run.status = CameraStatus::Found, run.found = true;
+  run.steps = ex.executedPath();
+  ASSERT_EQ(run.steps.size(), target.size());
+  auditCameraPlan(g, target, p, run);
+  EXPECT_EQ(run.occluded_steps, 0);
+  EXPECT_EQ(run.vmax_violations, 0);
+}
+
+TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
+  std::mt19937 rng(1313);
+  const ObserverParams p0 = smallParams();
+  long commands[2] = {0, 0};
+  int runs = 0, instances = 0;
+  OnlineCounts total[2];
+  int refused_safe_by_paper = 0, paper_accepted = 0;
+  while (commands[0] < 10000 || commands[1] < 10000) {
+    OccupancyGrid g;
+    std::vector<TargetState> target;
+    if (!randomInstance(rng, 120, 150, g, target)) continue;
+    ObserverParams p = p0;
+    p.alpha_step_rad = 4 * M_PI / 180;  // an α step moves the camera about as far as an l step
+    p.f4 = instances % 2 ? F4Mode::World : F4Mode::Paper;
+    ++instances;
+    const SightIndex S(g, p.camera_radius_m);
+    const std::vector<ViewPreference> prefs;
+    const bool optimal = instances % 3 == 0;
+    const CameraPlan plan = optimal ? planOptimal(S, target, p, prefs) : planBestFirst(S, target, p, prefs);
+    if (!plan.found) continue;
+    Oracle oracle(S, target, p);
+    SCOPED_TRACE("instance " + std::to_string(instances));
+    for (int m = 0; m < 2; ++m) {
+      const OnlineMode mode = m == 0 ? OnlineMode::Paper : OnlineMode::Viability;
+      OnlineExecutor ex(plan, S, target, p, prefs, mode, mode == OnlineMode::Viability);
+      ASSERT_TRUE(ex.ready()) << ex.message();
+      CommandSource src{rng, p};
+      StepChecker chk{oracle, p};
+      while (ex.currentStep() + 1 < ex.steps()) {
+        chk.check(ex, src.next(), true);
+        ++commands[m];
+        if (::testing::Test::HasFatalFailure()) return;
+      }
+      EXPECT_EQ(chk.accepted_unsafe, 0) << "an unsafe command was accepted";
+      EXPECT_EQ(chk.viability_mismatch, 0) << "viability accepts exactly the safe commands";
+      refused_safe_by_paper += chk.paper_refused_safe, paper_accepted += chk.paper_accepted;
+      expectAuditClean(ex, g, target, p);
+      EXPECT_EQ(ex.counts().paper_accepted_unsafe, 0);
+      const OnlineCounts& c = ex.counts();
+      OnlineCounts& t = total[m];
+      t.executed += c.executed, t.accepted += c.accepted, t.zero += c.zero, t.settled += c.settled;
+      t.collision += c.collision, t.no_return += c.no_return, t.speed += c.speed, t.out_of_range += c.out_of_range;
+      t.paper_compared += c.paper_compared, t.paper_refused_safe += c.paper_refused_safe;
+      ++runs;
+    }
+  }
+  for (int m = 0; m < 2; ++m) {
+    const OnlineCounts& t = total[m];
+    std::printf("executor %s: %ld commands, %d accepted (%d zero, %d settled from marks), refused: %d collision, "
+                "%d no return, %d speed, %d out of range\n",
+                m == 0 ? "paper" : "viability", commands[m], t.accepted, t.zero, t.settled, t.collision, t.no_return,
+                t.speed, t.out_of_range);
+  }
+  std::printf("executor: %d runs on %d instances; paper mode refused %d safe commands (accepted %d non-zero); viability "
+              "run: Figure 5 from the same state refused %d of %d viable-or-not decided commands although safe\n",
+              runs, instances, refused_safe_by_paper, paper_accepted, total[1].paper_refused_safe,
+              total[1].paper_compared);
+  // The runs reach every branch.
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_GT(total[m].accepted - total[m].zero, 500);
+    EXPECT_GT(total[m].collision, 20);
+    EXPECT_GT(total[m].no_return, m == 0 ? 200 : 5);  // rare for viability here; the brute-force test has more
+    EXPECT_GT(total[m].speed, 200);
+    EXPECT_GT(total[m].out_of_range, 5);
+  }
+  EXPECT_GT(total[0].settled, 20) << "the marks of earlier searches settle later commands";
+  EXPECT_GT(refused_safe_by_paper, 0);
+  EXPECT_GT(total[1].paper_refused_safe, 0);
+}
+
+/// A small instance for the brute-force comparison: a 4 x 4 m room with boxes, a short
+/// guide walk, a coarse CT''.
+struct SmallCase {
+  OccupancyGrid g;
+  std::vector<TargetState> target;
+  ObserverParams p;
+  std::vector<ViewPreference> prefs;
+};
+
+SmallCase smallCase(std::mt19937& rng, int n) {
+  SmallCase c;
+  c.g = room(40, 40);
+  std::uniform_int_distribution<int> at(4, 30), size(1, 8);
+  for (int b = 0; b < 2; ++b) {
+    const int bi = at(rng), bj = at(rng);
+    block(c.g, bi, bj, std::min(38, bi + size(rng)), std::min(38, bj + size(rng)));
+  }
+  std::uniform_real_distribution<double> U(0, 1);
+  const int T = std::uniform_int_distribution<int>(8, 16)(rng);
+  TargetState t{1.4 + 1.2 * U(rng), 1.4 + 1.2 * U(rng), 2 * M_PI * U(rng)};
+  for (int k = 0; k < T; ++k) {
+    c.target.push_back(t);
+    const double step = 0.03 + 0.1 * U(rng);
+    t.u_m += step * std::cos(t.heading_rad), t.v_m += step * std::sin(t.heading_rad);
+    t.heading_rad += 0.6 * (U(rng) - 0.5);
+    t.u_m = std::clamp(t.u_m, 0.5, 3.5), t.v_m = std::clamp(t.v_m, 0.5, 3.5);
+  }
+  ObserverParams& p = c.p;
+  const int n_l = std::uniform_int_distribution<int>(3, 6)(rng), n_half = std::uniform_int_distribution<int>(1, 3)(rng);
+  p.l_min_m = 0.4 + 0.2 * U(rng), p.l_step_m = 0.15 + 0.15 * U(rng);
+  p.l_max_m = p.l_min_m + (n_l - 1) * p.l_step_m;
+  p.alpha_step_rad = (10 + 15 * U(rng)) * M_PI / 180, p.alpha_range_rad = n_half * p.alpha_step_rad + 1e-6;
+  p.v_max_mps = 1.0 + 3.5 * U(rng), p.dt_s = 0.1, p.camera_radius_m = 0.1;
+  p.start_l_m = p.l_min_m + (p.l_max_m - p.l_min_m) * U(rng), p.start_alpha_rad = p.alpha_range_rad * (2 * U(rng) - 1);
+  p.f4 = n % 2 ? F4Mode::World : F4Mode::Paper;
+  ViewPreference w;
+  w.l0_m = p.l_min_m + (p.l_max_m - p.l_min_m) * U(rng), w.alpha0_rad = p.alpha_range_rad * (2 * U(rng) - 1);
+  for (double& x : w.w) x = 3 * U(rng);
+  c.prefs = {w};
+  return c;
+}
+
+TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
+  std::mt19937 rng(2024);
+  int cases = 0, skipped = 0, decided = 0, safe = 0, unsafe_legal = 0, paper_strict = 0, cost_checks = 0,
+      continuations = 0;
+  for (int n = 0; cases < 1500; ++n) {
+    SmallCase c = smallCase(rng, n);
+    const SightIndex S(c.g, c.p.camera_radius_m);
+    const CameraPlan plan = planOptimal(S, c.target, c.p, c.prefs);
+    if (!plan.found) continue;
+    Oracle oracle(S, c.target, c.p);
+    const CTSpace& ct = oracle.ct();
+    // Every cell of CT'' once, so a move near v_max anywhere is seen before deciding.
+    for (int k = 0; k < ct.steps; ++k)
+      for (int i = 0; i < ct.n_l; ++i)
+        for (int j = 0; j < ct.n_alpha; ++j) oracle.reachesEnd(k, i, j);
+    if (oracle.near_limit) {
+      ++skipped;
+      continue;
+    }
+    ++cases;
+    SCOPED_TRACE("case " + std::to_string(n));
+    OnlineExecutor viab(plan, S, c.target, c.p, c.prefs, OnlineMode::Viability, true);
+    OnlineExecutor paper(plan, S, c.target, c.p, c.prefs, OnlineMode::Paper);
+    ASSERT_TRUE(viab.ready() && paper.ready());
+    // The table itself, every reachable cell: viable exactly when the test's search finds a
+    // way; its cost-to-go the test's least cost (float precision).
+    const int si = plan.steps[0].i, sj = plan.steps[0].j;
+    for (int k = 0; k < ct.steps; ++k)
+      for (int i = std::max(0, si - k); i <= std::min(ct.n_l - 1, si + k); ++i)
+        for (int j = std::max(0, sj - k); j <= std::min(ct.n_alpha - 1, sj + k); ++j) {
+          ASSERT_EQ(viab.viable(k, i, j), oracle.reachesEnd(k, i, j)) << k << " " << i << " " << j;
+          if (!viab.viable(k, i, j)) continue;
+          const double best = oracle.minCost(k, i, j, c.prefs);
+          ASSERT_NEAR(viab.costToGo(k, i, j), best, 1e-6 * std::max(1.0, best));
+          ++cost_checks;
+        }
+    EXPECT_NEAR(viab.costToGo(0, si, sj), plan.cost.total, 1e-6 * std::max(1.0, plan.cost.total))
+        << "from the start, the optimal plan's cost";
+    // Both executors on random commands; a viability run on every command checks exactly.
+    CommandSource sv{rng, c.p}, sp{rng, c.p};
+    StepChecker cv{oracle, c.p}, cp{oracle, c.p};
+    while (viab.currentStep() + 1 < viab.steps()) {
+      cv.check(viab, sv.next(), true);
+      if (::testing::Test::HasFatalFailure()) return;
+      // After an accepted push the safe path is the cheapest continuation from q'': its
+      // summed step cost is the test's least cost from there.
+      if (cv.last.accepted && !cv.last.zero_command) {
+        const std::vector<CameraStep> sp = viab.safePath();
+        const int tn = cv.last.t_n;
+        double sum = 0;
+        for (std::size_t m = 1; m < sp.size(); ++m) {
+          const int k = tn + static_cast<int>(m);
+          double u0, v0, u1, v1;
+          cameraAt(c.target[k - 1], sp[m - 1].l_m, sp[m - 1].alpha_rad, u0, v0);
+          cameraAt(c.target[c.p.f4 == F4Mode::Paper ? k - 1 : k], sp[m].l_m, sp[m].alpha_rad, u1, v1);
+          sum += stepCost(preferenceAt(c.prefs, k * c.p.dt_s, c.p), c.p, sp[m].l_m, sp[m].alpha_rad,
+                          std::hypot(u1 - u0, v1 - v0));
+        }
+        const double best = oracle.minCost(tn, sp[0].i, sp[0].j, c.prefs);
+        EXPECT_NEAR(sum, best, 1e-9 * std::max(1.0, best));
+        ++continuations;
+      }
+    }
+    while (paper.currentStep() + 1 < paper.steps()) {
+      cp.check(paper, sp.next(), true);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+    EXPECT_EQ(cv.accepted_unsafe, 0);
+    EXPECT_EQ(cv.viability_mismatch, 0);
+    EXPECT_EQ(cp.accepted_unsafe, 0) << "the paper's mode accepts only safe commands";
+    EXPECT_EQ(viab.counts().paper_accepted_unsafe, 0);
+    paper_strict += cp.paper_refused_safe + viab.counts().paper_refused_safe;
+    decided += viab.counts().paper_compared;
+    safe += viab.counts().accepted - viab.counts().zero;
+    unsafe_legal += cv.no_return;
+    expectAuditClean(viab, c.g, c.target, c.p);
+    expectAuditClean(paper, c.g, c.target, c.p);
+  }
+  EXPECT_GT(continuations, 300);
+  EXPECT_GT(safe, 300);
+  EXPECT_GT(unsafe_legal, 100) << "legal commands without a way back, refused";
+  EXPECT_GT(paper_strict, 10) << "safe commands the paper's search refuses";
+  std::printf("brute force: %d small cases (%d skipped near v_max), %d cost-to-go values and %d continuations checked; viability: %d "
+              "commands decided on their merits, %d accepted pushes, %d refused with no way back; safe commands the "
+              "paper's mode refused: %d\n",
+              cases, skipped, cost_checks, continuations, decided, safe, unsafe_legal, paper_strict);
+}
+
+}  // namespace
+}  // namespace tourgen
