@@ -54,8 +54,8 @@ constexpr uint8_t kKnown = 0x10, kLegal = 0x20;
 // FindPath's per-search byte: visited, and the move towards the cell it was generated from.
 constexpr uint8_t kVisited = 0x80;
 // Viability table (vmove), one byte per cell: 0..8 viable with that next move, kVEnd a
-// legal cell of the last slice, else not viable: kVIllegal, kVLegalDead (legal), kVUnknown
-// (no viable successor, so not viable; legality not computed by the pass).
+// viable cell of the last slice, else not viable: kVIllegal, kVLegalDead (legal, in R_f,
+// no way to the end), kVUnknown (outside R_f: no execution gets there; not evaluated).
 constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0xFF;
 
 /// A rectangle of slice indices, inclusive; empty when i0 > i1.
@@ -99,6 +99,19 @@ __attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
     const bool better = (d2 <= limit2) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
+  }
+}
+
+/// One move m of the forward sweep over a row: a cell is reached when its predecessor is
+/// (rq: 1 reached, 0 not) and the move stays within v_max. Branch-free, so it vectorises.
+__attribute__((target_clones("avx2", "default"))) void reachMove(
+    const double* __restrict rq, const double* __restrict puq, const double* __restrict pvq,
+    const double* __restrict nur, const double* __restrict nvr, double* __restrict reach, int ja, int jb,
+    double limit2) {
+  for (int j = ja; j <= jb; ++j) {
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
+    const double r = d2 <= limit2 ? rq[j] : 0.0;
+    reach[j] = r > reach[j] ? r : reach[j];
   }
 }
 
@@ -160,7 +173,7 @@ struct OnlineExecutor::Impl {
 
   // Viability: the table and the cost-to-go; path[k] for k >= chain_from follows vmove.
   std::vector<uint8_t> vmove;
-  std::vector<float> vcost;
+  std::unique_ptr<float[]> vcost;
   int chain_from = 0;
 
   CameraStep makeStep(int k, int i, int j) const {
@@ -285,18 +298,66 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
 }
 
 void OnlineExecutor::Impl::viabilityPass() {
+  // Two sweeps over CT''. Forward from the plan's start: the cells some legal path within
+  // v_max reaches (R_f, §4.1), each evaluated once, as the optimal planner does; every
+  // configuration an execution can be in lies in R_f (q' does, and q'' passed the speed and
+  // legality checks). Backward from the last slice, on R_f only and without a legality test:
+  // cost-to-go and next move, the optimal planner's pull step with the successors' costs.
   const double inf = std::numeric_limits<double>::infinity();
   vmove.assign(ct.size(), kVUnknown);
-  vcost.assign(ct.size(), std::numeric_limits<float>::infinity());
-  // Only cells within k index steps of the start can ever be executed at slice k.
-  const int si = path[0].i, sj = path[0].j;
-  auto forward = [&](int k) {
-    return Box{std::max(0, si - k), std::min(NL - 1, si + k), std::max(0, sj - k), std::min(NA - 1, sj + k)};
+  vcost.reset(new float[ct.size()]);  // read only where vmove says viable
+  std::vector<Box> box(T);            // the R_f cells of each slice
+  std::vector<double> pu(S), pv(S), nu(S), nv(S), cur(S, inf), next(S, inf), base(S, inf);
+  std::vector<double> fl(NL), fa(NA), best(NA), bm(NA), reach(NA);
+  std::size_t exact = 0;
+  std::vector<double> du(NA), dv(NA);
+  auto positions = [&](int k, const Box& b, std::vector<double>& u, std::vector<double>& v) {
+    for (int j = b.j0; j <= b.j1; ++j) du[j] = L->dir_u(k, j), dv[j] = L->dir_v(k, j);
+    const double tu = target[k].u_m, tv = target[k].v_m;
+    for (int i = b.i0; i <= b.i1; ++i) {
+      const double l = ct.lOf(i);
+      double* ur = &u[static_cast<std::size_t>(i) * NA];
+      double* vr = &v[static_cast<std::size_t>(i) * NA];
+      for (int j = b.j0; j <= b.j1; ++j) ur[j] = tu + l * du[j], vr[j] = tv + l * dv[j];
+    }
   };
-  // Slices k (cur, pu, pv) and k + 1 (next, nu, nv): cost-to-go and camera positions; base:
-  // slice k + 1's cost-to-go plus its cells' f2 + f3. Only cells inside the boxes are read.
-  std::vector<double> cur(S, inf), next(S, inf), base(S, inf), pu(S), pv(S), nu(S), nv(S);
-  std::vector<double> fl(NL), fa(NA), best(NA), bm(NA);
+  // rc, rn: 1 where slice k (k + 1) is reached and legal, 0 elsewhere inside its span.
+  std::vector<double> rc(S, 0.0), rn(S, 0.0);
+  box[0].add(path[0].i, path[0].j);
+  vmove[ct.index(0, path[0].i, path[0].j)] = kVLegalDead;  // legal, reached; the backward sweep decides
+  rc[static_cast<std::size_t>(path[0].i) * NA + path[0].j] = 1;
+  positions(0, box[0], pu, pv);
+  for (int k = 0; k + 1 < T; ++k) {
+    const Box& r = box[k];
+    const Box span{std::max(0, r.i0 - 1), std::min(NL - 1, r.i1 + 1), std::max(0, r.j0 - 1), std::min(NA - 1, r.j1 + 1)};
+    positions(k + 1, span, nu, nv);
+    for (int i = span.i0; i <= span.i1; ++i) {
+      double* rr = &rn[static_cast<std::size_t>(i) * NA];
+      for (int j = span.j0; j <= span.j1; ++j) reach[j] = 0;
+      for (int m = 0; m < kMoves; ++m) {
+        const int qi = i - kDi[m];  // the predecessor's row in slice k
+        if (qi < r.i0 || qi > r.i1) continue;
+        const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
+        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
+        reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
+                  &nv[static_cast<std::size_t>(i) * NA], reach.data(), ja, jb, limit2);
+      }
+      for (int j = span.j0; j <= span.j1; ++j) {
+        rr[j] = 0;
+        if (reach[j] == 0) continue;
+        const std::size_t idx = ct.index(k + 1, i, j);
+        if (L->evaluate(k + 1, i, j, &exact)) {
+          vmove[idx] = kVLegalDead;
+          rr[j] = 1;
+          box[k + 1].add(i, j);
+        } else {
+          vmove[idx] = kVIllegal;
+        }
+      }
+    }
+    assert(!box[k + 1].empty());  // the plan's own path lies in R_f
+    std::swap(pu, nu), std::swap(pv, nv), std::swap(rc, rn);
+  }
   const double inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
   const double inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
   const bool world = p.f4 == F4Mode::World;
@@ -313,50 +374,41 @@ void OnlineExecutor::Impl::viabilityPass() {
             guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * p.alpha_step_rad) * inv;
       }
   }
-  std::size_t exact = 0;
-  // The last slice: every legal cell is viable, at no cost.
-  Box reached;
+  // The last slice: every R_f cell is viable, at no cost. next, nu, nv: slice k + 1.
+  Box viable;
   {
     const int k = T - 1;
-    const Box b = forward(k);
-    for (int i = b.i0; i <= b.i1; ++i)
-      for (int j = b.j0; j <= b.j1; ++j) {
-        const std::size_t c = static_cast<std::size_t>(i) * NA + j;
-        L->observerAt(k, i, j, nu[c], nv[c]);
-        const std::size_t idx = ct.index(k, i, j);
-        if (L->evaluate(k, i, j, &exact)) {
-          vmove[idx] = kVEnd, vcost[idx] = 0, next[c] = 0;
-          reached.add(i, j);
-        } else {
-          vmove[idx] = kVIllegal, next[c] = inf;
-        }
+    positions(k, box[k], nu, nv);
+    for (int i = box[k].i0; i <= box[k].i1; ++i)
+      for (int j = box[k].j0; j <= box[k].j1; ++j) {
+        const std::size_t idx = ct.index(k, i, j), c = static_cast<std::size_t>(i) * NA + j;
+        next[c] = inf;
+        if (vmove[idx] != kVLegalDead) continue;
+        vmove[idx] = kVEnd, vcost[idx] = 0, next[c] = 0;
+        viable.add(i, j);
       }
   }
-  for (int k = T - 2; k >= 0 && !reached.empty(); --k) {
+  for (int k = T - 2; k >= 0 && !viable.empty(); --k) {
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
-    for (int i = reached.i0; i <= reached.i1; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
-    for (int j = reached.j0; j <= reached.j1; ++j) fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
-    for (int i = reached.i0; i <= reached.i1; ++i)
-      for (int j = reached.j0; j <= reached.j1; ++j) {
+    for (int i = viable.i0; i <= viable.i1; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int j = viable.j0; j <= viable.j1; ++j) fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+    for (int i = viable.i0; i <= viable.i1; ++i)
+      for (int j = viable.j0; j <= viable.j1; ++j) {
         const std::size_t c = static_cast<std::size_t>(i) * NA + j;
         base[c] = next[c] + fl[i] + fa[j];  // inf stays inf
       }
-    const Box fw = forward(k);
-    const Box span{std::max(fw.i0, reached.i0 - 1), std::min(fw.i1, reached.i1 + 1), std::max(fw.j0, reached.j0 - 1),
-                   std::min(fw.j1, reached.j1 + 1)};
-    const double tu = target[k].u_m, tv = target[k].v_m;
+    const Box& span = box[k];
+    positions(k, span, pu, pv);
     const double w4 = pref.w[3] * inv_move;
     Box now;
     for (int i = span.i0; i <= span.i1; ++i) {
-      const double l = ct.lOf(i);
-      double* pur = &pu[static_cast<std::size_t>(i) * NA];
-      double* pvr = &pv[static_cast<std::size_t>(i) * NA];
-      for (int j = span.j0; j <= span.j1; ++j) pur[j] = tu + l * L->dir_u(k, j), pvr[j] = tv + l * L->dir_v(k, j);
+      const double* pur = &pu[static_cast<std::size_t>(i) * NA];
+      const double* pvr = &pv[static_cast<std::size_t>(i) * NA];
       for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
       for (int m = 0; m < kMoves; ++m) {
         const int qi = i + kDi[m];  // the successor's row in slice k + 1
-        if (qi < reached.i0 || qi > reached.i1) continue;
-        const int ja = std::max(span.j0, reached.j0 - kDj[m]), jb = std::min(span.j1, reached.j1 - kDj[m]);
+        if (qi < viable.i0 || qi > viable.i1) continue;
+        const int ja = std::max(span.j0, viable.j0 - kDj[m]), jb = std::min(span.j1, viable.j1 - kDj[m]);
         // Successor (qi, j + dj): pointers shifted by dj, so index j reads it.
         const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA + kDj[m];
         const double* bq = base.data() + off;
@@ -369,21 +421,17 @@ void OnlineExecutor::Impl::viabilityPass() {
                          pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
       }
       double* out = &cur[static_cast<std::size_t>(i) * NA];
+      uint8_t* mv = &vmove[ct.index(k, i, 0)];
       for (int j = span.j0; j <= span.j1; ++j) {
         out[j] = inf;
-        if (bm[j] < 0) continue;  // no viable successor: not viable, legality not needed
-        const std::size_t idx = ct.index(k, i, j);
-        if (!L->evaluate(k, i, j, &exact)) {
-          vmove[idx] = kVIllegal;
-          continue;
-        }
+        if (mv[j] != kVLegalDead || bm[j] < 0) continue;  // outside R_f, or no viable successor
         out[j] = best[j];
-        vmove[idx] = static_cast<uint8_t>(bm[j]);
-        vcost[idx] = static_cast<float>(best[j]);
+        mv[j] = static_cast<uint8_t>(bm[j]);
+        vcost[ct.index(k, i, j)] = static_cast<float>(best[j]);
         now.add(i, j);
       }
     }
-    reached = now;
+    viable = now;
     std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
   }
 }
@@ -509,7 +557,7 @@ void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, O
   const int tn = tc + 1;
   const std::size_t idx = ct.index(tn, qi, qj);
   uint8_t& v = vmove[idx];
-  if (v == kVUnknown) {  // the pass did not need its legality: only to name the reason
+  if (v == kVUnknown) {  // outside R_f: cannot happen for a q'' within v_max of q'; kept for safety
     std::size_t exact = 0;
     ++r.legality_checks;
     v = L->evaluate(tn, qi, qj, &exact) ? kVLegalDead : kVIllegal;
@@ -585,7 +633,8 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
     }
     double qu, qv;
     L->observerAt(tn, qi, qj, qu, qv);
-    if (std::hypot(qu - q1.u_m, qv - q1.v_m) > limit) return (void)(r.reason = OnlineReason::Speed);
+    if ((qu - q1.u_m) * (qu - q1.u_m) + (qv - q1.v_m) * (qv - q1.v_m) > limit2)  // as the passes test it
+      return (void)(r.reason = OnlineReason::Speed);
     if (mode == OnlineMode::Paper) {
       if (!legalP(ct.index(tn, qi, qj), tn, qi, qj, r.legality_checks))
         return (void)(r.reason = OnlineReason::Collision);

@@ -148,9 +148,29 @@ class Oracle {
       }
     return c;
   }
+  /// Whether (k, i, j) is reachable from the start cell (0, si, sj) by a legal path within
+  /// v_max (R_f), by a forward sweep.
+  bool reachable(int k, int i, int j, int si, int sj) {
+    if (fwd_.empty()) {
+      fwd_.assign(ct_.size(), 0);
+      fwd_[ct_.index(0, si, sj)] = legal(0, si, sj);
+      for (int t = 0; t + 1 < ct_.steps; ++t)
+        for (int a = 0; a < ct_.n_l; ++a)
+          for (int b = 0; b < ct_.n_alpha; ++b) {
+            if (!fwd_[ct_.index(t, a, b)]) continue;
+            for (int na = a - 1; na <= a + 1; ++na)
+              for (int nb = b - 1; nb <= b + 1; ++nb)
+                if (na >= 0 && nb >= 0 && na < ct_.n_l && nb < ct_.n_alpha && withinVmax(t, a, b, na, nb) &&
+                    legal(t + 1, na, nb))
+                  fwd_[ct_.index(t + 1, na, nb)] = 1;
+          }
+    }
+    return fwd_[ct_.index(k, i, j)] != 0;
+  }
   bool near_limit = false;
 
  private:
+  std::vector<uint8_t> fwd_;
   const std::vector<TargetState>& target_;
   ObserverParams p_;
   CTSpace ct_;
@@ -417,13 +437,15 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     OnlineExecutor viab(plan, S, c.target, c.p, c.prefs, OnlineMode::Viability, true);
     OnlineExecutor paper(plan, S, c.target, c.p, c.prefs, OnlineMode::Paper);
     ASSERT_TRUE(viab.ready() && paper.ready());
-    // The table itself, every reachable cell: viable exactly when the test's search finds a
-    // way; its cost-to-go the test's least cost (float precision).
+    // The table itself, every cell: viable exactly when it is in R_f (the test's forward
+    // sweep) and the test's search finds a way; its cost-to-go the test's least cost (float
+    // precision).
     const int si = plan.steps[0].i, sj = plan.steps[0].j;
     for (int k = 0; k < ct.steps; ++k)
-      for (int i = std::max(0, si - k); i <= std::min(ct.n_l - 1, si + k); ++i)
-        for (int j = std::max(0, sj - k); j <= std::min(ct.n_alpha - 1, sj + k); ++j) {
-          ASSERT_EQ(viab.viable(k, i, j), oracle.reachesEnd(k, i, j)) << k << " " << i << " " << j;
+      for (int i = 0; i < ct.n_l; ++i)
+        for (int j = 0; j < ct.n_alpha; ++j) {
+          ASSERT_EQ(viab.viable(k, i, j), oracle.reachable(k, i, j, si, sj) && oracle.reachesEnd(k, i, j))
+              << k << " " << i << " " << j;
           if (!viab.viable(k, i, j)) continue;
           const double best = oracle.minCost(k, i, j, c.prefs);
           ASSERT_NEAR(viab.costToGo(k, i, j), best, 1e-6 * std::max(1.0, best));
@@ -479,6 +501,257 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
               "commands decided on their merits, %d accepted pushes, %d refused with no way back; safe commands the "
               "paper's mode refused: %d\n",
               cases, skipped, cost_checks, continuations, decided, safe, unsafe_legal, paper_strict);
+}
+
+/// A hand-made case: the guide stands at (5, 5) facing +u for 20 steps, the camera 2.1 m
+/// behind it (α = 0, at (2.9, 5)), preferring to stay there. A pillar at u 2.6..2.7 stands
+/// 0.05 m beyond the camera's disk (radius 0.15), so l = 2.2 touches it; a single blocked
+/// cell halfway along the line of sight of α = +10° hides the guide from there.
+struct StandingCase {
+  OccupancyGrid g = room(100, 100);
+  std::vector<TargetState> target = std::vector<TargetState>(20, TargetState{5.0, 5.0, 0.0});
+  ObserverParams p;
+  std::vector<ViewPreference> prefs;
+  StandingCase() {
+    p = smallParams();
+    p.camera_radius_m = 0.15, p.v_max_mps = 5.0, p.start_l_m = 2.1;
+    ViewPreference w;
+    w.l0_m = 2.1, w.alpha0_rad = 0;
+    prefs = {w};
+    block(g, 26, 45, 26, 55);
+    double u, v;
+    cameraAt(target[0], 2.1, p.alpha_step_rad, u, v);
+    const double mu = 0.5 * (u + 5.0), mv = 0.5 * (v + 5.0);
+    block(g, g.cellU(mu), g.cellV(mv), g.cellU(mu), g.cellV(mv));
+  }
+};
+
+TEST(Executor, EachRefusalReasonOnAHandMadeCase) {
+  for (const OnlineMode mode : {OnlineMode::Paper, OnlineMode::Viability}) {
+    SCOPED_TRACE(toString(mode));
+    StandingCase c;
+    const SightIndex S(c.g, c.p.camera_radius_m);
+    const CameraPlan plan = planOptimal(S, c.target, c.p, c.prefs);
+    ASSERT_TRUE(plan.found);
+    const CTSpace ct = makeCTSpace(20, c.p);
+    const int i0 = static_cast<int>(std::lround((2.1 - c.p.l_min_m) / c.p.l_step_m)), j0 = ct.alphaIndex(0);
+    for (const CameraStep& s : plan.steps) ASSERT_TRUE(s.i == i0 && s.j == j0) << "the plan stands still";
+    OnlineExecutor ex(plan, S, c.target, c.p, c.prefs, mode);
+    ASSERT_TRUE(ex.ready()) << ex.message();
+    const Legality L(S, c.target, ct);
+    double u, v;
+
+    // Into the pillar: Collision, and the camera keeps the safe path.
+    L.observerAt(1, i0 + 1, j0, u, v);
+    ASSERT_FALSE(S.cameraFree(u, v)) << "l = 2.2 puts the disk into the pillar";
+    OnlineStepResult r = ex.step({0.1, 0});
+    EXPECT_FALSE(r.accepted);
+    EXPECT_EQ(r.reason, OnlineReason::Collision);
+    EXPECT_EQ(r.t_n, 1);
+    EXPECT_TRUE(r.executed.i == i0 && r.executed.j == j0);
+
+    // Behind the wall from the guide: the disk is free, the line of sight is not.
+    L.observerAt(2, i0, j0 + 1, u, v);
+    ASSERT_TRUE(S.cameraFree(u, v));
+    ASSERT_FALSE(S.lineOfSight(u, v, 5.0, 5.0));
+    r = ex.step({0, c.p.alpha_step_rad});
+    EXPECT_EQ(r.reason, OnlineReason::Collision);
+    EXPECT_TRUE(r.executed.i == i0 && r.executed.j == j0);
+
+    // The other way round, α = −10°, is clear: accepted, and executed.
+    r = ex.step({0, -c.p.alpha_step_rad});
+    EXPECT_TRUE(r.accepted);
+    EXPECT_EQ(r.reason, OnlineReason::None);
+    EXPECT_TRUE(r.executed.i == i0 && r.executed.j == j0 - 1);
+
+    // Two index steps in one execution step: Speed, whatever the world distance.
+    r = ex.step({2 * c.p.l_step_m, 0});
+    EXPECT_EQ(r.reason, OnlineReason::Speed);
+    r = ex.step({0, -1.6 * c.p.alpha_step_rad});
+    EXPECT_EQ(r.reason, OnlineReason::Speed);
+    r = ex.step({std::nan(""), 0});
+    EXPECT_EQ(r.reason, OnlineReason::Speed);
+
+    // Zero commands (and pushes below half an index step): the safe path, unchanged.
+    const std::vector<CameraStep> before = ex.safePath();
+    r = ex.step({0, 0});
+    EXPECT_TRUE(r.accepted);
+    EXPECT_TRUE(r.zero_command);
+    EXPECT_EQ(r.visited, 0u);
+    EXPECT_TRUE(sameCell(r.executed, before[1]));
+    r = ex.step({0.04, 0.4 * c.p.alpha_step_rad});
+    EXPECT_TRUE(r.accepted && r.zero_command);
+    const std::vector<CameraStep> after = ex.safePath();
+    ASSERT_EQ(after.size() + 2, before.size());
+    for (std::size_t n = 0; n < after.size(); ++n) EXPECT_TRUE(sameCell(after[n], before[n + 2]));
+
+    // To the last slice, then once more: Finished, nothing executed.
+    while (ex.currentStep() + 1 < ex.steps()) ex.step({});
+    EXPECT_EQ(ex.currentStep(), 19);
+    r = ex.step({0.1, 0});
+    EXPECT_FALSE(r.accepted);
+    EXPECT_EQ(r.reason, OnlineReason::Finished);
+    EXPECT_EQ(r.t_n, -1);
+    EXPECT_TRUE(sameCell(r.executed, ex.executedPath().back()));
+    EXPECT_EQ(ex.currentStep(), 19);
+    EXPECT_EQ(ex.executedPath().size(), 20u);
+    EXPECT_EQ(ex.safePath().size(), 1u);
+    const OnlineCounts& n = ex.counts();
+    EXPECT_EQ(n.executed, 19);
+    EXPECT_EQ(n.collision, 2);
+    EXPECT_EQ(n.speed, 3);
+    EXPECT_EQ(n.finished, 1);
+    EXPECT_EQ(n.accepted, 19 - 5);
+    expectAuditClean(ex, c.g, c.target, c.p);
+  }
+}
+
+TEST(Executor, SpeedAndRangeRefusals) {
+  for (const OnlineMode mode : {OnlineMode::Paper, OnlineMode::Viability}) {
+    SCOPED_TRACE(toString(mode));
+    // One index step of α moves the camera 2.1 m · 10° = 0.37 m, above v_max dt = 0.2 m;
+    // one of l moves it 0.1 m.
+    StandingCase c;
+    c.p.v_max_mps = 2.0;
+    const SightIndex S(c.g, c.p.camera_radius_m);
+    const CameraPlan plan = planOptimal(S, c.target, c.p, c.prefs);
+    ASSERT_TRUE(plan.found);
+    OnlineExecutor ex(plan, S, c.target, c.p, c.prefs, mode);
+    ASSERT_TRUE(ex.ready()) << ex.message();
+    OnlineStepResult r = ex.step({0, -c.p.alpha_step_rad});
+    EXPECT_EQ(r.reason, OnlineReason::Speed) << "one index step, but faster than v_max";
+    r = ex.step({-c.p.l_step_m, 0});
+    EXPECT_TRUE(r.accepted) << toString(r.reason);
+    // At the end of the l range: OutOfRange.
+    c.p.l_max_m = 2.1;
+    const CameraPlan short_plan = planOptimal(S, c.target, c.p, c.prefs);
+    ASSERT_TRUE(short_plan.found);
+    OnlineExecutor at_max(short_plan, S, c.target, c.p, c.prefs, mode);
+    ASSERT_TRUE(at_max.ready()) << at_max.message();
+    r = at_max.step({c.p.l_step_m, 0});
+    EXPECT_EQ(r.reason, OnlineReason::OutOfRange);
+    EXPECT_EQ(at_max.counts().out_of_range, 1);
+  }
+}
+
+TEST(Executor, RefusesPlansItCannotExecute) {
+  StandingCase c;
+  const SightIndex S(c.g, c.p.camera_radius_m);
+  CameraPlan plan = planOptimal(S, c.target, c.p, c.prefs);
+  ASSERT_TRUE(plan.found);
+  auto refused = [&](const CameraPlan& bad, const ObserverParams& p, const char* why) {
+    OnlineExecutor ex(bad, S, c.target, p, c.prefs, OnlineMode::Paper);
+    EXPECT_FALSE(ex.ready()) << why;
+    EXPECT_FALSE(ex.message().empty()) << why;
+    const OnlineStepResult r = ex.step({0.1, 0});
+    EXPECT_EQ(r.reason, OnlineReason::NoPlan) << why;
+    EXPECT_EQ(ex.counts().no_plan, 1);
+  };
+  CameraPlan none;
+  refused(none, c.p, "a plan that was not found");
+  CameraPlan jump = plan;
+  jump.steps[5].i += 2;
+  refused(jump, c.p, "a plan that jumps two index steps");
+  CameraPlan into = plan;
+  for (std::size_t k = 8; k < into.steps.size(); ++k) into.steps[k].i += 1;  // l = 2.2: in the pillar
+  refused(into, c.p, "a plan with an illegal step");
+  ObserverParams other = c.p;
+  other.camera_radius_m = 0.3;
+  refused(plan, other, "params for another camera radius than the sight index's");
+  CameraPlan reactive = plan;
+  reactive.kind = PlannerKind::Reactive;
+  refused(reactive, c.p, "a reactive plan");
+}
+
+/// The paper's experiment in size (§5.2): a 128 x 128 workspace of 0.1 m cells with walls
+/// and doors and a few boxes, a guide walk of 302 steps, l 1.2..6.0 m in 0.1 m, α ±110° in
+/// 3° steps (CT'' 302 x 49 x 73), v_max 2 m/s, the distance map. The paper's mode under the
+/// Figure 6 drag (40 steps each of +α, −α, +l, −l, then noise), and the viability mode on
+/// the same commands; times printed, safety asserted.
+TEST(Executor, PaperScenarioSizesScriptedDrag) {
+  OccupancyGrid g = room(128, 128);
+  block(g, 64, 0, 65, 56), block(g, 64, 72, 65, 127);    // a wall across u = 6.4 with a door
+  block(g, 66, 64, 90, 65), block(g, 104, 64, 127, 65);  // and one across v = 6.4, east half
+  block(g, 20, 30, 30, 36), block(g, 40, 90, 46, 104), block(g, 90, 20, 98, 30), block(g, 100, 100, 110, 106);
+  std::vector<TargetState> target = walk(g, {1.5, 1.5}, {{5.6, 7.2}, {11.0, 9.0}, {10.95, 3.25}, {3.0, 11.0}}, 302, 1.0);
+  ASSERT_EQ(target.size(), 302u);
+  ObserverParams p;
+  p.l_min_m = 1.2, p.l_max_m = 6.0, p.l_step_m = 0.1;
+  p.alpha_range_rad = 110 * M_PI / 180, p.alpha_step_rad = 3 * M_PI / 180;
+  p.v_max_mps = 2.0, p.dt_s = 0.1, p.camera_radius_m = 0.1, p.start_l_m = 2.0, p.start_alpha_rad = 0;
+  ViewPreference w;
+  w.l0_m = 2.0, w.alpha0_rad = 0;
+  const std::vector<ViewPreference> prefs = {w};
+  const DistanceMap dm(g, 120, p.l_max_m);
+  const SightIndex S(g, p.camera_radius_m, &dm);
+  const CameraPlan plan = planBestFirst(S, target, p, prefs);
+  ASSERT_TRUE(plan.found);
+  std::vector<OnlineCommand> script;
+  std::mt19937 rng(606);
+  std::uniform_int_distribution<int> d(-1, 1);
+  for (int k = 0; k + 1 < 302; ++k) {
+    const int phase = k / 40;
+    if (phase == 0) script.push_back({0, p.alpha_step_rad});
+    else if (phase == 1) script.push_back({0, -p.alpha_step_rad});
+    else if (phase == 2) script.push_back({p.l_step_m, 0});
+    else if (phase == 3) script.push_back({-p.l_step_m, 0});
+    else script.push_back({d(rng) * p.l_step_m, d(rng) * p.alpha_step_rad});
+  }
+  auto percentile = [](std::vector<double> x, double q) {
+    std::sort(x.begin(), x.end());
+    return x[std::min(x.size() - 1, static_cast<std::size_t>(q * (x.size() - 1) + 0.5))];
+  };
+  for (int run = 0; run < 3; ++run) {
+    const OnlineMode mode = run == 0 ? OnlineMode::Paper : OnlineMode::Viability;
+    const bool compare = run == 2;
+    OnlineExecutor ex(plan, S, target, p, prefs, mode, compare);
+    ASSERT_TRUE(ex.ready()) << ex.message();
+    std::vector<double> us, searched_us;
+    std::size_t visited = 0, max_visited = 0, searches = 0;
+    for (const OnlineCommand& u : script) {
+      const OnlineStepResult r = ex.step(u);
+      us.push_back(r.micros);
+      if (r.t_s >= 0) {
+        ++searches, visited += r.visited, max_visited = std::max(max_visited, r.visited);
+        searched_us.push_back(r.micros);
+      }
+    }
+    expectAuditClean(ex, g, target, p);
+    const OnlineCounts& n = ex.counts();
+    std::printf("paper scenario sizes (CT'' 302 x 49 x 73), %s mode%s, Figure 6 drag + noise: %d steps, %d accepted "
+                "(%d zero, %d settled), refused %d collision, %d no return, %d speed, %d out of range; per step p50 %.2f "
+                "us, p90 %.2f us, max %.2f us",
+                toString(mode), compare ? " with Figure 5 compared" : "", n.executed, n.accepted, n.zero, n.settled, n.collision, n.no_return, n.speed,
+                n.out_of_range, percentile(us, 0.5), percentile(us, 0.9), percentile(us, 1.0));
+    if (searches)
+      std::printf("; %zu searches, %.1f cells visited on average, %zu at most, search steps p50 %.2f us max %.2f us",
+                  searches, static_cast<double>(visited) / searches, max_visited, percentile(searched_us, 0.5),
+                  percentile(searched_us, 1.0));
+    std::printf("; construction %.2f ms, %zu bytes per CT'' cell", ex.precomputeSeconds() * 1e3, ex.bytesPerCell());
+    if (compare)
+      std::printf("; Figure 5 from the same state refused %d of %d decided commands although safe", n.paper_refused_safe,
+                  n.paper_compared);
+    std::printf("\n");
+  }
+  // The viability pass against planOptimal on the same CT'' (one thread and automatic),
+  // median of 5 runs each.
+  std::vector<double> pass, opt1, optn;
+  for (int run = 0; run < 5; ++run) {
+    const OnlineExecutor ex(plan, S, target, p, prefs, OnlineMode::Viability);
+    pass.push_back(ex.precomputeSeconds() * 1e3);
+    CameraRequest req;
+    req.kind = PlannerKind::Optimal, req.sight = &S, req.target = &target, req.params = p, req.prefs = prefs;
+    req.threads = 1;
+    const CameraPlan o1 = planCamera(req);
+    req.threads = 0;
+    const CameraPlan on = planCamera(req);
+    ASSERT_TRUE(o1.found && on.found);
+    opt1.push_back(o1.plan_s * 1e3), optn.push_back(on.plan_s * 1e3);
+    if (run == 0) std::printf("optimal: %zu cells evaluated, %zu exact tests\n", o1.legality_checks, o1.exact_los_tests);
+    EXPECT_NEAR(ex.costToGo(0, plan.steps[0].i, plan.steps[0].j), o1.cost.total, 1e-6 * std::max(1.0, o1.cost.total));
+  }
+  std::printf("viability pass %.2f ms (median of 5) vs planOptimal %.2f ms with 1 thread, %.2f ms automatic\n",
+              percentile(pass, 0.5), percentile(opt1, 0.5), percentile(optn, 0.5));
 }
 
 }  // namespace

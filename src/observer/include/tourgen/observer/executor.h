@@ -27,13 +27,14 @@
 //   and why in executor.cpp): a q'' an earlier search already connected is accepted from
 //   its marks without a search (OnlineStepResult::settled), and no cell's legality is ever
 //   computed twice. A legal q'' in the last slice needs no way back and is accepted.
-//  Viability — beyond the paper: one backward dynamic-programming pass over CT'' at
-//   construction (the step cost of equation (1) without f1, the params' f4 mode, the same
-//   legality and v_max) marks every viable cell (one from which the last slice is reachable)
-//   with its cost-to-go and its next move. A command is accepted exactly when q'' is viable
-//   (and passes the speed and range checks); the safe path is then the cheapest continuation
-//   from q''. Each check is O(1) (one table entry; a refused q'' whose legality the pass did
-//   not need costs one legality test, to tell Collision from NoReturn).
+//  Viability — beyond the paper: at construction, a forward sweep marks R_f (the cells a
+//   legal path within v_max reaches from the start: every configuration an execution can be
+//   in), evaluating each cell's legality once, and one backward dynamic-programming pass over
+//   R_f (the step cost of equation (1) without f1, the params' f4 mode, the same v_max) marks
+//   every viable cell (one from which the last slice is reachable) with its cost-to-go and
+//   its next move. A command is accepted exactly when q'' is viable (and passes the speed and
+//   range checks); the safe path is then the cheapest continuation from q''. Each check is
+//   O(1): one table entry, which also tells Collision from NoReturn.
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -134,9 +135,9 @@ class OnlineExecutor {
   /// Memory held per CT'' cell [bytes] (Paper: 2; Viability: 5, +2 with compare_with_paper).
   std::size_t bytesPerCell() const;
   /// Viability: whether (k, i, j) can reach the last slice, and its least summed step cost
-  /// from there (float precision; infinity when not viable, or in Paper mode). Cells more
-  /// than k index steps from the plan's start (which no execution reaches) are not computed
-  /// and answer false.
+  /// from there (float precision; infinity when not viable, or in Paper mode). Only cells of
+  /// R_f (reachable from the plan's start by a legal path within v_max) are computed; the
+  /// others, which no execution reaches, answer false.
   bool viable(int k, int i, int j) const;
   double costToGo(int k, int i, int j) const;
 
