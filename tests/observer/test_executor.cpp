@@ -209,6 +209,50 @@ struct CommandSource {
 
 bool sameCell(const CameraStep& a, const CameraStep& b) { return a.i == b.i && a.j == b.j; }
 
+/// Figure 5's decision for q'' = (qi, qj) at t_n = t_c + 1, written here from the paper's
+/// words with no marks: StartTime, the first t_s > t_c whose q(t_s) on the safe path `sp`
+/// (sp[0] at t_c) lies within t_s − t_n index steps and v_max · dt · (t_s − t_n) of q''; then
+/// every cell from which q(t_s) is reachable, slice by slice down to t_n (the whole backward
+/// region, not pruned to the cone of q''); accepted when it holds q''. ts is -1 when
+/// StartTime finds none; `boundary` is set when a world distance lies within 1e-9 m of a limit.
+bool figure5(Oracle& oracle, const ObserverParams& p, const std::vector<CameraStep>& sp, int tc, int qi, int qj,
+             const std::vector<TargetState>& target, int& ts, bool& boundary) {
+  const CTSpace& ct = oracle.ct();
+  const int tn = tc + 1;
+  ts = -1;
+  if (sp[1].i == qi && sp[1].j == qj) return true;
+  if (tn == ct.steps - 1) return true;  // the executor's documented rule: the last slice needs no way back
+  const double lim = p.v_max_mps * p.dt_s + 1e-9;
+  double qu, qv;
+  cameraAt(target[tn], ct.lOf(qi), ct.alphaOf(qj), qu, qv);
+  for (int k = tn; k < ct.steps; ++k) {
+    const CameraStep& s = sp[k - tc];
+    const double dist = std::hypot(s.u_m - qu, s.v_m - qv);
+    if (std::fabs(dist - lim * (k - tn)) < 1e-9) boundary = true;
+    if (std::max(std::abs(s.i - qi), std::abs(s.j - qj)) <= k - tn && dist <= lim * (k - tn)) {
+      ts = k;
+      break;
+    }
+  }
+  if (ts < 0) return false;
+  std::vector<uint8_t> reach(static_cast<std::size_t>(ct.n_l) * ct.n_alpha, 0), below(reach.size());
+  reach[static_cast<std::size_t>(sp[ts - tc].i) * ct.n_alpha + sp[ts - tc].j] = 1;
+  for (int k = ts - 1; k >= tn; --k) {
+    std::fill(below.begin(), below.end(), 0);
+    for (int i = 0; i < ct.n_l; ++i)
+      for (int j = 0; j < ct.n_alpha; ++j) {
+        if (!oracle.legal(k, i, j)) continue;
+        for (int ni = i - 1; ni <= i + 1; ++ni)
+          for (int nj = j - 1; nj <= j + 1; ++nj)
+            if (ni >= 0 && nj >= 0 && ni < ct.n_l && nj < ct.n_alpha &&
+                reach[static_cast<std::size_t>(ni) * ct.n_alpha + nj] && oracle.withinVmax(k, i, j, ni, nj))
+              below[static_cast<std::size_t>(i) * ct.n_alpha + j] = 1;
+      }
+    std::swap(reach, below);
+  }
+  return reach[static_cast<std::size_t>(qi) * ct.n_alpha + qj] != 0;
+}
+
 /// The checks made after every step of every run: what was executed, that it is the
 /// command's q'' exactly when accepted, and that the test's own search finds a way to the
 /// end from it; that the safe path is legal, within v_max and one index step per slice;
@@ -219,6 +263,10 @@ struct StepChecker {
   const ObserverParams& p;
   int accepted_unsafe = 0, viability_mismatch = 0, paper_refused_safe = 0, paper_accepted = 0;
   int no_return = 0, collision = 0, speed = 0, range = 0;
+  /// Paper mode against figure5(): decisions compared (not settled), disagreeing, t_s
+  /// disagreeing, settled commands Figure 5 without marks would refuse, boundary skips.
+  int f5_compared = 0, f5_mismatch = 0, f5_ts_mismatch = 0, settled_beyond_f5 = 0, f5_boundary = 0;
+  const std::vector<TargetState>* target = nullptr;  // set to compare the paper's mode with figure5()
   OnlineStepResult last;  // the last step's result
 
   void check(OnlineExecutor& ex, const OnlineCommand& u, bool check_safe_path) {
@@ -263,6 +311,21 @@ struct StepChecker {
       if (ex.mode() == OnlineMode::Paper && safe_command && !r.accepted) ++paper_refused_safe;
       if (ex.mode() == OnlineMode::Paper && r.accepted) ++paper_accepted;
       if (r.paper_checked && r.paper_accepts && !safe_command) ++accepted_unsafe;
+      if (ex.mode() == OnlineMode::Paper && target && !fast && legal) {
+        int ts = -1;
+        bool boundary = oracle.near_limit;
+        const bool f5 = figure5(oracle, p, before, tc, qi, qj, *target, ts, boundary);
+        if (boundary) {
+          ++f5_boundary;
+        } else if (r.settled) {
+          EXPECT_TRUE(r.accepted);
+          settled_beyond_f5 += !f5;
+        } else {
+          ++f5_compared;
+          f5_mismatch += f5 != r.accepted;
+          f5_ts_mismatch += r.t_s >= 0 && r.t_s != ts;
+        }
+      }
       no_return += r.reason == OnlineReason::NoReturn, collision += r.reason == OnlineReason::Collision;
     }
     // What was executed: q'' when accepted (not a zero command), else the safe path's next.
@@ -307,7 +370,7 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
   long commands[2] = {0, 0};
   int runs = 0, instances = 0;
   OnlineCounts total[2];
-  int refused_safe_by_paper = 0, paper_accepted = 0;
+  int refused_safe_by_paper = 0, paper_accepted = 0, f5_compared = 0, f5_boundary = 0, settled_beyond_f5 = 0;
   while (commands[0] < 10000 || commands[1] < 10000) {
     OccupancyGrid g;
     std::vector<TargetState> target;
@@ -329,6 +392,7 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
       ASSERT_TRUE(ex.ready()) << ex.message();
       CommandSource src{rng, p};
       StepChecker chk{oracle, p};
+      chk.target = &target;
       while (ex.currentStep() + 1 < ex.steps()) {
         chk.check(ex, src.next(), true);
         ++commands[m];
@@ -336,6 +400,9 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
       }
       EXPECT_EQ(chk.accepted_unsafe, 0) << "an unsafe command was accepted";
       EXPECT_EQ(chk.viability_mismatch, 0) << "viability accepts exactly the safe commands";
+      EXPECT_EQ(chk.f5_mismatch, 0) << "the paper's mode decides as Figure 5 where no earlier search settled it";
+      EXPECT_EQ(chk.f5_ts_mismatch, 0) << "StartTime's t_s";
+      f5_compared += chk.f5_compared, f5_boundary += chk.f5_boundary, settled_beyond_f5 += chk.settled_beyond_f5;
       refused_safe_by_paper += chk.paper_refused_safe, paper_accepted += chk.paper_accepted;
       expectAuditClean(ex, g, target, p);
       EXPECT_EQ(ex.counts().paper_accepted_unsafe, 0);
@@ -358,6 +425,10 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
               "run: Figure 5 from the same state refused %d of %d viable-or-not decided commands although safe\n",
               runs, instances, refused_safe_by_paper, paper_accepted, total[1].paper_refused_safe,
               total[1].paper_compared);
+  std::printf("executor paper mode against the test's Figure 5: %d decisions equal (%d skipped at a v_max boundary); "
+              "%d commands settled by marks that Figure 5 without them refuses\n",
+              f5_compared, f5_boundary, settled_beyond_f5);
+  EXPECT_GT(f5_compared, 1000);
   // The runs reach every branch.
   for (int m = 0; m < 2; ++m) {
     EXPECT_GT(total[m].accepted - total[m].zero, 500);
@@ -456,6 +527,7 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     // Both executors on random commands; a viability run on every command checks exactly.
     CommandSource sv{rng, c.p}, sp{rng, c.p};
     StepChecker cv{oracle, c.p}, cp{oracle, c.p};
+    cp.target = &c.target;
     while (viab.currentStep() + 1 < viab.steps()) {
       cv.check(viab, sv.next(), true);
       if (::testing::Test::HasFatalFailure()) return;
@@ -485,6 +557,8 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     EXPECT_EQ(cv.accepted_unsafe, 0);
     EXPECT_EQ(cv.viability_mismatch, 0);
     EXPECT_EQ(cp.accepted_unsafe, 0) << "the paper's mode accepts only safe commands";
+    EXPECT_EQ(cp.f5_mismatch, 0) << "and decides as Figure 5 where no earlier search settled it";
+    EXPECT_EQ(cp.f5_ts_mismatch, 0);
     EXPECT_EQ(viab.counts().paper_accepted_unsafe, 0);
     paper_strict += cp.paper_refused_safe + viab.counts().paper_refused_safe;
     decided += viab.counts().paper_compared;
