@@ -25,13 +25,17 @@
 #include "tourgen/observer/executor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <limits>
+#include <thread>
 
+#include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
 
 namespace tourgen {
@@ -115,6 +119,51 @@ __attribute__((target_clones("avx2", "default"))) void reachMove(
   }
 }
 
+/// Worker threads kept for the whole viability pass (as the optimal planner's SliceTeam in
+/// planners.cpp, which is private there): run(f) calls f(w) for every member w (the caller
+/// is member 0) and returns when all are done. A slice takes microseconds, so members spin
+/// between slices, yielding after a while.
+class Team {
+ public:
+  explicit Team(int members) {
+    for (int w = 1; w < members; ++w) threads_.emplace_back([this, w] { serve(w); });
+  }
+  ~Team() {
+    stop_.store(true, std::memory_order_release);
+    for (std::thread& t : threads_) t.join();
+  }
+  int size() const { return static_cast<int>(threads_.size()) + 1; }
+  template <class F>
+  void run(const F& f) {
+    const std::function<void(int)> job = f;
+    job_ = &job;
+    done_.store(0, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    job(0);
+    for (int spins = 0; done_.load(std::memory_order_acquire) < size() - 1; ++spins)
+      if (spins > 4000) std::this_thread::yield();
+  }
+
+ private:
+  void serve(int w) {
+    unsigned seen = 0;
+    for (;;) {
+      for (int spins = 0; generation_.load(std::memory_order_acquire) == seen; ++spins) {
+        if (stop_.load(std::memory_order_acquire)) return;
+        if (spins > 4000) std::this_thread::yield();
+      }
+      seen = generation_.load(std::memory_order_acquire);
+      (*job_)(w);
+      done_.fetch_add(1, std::memory_order_release);
+    }
+  }
+  std::vector<std::thread> threads_;
+  std::atomic<unsigned> generation_{0};
+  std::atomic<int> done_{0};
+  std::atomic<bool> stop_{false};
+  const std::function<void(int)>* job_ = nullptr;
+};
+
 }  // namespace
 
 const char* toString(OnlineMode m) {
@@ -173,7 +222,7 @@ struct OnlineExecutor::Impl {
 
   // Viability: the table and the cost-to-go; path[k] for k >= chain_from follows vmove.
   std::vector<uint8_t> vmove;
-  std::unique_ptr<float[]> vcost;
+  int threads = 0, pass_threads = 1;  // the pass's team: asked (0 = automatic), used
   int chain_from = 0;
 
   CameraStep makeStep(int k, int i, int j) const {
@@ -303,58 +352,82 @@ void OnlineExecutor::Impl::viabilityPass() {
   // configuration an execution can be in lies in R_f (q' does, and q'' passed the speed and
   // legality checks). Backward from the last slice, on R_f only and without a legality test:
   // cost-to-go and next move, the optimal planner's pull step with the successors' costs.
+  // Both pull into a slice from the one before (after), so its rows are independent and
+  // split between threads; the result does not depend on the split.
   const double inf = std::numeric_limits<double>::infinity();
   vmove.assign(ct.size(), kVUnknown);
-  vcost.reset(new float[ct.size()]);  // read only where vmove says viable
   std::vector<Box> box(T);            // the R_f cells of each slice
   std::vector<double> pu(S), pv(S), nu(S), nv(S), cur(S, inf), next(S, inf), base(S, inf);
-  std::vector<double> fl(NL), fa(NA), best(NA), bm(NA), reach(NA);
-  std::size_t exact = 0;
-  std::vector<double> du(NA), dv(NA);
-  auto positions = [&](int k, const Box& b, std::vector<double>& u, std::vector<double>& v) {
+  std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
+  Team team(threads > 0 ? threads : (S >= 1024 ? workerThreads(4) : 1));
+  const int members = team.size();
+  pass_threads = members;
+  struct alignas(64) Part {  // one cache line each
+    Box box;
+    std::vector<double> a, b;  // per-row scratch
+  };
+  std::vector<Part> parts(members);
+  for (Part& part : parts) part.a.resize(NA), part.b.resize(NA);
+  auto split = [&](const Box& b, int w, int& r0, int& r1) {
+    const int n = b.i1 - b.i0 + 1;
+    r0 = b.i0 + n * w / members, r1 = b.i0 + n * (w + 1) / members;
+  };
+  auto directions = [&](int k, const Box& b) {
     for (int j = b.j0; j <= b.j1; ++j) du[j] = L->dir_u(k, j), dv[j] = L->dir_v(k, j);
-    const double tu = target[k].u_m, tv = target[k].v_m;
-    for (int i = b.i0; i <= b.i1; ++i) {
-      const double l = ct.lOf(i);
-      double* ur = &u[static_cast<std::size_t>(i) * NA];
-      double* vr = &v[static_cast<std::size_t>(i) * NA];
-      for (int j = b.j0; j <= b.j1; ++j) ur[j] = tu + l * du[j], vr[j] = tv + l * dv[j];
-    }
+  };
+  auto positionsRow = [&](int k, int i, const Box& b, std::vector<double>& u, std::vector<double>& v) {
+    const double l = ct.lOf(i), tu = target[k].u_m, tv = target[k].v_m;
+    double* ur = &u[static_cast<std::size_t>(i) * NA];
+    double* vr = &v[static_cast<std::size_t>(i) * NA];
+    for (int j = b.j0; j <= b.j1; ++j) ur[j] = tu + l * du[j], vr[j] = tv + l * dv[j];
   };
   // rc, rn: 1 where slice k (k + 1) is reached and legal, 0 elsewhere inside its span.
   std::vector<double> rc(S, 0.0), rn(S, 0.0);
   box[0].add(path[0].i, path[0].j);
   vmove[ct.index(0, path[0].i, path[0].j)] = kVLegalDead;  // legal, reached; the backward sweep decides
   rc[static_cast<std::size_t>(path[0].i) * NA + path[0].j] = 1;
-  positions(0, box[0], pu, pv);
+  directions(0, box[0]);
+  positionsRow(0, path[0].i, box[0], pu, pv);
   for (int k = 0; k + 1 < T; ++k) {
     const Box& r = box[k];
     const Box span{std::max(0, r.i0 - 1), std::min(NL - 1, r.i1 + 1), std::max(0, r.j0 - 1), std::min(NA - 1, r.j1 + 1)};
-    positions(k + 1, span, nu, nv);
-    for (int i = span.i0; i <= span.i1; ++i) {
-      double* rr = &rn[static_cast<std::size_t>(i) * NA];
-      for (int j = span.j0; j <= span.j1; ++j) reach[j] = 0;
-      for (int m = 0; m < kMoves; ++m) {
-        const int qi = i - kDi[m];  // the predecessor's row in slice k
-        if (qi < r.i0 || qi > r.i1) continue;
-        const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
-        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
-        reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
-                  &nv[static_cast<std::size_t>(i) * NA], reach.data(), ja, jb, limit2);
-      }
-      for (int j = span.j0; j <= span.j1; ++j) {
-        rr[j] = 0;
-        if (reach[j] == 0) continue;
-        const std::size_t idx = ct.index(k + 1, i, j);
-        if (L->evaluate(k + 1, i, j, &exact)) {
-          vmove[idx] = kVLegalDead;
-          rr[j] = 1;
-          box[k + 1].add(i, j);
-        } else {
-          vmove[idx] = kVIllegal;
+    directions(k + 1, span);
+    team.run([&](int w) {
+      Part& part = parts[w];
+      Box got;  // local: the parts' boxes share cache lines
+      std::size_t exact = 0;
+      double* reach = part.a.data();
+      int r0, r1;
+      split(span, w, r0, r1);
+      for (int i = r0; i < r1; ++i) {
+        positionsRow(k + 1, i, span, nu, nv);
+        double* rr = &rn[static_cast<std::size_t>(i) * NA];
+        for (int j = span.j0; j <= span.j1; ++j) reach[j] = 0;
+        for (int m = 0; m < kMoves; ++m) {
+          const int qi = i - kDi[m];  // the predecessor's row in slice k
+          if (qi < r.i0 || qi > r.i1) continue;
+          const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
+          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
+          reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
+                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit2);
+        }
+        for (int j = span.j0; j <= span.j1; ++j) {
+          rr[j] = 0;
+          if (reach[j] == 0) continue;
+          const std::size_t idx = ct.index(k + 1, i, j);
+          if (L->evaluate(k + 1, i, j, &exact)) {
+            vmove[idx] = kVLegalDead;
+            rr[j] = 1;
+            got.add(i, j);
+          } else {
+            vmove[idx] = kVIllegal;
+          }
         }
       }
-    }
+      part.box = got;
+    });
+    for (const Part& part : parts)
+      if (!part.box.empty()) box[k + 1].add(part.box.i0, part.box.j0), box[k + 1].add(part.box.i1, part.box.j1);
     assert(!box[k + 1].empty());  // the plan's own path lies in R_f
     std::swap(pu, nu), std::swap(pv, nv), std::swap(rc, rn);
   }
@@ -378,15 +451,17 @@ void OnlineExecutor::Impl::viabilityPass() {
   Box viable;
   {
     const int k = T - 1;
-    positions(k, box[k], nu, nv);
-    for (int i = box[k].i0; i <= box[k].i1; ++i)
+    directions(k, box[k]);
+    for (int i = box[k].i0; i <= box[k].i1; ++i) {
+      positionsRow(k, i, box[k], nu, nv);
       for (int j = box[k].j0; j <= box[k].j1; ++j) {
         const std::size_t idx = ct.index(k, i, j), c = static_cast<std::size_t>(i) * NA + j;
         next[c] = inf;
         if (vmove[idx] != kVLegalDead) continue;
-        vmove[idx] = kVEnd, vcost[idx] = 0, next[c] = 0;
+        vmove[idx] = kVEnd, next[c] = 0;
         viable.add(i, j);
       }
+    }
   }
   for (int k = T - 2; k >= 0 && !viable.empty(); --k) {
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
@@ -398,39 +473,49 @@ void OnlineExecutor::Impl::viabilityPass() {
         base[c] = next[c] + fl[i] + fa[j];  // inf stays inf
       }
     const Box& span = box[k];
-    positions(k, span, pu, pv);
+    directions(k, span);
     const double w4 = pref.w[3] * inv_move;
+    team.run([&](int w) {
+      Part& part = parts[w];
+      Box got;
+      double *best = part.a.data(), *bm = part.b.data();
+      int r0, r1;
+      split(span, w, r0, r1);
+      for (int i = r0; i < r1; ++i) {
+        positionsRow(k, i, span, pu, pv);
+        const double* pur = &pu[static_cast<std::size_t>(i) * NA];
+        const double* pvr = &pv[static_cast<std::size_t>(i) * NA];
+        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
+        for (int m = 0; m < kMoves; ++m) {
+          const int qi = i + kDi[m];  // the successor's row in slice k + 1
+          if (qi < viable.i0 || qi > viable.i1) continue;
+          const int ja = std::max(span.j0, viable.j0 - kDj[m]), jb = std::min(span.j1, viable.j1 - kDj[m]);
+          // Successor (qi, j + dj): pointers shifted by dj, so index j reads it.
+          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA + kDj[m];
+          const double* bq = base.data() + off;
+          const double* nuq = nu.data() + off;
+          const double* nvq = nv.data() + off;
+          if (world)
+            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit2, m);
+          else
+            relaxBackPaper(bq, nuq, nvq, pur, pvr, best, bm, ja, jb,
+                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
+        }
+        double* out = &cur[static_cast<std::size_t>(i) * NA];
+        uint8_t* mv = &vmove[ct.index(k, i, 0)];
+        for (int j = span.j0; j <= span.j1; ++j) {
+          out[j] = inf;
+          if (mv[j] != kVLegalDead || bm[j] < 0) continue;  // outside R_f, or no viable successor
+          out[j] = best[j];
+          mv[j] = static_cast<uint8_t>(bm[j]);
+          got.add(i, j);
+        }
+      }
+      part.box = got;
+    });
     Box now;
-    for (int i = span.i0; i <= span.i1; ++i) {
-      const double* pur = &pu[static_cast<std::size_t>(i) * NA];
-      const double* pvr = &pv[static_cast<std::size_t>(i) * NA];
-      for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
-      for (int m = 0; m < kMoves; ++m) {
-        const int qi = i + kDi[m];  // the successor's row in slice k + 1
-        if (qi < viable.i0 || qi > viable.i1) continue;
-        const int ja = std::max(span.j0, viable.j0 - kDj[m]), jb = std::min(span.j1, viable.j1 - kDj[m]);
-        // Successor (qi, j + dj): pointers shifted by dj, so index j reads it.
-        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA + kDj[m];
-        const double* bq = base.data() + off;
-        const double* nuq = nu.data() + off;
-        const double* nvq = nv.data() + off;
-        if (world)
-          relaxBackWorld(bq, nuq, nvq, pur, pvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
-        else
-          relaxBackPaper(bq, nuq, nvq, pur, pvr, best.data(), bm.data(), ja, jb,
-                         pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
-      }
-      double* out = &cur[static_cast<std::size_t>(i) * NA];
-      uint8_t* mv = &vmove[ct.index(k, i, 0)];
-      for (int j = span.j0; j <= span.j1; ++j) {
-        out[j] = inf;
-        if (mv[j] != kVLegalDead || bm[j] < 0) continue;  // outside R_f, or no viable successor
-        out[j] = best[j];
-        mv[j] = static_cast<uint8_t>(bm[j]);
-        vcost[ct.index(k, i, j)] = static_cast<float>(best[j]);
-        now.add(i, j);
-      }
-    }
+    for (const Part& part : parts)
+      if (!part.box.empty()) now.add(part.box.i0, part.box.j0), now.add(part.box.i1, part.box.j1);
     viable = now;
     std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
   }
@@ -668,9 +753,10 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
 
 OnlineExecutor::OnlineExecutor(const CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
                                const ObserverParams& params, const std::vector<ViewPreference>& prefs, OnlineMode mode,
-                               bool compare_with_paper)
+                               bool compare_with_paper, int threads)
     : impl_(std::make_unique<Impl>(sight, target, params, prefs, mode, compare_with_paper)) {
   const auto t0 = std::chrono::steady_clock::now();
+  impl_->threads = std::clamp(threads, 0, 64);
   impl_->ready = impl_->setUp(plan);
   impl_->precompute_s = secondsSince(t0);
 }
@@ -688,6 +774,7 @@ int OnlineExecutor::steps() const { return impl_->T; }
 const std::vector<CameraStep>& OnlineExecutor::executedPath() const { return impl_->executed; }
 const OnlineCounts& OnlineExecutor::counts() const { return impl_->counts; }
 double OnlineExecutor::precomputeSeconds() const { return impl_->precompute_s; }
+int OnlineExecutor::passThreads() const { return impl_->vmove.empty() ? 0 : impl_->pass_threads; }
 
 std::vector<CameraStep> OnlineExecutor::safePath() const {
   if (!impl_->ready) return {};
@@ -696,7 +783,7 @@ std::vector<CameraStep> OnlineExecutor::safePath() const {
 
 std::size_t OnlineExecutor::bytesPerCell() const {
   const Impl& m = *impl_;
-  return (m.pstate.empty() ? 0 : 2) + (m.vmove.empty() ? 0 : sizeof(uint8_t) + sizeof(float));
+  return (m.pstate.empty() ? 0 : 2) + (m.vmove.empty() ? 0 : 1);
 }
 
 bool OnlineExecutor::viable(int k, int i, int j) const {
@@ -707,7 +794,19 @@ bool OnlineExecutor::viable(int k, int i, int j) const {
 
 double OnlineExecutor::costToGo(int k, int i, int j) const {
   if (!viable(k, i, j)) return std::numeric_limits<double>::infinity();
-  return impl_->vcost[impl_->ct.index(k, i, j)];
+  // Not stored (four more bytes per cell): summed along the next moves, which the pass chose
+  // as the least cost-to-go, with stepCost.
+  const Impl& m = *impl_;
+  double sum = 0;
+  CameraStep a = m.makeStep(k, i, j);
+  for (int t = k; t + 1 < m.T; ++t) {
+    const uint8_t mv = m.vmove[m.ct.index(t, a.i, a.j)];
+    assert(mv < kMoves);
+    const CameraStep b = m.makeStep(t + 1, a.i + kDi[mv], a.j + kDj[mv]);
+    sum += stepCost(preferenceAt(m.prefs, (t + 1) * m.p.dt_s, m.p), m.p, b.l_m, b.alpha_rad, f4Distance(m.p, a, b));
+    a = b;
+  }
+  return sum;
 }
 
 }  // namespace tourgen

@@ -509,8 +509,7 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     OnlineExecutor paper(plan, S, c.target, c.p, c.prefs, OnlineMode::Paper);
     ASSERT_TRUE(viab.ready() && paper.ready());
     // The table itself, every cell: viable exactly when it is in R_f (the test's forward
-    // sweep) and the test's search finds a way; its cost-to-go the test's least cost (float
-    // precision).
+    // sweep) and the test's search finds a way; its cost-to-go the test's least cost.
     const int si = plan.steps[0].i, sj = plan.steps[0].j;
     for (int k = 0; k < ct.steps; ++k)
       for (int i = 0; i < ct.n_l; ++i)
@@ -519,10 +518,10 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
               << k << " " << i << " " << j;
           if (!viab.viable(k, i, j)) continue;
           const double best = oracle.minCost(k, i, j, c.prefs);
-          ASSERT_NEAR(viab.costToGo(k, i, j), best, 1e-6 * std::max(1.0, best));
+          ASSERT_NEAR(viab.costToGo(k, i, j), best, 1e-9 * std::max(1.0, best));
           ++cost_checks;
         }
-    EXPECT_NEAR(viab.costToGo(0, si, sj), plan.cost.total, 1e-6 * std::max(1.0, plan.cost.total))
+    EXPECT_NEAR(viab.costToGo(0, si, sj), plan.cost.total, 1e-9 * std::max(1.0, plan.cost.total))
         << "from the start, the optimal plan's cost";
     // Both executors on random commands; a viability run on every command checks exactly.
     CommandSource sv{rng, c.p}, sp{rng, c.p};
@@ -809,10 +808,21 @@ TEST(Executor, PaperScenarioSizesScriptedDrag) {
   }
   // The viability pass against planOptimal on the same CT'' (one thread and automatic),
   // median of 5 runs each.
-  std::vector<double> pass, opt1, optn;
+  std::vector<double> pass1, passn, opt1, optn;
+  int team = 0;
   for (int run = 0; run < 5; ++run) {
     const OnlineExecutor ex(plan, S, target, p, prefs, OnlineMode::Viability);
-    pass.push_back(ex.precomputeSeconds() * 1e3);
+    const OnlineExecutor ex1(plan, S, target, p, prefs, OnlineMode::Viability, false, 1);
+    passn.push_back(ex.precomputeSeconds() * 1e3), pass1.push_back(ex1.precomputeSeconds() * 1e3);
+    team = ex.passThreads();
+    for (int k = 0; run == 0 && k < ex.steps(); k += 7)
+      for (int i = 0; i < 49; ++i)
+        for (int j = 0; j < 73; ++j) {
+          ASSERT_EQ(ex.viable(k, i, j), ex1.viable(k, i, j)) << "the table does not depend on the team";
+          if (k % 35 == 0 && i % 4 == 0 && j % 4 == 0 && ex.viable(k, i, j)) {
+            ASSERT_EQ(ex.costToGo(k, i, j), ex1.costToGo(k, i, j));
+          }
+        }
     CameraRequest req;
     req.kind = PlannerKind::Optimal, req.sight = &S, req.target = &target, req.params = p, req.prefs = prefs;
     req.threads = 1;
@@ -822,10 +832,11 @@ TEST(Executor, PaperScenarioSizesScriptedDrag) {
     ASSERT_TRUE(o1.found && on.found);
     opt1.push_back(o1.plan_s * 1e3), optn.push_back(on.plan_s * 1e3);
     if (run == 0) std::printf("optimal: %zu cells evaluated, %zu exact tests\n", o1.legality_checks, o1.exact_los_tests);
-    EXPECT_NEAR(ex.costToGo(0, plan.steps[0].i, plan.steps[0].j), o1.cost.total, 1e-6 * std::max(1.0, o1.cost.total));
+    EXPECT_NEAR(ex.costToGo(0, plan.steps[0].i, plan.steps[0].j), o1.cost.total, 1e-9 * std::max(1.0, o1.cost.total));
   }
-  std::printf("viability pass %.2f ms (median of 5) vs planOptimal %.2f ms with 1 thread, %.2f ms automatic\n",
-              percentile(pass, 0.5), percentile(opt1, 0.5), percentile(optn, 0.5));
+  std::printf("viability pass (median of 5) %.2f ms with 1 thread, %.2f ms automatic (%d threads); planOptimal %.2f ms "
+              "with 1 thread, %.2f ms automatic\n",
+              percentile(pass1, 0.5), percentile(passn, 0.5), team, percentile(opt1, 0.5), percentile(optn, 0.5));
 }
 
 }  // namespace

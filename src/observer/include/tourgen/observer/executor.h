@@ -12,9 +12,9 @@
 // world move from q' to q'' longer than v_max · dt (+1e-9 m, the planners' tolerance). A
 // command that quantises to (0, 0) is "no push": the camera follows the safe path (accepted,
 // no search), which is why a held (l, α) needs a push, not a zero command.
-// The checks run in this order; the first that fails is the reason: Finished, Speed (index
-// offset, or a non-finite command), OutOfRange, zero command (accepted), Speed (v_max),
-// Collision, NoReturn.
+// The checks run in this order; the first that fails is the reason: NoPlan, Finished, Speed
+// (index offset, or a non-finite command), OutOfRange, zero command (accepted), Speed
+// (v_max), Collision, NoReturn.
 // A refused command is cancelled: the camera executes the safe path's configuration at t_n.
 //
 // Modes.
@@ -31,8 +31,8 @@
 //   legal path within v_max reaches from the start: every configuration an execution can be
 //   in), evaluating each cell's legality once, and one backward dynamic-programming pass over
 //   R_f (the step cost of equation (1) without f1, the params' f4 mode, the same v_max) marks
-//   every viable cell (one from which the last slice is reachable) with its cost-to-go and
-//   its next move. A command is accepted exactly when q'' is viable (and passes the speed and
+//   every viable cell (one from which the last slice is reachable) with its next move on a
+//   path of least cost-to-go (one byte per cell). A command is accepted exactly when q'' is viable (and passes the speed and
 //   range checks); the safe path is then the cheapest continuation from q''. Each check is
 //   O(1): one table entry, which also tells Collision from NoReturn.
 #include <cstddef>
@@ -104,10 +104,13 @@ class OnlineExecutor {
   /// steps are checked: one per target step, inside CT'', legal, moves of one index step
   /// within v_max). sight and target are not owned and must outlive the executor.
   /// compare_with_paper: Viability only, also run Figure 5 on every command (counts()).
+  /// threads: Viability, the construction pass's team, 0 = automatic as the optimal planner
+  /// (min(4, hardware threads) once a slice holds 1,024 cells, else 1), n >= 1 exactly n
+  /// [Limit: 0..64]; the table does not depend on it. step() runs on the calling thread.
   /// When the inputs do not fit, ready() is false and message() says why.
   OnlineExecutor(const CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
                  const ObserverParams& params, const std::vector<ViewPreference>& prefs, OnlineMode mode,
-                 bool compare_with_paper = false);
+                 bool compare_with_paper = false, int threads = 0);
   ~OnlineExecutor();
   OnlineExecutor(OnlineExecutor&&) noexcept;
   OnlineExecutor& operator=(OnlineExecutor&&) noexcept;
@@ -130,14 +133,18 @@ class OnlineExecutor {
   const std::vector<CameraStep>& executedPath() const;
   const OnlineCounts& counts() const;
 
-  /// Construction's own work [s]: checking the plan, and in Viability the backward pass.
+  /// Construction's own work [s]: checking the plan, and in Viability the two sweeps.
   double precomputeSeconds() const;
-  /// Memory held per CT'' cell [bytes] (Paper: 2; Viability: 5, +2 with compare_with_paper).
+  /// The team that ran the viability pass [threads] (0 in Paper mode).
+  int passThreads() const;
+  /// Memory held per CT'' cell [bytes] (Paper: 2; Viability: 1, +2 with compare_with_paper),
+  /// besides O(l × α) per slice while constructing.
   std::size_t bytesPerCell() const;
-  /// Viability: whether (k, i, j) can reach the last slice, and its least summed step cost
-  /// from there (float precision; infinity when not viable, or in Paper mode). Only cells of
-  /// R_f (reachable from the plan's start by a legal path within v_max) are computed; the
-  /// others, which no execution reaches, answer false.
+  /// Viability: whether (k, i, j) can reach the last slice (O(1)), and its least summed step
+  /// cost from there (infinity when not viable, or in Paper mode). The cost is not stored (it
+  /// would take four more bytes per cell): it is summed with stepCost along the next moves,
+  /// O(steps − k). Only cells of R_f (reachable from the plan's start by a legal path within
+  /// v_max) are computed; the others, which no execution reaches, answer false.
   bool viable(int k, int i, int j) const;
   double costToGo(int k, int i, int j) const;
 
