@@ -32,9 +32,12 @@
 //   in), evaluating each cell's legality once, and one backward dynamic-programming pass over
 //   R_f (the step cost of equation (1) without f1, the params' f4 mode, the same v_max) marks
 //   every viable cell (one from which the last slice is reachable) with its next move on a
-//   path of least cost-to-go (one byte per cell). A command is accepted exactly when q'' is viable (and passes the speed and
-//   range checks); the safe path is then the cheapest continuation from q''. Each check is
-//   O(1): one table entry, which also tells Collision from NoReturn.
+//   path of least cost-to-go (one byte per cell). A command is accepted exactly when q'' is
+//   viable (and passes the speed and range checks); the safe path is then the cheapest
+//   continuation from q''. Each check is O(1): one table entry, which also tells Collision
+//   from NoReturn. With compare_with_paper, every such command is also decided as Figure 5
+//   would from the same state (q' and the safe path), to count the safe commands the
+//   paper's mode refuses.
 #include <cstddef>
 #include <memory>
 #include <string>
