@@ -495,10 +495,12 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     if (!plan.found) continue;
     Oracle oracle(S, c.target, c.p);
     const CTSpace& ct = oracle.ct();
-    // Every cell of CT'' once, so a move near v_max anywhere is seen before deciding.
+    // Every move of every legal cell once (minCost and the forward sweep look at all nine),
+    // so a move near v_max anywhere is seen before deciding.
+    const int si = plan.steps[0].i, sj = plan.steps[0].j;
     for (int k = 0; k < ct.steps; ++k)
       for (int i = 0; i < ct.n_l; ++i)
-        for (int j = 0; j < ct.n_alpha; ++j) oracle.reachesEnd(k, i, j);
+        for (int j = 0; j < ct.n_alpha; ++j) oracle.minCost(k, i, j, c.prefs), oracle.reachable(k, i, j, si, sj);
     if (oracle.near_limit) {
       ++skipped;
       continue;
@@ -510,7 +512,6 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     ASSERT_TRUE(viab.ready() && paper.ready());
     // The table itself, every cell: viable exactly when it is in R_f (the test's forward
     // sweep) and the test's search finds a way; its cost-to-go the test's least cost.
-    const int si = plan.steps[0].i, sj = plan.steps[0].j;
     for (int k = 0; k < ct.steps; ++k)
       for (int i = 0; i < ct.n_l; ++i)
         for (int j = 0; j < ct.n_alpha; ++j) {
