@@ -177,6 +177,12 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
     cairo_stroke(cr);
   };
+  if (pic.planned_camera_path.size() >= 2) {
+    const double dash[2] = {6, 4};
+    cairo_set_dash(cr, dash, 2, 0);
+    polyline(pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
   polyline(pic.camera_path, 0.05, 0.45, 0.15, 1.4);
   // The guide's path and the stops.
   polyline(pic.guide_path, 0.85, 0.1, 0.1, 2.0);

@@ -20,7 +20,10 @@ struct MapPicture {
   double min_label_area_m2 = 1.0;  ///< objects with a smaller footprint get no label
   std::vector<MapPoint> guide_path;    ///< drawn as a line, when given
   std::vector<MapStopMarker> stops;    ///< numbered circles with labels
-  std::vector<MapPoint> camera_path;   ///< drawn as a thin line, when given
+  std::vector<MapPoint> camera_path;   ///< drawn as a thin line, when given (green)
+  /// The camera's path as planned, when on-line commands changed it (camera_path is then
+  /// the executed one): drawn dashed, in blue, under it — the paper's Figures 6 and 7.
+  std::vector<MapPoint> planned_camera_path;
   std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
 };
 
