@@ -19,6 +19,7 @@ struct PlanOptions {
 int runPlan(const PlanOptions& o) {
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
+  if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   if (const int status = exitStatusOf(planTour(o.req, t), t.diag)) return status;
@@ -44,6 +45,9 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+  cmd->add_option("--commands", opts->req.commands_file,
+                  "A recorded drag to execute on the plan (CSV rows t,dl,dalpha: seconds, metres and degrees per "
+                  "step), with the tour's online.mode (safe-path when none is given)");
   cmd->add_flag("--embed-model", opts->req.embed_model,
                 "Write the model's triangles into tour.wrl/tour.x3d instead of an Inline (always for models "
                 "that are not VRML97)");

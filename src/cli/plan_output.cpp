@@ -18,13 +18,13 @@ int exitStatusOf(PipelineStatus status, const Diagnostics& diag) {
 }
 
 int checkOutput(PlannedTour& t, const std::string& out) {
-  if (checkOutputTarget(out, {t.tour_path, t.tour->model}, t.diag)) return kExitOk;
+  if (checkOutputTarget(out, t.inputs, t.diag)) return kExitOk;
   printError(t.diag, "");
   return kExitBadInput;
 }
 
 int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report) {
-  if (!folder.begin(out, {t.tour_path, t.tour->model}, t.diag)) {
+  if (!folder.begin(out, t.inputs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
@@ -46,10 +46,21 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
               plan.pivots == 1 ? "" : "s");
   std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
               planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
+  if (!t.online_mode.empty()) {
+    const OnlineCounts& c = t.online_counts;
+    std::size_t pushes = 0, visited = 0;
+    for (const PlannedTour::OnlineRow& r : t.online_rows) pushes += r.dl_m != 0 || r.dalpha_deg != 0, visited += r.visited;
+    std::printf("  online       %s (%s): %zu pushes over %zu steps, %d accepted, refused %d no way back, %d collision, "
+                "%d speed, %d out of range; %.1f cells visited per step\n",
+                t.online_mode.c_str(), t.online_source.c_str(), pushes, t.online_rows.size(), c.accepted - c.zero,
+                c.no_return, c.collision, c.speed, c.out_of_range,
+                t.online_rows.empty() ? 0.0 : double(visited) / t.online_rows.size());
+  }
   std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", t.load_s, t.layout_s, plan.plan_s,
               cam.plan_s);
   std::printf("  files        guide.csv camera.csv tour.wrl tour.x3d camera_keyframes.json report.json map.svg map.png\n"
-              "               walk/sight .pgm .yaml layout.json obstacles.json\n");
+              "               walk/sight .pgm .yaml layout.json obstacles.json%s\n",
+              t.online_mode.empty() ? "" : "\n               camera_planned.csv online.csv");
   for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", t.tour_path.c_str(), w.c_str());
   for (const Diagnostic& d : t.diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
 }

@@ -126,6 +126,7 @@ int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
+  if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -143,7 +144,7 @@ int runRender(const RenderOptions& o) {
     return kExitBadInput;
   }
   // Frames go into the folder in place (shards share it): it must be tourgen's.
-  if (!openOutputInPlace(out, {t.tour_path, t.tour->model}, t.diag)) {
+  if (!openOutputInPlace(out, t.inputs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
@@ -185,6 +186,7 @@ int runRun(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
+  if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -359,6 +361,9 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
   cmd->add_flag("--quiet", o.quiet, "No progress on stderr");
+  cmd->add_option("--commands", o.req.commands_file,
+                  "A recorded drag to execute on the plan (CSV rows t,dl,dalpha), with the tour's online.mode "
+                  "(safe-path when none is given)");
   cmd->add_flag("--embed-model", o.req.embed_model, "run: the model's triangles in tour.wrl/tour.x3d instead of an Inline");
 }
 

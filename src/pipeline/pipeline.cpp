@@ -13,6 +13,7 @@
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
+#include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/scene/load.h"
@@ -137,14 +138,13 @@ PipelineStatus readTour(const std::string& path, PlannedTour& t) {
     if (!diag.hasErrors()) diag.error(path, 0, "the tour could not be read");
     return PipelineStatus::BadInput;
   }
-  // The schema has on-line modification (the paper's Figure 5), the planner does not yet:
-  // a tour asking for it is refused rather than planned as if it had not.
-  if (tour->online_mode != "none" || !tour->online_edits.empty()) {
-    const std::string what = tour->online_mode != "none"
-                                 ? "online.mode " + tour->online_mode + ": on-line modification (ExecuteSafePath, viability) is not built yet"
-                                 : "online.edits: obstacles that appear during the tour are not simulated yet";
-    const int line = tour->online_mode != "none" ? tour->online_line : tour->online_edits[0].line;
-    diag.error(tour->file, line, what + "; remove the online section to plan without it");
+  t.inputs = {path, tour->model};
+  // Obstacles that appear during the tour are in the schema, not in the planner yet: a
+  // tour asking for them is refused rather than planned as if they were not there.
+  if (!tour->online_edits.empty()) {
+    diag.error(tour->file, tour->online_edits[0].line,
+               "online.edits: obstacles that appear during the tour are not simulated yet; remove online.edits to plan "
+               "without them");
     return PipelineStatus::BadInput;
   }
   return PipelineStatus::Ok;
@@ -293,6 +293,10 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::Infeasible;
   }
   if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
+  // On-line commands (online.mode, online.commands, --commands): the executed camera
+  // replaces the plan, which is kept in t.planned_cam (online_run.h).
+  if (cam.kind == PlannerKind::Reactive || (!cam.occluded_steps && !cam.vmax_violations))
+    if (const PipelineStatus online = runOnline(req, t); online != PipelineStatus::Ok) return online;
   // beta: keep the guide within 60 % of half the horizontal field of view of the frame
   // that is rendered (--size when given, else the tour's render.size).
   const int frame_w = req.frame_width_px > 0 ? req.frame_width_px : tour->render.width_px;
@@ -309,6 +313,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   smoothViewAngles(cam, target, max_beta, 0.35, framing);
+  if (!t.online_mode.empty()) smoothViewAngles(t.planned_cam, target, max_beta, 0.35, framing);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);
@@ -339,6 +344,10 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   pic.title = buf;
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
   for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
+  if (!t.online_mode.empty()) {
+    for (const CameraStep& s : t.planned_cam.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
+    pic.title += "; as executed under on-line commands (" + t.online_mode + "), the plan dashed in blue";
+  }
   for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / op.dt_s)))
     pic.sight_lines.push_back({{cam.steps[k].u_m, cam.steps[k].v_m}, {plan.samples[k].u_m, plan.samples[k].v_m}});
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
@@ -348,6 +357,10 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   const bool ok = writeLayoutFiles(*layout, tour->model, dir) &&
                   writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
+                  (t.online_mode.empty() ||
+                   (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+                                   dir + "/camera_planned.csv") &&
+                    writeOnlineCsv(t, dir + "/online.csv"))) &&
                   writeTourFiles(t, dir, report, why) &&
                   writeMapPictures(*layout, pic, dir + "/map.svg", dir + "/map.png", why);
   report["tour"] = t.tour_path;
@@ -384,6 +397,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
   report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
+  if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   if (!ok)
     t.diag.error(shown_as.empty() ? dir : shown_as, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -268,7 +270,7 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
 }
 
 void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
-  r.mapping(n, "online", {"mode", "edits"});
+  r.mapping(n, "online", {"mode", "edits", "commands"});
   t.online_line = n["mode"] ? lineOf(n["mode"]) : lineOf(n);
   r.choice(n, "mode", "online", t.online_mode, {"none", "safe-path", "viability"});
   if (const YAML::Node e = n["edits"]) {
@@ -285,6 +287,23 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
         throw TourError{lineOf(e[k]["box"]), where + ".box must be [min_x, min_z, max_x, max_z] with min < max"};
       ed.min_x_m = b[0], ed.min_z_m = b[1], ed.max_x_m = b[2], ed.max_z_m = b[3];
       t.online_edits.push_back(ed);
+    }
+  }
+  if (const YAML::Node c = n["commands"]) {
+    if (!c.IsSequence()) throw TourError{lineOf(c), "online.commands must be a list of {from, to, distance, angle}"};
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const std::string where = "online.commands[" + std::to_string(k) + "]";
+      r.mapping(c[k], where, {"from", "to", "distance", "angle"});
+      OnlineCommandWindow w;
+      w.line = lineOf(c[k]);
+      if (!c[k]["from"] || !c[k]["to"])
+        throw TourError{lineOf(c[k]), where + " needs from and to (seconds): the time window of the push"};
+      r.number(c[k], "from", where, w.from_s, nonNegative);
+      r.number(c[k], "to", where, w.to_s, nonNegative);
+      if (w.to_s <= w.from_s) throw TourError{lineOf(c[k]), where + ".to must be after from (got " + fmt(w.from_s) + " .. " + fmt(w.to_s) + ")"};
+      r.number(c[k], "distance", where, w.dl_m, [](double v) { return std::fabs(v) <= 10 ? "" : std::string("in -10 .. 10 m per step"); });
+      r.number(c[k], "angle", where, w.dalpha_deg, [](double v) { return std::fabs(v) <= 180 ? "" : std::string("in -180 .. 180 degrees per step"); });
+      t.online_commands.push_back(w);
     }
   }
 }
@@ -356,6 +375,60 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
 }
 
 }  // namespace
+
+std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string& path, Diagnostics& diag) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    diag.error(path, 0, fs::exists(path, ec) ? "is not a commands file (a folder?)" : "no such commands file");
+    return std::nullopt;
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::vector<OnlineCommandRow> rows;
+  std::string text;
+  int line = 0;
+  auto fail = [&](const std::string& why) {
+    diag.error(path, line, why);
+    return std::nullopt;
+  };
+  while (std::getline(in, text)) {
+    ++line;
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    const std::size_t first = text.find_first_not_of(" \t");
+    if (first == std::string::npos || text[first] == '#') continue;
+    if (rows.empty() && text.compare(first, 11, "t,dl,dalpha") == 0) continue;  // the header
+    if (text.size() > 256) return fail("the row is longer than 256 characters; a row is t,dl,dalpha");
+    if (rows.size() >= kMaxCommandRows)
+      return fail("more than " + std::to_string(kMaxCommandRows) + " rows; split the drag or use online.commands windows");
+    double v[3];
+    const char* p = text.c_str();
+    for (int k = 0; k < 3; ++k) {
+      char* end = nullptr;
+      errno = 0;
+      v[k] = std::strtod(p, &end);
+      if (end == p || errno == ERANGE || !std::isfinite(v[k]))
+        return fail("column " + std::to_string(k + 1) + " is not a finite number; a row is t,dl,dalpha (seconds, metres "
+                    "and degrees per step), got " + quoteUserText(text));
+      p = end;
+      while (*p == ' ' || *p == '\t') ++p;
+      if (k < 2) {
+        if (*p != ',') return fail("expected 3 comma-separated values t,dl,dalpha, got " + quoteUserText(text));
+        ++p;
+      }
+    }
+    if (*p != '\0') return fail("more than 3 values; a row is t,dl,dalpha, got " + quoteUserText(text));
+    if (v[0] < 0) return fail("t must be >= 0 (got " + fmt(v[0]) + ")");
+    if (!rows.empty() && v[0] <= rows.back().t_s)
+      return fail("t must increase from row to row (got " + fmt(v[0]) + " after " + fmt(rows.back().t_s) + ")");
+    if (std::fabs(v[1]) > 10) return fail("dl must be within -10 .. 10 m per step (got " + fmt(v[1]) + ")");
+    if (std::fabs(v[2]) > 180) return fail("dalpha must be within -180 .. 180 degrees per step (got " + fmt(v[2]) + ")");
+    rows.push_back({v[0], v[1], v[2], line});
+  }
+  if (in.bad()) {
+    line = 0;
+    return fail("cannot be read");
+  }
+  return rows;
+}
 
 std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
   std::error_code ec;

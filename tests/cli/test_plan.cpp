@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_tourgen.h"
@@ -90,40 +91,123 @@ TEST_F(CliPlan, AZeroLengthTourExitsTwoAndWritesNothing) {
   EXPECT_EQ(runTourgen({"plan", tour("    - {position: [2, 2], dwell: 2}\n"), "--out", out.string()}).status, 0);
 }
 
-TEST_F(CliPlan, OnlineModificationIsRefusedAtItsLineNotIgnored) {
-  // Not built yet: a tour that asks for it exits 2 naming the line, and writes nothing.
+TEST_F(CliPlan, ObstaclesThatAppearAreRefusedAtTheirLineNotIgnored) {
+  // online.edits is not built yet: a tour that asks for it exits 2 naming the line, and
+  // writes nothing.
   const std::string stops = "    - {position: [3, 6], dwell: 1}\n";
-  for (const std::string online : {"online: {mode: safe-path}\n", "online:\n  edits: [{at: 3, box: [1, 1, 2, 2]}]\n"}) {
-    const std::string p = tour(stops + online);
-    const fs::path out = dir_ / "online_out";
-    const auto r = runTourgen({"plan", p, "--out", out.string()});
-    EXPECT_EQ(r.status, 2) << r.err;
-    const bool mode = online.find("safe-path") != std::string::npos;
-    EXPECT_NE(r.err.find(p + (mode ? ":6:" : ":7:")), std::string::npos) << r.err;  // the mode's line, or the first edit's
-    EXPECT_NE(r.err.find(mode ? "online.mode safe-path" : "online.edits"), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(out));
-  }
+  const std::string p = tour(stops + "online:\n  edits: [{at: 3, box: [1, 1, 2, 2]}]\n");
+  const fs::path out = dir_ / "online_out";
+  const auto r = runTourgen({"plan", p, "--out", out.string()});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(p + ":7: error: online.edits"), std::string::npos) << r.err;  // the first edit's line
+  EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(runTourgen({"plan", tour(stops + "online: {mode: none}\n"), "--out", (dir_ / "none").string()}).status, 0);
 }
 
-TEST_F(CliPlan, CameraF4ChoosesThePapersOrTheWorldMoveCostAndReportsIt) {
+/// The executed camera (camera.csv) against its plan (camera_planned.csv): rows, and how
+/// many differ in (l, alpha).
+int differingRows(const std::string& a, const std::string& b) {
+  std::istringstream x(a), y(b);
+  std::string la, lb;
+  int n = 0;
+  while (std::getline(x, la) && std::getline(y, lb)) n += la != lb;
+  return n;
+}
+
+TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
   const std::string stops = "    - {position: [8, 8], dwell: 1}\n    - {position: [2, 8], dwell: 1}\n";
-  const std::string paper = tour(stops), world = tour(stops);
-  std::ofstream(world, std::ios::app) << "camera: {f4: world}\n";
-  ASSERT_EQ(runTourgen({"plan", paper, "--out", (dir_ / "paper").string()}).status, 0);
-  ASSERT_EQ(runTourgen({"plan", world, "--out", (dir_ / "world").string()}).status, 0);
-  const auto rp = nlohmann::json::parse(slurp(dir_ / "paper" / "report.json"));
-  const auto rw = nlohmann::json::parse(slurp(dir_ / "world" / "report.json"));
-  EXPECT_EQ(rp["camera"]["f4"], "paper");
-  EXPECT_EQ(rw["camera"]["f4"], "world");
-  EXPECT_EQ(rp["camera"]["status"], "found");
-  EXPECT_EQ(slurp(dir_ / "paper" / "guide.csv"), slurp(dir_ / "world" / "guide.csv"));
-  EXPECT_NE(slurp(dir_ / "paper" / "camera.csv"), slurp(dir_ / "world" / "camera.csv"));
-  const std::string bad = tour(stops);
-  std::ofstream(bad, std::ios::app) << "camera:\n  f4: both\n";
-  const auto r = runTourgen({"plan", bad, "--out", (dir_ / "bad").string()});
+  // A drag: alpha up for 2 s, l up for 2 s, then both down, one CT'' step per 0.1 s.
+  const std::string drag = (dir_ / "drag.csv").string();
+  {
+    std::ofstream f(drag);
+    f << "# a recorded drag\nt,dl,dalpha\n";
+    for (int k = 10; k < 30; ++k) f << k * 0.1 << ",0,3\n";
+    for (int k = 40; k < 60; ++k) f << k * 0.1 << ",0.1,0\n";
+    for (int k = 70; k < 90; ++k) f << k * 0.1 << ",-0.1,-3\n";
+  }
+  const std::string plain = tour(stops);
+  ASSERT_EQ(runTourgen({"plan", plain, "--out", (dir_ / "plain").string()}).status, 0);
+  nlohmann::json online[2];
+  int m = 0;
+  for (const char* mode : {"safe-path", "viability"}) {
+    const std::string t = tour(stops);
+    std::ofstream(t, std::ios::app) << "online: {mode: " << mode << "}\n";
+    const fs::path out = dir_ / mode;
+    const auto r = runTourgen({"plan", t, "--out", out.string(), "--commands", drag});
+    ASSERT_EQ(r.status, 0) << r.err;
+    for (const char* f : {"camera.csv", "camera_planned.csv", "online.csv", "map.png"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+    // The plan is the plan without commands; the executed camera left it.
+    EXPECT_EQ(slurp(out / "camera_planned.csv"), slurp(dir_ / "plain" / "camera.csv"));
+    EXPECT_GT(differingRows(slurp(out / "camera.csv"), slurp(out / "camera_planned.csv")), 10) << mode;
+    const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+    online[m] = report["online"];
+    EXPECT_EQ(online[m]["mode"], mode);
+    EXPECT_EQ(online[m]["pushes"], 60);
+    // Audited like every plan: never out of view, never over v_max.
+    EXPECT_EQ(report["camera"]["occluded_steps"], 0);
+    EXPECT_EQ(report["camera"]["vmax_violations"], 0);
+    // online.csv: one row per execution step; the counts add up.
+    const std::string csv = slurp(out / "online.csv");
+    ASSERT_EQ(csv.rfind("t,dl,dalpha,accepted,reason,visited,microseconds\n", 0), 0u);
+    const long rows = std::count(csv.begin(), csv.end(), '\n') - 1;
+    EXPECT_EQ(rows, online[m]["execution_steps"].get<long>());
+    const auto& refused = online[m]["refused"];
+    EXPECT_EQ(online[m]["accepted"].get<int>() + refused["collision"].get<int>() + refused["no_return"].get<int>() +
+                  refused["speed"].get<int>() + refused["out_of_range"].get<int>(),
+              60);
+    EXPECT_GT(online[m]["accepted"].get<int>(), 10) << mode;
+    ++m;
+  }
+  // Viability accepts every command the paper's mode accepts, and maybe more.
+  EXPECT_GE(online[1]["accepted"].get<int>(), online[0]["accepted"].get<int>());
+  EXPECT_TRUE(online[1].contains("paper_mode_would_refuse_although_safe"));
+}
+
+TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) {
+  const std::string stops = "    - {position: [8, 8], dwell: 1}\n";
+  // Windows in the tour file: 2 s of +3 deg per step.
+  std::string t = tour(stops);
+  std::ofstream(t, std::ios::app) << "online:\n  commands:\n    - {from: 1, to: 3, angle: 3}\n";
+  auto r = runTourgen({"plan", t, "--out", (dir_ / "windows").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "windows" / "report.json"));
+  EXPECT_EQ(report["online"]["pushes"], 20);
+  EXPECT_EQ(report["online"]["mode"], "safe-path");
+  t = tour(stops);
+  std::ofstream(t, std::ios::app) << "online:\n  commands:\n    - {from: 3, to: 1, angle: 3}\n";
+  r = runTourgen({"plan", t, "--out", (dir_ / "bad").string()});
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(":8: error: camera.f4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(":8: error: online.commands[0].to must be after from"), std::string::npos) << r.err;
+  // The reactive camera has no plan to return to.
+  t = tour(stops);
+  std::ofstream(t, std::ios::app) << "planner: reactive\nonline: {mode: viability}\n";
+  r = runTourgen({"plan", t, "--out", (dir_ / "bad").string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("choose planner best-first or optimal"), std::string::npos) << r.err;
+  // Bad rows of a commands file: each named by its line.
+  struct Case {
+    std::string text;
+    std::string words;
+  } cases[] = {{"t,dl,dalpha\n1,0,3\nx,0,3\n", ":3: error: column 1 is not a finite number"},
+               {"1,0\n", ":1: error: expected 3 comma-separated values"},
+               {"1,0,3,4\n", ":1: error: more than 3 values"},
+               {"2,0,3\n1,0,3\n", ":2: error: t must increase"},
+               {"1,0,3\n1.04,0,3\n", ":2: error: falls on the same time step as line 1"},
+               {"1,11,0\n", ":1: error: dl must be within -10 .. 10 m per step"},
+               {"1,0,nan\n", ":1: error: column 3 is not a finite number"},
+               {"9999,0,3\n", ":1: error: t = 9999 s is past the tour's last execution step"}};
+  for (const Case& c : cases) {
+    const std::string f = (dir_ / "bad.csv").string();
+    std::ofstream(f) << c.text;
+    r = runTourgen({"plan", tour(stops), "--out", (dir_ / "bad").string(), "--commands", f});
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_NE(r.err.find(f + c.words), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  r = runTourgen({"plan", tour(stops), "--out", (dir_ / "bad").string(), "--commands", (dir_ / "none.csv").string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no such commands file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {

@@ -143,6 +143,27 @@ TEST_F(CliRender, AFractionalFrameRatePlaysAtItsRate) {
   EXPECT_EQ(again->rate_den, 2);
 }
 
+TEST_F(CliRender, TheDemoTourWithARecordedDragKeepsTheGuideInEveryFrame) {
+  // The executed camera of the demo tour under tours/factory-demo-drag.csv, rendered small
+  // and at 5 frames/s: the 3D check sees the guide in every frame.
+  const fs::path out = dir_ / "drag";
+  const auto r = runTourgen({"run", test::sourcePath("tours/factory-demo.yaml"), "--commands",
+                             test::sourcePath("tours/factory-demo-drag.csv"), "--out", out.string(), "--quiet", "--size",
+                             "160x90", "--fps", "5", "--samples", "1"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_GT(report["online"]["accepted"].get<int>(), 50) << "the drag moved the camera";
+  std::istringstream csv(slurp(out / "frames.csv"));
+  std::string line;
+  std::getline(csv, line);
+  int frames = 0;
+  double least = 1;
+  while (std::getline(csv, line)) ++frames, least = std::min(least, std::stod(line.substr(line.rfind(',') + 1)));
+  EXPECT_EQ(frames, report["render"]["frames_total"].get<int>());
+  EXPECT_GT(least, 0.5) << "the guide must be in view in every frame";
+  EXPECT_EQ(report["render"]["illegal_frames"], 0);
+}
+
 TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
   const std::string t = tour();
   struct Case {

@@ -15,6 +15,7 @@
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
@@ -36,6 +37,9 @@ struct PipelineOptions {
   bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
   /// The frame actually rendered, which bounds the view angle beta (0: the tour's render.size).
   int frame_width_px = 0, frame_height_px = 0;
+  /// A recorded drag (t,dl,dalpha rows) to execute on the plan (online_run.h); overrides
+  /// the tour's online.commands.
+  std::string commands_file;
   /// The camera planner's budgets (CameraRequest), 0 = none.
   std::size_t max_nodes = 0;
   double time_budget_s = 0;
@@ -47,6 +51,9 @@ struct PlannedTour {
   PlannedTour(const PlannedTour&) = delete;
   PlannedTour& operator=(const PlannedTour&) = delete;
   std::string tour_path;
+  /// Files the run reads (the tour and its model, from readTour; callers add theirs, such
+  /// as a commands file): no output folder may hold them.
+  std::vector<std::string> inputs;
   Diagnostics diag;  ///< the warnings of every stage, and the one error when a step fails
   std::optional<Tour> tour;
   std::optional<Scene> scene;
@@ -59,7 +66,22 @@ struct PlannedTour {
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
-  CameraPlan cam;
+  CameraPlan cam;  ///< the camera as executed: the plan, or with on-line commands the executed path
+  /// On-line modification (online_run.h): the mode ("" when none), the plan before the
+  /// commands, one row per execution step, the executor's counts.
+  struct OnlineRow {
+    double t_s = 0, dl_m = 0, dalpha_deg = 0;
+    bool accepted = true;
+    OnlineReason reason = OnlineReason::None;
+    std::size_t visited = 0;
+    double micros = 0;
+  };
+  std::string online_mode;
+  std::string online_source;  ///< "online.commands", the commands file, or "none"
+  CameraPlan planned_cam;
+  std::vector<OnlineRow> online_rows;
+  OnlineCounts online_counts;
+  double online_precompute_s = 0;
   double load_s = 0, layout_s = 0;
   std::chrono::steady_clock::time_point t_all;
 };

@@ -61,6 +61,20 @@ struct OnlineEdit {
   int line = 0;
 };
 
+/// A user command (the paper's mouse drag, §5): during [from, to) the camera is pushed by
+/// `dl_m` metres of view distance and `dalpha_deg` degrees of tracking angle per time step.
+struct OnlineCommandWindow {
+  double from_s = 0, to_s = 0;
+  double dl_m = 0, dalpha_deg = 0;
+  int line = 0;
+};
+
+/// One row of a recorded drag (`--commands FILE.csv`: t,dl,dalpha).
+struct OnlineCommandRow {
+  double t_s = 0, dl_m = 0, dalpha_deg = 0;
+  int line = 0;
+};
+
 struct RenderSpec {
   int width_px = 1280, height_px = 720;
   double fps = 30;
@@ -88,6 +102,7 @@ struct Tour {
   std::string planner = "best-first";  ///< best-first | optimal | reactive
   std::string online_mode = "none";    ///< none | safe-path | viability
   std::vector<OnlineEdit> online_edits;
+  std::vector<OnlineCommandWindow> online_commands;
   int online_line = 0;                 ///< where online.mode (or else `online`) is in the file
   RenderSpec render;
 };
@@ -96,5 +111,14 @@ struct Tour {
 /// naming the file and line ("tours/hall.yaml:17: error: guide.stops[3].dwell must be
 /// >= 0 (got -2)"); unknown keys are errors with a suggestion.
 std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag);
+
+/// The most rows a commands file may have (a drag of over a day at 0.1 s steps).
+constexpr std::size_t kMaxCommandRows = 1000000;
+
+/// Reads a recorded drag: CSV rows `t,dl,dalpha` (seconds, metres per step, degrees per
+/// step), an optional header row `t,dl,dalpha`, blank lines and `#` comments skipped; t
+/// strictly increasing and >= 0, every value finite, |dl| <= 10 m and |dalpha| <= 180
+/// degrees. On bad input returns nullopt with exactly one error naming the file and line.
+std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string& path, Diagnostics& diag);
 
 }  // namespace tourgen

@@ -1,0 +1,31 @@
+#pragma once
+// On-line modification in the pipeline (paper §3.3, Figure 5; tourgen/observer/executor.h):
+// the tour's commands (online.commands windows, or a recorded drag from --commands
+// FILE.csv) are executed on the found plan one time step at a time; the executed camera
+// replaces the plan (camera.csv, the frames and the VRML/X3D export follow it), the plan is
+// kept (camera_planned.csv), and every step is logged (online.csv).
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tourgen/pipeline/pipeline.h"
+
+namespace tourgen {
+
+/// Whether the tour asks for on-line execution: online.mode other than none, online.commands,
+/// or a commands file.
+bool wantsOnline(const Tour& tour, const PipelineOptions& options);
+
+/// Executes the commands on t.cam (found and audited): t.planned_cam gets the plan, t.cam
+/// the executed path (audited again), t.online_* the log. BadInput with one error for a bad
+/// commands file or a command past the tour's end, or for the reactive planner; Internal
+/// when the executed path fails the exact audit (a bug of ours).
+PipelineStatus runOnline(const PipelineOptions& options, PlannedTour& t);
+
+/// online.csv: t,dl,dalpha,accepted,reason,visited,microseconds (one row per execution step).
+bool writeOnlineCsv(const PlannedTour& t, const std::string& path);
+
+/// report.json's "online": the mode, commands, accepted / refused by reason, visited and
+/// microseconds per step.
+nlohmann::json onlineReport(const PlannedTour& t);
+
+}  // namespace tourgen

@@ -1,0 +1,153 @@
+// On-line modification in the pipeline (see online_run.h).
+#include "tourgen/pipeline/online_run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "tourgen/base/units.h"
+#include "tourgen/pipeline/tour_setup.h"
+
+namespace tourgen {
+namespace {
+
+/// The command of every execution step t_c = 0 .. steps-2 (pushes per step, in the tour's
+/// units: metres and degrees), from the commands file or the tour's windows. False with
+/// one error for a row past the tour or two rows on one step.
+bool commandsPerStep(const PipelineOptions& req, PlannedTour& t, int steps, std::vector<OnlineCommandRow>& per_step) {
+  const double dt = t.op.dt_s;
+  per_step.assign(static_cast<std::size_t>(std::max(steps - 1, 0)), OnlineCommandRow{});
+  for (int k = 0; k + 1 < steps; ++k) per_step[k].t_s = k * dt;
+  if (!req.commands_file.empty()) {
+    std::optional<std::vector<OnlineCommandRow>> rows = readCommandsFile(req.commands_file, t.diag);
+    if (!rows) return false;
+    std::vector<int> line_of(per_step.size(), 0);
+    for (const OnlineCommandRow& r : *rows) {
+      const long k = std::lround(r.t_s / dt);
+      if (k > steps - 2) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "t = %g s is past the tour's last execution step (t = %.1f s; the tour lasts %.1f s)",
+                      r.t_s, (steps - 2) * dt, (steps - 1) * dt);
+        t.diag.error(req.commands_file, r.line, buf);
+        return false;
+      }
+      if (line_of[k]) {
+        t.diag.error(req.commands_file, r.line,
+                     "falls on the same time step as line " + std::to_string(line_of[k]) + " (steps are " +
+                         std::to_string(dt).substr(0, 5) + " s apart); keep one row per step");
+        return false;
+      }
+      line_of[k] = r.line;
+      per_step[k].dl_m = r.dl_m, per_step[k].dalpha_deg = r.dalpha_deg, per_step[k].line = r.line;
+    }
+    t.online_source = req.commands_file;
+    return true;
+  }
+  // The tour's windows: the last one listed that holds t_c's time.
+  for (std::size_t k = 0; k < per_step.size(); ++k)
+    for (const OnlineCommandWindow& w : t.tour->online_commands)
+      if (per_step[k].t_s >= w.from_s - 1e-9 && per_step[k].t_s < w.to_s - 1e-9)
+        per_step[k].dl_m = w.dl_m, per_step[k].dalpha_deg = w.dalpha_deg, per_step[k].line = w.line;
+  t.online_source = t.tour->online_commands.empty() ? "none" : "online.commands";
+  return true;
+}
+
+}  // namespace
+
+bool wantsOnline(const Tour& tour, const PipelineOptions& options) {
+  return tour.online_mode != "none" || !tour.online_commands.empty() || !options.commands_file.empty();
+}
+
+PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  if (!wantsOnline(tour, req)) return PipelineStatus::Ok;
+  // Commands without a mode get the paper's (ExecuteSafePath).
+  t.online_mode = tour.online_mode == "viability" ? "viability" : "safe-path";
+  const OnlineMode mode = t.online_mode == "viability" ? OnlineMode::Viability : OnlineMode::Paper;
+  if (t.cam.kind == PlannerKind::Reactive) {
+    t.diag.error(tour.file, tour.online_line,
+                 "on-line modification keeps the guide in view along a planned path; the reactive camera plans none: "
+                 "choose planner best-first or optimal");
+    return PipelineStatus::BadInput;
+  }
+  const int steps = static_cast<int>(t.cam.steps.size());
+  std::vector<OnlineCommandRow> per_step;
+  if (!commandsPerStep(req, t, steps, per_step)) return PipelineStatus::BadInput;
+
+  OnlineExecutor exec(t.cam, *t.sight, t.target, t.op, preferencesOf(tour), mode, mode == OnlineMode::Viability);
+  if (!exec.ready()) {
+    t.diag.error(tour.file, 0, "internal error: the on-line executor refuses the plan (" + exec.message() + ")");
+    return PipelineStatus::Internal;
+  }
+  t.online_precompute_s = exec.precomputeSeconds();
+  t.online_rows.clear();
+  for (const OnlineCommandRow& c : per_step) {
+    const OnlineStepResult r = exec.step({c.dl_m, radians(c.dalpha_deg)});
+    PlannedTour::OnlineRow row;
+    row.t_s = c.t_s, row.dl_m = c.dl_m, row.dalpha_deg = c.dalpha_deg;
+    row.accepted = r.accepted, row.reason = r.reason, row.visited = r.visited, row.micros = r.micros;
+    t.online_rows.push_back(row);
+  }
+  t.online_counts = exec.counts();
+  const std::vector<CameraStep>& executed = exec.executedPath();
+  if (static_cast<int>(executed.size()) != steps) {
+    t.diag.error(tour.file, 0, "internal error: the on-line execution ended after " + std::to_string(executed.size()) +
+                                   " of " + std::to_string(steps) + " steps");
+    return PipelineStatus::Internal;
+  }
+  // The executed camera replaces the plan, under the same exact audit.
+  t.planned_cam = t.cam;
+  t.cam.steps = executed;
+  auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.cam);
+  if (t.cam.occluded_steps || t.cam.vmax_violations) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "internal error: the executed camera failed its audit (%d occluded steps, %d speed violations)",
+                  t.cam.occluded_steps, t.cam.vmax_violations);
+    t.diag.error(tour.file, 0, buf);
+    return PipelineStatus::Internal;
+  }
+  return PipelineStatus::Ok;
+}
+
+bool writeOnlineCsv(const PlannedTour& t, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds\n");
+  for (const PlannedTour::OnlineRow& r : t.online_rows)
+    std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f\n", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
+                 r.accepted ? "" : toString(r.reason), r.visited, r.micros);
+  const bool ok = std::ferror(f) == 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+nlohmann::json onlineReport(const PlannedTour& t) {
+  const OnlineCounts& c = t.online_counts;
+  std::vector<double> us;
+  std::size_t visited_sum = 0, visited_max = 0, pushes = 0;
+  for (const PlannedTour::OnlineRow& r : t.online_rows) {
+    us.push_back(r.micros);
+    visited_sum += r.visited, visited_max = std::max(visited_max, r.visited);
+    pushes += r.dl_m != 0 || r.dalpha_deg != 0;
+  }
+  std::sort(us.begin(), us.end());
+  auto at = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]; };
+  double us_sum = 0;
+  for (double v : us) us_sum += v;
+  nlohmann::json j = {{"mode", t.online_mode},
+                      {"commands", t.online_source},
+                      {"execution_steps", t.online_rows.size()},
+                      {"pushes", pushes},
+                      {"accepted", c.accepted - c.zero},
+                      {"zero_commands", c.zero},
+                      {"refused", {{"collision", c.collision}, {"no_return", c.no_return}, {"speed", c.speed},
+                                   {"out_of_range", c.out_of_range}}},
+                      {"visited_per_step", {{"mean", us.empty() ? 0.0 : double(visited_sum) / us.size()}, {"max", visited_max}}},
+                      {"microseconds_per_step", {{"mean", us.empty() ? 0.0 : us_sum / us.size()}, {"p50", at(0.5)},
+                                                 {"p99", at(0.99)}, {"max", us.empty() ? 0.0 : us.back()}}},
+                      {"precompute_s", t.online_precompute_s}};
+  if (t.online_mode == "viability")
+    j["paper_mode_would_refuse_although_safe"] = {{"compared", c.paper_compared}, {"refused_safe", c.paper_refused_safe}};
+  return j;
+}
+
+}  // namespace tourgen
