@@ -15,6 +15,7 @@ DEMO_RENDER ?= --size 640x360
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
 	@$(TOURGEN) run tours/factory-demo.yaml --out output/factory-demo $(DEMO_RENDER)
+	@$(TOURGEN) plan tours/factory-demo.yaml --commands tours/factory-demo-drag.csv --out output/factory-demo-drag
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

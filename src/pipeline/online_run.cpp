@@ -52,6 +52,14 @@ bool commandsPerStep(const PipelineOptions& req, PlannedTour& t, int steps, std:
   return true;
 }
 
+/// A refusal's name in online.csv: one word ("no-return", "out-of-range").
+std::string csvReason(OnlineReason r) {
+  std::string s = toString(r);
+  for (char& c : s)
+    if (c == ' ') c = '-';
+  return s;
+}
+
 }  // namespace
 
 bool wantsOnline(const Tour& tour, const PipelineOptions& options) {
@@ -115,7 +123,7 @@ bool writeOnlineCsv(const PlannedTour& t, const std::string& path) {
   std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds\n");
   for (const PlannedTour::OnlineRow& r : t.online_rows)
     std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f\n", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
-                 r.accepted ? "" : toString(r.reason), r.visited, r.micros);
+                 r.accepted ? "" : csvReason(r.reason).c_str(), r.visited, r.micros);
   const bool ok = std::ferror(f) == 0;
   return std::fclose(f) == 0 && ok;
 }
