@@ -35,6 +35,8 @@ bench: build
 	@$(BUILD)/bench/bench_guide
 	@$(BUILD)/bench/bench_observer
 	@$(BUILD)/bench/bench_render
+	@$(TOURGEN) bench paper
+	@$(TOURGEN) bench online
 
 # Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
 FUZZ_SECONDS ?= 60
