@@ -113,16 +113,16 @@ bool ownedFolder(const fs::path& dir, std::string& why) {
     const std::string rel = fs::path(e.path()).lexically_relative(dir).generic_string();
     if (!marked) {
       why = "exists and was not written by tourgen (it holds " + quoteUserText(rel) + " and no " + kMarkerName +
-            "); tourgen replaces only its own folders: choose a new folder with --out, or empty this one yourself";
+            "); tourgen replaces only its own folders: choose a new output folder, or empty this one yourself";
       return false;
     }
     if (e.is_symlink(ec)) {
-      why = "holds " + quoteUserText(rel) + ", a symbolic link tourgen did not write; move it out, or choose another --out";
+      why = "holds " + quoteUserText(rel) + ", a symbolic link tourgen did not write; move it out, or choose another output folder";
       return false;
     }
     if (e.is_directory(ec)) continue;
     if (rel == kMarkerName || listed.count(rel) || isRenderFile(rel)) continue;
-    why = "holds " + quoteUserText(rel) + ", which tourgen did not write; move it out, or choose another --out";
+    why = "holds " + quoteUserText(rel) + ", which tourgen did not write; move it out, or choose another output folder";
     return false;
   }
   return true;
@@ -200,25 +200,25 @@ bool checkOutputTarget(const std::string& target, const std::vector<std::string>
   std::error_code ec;
   const fs::path cwd = resolved(fs::current_path(ec));
   if (!ec && holds(abs, cwd)) {
-    diag.error(target, 0, "holds the current folder, which tourgen would replace: choose a folder of its own with --out");
+    diag.error(target, 0, "holds the current folder, which tourgen would replace: choose an output folder of its own");
     return false;
   }
   for (const std::string& in : inputs) {
     if (in.empty()) continue;
     if (holds(abs, resolved(in))) {
       diag.error(target, 0, "holds " + quoteUserText(in) + ", an input of this run, which replacing the folder would delete: "
-                            "choose another folder with --out");
+                            "choose another output folder");
       return false;
     }
   }
   const fs::file_status st = fs::symlink_status(t, ec);
   if (ec || !fs::exists(st)) return true;
   if (fs::is_symlink(st)) {
-    diag.error(target, 0, "is a symbolic link; tourgen does not replace it: name the folder itself, or another one, with --out");
+    diag.error(target, 0, "is a symbolic link; tourgen does not replace it: name the folder itself, or another one");
     return false;
   }
   if (!fs::is_directory(st)) {
-    diag.error(target, 0, "is a file, not a folder; tourgen does not replace it: choose another folder with --out");
+    diag.error(target, 0, "is a file, not a folder; tourgen does not replace it: choose another output folder");
     return false;
   }
   std::string why;
@@ -234,7 +234,7 @@ bool openOutputInPlace(const std::string& target, const std::vector<std::string>
   std::error_code ec;
   fs::create_directories(normalTarget(target), ec);
   if (ec) {
-    diag.error(target, 0, "cannot create the output folder (" + ec.message() + "); choose another with --out");
+    diag.error(target, 0, "cannot create the output folder (" + ec.message() + "); choose another output folder");
     return false;
   }
   if (!hasMarker(target) && !writeMarker(normalTarget(target), {})) {
@@ -261,7 +261,7 @@ bool OutputFolder::begin(const std::string& target, const std::vector<std::strin
   if (hasMarker(staging.string()) || isEmptyFolder(staging)) fs::remove_all(staging, ec);
   if (!fs::create_directory(staging, ec) || ec || !writeMarker(staging, {})) {
     diag.error(target, 0, "cannot write the output folder (" + (ec ? ec.message() : std::string("cannot create ") + staging.string()) +
-                              "); choose another with --out");
+                              "); choose another output folder");
     if (!ec) fs::remove_all(staging, ec);
     return false;
   }
