@@ -72,6 +72,8 @@ TEST_F(OutputSafety, AUsersFolderSurvivesEveryCommandThatTakesOut) {
       {"run", t, "--out", p.string(), "--quiet"},
       {"encode", p.string(), "--quiet"},
       {"bench", "paper", "--tour", test::sourcePath("tours/paper-scenario.yaml"), "--runs", "1", "--maps", p.string()},
+      {"bench", "online", "--tour", test::sourcePath("tours/paper-scenario.yaml"), "--runs", "1", "--maps", p.string()},
+      {"plan", t, "--out", p.string(), "--commands", test::sourcePath("tours/factory-demo-drag.csv")},
   };
   for (const auto& args : commands) {
     const auto r = runTourgen(args);
