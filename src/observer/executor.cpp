@@ -38,6 +38,8 @@
 #include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
 
+#include "slice_team.h"
+
 namespace tourgen {
 namespace {
 
@@ -118,51 +120,6 @@ __attribute__((target_clones("avx2", "default"))) void reachMove(
     reach[j] = r > reach[j] ? r : reach[j];
   }
 }
-
-/// Worker threads kept for the whole viability pass (as the optimal planner's SliceTeam in
-/// planners.cpp, which is private there): run(f) calls f(w) for every member w (the caller
-/// is member 0) and returns when all are done. A slice takes microseconds, so members spin
-/// between slices, yielding after a while.
-class Team {
- public:
-  explicit Team(int members) {
-    for (int w = 1; w < members; ++w) threads_.emplace_back([this, w] { serve(w); });
-  }
-  ~Team() {
-    stop_.store(true, std::memory_order_release);
-    for (std::thread& t : threads_) t.join();
-  }
-  int size() const { return static_cast<int>(threads_.size()) + 1; }
-  template <class F>
-  void run(const F& f) {
-    const std::function<void(int)> job = f;
-    job_ = &job;
-    done_.store(0, std::memory_order_relaxed);
-    generation_.fetch_add(1, std::memory_order_release);
-    job(0);
-    for (int spins = 0; done_.load(std::memory_order_acquire) < size() - 1; ++spins)
-      if (spins > 4000) std::this_thread::yield();
-  }
-
- private:
-  void serve(int w) {
-    unsigned seen = 0;
-    for (;;) {
-      for (int spins = 0; generation_.load(std::memory_order_acquire) == seen; ++spins) {
-        if (stop_.load(std::memory_order_acquire)) return;
-        if (spins > 4000) std::this_thread::yield();
-      }
-      seen = generation_.load(std::memory_order_acquire);
-      (*job_)(w);
-      done_.fetch_add(1, std::memory_order_release);
-    }
-  }
-  std::vector<std::thread> threads_;
-  std::atomic<unsigned> generation_{0};
-  std::atomic<int> done_{0};
-  std::atomic<bool> stop_{false};
-  const std::function<void(int)>* job_ = nullptr;
-};
 
 }  // namespace
 
@@ -359,7 +316,7 @@ void OnlineExecutor::Impl::viabilityPass() {
   std::vector<Box> box(T);            // the R_f cells of each slice
   std::vector<double> pu(S), pv(S), nu(S), nv(S), cur(S, inf), next(S, inf), base(S, inf);
   std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
-  Team team(threads > 0 ? threads : (S >= 1024 ? workerThreads(4) : 1));
+  SliceTeam team(threads > 0 ? threads : (S >= 1024 ? workerThreads(4) : 1));
   const int members = team.size();
   pass_threads = members;
   struct alignas(64) Part {  // one cache line each
