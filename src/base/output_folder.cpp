@@ -139,7 +139,9 @@ bool isEmptyFolder(const fs::path& p) {
 }
 
 /// Removes ".<name>.partial-<pid>[.old]" folders beside `target` whose process is gone
-/// and that tourgen wrote (marker) or that are empty.
+/// and that tourgen wrote (marker) or that are empty. A staging folder's marker is written
+/// first, when it is created, so a run killed half-way leaves one; its files are not listed
+/// yet, so the marker, the name pattern and the dead PID are what make it tourgen's.
 void removeStaleStaging(const fs::path& target) {
   std::error_code ec;
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -258,11 +260,19 @@ bool OutputFolder::begin(const std::string& target, const std::vector<std::strin
   }
   removeStaleStaging(t);
   const fs::path staging = parent / ("." + t.filename().string() + ".partial-" + std::to_string(::getpid()));
+  // A folder of this name left by an earlier process with our PID is removed only when it
+  // is tourgen's (marker) or empty; anything else there is left alone and refused.
   if (hasMarker(staging.string()) || isEmptyFolder(staging)) fs::remove_all(staging, ec);
-  if (!fs::create_directory(staging, ec) || ec || !writeMarker(staging, {})) {
-    diag.error(target, 0, "cannot write the output folder (" + (ec ? ec.message() : std::string("cannot create ") + staging.string()) +
+  ec.clear();
+  if (!fs::create_directory(staging, ec) || ec) {
+    diag.error(target, 0, "cannot create the staging folder " + staging.string() + " (" +
+                              (ec ? ec.message() : std::string("something not tourgen's is there")) +
                               "); choose another output folder");
-    if (!ec) fs::remove_all(staging, ec);
+    return false;
+  }
+  if (!writeMarker(staging, {})) {
+    fs::remove_all(staging, ec);  // created just now, by us
+    diag.error(target, 0, "cannot write into the staging folder " + staging.string() + "; is the disk full?");
     return false;
   }
   staging_ = staging.string();
