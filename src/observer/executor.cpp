@@ -38,7 +38,7 @@
 #include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
 
-#include "slice_team.h"
+#include "internal.h"
 
 namespace tourgen {
 namespace {
@@ -63,16 +63,6 @@ constexpr uint8_t kVisited = 0x80;
 // viable cell of the last slice, else not viable: kVIllegal, kVLegalDead (legal, in R_f,
 // no way to the end), kVUnknown (outside R_f: no execution gets there; not evaluated).
 constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0xFF;
-
-/// A rectangle of slice indices, inclusive; empty when i0 > i1.
-struct Box {
-  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
-  bool empty() const { return i0 > i1 || j0 > j1; }
-  void add(int i, int j) {
-    if (empty()) *this = {i, i, j, j};
-    else i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
-  }
-};
 
 /// One move m of the backward pass over a row (the optimal planner's relaxMove, pulling from
 /// the successors): for every j in [ja, jb], the successor's base cost (its cost-to-go plus

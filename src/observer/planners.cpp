@@ -19,7 +19,7 @@
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/observer.h"
 
-#include "slice_team.h"
+#include "internal.h"
 
 namespace tourgen {
 namespace {
@@ -389,19 +389,6 @@ __attribute__((target_clones("avx2", "default"))) void relaxMovePaper(const doub
     bm[j] = better ? md : bm[j];
   }
 }
-
-/// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
-struct Box {
-  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
-  bool empty() const { return i0 > i1 || j0 > j1; }
-  void add(int i, int j) {
-    if (empty()) *this = {i, i, j, j};
-    else i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
-  }
-  void merge(const Box& b) {
-    if (!b.empty()) add(b.i0, b.j0), add(b.i1, b.j1);
-  }
-};
 
 CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
   const SightIndex& sight = *req.sight;

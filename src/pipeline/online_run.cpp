@@ -32,9 +32,10 @@ bool commandsPerStep(const PipelineOptions& req, PlannedTour& t, int steps, std:
         return false;
       }
       if (line_of[k]) {
-        t.diag.error(req.commands_file, r.line,
-                     "falls on the same time step as line " + std::to_string(line_of[k]) + " (steps are " +
-                         std::to_string(dt).substr(0, 5) + " s apart); keep one row per step");
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "falls on the same time step as line %d (steps are %g s apart); keep one row per step",
+                      line_of[k], dt);
+        t.diag.error(req.commands_file, r.line, buf);
         return false;
       }
       line_of[k] = r.line;

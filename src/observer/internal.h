@@ -1,15 +1,30 @@
 #pragma once
-// The observer's team of worker threads (private to src/observer: the optimal planner and
-// the executor's viability pass). run(f) calls f(w) for every member w (the caller is
+// What the optimal planner and the executor's viability pass share inside src/observer
+// (private: not part of the module's headers): a rectangle of slice indices, and the team
+// of worker threads. SliceTeam: run(f) calls f(w) for every member w (the caller is
 // member 0) and returns when all are done. A slice of CT'' takes tens of microseconds, too
 // short to put threads to sleep and wake them, so the members spin between slices
 // (yielding after a while, so a busy machine is not starved).
+#include <algorithm>
 #include <atomic>
 #include <functional>
 #include <thread>
 #include <vector>
 
 namespace tourgen {
+
+/// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
+struct Box {
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+  bool empty() const { return i0 > i1 || j0 > j1; }
+  void add(int i, int j) {
+    if (empty()) *this = {i, i, j, j};
+    else i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
+  }
+  void merge(const Box& b) {
+    if (!b.empty()) add(b.i0, b.j0), add(b.i1, b.j1);
+  }
+};
 
 class SliceTeam {
  public:
