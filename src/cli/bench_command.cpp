@@ -21,6 +21,7 @@
 #include "model_args.h"
 #include "plan_output.h"
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
@@ -421,6 +422,39 @@ MapPicture onlinePicture(const PlannedTour& t, const std::string& title, const s
   return pic;
 }
 
+/// The viability table's precomputation against the optimal planner on the same CT'' (the
+/// issue's goal: no slower): `runs` of each on a team of `threads` (0 = automatic),
+/// interleaved so both see the same machine load, after one warm-up each; the medians.
+struct PassVersusOptimal {
+  double viability_s = 0, optimal_s = 0;
+  int runs = 0, threads = 0;  ///< threads: the pass's team as used
+};
+PassVersusOptimal passVersusOptimal(const PlannedTour& t, const std::vector<ViewPreference>& prefs, int runs, int threads) {
+  PassVersusOptimal r;
+  r.runs = runs;
+  std::vector<double> pass, opt;
+  CameraRequest req;
+  req.kind = PlannerKind::Optimal, req.sight = t.sight.get(), req.target = &t.target, req.params = t.op;
+  req.prefs = prefs, req.threads = threads;
+  for (int n = -1; n < runs; ++n) {
+    const OnlineExecutor ex(t.cam, *t.sight, t.target, t.op, prefs, OnlineMode::Viability, false, threads);
+    const CameraPlan plan = planCamera(req);
+    if (n < 0 || !ex.ready() || !plan.found) continue;
+    pass.push_back(ex.precomputeSeconds()), opt.push_back(plan.plan_s);
+    r.threads = ex.passThreads();
+  }
+  r.viability_s = percentileOf(pass, 0.5), r.optimal_s = percentileOf(opt, 0.5);
+  return r;
+}
+
+nlohmann::json passJson(const PassVersusOptimal& r) {
+  return {{"runs", r.runs},
+          {"threads", r.threads},
+          {"viability_pass_median_s", r.viability_s},
+          {"optimal_planner_median_s", r.optimal_s},
+          {"ratio", r.optimal_s > 0 ? r.viability_s / r.optimal_s : 0.0}};
+}
+
 int runBenchOnline(const BenchOptions& o) {
   // The same path as `tourgen plan`: readTour, planWalk, planCameraOf with default options.
   PlannedTour t;
@@ -535,6 +569,9 @@ int runBenchOnline(const BenchOptions& o) {
       }
     }
   }
+  const PassVersusOptimal pvo[2] = {passVersusOptimal(t, prefs, std::max(9, 3 * o.runs), 0),
+                                     passVersusOptimal(t, prefs, std::max(9, 3 * o.runs), 1)};
+  j["viability_precompute_vs_optimal"] = {{"automatic_threads", passJson(pvo[0])}, {"one_thread", passJson(pvo[1])}};
   if (maps_folder && !maps_folder->commit(t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
@@ -563,6 +600,13 @@ int runBenchOnline(const BenchOptions& o) {
     std::printf("    %-22s Figure 5 from the same states refused %d of %d decided commands although safe (accepted %d unsafe)\n",
                 "", v["paper_refused_safe"].get<int>(), v["paper_compared"].get<int>(), v["paper_accepted_unsafe"].get<int>());
   }
+  std::printf("  the viability table against the optimal planner on the same CT'' (the tour's preferences; %d runs of each,\n"
+              "  interleaved, after one warm-up; medians):",
+              pvo[0].runs);
+  for (const PassVersusOptimal& r : pvo)
+    std::printf(" %s%d thread%s %.2f ms vs %.2f ms (ratio %.2f)", &r == pvo ? "" : "; ", r.threads, r.threads == 1 ? "" : "s",
+                1e3 * r.viability_s, 1e3 * r.optimal_s, r.optimal_s > 0 ? r.viability_s / r.optimal_s : 0.0);
+  std::printf("\n");
   std::printf("  (per-step times from the executor, over %d run%s after one warm-up; precomputation the median; `--json` for all)\n",
               o.runs, o.runs == 1 ? "" : "s");
   return kExitOk;

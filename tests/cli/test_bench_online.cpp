@@ -45,6 +45,14 @@ TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsAtLeastThe
   EXPECT_EQ(j["parameters"]["seed"], 2002);
   EXPECT_EQ(j["paper"]["figure7"]["feasible_modifications"], 75);
   EXPECT_EQ(j["paper"]["figure7"]["execution_steps"], 346);
+  // The viability table against the optimal planner: both measured, with the teams asked.
+  for (const char* team : {"automatic_threads", "one_thread"}) {
+    const auto& c = j["viability_precompute_vs_optimal"][team];
+    EXPECT_EQ(c["runs"], 9) << team;
+    EXPECT_GT(c["viability_pass_median_s"].get<double>(), 0) << team;
+    EXPECT_GT(c["optimal_planner_median_s"].get<double>(), 0) << team;
+  }
+  EXPECT_EQ(j["viability_precompute_vs_optimal"]["one_thread"]["threads"], 1);
   ASSERT_EQ(j["drags"].size(), 2u);
   EXPECT_EQ(j["drags"][0]["name"], "figure6");
   EXPECT_EQ(j["drags"][1]["name"], "figure7");
