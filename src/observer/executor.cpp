@@ -712,28 +712,42 @@ OnlineExecutor::~OnlineExecutor() = default;
 OnlineExecutor::OnlineExecutor(OnlineExecutor&&) noexcept = default;
 OnlineExecutor& OnlineExecutor::operator=(OnlineExecutor&&) noexcept = default;
 
-bool OnlineExecutor::ready() const { return impl_->ready; }
-const std::string& OnlineExecutor::message() const { return impl_->message; }
-OnlineMode OnlineExecutor::mode() const { return impl_->mode; }
-OnlineStepResult OnlineExecutor::step(const OnlineCommand& u) { return impl_->step(u); }
-int OnlineExecutor::currentStep() const { return impl_->tc; }
-int OnlineExecutor::steps() const { return impl_->T; }
-const std::vector<CameraStep>& OnlineExecutor::executedPath() const { return impl_->executed; }
-const OnlineCounts& OnlineExecutor::counts() const { return impl_->counts; }
-double OnlineExecutor::precomputeSeconds() const { return impl_->precompute_s; }
-int OnlineExecutor::passThreads() const { return impl_->vmove.empty() ? 0 : impl_->pass_threads; }
+// A moved-from executor has no Impl: it answers as one whose plan was refused.
+namespace {
+const std::string kMovedFrom = "the executor was moved from";
+const std::vector<CameraStep> kNoSteps;
+const OnlineCounts kNoCounts;
+}  // namespace
+
+bool OnlineExecutor::ready() const { return impl_ && impl_->ready; }
+const std::string& OnlineExecutor::message() const { return impl_ ? impl_->message : kMovedFrom; }
+OnlineMode OnlineExecutor::mode() const { return impl_ ? impl_->mode : OnlineMode::Paper; }
+OnlineStepResult OnlineExecutor::step(const OnlineCommand& u) {
+  if (impl_) return impl_->step(u);
+  OnlineStepResult r;
+  r.reason = OnlineReason::NoPlan;
+  return r;
+}
+int OnlineExecutor::currentStep() const { return impl_ ? impl_->tc : 0; }
+int OnlineExecutor::steps() const { return impl_ ? impl_->T : 0; }
+const std::vector<CameraStep>& OnlineExecutor::executedPath() const { return impl_ ? impl_->executed : kNoSteps; }
+const OnlineCounts& OnlineExecutor::counts() const { return impl_ ? impl_->counts : kNoCounts; }
+double OnlineExecutor::precomputeSeconds() const { return impl_ ? impl_->precompute_s : 0; }
+int OnlineExecutor::passThreads() const { return !impl_ || impl_->vmove.empty() ? 0 : impl_->pass_threads; }
 
 std::vector<CameraStep> OnlineExecutor::safePath() const {
-  if (!impl_->ready) return {};
+  if (!ready()) return {};
   return std::vector<CameraStep>(impl_->path.begin() + impl_->tc, impl_->path.end());
 }
 
 std::size_t OnlineExecutor::bytesPerCell() const {
+  if (!impl_) return 0;
   const Impl& m = *impl_;
   return (m.pstate.empty() ? 0 : 2) + (m.vmove.empty() ? 0 : 1);
 }
 
 bool OnlineExecutor::viable(int k, int i, int j) const {
+  if (!impl_) return false;
   const Impl& m = *impl_;
   if (m.vmove.empty() || k < 0 || i < 0 || j < 0 || k >= m.T || i >= m.NL || j >= m.NA) return false;
   return m.vmove[m.ct.index(k, i, j)] <= kVEnd;

@@ -718,6 +718,37 @@ TEST(Executor, RefusesPlansItCannotExecute) {
   refused(reactive, c.p, "a reactive plan");
 }
 
+TEST(Executor, AMovedFromExecutorAnswersAsARefusedOne) {
+  StandingCase c;
+  const SightIndex S(c.g, c.p.camera_radius_m);
+  const CameraPlan plan = planOptimal(S, c.target, c.p, c.prefs);
+  ASSERT_TRUE(plan.found);
+  for (const OnlineMode mode : {OnlineMode::Paper, OnlineMode::Viability}) {
+    OnlineExecutor a(plan, S, c.target, c.p, c.prefs, mode);
+    ASSERT_TRUE(a.ready());
+    OnlineExecutor b(std::move(a));
+    EXPECT_TRUE(b.ready());
+    EXPECT_EQ(b.step({0, 0}).reason, OnlineReason::None);
+    // a is moved from: every call answers, none crashes.
+    EXPECT_FALSE(a.ready());  // NOLINT(bugprone-use-after-move): what the test is about
+    EXPECT_FALSE(a.message().empty());
+    EXPECT_EQ(a.step({0.1, 0}).reason, OnlineReason::NoPlan);
+    EXPECT_TRUE(a.executedPath().empty());
+    EXPECT_TRUE(a.safePath().empty());
+    EXPECT_EQ(a.counts().executed, 0);
+    EXPECT_EQ(a.steps(), 0);
+    EXPECT_EQ(a.currentStep(), 0);
+    EXPECT_FALSE(a.viable(0, plan.steps[0].i, plan.steps[0].j));
+    EXPECT_TRUE(std::isinf(a.costToGo(0, plan.steps[0].i, plan.steps[0].j)));
+    EXPECT_EQ(a.bytesPerCell(), 0u);
+    EXPECT_EQ(a.passThreads(), 0);
+    OnlineExecutor d(plan, S, c.target, c.p, c.prefs, mode);
+    d = std::move(b);  // move-assigned: d takes b's state
+    EXPECT_EQ(d.currentStep(), 1);
+    EXPECT_FALSE(b.ready());  // NOLINT(bugprone-use-after-move)
+  }
+}
+
 /// The paper's experiment in size (§5.2): a 128 x 128 workspace of 0.1 m cells with walls
 /// and doors and a few boxes, a guide walk of 302 steps, l 1.2..6.0 m in 0.1 m, α ±110° in
 /// 3° steps (CT'' 302 x 49 x 73), v_max 2 m/s, the distance map. The paper's mode under the

@@ -120,6 +120,7 @@ class OnlineExecutor {
   OnlineExecutor(const OnlineExecutor&) = delete;
   OnlineExecutor& operator=(const OnlineExecutor&) = delete;
 
+  /// A moved-from executor is not ready(): step() answers NoPlan, the paths are empty.
   bool ready() const;
   const std::string& message() const;
   OnlineMode mode() const;
