@@ -472,7 +472,11 @@ int runBenchOnline(const BenchOptions& o) {
                  o.tour.c_str(), t.tour->online_line);
     return kExitBadInput;
   }
-  if (const int status = exitStatusOf(planCameraOf(PipelineOptions{}, t), t.diag)) return status;
+  // The executor runs on CT'' cells: the plan as the planner gives it, before smoothing (as
+  // in `tourgen plan --commands`, where the executed path is smoothed afterwards).
+  PipelineOptions raw;
+  raw.smoothing = false;
+  if (const int status = exitStatusOf(planCameraOf(raw, t), t.diag)) return status;
   const std::vector<ViewPreference> prefs = preferencesOf(*t.tour);
   const ObserverParams& op = t.op;
   const CTSpace ct = makeCTSpace(static_cast<int>(t.target.size()), op);

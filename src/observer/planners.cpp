@@ -305,6 +305,10 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
 
 }  // namespace
 
+void sumCameraCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const ObserverParams& p) {
+  sumCost(plan, prefs, p);
+}
+
 const char* toString(CameraStatus s) {
   switch (s) {
     case CameraStatus::Found: return "found";

@@ -1,6 +1,8 @@
 // Frame poses between planner steps (see frame_poses.h).
 #include "tourgen/pipeline/frame_poses.h"
 
+#include "tourgen/observer/smoothing.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -35,12 +37,12 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
     const double f = n > 1 ? s - k : 0.0;
     const GuideSample &g0 = walk.samples[k], &g1 = walk.samples[k1];
     const CameraStep &c0 = camera.steps[k], &c1 = camera.steps[k1];
-    // The guide between samples; the camera in the guide's frame between steps.
-    const double gu = lerp(g0.u_m, g1.u_m, f), gv = lerp(g0.v_m, g1.v_m, f);
+    // The guide between samples; the camera in the guide's frame between steps (as the
+    // smoother checks it: cameraBetween).
     const double heading = lerpAngle(g0.heading_rad, g1.heading_rad, f);
-    const double l = lerp(c0.l_m, c1.l_m, f), alpha = lerp(c0.alpha_rad, c1.alpha_rad, f);
     const double beta = lerp(c0.beta_rad, c1.beta_rad, f);
-    double cu = gu + l * std::cos(heading + M_PI + alpha), cv = gv + l * std::sin(heading + M_PI + alpha);
+    double cu, cv, gu, gv;
+    cameraBetween({g0.u_m, g0.v_m, g0.heading_rad}, {g1.u_m, g1.v_m, g1.heading_rad}, c0, c1, f, cu, cv, gu, gv);
     double b = beta;
     auto legal = [&](double u, double v) { return sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv); };
     if (!legal(cu, cv)) {

@@ -11,6 +11,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/export/layout_files.h"
+#include "tourgen/layout/audit.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
 #include "tourgen/pipeline/online_run.h"
@@ -226,6 +227,12 @@ PipelineStatus planWalk(PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
+namespace {
+// The smoothed camera's look direction (dampViewAngles): its time scale [s], and the yaw
+// acceleration aimed at [deg/s²].
+constexpr double kViewTimeScaleS = 0.8, kMaxYawAccelDegps2 = 90;
+}  // namespace
+
 PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   Diagnostics& diag = t.diag;
   t.embed_model = req.embed_model;
@@ -312,7 +319,31 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     diag.error(tour->file, 0, buf);
     return PipelineStatus::BadInput;
   }
-  smoothViewAngles(cam, target, max_beta, 0.35, framing);
+  // Smoothing (smoothing.h): the path the frames, the exports and the map show; the raw
+  // one is kept for the figures (and camera_raw.csv). The view angle then follows a
+  // critically damped look direction, so the yaw's acceleration stays bounded too.
+  t.smoothed = false;
+  if (req.smoothing && cs.smoothing && cam.kind != PlannerKind::Reactive && !cam.occluded_steps && !cam.vmax_violations) {
+    t.raw_cam = cam;
+    SmoothingParams sp;
+    sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
+    sp.time_scale_s = cs.smooth_time_scale_s;
+    // The frames between two steps, checked like the steps (at least the default 4).
+    sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(tour->render.fps * op.dt_s)), 4, 64);
+    const ObstacleAudit exact(layout->sight_grid);
+    t.smoothing = smoothCameraPath(cam, sight, target, op, prefs, sp, &exact);
+    t.smoothed = t.smoothing.smoothed;
+    if (t.smoothed) auditCameraPlan(layout->sight_grid, target, op, cam);
+  }
+  if (t.smoothed) {
+    smoothViewAngles(t.raw_cam, target, max_beta, 0.35, framing);
+    dampViewAngles(cam, target, op.dt_s, max_beta, kViewTimeScaleS, framing, radians(kMaxYawAccelDegps2));
+    t.motion_raw = cameraMotion(t.raw_cam.steps, target, op.dt_s);
+  } else {
+    smoothViewAngles(cam, target, max_beta, 0.35, framing);
+  }
+  t.motion = cameraMotion(cam.steps, target, op.dt_s);
+  if (!t.smoothed) t.motion_raw = t.motion;
   if (!t.online_mode.empty()) smoothViewAngles(t.planned_cam, target, max_beta, 0.35, framing);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
@@ -357,6 +388,8 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   const bool ok = writeLayoutFiles(*layout, tour->model, dir) &&
                   writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
+                  (!t.smoothed || writeCameraCsv(t.raw_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+                                                 dir + "/camera_raw.csv")) &&
                   (t.online_mode.empty() ||
                    (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
                                    dir + "/camera_planned.csv") &&
@@ -395,6 +428,28 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"occluded_steps", cam.occluded_steps},
                       {"vmax_violations", cam.vmax_violations},
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
+  auto motionJson = [](const CameraMotion& m) {
+    return nlohmann::json{{"accel_rms_mps2", m.accel_rms_mps2}, {"accel_max_mps2", m.accel_max_mps2},
+                          {"jerk_max_mps3", m.jerk_max_mps3},   {"speed_max_mps", m.speed_max_mps},
+                          {"reversals", m.reversals},           {"yaw_rate_max_degps", m.yaw_rate_max_dps},
+                          {"yaw_accel_max_degps2", m.yaw_accel_max_dps2}};
+  };
+  report["camera"]["motion"] = {{"raw", motionJson(t.motion_raw)}, {"as_written", motionJson(t.motion)},
+                                {"reversal_speed_mps", kReversalSpeedMps}};
+  report["camera"]["smoothing"] = {{"on", t.smoothed},
+                                   {"message", t.smoothing.message},
+                                   {"rounds", t.smoothing.rounds},
+                                   {"pulled_steps", t.smoothing.pulled_steps},
+                                   {"pinned_steps", t.smoothing.pinned_steps},
+                                   {"exact_pinned_steps", t.smoothing.exact_pinned},
+                                   {"harder_steps", t.smoothing.harder_steps},
+                                   {"pinned_at_s", [&] {
+                                      nlohmann::json a = nlohmann::json::array();
+                                      for (int k : t.smoothing.pinned) a.push_back(k * op.dt_s);
+                                      return a;
+                                    }()},
+                                   {"seconds", t.smoothing.seconds},
+                                   {"raw_cost", t.smoothed ? t.raw_cam.cost.total : cam.cost.total}};
   report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);

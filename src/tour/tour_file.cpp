@@ -205,8 +205,25 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
 
 void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   CameraSpec& c = t.camera;
-  r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start", "f4"});
+  r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start", "f4",
+                          "smoothing"});
   r.choice(n, "f4", "camera", c.f4, {"paper", "world"});
+  if (const YAML::Node sm = n["smoothing"]) {
+    c.smoothing_line = lineOf(sm);
+    if (sm.IsScalar()) {
+      std::string v = "on";
+      r.choice(n, "smoothing", "camera", v, {"on", "off"});
+      c.smoothing = v == "on";
+    } else {
+      r.mapping(sm, "camera.smoothing", {"max_accel", "max_jerk", "time_scale"});
+      r.number(sm, "max_accel", "camera.smoothing", c.smooth_max_accel_mps2,
+               [](double v) { return v > 0 && v <= 100 ? "" : std::string("in (0, 100] m/s^2"); });
+      r.number(sm, "max_jerk", "camera.smoothing", c.smooth_max_jerk_mps3,
+               [](double v) { return v > 0 && v <= 10000 ? "" : std::string("in (0, 10000] m/s^3"); });
+      r.number(sm, "time_scale", "camera.smoothing", c.smooth_time_scale_s,
+               [](double v) { return v >= 0.05 && v <= 10 ? "" : std::string("in [0.05, 10] s"); });
+    }
+  }
   r.number(n, "height", "camera", c.height_m, positive);
   r.number(n, "look_at_height", "camera", c.look_at_height_m, positive);
   r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });

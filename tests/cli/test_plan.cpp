@@ -136,8 +136,9 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
     const auto r = runTourgen({"plan", t, "--out", out.string(), "--commands", drag});
     ASSERT_EQ(r.status, 0) << r.err;
     for (const char* f : {"camera.csv", "camera_planned.csv", "online.csv", "map.png"}) EXPECT_TRUE(fs::exists(out / f)) << f;
-    // The plan is the plan without commands; the executed camera left it.
-    EXPECT_EQ(slurp(out / "camera_planned.csv"), slurp(dir_ / "plain" / "camera.csv"));
+    // The plan is the plan without commands (before smoothing: camera_raw.csv there); the
+    // executed camera left it.
+    EXPECT_EQ(slurp(out / "camera_planned.csv"), slurp(dir_ / "plain" / "camera_raw.csv"));
     EXPECT_GT(differingRows(slurp(out / "camera.csv"), slurp(out / "camera_planned.csv")), 10) << mode;
     const auto report = nlohmann::json::parse(slurp(out / "report.json"));
     online[m] = report["online"];

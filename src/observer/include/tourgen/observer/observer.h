@@ -263,6 +263,10 @@ double f4Distance(const ObserverParams& p, const CameraStep& from, const CameraS
 /// planner minimises its sum; CameraPlan::cost sums it for every planner.
 double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_distance_m);
 
+/// Sums plan.cost (CostTerms) again from its steps, as the planners do: stepCost's terms of
+/// every step after the first, with the preference in force at its time.
+void sumCameraCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const ObserverParams& p);
+
 /// The view angle β (paper §3.1 post-processing): the camera looks at the guide
 /// (β = 0) through a low-pass on its view direction, so small swings of the line of
 /// sight do not shake the picture; β never exceeds `max_beta_rad` (keep it inside half

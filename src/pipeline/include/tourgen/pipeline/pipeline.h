@@ -17,6 +17,7 @@
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/smoothing.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
 
@@ -43,6 +44,9 @@ struct PipelineOptions {
   /// The camera planner's budgets (CameraRequest), 0 = none.
   std::size_t max_nodes = 0;
   double time_budget_s = 0;
+  /// false (--no-smoothing): the planned steps as the planner gives them, whatever the
+  /// tour's camera.smoothing says.
+  bool smoothing = true;
 };
 
 /// Everything a planned tour holds. Not movable: the sight index refers to the layout.
@@ -67,6 +71,13 @@ struct PlannedTour {
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
   CameraPlan cam;  ///< the camera as executed: the plan, or with on-line commands the executed path
+  /// Smoothing (smoothing.h): whether it ran, its report, the path before it (cam as the
+  /// planner or the executor left it, with the raw path's view angle), and the motion
+  /// figures of both.
+  bool smoothed = false;
+  SmoothingReport smoothing;
+  CameraPlan raw_cam;
+  CameraMotion motion_raw, motion;
   /// On-line modification (online_run.h): the mode ("" when none), the plan before the
   /// commands, one row per execution step, the executor's counts.
   struct OnlineRow {

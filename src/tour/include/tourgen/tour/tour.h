@@ -43,6 +43,10 @@ struct CameraSpec {
   double angle_step_deg = 3;
   double start_l_m = 3.0, start_alpha_deg = 0;
   std::string f4 = "paper";  ///< equation (1)'s f4: "paper" (moves in the guide's frame) or "world"
+  /// camera.smoothing: on (default), off, or a mapping of its limits (smoothing.h).
+  bool smoothing = true;
+  double smooth_max_accel_mps2 = 3.0, smooth_max_jerk_mps3 = 30.0, smooth_time_scale_s = 0.4;
+  int smoothing_line = 0;
 };
 
 /// A viewing-preference window (paper §3.2): in [from, to) the camera prefers

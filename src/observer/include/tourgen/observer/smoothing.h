@@ -1,0 +1,92 @@
+#pragma once
+// A smooth camera that keeps the planners' guarantee (after planning, before the view angle).
+//
+// The planners move the camera one CT'' cell (0.1 m of l, 3° of α) per step, and the search
+// takes any legal neighbour of equal cost, so the planned path zigzags: accelerations of
+// several g at 10 Hz, shake in the video. smoothCameraPath replaces the planned positions by
+// the trajectory of least squared acceleration and jerk near them (a banded least-squares
+// problem per axis), then checks it with the planners' own tests: every step (distance and
+// angle inside CT'', camera disk free, line of sight to the guide), every move (v_max), and
+// the positions between steps where the frames interpolate the camera (cameraBetween).
+// Where a check fails, the path is pulled back towards the plan there (a larger tracking
+// weight in a window, the rest of the path held still), and where that does not suffice
+// within the rounds, steps are pinned to the plan's own configuration, which is legal, so
+// the result is never less legal than the plan: at worst the plan itself, locally.
+// Where it is legal but still above the acceleration or jerk aimed at, it is smoothed
+// harder there. With an ObstacleAudit, the steps are finally checked against the exact
+// outlines too (what auditCameraPlan checks), and any that fail are pinned.
+#include <vector>
+
+#include "tourgen/observer/observer.h"
+
+namespace tourgen {
+
+class ObstacleAudit;
+
+struct SmoothingParams {
+  /// Acceleration aimed at [m/s²]: where the smoothed path exceeds it, it is smoothed harder,
+  /// as far as the checks allow [Limit: > 0].
+  double max_accel_mps2 = 3.0;
+  /// Jerk aimed at [m/s³], the same way [Limit: > 0].
+  double max_jerk_mps3 = 30.0;
+  /// The time scale [s] of the motion that is damped: wiggles much faster than this go,
+  /// the guide's own turns (slower) stay [Limit: 0.05..10].
+  double time_scale_s = 0.4;
+  /// Positions checked inside each move, the ends excluded: the frames between two steps
+  /// [Limit: 0..64].
+  int samples_per_step = 4;
+  /// Rounds of checking and pulling back before steps are pinned [Limit: 1..1000].
+  int max_rounds = 40;
+};
+
+/// Motion figures of a camera path, from finite differences of its steps (dt apart).
+/// Yaw: where the camera looks (the direction to the guide turned by β).
+struct CameraMotion {
+  double accel_rms_mps2 = 0, accel_max_mps2 = 0;
+  double jerk_max_mps3 = 0;
+  double speed_max_mps = 0;
+  /// Direction reversals while moving: consecutive moves more than 90° apart, both faster
+  /// than kReversalSpeed.
+  int reversals = 0;
+  double yaw_rate_max_dps = 0, yaw_accel_max_dps2 = 0;
+};
+constexpr double kReversalSpeedMps = 0.1;
+
+/// Needs steps.size() == target.size() (else zeros).
+CameraMotion cameraMotion(const std::vector<CameraStep>& steps, const std::vector<TargetState>& target, double dt_s);
+
+struct SmoothingReport {
+  bool smoothed = false;   ///< false: the plan was left as it was (see message)
+  std::string message;     ///< why not, when not
+  int rounds = 0;          ///< solve-and-check rounds
+  int pulled_steps = 0;    ///< steps pulled back towards the plan (obstacles, limits)
+  int pinned_steps = 0;    ///< steps left at the plan's configuration (the start included)
+  int harder_steps = 0;    ///< steps smoothed harder for the acceleration or jerk aimed at
+  int exact_pinned = 0;    ///< of pinned_steps: pinned because the exact audit refused them
+  std::vector<int> pinned; ///< the pinned steps, in order (the start is the first)
+  double seconds = 0;
+};
+
+/// Smooths a found plan in place (best-first, optimal, or an executed path): the steps get
+/// continuous l, α, u, v (i, j the nearest CT'' cell; the start stays where it was) and the
+/// cost is summed again. sight: the index the plan was made with; exact: optional. A plan
+/// that is not found, or the reactive planner's (not legal to begin with), is left as it is.
+SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
+                                 const ObserverParams& p, const std::vector<ViewPreference>& prefs,
+                                 const SmoothingParams& sp, const ObstacleAudit* exact = nullptr);
+
+/// The camera between steps c0 (guide g0) and c1 (g1) at fraction f in [0, 1], as the frames
+/// interpolate it: l and α linearly in the guide's frame, the guide's position and heading
+/// linearly between its states. Gives the camera's and the guide's position.
+void cameraBetween(const TargetState& g0, const TargetState& g1, const CameraStep& c0, const CameraStep& c1, double f,
+                   double& cam_u, double& cam_v, double& guide_u, double& guide_v);
+
+/// The view angle for a smoothed path: where the camera looks becomes the direction of least
+/// squared angular acceleration and jerk near the direction to the guide (offline, so
+/// without a causal filter's lag), never more than max_beta_rad from it (the guide stays in
+/// the frame); time_scale_s as SmoothingParams; where it turns faster than max_yaw_accel
+/// [rad/s²] it is smoothed harder while the band allows. framing_rad as smoothViewAngles.
+void dampViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double dt_s, double max_beta_rad,
+                    double time_scale_s, double framing_rad, double max_yaw_accel_radps2);
+
+}  // namespace tourgen

@@ -1,0 +1,417 @@
+// A smooth camera with the planners' guarantee (see smoothing.h).
+//
+// The problem, per axis (u and v alike, one matrix): minimise over the positions x_k
+//   sum_k a_k (x_k - y_k)^2 + sum_k c_k (x_{k-1} - 2 x_k + x_{k+1})^2
+//                           + sum_k e_k (-x_{k-1} + 3 x_k - 3 x_{k+1} + x_{k+2})^2,
+// y the plan's positions: tracking, acceleration and jerk. The normal equations are a
+// symmetric positive definite band of half-width 3, solved by a banded Cholesky in O(T).
+// With a = 1, c = (tau / dt)^4 and e = (tau / dt)^6 / 2 the path keeps motion slower than
+// the time scale tau and damps what is faster (the cell-to-cell zigzag is at 2 dt).
+// Held steps (the start, pinned steps, steps frozen while another part is repaired) get a
+// weight so large that they do not move, and are then set exactly.
+#include "tourgen/observer/smoothing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+
+#include "tourgen/base/timing.h"
+#include "tourgen/layout/audit.h"
+#include "tourgen/observer/distance_map.h"
+
+namespace tourgen {
+namespace {
+
+/// Solves M x = b, M symmetric positive definite with half-width H given as
+/// m[k * (H + 1) + d] = M(k, k + d); b is overwritten by x. O(n H^2).
+void solveBanded(int n, int H, const std::vector<double>& m, std::vector<double>& b) {
+  const int W = H + 1;
+  // L(k, k - d) in L[k * W + d].
+  std::vector<double> L(static_cast<std::size_t>(n) * W, 0.0);
+  auto at = [&](int k, int d) -> double& { return L[static_cast<std::size_t>(k) * W + d]; };
+  for (int k = 0; k < n; ++k) {
+    for (int d = H; d >= 1; --d) {
+      const int j = k - d;
+      if (j < 0) continue;
+      double sum = m[static_cast<std::size_t>(j) * W + d];  // M(j, k)
+      for (int i = std::max(0, k - H); i < j; ++i) sum -= at(k, k - i) * at(j, j - i);
+      at(k, d) = sum / at(j, 0);
+    }
+    double sum = m[static_cast<std::size_t>(k) * W];
+    for (int d = 1; d <= H && k - d >= 0; ++d) sum -= at(k, d) * at(k, d);
+    at(k, 0) = std::sqrt(std::max(sum, 1e-300));
+  }
+  for (int k = 0; k < n; ++k) {
+    double sum = b[k];
+    for (int d = 1; d <= H && k - d >= 0; ++d) sum -= at(k, d) * b[k - d];
+    b[k] = sum / at(k, 0);
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    double sum = b[k];
+    for (int d = 1; d <= H && k + d < n; ++d) sum -= at(k + d, d) * b[k + d];
+    b[k] = sum / at(k, 0);
+  }
+}
+
+/// The least-squares system of the smoother over the positions interleaved (u_k at 2k, v_k
+/// at 2k + 1), for the unknowns first .. first + n - 1 only: a row's terms on other unknowns
+/// are constants (value(g)) moved to its right-hand side. Half-width 7 (jerk couples four
+/// steps). A row r . x - rhs, weighted by w, adds w r r^T to M and w rhs r to b.
+struct NormalEquations {
+  static constexpr int H = 7;
+  int first, n;
+  std::vector<double> m, b;
+  NormalEquations(int first_unknown, int unknowns)
+      : first(first_unknown), n(unknowns), m(static_cast<std::size_t>(unknowns) * (H + 1), 0.0), b(unknowns, 0.0) {}
+  template <int N, class Value>
+  void row(const int (&idx)[N], const double (&coef)[N], double rhs, double w, const Value& value) {
+    bool inside[N], any = false;
+    for (int p = 0; p < N; ++p) {
+      inside[p] = idx[p] >= first && idx[p] < first + n;
+      any |= inside[p];
+      if (!inside[p]) rhs -= coef[p] * value(idx[p]);
+    }
+    if (!any) return;
+    for (int p = 0; p < N; ++p) {
+      if (!inside[p]) continue;
+      const int ip = idx[p] - first;
+      b[ip] += w * rhs * coef[p];
+      for (int q = 0; q < N; ++q) {
+        const int d = idx[q] - idx[p];
+        if (inside[q] && d >= 0) m[static_cast<std::size_t>(ip) * (H + 1) + d] += w * coef[p] * coef[q];
+      }
+    }
+  }
+};
+
+double wrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+
+// The objective's weights per unit of tracking, times powers of the time scale in steps.
+constexpr double kAccelShare = 0.125, kJerkShare = 0.4, kGuideFrameShare = 1.0;
+
+}  // namespace
+
+void cameraBetween(const TargetState& g0, const TargetState& g1, const CameraStep& c0, const CameraStep& c1, double f,
+                   double& cu, double& cv, double& gu, double& gv) {
+  gu = g0.u_m + (g1.u_m - g0.u_m) * f, gv = g0.v_m + (g1.v_m - g0.v_m) * f;
+  const double heading = g0.heading_rad + std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI) * f;
+  const double l = c0.l_m + (c1.l_m - c0.l_m) * f, alpha = c0.alpha_rad + (c1.alpha_rad - c0.alpha_rad) * f;
+  cu = gu + l * std::cos(heading + M_PI + alpha), cv = gv + l * std::sin(heading + M_PI + alpha);
+}
+
+CameraMotion cameraMotion(const std::vector<CameraStep>& s, const std::vector<TargetState>& target, double dt) {
+  CameraMotion m;
+  const int n = static_cast<int>(s.size());
+  if (n != static_cast<int>(target.size()) || n < 2 || !(dt > 0)) return m;
+  double sum2 = 0;
+  int count = 0;
+  for (int k = 0; k + 1 < n; ++k)
+    m.speed_max_mps = std::max(m.speed_max_mps, std::hypot(s[k + 1].u_m - s[k].u_m, s[k + 1].v_m - s[k].v_m) / dt);
+  for (int k = 1; k + 1 < n; ++k) {
+    const double au = (s[k + 1].u_m - 2 * s[k].u_m + s[k - 1].u_m) / (dt * dt);
+    const double av = (s[k + 1].v_m - 2 * s[k].v_m + s[k - 1].v_m) / (dt * dt);
+    const double a2 = au * au + av * av;
+    sum2 += a2, ++count;
+    m.accel_max_mps2 = std::max(m.accel_max_mps2, std::sqrt(a2));
+    const double pu = s[k].u_m - s[k - 1].u_m, pv = s[k].v_m - s[k - 1].v_m;
+    const double qu = s[k + 1].u_m - s[k].u_m, qv = s[k + 1].v_m - s[k].v_m;
+    const double thr = kReversalSpeedMps * dt;
+    if (pu * qu + pv * qv < 0 && std::hypot(pu, pv) > thr && std::hypot(qu, qv) > thr) ++m.reversals;
+  }
+  m.accel_rms_mps2 = count ? std::sqrt(sum2 / count) : 0;
+  for (int k = 1; k + 2 < n; ++k) {
+    const double ju = (s[k + 2].u_m - 3 * s[k + 1].u_m + 3 * s[k].u_m - s[k - 1].u_m) / (dt * dt * dt);
+    const double jv = (s[k + 2].v_m - 3 * s[k + 1].v_m + 3 * s[k].v_m - s[k - 1].v_m) / (dt * dt * dt);
+    m.jerk_max_mps3 = std::max(m.jerk_max_mps3, std::hypot(ju, jv));
+  }
+  std::vector<double> yaw(n);
+  for (int k = 0; k < n; ++k)
+    yaw[k] = std::atan2(target[k].v_m - s[k].v_m, target[k].u_m - s[k].u_m) + s[k].beta_rad;
+  double prev_rate = 0;
+  for (int k = 0; k + 1 < n; ++k) {
+    const double rate = wrapAngle(yaw[k + 1] - yaw[k]) / dt;
+    m.yaw_rate_max_dps = std::max(m.yaw_rate_max_dps, std::fabs(rate) * 180 / M_PI);
+    if (k > 0) m.yaw_accel_max_dps2 = std::max(m.yaw_accel_max_dps2, std::fabs(rate - prev_rate) / dt * 180 / M_PI);
+    prev_rate = rate;
+  }
+  return m;
+}
+
+void dampViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, double dt, double max_beta,
+                    double time_scale_s, double framing, double max_yaw_accel) {
+  // Offline, so without the lag of a causal filter: the look direction psi of least squared
+  // angular acceleration and jerk near theta, the direction to the guide plus the framing
+  // (unwrapped), with |psi - theta| <= max_beta; where psi leaves that band it is pulled
+  // back (a larger tracking weight there), where it turns faster than max_yaw_accel it is
+  // smoothed harder, a bounded number of rounds; what is still outside is clamped.
+  const int n = static_cast<int>(std::min(plan.steps.size(), target.size()));
+  if (n == 0) return;
+  std::vector<double> theta(n);
+  for (int k = 0; k < n; ++k) {
+    const CameraStep& s = plan.steps[k];
+    const double d = std::atan2(target[k].v_m - s.v_m, target[k].u_m - s.u_m) + framing;
+    theta[k] = k == 0 ? d : theta[k - 1] + wrapAngle(d - theta[k - 1]);
+  }
+  const double ratio = std::max(time_scale_s, dt) / dt;
+  const double c0 = kAccelShare * std::pow(ratio, 4), e0 = kJerkShare * std::pow(ratio, 6);
+  std::vector<double> a(n, 1.0), c(n, c0), e(n, e0), psi = theta;
+  a[0] = a[n - 1] = 1e12;  // the first and the last view are framed exactly
+  const double band = std::max(0.0, max_beta - 1e-6), acc_lim = max_yaw_accel * dt * dt;
+  for (int round = 0; round < 30 && n >= 4; ++round) {
+    const int W = 4;
+    std::vector<double> m(static_cast<std::size_t>(n) * W, 0.0), b(n, 0.0);
+    auto row = [&](int first, const double* coef, int len, double w) {
+      for (int p = 0; p < len; ++p)
+        for (int q = p; q < len; ++q) m[static_cast<std::size_t>(first + p) * W + (q - p)] += w * coef[p] * coef[q];
+    };
+    static constexpr double kAcc[3] = {1, -2, 1}, kJerk[4] = {-1, 3, -3, 1};
+    for (int k = 0; k < n; ++k) m[static_cast<std::size_t>(k) * W] += a[k], b[k] = a[k] * theta[k];
+    for (int r = 1; r + 1 < n; ++r) row(r - 1, kAcc, 3, c[r]);
+    for (int r = 1; r + 2 < n; ++r) row(r - 1, kJerk, 4, e[r]);
+    solveBanded(n, W - 1, m, b);
+    psi = b;
+    bool changed = false;
+    for (int k = 0; k < n; ++k)
+      if (std::fabs(psi[k] - theta[k] + framing) > band) {
+        for (int q = std::max(0, k - 2); q <= std::min(n - 1, k + 2); ++q) a[q] = std::min(a[q] * 3, 1e12);
+        changed = true;
+      }
+    if (!changed)
+      for (int k = 1; k + 1 < n; ++k)
+        if (std::fabs(psi[k + 1] - 2 * psi[k] + psi[k - 1]) > acc_lim && c[k] < 4096 * c0) {
+          for (int q = std::max(1, k - 2); q <= std::min(n - 2, k + 2); ++q) c[q] *= 2, e[q] *= 2;
+          changed = true;
+        }
+    if (!changed) break;
+  }
+  for (int k = 0; k < n; ++k) plan.steps[k].beta_rad = std::clamp(wrapAngle(psi[k] - theta[k] + framing), -max_beta, max_beta);
+}
+
+SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
+                                 const ObserverParams& p, const std::vector<ViewPreference>& prefs,
+                                 const SmoothingParams& sp, const ObstacleAudit* exact) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SmoothingReport rep;
+  auto leave = [&](const char* why) {
+    rep.message = why;
+    rep.seconds = secondsSince(t0);
+    return rep;
+  };
+  const int T = static_cast<int>(plan.steps.size());
+  if (!plan.found || plan.status != CameraStatus::Found) return leave("the plan was not found");
+  if (plan.kind == PlannerKind::Reactive) return leave("the reactive planner's path is not legal to begin with");
+  if (T != static_cast<int>(target.size())) return leave("the plan and the guide differ in steps");
+  if (T < 4) return leave("the plan is shorter than four steps");
+  if (!(sp.time_scale_s >= 0.05 && sp.time_scale_s <= 10) || !(sp.max_accel_mps2 > 0) || !(sp.max_jerk_mps3 > 0) ||
+      sp.samples_per_step < 0 || sp.samples_per_step > 64 || sp.max_rounds < 1 || sp.max_rounds > 1000)
+    return leave("the smoothing parameters are out of their limits (smoothing.h)");
+
+  const std::vector<CameraStep> raw = plan.steps;
+  const CTSpace ct = makeCTSpace(T, p);
+  const double dt = p.dt_s, limit = p.v_max_mps * p.dt_s + 1e-9;
+  // The weights, per unit of tracking (see the top of this file): the time scale tau in
+  // steps, and fixed shares for acceleration, jerk and the guide-frame motion, measured on
+  // the demo tour and the paper scenario (README: the trade-off against equation (1)).
+  const double ratio = sp.time_scale_s / dt;
+  const double c0 = kAccelShare * std::pow(ratio, 4), e0 = kJerkShare * std::pow(ratio, 6);
+  const double mu = kGuideFrameShare * ratio * ratio;
+  const double hold_w = 1e9 * (1 + c0 + e0);  // a held step does not move
+  const int reach = static_cast<int>(std::ceil(4 * ratio)) + 8;  // how far a local change is felt [steps]
+  const double accel_lim = sp.max_accel_mps2 * dt * dt, jerk_lim = sp.max_jerk_mps3 * dt * dt * dt;  // per step
+
+  enum : uint8_t { kFree = 0, kFrozen = 1, kPinned = 2 };
+  const double kPull = 3;  // a failed check multiplies the tracking weight near it by this
+  std::vector<uint8_t> hold(T, kFree);
+  hold[0] = kPinned;  // the start stays where the tour puts it
+  std::vector<double> a(T, 1.0), c(T, c0), e(T, e0);
+  std::vector<double> xu(T), xv(T), fu(T), fv(T);  // current solution; frozen values
+  std::vector<double> yu(T), yv(T);                // what free steps track: the plan, or a nearer legal point
+  for (int k = 0; k < T; ++k) xu[k] = fu[k] = yu[k] = raw[k].u_m, xv[k] = fv[k] = yv[k] = raw[k].v_m;
+  std::vector<CameraStep> cur = raw;
+  std::vector<uint8_t> pulled(T, 0), harder(T, 0);
+
+  // The motion in the guide's frame from k to k + 1, the Paper f4 (guideFrameDistance): with
+  // R_k the guide's turn from k to k + 1, r_k = x_{k+1} - g_{k+1} - R_k (x_k - g_k), linear in
+  // x; |r_k| is f4's distance. (World f4: r_k = x_{k+1} - x_k.) Its square is in the
+  // objective with weight mu, so the smoothed path does not trade the plan's steady view
+  // in the guide's frame for smoothness in the world more than it must.
+  const bool world = p.f4 == F4Mode::World;
+  // Solves for the steps wlo..whi; the others keep their positions (constants here).
+  auto solve = [&](int wlo, int whi) {
+    NormalEquations ne(2 * wlo, 2 * (whi - wlo + 1));
+    auto value = [&](int g) { return g % 2 ? xv[g / 2] : xu[g / 2]; };
+    for (int k = wlo; k <= whi; ++k) {
+      const double w = hold[k] ? hold_w : a[k];
+      const double tu = hold[k] == kPinned ? raw[k].u_m : (hold[k] == kFrozen ? fu[k] : yu[k]);
+      const double tv = hold[k] == kPinned ? raw[k].v_m : (hold[k] == kFrozen ? fv[k] : yv[k]);
+      ne.row({2 * k}, {1.0}, tu, w, value);
+      ne.row({2 * k + 1}, {1.0}, tv, w, value);
+    }
+    for (int r = std::max(1, wlo - 1); r + 1 < T && r <= whi + 1; ++r)
+      for (int ax = 0; ax < 2; ++ax)
+        ne.row({2 * (r - 1) + ax, 2 * r + ax, 2 * (r + 1) + ax}, {1.0, -2.0, 1.0}, 0.0, c[r], value);
+    for (int r = std::max(1, wlo - 2); r + 2 < T && r <= whi + 1; ++r)
+      for (int ax = 0; ax < 2; ++ax)
+        ne.row({2 * (r - 1) + ax, 2 * r + ax, 2 * (r + 1) + ax, 2 * (r + 2) + ax}, {-1.0, 3.0, -3.0, 1.0}, 0.0, e[r], value);
+    for (int k = std::max(0, wlo - 1); k + 1 < T && k <= whi; ++k) {
+      const TargetState &g0 = target[k], &g1 = target[k + 1];
+      const double th = world ? 0.0 : std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI);
+      const double co = std::cos(th), si = std::sin(th);
+      // r = x1 - R x0 - (g1 - R g0); world: x1 - x0.
+      const double bu = world ? 0.0 : g1.u_m - (co * g0.u_m - si * g0.v_m);
+      const double bv = world ? 0.0 : g1.v_m - (si * g0.u_m + co * g0.v_m);
+      ne.row({2 * k, 2 * k + 1, 2 * k + 2}, {-co, si, 1.0}, bu, mu, value);
+      ne.row({2 * k, 2 * k + 1, 2 * k + 3}, {-si, -co, 1.0}, bv, mu, value);
+    }
+    solveBanded(ne.n, NormalEquations::H, ne.m, ne.b);
+    for (int k = wlo; k <= whi; ++k) {
+      if (hold[k] == kPinned) xu[k] = raw[k].u_m, xv[k] = raw[k].v_m;
+      else if (hold[k] == kFrozen) xu[k] = fu[k], xv[k] = fv[k];
+      else xu[k] = ne.b[2 * (k - wlo)], xv[k] = ne.b[2 * (k - wlo) + 1];
+    }
+  };
+  // The step of position (u, v) at k: l and α in the guide's frame, then the position again
+  // from them exactly as the audit computes it, so the two agree to the last bit.
+  auto toStep = [&](int k, double u, double v) {
+    if (hold[k] == kPinned) return raw[k];
+    const TargetState& g = target[k];
+    CameraStep s;
+    s.l_m = std::hypot(u - g.u_m, v - g.v_m);
+    s.alpha_rad = wrapAngle(std::atan2(v - g.v_m, u - g.u_m) - g.heading_rad - M_PI);
+    const double ang = g.heading_rad + M_PI + s.alpha_rad;
+    s.u_m = g.u_m + s.l_m * std::cos(ang), s.v_m = g.v_m + s.l_m * std::sin(ang);
+    s.i = static_cast<int>(std::clamp<long>(std::lround((s.l_m - p.l_min_m) / p.l_step_m), 0, ct.n_l - 1));
+    s.j = ct.alphaIndex(s.alpha_rad);
+    s.beta_rad = raw[k].beta_rad;
+    return s;
+  };
+  // The planners' tests; the distance map, when there is one, settles most lines of sight
+  // without casting a ray (it is conservative, as in Legality::evaluate).
+  const DistanceMap* dm = sight.distanceMap();
+  auto legalAt = [&](double u, double v, double gu, double gv) {
+    if (!sight.cameraFree(u, v)) return false;
+    if (dm && dm->freeDistance(u, v, std::atan2(gv - v, gu - u)) >= std::hypot(gu - u, gv - v)) return true;
+    return sight.lineOfSight(u, v, gu, gv);
+  };
+  auto stateOk = [&](int k) {
+    if (hold[k] == kPinned) return true;  // the plan's own step: legal
+    const CameraStep& s = cur[k];
+    return s.l_m >= p.l_min_m - 1e-9 && s.l_m <= p.l_max_m + 1e-9 && std::fabs(s.alpha_rad) <= p.alpha_range_rad + 1e-9 &&
+           legalAt(s.u_m, s.v_m, target[k].u_m, target[k].v_m);
+  };
+  auto moveOk = [&](int k) {  // from k - 1 to k
+    const CameraStep &s0 = cur[k - 1], &s1 = cur[k];
+    if (std::hypot(s1.u_m - s0.u_m, s1.v_m - s0.v_m) > limit) return false;
+    if (hold[k - 1] == kPinned && hold[k] == kPinned) return true;  // the plan's own move, as it was
+    for (int q = 1; q <= sp.samples_per_step; ++q) {
+      double cu, cv, gu, gv;
+      cameraBetween(target[k - 1], target[k], s0, s1, static_cast<double>(q) / (sp.samples_per_step + 1), cu, cv, gu, gv);
+      if (!legalAt(cu, cv, gu, gv)) return false;
+    }
+    return true;
+  };
+
+  // What a step that failed its check tracks from now on: when only the distance or the
+  // angle left CT'' (the camera cut inside a turn of the guide), the nearest position with
+  // both just inside, if that is legal, so the path bends around the limit instead of
+  // snapping back to the plan's cells; else the plan's own position.
+  auto retarget = [&](int k) {
+    const TargetState& g = target[k];
+    const CameraStep& s = cur[k];
+    yu[k] = raw[k].u_m, yv[k] = raw[k].v_m;
+    const double margin_l = 1e-3 * std::max(1.0, p.l_max_m - p.l_min_m), margin_a = 1e-3;
+    const double l = std::clamp(s.l_m, p.l_min_m + margin_l, std::max(p.l_min_m + margin_l, p.l_max_m - margin_l));
+    const double al = std::clamp(s.alpha_rad, -p.alpha_range_rad + margin_a, std::max(-p.alpha_range_rad + margin_a, p.alpha_range_rad - margin_a));
+    if (l == s.l_m && al == s.alpha_rad) return;
+    const double ang = g.heading_rad + M_PI + al;
+    const double u = g.u_m + l * std::cos(ang), v = g.v_m + l * std::sin(ang);
+    if (legalAt(u, v, g.u_m, g.v_m)) yu[k] = u, yv[k] = v;
+  };
+
+  // Rounds: solve; check the steps that may have changed; pull back where a check fails (or,
+  // after max_rounds, pin); where all pass, smooth harder where the limits are exceeded.
+  int lo = 0, hi = T - 1;  // the steps that may have changed since the last check
+  bool pinning = false, audited = false;
+  for (;;) {
+    ++rep.rounds;
+    solve(lo, hi);
+    for (int k = lo; k <= hi; ++k) cur[k] = toStep(k, xu[k], xv[k]);
+    std::vector<int> bad;
+    for (int k = std::max(lo, 1); k <= hi; ++k) {
+      if (!stateOk(k)) bad.push_back(k);
+      else if (!moveOk(k)) bad.push_back(k), bad.push_back(k - 1);
+    }
+    if (hi + 1 < T && !moveOk(hi + 1)) bad.push_back(hi), bad.push_back(hi + 1);
+    std::vector<int> changed;  // steps whose weights change now
+    if (!bad.empty()) {
+      if (rep.rounds >= sp.max_rounds) pinning = true;
+      for (int k : bad) {
+        if (k <= 0 || hold[k] == kPinned) continue;
+        if (pinning) {
+          hold[k] = kPinned;
+          changed.push_back(k);
+          continue;
+        }
+        for (int q = std::max(1, k - 2); q <= std::min(T - 1, k + 2); ++q) a[q] = std::min(a[q] * kPull, 1e-2 * hold_w), pulled[q] = 1;
+        retarget(k);
+        changed.push_back(k);
+      }
+      if (changed.empty()) break;  // only the plan's own steps and moves: nothing else to do
+    } else if (!pinning && rep.rounds < sp.max_rounds) {
+      for (int k = 1; k + 1 < T; ++k) {
+        if (hold[k] == kPinned || c[k] > 4096 * c0) continue;
+        const double au = xu[k + 1] - 2 * xu[k] + xu[k - 1], av = xv[k + 1] - 2 * xv[k] + xv[k - 1];
+        bool over = au * au + av * av > accel_lim * accel_lim;
+        if (!over && k + 2 < T) {
+          const double ju = xu[k + 2] - 3 * xu[k + 1] + 3 * xu[k] - xu[k - 1];
+          const double jv = xv[k + 2] - 3 * xv[k + 1] + 3 * xv[k] - xv[k - 1];
+          over = ju * ju + jv * jv > jerk_lim * jerk_lim;
+        }
+        if (!over) continue;
+        for (int q = std::max(1, k - 2); q <= std::min(T - 2, k + 2); ++q) c[q] *= 4, e[q] *= 4, harder[q] = 1;
+        changed.push_back(k);
+      }
+    }
+    if (changed.empty() && exact && !audited) {
+      // The exact outlines, once the planners' tests pass everywhere.
+      audited = true;
+      for (int k = 1; k < T; ++k) {
+        if (hold[k] == kPinned) continue;
+        const CameraStep& s = cur[k];
+        if (exact->diskClear(s.u_m, s.v_m, std::max(p.camera_radius_m, 1e-9)) &&
+            exact->segmentClear(s.u_m, s.v_m, target[k].u_m, target[k].v_m))
+          continue;
+        hold[k] = kPinned, ++rep.exact_pinned;
+        changed.push_back(k);
+        pinning = true, audited = false;  // audit again after the pins
+      }
+    }
+    if (changed.empty()) break;
+    // Next round: free near the changes, the rest held where it is.
+    std::sort(changed.begin(), changed.end());
+    lo = std::max(0, changed.front() - reach), hi = std::min(T - 1, changed.back() + reach);
+    std::vector<uint8_t> near(T, 0);
+    for (int k : changed)
+      for (int q = std::max(0, k - reach); q <= std::min(T - 1, k + reach); ++q) near[q] = 1;
+    for (int k = 0; k < T; ++k) {
+      if (hold[k] == kPinned) continue;
+      hold[k] = near[k] ? kFree : kFrozen;
+      if (!near[k]) fu[k] = xu[k], fv[k] = xv[k];
+    }
+  }
+  for (int k = 0; k < T; ++k) {
+    rep.pinned_steps += hold[k] == kPinned;
+    if (hold[k] == kPinned) rep.pinned.push_back(k);
+    rep.pulled_steps += pulled[k];
+    rep.harder_steps += harder[k];
+    cur[k].legal = true;
+  }
+  plan.steps = cur;
+  sumCameraCost(plan, prefs, p);
+  rep.smoothed = true;
+  rep.seconds = secondsSince(t0);
+  return rep;
+}
+
+}  // namespace tourgen
