@@ -25,10 +25,12 @@
 #include "tourgen/base/units.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/guide.h"
+#include "tourgen/layout/audit.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/smoothing.h"
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/tour/tour.h"
@@ -44,6 +46,7 @@ struct BenchOptions {
   std::string maps;  ///< folder for the figures' pictures (paper: Figure 3; online: Figures 6 and 7)
   std::uint32_t seed = 2002;  ///< online: the Figure 7 drag's random walk
   std::string f4;  ///< equation (1)'s f4: "paper" (guide's frame) or "world" (F4Mode); empty: the tour's camera.f4
+  bool smoothing = true;  ///< paper: smooth the planned paths too (figures, maps); --no-smoothing: raw maps only
 };
 
 template <class F>
@@ -113,6 +116,12 @@ int runBenchPaper(const BenchOptions& o) {
       return kExitBadInput;
     }
   }
+  SmoothingParams sp;  // as `tourgen plan` smooths with the tour's camera.smoothing
+  sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
+  sp.time_scale_s = cs.smooth_time_scale_s;
+  sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(tour->render.fps * op.dt_s)), 4, 64);
+  const ObstacleAudit exact(layout->sight_grid);
+  const double max_beta = maxViewAngle(*tour, 0, 0), framing = radians(cs.framing_deg);
   for (const WeightSet& ws : sets) {  // (a pointer into sets: Figure 3a, then 3b)
     ViewPreference pref;
     pref.l0_m = 2.0, pref.alpha0_rad = 0;
@@ -125,19 +134,37 @@ int runBenchPaper(const BenchOptions& o) {
     const double re_s = medianSeconds(o.runs, [&] { re = planReactive(layout->sight_grid, target, op, prefs); });
     auditCameraPlan(layout->sight_grid, target, op, bf);
     auditCameraPlan(layout->sight_grid, target, op, opt);
+    // Smoothing (smoothing.h) of both, timed like the planners, then audited the same way;
+    // the view angles as `tourgen plan` gives them, for the yaw figures.
+    CameraPlan bf_smooth = bf, opt_smooth = opt;
+    SmoothingReport bf_rep, opt_rep;
+    const double bf_smooth_s = medianSeconds(o.runs, [&] {
+      bf_smooth = bf;
+      bf_rep = smoothCameraPath(bf_smooth, *with_dm, target, op, prefs, sp, &exact);
+    });
+    const double opt_smooth_s = medianSeconds(o.runs, [&] {
+      opt_smooth = opt;
+      opt_rep = smoothCameraPath(opt_smooth, *with_dm, target, op, prefs, sp, &exact);
+    });
+    auditCameraPlan(layout->sight_grid, target, op, bf_smooth);
+    auditCameraPlan(layout->sight_grid, target, op, opt_smooth);
+    for (CameraPlan* c : {&bf, &opt}) viewAngles(*c, target, op, max_beta, framing, false);
+    for (CameraPlan* c : {&bf_smooth, &opt_smooth}) viewAngles(*c, target, op, max_beta, framing, true);
     if (maps_folder) {
       // Figure 3 as maps: the target's walk, best-first's and optimal's camera paths, and
       // best-first's lines of sight every 2 s.
       const int n = static_cast<int>(&ws - sets);
-      for (const CameraPlan* c : {&bf, &opt}) {
+      for (const CameraPlan* raw : {&bf, &opt}) {
+        const CameraPlan* c = !o.smoothing ? raw : raw == &bf ? &bf_smooth : &opt_smooth;
         MapPicture pic;
-        pic.title = std::string(c == &bf ? "best-first" : "optimal") + ", " + ws.name + " (red: target, green: observer)";
+        pic.title = std::string(raw == &bf ? "best-first" : "optimal") + (o.smoothing ? ", smoothed" : "") + ", " + ws.name +
+                    " (red: target, green: observer)";
         pic.max_size_px = 900;
         for (const TargetState& s : target) pic.guide_path.push_back({s.u_m, s.v_m});
         for (const CameraStep& s : c->steps) pic.camera_path.push_back({s.u_m, s.v_m});
         for (std::size_t k = 0; k < c->steps.size(); k += 20)
           pic.sight_lines.push_back({{c->steps[k].u_m, c->steps[k].v_m}, {target[k].u_m, target[k].v_m}});
-        const std::string stem = maps_folder->file(std::string("figure3") + (n == 0 ? "a" : "b") + (c == &bf ? "_best_first" : "_optimal"));
+        const std::string stem = maps_folder->file(std::string("figure3") + (n == 0 ? "a" : "b") + (raw == &bf ? "_best_first" : "_optimal"));
         std::string why;
         if (!writeMapPictures(*layout, pic, stem + ".svg", stem + ".png", why)) {
           std::fprintf(stderr, "%s: error: %s\n", o.maps.c_str(), why.c_str());
@@ -152,7 +179,23 @@ int runBenchPaper(const BenchOptions& o) {
       const double n = std::max<std::size_t>(1, c.steps.size());
       return nlohmann::json{{"mean_abs_l_minus_l0_m", dl / n}, {"mean_abs_alpha_minus_alpha0_deg", degrees(da / n)}};
     };
+    auto motionJson = [&](const CameraPlan& c) {
+      const CameraMotion m = cameraMotion(c.steps, target, op.dt_s);
+      return nlohmann::json{{"accel_rms_mps2", m.accel_rms_mps2}, {"accel_max_mps2", m.accel_max_mps2},
+                            {"jerk_max_mps3", m.jerk_max_mps3},   {"reversals", m.reversals},
+                            {"yaw_rate_max_degps", m.yaw_rate_max_dps}, {"yaw_accel_max_degps2", m.yaw_accel_max_dps2}};
+    };
+    auto smoothJson = [&](const CameraPlan& raw, const CameraPlan& c, const SmoothingReport& r, double median_s) {
+      return nlohmann::json{{"smoothed", r.smoothed},         {"median_s", median_s},
+                            {"rounds", r.rounds},             {"pinned_steps", r.pinned_steps},
+                            {"pulled_steps", r.pulled_steps}, {"cost", c.cost.total},
+                            {"raw_cost", raw.cost.total},     {"deviation", deviation(c)},
+                            {"occluded_steps", c.occluded_steps}, {"vmax_violations", c.vmax_violations},
+                            {"motion", motionJson(c)},        {"raw_motion", motionJson(raw)}};
+    };
     j["results"].push_back({{"weights", ws.name},
+                            {"smoothing", {{"best_first", smoothJson(bf, bf_smooth, bf_rep, bf_smooth_s)},
+                                           {"optimal", smoothJson(opt, opt_smooth, opt_rep, opt_smooth_s)}}},
                             {"best_first_without_dm", {{"median_s", bf_nodm_s}, {"exact_segment_tests", bf_nodm.exact_los_tests}}},
                             {"best_first", {{"found", bf.found}, {"status", toString(bf.status)}, {"median_s", bf_s}, {"cells_visited", bf.cells_visited},
                                             {"exact_segment_tests", bf.exact_los_tests},
@@ -203,11 +246,29 @@ int runBenchPaper(const BenchOptions& o) {
     std::printf("    reactive    %8.2f ms  cost %7.1f  occluded steps %d  pops (v_max violations) %d\n",
                 1e3 * r["reactive"]["median_s"].get<double>(), r["reactive"]["cost"].get<double>(),
                 r["reactive"]["occluded_steps"].get<int>(), r["reactive"]["pops"].get<int>());
+    for (const char* who : {"best_first", "optimal"}) {
+      const auto& sm = r["smoothing"][who];
+      const auto &mo = sm["motion"], &rm = sm["raw_motion"];
+      const double plan_s = r[who]["median_s"].get<double>();
+      std::printf("    smoothed %-10s %5.2f ms (%3.0f %% of its plan), %d pinned; accel %.2f RMS / %.2f max m/s^2 (raw %.2f / %.2f),"
+                  " %d reversals (raw %d), yaw accel %.0f deg/s^2 max (raw %.0f); cost %.1f (raw %.1f)  occluded %d  v_max violations %d\n",
+                  std::string(who) == "best_first" ? "best-first" : "optimal", 1e3 * sm["median_s"].get<double>(),
+                  plan_s > 0 ? 100 * sm["median_s"].get<double>() / plan_s : 0.0, sm["pinned_steps"].get<int>(),
+                  mo["accel_rms_mps2"].get<double>(), mo["accel_max_mps2"].get<double>(), rm["accel_rms_mps2"].get<double>(),
+                  rm["accel_max_mps2"].get<double>(), mo["reversals"].get<int>(), rm["reversals"].get<int>(),
+                  mo["yaw_accel_max_degps2"].get<double>(), rm["yaw_accel_max_degps2"].get<double>(), sm["cost"].get<double>(),
+                  sm["raw_cost"].get<double>(), sm["occluded_steps"].get<int>(), sm["vmax_violations"].get<int>());
+    }
     std::printf("    mean |l - l0| / |alpha - alpha0|: best-first %.2f m / %.1f deg, optimal %.2f m / %.1f deg\n",
                 r["best_first"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
                 r["best_first"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>(),
                 r["optimal"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
                 r["optimal"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>());
+    std::printf("      smoothed: best-first %.2f m / %.1f deg, optimal %.2f m / %.1f deg\n",
+                r["smoothing"]["best_first"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
+                r["smoothing"]["best_first"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>(),
+                r["smoothing"]["optimal"]["deviation"]["mean_abs_l_minus_l0_m"].get<double>(),
+                r["smoothing"]["optimal"]["deviation"]["mean_abs_alpha_minus_alpha0_deg"].get<double>());
   }
   std::printf("  (median of %d runs each; `tourgen bench paper --json` for all figures)\n", o.runs);
   return kExitOk;
@@ -630,6 +691,9 @@ Run addBenchCommand(CLI::App& app) {
   cmd->add_option("--maps", opts->maps,
                   "Also draw the figures into this folder as SVG and PNG (paper: Figure 3; online: Figures 6 and 7)");
   CLI::Option* seed = cmd->add_option("--seed", opts->seed, "online: the seed of the Figure 7 drag")->default_val(2002);
+  CLI::Option* smoothing = cmd->add_flag("--smoothing,!--no-smoothing", opts->smoothing,
+                                         "paper: also smooth best-first's and optimal's paths (default; the maps draw the "
+                                         "smoothed paths, --no-smoothing the raw ones)");
   cmd->add_option("--f4", opts->f4,
                   "Equation (1)'s f4: paper (the camera's move in the guide's frame, the default) or world (its "
                   "displacement in the world, the guide's motion included); default: the tour's camera.f4")
@@ -655,8 +719,12 @@ Run addBenchCommand(CLI::App& app) {
       "  tourgen bench paper --json > paper.json\n"
       "  tourgen bench online\n"
       "  tourgen bench online --seed 7 --maps online-figures");
-  return [opts, seed] {
+  return [opts, seed, smoothing] {
     BenchOptions o = *opts;
+    if (o.what == "online" && smoothing->count()) {
+      std::fprintf(stderr, "tourgen bench online: error: --smoothing/--no-smoothing is for `tourgen bench paper` (the executor runs on the planner's steps)\n");
+      return static_cast<int>(kExitBadInput);
+    }
     if (o.what == "paper") {
       if (seed->count()) {
         std::fprintf(stderr, "tourgen bench paper: error: --seed is for `tourgen bench online` (bench paper draws nothing at random)\n");

@@ -51,6 +51,10 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_flag("--embed-model", opts->req.embed_model,
                 "Write the model's triangles into tour.wrl/tour.x3d instead of an Inline (always for models "
                 "that are not VRML97)");
+  cmd->add_flag("--smoothing,!--no-smoothing", opts->req.smoothing,
+                "Smooth the camera's path (default, as the tour's camera.smoothing says; camera_raw.csv keeps "
+                "the planner's steps); --no-smoothing writes the planner's steps as they are, e.g. to compare "
+                "with the paper");
   cmd->add_flag("--distance-map,!--no-distance-map", opts->req.distance_map,
                 "Build the paper's distance map first (default; conservative, so the plan is the same as without "
                 "it, with far fewer exact tests)");

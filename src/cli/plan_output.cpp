@@ -56,11 +56,31 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
                 c.no_return, c.collision, c.speed, c.out_of_range,
                 t.online_rows.empty() ? 0.0 : double(visited) / t.online_rows.size());
   }
-  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s\n", t.load_s, t.layout_s, plan.plan_s,
-              cam.plan_s);
+  const CameraMotion &m = t.motion, &r = t.motion_raw;
+  if (t.smoothed) {
+    std::printf("  smoothing    %d rounds in %.3f s, %d step%s held at the plan, %d pulled towards it; cost %.1f (raw %.1f, %+.1f %%)\n",
+                t.smoothing.rounds, t.smoothing.seconds, t.smoothing.pinned_steps, t.smoothing.pinned_steps == 1 ? "" : "s",
+                t.smoothing.pulled_steps, cam.cost.total, t.raw_cam.cost.total,
+                t.raw_cam.cost.total > 0 ? 100 * (cam.cost.total / t.raw_cam.cost.total - 1) : 0.0);
+    std::printf("  motion       acceleration %.2f m/s^2 RMS, %.2f max (raw %.2f, %.2f); jerk %.1f m/s^3 max (raw %.1f);\n"
+                "               %d direction reversals (raw %d); yaw %.0f deg/s, %.0f deg/s^2 max (raw %.0f, %.0f)\n",
+                m.accel_rms_mps2, m.accel_max_mps2, r.accel_rms_mps2, r.accel_max_mps2, m.jerk_max_mps3, r.jerk_max_mps3,
+                m.reversals, r.reversals, m.yaw_rate_max_dps, m.yaw_accel_max_dps2, r.yaw_rate_max_dps, r.yaw_accel_max_dps2);
+  } else {
+    std::printf("  motion       not smoothed%s%s: acceleration %.2f m/s^2 RMS, %.2f max; jerk %.1f m/s^3 max; %d direction "
+                "reversals; yaw %.0f deg/s, %.0f deg/s^2 max\n",
+                t.smoothing.message.empty() ? "" : " (", t.smoothing.message.empty() ? "" : (t.smoothing.message + ")").c_str(),
+                m.accel_rms_mps2, m.accel_max_mps2, m.jerk_max_mps3, m.reversals, m.yaw_rate_max_dps, m.yaw_accel_max_dps2);
+  }
+  char smoothing_s[48] = "";
+  if (t.smoothed) std::snprintf(smoothing_s, sizeof smoothing_s, ", smoothing %.3f s", t.smoothing.seconds);
+  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s%s\n", t.load_s, t.layout_s, plan.plan_s,
+              cam.plan_s, smoothing_s);
   std::printf("  files        guide.csv camera.csv tour.wrl tour.x3d camera_keyframes.json report.json map.svg map.png\n"
               "               walk/sight .pgm .yaml layout.json obstacles.json%s\n",
-              t.online_mode.empty() ? "" : "\n               camera_planned.csv online.csv");
+              t.online_mode.empty() ? (t.smoothed ? "\n               camera_raw.csv" : "")
+                                    : (t.smoothed ? "\n               camera_planned.csv online.csv camera_raw.csv"
+                                                  : "\n               camera_planned.csv online.csv"));
   for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", t.tour_path.c_str(), w.c_str());
   for (const Diagnostic& d : t.diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
 }

@@ -136,7 +136,7 @@ int runRender(const RenderOptions& o) {
     return kExitBadInput;
   }
   PipelineOptions req = o.req;  // beta's limit from the frame rendered
-  req.frame_width_px = rs.width, req.frame_height_px = rs.height;
+  req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
   const int frames = frameCount(t.walk, rs.fps);
   if (!frameRange(o, frames, first, last, t.diag)) {
@@ -195,7 +195,7 @@ int runRun(const RenderOptions& o) {
     return kExitBadInput;
   }
   PipelineOptions req = o.req;  // beta's limit from the frame rendered
-  req.frame_width_px = rs.width, req.frame_height_px = rs.height;
+  req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
   const int frames = frameCount(t.walk, rs.fps);
   OutputFolder folder;
@@ -365,6 +365,9 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
                   "A recorded drag to execute on the plan (CSV rows t,dl,dalpha), with the tour's online.mode "
                   "(safe-path when none is given)");
   cmd->add_flag("--embed-model", o.req.embed_model, "run: the model's triangles in tour.wrl/tour.x3d instead of an Inline");
+  cmd->add_flag("--smoothing,!--no-smoothing", o.req.smoothing,
+                "Smooth the camera's path (default, as the tour's camera.smoothing says); --no-smoothing renders "
+                "the planner's steps as they are");
 }
 
 }  // namespace

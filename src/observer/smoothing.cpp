@@ -1,14 +1,19 @@
 // A smooth camera with the planners' guarantee (see smoothing.h).
 //
-// The problem, per axis (u and v alike, one matrix): minimise over the positions x_k
-//   sum_k a_k (x_k - y_k)^2 + sum_k c_k (x_{k-1} - 2 x_k + x_{k+1})^2
-//                           + sum_k e_k (-x_{k-1} + 3 x_k - 3 x_{k+1} + x_{k+2})^2,
-// y the plan's positions: tracking, acceleration and jerk. The normal equations are a
-// symmetric positive definite band of half-width 3, solved by a banded Cholesky in O(T).
-// With a = 1, c = (tau / dt)^4 and e = (tau / dt)^6 / 2 the path keeps motion slower than
-// the time scale tau and damps what is faster (the cell-to-cell zigzag is at 2 dt).
+// The problem: minimise over the positions x_k (u and v interleaved, one banded system)
+//   sum_k a_k [ρr (e_r.(x_k - y_k))^2 + ρt (e_t.(x_k - y_k))^2]      tracking the plan
+//   + sum_k c_k |x_{k-1} - 2 x_k + x_{k+1}|^2                         acceleration
+//   + sum_k e_k |-x_{k-1} + 3 x_k - 3 x_{k+1} + x_{k+2}|^2            jerk
+//   + mu sum_k |x_{k+1} - g_{k+1} - R_k (x_k - g_k)|^2                motion in the guide's frame
+// y the plan's positions; e_r, e_t along and across the plan's line of sight, stiff as
+// equation (1) charges a change of l (w2) and of alpha (w3) there; R_k the guide's turn from
+// k to k + 1, so the last term is the Paper f4's distance (World f4: x_{k+1} - x_k). The
+// normal equations are symmetric positive definite with half-width 7, solved by a banded
+// Cholesky in O(T). c, e and mu scale with powers of the time scale tau in steps.
 // Held steps (the start, pinned steps, steps frozen while another part is repaired) get a
-// weight so large that they do not move, and are then set exactly.
+// weight so large that they do not move, and are then set exactly; a repair round solves
+// only the window around what changed. Each solution is projected into CT''s ranges of l
+// and alpha before it is checked.
 #include "tourgen/observer/smoothing.h"
 
 #include <algorithm>
@@ -230,6 +235,8 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   for (int k = 0; k < T; ++k) xu[k] = fu[k] = yu[k] = raw[k].u_m, xv[k] = fv[k] = yv[k] = raw[k].v_m;
   std::vector<CameraStep> cur = raw;
   std::vector<uint8_t> pulled(T, 0), harder(T, 0);
+  std::vector<int> fails(T, 0);
+  const double pull_cap = 1e-3 * hold_w;  // the largest tracking weight before a step is pinned
 
   // The motion in the guide's frame from k to k + 1, the Paper f4 (guideFrameDistance): with
   // R_k the guide's turn from k to k + 1, r_k = x_{k+1} - g_{k+1} - R_k (x_k - g_k), linear in
@@ -237,6 +244,23 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   // objective with weight mu, so the smoothed path does not trade the plan's steady view
   // in the guide's frame for smoothness in the world more than it must.
   const bool world = p.f4 == F4Mode::World;
+  // The tracking term's stiffness along and across the plan's line of sight at each step:
+  // equation (1) charges w2 / (l_max - l_min) per metre of l and w3 / (2 alpha_range) per
+  // radian of alpha, l metres sideways; the two shares sum to 2 (1 and 1 when they agree).
+  std::vector<double> dir_u(T), dir_v(T), track_r(T, 1.0), track_t(T, 1.0);
+  {
+    const double l_range = std::max(p.l_max_m - p.l_min_m, 1e-9), a_range = std::max(2 * p.alpha_range_rad, 1e-9);
+    for (int k = 0; k < T; ++k) {
+      const TargetState& g = target[k];
+      const double l = std::max(raw[k].l_m, 1e-6);
+      dir_u[k] = (raw[k].u_m - g.u_m) / l, dir_v[k] = (raw[k].v_m - g.v_m) / l;
+      const ViewPreference pref = preferenceAt(prefs, k * dt, p);
+      const double cr = pref.w[1] / l_range, ct_ = pref.w[2] / (a_range * l);
+      const double sr = cr * cr, st = ct_ * ct_;
+      if (sr + st > 0) track_r[k] = 2 * sr / (sr + st), track_t[k] = 2 * st / (sr + st);
+      track_r[k] = std::max(track_r[k], 0.02), track_t[k] = std::max(track_t[k], 0.02);
+    }
+  }
   // Solves for the steps wlo..whi; the others keep their positions (constants here).
   auto solve = [&](int wlo, int whi) {
     NormalEquations ne(2 * wlo, 2 * (whi - wlo + 1));
@@ -245,8 +269,16 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
       const double w = hold[k] ? hold_w : a[k];
       const double tu = hold[k] == kPinned ? raw[k].u_m : (hold[k] == kFrozen ? fu[k] : yu[k]);
       const double tv = hold[k] == kPinned ? raw[k].v_m : (hold[k] == kFrozen ? fv[k] : yv[k]);
-      ne.row({2 * k}, {1.0}, tu, w, value);
-      ne.row({2 * k + 1}, {1.0}, tv, w, value);
+      if (hold[k]) {
+        ne.row({2 * k}, {1.0}, tu, w, value);
+        ne.row({2 * k + 1}, {1.0}, tv, w, value);
+        continue;
+      }
+      // Along the plan's line of sight (a change of l) and across it (of alpha), each as
+      // stiff as equation (1) weighs it there (track_r, track_t).
+      const double er_u = dir_u[k], er_v = dir_v[k];
+      ne.row({2 * k, 2 * k + 1}, {er_u, er_v}, er_u * tu + er_v * tv, w * track_r[k], value);
+      ne.row({2 * k, 2 * k + 1}, {-er_v, er_u}, -er_v * tu + er_u * tv, w * track_t[k], value);
     }
     for (int r = std::max(1, wlo - 1); r + 1 < T && r <= whi + 1; ++r)
       for (int ax = 0; ax < 2; ++ax)
@@ -277,8 +309,11 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
     if (hold[k] == kPinned) return raw[k];
     const TargetState& g = target[k];
     CameraStep s;
-    s.l_m = std::hypot(u - g.u_m, v - g.v_m);
-    s.alpha_rad = wrapAngle(std::atan2(v - g.v_m, u - g.u_m) - g.heading_rad - M_PI);
+    // Projected into CT''s ranges of l and alpha (the plan often runs along l_min or the
+    // angle's limit; a solution a hair outside is put on the limit, not pulled back).
+    s.l_m = std::clamp(std::hypot(u - g.u_m, v - g.v_m), p.l_min_m, p.l_max_m);
+    s.alpha_rad = std::clamp(wrapAngle(std::atan2(v - g.v_m, u - g.u_m) - g.heading_rad - M_PI), -p.alpha_range_rad,
+                             p.alpha_range_rad);
     const double ang = g.heading_rad + M_PI + s.alpha_rad;
     s.u_m = g.u_m + s.l_m * std::cos(ang), s.v_m = g.v_m + s.l_m * std::sin(ang);
     s.i = static_cast<int>(std::clamp<long>(std::lround((s.l_m - p.l_min_m) / p.l_step_m), 0, ct.n_l - 1));
@@ -300,16 +335,25 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
     return s.l_m >= p.l_min_m - 1e-9 && s.l_m <= p.l_max_m + 1e-9 && std::fabs(s.alpha_rad) <= p.alpha_range_rad + 1e-9 &&
            legalAt(s.u_m, s.v_m, target[k].u_m, target[k].v_m);
   };
-  auto moveOk = [&](int k) {  // from k - 1 to k
-    const CameraStep &s0 = cur[k - 1], &s1 = cur[k];
-    if (std::hypot(s1.u_m - s0.u_m, s1.v_m - s0.v_m) > limit) return false;
-    if (hold[k - 1] == kPinned && hold[k] == kPinned) return true;  // the plan's own move, as it was
+  auto betweenOk = [&](const std::vector<CameraStep>& path, int k) {  // the positions inside move k - 1 -> k
     for (int q = 1; q <= sp.samples_per_step; ++q) {
       double cu, cv, gu, gv;
-      cameraBetween(target[k - 1], target[k], s0, s1, static_cast<double>(q) / (sp.samples_per_step + 1), cu, cv, gu, gv);
+      cameraBetween(target[k - 1], target[k], path[k - 1], path[k], static_cast<double>(q) / (sp.samples_per_step + 1), cu,
+                    cv, gu, gv);
       if (!legalAt(cu, cv, gu, gv)) return false;
     }
     return true;
+  };
+  // The plan's own moves between its steps, checked once when needed: 1 clear, 2 not.
+  std::vector<uint8_t> raw_between(T, 0);
+  enum class Move { Ok, Speed, Between, RawBetween };
+  auto moveOk = [&](int k) {  // from k - 1 to k
+    const CameraStep &s0 = cur[k - 1], &s1 = cur[k];
+    if (std::hypot(s1.u_m - s0.u_m, s1.v_m - s0.v_m) > limit) return Move::Speed;
+    if (hold[k - 1] == kPinned && hold[k] == kPinned) return Move::Ok;  // the plan's own move, as it was
+    if (betweenOk(cur, k)) return Move::Ok;
+    if (!raw_between[k]) raw_between[k] = betweenOk(raw, k) ? 1 : 2;
+    return raw_between[k] == 2 ? Move::RawBetween : Move::Between;
   };
 
   // What a step that failed its check tracks from now on: when only the distance or the
@@ -336,29 +380,50 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   for (;;) {
     ++rep.rounds;
     solve(lo, hi);
-    for (int k = lo; k <= hi; ++k) cur[k] = toStep(k, xu[k], xv[k]);
-    std::vector<int> bad;
+    for (int k = lo; k <= hi; ++k) {
+      cur[k] = toStep(k, xu[k], xv[k]);
+      xu[k] = cur[k].u_m, xv[k] = cur[k].v_m;  // the projection, where it moved the step
+    }
+    // bad: pull back (or pin, after max_rounds); stuck: pin now — a move that is not clear
+    // between its steps where the plan's own move is not either (pulling towards the plan
+    // cannot clear it; the frames snap there as they do for the plan).
+    std::vector<int> bad, stuck;
+    auto checkMove = [&](int k) {
+      const Move mv = moveOk(k);
+      if (mv == Move::RawBetween) stuck.push_back(k - 1), stuck.push_back(k);
+      else if (mv != Move::Ok) bad.push_back(k - 1), bad.push_back(k);
+    };
     for (int k = std::max(lo, 1); k <= hi; ++k) {
       if (!stateOk(k)) bad.push_back(k);
-      else if (!moveOk(k)) bad.push_back(k), bad.push_back(k - 1);
+      else checkMove(k);
     }
-    if (hi + 1 < T && !moveOk(hi + 1)) bad.push_back(hi), bad.push_back(hi + 1);
+    if (hi + 1 < T) checkMove(hi + 1);
     std::vector<int> changed;  // steps whose weights change now
+    for (int k : stuck)
+      if (k > 0 && hold[k] != kPinned) hold[k] = kPinned, changed.push_back(k);
     if (!bad.empty()) {
       if (rep.rounds >= sp.max_rounds) pinning = true;
       for (int k : bad) {
         if (k <= 0 || hold[k] == kPinned) continue;
-        if (pinning) {
+        // Pinned: after max_rounds, or when its tracking weight is already as large as it
+        // gets (the plan's own step is legal but a point next to it is not: a grazing line of
+        // sight). Its neighbours then track the plan's steps too, so the path comes to the
+        // pin within v_max.
+        if (pinning || a[k] >= pull_cap) {
           hold[k] = kPinned;
+          for (int q = std::max(1, k - 3); q <= std::min(T - 1, k + 3); ++q) yu[q] = raw[q].u_m, yv[q] = raw[q].v_m;
           changed.push_back(k);
           continue;
         }
-        for (int q = std::max(1, k - 2); q <= std::min(T - 1, k + 2); ++q) a[q] = std::min(a[q] * kPull, 1e-2 * hold_w), pulled[q] = 1;
-        retarget(k);
+        for (int q = std::max(1, k - 2); q <= std::min(T - 1, k + 2); ++q) a[q] = std::min(a[q] * kPull, pull_cap), pulled[q] = 1;
+        // The first failure tracks the nearest in-range point (when that is the trouble),
+        // a second one the plan's own step.
+        if (fails[k]++ == 0) retarget(k);
+        else yu[k] = raw[k].u_m, yv[k] = raw[k].v_m;
         changed.push_back(k);
       }
       if (changed.empty()) break;  // only the plan's own steps and moves: nothing else to do
-    } else if (!pinning && rep.rounds < sp.max_rounds) {
+    } else if (stuck.empty() && !pinning && rep.rounds < sp.max_rounds) {
       for (int k = 1; k + 1 < T; ++k) {
         if (hold[k] == kPinned || c[k] > 4096 * c0) continue;
         const double au = xu[k + 1] - 2 * xu[k] + xu[k - 1], av = xv[k + 1] - 2 * xv[k] + xv[k - 1];

@@ -233,6 +233,18 @@ namespace {
 constexpr double kViewTimeScaleS = 0.8, kMaxYawAccelDegps2 = 90;
 }  // namespace
 
+double maxViewAngle(const Tour& tour, int frame_w, int frame_h) {
+  const double aspect = static_cast<double>(frame_w > 0 ? frame_w : tour.render.width_px) /
+                        (frame_h > 0 ? frame_h : tour.render.height_px);
+  return 0.6 * std::atan(std::tan(tour.camera.fov_deg * M_PI / 360) * aspect);
+}
+
+void viewAngles(CameraPlan& cam, const std::vector<TargetState>& target, const ObserverParams& op, double max_beta,
+                double framing, bool smoothed) {
+  if (smoothed) dampViewAngles(cam, target, op.dt_s, max_beta, kViewTimeScaleS, framing, radians(kMaxYawAccelDegps2));
+  else smoothViewAngles(cam, target, max_beta, 0.35, framing);
+}
+
 PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   Diagnostics& diag = t.diag;
   t.embed_model = req.embed_model;
@@ -308,9 +320,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   // that is rendered (--size when given, else the tour's render.size).
   const int frame_w = req.frame_width_px > 0 ? req.frame_width_px : tour->render.width_px;
   const int frame_h = req.frame_height_px > 0 ? req.frame_height_px : tour->render.height_px;
-  const double render_aspect = static_cast<double>(frame_w) / frame_h;
-  const double half_hfov = std::atan(std::tan(cs.fov_deg * M_PI / 360) * render_aspect);
-  const double max_beta = 0.6 * half_hfov, framing = radians(cs.framing_deg);
+  const double max_beta = maxViewAngle(*tour, frame_w, frame_h), framing = radians(cs.framing_deg);
   if (std::fabs(framing) > max_beta) {
     std::snprintf(buf, sizeof buf,
                   "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
@@ -320,8 +330,8 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   // Smoothing (smoothing.h): the path the frames, the exports and the map show; the raw
-  // one is kept for the figures (and camera_raw.csv). The view angle then follows a
-  // critically damped look direction, so the yaw's acceleration stays bounded too.
+  // one is kept for the figures (and camera_raw.csv). The view angle of a smoothed path
+  // follows the offline look direction (dampViewAngles), so the yaw is smooth too.
   t.smoothed = false;
   if (req.smoothing && cs.smoothing && cam.kind != PlannerKind::Reactive && !cam.occluded_steps && !cam.vmax_violations) {
     t.raw_cam = cam;
@@ -329,22 +339,23 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
     sp.time_scale_s = cs.smooth_time_scale_s;
     // The frames between two steps, checked like the steps (at least the default 4).
-    sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(tour->render.fps * op.dt_s)), 4, 64);
+    const double fps = req.frames_per_s > 0 ? req.frames_per_s : tour->render.fps;
+    sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(fps * op.dt_s)), 4, 64);
     const ObstacleAudit exact(layout->sight_grid);
     t.smoothing = smoothCameraPath(cam, sight, target, op, prefs, sp, &exact);
     t.smoothed = t.smoothing.smoothed;
     if (t.smoothed) auditCameraPlan(layout->sight_grid, target, op, cam);
   }
   if (t.smoothed) {
-    smoothViewAngles(t.raw_cam, target, max_beta, 0.35, framing);
-    dampViewAngles(cam, target, op.dt_s, max_beta, kViewTimeScaleS, framing, radians(kMaxYawAccelDegps2));
+    viewAngles(t.raw_cam, target, op, max_beta, framing, false);
+    viewAngles(cam, target, op, max_beta, framing, true);
     t.motion_raw = cameraMotion(t.raw_cam.steps, target, op.dt_s);
   } else {
-    smoothViewAngles(cam, target, max_beta, 0.35, framing);
+    viewAngles(cam, target, op, max_beta, framing, false);
   }
   t.motion = cameraMotion(cam.steps, target, op.dt_s);
   if (!t.smoothed) t.motion_raw = t.motion;
-  if (!t.online_mode.empty()) smoothViewAngles(t.planned_cam, target, max_beta, 0.35, framing);
+  if (!t.online_mode.empty()) viewAngles(t.planned_cam, target, op, max_beta, framing, false);
   if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);

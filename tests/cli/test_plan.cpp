@@ -357,7 +357,63 @@ TEST(CliBenchPaper, RunsThePapersExperimentAndDrawsFigure3WithItsEffectInNumbers
   }
   for (const char* f : {"figure3a_best_first.png", "figure3b_best_first.png", "figure3a_optimal.svg", "figure3b_optimal.svg"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // Smoothed (the default): legal under the exact audit, smoother than the plan, and Figure
+  // 3's effect still there.
+  for (const auto& res : j["results"])
+    for (const char* who : {"best_first", "optimal"}) {
+      const auto& sm = res["smoothing"][who];
+      EXPECT_TRUE(sm["smoothed"].get<bool>()) << who;
+      EXPECT_EQ(sm["occluded_steps"], 0) << who;
+      EXPECT_EQ(sm["vmax_violations"], 0) << who;
+      EXPECT_LT(sm["motion"]["accel_rms_mps2"].get<double>(), 0.5 * sm["raw_motion"]["accel_rms_mps2"].get<double>()) << who;
+    }
+  const auto& sa = j["results"][0]["smoothing"]["best_first"]["deviation"];
+  const auto& sb = j["results"][1]["smoothing"]["best_first"]["deviation"];
+  EXPECT_LT(sa["mean_abs_l_minus_l0_m"].get<double>(), sb["mean_abs_l_minus_l0_m"].get<double>());
+  EXPECT_LT(sb["mean_abs_alpha_minus_alpha0_deg"].get<double>(), sa["mean_abs_alpha_minus_alpha0_deg"].get<double>());
+  // The maps draw the smoothed paths, --no-smoothing the raw ones: different pictures.
+  const fs::path raw_dir = dir.string() + "_raw";
+  const auto raw = test::runTourgen({"bench", "paper", "--runs", "1", "--no-smoothing", "--maps", raw_dir.string(),
+                                     "--tour", test::sourcePath("tours/paper-scenario.yaml")});
+  ASSERT_EQ(raw.status, 0) << raw.err;
+  EXPECT_NE(test::slurp(dir / "figure3a_best_first.svg"), test::slurp(raw_dir / "figure3a_best_first.svg"));
   fs::remove_all(dir);
+  fs::remove_all(raw_dir);
+}
+
+TEST_F(CliPlan, TheCameraIsSmoothedByDefaultAndNoSmoothingWritesThePlannersSteps) {
+  const std::string t = tour("    - {position: [8, 8], dwell: 2, label: Corner}\n    - {position: [2, 8], dwell: 1}\n");
+  const fs::path out = dir_ / "smooth", raw = dir_ / "raw";
+  const auto r = runTourgen({"plan", t, "--out", out.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("  smoothing    "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("direction reversals (raw "), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out / "camera_raw.csv"));
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  const auto& cam = report["camera"];
+  EXPECT_TRUE(cam["smoothing"]["on"].get<bool>());
+  EXPECT_EQ(cam["occluded_steps"], 0);
+  EXPECT_EQ(cam["vmax_violations"], 0);
+  for (const char* k : {"accel_rms_mps2", "accel_max_mps2", "jerk_max_mps3", "reversals", "yaw_rate_max_degps",
+                        "yaw_accel_max_degps2"}) {
+    EXPECT_TRUE(cam["motion"]["raw"].contains(k)) << k;
+    EXPECT_TRUE(cam["motion"]["as_written"].contains(k)) << k;
+  }
+  EXPECT_LT(cam["motion"]["as_written"]["accel_rms_mps2"].get<double>(), cam["motion"]["raw"]["accel_rms_mps2"].get<double>());
+  const auto n = runTourgen({"plan", t, "--out", raw.string(), "--no-smoothing"});
+  ASSERT_EQ(n.status, 0) << n.err;
+  EXPECT_FALSE(fs::exists(raw / "camera_raw.csv"));
+  EXPECT_NE(n.out.find("  motion       not smoothed"), std::string::npos) << n.out;
+  // --no-smoothing writes exactly the steps the smoothed run kept as camera_raw.csv.
+  EXPECT_EQ(slurp(raw / "camera.csv"), slurp(out / "camera_raw.csv"));
+  EXPECT_NE(slurp(raw / "camera.csv"), slurp(out / "camera.csv"));
+  const auto rr = nlohmann::json::parse(slurp(raw / "report.json"));
+  EXPECT_FALSE(rr["camera"]["smoothing"]["on"].get<bool>());
+  // camera.smoothing: off in the tour does the same.
+  std::ofstream(t, std::ios::app) << "camera: {smoothing: off}\n";
+  const fs::path off = dir_ / "off";
+  ASSERT_EQ(runTourgen({"plan", t, "--out", off.string()}).status, 0);
+  EXPECT_EQ(slurp(off / "camera.csv"), slurp(raw / "camera.csv"));
 }
 
 }  // namespace

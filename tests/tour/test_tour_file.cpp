@@ -126,6 +126,12 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {13, "  distance: {min: 1, neutral: 9, max: 6}", 13, "camera.distance.neutral must lie between min and max"},
       {14, "  fov: 200", 14, "camera.fov must be in (0, 180) degrees"},
       {14, "  framing: 75", 14, "camera.framing must be in (-60, 60) degrees"},
+      {14, "  smoothing: maybe", 14, "camera.smoothing must be one of on, off (got \"maybe\")"},
+      {14, "  smoothing: {max_accel: 0}", 14, "camera.smoothing.max_accel must be in (0, 100] m/s^2 (got 0)"},
+      {14, "  smoothing: {max_jerk: -3}", 14, "camera.smoothing.max_jerk must be in (0, 10000] m/s^3 (got -3)"},
+      {14, "  smoothing: {time_scale: 60}", 14, "camera.smoothing.time_scale must be in [0.05, 10] s (got 60)"},
+      {14, "  smoothing: {max_acel: 2}", 14, "did you mean \"max_accel\"?"},
+      {14, "  smoothing: [1, 2]", 14, "camera.smoothing must be a mapping"},
       {4, "  margin: -1", 4, "layout.margin must be >= 0 (got -1)"},
       {16, "  - {from: 30, to: 10}", 16, "preferences[0] must have from < to"},
       {16, "  - {from: 0, to: 30, w: [1, 1, -1, 1]}", 16, "preferences[0].w[2] must be >= 0 (got -1)"},
@@ -148,6 +154,24 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
     EXPECT_EQ(e.line, c.expect_line) << formatDiagnostic(e);
     EXPECT_NE(e.message.find(c.words), std::string::npos) << formatDiagnostic(e);
   }
+}
+
+TEST_F(TourFiles, CameraSmoothingIsOnByDefaultAndTakesOffOrItsLimits) {
+  Diagnostics d0, d1, d2;
+  const auto base = readTourFile(write(kBase), d0);
+  ASSERT_TRUE(base);
+  EXPECT_TRUE(base->camera.smoothing);
+  const auto off = readTourFile(write(replaceLine(kBase, 14, "  fov: 60\n  smoothing: off")), d1);
+  ASSERT_TRUE(off) << formatDiagnostic(*d1.firstError());
+  EXPECT_FALSE(off->camera.smoothing);
+  const auto limits =
+      readTourFile(write(replaceLine(kBase, 14, "  fov: 60\n  smoothing: {max_accel: 2.5, max_jerk: 12, time_scale: 0.6}")), d2);
+  ASSERT_TRUE(limits) << formatDiagnostic(*d2.firstError());
+  EXPECT_TRUE(limits->camera.smoothing);
+  EXPECT_EQ(limits->camera.smooth_max_accel_mps2, 2.5);
+  EXPECT_EQ(limits->camera.smooth_max_jerk_mps3, 12);
+  EXPECT_EQ(limits->camera.smooth_time_scale_s, 0.6);
+  EXPECT_EQ(limits->camera.smoothing_line, 15);
 }
 
 TEST_F(TourFiles, MissingTourFileAndFolder) {

@@ -38,6 +38,9 @@ struct PipelineOptions {
   bool embed_model = false;  ///< tour.wrl/x3d hold the model's triangles instead of an Inline
   /// The frame actually rendered, which bounds the view angle beta (0: the tour's render.size).
   int frame_width_px = 0, frame_height_px = 0;
+  /// The frame rate rendered (0: the tour's render.fps): the smoother checks the camera at
+  /// least at every frame between two steps.
+  double frames_per_s = 0;
   /// A recorded drag (t,dl,dalpha rows) to execute on the plan (online_run.h); overrides
   /// the tour's online.commands.
   std::string commands_file;
@@ -112,6 +115,16 @@ PipelineStatus planWalk(PlannedTour& t);
 /// its exact audit, and the view angle beta within the rendered frame (t.dm, t.sight,
 /// t.cam, t.planner). Needs planWalk's results.
 PipelineStatus planCameraOf(const PipelineOptions& options, PlannedTour& t);
+
+/// The largest view angle beta [rad] that keeps the guide in a frame of frame_w x frame_h
+/// pixels (0: the tour's render.size) with the tour's camera.fov: 60 % of half the
+/// horizontal field of view.
+double maxViewAngle(const Tour& tour, int frame_w, int frame_h);
+
+/// The view angle beta of every step: for a smoothed path the offline look direction
+/// (dampViewAngles), for a planner's steps the paper's low-pass (smoothViewAngles).
+void viewAngles(CameraPlan& cam, const std::vector<TargetState>& target, const ObserverParams& op, double max_beta_rad,
+                double framing_rad, bool smoothed);
 
 /// The plan's files in `dir` (layouts, guide.csv, camera.csv, tour.wrl/x3d,
 /// camera_keyframes.json, map.svg/png), and its figures in `report` (report.json is the

@@ -1,0 +1,307 @@
+// The smoothing stage (issue 14): on 200 random instances the smoothed path passes the exact
+// audit and the test's own checks of every step, move and position between steps; a path
+// with nothing to smooth comes back as it was (the solver's exactness); a zigzag is damped;
+// a door the camera must thread degrades to the plan there and stays legal; the motion
+// figures on paths whose figures are known; the look direction stays in the frame.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "tourgen/layout/audit.h"
+#include "tourgen/observer/observer.h"
+#include "tourgen/observer/smoothing.h"
+#include "observer/random_instances.h"
+#include "observer/small_instances.h"
+
+namespace tourgen {
+namespace {
+
+using test::block;
+using test::cameraAt;
+using test::randomInstance;
+using test::room;
+using test::smallParams;
+
+/// The test's own check of a smoothed path against the plan it came from, with the sight
+/// index's tests (not the smoother's code): ranges, camera disk, line of sight, v_max, and
+/// `samples` positions inside each move, interpolated as the frames do (l, alpha linearly
+/// in the guide's frame). A move between two steps that are the plan's own may fail inside
+/// only where the plan's own move does too. Returns the number of failures (0: legal).
+int checkPath(const SightIndex& S, const std::vector<TargetState>& target, const ObserverParams& p,
+              const CameraPlan& raw, const CameraPlan& smooth, int samples, std::string* first = nullptr) {
+  int failures = 0;
+  auto fail = [&](const std::string& why) {
+    if (failures++ == 0 && first) *first = why;
+  };
+  auto clear = [&](double u, double v, double gu, double gv) { return S.cameraFree(u, v) && S.lineOfSight(u, v, gu, gv); };
+  auto inside = [&](const std::vector<CameraStep>& c, int k, double f, double& u, double& v, double& gu, double& gv) {
+    const TargetState &g0 = target[k - 1], &g1 = target[k];
+    gu = g0.u_m + (g1.u_m - g0.u_m) * f, gv = g0.v_m + (g1.v_m - g0.v_m) * f;
+    const double h = g0.heading_rad + std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI) * f;
+    const double l = c[k - 1].l_m + (c[k].l_m - c[k - 1].l_m) * f;
+    const double a = c[k - 1].alpha_rad + (c[k].alpha_rad - c[k - 1].alpha_rad) * f;
+    u = gu + l * std::cos(h + M_PI + a), v = gv + l * std::sin(h + M_PI + a);
+  };
+  const std::vector<CameraStep>& c = smooth.steps;
+  if (c.size() != target.size()) {
+    fail("steps");
+    return failures;
+  }
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const CameraStep& s = c[k];
+    double u, v;
+    cameraAt(target[k], s.l_m, s.alpha_rad, u, v);
+    if (std::hypot(u - s.u_m, v - s.v_m) > 1e-9) fail("step " + std::to_string(k) + ": u, v not from l, alpha");
+    if (s.l_m < p.l_min_m - 1e-9 || s.l_m > p.l_max_m + 1e-9 || std::fabs(s.alpha_rad) > p.alpha_range_rad + 1e-9)
+      fail("step " + std::to_string(k) + ": out of CT''s ranges");
+    if (!clear(s.u_m, s.v_m, target[k].u_m, target[k].v_m)) fail("step " + std::to_string(k) + ": not legal");
+    if (k == 0) continue;
+    if (std::hypot(s.u_m - c[k - 1].u_m, s.v_m - c[k - 1].v_m) > p.v_max_mps * p.dt_s + 1e-9)
+      fail("move " + std::to_string(k) + ": faster than v_max");
+    auto same = [&](std::size_t q) { return c[q].l_m == raw.steps[q].l_m && c[q].alpha_rad == raw.steps[q].alpha_rad; };
+    bool raw_clear = true;
+    for (int q = 1; q <= samples && same(k) && same(k - 1); ++q) {
+      double gu, gv;
+      inside(raw.steps, static_cast<int>(k), double(q) / (samples + 1), u, v, gu, gv);
+      raw_clear = raw_clear && clear(u, v, gu, gv);
+    }
+    for (int q = 1; q <= samples; ++q) {
+      double gu, gv;
+      inside(c, static_cast<int>(k), double(q) / (samples + 1), u, v, gu, gv);
+      if (!clear(u, v, gu, gv) && !(same(k) && same(k - 1) && !raw_clear))
+        fail("move " + std::to_string(k) + ": not legal between its steps");
+    }
+  }
+  return failures;
+}
+
+TEST(Smoothing, TwoHundredRandomInstancesPassTheExactAuditAndEveryCheckBetweenSteps) {
+  std::mt19937 rng(1414);
+  int instances = 0, over_cost = 0, pinned_total = 0;
+  double raw_rms = 0, smooth_rms = 0, worst_cost = 0;
+  std::vector<double> ratios;
+  while (instances < 200) {
+    OccupancyGrid g;
+    std::vector<TargetState> target;
+    if (!randomInstance(rng, 120, 150, g, target)) continue;
+    ObserverParams p = smallParams();
+    p.alpha_step_rad = 4 * M_PI / 180;
+    p.f4 = instances % 2 ? F4Mode::World : F4Mode::Paper;
+    const SightIndex S(g, p.camera_radius_m);
+    ViewPreference pref;
+    pref.l0_m = 2.0, pref.alpha0_rad = 0;
+    const std::vector<ViewPreference> prefs{pref};
+    const bool optimal = instances % 3 == 0;
+    const CameraPlan raw = optimal ? planOptimal(S, target, p, prefs) : planBestFirst(S, target, p, prefs);
+    if (!raw.found) continue;
+    ++instances;
+    SCOPED_TRACE("instance " + std::to_string(instances));
+    CameraPlan smooth = raw;
+    const ObstacleAudit exact(g);
+    SmoothingParams sp;
+    const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, prefs, sp, &exact);
+    ASSERT_TRUE(rep.smoothed) << rep.message;
+    EXPECT_EQ(smooth.steps[0].u_m, raw.steps[0].u_m);  // the start stays
+    EXPECT_EQ(smooth.steps[0].v_m, raw.steps[0].v_m);
+    auditCameraPlan(g, target, p, smooth);
+    EXPECT_EQ(smooth.occluded_steps, 0);
+    EXPECT_EQ(smooth.vmax_violations, 0);
+    std::string why;
+    EXPECT_EQ(checkPath(S, target, p, raw, smooth, sp.samples_per_step, &why), 0) << why;
+    raw_rms += cameraMotion(raw.steps, target, p.dt_s).accel_rms_mps2;
+    smooth_rms += cameraMotion(smooth.steps, target, p.dt_s).accel_rms_mps2;
+    const double ratio = raw.cost.total > 0 ? smooth.cost.total / raw.cost.total : 1;
+    ratios.push_back(ratio);
+    over_cost += ratio > 1.10;
+    worst_cost = std::max(worst_cost, ratio);
+    pinned_total += rep.pinned_steps;
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  std::sort(ratios.begin(), ratios.end());
+  std::printf("smoothing on %d random instances: mean acceleration RMS %.2f -> %.2f m/s^2; cost ratio median %.3f, "
+              "90th percentile %.3f, worst %.3f, %d above 1.10; %d steps pinned in all\n",
+              instances, raw_rms / instances, smooth_rms / instances, ratios[ratios.size() / 2],
+              ratios[ratios.size() * 9 / 10], worst_cost, over_cost, pinned_total);
+  EXPECT_LT(smooth_rms, 0.5 * raw_rms);  // smoothing is not a no-op
+}
+
+/// A hand-made plan: every step at CT'' cell (i, j).
+CameraPlan planAt(const std::vector<TargetState>& target, const ObserverParams& p, const std::vector<int>& i,
+                  const std::vector<int>& j) {
+  const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
+  CameraPlan plan;
+  plan.status = CameraStatus::Found, plan.found = true, plan.kind = PlannerKind::BestFirst;
+  for (std::size_t k = 0; k < target.size(); ++k) {
+    CameraStep s;
+    s.i = i[k], s.j = j[k], s.l_m = ct.lOf(s.i), s.alpha_rad = ct.alphaOf(s.j);
+    cameraAt(target[k], s.l_m, s.alpha_rad, s.u_m, s.v_m);
+    plan.steps.push_back(s);
+  }
+  return plan;
+}
+
+/// A guide walking straight along +u at `speed` from (u0, v0).
+std::vector<TargetState> straightWalk(int steps, double u0, double v0, double speed, double dt) {
+  std::vector<TargetState> t;
+  for (int k = 0; k < steps; ++k) t.push_back({u0 + speed * dt * k, v0, 0.0});
+  return t;
+}
+
+TEST(Smoothing, APathWithNothingToSmoothComesBackAsItWas) {
+  // Constant speed on a line, the camera at a fixed (l, alpha): no acceleration, no jerk, no
+  // motion in the guide's frame, on the plan: the least-squares optimum is the plan itself.
+  const OccupancyGrid g = room(200, 80);
+  const ObserverParams p = smallParams();
+  const std::vector<TargetState> target = straightWalk(80, 6.0, 4.0, 1.0, p.dt_s);
+  const CameraPlan raw = planAt(target, p, std::vector<int>(80, 10), std::vector<int>(80, 11));
+  const SightIndex S(g, p.camera_radius_m);
+  CameraPlan smooth = raw;
+  const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, {}, SmoothingParams{});
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  EXPECT_EQ(rep.rounds, 1);
+  for (std::size_t k = 0; k < raw.steps.size(); ++k) {
+    EXPECT_NEAR(smooth.steps[k].u_m, raw.steps[k].u_m, 1e-7) << k;
+    EXPECT_NEAR(smooth.steps[k].v_m, raw.steps[k].v_m, 1e-7) << k;
+  }
+}
+
+TEST(Smoothing, AZigzagIsDampedAndStaysLegal) {
+  // In an open room the plan swings alpha by one grid step every step: the shake of issue 14.
+  const OccupancyGrid g = room(200, 100);
+  ObserverParams p = smallParams();
+  p.alpha_step_rad = 4 * M_PI / 180;
+  const std::vector<TargetState> target = straightWalk(100, 6.0, 5.0, 1.0, p.dt_s);
+  const CTSpace ct = makeCTSpace(100, p);
+  std::vector<int> i(100, 10), j(100);
+  for (int k = 0; k < 100; ++k) j[k] = ct.n_half + (k % 2);
+  const CameraPlan raw = planAt(target, p, i, j);
+  const SightIndex S(g, p.camera_radius_m);
+  CameraPlan smooth = raw;
+  const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, {}, SmoothingParams{});
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  const CameraMotion before = cameraMotion(raw.steps, target, p.dt_s), after = cameraMotion(smooth.steps, target, p.dt_s);
+  EXPECT_GT(before.accel_rms_mps2, 10.0);  // the zigzag: 0.14 m sideways each step
+  EXPECT_LT(after.accel_rms_mps2, 0.1 * before.accel_rms_mps2);
+  EXPECT_LE(after.accel_max_mps2, 3.0);
+  EXPECT_GT(before.reversals, 40);
+  EXPECT_EQ(after.reversals, 0);
+  EXPECT_EQ(checkPath(S, target, p, raw, smooth, 4), 0);
+}
+
+TEST(Smoothing, ADoorTheCameraMustThreadDegradesToThePlanThereAndStaysLegal) {
+  // A wall across the room with a door 0.8 m wide (the camera's disk is 0.6 m): the guide
+  // walks through; behind it, the camera must pass the door too, where no smoothed line
+  // through the doorway stays clear, so the path is pulled towards (or pinned at) the plan's
+  // steps there, and stays legal.
+  OccupancyGrid g = room(160, 60);
+  block(g, 80, 1, 81, 25);
+  block(g, 80, 34, 81, 58);  // the door: rows 26..33
+  ObserverParams p = smallParams();
+  p.l_min_m = 0.6, p.alpha_step_rad = 4 * M_PI / 180, p.start_l_m = 1.2, p.camera_radius_m = 0.3;
+  // Through the door, then at once round to the side: the camera, still behind, must come
+  // through the door while the guide turns away from it.
+  const std::vector<TargetState> target = test::walk(g, {3.0, 3.0}, {{9.0, 3.0}, {9.0, 5.5}}, 400, 1.0);
+  ASSERT_GT(target.size(), 50u);
+  const SightIndex S(g, p.camera_radius_m);
+  ViewPreference pref;
+  pref.l0_m = 1.2, pref.alpha0_rad = 0;
+  const std::vector<ViewPreference> prefs{pref};
+  const CameraPlan raw = planBestFirst(S, target, p, prefs);
+  ASSERT_TRUE(raw.found);
+  CameraPlan smooth = raw;
+  const ObstacleAudit exact(g);
+  const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, prefs, SmoothingParams{}, &exact);
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  auditCameraPlan(g, target, p, smooth);
+  EXPECT_EQ(smooth.occluded_steps, 0);
+  EXPECT_EQ(smooth.vmax_violations, 0);
+  std::string why;
+  EXPECT_EQ(checkPath(S, target, p, raw, smooth, 4, &why), 0) << why;
+  // The checks had to pull the path back (the smoothed line cut the door's jamb), and the
+  // path is still smoothed away from the door.
+  double elsewhere = 0;
+  for (std::size_t k = 0; k < raw.steps.size(); ++k)
+    if (std::fabs(raw.steps[k].u_m - 8.1) > 1.0)
+      elsewhere = std::max(elsewhere, std::hypot(smooth.steps[k].u_m - raw.steps[k].u_m, smooth.steps[k].v_m - raw.steps[k].v_m));
+  EXPECT_GT(rep.pulled_steps + rep.pinned_steps, 1);
+  EXPECT_GT(elsewhere, 0.01) << "nothing was smoothed";
+}
+
+TEST(Smoothing, MotionFiguresOfPathsWhoseFiguresAreKnown) {
+  const double dt = 0.1;
+  std::vector<TargetState> target;
+  std::vector<CameraStep> s;
+  for (int k = 0; k < 50; ++k) {  // constant acceleration 2 m/s^2 along u, the guide 1 m ahead
+    CameraStep c;
+    const double t = k * dt;
+    c.u_m = t * t, c.v_m = 0;
+    s.push_back(c);
+    target.push_back({c.u_m + 1, 0, 0});
+  }
+  CameraMotion m = cameraMotion(s, target, dt);
+  EXPECT_NEAR(m.accel_rms_mps2, 2.0, 1e-9);
+  EXPECT_NEAR(m.accel_max_mps2, 2.0, 1e-9);
+  EXPECT_NEAR(m.jerk_max_mps3, 0.0, 1e-6);
+  EXPECT_NEAR(m.speed_max_mps, 2 * 4.9 - 0.1, 1e-9);  // (u(4.9) - u(4.8)) / dt
+  EXPECT_EQ(m.reversals, 0);
+  EXPECT_NEAR(m.yaw_rate_max_dps, 0.0, 1e-9);
+  // Back and forth by 0.05 m a step (0.5 m/s): every step reverses; at 0.005 m (0.05 m/s,
+  // below kReversalSpeedMps) none counts.
+  for (double amp : {0.05, 0.005}) {
+    for (int k = 0; k < 50; ++k) s[k].u_m = (k % 2) * amp, target[k] = {s[k].u_m, 2.0, 0};
+    m = cameraMotion(s, target, dt);
+    EXPECT_EQ(m.reversals, amp > kReversalSpeedMps * dt ? 48 : 0) << amp;
+  }
+}
+
+TEST(Smoothing, TheLookDirectionStaysInTheFrameAndEndsOnTheFraming) {
+  // The guide passes close by a standing camera: the direction to it swings fast.
+  std::vector<TargetState> target;
+  CameraPlan plan;
+  plan.found = true, plan.status = CameraStatus::Found;
+  for (int k = 0; k < 120; ++k) {
+    target.push_back({-3.0 + 0.05 * std::min(k, 100), 1.0, 0});
+    CameraStep c;
+    c.u_m = 0, c.v_m = 0;
+    plan.steps.push_back(c);
+  }
+  const double max_beta = 0.3, framing = 0.1;
+  dampViewAngles(plan, target, 0.1, max_beta, 0.8, framing, 90 * M_PI / 180);
+  for (const CameraStep& c : plan.steps) EXPECT_LE(std::fabs(c.beta_rad), max_beta + 1e-12);
+  EXPECT_NEAR(plan.steps.front().beta_rad, framing, 1e-6);
+  EXPECT_NEAR(plan.steps.back().beta_rad, framing, 1e-6);
+  const CameraMotion m = cameraMotion(plan.steps, target, 0.1);
+  CameraPlan fixed = plan;
+  for (CameraStep& c : fixed.steps) c.beta_rad = framing;  // looking straight at the guide
+  EXPECT_LT(m.yaw_accel_max_dps2, cameraMotion(fixed.steps, target, 0.1).yaw_accel_max_dps2);
+}
+
+TEST(Smoothing, PlansItCannotSmoothAreLeftAsTheyAre) {
+  const OccupancyGrid g = room(60, 60);
+  const SightIndex S(g, 0.2);
+  const ObserverParams p = smallParams();
+  const std::vector<TargetState> target = straightWalk(10, 2.0, 3.0, 0.5, p.dt_s);
+  CameraPlan none;
+  SmoothingReport r = smoothCameraPath(none, S, target, p, {}, SmoothingParams{});
+  EXPECT_FALSE(r.smoothed);
+  EXPECT_NE(r.message.find("not found"), std::string::npos);
+  CameraPlan plan = planAt(target, p, std::vector<int>(10, 5), std::vector<int>(10, 11));
+  const CameraPlan before = plan;
+  plan.kind = PlannerKind::Reactive;
+  r = smoothCameraPath(plan, S, target, p, {}, SmoothingParams{});
+  EXPECT_FALSE(r.smoothed);
+  plan.kind = PlannerKind::BestFirst;
+  SmoothingParams bad;
+  bad.time_scale_s = 0;
+  r = smoothCameraPath(plan, S, target, p, {}, bad);
+  EXPECT_FALSE(r.smoothed);
+  EXPECT_NE(r.message.find("limits"), std::string::npos);
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(plan.steps[k].u_m, before.steps[k].u_m);
+}
+
+}  // namespace
+}  // namespace tourgen
