@@ -119,7 +119,7 @@ int runBenchPaper(const BenchOptions& o) {
   SmoothingParams sp;  // as `tourgen plan` smooths with the tour's camera.smoothing
   sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
   sp.time_scale_s = cs.smooth_time_scale_s;
-  sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(tour->render.fps * op.dt_s)), 4, 64);
+  sp.samples_per_step = samplesBetweenSteps(tour->render.fps, op.dt_s);
   const ObstacleAudit exact(layout->sight_grid);
   const double max_beta = maxViewAngle(*tour, 0, 0), framing = radians(cs.framing_deg);
   for (const WeightSet& ws : sets) {  // (a pointer into sets: Figure 3a, then 3b)

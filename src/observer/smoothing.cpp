@@ -105,6 +105,14 @@ void cameraBetween(const TargetState& g0, const TargetState& g1, const CameraSte
   cu = gu + l * std::cos(heading + M_PI + alpha), cv = gv + l * std::sin(heading + M_PI + alpha);
 }
 
+int samplesBetweenSteps(double fps, double dt) {
+  if (!(fps > 0) || !(dt > 0)) return 4;
+  // n + 1 = m frames, m >= 2 and n >= 4: every frame time is a sample, with samples between.
+  const double frames = std::max(1.0, std::ceil(fps * dt - 1e-9));
+  const double m = std::max(2.0, std::ceil(5.0 / frames));
+  return static_cast<int>(std::clamp(m * frames - 1, 4.0, 64.0));
+}
+
 CameraMotion cameraMotion(const std::vector<CameraStep>& s, const std::vector<TargetState>& target, double dt) {
   CameraMotion m;
   const int n = static_cast<int>(s.size());

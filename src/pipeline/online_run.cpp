@@ -107,6 +107,7 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   // The executed camera replaces the plan, under the same exact audit.
   t.planned_cam = t.cam;
   t.cam.steps = executed;
+  sumCameraCost(t.cam, preferencesOf(tour), t.op);  // equation (1) of the path as executed
   auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.cam);
   if (t.cam.occluded_steps || t.cam.vmax_violations) {
     char buf[200];

@@ -338,9 +338,9 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     SmoothingParams sp;
     sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
     sp.time_scale_s = cs.smooth_time_scale_s;
-    // The frames between two steps, checked like the steps (at least the default 4).
+    // The frames between two steps, checked like the steps.
     const double fps = req.frames_per_s > 0 ? req.frames_per_s : tour->render.fps;
-    sp.samples_per_step = std::clamp(static_cast<int>(std::ceil(fps * op.dt_s)), 4, 64);
+    sp.samples_per_step = samplesBetweenSteps(fps, op.dt_s);
     const ObstacleAudit exact(layout->sight_grid);
     t.smoothing = smoothCameraPath(cam, sight, target, op, prefs, sp, &exact);
     t.smoothed = t.smoothing.smoothed;

@@ -1,6 +1,8 @@
 // tourgen plan: the files of a plan, and exit 3 for stops the guide cannot reach.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -162,6 +164,14 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
   // Viability accepts every command the paper's mode accepts, and maybe more.
   EXPECT_GE(online[1]["accepted"].get<int>(), online[0]["accepted"].get<int>());
   EXPECT_TRUE(online[1].contains("paper_mode_would_refuse_although_safe"));
+  // Without smoothing, report.json's cost is the executed path's, not the plan's.
+  const std::string t = tour(stops);
+  std::ofstream(t, std::ios::app) << "online: {mode: safe-path}\n";
+  ASSERT_EQ(runTourgen({"plan", t, "--out", (dir_ / "executed").string(), "--commands", drag, "--no-smoothing"}).status, 0);
+  ASSERT_EQ(runTourgen({"plan", plain, "--out", (dir_ / "planned").string(), "--no-smoothing"}).status, 0);
+  const auto executed = nlohmann::json::parse(slurp(dir_ / "executed" / "report.json"));
+  const auto planned = nlohmann::json::parse(slurp(dir_ / "planned" / "report.json"));
+  EXPECT_GT(std::fabs(executed["camera"]["cost"]["total"].get<double>() - planned["camera"]["cost"]["total"].get<double>()), 1.0);
 }
 
 TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) {

@@ -280,6 +280,21 @@ TEST(Smoothing, TheLookDirectionStaysInTheFrameAndEndsOnTheFraming) {
   EXPECT_LT(m.yaw_accel_max_dps2, cameraMotion(fixed.steps, target, 0.1).yaw_accel_max_dps2);
 }
 
+TEST(Smoothing, TheSamplesBetweenStepsHoldEveryFrameTime) {
+  for (const double fps : {10.0, 20.0, 30.0, 60.0}) {
+    const int n = samplesBetweenSteps(fps, 0.1);
+    EXPECT_GE(n, 4) << fps;
+    const int frames = static_cast<int>(std::lround(fps * 0.1));
+    for (int f = 1; f < frames; ++f) {  // frame f inside a step sits at f / frames, sample q at q / (n + 1)
+      const double q = static_cast<double>(f) / frames * (n + 1);
+      EXPECT_NEAR(q, std::round(q), 1e-9) << fps << " fps, frame " << f;
+    }
+  }
+  EXPECT_EQ(samplesBetweenSteps(30, 0.1), 5);
+  EXPECT_EQ(samplesBetweenSteps(1e9, 0.1), 64);
+  EXPECT_EQ(samplesBetweenSteps(0, 0.1), 4);
+}
+
 TEST(Smoothing, PlansItCannotSmoothAreLeftAsTheyAre) {
   const OccupancyGrid g = room(60, 60);
   const SightIndex S(g, 0.2);

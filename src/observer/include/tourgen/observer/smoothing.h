@@ -39,6 +39,12 @@ struct SmoothingParams {
   int max_rounds = 40;
 };
 
+/// The positions to check inside each move for frames at `fps`: n with n + 1 a multiple (at
+/// least twice) of the frames per step ceil(fps dt), and n >= 4, so that when a step holds a
+/// whole number of frames every frame's time is a sample, with samples between them
+/// (at most 64).
+int samplesBetweenSteps(double fps, double dt_s);
+
 /// Motion figures of a camera path, from finite differences of its steps (dt apart).
 /// Yaw: where the camera looks (the direction to the guide turned by β).
 struct CameraMotion {
