@@ -56,8 +56,14 @@ class Reader {
     if (!n.IsMap())
       throw TourError{lineOf(n), (where.empty() ? std::string("the tour") : where) +
                                      " must be a mapping of keys (key: value)"};
+    std::vector<std::string> seen;
     for (const auto& kv : n) {
       const std::string key = kv.first.as<std::string>();
+      // YAML keys are unique; yaml-cpp would keep the first and drop the second silently.
+      if (std::find(seen.begin(), seen.end(), key) != seen.end())
+        throw TourError{lineOf(kv.first), "duplicate key " + quoteUserText(join(where, key)) +
+                                              " (a key may appear once in a mapping; remove one of them)"};
+      seen.push_back(key);
       bool known = false;
       std::string best;
       std::size_t best_d = 1000;
@@ -150,8 +156,8 @@ void readLayout(Reader& r, const YAML::Node& n, Tour& t) {
     if (f.IsScalar() && f.Scalar() == "auto") t.floor_y_m.reset();
     else t.floor_y_m = r.number(f, "layout.floor");
   }
-  r.number(n, "cell", "layout", t.cell_m, [](double v) { return v > 0 ? "" : std::string("> 0"); });
-  r.number(n, "margin", "layout", t.margin_m, nonNegative);
+  r.number(n, "cell", "layout", t.cell_m, within(0.01, 2));
+  r.number(n, "margin", "layout", t.margin_m, within(0, 100));
   for (auto [key, band] : {std::pair{"walk_band", t.walk_band_m}, std::pair{"sight_band", t.sight_band_m}}) {
     const YAML::Node b = n[key];
     if (!b) continue;
@@ -171,12 +177,12 @@ std::pair<double, double> readXZ(Reader& r, const YAML::Node& n, const std::stri
 void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
   GuideSpec& g = t.guide;
   r.mapping(n, "guide", {"radius", "height", "speed", "acceleration", "turning_radius", "turn_rate", "start", "stops"});
-  r.number(n, "radius", "guide", g.radius_m, positive);
-  r.number(n, "height", "guide", g.height_m, positive);
-  r.number(n, "speed", "guide", g.speed_mps, positive);
-  r.number(n, "acceleration", "guide", g.acceleration_mps2, positive);
-  r.number(n, "turning_radius", "guide", g.turning_radius_m, nonNegative);
-  r.number(n, "turn_rate", "guide", g.turn_rate_degps, positive);
+  r.number(n, "radius", "guide", g.radius_m, within(0.05, 5));
+  r.number(n, "height", "guide", g.height_m, within(0.1, 10));
+  r.number(n, "speed", "guide", g.speed_mps, within(0.05, 20));
+  r.number(n, "acceleration", "guide", g.acceleration_mps2, within(0.05, 100));
+  r.number(n, "turning_radius", "guide", g.turning_radius_m, within(0, 100));
+  r.number(n, "turn_rate", "guide", g.turn_rate_degps, within(1, 3600));
   const YAML::Node start = n["start"];
   if (!start) throw TourError{lineOf(n), "guide.start is missing: give the guide's start, e.g. start: {position: [0, 19], heading: 90}"};
   r.mapping(start, "guide.start", {"position", "heading"});
@@ -184,6 +190,7 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
   std::tie(g.start_x_m, g.start_z_m) = readXZ(r, start["position"], "guide.start.position");
   g.start_line = lineOf(start);
   r.number(start, "heading", "guide.start", g.start_heading_deg);
+  g.start_heading_deg = std::remainder(g.start_heading_deg, 360.0);  // any finite heading, as an angle
   const YAML::Node stops = n["stops"];
   if (!stops || !stops.IsSequence() || stops.size() == 0)
     throw TourError{lineOf(stops ? stops : n), "guide.stops must be a list of at least one stop"};
@@ -195,7 +202,7 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
     stop.line = lineOf(s);
     if (!s["position"]) throw TourError{lineOf(s), where + ".position is missing ([x, z] in metres)"};
     std::tie(stop.x_m, stop.z_m) = readXZ(r, s["position"], where + ".position");
-    r.number(s, "dwell", where, stop.dwell_s, nonNegative);
+    r.number(s, "dwell", where, stop.dwell_s, within(0, 3600));
     if (s["label"]) stop.label = r.text(s["label"], where + ".label");
     else stop.label = "Stop " + std::to_string(k + 1);
     if (s["face"]) stop.face_xz_m = readXZ(r, s["face"], where + ".face");
@@ -224,17 +231,18 @@ void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
                [](double v) { return v >= 0.05 && v <= 10 ? "" : std::string("in [0.05, 10] s"); });
     }
   }
-  r.number(n, "height", "camera", c.height_m, positive);
-  r.number(n, "look_at_height", "camera", c.look_at_height_m, positive);
+  r.number(n, "height", "camera", c.height_m, within(0.05, 100));
+  r.number(n, "look_at_height", "camera", c.look_at_height_m, within(0.05, 100));
   r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });
   r.number(n, "framing", "camera", c.framing_deg, [](double v) { return std::fabs(v) < 60 ? "" : std::string("in (-60, 60) degrees"); });
-  r.number(n, "radius", "camera", c.radius_m, nonNegative);
-  r.number(n, "v_max", "camera", c.v_max_mps, positive);
+  r.number(n, "radius", "camera", c.radius_m, within(0, 10));
+  r.number(n, "v_max", "camera", c.v_max_mps, within(0.01, 100));
   if (const YAML::Node d = n["distance"]) {
     r.mapping(d, "camera.distance", {"min", "neutral", "max"});
-    r.number(d, "min", "camera.distance", c.l_min_m, positive);
-    r.number(d, "neutral", "camera.distance", c.l_neutral_m, positive);
-    r.number(d, "max", "camera.distance", c.l_max_m, positive);
+    // At most 1 km: a view across any factory hall (the planners' CT'' grows with it).
+    r.number(d, "min", "camera.distance", c.l_min_m, within(0.01, 1000));
+    r.number(d, "neutral", "camera.distance", c.l_neutral_m, within(0.01, 1000));
+    r.number(d, "max", "camera.distance", c.l_max_m, within(0.01, 1000));
     if (c.l_min_m > c.l_max_m)
       throw TourError{lineOf(d), "camera.distance.min must be <= camera.distance.max (got " + fmt(c.l_min_m) + " > " +
                                      fmt(c.l_max_m) + ")"};
@@ -244,11 +252,11 @@ void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   if (const YAML::Node a = n["angle"]) {
     r.mapping(a, "camera.angle", {"range", "step"});
     r.number(a, "range", "camera.angle", c.angle_range_deg, [](double v) { return v > 0 && v <= 180 ? "" : std::string("in (0, 180] degrees"); });
-    r.number(a, "step", "camera.angle", c.angle_step_deg, [](double v) { return v > 0 && v <= 90 ? "" : std::string("in (0, 90] degrees"); });
+    r.number(a, "step", "camera.angle", c.angle_step_deg, [](double v) { return v >= 0.1 && v <= 90 ? "" : std::string("in [0.1, 90] degrees"); });
   }
   if (const YAML::Node s = n["start"]) {
     r.mapping(s, "camera.start", {"distance", "angle"});
-    r.number(s, "distance", "camera.start", c.start_l_m, positive);
+    r.number(s, "distance", "camera.start", c.start_l_m, within(0.01, 1000));
     r.number(s, "angle", "camera.start", c.start_alpha_deg);
   } else {
     c.start_l_m = c.l_neutral_m;
@@ -273,12 +281,13 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
     if (!p["to"]) throw TourError{lineOf(p), where + ".to is missing (the window's end time in seconds)"};
     if (w.to_s <= w.from_s)
       throw TourError{lineOf(p), where + " must have from < to (got " + fmt(w.from_s) + " .. " + fmt(w.to_s) + ")"};
-    r.number(p, "l0", where, w.l0_m, positive);
-    r.number(p, "alpha0", where, w.alpha0_deg);
+    r.number(p, "l0", where, w.l0_m, within(0.01, 1000));
+    r.number(p, "alpha0", where, w.alpha0_deg, within(-180, 180));
     if (const YAML::Node ws = p["w"]) {
       const auto v = r.numbers(ws, where + ".w", 4);
       for (int i = 0; i < 4; ++i) {
         if (v[i] < 0) throw TourError{lineOf(ws), where + ".w[" + std::to_string(i) + "] must be >= 0 (got " + fmt(v[i]) + ")"};
+        if (v[i] > 1e6) throw TourError{lineOf(ws), where + ".w[" + std::to_string(i) + "] must be at most 1e6 (got " + fmt(v[i]) + ")"};
         w.w[i] = v[i];
       }
     }
@@ -377,7 +386,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   if (!fs::is_regular_file(t.model, ec))
     throw TourError{t.model_line, "model file " + quoteUserText(model_rel) + " not found (looked for " + t.model +
                                       "); the path is relative to the tour file"};
-  r.number(root, "units", "", t.units_m, positive);
+  r.number(root, "units", "", t.units_m, within(1e-6, 1e6));
   r.choice(root, "up", "", t.up, {"auto", "y", "z"});
   r.number(root, "time_step", "", t.time_step_s, within(0.001, 10));
   if (root["layout"]) readLayout(r, root["layout"], t);

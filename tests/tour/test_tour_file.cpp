@@ -1,6 +1,8 @@
 // Tour files: the demo tour reads; malformed tours give one line-numbered error each.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 
@@ -113,15 +115,30 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {2, "time_step: fast", 2, "time_step must be a number (got \"fast\")"},
       {2, "time_step: 0", 2, "time_step must be between 0.001 and 10"},
       {2, "up: x", 2, "up must be one of auto, y, z"},
-      {2, "units: -1", 2, "units must be > 0 (got -1)"},
+      {2, "units: -1", 2, "units must be between 1e-06 and 1e+06 (got -1)"},
+      {2, "units: 1e-50", 2, "units must be between 1e-06 and 1e+06 (got 1e-50)"},
       {4, "  walk_band: [2.0, 0.1]", 4, "layout.walk_band must be [LO, HI] with LO < HI"},
       {4, "  walk_band: 2", 4, "layout.walk_band must be a list of 2 numbers"},
-      {6, "  speed: 0", 6, "guide.speed must be > 0 (got 0)"},
+      {6, "  speed: 0", 6, "guide.speed must be between 0.05 and 20 (got 0)"},
+      // Issue 15's numbers that took minutes and gigabytes, each refused at its line now.
+      {6, "  speed: 1e-300", 6, "guide.speed must be between 0.05 and 20 (got 1e-300)"},
+      {6, "  turn_rate: 1e-9", 6, "guide.turn_rate must be between 1 and 3600 (got 1e-09)"},
+      {6, "  acceleration: 1e-9", 6, "guide.acceleration must be between 0.05 and 100 (got 1e-09)"},
+      {6, "  radius: 100", 6, "guide.radius must be between 0.05 and 5 (got 100)"},
+      {6, "  speed: 1.2\n  radius: 0.3\n  radius: -3", 8, "duplicate key \"guide.radius\""},
+      {4, "  cell: 0.001", 4, "layout.cell must be between 0.01 and 2 (got 0.001)"},
+      {4, "  cell: 100", 4, "layout.cell must be between 0.01 and 2 (got 100)"},
+      {4, "  margin: 1e5", 4, "layout.margin must be between 0 and 100 (got 100000)"},
+      {9, "    - {position: [1, 2], dwell: 1e9, label: A}", 9, "guide.stops[0].dwell must be between 0 and 3600 (got 1e+09)"},
+      {13, "  distance: {min: 1, neutral: 3, max: 1e6}", 13, "camera.distance.max must be between 0.01 and 1000 (got 1e+06)"},
+      {14, "  fov: 60\n  angle: {step: 1e-6}", 15, "camera.angle.step must be in [0.1, 90] degrees (got 1e-06)"},
+      {16, "  - {from: 0, to: 30, alpha0: 1e300}", 16, "preferences[0].alpha0 must be between -180 and 180 (got 1e+300)"},
+      {16, "  - {from: 0, to: 30, w: [1, 1e308, 1, 1]}", 16, "preferences[0].w[1] must be at most 1e6"},
       {7, "  begin: {position: [0, 0]}", 7, "unknown key \"guide.begin\""},
       {0, "model: m.wrl\nguide:\n  start: {position: [0, 0]}\n  stops: []\n", 4, "at least one stop"},
       {9, "    - {position: [1, 2], dwel: 3}", 9, "did you mean \"dwell\"?"},
       {9, "    - {position: 5, dwell: 3}", 9, "guide.stops[0].position must be a list of 2 numbers"},
-      {11, "      dwell: -2", 11, "guide.stops[1].dwell must be >= 0 (got -2)"},
+      {11, "      dwell: -2", 11, "guide.stops[1].dwell must be between 0 and 3600 (got -2)"},
       {13, "  distance: {min: 5, neutral: 3, max: 2}", 13, "camera.distance.min must be <= camera.distance.max"},
       {13, "  distance: {min: 1, neutral: 9, max: 6}", 13, "camera.distance.neutral must lie between min and max"},
       {14, "  fov: 200", 14, "camera.fov must be in (0, 180) degrees"},
@@ -132,7 +149,7 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {14, "  smoothing: {time_scale: 60}", 14, "camera.smoothing.time_scale must be in [0.05, 10] s (got 60)"},
       {14, "  smoothing: {max_acel: 2}", 14, "did you mean \"max_accel\"?"},
       {14, "  smoothing: [1, 2]", 14, "camera.smoothing must be a mapping"},
-      {4, "  margin: -1", 4, "layout.margin must be >= 0 (got -1)"},
+      {4, "  margin: -1", 4, "layout.margin must be between 0 and 100 (got -1)"},
       {16, "  - {from: 30, to: 10}", 16, "preferences[0] must have from < to"},
       {16, "  - {from: 0, to: 30, w: [1, 1, -1, 1]}", 16, "preferences[0].w[2] must be >= 0 (got -1)"},
       {17, "planner: fastest", 17, "planner must be one of best-first, optimal, reactive"},
@@ -172,6 +189,14 @@ TEST_F(TourFiles, CameraSmoothingIsOnByDefaultAndTakesOffOrItsLimits) {
   EXPECT_EQ(limits->camera.smooth_max_jerk_mps3, 12);
   EXPECT_EQ(limits->camera.smooth_time_scale_s, 0.6);
   EXPECT_EQ(limits->camera.smoothing_line, 15);
+}
+
+TEST_F(TourFiles, AHugeStartHeadingIsTakenAsTheAngleItIs) {
+  Diagnostics diag;
+  const auto t = readTourFile(write(replaceLine(kBase, 7, "  start: {position: [0, 0], heading: 1e12}")), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_LE(std::fabs(t->guide.start_heading_deg), 180.0);
+  EXPECT_NEAR(t->guide.start_heading_deg, std::remainder(1e12, 360.0), 1e-9);
 }
 
 TEST_F(TourFiles, MissingTourFileAndFolder) {
