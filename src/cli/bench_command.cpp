@@ -20,6 +20,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
+#include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
@@ -215,7 +216,7 @@ int runBenchPaper(const BenchOptions& o) {
     return kExitBadInput;
   }
   if (o.json) {
-    std::cout << j.dump(2) << "\n";
+    std::cout << jsonText(j, 2) << "\n";
     return kExitOk;
   }
   std::printf("The paper's experiment (§5.2) on %s\n", o.tour.c_str());
@@ -642,7 +643,7 @@ int runBenchOnline(const BenchOptions& o) {
     return kExitBadInput;
   }
   if (o.json) {
-    std::cout << j.dump(2) << "\n";
+    std::cout << jsonText(j, 2) << "\n";
     return kExitOk;
   }
   std::printf("The paper's on-line experiment (§4.1, Figures 5-7) on %s\n", o.tour.c_str());

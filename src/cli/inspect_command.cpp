@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "model_args.h"
+#include "tourgen/base/json_text.h"
 #include "tourgen/base/units.h"
 #include "tourgen/scene/load.h"
 
@@ -103,7 +104,7 @@ int runInspect(const InspectOptions& o) {
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!scene) return kExitBadInput;
   if (o.json)
-    std::cout << toJson(*scene, diag, load_s).dump(2) << "\n";
+    std::cout << jsonText(toJson(*scene, diag, load_s), 2) << "\n";
   else
     printText(*scene, diag, load_s);
   return kExitOk;

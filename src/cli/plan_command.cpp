@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
+#include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
 
 namespace tourgen::cli {
@@ -27,7 +28,7 @@ int runPlan(const PlanOptions& o) {
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
   report["stage_times_s"]["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.t_all).count();
-  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
+  std::ofstream(folder.file("report.json")) << jsonText(report, 1) << "\n";
   if (!folder.commit(t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;

@@ -20,6 +20,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
+#include "tourgen/base/json_text.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/pipeline/frame_poses.h"
@@ -170,7 +171,7 @@ int runRender(const RenderOptions& o) {
   std::ofstream(frames_dir + "/" + part + ".csv") << r.csv;
   nlohmann::json rep = renderReport(rs, frames, first, last, r);
   rep["tour"] = t.tour_path;
-  std::ofstream(frames_dir + "/" + part + ".json") << rep.dump(1) << "\n";
+  std::ofstream(frames_dir + "/" + part + ".json") << jsonText(rep, 1) << "\n";
   if (first == 0 && last == frames) std::ofstream(out + "/frames.csv") << "frame,t,visible_fraction\n" << r.csv;
   std::ofstream(frames_dir + "/" + part + ".done") << "done\n";
   if (!o.quiet)
@@ -229,7 +230,7 @@ int runRun(const RenderOptions& o) {
   report["stage_times_s"]["render"] = r.seconds;
   report["stage_times_s"]["encode_finish"] = secondsSince(te);
   report["stage_times_s"]["total"] = secondsSince(t.t_all);
-  std::ofstream(folder.file("report.json")) << report.dump(1) << "\n";
+  std::ofstream(folder.file("report.json")) << jsonText(report, 1) << "\n";
   if (!folder.commit(t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;

@@ -1,3 +1,4 @@
+#include "tourgen/base/json_text.h"
 #include "tourgen/export/layout_files.h"
 
 #include <cstdio>
@@ -37,7 +38,7 @@ namespace {
 bool writeJson(const nlohmann::json& j, const std::string& path) {
   std::ofstream out(path);
   if (!out) return false;
-  out << j.dump(1) << "\n";
+  out << jsonText(j, 1) << "\n";
   return static_cast<bool>(out);
 }
 

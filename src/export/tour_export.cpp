@@ -1,3 +1,4 @@
+#include "tourgen/base/json_text.h"
 #include "tourgen/export/tour_export.h"
 
 #include <Eigen/Geometry>
@@ -372,7 +373,7 @@ bool writeCameraKeyframesJson(const TourExport& e, const std::string& path, std:
   for (const TourStopView& s : e.stops) j["stops"].push_back({{"label", s.label}, {"t_s", s.t_s}, {"position", s.pose.position},
                                                                {"quaternion_wxyz", s.pose.q}});
   std::ofstream f(path);
-  f << j.dump(1) << "\n";
+  f << jsonText(j, 1) << "\n";
   return finish(f, path, why);
 }
 

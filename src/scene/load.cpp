@@ -95,7 +95,7 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
     return std::nullopt;
   }
   if (!fs::is_regular_file(path, ec)) {
-    diag.error(path, 0, "is not a regular file");
+    diag.error(path, 0, "is " + fileKind(path) + ", not a model file");
     return std::nullopt;
   }
   if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {

@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 
+#include "tourgen/base/paths.h"
 #include "tourgen/tour/tour.h"
 
 namespace fs = std::filesystem;
@@ -110,9 +111,33 @@ class Reader {
     out = v;
   }
 
+  /// Text: valid UTF-8 without control characters (labels and names end up in JSON, XML
+  /// and VRML, which take neither).
   std::string text(const YAML::Node& n, const std::string& what) {
     if (!n.IsScalar()) throw TourError{lineOf(n), what + " must be text"};
-    return n.Scalar();
+    const std::string& v = n.Scalar();
+    for (std::size_t i = 0; i < v.size();) {
+      const unsigned char c = static_cast<unsigned char>(v[i]);
+      if (c < 0x20 || c == 0x7F)
+        throw TourError{lineOf(n), what + " must not hold control characters (byte " + std::to_string(c) + " at " +
+                                       std::to_string(i + 1) + ")"};
+      const int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      bool ok = len > 0 && i + len <= v.size() && !(len == 2 && c < 0xC2) && !(len == 4 && c > 0xF4);
+      for (int k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(v[i + k]) & 0xC0) == 0x80;
+      if (ok && len == 3) {  // no overlong forms, no surrogates
+        const unsigned char d = static_cast<unsigned char>(v[i + 1]);
+        ok = !(c == 0xE0 && d < 0xA0) && !(c == 0xED && d >= 0xA0);
+      }
+      if (ok && len == 4) {
+        const unsigned char d = static_cast<unsigned char>(v[i + 1]);
+        ok = !(c == 0xF0 && d < 0x90) && !(c == 0xF4 && d >= 0x90);
+      }
+      if (!ok)
+        throw TourError{lineOf(n), what + " is not valid UTF-8 (at byte " + std::to_string(i + 1) +
+                                       "); save the tour file as UTF-8"};
+      i += len;
+    }
+    return v;
   }
 
   void choice(const YAML::Node& parent, const char* key, const std::string& where, std::string& out,
@@ -383,9 +408,13 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   const fs::path dir = fs::path(path).parent_path();
   t.model = (fs::path(model_rel).is_absolute() ? fs::path(model_rel) : dir / model_rel).lexically_normal().string();
   std::error_code ec;
-  if (!fs::is_regular_file(t.model, ec))
-    throw TourError{t.model_line, "model file " + quoteUserText(model_rel) + " not found (looked for " + t.model +
-                                      "); the path is relative to the tour file"};
+  if (!fs::is_regular_file(t.model, ec)) {
+    const std::string kind = fileKind(t.model);
+    if (kind == "nothing" || kind == "a broken symbolic link")
+      throw TourError{t.model_line, "model file " + quoteUserText(model_rel) + " not found (looked for " + t.model +
+                                        "); the path is relative to the tour file"};
+    throw TourError{t.model_line, "model " + quoteUserText(model_rel) + " is " + kind + ", not a model file"};
+  }
   r.number(root, "units", "", t.units_m, within(1e-6, 1e6));
   r.choice(root, "up", "", t.up, {"auto", "y", "z"});
   r.number(root, "time_step", "", t.time_step_s, within(0.001, 10));
@@ -405,7 +434,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
 std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string& path, Diagnostics& diag) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    diag.error(path, 0, fs::exists(path, ec) ? "is not a commands file (a folder?)" : "no such commands file");
+    diag.error(path, 0, fs::exists(path, ec) ? "is " + fileKind(path) + ", not a commands file" : "no such commands file");
     return std::nullopt;
   }
   std::ifstream in(path, std::ios::binary);
@@ -463,7 +492,13 @@ std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
     return std::nullopt;
   }
   if (!fs::is_regular_file(path, ec)) {
-    diag.error(path, 0, "is not a tour file (a folder?)");
+    diag.error(path, 0, "is " + fileKind(path) + ", not a tour file");
+    return std::nullopt;
+  }
+  // A tour is a few kilobytes; the parser builds the whole document before a key is checked.
+  constexpr std::uintmax_t kMaxTourBytes = 4u << 20;
+  if (const std::uintmax_t bytes = fs::file_size(path, ec); !ec && bytes > kMaxTourBytes) {
+    diag.error(path, 0, "is " + std::to_string(bytes >> 20) + " MB; a tour file is at most 4 MB (is it the right file?)");
     return std::nullopt;
   }
   try {

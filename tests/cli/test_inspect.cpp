@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "cli/run_tourgen.h"
 #include "test_paths.h"
@@ -72,6 +74,27 @@ TEST(CliInspect, JsonIsOneObjectWithTheSameFacts) {
   EXPECT_DOUBLE_EQ(j["bounds_m"]["max"][2].get<double>(), 2.25);
   ASSERT_EQ(j["warnings"].size(), 1u);
   EXPECT_EQ(j["warnings"][0]["line"], 5);
+}
+
+TEST(CliInspect, JsonOfAModelWithBytesThatAreNotUtf8IsStillJson) {
+  // A texture URL with bytes 0xFF 0xFE: the warning quoting it went into the JSON, where
+  // nlohmann::json threw type_error.316 (exit 1, no file named). Now replaced by U+FFFD.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_utf8_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string model = (dir / "m.wrl").string();
+  std::ofstream(model) << "#VRML V2.0 utf8\nShape { appearance Appearance { texture ImageTexture { url \"t\xff\xfe.png\" } }\n"
+                          "  geometry Box { size 1 1 1 } }\n";
+  const auto r = runTourgen({"inspect", "--json", model});
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // throws on a broken document
+  EXPECT_EQ(j["triangles"], 12);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
+  const auto r = runTourgen({"inspect", "/dev/zero"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("/dev/zero: error: is a character device, not a model file"), std::string::npos) << r.err;
 }
 
 TEST(CliInspect, UnitsAndUpOptions) {

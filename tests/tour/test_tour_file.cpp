@@ -1,5 +1,6 @@
 // Tour files: the demo tour reads; malformed tours give one line-numbered error each.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 
@@ -130,6 +131,9 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {4, "  cell: 100", 4, "layout.cell must be between 0.01 and 2 (got 100)"},
       {4, "  margin: 1e5", 4, "layout.margin must be between 0 and 100 (got 100000)"},
       {9, "    - {position: [1, 2], dwell: 1e9, label: A}", 9, "guide.stops[0].dwell must be between 0 and 3600 (got 1e+09)"},
+      {9, "    - {position: [1, 2], dwell: 3, label: \"A\\0B\"}", 9, "guide.stops[0].label must not hold control characters"},
+      {9, "    - {position: [1, 2], dwell: 3, label: A\xff\xfeB}", 9, "guide.stops[0].label is not valid UTF-8"},
+      {1, "model: m.wrl\nname: \"tab\\there\"", 2, "name must not hold control characters"},
       {13, "  distance: {min: 1, neutral: 3, max: 1e6}", 13, "camera.distance.max must be between 0.01 and 1000 (got 1e+06)"},
       {14, "  fov: 60\n  angle: {step: 1e-6}", 15, "camera.angle.step must be in [0.1, 90] degrees (got 1e-06)"},
       {16, "  - {from: 0, to: 30, alpha0: 1e300}", 16, "preferences[0].alpha0 must be between -180 and 180 (got 1e+300)"},
@@ -191,12 +195,39 @@ TEST_F(TourFiles, CameraSmoothingIsOnByDefaultAndTakesOffOrItsLimits) {
   EXPECT_EQ(limits->camera.smoothing_line, 15);
 }
 
+TEST_F(TourFiles, UnicodeLabelsAreKept) {
+  Diagnostics diag;
+  const auto t = readTourFile(write(replaceLine(kBase, 9, "    - {position: [1, 2], dwell: 3, label: \"Presse – Halle 2 ✓ 工厂\"}")), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(t->guide.stops[0].label, "Presse – Halle 2 ✓ 工厂");
+}
+
 TEST_F(TourFiles, AHugeStartHeadingIsTakenAsTheAngleItIs) {
   Diagnostics diag;
   const auto t = readTourFile(write(replaceLine(kBase, 7, "  start: {position: [0, 0], heading: 1e12}")), diag);
   ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
   EXPECT_LE(std::fabs(t->guide.start_heading_deg), 180.0);
   EXPECT_NEAR(t->guide.start_heading_deg, std::remainder(1e12, 360.0), 1e-9);
+}
+
+TEST_F(TourFiles, AFifoADeviceAndAHugeFileAreNamedForWhatTheyAre) {
+  const std::string fifo = (dir_ / "pipe.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Diagnostics d1, d2, d3;
+  EXPECT_FALSE(readTourFile(fifo, d1));  // returns at once: a FIFO is never opened
+  ASSERT_EQ(d1.errorCount(), 1);
+  EXPECT_NE(d1.firstError()->message.find("is a FIFO (named pipe), not a tour file"), std::string::npos)
+      << formatDiagnostic(*d1.firstError());
+  EXPECT_FALSE(readTourFile(write(replaceLine(kBase, 1, "model: /dev/zero")), d2));
+  ASSERT_EQ(d2.errorCount(), 1);
+  EXPECT_EQ(d2.firstError()->line, 1);
+  EXPECT_NE(d2.firstError()->message.find("is a character device, not a model file"), std::string::npos)
+      << formatDiagnostic(*d2.firstError());
+  std::string big = kBase;
+  big += "# " + std::string(5u << 20, 'x') + "\n";
+  EXPECT_FALSE(readTourFile(write(big), d3));
+  ASSERT_EQ(d3.errorCount(), 1);
+  EXPECT_NE(d3.firstError()->message.find("a tour file is at most 4 MB"), std::string::npos);
 }
 
 TEST_F(TourFiles, MissingTourFileAndFolder) {

@@ -15,4 +15,23 @@ inline std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
+/// What a path names when it is not a regular file, for messages: "a folder", "a FIFO (named
+/// pipe)", "a character device", …; "" for a regular file (after symbolic links), "nothing"
+/// when it does not exist.
+inline std::string fileKind(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  switch (st.type()) {
+    case fs::file_type::regular: return "";
+    case fs::file_type::directory: return "a folder";
+    case fs::file_type::fifo: return "a FIFO (named pipe)";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::not_found: return fs::is_symlink(fs::symlink_status(path, ec)) ? "a broken symbolic link" : "nothing";
+    default: return "not a regular file";
+  }
+}
+
 }  // namespace tourgen
