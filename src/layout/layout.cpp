@@ -70,8 +70,13 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
   } else {
     auto f = findFloor(scene);
     if (!f) {
-      diag.error(file, 0, "no floor found (no upward-facing horizontal area covers 10 % of the model's "
-                          "footprint); give the floor height, e.g. --floor 0");
+      if (!o.options_file.empty())
+        diag.error(o.options_file, o.floor_line,
+                   "no floor found in " + file + " (no upward-facing horizontal area covers 10 % of the model's "
+                   "footprint); give the floor height, e.g. layout: {floor: 0}");
+      else
+        diag.error(file, 0, "no floor found (no upward-facing horizontal area covers 10 % of the model's "
+                            "footprint); give the floor height, e.g. --floor 0");
       return std::nullopt;
     }
     L.floor_y_m = f->y_m;
@@ -89,10 +94,15 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
   const double w = std::max(1.0, std::ceil((u1 - u0) / o.cell_m - snap)), h = std::max(1.0, std::ceil((v1 - v0) / o.cell_m - snap));
   if (w > kMaxGridCells || h > kMaxGridCells) {
     const double need = std::max(u1 - u0, v1 - v0) / kMaxGridCells;
-    diag.error(file, 0, "a " + metres(o.cell_m) + " cell makes a " + std::to_string(static_cast<long>(w)) + " x " +
-                            std::to_string(static_cast<long>(h)) + " grid, over the limit of " +
-                            std::to_string(kMaxGridCells) + " a side; use --cell " + metres(need * 1.01) +
-                            " or larger (or check --units)");
+    const std::string grid = "a " + metres(o.cell_m) + " cell makes a " + std::to_string(static_cast<long>(w)) + " x " +
+                             std::to_string(static_cast<long>(h)) + " grid, over the limit of " +
+                             std::to_string(kMaxGridCells) + " a side";
+    if (!o.options_file.empty())
+      diag.error(o.options_file, o.cell_line,
+                 "layout.cell: for " + file + ", " + grid + "; make layout.cell " + metres(need * 1.01) +
+                     " or larger (or check units)");
+    else
+      diag.error(file, 0, grid + "; use --cell " + metres(need * 1.01) + " or larger (or check --units)");
     return std::nullopt;
   }
   OccupancyGrid g;

@@ -253,8 +253,22 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   char buf[1024];
   // The camera (paper §3–4): CT'' over the guide's samples.
   const std::vector<TargetState>& target = t.target;
-  const ObserverParams& op = t.op;
   const CameraSpec& cs = tour->camera;
+  {
+    // A view distance beyond the map's diagonal sees nothing more and only makes CT''
+    // larger (camera.distance.max 1e5 asked for gigabytes and could end in a false "no
+    // path"): it is cut to the diagonal, with a warning.
+    const OccupancyGrid& sg = layout->sight_grid;
+    const double diagonal = std::hypot(sg.width, sg.height) * sg.cell_m;
+    if (t.op.l_max_m > diagonal && diagonal >= t.op.l_min_m) {
+      std::snprintf(buf, sizeof buf, "camera.distance.max %.1f m is longer than the map's diagonal (%.1f m); using %.1f m",
+                    t.op.l_max_m, diagonal, diagonal);
+      diag.warning(tour->file, cs.distance_line, buf);
+      t.op.l_max_m = diagonal;
+      t.op.start_l_m = std::min(t.op.start_l_m, diagonal);
+    }
+  }
+  const ObserverParams& op = t.op;
   const std::vector<ViewPreference> prefs = preferencesOf(*tour);
   t.planner = req.planner.empty() ? tour->planner : req.planner;
   const std::string& planner = t.planner;

@@ -21,6 +21,7 @@ LayoutOptions layoutOptionsOf(const Tour& t) {
   lo.margin_m = t.margin_m;
   lo.walk = {t.walk_band_m[0], t.walk_band_m[1]};
   lo.sight = {t.sight_band_m[0], t.sight_band_m[1]};
+  lo.options_file = t.file, lo.cell_line = t.cell_line, lo.floor_line = t.floor_line;
   return lo;
 }
 

@@ -177,7 +177,9 @@ std::function<std::string(double)> within(double lo, double hi) {
 
 void readLayout(Reader& r, const YAML::Node& n, Tour& t) {
   r.mapping(n, "layout", {"floor", "cell", "margin", "walk_band", "sight_band"});
+  if (n["cell"]) t.cell_line = lineOf(n["cell"]);
   if (const YAML::Node f = n["floor"]) {
+    t.floor_line = lineOf(f);
     if (f.IsScalar() && f.Scalar() == "auto") t.floor_y_m.reset();
     else t.floor_y_m = r.number(f, "layout.floor");
   }
@@ -264,6 +266,7 @@ void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   r.number(n, "v_max", "camera", c.v_max_mps, within(0.01, 100));
   if (const YAML::Node d = n["distance"]) {
     r.mapping(d, "camera.distance", {"min", "neutral", "max"});
+    c.distance_line = lineOf(d);
     // At most 1 km: a view across any factory hall (the planners' CT'' grows with it).
     r.number(d, "min", "camera.distance", c.l_min_m, within(0.01, 1000));
     r.number(d, "neutral", "camera.distance", c.l_neutral_m, within(0.01, 1000));

@@ -391,6 +391,30 @@ TEST(CliBenchPaper, RunsThePapersExperimentAndDrawsFigure3WithItsEffectInNumbers
   fs::remove_all(raw_dir);
 }
 
+TEST_F(CliPlan, AGridTooLargeIsBlamedOnLayoutCellAtItsLine) {
+  // units: 100 makes the 10 m model a kilometre wide: 0.05 m cells would be 20,000 a side.
+  const std::string t = tour("    - {position: [800, 800], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "units: 100\nlayout:\n  cell: 0.05\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "huge").string()});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(t + ":8: error: layout.cell: for "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("make layout.cell"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--cell"), std::string::npos) << r.err;  // plan has no --cell
+  EXPECT_FALSE(fs::exists(dir_ / "huge"));
+}
+
+TEST_F(CliPlan, AViewDistanceBeyondTheMapIsCutToItsDiagonalWithAWarning) {
+  // camera.distance.max 1000 m on a 10 m model: CT'' would hold 10,000 distances per step.
+  const std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "camera:\n  distance: {min: 1, neutral: 3, max: 1000}\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "far").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find(t + ":7: warning: camera.distance.max 1000.0 m is longer than the map's diagonal"), std::string::npos)
+      << r.out;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "far" / "report.json"));
+  EXPECT_LT(report["camera"]["ct_cells"].get<double>(), 1e7);
+}
+
 TEST_F(CliPlan, TheCameraIsSmoothedByDefaultAndNoSmoothingWritesThePlannersSteps) {
   const std::string t = tour("    - {position: [8, 8], dwell: 2, label: Corner}\n    - {position: [2, 8], dwell: 1}\n");
   const fs::path out = dir_ / "smooth", raw = dir_ / "raw";

@@ -25,6 +25,11 @@ struct LayoutOptions {
   Band sight{1.25, 1.75};            ///< camera 1.7 m and look-at 1.3 m, padded by 0.05 m
   double cell_m = 0.10;              ///< [Limit: > 0, grid <= kMaxGridCells a side]
   double margin_m = 1.0;             ///< free border around the model's footprint
+  /// Where the options came from, for messages about them: the command line by default
+  /// (--cell, --floor), or a tour file (its path, and the lines of layout.cell and
+  /// layout.floor, 0 when not given there).
+  std::string options_file;
+  int cell_line = 0, floor_line = 0;
 };
 
 constexpr int kMaxGridCells = 16384;  ///< per side

@@ -42,6 +42,7 @@ struct CameraSpec {
   double angle_range_deg = 110;  ///< alpha in [-range, +range]
   double angle_step_deg = 3;
   double start_l_m = 3.0, start_alpha_deg = 0;
+  int distance_line = 0;  ///< the line of camera.distance (0: not given)
   std::string f4 = "paper";  ///< equation (1)'s f4: "paper" (moves in the guide's frame) or "world"
   /// camera.smoothing: on (default), off, or a mapping of its limits (smoothing.h).
   bool smoothing = true;
@@ -91,6 +92,7 @@ struct Tour {
   std::string name;        ///< output folder name; default: the file's stem
   std::string model;       ///< resolved path (relative to the tour file's folder)
   int model_line = 0;
+  int cell_line = 0, floor_line = 0;  ///< where layout.cell and layout.floor are (0: not given)
   double units_m = 1.0;    ///< metres per model unit
   std::string up = "auto"; ///< auto | y | z
   double time_step_s = 0.1;
