@@ -132,7 +132,7 @@ TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
       {4, "  margin: 1e5", 4, "layout.margin must be between 0 and 100 (got 100000)"},
       {9, "    - {position: [1, 2], dwell: 1e9, label: A}", 9, "guide.stops[0].dwell must be between 0 and 3600 (got 1e+09)"},
       {9, "    - {position: [1, 2], dwell: 3, label: \"A\\0B\"}", 9, "guide.stops[0].label must not hold control characters"},
-      {9, "    - {position: [1, 2], dwell: 3, label: A\xff\xfeB}", 9, "guide.stops[0].label is not valid UTF-8"},
+      {9, "    - {position: [1, 2], dwell: 3, label: A\xff\xfe" "B}", 9, "guide.stops[0].label is not valid UTF-8"},
       {1, "model: m.wrl\nname: \"tab\\there\"", 2, "name must not hold control characters"},
       {13, "  distance: {min: 1, neutral: 3, max: 1e6}", 13, "camera.distance.max must be between 0.01 and 1000 (got 1e+06)"},
       {14, "  fov: 60\n  angle: {step: 1e-6}", 15, "camera.angle.step must be in [0.1, 90] degrees (got 1e-06)"},
