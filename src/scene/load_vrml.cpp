@@ -390,6 +390,34 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
 }
 
 /// Reads `path` and its Inlines; nullptr (one error in ctx.diag) on failure.
+/// The deepest nesting of { } and [ ] in VRML text (comments and strings skipped), and the
+/// line where it first goes beyond `limit` (0 when it does not). Coin's parser recurses
+/// once per level: 10,000 nested Transforms overflow its stack, so deeper files are refused
+/// before it sees them (real models stay far below: the demo factory nests 20 deep, the
+/// external models of ../shared at most 13).
+constexpr int kMaxVrmlNesting = 2000;
+int lineBeyondNesting(const std::string& s, int limit) {
+  int depth = 0, line = 1;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '#') {
+      while (i + 1 < s.size() && s[i + 1] != '\n') ++i;
+    } else if (c == '"') {
+      for (++i; i < s.size() && s[i] != '"'; ++i) {
+        if (s[i] == '\\' && i + 1 < s.size()) ++i;
+        if (s[i] == '\n') ++line;
+      }
+    } else if (c == '{' || c == '[') {
+      if (++depth > limit) return line;
+    } else if (c == '}' || c == ']') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+  return 0;
+}
+
 SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   std::string bytes, why;
   if (!readFileMaybeGzip(path, bytes, why)) {
@@ -407,6 +435,12 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     return nullptr;
   }
 
+  if (const int deep = lineBeyondNesting(bytes, kMaxVrmlNesting)) {
+    ctx.diag->error(path, deep, "nodes nest more than " + std::to_string(kMaxVrmlNesting) +
+                                    " levels deep here (braces and brackets); tourgen refuses such files before "
+                                    "parsing them (the parser would run out of stack); flatten the hierarchy");
+    return nullptr;
+  }
   if (ctx.stack.empty()) ctx.root_header = first_line;
   MessageScope scope;
   SoInput in;

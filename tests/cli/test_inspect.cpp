@@ -91,6 +91,30 @@ TEST(CliInspect, JsonOfAModelWithBytesThatAreNotUtf8IsStillJson) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliInspect, NestingDeeperThanTheParserTakesIsRefusedAtItsLine) {
+  // 10,000 nested Transforms overflowed Coin's stack (a signal, no message); 600 load.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_deep_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto nested = [&](int n) {
+    const std::string path = (dir / ("deep" + std::to_string(n) + ".wrl")).string();
+    std::ofstream f(path);
+    f << "#VRML V2.0 utf8\n";
+    for (int k = 0; k < n; ++k) f << "Transform { children [\n";
+    f << "Shape { geometry Box {} }\n";
+    for (int k = 0; k < n; ++k) f << "] }\n";
+    return path;
+  };
+  const auto deep = runTourgen({"inspect", nested(10000)});
+  EXPECT_TRUE(deep.exited) << deep.err;
+  EXPECT_EQ(deep.status, 2) << deep.err;
+  EXPECT_NE(deep.err.find("deep10000.wrl:1002: error: nodes nest more than 2000 levels deep here"), std::string::npos)
+      << deep.err;
+  const auto ok = runTourgen({"inspect", "--json", nested(600)});
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["triangles"], 12);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
   const auto r = runTourgen({"inspect", "/dev/zero"});
   EXPECT_EQ(r.status, 2);
