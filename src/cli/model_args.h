@@ -15,6 +15,14 @@ struct ModelArgs {
   double units = 1.0;
 };
 
+/// A CLI check for numbers: finite (CLI::Range lets nan through: every comparison with it
+/// is false) and within [lo, hi].
+CLI::Validator finiteIn(double lo, double hi);
+
+/// For a flag pair "--x,!--no-x": true when it was given at most once; else prints one
+/// error naming both (which one would win is not the user's guess to make) and false.
+bool givenAtMostOnce(const CLI::Option* pair, const char* yes, const char* no);
+
 void addModelOptions(CLI::App* cmd, ModelArgs& args);
 LoadOptions toLoadOptions(const ModelArgs& args);
 

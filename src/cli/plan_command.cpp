@@ -52,11 +52,11 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_flag("--embed-model", opts->req.embed_model,
                 "Write the model's triangles into tour.wrl/tour.x3d instead of an Inline (always for models "
                 "that are not VRML97)");
-  cmd->add_flag("--smoothing,!--no-smoothing", opts->req.smoothing,
+  CLI::Option* smoothing = cmd->add_flag("--smoothing,!--no-smoothing", opts->req.smoothing,
                 "Smooth the camera's path (default, as the tour's camera.smoothing says; camera_raw.csv keeps "
                 "the planner's steps); --no-smoothing writes the planner's steps as they are, e.g. to compare "
                 "with the paper");
-  cmd->add_flag("--distance-map,!--no-distance-map", opts->req.distance_map,
+  CLI::Option* dm = cmd->add_flag("--distance-map,!--no-distance-map", opts->req.distance_map,
                 "Build the paper's distance map first (default; conservative, so the plan is the same as without "
                 "it, with far fewer exact tests)");
   cmd->footer(
@@ -70,7 +70,12 @@ Run addPlanCommand(CLI::App& app) {
       "  tourgen plan tours/factory-demo.yaml\n"
       "  tourgen plan tours/factory-demo.yaml --out /tmp/demo\n"
       "  tourgen plan tours/factory-demo.yaml --planner optimal");
-  return [opts] { return runPlan(*opts); };
+  return [opts, smoothing, dm] {
+    if (!givenAtMostOnce(smoothing, "--smoothing", "--no-smoothing") ||
+        !givenAtMostOnce(dm, "--distance-map", "--no-distance-map"))
+      return static_cast<int>(kExitBadInput);
+    return runPlan(*opts);
+  };
 }
 
 }  // namespace tourgen::cli

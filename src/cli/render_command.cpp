@@ -352,11 +352,11 @@ int runEncode(const EncodeOptions& o) {
   return kExitOk;
 }
 
-void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
+CLI::Option* addRenderOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("TOUR", o.tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", o.out, "Output folder (default output/<tour name>)");
   cmd->add_option("--size", o.size, "Frame size WIDTHxHEIGHT, overriding render.size");
-  cmd->add_option("--fps", o.fps, "Frames per second, overriding render.fps")->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--fps", o.fps, "Frames per second, overriding render.fps")->check(finiteIn(1.0, 240.0));
   cmd->add_option("--samples", o.samples, "Multisampling 1, 2, 4 or 8, overriding render.samples")
       ->check(CLI::IsMember({1, 2, 4, 8}));
   cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
@@ -366,9 +366,9 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
                   "A recorded drag to execute on the plan (CSV rows t,dl,dalpha), with the tour's online.mode "
                   "(safe-path when none is given)");
   cmd->add_flag("--embed-model", o.req.embed_model, "run: the model's triangles in tour.wrl/tour.x3d instead of an Inline");
-  cmd->add_flag("--smoothing,!--no-smoothing", o.req.smoothing,
-                "Smooth the camera's path (default, as the tour's camera.smoothing says); --no-smoothing renders "
-                "the planner's steps as they are");
+  return cmd->add_flag("--smoothing,!--no-smoothing", o.req.smoothing,
+                       "Smooth the camera's path (default, as the tour's camera.smoothing says); --no-smoothing "
+                       "renders the planner's steps as they are");
 }
 
 }  // namespace
@@ -376,7 +376,7 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& o) {
 Run addRenderCommand(CLI::App& app) {
   auto opts = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Plan a tour and render its frames (PNG) off-screen");
-  addRenderOptions(cmd, *opts);
+  CLI::Option* smoothing = addRenderOptions(cmd, *opts);
   auto frames = cmd->add_option("--frames", opts->frames, "Only frames A:B (B exclusive)");
   cmd->add_option("--shard", opts->shard, "Only shard I of N (0-based): frames I*F/N .. (I+1)*F/N")->excludes(frames);
   cmd->footer(
@@ -387,27 +387,33 @@ Run addRenderCommand(CLI::App& app) {
       "  tourgen render tours/factory-demo.yaml --size 640x360\n"
       "  tourgen render tours/factory-demo.yaml --shard 0/3 --out /tmp/demo   (and 1/3, 2/3)\n"
       "  tourgen encode /tmp/demo");
-  return [opts] { return runRender(*opts); };
+  return [opts, smoothing] {
+    if (!givenAtMostOnce(smoothing, "--smoothing", "--no-smoothing")) return static_cast<int>(kExitBadInput);
+    return runRender(*opts);
+  };
 }
 
 Run addRunCommand(CLI::App& app) {
   auto opts = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("run", "Plan, export and render a tour, and encode tour.mp4");
-  addRenderOptions(cmd, *opts);
+  CLI::Option* smoothing = addRenderOptions(cmd, *opts);
   cmd->footer(
       "Writes everything `tourgen plan` writes, frames/frame_%06d.png, frames.csv and tour.mp4\n"
       "(H.264, yuv420p) into one folder that appears only when all of it is done.\n\n"
       "Examples:\n"
       "  tourgen run tours/factory-demo.yaml\n"
       "  tourgen run tours/factory-demo.yaml --size 640x360 --fps 25 --out /tmp/demo");
-  return [opts] { return runRun(*opts); };
+  return [opts, smoothing] {
+    if (!givenAtMostOnce(smoothing, "--smoothing", "--no-smoothing")) return static_cast<int>(kExitBadInput);
+    return runRun(*opts);
+  };
 }
 
 Run addEncodeCommand(CLI::App& app) {
   auto opts = std::make_shared<EncodeOptions>();
   CLI::App* cmd = app.add_subcommand("encode", "Encode the frames rendered into DIR (all shards) as DIR/tour.mp4");
   cmd->add_option("DIR", opts->dir, "The render output folder (holding frames/)")->required();
-  cmd->add_option("--fps", opts->fps, "Frames per second (default: the render's)")->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--fps", opts->fps, "Frames per second (default: the render's)")->check(finiteIn(1.0, 240.0));
   cmd->add_flag("--quiet", opts->quiet, "No progress on stderr");
   return [opts] { return runEncode(*opts); };
 }

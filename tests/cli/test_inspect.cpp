@@ -53,6 +53,28 @@ TEST(CliReject, BadOptionsExitTwo) {
   EXPECT_EQ(runTourgen({"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "-1"}).status, 2);
   EXPECT_EQ(runTourgen({"inspect"}).status, 2);
   EXPECT_EQ(runTourgen({"no-such-command"}).status, 2);
+  // Numbers that are not finite (CLI::Range let nan through) and contradicting flag pairs.
+  const std::string tour = sourcePath("tours/factory-demo.yaml");
+  const std::string out = (std::filesystem::temp_directory_path() / ("tourgen_badopt_" + std::to_string(::getpid()))).string();
+  struct Case {
+    std::vector<std::string> args;
+    const char* words;
+  };
+  const std::vector<Case> cases = {
+      {{"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "nan"}, "--units: must be a finite number"},
+      {{"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "inf"}, "--units: must be a finite number"},
+      {{"render", tour, "--fps", "nan", "--out", out}, "--fps: must be a finite number in [1, 240] (got nan)"},
+      {{"slice", sourcePath("tests/data/good/one_box.wrl"), "--cell", "nan", "--out", out}, "--cell: must be a finite number"},
+      {{"plan", tour, "--distance-map", "--no-distance-map", "--out", out}, "--distance-map / --no-distance-map: error: give one"},
+      {{"plan", tour, "--smoothing", "--no-smoothing", "--out", out}, "--smoothing / --no-smoothing: error: give one"},
+      {{"run", tour, "--no-smoothing", "--smoothing", "--out", out}, "--smoothing / --no-smoothing: error: give one"},
+  };
+  for (const Case& c : cases) {
+    const auto r = runTourgen(c.args);
+    EXPECT_EQ(r.status, 2) << c.words << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.words), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.words;
+  }
 }
 
 TEST(CliInspect, TextReportHasTheCountsAndBounds) {
