@@ -3,6 +3,7 @@
 // (no aiProcess_PreTransformVertices), and report what assimp skipped.
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <fstream>
 #include <assimp/LogStream.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/importerdesc.h>
@@ -218,11 +219,30 @@ void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnam
   for (unsigned c = 0; c < node->mNumChildren; ++c) walkNode(w, node->mChildren[c], m, unnamed);
 }
 
+/// An IFC (ISO 10303-21) file ends with END-ISO-10303-21; a file cut short loads as a few
+/// of its triangles without a word from assimp (48 of 35,906 for one cut in half), so the
+/// last bytes are checked first (only comments and blanks may follow the end line).
+bool ifcComplete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+  std::string last(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(last.data(), tail);
+  return last.find("END-ISO-10303-21;") != std::string::npos;
+}
+
 }  // namespace
 
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag) {
   const std::string ext = lowerExtension(path);
+  if (ext == "ifc" && !ifcComplete(path)) {
+    diag.error(path, 0, "the IFC file is cut short: it does not end with END-ISO-10303-21; (an incomplete copy or "
+                        "download?)");
+    return false;
+  }
   Assimp::Importer imp;
   if (ext == "dae" && options.up != UpAxis::Auto)
     imp.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

@@ -20,6 +20,9 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -226,6 +229,32 @@ TEST(Corpus, AssembledScenesAreInMetresYUp) {
   EXPECT_GT(textured, 0u);
   EXPECT_TRUE(s->has_background);
   EXPECT_EQ(s->viewpoints.size(), 1u);
+}
+
+}  // namespace
+}  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(Corpus, AnIfcCutInHalfIsRefusedNotLoadedAsAFewTriangles) {
+  TOURGEN_REQUIRE_SHARED();
+  // AC14-FZK-Haus.ifc cut in half loaded as 48 of its triangles with exit 0 (assimp says
+  // nothing); the whole file still loads.
+  const std::string whole = test::sharedModelsDir() + "/assimp-testmodels/IFC/AC14-FZK-Haus.ifc";
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  const fs::path cut = fs::temp_directory_path() / ("tourgen_cut_" + std::to_string(::getpid()) + ".ifc");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  Diagnostics d1, d2;
+  EXPECT_FALSE(loadScene(cut.string(), {}, d1));
+  ASSERT_EQ(d1.errorCount(), 1);
+  EXPECT_NE(d1.firstError()->message.find("the IFC file is cut short"), std::string::npos) << d1.firstError()->message;
+  const auto s = loadScene(whole, {}, d2);
+  ASSERT_TRUE(s);
+  EXPECT_GT(s->triangleCount(), 10000u);
+  fs::remove(cut);
 }
 
 }  // namespace
