@@ -12,7 +12,8 @@ CLI::Validator finiteIn(double lo, double hi) {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (text.empty() || end == text.c_str() || *end != '\0') return "must be a number (got " + text + ")";
-        if (!std::isfinite(v) || v < lo || v > hi)
+        if (!std::isfinite(v)) return "must be a finite number (got " + text + ")";
+        if (v < lo || v > hi)
           return "must be a finite number in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) +
                  "] (got " + text + ")";
         return std::string();

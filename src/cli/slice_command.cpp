@@ -145,7 +145,7 @@ Run addSliceCommand(CLI::App& app) {
       ->default_val("0.1:2.0");
   cmd->add_option("--sight-band", opts->sight_band, "LO:HI above the floor [m] that blocks a line of sight")
       ->default_val("1.25:1.75");
-  cmd->add_option("--cell", opts->cell_m, "Grid cell size [m]")->check(finiteIn(0.01, 2))->default_val(0.1);
+  cmd->add_option("--cell", opts->cell_m, "Grid cell size [m]")->check(finiteIn(-1e300, 1e300))->default_val(0.1);  // the layout says what is wrong with a finite one
   cmd->add_option("--out", opts->out, "Output folder (default output/<model name>)");
   cmd->footer(
       "Writes walk.pgm/.yaml and sight.pgm/.yaml (ROS map_server maps: 0 blocked, 254 free),\n"

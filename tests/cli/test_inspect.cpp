@@ -63,7 +63,7 @@ TEST(CliReject, BadOptionsExitTwo) {
   const std::vector<Case> cases = {
       {{"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "nan"}, "--units: must be a finite number"},
       {{"inspect", sourcePath("tests/data/good/one_box.wrl"), "--units", "inf"}, "--units: must be a finite number"},
-      {{"render", tour, "--fps", "nan", "--out", out}, "--fps: must be a finite number in [1, 240] (got nan)"},
+      {{"render", tour, "--fps", "nan", "--out", out}, "--fps: must be a finite number (got nan)"},
       {{"slice", sourcePath("tests/data/good/one_box.wrl"), "--cell", "nan", "--out", out}, "--cell: must be a finite number"},
       {{"plan", tour, "--distance-map", "--no-distance-map", "--out", out}, "--distance-map / --no-distance-map: error: give one"},
       {{"plan", tour, "--smoothing", "--no-smoothing", "--out", out}, "--smoothing / --no-smoothing: error: give one"},
