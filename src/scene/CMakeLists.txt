@@ -10,4 +10,4 @@ add_library(tourgen::scene ALIAS tourgen_scene)
 target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_scene
   PUBLIC tourgen::base
-  PRIVATE tourgen_warnings Coin::Coin assimp::assimp Eigen3::Eigen ZLIB::ZLIB)
+  PRIVATE tourgen_warnings Coin::Coin assimp::assimp Eigen3::Eigen ZLIB::ZLIB nlohmann_json::nlohmann_json)

@@ -3,7 +3,12 @@
 // (no aiProcess_PreTransformVertices), and report what assimp skipped.
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <cstdint>
 #include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
 #include <assimp/LogStream.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/importerdesc.h>
@@ -233,11 +238,82 @@ bool ifcComplete(const std::string& path) {
   return last.find("END-ISO-10303-21;") != std::string::npos;
 }
 
+/// glTF's node hierarchy, checked before assimp walks it recursively: a chain of 20,000
+/// nodes overflowed its stack, and a node listed among its own descendants would recurse
+/// forever. Returns an error text, "" when fine or when the JSON is not readable here (then
+/// assimp says what is wrong). .gltf is JSON; .glb holds the JSON as its first chunk.
+constexpr int kMaxGltfDepth = 1000;
+std::string gltfHierarchyProblem(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  std::string json;
+  if (ext == "glb") {
+    unsigned char head[20];
+    if (!in.read(reinterpret_cast<char*>(head), sizeof head)) return "";
+    auto u32 = [&](int at) {
+      return static_cast<std::uint32_t>(head[at]) | static_cast<std::uint32_t>(head[at + 1]) << 8 |
+             static_cast<std::uint32_t>(head[at + 2]) << 16 | static_cast<std::uint32_t>(head[at + 3]) << 24;
+    };
+    const std::uint32_t total = u32(8), chunk = u32(12), type = u32(16);
+    if (u32(0) != 0x46546C67u || type != 0x4E4F534Au || chunk > total) return "";  // "glTF", "JSON"
+    json.resize(chunk);
+    if (!in.read(json.data(), chunk)) return "";
+  } else {
+    json.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const nlohmann::json doc = nlohmann::json::parse(json, nullptr, false);  // no exceptions
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("nodes") || !doc["nodes"].is_array()) return "";
+  const nlohmann::json& nodes = doc["nodes"];
+  const std::size_t n = nodes.size();
+  std::vector<std::vector<std::size_t>> children(n);
+  std::vector<char> is_child(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const nlohmann::json& c = nodes[i].is_object() && nodes[i].contains("children") ? nodes[i]["children"] : nlohmann::json();
+    if (!c.is_array()) continue;
+    for (const nlohmann::json& k : c) {
+      if (!k.is_number_unsigned() || k.get<std::size_t>() >= n) return "";  // assimp reports bad indices
+      children[i].push_back(k.get<std::size_t>());
+      is_child[k.get<std::size_t>()] = 1;
+    }
+  }
+  // Depth-first from every node, iteratively; 0 unvisited, 1 on the current path, 2 done.
+  std::vector<char> state(n, 0);
+  std::vector<int> depth(n, 0);
+  for (std::size_t root = 0; root < n; ++root) {
+    if (state[root]) continue;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{root, 0}};  // node, next child
+    state[root] = 1, depth[root] = 1;
+    while (!stack.empty()) {
+      auto& [v, next] = stack.back();
+      if (next == children[v].size()) {
+        state[v] = 2;
+        stack.pop_back();
+        continue;
+      }
+      const std::size_t w = children[v][next++];
+      if (state[w] == 1) return "node " + std::to_string(w) + " is listed among its own descendants (a cycle)";
+      if (state[w] == 2) continue;  // shared below another parent: its depth was checked there
+      state[w] = 1, depth[w] = depth[v] + 1;
+      if (depth[w] > kMaxGltfDepth)
+        return "the node hierarchy nests more than " + std::to_string(kMaxGltfDepth) + " levels deep (at node " +
+               std::to_string(w) + "); tourgen refuses it before the importer, which would run out of stack";
+      stack.push_back({w, 0});
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag) {
   const std::string ext = lowerExtension(path);
+  if (ext == "gltf" || ext == "glb") {
+    const std::string problem = gltfHierarchyProblem(path, ext);
+    if (!problem.empty()) {
+      diag.error(path, 0, problem);
+      return false;
+    }
+  }
   if (ext == "ifc" && !ifcComplete(path)) {
     diag.error(path, 0, "the IFC file is cut short: it does not end with END-ISO-10303-21; (an incomplete copy or "
                         "download?)");

@@ -137,6 +137,31 @@ TEST(CliInspect, NestingDeeperThanTheParserTakesIsRefusedAtItsLine) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
+  // A chain of 20,000 glTF nodes overflowed assimp's stack (a signal, no message).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_gltf_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto gltf = [&](const std::string& name, const nlohmann::json& nodes) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << nlohmann::json{{"asset", {{"version", "2.0"}}}, {"scene", 0},
+                                          {"scenes", {{{"nodes", {0}}}}}, {"nodes", nodes}}.dump();
+    return path;
+  };
+  nlohmann::json chain = nlohmann::json::array();
+  for (int k = 0; k < 20000; ++k) chain.push_back(k + 1 < 20000 ? nlohmann::json{{"children", {k + 1}}} : nlohmann::json::object());
+  const auto deep = runTourgen({"inspect", gltf("chain.gltf", chain)});
+  EXPECT_TRUE(deep.exited) << deep.err;
+  EXPECT_EQ(deep.status, 2) << deep.err;
+  EXPECT_NE(deep.err.find("chain.gltf: error: the node hierarchy nests more than 1000 levels deep"), std::string::npos)
+      << deep.err;
+  const nlohmann::json cycle = {{{"children", {1}}}, {{"children", {0}}}};
+  const auto loop = runTourgen({"inspect", gltf("cycle.gltf", cycle)});
+  EXPECT_TRUE(loop.exited) << loop.err;
+  EXPECT_EQ(loop.status, 2) << loop.err;
+  EXPECT_NE(loop.err.find("is listed among its own descendants"), std::string::npos) << loop.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
   const auto r = runTourgen({"inspect", "/dev/zero"});
   EXPECT_EQ(r.status, 2);
