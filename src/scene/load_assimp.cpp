@@ -3,8 +3,11 @@
 // (no aiProcess_PreTransformVertices), and report what assimp skipped.
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <fstream>
+#include <unordered_set>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -302,6 +305,80 @@ std::string gltfHierarchyProblem(const std::string& path, const std::string& ext
   return "";
 }
 
+/// IFC (STEP) entity references, checked before assimp follows them: one reference to an
+/// entity the file does not define (#9867= IFCEXTRUDEDAREASOLID(#99999999999,…)) or an
+/// entity numbered 0 crashed its importer. Scans the DATA section once, skipping strings
+/// ('…', '' inside) and comments; returns an error text and its line, "" when fine.
+std::string ifcReferenceProblem(const std::string& path, int& line_out) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t data = s.find("DATA;");
+  if (data == std::string::npos) return "";
+  std::unordered_set<unsigned long long> defined;
+  struct Ref {
+    unsigned long long id;
+    int line;
+  };
+  std::vector<Ref> refs;
+  int line = 1 + static_cast<int>(std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(data), '\n'));
+  bool statement_start = true;
+  for (std::size_t i = data + 5; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == '\n') ++line;
+    if (c == '\'') {  // a string; '' is a quote inside it
+      for (++i; i < s.size(); ++i) {
+        if (s[i] == '\n') ++line;
+        if (s[i] == '\'') {
+          if (i + 1 < s.size() && s[i + 1] == '\'') ++i;
+          else break;
+        }
+      }
+      continue;
+    }
+    if (c == '/' && i + 1 < s.size() && s[i + 1] == '*') {
+      const std::size_t end = s.find("*/", i + 2);
+      const std::size_t stop = end == std::string::npos ? s.size() : end + 1;
+      line += static_cast<int>(std::count(s.begin() + static_cast<std::ptrdiff_t>(i), s.begin() + static_cast<std::ptrdiff_t>(stop), '\n'));
+      i = stop;
+      continue;
+    }
+    if (c == ';') {
+      statement_start = true;
+      if (i >= 6 && s.compare(i - 6, 7, "ENDSEC;") == 0) break;  // the end of the DATA section
+      continue;
+    }
+    if (c == '#' && i + 1 < s.size() && std::isdigit(static_cast<unsigned char>(s[i + 1]))) {
+      std::size_t j = i + 1;
+      unsigned long long id = 0;
+      bool huge = false;
+      for (; j < s.size() && std::isdigit(static_cast<unsigned char>(s[j])); ++j) {
+        if (id > 1000000000000ull) huge = true;
+        else id = id * 10 + static_cast<unsigned long long>(s[j] - '0');
+      }
+      std::size_t k = j;
+      while (k < s.size() && (s[k] == ' ' || s[k] == '\t' || s[k] == '\r' || s[k] == '\n')) ++k;
+      const bool definition = statement_start && k < s.size() && s[k] == '=';
+      if (id == 0 || huge) {
+        line_out = line;
+        return std::string(definition ? "an entity is numbered #" : "a reference to #") + s.substr(i + 1, j - i - 1) +
+               (huge ? ", beyond any entity number" : ", which STEP does not allow") + "; the file is damaged";
+      }
+      if (definition) defined.insert(id);
+      else refs.push_back({id, line});
+      statement_start = false;
+      i = j - 1;
+      continue;
+    }
+    if (!std::isspace(static_cast<unsigned char>(c))) statement_start = false;
+  }
+  for (const Ref& r : refs)
+    if (!defined.count(r.id)) {
+      line_out = r.line;
+      return "a reference to #" + std::to_string(r.id) + ", which the file does not define; the file is damaged";
+    }
+  return "";
+}
+
 }  // namespace
 
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
@@ -318,6 +395,14 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     diag.error(path, 0, "the IFC file is cut short: it does not end with END-ISO-10303-21; (an incomplete copy or "
                         "download?)");
     return false;
+  }
+  if (ext == "ifc") {
+    int line = 0;
+    const std::string problem = ifcReferenceProblem(path, line);
+    if (!problem.empty()) {
+      diag.error(path, line, problem);
+      return false;
+    }
   }
   Assimp::Importer imp;
   if (ext == "dae" && options.up != UpAxis::Auto)

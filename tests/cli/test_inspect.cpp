@@ -162,6 +162,33 @@ TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliInspect, AnIfcWithADanglingReferenceOrEntityZeroIsRefusedAtItsLine) {
+  // Each crashed assimp's IFC importer (a signal, no message).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_ifc_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto ifc = [&](const std::string& name, const std::string& data) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('x'),'2;1');\n"
+                           "FILE_NAME('a.ifc','2020',(''),(''),'','','');\nFILE_SCHEMA(('IFC2X3'));\nENDSEC;\nDATA;\n"
+                        << data << "ENDSEC;\nEND-ISO-10303-21;\n";
+    return path;
+  };
+  const std::string points = "#1= IFCCARTESIANPOINT((0.,0.,0.));\n#2= IFCAXIS2PLACEMENT3D(#1,$,$);\n";
+  const auto dangling = runTourgen({"inspect", ifc("dangling.ifc", points + "#3= IFCEXTRUDEDAREASOLID(#99999999999,#2,$,2.7);\n")});
+  EXPECT_TRUE(dangling.exited) << dangling.err;
+  EXPECT_EQ(dangling.status, 2);
+  EXPECT_NE(dangling.err.find("dangling.ifc:10: error: a reference to #99999999999, which the file does not define"),
+            std::string::npos) << dangling.err;
+  const auto zero = runTourgen({"inspect", ifc("zero.ifc", "#0= IFCCARTESIANPOINT((0.,0.,0.));\n" + points)});
+  EXPECT_TRUE(zero.exited) << zero.err;
+  EXPECT_EQ(zero.status, 2);
+  EXPECT_NE(zero.err.find("zero.ifc:8: error: an entity is numbered #0"), std::string::npos) << zero.err;
+  // A '#' inside a string is text, not a reference.
+  const auto text = runTourgen({"inspect", ifc("text.ifc", points + "#3= IFCLABEL('see #42 and it''s #43');\n")});
+  EXPECT_EQ(text.err.find("a reference to #4"), std::string::npos) << text.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
   const auto r = runTourgen({"inspect", "/dev/zero"});
   EXPECT_EQ(r.status, 2);
