@@ -8,6 +8,7 @@
 #include <Inventor/SbMatrix.h>
 #include <Inventor/SbRotation.h>
 #include <Inventor/SoDB.h>
+#include <functional>
 #include <Inventor/SoInput.h>
 #include <Inventor/SoPath.h>
 #include <Inventor/SoPrimitiveVertex.h>
@@ -418,6 +419,94 @@ int lineBeyondNesting(const std::string& s, int limit) {
   return 0;
 }
 
+/// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
+/// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
+/// line of its first PROTO, "" when there is none. Comments and strings are skipped;
+/// PROTO scopes are not modelled (a name means the file's PROTO of that name).
+std::string protoCycle(const std::string& s, int& line_out) {
+  // The text with comments and strings blanked (newlines kept), then its words and braces.
+  std::string t = s;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == '#') {
+      while (i < t.size() && t[i] != '\n') t[i++] = ' ';
+    } else if (t[i] == '"') {
+      t[i++] = ' ';
+      for (; i < t.size() && t[i] != '"'; ++i) {
+        if (t[i] == '\\' && i + 1 < t.size()) t[i++] = ' ';
+        if (t[i] != '\n') t[i] = ' ';
+      }
+      if (i < t.size()) t[i] = ' ';
+    }
+  }
+  struct Tok {
+    std::string text;
+    int line;
+  };
+  std::vector<Tok> toks;
+  int line = 1;
+  auto idStart = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; };
+  auto idChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '\n') ++line;
+    else if (c == '{' || c == '}' || c == '[' || c == ']') toks.push_back({std::string(1, c), line});
+    else if (idStart(c)) {
+      std::size_t j = i;
+      while (j < t.size() && idChar(t[j])) ++j;
+      toks.push_back({t.substr(i, j - i), line});
+      i = j - 1;
+    }
+  }
+  // Each PROTO: its name, and the node types its body instantiates (a word before '{').
+  std::map<std::string, std::set<std::string>> uses;
+  std::map<std::string, int> declared_at;
+  for (std::size_t k = 0; k + 1 < toks.size(); ++k) {
+    if (toks[k].text != "PROTO") continue;
+    const std::string name = toks[k + 1].text;
+    std::size_t m = k + 2;
+    int depth = 0;
+    // The interface [ … ], then the body { … }.
+    for (; m < toks.size(); ++m) {
+      if (toks[m].text == "[") ++depth;
+      else if (toks[m].text == "]" && --depth == 0) break;
+    }
+    if (m + 1 >= toks.size() || toks[m + 1].text != "{") continue;
+    depth = 0;
+    std::set<std::string>& used = uses[name];
+    declared_at.emplace(name, toks[k].line);
+    for (std::size_t q = m + 1; q < toks.size(); ++q) {
+      if (toks[q].text == "{") ++depth;
+      else if (toks[q].text == "}" && --depth == 0) break;
+      else if (q + 1 < toks.size() && toks[q + 1].text == "{" && toks[q].text != "PROTO") used.insert(toks[q].text);
+    }
+  }
+  // A cycle among the PROTOs (depth-first, colours).
+  std::map<std::string, int> colour;  // 0 new, 1 on the path, 2 done
+  std::vector<std::string> path;
+  std::string found;
+  std::function<bool(const std::string&)> visit = [&](const std::string& v) -> bool {
+    colour[v] = 1;
+    path.push_back(v);
+    for (const std::string& w : uses[v]) {
+      if (!uses.count(w)) continue;  // a built-in node type
+      if (colour[w] == 1) {
+        const auto from = std::find(path.begin(), path.end(), w);
+        for (auto it = from; it != path.end(); ++it) found += *it + " -> ";
+        found += w;
+        line_out = declared_at[w];
+        return true;
+      }
+      if (colour[w] == 0 && visit(w)) return true;
+    }
+    path.pop_back();
+    colour[v] = 2;
+    return false;
+  };
+  for (const auto& [name, used] : uses)
+    if (colour[name] == 0 && visit(name)) return found;
+  return "";
+}
+
 SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   std::string bytes, why;
   if (!readFileMaybeGzip(path, bytes, why)) {
@@ -440,6 +529,14 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
                                     " levels deep here (braces and brackets); tourgen refuses such files before "
                                     "parsing them (the parser would run out of stack); flatten the hierarchy");
     return nullptr;
+  }
+  {
+    int line = 0;
+    const std::string cycle = protoCycle(bytes, line);
+    if (!cycle.empty()) {
+      ctx.diag->error(path, line, "PROTO " + cycle + " instantiates itself; the parser would recurse without end");
+      return nullptr;
+    }
   }
   if (ctx.stack.empty()) ctx.root_header = first_line;
   MessageScope scope;

@@ -189,6 +189,38 @@ TEST(CliInspect, AnIfcWithADanglingReferenceOrEntityZeroIsRefusedAtItsLine) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliInspect, APrototypeThatInstantiatesItselfIsRefusedAtItsLine) {
+  // A PROTO containing itself made Coin recurse until it crashed.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_proto_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto wrl = [&](const std::string& name, const std::string& text) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << "#VRML V2.0 utf8\n" << text;
+    return path;
+  };
+  const auto self = runTourgen({"inspect", wrl("self.wrl", "PROTO Loop [ field SFFloat s 1 ] {\n"
+                                                           "  Transform { children [ Loop { } Shape { geometry Box {} } ] }\n}\n"
+                                                           "Loop { }\n")});
+  EXPECT_TRUE(self.exited) << self.err;
+  EXPECT_EQ(self.status, 2);
+  EXPECT_NE(self.err.find("self.wrl:2: error: PROTO Loop -> Loop instantiates itself"), std::string::npos) << self.err;
+  const auto pair = runTourgen({"inspect", wrl("pair.wrl", "PROTO A [ ] { Group { children [ B { } ] } }\n"
+                                                           "PROTO B [ ] { Group { children [ A { } ] } }\n"
+                                                           "Shape { geometry Box {} }\n")});
+  EXPECT_TRUE(pair.exited) << pair.err;
+  EXPECT_EQ(pair.status, 2);
+  EXPECT_NE(pair.err.find("pair.wrl:2: error: PROTO A -> B -> A instantiates itself"), std::string::npos) << pair.err;
+  // Nested PROTOs without a cycle, and PROTO text in comments and strings, load.
+  const auto fine = runTourgen({"inspect", "--json", wrl("fine.wrl", "# PROTO Fake [ ] { Fake { } }\n"
+                                                                     "PROTO Box2 [ ] { Shape { geometry Box { } } }\n"
+                                                                     "PROTO Two [ ] { Group { children [ Box2 { } Box2 { } ] } }\n"
+                                                                     "Two { }\n"
+                                                                     "WorldInfo { info \"PROTO X [ ] { X { } }\" }\n")});
+  ASSERT_EQ(fine.status, 0) << fine.err;
+  EXPECT_EQ(nlohmann::json::parse(fine.out)["triangles"], 24);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
   const auto r = runTourgen({"inspect", "/dev/zero"});
   EXPECT_EQ(r.status, 2);
