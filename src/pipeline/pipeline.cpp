@@ -255,6 +255,28 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   const std::vector<TargetState>& target = t.target;
   const CameraSpec& cs = tour->camera;
   {
+    // Preference windows: the later one applies where two overlap (preferenceAt), and one
+    // that starts after the walk never applies; both are said, at the window's line.
+    const std::vector<PreferenceWindow>& w = tour->preferences;
+    const double end_s = target.empty() ? 0 : (target.size() - 1) * t.op.dt_s;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      if (w[i].from_s >= end_s + 1e-9) {
+        std::snprintf(buf, sizeof buf, "preferences[%zu] starts at %g s, after the tour ends (%.1f s): it never applies", i,
+                      w[i].from_s, end_s);
+        diag.warning(tour->file, w[i].line, buf);
+      }
+      for (std::size_t j = 0; j < i; ++j)
+        if (w[i].from_s < w[j].to_s - 1e-9 && w[j].from_s < w[i].to_s - 1e-9) {
+          std::snprintf(buf, sizeof buf,
+                        "preferences[%zu] (%g-%g s) overlaps preferences[%zu] (%g-%g s); where they overlap, "
+                        "preferences[%zu] applies",
+                        i, w[i].from_s, w[i].to_s, j, w[j].from_s, w[j].to_s, i);
+          diag.warning(tour->file, w[i].line, buf);
+          break;
+        }
+    }
+  }
+  {
     // A view distance beyond the map's diagonal sees nothing more and only makes CT''
     // larger (camera.distance.max 1e5 asked for gigabytes and could end in a false "no
     // path"): it is cut to the diagonal, with a warning.

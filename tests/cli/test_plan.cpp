@@ -403,6 +403,18 @@ TEST_F(CliPlan, AGridTooLargeIsBlamedOnLayoutCellAtItsLine) {
   EXPECT_FALSE(fs::exists(dir_ / "huge"));
 }
 
+TEST_F(CliPlan, OverlappingPreferencesAndOnesAfterTheTourAreSaidAtTheirLine) {
+  const std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "preferences:\n  - {from: 0, to: 10, l0: 3}\n  - {from: 5, to: 20, l0: 2}\n"
+                                     "  - {from: 500, to: 600, l0: 2}\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "prefs").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find(t + ":8: warning: preferences[1] (5-20 s) overlaps preferences[0] (0-10 s); where they overlap, "
+                           "preferences[1] applies"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(t + ":9: warning: preferences[2] starts at 500 s, after the tour ends"), std::string::npos) << r.out;
+}
+
 TEST_F(CliPlan, AViewDistanceBeyondTheMapIsCutToItsDiagonalWithAWarning) {
   // camera.distance.max 1000 m on a 10 m model: CT'' would hold 10,000 distances per step.
   const std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
