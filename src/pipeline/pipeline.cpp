@@ -2,6 +2,7 @@
 #include "tourgen/pipeline/pipeline.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -82,6 +83,21 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   if (ec || url.empty()) {
     url = "file://" + model.generic_string();
     note = "the model cannot be reached by a relative URL from the output folder; tour.wrl uses " + url;
+  }
+  // A URL, not a file name: every byte outside the unreserved set (and '/', ':') is
+  // percent-encoded, so "m%20x.wrl" stays that file for browsers and for tourgen's loader.
+  {
+    std::string encoded;
+    for (const unsigned char c : url) {
+      if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/' || c == ':') {
+        encoded += static_cast<char>(c);
+      } else {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%%%02X", c);
+        encoded += hex;
+      }
+    }
+    url = encoded;
   }
   TourExport e = makeTourExport(samples, labels, times, radians(cs.fov_deg), url, t.tour->name);
   // VRML/X3D browsers inline VRML97 (and X3D), not glTF, OBJ and the rest: those models go

@@ -415,6 +415,23 @@ TEST_F(CliPlan, OverlappingPreferencesAndOnesAfterTheTourAreSaidAtTheirLine) {
   EXPECT_NE(r.out.find(t + ":9: warning: preferences[2] starts at 500 s, after the tour ends"), std::string::npos) << r.out;
 }
 
+TEST_F(CliPlan, AModelWithAnOddNameIsInlinedByAnEscapedUrlThatLoadsBack) {
+  // "m%20x y.wrl" went into tour.wrl unescaped: a loader (ours too) read %20 as a space.
+  const fs::path odd = dir_ / "odd dir";
+  fs::create_directories(odd);
+  fs::copy_file(test::sourcePath("tests/data/good/two_rooms.wrl"), odd / "m%20x y.wrl");
+  std::ofstream(odd / "t.yaml") << "model: \"m%20x y.wrl\"\nguide:\n  start: {position: [2, 2], heading: 0}\n"
+                                   "  stops:\n    - {position: [8, 8], dwell: 1}\n";
+  ASSERT_EQ(runTourgen({"plan", (odd / "t.yaml").string(), "--out", (odd / "out").string()}).status, 0);
+  EXPECT_NE(slurp(odd / "out" / "tour.wrl").find("Inline { url [ \"../m%2520x%20y.wrl\" ] }"), std::string::npos);
+  const auto model = runTourgen({"inspect", "--json", (odd / "m%20x y.wrl").string()});
+  const auto tour = runTourgen({"inspect", "--json", (odd / "out" / "tour.wrl").string()});
+  ASSERT_EQ(model.status, 0) << model.err;
+  ASSERT_EQ(tour.status, 0) << tour.err;
+  // The tour holds the whole model (and the guide's avatar besides).
+  EXPECT_GT(nlohmann::json::parse(tour.out)["triangles"].get<int>(), nlohmann::json::parse(model.out)["triangles"].get<int>());
+}
+
 TEST_F(CliPlan, AViewDistanceBeyondTheMapIsCutToItsDiagonalWithAWarning) {
   // camera.distance.max 1000 m on a 10 m model: CT'' would hold 10,000 distances per step.
   const std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
