@@ -17,6 +17,22 @@ namespace {
 using test::runTourgen;
 using test::sourcePath;
 
+/// A scratch folder for generated model files, removed at the end of the test.
+struct Scratch {
+  explicit Scratch(const std::string& name)
+      : dir(std::filesystem::temp_directory_path() / ("tourgen_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() { std::filesystem::remove_all(dir); }
+  /// Writes `text` to the file `name` in the folder; returns its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  std::filesystem::path dir;
+};
+
 std::vector<std::string> badInputs() {
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(sourcePath("tests/data/bad")))
@@ -101,30 +117,25 @@ TEST(CliInspect, JsonIsOneObjectWithTheSameFacts) {
 TEST(CliInspect, JsonOfAModelWithBytesThatAreNotUtf8IsStillJson) {
   // A texture URL with bytes 0xFF 0xFE: the warning quoting it went into the JSON, where
   // nlohmann::json threw type_error.316 (exit 1, no file named). Now replaced by U+FFFD.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_utf8_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string model = (dir / "m.wrl").string();
-  std::ofstream(model) << "#VRML V2.0 utf8\nShape { appearance Appearance { texture ImageTexture { url \"t\xff\xfe.png\" } }\n"
-                          "  geometry Box { size 1 1 1 } }\n";
+  const Scratch scratch("utf8");
+  const std::string model =
+      scratch.write("m.wrl", "#VRML V2.0 utf8\nShape { appearance Appearance { texture ImageTexture { url \"t\xff\xfe.png\" } }\n"
+                             "  geometry Box { size 1 1 1 } }\n");
   const auto r = runTourgen({"inspect", "--json", model});
   EXPECT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);  // throws on a broken document
   EXPECT_EQ(j["triangles"], 12);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliInspect, NestingDeeperThanTheParserTakesIsRefusedAtItsLine) {
   // 10,000 nested Transforms overflowed Coin's stack (a signal, no message); 600 load.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_deep_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const Scratch scratch("deep");
   auto nested = [&](int n) {
-    const std::string path = (dir / ("deep" + std::to_string(n) + ".wrl")).string();
-    std::ofstream f(path);
-    f << "#VRML V2.0 utf8\n";
-    for (int k = 0; k < n; ++k) f << "Transform { children [\n";
-    f << "Shape { geometry Box {} }\n";
-    for (int k = 0; k < n; ++k) f << "] }\n";
-    return path;
+    std::string text = "#VRML V2.0 utf8\n";
+    for (int k = 0; k < n; ++k) text += "Transform { children [\n";
+    text += "Shape { geometry Box {} }\n";
+    for (int k = 0; k < n; ++k) text += "] }\n";
+    return scratch.write("deep" + std::to_string(n) + ".wrl", text);
   };
   const auto deep = runTourgen({"inspect", nested(10000)});
   EXPECT_TRUE(deep.exited) << deep.err;
@@ -134,18 +145,14 @@ TEST(CliInspect, NestingDeeperThanTheParserTakesIsRefusedAtItsLine) {
   const auto ok = runTourgen({"inspect", "--json", nested(600)});
   ASSERT_EQ(ok.status, 0) << ok.err;
   EXPECT_EQ(nlohmann::json::parse(ok.out)["triangles"], 12);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
   // A chain of 20,000 glTF nodes overflowed assimp's stack (a signal, no message).
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_gltf_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const Scratch scratch("gltf");
   auto gltf = [&](const std::string& name, const nlohmann::json& nodes) {
-    const std::string path = (dir / name).string();
-    std::ofstream(path) << nlohmann::json{{"asset", {{"version", "2.0"}}}, {"scene", 0},
-                                          {"scenes", {{{"nodes", {0}}}}}, {"nodes", nodes}}.dump();
-    return path;
+    return scratch.write(name, nlohmann::json{{"asset", {{"version", "2.0"}}}, {"scene", 0},
+                                              {"scenes", {{{"nodes", {0}}}}}, {"nodes", nodes}}.dump());
   };
   nlohmann::json chain = nlohmann::json::array();
   for (int k = 0; k < 20000; ++k) chain.push_back(k + 1 < 20000 ? nlohmann::json{{"children", {k + 1}}} : nlohmann::json::object());
@@ -159,19 +166,15 @@ TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
   EXPECT_TRUE(loop.exited) << loop.err;
   EXPECT_EQ(loop.status, 2) << loop.err;
   EXPECT_NE(loop.err.find("is listed among its own descendants"), std::string::npos) << loop.err;
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliInspect, AnIfcWithADanglingReferenceOrEntityZeroIsRefusedAtItsLine) {
   // Each crashed assimp's IFC importer (a signal, no message).
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_ifc_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const Scratch scratch("ifc");
   auto ifc = [&](const std::string& name, const std::string& data) {
-    const std::string path = (dir / name).string();
-    std::ofstream(path) << "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('x'),'2;1');\n"
-                           "FILE_NAME('a.ifc','2020',(''),(''),'','','');\nFILE_SCHEMA(('IFC2X3'));\nENDSEC;\nDATA;\n"
-                        << data << "ENDSEC;\nEND-ISO-10303-21;\n";
-    return path;
+    return scratch.write(name, "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('x'),'2;1');\n"
+                               "FILE_NAME('a.ifc','2020',(''),(''),'','','');\nFILE_SCHEMA(('IFC2X3'));\nENDSEC;\nDATA;\n" +
+                                   data + "ENDSEC;\nEND-ISO-10303-21;\n");
   };
   const std::string points = "#1= IFCCARTESIANPOINT((0.,0.,0.));\n#2= IFCAXIS2PLACEMENT3D(#1,$,$);\n";
   const auto dangling = runTourgen({"inspect", ifc("dangling.ifc", points + "#3= IFCEXTRUDEDAREASOLID(#99999999999,#2,$,2.7);\n")});
@@ -186,18 +189,12 @@ TEST(CliInspect, AnIfcWithADanglingReferenceOrEntityZeroIsRefusedAtItsLine) {
   // A '#' inside a string is text, not a reference.
   const auto text = runTourgen({"inspect", ifc("text.ifc", points + "#3= IFCLABEL('see #42 and it''s #43');\n")});
   EXPECT_EQ(text.err.find("a reference to #4"), std::string::npos) << text.err;
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliInspect, APrototypeThatInstantiatesItselfIsRefusedAtItsLine) {
   // A PROTO containing itself made Coin recurse until it crashed.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_proto_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  auto wrl = [&](const std::string& name, const std::string& text) {
-    const std::string path = (dir / name).string();
-    std::ofstream(path) << "#VRML V2.0 utf8\n" << text;
-    return path;
-  };
+  const Scratch scratch("proto");
+  auto wrl = [&](const std::string& name, const std::string& text) { return scratch.write(name, "#VRML V2.0 utf8\n" + text); };
   const auto self = runTourgen({"inspect", wrl("self.wrl", "PROTO Loop [ field SFFloat s 1 ] {\n"
                                                            "  Transform { children [ Loop { } Shape { geometry Box {} } ] }\n}\n"
                                                            "Loop { }\n")});
@@ -218,7 +215,6 @@ TEST(CliInspect, APrototypeThatInstantiatesItselfIsRefusedAtItsLine) {
                                                                      "WorldInfo { info \"PROTO X [ ] { X { } }\" }\n")});
   ASSERT_EQ(fine.status, 0) << fine.err;
   EXPECT_EQ(nlohmann::json::parse(fine.out)["triangles"], 24);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliInspect, ADeviceIsNamedForWhatItIs) {
