@@ -117,10 +117,7 @@ int runBenchPaper(const BenchOptions& o) {
       return kExitBadInput;
     }
   }
-  SmoothingParams sp;  // as `tourgen plan` smooths with the tour's camera.smoothing
-  sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
-  sp.time_scale_s = cs.smooth_time_scale_s;
-  sp.samples_per_step = samplesBetweenSteps(tour->render.fps, op.dt_s);
+  const SmoothingParams sp = smoothingParamsOf(*tour);  // as `tourgen plan` smooths
   const ObstacleAudit exact(layout->sight_grid);
   const double max_beta = maxViewAngle(*tour, 0, 0), framing = radians(cs.framing_deg);
   for (const WeightSet& ws : sets) {  // (a pointer into sets: Figure 3a, then 3b)
@@ -147,8 +144,8 @@ int runBenchPaper(const BenchOptions& o) {
       opt_smooth = opt;
       opt_rep = smoothCameraPath(opt_smooth, *with_dm, target, op, prefs, sp, &exact);
     });
-    auditCameraPlan(layout->sight_grid, target, op, bf_smooth);
-    auditCameraPlan(layout->sight_grid, target, op, opt_smooth);
+    auditCameraPlan(exact, target, op, bf_smooth);
+    auditCameraPlan(exact, target, op, opt_smooth);
     for (CameraPlan* c : {&bf, &opt}) viewAngles(*c, target, op, max_beta, framing, false);
     for (CameraPlan* c : {&bf_smooth, &opt_smooth}) viewAngles(*c, target, op, max_beta, framing, true);
     if (maps_folder) {

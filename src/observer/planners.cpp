@@ -655,8 +655,12 @@ void lookPoint(double cu, double cv, double gu, double gv, double beta, double& 
 
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan) {
+  auditCameraPlan(ObstacleAudit(sight), target, p, plan);
+}
+
+void auditCameraPlan(const ObstacleAudit& audit, const std::vector<TargetState>& target, const ObserverParams& p,
+                     CameraPlan& plan) {
   // Against the obstacle outlines with CGAL's exact predicates, not the planners' checks.
-  const ObstacleAudit audit(sight);
   plan.occluded_steps = 0;
   plan.vmax_violations = 0;
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {

@@ -59,15 +59,16 @@ void solveBanded(int n, int H, const std::vector<double>& m, std::vector<double>
   }
 }
 
-/// The least-squares system of the smoother over the positions interleaved (u_k at 2k, v_k
-/// at 2k + 1), for the unknowns first .. first + n - 1 only: a row's terms on other unknowns
-/// are constants (value(g)) moved to its right-hand side. Half-width 7 (jerk couples four
-/// steps). A row r . x - rhs, weighted by w, adds w r r^T to M and w rhs r to b.
-struct NormalEquations {
-  static constexpr int H = 7;
+/// A least-squares system of half-width H in its normal equations, over the unknowns
+/// first .. first + n - 1 only: a row's terms on other unknowns are constants (value(g))
+/// moved to its right-hand side. A row r . x - rhs, weighted by w, adds w r r^T to M and
+/// w rhs r to b. The path smoother interleaves u_k at 2k and v_k at 2k + 1 (H = 7: jerk
+/// couples four steps); the look direction has one unknown per step (H = 3).
+template <int H>
+struct BandedSystem {
   int first, n;
   std::vector<double> m, b;
-  NormalEquations(int first_unknown, int unknowns)
+  BandedSystem(int first_unknown, int unknowns)
       : first(first_unknown), n(unknowns), m(static_cast<std::size_t>(unknowns) * (H + 1), 0.0), b(unknowns, 0.0) {}
   template <int N, class Value>
   void row(const int (&idx)[N], const double (&coef)[N], double rhs, double w, const Value& value) {
@@ -88,6 +89,7 @@ struct NormalEquations {
       }
     }
   }
+  void solve() { solveBanded(n, H, m, b); }  // b becomes x
 };
 
 double wrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
@@ -100,7 +102,7 @@ constexpr double kAccelShare = 0.125, kJerkShare = 0.4, kGuideFrameShare = 1.0;
 void cameraBetween(const TargetState& g0, const TargetState& g1, const CameraStep& c0, const CameraStep& c1, double f,
                    double& cu, double& cv, double& gu, double& gv) {
   gu = g0.u_m + (g1.u_m - g0.u_m) * f, gv = g0.v_m + (g1.v_m - g0.v_m) * f;
-  const double heading = g0.heading_rad + std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI) * f;
+  const double heading = g0.heading_rad + wrapAngle(g1.heading_rad - g0.heading_rad) * f;
   const double l = c0.l_m + (c1.l_m - c0.l_m) * f, alpha = c0.alpha_rad + (c1.alpha_rad - c0.alpha_rad) * f;
   cu = gu + l * std::cos(heading + M_PI + alpha), cv = gv + l * std::sin(heading + M_PI + alpha);
 }
@@ -172,18 +174,13 @@ void dampViewAngles(CameraPlan& plan, const std::vector<TargetState>& target, do
   a[0] = a[n - 1] = 1e12;  // the first and the last view are framed exactly
   const double band = std::max(0.0, max_beta - 1e-6), acc_lim = max_yaw_accel * dt * dt;
   for (int round = 0; round < 30 && n >= 4; ++round) {
-    const int W = 4;
-    std::vector<double> m(static_cast<std::size_t>(n) * W, 0.0), b(n, 0.0);
-    auto row = [&](int first, const double* coef, int len, double w) {
-      for (int p = 0; p < len; ++p)
-        for (int q = p; q < len; ++q) m[static_cast<std::size_t>(first + p) * W + (q - p)] += w * coef[p] * coef[q];
-    };
-    static constexpr double kAcc[3] = {1, -2, 1}, kJerk[4] = {-1, 3, -3, 1};
-    for (int k = 0; k < n; ++k) m[static_cast<std::size_t>(k) * W] += a[k], b[k] = a[k] * theta[k];
-    for (int r = 1; r + 1 < n; ++r) row(r - 1, kAcc, 3, c[r]);
-    for (int r = 1; r + 2 < n; ++r) row(r - 1, kJerk, 4, e[r]);
-    solveBanded(n, W - 1, m, b);
-    psi = b;
+    BandedSystem<3> ls(0, n);
+    auto none = [](int) { return 0.0; };  // every unknown is in the system
+    for (int k = 0; k < n; ++k) ls.row({k}, {1.0}, theta[k], a[k], none);
+    for (int r = 1; r + 1 < n; ++r) ls.row({r - 1, r, r + 1}, {1.0, -2.0, 1.0}, 0.0, c[r], none);
+    for (int r = 1; r + 2 < n; ++r) ls.row({r - 1, r, r + 1, r + 2}, {-1.0, 3.0, -3.0, 1.0}, 0.0, e[r], none);
+    ls.solve();
+    psi = ls.b;
     bool changed = false;
     for (int k = 0; k < n; ++k)
       if (std::fabs(psi[k] - theta[k] + framing) > band) {
@@ -269,9 +266,16 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
       track_r[k] = std::max(track_r[k], 0.02), track_t[k] = std::max(track_t[k], 0.02);
     }
   }
+  // The guide's turn from k to k + 1 (none for the world f4), for the guide-frame term.
+  std::vector<double> turn_cos(T, 1.0), turn_sin(T, 0.0);
+  if (!world)
+    for (int k = 0; k + 1 < T; ++k) {
+      const double th = wrapAngle(target[k + 1].heading_rad - target[k].heading_rad);
+      turn_cos[k] = std::cos(th), turn_sin[k] = std::sin(th);
+    }
   // Solves for the steps wlo..whi; the others keep their positions (constants here).
   auto solve = [&](int wlo, int whi) {
-    NormalEquations ne(2 * wlo, 2 * (whi - wlo + 1));
+    BandedSystem<7> ne(2 * wlo, 2 * (whi - wlo + 1));
     auto value = [&](int g) { return g % 2 ? xv[g / 2] : xu[g / 2]; };
     for (int k = wlo; k <= whi; ++k) {
       const double w = hold[k] ? hold_w : a[k];
@@ -296,15 +300,14 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
         ne.row({2 * (r - 1) + ax, 2 * r + ax, 2 * (r + 1) + ax, 2 * (r + 2) + ax}, {-1.0, 3.0, -3.0, 1.0}, 0.0, e[r], value);
     for (int k = std::max(0, wlo - 1); k + 1 < T && k <= whi; ++k) {
       const TargetState &g0 = target[k], &g1 = target[k + 1];
-      const double th = world ? 0.0 : std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI);
-      const double co = std::cos(th), si = std::sin(th);
+      const double co = turn_cos[k], si = turn_sin[k];
       // r = x1 - R x0 - (g1 - R g0); world: x1 - x0.
       const double bu = world ? 0.0 : g1.u_m - (co * g0.u_m - si * g0.v_m);
       const double bv = world ? 0.0 : g1.v_m - (si * g0.u_m + co * g0.v_m);
       ne.row({2 * k, 2 * k + 1, 2 * k + 2}, {-co, si, 1.0}, bu, mu, value);
       ne.row({2 * k, 2 * k + 1, 2 * k + 3}, {-si, -co, 1.0}, bv, mu, value);
     }
-    solveBanded(ne.n, NormalEquations::H, ne.m, ne.b);
+    ne.solve();
     for (int k = wlo; k <= whi; ++k) {
       if (hold[k] == kPinned) xu[k] = raw[k].u_m, xv[k] = raw[k].v_m;
       else if (hold[k] == kFrozen) xu[k] = fu[k], xv[k] = fv[k];

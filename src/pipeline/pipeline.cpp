@@ -387,16 +387,11 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   t.smoothed = false;
   if (req.smoothing && cs.smoothing && cam.kind != PlannerKind::Reactive && !cam.occluded_steps && !cam.vmax_violations) {
     t.raw_cam = cam;
-    SmoothingParams sp;
-    sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
-    sp.time_scale_s = cs.smooth_time_scale_s;
-    // The frames between two steps, checked like the steps.
-    const double fps = req.frames_per_s > 0 ? req.frames_per_s : tour->render.fps;
-    sp.samples_per_step = samplesBetweenSteps(fps, op.dt_s);
+    const SmoothingParams sp = smoothingParamsOf(*tour, req.frames_per_s);  // frames checked like steps
     const ObstacleAudit exact(layout->sight_grid);
     t.smoothing = smoothCameraPath(cam, sight, target, op, prefs, sp, &exact);
     t.smoothed = t.smoothing.smoothed;
-    if (t.smoothed) auditCameraPlan(layout->sight_grid, target, op, cam);
+    if (t.smoothed) auditCameraPlan(exact, target, op, cam);
   }
   if (t.smoothed) {
     viewAngles(t.raw_cam, target, op, max_beta, framing, false);

@@ -14,6 +14,15 @@ LoadOptions loadOptionsOf(const Tour& t) {
   return lo;
 }
 
+SmoothingParams smoothingParamsOf(const Tour& t, double fps) {
+  SmoothingParams sp;
+  const CameraSpec& cs = t.camera;
+  sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
+  sp.time_scale_s = cs.smooth_time_scale_s;
+  sp.samples_per_step = samplesBetweenSteps(fps > 0 ? fps : t.render.fps, t.time_step_s);
+  return sp;
+}
+
 LayoutOptions layoutOptionsOf(const Tour& t) {
   LayoutOptions lo;
   lo.floor_y_m = t.floor_y_m;

@@ -391,41 +391,9 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
 }
 
 /// Reads `path` and its Inlines; nullptr (one error in ctx.diag) on failure.
-/// The deepest nesting of { } and [ ] in VRML text (comments and strings skipped), and the
-/// line where it first goes beyond `limit` (0 when it does not). Coin's parser recurses
-/// once per level: 10,000 nested Transforms overflow its stack, so deeper files are refused
-/// before it sees them (real models stay far below: the demo factory nests 20 deep, the
-/// external models of ../shared at most 13).
-constexpr int kMaxVrmlNesting = 2000;
-int lineBeyondNesting(const std::string& s, int limit) {
-  int depth = 0, line = 1;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c == '\n') {
-      ++line;
-    } else if (c == '#') {
-      while (i + 1 < s.size() && s[i + 1] != '\n') ++i;
-    } else if (c == '"') {
-      for (++i; i < s.size() && s[i] != '"'; ++i) {
-        if (s[i] == '\\' && i + 1 < s.size()) ++i;
-        if (s[i] == '\n') ++line;
-      }
-    } else if (c == '{' || c == '[') {
-      if (++depth > limit) return line;
-    } else if (c == '}' || c == ']') {
-      depth = std::max(0, depth - 1);
-    }
-  }
-  return 0;
-}
-
-/// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
-/// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
-/// line of its first PROTO, "" when there is none. Comments and strings are skipped;
-/// PROTO scopes are not modelled (a name means the file's PROTO of that name).
-std::string protoCycle(const std::string& s, int& line_out) {
-  // The text with comments and strings blanked (newlines kept), then its words and braces.
-  std::string t = s;
+/// VRML text with its comments and strings blanked to spaces (newlines kept, so lines
+/// still count): what the pre-checks below scan.
+std::string withoutCommentsAndStrings(std::string t) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t[i] == '#') {
       while (i < t.size() && t[i] != '\n') t[i++] = ' ';
@@ -438,6 +406,35 @@ std::string protoCycle(const std::string& s, int& line_out) {
       if (i < t.size()) t[i] = ' ';
     }
   }
+  return t;
+}
+
+/// The line where the nesting of { } and [ ] in blanked VRML text first goes beyond
+/// `limit` (0 when it does not). Coin's parser recurses once per level: 10,000 nested
+/// Transforms overflow its stack, so deeper files are refused before it sees them (real
+/// models stay far below: the demo factory nests 20 deep, the external models of ../shared
+/// at most 13).
+constexpr int kMaxVrmlNesting = 2000;
+int lineBeyondNesting(const std::string& t, int limit) {
+  int depth = 0, line = 1;
+  for (const char c : t) {
+    if (c == '\n') ++line;
+    else if (c == '{' || c == '[') {
+      if (++depth > limit) return line;
+    } else if (c == '}' || c == ']') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+  return 0;
+}
+
+/// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
+/// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
+/// line of its first PROTO, "" when there is none. `t` is blanked text
+/// (withoutCommentsAndStrings); PROTO scopes are not modelled (a name means the file's
+/// PROTO of that name).
+std::string protoCycle(const std::string& t, int& line_out) {
+  // Its words and braces.
   struct Tok {
     std::string text;
     int line;
@@ -524,7 +521,8 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     return nullptr;
   }
 
-  if (const int deep = lineBeyondNesting(bytes, kMaxVrmlNesting)) {
+  const std::string blanked = withoutCommentsAndStrings(bytes);
+  if (const int deep = lineBeyondNesting(blanked, kMaxVrmlNesting)) {
     ctx.diag->error(path, deep, "nodes nest more than " + std::to_string(kMaxVrmlNesting) +
                                     " levels deep here (braces and brackets); tourgen refuses such files before "
                                     "parsing them (the parser would run out of stack); flatten the hierarchy");
@@ -532,7 +530,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
   {
     int line = 0;
-    const std::string cycle = protoCycle(bytes, line);
+    const std::string cycle = protoCycle(blanked, line);
     if (!cycle.empty()) {
       ctx.diag->error(path, line, "PROTO " + cycle + " instantiates itself; the parser would recurse without end");
       return nullptr;

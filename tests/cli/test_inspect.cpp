@@ -17,11 +17,15 @@ namespace {
 using test::runTourgen;
 using test::sourcePath;
 
-/// A scratch folder for generated model files, removed at the end of the test.
+/// A scratch folder for generated model files, made new by the test (never one that was
+/// there already) and removed at its end.
 struct Scratch {
-  explicit Scratch(const std::string& name)
-      : dir(std::filesystem::temp_directory_path() / ("tourgen_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::create_directories(dir);
+  explicit Scratch(const std::string& name) {
+    const std::filesystem::path base = std::filesystem::temp_directory_path();
+    for (int n = 0;; ++n) {
+      dir = base / ("tourgen_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(n));
+      if (std::filesystem::create_directory(dir)) break;
+    }
   }
   ~Scratch() { std::filesystem::remove_all(dir); }
   /// Writes `text` to the file `name` in the folder; returns its path.

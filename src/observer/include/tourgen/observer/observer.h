@@ -17,6 +17,8 @@
 
 namespace tourgen {
 
+class ObstacleAudit;  // tourgen/layout/audit.h
+
 class DistanceMap;
 
 struct TargetState {
@@ -285,6 +287,9 @@ void lookPoint(double cam_u, double cam_v, double guide_u, double guide_v, doubl
 
 /// Exact audit of a plan: every step legal, every move within v_max. Counts violations.
 void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                     CameraPlan& plan);
+/// The same against outlines already built (ObstacleAudit of the sight grid).
+void auditCameraPlan(const ObstacleAudit& exact, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan);
 
 }  // namespace tourgen

@@ -21,8 +21,6 @@
 
 namespace tourgen {
 
-class ObstacleAudit;
-
 struct SmoothingParams {
   /// Acceleration aimed at [m/s²]: where the smoothed path exceeds it, it is smoothed harder,
   /// as far as the checks allow [Limit: > 0].

@@ -6,6 +6,7 @@
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/smoothing.h"
 #include "tourgen/scene/load.h"
 #include "tourgen/tour/tour.h"
 
@@ -17,6 +18,9 @@ GuideParams guideParamsOf(const Tour& t);
 std::vector<GuideStop> guideStopsOf(const Tour& t);
 ObserverParams observerParamsOf(const Tour& t);
 std::vector<ViewPreference> preferencesOf(const Tour& t);
+/// camera.smoothing's limits, checking the camera at every frame between steps at `fps`
+/// (0: the tour's render.fps).
+SmoothingParams smoothingParamsOf(const Tour& t, double fps = 0);
 std::vector<TargetState> targetOf(const GuidePlan& walk);
 
 }  // namespace tourgen
