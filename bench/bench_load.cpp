@@ -1,16 +1,23 @@
 // Load time and peak memory of a generated 1M-triangle VRML97 scene (issue 2 goal:
-// <= 1 s and <= 200 MB on the 2-core CI machine).
+// <= 1 s and <= 200 MB on the 2-core CI machine), read as tourgen reads it (in a child
+// process) and in process (issue 15 goal: the child process costs at most 5 % more time
+// and no more peak memory in the parent).
 // The scene: 4 PROTO kinds (grid meshes of 250, 500, 1000 and 2000 triangles, as
 // IndexedFaceSets with per-instance colour fields), instanced in Transforms at positions
 // drawn from a fixed-seed generator until the total reaches the triangle target.
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "tourgen/scene/load.h"
 
@@ -73,13 +80,22 @@ long peakRssKiB() {
   return -1;
 }
 
+long childPeakRssKiB() {
+  rusage ru{};
+  return getrusage(RUSAGE_CHILDREN, &ru) == 0 ? ru.ru_maxrss : -1;
+}
+
+/// Arg 0: as tourgen loads (in a child process, issue 15); arg 1: in this process.
+/// The child-process case runs first, so its peak_rss_MB is the parent's own peak.
 void BM_LoadVrml1M(benchmark::State& state) {
   static long triangles = 0, instances = 0;
   static const std::string path = generateScene(triangles, instances);
+  tourgen::LoadOptions options;
+  options.in_process = state.range(0) == 1;
   std::size_t loaded = 0;
   for (auto _ : state) {
     tourgen::Diagnostics diag;
-    auto scene = tourgen::loadScene(path, {}, diag);
+    auto scene = tourgen::loadScene(path, options, diag);
     if (!scene) {
       state.SkipWithError("load failed");
       return;
@@ -90,10 +106,57 @@ void BM_LoadVrml1M(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(loaded);
   state.counters["instances"] = static_cast<double>(instances);
   state.counters["peak_rss_MB"] = peakRssKiB() / 1024.0;
+  if (!options.in_process) state.counters["child_peak_rss_MB"] = childPeakRssKiB() / 1024.0;
   state.counters["file_MB"] = std::filesystem::file_size(path) / 1048576.0;
-  state.SetLabel("seed " + std::to_string(kSeed) + ", 4 PROTO kinds");
+  state.SetLabel(std::string(options.in_process ? "in process" : "child process") + ", seed " +
+                 std::to_string(kSeed) + ", 4 PROTO kinds");
 }
-BENCHMARK(BM_LoadVrml1M)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_LoadVrml1M)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+/// The isolation's cost, measured so that this machine's drift cancels: kRounds rounds,
+/// each loading the scene once each way (the order alternating), and the median of the
+/// rounds' time ratios. Peak memory per load: VmHWM reset before each (clear_refs 5).
+void BM_LoadVrml1M_ChildVsInProcess(benchmark::State& state) {
+  constexpr int kRounds = 21;
+  long triangles = 0, instances = 0;
+  const std::string path = generateScene(triangles, instances);
+  std::vector<double> child_ms, here_ms, ratio;
+  long child_parent_peak_kib = 0, here_peak_kib = 0;
+  auto loadOnce = [&](bool in_process, long& peak_kib) {
+    { std::ofstream("/proc/self/clear_refs") << "5"; }
+    tourgen::LoadOptions options;
+    options.in_process = in_process;
+    tourgen::Diagnostics diag;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto scene = tourgen::loadScene(path, options, diag);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!scene) std::abort();
+    benchmark::DoNotOptimize(scene->positions.data());
+    peak_kib = std::max(peak_kib, peakRssKiB());
+    return ms;
+  };
+  for (auto _ : state) {
+    for (int r = 0; r < kRounds; ++r) {
+      double c, h;
+      if (r % 2 == 0) c = loadOnce(false, child_parent_peak_kib), h = loadOnce(true, here_peak_kib);
+      else h = loadOnce(true, here_peak_kib), c = loadOnce(false, child_parent_peak_kib);
+      child_ms.push_back(c), here_ms.push_back(h), ratio.push_back(c / h);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["rounds"] = kRounds;
+  state.counters["child_ms_median"] = median(child_ms);
+  state.counters["in_process_ms_median"] = median(here_ms);
+  state.counters["overhead_pct_median"] = 100.0 * (median(ratio) - 1.0);
+  state.counters["parent_peak_MB"] = child_parent_peak_kib / 1024.0;
+  state.counters["in_process_peak_MB"] = here_peak_kib / 1024.0;
+  state.counters["child_peak_MB"] = childPeakRssKiB() / 1024.0;
+  state.SetLabel("seed " + std::to_string(kSeed) + ", 1M triangles, interleaved");
+}
+BENCHMARK(BM_LoadVrml1M_ChildVsInProcess)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 # tourgen::scene — model files (VRML97 via Coin3D, the rest via assimp) -> Scene.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(tourgen_scene
+  isolation.cpp
   load.cpp
   load_vrml.cpp
   load_assimp.cpp

@@ -5,12 +5,15 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "isolation.h"
 #include "loaders.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/paths.h"
 
 namespace fs = std::filesystem;
@@ -77,36 +80,53 @@ bool checkCoordinates(const Scene& s, const std::string& path, Diagnostics& diag
   return true;
 }
 
-}  // namespace
+bool isCoinExtension(const std::string& ext) {
+  return ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz";
+}
 
-std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options,
-                               Diagnostics& diag) {
+/// The checks of the path and options that need no reader; false with one error.
+bool checkPathAndOptions(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
   std::error_code ec;
   if (path.empty()) {
     diag.error("", 0, "no model file given");
-    return std::nullopt;
+    return false;
   }
   if (!fs::exists(path, ec)) {
     diag.error(path, 0, "no such file");
-    return std::nullopt;
+    return false;
   }
   if (fs::is_directory(path, ec)) {
     diag.error(path, 0, "is a directory, not a model file");
-    return std::nullopt;
+    return false;
   }
   if (!fs::is_regular_file(path, ec)) {
     diag.error(path, 0, "is " + fileKind(path) + ", not a model file");
-    return std::nullopt;
+    return false;
   }
   if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {
     diag.error(path, 0, "units must be a positive number of metres per model unit");
-    return std::nullopt;
+    return false;
   }
   if (fs::file_size(path, ec) == 0) {
     diag.error(path, 0, "the file is empty");
-    return std::nullopt;
+    return false;
   }
+  return true;
+}
 
+/// What reads files of this extension, for the isolation's messages.
+std::string readerName(const std::string& ext) {
+  if (isCoinExtension(ext)) return "the VRML reader (Coin3D)";
+  if (ext == "ifc") return "the IFC importer (assimp)";
+  if (ext == "gltf" || ext == "glb") return "the glTF importer (assimp)";
+  if (ext == "dae") return "the COLLADA importer (assimp)";
+  std::string up = ext;
+  for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return "the " + (up.empty() ? std::string("model") : up) + " importer (assimp)";
+}
+
+/// The load itself, in this process, after checkPathAndOptions().
+std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
   const std::string ext = lowerExtension(path);
   Scene scene;
   scene.source_path = path;
@@ -116,7 +136,7 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
                         "convert the file to VRML97 (.wrl), e.g. with tovrmlx3d, meanwhile");
     return std::nullopt;
   }
-  const bool coin = ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz";
+  const bool coin = isCoinExtension(ext);
   const bool ok = coin ? loadVrmlFile(path, scene, diag)
                        : loadAssimpFile(path, options, scene, native, diag);
   if (!ok) return std::nullopt;
@@ -138,6 +158,22 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
     return std::nullopt;
   }
   if (!checkCoordinates(scene, path, diag)) return std::nullopt;
+  return scene;
+}
+
+}  // namespace
+
+std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
+  if (!checkPathAndOptions(path, options, diag)) return std::nullopt;
+  if (options.in_process) return loadChecked(path, options, diag);
+  if (isCoinExtension(lowerExtension(path))) initCoin();
+  ChildLimits limits;
+  limits.max_seconds = loadTimeoutSeconds();
+  limits.max_bytes = memoryBudgetBytes();
+  std::optional<Scene> scene = readInChildProcess(
+      path, readerName(lowerExtension(path)), limits,
+      [&](Diagnostics& child_diag) { return loadChecked(path, options, child_diag); }, diag);
+  if (scene) scene->source_path = path;
   return scene;
 }
 

@@ -167,7 +167,9 @@ void onCoinDebugError(const SoError* error, void*) {
   g_messages->push_back({is_error, lineOf(s), cleanCoinText(s)});
 }
 
-void initCoinOnce() {
+}  // namespace
+
+void initCoin() {
   static bool done = false;
   if (done) return;
   SoDB::init();
@@ -183,6 +185,8 @@ void initCoinOnce() {
   SoVRMLInline::setReadAsSoFile(FALSE);
   done = true;
 }
+
+namespace {
 
 /// RAII: collect Coin's messages while reading one file.
 struct MessageScope {
@@ -892,7 +896,7 @@ std::string joinSet(const std::set<std::string>& s) {
 }  // namespace
 
 bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
-  initCoinOnce();
+  initCoin();
   ReadContext ctx;  // holds the roots until the walk below is done
   ctx.diag = &diag;
   SoSeparator* root = nullptr;

@@ -21,6 +21,10 @@ extern void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root);
 /// The file's up axis as the front end found it after its own conversions.
 enum class NativeUp { Y, Z, YAlreadyConverted };
 
+/// Initialises Coin and installs the VRML reader's handlers; once per process (later calls
+/// do nothing). loadScene calls it before it forks the reader, so each child starts ready.
+void initCoin();
+
 bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag);
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag);

@@ -183,9 +183,11 @@ TEST(LoadVrml, AnExceptionWhileReadingReleasesTheRootsTheSearchFolderAndTheExter
   g_parsed.clear();
   g_throw_after = "externproto_user.wrl";
   g_vrml_parsed_hook = recordAndMaybeThrow;
+  LoadOptions here;
+  here.in_process = true;  // the hook and Coin's state are this process's
   {
     Diagnostics diag;
-    EXPECT_THROW(loadScene(user, {}, diag), std::runtime_error);
+    EXPECT_THROW(loadScene(user, here, diag), std::runtime_error);
   }
   g_vrml_parsed_hook = nullptr;
   ASSERT_EQ(g_parsed.size(), 2u);
@@ -224,7 +226,7 @@ TEST(LoadVrml, AnExceptionWhileReadingReleasesTheRootsTheSearchFolderAndTheExter
 
   // And the next load in this process reads its EXTERNPROTO as usual.
   Diagnostics diag;
-  auto s = loadScene(user, {}, diag);
+  auto s = loadScene(user, here, diag);
   ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
   EXPECT_EQ(s->objects.size(), 2u);
   EXPECT_EQ(diag.warningCount(), 0);

@@ -13,6 +13,10 @@ enum class UpAxis { Auto, Y, Z };
 struct LoadOptions {
   UpAxis up = UpAxis::Auto;       ///< Auto: the format's convention (STL, IFC: Z; the rest: Y)
   double metres_per_unit = 1.0;   ///< scale applied after the up-axis change [Limit: > 0]
+  /// false (the default): the file is read in a child process under the memory budget and
+  /// the load timeout (tourgen/base/limits.h), so a crash or a bomb in Coin or assimp is an
+  /// error naming the file. true: read in this process (tests of the readers, fuzzing).
+  bool in_process = false;
 };
 
 /// Loads `path` into a world-space Scene (+Y up, metres).
@@ -21,8 +25,11 @@ struct LoadOptions {
 /// ("not supported yet"); every other extension goes to assimp.
 /// On success returns the Scene; warnings (what was skipped, how many, why) are in `diag`.
 /// On bad input returns nullopt and `diag` holds exactly one error naming the file
-/// (and the line where the format gives one). An exception thrown while reading
-/// (std::bad_alloc) propagates; the loader releases its hold on Coin's state first.
+/// (and the line where the format gives one); a reader that crashed, ran out of the
+/// memory budget or of time is such an error too. An exception other than std::bad_alloc
+/// thrown while reading propagates (as std::runtime_error from the child process; as
+/// itself in process, where std::bad_alloc propagates too and the loader releases its
+/// hold on Coin's state first).
 ///
 /// Not thread-safe: Coin3D and assimp keep process-wide state that a load changes while
 /// it reads (Coin's error handlers, search folders, EXTERNPROTO fetch and texture hooks;

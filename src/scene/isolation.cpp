@@ -1,0 +1,476 @@
+// readInChildProcess(): fork, limits, the Scene back through a memfd. See isolation.h.
+#include "isolation.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <stdexcept>
+#include <type_traits>
+
+#include "tourgen/base/limits.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define TOURGEN_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TOURGEN_UNDER_ASAN 1
+#endif
+#endif
+
+namespace tourgen {
+namespace {
+
+constexpr char kMagic[8] = {'T', 'G', 'S', 'C', 'E', 'N', 'E', '1'};
+// What the child says in its first byte after the magic.
+enum class Outcome : std::uint8_t { Loaded = 1, Refused = 2, Threw = 3, OutOfMemory = 4 };
+
+static_assert(std::is_trivially_copyable_v<Light>, "Light goes through the memfd as bytes");
+static_assert(std::is_trivially_copyable_v<Vec3f>, "Vec3f goes through the memfd as bytes");
+
+// ---- Child: writing ------------------------------------------------------------------
+
+/// Buffered writes to a file descriptor; large spans go straight to write().
+class FdWriter {
+ public:
+  explicit FdWriter(int fd) : fd_(fd) {}
+  bool ok() const { return ok_; }
+  void bytes(const void* p, std::size_t n) {
+    if (n >= kDirect) {
+      flush();
+      raw(p, n);
+      return;
+    }
+    if (buf_.size() + n > kBuffer) flush();
+    buf_.append(static_cast<const char*>(p), n);
+  }
+  template <class T>
+  void pod(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    bytes(s.data(), s.size());
+  }
+  template <class T>
+  void array(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+  void flush() {
+    raw(buf_.data(), buf_.size());
+    buf_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kBuffer = 1 << 16, kDirect = 1 << 14;
+  void raw(const void* p, std::size_t n) {
+    const char* c = static_cast<const char*>(p);
+    while (ok_ && n > 0) {
+      const ssize_t w = ::write(fd_, c, n);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        ok_ = false;
+        break;
+      }
+      c += w, n -= static_cast<std::size_t>(w);
+    }
+  }
+  int fd_;
+  bool ok_ = true;
+  std::string buf_;
+};
+
+void writeDiagnostics(FdWriter& w, const Diagnostics& d) {
+  w.pod<std::uint64_t>(d.items().size());
+  for (const Diagnostic& item : d.items()) {
+    w.pod<std::uint8_t>(item.severity == Severity::Error ? 1 : 0);
+    w.str(item.file);
+    w.pod<std::int32_t>(item.line);
+    w.str(item.message);
+  }
+}
+
+void writeScene(FdWriter& w, const Scene& s) {
+  w.str(s.format);
+  w.array(s.positions);
+  w.array(s.normals);
+  w.array(s.uvs);
+  w.array(s.object_ids);
+  w.array(s.material_ids);
+  w.array(s.one_sided);
+  w.pod<std::uint8_t>(s.has_uvs);
+  w.pod<std::uint64_t>(s.objects.size());
+  for (const SceneObject& o : s.objects) w.str(o.name);
+  w.pod<std::uint64_t>(s.materials.size());
+  for (const Material& m : s.materials) {
+    w.pod(m.diffuse), w.pod(m.specular), w.pod(m.emissive);
+    w.pod(m.ambient_intensity), w.pod(m.shininess), w.pod(m.transparency);
+    w.str(m.texture_file);
+  }
+  w.array(s.lights);
+  w.pod<std::uint64_t>(s.viewpoints.size());
+  for (const Viewpoint& v : s.viewpoints) {
+    w.str(v.description);
+    w.pod(v.position), w.pod(v.axis), w.pod(v.angle_rad), w.pod(v.field_of_view_rad);
+  }
+  w.pod<std::uint8_t>(s.has_background);
+  w.pod(s.background_color);
+}
+
+void applyChildLimits(const ChildLimits& limits) {
+  const rlimit no_core{0, 0};
+  setrlimit(RLIMIT_CORE, &no_core);
+  if (limits.max_seconds > 0 && limits.max_seconds < 1e7) {
+    // CPU time as a second line behind the parent's wall-clock watch.
+    const rlim_t s = static_cast<rlim_t>(std::ceil(limits.max_seconds)) + 1;
+    const rlimit cpu{s, s + 1};
+    setrlimit(RLIMIT_CPU, &cpu);
+  }
+#ifndef TOURGEN_UNDER_ASAN
+  if (limits.max_bytes > 0) {
+    const rlimit as{static_cast<rlim_t>(limits.max_bytes), static_cast<rlim_t>(limits.max_bytes)};
+    setrlimit(RLIMIT_AS, &as);
+  }
+#endif
+}
+
+[[noreturn]] void runChild(int memfd, int done_fd, const ChildLimits& limits,
+                           const std::function<std::optional<Scene>(Diagnostics&)>& read) {
+  applyChildLimits(limits);
+  Outcome outcome = Outcome::Refused;
+  Diagnostics diag;
+  std::optional<Scene> scene;
+  std::string what;
+  try {
+    scene = read(diag);
+    outcome = scene ? Outcome::Loaded : Outcome::Refused;
+  } catch (const std::bad_alloc&) {
+    outcome = Outcome::OutOfMemory;
+    scene.reset();
+  } catch (const std::exception& e) {
+    outcome = Outcome::Threw;
+    what = e.what();
+  } catch (...) {
+    outcome = Outcome::Threw;
+    what = "an exception that is not a std::exception";
+  }
+  try {
+    FdWriter w(memfd);
+    w.bytes(kMagic, sizeof kMagic);
+    w.pod(outcome);
+    w.str(what);
+    writeDiagnostics(w, diag);
+    if (outcome == Outcome::Loaded) writeScene(w, *scene);
+    w.flush();
+    if (!w.ok()) _exit(11);
+  } catch (...) {
+    _exit(12);  // out of memory while writing the result back
+  }
+  const char done = 'k';
+  if (::write(done_fd, &done, 1) != 1) _exit(13);
+  _exit(0);  // no destructors: the kernel frees the reader's graph faster than Coin would
+}
+
+// ---- Parent: reading -----------------------------------------------------------------
+
+/// Asks for transparent huge pages under a large fresh buffer (fewer page faults while
+/// it is filled); a hint only.
+void adviseHugePages(const void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = 2u << 20;
+  if (bytes < 4 * kHuge) return;
+  const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) / kHuge * kHuge;
+  const std::uintptr_t to = (reinterpret_cast<std::uintptr_t>(p) + bytes) / kHuge * kHuge;
+  if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
+}
+
+/// Reads what the child wrote, every size checked against what is there. The memfd is
+/// mapped; large arrays are copied from it straight into their vectors (reserved, not
+/// zero-filled first), and the pages behind them are freed as they are read, so the
+/// parent never holds much more than the Scene itself.
+class MappedReader {
+ public:
+  MappedReader(int fd, std::uint64_t size) : fd_(fd), size_(size) {
+    if (size_ == 0) return;
+    // MAP_POPULATE: one pass over the page tables instead of a fault per page.
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
+    if (p == MAP_FAILED) size_ = 0;
+    else base_ = static_cast<const char*>(p);
+  }
+  ~MappedReader() {
+    if (base_) ::munmap(const_cast<char*>(base_), size_);
+  }
+  MappedReader(const MappedReader&) = delete;
+  MappedReader& operator=(const MappedReader&) = delete;
+
+  bool ok() const { return ok_ && base_; }
+  void bytes(void* p, std::size_t n) {
+    if (!ok() || n > size_ - at_) {
+      ok_ = false;
+      return;
+    }
+    std::memcpy(p, base_ + at_, n);
+    at_ += n;
+  }
+  template <class T>
+  T pod() {
+    T v{};
+    bytes(&v, sizeof v);
+    return v;
+  }
+  std::string str() {
+    const std::uint64_t n = count(1);
+    return ok() ? std::string(take(n), n) : std::string();
+  }
+  template <class T>
+  void array(std::vector<T>& v) {
+    const std::uint64_t n = count(sizeof(T));
+    v.clear();
+    v.reserve(n);
+    adviseHugePages(v.data(), n * sizeof(T));
+    for (std::uint64_t done = 0; done < n && ok();) {
+      const std::uint64_t k = std::min<std::uint64_t>(n - done, kChunkBytes / sizeof(T));
+      const T* from = reinterpret_cast<const T*>(take(k * sizeof(T)));
+      v.insert(v.end(), from, from + k);
+      done += k;
+      release();
+    }
+  }
+  /// A count of items of `item_bytes` each that can still be in the file (else 0, not ok).
+  std::uint64_t count(std::uint64_t item_bytes) {
+    const std::uint64_t n = pod<std::uint64_t>();
+    if (!ok() || (item_bytes > 0 && n > (size_ - at_) / item_bytes)) {
+      ok_ = false;
+      return 0;
+    }
+    return n;
+  }
+
+ private:
+  static constexpr std::uint64_t kChunkBytes = 8 << 20;
+  const char* take(std::uint64_t n) {
+    const char* p = base_ + at_;
+    at_ += n;
+    return p;
+  }
+  /// Frees the memfd's pages up to what was read (punched out of the file, and so out of
+  /// the mapping too).
+  void release() {
+    const std::uint64_t page = static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE));
+    const std::uint64_t upto = at_ / page * page;
+    if (upto > freed_ && ::fallocate(fd_, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, static_cast<off_t>(freed_),
+                                     static_cast<off_t>(upto - freed_)) == 0)
+      freed_ = upto;
+  }
+  int fd_;
+  const char* base_ = nullptr;
+  std::uint64_t size_, at_ = 0, freed_ = 0;
+  bool ok_ = true;
+};
+
+void readDiagnostics(MappedReader& r, Diagnostics& out) {
+  const std::uint64_t n = r.count(1 + 8 + 4 + 8);
+  for (std::uint64_t i = 0; i < n && r.ok(); ++i) {
+    const bool error = r.pod<std::uint8_t>() != 0;
+    std::string file = r.str();
+    const int line = r.pod<std::int32_t>();
+    std::string message = r.str();
+    if (!r.ok()) break;
+    if (error) out.error(file, line, message);
+    else out.warning(file, line, message);
+  }
+}
+
+void readScene(MappedReader& r, Scene& s) {
+  s.format = r.str();
+  r.array(s.positions);
+  r.array(s.normals);
+  r.array(s.uvs);
+  r.array(s.object_ids);
+  r.array(s.material_ids);
+  r.array(s.one_sided);
+  s.has_uvs = r.pod<std::uint8_t>() != 0;
+  s.objects.resize(r.count(8));
+  for (SceneObject& o : s.objects) o.name = r.str();
+  s.materials.resize(r.count(3 * sizeof(Vec3f) + 3 * sizeof(float) + 8));
+  for (Material& m : s.materials) {
+    m.diffuse = r.pod<Vec3f>(), m.specular = r.pod<Vec3f>(), m.emissive = r.pod<Vec3f>();
+    m.ambient_intensity = r.pod<float>(), m.shininess = r.pod<float>(), m.transparency = r.pod<float>();
+    m.texture_file = r.str();
+  }
+  r.array(s.lights);
+  s.viewpoints.resize(r.count(8 + 2 * sizeof(Vec3f) + 2 * sizeof(float)));
+  for (Viewpoint& v : s.viewpoints) {
+    v.description = r.str();
+    v.position = r.pod<Vec3f>(), v.axis = r.pod<Vec3f>();
+    v.angle_rad = r.pod<float>(), v.field_of_view_rad = r.pod<float>();
+  }
+  s.has_background = r.pod<std::uint8_t>() != 0;
+  s.background_color = r.pod<Vec3f>();
+}
+
+/// RAII file descriptor.
+struct Fd {
+  int fd = -1;
+  Fd() = default;
+  explicit Fd(int f) : fd(f) {}
+  ~Fd() { reset(); }
+  void reset() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+};
+
+std::string signalText(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "a segmentation fault";
+    case SIGBUS: return "a bus error";
+    case SIGABRT: return "an abort";
+    case SIGFPE: return "an arithmetic fault";
+    case SIGILL: return "an illegal instruction";
+    default: {
+      const char* s = strsignal(sig);
+      return std::string("signal ") + std::to_string(sig) + (s ? std::string(" (") + s + ")" : std::string());
+    }
+  }
+}
+
+/// Waits until `fd` is readable or hung up, or `deadline` passes; false on timeout.
+bool waitReadable(int fd, std::chrono::steady_clock::time_point deadline) {
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return false;
+    pollfd p{fd, POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1 << 30)));
+    if (r > 0) return true;
+    if (r < 0 && errno != EINTR) return true;  // let the read below find out
+  }
+}
+
+int reap(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+}  // namespace
+
+std::optional<Scene> readInChildProcess(const std::string& path, const std::string& reader,
+                                        const ChildLimits& limits,
+                                        const std::function<std::optional<Scene>(Diagnostics&)>& read,
+                                        Diagnostics& diag) {
+  Fd memfd(::memfd_create("tourgen-scene", MFD_CLOEXEC));
+  int pipe_fds[2] = {-1, -1};
+  if (memfd.fd < 0 || ::pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    diag.error(path, 0, std::string("cannot start the model reader: ") + std::strerror(errno));
+    return std::nullopt;
+  }
+  Fd done_read(pipe_fds[0]), done_write(pipe_fds[1]);
+  const auto started = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    diag.error(path, 0, std::string("cannot start the model reader (fork): ") + std::strerror(errno));
+    return std::nullopt;
+  }
+  if (pid == 0) {
+    ::close(pipe_fds[0]);
+    runChild(memfd.fd, pipe_fds[1], limits, read);
+  }
+  done_write.reset();
+
+  const double seconds = limits.max_seconds > 0 ? std::min(limits.max_seconds, 1e7) : 1e7;
+  const auto deadline = started + std::chrono::milliseconds(static_cast<long long>(seconds * 1000));
+  char done = 0;
+  bool finished = false;
+  if (waitReadable(done_read.fd, deadline)) {
+    ssize_t r;
+    while ((r = ::read(done_read.fd, &done, 1)) < 0 && errno == EINTR) {
+    }
+    finished = r == 1 && done == 'k';
+  } else {
+    ::kill(pid, SIGKILL);
+    reap(pid);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", seconds);
+    diag.error(path, 0, reader + " took longer than " + buf +
+                            " s reading this file and was stopped; the file is broken or far larger than a "
+                            "tour needs (raise the limit with --load-timeout SECONDS)");
+    return std::nullopt;
+  }
+
+  if (!finished) {
+    const int status = reap(pid);
+    const std::string budget = describeBytes(static_cast<double>(limits.max_bytes));
+    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU) {
+      diag.error(path, 0, reader + " used more than its CPU time limit reading this file and was stopped; "
+                                   "the file is broken or far larger than a tour needs (--load-timeout SECONDS)");
+    } else if (WIFSIGNALED(status)) {
+      diag.error(path, 0, reader + " crashed reading this file (" + signalText(WTERMSIG(status)) +
+                              "): the file is damaged or holds something the reader cannot handle (a stack "
+                              "overflow on deep nesting, or more than the memory budget of " + budget +
+                              "); check it in another viewer or export it again");
+    } else {
+      diag.error(path, 0, reader + " stopped without a result (exit status " +
+                              std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                              "): it ran out of memory passing the model back, or the system refused it");
+    }
+    return std::nullopt;
+  }
+
+  struct stat st {};
+  std::optional<Scene> scene;
+  Outcome outcome = Outcome::Refused;
+  std::string what;
+  bool ok = ::fstat(memfd.fd, &st) == 0;
+  if (ok) {
+    MappedReader r(memfd.fd, static_cast<std::uint64_t>(st.st_size));
+    char magic[sizeof kMagic] = {};
+    r.bytes(magic, sizeof magic);
+    outcome = r.pod<Outcome>();
+    what = r.str();
+    readDiagnostics(r, diag);
+    if (r.ok() && outcome == Outcome::Loaded) {
+      scene.emplace();
+      readScene(r, *scene);
+    }
+    ok = r.ok() && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
+    if (!ok && errno == 0) errno = EPROTO;
+  }
+  memfd.reset();
+  reap(pid);
+  if (!ok) {
+    scene.reset();
+    diag.error(path, 0, "the model reader's result could not be read back (" + std::string(std::strerror(errno)) + ")");
+    return std::nullopt;
+  }
+  switch (outcome) {
+    case Outcome::Loaded: return scene;
+    case Outcome::Refused:
+      if (!diag.hasErrors()) diag.error(path, 0, reader + " refused the file without saying why");
+      return std::nullopt;
+    case Outcome::OutOfMemory:
+      diag.error(path, 0, reader + " ran out of memory reading this file: it needs more than the memory budget of " +
+                              describeBytes(static_cast<double>(limits.max_bytes)) +
+                              " (raise it with --max-memory if the machine has it)");
+      return std::nullopt;
+    case Outcome::Threw: throw std::runtime_error(reader + " failed on " + path + ": " + what);
+  }
+  diag.error(path, 0, "the model reader's result is not one tourgen wrote");
+  return std::nullopt;
+}
+
+}  // namespace tourgen
