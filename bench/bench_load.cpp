@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -113,33 +114,43 @@ void BM_LoadVrml1M(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadVrml1M)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-/// The isolation's cost, measured so that this machine's drift cancels: kRounds rounds,
-/// each loading the scene once each way (the order alternating), and the median of the
-/// rounds' time ratios. Peak memory per load: VmHWM reset before each (clear_refs 5).
+/// `bench_load --one-load child|here PATH`: one load in a fresh process, as tourgen loads
+/// (once per run, on a cold heap); prints "ms peak_kib".
+int oneLoad(const std::string& mode, const std::string& path) {
+  tourgen::LoadOptions options;
+  options.in_process = mode == "here";
+  tourgen::Diagnostics diag;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto scene = tourgen::loadScene(path, options, diag);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!scene) return 1;
+  benchmark::DoNotOptimize(scene->positions.data());
+  std::printf("%.3f %ld\n", ms, peakRssKiB());
+  return 0;
+}
+
+/// The isolation's cost as a user meets it: kRounds rounds, each loading the scene once
+/// each way in a fresh process (the order alternating, so this machine's drift cancels),
+/// and the median of the rounds' time ratios; peaks are the loading process's VmHWM.
 void BM_LoadVrml1M_ChildVsInProcess(benchmark::State& state) {
   constexpr int kRounds = 21;
   long triangles = 0, instances = 0;
   const std::string path = generateScene(triangles, instances);
-  std::vector<double> child_ms, here_ms, ratio;
-  long child_parent_peak_kib = 0, here_peak_kib = 0;
-  auto loadOnce = [&](bool in_process, long& peak_kib) {
-    { std::ofstream("/proc/self/clear_refs") << "5"; }
-    tourgen::LoadOptions options;
-    options.in_process = in_process;
-    tourgen::Diagnostics diag;
-    const auto t0 = std::chrono::steady_clock::now();
-    auto scene = tourgen::loadScene(path, options, diag);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!scene) std::abort();
-    benchmark::DoNotOptimize(scene->positions.data());
-    peak_kib = std::max(peak_kib, peakRssKiB());
+  std::vector<double> child_ms, here_ms, ratio, child_peak, here_peak;
+  auto loadOnce = [&](const char* mode, std::vector<double>& peaks) {
+    const std::string cmd = "/proc/" + std::to_string(getpid()) + "/exe --one-load " + mode + " " + path;
+    std::FILE* p = popen(cmd.c_str(), "r");
+    double ms = -1, kib = -1;
+    if (!p || std::fscanf(p, "%lf %lf", &ms, &kib) != 2) std::abort();
+    pclose(p);
+    peaks.push_back(kib / 1024.0);
     return ms;
   };
   for (auto _ : state) {
     for (int r = 0; r < kRounds; ++r) {
       double c, h;
-      if (r % 2 == 0) c = loadOnce(false, child_parent_peak_kib), h = loadOnce(true, here_peak_kib);
-      else h = loadOnce(true, here_peak_kib), c = loadOnce(false, child_parent_peak_kib);
+      if (r % 2 == 0) c = loadOnce("child", child_peak), h = loadOnce("here", here_peak);
+      else h = loadOnce("here", here_peak), c = loadOnce("child", child_peak);
       child_ms.push_back(c), here_ms.push_back(h), ratio.push_back(c / h);
     }
   }
@@ -151,13 +162,18 @@ void BM_LoadVrml1M_ChildVsInProcess(benchmark::State& state) {
   state.counters["child_ms_median"] = median(child_ms);
   state.counters["in_process_ms_median"] = median(here_ms);
   state.counters["overhead_pct_median"] = 100.0 * (median(ratio) - 1.0);
-  state.counters["parent_peak_MB"] = child_parent_peak_kib / 1024.0;
-  state.counters["in_process_peak_MB"] = here_peak_kib / 1024.0;
-  state.counters["child_peak_MB"] = childPeakRssKiB() / 1024.0;
-  state.SetLabel("seed " + std::to_string(kSeed) + ", 1M triangles, interleaved");
+  state.counters["parent_peak_MB_median"] = median(child_peak);
+  state.counters["in_process_peak_MB_median"] = median(here_peak);
+  state.SetLabel("seed " + std::to_string(kSeed) + ", 1M triangles, fresh process per load");
 }
 BENCHMARK(BM_LoadVrml1M_ChildVsInProcess)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--one-load") return oneLoad(argv[2], argv[3]);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "commands.h"
+#include "model_args.h"
 #include "tourgen/base/diagnostics.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/output_folder.h"
 
 int main(int argc, char** argv) {
@@ -20,6 +22,16 @@ int main(int argc, char** argv) {
                "a guide walks from stop to stop, a camera follows and keeps the guide in view."};
   app.set_version_flag("--version", std::string("tourgen ") + TOURGEN_VERSION);
   app.require_subcommand(1);
+  // Resource limits, for every command (before or after its name): tourgen/base/limits.h.
+  app.fallthrough();
+  std::string max_memory;
+  double load_timeout_s = 0;
+  app.add_option("--max-memory", max_memory,
+                 "Memory budget: work that would need more is refused with exit 2 (e.g. 4G, 512M; "
+                 "default half the machine's memory)")
+      ->check(tourgen::cli::byteSize());
+  app.add_option("--load-timeout", load_timeout_s, "Seconds a model load may take before its reader is stopped (default 300)")
+      ->check(tourgen::cli::finiteIn(0.1, 1e6));
   app.footer("Exit status: 0 ok, 1 internal error, 2 bad input (model, tour, layout), 3 infeasible plan.\n"
              "Run 'tourgen COMMAND --help' for a command's options and examples.");
 
@@ -42,6 +54,8 @@ int main(int argc, char** argv) {
     return tourgen::kExitBadInput;
   }
 
+  if (!max_memory.empty()) tourgen::setMemoryBudgetBytes(tourgen::cli::parseByteSize(max_memory));
+  tourgen::setLoadTimeoutSeconds(load_timeout_s);
   try {
     for (const auto& [name, run] : commands)
       if (app.got_subcommand(name)) return run();

@@ -1,5 +1,6 @@
 #include "model_args.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,38 @@ CLI::Validator finiteIn(double lo, double hi) {
       },
       "NUMBER in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
 }
+
+namespace {
+/// The bytes of `text`, or -1 when it is not a byte count.
+double bytesOf(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || !std::isfinite(v) || v < 0 || text[0] == '-' || text[0] == '+') return -1;
+  std::string unit(end);
+  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  static const std::pair<const char*, double> kUnits[] = {
+      {"", 1.0}, {"B", 1.0}, {"K", 1024.0}, {"M", 1048576.0}, {"G", 1073741824.0}, {"T", 1099511627776.0}};
+  for (const auto& [name, k] : kUnits) {
+    const std::string n(name);
+    if (unit == n || (!n.empty() && n != "B" && (unit == n + "B" || unit == n + "IB"))) return v * k;
+  }
+  return -1;
+}
+constexpr double kMinBudget = 64.0 * 1048576.0, kMaxBudget = 1125899906842624.0;
+}  // namespace
+
+CLI::Validator byteSize() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const double b = bytesOf(text);
+        if (b < 0) return "must be a size such as 4G, 512M or 2GiB (got " + text + ")";
+        if (b < kMinBudget || b > kMaxBudget) return "must be between 64M and 1P (got " + text + ")";
+        return std::string();
+      },
+      "SIZE (4G, 512M)");
+}
+
+std::uint64_t parseByteSize(const std::string& text) { return static_cast<std::uint64_t>(bytesOf(text)); }
 
 bool givenAtMostOnce(const CLI::Option* pair, const char* yes, const char* no) {
   if (pair->count() <= 1) return true;

@@ -3,6 +3,7 @@
 // itself with its one-line error.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,12 @@ struct ModelArgs {
 /// A CLI check for numbers: finite (CLI::Range lets nan through: every comparison with it
 /// is false) and within [lo, hi].
 CLI::Validator finiteIn(double lo, double hi);
+
+/// A CLI check for a byte count: digits (a decimal fraction allowed) with an optional unit
+/// K, M, G, T (powers of 1024; "B", "iB" after them accepted), between 64 MiB and 1 PiB.
+CLI::Validator byteSize();
+/// The bytes of a text byteSize() accepted.
+std::uint64_t parseByteSize(const std::string& text);
 
 /// For a flag pair "--x,!--no-x": true when it was given at most once; else prints one
 /// error naming both (which one would win is not the user's guess to make) and false.

@@ -104,16 +104,6 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
                             Diagnostics& diag) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;
-  auto gl = GLContext::create(why);
-  if (!gl) {
-    diag.error(t.tour_path, 0, "cannot render: " + why);
-    return PipelineStatus::Internal;
-  }
-  SceneRenderer renderer(*t.scene, rs.width, rs.height, rs.samples, diag);
-  if (!renderer.ok()) {
-    diag.error(t.tour_path, 0, "cannot render: " + renderer.error());
-    return PipelineStatus::Internal;
-  }
   // A model as the avatar (render.avatar), standing on its origin and facing -Z.
   std::optional<Scene> avatar_model;
   const std::string& avatar_file = t.tour->render.avatar;
@@ -127,6 +117,17 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
       diag.error(e ? e->file : p.string(), e ? e->line : 0, e ? e->message : "render.avatar cannot be loaded");
       return PipelineStatus::BadInput;
     }
+  }
+  // The GL context after the avatar's load: the loader forks, and llvmpipe starts threads.
+  auto gl = GLContext::create(why);
+  if (!gl) {
+    diag.error(t.tour_path, 0, "cannot render: " + why);
+    return PipelineStatus::Internal;
+  }
+  SceneRenderer renderer(*t.scene, rs.width, rs.height, rs.samples, diag);
+  if (!renderer.ok()) {
+    diag.error(t.tour_path, 0, "cannot render: " + renderer.error());
+    return PipelineStatus::Internal;
   }
   const Bounds3f b = t.scene->bounds();
   FramePoseParams fp;
@@ -147,7 +148,8 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     AvatarMesh mesh;
     if (avatar_model) {
       const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
-      mesh.positions = avatar_model->positions, mesh.normals = avatar_model->normals;
+      mesh.positions.assign(avatar_model->positions.begin(), avatar_model->positions.end());
+      mesh.normals.assign(avatar_model->normals.begin(), avatar_model->normals.end());
       for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
         // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
         for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {

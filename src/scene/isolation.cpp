@@ -10,15 +10,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 #include <new>
 #include <stdexcept>
 #include <type_traits>
 
+#include "shared_region.h"
 #include "tourgen/base/limits.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -63,10 +68,21 @@ class FdWriter {
     pod<std::uint64_t>(s.size());
     bytes(s.data(), s.size());
   }
-  template <class T>
-  void array(const std::vector<T>& v) {
+  template <class T, class A>
+  void array(const std::vector<T, A>& v) {
     pod<std::uint64_t>(v.size());
     bytes(v.data(), v.size() * sizeof(T));
+  }
+  /// A SceneArray the child built in the shared region: only where it lies, else inline.
+  template <class T>
+  void sharedArray(const SceneArray<T>& v, const SharedRegion* region) {
+    const char* p = reinterpret_cast<const char*>(v.data());
+    const bool shared = region && !v.empty() && p >= regionBase(region) &&
+                        p + v.size() * sizeof(T) <= regionBase(region) + regionSize(region);
+    pod<std::uint8_t>(shared ? 1 : 0);
+    if (!shared) return array(v);
+    pod<std::uint64_t>(static_cast<std::uint64_t>(p - regionBase(region)));
+    pod<std::uint64_t>(v.size());
   }
   void flush() {
     raw(buf_.data(), buf_.size());
@@ -102,14 +118,14 @@ void writeDiagnostics(FdWriter& w, const Diagnostics& d) {
   }
 }
 
-void writeScene(FdWriter& w, const Scene& s) {
+void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   w.str(s.format);
-  w.array(s.positions);
-  w.array(s.normals);
-  w.array(s.uvs);
-  w.array(s.object_ids);
-  w.array(s.material_ids);
-  w.array(s.one_sided);
+  w.sharedArray(s.positions, region);
+  w.sharedArray(s.normals, region);
+  w.sharedArray(s.uvs, region);
+  w.sharedArray(s.object_ids, region);
+  w.sharedArray(s.material_ids, region);
+  w.sharedArray(s.one_sided, region);
   w.pod<std::uint8_t>(s.has_uvs);
   w.pod<std::uint64_t>(s.objects.size());
   for (const SceneObject& o : s.objects) w.str(o.name);
@@ -129,6 +145,16 @@ void writeScene(FdWriter& w, const Scene& s) {
   w.pod(s.background_color);
 }
 
+/// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
+unsigned long long addressSpaceBytes() {
+  unsigned long long pages = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%llu", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  return pages * static_cast<unsigned long long>(sysconf(_SC_PAGESIZE));
+}
+
 void applyChildLimits(const ChildLimits& limits) {
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
@@ -139,16 +165,21 @@ void applyChildLimits(const ChildLimits& limits) {
     setrlimit(RLIMIT_CPU, &cpu);
   }
 #ifndef TOURGEN_UNDER_ASAN
-  if (limits.max_bytes > 0) {
-    const rlimit as{static_cast<rlim_t>(limits.max_bytes), static_cast<rlim_t>(limits.max_bytes)};
+  // The address space as forked (libraries, the parent's data, the shared region the
+  // triangles go to, which is reserved already) may grow by the budget, no more.
+  const unsigned long long now = addressSpaceBytes();
+  if (limits.max_bytes > 0 && now > 0) {
+    const rlim_t bytes = static_cast<rlim_t>(now + limits.max_bytes);
+    const rlimit as{bytes, bytes};
     setrlimit(RLIMIT_AS, &as);
   }
 #endif
 }
 
-[[noreturn]] void runChild(int memfd, int done_fd, const ChildLimits& limits,
+[[noreturn]] void runChild(int memfd, int done_fd, const ChildLimits& limits, SharedRegion* region,
                            const std::function<std::optional<Scene>(Diagnostics&)>& read) {
   applyChildLimits(limits);
+  if (region) allocateSceneArraysFrom(region);
   Outcome outcome = Outcome::Refused;
   Diagnostics diag;
   std::optional<Scene> scene;
@@ -172,7 +203,7 @@ void applyChildLimits(const ChildLimits& limits) {
     w.pod(outcome);
     w.str(what);
     writeDiagnostics(w, diag);
-    if (outcome == Outcome::Loaded) writeScene(w, *scene);
+    if (outcome == Outcome::Loaded) writeScene(w, *scene, region);
     w.flush();
     if (!w.ok()) _exit(11);
   } catch (...) {
@@ -233,8 +264,28 @@ class MappedReader {
     const std::uint64_t n = count(1);
     return ok() ? std::string(take(n), n) : std::string();
   }
+  /// The counterpart of FdWriter::sharedArray: adopts the child's buffer in `region`
+  /// (no copy) or, when it was written inline, copies it.
   template <class T>
-  void array(std::vector<T>& v) {
+  void sharedArray(SceneArray<T>& v, SharedRegion* region) {
+    v.clear();
+    v.shrink_to_fit();
+    if (pod<std::uint8_t>() == 0) return array(v);
+    const std::uint64_t offset = pod<std::uint64_t>(), n = pod<std::uint64_t>();
+    if (!ok() || !region || n == 0 || n > regionSize(region) / sizeof(T) ||
+        offset > regionSize(region) - n * sizeof(T)) {
+      ok_ = false;
+      return;
+    }
+    {
+      const AdoptionOffer offer(region, offset, n * sizeof(T));
+      v.resize(n);  // takes the offered buffer: n default-initialised elements, not written
+      if (offer.taken()) return;
+    }
+    std::memcpy(v.data(), regionBase(region) + offset, n * sizeof(T));  // not taken: copy
+  }
+  template <class T, class A>
+  void array(std::vector<T, A>& v) {
     const std::uint64_t n = count(sizeof(T));
     v.clear();
     v.reserve(n);
@@ -292,14 +343,14 @@ void readDiagnostics(MappedReader& r, Diagnostics& out) {
   }
 }
 
-void readScene(MappedReader& r, Scene& s) {
+void readScene(MappedReader& r, Scene& s, SharedRegion* region) {
   s.format = r.str();
-  r.array(s.positions);
-  r.array(s.normals);
-  r.array(s.uvs);
-  r.array(s.object_ids);
-  r.array(s.material_ids);
-  r.array(s.one_sided);
+  r.sharedArray(s.positions, region);
+  r.sharedArray(s.normals, region);
+  r.sharedArray(s.uvs, region);
+  r.sharedArray(s.object_ids, region);
+  r.sharedArray(s.material_ids, region);
+  r.sharedArray(s.one_sided, region);
   s.has_uvs = r.pod<std::uint8_t>() != 0;
   s.objects.resize(r.count(8));
   for (SceneObject& o : s.objects) o.name = r.str();
@@ -380,7 +431,16 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
     return std::nullopt;
   }
   Fd done_read(pipe_fds[0]), done_write(pipe_fds[1]);
+  // Where the child builds the Scene's arrays; without it (refused) they come back inline.
+  const std::size_t region_bytes = limits.max_bytes > 0 ? limits.max_bytes : std::size_t(1) << 34;
+  const std::unique_ptr<SharedRegion, void (*)(SharedRegion*)> region(createSharedRegion(region_bytes),
+                                                                     [](SharedRegion* r) {
+                                                                       if (r) finishAdoption(r);
+                                                                     });
   const auto started = std::chrono::steady_clock::now();
+  // Free heap pages go back to the system first: the child would otherwise reuse them
+  // copy-on-write, a page copy on each first write where a fresh page costs less.
+  malloc_trim(0);
   const pid_t pid = ::fork();
   if (pid < 0) {
     diag.error(path, 0, std::string("cannot start the model reader (fork): ") + std::strerror(errno));
@@ -388,7 +448,7 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
   }
   if (pid == 0) {
     ::close(pipe_fds[0]);
-    runChild(memfd.fd, pipe_fds[1], limits, read);
+    runChild(memfd.fd, pipe_fds[1], limits, region.get(), read);
   }
   done_write.reset();
 
@@ -445,7 +505,7 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
     readDiagnostics(r, diag);
     if (r.ok() && outcome == Outcome::Loaded) {
       scene.emplace();
-      readScene(r, *scene);
+      readScene(r, *scene, region.get());
     }
     ok = r.ok() && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
     if (!ok && errno == 0) errno = EPROTO;

@@ -3,13 +3,13 @@
 // with a hostile file (a crash, a stack overflow, an allocation bomb, an endless loop)
 // ends as one error naming the file instead of taking tourgen down.
 //
-// The child (fork) runs `read` under limits: address space = the memory budget
-// (RLIMIT_AS; not under AddressSanitizer, whose shadow memory needs terabytes of it), CPU
-// time, no core dumps. It writes the Scene's arrays and its diagnostics into a memfd (a
-// file in shared memory); the parent reads them straight into its own Scene with pread(),
-// freeing each part of the memfd as it goes (so its peak is the Scene, not the reader's
-// scene graph nor a second copy), and reaps the child. The parent waits at most
-// `max_seconds` of wall time, then kills the child.
+// The child (fork) runs `read` under limits: its address space may grow by the memory
+// budget (RLIMIT_AS; not under AddressSanitizer, whose shadow memory needs terabytes of
+// it), CPU time, no core dumps. The Scene's flat arrays (SceneArray) are built in a
+// region of shared memory mapped before the fork, which the parent adopts without a copy
+// (shared_region.h); the rest of the Scene and the reader's messages come back through a
+// memfd. So the parent's peak is the Scene itself, never the reader's scene graph. The
+// parent waits at most `max_seconds` of wall time, then kills the child.
 #include <functional>
 #include <optional>
 #include <string>
@@ -21,7 +21,7 @@ namespace tourgen {
 
 struct ChildLimits {
   double max_seconds = 300;            ///< wall time before the child is killed [s]
-  unsigned long long max_bytes = 0;    ///< address-space limit [bytes]; 0: none
+  unsigned long long max_bytes = 0;    ///< growth of the reader's address space [bytes]; 0: none
 };
 
 /// `reader` names what reads the file, for the messages: "the VRML97 reader (Coin3D)".

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "tourgen/scene/scene_array.h"
+
 namespace tourgen {
 
 struct Vec3f {
@@ -65,17 +67,17 @@ struct Scene {
   std::string source_path;  ///< the file as the user named it
   std::string format;       ///< "VRML97", "glTF 2.0", "COLLADA", …
 
-  std::vector<float> positions;        ///< world [m], 9 per triangle
-  std::vector<float> normals;          ///< unit, 9 per triangle
-  std::vector<float> uvs;              ///< 6 per triangle when has_uvs, else empty
-  std::vector<uint32_t> object_ids;    ///< one per triangle, index into objects
-  std::vector<uint32_t> material_ids;  ///< one per triangle, index into materials
+  SceneArray<float> positions;         ///< world [m], 9 per triangle
+  SceneArray<float> normals;           ///< unit, 9 per triangle
+  SceneArray<float> uvs;               ///< 6 per triangle when has_uvs, else empty
+  SceneArray<uint32_t> object_ids;     ///< one per triangle, index into objects
+  SceneArray<uint32_t> material_ids;   ///< one per triangle, index into materials
   /// One per triangle, or empty (all two-sided): 1 when the model says only the front
   /// of the triangle need be drawn (VRML97 Box, Sphere, whole Cylinders and Cones, and
   /// `solid TRUE` faces whose normals the browser generates). Such a triangle's vertices
   /// run counter-clockwise seen from its front, the side its normals face. Renderers
   /// may skip its back.
-  std::vector<uint8_t> one_sided;
+  SceneArray<uint8_t> one_sided;
   bool has_uvs = false;
 
   std::vector<SceneObject> objects;
