@@ -7,6 +7,7 @@ add_library(tourgen_scene
   load_assimp.cpp
   scene_builder.cpp
   shared_region.cpp
+  vrml_bounds.cpp
   vrml_validate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)
 target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -379,6 +379,44 @@ std::string ifcReferenceProblem(const std::string& path, int& line_out) {
   return "";
 }
 
+/// COLLADA index lists (<p>, <vcount>, <v>, <h>) hold whole numbers; assimp read one "nan"
+/// as an index and then allocated for over a minute (9.5 GB). Checked before it sees the
+/// file: every token of such an element a whole number below 2^31. Returns an error text
+/// and its line, "" when fine.
+std::string colladaIndexProblem(const std::string& path, int& line_out) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const char* const kLists[] = {"p", "vcount", "v", "h", "ph"};
+  for (std::size_t at = s.find('<'); at != std::string::npos; at = s.find('<', at + 1)) {
+    std::size_t name_end = at + 1;
+    while (name_end < s.size() && (std::isalnum(static_cast<unsigned char>(s[name_end])) || s[name_end] == '_' ||
+                                   s[name_end] == ':' || s[name_end] == '-'))
+      ++name_end;
+    const std::string name = s.substr(at + 1, name_end - at - 1);
+    if (std::none_of(std::begin(kLists), std::end(kLists), [&](const char* k) { return name == k; })) continue;
+    const std::size_t open_end = s.find('>', name_end);
+    if (open_end == std::string::npos) break;
+    if (s[open_end - 1] == '/') continue;  // <p/>: empty
+    const std::size_t close = s.find('<', open_end + 1);
+    const std::size_t stop = close == std::string::npos ? s.size() : close;
+    for (std::size_t i = open_end + 1; i < stop;) {
+      while (i < stop && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+      const std::size_t token = i;
+      while (i < stop && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+      if (token == i) break;
+      const std::string t = s.substr(token, i - token);
+      const bool digits = std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (digits && (t.size() < 10 || (t.size() == 10 && t <= "2147483647"))) continue;
+      line_out = 1 + static_cast<int>(std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(token), '\n'));
+      return "the <" + name + "> index list holds " + quoteUserText(t, 24) +
+             (digits ? ", beyond any vertex index" : ", not a whole number") +
+             "; COLLADA indices are whole numbers from 0 (the file is damaged)";
+    }
+    at = stop - 1;  // the next tag: the one that closed this list
+  }
+  return "";
+}
+
 }  // namespace
 
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
@@ -399,6 +437,14 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   if (ext == "ifc") {
     int line = 0;
     const std::string problem = ifcReferenceProblem(path, line);
+    if (!problem.empty()) {
+      diag.error(path, line, problem);
+      return false;
+    }
+  }
+  if (ext == "dae") {
+    int line = 0;
+    const std::string problem = colladaIndexProblem(path, line);
     if (!problem.empty()) {
       diag.error(path, line, problem);
       return false;

@@ -58,6 +58,8 @@
 
 #include "loaders.h"
 #include "scene_builder.h"
+#include "tourgen/base/limits.h"
+#include "vrml_bounds.h"
 #include "vrml_validate.h"
 #include "vrml_walk.h"
 
@@ -68,11 +70,14 @@ namespace tourgen {
 void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root) = nullptr;
 
 bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why) {
+  std::error_code ec;
+  const double packed = static_cast<double>(fs::file_size(path, ec));
   gzFile f = gzopen(path.c_str(), "rb");  // reads plain files unchanged
   if (!f) {
     why = std::strerror(errno);
     return false;
   }
+  const bool compressed = gzdirect(f) == 0;
   bytes.clear();
   char buf[1 << 16];
   for (;;) {
@@ -85,6 +90,19 @@ bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string&
     }
     if (n == 0) break;
     bytes.append(buf, static_cast<std::size_t>(n));
+    const double unpacked = static_cast<double>(bytes.size());
+    if (compressed && unpacked > kMinGzipBombBytes && unpacked > kMaxGzipRatio * packed) {
+      why = "it unpacks to more than " + std::to_string(static_cast<int>(kMaxGzipRatio)) + " times its " +
+            describeBytes(packed) + " (a real .wrz packs 5 to 20 times): refused as a compression bomb";
+      gzclose(f);
+      return false;
+    }
+    std::string budget;
+    if (compressed && !fitsMemoryBudget(unpacked * kParseBytesPerTextByte, budget)) {
+      why = "unpacked beyond " + describeBytes(unpacked) + ", reading it " + budget;
+      gzclose(f);
+      return false;
+    }
   }
   gzclose(f);
   return true;
@@ -216,6 +234,7 @@ struct ReadContext {
   std::vector<std::string> paths;            // the same files as named (for relative URLs)
   std::vector<CoinRef> keep;                 // every root read, released with the context
   std::string root_header;                   // first line of the top-level file
+  double text_bytes = 0;                     // of every file read, for the expansion check
   Diagnostics* diag = nullptr;
 };
 
@@ -223,6 +242,19 @@ int lineOfText(const std::string& bytes, const std::string& needle) {
   std::size_t at = bytes.find(needle);
   if (at == std::string::npos) return 0;
   return 1 + static_cast<int>(std::count(bytes.begin(), bytes.begin() + at, '\n'));
+}
+
+/// The line of the k-th (0-based) occurrence of `word` as a whole word in blanked text;
+/// 0 when there are fewer (a PROTO body or an Inline can hold the node instead).
+int lineOfNthToken(const std::string& blanked, const std::string& word, int k) {
+  auto isId = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  int seen = 0;
+  for (std::size_t at = blanked.find(word); at != std::string::npos; at = blanked.find(word, at + 1)) {
+    const bool whole = (at == 0 || !isId(blanked[at - 1])) &&
+                       (at + word.size() >= blanked.size() || !isId(blanked[at + word.size()]));
+    if (whole && seen++ == k) return 1 + static_cast<int>(std::count(blanked.begin(), blanked.begin() + at, '\n'));
+  }
+  return 0;
 }
 
 std::string percentDecode(const std::string& s) {
@@ -565,6 +597,12 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   if (!root) return fail(0, "Coin3D could not read the file (no message given)");
   for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
   if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) return nullptr;
+  {
+    int which = -1;
+    const std::string bad_grid = checkElevationGrids(root, which);
+    if (!bad_grid.empty()) return fail(lineOfNthToken(blanked, "ElevationGrid", which), bad_grid);
+  }
+  ctx.text_bytes += static_cast<double>(bytes.size());
 
   resolveTextureUrls(root, path, bytes, *ctx.diag);
   return resolveInlines(root, path, bytes, ctx) ? root : nullptr;
@@ -631,6 +669,8 @@ struct WalkContext {
   std::map<std::string, uint64_t> skipped_shapes;   // type -> shapes without triangles
   uint64_t line_segments = 0, points = 0;
   std::set<std::string> line_types, point_types;
+  // Face sets given face normals by flattenOverSharedNormals(): still one-sided when solid.
+  std::set<const SoNode*> flattened;
 };
 
 void finishShape(WalkContext& w) {
@@ -687,7 +727,7 @@ uint32_t objectForPath(WalkContext& w, const SoPath* path) {
 /// (a Cylinder or Cone only with all its parts), and `solid TRUE` faces whose normals
 /// Coin generates, so that they face the front the `ccw` field names. Faces with normals
 /// of their own stay two-sided: an exporter's normals may point either way.
-bool isOneSided(const SoNode* node) {
+bool isOneSided(const SoNode* node, const std::set<const SoNode*>& flattened) {
   if (node->isOfType(SoVRMLBox::getClassTypeId()) || node->isOfType(SoVRMLSphere::getClassTypeId())) return true;
   if (node->isOfType(SoVRMLCylinder::getClassTypeId())) {
     const auto* c = static_cast<const SoVRMLCylinder*>(node);
@@ -699,7 +739,7 @@ bool isOneSided(const SoNode* node) {
   }
   if (node->isOfType(SoVRMLIndexedFaceSet::getClassTypeId())) {
     const auto* f = static_cast<const SoVRMLIndexedFaceSet*>(node);
-    return f->solid.getValue() && f->normal.getValue() == nullptr;
+    return f->solid.getValue() && (f->normal.getValue() == nullptr || flattened.count(node));
   }
   if (node->isOfType(SoVRMLElevationGrid::getClassTypeId())) {
     const auto* g = static_cast<const SoVRMLElevationGrid*>(node);
@@ -717,7 +757,7 @@ SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoN
   w.object_id = objectForPath(w, path);
   w.last_material_index = -1;
   w.normal_matrix = action->getModelMatrix().inverse().transpose();
-  w.one_sided = isOneSided(node);
+  w.one_sided = isOneSided(node, w.flattened);
   // VRML texture: the ImageTexture of the Shape's Appearance (the tail's parent is the Shape).
   w.texture_file.clear();
   w.textured = false;
@@ -915,6 +955,31 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   WalkContext w;
   w.scene = &scene;
   w.builder = &builder;
+
+  // Bounded work: the triangles the walk would make, counted over the graph before it runs.
+  const double estimate_triangles = estimateTriangles(root);
+  {
+    std::string why;
+    char count[64];
+    std::snprintf(count, sizeof count, "%.3g", estimate_triangles);
+    if (estimate_triangles > kDefUseBombTriangles && estimate_triangles > kMaxTrianglesPerTextByte * ctx.text_bytes) {
+      diag.error(path, 0, std::string("the model's DEF/USE and PROTO instances would expand its ") +
+                              describeBytes(ctx.text_bytes) + " of text to about " + count +
+                              " triangles (more than " + std::to_string(static_cast<int>(kMaxTrianglesPerTextByte)) +
+                              " per byte: a real model stays below 100); refused as an instancing bomb");
+      return false;
+    }
+    if (!fitsMemoryBudget(estimate_triangles * kBytesPerTriangle, why)) {
+      diag.error(path, 0, std::string("the model would make about ") + count + " triangles, which " + why);
+      return false;
+    }
+  }
+  long widest = 0;
+  if (const int flat = flattenOverSharedNormals(root, w.flattened, widest))
+    diag.warning(path, 0, std::to_string(flat) + " IndexedFaceSet" + (flat == 1 ? " has" : "s have") +
+                              " vertices shared by up to " + std::to_string(widest) +
+                              " faces; they get face normals from tourgen (Coin's smooth normals take time "
+                              "quadratic in such fans) and are drawn faceted");
 
   MessageScope scope;
   {  // Reserve the flat arrays once: Coin's count is exact for face sets and close for

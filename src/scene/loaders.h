@@ -29,7 +29,13 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag);
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag);
 
-/// Reads a whole file, inflating it when it is gzip-compressed. False if unreadable.
+/// Reads a whole file, inflating it when it is gzip-compressed. False with `why` if
+/// unreadable, or when a compressed file unpacks to more than kMaxGzipRatio times its size
+/// beyond kMinGzipBombBytes (a bomb), or to more than the memory budget allows parsing
+/// (kParseBytesPerTextByte per byte of text).
+constexpr double kMaxGzipRatio = 200;
+constexpr double kMinGzipBombBytes = 64e6;
+constexpr double kParseBytesPerTextByte = 8;
 bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why);
 
 }  // namespace tourgen

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "cli/run_tourgen.h"
 #include "test_paths.h"
@@ -149,6 +150,105 @@ TEST(CliInspect, NestingDeeperThanTheParserTakesIsRefusedAtItsLine) {
   const auto ok = runTourgen({"inspect", "--json", nested(600)});
   ASSERT_EQ(ok.status, 0) << ok.err;
   EXPECT_EQ(nlohmann::json::parse(ok.out)["triangles"], 12);
+}
+
+/// `levels` levels of DEF/USE doubling over one Box: level k holds level k-1 twice, and
+/// every level is also placed at the top, so the walk makes 12 (2^(levels+1) - 1) triangles.
+std::string doublingFile(const Scratch& scratch, int levels) {
+  std::string text = "#VRML V2.0 utf8\nDEF L0 Shape { geometry Box {} }\n";
+  for (int k = 1; k <= levels; ++k)
+    text += "DEF L" + std::to_string(k) + " Transform { children [ USE L" + std::to_string(k - 1) +
+            " Transform { translation 0.001 0 0 children USE L" + std::to_string(k - 1) + " } ] }\n";
+  return scratch.write("doubling" + std::to_string(levels) + ".wrl", text);
+}
+
+TEST(CliInspect, ADefUseBombIsRefusedBeforeItExpands) {
+  // 20 levels in 2 kB took 20 s and 2.1 GB, 22 levels over a minute and 5.4 GB.
+  const Scratch scratch("doubling");
+  for (int levels : {20, 40}) {
+    const auto r = runTourgen({"inspect", doublingFile(scratch, levels)});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("refused as an instancing bomb"), std::string::npos) << r.err;
+  }
+  const auto r = runTourgen({"inspect", doublingFile(scratch, 20)});
+  EXPECT_NE(r.err.find("to about 2.52e+07 triangles"), std::string::npos) << "12 (2^21 - 1): " << r.err;
+  // Sixteen levels are an instanced model like others (under 2M triangles): loaded whole.
+  const auto ok = runTourgen({"inspect", "--json", doublingFile(scratch, 16)});
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["triangles"], 12 * ((1 << 17) - 1));
+  // The memory budget holds them too: 1.57M triangles need about 393 MB.
+  const auto tight = runTourgen({"--max-memory", "64M", "inspect", doublingFile(scratch, 16)});
+  EXPECT_EQ(tight.status, 2) << tight.err;
+  EXPECT_NE(tight.err.find("would make about 1.57e+06 triangles, which needs about 393 MB, more than the memory "
+                           "budget of 67.1 MB (--max-memory)"),
+            std::string::npos)
+      << tight.err;
+}
+
+TEST(CliInspect, FacesAroundOneVertexLoadInLinearTime) {
+  // 100,000 triangles on 3 vertices (0.9 MB) took 46 s in Coin's normal generator, which
+  // is quadratic in the faces around a vertex; 10^7 indices on 4 vertices over a minute.
+  const Scratch scratch("fan");
+  std::string three = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0, 0 0 1] } coordIndex [";
+  for (int i = 0; i < 100000; ++i) three += "0 1 2 -1 ";
+  three += "] } }\n";
+  const auto r = runTourgen({"inspect", "--json", scratch.write("three.wrl", three)});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["triangles"], 100000);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  const std::string warning = j["warnings"][0]["message"];
+  EXPECT_EQ(warning.find("1 IndexedFaceSet has vertices shared by up to 100000 faces; they get face normals"), 0u)
+      << warning;
+  std::string four = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0, 0 0 1, 1 0 1] } coordIndex [";
+  std::string quads;
+  for (int i = 0; i < 1000; ++i) quads += "0 1 2 -1 1 3 2 -1 ";
+  {
+    std::ofstream f(scratch.dir / "four.wrl", std::ios::binary);
+    f << four;
+    for (int k = 0; k < 1250; ++k) f << quads;  // 10^7 indices
+    f << "] } }\n";
+  }
+  const auto big = runTourgen({"inspect", "--json", (scratch.dir / "four.wrl").string()});
+  ASSERT_EQ(big.status, 0) << big.err;
+  EXPECT_EQ(nlohmann::json::parse(big.out)["triangles"], 2500000);
+}
+
+TEST(CliInspect, ACompressionBombIsRefusedWhileItUnpacks) {
+  // 2 MB of .wrz that unpacked to 2 GB of blanks took 37 s and 4.2 GB, then said "no
+  // triangles"; this one packs 128 MB into about 130 kB.
+  const Scratch scratch("bomb");
+  const std::string path = (scratch.dir / "bomb.wrz").string();
+  {
+    gzFile gz = gzopen(path.c_str(), "wb9");
+    ASSERT_NE(gz, nullptr);
+    const std::string header = "#VRML V2.0 utf8\n", blanks(1 << 20, ' ');
+    gzwrite(gz, header.data(), static_cast<unsigned>(header.size()));
+    for (int k = 0; k < 128; ++k) gzwrite(gz, blanks.data(), static_cast<unsigned>(blanks.size()));
+    gzclose(gz);
+  }
+  const auto r = runTourgen({"inspect", path});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("bomb.wrz: error: cannot read the file (it unpacks to more than 200 times its 1"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("refused as a compression bomb"), std::string::npos) << r.err;
+}
+
+TEST(CliInspect, TooFewElevationGridHeightsOrANanColladaIndexAreRefusedAtTheirLine) {
+  // A 20000 x 20000 grid with 4 heights ran out of memory; a COLLADA "nan" index took
+  // assimp over a minute and 9.5 GB.
+  const auto grid = runTourgen({"inspect", sourcePath("tests/data/bad/elevation_grid_short.wrl")});
+  EXPECT_EQ(grid.status, 2) << grid.err;
+  EXPECT_NE(grid.err.find("elevation_grid_short.wrl:2: error: the 1st ElevationGrid has 4 heights, needs "
+                          "xDimension x zDimension = 20000 x 20000 = 400000000"),
+            std::string::npos)
+      << grid.err;
+  const auto dae = runTourgen({"inspect", sourcePath("tests/data/bad/collada_nan_index.dae")});
+  EXPECT_EQ(dae.status, 2) << dae.err;
+  EXPECT_NE(dae.err.find("collada_nan_index.dae:8: error: the <p> index list holds \"nan\", not a whole number"),
+            std::string::npos)
+      << dae.err;
 }
 
 TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
