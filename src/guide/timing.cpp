@@ -2,6 +2,11 @@
 // capped by v <= sqrt(a R) in arcs), then phases: turn in place, hold, move.
 #include "timing.h"
 
+#include <cstdio>
+#include <string>
+
+#include "tourgen/base/limits.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -144,8 +149,19 @@ void timeParameterise(GuidePlan& plan, const GuideParams& gp, double start_headi
   plan.duration_s = end;
 
   plan.samples.clear();
+  // Bounded work: the steps every later stage keeps per time step, estimated first.
+  const double steps_estimate = end / dt + 1;
+  std::string why;
+  if (!(steps_estimate <= kMaxGuideSteps) || !fitsMemoryBudget(steps_estimate * kBytesPerStep, why)) {
+    plan.status = GuideStatus::TooLong;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the tour lasts %.4g s, %.4g steps of %g s", end, steps_estimate, dt);
+    plan.too_long = std::string(buf) + (why.empty() ? ", more than the " + std::to_string(kMaxGuideSteps) + " a plan takes" : "; that " + why);
+    return;
+  }
   std::size_t ph = 0;
   const long steps = std::lround(end / dt);
+  plan.samples.reserve(static_cast<std::size_t>(steps) + 1);
   for (long k = 0; k <= steps; ++k) {
     const double tau = k * dt;
     while (ph + 1 < phases.size() && tau > phases[ph].t1 + 1e-9) ++ph;

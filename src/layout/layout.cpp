@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 
+#include "tourgen/base/limits.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/layout.h"
 
@@ -104,6 +105,22 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
     else
       diag.error(file, 0, grid + "; use --cell " + metres(need * 1.01) + " or larger (or check --units)");
     return std::nullopt;
+  }
+  {
+    // Memory, before the grids are made: what the layouts, their components and clearance,
+    // and the guide's search keep per cell.
+    std::string why;
+    if (!fitsMemoryBudget(w * h * kLayoutBytesPerCell, why)) {
+      const double need = o.cell_m * std::sqrt(w * h * kLayoutBytesPerCell / static_cast<double>(memoryBudgetBytes()));
+      const std::string grid = "a " + metres(o.cell_m) + " cell makes a " + std::to_string(static_cast<long>(w)) +
+                               " x " + std::to_string(static_cast<long>(h)) + " grid, which " + why;
+      if (!o.options_file.empty())
+        diag.error(o.options_file, o.cell_line,
+                   "layout.cell: for " + file + ", " + grid + "; make layout.cell " + metres(need * 1.01) + " or larger");
+      else
+        diag.error(file, 0, grid + "; use --cell " + metres(need * 1.01) + " or larger");
+      return std::nullopt;
+    }
   }
   OccupancyGrid g;
   g.origin_u_m = u0, g.origin_v_m = v0, g.cell_m = o.cell_m;

@@ -39,6 +39,7 @@
 #include "tourgen/base/timing.h"
 
 #include "internal.h"
+#include "tourgen/base/limits.h"
 
 namespace tourgen {
 namespace {
@@ -258,6 +259,11 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
   ct = makeCTSpace(static_cast<int>(target.size()), p);
   if (ct.n_l > kMaxAxisCells || ct.n_alpha > kMaxAxisCells || static_cast<double>(ct.steps) * ct.n_l * ct.n_alpha > static_cast<double>(kMaxCTCells))
     return fail("CT'' is larger than the planners take");
+  {
+    // The paper's marks and the search's are a byte per cell each, the viability table one.
+    std::string why;
+    if (!fitsMemoryBudget(3.0 * ct.steps * ct.n_l * ct.n_alpha, why)) return fail("CT'''s marks " + why);
+  }
   T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = static_cast<std::size_t>(NL) * NA;
   L = std::make_unique<Legality>(sight, target, ct);
   limit = p.v_max_mps * p.dt_s + 1e-9, limit2 = limit * limit;

@@ -14,6 +14,7 @@
 #include <queue>
 #include <thread>
 
+#include "tourgen/base/limits.h"
 #include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
@@ -191,6 +192,16 @@ bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
       (r.kind != PlannerKind::Reactive && cells > static_cast<double>(kMaxCTCells)))
     return bad(CameraStatus::TooLarge, "CT'' would have " + num(cells) + " cells (" + std::to_string(r.target->size()) +
                                            " steps); the planners take at most " + num(static_cast<double>(kMaxCTCells)));
+  // Memory, before it is asked for: best-first's bitmap and optimal's moves are a byte per
+  // cell; optimal keeps six doubles per cell of two slices; the reactive planner a step's.
+  const double slice = n_l * n_alpha;
+  const double bytes = r.kind == PlannerKind::Reactive ? 0.0
+                       : r.kind == PlannerKind::Optimal ? cells + 6.0 * 8.0 * slice
+                                                        : cells;
+  std::string why;
+  if (!fitsMemoryBudget(bytes, why))
+    return bad(CameraStatus::TooLarge, "CT'' would have " + num(cells) + " cells (" + std::to_string(r.target->size()) +
+                                           " steps of " + num(n_l) + " x " + num(n_alpha) + "), which " + why);
   return true;
 }
 

@@ -224,6 +224,11 @@ PipelineStatus planWalk(PlannedTour& t) {
   t.walk = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
                                    radians(tour->guide.start_heading_deg), stops);
   const GuidePlan& plan = t.walk;
+  if (plan.status == GuideStatus::TooLong) {
+    diag.error(tour->file, tour->time_step_line,
+               "time_step: " + plan.too_long + "; make time_step larger, or the dwells shorter");
+    return PipelineStatus::BadInput;
+  }
   if (plan.status != GuideStatus::Ok) {
     int line = 0;
     const std::string msg = guideFailure(&*tour, stops, gp, plan, line);

@@ -421,6 +421,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   r.number(root, "units", "", t.units_m, within(1e-6, 1e6));
   r.choice(root, "up", "", t.up, {"auto", "y", "z"});
   r.number(root, "time_step", "", t.time_step_s, within(0.001, 10));
+  if (root["time_step"]) t.time_step_line = lineOf(root["time_step"]);
   if (root["layout"]) readLayout(r, root["layout"], t);
   if (!root["guide"]) throw TourError{1, "guide is missing: the tour needs a guide with a start and stops"};
   readGuide(r, root["guide"], t);

@@ -403,6 +403,42 @@ TEST_F(CliPlan, AGridTooLargeIsBlamedOnLayoutCellAtItsLine) {
   EXPECT_FALSE(fs::exists(dir_ / "huge"));
 }
 
+TEST_F(CliPlan, TheMemoryBudgetBoundsEveryStageAtTheKeyThatSizesIt) {
+  // Each stage estimates what a tour's numbers make it allocate, and refuses beyond
+  // --max-memory at the key that sized it, before allocating (nothing is written).
+  {  // The layout: 0.015 m cells over a 200 m x 100 m model, 92 million of them.
+    const std::string t = tour("    - {position: [80, 80], dwell: 1}\n");
+    std::ofstream(t, std::ios::app) << "units: 10\nlayout:\n  cell: 0.015\n";
+    const auto r = runTourgen({"--max-memory", "1G", "plan", t, "--out", (dir_ / "grid").string()});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(t + ":8: error: layout.cell: for "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("more than the memory budget of 1.07 GB (--max-memory); make layout.cell 0.0"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "grid"));
+  }
+  {  // The time steps: an hour's dwell at 1 ms steps, 3.6 million of them.
+    const std::string t = tour("    - {position: [8, 8], dwell: 3600}\n");
+    std::ofstream(t, std::ios::app) << "time_step: 0.001\n";
+    const auto r = runTourgen({"--max-memory", "1G", "plan", t, "--out", (dir_ / "steps").string()});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(t + ":6: error: time_step: the tour lasts "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("steps of 0.001 s; that needs about 3."), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "steps"));
+  }
+  {  // CT'': 0.1 degree angle steps over ten minutes, 2,201 angles a step.
+    const std::string t = tour("    - {position: [8, 8], dwell: 600}\n");
+    std::ofstream(t, std::ios::app) << "camera:\n  angle: {step: 0.1}\n";
+    const auto r = runTourgen({"--max-memory", "256M", "plan", t, "--out", (dir_ / "ct").string()});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("the camera cannot be planned with these settings (CT'' would have "), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("x 2201), which needs about "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("more than the memory budget of 268 MB (--max-memory)"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "ct"));
+  }
+}
+
 TEST_F(CliPlan, OverlappingPreferencesAndOnesAfterTheTourAreSaidAtTheirLine) {
   const std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
   std::ofstream(t, std::ios::app) << "preferences:\n  - {from: 0, to: 10, l0: 3}\n  - {from: 5, to: 20, l0: 2}\n"

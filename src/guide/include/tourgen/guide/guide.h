@@ -44,14 +44,24 @@ struct GuideSample {
 
 /// Why a walk could not be planned. StartTooNarrow: the start is free, but no point the
 /// guide's disk fits in lies within reach of it in a straight line (a pocket narrower
-/// than the guide); NoRoom: no point of the walk layout fits the guide's disk at all.
-enum class GuideStatus { Ok, StopInObstacle, StopUnreachable, NoPath, StartTooNarrow, NoRoom };
+/// than the guide); NoRoom: no point of the walk layout fits the guide's disk at all;
+/// TooLong: the walk was planned, but its time steps (samples, and what every later stage
+/// keeps per step, kBytesPerStep) would be more than kMaxGuideSteps or the memory budget
+/// (GuidePlan::too_long says how many); nothing was sampled.
+enum class GuideStatus { Ok, StopInObstacle, StopUnreachable, NoPath, StartTooNarrow, NoRoom, TooLong };
+
+/// Memory a time step costs through the pipeline [bytes]: its guide sample, target state,
+/// camera step, CSV rows and frame poses (a generous sum).
+constexpr double kBytesPerStep = 1024;
+/// Time steps a plan takes at most (an int indexes them): 200 days at 0.1 s.
+constexpr double kMaxGuideSteps = 2e8;
 
 struct GuidePlan {
   GuideStatus status = GuideStatus::Ok;
   int failed_stop = -1;                       ///< which stop (0-based), -1 the start; for the messages
   double nearest_free_u_m = 0, nearest_free_v_m = 0;  ///< suggested instead
   std::vector<std::string> warnings;          ///< e.g. stops moved away from a wall
+  std::string too_long;                       ///< TooLong: the duration, steps and limit
   std::vector<GuideStop> stops;               ///< as planned (moved stops moved)
   double start_u_m = 0, start_v_m = 0;        ///< the start as planned (moved if need be)
   std::vector<PathPiece> pieces;

@@ -33,6 +33,10 @@ struct LayoutOptions {
 };
 
 constexpr int kMaxGridCells = 16384;  ///< per side
+/// Memory a grid cell costs through slicing and the guide's search [bytes]: the two
+/// layouts, components, clearance, the guide's costs (a generous sum); the grid must fit
+/// the memory budget (tourgen/base/limits.h) at this rate.
+constexpr double kLayoutBytesPerCell = 48;
 
 /// Where an object of the model stands on the map (from its part inside the walk or
 /// sight band), for labels.

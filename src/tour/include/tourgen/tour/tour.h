@@ -96,6 +96,7 @@ struct Tour {
   double units_m = 1.0;    ///< metres per model unit
   std::string up = "auto"; ///< auto | y | z
   double time_step_s = 0.1;
+  int time_step_line = 0;  ///< where time_step is (0: not given)
   // Layout
   std::optional<double> floor_y_m;  ///< nullopt = auto
   double cell_m = 0.1;
