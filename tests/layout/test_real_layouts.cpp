@@ -1,6 +1,12 @@
 // Layouts of real models: the AWS warehouse against the occupancy map published with
 // it (made by a robot's laser scanner), and the demo factory at hand-picked points.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 #include <png.h>
 
 #include <cstdio>
@@ -135,6 +141,66 @@ TEST(RealLayouts, DemoFactoryAislesAreFreeAndMachinesBlocked) {
   // A workbench (0.9 m) blocks walking, not sight.
   EXPECT_TRUE(blockedAt(L.walk_grid, -29, -21.5));
   EXPECT_FALSE(blockedAt(L.sight_grid, -29, -21.5));
+}
+
+TEST(RealLayouts, NoBoxOfTheDemoFactoryHasAFreeInsideAtAnyCellSize) {
+  // A stop inside the 0.3 m outer walls must be "inside an obstacle", never a free cell
+  // 0.1 m from one: the inside of every closed solid is filled, at every cell size (the
+  // faces fall on cell boundaries differently at each). The solids: every Box of the demo
+  // factory (12 triangles on the corners of their bounds) that spans a band's middle
+  // height; every cell whose centre lies inside its footprint must be blocked in that layout.
+  Diagnostics diag;
+  auto scene = loadScene(test::sourcePath("models/factory.wrl"), {}, diag);
+  ASSERT_TRUE(scene);
+  struct Box {
+    float x0, y0, z0, x1, y1, z1;
+  };
+  std::vector<Box> boxes;
+  for (std::size_t t = 0; t + 12 <= scene->triangleCount(); ++t) {
+    Box b{1e30f, 1e30f, 1e30f, -1e30f, -1e30f, -1e30f};
+    for (std::size_t k = 9 * t; k < 9 * (t + 12); k += 3) {
+      const float* p = &scene->positions[k];
+      b.x0 = std::min(b.x0, p[0]), b.y0 = std::min(b.y0, p[1]), b.z0 = std::min(b.z0, p[2]);
+      b.x1 = std::max(b.x1, p[0]), b.y1 = std::max(b.y1, p[1]), b.z1 = std::max(b.z1, p[2]);
+    }
+    bool corners = scene->object_ids[t] == scene->object_ids[t + 11];
+    for (std::size_t k = 9 * t; corners && k < 9 * (t + 12); k += 3) {
+      const float* p = &scene->positions[k];
+      corners = (p[0] == b.x0 || p[0] == b.x1) && (p[1] == b.y0 || p[1] == b.y1) && (p[2] == b.z0 || p[2] == b.z1);
+    }
+    if (!corners || b.x1 - b.x0 < 0.2f || b.z1 - b.z0 < 0.2f) continue;
+    boxes.push_back(b);
+    t += 11;
+  }
+  ASSERT_GT(boxes.size(), 100u) << "the factory is built of boxes";
+  const LayoutOptions defaults;
+  for (double cell : {0.05, 0.07, 0.1, 0.13}) {
+    LayoutOptions o;
+    o.cell_m = cell;
+    auto layout = buildLayout(*scene, o, diag);
+    ASSERT_TRUE(layout) << cell;
+    const double floor = layout->floor_y_m;
+    for (const auto& [grid, band] : {std::make_pair(&layout->walk_grid, defaults.walk),
+                                     std::make_pair(&layout->sight_grid, defaults.sight)}) {
+      const double y_mid = floor + 0.5 * (band.lo_m + band.hi_m);
+      int free_inside = 0, checked = 0;
+      std::string first;
+      for (const Box& b : boxes) {
+        if (b.y0 >= y_mid || b.y1 <= y_mid) continue;
+        for (int j = std::max(0, grid->cellV(-b.z1)); j <= std::min(grid->height - 1, grid->cellV(-b.z0)); ++j)
+          for (int i = std::max(0, grid->cellU(b.x0)); i <= std::min(grid->width - 1, grid->cellU(b.x1)); ++i) {
+            const double x = grid->centreU(i), z = -grid->centreV(j);
+            if (x <= b.x0 || x >= b.x1 || z <= b.z0 || z >= b.z1) continue;
+            ++checked;
+            if (grid->isBlocked(i, j)) continue;
+            if (free_inside++ == 0) first = "(" + std::to_string(x) + ", " + std::to_string(z) + ")";
+          }
+      }
+      EXPECT_GT(checked, 1000) << cell;
+      EXPECT_EQ(free_inside, 0) << "free cells inside boxes at layout.cell " << cell << " in the "
+                                << (grid == &layout->walk_grid ? "walk" : "sight") << " layout, first at " << first;
+    }
+  }
 }
 
 }  // namespace
