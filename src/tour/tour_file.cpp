@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <vector>
 #include <functional>
 #include <map>
 #include <set>
@@ -489,6 +491,53 @@ std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string&
   return rows;
 }
 
+/// The first line where the YAML nests deeper than `limit` levels: flow brackets ([ {)
+/// outside quotes and comments, plus block levels (deeper indentation, "- " items), 0 when
+/// it does not. yaml-cpp recurses once per level and gives up deep down with "bad file".
+int lineBeyondYamlNesting(const std::string& text, int limit) {
+  int line = 1, flow = 0;
+  std::vector<int> indents;  // block levels open on the way to this line
+  std::size_t i = 0;
+  while (i < text.size()) {
+    // Start of a line: its indentation and leading "- " items open block levels.
+    std::size_t k = i;
+    while (k < text.size() && text[k] == ' ') ++k;
+    const bool blank = k >= text.size() || text[k] == '\n' || text[k] == '\r' || text[k] == '#';
+    if (!blank && flow == 0) {
+      int indent = static_cast<int>(k - i);
+      while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+      indents.push_back(indent);
+      while (k + 1 < text.size() && text[k] == '-' && text[k + 1] == ' ') {
+        k += 2;
+        while (k < text.size() && text[k] == ' ') ++k;
+        indents.push_back(static_cast<int>(k - i));
+      }
+      if (static_cast<int>(indents.size()) > limit) return line;
+    }
+    // The rest of the line: flow brackets outside quotes and comments.
+    char quote = 0;
+    for (; k < text.size() && text[k] != '\n'; ++k) {
+      const char c = text[k];
+      if (quote) {
+        if (c == '\\' && quote == '"') ++k;
+        else if (c == quote) quote = 0;
+        continue;
+      }
+      if (c == '"' || c == '\'') quote = c;
+      else if (c == '#' && (k == 0 || text[k - 1] == ' ' || text[k - 1] == '\t')) break;
+      else if (c == '[' || c == '{') {
+        if (++flow + static_cast<int>(indents.size()) > limit) return line;
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+      }
+    }
+    while (k < text.size() && text[k] != '\n') ++k;
+    i = k + 1;
+    ++line;
+  }
+  return 0;
+}
+
 std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
@@ -505,8 +554,23 @@ std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
     diag.error(path, 0, "is " + std::to_string(bytes >> 20) + " MB; a tour file is at most 4 MB (is it the right file?)");
     return std::nullopt;
   }
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) {
+      diag.error(path, 0, "cannot be read");
+      return std::nullopt;
+    }
+  }
+  constexpr int kMaxYamlNesting = 32;
+  if (const int deep = lineBeyondYamlNesting(text, kMaxYamlNesting)) {
+    diag.error(path, deep, "the YAML nests more than " + std::to_string(kMaxYamlNesting) +
+                               " levels deep here (a tour needs 5); tourgen refuses it before parsing");
+    return std::nullopt;
+  }
   try {
-    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node root = YAML::Load(text);
     if (!root || root.IsNull()) {
       diag.error(path, 1, "the tour file is empty; see tours/README.md for its keys");
       return std::nullopt;

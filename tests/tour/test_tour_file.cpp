@@ -1,5 +1,7 @@
 // Tour files: the demo tour reads; malformed tours give one line-numbered error each.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <sys/stat.h>
 
 #include <cmath>
@@ -228,6 +230,33 @@ TEST_F(TourFiles, AFifoADeviceAndAHugeFileAreNamedForWhatTheyAre) {
   EXPECT_FALSE(readTourFile(write(big), d3));
   ASSERT_EQ(d3.errorCount(), 1);
   EXPECT_NE(d3.firstError()->message.find("a tour file is at most 4 MB"), std::string::npos);
+}
+
+TEST_F(TourFiles, DeepNestingIsRefusedAtItsLineNotCalledABadFile) {
+  // 5,000 nested brackets or 3,000 nested mappings: yaml-cpp said "not valid YAML: bad file".
+  const std::string base = kBase;
+  const std::string flow = base + "extra: " + std::string(5000, '[') + std::string(5000, ']') + "\n";
+  std::string mappings = base + "extra: ";
+  for (int k = 0; k < 3000; ++k) mappings += "{a: ";
+  mappings += "1" + std::string(3000, '}') + "\n";
+  std::string block = base + "extra:\n";
+  for (int k = 1; k <= 40; ++k) block += std::string(2 * k, ' ') + "k" + std::to_string(k) + ":\n";
+  const int extra_line = 1 + static_cast<int>(std::count(base.begin(), base.end(), '\n'));
+  struct Case {
+    std::string text;
+    int line;
+  } cases[] = {{flow, extra_line}, {mappings, extra_line}, {block, extra_line + 32}};
+  for (const Case& c : cases) {
+    Diagnostics d;
+    EXPECT_FALSE(readTourFile(write(c.text), d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, c.line) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("the YAML nests more than 32 levels deep here"), std::string::npos)
+        << formatDiagnostic(*d.firstError());
+  }
+  // Every tour of the repository nests far less, and the base tour reads as before.
+  Diagnostics ok;
+  EXPECT_TRUE(readTourFile(write(kBase), ok));
 }
 
 TEST_F(TourFiles, MissingTourFileAndFolder) {
