@@ -246,7 +246,10 @@ bool ifcComplete(const std::string& path) {
 /// forever. Returns an error text, "" when fine or when the JSON is not readable here (then
 /// assimp says what is wrong). .gltf is JSON; .glb holds the JSON as its first chunk.
 constexpr int kMaxGltfDepth = 1000;
-std::string gltfHierarchyProblem(const std::string& path, const std::string& ext) {
+
+/// The JSON of a .gltf, or of a .glb's first chunk; discarded when it is not readable here
+/// (then assimp says what is wrong).
+nlohmann::json gltfJson(const std::string& path, const std::string& ext) {
   std::ifstream in(path, std::ios::binary);
   std::string json;
   if (ext == "glb") {
@@ -257,13 +260,17 @@ std::string gltfHierarchyProblem(const std::string& path, const std::string& ext
              static_cast<std::uint32_t>(head[at + 2]) << 16 | static_cast<std::uint32_t>(head[at + 3]) << 24;
     };
     const std::uint32_t total = u32(8), chunk = u32(12), type = u32(16);
-    if (u32(0) != 0x46546C67u || type != 0x4E4F534Au || chunk > total) return "";  // "glTF", "JSON"
+    if (u32(0) != 0x46546C67u || type != 0x4E4F534Au || chunk > total) return nlohmann::json::value_t::discarded;
     json.resize(chunk);
-    if (!in.read(json.data(), chunk)) return "";
+    if (!in.read(json.data(), chunk)) return nlohmann::json::value_t::discarded;
   } else {
     json.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  const nlohmann::json doc = nlohmann::json::parse(json, nullptr, false);  // no exceptions
+  return nlohmann::json::parse(json, nullptr, false);  // no exceptions
+}
+
+/// The node hierarchy's problem (see above), "" when fine or not readable here.
+std::string gltfHierarchyProblem(const nlohmann::json& doc) {
   if (doc.is_discarded() || !doc.is_object() || !doc.contains("nodes") || !doc["nodes"].is_array()) return "";
   const nlohmann::json& nodes = doc["nodes"];
   const std::size_t n = nodes.size();
@@ -303,6 +310,45 @@ std::string gltfHierarchyProblem(const std::string& path, const std::string& ext
     }
   }
   return "";
+}
+
+/// The files a glTF's buffers and images name (not data: URIs) that lie outside the
+/// model's own folder tree ("../../../../etc/passwd" was read as vertex data): one
+/// warning each. tourgen reads them; the interactive server refuses such models.
+std::vector<std::string> gltfFilesOutsideTheFolder(const nlohmann::json& doc, const std::string& path) {
+  std::vector<std::string> out;
+  if (doc.is_discarded() || !doc.is_object()) return out;
+  const fs::path dir = fs::path(path).parent_path();
+  auto decode = [](const std::string& u) {
+    std::string r;
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (u[i] == '%' && i + 2 < u.size() && std::isxdigit(static_cast<unsigned char>(u[i + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(u[i + 2]))) {
+        r += static_cast<char>(std::strtol(u.substr(i + 1, 2).c_str(), nullptr, 16));
+        i += 2;
+      } else {
+        r += u[i];
+      }
+    }
+    return r;
+  };
+  for (const char* kind : {"buffers", "images"}) {
+    if (!doc.contains(kind) || !doc[kind].is_array()) continue;
+    const nlohmann::json& list = doc[kind];
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].is_object() || !list[i].contains("uri") || !list[i]["uri"].is_string()) continue;
+      const std::string uri = list[i]["uri"].get<std::string>();
+      if (uri.rfind("data:", 0) == 0 || uri.find("://") != std::string::npos) continue;
+      const fs::path target = decode(uri);
+      const fs::path rel = target.is_absolute() ? target : (dir / target).lexically_normal().lexically_relative(dir.empty() ? fs::path(".") : dir);
+      const bool outside = target.is_absolute() || rel.empty() || *rel.begin() == "..";
+      if (!outside) continue;
+      out.push_back(std::string(kind).substr(0, std::strlen(kind) - 1) + " " + std::to_string(i) + " reads " +
+                    quoteUserText(uri) + ", outside the model's folder; tourgen reads it, the interactive server "
+                    "refuses models that do");
+    }
+  }
+  return out;
 }
 
 /// IFC (STEP) entity references, checked before assimp follows them: one reference to an
@@ -423,11 +469,13 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
                     NativeUp& native_up, Diagnostics& diag) {
   const std::string ext = lowerExtension(path);
   if (ext == "gltf" || ext == "glb") {
-    const std::string problem = gltfHierarchyProblem(path, ext);
+    const nlohmann::json doc = gltfJson(path, ext);
+    const std::string problem = gltfHierarchyProblem(doc);
     if (!problem.empty()) {
       diag.error(path, 0, problem);
       return false;
     }
+    for (const std::string& w : gltfFilesOutsideTheFolder(doc, path)) diag.warning(path, 0, w);
   }
   if (ext == "ifc" && !ifcComplete(path)) {
     diag.error(path, 0, "the IFC file is cut short: it does not end with END-ISO-10303-21; (an incomplete copy or "

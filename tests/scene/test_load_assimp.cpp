@@ -1,5 +1,9 @@
 // Formats through assimp: OBJ+MTL, STL (Z-up), glTF node transforms and cameras.
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <iterator>
+#include <filesystem>
+#include <fstream>
 
 #include <cmath>
 
@@ -117,6 +121,40 @@ TEST(LoadAssimp, GltfNodeTransformsInstancesAndCamera) {
   expectVec(s->viewpoints[0].position, 0, 1, 5);
   EXPECT_NEAR(s->viewpoints[0].angle_rad, 0.0f, 1e-6);  // looks down -Z
   EXPECT_NEAR(s->viewpoints[0].field_of_view_rad, 0.8f, 1e-5);  // yfov, aspect 1
+}
+
+TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
+  // A buffer URI "../../../../../../etc/passwd" was read as vertex data without a word.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("tourgen_gltf_outside_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "model");
+  std::ifstream in(sourcePath("tests/data/good/two_triangles.gltf"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data_uri = "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAAEAAAAAA";
+  const std::size_t at = text.find(data_uri);
+  ASSERT_NE(at, std::string::npos);
+  {  // the same 36 bytes, one folder up
+    const unsigned char bytes[36] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x80, 0x3f, 0, 0,
+                                     0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x40, 0, 0};
+    std::ofstream(dir / "triangle.bin", std::ios::binary).write(reinterpret_cast<const char*>(bytes), sizeof bytes);
+  }
+  std::string outside = text, inside = text;
+  outside.replace(at, data_uri.size(), "../triangle.bin");
+  std::filesystem::copy_file(dir / "triangle.bin", dir / "model" / "triangle.bin");
+  inside.replace(at, data_uri.size(), "./sub/../triangle.bin");
+  std::ofstream(dir / "model" / "outside.gltf") << outside;
+  std::ofstream(dir / "model" / "inside.gltf") << inside;
+  Diagnostics d1, d2;
+  auto s = loadScene((dir / "model" / "outside.gltf").string(), {}, d1);
+  ASSERT_TRUE(s) << formatDiagnostic(*d1.firstError());
+  EXPECT_EQ(s->triangleCount(), 2u);
+  ASSERT_EQ(d1.warningCount(), 1);
+  EXPECT_EQ(d1.warnings()[0].message, "buffer 0 reads \"../triangle.bin\", outside the model's folder; tourgen reads it, "
+                                      "the interactive server refuses models that do");
+  auto t = loadScene((dir / "model" / "inside.gltf").string(), {}, d2);
+  ASSERT_TRUE(t) << formatDiagnostic(*d2.firstError());
+  EXPECT_EQ(d2.warningCount(), 0) << "./sub/../ stays inside: " << formatDiagnostic(d2.warnings()[0]);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(LoadAssimp, X3dIsRefusedUntilItsFrontEndLands) {
