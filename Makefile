@@ -38,15 +38,13 @@ bench: build
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
 
-# Fuzz the VRML97 front end with libFuzzer for FUZZ_SECONDS (default 60); not part of CI.
+# Fuzz the tour parser and the model loader (and, with FUZZ_TARGETS, the in-process VRML
+# front end) with libFuzzer for FUZZ_SECONDS each; .ci/run runs the first two for 60 s.
 FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= fuzz_tour fuzz_load_model
 fuzz: deps
 	@tools/deps/install-debian.sh clang libclang-rt-14-dev
-	@CC=clang CXX=clang++ tools/build.sh build/fuzz RelWithDebInfo -DTOURGEN_FUZZ=ON \
-	  -DTOURGEN_BUILD_TESTS=OFF -DTOURGEN_BUILD_BENCH=OFF
-	@mkdir -p build/fuzz/corpus && cp tests/data/good/*.wrl tests/data/bad/*.wrl build/fuzz/corpus/ 2>/dev/null || true
-	@ASAN_OPTIONS=detect_leaks=0 build/fuzz/tools/fuzz/fuzz_load_vrml -max_total_time=$(FUZZ_SECONDS) \
-	  -max_len=4096 -artifact_prefix=build/fuzz/ build/fuzz/corpus
+	@tools/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 deps:
 	@tools/deps/install-debian.sh

@@ -216,20 +216,10 @@ void applyChildLimits(const ChildLimits& limits) {
 
 // ---- Parent: reading -----------------------------------------------------------------
 
-/// Asks for transparent huge pages under a large fresh buffer (fewer page faults while
-/// it is filled); a hint only.
-void adviseHugePages(const void* p, std::size_t bytes) {
-  constexpr std::uintptr_t kHuge = 2u << 20;
-  if (bytes < 4 * kHuge) return;
-  const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) / kHuge * kHuge;
-  const std::uintptr_t to = (reinterpret_cast<std::uintptr_t>(p) + bytes) / kHuge * kHuge;
-  if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
-}
-
-/// Reads what the child wrote, every size checked against what is there. The memfd is
-/// mapped; large arrays are copied from it straight into their vectors (reserved, not
-/// zero-filled first), and the pages behind them are freed as they are read, so the
-/// parent never holds much more than the Scene itself.
+/// Reads what the child wrote into the memfd, every size checked against what is there.
+/// The memfd is mapped; arrays are copied from it as bytes (its offsets are not aligned
+/// for their types), and the pages behind them are freed as they are read. The big
+/// arrays do not come this way: they are adopted from the shared region (sharedArray).
 class MappedReader {
  public:
   MappedReader(int fd, std::uint64_t size) : fd_(fd), size_(size) {
@@ -288,12 +278,11 @@ class MappedReader {
   void array(std::vector<T, A>& v) {
     const std::uint64_t n = count(sizeof(T));
     v.clear();
-    v.reserve(n);
-    adviseHugePages(v.data(), n * sizeof(T));
-    for (std::uint64_t done = 0; done < n && ok();) {
-      const std::uint64_t k = std::min<std::uint64_t>(n - done, kChunkBytes / sizeof(T));
-      const T* from = reinterpret_cast<const T*>(take(k * sizeof(T)));
-      v.insert(v.end(), from, from + k);
+    v.resize(n);  // the memfd's bytes need not be aligned for T: copied as bytes
+    char* to = reinterpret_cast<char*>(v.data());
+    for (std::uint64_t done = 0; done < n * sizeof(T) && ok();) {
+      const std::uint64_t k = std::min<std::uint64_t>(n * sizeof(T) - done, kChunkBytes);
+      std::memcpy(to + done, take(k), k);
       done += k;
       release();
     }

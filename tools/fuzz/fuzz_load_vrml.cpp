@@ -1,5 +1,7 @@
-// libFuzzer harness for the VRML97 front end: any bytes, saved as a .wrl, must give a
-// Scene or exactly one error, never a crash (make fuzz; not part of make test).
+// libFuzzer harness for the VRML97 front end, in process (so Coin's and our coverage guide
+// it): any bytes, saved as a .wrl, must give a Scene or exactly one error, never a crash
+// (make fuzz). A crash inside Coin that the pre-checks do not catch stops this target;
+// tourgen itself reads models in a child process (fuzz_load_model checks that promise).
 #include <unistd.h>
 
 #include <cstdint>
@@ -16,7 +18,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   tourgen::Diagnostics diag;
-  auto scene = tourgen::loadScene(path, {}, diag);
+  tourgen::LoadOptions here;
+  here.in_process = true;
+  auto scene = tourgen::loadScene(path, here, diag);
   if (!scene && diag.errorCount() != 1) std::abort();  // bad input is exactly one error
   return 0;
 }

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# tools/fuzz/run.sh SECONDS [TARGET…]: builds the libFuzzer targets (clang, ASan + UBSan)
+# in build/fuzz, seeds each from the repository's files, runs each for SECONDS and prints
+# one line per target: executions, rate, and whether it found anything. Exit status 1 when
+# a target crashed, hung or reported (its input is kept in build/fuzz/artifacts/).
+# Targets: fuzz_tour fuzz_load_model (the default, as in .ci/run) and fuzz_load_vrml.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds=${1:-60}; shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model)
+dir=build/fuzz
+if [ ! -f "$dir/CMakeCache.txt" ]; then
+  mkdir -p "$dir"
+  CC=clang CXX=clang++ cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOURGEN_FUZZ=ON \
+    -DTOURGEN_BUILD_TESTS=OFF -DTOURGEN_BUILD_BENCH=OFF >"$dir/configure.log" 2>&1 ||
+    { cat "$dir/configure.log" >&2; exit 1; }
+fi
+cmake --build "$dir" --target "${targets[@]}" >"$dir/build.log" 2>&1 ||
+  { grep -E 'error' -A3 "$dir/build.log" | head -40 >&2; exit 1; }
+
+# Seeds. The model target's first byte picks the format (kExtensions in fuzz_load_model.cpp).
+exts=(wrl wrz iv gltf glb obj stl dae ifc ply off 3ds fbx)
+mkdir -p "$dir/artifacts"
+for t in "${targets[@]}"; do
+  corpus="$dir/corpus/$t"
+  mkdir -p "$corpus"
+  case $t in
+    fuzz_tour) cp tours/*.yaml "$corpus/" ;;
+    fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl "$corpus/" 2>/dev/null || true ;;
+    fuzz_load_model)
+      for f in tests/data/good/* tests/data/bad/*; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
+        e=${f##*.}
+        for i in "${!exts[@]}"; do
+          if [ "${exts[$i]}" = "$e" ]; then
+            { printf "\\$(printf %03o "$i")"; cat "$f"; } >"$corpus/$(basename "$f")"
+          fi
+        done
+      done ;;
+  esac
+done
+
+status=0
+for t in "${targets[@]}"; do
+  log="$dir/$t.log"
+  # The readers' memory under ASan (no address-space limit there): a bomb aborts the child.
+  if ASAN_OPTIONS=detect_leaks=0:hard_rss_limit_mb=3072:malloc_limit_mb=3072:allocator_may_return_null=1 \
+     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+     "$dir/tools/fuzz/$t" -max_total_time="$seconds" -max_len=16384 -timeout=30 -rss_limit_mb=3072 \
+       -artifact_prefix="$dir/artifacts/$t-" -print_final_stats=1 "$dir/corpus/$t" >"$log" 2>&1; then
+    result="no crash, no hang, no sanitizer report"
+  else
+    result="FOUND A PROBLEM (see $log and $dir/artifacts/)"
+    status=1
+  fi
+  runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' || echo 0)
+  echo "$t: $runs executions in ${seconds} s ($((runs / (seconds > 0 ? seconds : 1))) per second): $result"
+done
+exit $status
