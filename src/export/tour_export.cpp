@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -87,6 +88,24 @@ bool finish(std::ofstream& f, const std::string& path, std::string& why) {
   return true;
 }
 
+}  // namespace
+
+std::string urlOfPath(const std::string& path) {
+  std::string encoded;
+  for (const unsigned char c : path) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/' || c == ':') {
+      encoded += static_cast<char>(c);
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", c);
+      encoded += hex;
+    }
+  }
+  return encoded;
+}
+
+namespace {
+
 std::string xmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -146,14 +165,14 @@ void writeEmbedded(std::ofstream& f, const Scene& scene, bool x3d) {
                                 (x3d ? "\" ambientIntensity=\"" : " ambientIntensity ") + num(mat.ambient_intensity) + (x3d ? "\"" : "");
     if (!x3d) {
       f << "Shape { appearance Appearance { material Material { " << colours << " }";
-      if (textured) f << " texture ImageTexture { url " << vrmlString(mat.texture_file) << " }";
+      if (textured) f << " texture ImageTexture { url " << vrmlString(urlOfPath(mat.texture_file)) << " }";
       f << " } geometry IndexedFaceSet { solid FALSE coord Coordinate { point [ " << points << "] } normal Normal { vector [ "
         << normals << "] }";
       if (textured) f << " texCoord TextureCoordinate { point [ " << uv << "] }";
       f << " coordIndex [ " << index << "] } }\n";
     } else {
       f << "<Shape><Appearance><Material " << colours << "/>";
-      if (textured) f << "<ImageTexture url='\"" << xmlEscape(mat.texture_file) << "\"'/>";
+      if (textured) f << "<ImageTexture url='\"" << xmlEscape(urlOfPath(mat.texture_file)) << "\"'/>";
       f << "</Appearance><IndexedFaceSet solid=\"false\" coordIndex=\"" << index << "\"><Coordinate point=\"" << points
         << "\"/><Normal vector=\"" << normals << "\"/>";
       if (textured) f << "<TextureCoordinate point=\"" << uv << "\"/>";

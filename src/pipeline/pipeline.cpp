@@ -84,21 +84,8 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
     url = "file://" + model.generic_string();
     note = "the model cannot be reached by a relative URL from the output folder; tour.wrl uses " + url;
   }
-  // A URL, not a file name: every byte outside the unreserved set (and '/', ':') is
-  // percent-encoded, so "m%20x.wrl" stays that file for browsers and for tourgen's loader.
-  {
-    std::string encoded;
-    for (const unsigned char c : url) {
-      if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/' || c == ':') {
-        encoded += static_cast<char>(c);
-      } else {
-        char hex[4];
-        std::snprintf(hex, sizeof hex, "%%%02X", c);
-        encoded += hex;
-      }
-    }
-    url = encoded;
-  }
+  // A URL, not a file name: "m%20x.wrl" must stay that file for browsers and our loader.
+  url = urlOfPath(url);
   TourExport e = makeTourExport(samples, labels, times, radians(cs.fov_deg), url, t.tour->name);
   // VRML/X3D browsers inline VRML97 (and X3D), not glTF, OBJ and the rest: those models go
   // into the files as triangles, like any model with --embed-model.

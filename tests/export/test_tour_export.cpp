@@ -203,5 +203,37 @@ TEST(TourExportEmbed, TheModelsTrianglesGoIntoBothFilesInsteadOfAnInline) {
   fs::remove_all(dir);
 }
 
+TEST(TourExportEmbed, ATextureWithAnOddNameIsWrittenAsAnEscapedUrlThatLoadsBack) {
+  // The embedded model's ImageTexture URLs were its file paths unescaped: a loader read
+  // "a%20b.png" as "a b.png". Written as URLs, the odd name reads back as the same file.
+  const fs::path dir = fs::temp_directory_path() / ("tourgen_embed_tex_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "odd dir");
+  fs::copy_file(test::sourcePath("tests/data/good/checker.png"), dir / "odd dir" / "a%20b c#1.png");
+  std::ofstream(dir / "odd dir" / "m.wrl")
+      << "#VRML V2.0 utf8\nShape { appearance Appearance { texture ImageTexture { url \"a%2520b%20c%231.png\" } }"
+         " geometry Box { } }\n";
+  Diagnostics diag;
+  const auto box = loadScene((dir / "odd dir" / "m.wrl").string(), {}, diag);
+  ASSERT_TRUE(box) << formatDiagnostic(*diag.firstError());
+  ASSERT_TRUE(diag.warnings().empty()) << formatDiagnostic(diag.warnings()[0]);
+  ASSERT_EQ(box->materials.size(), 1u);
+  ASSERT_EQ(fs::path(box->materials[0].texture_file).filename(), "a%20b c#1.png");
+  TourExport e = makeTourExport(wavyTour(), {"a"}, {3}, 1.0, "", "embedded");
+  e.embed = &*box;
+  std::string why;
+  ASSERT_TRUE(writeTourVrml(e, (dir / "tour.wrl").string(), why)) << why;
+  std::ifstream in(dir / "tour.wrl");
+  const std::string wrl((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(wrl.find("odd%20dir/a%2520b%20c%231.png\""), std::string::npos);
+  Diagnostics d2;
+  const auto back = loadScene((dir / "tour.wrl").string(), {}, d2);
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(d2.warnings().empty()) << formatDiagnostic(d2.warnings()[0]);  // the texture was found
+  bool textured = false;
+  for (const Material& m : back->materials) textured |= m.texture_file == box->materials[0].texture_file;
+  EXPECT_TRUE(textured);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace tourgen

@@ -58,6 +58,10 @@ struct TourStopView {
   Keyframe pose;
 };
 
+/// A file path as a URL path: every byte outside the unreserved set (and '/', ':') is
+/// percent-encoded, so that "m%20x y.wrl" reads back as that file ("m%2520x%20y.wrl").
+std::string urlOfPath(const std::string& path);
+
 struct TourExport {
   std::string title;
   std::string model_url;        ///< relative to the output folder, or a file: URL
