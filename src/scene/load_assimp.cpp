@@ -275,14 +275,22 @@ std::string gltfHierarchyProblem(const nlohmann::json& doc) {
   const nlohmann::json& nodes = doc["nodes"];
   const std::size_t n = nodes.size();
   std::vector<std::vector<std::size_t>> children(n);
-  std::vector<char> is_child(n, 0);
+  // glTF's hierarchy is a set of trees: a node with two parents would be copied by the
+  // importer for each (30 levels of two parents each: a billion copies of a 2 kB file).
+  constexpr std::size_t kNoParent = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> parent(n, kNoParent);
   for (std::size_t i = 0; i < n; ++i) {
     const nlohmann::json& c = nodes[i].is_object() && nodes[i].contains("children") ? nodes[i]["children"] : nlohmann::json();
     if (!c.is_array()) continue;
     for (const nlohmann::json& k : c) {
       if (!k.is_number_unsigned() || k.get<std::size_t>() >= n) return "";  // assimp reports bad indices
-      children[i].push_back(k.get<std::size_t>());
-      is_child[k.get<std::size_t>()] = 1;
+      const std::size_t child = k.get<std::size_t>();
+      if (parent[child] != kNoParent)
+        return "node " + std::to_string(child) + " is a child of node " + std::to_string(parent[child]) +
+               (parent[child] == i ? " twice" : " and of node " + std::to_string(i)) +
+               "; glTF's node hierarchy must be a set of trees (the importer would copy it for every parent)";
+      parent[child] = i;
+      children[i].push_back(child);
     }
   }
   // Depth-first from every node, iteratively; 0 unvisited, 1 on the current path, 2 done.

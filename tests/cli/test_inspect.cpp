@@ -270,6 +270,20 @@ TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
   EXPECT_TRUE(loop.exited) << loop.err;
   EXPECT_EQ(loop.status, 2) << loop.err;
   EXPECT_NE(loop.err.find("is listed among its own descendants"), std::string::npos) << loop.err;
+  // A node with two parents: 30 levels of them would be 2^30 copies for the importer.
+  nlohmann::json doubling = nlohmann::json::array();
+  for (int k = 0; k < 30; ++k) doubling.push_back(nlohmann::json{{"children", {k + 1, k + 1}}});
+  doubling.push_back(nlohmann::json::object());
+  const auto twice = runTourgen({"inspect", gltf("doubling.gltf", doubling)});
+  EXPECT_EQ(twice.status, 2) << twice.err;
+  EXPECT_NE(twice.err.find("doubling.gltf: error: node 1 is a child of node 0 twice; glTF's node hierarchy must be a "
+                           "set of trees"),
+            std::string::npos)
+      << twice.err;
+  const nlohmann::json diamond = {{{"children", {1, 2}}}, {{"children", {3}}}, {{"children", {3}}}, nlohmann::json::object()};
+  const auto two = runTourgen({"inspect", gltf("diamond.gltf", diamond)});
+  EXPECT_EQ(two.status, 2) << two.err;
+  EXPECT_NE(two.err.find("node 3 is a child of node 1 and of node 2"), std::string::npos) << two.err;
 }
 
 TEST(CliInspect, AnIfcWithADanglingReferenceOrEntityZeroIsRefusedAtItsLine) {
