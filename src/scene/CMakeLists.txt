@@ -1,5 +1,6 @@
 # tourgen::scene — model files (VRML97 via Coin3D, the rest via assimp) -> Scene.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(pugixml REQUIRED)
 add_library(tourgen_scene
   isolation.cpp
   load.cpp
@@ -13,4 +14,4 @@ add_library(tourgen::scene ALIAS tourgen_scene)
 target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_scene
   PUBLIC tourgen::base
-  PRIVATE tourgen_warnings Coin::Coin assimp::assimp Eigen3::Eigen ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  PRIVATE tourgen_warnings Coin::Coin assimp::assimp Eigen3::Eigen ZLIB::ZLIB nlohmann_json::nlohmann_json pugixml::pugixml)

@@ -10,6 +10,9 @@
 #include <unordered_set>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <pugixml.hpp>
+#include <functional>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 #include <assimp/LogStream.hpp>
@@ -471,6 +474,67 @@ std::string colladaIndexProblem(const std::string& path, int& line_out) {
   return "";
 }
 
+/// COLLADA <instance_node url="#id"> places a library node again; a node that instances
+/// another twice, 30 levels deep, is a billion copies for the importer, and a node that
+/// instances itself recurses without end. Counts the nodes the scene expands to over the
+/// graph (each node once, times its uses) and refuses cycles and more than
+/// kMaxColladaNodeCopies. Returns an error text, "" when fine or not readable here.
+constexpr double kMaxColladaNodeCopies = 1e6;
+std::string colladaInstancingProblem(const std::string& path) {
+  pugi::xml_document doc;
+  if (!doc.load_file(path.c_str())) return "";  // assimp says what is wrong
+  std::unordered_map<std::string, pugi::xml_node> by_id;
+  for (pugi::xpath_node x : doc.select_nodes("//*[local-name()='node'][@id]"))
+    by_id.emplace(x.node().attribute("id").value(), x.node());
+  enum : char { kOpen = 1, kDone = 2 };
+  std::unordered_map<const void*, std::pair<char, double>> memo;
+  std::string problem;
+  // copies(n): the nodes n expands to (itself, its child nodes, what it instances).
+  std::function<double(pugi::xml_node, int)> copies = [&](pugi::xml_node n, int depth) -> double {
+    if (depth > kMaxGltfDepth) {  // the same bound as glTF's: our recursion, and assimp's
+      if (problem.empty())
+        problem = "nodes nest more than " + std::to_string(kMaxGltfDepth) +
+                  " levels deep (with what <instance_node> places); the importer would run out of stack";
+      return 0;
+    }
+    auto& m = memo[n.internal_object()];
+    if (m.first == kDone) return m.second;
+    if (m.first == kOpen) {
+      if (problem.empty())
+        problem = std::string("node ") + quoteUserText(n.attribute("id").value(), 40) +
+                  " instances itself (through <instance_node>); the importer would recurse without end";
+      return 0;
+    }
+    m.first = kOpen;
+    double sum = 1;
+    for (pugi::xml_node c : n.children()) {
+      const std::string name = c.name();
+      const std::string local = name.substr(name.find(':') == std::string::npos ? 0 : name.find(':') + 1);
+      if (local == "node") {
+        sum += copies(c, depth + 1);
+      } else if (local == "instance_node") {
+        const std::string url = c.attribute("url").value();
+        auto it = url.size() > 1 && url[0] == '#' ? by_id.find(url.substr(1)) : by_id.end();
+        if (it != by_id.end()) sum += copies(it->second, depth + 1);
+      }
+      if (!problem.empty() || sum > kMaxColladaNodeCopies) break;
+    }
+    auto& done = memo[n.internal_object()];  // the map may have grown: look it up again
+    done = {kDone, sum};
+    return sum;
+  };
+  double total = 0;
+  for (pugi::xpath_node x : doc.select_nodes("//*[local-name()='visual_scene']/*[local-name()='node']")) {
+    total += copies(x.node(), 1);
+    if (!problem.empty()) return problem;
+    if (total > kMaxColladaNodeCopies)
+      return "the scene's <instance_node> references expand to more than " +
+             std::to_string(static_cast<long>(kMaxColladaNodeCopies)) +
+             " node copies (a node instanced twice on every level); refused as an instancing bomb";
+  }
+  return "";
+}
+
 }  // namespace
 
 bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
@@ -503,6 +567,11 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     const std::string problem = colladaIndexProblem(path, line);
     if (!problem.empty()) {
       diag.error(path, line, problem);
+      return false;
+    }
+    const std::string instancing = colladaInstancingProblem(path);
+    if (!instancing.empty()) {
+      diag.error(path, 0, instancing);
       return false;
     }
   }

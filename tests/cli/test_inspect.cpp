@@ -251,6 +251,20 @@ TEST(CliInspect, TooFewElevationGridHeightsOrANanColladaIndexAreRefusedAtTheirLi
       << dae.err;
 }
 
+TEST(CliInspect, ColladaInstancingBombsAndCyclesAreRefusedBeforeTheImporter) {
+  // 30 levels of a node placing the one below twice (2^30 copies), and two nodes placing
+  // each other; a node placed twice loads as two copies.
+  const auto bomb = runTourgen({"inspect", sourcePath("tests/data/bad/collada_instancing_bomb.dae")});
+  EXPECT_EQ(bomb.status, 2) << bomb.err;
+  EXPECT_NE(bomb.err.find("expand to more than 1000000 node copies"), std::string::npos) << bomb.err;
+  const auto cycle = runTourgen({"inspect", sourcePath("tests/data/bad/collada_instancing_cycle.dae")});
+  EXPECT_EQ(cycle.status, 2) << cycle.err;
+  EXPECT_NE(cycle.err.find("node \"A\" instances itself (through <instance_node>)"), std::string::npos) << cycle.err;
+  const auto ok = runTourgen({"inspect", "--json", sourcePath("tests/data/good/collada_instance_node.dae")});
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["triangles"], 2);
+}
+
 TEST(CliInspect, AGltfNodeChainTooDeepOrACycleIsRefusedBeforeTheImporter) {
   // A chain of 20,000 glTF nodes overflowed assimp's stack (a signal, no message).
   const Scratch scratch("gltf");
