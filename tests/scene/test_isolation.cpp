@@ -31,6 +31,12 @@ namespace {
 
 using test::sourcePath;
 
+#ifdef UNDER_ASAN
+constexpr bool kUnderAsan = true;
+#else
+constexpr bool kUnderAsan = false;
+#endif
+
 /// Sets the hook for one test and clears it (and the limits) afterwards.
 struct Hook {
   explicit Hook(void (*h)(const std::string&, SoNode*)) { g_vrml_parsed_hook = h; }
@@ -169,7 +175,10 @@ TEST(Isolation, TheNextLoadAfterAFailedChildWorks) {
     Hook hook([](const std::string&, SoNode*) { std::raise(SIGSEGV); });
     Diagnostics d;
     EXPECT_FALSE(loadScene(sourcePath("tests/data/good/one_box.wrl"), {}, d));
-    EXPECT_NE(errorOf(d).find("(a segmentation fault)"), std::string::npos) << errorOf(d);
+    // Under AddressSanitizer (make sanitize) its handler turns the signal into an abort.
+    const bool named = errorOf(d).find("crashed reading this file (a segmentation fault)") != std::string::npos ||
+                       (kUnderAsan && errorOf(d).find("crashed reading this file (an abort)") != std::string::npos);
+    EXPECT_TRUE(named) << errorOf(d);
   }
   Diagnostics d;
   auto s = loadScene(sourcePath("tests/data/good/one_box.wrl"), {}, d);
