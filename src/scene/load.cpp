@@ -1,5 +1,6 @@
-// loadScene(): checks the path, picks the front end by extension, then brings the
-// result into the world frame (+Y up, metres) and rejects coordinates no factory has.
+// loadScene(): checks the path, then (in a child process, isolation.h, unless asked to
+// read in process) picks the front end by extension, brings the result into the world
+// frame (+Y up, metres) and rejects coordinates no factory has.
 #include "tourgen/scene/load.h"
 
 #include <Eigen/Geometry>
