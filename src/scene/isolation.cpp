@@ -5,6 +5,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -176,8 +177,11 @@ void applyChildLimits(const ChildLimits& limits) {
 #endif
 }
 
-[[noreturn]] void runChild(int memfd, int done_fd, const ChildLimits& limits, SharedRegion* region,
+[[noreturn]] void runChild(pid_t parent, int memfd, int done_fd, const ChildLimits& limits, SharedRegion* region,
                            const std::function<std::optional<Scene>(Diagnostics&)>& read) {
+  // The reader does not outlive tourgen (killed, or stopped with Ctrl-C).
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) _exit(14);
   applyChildLimits(limits);
   if (region) allocateSceneArraysFrom(region);
   Outcome outcome = Outcome::Refused;
@@ -430,6 +434,7 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
   // Free heap pages go back to the system first: the child would otherwise reuse them
   // copy-on-write, a page copy on each first write where a fresh page costs less.
   malloc_trim(0);
+  const pid_t self = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     diag.error(path, 0, std::string("cannot start the model reader (fork): ") + std::strerror(errno));
@@ -437,7 +442,7 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
   }
   if (pid == 0) {
     ::close(pipe_fds[0]);
-    runChild(memfd.fd, pipe_fds[1], limits, region.get(), read);
+    runChild(self, memfd.fd, pipe_fds[1], limits, region.get(), read);
   }
   done_write.reset();
 

@@ -4,6 +4,10 @@
 // in process. The test-only hook runs inside the reader (so inside the child) right after
 // Coin parsed the file: it stands in for a third-party parser's bug.
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <sys/wait.h>
+#include <fstream>
+#include <filesystem>
 
 #include <chrono>
 #include <csignal>
@@ -156,6 +160,42 @@ TEST(Isolation, AReaderThatNeverFinishesIsStoppedAtTheLoadTimeout) {
   EXPECT_NE(errorOf(d).find("took longer than 1 s reading this file and was stopped"), std::string::npos)
       << errorOf(d);
   EXPECT_NE(errorOf(d).find("--load-timeout"), std::string::npos);
+}
+
+std::string g_pid_file;
+
+TEST(Isolation, TheReaderDoesNotOutliveTourgen) {
+  // tourgen killed (or stopped with Ctrl-C) while a reader hangs: the reader goes too.
+  g_pid_file = (std::filesystem::temp_directory_path() / ("tourgen_reader_pid_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove(g_pid_file);
+  const pid_t tourgen = ::fork();
+  ASSERT_GE(tourgen, 0);
+  if (tourgen == 0) {  // stands in for tourgen: loads a model whose reader never finishes
+    g_vrml_parsed_hook = [](const std::string&, SoNode*) {
+      std::ofstream(g_pid_file) << ::getpid() << "\n";
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+    };
+    Diagnostics d;
+    loadScene(sourcePath("tests/data/good/one_box.wrl"), {}, d);
+    _exit(0);
+  }
+  long reader = 0;
+  for (int k = 0; k < 200 && reader == 0; ++k) {  // at most 20 s for the reader to start
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::ifstream(g_pid_file) >> reader;
+  }
+  ::kill(tourgen, SIGKILL);
+  int status = 0;
+  ::waitpid(tourgen, &status, 0);
+  ASSERT_GT(reader, 0) << "the reader never started";
+  bool gone = false;
+  for (int k = 0; k < 100 && !gone; ++k) {  // at most 10 s
+    gone = ::kill(static_cast<pid_t>(reader), 0) != 0;
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!gone) ::kill(static_cast<pid_t>(reader), SIGKILL);
+  EXPECT_TRUE(gone) << "reader " << reader << " outlived the process that started it";
+  std::filesystem::remove(g_pid_file);
 }
 
 TEST(Isolation, AnExceptionInTheReaderIsAnInternalErrorNotBadInput) {
