@@ -9,7 +9,9 @@ add_library(tourgen_scene
   scene_builder.cpp
   shared_region.cpp
   vrml_bounds.cpp
-  vrml_validate.cpp)
+  vrml_validate.cpp
+  x3d_tables.cpp
+  x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)
 target_include_directories(tourgen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_scene

@@ -82,7 +82,8 @@ bool checkCoordinates(const Scene& s, const std::string& path, Diagnostics& diag
 }
 
 bool isCoinExtension(const std::string& ext) {
-  return ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz";
+  // X3D's XML encoding (.x3d, .x3dz, .x3d.gz) goes the same way: translated to VRML97 text.
+  return ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz" || ext == "x3d" || ext == "x3dz";
 }
 
 /// The checks of the path and options that need no reader; false with one error.
@@ -117,6 +118,7 @@ bool checkPathAndOptions(const std::string& path, const LoadOptions& options, Di
 
 /// What reads files of this extension, for the isolation's messages.
 std::string readerName(const std::string& ext) {
+  if (ext == "x3d" || ext == "x3dz") return "the X3D reader (tourgen's XML front end, Coin3D)";
   if (isCoinExtension(ext)) return "the VRML reader (Coin3D)";
   if (ext == "ifc") return "the IFC importer (assimp)";
   if (ext == "gltf" || ext == "glb") return "the glTF importer (assimp)";
@@ -132,9 +134,10 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
   Scene scene;
   scene.source_path = path;
   NativeUp native = NativeUp::Y;
-  if (ext == "x3d" || ext == "x3dv" || ext == "x3db" || ext == "x3dz" || ext == "x3dvz") {
-    diag.error(path, 0, "X3D is not supported yet (its own front end is on the way); "
-                        "convert the file to VRML97 (.wrl), e.g. with tovrmlx3d, meanwhile");
+  if (ext == "x3dv" || ext == "x3db" || ext == "x3dvz") {
+    diag.error(path, 0, "X3D's " + std::string(ext == "x3db" ? "binary" : "classic") +
+                            " encoding is not read yet (the XML encoding, .x3d, is); convert the file to .x3d or "
+                            "VRML97 (.wrl), e.g. with tovrmlx3d, meanwhile");
     return std::nullopt;
   }
   const bool coin = isCoinExtension(ext);

@@ -61,6 +61,7 @@
 #include "tourgen/base/limits.h"
 #include "vrml_bounds.h"
 #include "vrml_validate.h"
+#include "x3d_translate.h"
 #include "vrml_walk.h"
 
 namespace fs = std::filesystem;
@@ -540,6 +541,33 @@ std::string protoCycle(const std::string& t, int& line_out) {
   return "";
 }
 
+/// True for the names of X3D XML files: .x3d, .x3dz, .x3d.gz.
+bool isX3dXmlPath(const std::string& path) {
+  std::string lower = path;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  auto ends = [&](const char* e) {
+    const std::size_t n = std::strlen(e);
+    return lower.size() >= n && lower.compare(lower.size() - n, n, e) == 0;
+  };
+  return ends(".x3d") || ends(".x3dz") || ends(".x3d.gz");
+}
+
+/// RAII: the diagnostics this file adds while this lives get the lines of its X3D text
+/// instead of those of its VRML97 translation (a no-op for a VRML97 file).
+struct X3dLines {
+  Diagnostics& diag;
+  const std::string& path;
+  const X3dTranslation& x3d;
+  const std::size_t from;
+  bool active = false;
+  X3dLines(Diagnostics& d, const std::string& p, const X3dTranslation& t) : diag(d), path(p), x3d(t), from(d.items().size()) {}
+  ~X3dLines() {
+    if (active) diag.remapLines(from, path, [this](int line) { return x3d.lineOf(line); });
+  }
+  X3dLines(const X3dLines&) = delete;
+  X3dLines& operator=(const X3dLines&) = delete;
+};
+
 SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   std::string bytes, why;
   if (!readFileMaybeGzip(path, bytes, why)) {
@@ -549,6 +577,20 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   if (bytes.empty()) {
     ctx.diag->error(path, 0, "the file is empty; a VRML97 file starts with '#VRML V2.0 utf8'");
     return nullptr;
+  }
+  // X3D's XML encoding: translated into VRML97 text first (x3d_translate.h), then read as
+  // a .wrl is; every message this file gets from here on names its X3D line.
+  X3dTranslation x3d;
+  X3dLines x3d_lines(*ctx.diag, path, x3d);
+  if (isX3dXmlPath(path) || looksLikeX3dXml(bytes)) {
+    if (!translateX3dXml(bytes, path, kMaxVrmlNesting / 2, x3d, *ctx.diag)) return nullptr;  // 2 levels each
+    bytes.swap(x3d.vrml);
+    x3d_lines.active = true;
+    for (const auto& [type, s] : x3d.skipped)
+      ctx.diag->warning(path, 0, "skipped " + std::to_string(s.count) + " <" + type + "> node" + (s.count == 1 ? "" : "s") +
+                                     " (first at line " + std::to_string(s.first_line) +
+                                     "): the X3D front end does not read " + (s.count == 1 ? "it" : "them") + " yet");
+    if (ctx.stack.empty()) ctx.root_header = "X3D";
   }
   std::string first_line;
   if (!headerOk(bytes, first_line)) {
@@ -572,7 +614,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
       return nullptr;
     }
   }
-  if (ctx.stack.empty()) ctx.root_header = first_line;
+  if (ctx.stack.empty() && !x3d_lines.active) ctx.root_header = first_line;
   MessageScope scope;
   SoInput in;
   in.setBuffer(bytes.data(), bytes.size());
@@ -947,7 +989,8 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   if (!root) return false;
 
   const std::string& h = ctx.root_header;
-  scene.format = h.rfind("#Inventor", 0) == 0 ? "Open Inventor"
+  scene.format = h == "X3D"                        ? "X3D"
+                 : h.rfind("#Inventor", 0) == 0 ? "Open Inventor"
                  : h.rfind("#VRML V1.0", 0) == 0 ? "VRML 1.0"
                                                  : "VRML97";
 

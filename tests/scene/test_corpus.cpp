@@ -149,10 +149,16 @@ TEST(Corpus, EveryModelLoadsWithIndependentlyCheckedCountsAndBounds) {
     const std::string e = ext(file);
     const std::string rel = fs::relative(file, root).generic_string();
     Diagnostics diag;
-    if (e == ".x3d" || e == ".x3dv") {  // refused with one message until the X3D front end lands
+    if (e == ".x3dv") {  // the classic encoding: refused with one message until it is read
       EXPECT_FALSE(loadScene(file.string(), {}, diag));
       ASSERT_EQ(diag.errorCount(), 1);
-      EXPECT_NE(diag.firstError()->message.find("not supported yet"), std::string::npos);
+      EXPECT_NE(diag.firstError()->message.find("classic encoding is not read yet"), std::string::npos);
+      continue;
+    }
+    if (e == ".x3d") {  // checked against their VRML97 twins below (X3dTwinsMatchTheirVrml97)
+      if (!loadScene(file.string(), {}, diag)) {
+        EXPECT_EQ(diag.errorCount(), 1);
+      }
       continue;
     }
     LoadOptions options;
@@ -202,6 +208,72 @@ TEST(Corpus, EveryModelLoadsWithIndependentlyCheckedCountsAndBounds) {
   }
   EXPECT_EQ(published_seen, kPublishedTriangles.size()) << "a published model was not found";
   EXPECT_GE(checked, 50u);
+}
+
+double surfaceArea(const Scene& s) {
+  double area = 0;
+  for (std::size_t t = 0; t < s.triangleCount(); ++t) {
+    const float* p = &s.positions[9 * t];
+    const double e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]}, e2[3] = {p[6] - p[0], p[7] - p[1], p[8] - p[2]};
+    const double c[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    area += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  }
+  return area;
+}
+
+TEST(Corpus, X3dTwinsMatchTheirVrml97) {
+  // models-external/README.md: an .x3d beside a .wrl of the same name is that scene converted
+  // by an independent tool (tovrmlx3d). Same triangles, bounds within 1e-4 of the size,
+  // surface area within 0.1 % -- unless the X3D file uses what our front end does not read
+  // yet (prototypes), which it then says in a warning.
+  TOURGEN_REQUIRE_SHARED();
+  std::size_t twins = 0, equal = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(test::sharedModelsDir())) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".x3d") continue;
+    fs::path wrl = entry.path();
+    wrl.replace_extension(".wrl");
+    if (!fs::is_regular_file(wrl)) continue;
+    SCOPED_TRACE(entry.path().string());
+    ++twins;
+    Diagnostics dx, dw;
+    auto x = loadScene(entry.path().string(), {}, dx);
+    auto w = loadScene(wrl.string(), {}, dw);
+    ASSERT_TRUE(w) << formatDiagnostic(*dw.firstError());
+    bool not_read = false;
+    for (const Diagnostic& d : dx.items()) not_read |= d.message.find("does not read") != std::string::npos;
+    if (not_read) {
+      if (x) {
+        EXPECT_LT(x->triangleCount(), w->triangleCount());
+      }
+      continue;
+    }
+    ASSERT_TRUE(x) << formatDiagnostic(*dx.firstError());
+    EXPECT_EQ(x->format, "X3D");
+    ASSERT_EQ(x->triangleCount(), w->triangleCount());
+    const Bounds3f bx = x->bounds(), bw = w->bounds();
+    const Vec3f size = bw.size();
+    const double tol = 1e-4 * std::max({size.x, size.y, size.z});
+    EXPECT_NEAR(bx.min.x, bw.min.x, tol);
+    EXPECT_NEAR(bx.min.y, bw.min.y, tol);
+    EXPECT_NEAR(bx.min.z, bw.min.z, tol);
+    EXPECT_NEAR(bx.max.x, bw.max.x, tol);
+    EXPECT_NEAR(bx.max.y, bw.max.y, tol);
+    EXPECT_NEAR(bx.max.z, bw.max.z, tol);
+    const double ax = surfaceArea(*x), aw = surfaceArea(*w);
+    EXPECT_NEAR(ax, aw, 1e-3 * aw);
+    EXPECT_EQ(x->one_sided, w->one_sided) << "sidedness as in VRML97";
+    ++equal;
+  }
+  EXPECT_GE(twins, 17u) << "models-external/README.md lists 17 pairs";
+  EXPECT_GE(equal, 14u);
+}
+
+TEST(Corpus, TheLabyrinthsOneDefAnd719UsesGiveEveryTriangle) {
+  TOURGEN_REQUIRE_SHARED();
+  Diagnostics d;
+  auto s = loadScene(test::sharedModelsDir() + "/castle-engine-demo-models/x3d/regular_labirynth.x3d", {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 77760u);  // 720 cubes of 54 quads (108 triangles)
 }
 
 TEST(Corpus, AssembledScenesAreInMetresYUp) {

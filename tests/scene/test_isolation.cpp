@@ -54,9 +54,10 @@ struct Hook {
 std::string errorOf(const Diagnostics& d) { return d.firstError() ? d.firstError()->message : "(no error)"; }
 
 int g_depth_sink = 0;
-int recurse(int n) {  // no tail call: each level keeps a frame
+int recurse(int n) {  // no tail call: each level keeps a frame; ends only when the stack does
   volatile char frame[512];
   frame[0] = static_cast<char>(n);
+  if (n < 0) return 0;  // never: n counts up from 0 (keeps the compiler from calling it endless)
   return recurse(n + 1) + frame[0] + g_depth_sink;
 }
 

@@ -157,14 +157,21 @@ TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(LoadAssimp, X3dIsRefusedUntilItsFrontEndLands) {
+TEST(LoadAssimp, X3dXmlGoesThroughOurFrontEndAndTheClassicEncodingIsRefused) {
   // Not through assimp: its X3D importer drops USE instances and aborts on Inline.
-  const std::string path = test::sourcePath("tests/data/good/hello.x3d");
   Diagnostics diag;
-  EXPECT_FALSE(loadScene(path, {}, diag));
-  ASSERT_EQ(diag.errorCount(), 1);
-  EXPECT_NE(diag.firstError()->message.find("not supported yet"), std::string::npos);
-  EXPECT_EQ(diag.firstError()->file, path);
+  auto s = loadScene(test::sourcePath("tests/data/good/hello.x3d"), {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(s->format, "X3D");
+  EXPECT_EQ(s->triangleCount(), 12u);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_x3dv_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "m.x3dv") << "#X3D V3.2 utf8\nPROFILE Interchange\nShape { geometry Box { } }\n";
+  Diagnostics d2;
+  EXPECT_FALSE(loadScene((dir / "m.x3dv").string(), {}, d2));
+  ASSERT_EQ(d2.errorCount(), 1);
+  EXPECT_NE(d2.firstError()->message.find("X3D's classic encoding is not read yet"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

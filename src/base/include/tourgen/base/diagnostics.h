@@ -45,6 +45,13 @@ class Diagnostics {
   const Diagnostic* firstError() const;
   std::vector<Diagnostic> warnings() const;
   void clear();
+  /// Rewrites the line of every item from index `from` on whose file is `file`, through
+  /// `line_of` (a front end that parsed a translation of the file: X3D read as VRML97).
+  template <class F>
+  void remapLines(std::size_t from, const std::string& file, F&& line_of) {
+    for (std::size_t i = from; i < items_.size(); ++i)
+      if (items_[i].file == file) items_[i].line = line_of(items_[i].line);
+  }
 
  private:
   std::vector<Diagnostic> items_;

@@ -1,0 +1,197 @@
+// The X3D node and field tables (x3d_tables.h). Each VRML97 node Coin reads is listed with
+// its fields and their kinds: s SFString, S MFString, b SFBool, B MFBool, n SFNode,
+// N MFNode, o another single value (numbers, a vector), m several numbers (written in
+// brackets). X3D nodes that become another VRML97 node, and X3D fields that are named
+// differently or do not exist in VRML97, follow.
+#include "x3d_tables.h"
+
+#include <algorithm>
+#include <array>
+#include <utility>
+
+namespace tourgen::x3d {
+namespace {
+
+struct VrmlNode {
+  std::string_view name;
+  std::string_view container;  ///< its default containerField in X3D
+  std::string_view fields;     ///< "name:k name:k ..."
+};
+
+// VRML97 (ISO/IEC 14772-1) nodes, as X3D writes them; bboxCenter/bboxSize on every group.
+constexpr std::array<VrmlNode, 40> kVrml = {{
+    {"Anchor", "children", "children:N description:s parameter:S url:S bboxCenter:o bboxSize:o"},
+    {"Appearance", "appearance", "material:n texture:n textureTransform:n"},
+    {"AudioClip", "source", "description:s loop:b pitch:o startTime:o stopTime:o url:S"},
+    {"Background", "children",
+     "groundAngle:m groundColor:m backUrl:S bottomUrl:S frontUrl:S leftUrl:S rightUrl:S topUrl:S skyAngle:m "
+     "skyColor:m"},
+    {"Billboard", "children", "axisOfRotation:o children:N bboxCenter:o bboxSize:o"},
+    {"Box", "geometry", "size:o"},
+    {"Collision", "children", "children:N collide:b bboxCenter:o bboxSize:o proxy:n"},
+    {"Color", "color", "color:m"},
+    {"Cone", "geometry", "bottomRadius:o height:o side:b bottom:b"},
+    {"Coordinate", "coord", "point:m"},
+    {"Cylinder", "geometry", "bottom:b height:o radius:o side:b top:b"},
+    {"DirectionalLight", "children", "ambientIntensity:o color:o direction:o intensity:o on:b"},
+    {"ElevationGrid", "geometry",
+     "color:n normal:n texCoord:n height:m ccw:b colorPerVertex:b creaseAngle:o normalPerVertex:b solid:b "
+     "xDimension:o xSpacing:o zDimension:o zSpacing:o"},
+    {"Extrusion", "geometry",
+     "beginCap:b ccw:b convex:b creaseAngle:o crossSection:m endCap:b orientation:m scale:m solid:b spine:m"},
+    {"Fog", "children", "color:o fogType:s visibilityRange:o"},
+    {"FontStyle", "fontStyle",
+     "family:S horizontal:b justify:S language:s leftToRight:b size:o spacing:o style:s topToBottom:b"},
+    {"Group", "children", "children:N bboxCenter:o bboxSize:o"},
+    {"ImageTexture", "texture", "url:S repeatS:b repeatT:b"},
+    {"IndexedFaceSet", "geometry",
+     "color:n coord:n normal:n texCoord:n ccw:b colorIndex:m colorPerVertex:b convex:b coordIndex:m "
+     "creaseAngle:o normalIndex:m normalPerVertex:b solid:b texCoordIndex:m"},
+    {"IndexedLineSet", "geometry", "color:n coord:n colorIndex:m colorPerVertex:b coordIndex:m"},
+    {"Inline", "children", "url:S bboxCenter:o bboxSize:o"},
+    {"LOD", "children", "level:N center:o range:m"},
+    {"Material", "material",
+     "ambientIntensity:o diffuseColor:o emissiveColor:o shininess:o specularColor:o transparency:o"},
+    {"MovieTexture", "texture", "loop:b speed:o startTime:o stopTime:o url:S repeatS:b repeatT:b"},
+    {"NavigationInfo", "children", "avatarSize:m headlight:b speed:o type:S visibilityLimit:o"},
+    {"Normal", "normal", "vector:m"},
+    {"PixelTexture", "texture", "image:m repeatS:b repeatT:b"},
+    {"PointLight", "children",
+     "ambientIntensity:o attenuation:o color:o intensity:o location:o on:b radius:o"},
+    {"PointSet", "geometry", "color:n coord:n"},
+    {"Shape", "children", "appearance:n geometry:n"},
+    {"Sound", "children",
+     "direction:o intensity:o location:o maxBack:o maxFront:o minBack:o minFront:o priority:o source:n "
+     "spatialize:b"},
+    {"Sphere", "geometry", "radius:o"},
+    {"SpotLight", "children",
+     "ambientIntensity:o attenuation:o beamWidth:o color:o cutOffAngle:o direction:o intensity:o location:o on:b "
+     "radius:o"},
+    {"Switch", "children", "choice:N whichChoice:o"},
+    {"Text", "geometry", "string:S fontStyle:n length:m maxExtent:o"},
+    {"TextureCoordinate", "texCoord", "point:m"},
+    {"TextureTransform", "textureTransform", "center:o rotation:o scale:o translation:o"},
+    {"Transform", "children",
+     "center:o children:N rotation:o scale:o scaleOrientation:o translation:o bboxCenter:o bboxSize:o"},
+    {"Viewpoint", "children", "fieldOfView:o jump:b orientation:o position:o description:s"},
+    {"WorldInfo", "children", "info:S title:s"},
+}};
+
+/// X3D nodes written as another VRML97 node, and their fields' VRML97 names ("" = left out).
+struct Renamed {
+  std::string_view x3d, vrml, container;
+  std::string_view fields;  ///< "x3dName=vrmlName ..." (vrmlName empty: left out); others as they are
+};
+constexpr std::array<Renamed, 10> kRenamed = {{
+    {"StaticGroup", "Group", "children", ""},
+    {"CADAssembly", "Group", "children", "name="},
+    {"CADLayer", "Group", "children", "name= visible="},
+    {"CADPart", "Transform", "children", "name="},
+    {"CADFace", "Group", "children", "name= shape=children"},
+    {"OrthoViewpoint", "Viewpoint", "children", "fieldOfView= centerOfRotation="},
+    {"CoordinateDouble", "Coordinate", "coord", ""},
+    {"TwoSidedMaterial", "Material", "material",
+     "backAmbientIntensity= backDiffuseColor= backEmissiveColor= backShininess= backSpecularColor= "
+     "backTransparency= separateBackColor="},
+    {"PhysicalMaterial", "Material", "material",
+     "baseColor=diffuseColor metallic= roughness= normalScale= occlusionStrength= baseTexture= baseTextureMapping= "
+     "emissiveTexture= emissiveTextureMapping= metallicRoughnessTexture= metallicRoughnessTextureMapping= "
+     "normalTexture= normalTextureMapping= occlusionTexture= occlusionTextureMapping="},
+    {"ColorRGBA", "Color", "color", ""},  // the alpha is dropped by the translation
+}};
+
+// Nodes with no geometry that are skipped without a word (X3D's behaviour nodes).
+constexpr std::array<std::string_view, 40> kSkipped = {
+    "Script", "TimeSensor", "TouchSensor", "PlaneSensor", "CylinderSensor", "SphereSensor", "ProximitySensor",
+    "VisibilitySensor", "KeySensor", "StringSensor", "TransformSensor", "LoadSensor", "PositionInterpolator",
+    "OrientationInterpolator", "ColorInterpolator", "ScalarInterpolator", "CoordinateInterpolator",
+    "NormalInterpolator", "PositionInterpolator2D", "CoordinateInterpolator2D", "EaseInEaseOut", "BooleanFilter",
+    "BooleanToggle", "BooleanTrigger", "BooleanSequencer", "IntegerSequencer", "IntegerTrigger", "TimeTrigger",
+    "MetadataString", "MetadataFloat", "MetadataInteger", "MetadataDouble", "MetadataBoolean", "MetadataSet",
+    "Sound", "AudioClip", "MovieTexture", "WorldInfo", "Fog", "ROUTE"};
+
+const VrmlNode* vrmlNode(std::string_view name) {
+  for (const VrmlNode& n : kVrml)
+    if (n.name == name) return &n;
+  return nullptr;
+}
+
+const Renamed* renamed(std::string_view name) {
+  for (const Renamed& r : kRenamed)
+    if (r.x3d == name) return &r;
+  return nullptr;
+}
+
+/// The kind letter of `field` in a "name:k ..." list; 0 when absent.
+char kindIn(std::string_view fields, std::string_view field) {
+  std::size_t at = 0;
+  while (at < fields.size()) {
+    std::size_t end = fields.find(' ', at);
+    if (end == std::string_view::npos) end = fields.size();
+    const std::string_view item = fields.substr(at, end - at);
+    const std::size_t colon = item.find(':');
+    if (colon != std::string_view::npos && item.substr(0, colon) == field) return item[colon + 1];
+    at = end + 1;
+  }
+  return 0;
+}
+
+/// The VRML97 name of `field` in a "x3d=vrml ..." list; nullopt-like: found = false when absent.
+std::string_view renameIn(std::string_view fields, std::string_view field, bool& found) {
+  std::size_t at = 0;
+  found = false;
+  while (at < fields.size()) {
+    std::size_t end = fields.find(' ', at);
+    if (end == std::string_view::npos) end = fields.size();
+    const std::string_view item = fields.substr(at, end - at);
+    const std::size_t eq = item.find('=');
+    if (eq != std::string_view::npos && item.substr(0, eq) == field) {
+      found = true;
+      return item.substr(eq + 1);
+    }
+    at = end + 1;
+  }
+  return {};
+}
+
+}  // namespace
+
+NodeInfo nodeInfo(std::string_view x3d_name) {
+  if (std::find(kSkipped.begin(), kSkipped.end(), x3d_name) != kSkipped.end())
+    return {NodeKind::Skipped, {}, "children"};
+  if (const Renamed* r = renamed(x3d_name)) return {NodeKind::Renamed, r->vrml, r->container};
+  if (const VrmlNode* n = vrmlNode(x3d_name)) return {NodeKind::Same, n->name, n->container};
+  return {NodeKind::Unknown, {}, "children"};
+}
+
+FieldType fieldType(std::string_view vrml_node, std::string_view field) {
+  const VrmlNode* n = vrmlNode(vrml_node);
+  switch (n ? kindIn(n->fields, field) : 0) {
+    case 's': return FieldType::SFString;
+    case 'S': return FieldType::MFString;
+    case 'b': return FieldType::SFBool;
+    case 'B': return FieldType::MFBool;
+    case 'n': return FieldType::SFNode;
+    case 'N': return FieldType::MFNode;
+    case 'm': return FieldType::MFOther;
+    case 'o': return FieldType::SFOther;
+    default: return FieldType::Absent;
+  }
+}
+
+std::string_view vrmlFieldName(std::string_view x3d_node, std::string_view x3d_field) {
+  const NodeInfo info = nodeInfo(x3d_node);
+  std::string_view name = x3d_field;
+  if (const Renamed* r = renamed(x3d_node)) {
+    bool found = false;
+    const std::string_view to = renameIn(r->fields, x3d_field, found);
+    if (found) name = to;
+  }
+  // X3D's grouping field is "children" everywhere; VRML97's Switch and LOD call it otherwise.
+  if (name == "children" && info.vrml == "Switch") name = "choice";
+  if (name == "children" && info.vrml == "LOD") name = "level";
+  if (name.empty()) return {};
+  return fieldType(info.vrml, name) == FieldType::Absent ? std::string_view() : name;
+}
+
+}  // namespace tourgen::x3d

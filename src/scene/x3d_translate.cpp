@@ -1,0 +1,266 @@
+// X3D XML -> VRML97 text (x3d_translate.h), with the tables of x3d_tables.h.
+#include "x3d_translate.h"
+
+#include <pugixml.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "x3d_tables.h"
+
+namespace tourgen {
+namespace {
+
+using x3d::FieldType;
+using x3d::NodeKind;
+
+std::string vrmlQuoted(std::string_view s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+std::string trimmed(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+struct Translator {
+  const std::string& path;
+  int max_depth;
+  X3dTranslation& out;
+  Diagnostics& diag;
+  std::vector<std::size_t> newlines;  // offsets of '\n' in the X3D text
+  std::set<std::string> defined;      // DEF names so far (X3D: a USE follows its DEF)
+  std::set<std::string> skipped_defs; // of those, the ones on nodes left out
+  int line = 1;                       // the X3D line of what is being written
+  bool failed = false;
+
+  int lineOfOffset(std::ptrdiff_t offset) const {
+    return 1 + static_cast<int>(std::upper_bound(newlines.begin(), newlines.end(), static_cast<std::size_t>(offset)) -
+                                newlines.begin());
+  }
+  void emit(const std::string& text) {
+    out.vrml += text;
+    out.vrml += '\n';
+    out.x3d_line.push_back(line);
+  }
+  bool fail(int at, const std::string& message) {
+    if (!failed) diag.error(path, at, message);
+    failed = true;
+    return false;
+  }
+
+  /// One attribute as a VRML97 field value; false (and the error) when it cannot be.
+  bool value(std::string_view x3d_node, std::string_view field, FieldType type, const std::string& raw,
+             std::string& text) {
+    const std::string v = trimmed(raw);
+    auto boolean = [&](const std::string& token, std::string& to) {
+      std::string t = token;
+      for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (t == "true") to = "TRUE";
+      else if (t == "false") to = "FALSE";
+      else return false;
+      return true;
+    };
+    switch (type) {
+      case FieldType::SFString: text = vrmlQuoted(raw); return true;
+      case FieldType::MFString:
+        // X3D writes '"a" "b"' (VRML97's own syntax inside brackets); a bare word is one string.
+        text = v.empty() ? "[ ]" : v[0] == '"' ? "[ " + v + " ]" : "[ " + vrmlQuoted(v) + " ]";
+        return true;
+      case FieldType::SFBool:
+        if (boolean(v, text)) return true;
+        return fail(line, "<" + std::string(x3d_node) + "> " + std::string(field) + "=\"" + v +
+                              "\" is not true or false");
+      case FieldType::MFBool: {
+        std::istringstream in(v);
+        text = "[";
+        for (std::string t; in >> t;) {
+          std::string b;
+          if (!boolean(t, b))
+            return fail(line, "<" + std::string(x3d_node) + "> " + std::string(field) + " holds \"" + t +
+                                  "\", not true or false");
+          text += " " + b;
+        }
+        text += " ]";
+        return true;
+      }
+      case FieldType::MFOther: text = "[ " + v + " ]"; return true;
+      case FieldType::SFOther: text = v; return true;
+      default: return fail(line, "<" + std::string(x3d_node) + "> " + std::string(field) + " cannot be given as text");
+    }
+  }
+
+  /// Every fourth number out: RGBA colours as VRML97's RGB.
+  static std::string withoutAlpha(const std::string& v) {
+    std::string o;
+    std::string t;
+    int k = 0;
+    for (std::size_t i = 0; i <= v.size(); ++i) {
+      const bool sep = i == v.size() || std::isspace(static_cast<unsigned char>(v[i])) || v[i] == ',';
+      if (!sep) {
+        t += v[i];
+        continue;
+      }
+      if (t.empty()) continue;
+      if (k++ % 4 != 3) o += (o.empty() ? "" : " ") + t;
+      t.clear();
+    }
+    return o;
+  }
+
+  /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
+  /// left out writes nothing). False after an error.
+  bool node(pugi::xml_node e, int depth, bool& wrote) {
+    wrote = false;
+    if (failed) return false;
+    line = lineOfOffset(e.offset_debug());
+    if (depth > max_depth)
+      return fail(line, "elements nest more than " + std::to_string(max_depth) +
+                            " levels deep here; tourgen refuses such files (flatten the hierarchy)");
+    const std::string name = e.name();
+    const x3d::NodeInfo info = x3d::nodeInfo(name);
+    if (info.kind == NodeKind::Skipped) return true;
+    if (const pugi::xml_attribute use = e.attribute("USE")) {
+      const std::string u = use.value();
+      if (!defined.count(u))
+        return fail(line, "<" + name + " USE=\"" + u + "\"> names no node DEF'd before it; DEF it first (X3D reads in order)");
+      if (info.kind == NodeKind::Unknown || skipped_defs.count(u)) return true;  // left out (and said so)
+      emit("USE " + u);
+      wrote = true;
+      return true;
+    }
+    if (info.kind == NodeKind::Unknown) {
+      X3dTranslation::Skipped& s = out.skipped[name];
+      if (s.count++ == 0) s.first_line = line;
+      if (const pugi::xml_attribute def = e.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
+      return true;
+    }
+    std::string head = std::string(info.vrml) + " {";
+    if (const pugi::xml_attribute def = e.attribute("DEF")) {
+      head = "DEF " + std::string(def.value()) + " " + head;
+      defined.insert(def.value());
+    }
+    emit(head);
+    wrote = true;
+    for (pugi::xml_attribute a : e.attributes()) {
+      const std::string field = a.name();
+      if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
+          field == "style" || field.rfind("xmlns", 0) == 0 || field.find(':') != std::string::npos)
+        continue;
+      const std::string_view to = x3d::vrmlFieldName(name, field);
+      if (to.empty()) continue;  // an X3D-only field: left out
+      const FieldType type = x3d::fieldType(info.vrml, to);
+      std::string raw = a.value();
+      if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);
+      std::string text;
+      if (!value(name, to, type, raw, text)) return false;
+      emit("  " + std::string(to) + " " + text);
+    }
+    // Children, by the field they go into, in their order.
+    std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
+    for (pugi::xml_node c : e.children()) {
+      if (c.type() != pugi::node_element) continue;
+      const x3d::NodeInfo ci = x3d::nodeInfo(c.name());
+      if (ci.kind == NodeKind::Skipped) continue;
+      const pugi::xml_attribute cf = c.attribute("containerField");
+      const std::string container = cf ? cf.value() : std::string(ci.container);
+      std::string field(x3d::vrmlFieldName(name, container));
+      const FieldType type = field.empty() ? FieldType::Absent : x3d::fieldType(info.vrml, field);
+      if (ci.kind == NodeKind::Unknown) {  // left out wherever it goes: counted, its DEF noted
+        bool ignored = false;
+        if (!node(c, depth + 1, ignored)) return false;
+        continue;
+      }
+      if (type != FieldType::SFNode && type != FieldType::MFNode) {
+        line = lineOfOffset(c.offset_debug());
+        return fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +
+                              (cf ? "containerField=\"" + container + "\" is" : "its default field \"" + container + "\" is") +
+                              " not a node field of " + name + (cf ? "" : "; give it a containerField"));
+      }
+      auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == field; });
+      if (it == fields.end()) fields.push_back({field, {c}});
+      else it->second.push_back(c);
+    }
+    for (const auto& [field, nodes] : fields) {
+      const bool many = x3d::fieldType(info.vrml, field) == FieldType::MFNode;
+      if (!many && nodes.size() > 1) {
+        line = lineOfOffset(nodes[1].offset_debug());
+        return fail(line, "<" + name + "> takes one node in its field \"" + field + "\", and gets another <" +
+                              nodes[1].name() + "> here");
+      }
+      line = lineOfOffset(nodes[0].offset_debug());
+      const std::size_t text_mark = out.vrml.size(), line_mark = out.x3d_line.size();
+      emit("  " + field + (many ? " [" : ""));
+      bool any = false;
+      for (pugi::xml_node c : nodes) {
+        bool w = false;
+        if (!node(c, depth + 1, w)) return false;
+        any |= w;
+      }
+      if (!any) {  // every node of the field was left out (a USE of one): no field at all
+        out.vrml.resize(text_mark);
+        out.x3d_line.resize(line_mark);
+      } else if (many) {
+        emit("  ]");
+      }
+    }
+    line = lineOfOffset(e.offset_debug());
+    emit("}");
+    return !failed;
+  }
+};
+
+}  // namespace
+
+int X3dTranslation::lineOf(int vrml_line) const {
+  if (vrml_line <= 0) return 0;
+  if (static_cast<std::size_t>(vrml_line) > x3d_line.size()) return x3d_line.empty() ? 0 : x3d_line.back();
+  return x3d_line[static_cast<std::size_t>(vrml_line) - 1];
+}
+
+bool looksLikeX3dXml(const std::string& bytes) {
+  std::size_t i = 0;
+  if (bytes.compare(0, 3, "\xEF\xBB\xBF") == 0) i = 3;  // a UTF-8 byte order mark
+  while (i < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[i]))) ++i;
+  return bytes.compare(i, 5, "<?xml") == 0 || bytes.compare(i, 4, "<X3D") == 0 || bytes.compare(i, 9, "<!DOCTYPE") == 0;
+}
+
+bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
+                     Diagnostics& diag) {
+  Translator t{path, max_depth, out, diag, {}, {}, {}, 1, false};
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '\n') t.newlines.push_back(i);
+  pugi::xml_document doc;
+  // No DTD entity expansion (pugixml has none): a billion-laughs DOCTYPE stays a DOCTYPE.
+  const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size(), pugi::parse_default);
+  if (!parsed)
+    return t.fail(t.lineOfOffset(parsed.offset), std::string("not well-formed XML: ") + parsed.description());
+  const pugi::xml_node root = doc.document_element();
+  if (std::string(root.name()) != "X3D")
+    return t.fail(t.lineOfOffset(root.offset_debug()),
+                  "the root element is <" + std::string(root.name()) + ">, not <X3D>: not an X3D file");
+  const pugi::xml_node scene = root.child("Scene");
+  if (!scene) return t.fail(t.lineOfOffset(root.offset_debug()), "<X3D> has no <Scene>: there is nothing to load");
+  out.vrml.clear();
+  out.x3d_line.clear();
+  t.line = t.lineOfOffset(root.offset_debug());
+  t.emit("#VRML V2.0 utf8");
+  for (pugi::xml_node c : scene.children()) {
+    if (c.type() != pugi::node_element) continue;
+    bool wrote = false;
+    if (!t.node(c, 1, wrote)) return false;
+  }
+  return true;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,43 @@
+#pragma once
+// Internal: X3D's XML encoding translated into VRML97 text for Coin3D (issue 16, first
+// part). The VRML97 reader (load_vrml.cpp) calls it for a file that is X3D XML, then reads
+// the text as it reads a .wrl: Inlines, textures and the pre-checks work the same, and
+// every line of the text is mapped back to the line of the X3D element it came from.
+//
+// Carried: the VRML97 nodes as X3D writes them, DEF/USE, containerField (given or the
+// node's default), Switch/LOD children, X3D nodes with a VRML97 equivalent (StaticGroup,
+// CAD grouping, OrthoViewpoint, CoordinateDouble, ColorRGBA, TwoSidedMaterial and
+// PhysicalMaterial as a Material), X3D-only fields left out. Skipped without a word:
+// sensors, interpolators, Script, metadata, ROUTEs. Skipped with a warning per type
+// (count and first line): every other node, prototypes and X3D's composed geometry
+// (IndexedTriangleSet, ...) among them for now.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tourgen/base/diagnostics.h"
+
+namespace tourgen {
+
+struct X3dTranslation {
+  std::string vrml;                  ///< "#VRML V2.0 utf8" and the scene
+  std::vector<int> x3d_line;         ///< per VRML line (index 0 = line 1): its X3D line
+  struct Skipped {
+    int count = 0, first_line = 0;
+  };
+  std::map<std::string, Skipped> skipped;  ///< node types left out with a warning
+  /// The X3D line of VRML line `vrml_line` (1-based; 0 stays 0).
+  int lineOf(int vrml_line) const;
+};
+
+/// Translates X3D XML `text` (the file `path`, for messages). False with one error in
+/// `diag` (at its line) when the file is not well-formed XML, has no <X3D> root or
+/// <Scene>, uses a name before its DEF or one never defined, places a node in a field
+/// its parent does not have, or nests deeper than `max_depth` elements.
+bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
+                     Diagnostics& diag);
+
+/// True when `bytes` look like X3D XML (an <?xml declaration or an <X3D element first).
+bool looksLikeX3dXml(const std::string& bytes);
+
+}  // namespace tourgen
