@@ -89,7 +89,16 @@ bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string&
       gzclose(f);
       return false;
     }
-    if (n == 0) break;
+    if (n == 0) {
+      int err = Z_OK;
+      gzerror(f, &err);
+      if (compressed && err == Z_BUF_ERROR) {  // the stream ended before its end marker
+        why = "the compressed data is cut short (an incomplete copy or download?)";
+        gzclose(f);
+        return false;
+      }
+      break;
+    }
     bytes.append(buf, static_cast<std::size_t>(n));
     const double unpacked = static_cast<double>(bytes.size());
     if (compressed && unpacked > kMinGzipBombBytes && unpacked > kMaxGzipRatio * packed) {

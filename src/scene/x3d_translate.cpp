@@ -181,6 +181,17 @@ struct Translator {
         if (!node(c, depth + 1, ignored)) return false;
         continue;
       }
+      // A node fits a field that is its own kind: a geometry node in "geometry", a Material in
+      // "material", any child node (its default field is "children") in a grouping field.
+      // Coin crashed on a Box given as a Shape's appearance.
+      const bool grouping = field == "children" || field == "choice" || field == "level" || field == "proxy";
+      if ((type == FieldType::SFNode || type == FieldType::MFNode) && !c.attribute("USE") &&
+          (grouping ? ci.container != "children" : ci.container != field)) {
+        line = lineOfOffset(c.offset_debug());
+        return fail(line, "<" + std::string(c.name()) + "> cannot be the " + field + " of <" + name + ">" +
+                              (cf ? " (its containerField)" : "") + "; it belongs in a field \"" +
+                              std::string(ci.container) + "\"");
+      }
       if (type != FieldType::SFNode && type != FieldType::MFNode) {
         line = lineOfOffset(c.offset_debug());
         return fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +
@@ -240,8 +251,15 @@ bool translateX3dXml(const std::string& text, const std::string& path, int max_d
   Translator t{path, max_depth, out, diag, {}, {}, {}, 1, false};
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
+  // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb
+  // could not go off), and a file that declares them is refused rather than read half-right.
+  const std::size_t root_at = text.find("<X3D");
+  const std::size_t entity = text.find("<!ENTITY");
+  if (entity != std::string::npos && (root_at == std::string::npos || entity < root_at))
+    return t.fail(t.lineOfOffset(static_cast<std::ptrdiff_t>(entity)),
+                  "the DOCTYPE declares entities (<!ENTITY ...>): X3D files need none, and tourgen refuses them "
+                  "(an entity bomb expands a few lines into gigabytes)");
   pugi::xml_document doc;
-  // No DTD entity expansion (pugixml has none): a billion-laughs DOCTYPE stays a DOCTYPE.
   const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size(), pugi::parse_default);
   if (!parsed)
     return t.fail(t.lineOfOffset(parsed.offset), std::string("not well-formed XML: ") + parsed.description());

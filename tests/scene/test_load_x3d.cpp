@@ -1,0 +1,182 @@
+// The X3D front end (issue 16, first part): X3D's XML encoding read as the VRML97 it
+// translates to. Expected triangle counts are worked out by hand: a Box is 12 triangles.
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch folder made new by the test and removed at its end.
+struct Folder {
+  Folder() {
+    for (int n = 0;; ++n) {
+      dir = fs::temp_directory_path() / ("tourgen_x3d_" + std::to_string(::getpid()) + "_" + std::to_string(n));
+      if (fs::create_directory(dir)) break;
+    }
+  }
+  ~Folder() { fs::remove_all(dir); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name, std::ios::binary) << text;
+    return (dir / name).string();
+  }
+  fs::path dir;
+};
+
+std::string x3d(const std::string& scene) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Interchange\" version=\"3.3\">\n<Scene>\n" + scene +
+         "</Scene>\n</X3D>\n";
+}
+
+std::optional<Scene> load(const std::string& path, Diagnostics& d) { return loadScene(path, {}, d); }
+
+TEST(LoadX3d, ADefUsedUnderAnotherTransformIsDrawnOncePerUseWithItsTransform) {
+  Folder f;
+  Diagnostics d;
+  auto s = load(f.write("use.x3d", x3d("<Transform><Shape DEF='Crate'><Box/></Shape></Transform>\n"
+                                       "<Transform translation='5 0 0'><Shape USE='Crate'/></Transform>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->format, "X3D");
+  EXPECT_EQ(s->triangleCount(), 24u);
+  const Bounds3f b = s->bounds();
+  EXPECT_FLOAT_EQ(b.min.x, -1.0f);
+  EXPECT_FLOAT_EQ(b.max.x, 6.0f);
+  EXPECT_EQ(d.warningCount(), 0);
+}
+
+TEST(LoadX3d, SwitchTakesItsChoiceAndLodItsMostDetailedLevel) {
+  // LOD: Box (12) before a Cone; Switch 1: the Box (12), not the Cone; Switch -1: nothing.
+  Folder f;
+  Diagnostics d;
+  auto s = load(f.write("switch.x3d", x3d("<LOD range='10'><Shape><Box/></Shape><Shape><Cone/></Shape></LOD>\n"
+                                          "<Switch whichChoice='1'><Shape><Cone/></Shape><Shape><Box/></Shape></Switch>\n"
+                                          "<Switch whichChoice='-1'><Shape><Box/></Shape></Switch>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 24u);
+}
+
+TEST(LoadX3d, X3dNodesWithAVrml97EquivalentAreCarried) {
+  // StaticGroup, CADAssembly > CADPart (moved by 10) > CADFace > Shape; PhysicalMaterial's
+  // base colour is the diffuse colour; a ColorRGBA face set (alpha dropped); CoordinateDouble;
+  // OrthoViewpoint as a Viewpoint. Box 12 + face set 1 = 13 triangles.
+  Folder f;
+  Diagnostics d;
+  auto s = load(f.write("cad.x3d",
+                        x3d("<StaticGroup><CADAssembly name='A'><CADPart name='P' translation='10 0 0'>\n"
+                            "<CADFace name='F'><Shape containerField='shape'>\n"
+                            "  <Appearance><PhysicalMaterial baseColor='0.1 0.2 0.3' metallic='0.5'/></Appearance>\n"
+                            "  <Box/></Shape></CADFace></CADPart></CADAssembly></StaticGroup>\n"
+                            "<Shape><IndexedFaceSet coordIndex='0 1 2 -1' colorPerVertex='false'>\n"
+                            "  <CoordinateDouble point='0 0 0 1 0 0 0 1 0'/><ColorRGBA color='1 0 0 0.5'/>\n"
+                            "</IndexedFaceSet></Shape>\n"
+                            "<OrthoViewpoint position='0 0 20' centerOfRotation='1 1 1' description='Top'/>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 13u);
+  EXPECT_FLOAT_EQ(s->bounds().max.x, 11.0f);  // the Box moved by CADPart
+  bool base = false, red = false;
+  for (const Material& m : s->materials) {
+    base |= m.diffuse.x == 0.1f && m.diffuse.y == 0.2f && m.diffuse.z == 0.3f;
+    red |= m.diffuse.x == 1.0f && m.diffuse.y == 0.0f && m.diffuse.z == 0.0f;
+  }
+  EXPECT_TRUE(base) << "PhysicalMaterial.baseColor";
+  EXPECT_TRUE(red) << "ColorRGBA as the face's colour";
+  ASSERT_EQ(s->viewpoints.size(), 1u);
+  EXPECT_EQ(s->viewpoints[0].description, "Top");
+  EXPECT_EQ(d.warningCount(), 0);
+}
+
+TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndBehaviourSilently) {
+  Folder f;
+  Diagnostics d;
+  auto s = load(f.write("skip.x3d", x3d("<Shape><Box/></Shape>\n"
+                                        "<Shape><IndexedTriangleSet index='0 1 2'><Coordinate point='0 0 0 1 0 0 0 1 0'/>"
+                                        "</IndexedTriangleSet></Shape>\n"
+                                        "<Shape><IndexedTriangleSet index='0 1 2'/></Shape>\n"
+                                        "<TimeSensor DEF='Clock'/><ROUTE fromNode='Clock' fromField='time' toNode='X' toField='y'/>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 12u);
+  ASSERT_EQ(d.warningCount(), 1) << formatDiagnostic(d.warnings().back());
+  EXPECT_EQ(d.warnings()[0].message,
+            "skipped 2 <IndexedTriangleSet> nodes (first at line 5): the X3D front end does not read them yet");
+}
+
+TEST(LoadX3d, TheSameSceneInXmlAndAsVrml97GivesTheSameScene) {
+  Folder f;
+  Diagnostics d1, d2;
+  auto a = load(f.write("s.x3d", x3d("<Transform rotation='0 1 0 0.5' translation='1 2 3'><Shape>"
+                                     "<Appearance><Material diffuseColor='0.5 0.25 1'/></Appearance>"
+                                     "<Cylinder radius='0.5' height='2'/></Shape></Transform>\n")),
+                d1);
+  auto b = load(f.write("s.wrl", "#VRML V2.0 utf8\nTransform { rotation 0 1 0 0.5 translation 1 2 3 children Shape {\n"
+                                 "appearance Appearance { material Material { diffuseColor 0.5 0.25 1 } }\n"
+                                 "geometry Cylinder { radius 0.5 height 2 } } }\n"),
+                d2);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->positions, b->positions);
+  EXPECT_EQ(a->normals, b->normals);
+  EXPECT_EQ(a->one_sided, b->one_sided);
+  ASSERT_EQ(a->materials.size(), b->materials.size());
+  EXPECT_EQ(a->materials[0].diffuse.y, b->materials[0].diffuse.y);
+}
+
+TEST(LoadX3d, GzippedX3dLoads) {
+  Folder f;
+  const std::string text = x3d("<Shape><Box/></Shape>\n");
+  for (const char* name : {"m.x3dz", "m.x3d.gz"}) {
+    const std::string path = (f.dir / name).string();
+    gzFile gz = gzopen(path.c_str(), "wb");
+    ASSERT_NE(gz, nullptr);
+    gzwrite(gz, text.data(), static_cast<unsigned>(text.size()));
+    gzclose(gz);
+    Diagnostics d;
+    auto s = load(path, d);
+    ASSERT_TRUE(s) << name << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), 12u) << name;
+  }
+}
+
+TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
+  struct Case {
+    const char* file;
+    int line;
+    const char* words;
+  } cases[] = {
+      {"x3d_not_well_formed.x3d", 4, "not well-formed XML"},
+      {"x3d_wrong_root.x3d", 2, "the root element is <Scene>, not <X3D>"},
+      {"x3d_use_before_def.x3d", 5, "<Shape USE=\"Crate\"> names no node DEF'd before it"},
+      {"x3d_use_undefined.x3d", 5, "<Shape USE=\"Pallet\">"},
+      {"x3d_inline_cycle.x3d", 5, "includes itself"},
+      {"x3d_sfvec3f_two_values.x3d", 5, "translation"},
+      {"x3d_unknown_containerfield.x3d", 5, "containerField=\"shapeOfThings\" is not a node field of Shape"},
+      {"x3d_wrong_containerfield.x3d", 5, "<Box> cannot be the appearance of <Shape>"},
+      {"x3d_billion_laughs.x3d", 3, "the DOCTYPE declares entities"},
+      {"x3d_bad_number.x3d", 5, "radius"},
+      {"x3d_truncated.x3dz", 0, "the compressed data is cut short"},
+      {"x3d_coordindex_out_of_range.x3d", 0, "coordIndex[2] = 7 is out of range"},
+  };
+  for (const Case& c : cases) {
+    Diagnostics d;
+    const std::string path = test::sourcePath(std::string("tests/data/bad/") + c.file);
+    EXPECT_FALSE(load(path, d)) << c.file;
+    ASSERT_EQ(d.errorCount(), 1) << c.file;
+    EXPECT_EQ(d.firstError()->file, path);
+    EXPECT_EQ(d.firstError()->line, c.line) << c.file << ": " << d.firstError()->message;
+    EXPECT_NE(d.firstError()->message.find(c.words), std::string::npos) << c.file << ": " << d.firstError()->message;
+  }
+}
+
+}  // namespace
+}  // namespace tourgen
