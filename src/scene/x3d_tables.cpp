@@ -82,7 +82,17 @@ struct Renamed {
   std::string_view x3d, vrml, container;
   std::string_view fields;  ///< "x3dName=vrmlName ..." (vrmlName empty: left out); others as they are
 };
-constexpr std::array<Renamed, 10> kRenamed = {{
+constexpr std::array<Renamed, 18> kRenamed = {{
+    // X3D's composed geometry: an IndexedFaceSet whose coordIndex the translation makes
+    // from index / stripCount / fanCount / vertexCount (x3d_translate.cpp).
+    {"IndexedTriangleSet", "IndexedFaceSet", "geometry", "index="},
+    {"TriangleSet", "IndexedFaceSet", "geometry", ""},
+    {"IndexedQuadSet", "IndexedFaceSet", "geometry", "index="},
+    {"QuadSet", "IndexedFaceSet", "geometry", ""},
+    {"IndexedTriangleStripSet", "IndexedFaceSet", "geometry", "index="},
+    {"IndexedTriangleFanSet", "IndexedFaceSet", "geometry", "index="},
+    {"TriangleStripSet", "IndexedFaceSet", "geometry", "stripCount="},
+    {"TriangleFanSet", "IndexedFaceSet", "geometry", "fanCount="},
     {"StaticGroup", "Group", "children", ""},
     {"CADAssembly", "Group", "children", "name="},
     {"CADLayer", "Group", "children", "name= visible="},

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <initializer_list>
+#include <map>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -33,6 +36,40 @@ std::string trimmed(std::string_view s) {
   return std::string(s.substr(a, b - a));
 }
 
+/// The whole numbers of an X3D list attribute; false when one is not a number.
+bool integers(const std::string& text, std::vector<long long>& out) {
+  out.clear();
+  const char* p = text.c_str();
+  while (*p) {
+    while (*p && (std::isspace(static_cast<unsigned char>(*p)) || *p == ',')) ++p;
+    if (!*p) break;
+    char* end = nullptr;
+    const long long v = std::strtoll(p, &end, 10);
+    if (end == p || (*end && !std::isspace(static_cast<unsigned char>(*end)) && *end != ',')) return false;
+    out.push_back(v);
+    p = end;
+  }
+  return true;
+}
+
+/// How many numbers an X3D list attribute holds (a Coordinate's point: three per point).
+std::size_t numberCount(const std::string& text) {
+  std::size_t n = 0;
+  bool in = false;
+  for (char c : text) {
+    const bool sep = std::isspace(static_cast<unsigned char>(c)) || c == ',';
+    if (!sep && !in) ++n;
+    in = !sep;
+  }
+  return n;
+}
+
+bool isComposedGeometry(const std::string& name) {
+  return name == "IndexedTriangleSet" || name == "TriangleSet" || name == "IndexedQuadSet" || name == "QuadSet" ||
+         name == "IndexedTriangleStripSet" || name == "IndexedTriangleFanSet" || name == "TriangleStripSet" ||
+         name == "TriangleFanSet";
+}
+
 struct Translator {
   const std::string& path;
   int max_depth;
@@ -41,6 +78,7 @@ struct Translator {
   std::vector<std::size_t> newlines;  // offsets of '\n' in the X3D text
   std::set<std::string> defined;      // DEF names so far (X3D: a USE follows its DEF)
   std::set<std::string> skipped_defs; // of those, the ones on nodes left out
+  std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count
   int line = 1;                       // the X3D line of what is being written
   bool failed = false;
 
@@ -118,6 +156,75 @@ struct Translator {
     return o;
   }
 
+  /// The coordIndex (and creaseAngle) of X3D's composed geometry as an IndexedFaceSet:
+  /// triangles and quads from `index` or from consecutive points, strips and fans split
+  /// into triangles (a strip's every other triangle turned, to keep its winding).
+  /// Generated normals are smooth where normalPerVertex (the default) asks for them.
+  bool composed(pugi::xml_node e, const std::string& name) {
+    std::vector<long long> index, counts;
+    const bool indexed = name.rfind("Indexed", 0) == 0;
+    const char* count_field = name == "TriangleStripSet" ? "stripCount" : name == "TriangleFanSet" ? "fanCount" : nullptr;
+    if (indexed && !integers(e.attribute("index").value(), index))
+      return fail(line, "<" + name + "> index holds something that is not a whole number");
+    if (count_field && !integers(e.attribute(count_field).value(), counts))
+      return fail(line, "<" + name + "> " + count_field + " holds something that is not a whole number");
+    if (!indexed) {  // the points of its Coordinate, in order
+      std::size_t points = 0;
+      for (pugi::xml_node c : e.children()) {
+        const std::string cn = c.name();
+        if (cn != "Coordinate" && cn != "CoordinateDouble") continue;
+        if (c.attribute("USE")) {
+          auto it = points_of.find(c.attribute("USE").value());
+          points = it == points_of.end() ? 0 : it->second;
+        } else {
+          points = numberCount(c.attribute("point").value()) / 3;
+        }
+      }
+      for (std::size_t i = 0; i < points; ++i) index.push_back(static_cast<long long>(i));
+    }
+    std::vector<std::vector<long long>> runs;  // strips or fans
+    if (name == "IndexedTriangleStripSet" || name == "IndexedTriangleFanSet") {
+      runs.emplace_back();
+      for (long long v : index) {
+        if (v < 0) runs.emplace_back();
+        else runs.back().push_back(v);
+      }
+    } else if (count_field) {
+      std::size_t at = 0;
+      for (long long n : counts) {
+        if (n < 3 || static_cast<std::size_t>(n) > index.size() - at)
+          return fail(line, "<" + name + "> " + count_field + " " + std::to_string(n) +
+                                (n < 3 ? " is below 3" : " needs more points than its Coordinate has left"));
+        runs.emplace_back(index.begin() + static_cast<std::ptrdiff_t>(at), index.begin() + static_cast<std::ptrdiff_t>(at + n));
+        at += static_cast<std::size_t>(n);
+      }
+    }
+    std::string ci;
+    auto face = [&](std::initializer_list<long long> vs) {
+      for (long long v : vs) ci += std::to_string(v) + " ";
+      ci += "-1 ";
+    };
+    const bool quads = name == "IndexedQuadSet" || name == "QuadSet";
+    const bool fans = name == "IndexedTriangleFanSet" || name == "TriangleFanSet";
+    if (runs.empty()) {
+      const std::size_t k = quads ? 4 : 3;
+      for (std::size_t i = 0; i + k <= index.size(); i += k) {
+        if (quads) face({index[i], index[i + 1], index[i + 2], index[i + 3]});
+        else face({index[i], index[i + 1], index[i + 2]});
+      }
+    }
+    for (const std::vector<long long>& r : runs)
+      for (std::size_t k = 0; k + 2 < r.size(); ++k) {
+        if (fans) face({r[0], r[k + 1], r[k + 2]});
+        else if (k % 2 == 0) face({r[k], r[k + 1], r[k + 2]});
+        else face({r[k + 1], r[k], r[k + 2]});
+      }
+    emit("  coordIndex [ " + ci + "]");
+    const std::string npv = trimmed(e.attribute("normalPerVertex").value());
+    if (npv != "false" && npv != "FALSE") emit("  creaseAngle 3.1416");
+    return true;
+  }
+
   /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
   /// left out writes nothing). False after an error.
   bool node(pugi::xml_node e, int depth, bool& wrote) {
@@ -152,6 +259,9 @@ struct Translator {
     }
     emit(head);
     wrote = true;
+    if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
+      points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
+    if (isComposedGeometry(name) && !composed(e, name)) return false;
     for (pugi::xml_attribute a : e.attributes()) {
       const std::string field = a.name();
       if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
@@ -248,7 +358,7 @@ bool looksLikeX3dXml(const std::string& bytes) {
 
 bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
                      Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, 1, false};
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, 1, false};
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
   // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb

@@ -97,20 +97,60 @@ TEST(LoadX3d, X3dNodesWithAVrml97EquivalentAreCarried) {
   EXPECT_EQ(d.warningCount(), 0);
 }
 
+TEST(LoadX3d, ComposedGeometryBecomesTrianglesWithItsWinding) {
+  // On the unit square Q (4 points, counter-clockwise seen from +z): IndexedTriangleSet 2,
+  // TriangleSet of 6 points 2, IndexedQuadSet 1 quad = 2, QuadSet 2, IndexedTriangleStripSet
+  // of 4 and 3 indices 2 + 1, IndexedTriangleFanSet of 4 indices 2, TriangleStripSet of 4
+  // points in zigzag order 2, TriangleFanSet 3 + 3 points 1 + 1: 17 triangles, every one facing +z (a strip's
+  // every other triangle is turned to keep the winding).
+  Folder f;
+  Diagnostics d;
+  auto s = load(f.write("composed.x3d",
+                        x3d("<Shape><IndexedTriangleSet index='0 1 2 0 2 3'>"
+                            "<Coordinate DEF='Q' point='0 0 0 1 0 0 1 1 0 0 1 0'/></IndexedTriangleSet></Shape>\n"
+                            "<Shape><TriangleSet><Coordinate point='0 0 0 1 0 0 1 1 0 5 5 5 6 5 5 6 6 5'/></TriangleSet></Shape>\n"
+                            "<Shape><IndexedQuadSet index='0 1 2 3'><Coordinate USE='Q'/></IndexedQuadSet></Shape>\n"
+                            "<Shape><QuadSet><Coordinate USE='Q'/></QuadSet></Shape>\n"
+                            "<Shape><IndexedTriangleStripSet index='0 1 3 2 -1 0 1 2'><Coordinate USE='Q'/></IndexedTriangleStripSet></Shape>\n"
+                            "<Shape><IndexedTriangleFanSet index='0 1 2 3'><Coordinate USE='Q'/></IndexedTriangleFanSet></Shape>\n"
+                            "<Shape><TriangleStripSet stripCount='4'><Coordinate point='0 0 0 1 0 0 0 1 0 1 1 0'/>"
+                            "</TriangleStripSet></Shape>\n"
+                            "<Shape><TriangleFanSet fanCount='3 3'>"
+                            "<Coordinate point='0 0 0 1 0 0 1 1 0 2 0 0 3 0 0 3 1 0'/></TriangleFanSet></Shape>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  ASSERT_EQ(s->triangleCount(), 17u);
+  EXPECT_EQ(d.warningCount(), 0);
+  for (std::size_t t = 0; t < s->triangleCount(); ++t) {
+    const float* p = &s->positions[9 * t];
+    const float z = (p[3] - p[0]) * (p[7] - p[1]) - (p[4] - p[1]) * (p[6] - p[0]);
+    EXPECT_GT(z, 0.0f) << "triangle " << t << " is wound clockwise seen from +z";
+    EXPECT_GT(s->normals[9 * t + 2], 0.99f) << "triangle " << t;
+  }
+  Diagnostics bad;
+  EXPECT_FALSE(load(f.write("strip.x3d", x3d("<Shape><TriangleStripSet stripCount='5'><Coordinate point='0 0 0 1 0 0 1 1 0'/>"
+                                             "</TriangleStripSet></Shape>\n")),
+                    bad));
+  ASSERT_EQ(bad.errorCount(), 1);
+  EXPECT_EQ(bad.firstError()->line, 4);
+  EXPECT_NE(bad.firstError()->message.find("stripCount 5 needs more points than its Coordinate has left"),
+            std::string::npos)
+      << bad.firstError()->message;
+}
+
 TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndBehaviourSilently) {
   Folder f;
   Diagnostics d;
   auto s = load(f.write("skip.x3d", x3d("<Shape><Box/></Shape>\n"
-                                        "<Shape><IndexedTriangleSet index='0 1 2'><Coordinate point='0 0 0 1 0 0 0 1 0'/>"
-                                        "</IndexedTriangleSet></Shape>\n"
-                                        "<Shape><IndexedTriangleSet index='0 1 2'/></Shape>\n"
+                                        "<ProtoInstance name='Press'/>\n"
+                                        "<ProtoInstance name='Press'/>\n"
                                         "<TimeSensor DEF='Clock'/><ROUTE fromNode='Clock' fromField='time' toNode='X' toField='y'/>\n")),
                 d);
   ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
   EXPECT_EQ(s->triangleCount(), 12u);
   ASSERT_EQ(d.warningCount(), 1) << formatDiagnostic(d.warnings().back());
   EXPECT_EQ(d.warnings()[0].message,
-            "skipped 2 <IndexedTriangleSet> nodes (first at line 5): the X3D front end does not read them yet");
+            "skipped 2 <ProtoInstance> nodes (first at line 5): the X3D front end does not read them yet");
 }
 
 TEST(LoadX3d, TheSameSceneInXmlAndAsVrml97GivesTheSameScene) {
