@@ -79,6 +79,11 @@ struct Translator {
   std::set<std::string> defined;      // DEF names so far (X3D: a USE follows its DEF)
   std::set<std::string> skipped_defs; // of those, the ones on nodes left out
   std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count
+  struct Proto {
+    std::map<std::string, std::string> types;  // field -> VRML97 type
+    std::string container;                     // where an instance goes by default
+  };
+  std::map<std::string, Proto> protos;           // declared so far (X3D: before their use)
   int line = 1;                       // the X3D line of what is being written
   bool failed = false;
 
@@ -225,6 +230,169 @@ struct Translator {
     return true;
   }
 
+  /// X3D's field type as VRML97's; empty for types VRML97 has not.
+  static std::string vrmlType(const std::string& t) {
+    static const char* const kSame[] = {"SFBool", "SFColor", "SFFloat", "SFImage", "SFInt32", "SFNode", "SFRotation",
+                                        "SFString", "SFTime", "SFVec2f", "SFVec3f", "MFColor", "MFFloat", "MFInt32",
+                                        "MFNode", "MFRotation", "MFString", "MFTime", "MFVec2f", "MFVec3f"};
+    for (const char* k : kSame)
+      if (t == k) return t;
+    if (t == "SFDouble") return "SFFloat";
+    if (t == "MFDouble") return "MFFloat";
+    if (t == "SFVec3d") return "SFVec3f";
+    if (t == "MFVec3d") return "MFVec3f";
+    if (t == "SFVec2d") return "SFVec2f";
+    if (t == "MFVec2d") return "MFVec2f";
+    return "";
+  }
+  static FieldType kindOf(const std::string& vrml_type) {
+    if (vrml_type == "SFString") return FieldType::SFString;
+    if (vrml_type == "MFString") return FieldType::MFString;
+    if (vrml_type == "SFBool") return FieldType::SFBool;
+    if (vrml_type == "SFNode") return FieldType::SFNode;
+    if (vrml_type == "MFNode") return FieldType::MFNode;
+    return vrml_type[0] == 'M' ? FieldType::MFOther : FieldType::SFOther;
+  }
+  static std::string defaultValue(const std::string& vrml_type) {
+    if (vrml_type[0] == 'M') return "[ ]";
+    if (vrml_type == "SFBool") return "FALSE";
+    if (vrml_type == "SFString") return "\"\"";
+    if (vrml_type == "SFColor" || vrml_type == "SFVec3f") return "0 0 0";
+    if (vrml_type == "SFVec2f") return "0 0";
+    if (vrml_type == "SFRotation") return "0 0 1 0";
+    if (vrml_type == "SFImage") return "0 0 0";
+    if (vrml_type == "SFNode") return "NULL";
+    return "0";
+  }
+  /// The <IS> connections of `e`: nodeField -> protoField.
+  std::vector<std::pair<std::string, std::string>> connections(pugi::xml_node e) {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (pugi::xml_node c : e.child("IS").children("connect"))
+      out.push_back({c.attribute("nodeField").value(), c.attribute("protoField").value()});
+    return out;
+  }
+  /// The field a ProtoInstance goes into by default: its prototype's first node's.
+  std::string instanceContainer(pugi::xml_node c) {
+    auto it = protos.find(c.attribute("name").value());
+    return it == protos.end() || it->second.container.empty() ? std::string("children") : it->second.container;
+  }
+  /// A node-valued value: the element children of `holder`, for a field of kind `type`.
+  bool nodeValue(pugi::xml_node holder, const std::string& field, FieldType type, int depth) {
+    std::vector<pugi::xml_node> nodes;
+    for (pugi::xml_node c : holder.children())
+      if (c.type() == pugi::node_element) nodes.push_back(c);
+    if (type == FieldType::SFNode && nodes.size() > 1)
+      return fail(lineOfOffset(nodes[1].offset_debug()), "the field \"" + field + "\" takes one node, and gets another here");
+    emit("  " + field + (type == FieldType::MFNode ? " [" : ""));
+    bool any = false;
+    for (pugi::xml_node c : nodes) {
+      bool w = false;
+      if (!node(c, depth + 1, w)) return false;
+      any |= w;
+    }
+    if (type == FieldType::MFNode) emit("  ]");
+    else if (!any) emit("  NULL");
+    return true;
+  }
+
+  /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement.
+  bool protoDeclare(pugi::xml_node e, int depth, bool external) {
+    const std::string n = e.attribute("name").value();
+    if (n.empty()) return fail(line, std::string("<") + e.name() + "> has no name");
+    Proto proto;
+    emit(std::string(external ? "EXTERNPROTO " : "PROTO ") + n + " [");
+    const pugi::xml_node fields = external ? e : e.child("ProtoInterface");
+    for (pugi::xml_node f : fields.children("field")) {
+      line = lineOfOffset(f.offset_debug());
+      const std::string fname = f.attribute("name").value(), xtype = f.attribute("type").value();
+      const std::string type = vrmlType(xtype);
+      if (fname.empty() || type.empty())
+        return fail(line, "<field name=\"" + fname + "\" type=\"" + xtype + "\"> of " + n +
+                              ": a field needs a name and a type VRML97 has (SFFloat, MFVec3f, SFNode, ...)");
+      const std::string access = f.attribute("accessType").value();
+      const std::string kw = access == "inputOnly" ? "eventIn" : access == "outputOnly" ? "eventOut"
+                             : access == "initializeOnly" ? "field" : "exposedField";
+      proto.types[fname] = type;
+      if (external || kw == "eventIn" || kw == "eventOut") {
+        emit("  " + kw + " " + type + " " + fname);
+        continue;
+      }
+      const FieldType kind = kindOf(type);
+      if (kind == FieldType::SFNode || kind == FieldType::MFNode) {
+        emit("  " + kw + " " + type);
+        if (!nodeValue(f, fname, kind, depth)) return false;
+        continue;
+      }
+      std::string text = defaultValue(type);
+      if (const pugi::xml_attribute v = f.attribute("value"))
+        if (!value(n, fname, kind, v.value(), text)) return false;
+      emit("  " + kw + " " + type + " " + fname + " " + text);
+    }
+    line = lineOfOffset(e.offset_debug());
+    if (external) {
+      std::string urls;
+      if (!value(n, "url", FieldType::MFString, e.attribute("url").value(), urls)) return false;
+      emit("] " + urls);
+      protos[n] = proto;
+      return true;
+    }
+    emit("] {");
+    // The body has its own DEF names (X3D, as VRML97).
+    std::set<std::string> outer_defined, outer_skipped;
+    outer_defined.swap(defined), outer_skipped.swap(skipped_defs);
+    protos[n] = proto;  // an instance of itself inside is caught by the VRML97 pre-check
+    bool first = true;
+    for (pugi::xml_node c : e.child("ProtoBody").children()) {
+      if (c.type() != pugi::node_element) continue;
+      if (first) {
+        protos[n].container = std::string(c.name()) == "ProtoInstance" ? instanceContainer(c)
+                                                                         : std::string(x3d::nodeInfo(c.name()).container);
+        first = false;
+      }
+      bool w = false;
+      if (!node(c, depth + 1, w)) return false;
+    }
+    defined.swap(outer_defined), skipped_defs.swap(outer_skipped);
+    line = lineOfOffset(e.offset_debug());
+    emit("}");
+    return true;
+  }
+
+  /// <ProtoInstance> as an instance of its PROTO, with its fieldValues and IS connections.
+  bool protoInstance(pugi::xml_node e, int depth, bool& wrote) {
+    const std::string n = e.attribute("name").value();
+    auto it = protos.find(n);
+    if (it == protos.end())
+      return fail(line, "<ProtoInstance name=\"" + n + "\"> has no ProtoDeclare or ExternProtoDeclare before it");
+    const Proto proto = it->second;
+    std::string head = n + " {";
+    if (const pugi::xml_attribute def = e.attribute("DEF")) {
+      head = "DEF " + std::string(def.value()) + " " + head;
+      defined.insert(def.value());
+    }
+    emit(head);
+    wrote = true;
+    for (pugi::xml_node fv : e.children("fieldValue")) {
+      line = lineOfOffset(fv.offset_debug());
+      const std::string f = fv.attribute("name").value();
+      auto t = proto.types.find(f);
+      if (t == proto.types.end())
+        return fail(line, "<fieldValue name=\"" + f + "\">: the prototype " + n + " declares no field \"" + f + "\"");
+      const FieldType kind = kindOf(t->second);
+      if (kind == FieldType::SFNode || kind == FieldType::MFNode) {
+        if (!nodeValue(fv, f, kind, depth)) return false;
+        continue;
+      }
+      std::string text;
+      if (!value(n, f, kind, fv.attribute("value").value(), text)) return false;
+      emit("  " + f + " " + text);
+    }
+    for (const auto& [node_field, proto_field] : connections(e)) emit("  " + node_field + " IS " + proto_field);
+    line = lineOfOffset(e.offset_debug());
+    emit("}");
+    return true;
+  }
+
   /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
   /// left out writes nothing). False after an error.
   bool node(pugi::xml_node e, int depth, bool& wrote) {
@@ -237,11 +405,14 @@ struct Translator {
     const std::string name = e.name();
     const x3d::NodeInfo info = x3d::nodeInfo(name);
     if (info.kind == NodeKind::Skipped) return true;
+    if (name == "ProtoDeclare" || name == "ExternProtoDeclare") return protoDeclare(e, depth, name[0] == 'E');
+    if (name == "ProtoInstance" && !e.attribute("USE")) return protoInstance(e, depth, wrote);
     if (const pugi::xml_attribute use = e.attribute("USE")) {
       const std::string u = use.value();
       if (!defined.count(u))
         return fail(line, "<" + name + " USE=\"" + u + "\"> names no node DEF'd before it; DEF it first (X3D reads in order)");
-      if (info.kind == NodeKind::Unknown || skipped_defs.count(u)) return true;  // left out (and said so)
+      if ((info.kind == NodeKind::Unknown && name != "ProtoInstance") || skipped_defs.count(u))
+        return true;  // left out (and said so)
       emit("USE " + u);
       wrote = true;
       return true;
@@ -262,13 +433,22 @@ struct Translator {
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
     if (isComposedGeometry(name) && !composed(e, name)) return false;
+    const auto is = connections(e);  // inside a ProtoBody: fields taken from the prototype's
+    auto connected = [&](std::string_view f) {
+      return std::any_of(is.begin(), is.end(), [&](const auto& c) { return x3d::vrmlFieldName(name, c.first) == f; });
+    };
+    for (const auto& [node_field, proto_field] : is) {
+      const std::string_view to = x3d::vrmlFieldName(name, node_field);
+      if (to.empty()) return fail(line, "<IS> connects \"" + node_field + "\", which " + name + " has not");
+      emit("  " + std::string(to) + " IS " + proto_field);
+    }
     for (pugi::xml_attribute a : e.attributes()) {
       const std::string field = a.name();
       if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
           field == "style" || field.rfind("xmlns", 0) == 0 || field.find(':') != std::string::npos)
         continue;
       const std::string_view to = x3d::vrmlFieldName(name, field);
-      if (to.empty()) continue;  // an X3D-only field: left out
+      if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
       const FieldType type = x3d::fieldType(info.vrml, to);
       std::string raw = a.value();
       if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);
@@ -280,7 +460,18 @@ struct Translator {
     std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
     for (pugi::xml_node c : e.children()) {
       if (c.type() != pugi::node_element) continue;
-      const x3d::NodeInfo ci = x3d::nodeInfo(c.name());
+      const std::string cname = c.name();
+      if (cname == "IS") continue;  // written above
+      if (cname == "ProtoDeclare" || cname == "ExternProtoDeclare") {
+        line = lineOfOffset(c.offset_debug());
+        return fail(line, "<" + cname + "> belongs at the top of <Scene> or of a <ProtoBody>, not inside <" + name + ">");
+      }
+      x3d::NodeInfo ci = x3d::nodeInfo(cname);
+      std::string proto_container;
+      if (cname == "ProtoInstance") {
+        proto_container = instanceContainer(c);
+        ci = {NodeKind::Same, "", proto_container};
+      }
       if (ci.kind == NodeKind::Skipped) continue;
       const pugi::xml_attribute cf = c.attribute("containerField");
       const std::string container = cf ? cf.value() : std::string(ci.container);
@@ -358,7 +549,7 @@ bool looksLikeX3dXml(const std::string& bytes) {
 
 bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
                      Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, 1, false};
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, 1, false};
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
   // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb

@@ -7,10 +7,11 @@
 // Carried: the VRML97 nodes as X3D writes them, DEF/USE, containerField (given or the
 // node's default), Switch/LOD children, X3D nodes with a VRML97 equivalent (StaticGroup,
 // CAD grouping, OrthoViewpoint, CoordinateDouble, ColorRGBA, TwoSidedMaterial and
-// PhysicalMaterial as a Material), X3D's composed geometry as IndexedFaceSets, X3D-only
-// fields left out. Skipped without a word: sensors, interpolators, Script, metadata,
-// ROUTEs. Skipped with a warning per type (count and first line): every other node,
-// prototypes among them for now.
+// PhysicalMaterial as a Material), X3D's composed geometry as IndexedFaceSets, prototypes
+// as PROTO / EXTERNPROTO (IS/connect, fieldValue, node-valued fields, the body's own DEF
+// names), X3D-only fields left out. Skipped without a word: sensors, interpolators,
+// Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):
+// every other node.
 #include <map>
 #include <string>
 #include <vector>

@@ -224,8 +224,7 @@ double surfaceArea(const Scene& s) {
 TEST(Corpus, X3dTwinsMatchTheirVrml97) {
   // models-external/README.md: an .x3d beside a .wrl of the same name is that scene converted
   // by an independent tool (tovrmlx3d). Same triangles, bounds within 1e-4 of the size,
-  // surface area within 0.1 % -- unless the X3D file uses what our front end does not read
-  // yet (prototypes), which it then says in a warning.
+  // surface area within 0.1 %, the same sidedness (the prototype twins too).
   TOURGEN_REQUIRE_SHARED();
   std::size_t twins = 0, equal = 0;
   for (const auto& entry : fs::recursive_directory_iterator(test::sharedModelsDir())) {
@@ -265,7 +264,7 @@ TEST(Corpus, X3dTwinsMatchTheirVrml97) {
     ++equal;
   }
   EXPECT_GE(twins, 17u) << "models-external/README.md lists 17 pairs";
-  EXPECT_GE(equal, 14u);
+  EXPECT_EQ(equal, twins) << "every twin the same";
 }
 
 TEST(Corpus, TheLabyrinthsOneDefAnd719UsesGiveEveryTriangle) {

@@ -142,15 +142,56 @@ TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndBehaviourSilently) {
   Folder f;
   Diagnostics d;
   auto s = load(f.write("skip.x3d", x3d("<Shape><Box/></Shape>\n"
-                                        "<ProtoInstance name='Press'/>\n"
-                                        "<ProtoInstance name='Press'/>\n"
+                                        "<HAnimHumanoid name='Guide'/>\n"
+                                        "<HAnimHumanoid name='Visitor'/>\n"
                                         "<TimeSensor DEF='Clock'/><ROUTE fromNode='Clock' fromField='time' toNode='X' toField='y'/>\n")),
                 d);
   ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
   EXPECT_EQ(s->triangleCount(), 12u);
   ASSERT_EQ(d.warningCount(), 1) << formatDiagnostic(d.warnings().back());
   EXPECT_EQ(d.warnings()[0].message,
-            "skipped 2 <ProtoInstance> nodes (first at line 5): the X3D front end does not read them yet");
+            "skipped 2 <HAnimHumanoid> nodes (first at line 5): the X3D front end does not read them yet");
+}
+
+TEST(LoadX3d, PrototypesWithInterfaceIsConnectFieldValueAndNodeFields) {
+  // A Press: a Box whose colour and size come from the instance (IS), and an extra node
+  // field holding a Sphere's Shape. Two instances: 2 Boxes (24) + one given Sphere.
+  Folder f;
+  Diagnostics d;
+  const std::string sphere_only = "#VRML V2.0 utf8\nShape { geometry Sphere { } }\n";
+  Diagnostics ds;
+  auto reference = load(f.write("sphere.wrl", sphere_only), ds);
+  ASSERT_TRUE(reference);
+  auto s = load(f.write("proto.x3d",
+                        x3d("<ProtoDeclare name='Press'>\n"
+                            " <ProtoInterface>\n"
+                            "  <field name='colour' type='SFColor' accessType='inputOutput' value='0.6 0.6 0.6'/>\n"
+                            "  <field name='frame' type='SFVec3f' accessType='initializeOnly' value='1 1 1'/>\n"
+                            "  <field name='extra' type='MFNode' accessType='inputOutput'/>\n"
+                            " </ProtoInterface>\n"
+                            " <ProtoBody><Group>\n"
+                            "  <Shape DEF='Body'><Appearance><Material><IS><connect nodeField='diffuseColor' protoField='colour'/></IS>"
+                            "</Material></Appearance>\n"
+                            "   <Box><IS><connect nodeField='size' protoField='frame'/></IS></Box></Shape>\n"
+                            "  <Group><IS><connect nodeField='children' protoField='extra'/></IS></Group>\n"
+                            " </Group></ProtoBody>\n"
+                            "</ProtoDeclare>\n"
+                            "<Shape DEF='Body'><Box/></Shape>\n"  // the body's DEF names are its own
+                            "<Transform translation='10 0 0'><ProtoInstance name='Press' DEF='P1'>\n"
+                            " <fieldValue name='colour' value='1 0 0'/><fieldValue name='frame' value='2 2 2'/>\n"
+                            " <fieldValue name='extra'><Shape><Sphere/></Shape></fieldValue>\n"
+                            "</ProtoInstance></Transform>\n"
+                            "<ProtoInstance USE='P1'/>\n")),
+                d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(d.warningCount(), 0) << formatDiagnostic(d.warnings()[0]);
+  // Body (12) + two uses of P1, each a 2 m Box (12) and the Sphere.
+  EXPECT_EQ(s->triangleCount(), 12u + 2 * (12u + reference->triangleCount()));
+  const Bounds3f b = s->bounds();
+  EXPECT_FLOAT_EQ(b.max.x, 11.0f);  // the 2 m Box moved by 10
+  bool red = false;
+  for (const Material& m : s->materials) red |= m.diffuse.x == 1.0f && m.diffuse.y == 0.0f;
+  EXPECT_TRUE(red) << "the instance's colour through IS";
 }
 
 TEST(LoadX3d, TheSameSceneInXmlAndAsVrml97GivesTheSameScene) {
@@ -206,6 +247,8 @@ TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
       {"x3d_bad_number.x3d", 5, "radius"},
       {"x3d_truncated.x3dz", 0, "the compressed data is cut short"},
       {"x3d_coordindex_out_of_range.x3d", 0, "coordIndex[2] = 7 is out of range"},
+      {"x3d_protoinstance_undeclared.x3d", 4, "<ProtoInstance name=\"Press\"> has no ProtoDeclare or ExternProtoDeclare before it"},
+      {"x3d_fieldvalue_undeclared.x3d", 9, "<fieldValue name=\"size\">: the prototype Press declares no field \"size\""},
   };
   for (const Case& c : cases) {
     Diagnostics d;
