@@ -132,32 +132,19 @@ const Renamed* renamed(std::string_view name) {
   return nullptr;
 }
 
-/// The kind letter of `field` in a "name:k ..." list; 0 when absent.
-char kindIn(std::string_view fields, std::string_view field) {
-  std::size_t at = 0;
-  while (at < fields.size()) {
-    std::size_t end = fields.find(' ', at);
-    if (end == std::string_view::npos) end = fields.size();
-    const std::string_view item = fields.substr(at, end - at);
-    const std::size_t colon = item.find(':');
-    if (colon != std::string_view::npos && item.substr(0, colon) == field) return item[colon + 1];
-    at = end + 1;
-  }
-  return 0;
-}
-
-/// The VRML97 name of `field` in a "x3d=vrml ..." list; nullopt-like: found = false when absent.
-std::string_view renameIn(std::string_view fields, std::string_view field, bool& found) {
-  std::size_t at = 0;
+/// What follows `key` and `sep` in a blank-separated list of "key<sep>value" items
+/// ("size:o", "baseColor=diffuseColor"); `found` false when the key is not there.
+std::string_view valueIn(std::string_view list, std::string_view key, char sep, bool& found) {
   found = false;
-  while (at < fields.size()) {
-    std::size_t end = fields.find(' ', at);
-    if (end == std::string_view::npos) end = fields.size();
-    const std::string_view item = fields.substr(at, end - at);
-    const std::size_t eq = item.find('=');
-    if (eq != std::string_view::npos && item.substr(0, eq) == field) {
+  std::size_t at = 0;
+  while (at < list.size()) {
+    std::size_t end = list.find(' ', at);
+    if (end == std::string_view::npos) end = list.size();
+    const std::string_view item = list.substr(at, end - at);
+    const std::size_t mark = item.find(sep);
+    if (mark != std::string_view::npos && item.substr(0, mark) == key) {
       found = true;
-      return item.substr(eq + 1);
+      return item.substr(mark + 1);
     }
     at = end + 1;
   }
@@ -176,7 +163,9 @@ NodeInfo nodeInfo(std::string_view x3d_name) {
 
 FieldType fieldType(std::string_view vrml_node, std::string_view field) {
   const VrmlNode* n = vrmlNode(vrml_node);
-  switch (n ? kindIn(n->fields, field) : 0) {
+  bool found = false;
+  const std::string_view kind = n ? valueIn(n->fields, field, ':', found) : std::string_view();
+  switch (found && !kind.empty() ? kind[0] : 0) {
     case 's': return FieldType::SFString;
     case 'S': return FieldType::MFString;
     case 'b': return FieldType::SFBool;
@@ -194,7 +183,7 @@ std::string_view vrmlFieldName(std::string_view x3d_node, std::string_view x3d_f
   std::string_view name = x3d_field;
   if (const Renamed* r = renamed(x3d_node)) {
     bool found = false;
-    const std::string_view to = renameIn(r->fields, x3d_field, found);
+    const std::string_view to = valueIn(r->fields, x3d_field, '=', found);
     if (found) name = to;
   }
   // X3D's grouping field is "children" everywhere; VRML97's Switch and LOD call it otherwise.
