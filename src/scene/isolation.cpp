@@ -147,7 +147,7 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
 }
 
 /// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
-unsigned long long addressSpaceBytes() {
+[[maybe_unused]] unsigned long long addressSpaceBytes() {  // unused under ASan
   unsigned long long pages = 0;
   if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
     if (std::fscanf(f, "%llu", &pages) != 1) pages = 0;

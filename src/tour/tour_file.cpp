@@ -169,7 +169,6 @@ class Reader {
   }
 };
 
-const auto positive = [](double v) { return v > 0 ? std::string() : std::string("> 0"); };
 const auto nonNegative = [](double v) { return v >= 0 ? std::string() : std::string(">= 0"); };
 std::function<std::string(double)> within(double lo, double hi) {
   return [lo, hi](double v) {
