@@ -3,7 +3,10 @@
 // third-party corpus ../shared/models-external beside it (absent in a plain clone).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace tourgen::test {
@@ -15,6 +18,28 @@ inline std::string sourcePath(const std::string& relative) {
 inline std::string sharedModelsDir() { return std::string(TOURGEN_SHARED_DIR) + "/models-external"; }
 
 inline bool haveSharedModels() { return std::filesystem::is_directory(sharedModelsDir()); }
+
+/// A scratch folder for generated files: always a new one, made by the test (never a folder
+/// that was there already), and removed with everything in it when the object goes.
+struct ScratchDir {
+  explicit ScratchDir(const std::string& name) {
+    const std::filesystem::path base = std::filesystem::temp_directory_path();
+    for (int n = 0;; ++n) {
+      dir = base / ("tourgen_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(n));
+      if (std::filesystem::create_directory(dir)) break;
+    }
+  }
+  ~ScratchDir() { std::filesystem::remove_all(dir); }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  /// Writes `text` to the file `name` in the folder; returns its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  std::filesystem::path dir;
+};
 
 }  // namespace tourgen::test
 

@@ -440,9 +440,7 @@ std::string ifcReferenceProblem(const std::string& path, int& line_out) {
 /// as an index and then allocated for over a minute (9.5 GB). Checked before it sees the
 /// file: every token of such an element a whole number below 2^31. Returns an error text
 /// and its line, "" when fine.
-std::string colladaIndexProblem(const std::string& path, int& line_out) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+std::string colladaIndexProblem(const std::string& s, int& line_out) {
   static const char* const kLists[] = {"p", "vcount", "v", "h", "ph"};
   for (std::size_t at = s.find('<'); at != std::string::npos; at = s.find('<', at + 1)) {
     std::size_t name_end = at + 1;
@@ -480,9 +478,9 @@ std::string colladaIndexProblem(const std::string& path, int& line_out) {
 /// graph (each node once, times its uses) and refuses cycles and more than
 /// kMaxColladaNodeCopies. Returns an error text, "" when fine or not readable here.
 constexpr double kMaxColladaNodeCopies = 1e6;
-std::string colladaInstancingProblem(const std::string& path) {
+std::string colladaInstancingProblem(const std::string& text) {
   pugi::xml_document doc;
-  if (!doc.load_file(path.c_str())) return "";  // assimp says what is wrong
+  if (!doc.load_buffer(text.data(), text.size())) return "";  // assimp says what is wrong
   std::unordered_map<std::string, pugi::xml_node> by_id;
   for (pugi::xpath_node x : doc.select_nodes("//*[local-name()='node'][@id]"))
     by_id.emplace(x.node().attribute("id").value(), x.node());
@@ -564,12 +562,14 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   }
   if (ext == "dae") {
     int line = 0;
-    const std::string problem = colladaIndexProblem(path, line);
+    std::ifstream in(path, std::ios::binary);  // read once for both checks
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string problem = colladaIndexProblem(text, line);
     if (!problem.empty()) {
       diag.error(path, line, problem);
       return false;
     }
-    const std::string instancing = colladaInstancingProblem(path);
+    const std::string instancing = colladaInstancingProblem(text);
     if (!instancing.empty()) {
       diag.error(path, 0, instancing);
       return false;

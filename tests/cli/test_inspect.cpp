@@ -18,25 +18,7 @@ namespace {
 using test::runTourgen;
 using test::sourcePath;
 
-/// A scratch folder for generated model files, made new by the test (never one that was
-/// there already) and removed at its end.
-struct Scratch {
-  explicit Scratch(const std::string& name) {
-    const std::filesystem::path base = std::filesystem::temp_directory_path();
-    for (int n = 0;; ++n) {
-      dir = base / ("tourgen_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(n));
-      if (std::filesystem::create_directory(dir)) break;
-    }
-  }
-  ~Scratch() { std::filesystem::remove_all(dir); }
-  /// Writes `text` to the file `name` in the folder; returns its path.
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string path = (dir / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  std::filesystem::path dir;
-};
+using Scratch = test::ScratchDir;
 
 std::vector<std::string> badInputs() {
   std::vector<std::string> files;

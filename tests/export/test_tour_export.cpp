@@ -206,7 +206,8 @@ TEST(TourExportEmbed, TheModelsTrianglesGoIntoBothFilesInsteadOfAnInline) {
 TEST(TourExportEmbed, ATextureWithAnOddNameIsWrittenAsAnEscapedUrlThatLoadsBack) {
   // The embedded model's ImageTexture URLs were its file paths unescaped: a loader read
   // "a%20b.png" as "a b.png". Written as URLs, the odd name reads back as the same file.
-  const fs::path dir = fs::temp_directory_path() / ("tourgen_embed_tex_" + std::to_string(::getpid()));
+  const test::ScratchDir scratch("embed_tex");
+  const fs::path& dir = scratch.dir;
   fs::create_directories(dir / "odd dir");
   fs::copy_file(test::sourcePath("tests/data/good/checker.png"), dir / "odd dir" / "a%20b c#1.png");
   std::ofstream(dir / "odd dir" / "m.wrl")
@@ -232,7 +233,6 @@ TEST(TourExportEmbed, ATextureWithAnOddNameIsWrittenAsAnEscapedUrlThatLoadsBack)
   bool textured = false;
   for (const Material& m : back->materials) textured |= m.texture_file == box->materials[0].texture_file;
   EXPECT_TRUE(textured);
-  fs::remove_all(dir);
 }
 
 }  // namespace

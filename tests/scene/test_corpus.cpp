@@ -316,7 +316,8 @@ TEST(Corpus, AnIfcCutInHalfIsRefusedNotLoadedAsAFewTriangles) {
   std::ifstream in(whole, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1000u);
-  const fs::path cut = fs::temp_directory_path() / ("tourgen_cut_" + std::to_string(::getpid()) + ".ifc");
+  const test::ScratchDir scratch("cut_ifc");
+  const fs::path cut = scratch.dir / "cut.ifc";
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   Diagnostics d1, d2;
   EXPECT_FALSE(loadScene(cut.string(), {}, d1));
@@ -325,7 +326,6 @@ TEST(Corpus, AnIfcCutInHalfIsRefusedNotLoadedAsAFewTriangles) {
   const auto s = loadScene(whole, {}, d2);
   ASSERT_TRUE(s);
   EXPECT_GT(s->triangleCount(), 10000u);
-  fs::remove(cut);
 }
 
 }  // namespace

@@ -167,8 +167,8 @@ std::string g_pid_file;
 
 TEST(Isolation, TheReaderDoesNotOutliveTourgen) {
   // tourgen killed (or stopped with Ctrl-C) while a reader hangs: the reader goes too.
-  g_pid_file = (std::filesystem::temp_directory_path() / ("tourgen_reader_pid_" + std::to_string(::getpid()))).string();
-  std::filesystem::remove(g_pid_file);
+  const test::ScratchDir scratch("reader_pid");
+  g_pid_file = (scratch.dir / "reader.pid").string();
   const pid_t tourgen = ::fork();
   ASSERT_GE(tourgen, 0);
   if (tourgen == 0) {  // stands in for tourgen: loads a model whose reader never finishes
@@ -196,7 +196,6 @@ TEST(Isolation, TheReaderDoesNotOutliveTourgen) {
   }
   if (!gone) ::kill(static_cast<pid_t>(reader), SIGKILL);
   EXPECT_TRUE(gone) << "reader " << reader << " outlived the process that started it";
-  std::filesystem::remove(g_pid_file);
 }
 
 TEST(Isolation, AnExceptionInTheReaderIsAnInternalErrorNotBadInput) {

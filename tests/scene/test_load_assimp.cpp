@@ -125,8 +125,8 @@ TEST(LoadAssimp, GltfNodeTransformsInstancesAndCamera) {
 
 TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
   // A buffer URI "../../../../../../etc/passwd" was read as vertex data without a word.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("tourgen_gltf_outside_" + std::to_string(::getpid()));
+  const test::ScratchDir scratch("gltf_outside");
+  const std::filesystem::path& dir = scratch.dir;
   std::filesystem::create_directories(dir / "model");
   std::ifstream in(sourcePath("tests/data/good/two_triangles.gltf"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -154,7 +154,6 @@ TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
   auto t = loadScene((dir / "model" / "inside.gltf").string(), {}, d2);
   ASSERT_TRUE(t) << formatDiagnostic(*d2.firstError());
   EXPECT_EQ(d2.warningCount(), 0) << "./sub/../ stays inside: " << formatDiagnostic(d2.warnings()[0]);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(LoadAssimp, X3dXmlGoesThroughOurFrontEndAndTheClassicEncodingIsRefused) {
@@ -164,14 +163,13 @@ TEST(LoadAssimp, X3dXmlGoesThroughOurFrontEndAndTheClassicEncodingIsRefused) {
   ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
   EXPECT_EQ(s->format, "X3D");
   EXPECT_EQ(s->triangleCount(), 12u);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tourgen_x3dv_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("x3dv");
+  const std::filesystem::path& dir = scratch.dir;
   std::ofstream(dir / "m.x3dv") << "#X3D V3.2 utf8\nPROFILE Interchange\nShape { geometry Box { } }\n";
   Diagnostics d2;
   EXPECT_FALSE(loadScene((dir / "m.x3dv").string(), {}, d2));
   ASSERT_EQ(d2.errorCount(), 1);
   EXPECT_NE(d2.firstError()->message.find("X3D's classic encoding is not read yet"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

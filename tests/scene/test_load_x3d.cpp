@@ -16,20 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A scratch folder made new by the test and removed at its end.
-struct Folder {
-  Folder() {
-    for (int n = 0;; ++n) {
-      dir = fs::temp_directory_path() / ("tourgen_x3d_" + std::to_string(::getpid()) + "_" + std::to_string(n));
-      if (fs::create_directory(dir)) break;
-    }
-  }
-  ~Folder() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name, std::ios::binary) << text;
-    return (dir / name).string();
-  }
-  fs::path dir;
+struct Folder : test::ScratchDir {
+  Folder() : test::ScratchDir("x3d") {}
 };
 
 std::string x3d(const std::string& scene) {

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_input.h"
 #include "tourgen/base/limits.h"
 #include "tourgen/scene/load.h"
 
@@ -27,14 +28,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const char* ext = kExtensions[data[0] % (sizeof kExtensions / sizeof *kExtensions)];
-  const std::string path = "/tmp/tourgen_fuzz_model_" + std::to_string(::getpid()) + "." + ext;
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data + 1, 1, size - 1, f);
-  std::fclose(f);
+  const std::string path = tourgen::fuzz::writeInput(ext, data + 1, size - 1);
+  if (path.empty()) return 0;
   tourgen::Diagnostics diag;
   auto scene = tourgen::loadScene(path, {}, diag);
-  std::remove(path.c_str());
   if (!scene && diag.errorCount() != 1) std::abort();  // bad input is exactly one error
   if (!scene && diag.firstError()->file != path) std::abort();
   return 0;

@@ -9,14 +9,12 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_input.h"
 #include "tourgen/scene/load.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::string path = "/tmp/tourgen_fuzz_" + std::to_string(::getpid()) + ".wrl";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
+  const std::string path = tourgen::fuzz::writeInput("wrl", data, size);
+  if (path.empty()) return 0;
   tourgen::Diagnostics diag;
   tourgen::LoadOptions here;
   here.in_process = true;

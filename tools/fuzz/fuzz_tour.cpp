@@ -7,14 +7,12 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_input.h"
 #include "tourgen/tour/tour.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::string path = "/tmp/tourgen_fuzz_tour_" + std::to_string(::getpid()) + ".yaml";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
+  const std::string path = tourgen::fuzz::writeInput("yaml", data, size);
+  if (path.empty()) return 0;
   tourgen::Diagnostics diag;
   auto tour = tourgen::readTourFile(path, diag);
   if (!tour && diag.errorCount() != 1) std::abort();  // bad input is exactly one error

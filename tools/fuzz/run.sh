@@ -42,10 +42,13 @@ for t in "${targets[@]}"; do
 done
 
 status=0
+# The harnesses write their inputs here (tools/fuzz/fuzz_input.h); made new, removed at the end.
+work=$(mktemp -d /tmp/tourgen_fuzz_run.XXXXXX)
+trap 'rm -rf "$work"' EXIT
 for t in "${targets[@]}"; do
   log="$dir/$t.log"
   # The readers' memory under ASan (no address-space limit there): a bomb aborts the child.
-  if ASAN_OPTIONS=detect_leaks=0:hard_rss_limit_mb=3072:malloc_limit_mb=3072:allocator_may_return_null=1 \
+  if TOURGEN_FUZZ_DIR="$work" ASAN_OPTIONS=detect_leaks=0:hard_rss_limit_mb=3072:malloc_limit_mb=3072:allocator_may_return_null=1 \
      UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
      "$dir/tools/fuzz/$t" -max_total_time="$seconds" -max_len=16384 -timeout=30 -rss_limit_mb=3072 \
        -artifact_prefix="$dir/artifacts/$t-" -print_final_stats=1 "$dir/corpus/$t" >"$log" 2>&1; then
@@ -54,7 +57,7 @@ for t in "${targets[@]}"; do
     result="FOUND A PROBLEM (see $log and $dir/artifacts/)"
     status=1
   fi
-  runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' || echo 0)
+  runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | tail -1 | grep -oE '[0-9]+$' || echo 0)
   echo "$t: $runs executions in ${seconds} s ($((runs / (seconds > 0 ? seconds : 1))) per second): $result"
 done
 exit $status
