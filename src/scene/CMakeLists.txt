@@ -10,6 +10,7 @@ add_library(tourgen_scene
   shared_region.cpp
   vrml_bounds.cpp
   vrml_validate.cpp
+  x3d_classic.cpp
   x3d_tables.cpp
   x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)

@@ -82,8 +82,10 @@ bool checkCoordinates(const Scene& s, const std::string& path, Diagnostics& diag
 }
 
 bool isCoinExtension(const std::string& ext) {
-  // X3D's XML encoding (.x3d, .x3dz, .x3d.gz) goes the same way: translated to VRML97 text.
-  return ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz" || ext == "x3d" || ext == "x3dz";
+  // X3D (.x3d, .x3dz, .x3dv, .x3dvz, and .gz of either) goes the same way: translated to
+  // VRML97 text, the classic encoding through the XML one.
+  return ext == "wrl" || ext == "wrz" || ext == "iv" || ext == "vrml" || ext == "gz" || ext == "x3d" || ext == "x3dz" ||
+         ext == "x3dv" || ext == "x3dvz";
 }
 
 /// The checks of the path and options that need no reader; false with one error.
@@ -118,7 +120,7 @@ bool checkPathAndOptions(const std::string& path, const LoadOptions& options, Di
 
 /// What reads files of this extension, for the isolation's messages.
 std::string readerName(const std::string& ext) {
-  if (ext == "x3d" || ext == "x3dz") return "the X3D reader (tourgen's XML front end, Coin3D)";
+  if (ext == "x3d" || ext == "x3dz" || ext == "x3dv" || ext == "x3dvz") return "the X3D reader (tourgen's X3D front end, Coin3D)";
   if (isCoinExtension(ext)) return "the VRML reader (Coin3D)";
   if (ext == "ifc") return "the IFC importer (assimp)";
   if (ext == "gltf" || ext == "glb") return "the glTF importer (assimp)";
@@ -134,10 +136,9 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
   Scene scene;
   scene.source_path = path;
   NativeUp native = NativeUp::Y;
-  if (ext == "x3dv" || ext == "x3db" || ext == "x3dvz") {
-    diag.error(path, 0, "X3D's " + std::string(ext == "x3db" ? "binary" : "classic") +
-                            " encoding is not read yet (the XML encoding, .x3d, is); convert the file to .x3d or "
-                            "VRML97 (.wrl), e.g. with tovrmlx3d, meanwhile");
+  if (ext == "x3db") {
+    diag.error(path, 0, "X3D's binary encoding (.x3db) is not read; convert the file to .x3d or .x3dv (e.g. with "
+                        "tovrmlx3d)");
     return std::nullopt;
   }
   const bool coin = isCoinExtension(ext);

@@ -61,6 +61,7 @@
 #include "tourgen/base/limits.h"
 #include "vrml_bounds.h"
 #include "vrml_validate.h"
+#include "x3d_classic.h"
 #include "x3d_translate.h"
 #include "vrml_walk.h"
 
@@ -550,15 +551,22 @@ std::string protoCycle(const std::string& t, int& line_out) {
   return "";
 }
 
-/// True for the names of X3D XML files: .x3d, .x3dz, .x3d.gz.
-bool isX3dXmlPath(const std::string& path) {
+/// True when `path` ends in `e` (lower case), whatever the case of the path.
+bool pathEndsIn(const std::string& path, const char* e) {
   std::string lower = path;
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  auto ends = [&](const char* e) {
-    const std::size_t n = std::strlen(e);
-    return lower.size() >= n && lower.compare(lower.size() - n, n, e) == 0;
-  };
-  return ends(".x3d") || ends(".x3dz") || ends(".x3d.gz");
+  const std::size_t n = std::strlen(e);
+  return lower.size() >= n && lower.compare(lower.size() - n, n, e) == 0;
+}
+
+/// True for the names of X3D XML files: .x3d, .x3dz, .x3d.gz.
+bool isX3dXmlPath(const std::string& path) {
+  return pathEndsIn(path, ".x3d") || pathEndsIn(path, ".x3dz") || pathEndsIn(path, ".x3d.gz");
+}
+
+/// True for the names of classic X3D files: .x3dv, .x3dvz, .x3dv.gz.
+bool isX3dClassicPath(const std::string& path) {
+  return pathEndsIn(path, ".x3dv") || pathEndsIn(path, ".x3dvz") || pathEndsIn(path, ".x3dv.gz");
 }
 
 /// RAII: the diagnostics this file adds while this lives get the lines of its X3D text
@@ -587,11 +595,20 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     ctx.diag->error(path, 0, "the file is empty; a VRML97 file starts with '#VRML V2.0 utf8'");
     return nullptr;
   }
+  // X3D's classic encoding: rewritten as its XML encoding first (x3d_classic.h), each node
+  // on its classic line.
+  // A .x3dv that says "#VRML V2.0 utf8" is read as the VRML97 it is.
+  const bool classic = looksLikeX3dClassic(bytes) || (isX3dClassicPath(path) && bytes.compare(0, 5, "#VRML") != 0);
+  if (classic) {
+    std::string xml;
+    if (!classicToX3dXml(bytes, path, kMaxVrmlNesting / 2, xml, *ctx.diag)) return nullptr;
+    bytes.swap(xml);
+  }
   // X3D's XML encoding: translated into VRML97 text first (x3d_translate.h), then read as
   // a .wrl is; every message this file gets from here on names its X3D line.
   X3dTranslation x3d;
   X3dLines x3d_lines(*ctx.diag, path, x3d);
-  if (isX3dXmlPath(path) || looksLikeX3dXml(bytes)) {
+  if (classic || isX3dXmlPath(path) || looksLikeX3dXml(bytes)) {
     if (!translateX3dXml(bytes, path, kMaxVrmlNesting / 2, x3d, *ctx.diag)) return nullptr;  // 2 levels each
     bytes.swap(x3d.vrml);
     x3d_lines.active = true;

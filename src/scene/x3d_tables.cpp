@@ -151,7 +151,30 @@ std::string_view valueIn(std::string_view list, std::string_view key, char sep, 
   return {};
 }
 
+// The fields that hold angles, for UNIT angle: r a rotation (its fourth number), a angles.
+constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kAngles = {{
+    {"Transform", "rotation:r scaleOrientation:r"},
+    {"Viewpoint", "orientation:r fieldOfView:a"},
+    {"IndexedFaceSet", "creaseAngle:a"},
+    {"ElevationGrid", "creaseAngle:a"},
+    {"Extrusion", "creaseAngle:a orientation:r"},
+    {"SpotLight", "beamWidth:a cutOffAngle:a"},
+    {"TextureTransform", "rotation:a"},
+    {"Background", "skyAngle:a groundAngle:a"},
+}};
+
 }  // namespace
+
+AngleValues angleValues(std::string_view vrml_node, std::string_view field) {
+  for (const auto& [node, fields] : kAngles) {
+    if (node != vrml_node) continue;
+    bool found = false;
+    const std::string_view kind = valueIn(fields, field, ':', found);
+    if (found && kind == "r") return AngleValues::EveryFourth;
+    if (found && kind == "a") return AngleValues::All;
+  }
+  return AngleValues::None;
+}
 
 NodeInfo nodeInfo(std::string_view x3d_name) {
   if (std::find(kSkipped.begin(), kSkipped.end(), x3d_name) != kSkipped.end())

@@ -41,4 +41,11 @@ FieldType fieldType(std::string_view vrml_node, std::string_view field);
 /// Viewpoint.centerOfRotation, PointLight.global, or a node's metadata).
 std::string_view vrmlFieldName(std::string_view x3d_node, std::string_view x3d_field);
 
+/// Which numbers of a field are angles, for X3D's UNIT angle (X3D 3.3): none, every one
+/// (fieldOfView, creaseAngle, Background's skyAngle), or every fourth (a rotation's angle).
+enum class AngleValues { None, All, EveryFourth };
+
+/// The angles of field `field` of VRML97 node `vrml_node`.
+AngleValues angleValues(std::string_view vrml_node, std::string_view field);
+
 }  // namespace tourgen::x3d

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
 #include <map>
@@ -86,6 +87,41 @@ struct Translator {
   std::map<std::string, Proto> protos;           // declared so far (X3D: before their use)
   int line = 1;                       // the X3D line of what is being written
   bool failed = false;
+  double length_unit = 1, angle_unit = 1;  // <unit> (X3D 3.3): metres, radians per file unit
+
+  /// The angles among the numbers of `raw` (all, or every fourth: a rotation's) in radians.
+  std::string inRadians(const std::string& raw, bool every_fourth) const {
+    if (angle_unit == 1) return raw;
+    std::string o;
+    std::size_t k = 0, i = 0;
+    while (i < raw.size()) {
+      if (std::isspace(static_cast<unsigned char>(raw[i])) || raw[i] == ',') {
+        ++i;
+        continue;
+      }
+      const std::size_t from = i;
+      while (i < raw.size() && !std::isspace(static_cast<unsigned char>(raw[i])) && raw[i] != ',') ++i;
+      std::string number = raw.substr(from, i - from);
+      if (!every_fourth || k % 4 == 3) {
+        char* end = nullptr;
+        const double v = std::strtod(number.c_str(), &end);
+        if (end && !*end) number = decimal(v * angle_unit);  // not a number: Coin's error at its line
+      }
+      o += (o.empty() ? "" : " ") + number;
+      ++k;
+    }
+    return o;
+  }
+  static std::string decimal(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+  }
+  /// "Transform { scale f f f children [": what puts a file's lengths (f = its unit) in metres.
+  static std::string scaleOpen(double f) {
+    const std::string v = decimal(f);
+    return "Transform { scale " + v + " " + v + " " + v + " children [";
+  }
 
   int lineOfOffset(std::ptrdiff_t offset) const {
     return 1 + static_cast<int>(std::upper_bound(newlines.begin(), newlines.end(), static_cast<std::size_t>(offset)) -
@@ -264,6 +300,10 @@ struct Translator {
     if (vrml_type == "SFNode") return "NULL";
     return "0";
   }
+  /// A prototype field's value with its rotations' angles in radians.
+  std::string rotationsInRadians(const std::string& vrml_type, const std::string& raw) const {
+    return vrml_type == "SFRotation" || vrml_type == "MFRotation" ? inRadians(raw, true) : raw;
+  }
   /// The <IS> connections of `e`: nodeField -> protoField.
   std::vector<std::pair<std::string, std::string>> connections(pugi::xml_node e) {
     std::vector<std::pair<std::string, std::string>> out;
@@ -325,7 +365,7 @@ struct Translator {
       }
       std::string text = defaultValue(type);
       if (const pugi::xml_attribute v = f.attribute("value"))
-        if (!value(n, fname, kind, v.value(), text)) return false;
+        if (!value(n, fname, kind, rotationsInRadians(type, v.value()), text)) return false;
       emit("  " + kw + " " + type + " " + fname + " " + text);
     }
     line = lineOfOffset(e.offset_debug());
@@ -384,7 +424,7 @@ struct Translator {
         continue;
       }
       std::string text;
-      if (!value(n, f, kind, fv.attribute("value").value(), text)) return false;
+      if (!value(n, f, kind, rotationsInRadians(t->second, fv.attribute("value").value()), text)) return false;
       emit("  " + f + " " + text);
     }
     for (const auto& [node_field, proto_field] : connections(e)) emit("  " + node_field + " IS " + proto_field);
@@ -394,8 +434,19 @@ struct Translator {
   }
 
   /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
-  /// left out writes nothing). False after an error.
+  /// left out writes nothing). False after an error. An Inline in a file with a length
+  /// unit is put back in the inlined file's own units (its file has its own <unit>s).
   bool node(pugi::xml_node e, int depth, bool& wrote) {
+    if (length_unit == 1 || std::string_view(e.name()) != "Inline") return nodeItself(e, depth, wrote);
+    line = lineOfOffset(e.offset_debug());
+    emit(scaleOpen(1 / length_unit));
+    if (!nodeItself(e, depth, wrote)) return false;
+    emit("] }");
+    wrote = true;
+    return true;
+  }
+
+  bool nodeItself(pugi::xml_node e, int depth, bool& wrote) {
     wrote = false;
     if (failed) return false;
     line = lineOfOffset(e.offset_debug());
@@ -452,6 +503,8 @@ struct Translator {
       const FieldType type = x3d::fieldType(info.vrml, to);
       std::string raw = a.value();
       if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);
+      if (const x3d::AngleValues angles = x3d::angleValues(info.vrml, to); angles != x3d::AngleValues::None)
+        raw = inRadians(raw, angles == x3d::AngleValues::EveryFourth);
       std::string text;
       if (!value(name, to, type, raw, text)) return false;
       emit("  " + std::string(to) + " " + text);
@@ -549,7 +602,7 @@ bool looksLikeX3dXml(const std::string& bytes) {
 
 bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
                      Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, 1, false};
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, 1, false, 1, 1};
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
   // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb
@@ -572,12 +625,29 @@ bool translateX3dXml(const std::string& text, const std::string& path, int max_d
   if (!scene) return t.fail(t.lineOfOffset(root.offset_debug()), "<X3D> has no <Scene>: there is nothing to load");
   out.vrml.clear();
   out.x3d_line.clear();
+  // <unit> (X3D 3.3): lengths by a Transform around the scene's nodes, angles where written.
+  for (pugi::xml_node u : root.child("head").children("unit")) {
+    const std::string category = u.attribute("category").value();
+    const std::string factor = u.attribute("conversionFactor").value();
+    char* end = nullptr;
+    const double v = std::strtod(factor.c_str(), &end);
+    if (factor.empty() || *end || !(v > 0) || v > 1e30 || v < 1e-30)
+      return t.fail(t.lineOfOffset(u.offset_debug()), "<unit category=\"" + category + "\"> conversionFactor=\"" + factor +
+                                                          "\" is not a positive number");
+    if (category == "length") t.length_unit = v;
+    if (category == "angle") t.angle_unit = v;  // mass and force change no geometry
+  }
   t.line = t.lineOfOffset(root.offset_debug());
   t.emit("#VRML V2.0 utf8");
   for (pugi::xml_node c : scene.children()) {
     if (c.type() != pugi::node_element) continue;
+    const std::string_view name = c.name();
+    const bool scaled = t.length_unit != 1 && name != "ProtoDeclare" && name != "ExternProtoDeclare";
+    t.line = t.lineOfOffset(c.offset_debug());
+    if (scaled) t.emit(Translator::scaleOpen(t.length_unit));
     bool wrote = false;
     if (!t.node(c, 1, wrote)) return false;
+    if (scaled) t.emit("] }");
   }
   return true;
 }

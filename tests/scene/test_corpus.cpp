@@ -24,8 +24,10 @@
 #include <iterator>
 #include <unistd.h>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <vector>
 
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
@@ -108,6 +110,14 @@ const std::map<std::string, std::size_t> kPublishedTriangles = {
     {"assimp-testmodels/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb", 121496},
     {"assimp-testmodels/glTF2/draco/2CylinderEngine.gltf", 110336},
     {"assimp-testmodels/Collada/teapot_instancenodes.DAE", 2048},
+    // X3D without a VRML97 twin: Castle's reading through Coin ("castle→coin"), or assimp's.
+    {"assimp-testmodels/X3D/HelloX3dTrademark.x3d", 1369},
+    {"castle-engine-demo-models/x3d/regular_labirynth.x3d", 77760},
+    {"castle-engine-demo-models/x3d/proto_of_material.x3d", 12},
+    {"castle-engine-demo-models/x3d/units.x3d", 152},  // 76 + 76 (its Inline)
+    {"castle-engine-demo-models/x3d/units_helper.x3dv", 76},
+    {"castle-engine-demo-models/navigation/avatar_climb_stairs_geometry.x3d", 274},
+    {"web3d-x3d-examples/CoordinateAxes.x3d", 414},
 };
 
 /// Boxes published in models-external/README.md, in file units (rounded there to 1–2 decimals).
@@ -149,15 +159,23 @@ TEST(Corpus, EveryModelLoadsWithIndependentlyCheckedCountsAndBounds) {
     const std::string e = ext(file);
     const std::string rel = fs::relative(file, root).generic_string();
     Diagnostics diag;
-    if (e == ".x3dv") {  // the classic encoding: refused with one message until it is read
-      EXPECT_FALSE(loadScene(file.string(), {}, diag));
-      ASSERT_EQ(diag.errorCount(), 1);
-      EXPECT_NE(diag.firstError()->message.find("classic encoding is not read yet"), std::string::npos);
-      continue;
-    }
-    if (e == ".x3d") {  // checked against their VRML97 twins below (X3dTwinsMatchTheirVrml97)
-      if (!loadScene(file.string(), {}, diag)) {
-        EXPECT_EQ(diag.errorCount(), 1);
+    if (e == ".x3d" || e == ".x3dv") {  // the twins are checked below (X3dTwinsMatchTheirVrml97)
+      auto scene = loadScene(file.string(), {}, diag);
+      if (rel == "web3d-x3d-examples/X3dHeaderPrototypeSyntaxExamples.x3d") {
+        // Its EXTERNPROTO names only files that are not in the corpus (and web addresses):
+        // one error at that line, as for a VRML97 file (issue 17 may make it a warning).
+        EXPECT_FALSE(scene);
+        ASSERT_EQ(diag.errorCount(), 1);
+        EXPECT_EQ(diag.firstError()->line, 30);
+        EXPECT_NE(diag.firstError()->message.find("EXTERNPROTO file"), std::string::npos);
+        continue;
+      }
+      ASSERT_TRUE(scene) << formatDiagnostic(*diag.firstError());
+      EXPECT_EQ(scene->format, "X3D");
+      auto published = kPublishedTriangles.find(rel);
+      if (published != kPublishedTriangles.end()) {
+        EXPECT_EQ(scene->triangleCount(), published->second) << "README.md count";
+        ++published_seen;
       }
       continue;
     }
@@ -221,50 +239,97 @@ double surfaceArea(const Scene& s) {
   return area;
 }
 
+/// The acceptance test of an X3D twin `x` against its VRML97 file `w`: the same triangles,
+/// bounds within 1e-4 of the size, surface area within 0.1 %, the same sidedness.
+void expectTwins(const Scene& x, const Scene& w) {
+  EXPECT_EQ(x.format, "X3D");
+  ASSERT_EQ(x.triangleCount(), w.triangleCount());
+  const Bounds3f bx = x.bounds(), bw = w.bounds();
+  const Vec3f size = bw.size();
+  const double tol = 1e-4 * std::max({size.x, size.y, size.z});
+  EXPECT_NEAR(bx.min.x, bw.min.x, tol);
+  EXPECT_NEAR(bx.min.y, bw.min.y, tol);
+  EXPECT_NEAR(bx.min.z, bw.min.z, tol);
+  EXPECT_NEAR(bx.max.x, bw.max.x, tol);
+  EXPECT_NEAR(bx.max.y, bw.max.y, tol);
+  EXPECT_NEAR(bx.max.z, bw.max.z, tol);
+  const double ax = surfaceArea(x), aw = surfaceArea(w);
+  EXPECT_NEAR(ax, aw, 1e-3 * aw);
+  EXPECT_EQ(x.one_sided, w.one_sided) << "sidedness as in VRML97";
+}
+
+/// The .x3d files of the corpus that have a .wrl of the same name beside them.
+std::vector<fs::path> x3dTwins() {
+  std::vector<fs::path> out;
+  for (const auto& entry : fs::recursive_directory_iterator(test::sharedModelsDir())) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".x3d") continue;
+    fs::path wrl = entry.path();
+    wrl.replace_extension(".wrl");
+    if (fs::is_regular_file(wrl)) out.push_back(entry.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 TEST(Corpus, X3dTwinsMatchTheirVrml97) {
   // models-external/README.md: an .x3d beside a .wrl of the same name is that scene converted
   // by an independent tool (tovrmlx3d). Same triangles, bounds within 1e-4 of the size,
   // surface area within 0.1 %, the same sidedness (the prototype twins too).
   TOURGEN_REQUIRE_SHARED();
   std::size_t twins = 0, equal = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(test::sharedModelsDir())) {
-    if (!entry.is_regular_file() || entry.path().extension() != ".x3d") continue;
-    fs::path wrl = entry.path();
-    wrl.replace_extension(".wrl");
-    if (!fs::is_regular_file(wrl)) continue;
-    SCOPED_TRACE(entry.path().string());
+  for (const fs::path& x3d : x3dTwins()) {
+    const fs::path wrl = fs::path(x3d).replace_extension(".wrl");
+    SCOPED_TRACE(x3d.string());
     ++twins;
     Diagnostics dx, dw;
-    auto x = loadScene(entry.path().string(), {}, dx);
+    auto x = loadScene(x3d.string(), {}, dx);
     auto w = loadScene(wrl.string(), {}, dw);
     ASSERT_TRUE(w) << formatDiagnostic(*dw.firstError());
-    bool not_read = false;
-    for (const Diagnostic& d : dx.items()) not_read |= d.message.find("does not read") != std::string::npos;
-    if (not_read) {
-      if (x) {
-        EXPECT_LT(x->triangleCount(), w->triangleCount());
-      }
-      continue;
-    }
     ASSERT_TRUE(x) << formatDiagnostic(*dx.firstError());
-    EXPECT_EQ(x->format, "X3D");
-    ASSERT_EQ(x->triangleCount(), w->triangleCount());
-    const Bounds3f bx = x->bounds(), bw = w->bounds();
-    const Vec3f size = bw.size();
-    const double tol = 1e-4 * std::max({size.x, size.y, size.z});
-    EXPECT_NEAR(bx.min.x, bw.min.x, tol);
-    EXPECT_NEAR(bx.min.y, bw.min.y, tol);
-    EXPECT_NEAR(bx.min.z, bw.min.z, tol);
-    EXPECT_NEAR(bx.max.x, bw.max.x, tol);
-    EXPECT_NEAR(bx.max.y, bw.max.y, tol);
-    EXPECT_NEAR(bx.max.z, bw.max.z, tol);
-    const double ax = surfaceArea(*x), aw = surfaceArea(*w);
-    EXPECT_NEAR(ax, aw, 1e-3 * aw);
-    EXPECT_EQ(x->one_sided, w->one_sided) << "sidedness as in VRML97";
-    ++equal;
+    for (const Diagnostic& d : dx.items()) EXPECT_EQ(d.message.find("does not read"), std::string::npos) << d.message;
+    expectTwins(*x, *w);
+    if (!HasFailure()) ++equal;
   }
   EXPECT_GE(twins, 17u) << "models-external/README.md lists 17 pairs";
   EXPECT_EQ(equal, twins) << "every twin the same";
+}
+
+TEST(Corpus, ClassicTwinsMadeByTovrmlx3dMatchTheXmlTwinAndTheVrml97) {
+  // The same 17 scenes in X3D's classic encoding, written here by the independent converter
+  // (tovrmlx3d, Debian view3dscene) from each .wrl, into a scratch folder that links the
+  // .wrl's folder (its textures). Each equals its VRML97 file as above, and the XML twin
+  // that the same converter wrote: the same triangles, vertex for vertex within 1e-5 m.
+  TOURGEN_REQUIRE_SHARED();
+  if (std::system("command -v tovrmlx3d >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tovrmlx3d is not installed (Debian package view3dscene; make deps installs it)";
+  std::size_t twins = 0, equal = 0;
+  for (const fs::path& x3d : x3dTwins()) {
+    const fs::path wrl = fs::path(x3d).replace_extension(".wrl");
+    SCOPED_TRACE(x3d.string());
+    ASSERT_EQ(wrl.string().find('\''), std::string::npos);
+    ++twins;
+    test::ScratchDir dir("classic");
+    for (const auto& entry : fs::directory_iterator(wrl.parent_path()))
+      fs::create_symlink(entry.path(), dir.dir / entry.path().filename());
+    const fs::path x3dv = dir.dir / (wrl.stem().string() + ".x3dv");
+    const std::string command = "tovrmlx3d --force-x3d --encoding classic --no-x3d-extensions '" + wrl.string() +
+                                "' > '" + x3dv.string() + "' 2>/dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    Diagnostics dc, dx, dw;
+    auto c = loadScene(x3dv.string(), {}, dc);
+    auto x = loadScene(x3d.string(), {}, dx);
+    auto w = loadScene(wrl.string(), {}, dw);
+    ASSERT_TRUE(c) << formatDiagnostic(*dc.firstError());
+    ASSERT_TRUE(x && w);
+    expectTwins(*c, *w);
+    ASSERT_EQ(c->positions.size(), x->positions.size());
+    float worst = 0;
+    for (std::size_t i = 0; i < c->positions.size(); ++i) worst = std::max(worst, std::fabs(c->positions[i] - x->positions[i]));
+    EXPECT_LE(worst, 1e-5f) << "classic and XML twins differ by " << worst << " m";
+    if (!HasFailure()) ++equal;
+  }
+  EXPECT_GE(twins, 17u);
+  EXPECT_EQ(equal, twins) << "every classic twin the same";
 }
 
 TEST(Corpus, TheLabyrinthsOneDefAnd719UsesGiveEveryTriangle) {

@@ -156,7 +156,7 @@ TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
   EXPECT_EQ(d2.warningCount(), 0) << "./sub/../ stays inside: " << formatDiagnostic(d2.warnings()[0]);
 }
 
-TEST(LoadAssimp, X3dXmlGoesThroughOurFrontEndAndTheClassicEncodingIsRefused) {
+TEST(LoadAssimp, X3dGoesThroughOurFrontEndInBothEncodingsAndTheBinaryOneIsRefused) {
   // Not through assimp: its X3D importer drops USE instances and aborts on Inline.
   Diagnostics diag;
   auto s = loadScene(test::sourcePath("tests/data/good/hello.x3d"), {}, diag);
@@ -167,9 +167,15 @@ TEST(LoadAssimp, X3dXmlGoesThroughOurFrontEndAndTheClassicEncodingIsRefused) {
   const std::filesystem::path& dir = scratch.dir;
   std::ofstream(dir / "m.x3dv") << "#X3D V3.2 utf8\nPROFILE Interchange\nShape { geometry Box { } }\n";
   Diagnostics d2;
-  EXPECT_FALSE(loadScene((dir / "m.x3dv").string(), {}, d2));
-  ASSERT_EQ(d2.errorCount(), 1);
-  EXPECT_NE(d2.firstError()->message.find("X3D's classic encoding is not read yet"), std::string::npos);
+  auto c = loadScene((dir / "m.x3dv").string(), {}, d2);
+  ASSERT_TRUE(c) << formatDiagnostic(*d2.firstError());
+  EXPECT_EQ(c->format, "X3D");
+  EXPECT_EQ(c->triangleCount(), 12u);
+  std::ofstream(dir / "m.x3db") << "X3D binary";
+  Diagnostics d3;
+  EXPECT_FALSE(loadScene((dir / "m.x3db").string(), {}, d3));
+  ASSERT_EQ(d3.errorCount(), 1);
+  EXPECT_NE(d3.firstError()->message.find("binary encoding (.x3db) is not read"), std::string::npos);
 }
 
 }  // namespace

@@ -201,6 +201,130 @@ TEST(LoadX3d, TheSameSceneInXmlAndAsVrml97GivesTheSameScene) {
   EXPECT_EQ(a->materials[0].diffuse.y, b->materials[0].diffuse.y);
 }
 
+// One scene in X3D's classic encoding and, written by hand, in its XML encoding: a
+// prototype with IS and an MFNode field, DEF/USE, Switch, composed geometry, a Script with
+// its own fields, a ROUTE, a comment, commas, an escaped quote. Crate 12 + its USE 12 +
+// the instance P1 twice (a 2 m Box 12 and a Sphere each) + the Switch's one triangle.
+const char* const kClassicScene = R"(#X3D V3.3 utf8
+PROFILE Immersive
+COMPONENT CADGeometry:2
+META "generator" "by hand, for tourgen's tests"
+# a comment
+PROTO Press [
+  inputOutput SFColor colour 0.6 0.6 0.6
+  initializeOnly SFVec3f frame 1 1 1
+  inputOutput MFNode extra [ ]
+] {
+  Group { children [
+    Shape { appearance Appearance { material Material { diffuseColor IS colour } }
+            geometry Box { size IS frame } }
+    Group { children IS extra }
+  ] }
+}
+DEF Crate Shape { geometry Box { size 1, 1, 1 } }
+Transform { translation 5 0 0 children [ USE Crate ] }
+Transform { translation 10 0 0
+  children DEF P1 Press { colour 1 0 0 frame 2 2 2 extra [ Shape { geometry Sphere { } } ] } }
+USE P1
+Switch { whichChoice 1 children [ Shape { geometry Cone { } }
+  Shape { geometry IndexedTriangleSet { index [ 0 1 2 ] coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] } } } ] }
+DEF Clock TimeSensor { loop TRUE }
+DEF S Script { inputOnly SFTime tick initializeOnly SFNode target USE Crate url "ecmascript: function tick(v) { }" }
+ROUTE Clock.time TO S.tick
+Viewpoint { position 0 2 20 description "The \"front\" view" }
+)";
+
+const char* const kXmlScene = R"(<ProtoDeclare name='Press'><ProtoInterface>
+  <field name='colour' type='SFColor' accessType='inputOutput' value='0.6 0.6 0.6'/>
+  <field name='frame' type='SFVec3f' accessType='initializeOnly' value='1 1 1'/>
+  <field name='extra' type='MFNode' accessType='inputOutput'/>
+ </ProtoInterface><ProtoBody><Group>
+  <Shape><Appearance><Material><IS><connect nodeField='diffuseColor' protoField='colour'/></IS></Material></Appearance>
+   <Box><IS><connect nodeField='size' protoField='frame'/></IS></Box></Shape>
+  <Group><IS><connect nodeField='children' protoField='extra'/></IS></Group>
+ </Group></ProtoBody></ProtoDeclare>
+<Shape DEF='Crate'><Box size='1 1 1'/></Shape>
+<Transform translation='5 0 0'><Shape USE='Crate'/></Transform>
+<Transform translation='10 0 0'><ProtoInstance name='Press' DEF='P1'>
+ <fieldValue name='colour' value='1 0 0'/><fieldValue name='frame' value='2 2 2'/>
+ <fieldValue name='extra'><Shape><Sphere/></Shape></fieldValue></ProtoInstance></Transform>
+<ProtoInstance USE='P1'/>
+<Switch whichChoice='1'><Shape><Cone/></Shape>
+ <Shape><IndexedTriangleSet index='0 1 2'><Coordinate point='0 0 0, 1 0 0, 0 1 0'/></IndexedTriangleSet></Shape></Switch>
+<TimeSensor DEF='Clock' loop='true'/>
+<Viewpoint position='0 2 20' description='The "front" view'/>
+)";
+
+TEST(LoadX3d, TheSameSceneInClassicAndXmlEncodingGivesTheSameScene) {
+  Folder f;
+  Diagnostics ds, dc, dx;
+  auto sphere = load(f.write("sphere.wrl", "#VRML V2.0 utf8\nShape { geometry Sphere { } }\n"), ds);
+  ASSERT_TRUE(sphere);
+  auto c = load(f.write("scene.x3dv", kClassicScene), dc);
+  ASSERT_TRUE(c) << formatDiagnostic(*dc.firstError());
+  auto x = load(f.write("scene.x3d", x3d(kXmlScene)), dx);
+  ASSERT_TRUE(x) << formatDiagnostic(*dx.firstError());
+  EXPECT_EQ(dc.warningCount(), 0) << formatDiagnostic(dc.warnings()[0]);
+  EXPECT_EQ(c->format, "X3D");
+  EXPECT_EQ(c->triangleCount(), 12u + 12u + 2 * (12u + sphere->triangleCount()) + 1u);
+  EXPECT_EQ(c->positions, x->positions);
+  EXPECT_EQ(c->normals, x->normals);
+  EXPECT_EQ(c->one_sided, x->one_sided);
+  ASSERT_EQ(c->materials.size(), x->materials.size());
+  for (std::size_t i = 0; i < c->materials.size(); ++i) EXPECT_EQ(c->materials[i].diffuse.x, x->materials[i].diffuse.x) << i;
+  ASSERT_EQ(c->viewpoints.size(), 1u);
+  EXPECT_EQ(c->viewpoints[0].description, "The \"front\" view");
+  EXPECT_EQ(x->viewpoints[0].description, c->viewpoints[0].description);
+}
+
+TEST(LoadX3d, UnitsConvertTheFilesLengthsAndAnglesButNotThoseOfAnInlinedFile) {
+  // Millimetres and degrees: a 2000 x 4000 x 6000 mm Box turned 90 degrees about z and moved
+  // 1000 mm along x spans x -1..3, y -1..1, z -3..3 m. The inlined file has no <unit>: its
+  // 1 m Box 5 m up spans y 4.5..5.5 m. 24 triangles. In the classic encoding, the same.
+  Folder f;
+  f.write("metres.x3dv", "#X3D V3.3 utf8\nTransform { translation 0 5 0 children Shape { geometry Box { size 1 1 1 } } }\n");
+  const std::string xml =
+      "<?xml version=\"1.0\"?>\n<X3D version=\"3.3\"><head>\n"
+      "<unit category='length' name='mm' conversionFactor='0.001'/>\n"
+      "<unit category='angle' name='degrees' conversionFactor='0.017453292519943295'/>\n"
+      "<unit category='mass' name='g' conversionFactor='0.001'/></head>\n<Scene>\n"
+      "<Transform rotation='0 0 1 90' translation='1000 0 0'><Shape><Box size='2000 4000 6000'/></Shape></Transform>\n"
+      "<Inline url='\"metres.x3dv\"'/>\n</Scene></X3D>\n";
+  const std::string classic =
+      "#X3D V3.3 utf8\nPROFILE Interchange\nUNIT length mm 0.001\nUNIT angle degrees 0.017453292519943295\n"
+      "Transform { rotation 0 0 1 90 translation 1000 0 0 children Shape { geometry Box { size 2000 4000 6000 } } }\n"
+      "Inline { url \"metres.x3dv\" }\n";
+  for (const auto& [name, text] : {std::pair{"units.x3d", xml}, std::pair{"units.x3dv", classic}}) {
+    Diagnostics d;
+    auto s = load(f.write(name, text), d);
+    ASSERT_TRUE(s) << name << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), 24u) << name;
+    const Bounds3f b = s->bounds();
+    EXPECT_NEAR(b.min.x, -1.0f, 1e-5f) << name;
+    EXPECT_NEAR(b.max.x, 3.0f, 1e-5f) << name;
+    EXPECT_NEAR(b.min.y, -1.0f, 1e-5f) << name;
+    EXPECT_NEAR(b.max.y, 5.5f, 1e-5f) << name;
+    EXPECT_NEAR(b.min.z, -3.0f, 1e-5f) << name;
+    EXPECT_NEAR(b.max.z, 3.0f, 1e-5f) << name;
+  }
+}
+
+TEST(LoadX3d, TheCorpusUnitsFileGivesTwoCylindersInMetres) {
+  // units.x3d (km, degrees): a 0.002 x 0.001 km cylinder turned 90 degrees, x -1..1; its
+  // Inline units_helper.x3dv (classic, metres): a 2 m x 1 m cylinder at x = 3, x 2..4.
+  // 76 triangles each.
+  if (!test::haveSharedModels()) GTEST_SKIP() << "../shared is not beside the checkout";
+  Diagnostics d;
+  auto s = load(test::sharedModelsDir() + "/castle-engine-demo-models/x3d/units.x3d", d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 152u);
+  const Bounds3f b = s->bounds();
+  EXPECT_NEAR(b.min.x, -1.0f, 1e-4f);
+  EXPECT_NEAR(b.max.x, 4.0f, 1e-4f);
+  EXPECT_NEAR(b.min.z, -1.0f, 1e-4f);
+  EXPECT_NEAR(b.max.z, 1.0f, 1e-4f);
+}
+
 TEST(LoadX3d, GzippedX3dLoads) {
   Folder f;
   const std::string text = x3d("<Shape><Box/></Shape>\n");
@@ -237,6 +361,16 @@ TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
       {"x3d_coordindex_out_of_range.x3d", 0, "coordIndex[2] = 7 is out of range"},
       {"x3d_protoinstance_undeclared.x3d", 4, "<ProtoInstance name=\"Press\"> has no ProtoDeclare or ExternProtoDeclare before it"},
       {"x3d_fieldvalue_undeclared.x3d", 9, "<fieldValue name=\"size\">: the prototype Press declares no field \"size\""},
+      {"x3d_bad_unit.x3d", 4, "<unit category=\"length\"> conversionFactor=\"-1000\" is not a positive number"},
+      {"x3dv_wrong_header.x3dv", 1, "not an X3D classic file"},
+      {"x3dv_unclosed_string.x3dv", 4, "a string opened here is not closed"},
+      {"x3dv_unclosed_brace.x3dv", 3, "Transform opened here is not closed"},
+      {"x3dv_unit_after_node.x3dv", 4, "UNIT statements belong in the header"},
+      {"x3dv_field_without_value.x3dv", 3, "field translation has no value here"},
+      {"x3dv_use_undefined.x3dv", 4, "USE Pallet names no node DEF'd before it"},
+      {"x3dv_bad_unit.x3dv", 2, "the conversion factor 'km' is not a positive number"},
+      {"x3dv_use_before_def.x3dv", 3, "USE Crate names no node DEF'd before it"},
+      {"x3dv_unknown_containerfield.x3dv", 3, "<Box> cannot be the appearance of <Shape>"},
   };
   for (const Case& c : cases) {
     Diagnostics d;

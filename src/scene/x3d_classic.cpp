@@ -1,0 +1,603 @@
+// Classic X3D -> X3D XML (x3d_classic.h). A one-token-lookahead lexer and a recursive
+// parser that writes the XML as pieces: a node's start tag is filled in once its fields
+// are read, after its child elements have been written, so nothing is copied twice.
+#include "x3d_classic.h"
+
+#include <cctype>
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+#include "x3d_tables.h"
+
+namespace tourgen {
+namespace {
+
+struct Token {
+  enum Kind { Word, String, LBrace, RBrace, LBracket, RBracket, End, Bad } kind = End;
+  std::string text;  ///< a word, or a string's characters as written (escapes kept)
+  int line = 0;
+};
+
+/// Classic X3D's tokens: words, "strings", braces and brackets; commas and # comments are
+/// blanks (the header is such a comment).
+struct Lexer {
+  const std::string& s;
+  std::size_t at = 0;
+  int line = 1;
+
+  Token next() {
+    for (;;) {
+      while (at < s.size() && (std::isspace(static_cast<unsigned char>(s[at])) || s[at] == ',')) {
+        if (s[at] == '\n') ++line;
+        ++at;
+      }
+      if (at < s.size() && s[at] == '#') {
+        while (at < s.size() && s[at] != '\n') ++at;
+        continue;
+      }
+      break;
+    }
+    Token t;
+    t.line = line;
+    if (at >= s.size()) return t;
+    const char c = s[at];
+    if (c == '{' || c == '}' || c == '[' || c == ']') {
+      t.kind = c == '{' ? Token::LBrace : c == '}' ? Token::RBrace : c == '[' ? Token::LBracket : Token::RBracket;
+      ++at;
+      return t;
+    }
+    if (c == '"') {
+      ++at;
+      const std::size_t from = at;
+      while (at < s.size() && s[at] != '"') {
+        if (s[at] == '\\' && at + 1 < s.size()) ++at;
+        if (s[at] == '\n') ++line;
+        ++at;
+      }
+      if (at >= s.size()) {
+        t.kind = Token::Bad;
+        t.text = "a string opened here is not closed (a \" is missing)";
+        return t;
+      }
+      t.kind = Token::String;
+      t.text = s.substr(from, at - from);
+      ++at;
+      return t;
+    }
+    const std::size_t from = at;
+    while (at < s.size()) {
+      const char d = s[at];
+      if (std::isspace(static_cast<unsigned char>(d)) || d == ',' || d == '#' || d == '"' || d == '{' || d == '}' ||
+          d == '[' || d == ']')
+        break;
+      ++at;
+    }
+    t.kind = Token::Word;
+    t.text = s.substr(from, at - from);
+    return t;
+  }
+  Token peek(int ahead = 1) const {
+    Lexer copy = *this;
+    Token t;
+    for (int i = 0; i < ahead; ++i) t = copy.next();
+    return t;
+  }
+};
+
+std::string xmlEscaped(std::string_view v) {
+  std::string o;
+  o.reserve(v.size());
+  for (char c : v) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\n': o += "&#10;"; break;
+      case '\r': o += "&#13;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+/// A string's characters with its escapes (\" and \\) undone.
+std::string unescaped(std::string_view raw) {
+  std::string o;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (raw[i] == '\\' && i + 1 < raw.size()) ++i;
+    o += raw[i];
+  }
+  return o;
+}
+
+bool isName(const std::string& w) {
+  if (w.empty() || !(std::isalpha(static_cast<unsigned char>(w[0])) || w[0] == '_')) return false;
+  for (char c : w)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+/// A word that is (part of) a field value: a number, TRUE or FALSE.
+bool isValueWord(const std::string& w) {
+  if (w == "TRUE" || w == "FALSE" || w == "true" || w == "false") return true;
+  const char c = w.empty() ? 0 : w[0];
+  return std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.';
+}
+
+bool isAccessKeyword(const std::string& w) {
+  return w == "field" || w == "exposedField" || w == "eventIn" || w == "eventOut" || w == "initializeOnly" ||
+         w == "inputOutput" || w == "inputOnly" || w == "outputOnly";
+}
+
+/// X3D's accessType for a classic (or VRML97) interface keyword.
+const char* accessType(const std::string& w) {
+  if (w == "field" || w == "initializeOnly") return "initializeOnly";
+  if (w == "eventIn" || w == "inputOnly") return "inputOnly";
+  if (w == "eventOut" || w == "outputOnly") return "outputOnly";
+  return "inputOutput";
+}
+
+struct Converter {
+  const std::string& path;
+  int max_depth;
+  Diagnostics& diag;
+  Lexer lex;
+  std::vector<std::string> pieces{std::string()};  // the XML, in order
+  int xml_line = 1;                                // the line the XML has reached
+  std::vector<std::map<std::string, std::string>> defs{{}};  // DEF name -> element, per scope
+  std::map<std::string, std::map<std::string, std::string>> protos;  // prototype -> field -> type
+  bool failed = false;
+
+  bool fail(int line, const std::string& message) {
+    if (!failed) diag.error(path, line, message);
+    failed = true;
+    return false;
+  }
+  void put(const std::string& text) { pieces.back() += text; }
+  /// New lines up to `line`, so the next element starts where its node does.
+  void padTo(int line) {
+    if (line > xml_line) {
+      put(std::string(static_cast<std::size_t>(line - xml_line), '\n'));
+      xml_line = line;
+    }
+  }
+  Token expectWord(const std::string& what, const Token& after) {
+    Token t = lex.next();
+    if (t.kind != Token::Word) {
+      fail(t.kind == Token::End ? after.line : t.line,
+           t.kind == Token::Bad ? t.text : what + " is missing after '" + after.text + "'");
+      t.kind = Token::Bad;
+    }
+    return t;
+  }
+  bool expect(Token::Kind kind, const char* shown, const Token& after) {
+    const Token t = lex.next();
+    if (t.kind == kind) return true;
+    if (t.kind == Token::Bad) return fail(t.line, t.text);
+    return fail(t.kind == Token::End ? after.line : t.line,
+                std::string("'") + shown + "' expected after '" + after.text + "'" +
+                    (t.kind == Token::End ? ", but the file ends" : ""));
+  }
+
+  /// The type of field `field` of node `type` (a prototype's declared type, or the
+  /// tables' kind for a built-in node); empty when not known.
+  x3d::FieldType fieldKind(const std::string& type, const std::string& field) const {
+    auto p = protos.find(type);
+    if (p != protos.end()) {
+      auto f = p->second.find(field);
+      if (f == p->second.end()) return x3d::FieldType::Absent;
+      const std::string& t = f->second;
+      if (t == "SFString") return x3d::FieldType::SFString;
+      if (t == "SFNode") return x3d::FieldType::SFNode;
+      if (t == "MFNode") return x3d::FieldType::MFNode;
+      return x3d::FieldType::MFOther;
+    }
+    const std::string_view vrml_field = x3d::vrmlFieldName(type, field);
+    return vrml_field.empty() ? x3d::FieldType::Absent : x3d::fieldType(x3d::nodeInfo(type).vrml, vrml_field);
+  }
+
+  /// A field value that is not a node, as an XML attribute's text: one string as it is
+  /// for an SFString, strings as X3D XML's MFString ("a" "b"), words joined by blanks.
+  bool valueText(const std::string& field, bool sf_string, std::string& text, int& line) {
+    std::vector<Token> tokens;
+    Token t = lex.peek();
+    line = t.line;
+    if (t.kind == Token::Bad) return fail(t.line, t.text);
+    if (t.kind == Token::LBracket) {
+      lex.next();
+      for (;;) {
+        t = lex.next();
+        if (t.kind == Token::RBracket) break;
+        if (t.kind == Token::Bad) return fail(t.line, t.text);
+        if (t.kind == Token::End) return fail(line, "the list of field " + field + " opened here has no ']'");
+        if (t.kind != Token::Word && t.kind != Token::String)
+          return fail(t.line, "field " + field + " holds a '" + std::string(t.kind == Token::LBrace ? "{" : t.kind == Token::RBrace ? "}" : "[") +
+                                  "' in its list of values");
+        tokens.push_back(t);
+      }
+    } else if (t.kind == Token::String) {
+      tokens.push_back(lex.next());
+    } else {
+      while (t.kind == Token::Word && isValueWord(t.text)) {
+        tokens.push_back(lex.next());
+        t = lex.peek();
+      }
+      if (tokens.empty())
+        return fail(t.kind == Token::End ? line : t.line, "field " + field + " has no value here");
+    }
+    bool strings = false, words = false;
+    for (const Token& k : tokens) (k.kind == Token::String ? strings : words) = true;
+    if (strings && words) return fail(line, "field " + field + " mixes strings and numbers");
+    text.clear();
+    if (sf_string && tokens.size() == 1 && strings) {
+      text = xmlEscaped(unescaped(tokens[0].text));
+      return true;
+    }
+    for (const Token& k : tokens) {
+      if (!text.empty()) text += ' ';
+      if (k.kind == Token::String) text += "&quot;" + xmlEscaped(k.text) + "&quot;";
+      else text += xmlEscaped(k.text == "TRUE" ? "true" : k.text == "FALSE" ? "false" : k.text);
+    }
+    return true;
+  }
+
+  /// True when the value that follows is a node or a list of nodes.
+  bool nodeValueAhead() const {
+    const Token a = lex.peek();
+    if (a.kind == Token::Word) return a.text == "USE" || a.text == "DEF" || a.text == "NULL" || lex.peek(2).kind == Token::LBrace;
+    if (a.kind != Token::LBracket) return false;
+    const Token b = lex.peek(2);
+    return b.kind == Token::Word && (b.text == "USE" || b.text == "DEF" || b.text == "NULL" || lex.peek(3).kind == Token::LBrace);
+  }
+
+  /// The nodes of a node-valued field (one, NULL, or a bracketed list), each written as a
+  /// child element with `container` as its containerField ("" for none).
+  bool nodes(const std::string& container, int depth) {
+    const Token a = lex.peek();
+    if (a.kind != Token::LBracket) return node(container, depth);
+    lex.next();
+    for (;;) {
+      const Token t = lex.peek();
+      if (t.kind == Token::RBracket) {
+        lex.next();
+        return true;
+      }
+      if (t.kind == Token::End) return fail(a.line, "the list of nodes opened here has no ']'");
+      if (!node(container, depth)) return false;
+    }
+  }
+
+  /// `access type name [value]`: a PROTO's, EXTERNPROTO's or Script's field declaration,
+  /// written as an X3D <field> element when `write` (values only when `with_value`).
+  bool fieldDeclaration(const Token& access, bool with_value, bool write, int depth,
+                        std::map<std::string, std::string>* types) {
+    const Token type = expectWord("a field type", access);
+    if (failed) return false;
+    const Token name = expectWord("a field name", type);
+    if (failed) return false;
+    if (!isName(type.text) || !isName(name.text))
+      return fail(access.line, "'" + access.text + " " + type.text + " " + name.text + "' is not a field declaration (" +
+                                   access.text + " TYPE NAME)");
+    if (types) (*types)[name.text] = type.text;
+    const bool has_value = with_value && std::string(accessType(access.text)) != "inputOnly" &&
+                           std::string(accessType(access.text)) != "outputOnly";
+    if (write) {
+      padTo(access.line);
+      put("<field accessType=\"" + std::string(accessType(access.text)) + "\" type=\"" + type.text + "\" name=\"" +
+          name.text + "\"");
+    }
+    if (has_value && lex.peek().kind == Token::Word && lex.peek().text == "IS") {  // a Script's field IS
+      lex.next();
+      expectWord("a prototype field", name);
+      if (write) put("/>");
+      return !failed;
+    }
+    if (!has_value) {
+      if (write) put("/>");
+      return true;
+    }
+    if (type.text == "SFNode" || type.text == "MFNode") {
+      if (write) put(">");
+      if (!nodes("", depth + 1)) return false;
+      if (write) put("</field>");
+      return true;
+    }
+    std::string text;
+    int line = 0;
+    if (!valueText(name.text, type.text == "SFString", text, line)) return false;
+    if (write) put(" value=\"" + text + "\"/>");
+    return true;
+  }
+
+  /// PROTO name [ declarations ] { body } as <ProtoDeclare>.
+  bool proto(const Token& keyword, int depth) {
+    const Token name = expectWord("the prototype's name", keyword);
+    if (failed) return false;
+    if (!isName(name.text)) return fail(name.line, "'" + name.text + "' is not a name for a prototype");
+    std::map<std::string, std::string>& types = protos[name.text];
+    types.clear();
+    padTo(keyword.line);
+    put("<ProtoDeclare name=\"" + name.text + "\"><ProtoInterface>");
+    if (!expect(Token::LBracket, "[", name)) return false;
+    for (;;) {
+      const Token t = lex.next();
+      if (t.kind == Token::RBracket) break;
+      if (t.kind == Token::Word && isAccessKeyword(t.text)) {
+        if (!fieldDeclaration(t, true, true, depth, &types)) return false;
+        continue;
+      }
+      if (t.kind == Token::Bad) return fail(t.line, t.text);
+      return fail(t.kind == Token::End ? name.line : t.line,
+                  "the fields of PROTO " + name.text + " are declared as 'inputOutput TYPE NAME VALUE' (or "
+                  "initializeOnly, inputOnly, outputOnly), up to a ']'");
+    }
+    put("</ProtoInterface><ProtoBody>");
+    const Token open = lex.next();
+    if (open.kind != Token::LBrace) return fail(open.line, "PROTO " + name.text + " needs its body in { } after its fields");
+    defs.emplace_back();  // the body has its own DEF names
+    if (!statements(depth + 1, true, name)) return false;
+    defs.pop_back();
+    put("</ProtoBody></ProtoDeclare>");
+    return true;
+  }
+
+  /// EXTERNPROTO name [ declarations ] urls as <ExternProtoDeclare>.
+  bool externProto(const Token& keyword, int depth) {
+    const Token name = expectWord("the prototype's name", keyword);
+    if (failed) return false;
+    if (!isName(name.text)) return fail(name.line, "'" + name.text + "' is not a name for a prototype");
+    std::map<std::string, std::string>& types = protos[name.text];
+    types.clear();
+    padTo(keyword.line);
+    const std::size_t head = pieces.size();
+    pieces.emplace_back();  // the start tag, once the urls are known
+    pieces.emplace_back();
+    if (!expect(Token::LBracket, "[", name)) return false;
+    for (;;) {
+      const Token t = lex.next();
+      if (t.kind == Token::RBracket) break;
+      if (t.kind == Token::Word && isAccessKeyword(t.text)) {
+        if (!fieldDeclaration(t, false, true, depth, &types)) return false;
+        continue;
+      }
+      if (t.kind == Token::Bad) return fail(t.line, t.text);
+      return fail(t.kind == Token::End ? name.line : t.line,
+                  "the fields of EXTERNPROTO " + name.text + " are declared as 'inputOutput TYPE NAME', up to a ']'");
+    }
+    std::string urls;
+    int line = 0;
+    if (!valueText("url", false, urls, line)) return false;
+    pieces[head] = "<ExternProtoDeclare name=\"" + name.text + "\" url=\"" + urls + "\">";
+    put("</ExternProtoDeclare>");
+    return true;
+  }
+
+  /// ROUTE a.b TO c.d, IMPORT a.b [AS c], EXPORT a [AS b]: read and left out.
+  bool skippedStatement(const Token& keyword) {
+    const Token from = expectWord("a name", keyword);
+    if (failed) return false;
+    if (keyword.text == "ROUTE") {
+      const Token to = lex.next();
+      if (to.kind != Token::Word || to.text != "TO")
+        return fail(to.kind == Token::End ? keyword.line : to.line, "ROUTE " + from.text + " needs 'TO node.field'");
+      expectWord("a node.field", to);
+      return !failed;
+    }
+    const Token as = lex.peek();
+    if (as.kind == Token::Word && as.text == "AS") {
+      lex.next();
+      expectWord("a name", as);
+    }
+    return !failed;
+  }
+
+  /// One node (DEF/USE/NULL or TYPE { fields }) as an element, with `container` as its
+  /// containerField ("" for none).
+  bool node(const std::string& container, int depth) {
+    Token t = lex.next();
+    if (t.kind == Token::Bad) return fail(t.line, t.text);
+    if (t.kind != Token::Word)
+      return fail(t.line, t.kind == Token::End ? "the file ends where a node was expected"
+                                              : "a node (TYPE { ... }, DEF, USE or NULL) was expected here");
+    if (depth > max_depth)
+      return fail(t.line, "nodes nest more than " + std::to_string(max_depth) +
+                              " levels deep here; tourgen refuses such files (flatten the hierarchy)");
+    const std::string cf = container.empty() ? "" : " containerField=\"" + container + "\"";
+    if (t.text == "NULL") return true;
+    if (t.text == "USE") {
+      const Token name = expectWord("the name of a DEF'd node", t);
+      if (failed) return false;
+      std::string element;
+      for (auto scope = defs.rbegin(); scope != defs.rend() && element.empty(); ++scope) {
+        auto it = scope->find(name.text);
+        if (it != scope->end()) element = it->second;
+      }
+      if (element.empty())
+        return fail(name.line, "USE " + name.text + " names no node DEF'd before it; DEF it first (X3D reads in order)");
+      padTo(t.line);
+      put("<" + element + " USE=\"" + xmlEscaped(name.text) + "\"" + cf + "/>");
+      return true;
+    }
+    const Token start = t;
+    std::string def;
+    if (t.text == "DEF") {
+      const Token name = expectWord("a name", t);
+      if (failed) return false;
+      def = name.text;
+      t = expectWord("a node type", name);
+      if (failed) return false;
+    }
+    if (!isName(t.text)) return fail(t.line, "'" + t.text + "' is not a node type (a node is TYPE { fields })");
+    const bool instance = protos.count(t.text) > 0;
+    const std::string element = instance ? "ProtoInstance" : t.text;
+    if (!def.empty()) defs.back()[def] = element;
+    if (!expect(Token::LBrace, "{", t)) return false;
+    padTo(start.line);
+    const std::size_t head = pieces.size();
+    pieces.emplace_back();  // the start tag, filled in below
+    pieces.emplace_back();
+    std::string attributes = instance ? " name=\"" + t.text + "\"" : "";
+    if (!def.empty()) attributes += " DEF=\"" + xmlEscaped(def) + "\"";
+    attributes += cf;
+    std::vector<std::pair<std::string, std::string>> is;  // node field -> prototype field
+    for (;;) {
+      const Token f = lex.next();
+      if (f.kind == Token::RBrace) break;
+      if (f.kind == Token::Bad) return fail(f.line, f.text);
+      if (f.kind == Token::End) return fail(t.line, t.text + " opened here is not closed (a '}' is missing)");
+      if (f.kind != Token::Word) return fail(f.line, "a field name was expected in " + t.text + " here");
+      if (f.text == "ROUTE" || f.text == "IMPORT" || f.text == "EXPORT") {
+        if (!skippedStatement(f)) return false;
+        continue;
+      }
+      if (f.text == "PROTO" || f.text == "EXTERNPROTO")
+        return fail(f.line, f.text + " belongs at the top of the file or of a PROTO's body, not inside " + t.text);
+      if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields: left out with it
+        if (!fieldDeclaration(f, true, false, depth, nullptr)) return false;
+        continue;
+      }
+      if (!isName(f.text) || f.text == "DEF" || f.text == "USE" || f.text == "containerField")
+        return fail(f.line, "'" + f.text + "' is not a field name (in " + t.text + ")");
+      const Token next = lex.peek();
+      if (next.kind == Token::Word && next.text == "IS") {
+        lex.next();
+        const Token p = expectWord("a prototype field", next);
+        if (failed) return false;
+        is.push_back({f.text, p.text});
+        continue;
+      }
+      const x3d::FieldType kind = fieldKind(t.text, f.text);
+      const bool node_field = kind == x3d::FieldType::SFNode || kind == x3d::FieldType::MFNode;
+      if (nodeValueAhead() || (node_field && next.kind == Token::LBracket && lex.peek(2).kind == Token::RBracket)) {
+        if (instance) {
+          padTo(f.line);
+          put("<fieldValue name=\"" + f.text + "\">");
+          if (!nodes("", depth + 1)) return false;
+          put("</fieldValue>");
+        } else if (!nodes(f.text, depth + 1)) {
+          return false;
+        }
+        continue;
+      }
+      std::string text;
+      int line = 0;
+      if (!valueText(f.text, kind == x3d::FieldType::SFString, text, line)) return false;
+      if (instance) {
+        padTo(f.line);
+        put("<fieldValue name=\"" + f.text + "\" value=\"" + text + "\"/>");
+      } else {
+        attributes += " " + f.text + "=\"" + text + "\"";
+      }
+    }
+    if (!is.empty()) {
+      put("<IS>");
+      for (const auto& [node_field, proto_field] : is)
+        put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscaped(proto_field) + "\"/>");
+      put("</IS>");
+    }
+    pieces[head] = "<" + element + attributes + ">";
+    put("</" + element + ">");
+    return true;
+  }
+
+  /// Statements up to the end of the file (`in_body` false) or up to the '}' that closes
+  /// the body of PROTO `owner`.
+  bool statements(int depth, bool in_body, const Token& owner) {
+    for (;;) {
+      const Token t = lex.peek();
+      if (t.kind == Token::End) {
+        if (in_body) return fail(owner.line, "the body of PROTO " + owner.text + " opened here is not closed (a '}' is missing)");
+        return true;
+      }
+      if (t.kind == Token::RBrace && in_body) {
+        lex.next();
+        return true;
+      }
+      if (t.kind == Token::Bad) return fail(t.line, t.text);
+      if (t.kind == Token::Word && (t.text == "PROTO" || t.text == "EXTERNPROTO")) {
+        lex.next();
+        if (!(t.text == "PROTO" ? proto(t, depth) : externProto(t, depth))) return false;
+        continue;
+      }
+      if (t.kind == Token::Word && (t.text == "ROUTE" || t.text == "IMPORT" || t.text == "EXPORT")) {
+        lex.next();
+        if (!skippedStatement(t)) return false;
+        continue;
+      }
+      if (t.kind == Token::Word && (t.text == "PROFILE" || t.text == "COMPONENT" || t.text == "UNIT" || t.text == "META"))
+        return fail(t.line, t.text + " statements belong in the header, before the first node");
+      if (!node("", depth)) return false;
+    }
+  }
+
+  bool file(const std::string& text) {
+    // The header: "#X3D V3.3 utf8" (versions 3.0 to 4.x).
+    std::size_t from = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+    const std::string first = text.substr(from, text.find('\n', from) - from);
+    const bool v3 = first.compare(0, 7, "#X3D V3") == 0, v4 = first.compare(0, 7, "#X3D V4") == 0;
+    if (!(v3 || v4) || first.size() < 9 || first[7] != '.' || !std::isdigit(static_cast<unsigned char>(first[8])))
+      return fail(1, "not an X3D classic file: the first line must be '#X3D V3.3 utf8' (X3D 3.0 to 4.x), not '" +
+                         first.substr(0, 40) + "'");
+    lex.at = from;
+    put("<?xml version=\"1.0\" encoding=\"UTF-8\"?><X3D version=\"" + first.substr(6, 3) + "\">");
+    std::string head;
+    for (;;) {
+      const Token t = lex.peek();
+      if (t.kind != Token::Word) break;
+      if (t.text == "PROFILE" || t.text == "COMPONENT") {
+        lex.next();
+        expectWord(t.text == "PROFILE" ? "a profile name" : "a component name", t);
+        if (failed) return false;
+      } else if (t.text == "META") {
+        lex.next();
+        for (int k = 0; k < 2; ++k)
+          if (lex.next().kind != Token::String) return fail(t.line, "META takes two strings: META \"name\" \"content\"");
+      } else if (t.text == "UNIT") {
+        lex.next();
+        const Token category = expectWord("a category (length, angle, mass, force)", t);
+        if (failed) return false;
+        const Token name = expectWord("a unit name", category);
+        if (failed) return false;
+        const Token factor = expectWord("a conversion factor", name);
+        if (failed) return false;
+        char* end = nullptr;
+        const double v = std::strtod(factor.text.c_str(), &end);
+        if (*end || !(v > 0) || v > 1e30)
+          return fail(factor.line, "UNIT " + category.text + " " + name.text + ": the conversion factor '" + factor.text +
+                                       "' is not a positive number");
+        head += "<unit category=\"" + xmlEscaped(category.text) + "\" name=\"" + xmlEscaped(name.text) +
+                "\" conversionFactor=\"" + factor.text + "\"/>";
+      } else {
+        break;
+      }
+    }
+    put("<head>" + head + "</head><Scene>");
+    Token none;
+    if (!statements(1, false, none)) return false;
+    put("</Scene></X3D>\n");
+    return true;
+  }
+};
+
+}  // namespace
+
+bool looksLikeX3dClassic(const std::string& bytes) {
+  const std::size_t i = bytes.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  return bytes.compare(i, 4, "#X3D") == 0;
+}
+
+bool classicToX3dXml(const std::string& text, const std::string& path, int max_depth, std::string& xml,
+                     Diagnostics& diag) {
+  Converter c{path, max_depth, diag, Lexer{text, 0, 1}, {std::string()}, 1, {{}}, {}, false};
+  if (!c.file(text)) return false;
+  std::size_t size = 0;
+  for (const std::string& p : c.pieces) size += p.size();
+  xml.clear();
+  xml.reserve(size);
+  for (const std::string& p : c.pieces) xml += p;
+  return true;
+}
+
+}  // namespace tourgen
