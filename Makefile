@@ -38,10 +38,10 @@ bench: build
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
 
-# Fuzz the tour parser and the model loader (and, with FUZZ_TARGETS, the in-process VRML
-# front end) with libFuzzer for FUZZ_SECONDS each; .ci/run runs the first two for 60 s.
+# Fuzz the tour parser, the model loader and the X3D front end (and, with FUZZ_TARGETS, the
+# in-process VRML front end) with libFuzzer for FUZZ_SECONDS each; .ci/run runs the three for 60 s.
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS ?= fuzz_tour fuzz_load_model
+FUZZ_TARGETS ?= fuzz_tour fuzz_load_model fuzz_load_x3d
 fuzz: deps
 	@tools/deps/install-debian.sh clang libclang-rt-14-dev
 	@tools/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_TARGETS)

@@ -3,12 +3,12 @@
 # in build/fuzz, seeds each from the repository's files, runs each for SECONDS and prints
 # one line per target: executions, rate, and whether it found anything. Exit status 1 when
 # a target crashed, hung or reported (its input is kept in build/fuzz/artifacts/).
-# Targets: fuzz_tour fuzz_load_model (the default, as in .ci/run) and fuzz_load_vrml.
+# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d (the default, as in .ci/run) and fuzz_load_vrml.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}; shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model fuzz_load_x3d)
 dir=build/fuzz
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   mkdir -p "$dir"
@@ -28,6 +28,16 @@ for t in "${targets[@]}"; do
   case $t in
     fuzz_tour) cp tours/*.yaml "$corpus/" ;;
     fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl "$corpus/" 2>/dev/null || true ;;
+    fuzz_load_x3d)
+      # The first byte picks the encoding (even: XML, odd: classic); the corpus's small X3D
+      # files too when ../shared is beside the checkout.
+      for f in tests/data/good/*.x3d tests/data/bad/x3d*.x3d tests/data/bad/x3dv*.x3dv \
+               ../shared/models-external/*/*.x3d ../shared/models-external/*/*/*.x3d \
+               ../shared/models-external/*/*/*.x3dv; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
+        case $f in *.x3dv) b='\001' ;; *) b='\000' ;; esac
+        { printf "$b"; cat "$f"; } >"$corpus/$(basename "$f")"
+      done ;;
     fuzz_load_model)
       for f in tests/data/good/* tests/data/bad/*; do
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
@@ -47,11 +57,13 @@ work=$(mktemp -d /tmp/tourgen_fuzz_run.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 for t in "${targets[@]}"; do
   log="$dir/$t.log"
+  dict=()
+  [ "$t" = fuzz_load_x3d ] && dict=(-dict=tools/fuzz/x3d.dict)
   # The readers' memory under ASan (no address-space limit there): a bomb aborts the child.
   if TOURGEN_FUZZ_DIR="$work" ASAN_OPTIONS=detect_leaks=0:hard_rss_limit_mb=3072:malloc_limit_mb=3072:allocator_may_return_null=1 \
      UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
      "$dir/tools/fuzz/$t" -max_total_time="$seconds" -max_len=16384 -timeout=30 -rss_limit_mb=3072 \
-       -artifact_prefix="$dir/artifacts/$t-" -print_final_stats=1 "$dir/corpus/$t" >"$log" 2>&1; then
+       -artifact_prefix="$dir/artifacts/$t-" -print_final_stats=1 "${dict[@]}" "$dir/corpus/$t" >"$log" 2>&1; then
     result="no crash, no hang, no sanitizer report"
   else
     result="FOUND A PROBLEM (see $log and $dir/artifacts/)"
