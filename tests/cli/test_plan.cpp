@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -513,6 +516,53 @@ TEST_F(CliPlan, TheCameraIsSmoothedByDefaultAndNoSmoothingWritesThePlannersSteps
   const fs::path off = dir_ / "off";
   ASSERT_EQ(runTourgen({"plan", t, "--out", off.string()}).status, 0);
   EXPECT_EQ(slurp(off / "camera.csv"), slurp(raw / "camera.csv"));
+}
+
+}  // namespace
+}  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanX3d, TheDemoFactorysX3dTwinsGiveTheSamePlanAsItsVrml97) {
+  // models/factory.wrl converted by the independent converter (tovrmlx3d, Debian
+  // view3dscene) to X3D XML and to X3D classic: the demo tour planned on each gives
+  // guide.csv and camera.csv identical, byte for byte, to the plan on the .wrl.
+  if (std::system("command -v tovrmlx3d >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tovrmlx3d is not installed (Debian package view3dscene; make deps installs it)";
+  const test::ScratchDir dir("x3d_twin");
+  const std::string wrl = test::sourcePath("models/factory.wrl");
+  std::ifstream tour_in(test::sourcePath("tours/factory-demo.yaml"));
+  std::string tour((std::istreambuf_iterator<char>(tour_in)), std::istreambuf_iterator<char>());
+  const std::string model_line = "model: ../models/factory.wrl\n";
+  const std::size_t at = tour.find(model_line);
+  ASSERT_NE(at, std::string::npos) << "the demo tour names its model otherwise now";
+  std::map<std::string, std::string> guide, camera;
+  for (const std::string model : {"factory.wrl", "factory.x3d", "factory.x3dv"}) {
+    SCOPED_TRACE(model);
+    const fs::path path = dir.dir / model;
+    if (model == "factory.wrl") {
+      fs::copy_file(wrl, path);
+    } else {
+      const std::string command = "tovrmlx3d --encoding " + std::string(model == "factory.x3d" ? "xml" : "classic") +
+                                  " --force-x3d --no-x3d-extensions " + test::shellQuote(wrl) + " > " +
+                                  test::shellQuote(path.string()) + " 2>/dev/null";
+      ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    }
+    std::string twin = tour;
+    twin.replace(at, model_line.size(), "model: " + model + "\n");
+    const std::string t = dir.write(model + ".yaml", twin);
+    const fs::path out = dir.dir / ("out_" + model);
+    const auto r = runTourgen({"plan", t, "--out", out.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    guide[model] = slurp(out / "guide.csv");
+    camera[model] = slurp(out / "camera.csv");
+    ASSERT_GT(camera[model].size(), 1000u);
+  }
+  EXPECT_TRUE(guide["factory.x3d"] == guide["factory.wrl"]) << "guide.csv differs for the XML twin";
+  EXPECT_TRUE(camera["factory.x3d"] == camera["factory.wrl"]) << "camera.csv differs for the XML twin";
+  EXPECT_TRUE(guide["factory.x3dv"] == guide["factory.wrl"]) << "guide.csv differs for the classic twin";
+  EXPECT_TRUE(camera["factory.x3dv"] == camera["factory.wrl"]) << "camera.csv differs for the classic twin";
 }
 
 }  // namespace
