@@ -325,6 +325,21 @@ TEST(LoadX3d, TheCorpusUnitsFileGivesTwoCylindersInMetres) {
   EXPECT_NEAR(b.max.z, 1.0f, 1e-4f);
 }
 
+TEST(LoadX3d, AnInlineTakesTheFirstOfItsUrlsThatLoadsInAnyEncoding) {
+  // main.x3d inlines a missing file then part.x3dv (a Box, 12); part.x3dv inlines a missing
+  // .wrl then leaf.x3d (a Box moved by 4, 12) and leaf.wrl (a Box moved by 8, 12): 36.
+  Folder f;
+  f.write("leaf.x3d", x3d("<Transform translation='4 0 0'><Shape><Box/></Shape></Transform>\n"));
+  f.write("leaf.wrl", "#VRML V2.0 utf8\nTransform { translation 8 0 0 children Shape { geometry Box { } } }\n");
+  f.write("part.x3dv", "#X3D V3.3 utf8\nShape { geometry Box { } }\nInline { url [ \"gone.wrl\" \"leaf.x3d\" ] }\n"
+                       "Inline { url \"leaf.wrl\" }\n");
+  Diagnostics d;
+  auto s = load(f.write("main.x3d", x3d("<Inline url='\"nope.x3d\" \"part.x3dv\"'/>\n")), d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 36u);
+  EXPECT_FLOAT_EQ(s->bounds().max.x, 9.0f);
+}
+
 TEST(LoadX3d, GzippedX3dLoads) {
   Folder f;
   const std::string text = x3d("<Shape><Box/></Shape>\n");
