@@ -340,6 +340,46 @@ TEST(LoadX3d, AnInlineTakesTheFirstOfItsUrlsThatLoadsInAnyEncoding) {
   EXPECT_FLOAT_EQ(s->bounds().max.x, 9.0f);
 }
 
+TEST(LoadX3d, GroupingAndGeometryNodesAndSidednessAsInVrml97) {
+  // Collision (its proxy is not drawn), Billboard and Anchor, each around a Box: 36; an
+  // ElevationGrid of 3 x 3 heights: 2 x 2 quads, 8; an Extrusion of a closed square along a
+  // two-point spine: 4 side quads and two square caps, 12; a two-sided IndexedFaceSet quad
+  // (solid false, clockwise): 2. 58 triangles, and the same Scene as the VRML97 text.
+  Folder f;
+  Diagnostics dx, dw;
+  auto x = load(f.write("nodes.x3d",
+                        x3d("<Collision><Shape><Box/></Shape><Shape containerField='proxy'><Sphere/></Shape></Collision>\n"
+                            "<Billboard axisOfRotation='0 1 0'><Shape><Box/></Shape></Billboard>\n"
+                            "<Anchor url='\"other.x3d\"' description='Door'><Shape><Box/></Shape></Anchor>\n"
+                            "<Shape><ElevationGrid xDimension='3' zDimension='3' xSpacing='1' zSpacing='1' "
+                            "height='0 0 0 0 1 0 0 0 0'/></Shape>\n"
+                            "<Shape><Extrusion crossSection='1 1 1 -1 -1 -1 -1 1 1 1' spine='0 0 0 0 2 0'/></Shape>\n"
+                            "<Shape><IndexedFaceSet solid='false' ccw='false' coordIndex='0 3 2 1 -1'>"
+                            "<Coordinate point='0 0 5 1 0 5 1 1 5 0 1 5'/></IndexedFaceSet></Shape>\n")),
+                dx);
+  auto w = load(f.write("nodes.wrl",
+                        "#VRML V2.0 utf8\n"
+                        "Collision { children [ Shape { geometry Box { } } ] proxy Shape { geometry Sphere { } } }\n"
+                        "Billboard { axisOfRotation 0 1 0 children [ Shape { geometry Box { } } ] }\n"
+                        "Anchor { url [ \"other.x3d\" ] description \"Door\" children [ Shape { geometry Box { } } ] }\n"
+                        "Shape { geometry ElevationGrid { xDimension 3 zDimension 3 xSpacing 1 zSpacing 1 "
+                        "height [ 0 0 0 0 1 0 0 0 0 ] } }\n"
+                        "Shape { geometry Extrusion { crossSection [ 1 1 1 -1 -1 -1 -1 1 1 1 ] spine [ 0 0 0 0 2 0 ] } }\n"
+                        "Shape { geometry IndexedFaceSet { solid FALSE ccw FALSE coordIndex [ 0 3 2 1 -1 ] "
+                        "coord Coordinate { point [ 0 0 5 1 0 5 1 1 5 0 1 5 ] } } }\n"),
+                dw);
+  ASSERT_TRUE(x) << formatDiagnostic(*dx.firstError());
+  ASSERT_TRUE(w) << formatDiagnostic(*dw.firstError());
+  EXPECT_EQ(dx.warningCount(), 0) << formatDiagnostic(dx.warnings()[0]);
+  EXPECT_EQ(x->triangleCount(), 58u);
+  EXPECT_EQ(x->positions, w->positions);
+  EXPECT_EQ(x->normals, w->normals);
+  EXPECT_EQ(x->one_sided, w->one_sided);
+  ASSERT_EQ(x->one_sided.size(), 58u);
+  EXPECT_TRUE(x->one_sided.front()) << "a Box is solid";
+  EXPECT_FALSE(x->one_sided.back()) << "solid='false' is drawn from both sides";
+}
+
 TEST(LoadX3d, GzippedX3dLoads) {
   Folder f;
   const std::string text = x3d("<Shape><Box/></Shape>\n");
