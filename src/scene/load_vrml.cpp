@@ -475,6 +475,50 @@ int lineBeyondNesting(const std::string& t, int limit) {
   return 0;
 }
 
+/// A node that contains a USE of itself (DEF A Group { children USE A }) makes the scene
+/// graph a cycle, and Coin's traversal never ends. Returns the name and sets the line of
+/// the first such USE, "" when there is none. `t` is blanked text
+/// (withoutCommentsAndStrings); a name is any run of characters other than blanks, commas
+/// and brackets, as VRML97's names are.
+std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
+  std::vector<std::pair<std::string, int>> open;  // DEF'd nodes being read: name, their brace depth
+  std::string pending;                            // a DEF name whose '{' is still to come
+  int depth = 0, line = 1;
+  std::string previous;                           // the word before this one
+  std::size_t i = 0;
+  while (i < t.size()) {
+    const char c = t[i];
+    if (c == '\n') ++line;
+    if (c == '{') {
+      ++depth;
+      if (!pending.empty()) open.push_back({pending, depth}), pending.clear();
+    } else if (c == '}') {
+      if (!open.empty() && open.back().second == depth) open.pop_back();
+      --depth;
+    }
+    if (std::isspace(static_cast<unsigned char>(c)) || c == ',' || c == '{' || c == '}' || c == '[' || c == ']') {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < t.size() && !std::isspace(static_cast<unsigned char>(t[j])) && t[j] != ',' && t[j] != '{' &&
+           t[j] != '}' && t[j] != '[' && t[j] != ']')
+      ++j;
+    std::string word = t.substr(i, j - i);
+    if (previous == "DEF") pending = word;
+    if (previous == "USE") {
+      for (const auto& [name, at] : open)
+        if (name == word) {
+          line_out = line;
+          return word;
+        }
+    }
+    previous.swap(word);
+    i = j;
+  }
+  return "";
+}
+
 /// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
 /// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
 /// line of its first PROTO, "" when there is none. `t` is blanked text
@@ -637,6 +681,12 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     const std::string cycle = protoCycle(blanked, line);
     if (!cycle.empty()) {
       ctx.diag->error(path, line, "PROTO " + cycle + " instantiates itself; the parser would recurse without end");
+      return nullptr;
+    }
+    const std::string itself = useInsideItsOwnDef(blanked, line);
+    if (!itself.empty()) {
+      ctx.diag->error(path, line, "USE " + itself + " is inside the node DEF " + itself +
+                                      " names: a node cannot contain itself (the scene would never end)");
       return nullptr;
     }
   }

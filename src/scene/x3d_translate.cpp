@@ -71,6 +71,20 @@ bool isComposedGeometry(const std::string& name) {
          name == "TriangleFanSet";
 }
 
+/// A DEF name on the list of the nodes being written while this lives (none for "").
+struct OpenDef {
+  std::vector<std::string>& names;
+  const bool on;
+  OpenDef(std::vector<std::string>& n, const char* name) : names(n), on(name && *name) {
+    if (on) names.push_back(name);
+  }
+  ~OpenDef() {
+    if (on) names.pop_back();
+  }
+  OpenDef(const OpenDef&) = delete;
+  OpenDef& operator=(const OpenDef&) = delete;
+};
+
 struct Translator {
   const std::string& path;
   int max_depth;
@@ -79,6 +93,7 @@ struct Translator {
   std::vector<std::size_t> newlines;  // offsets of '\n' in the X3D text
   std::set<std::string> defined;      // DEF names so far (X3D: a USE follows its DEF)
   std::set<std::string> skipped_defs; // of those, the ones on nodes left out
+  std::vector<std::string> open_defs; // DEF names of the nodes being written (a USE of one is a cycle)
   std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count
   struct Proto {
     std::map<std::string, std::string> types;  // field -> VRML97 type
@@ -406,6 +421,7 @@ struct Translator {
       return fail(line, "<ProtoInstance name=\"" + n + "\"> has no ProtoDeclare or ExternProtoDeclare before it");
     const Proto proto = it->second;
     std::string head = n + " {";
+    const OpenDef open(open_defs, e.attribute("DEF").value());
     if (const pugi::xml_attribute def = e.attribute("DEF")) {
       head = "DEF " + std::string(def.value()) + " " + head;
       defined.insert(def.value());
@@ -462,6 +478,9 @@ struct Translator {
       const std::string u = use.value();
       if (!defined.count(u))
         return fail(line, "<" + name + " USE=\"" + u + "\"> names no node DEF'd before it; DEF it first (X3D reads in order)");
+      if (std::find(open_defs.begin(), open_defs.end(), u) != open_defs.end())
+        return fail(line, "<" + name + " USE=\"" + u + "\"> is inside the node DEF=\"" + u +
+                              "\" itself: a node cannot contain itself (the scene would never end)");
       if ((info.kind == NodeKind::Unknown && name != "ProtoInstance") || skipped_defs.count(u))
         return true;  // left out (and said so)
       emit("USE " + u);
@@ -475,6 +494,7 @@ struct Translator {
       return true;
     }
     std::string head = std::string(info.vrml) + " {";
+    const OpenDef open(open_defs, e.attribute("DEF").value());
     if (const pugi::xml_attribute def = e.attribute("DEF")) {
       head = "DEF " + std::string(def.value()) + " " + head;
       defined.insert(def.value());
@@ -602,7 +622,7 @@ bool looksLikeX3dXml(const std::string& bytes) {
 
 bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
                      Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, 1, false, 1, 1};
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, {}, 1, false, 1, 1};
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
   // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb

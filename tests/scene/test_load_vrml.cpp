@@ -341,6 +341,7 @@ TEST(LoadVrml, ParseErrorsCarryTheLine) {
   } cases[] = {
       {"tests/data/bad/unknown_node.wrl", 5, "Frobnicator"},
       {"tests/data/bad/undefined_use.wrl", 5, "Pallet"},
+      {"tests/data/bad/use_inside_own_def.wrl", 6, "USE Rack is inside the node DEF Rack names"},
       {"tests/data/bad/bad_field_value.wrl", 3, "size"},
       {"tests/data/bad/wrong_header.wrl", 1, "#VRML V2.0 utf8"},
       {"tests/data/bad/nan_coordinates.wrl", 4, "point"},

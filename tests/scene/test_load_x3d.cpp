@@ -426,6 +426,8 @@ TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
       {"x3dv_bad_unit.x3dv", 2, "the conversion factor 'km' is not a positive number"},
       {"x3dv_use_before_def.x3dv", 3, "USE Crate names no node DEF'd before it"},
       {"x3dv_unknown_containerfield.x3dv", 3, "<Box> cannot be the appearance of <Shape>"},
+      {"x3d_use_inside_own_def.x3d", 5, "<Transform USE=\"Key\"> is inside the node DEF=\"Key\" itself"},
+      {"x3dv_use_inside_own_def.x3dv", 3, "<Transform USE=\"Key\"> is inside the node DEF=\"Key\" itself"},
   };
   for (const Case& c : cases) {
     Diagnostics d;
