@@ -164,6 +164,18 @@ TEST_F(TourExportTest, CoinReadsTourWrlWithoutAWarningAndX3dIsWellFormedWithTheS
   }
   EXPECT_EQ(std::distance(sceneNode.children("ROUTE").begin(), sceneNode.children("ROUTE").end()), 8);
   EXPECT_STREQ(sceneNode.child("Viewpoint").attribute("description").value(), "Tour");
+  // tour.x3d loads back through tourgen's X3D front end as tour.wrl does through Coin: the
+  // model by its Inline, the guide's figure (at the tour's start), the same Viewpoints.
+  Diagnostics d3;
+  const auto x3d_back = loadScene((dir_ / "tour.x3d").string(), {}, d3);
+  ASSERT_TRUE(x3d_back) << formatDiagnostic(*d3.firstError());
+  EXPECT_TRUE(d3.warnings().empty()) << formatDiagnostic(d3.warnings().front());
+  EXPECT_EQ(x3d_back->format, "X3D");
+  EXPECT_EQ(x3d_back->triangleCount(), scene->triangleCount());
+  EXPECT_EQ(x3d_back->positions, scene->positions);
+  ASSERT_EQ(x3d_back->viewpoints.size(), scene->viewpoints.size());
+  for (std::size_t i = 0; i < scene->viewpoints.size(); ++i)
+    EXPECT_EQ(x3d_back->viewpoints[i].description, scene->viewpoints[i].description) << i;
 }
 
 }  // namespace
