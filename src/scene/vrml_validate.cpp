@@ -6,6 +6,7 @@
 #include <Inventor/VRMLnodes/SoVRMLColor.h>
 #include <Inventor/VRMLnodes/SoVRMLCoordinate.h>
 #include <Inventor/VRMLnodes/SoVRMLIndexedFaceSet.h>
+#include <Inventor/VRMLnodes/SoVRMLIndexedLine.h>
 #include <Inventor/VRMLnodes/SoVRMLIndexedLineSet.h>
 #include <Inventor/VRMLnodes/SoVRMLIndexedShape.h>
 #include <Inventor/VRMLnodes/SoVRMLNormal.h>
@@ -24,7 +25,7 @@ namespace tourgen {
 namespace {
 
 struct Found {
-  SoVRMLIndexedShape* shape;
+  SoNode* shape;      // an SoVRMLIndexedShape (face set) or SoVRMLIndexedLine (line set)
   std::string owner;  // nearest DEF name above it (or its own)
 };
 
@@ -73,16 +74,16 @@ int faceCount(const SoMFInt32& coord_index) {
 
 /// One attribute (normal, color): per vertex through its index list or coordIndex; per
 /// face through its index list or the face number.
-bool checkAttribute(const SoVRMLIndexedShape* s, const SoNode* node, bool per_vertex,
+bool checkAttribute(const SoMFInt32& coord_index, const SoNode* node, bool per_vertex,
                     const SoMFInt32& index, const char* index_name, const char* array, Problem& p) {
   const int n = arraySize(node);
   if (n < 0) return true;
   if (per_vertex) {
     return index.getNum() > 0 ? checkIndices(index, index_name, n, array, p)
-                              : checkIndices(s->coordIndex, "coordIndex", n, array, p);
+                              : checkIndices(coord_index, "coordIndex", n, array, p);
   }
   if (index.getNum() > 0) return checkIndices(index, index_name, n, array, p);
-  const int faces = faceCount(s->coordIndex);
+  const int faces = faceCount(coord_index);
   if (faces > n) {
     p.what = std::string("there are ") + std::to_string(faces) + " faces but its " + array + " has only " +
              std::to_string(n) + " entries (one per face)";
@@ -91,26 +92,37 @@ bool checkAttribute(const SoVRMLIndexedShape* s, const SoNode* node, bool per_ve
   return true;
 }
 
-bool checkShape(const SoVRMLIndexedShape* s, Problem& p) {
-  const bool has_indices = s->coordIndex.getNum() > 0;
-  const SoNode* coord = s->coord.getValue();
-  if (has_indices && (!coord || !coord->isOfType(SoVRMLCoordinate::getClassTypeId()))) {
+/// A face or line set's coordinates: present when there are indices, every index inside.
+bool checkCoordinates(const SoMFInt32& coord_index, const SoNode* coord, Problem& p) {
+  if (coord_index.getNum() > 0 && (!coord || !coord->isOfType(SoVRMLCoordinate::getClassTypeId()))) {
     p.what = "has a coordIndex but no Coordinate node (coord)";
     return false;
   }
-  if (!has_indices) return true;
-  if (!checkIndices(s->coordIndex, "coordIndex", arraySize(coord), "Coordinate", p)) return false;
+  return coord_index.getNum() == 0 || checkIndices(coord_index, "coordIndex", arraySize(coord), "Coordinate", p);
+}
+
+bool checkShape(const SoVRMLIndexedShape* s, Problem& p) {
+  if (!checkCoordinates(s->coordIndex, s->coord.getValue(), p)) return false;
+  if (s->coordIndex.getNum() == 0) return true;
   const bool face_set = s->isOfType(SoVRMLIndexedFaceSet::getClassTypeId());
   if (face_set) {
     const auto* fs = static_cast<const SoVRMLIndexedFaceSet*>(s);
-    if (!checkAttribute(s, s->normal.getValue(), s->normalPerVertex.getValue(), fs->normalIndex, "normalIndex",
-                        "Normal", p))
+    if (!checkAttribute(s->coordIndex, s->normal.getValue(), s->normalPerVertex.getValue(), fs->normalIndex,
+                        "normalIndex", "Normal", p))
       return false;
     const SoNode* tex = s->texCoord.getValue();
-    if (tex && !checkAttribute(s, tex, true, fs->texCoordIndex, "texCoordIndex", "TextureCoordinate", p))
+    if (tex && !checkAttribute(s->coordIndex, tex, true, fs->texCoordIndex, "texCoordIndex", "TextureCoordinate", p))
       return false;
   }
-  return checkAttribute(s, s->color.getValue(), s->colorPerVertex.getValue(), s->colorIndex, "colorIndex",
+  return checkAttribute(s->coordIndex, s->color.getValue(), s->colorPerVertex.getValue(), s->colorIndex, "colorIndex",
+                        "Color", p);
+}
+
+/// An IndexedLineSet (Coin dereferenced its missing Coordinate: found by fuzz_load_x3d).
+bool checkLines(const SoVRMLIndexedLine* s, Problem& p) {
+  if (!checkCoordinates(s->coordIndex, s->coord.getValue(), p)) return false;
+  return s->coordIndex.getNum() == 0 ||
+         checkAttribute(s->coordIndex, s->color.getValue(), s->colorPerVertex.getValue(), s->colorIndex, "colorIndex",
                         "Color", p);
 }
 
@@ -121,11 +133,15 @@ bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::stri
   std::set<SoNode*> visited;
   std::vector<Found> shapes;
   forEachNode(root, "", visited, [&](SoNode* n, const std::string& owner) {
-    if (n->isOfType(SoVRMLIndexedShape::getClassTypeId())) shapes.push_back({static_cast<SoVRMLIndexedShape*>(n), owner});
+    if (n->isOfType(SoVRMLIndexedShape::getClassTypeId()) || n->isOfType(SoVRMLIndexedLine::getClassTypeId()))
+      shapes.push_back({n, owner});
   });
   for (const Found& f : shapes) {
     Problem p;
-    if (checkShape(f.shape, p)) continue;
+    const bool ok = f.shape->isOfType(SoVRMLIndexedShape::getClassTypeId())
+                        ? checkShape(static_cast<const SoVRMLIndexedShape*>(f.shape), p)
+                        : checkLines(static_cast<const SoVRMLIndexedLine*>(f.shape), p);
+    if (ok) continue;
     std::string type = f.shape->getTypeId().getName().getString();
     if (type.rfind("VRML", 0) == 0) type.erase(0, 4);
     int line = 0;

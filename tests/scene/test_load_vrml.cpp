@@ -342,6 +342,8 @@ TEST(LoadVrml, ParseErrorsCarryTheLine) {
       {"tests/data/bad/unknown_node.wrl", 5, "Frobnicator"},
       {"tests/data/bad/undefined_use.wrl", 5, "Pallet"},
       {"tests/data/bad/use_inside_own_def.wrl", 6, "USE Rack is inside the node DEF Rack names"},
+      {"tests/data/bad/lineset_without_coordinate.wrl", 3, "IndexedLineSet in \"Cross\": has a coordIndex but no Coordinate"},
+      {"tests/data/bad/lineset_index_out_of_range.wrl", 3, "coordIndex[0] = 0 is out of range (its Coordinate has 0 entries)"},
       {"tests/data/bad/bad_field_value.wrl", 3, "size"},
       {"tests/data/bad/wrong_header.wrl", 1, "#VRML V2.0 utf8"},
       {"tests/data/bad/nan_coordinates.wrl", 4, "point"},
