@@ -481,19 +481,28 @@ int lineBeyondNesting(const std::string& t, int limit) {
 /// (withoutCommentsAndStrings); a name is any run of characters other than blanks, commas
 /// and brackets, as VRML97's names are.
 std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
-  std::vector<std::pair<std::string, int>> open;  // DEF'd nodes being read: name, their brace depth
-  std::string pending;                            // a DEF name whose '{' is still to come
+  // A USE names the latest DEF of that name (a name may be DEF'd again, even inside
+  // itself: Castle's graz.wrl); it is a cycle only when that DEF's node is still open.
+  struct Open {
+    std::string name;
+    long serial;  // which DEF of the name
+    int depth;    // its brace depth
+  };
+  std::vector<Open> open;
+  std::map<std::string, long> latest;  // name -> serial of its latest DEF
+  long serials = 0;
+  std::string pending;                 // a DEF name whose '{' is still to come
   int depth = 0, line = 1;
-  std::string previous;                           // the word before this one
+  std::string previous;                // the word before this one
   std::size_t i = 0;
   while (i < t.size()) {
     const char c = t[i];
     if (c == '\n') ++line;
     if (c == '{') {
       ++depth;
-      if (!pending.empty()) open.push_back({pending, depth}), pending.clear();
+      if (!pending.empty()) open.push_back({pending, latest[pending], depth}), pending.clear();
     } else if (c == '}') {
-      if (!open.empty() && open.back().second == depth) open.pop_back();
+      if (!open.empty() && open.back().depth == depth) open.pop_back();
       --depth;
     }
     if (std::isspace(static_cast<unsigned char>(c)) || c == ',' || c == '{' || c == '}' || c == '[' || c == ']') {
@@ -505,13 +514,18 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
            t[j] != '}' && t[j] != '[' && t[j] != ']')
       ++j;
     std::string word = t.substr(i, j - i);
-    if (previous == "DEF") pending = word;
+    if (previous == "DEF") {
+      pending = word;
+      latest[word] = ++serials;
+    }
     if (previous == "USE") {
-      for (const auto& [name, at] : open)
-        if (name == word) {
-          line_out = line;
-          return word;
-        }
+      auto it = latest.find(word);
+      if (it != latest.end())
+        for (const Open& o : open)
+          if (o.name == word && o.serial == it->second) {
+            line_out = line;
+            return word;
+          }
     }
     previous.swap(word);
     i = j;

@@ -71,15 +71,27 @@ bool isComposedGeometry(const std::string& name) {
          name == "TriangleFanSet";
 }
 
-/// A DEF name on the list of the nodes being written while this lives (none for "").
+/// The DEFs of the nodes being written: a USE of the latest DEF of its name while that
+/// node is still open is a cycle. A DEF on the list while this lives (none for "").
+struct OpenDefs {
+  std::vector<std::pair<std::string, long>> open;  // name, which DEF of it
+  std::map<std::string, long> latest;              // name -> its latest DEF
+  long serials = 0;
+  bool isOpen(const std::string& name) const {
+    auto it = latest.find(name);
+    return it != latest.end() && std::find(open.begin(), open.end(), std::pair{name, it->second}) != open.end();
+  }
+};
 struct OpenDef {
-  std::vector<std::string>& names;
+  OpenDefs& defs;
   const bool on;
-  OpenDef(std::vector<std::string>& n, const char* name) : names(n), on(name && *name) {
-    if (on) names.push_back(name);
+  OpenDef(OpenDefs& d, const char* name) : defs(d), on(name && *name) {
+    if (!on) return;
+    defs.latest[name] = ++defs.serials;
+    defs.open.push_back({name, defs.serials});
   }
   ~OpenDef() {
-    if (on) names.pop_back();
+    if (on) defs.open.pop_back();
   }
   OpenDef(const OpenDef&) = delete;
   OpenDef& operator=(const OpenDef&) = delete;
@@ -93,7 +105,7 @@ struct Translator {
   std::vector<std::size_t> newlines;  // offsets of '\n' in the X3D text
   std::set<std::string> defined;      // DEF names so far (X3D: a USE follows its DEF)
   std::set<std::string> skipped_defs; // of those, the ones on nodes left out
-  std::vector<std::string> open_defs; // DEF names of the nodes being written (a USE of one is a cycle)
+  OpenDefs open_defs;                 // the DEFs of the nodes being written (a USE of one is a cycle)
   std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count
   struct Proto {
     std::map<std::string, std::string> types;  // field -> VRML97 type
@@ -478,7 +490,7 @@ struct Translator {
       const std::string u = use.value();
       if (!defined.count(u))
         return fail(line, "<" + name + " USE=\"" + u + "\"> names no node DEF'd before it; DEF it first (X3D reads in order)");
-      if (std::find(open_defs.begin(), open_defs.end(), u) != open_defs.end())
+      if (open_defs.isOpen(u))
         return fail(line, "<" + name + " USE=\"" + u + "\"> is inside the node DEF=\"" + u +
                               "\" itself: a node cannot contain itself (the scene would never end)");
       if ((info.kind == NodeKind::Unknown && name != "ProtoInstance") || skipped_defs.count(u))

@@ -333,6 +333,24 @@ TEST(LoadVrml, LinesAndPointsAreCountedAndReported) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(LoadVrml, AUseOfANameDefinedAgainInsideItselfIsNoCycle) {
+  // The USE names the inner, finished DEF A (a Box), not the outer Group still being read
+  // (Castle's graz.wrl does this): 2 Boxes, 24 triangles.
+  const test::ScratchDir dir("redef");
+  Diagnostics diag;
+  auto s = loadScene(dir.write("redef.wrl", "#VRML V2.0 utf8\nDEF A Group { children [ DEF A Shape { geometry Box { } }\n"
+                                            "  Transform { translation 3 0 0 children USE A } ] }\n"),
+                     {}, diag);
+  ASSERT_TRUE(s) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(s->triangleCount(), 24u);
+  Diagnostics dx;
+  auto x = loadScene(dir.write("redef.x3d", "<X3D><Scene><Group DEF='A'><Shape DEF='A'><Box/></Shape>\n"
+                                            "<Transform translation='3 0 0'><Shape USE='A'/></Transform></Group></Scene></X3D>\n"),
+                     {}, dx);
+  ASSERT_TRUE(x) << formatDiagnostic(*dx.firstError());
+  EXPECT_EQ(x->triangleCount(), 24u);
+}
+
 TEST(LoadVrml, ParseErrorsCarryTheLine) {
   struct Case {
     const char* file;
