@@ -1,4 +1,4 @@
-// Classic X3D -> X3D XML (x3d_classic.h). A one-token-lookahead lexer and a recursive
+// Classic X3D -> X3D XML (x3d_classic.h). The tokens of vrml_tokens.h and a recursive
 // parser that writes the XML as pieces: a node's start tag is filled in once its fields
 // are read, after its child elements have been written, so nothing is copied twice.
 #include "x3d_classic.h"
@@ -8,82 +8,16 @@
 #include <map>
 #include <vector>
 
+#include "vrml_tokens.h"
 #include "x3d_tables.h"
 
 namespace tourgen {
 namespace {
 
-struct Token {
-  enum Kind { Word, String, LBrace, RBrace, LBracket, RBracket, End, Bad } kind = End;
-  std::string text;  ///< a word, or a string's characters as written (escapes kept)
-  int line = 0;
-};
-
-/// Classic X3D's tokens: words, "strings", braces and brackets; commas and # comments are
-/// blanks (the header is such a comment).
-struct Lexer {
-  const std::string& s;
-  std::size_t at = 0;
-  int line = 1;
-
-  Token next() {
-    for (;;) {
-      while (at < s.size() && (std::isspace(static_cast<unsigned char>(s[at])) || s[at] == ',')) {
-        if (s[at] == '\n') ++line;
-        ++at;
-      }
-      if (at < s.size() && s[at] == '#') {
-        while (at < s.size() && s[at] != '\n') ++at;
-        continue;
-      }
-      break;
-    }
-    Token t;
-    t.line = line;
-    if (at >= s.size()) return t;
-    const char c = s[at];
-    if (c == '{' || c == '}' || c == '[' || c == ']') {
-      t.kind = c == '{' ? Token::LBrace : c == '}' ? Token::RBrace : c == '[' ? Token::LBracket : Token::RBracket;
-      ++at;
-      return t;
-    }
-    if (c == '"') {
-      ++at;
-      const std::size_t from = at;
-      while (at < s.size() && s[at] != '"') {
-        if (s[at] == '\\' && at + 1 < s.size()) ++at;
-        if (s[at] == '\n') ++line;
-        ++at;
-      }
-      if (at >= s.size()) {
-        t.kind = Token::Bad;
-        t.text = "a string opened here is not closed (a \" is missing)";
-        return t;
-      }
-      t.kind = Token::String;
-      t.text = s.substr(from, at - from);
-      ++at;
-      return t;
-    }
-    const std::size_t from = at;
-    while (at < s.size()) {
-      const char d = s[at];
-      if (std::isspace(static_cast<unsigned char>(d)) || d == ',' || d == '#' || d == '"' || d == '{' || d == '}' ||
-          d == '[' || d == ']')
-        break;
-      ++at;
-    }
-    t.kind = Token::Word;
-    t.text = s.substr(from, at - from);
-    return t;
-  }
-  Token peek(int ahead = 1) const {
-    Lexer copy = *this;
-    Token t;
-    for (int i = 0; i < ahead; ++i) t = copy.next();
-    return t;
-  }
-};
+using vrml_text::isAccessKeyword;
+using vrml_text::isValueWord;
+using vrml_text::Lexer;
+using vrml_text::Token;
 
 std::string xmlEscaped(std::string_view v) {
   std::string o;
@@ -117,18 +51,6 @@ bool isName(const std::string& w) {
   for (char c : w)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
   return true;
-}
-
-/// A word that is (part of) a field value: a number, TRUE or FALSE.
-bool isValueWord(const std::string& w) {
-  if (w == "TRUE" || w == "FALSE" || w == "true" || w == "false") return true;
-  const char c = w.empty() ? 0 : w[0];
-  return std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.';
-}
-
-bool isAccessKeyword(const std::string& w) {
-  return w == "field" || w == "exposedField" || w == "eventIn" || w == "eventOut" || w == "initializeOnly" ||
-         w == "inputOutput" || w == "inputOnly" || w == "outputOnly";
 }
 
 /// X3D's accessType for a classic (or VRML97) interface keyword.
