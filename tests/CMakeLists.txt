@@ -16,7 +16,7 @@ endfunction()
 
 tourgen_test(test_scene
   SOURCES scene/test_load_vrml.cpp scene/test_load_assimp.cpp scene/test_corpus.cpp scene/test_demo_factory.cpp
-          scene/test_isolation.cpp scene/test_load_x3d.cpp
+          scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)

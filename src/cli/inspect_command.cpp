@@ -60,6 +60,7 @@ nlohmann::json toJson(const Scene& s, const Diagnostics& diag, double load_s) {
     j["lights"].push_back(lj);
   }
   j["background"] = s.has_background ? vec(s.background_color) : nlohmann::json(nullptr);
+  j["skipped_geometry_nodes"] = s.skipped_geometry_nodes;
   j["warnings"] = nlohmann::json::array();
   for (const Diagnostic& d : diag.warnings())
     j["warnings"].push_back({{"file", d.file}, {"line", d.line}, {"message", d.message}});
@@ -92,6 +93,10 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   else
     std::printf("  background  none (renderer default)\n");
   std::printf("  load time   %.3f s\n", load_s);
+  if (s.skipped_geometry_nodes > 0)
+    std::printf("  skipped     %d geometry node%s of unknown types: %s triangles are missing (see the warnings)\n",
+                s.skipped_geometry_nodes, s.skipped_geometry_nodes == 1 ? "" : "s",
+                s.skipped_geometry_nodes == 1 ? "its" : "their");
   const auto warnings = diag.warnings();
   std::printf("  warnings    %zu\n", warnings.size());
   for (const Diagnostic& d : warnings) std::printf("    %s\n", formatDiagnostic(d).c_str());

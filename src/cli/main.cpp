@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
       ->check(tourgen::cli::byteSize());
   app.add_option("--load-timeout", load_timeout_s, "Seconds a model load may take before its reader is stopped (default 300)")
       ->check(tourgen::cli::finiteIn(0.1, 1e6));
+  bool strict = false;
+  app.add_flag("--strict", strict,
+               "Refuse a model the loader has a warning about (an unknown node or field skipped, a missing "
+               "texture or Inline, ...): exit 2 at the warning's line, as a validator would");
   app.footer("Exit status: 0 ok, 1 internal error, 2 bad input (model, tour, layout), 3 infeasible plan.\n"
              "Run 'tourgen COMMAND --help' for a command's options and examples.");
 
@@ -56,6 +60,7 @@ int main(int argc, char** argv) {
 
   if (!max_memory.empty()) tourgen::setMemoryBudgetBytes(tourgen::cli::parseByteSize(max_memory));
   tourgen::setLoadTimeoutSeconds(load_timeout_s);
+  tourgen::setStrictLoading(strict);
   try {
     for (const auto& [name, run] : commands)
       if (app.got_subcommand(name)) return run();

@@ -10,6 +10,8 @@ add_library(tourgen_scene
   shared_region.cpp
   vrml_bounds.cpp
   vrml_validate.cpp
+  coin_vocabulary.cpp
+  vrml_lenient.cpp
   x3d_classic.cpp
   x3d_tables.cpp
   x3d_translate.cpp)

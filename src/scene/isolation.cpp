@@ -144,6 +144,7 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   }
   w.pod<std::uint8_t>(s.has_background);
   w.pod(s.background_color);
+  w.pod<std::int32_t>(s.skipped_geometry_nodes);
 }
 
 /// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
@@ -362,6 +363,7 @@ void readScene(MappedReader& r, Scene& s, SharedRegion* region) {
   }
   s.has_background = r.pod<std::uint8_t>() != 0;
   s.background_color = r.pod<Vec3f>();
+  s.skipped_geometry_nodes = r.pod<std::int32_t>();
 }
 
 /// RAII file descriptor.

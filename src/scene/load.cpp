@@ -168,7 +168,44 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
 
 }  // namespace
 
+namespace {
+bool g_strict = false;
+std::optional<Scene> loadUnchecked(const std::string& path, const LoadOptions& options, Diagnostics& diag);
+
+/// --strict: the first warning this load added (after item `items_before` of `diag`)
+/// becomes its one error, at its line; the load's other warnings are counted in it.
+std::optional<Scene> refusedIfWarned(std::optional<Scene> scene, std::size_t items_before, Diagnostics& diag) {
+  if (!scene) return scene;
+  std::vector<Diagnostic> added(diag.items().begin() + static_cast<std::ptrdiff_t>(items_before), diag.items().end());
+  if (added.empty()) return scene;
+  Diagnostics refused;
+  for (std::size_t i = 0; i < items_before; ++i) {
+    const Diagnostic& d = diag.items()[i];
+    if (d.severity == Severity::Warning) refused.warning(d.file, d.line, d.message);
+    else refused.error(d.file, d.line, d.message);
+  }
+  const std::size_t more = added.size() - 1;
+  refused.error(added[0].file, added[0].line,
+                added[0].message + " (--strict refuses a model with warnings" +
+                    (more ? "; " + std::to_string(more) + " more after this one" : std::string()) + ")");
+  diag = std::move(refused);
+  return std::nullopt;
+}
+}  // namespace
+
+void setStrictLoading(bool strict) { g_strict = strict; }
+bool strictLoading() { return g_strict; }
+
 std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
+  const std::size_t items_before = diag.items().size();
+  const bool strict = options.strict || g_strict;
+  std::optional<Scene> scene = loadUnchecked(path, options, diag);
+  return strict ? refusedIfWarned(std::move(scene), items_before, diag) : scene;
+}
+
+namespace {
+/// The load itself: checks, then a child process (or this one) reads the file.
+std::optional<Scene> loadUnchecked(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
   if (!checkPathAndOptions(path, options, diag)) return std::nullopt;
   if (options.in_process) return loadChecked(path, options, diag);
   if (isCoinExtension(lowerExtension(path))) initCoin();
@@ -181,5 +218,6 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
   if (scene) scene->source_path = path;
   return scene;
 }
+}  // namespace
 
 }  // namespace tourgen

@@ -48,6 +48,7 @@
 #include <cctype>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -59,7 +60,9 @@
 #include "loaders.h"
 #include "scene_builder.h"
 #include "tourgen/base/limits.h"
+#include "coin_vocabulary.h"
 #include "vrml_bounds.h"
+#include "vrml_lenient.h"
 #include "vrml_validate.h"
 #include "x3d_classic.h"
 #include "x3d_translate.h"
@@ -193,6 +196,19 @@ void onCoinDebugError(const SoError* error, void*) {
   bool is_error = false;
   if (error->isOfType(SoDebugError::getClassTypeId()))
     is_error = static_cast<const SoDebugError*>(error)->getSeverity() == SoDebugError::ERROR;
+  // An image a VRML 1.0 / Inventor texture names that is missing or unreadable: the model
+  // is drawn without it, as for a VRML97 ImageTexture (resolveTextureUrls()).
+  if (s.find("SbImage::readFile") != std::string::npos) {
+    // "SbImage::readFile(): couldn't find 'NAME'." (or another complaint about 'NAME')
+    const std::size_t r = s.rfind('\''), q = r == std::string::npos || r == 0 ? std::string::npos : s.rfind('\'', r - 1);
+    const std::string image = q == std::string::npos ? std::string() : s.substr(q + 1, r - q - 1);
+    g_messages->push_back({false, lineOf(s),
+                           image.empty() ? cleanCoinText(s) + " (the model is drawn without this texture)"
+                                         : "texture " + quoteUserText(image) +
+                                               (s.find("couldn't find") != std::string::npos ? " not found" : " unreadable") +
+                                               "; the model is drawn without it"});
+    return;
+  }
   g_messages->push_back({is_error, lineOf(s), cleanCoinText(s)});
 }
 
@@ -201,6 +217,9 @@ void onCoinDebugError(const SoError* error, void*) {
 void initCoin() {
   static bool done = false;
   if (done) return;
+  // Coin would look for a shared library lib<Type>.so for a node type it does not know and
+  // run its code: a model must not load code. (Read once, at the first type lookup.)
+  setenv("COIN_NO_SOTYPE_DYNLOAD", "1", 1);
   SoDB::init();
   SoReadError::setHandlerCallback(onCoinReadError, nullptr);
   SoDebugError::setHandlerCallback(onCoinDebugError, nullptr);
@@ -246,6 +265,7 @@ struct ReadContext {
   std::vector<CoinRef> keep;                 // every root read, released with the context
   std::string root_header;                   // first line of the top-level file
   double text_bytes = 0;                     // of every file read, for the expansion check
+  int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
   Diagnostics* diag = nullptr;
 };
 
@@ -643,6 +663,40 @@ struct X3dLines {
   X3dLines& operator=(const X3dLines&) = delete;
 };
 
+/// The lenient pre-pass's warnings: one per kind, with its count and first line, in the
+/// order of those lines. `shown` gives the line a message names (the X3D line of a line
+/// of its translation); the warnings' own lines are the text's, mapped later.
+void warnAboutSkipped(const LenientReport& r, const std::string& path, const std::function<int(int)>& shown,
+                      Diagnostics& diag) {
+  std::vector<std::pair<int, std::string>> said;
+  auto plural = [](int n, const std::string& one) { return std::to_string(n) + " " + one + (n == 1 ? "" : "s"); };
+  auto first = [&shown](int line) { return ", first at line " + std::to_string(shown(line)); };
+  for (const auto& [type, c] : r.nodes) {
+    auto g = r.geometry.find(type);
+    const int in_geometry = g == r.geometry.end() ? 0 : g->second.count;
+    if (in_geometry > 0)
+      said.push_back({g->second.first_line, "skipped " + plural(in_geometry, type + " geometry node") +
+                                                first(g->second.first_line) + ": a node type the VRML reader does not know, "
+                                                "so the model lacks " + (in_geometry == 1 ? "its" : "their") + " triangles"});
+    if (c.count > in_geometry)
+      said.push_back({c.first_line, "skipped " + plural(c.count - in_geometry, type + " node") + first(c.first_line) +
+                                        " (a node type the VRML reader does not know)"});
+  }
+  for (const auto& [key, c] : r.fields)
+    said.push_back({c.first_line, "ignored field " + key.second + " on " + key.first + " " +
+                                      (c.count == 1 ? std::string("once") : std::to_string(c.count) + " times") +
+                                      first(c.first_line) + " (" + key.first + " has no such field)"});
+  for (const auto& [name, c] : r.extern_protos)
+    said.push_back({c.first_line, "EXTERNPROTO " + name + " at line " + std::to_string(shown(c.first_line)) +
+                                      ": none of its URLs names a file here; skipped " + plural(c.count, "instance") +
+                                      " of it"});
+  for (const auto& [keyword, c] : r.statements)
+    said.push_back({c.first_line, "skipped " + plural(c.count, keyword + " statement") + first(c.first_line) +
+                                      " (X3D's, not VRML97's; they add no geometry)"});
+  std::stable_sort(said.begin(), said.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [line, text] : said) diag.warning(path, line, text);
+}
+
 SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   std::string bytes, why;
   if (!readFileMaybeGzip(path, bytes, why)) {
@@ -683,7 +737,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     return nullptr;
   }
 
-  const std::string blanked = withoutCommentsAndStrings(bytes);
+  std::string blanked = withoutCommentsAndStrings(bytes);
   if (const int deep = lineBeyondNesting(blanked, kMaxVrmlNesting)) {
     ctx.diag->error(path, deep, "nodes nest more than " + std::to_string(kMaxVrmlNesting) +
                                     " levels deep here (braces and brackets); tourgen refuses such files before "
@@ -703,6 +757,22 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
                                       " names: a node cannot contain itself (the scene would never end)");
       return nullptr;
     }
+  }
+  // What Coin cannot parse but a browser skips (unknown nodes and fields, EXTERNPROTOs
+  // that are not here) is blanked first, lines kept (vrml_lenient.h); said after the parse.
+  LenientReport lenient;
+  if (bytes.rfind("#VRML V2.0", 0) == 0 || bytes.rfind("#VRML V1.0 ascii", 0) == 0 ||
+      (bytes.rfind("#Inventor V", 0) == 0 && first_line.find("ascii") != std::string::npos)) {
+    const fs::path dir = fs::path(path).parent_path();
+    const auto vocabulary = coinVocabulary(bytes.rfind("#VRML V2.0", 0) == 0, [&dir](const std::vector<std::string>& urls) {
+      for (const std::string& url : urls) {
+        const std::string local = localPathOfUrl(url, dir);
+        if (!local.empty() && isFile(local)) return true;
+      }
+      return false;
+    });
+    stripUnknownVrml(bytes, *vocabulary, kMaxVrmlNesting, lenient);
+    if (!lenient.empty()) blanked = withoutCommentsAndStrings(bytes);
   }
   if (ctx.stack.empty() && !x3d_lines.active) ctx.root_header = first_line;
   MessageScope scope;
@@ -727,7 +797,16 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   for (const CoinMessage& m : scope.messages)
     if (m.is_error || !root) return fail(m.line, m.text);
   if (!root) return fail(0, "Coin3D could not read the file (no message given)");
-  for (const CoinMessage& m : scope.messages) ctx.diag->warning(path, m.line, m.text);
+  for (const CoinMessage& m : scope.messages) {
+    // A texture's message has no line: the line that names the image.
+    int line = m.line;
+    const std::size_t q = m.text.find('"');
+    if (line == 0 && m.text.rfind("texture \"", 0) == 0 && q != std::string::npos)
+      line = lineOfText(bytes, m.text.substr(q + 1, m.text.find('"', q + 1) - q - 1));
+    ctx.diag->warning(path, line, m.text);
+  }
+  warnAboutSkipped(lenient, path, [&](int line) { return x3d_lines.active ? x3d.lineOf(line) : line; }, *ctx.diag);
+  ctx.skipped_geometry_nodes += lenient.geometryNodes();
   if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) return nullptr;
   {
     int which = -1;
@@ -1083,6 +1162,7 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
                  : h.rfind("#Inventor", 0) == 0 ? "Open Inventor"
                  : h.rfind("#VRML V1.0", 0) == 0 ? "VRML 1.0"
                                                  : "VRML97";
+  scene.skipped_geometry_nodes = ctx.skipped_geometry_nodes;
 
   SceneBuilder builder(scene);
   WalkContext w;

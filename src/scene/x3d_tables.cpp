@@ -111,14 +111,14 @@ constexpr std::array<Renamed, 18> kRenamed = {{
 }};
 
 // Nodes with no geometry that are skipped without a word (X3D's behaviour nodes).
-constexpr std::array<std::string_view, 40> kSkipped = {
+constexpr std::array<std::string_view, 42> kSkipped = {
     "Script", "TimeSensor", "TouchSensor", "PlaneSensor", "CylinderSensor", "SphereSensor", "ProximitySensor",
     "VisibilitySensor", "KeySensor", "StringSensor", "TransformSensor", "LoadSensor", "PositionInterpolator",
     "OrientationInterpolator", "ColorInterpolator", "ScalarInterpolator", "CoordinateInterpolator",
     "NormalInterpolator", "PositionInterpolator2D", "CoordinateInterpolator2D", "EaseInEaseOut", "BooleanFilter",
     "BooleanToggle", "BooleanTrigger", "BooleanSequencer", "IntegerSequencer", "IntegerTrigger", "TimeTrigger",
     "MetadataString", "MetadataFloat", "MetadataInteger", "MetadataDouble", "MetadataBoolean", "MetadataSet",
-    "Sound", "AudioClip", "MovieTexture", "WorldInfo", "Fog", "ROUTE"};
+    "Sound", "AudioClip", "MovieTexture", "WorldInfo", "Fog", "ROUTE", "IMPORT", "EXPORT"};
 
 const VrmlNode* vrmlNode(std::string_view name) {
   for (const VrmlNode& n : kVrml)

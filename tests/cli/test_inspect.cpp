@@ -46,9 +46,32 @@ TEST(CliReject, EveryBadInputExitsTwoWithOneMessageNamingTheFile) {
 }
 
 TEST(CliReject, ParseErrorsGiveTheLineWhereTheFormatHasOne) {
-  const auto r = runTourgen({"inspect", sourcePath("tests/data/bad/unknown_node.wrl")});
+  const auto r = runTourgen({"inspect", sourcePath("tests/data/bad/undefined_use.wrl")});
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err.rfind(sourcePath("tests/data/bad/unknown_node.wrl") + ":5: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.rfind(sourcePath("tests/data/bad/undefined_use.wrl") + ":5: error: ", 0), 0u) << r.err;
+}
+
+TEST(CliReject, StrictRefusesAModelWithWarningsAtTheWarningsLineOnEveryCommand) {
+  // An unknown node: a warning and the model loads; --strict (before or after the command)
+  // makes it one error at its line, exit 2, and no output folder.
+  const std::string model = sourcePath("tests/data/lenient/unknown_node.wrl");
+  const auto lenient = runTourgen({"inspect", model});
+  EXPECT_EQ(lenient.status, 0) << lenient.err;
+  EXPECT_NE(lenient.out.find("skipped 1 Frobnicator node, first at line 5"), std::string::npos) << lenient.out;
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"inspect", model, "--strict"}, std::vector<std::string>{"--strict", "inspect", model}}) {
+    const auto r = runTourgen(args);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind(model + ":5: error: skipped 1 Frobnicator node", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find("--strict"), std::string::npos) << r.err;
+  }
+  const Scratch scratch("strict");
+  const auto slice = runTourgen({"slice", model, "--strict", "--out", (scratch.dir / "out").string()});
+  EXPECT_EQ(slice.status, 2) << slice.err;
+  EXPECT_EQ(slice.err.rfind(model + ":5: error: ", 0), 0u) << slice.err;
+  EXPECT_FALSE(std::filesystem::exists(scratch.dir / "out" / "walk.pgm"));
 }
 
 TEST(CliReject, BadOptionsExitTwo) {

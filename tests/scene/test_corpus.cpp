@@ -163,11 +163,12 @@ TEST(Corpus, EveryModelLoadsWithIndependentlyCheckedCountsAndBounds) {
       auto scene = loadScene(file.string(), {}, diag);
       if (rel == "web3d-x3d-examples/X3dHeaderPrototypeSyntaxExamples.x3d") {
         // Its EXTERNPROTO names only files that are not in the corpus (and web addresses):
-        // one error at that line, as for a VRML97 file (issue 17 may make it a warning).
-        EXPECT_FALSE(scene);
-        ASSERT_EQ(diag.errorCount(), 1);
-        EXPECT_EQ(diag.firstError()->line, 30);
-        EXPECT_NE(diag.firstError()->message.find("EXTERNPROTO file"), std::string::npos);
+        // the EXTERNPROTO and its instance are skipped with a warning at its line (issue 17).
+        ASSERT_TRUE(scene) << formatDiagnostic(*diag.firstError());
+        bool said = false;
+        for (const Diagnostic& d : diag.warnings())
+          said |= d.line == 22 && d.message.find("EXTERNPROTO ViewPositionOrientation at line 22") != std::string::npos;
+        EXPECT_TRUE(said);
         continue;
       }
       ASSERT_TRUE(scene) << formatDiagnostic(*diag.firstError());

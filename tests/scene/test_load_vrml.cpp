@@ -357,7 +357,6 @@ TEST(LoadVrml, ParseErrorsCarryTheLine) {
     int line;
     const char* words;
   } cases[] = {
-      {"tests/data/bad/unknown_node.wrl", 5, "Frobnicator"},
       {"tests/data/bad/undefined_use.wrl", 5, "Pallet"},
       {"tests/data/bad/use_inside_own_def.wrl", 6, "USE Rack is inside the node DEF Rack names"},
       {"tests/data/bad/lineset_without_coordinate.wrl", 3, "IndexedLineSet in \"Cross\": has a coordIndex but no Coordinate"},

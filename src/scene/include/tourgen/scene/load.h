@@ -17,12 +17,21 @@ struct LoadOptions {
   /// the load timeout (tourgen/base/limits.h), so a crash or a bomb in Coin or assimp is an
   /// error naming the file. true: read in this process (tests of the readers, fuzzing).
   bool in_process = false;
+  /// true: a load the loader has a warning about is refused, one error at the first
+  /// warning's line (--strict). Also on for every load after setStrictLoading(true).
+  bool strict = false;
 };
 
+/// Makes every load strict (the CLI's global --strict), or not.
+void setStrictLoading(bool strict);
+bool strictLoading();
+
 /// Loads `path` into a world-space Scene (+Y up, metres).
-/// VRML97 (.wrl, .wrz, gzip or plain; also Open Inventor .iv) through Coin3D with Inline,
-/// PROTO and EXTERNPROTO resolved relative to the including file; X3D is refused
-/// ("not supported yet"); every other extension goes to assimp.
+/// VRML97 (.wrl, .wrz, gzip or plain; also VRML 1.0 and Open Inventor .iv) through Coin3D
+/// with Inline, PROTO and EXTERNPROTO resolved relative to the including file, what Coin
+/// cannot parse but a browser skips (unknown nodes and fields) left out with a warning;
+/// X3D (.x3d, .x3dv, gzipped too) through tourgen's front end into the same path; every
+/// other extension goes to assimp.
 /// On success returns the Scene; warnings (what was skipped, how many, why) are in `diag`.
 /// On bad input returns nullopt and `diag` holds exactly one error naming the file
 /// (and the line where the format gives one); a reader that crashed, ran out of the

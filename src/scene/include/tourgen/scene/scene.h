@@ -86,6 +86,9 @@ struct Scene {
   std::vector<Viewpoint> viewpoints;
   bool has_background = false;
   Vec3f background_color{0, 0, 0};
+  /// Geometry nodes of a type the reader does not know, left out with a warning: the
+  /// model lacks their triangles (VRML and X3D; 0 for the other formats).
+  int skipped_geometry_nodes = 0;
 
   std::size_t triangleCount() const { return object_ids.size(); }
   /// World bounding box of all triangle vertices.
