@@ -46,6 +46,12 @@ std::string vec3(const std::array<double, 3>& v) {
   std::snprintf(b, sizeof b, "%.4f %.4f %.4f", c(v[0]), c(v[1]), c(v[2]));
   return b;
 }
+/// A colour to 4 significant digits (0.2, not 0.2000: the model's own float).
+std::string rgb(const std::array<double, 3>& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.4g %.4g %.4g", v[0], v[1], v[2]);
+  return b;
+}
 std::string rot(const std::array<double, 4>& q) {
   const std::array<double, 4> r = axisAngle(q);
   return num(r[0]) + " " + num(r[1]) + " " + num(r[2]) + " " + num(r[3]);
@@ -284,7 +290,8 @@ bool writeTourVrml(const TourExport& e, const std::string& path, std::string& wh
   for (std::size_t p = 0; (p = h.find('\n', p)) != std::string::npos && p + 1 < h.size(); ++p) h.insert(p + 1, "# ");
   f << "#VRML V2.0 utf8\n" << h;
   f << "WorldInfo { title " << vrmlString(e.title) << " info [ \"written by tourgen\" ] }\n";
-  f << "NavigationInfo { type [ \"EXAMINE\", \"ANY\" ] headlight TRUE }\n";
+  f << "NavigationInfo { type [ \"EXAMINE\", \"ANY\" ] headlight " << (e.headlight == 0 ? "FALSE" : "TRUE") << " }\n";
+  if (e.has_background) f << "Background { skyColor [ " << rgb(e.background_rgb) << " ] }\n";
   const Keyframe start = e.camera.empty() ? Keyframe{} : e.camera.front();
   f << "DEF TourCamera Viewpoint { description \"Tour\" fieldOfView " << num(e.field_of_view_rad) << " position "
     << vec3(start.position) << " orientation " << rot(start.q) << " jump TRUE }\n";
@@ -335,7 +342,8 @@ bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why
        "xsd:noNamespaceSchemaLocation=\"http://www.web3d.org/specifications/x3d-3.3.xsd\">\n"
     << "<head><meta name=\"title\" content=\"" << xmlEscape(e.title) << "\"/><meta name=\"generator\" content=\"tourgen\"/></head>\n"
     << "<Scene>\n"
-    << "<NavigationInfo type='\"EXAMINE\" \"ANY\"' headlight=\"true\"/>\n"
+    << "<NavigationInfo type='\"EXAMINE\" \"ANY\"' headlight=\"" << (e.headlight == 0 ? "false" : "true") << "\"/>\n"
+    << (e.has_background ? "<Background skyColor=\"" + rgb(e.background_rgb) + "\"/>\n" : std::string())
     << "<Viewpoint DEF=\"TourCamera\" description=\"Tour\" fieldOfView=\"" << num(e.field_of_view_rad) << "\" position=\""
     << vec3(start.position) << "\" orientation=\"" << rot(start.q) << "\"/>\n";
   for (std::size_t k = 0; k < e.stops.size(); ++k)

@@ -87,6 +87,9 @@ bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json
   // A URL, not a file name: "m%20x.wrl" must stay that file for browsers and our loader.
   url = urlOfPath(url);
   TourExport e = makeTourExport(samples, labels, times, radians(cs.fov_deg), url, t.tour->name);
+  e.has_background = t.scene->has_background;
+  e.background_rgb = {t.scene->background_color.x, t.scene->background_color.y, t.scene->background_color.z};
+  e.headlight = t.scene->headlight;
   // VRML/X3D browsers inline VRML97 (and X3D), not glTF, OBJ and the rest: those models go
   // into the files as triangles, like any model with --embed-model.
   const bool vrml = t.scene->format == "VRML97";

@@ -145,6 +145,7 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   w.pod<std::uint8_t>(s.has_background);
   w.pod(s.background_color);
   w.pod<std::int32_t>(s.skipped_geometry_nodes);
+  w.pod<std::int32_t>(s.headlight);
 }
 
 /// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
@@ -364,6 +365,7 @@ void readScene(MappedReader& r, Scene& s, SharedRegion* region) {
   s.has_background = r.pod<std::uint8_t>() != 0;
   s.background_color = r.pod<Vec3f>();
   s.skipped_geometry_nodes = r.pod<std::int32_t>();
+  s.headlight = r.pod<std::int32_t>();
 }
 
 /// RAII file descriptor.

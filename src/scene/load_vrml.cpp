@@ -14,6 +14,7 @@
 #include <Inventor/SoPrimitiveVertex.h>
 #include <Inventor/VRMLnodes/SoVRMLAppearance.h>
 #include <Inventor/VRMLnodes/SoVRMLBackground.h>
+#include <Inventor/VRMLnodes/SoVRMLNavigationInfo.h>
 #include <Inventor/VRMLnodes/SoVRMLDirectionalLight.h>
 #include <Inventor/VRMLnodes/SoVRMLImageTexture.h>
 #include <Inventor/VRMLnodes/SoVRMLIndexedLineSet.h>
@@ -1138,6 +1139,12 @@ SoCallbackAction::Response onBackground(void* ud, SoCallbackAction*, const SoNod
   return SoCallbackAction::CONTINUE;
 }
 
+SoCallbackAction::Response onNavigationInfo(void* ud, SoCallbackAction*, const SoNode* node) {
+  auto* w = static_cast<WalkContext*>(ud);
+  if (w->scene->headlight < 0) w->scene->headlight = static_cast<const SoVRMLNavigationInfo*>(node)->headlight.getValue() ? 1 : 0;
+  return SoCallbackAction::CONTINUE;
+}
+
 std::string joinSet(const std::set<std::string>& s) {
   std::string out;
   for (const std::string& x : s) out += (out.empty() ? "" : ", ") + x;
@@ -1212,6 +1219,7 @@ bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
   ca.addPreCallback(SoVRMLSpotLight::getClassTypeId(), onSpotLight, &w);
   ca.addPreCallback(SoVRMLViewpoint::getClassTypeId(), onViewpoint, &w);
   ca.addPreCallback(SoVRMLBackground::getClassTypeId(), onBackground, &w);
+  ca.addPreCallback(SoVRMLNavigationInfo::getClassTypeId(), onNavigationInfo, &w);
   ca.apply(root);
   finishShape(w);
 

@@ -567,3 +567,44 @@ TEST(CliPlanX3d, TheDemoFactorysX3dTwinsGiveTheSamePlanAsItsVrml97) {
 
 }  // namespace
 }  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliPlanExport, TheModelsBackgroundAndHeadlightGoIntoTheTourFiles) {
+  // A browser binds the first Background and NavigationInfo of the file it opens, not an
+  // inlined one: tour.wrl and tour.x3d carry the model's sky and its headlight choice, and
+  // read back (through our loader) with the sky the frames show.
+  const test::ScratchDir dir("tour_sky");
+  std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
+  std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  model += "\nBackground { skyColor [ 0.2 0.4 0.6, 0.9 0.9 0.9 ] skyAngle [ 1.2 ] }\n"
+           "NavigationInfo { headlight FALSE }\n";
+  dir.write("sky.wrl", model);
+  const std::string tour = dir.write("tour.yaml", "model: sky.wrl\nguide:\n  start: {position: [2, 2], heading: 0}\n"
+                                                  "  stops:\n    - {position: [8, 8], dwell: 1}\n");
+  const fs::path out = dir.dir / "out";
+  const auto r = runTourgen({"plan", tour, "--out", out.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string wrl = slurp(out / "tour.wrl"), x3d = slurp(out / "tour.x3d");
+  EXPECT_NE(wrl.find("Background { skyColor [ 0.2 0.4 0.6 ] }"), std::string::npos) << wrl.substr(0, 2000);
+  EXPECT_NE(wrl.find("headlight FALSE"), std::string::npos);
+  EXPECT_NE(x3d.find("<Background skyColor=\"0.2 0.4 0.6\"/>"), std::string::npos);
+  EXPECT_NE(x3d.find("headlight=\"false\""), std::string::npos);
+  for (const char* file : {"tour.wrl", "tour.x3d"}) {
+    const auto back = runTourgen({"inspect", (out / file).string()});
+    ASSERT_EQ(back.status, 0) << back.err;
+    EXPECT_NE(back.out.find("background  (0.20, 0.40, 0.60)"), std::string::npos) << file << "\n" << back.out;
+  }
+  // A model without either: the tour's own headlight, no Background.
+  const fs::path plain = dir.dir / "plain";
+  const std::string plain_tour = dir.write("plain.yaml", "model: " + test::sourcePath("tests/data/good/two_rooms.wrl") +
+                                                             "\nguide:\n  start: {position: [2, 2], heading: 0}\n"
+                                                             "  stops:\n    - {position: [8, 8], dwell: 1}\n");
+  ASSERT_EQ(runTourgen({"plan", plain_tour, "--out", plain.string()}).status, 0);
+  EXPECT_EQ(slurp(plain / "tour.wrl").find("Background"), std::string::npos);
+  EXPECT_NE(slurp(plain / "tour.wrl").find("headlight TRUE"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tourgen

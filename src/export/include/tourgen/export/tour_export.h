@@ -75,6 +75,11 @@ struct TourExport {
   std::size_t camera_steps = 0, guide_steps = 0;  ///< before decimation
   std::vector<TourStopView> stops;
   KeyframeTolerance tol;
+  /// The model's sky and headlight, written into the tour files: a browser binds the
+  /// first Background and NavigationInfo of the file it opens, never an inlined one.
+  bool has_background = false;
+  std::array<double, 3> background_rgb{};  ///< the sky colour the frames show
+  int headlight = -1;                      ///< the model's: 1 on, 0 off; -1: none (on)
 };
 
 /// Builds the export from per-step poses: decimates both paths, picks each stop's view

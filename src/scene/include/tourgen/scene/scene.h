@@ -86,6 +86,8 @@ struct Scene {
   std::vector<Viewpoint> viewpoints;
   bool has_background = false;
   Vec3f background_color{0, 0, 0};
+  /// The model's first NavigationInfo's headlight: 1 on, 0 off, -1 when it gives none.
+  int headlight = -1;
   /// Geometry nodes of a type the reader does not know, left out with a warning: the
   /// model lacks their triangles (VRML and X3D; 0 for the other formats).
   int skipped_geometry_nodes = 0;
