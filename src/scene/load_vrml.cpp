@@ -654,7 +654,7 @@ struct X3dLines {
   Diagnostics& diag;
   const std::string& path;
   const X3dTranslation& x3d;
-  const std::size_t from;
+  std::size_t from;  ///< the first item to remap (those before it name X3D lines already)
   bool active = false;
   X3dLines(Diagnostics& d, const std::string& p, const X3dTranslation& t) : diag(d), path(p), x3d(t), from(d.items().size()) {}
   ~X3dLines() {
@@ -725,10 +725,29 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     if (!translateX3dXml(bytes, path, kMaxVrmlNesting / 2, x3d, *ctx.diag)) return nullptr;  // 2 levels each
     bytes.swap(x3d.vrml);
     x3d_lines.active = true;
-    for (const auto& [type, s] : x3d.skipped)
-      ctx.diag->warning(path, 0, "skipped " + std::to_string(s.count) + " <" + type + "> node" + (s.count == 1 ? "" : "s") +
-                                     " (first at line " + std::to_string(s.first_line) +
-                                     "): the X3D front end does not read " + (s.count == 1 ? "it" : "them") + " yet");
+    // The front end's own warnings name X3D lines: said before the remapping starts.
+    for (const auto& [type, s] : x3d.skipped) {
+      auto g = x3d.skipped_geometry.find(type);
+      const int in_shape = g == x3d.skipped_geometry.end() ? 0 : g->second.count;
+      ctx.skipped_geometry_nodes += in_shape;
+      if (in_shape > 0)
+        ctx.diag->warning(path, g->second.first_line,
+                          "skipped " + std::to_string(in_shape) + " <" + type + "> geometry node" + (in_shape == 1 ? "" : "s") +
+                              ", first at line " + std::to_string(g->second.first_line) +
+                              ": the X3D front end does not read this node type, so the model lacks " +
+                              (in_shape == 1 ? "its" : "their") + " triangles");
+      if (s.count > in_shape)
+        ctx.diag->warning(path, s.first_line,
+                          "skipped " + std::to_string(s.count - in_shape) + " <" + type + "> node" +
+                              (s.count - in_shape == 1 ? "" : "s") + " (first at line " + std::to_string(s.first_line) +
+                              "): the X3D front end does not read " + (s.count - in_shape == 1 ? "it" : "them") + " yet");
+    }
+    for (const auto& [key, s] : x3d.ignored)
+      ctx.diag->warning(path, s.first_line,
+                        "ignored field " + key.second + " on " + key.first + " " +
+                            (s.count == 1 ? std::string("once") : std::to_string(s.count) + " times") + ", first at line " +
+                            std::to_string(s.first_line) + " (not an X3D field of " + key.first + ")");
+    x3d_lines.from = ctx.diag->items().size();
     if (ctx.stack.empty()) ctx.root_header = "X3D";
   }
   std::string first_line;

@@ -120,6 +120,59 @@ constexpr std::array<std::string_view, 42> kSkipped = {
     "MetadataString", "MetadataFloat", "MetadataInteger", "MetadataDouble", "MetadataBoolean", "MetadataSet",
     "Sound", "AudioClip", "MovieTexture", "WorldInfo", "Fog", "ROUTE", "IMPORT", "EXPORT"};
 
+// X3D fields (inputOutput or initializeOnly) of the nodes above that VRML97 has not, left out
+// without a word (from the X3D 4.0 unified object model): an attribute of a carried node
+// that is neither these nor a VRML97 field is a misspelling or an extension, and warned of.
+constexpr std::array<std::pair<std::string_view, std::string_view>, 47> kX3dOnly = {{
+    {"Anchor", "autoRefresh autoRefreshTimeLimit bboxDisplay load visible"},
+    {"Appearance", "acousticProperties alphaCutoff alphaMode backMaterial fillProperties lineProperties pointProperties shaders"},
+    {"AudioClip", "autoRefresh autoRefreshTimeLimit enabled gain load pauseTime resumeTime"},
+    {"Background", "transparency"},
+    {"Billboard", "bboxDisplay visible"},
+    {"Box", "solid"},
+    {"CADAssembly", "bboxDisplay visible"},
+    {"CADFace", "bboxDisplay visible"},
+    {"CADLayer", "bboxDisplay"},
+    {"CADPart", "bboxDisplay visible"},
+    {"Collision", "bboxDisplay description enabled visible"},
+    {"Cone", "solid"},
+    {"Cylinder", "solid"},
+    {"DirectionalLight", "global shadowIntensity shadows"},
+    {"ElevationGrid", "attrib fogCoord"},
+    {"Group", "bboxDisplay visible"},
+    {"ImageTexture", "autoRefresh autoRefreshTimeLimit description load textureProperties"},
+    {"IndexedFaceSet", "attrib fogCoord"},
+    {"IndexedLineSet", "attrib fogCoord normal"},
+    {"IndexedQuadSet", "attrib fogCoord"},
+    {"IndexedTriangleFanSet", "attrib fogCoord"},
+    {"IndexedTriangleSet", "attrib fogCoord"},
+    {"IndexedTriangleStripSet", "attrib fogCoord"},
+    {"Inline", "autoRefresh autoRefreshTimeLimit bboxDisplay description global load visible"},
+    {"LOD", "bboxCenter bboxDisplay bboxSize forceTransitions visible"},
+    {"Material", "ambientTexture ambientTextureMapping diffuseTexture diffuseTextureMapping emissiveTexture emissiveTextureMapping normalScale normalTexture normalTextureMapping occlusionStrength occlusionTexture occlusionTextureMapping shininessTexture shininessTextureMapping specularTexture specularTextureMapping"},
+    {"MovieTexture", "autoRefresh autoRefreshTimeLimit description enabled gain load pauseTime pitch resumeTime textureProperties"},
+    {"NavigationInfo", "transitionTime transitionType"},
+    {"OrthoViewpoint", "farDistance navigationInfo nearDistance retainUserOffsets viewAll"},
+    {"PixelTexture", "description textureProperties"},
+    {"PointLight", "global shadowIntensity shadows"},
+    {"PointSet", "attrib fogCoord normal"},
+    {"QuadSet", "attrib fogCoord"},
+    {"Shape", "bboxCenter bboxDisplay bboxSize castShadow visible"},
+    {"Sound", "description enabled"},
+    {"Sphere", "solid"},
+    {"SpotLight", "global shadowIntensity shadows"},
+    {"StaticGroup", "bboxDisplay visible"},
+    {"Switch", "bboxCenter bboxDisplay bboxSize visible"},
+    {"Text", "solid"},
+    {"TextureCoordinate", "mapping"},
+    {"TextureTransform", "mapping"},
+    {"Transform", "bboxDisplay visible"},
+    {"TriangleFanSet", "attrib fogCoord"},
+    {"TriangleSet", "attrib fogCoord"},
+    {"TriangleStripSet", "attrib fogCoord"},
+    {"Viewpoint", "centerOfRotation farDistance navigationInfo nearDistance retainUserOffsets viewAll"},
+}};
+
 const VrmlNode* vrmlNode(std::string_view name) {
   for (const VrmlNode& n : kVrml)
     if (n.name == name) return &n;
@@ -164,6 +217,25 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kAngles =
 }};
 
 }  // namespace
+
+bool isX3dField(std::string_view x3d_node, std::string_view x3d_field) {
+  bool found = false;
+  if (const Renamed* r = renamed(x3d_node)) {
+    valueIn(r->fields, x3d_field, '=', found);
+    if (found) return true;
+  }
+  if (!vrmlFieldName(x3d_node, x3d_field).empty()) return true;
+  for (const auto& [node, fields] : kX3dOnly) {
+    if (node != x3d_node) continue;
+    for (std::size_t at = 0; at < fields.size();) {
+      std::size_t end = fields.find(' ', at);
+      if (end == std::string_view::npos) end = fields.size();
+      if (fields.substr(at, end - at) == x3d_field) return true;
+      at = end + 1;
+    }
+  }
+  return false;
+}
 
 AngleValues angleValues(std::string_view vrml_node, std::string_view field) {
   for (const auto& [node, fields] : kAngles) {

@@ -41,6 +41,10 @@ FieldType fieldType(std::string_view vrml_node, std::string_view field);
 /// Viewpoint.centerOfRotation, PointLight.global, or a node's metadata).
 std::string_view vrmlFieldName(std::string_view x3d_node, std::string_view x3d_field);
 
+/// True when `x3d_field` is a field of X3D node `x3d_node` (carried into VRML97 or left out
+/// as X3D-only); false for a misspelling or an extension.
+bool isX3dField(std::string_view x3d_node, std::string_view x3d_field);
+
 /// Which numbers of a field are angles, for X3D's UNIT angle (X3D 3.3): none, every one
 /// (fieldOfView, creaseAngle, Background's skyAngle), or every fourth (a rotation's angle).
 enum class AngleValues { None, All, EveryFourth };

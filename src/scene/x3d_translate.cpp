@@ -531,6 +531,10 @@ struct Translator {
           field == "style" || field.rfind("xmlns", 0) == 0 || field.find(':') != std::string::npos)
         continue;
       const std::string_view to = x3d::vrmlFieldName(name, field);
+      if (to.empty() && !x3d::isX3dField(name, field)) {  // a misspelling or an extension: said
+        X3dTranslation::Skipped& s = out.ignored[{name, field}];
+        if (s.count++ == 0) s.first_line = line;
+      }
       if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
       const FieldType type = x3d::fieldType(info.vrml, to);
       std::string raw = a.value();
@@ -565,6 +569,10 @@ struct Translator {
       if (ci.kind == NodeKind::Unknown) {  // left out wherever it goes: counted, its DEF noted
         bool ignored = false;
         if (!node(c, depth + 1, ignored)) return false;
+        if (info.vrml == "Shape" && (!cf || container == "geometry") && !c.attribute("USE")) {  // its geometry
+          X3dTranslation::Skipped& s = out.skipped_geometry[cname];
+          if (s.count++ == 0) s.first_line = lineOfOffset(c.offset_debug());
+        }
         continue;
       }
       // A node fits a field that is its own kind: a geometry node in "geometry", a Material in

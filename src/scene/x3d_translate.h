@@ -27,6 +27,9 @@ struct X3dTranslation {
     int count = 0, first_line = 0;
   };
   std::map<std::string, Skipped> skipped;  ///< node types left out with a warning
+  std::map<std::string, Skipped> skipped_geometry;  ///< of those, the ones in a Shape (lost triangles)
+  /// Attributes that are not fields of their node in X3D (misspellings, extensions): (node, attribute).
+  std::map<std::pair<std::string, std::string>, Skipped> ignored;
   /// The X3D line of VRML line `vrml_line` (1-based; 0 stays 0).
   int lineOf(int vrml_line) const;
 };

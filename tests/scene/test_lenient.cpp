@@ -50,6 +50,11 @@ const Fixture kFixtures[] = {
      {{7, "ignored field reflSpecular on Material once, first at line 7 (Material has no such field)"},
       {11, "EXTERNPROTO Robot at line 11: none of its URLs names a file here; skipped 1 instance of it"},
       {12, "ignored field tonnage on Press once, first at line 12 (Press has no such field)"}}},
+    {"x3d_fields.x3d", 24, 1,
+     {{7, "ignored field traslation on Transform once, first at line 7 (not an X3D field of Transform)"},
+      {8, "ignored field castShadows on Shape 2 times, first at line 8 (not an X3D field of Shape)"},
+      {11, "skipped 1 <NurbsPatchSurface> geometry node, first at line 11: the X3D front end does not read this node "
+           "type, so the model lacks its triangles"}}},
 };
 
 std::string fixturePath(const char* file) { return test::sourcePath(std::string("tests/data/lenient/") + file); }
