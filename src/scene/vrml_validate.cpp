@@ -78,12 +78,26 @@ bool checkAttribute(const SoMFInt32& coord_index, const SoNode* node, bool per_v
                     const SoMFInt32& index, const char* index_name, const char* array, Problem& p) {
   const int n = arraySize(node);
   if (n < 0) return true;
-  if (per_vertex) {
-    return index.getNum() > 0 ? checkIndices(index, index_name, n, array, p)
-                              : checkIndices(coord_index, "coordIndex", n, array, p);
-  }
-  if (index.getNum() > 0) return checkIndices(index, index_name, n, array, p);
   const int faces = faceCount(coord_index);
+  if (per_vertex) {
+    if (index.getNum() == 0) return checkIndices(coord_index, "coordIndex", n, array, p);
+    // Per vertex, the index list follows coordIndex entry for entry (Coin reads it so, past
+    // a shorter list's end: found by fuzz_load_vrml).
+    if (index.getNum() < coord_index.getNum()) {
+      p.what = std::string(index_name) + " has " + std::to_string(index.getNum()) + " entries but coordIndex has " +
+               std::to_string(coord_index.getNum()) + " (per vertex, one for each)";
+      return false;
+    }
+    return checkIndices(index, index_name, n, array, p);
+  }
+  if (index.getNum() > 0) {
+    if (index.getNum() < faces) {
+      p.what = std::string(index_name) + " has " + std::to_string(index.getNum()) + " entries for " +
+               std::to_string(faces) + " faces (per face, one for each)";
+      return false;
+    }
+    return checkIndices(index, index_name, n, array, p);
+  }
   if (faces > n) {
     p.what = std::string("there are ") + std::to_string(faces) + " faces but its " + array + " has only " +
              std::to_string(n) + " entries (one per face)";
