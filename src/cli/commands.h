@@ -16,5 +16,6 @@ Run addRenderCommand(CLI::App& app);
 Run addRunCommand(CLI::App& app);
 Run addEncodeCommand(CLI::App& app);
 Run addBenchCommand(CLI::App& app);
+Run addDiffCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
       {"run", tourgen::cli::addRunCommand(app)},
       {"encode", tourgen::cli::addEncodeCommand(app)},
       {"bench", tourgen::cli::addBenchCommand(app)},
+      {"diff", tourgen::cli::addDiffCommand(app)},
   };
 
   try {
