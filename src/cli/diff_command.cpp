@@ -30,6 +30,7 @@ struct DiffCommandOptions {
   long fail_pixels = 0;      ///< ... and above this many
   double hard_fail = 1.0;    ///< any pixel farther than this fails its frame
   bool aa = true;
+  double absolute = 0.1;  ///< for pixels_over_absolute (idiff's -fail)
   bool json = false;
   bool quiet = false;
 };
@@ -120,6 +121,7 @@ int runDiff(const DiffCommandOptions& o) {
   DiffOptions options;
   options.threshold = o.threshold;
   options.detect_aa = o.aa;
+  options.absolute_threshold = o.absolute;
   nlohmann::json frames = nlohmann::json::array();
   long failed = 0, changed_frames = 0, total_changed = 0;
   std::string html_rows;
@@ -154,6 +156,7 @@ int runDiff(const DiffCommandOptions& o) {
                         {"changed_pixels", d.changed_px},
                         {"changed_fraction", d.changed_fraction},
                         {"anti_aliased_pixels", d.anti_aliased_px},
+                        {"pixels_over_absolute", d.over_absolute_px},
                         {"max_difference", d.max_distance},
                         {"psnr_db", std::isfinite(d.psnr_db) ? nlohmann::json(d.psnr_db) : nlohmann::json(nullptr)},
                         {"regions", d.regions.size()},
@@ -202,7 +205,8 @@ int runDiff(const DiffCommandOptions& o) {
                               {"fail_fraction", o.fail_fraction},
                               {"fail_pixels", o.fail_pixels},
                               {"hard_fail", o.hard_fail},
-                              {"anti_aliasing_ignored", o.aa}}},
+                              {"anti_aliasing_ignored", o.aa},
+                              {"absolute_threshold", o.absolute}}},
                             {"seconds", seconds},
                             {"per_frame", frames}};
   if (!o.out.empty()) {
@@ -248,6 +252,10 @@ Run addDiffCommand(CLI::App& app) {
       ->check(CLI::Range(0L, 1L << 40));
   cmd->add_option("--hard-fail", opts->hard_fail,
                   "A frame fails when any pixel differs by more than this (0..1), whatever the counts (default: never)")
+      ->check(finiteIn(0.0, 1.0));
+  cmd->add_option("--absolute", opts->absolute,
+                  "Also count the pixels with a channel differing by more than this (0..1), as idiff -fail does "
+                  "(diff.json's pixels_over_absolute; default 0.1)")
       ->check(finiteIn(0.0, 1.0));
   cmd->add_flag("--aa,!--no-aa", opts->aa, "Ignore anti-aliased edge pixels (the default) or count them");
   cmd->add_flag("--json", opts->json, "Print diff.json's content instead of the summary");

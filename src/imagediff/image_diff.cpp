@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace tourgen {
@@ -119,8 +120,14 @@ FrameDiff diffImages(const uint8_t* a, const uint8_t* b, int width, int height, 
     for (int x = 0; x < width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * width + x;
       const uint8_t *pa = a + 3 * i, *pb = b + 3 * i;
-      for (int c = 0; c < 3; ++c) squared += (pa[c] - pb[c]) * (pa[c] - pb[c]);
+      int worst = 0;
+      for (int c = 0; c < 3; ++c) {
+        const int delta = pa[c] - pb[c];
+        squared += delta * delta;
+        worst = std::max(worst, std::abs(delta));
+      }
       if (sameColour(pa, pb)) continue;
+      if (worst > options.absolute_threshold * 255.0) ++d.over_absolute_px;
       const double dist = colourDistance(pa, pb);
       d.max_distance = std::max(d.max_distance, dist);
       if (dist <= options.threshold) continue;

@@ -1,7 +1,10 @@
 // tourgen diff through the real binary (issue 18): exit codes, limits, bad input, output.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <regex>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -91,6 +94,44 @@ TEST(CliDiff, BadInputIsExitTwoNamingTheFile) {
   EXPECT_NE(both.out.find("2 frames compared"), std::string::npos) << both.out;
   EXPECT_NE(both.out.find("1 changed"), std::string::npos) << both.out;
   EXPECT_EQ(runTourgen({"diff", a, (dir.dir / "A").string()}).status, 2);  // a file against a folder
+}
+
+TEST(CliDiff, PixelsOverAnAbsoluteThresholdAndPsnrAgreeWithIdiff) {
+  // An independent check: OpenImageIO's idiff counts the pixels with a channel differing
+  // by more than its -fail threshold, and its PSNR; tourgen diff's pixels_over_absolute and
+  // psnr_db must say the same for the same pair (400 pixels changed by 5..80 levels in one
+  // channel, fixed seed; some just under and just over 0.1 of 255).
+  if (std::system("command -v idiff >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "idiff is not installed (Debian package openimageio-tools; make deps installs it)";
+  const test::ScratchDir dir("diff_idiff");
+  const int w = 64, h = 48;
+  std::vector<uint8_t> a(3 * w * h, 128), b = a;
+  std::mt19937 rng(20261217);
+  const int deltas[] = {5, 20, 25, 26, 27, 40, 80};
+  for (int k = 0; k < 400; ++k) b[3 * (rng() % (w * h)) + rng() % 3] = static_cast<uint8_t>(128 + deltas[rng() % 7]);
+  std::string why;
+  ASSERT_TRUE(writePng((dir.dir / "a.png").string(), a.data(), w, h, 3 * w, why));
+  ASSERT_TRUE(writePng((dir.dir / "b.png").string(), b.data(), w, h, 3 * w, why));
+  for (const char* threshold : {"0.1", "0.05", "0.2"}) {
+    SCOPED_TRACE(threshold);
+    const std::string log = (dir.dir / "idiff.txt").string();
+    const std::string cmd = std::string("idiff -fail ") + threshold + " -failpercent 100 " +
+                            test::shellQuote((dir.dir / "a.png").string()) + " " +
+                            test::shellQuote((dir.dir / "b.png").string()) + " > " + test::shellQuote(log) + " 2>&1";
+    (void)std::system(cmd.c_str());  // its exit status says pass or fail; the counts are in its output
+    const std::string text = slurp(log);
+    // Its -warn line (threshold 1e-6 by default) comes first; the -fail line names our threshold.
+    const std::regex over(std::string("([0-9]+) pixels \\([^)]*\\) over ") + threshold + "\n"),
+        psnr("Peak SNR = ([0-9.]+)");
+    std::smatch m, p;
+    ASSERT_TRUE(std::regex_search(text, m, over)) << text;
+    ASSERT_TRUE(std::regex_search(text, p, psnr)) << text;
+    const auto ours = runTourgen({"diff", (dir.dir / "a.png").string(), (dir.dir / "b.png").string(), "--json",
+                                  "--absolute", threshold});
+    const auto j = nlohmann::json::parse(ours.out);
+    EXPECT_EQ(j["per_frame"][0]["pixels_over_absolute"].get<long>(), std::stol(m[1].str())) << text;
+    EXPECT_NEAR(j["per_frame"][0]["psnr_db"].get<double>(), std::stod(p[1].str()), 0.01) << text;
+  }
 }
 
 }  // namespace

@@ -16,6 +16,9 @@ namespace tourgen {
 struct DiffOptions {
   double threshold = 0.1;  ///< per-pixel colour distance, 0..1, over which a pixel changed [0, 1]
   bool detect_aa = true;   ///< anti-aliased edge pixels are not change
+  /// For FrameDiff::over_absolute_px: a channel difference (0..1 of 255) over which a pixel
+  /// counts, as idiff's -fail counts its failing pixels [0, 1]
+  double absolute_threshold = 0.1;
 };
 
 /// A connected region of changed pixels (8-neighbourhood): its box [x0, x1) x [y0, y1).
@@ -30,6 +33,7 @@ struct FrameDiff {
   int width = 0, height = 0;
   long changed_px = 0;          ///< over the threshold, not anti-aliasing
   long anti_aliased_px = 0;     ///< over the threshold, ignored as anti-aliasing
+  long over_absolute_px = 0;    ///< with a channel differing by more than absolute_threshold
   double changed_fraction = 0;  ///< changed_px / pixels
   double max_distance = 0;      ///< the largest colour distance of any pixel, 0..1
   double psnr_db = 0;           ///< of RGB; infinity for identical images
