@@ -35,6 +35,7 @@ bench: build
 	@$(BUILD)/bench/bench_guide
 	@$(BUILD)/bench/bench_observer
 	@$(BUILD)/bench/bench_render
+	@$(BUILD)/bench/bench_diff
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
 

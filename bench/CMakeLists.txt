@@ -13,3 +13,7 @@ add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE tourgen_warnings tourgen::renderer benchmark::benchmark)
 target_compile_definitions(bench_render PRIVATE TOURGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            TOURGEN_BENCH_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_executable(bench_diff bench_diff.cpp)
+target_link_libraries(bench_diff PRIVATE tourgen_warnings tourgen::video benchmark::benchmark)
+target_compile_definitions(bench_diff PRIVATE TOURGEN_EXE="$<TARGET_FILE:tourgen>")
+add_dependencies(bench_diff tourgen)

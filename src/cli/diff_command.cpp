@@ -2,6 +2,8 @@
 // with the perceptual comparison of tourgen/imagediff, prints what changed and where, and
 // exits 0 (every frame within the limits), 1 (some frame is not) or 2 (bad input).
 // With --out DIR: a difference picture per changed frame, diff.json and report.html.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "commands.h"
 #include "model_args.h"
@@ -122,33 +125,85 @@ int runDiff(const DiffCommandOptions& o) {
   options.threshold = o.threshold;
   options.detect_aa = o.aa;
   options.absolute_threshold = o.absolute;
+  // Compared on every core (PNG decoding is most of the work), reported in frame order.
+  struct Result {
+    std::string error_file, error;  ///< bad input: the file and what is wrong
+    FrameDiff d;                    ///< without its mask, once the picture is written
+    int width = 0, height = 0;
+    std::string picture_error;
+  };
+  std::vector<Result> results(pairs.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  auto work = [&] {
+    for (std::size_t k; !stop && (k = next++) < pairs.size();) {
+      const auto& [name, pa, pb] = pairs[k];
+      Result& r = results[k];
+      std::vector<uint8_t> a, b;
+      int wa = 0, ha = 0, wb = 0, hb = 0;
+      std::string why;
+      if (!readPng(pa, a, wa, ha, why)) {
+        r.error_file = pa, r.error = "is not a PNG tourgen can read (" + why + ")";
+      } else if (!readPng(pb, b, wb, hb, why)) {
+        r.error_file = pb, r.error = "is not a PNG tourgen can read (" + why + ")";
+      } else if (wa != wb || ha != hb) {
+        r.error_file = pb, r.error = "is " + std::to_string(wb) + " x " + std::to_string(hb) + " pixels but " + pa + " is " +
+                                     std::to_string(wa) + " x " + std::to_string(ha) +
+                                     "; frames of different sizes cannot be compared";
+      }
+      if (!r.error.empty()) {
+        stop = true;
+        break;
+      }
+      r.d = diffImages(a.data(), b.data(), wa, ha, options);
+      r.width = wa, r.height = ha;
+      if (r.d.changed_px > 0 && !o.out.empty()) {
+        const std::vector<uint8_t> picture = differenceImage(a.data(), r.d);
+        if (!writePng(folder.file("diff_" + name), picture.data(), wa, ha, 3 * static_cast<std::size_t>(wa), why))
+          r.picture_error = why;
+      }
+      r.d.mask = {};
+      ++done;
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    std::vector<std::thread> workers;
+    const unsigned n = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+    for (unsigned i = 1; i < n; ++i) workers.emplace_back(work);
+    auto last_progress = t0;
+    std::thread progress([&] {
+      while (!o.quiet && pairs.size() > 50 && done < pairs.size() && !stop) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last_progress).count() > 5) {
+          last_progress = now;
+          std::fprintf(stderr, "diff: %zu/%zu frames\n", done.load(), pairs.size());
+        }
+      }
+    });
+    work();
+    for (std::thread& w : workers) w.join();
+    stop = true;
+    progress.join();
+  }
+  for (const Result& r : results)
+    if (!r.error.empty()) {
+      diag.error(r.error_file, 0, r.error);
+      printError(diag, "");
+      return kExitBadInput;
+    }
   nlohmann::json frames = nlohmann::json::array();
   long failed = 0, changed_frames = 0, total_changed = 0;
   std::string html_rows;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto last_progress = t0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto& [name, pa, pb] = pairs[k];
-    std::vector<uint8_t> a, b;
-    int wa = 0, ha = 0, wb = 0, hb = 0;
-    std::string why;
-    if (!readPng(pa, a, wa, ha, why)) {
-      diag.error(pa, 0, "is not a PNG tourgen can read (" + why + ")");
+    const FrameDiff& d = results[k].d;
+    if (!results[k].picture_error.empty()) {
+      diag.error(o.out, 0, "cannot write diff_" + name + " (" + results[k].picture_error + ")");
       printError(diag, "");
       return kExitBadInput;
     }
-    if (!readPng(pb, b, wb, hb, why)) {
-      diag.error(pb, 0, "is not a PNG tourgen can read (" + why + ")");
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    if (wa != wb || ha != hb) {
-      diag.error(pb, 0, "is " + std::to_string(wb) + " x " + std::to_string(hb) + " pixels but " + pa + " is " +
-                            std::to_string(wa) + " x " + std::to_string(ha) + "; frames of different sizes cannot be compared");
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    const FrameDiff d = diffImages(a.data(), b.data(), wa, ha, options);
     const bool over = (d.changed_px > o.fail_pixels && d.changed_fraction > o.fail_fraction) || d.max_distance > o.hard_fail;
     failed += over;
     total_changed += d.changed_px;
@@ -173,12 +228,6 @@ int runDiff(const DiffCommandOptions& o) {
       }
       if (!o.out.empty()) {
         const std::string diff_name = "diff_" + name;
-        const std::vector<uint8_t> picture = differenceImage(a.data(), d);
-        if (!writePng(folder.file(diff_name), picture.data(), wa, ha, 3 * static_cast<std::size_t>(wa), why)) {
-          diag.error(o.out, 0, "cannot write " + diff_name + " (" + why + ")");
-          printError(diag, "");
-          return kExitBadInput;
-        }
         f["difference_image"] = diff_name;
         const std::string abs_a = fs::absolute(pa).string(), abs_b = fs::absolute(pb).string();
         html_rows += "<tr><td>" + htmlEscape(name) + "<br>" + std::to_string(d.changed_px) + " px</td><td><img src=\"file://" +
@@ -187,11 +236,6 @@ int runDiff(const DiffCommandOptions& o) {
       }
     }
     frames.push_back(f);
-    const auto now = std::chrono::steady_clock::now();
-    if (!o.quiet && pairs.size() > 50 && std::chrono::duration<double>(now - last_progress).count() > 5) {
-      last_progress = now;
-      std::fprintf(stderr, "diff: %zu/%zu frames\n", k + 1, pairs.size());
-    }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json summary = {{"a", o.a},
