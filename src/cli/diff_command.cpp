@@ -18,6 +18,7 @@
 #include "model_args.h"
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/xml_text.h"
 #include "tourgen/imagediff/image_diff.h"
 #include "tourgen/video/png_io.h"
 
@@ -97,17 +98,6 @@ nlohmann::json regionsJson(const FrameDiff& d, std::size_t max_regions) {
   return r;
 }
 
-std::string htmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
 
 int runDiff(const DiffCommandOptions& o) {
   Diagnostics diag;
@@ -230,9 +220,9 @@ int runDiff(const DiffCommandOptions& o) {
         const std::string diff_name = "diff_" + name;
         f["difference_image"] = diff_name;
         const std::string abs_a = fs::absolute(pa).string(), abs_b = fs::absolute(pb).string();
-        html_rows += "<tr><td>" + htmlEscape(name) + "<br>" + std::to_string(d.changed_px) + " px</td><td><img src=\"file://" +
-                     htmlEscape(abs_a) + "\"></td><td><img src=\"file://" + htmlEscape(abs_b) + "\"></td><td><img src=\"" +
-                     htmlEscape(diff_name) + "\"></td></tr>\n";
+        html_rows += "<tr><td>" + xmlEscape(name) + "<br>" + std::to_string(d.changed_px) + " px</td><td><img src=\"file://" +
+                     xmlEscape(abs_a) + "\"></td><td><img src=\"file://" + xmlEscape(abs_b) + "\"></td><td><img src=\"" +
+                     xmlEscape(diff_name) + "\"></td></tr>\n";
       }
     }
     frames.push_back(f);
@@ -256,8 +246,8 @@ int runDiff(const DiffCommandOptions& o) {
   if (!o.out.empty()) {
     std::string why;
     const std::string html =
-        "<!doctype html><meta charset=\"utf-8\"><title>tourgen diff</title>\n<h1>tourgen diff</h1>\n<p>A: " + htmlEscape(o.a) +
-        "<br>B: " + htmlEscape(o.b) + "</p>\n<p>" + std::to_string(pairs.size()) + " frames, " + std::to_string(changed_frames) +
+        "<!doctype html><meta charset=\"utf-8\"><title>tourgen diff</title>\n<h1>tourgen diff</h1>\n<p>A: " + xmlEscape(o.a) +
+        "<br>B: " + xmlEscape(o.b) + "</p>\n<p>" + std::to_string(pairs.size()) + " frames, " + std::to_string(changed_frames) +
         " changed, " + std::to_string(failed) + " over the limits (threshold " + std::to_string(o.threshold) +
         ").</p>\n<table border=\"1\"><tr><th>frame</th><th>A</th><th>B</th><th>difference</th></tr>\n" + html_rows +
         "</table>\n";

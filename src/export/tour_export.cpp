@@ -1,5 +1,6 @@
 #include "tourgen/base/json_text.h"
 #include "tourgen/export/tour_export.h"
+#include "tourgen/base/xml_text.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -112,18 +113,6 @@ std::string urlOfPath(const std::string& path) {
 
 namespace {
 
-std::string xmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '"') o += "&quot;";
-    else if (c == '\'') o += "&apos;";
-    else o += c;
-  }
-  return o;
-}
 
 /// A VRML string literal: quotes and backslashes escaped.
 std::string vrmlString(const std::string& s) {

@@ -290,17 +290,22 @@ struct Pass {
     return skipValue("", kind, end, depth);
   }
 
+  /// A PROTO's (`with_values`) or EXTERNPROTO's [ declarations ], their fields' kinds noted.
+  bool interfaceDeclarations(bool with_values, int depth, std::map<std::string, VrmlValue>& fields) {
+    if (lex.next().kind != Token::LBracket) return false;
+    for (;;) {
+      const Token t = lex.next();
+      if (t.kind == Token::RBracket) return true;
+      if (t.kind != Token::Word || !vrml_text::isAccessKeyword(t.text)) return false;
+      if (!declaration(t, with_values, depth, &fields)) return false;
+    }
+  }
+
   /// PROTO name [ declarations ] { body }
   bool proto(int depth) {
     const Token name = lex.next();
-    if (name.kind != Token::Word || lex.next().kind != Token::LBracket) return stop();
     std::map<std::string, VrmlValue> fields;
-    for (;;) {
-      const Token t = lex.next();
-      if (t.kind == Token::RBracket) break;
-      if (t.kind != Token::Word || !vrml_text::isAccessKeyword(t.text)) return stop();
-      if (!declaration(t, true, depth, &fields)) return false;
-    }
+    if (name.kind != Token::Word || !interfaceDeclarations(true, depth, fields)) return stop();
     protos.emplace(name.text, fields);  // declared twice: Coin keeps the first
     missing_protos.erase(name.text);
     if (lex.next().kind != Token::LBrace) return stop();
@@ -311,14 +316,8 @@ struct Pass {
   /// otherwise, and its instances with it.
   bool externProto(const Token& keyword) {
     const Token name = lex.next();
-    if (name.kind != Token::Word || lex.next().kind != Token::LBracket) return stop();
     std::map<std::string, VrmlValue> fields;
-    for (;;) {
-      const Token t = lex.next();
-      if (t.kind == Token::RBracket) break;
-      if (t.kind != Token::Word || !vrml_text::isAccessKeyword(t.text)) return stop();
-      if (!declaration(t, false, 0, &fields)) return false;
-    }
+    if (name.kind != Token::Word || !interfaceDeclarations(false, 0, fields)) return stop();
     std::vector<std::string> urls;
     std::size_t end = 0;
     Token u = lex.next();

@@ -8,6 +8,7 @@
 #include <map>
 #include <vector>
 
+#include "tourgen/base/xml_text.h"
 #include "vrml_tokens.h"
 #include "x3d_tables.h"
 
@@ -19,22 +20,6 @@ using vrml_text::isValueWord;
 using vrml_text::Lexer;
 using vrml_text::Token;
 
-std::string xmlEscaped(std::string_view v) {
-  std::string o;
-  o.reserve(v.size());
-  for (char c : v) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\n': o += "&#10;"; break;
-      case '\r': o += "&#13;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
 
 /// A string's characters with its escapes (\" and \\) undone.
 std::string unescaped(std::string_view raw) {
@@ -154,13 +139,13 @@ struct Converter {
     if (strings && words) return fail(line, "field " + field + " mixes strings and numbers");
     text.clear();
     if (sf_string && tokens.size() == 1 && strings) {
-      text = xmlEscaped(unescaped(tokens[0].text));
+      text = xmlEscape(unescaped(tokens[0].text), true);
       return true;
     }
     for (const Token& k : tokens) {
       if (!text.empty()) text += ' ';
-      if (k.kind == Token::String) text += "&quot;" + xmlEscaped(k.text) + "&quot;";
-      else text += xmlEscaped(k.text == "TRUE" ? "true" : k.text == "FALSE" ? "false" : k.text);
+      if (k.kind == Token::String) text += "&quot;" + xmlEscape(k.text, true) + "&quot;";
+      else text += xmlEscape(k.text == "TRUE" ? "true" : k.text == "FALSE" ? "false" : k.text);
     }
     return true;
   }
@@ -233,6 +218,24 @@ struct Converter {
     return true;
   }
 
+  /// A PROTO's (`with_values`) or EXTERNPROTO's [ declarations ] as <field> elements.
+  bool interfaceDeclarations(const Token& name, bool with_values, int depth, std::map<std::string, std::string>& types) {
+    if (!expect(Token::LBracket, "[", name)) return false;
+    for (;;) {
+      const Token t = lex.next();
+      if (t.kind == Token::RBracket) return true;
+      if (t.kind == Token::Word && isAccessKeyword(t.text)) {
+        if (!fieldDeclaration(t, with_values, true, depth, &types)) return false;
+        continue;
+      }
+      if (t.kind == Token::Bad) return fail(t.line, t.text);
+      return fail(t.kind == Token::End ? name.line : t.line,
+                  std::string("the fields of ") + (with_values ? "PROTO " : "EXTERNPROTO ") + name.text +
+                      " are declared as 'inputOutput TYPE NAME" + (with_values ? " VALUE" : "") +
+                      "' (or initializeOnly, inputOnly, outputOnly), up to a ']'");
+    }
+  }
+
   /// PROTO name [ declarations ] { body } as <ProtoDeclare>.
   bool proto(const Token& keyword, int depth) {
     const Token name = expectWord("the prototype's name", keyword);
@@ -242,19 +245,7 @@ struct Converter {
     types.clear();
     padTo(keyword.line);
     put("<ProtoDeclare name=\"" + name.text + "\"><ProtoInterface>");
-    if (!expect(Token::LBracket, "[", name)) return false;
-    for (;;) {
-      const Token t = lex.next();
-      if (t.kind == Token::RBracket) break;
-      if (t.kind == Token::Word && isAccessKeyword(t.text)) {
-        if (!fieldDeclaration(t, true, true, depth, &types)) return false;
-        continue;
-      }
-      if (t.kind == Token::Bad) return fail(t.line, t.text);
-      return fail(t.kind == Token::End ? name.line : t.line,
-                  "the fields of PROTO " + name.text + " are declared as 'inputOutput TYPE NAME VALUE' (or "
-                  "initializeOnly, inputOnly, outputOnly), up to a ']'");
-    }
+    if (!interfaceDeclarations(name, true, depth, types)) return false;
     put("</ProtoInterface><ProtoBody>");
     const Token open = lex.next();
     if (open.kind != Token::LBrace) return fail(open.line, "PROTO " + name.text + " needs its body in { } after its fields");
@@ -276,18 +267,7 @@ struct Converter {
     const std::size_t head = pieces.size();
     pieces.emplace_back();  // the start tag, once the urls are known
     pieces.emplace_back();
-    if (!expect(Token::LBracket, "[", name)) return false;
-    for (;;) {
-      const Token t = lex.next();
-      if (t.kind == Token::RBracket) break;
-      if (t.kind == Token::Word && isAccessKeyword(t.text)) {
-        if (!fieldDeclaration(t, false, true, depth, &types)) return false;
-        continue;
-      }
-      if (t.kind == Token::Bad) return fail(t.line, t.text);
-      return fail(t.kind == Token::End ? name.line : t.line,
-                  "the fields of EXTERNPROTO " + name.text + " are declared as 'inputOutput TYPE NAME', up to a ']'");
-    }
+    if (!interfaceDeclarations(name, false, depth, types)) return false;
     std::string urls;
     int line = 0;
     if (!valueText("url", false, urls, line)) return false;
@@ -339,7 +319,7 @@ struct Converter {
       if (element.empty())
         return fail(name.line, "USE " + name.text + " names no node DEF'd before it; DEF it first (X3D reads in order)");
       padTo(t.line);
-      put("<" + element + " USE=\"" + xmlEscaped(name.text) + "\"" + cf + "/>");
+      put("<" + element + " USE=\"" + xmlEscape(name.text) + "\"" + cf + "/>");
       return true;
     }
     const Token start = t;
@@ -361,7 +341,7 @@ struct Converter {
     pieces.emplace_back();  // the start tag, filled in below
     pieces.emplace_back();
     std::string attributes = instance ? " name=\"" + t.text + "\"" : "";
-    if (!def.empty()) attributes += " DEF=\"" + xmlEscaped(def) + "\"";
+    if (!def.empty()) attributes += " DEF=\"" + xmlEscape(def) + "\"";
     attributes += cf;
     std::vector<std::pair<std::string, std::string>> is;  // node field -> prototype field
     for (;;) {
@@ -416,7 +396,7 @@ struct Converter {
     if (!is.empty()) {
       put("<IS>");
       for (const auto& [node_field, proto_field] : is)
-        put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscaped(proto_field) + "\"/>");
+        put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscape(proto_field) + "\"/>");
       put("</IS>");
     }
     pieces[head] = "<" + element + attributes + ">";
@@ -489,7 +469,7 @@ struct Converter {
         if (*end || !(v > 0) || v > 1e30)
           return fail(factor.line, "UNIT " + category.text + " " + name.text + ": the conversion factor '" + factor.text +
                                        "' is not a positive number");
-        head += "<unit category=\"" + xmlEscaped(category.text) + "\" name=\"" + xmlEscaped(name.text) +
+        head += "<unit category=\"" + xmlEscape(category.text) + "\" name=\"" + xmlEscape(name.text) +
                 "\" conversionFactor=\"" + factor.text + "\"/>";
       } else {
         break;

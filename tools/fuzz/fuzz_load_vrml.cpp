@@ -10,15 +10,11 @@
 #include <string>
 
 #include "fuzz_input.h"
-#include "tourgen/scene/load.h"
+#include "fuzz_load.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = tourgen::fuzz::writeInput("wrl", data, size);
   if (path.empty()) return 0;
-  tourgen::Diagnostics diag;
-  tourgen::LoadOptions here;
-  here.in_process = true;
-  auto scene = tourgen::loadScene(path, here, diag);
-  if (!scene && diag.errorCount() != 1) std::abort();  // bad input is exactly one error
+  tourgen::fuzz::loadsOrFailsWithOneError(path);
   return 0;
 }

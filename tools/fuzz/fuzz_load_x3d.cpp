@@ -7,16 +7,12 @@
 #include <string>
 
 #include "fuzz_input.h"
-#include "tourgen/scene/load.h"
+#include "fuzz_load.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string path = tourgen::fuzz::writeInput(data[0] % 2 == 0 ? "x3d" : "x3dv", data + 1, size - 1);
   if (path.empty()) return 0;
-  tourgen::Diagnostics diag;
-  tourgen::LoadOptions here;
-  here.in_process = true;
-  auto scene = tourgen::loadScene(path, here, diag);
-  if (!scene && diag.errorCount() != 1) std::abort();  // bad input is exactly one error
+  tourgen::fuzz::loadsOrFailsWithOneError(path);
   return 0;
 }
