@@ -24,6 +24,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
@@ -42,6 +43,7 @@ struct RenderOptions {
   int samples = 0;     ///< overrides the tour's
   std::string frames;  ///< "A:B" (B exclusive)
   std::string shard;   ///< "I/N", 0-based
+  std::string camera;  ///< render --camera DIR: an earlier plan's guide.csv and camera.csv
   bool quiet = false;
 };
 
@@ -138,7 +140,22 @@ int runRender(const RenderOptions& o) {
   }
   PipelineOptions req = o.req;  // beta's limit from the frame rendered
   req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
+  // --camera: the same guide and camera as an earlier plan, on this (perhaps changed)
+  // model. Read (and matched to the tour's time step) before planning; the layouts and the
+  // sight index still come from planning this model.
+  GuidePlan given_walk;
+  CameraPlan given_cam;
+  if (!o.camera.empty() && !readPlanCsv(o.camera, t.tour->time_step_s, given_walk, given_cam, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
+  if (!o.camera.empty()) {
+    t.walk.samples = std::move(given_walk.samples);
+    t.walk.duration_s = given_walk.duration_s;
+    t.cam.steps = std::move(given_cam.steps);
+    rs.keep_given_poses = true;
+  }
   const int frames = frameCount(t.walk, rs.fps);
   if (!frameRange(o, frames, first, last, t.diag)) {
     printError(t.diag, "");
@@ -377,6 +394,9 @@ Run addRenderCommand(CLI::App& app) {
   auto opts = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Plan a tour and render its frames (PNG) off-screen");
   CLI::Option* smoothing = addRenderOptions(cmd, *opts);
+  cmd->add_option("--camera", opts->camera,
+                  "Render the guide and camera of an earlier plan (DIR/guide.csv, DIR/camera.csv) instead of this "
+                  "plan's, so that a changed model can be compared frame by frame (tourgen diff)");
   auto frames = cmd->add_option("--frames", opts->frames, "Only frames A:B (B exclusive)");
   cmd->add_option("--shard", opts->shard, "Only shard I of N (0-based): frames I*F/N .. (I+1)*F/N")->excludes(frames);
   cmd->footer(

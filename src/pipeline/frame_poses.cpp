@@ -45,7 +45,9 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
     cameraBetween({g0.u_m, g0.v_m, g0.heading_rad}, {g1.u_m, g1.v_m, g1.heading_rad}, c0, c1, f, cu, cv, gu, gv);
     double b = beta;
     auto legal = [&](double u, double v) { return sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv); };
-    if (!legal(cu, cv)) {
+    if (p.keep_given_poses && !legal(cu, cv)) {
+      fp.illegal = true;
+    } else if (!legal(cu, cv)) {
       // Not legal between two legal steps (a corner cut). In turn: the nearer step's
       // (l, alpha) in the guide's frame now, the other step's; the nearer step's
       // position, the other's; the nearer step's direction from the guide, pulled in

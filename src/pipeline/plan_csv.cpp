@@ -5,6 +5,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "tourgen/base/limits.h"
 
 namespace tourgen {
 namespace {
@@ -12,7 +19,109 @@ namespace {
 /// No "-0.0000" in the files: values that print as zero are zero.
 double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
 
+std::string shortNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+/// The rows of a plan CSV with `columns` numbers each, after its header; false with one
+/// error (file and line) when the file is missing, its header is not `header`, or a row is
+/// not that many finite numbers.
+bool readRows(const std::string& path, const std::string& header, std::size_t columns,
+              std::vector<std::vector<double>>& rows, Diagnostics& diag) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec) {
+    diag.error(path, 0, "cannot be read (" + ec.message() + "); --camera names the folder of an earlier plan");
+    return false;
+  }
+  std::string why;
+  if (!fitsMemoryBudget(static_cast<double>(bytes) * 8, why)) {  // about 8 bytes of rows per byte of text
+    diag.error(path, 0, "is " + describeBytes(static_cast<double>(bytes)) + " of CSV: reading it " + why);
+    return false;
+  }
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line) || line != header) {
+    diag.error(path, 1, "the first line must be \"" + header + "\" (a " + std::filesystem::path(path).filename().string() +
+                            " written by tourgen plan)");
+    return false;
+  }
+  for (int number = 2; std::getline(in, line); ++number) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end || !std::isfinite(v)) {
+        diag.error(path, number, "\"" + cell.substr(0, 20) + "\" is not a number");
+        return false;
+      }
+      row.push_back(v);
+    }
+    if (row.size() != columns) {
+      diag.error(path, number, "has " + std::to_string(row.size()) + " values, not " + std::to_string(columns));
+      return false;
+    }
+    rows.push_back(std::move(row));
+  }
+  return true;
+}
+
 }  // namespace
+
+bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, CameraPlan& cam, Diagnostics& diag) {
+  const std::string guide_path = dir + "/guide.csv", camera_path = dir + "/camera.csv";
+  std::vector<std::vector<double>> g, c;
+  if (!readRows(guide_path, "t,x,y,z,heading", 5, g, diag) ||
+      !readRows(camera_path, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta", 10, c, diag))
+    return false;
+  if (g.size() < 2) {
+    diag.error(guide_path, 0, "holds " + std::to_string(g.size()) + " rows; a plan has at least two");
+    return false;
+  }
+  if (c.size() != g.size()) {
+    diag.error(camera_path, 0, "has " + std::to_string(c.size()) + " rows but guide.csv has " + std::to_string(g.size()) +
+                                   ": the two files are not of one plan");
+    return false;
+  }
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const double t = static_cast<double>(k) * time_step_s;
+    if (std::fabs(g[k][0] - t) > 1.5e-3) {
+      diag.error(guide_path, static_cast<int>(k) + 2,
+                 "t = " + shortNumber(g[k][0]) + " where this tour's time_step of " + shortNumber(time_step_s) +
+                     " s puts step " + std::to_string(k) + " at t = " + shortNumber(t) +
+                     ": the plan was made with another time step; plan again, or give the tour its time step");
+      return false;
+    }
+    if (std::fabs(c[k][0] - g[k][0]) > 1.5e-3) {
+      diag.error(camera_path, static_cast<int>(k) + 2, "t differs from guide.csv's at the same row: not one plan");
+      return false;
+    }
+  }
+  walk.samples.clear();
+  cam.steps.clear();
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    GuideSample s{};
+    s.t_s = static_cast<double>(k) * time_step_s;
+    s.u_m = g[k][1], s.v_m = -g[k][3], s.heading_rad = radians(g[k][4]);
+    walk.samples.push_back(s);
+    CameraStep step;
+    step.u_m = c[k][1], step.v_m = -c[k][3], step.l_m = c[k][7];
+    step.alpha_rad = radians(c[k][8]), step.beta_rad = radians(c[k][9]);
+    cam.steps.push_back(step);
+  }
+  for (std::size_t k = 0; k < walk.samples.size(); ++k) {  // speed from the neighbours
+    const GuideSample& a = walk.samples[k == 0 ? 0 : k - 1];
+    const GuideSample& b = walk.samples[k + 1 < walk.samples.size() ? k + 1 : k];
+    const double dt = b.t_s - a.t_s;
+    walk.samples[k].speed_mps = dt > 0 ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m) / dt : 0;
+  }
+  walk.duration_s = walk.samples.back().t_s;
+  return true;
+}
 
 bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");

@@ -132,6 +132,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   const Bounds3f b = t.scene->bounds();
   FramePoseParams fp;
   fp.fps = rs.fps;
+  fp.keep_given_poses = rs.keep_given_poses;
   fp.floor_y_m = t.layout->floor_y_m;
   fp.camera_height_m = t.tour->camera.height_m, fp.look_at_height_m = t.tour->camera.look_at_height_m;
   fp.fov_y_rad = radians(t.tour->camera.fov_deg);

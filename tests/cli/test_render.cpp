@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -242,6 +243,58 @@ TEST_F(CliRender, AnUnreadableTextureWarnsAndTheFrameRendersWithoutIt) {
   EXPECT_NE(r.err.find("broken.png\" cannot be read"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("renders untextured"), std::string::npos) << r.err;
   EXPECT_EQ(frames(dir_ / "tex").size(), 2u);
+}
+
+}  // namespace
+}  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(CliRenderCamera, AnEarlierPlansCameraRendersAChangedModelFrameByFrame) {
+  // plan on two_rooms.wrl; render --camera of that plan: the same frames as the plan's own
+  // render but for the CSV's rounding (within 1 % of the pixels of any frame); on a copy of
+  // the model with a box added near the stop, --camera renders the same frames and tourgen
+  // diff finds the box in some of them. A plan that does not match: exit 2 at its line.
+  const test::ScratchDir dir("render_camera");
+  std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
+  const std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  dir.write("rooms.wrl", model);
+  dir.write("changed.wrl", model + "\nTransform { translation 3.6 0.4 -4.4 children Shape { appearance Appearance { "
+                                   "material Material { diffuseColor 1 0 0 } } geometry Box { size 0.3 0.8 0.3 } } }\n");
+  auto tour = [&](const std::string& name, const std::string& m, double step) {
+    return dir.write(name, "model: " + m + "\ntime_step: " + std::to_string(step) +
+                               "\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                               "render: {size: [64, 48], fps: 10, samples: 2}\n");
+  };
+  const std::string a = tour("a.yaml", "rooms.wrl", 0.1), b = tour("b.yaml", "changed.wrl", 0.1);
+  const fs::path plan = dir.dir / "plan", own = dir.dir / "own", again = dir.dir / "again", changed = dir.dir / "changed";
+  ASSERT_EQ(runTourgen({"plan", a, "--out", plan.string()}).status, 0);
+  ASSERT_EQ(runTourgen({"render", a, "--out", own.string(), "--quiet"}).status, 0);
+  const auto r = runTourgen({"render", a, "--out", again.string(), "--quiet", "--camera", plan.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto same = runTourgen({"diff", (own / "frames").string(), (again / "frames").string(), "--fail-fraction", "0.01"});
+  EXPECT_EQ(same.status, 0) << same.out << same.err;
+  const auto rc = runTourgen({"render", b, "--out", changed.string(), "--quiet", "--camera", plan.string()});
+  ASSERT_EQ(rc.status, 0) << rc.err;
+  const auto found = runTourgen({"diff", (again / "frames").string(), (changed / "frames").string(), "--json"});
+  EXPECT_EQ(found.status, 1) << found.err;
+  const auto j = nlohmann::json::parse(found.out);
+  EXPECT_GT(j["changed_frames"].get<int>(), 0);
+  EXPECT_GT(j["frames"].get<int>(), 10);
+  // Not one plan: camera.csv cut short; another time step.
+  fs::create_directories(dir.dir / "cut");
+  fs::copy_file(plan / "guide.csv", dir.dir / "cut" / "guide.csv");
+  const std::string camera = slurp(plan / "camera.csv");
+  dir.write("cut/camera.csv", camera.substr(0, camera.find('\n', camera.find('\n') + 1) + 1));
+  const auto cut = runTourgen({"render", a, "--out", (dir.dir / "x").string(), "--camera", (dir.dir / "cut").string()});
+  EXPECT_EQ(cut.status, 2);
+  EXPECT_NE(cut.err.find("camera.csv: error: has 1 rows but guide.csv has"), std::string::npos) << cut.err;
+  const std::string slow = tour("slow.yaml", "rooms.wrl", 0.2);
+  const auto step = runTourgen({"render", slow, "--out", (dir.dir / "y").string(), "--camera", plan.string()});
+  EXPECT_EQ(step.status, 2);
+  EXPECT_NE(step.err.find("guide.csv:3: error: t = 0.1"), std::string::npos) << step.err;
+  EXPECT_FALSE(fs::exists(dir.dir / "x" / "frames"));
 }
 
 }  // namespace

@@ -19,6 +19,9 @@ struct FramePoseParams {
   double far_m = 1000;
   double step_length_m = 0.75;  ///< the avatar's step: a walk cycle (2 pi) per two steps
   double walk_speed_mps = 1.2;  ///< speed of a full stride; slower walks swing less
+  /// true (render --camera): the camera as given, even where the sight layout finds it
+  /// illegal (a changed model); such frames are flagged illegal, not moved.
+  bool keep_given_poses = false;
 };
 
 struct FramePose {

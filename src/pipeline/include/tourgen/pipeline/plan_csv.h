@@ -5,6 +5,7 @@
 // Values that print as zero are written as zero (no "-0.0000").
 #include <string>
 
+#include "tourgen/base/diagnostics.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/observer/observer.h"
 
@@ -17,5 +18,12 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y_m, const std::string& p
 /// floor, looking at lookPoint() at look_h above it. False on I/O error (errno tells).
 bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y_m, double cam_h_m, double look_h_m,
                     const std::string& path);
+
+/// Reads back dir/guide.csv and dir/camera.csv of an earlier plan (render --camera) into
+/// `walk`'s samples and `cam`'s steps (positions, heading, l, alpha, beta; a sample's speed
+/// from its neighbours). Both files must have the same rows, at t = 0, time_step_s, 2
+/// time_step_s, ... (to the files' millisecond). False with one error naming the file and
+/// line otherwise.
+bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, CameraPlan& cam, Diagnostics& diag);
 
 }  // namespace tourgen

@@ -16,6 +16,7 @@ namespace tourgen {
 struct RenderSettings {
   int width = 1280, height = 720, samples = 4;
   double fps = 30;
+  bool keep_given_poses = false;  ///< render --camera: FramePoseParams::keep_given_poses
 };
 
 struct RenderResult {
