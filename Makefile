@@ -16,6 +16,7 @@ demo: build
 	@$(TOURGEN) inspect models/factory.wrl
 	@$(TOURGEN) run tours/factory-demo.yaml --out output/factory-demo $(DEMO_RENDER)
 	@$(TOURGEN) plan tours/factory-demo.yaml --commands tours/factory-demo-drag.csv --out output/factory-demo-drag
+	@$(TOURGEN) inspect output/factory-demo/tour.x3d
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
