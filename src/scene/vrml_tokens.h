@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace tourgen::vrml_text {
 
@@ -16,13 +17,27 @@ struct Token {
   std::size_t begin = 0, end = 0;  ///< its bytes in the text ([begin, end), quotes included)
 };
 
-/// One token at a time; peek() looks ahead without moving (it lexes a copy).
-struct Lexer {
-  const std::string& s;
-  std::size_t at = 0;
-  int line = 1;
+/// One token at a time; peek(k) looks k tokens ahead without moving (the tokens it lexes
+/// are kept for next(), so each is lexed once).
+class Lexer {
+ public:
+  explicit Lexer(const std::string& text) : s(text) {}
 
   Token next() {
+    if (ahead_.empty()) return lexOne();
+    Token t = std::move(ahead_.front());
+    ahead_.erase(ahead_.begin());
+    return t;
+  }
+  const Token& peek(int k = 1) {
+    while (static_cast<int>(ahead_.size()) < k) ahead_.push_back(lexOne());
+    return ahead_[static_cast<std::size_t>(k - 1)];
+  }
+  /// Moves to byte `offset` (before any token is read): the header line is skipped so.
+  void startAt(std::size_t offset) { at = offset; }
+
+ private:
+  Token lexOne() {
     for (;;) {
       while (at < s.size() && (std::isspace(static_cast<unsigned char>(s[at])) || s[at] == ',')) {
         if (s[at] == '\n') ++line;
@@ -75,12 +90,11 @@ struct Lexer {
     t.end = at;
     return t;
   }
-  Token peek(int ahead = 1) const {
-    Lexer copy = *this;
-    Token t;
-    for (int i = 0; i < ahead; ++i) t = copy.next();
-    return t;
-  }
+
+  const std::string& s;
+  std::size_t at = 0;
+  int line = 1;
+  std::vector<Token> ahead_;  // lexed by peek(), not yet taken by next()
 };
 
 /// A word that is (part of) a field value: a number, TRUE or FALSE.

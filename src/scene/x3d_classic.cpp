@@ -151,7 +151,7 @@ struct Converter {
   }
 
   /// True when the value that follows is a node or a list of nodes.
-  bool nodeValueAhead() const {
+  bool nodeValueAhead() {
     const Token a = lex.peek();
     if (a.kind == Token::Word) return a.text == "USE" || a.text == "DEF" || a.text == "NULL" || lex.peek(2).kind == Token::LBrace;
     if (a.kind != Token::LBracket) return false;
@@ -442,7 +442,7 @@ struct Converter {
     if (!(v3 || v4) || first.size() < 9 || first[7] != '.' || !std::isdigit(static_cast<unsigned char>(first[8])))
       return fail(1, "not an X3D classic file: the first line must be '#X3D V3.3 utf8' (X3D 3.0 to 4.x), not '" +
                          first.substr(0, 40) + "'");
-    lex.at = from;
+    lex.startAt(from);
     put("<?xml version=\"1.0\" encoding=\"UTF-8\"?><X3D version=\"" + first.substr(6, 3) + "\">");
     std::string head;
     for (;;) {
@@ -492,7 +492,7 @@ bool looksLikeX3dClassic(const std::string& bytes) {
 
 bool classicToX3dXml(const std::string& text, const std::string& path, int max_depth, std::string& xml,
                      Diagnostics& diag) {
-  Converter c{path, max_depth, diag, Lexer{text, 0, 1}, {std::string()}, 1, {{}}, {}, false};
+  Converter c{path, max_depth, diag, Lexer(text), {std::string()}, 1, {{}}, {}, false};
   if (!c.file(text)) return false;
   std::size_t size = 0;
   for (const std::string& p : c.pieces) size += p.size();
