@@ -245,11 +245,54 @@ int runDiff(const DiffCommandOptions& o) {
                             {"per_frame", frames}};
   if (!o.out.empty()) {
     std::string why;
+    // The summary strip: the most changed frames (at most six), A | B | difference at half size.
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      if (results[k].d.changed_px > 0) order.push_back(k);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t x, std::size_t y) { return results[x].d.changed_px > results[y].d.changed_px; });
+    if (order.size() > 6) order.resize(6);
+    std::string strip_html;
+    if (!order.empty()) {
+      const int w = results[order[0]].width, h = results[order[0]].height, hw = std::max(1, w / 2), hh = std::max(1, h / 2);
+      std::vector<uint8_t> strip(3 * static_cast<std::size_t>(3 * hw) * hh * order.size(), 255);
+      for (std::size_t row = 0; row < order.size(); ++row) {
+        const auto& [name, pa, pb] = pairs[order[row]];
+        std::vector<uint8_t> a, b;
+        int wa = 0, ha = 0;
+        if (!readPng(pa, a, wa, ha, why) || !readPng(pb, b, wa, ha, why)) continue;  // read once already
+        const FrameDiff d = diffImages(a.data(), b.data(), wa, ha, options);
+        const std::vector<uint8_t> diff_rgb = differenceImage(a.data(), d);
+        const uint8_t* panels[3] = {a.data(), b.data(), diff_rgb.data()};
+        for (int p = 0; p < 3; ++p)
+          for (int y = 0; y < hh; ++y)
+            for (int x = 0; x < hw; ++x)
+              for (int c = 0; c < 3; ++c) {  // a 2 x 2 box's mean
+                const auto at = [&](int dx, int dy) {
+                  return panels[p][3 * (static_cast<std::size_t>(std::min(2 * y + dy, ha - 1)) * wa + std::min(2 * x + dx, wa - 1)) + c];
+                };
+                strip[3 * ((row * hh + y) * static_cast<std::size_t>(3 * hw) + p * hw + x) + c] =
+                    static_cast<uint8_t>((at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1) + 2) / 4);
+              }
+      }
+      if (!writePng(folder.file("summary.png"), strip.data(), 3 * hw, hh * static_cast<int>(order.size()),
+                    3 * static_cast<std::size_t>(3 * hw), why)) {
+        diag.error(o.out, 0, "cannot write summary.png (" + why + ")");
+        printError(diag, "");
+        return kExitBadInput;
+      }
+      strip_html = "<h2>The most changed frames</h2>\n<p>A | B | difference, half size</p>\n<img src=\"summary.png\">\n";
+      summary["summary_image"] = "summary.png";
+      nlohmann::json most = nlohmann::json::array();
+      for (std::size_t k : order) most.push_back(pairs[k][0]);
+      summary["most_changed_frames"] = most;
+    }
     const std::string html =
         "<!doctype html><meta charset=\"utf-8\"><title>tourgen diff</title>\n<h1>tourgen diff</h1>\n<p>A: " + xmlEscape(o.a) +
         "<br>B: " + xmlEscape(o.b) + "</p>\n<p>" + std::to_string(pairs.size()) + " frames, " + std::to_string(changed_frames) +
         " changed, " + std::to_string(failed) + " over the limits (threshold " + std::to_string(o.threshold) +
-        ").</p>\n<table border=\"1\"><tr><th>frame</th><th>A</th><th>B</th><th>difference</th></tr>\n" + html_rows +
+        ").</p>\n" + strip_html + "<h2>Every changed frame</h2>\n"
+        "<table border=\"1\"><tr><th>frame</th><th>A</th><th>B</th><th>difference</th></tr>\n" + html_rows +
         "</table>\n";
     std::ofstream(folder.file("report.html")) << html;
     std::ofstream(folder.file("diff.json")) << jsonText(summary, 2) << "\n";

@@ -50,6 +50,14 @@ TEST(CliDiff, IdenticalFramesExitZeroAndAChangedSquareOneWithItsRegion) {
   EXPECT_EQ(j["per_frame"][0]["largest_regions"][0]["x"], 33);
   EXPECT_EQ(j["per_frame"][0]["largest_regions"][0]["width"], 10);
   EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+  // The summary strip: one changed frame, A | B | difference at half size (120 x 30).
+  std::vector<uint8_t> strip;
+  int sw = 0, sh = 0;
+  std::string strip_why;
+  ASSERT_TRUE(readPng((out / "summary.png").string(), strip, sw, sh, strip_why)) << strip_why;
+  EXPECT_EQ(sw, 120);
+  EXPECT_EQ(sh, 30);
+  EXPECT_EQ(j["most_changed_frames"][0], "b.png");
   std::vector<uint8_t> picture;
   int w = 0, h = 0;
   std::string why;
