@@ -200,7 +200,9 @@ std::optional<Scene> loadScene(const std::string& path, const LoadOptions& optio
   const std::size_t items_before = diag.items().size();
   const bool strict = options.strict || g_strict;
   std::optional<Scene> scene = loadUnchecked(path, options, diag);
-  return strict ? refusedIfWarned(std::move(scene), items_before, diag) : scene;
+  // Not `strict ? f(std::move(scene)) : scene`: that copies the Scene (an lvalue branch).
+  if (strict) return refusedIfWarned(std::move(scene), items_before, diag);
+  return scene;
 }
 
 namespace {
