@@ -55,6 +55,7 @@
 #include <map>
 #include <set>
 #include <unordered_map>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -504,24 +505,26 @@ int lineBeyondNesting(const std::string& t, int limit) {
 std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
   // A USE names the latest DEF of that name (a name may be DEF'd again, even inside
   // itself: Castle's graz.wrl); it is a cycle only when that DEF's node is still open.
+  // Words are views of the text: only DEF and USE names are kept (a file is mostly numbers).
   struct Open {
-    std::string name;
+    std::string_view name;
     long serial;  // which DEF of the name
     int depth;    // its brace depth
   };
   std::vector<Open> open;
-  std::map<std::string, long> latest;  // name -> serial of its latest DEF
+  std::map<std::string_view, long> latest;  // name -> serial of its latest DEF
   long serials = 0;
-  std::string pending;                 // a DEF name whose '{' is still to come
+  std::string_view pending;                 // a DEF name whose '{' is still to come
   int depth = 0, line = 1;
-  std::string previous;                // the word before this one
+  std::string_view previous;                // the word before this one
+  const std::string_view text(t);
   std::size_t i = 0;
-  while (i < t.size()) {
-    const char c = t[i];
+  while (i < text.size()) {
+    const char c = text[i];
     if (c == '\n') ++line;
     if (c == '{') {
       ++depth;
-      if (!pending.empty()) open.push_back({pending, latest[pending], depth}), pending.clear();
+      if (!pending.empty()) open.push_back({pending, latest[pending], depth}), pending = {};
     } else if (c == '}') {
       if (!open.empty() && open.back().depth == depth) open.pop_back();
       --depth;
@@ -531,10 +534,10 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
       continue;
     }
     std::size_t j = i;
-    while (j < t.size() && !std::isspace(static_cast<unsigned char>(t[j])) && t[j] != ',' && t[j] != '{' &&
-           t[j] != '}' && t[j] != '[' && t[j] != ']')
+    while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j])) && text[j] != ',' && text[j] != '{' &&
+           text[j] != '}' && text[j] != '[' && text[j] != ']')
       ++j;
-    std::string word = t.substr(i, j - i);
+    const std::string_view word = text.substr(i, j - i);
     if (previous == "DEF") {
       pending = word;
       latest[word] = ++serials;
@@ -545,10 +548,10 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
         for (const Open& o : open)
           if (o.name == word && o.serial == it->second) {
             line_out = line;
-            return word;
+            return std::string(word);
           }
     }
-    previous.swap(word);
+    previous = word;
     i = j;
   }
   return "";
