@@ -10,7 +10,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 # `make demo DEMO_RENDER=` renders the tour's own 1280 x 720 (about 12 minutes here).
 DEMO_RENDER ?= --size 640x360
 
-.PHONY: demo test sanitize bench fuzz deps build clean
+.PHONY: demo test sanitize bench fuzz golden deps build clean
 
 demo: build
 	@$(TOURGEN) inspect models/factory.wrl
@@ -28,6 +28,12 @@ sanitize: deps
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tools/sanitize/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j$(JOBS)
+
+# Refreshes the golden images of tests/golden/ from this build's renders: deliberate, never
+# automatic (the golden test only compares). Review the new PNGs before committing them.
+golden: build
+	@cd $(BUILD) && TOURGEN_GOLDEN_UPDATE=1 tests/test_golden --gtest_filter='Golden.EveryScene*'
+	@git status --short tests/golden
 
 # Benchmarks (not part of `make test`); see README "Performance".
 bench: build

@@ -29,6 +29,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 tourgen_test(test_export SOURCES export/test_tour_export.cpp LIBS tourgen::export tourgen::scene pugixml::pugixml Eigen3::Eigen)
 tourgen_test(test_video SOURCES video/test_video.cpp LIBS tourgen::video)
 tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp LIBS tourgen::imagediff)
+tourgen_test(test_golden SOURCES golden/test_golden.cpp
+  LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
 tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp LIBS tourgen::pipeline)
