@@ -236,14 +236,20 @@ struct Converter {
     }
   }
 
+  /// A PROTO's or EXTERNPROTO's name checked, its fields forgotten (declared again now), and
+  /// the XML at the keyword's line.
+  bool prototypeName(const Token& keyword, const Token& name) {
+    if (!isName(name.text)) return fail(name.line, "'" + name.text + "' is not a name for a prototype");
+    protos[name.text].clear();
+    padTo(keyword.line);
+    return true;
+  }
+
   /// PROTO name [ declarations ] { body } as <ProtoDeclare>.
   bool proto(const Token& keyword, int depth) {
     const Token name = expectWord("the prototype's name", keyword);
-    if (failed) return false;
-    if (!isName(name.text)) return fail(name.line, "'" + name.text + "' is not a name for a prototype");
+    if (failed || !prototypeName(keyword, name)) return false;
     std::map<std::string, std::string>& types = protos[name.text];
-    types.clear();
-    padTo(keyword.line);
     put("<ProtoDeclare name=\"" + name.text + "\"><ProtoInterface>");
     if (!interfaceDeclarations(name, true, depth, types)) return false;
     put("</ProtoInterface><ProtoBody>");
@@ -259,11 +265,8 @@ struct Converter {
   /// EXTERNPROTO name [ declarations ] urls as <ExternProtoDeclare>.
   bool externProto(const Token& keyword, int depth) {
     const Token name = expectWord("the prototype's name", keyword);
-    if (failed) return false;
-    if (!isName(name.text)) return fail(name.line, "'" + name.text + "' is not a name for a prototype");
+    if (failed || !prototypeName(keyword, name)) return false;
     std::map<std::string, std::string>& types = protos[name.text];
-    types.clear();
-    padTo(keyword.line);
     const std::size_t head = pieces.size();
     pieces.emplace_back();  // the start tag, once the urls are known
     pieces.emplace_back();

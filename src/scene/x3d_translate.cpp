@@ -425,6 +425,16 @@ struct Translator {
     return true;
   }
 
+  /// "[DEF name] Type {": a node's first line; its DEF name is defined from here on.
+  void emitHead(pugi::xml_node e, const std::string& type) {
+    std::string head = type + " {";
+    if (const pugi::xml_attribute def = e.attribute("DEF")) {
+      head = "DEF " + std::string(def.value()) + " " + head;
+      defined.insert(def.value());
+    }
+    emit(head);
+  }
+
   /// <ProtoInstance> as an instance of its PROTO, with its fieldValues and IS connections.
   bool protoInstance(pugi::xml_node e, int depth, bool& wrote) {
     const std::string n = e.attribute("name").value();
@@ -432,13 +442,8 @@ struct Translator {
     if (it == protos.end())
       return fail(line, "<ProtoInstance name=\"" + n + "\"> has no ProtoDeclare or ExternProtoDeclare before it");
     const Proto proto = it->second;
-    std::string head = n + " {";
     const OpenDef open(open_defs, e.attribute("DEF").value());
-    if (const pugi::xml_attribute def = e.attribute("DEF")) {
-      head = "DEF " + std::string(def.value()) + " " + head;
-      defined.insert(def.value());
-    }
-    emit(head);
+    emitHead(e, n);
     wrote = true;
     for (pugi::xml_node fv : e.children("fieldValue")) {
       line = lineOfOffset(fv.offset_debug());
@@ -505,13 +510,8 @@ struct Translator {
       if (const pugi::xml_attribute def = e.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
       return true;
     }
-    std::string head = std::string(info.vrml) + " {";
     const OpenDef open(open_defs, e.attribute("DEF").value());
-    if (const pugi::xml_attribute def = e.attribute("DEF")) {
-      head = "DEF " + std::string(def.value()) + " " + head;
-      defined.insert(def.value());
-    }
-    emit(head);
+    emitHead(e, std::string(info.vrml));
     wrote = true;
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/gl_test.h"
 #include "test_paths.h"
 #include "tourgen/imagediff/image_diff.h"
 #include "tourgen/renderer/renderer.h"
@@ -64,16 +65,7 @@ std::vector<uint8_t> render(const Scene& scene, const GoldenScene& g, double yaw
 
 std::string goldenPath(const GoldenScene& g) { return test::sourcePath(std::string("tests/golden/") + g.name + ".png"); }
 
-/// An OSMesa context current for the test (the renderer draws into it).
-class Golden : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string why;
-    gl_ = GLContext::create(why);
-    ASSERT_TRUE(gl_) << why;
-  }
-  std::unique_ptr<GLContext> gl_;
-};
+class Golden : public test::GLTest {};
 
 TEST_F(Golden, EveryScenePicturesAsItsCommittedGoldenAndAOnePixelTurnFails) {
   const bool update = std::getenv("TOURGEN_GOLDEN_UPDATE") != nullptr;

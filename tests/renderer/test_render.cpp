@@ -13,6 +13,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include "renderer/gl_test.h"
 #include "test_paths.h"
 #include "tourgen/export/tour_export.h"
 #include "tourgen/renderer/renderer.h"
@@ -52,15 +53,7 @@ Scene oneBox() {
   return s;
 }
 
-class Render : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string why;
-    gl_ = GLContext::create(why);
-    ASSERT_TRUE(gl_) << why;
-  }
-  std::unique_ptr<GLContext> gl_;
-};
+class Render : public test::GLTest {};
 
 /// Window coordinates (pixels, top row 0, x right) of a world point seen by `cam`, by a
 /// look-at and pinhole built here, not with the renderer's matrices: the camera's axes
