@@ -27,8 +27,8 @@ tourgen_test(test_smoothing SOURCES observer/test_smoothing.cpp LIBS tourgen::ob
 find_package(pugixml REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 tourgen_test(test_export SOURCES export/test_tour_export.cpp LIBS tourgen::export tourgen::scene pugixml::pugixml Eigen3::Eigen)
-tourgen_test(test_video SOURCES video/test_video.cpp LIBS tourgen::video)
-tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp LIBS tourgen::imagediff)
+tourgen_test(test_video SOURCES video/test_video.cpp video/test_video_reader.cpp LIBS tourgen::video)
+tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp imagediff/test_object_ids.cpp LIBS tourgen::imagediff)
 tourgen_test(test_golden SOURCES golden/test_golden.cpp
   LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)

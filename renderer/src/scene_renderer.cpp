@@ -38,6 +38,46 @@ void main() {
 }
 )";
 
+// The ID pass: the object's value, nothing else (the vertex shader above), into every
+// sample it covers.
+const char* kIdFragmentShader = R"(#version 330 core
+uniform uint u_id;
+layout(location = 0) out uint frag_id;
+void main() { frag_id = u_id; }
+)";
+
+// The ID pass's resolve: per pixel, the value most of its samples hold (the lowest sample
+// first on a tie) and another value some sample holds (0 when all agree).
+const char* kIdResolveVertexShader = R"(#version 330 core
+void main() {
+  vec2 p = vec2(float((gl_VertexID & 1) * 4 - 1), float((gl_VertexID & 2) * 2 - 1));
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+const char* kIdResolveFragmentShader = R"(#version 330 core
+uniform usampler2DMS u_ids;
+uniform int u_samples;
+layout(location = 0) out uvec2 frag;
+void main() {
+  ivec2 at = ivec2(gl_FragCoord.xy);
+  uint v[8];
+  for (int s = 0; s < u_samples; ++s) v[s] = texelFetch(u_ids, at, s).r;
+  uint best = v[0], other = 0u;
+  int best_n = 0;
+  for (int s = 0; s < u_samples; ++s) {
+    int n = 0;
+    for (int t = 0; t < u_samples; ++t) n += v[t] == v[s] ? 1 : 0;
+    if (n > best_n) {
+      best = v[s];
+      best_n = n;
+    }
+  }
+  for (int s = 0; s < u_samples; ++s)
+    if (v[s] != best && other == 0u) other = v[s];
+  frag = uvec2(best, other);
+}
+)";
+
 // VRML97 lighting (its §4.14): emissive + sum over lights of attenuation x spot x
 // colour x (intensity x (diffuse N.L + specular (N.H)^(128 shininess)) + ambient x
 // diffuse). Faces are lit from the side the viewer sees (models rarely say solid). The
@@ -394,6 +434,14 @@ SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samp
 
 SceneRenderer::~SceneRenderer() {
   glDeleteQueries(2, query_);
+  if (id_program_) glDeleteProgram(id_program_);
+  if (id_resolve_program_) glDeleteProgram(id_resolve_program_);
+  glDeleteVertexArrays(1, &id_resolve_vao_);
+  glDeleteTextures(1, &tex_ids_ms_);
+  const unsigned id_rbs[] = {rb_ids_, rb_ids_depth_};
+  glDeleteRenderbuffers(2, id_rbs);
+  const unsigned id_fbos[] = {fbo_ids_, fbo_ids_resolved_};
+  glDeleteFramebuffers(2, id_fbos);
   if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
   const unsigned buffers[] = {vbo_, avatar_vbo_, ibo_};
   glDeleteBuffers(3, buffers);
@@ -482,6 +530,8 @@ void SceneRenderer::makeBatches(const Scene& scene, const std::vector<uint32_t>&
     b.texture = m < material_texture.size() ? material_texture[m] : 0;
     b.transparent = m < scene.materials.size() && scene.materials[m].transparency > 0.001f;
     b.one_sided = oneSided(scene, order[k]);
+    b.id = objectIdValue(scene.object_ids[order[k]]);
+    b.opacity = m < scene.materials.size() ? 1.0f - scene.materials[m].transparency : 1.0f;
     if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
   }
 }
@@ -543,39 +593,39 @@ void SceneRenderer::drawBatch(const Batch& b) {
 }
 
 
-void SceneRenderer::drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats) {
-  // In view, nearest first (the distance from the eye to each chunk's box), so that
-  // early depth tests spare some of the shading of what is hidden.
+void SceneRenderer::batchesInView(const RenderCamera& cam, const float view_proj[16], bool transparent, FrameStats* stats) {
+  // Opaque chunks nearest first (the distance from the eye to each chunk's box), so that
+  // early depth tests spare some of the shading of what is hidden; transparent ones
+  // farthest first, to be blended over what is drawn.
   order_.clear();
   for (std::size_t k = 0; k < batches_.size(); ++k) {
     const Batch& b = batches_[k];
-    if (b.transparent) continue;
-    if (culling_ && !inView(b.box, view_proj)) {
-      ++stats.chunks_culled;
+    if (b.transparent != transparent) continue;
+    if (!transparent && culling_ && !inView(b.box, view_proj)) {
+      if (stats) ++stats->chunks_culled;
       continue;
     }
-    order_.push_back({distance2(b.box, cam.eye), static_cast<int>(k)});
+    const double d2 = distance2(b.box, cam.eye);
+    order_.push_back({transparent ? -d2 : d2, static_cast<int>(k)});
   }
   std::sort(order_.begin(), order_.end());
+}
+
+void SceneRenderer::drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats) {
+  batchesInView(cam, view_proj, false, &stats);
   glBindVertexArray(vao_);
   for (const auto& [d2, k] : order_) drawBatch(batches_[k]);
   stats.chunks_drawn = static_cast<int>(order_.size());
 }
 
-void SceneRenderer::drawTransparent(const double eye[3]) {
-  // Farthest first, blended over what is drawn.
-  order_.clear();
-  for (std::size_t k = 0; k < batches_.size(); ++k)
-    if (batches_[k].transparent) order_.push_back({-distance2(batches_[k].box, eye), static_cast<int>(k)});
-  std::sort(order_.begin(), order_.end());
+void SceneRenderer::drawTransparent(const RenderCamera& cam, const float view_proj[16]) {
+  batchesInView(cam, view_proj, true, nullptr);
   glBindVertexArray(vao_);
   for (const auto& [d2, k] : order_) drawBatch(batches_[k]);
 }
 
-void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
-  // Grouped by part, one draw per part with the part's colour as a matte material.
+void SceneRenderer::uploadAvatar(const AvatarMesh& avatar, int first[kAvatarParts + 1]) {
   avatar_data_.clear();
-  int first[kAvatarParts + 1] = {0};
   for (int part = 0; part < kAvatarParts; ++part) {
     first[part] = static_cast<int>(avatar_data_.size() / kFloatsPerVertex);
     for (std::size_t t = 0; t < avatar.triangleCount(); ++t) {
@@ -588,11 +638,17 @@ void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
     }
   }
   first[kAvatarParts] = static_cast<int>(avatar_data_.size() / kFloatsPerVertex);
-  setCullFace(false);
   glBindVertexArray(avatar_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, avatar_vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(avatar_data_.size() * sizeof(float)), avatar_data_.data(),
                GL_STREAM_DRAW);
+}
+
+void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
+  // Grouped by part, one draw per part with the part's colour as a matte material.
+  int first[kAvatarParts + 1] = {0};
+  setCullFace(false);
+  uploadAvatar(avatar, first);
   for (int part = 0; part < kAvatarParts; ++part) {
     if (first[part + 1] == first[part]) continue;
     Material m;
@@ -604,6 +660,133 @@ void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
     setMaterial(m, 0);
     glDrawArrays(GL_TRIANGLES, first[part], first[part + 1] - first[part]);
   }
+}
+
+void SceneRenderer::cameraMatrices(const RenderCamera& cam, float view[16], float proj[16], float view_proj[16]) const {
+  viewMatrix(cam, view);
+  projectionMatrix(cam, static_cast<double>(w_) / h_, proj);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      float v = 0;
+      for (int k = 0; k < 4; ++k) v += proj[4 * k + r] * view[4 * c + k];
+      view_proj[4 * c + r] = v;
+    }
+}
+
+bool SceneRenderer::makeIdPass() {
+  if (fbo_ids_) return true;
+  // The samples: an integer multisampled texture and depth, as many samples as the colour
+  // pass (at most what the GL allows for integers and 8, the resolve's array).
+  GLint max_integer = 1;
+  glGetIntegerv(GL_MAX_INTEGER_SAMPLES, &max_integer);
+  id_samples_ = std::max(1, std::min({samples_, static_cast<int>(max_integer), 8}));
+  glGenFramebuffers(1, &fbo_ids_);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ids_);
+  glGenTextures(1, &tex_ids_ms_);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ids_ms_);
+  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, id_samples_, GL_R16UI, w_, h_, GL_TRUE);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, tex_ids_ms_, 0);
+  glGenRenderbuffers(1, &rb_ids_depth_);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb_ids_depth_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, id_samples_, GL_DEPTH_COMPONENT24, w_, h_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_ids_depth_);
+  const bool samples_ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  // The resolved pair of values per pixel.
+  glGenFramebuffers(1, &fbo_ids_resolved_);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ids_resolved_);
+  glGenRenderbuffers(1, &rb_ids_);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb_ids_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RG16UI, w_, h_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_ids_);
+  if (!samples_ok || glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    error_ = "the GL gives no " + std::to_string(w_) + " x " + std::to_string(h_) + " 16-bit ID framebuffer with " +
+             std::to_string(id_samples_) + " samples";
+    return false;
+  }
+  id_program_ = buildProgram(kVertexShader, kIdFragmentShader, error_);
+  if (!id_program_) return false;
+  id_resolve_program_ = buildProgram(kIdResolveVertexShader, kIdResolveFragmentShader, error_);
+  if (!id_resolve_program_) return false;
+  const char* names[3] = {"u_view", "u_proj", "u_id"};
+  for (int k = 0; k < 3; ++k) id_uniforms_[k] = glGetUniformLocation(id_program_, names[k]);
+  glGenVertexArrays(1, &id_resolve_vao_);
+  return true;
+}
+
+bool SceneRenderer::drawIds(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint16_t>& ids,
+                            std::vector<uint16_t>* others) {
+  ids.assign(static_cast<std::size_t>(w_) * h_, kIdBackground);
+  if (others) others->assign(ids.size(), kIdBackground);
+  if (!ok() || !makeIdPass()) return false;
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ids_);
+  glViewport(0, 0, w_, h_);
+  const GLuint zero[4] = {kIdBackground, 0, 0, 0};
+  glClearBufferuiv(GL_COLOR, 0, zero);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  cull_face_ = false;
+  float view[16], proj[16], view_proj[16];
+  cameraMatrices(cam, view, proj, view_proj);
+  glUseProgram(id_program_);
+  program_ = id_program_;
+  glUniformMatrix4fv(id_uniforms_[0], 1, GL_FALSE, view);
+  glUniformMatrix4fv(id_uniforms_[1], 1, GL_FALSE, proj);
+  // The colour pass's order: opaque chunks nearest first, the avatar, then the transparent
+  // chunks that hide what is behind them more than they show it.
+  auto drawChunks = [&] {
+    glBindVertexArray(vao_);
+    for (const auto& [d2, k] : order_) {
+      const Batch& b = batches_[k];
+      if (b.opacity < 0.5f) continue;
+      glUniform1ui(id_uniforms_[2], b.id);
+      setCullFace(culling_ && b.one_sided);
+      glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
+    }
+  };
+  batchesInView(cam, view_proj, false, nullptr);
+  drawChunks();
+  if (avatar && avatar->triangleCount() > 0) {
+    int first[kAvatarParts + 1] = {0};
+    setCullFace(false);
+    uploadAvatar(*avatar, first);
+    glUniform1ui(id_uniforms_[2], kIdGuide);
+    glDrawArrays(GL_TRIANGLES, 0, first[kAvatarParts]);
+  }
+  batchesInView(cam, view_proj, true, nullptr);
+  drawChunks();
+  // Resolve: one full-screen triangle reading every sample.
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_ids_resolved_);
+  glDisable(GL_DEPTH_TEST);
+  setCullFace(false);
+  glUseProgram(id_resolve_program_);
+  program_ = id_resolve_program_;
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ids_ms_);
+  glUniform1i(glGetUniformLocation(id_resolve_program_, "u_ids"), 0);
+  glUniform1i(glGetUniformLocation(id_resolve_program_, "u_samples"), id_samples_);
+  glBindVertexArray(id_resolve_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+  glEnable(GL_DEPTH_TEST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ids_resolved_);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  std::vector<uint16_t> pairs(2 * ids.size());
+  glReadPixels(0, 0, w_, h_, GL_RG_INTEGER, GL_UNSIGNED_SHORT, pairs.data());
+  const std::size_t row = static_cast<std::size_t>(w_);
+  for (int y = 0; y < h_; ++y)
+    for (std::size_t x = 0; x < row; ++x) {
+      const std::size_t from = 2 * ((h_ - 1 - y) * row + x), to = y * row + x;
+      ids[to] = pairs[from];
+      if (others) (*others)[to] = pairs[from + 1];
+    }
+  if (glGetError() != GL_NO_ERROR) {
+    error_ = "the GL failed in the ID pass";
+    return false;
+  }
+  return true;
 }
 
 FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb) {
@@ -620,9 +803,8 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
   cull_face_ = false;
-  float view[16], proj[16];
-  viewMatrix(cam, view);
-  projectionMatrix(cam, static_cast<double>(w_) / h_, proj);
+  float view[16], proj[16], view_proj[16];
+  cameraMatrices(cam, view, proj, view_proj);
   double f[3] = {cam.target[0] - cam.eye[0], cam.target[1] - cam.eye[1], cam.target[2] - cam.eye[2]};
   normalise(f);
   // The headlight: along the view, dimmer when the model brings its own lights.
@@ -641,13 +823,6 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   program_ = programs_[3];
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_BLEND);
-  float view_proj[16];
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) {
-      float v = 0;
-      for (int k = 0; k < 4; ++k) v += proj[4 * k + r] * view[4 * c + k];
-      view_proj[4 * c + r] = v;
-    }
   drawOpaque(cam, view_proj, stats);
   if (avatar && avatar->triangleCount() > 0) {
     glBeginQuery(GL_SAMPLES_PASSED, query_[0]);
@@ -658,7 +833,7 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
-  drawTransparent(cam.eye);
+  drawTransparent(cam, view_proj);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   // Resolve the samples and read the pixels back.

@@ -44,6 +44,7 @@ struct RenderOptions {
   std::string frames;  ///< "A:B" (B exclusive)
   std::string shard;   ///< "I/N", 0-based
   std::string camera;  ///< render --camera DIR: an earlier plan's guide.csv and camera.csv
+  bool ids = false;    ///< an object-ID image beside each frame, objects.json once
   bool quiet = false;
 };
 
@@ -98,6 +99,7 @@ bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s,
   }
   if (o.fps > 0) s.fps = o.fps;
   if (o.samples > 0) s.samples = o.samples;
+  s.ids = o.ids;
   return true;
 }
 
@@ -379,6 +381,10 @@ CLI::Option* addRenderOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
       ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
   cmd->add_flag("--quiet", o.quiet, "No progress on stderr");
+  cmd->add_flag("--ids", o.ids,
+                "Also write an object-ID image beside each frame (frame_%06d.ids.png: 16-bit grey, 0 background, "
+                "one value per model object, 65535 the guide) and frames/objects.json naming the values, so that "
+                "tourgen diff can name the objects that changed");
   cmd->add_option("--commands", o.req.commands_file,
                   "A recorded drag to execute on the plan (CSV rows t,dl,dalpha), with the tour's online.mode "
                   "(safe-path when none is given)");

@@ -6,6 +6,6 @@ add_library(tourgen_pipeline pipeline.cpp tour_setup.cpp plan_csv.cpp frame_pose
 add_library(tourgen::pipeline ALIAS tourgen_pipeline)
 target_include_directories(tourgen_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_pipeline
-  PUBLIC tourgen::tour tourgen::scene tourgen::layout tourgen::guide tourgen::observer tourgen::renderer tourgen::video
+  PUBLIC tourgen::tour tourgen::scene tourgen::layout tourgen::guide tourgen::observer tourgen::renderer tourgen::video tourgen::imagediff
          nlohmann_json::nlohmann_json
   PRIVATE tourgen_warnings tourgen::export)

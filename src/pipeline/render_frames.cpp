@@ -6,13 +6,16 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <map>
 #include <filesystem>
 #include <mutex>
 #include <optional>
 #include <thread>
 
+#include "tourgen/base/paths.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
+#include "tourgen/imagediff/object_ids.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
@@ -29,10 +32,11 @@ class PngWriter {
  public:
   PngWriter() : worker_([this] { loop(); }) {}
   ~PngWriter() { finish(); }
-  void push(std::string path, std::vector<uint8_t> rgb, int w, int h) {
+  /// An RGB frame (rgb) or an ID image (ids).
+  void push(std::string path, std::vector<uint8_t> rgb, std::vector<uint16_t> ids, int w, int h) {
     std::unique_lock<std::mutex> lock(m_);
     space_.wait(lock, [&] { return queue_.size() < 4 || !error_.empty(); });
-    queue_.push_back({std::move(path), std::move(rgb), w, h});
+    queue_.push_back({std::move(path), std::move(rgb), std::move(ids), w, h});
     ready_.notify_one();
   }
   /// Waits for the queue; the first error, or empty.
@@ -54,6 +58,7 @@ class PngWriter {
   struct Job {
     std::string path;
     std::vector<uint8_t> rgb;
+    std::vector<uint16_t> ids;
     int w, h;
   };
   void loop() {
@@ -71,7 +76,8 @@ class PngWriter {
       // Written beside, then renamed: a frame file is either whole or absent.
       std::string why;
       const std::string tmp = job.path + ".part";
-      bool ok = writePng(tmp, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why);
+      bool ok = job.ids.empty() ? writePng(tmp, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why)
+                                : writePngGrey16(tmp, job.ids.data(), job.w, job.h, why);
       std::error_code ec;
       if (ok) fs::rename(tmp, job.path, ec);
       if (ok && ec) ok = false, why = "cannot rename " + tmp + ": " + ec.message();
@@ -90,13 +96,75 @@ class PngWriter {
   std::thread worker_;
 };
 
+/// FNV-1a over bytes.
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  void add(const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  std::string hex() const {
+    char b[20];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return b;
+  }
+};
+
 }  // namespace
 
-std::string frameName(int frame) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%06d.png", frame);
-  return name;
+IdObjects idObjectsOf(const Scene& scene) {
+  const std::size_t n = scene.objects.size();
+  std::vector<Bounds3f> box(n);
+  std::vector<long> triangles(n, 0);
+  for (std::size_t t = 0; t < scene.triangleCount(); ++t) {
+    const uint32_t o = scene.object_ids[t];
+    if (o >= n) continue;
+    ++triangles[o];
+    for (int v = 0; v < 3; ++v)
+      box[o].extend({scene.positions[9 * t + 3 * v], scene.positions[9 * t + 3 * v + 1], scene.positions[9 * t + 3 * v + 2]});
+  }
+  // Hashes in model order: each corner relative to its object's low corner, in 0.1 mm
+  // steps (a move keeps the shape's hash); the material fields of each triangle.
+  std::vector<Fnv> shape(n), material(n);
+  for (std::size_t t = 0; t < scene.triangleCount(); ++t) {
+    const uint32_t o = scene.object_ids[t];
+    if (o >= n) continue;
+    const float lo[3] = {box[o].min.x, box[o].min.y, box[o].min.z};
+    for (int k = 0; k < 9; ++k) {
+      const int64_t q = std::llround((double(scene.positions[9 * t + k]) - lo[k % 3]) * 1e4);
+      shape[o].add(&q, sizeof q);
+    }
+    const uint32_t m = scene.material_ids[t];
+    if (m < scene.materials.size()) {
+      const Material& mat = scene.materials[m];
+      const float f[] = {mat.diffuse.x, mat.diffuse.y, mat.diffuse.z, mat.specular.x, mat.specular.y, mat.specular.z,
+                         mat.emissive.x, mat.emissive.y, mat.emissive.z, mat.shininess, mat.transparency, mat.ambient_intensity};
+      material[o].add(f, sizeof f);
+      material[o].add(mat.texture_file.data(), mat.texture_file.size() + 1);
+    }
+  }
+  IdObjects out;
+  out.model = scene.source_path;
+  std::map<std::string, int> seen;  // names made unique in model order
+  for (std::size_t o = 0; o < n; ++o) {
+    const uint16_t value = objectIdValue(static_cast<uint32_t>(o));
+    if (value == kIdMoreObjects && o + 1 > kIdMoreObjects) continue;  // the rest share the first one's entry
+    IdObject x;
+    x.value = value;
+    x.name = value == kIdMoreObjects && n > kIdMoreObjects ? "(objects " + std::to_string(kIdMoreObjects) + " and on)"
+                                                            : scene.objects[o].name;
+    const int k = ++seen[x.name];
+    x.key = k == 1 ? x.name : x.name + "#" + std::to_string(k);
+    x.triangles = triangles[o];
+    if (triangles[o] > 0)
+      x.box = {box[o].min.x, box[o].min.y, box[o].min.z, box[o].max.x, box[o].max.y, box[o].max.z};
+    x.shape_hash = shape[o].hex(), x.material_hash = material[o].hex();
+    out.objects.push_back(std::move(x));
+  }
+  return out;
 }
+
+std::string frameName(int frame) { return frameFileName(frame); }
 
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
@@ -138,6 +206,14 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   fp.fov_y_rad = radians(t.tour->camera.fov_deg);
   const Vec3f size = b.size();
   fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
+  if (rs.ids) {  // the values' names once, whole or absent like a frame
+    const std::string path = frames_dir + "/" + kIdObjectsFile, tmp = path + ".part";
+    std::error_code ec;
+    if (!writeIdObjects(tmp, idObjectsOf(*t.scene), why) || (fs::rename(tmp, path, ec), ec)) {
+      diag.error(frames_dir, 0, "cannot write " + std::string(kIdObjectsFile) + ": " + (why.empty() ? ec.message() : why));
+      return PipelineStatus::BadInput;
+    }
+  }
   PngWriter png;
   std::vector<uint8_t> rgb;
   char row[96];
@@ -165,6 +241,15 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
       mesh = buildAvatar(pose.guide);
     }
     const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
+    if (rs.ids) {
+      std::vector<uint16_t> ids, edges;
+      if (!renderer.drawIds(pose.camera, &mesh, ids, &edges)) {
+        diag.error(t.tour_path, 0, "cannot render the ID pass: " + renderer.error());
+        return PipelineStatus::Internal;
+      }
+      png.push(frames_dir + "/" + idImageName(frameName(frame)), {}, std::move(ids), rs.width, rs.height);
+      png.push(frames_dir + "/" + idEdgeImageName(frameName(frame)), {}, std::move(edges), rs.width, rs.height);
+    }
     const double vis = st.visibleFraction();
     result.frames++, result.snapped += pose.snapped, result.illegal += pose.illegal, result.below_half += vis < 0.5;
     result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
@@ -174,7 +259,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
       diag.error(t.tour_path, 0, "cannot encode the video: " + why);
       return PipelineStatus::BadInput;
     }
-    png.push(frames_dir + "/" + frameName(frame), std::move(rgb), rs.width, rs.height);
+    png.push(frames_dir + "/" + frameName(frame), std::move(rgb), {}, rs.width, rs.height);
     rgb = {};
     const std::string err = png.error();
     if (!err.empty()) {

@@ -2,7 +2,7 @@
 # libraries (libavcodec, libavformat, libswscale), no shelling out.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
-add_library(tourgen_video png_io.cpp encoder.cpp)
+add_library(tourgen_video png_io.cpp encoder.cpp video_reader.cpp)
 add_library(tourgen::video ALIAS tourgen_video)
 target_include_directories(tourgen_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_video PRIVATE tourgen_warnings PNG::PNG PkgConfig::FFMPEG)

@@ -54,37 +54,55 @@ void onRead(png_structp png, png_bytep data, png_size_t size_bytes) {
   }
 }
 
-// The libpng part of writePng; false with ctx.message set on failure.
-bool writeImage(png_structp png, png_infop info, const uint8_t* rgb, int width, int height,
-                std::size_t stride, int compression) {
+// The two pixel layouts tourgen writes: 8-bit RGB frames and 16-bit grey ID images.
+enum class Layout { Rgb8, Grey16 };
+
+// The libpng part of writePng; false with ctx.message set on failure. `pixels` rows are
+// `stride` bytes apart; Grey16 values are native-endian (PNG stores them big-endian).
+bool writeImage(png_structp png, png_infop info, const uint8_t* pixels, int width, int height,
+                std::size_t stride, int compression, Layout layout) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_write_fn(png, nullptr, onWrite, onFlush);
   png_set_compression_level(png, compression);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               layout == Layout::Rgb8 ? 8 : 16, layout == Layout::Rgb8 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  for (int y = 0; y < height; ++y) png_write_row(png, rgb + static_cast<std::size_t>(y) * stride);
+  const uint16_t probe = 1;
+  if (layout == Layout::Grey16 && *reinterpret_cast<const uint8_t*>(&probe) == 1) png_set_swap(png);
+  for (int y = 0; y < height; ++y) png_write_row(png, pixels + static_cast<std::size_t>(y) * stride);
   png_write_end(png, nullptr);
   return true;
 }
 
 // The libpng part of readPng after the signature; false with ctx.message set on failure.
+// Rgb8: any PNG converted to 8-bit RGB. Grey16: only a 16-bit grey PNG, values as stored
+// (native-endian in `rgb`'s bytes), never converted.
 bool readImage(png_structp png, png_infop info, std::vector<uint8_t>& rgb, int& width, int& height,
-               PngContext& ctx) {
+               PngContext& ctx, Layout layout) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_read_fn(png, nullptr, onRead);
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
-  png_set_expand(png);
-  png_set_strip_16(png);
-  png_set_strip_alpha(png);
-  png_set_gray_to_rgb(png);
+  if (layout == Layout::Rgb8) {
+    png_set_expand(png);
+    png_set_strip_16(png);
+    png_set_strip_alpha(png);
+    png_set_gray_to_rgb(png);
+  } else {
+    if (png_get_color_type(png, info) != PNG_COLOR_TYPE_GRAY || png_get_bit_depth(png, info) != 16) {
+      std::snprintf(ctx.message, sizeof ctx.message, "not a 16-bit grey PNG (an ID image)");
+      return false;
+    }
+    const uint16_t probe = 1;
+    if (*reinterpret_cast<const uint8_t*>(&probe) == 1) png_set_swap(png);
+  }
   const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
-  const std::size_t row_bytes = static_cast<std::size_t>(w) * 3;
-  if (png_get_channels(png, info) != 3 || png_get_bit_depth(png, info) != 8 ||
+  const int channels = layout == Layout::Rgb8 ? 3 : 1, depth = layout == Layout::Rgb8 ? 8 : 16;
+  const std::size_t row_bytes = static_cast<std::size_t>(w) * channels * depth / 8;
+  if (png_get_channels(png, info) != channels || png_get_bit_depth(png, info) != depth ||
       png_get_rowbytes(png, info) != row_bytes) {
     std::snprintf(ctx.message, sizeof ctx.message, "unsupported pixel layout");
     return false;
@@ -112,11 +130,10 @@ void removeIfRegular(const std::string& path) {
   if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
 }
 
-}  // namespace
-
-bool writePng(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride,
-              std::string& why, int compression) {
-  if (!rgb || width <= 0 || height <= 0 || stride < static_cast<std::size_t>(width) * 3 ||
+bool writeFile(const std::string& path, const uint8_t* pixels, int width, int height, std::size_t stride, int compression,
+               Layout layout, std::string& why) {
+  const std::size_t pixel_bytes = layout == Layout::Rgb8 ? 3 : 2;
+  if (!pixels || width <= 0 || height <= 0 || stride < static_cast<std::size_t>(width) * pixel_bytes ||
       compression < 0 || compression > 9) {
     why = "cannot write " + path + ": invalid image (" + std::to_string(width) + "x" +
           std::to_string(height) + ", stride " + std::to_string(stride) + " bytes, compression " +
@@ -131,7 +148,7 @@ bool writePng(const std::string& path, const uint8_t* rgb, int width, int height
   }
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, onError, onWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
-  bool ok = png && info && writeImage(png, info, rgb, width, height, stride, compression);
+  bool ok = png && info && writeImage(png, info, pixels, width, height, stride, compression, layout);
   if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
   png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
   if (std::fclose(ctx.file) != 0 && ok) {
@@ -145,7 +162,7 @@ bool writePng(const std::string& path, const uint8_t* rgb, int width, int height
   return ok;
 }
 
-bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why) {
+bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, Layout layout, std::string& why) {
   PngContext ctx;
   ctx.file = std::fopen(path.c_str(), "rb");
   if (!ctx.file) {
@@ -163,7 +180,7 @@ bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   std::vector<uint8_t> pixels;
   int w = 0, h = 0;
-  const bool ok = png && info && readImage(png, info, pixels, w, h, ctx);
+  const bool ok = png && info && readImage(png, info, pixels, w, h, ctx, layout);
   if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
   png_destroy_read_struct(png ? &png : nullptr, info ? &info : nullptr, nullptr);
   std::fclose(ctx.file);
@@ -174,6 +191,30 @@ bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int
   rgb = std::move(pixels);
   width = w;
   height = h;
+  return true;
+}
+
+}  // namespace
+
+bool writePng(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride,
+              std::string& why, int compression) {
+  return writeFile(path, rgb, width, height, stride, compression, Layout::Rgb8, why);
+}
+
+bool writePngGrey16(const std::string& path, const uint16_t* values, int width, int height, std::string& why) {
+  return writeFile(path, reinterpret_cast<const uint8_t*>(values), width, height, 2 * static_cast<std::size_t>(width), 6,
+                   Layout::Grey16, why);
+}
+
+bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why) {
+  return readFile(path, rgb, width, height, Layout::Rgb8, why);
+}
+
+bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why) {
+  std::vector<uint8_t> bytes;
+  if (!readFile(path, bytes, width, height, Layout::Grey16, why)) return false;
+  values.resize(bytes.size() / 2);
+  std::memcpy(values.data(), bytes.data(), 2 * values.size());
   return true;
 }
 

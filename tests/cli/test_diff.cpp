@@ -4,12 +4,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <set>
 #include <regex>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "cli/run_tourgen.h"
 #include "test_paths.h"
+#include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
 
 namespace fs = std::filesystem;
@@ -87,7 +89,9 @@ TEST(CliDiff, BadInputIsExitTwoNamingTheFile) {
   dir.write("tour.mp4", "x");
   const auto mp4 = runTourgen({"diff", (dir.dir / "tour.mp4").string(), (dir.dir / "tour.mp4").string()});
   EXPECT_EQ(mp4.status, 2);
-  EXPECT_NE(mp4.err.find("MP4"), std::string::npos) << mp4.err;
+  EXPECT_NE(mp4.err.find("tour.mp4: error: cannot read"), std::string::npos) << mp4.err;
+  EXPECT_NE(mp4.err.find("not a video file"), std::string::npos) << mp4.err;
+  EXPECT_EQ(runTourgen({"diff", (dir.dir / "tour.mp4").string(), a}).status, 2);  // a video against one PNG
   // Folders: frames matched by name; one missing on a side is named.
   fs::create_directories(dir.dir / "A");
   fs::create_directories(dir.dir / "B");
@@ -102,6 +106,184 @@ TEST(CliDiff, BadInputIsExitTwoNamingTheFile) {
   EXPECT_NE(both.out.find("2 frames compared"), std::string::npos) << both.out;
   EXPECT_NE(both.out.find("1 changed"), std::string::npos) << both.out;
   EXPECT_EQ(runTourgen({"diff", a, (dir.dir / "A").string()}).status, 2);  // a file against a folder
+}
+
+/// Frame k of a small moving picture: a gradient with a square that moves 2 px a frame.
+std::vector<uint8_t> movingFrame(int w, int h, int k) {
+  std::vector<uint8_t> rgb(3 * static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = &rgb[3 * (static_cast<std::size_t>(y) * w + x)];
+      const bool square = x >= 4 + 2 * k && x < 20 + 2 * k && y >= 12 && y < 28;
+      p[0] = square ? 230 : static_cast<uint8_t>(40 + 2 * x), p[1] = square ? 40 : static_cast<uint8_t>(60 + 2 * y),
+      p[2] = square ? 30 : 120;
+    }
+  return rgb;
+}
+
+/// An MP4 of frames 0..n-1 of movingFrame at `fps`; with `folder`, the same frames as PNGs.
+void movingVideo(const fs::path& mp4, int w, int h, int n, double fps, const fs::path& folder = {}) {
+  quietVideoLibraries();
+  VideoEncoder video;
+  std::string why;
+  ASSERT_TRUE(video.open(mp4.string(), w, h, fps, why)) << why;
+  if (!folder.empty()) fs::create_directories(folder);
+  for (int k = 0; k < n; ++k) {
+    const std::vector<uint8_t> rgb = movingFrame(w, h, k);
+    ASSERT_TRUE(video.addFrame(rgb.data(), 3 * static_cast<std::size_t>(w), why)) << why;
+    if (!folder.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%06d.png", k);
+      ASSERT_TRUE(writePng((folder / name).string(), rgb.data(), w, h, 3 * static_cast<std::size_t>(w), why)) << why;
+    }
+  }
+  ASSERT_TRUE(video.finish(why)) << why;
+}
+
+TEST(CliDiff, VideosFrameByFrameAndAVideoAgainstItsOwnFramesWithinTheCodecsLoss) {
+  // Two MP4s decoded (in a child process) and compared frame k with frame k; an MP4 against
+  // the folder of the frames it was encoded from differs by the codec's loss only: H.264
+  // at crf 20 (the encoder's default) keeps every frame of this picture above 30 dB PSNR
+  // and under 1 % of its pixels over the perceptual threshold 0.1.
+  const test::ScratchDir dir("diff_video");
+  const int w = 96, h = 64, n = 12;
+  movingVideo(dir.dir / "a.mp4", w, h, n, 10, dir.dir / "frames");
+  movingVideo(dir.dir / "again.mp4", w, h, n, 10);
+  const std::string a = (dir.dir / "a.mp4").string();
+  const auto same = runTourgen({"diff", a, (dir.dir / "again.mp4").string()});
+  EXPECT_EQ(same.status, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find("12 frames compared"), std::string::npos) << same.out;
+  const auto own = runTourgen({"diff", a, (dir.dir / "frames").string(), "--json", "--fail-fraction", "0.01"});
+  EXPECT_EQ(own.status, 0) << own.out << own.err;
+  const auto j = nlohmann::json::parse(own.out);
+  ASSERT_EQ(j["frames"], n);
+  double min_psnr = 1e9;
+  for (const auto& f : j["per_frame"]) {
+    ASSERT_FALSE(f["psnr_db"].is_null());
+    min_psnr = std::min(min_psnr, f["psnr_db"].get<double>());
+    EXPECT_LT(f["changed_fraction"].get<double>(), 0.01) << f["frame"];
+  }
+  EXPECT_GT(min_psnr, 30.0);
+  std::printf("MP4 (crf 20) against its own frames: lowest PSNR %.1f dB over %d frames\n", min_psnr, n);
+  // Frame k against frame k: a video that starts one frame later differs in every frame.
+  {
+    VideoEncoder video;
+    std::string why;
+    ASSERT_TRUE(video.open((dir.dir / "later.mp4").string(), w, h, 10, why)) << why;
+    for (int k = 1; k <= n; ++k) {
+      const std::vector<uint8_t> rgb = movingFrame(w, h, k);
+      ASSERT_TRUE(video.addFrame(rgb.data(), 3 * static_cast<std::size_t>(w), why)) << why;
+    }
+    ASSERT_TRUE(video.finish(why)) << why;
+  }
+  const fs::path out = dir.dir / "out";
+  const auto later = runTourgen({"diff", a, (dir.dir / "later.mp4").string(), "--out", out.string(), "--json"});
+  EXPECT_EQ(later.status, 1) << later.err;
+  EXPECT_EQ(nlohmann::json::parse(later.out)["changed_frames"], n);
+  EXPECT_TRUE(fs::is_regular_file(out / "a_frame_000003.png"));  // a video's frames are kept for the report
+  EXPECT_TRUE(fs::is_regular_file(out / "b_frame_000003.png"));
+  EXPECT_TRUE(fs::is_regular_file(out / "diff_frame_000003.png"));
+  // Bad input: another frame rate, another size, one frame fewer, a frame missing from the folder.
+  movingVideo(dir.dir / "fast.mp4", w, h, n, 25);
+  const auto rate = runTourgen({"diff", a, (dir.dir / "fast.mp4").string()});
+  EXPECT_EQ(rate.status, 2);
+  EXPECT_NE(rate.err.find("fast.mp4: error: runs at 25/1 frames/s but"), std::string::npos) << rate.err;
+  movingVideo(dir.dir / "wide.mp4", w + 16, h, n, 10);
+  const auto size = runTourgen({"diff", a, (dir.dir / "wide.mp4").string()});
+  EXPECT_EQ(size.status, 2);
+  EXPECT_NE(size.err.find("wide.mp4: error: is 112 x 64 pixels but"), std::string::npos) << size.err;
+  movingVideo(dir.dir / "short.mp4", w, h, n - 1, 10);
+  const auto shorter = runTourgen({"diff", a, (dir.dir / "short.mp4").string()});
+  EXPECT_EQ(shorter.status, 2);
+  EXPECT_NE(shorter.err.find("short.mp4: error: ends after 11 frames but"), std::string::npos) << shorter.err;
+  fs::remove(dir.dir / "frames" / "frame_000005.png");
+  const auto gap = runTourgen({"diff", a, (dir.dir / "frames").string()});
+  EXPECT_EQ(gap.status, 2);
+  EXPECT_NE(gap.err.find("frame_000005.png: error: is missing"), std::string::npos) << gap.err;
+}
+
+TEST(CliDiff, WithIdPassesTheChangedPixelsAreAttributedToTheObjectThatChangedAndNothingElse) {
+  // two_rooms.wrl with a bin beside the stop, in view as the guide arrives, rendered with
+  // --ids from one plan's camera; then the bin moved 0.3 m, recoloured, or gone with a
+  // pallet in its place.
+  const test::ScratchDir dir("diff_objects");
+  const std::string rooms = slurp(test::sourcePath("tests/data/good/two_rooms.wrl"));
+  auto model = [&](const std::string& name, const std::string& extra) {
+    dir.write(name, rooms + "\n" + extra + "\n");
+    dir.write(name + ".yaml", "model: " + name + "\ntime_step: 0.1\nguide:\n  start: {position: [2, 2], heading: 0}\n"
+                                         "  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                                         "render: {size: [160, 120], fps: 10, samples: 4}\n");
+    return (dir.dir / (name + ".yaml")).string();
+  };
+  auto bin = [](double x, const char* colour) {
+    return std::string("DEF Bin Transform { translation ") + std::to_string(x) +
+           " 0.4 6.2 children Shape { appearance Appearance { material Material { diffuseColor " + colour +
+           " } } geometry Box { size 0.4 0.8 0.4 } } }";
+  };
+  const std::string a = model("a.wrl", bin(2.2, "0.8 0.5 0.1"));
+  const std::string moved = model("moved.wrl", bin(2.5, "0.8 0.5 0.1"));
+  const std::string recoloured = model("recoloured.wrl", bin(2.2, "0.1 0.3 0.9"));
+  const std::string swapped = model("swapped.wrl", "DEF Pallet Transform { translation 3.8 0.15 6.4 children Shape { "
+                                                   "appearance Appearance { material Material { diffuseColor 0.6 0.4 0.2 } } "
+                                                   "geometry Box { size 1.0 0.3 0.8 } } }");
+  const fs::path plan = dir.dir / "plan";
+  ASSERT_EQ(runTourgen({"plan", a, "--out", plan.string()}).status, 0);
+  auto render = [&](const std::string& tour, const std::string& out) {
+    const auto r = runTourgen({"render", tour, "--out", (dir.dir / out).string(), "--quiet", "--ids", "--camera", plan.string()});
+    EXPECT_EQ(r.status, 0) << r.err;
+    return (dir.dir / out / "frames").string();
+  };
+  const std::string fa = render(a, "ra"), fm = render(moved, "rm"), fc = render(recoloured, "rc"), fs_ = render(swapped, "rs");
+  // The ID pass's files: an ID and an edge image per frame, objects.json naming the bin.
+  EXPECT_TRUE(fs::is_regular_file(fs::path(fa) / "frame_000000.ids.png"));
+  EXPECT_TRUE(fs::is_regular_file(fs::path(fa) / "frame_000000.edges.ids.png"));
+  const auto objects = nlohmann::json::parse(slurp(fs::path(fa) / "objects.json"));
+  bool named = false;
+  for (const auto& o : objects["objects"]) named |= o["name"] == "Bin";
+  EXPECT_TRUE(named) << objects.dump();
+  auto diff = [&](const std::string& b) {
+    const auto r = runTourgen({"diff", fa, b, "--json"});
+    EXPECT_EQ(r.status, 1) << r.err;
+    return nlohmann::json::parse(r.out)["objects"];
+  };
+  const auto m = diff(fm);
+  ASSERT_EQ(m["changed"].size(), 1u) << m.dump(1);
+  EXPECT_EQ(m["changed"][0]["object"], "Bin");
+  EXPECT_GT(m["changed"][0]["silhouette_pixels"].get<long>(), 50);
+  EXPECT_EQ(m["changed"][0]["in_model"], "moved by (0.30, 0.00, 0.00) m");
+  EXPECT_TRUE(m["appeared"].empty() && m["gone"].empty());
+  const auto c = diff(fc);
+  ASSERT_EQ(c["changed"].size(), 1u) << c.dump(1);
+  EXPECT_EQ(c["changed"][0]["object"], "Bin");
+  EXPECT_EQ(c["changed"][0]["in_image"], "colour changed only");
+  EXPECT_EQ(c["changed"][0]["in_model"], "material changed");
+  const auto s2 = diff(fs_);
+  std::set<std::string> names;
+  for (const auto& o : s2["changed"]) names.insert(o["object"].get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"Bin", "Pallet"})) << s2.dump(1);
+  EXPECT_EQ(s2["appeared"], nlohmann::json::array({"Pallet"}));
+  EXPECT_EQ(s2["gone"], nlohmann::json::array({"Bin"}));
+  // The same scene rendered again: nothing changed, nothing named.
+  const std::string again = render(a, "again");
+  const auto same = runTourgen({"diff", fa, again, "--json"});
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_TRUE(nlohmann::json::parse(same.out)["objects"]["changed"].empty());
+  // Bad ID passes: a missing edge image, a damaged objects.json: exit 2 naming the file.
+  fs::remove(fs::path(again) / "frame_000003.edges.ids.png");
+  const auto missing = runTourgen({"diff", fa, again});
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("frame_000003.edges.ids.png: error: cannot be read"), std::string::npos) << missing.err;
+  dir.write("again/frames/objects.json", "{\"format\": \"tourgen object ids 1\", \"objects\": [{\"value\": 0}]}");
+  const auto bad = runTourgen({"diff", fa, again});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("objects.json: error: "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("objects[0].value is not a whole number in 1..65534"), std::string::npos) << bad.err;
+  // One side without ID passes: compared, attribution skipped with the reason.
+  const auto plain = runTourgen({"render", a, "--out", (dir.dir / "plain").string(), "--quiet", "--camera", plan.string()});
+  ASSERT_EQ(plain.status, 0);
+  const auto note = runTourgen({"diff", fa, (dir.dir / "plain" / "frames").string()});
+  EXPECT_EQ(note.status, 0) << note.out << note.err;
+  EXPECT_NE(note.out.find("object attribution needs ID passes on both sides"), std::string::npos) << note.out;
 }
 
 TEST(CliDiff, PixelsOverAnAbsoluteThresholdAndPsnrAgreeWithIdiff) {

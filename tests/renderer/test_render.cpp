@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <Eigen/Geometry>
 #include <filesystem>
@@ -24,8 +25,9 @@ namespace fs = std::filesystem;
 namespace tourgen {
 namespace {
 
-/// An axis-aligned box of 12 triangles (outward normals) in material `material`.
-void addBox(Scene& s, float x0, float y0, float z0, float x1, float y1, float z1, uint32_t material) {
+/// An axis-aligned box of 12 triangles (outward normals) in material `material`, part of
+/// object `object` (named "box" or "box<object>" when new).
+void addBox(Scene& s, float x0, float y0, float z0, float x1, float y1, float z1, uint32_t material, uint32_t object = 0) {
   const float c[8][3] = {{x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0},
                          {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}};
   const int faces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
@@ -37,10 +39,10 @@ void addBox(Scene& s, float x0, float y0, float z0, float x1, float y1, float z1
         s.positions.insert(s.positions.end(), {c[v][0], c[v][1], c[v][2]});
         s.normals.insert(s.normals.end(), {normals[f][0], normals[f][1], normals[f][2]});
       }
-      s.object_ids.push_back(0);
+      s.object_ids.push_back(object);
       s.material_ids.push_back(material);
     }
-  if (s.objects.empty()) s.objects.push_back({"box"});
+  while (s.objects.size() <= object) s.objects.push_back({s.objects.empty() ? "box" : "box" + std::to_string(s.objects.size())});
 }
 
 Scene oneBox() {
@@ -252,6 +254,97 @@ TEST_F(Render, TheAvatarIsVisibleWhereTheGuideStandsAndHiddenBehindAWall) {
   const FrameStats st = r.draw(cam, &avatar, rgb);
   EXPECT_GT(st.guide_samples, 2000);
   EXPECT_LT(st.visibleFraction(), 0.01);
+}
+
+TEST_F(Render, TheIdPassNamesTheObjectTheColourPixelShows) {
+  // Four objects in four colours: a red box, a green box behind it, a blue pane in front
+  // that is 20 % transparent (it holds its ID) and a pane 80 % transparent in front of the
+  // red box (looked through); a rod thinner than a pixel; the guide beside them.
+  Scene scene;
+  scene.has_background = true;
+  scene.background_color = {0, 0, 0};
+  scene.materials.resize(4);
+  scene.materials[0].diffuse = {0.9f, 0.1f, 0.1f};
+  scene.materials[1].diffuse = {0.1f, 0.9f, 0.1f};
+  scene.materials[2].diffuse = {0.1f, 0.1f, 0.9f}, scene.materials[2].transparency = 0.2f;
+  scene.materials[3].diffuse = {0.9f, 0.9f, 0.9f}, scene.materials[3].transparency = 0.8f;
+  addBox(scene, -1, 0, -1, 1, 2, 1, 0, 0);            // value 1
+  addBox(scene, 0.5f, 0, -4, 3.5f, 3, -3, 1, 1);      // value 2, behind and to the right
+  addBox(scene, -3.5f, 0, 1.5f, -2, 1.5f, 1.6f, 2, 2);  // value 3, left, in front
+  addBox(scene, -0.5f, 0.5f, 1.4f, 0.5f, 1.5f, 1.45f, 3, 3);  // value 4, mostly see-through
+  addBox(scene, 0.3f, 0.2f, 1.2f, 0.315f, 1.8f, 1.215f, 1, 4);  // value 5: a rod a third of a pixel wide
+  AvatarPose pose;
+  pose.x_m = 2.2f, pose.z_m = 1.5f, pose.heading_rad = M_PI / 2;
+  const AvatarMesh avatar = buildAvatar(pose);
+  RenderCamera cam;
+  cam.eye[0] = 0, cam.eye[1] = 1.6, cam.eye[2] = 7;
+  cam.target[0] = 0, cam.target[1] = 1.0, cam.target[2] = 0;
+  const int W = 200, H = 150;
+  Diagnostics diag;
+  SceneRenderer r(scene, W, H, 4, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  std::vector<uint8_t> rgb;
+  std::vector<uint16_t> ids;
+  r.draw(cam, &avatar, rgb);
+  std::vector<uint16_t> others;
+  ASSERT_TRUE(r.drawIds(cam, &avatar, ids, &others)) << r.error();
+  ASSERT_EQ(ids.size(), std::size_t(W) * H);
+  ASSERT_EQ(others.size(), ids.size());
+  // The rod, thinner than a pixel (0.015 m; a pixel is 0.045 m at 5.8 m), is some samples'
+  // value along its length: the other value of the pixels it crosses (1.6 m: 36 rows).
+  int rod_rows = 0;
+  for (int y = 0; y < H; ++y) {
+    bool in_row = false;
+    for (int x = 0; x < W; ++x) in_row |= others[std::size_t(y) * W + x] == 5 || ids[std::size_t(y) * W + x] == 5;
+    rod_rows += in_row;
+  }
+  EXPECT_GE(rod_rows, 28);
+  // Where the 3 x 3 neighbourhood holds one value, the samples agree (no other value) but
+  // for the rod's.
+  // Every value is one of the five (no blend of two at edges, as multisampling would give).
+  std::map<uint16_t, int> count;
+  for (uint16_t v : ids) count[v]++;
+  for (const auto& [v, n] : count) EXPECT_TRUE(v <= 3 || v == 5 || v == kIdGuide) << "value " << v << " on " << n << " pixels";
+  EXPECT_EQ(count.count(4), 0u) << "the 80 % transparent pane is looked through";
+  for (uint16_t v : {uint16_t(0), uint16_t(1), uint16_t(2), uint16_t(3), kIdGuide}) EXPECT_GT(count[v], 100) << "value " << v;
+  // Away from edges (the 3 x 3 neighbourhood holds one value), the colour pixel shows the
+  // colour of the object its ID names.
+  int checked = 0;
+  for (int y = 1; y + 1 < H; ++y)
+    for (int x = 1; x + 1 < W; ++x) {
+      const uint16_t v = ids[std::size_t(y) * W + x];
+      bool uniform = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) uniform &= ids[std::size_t(y + dy) * W + x + dx] == v;
+      if (!uniform) continue;
+      EXPECT_TRUE(others[std::size_t(y) * W + x] == 0 || others[std::size_t(y) * W + x] == 5) << x << "," << y;
+      if (others[std::size_t(y) * W + x] != 0) continue;  // the rod's green blended in
+      const uint8_t* p = &rgb[(std::size_t(y) * W + x) * 3];
+      ++checked;
+      switch (v) {
+        case 0: EXPECT_EQ(p[0] + p[1] + p[2], 0) << x << "," << y; break;
+        case 1: EXPECT_GT(p[0], 2 * p[1]) << x << "," << y; break;  // red (through the clear pane too)
+        case 2: EXPECT_GT(p[1], 2 * p[0]) << x << "," << y; break;
+        case 3: EXPECT_GT(p[2], 2 * p[0]) << x << "," << y; break;
+        case kIdGuide: EXPECT_GT(p[0] + p[1] + p[2], 0) << x << "," << y; break;
+        default: break;
+      }
+    }
+  EXPECT_GT(checked, W * H / 2);
+  // The same pass twice gives the same values; the colour frame is the same with or
+  // without it.
+  std::vector<uint16_t> again, others_again;
+  std::vector<uint8_t> rgb2;
+  r.draw(cam, &avatar, rgb2);
+  ASSERT_TRUE(r.drawIds(cam, &avatar, again, &others_again));
+  EXPECT_EQ(ids, again);
+  EXPECT_EQ(others, others_again);
+  EXPECT_EQ(rgb, rgb2);
+  // Values by object index: k + 1, shared past the last value.
+  EXPECT_EQ(objectIdValue(0), 1);
+  EXPECT_EQ(objectIdValue(65532), 65533);
+  EXPECT_EQ(objectIdValue(65533), kIdMoreObjects);
+  EXPECT_EQ(objectIdValue(1000000), kIdMoreObjects);
 }
 
 }  // namespace

@@ -116,6 +116,18 @@ struct FrameStats {
   double visibleFraction() const { return guide_samples > 0 ? double(guide_visible_samples) / guide_samples : 0.0; }
 };
 
+// ---- The object-ID pass ----------------------------------------------------------------
+// One 16-bit value per pixel naming what the pixel shows: 0 the background, object k of
+// the Scene (Scene::objects[k]) the value k + 1, the guide's avatar kIdGuide. A Scene of more
+// objects than values shares kIdMoreObjects among the rest (objectIdValue).
+constexpr uint16_t kIdBackground = 0;
+constexpr uint16_t kIdGuide = 65535;
+constexpr uint16_t kIdMoreObjects = 65534;
+/// The ID value of Scene object `object` (its index): object + 1, at most kIdMoreObjects.
+inline uint16_t objectIdValue(uint32_t object) {
+  return object + 1u >= kIdMoreObjects ? kIdMoreObjects : static_cast<uint16_t>(object + 1u);
+}
+
 class SceneRenderer {
  public:
   /// width, height: pixels [Limit: 1..8192]; samples: multisampling (1 = none, default 4).
@@ -136,6 +148,18 @@ class SceneRenderer {
   /// Opaque chunks whose box is outside the view are not drawn; the rest are drawn
   /// nearest first. The backs of one-sided triangles (Scene::one_sided) are not drawn. The frame depends on `cam` alone, so shards give one run's bytes.
   FrameStats draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb);
+  /// The object-ID pass of the same camera: `ids` gets width x height values (rows top
+  /// first, objectIdValue / kIdGuide / kIdBackground) with the colour pass's geometry,
+  /// culling, depth test and sample positions, each sample holding one value (never a
+  /// blend of two). A pixel's value is the one most of its samples hold: what the colour
+  /// pixel mostly shows. `others` (when given) gets, per pixel, another value some of its
+  /// samples hold (an edge's other side, a sliver thinner than a pixel), 0 when all
+  /// samples agree. Surfaces more than half transparent are looked through (they hold no
+  /// value); less transparent ones hold theirs. Call after draw() with the same camera
+  /// and avatar; the first call makes the pass's framebuffers and shaders (false with
+  /// error() when the GL cannot).
+  bool drawIds(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint16_t>& ids,
+               std::vector<uint16_t>* others = nullptr);
   /// Off: every opaque chunk and every back face is drawn (for comparisons). On by default.
   void setCulling(bool on) { culling_ = on; }
 
@@ -146,6 +170,8 @@ class SceneRenderer {
     unsigned texture = 0;
     bool transparent = false;
     bool one_sided = false;  // its back faces are not drawn (Scene::one_sided)
+    uint16_t id = 0;         // objectIdValue of its object
+    float opacity = 1;       // 1 - transparency
     Bounds3f box;
   };
   /// The scene to the GL, once: textures, chunks (batches_), vertex and index buffers.
@@ -161,10 +187,18 @@ class SceneRenderer {
   void uploadBuffers(const std::vector<float>& vertices, const std::vector<uint32_t>& indices);
   void drawBatch(const Batch& b);
   void drawOpaque(const RenderCamera& cam, const float view_proj[16], FrameStats& stats);
-  void drawTransparent(const double eye[3]);
+  void drawTransparent(const RenderCamera& cam, const float view_proj[16]);
   void setMaterial(const Material& m, unsigned texture);
   void setCullFace(bool on);
   void drawAvatar(const AvatarMesh& avatar);
+  /// The avatar's triangles into its vertex buffer, grouped by part; part p's vertices are
+  /// [first[p], first[p + 1]).
+  void uploadAvatar(const AvatarMesh& avatar, int first[kAvatarParts + 1]);
+  /// The view and projection matrices and their product (view_proj) for `cam`.
+  void cameraMatrices(const RenderCamera& cam, float view[16], float proj[16], float view_proj[16]) const;
+  /// Indices of batches_ in view (culling_), opaque or transparent ones, nearest first, into order_.
+  void batchesInView(const RenderCamera& cam, const float view_proj[16], bool transparent, FrameStats* stats);
+  bool makeIdPass();
 
   const Scene& scene_;
   int w_, h_, samples_;
@@ -174,6 +208,10 @@ class SceneRenderer {
   unsigned program_ = 0, vao_ = 0, vbo_ = 0, avatar_vao_ = 0, avatar_vbo_ = 0, ibo_ = 0;
   unsigned fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ms_ = 0, fbo_ = 0, rb_color_ = 0;
   unsigned query_[2] = {0, 0};
+  unsigned id_program_ = 0, id_resolve_program_ = 0, id_resolve_vao_ = 0;
+  unsigned fbo_ids_ = 0, tex_ids_ms_ = 0, rb_ids_depth_ = 0, fbo_ids_resolved_ = 0, rb_ids_ = 0;
+  int id_samples_ = 1;
+  int id_uniforms_[3] = {-1, -1, -1};  // u_view, u_proj, u_id
   std::vector<Batch> batches_;
   std::vector<std::pair<double, int>> order_;  // this frame's drawing order
   bool culling_ = true;

@@ -2,6 +2,7 @@
 // File names.
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -32,6 +33,14 @@ inline std::string fileKind(const std::string& path) {
     case fs::file_type::not_found: return fs::is_symlink(fs::symlink_status(path, ec)) ? "a broken symbolic link" : "nothing";
     default: return "not a regular file";
   }
+}
+
+/// A rendered frame's file name, "frame_%06d.png" (render, encode; diff names a video's
+/// frame k the same way).
+inline std::string frameFileName(int frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d.png", frame);
+  return name;
 }
 
 }  // namespace tourgen

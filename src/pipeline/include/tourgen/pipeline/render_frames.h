@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tourgen/imagediff/object_ids.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/video/encoder.h"
 
@@ -17,6 +18,7 @@ struct RenderSettings {
   int width = 1280, height = 720, samples = 4;
   double fps = 30;
   bool keep_given_poses = false;  ///< render --camera: FramePoseParams::keep_given_poses
+  bool ids = false;  ///< render --ids: ID and edge images beside each frame, objects.json (object_ids.h)
 };
 
 struct RenderResult {
@@ -24,6 +26,11 @@ struct RenderResult {
   double min_visible = 1, sum_visible = 0, seconds = 0;
   std::string csv;  ///< frames.csv rows (frame,t,visible_fraction)
 };
+
+/// objects.json's content for a Scene: each object's ID value, name, unique key, box and
+/// hashes of its shape and materials (tourgen/imagediff/object_ids.h). Objects past the
+/// last value share one entry.
+IdObjects idObjectsOf(const Scene& scene);
 
 /// "frame_%06d.png".
 std::string frameName(int frame);

@@ -1,5 +1,5 @@
 #pragma once
-// PNG files of 8-bit RGB frames (libpng). Deterministic: the same pixels give the same
+// PNG files of 8-bit RGB frames and 16-bit grey ID images (libpng). Deterministic: the same pixels give the same
 // bytes (fixed compression settings, no time stamp).
 #include <cstddef>
 #include <cstdint>
@@ -17,5 +17,11 @@ bool writePng(const std::string& path, const uint8_t* rgb, int width, int height
 /// Reads a PNG as 8-bit RGB (grey, palette, 16-bit and alpha are converted), rows top
 /// first, tightly packed. False with `why` on failure.
 bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why);
+
+/// 16-bit grey PNGs (ID images: one value per pixel, see render --ids): written with a
+/// fixed zlib level 6, read back only if the file is exactly that layout (a grey 16-bit
+/// PNG; anything else is refused, never converted). Rows top first, tightly packed.
+bool writePngGrey16(const std::string& path, const uint16_t* values, int width, int height, std::string& why);
+bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why);
 
 }  // namespace tourgen
