@@ -1,6 +1,7 @@
 // Golden-image tests (issue 18): a handful of small scenes rendered at 320 x 240 from fixed
 // cameras and compared, with tourgen diff's comparison, against the PNGs committed beside
-// this file. The limits: at most 0.02 % of the pixels changed (anti-aliased edge pixels
+// this file, with their ID passes (<name>.ids.png, <name>.edges.ids.png: the same values
+// on all but the limit's share of pixels). The limits: at most 0.02 % of the pixels changed (anti-aliased edge pixels
 // ignored) — a render on another machine with the same Mesa gives the same bytes, and the
 // test shows that a camera turned by one pixel's worth fails them.
 //
@@ -47,7 +48,12 @@ const GoldenScene kGoldens[] = {
     {"factory_rack_aisle", "models/factory.wrl", {-14, 1.7, -8.65}, {-20, 1.3, -8.65}},
 };
 
-std::vector<uint8_t> render(const Scene& scene, const GoldenScene& g, double yaw_rad) {
+struct Frame {
+  std::vector<uint8_t> rgb;
+  std::vector<uint16_t> ids, edges;  ///< the ID pass (render --ids)
+};
+
+Frame render(const Scene& scene, const GoldenScene& g, double yaw_rad) {
   Diagnostics diag;
   SceneRenderer r(scene, kWidth, kHeight, 4, diag);
   EXPECT_TRUE(r.ok()) << r.error();
@@ -58,12 +64,22 @@ std::vector<uint8_t> render(const Scene& scene, const GoldenScene& g, double yaw
   cam.target[0] = g.eye[0] + std::cos(yaw_rad) * dx - std::sin(yaw_rad) * dz;
   cam.target[1] = g.target[1];
   cam.target[2] = g.eye[2] + std::sin(yaw_rad) * dx + std::cos(yaw_rad) * dz;
-  std::vector<uint8_t> rgb;
-  r.draw(cam, nullptr, rgb);
-  return rgb;
+  Frame f;
+  r.draw(cam, nullptr, f.rgb);
+  EXPECT_TRUE(r.drawIds(cam, nullptr, f.ids, &f.edges)) << r.error();
+  return f;
 }
 
-std::string goldenPath(const GoldenScene& g) { return test::sourcePath(std::string("tests/golden/") + g.name + ".png"); }
+std::string goldenPath(const GoldenScene& g, const char* tail = ".png") {
+  return test::sourcePath(std::string("tests/golden/") + g.name + tail);
+}
+
+/// The share of pixels whose values differ.
+double differingFraction(const std::vector<uint16_t>& a, const std::vector<uint16_t>& b) {
+  long n = 0;
+  for (std::size_t p = 0; p < a.size() && p < b.size(); ++p) n += a[p] != b[p];
+  return a.empty() ? 1.0 : double(n) / double(a.size());
+}
 
 class Golden : public test::GLTest {};
 
@@ -75,10 +91,13 @@ TEST_F(Golden, EveryScenePicturesAsItsCommittedGoldenAndAOnePixelTurnFails) {
     Diagnostics d;
     const auto scene = loadScene(test::sourcePath(g.model), {}, d);
     ASSERT_TRUE(scene) << formatDiagnostic(*d.firstError());
-    const std::vector<uint8_t> actual = render(*scene, g, 0);
+    const Frame frame = render(*scene, g, 0);
+    const std::vector<uint8_t>& actual = frame.rgb;
     std::string why;
     if (update) {
       ASSERT_TRUE(writePng(goldenPath(g), actual.data(), kWidth, kHeight, 3 * kWidth, why, 9)) << why;
+      ASSERT_TRUE(writePngGrey16(goldenPath(g, ".ids.png"), frame.ids.data(), kWidth, kHeight, why)) << why;
+      ASSERT_TRUE(writePngGrey16(goldenPath(g, ".edges.ids.png"), frame.edges.data(), kWidth, kHeight, why)) << why;
       continue;
     }
     std::vector<uint8_t> expected;
@@ -98,10 +117,25 @@ TEST_F(Golden, EveryScenePicturesAsItsCommittedGoldenAndAOnePixelTurnFails) {
                     << " %), over the limit of " << 100 * kMaxChangedFraction << " %; see " << out.string()
                     << "/" << g.name << "_{actual,expected,difference}.png (tourgen diff them for report.html)";
     }
+    // The ID pass: the same values but on as few pixels as the limit allows.
+    for (const char* tail : {".ids.png", ".edges.ids.png"}) {
+      std::vector<uint16_t> expected_ids;
+      ASSERT_TRUE(readPngGrey16(goldenPath(g, tail), expected_ids, w, h, why)) << why << " (make golden writes the goldens)";
+      const std::vector<uint16_t>& ids = std::string(tail) == ".ids.png" ? frame.ids : frame.edges;
+      const double differ = differingFraction(expected_ids, ids);
+      if (differ > kMaxChangedFraction) {
+        const fs::path out = fs::current_path() / "golden_failures";
+        fs::create_directories(out);
+        writePngGrey16((out / (std::string(g.name) + "_actual" + tail)).string(), ids.data(), kWidth, kHeight, why);
+        ADD_FAILURE() << g.name << tail << ": " << 100 * differ << " % of the values differ, over the limit of "
+                      << 100 * kMaxChangedFraction << " %; see " << out.string() << "/" << g.name << "_actual" << tail;
+      }
+    }
     // The limits are not loose: the camera turned by one pixel's worth fails them.
-    const std::vector<uint8_t> turned = render(*scene, g, one_pixel_rad);
-    const FrameDiff moved = diffImages(expected.data(), turned.data(), kWidth, kHeight, {});
+    const Frame turned = render(*scene, g, one_pixel_rad);
+    const FrameDiff moved = diffImages(expected.data(), turned.rgb.data(), kWidth, kHeight, {});
     EXPECT_GT(moved.changed_fraction, kMaxChangedFraction) << "a one-pixel turn passes the limits";
+    EXPECT_GT(differingFraction(frame.ids, turned.ids), kMaxChangedFraction) << "a one-pixel turn passes the ID limits";
   }
 }
 
@@ -109,7 +143,10 @@ TEST_F(Golden, TheSameSceneRendersTheSameBytesTwice) {
   Diagnostics d;
   const auto scene = loadScene(test::sourcePath("tests/golden/textured_box.wrl"), {}, d);
   ASSERT_TRUE(scene);
-  EXPECT_TRUE(render(*scene, kGoldens[3], 0) == render(*scene, kGoldens[3], 0));
+  const Frame a = render(*scene, kGoldens[3], 0), b = render(*scene, kGoldens[3], 0);
+  EXPECT_TRUE(a.rgb == b.rgb);
+  EXPECT_TRUE(a.ids == b.ids);
+  EXPECT_TRUE(a.edges == b.edges);
 }
 
 }  // namespace
