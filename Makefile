@@ -17,6 +17,7 @@ demo: build
 	@$(TOURGEN) run tours/factory-demo.yaml --out output/factory-demo $(DEMO_RENDER)
 	@$(TOURGEN) plan tours/factory-demo.yaml --commands tours/factory-demo-drag.csv --out output/factory-demo-drag
 	@$(TOURGEN) inspect output/factory-demo/tour.x3d
+	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
