@@ -84,7 +84,8 @@ std::vector<uint8_t> stripRow(const FramePair& p, const std::vector<uint8_t>& di
 /// One frame's comparison, kept for the report (the pixels are not).
 struct FrameResult {
   std::string name, file_a, file_b;  ///< files "" for a video's frame (then a_/b_ pictures in --out)
-  FrameDiff d;                       ///< without its mask
+  FrameDiff d;                       ///< without its mask, its 20 largest regions
+  std::size_t regions = 0;           ///< how many regions it had
   std::vector<std::pair<int, ChangeAttribution::Counts>> objects;  ///< attributed pixels, by entry
   std::string picture_error;
   bool pictures = false;  ///< a_<name> and b_<name> written (video frames)
@@ -192,6 +193,8 @@ int runDiff(const DiffCommandOptions& o) {
         }
       }
       r->d.mask = {};
+      r->regions = r->d.regions.size();
+      if (r->d.regions.size() > 20) r->d.regions.resize(20);  // a long sequence keeps little per frame
       ++done;
     }
   };
@@ -240,7 +243,7 @@ int runDiff(const DiffCommandOptions& o) {
                         {"pixels_over_absolute", d.over_absolute_px},
                         {"max_difference", d.max_distance},
                         {"psnr_db", std::isfinite(d.psnr_db) ? nlohmann::json(d.psnr_db) : nlohmann::json(nullptr)},
-                        {"regions", d.regions.size()},
+                        {"regions", r.regions},
                         {"largest_regions", regionsJson(d, 20)},
                         {"within_limits", !over}};
     std::string frame_objects;
@@ -263,7 +266,7 @@ int runDiff(const DiffCommandOptions& o) {
       if (!o.json && !o.quiet && printed++ < 20) {
         std::printf("%s: %ld pixels changed (%.4f %%), %zu region%s, largest %d x %d at (%d, %d), max difference %.3f, "
                     "PSNR %.1f dB%s%s%s\n",
-                    r.name.c_str(), d.changed_px, 100.0 * d.changed_fraction, d.regions.size(), d.regions.size() == 1 ? "" : "s",
+                    r.name.c_str(), d.changed_px, 100.0 * d.changed_fraction, r.regions, r.regions == 1 ? "" : "s",
                     d.regions[0].x1 - d.regions[0].x0, d.regions[0].y1 - d.regions[0].y0, d.regions[0].x0,
                     d.regions[0].y0, d.max_distance, d.psnr_db, over ? "" : " (within the limits)",
                     frame_objects.empty() ? "" : "; ", frame_objects.c_str());

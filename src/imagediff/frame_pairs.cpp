@@ -223,7 +223,8 @@ FramePairs::Got FramePairs::next(FramePair& p, FrameError& error) {
       std::vector<uint16_t>& ids = k == 0 ? p.ids_a : k == 1 ? p.ids_b : k == 2 ? p.edges_a : p.edges_b;
       int w = 0, h = 0;
       std::string why;
-      if (!readPngGrey16(file, ids, w, h, why)) {
+      // Bounded by the frame's size: a hostile ID image allocates no more than its frame.
+      if (!readPngGrey16(file, ids, w, h, why, static_cast<unsigned long long>(p.width) * p.height)) {
         fail(error, {file, "cannot be read as the frame's " + std::string(k < 2 ? "ID" : "edge ID") + " image (" + why +
                                "); " + dir + " has objects.json, so every frame needs one: render again with --ids"});
         return Got::Error;

@@ -2,6 +2,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
@@ -79,7 +80,7 @@ bool writeImage(png_structp png, png_infop info, const uint8_t* pixels, int widt
 // Rgb8: any PNG converted to 8-bit RGB. Grey16: only a 16-bit grey PNG, values as stored
 // (native-endian in `rgb`'s bytes), never converted.
 bool readImage(png_structp png, png_infop info, std::vector<uint8_t>& rgb, int& width, int& height,
-               PngContext& ctx, Layout layout) {
+               PngContext& ctx, Layout layout, unsigned long long max_pixels) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_read_fn(png, nullptr, onRead);
   png_set_sig_bytes(png, 8);
@@ -107,7 +108,7 @@ bool readImage(png_structp png, png_infop info, std::vector<uint8_t>& rgb, int& 
     std::snprintf(ctx.message, sizeof ctx.message, "unsupported pixel layout");
     return false;
   }
-  if (static_cast<unsigned long long>(w) * h > (1ull << 28)) {
+  if (static_cast<unsigned long long>(w) * h > max_pixels) {
     std::snprintf(ctx.message, sizeof ctx.message, "image too large (%ux%u)", w, h);
     return false;
   }
@@ -162,7 +163,8 @@ bool writeFile(const std::string& path, const uint8_t* pixels, int width, int he
   return ok;
 }
 
-bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, Layout layout, std::string& why) {
+bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, Layout layout,
+              unsigned long long max_pixels, std::string& why) {
   PngContext ctx;
   ctx.file = std::fopen(path.c_str(), "rb");
   if (!ctx.file) {
@@ -180,7 +182,7 @@ bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, in
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   std::vector<uint8_t> pixels;
   int w = 0, h = 0;
-  const bool ok = png && info && readImage(png, info, pixels, w, h, ctx, layout);
+  const bool ok = png && info && readImage(png, info, pixels, w, h, ctx, layout, max_pixels);
   if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
   png_destroy_read_struct(png ? &png : nullptr, info ? &info : nullptr, nullptr);
   std::fclose(ctx.file);
@@ -207,12 +209,13 @@ bool writePngGrey16(const std::string& path, const uint16_t* values, int width, 
 }
 
 bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why) {
-  return readFile(path, rgb, width, height, Layout::Rgb8, why);
+  return readFile(path, rgb, width, height, Layout::Rgb8, 1ull << 28, why);
 }
 
-bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why) {
+bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why,
+                   unsigned long long max_pixels) {
   std::vector<uint8_t> bytes;
-  if (!readFile(path, bytes, width, height, Layout::Grey16, why)) return false;
+  if (!readFile(path, bytes, width, height, Layout::Grey16, std::min(max_pixels, 1ull << 28), why)) return false;
   values.resize(bytes.size() / 2);
   std::memcpy(values.data(), bytes.data(), 2 * values.size());
   return true;

@@ -1,6 +1,7 @@
 // tourgen diff through the real binary (issue 18): exit codes, limits, bad input, output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -284,6 +285,34 @@ TEST(CliDiff, WithIdPassesTheChangedPixelsAreAttributedToTheObjectThatChangedAnd
   const auto note = runTourgen({"diff", fa, (dir.dir / "plain" / "frames").string()});
   EXPECT_EQ(note.status, 0) << note.out << note.err;
   EXPECT_NE(note.out.find("object attribution needs ID passes on both sides"), std::string::npos) << note.out;
+}
+
+TEST(CliDiff, TheDemoWorkflowNamesTheRepaintedPressAndNothingElse) {
+  // Issue 18's "Done when", as make demo runs it (tools/diff/changed_machine_demo.sh), at a
+  // small size: plan the demo tour, repaint Press_2 in a copy of the factory, render both
+  // from the plan's camera at the press line with --ids, diff: Press_2 alone is named.
+  const test::ScratchDir dir("diff_demo");
+  const fs::path plan = dir.dir / "plan";
+  ASSERT_EQ(runTourgen({"plan", test::sourcePath("tours/factory-demo.yaml"), "--out", plan.string()}).status, 0);
+  const fs::path log = dir.dir / "log.txt";
+  const std::string cmd = test::shellQuote(test::sourcePath("tools/diff/changed_machine_demo.sh")) + " " +
+                          test::shellQuote(TOURGEN_EXE) + " " + test::shellQuote(plan.string()) + " " +
+                          test::shellQuote((dir.dir / "out").string()) + " 192x108 2700:2760 > " +
+                          test::shellQuote(log.string()) + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(log);
+  const std::string text = slurp(log);
+  const std::size_t at = text.find("objects that changed in the frames:\n");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string rest = text.substr(at);
+  EXPECT_NE(rest.find("\n  Press_2: "), std::string::npos) << rest;
+  EXPECT_NE(rest.find("in 60 frames"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("model: material changed\nappeared: none; gone: none\n"), std::string::npos) << rest;
+  EXPECT_EQ(std::count(rest.begin(), rest.end(), '\n'), 4) << "one object line only:\n" << rest;
+  const auto j = nlohmann::json::parse(slurp(dir.dir / "out" / "report" / "diff.json"));
+  ASSERT_EQ(j["objects"]["changed"].size(), 1u);
+  EXPECT_EQ(j["objects"]["changed"][0]["object"], "Press_2");
+  const std::string html = slurp(dir.dir / "out" / "report" / "report.html");
+  EXPECT_NE(html.find("<li>Press_2: "), std::string::npos);
 }
 
 TEST(CliDiff, PixelsOverAnAbsoluteThresholdAndPsnrAgreeWithIdiff) {

@@ -20,8 +20,10 @@ bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int
 
 /// 16-bit grey PNGs (ID images: one value per pixel, see render --ids): written with a
 /// fixed zlib level 6, read back only if the file is exactly that layout (a grey 16-bit
-/// PNG; anything else is refused, never converted). Rows top first, tightly packed.
+/// PNG; anything else is refused, never converted). Rows top first, tightly packed. The
+/// reader refuses images of more than max_pixels [Limit: 2^28] before allocating them.
 bool writePngGrey16(const std::string& path, const uint16_t* values, int width, int height, std::string& why);
-bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why);
+bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why,
+                   unsigned long long max_pixels = 1ull << 28);
 
 }  // namespace tourgen
