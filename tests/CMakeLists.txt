@@ -21,7 +21,7 @@ tourgen_test(test_scene
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp LIBS tourgen::guide tourgen::tour)
-tourgen_test(test_observer SOURCES observer/test_observer.cpp LIBS tourgen::observer tourgen::guide)
+tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp LIBS tourgen::observer tourgen::guide)
 tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::observer tourgen::guide)
 tourgen_test(test_smoothing SOURCES observer/test_smoothing.cpp LIBS tourgen::observer tourgen::guide)
 find_package(pugixml REQUIRED)
@@ -36,7 +36,7 @@ tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
-          cli/test_diff.cpp
+          cli/test_diff.cpp cli/test_receding.cpp
   LIBS nlohmann_json::nlohmann_json tourgen::video ZLIB::ZLIB
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)

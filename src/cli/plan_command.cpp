@@ -21,6 +21,7 @@ int runPlan(const PlanOptions& o) {
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
+  if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   if (const int status = exitStatusOf(planTour(o.req, t), t.diag)) return status;
@@ -45,10 +46,13 @@ Run addPlanCommand(CLI::App& app) {
   cmd->add_option("TOUR", opts->tour, "Tour file (YAML, see tours/README.md)")->required();
   cmd->add_option("--out", opts->out, "Output folder (default output/<tour name>)");
   cmd->add_option("--planner", opts->req.planner, "Camera planner, overriding the tour's")
-      ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+      ->check(CLI::IsMember({"best-first", "optimal", "reactive", "receding"}));
   cmd->add_option("--commands", opts->req.commands_file,
                   "A recorded drag to execute on the plan (CSV rows t,dl,dalpha: seconds, metres and degrees per "
                   "step), with the tour's online.mode (safe-path when none is given)");
+  cmd->add_option("--guide", opts->req.guide_file,
+                  "The guide's real motion, recorded (a CSV in guide.csv's format: t,x,y,z,heading), instead of "
+                  "the planned walk; the camera plans on it (receding: without knowing it in advance)");
   cmd->add_flag("--embed-model", opts->req.embed_model,
                 "Write the model's triangles into tour.wrl/tour.x3d instead of an Inline (always for models "
                 "that are not VRML97)");

@@ -1,4 +1,5 @@
 // The command line's side of the pipeline (see plan_output.h).
+#include <algorithm>
 #include "plan_output.h"
 
 #include <cstdio>
@@ -46,6 +47,21 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
               plan.pivots == 1 ? "" : "s");
   std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
               planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
+  if (cam.kind == PlannerKind::Receding) {
+    const RecedingStats& rs = t.receding;
+    std::vector<double> us = rs.step_us;
+    std::sort(us.begin(), us.end());
+    double sum = 0;
+    for (double v : us) sum += v;
+    const int window = t.tour->camera.window;
+    std::printf("  receding     window %s, guide in view %.1f %% of steps, longest occlusion %.1f s, %d steps without a "
+                "legal start; per step %.1f us mean, %.1f us p99, %.1f us max\n",
+                window == 0 ? "whole" : std::to_string(window).c_str(),
+                cam.steps.empty() ? 0.0 : 100.0 * (1.0 - double(cam.occluded_steps) / cam.steps.size()),
+                rs.longest_occlusion_steps * t.op.dt_s, rs.fallback_steps, us.empty() ? 0.0 : sum / us.size(),
+                us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * us.size()))],
+                us.empty() ? 0.0 : us.back());
+  }
   if (!t.online_mode.empty()) {
     const OnlineCounts& c = t.online_counts;
     std::size_t pushes = 0, visited = 0;

@@ -132,6 +132,7 @@ int runRender(const RenderOptions& o) {
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
+  if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -207,6 +208,7 @@ int runRun(const RenderOptions& o) {
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
+  if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -379,7 +381,7 @@ CLI::Option* addRenderOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--samples", o.samples, "Multisampling 1, 2, 4 or 8, overriding render.samples")
       ->check(CLI::IsMember({1, 2, 4, 8}));
   cmd->add_option("--planner", o.req.planner, "Camera planner, overriding the tour's")
-      ->check(CLI::IsMember({"best-first", "optimal", "reactive"}));
+      ->check(CLI::IsMember({"best-first", "optimal", "reactive", "receding"}));
   cmd->add_flag("--quiet", o.quiet, "No progress on stderr");
   cmd->add_flag("--ids", o.ids,
                 "Also write an object-ID image beside each frame (frame_%06d.ids.png: 16-bit grey, 0 background, "
@@ -389,6 +391,9 @@ CLI::Option* addRenderOptions(CLI::App* cmd, RenderOptions& o) {
                   "A recorded drag to execute on the plan (CSV rows t,dl,dalpha), with the tour's online.mode "
                   "(safe-path when none is given)");
   cmd->add_flag("--embed-model", o.req.embed_model, "run: the model's triangles in tour.wrl/tour.x3d instead of an Inline");
+  cmd->add_option("--guide", o.req.guide_file,
+                  "The guide's real motion, recorded (a CSV in guide.csv's format: t,x,y,z,heading), instead of "
+                  "the planned walk");
   return cmd->add_flag("--smoothing,!--no-smoothing", o.req.smoothing,
                        "Smooth the camera's path (default, as the tour's camera.smoothing says); --no-smoothing "
                        "renders the planner's steps as they are");

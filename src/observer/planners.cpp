@@ -594,6 +594,7 @@ CameraPlan planCamera(const CameraRequest& req) {
       case PlannerKind::BestFirst: plan = bestFirst(req, t0); break;
       case PlannerKind::Optimal: plan = optimal(req, t0); break;
       case PlannerKind::Reactive: plan = reactive(req, t0); break;
+      case PlannerKind::Receding: break;  // refused by checkRequest: planReceding (receding.h)
     }
   } else {
     plan.kind = req.kind;

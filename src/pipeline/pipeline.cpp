@@ -10,6 +10,8 @@
 #include <filesystem>
 
 #include "tourgen/base/timing.h"
+#include "tourgen/guide/perturb.h"
+#include "tourgen/observer/receding.h"
 #include "tourgen/base/units.h"
 #include "tourgen/export/layout_files.h"
 #include "tourgen/layout/audit.h"
@@ -212,7 +214,7 @@ PipelineStatus planWalk(PlannedTour& t) {
   const GuideParams& gp = t.gp;
   // The start heading: degrees in the map frame.
   t.walk = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
-                                   radians(tour->guide.start_heading_deg), stops);
+                     radians(tour->guide.start_heading_deg), stops);
   const GuidePlan& plan = t.walk;
   if (plan.status == GuideStatus::TooLong) {
     diag.error(tour->file, tour->time_step_line,
@@ -233,7 +235,77 @@ PipelineStatus planWalk(PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
 
-  t.target = targetOf(plan);
+  // The guide's real motion, when it is not the planned walk (issue 19): a detour via a
+  // point (planned as one more stop), seeded speed changes and pauses, or a recorded walk.
+  const GuidePerturbSpec& q = tour->guide.perturb;
+  if (q.detour) {
+    if (outside(q.via_x_m, q.via_z_m)) {
+      std::snprintf(buf, sizeof buf, "guide.perturb.detour.via (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+                    q.via_x_m, q.via_z_m, x0, x1, z0, z1);
+      diag.error(tour->file, q.detour_line, buf);
+      return PipelineStatus::BadInput;
+    }
+    std::vector<GuideStop> via = stops;
+    via.insert(via.begin() + q.before_stop, GuideStop{mapU(q.via_x_m), mapV(q.via_z_m), 0.0, std::nullopt, "detour"});
+    GuidePlan detoured = planGuide(g, gp, mapU(tour->guide.start_x_m), mapV(tour->guide.start_z_m),
+                                   radians(tour->guide.start_heading_deg), via);
+    if (detoured.status != GuideStatus::Ok) {
+      int line = 0;
+      diag.error(tour->file, q.detour_line,
+                 "guide.perturb.detour cannot be walked: " + guideFailure(&*tour, via, gp, detoured, line) +
+                     " (with the detour counted as a stop); move guide.perturb.detour.via");
+      return PipelineStatus::Infeasible;
+    }
+    t.walk = std::move(detoured);
+  }
+  GuidePerturbation perturbation;
+  perturbation.seed = q.seed, perturbation.speed_change = q.speed, perturbation.change_every_s = q.every_s;
+  perturbation.pauses = q.pauses, perturbation.pause_s = q.pause_s;
+  if (!t.recorded_guide.empty()) {
+    if (q.line) {
+      diag.error(tour->file, q.line, "guide.perturb and --guide both give the guide's motion; use one of them");
+      return PipelineStatus::BadInput;
+    }
+    GuidePlan recorded = t.walk;  // the planned stops, times replaced by the file's
+    if (!readGuideCsv(t.recorded_guide, tour->time_step_s, recorded, diag)) return PipelineStatus::BadInput;
+    for (std::size_t k = 0; k < recorded.samples.size(); ++k) {
+      const GuideSample& s = recorded.samples[k];
+      if (!g.inside(g.cellU(s.u_m), g.cellV(s.v_m))) {
+        std::snprintf(buf, sizeof buf, "the guide at (%.2f, %.2f) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+                      s.u_m, -s.v_m, x0, x1, z0, z1);
+        diag.error(t.recorded_guide, static_cast<int>(k) + 2, buf);
+        return PipelineStatus::BadInput;
+      }
+    }
+    // The stops' times: the first sample within a guide's radius of each stop, in order.
+    std::size_t from = 0;
+    for (std::size_t s = 0; s < recorded.stops.size() && s < recorded.arrival_s.size(); ++s) {
+      std::size_t k = from;
+      while (k < recorded.samples.size() &&
+             std::hypot(recorded.samples[k].u_m - recorded.stops[s].u_m, recorded.samples[k].v_m - recorded.stops[s].v_m) >
+                 gp.radius_m)
+        ++k;
+      if (k == recorded.samples.size()) {
+        recorded.arrival_s.resize(s), recorded.departure_s.resize(s);  // the stops not reached
+        diag.warning(t.recorded_guide, 0, "the recorded walk does not reach stop " + std::to_string(s + 1) + " (" +
+                                               recorded.stops[s].label + "); its viewpoint and dwell are left out");
+        recorded.stops.resize(s);
+        break;
+      }
+      recorded.arrival_s[s] = recorded.samples[k].t_s;
+      std::size_t e = k;
+      while (e + 1 < recorded.samples.size() &&
+             std::hypot(recorded.samples[e + 1].u_m - recorded.stops[s].u_m, recorded.samples[e + 1].v_m - recorded.stops[s].v_m) <=
+                 gp.radius_m)
+        ++e;
+      recorded.departure_s[s] = recorded.samples[e].t_s;
+      from = e;
+    }
+    t.walk = std::move(recorded);
+  } else if (perturbation.any()) {
+    t.walk = perturbWalk(t.walk, perturbation, tour->time_step_s);
+  }
+  t.target = targetOf(t.walk);
   t.op = observerParamsOf(*tour);
   return PipelineStatus::Ok;
 }
@@ -315,12 +387,28 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
   const SightIndex& sight = *t.sight;
-  CameraRequest creq;
-  creq.kind = planner == "optimal" ? PlannerKind::Optimal : planner == "reactive" ? PlannerKind::Reactive : PlannerKind::BestFirst;
-  creq.sight = &sight, creq.target = &target, creq.params = op, creq.prefs = prefs;
-  creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
-  t.cam = planCamera(creq);
+  if (planner == "receding") {
+    // The guide's motion unknown in advance (observer/receding.h): revealed step by step.
+    if (wantsOnline(*tour, req)) {
+      diag.error(tour->file, tour->online_line,
+                 "online.mode and commands execute a plan made in advance; the receding camera plans on-line itself: "
+                 "use planner best-first or optimal with them, or remove them");
+      return PipelineStatus::BadInput;
+    }
+    RecedingParams rp;
+    rp.window = cs.window, rp.budget_us = cs.budget_us;
+    ConstantTurnPredictor predictor;
+    t.cam = planReceding(sight, target, op, prefs, rp, predictor, &t.receding);
+  } else {
+    CameraRequest creq;
+    creq.kind = planner == "optimal" ? PlannerKind::Optimal : planner == "reactive" ? PlannerKind::Reactive : PlannerKind::BestFirst;
+    creq.sight = &sight, creq.target = &target, creq.params = op, creq.prefs = prefs;
+    creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
+    t.cam = planCamera(creq);
+  }
   CameraPlan& cam = t.cam;
+  // Cameras that cannot see ahead (reactive, receding) may lose the guide; the others may not.
+  const bool may_lose_sight = cam.kind == PlannerKind::Reactive || cam.kind == PlannerKind::Receding;
   if (cam.status == CameraStatus::TooLarge || cam.status == CameraStatus::BadRequest) {
     // The tour's camera settings make a CT'' the planners do not take.
     diag.error(tour->file, 0,
@@ -359,9 +447,22 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::Infeasible;
   }
   if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
+  if (cam.kind == PlannerKind::Receding) {
+    // What it guarantees whatever the guide does, audited exactly: no move over v_max, the
+    // camera's disk never in an obstacle (occluded steps are its honest record).
+    const ObstacleAudit exact(layout->sight_grid);
+    int inside = 0;
+    for (const CameraStep& s : cam.steps) inside += !exact.diskClear(s.u_m, s.v_m, std::max(op.camera_radius_m, 1e-9));
+    if (inside || cam.vmax_violations) {
+      std::snprintf(buf, sizeof buf, "internal error: the receding camera failed its audit (%d steps in an obstacle, %d speed violations)",
+                    inside, cam.vmax_violations);
+      diag.error(tour->file, 0, buf);
+      return PipelineStatus::Internal;
+    }
+  }
   // On-line commands (online.mode, online.commands, --commands): the executed camera
   // replaces the plan, which is kept in t.planned_cam (online_run.h).
-  if (cam.kind == PlannerKind::Reactive || (!cam.occluded_steps && !cam.vmax_violations))
+  if (cam.kind == PlannerKind::Reactive || (!may_lose_sight && !cam.occluded_steps && !cam.vmax_violations))
     if (const PipelineStatus online = runOnline(req, t); online != PipelineStatus::Ok) return online;
   // beta: keep the guide within 60 % of half the horizontal field of view of the frame
   // that is rendered (--size when given, else the tour's render.size).
@@ -380,7 +481,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   // one is kept for the figures (and camera_raw.csv). The view angle of a smoothed path
   // follows the offline look direction (dampViewAngles), so the yaw is smooth too.
   t.smoothed = false;
-  if (req.smoothing && cs.smoothing && cam.kind != PlannerKind::Reactive && !cam.occluded_steps && !cam.vmax_violations) {
+  if (req.smoothing && cs.smoothing && !may_lose_sight && !cam.occluded_steps && !cam.vmax_violations) {
     t.raw_cam = cam;
     const SmoothingParams sp = smoothingParamsOf(*tour, req.frames_per_s);  // frames checked like steps
     const ObstacleAudit exact(layout->sight_grid);
@@ -398,7 +499,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   t.motion = cameraMotion(cam.steps, target, op.dt_s);
   if (!t.smoothed) t.motion_raw = t.motion;
   if (!t.online_mode.empty()) viewAngles(t.planned_cam, target, op, max_beta, framing, false);
-  if (cam.kind != PlannerKind::Reactive && (cam.occluded_steps || cam.vmax_violations)) {
+  if (!may_lose_sight && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);
     diag.error(tour->file, 0, buf);
@@ -481,6 +582,28 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"occluded_steps", cam.occluded_steps},
                       {"vmax_violations", cam.vmax_violations},
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
+  if (cam.kind == PlannerKind::Receding) {
+    const RecedingStats& rs = t.receding;
+    std::vector<double> us = rs.step_us;
+    std::sort(us.begin(), us.end());
+    double sum = 0;
+    for (double v : us) sum += v;
+    auto pct = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]; };
+    report["camera"]["receding"] = {{"window", cs.window == 0 ? nlohmann::json("whole") : nlohmann::json(cs.window)},
+                                    {"budget_us", cs.budget_us},
+                                    {"predictor", "constant speed and turn rate"},
+                                    {"steps_in_view_share", cam.steps.empty() ? 0.0 : 1.0 - double(cam.occluded_steps) / cam.steps.size()},
+                                    {"longest_occlusion_s", rs.longest_occlusion_steps * op.dt_s},
+                                    {"steps_without_legal_start", rs.fallback_steps},
+                                    {"step_us", {{"mean", us.empty() ? 0.0 : sum / us.size()}, {"p99", pct(0.99)},
+                                                 {"max", us.empty() ? 0.0 : us.back()}}}};
+  }
+  const GuidePerturbSpec& q = tour->guide.perturb;
+  report["guide"]["motion"] = !t.recorded_guide.empty() ? nlohmann::json{{"recorded", t.recorded_guide}}
+                              : q.line ? nlohmann::json{{"perturbed", {{"seed", q.seed}, {"speed", q.speed}, {"every_s", q.every_s},
+                                                                       {"pauses", q.pauses}, {"pause_s", q.pause_s},
+                                                                       {"detour", q.detour}}}}
+                                       : nlohmann::json("as planned");
   auto motionJson = [](const CameraMotion& m) {
     return nlohmann::json{{"accel_rms_mps2", m.accel_rms_mps2}, {"accel_max_mps2", m.accel_max_mps2},
                           {"jerk_max_mps3", m.jerk_max_mps3},   {"speed_max_mps", m.speed_max_mps},

@@ -72,6 +72,51 @@ bool readRows(const std::string& path, const std::string& header, std::size_t co
 
 }  // namespace
 
+namespace {
+
+/// guide.csv's rows as samples: t = k time_step_s (to the file's millisecond), positions
+/// in the map frame, speeds from the neighbours. False with one error at the line.
+bool guideSamples(const std::string& path, const std::vector<std::vector<double>>& g, double time_step_s, GuidePlan& walk,
+                  Diagnostics& diag) {
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const double t = static_cast<double>(k) * time_step_s;
+    if (std::fabs(g[k][0] - t) > 1.5e-3) {
+      diag.error(path, static_cast<int>(k) + 2,
+                 "t = " + shortNumber(g[k][0]) + " where this tour's time_step of " + shortNumber(time_step_s) +
+                     " s puts step " + std::to_string(k) + " at t = " + shortNumber(t) +
+                     ": the file was made with another time step; make it again with this one, or give the tour its time step");
+      return false;
+    }
+  }
+  walk.samples.clear();
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    GuideSample s{};
+    s.t_s = static_cast<double>(k) * time_step_s;
+    s.u_m = g[k][1], s.v_m = -g[k][3], s.heading_rad = radians(g[k][4]);
+    walk.samples.push_back(s);
+  }
+  for (std::size_t k = 0; k < walk.samples.size(); ++k) {  // speed from the neighbours
+    const GuideSample& a = walk.samples[k == 0 ? 0 : k - 1];
+    const GuideSample& b = walk.samples[k + 1 < walk.samples.size() ? k + 1 : k];
+    const double dt = b.t_s - a.t_s;
+    walk.samples[k].speed_mps = dt > 0 ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m) / dt : 0;
+  }
+  walk.duration_s = walk.samples.back().t_s;
+  return true;
+}
+
+}  // namespace
+
+bool readGuideCsv(const std::string& path, double time_step_s, GuidePlan& walk, Diagnostics& diag) {
+  std::vector<std::vector<double>> g;
+  if (!readRows(path, "t,x,y,z,heading", 5, g, diag)) return false;
+  if (g.size() < 2) {
+    diag.error(path, 0, "holds " + std::to_string(g.size()) + " rows; a walk has at least two");
+    return false;
+  }
+  return guideSamples(path, g, time_step_s, walk, diag);
+}
+
 bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, CameraPlan& cam, Diagnostics& diag) {
   const std::string guide_path = dir + "/guide.csv", camera_path = dir + "/camera.csv";
   std::vector<std::vector<double>> g, c;
@@ -87,39 +132,19 @@ bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, Ca
                                    ": the two files are not of one plan");
     return false;
   }
-  for (std::size_t k = 0; k < g.size(); ++k) {
-    const double t = static_cast<double>(k) * time_step_s;
-    if (std::fabs(g[k][0] - t) > 1.5e-3) {
-      diag.error(guide_path, static_cast<int>(k) + 2,
-                 "t = " + shortNumber(g[k][0]) + " where this tour's time_step of " + shortNumber(time_step_s) +
-                     " s puts step " + std::to_string(k) + " at t = " + shortNumber(t) +
-                     ": the plan was made with another time step; plan again, or give the tour its time step");
-      return false;
-    }
+  if (!guideSamples(guide_path, g, time_step_s, walk, diag)) return false;
+  for (std::size_t k = 0; k < g.size(); ++k)
     if (std::fabs(c[k][0] - g[k][0]) > 1.5e-3) {
       diag.error(camera_path, static_cast<int>(k) + 2, "t differs from guide.csv's at the same row: not one plan");
       return false;
     }
-  }
-  walk.samples.clear();
   cam.steps.clear();
   for (std::size_t k = 0; k < g.size(); ++k) {
-    GuideSample s{};
-    s.t_s = static_cast<double>(k) * time_step_s;
-    s.u_m = g[k][1], s.v_m = -g[k][3], s.heading_rad = radians(g[k][4]);
-    walk.samples.push_back(s);
     CameraStep step;
     step.u_m = c[k][1], step.v_m = -c[k][3], step.l_m = c[k][7];
     step.alpha_rad = radians(c[k][8]), step.beta_rad = radians(c[k][9]);
     cam.steps.push_back(step);
   }
-  for (std::size_t k = 0; k < walk.samples.size(); ++k) {  // speed from the neighbours
-    const GuideSample& a = walk.samples[k == 0 ? 0 : k - 1];
-    const GuideSample& b = walk.samples[k + 1 < walk.samples.size() ? k + 1 : k];
-    const double dt = b.t_s - a.t_s;
-    walk.samples[k].speed_mps = dt > 0 ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m) / dt : 0;
-  }
-  walk.duration_s = walk.samples.back().t_s;
   return true;
 }
 

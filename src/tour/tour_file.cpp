@@ -204,7 +204,7 @@ std::pair<double, double> readXZ(Reader& r, const YAML::Node& n, const std::stri
 
 void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
   GuideSpec& g = t.guide;
-  r.mapping(n, "guide", {"radius", "height", "speed", "acceleration", "turning_radius", "turn_rate", "start", "stops"});
+  r.mapping(n, "guide", {"radius", "height", "speed", "acceleration", "turning_radius", "turn_rate", "start", "stops", "perturb"});
   r.number(n, "radius", "guide", g.radius_m, within(0.05, 5));
   r.number(n, "height", "guide", g.height_m, within(0.1, 10));
   r.number(n, "speed", "guide", g.speed_mps, within(0.05, 20));
@@ -236,12 +236,50 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
     if (s["face"]) stop.face_xz_m = readXZ(r, s["face"], where + ".face");
     g.stops.push_back(stop);
   }
+  if (const YAML::Node p = n["perturb"]) {
+    GuidePerturbSpec& q = g.perturb;
+    q.line = lineOf(p);
+    r.mapping(p, "guide.perturb", {"seed", "speed", "every", "pauses", "pause", "detour"});
+    double seed = q.seed, pauses = q.pauses;
+    r.number(p, "seed", "guide.perturb", seed,
+             [](double v) { return v >= 0 && v <= 4294967295.0 && v == std::floor(v) ? "" : std::string("a whole number 0..4294967295"); });
+    r.number(p, "speed", "guide.perturb", q.speed, within(0, 0.9));
+    r.number(p, "every", "guide.perturb", q.every_s, within(0.1, 3600));
+    r.number(p, "pauses", "guide.perturb", pauses,
+             [](double v) { return v >= 0 && v <= 1000 && v == std::floor(v) ? "" : std::string("a whole number 0..1000"); });
+    r.number(p, "pause", "guide.perturb", q.pause_s, within(0, 600));
+    q.seed = static_cast<uint32_t>(seed), q.pauses = static_cast<int>(pauses);
+    if (const YAML::Node d = p["detour"]) {
+      r.mapping(d, "guide.perturb.detour", {"via", "before_stop"});
+      q.detour = true, q.detour_line = lineOf(d);
+      if (!d["via"]) throw TourError{lineOf(d), "guide.perturb.detour.via is missing ([x, z] in metres: the point walked via)"};
+      std::tie(q.via_x_m, q.via_z_m) = readXZ(r, d["via"], "guide.perturb.detour.via");
+      double before = 0;
+      const double stops_n = static_cast<double>(g.stops.size());
+      r.number(d, "before_stop", "guide.perturb.detour", before, [stops_n](double v) {
+        return v >= 0 && v < stops_n && v == std::floor(v) ? "" : "the index of a stop, 0.." + fmt(stops_n - 1);
+      });
+      q.before_stop = static_cast<int>(before);
+    }
+  }
 }
 
 void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   CameraSpec& c = t.camera;
   r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start", "f4",
-                          "smoothing"});
+                          "smoothing", "window", "budget_us"});
+  if (const YAML::Node w = n["window"]) {
+    if (w.IsScalar() && w.Scalar() == "whole") {
+      c.window = 0;
+    } else {
+      double window = c.window;
+      r.number(n, "window", "camera", window, [](double v) {
+        return v >= 1 && v <= 100000 && v == std::floor(v) ? "" : std::string("a whole number of time steps 1..100000, or whole");
+      });
+      c.window = static_cast<int>(window);
+    }
+  }
+  r.number(n, "budget_us", "camera", c.budget_us, within(0, 1e7));
   r.choice(n, "f4", "camera", c.f4, {"paper", "world"});
   if (const YAML::Node sm = n["smoothing"]) {
     c.smoothing_line = lineOf(sm);
@@ -428,7 +466,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   readGuide(r, root["guide"], t);
   if (root["camera"]) readCamera(r, root["camera"], t);
   if (root["preferences"]) readPreferences(r, root["preferences"], t);
-  r.choice(root, "planner", "", t.planner, {"best-first", "optimal", "reactive"});
+  r.choice(root, "planner", "", t.planner, {"best-first", "optimal", "reactive", "receding"});
   if (root["online"]) readOnline(r, root["online"], t);
   if (root["render"]) readRender(r, root["render"], t);
   return t;

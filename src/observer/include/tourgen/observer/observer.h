@@ -151,7 +151,8 @@ class Legality {
   std::unique_ptr<std::atomic<double>[]> ray_;
 };
 
-enum class PlannerKind { BestFirst, Optimal, Reactive };
+/// Receding: observer/receding.h (planReceding; planCamera does not take it).
+enum class PlannerKind { BestFirst, Optimal, Reactive, Receding };
 
 /// How a plan came out (a search outcome the caller decides on, not an error channel).
 ///  Found — a path through every time step (reactive: always, when there is a step).

@@ -17,6 +17,7 @@
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/receding.h"
 #include "tourgen/observer/smoothing.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
@@ -44,6 +45,8 @@ struct PipelineOptions {
   /// A recorded drag (t,dl,dalpha rows) to execute on the plan (online_run.h); overrides
   /// the tour's online.commands.
   std::string commands_file;
+  /// --guide FILE.csv: the guide's real motion (PlannedTour::recorded_guide).
+  std::string guide_file;
   /// The camera planner's budgets (CameraRequest), 0 = none.
   std::size_t max_nodes = 0;
   double time_budget_s = 0;
@@ -70,6 +73,10 @@ struct PlannedTour {
   std::vector<TargetState> target;
   ObserverParams op;
   std::string planner;
+  /// --guide FILE.csv: the guide's real motion, recorded (guide.csv's format), instead of the
+  /// planned walk; set before planWalk ("" = the planned walk, perturbed if the tour says).
+  std::string recorded_guide;
+  RecedingStats receding;  ///< planner receding: per-step figures (observer/receding.h)
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;

@@ -26,4 +26,8 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
 /// line otherwise.
 bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, CameraPlan& cam, Diagnostics& diag);
 
+/// Reads a guide walk in guide.csv's format (a plan's, or one recorded: --guide FILE.csv)
+/// into `walk`'s samples, with the same checks as readPlanCsv's guide.csv.
+bool readGuideCsv(const std::string& path, double time_step_s, GuidePlan& walk, Diagnostics& diag);
+
 }  // namespace tourgen

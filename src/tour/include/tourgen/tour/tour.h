@@ -3,6 +3,7 @@
 // is designed whole (tours/README.md); later stages read the parts they use.
 // Positions are world (x, z) on the floor [m]; headings and angles in degrees as
 // written, counter-clockwise seen from above (map frame, DESIGN.md).
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,21 @@ struct TourStop {
   int line = 0;                                        ///< where the stop is in the file
 };
 
+/// guide.perturb (issue 19): the guide's real motion, the planned walk re-timed with seeded
+/// speed changes and pauses (guide/perturb.h), optionally with a detour via a point.
+struct GuidePerturbSpec {
+  int line = 0;  ///< 0: not given
+  uint32_t seed = 1;
+  double speed = 0;      ///< relative speed change, 0..0.9
+  double every_s = 4;    ///< mean time between speed changes
+  int pauses = 0;
+  double pause_s = 2;
+  bool detour = false;   ///< walk via (via_x, via_z) before stop `before_stop`
+  double via_x_m = 0, via_z_m = 0;
+  int before_stop = 0;   ///< 0-based index into guide.stops
+  int detour_line = 0;
+};
+
 struct GuideSpec {
   double radius_m = 0.3;
   double height_m = 1.75;
@@ -29,6 +45,7 @@ struct GuideSpec {
   double start_x_m = 0, start_z_m = 0, start_heading_deg = 0;
   int start_line = 0;
   std::vector<TourStop> stops;
+  GuidePerturbSpec perturb;
 };
 
 struct CameraSpec {
@@ -48,6 +65,10 @@ struct CameraSpec {
   bool smoothing = true;
   double smooth_max_accel_mps2 = 3.0, smooth_max_jerk_mps3 = 30.0, smooth_time_scale_s = 0.4;
   int smoothing_line = 0;
+  /// planner: receding (observer/receding.h): time steps searched ahead (0: the whole rest
+  /// of the tour, `window: whole`), and the per-step budget [µs] (0: none).
+  int window = 5;
+  double budget_us = 0;
 };
 
 /// A viewing-preference window (paper §3.2): in [from, to) the camera prefers

@@ -1,0 +1,85 @@
+#pragma once
+// The receding-horizon camera (paper §6): the guide's motion is not known in advance. At
+// each execution step the camera knows the guide's past and present only; it predicts the
+// next `window` steps (GuidePredictor), searches CT'' over that window with the planners'
+// legality and equation (1) — best-first, as the paper's planner, from the camera's real
+// position — executes the first move, and repeats. Visibility can then no longer be
+// guaranteed (the guide may not go where predicted): a step whose line of sight to the
+// real guide is blocked is recorded as occluded. What is guaranteed, whatever the guide
+// does: no move is longer than v_max · dt and the camera's disk is never in an obstacle
+// (both exact, in the world, against the camera's real positions).
+#include <memory>
+#include <vector>
+
+#include "tourgen/observer/observer.h"
+
+namespace tourgen {
+
+/// Predicts the guide's next states from the ones seen so far. One small interface, so a
+/// better predictor can replace the constant-turn one.
+class GuidePredictor {
+ public:
+  virtual ~GuidePredictor() = default;
+  /// `seen`: the guide's states at steps 0..k (k = seen.size() − 1 >= 0), dt_s apart.
+  /// Fills `out` with `steps` predicted states for steps k + 1 .. k + steps.
+  virtual void predict(const std::vector<TargetState>& seen, int steps, double dt_s, std::vector<TargetState>& out) = 0;
+};
+
+/// Constant speed and turn rate, from the last two states seen (standing still when only
+/// one is seen): the guide keeps walking the arc it is on.
+class ConstantTurnPredictor : public GuidePredictor {
+ public:
+  void predict(const std::vector<TargetState>& seen, int steps, double dt_s, std::vector<TargetState>& out) override;
+};
+
+/// The real walk given as the prediction (tests, and the bench's upper bound): the states
+/// of `walk` after the last one seen, the last state held past its end. `walk` must
+/// outlive the predictor.
+class KnownWalkPredictor : public GuidePredictor {
+ public:
+  explicit KnownWalkPredictor(const std::vector<TargetState>& walk) : walk_(walk) {}
+  void predict(const std::vector<TargetState>& seen, int steps, double dt_s, std::vector<TargetState>& out) override;
+
+ private:
+  const std::vector<TargetState>& walk_;
+};
+
+struct RecedingParams {
+  /// Time steps searched ahead [Limit: >= 1]; 0 = the whole rest of the tour.
+  int window = 5;
+  /// Per-step planning budget [µs], 0 = none. With a budget the window adapts (anytime):
+  /// it grows by one after a step that took less than half the budget, shrinks by one after
+  /// one that took more, within [1, max_window]; and each search stops expanding when the
+  /// budget is spent (it then executes the best path found so far).
+  double budget_us = 0;
+  int max_window = 50;  ///< the budget mode's largest window
+  /// Expansions one step's search may make at most [Limit: >= 1]: bounds the work any
+  /// step can cause (its best path so far is executed when it runs out).
+  std::size_t max_expansions = 20000;
+  /// End cost of a window's last slice: margin_weight × the share of its 8 neighbouring
+  /// configurations that are illegal (a camera with legal configurations all round keeps
+  /// its options when the guide does not go where predicted).
+  double margin_weight = 1.0;
+};
+
+struct RecedingStats {
+  std::vector<double> step_us;      ///< planning time of each execution step [µs]
+  std::vector<int> window_used;     ///< the window each step searched
+  std::vector<uint8_t> occluded;    ///< per step of the plan: the real guide not in sight
+  int occluded_steps = 0;
+  int longest_occlusion_steps = 0;  ///< the longest run of occluded steps
+  int fallback_steps = 0;           ///< steps where no legal window start existed (least bad taken)
+  int reused_steps = 0;             ///< whole-tour window: the previous path still fitted the prediction
+  std::size_t expansions = 0;
+};
+
+/// Runs the receding-horizon camera along `actual` (the guide's real states, one per step,
+/// p.dt_s apart), revealing them one step at a time to `predictor`. The plan's steps are the
+/// executed camera: positions (u, v) as executed; l, α relative to the real guide; i, j the
+/// nearest CT'' indices; legal false where the real guide is not in sight. status Found
+/// always (NoPath when not even the start has a legal configuration: fail_step 0).
+CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>& actual, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
+                        RecedingStats* stats = nullptr);
+
+}  // namespace tourgen

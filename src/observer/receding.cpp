@@ -1,0 +1,352 @@
+// The receding-horizon camera (see receding.h): per execution step, predict the guide over
+// the window, best-first over the window's CT'' from the camera's real position, execute
+// the first move, record whether the real guide is in sight.
+#include "tourgen/observer/receding.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+namespace tourgen {
+namespace {
+
+constexpr int kMoves = 9;
+constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
+constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
+
+double wrapAngle(double a) {
+  a = std::fmod(a + M_PI, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return a - M_PI;
+}
+
+/// (l, α) of a camera at (u, v) relative to the guide (observer.h's convention).
+void relativeTo(const TargetState& g, double u, double v, double& l, double& alpha) {
+  l = std::hypot(u - g.u_m, v - g.v_m);
+  alpha = l > 0 ? wrapAngle(std::atan2(v - g.v_m, u - g.u_m) - g.heading_rad - M_PI) : 0.0;
+}
+
+uint64_t openKey(float f, uint32_t idx) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return (static_cast<uint64_t>(bits) << 32) | idx;
+}
+
+/// What the window search keeps per CT'' cell it touched: the stamp of the step that
+/// touched it (cells of older steps count as untouched), its legality once known, the move
+/// that reached it. Dense for small windows, a hash map for long ones.
+struct WindowCells {
+  struct Cell {
+    uint32_t stamp = 0;
+    uint8_t legality = 0;  // 0 unknown, 1 legal, 2 illegal
+    uint8_t move = 255;    // 255: not reached
+  };
+  std::vector<Cell> dense;
+  std::unordered_map<uint32_t, Cell> sparse;
+  bool use_dense = true;
+  uint32_t stamp = 0;
+  void begin(std::size_t cells) {
+    ++stamp;
+    use_dense = cells <= (std::size_t{1} << 22);
+    if (use_dense && dense.size() < cells) dense.resize(cells);
+    if (!use_dense) sparse.clear();
+  }
+  Cell& at(uint32_t idx) {
+    Cell& c = use_dense ? dense[idx] : sparse[idx];
+    if (c.stamp != stamp) c = Cell{stamp, 0, 255};
+    return c;
+  }
+};
+
+}  // namespace
+
+void ConstantTurnPredictor::predict(const std::vector<TargetState>& seen, int steps, double dt, std::vector<TargetState>& out) {
+  out.clear();
+  const TargetState& g = seen.back();
+  double speed = 0, turn = 0;  // [m per step], [rad per step]
+  if (seen.size() >= 2) {
+    const TargetState& q = seen[seen.size() - 2];
+    speed = std::hypot(g.u_m - q.u_m, g.v_m - q.v_m);
+    turn = wrapAngle(g.heading_rad - q.heading_rad);
+  }
+  (void)dt;
+  double u = g.u_m, v = g.v_m, h = g.heading_rad;
+  for (int m = 0; m < steps; ++m) {
+    // Along the arc: the chord at the mean heading of the step.
+    const double mid = h + turn / 2;
+    u += speed * std::cos(mid), v += speed * std::sin(mid), h += turn;
+    out.push_back({u, v, h});
+  }
+}
+
+void KnownWalkPredictor::predict(const std::vector<TargetState>& seen, int steps, double, std::vector<TargetState>& out) {
+  out.clear();
+  const std::size_t k = seen.size() - 1;
+  for (int m = 1; m <= steps; ++m) out.push_back(walk_[std::min(k + m, walk_.size() - 1)]);
+}
+
+CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>& actual, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
+                        RecedingStats* stats) {
+  const auto t_start = std::chrono::steady_clock::now();
+  CameraPlan plan;
+  plan.kind = PlannerKind::Receding;
+  RecedingStats local;
+  RecedingStats& st = stats ? *stats : local;
+  st = RecedingStats{};
+  const int N = static_cast<int>(actual.size());
+  if (N == 0) {
+    plan.status = CameraStatus::BadRequest;
+    plan.message = "the guide has no time step";
+    return plan;
+  }
+  const CTSpace grid = makeCTSpace(1, p);
+  const int NL = grid.n_l, NA = grid.n_alpha;
+  const std::size_t S = static_cast<std::size_t>(NL) * NA;
+  const double step_limit = p.v_max_mps * p.dt_s;  // no tolerance: the audit is exact
+  const double f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0,
+               inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
+  auto cameraFree = [&](double u, double v) {
+    const OccupancyGrid& g = sight.grid();
+    const int ci = g.cellU(u), cj = g.cellV(v);
+    if (!g.inside(ci, cj)) return false;
+    const uint8_t cls = sight.cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
+    return cls == 1 || (cls == 2 && sight.cameraFree(u, v));
+  };
+  auto nearestIndices = [&](double l, double alpha, int& i, int& j) {
+    i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, NL - 1);
+    j = grid.alphaIndex(alpha);
+  };
+
+  // The start: the legal configuration nearest to (start_l, start_alpha) at step 0.
+  double cu = 0, cv = 0;
+  {
+    const std::vector<TargetState> first{actual[0]};
+    const CTSpace ct0 = makeCTSpace(1, p);
+    const Legality L0(sight, first, ct0);
+    int i0, j0;
+    nearestIndices(p.start_l_m, p.start_alpha_rad, i0, j0);
+    bool found = false;
+    for (int ring = 0; ring < std::max(NL, NA) && !found; ++ring)
+      for (int di = -ring; di <= ring && !found; ++di)
+        for (int dj = -ring; dj <= ring && !found; ++dj) {
+          if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
+          const int i = i0 + di, j = j0 + dj;
+          if (i < 0 || j < 0 || i >= NL || j >= NA || !L0.legal(0, i, j)) continue;
+          L0.observerAt(0, i, j, cu, cv);
+          found = true;
+        }
+    if (!found) {
+      plan.status = CameraStatus::NoPath;
+      plan.fail_step = 0;
+      return plan;
+    }
+  }
+
+  WindowCells cells;
+  std::vector<uint64_t> open;
+  std::vector<TargetState> seen, predicted, window_target;
+  seen.reserve(actual.size());
+  // The whole-tour window's last path (world positions for the steps after the current
+  // one) and the prediction it was planned on: reused while the prediction stays the same.
+  std::vector<std::pair<double, double>> kept_path;
+  std::vector<TargetState> kept_prediction;
+  int window = rp.window > 0 ? rp.window : (rp.budget_us > 0 ? 5 : 0);
+  int run = 0;
+  for (int k = 0; k < N; ++k) {
+    seen.push_back(actual[k]);
+    // The executed step k: where the camera is, against the real guide.
+    CameraStep s;
+    s.u_m = cu, s.v_m = cv;
+    relativeTo(actual[k], cu, cv, s.l_m, s.alpha_rad);
+    nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
+    s.legal = cameraFree(cu, cv) && sight.lineOfSight(cu, cv, actual[k].u_m, actual[k].v_m);
+    plan.steps.push_back(s);
+    st.occluded.push_back(s.legal ? 0 : 1);
+    run = s.legal ? 0 : run + 1;
+    st.occluded_steps += !s.legal;
+    st.longest_occlusion_steps = std::max(st.longest_occlusion_steps, run);
+    if (k == N - 1) break;
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const int W = std::max(1, std::min(window > 0 ? window : N - 1 - k, N - 1 - k));
+    predictor.predict(seen, W, p.dt_s, predicted);
+    st.window_used.push_back(W);
+    // Whole-tour window, same prediction as last step: the kept path still holds.
+    if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() == static_cast<std::size_t>(W) + 1 &&
+        kept_prediction.size() == kept_path.size()) {  // kept at the last step: one longer
+      bool same = true;
+      for (int m = 0; m < W && same; ++m) {
+        const TargetState &a = kept_prediction[static_cast<std::size_t>(m) + 1], &b = predicted[static_cast<std::size_t>(m)];
+        same = a.u_m == b.u_m && a.v_m == b.v_m && a.heading_rad == b.heading_rad;
+      }
+      if (same) {
+        kept_path.erase(kept_path.begin());
+        kept_prediction.erase(kept_prediction.begin());
+        cu = kept_path[0].first, cv = kept_path[0].second;
+        ++st.reused_steps;
+        st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+        continue;
+      }
+    }
+    kept_path.clear(), kept_prediction.clear();
+    window_target.assign(1, actual[k]);
+    window_target.insert(window_target.end(), predicted.begin(), predicted.end());
+    const CTSpace ct = makeCTSpace(W + 1, p);
+    const Legality L(sight, window_target, ct);
+    double l_now, a_now;
+    relativeTo(actual[k], cu, cv, l_now, a_now);
+    int i0, j0;
+    nearestIndices(l_now, a_now, i0, j0);
+    cells.begin(static_cast<std::size_t>(W + 1) * S);
+    std::size_t exact = 0;
+    auto legalAt = [&](WindowCells::Cell& c, int m, int i, int j) {
+      if (c.legality == 0) {
+        ++plan.legality_checks;
+        c.legality = L.evaluate(m, i, j, &exact) ? 1 : 2;
+      }
+      return c.legality == 1;
+    };
+    auto termsOf = [&](int m, int i, int j, double f4_m) {
+      const ViewPreference pref = preferenceAt(prefs, (k + m) * p.dt_s, p);
+      return pref.w[0] * double(W - m) / W + pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l +
+             pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a +
+             (f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0);
+    };
+    auto marginAt = [&](int m, int i, int j) {
+      int illegal = 0;
+      for (int q = 1; q < kMoves; ++q) {
+        const int ni = i + kDi[q], nj = j + kDj[q];
+        if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) {
+          ++illegal;
+          continue;
+        }
+        illegal += !legalAt(cells.at(static_cast<uint32_t>(ct.index(m, ni, nj))), m, ni, nj);
+      }
+      return rp.margin_weight * illegal / 8.0;
+    };
+    // f4 of a move from (l_a, α_a) at slice m − 1 to (l_b, α_b) at m, as p.f4 says.
+    auto f4Of = [&](double l_a, double a_a, double l_b, double a_b, double moved_m) {
+      return p.f4 == F4Mode::World ? moved_m * f4_range / (p.v_max_mps * p.dt_s) : guideFrameDistance(l_a, a_a, l_b, a_b);
+    };
+    auto push = [&](int m, int i, int j, uint8_t move, double f4_m) {
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m, i, j)));
+      if (c.move != 255) return;
+      c.move = move;
+      double f = termsOf(m, i, j, f4_m);
+      if (m == W) f += marginAt(m, i, j);
+      open.push_back(openKey(static_cast<float>(f), static_cast<uint32_t>(ct.index(m, i, j))));
+      std::push_heap(open.begin(), open.end(), std::greater<uint64_t>());
+    };
+    // Slice 1: the nine moves from the camera's real position, v_max exact in the world.
+    open.clear();
+    for (int q = 0; q < kMoves; ++q) {
+      const int i = i0 + kDi[q], j = j0 + kDj[q];
+      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+      double u, v;
+      L.observerAt(1, i, j, u, v);
+      const double moved = std::hypot(u - cu, v - cv);
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
+      if (moved > step_limit || !legalAt(c, 1, i, j)) continue;
+      push(1, i, j, static_cast<uint8_t>(q), f4Of(l_now, a_now, ct.lOf(i), ct.alphaOf(j), moved));
+    }
+    uint32_t goal = UINT32_MAX, best = UINT32_MAX;
+    int best_m = 0;
+    std::size_t expansions = 0;
+    const double budget_us = rp.budget_us;
+    while (!open.empty() && expansions < rp.max_expansions) {
+      if (budget_us > 0 && (expansions & 15) == 15 &&
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() > budget_us)
+        break;
+      std::pop_heap(open.begin(), open.end(), std::greater<uint64_t>());
+      const uint32_t idx = static_cast<uint32_t>(open.back());
+      open.pop_back();
+      ++expansions;
+      const int m = static_cast<int>(idx / S);
+      const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+      if (m > best_m) best_m = m, best = idx;  // the deepest first reached: its f was the least there
+      if (m == W) {
+        goal = idx;
+        break;
+      }
+      double u, v;
+      L.observerAt(m, i, j, u, v);
+      for (int q = 0; q < kMoves; ++q) {
+        const int ni = i + kDi[q], nj = j + kDj[q];
+        if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
+        WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+        if (c.move != 255) continue;
+        double nu, nv;
+        L.observerAt(m + 1, ni, nj, nu, nv);
+        const double moved = std::hypot(nu - u, nv - v);
+        if (moved > step_limit || !legalAt(c, m + 1, ni, nj)) continue;
+        push(m + 1, ni, nj, static_cast<uint8_t>(q), f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved));
+      }
+    }
+    st.expansions += expansions;
+    plan.cells_visited += expansions;
+    plan.exact_los_tests += exact;
+    const uint32_t end = goal != UINT32_MAX ? goal : best;
+    if (end != UINT32_MAX) {
+      // Back to slice 1 along the moves; that configuration is the step executed.
+      std::vector<std::pair<double, double>> path;  // slices m .. 1
+      uint32_t idx = end;
+      for (;;) {
+        const int m = static_cast<int>(idx / S);
+        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+        double u, v;
+        L.observerAt(m, i, j, u, v);
+        path.push_back({u, v});
+        if (m == 1) break;
+        const uint8_t q = cells.at(idx).move;
+        idx = static_cast<uint32_t>(ct.index(m - 1, i - kDi[q], j - kDj[q]));
+      }
+      cu = path.back().first, cv = path.back().second;
+      if (rp.window == 0 && goal != UINT32_MAX && k + W == N - 1) {
+        // A path to the tour's end: kept (slices 1..W, steps k + 1 .. k + W) with the
+        // prediction it was planned on.
+        kept_path.assign(path.rbegin(), path.rend());
+        kept_prediction = predicted;
+      }
+    } else {
+      // No legal first move: the least bad one — a free position within v_max whose line
+      // to the predicted guide runs clear the longest share of the way (staying put is
+      // always free).
+      ++st.fallback_steps;
+      const TargetState& g1 = window_target[1];
+      double best_score = -1, bu = cu, bv = cv;
+      auto consider = [&](double u, double v) {
+        if (std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) return;
+        const double d = std::hypot(u - g1.u_m, v - g1.v_m);
+        const double score = d > 0 ? std::min(1.0, sight.freeLength(g1.u_m, g1.v_m, (u - g1.u_m) / d, (v - g1.v_m) / d, d) / d) : 1.0;
+        if (score > best_score + 1e-12) best_score = score, bu = u, bv = v;
+      };
+      consider(cu, cv);
+      for (int q = 1; q < kMoves; ++q) {
+        const int i = i0 + kDi[q], j = j0 + kDj[q];
+        if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+        double u, v;
+        L.observerAt(1, i, j, u, v);
+        consider(u, v);
+      }
+      cu = bu, cv = bv;
+    }
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    st.step_us.push_back(us);
+    if (rp.budget_us > 0) {  // anytime: the window follows the budget
+      if (us < rp.budget_us / 2 && window < rp.max_window) ++window;
+      else if (us > rp.budget_us && window > 1) --window;
+      if (window <= 0) window = 1;
+    }
+  }
+  plan.status = CameraStatus::Found;
+  plan.found = true;
+  plan.occluded_steps = st.occluded_steps;
+  sumCameraCost(plan, prefs, p);
+  plan.plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return plan;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,135 @@
+// The receding-horizon camera and the guide's real motion through the command line
+// (issue 19): run of a perturbed guide with planner receding gives its frames, map and
+// report; a recorded walk (--guide) is planned on; bad input is exit 2 at its line.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/run_tourgen.h"
+#include "test_paths.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+using test::runTourgen;
+using test::slurp;
+
+std::string roomsTour(const test::ScratchDir& dir, const std::string& name, const std::string& extra_guide,
+                      const std::string& rest) {
+  dir.write("rooms.wrl", slurp(test::sourcePath("tests/data/good/two_rooms.wrl")));
+  return dir.write(name, "model: rooms.wrl\ntime_step: 0.1\nguide:\n  start: {position: [2, 2], heading: 0}\n" + extra_guide +
+                             "  stops:\n    - {position: [3, 5], dwell: 0.5}\n    - {position: [7, 8], dwell: 0.5}\n"
+                             "render: {size: [64, 48], fps: 10, samples: 1}\n" + rest);
+}
+
+TEST(CliReceding, APerturbedGuideWithTheRecedingCameraRunsToFramesMapAndReport) {
+  const test::ScratchDir dir("receding_run");
+  const std::string tour = roomsTour(dir, "t.yaml", "  perturb: {seed: 5, speed: 0.4, pauses: 2, pause: 1}\n",
+                                     "planner: receding\ncamera: {window: 5}\n");
+  const fs::path out = dir.dir / "out";
+  const auto r = runTourgen({"run", tour, "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("receding     window 5, guide in view"), std::string::npos) << r.out;
+  for (const char* f : {"tour.mp4", "map.png", "map.svg", "report.json", "guide.csv", "camera.csv", "frames/frame_000000.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(j["camera"]["planner"], "receding");
+  EXPECT_EQ(j["camera"]["vmax_violations"], 0);
+  EXPECT_EQ(j["camera"]["receding"]["window"], 5);
+  EXPECT_GT(j["camera"]["receding"]["steps_in_view_share"].get<double>(), 0.5);
+  EXPECT_EQ(j["guide"]["motion"]["perturbed"]["seed"], 5);
+  // The perturbed walk stands still in its pauses of 1 s (10 steps in a row, longer than
+  // any standstill of the planned walk: its dwells of 0.5 s and turns on the spot) and
+  // takes another time.
+  const auto planned = runTourgen({"plan", roomsTour(dir, "p.yaml", "", ""), "--out", (dir.dir / "p").string()});
+  ASSERT_EQ(planned.status, 0) << planned.err;
+  const auto pj = nlohmann::json::parse(slurp(dir.dir / "p" / "report.json"));
+  EXPECT_NE(j["guide"]["duration_s"].get<double>(), pj["guide"]["duration_s"].get<double>());
+  auto longestStandstill = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    double px = 1e300, pz = 1e300;
+    int run = 0, longest = 0;
+    while (std::getline(in, line)) {
+      double t, x, y, z, h;
+      if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &t, &x, &y, &z, &h) != 5) continue;
+      run = x == px && z == pz ? run + 1 : 0;
+      longest = std::max(longest, run);
+      px = x, pz = z;
+    }
+    return longest;
+  };
+  const int shaken = longestStandstill(out / "guide.csv"), as_planned = longestStandstill(dir.dir / "p" / "guide.csv");
+  EXPECT_GE(shaken, 10);
+  EXPECT_LT(as_planned, 10);
+}
+
+TEST(CliReceding, ARecordedWalkIsPlannedOnAndABadOneIsNamedAtItsLine) {
+  const test::ScratchDir dir("receding_guide");
+  const std::string tour = roomsTour(dir, "t.yaml", "", "");
+  ASSERT_EQ(runTourgen({"plan", tour, "--out", (dir.dir / "first").string()}).status, 0);
+  // The first plan's walk as the recorded motion: the best-first camera on it is the same walk.
+  const std::string walk = (dir.dir / "first" / "guide.csv").string();
+  const auto again = runTourgen({"plan", tour, "--guide", walk, "--planner", "receding", "--out", (dir.dir / "again").string()});
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(slurp(dir.dir / "again" / "guide.csv"), slurp(walk));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir.dir / "again" / "report.json"))["guide"]["motion"]["recorded"], walk);
+  // Another time step: named at its row.
+  std::string text = slurp(walk);
+  const std::size_t row3 = text.find('\n', text.find('\n', text.find('\n') + 1) + 1);
+  dir.write("bad.csv", text.substr(0, text.find('\n') + 1) + "0.000,2,0,2,0\n0.200,2.1,0,2,0\n");
+  const auto step = runTourgen({"plan", tour, "--guide", (dir.dir / "bad.csv").string(), "--out", (dir.dir / "x").string()});
+  EXPECT_EQ(step.status, 2);
+  EXPECT_NE(step.err.find("bad.csv:3: error: t = 0.2"), std::string::npos) << step.err;
+  (void)row3;
+  dir.write("away.csv", "t,x,y,z,heading\n0.000,2,0,2,0\n0.100,500,0,2,0\n");
+  const auto away = runTourgen({"plan", tour, "--guide", (dir.dir / "away.csv").string(), "--out", (dir.dir / "y").string()});
+  EXPECT_EQ(away.status, 2);
+  EXPECT_NE(away.err.find("away.csv:3: error: the guide at (500.00, 2.00) lies outside the model"), std::string::npos) << away.err;
+  EXPECT_FALSE(fs::exists(dir.dir / "x"));
+  EXPECT_FALSE(fs::exists(dir.dir / "y"));
+}
+
+TEST(CliReceding, BadInputIsExitTwoAtItsLine) {
+  const test::ScratchDir dir("receding_bad");
+  struct Case {
+    std::string guide, rest, says;
+    int status;
+  } cases[] = {
+      {"", "planner: receding\ncamera: {window: 0}\n", "t.yaml:10: error: camera.window must be a whole number", 2},
+      {"  perturb: {detour: {via: [500, 5], before_stop: 1}}\n", "", "t.yaml:5: error: guide.perturb.detour.via (500, 5) lies outside the model", 2},
+      {"", "planner: receding\nonline: {mode: safe-path, commands: [{from: 1, to: 2, distance: 0.1}]}\n",
+       "error: online.mode and commands execute a plan made in advance", 2},
+  };
+  int n = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.says);
+    const std::string tour = roomsTour(dir, "t.yaml", c.guide, c.rest);
+    const auto r = runTourgen({"plan", tour, "--out", (dir.dir / ("o" + std::to_string(n++))).string()});
+    EXPECT_EQ(r.status, c.status) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+  }
+  // A detour the guide can walk: the walk passes within a guide's radius of the point.
+  const std::string tour = roomsTour(dir, "d.yaml", "  perturb: {detour: {via: [6, 3], before_stop: 1}}\n", "");
+  ASSERT_EQ(runTourgen({"plan", tour, "--out", (dir.dir / "d").string()}).status, 0);
+  std::ifstream in(dir.dir / "d" / "guide.csv");
+  std::string line;
+  std::getline(in, line);
+  double best = 1e9;
+  while (std::getline(in, line)) {
+    double t, x, y, z, h;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &t, &x, &y, &z, &h) == 5) best = std::min(best, std::hypot(x - 6, z - 3));
+  }
+  EXPECT_LT(best, 0.35);
+}
+
+}  // namespace
+}  // namespace tourgen
