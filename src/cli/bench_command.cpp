@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "bench_horizon.h"
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
@@ -46,6 +47,7 @@ struct BenchOptions {
   int runs = 0;      ///< 0: the benchmark's default (paper: runs per median, 9; online: repeats, 3)
   std::string maps;  ///< folder for the figures' pictures (paper: Figure 3; online: Figures 6 and 7)
   std::uint32_t seed = 2002;  ///< online: the Figure 7 drag's random walk
+  int walks = 50;             ///< horizon: perturbed walks per scenario
   std::string f4;  ///< equation (1)'s f4: "paper" (guide's frame) or "world" (F4Mode); empty: the tour's camera.f4
   bool smoothing = true;  ///< paper: smooth the planned paths too (figures, maps); --no-smoothing: raw maps only
 };
@@ -680,9 +682,17 @@ int runBenchOnline(const BenchOptions& o) {
 Run addBenchCommand(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Run a built-in benchmark (paper: the paper's experiment, §5.2; online: its on-line experiment, Figures 6 and 7)");
-  cmd->add_option("WHAT", opts->what, "Which benchmark: paper or online")->required()->check(CLI::IsMember({"paper", "online"}));
-  cmd->add_option("--tour", opts->tour, "The scenario's tour file")->default_val("tours/paper-scenario.yaml");
+      "bench", "Run a built-in benchmark (paper: the paper's experiment, §5.2; online: its on-line experiment, Figures 6 "
+               "and 7; horizon: the receding-horizon camera against §6's claim)");
+  cmd->add_option("WHAT", opts->what, "Which benchmark: paper, online or horizon")
+      ->required()
+      ->check(CLI::IsMember({"paper", "online", "horizon"}));
+  CLI::Option* tour = cmd->add_option("--tour", opts->tour,
+                                      "The scenario's tour file (horizon: default both tours/paper-scenario.yaml and "
+                                      "tours/factory-demo.yaml)")
+                          ->default_val("tours/paper-scenario.yaml");
+  CLI::Option* walks = cmd->add_option("--walks", opts->walks, "horizon: seeded perturbed walks per scenario (default 50)")
+                           ->check(CLI::Range(1, 10000));
   cmd->add_option("--runs", opts->runs, "paper: runs per median (default 9); online: timed repeats of each execution (default 3)")
       ->check(CLI::Range(1, 1000));
   cmd->add_flag("--json", opts->json, "Print one JSON object");
@@ -716,9 +726,29 @@ Run addBenchCommand(CLI::App& app) {
       "  tourgen bench paper --f4 world\n"
       "  tourgen bench paper --json > paper.json\n"
       "  tourgen bench online\n"
-      "  tourgen bench online --seed 7 --maps online-figures");
-  return [opts, seed, smoothing] {
+      "  tourgen bench online --seed 7 --maps online-figures\n\n"
+      "horizon: on each scenario, --walks seeded walks of the planned path with speed changes (±30 %\n"
+      "every 4 s on average) and two pauses of 2 s; the receding camera (constant-turn prediction) with\n"
+      "windows 1, 2, 5, 10, 20 and the whole tour, the reactive follow camera, and the optimal plan that\n"
+      "knows the walk; the anytime mode at 50, 200 and 1000 us per step; faster and less predictable\n"
+      "guides with windows 5 and 20.\n"
+      "  tourgen bench horizon\n"
+      "  tourgen bench horizon --tour tours/paper-scenario.yaml --walks 10 --json");
+  return [opts, seed, smoothing, tour, walks] {
     BenchOptions o = *opts;
+    if (o.what == "horizon") {
+      if (seed->count() || smoothing->count() || o.runs || !o.maps.empty() || !o.f4.empty()) {
+        std::fprintf(stderr, "tourgen bench horizon: error: it takes --tour, --walks and --json only\n");
+        return static_cast<int>(kExitBadInput);
+      }
+      const std::vector<std::string> tours =
+          tour->count() ? std::vector<std::string>{o.tour} : std::vector<std::string>{"tours/paper-scenario.yaml", "tours/factory-demo.yaml"};
+      return runBenchHorizon(tours, o.walks, o.json);
+    }
+    if (walks->count()) {
+      std::fprintf(stderr, "tourgen bench %s: error: --walks is for `tourgen bench horizon`\n", o.what.c_str());
+      return static_cast<int>(kExitBadInput);
+    }
     if (o.what == "online" && smoothing->count()) {
       std::fprintf(stderr, "tourgen bench online: error: --smoothing/--no-smoothing is for `tourgen bench paper` (the executor runs on the planner's steps)\n");
       return static_cast<int>(kExitBadInput);

@@ -43,7 +43,7 @@ GuidePlan perturbWalk(const GuidePlan& walk, const GuidePerturbation& q, double 
   std::size_t next_pause = 0;
   while (t < T) {
     const double len = q.change_every_s * (0.5 + unit(rng));
-    const double factor = 1.0 + q.speed_change * (2 * unit(rng) - 1);
+    const double factor = q.speed_scale * (1.0 + q.speed_change * (2 * unit(rng) - 1));
     double end = std::min(T, t + len);
     while (next_pause < pause_at.size() && pause_at[next_pause] <= end) {  // pauses inside the stretch
       const double at = std::max(t, pause_at[next_pause++]);

@@ -154,8 +154,95 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   std::vector<std::pair<double, double>> kept_path;
   std::vector<TargetState> kept_prediction;
   int window = rp.window > 0 ? rp.window : (rp.budget_us > 0 ? 5 : 0);
-  int run = 0;
+  int run = 0, k_now = 0;
+  // Recovery, when no first move keeps the predicted guide in sight: (1) over the window,
+  // moves that need only be free and within v_max, to the soonest configuration that sees
+  // the predicted guide again (ties: the usual terms); its first move is executed.
+  auto recover = [&](const Legality& L, const CTSpace& ct, int W, int i0, int j0, double& nu, double& nv) {
+    cells.begin(static_cast<std::size_t>(W + 1) * S);
+    std::vector<uint32_t> frontier, next;
+    for (int q = 0; q < kMoves; ++q) {
+      const int i = i0 + kDi[q], j = j0 + kDj[q];
+      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+      double u, v;
+      L.observerAt(1, i, j, u, v);
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
+      if (c.move != 255 || std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) continue;
+      c.move = static_cast<uint8_t>(q);
+      frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
+    }
+    std::size_t expansions = 0;
+    for (int m = 1; m <= W && !frontier.empty() && expansions < rp.max_expansions; ++m) {
+      // The first of this slice that sees the predicted guide, nearest the preference.
+      uint32_t goal = UINT32_MAX;
+      double best = 1e300;
+      for (uint32_t idx : frontier) {
+        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+        double u, v;
+        L.observerAt(m, i, j, u, v);
+        const TargetState& g = window_target[static_cast<std::size_t>(m)];
+        if (!sight.lineOfSight(u, v, g.u_m, g.v_m)) continue;
+        const ViewPreference pref = preferenceAt(prefs, (k_now + m) * p.dt_s, p);
+        const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+        if (f < best) best = f, goal = idx;
+      }
+      if (goal != UINT32_MAX) {
+        uint32_t idx = goal;
+        for (int q = m; q > 1; --q) {
+          const int rem = static_cast<int>(idx - q * S), i = rem / NA, j = rem - i * NA;
+          const uint8_t mv = cells.at(idx).move;
+          idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
+        }
+        const int rem = static_cast<int>(idx - S), i = rem / NA, j = rem - i * NA;
+        L.observerAt(1, i, j, nu, nv);
+        return true;
+      }
+      if (m == W) break;
+      next.clear();
+      for (uint32_t idx : frontier) {
+        ++expansions;
+        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+        double u, v;
+        L.observerAt(m, i, j, u, v);
+        for (int q = 0; q < kMoves; ++q) {
+          const int ni = i + kDi[q], nj = j + kDj[q];
+          if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
+          WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+          if (c.move != 255) continue;
+          double wu, wv;
+          L.observerAt(m + 1, ni, nj, wu, wv);
+          if (std::hypot(wu - u, wv - v) > step_limit || !cameraFree(wu, wv)) continue;
+          c.move = static_cast<uint8_t>(q);
+          next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+        }
+      }
+      frontier.swap(next);
+    }
+    return false;
+  };
+  // (2) Else follow the guide's trail: towards the latest place the guide was seen at that
+  // the camera can see from where it is (the guide walked from there, so the way is
+  // passable), by the free move within v_max that gets nearest it; staying put if none.
+  auto breadcrumb = [&](double& nu, double& nv) {
+    const TargetState* mark = nullptr;
+    for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
+      if (sight.lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
+        mark = &seen[b];
+        break;
+      }
+    double best = mark ? std::hypot(cu - mark->u_m, cv - mark->v_m) : 0;
+    nu = cu, nv = cv;
+    if (!mark) return;
+    for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
+      const double a = q * M_PI / 8, u = cu + step_limit * std::cos(a), v = cv + step_limit * std::sin(a);
+      if (!cameraFree(u, v)) continue;
+      const double d = std::hypot(u - mark->u_m, v - mark->v_m);
+      if (d < best - 1e-12 && std::hypot(u - cu, v - cv) <= step_limit) best = d, nu = u, nv = v;
+    }
+  };
+
   for (int k = 0; k < N; ++k) {
+    k_now = k;
     seen.push_back(actual[k]);
     // The executed step k: where the camera is, against the real guide.
     CameraStep s;
@@ -257,7 +344,7 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
     std::size_t expansions = 0;
     const double budget_us = rp.budget_us;
     while (!open.empty() && expansions < rp.max_expansions) {
-      if (budget_us > 0 && (expansions & 15) == 15 &&
+      if (budget_us > 0 && (expansions & 3) == 3 &&
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() > budget_us)
         break;
       std::pop_heap(open.begin(), open.end(), std::greater<uint64_t>());
@@ -311,27 +398,11 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
         kept_prediction = predicted;
       }
     } else {
-      // No legal first move: the least bad one — a free position within v_max whose line
-      // to the predicted guide runs clear the longest share of the way (staying put is
-      // always free).
+      // No legal first move: the least bad one (recover).
       ++st.fallback_steps;
-      const TargetState& g1 = window_target[1];
-      double best_score = -1, bu = cu, bv = cv;
-      auto consider = [&](double u, double v) {
-        if (std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) return;
-        const double d = std::hypot(u - g1.u_m, v - g1.v_m);
-        const double score = d > 0 ? std::min(1.0, sight.freeLength(g1.u_m, g1.v_m, (u - g1.u_m) / d, (v - g1.v_m) / d, d) / d) : 1.0;
-        if (score > best_score + 1e-12) best_score = score, bu = u, bv = v;
-      };
-      consider(cu, cv);
-      for (int q = 1; q < kMoves; ++q) {
-        const int i = i0 + kDi[q], j = j0 + kDj[q];
-        if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
-        double u, v;
-        L.observerAt(1, i, j, u, v);
-        consider(u, v);
-      }
-      cu = bu, cv = bv;
+      double nu = cu, nv = cv;
+      if (!recover(L, ct, W, i0, j0, nu, nv)) breadcrumb(nu, nv);
+      cu = nu, cv = nv;
     }
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     st.step_us.push_back(us);

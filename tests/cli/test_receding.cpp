@@ -131,5 +131,29 @@ TEST(CliReceding, BadInputIsExitTwoAtItsLine) {
   EXPECT_LT(best, 0.35);
 }
 
+TEST(CliReceding, BenchHorizonMeasuresEveryWindowBesideTheBaselines) {
+  // Two walks on the paper scenario (the documented run uses 50 on both scenarios).
+  const auto r = runTourgen({"bench", "horizon", "--json", "--walks", "2", "--tour", test::sourcePath("tours/paper-scenario.yaml")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["scenarios"].size(), 1u);
+  const auto& c = j["scenarios"][0]["cameras"];
+  for (const char* k : {"window_1", "window_2", "window_5", "window_10", "window_20", "window_whole", "reactive",
+                        "optimal_knowing_the_walk"}) {
+    SCOPED_TRACE(k);
+    ASSERT_TRUE(c.contains(k));
+    EXPECT_EQ(c[k]["walks"], 2);
+    EXPECT_GT(c[k]["in_view_mean"].get<double>(), 0.5);
+    EXPECT_LE(c[k]["in_view_mean"].get<double>(), 1.0);
+  }
+  // The upper bound sees every step of the walks it has a path for.
+  if (c["optimal_knowing_the_walk"]["no_path_walks"] == 0) EXPECT_EQ(c["optimal_knowing_the_walk"]["in_view_mean"], 1.0);
+  EXPECT_GT(c["window_5"]["step_us"]["p99"].get<double>(), 0);
+  EXPECT_EQ(j["scenarios"][0]["anytime"].size(), 3u);
+  EXPECT_EQ(j["scenarios"][0]["harder_guides"].size(), 3u);
+  EXPECT_EQ(runTourgen({"bench", "horizon", "--seed", "3"}).status, 2);
+  EXPECT_EQ(runTourgen({"bench", "online", "--walks", "3"}).status, 2);
+}
+
 }  // namespace
 }  // namespace tourgen

@@ -14,11 +14,13 @@ struct GuidePerturbation {
   uint32_t seed = 1;
   /// Speed factors are drawn uniformly in [1 − speed_change, 1 + speed_change] [Limit: 0..0.9].
   double speed_change = 0;
+  /// Every speed factor times this: the same walk, faster (> 1) or slower [Limit: 0.1..10].
+  double speed_scale = 1;
   /// Mean time between two speed changes [s] (each stretch lasts 0.5..1.5 times it) [Limit: > 0].
   double change_every_s = 4;
   int pauses = 0;        ///< pauses at seeded times of the walk [Limit: 0..1000]
   double pause_s = 2;    ///< each pause's length [s] [Limit: 0..600]
-  bool any() const { return speed_change > 0 || (pauses > 0 && pause_s > 0); }
+  bool any() const { return speed_change > 0 || speed_scale != 1 || (pauses > 0 && pause_s > 0); }
 };
 
 /// `walk` re-timed: its path and headings as planned, its clock warped by the seeded speed
