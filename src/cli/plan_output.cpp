@@ -47,6 +47,11 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
               plan.pivots == 1 ? "" : "s");
   std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
               planner.c_str(), cam.steps.size(), cam.cells_visited, cam.cost.total, cam.occluded_steps, cam.vmax_violations);
+  for (const PlannedTour::AppearingBox& b : t.edits)
+    std::printf("  box appears  %s at %.1f s (step %d)%s; the guide and camera re-planned\n", b.label.c_str(), b.at_s, b.step,
+                b.blocks_sight ? ", blocking sight" : ", below the sight band");
+  if (!t.edits.empty())
+    std::printf("  re-planning  guide %.1f ms, camera %.1f ms\n", 1e3 * t.replan_guide_s, 1e3 * t.replan_camera_s);
   if (cam.kind == PlannerKind::Receding) {
     const RecedingStats& rs = t.receding;
     std::vector<double> us = rs.step_us;

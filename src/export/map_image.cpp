@@ -161,6 +161,31 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     text(cr, cx, cy, f->name, 10, 0.5);
   }
 
+  // Obstacles that appear during the tour: orange, hatched, with their time.
+  for (const MapBox& b : pic.boxes) {
+    const double x0 = view.x(std::min(b.u0_m, b.u1_m)), x1 = view.x(std::max(b.u0_m, b.u1_m));
+    const double ya = view.y(b.v0_m), yb = view.y(b.v1_m), y0 = std::min(ya, yb), y1 = std::max(ya, yb);
+    cairo_new_path(cr);
+    cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
+    cairo_set_source_rgba(cr, 0.95, 0.55, 0.1, 0.55);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.75, 0.35, 0.0);
+    cairo_set_line_width(cr, 1.5);
+    cairo_stroke(cr);
+    cairo_save(cr);
+    cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
+    cairo_clip(cr);
+    cairo_set_line_width(cr, 0.8);
+    for (double d = -(y1 - y0); d < x1 - x0; d += 6) {
+      cairo_move_to(cr, x0 + d, y1);
+      cairo_line_to(cr, x0 + d + (y1 - y0), y0);
+    }
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    cairo_set_source_rgb(cr, 0.55, 0.25, 0.0);
+    text(cr, x0, y0 - 4, b.label, 11);
+  }
+
   // The camera's path and lines of sight (like the paper's Figure 3).
   cairo_set_line_width(cr, 0.8);
   cairo_set_source_rgba(cr, 0.1, 0.55, 0.2, 0.8);

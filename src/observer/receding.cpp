@@ -90,6 +90,14 @@ void KnownWalkPredictor::predict(const std::vector<TargetState>& seen, int steps
 CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>& actual, const ObserverParams& p,
                         const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
                         RecedingStats* stats) {
+  return planReceding(std::vector<SightChange>{{0, &sight}}, actual, p, prefs, rp, predictor, stats);
+}
+
+CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vector<TargetState>& actual, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
+                        RecedingStats* stats) {
+  std::size_t in_force = 0;  // sights[in_force] is the layout of the current step
+  const SightIndex* current = sights.empty() ? nullptr : sights[0].sight;
   const auto t_start = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::Receding;
@@ -97,9 +105,9 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   RecedingStats& st = stats ? *stats : local;
   st = RecedingStats{};
   const int N = static_cast<int>(actual.size());
-  if (N == 0) {
+  if (N == 0 || !current || sights[0].from_step != 0) {
     plan.status = CameraStatus::BadRequest;
-    plan.message = "the guide has no time step";
+    plan.message = N == 0 ? "the guide has no time step" : "no layout from step 0";
     return plan;
   }
   const CTSpace grid = makeCTSpace(1, p);
@@ -109,11 +117,11 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   const double f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0,
                inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
   auto cameraFree = [&](double u, double v) {
-    const OccupancyGrid& g = sight.grid();
+    const OccupancyGrid& g = current->grid();
     const int ci = g.cellU(u), cj = g.cellV(v);
     if (!g.inside(ci, cj)) return false;
-    const uint8_t cls = sight.cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
-    return cls == 1 || (cls == 2 && sight.cameraFree(u, v));
+    const uint8_t cls = current->cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
+    return cls == 1 || (cls == 2 && current->cameraFree(u, v));
   };
   auto nearestIndices = [&](double l, double alpha, int& i, int& j) {
     i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, NL - 1);
@@ -125,7 +133,7 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   {
     const std::vector<TargetState> first{actual[0]};
     const CTSpace ct0 = makeCTSpace(1, p);
-    const Legality L0(sight, first, ct0);
+    const Legality L0(*current, first, ct0);
     int i0, j0;
     nearestIndices(p.start_l_m, p.start_alpha_rad, i0, j0);
     bool found = false;
@@ -181,7 +189,7 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
         double u, v;
         L.observerAt(m, i, j, u, v);
         const TargetState& g = window_target[static_cast<std::size_t>(m)];
-        if (!sight.lineOfSight(u, v, g.u_m, g.v_m)) continue;
+        if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
         const ViewPreference pref = preferenceAt(prefs, (k_now + m) * p.dt_s, p);
         const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
         if (f < best) best = f, goal = idx;
@@ -226,7 +234,7 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   auto breadcrumb = [&](double& nu, double& nv) {
     const TargetState* mark = nullptr;
     for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
-      if (sight.lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
+      if (current->lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
         mark = &seen[b];
         break;
       }
@@ -243,13 +251,17 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
 
   for (int k = 0; k < N; ++k) {
     k_now = k;
+    while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k) {
+      current = sights[++in_force].sight;
+      kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
+    }
     seen.push_back(actual[k]);
     // The executed step k: where the camera is, against the real guide.
     CameraStep s;
     s.u_m = cu, s.v_m = cv;
     relativeTo(actual[k], cu, cv, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
-    s.legal = cameraFree(cu, cv) && sight.lineOfSight(cu, cv, actual[k].u_m, actual[k].v_m);
+    s.legal = cameraFree(cu, cv) && current->lineOfSight(cu, cv, actual[k].u_m, actual[k].v_m);
     plan.steps.push_back(s);
     st.occluded.push_back(s.legal ? 0 : 1);
     run = s.legal ? 0 : run + 1;
@@ -282,7 +294,7 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
     window_target.assign(1, actual[k]);
     window_target.insert(window_target.end(), predicted.begin(), predicted.end());
     const CTSpace ct = makeCTSpace(W + 1, p);
-    const Legality L(sight, window_target, ct);
+    const Legality L(*current, window_target, ct);
     double l_now, a_now;
     relativeTo(actual[k], cu, cv, l_now, a_now);
     int i0, j0;

@@ -20,6 +20,7 @@
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/pipeline/world_edits.h"
 #include "tourgen/scene/load.h"
 
 namespace fs = std::filesystem;
@@ -148,14 +149,6 @@ PipelineStatus readTour(const std::string& path, PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   t.inputs = {path, tour->model};
-  // Obstacles that appear during the tour are in the schema, not in the planner yet: a
-  // tour asking for them is refused rather than planned as if they were not there.
-  if (!tour->online_edits.empty()) {
-    diag.error(tour->file, tour->online_edits[0].line,
-               "online.edits: obstacles that appear during the tour are not simulated yet; remove online.edits to plan "
-               "without them");
-    return PipelineStatus::BadInput;
-  }
   return PipelineStatus::Ok;
 }
 
@@ -305,6 +298,8 @@ PipelineStatus planWalk(PlannedTour& t) {
   } else if (perturbation.any()) {
     t.walk = perturbWalk(t.walk, perturbation, tour->time_step_s);
   }
+  // Obstacles that appear (online.edits): the guide re-plans round each from where it is.
+  if (const PipelineStatus edited = applyWorldEdits(t); edited != PipelineStatus::Ok) return edited;
   t.target = targetOf(t.walk);
   t.op = observerParamsOf(*tour);
   return PipelineStatus::Ok;
@@ -387,6 +382,23 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
   const SightIndex& sight = *t.sight;
+  // The layouts after each obstacle that appears (online.edits), indexed like the first;
+  // timed as part of the re-planning. No distance map: building one again would take
+  // longer than the search it speeds up (the plans are the same without it).
+  t.dm_after.clear(), t.sight_index_after.clear();
+  for (const OccupancyGrid& g : t.sight_after) {
+    const auto t_index = std::chrono::steady_clock::now();
+    t.dm_after.push_back(nullptr);
+    t.sight_index_after.push_back(std::make_unique<SightIndex>(g, op.camera_radius_m, nullptr));
+    t.replan_camera_s += secondsSince(t_index);
+  }
+  const bool edited = !t.edits.empty();
+  if (edited && wantsOnline(*tour, req)) {
+    diag.error(tour->file, tour->online_line,
+               "online.mode and commands execute a plan made in advance; with online.edits the plan changes as boxes "
+               "appear: give one or the other");
+    return PipelineStatus::BadInput;
+  }
   if (planner == "receding") {
     // The guide's motion unknown in advance (observer/receding.h): revealed step by step.
     if (wantsOnline(*tour, req)) {
@@ -398,13 +410,20 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     RecedingParams rp;
     rp.window = cs.window, rp.budget_us = cs.budget_us;
     ConstantTurnPredictor predictor;
-    t.cam = planReceding(sight, target, op, prefs, rp, predictor, &t.receding);
+    std::vector<SightChange> world{{0, &sight}};  // it sees each box when it appears
+    for (std::size_t i = 0; i < t.edits.size(); ++i) world.push_back({t.edits[i].step, t.sight_index_after[i].get()});
+    t.cam = planReceding(world, target, op, prefs, rp, predictor, &t.receding);
   } else {
+    // With online.edits the camera is planned on the walk known before the first box, and
+    // re-planned from its configuration when each appears (world_edits.h).
     CameraRequest creq;
     creq.kind = planner == "optimal" ? PlannerKind::Optimal : planner == "reactive" ? PlannerKind::Reactive : PlannerKind::BestFirst;
-    creq.sight = &sight, creq.target = &target, creq.params = op, creq.prefs = prefs;
+    const bool reactive = creq.kind == PlannerKind::Reactive;  // no look-ahead: the walk as it happens
+    creq.sight = &sight, creq.target = edited && !reactive ? &t.known_targets[0] : &target, creq.params = op, creq.prefs = prefs;
     creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
     t.cam = planCamera(creq);
+    if (edited && t.cam.found)
+      if (const PipelineStatus replanned = replanCameraAtEdits(t, creq, t.cam); replanned != PipelineStatus::Ok) return replanned;
   }
   CameraPlan& cam = t.cam;
   // Cameras that cannot see ahead (reactive, receding) may lose the guide; the others may not.
@@ -446,13 +465,22 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     diag.error(tour->file, 0, buf);
     return PipelineStatus::Infeasible;
   }
-  if (cam.kind != PlannerKind::Reactive) auditCameraPlan(layout->sight_grid, target, op, cam);
+  if (cam.kind != PlannerKind::Reactive) {
+    if (edited) auditAcrossEdits(t, cam);  // each step against the layout in force then
+    else auditCameraPlan(layout->sight_grid, target, op, cam);
+  }
   if (cam.kind == PlannerKind::Receding) {
     // What it guarantees whatever the guide does, audited exactly: no move over v_max, the
     // camera's disk never in an obstacle (occluded steps are its honest record).
-    const ObstacleAudit exact(layout->sight_grid);
+    std::vector<std::unique_ptr<ObstacleAudit>> exact;
+    exact.push_back(std::make_unique<ObstacleAudit>(layout->sight_grid));
+    for (const OccupancyGrid& g : t.sight_after) exact.push_back(std::make_unique<ObstacleAudit>(g));
     int inside = 0;
-    for (const CameraStep& s : cam.steps) inside += !exact.diskClear(s.u_m, s.v_m, std::max(op.camera_radius_m, 1e-9));
+    std::size_t in_force = 0;
+    for (std::size_t k = 0; k < cam.steps.size(); ++k) {
+      while (in_force < t.edits.size() && static_cast<std::size_t>(t.edits[in_force].step) <= k) ++in_force;
+      inside += !exact[in_force]->diskClear(cam.steps[k].u_m, cam.steps[k].v_m, std::max(op.camera_radius_m, 1e-9));
+    }
     if (inside || cam.vmax_violations) {
       std::snprintf(buf, sizeof buf, "internal error: the receding camera failed its audit (%d steps in an obstacle, %d speed violations)",
                     inside, cam.vmax_violations);
@@ -481,7 +509,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   // one is kept for the figures (and camera_raw.csv). The view angle of a smoothed path
   // follows the offline look direction (dampViewAngles), so the yaw is smooth too.
   t.smoothed = false;
-  if (req.smoothing && cs.smoothing && !may_lose_sight && !cam.occluded_steps && !cam.vmax_violations) {
+  if (req.smoothing && cs.smoothing && !may_lose_sight && !edited && !cam.occluded_steps && !cam.vmax_violations) {
     t.raw_cam = cam;
     const SmoothingParams sp = smoothingParamsOf(*tour, req.frames_per_s);  // frames checked like steps
     const ObstacleAudit exact(layout->sight_grid);
@@ -535,6 +563,10 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   }
   for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / op.dt_s)))
     pic.sight_lines.push_back({{cam.steps[k].u_m, cam.steps[k].v_m}, {plan.samples[k].u_m, plan.samples[k].v_m}});
+  for (const PlannedTour::AppearingBox& b : t.edits) {
+    std::snprintf(buf, sizeof buf, "%s from %.1f s", b.label.c_str(), b.at_s);
+    pic.boxes.push_back({b.u0_m, b.v0_m, b.u1_m, b.v1_m, buf});
+  }
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
@@ -597,6 +629,20 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                                     {"steps_without_legal_start", rs.fallback_steps},
                                     {"step_us", {{"mean", us.empty() ? 0.0 : sum / us.size()}, {"p99", pct(0.99)},
                                                  {"max", us.empty() ? 0.0 : us.back()}}}};
+  }
+  if (!t.edits.empty()) {
+    nlohmann::json edits = nlohmann::json::array();
+    for (const PlannedTour::AppearingBox& b : t.edits)
+      edits.push_back({{"label", b.label},
+                       {"at_s", b.at_s},
+                       {"step", b.step},
+                       {"box_xz_m", {mapU(b.u0_m), -b.v1_m, mapU(b.u1_m), -b.v0_m}},
+                       {"height_m", b.height_m},
+                       {"blocks_sight", b.blocks_sight}});
+    report["online_edits"] = {{"boxes", edits},
+                              {"replan_guide_s", t.replan_guide_s},
+                              {"replan_camera_s", t.replan_camera_s},
+                              {"replan_total_s", t.replan_guide_s + t.replan_camera_s}};
   }
   const GuidePerturbSpec& q = tour->guide.perturb;
   report["guide"]["motion"] = !t.recorded_guide.empty() ? nlohmann::json{{"recorded", t.recorded_guide}}

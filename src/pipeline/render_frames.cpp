@@ -17,6 +17,7 @@
 #include "tourgen/base/units.h"
 #include "tourgen/imagediff/object_ids.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
 #include "tourgen/video/png_io.h"
@@ -192,11 +193,22 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     diag.error(t.tour_path, 0, "cannot render: " + why);
     return PipelineStatus::Internal;
   }
-  SceneRenderer renderer(*t.scene, rs.width, rs.height, rs.samples, diag);
-  if (!renderer.ok()) {
-    diag.error(t.tour_path, 0, "cannot render: " + renderer.error());
-    return PipelineStatus::Internal;
-  }
+  // The scene as it is at each time: with online.edits, a copy per box that has appeared
+  // (crates added), drawn from that box's step on; a renderer per copy, made when needed.
+  std::vector<Scene> variants;
+  for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
+  std::vector<std::unique_ptr<SceneRenderer>> renderers(variants.size() + 1);
+  auto rendererFor = [&](std::size_t v) -> SceneRenderer* {
+    if (!renderers[v]) {
+      renderers[v] = std::make_unique<SceneRenderer>(v == 0 ? *t.scene : variants[v - 1], rs.width, rs.height, rs.samples, diag);
+      if (!renderers[v]->ok()) {
+        diag.error(t.tour_path, 0, "cannot render: " + renderers[v]->error());
+        return nullptr;
+      }
+    }
+    return renderers[v].get();
+  };
+  if (!rendererFor(0)) return PipelineStatus::Internal;
   const Bounds3f b = t.scene->bounds();
   FramePoseParams fp;
   fp.fps = rs.fps;
@@ -209,7 +221,8 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   if (rs.ids) {  // the values' names once, whole or absent like a frame
     const std::string path = frames_dir + "/" + kIdObjectsFile, tmp = path + ".part";
     std::error_code ec;
-    if (!writeIdObjects(tmp, idObjectsOf(*t.scene), why) || (fs::rename(tmp, path, ec), ec)) {
+    // The last copy holds every object (crates are added after the model's own).
+    if (!writeIdObjects(tmp, idObjectsOf(variants.empty() ? *t.scene : variants.back()), why) || (fs::rename(tmp, path, ec), ec)) {
       diag.error(frames_dir, 0, "cannot write " + std::string(kIdObjectsFile) + ": " + (why.empty() ? ec.message() : why));
       return PipelineStatus::BadInput;
     }
@@ -240,6 +253,11 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     } else {
       mesh = buildAvatar(pose.guide);
     }
+    std::size_t variant = 0;
+    while (variant < t.edits.size() && pose.t_s >= t.edits[variant].step * t.op.dt_s - 1e-9) ++variant;
+    SceneRenderer* r = rendererFor(variant);
+    if (!r) return PipelineStatus::Internal;
+    SceneRenderer& renderer = *r;
     const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
     if (rs.ids) {
       std::vector<uint16_t> ids, edges;

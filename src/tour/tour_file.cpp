@@ -370,10 +370,13 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
     if (!e.IsSequence()) throw TourError{lineOf(e), "online.edits must be a list"};
     for (std::size_t k = 0; k < e.size(); ++k) {
       const std::string where = "online.edits[" + std::to_string(k) + "]";
-      r.mapping(e[k], where, {"at", "box"});
+      r.mapping(e[k], where, {"at", "box", "height", "label"});
       OnlineEdit ed;
       ed.line = lineOf(e[k]);
+      if (!e[k]["at"]) throw TourError{lineOf(e[k]), where + ".at is missing: the time (seconds) the box appears"};
       r.number(e[k], "at", where, ed.at_s, nonNegative);
+      r.number(e[k], "height", where, ed.height_m, within(0.01, 100));
+      ed.label = e[k]["label"] ? r.text(e[k]["label"], where + ".label") : "box " + std::to_string(k + 1);
       if (!e[k]["box"]) throw TourError{lineOf(e[k]), where + ".box is missing ([min_x, min_z, max_x, max_z] in metres)"};
       const auto b = r.numbers(e[k]["box"], where + ".box", 4);
       if (b[0] >= b[2] || b[1] >= b[3])

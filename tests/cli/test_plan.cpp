@@ -96,15 +96,15 @@ TEST_F(CliPlan, AZeroLengthTourExitsTwoAndWritesNothing) {
   EXPECT_EQ(runTourgen({"plan", tour("    - {position: [2, 2], dwell: 2}\n"), "--out", out.string()}).status, 0);
 }
 
-TEST_F(CliPlan, ObstaclesThatAppearAreRefusedAtTheirLineNotIgnored) {
-  // online.edits is not built yet: a tour that asks for it exits 2 naming the line, and
-  // writes nothing.
+TEST_F(CliPlan, ABadObstacleThatAppearsIsRefusedAtItsLineAndWritesNothing) {
+  // online.edits (issue 19; tests/cli/test_world_edits.cpp): one appearing after the tour's
+  // end exits 2 naming its line, and writes nothing; one inside the tour is planned.
   const std::string stops = "    - {position: [3, 6], dwell: 1}\n";
-  const std::string p = tour(stops + "online:\n  edits: [{at: 3, box: [1, 1, 2, 2]}]\n");
+  const std::string p = tour(stops + "online:\n  edits: [{at: 3000, box: [1, 1, 2, 2]}]\n");
   const fs::path out = dir_ / "online_out";
   const auto r = runTourgen({"plan", p, "--out", out.string()});
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find(p + ":7: error: online.edits"), std::string::npos) << r.err;  // the first edit's line
+  EXPECT_NE(r.err.find(p + ":7: error: online.edits[0].at 3000 s is after the tour's end"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(runTourgen({"plan", tour(stops + "online: {mode: none}\n"), "--out", (dir_ / "none").string()}).status, 0);
 }

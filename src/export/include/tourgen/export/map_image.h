@@ -14,6 +14,13 @@ struct MapStopMarker {
   int number;  ///< 1-based; 0 = the start
 };
 
+/// An obstacle that appears during the tour (online.edits): drawn as an orange crate with
+/// its label ("forklift from 40.0 s").
+struct MapBox {
+  double u0_m, v0_m, u1_m, v1_m;
+  std::string label;
+};
+
 struct MapPicture {
   std::string title;             ///< first line above the map
   double max_size_px = 1600;     ///< the longer side of the map area [px]
@@ -25,6 +32,7 @@ struct MapPicture {
   /// the executed one): drawn dashed, in blue, under it — the paper's Figures 6 and 7.
   std::vector<MapPoint> planned_camera_path;
   std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
+  std::vector<MapBox> boxes;  ///< obstacles that appear, under the paths
 };
 
 /// Writes both pictures. False with a reason in `why` on failure.

@@ -82,4 +82,16 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
                         const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
                         RecedingStats* stats = nullptr);
 
+/// A world that changes (online.edits): from step `from_step` on, `sight` is the layout.
+struct SightChange {
+  int from_step = 0;
+  const SightIndex* sight = nullptr;
+};
+/// The same on a changing world: `sights` in order of from_step, the first from step 0. The
+/// camera sees a change when it happens: step k's search and checks use the layout in force
+/// at k (it does not know what will appear).
+CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vector<TargetState>& actual, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
+                        RecedingStats* stats = nullptr);
+
 }  // namespace tourgen

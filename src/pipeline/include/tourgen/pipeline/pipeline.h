@@ -77,6 +77,25 @@ struct PlannedTour {
   /// planned walk; set before planWalk ("" = the planned walk, perturbed if the tour says).
   std::string recorded_guide;
   RecedingStats receding;  ///< planner receding: per-step figures (observer/receding.h)
+  /// online.edits (world_edits.h), in time order: each box from its step on, in map
+  /// coordinates; the layouts after each (cumulative) and their sight indices; the guide's
+  /// walk as known before the first and after each (the last is t.target).
+  struct AppearingBox {
+    double at_s = 0;
+    int step = 0;
+    double u0_m = 0, v0_m = 0, u1_m = 0, v1_m = 0;
+    double height_m = 2;
+    bool blocks_sight = true;
+    std::string label;
+    int line = 0;
+    int index = 0;  ///< its place in online.edits
+  };
+  std::vector<AppearingBox> edits;
+  std::vector<OccupancyGrid> walk_after, sight_after;
+  std::vector<std::unique_ptr<DistanceMap>> dm_after;
+  std::vector<std::unique_ptr<SightIndex>> sight_index_after;
+  std::vector<std::vector<TargetState>> known_targets;
+  double replan_guide_s = 0, replan_camera_s = 0;
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;

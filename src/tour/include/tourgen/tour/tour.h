@@ -81,9 +81,13 @@ struct PreferenceWindow {
 };
 
 /// An on-line modification: at time `at_s` an obstacle appears (a box on the map).
+/// online.edits (issue 19): a box that appears at time `at` (a forklift parks in the aisle)
+/// and is part of both layouts from then on.
 struct OnlineEdit {
   double at_s = 0;
   double min_x_m = 0, min_z_m = 0, max_x_m = 0, max_z_m = 0;
+  double height_m = 2.0;   ///< above the floor; it blocks sight when it reaches the sight band
+  std::string label;       ///< "box 1" when not given
   int line = 0;
 };
 
