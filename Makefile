@@ -18,6 +18,8 @@ demo: build
 	@$(TOURGEN) plan tours/factory-demo.yaml --commands tours/factory-demo-drag.csv --out output/factory-demo-drag
 	@$(TOURGEN) inspect output/factory-demo/tour.x3d
 	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
+	@$(TOURGEN) plan tours/factory-unknown-guide.yaml --out output/factory-unknown-guide
+	@$(TOURGEN) run tours/factory-forklift.yaml --out output/factory-forklift --size 320x180
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
