@@ -40,11 +40,6 @@ struct Tally {
   long window_sum = 0, window_n = 0;
 };
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
-}
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -68,14 +63,14 @@ void addSteps(Tally& t, const CameraPlan& plan, const std::vector<ViewPreference
 }
 
 nlohmann::json tallyJson(const Tally& t, double dt) {
+  const StepTimes st = summarizeStepTimes(t.step_us);
   return {{"walks", t.in_view.size()},
           {"in_view_mean", mean(t.in_view)},
           {"in_view_worst", t.in_view.empty() ? 0.0 : *std::min_element(t.in_view.begin(), t.in_view.end())},
           {"longest_occlusion_s", t.longest_steps * dt},
           {"mean_abs_l_minus_l0_m", t.steps ? t.dev_l_sum / t.steps : 0.0},
           {"mean_abs_alpha_minus_alpha0_deg", t.steps ? t.dev_a_sum / t.steps : 0.0},
-          {"step_us", {{"mean", mean(t.step_us)}, {"p99", percentile(t.step_us, 0.99)},
-                       {"max", t.step_us.empty() ? 0.0 : *std::max_element(t.step_us.begin(), t.step_us.end())}}},
+          {"step_us", {{"mean", st.mean_us}, {"p99", st.p99_us}, {"max", st.max_us}}},
           {"no_path_walks", t.no_path},
           {"mean_window", t.window_n ? double(t.window_sum) / t.window_n : 0.0}};
 }

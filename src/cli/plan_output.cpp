@@ -54,18 +54,13 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
     std::printf("  re-planning  guide %.1f ms, camera %.1f ms\n", 1e3 * t.replan_guide_s, 1e3 * t.replan_camera_s);
   if (cam.kind == PlannerKind::Receding) {
     const RecedingStats& rs = t.receding;
-    std::vector<double> us = rs.step_us;
-    std::sort(us.begin(), us.end());
-    double sum = 0;
-    for (double v : us) sum += v;
+    const StepTimes st = summarizeStepTimes(rs.step_us);
     const int window = t.tour->camera.window;
     std::printf("  receding     window %s, guide in view %.1f %% of steps, longest occlusion %.1f s, %d steps without a "
                 "legal start; per step %.1f us mean, %.1f us p99, %.1f us max\n",
                 window == 0 ? "whole" : std::to_string(window).c_str(),
                 cam.steps.empty() ? 0.0 : 100.0 * (1.0 - double(cam.occluded_steps) / cam.steps.size()),
-                rs.longest_occlusion_steps * t.op.dt_s, rs.fallback_steps, us.empty() ? 0.0 : sum / us.size(),
-                us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * us.size()))],
-                us.empty() ? 0.0 : us.back());
+                rs.longest_occlusion_steps * t.op.dt_s, rs.fallback_steps, st.mean_us, st.p99_us, st.max_us);
   }
   if (!t.online_mode.empty()) {
     const OnlineCounts& c = t.online_counts;

@@ -62,6 +62,18 @@ struct WindowCells {
 
 }  // namespace
 
+StepTimes summarizeStepTimes(std::vector<double> us) {
+  StepTimes t;
+  if (us.empty()) return t;
+  std::sort(us.begin(), us.end());
+  double sum = 0;
+  for (double v : us) sum += v;
+  t.mean_us = sum / us.size();
+  t.p99_us = us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * us.size()))];
+  t.max_us = us.back();
+  return t;
+}
+
 void ConstantTurnPredictor::predict(const std::vector<TargetState>& seen, int steps, double dt, std::vector<TargetState>& out) {
   out.clear();
   const TargetState& g = seen.back();

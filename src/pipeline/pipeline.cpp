@@ -616,19 +616,14 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
   if (cam.kind == PlannerKind::Receding) {
     const RecedingStats& rs = t.receding;
-    std::vector<double> us = rs.step_us;
-    std::sort(us.begin(), us.end());
-    double sum = 0;
-    for (double v : us) sum += v;
-    auto pct = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]; };
+    const StepTimes st = summarizeStepTimes(rs.step_us);
     report["camera"]["receding"] = {{"window", cs.window == 0 ? nlohmann::json("whole") : nlohmann::json(cs.window)},
                                     {"budget_us", cs.budget_us},
                                     {"predictor", "constant speed and turn rate"},
                                     {"steps_in_view_share", cam.steps.empty() ? 0.0 : 1.0 - double(cam.occluded_steps) / cam.steps.size()},
                                     {"longest_occlusion_s", rs.longest_occlusion_steps * op.dt_s},
                                     {"steps_without_legal_start", rs.fallback_steps},
-                                    {"step_us", {{"mean", us.empty() ? 0.0 : sum / us.size()}, {"p99", pct(0.99)},
-                                                 {"max", us.empty() ? 0.0 : us.back()}}}};
+                                    {"step_us", {{"mean", st.mean_us}, {"p99", st.p99_us}, {"max", st.max_us}}}};
   }
   if (!t.edits.empty()) {
     nlohmann::json edits = nlohmann::json::array();

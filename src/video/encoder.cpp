@@ -9,6 +9,8 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include "ffmpeg_owners.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,34 +21,20 @@ extern "C" {
 namespace tourgen {
 namespace {
 
-std::string avError(int code) {
-  char text[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, text, sizeof text);
-  return text;
-}
+using ffmpeg::CodecContextFree;
+using ffmpeg::FrameFree;
+using ffmpeg::InputClose;
+using ffmpeg::PacketFree;
+using ffmpeg::SwsFree;
+std::string avError(int code) { return ffmpeg::errorText(code); }
 
-// Owners of the FFmpeg objects.
-struct CodecContextFree {
-  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameFree {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketFree {
-  void operator()(AVPacket* p) const { av_packet_free(&p); }
-};
-struct SwsFree {
-  void operator()(SwsContext* s) const { sws_freeContext(s); }
-};
+// Owners of the FFmpeg objects (ffmpeg_owners.h) and the output context's.
 /// An output context: closes its file (if still open) and frees the context.
 struct OutputFree {
   void operator()(AVFormatContext* f) const {
     if (!(f->oformat->flags & AVFMT_NOFILE)) avio_closep(&f->pb);
     avformat_free_context(f);
   }
-};
-struct InputClose {
-  void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
 };
 using CodecContextPtr = std::unique_ptr<AVCodecContext, CodecContextFree>;
 using FramePtr = std::unique_ptr<AVFrame, FrameFree>;

@@ -17,6 +17,8 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include "ffmpeg_owners.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -55,11 +57,12 @@ constexpr int kPipeBytes = 1 << 20;                 // asked for; the kernel may
 // The child's exit statuses other than 0 (0: it said everything with 'E' or 'X').
 constexpr int kExitParentGone = 5, kExitWriteFailed = 6, kExitOutOfMemory = 7, kExitThrew = 8;
 
-std::string avError(int code) {
-  char text[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, text, sizeof text);
-  return text;
-}
+using ffmpeg::CodecContextFree;
+using ffmpeg::FrameFree;
+using ffmpeg::InputClose;
+using ffmpeg::PacketFree;
+using ffmpeg::SwsFree;
+std::string avError(int code) { return ffmpeg::errorText(code); }
 
 std::string sizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
 
@@ -164,21 +167,6 @@ void writeAll(int fd, const void* data, std::size_t n) {
   }
 }
 
-struct InputClose {
-  void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
-};
-struct CodecContextFree {
-  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameFree {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketFree {
-  void operator()(AVPacket* p) const { av_packet_free(&p); }
-};
-struct SwsFree {
-  void operator()(SwsContext* s) const { sws_freeContext(s); }
-};
 
 /// The child's work: demux, decode, convert, send. Returns when it has sent 'E' or 'X'.
 class ChildDecoder {

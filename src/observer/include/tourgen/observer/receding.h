@@ -73,6 +73,13 @@ struct RecedingStats {
   std::size_t expansions = 0;
 };
 
+/// Per-step planning times summed up: mean, 99th percentile (the value below which 99 % of
+/// the steps lie, by rank) and largest [µs]; zeros for no steps.
+struct StepTimes {
+  double mean_us = 0, p99_us = 0, max_us = 0;
+};
+StepTimes summarizeStepTimes(std::vector<double> step_us);
+
 /// Runs the receding-horizon camera along `actual` (the guide's real states, one per step,
 /// p.dt_s apart), revealing them one step at a time to `predictor`. The plan's steps are the
 /// executed camera: positions (u, v) as executed; l, α relative to the real guide; i, j the
