@@ -56,13 +56,20 @@ bool isDigits(const std::string& s, std::size_t from, std::size_t to) {
   return true;
 }
 
-/// Files `render` and `encode` add to a folder in place (not listed in the marker).
+/// Files `render` and `encode` add to a folder in place (not listed in the marker): frames,
+/// their ID and edge images and objects.json (render --ids), parts, frames.csv, tour.mp4.
 bool isRenderFile(const std::string& rel) {
-  if (rel == "frames.csv" || rel == "tour.mp4" || rel == "tour.mp4.part") return true;
+  if (rel == "frames.csv" || rel == "tour.mp4" || rel == "tour.mp4.part" || rel == "frames/objects.json" ||
+      rel == "frames/objects.json.part")
+    return true;
   const std::string f = "frames/frame_", p = "frames/part_";
   if (rel.compare(0, f.size(), f) == 0) {
     const std::size_t d = f.size();
-    return isDigits(rel, d, d + 6) && (rel.substr(d + 6) == ".png" || rel.substr(d + 6) == ".png.part");
+    if (!isDigits(rel, d, d + 6)) return false;
+    const std::string tail = rel.substr(d + 6);
+    for (const char* ext : {".png", ".ids.png", ".edges.ids.png"})
+      if (tail == ext || tail == std::string(ext) + ".part") return true;
+    return false;
   }
   if (rel.compare(0, p.size(), p) == 0) {
     const std::size_t d = p.size();

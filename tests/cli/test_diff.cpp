@@ -264,6 +264,9 @@ TEST(CliDiff, WithIdPassesTheChangedPixelsAreAttributedToTheObjectThatChangedAnd
   EXPECT_EQ(names, (std::set<std::string>{"Bin", "Pallet"})) << s2.dump(1);
   EXPECT_EQ(s2["appeared"], nlohmann::json::array({"Pallet"}));
   EXPECT_EQ(s2["gone"], nlohmann::json::array({"Bin"}));
+  // Rendered again into the same folder (the ID files are render's own): the same frames.
+  const auto in_place = runTourgen({"render", a, "--out", (dir.dir / "ra").string(), "--quiet", "--ids", "--camera", plan.string()});
+  EXPECT_EQ(in_place.status, 0) << in_place.err;
   // The same scene rendered again: nothing changed, nothing named.
   const std::string again = render(a, "again");
   const auto same = runTourgen({"diff", fa, again, "--json"});
