@@ -3,7 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
+
+#include "tourgen/base/limits.h"
 
 namespace tourgen {
 namespace {
@@ -68,6 +72,17 @@ GuidePlan perturbWalk(const GuidePlan& walk, const GuidePerturbation& q, double 
     return a.first + factor * (w - a.second);
   };
   const double total = knots.back().second;
+  // Bounded work, as planGuide's: the steps every later stage keeps, estimated first.
+  const double steps_estimate = total / dt + 2;
+  std::string why;
+  if (!(steps_estimate <= kMaxGuideSteps) || !fitsMemoryBudget(steps_estimate * kBytesPerStep, why)) {
+    out.status = GuideStatus::TooLong;
+    out.samples.clear();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the perturbed walk lasts %.4g s, %.4g steps of %g s", total, steps_estimate, dt);
+    out.too_long = std::string(buf) + (why.empty() ? ", more than a plan takes" : "; that " + why);
+    return out;
+  }
   const long n = static_cast<long>(std::floor(total / dt + 1e-9));
   out.samples.clear();
   out.samples.reserve(static_cast<std::size_t>(n) + 2);

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "tourgen/base/limits.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/guide/perturb.h"
 #include "tourgen/observer/receding.h"
@@ -261,6 +262,13 @@ PipelineStatus planWalk(PlannedTour& t) {
     }
     GuidePlan recorded = t.walk;  // the planned stops, times replaced by the file's
     if (!readGuideCsv(t.recorded_guide, tour->time_step_s, recorded, diag)) return PipelineStatus::BadInput;
+    std::string why;  // bounded work downstream, as a planned walk's (guide.h)
+    const double steps = static_cast<double>(recorded.samples.size());
+    if (!(steps <= kMaxGuideSteps) || !fitsMemoryBudget(steps * kBytesPerStep, why)) {
+      diag.error(t.recorded_guide, 0, "holds " + std::to_string(recorded.samples.size()) + " steps; planning on them " +
+                                          (why.empty() ? "is more than a plan takes" : why));
+      return PipelineStatus::BadInput;
+    }
     for (std::size_t k = 0; k < recorded.samples.size(); ++k) {
       const GuideSample& s = recorded.samples[k];
       if (!g.inside(g.cellU(s.u_m), g.cellV(s.v_m))) {
@@ -297,6 +305,10 @@ PipelineStatus planWalk(PlannedTour& t) {
     t.walk = std::move(recorded);
   } else if (perturbation.any()) {
     t.walk = perturbWalk(t.walk, perturbation, tour->time_step_s);
+    if (t.walk.status == GuideStatus::TooLong) {
+      diag.error(tour->file, q.line, "guide.perturb: " + t.walk.too_long + "; make the pauses shorter or fewer");
+      return PipelineStatus::BadInput;
+    }
   }
   // Obstacles that appear (online.edits): the guide re-plans round each from where it is.
   if (const PipelineStatus edited = applyWorldEdits(t); edited != PipelineStatus::Ok) return edited;

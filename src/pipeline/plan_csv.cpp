@@ -33,7 +33,7 @@ bool readRows(const std::string& path, const std::string& header, std::size_t co
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path, ec);
   if (ec) {
-    diag.error(path, 0, "cannot be read (" + ec.message() + "); --camera names the folder of an earlier plan");
+    diag.error(path, 0, "cannot be read (" + ec.message() + ")");
     return false;
   }
   std::string why;

@@ -117,6 +117,13 @@ TEST(CliReceding, BadInputIsExitTwoAtItsLine) {
     EXPECT_EQ(r.status, c.status) << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
   }
+  // Pauses that would make the walk longer than the memory budget allows: refused before
+  // any sample is made.
+  const std::string bomb = roomsTour(dir, "bomb.yaml", "  perturb: {pauses: 1000, pause: 600}\n", "");
+  const auto big = runTourgen({"plan", bomb, "--max-memory", "1G", "--out", (dir.dir / "bomb").string()});
+  EXPECT_EQ(big.status, 2) << big.err;
+  EXPECT_NE(big.err.find("bomb.yaml:5: error: guide.perturb: the perturbed walk lasts 6"), std::string::npos) << big.err;
+  EXPECT_NE(big.err.find("more than the memory budget"), std::string::npos) << big.err;
   // A detour the guide can walk: the walk passes within a guide's radius of the point.
   const std::string tour = roomsTour(dir, "d.yaml", "  perturb: {detour: {via: [6, 3], before_stop: 1}}\n", "");
   ASSERT_EQ(runTourgen({"plan", tour, "--out", (dir.dir / "d").string()}).status, 0);

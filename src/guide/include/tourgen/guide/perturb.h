@@ -26,7 +26,9 @@ struct GuidePerturbation {
 /// `walk` re-timed: its path and headings as planned, its clock warped by the seeded speed
 /// factors and pauses; new samples every walk's time step, speeds the planned ones times the
 /// factor (0 in a pause); stops' arrival and departure times mapped. Deterministic for a
-/// seed. The walk must have samples (planGuide's Ok result).
+/// seed. The walk must have samples (planGuide's Ok result). A walk that would last more
+/// steps than a plan takes (kMaxGuideSteps, or the memory budget at kBytesPerStep) is not
+/// sampled: status TooLong, too_long says how long.
 GuidePlan perturbWalk(const GuidePlan& walk, const GuidePerturbation& perturbation, double time_step_s);
 
 }  // namespace tourgen
