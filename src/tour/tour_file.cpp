@@ -368,6 +368,10 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
   r.choice(n, "mode", "online", t.online_mode, {"none", "safe-path", "viability"});
   if (const YAML::Node e = n["edits"]) {
     if (!e.IsSequence()) throw TourError{lineOf(e), "online.edits must be a list"};
+    // Each box keeps its own copy of the layouts and of the scene to render: a bound.
+    if (e.size() > kMaxOnlineEdits)
+      throw TourError{lineOf(e), "online.edits holds " + std::to_string(e.size()) + " boxes; at most " +
+                                     std::to_string(kMaxOnlineEdits) + " are taken"};
     for (std::size_t k = 0; k < e.size(); ++k) {
       const std::string where = "online.edits[" + std::to_string(k) + "]";
       r.mapping(e[k], where, {"at", "box", "height", "label"});

@@ -81,6 +81,9 @@ struct PreferenceWindow {
 };
 
 /// An on-line modification: at time `at_s` an obstacle appears (a box on the map).
+/// The most boxes online.edits takes (each keeps copies of the layouts and the scene).
+constexpr std::size_t kMaxOnlineEdits = 32;
+
 /// online.edits (issue 19): a box that appears at time `at` (a forklift parks in the aisle)
 /// and is part of both layouts from then on.
 struct OnlineEdit {
