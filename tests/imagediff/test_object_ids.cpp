@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "test_paths.h"
 #include "tourgen/imagediff/image_diff.h"
 #include "tourgen/imagediff/object_ids.h"
 
@@ -26,17 +27,9 @@ IdObject object(uint16_t value, const std::string& key, float x0, const std::str
 
 class ObjectIds : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("tourgen_test_object_ids_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& text) {
-    const std::string p = (dir_ / "objects.json").string();
-    std::ofstream(p) << text;
-    return p;
-  }
-  fs::path dir_;
+  std::string write(const std::string& text) { return scratch_.write("objects.json", text); }
+  test::ScratchDir scratch_{"test_object_ids"};  // made new; only it is removed (test_paths.h)
+  const fs::path& dir_ = scratch_.dir;
 };
 
 TEST_F(ObjectIds, WrittenAndReadBack) {

@@ -3,6 +3,8 @@
 // with no crash, no hang and no child process left behind. Files live in a per-process
 // temporary directory.
 #include <gtest/gtest.h>
+
+#include <memory>
 #include <malloc.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -21,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "test_paths.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
 #include "tourgen/video/video_reader.h"
@@ -95,15 +98,14 @@ double psnrDb(const std::vector<uint8_t>& a, int a_width, const std::vector<uint
 
 class VideoReaderTest : public ::testing::Test {
  protected:
+  // A folder made new for the suite (test_paths.h); only it is removed at the end.
+  static std::unique_ptr<test::ScratchDir> scratch_;
   static fs::path dir_;
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("tourgen_test_video_reader_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
+    scratch_ = std::make_unique<test::ScratchDir>("test_video_reader");
+    dir_ = scratch_->dir;
   }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  static void TearDownTestSuite() { scratch_.reset(); }
   // A hang fails the test run loudly (SIGALRM) instead of blocking ctest.
   void SetUp() override { ::alarm(120); }
   void TearDown() override { ::alarm(0); }
@@ -143,6 +145,7 @@ class VideoReaderTest : public ::testing::Test {
     return ::waitpid(pid, &status, WNOHANG) == -1 && errno == ECHILD;
   }
 };
+std::unique_ptr<test::ScratchDir> VideoReaderTest::scratch_;
 fs::path VideoReaderTest::dir_;
 
 TEST_F(VideoReaderTest, ReadsBackEveryFrameInOrderWithinTheCodecsLoss) {
