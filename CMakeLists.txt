@@ -47,6 +47,7 @@ add_subdirectory(src/video)
 add_subdirectory(src/imagediff)
 add_subdirectory(renderer)
 add_subdirectory(src/pipeline)
+add_subdirectory(src/serve)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

@@ -19,7 +19,7 @@ tourgen_test(test_scene
           scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp LIBS tourgen::layout PNG::PNG)
-tourgen_test(test_tour SOURCES tour/test_tour_file.cpp LIBS tourgen::tour)
+tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp LIBS tourgen::observer tourgen::guide)
 tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::observer tourgen::guide)
@@ -47,4 +47,17 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/factory_regenerated.wrl
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_factory_generator.cmake)
+endif()
+
+# tourgen serve (issue 20): the protocol over loopback without a browser, and the page in a
+# real browser (Debian's chromium + chromium-driver + python3-selenium, from the Debian
+# python: a python3 earlier on PATH, such as pyenv's, does not see python3-selenium).
+tourgen_test(test_serve SOURCES serve/test_protocol.cpp serve/test_server.cpp
+  LIBS tourgen::serve tourgen::tour tourgen::base tourgen::video nlohmann_json::nlohmann_json)
+find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DEBIAN_PYTHON3)
+  add_test(NAME Serve.BrowserAddsAStopPlansPlaysDragsAndSaves
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve/browser_test.py $<TARGET_FILE:tourgen>
+                   ${CMAKE_SOURCE_DIR}/tours/factory-demo.yaml ${CMAKE_CURRENT_BINARY_DIR}/serve-browser)
+  set_tests_properties(Serve.BrowserAddsAStopPlansPlaysDragsAndSaves PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

@@ -127,7 +127,16 @@ bool ownedFolder(const fs::path& dir, std::string& why) {
       why = "holds " + quoteUserText(rel) + ", a symbolic link tourgen did not write; move it out, or choose another output folder";
       return false;
     }
-    if (e.is_directory(ec)) continue;
+    if (e.is_directory(ec)) {
+      // A folder tourgen wrote inside one it wrote (tourgen serve's renders): its own marker
+      // says what it holds.
+      if (fs::is_regular_file(e.path() / kMarkerName, ec)) {
+        std::string inner_why;
+        if (!ownedFolder(e.path(), inner_why)) return why = quoteUserText(rel) + " " + inner_why, false;
+        it.disable_recursion_pending();
+      }
+      continue;
+    }
     if (rel == kMarkerName || listed.count(rel) || isRenderFile(rel)) continue;
     why = "holds " + quoteUserText(rel) + ", which tourgen did not write; move it out, or choose another output folder";
     return false;
@@ -191,6 +200,16 @@ void setCommandLine(int argc, const char* const* argv) {
 }
 
 const std::string& commandLine() { return commandLineStorage(); }
+
+bool addToMarker(const std::string& dir, const std::string& rel) {
+  std::set<std::string> listed;
+  if (!readMarker(dir, listed)) return false;
+  if (listed.count(rel)) return true;
+  std::ofstream out(fs::path(dir) / kMarkerName, std::ios::app);
+  out << "file: " << rel << "\n";
+  out.flush();
+  return static_cast<bool>(out);
+}
 
 bool hasMarker(const std::string& dir) {
   std::error_code ec;

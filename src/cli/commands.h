@@ -17,5 +17,6 @@ Run addRunCommand(CLI::App& app);
 Run addEncodeCommand(CLI::App& app);
 Run addBenchCommand(CLI::App& app);
 Run addDiffCommand(CLI::App& app);
+Run addServeCommand(CLI::App& app);
 
 }  // namespace tourgen::cli

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
       {"encode", tourgen::cli::addEncodeCommand(app)},
       {"bench", tourgen::cli::addBenchCommand(app)},
       {"diff", tourgen::cli::addDiffCommand(app)},
+      {"serve", tourgen::cli::addServeCommand(app)},
   };
 
   try {

@@ -270,8 +270,8 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
 
 }  // namespace
 
-bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path,
-                      const std::string& png_path, std::string& why) {
+namespace {
+View viewOf(const Layout& L, const MapPicture& pic, double& width_px, double& height_px) {
   const OccupancyGrid& g = L.walk_grid;
   const double w_m = g.width * g.cell_m, h_m = g.height * g.cell_m;
   View view;
@@ -279,8 +279,43 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
   view.left_px = 70, view.top_px = 36;
   view.u0 = g.origin_u_m, view.v_top = g.origin_v_m + h_m;
   view.map_w_px = w_m * view.scale_px_per_m, view.map_h_px = h_m * view.scale_px_per_m;
-  const double width_px = std::ceil(view.left_px + view.map_w_px + 24);
-  const double height_px = std::ceil(view.top_px + view.map_h_px + 80);
+  width_px = std::ceil(view.left_px + view.map_w_px + 24);
+  height_px = std::ceil(view.top_px + view.map_h_px + 80);
+  return view;
+}
+
+cairo_status_t appendToString(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+}  // namespace
+
+MapView mapViewOf(const Layout& L, const MapPicture& pic) {
+  MapView m;
+  const View v = viewOf(L, pic, m.width_px, m.height_px);
+  m.scale_px_per_m = v.scale_px_per_m, m.left_px = v.left_px, m.top_px = v.top_px, m.u0_m = v.u0, m.v_top_m = v.v_top;
+  return m;
+}
+
+bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::string& why) {
+  double width_px = 0, height_px = 0;
+  const View view = viewOf(L, pic, width_px, height_px);
+  svg_text.clear();
+  cairo_surface_t* svg = cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px);
+  cairo_t* cr = cairo_create(svg);
+  draw(cr, L, pic, view, width_px, height_px);
+  cairo_destroy(cr);
+  cairo_surface_finish(svg);
+  const cairo_status_t status = cairo_surface_status(svg);
+  cairo_surface_destroy(svg);
+  if (status != CAIRO_STATUS_SUCCESS) return why = std::string("cannot draw the map: ") + cairo_status_to_string(status), false;
+  return true;
+}
+
+bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path,
+                      const std::string& png_path, std::string& why) {
+  double width_px = 0, height_px = 0;
+  const View view = viewOf(L, pic, width_px, height_px);
 
   cairo_surface_t* svg = cairo_svg_surface_create(svg_path.c_str(), width_px, height_px);
   cairo_t* cr = cairo_create(svg);

@@ -153,6 +153,22 @@ PipelineStatus readTour(const std::string& path, PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
+void keepWorldOnly(PlannedTour& t) {
+  t.tour_path.clear(), t.inputs.clear(), t.diag = Diagnostics{};
+  t.tour.reset();
+  t.gp = GuideParams{}, t.walk = GuidePlan{}, t.target.clear(), t.op = ObserverParams{};
+  t.planner.clear(), t.recorded_guide.clear(), t.receding = RecedingStats{};
+  t.edits.clear(), t.walk_after.clear(), t.sight_after.clear(), t.dm_after.clear(), t.sight_index_after.clear();
+  t.known_targets.clear(), t.replan_guide_s = t.replan_camera_s = 0;
+  t.embed_model = false;
+  t.sight.reset();
+  t.cam = CameraPlan{}, t.smoothed = false, t.smoothing = SmoothingReport{}, t.raw_cam = CameraPlan{};
+  t.motion_raw = t.motion = CameraMotion{};
+  t.online_mode.clear(), t.online_source.clear(), t.planned_cam = CameraPlan{}, t.online_rows.clear();
+  t.online_counts = OnlineCounts{}, t.online_precompute_s = 0;
+  t.load_s = t.layout_s = t.distance_map_s = 0;
+}
+
 PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t) {
   const PipelineStatus walked = planWalk(t);
   return walked == PipelineStatus::Ok ? planCameraOf(options, t) : walked;
@@ -162,23 +178,30 @@ PipelineStatus planWalk(PlannedTour& t) {
   Diagnostics& diag = t.diag;
   std::optional<Tour>& tour = t.tour;
   auto t0 = std::chrono::steady_clock::now();
-  t.scene = loadScene(tour->model, loadOptionsOf(*tour), diag);
+  const std::string world = worldKeyOf(*tour);
   std::optional<Scene>& scene = t.scene;
-  if (!scene) {
-    if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be loaded");
-    return PipelineStatus::BadInput;
-  }
-  t.load_s = secondsSince(t0);
-
-  const LayoutOptions lo = layoutOptionsOf(*tour);
-  t0 = std::chrono::steady_clock::now();
-  t.layout = buildLayout(*scene, lo, diag);
   std::optional<Layout>& layout = t.layout;
-  if (!layout) {
-    if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be sliced");
-    return PipelineStatus::BadInput;
+  if (!(scene && layout && world == t.world_key)) {
+    t.world_key.clear(), t.dm_key.clear(), t.dm.reset();
+    t.scene = loadScene(tour->model, loadOptionsOf(*tour), diag);
+    if (!scene) {
+      if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be loaded");
+      return PipelineStatus::BadInput;
+    }
+    t.load_s = secondsSince(t0);
+
+    const LayoutOptions lo = layoutOptionsOf(*tour);
+    t0 = std::chrono::steady_clock::now();
+    t.layout = buildLayout(*scene, lo, diag);
+    if (!layout) {
+      if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be sliced");
+      return PipelineStatus::BadInput;
+    }
+    t.layout_s = secondsSince(t0);
+    t.world_key = world;
+  } else {
+    t.load_s = t.layout_s = 0;
   }
-  t.layout_s = secondsSince(t0);
   const OccupancyGrid& g = layout->walk_grid;
 
   // Positions outside the model are tour errors (exit 2), at their line.
@@ -390,8 +413,18 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   std::unique_ptr<DistanceMap>& dm = t.dm;
   const double cells = static_cast<double>(layout->sight_grid.width) * layout->sight_grid.height;
   const int dm_bins = static_cast<int>(std::min({180.0, std::round(360.0 / cs.angle_step_deg), std::floor(512e6 / cells)}));
-  if (req.distance_map && planner != "reactive" && dm_bins >= 24)
-    dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
+  t.distance_map_s = 0;
+  if (req.distance_map && planner != "reactive" && dm_bins >= 24) {
+    char key[64];
+    std::snprintf(key, sizeof key, "%d %.17g", dm_bins, op.l_max_m);
+    if (!dm || t.dm_key != key) {
+      const auto t_dm = std::chrono::steady_clock::now();
+      dm = std::make_unique<DistanceMap>(layout->sight_grid, dm_bins, op.l_max_m);
+      t.dm_key = key, t.distance_map_s = secondsSince(t_dm);
+    }
+  } else {
+    dm.reset(), t.dm_key.clear();
+  }
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
   const SightIndex& sight = *t.sight;
   // The layouts after each obstacle that appears (online.edits), indexed like the first;
@@ -679,7 +712,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                                     }()},
                                    {"seconds", t.smoothing.seconds},
                                    {"raw_cost", t.smoothed ? t.raw_cam.cost.total : cam.cost.total}};
-  report["stage_times_s"]["distance_map"] = (dm ? dm->buildSeconds() : 0.0) + sight.buildSeconds();
+  report["stage_times_s"]["distance_map"] = t.distance_map_s + sight.buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"

@@ -1,9 +1,10 @@
 // From a Tour to each stage's parameters (see tour_setup.h).
 #include "tourgen/pipeline/tour_setup.h"
 
-#include "tourgen/base/units.h"
-
 #include <cmath>
+#include <cstdio>
+
+#include "tourgen/base/units.h"
 
 namespace tourgen {
 
@@ -12,6 +13,14 @@ LoadOptions loadOptionsOf(const Tour& t) {
   lo.up = t.up == "y" ? UpAxis::Y : t.up == "z" ? UpAxis::Z : UpAxis::Auto;
   lo.metres_per_unit = t.units_m;
   return lo;
+}
+
+std::string worldKeyOf(const Tour& t) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "|%s|%.17g|%d|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g", t.up.c_str(), t.units_m,
+                t.floor_y_m ? 1 : 0, t.floor_y_m.value_or(0), t.cell_m, t.margin_m, t.walk_band_m[0], t.walk_band_m[1],
+                t.sight_band_m[0], t.sight_band_m[1]);
+  return t.model + buf;
 }
 
 SmoothingParams smoothingParamsOf(const Tour& t, double fps) {

@@ -15,6 +15,8 @@
 // * Refused outright: a target that is a file or a symbolic link, names no folder of its
 //   own (".", "..", "/"), holds the current folder, or holds one of the run's inputs
 //   (the tour, the model).
+// * A folder inside one with its own marker (tourgen serve's renders) is checked by its
+//   own marker.
 // * Staging folders of processes that are no longer running are removed by the next run
 //   into the same target.
 // Not thread-safe across objects writing the same target; one process, one target.
@@ -42,6 +44,10 @@ bool checkOutputTarget(const std::string& target, const std::vector<std::string>
 /// checks `target` as above, creates it when absent and writes the marker when missing.
 /// False with one error.
 bool openOutputInPlace(const std::string& target, const std::vector<std::string>& inputs, Diagnostics& diag);
+
+/// Lists `rel` (a path relative to `dir`) in dir's marker as a file tourgen wrote there
+/// (tourgen serve's saved tours). False when `dir` has no marker or it cannot be written.
+bool addToMarker(const std::string& dir, const std::string& rel);
 
 /// Whether `dir` holds the marker (a folder tourgen wrote).
 bool hasMarker(const std::string& dir);

@@ -35,6 +35,16 @@ struct MapPicture {
   std::vector<MapBox> boxes;  ///< obstacles that appear, under the paths
 };
 
+/// Where the map lies in its picture: pixel (x, y) = (left + (u - u0) scale, top + (v_top - v) scale),
+/// map frame (u, v) [m]; the picture is width x height pixels.
+struct MapView {
+  double scale_px_per_m = 1, left_px = 0, top_px = 0, u0_m = 0, v_top_m = 0, width_px = 0, height_px = 0;
+};
+MapView mapViewOf(const Layout& layout, const MapPicture& picture);
+
+/// The SVG picture as text (tourgen serve's map). False with a reason in `why`.
+bool mapSvg(const Layout& layout, const MapPicture& picture, std::string& svg, std::string& why);
+
 /// Writes both pictures. False with a reason in `why` on failure.
 bool writeMapPictures(const Layout& layout, const MapPicture& picture, const std::string& svg_path,
                       const std::string& png_path, std::string& why);

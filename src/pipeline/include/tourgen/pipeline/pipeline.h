@@ -123,8 +123,19 @@ struct PlannedTour {
   OnlineCounts online_counts;
   double online_precompute_s = 0;
   double load_s = 0, layout_s = 0;
+  double distance_map_s = 0;  ///< building the distance map this time (0: kept from the last plan)
   std::chrono::steady_clock::time_point t_all;
+  /// Re-planning (tourgen serve): what the scene and layouts were made from (the model, its
+  /// load and layout settings), and the distance map (its bins and reach). planWalk keeps
+  /// t.scene and t.layout when a new tour asks for the same world, planCameraOf keeps t.dm
+  /// when it asks for the same map; load_s, layout_s and distance_map_s are then 0.
+  std::string world_key, dm_key;
 };
+
+/// Clears everything `t` holds but its world (scene, layout, distance map and their keys),
+/// so that the next readTour/planTour into it re-plans without loading and slicing again
+/// (tourgen serve). A field added to PlannedTour is reset here too.
+void keepWorldOnly(PlannedTour& t);
 
 /// Reads the tour file `path` into `t` (and refuses what tourgen cannot do yet).
 PipelineStatus readTour(const std::string& path, PlannedTour& t);

@@ -1,6 +1,7 @@
 #pragma once
 // From a Tour (plain data of the tour file) to each stage's parameters, in the map frame
 // (u = x, v = -z, angles in radians). One place, so plan and bench read a tour alike.
+#include <string>
 #include <vector>
 
 #include "tourgen/guide/guide.h"
@@ -13,6 +14,9 @@
 namespace tourgen {
 
 LoadOptions loadOptionsOf(const Tour& t);
+/// What the scene and layouts of `t` are made from (model file, load and layout settings) as
+/// one string: two tours with equal keys slice the same layouts (re-planning keeps them).
+std::string worldKeyOf(const Tour& t);
 LayoutOptions layoutOptionsOf(const Tour& t);
 GuideParams guideParamsOf(const Tour& t);
 std::vector<GuideStop> guideStopsOf(const Tour& t);

@@ -1,0 +1,79 @@
+#pragma once
+// The messages between the page and `tourgen serve` (a WebSocket, one JSON object per text
+// message; frames as binary messages). Every client message is parsed and checked here,
+// before a session sees it: a message is either one ClientMessage with every field in
+// range, or refused with one reason naming the field. Pure functions, no I/O.
+//
+// Client -> server ("type" and the fields; every other key is refused):
+//   hello                                  the tour, the map and the limits
+//   edit   {stops?, start?, preferences?, planner?, online?}   replaces those parts of the tour
+//          stops: [{x, z, dwell?, label?}] (world metres, seconds), at most kMaxStops
+//          start: {x, z, heading?}          heading in degrees
+//          preferences: [{from, to, l0?, alpha0?, w?: [w1, w2, w3, w4]}], at most kMaxPreferences
+//          planner: "best-first" | "optimal" | "reactive"
+//          online: "off" | "safe-path" | "viability"   (the drag's executor during playback)
+//   plan                                   plans the tour as edited (the pipeline of `tourgen plan`)
+//   play   {speed?}                        plays from the current time (speed 0.1 .. 8)
+//   pause | seek {t} | speed {value}
+//   drag   {dx, dy}                        the drag's offset from where it began, in picture
+//                                          widths and heights (-1 .. 1): right = farther, up = more alpha
+//   drag_end
+//   save   {name?}                         writes OUT/<name>.yaml ([A-Za-z0-9_-], 1..64 characters)
+//   render                                 `tourgen run` of the saved tour in the background
+// Server -> client: {"type": "error", "message", "field"?} for a refused message, and the
+// replies each handler documents (session.h).
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tourgen::serve {
+
+inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;  ///< a longer message closes the connection
+inline constexpr int kMaxNesting = 6;                      ///< arrays and objects inside each other
+inline constexpr std::size_t kMaxStops = 64;
+inline constexpr std::size_t kMaxPreferences = 64;
+inline constexpr std::size_t kMaxLabelBytes = 120;
+inline constexpr double kMaxCoordinateM = 1e5;             ///< |x|, |z| (the planner checks the map)
+
+enum class MessageType { Hello, Edit, Plan, Play, Pause, Seek, Speed, Drag, DragEnd, Save, Render };
+const char* toString(MessageType t);
+
+struct StopEdit {
+  double x_m = 0, z_m = 0, dwell_s = 0;
+  std::string label;  ///< "" = "Stop k"
+};
+struct StartEdit {
+  double x_m = 0, z_m = 0, heading_deg = 0;
+  bool heading_given = false;
+};
+struct PreferenceEdit {
+  double from_s = 0, to_s = 0;
+  std::optional<double> l0_m, alpha0_deg;
+  double w[4] = {1, 1, 1, 1};
+};
+
+struct ClientMessage {
+  MessageType type = MessageType::Hello;
+  // edit: each part is replaced only when given
+  std::optional<std::vector<StopEdit>> stops;
+  std::optional<StartEdit> start;
+  std::optional<std::vector<PreferenceEdit>> preferences;
+  std::optional<std::string> planner, online;
+  // play, seek, speed, drag, save
+  double speed = 1, t_s = 0;
+  double dx = 0, dy = 0;
+  std::string name;
+};
+
+/// Parses one text message. nullopt with `why` ("stops[2].dwell: must be a number 0 .. 3600
+/// (got -1)") and `field` ("stops[2].dwell", "" when the message as a whole is wrong) when it
+/// is not valid JSON, too long or too deep, has an unknown type, an unknown key, a value of
+/// the wrong type or out of range.
+std::optional<ClientMessage> parseClientMessage(std::string_view text, std::string& why, std::string& field);
+
+/// Whether `name` may name a saved tour: 1..64 of [A-Za-z0-9_-].
+bool validTourName(const std::string& name);
+
+}  // namespace tourgen::serve

@@ -1,0 +1,104 @@
+#pragma once
+// One page's session of tourgen serve: its own copy of the tour as edited, its own plan
+// (the pipeline of `tourgen plan`: planWalk + planCameraOf, keeping the sliced world between
+// plans), its own player and renderer. Two tabs are two sessions and share nothing but the
+// read-only context and the file registry.
+//
+// Threads: onText() runs on the network thread and only parses, checks and queues (at most
+// kMaxQueued messages; drags are coalesced, the latest wins). Everything else — planning,
+// the on-line executor, rendering, JPEG encoding, sending frames — runs on the session's
+// own worker thread. Frames are rendered for the tour's clock: when rendering or the client
+// cannot keep up, frames are skipped (never queued), and each frame message says the frames
+// per second achieved.
+//
+// Replies (server -> client, JSON text unless said):
+//   tour     {tour, map, limits}            to hello: the tour as held, the map's picture and its view
+//   planned  {guide, camera, stops, report} after plan (and after hello)
+//   plan_error {message, field, status}     the planner's one message; field like "stops[2]"
+//   state    {playing, t, speed, duration, online}
+//   frame    {n, t, guide, camera, fps, online?}  followed by one binary message: the JPEG
+//   saved    {file, url}
+//   render   {state, done, total, files?, message?}
+//   error    {message, field?}              a refused message
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "tourgen/serve/protocol.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen::serve {
+
+/// The files the server may send: its own page and pictures in memory, and files a session
+/// wrote. A request names an entry exactly; nothing else reaches the file system.
+/// Thread-safe.
+class FileRegistry {
+ public:
+  struct Entry {
+    std::string content_type;
+    std::shared_ptr<const std::string> bytes;  ///< in memory, or
+    std::string path;                          ///< a file tourgen wrote (read when sent)
+  };
+  void putBytes(const std::string& name, std::string bytes, const std::string& content_type);
+  void putFile(const std::string& name, const std::string& path, const std::string& content_type);
+  std::optional<Entry> get(const std::string& name) const;
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::string, Entry> entries_;
+};
+
+/// What every session reads: fixed at the server's start.
+struct ServeContext {
+  Tour base;                 ///< the tour the server started with
+  std::string out_dir;       ///< absolute; saved tours and renders go here (a folder tourgen owns)
+  std::string tourgen_exe;   ///< this program, for render jobs
+  int preview_w = 640, preview_h = 360, jpeg_quality = 80;
+  FileRegistry* files = nullptr;
+  std::vector<std::string> inputs;  ///< the tour and model files (never written)
+};
+
+/// How a session talks to its page (the WebSocket connection; a test double in tests).
+class Connection {
+ public:
+  virtual ~Connection() = default;
+  virtual bool sendText(const std::string& text) = 0;
+  virtual bool sendBinary(const std::vector<uint8_t>& bytes) = 0;
+};
+
+inline constexpr std::size_t kMaxQueued = 64;
+
+class Session {
+ public:
+  Session(const ServeContext& ctx, std::shared_ptr<Connection> conn, int id);
+  ~Session();  ///< stops the worker and joins it
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// A text message from the page (network thread). A refused message gets an error reply;
+  /// false when the connection should close (a message over kMaxMessageBytes, or a flood:
+  /// more than kMaxQueued messages waiting, kMaxRefusals times).
+  bool onText(std::string_view text);
+  /// Stops the worker (idempotent).
+  void stop();
+
+  static constexpr int kMaxRefusals = 100;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The serialised lock around model loading (Coin's and assimp's globals): every session
+/// plans under it.
+std::mutex& planningMutex();
+
+}  // namespace tourgen::serve

@@ -1,0 +1,649 @@
+// One page's session of tourgen serve (session.h): the edited tour, its plan, the player.
+#include "tourgen/serve/session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tourgen/base/output_folder.h"
+#include "tourgen/base/units.h"
+#include "tourgen/export/map_image.h"
+#include "tourgen/observer/executor.h"
+#include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/pipeline.h"
+#include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/renderer/renderer.h"
+#include "tourgen/serve/render_job.h"
+#include "tourgen/tour/tour_write.h"
+#include "tourgen/video/jpeg_io.h"
+
+namespace tourgen::serve {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// ---- FileRegistry --------------------------------------------------------------------
+
+void FileRegistry::putBytes(const std::string& name, std::string bytes, const std::string& content_type) {
+  std::lock_guard<std::mutex> lock(mu_);
+  entries_[name] = Entry{content_type, std::make_shared<const std::string>(std::move(bytes)), ""};
+}
+
+void FileRegistry::putFile(const std::string& name, const std::string& path, const std::string& content_type) {
+  std::lock_guard<std::mutex> lock(mu_);
+  entries_[name] = Entry{content_type, nullptr, path};
+}
+
+std::optional<FileRegistry::Entry> FileRegistry::get(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = entries_.find(name);
+  if (it == entries_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::mutex& planningMutex() {
+  static std::mutex m;
+  return m;
+}
+
+namespace {
+
+// Lines given to the edited tour's parts, so that the planner's one message (which names
+// a line) tells the page which stop or window it is about.
+constexpr int kStartLine = 900, kStopLine0 = 1000, kPreferenceLine0 = 2000;
+
+std::string fieldOfLine(int line) {
+  if (line == kStartLine) return "start";
+  if (line >= kStopLine0 && line < kStopLine0 + static_cast<int>(kMaxStops)) return "stops[" + std::to_string(line - kStopLine0) + "]";
+  if (line >= kPreferenceLine0 && line < kPreferenceLine0 + static_cast<int>(kMaxPreferences))
+    return "preferences[" + std::to_string(line - kPreferenceLine0) + "]";
+  return "";
+}
+
+double round3(double v) { return std::round(v * 1000) / 1000; }
+
+Json xz(double u_m, double v_m) { return Json::array({round3(u_m), round3(-v_m)}); }
+
+}  // namespace
+
+// ---- The session ------------------------------------------------------------------------
+
+struct Session::Impl {
+  const ServeContext& ctx;
+  std::shared_ptr<Connection> conn;
+  int id;
+
+  // Shared between the network thread and the worker (under mu).
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<ClientMessage> queue;
+  std::optional<ClientMessage> drag;  // coalesced: the latest
+  bool stopping = false;
+  int refusals = 0;
+  std::thread worker;
+
+  // The worker's own state.
+  Tour tour;
+  std::string online = "off";
+  PlannedTour plan;
+  bool planned = false;
+  std::string map_name;
+  // Player
+  bool playing = false;
+  double speed = 1;
+  double t_s = 0;  // the tour's clock where playback stands
+  Clock::time_point play_wall;
+  double play_t0 = 0;
+  int last_frame = -1;
+  std::vector<Clock::time_point> sent_times;  // for frames per second achieved
+  // Rendering (made on the worker thread when first needed)
+  std::unique_ptr<GLContext> gl;
+  std::unique_ptr<SceneRenderer> renderer;
+  JpegEncoder jpeg;
+  // On-line execution during playback
+  std::unique_ptr<OnlineExecutor> exec;
+  CameraPlan exec_cam;  // executed + safe path, with view angles
+  double drag_dx = 0, drag_dy = 0;
+  bool dragging = false;
+  int pushes = 0;
+  OnlineStepResult last_result;
+  std::size_t executed_sent = 0;
+  // Render job
+  std::unique_ptr<RenderJob> job;
+  std::string saved_path, saved_name;
+
+  Impl(const ServeContext& c, std::shared_ptr<Connection> k, int i) : ctx(c), conn(std::move(k)), id(i), tour(c.base) {
+    if (tour.online_mode != "none") online = tour.online_mode;
+    tour.online_mode = "none";  // the session's executor runs the drags (below), not the pipeline's
+    tour.online_commands.clear();
+  }
+
+  void send(const Json& j) { conn->sendText(j.dump()); }
+  void sendError(const std::string& message, const std::string& field = "") {
+    Json j = {{"type", "error"}, {"message", message}};
+    if (!field.empty()) j["field"] = field;
+    send(j);
+  }
+
+  double duration() const { return planned && !plan.walk.samples.empty() ? plan.walk.samples.back().t_s : 0; }
+  int frames() const { return planned ? frameCount(plan.walk, tour.render.fps) : 0; }
+
+  // -- tour as JSON ---------------------------------------------------------------------
+  Json tourJson() const {
+    Json stops = Json::array();
+    for (const TourStop& s : tour.guide.stops)
+      stops.push_back({{"x", s.x_m}, {"z", s.z_m}, {"dwell", s.dwell_s}, {"label", s.label}});
+    Json prefs = Json::array();
+    for (const PreferenceWindow& w : tour.preferences)
+      prefs.push_back({{"from", w.from_s}, {"to", w.to_s}, {"l0", w.l0_m}, {"alpha0", w.alpha0_deg},
+                       {"w", {w.w[0], w.w[1], w.w[2], w.w[3]}}});
+    return {{"name", tour.name},
+            {"file", tour.file},
+            {"stops", stops},
+            {"start", {{"x", tour.guide.start_x_m}, {"z", tour.guide.start_z_m}, {"heading", tour.guide.start_heading_deg}}},
+            {"preferences", prefs},
+            {"planner", tour.planner},
+            {"online", online},
+            {"camera", {{"l_min", tour.camera.l_min_m}, {"l_max", tour.camera.l_max_m}, {"l_neutral", tour.camera.l_neutral_m},
+                        {"angle_range", tour.camera.angle_range_deg}}},
+            {"fps", tour.render.fps}};
+  }
+
+  // -- editing --------------------------------------------------------------------------
+  void edit(const ClientMessage& m) {
+    if (m.stops) {
+      std::vector<TourStop> next;
+      for (std::size_t k = 0; k < m.stops->size(); ++k) {
+        const StopEdit& e = (*m.stops)[k];
+        TourStop s;
+        s.x_m = e.x_m, s.z_m = e.z_m, s.dwell_s = e.dwell_s;
+        s.label = e.label.empty() ? "Stop " + std::to_string(k + 1) : e.label;
+        s.line = kStopLine0 + static_cast<int>(k);
+        // A stop left where it was keeps the point it faces; a moved one faces its way.
+        if (k < tour.guide.stops.size() && tour.guide.stops[k].x_m == e.x_m && tour.guide.stops[k].z_m == e.z_m)
+          s.face_xz_m = tour.guide.stops[k].face_xz_m;
+        next.push_back(std::move(s));
+      }
+      tour.guide.stops = std::move(next);
+    }
+    if (m.start) {
+      tour.guide.start_x_m = m.start->x_m, tour.guide.start_z_m = m.start->z_m;
+      if (m.start->heading_given) tour.guide.start_heading_deg = std::remainder(m.start->heading_deg, 360.0);
+      tour.guide.start_line = kStartLine;
+    }
+    if (m.preferences) {
+      tour.preferences.clear();
+      for (std::size_t k = 0; k < m.preferences->size(); ++k) {
+        const PreferenceEdit& e = (*m.preferences)[k];
+        PreferenceWindow w;
+        w.from_s = e.from_s, w.to_s = e.to_s;
+        w.l0_m = e.l0_m.value_or(tour.camera.l_neutral_m), w.alpha0_deg = e.alpha0_deg.value_or(0);
+        std::copy(e.w, e.w + 4, w.w);
+        w.line = kPreferenceLine0 + static_cast<int>(k);
+        tour.preferences.push_back(w);
+      }
+    }
+    if (m.planner) tour.planner = *m.planner;
+    if (m.online) online = *m.online;
+    stopPlaying();
+    exec.reset();
+    send({{"type", "edited"}, {"tour", tourJson()}});
+  }
+
+  // -- planning -------------------------------------------------------------------------
+  void planNow() {
+    stopPlaying();
+    exec.reset();
+    const auto t0 = Clock::now();
+    PipelineStatus status;
+    {
+      std::lock_guard<std::mutex> lock(planningMutex());
+      keepWorldOnly(plan);
+      plan.tour_path = tour.file;
+      plan.t_all = t0;
+      plan.tour = tour;
+      plan.inputs = {tour.file, tour.model};
+      PipelineOptions opts;
+      opts.frame_width_px = ctx.preview_w, opts.frame_height_px = ctx.preview_h;
+      status = planTour(opts, plan);
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    planned = status == PipelineStatus::Ok;
+    t_s = 0, last_frame = -1;
+    if (!planned) {
+      const Diagnostic* e = plan.diag.firstError();
+      Json j = {{"type", "plan_error"},
+                {"status", status == PipelineStatus::Infeasible ? "infeasible" : status == PipelineStatus::BadInput ? "bad input" : "internal"},
+                {"message", e ? e->message : "the plan failed"},
+                {"field", e ? fieldOfLine(e->line) : ""},
+                {"seconds", seconds}};
+      // The guide's walk, when only the camera failed: the page still shows it.
+      send(j);
+      return;
+    }
+    sendPlanned(seconds);
+  }
+
+  void sendPlanned(double seconds) {
+    const GuidePlan& w = plan.walk;
+    const std::size_t n = w.samples.size();
+    const std::size_t stride = std::max<std::size_t>(1, n / 4000);  // at most ~4,000 points a path
+    Json guide = Json::array(), camera = Json::array(), sight = Json::array();
+    for (std::size_t k = 0; k < n; k += stride) {
+      guide.push_back(xz(w.samples[k].u_m, w.samples[k].v_m));
+      if (k < plan.cam.steps.size()) camera.push_back(xz(plan.cam.steps[k].u_m, plan.cam.steps[k].v_m));
+    }
+    // Lines of sight every two seconds.
+    const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(2.0 / plan.op.dt_s)));
+    for (std::size_t k = 0; k < n && k < plan.cam.steps.size(); k += every)
+      sight.push_back({xz(plan.cam.steps[k].u_m, plan.cam.steps[k].v_m), xz(w.samples[k].u_m, w.samples[k].v_m)});
+    Json stops = Json::array();
+    for (std::size_t s = 0; s < w.stops.size(); ++s)
+      stops.push_back({{"label", w.stops[s].label},
+                       {"at", xz(w.stops[s].u_m, w.stops[s].v_m)},
+                       {"arrival", s < w.arrival_s.size() ? w.arrival_s[s] : -1.0},
+                       {"departure", s < w.departure_s.size() ? w.departure_s[s] : -1.0}});
+    Json warnings = Json::array();
+    for (const Diagnostic& d : plan.diag.items())
+      if (d.severity == Severity::Warning) warnings.push_back(d.message);
+    const CameraPlan& c = plan.cam;
+    Json report = {{"guide", {{"length_m", w.length_m}, {"duration_s", w.duration_s}, {"stops", w.stops.size()}}},
+                   {"camera", {{"planner", plan.planner},
+                               {"steps", c.steps.size()},
+                               {"cells_visited", c.cells_visited},
+                               {"cost", c.cost.total},
+                               {"occluded_steps", c.occluded_steps},
+                               {"smoothed", plan.smoothed}}},
+                   {"seconds", {{"total", seconds}, {"load", plan.load_s}, {"layout", plan.layout_s},
+                                {"distance_map", plan.distance_map_s}, {"guide", w.plan_s}, {"camera", c.plan_s},
+                                {"smoothing", plan.smoothed ? plan.smoothing.seconds : 0.0}}},
+                   {"warnings", warnings}};
+    send({{"type", "planned"},
+          {"guide", guide},
+          {"camera", camera},
+          {"sight", sight},
+          {"stops", stops},
+          {"dt", plan.op.dt_s * static_cast<double>(stride)},
+          {"duration", duration()},
+          {"frames", frames()},
+          {"report", report}});
+    if (map_name.empty()) sendMap();
+  }
+
+  void sendMap() {
+    MapPicture pic;
+    pic.title = tour.name;
+    pic.max_size_px = 1400;
+    std::string svg, why;
+    if (!mapSvg(*plan.layout, pic, svg, why)) {
+      sendError(why);
+      return;
+    }
+    const MapView v = mapViewOf(*plan.layout, pic);
+    map_name = "map-" + std::to_string(id) + ".svg";
+    ctx.files->putBytes(map_name, std::move(svg), "image/svg+xml");
+    send({{"type", "map"},
+          {"url", "/files/" + map_name},
+          {"view", {{"scale", v.scale_px_per_m}, {"left", v.left_px}, {"top", v.top_px}, {"u0", v.u0_m}, {"v_top", v.v_top_m},
+                    {"width", v.width_px}, {"height", v.height_px}}}});
+  }
+
+  // -- playing --------------------------------------------------------------------------
+  void sendState() {
+    send({{"type", "state"}, {"playing", playing}, {"t", t_s}, {"speed", speed}, {"duration", duration()},
+          {"online", online}, {"frames", frames()}});
+  }
+
+  void stopPlaying() {
+    if (playing) {
+      t_s = clockNow();
+      playing = false;
+      sendState();
+    }
+  }
+
+  double clockNow() const {
+    if (!playing) return t_s;
+    return std::min(duration(), play_t0 + speed * std::chrono::duration<double>(Clock::now() - play_wall).count());
+  }
+
+  bool onlineActive() const { return online != "off" && planned && plan.cam.kind != PlannerKind::Reactive && plan.cam.kind != PlannerKind::Receding; }
+
+  /// The executor for the current plan, fast-forwarded (no pushes) to step `k`; the camera
+  /// the frames show is its executed path and then its safe path.
+  bool ensureExecutor(int k) {
+    if (exec && exec->currentStep() > k) exec.reset();  // seeking back: start again from the plan
+    if (!exec) {
+      const CameraPlan& raw = plan.smoothed ? plan.raw_cam : plan.cam;
+      exec = std::make_unique<OnlineExecutor>(raw, *plan.sight, plan.target, plan.op, preferencesOf(tour),
+                                              online == "viability" ? OnlineMode::Viability : OnlineMode::Paper);
+      if (!exec->ready()) {
+        sendError("the on-line executor refuses the plan: " + exec->message());
+        exec.reset();
+        online = "off";
+        return false;
+      }
+      executed_sent = 0, pushes = 0;
+      last_result = OnlineStepResult{};
+    }
+    while (exec->currentStep() < k && exec->currentStep() < exec->steps() - 1) last_result = exec->step({0, 0});
+    rebuildExecCam();
+    return true;
+  }
+
+  void rebuildExecCam() {
+    exec_cam = plan.smoothed ? plan.raw_cam : plan.cam;
+    std::vector<CameraStep> steps = exec->executedPath();
+    const std::vector<CameraStep> safe = exec->safePath();
+    for (std::size_t k = 1; k < safe.size(); ++k) steps.push_back(safe[k]);
+    exec_cam.steps = std::move(steps);
+    const double max_beta = maxViewAngle(tour, ctx.preview_w, ctx.preview_h);
+    viewAngles(exec_cam, plan.target, plan.op, max_beta, radians(tour.camera.framing_deg), false);
+  }
+
+  /// One execution step with the drag's command (paper §5: horizontal = l, vertical = α).
+  void executeStep() {
+    OnlineCommand u;
+    const double dead = 0.02;
+    if (dragging) {
+      u.dl_m = (drag_dx > dead ? 1 : drag_dx < -dead ? -1 : 0) * plan.op.l_step_m;
+      u.dalpha_rad = (drag_dy < -dead ? 1 : drag_dy > dead ? -1 : 0) * plan.op.alpha_step_rad;
+    }
+    if (u.dl_m != 0 || u.dalpha_rad != 0) ++pushes;
+    last_result = exec->step(u);
+    rebuildExecCam();
+  }
+
+  void play(double new_speed) {
+    if (!planned) return sendError("plan the tour first");
+    if (t_s >= duration() - 1e-9) t_s = 0, last_frame = -1;
+    speed = new_speed;
+    play_t0 = t_s, play_wall = Clock::now(), playing = true;
+    if (onlineActive() && !ensureExecutor(static_cast<int>(std::floor(t_s / plan.op.dt_s)))) return;
+    sendState();
+    playTick(true);
+  }
+
+  void seek(double t) {
+    if (!planned) return sendError("plan the tour first");
+    t = std::clamp(t, 0.0, duration());
+    const bool was = playing;
+    playing = false;
+    t_s = t, last_frame = -1;
+    if (onlineActive()) ensureExecutor(static_cast<int>(std::floor(t / plan.op.dt_s)));
+    if (was) play_t0 = t_s, play_wall = Clock::now(), playing = true;
+    sendState();
+    playTick(true);
+  }
+
+  /// Renders the frame the tour's clock is at (when it is a new one) and sends it.
+  void playTick(bool force) {
+    if (!planned) return;
+    const double now = clockNow();
+    const double fps = tour.render.fps;
+    const int n_frames = frames();
+    int frame = std::min(n_frames - 1, static_cast<int>(std::floor(now * fps + 1e-9)));
+    if (frame < 0) frame = 0;
+    if (frame == last_frame && !force) {
+      if (playing && now >= duration() - 1e-9) finish();
+      return;
+    }
+    const CameraPlan* cam = &plan.cam;
+    if (onlineActive() && exec) {
+      // The step after the frame's time is decided (executed) before the frame is drawn.
+      const int need = std::min(exec->steps() - 1, static_cast<int>(std::floor(frame / fps / plan.op.dt_s)) + 1);
+      while (exec->currentStep() < need) executeStep();
+      cam = &exec_cam;
+    }
+    renderAndSend(frame, *cam);
+    last_frame = frame;
+    if (playing && now >= duration() - 1e-9) finish();
+  }
+
+  void finish() {
+    t_s = duration();
+    playing = false;
+    sendState();
+  }
+
+  void renderAndSend(int frame, const CameraPlan& cam) {
+    if (!gl) {
+      std::string why;
+      gl = GLContext::create(why);
+      if (!gl) return sendError("cannot render: " + why), void(playing = false);
+    }
+    if (!renderer) {
+      Diagnostics d;
+      renderer = std::make_unique<SceneRenderer>(*plan.scene, ctx.preview_w, ctx.preview_h, 2, d);
+      if (!renderer->ok()) {
+        sendError("cannot render: " + renderer->error());
+        renderer.reset(), playing = false;
+        return;
+      }
+    }
+    FramePoseParams fp;
+    fp.fps = tour.render.fps;
+    fp.floor_y_m = plan.layout->floor_y_m;
+    fp.camera_height_m = tour.camera.height_m, fp.look_at_height_m = tour.camera.look_at_height_m;
+    fp.fov_y_rad = radians(tour.camera.fov_deg);
+    const Vec3f size = plan.scene->bounds().size();
+    fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
+    const std::vector<FramePose> poses = framePoses(plan.walk, cam, *plan.sight, fp, frame, frame + 1);
+    if (poses.empty()) return;
+    const FramePose& pose = poses[0];
+    const AvatarMesh mesh = buildAvatar(pose.guide);
+    std::vector<uint8_t> rgb;
+    const FrameStats st = renderer->draw(pose.camera, &mesh, rgb);
+    std::vector<uint8_t> jpg;
+    std::string why;
+    if (!jpeg.encode(rgb.data(), ctx.preview_w, ctx.preview_h, ctx.jpeg_quality, jpg, why)) return sendError("cannot encode a frame: " + why);
+    const auto now = Clock::now();
+    sent_times.push_back(now);
+    while (!sent_times.empty() && now - sent_times.front() > std::chrono::seconds(1)) sent_times.erase(sent_times.begin());
+    Json j = {{"type", "frame"},
+              {"n", frame},
+              {"t", pose.t_s},
+              {"guide", xz(pose.guide_u_m, pose.guide_v_m)},
+              {"camera", xz(pose.camera_u_m, pose.camera_v_m)},
+              {"visible", round3(st.visibleFraction())},
+              {"fps", playing ? static_cast<double>(sent_times.size()) : 0.0},
+              {"playing", playing}};
+    if (onlineActive() && exec) {
+      const OnlineCounts& c = exec->counts();
+      Json executed = Json::array();
+      const std::vector<CameraStep>& path = exec->executedPath();
+      for (; executed_sent < path.size(); ++executed_sent) executed.push_back(xz(path[executed_sent].u_m, path[executed_sent].v_m));
+      j["online"] = {{"mode", online},
+                     {"step", exec->currentStep()},
+                     {"pushes", pushes},
+                     {"accepted", c.accepted - c.zero},
+                     {"refused", c.collision + c.no_return + c.speed + c.out_of_range},
+                     {"collision", c.collision},
+                     {"no_return", c.no_return},
+                     {"speed", c.speed},
+                     {"out_of_range", c.out_of_range},
+                     {"last", last_result.accepted ? "accepted" : toString(last_result.reason)},
+                     {"last_zero", last_result.zero_command},
+                     {"executed", executed},
+                     {"micros", last_result.micros}};
+    }
+    conn->sendText(j.dump());
+    conn->sendBinary(jpg);
+  }
+
+  // -- saving and rendering -------------------------------------------------------------
+  void save(const ClientMessage& m) {
+    const std::string name = m.name.empty() ? (validTourName(tour.name) ? tour.name : "tour") : m.name;
+    const std::string path = (fs::path(ctx.out_dir) / (name + ".yaml")).string();
+    Tour out = tour;
+    out.online_mode = online == "off" ? "none" : online;
+    std::string why;
+    if (!writeTourFile(out, path, why)) return sendError("cannot save: " + why, "name");
+    if (!addToMarker(ctx.out_dir, name + ".yaml")) return sendError("cannot save: the output folder's marker cannot be written");
+    // Read back by the reader `tourgen plan` uses: what was saved plans.
+    Diagnostics d;
+    if (!readTourFile(path, d)) {
+      const Diagnostic* e = d.firstError();
+      return sendError("internal error: the saved tour does not read back: " + (e ? e->message : std::string("?")));
+    }
+    saved_path = path, saved_name = name;
+    ctx.files->putFile(name + ".yaml", path, "text/yaml; charset=utf-8");
+    send({{"type", "saved"}, {"file", path}, {"url", "/files/" + name + ".yaml"}, {"name", name}});
+  }
+
+  void render() {
+    if (saved_path.empty()) return sendError("save the tour first: the video is rendered from the saved file");
+    if (job && job->running()) return sendError("a render is running already");
+    const std::string out = (fs::path(ctx.out_dir) / saved_name).string();
+    std::string why;
+    job = RenderJob::start(ctx.tourgen_exe, saved_path, out, ctx.preview_w, ctx.preview_h, why);
+    if (!job) return sendError("cannot start the render: " + why);
+    send({{"type", "render"}, {"state", "running"}, {"done", 0}, {"total", 0}});
+  }
+
+  void pollJob() {
+    if (!job) return;
+    const RenderJob::Progress p = job->poll();
+    if (p.state == RenderJob::State::Running) {
+      if (p.done != job_done_sent) send({{"type", "render"}, {"state", "running"}, {"done", p.done}, {"total", p.total}}), job_done_sent = p.done;
+      return;
+    }
+    Json files = Json::array();
+    if (p.state == RenderJob::State::Done) {
+      for (const char* f : {"tour.mp4", "tour.wrl", "tour.x3d", "map.png"}) {
+        const fs::path file = fs::path(job->outDir()) / f;
+        std::error_code ec;
+        if (!fs::is_regular_file(file, ec)) continue;
+        const std::string entry = saved_name + "/" + f;
+        ctx.files->putFile(entry, file.string(), contentTypeOf(f));
+        files.push_back({{"name", f}, {"url", "/files/" + entry}});
+      }
+    }
+    send({{"type", "render"}, {"state", p.state == RenderJob::State::Done ? "done" : "failed"}, {"done", p.done}, {"total", p.total},
+          {"files", files}, {"message", p.message}});
+    job.reset(), job_done_sent = -1;
+  }
+  int job_done_sent = -1;
+
+  static const char* contentTypeOf(const std::string& f) {
+    if (f.size() > 4 && f.compare(f.size() - 4, 4, ".mp4") == 0) return "video/mp4";
+    if (f.size() > 4 && f.compare(f.size() - 4, 4, ".wrl") == 0) return "model/vrml";
+    if (f.size() > 4 && f.compare(f.size() - 4, 4, ".x3d") == 0) return "model/x3d+xml";
+    if (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0) return "image/png";
+    return "application/octet-stream";
+  }
+
+  // -- the worker -----------------------------------------------------------------------
+  void handle(const ClientMessage& m) {
+    switch (m.type) {
+      case MessageType::Hello:
+        send({{"type", "tour"}, {"tour", tourJson()}, {"session", id},
+              {"limits", {{"stops", kMaxStops}, {"preferences", kMaxPreferences}, {"message_bytes", kMaxMessageBytes}}},
+              {"preview", {ctx.preview_w, ctx.preview_h}}});
+        if (!planned) planNow();
+        else sendPlanned(0);
+        break;
+      case MessageType::Edit: edit(m); break;
+      case MessageType::Plan: planNow(); break;
+      case MessageType::Play: play(m.speed); break;
+      case MessageType::Pause: stopPlaying(); break;
+      case MessageType::Seek: seek(m.t_s); break;
+      case MessageType::Speed:
+        if (playing) play_t0 = clockNow(), play_wall = Clock::now();
+        speed = m.speed;
+        sendState();
+        break;
+      case MessageType::Drag:
+        drag_dx = m.dx, drag_dy = m.dy, dragging = true;
+        if (!playing) sendError("drag during playback: the camera is modified while the tour plays");
+        else if (!onlineActive()) sendError("choose an on-line mode (safe-path or viability) to drag the camera", "online");
+        break;
+      case MessageType::DragEnd: dragging = false, drag_dx = drag_dy = 0; break;
+      case MessageType::Save: save(m); break;
+      case MessageType::Render: render(); break;
+    }
+  }
+
+  void run() {
+    for (;;) {
+      std::deque<ClientMessage> batch;
+      std::optional<ClientMessage> d;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        const auto until = playing ? nextFrameDue() : job ? Clock::now() + std::chrono::milliseconds(250) : Clock::time_point::max();
+        auto ready = [&] { return stopping || !queue.empty() || drag.has_value(); };
+        if (until == Clock::time_point::max()) cv.wait(lock, ready);
+        else cv.wait_until(lock, until, ready);
+        if (stopping) break;
+        batch.swap(queue);
+        d.swap(drag);
+      }
+      if (d) handle(*d);
+      for (const ClientMessage& m : batch) handle(m);
+      if (playing) playTick(false);
+      pollJob();
+    }
+    if (job) job->cancel();
+    renderer.reset();
+    gl.reset();
+  }
+
+  Clock::time_point nextFrameDue() const {
+    const double fps = tour.render.fps;
+    const double next_t = (last_frame + 1) / fps;
+    const double wait_s = std::max(0.0, (next_t - clockNow()) / speed);
+    return Clock::now() + std::chrono::microseconds(static_cast<long>(wait_s * 1e6));
+  }
+};
+
+Session::Session(const ServeContext& ctx, std::shared_ptr<Connection> conn, int id)
+    : impl_(std::make_unique<Impl>(ctx, std::move(conn), id)) {
+  impl_->worker = std::thread([this] { impl_->run(); });
+}
+
+Session::~Session() { stop(); }
+
+void Session::stop() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    impl_->stopping = true;
+  }
+  impl_->cv.notify_all();
+  if (impl_->worker.joinable()) impl_->worker.join();
+}
+
+bool Session::onText(std::string_view text) {
+  Impl& s = *impl_;
+  if (text.size() > kMaxMessageBytes) {
+    s.sendError("the message is " + std::to_string(text.size()) + " bytes; at most " + std::to_string(kMaxMessageBytes) +
+                " are taken: closing the connection");
+    return false;
+  }
+  std::string why, field;
+  std::optional<ClientMessage> m = parseClientMessage(text, why, field);
+  if (!m) {
+    s.sendError(why, field);
+    std::lock_guard<std::mutex> lock(s.mu);
+    return ++s.refusals <= kMaxRefusals;
+  }
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    if (m->type == MessageType::Drag) {
+      s.drag = std::move(m);
+    } else if (s.queue.size() >= kMaxQueued) {
+      const bool keep = ++s.refusals <= kMaxRefusals;
+      s.sendError(std::string("too many messages waiting (") + std::to_string(kMaxQueued) + "); this " + toString(m->type) +
+                  " was dropped" + (keep ? "" : ": closing the connection"));
+      return keep;
+    } else {
+      s.queue.push_back(std::move(*m));
+    }
+  }
+  s.cv.notify_all();
+  return true;
+}
+
+}  // namespace tourgen::serve

@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""tourgen serve in a real browser (Debian's chromium through chromium-driver and selenium).
+
+Starts `tourgen serve TOUR --port 0` on a free loopback port, loads the page, adds a stop by
+clicking on the map, plans, plays two seconds and checks that frames arrive and change,
+drags on the picture with the safe-path executor and checks that the on-line counters and
+the executed path change, saves the tour and plans the saved file with `tourgen plan`.
+Screenshots go to OUT_DIR. Every wait is bounded; the server is stopped at the end.
+
+usage: browser_test.py TOURGEN TOUR OUT_DIR
+Exit status 0 pass, 1 fail, 77 skip (no chromium, chromedriver or selenium here).
+"""
+import json
+import os
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+SKIP = 77
+
+
+def main():
+    if len(sys.argv) != 4:
+        print(__doc__)
+        return 2
+    tourgen, tour, out_dir = sys.argv[1:]
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+        from selenium.webdriver.common.action_chains import ActionChains
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.support.ui import Select
+    except ImportError:
+        print("SKIP: python3-selenium is not installed (tools/deps/install-debian.sh installs it)")
+        return SKIP
+    chromium = shutil.which("chromium")
+    driver_exe = shutil.which("chromedriver")
+    if not chromium or not driver_exe:
+        print("SKIP: chromium or chromedriver is not installed (tools/deps/install-debian.sh installs them)")
+        return SKIP
+
+    os.makedirs(out_dir, exist_ok=True)
+    scratch = tempfile.mkdtemp(prefix="browser-", dir=out_dir)  # made here, removed here
+    serve_out = os.path.join(scratch, "serve")
+    server = subprocess.Popen([tourgen, "serve", tour, "--port", "0", "--print-port", "--out", serve_out],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    driver = None
+    figures = {}
+    try:
+        port_line = server.stdout.readline().strip()
+        if not port_line.isdigit():
+            print("FAIL: tourgen serve did not print its port:", port_line, server.stderr.read())
+            return 1
+        url = "http://127.0.0.1:%s/" % port_line
+
+        opts = webdriver.ChromeOptions()
+        opts.binary_location = chromium
+        for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                  "--window-size=1500,1100", "--no-first-run", "--disable-extensions",
+                  "--disable-background-networking", "--disable-component-update"):
+            opts.add_argument(a)
+        driver = webdriver.Chrome(service=Service(driver_exe), options=opts)
+        driver.set_page_load_timeout(30)
+        driver.set_script_timeout(30)
+        driver.get(url)
+
+        def js(expr):
+            return driver.execute_script("return " + expr)
+
+        def wait_for(expr, seconds, what):
+            end = time.time() + seconds
+            while time.time() < end:
+                if js(expr):
+                    return True
+                time.sleep(0.05)
+            raise AssertionError("timed out after %g s waiting for %s (%s); page errors: %s"
+                                 % (seconds, what, expr, js("window.tourgen && window.tourgen.errors")))
+
+        wait_for("window.tourgen && window.tourgen.planned && window.tourgen.view", 60, "the first plan")
+        driver.save_screenshot(os.path.join(out_dir, "serve-1-planned.png"))
+        stops_before = js("window.tourgen.planned.stops.length")
+        print("planned the tour: %d stops, %.1f s" % (stops_before, js("window.tourgen.planned.duration")))
+
+        # Add a stop by clicking on the map: a point the guide walks through (free floor).
+        mid = js("window.tourgen.planned.guide[Math.floor(window.tourgen.planned.guide.length * 0.6)]")
+        canvas = driver.find_element(By.ID, "map")
+        off = driver.execute_script(
+            """const v = window.tourgen.view, c = arguments[0], r = c.getBoundingClientRect();
+               const px = v.left + (arguments[1] - v.u0) * v.scale, py = v.top + (v.v_top + arguments[2]) * v.scale;
+               return [px * r.width / c.width - r.width / 2, py * r.height / c.height - r.height / 2];""",
+            canvas, mid[0], mid[1])
+        t_click = time.time()
+        ActionChains(driver).move_to_element_with_offset(canvas, int(round(off[0])), int(round(off[1]))).click().perform()
+        wait_for("window.tourgen.planned && window.tourgen.planned.stops.length == %d" % (stops_before + 1), 30,
+                 "the plan with the added stop")
+        figures["replan_after_click_s"] = time.time() - t_click
+        print("added a stop at (%.2f, %.2f) by clicking; re-planned in %.2f s (click to paths on the map)"
+              % (mid[0], mid[1], figures["replan_after_click_s"]))
+
+        # Play two seconds: frames arrive and change.
+        driver.find_element(By.ID, "play").click()
+        time.sleep(2.0)
+        n = js("window.tourgen.framesReceived")
+        sizes = js("window.tourgen.frameSizes")
+        last_n = js("window.tourgen.lastFrameN")
+        driver.save_screenshot(os.path.join(out_dir, "serve-2-playing.png"))
+        assert n >= 10, "only %d frames arrived in 2 s of playback" % n
+        assert len(set(sizes)) > 1, "the frames did not change (all %d bytes)" % sizes[0]
+        assert last_n > 10, "the tour's clock did not advance (last frame %d)" % last_n
+        print("played 2 s: %d frames arrived, last frame number %d, %d distinct sizes" % (n, last_n, len(set(sizes))))
+        driver.find_element(By.ID, "pause").click()
+
+        # Drag with the paper's safe-path executor.
+        Select(driver.find_element(By.ID, "online")).select_by_value("safe-path")
+        wait_for("window.tourgen.tour && window.tourgen.tour.online == 'safe-path'", 10, "the drag mode")
+        driver.find_element(By.ID, "play").click()
+        wait_for("window.tourgen.online != null", 20, "on-line counters")
+        before = js("JSON.parse(JSON.stringify(window.tourgen.online))")
+        executed_before = js("window.tourgen.executed.length")
+        picture = driver.find_element(By.ID, "picture-box")
+        chain = ActionChains(driver).click_and_hold(picture)
+        for k in range(20):  # right and up, held: farther and more alpha, one push per step
+            chain = chain.move_by_offset(6, -3).pause(0.05)
+        chain.pause(1.0).release().perform()
+        time.sleep(0.5)
+        after = js("JSON.parse(JSON.stringify(window.tourgen.online))")
+        executed_after = js("window.tourgen.executed.length")
+        effects = js("window.tourgen.dragEffectMs")
+        driver.save_screenshot(os.path.join(out_dir, "serve-3-dragged.png"))
+        assert after["pushes"] > before["pushes"], "the drag made no pushes: %s -> %s" % (before, after)
+        assert after["accepted"] + after["refused"] > before["accepted"] + before["refused"], \
+            "the executor decided no push: %s -> %s" % (before, after)
+        assert executed_after > executed_before, "the executed path did not grow"
+        print("dragged: pushes %d -> %d, accepted %d, refused %d, executed path %d -> %d points"
+              % (before["pushes"], after["pushes"], after["accepted"], after["refused"], executed_before, executed_after))
+        if effects:
+            figures["drag_effect_ms"] = {"n": len(effects), "median": statistics.median(effects), "max": max(effects)}
+            print("drag to first frame counting it: median %.0f ms, max %.0f ms over %d drags"
+                  % (statistics.median(effects), max(effects), len(effects)))
+        driver.find_element(By.ID, "pause").click()
+
+        # Save, then plan the saved file with tourgen plan.
+        name = driver.find_element(By.ID, "save-name")
+        name.clear()
+        name.send_keys("browser_test")
+        driver.find_element(By.ID, "save").click()
+        wait_for("window.tourgen.saved != null", 20, "the saved tour")
+        saved = js("window.tourgen.saved.file")
+        plan_out = os.path.join(scratch, "plan")
+        r = subprocess.run([tourgen, "plan", saved, "--out", plan_out], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, "tourgen plan of the saved tour exited %d: %s" % (r.returncode, r.stderr)
+        with open(os.path.join(plan_out, "report.json")) as f:
+            report = json.load(f)
+        planned_stops = report["guide"]["stops"]
+        planned_stops = len(planned_stops) if isinstance(planned_stops, list) else planned_stops
+        assert planned_stops == stops_before + 1, \
+            "tourgen plan of the saved tour has %s stops, the page %d" % (planned_stops, stops_before + 1)
+        print("saved %s; tourgen plan of it: exit 0, %d stops" % (saved, planned_stops))
+        driver.save_screenshot(os.path.join(out_dir, "serve-4-saved.png"))
+        with open(os.path.join(out_dir, "serve-figures.json"), "w") as f:
+            json.dump(figures, f, indent=1)
+        print("PASS")
+        return 0
+    except AssertionError as e:
+        if driver:
+            driver.save_screenshot(os.path.join(out_dir, "serve-failed.png"))
+        print("FAIL:", e)
+        return 1
+    finally:
+        if driver:
+            driver.quit()
+        server.send_signal(signal.SIGINT)
+        try:
+            server.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
+            print("FAIL: tourgen serve did not stop within 20 s of Ctrl-C")
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

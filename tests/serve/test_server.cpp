@@ -1,0 +1,495 @@
+// tourgen serve over loopback without a browser: the page and nothing else over HTTP, and
+// the WebSocket protocol's good and bad messages (server.h, session.h). A small client of
+// our own speaks raw WebSocket frames, so the tests can send what a browser never would
+// (fragments, oversize frames, other origins). Every wait is bounded.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "test_paths.h"
+#include "tourgen/serve/protocol.h"
+#include "tourgen/serve/server.h"
+#include "tourgen/tour/tour.h"
+#include "tourgen/video/jpeg_io.h"
+
+namespace tourgen::serve {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using tourgen::test::ScratchDir;
+using tourgen::test::sourcePath;
+
+int connectTo(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+bool sendAll(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n) {
+    const ssize_t w = send(fd, p, n, MSG_NOSIGNAL);
+    if (w <= 0) return false;
+    p += w, n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+/// Reads up to `n` bytes within the deadline; false on timeout or a closed socket.
+bool recvExactly(int fd, void* out, std::size_t n, Clock::time_point deadline) {
+  char* p = static_cast<char*>(out);
+  while (n) {
+    const int ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count());
+    if (ms <= 0) return false;
+    pollfd pf{fd, POLLIN, 0};
+    if (poll(&pf, 1, ms) <= 0) return false;
+    const ssize_t r = recv(fd, p, n, 0);
+    if (r <= 0) return false;
+    p += r, n -= static_cast<std::size_t>(r);
+  }
+  return true;
+}
+
+/// One HTTP request with the path sent exactly as given; the status code (0: no answer).
+int httpStatus(int port, const std::string& method, const std::string& raw_path, std::string* body = nullptr) {
+  const int fd = connectTo(port);
+  if (fd < 0) return 0;
+  const std::string req = method + " " + raw_path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  sendAll(fd, req.data(), req.size());
+  std::string all;
+  char buf[4096];
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline) {
+    pollfd pf{fd, POLLIN, 0};
+    if (poll(&pf, 1, 1000) <= 0) continue;
+    const ssize_t r = recv(fd, buf, sizeof buf, 0);
+    if (r <= 0) break;
+    all.append(buf, static_cast<std::size_t>(r));
+  }
+  close(fd);
+  int code = 0;
+  if (std::sscanf(all.c_str(), "HTTP/1.1 %d", &code) != 1) return 0;
+  if (body) {
+    const std::size_t h = all.find("\r\n\r\n");
+    *body = h == std::string::npos ? "" : all.substr(h + 4);
+  }
+  return code;
+}
+
+/// A WebSocket client speaking raw frames.
+class WsClient {
+ public:
+  ~WsClient() {
+    if (fd_ >= 0) close(fd_);
+  }
+  /// The handshake; the HTTP status of the answer (101 = open).
+  int open(int port, const std::string& origin) {
+    fd_ = connectTo(port);
+    if (fd_ < 0) return 0;
+    std::string req = "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+                      "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                      "Sec-WebSocket-Version: 13\r\n";
+    if (!origin.empty()) req += "Origin: " + origin + "\r\n";
+    req += "\r\n";
+    sendAll(fd_, req.data(), req.size());
+    std::string head;
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    char c;
+    while (head.find("\r\n\r\n") == std::string::npos && recvExactly(fd_, &c, 1, deadline)) head += c;
+    int code = 0;
+    std::sscanf(head.c_str(), "HTTP/1.1 %d", &code);
+    return code;
+  }
+  /// One frame, masked as a client must.
+  bool sendFrame(int opcode, const std::string& payload, bool fin = true) {
+    std::string f;
+    f += static_cast<char>((fin ? 0x80 : 0) | opcode);
+    const std::size_t n = payload.size();
+    if (n < 126) {
+      f += static_cast<char>(0x80 | n);
+    } else if (n < 65536) {
+      f += static_cast<char>(0x80 | 126);
+      f += static_cast<char>(n >> 8), f += static_cast<char>(n & 0xFF);
+    } else {
+      f += static_cast<char>(0x80 | 127);
+      for (int k = 7; k >= 0; --k) f += static_cast<char>((static_cast<uint64_t>(n) >> (8 * k)) & 0xFF);
+    }
+    const char mask[4] = {0x12, 0x34, 0x56, 0x78};
+    f.append(mask, 4);
+    for (std::size_t k = 0; k < n; ++k) f += static_cast<char>(payload[k] ^ mask[k & 3]);
+    return sendAll(fd_, f.data(), f.size());
+  }
+  bool sendText(const std::string& s) { return sendFrame(1, s); }
+  /// A frame header claiming `declared` bytes, and no payload.
+  bool sendClaim(uint64_t declared) {
+    std::string f;
+    f += static_cast<char>(0x81);
+    f += static_cast<char>(0x80 | 127);
+    for (int k = 7; k >= 0; --k) f += static_cast<char>((declared >> (8 * k)) & 0xFF);
+    f.append("\x01\x02\x03\x04", 4);
+    return sendAll(fd_, f.data(), f.size());
+  }
+  struct Frame {
+    int opcode = 0;
+    std::string payload;
+  };
+  std::optional<Frame> read(Clock::time_point deadline) {
+    unsigned char h[2];
+    if (!recvExactly(fd_, h, 2, deadline)) return std::nullopt;
+    uint64_t n = h[1] & 0x7F;
+    if (n == 126) {
+      unsigned char e[2];
+      if (!recvExactly(fd_, e, 2, deadline)) return std::nullopt;
+      n = (e[0] << 8) | e[1];
+    } else if (n == 127) {
+      unsigned char e[8];
+      if (!recvExactly(fd_, e, 8, deadline)) return std::nullopt;
+      n = 0;
+      for (unsigned char b : e) n = (n << 8) | b;
+    }
+    if (n > (64u << 20)) return std::nullopt;
+    Frame f;
+    f.opcode = h[0] & 0xF;
+    f.payload.resize(n);
+    if (n && !recvExactly(fd_, f.payload.data(), n, deadline)) return std::nullopt;
+    return f;
+  }
+  /// The next text message of `type` within `seconds` (others are kept in `seen`); binary
+  /// frames are kept in `binaries`.
+  std::optional<Json> next(const std::string& type, double seconds = 30) {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(seconds * 1000));
+    while (true) {
+      std::optional<Frame> f = read(deadline);
+      if (!f) return std::nullopt;
+      if (f->opcode == 8) {
+        closed_ = true;
+        return std::nullopt;
+      }
+      if (f->opcode == 2) {
+        binaries.push_back(std::move(f->payload));
+        continue;
+      }
+      if (f->opcode != 1) continue;
+      Json j = Json::parse(f->payload, nullptr, false);
+      if (j.is_object() && j.value("type", "") == type) return j;
+      seen.push_back(j);
+    }
+  }
+  /// Whether the server closed the connection within `seconds` (a close frame or EOF).
+  bool closedWithin(double seconds) {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(seconds * 1000));
+    while (Clock::now() < deadline) {
+      if (closed_) return true;
+      pollfd pf{fd_, POLLIN, 0};
+      if (poll(&pf, 1, 100) <= 0) continue;
+      std::optional<Frame> f = read(deadline);
+      if (!f || f->opcode == 8) return true;
+    }
+    return false;
+  }
+  std::vector<Json> seen;
+  std::vector<std::string> binaries;
+
+ private:
+  int fd_ = -1;
+  bool closed_ = false;
+};
+
+class ServeServer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ServeOptions o;
+    o.tour_path = sourcePath("tours/factory-demo.yaml");
+    o.port = 0;
+    o.out_dir = (scratch.dir / "out").string();
+    o.preview_w = 160, o.preview_h = 90;
+    o.max_sessions = 3;
+    Diagnostics diag;
+    server = TourServer::start(o, diag);
+    ASSERT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
+    port = server->port();
+    origin = "http://127.0.0.1:" + std::to_string(port);
+  }
+  /// A client that has said hello and received the tour and the first plan.
+  std::unique_ptr<WsClient> hello() {
+    auto c = std::make_unique<WsClient>();
+    EXPECT_EQ(c->open(port, origin), 101);
+    c->sendText(R"({"type":"hello"})");
+    EXPECT_TRUE(c->next("tour"));
+    EXPECT_TRUE(c->next("planned", 60));
+    return c;
+  }
+  ScratchDir scratch{"serve"};
+  std::unique_ptr<TourServer> server;
+  int port = 0;
+  std::string origin;
+};
+
+TEST_F(ServeServer, ServesThePageAndNothingElse) {
+  std::string body;
+  EXPECT_EQ(httpStatus(port, "GET", "/", &body), 200);
+  EXPECT_NE(body.find("<canvas id=\"map\""), std::string::npos);
+  EXPECT_EQ(httpStatus(port, "GET", "/app.js", &body), 200);
+  EXPECT_NE(body.find("new WebSocket"), std::string::npos);
+  EXPECT_EQ(httpStatus(port, "GET", "/app.css"), 200);
+  // Nothing the page does not need, however the path is spelt.
+  const std::string tour = sourcePath("tours/factory-demo.yaml");
+  for (const std::string& p :
+       {std::string("/../etc/passwd"), std::string("/files/../../etc/passwd"), std::string("/files/%2e%2e/%2e%2e/etc/passwd"),
+        std::string("/files/..%2f..%2fetc%2fpasswd"), std::string("//etc/passwd"), std::string("/etc/passwd"),
+        std::string("/files//etc/passwd"), std::string("/files/"), std::string("/files"), std::string("/index.html/../../etc/passwd"),
+        std::string("/%2fetc%2fpasswd"), std::string("/tours/factory-demo.yaml"), std::string("/CMakeLists.txt"),
+        std::string("/files/") + tour, std::string("/files/%2f") + tour.substr(1),
+        std::string("/files/map-1.svg/../../../etc/passwd"), std::string("/.tourgen-output"),
+        std::string("/files/.tourgen-output"), std::string("/ws")})
+    EXPECT_EQ(httpStatus(port, "GET", p), 404) << p;
+  // civetweb decodes %00 into the path, which ends there: what is left must still be a name
+  // of the page exactly (here app.js itself), never a file beside it.
+  EXPECT_EQ(httpStatus(port, "GET", "/app.js%00.png", &body), 200);
+  EXPECT_NE(body.find("new WebSocket"), std::string::npos);
+  EXPECT_EQ(httpStatus(port, "GET", "/files/%00/etc/passwd"), 404);
+  EXPECT_EQ(httpStatus(port, "POST", "/"), 405);
+  EXPECT_EQ(httpStatus(port, "PUT", "/files/x.yaml"), 405);
+}
+
+TEST_F(ServeServer, HelloSendsTheTourThePlanAndTheMap) {
+  WsClient c;
+  ASSERT_EQ(c.open(port, origin), 101);
+  c.sendText(R"({"type":"hello"})");
+  const std::optional<Json> tour = c.next("tour");
+  ASSERT_TRUE(tour);
+  EXPECT_EQ((*tour)["tour"]["stops"].size(), 6u);
+  const std::optional<Json> planned = c.next("planned", 60);
+  ASSERT_TRUE(planned);
+  EXPECT_GT((*planned)["guide"].size(), 100u);
+  EXPECT_EQ((*planned)["guide"].size(), (*planned)["camera"].size());
+  EXPECT_EQ((*planned)["stops"].size(), 6u);
+  EXPECT_GT((*planned)["duration"].get<double>(), 60);
+  const std::optional<Json> map = c.next("map");
+  ASSERT_TRUE(map);
+  EXPECT_GT((*map)["view"]["scale"].get<double>(), 0);
+  std::string svg;
+  EXPECT_EQ(httpStatus(port, "GET", (*map)["url"].get<std::string>(), &svg), 200);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+}
+
+TEST_F(ServeServer, RefusesBadMessagesWithTheFieldAndKeepsServing) {
+  auto c = hello();
+  const std::pair<std::string, std::string> bad[] = {
+      {"{not json", ""},
+      {R"({"type":"fly"})", "type"},
+      {R"({"type":"hello","x":1})", "x"},
+      {R"({"type":"edit","stops":[{"x":1,"z":2,"dwell":-5}]})", "stops[0].dwell"},
+      {R"({"type":"edit","stops":[{"x":"far","z":2}]})", "stops[0].x"},
+      {R"({"type":"seek","t":-3})", "t"},
+      {R"({"type":"save","name":"../../etc/x"})", "name"},
+      {R"({"type":"drag","dx":5,"dy":0})", "dx"},
+  };
+  for (const auto& [text, field] : bad) {
+    ASSERT_TRUE(c->sendText(text));
+    const std::optional<Json> e = c->next("error", 10);
+    ASSERT_TRUE(e) << text;
+    EXPECT_EQ(e->value("field", ""), field) << text;
+    EXPECT_FALSE((*e)["message"].get<std::string>().empty());
+  }
+  c->sendFrame(2, "\x01\x02\x03");  // binary: only JSON text is taken
+  ASSERT_TRUE(c->next("error", 10));
+  // Still serving this connection.
+  c->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(c->next("planned", 60));
+}
+
+TEST_F(ServeServer, PlanErrorsNameTheStop) {
+  auto c = hello();
+  c->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10},{"x":5000,"z":0,"label":"far away"}]})");
+  ASSERT_TRUE(c->next("edited"));
+  c->sendText(R"({"type":"plan"})");
+  const std::optional<Json> e = c->next("plan_error", 60);
+  ASSERT_TRUE(e);
+  EXPECT_EQ((*e)["field"], "stops[1]");
+  EXPECT_NE((*e)["message"].get<std::string>().find("outside the model"), std::string::npos) << *e;
+  EXPECT_EQ((*e)["status"], "bad input");
+  // Playing without a plan is refused, not a crash.
+  c->sendText(R"({"type":"play"})");
+  EXPECT_TRUE(c->next("error", 10));
+}
+
+TEST_F(ServeServer, ClosesOnAnOversizeMessageAndServesOthers) {
+  {
+    auto c = hello();
+    c->sendText(R"({"type":"edit","stops":[{"x":1,"z":2,"label":")" + std::string(kMaxMessageBytes + 10, 'a') + "\"}]}");
+    EXPECT_TRUE(c->next("error", 10));
+    EXPECT_TRUE(c->closedWithin(10));
+  }
+  {  // the same in fragments, each small
+    auto c = hello();
+    c->sendFrame(1, std::string(40000, ' '), false);
+    c->sendFrame(0, std::string(40000, ' '), true);
+    EXPECT_TRUE(c->closedWithin(10));
+  }
+  {  // a frame claiming far more than it sends (civetweb refuses over 2 GB outright)
+    auto c = hello();
+    c->sendClaim(uint64_t(1) << 40);
+    EXPECT_TRUE(c->closedWithin(10));
+  }
+  {  // a continuation of nothing
+    auto c = hello();
+    c->sendFrame(0, "x", true);
+    EXPECT_TRUE(c->closedWithin(10));
+  }
+  auto other = hello();
+  other->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(other->next("planned", 60));
+}
+
+TEST_F(ServeServer, AFloodIsRefusedOrClosedAndOthersKeepBeingServed) {
+  {
+    auto c = hello();
+    // Far more than the queue holds, as fast as the socket takes them: the server answers
+    // with errors, then closes the connection; it never stalls.
+    int sent = 0;
+    for (int k = 0; k < 3000 && c->sendText(R"({"type":"seek","t":1})"); ++k) ++sent;
+    EXPECT_GT(sent, 100);
+    bool refused = false;
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (Clock::now() < deadline && !refused) {
+      const std::optional<Json> e = c->next("error", 5);
+      if (!e) break;
+      refused = (*e)["message"].get<std::string>().find("too many messages") != std::string::npos;
+    }
+    EXPECT_TRUE(refused);
+  }
+  auto other = hello();
+  other->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(other->next("planned", 60));
+}
+
+TEST_F(ServeServer, TwoTabsDoNotShareTheirTours) {
+  auto a = hello();
+  auto b = hello();
+  a->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10,"label":"only"}]})");
+  const std::optional<Json> ea = a->next("edited");
+  ASSERT_TRUE(ea);
+  EXPECT_EQ((*ea)["tour"]["stops"].size(), 1u);
+  b->sendText(R"({"type":"plan"})");
+  const std::optional<Json> pb = b->next("planned", 60);
+  ASSERT_TRUE(pb);
+  EXPECT_EQ((*pb)["stops"].size(), 6u);
+  a->sendText(R"({"type":"plan"})");
+  const std::optional<Json> pa = a->next("planned", 60);
+  ASSERT_TRUE(pa);
+  EXPECT_EQ((*pa)["stops"].size(), 1u);
+  EXPECT_EQ((*pa)["stops"][0]["label"], "only");
+}
+
+TEST_F(ServeServer, RefusesOtherOriginsAndMorePagesThanItServes) {
+  WsClient evil;
+  EXPECT_NE(evil.open(port, "http://evil.example"), 101);
+  WsClient other_port;
+  EXPECT_NE(other_port.open(port, "http://127.0.0.1:1"), 101);
+  std::vector<std::unique_ptr<WsClient>> tabs;
+  for (int k = 0; k < 3; ++k) {
+    tabs.push_back(std::make_unique<WsClient>());
+    EXPECT_EQ(tabs.back()->open(port, origin), 101) << k;
+  }
+  WsClient fourth;
+  EXPECT_NE(fourth.open(port, origin), 101);  // max_sessions 3
+  tabs.clear();
+  // The sessions end with their connections: a new page is served again.
+  bool served = false;
+  for (int k = 0; k < 50 && !served; ++k) {
+    WsClient again;
+    served = again.open(port, origin) == 101;
+    if (!served) usleep(100000);
+  }
+  EXPECT_TRUE(served);
+}
+
+TEST_F(ServeServer, PlaysFramesAndDragsThroughTheExecutor) {
+  auto c = hello();
+  c->sendText(R"({"type":"edit","online":"safe-path"})");
+  ASSERT_TRUE(c->next("edited"));
+  c->sendText(R"({"type":"play","speed":2})");
+  const std::optional<Json> first = c->next("frame", 30);
+  ASSERT_TRUE(first);
+  c->sendText(R"({"type":"drag","dx":0.3,"dy":0})");
+  // Frames come as a JSON message and then the JPEG.
+  std::optional<Json> f;
+  int pushes = 0;
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline && pushes == 0 && (f = c->next("frame", 10)))
+    if (f->contains("online")) pushes = (*f)["online"]["pushes"].get<int>();
+  EXPECT_GT(pushes, 0);
+  ASSERT_TRUE(f);
+  EXPECT_GT((*f)["online"]["accepted"].get<int>() + (*f)["online"]["refused"].get<int>(), 0);
+  EXPECT_GT((*f)["n"].get<int>(), (*first)["n"].get<int>());
+  c->sendText(R"({"type":"drag_end"})");
+  c->sendText(R"({"type":"pause"})");
+  ASSERT_GE(c->binaries.size(), 2u);
+  std::vector<uint8_t> rgb;
+  int w = 0, h = 0;
+  std::string why;
+  const std::string& jpg = c->binaries.back();
+  ASSERT_TRUE(decodeJpeg(reinterpret_cast<const uint8_t*>(jpg.data()), jpg.size(), rgb, w, h, why)) << why;
+  EXPECT_EQ(w, 160);
+  EXPECT_EQ(h, 90);
+  EXPECT_NE(c->binaries.front(), c->binaries.back());  // the picture changed
+}
+
+TEST_F(ServeServer, SavesATourThatReadsBackAndNeverOverwritesForeignFiles) {
+  auto c = hello();
+  c->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10,"label":"A \"quoted\": label # 1","dwell":2}]})");
+  ASSERT_TRUE(c->next("edited"));
+  c->sendText(R"({"type":"save","name":"t1"})");
+  const std::optional<Json> s = c->next("saved", 20);
+  ASSERT_TRUE(s);
+  const std::string file = (*s)["file"].get<std::string>();
+  Diagnostics d;
+  const std::optional<Tour> t = readTourFile(file, d);
+  ASSERT_TRUE(t) << (d.firstError() ? d.firstError()->message : "?");
+  ASSERT_EQ(t->guide.stops.size(), 1u);
+  EXPECT_EQ(t->guide.stops[0].label, "A \"quoted\": label # 1");
+  EXPECT_EQ(t->guide.stops[0].dwell_s, 2);
+  std::string body;
+  EXPECT_EQ(httpStatus(port, "GET", (*s)["url"].get<std::string>(), &body), 200);
+  EXPECT_NE(body.find("quoted"), std::string::npos);
+  // A file tourgen did not write is not overwritten.
+  const fs::path foreign = scratch.dir / "out" / "mine.yaml";
+  std::ofstream(foreign) << "my own notes\n";
+  c->sendText(R"({"type":"save","name":"mine"})");
+  const std::optional<Json> e = c->next("error", 20);
+  ASSERT_TRUE(e);
+  std::ifstream in(foreign);
+  std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(kept, "my own notes\n");
+  // A saved file replaced by a link is not followed.
+  fs::remove(file);
+  fs::create_symlink("/etc/passwd", file);
+  EXPECT_EQ(httpStatus(port, "GET", (*s)["url"].get<std::string>()), 404);
+  fs::remove(file);
+  fs::remove(foreign);
+}
+
+}  // namespace
+}  // namespace tourgen::serve
