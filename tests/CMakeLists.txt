@@ -53,7 +53,9 @@ endif()
 # real browser (Debian's chromium + chromium-driver + python3-selenium, from the Debian
 # python: a python3 earlier on PATH, such as pyenv's, does not see python3-selenium).
 tourgen_test(test_serve SOURCES serve/test_protocol.cpp serve/test_server.cpp
-  LIBS tourgen::serve tourgen::tour tourgen::base tourgen::video nlohmann_json::nlohmann_json)
+  LIBS tourgen::serve tourgen::tour tourgen::base tourgen::video nlohmann_json::nlohmann_json
+  DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
+add_dependencies(test_serve tourgen)
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(DEBIAN_PYTHON3)
   add_test(NAME Serve.BrowserAddsAStopPlansPlaysDragsAndSaves

@@ -105,184 +105,190 @@ CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>&
   return planReceding(std::vector<SightChange>{{0, &sight}}, actual, p, prefs, rp, predictor, stats);
 }
 
-CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vector<TargetState>& actual, const ObserverParams& p,
-                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
-                        RecedingStats* stats) {
+struct RecedingCamera::Impl {
+  std::vector<SightChange> sights;
+  ObserverParams p;
+  std::vector<ViewPreference> prefs;
+  RecedingParams rp;
+  GuidePredictor& predictor;
   std::size_t in_force = 0;  // sights[in_force] is the layout of the current step
-  const SightIndex* current = sights.empty() ? nullptr : sights[0].sight;
-  const auto t_start = std::chrono::steady_clock::now();
-  CameraPlan plan;
-  plan.kind = PlannerKind::Receding;
-  RecedingStats local;
-  RecedingStats& st = stats ? *stats : local;
-  st = RecedingStats{};
-  const int N = static_cast<int>(actual.size());
-  if (N == 0 || !current || sights[0].from_step != 0) {
-    plan.status = CameraStatus::BadRequest;
-    plan.message = N == 0 ? "the guide has no time step" : "no layout from step 0";
-    return plan;
+  const SightIndex* current = nullptr;
+  CTSpace grid;
+  int NL = 0, NA = 0;
+  std::size_t S = 0;
+  double step_limit = 0, f4_range = 0, inv_l = 0, inv_a = 0;
+  double cu = 0, cv = 0;  // the camera's real position (decided at the step before)
+  int k = -1;             // the step executed last
+  WindowCells cells;
+  std::vector<uint64_t> open;
+  std::vector<TargetState> seen, predicted, window_target;
+  // The whole-tour window's last path (world positions for the steps after the current
+  // one) and the prediction it was planned on: reused while the prediction stays the same.
+  std::vector<std::pair<double, double>> kept_path;
+  std::vector<TargetState> kept_prediction;
+  int window = 5, run = 0;
+  RecedingStats st;
+  std::size_t cells_visited = 0, legality_checks = 0, exact_los_tests = 0;
+  std::string message;
+
+  Impl(std::vector<SightChange> s, const ObserverParams& params, std::vector<ViewPreference> pr, const RecedingParams& r,
+       GuidePredictor& pred)
+      : sights(std::move(s)), p(params), prefs(std::move(pr)), rp(r), predictor(pred) {
+    current = sights.empty() ? nullptr : sights[0].sight;
+    if (!current || sights[0].from_step != 0) message = "no layout from step 0";
+    grid = makeCTSpace(1, p);
+    NL = grid.n_l, NA = grid.n_alpha;
+    S = static_cast<std::size_t>(NL) * NA;
+    step_limit = p.v_max_mps * p.dt_s;  // no tolerance: the audit is exact
+    f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
+    inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
+    window = rp.window > 0 ? rp.window : (rp.budget_us > 0 ? 5 : 0);
   }
-  const CTSpace grid = makeCTSpace(1, p);
-  const int NL = grid.n_l, NA = grid.n_alpha;
-  const std::size_t S = static_cast<std::size_t>(NL) * NA;
-  const double step_limit = p.v_max_mps * p.dt_s;  // no tolerance: the audit is exact
-  const double f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0,
-               inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
-  auto cameraFree = [&](double u, double v) {
+
+  bool cameraFree(double u, double v) const {
     const OccupancyGrid& g = current->grid();
     const int ci = g.cellU(u), cj = g.cellV(v);
     if (!g.inside(ci, cj)) return false;
     const uint8_t cls = current->cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
     return cls == 1 || (cls == 2 && current->cameraFree(u, v));
-  };
-  auto nearestIndices = [&](double l, double alpha, int& i, int& j) {
+  }
+  void nearestIndices(double l, double alpha, int& i, int& j) const {
     i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, NL - 1);
     j = grid.alphaIndex(alpha);
-  };
+  }
 
-  // The start: the legal configuration nearest to (start_l, start_alpha) at step 0.
-  double cu = 0, cv = 0;
-  {
-    const std::vector<TargetState> first{actual[0]};
+  /// The start: the legal configuration nearest to (start_l, start_alpha) at step 0.
+  bool start(const TargetState& guide) {
+    const std::vector<TargetState> first{guide};
     const CTSpace ct0 = makeCTSpace(1, p);
     const Legality L0(*current, first, ct0);
     int i0, j0;
     nearestIndices(p.start_l_m, p.start_alpha_rad, i0, j0);
-    bool found = false;
-    for (int ring = 0; ring < std::max(NL, NA) && !found; ++ring)
-      for (int di = -ring; di <= ring && !found; ++di)
-        for (int dj = -ring; dj <= ring && !found; ++dj) {
+    for (int ring = 0; ring < std::max(NL, NA); ++ring)
+      for (int di = -ring; di <= ring; ++di)
+        for (int dj = -ring; dj <= ring; ++dj) {
           if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
           const int i = i0 + di, j = j0 + dj;
           if (i < 0 || j < 0 || i >= NL || j >= NA || !L0.legal(0, i, j)) continue;
           L0.observerAt(0, i, j, cu, cv);
-          found = true;
+          return true;
         }
-    if (!found) {
-      plan.status = CameraStatus::NoPath;
-      plan.fail_step = 0;
-      return plan;
-    }
+    return false;
   }
 
-  WindowCells cells;
-  std::vector<uint64_t> open;
-  std::vector<TargetState> seen, predicted, window_target;
-  seen.reserve(actual.size());
-  // The whole-tour window's last path (world positions for the steps after the current
-  // one) and the prediction it was planned on: reused while the prediction stays the same.
-  std::vector<std::pair<double, double>> kept_path;
-  std::vector<TargetState> kept_prediction;
-  int window = rp.window > 0 ? rp.window : (rp.budget_us > 0 ? 5 : 0);
-  int run = 0, k_now = 0;
-  // Recovery, when no first move keeps the predicted guide in sight: (1) over the window,
-  // moves that need only be free and within v_max, to the soonest configuration that sees
-  // the predicted guide again (ties: the usual terms); its first move is executed.
-  auto recover = [&](const Legality& L, const CTSpace& ct, int W, int i0, int j0, double& nu, double& nv) {
-    cells.begin(static_cast<std::size_t>(W + 1) * S);
-    std::vector<uint32_t> frontier, next;
-    for (int q = 0; q < kMoves; ++q) {
-      const int i = i0 + kDi[q], j = j0 + kDj[q];
-      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
-      double u, v;
-      L.observerAt(1, i, j, u, v);
-      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-      if (c.move != 255 || std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) continue;
-      c.move = static_cast<uint8_t>(q);
-      frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
+  std::optional<CameraStep> step(const TargetState& guide, int steps_left) {
+    if (!message.empty()) return std::nullopt;
+    if (k < 0 && !start(guide)) {
+      message = "no legal camera configuration at the start";
+      return std::nullopt;
     }
-    std::size_t expansions = 0;
-    for (int m = 1; m <= W && !frontier.empty() && expansions < rp.max_expansions; ++m) {
-      // The first of this slice that sees the predicted guide, nearest the preference.
-      uint32_t goal = UINT32_MAX;
-      double best = 1e300;
-      for (uint32_t idx : frontier) {
-        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+    ++k;
+    const int k_now = k;
+    // Recovery, when no first move keeps the predicted guide in sight: (1) over the window,
+    // moves that need only be free and within v_max, to the soonest configuration that sees
+    // the predicted guide again (ties: the usual terms); its first move is executed.
+    auto recover = [&](const Legality& L, const CTSpace& ct, int W, int i0, int j0, double& nu, double& nv) {
+      cells.begin(static_cast<std::size_t>(W + 1) * S);
+      std::vector<uint32_t> frontier, next;
+      for (int q = 0; q < kMoves; ++q) {
+        const int i = i0 + kDi[q], j = j0 + kDj[q];
+        if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
         double u, v;
-        L.observerAt(m, i, j, u, v);
-        const TargetState& g = window_target[static_cast<std::size_t>(m)];
-        if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
-        const ViewPreference pref = preferenceAt(prefs, (k_now + m) * p.dt_s, p);
-        const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
-        if (f < best) best = f, goal = idx;
+        L.observerAt(1, i, j, u, v);
+        WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
+        if (c.move != 255 || std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) continue;
+        c.move = static_cast<uint8_t>(q);
+        frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
       }
-      if (goal != UINT32_MAX) {
-        uint32_t idx = goal;
-        for (int q = m; q > 1; --q) {
-          const int rem = static_cast<int>(idx - q * S), i = rem / NA, j = rem - i * NA;
-          const uint8_t mv = cells.at(idx).move;
-          idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
+      std::size_t expansions = 0;
+      for (int m = 1; m <= W && !frontier.empty() && expansions < rp.max_expansions; ++m) {
+        // The first of this slice that sees the predicted guide, nearest the preference.
+        uint32_t goal = UINT32_MAX;
+        double best = 1e300;
+        for (uint32_t idx : frontier) {
+          const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+          double u, v;
+          L.observerAt(m, i, j, u, v);
+          const TargetState& g = window_target[static_cast<std::size_t>(m)];
+          if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
+          const ViewPreference pref = preferenceAt(prefs, (k_now + m) * p.dt_s, p);
+          const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+          if (f < best) best = f, goal = idx;
         }
-        const int rem = static_cast<int>(idx - S), i = rem / NA, j = rem - i * NA;
-        L.observerAt(1, i, j, nu, nv);
-        return true;
-      }
-      if (m == W) break;
-      next.clear();
-      for (uint32_t idx : frontier) {
-        ++expansions;
-        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
-        double u, v;
-        L.observerAt(m, i, j, u, v);
-        for (int q = 0; q < kMoves; ++q) {
-          const int ni = i + kDi[q], nj = j + kDj[q];
-          if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
-          WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-          if (c.move != 255) continue;
-          double wu, wv;
-          L.observerAt(m + 1, ni, nj, wu, wv);
-          if (std::hypot(wu - u, wv - v) > step_limit || !cameraFree(wu, wv)) continue;
-          c.move = static_cast<uint8_t>(q);
-          next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+        if (goal != UINT32_MAX) {
+          uint32_t idx = goal;
+          for (int q = m; q > 1; --q) {
+            const int rem = static_cast<int>(idx - q * S), i = rem / NA, j = rem - i * NA;
+            const uint8_t mv = cells.at(idx).move;
+            idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
+          }
+          const int rem = static_cast<int>(idx - S), i = rem / NA, j = rem - i * NA;
+          L.observerAt(1, i, j, nu, nv);
+          return true;
         }
+        if (m == W) break;
+        next.clear();
+        for (uint32_t idx : frontier) {
+          ++expansions;
+          const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+          double u, v;
+          L.observerAt(m, i, j, u, v);
+          for (int q = 0; q < kMoves; ++q) {
+            const int ni = i + kDi[q], nj = j + kDj[q];
+            if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
+            WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+            if (c.move != 255) continue;
+            double wu, wv;
+            L.observerAt(m + 1, ni, nj, wu, wv);
+            if (std::hypot(wu - u, wv - v) > step_limit || !cameraFree(wu, wv)) continue;
+            c.move = static_cast<uint8_t>(q);
+            next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+          }
+        }
+        frontier.swap(next);
       }
-      frontier.swap(next);
-    }
-    return false;
-  };
-  // (2) Else follow the guide's trail: towards the latest place the guide was seen at that
-  // the camera can see from where it is (the guide walked from there, so the way is
-  // passable), by the free move within v_max that gets nearest it; staying put if none.
-  auto breadcrumb = [&](double& nu, double& nv) {
-    const TargetState* mark = nullptr;
-    for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
-      if (current->lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
-        mark = &seen[b];
-        break;
+      return false;
+    };
+    // (2) Else follow the guide's trail: towards the latest place the guide was seen at that
+    // the camera can see from where it is (the guide walked from there, so the way is
+    // passable), by the free move within v_max that gets nearest it; staying put if none.
+    auto breadcrumb = [&](double& nu, double& nv) {
+      const TargetState* mark = nullptr;
+      for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
+        if (current->lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
+          mark = &seen[b];
+          break;
+        }
+      double best = mark ? std::hypot(cu - mark->u_m, cv - mark->v_m) : 0;
+      nu = cu, nv = cv;
+      if (!mark) return;
+      for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
+        const double a = q * M_PI / 8, u = cu + step_limit * std::cos(a), v = cv + step_limit * std::sin(a);
+        if (!cameraFree(u, v)) continue;
+        const double d = std::hypot(u - mark->u_m, v - mark->v_m);
+        if (d < best - 1e-12 && std::hypot(u - cu, v - cv) <= step_limit) best = d, nu = u, nv = v;
       }
-    double best = mark ? std::hypot(cu - mark->u_m, cv - mark->v_m) : 0;
-    nu = cu, nv = cv;
-    if (!mark) return;
-    for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
-      const double a = q * M_PI / 8, u = cu + step_limit * std::cos(a), v = cv + step_limit * std::sin(a);
-      if (!cameraFree(u, v)) continue;
-      const double d = std::hypot(u - mark->u_m, v - mark->v_m);
-      if (d < best - 1e-12 && std::hypot(u - cu, v - cv) <= step_limit) best = d, nu = u, nv = v;
-    }
-  };
-
-  for (int k = 0; k < N; ++k) {
-    k_now = k;
+    };
     while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k) {
       current = sights[++in_force].sight;
       kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
     }
-    seen.push_back(actual[k]);
+    seen.push_back(guide);
     // The executed step k: where the camera is, against the real guide.
     CameraStep s;
     s.u_m = cu, s.v_m = cv;
-    relativeTo(actual[k], cu, cv, s.l_m, s.alpha_rad);
+    relativeTo(guide, cu, cv, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
-    s.legal = cameraFree(cu, cv) && current->lineOfSight(cu, cv, actual[k].u_m, actual[k].v_m);
-    plan.steps.push_back(s);
-    st.occluded.push_back(s.legal ? 0 : 1);
+    s.legal = cameraFree(cu, cv) && current->lineOfSight(cu, cv, guide.u_m, guide.v_m);
+        st.occluded.push_back(s.legal ? 0 : 1);
     run = s.legal ? 0 : run + 1;
     st.occluded_steps += !s.legal;
     st.longest_occlusion_steps = std::max(st.longest_occlusion_steps, run);
-    if (k == N - 1) break;
+    if (steps_left == 0) return s;
 
     const auto t0 = std::chrono::steady_clock::now();
-    const int W = std::max(1, std::min(window > 0 ? window : N - 1 - k, N - 1 - k));
+    const int ahead = steps_left < 0 ? std::max(window, rp.max_window) : steps_left;  // unknown end: the largest window
+    const int W = std::max(1, std::min(window > 0 ? window : ahead, ahead));
     predictor.predict(seen, W, p.dt_s, predicted);
     st.window_used.push_back(W);
     // Whole-tour window, same prediction as last step: the kept path still holds.
@@ -299,23 +305,23 @@ CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vecto
         cu = kept_path[0].first, cv = kept_path[0].second;
         ++st.reused_steps;
         st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-        continue;
+        return s;
       }
     }
     kept_path.clear(), kept_prediction.clear();
-    window_target.assign(1, actual[k]);
+    window_target.assign(1, guide);
     window_target.insert(window_target.end(), predicted.begin(), predicted.end());
     const CTSpace ct = makeCTSpace(W + 1, p);
     const Legality L(*current, window_target, ct);
     double l_now, a_now;
-    relativeTo(actual[k], cu, cv, l_now, a_now);
+    relativeTo(guide, cu, cv, l_now, a_now);
     int i0, j0;
     nearestIndices(l_now, a_now, i0, j0);
     cells.begin(static_cast<std::size_t>(W + 1) * S);
     std::size_t exact = 0;
     auto legalAt = [&](WindowCells::Cell& c, int m, int i, int j) {
       if (c.legality == 0) {
-        ++plan.legality_checks;
+        ++legality_checks;
         c.legality = L.evaluate(m, i, j, &exact) ? 1 : 2;
       }
       return c.legality == 1;
@@ -397,8 +403,8 @@ CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vecto
       }
     }
     st.expansions += expansions;
-    plan.cells_visited += expansions;
-    plan.exact_los_tests += exact;
+    cells_visited += expansions;
+    exact_los_tests += exact;
     const uint32_t end = goal != UINT32_MAX ? goal : best;
     if (end != UINT32_MAX) {
       // Back to slice 1 along the moves; that configuration is the step executed.
@@ -415,7 +421,7 @@ CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vecto
         idx = static_cast<uint32_t>(ct.index(m - 1, i - kDi[q], j - kDj[q]));
       }
       cu = path.back().first, cv = path.back().second;
-      if (rp.window == 0 && goal != UINT32_MAX && k + W == N - 1) {
+      if (rp.window == 0 && goal != UINT32_MAX && steps_left >= 0 && W == steps_left) {
         // A path to the tour's end: kept (slices 1..W, steps k + 1 .. k + W) with the
         // prediction it was planned on.
         kept_path.assign(path.rbegin(), path.rend());
@@ -435,7 +441,50 @@ CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vecto
       else if (us > rp.budget_us && window > 1) --window;
       if (window <= 0) window = 1;
     }
+    return s;
   }
+};
+
+RecedingCamera::RecedingCamera(std::vector<SightChange> sights, const ObserverParams& p, std::vector<ViewPreference> prefs,
+                               const RecedingParams& rp, GuidePredictor& predictor)
+    : impl_(std::make_unique<Impl>(std::move(sights), p, std::move(prefs), rp, predictor)) {}
+RecedingCamera::~RecedingCamera() = default;
+std::optional<CameraStep> RecedingCamera::step(const TargetState& guide, int steps_left) { return impl_->step(guide, steps_left); }
+const RecedingStats& RecedingCamera::stats() const { return impl_->st; }
+std::size_t RecedingCamera::cellsVisited() const { return impl_->cells_visited; }
+std::size_t RecedingCamera::legalityChecks() const { return impl_->legality_checks; }
+std::size_t RecedingCamera::exactLosTests() const { return impl_->exact_los_tests; }
+const std::string& RecedingCamera::message() const { return impl_->message; }
+
+CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vector<TargetState>& actual, const ObserverParams& p,
+                        const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
+                        RecedingStats* stats) {
+  const auto t_start = std::chrono::steady_clock::now();
+  CameraPlan plan;
+  plan.kind = PlannerKind::Receding;
+  const int N = static_cast<int>(actual.size());
+  if (N == 0 || sights.empty() || !sights[0].sight || sights[0].from_step != 0) {
+    plan.status = CameraStatus::BadRequest;
+    plan.message = N == 0 ? "the guide has no time step" : "no layout from step 0";
+    if (stats) *stats = RecedingStats{};
+    return plan;
+  }
+  RecedingCamera camera(sights, p, prefs, rp, predictor);
+  for (int k = 0; k < N; ++k) {
+    const std::optional<CameraStep> s = camera.step(actual[static_cast<std::size_t>(k)], N - 1 - k);
+    if (!s) {
+      plan.status = CameraStatus::NoPath;
+      plan.fail_step = 0;
+      if (stats) *stats = camera.stats();
+      return plan;
+    }
+    plan.steps.push_back(*s);
+  }
+  const RecedingStats& st = camera.stats();
+  if (stats) *stats = st;
+  plan.cells_visited = camera.cellsVisited();
+  plan.legality_checks = camera.legalityChecks();
+  plan.exact_los_tests = camera.exactLosTests();
   plan.status = CameraStatus::Found;
   plan.found = true;
   plan.occluded_steps = st.occluded_steps;

@@ -163,6 +163,8 @@ const char* toString(MessageType t) {
     case MessageType::Speed: return "speed";
     case MessageType::Drag: return "drag";
     case MessageType::DragEnd: return "drag_end";
+    case MessageType::Steer: return "steer";
+    case MessageType::Key: return "key";
     case MessageType::Save: return "save";
     case MessageType::Render: return "render";
   }
@@ -204,7 +206,8 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::s
   }
   static const MessageType all[] = {MessageType::Hello, MessageType::Edit,  MessageType::Plan,    MessageType::Play,
                                     MessageType::Pause, MessageType::Seek,  MessageType::Speed,   MessageType::Drag,
-                                    MessageType::DragEnd, MessageType::Save, MessageType::Render};
+                                    MessageType::DragEnd, MessageType::Steer, MessageType::Key, MessageType::Save,
+                                    MessageType::Render};
   const std::string type = j.at("type").get<std::string>();
   ClientMessage m;
   bool known = false;
@@ -241,6 +244,15 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::s
       case MessageType::Drag:
         keysOf(j, "", {"type", "dx", "dy"});
         m.dx = number(j, "dx", "", -1, 1), m.dy = number(j, "dy", "", -1, 1);
+        break;
+      case MessageType::Steer:
+        keysOf(j, "", {"type", "on"});
+        if (!j.contains("on") || !j.at("on").is_boolean()) throw Refusal{"on", "must be true or false"};
+        m.on = j.at("on").get<bool>();
+        break;
+      case MessageType::Key:
+        keysOf(j, "", {"type", "forward", "turn"});
+        m.forward = number(j, "forward", "", -1, 1), m.turn = number(j, "turn", "", -1, 1);
         break;
       case MessageType::Save:
         keysOf(j, "", {"type", "name"});

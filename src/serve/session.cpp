@@ -11,7 +11,9 @@
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/units.h"
 #include "tourgen/export/map_image.h"
+#include "tourgen/layout/audit.h"
 #include "tourgen/observer/executor.h"
+#include "tourgen/observer/receding.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/tour_setup.h"
@@ -102,6 +104,7 @@ struct Session::Impl {
   // Rendering (made on the worker thread when first needed)
   std::unique_ptr<GLContext> gl;
   std::unique_ptr<SceneRenderer> renderer;
+  std::string renderer_world, audit_world;  // the world (PlannedTour::world_key) each was made for
   JpegEncoder jpeg;
   // On-line execution during playback
   std::unique_ptr<OnlineExecutor> exec;
@@ -111,6 +114,19 @@ struct Session::Impl {
   int pushes = 0;
   OnlineStepResult last_result;
   std::size_t executed_sent = 0;
+  // Steering: the guide walked by the arrow keys (unknown in advance), the receding camera
+  // following it, one step per time step of the tour's clock.
+  bool steering = false;
+  double key_forward = 0, key_turn = 0;
+  TargetState steer_guide{0, 0, 0};
+  double steer_speed = 0, steer_walked = 0;
+  std::unique_ptr<ConstantTurnPredictor> predictor;
+  std::unique_ptr<RecedingCamera> steer_cam;
+  std::unique_ptr<ObstacleAudit> walk_audit;
+  Clock::time_point steer_next;
+  int steer_step = 0, lost_steps = 0, lost_moments = 0, lost_run = 0, longest_lost = 0;
+  double steer_us_max = 0;
+  std::vector<double> steer_us;
   // Render job
   std::unique_ptr<RenderJob> job;
   std::string saved_path, saved_name;
@@ -196,6 +212,7 @@ struct Session::Impl {
   // -- planning -------------------------------------------------------------------------
   void planNow() {
     stopPlaying();
+    if (steering) steer(false);
     exec.reset();
     const auto t0 = Clock::now();
     PipelineStatus status;
@@ -294,7 +311,7 @@ struct Session::Impl {
   // -- playing --------------------------------------------------------------------------
   void sendState() {
     send({{"type", "state"}, {"playing", playing}, {"t", t_s}, {"speed", speed}, {"duration", duration()},
-          {"online", online}, {"frames", frames()}});
+          {"online", online}, {"frames", frames()}, {"steering", steering}});
   }
 
   void stopPlaying() {
@@ -359,6 +376,7 @@ struct Session::Impl {
 
   void play(double new_speed) {
     if (!planned) return sendError("plan the tour first");
+    if (steering) steer(false);
     if (t_s >= duration() - 1e-9) t_s = 0, last_frame = -1;
     speed = new_speed;
     play_t0 = t_s, play_wall = Clock::now(), playing = true;
@@ -409,21 +427,29 @@ struct Session::Impl {
     sendState();
   }
 
-  void renderAndSend(int frame, const CameraPlan& cam) {
+  /// The renderer, made on this thread when first needed; false (with an error sent) when
+  /// there is no GL.
+  bool ensureRenderer() {
     if (!gl) {
       std::string why;
       gl = GLContext::create(why);
-      if (!gl) return sendError("cannot render: " + why), void(playing = false);
+      if (!gl) return sendError("cannot render: " + why), playing = steering = false, false;
     }
+    if (renderer && renderer_world != plan.world_key) renderer.reset();  // the model changed
     if (!renderer) {
+      renderer_world = plan.world_key;
       Diagnostics d;
       renderer = std::make_unique<SceneRenderer>(*plan.scene, ctx.preview_w, ctx.preview_h, 2, d);
       if (!renderer->ok()) {
         sendError("cannot render: " + renderer->error());
-        renderer.reset(), playing = false;
-        return;
+        renderer.reset(), playing = steering = false;
+        return false;
       }
     }
+    return true;
+  }
+
+  FramePoseParams poseParams() const {
     FramePoseParams fp;
     fp.fps = tour.render.fps;
     fp.floor_y_m = plan.layout->floor_y_m;
@@ -431,25 +457,41 @@ struct Session::Impl {
     fp.fov_y_rad = radians(tour.camera.fov_deg);
     const Vec3f size = plan.scene->bounds().size();
     fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
-    const std::vector<FramePose> poses = framePoses(plan.walk, cam, *plan.sight, fp, frame, frame + 1);
-    if (poses.empty()) return;
-    const FramePose& pose = poses[0];
-    const AvatarMesh mesh = buildAvatar(pose.guide);
+    return fp;
+  }
+
+  /// Draws the scene from `cam` with the guide at `guide`, encodes it and sends `meta` (with
+  /// the guide's visible share and the frames per second achieved) and then the JPEG.
+  void drawAndSend(const RenderCamera& cam, const AvatarPose& guide, Json meta) {
+    if (!ensureRenderer()) return;
+    const auto t0 = Clock::now();
+    const AvatarMesh mesh = buildAvatar(guide);
     std::vector<uint8_t> rgb;
-    const FrameStats st = renderer->draw(pose.camera, &mesh, rgb);
+    const FrameStats st = renderer->draw(cam, &mesh, rgb);
+    const auto t1 = Clock::now();
     std::vector<uint8_t> jpg;
     std::string why;
     if (!jpeg.encode(rgb.data(), ctx.preview_w, ctx.preview_h, ctx.jpeg_quality, jpg, why)) return sendError("cannot encode a frame: " + why);
     const auto now = Clock::now();
     sent_times.push_back(now);
     while (!sent_times.empty() && now - sent_times.front() > std::chrono::seconds(1)) sent_times.erase(sent_times.begin());
-    Json j = {{"type", "frame"},
-              {"n", frame},
+    meta["type"] = "frame";
+    meta["visible"] = round3(st.visibleFraction());
+    meta["fps"] = playing || steering ? static_cast<double>(sent_times.size()) : 0.0;
+    meta["render_ms"] = round3(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    meta["encode_ms"] = round3(std::chrono::duration<double, std::milli>(now - t1).count());
+    conn->sendText(meta.dump());
+    conn->sendBinary(jpg);
+  }
+
+  void renderAndSend(int frame, const CameraPlan& cam) {
+    const std::vector<FramePose> poses = framePoses(plan.walk, cam, *plan.sight, poseParams(), frame, frame + 1);
+    if (poses.empty()) return;
+    const FramePose& pose = poses[0];
+    Json j = {{"n", frame},
               {"t", pose.t_s},
               {"guide", xz(pose.guide_u_m, pose.guide_v_m)},
               {"camera", xz(pose.camera_u_m, pose.camera_v_m)},
-              {"visible", round3(st.visibleFraction())},
-              {"fps", playing ? static_cast<double>(sent_times.size()) : 0.0},
               {"playing", playing}};
     if (onlineActive() && exec) {
       const OnlineCounts& c = exec->counts();
@@ -470,8 +512,94 @@ struct Session::Impl {
                      {"executed", executed},
                      {"micros", last_result.micros}};
     }
-    conn->sendText(j.dump());
-    conn->sendBinary(jpg);
+    drawAndSend(pose.camera, pose.guide, std::move(j));
+  }
+
+  // -- steering -------------------------------------------------------------------------
+  /// The most steps one steering run takes (an hour at 0.1 s): the receding camera keeps
+  /// the guide's states seen.
+  static constexpr int kMaxSteerSteps = 36000;
+
+  void steer(bool on) {
+    if (!on) {
+      if (steering) steering = false, steer_cam.reset(), sendState();
+      return;
+    }
+    if (!planned) return sendError("plan the tour first: steering walks its map");
+    stopPlaying();
+    exec.reset();
+    // The guide starts where the tour's clock stands, facing its way.
+    const std::vector<GuideSample>& w = plan.walk.samples;
+    const std::size_t k = std::min(w.size() - 1, static_cast<std::size_t>(std::lround(t_s / plan.op.dt_s)));
+    steer_guide = {w[k].u_m, w[k].v_m, w[k].heading_rad};
+    steer_speed = 0, steer_walked = 0, key_forward = key_turn = 0;
+    steer_step = lost_steps = lost_moments = lost_run = longest_lost = 0;
+    steer_us.clear(), steer_us_max = 0;
+    if (!walk_audit || audit_world != plan.world_key)
+      walk_audit = std::make_unique<ObstacleAudit>(plan.layout->walk_grid), audit_world = plan.world_key;
+    predictor = std::make_unique<ConstantTurnPredictor>();
+    RecedingParams rp;
+    rp.window = tour.camera.window, rp.budget_us = tour.camera.budget_us;
+    steer_cam = std::make_unique<RecedingCamera>(std::vector<SightChange>{{0, plan.sight.get()}}, plan.op, preferencesOf(tour), rp, *predictor);
+    steering = true;
+    sendState();
+    steer_next = Clock::now();
+    steerTick();
+  }
+
+  void steerTick() {
+    const double dt = plan.op.dt_s;
+    const GuideSpec& g = tour.guide;
+    if (steer_step > 0) {  // the guide's move over the last time step, from the keys held
+      const double target = key_forward >= 0 ? key_forward * g.speed_mps : key_forward * 0.5 * g.speed_mps;
+      const double dv = std::clamp(target - steer_speed, -g.acceleration_mps2 * dt, g.acceleration_mps2 * dt);
+      steer_speed += dv;
+      steer_guide.heading_rad = std::remainder(steer_guide.heading_rad + key_turn * radians(g.turn_rate_degps) * dt, 2 * M_PI);
+      const double nu = steer_guide.u_m + steer_speed * dt * std::cos(steer_guide.heading_rad);
+      const double nv = steer_guide.v_m + steer_speed * dt * std::sin(steer_guide.heading_rad);
+      if (walk_audit->diskClear(nu, nv, g.radius_m)) {
+        steer_walked += std::fabs(steer_speed) * dt;
+        steer_guide.u_m = nu, steer_guide.v_m = nv;
+      } else {
+        steer_speed = 0;  // bumped into something: stands
+      }
+    }
+    const auto t0 = Clock::now();
+    const std::optional<CameraStep> c = steer_cam->step(steer_guide, -1);
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    if (!c) {
+      sendError("the receding camera cannot start here: " + steer_cam->message());
+      steering = false;
+      return sendState();
+    }
+    steer_us.push_back(us), steer_us_max = std::max(steer_us_max, us);
+    const bool lost = !c->legal;
+    if (lost && lost_run == 0) ++lost_moments;
+    lost_run = lost ? lost_run + 1 : 0;
+    lost_steps += lost, longest_lost = std::max(longest_lost, lost_run);
+    const FramePoseParams fp = poseParams();
+    RenderCamera rc;
+    rc.eye[0] = c->u_m, rc.eye[1] = fp.floor_y_m + fp.camera_height_m, rc.eye[2] = -c->v_m;
+    rc.target[0] = steer_guide.u_m, rc.target[1] = fp.floor_y_m + fp.look_at_height_m, rc.target[2] = -steer_guide.v_m;
+    rc.fov_y_rad = fp.fov_y_rad, rc.far_m = fp.far_m;
+    AvatarPose ap;
+    ap.x_m = steer_guide.u_m, ap.y_m = fp.floor_y_m, ap.z_m = -steer_guide.v_m, ap.heading_rad = steer_guide.heading_rad;
+    ap.phase_rad = M_PI * steer_walked / fp.step_length_m;
+    ap.stride = std::clamp(std::fabs(steer_speed) / fp.walk_speed_mps, 0.0, 1.0);
+    Json j = {{"n", steer_step},
+              {"t", steer_step * dt},
+              {"guide", xz(steer_guide.u_m, steer_guide.v_m)},
+              {"camera", xz(c->u_m, c->v_m)},
+              {"playing", true},
+              {"steer", {{"in_sight", !lost}, {"lost_steps", lost_steps}, {"lost_moments", lost_moments},
+                         {"longest_lost_s", longest_lost * dt}, {"step_us", round3(us)}, {"step_us_max", round3(steer_us_max)},
+                         {"speed", round3(steer_speed)}}}};
+    drawAndSend(rc, ap, std::move(j));
+    if (++steer_step >= kMaxSteerSteps) {
+      sendError("steering stops after an hour of the tour's time; press Steer again to go on");
+      steering = false, steer_cam.reset();
+      sendState();
+    }
   }
 
   // -- saving and rendering -------------------------------------------------------------
@@ -483,12 +611,6 @@ struct Session::Impl {
     std::string why;
     if (!writeTourFile(out, path, why)) return sendError("cannot save: " + why, "name");
     if (!addToMarker(ctx.out_dir, name + ".yaml")) return sendError("cannot save: the output folder's marker cannot be written");
-    // Read back by the reader `tourgen plan` uses: what was saved plans.
-    Diagnostics d;
-    if (!readTourFile(path, d)) {
-      const Diagnostic* e = d.firstError();
-      return sendError("internal error: the saved tour does not read back: " + (e ? e->message : std::string("?")));
-    }
     saved_path = path, saved_name = name;
     ctx.files->putFile(name + ".yaml", path, "text/yaml; charset=utf-8");
     send({{"type", "saved"}, {"file", path}, {"url", "/files/" + name + ".yaml"}, {"name", name}});
@@ -562,6 +684,11 @@ struct Session::Impl {
         else if (!onlineActive()) sendError("choose an on-line mode (safe-path or viability) to drag the camera", "online");
         break;
       case MessageType::DragEnd: dragging = false, drag_dx = drag_dy = 0; break;
+      case MessageType::Steer: steer(m.on); break;
+      case MessageType::Key:
+        key_forward = m.forward, key_turn = m.turn;
+        if (!steering) sendError("steering is off: the keys walk the guide in steering mode");
+        break;
       case MessageType::Save: save(m); break;
       case MessageType::Render: render(); break;
     }
@@ -573,7 +700,10 @@ struct Session::Impl {
       std::optional<ClientMessage> d;
       {
         std::unique_lock<std::mutex> lock(mu);
-        const auto until = playing ? nextFrameDue() : job ? Clock::now() + std::chrono::milliseconds(250) : Clock::time_point::max();
+        const auto until = steering ? steer_next
+                           : playing ? nextFrameDue()
+                           : job     ? Clock::now() + std::chrono::milliseconds(250)
+                                     : Clock::time_point::max();
         auto ready = [&] { return stopping || !queue.empty() || drag.has_value(); };
         if (until == Clock::time_point::max()) cv.wait(lock, ready);
         else cv.wait_until(lock, until, ready);
@@ -584,6 +714,12 @@ struct Session::Impl {
       if (d) handle(*d);
       for (const ClientMessage& m : batch) handle(m);
       if (playing) playTick(false);
+      if (steering && Clock::now() >= steer_next) {
+        const auto dt = std::chrono::microseconds(static_cast<long>(plan.op.dt_s * 1e6));
+        steer_next += dt;
+        if (Clock::now() > steer_next + std::chrono::seconds(1)) steer_next = Clock::now() + dt;  // far behind: no burst
+        steerTick();
+      }
       pollJob();
     }
     if (job) job->cancel();

@@ -33,6 +33,7 @@ def main():
         from selenium.webdriver.chrome.service import Service
         from selenium.webdriver.common.action_chains import ActionChains
         from selenium.webdriver.common.by import By
+        from selenium.webdriver.common.keys import Keys
         from selenium.webdriver.support.ui import Select
     except ImportError:
         print("SKIP: python3-selenium is not installed (tools/deps/install-debian.sh installs it)")
@@ -143,6 +144,25 @@ def main():
                   % (statistics.median(effects), max(effects), len(effects)))
         driver.find_element(By.ID, "pause").click()
 
+        # Steer: the arrow keys walk the guide, the receding camera follows.
+        driver.find_element(By.ID, "steer").click()
+        wait_for("window.tourgen.state && window.tourgen.state.steering && window.tourgen.steer", 20, "steering")
+        g0 = js("window.tourgen.steerTrail[window.tourgen.steerTrail.length - 1][0]")
+        ActionChains(driver).key_down(Keys.ARROW_UP).pause(1.0).key_down(Keys.ARROW_LEFT).pause(0.8) \
+            .key_up(Keys.ARROW_LEFT).pause(0.7).key_up(Keys.ARROW_UP).perform()
+        time.sleep(0.3)
+        trail = js("window.tourgen.steerTrail.length")
+        g1 = js("window.tourgen.steerTrail[window.tourgen.steerTrail.length - 1][0]")
+        steer = js("window.tourgen.steer")
+        driver.save_screenshot(os.path.join(out_dir, "serve-4-steering.png"))
+        moved = ((g1[0] - g0[0]) ** 2 + (g1[1] - g0[1]) ** 2) ** 0.5
+        assert trail > 15, "only %d steering frames" % trail
+        assert moved > 0.5, "the arrow keys did not walk the guide (moved %.2f m)" % moved
+        print("steered 2.5 s with the arrow keys: the guide walked %.1f m, %d frames, lost sight %d times"
+              % (moved, trail, steer["lost_moments"]))
+        driver.find_element(By.ID, "steer").click()
+        wait_for("window.tourgen.state && !window.tourgen.state.steering", 10, "steering off")
+
         # Save, then plan the saved file with tourgen plan.
         name = driver.find_element(By.ID, "save-name")
         name.clear()
@@ -160,7 +180,7 @@ def main():
         assert planned_stops == stops_before + 1, \
             "tourgen plan of the saved tour has %s stops, the page %d" % (planned_stops, stops_before + 1)
         print("saved %s; tourgen plan of it: exit 0, %d stops" % (saved, planned_stops))
-        driver.save_screenshot(os.path.join(out_dir, "serve-4-saved.png"))
+        driver.save_screenshot(os.path.join(out_dir, "serve-5-saved.png"))
         with open(os.path.join(out_dir, "serve-figures.json"), "w") as f:
             json.dump(figures, f, indent=1)
         print("PASS")

@@ -10,11 +10,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -489,6 +491,81 @@ TEST_F(ServeServer, SavesATourThatReadsBackAndNeverOverwritesForeignFiles) {
   EXPECT_EQ(httpStatus(port, "GET", (*s)["url"].get<std::string>()), 404);
   fs::remove(file);
   fs::remove(foreign);
+}
+
+TEST_F(ServeServer, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
+  auto c = hello();
+  c->sendText(R"({"type":"key","forward":1,"turn":0})");  // not steering: refused, said
+  ASSERT_TRUE(c->next("error", 10));
+  c->sendText(R"({"type":"steer","on":true})");
+  const std::optional<Json> first = c->next("frame", 30);
+  ASSERT_TRUE(first);
+  ASSERT_TRUE(first->contains("steer"));
+  c->sendText(R"({"type":"key","forward":1,"turn":0.5})");
+  std::optional<Json> f;
+  for (int k = 0; k < 25 && (f = c->next("frame", 10)); ++k) {
+  }
+  ASSERT_TRUE(f);
+  const double moved = std::hypot((*f)["guide"][0].get<double>() - (*first)["guide"][0].get<double>(),
+                                  (*f)["guide"][1].get<double>() - (*first)["guide"][1].get<double>());
+  EXPECT_GT(moved, 0.5) << *f;  // 2.5 s of walking (accelerating from standstill)
+  EXPECT_GT((*f)["n"].get<int>(), (*first)["n"].get<int>() + 20);
+  EXPECT_TRUE((*f)["steer"].contains("lost_moments"));
+  EXPECT_GT((*f)["steer"]["step_us"].get<double>(), 0);
+  c->sendText(R"({"type":"steer","on":false})");
+  std::optional<Json> st;
+  while ((st = c->next("state", 10)) && (*st)["steering"].get<bool>()) {
+  }
+  ASSERT_TRUE(st);
+  EXPECT_FALSE((*st)["steering"].get<bool>());
+}
+
+TEST(ServeRender, RendersTheSavedTourInTheBackgroundAndOffersItsFiles) {
+  ScratchDir scratch("serve_render");
+  // A short tour on the demo factory (two stops a few metres apart).
+  Diagnostics d;
+  std::optional<Tour> demo = readTourFile(sourcePath("tours/factory-demo.yaml"), d);
+  ASSERT_TRUE(demo);
+  const std::string tour = scratch.write("short.yaml",
+                                         "model: " + fs::absolute(demo->model).string() +
+                                             "\nguide:\n  start: {position: [0, 21], heading: 90}\n"
+                                             "  stops:\n    - {position: [0, 15], label: Near}\n");
+  ServeOptions o;
+  o.tour_path = tour;
+  o.port = 0;
+  o.out_dir = (scratch.dir / "out").string();
+  o.preview_w = 64, o.preview_h = 36;
+  o.tourgen_exe = TOURGEN_EXE;
+  Diagnostics diag;
+  std::unique_ptr<TourServer> server = TourServer::start(o, diag);
+  ASSERT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
+  WsClient c;
+  ASSERT_EQ(c.open(server->port(), "http://127.0.0.1:" + std::to_string(server->port())), 101);
+  c.sendText(R"({"type":"hello"})");
+  ASSERT_TRUE(c.next("planned", 60));
+  c.sendText(R"({"type":"render"})");  // nothing saved yet
+  ASSERT_TRUE(c.next("error", 10));
+  c.sendText(R"({"type":"save","name":"short"})");
+  ASSERT_TRUE(c.next("saved", 20));
+  c.sendText(R"({"type":"render"})");
+  std::optional<Json> r;
+  while ((r = c.next("render", 300)) && (*r)["state"] == "running") {
+  }
+  ASSERT_TRUE(r);
+  ASSERT_EQ((*r)["state"], "done") << *r;
+  std::set<std::string> names;
+  for (const Json& f : (*r)["files"]) {
+    names.insert(f["name"].get<std::string>());
+    std::string body;
+    EXPECT_EQ(httpStatus(server->port(), "GET", f["url"].get<std::string>(), &body), 200) << f;
+    EXPECT_GT(body.size(), 100u) << f;
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"tour.mp4", "tour.wrl", "tour.x3d", "map.png"}));
+  EXPECT_TRUE(fs::is_regular_file(scratch.dir / "out" / "short" / "tour.mp4"));
+  server->stop();
+  // The folder stays tourgen's own: a second server starts in it.
+  std::unique_ptr<TourServer> again = TourServer::start(o, diag);
+  EXPECT_TRUE(again) << (diag.firstError() ? diag.firstError()->message : "?");
 }
 
 }  // namespace

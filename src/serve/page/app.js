@@ -9,6 +9,7 @@ const S = window.tourgen = {
   connected: false, tour: null, view: null, planned: null, planError: null,
   framesReceived: 0, lastFrameBytes: 0, frameSizes: [], lastFrameN: -1, online: null,
   executed: [], saved: null, render: null, state: null, dragSentAt: [], dragEffectMs: [], errors: [],
+  steer: null, steerTrail: [],
 };
 let ws = null, pendingFrame = null, frameUrl = null;
 let stops = [], prefs = [], guideAt = null, cameraAt = null, badField = '';
@@ -65,7 +66,9 @@ const handlers = {
     drawMap();
   },
   state(m) {
+    if (m.steering && !(S.state && S.state.steering)) S.steerTrail = [];
     S.state = m;
+    $('steer').textContent = m.steering ? 'Stop steering' : 'Steer';
     $('seek').max = m.duration;
     if (!m.playing) $('clock').textContent = m.t.toFixed(1) + ' s';
   },
@@ -133,6 +136,18 @@ function onFrameBytes(buf) {
   $('seek').value = m.t;
   $('fps').textContent = m.playing ? m.fps.toFixed(0) + ' frames/s' : '';
   if (m.online) onOnline(m.online);
+  if (m.steer) {
+    S.steer = m.steer;
+    S.steerTrail.push([m.guide, m.camera, m.steer.in_sight]);
+    if (S.steerTrail.length > 20000) S.steerTrail.shift();
+    $('steer-counters').textContent =
+      `steering: ${m.steer.in_sight ? 'guide in sight' : 'GUIDE LOST'}; lost ${m.steer.lost_moments} times, ` +
+      `${(m.steer.lost_steps * 0.1).toFixed(1)} s in all, longest ${m.steer.longest_lost_s.toFixed(1)} s; ` +
+      `camera step ${m.steer.step_us.toFixed(0)} µs (max ${m.steer.step_us_max.toFixed(0)})`;
+    const r = $('refusal');
+    r.hidden = m.steer.in_sight;
+    r.textContent = 'guide out of sight';
+  }
   drawMap();
 }
 
@@ -180,6 +195,11 @@ function drawMap() {
     drawPath(ctx, P.camera, '#2e86c1', 1.5, S.executed.length ? [5, 4] : []);
   }
   drawPath(ctx, S.executed, '#1e8449', 2.5);
+  if (S.steerTrail.length > 1) {  // the steered walk, and the camera red where it lost sight
+    drawPath(ctx, S.steerTrail.map((s) => s[0]), '#8e44ad', 2);
+    for (let k = 1; k < S.steerTrail.length; k++)
+      drawPath(ctx, [S.steerTrail[k - 1][1], S.steerTrail[k][1]], S.steerTrail[k][2] ? '#1e8449' : '#e00', S.steerTrail[k][2] ? 1.5 : 3);
+  }
   if (S.tour) {  // the start
     const [x, y] = toPx(S.tour.start.x, S.tour.start.z);
     ctx.fillStyle = '#333'; ctx.fillRect(x - 5, y - 5, 10, 10);
@@ -286,7 +306,7 @@ function renderPrefs() {
     const cell = (value, set) => {
       const td = document.createElement('td'), i = document.createElement('input');
       i.type = 'number'; i.step = 'any'; i.value = value;
-      i.onchange = () => { set(Number(i.value)); editAndPlan(); };
+      i.onchange = () => { set(Number(i.value)); editAndPlan(300); };
       td.appendChild(i); tr.appendChild(td);
     };
     cell(p.from, (v) => { p.from = v; }); cell(p.to, (v) => { p.to = v; });
@@ -332,13 +352,15 @@ function editMessage() {
           preferences: prefs.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, w: p.w})),
           planner: $('planner').value, online: $('online').value};
 }
-function editAndPlan() {
+// Map edits plan at once; typing in the preference table waits for a pause.
+function editAndPlan(delay_ms) {
   drawMap(); drawTimeline();
   clearTimeout(planTimer);
-  planTimer = setTimeout(() => { send(editMessage()); send({type: 'plan'}); status('planning...'); }, 150);
+  const go = () => { send(editMessage()); send({type: 'plan'}); status('planning...'); };
+  if (delay_ms) planTimer = setTimeout(go, delay_ms); else go();
 }
 $('plan').onclick = () => { send(editMessage()); send({type: 'plan'}); status('planning...'); };
-$('planner').onchange = editAndPlan;
+$('planner').onchange = () => editAndPlan();
 $('online').onchange = () => { send({type: 'edit', online: $('online').value}); S.executed = []; drawMap(); };
 
 // ---- playing and dragging --------------------------------------------------------------
@@ -362,6 +384,29 @@ window.addEventListener('mousemove', (ev) => {
   send({type: 'drag', dx, dy});
 });
 window.addEventListener('mouseup', () => { if (drag) { drag = null; send({type: 'drag_end'}); } });
+
+// ---- steering: the arrow keys walk the guide ------------------------------------------
+const keys = {ArrowUp: false, ArrowDown: false, ArrowLeft: false, ArrowRight: false};
+let keyState = '';
+function sendKeys() {
+  const forward = (keys.ArrowUp ? 1 : 0) - (keys.ArrowDown ? 1 : 0), turn = (keys.ArrowLeft ? 1 : 0) - (keys.ArrowRight ? 1 : 0);
+  const k = forward + ',' + turn;
+  if (k !== keyState) { keyState = k; send({type: 'key', forward, turn}); }
+}
+function onKey(ev, down) {
+  if (!(ev.key in keys) || !(S.state && S.state.steering)) return;
+  if (ev.target && ev.target.tagName === 'INPUT') return;
+  keys[ev.key] = down; sendKeys(); ev.preventDefault();
+}
+window.addEventListener('keydown', (ev) => onKey(ev, true));
+window.addEventListener('keyup', (ev) => onKey(ev, false));
+$('steer').onclick = () => {
+  const on = !(S.state && S.state.steering);
+  for (const k in keys) keys[k] = false;
+  keyState = '';
+  send({type: 'steer', on});
+  $('steer').blur();
+};
 
 // ---- saving and rendering --------------------------------------------------------------
 $('save').onclick = () => {

@@ -9,6 +9,8 @@
 // does: no move is longer than v_max · dt and the camera's disk is never in an obstacle
 // (both exact, in the world, against the camera's real positions).
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "tourgen/observer/observer.h"
@@ -94,6 +96,33 @@ struct SightChange {
   int from_step = 0;
   const SightIndex* sight = nullptr;
 };
+/// The receding-horizon camera one step at a time, for a guide whose walk is revealed as it
+/// happens (tourgen serve's steering); planReceding is this loop over a walk given whole.
+/// `predictor` must outlive the camera.
+class RecedingCamera {
+ public:
+  RecedingCamera(std::vector<SightChange> sights, const ObserverParams& p, std::vector<ViewPreference> prefs,
+                 const RecedingParams& rp, GuidePredictor& predictor);
+  ~RecedingCamera();
+  RecedingCamera(const RecedingCamera&) = delete;
+  RecedingCamera& operator=(const RecedingCamera&) = delete;
+  /// Step k = 0, 1, …: the guide's real state at k, and the steps that follow it (the window
+  /// is cut to them; -1 when unknown: the window as asked, or max_window for `whole`).
+  /// Returns the camera executed at k (decided at k − 1; at k = 0 the legal configuration
+  /// nearest the start), legal false when the real guide is not in sight; and decides
+  /// k + 1. nullopt when no legal start exists (message() says so).
+  std::optional<CameraStep> step(const TargetState& guide, int steps_left);
+  const RecedingStats& stats() const;
+  std::size_t cellsVisited() const;
+  std::size_t legalityChecks() const;
+  std::size_t exactLosTests() const;
+  const std::string& message() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// The same on a changing world: `sights` in order of from_step, the first from step 0. The
 /// camera sees a change when it happens: step k's search and checks use the layout in force
 /// at k (it does not know what will appear).

@@ -18,6 +18,10 @@
 //   drag   {dx, dy}                        the drag's offset from where it began, in picture
 //                                          widths and heights (-1 .. 1): right = farther, up = more alpha
 //   drag_end
+//   steer  {on}                            steering: the arrow keys walk the guide, unknown in
+//                                          advance; the camera follows with the receding planner
+//   key    {forward, turn}                 the keys held: forward -1 .. 1 (back .. ahead), turn
+//                                          -1 .. 1 (right .. left)
 //   save   {name?}                         writes OUT/<name>.yaml ([A-Za-z0-9_-], 1..64 characters)
 //   render                                 `tourgen run` of the saved tour in the background
 // Server -> client: {"type": "error", "message", "field"?} for a refused message, and the
@@ -37,7 +41,7 @@ inline constexpr std::size_t kMaxPreferences = 64;
 inline constexpr std::size_t kMaxLabelBytes = 120;
 inline constexpr double kMaxCoordinateM = 1e5;             ///< |x|, |z| (the planner checks the map)
 
-enum class MessageType { Hello, Edit, Plan, Play, Pause, Seek, Speed, Drag, DragEnd, Save, Render };
+enum class MessageType { Hello, Edit, Plan, Play, Pause, Seek, Speed, Drag, DragEnd, Steer, Key, Save, Render };
 const char* toString(MessageType t);
 
 struct StopEdit {
@@ -61,9 +65,11 @@ struct ClientMessage {
   std::optional<StartEdit> start;
   std::optional<std::vector<PreferenceEdit>> preferences;
   std::optional<std::string> planner, online;
-  // play, seek, speed, drag, save
+  // play, seek, speed, drag, steer, key, save
   double speed = 1, t_s = 0;
   double dx = 0, dy = 0;
+  bool on = false;
+  double forward = 0, turn = 0;
   std::string name;
 };
 
