@@ -20,6 +20,9 @@ demo: build
 	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
 	@$(TOURGEN) plan tours/factory-unknown-guide.yaml --out output/factory-unknown-guide
 	@$(TOURGEN) run tours/factory-forklift.yaml --out output/factory-forklift --size 320x180
+	@echo "tourgen serve: the interactive page, driven in chromium (screenshots in output/serve-demo/)"
+	@/usr/bin/python3 tests/serve/browser_test.py $(TOURGEN) tours/factory-demo.yaml output/serve-demo
+	@echo "Try it yourself: $(TOURGEN) serve, then open http://127.0.0.1:8080/"
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
@@ -46,6 +49,7 @@ bench: build
 	@$(BUILD)/bench/bench_observer
 	@$(BUILD)/bench/bench_render
 	@$(BUILD)/bench/bench_diff
+	@$(BUILD)/bench/bench_serve
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
 

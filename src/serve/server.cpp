@@ -212,6 +212,7 @@ std::unique_ptr<TourServer> TourServer::start(const ServeOptions& o, Diagnostics
   mg_error_data err{&code, error, sizeof error};
   m.mg = mg_start2(&init, &err);
   if (!m.mg) {
+    mg_exit_library();
     diag.error("--port", 0, "cannot listen on " + ports + ": " + (error[0] ? error : "civetweb did not start") +
                                 "; choose another --port (0 picks a free one)");
     return nullptr;
@@ -237,6 +238,7 @@ void TourServer::stop() {
   if (impl_ && impl_->mg) {
     mg_stop(impl_->mg);  // closes the connections: each close handler stops its session
     impl_->mg = nullptr;
+    mg_exit_library();
   }
 }
 

@@ -39,6 +39,11 @@ void FileRegistry::putFile(const std::string& name, const std::string& path, con
   entries_[name] = Entry{content_type, nullptr, path};
 }
 
+void FileRegistry::remove(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  entries_.erase(name);
+}
+
 std::optional<FileRegistry::Entry> FileRegistry::get(const std::string& name) const {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = entries_.find(name);
@@ -335,7 +340,7 @@ struct Session::Impl {
     if (exec && exec->currentStep() > k) exec.reset();  // seeking back: start again from the plan
     if (!exec) {
       const CameraPlan& raw = plan.smoothed ? plan.raw_cam : plan.cam;
-      exec = std::make_unique<OnlineExecutor>(raw, *plan.sight, plan.target, plan.op, preferencesOf(tour),
+      exec = std::make_unique<OnlineExecutor>(raw, *plan.sight, plan.target, plan.op, preferencesOf(*plan.tour),
                                               online == "viability" ? OnlineMode::Viability : OnlineMode::Paper);
       if (!exec->ready()) {
         sendError("the on-line executor refuses the plan: " + exec->message());
@@ -411,8 +416,13 @@ struct Session::Impl {
     }
     const CameraPlan* cam = &plan.cam;
     if (onlineActive() && exec) {
-      // The step after the frame's time is decided (executed) before the frame is drawn.
-      const int need = std::min(exec->steps() - 1, static_cast<int>(std::floor(frame / fps / plan.op.dt_s)) + 1);
+      // Without a drag the steps are decided as the clock reaches them: the frames between
+      // step k and k + 1 go towards the safe path's k + 1, which is what a step without a
+      // push executes. During a drag the step after the frame's time is decided before the
+      // frame is drawn, with the drag's push: a drag that starts between two steps changes
+      // the very next frame (handle(Drag) draws it at once).
+      const int now_step = static_cast<int>(std::floor(frame / fps / plan.op.dt_s + 1e-9));
+      const int need = std::min(exec->steps() - 1, now_step + (dragging ? 1 : 0));
       while (exec->currentStep() < need) executeStep();
       cam = &exec_cam;
     }
@@ -439,7 +449,7 @@ struct Session::Impl {
     if (!renderer) {
       renderer_world = plan.world_key;
       Diagnostics d;
-      renderer = std::make_unique<SceneRenderer>(*plan.scene, ctx.preview_w, ctx.preview_h, 2, d);
+      renderer = std::make_unique<SceneRenderer>(*plan.scene, ctx.preview_w, ctx.preview_h, 1, d);
       if (!renderer->ok()) {
         sendError("cannot render: " + renderer->error());
         renderer.reset(), playing = steering = false;
@@ -666,7 +676,7 @@ struct Session::Impl {
               {"limits", {{"stops", kMaxStops}, {"preferences", kMaxPreferences}, {"message_bytes", kMaxMessageBytes}}},
               {"preview", {ctx.preview_w, ctx.preview_h}}});
         if (!planned) planNow();
-        else sendPlanned(0);
+        else sendPlanned(0), sendMap();
         break;
       case MessageType::Edit: edit(m); break;
       case MessageType::Plan: planNow(); break;
@@ -682,6 +692,7 @@ struct Session::Impl {
         drag_dx = m.dx, drag_dy = m.dy, dragging = true;
         if (!playing) sendError("drag during playback: the camera is modified while the tour plays");
         else if (!onlineActive()) sendError("choose an on-line mode (safe-path or viability) to drag the camera", "online");
+        else if (exec) playTick(true);  // the push decides the next step now, and shows in this frame
         break;
       case MessageType::DragEnd: dragging = false, drag_dx = drag_dy = 0; break;
       case MessageType::Steer: steer(m.on); break;
@@ -723,6 +734,7 @@ struct Session::Impl {
       pollJob();
     }
     if (job) job->cancel();
+    if (!map_name.empty()) ctx.files->remove(map_name);
     renderer.reset();
     gl.reset();
   }
@@ -765,18 +777,22 @@ bool Session::onText(std::string_view text) {
     std::lock_guard<std::mutex> lock(s.mu);
     return ++s.refusals <= kMaxRefusals;
   }
+  bool dropped = false, keep = true;
+  const MessageType type = m->type;
   {
     std::lock_guard<std::mutex> lock(s.mu);
-    if (m->type == MessageType::Drag) {
+    if (type == MessageType::Drag) {
       s.drag = std::move(m);
     } else if (s.queue.size() >= kMaxQueued) {
-      const bool keep = ++s.refusals <= kMaxRefusals;
-      s.sendError(std::string("too many messages waiting (") + std::to_string(kMaxQueued) + "); this " + toString(m->type) +
-                  " was dropped" + (keep ? "" : ": closing the connection"));
-      return keep;
+      dropped = true, keep = ++s.refusals <= kMaxRefusals;
     } else {
       s.queue.push_back(std::move(*m));
     }
+  }
+  if (dropped) {  // said outside the lock: a client that does not read blocks only this thread
+    s.sendError(std::string("too many messages waiting (") + std::to_string(kMaxQueued) + "); this " + toString(type) +
+                " was dropped" + (keep ? "" : ": closing the connection"));
+    return keep;
   }
   s.cv.notify_all();
   return true;

@@ -3,7 +3,8 @@
 # in build/fuzz, seeds each from the repository's files, runs each for SECONDS and prints
 # one line per target: executions, rate, and whether it found anything. Exit status 1 when
 # a target crashed, hung or reported (its input is kept in build/fuzz/artifacts/).
-# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d (the default, as in .ci/run) and fuzz_load_vrml.
+# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d (the default, as in .ci/run), fuzz_load_vrml and
+# fuzz_serve_message.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}; shift || true
@@ -27,6 +28,12 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   case $t in
     fuzz_tour) cp tours/*.yaml "$corpus/" ;;
+    fuzz_serve_message)  # messages the page sends
+      for m in '{"type":"hello"}' '{"type":"play","speed":2}' '{"type":"drag","dx":0.3,"dy":-0.1}' \
+               '{"type":"edit","stops":[{"x":1,"z":2,"dwell":3,"label":"a"}],"preferences":[{"from":0,"to":5,"w":[1,2,3,4]}],"planner":"optimal","online":"viability"}' \
+               '{"type":"save","name":"t1"}' '{"type":"key","forward":1,"turn":-1}' '{"type":"steer","on":true}'; do
+        printf '%s' "$m" >"$corpus/$(printf '%s' "$m" | md5sum | cut -c1-12)"
+      done ;;
     fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl "$corpus/" 2>/dev/null || true ;;
     fuzz_load_x3d)
       # The first byte picks the encoding (even: XML, odd: classic); the corpus's small X3D

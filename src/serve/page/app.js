@@ -346,6 +346,32 @@ function drawTimeline() {
   });
 }
 
+// The windows' ends are dragged on the timeline (0.5 s steps); the table holds every value.
+let edge = null;  // {k, end: 'from' | 'to'}
+function timelineT(ev) {
+  const c = $('timeline'), r = c.getBoundingClientRect();
+  const end = S.planned ? S.planned.duration : Math.max(60, ...prefs.map((p) => p.to));
+  return {t: ((ev.clientX - r.left) * c.width / r.width - 4) / (c.width - 8) * end, pxPerS: (c.width - 8) / end * r.width / c.width};
+}
+$('timeline').addEventListener('mousedown', (ev) => {
+  const {t, pxPerS} = timelineT(ev);
+  let best = 6 / pxPerS;
+  edge = null;
+  prefs.forEach((p, k) => {
+    for (const end of ['from', 'to']) if (Math.abs(p[end] - t) < best) { best = Math.abs(p[end] - t); edge = {k, end}; }
+  });
+  ev.preventDefault();
+});
+window.addEventListener('mousemove', (ev) => {
+  if (!edge) return;
+  const p = prefs[edge.k];
+  let t = Math.max(0, Math.round(timelineT(ev).t * 2) / 2);
+  if (edge.end === 'from') t = Math.min(t, p.to - 0.5); else t = Math.max(t, p.from + 0.5);
+  p[edge.end] = t;
+  drawTimeline();
+});
+window.addEventListener('mouseup', () => { if (edge) { edge = null; renderPrefs(); editAndPlan(); } });
+
 // ---- editing and planning --------------------------------------------------------------
 function editMessage() {
   return {type: 'edit', stops: stops.map((s) => ({x: s.x, z: s.z, dwell: s.dwell, label: s.label})),
@@ -415,7 +441,14 @@ $('save').onclick = () => {
   send(editMessage());
   send({type: 'save', name});
 };
-$('render').onclick = () => send({type: 'render'});
+// The video is rendered from the tour as saved: saved again first, so it is the tour on the page.
+$('render').onclick = () => {
+  const name = $('save-name').value.trim();
+  if (!/^[A-Za-z0-9_-]{1,64}$/.test(name)) return status('a tour name is 1..64 letters, digits, _ or -', true);
+  send(editMessage());
+  send({type: 'save', name});
+  send({type: 'render'});
+};
 
 window.addEventListener('resize', drawTimeline);
 connect();

@@ -49,6 +49,7 @@ class FileRegistry {
   };
   void putBytes(const std::string& name, std::string bytes, const std::string& content_type);
   void putFile(const std::string& name, const std::string& path, const std::string& content_type);
+  void remove(const std::string& name);
   std::optional<Entry> get(const std::string& name) const;
 
  private:
