@@ -36,7 +36,7 @@ tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
-          cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp
+          cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp
   LIBS nlohmann_json::nlohmann_json tourgen::video ZLIB::ZLIB
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)

@@ -191,7 +191,9 @@ std::unique_ptr<TourServer> TourServer::start(const ServeOptions& o, Diagnostics
   std::error_code ec;
   m.ctx.base = *tour;
   m.ctx.inputs = {o.tour_path, tour->model};
-  if (!openOutputInPlace(o.out_dir, m.ctx.inputs, diag)) return nullptr;
+  // The folder is checked first and made only once the port is ours: a refused start
+  // leaves nothing behind.
+  if (!checkOutputTarget(o.out_dir, m.ctx.inputs, diag)) return nullptr;
   m.ctx.out_dir = fs::absolute(o.out_dir, ec).lexically_normal().string();
   m.ctx.tourgen_exe = o.tourgen_exe;
   m.ctx.preview_w = o.preview_w, m.ctx.preview_h = o.preview_h;
@@ -215,6 +217,11 @@ std::unique_ptr<TourServer> TourServer::start(const ServeOptions& o, Diagnostics
     mg_exit_library();
     diag.error("--port", 0, "cannot listen on " + ports + ": " + (error[0] ? error : "civetweb did not start") +
                                 "; choose another --port (0 picks a free one)");
+    return nullptr;
+  }
+  if (!openOutputInPlace(o.out_dir, m.ctx.inputs, diag)) {
+    mg_stop(m.mg), m.mg = nullptr;
+    mg_exit_library();
     return nullptr;
   }
   mg_server_port sp[4];
