@@ -235,21 +235,26 @@ function stopAt(px, py) {
   return -1;
 }
 
-let grab = null;  // {k, moved, x0, y0}
+let grab = null;  // {k, moved, x0, y0}; k = -2: the start
 $('map').addEventListener('mousedown', (ev) => {
   if (!S.view) return;
   const [px, py] = mapPoint(ev);
-  const k = stopAt(px, py);
+  let k = stopAt(px, py);
+  if (k < 0 && S.tour) {
+    const [sx, sy] = toPx(S.tour.start.x, S.tour.start.z);
+    if (Math.abs(px - sx) <= 7 && Math.abs(py - sy) <= 7) k = -2;
+  }
   grab = {k, moved: false, x0: px, y0: py};
   ev.preventDefault();
 });
 $('map').addEventListener('mousemove', (ev) => {
-  if (!grab || grab.k < 0) return;
+  if (!grab || grab.k === -1) return;
   const [px, py] = mapPoint(ev);
   if (Math.hypot(px - grab.x0, py - grab.y0) > 3) grab.moved = true;
   if (grab.moved) {
     const [x, z] = toWorld(px, py);
-    stops[grab.k].x = round2(x); stops[grab.k].z = round2(z);
+    const p = grab.k === -2 ? S.tour.start : stops[grab.k];
+    p.x = round2(x); p.z = round2(z);
     drawMap();
   }
 });
@@ -257,6 +262,7 @@ window.addEventListener('mouseup', (ev) => {
   if (!grab) return;
   const g = grab; grab = null;
   if (ev.target !== $('map') && !g.moved) return;
+  if (g.k === -2) return g.moved ? editAndPlan() : undefined;
   if (g.k >= 0 && g.moved) return editAndPlan();
   if (g.k >= 0) return openStopMenu(g.k, ev);
   if (stops.length >= 64) return status('at most 64 stops', true);
@@ -375,6 +381,7 @@ window.addEventListener('mouseup', () => { if (edge) { edge = null; renderPrefs(
 // ---- editing and planning --------------------------------------------------------------
 function editMessage() {
   return {type: 'edit', stops: stops.map((s) => ({x: s.x, z: s.z, dwell: s.dwell, label: s.label})),
+          start: S.tour ? {x: S.tour.start.x, z: S.tour.start.z} : undefined,
           preferences: prefs.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, w: p.w})),
           planner: $('planner').value, online: $('online').value};
 }
