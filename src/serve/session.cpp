@@ -369,7 +369,7 @@ struct Session::Impl {
   /// One execution step with the drag's command (paper §5: horizontal = l, vertical = α).
   void executeStep() {
     OnlineCommand u;
-    const double dead = 0.02;
+    const double dead = 0.02;  // the page times a drag from its first message beyond this
     if (dragging) {
       u.dl_m = (drag_dx > dead ? 1 : drag_dx < -dead ? -1 : 0) * plan.op.l_step_m;
       u.dalpha_rad = (drag_dy < -dead ? 1 : drag_dy > dead ? -1 : 0) * plan.op.alpha_step_rad;

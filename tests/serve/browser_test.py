@@ -127,6 +127,10 @@ def main():
         for k in range(20):  # right and up, held: farther and more alpha, one push per step
             chain = chain.move_by_offset(6, -3).pause(0.05)
         chain.pause(1.0).release().perform()
+        for k in range(8):  # short drags, each timed from its first message to its first push
+            dx = 60 if k % 2 == 0 else -60
+            ActionChains(driver).click_and_hold(picture).move_by_offset(dx, 0).pause(0.4).release().perform()
+            time.sleep(0.3)
         time.sleep(0.5)
         after = js("JSON.parse(JSON.stringify(window.tourgen.online))")
         executed_after = js("window.tourgen.executed.length")
@@ -140,7 +144,7 @@ def main():
               % (before["pushes"], after["pushes"], after["accepted"], after["refused"], executed_before, executed_after))
         if effects:
             figures["drag_effect_ms"] = {"n": len(effects), "median": statistics.median(effects), "max": max(effects)}
-            print("drag to first frame counting it: median %.0f ms, max %.0f ms over %d drags"
+            print("a drag's first message to the first frame counting its push: median %.0f ms, max %.0f ms over %d drags"
                   % (statistics.median(effects), max(effects), len(effects)))
         driver.find_element(By.ID, "pause").click()
 

@@ -8,7 +8,7 @@ const $ = (id) => document.getElementById(id);
 const S = window.tourgen = {
   connected: false, tour: null, view: null, planned: null, planError: null,
   framesReceived: 0, lastFrameBytes: 0, frameSizes: [], lastFrameN: -1, online: null,
-  executed: [], saved: null, render: null, state: null, dragSentAt: [], dragEffectMs: [], errors: [],
+  executed: [], saved: null, render: null, state: null, dragStartedAt: null, dragEffectMs: [], errors: [],
   steer: null, steerTrail: [],
 };
 let ws = null, pendingFrame = null, frameUrl = null;
@@ -155,10 +155,11 @@ function onOnline(o) {
   const before = S.online;
   S.online = o;
   for (const p of o.executed) S.executed.push(p);
-  // A drag's effect: the first frame whose executor counted a push sent since.
-  if (before && o.pushes > before.pushes && S.dragSentAt.length) {
-    S.dragEffectMs.push(performance.now() - S.dragSentAt.shift());
-    S.dragSentAt = [];
+  // A drag's effect: from a drag's first message to the first frame whose executor counted
+  // a push since (the browser test's measure of the 150 ms goal).
+  if (before && o.pushes > before.pushes && S.dragStartedAt !== null) {
+    S.dragEffectMs.push(performance.now() - S.dragStartedAt);
+    S.dragStartedAt = null;
   }
   $('online-counters').textContent =
     `${o.mode}: step ${o.step}, pushes ${o.pushes}, accepted ${o.accepted}, refused ${o.refused} ` +
@@ -404,7 +405,7 @@ $('seek').oninput = () => send({type: 'seek', t: Number($('seek').value)});
 
 let drag = null, lastDragSend = 0;
 const pic = $('picture-box');
-pic.addEventListener('mousedown', (ev) => { drag = {x0: ev.clientX, y0: ev.clientY}; ev.preventDefault(); });
+pic.addEventListener('mousedown', (ev) => { drag = {x0: ev.clientX, y0: ev.clientY, sent: false}; ev.preventDefault(); });
 window.addEventListener('mousemove', (ev) => {
   if (!drag) return;
   const r = pic.getBoundingClientRect();
@@ -413,7 +414,10 @@ window.addEventListener('mousemove', (ev) => {
   const now = performance.now();
   if (now - lastDragSend < 30) return;
   lastDragSend = now;
-  if (S.state && S.state.playing && S.state.online !== 'off') S.dragSentAt.push(now);
+  // Timed from the first message that pushes (beyond the server's dead zone of 0.02).
+  const pushes = Math.abs(dx) > 0.02 || Math.abs(dy) > 0.02;
+  if (!drag.sent && pushes && S.state && S.state.playing && S.state.online !== 'off') S.dragStartedAt = now;
+  if (pushes) drag.sent = true;
   send({type: 'drag', dx, dy});
 });
 window.addEventListener('mouseup', () => { if (drag) { drag = null; send({type: 'drag_end'}); } });
