@@ -297,17 +297,26 @@ MapView mapViewOf(const Layout& L, const MapPicture& pic) {
   return m;
 }
 
-bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::string& why) {
-  double width_px = 0, height_px = 0;
-  const View view = viewOf(L, pic, width_px, height_px);
-  svg_text.clear();
-  cairo_surface_t* svg = cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px);
+namespace {
+/// Draws the map on an SVG surface, finishes and frees it: the surface's status.
+cairo_status_t drawSvg(cairo_surface_t* svg, const Layout& L, const MapPicture& pic, const View& view, double width_px,
+                       double height_px) {
   cairo_t* cr = cairo_create(svg);
   draw(cr, L, pic, view, width_px, height_px);
   cairo_destroy(cr);
   cairo_surface_finish(svg);
   const cairo_status_t status = cairo_surface_status(svg);
   cairo_surface_destroy(svg);
+  return status;
+}
+}  // namespace
+
+bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::string& why) {
+  double width_px = 0, height_px = 0;
+  const View view = viewOf(L, pic, width_px, height_px);
+  svg_text.clear();
+  const cairo_status_t status =
+      drawSvg(cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px), L, pic, view, width_px, height_px);
   if (status != CAIRO_STATUS_SUCCESS) return why = std::string("cannot draw the map: ") + cairo_status_to_string(status), false;
   return true;
 }
@@ -316,21 +325,15 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
                       const std::string& png_path, std::string& why) {
   double width_px = 0, height_px = 0;
   const View view = viewOf(L, pic, width_px, height_px);
-
-  cairo_surface_t* svg = cairo_svg_surface_create(svg_path.c_str(), width_px, height_px);
-  cairo_t* cr = cairo_create(svg);
-  draw(cr, L, pic, view, width_px, height_px);
-  cairo_destroy(cr);
-  cairo_surface_finish(svg);
-  const cairo_status_t svg_status = cairo_surface_status(svg);
-  cairo_surface_destroy(svg);
+  const cairo_status_t svg_status =
+      drawSvg(cairo_svg_surface_create(svg_path.c_str(), width_px, height_px), L, pic, view, width_px, height_px);
   if (svg_status != CAIRO_STATUS_SUCCESS) {
     why = std::string("cannot write ") + svg_path + ": " + cairo_status_to_string(svg_status);
     return false;
   }
 
   cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width_px), static_cast<int>(height_px));
-  cr = cairo_create(png);
+  cairo_t* cr = cairo_create(png);
   draw(cr, L, pic, view, width_px, height_px);
   cairo_destroy(cr);
   const cairo_status_t png_status = cairo_surface_write_to_png(png, png_path.c_str());

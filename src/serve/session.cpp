@@ -17,6 +17,7 @@
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/serve/render_job.h"
 #include "tourgen/tour/tour_write.h"
@@ -49,11 +50,6 @@ std::optional<FileRegistry::Entry> FileRegistry::get(const std::string& name) co
   const auto it = entries_.find(name);
   if (it == entries_.end()) return std::nullopt;
   return it->second;
-}
-
-std::mutex& planningMutex() {
-  static std::mutex m;
-  return m;
 }
 
 namespace {
@@ -109,6 +105,10 @@ struct Session::Impl {
   // Rendering (made on the worker thread when first needed)
   std::unique_ptr<GLContext> gl;
   std::unique_ptr<SceneRenderer> renderer;
+  // online.edits: the scene with the boxes that have appeared by then (as render draws it),
+  // one renderer each, made when first shown; variant 0 is `renderer`.
+  std::vector<Scene> variants;
+  std::vector<std::unique_ptr<SceneRenderer>> variant_renderers;
   std::string renderer_world, audit_world;  // the world (PlannedTour::world_key) each was made for
   JpegEncoder jpeg;
   // On-line execution during playback
@@ -217,21 +217,25 @@ struct Session::Impl {
   // -- planning -------------------------------------------------------------------------
   void planNow() {
     stopPlaying();
+    variants.clear(), variant_renderers.clear();
     if (steering) steer(false);
     exec.reset();
     const auto t0 = Clock::now();
-    PipelineStatus status;
-    {
-      std::lock_guard<std::mutex> lock(planningMutex());
-      keepWorldOnly(plan);
-      plan.tour_path = tour.file;
-      plan.t_all = t0;
-      plan.tour = tour;
-      plan.inputs = {tour.file, tour.model};
-      PipelineOptions opts;
-      opts.frame_width_px = ctx.preview_w, opts.frame_height_px = ctx.preview_h;
-      status = planTour(opts, plan);
+    // The server's world, copied once: planWalk keeps it while the world key is the same,
+    // so no session ever loads a model (see ServeWorld).
+    if (worldKeyOf(tour) != ctx.world->key) return sendError("internal error: the tour asks for another model or layout");
+    if (!plan.scene || plan.world_key != ctx.world->key) {
+      plan.dm.reset(), plan.sight.reset();
+      plan.scene = ctx.world->scene, plan.layout = ctx.world->layout, plan.world_key = ctx.world->key, plan.dm_key.clear();
     }
+    keepWorldOnly(plan);
+    plan.tour_path = tour.file;
+    plan.t_all = t0;
+    plan.tour = tour;
+    plan.inputs = {tour.file, tour.model};
+    PipelineOptions opts;
+    opts.frame_width_px = ctx.preview_w, opts.frame_height_px = ctx.preview_h;
+    const PipelineStatus status = planTour(opts, plan);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     planned = status == PipelineStatus::Ok;
     t_s = 0, last_frame = -1;
@@ -299,6 +303,11 @@ struct Session::Impl {
     MapPicture pic;
     pic.title = tour.name;
     pic.max_size_px = 1400;
+    for (const PlannedTour::AppearingBox& b : plan.edits) {  // online.edits, as map.svg draws them
+      char label[160];
+      std::snprintf(label, sizeof label, "%s from %.1f s", b.label.c_str(), b.at_s);
+      pic.boxes.push_back({b.u0_m, b.v0_m, b.u1_m, b.v1_m, label});
+    }
     std::string svg, why;
     if (!mapSvg(*plan.layout, pic, svg, why)) {
       sendError(why);
@@ -332,7 +341,12 @@ struct Session::Impl {
     return std::min(duration(), play_t0 + speed * std::chrono::duration<double>(Clock::now() - play_wall).count());
   }
 
-  bool onlineActive() const { return online != "off" && planned && plan.cam.kind != PlannerKind::Reactive && plan.cam.kind != PlannerKind::Receding; }
+  /// Drags go through the executor: a plan made in advance by best-first or optimal, in a
+  /// world that does not change (as `tourgen plan` refuses online.mode with online.edits).
+  bool onlineActive() const {
+    return online != "off" && planned && plan.cam.kind != PlannerKind::Reactive && plan.cam.kind != PlannerKind::Receding &&
+           plan.edits.empty();
+  }
 
   /// The executor for the current plan, fast-forwarded (no pushes) to step `k`; the camera
   /// the frames show is its executed path and then its safe path.
@@ -459,6 +473,28 @@ struct Session::Impl {
     return true;
   }
 
+  /// The renderer of the scene as it is at tour time t_s (online.edits' boxes that have
+  /// appeared by then); nullptr (with an error sent) when there is none.
+  SceneRenderer* rendererAt(double t_s) {
+    if (!ensureRenderer()) return nullptr;
+    std::size_t v = 0;
+    while (v < plan.edits.size() && t_s >= plan.edits[v].step * plan.op.dt_s - 1e-9) ++v;
+    if (v == 0) return renderer.get();
+    if (variants.size() != plan.edits.size() || variant_renderers.size() != plan.edits.size()) {  // a new plan's boxes
+      variants.clear(), variant_renderers.clear();
+      for (std::size_t e = 1; e <= plan.edits.size(); ++e)
+        variants.push_back(sceneWithCrates(*plan.scene, plan.edits, e, plan.layout->floor_y_m));
+      variant_renderers.resize(variants.size());
+    }
+    std::unique_ptr<SceneRenderer>& r = variant_renderers[v - 1];
+    if (!r) {
+      Diagnostics d;
+      r = std::make_unique<SceneRenderer>(variants[v - 1], ctx.preview_w, ctx.preview_h, 1, d);
+      if (!r->ok()) return sendError("cannot render: " + r->error()), r.reset(), nullptr;
+    }
+    return r.get();
+  }
+
   FramePoseParams poseParams() const {
     FramePoseParams fp;
     fp.fps = tour.render.fps;
@@ -472,12 +508,13 @@ struct Session::Impl {
 
   /// Draws the scene from `cam` with the guide at `guide`, encodes it and sends `meta` (with
   /// the guide's visible share and the frames per second achieved) and then the JPEG.
-  void drawAndSend(const RenderCamera& cam, const AvatarPose& guide, Json meta) {
-    if (!ensureRenderer()) return;
+  void drawAndSend(const RenderCamera& cam, const AvatarPose& guide, double t_s, Json meta) {
+    SceneRenderer* r = rendererAt(t_s);
+    if (!r) return;
     const auto t0 = Clock::now();
     const AvatarMesh mesh = buildAvatar(guide);
     std::vector<uint8_t> rgb;
-    const FrameStats st = renderer->draw(cam, &mesh, rgb);
+    const FrameStats st = r->draw(cam, &mesh, rgb);
     const auto t1 = Clock::now();
     std::vector<uint8_t> jpg;
     std::string why;
@@ -522,7 +559,7 @@ struct Session::Impl {
                      {"executed", executed},
                      {"micros", last_result.micros}};
     }
-    drawAndSend(pose.camera, pose.guide, std::move(j));
+    drawAndSend(pose.camera, pose.guide, pose.t_s, std::move(j));
   }
 
   // -- steering -------------------------------------------------------------------------
@@ -604,7 +641,7 @@ struct Session::Impl {
               {"steer", {{"in_sight", !lost}, {"lost_steps", lost_steps}, {"lost_moments", lost_moments},
                          {"longest_lost_s", longest_lost * dt}, {"step_us", round3(us)}, {"step_us_max", round3(steer_us_max)},
                          {"speed", round3(steer_speed)}}}};
-    drawAndSend(rc, ap, std::move(j));
+    drawAndSend(rc, ap, 0, std::move(j));  // steering walks the world as it is at the start
     if (++steer_step >= kMaxSteerSteps) {
       sendError("steering stops after an hour of the tour's time; press Steer again to go on");
       steering = false, steer_cam.reset();
@@ -691,7 +728,11 @@ struct Session::Impl {
       case MessageType::Drag:
         drag_dx = m.dx, drag_dy = m.dy, dragging = true;
         if (!playing) sendError("drag during playback: the camera is modified while the tour plays");
-        else if (!onlineActive()) sendError("choose an on-line mode (safe-path or viability) to drag the camera", "online");
+        else if (online == "off") sendError("choose an on-line mode (safe-path or viability) to drag the camera", "online");
+        else if (!onlineActive())
+          sendError(!plan.edits.empty() ? "the tour's online.edits change the world during the tour: drags need a plan made in advance"
+                                        : "drags modify a plan made in advance: choose planner best-first or optimal",
+                    "planner");
         else if (exec) playTick(true);  // the push decides the next step now, and shows in this frame
         break;
       case MessageType::DragEnd: dragging = false, drag_dx = drag_dy = 0; break;

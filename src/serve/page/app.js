@@ -69,6 +69,9 @@ const handlers = {
     if (m.steering && !(S.state && S.state.steering)) S.steerTrail = [];
     S.state = m;
     $('steer').textContent = m.steering ? 'Stop steering' : 'Steer';
+    if (m.steering) status('steering: the arrow keys walk the guide (up: walk, down: back, left/right: turn)');
+    else if (m.playing) status(m.online === 'off' ? 'playing' : `playing: drag on the picture (${m.online})`);
+    else if (S.planned) status(m.t >= m.duration - 1e-6 ? 'the tour ended: Play starts it again' : 'paused');
     $('seek').max = m.duration;
     if (!m.playing) $('clock').textContent = m.t.toFixed(1) + ' s';
   },

@@ -1,7 +1,7 @@
 #pragma once
 // One page's session of tourgen serve: its own copy of the tour as edited, its own plan
-// (the pipeline of `tourgen plan`: planWalk + planCameraOf, keeping the sliced world between
-// plans), its own player and renderer. Two tabs are two sessions and share nothing but the
+// (the pipeline of `tourgen plan`: planWalk + planCameraOf on its copy of the server's
+// world, kept between plans with its distance map), its own player and renderer. Two tabs are two sessions and share nothing but the
 // read-only context and the file registry.
 //
 // Threads: onText() runs on the network thread and only parses, checks and queues (at most
@@ -32,6 +32,8 @@
 #include <thread>
 #include <vector>
 
+#include "tourgen/layout/layout.h"
+#include "tourgen/scene/scene.h"
 #include "tourgen/serve/protocol.h"
 #include "tourgen/tour/tour.h"
 
@@ -57,9 +59,19 @@ class FileRegistry {
   std::map<std::string, Entry> entries_;
 };
 
+/// The model and its layouts, loaded and sliced once at the server's start, before any other
+/// thread exists: the model reader forks (scene/isolation.h), and a fork beside running
+/// threads can leave the child waiting on a lock one of them held. Sessions copy it.
+struct ServeWorld {
+  Scene scene;
+  Layout layout;
+  std::string key;  ///< worldKeyOf(base): a session's tour must slice the same world
+};
+
 /// What every session reads: fixed at the server's start.
 struct ServeContext {
   Tour base;                 ///< the tour the server started with
+  std::shared_ptr<const ServeWorld> world;
   std::string out_dir;       ///< absolute; saved tours and renders go here (a folder tourgen owns)
   std::string tourgen_exe;   ///< this program, for render jobs
   int preview_w = 640, preview_h = 360, jpeg_quality = 80;
@@ -97,9 +109,5 @@ class Session {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// The serialised lock around model loading (Coin's and assimp's globals): every session
-/// plans under it.
-std::mutex& planningMutex();
 
 }  // namespace tourgen::serve
