@@ -130,7 +130,8 @@ struct Session::Impl {
   std::unique_ptr<ObstacleAudit> walk_audit;
   Clock::time_point steer_next;
   int steer_step = 0, lost_steps = 0, lost_moments = 0, lost_run = 0, longest_lost = 0;
-  double steer_us_max = 0;
+  double steer_us_max = 0, steer_us_last = 0;
+  CameraStep steer_camera;  // the camera at the last steering step
   std::vector<double> steer_us;
   // Render job
   std::unique_ptr<RenderJob> job;
@@ -590,11 +591,13 @@ struct Session::Impl {
     steer_cam = std::make_unique<RecedingCamera>(std::vector<SightChange>{{0, plan.sight.get()}}, plan.op, preferencesOf(tour), rp, *predictor);
     steering = true;
     sendState();
-    steer_next = Clock::now();
-    steerTick();
+    steer_next = Clock::now() + std::chrono::microseconds(static_cast<long>(plan.op.dt_s * 1e6));
+    if (steerStep()) steerRender();
   }
 
-  void steerTick() {
+  /// One time step of steering: the guide's move from the keys held, the receding camera's
+  /// step (cheap: microseconds). False when steering ended.
+  bool steerStep() {
     const double dt = plan.op.dt_s;
     const GuideSpec& g = tour.guide;
     if (steer_step > 0) {  // the guide's move over the last time step, from the keys held
@@ -617,13 +620,31 @@ struct Session::Impl {
     if (!c) {
       sendError("the receding camera cannot start here: " + steer_cam->message());
       steering = false;
-      return sendState();
+      sendState();
+      return false;
     }
+    steer_camera = *c, steer_us_last = us;
     steer_us.push_back(us), steer_us_max = std::max(steer_us_max, us);
     const bool lost = !c->legal;
     if (lost && lost_run == 0) ++lost_moments;
     lost_run = lost ? lost_run + 1 : 0;
     lost_steps += lost, longest_lost = std::max(longest_lost, lost_run);
+    if (++steer_step >= kMaxSteerSteps) {
+      sendError("steering stops after an hour of the tour's time; press Steer again to go on");
+      steering = false, steer_cam.reset();
+      sendState();
+      return false;
+    }
+    return true;
+  }
+
+  /// The frame of the latest steering step (steps the renderer could not keep up with are
+  /// not drawn: the guide walks in real time).
+  void steerRender() {
+    const double dt = plan.op.dt_s;
+    const CameraStep* c = &steer_camera;
+    const double us = steer_us_last;
+    const bool lost = !c->legal;
     const FramePoseParams fp = poseParams();
     RenderCamera rc;
     rc.eye[0] = c->u_m, rc.eye[1] = fp.floor_y_m + fp.camera_height_m, rc.eye[2] = -c->v_m;
@@ -633,8 +654,8 @@ struct Session::Impl {
     ap.x_m = steer_guide.u_m, ap.y_m = fp.floor_y_m, ap.z_m = -steer_guide.v_m, ap.heading_rad = steer_guide.heading_rad;
     ap.phase_rad = M_PI * steer_walked / fp.step_length_m;
     ap.stride = std::clamp(std::fabs(steer_speed) / fp.walk_speed_mps, 0.0, 1.0);
-    Json j = {{"n", steer_step},
-              {"t", steer_step * dt},
+    Json j = {{"n", steer_step - 1},
+              {"t", (steer_step - 1) * dt},
               {"guide", xz(steer_guide.u_m, steer_guide.v_m)},
               {"camera", xz(c->u_m, c->v_m)},
               {"playing", true},
@@ -642,11 +663,6 @@ struct Session::Impl {
                          {"longest_lost_s", longest_lost * dt}, {"step_us", round3(us)}, {"step_us_max", round3(steer_us_max)},
                          {"speed", round3(steer_speed)}}}};
     drawAndSend(rc, ap, 0, std::move(j));  // steering walks the world as it is at the start
-    if (++steer_step >= kMaxSteerSteps) {
-      sendError("steering stops after an hour of the tour's time; press Steer again to go on");
-      steering = false, steer_cam.reset();
-      sendState();
-    }
   }
 
   // -- saving and rendering -------------------------------------------------------------
@@ -767,10 +783,16 @@ struct Session::Impl {
       for (const ClientMessage& m : batch) handle(m);
       if (playing) playTick(false);
       if (steering && Clock::now() >= steer_next) {
+        // Every time step the clock passed is walked (at most 20 at once: after a stall the
+        // clock starts again from now); only the last is drawn.
         const auto dt = std::chrono::microseconds(static_cast<long>(plan.op.dt_s * 1e6));
-        steer_next += dt;
-        if (Clock::now() > steer_next + std::chrono::seconds(1)) steer_next = Clock::now() + dt;  // far behind: no burst
-        steerTick();
+        int n = 0;
+        for (; steering && Clock::now() >= steer_next && n < 20; ++n) {
+          steer_next += dt;
+          if (!steerStep()) break;
+        }
+        if (steering && Clock::now() >= steer_next) steer_next = Clock::now() + dt;
+        if (steering && n) steerRender();
       }
       pollJob();
     }

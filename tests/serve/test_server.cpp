@@ -377,6 +377,42 @@ TEST_F(ServeServer, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
   EXPECT_FALSE((*st)["steering"].get<bool>());
 }
 
+TEST(ServeEdits, ATourWithABoxThatAppearsPlansShowsItAndRefusesDragsWithAReason) {
+  ScratchDir scratch("serve_edits");
+  ServeOptions o;
+  o.tour_path = sourcePath("tours/factory-forklift.yaml");
+  o.port = 0;
+  o.out_dir = (scratch.dir / "out").string();
+  o.preview_w = 96, o.preview_h = 54;
+  Diagnostics diag;
+  std::unique_ptr<TourServer> server = TourServer::start(o, diag);
+  ASSERT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
+  WsClient c;
+  ASSERT_EQ(c.open(server->port(), "http://127.0.0.1:" + std::to_string(server->port())), 101);
+  c.sendText(R"({"type":"hello"})");
+  ASSERT_TRUE(c.next("planned", 60));
+  const std::optional<Json> map = c.next("map", 30);
+  ASSERT_TRUE(map);
+  std::string svg;
+  ASSERT_EQ(httpStatus(server->port(), "GET", (*map)["url"].get<std::string>(), &svg), 200);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  c.sendText(R"({"type":"edit","online":"safe-path"})");
+  ASSERT_TRUE(c.next("edited"));
+  c.sendText(R"({"type":"play","speed":4})");
+  ASSERT_TRUE(c.next("frame", 30));
+  c.sendText(R"({"type":"drag","dx":0.5,"dy":0})");
+  const std::optional<Json> e = c.next("error", 10);
+  ASSERT_TRUE(e);
+  EXPECT_NE((*e)["message"].get<std::string>().find("online.edits"), std::string::npos) << *e;
+  // Frames before and after the box appears (50 s) both come.
+  c.sendText(R"({"type":"seek","t":60})");
+  std::optional<Json> f;
+  while ((f = c.next("frame", 30)) && (*f)["t"].get<double>() < 59) {
+  }
+  ASSERT_TRUE(f);
+  EXPECT_GE((*f)["t"].get<double>(), 59);
+}
+
 TEST(ServeRender, RendersTheSavedTourInTheBackgroundAndOffersItsFiles) {
   ScratchDir scratch("serve_render");
   // A short tour on the demo factory (two stops a few metres apart).
