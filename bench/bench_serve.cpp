@@ -68,7 +68,8 @@ int main() {
   std::optional<Json> tour = c.next("tour");
   std::optional<Json> planned = c.next("planned", 120);
   if (!tour || !planned) return 1;
-  std::printf("  first plan (load, slice, distance map, guide, camera): %.0f ms to the paths\n", ms(Clock::now() - t0));
+  std::printf("  first plan (distance map, guide, camera; the model was loaded and sliced at the start): %.0f ms to the paths\n",
+              ms(Clock::now() - t0));
 
   // Re-planning after moving one stop.
   std::mt19937 rng(kSeed);

@@ -33,9 +33,10 @@ inline std::string slurp(const std::filesystem::path& p) {
 /// in the same shell (e.g. "ulimit -f 64; ").
 inline RunResult runTourgen(const std::vector<std::string>& args, const std::string& shell_prefix = "") {
   static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("tourgen_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  std::filesystem::create_directories(dir);
+  std::filesystem::path dir;  // made new here (never one that was there), removed below
+  do {
+    dir = std::filesystem::temp_directory_path() / ("tourgen_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  } while (!std::filesystem::create_directory(dir));
   std::string cmd = shell_prefix + shellQuote(TOURGEN_EXE);
   for (const std::string& a : args) cmd += " " + shellQuote(a);
   cmd += " >" + shellQuote((dir / "out").string()) + " 2>" + shellQuote((dir / "err").string()) + " </dev/null";

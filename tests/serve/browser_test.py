@@ -7,7 +7,10 @@ drags on the picture with the safe-path executor and checks that the on-line cou
 the executed path change, saves the tour and plans the saved file with `tourgen plan`.
 Screenshots go to OUT_DIR. Every wait is bounded; the server is stopped at the end.
 
-usage: browser_test.py TOURGEN TOUR OUT_DIR
+With --render (a short tour): saves and clicks "Render video", waits for the progress to end
+and checks that tour.mp4, tour.wrl, tour.x3d and map.png are offered and download.
+
+usage: browser_test.py TOURGEN TOUR OUT_DIR [--render]
 Exit status 0 pass, 1 fail, 77 skip (no chromium, chromedriver or selenium here).
 """
 import json
@@ -24,10 +27,11 @@ SKIP = 77
 
 
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] != "--render"):
         print(__doc__)
         return 2
-    tourgen, tour, out_dir = sys.argv[1:]
+    tourgen, tour, out_dir = sys.argv[1:4]
+    render_only = len(sys.argv) == 5
     try:
         from selenium import webdriver
         from selenium.webdriver.chrome.service import Service
@@ -82,6 +86,8 @@ def main():
                                  % (seconds, what, expr, js("window.tourgen && window.tourgen.errors")))
 
         wait_for("window.tourgen && window.tourgen.planned && window.tourgen.view", 60, "the first plan")
+        if render_only:
+            return render_video(driver, js, wait_for, out_dir, By)
         driver.save_screenshot(os.path.join(out_dir, "serve-1-planned.png"))
         stops_before = js("window.tourgen.planned.stops.length")
         print("planned the tour: %d stops, %.1f s" % (stops_before, js("window.tourgen.planned.duration")))
@@ -210,6 +216,33 @@ def main():
             server.wait()
             print("FAIL: tourgen serve did not stop within 20 s of Ctrl-C")
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def render_video(driver, js, wait_for, out_dir, By):
+    """Render video: saved first, tourgen run in the background, its files offered."""
+    name = driver.find_element(By.ID, "save-name")
+    name.clear()
+    name.send_keys("render_test")
+    driver.find_element(By.ID, "render").click()  # saves first, then renders
+    wait_for("window.tourgen.saved != null", 20, "the saved tour")
+    wait_for("window.tourgen.render && window.tourgen.render.state != 'running'", 240, "the render to end")
+    r = js("window.tourgen.render")
+    driver.save_screenshot(os.path.join(out_dir, "serve-render.png"))
+    assert r["state"] == "done", "the render ended %s: %s" % (r["state"], r.get("message"))
+    names = sorted(f["name"] for f in r["files"])
+    assert names == ["map.png", "tour.mp4", "tour.wrl", "tour.x3d"], "offered: %s" % names
+    links = js("Array.from(document.querySelectorAll('#downloads a')).map((a) => a.textContent)")
+    for n in names:
+        assert n in links, "no download link for %s (links: %s)" % (n, links)
+    sizes = driver.execute_async_script(
+        """const done = arguments[arguments.length - 1];
+           Promise.all(window.tourgen.render.files.map((f) => fetch(f.url).then((r) => r.ok ? r.arrayBuffer() : null)))
+             .then((bufs) => done(bufs.map((b) => b ? b.byteLength : -1)));""")
+    assert all(n > 100 for n in sizes), "downloads: %s bytes" % sizes
+    print("rendered the saved tour in the background; offered and downloaded: %s"
+          % ", ".join("%s %d bytes" % (f["name"], n) for f, n in zip(r["files"], sizes)))
+    print("PASS")
+    return 0
 
 
 if __name__ == "__main__":
