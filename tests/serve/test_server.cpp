@@ -377,20 +377,33 @@ TEST_F(ServeServer, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
   EXPECT_FALSE((*st)["steering"].get<bool>());
 }
 
+/// A server of `tour` at a small preview size into scratch/out, and a page that said hello
+/// and got its first plan.
+struct OneTourServer {
+  OneTourServer(const ScratchDir& scratch, const std::string& tour, int w, int h) {
+    ServeOptions o;
+    o.tour_path = tour, o.port = 0, o.out_dir = (scratch.dir / "out").string();
+    o.preview_w = w, o.preview_h = h;
+    o.tourgen_exe = TOURGEN_EXE;
+    Diagnostics diag;
+    server = TourServer::start(o, diag);
+    EXPECT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
+    if (!server) return;
+    EXPECT_EQ(c.open(server->port(), "http://127.0.0.1:" + std::to_string(server->port())), 101);
+    c.sendText(R"({"type":"hello"})");
+    planned = c.next("planned", 60).has_value();
+  }
+  std::unique_ptr<TourServer> server;
+  WsClient c;
+  bool planned = false;
+};
+
 TEST(ServeEdits, ATourWithABoxThatAppearsPlansShowsItAndRefusesDragsWithAReason) {
   ScratchDir scratch("serve_edits");
-  ServeOptions o;
-  o.tour_path = sourcePath("tours/factory-forklift.yaml");
-  o.port = 0;
-  o.out_dir = (scratch.dir / "out").string();
-  o.preview_w = 96, o.preview_h = 54;
-  Diagnostics diag;
-  std::unique_ptr<TourServer> server = TourServer::start(o, diag);
-  ASSERT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
-  WsClient c;
-  ASSERT_EQ(c.open(server->port(), "http://127.0.0.1:" + std::to_string(server->port())), 101);
-  c.sendText(R"({"type":"hello"})");
-  ASSERT_TRUE(c.next("planned", 60));
+  OneTourServer s(scratch, sourcePath("tours/factory-forklift.yaml"), 96, 54);
+  ASSERT_TRUE(s.planned);
+  TourServer* server = s.server.get();
+  WsClient& c = s.c;
   const std::optional<Json> map = c.next("map", 30);
   ASSERT_TRUE(map);
   std::string svg;
@@ -423,19 +436,10 @@ TEST(ServeRender, RendersTheSavedTourInTheBackgroundAndOffersItsFiles) {
                                          "model: " + fs::absolute(demo->model).string() +
                                              "\nguide:\n  start: {position: [0, 21], heading: 90}\n"
                                              "  stops:\n    - {position: [0, 15], label: Near}\n");
-  ServeOptions o;
-  o.tour_path = tour;
-  o.port = 0;
-  o.out_dir = (scratch.dir / "out").string();
-  o.preview_w = 64, o.preview_h = 36;
-  o.tourgen_exe = TOURGEN_EXE;
-  Diagnostics diag;
-  std::unique_ptr<TourServer> server = TourServer::start(o, diag);
-  ASSERT_TRUE(server) << (diag.firstError() ? diag.firstError()->message : "?");
-  WsClient c;
-  ASSERT_EQ(c.open(server->port(), "http://127.0.0.1:" + std::to_string(server->port())), 101);
-  c.sendText(R"({"type":"hello"})");
-  ASSERT_TRUE(c.next("planned", 60));
+  OneTourServer s(scratch, tour, 64, 36);
+  ASSERT_TRUE(s.planned);
+  TourServer* server = s.server.get();
+  WsClient& c = s.c;
   c.sendText(R"({"type":"render"})");  // nothing saved yet
   ASSERT_TRUE(c.next("error", 10));
   c.sendText(R"({"type":"save","name":"short"})");
@@ -457,8 +461,8 @@ TEST(ServeRender, RendersTheSavedTourInTheBackgroundAndOffersItsFiles) {
   EXPECT_TRUE(fs::is_regular_file(scratch.dir / "out" / "short" / "tour.mp4"));
   server->stop();
   // The folder stays tourgen's own: a second server starts in it.
-  std::unique_ptr<TourServer> again = TourServer::start(o, diag);
-  EXPECT_TRUE(again) << (diag.firstError() ? diag.firstError()->message : "?");
+  OneTourServer again(scratch, tour, 64, 36);
+  EXPECT_TRUE(again.server);
 }
 
 }  // namespace
