@@ -265,6 +265,7 @@ TEST(TourWrite, EveryTourFileOfTheRepositoryRoundTrips) {
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   const test::ScratchDir scratch("tour_write_repo");
   fs::create_directories(scratch.dir / "a" / "b");
+  const int bare_fields = compareTours(Tour{}, Tour{}).fields;  // no stops, no windows
   int read = 0;
   for (const fs::path& file : files) {
     SCOPED_TRACE(file.string());
@@ -278,7 +279,9 @@ TEST(TourWrite, EveryTourFileOfTheRepositoryRoundTrips) {
     ASSERT_TRUE(back);
     const TourDiff diff = compareTours(*t, *back);
     EXPECT_TRUE(diff.differ.empty()) << "differ:" << diff.list() << "\n" << readText(out);
-    EXPECT_GT(diff.fields, 80);  // the paper scenario's three stops and one window: 86
+    // Every stop and window compared too: more fields than a tour without them has (the
+    // paper scenario's three stops and one window: 86; tests/data/serve/short.yaml's one stop).
+    EXPECT_GT(diff.fields, bare_fields + 4 * static_cast<int>(t->guide.stops.size() + t->preferences.size()));
     const std::string text = readText(out);
     EXPECT_EQ(text.rfind(std::string(kTourFileHeader) + "\n", 0), 0u) << text;
     EXPECT_NE(text.find("model: \"../../"), std::string::npos) << "the model is written relative to the file:\n" << text;
