@@ -3,13 +3,13 @@
 # in build/fuzz, seeds each from the repository's files, runs each for SECONDS and prints
 # one line per target: executions, rate, and whether it found anything. Exit status 1 when
 # a target crashed, hung or reported (its input is kept in build/fuzz/artifacts/).
-# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d (the default, as in .ci/run), fuzz_load_vrml and
-# fuzz_serve_message.
+# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message (the default, as in .ci/run)
+# and fuzz_load_vrml.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}; shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model fuzz_load_x3d)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message)
 dir=build/fuzz
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   mkdir -p "$dir"
