@@ -52,6 +52,7 @@ bench: build
 	@$(BUILD)/bench/bench_serve
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
+	@tools/bench/plant.sh $(TOURGEN)
 
 # Fuzz the tour parser, the model loader, the X3D front end and tourgen serve's message checks
 # (and, with FUZZ_TARGETS, the in-process VRML front end) with libFuzzer for FUZZ_SECONDS each;
