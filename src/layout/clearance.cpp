@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
+#include <vector>
+
+#include "tourgen/base/threads.h"
 
 namespace tourgen {
 namespace {
@@ -35,6 +39,18 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int
   }
 }
 
+/// Runs body(first, last) on [0, n) split into one contiguous part per thread (each part's
+/// work is the same as on one thread: the result does not depend on the team).
+template <class Body>
+void inParts(int n, int threads, const Body& body) {
+  threads = std::max(1, std::min(threads, n / 64));  // small grids: one thread
+  if (threads == 1) return body(0, n);
+  std::vector<std::thread> team;
+  for (int t = 1; t < threads; ++t) team.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads); });
+  body(0, n / threads);
+  for (std::thread& th : team) th.join();
+}
+
 }  // namespace
 
 ClearanceMap::ClearanceMap(const OccupancyGrid& g) : grid_(g) {
@@ -42,24 +58,29 @@ ClearanceMap::ClearanceMap(const OccupancyGrid& g) : grid_(g) {
   const double inf = 1e20;
   std::vector<double> grid2(static_cast<std::size_t>(W) * H);
   for (std::size_t k = 0; k < grid2.size(); ++k) grid2[k] = g.blocked[k] ? 0.0 : inf;
-  const int n = std::max(W, H);
-  std::vector<double> f(n), d(n), z(n + 1);
-  std::vector<int> v(n);
-  for (int i = 0; i < W; ++i) {  // columns
-    f.resize(H), d.resize(H);
-    for (int j = 0; j < H; ++j) f[j] = grid2[static_cast<std::size_t>(j) * W + i];
-    edt1d(f, d, v, z);
-    for (int j = 0; j < H; ++j) grid2[static_cast<std::size_t>(j) * W + i] = d[j];
-  }
-  for (int j = 0; j < H; ++j) {  // rows
-    f.resize(W), d.resize(W);
-    for (int i = 0; i < W; ++i) f[i] = grid2[static_cast<std::size_t>(j) * W + i];
-    edt1d(f, d, v, z);
-    for (int i = 0; i < W; ++i) grid2[static_cast<std::size_t>(j) * W + i] = d[i];
-  }
+  const int threads = workerThreads(4);
+  // Columns, then rows: each 1D transform on its own, so the parts run side by side.
+  inParts(W, threads, [&](int first, int last) {
+    std::vector<double> f(H), d(H), z(H + 1);
+    std::vector<int> v(H);
+    for (int i = first; i < last; ++i) {
+      for (int j = 0; j < H; ++j) f[j] = grid2[static_cast<std::size_t>(j) * W + i];
+      edt1d(f, d, v, z);
+      for (int j = 0; j < H; ++j) grid2[static_cast<std::size_t>(j) * W + i] = d[j];
+    }
+  });
   dist_m_.resize(grid2.size());
-  for (std::size_t k = 0; k < grid2.size(); ++k)
-    dist_m_[k] = static_cast<float>(grid2[k] >= inf * 0.5 ? 1e9 : std::sqrt(grid2[k]) * g.cell_m);
+  inParts(H, threads, [&](int first, int last) {
+    std::vector<double> f(W), d(W), z(W + 1);
+    std::vector<int> v(W);
+    for (int j = first; j < last; ++j) {
+      double* row = grid2.data() + static_cast<std::size_t>(j) * W;
+      std::copy(row, row + W, f.begin());
+      edt1d(f, d, v, z);
+      float* out = dist_m_.data() + static_cast<std::size_t>(j) * W;
+      for (int i = 0; i < W; ++i) out[i] = static_cast<float>(d[i] >= inf * 0.5 ? 1e9 : std::sqrt(d[i]) * g.cell_m);
+    }
+  });
 }
 
 double ClearanceMap::exactClearance(double u, double v, double limit) const {
