@@ -65,8 +65,6 @@ struct TourServer::Impl {
   mg_context* mg = nullptr;
   int port = 0;
   std::atomic<int> sessions{0}, next_id{1};
-  std::mutex mu;
-  std::vector<WsState*> open;  // to stop them at shutdown
 
   static int httpHandler(mg_connection* c, void* self) { return static_cast<Impl*>(self)->http(c); }
   static int wsConnect(const mg_connection* c, void* self) { return static_cast<Impl*>(self)->connect(c); }
@@ -138,8 +136,6 @@ struct TourServer::Impl {
     st->conn = std::make_shared<WsConnection>(c);
     st->session = std::make_unique<Session>(ctx, st->conn, next_id.fetch_add(1));
     mg_set_user_connection_data(c, st);
-    std::lock_guard<std::mutex> lock(mu);
-    open.push_back(st);
   }
 
   int data(mg_connection* c, int bits, char* data, size_t len) {
@@ -168,10 +164,6 @@ struct TourServer::Impl {
   void close(const mg_connection* c) {
     auto* st = static_cast<WsState*>(mg_get_user_connection_data(c));
     if (!st) return;
-    {
-      std::lock_guard<std::mutex> lock(mu);
-      open.erase(std::remove(open.begin(), open.end(), st), open.end());
-    }
     st->session->stop();
     st->conn->closed();
     delete st;

@@ -132,9 +132,9 @@ struct Session::Impl {
   int steer_step = 0, lost_steps = 0, lost_moments = 0, lost_run = 0, longest_lost = 0;
   double steer_us_max = 0, steer_us_last = 0;
   CameraStep steer_camera;  // the camera at the last steering step
-  std::vector<double> steer_us;
   // Render job
   std::unique_ptr<RenderJob> job;
+  int job_done_sent = -1;  // the progress last said
   std::string saved_path, saved_name;
 
   Impl(const ServeContext& c, std::shared_ptr<Connection> k, int i) : ctx(c), conn(std::move(k)), id(i), tour(c.base) {
@@ -582,7 +582,7 @@ struct Session::Impl {
     steer_guide = {w[k].u_m, w[k].v_m, w[k].heading_rad};
     steer_speed = 0, steer_walked = 0, key_forward = key_turn = 0;
     steer_step = lost_steps = lost_moments = lost_run = longest_lost = 0;
-    steer_us.clear(), steer_us_max = 0;
+    steer_us_max = 0;
     if (!walk_audit || audit_world != plan.world_key)
       walk_audit = std::make_unique<ObstacleAudit>(plan.layout->walk_grid), audit_world = plan.world_key;
     predictor = std::make_unique<ConstantTurnPredictor>();
@@ -624,7 +624,7 @@ struct Session::Impl {
       return false;
     }
     steer_camera = *c, steer_us_last = us;
-    steer_us.push_back(us), steer_us_max = std::max(steer_us_max, us);
+    steer_us_max = std::max(steer_us_max, us);
     const bool lost = !c->legal;
     if (lost && lost_run == 0) ++lost_moments;
     lost_run = lost ? lost_run + 1 : 0;
@@ -711,8 +711,6 @@ struct Session::Impl {
           {"files", files}, {"message", p.message}});
     job.reset(), job_done_sent = -1;
   }
-  int job_done_sent = -1;
-
   static const char* contentTypeOf(const std::string& f) {
     if (f.size() > 4 && f.compare(f.size() - 4, 4, ".mp4") == 0) return "video/mp4";
     if (f.size() > 4 && f.compare(f.size() - 4, 4, ".wrl") == 0) return "model/vrml";
