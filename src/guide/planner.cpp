@@ -12,9 +12,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <queue>
 
 #include "timing.h"
+#include "tourgen/base/threads.h"
+#include "tourgen/layout/runs.h"
 #include "tourgen/guide/guide.h"
 
 namespace tourgen {
@@ -95,7 +100,14 @@ class LegPlanner {
   bool astar(int si, int sj, int gi, int gj, double m, std::vector<P2>& out) const {
     const int W = g_.width;
     const std::size_t N = static_cast<std::size_t>(W) * g_.height;
-    if (g_cost_.size() != N) g_cost_.assign(N, 0), parent_.assign(N, -1), stamp_.assign(N, 0);
+    if (!stamp_) {
+      // Allocated, not written: the pages a search never reaches are never touched (a 700 m
+      // plant has 49 M cells; a leg's search reaches a small part of them). The costs and
+      // parents are read only where the stamp says this search wrote them.
+      g_cost_.reset(new double[N]), parent_.reset(new long[N]);
+      stamp_.reset(static_cast<unsigned*>(std::calloc(N, sizeof(unsigned))));
+      if (!stamp_) throw std::bad_alloc();
+    }
     ++epoch_;
     auto idx = [&](int i, int j) { return static_cast<std::size_t>(j) * W + i; };
     auto h = [&](int i, int j) {
@@ -175,9 +187,12 @@ class LegPlanner {
   const ClearanceMap& cm_;
   const OccupancyGrid& g_;
   const GuideParams& gp_;
-  mutable std::vector<double> g_cost_;
-  mutable std::vector<long> parent_;
-  mutable std::vector<unsigned> stamp_;
+  struct Free {
+    void operator()(unsigned* p) const { std::free(p); }
+  };
+  mutable std::unique_ptr<double[]> g_cost_;
+  mutable std::unique_ptr<long[]> parent_;
+  mutable std::unique_ptr<unsigned[], Free> stamp_;
   mutable unsigned epoch_ = 0;
 };
 
@@ -237,17 +252,42 @@ void pieceAt(const PathPiece& p, double s, double& u, double& v, double& heading
 
 namespace {
 
-/// Nearest cell centre to p among the cells `usable(i, j)` accepts; false when none.
+/// Nearest cell centre to p among the cells `usable(i, j)` accepts (of equally near ones
+/// the first in row-major order); false when none. Searches rings of cells around p's cell
+/// outwards and stops once a ring's nearest possible centre is farther than the best found.
 template <class Usable>
 bool nearestCell(const OccupancyGrid& g, P2 p, Usable usable, P2& out) {
   double best = 1e300;
-  for (int j = 0; j < g.height; ++j)
-    for (int i = 0; i < g.width; ++i)
-      if (usable(i, j)) {
-        const P2 c{g.centreU(i), g.centreV(j)};
-        const double d = dist(p, c);
-        if (d < best) best = d, out = c;
-      }
+  std::size_t best_k = 0;
+  auto consider = [&](int i, int j) {
+    if (!usable(i, j)) return;
+    const P2 c{g.centreU(i), g.centreV(j)};
+    const double d = dist(p, c);
+    const std::size_t k = static_cast<std::size_t>(j) * g.width + i;
+    if (d < best || (d == best && k < best_k)) best = d, best_k = k, out = c;
+  };
+  const int pi = g.cellU(p.u), pj = g.cellV(p.v);
+  if (!g.inside(pi, pj)) {  // no ring bound outside the grid: every cell
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) consider(i, j);
+    return best < 1e300;
+  }
+  const int last_ring = std::max({pi, g.width - 1 - pi, pj, g.height - 1 - pj});
+  for (int ring = 0; ring <= last_ring; ++ring) {
+    // A centre in ring r lies at least (r - 1/2) cells from p along u or v.
+    if (best < 1e300 && (ring - 1) * g.cell_m > best) break;
+    const int i0 = std::max(0, pi - ring), i1 = std::min(g.width - 1, pi + ring);
+    for (int j : {pj - ring, pj + ring}) {
+      if (j < 0 || j >= g.height || (ring == 0 && j != pj)) continue;
+      for (int i = i0; i <= i1; ++i) consider(i, j);
+      if (ring == 0) break;
+    }
+    const int j0 = std::max(0, pj - ring + 1), j1 = std::min(g.height - 1, pj + ring - 1);
+    for (int i : {pi - ring, pi + ring}) {
+      if (ring == 0 || i < 0 || i >= g.width) continue;
+      for (int j = j0; j <= j1; ++j) consider(i, j);
+    }
+  }
   return best < 1e300;
 }
 
@@ -293,23 +333,27 @@ bool placeStart(const ClearanceMap& cm, const LegPlanner& lp, const GuideParams&
 }
 
 /// Cells a disk centre may use (the least conservative level) connected to (si, sj)
-/// (4-neighbours: A* never cuts corners either), one byte per cell.
+/// (4-neighbours: A* never cuts corners either), one byte per cell: the usable cells are
+/// marked on the worker threads, then grouped by their rows' runs (layout/runs.h).
 std::vector<uint8_t> reachableCells(const LegPlanner& lp, const OccupancyGrid& walk, int si, int sj) {
-  const int W = walk.width;
-  std::vector<uint8_t> reach(static_cast<std::size_t>(W) * walk.height, 0);
-  std::vector<std::pair<int, int>> stack{{si, sj}};
-  reach[static_cast<std::size_t>(sj) * W + si] = 1;
-  while (!stack.empty()) {
-    auto [i, j] = stack.back();
-    stack.pop_back();
-    const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
-    for (int d = 0; d < 4; ++d) {
-      const int ni = i + di[d], nj = j + dj[d];
-      if (!lp.inC(ni, nj, LegPlanner::kExact) || reach[static_cast<std::size_t>(nj) * W + ni]) continue;
-      reach[static_cast<std::size_t>(nj) * W + ni] = 1;
-      stack.push_back({ni, nj});
-    }
-  }
+  const int W = walk.width, H = walk.height;
+  OccupancyGrid usable = walk;  // "blocked" = usable here
+  inParts(H, workerThreads(4), 64, [&](int, int j0, int j1) {
+    for (int j = j0; j < j1; ++j)
+      for (int i = 0; i < W; ++i) usable.blocked[static_cast<std::size_t>(j) * W + i] = lp.inC(i, j, LegPlanner::kExact);
+  });
+  const RowRuns runs = rowRuns(usable, true);
+  int count = 0;
+  const std::vector<int32_t> comp = runComponents(runs, count);
+  std::vector<uint8_t> reach(static_cast<std::size_t>(W) * H, 0);
+  const long start = runs.find(si, sj);
+  if (start < 0) return reach;
+  const int32_t mine = comp[static_cast<std::size_t>(start)];
+  for (int j = 0; j < H; ++j)
+    for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r)
+      if (comp[r] == mine)
+        std::fill_n(reach.begin() + static_cast<long>(static_cast<std::size_t>(j) * W + runs.begin[r]),
+                    runs.end[r] - runs.begin[r], uint8_t{1});
   return reach;
 }
 

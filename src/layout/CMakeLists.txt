@@ -6,6 +6,7 @@ add_library(tourgen_layout
   rasterize.cpp
   solid_fill.cpp
   free_space.cpp
+  runs.cpp
   trace.cpp
   simplify_cgal.cpp
   audit_cgal.cpp

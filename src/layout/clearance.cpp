@@ -39,43 +39,40 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int
   }
 }
 
-/// Runs body(first, last) on [0, n) split into one contiguous part per thread (each part's
-/// work is the same as on one thread: the result does not depend on the team).
-template <class Body>
-void inParts(int n, int threads, const Body& body) {
-  threads = std::max(1, std::min(threads, n / 64));  // small grids: one thread
-  if (threads == 1) return body(0, n);
-  std::vector<std::thread> team;
-  for (int t = 1; t < threads; ++t) team.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads); });
-  body(0, n / threads);
-  for (std::thread& th : team) th.join();
-}
-
 }  // namespace
 
 ClearanceMap::ClearanceMap(const OccupancyGrid& g) : grid_(g) {
   const int W = g.width, H = g.height;
   const double inf = 1e20;
-  std::vector<double> grid2(static_cast<std::size_t>(W) * H);
-  for (std::size_t k = 0; k < grid2.size(); ++k) grid2[k] = g.blocked[k] ? 0.0 : inf;
   const int threads = workerThreads(4);
-  // Columns, then rows: each 1D transform on its own, so the parts run side by side.
-  inParts(W, threads, [&](int first, int last) {
-    std::vector<double> f(H), d(H), z(H + 1);
-    std::vector<int> v(H);
-    for (int i = first; i < last; ++i) {
-      for (int j = 0; j < H; ++j) f[j] = grid2[static_cast<std::size_t>(j) * W + i];
-      edt1d(f, d, v, z);
-      for (int j = 0; j < H; ++j) grid2[static_cast<std::size_t>(j) * W + i] = d[j];
+  // Columns: of a binary grid, the 1D transform is the distance to the nearest blocked
+  // cell of the column, found by a pass down and one up the rows; each thread takes a
+  // stretch of every row (contiguous memory). -1 = none in the column.
+  constexpr int32_t kNone = -1;
+  std::vector<int32_t> col(static_cast<std::size_t>(W) * H);
+  inParts(W, threads, 64, [&](int, int i0, int i1) {
+    for (int j = 0; j < H; ++j) {
+      const uint8_t* b = g.blocked.data() + static_cast<std::size_t>(j) * W;
+      int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
+      const int32_t* below = j > 0 ? c - W : nullptr;
+      for (int i = i0; i < i1; ++i)
+        c[i] = b[i] ? 0 : (below && below[i] != kNone ? below[i] + 1 : kNone);
+    }
+    for (int j = H - 2; j >= 0; --j) {
+      int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
+      const int32_t* above = c + W;
+      for (int i = i0; i < i1; ++i)
+        if (above[i] != kNone && (c[i] == kNone || above[i] + 1 < c[i])) c[i] = above[i] + 1;
     }
   });
-  dist_m_.resize(grid2.size());
-  inParts(H, threads, [&](int first, int last) {
+  // Rows: the squared column distances through Felzenszwalb & Huttenlocher's 1D transform.
+  dist_m_.resize(col.size());
+  inParts(H, threads, 64, [&](int, int first, int last) {
     std::vector<double> f(W), d(W), z(W + 1);
     std::vector<int> v(W);
     for (int j = first; j < last; ++j) {
-      double* row = grid2.data() + static_cast<std::size_t>(j) * W;
-      std::copy(row, row + W, f.begin());
+      const int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
+      for (int i = 0; i < W; ++i) f[i] = c[i] == kNone ? inf : double(c[i]) * c[i];
       edt1d(f, d, v, z);
       float* out = dist_m_.data() + static_cast<std::size_t>(j) * W;
       for (int i = 0; i < W; ++i) out[i] = static_cast<float>(d[i] >= inf * 0.5 ? 1e9 : std::sqrt(d[i]) * g.cell_m);

@@ -1,41 +1,27 @@
-// Connected components of free cells (4-neighbourhood), by an explicit-stack flood fill.
+// Connected components of free cells (4-neighbourhood), on the rows' runs of free cells
+// (runs.h): the work grows with the runs, not the cells, but for the label per cell.
 #include <algorithm>
 
+#include "tourgen/layout/runs.h"
+#include "tourgen/base/threads.h"
 #include "tourgen/layout/free_space.h"
 
 namespace tourgen {
 
 FreeSpace analyseFreeSpace(const OccupancyGrid& g) {
   FreeSpace fs;
-  const std::size_t n = static_cast<std::size_t>(g.width) * g.height;
-  fs.label.assign(n, -1);
-  std::vector<int32_t> raw(n, -1);
-  std::vector<FreeComponent> comps;
-  std::vector<std::size_t> stack;
-  for (std::size_t start = 0; start < n; ++start) {
-    if (g.blocked[start] || raw[start] >= 0) continue;
-    const int32_t id = static_cast<int32_t>(comps.size());
-    FreeComponent c{id, 0, 0.0, static_cast<int>(start % g.width), static_cast<int>(start / g.width)};
-    raw[start] = id;
-    stack.push_back(start);
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      ++c.cells;
-      const int i = static_cast<int>(k % g.width), j = static_cast<int>(k / g.width);
-      const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
-      for (int d = 0; d < 4; ++d) {
-        const int ni = i + di[d], nj = j + dj[d];
-        if (!g.inside(ni, nj)) continue;
-        const std::size_t nk = static_cast<std::size_t>(nj) * g.width + ni;
-        if (g.blocked[nk] || raw[nk] >= 0) continue;
-        raw[nk] = id;
-        stack.push_back(nk);
-      }
+  const RowRuns runs = rowRuns(g, false);
+  int count = 0;
+  const std::vector<int32_t> raw = runComponents(runs, count);
+  // Cells per component; the sample is its first cell in row-major order.
+  std::vector<FreeComponent> comps(static_cast<std::size_t>(count), FreeComponent{0, 0, 0.0, -1, -1});
+  for (int j = 0; j < g.height; ++j)
+    for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r) {
+      FreeComponent& c = comps[static_cast<std::size_t>(raw[r])];
+      if (c.sample_i < 0) c.sample_i = runs.begin[r], c.sample_j = j;
+      c.cells += static_cast<std::size_t>(runs.end[r] - runs.begin[r]);
     }
-    c.area_m2 = static_cast<double>(c.cells) * g.cell_m * g.cell_m;
-    comps.push_back(c);
-  }
+  for (FreeComponent& c : comps) c.area_m2 = static_cast<double>(c.cells) * g.cell_m * g.cell_m;
   // Renumber: largest first (ties by first cell, so the order is deterministic).
   std::vector<int> order(comps.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
@@ -47,7 +33,16 @@ FreeSpace analyseFreeSpace(const OccupancyGrid& g) {
     c.id = static_cast<int>(r);
     fs.components.push_back(c);
   }
-  for (std::size_t k = 0; k < n; ++k) fs.label[k] = raw[k] < 0 ? -1 : new_id[raw[k]];
+  // The label per cell, row by row on the worker threads.
+  fs.label.resize(static_cast<std::size_t>(g.width) * g.height);
+  inParts(g.height, workerThreads(4), 256, [&](int, int j0, int j1) {
+    for (int j = j0; j < j1; ++j) {
+      int32_t* row = fs.label.data() + static_cast<std::size_t>(j) * g.width;
+      std::fill(row, row + g.width, -1);
+      for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r)
+        std::fill(row + runs.begin[r], row + runs.end[r], new_id[static_cast<std::size_t>(raw[r])]);
+    }
+  });
   return fs;
 }
 

@@ -14,6 +14,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "tourgen/layout/polygons.h"
 
@@ -45,9 +47,24 @@ double chebyshevToSegment(double ax, double ay, double dx, double dy, double px,
   return best;
 }
 
+/// A number in [0, 1) fixed by the point's coordinates (splitmix64 of their bits).
+double pointHash(double x, double y) {
+  uint64_t bx, by;
+  std::memcpy(&bx, &x, 8), std::memcpy(&by, &y, 8);
+  uint64_t z = bx * 0x9E3779B97F4A7C15ull ^ (by + 0x632BE59BD9B4E019ull + (bx << 6) + (bx >> 2));
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
 /// Cost of removing a vertex: the largest L∞ distance of the original points it
-/// stands for from the new edge (cf. CGAL's Squared_distance_cost).
+/// stands for from the new edge (cf. CGAL's Squared_distance_cost), plus a tie-break far
+/// below the threshold fixed by the vertex's position. Without it, vertices of equal cost
+/// (a staircase has many) leave CGAL's queue in the order of their memory addresses, and
+/// the simplified outlines changed from run to run with the heap's layout.
 struct ChebyshevCost {
+  double tie_m = 0;  ///< at most this much is added to a cost
   template <class CDT>
   boost::optional<typename CDT::Geom_traits::FT> operator()(
       const CGAL::Constrained_triangulation_plus_2<CDT>& pct,
@@ -61,7 +78,8 @@ struct ChebyshevCost {
     for (++pp; pp != rr; ++pp)
       worst = std::max(worst, chebyshevToSegment(p.x(), p.y(), r.x() - p.x(), r.y() - p.y(), pp->x(), pp->y()));
     (void)pct;
-    return typename CDT::Geom_traits::FT(worst);
+    const auto& q = (*vicq)->point();
+    return typename CDT::Geom_traits::FT(worst + tie_m * pointHash(q.x(), q.y()));
   }
 };
 
@@ -90,7 +108,7 @@ std::vector<MapPolygon> obstaclePolygons(const OccupancyGrid& grid, double max_e
     PolygonWithHoles pwh(toCgal(mp.outer), holes.begin(), holes.end());
     // The small slack keeps corners exactly half a cell away (floating point) removable.
     PolygonWithHoles simple =
-        PS::simplify(pwh, ChebyshevCost(), PS::Stop_above_cost_threshold(max_error_m * (1 + 1e-9)));
+        PS::simplify(pwh, ChebyshevCost{max_error_m * 1e-10}, PS::Stop_above_cost_threshold(max_error_m * (1 + 1e-9)));
     mp.outer = fromCgal(simple.outer_boundary());
     mp.holes.clear();
     for (auto h = simple.holes_begin(); h != simple.holes_end(); ++h) mp.holes.push_back(fromCgal(*h));

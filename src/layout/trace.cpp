@@ -5,8 +5,10 @@
 // counter-clockwise, its holes clockwise (signed area decides which is which).
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
+#include "tourgen/layout/runs.h"
 #include "tourgen/layout/polygons.h"
 
 namespace tourgen {
@@ -26,41 +28,43 @@ struct Loop {
 
 std::vector<MapPolygon> traceBlockedRegions(const OccupancyGrid& g) {
   const int W = g.width, H = g.height;
-  auto blocked = [&](int i, int j) { return g.inside(i, j) && g.isBlocked(i, j); };
   const int CW = W + 1;  // corners per row
-  // Outgoing edges per corner, as a bit set of directions (at most two are set).
+  // Outgoing edges per corner, as a bit set of directions (at most two are set), from the
+  // rows' runs of blocked cells: a run's two ends give its vertical sides, the stretches of
+  // it not covered by a run of the row below (above) its bottom (top) sides.
+  const RowRuns runs = rowRuns(g, true);
   std::vector<uint8_t> out(static_cast<std::size_t>(CW) * (H + 1), 0);
   auto corner = [&](int i, int j) { return static_cast<std::size_t>(j) * CW + i; };
+  // Cells of [a, b) in row j not covered by the runs of row `other`: f(i) for each.
+  auto uncovered = [&](int a, int b, int other, auto f) {
+    if (other < 0 || other >= H) {
+      for (int i = a; i < b; ++i) f(i);
+      return;
+    }
+    std::size_t r = runs.row_first[other];
+    const std::size_t r_end = runs.row_first[other + 1];
+    while (r < r_end && runs.end[r] <= a) ++r;
+    for (int i = a; i < b;) {
+      if (r < r_end && runs.begin[r] <= i) {  // covered up to this run's end
+        i = runs.end[r++];
+        continue;
+      }
+      const int stop = r < r_end ? std::min(b, static_cast<int>(runs.begin[r])) : b;
+      for (; i < stop; ++i) f(i);
+    }
+  };
   for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      if (!g.isBlocked(i, j)) continue;
-      if (!blocked(i, j - 1)) out[corner(i, j)] |= 1 << 0;          // bottom side, +u
-      if (!blocked(i + 1, j)) out[corner(i + 1, j)] |= 1 << 1;      // right side, +v
-      if (!blocked(i, j + 1)) out[corner(i + 1, j + 1)] |= 1 << 2;  // top side, -u
-      if (!blocked(i - 1, j)) out[corner(i, j + 1)] |= 1 << 3;      // left side, -v
+    for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r) {
+      const int a = runs.begin[r], b = runs.end[r];
+      uncovered(a, b, j - 1, [&](int i) { out[corner(i, j)] |= 1 << 0; });          // bottom side, +u
+      out[corner(b, j)] |= 1 << 1;                                                  // right side, +v
+      uncovered(a, b, j + 1, [&](int i) { out[corner(i + 1, j + 1)] |= 1 << 2; });  // top side, -u
+      out[corner(a, j + 1)] |= 1 << 3;                                              // left side, -v
     }
 
-  // Blocked-region labels (4-connected), to group loops into polygons.
-  std::vector<int32_t> region(static_cast<std::size_t>(W) * H, -1);
+  // Blocked-region labels (4-connected) per run, to group loops into polygons.
   int regions = 0;
-  std::vector<std::pair<int, int>> stack;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      if (!g.isBlocked(i, j) || region[static_cast<std::size_t>(j) * W + i] >= 0) continue;
-      region[static_cast<std::size_t>(j) * W + i] = regions;
-      stack.push_back({i, j});
-      while (!stack.empty()) {
-        auto [ci, cj] = stack.back();
-        stack.pop_back();
-        for (int d = 0; d < 4; ++d) {
-          const int ni = ci + kDu[d], nj = cj + kDv[d];
-          if (!blocked(ni, nj) || region[static_cast<std::size_t>(nj) * W + ni] >= 0) continue;
-          region[static_cast<std::size_t>(nj) * W + ni] = regions;
-          stack.push_back({ni, nj});
-        }
-      }
-      ++regions;
-    }
+  const std::vector<int32_t> region = runComponents(runs, regions);
 
   // Which outgoing edge follows an incoming one is fixed by the corner's original edges
   // (left turn first); a loop is closed when that edge has been walked already.
@@ -68,6 +72,14 @@ std::vector<MapPolygon> traceBlockedRegions(const OccupancyGrid& g) {
   std::vector<Loop> loops;
   for (int j0 = 0; j0 <= H; ++j0)
     for (int i0 = 0; i0 <= W; ++i0) {
+      if (!(i0 & 7) && i0 + 8 <= CW) {  // most corners have no edge: eight at a time
+        uint64_t w;
+        std::memcpy(&w, &out[corner(i0, j0)], 8);
+        if (!w) {
+          i0 += 7;
+          continue;
+        }
+      }
       while (out[corner(i0, j0)]) {
         Loop loop;
         int i = i0, j = j0, dir = -1;
@@ -115,7 +127,7 @@ std::vector<MapPolygon> traceBlockedRegions(const OccupancyGrid& g) {
     return MapPoint{g.origin_u_m + c.first * g.cell_m, g.origin_v_m + c.second * g.cell_m};
   };
   for (const Loop& loop : loops) {
-    const int r = region[static_cast<std::size_t>(loop.left_j) * W + loop.left_i];
+    const int r = region[static_cast<std::size_t>(runs.find(loop.left_i, loop.left_j))];
     std::vector<MapPoint> pts;
     pts.reserve(loop.corners.size());
     for (const auto& c : loop.corners) pts.push_back(toMap(c));

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <random>
 
 #include "layout/synthetic.h"
+#include "test_paths.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/scene/load.h"
 
@@ -267,6 +270,37 @@ TEST(Layout, SimplifiedOutlinesStayWithinHalfACell) {
   EXPECT_LT(simple.size() * 4, traced[0].outer.size()) << "the staircase should simplify";
   // Within half a cell in the grid's L∞ metric (1 mm sampling error allowed).
   for (const MapPoint& p : traced[0].outer) EXPECT_LE(chebyshevToRing(p, simple), 0.05 + 0.001);
+}
+
+TEST(Layout, SimplifiedOutlinesDoNotDependOnTheHeap) {
+  // Staircases have many vertices of equal removal cost; CGAL's queue orders equal costs by
+  // memory address, so without the cost's positional tie-break the outlines (obstacles.json)
+  // changed with the heap's layout from run to run.
+  const std::optional<Layout> demo = [] {
+    Diagnostics diag;
+    const std::optional<Scene> scene = loadScene(test::sourcePath("models/factory.wrl"), LoadOptions{}, diag);
+    return scene ? buildLayout(*scene, LayoutOptions{}, diag) : std::nullopt;
+  }();
+  ASSERT_TRUE(demo);
+  const OccupancyGrid& g = demo->walk_grid;
+  const std::vector<MapPolygon> first = obstaclePolygons(g, 0.5 * g.cell_m);
+  std::mt19937 rng(7);
+  for (int round = 0; round < 4; ++round) {
+    std::vector<std::unique_ptr<char[]>> clutter;  // other blocks of the heap in between
+    for (int k = 0; k < 2000; ++k) clutter.emplace_back(new char[16 + rng() % 300]);
+    for (int k = 0; k < 2000; k += 2) clutter[k].reset();
+    const std::vector<MapPolygon> again = obstaclePolygons(g, 0.5 * g.cell_m);
+    ASSERT_EQ(again.size(), first.size());
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < first.size(); ++p) {
+      const std::vector<MapPoint>&a = first[p].outer, &b = again[p].outer;
+      differ += a.size() != b.size() ||
+                !std::equal(a.begin(), a.end(), b.begin(), [](const MapPoint& x, const MapPoint& y) {
+                  return x.u_m == y.u_m && x.v_m == y.v_m;
+                });
+    }
+    EXPECT_EQ(differ, 0u) << "round " << round << ": outer rings simplified differently";
+  }
 }
 
 TEST(Layout, BadOptionsAndModelsAreOneErrorEach) {

@@ -236,8 +236,11 @@ TEST_F(ServeServer, AClientThatStopsReadingStallsOnlyItself) {
   ASSERT_TRUE(f);
   EXPECT_NEAR((*f)["t"].get<double>(), 5, 0.05);
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 20);
-  // The slow one's frames were skipped, not queued: what it can read now is what the
-  // socket's buffers held, far less than the frames its clock passed.
+  // The slow one's frames were skipped, not queued: what it can read once paused is what
+  // the socket's buffers held, far less than the frames its clock passed. (Paused first:
+  // counting while it still plays counted the frames rendered meanwhile, more on a faster
+  // machine.)
+  slow->sendText(R"({"type":"pause"})");
   slow->keep_binaries = false;
   int frames = 0;
   while (slow->next("frame", 2)) ++frames;
