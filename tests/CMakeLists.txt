@@ -26,7 +26,7 @@ tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::obse
 tourgen_test(test_smoothing SOURCES observer/test_smoothing.cpp LIBS tourgen::observer tourgen::guide)
 find_package(pugixml REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-tourgen_test(test_export SOURCES export/test_tour_export.cpp LIBS tourgen::export tourgen::scene pugixml::pugixml Eigen3::Eigen)
+tourgen_test(test_export SOURCES export/test_tour_export.cpp export/test_map_tiles.cpp LIBS tourgen::export tourgen::scene tourgen::video pugixml::pugixml Eigen3::Eigen)
 tourgen_test(test_video SOURCES video/test_video.cpp video/test_video_reader.cpp LIBS tourgen::video)
 tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp imagediff/test_object_ids.cpp LIBS tourgen::imagediff)
 tourgen_test(test_golden SOURCES golden/test_golden.cpp

@@ -97,6 +97,11 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
               t.online_mode.empty() ? (t.smoothed ? "\n               camera_raw.csv" : "")
                                     : (t.smoothed ? "\n               camera_planned.csv online.csv camera_raw.csv"
                                                   : "\n               camera_planned.csv online.csv"));
+  if (!t.map_tiles.empty()) {
+    std::string names;
+    for (const std::string& n : t.map_tiles) names += (names.empty() ? "" : " ") + n;
+    std::printf("  map tiles    map_tiles/<tile>.png along the route (outlined on map.png): %s\n", names.c_str());
+  }
   for (const std::string& w : plan.warnings) std::printf("  %s: warning: %s\n", t.tour_path.c_str(), w.c_str());
   for (const Diagnostic& d : t.diag.warnings()) std::printf("  %s\n", formatDiagnostic(d).c_str());
 }

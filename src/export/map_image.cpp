@@ -9,7 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
+
+#include "tourgen/base/threads.h"
 
 namespace tourgen {
 namespace {
@@ -19,21 +22,31 @@ struct View {
   double left_px, top_px;
   double u0, v_top;
   double map_w_px, map_h_px;
+  bool clip = false;  ///< a tile: clip the drawing to the map's rectangle
   double x(double u) const { return left_px + (u - u0) * scale_px_per_m; }
   double y(double v) const { return top_px + (v_top - v) * scale_px_per_m; }
+  double u1() const { return u0 + map_w_px / scale_px_per_m; }
+  double v0() const { return v_top - map_h_px / scale_px_per_m; }
 };
 
-OccupancyGrid combine(const OccupancyGrid& walk, const OccupancyGrid& sight, int mode) {
-  OccupancyGrid g = walk;
-  for (std::size_t k = 0; k < g.blocked.size(); ++k) {
-    const bool w = walk.blocked[k] != 0, s = sight.blocked[k] != 0;
-    g.blocked[k] = mode == 0 ? (w && s) : mode == 1 ? (w && !s) : (!w && s);
-  }
-  return g;
+/// The obstacles in their three shades, traced once for every picture drawn of them.
+struct Shades {
+  std::vector<MapPolygon> both, walk_only, sight_only;
+};
+
+Shades shadesOf(const Layout& L) {
+  auto combined = [&](int mode) {
+    OccupancyGrid g = L.walk_grid;
+    for (std::size_t k = 0; k < g.blocked.size(); ++k) {
+      const bool w = L.walk_grid.blocked[k] != 0, s = L.sight_grid.blocked[k] != 0;
+      g.blocked[k] = mode == 0 ? (w && s) : mode == 1 ? (w && !s) : (!w && s);
+    }
+    return traceBlockedRegions(g);
+  };
+  return {combined(0), combined(1), combined(2)};
 }
 
-void fillRegions(cairo_t* cr, const View& view, const OccupancyGrid& g, double r, double gr, double b) {
-  const std::vector<MapPolygon> polys = traceBlockedRegions(g);
+void fillRegions(cairo_t* cr, const View& view, const std::vector<MapPolygon>& polys, double r, double gr, double b) {
   cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
   cairo_new_path(cr);
   auto ringPath = [&](const std::vector<MapPoint>& pts) {
@@ -42,7 +55,13 @@ void fillRegions(cairo_t* cr, const View& view, const OccupancyGrid& g, double r
     for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
     cairo_close_path(cr);
   };
+  const double u0 = view.u0, u1 = view.u1(), v0 = view.v0(), v1 = view.v_top;
   for (const MapPolygon& p : polys) {
+    if (view.clip) {  // a tile: only the polygons that reach into it
+      double a = 1e300, b2 = -1e300, c = 1e300, d = -1e300;
+      for (const MapPoint& q : p.outer) a = std::min(a, q.u_m), b2 = std::max(b2, q.u_m), c = std::min(c, q.v_m), d = std::max(d, q.v_m);
+      if (b2 < u0 || a > u1 || d < v0 || c > v1) continue;
+    }
     ringPath(p.outer);
     for (const auto& h : p.holes) ringPath(h);
   }
@@ -69,20 +88,30 @@ bool autoName(const std::string& name) {  // "Shape#3", "node#12": no label
   return name.empty() || name.find('#') != std::string::npos;
 }
 
-void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view, double width_px, double height_px) {
-  const OccupancyGrid& g = L.walk_grid;
+/// Draws the map of view's region (the whole layout, or a tile of it) with what `pic` shows;
+/// `tiles` (the overview of a tiled map) are outlined and named.
+void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& pic, const View& view, double width_px,
+          double height_px, const std::vector<MapTile>& tiles) {
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
+  auto clipToMap = [&](bool on) {  // tiles: the map's contents stay in its rectangle
+    if (!view.clip) return;
+    if (!on) return cairo_restore(cr);
+    cairo_save(cr);
+    cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
+    cairo_clip(cr);
+  };
+  clipToMap(true);
 
   // Obstacles: both layouts darkest, walk only (under the line of sight) mid, sight only light.
-  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 0), 0.22, 0.24, 0.28);
-  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 1), 0.45, 0.60, 0.80);
-  fillRegions(cr, view, combine(L.walk_grid, L.sight_grid, 2), 0.85, 0.72, 0.55);
+  fillRegions(cr, view, shades.both, 0.22, 0.24, 0.28);
+  fillRegions(cr, view, shades.walk_only, 0.45, 0.60, 0.80);
+  fillRegions(cr, view, shades.sight_only, 0.85, 0.72, 0.55);
 
   // Metre grid: fine lines every metre when they are at least 6 px apart, bold every 10 m.
-  const double u0 = g.origin_u_m, v0 = g.origin_v_m;
-  const double u1 = u0 + g.width * g.cell_m, v1 = v0 + g.height * g.cell_m;
+  const double u0 = view.u0, v0 = view.v0();
+  const double u1 = view.u1(), v1 = view.v_top;
   auto gridLines = [&](double step, double width, double grey) {
     cairo_set_line_width(cr, width);
     cairo_set_source_rgba(cr, grey, grey, grey, 0.6);
@@ -98,6 +127,7 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
   };
   if (view.scale_px_per_m >= 6) gridLines(1.0, 0.4, 0.75);
   gridLines(10.0, 0.9, 0.55);
+  clipToMap(false);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.0);
   cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
@@ -129,12 +159,15 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
   text(cr, 0, 0, "v = world -z  [m]", 12, 0.5);
   cairo_restore(cr);
 
+  clipToMap(true);
   // Object names at their footprints (largest first; no overlapping labels).
   std::vector<const ObjectFootprint*> fps;
   const double map_area = (u1 - u0) * (v1 - v0);
   for (const ObjectFootprint& f : L.footprints) {
     const double area = (f.max_u_m - f.min_u_m) * (f.max_v_m - f.min_v_m);
     if (autoName(f.name) || area < pic.min_label_area_m2 || area > 0.25 * map_area) continue;
+    const double cu = 0.5 * (f.min_u_m + f.max_u_m), cv = 0.5 * (f.min_v_m + f.max_v_m);
+    if (view.clip && (cu < u0 || cu > u1 || cv < v0 || cv > v1)) continue;
     fps.push_back(&f);
   }
   std::stable_sort(fps.begin(), fps.end(), [](const ObjectFootprint* a, const ObjectFootprint* b) {
@@ -236,6 +269,30 @@ void draw(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view,
     }
   }
 
+  // The tiles of a large map, outlined and named on the overview.
+  if (!tiles.empty()) {
+    const double dash[2] = {8, 5};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 1.2);
+    cairo_set_source_rgba(cr, 0.35, 0.1, 0.6, 0.9);
+    for (const MapTile& t : tiles) {
+      cairo_rectangle(cr, view.x(t.u0_m), view.y(t.v1_m), (t.u1_m - t.u0_m) * view.scale_px_per_m,
+                      (t.v1_m - t.v0_m) * view.scale_px_per_m);
+      cairo_stroke(cr);
+    }
+    cairo_set_dash(cr, nullptr, 0, 0);
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    for (const MapTile& t : tiles) {
+      cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+      cairo_rectangle(cr, view.x(t.u0_m) + 3, view.y(t.v1_m) + 3, 30, 17);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.35, 0.1, 0.6);
+      text(cr, view.x(t.u0_m) + 6, view.y(t.v1_m) + 16, t.name, 13);
+    }
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  }
+  clipToMap(false);
+
   // Title, legend and scale bar.
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, view.left_px, 22, pic.title, 14);
@@ -288,7 +345,78 @@ cairo_status_t appendToString(void* closure, const unsigned char* data, unsigned
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
 }
+
+/// Draws the map on an SVG surface, finishes and frees it: the surface's status.
+cairo_status_t drawSvg(cairo_surface_t* svg, const Layout& L, const Shades& shades, const MapPicture& pic,
+                       const View& view, double width_px, double height_px, const std::vector<MapTile>& tiles) {
+  cairo_t* cr = cairo_create(svg);
+  draw(cr, L, shades, pic, view, width_px, height_px, tiles);
+  cairo_destroy(cr);
+  cairo_surface_finish(svg);
+  const cairo_status_t status = cairo_surface_status(svg);
+  cairo_surface_destroy(svg);
+  return status;
+}
+
+cairo_status_t drawPng(const std::string& path, const Layout& L, const Shades& shades, const MapPicture& pic,
+                       const View& view, double width_px, double height_px, const std::vector<MapTile>& tiles) {
+  cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width_px), static_cast<int>(height_px));
+  cairo_t* cr = cairo_create(png);
+  draw(cr, L, shades, pic, view, width_px, height_px, tiles);
+  cairo_destroy(cr);
+  const cairo_status_t status = cairo_surface_write_to_png(png, path.c_str());
+  cairo_surface_destroy(png);
+  return status;
+}
+
+/// Column names of tiles: A .. Z, then AA, AB, ...
+std::string columnName(int c) {
+  std::string s;
+  for (++c; c > 0; c = (c - 1) / 26) s.insert(s.begin(), static_cast<char>('A' + (c - 1) % 26));
+  return s;
+}
 }  // namespace
+
+std::vector<MapTile> mapTilesOf(const Layout& L, const MapPicture& pic) {
+  double width_px = 0, height_px = 0;
+  const View overview = viewOf(L, pic, width_px, height_px);
+  if (overview.scale_px_per_m >= kMapTilesBelowPxPerM) return {};
+  const OccupancyGrid& g = L.walk_grid;
+  const double w_m = g.width * g.cell_m, h_m = g.height * g.cell_m;
+  const double side_m = std::max(kMapTileSideM, std::max(w_m, h_m) / kMaxMapTilesPerSide);
+  const int cols = std::max(1, static_cast<int>(std::ceil(w_m / side_m - 1e-9)));
+  const int rows = std::max(1, static_cast<int>(std::ceil(h_m / side_m - 1e-9)));
+  const double tw = w_m / cols, th = h_m / rows;
+  std::vector<uint8_t> used(static_cast<std::size_t>(cols) * rows, 0);
+  auto mark = [&](double u, double v) {
+    const int c = static_cast<int>(std::floor((u - g.origin_u_m) / tw));
+    const int r = static_cast<int>(std::floor((g.origin_v_m + h_m - v) / th));  // rows from the top
+    if (c >= 0 && c < cols && r >= 0 && r < rows) used[static_cast<std::size_t>(r) * cols + c] = 1;
+  };
+  // Where the tour goes: the paths (samples a few metres apart at most) and the stops.
+  for (const std::vector<MapPoint>* path : {&pic.guide_path, &pic.camera_path, &pic.planned_camera_path})
+    for (std::size_t k = 0; k < path->size(); ++k) {
+      const MapPoint& a = (*path)[k];
+      mark(a.u_m, a.v_m);
+      if (k + 1 < path->size()) {  // and between samples, every half tile
+        const MapPoint& b = (*path)[k + 1];
+        const int n = static_cast<int>(std::ceil(std::hypot(b.u_m - a.u_m, b.v_m - a.v_m) / (0.5 * std::min(tw, th))));
+        for (int q = 1; q < n; ++q) mark(a.u_m + (b.u_m - a.u_m) * q / n, a.v_m + (b.v_m - a.v_m) * q / n);
+      }
+    }
+  for (const MapStopMarker& m : pic.stops) mark(m.u_m, m.v_m);
+  std::vector<MapTile> tiles;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      if (!used[static_cast<std::size_t>(r) * cols + c]) continue;
+      MapTile t;
+      t.name = columnName(c) + std::to_string(r + 1);
+      t.u0_m = g.origin_u_m + c * tw, t.u1_m = g.origin_u_m + (c + 1) * tw;
+      t.v1_m = g.origin_v_m + h_m - r * th, t.v0_m = g.origin_v_m + h_m - (r + 1) * th;
+      tiles.push_back(t);
+    }
+  return tiles;
+}
 
 MapView mapViewOf(const Layout& L, const MapPicture& pic) {
   MapView m;
@@ -297,51 +425,67 @@ MapView mapViewOf(const Layout& L, const MapPicture& pic) {
   return m;
 }
 
-namespace {
-/// Draws the map on an SVG surface, finishes and frees it: the surface's status.
-cairo_status_t drawSvg(cairo_surface_t* svg, const Layout& L, const MapPicture& pic, const View& view, double width_px,
-                       double height_px) {
-  cairo_t* cr = cairo_create(svg);
-  draw(cr, L, pic, view, width_px, height_px);
-  cairo_destroy(cr);
-  cairo_surface_finish(svg);
-  const cairo_status_t status = cairo_surface_status(svg);
-  cairo_surface_destroy(svg);
-  return status;
-}
-}  // namespace
-
 bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::string& why) {
   double width_px = 0, height_px = 0;
   const View view = viewOf(L, pic, width_px, height_px);
   svg_text.clear();
-  const cairo_status_t status =
-      drawSvg(cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px), L, pic, view, width_px, height_px);
+  const cairo_status_t status = drawSvg(cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px),
+                                        L, shadesOf(L), pic, view, width_px, height_px, {});
   if (status != CAIRO_STATUS_SUCCESS) return why = std::string("cannot draw the map: ") + cairo_status_to_string(status), false;
   return true;
 }
 
-bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path,
-                      const std::string& png_path, std::string& why) {
+bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path, const std::string& png_path,
+                      std::string& why, const std::string& tiles_dir, std::vector<MapTile>* tiles_out) {
   double width_px = 0, height_px = 0;
   const View view = viewOf(L, pic, width_px, height_px);
+  const Shades shades = shadesOf(L);
+  const std::vector<MapTile> tiles = tiles_dir.empty() ? std::vector<MapTile>{} : mapTilesOf(L, pic);
+  if (tiles_out) *tiles_out = tiles;
   const cairo_status_t svg_status =
-      drawSvg(cairo_svg_surface_create(svg_path.c_str(), width_px, height_px), L, pic, view, width_px, height_px);
+      drawSvg(cairo_svg_surface_create(svg_path.c_str(), width_px, height_px), L, shades, pic, view, width_px, height_px, tiles);
   if (svg_status != CAIRO_STATUS_SUCCESS) {
     why = std::string("cannot write ") + svg_path + ": " + cairo_status_to_string(svg_status);
     return false;
   }
-
-  cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width_px), static_cast<int>(height_px));
-  cairo_t* cr = cairo_create(png);
-  draw(cr, L, pic, view, width_px, height_px);
-  cairo_destroy(cr);
-  const cairo_status_t png_status = cairo_surface_write_to_png(png, png_path.c_str());
-  cairo_surface_destroy(png);
+  const cairo_status_t png_status = drawPng(png_path, L, shades, pic, view, width_px, height_px, tiles);
   if (png_status != CAIRO_STATUS_SUCCESS) {
     why = std::string("cannot write ") + png_path + ": " + cairo_status_to_string(png_status);
     return false;
   }
+  if (tiles.empty()) return true;
+
+  // The tiles along the route, at a scale where the labels, paths and lines of sight read.
+  std::error_code ec;
+  if (!std::filesystem::create_directory(tiles_dir, ec) || ec) {
+    why = "cannot make " + tiles_dir + (ec ? ": " + ec.message() : std::string(": it exists"));
+    return false;
+  }
+  std::vector<cairo_status_t> status(tiles.size(), CAIRO_STATUS_SUCCESS);
+  inParts(static_cast<int>(tiles.size()), workerThreads(4), 1, [&](int, int first, int last) {
+    for (int k = first; k < last; ++k) {
+      const MapTile& t = tiles[static_cast<std::size_t>(k)];
+      View tv;
+      tv.scale_px_per_m = std::min(kMapTilePxPerM, pic.max_size_px / std::max(t.u1_m - t.u0_m, t.v1_m - t.v0_m));
+      tv.left_px = 70, tv.top_px = 36;
+      tv.u0 = t.u0_m, tv.v_top = t.v1_m;
+      tv.map_w_px = (t.u1_m - t.u0_m) * tv.scale_px_per_m, tv.map_h_px = (t.v1_m - t.v0_m) * tv.scale_px_per_m;
+      tv.clip = true;
+      MapPicture tp = pic;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "tile %s (x %.0f .. %.0f m, z %.0f .. %.0f m) of ", t.name.c_str(), t.u0_m, t.u1_m,
+                    -t.v1_m, -t.v0_m);
+      tp.title = buf + pic.title;
+      status[static_cast<std::size_t>(k)] =
+          drawPng(tiles_dir + "/" + t.name + ".png", L, shades, tp, tv, std::ceil(tv.left_px + tv.map_w_px + 24),
+                  std::ceil(tv.top_px + tv.map_h_px + 80), {});
+    }
+  });
+  for (std::size_t k = 0; k < tiles.size(); ++k)
+    if (status[k] != CAIRO_STATUS_SUCCESS) {
+      why = "cannot write " + tiles_dir + "/" + tiles[k].name + ".png: " + cairo_status_to_string(status[k]);
+      return false;
+    }
   return true;
 }
 

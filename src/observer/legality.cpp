@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "tourgen/base/threads.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 
@@ -22,23 +23,25 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
 }
 
 SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const DistanceMap* dm)
-    : g_(sight), r_(std::max(camera_radius_m, 1e-9)), dm_(dm), clear_(sight) {
-  const auto t0 = std::chrono::steady_clock::now();
+    : g_(sight), r_(std::max(camera_radius_m, 1e-9)), dm_(dm), t_begin_(std::chrono::steady_clock::now()), clear_(sight) {
+  const auto t0 = t_begin_;
   const int W = g_.width, H = g_.height;
   const double c = g_.cell_m, half_diag = c * std::sqrt(0.5);
   camera_.resize(static_cast<std::size_t>(W) * H);
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      // For any point of the cell: clearance >= centre distance - both half diagonals,
-      // and <= centre distance + one (the nearest blocked centre lies in its square);
-      // the map's edge is at least the cell's distance in whole cells away.
-      const double d = clear_.centreDistance(i, j);
-      const double edge = std::min({i, W - 1 - i, j, H - 1 - j}) * c;
-      const std::size_t cell = static_cast<std::size_t>(j) * W + i;
-      if (g_.blocked[cell] || d + half_diag < r_) camera_[cell] = 0;
-      else if (std::min(d - 2 * half_diag, edge) >= r_) camera_[cell] = 1;
-      else camera_[cell] = 2;
-    }
+  inParts(H, workerThreads(4), 64, [&](int, int j0, int j1) {
+    for (int j = j0; j < j1; ++j)
+      for (int i = 0; i < W; ++i) {
+        // For any point of the cell: clearance >= centre distance - both half diagonals,
+        // and <= centre distance + one (the nearest blocked centre lies in its square);
+        // the map's edge is at least the cell's distance in whole cells away.
+        const double d = clear_.centreDistance(i, j);
+        const double edge = std::min({i, W - 1 - i, j, H - 1 - j}) * c;
+        const std::size_t cell = static_cast<std::size_t>(j) * W + i;
+        if (g_.blocked[cell] || d + half_diag < r_) camera_[cell] = 0;
+        else if (std::min(d - 2 * half_diag, edge) >= r_) camera_[cell] = 1;
+        else camera_[cell] = 2;
+      }
+  });
   build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -166,7 +166,8 @@ void keepWorldOnly(PlannedTour& t) {
   t.motion_raw = t.motion = CameraMotion{};
   t.online_mode.clear(), t.online_source.clear(), t.planned_cam = CameraPlan{}, t.online_rows.clear();
   t.online_counts = OnlineCounts{}, t.online_precompute_s = 0;
-  t.load_s = t.layout_s = t.distance_map_s = 0;
+  t.load_s = t.layout_s = t.distance_map_s = t.sight_index_s = t.checks_s = t.files_s = t.map_s = 0;
+  t.map_tiles.clear();
 }
 
 PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t) {
@@ -425,7 +426,9 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   } else {
     dm.reset(), t.dm_key.clear();
   }
+  const auto t_sight = std::chrono::steady_clock::now();
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
+  t.sight_index_s = secondsSince(t_sight);
   const SightIndex& sight = *t.sight;
   // The layouts after each obstacle that appears (online.edits), indexed like the first;
   // timed as part of the re-planning. No distance map: building one again would take
@@ -471,6 +474,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
       if (const PipelineStatus replanned = replanCameraAtEdits(t, creq, t.cam); replanned != PipelineStatus::Ok) return replanned;
   }
   CameraPlan& cam = t.cam;
+  const auto t_checks = std::chrono::steady_clock::now();
   // Cameras that cannot see ahead (reactive, receding) may lose the guide; the others may not.
   const bool may_lose_sight = cam.kind == PlannerKind::Reactive || cam.kind == PlannerKind::Receding;
   if (cam.status == CameraStatus::TooLarge || cam.status == CameraStatus::BadRequest) {
@@ -578,7 +582,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     diag.error(tour->file, 0, buf);
     return PipelineStatus::Internal;
   }
-
+  t.checks_s = secondsSince(t_checks);
   return PipelineStatus::Ok;
 }
 
@@ -594,7 +598,6 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   const std::string& planner = t.planner;
   const OccupancyGrid& g = layout->walk_grid;
   const DistanceMap* dm = t.dm.get();
-  const SightIndex& sight = *t.sight;
   char buf[512];
   MapPicture pic;
   std::snprintf(buf, sizeof buf, "%s: the guide (red, %.0f m in %.0f s, %zu stops) and the %s camera (green, lines of sight every 4 s)",
@@ -616,7 +619,8 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
   errno = 0;
-  const bool ok = writeLayoutFiles(*layout, tour->model, dir) &&
+  const auto t_files = std::chrono::steady_clock::now();
+  const bool files_ok = writeLayoutFiles(*layout, tour->model, dir) &&
                   writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
                   writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
                   (!t.smoothed || writeCameraCsv(t.raw_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
@@ -625,8 +629,23 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                    (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
                                    dir + "/camera_planned.csv") &&
                     writeOnlineCsv(t, dir + "/online.csv"))) &&
-                  writeTourFiles(t, dir, report, why) &&
-                  writeMapPictures(*layout, pic, dir + "/map.svg", dir + "/map.png", why);
+                  writeTourFiles(t, dir, report, why);
+  t.files_s = secondsSince(t_files);
+  const auto t_map = std::chrono::steady_clock::now();
+  std::vector<MapTile> tiles;
+  const bool ok =
+      files_ok && writeMapPictures(*layout, pic, dir + "/map.svg", dir + "/map.png", why, dir + "/map_tiles", &tiles);
+  t.map_s = secondsSince(t_map);
+  t.map_tiles.clear();
+  nlohmann::json tiles_json = nlohmann::json::array();
+  for (const MapTile& m : tiles) {
+    t.map_tiles.push_back(m.name);
+    tiles_json.push_back({{"name", m.name},
+                          {"file", "map_tiles/" + m.name + ".png"},
+                          {"x_m", {m.u0_m, m.u1_m}},
+                          {"z_m", {-m.v1_m, -m.v0_m}}});
+  }
+  report["map_tiles"] = tiles_json;
   report["tour"] = t.tour_path;
   report["model"] = tour->model;
   report["stage_times_s"] = {{"load", t.load_s}, {"layout", t.layout_s}, {"guide", plan.plan_s}};
@@ -653,7 +672,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"exact_segment_tests", cam.exact_los_tests},
                       {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
                       {"distance_map_bins", dm ? dm->bins() : 0},
-                      {"sight_index_build_s", sight.buildSeconds()},
+                      {"sight_index_build_s", t.sight_index_s},
                       {"plan_s", cam.plan_s},
                       {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
                       {"occluded_steps", cam.occluded_steps},
@@ -712,8 +731,12 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                                     }()},
                                    {"seconds", t.smoothing.seconds},
                                    {"raw_cost", t.smoothed ? t.raw_cam.cost.total : cam.cost.total}};
-  report["stage_times_s"]["distance_map"] = t.distance_map_s + sight.buildSeconds();
+  // The stages in the order they run; "total" (the command's) also holds reading the tour.
+  report["stage_times_s"]["distance_map"] = t.distance_map_s + t.sight_index_s;
   report["stage_times_s"]["camera"] = cam.plan_s;
+  report["stage_times_s"]["checks"] = t.checks_s;
+  report["stage_times_s"]["files"] = t.files_s;
+  report["stage_times_s"]["map"] = t.map_s;
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   if (!ok)

@@ -20,6 +20,8 @@ wall, peak = float(sys.argv[2]), int(sys.argv[3])
 t = r["stage_times_s"]
 g = r["grid"] if "grid" in r else {}
 print("  tourgen plan: %.1f s wall, %.2f GB peak (goal: <= 10 s, <= 2 GB)" % (wall, peak / 1024 / 1024))
-print("  stages [s]: " + ", ".join("%s %.2f" % (k, v) for k, v in t.items()))
+order = ["load", "layout", "guide", "distance_map", "camera", "checks", "files", "map", "total"]
+print("  stages [s]: " + ", ".join("%s %.2f" % (k, t[k]) for k in order if k in t))
+print("  map tiles: %s" % (" ".join(m["name"] for m in r.get("map_tiles", [])) or "none"))
 print("  guide %.0f m in %.0f s, %d steps" % (r["guide"]["length_m"], r["guide"]["duration_s"], r["guide"]["samples"]))
 PY

@@ -45,8 +45,29 @@ MapView mapViewOf(const Layout& layout, const MapPicture& picture);
 /// The SVG picture as text (tourgen serve's map). False with a reason in `why`.
 bool mapSvg(const Layout& layout, const MapPicture& picture, std::string& svg, std::string& why);
 
-/// Writes both pictures. False with a reason in `why` on failure.
+/// A tile of a large map: a part of it drawn at a scale where labels, paths and lines of
+/// sight read (map_tiles/<name>.png), named like a street map's squares: column letter,
+/// row number from the top ("B3").
+struct MapTile {
+  std::string name;
+  double u0_m = 0, v0_m = 0, u1_m = 0, v1_m = 0;  ///< the part of the map it shows
+};
+/// Maps whose overview is coarser than this are tiled [px per m] (a 160 m hall is not; a
+/// 700 m plant is, at 2.3 px/m).
+constexpr double kMapTilesBelowPxPerM = 4;
+constexpr double kMapTilePxPerM = 8;     ///< a tile's scale, at most
+constexpr double kMapTileSideM = 200;    ///< a tile's side, at most, up to ...
+constexpr int kMaxMapTilesPerSide = 8;   ///< ... this many along a side (larger tiles then)
+
+/// The tiles of the map that the tour's paths or stops touch; none when the overview reads
+/// at its own scale.
+std::vector<MapTile> mapTilesOf(const Layout& layout, const MapPicture& picture);
+
+/// Writes both pictures, and with `tiles_dir` (a folder to make) the tiles of a large map
+/// along the route as PNGs there, outlined and named on the overview (listed in `tiles`).
+/// False with a reason in `why` on failure.
 bool writeMapPictures(const Layout& layout, const MapPicture& picture, const std::string& svg_path,
-                      const std::string& png_path, std::string& why);
+                      const std::string& png_path, std::string& why, const std::string& tiles_dir = "",
+                      std::vector<MapTile>* tiles = nullptr);
 
 }  // namespace tourgen

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,7 @@ class SightIndex {
   const OccupancyGrid& g_;
   double r_;
   const DistanceMap* dm_;
+  std::chrono::steady_clock::time_point t_begin_;  ///< before clear_ is built: its time counts
   ClearanceMap clear_;
   std::vector<uint8_t> camera_;
   double build_s_ = 0;
