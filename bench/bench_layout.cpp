@@ -4,9 +4,13 @@
 // on a 100 m x 100 m floor.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 
+#include "tourgen/layout/clearance.h"
+#include "tourgen/layout/free_space.h"
 #include "tourgen/layout/layout.h"
+#include "tourgen/layout/polygons.h"
 
 namespace {
 
@@ -96,6 +100,56 @@ void BM_BuildLayout1M(benchmark::State& state) {
   state.SetLabel("seed " + std::to_string(kSeed));
 }
 BENCHMARK(BM_BuildLayout1M)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// A plant-sized layout (issue 21): 7,040 x 7,040 cells of 0.1 m, rectangles of 1.5-9 m in
+/// 30 x 30 m blocks with 6 m aisles (like tools/bench/make_plant.py's plant, ~30 % blocked).
+const tourgen::OccupancyGrid& plantGrid() {
+  static const tourgen::OccupancyGrid g = [] {
+    tourgen::OccupancyGrid p;
+    p.cell_m = 0.1, p.width = p.height = 7040, p.origin_u_m = -352, p.origin_v_m = -352;
+    p.blocked.assign(static_cast<std::size_t>(p.width) * p.height, 0);
+    std::mt19937 rng(kSeed);
+    std::uniform_int_distribution<int> side(15, 90), offset(0, 240);
+    for (int bj = 0; bj + 300 <= p.height; bj += 360)
+      for (int bi = 0; bi + 300 <= p.width; bi += 360)
+        for (int k = 0; k < 7; ++k) {
+          const int i0 = bi + offset(rng), j0 = bj + offset(rng), w = side(rng), h = side(rng);
+          for (int j = j0; j < std::min(bj + 300, j0 + h); ++j)
+            for (int i = i0; i < std::min(bi + 300, i0 + w); ++i) p.blocked[static_cast<std::size_t>(j) * p.width + i] = 1;
+        }
+    return p;
+  }();
+  return g;
+}
+
+/// The clearance map (the guide's and the camera's distance transform) of the plant grid,
+/// on 1, 2 and 4 threads.
+void BM_ClearanceMapPlant(benchmark::State& state) {
+  const tourgen::OccupancyGrid& g = plantGrid();
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    tourgen::ClearanceMap cm(g, threads);
+    benchmark::DoNotOptimize(cm.centreDistance(100, 100));
+  }
+  state.counters["cells"] = static_cast<double>(g.blocked.size());
+  state.counters["blocked_share"] = static_cast<double>(g.blockedCount()) / g.blocked.size();
+  state.SetLabel("seed " + std::to_string(kSeed) + ", 7040x7040 cells, " + std::to_string(threads) + " threads");
+}
+BENCHMARK(BM_ClearanceMapPlant)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// Free-space components and the outline tracing of the plant grid (on rows' runs).
+void BM_ComponentsAndOutlinesPlant(benchmark::State& state) {
+  const tourgen::OccupancyGrid& g = plantGrid();
+  std::size_t comps = 0, polys = 0;
+  for (auto _ : state) {
+    comps = tourgen::analyseFreeSpace(g).components.size();
+    polys = tourgen::traceBlockedRegions(g).size();
+  }
+  state.counters["components"] = static_cast<double>(comps);
+  state.counters["polygons"] = static_cast<double>(polys);
+  state.SetLabel("seed " + std::to_string(kSeed) + ", 7040x7040 cells");
+}
+BENCHMARK(BM_ComponentsAndOutlinesPlant)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

@@ -105,7 +105,7 @@ bool writeMarker(const fs::path& dir, const std::vector<std::string>& files) {
 bool ownedFolder(const fs::path& dir, std::string& why) {
   std::error_code ec;
   std::set<std::string> listed;
-  const bool marked = readMarker(dir, listed);
+  bool marked = readMarker(dir, listed);
   fs::recursive_directory_iterator it(dir, ec), end;
   if (ec) {
     why = "cannot be read (" + ec.message() + ")";
@@ -118,6 +118,9 @@ bool ownedFolder(const fs::path& dir, std::string& why) {
     }
     const fs::directory_entry& e = *it;
     const std::string rel = fs::path(e.path()).lexically_relative(dir).generic_string();
+    // Shards of one render start side by side into a new folder: another one's marker may
+    // appear between reading it and listing the folder.
+    if (!marked && rel == kMarkerName && (marked = readMarker(dir, listed))) continue;
     if (!marked) {
       why = "exists and was not written by tourgen (it holds " + quoteUserText(rel) + " and no " + kMarkerName +
             "); tourgen replaces only its own folders: choose a new output folder, or empty this one yourself";

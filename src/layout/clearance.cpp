@@ -41,10 +41,10 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int
 
 }  // namespace
 
-ClearanceMap::ClearanceMap(const OccupancyGrid& g) : grid_(g) {
+ClearanceMap::ClearanceMap(const OccupancyGrid& g, int threads_wanted) : grid_(g) {
   const int W = g.width, H = g.height;
   const double inf = 1e20;
-  const int threads = workerThreads(4);
+  const int threads = threads_wanted > 0 ? threads_wanted : workerThreads(4);
   // Columns: of a binary grid, the 1D transform is the distance to the nearest blocked
   // cell of the column, found by a pass down and one up the rows; each thread takes a
   // stretch of every row (contiguous memory). -1 = none in the column.

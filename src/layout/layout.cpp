@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <thread>
 
 #include "tourgen/base/limits.h"
+#include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/layout.h"
 
@@ -130,10 +132,17 @@ std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& o, Di
   L.sight_grid = g;
 
   auto t0 = std::chrono::steady_clock::now();
+  // The two bands side by side (each its own grid; the same bytes as one after the other).
+  auto sliceSight = [&] {
+    rasterizeBand(scene, L.floor_y_m + o.sight.lo_m, L.floor_y_m + o.sight.hi_m, L.sight_grid);
+    L.sight_filled_cells = fillSolidInteriors(scene, L.floor_y_m + 0.5 * (o.sight.lo_m + o.sight.hi_m), L.sight_grid);
+  };
+  std::thread sight_thread;
+  if (workerThreads(2) > 1) sight_thread = std::thread(sliceSight);
   rasterizeBand(scene, L.floor_y_m + o.walk.lo_m, L.floor_y_m + o.walk.hi_m, L.walk_grid);
-  rasterizeBand(scene, L.floor_y_m + o.sight.lo_m, L.floor_y_m + o.sight.hi_m, L.sight_grid);
   L.walk_filled_cells = fillSolidInteriors(scene, L.floor_y_m + 0.5 * (o.walk.lo_m + o.walk.hi_m), L.walk_grid);
-  L.sight_filled_cells = fillSolidInteriors(scene, L.floor_y_m + 0.5 * (o.sight.lo_m + o.sight.hi_m), L.sight_grid);
+  if (sight_thread.joinable()) sight_thread.join();
+  else sliceSight();
   L.slice_s = secondsSince(t0);
   const std::size_t walk_blocked = L.walk_grid.blockedCount(), sight_blocked = L.sight_grid.blockedCount();
   if (walk_blocked == 0 && sight_blocked == 0) {

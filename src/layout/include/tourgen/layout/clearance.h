@@ -11,7 +11,8 @@ namespace tourgen {
 
 class ClearanceMap {
  public:
-  explicit ClearanceMap(const OccupancyGrid& grid);
+  /// Built on `threads` threads (0: workerThreads(4)); the result is the same on any number.
+  explicit ClearanceMap(const OccupancyGrid& grid, int threads = 0);
   const OccupancyGrid& grid() const { return grid_; }
   /// Distance from the centre of cell (i, j) to the nearest blocked cell's centre [m]
   /// (a large value when nothing is blocked). Lower bound of the point's clearance:
