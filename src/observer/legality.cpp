@@ -149,7 +149,7 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
     const double b = dm ? std::fmod(h * per_rad, bins) : 0;
     bin_h_[k] = b < 0 ? b + bins : b;  // [0, bins)
   }
-  if (dm) {
+  if (sight.exactRays()) {
     const std::size_t n = static_cast<std::size_t>(ct.steps) * ct.n_alpha;
     ray_.reset(new std::atomic<double>[n]);
     for (std::size_t q = 0; q < n; ++q) ray_[q].store(-1.0, std::memory_order_relaxed);
@@ -183,8 +183,8 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests) const {
     ++*exact_tests;
     return s_.lineOfSight(u, v, t.u_m, t.v_m);
   }
-  // With the distance map: one exact ray from the guide per (step, alpha) serves every l
-  // (the camera lies on it), cached; a tiny margin keeps rounding on the safe side.
+  // With the distance map or exact rays: one exact ray from the guide per (step, alpha)
+  // serves every l (the camera lies on it), cached; a tiny margin keeps rounding on the safe side.
   std::atomic<double>& r = ray_[static_cast<std::size_t>(k) * ct_.n_alpha + j];
   double free = r.load(std::memory_order_relaxed);
   if (free < 0) {

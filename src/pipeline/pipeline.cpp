@@ -428,6 +428,9 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   }
   const auto t_sight = std::chrono::steady_clock::now();
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
+  // A map too large for the distance map (a plant): exact rays cached per (step, alpha)
+  // instead (8 bytes each); --no-distance-map keeps the paper's segment test per cell.
+  t.sight->setExactRays(req.distance_map && planner != "reactive");
   t.sight_index_s = secondsSince(t_sight);
   const SightIndex& sight = *t.sight;
   // The layouts after each obstacle that appears (online.edits), indexed like the first;
@@ -672,6 +675,9 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"exact_segment_tests", cam.exact_los_tests},
                       {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
                       {"distance_map_bins", dm ? dm->bins() : 0},
+                      {"lines_of_sight", dm ? "distance map, then exact rays"
+                                            : t.sight->exactRays() ? "exact rays (no distance map at this size)"
+                                                                   : "exact segment tests"},
                       {"sight_index_build_s", t.sight_index_s},
                       {"plan_s", cam.plan_s},
                       {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},

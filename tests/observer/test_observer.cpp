@@ -764,5 +764,42 @@ TEST(DistanceMap, PlansAreTheSameWithAndWithoutItAndNeedFewerExactTests) {
   std::printf("distance map: exact segment tests %zu with it, %zu without\n", exact_with, exact_without);
 }
 
+TEST(ExactRays, PlansAreTheSameAsWithSegmentTestsAndNeedFewerOfThem) {
+  // Without a distance map (a plant too large for one), one exact ray from the guide per
+  // (step, alpha) decides every distance on it; the plans must not change.
+  std::mt19937 rng(77);
+  const ObserverParams p = smallParams();
+  int compared = 0;
+  std::size_t rays = 0, segments = 0;
+  while (compared < 20) {
+    OccupancyGrid g;
+    std::vector<TargetState> target;
+    if (!randomInstance(rng, g, target)) continue;
+    SightIndex by_segments(g, p.camera_radius_m), by_rays(g, p.camera_radius_m);
+    by_rays.setExactRays(true);
+    ASSERT_FALSE(by_segments.exactRays());
+    ASSERT_TRUE(by_rays.exactRays());
+    for (PlannerKind kind : {PlannerKind::BestFirst, PlannerKind::Optimal}) {
+      CameraRequest req;
+      req.kind = kind, req.target = &target, req.params = p;
+      req.sight = &by_segments;
+      const CameraPlan a = planCamera(req);
+      req.sight = &by_rays;
+      const CameraPlan b = planCamera(req);
+      ASSERT_EQ(a.found, b.found);
+      ASSERT_EQ(a.steps.size(), b.steps.size());
+      for (std::size_t k = 0; k < a.steps.size(); ++k) {
+        EXPECT_EQ(a.steps[k].i, b.steps[k].i) << "step " << k;
+        EXPECT_EQ(a.steps[k].j, b.steps[k].j) << "step " << k;
+      }
+      EXPECT_EQ(a.cells_visited, b.cells_visited);
+      segments += a.exact_los_tests, rays += b.exact_los_tests;
+    }
+    ++compared;
+  }
+  EXPECT_LT(rays * 2, segments) << "rays should serve most distances";
+  std::printf("exact rays: %zu rays against %zu segment tests\n", rays, segments);
+}
+
 }  // namespace
 }  // namespace tourgen

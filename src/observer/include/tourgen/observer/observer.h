@@ -94,6 +94,12 @@ class SightIndex {
   const DistanceMap* distanceMap() const { return dm_; }
   double cameraRadius() const { return r_; }
   double buildSeconds() const { return build_s_; }
+  /// Lines of sight by exact rays from the guide, one per (step, alpha) and cached for
+  /// every distance (as with a distance map), instead of a segment test per CT'' cell: for
+  /// a map too large for a distance map (a plant), where the optimal planner would test
+  /// tens of millions of segments. Always on with a distance map; the plans are the same.
+  void setExactRays(bool on) { exact_rays_ = on; }
+  bool exactRays() const { return exact_rays_ || dm_ != nullptr; }
   /// Exact: the camera's disk at (u, v) touches no blocked cell and stays inside the map.
   bool cameraFree(double u, double v) const;
   /// Exact: the segment touches no blocked cell square and stays inside the map (the
@@ -115,6 +121,7 @@ class SightIndex {
   ClearanceMap clear_;
   std::vector<uint8_t> camera_;
   double build_s_ = 0;
+  bool exact_rays_ = false;
 };
 
 /// Legality of CT'' cells (exact: camera disk against the blocked cells' squares; line
@@ -124,8 +131,8 @@ class Legality {
  public:
   Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct);
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
-  /// could not spare (segment tests without it; with it, exact rays cast from the guide,
-  /// one per (step, alpha) at most). Threads pass their own counter.
+  /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
+  /// rays cast from the guide, one per (step, alpha) at most). Threads pass their own counter.
   bool evaluate(int k, int i, int j, std::size_t* exact_tests) const;
   bool legal(int k, int i, int j) const {
     std::size_t exact = 0;
@@ -148,8 +155,8 @@ class Legality {
   double inv_cell_;
   std::vector<double> ch_, sh_, ca_, sa_;  // cos, sin of the guide's heading per step; of alpha per index
   std::vector<double> bin_h_, bin_a_;      // the line of sight's direction in distance-map bins
-  // With a distance map: the exact free length of the ray from the guide per (step,
-  // alpha), -1 until needed (atomic: threads may fill the same entry with the same value).
+  // With a distance map or exact rays: the exact free length of the ray from the guide per
+  // (step, alpha), -1 until needed (atomic: threads may fill the same entry with the same value).
   std::unique_ptr<std::atomic<double>[]> ray_;
 };
 
