@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -41,47 +42,73 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int
 
 }  // namespace
 
-ClearanceMap::ClearanceMap(const OccupancyGrid& g, int threads_wanted) : grid_(g) {
+namespace {
+
+/// Columns of the transform: of a binary grid, the 1D transform is the distance to the
+/// nearest blocked cell of the column, found by a pass down and one up the rows; each
+/// thread takes a stretch of every row (contiguous memory). kNone: none in the column. T is
+/// 16 bits for grids up to 65,534 rows (all layouts: kMaxGridCells), 32 beyond.
+template <class T>
+void columnDistances(const OccupancyGrid& g, int threads, std::vector<T>& col) {
+  constexpr T kNone = std::numeric_limits<T>::max();
   const int W = g.width, H = g.height;
-  const double inf = 1e20;
-  const int threads = threads_wanted > 0 ? threads_wanted : workerThreads(4);
-  // Columns: of a binary grid, the 1D transform is the distance to the nearest blocked
-  // cell of the column, found by a pass down and one up the rows; each thread takes a
-  // stretch of every row (contiguous memory). -1 = none in the column.
-  constexpr int32_t kNone = -1;
-  std::vector<int32_t> col(static_cast<std::size_t>(W) * H);
+  col.resize(static_cast<std::size_t>(W) * H);
   inParts(W, threads, 64, [&](int, int i0, int i1) {
     for (int j = 0; j < H; ++j) {
       const uint8_t* b = g.blocked.data() + static_cast<std::size_t>(j) * W;
-      int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
-      const int32_t* below = j > 0 ? c - W : nullptr;
-      for (int i = i0; i < i1; ++i)
-        c[i] = b[i] ? 0 : (below && below[i] != kNone ? below[i] + 1 : kNone);
+      T* c = col.data() + static_cast<std::size_t>(j) * W;
+      const T* below = j > 0 ? c - W : nullptr;
+      for (int i = i0; i < i1; ++i) c[i] = b[i] ? T{0} : (below && below[i] != kNone ? T(below[i] + 1) : kNone);
     }
     for (int j = H - 2; j >= 0; --j) {
-      int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
-      const int32_t* above = c + W;
+      T* c = col.data() + static_cast<std::size_t>(j) * W;
+      const T* above = c + W;
       for (int i = i0; i < i1; ++i)
-        if (above[i] != kNone && (c[i] == kNone || above[i] + 1 < c[i])) c[i] = above[i] + 1;
+        if (above[i] != kNone && (c[i] == kNone || above[i] + 1 < c[i])) c[i] = T(above[i] + 1);
     }
   });
-  // Rows: the squared column distances through Felzenszwalb & Huttenlocher's 1D transform.
-  dist_m_.resize(col.size());
+}
+
+/// Rows: the squared column distances through Felzenszwalb & Huttenlocher's 1D transform.
+template <class T>
+void rowTransforms(const OccupancyGrid& g, int threads, const std::vector<T>& col, std::vector<float>& dist_m) {
+  constexpr T kNone = std::numeric_limits<T>::max();
+  const int W = g.width, H = g.height;
+  const double inf = 1e20;
+  dist_m.resize(col.size());
   inParts(H, threads, 64, [&](int, int first, int last) {
     std::vector<double> f(W), d(W), z(W + 1);
     std::vector<int> v(W);
     for (int j = first; j < last; ++j) {
-      const int32_t* c = col.data() + static_cast<std::size_t>(j) * W;
+      const T* c = col.data() + static_cast<std::size_t>(j) * W;
       for (int i = 0; i < W; ++i) f[i] = c[i] == kNone ? inf : double(c[i]) * c[i];
       edt1d(f, d, v, z);
-      float* out = dist_m_.data() + static_cast<std::size_t>(j) * W;
+      float* out = dist_m.data() + static_cast<std::size_t>(j) * W;
       for (int i = 0; i < W; ++i) out[i] = static_cast<float>(d[i] >= inf * 0.5 ? 1e9 : std::sqrt(d[i]) * g.cell_m);
     }
   });
 }
 
+}  // namespace
+
+ClearanceMap::ClearanceMap(const OccupancyGrid& g, int threads_wanted) : grid_(g) {
+  const int threads = threads_wanted > 0 ? threads_wanted : workerThreads(4);
+  if (g.height < 65535) {
+    std::vector<uint16_t> col;
+    columnDistances(g, threads, col);
+    rowTransforms(g, threads, col, dist_m_);
+  } else {
+    std::vector<int32_t> col;
+    columnDistances(g, threads, col);
+    rowTransforms(g, threads, col, dist_m_);
+  }
+}
+
 double ClearanceMap::exactClearance(double u, double v, double limit) const {
-  const OccupancyGrid& g = grid_;
+  return tourgen::exactClearance(grid_, u, v, limit);
+}
+
+double exactClearance(const OccupancyGrid& g, double u, double v, double limit) {
   const double c = g.cell_m;
   // The map's edges.
   double best = std::min({u - g.origin_u_m, g.origin_u_m + g.width * c - u, v - g.origin_v_m,

@@ -1,16 +1,15 @@
 // Connected components of free cells (4-neighbourhood), on the rows' runs of free cells
-// (runs.h): the work grows with the runs, not the cells, but for the label per cell.
+// (runs.h): the work and the result grow with the runs, not the cells.
 #include <algorithm>
 
 #include "tourgen/layout/runs.h"
-#include "tourgen/base/threads.h"
 #include "tourgen/layout/free_space.h"
 
 namespace tourgen {
 
 FreeSpace analyseFreeSpace(const OccupancyGrid& g) {
   FreeSpace fs;
-  const RowRuns runs = rowRuns(g, false);
+  RowRuns runs = rowRuns(g, false);
   int count = 0;
   const std::vector<int32_t> raw = runComponents(runs, count);
   // Cells per component; the sample is its first cell in row-major order.
@@ -33,16 +32,9 @@ FreeSpace analyseFreeSpace(const OccupancyGrid& g) {
     c.id = static_cast<int>(r);
     fs.components.push_back(c);
   }
-  // The label per cell, row by row on the worker threads.
-  fs.label.resize(static_cast<std::size_t>(g.width) * g.height);
-  inParts(g.height, workerThreads(4), 256, [&](int, int j0, int j1) {
-    for (int j = j0; j < j1; ++j) {
-      int32_t* row = fs.label.data() + static_cast<std::size_t>(j) * g.width;
-      std::fill(row, row + g.width, -1);
-      for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r)
-        std::fill(row + runs.begin[r], row + runs.end[r], new_id[static_cast<std::size_t>(raw[r])]);
-    }
-  });
+  fs.run_label.resize(raw.size());
+  for (std::size_t r = 0; r < raw.size(); ++r) fs.run_label[r] = new_id[static_cast<std::size_t>(raw[r])];
+  fs.runs = std::move(runs);
   return fs;
 }
 
@@ -51,7 +43,7 @@ PointQuery queryPoint(const OccupancyGrid& g, const FreeSpace& fs, double u_m, d
   const int i = g.cellU(u_m), j = g.cellV(v_m);
   if (!g.inside(i, j)) return q;
   q.inside_map = true;
-  const int32_t label = fs.label[static_cast<std::size_t>(j) * g.width + i];
+  const int32_t label = fs.labelAt(i, j);
   q.free = label >= 0;
   q.component = label;
   return q;

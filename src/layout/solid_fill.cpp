@@ -47,18 +47,11 @@ std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& 
   const FreeSpace fs = analyseFreeSpace(grid);
   // Pockets: components without a cell on the border.
   std::vector<bool> touches_border(fs.components.size(), false);
-  for (int i = 0; i < grid.width; ++i) {
-    for (int j : {0, grid.height - 1}) {
-      const int32_t l = fs.label[static_cast<std::size_t>(j) * grid.width + i];
-      if (l >= 0) touches_border[l] = true;
-    }
-  }
-  for (int j = 0; j < grid.height; ++j) {
-    for (int i : {0, grid.width - 1}) {
-      const int32_t l = fs.label[static_cast<std::size_t>(j) * grid.width + i];
-      if (l >= 0) touches_border[l] = true;
-    }
-  }
+  const RowRuns& runs = fs.runs;
+  for (int j = 0; j < grid.height; ++j)
+    for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r)
+      if (j == 0 || j == grid.height - 1 || runs.begin[r] == 0 || runs.end[r] == grid.width)
+        touches_border[static_cast<std::size_t>(fs.run_label[r])] = true;
   std::vector<const FreeComponent*> pockets;
   for (const FreeComponent& c : fs.components)
     if (!touches_border[c.id]) pockets.push_back(&c);
@@ -106,13 +99,13 @@ std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& 
       }
     }
   }
-  for (std::size_t k = 0; k < grid.blocked.size(); ++k) {
-    const int32_t l = fs.label[k];
-    if (l >= 0 && fill[l]) {
-      grid.blocked[k] = 1;
-      ++filled;
+  for (int j = 0; j < grid.height; ++j)
+    for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r) {
+      if (!fill[static_cast<std::size_t>(fs.run_label[r])]) continue;
+      uint8_t* row = grid.blocked.data() + static_cast<std::size_t>(j) * grid.width;
+      std::fill(row + runs.begin[r], row + runs.end[r], uint8_t{1});
+      filled += static_cast<std::size_t>(runs.end[r] - runs.begin[r]);
     }
-  }
   return filled;
 }
 

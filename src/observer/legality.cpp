@@ -23,8 +23,9 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
 }
 
 SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const DistanceMap* dm)
-    : g_(sight), r_(std::max(camera_radius_m, 1e-9)), dm_(dm), t_begin_(std::chrono::steady_clock::now()), clear_(sight) {
-  const auto t0 = t_begin_;
+    : g_(sight), r_(std::max(camera_radius_m, 1e-9)), dm_(dm) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ClearanceMap clear(sight);
   const int W = g_.width, H = g_.height;
   const double c = g_.cell_m, half_diag = c * std::sqrt(0.5);
   camera_.resize(static_cast<std::size_t>(W) * H);
@@ -34,7 +35,7 @@ SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const
         // For any point of the cell: clearance >= centre distance - both half diagonals,
         // and <= centre distance + one (the nearest blocked centre lies in its square);
         // the map's edge is at least the cell's distance in whole cells away.
-        const double d = clear_.centreDistance(i, j);
+        const double d = clear.centreDistance(i, j);
         const double edge = std::min({i, W - 1 - i, j, H - 1 - j}) * c;
         const std::size_t cell = static_cast<std::size_t>(j) * W + i;
         if (g_.blocked[cell] || d + half_diag < r_) camera_[cell] = 0;
@@ -47,7 +48,7 @@ SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const
 
 bool SightIndex::cameraFree(double u, double v) const {
   if (!g_.inside(g_.cellU(u), g_.cellV(v))) return false;
-  return clear_.exactClearance(u, v, r_ + 0.01) >= r_;
+  return exactClearance(g_, u, v, r_ + 0.01) >= r_;
 }
 
 bool SightIndex::lineOfSight(double u0, double v0, double u1, double v1) const {

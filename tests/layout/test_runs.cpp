@@ -19,7 +19,8 @@ namespace {
 
 // --- the reference: cell by cell ------------------------------------------------------
 
-FreeSpace referenceFreeSpace(const OccupancyGrid& g) {
+/// The components, and the label per cell (-1 blocked) in `labels`.
+FreeSpace referenceFreeSpace(const OccupancyGrid& g, std::vector<int32_t>& labels) {
   FreeSpace fs;
   const std::size_t n = static_cast<std::size_t>(g.width) * g.height;
   std::vector<int32_t> raw(n, -1);
@@ -59,8 +60,8 @@ FreeSpace referenceFreeSpace(const OccupancyGrid& g) {
     c.id = static_cast<int>(r);
     fs.components.push_back(c);
   }
-  fs.label.resize(n);
-  for (std::size_t k = 0; k < n; ++k) fs.label[k] = raw[k] < 0 ? -1 : new_id[raw[k]];
+  labels.resize(n);
+  for (std::size_t k = 0; k < n; ++k) labels[k] = raw[k] < 0 ? -1 : new_id[raw[k]];
   return fs;
 }
 
@@ -161,7 +162,8 @@ std::vector<MapPolygon> referenceTrace(const OccupancyGrid& g) {
 // --- comparisons ----------------------------------------------------------------------
 
 void expectSameFreeSpace(const OccupancyGrid& g, const std::string& what) {
-  const FreeSpace got = analyseFreeSpace(g), want = referenceFreeSpace(g);
+  std::vector<int32_t> want_label;
+  const FreeSpace got = analyseFreeSpace(g), want = referenceFreeSpace(g, want_label);
   ASSERT_EQ(got.components.size(), want.components.size()) << what;
   for (std::size_t k = 0; k < want.components.size(); ++k) {
     const FreeComponent &a = got.components[k], &b = want.components[k];
@@ -171,7 +173,12 @@ void expectSameFreeSpace(const OccupancyGrid& g, const std::string& what) {
     EXPECT_EQ(a.sample_i, b.sample_i) << what << " component " << k;
     EXPECT_EQ(a.sample_j, b.sample_j) << what << " component " << k;
   }
-  EXPECT_TRUE(got.label == want.label) << what << ": the labels per cell differ";
+  std::size_t differ = 0;
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) differ += got.labelAt(i, j) != want_label[static_cast<std::size_t>(j) * g.width + i];
+  EXPECT_EQ(differ, 0u) << what << ": cells labelled differently";
+  EXPECT_EQ(got.labelAt(-1, 0), -1);
+  EXPECT_EQ(got.labelAt(0, g.height), -1);
 }
 
 void expectSameOutlines(const OccupancyGrid& g, const std::string& what) {

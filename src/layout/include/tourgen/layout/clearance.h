@@ -28,4 +28,7 @@ class ClearanceMap {
   std::vector<float> dist_m_;
 };
 
+/// The same exact distance, from the grid alone (no transform needed).
+double exactClearance(const OccupancyGrid& grid, double u_m, double v_m, double limit_m);
+
 }  // namespace tourgen

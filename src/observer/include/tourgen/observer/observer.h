@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
-#include <chrono>
 #include <string>
 #include <vector>
 
@@ -85,8 +84,9 @@ constexpr std::size_t kMaxCTCells = (std::size_t{1} << 32) - 1;
 
 /// What the planners ask of the sight layout, built once per layout and camera radius:
 /// per cell, whether the camera's disk is certainly free, certainly not, or needs the
-/// exact test (from the distance transform, the map's edge counted as a wall); the exact
-/// tests themselves; and, optionally, the distance map for lines of sight.
+/// exact test (from the distance transform, the map's edge counted as a wall, which is not
+/// kept: one byte per cell stays); the exact tests themselves; and, optionally, the
+/// distance map for lines of sight.
 class SightIndex {
  public:
   SightIndex(const OccupancyGrid& sight, double camera_radius_m, const DistanceMap* dm = nullptr);
@@ -117,8 +117,6 @@ class SightIndex {
   const OccupancyGrid& g_;
   double r_;
   const DistanceMap* dm_;
-  std::chrono::steady_clock::time_point t_begin_;  ///< before clear_ is built: its time counts
-  ClearanceMap clear_;
   std::vector<uint8_t> camera_;
   double build_s_ = 0;
   bool exact_rays_ = false;
