@@ -9,6 +9,7 @@
 //     not fit becomes a pivot (the guide stops and turns in place), counted and warned.
 // Margins are tried from generous to none, so narrow passages still work.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <memory>
 #include <new>
 #include <queue>
+#include <thread>
 
 #include "timing.h"
 #include "tourgen/base/threads.h"
@@ -506,16 +508,40 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
 
   std::vector<P2> points{start};
   for (const GuideStop& s : plan.stops) points.push_back({s.u_m, s.v_m});
-  for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
+  // The legs are independent once the stops are placed: they are planned side by side, each
+  // worker with its own search state, taking the next leg when done; then joined in order.
+  struct Leg {
     std::vector<PathPiece> pieces;
     int pivots = 0;
-    if (!planLeg(cm, lp, gp, points[leg], points[leg + 1], static_cast<int>(leg), pieces, pivots)) {
+    bool found = false;
+  };
+  const int legs = static_cast<int>(points.size()) - 1;
+  std::vector<Leg> leg_plans(static_cast<std::size_t>(std::max(legs, 0)));
+  std::atomic<int> next_leg{0};
+  auto worker = [&](const LegPlanner& mine) {
+    for (int leg; (leg = next_leg.fetch_add(1)) < legs;) {
+      Leg& l = leg_plans[static_cast<std::size_t>(leg)];
+      l.found = planLeg(cm, mine, gp, points[leg], points[leg + 1], leg, l.pieces, l.pivots);
+    }
+  };
+  {
+    const int helpers = std::min(workerThreads(4), legs) - 1;
+    std::vector<std::unique_ptr<LegPlanner>> planners;
+    std::vector<std::thread> team;
+    for (int h = 0; h < helpers; ++h) planners.push_back(std::make_unique<LegPlanner>(cm, gp));
+    for (int h = 0; h < helpers; ++h) team.emplace_back(worker, std::cref(*planners[static_cast<std::size_t>(h)]));
+    worker(lp);
+    for (std::thread& t : team) t.join();
+  }
+  for (int leg = 0; leg < legs; ++leg) {
+    Leg& l = leg_plans[static_cast<std::size_t>(leg)];
+    if (!l.found) {
       plan.status = GuideStatus::NoPath;
-      plan.failed_stop = static_cast<int>(leg);
+      plan.failed_stop = leg;
       return plan;
     }
-    plan.pivots += pivots;
-    plan.pieces.insert(plan.pieces.end(), pieces.begin(), pieces.end());
+    plan.pivots += l.pivots;
+    plan.pieces.insert(plan.pieces.end(), l.pieces.begin(), l.pieces.end());
   }
   auditPath(cm, gp, plan);
   if (plan.pivots > 0) {
