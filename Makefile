@@ -20,6 +20,9 @@ demo: build
 	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
 	@$(TOURGEN) plan tours/factory-unknown-guide.yaml --out output/factory-unknown-guide
 	@$(TOURGEN) run tours/factory-forklift.yaml --out output/factory-forklift --size 320x180
+	@echo "a 700 m x 700 m plant (tools/bench/make_plant.py): planned in seconds, its map tiled along the route (output/plant/map_tiles/)"
+	@python3 tools/bench/make_plant.py build/demo-plant >/dev/null
+	@$(TOURGEN) plan build/demo-plant/plant.yaml --out output/plant
 	@echo "tourgen serve: the interactive page, driven in chromium (screenshots in output/serve-demo/)"
 	@/usr/bin/python3 tests/serve/browser_test.py $(TOURGEN) tours/factory-demo.yaml output/serve-demo
 	@echo "Try it yourself: $(TOURGEN) serve, then open http://127.0.0.1:8080/"
