@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <unordered_map>
 
 #include "tourgen/base/threads.h"
 
@@ -176,7 +177,15 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
   struct Box {
     double x0, y0, x1, y1;
   };
+  // Placed labels by 64 px square of the picture, so each new one is checked against its
+  // neighbours only (a plant has thousands of labels).
   std::vector<Box> placed;
+  std::unordered_map<long long, std::vector<int>> near;
+  auto squares = [](const Box& b, auto each) {
+    for (long long y = static_cast<long long>(std::floor(b.y0 / 64)); y <= static_cast<long long>(std::floor(b.y1 / 64)); ++y)
+      for (long long x = static_cast<long long>(std::floor(b.x0 / 64)); x <= static_cast<long long>(std::floor(b.x1 / 64)); ++x)
+        each(y * 1000003 + x);
+  };
   cairo_set_font_size(cr, 10);
   for (const ObjectFootprint* f : fps) {
     cairo_text_extents_t e;
@@ -184,8 +193,16 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     const double cx = view.x(0.5 * (f->min_u_m + f->max_u_m)), cy = view.y(0.5 * (f->min_v_m + f->max_v_m));
     Box b{cx - e.x_advance / 2 - 2, cy - 9, cx + e.x_advance / 2 + 2, cy + 4};
     bool overlaps = false;
-    for (const Box& p : placed) overlaps |= !(b.x1 < p.x0 || b.x0 > p.x1 || b.y1 < p.y0 || b.y0 > p.y1);
+    squares(b, [&](long long key) {
+      const auto it = near.find(key);
+      if (it == near.end()) return;
+      for (int k : it->second) {
+        const Box& p = placed[static_cast<std::size_t>(k)];
+        overlaps |= !(b.x1 < p.x0 || b.x0 > p.x1 || b.y1 < p.y0 || b.y0 > p.y1);
+      }
+    });
     if (overlaps) continue;
+    squares(b, [&](long long key) { near[key].push_back(static_cast<int>(placed.size())); });
     placed.push_back(b);
     cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
     cairo_rectangle(cr, b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0);
