@@ -169,7 +169,11 @@ if command -v munge >/dev/null 2>&1; then
         || die "munge credentials do not round-trip"
 fi
 
-# slurm.conf
+# slurm.conf. What it took on this machine (a container): munged runs as root only with
+# --force; clients, slurmstepd and cred/munge find our munged through AuthInfo=socket=;
+# NodeAddr=127.0.0.1 (the node's name need not resolve); kill_invalid_depend (else a failed
+# shard leaves the afterok encode pending for ever); MinJobAge keeps finished jobs visible to
+# scontrol (no accounting storage, so no sacct); no cgroup.conf, proctrack/linuxproc.
 HOST=$(hostname -s)
 CPUS=$(nproc)
 mem=$(slurmd -C 2>/dev/null | sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' | head -n 1)
