@@ -20,7 +20,9 @@
 #include <thread>
 
 #include "timing.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/threads.h"
+#include "tourgen/layout/layout.h"
 #include "tourgen/layout/runs.h"
 #include "tourgen/guide/guide.h"
 
@@ -34,6 +36,9 @@ struct P2 {
 };
 
 double dist(P2 a, P2 b) { return std::hypot(b.u - a.u, b.v - a.v); }
+
+/// A search state's memory per cell, when a search reaches every cell [bytes].
+constexpr double kSearchBytesPerCell = sizeof(double) + sizeof(long) + sizeof(unsigned);
 
 class LegPlanner {
  public:
@@ -525,7 +530,12 @@ GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& gp, double su,
     }
   };
   {
-    const int helpers = std::min(workerThreads(4), legs) - 1;
+    // A leg's search may reach every cell (a maze): each extra worker's state must fit the
+    // memory budget beside what the layout's estimate already holds for one (limits.h).
+    int helpers = std::min(workerThreads(4), legs) - 1;
+    const double cells = static_cast<double>(walk.width) * walk.height;
+    std::string why;
+    while (helpers > 0 && !fitsMemoryBudget(cells * (kLayoutBytesPerCell + kSearchBytesPerCell * helpers), why)) --helpers;
     std::vector<std::unique_ptr<LegPlanner>> planners;
     std::vector<std::thread> team;
     for (int h = 0; h < helpers; ++h) planners.push_back(std::make_unique<LegPlanner>(cm, gp));

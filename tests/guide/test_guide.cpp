@@ -12,6 +12,7 @@
 #include "guide/reference_path.h"
 #include "layout/synthetic.h"
 #include "test_paths.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/scene/load.h"
@@ -226,6 +227,23 @@ TEST(Guide, TheDemoTour) {
   std::printf("demo tour: %.1f m (exact shortest %.1f m, ratio %.3f), %.1f s, min clearance %.3f m; reference %zu nodes, %.2f s\n",
               c.length, reference, c.length / reference, plan.duration_s, c.min_clearance, ref.nodeCount(), ref_s);
   EXPECT_LE(c.length, 1.15 * reference);
+
+  // The legs are planned side by side only while each extra search state fits the memory
+  // budget; on one worker (a budget that holds the layout's estimate and no more) the walk
+  // is the same.
+  const double cells = static_cast<double>(L->walk_grid.width) * L->walk_grid.height;
+  setMemoryBudgetBytes(static_cast<std::uint64_t>(cells * (kLayoutBytesPerCell + 1)));
+  const GuidePlan alone = planGuide(L->walk_grid, gp, tour->guide.start_x_m, -tour->guide.start_z_m,
+                                    tour->guide.start_heading_deg * M_PI / 180, stops);
+  setMemoryBudgetBytes(0);
+  ASSERT_EQ(alone.status, GuideStatus::Ok);
+  ASSERT_EQ(alone.pieces.size(), plan.pieces.size());
+  for (std::size_t k = 0; k < plan.pieces.size(); ++k) {
+    EXPECT_EQ(alone.pieces[k].u0_m, plan.pieces[k].u0_m) << "piece " << k;
+    EXPECT_EQ(alone.pieces[k].v0_m, plan.pieces[k].v0_m) << "piece " << k;
+    EXPECT_EQ(alone.pieces[k].length_m, plan.pieces[k].length_m) << "piece " << k;
+  }
+  ASSERT_EQ(alone.samples.size(), plan.samples.size());
 }
 
 TEST(Guide, StopsInObstaclesUnreachableOrNearWalls) {
