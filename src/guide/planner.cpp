@@ -344,7 +344,10 @@ bool placeStart(const ClearanceMap& cm, const LegPlanner& lp, const GuideParams&
 /// marked on the worker threads, then grouped by their rows' runs (layout/runs.h).
 std::vector<uint8_t> reachableCells(const LegPlanner& lp, const OccupancyGrid& walk, int si, int sj) {
   const int W = walk.width, H = walk.height;
-  OccupancyGrid usable = walk;  // "blocked" = usable here
+  OccupancyGrid usable;  // "blocked" = usable here; the walk layout's geometry
+  usable.origin_u_m = walk.origin_u_m, usable.origin_v_m = walk.origin_v_m, usable.cell_m = walk.cell_m;
+  usable.width = W, usable.height = H;
+  usable.blocked.resize(walk.blocked.size());
   inParts(H, workerThreads(4), 64, [&](int, int j0, int j1) {
     for (int j = j0; j < j1; ++j)
       for (int i = 0; i < W; ++i) usable.blocked[static_cast<std::size_t>(j) * W + i] = lp.inC(i, j, LegPlanner::kExact);

@@ -40,10 +40,6 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int
   }
 }
 
-}  // namespace
-
-namespace {
-
 /// Columns of the transform: of a binary grid, the 1D transform is the distance to the
 /// nearest blocked cell of the column, found by a pass down and one up the rows; each
 /// thread takes a stretch of every row (contiguous memory). kNone: none in the column. T is

@@ -32,7 +32,7 @@ int nextFree(const uint8_t* row, int i, int n) {
   return n;
 }
 
-int find(std::vector<int32_t>& parent, int32_t x) {
+int32_t rootOf(std::vector<int32_t>& parent, int32_t x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];  // path halving
   return x;
 }
@@ -96,7 +96,7 @@ std::vector<int32_t> runComponents(const RowRuns& runs, int& count) {
     for (std::size_t r = runs.row_first[j]; r < runs.row_first[j + 1]; ++r) {
       while (a < a_end && runs.end[a] <= runs.begin[r]) ++a;
       for (std::size_t b = a; b < a_end && runs.begin[b] < runs.end[r]; ++b) {
-        const int32_t x = find(parent, static_cast<int32_t>(r)), y = find(parent, static_cast<int32_t>(b));
+        const int32_t x = rootOf(parent, static_cast<int32_t>(r)), y = rootOf(parent, static_cast<int32_t>(b));
         if (x != y) parent[std::max(x, y)] = std::min(x, y);  // the root is the component's first run
       }
     }
@@ -105,7 +105,7 @@ std::vector<int32_t> runComponents(const RowRuns& runs, int& count) {
   std::vector<int32_t> label(n, -1);
   count = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const int32_t root = find(parent, static_cast<int32_t>(k));
+    const int32_t root = rootOf(parent, static_cast<int32_t>(k));
     label[k] = root == static_cast<int32_t>(k) ? count++ : label[root];
   }
   return label;

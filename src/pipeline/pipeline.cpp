@@ -166,7 +166,7 @@ void keepWorldOnly(PlannedTour& t) {
   t.motion_raw = t.motion = CameraMotion{};
   t.online_mode.clear(), t.online_source.clear(), t.planned_cam = CameraPlan{}, t.online_rows.clear();
   t.online_counts = OnlineCounts{}, t.online_precompute_s = 0;
-  t.load_s = t.layout_s = t.distance_map_s = t.sight_index_s = t.checks_s = t.files_s = t.map_s = 0;
+  t.load_s = t.layout_s = t.distance_map_s = t.checks_s = t.files_s = t.map_s = 0;
   t.map_tiles.clear();
 }
 
@@ -426,12 +426,10 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   } else {
     dm.reset(), t.dm_key.clear();
   }
-  const auto t_sight = std::chrono::steady_clock::now();
   t.sight = std::make_unique<SightIndex>(layout->sight_grid, op.camera_radius_m, dm.get());
   // A map too large for the distance map (a plant): exact rays cached per (step, alpha)
   // instead (8 bytes each); --no-distance-map keeps the paper's segment test per cell.
   t.sight->setExactRays(req.distance_map && planner != "reactive");
-  t.sight_index_s = secondsSince(t_sight);
   const SightIndex& sight = *t.sight;
   // The layouts after each obstacle that appears (online.edits), indexed like the first;
   // timed as part of the re-planning. No distance map: building one again would take
@@ -678,7 +676,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                       {"lines_of_sight", dm ? "distance map, then exact rays"
                                             : t.sight->exactRays() ? "exact rays (no distance map at this size)"
                                                                    : "exact segment tests"},
-                      {"sight_index_build_s", t.sight_index_s},
+                      {"sight_index_build_s", t.sight->buildSeconds()},
                       {"plan_s", cam.plan_s},
                       {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
                       {"occluded_steps", cam.occluded_steps},
@@ -738,7 +736,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                                    {"seconds", t.smoothing.seconds},
                                    {"raw_cost", t.smoothed ? t.raw_cam.cost.total : cam.cost.total}};
   // The stages in the order they run; "total" (the command's) also holds reading the tour.
-  report["stage_times_s"]["distance_map"] = t.distance_map_s + t.sight_index_s;
+  report["stage_times_s"]["distance_map"] = t.distance_map_s + t.sight->buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;
   report["stage_times_s"]["checks"] = t.checks_s;
   report["stage_times_s"]["files"] = t.files_s;

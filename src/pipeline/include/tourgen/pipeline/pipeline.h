@@ -124,7 +124,6 @@ struct PlannedTour {
   double online_precompute_s = 0;
   double load_s = 0, layout_s = 0;
   double distance_map_s = 0;  ///< building the distance map this time (0: kept from the last plan)
-  double sight_index_s = 0;   ///< the sight layout's index (clearance, camera classes)
   double checks_s = 0;        ///< after the camera's search: audits, on-line commands, smoothing, angles
   double files_s = 0, map_s = 0;  ///< writePlanFiles: the files, then map.svg and map.png
   std::vector<std::string> map_tiles;  ///< a large map's tiles written (map_tiles/<name>.png)
