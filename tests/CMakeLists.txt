@@ -18,7 +18,7 @@ endfunction()
 tourgen_test(test_base SOURCES base/test_safe_write.cpp LIBS tourgen::base)
 tourgen_test(test_scene
   SOURCES scene/test_load_vrml.cpp scene/test_load_assimp.cpp scene/test_corpus.cpp scene/test_demo_factory.cpp
-          scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp
+          scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp scene/test_references.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
@@ -38,7 +38,7 @@ tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
-          cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp
+          cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp cli/test_asset_root.cpp
   LIBS nlohmann_json::nlohmann_json tourgen::video ZLIB::ZLIB
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 namespace tourgen::cli {
 
@@ -60,7 +61,32 @@ bool givenAtMostOnce(const CLI::Option* pair, const char* yes, const char* no) {
   return false;
 }
 
+CLI::Validator existingFolder() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::error_code ec;
+        if (text.empty()) return "must name a folder (got an empty name)";
+        if (!std::filesystem::is_directory(text, ec))
+          return "must be an existing folder, the one a model's referenced files (Inline, EXTERNPROTO, textures, "
+                 "buffers) may come from (got " + text + (std::filesystem::exists(text, ec) ? ", not a folder)" : ", which does not exist)");
+        return std::string();
+      },
+      "DIR");
+}
+
+void addAssetRootOption(CLI::App& app) {
+  if (app.get_option_no_throw("--asset-root")) return;
+  app.add_option_function<std::string>(
+         "--asset-root", [](const std::string& dir) { setAssetRoot(dir); },
+         "Folder a model's Inline, EXTERNPROTO, texture, Inventor File and glTF buffer files may come from, "
+         "instead of the model's own folder (default); files elsewhere are skipped with a warning")
+      ->check(existingFolder());
+}
+
 void addModelOptions(CLI::App* cmd, ModelArgs& args) {
+  CLI::App* top = cmd;
+  while (top->get_parent()) top = top->get_parent();
+  addAssetRootOption(*top);
   cmd->add_option("--up", args.up, "Up axis of the file: y, z, or auto (the format's convention)")
       ->check(CLI::IsMember({"auto", "y", "z"}))
       ->default_val("auto");
@@ -73,6 +99,7 @@ LoadOptions toLoadOptions(const ModelArgs& a) {
   LoadOptions lo;
   lo.up = a.up == "y" ? UpAxis::Y : a.up == "z" ? UpAxis::Z : UpAxis::Auto;
   lo.metres_per_unit = a.units;
+  lo.asset_root = assetRoot();
   return lo;
 }
 

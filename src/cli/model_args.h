@@ -1,6 +1,6 @@
 #pragma once
-// Options every command that loads a model shares (--up, --units), and the load
-// itself with its one-line error.
+// Options every command that loads a model shares (--up, --units, --asset-root), and the
+// load itself with its one-line error.
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -30,7 +30,20 @@ std::uint64_t parseByteSize(const std::string& text);
 /// error naming both (which one would win is not the user's guess to make) and false.
 bool givenAtMostOnce(const CLI::Option* pair, const char* yes, const char* no);
 
+/// A CLI check for a folder that exists (--asset-root).
+CLI::Validator existingFolder();
+
+/// Adds --up and --units to `cmd`, and --asset-root DIR to the top-level app `cmd` belongs
+/// to (once; see addAssetRootOption).
 void addModelOptions(CLI::App* cmd, ModelArgs& args);
+/// --asset-root DIR on `app`, the top-level app: like --strict it is taken before or after
+/// any command's name (the commands fall through to `app`), so every command that loads a
+/// model has it (plan, render, run, serve, ... load through their tour). Its value becomes
+/// setAssetRoot()'s (tourgen/scene/load.h): the folder a model's references may resolve in
+/// instead of the model's own. Not an existing folder: a parse error, exit 2, naming the
+/// flag. Adding it twice does nothing.
+void addAssetRootOption(CLI::App& app);
+/// The options as LoadOptions (asset_root: the --asset-root given, else empty).
 LoadOptions toLoadOptions(const ModelArgs& args);
 
 /// Loads `path`; on bad input prints the one error to stderr and returns nullopt.

@@ -6,6 +6,7 @@ add_library(tourgen_scene
   load.cpp
   load_vrml.cpp
   load_assimp.cpp
+  references.cpp
   scene_builder.cpp
   shared_region.cpp
   vrml_bounds.cpp

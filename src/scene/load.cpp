@@ -111,6 +111,15 @@ bool checkPathAndOptions(const std::string& path, const LoadOptions& options, Di
     diag.error(path, 0, "units must be a positive number of metres per model unit");
     return false;
   }
+  const std::string& root = options.asset_root.empty() ? assetRoot() : options.asset_root;
+  if (!root.empty() && !fs::is_directory(root, ec)) {
+    const std::string kind = fileKind(root);
+    diag.error("", 0, "the asset root " + quoteUserText(root) +
+                          (kind == "nothing" ? std::string(" does not exist")
+                                             : " is " + (kind.empty() ? std::string("a file") : kind) + ", not a folder") +
+                          " (--asset-root DIR names the folder a model's files may come from)");
+    return false;
+  }
   if (fs::file_size(path, ec) == 0) {
     diag.error(path, 0, "the file is empty");
     return false;
@@ -142,8 +151,9 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
     return std::nullopt;
   }
   const bool coin = isCoinExtension(ext);
-  const bool ok = coin ? loadVrmlFile(path, scene, diag)
-                       : loadAssimpFile(path, options, scene, native, diag);
+  const AssetRoot asset_root(path, options.asset_root.empty() ? assetRoot() : options.asset_root);
+  const bool ok = coin ? loadVrmlFile(path, asset_root, scene, diag)
+                       : loadAssimpFile(path, options, asset_root, scene, native, diag);
   if (!ok) return std::nullopt;
 
   // Up axis: the file's convention unless the user says otherwise.
@@ -170,6 +180,7 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
 
 namespace {
 bool g_strict = false;
+std::string g_asset_root;
 std::optional<Scene> loadUnchecked(const std::string& path, const LoadOptions& options, Diagnostics& diag);
 
 /// --strict: the first warning this load added (after item `items_before` of `diag`)
@@ -194,6 +205,8 @@ std::optional<Scene> refusedIfWarned(std::optional<Scene> scene, std::size_t ite
 }  // namespace
 
 void setStrictLoading(bool strict) { g_strict = strict; }
+void setAssetRoot(const std::string& dir) { g_asset_root = dir; }
+const std::string& assetRoot() { return g_asset_root; }
 bool strictLoading() { return g_strict; }
 
 std::optional<Scene> loadScene(const std::string& path, const LoadOptions& options, Diagnostics& diag) {

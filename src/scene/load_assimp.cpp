@@ -1,6 +1,7 @@
 // Every format assimp reads (glTF 2.0, OBJ, COLLADA, FBX, STL, PLY, 3DS, IFC, …).
 // We walk the node hierarchy ourselves, so instanced meshes are placed once per node
 // (no aiProcess_PreTransformVertices), and report what assimp skipped.
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
 #include <algorithm>
@@ -28,6 +29,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "loaders.h"
@@ -63,6 +65,42 @@ class CollectingStream : public Assimp::LogStream {
 
  private:
   std::vector<std::string>& out_;
+};
+
+/// assimp's file system for one load: only the model file and files inside the asset root
+/// open (assimp's importers open a glTF's buffers, an OBJ's material library, ... by
+/// themselves), and only for reading. What it refused, for the warnings, named relative
+/// to the model's folder as a model writes its references.
+class RootedIOSystem : public Assimp::DefaultIOSystem {
+ public:
+  RootedIOSystem(const AssetRoot& root, const std::string& model_path) : root_(root) {
+    std::error_code ec;
+    model_dir_ = fs::absolute(model_path, ec).parent_path().lexically_normal();
+  }
+  bool Exists(const char* file) const override { return allowed(file, "rb") && DefaultIOSystem::Exists(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
+    return allowed(file, mode) ? DefaultIOSystem::Open(file, mode) : nullptr;
+  }
+  /// The files refused, in the order first asked for.
+  const std::vector<std::string>& refused() const { return refused_; }
+
+ private:
+  bool allowed(const char* file, const char* mode) const {
+    const std::string m = mode ? mode : "";
+    if (file && m.find_first_of("wa+") == std::string::npos && root_.contains(file)) return true;
+    std::error_code ec;
+    // A folder is asked about on the way to a file (the OBJ importer's ../victim for
+    // ../victim/evil.mtl): refused, and said of the file only.
+    if (!file || fs::is_directory(file, ec)) return false;
+    const fs::path abs = fs::absolute(file, ec).lexically_normal();
+    const fs::path rel = abs.lexically_relative(model_dir_);
+    const std::string name = ec || rel.empty() ? abs.string() : rel.string();
+    if (std::find(refused_.begin(), refused_.end(), name) == refused_.end()) refused_.push_back(name);
+    return false;
+  }
+  const AssetRoot& root_;
+  fs::path model_dir_;
+  mutable std::vector<std::string> refused_;
 };
 
 /// The number after the first "line" or "Line" (then blanks, an optional ':' and
@@ -102,7 +140,10 @@ std::string withoutNumbers(const std::string& text) {
 Vec3f toVec(const aiVector3D& v) { return {v.x, v.y, v.z}; }
 Vec3f toVec(const aiColor3D& c) { return {c.r, c.g, c.b}; }
 
-Material convertMaterial(const aiMaterial* am, const fs::path& dir) {
+/// `am` as a Material; a texture file outside `root` is left out, its name added to
+/// `refused_textures` (as the file wrote it).
+Material convertMaterial(const aiMaterial* am, const fs::path& dir, const AssetRoot& root,
+                         std::set<std::string>& refused_textures) {
   Material m;
   aiColor4D c;
   if (am->Get(AI_MATKEY_BASE_COLOR, c) == AI_SUCCESS) m.diffuse = {c.r, c.g, c.b};
@@ -119,10 +160,13 @@ Material convertMaterial(const aiMaterial* am, const fs::path& dir) {
     if (!t.empty() && t[0] == '*') {
       m.texture_file = t;  // embedded
     } else if (!t.empty()) {
+      const std::string as_written = t;
       std::replace(t.begin(), t.end(), '\\', '/');
       if (t.rfind("file://", 0) == 0) t.erase(0, 7);
       fs::path p(t);
-      m.texture_file = (p.is_absolute() ? p : dir / p).lexically_normal().string();
+      const std::string file = (p.is_absolute() ? p : dir / p).lexically_normal().string();
+      if (root.contains(file)) m.texture_file = file;
+      else refused_textures.insert(as_written);
     }
   }
   return m;
@@ -323,43 +367,22 @@ std::string gltfHierarchyProblem(const nlohmann::json& doc) {
   return "";
 }
 
-/// The files a glTF's buffers and images name (not data: URIs) that lie outside the
-/// model's own folder tree ("../../../../etc/passwd" was read as vertex data): one
-/// warning each. tourgen reads them; the interactive server refuses such models.
-std::vector<std::string> gltfFilesOutsideTheFolder(const nlohmann::json& doc, const std::string& path) {
-  std::vector<std::string> out;
-  if (doc.is_discarded() || !doc.is_object()) return out;
+/// The first of a glTF's buffers whose file (not a data: URI; http: and the like are
+/// never fetched) lies outside the asset root ("../../../../etc/passwd" was read as vertex
+/// data), as an error text; "" when there is none. Its geometry is in the buffer, so the
+/// model cannot load without it. (Images are checked as textures, convertMaterial().)
+std::string gltfBufferOutside(const nlohmann::json& doc, const std::string& path, const AssetRoot& root) {
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array()) return "";
   const fs::path dir = fs::path(path).parent_path();
-  auto decode = [](const std::string& u) {
-    std::string r;
-    for (std::size_t i = 0; i < u.size(); ++i) {
-      if (u[i] == '%' && i + 2 < u.size() && std::isxdigit(static_cast<unsigned char>(u[i + 1])) &&
-          std::isxdigit(static_cast<unsigned char>(u[i + 2]))) {
-        r += static_cast<char>(std::strtol(u.substr(i + 1, 2).c_str(), nullptr, 16));
-        i += 2;
-      } else {
-        r += u[i];
-      }
-    }
-    return r;
-  };
-  for (const char* kind : {"buffers", "images"}) {
-    if (!doc.contains(kind) || !doc[kind].is_array()) continue;
-    const nlohmann::json& list = doc[kind];
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      if (!list[i].is_object() || !list[i].contains("uri") || !list[i]["uri"].is_string()) continue;
-      const std::string uri = list[i]["uri"].get<std::string>();
-      if (uri.rfind("data:", 0) == 0 || uri.find("://") != std::string::npos) continue;
-      const fs::path target = decode(uri);
-      const fs::path rel = target.is_absolute() ? target : (dir / target).lexically_normal().lexically_relative(dir.empty() ? fs::path(".") : dir);
-      const bool outside = target.is_absolute() || rel.empty() || *rel.begin() == "..";
-      if (!outside) continue;
-      out.push_back(std::string(kind).substr(0, std::strlen(kind) - 1) + " " + std::to_string(i) + " reads " +
-                    quoteUserText(uri) + ", outside the model's folder; tourgen reads it, the interactive server "
-                    "refuses models that do");
-    }
+  const nlohmann::json& list = doc["buffers"];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_object() || !list[i].contains("uri") || !list[i]["uri"].is_string()) continue;
+    const std::string uri = list[i]["uri"].get<std::string>();
+    const std::string local = localPathOfUrl(uri, dir);
+    if (local.empty() || root.contains(local)) continue;
+    return root.outside("buffer " + std::to_string(i), uri) + "; the model's geometry is in it, so it cannot load";
   }
-  return out;
+  return "";
 }
 
 /// IFC (STEP) entity references, checked before assimp follows them: one reference to an
@@ -535,7 +558,7 @@ std::string colladaInstancingProblem(const std::string& text) {
 
 }  // namespace
 
-bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
+bool loadAssimpFile(const std::string& path, const LoadOptions& options, const AssetRoot& asset_root, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag) {
   const std::string ext = lowerExtension(path);
   if (ext == "gltf" || ext == "glb") {
@@ -545,7 +568,11 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
       diag.error(path, 0, problem);
       return false;
     }
-    for (const std::string& w : gltfFilesOutsideTheFolder(doc, path)) diag.warning(path, 0, w);
+    const std::string outside = gltfBufferOutside(doc, path, asset_root);
+    if (!outside.empty()) {
+      diag.error(path, 0, outside);
+      return false;
+    }
   }
   if (ext == "ifc" && !ifcComplete(path)) {
     diag.error(path, 0, "the IFC file is cut short: it does not end with END-ISO-10303-21; (an incomplete copy or "
@@ -576,6 +603,8 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     }
   }
   Assimp::Importer imp;
+  auto* files = new RootedIOSystem(asset_root, path);  // owned by the importer
+  imp.SetIOHandler(files);
   if (ext == "dae" && options.up != UpAxis::Auto)
     imp.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
 
@@ -590,6 +619,11 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   if (!ai || !ai->mRootNode) {
     std::string why = imp.GetErrorString();
     if (why.empty() && !log.empty()) why = log.back();
+    if (!files->refused().empty()) {  // most likely why: say which file and what to do
+      diag.error(path, 0, asset_root.outside("the file", files->refused().front()) + "; the importer cannot read the "
+                                                                                       "model without it");
+      return false;
+    }
     diag.error(path, lineOf(why), "cannot read the model (assimp: " + why + ")");
     return false;
   }
@@ -610,8 +644,9 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
   w.builder = &builder;
   // Materials enter the Scene when a placed mesh uses them (assimp adds unused defaults).
   w.materials = std::vector<Material>(ai->mNumMaterials);
+  std::set<std::string> refused_textures;
   for (unsigned i = 0; i < ai->mNumMaterials; ++i) {
-    w.materials[i] = convertMaterial(ai->mMaterials[i], dir);
+    w.materials[i] = convertMaterial(ai->mMaterials[i], dir, asset_root, refused_textures);
     w.textured.push_back(!w.materials[i].texture_file.empty());
   }
   w.material_of.assign(ai->mNumMaterials, kNoMaterial);
@@ -665,6 +700,10 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& 
     scene.viewpoints.push_back(vp);
   }
 
+  for (const std::string& f : files->refused())
+    diag.warning(path, 0, asset_root.outside("the file", f) + "; the importer went on without it");
+  for (const std::string& t : refused_textures)
+    diag.warning(path, 0, asset_root.outside("texture", t) + "; the model is drawn without it");
   for (const auto& [key, triangles] : w.without_uv)
     diag.warning(path, 0, "object " + quoteUserText(scene.objects[key.first].name) + " has texture " +
                               quoteUserText(w.materials[key.second].texture_file, 240) +

@@ -9,6 +9,7 @@
 #include <Inventor/SbRotation.h>
 #include <Inventor/SoDB.h>
 #include <functional>
+#include <Inventor/SbImage.h>
 #include <Inventor/SoInput.h>
 #include <Inventor/SoPath.h>
 #include <Inventor/SoPrimitiveVertex.h>
@@ -42,6 +43,8 @@
 #include <Inventor/errors/SoReadError.h>
 #include <Inventor/misc/SoProto.h>
 #include <Inventor/misc/SoProtoInstance.h>
+#include <Inventor/lists/SbStringList.h>
+#include <Inventor/nodes/SoFile.h>
 #include <Inventor/nodes/SoSeparator.h>
 #include <Inventor/nodes/SoShape.h>
 
@@ -63,6 +66,7 @@
 #include "scene_builder.h"
 #include "tourgen/base/limits.h"
 #include "coin_vocabulary.h"
+#include "references.h"
 #include "vrml_bounds.h"
 #include "vrml_lenient.h"
 #include "vrml_validate.h"
@@ -214,6 +218,11 @@ void onCoinDebugError(const SoError* error, void*) {
   g_messages->push_back({is_error, lineOf(s), cleanCoinText(s)});
 }
 
+/// Coin's hooks that open files a model names (an Inventor File node, an image); defined
+/// with the reader's context below.
+void* createContainedFile();
+SbBool onReadImage(const SbString& filename, SbImage* image, void* closure);
+
 }  // namespace
 
 void initCoin() {
@@ -233,6 +242,10 @@ void initCoin() {
       [](const SbString&, void*, SoVRMLImageTexture*) -> SbBool { return TRUE; }, nullptr);
   // Inlines are resolved by resolveInlines(), relative to the including file.
   SoVRMLInline::setReadAsSoFile(FALSE);
+  // An Inventor File node reads its file only from inside the asset root (ContainedFile);
+  // an image outside it (Texture2, Image) is not opened (onReadImage).
+  SoType::overrideType(SoFile::getClassTypeId(), createContainedFile);
+  SbImage::addReadImageCB(onReadImage, nullptr);
   done = true;
 }
 
@@ -269,7 +282,96 @@ struct ReadContext {
   double text_bytes = 0;                     // of every file read, for the expansion check
   int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
   Diagnostics* diag = nullptr;
+  const AssetRoot* root = nullptr;           // where the files the model names may lie
 };
+
+/// The load being read, for Coin's hooks (global, as its message handlers are); null
+/// between loads.
+const ReadContext* g_reading = nullptr;
+
+/// RAII: `ctx` is the load Coin's hooks serve while this lives.
+struct ReadingScope {
+  const ReadContext* previous;
+  explicit ReadingScope(const ReadContext& ctx) : previous(g_reading) { g_reading = &ctx; }
+  ~ReadingScope() { g_reading = previous; }
+  ReadingScope(const ReadingScope&) = delete;
+  ReadingScope& operator=(const ReadingScope&) = delete;
+};
+
+/// The line Coin's reader is at, from its location text (0 when it names none).
+int lineIn(SoInput* in) {
+  SbString where;
+  in->getLocationString(where);
+  return lineOf(where.getString());
+}
+
+/// `found` (a path Coin's search made) as the file being read would name it: relative to
+/// its folder when that is shorter to read, for a warning that names what the model wrote.
+std::string asNamedByTheFile(const std::string& found) {
+  if (!g_reading || g_reading->paths.empty()) return found;
+  std::error_code ec;
+  const fs::path dir = fs::absolute(fs::path(g_reading->paths.back()).parent_path(), ec);
+  const fs::path abs = fs::absolute(found, ec).lexically_normal();
+  const fs::path rel = abs.lexically_relative(dir);
+  return ec || rel.empty() ? found : rel.string();
+}
+
+/// An Inventor File node that reads its file only from inside the asset root, and only
+/// when the file is an Inventor or VRML 1.0 file: Coin's own reads whatever it finds in its
+/// search folders (the working folder among them) and quotes the words of a file that is
+/// no model in its errors ("Unknown node type 'root:x:0:0:…'"). A file skipped so is a
+/// warning at the File's line; a missing one stays Coin's error.
+class ContainedFile : public SoFile {
+ protected:
+  SbBool readNamedFile(SoInput* in) override {
+    const std::string file_name = this->name.getValue().getString();
+    if (!g_reading || !g_reading->root || file_name.empty()) return SoFile::readNamedFile(in);
+    // Where Coin's pushFile() would look: its search folders, the including file's first.
+    const SbString found = SoInput::searchForFile(this->name.getValue(), SoInput::getDirectories(), SbStringList());
+    if (found.getLength() == 0) return SoFile::readNamedFile(in);  // Coin says it is not found
+    const std::string full = found.getString();
+    auto skip = [&](const std::string& why) -> SbBool {
+      if (g_messages) g_messages->push_back({false, lineIn(in), why});
+      return TRUE;  // read on after the File, without its children
+    };
+    if (!g_reading->root->contains(full)) return skip(g_reading->root->outside("File", file_name) + "; skipped");
+    std::string bytes, why;
+    if (!readFileMaybeGzip(full, bytes, why)) return skip("File " + quoteUserText(file_name) + " cannot be read (" + why + "); skipped");
+    if (bytes.rfind("#Inventor V", 0) != 0 && bytes.rfind("#VRML V1.0", 0) != 0)
+      return skip("File " + quoteUserText(file_name) + " is not an Inventor file (it holds " + describeWithoutQuoting(bytes) +
+                  ", without the '#Inventor V2.1 ascii' header); skipped");
+    // Coin opens the file that was checked, not another one its search might find.
+    std::error_code ec;
+    const std::string absolute = fs::absolute(full, ec).lexically_normal().string();
+    const SbBool notify = this->name.isNotifyEnabled();
+    this->name.enableNotify(FALSE);  // no re-read through the field's sensor
+    this->name.setValue(absolute.c_str());
+    this->name.enableNotify(notify);
+    return SoFile::readNamedFile(in);
+  }
+};
+
+void* createContainedFile() { return new ContainedFile; }
+
+/// Coin's image read (Texture2, Image: VRML 1.0 and Inventor; VRML97 textures never get
+/// here, see initCoin()). tourgen draws no such texture (onShape() takes VRML97's), so
+/// none is decoded: each is a warning, an image outside the asset root is not opened.
+/// (With a callback installed, Coin says nothing of a missing image itself.)
+SbBool onReadImage(const SbString& filename, SbImage*, void*) {
+  if (!g_messages) return TRUE;
+  const std::string name = filename.getString();
+  std::error_code ec;
+  if (!fs::is_regular_file(name, ec))
+    g_messages->push_back({false, 0, "texture " + quoteUserText(name) + " not found; the model is drawn without it"});
+  else if (g_reading && g_reading->root && !g_reading->root->contains(name))
+    g_messages->push_back({false, 0, g_reading->root->outside("texture", asNamedByTheFile(name)) +
+                                         "; the model is drawn without it"});
+  else
+    g_messages->push_back({false, 0, "texture " + quoteUserText(asNamedByTheFile(name)) +
+                                         " not drawn: tourgen draws VRML97 ImageTexture images, not VRML 1.0 or "
+                                         "Inventor textures; the model is drawn without it"});
+  return TRUE;  // "read": nothing, so Coin decodes nothing
+}
 
 int lineOfText(const std::string& bytes, const std::string& needle) {
   std::size_t at = bytes.find(needle);
@@ -290,20 +392,6 @@ int lineOfNthToken(const std::string& blanked, const std::string& word, int k) {
   return 0;
 }
 
-std::string percentDecode(const std::string& s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
 // std::filesystem without exceptions: a URL from a broken file may be no valid path.
 bool isFile(const std::string& p) {
   std::error_code ec;
@@ -320,20 +408,6 @@ std::string absolutePath(const std::string& p) {
   std::error_code ec;
   fs::path a = fs::absolute(p, ec);
   return ec ? p : a.lexically_normal().string();
-}
-
-/// A local path for a VRML URL relative to `dir`, or empty for remote URLs.
-std::string localPathOfUrl(const std::string& url, const fs::path& dir) {
-  std::string u = url;
-  std::size_t hash = u.find('#');
-  if (hash != std::string::npos) u.erase(hash);
-  if (u.rfind("file://", 0) == 0) u.erase(0, 7);
-  else if (u.rfind("file:", 0) == 0) u.erase(0, 5);
-  else if (u.find("://") != std::string::npos) return {};
-  u = percentDecode(u);
-  if (u.empty()) return {};
-  fs::path p(u);
-  return (p.is_absolute() ? p : dir / p).lexically_normal().string();
 }
 
 bool headerOk(const std::string& bytes, std::string& first_line) {
@@ -397,22 +471,33 @@ std::vector<SoNode*> nodesOfType(SoNode* root, const SoType& type) {
 }
 
 /// Makes every ImageTexture URL of this file absolute (relative to the file), so that
-/// textures of inlined files resolve however deep the Inline; warns about missing images.
+/// textures of inlined files resolve however deep the Inline; warns about missing images
+/// and about images outside `asset_root`, which stay relative (so untextured).
 void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::string& bytes,
-                        Diagnostics& diag) {
+                        const AssetRoot& asset_root, Diagnostics& diag) {
   const fs::path dir = fs::path(path).parent_path();
   for (SoNode* node : nodesOfType(root, SoVRMLImageTexture::getClassTypeId())) {
     auto* tex = static_cast<SoVRMLImageTexture*>(node);
     if (tex->url.getNum() == 0) continue;
-    std::string found;
+    std::string found, refused;
     for (int u = 0; u < tex->url.getNum() && found.empty(); ++u) {
       std::string local = localPathOfUrl(tex->url[u].getString(), dir);
-      if (!local.empty() && isFile(local)) found = local;
+      if (local.empty()) continue;
+      if (!asset_root.contains(local)) {
+        if (refused.empty()) refused = tex->url[u].getString();
+        continue;
+      }
+      if (isFile(local)) found = local;
     }
     if (found.empty()) {
-      std::string first = tex->url[0].getString();
-      diag.warning(path, lineOfText(bytes, "\"" + first + "\""),
-                   "texture " + quoteUserText(first) + " not found; the model is drawn without it");
+      const std::string named = refused.empty() ? std::string(tex->url[0].getString()) : refused;
+      const int line = lineOfText(bytes, "\"" + named + "\"");
+      if (!refused.empty()) {
+        tex->url.setValue("");  // not absolute: onShape() leaves the shape untextured
+        diag.warning(path, line, asset_root.outside("texture", refused) + "; the model is drawn without it");
+      } else {
+        diag.warning(path, line, "texture " + quoteUserText(named) + " not found; the model is drawn without it");
+      }
       continue;
     }
     tex->url.setValue(absolutePath(found).c_str());
@@ -427,16 +512,25 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
     inlines.push_back(static_cast<SoVRMLInline*>(n));
   for (SoVRMLInline* inl : inlines) {
     if (inl->url.getNum() == 0) continue;
-    std::string found, tried;
+    std::string found, tried, refused;
     for (int u = 0; u < inl->url.getNum() && found.empty(); ++u) {
       std::string url = inl->url[u].getString();
       std::string local = localPathOfUrl(url, dir);
       if (!tried.empty()) tried += ", ";
       tried += quoteUserText(url);
-      if (!local.empty() && isFile(local)) found = local;
+      if (local.empty()) continue;
+      if (!ctx.root->contains(local)) {  // never opened, whatever it is
+        if (refused.empty()) refused = url;
+        continue;
+      }
+      if (isFile(local)) found = local;
     }
     std::string first_url = inl->url[0].getString();
     int line = lineOfText(bytes, "\"" + first_url + "\"");
+    if (found.empty() && !refused.empty()) {
+      ctx.diag->warning(path, lineOfText(bytes, "\"" + refused + "\""), ctx.root->outside("Inline", refused) + "; skipped");
+      continue;
+    }
     if (found.empty()) {
       ctx.diag->warning(path, line, "Inline " + tried +
                                         " not found (looked relative to " +
@@ -755,8 +849,11 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
   std::string first_line;
   if (!headerOk(bytes, first_line)) {
-    ctx.diag->error(path, 1, "not a VRML97 file: the first line must be '#VRML V2.0 utf8' (got '" +
-                                 first_line + "')");
+    // Not quoted: the file may be anything a model names (/etc/shadow, a CI job's environment).
+    ctx.diag->error(path, 1, "not a VRML97 file: the first line must be '#VRML V2.0 utf8'; the file holds " +
+                                 describeWithoutQuoting(bytes) +
+                                 (bytes.rfind("#VRML", 0) == 0 ? " under a VRML header of a version tourgen does not read"
+                                                               : std::string(", not a model tourgen reads")));
     return nullptr;
   }
 
@@ -787,11 +884,23 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   if (bytes.rfind("#VRML V2.0", 0) == 0 || bytes.rfind("#VRML V1.0 ascii", 0) == 0 ||
       (bytes.rfind("#Inventor V", 0) == 0 && first_line.find("ascii") != std::string::npos)) {
     const fs::path dir = fs::path(path).parent_path();
-    const auto vocabulary = coinVocabulary(bytes.rfind("#VRML V2.0", 0) == 0, [&dir](const std::vector<std::string>& urls) {
+    // An EXTERNPROTO whose files lie outside the asset root is not found: the pass leaves it
+    // out with its instances, and a warning names the URL.
+    std::set<std::string> refused;
+    const auto vocabulary = coinVocabulary(bytes.rfind("#VRML V2.0", 0) == 0, [&](const std::vector<std::string>& urls) {
+      std::string outside;
       for (const std::string& url : urls) {
         const std::string local = localPathOfUrl(url, dir);
-        if (!local.empty() && isFile(local)) return true;
+        if (local.empty()) continue;
+        if (!ctx.root->contains(local)) {
+          if (outside.empty()) outside = url;
+          continue;
+        }
+        if (isFile(local)) return true;
       }
+      if (!outside.empty() && refused.insert(outside).second)
+        ctx.diag->warning(path, lineOfText(bytes, "\"" + outside + "\""),
+                          ctx.root->outside("EXTERNPROTO", outside) + "; its instances are skipped");
       return false;
     });
     stripUnknownVrml(bytes, *vocabulary, kMaxVrmlNesting, lenient);
@@ -838,7 +947,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
   ctx.text_bytes += static_cast<double>(bytes.size());
 
-  resolveTextureUrls(root, path, bytes, *ctx.diag);
+  resolveTextureUrls(root, path, bytes, *ctx.root, *ctx.diag);
   return resolveInlines(root, path, bytes, ctx) ? root : nullptr;
 }
 
@@ -860,7 +969,12 @@ SoProto* onExternProto(SoInput* in, const SbString* urls, const int num_urls, vo
     if (hash != std::string::npos) name = url.substr(hash + 1);
     const std::string local = localPathOfUrl(url, dir);  // drops the #fragment
     tried += (tried.empty() ? "" : ", ") + quoteUserText(url);
-    if (local.empty() || !isFile(local)) continue;
+    if (local.empty()) continue;
+    if (!ctx.root->contains(local)) {  // the lenient pass left such EXTERNPROTOs out already
+      ctx.diag->error(including, line, ctx.root->outside("EXTERNPROTO", url));
+      return nullptr;
+    }
+    if (!isFile(local)) continue;
     const std::string canonical = canonicalPath(local);
     if (std::find(ctx.stack.begin(), ctx.stack.end(), canonical) != ctx.stack.end()) {
       ctx.diag->error(including, line, "EXTERNPROTO " + quoteUserText(url) + " refers back to a file being read (a cycle)");
@@ -1175,13 +1289,15 @@ std::string joinSet(const std::set<std::string>& s) {
 
 }  // namespace
 
-bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag) {
+bool loadVrmlFile(const std::string& path, const AssetRoot& asset_root, Scene& scene, Diagnostics& diag) {
   initCoin();
   ReadContext ctx;  // holds the roots until the walk below is done
   ctx.diag = &diag;
+  ctx.root = &asset_root;
   SoSeparator* root = nullptr;
   {
     const ExternProtoHook hook(ctx);
+    const ReadingScope reading(ctx);
     root = readOne(path, ctx);
   }
   if (!root) return false;

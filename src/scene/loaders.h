@@ -7,6 +7,7 @@
 #include "tourgen/base/diagnostics.h"
 #include "tourgen/scene/load.h"
 #include "tourgen/scene/scene.h"
+#include "references.h"
 
 class SoNode;
 
@@ -25,8 +26,9 @@ enum class NativeUp { Y, Z, YAlreadyConverted };
 /// do nothing). loadScene calls it before it forks the reader, so each child starts ready.
 void initCoin();
 
-bool loadVrmlFile(const std::string& path, Scene& scene, Diagnostics& diag);
-bool loadAssimpFile(const std::string& path, const LoadOptions& options, Scene& scene,
+/// Each opens only files inside `asset_root` (references.h) besides `path` itself.
+bool loadVrmlFile(const std::string& path, const AssetRoot& asset_root, Scene& scene, Diagnostics& diag);
+bool loadAssimpFile(const std::string& path, const LoadOptions& options, const AssetRoot& asset_root, Scene& scene,
                     NativeUp& native_up, Diagnostics& diag);
 
 /// Reads a whole file, inflating it when it is gzip-compressed. False with `why` if

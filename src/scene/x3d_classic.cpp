@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tourgen/base/xml_text.h"
+#include "references.h"
 #include "vrml_tokens.h"
 #include "x3d_tables.h"
 
@@ -443,8 +444,11 @@ struct Converter {
     const std::string first = text.substr(from, text.find('\n', from) - from);
     const bool v3 = first.compare(0, 7, "#X3D V3") == 0, v4 = first.compare(0, 7, "#X3D V4") == 0;
     if (!(v3 || v4) || first.size() < 9 || first[7] != '.' || !std::isdigit(static_cast<unsigned char>(first[8])))
-      return fail(1, "not an X3D classic file: the first line must be '#X3D V3.3 utf8' (X3D 3.0 to 4.x), not '" +
-                         first.substr(0, 40) + "'");
+      // Not quoted: the file may be anything a model names (references.h).
+      return fail(1, "not an X3D classic file: the first line must be '#X3D V3.3 utf8' (X3D 3.0 to 4.x); the file holds " +
+                         describeWithoutQuoting(text) +
+                         (first.compare(0, 4, "#X3D") == 0 ? " under an X3D header of a version tourgen does not read"
+                                                          : std::string(", not a model tourgen reads")));
     lex.startAt(from);
     put("<?xml version=\"1.0\" encoding=\"UTF-8\"?><X3D version=\"" + first.substr(6, 3) + "\">");
     std::string head;

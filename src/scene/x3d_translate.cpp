@@ -13,6 +13,7 @@
 #include <sstream>
 #include <utility>
 
+#include "references.h"
 #include "x3d_tables.h"
 
 namespace tourgen {
@@ -658,9 +659,16 @@ bool translateX3dXml(const std::string& text, const std::string& path, int max_d
   if (!parsed)
     return t.fail(t.lineOfOffset(parsed.offset), std::string("not well-formed XML: ") + parsed.description());
   const pugi::xml_node root = doc.document_element();
-  if (std::string(root.name()) != "X3D")
+  if (std::string(root.name()) != "X3D") {
+    // Named only when it is one of X3D's own elements (a <Scene> without its <X3D>): the
+    // file may be any XML a model names, whose words are not for the messages.
+    const std::string name = root.name();
+    const bool x3d_word = name == "Scene" || name == "head" || x3d::nodeInfo(name).kind != x3d::NodeKind::Unknown;
     return t.fail(t.lineOfOffset(root.offset_debug()),
-                  "the root element is <" + std::string(root.name()) + ">, not <X3D>: not an X3D file");
+                  x3d_word ? "the root element is <" + name + ">, not <X3D>: not an X3D file"
+                           : "the root element is not <X3D>: not an X3D file (the file holds " +
+                                 describeWithoutQuoting(text) + " that tourgen does not read)");
+  }
   const pugi::xml_node scene = root.child("Scene");
   if (!scene) return t.fail(t.lineOfOffset(root.offset_debug()), "<X3D> has no <Scene>: there is nothing to load");
   out.vrml.clear();

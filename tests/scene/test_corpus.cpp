@@ -345,9 +345,23 @@ TEST(Corpus, AssembledScenesAreInMetresYUp) {
   TOURGEN_REQUIRE_SHARED();
   // The warehouse from models-external/README.md: x -6.99..7.01, y(Z-up) -10.45..10.47,
   // z(up) -0.09..10.02 -> in our Y-up world: x, up = z, depth = -y.
+  // Its textures lie in ../models: inside the repository's folder, which the load names
+  // as the asset root (without it each texture is left out with a warning naming it).
+  const std::string repo = test::sharedModelsDir() + "/aws-robomaker-small-warehouse";
+  const std::string model = repo + "/assembled/no_roof_small_warehouse.wrl";
+  {
+    Diagnostics alone;
+    auto untextured = loadScene(model, {}, alone);
+    ASSERT_TRUE(untextured);
+    EXPECT_EQ(alone.warningCount(), 53);
+    for (const Diagnostic& w : alone.warnings())
+      EXPECT_NE(w.message.find("lies outside the model's folder"), std::string::npos) << w.message;
+    for (const Material& m : untextured->materials) EXPECT_TRUE(m.texture_file.empty()) << m.texture_file;
+  }
+  LoadOptions with_root;
+  with_root.asset_root = repo;
   Diagnostics diag;
-  auto s = loadScene(test::sharedModelsDir() + "/aws-robomaker-small-warehouse/assembled/no_roof_small_warehouse.wrl",
-                     {}, diag);
+  auto s = loadScene(model, with_root, diag);
   ASSERT_TRUE(s);
   EXPECT_EQ(diag.warningCount(), 0);
   const Bounds3f b = s->bounds();

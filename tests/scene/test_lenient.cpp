@@ -59,11 +59,19 @@ const Fixture kFixtures[] = {
 
 std::string fixturePath(const char* file) { return test::sourcePath(std::string("tests/data/lenient/") + file); }
 
+/// The fixtures' options: tests/data as the asset root (unknown_fields.wrl's texture is
+/// ../good/checker.png, outside its own folder).
+LoadOptions fixtureOptions() {
+  LoadOptions o;
+  o.asset_root = test::sourcePath("tests/data");
+  return o;
+}
+
 TEST(Lenient, EachConstructIsLeftOutWithOneWarningPerKindAndWhatRemainsLoads) {
   for (const Fixture& f : kFixtures) {
     SCOPED_TRACE(f.file);
     Diagnostics d;
-    auto s = loadScene(fixturePath(f.file), {}, d);
+    auto s = loadScene(fixturePath(f.file), fixtureOptions(), d);
     ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
     EXPECT_EQ(s->triangleCount(), f.triangles);
     EXPECT_EQ(s->skipped_geometry_nodes, f.skipped_geometry);
@@ -82,9 +90,9 @@ TEST(Lenient, StrictRefusesEachFixtureAtItsFirstWarningsLine) {
   for (const Fixture& f : kFixtures) {
     SCOPED_TRACE(f.file);
     Diagnostics lenient;
-    ASSERT_TRUE(loadScene(fixturePath(f.file), {}, lenient));
+    ASSERT_TRUE(loadScene(fixturePath(f.file), fixtureOptions(), lenient));
     const Diagnostic first = lenient.warnings().front();
-    LoadOptions strict;
+    LoadOptions strict = fixtureOptions();
     strict.strict = true;
     Diagnostics d;
     EXPECT_FALSE(loadScene(fixturePath(f.file), strict, d));

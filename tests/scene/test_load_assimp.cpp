@@ -123,8 +123,9 @@ TEST(LoadAssimp, GltfNodeTransformsInstancesAndCamera) {
   EXPECT_NEAR(s->viewpoints[0].field_of_view_rad, 0.8f, 1e-5);  // yfov, aspect 1
 }
 
-TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
-  // A buffer URI "../../../../../../etc/passwd" was read as vertex data without a word.
+TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderIsRefusedUnlessTheAssetRootHoldsThem) {
+  // A buffer URI "../../../../../../etc/passwd" was read as vertex data (then with a warning).
+  // Now the file is not opened: the model has no geometry without it, so one error names it.
   const test::ScratchDir scratch("gltf_outside");
   const std::filesystem::path& dir = scratch.dir;
   std::filesystem::create_directories(dir / "model");
@@ -144,13 +145,18 @@ TEST(LoadAssimp, AGltfReadingFilesOutsideItsFolderSaysSoInAWarning) {
   inside.replace(at, data_uri.size(), "./sub/../triangle.bin");
   std::ofstream(dir / "model" / "outside.gltf") << outside;
   std::ofstream(dir / "model" / "inside.gltf") << inside;
-  Diagnostics d1, d2;
-  auto s = loadScene((dir / "model" / "outside.gltf").string(), {}, d1);
-  ASSERT_TRUE(s) << formatDiagnostic(*d1.firstError());
+  Diagnostics d1, d2, d3;
+  EXPECT_FALSE(loadScene((dir / "model" / "outside.gltf").string(), {}, d1));
+  ASSERT_EQ(d1.errorCount(), 1);
+  EXPECT_EQ(d1.firstError()->message.rfind("buffer 0 \"../triangle.bin\" lies outside the model's folder ", 0), 0u)
+      << d1.firstError()->message;
+  EXPECT_NE(d1.firstError()->message.find("--asset-root"), std::string::npos) << d1.firstError()->message;
+  LoadOptions with_root;  // the folder above as the asset root: the buffer is inside it
+  with_root.asset_root = dir.string();
+  auto s = loadScene((dir / "model" / "outside.gltf").string(), with_root, d3);
+  ASSERT_TRUE(s) << formatDiagnostic(*d3.firstError());
   EXPECT_EQ(s->triangleCount(), 2u);
-  ASSERT_EQ(d1.warningCount(), 1);
-  EXPECT_EQ(d1.warnings()[0].message, "buffer 0 reads \"../triangle.bin\", outside the model's folder; tourgen reads it, "
-                                      "the interactive server refuses models that do");
+  EXPECT_EQ(d3.warningCount(), 0);
   auto t = loadScene((dir / "model" / "inside.gltf").string(), {}, d2);
   ASSERT_TRUE(t) << formatDiagnostic(*d2.firstError());
   EXPECT_EQ(d2.warningCount(), 0) << "./sub/../ stays inside: " << formatDiagnostic(d2.warnings()[0]);

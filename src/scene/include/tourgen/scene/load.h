@@ -20,7 +20,20 @@ struct LoadOptions {
   /// true: a load the loader has a warning about is refused, one error at the first
   /// warning's line (--strict). Also on for every load after setStrictLoading(true).
   bool strict = false;
+  /// The folder a model's references (Inline, EXTERNPROTO, textures, Inventor File and
+  /// Texture2, glTF buffers and images, OBJ material libraries, ...) may resolve in, it and
+  /// below it (after `..`, percent escapes, file: URLs and symlinks). Empty: the default of
+  /// setAssetRoot(), and when that is empty too, the folder of the model file. A reference
+  /// elsewhere is not opened: it is skipped with a warning naming its URL (a glTF whose
+  /// buffer is elsewhere cannot load: one error naming it). The model file itself is
+  /// always read. A root that is not an existing folder is one error.
+  std::string asset_root;
 };
+
+/// The asset root of every load whose LoadOptions name none (the CLI's --asset-root);
+/// empty: the model's own folder.
+void setAssetRoot(const std::string& dir);
+const std::string& assetRoot();
 
 /// Makes every load strict (the CLI's global --strict), or not.
 void setStrictLoading(bool strict);
@@ -28,7 +41,8 @@ bool strictLoading();
 
 /// Loads `path` into a world-space Scene (+Y up, metres).
 /// VRML97 (.wrl, .wrz, gzip or plain; also VRML 1.0 and Open Inventor .iv) through Coin3D
-/// with Inline, PROTO and EXTERNPROTO resolved relative to the including file, what Coin
+/// with Inline, PROTO and EXTERNPROTO resolved relative to the including file (and only
+/// inside the asset root, LoadOptions::asset_root), what Coin
 /// cannot parse but a browser skips (unknown nodes and fields) left out with a warning;
 /// X3D (.x3d, .x3dv, gzipped too) through tourgen's front end into the same path; every
 /// other extension goes to assimp.
