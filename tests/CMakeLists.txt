@@ -54,7 +54,7 @@ endif()
 # tourgen serve (issue 20): the protocol over loopback without a browser, and the page in a
 # real browser (Debian's chromium + chromium-driver + python3-selenium, from the Debian
 # python: a python3 earlier on PATH, such as pyenv's, does not see python3-selenium).
-tourgen_test(test_serve SOURCES serve/test_protocol.cpp serve/test_server.cpp
+tourgen_test(test_serve SOURCES serve/test_protocol.cpp serve/test_http.cpp serve/test_server.cpp
   LIBS tourgen::serve tourgen::tour tourgen::base tourgen::video nlohmann_json::nlohmann_json
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_serve tourgen)

@@ -1,13 +1,6 @@
-# tourgen::serve — `tourgen serve`: the interactive page (HTTP + WebSocket on civetweb), its
+# tourgen::serve — `tourgen serve`: the interactive page (its own small HTTP + WebSocket server, http.h), its
 # sessions (plan, play, drag through the on-line executor, save, render) and the page's
 # assets, compiled in from page/.
-# Debian 12's civetweb CMake package names /usr/bin/civetweb (another package) and fails
-# without it: the library and header are found directly instead.
-find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
-find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
-add_library(tourgen_civetweb INTERFACE)
-target_link_libraries(tourgen_civetweb INTERFACE ${CIVETWEB_LIBRARY})
-target_include_directories(tourgen_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR})
 set(page_files ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html ${CMAKE_CURRENT_SOURCE_DIR}/page/app.js
                ${CMAKE_CURRENT_SOURCE_DIR}/page/app.css)
 set(page_cpp ${CMAKE_CURRENT_BINARY_DIR}/page_assets.cpp)
@@ -16,9 +9,9 @@ add_custom_command(OUTPUT ${page_cpp}
                    COMMAND ${CMAKE_COMMAND} "-DFILES=${page_list}" -DOUT=${page_cpp} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
                    DEPENDS ${page_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
                    COMMENT "Embedding the tourgen serve page" VERBATIM)
-add_library(tourgen_serve protocol.cpp session.cpp render_job.cpp server.cpp ${page_cpp})
+add_library(tourgen_serve protocol.cpp http.cpp session.cpp render_job.cpp server.cpp ${page_cpp})
 add_library(tourgen::serve ALIAS tourgen_serve)
 target_include_directories(tourgen_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_serve PUBLIC tourgen::pipeline tourgen::tour tourgen::base
-                      PRIVATE tourgen_warnings tourgen::export tourgen::renderer tourgen::video tourgen_civetweb
+                      PRIVATE tourgen_warnings tourgen::export tourgen::renderer tourgen::video
                               nlohmann_json::nlohmann_json)

@@ -15,10 +15,31 @@ struct Refusal {
   std::string field, why;
 };
 
-std::string shown(const Json& v) {
-  std::string s = v.dump();
-  if (s.size() > 40) s = s.substr(0, 37) + "...";
-  return s;
+/// A value as quoted in a refusal: at most 40 bytes, cut on a character boundary.
+std::string shown(const Json& v) { return clipUtf8(v.dump(-1, ' ', false, Json::error_handler_t::replace), 40); }
+
+/// The length of the well-formed UTF-8 character at s[i] (1..4), 0 when the bytes there are
+/// not one (a stray continuation byte, an overlong form, a surrogate, beyond U+10FFFF, cut).
+std::size_t utf8Length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n;
+  unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  else if (c == 0xE0) n = 3, lo = 0xA0;
+  else if (c >= 0xE1 && c <= 0xEC) n = 3;
+  else if (c == 0xED) n = 3, hi = 0x9F;
+  else if (c >= 0xEE && c <= 0xEF) n = 3;
+  else if (c == 0xF0) n = 4, lo = 0x90;
+  else if (c >= 0xF1 && c <= 0xF3) n = 4;
+  else if (c == 0xF4) n = 4, hi = 0x8F;
+  else return 0;
+  if (i + n > s.size()) return 0;
+  if (b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
 }
 
 /// The deepest nesting of arrays and objects in `text` (outside strings): bounded before
@@ -50,7 +71,7 @@ void keysOf(const Json& o, const std::string& where, std::initializer_list<const
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      const std::string key = it.key().size() > 40 ? it.key().substr(0, 37) + "..." : it.key();
+      const std::string key = clipUtf8(it.key(), 40);
       throw Refusal{where.empty() ? key : where + "." + key,
                     "unknown key" + (list.empty() ? std::string(" (this message takes none)") : " (known: " + list + ")")};
     }
@@ -178,6 +199,41 @@ bool validTourName(const std::string& name) {
   return true;
 }
 
+bool validUtf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const std::size_t n = utf8Length(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string clipUtf8(std::string_view s, std::size_t max_bytes) {
+  // Characters are copied while they fit; `fits` remembers where the text can end with
+  // "..." after it, should the rest not fit.
+  const std::size_t keep = max_bytes >= 3 ? max_bytes - 3 : 0;
+  std::string out;
+  std::size_t fits = 0;
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8Length(s, i);
+    if (n == 0) out += '?', i += 1;  // an ill-formed byte becomes one '?'
+    else out.append(s.substr(i, n)), i += n;
+    if (out.size() <= keep) fits = out.size();
+    if (out.size() > max_bytes) {
+      out.resize(fits);
+      return out + "...";
+    }
+  }
+  return out;
+}
+
+std::string errorReply(std::string_view message, std::string_view field) {
+  Json j = {{"type", "error"}, {"message", clipUtf8(message, 400)}};
+  if (!field.empty()) j["field"] = clipUtf8(field, 120);
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
 std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::string& why, std::string& field) {
   why.clear(), field.clear();
   if (text_in.size() > kMaxMessageBytes) {
@@ -192,8 +248,9 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::s
   try {
     j = Json::parse(text_in.begin(), text_in.end());
   } catch (const Json::exception& e) {
-    why = std::string("not JSON: ") + e.what();
-    if (why.size() > 200) why = why.substr(0, 197) + "...";
+    // The parser's message quotes the bytes it last read: made well-formed and cut on a
+    // character boundary before it goes into a reply.
+    why = clipUtf8(std::string("not JSON: ") + e.what(), 200);
     return std::nullopt;
   }
   if (!j.is_object()) {
@@ -266,7 +323,7 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::s
     field = r.field, why = (r.field.empty() ? "" : r.field + ": ") + r.why;
     return std::nullopt;
   } catch (const Json::exception& e) {  // a type mismatch the checks above missed: still a refusal
-    why = std::string("malformed message: ") + e.what();
+    why = clipUtf8(std::string("malformed message: ") + e.what(), 200);
     return std::nullopt;
   }
   return m;

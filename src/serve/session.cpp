@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "tourgen/base/output_folder.h"
@@ -45,6 +48,18 @@ void FileRegistry::remove(const std::string& name) {
   entries_.erase(name);
 }
 
+bool SaveNames::claim(const std::string& name, int id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto [it, fresh] = owners_.emplace(name, id);
+  return fresh || it->second == id;
+}
+
+int SaveNames::owner(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = owners_.find(name);
+  return it == owners_.end() ? 0 : it->second;
+}
+
 std::optional<FileRegistry::Entry> FileRegistry::get(const std::string& name) const {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = entries_.find(name);
@@ -82,9 +97,9 @@ struct Session::Impl {
   // Shared between the network thread and the worker (under mu).
   std::mutex mu;
   std::condition_variable cv;
-  std::deque<ClientMessage> queue;
-  std::optional<ClientMessage> drag;  // coalesced: the latest
+  std::deque<ClientMessage> queue;  // in arrival order; consecutive drags coalesced
   bool stopping = false;
+  bool failed = false;  // the session ended on an error of its own (its connection closes)
   int refusals = 0;
   std::thread worker;
 
@@ -136,6 +151,7 @@ struct Session::Impl {
   std::unique_ptr<RenderJob> job;
   int job_done_sent = -1;  // the progress last said
   std::string saved_path, saved_name;
+  std::optional<std::string> saved_text;  // the saved file's bytes, as written
 
   Impl(const ServeContext& c, std::shared_ptr<Connection> k, int i) : ctx(c), conn(std::move(k)), id(i), tour(c.base) {
     if (tour.online_mode != "none") online = tour.online_mode;
@@ -143,12 +159,10 @@ struct Session::Impl {
     tour.online_commands.clear();
   }
 
-  void send(const Json& j) { conn->sendText(j.dump()); }
-  void sendError(const std::string& message, const std::string& field = "") {
-    Json j = {{"type", "error"}, {"message", message}};
-    if (!field.empty()) j["field"] = field;
-    send(j);
-  }
+  // Every reply is dumped with bytes that are not UTF-8 replaced (a label, a file name or a
+  // parser's message could hold some): dump()'s strict handler throws on them.
+  void send(const Json& j) { conn->sendText(j.dump(-1, ' ', false, Json::error_handler_t::replace)); }
+  void sendError(const std::string& message, const std::string& field = "") { conn->sendText(errorReply(message, field)); }
 
   double duration() const { return planned && !plan.walk.samples.empty() ? plan.walk.samples.back().t_s : 0; }
   int frames() const { return planned ? frameCount(plan.walk, tour.render.fps) : 0; }
@@ -666,22 +680,77 @@ struct Session::Impl {
   }
 
   // -- saving and rendering -------------------------------------------------------------
+  /// Whether OUT/<name>.yaml or OUT/<name>/ is there (a file of an earlier run, or the user's).
+  bool onDisk(const std::string& name) const {
+    std::error_code ec;
+    return fs::exists(fs::symlink_status(fs::path(ctx.out_dir) / (name + ".yaml"), ec)) ||
+           fs::exists(fs::symlink_status(fs::path(ctx.out_dir) / name, ec));
+  }
+
+  /// This page's own name to save under, not taken yet (the page shows it in its name box):
+  /// "<tour>-<n>", the first n from the session's number on that no session holds and
+  /// nothing on disk uses; where it saved last once it saved. "" when none of 1,000 is free.
+  std::string proposedSaveName() const {
+    if (!saved_name.empty()) return saved_name;
+    const std::string base = validTourName(tour.name) && tour.name.size() <= 56 ? tour.name : "tour";
+    for (int n = id; n < id + 1000; ++n) {
+      const std::string name = base + "-" + std::to_string(n);
+      if (ctx.names->owner(name) == 0 && !onDisk(name)) return name;
+    }
+    return "";
+  }
+
+  /// The name a save without one takes and holds from then on: the proposed one (another
+  /// page may take it between the proposal and the claim: then the next).
+  std::string defaultSaveName() {
+    for (int tries = 0; tries < 8; ++tries) {
+      const std::string name = proposedSaveName();
+      if (name.empty() || name == saved_name || ctx.names->claim(name, id)) return name;
+    }
+    return "";
+  }
+
   void save(const ClientMessage& m) {
-    const std::string name = m.name.empty() ? (validTourName(tour.name) ? tour.name : "tour") : m.name;
+    std::string name = m.name;
+    if (name.empty()) {
+      name = defaultSaveName();
+      if (name.empty()) return sendError("cannot save: no free name; give one", "name");
+    } else if (!ctx.names->claim(name, id)) {
+      return sendError("cannot save as " + name + ": another page saved under that name; choose another", "name");
+    }
     const std::string path = (fs::path(ctx.out_dir) / (name + ".yaml")).string();
     Tour out = tour;
     out.online_mode = online == "off" ? "none" : online;
     std::string why;
+    // writeTourFile replaces only a tour file tourgen wrote (its first line says so).
     if (!writeTourFile(out, path, why)) return sendError("cannot save: " + why, "name");
     if (!addToMarker(ctx.out_dir, name + ".yaml")) return sendError("cannot save: the output folder's marker cannot be written");
+    saved_text = readSmallFile(path);
     saved_path = path, saved_name = name;
     ctx.files->putFile(name + ".yaml", path, "text/yaml; charset=utf-8");
     send({{"type", "saved"}, {"file", path}, {"url", "/files/" + name + ".yaml"}, {"name", name}});
   }
 
+  /// A saved tour's bytes (at most 1 MiB, no link followed); nullopt when unreadable.
+  static std::optional<std::string> readSmallFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;
+    struct stat st {};
+    std::optional<std::string> out;
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size <= (1 << 20)) {
+      std::string text(static_cast<std::size_t>(st.st_size), '\0');
+      if (::read(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size())) out = std::move(text);
+    }
+    ::close(fd);
+    return out;
+  }
+
   void render() {
     if (saved_path.empty()) return sendError("save the tour first: the video is rendered from the saved file");
     if (job && job->running()) return sendError("a render is running already");
+    // Exactly what this page saved: the file must still hold the bytes it wrote.
+    if (!saved_text || readSmallFile(saved_path) != saved_text)
+      return sendError("the saved tour " + saved_path + " changed on disk since this page saved it: save again, then render");
     const std::string out = (fs::path(ctx.out_dir) / saved_name).string();
     std::string why;
     job = RenderJob::start(ctx.tourgen_exe, saved_path, out, ctx.preview_w, ctx.preview_h, why);
@@ -723,7 +792,7 @@ struct Session::Impl {
   void handle(const ClientMessage& m) {
     switch (m.type) {
       case MessageType::Hello:
-        send({{"type", "tour"}, {"tour", tourJson()}, {"session", id},
+        send({{"type", "tour"}, {"tour", tourJson()}, {"session", id}, {"save_name", proposedSaveName()},
               {"limits", {{"stops", kMaxStops}, {"preferences", kMaxPreferences}, {"message_bytes", kMaxMessageBytes}}},
               {"preview", {ctx.preview_w, ctx.preview_h}}});
         if (!planned) planNow();
@@ -763,42 +832,68 @@ struct Session::Impl {
   void run() {
     for (;;) {
       std::deque<ClientMessage> batch;
-      std::optional<ClientMessage> d;
       {
         std::unique_lock<std::mutex> lock(mu);
         const auto until = steering ? steer_next
                            : playing ? nextFrameDue()
                            : job     ? Clock::now() + std::chrono::milliseconds(250)
                                      : Clock::time_point::max();
-        auto ready = [&] { return stopping || !queue.empty() || drag.has_value(); };
+        auto ready = [&] { return stopping || !queue.empty(); };
         if (until == Clock::time_point::max()) cv.wait(lock, ready);
         else cv.wait_until(lock, until, ready);
         if (stopping) break;
         batch.swap(queue);
-        d.swap(drag);
       }
-      if (d) handle(*d);
-      for (const ClientMessage& m : batch) handle(m);
-      if (playing) playTick(false);
-      if (steering && Clock::now() >= steer_next) {
-        // Every time step the clock passed is walked (at most 20 at once: after a stall the
-        // clock starts again from now); only the last is drawn.
-        const auto dt = std::chrono::microseconds(static_cast<long>(plan.op.dt_s * 1e6));
-        int n = 0;
-        for (; steering && Clock::now() >= steer_next && n < 20; ++n) {
-          steer_next += dt;
-          if (!steerStep()) break;
-        }
-        if (steering && Clock::now() >= steer_next) steer_next = Clock::now() + dt;
-        if (steering && n) steerRender();
+      try {
+        work(batch);
+      } catch (const std::exception& e) {
+        fail(e.what());
+        break;
+      } catch (...) {
+        fail("unknown exception");
+        break;
       }
-      pollJob();
     }
     if (job) job->cancel();
     if (!map_name.empty()) ctx.files->remove(map_name);
     renderer.reset();
     gl.reset();
   }
+
+  /// An error of the session's own: said to its page, then the session and its connection
+  /// end (other pages and the server go on).
+  void fail(const std::string& what) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      failed = true;
+    }
+    try {
+      sendError("internal error in this page's session (" + what + "): the session ends; reload the page to start again");
+    } catch (...) {
+    }
+    conn->close();
+  }
+
+  /// The worker's turn: the messages in the order they came, then the clock's work.
+  void work(const std::deque<ClientMessage>& batch) {
+    for (const ClientMessage& m : batch) handle(m);
+    if (playing) playTick(false);
+    if (steering && Clock::now() >= steer_next) {
+      // Every time step the clock passed is walked (at most 20 at once: after a stall the
+      // clock starts again from now); only the last is drawn.
+      const auto dt = std::chrono::microseconds(static_cast<long>(plan.op.dt_s * 1e6));
+      int n = 0;
+      for (; steering && Clock::now() >= steer_next && n < 20; ++n) {
+        steer_next += dt;
+        if (!steerStep()) break;
+      }
+      if (steering && Clock::now() >= steer_next) steer_next = Clock::now() + dt;
+      if (steering && n) steerRender();
+    }
+    pollJob();
+  }
+
+  bool onText(std::string_view text);
 
   Clock::time_point nextFrameDue() const {
     const double fps = tour.render.fps;
@@ -825,7 +920,22 @@ void Session::stop() {
 }
 
 bool Session::onText(std::string_view text) {
-  Impl& s = *impl_;
+  try {
+    return impl_->onText(text);
+  } catch (const std::exception& e) {
+    impl_->fail(e.what());
+  } catch (...) {
+    impl_->fail("unknown exception");
+  }
+  return false;
+}
+
+bool Session::Impl::onText(std::string_view text) {
+  Impl& s = *this;
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    if (s.failed) return false;
+  }
   if (text.size() > kMaxMessageBytes) {
     s.sendError("the message is " + std::to_string(text.size()) + " bytes; at most " + std::to_string(kMaxMessageBytes) +
                 " are taken: closing the connection");
@@ -842,8 +952,8 @@ bool Session::onText(std::string_view text) {
   const MessageType type = m->type;
   {
     std::lock_guard<std::mutex> lock(s.mu);
-    if (type == MessageType::Drag) {
-      s.drag = std::move(m);
+    if (type == MessageType::Drag && !s.queue.empty() && s.queue.back().type == MessageType::Drag) {
+      s.queue.back() = std::move(*m);  // the latest of consecutive drags: nothing overtakes
     } else if (s.queue.size() >= kMaxQueued) {
       dropped = true, keep = ++s.refusals <= kMaxRefusals;
     } else {

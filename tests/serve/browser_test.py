@@ -15,6 +15,7 @@ Exit status 0 pass, 1 fail, 77 skip (no chromium, chromedriver or selenium here)
 """
 import json
 import os
+import re
 import shutil
 import signal
 import statistics
@@ -180,6 +181,8 @@ def main():
 
         # Save, then plan the saved file with tourgen plan.
         name = driver.find_element(By.ID, "save-name")
+        proposed = name.get_attribute("value")
+        assert re.fullmatch(r"[A-Za-z0-9_-]+-[0-9]+", proposed), "the page's own save name, got %r" % proposed
         name.clear()
         name.send_keys("browser_test")
         driver.find_element(By.ID, "save").click()

@@ -9,7 +9,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <stdexcept>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +26,7 @@
 #include "ws_client.h"
 #include "tourgen/serve/protocol.h"
 #include "tourgen/serve/server.h"
+#include "tourgen/serve/session.h"
 #include "tourgen/tour/tour.h"
 #include "tourgen/video/jpeg_io.h"
 
@@ -86,11 +89,10 @@ TEST_F(ServeServer, ServesThePageAndNothingElse) {
         std::string("/files/map-1.svg/../../../etc/passwd"), std::string("/.tourgen-output"),
         std::string("/files/.tourgen-output"), std::string("/ws")})
     EXPECT_EQ(httpStatus(port, "GET", p), 404) << p;
-  // civetweb decodes %00 into the path, which ends there: what is left must still be a name
-  // of the page exactly (here app.js itself), never a file beside it.
-  EXPECT_EQ(httpStatus(port, "GET", "/app.js%00.png", &body), 200);
-  EXPECT_NE(body.find("new WebSocket"), std::string::npos);
-  EXPECT_EQ(httpStatus(port, "GET", "/files/%00/etc/passwd"), 404);
+  // A NUL (or any control byte) in the path names nothing: never a name cut short there.
+  for (const char* p : {"/app.js%00.png", "/index.html%00.txt", "/files/map-1.svg%00/../../etc/passwd", "/files/%00/etc/passwd",
+                        "/app.js%0a", "/%7f", "/app.js%", "/app.js%2", "/app.js%zz"})
+    EXPECT_EQ(httpStatus(port, "GET", p), 404) << p;
   EXPECT_EQ(httpStatus(port, "POST", "/"), 405);
   EXPECT_EQ(httpStatus(port, "PUT", "/files/x.yaml"), 405);
 }
@@ -466,6 +468,289 @@ TEST(ServeRender, RendersTheSavedTourInTheBackgroundAndOffersItsFiles) {
   // The folder stays tourgen's own: a second server starts in it.
   OneTourServer again(scratch, tour, 64, 36);
   EXPECT_TRUE(again.server);
+}
+
+}  // namespace
+}  // namespace tourgen::serve
+
+namespace tourgen::serve {
+namespace {
+
+// ---- Issue: nobody else gets in, nothing is lost -------------------------------------------
+
+/// A connection whose every send throws (a broken one), and that records its closing.
+class ThrowingConnection : public Connection {
+ public:
+  bool sendText(const std::string&) override { throw std::runtime_error("the connection broke"); }
+  bool sendBinary(const std::vector<uint8_t>&) override { throw std::runtime_error("the connection broke"); }
+  void close() override { closed = true; }
+  std::atomic<bool> closed{false};
+};
+
+TEST(ServeSession, AnExceptionEndsThatSessionNotTheProcess) {
+  ServeContext ctx;
+  FileRegistry files;
+  SaveNames names;
+  ctx.files = &files, ctx.names = &names;
+  {  // on the session's worker: its reply throws
+    auto conn = std::make_shared<ThrowingConnection>();
+    Session s(ctx, conn, 1);
+    EXPECT_TRUE(s.onText(R"({"type":"seek","t":1})"));  // queued; "plan the tour first" throws
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (!conn->closed && Clock::now() < deadline) usleep(10000);
+    EXPECT_TRUE(conn->closed);
+    EXPECT_FALSE(s.onText(R"({"type":"pause"})"));  // the session has ended: its connection closes
+  }
+  {  // on the network thread: the refusal's reply throws
+    auto conn = std::make_shared<ThrowingConnection>();
+    Session s(ctx, conn, 2);
+    EXPECT_FALSE(s.onText("{not json"));
+    EXPECT_TRUE(conn->closed);
+  }
+}
+
+
+TEST_F(ServeServer, NoMessageKillsTheServerAndEveryRefusalIsWellFormed) {
+  auto c = hello();
+  const auto repeat = [](const std::string& s, int n) {
+    std::string out;
+    for (int k = 0; k < n; ++k) out += s;
+    return out;
+  };
+  const std::string e30 = repeat("\xc3\xa9", 30);
+  const std::string messages[] = {
+      "{\"type\":\"save\",\"name\":\"\xff\xfe\"}",          // not UTF-8: the parser's message quoted it
+      std::string("\xff\xfe\xfd\xfc", 4),                    // a frame of bytes that is not UTF-8
+      "{\"type\":\"" + e30 + "\"}",                          // quoted, cut at 37 bytes inside a character
+      "{\"type\":\"hello\",\"" + e30 + "\":1}",              // an unknown key of 30 x e-acute
+      "{\"type\":\"seek\",\"t\":\"a" + repeat("\xe2\x82\xac", 20) + "\"}",
+      "{\"type\":\"hello\"" + std::string(190, ' ') + "\xc3\xa9\xc3",  // cut at 197 bytes of the parser's message
+  };
+  for (const std::string& m : messages) {
+    ASSERT_TRUE(c->sendText(m));
+    // The raw reply: valid JSON (an ill-formed one aborted the server before).
+    std::optional<Json> e = c->next("error", 10);
+    ASSERT_TRUE(e) << "no reply: the server died on " << clipUtf8(m, 80);
+    EXPECT_FALSE((*e)["message"].get<std::string>().empty());
+  }
+  // Still serving this page and new ones.
+  c->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(c->next("planned", 60));
+  auto other = hello();
+  EXPECT_TRUE(other);
+}
+
+TEST_F(ServeServer, RequestsForAnotherHostAreRefusedOnHttpAndWebSocket) {
+  const std::string p = std::to_string(port);
+  // DNS rebinding: evil.example resolving to 127.0.0.1 sends its own name as Host and Origin.
+  for (const std::string& path : {std::string("/"), std::string("/app.js"), std::string("/files/x.yaml")})
+    EXPECT_EQ(httpStatus(port, "GET", path, nullptr, "evil.example:" + p), 403) << path;
+  WsClient evil;
+  EXPECT_NE(evil.open(port, "http://evil.example:" + p, "evil.example:" + p), 101);
+  WsClient no_origin_evil;  // not a browser: no Origin, but the wrong Host still
+  EXPECT_NE(no_origin_evil.open(port, "", "evil.example:" + p), 101);
+  WsClient mixed;  // this server's Host, another site's Origin
+  EXPECT_NE(mixed.open(port, "http://evil.example:" + p), 101);
+  // Every name of this machine is answered.
+  for (const std::string& h : {"127.0.0.1:" + p, "localhost:" + p, "LocalHost:" + p, "[::1]:" + p})
+    EXPECT_EQ(httpStatus(port, "GET", "/", nullptr, h), 200) << h;
+  WsClient local;
+  EXPECT_EQ(local.open(port, "http://localhost:" + p, "localhost:" + p), 101);
+  // A missing Host is refused too.
+  std::string body;
+  const int fd = tourgen::test::connectTo(port);
+  const std::string req = "GET / HTTP/1.0\r\n\r\n";
+  tourgen::test::sendAll(fd, req.data(), req.size());
+  char buf[64] = {};
+  tourgen::test::recvExactly(fd, buf, 12, Clock::now() + std::chrono::seconds(5));
+  close(fd);
+  EXPECT_EQ(std::string(buf, 12), "HTTP/1.1 403");
+}
+
+TEST_F(ServeServer, MessagesAreHandledInTheOrderTheyCame) {
+  auto c = hello();
+  c->sendText(R"({"type":"edit","online":"safe-path"})");
+  ASSERT_TRUE(c->next("edited"));
+  c->keep_seen = true;
+  c->seen.clear();
+  // While the plan runs, play, drag, drag_end, drag queue up: the play comes before the
+  // drags, and the last drag (after the drag_end) is the one that holds.
+  c->sendText(R"({"type":"plan"})");
+  c->sendText(R"({"type":"play","speed":2})");
+  c->sendText(R"({"type":"drag","dx":0.5,"dy":0})");
+  c->sendText(R"({"type":"drag_end"})");
+  c->sendText(R"({"type":"drag","dx":0.5,"dy":0})");
+  ASSERT_TRUE(c->next("planned", 60));
+  int pushes = 0;
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  std::optional<Json> f;
+  while (Clock::now() < deadline && pushes == 0 && (f = c->next("frame", 10)))
+    if (f->contains("online")) pushes = (*f)["online"]["pushes"].get<int>();
+  for (const Json& j : c->seen)
+    if (j.value("type", "") == "error") ADD_FAILURE() << "refused: " << j.dump();
+  EXPECT_GT(pushes, 0) << "the drag after drag_end was lost";
+  c->sendText(R"({"type":"pause"})");
+}
+
+TEST_F(ServeServer, TwoTabsSaveUnderTheirOwnNamesAndNeverOverEachOther) {
+  auto a = hello();
+  auto b = hello();
+  a->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10,"label":"A's only stop"}]})");
+  ASSERT_TRUE(a->next("edited"));
+  b->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10,"label":"B one"},{"x":0,"z":-5,"label":"B two"}]})");
+  ASSERT_TRUE(b->next("edited"));
+  a->sendText(R"({"type":"save"})");
+  b->sendText(R"({"type":"save"})");
+  const std::optional<Json> sa = a->next("saved", 20), sb = b->next("saved", 20);
+  ASSERT_TRUE(sa);
+  ASSERT_TRUE(sb);
+  EXPECT_NE((*sa)["file"], (*sb)["file"]);
+  Diagnostics d;
+  const std::optional<Tour> ta = readTourFile((*sa)["file"].get<std::string>(), d);
+  const std::optional<Tour> tb = readTourFile((*sb)["file"].get<std::string>(), d);
+  ASSERT_TRUE(ta);
+  ASSERT_TRUE(tb);
+  ASSERT_EQ(ta->guide.stops.size(), 1u);
+  EXPECT_EQ(ta->guide.stops[0].label, "A's only stop");
+  EXPECT_EQ(tb->guide.stops.size(), 2u);
+  // A name one tab saved under is not the other's to write.
+  b->sendText(R"({"type":"save","name":"shared"})");
+  ASSERT_TRUE(b->next("saved", 20));
+  a->sendText(R"({"type":"save","name":"shared"})");
+  const std::optional<Json> e = a->next("error", 20);
+  ASSERT_TRUE(e);
+  EXPECT_EQ((*e)["field"], "name");
+  Diagnostics d2;
+  const std::optional<Tour> shared = readTourFile((scratch.dir / "out" / "shared.yaml").string(), d2);
+  ASSERT_TRUE(shared);
+  EXPECT_EQ(shared->guide.stops.size(), 2u);  // still B's
+  // A file the server did not write is not written over, whatever its name.
+  std::ofstream(scratch.dir / "out" / "notes.yaml") << "my own notes\n";
+  a->sendText(R"({"type":"save","name":"notes"})");
+  ASSERT_TRUE(a->next("error", 20));
+  // What a tab renders is what it saved: a saved file changed on disk since is refused.
+  std::ofstream((*sa)["file"].get<std::string>(), std::ios::app) << "# changed by someone else\n";
+  a->sendText(R"({"type":"render"})");
+  const std::optional<Json> r = a->next("error", 20);
+  ASSERT_TRUE(r);
+  EXPECT_NE((*r)["message"].get<std::string>().find("changed on disk"), std::string::npos) << *r;
+}
+
+TEST_F(ServeServer, SlowAndHalfRequestsDoNotStallThePage) {
+  // Half requests: each holds nothing but a socket; the page is answered at once.
+  std::vector<int> half;
+  for (int k = 0; k < 12; ++k) {
+    half.push_back(tourgen::test::connectTo(port));
+    const std::string h = "GET / HTTP/1.1\r\nHost: x\r\n";
+    tourgen::test::sendAll(half.back(), h.data(), h.size());
+  }
+  usleep(200000);
+  const auto t0 = Clock::now();
+  EXPECT_EQ(httpStatus(port, "GET", "/"), 200);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 2.0);
+  // A head that trickles in (a line a second) is cut off at the head's deadline (5 s from
+  // the connection), not kept open by each line.
+  const int slow = tourgen::test::connectTo(port);
+  const auto s0 = Clock::now();
+  bool closed = false;
+  std::string got;
+  for (int k = 0; k < 12 && !closed; ++k) {
+    const std::string line = "X-" + std::to_string(k) + ": 1\r\n";
+    const std::string first = k == 0 ? "GET / HTTP/1.1\r\n" : "";
+    if (!tourgen::test::sendAll(slow, (first + line).data(), first.size() + line.size())) break;
+    pollfd pf{slow, POLLIN, 0};
+    if (poll(&pf, 1, 1000) > 0) {
+      char buf[256];
+      const ssize_t r = recv(slow, buf, sizeof buf, 0);
+      if (r > 0) got.append(buf, static_cast<std::size_t>(r));
+      closed = true;
+    }
+  }
+  const double slow_s = std::chrono::duration<double>(Clock::now() - s0).count();
+  close(slow);
+  EXPECT_TRUE(closed);
+  EXPECT_LT(slow_s, 8.0);
+  EXPECT_EQ(got.compare(0, 12, "HTTP/1.1 408"), 0) << got;
+  for (int fd : half) close(fd);
+}
+
+TEST_F(ServeServer, AFrameIsRefusedByItsClaimedSizeBeforeAnyOfItIsRead) {
+  auto c = hello();
+  c->sendClaim(uint64_t(1) << 30);  // 1 GiB claimed (under civetweb's own 2 GB refusal)
+  const auto t0 = Clock::now();
+  const std::optional<Json> e = c->next("error", 5);
+  ASSERT_TRUE(e);
+  EXPECT_NE((*e)["message"].get<std::string>().find("bytes"), std::string::npos) << *e;
+  EXPECT_TRUE(c->closedWithin(5));
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0);
+  auto other = hello();
+  other->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(other->next("planned", 60));
+}
+
+TEST_F(ServeServer, OneClientCannotTakeEveryConnection) {
+  std::vector<int> idle;
+  int refused = 0;
+  for (int k = 0; k < 48; ++k) {
+    const int fd = tourgen::test::connectTo(port);
+    if (fd < 0) break;
+    idle.push_back(fd);
+  }
+  usleep(300000);
+  for (int fd : idle) {
+    pollfd pf{fd, POLLIN, 0};
+    if (poll(&pf, 1, 0) > 0) {
+      char buf[16] = {};
+      if (recv(fd, buf, 12, MSG_DONTWAIT) == 12 && std::string(buf, 12) == "HTTP/1.1 503") ++refused;
+    }
+  }
+  EXPECT_GE(refused, 48 - 32);  // beyond the bound per client, refused at once
+  for (int fd : idle) close(fd);
+  // Their places come back as they close.
+  bool served = false;
+  for (int k = 0; k < 30 && !served; ++k) {
+    served = httpStatus(port, "GET", "/") == 200;
+    if (!served) usleep(100000);
+  }
+  EXPECT_TRUE(served);
+}
+
+TEST_F(ServeServer, FailedHandshakesDoNotUseUpThePages) {
+  // Handshakes refused at every step give back nothing they did not take: afterwards as many
+  // pages as max_sessions still open.
+  const std::string p = std::to_string(port);
+  const std::string bad[] = {
+      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + p + "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n\r\n",
+      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + p + "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 8\r\n\r\n",
+      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + p + "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: short\r\nSec-WebSocket-Version: 13\r\n\r\n",
+      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + p + "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n\x81",
+  };
+  for (int round = 0; round < 3; ++round)
+    for (const std::string& req : bad) {
+      const int fd = tourgen::test::connectTo(port);
+      tourgen::test::sendAll(fd, req.data(), req.size());
+      char buf[16] = {};
+      tourgen::test::recvExactly(fd, buf, 12, Clock::now() + std::chrono::seconds(5));
+      EXPECT_NE(std::string(buf, 12), "HTTP/1.1 101") << req;
+      close(fd);
+    }
+  // A client that closes during the handshake's answer.
+  for (int k = 0; k < 5; ++k) {
+    WsClient quick;
+    quick.open(port, origin);
+  }
+  bool all = false;
+  for (int k = 0; k < 50 && !all; ++k) {
+    std::vector<std::unique_ptr<WsClient>> tabs;
+    all = true;
+    for (int t = 0; t < 3 && all; ++t) {
+      tabs.push_back(std::make_unique<WsClient>());
+      all = tabs.back()->open(port, origin) == 101;
+    }
+    if (!all) usleep(100000);
+  }
+  EXPECT_TRUE(all);
+  EXPECT_LE(server->sessions(), 3);
 }
 
 }  // namespace

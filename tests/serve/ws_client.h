@@ -60,10 +60,13 @@ inline bool recvExactly(int fd, void* out, std::size_t n, Clock::time_point dead
 }
 
 /// One HTTP request with the path sent exactly as given; the status code (0: no answer).
-inline int httpStatus(int port, const std::string& method, const std::string& raw_path, std::string* body = nullptr) {
+/// `host` is the Host header's value ("" = 127.0.0.1:PORT, as a browser sends it).
+inline int httpStatus(int port, const std::string& method, const std::string& raw_path, std::string* body = nullptr,
+                      const std::string& host = "") {
   const int fd = connectTo(port);
   if (fd < 0) return 0;
-  const std::string req = method + " " + raw_path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  const std::string h = host.empty() ? "127.0.0.1:" + std::to_string(port) : host;
+  const std::string req = method + " " + raw_path + " HTTP/1.1\r\nHost: " + h + "\r\nConnection: close\r\n\r\n";
   sendAll(fd, req.data(), req.size());
   std::string all;
   char buf[4096];
@@ -91,11 +94,12 @@ class WsClient {
   ~WsClient() {
     if (fd_ >= 0) close(fd_);
   }
-  /// The handshake; the HTTP status of the answer (101 = open).
-  int open(int port, const std::string& origin) {
+  /// The handshake; the HTTP status of the answer (101 = open). `host`: the Host header's
+  /// value ("" = 127.0.0.1:PORT).
+  int open(int port, const std::string& origin, const std::string& host = "") {
     fd_ = connectTo(port);
     if (fd_ < 0) return 0;
-    std::string req = "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+    std::string req = "GET /ws HTTP/1.1\r\nHost: " + (host.empty() ? "127.0.0.1:" + std::to_string(port) : host) +
                       "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
                       "Sec-WebSocket-Version: 13\r\n";
     if (!origin.empty()) req += "Origin: " + origin + "\r\n";

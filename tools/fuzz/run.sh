@@ -31,8 +31,13 @@ for t in "${targets[@]}"; do
     fuzz_serve_message)  # messages the page sends
       for m in '{"type":"hello"}' '{"type":"play","speed":2}' '{"type":"drag","dx":0.3,"dy":-0.1}' \
                '{"type":"edit","stops":[{"x":1,"z":2,"dwell":3,"label":"a"}],"preferences":[{"from":0,"to":5,"w":[1,2,3,4]}],"planner":"optimal","online":"viability"}' \
-               '{"type":"save","name":"t1"}' '{"type":"key","forward":1,"turn":-1}' '{"type":"steer","on":true}'; do
-        printf '%s' "$m" >"$corpus/$(printf '%s' "$m" | md5sum | cut -c1-12)"
+               '{"type":"save","name":"t1"}' '{"type":"key","forward":1,"turn":-1}' '{"type":"steer","on":true}' \
+               '{"type":"save","name":"\xff\xfe"}' '{"type":"\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9"}' \
+               '{"type":"seek","t":"a\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac\xe2\x82\xac"}' \
+               '{"type":"edit","stops":[{"x":1,"z":2,"label":"\xf0\x9f\x8f\xad \xed\xa0\x80 \xc0\xaf"}]}' \
+               'GET /files/a.yaml?x=%00 HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nOrigin: http://127.0.0.1:8080\r\n\r\n' \
+               '\x81\xfe\x00\x10\x12\x34\x56\x78' '\x81\xff\x00\x00\x00\x40\x00\x00\x00\x00\x01\x02\x03\x04'; do
+        printf '%b' "$m" >"$corpus/$(printf '%b' "$m" | md5sum | cut -c1-12)"
       done ;;
     fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl "$corpus/" 2>/dev/null || true ;;
     fuzz_load_x3d)

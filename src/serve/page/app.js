@@ -38,7 +38,11 @@ function connect() {
 }
 
 const handlers = {
-  tour(m) { setTour(m.tour); },
+  tour(m) {
+    // The name this page saves under by default: its own, so two tabs never save over each other.
+    if (m.save_name && !$('save-name').value) $('save-name').value = m.save_name;
+    setTour(m.tour);
+  },
   edited(m) { setTour(m.tour); },
   map(m) {
     S.view = m.view;

@@ -82,4 +82,16 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text, std::stri
 /// Whether `name` may name a saved tour: 1..64 of [A-Za-z0-9_-].
 bool validTourName(const std::string& name);
 
+/// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF).
+bool validUtf8(std::string_view s);
+/// `s` made fit to quote in a reply: every ill-formed byte replaced by '?', and when it is
+/// longer than `max_bytes`, cut on a character boundary and ended with "..." (the result is
+/// at most max_bytes long, max_bytes >= 3). Always well-formed UTF-8.
+std::string clipUtf8(std::string_view s, std::size_t max_bytes);
+
+/// The error reply {"type":"error","message","field"?} as sent: well-formed UTF-8 and valid
+/// JSON whatever bytes `message` and `field` hold (clipped as clipUtf8, message to 400 bytes,
+/// field to 120). Never throws for any input.
+std::string errorReply(std::string_view message, std::string_view field);
+
 }  // namespace tourgen::serve

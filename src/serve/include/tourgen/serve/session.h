@@ -5,7 +5,8 @@
 // read-only context and the file registry.
 //
 // Threads: onText() runs on the network thread and only parses, checks and queues (at most
-// kMaxQueued messages; drags are coalesced, the latest wins). Everything else — planning,
+// kMaxQueued messages, handled in the order they came; a drag right after a drag replaces it,
+// the latest wins, and nothing else is merged or moved). Everything else — planning,
 // the on-line executor, rendering, JPEG encoding, sending frames — runs on the session's
 // own worker thread. Frames are rendered for the tour's clock: when rendering or the client
 // cannot keep up, frames are skipped (never queued), and each frame message says the frames
@@ -59,6 +60,21 @@ class FileRegistry {
   std::map<std::string, Entry> entries_;
 };
 
+/// The names pages save their tours under (OUT/<name>.yaml and the render folder OUT/<name>/):
+/// each name belongs to the first session that saves under it, for the server's life, so two
+/// tabs never write over each other's tour or video. Thread-safe.
+class SaveNames {
+ public:
+  /// Takes `name` for session `id`: true when it was free or is this session's already.
+  bool claim(const std::string& name, int id);
+  /// The session that holds `name`; 0 when none does.
+  int owner(const std::string& name) const;
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::string, int> owners_;
+};
+
 /// The model and its layouts, loaded and sliced once at the server's start, before any other
 /// thread exists: the model reader forks (scene/isolation.h), and a fork beside running
 /// threads can leave the child waiting on a lock one of them held. Sessions copy it.
@@ -76,6 +92,7 @@ struct ServeContext {
   std::string tourgen_exe;   ///< this program, for render jobs
   int preview_w = 640, preview_h = 360, jpeg_quality = 80;
   FileRegistry* files = nullptr;
+  SaveNames* names = nullptr;
   std::vector<std::string> inputs;  ///< the tour and model files (never written)
 };
 
@@ -85,6 +102,8 @@ class Connection {
   virtual ~Connection() = default;
   virtual bool sendText(const std::string& text) = 0;
   virtual bool sendBinary(const std::vector<uint8_t>& bytes) = 0;
+  /// Ends the connection from the server's side (a session that failed); idempotent.
+  virtual void close() = 0;
 };
 
 inline constexpr std::size_t kMaxQueued = 64;
@@ -96,9 +115,11 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  /// A text message from the page (network thread). A refused message gets an error reply;
-  /// false when the connection should close (a message over kMaxMessageBytes, or a flood:
-  /// more than kMaxQueued messages waiting, kMaxRefusals times).
+  /// A text message from the page (network thread), any bytes. A refused message gets an
+  /// error reply; false when the connection should close (a message over kMaxMessageBytes, a
+  /// flood: more than kMaxQueued messages waiting, kMaxRefusals times; or the session ended
+  /// on an error of its own). Never throws: an exception while handling a message (here or
+  /// on the worker) ends this session and its connection with an error reply, not the process.
   bool onText(std::string_view text);
   /// Stops the worker (idempotent).
   void stop();
