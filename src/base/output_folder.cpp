@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+
+#include "tourgen/base/safe_write.h"
 
 namespace fs = std::filesystem;
 
@@ -59,6 +62,9 @@ bool isDigits(const std::string& s, std::size_t from, std::size_t to) {
 /// Files `render` and `encode` add to a folder in place (not listed in the marker): frames,
 /// their ID and edge images and objects.json (render --ids), parts, frames.csv, tour.mp4.
 bool isRenderFile(const std::string& rel) {
+  // What a killed render left: the unique temporary of one of these (safe_write.h).
+  std::string final_name;
+  if (isUniqueTempPath(rel, final_name)) return isRenderFile(final_name);
   if (rel == "frames.csv" || rel == "tour.mp4" || rel == "tour.mp4.part" || rel == "frames/objects.json" ||
       rel == "frames/objects.json.part")
     return true;
@@ -80,25 +86,43 @@ bool isRenderFile(const std::string& rel) {
   return false;
 }
 
+/// The line a staging folder's marker holds until commit lists its files.
+constexpr const char* kStagingLine = "staging: unfinished; every file here was written by tourgen process ";
+
 /// The files listed in a marker ("file: REL" lines); false when there is no marker.
-bool readMarker(const fs::path& dir, std::set<std::string>& files) {
+/// `staging` (when given) tells whether it is an unfinished staging folder's marker.
+bool readMarker(const fs::path& dir, std::set<std::string>& files, bool* staging = nullptr) {
   std::ifstream in(dir / kMarkerName);
   if (!in) return false;
   std::string line;
-  while (std::getline(in, line))
+  const std::size_t staging_len = std::strlen(kStagingLine);
+  if (staging) *staging = false;
+  while (std::getline(in, line)) {
     if (line.compare(0, 6, "file: ") == 0) files.insert(line.substr(6));
+    if (staging && line.compare(0, staging_len, kStagingLine) == 0) *staging = true;
+  }
   return true;
 }
 
-bool writeMarker(const fs::path& dir, const std::vector<std::string>& files) {
-  std::ofstream out(dir / kMarkerName, std::ios::trunc);
-  out << "tourgen-output 1\n"
-      << "version: " << TOURGEN_VERSION << "\n"
-      << "command: " << commandLine() << "\n"
-      << "# tourgen replaces this folder only while it holds nothing but the files below\n";
-  for (const std::string& f : files) out << "file: " << f << "\n";
-  out.flush();
-  return static_cast<bool>(out);
+/// Writes dir's marker through a unique temporary (a link planted at its name is replaced,
+/// never followed). `staging`: the marker of a staging folder before commit.
+bool writeMarker(const fs::path& dir, const std::vector<std::string>& files, bool staging = false) {
+  std::string text = "tourgen-output 1\n";
+  text += std::string("version: ") + TOURGEN_VERSION + "\n";
+  text += "command: " + commandLine() + "\n";
+  if (staging) text += kStagingLine + std::to_string(::getpid()) + "\n";
+  text += "# tourgen replaces this folder only while it holds nothing but the files below\n";
+  for (const std::string& f : files) text += "file: " + f + "\n";
+  std::string why;
+  return writeFileAtomically((dir / kMarkerName).string(), text, why);
+}
+
+/// A file tourgen wrote into a marked folder: the marker, a file it lists, a render file,
+/// or the unique temporary of one of those (a killed run's).
+bool isOwnFile(const std::string& rel, const std::set<std::string>& listed) {
+  if (rel == kMarkerName || listed.count(rel) || isRenderFile(rel)) return true;
+  std::string final_name;
+  return isUniqueTempPath(rel, final_name) && (final_name == kMarkerName || listed.count(final_name));
 }
 
 /// Empty, or marked and holding only tourgen's files. `why` says what is wrong.
@@ -140,7 +164,7 @@ bool ownedFolder(const fs::path& dir, std::string& why) {
       }
       continue;
     }
-    if (rel == kMarkerName || listed.count(rel) || isRenderFile(rel)) continue;
+    if (isOwnFile(rel, listed)) continue;
     why = "holds " + quoteUserText(rel) + ", which tourgen did not write; move it out, or choose another output folder";
     return false;
   }
@@ -157,14 +181,126 @@ bool isEmptyFolder(const fs::path& p) {
   return fs::is_directory(p, ec) && fs::is_empty(p, ec) && !ec;
 }
 
-/// Removes ".<name>.partial-<pid>[.old]" folders beside `target` whose process is gone
-/// and that tourgen wrote (marker) or that are empty. A staging folder's marker is written
-/// first, when it is created, so a run killed half-way leaves one; its files are not listed
-/// yet, so the marker, the name pattern and the dead PID are what make it tourgen's.
-void removeStaleStaging(const fs::path& target) {
+/// Unlinks what tourgen wrote under `dir` (isOwnFile against dir's marker; a folder with a
+/// marker of its own by that marker, the marker last) and adds every folder met to `dirs`.
+/// Symbolic links and anything tourgen did not list are left alone.
+void unlinkOwnFiles(const fs::path& dir, std::vector<fs::path>& dirs) {
+  std::set<std::string> listed;
+  readMarker(dir, listed);
+  dirs.push_back(dir);
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::directory_entry& e = *it;
+    std::error_code e2;
+    const fs::file_status st = e.symlink_status(e2);
+    if (e2) continue;
+    if (fs::is_directory(st)) {
+      if (fs::is_regular_file(fs::symlink_status(e.path() / kMarkerName, e2))) {
+        unlinkOwnFiles(e.path(), dirs);  // by its own marker
+        it.disable_recursion_pending();
+      } else {
+        dirs.push_back(e.path());
+      }
+      continue;
+    }
+    const std::string rel = fs::path(e.path()).lexically_relative(dir).generic_string();
+    if (fs::is_regular_file(st) && rel != kMarkerName && isOwnFile(rel, listed)) ::unlink(e.path().c_str());
+  }
+  const fs::path marker = dir / kMarkerName;
+  std::error_code e3;
+  if (fs::is_regular_file(fs::symlink_status(marker, e3))) ::unlink(marker.c_str());
+}
+
+/// Everything but folders under `dir`, relative to it (what a removal left).
+std::vector<std::string> remainingFiles(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code e2;
+    if (fs::is_directory(it->symlink_status(e2))) continue;
+    files.push_back(fs::path(it->path()).lexically_relative(dir).generic_string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/// Removes the output folder `dir` by its manifest: the files its marker lists and the
+/// render files (isOwnFile), then its folders with rmdir, which fails on a folder that
+/// still holds anything. What tourgen did not write survives; returns it (relative to
+/// `dir`), empty when `dir` is gone.
+std::vector<std::string> removeByManifest(const fs::path& dir) {
+  std::vector<fs::path> dirs;
+  unlinkOwnFiles(dir, dirs);
+  // Deepest first, so that a folder is empty when its turn comes.
+  std::stable_sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
+    return std::distance(a.begin(), a.end()) > std::distance(b.begin(), b.end());
+  });
+  for (const fs::path& d : dirs) ::rmdir(d.c_str());
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(dir, ec))) return {};
+  std::vector<std::string> left = remainingFiles(dir);
+  if (left.empty()) left.push_back("(an empty folder)");  // appeared while we removed
+  return left;
+}
+
+/// Whether `dir` is an unfinished staging folder of this user's: made by begin() (its
+/// marker says so), owned by this user and never opened to anyone else (mode 0700), so that
+/// everything in it was written by tourgen processes of this user.
+bool isPrivateStaging(const fs::path& dir) {
+  struct stat st{};
+  if (::lstat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::geteuid() || (st.st_mode & 077) != 0)
+    return false;
+  std::set<std::string> listed;
+  bool staging = false;
+  return readMarker(dir, listed, &staging) && staging;
+}
+
+/// Removes a staging folder of a run that is over (failed, or its process gone): a private
+/// one (isPrivateStaging) whole, any other (an earlier result swapped out, whose process
+/// died before removing it) by its manifest. Returns what stayed, as removeByManifest.
+std::vector<std::string> removeStaging(const fs::path& dir) {
+  if (isPrivateStaging(dir)) {
+    std::error_code ec;
+    fs::remove_all(dir, ec);  // never follows a link; nobody else could write in it
+    if (!ec) return {};
+  }
+  return removeByManifest(dir);
+}
+
+/// Moves `dir`, which still holds files tourgen did not write, to "<target>.kept-<pid>"
+/// (or -2, -3, ... when taken) beside the target, and warns naming it and the files;
+/// where a move fails the files stay at dir's name, and the warning says so.
+void keepAside(const fs::path& dir, const fs::path& target, const std::vector<std::string>& files, Diagnostics& diag) {
+  std::string where = dir.string();
+  const std::string base = target.string() + ".kept-" + std::to_string(::getpid());
+  for (int k = 1; k <= 100; ++k) {
+    const std::string name = k == 1 ? base : base + "-" + std::to_string(k);
+    if (::renameat2(AT_FDCWD, dir.c_str(), AT_FDCWD, name.c_str(), RENAME_NOREPLACE) == 0) {
+      where = name;
+      break;
+    }
+    if (errno != EEXIST && errno != ENOTEMPTY) break;
+  }
+  std::string names;
+  const std::size_t shown = std::min<std::size_t>(files.size(), 5);
+  for (std::size_t k = 0; k < shown; ++k) names += (k ? ", " : "") + quoteUserText(files[k]);
+  if (files.size() > shown) names += " and " + std::to_string(files.size() - shown) + " more";
+  diag.warning(target.string(), 0,
+               "the previous output held " + std::to_string(files.size()) + (files.size() == 1 ? " file" : " files") +
+                   " tourgen did not write (" + names + "), added after it was checked; tourgen kept " +
+                   (files.size() == 1 ? "it" : "them") + " in " + where + " instead of deleting " +
+                   (files.size() == 1 ? "it" : "them"));
+}
+
+/// Removes ".<name>.partial-<pid>[.old]" folders beside `target` whose process is gone:
+/// empty ones, and marked ones by removeStaging (a killed run's private staging folder
+/// whole, an earlier result it had swapped out by its manifest; what stays of that is kept
+/// aside with a warning). Anything else of that name is left alone.
+void removeStaleStaging(const fs::path& target, Diagnostics& diag) {
   std::error_code ec;
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const std::string prefix = "." + target.filename().string() + ".partial-";
+  std::vector<fs::path> stale;
   for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
@@ -174,9 +310,29 @@ void removeStaleStaging(const fs::path& target) {
     if (pidAlive(std::stol(name.substr(prefix.size(), stop - prefix.size())))) continue;
     std::error_code e2;
     if (it->is_symlink(e2) || !it->is_directory(e2)) continue;
-    if (hasMarker(it->path().string()) || isEmptyFolder(it->path())) fs::remove_all(it->path(), e2);
+    stale.push_back(it->path());
+  }
+  for (const fs::path& p : stale) {
+    if (isEmptyFolder(p)) {
+      ::rmdir(p.c_str());
+    } else if (hasMarker(p.string())) {
+      const std::vector<std::string> left = removeStaging(p);
+      if (!left.empty()) keepAside(p, target, left, diag);
+    }
   }
 }
+
+/// The mode a folder made with mkdir(0777) gets: 0777 less the umask (read from
+/// /proc/self/status; umask(2) itself cannot be read without changing it for every thread).
+mode_t publicFolderMode() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.compare(0, 6, "Umask:") == 0) return static_cast<mode_t>(0777 & ~std::stoul(line.substr(6), nullptr, 8));
+  return 0755;
+}
+
+void (*before_swap_hook)(const std::string& target) = nullptr;
 
 std::vector<std::string> listFiles(const fs::path& dir) {
   std::vector<std::string> files;
@@ -208,10 +364,14 @@ bool addToMarker(const std::string& dir, const std::string& rel) {
   std::set<std::string> listed;
   if (!readMarker(dir, listed)) return false;
   if (listed.count(rel)) return true;
-  std::ofstream out(fs::path(dir) / kMarkerName, std::ios::app);
-  out << "file: " << rel << "\n";
-  out.flush();
-  return static_cast<bool>(out);
+  // Appended (one write(2), so concurrent sessions never lose a line), never through a
+  // symbolic link planted at the marker's name.
+  const fs::path marker = fs::path(dir) / kMarkerName;
+  const int fd = ::open(marker.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return false;
+  const std::string line = "file: " + rel + "\n";
+  const bool ok = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+  return ::close(fd) == 0 && ok;
 }
 
 bool hasMarker(const std::string& dir) {
@@ -268,7 +428,7 @@ bool openOutputInPlace(const std::string& target, const std::vector<std::string>
     diag.error(target, 0, "cannot create the output folder (" + ec.message() + "); choose another output folder");
     return false;
   }
-  if (!hasMarker(target) && !writeMarker(normalTarget(target), {})) {
+  if (!hasMarker(target) && !writeMarker(normalTarget(target), {})) {  // through a unique temporary
     diag.error(target, 0, "cannot write into the output folder; is the disk full or the folder read-only?");
     return false;
   }
@@ -287,20 +447,27 @@ bool OutputFolder::begin(const std::string& target, const std::vector<std::strin
     diag.error(target, 0, "cannot create the output's parent folder " + parent.string() + " (" + ec.message() + ")");
     return false;
   }
-  removeStaleStaging(t);
+  removeStaleStaging(t, diag);
   const fs::path staging = parent / ("." + t.filename().string() + ".partial-" + std::to_string(::getpid()));
   // A folder of this name left by an earlier process with our PID is removed only when it
-  // is tourgen's (marker) or empty; anything else there is left alone and refused.
-  if (hasMarker(staging.string()) || isEmptyFolder(staging)) fs::remove_all(staging, ec);
-  ec.clear();
-  if (!fs::create_directory(staging, ec) || ec) {
+  // is empty or tourgen's, and then only what tourgen wrote there; anything else stays and
+  // the name is refused.
+  if (isEmptyFolder(staging)) {
+    ::rmdir(staging.c_str());
+  } else if (hasMarker(staging.string())) {
+    const std::vector<std::string> left = removeStaging(staging);
+    if (!left.empty()) keepAside(staging, t, left, diag);
+  }
+  // Private (0700) until commit: nobody else can put a file into it, so everything in it
+  // is this run's.
+  if (::mkdir(staging.c_str(), 0700) != 0) {
     diag.error(target, 0, "cannot create the staging folder " + staging.string() + " (" +
-                              (ec ? ec.message() : std::string("something not tourgen's is there")) +
+                              (errno == EEXIST ? std::string("something not tourgen's is there") : std::strerror(errno)) +
                               "); choose another output folder");
     return false;
   }
-  if (!writeMarker(staging, {})) {
-    fs::remove_all(staging, ec);  // created just now, by us
+  if (!writeMarker(staging, {}, true)) {
+    fs::remove_all(staging, ec);  // created just now, by us, and private
     diag.error(target, 0, "cannot write into the staging folder " + staging.string() + "; is the disk full?");
     return false;
   }
@@ -316,6 +483,9 @@ bool OutputFolder::commit(Diagnostics& diag) {
   }
   // The target may have changed since begin: check it again just before the swap.
   if (!checkOutputTarget(target_, inputs_, diag)) return false;
+  // The finished folder gets the mode any folder of this user's gets.
+  ::chmod(staging_.c_str(), publicFolderMode());
+  if (before_swap_hook) before_swap_hook(target_);
   std::error_code ec;
   const bool existed = fs::exists(fs::symlink_status(target_, ec));
   if (!existed) {
@@ -327,14 +497,15 @@ bool OutputFolder::commit(Diagnostics& diag) {
     committed_ = true;
     return true;
   }
-  // Swap: the staging name then holds the previous result, removed after.
+  // Swap: the staging name then holds the previous result, removed after by its manifest.
+  std::string old = staging_;
   if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
     if (errno != EINVAL && errno != ENOSYS) {
       diag.error(target_, 0, std::string("cannot replace the existing output folder (") + std::strerror(errno) + ")");
       return false;
     }
     // No atomic exchange on this file system: move the old one aside, then ours in.
-    const std::string old = staging_ + ".old";
+    old = staging_ + ".old";
     fs::rename(target_, old, ec);
     if (ec) {
       diag.error(target_, 0, "cannot replace the existing output folder (" + ec.message() + ")");
@@ -347,21 +518,24 @@ bool OutputFolder::commit(Diagnostics& diag) {
       fs::rename(old, target_, ignore);
       return false;
     }
-    fs::remove_all(old, ec);
-    committed_ = true;
-    staging_.clear();
-    return true;
   }
   committed_ = true;
-  fs::remove_all(staging_, ec);  // the previous result, checked above to be tourgen's own
+  staging_.clear();
+  // The previous result was checked to be tourgen's, but a file may have been added to it
+  // since: only what tourgen wrote is removed, the rest is kept aside with a warning.
+  const std::vector<std::string> left = removeByManifest(old);
+  if (!left.empty()) keepAside(old, target_, left, diag);
   return true;
 }
 
 OutputFolder::~OutputFolder() {
   if (!committed_ && !staging_.empty()) {
-    std::error_code ec;
-    fs::remove_all(staging_, ec);
+    Diagnostics ignore;  // a failed run's folder: nothing of anyone else's can be in it
+    const std::vector<std::string> left = removeStaging(staging_);
+    if (!left.empty()) keepAside(staging_, target_, left, ignore);
   }
 }
+
+void setBeforeSwapHookForTests(void (*hook)(const std::string& target)) { before_swap_hook = hook; }
 
 }  // namespace tourgen

@@ -23,6 +23,7 @@
 #include "model_args.h"
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/safe_write.h"
 #include "tourgen/base/xml_text.h"
 #include "tourgen/imagediff/frame_pairs.h"
 #include "tourgen/imagediff/image_diff.h"
@@ -33,6 +34,13 @@ namespace fs = std::filesystem;
 
 namespace tourgen::cli {
 namespace {
+
+/// A picture into the output folder through a unique temporary renamed into place
+/// (safe_write.h); same bytes as writePng.
+bool writePngFile(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride, std::string& why) {
+  AtomicFile file;
+  return file.open(path, why) && writePng(file.file(), path, rgb, width, height, stride, why) && file.commit(why);
+}
 
 struct DiffCommandOptions {
   std::string a, b, out;
@@ -163,7 +171,7 @@ int runDiff(const DiffCommandOptions& o) {
         std::string why;
         const std::vector<uint8_t> picture = differenceImage(p.a.data(), r->d);
         const std::size_t stride = 3 * static_cast<std::size_t>(p.width);
-        if (!writePng(folder.file("diff_" + p.name), picture.data(), p.width, p.height, stride, why)) r->picture_error = why;
+        if (!writePngFile(folder.file("diff_" + p.name), picture.data(), p.width, p.height, stride, why)) r->picture_error = why;
         bool pictures = false;
         {
           std::lock_guard<std::mutex> lock(m);
@@ -171,8 +179,8 @@ int runDiff(const DiffCommandOptions& o) {
           video_pictures += pictures;
         }
         if (pictures && r->picture_error.empty()) {
-          r->pictures = writePng(folder.file("a_" + p.name), p.a.data(), p.width, p.height, stride, why) &&
-                        writePng(folder.file("b_" + p.name), p.b.data(), p.width, p.height, stride, why);
+          r->pictures = writePngFile(folder.file("a_" + p.name), p.a.data(), p.width, p.height, stride, why) &&
+                        writePngFile(folder.file("b_" + p.name), p.b.data(), p.width, p.height, stride, why);
           if (!r->pictures) r->picture_error = why;
         }
         bool wanted;
@@ -370,7 +378,7 @@ int runDiff(const DiffCommandOptions& o) {
         picture.insert(picture.end(), e.row.begin(), e.row.end());
         most.push_back(results[e.index].name);
       }
-      if (!writePng(folder.file("summary.png"), picture.data(), 3 * strip_hw, static_cast<int>(most.size()) * strip_hh,
+      if (!writePngFile(folder.file("summary.png"), picture.data(), 3 * strip_hw, static_cast<int>(most.size()) * strip_hh,
                     3 * static_cast<std::size_t>(3 * strip_hw), why))
         return badInput({o.out, "cannot write summary.png (" + why + ")"});
       strip_html = "<h2>The most changed frames</h2>\n<p>A | B | difference, half size</p>\n<img src=\"summary.png\">\n";
@@ -386,12 +394,15 @@ int runDiff(const DiffCommandOptions& o) {
                                                    " changed video frames)</p>\n"
                                              : std::string()) +
         "<table border=\"1\"><tr><th>frame</th><th>A</th><th>B</th><th>difference</th></tr>\n" + html_rows + "</table>\n";
-    std::ofstream(folder.file("report.html")) << html;
-    std::ofstream(folder.file("diff.json")) << jsonText(summary, 2) << "\n";
-    if (!folder.commit(diag)) {
-      printError(diag, "");
+    Diagnostics out_diag;
+    if (!writeFileAtomically(folder.file("report.html"), html, why) ||
+        !writeFileAtomically(folder.file("diff.json"), jsonText(summary, 2) + "\n", why))
+      return badInput({o.out, why});
+    if (!folder.commit(out_diag)) {
+      printError(out_diag, "");
       return kExitBadInput;
     }
+    for (const Diagnostic& d : out_diag.warnings()) std::fprintf(stderr, "%s\n", formatDiagnostic(d).c_str());
   }
   if (o.json) {
     std::printf("%s\n", jsonText(summary, 2).c_str());

@@ -60,6 +60,20 @@ int main(int argc, char** argv) {
     return tourgen::kExitBadInput;
   }
 
+  // `--out ""` would silently mean the default folder (output/<name>): refused, for every
+  // command that takes --out.
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const CLI::Option* out = sub->get_option_no_throw("--out");
+    if (!out || out->count() == 0) continue;
+    for (const std::string& value : out->results()) {
+      if (!value.empty()) continue;
+      tourgen::Diagnostics diag;
+      diag.error("--out", 0, "is empty: name the output folder (or leave --out out for the default, output/<name>)");
+      tourgen::cli::printError(diag, "");
+      return tourgen::kExitBadInput;
+    }
+  }
+
   if (!max_memory.empty()) tourgen::setMemoryBudgetBytes(tourgen::cli::parseByteSize(max_memory));
   tourgen::setLoadTimeoutSeconds(load_timeout_s);
   tourgen::setStrictLoading(strict);

@@ -7,6 +7,7 @@
 #include "plan_output.h"
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/safe_write.h"
 
 namespace tourgen::cli {
 namespace {
@@ -29,7 +30,12 @@ int runPlan(const PlanOptions& o) {
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
   report["stage_times_s"]["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.t_all).count();
-  std::ofstream(folder.file("report.json")) << jsonText(report, 1) << "\n";
+  std::string why;
+  if (!writeFileAtomically(folder.file("report.json"), jsonText(report, 1) + "\n", why)) {
+    t.diag.error(out, 0, why + "; is the disk full?");
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   if (!folder.commit(t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;

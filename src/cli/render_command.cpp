@@ -4,6 +4,7 @@
 //   run TOUR     plans, writes the plan's files, renders every frame and encodes tour.mp4,
 //                all in one folder that appears only when everything is done;
 //   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4.
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -23,6 +24,7 @@
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/safe_write.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
@@ -79,6 +81,28 @@ class Progress {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   double last_ = -1e9;
 };
+
+/// Writes `bytes` to `path` through a unique temporary renamed over it (safe_write.h): a
+/// link planted at `path` in a shared folder is replaced, never followed. False with an
+/// error in `diag`.
+bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostics& diag) {
+  std::string why;
+  if (writeFileAtomically(path, bytes, why)) return true;
+  diag.error(path, 0, why + "; is the disk full or the folder read-only?");
+  return false;
+}
+
+/// A file of a shared folder read as it is, never through a symbolic link ("" when it
+/// cannot be read).
+std::string readOwnFile(const std::string& path) {
+  std::string bytes;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return bytes;
+  char buf[65536];
+  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) bytes.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  return bytes;
+}
 
 /// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
 void printRenderWarnings(const Diagnostics& diag) {
@@ -188,12 +212,15 @@ int runRender(const RenderOptions& o) {
       renderFrames(t, rs, first, last, frames_dir, nullptr, [&](int done, int) { progress.update(done); }, r, rdiag);
   printRenderWarnings(rdiag);
   if (const int status = exitStatusOf(rendered, rdiag)) return status;
-  std::ofstream(frames_dir + "/" + part + ".csv") << r.csv;
   nlohmann::json rep = renderReport(rs, frames, first, last, r);
   rep["tour"] = t.tour_path;
-  std::ofstream(frames_dir + "/" + part + ".json") << jsonText(rep, 1) << "\n";
-  if (first == 0 && last == frames) std::ofstream(out + "/frames.csv") << "frame,t,visible_fraction\n" << r.csv;
-  std::ofstream(frames_dir + "/" + part + ".done") << "done\n";
+  const std::string stem = frames_dir + "/" + part;
+  if (!writeOutputFile(stem + ".csv", r.csv, t.diag) || !writeOutputFile(stem + ".json", jsonText(rep, 1) + "\n", t.diag) ||
+      (first == 0 && last == frames && !writeOutputFile(out + "/frames.csv", "frame,t,visible_fraction\n" + r.csv, t.diag)) ||
+      !writeOutputFile(stem + ".done", "done\n", t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   if (!o.quiet)
     std::printf("%s -> %s/ frames %d..%d of %d at %dx%d, %.1f frames/s; guide visible %.0f %% of its pixels on average "
                 "(min %.0f %%), %d frames below half\n",
@@ -228,7 +255,10 @@ int runRun(const RenderOptions& o) {
   std::error_code ec;
   fs::create_directories(frames_dir, ec);
   VideoEncoder video;
-  if (ec || !video.open(folder.file("tour.mp4"), rs.width, rs.height, rs.fps, why)) {
+  AtomicFile mp4;  // renamed into place when finished
+  if (ec || !mp4.open(folder.file("tour.mp4"), why) ||
+      !video.openAt(mp4.procPath().empty() ? mp4.tempPath() : mp4.procPath(), folder.file("tour.mp4"), rs.width, rs.height,
+                    rs.fps, why)) {
     t.diag.error(out, 0, ec ? "cannot create the frames folder: " + ec.message() : "cannot start the video: " + why);
     printError(t.diag, "");
     return kExitBadInput;
@@ -241,18 +271,20 @@ int runRun(const RenderOptions& o) {
   printRenderWarnings(rdiag);
   if (const int status = exitStatusOf(rendered, rdiag)) return status;
   const auto te = std::chrono::steady_clock::now();
-  if (!video.finish(why)) {
+  if (!video.finish(why) || !mp4.commit(why)) {
     t.diag.error(out, 0, "cannot finish the video: " + why);
     printError(t.diag, "");
     return kExitBadInput;
   }
-  std::ofstream(folder.file("frames.csv")) << "frame,t,visible_fraction\n" << r.csv;
+  if (!writeOutputFile(folder.file("frames.csv"), "frame,t,visible_fraction\n" + r.csv, t.diag)) {
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   report["render"] = renderReport(rs, frames, 0, frames, r);
   report["stage_times_s"]["render"] = r.seconds;
   report["stage_times_s"]["encode_finish"] = secondsSince(te);
   report["stage_times_s"]["total"] = secondsSince(t.t_all);
-  std::ofstream(folder.file("report.json")) << jsonText(report, 1) << "\n";
-  if (!folder.commit(t.diag)) {
+  if (!writeOutputFile(folder.file("report.json"), jsonText(report, 1) + "\n", t.diag) || !folder.commit(t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
@@ -300,8 +332,7 @@ int runEncode(const EncodeOptions& o) {
     if (std::sscanf(name.c_str(), "part_%d_%d.done", &a, &b) != 2 || name.size() < 5 || name.substr(name.size() - 5) != ".done")
       continue;
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
-    std::ifstream js(stem + ".json"), cs(stem + ".csv");
-    Part p{a, b, nlohmann::json::parse(js, nullptr, false), std::string(std::istreambuf_iterator<char>(cs), {})};
+    Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};
     if (p.info.is_discarded()) continue;
     parts.push_back(std::move(p));
   }
@@ -333,8 +364,10 @@ int runEncode(const EncodeOptions& o) {
   const double fps = o.fps > 0 ? o.fps : parts[0].info.value("fps", 30.0);
   VideoEncoder video;
   std::string why;
-  const std::string mp4 = o.dir + "/tour.mp4", tmp = o.dir + "/tour.mp4.part";
-  if (!video.open(tmp, w, h, fps, why)) {
+  const std::string mp4 = o.dir + "/tour.mp4";
+  // A temporary of this process's own (safe_write.h), renamed over tour.mp4 when finished.
+  AtomicFile file;
+  if (!file.open(mp4, why) || !video.openAt(file.procPath().empty() ? file.tempPath() : file.procPath(), mp4, w, h, fps, why)) {
     diag.error(mp4, 0, "cannot start the video: " + why);
     printError(diag, "");
     return kExitBadInput;
@@ -345,29 +378,29 @@ int runEncode(const EncodeOptions& o) {
     int fw = 0, fh = 0;
     if (!readPng(frames_dir + "/" + frameName(f), rgb, fw, fh, why) || fw != w || fh != h ||
         !video.addFrame(rgb.data(), static_cast<std::size_t>(w) * 3, why)) {
-      fs::remove(tmp, ec);
       diag.error(frames_dir + "/" + frameName(f), 0, why.empty() ? "has the wrong size" : why);
       printError(diag, "");
       return kExitBadInput;
     }
     progress.update(f + 1);
   }
-  if (!video.finish(why)) {
-    fs::remove(tmp, ec);
+  if (!video.finish(why) || !file.commit(why)) {
     diag.error(mp4, 0, "cannot finish the video: " + why);
     printError(diag, "");
     return kExitBadInput;
   }
-  fs::rename(tmp, mp4, ec);
   // frames.csv of the whole tour, from the parts (overlaps keep the first).
-  std::ofstream csv(o.dir + "/frames.csv");
-  csv << "frame,t,visible_fraction\n";
+  std::string csv = "frame,t,visible_fraction\n";
   int written = 0;
   for (const Part& p : parts) {
     std::istringstream in(p.csv);
     std::string line;
     while (std::getline(in, line))
-      if (std::atoi(line.c_str()) == written) csv << line << "\n", ++written;
+      if (std::atoi(line.c_str()) == written) csv += line + "\n", ++written;
+  }
+  if (!writeOutputFile(o.dir + "/frames.csv", csv, diag)) {
+    printError(diag, "");
+    return kExitBadInput;
   }
   if (!o.quiet) std::printf("%s -> %s (%d frames at %dx%d, %.0f fps)\n", frames_dir.c_str(), mp4.c_str(), total, w, h, fps);
   return kExitOk;

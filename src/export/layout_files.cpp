@@ -1,4 +1,5 @@
 #include "tourgen/base/json_text.h"
+#include "tourgen/base/safe_write.h"
 #include "tourgen/export/layout_files.h"
 
 #include <cstdio>
@@ -8,8 +9,10 @@
 namespace tourgen {
 
 bool writePgm(const OccupancyGrid& g, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return false;
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
+  std::string why;
+  if (!file.open(path, why)) return false;
+  std::FILE* f = file.file();
   std::fprintf(f, "P5\n# tourgen occupancy grid, %.4f m cells, origin (%.4f, %.4f) m\n%d %d\n255\n", g.cell_m,
                g.origin_u_m, g.origin_v_m, g.width, g.height);
   std::vector<unsigned char> row(static_cast<std::size_t>(g.width));
@@ -17,29 +20,27 @@ bool writePgm(const OccupancyGrid& g, const std::string& path) {
     for (int i = 0; i < g.width; ++i) row[i] = g.isBlocked(i, j) ? 0 : 254;
     std::fwrite(row.data(), 1, row.size(), f);
   }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
+  return file.commit(why);  // checks every write
 }
 
 bool writeMapYaml(const OccupancyGrid& g, const std::string& image_name, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
+  std::string why;
+  if (!file.open(path, why)) return false;
+  std::FILE* f = file.file();
   std::fprintf(f,
                "# ROS map_server map (tourgen); map frame u = world X, v = world -Z\n"
                "image: %s\nresolution: %.6f\norigin: [%.6f, %.6f, 0.0]\nnegate: 0\n"
                "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
                image_name.c_str(), g.cell_m, g.origin_u_m, g.origin_v_m);
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
+  return file.commit(why);  // checks every write
 }
 
 namespace {
 
 bool writeJson(const nlohmann::json& j, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) return false;
-  out << jsonText(j, 1) << "\n";
-  return static_cast<bool>(out);
+  std::string why;
+  return writeFileAtomically(path, jsonText(j, 1) + "\n", why);
 }
 
 nlohmann::json ring(const std::vector<MapPoint>& pts) {

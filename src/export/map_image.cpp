@@ -13,6 +13,7 @@
 #include <functional>
 #include <unordered_map>
 
+#include "tourgen/base/safe_write.h"
 #include "tourgen/base/threads.h"
 
 namespace tourgen {
@@ -375,15 +376,19 @@ cairo_status_t drawSvg(cairo_surface_t* svg, const Layout& L, const Shades& shad
   return status;
 }
 
-cairo_status_t drawPng(const std::string& path, const Layout& L, const Shades& shades, const MapPicture& pic,
-                       const View& view, double width_px, double height_px, const std::vector<MapTile>& tiles) {
+/// Draws the map as a PNG into `path` (through a unique temporary renamed over it,
+/// safe_write.h). False with `why`.
+bool drawPng(const std::string& path, const Layout& L, const Shades& shades, const MapPicture& pic, const View& view,
+             double width_px, double height_px, const std::vector<MapTile>& tiles, std::string& why) {
   cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width_px), static_cast<int>(height_px));
   cairo_t* cr = cairo_create(png);
   draw(cr, L, shades, pic, view, width_px, height_px, tiles);
   cairo_destroy(cr);
-  const cairo_status_t status = cairo_surface_write_to_png(png, path.c_str());
+  std::string bytes;
+  const cairo_status_t status = cairo_surface_write_to_png_stream(png, appendToString, &bytes);
   cairo_surface_destroy(png);
-  return status;
+  if (status != CAIRO_STATUS_SUCCESS) return why = "cannot write " + path + ": " + cairo_status_to_string(status), false;
+  return writeFileAtomically(path, bytes, why);
 }
 
 /// Column names of tiles: A .. Z, then AA, AB, ...
@@ -459,17 +464,15 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
   const Shades shades = shadesOf(L);
   const std::vector<MapTile> tiles = tiles_dir.empty() ? std::vector<MapTile>{} : mapTilesOf(L, pic);
   if (tiles_out) *tiles_out = tiles;
-  const cairo_status_t svg_status =
-      drawSvg(cairo_svg_surface_create(svg_path.c_str(), width_px, height_px), L, shades, pic, view, width_px, height_px, tiles);
+  std::string svg_text;
+  const cairo_status_t svg_status = drawSvg(cairo_svg_surface_create_for_stream(appendToString, &svg_text, width_px, height_px),
+                                            L, shades, pic, view, width_px, height_px, tiles);
   if (svg_status != CAIRO_STATUS_SUCCESS) {
     why = std::string("cannot write ") + svg_path + ": " + cairo_status_to_string(svg_status);
     return false;
   }
-  const cairo_status_t png_status = drawPng(png_path, L, shades, pic, view, width_px, height_px, tiles);
-  if (png_status != CAIRO_STATUS_SUCCESS) {
-    why = std::string("cannot write ") + png_path + ": " + cairo_status_to_string(png_status);
-    return false;
-  }
+  if (!writeFileAtomically(svg_path, svg_text, why)) return false;
+  if (!drawPng(png_path, L, shades, pic, view, width_px, height_px, tiles, why)) return false;
   if (tiles.empty()) return true;
 
   // The tiles along the route, at a scale where the labels, paths and lines of sight read.
@@ -478,7 +481,7 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
     why = "cannot make " + tiles_dir + (ec ? ": " + ec.message() : std::string(": it exists"));
     return false;
   }
-  std::vector<cairo_status_t> status(tiles.size(), CAIRO_STATUS_SUCCESS);
+  std::vector<std::string> failed(tiles.size());  // why, per tile ("" when written)
   inParts(static_cast<int>(tiles.size()), workerThreads(4), 1, [&](int, int first, int last) {
     for (int k = first; k < last; ++k) {
       const MapTile& t = tiles[static_cast<std::size_t>(k)];
@@ -493,16 +496,14 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
       std::snprintf(buf, sizeof buf, "tile %s (x %.0f .. %.0f m, z %.0f .. %.0f m) of ", t.name.c_str(), t.u0_m, t.u1_m,
                     -t.v1_m, -t.v0_m);
       tp.title = buf + pic.title;
-      status[static_cast<std::size_t>(k)] =
-          drawPng(tiles_dir + "/" + t.name + ".png", L, shades, tp, tv, std::ceil(tv.left_px + tv.map_w_px + 24),
-                  std::ceil(tv.top_px + tv.map_h_px + 80), {});
+      std::string tile_why;
+      if (!drawPng(tiles_dir + "/" + t.name + ".png", L, shades, tp, tv, std::ceil(tv.left_px + tv.map_w_px + 24),
+                   std::ceil(tv.top_px + tv.map_h_px + 80), {}, tile_why))
+        failed[static_cast<std::size_t>(k)] = tile_why.empty() ? "cannot write " + tiles_dir + "/" + t.name + ".png" : tile_why;
     }
   });
-  for (std::size_t k = 0; k < tiles.size(); ++k)
-    if (status[k] != CAIRO_STATUS_SUCCESS) {
-      why = "cannot write " + tiles_dir + "/" + tiles[k].name + ".png: " + cairo_status_to_string(status[k]);
-      return false;
-    }
+  for (const std::string& f : failed)
+    if (!f.empty()) return why = f, false;
   return true;
 }
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tourgen/base/safe_write.h"
 #include "tourgen/base/units.h"
 
 namespace tourgen {
@@ -86,13 +87,14 @@ std::string header(const TourExport& e, const char* open, const char* close) {
   return b;
 }
 
-bool finish(std::ofstream& f, const std::string& path, std::string& why) {
-  f.flush();
+/// The text made in `f` into `path`, through a unique temporary renamed over it
+/// (safe_write.h): a link planted at `path` is replaced, never followed.
+bool finish(std::ostringstream& f, const std::string& path, std::string& why) {
   if (!f) {
     why = "cannot write " + path;
     return false;
   }
-  return true;
+  return writeFileAtomically(path, f.str(), why);
 }
 
 }  // namespace
@@ -125,7 +127,7 @@ std::string vrmlString(const std::string& s) {
 }
 
 /// The model's triangles, one shape per material: VRML97 (x3d = false) or X3D XML.
-void writeEmbedded(std::ofstream& f, const Scene& scene, bool x3d) {
+void writeEmbedded(std::ostream& f, const Scene& scene, bool x3d) {
   std::vector<std::vector<uint32_t>> by_material(std::max<std::size_t>(1, scene.materials.size()));
   for (std::size_t t = 0; t < scene.triangleCount(); ++t)
     by_material[std::min<std::size_t>(scene.material_ids[t], by_material.size() - 1)].push_back(static_cast<uint32_t>(t));
@@ -269,11 +271,7 @@ TourExport makeTourExport(const std::vector<TourPoseSample>& samples, const std:
 }
 
 bool writeTourVrml(const TourExport& e, const std::string& path, std::string& why) {
-  std::ofstream f(path);
-  if (!f) {
-    why = "cannot create " + path;
-    return false;
-  }
+  std::ostringstream f;
   const Lists c = lists(e.camera, e.duration_s, ", "), g = lists(e.guide, e.duration_s, ", ");
   std::string h = header(e, "#", "");
   for (std::size_t p = 0; (p = h.find('\n', p)) != std::string::npos && p + 1 < h.size(); ++p) h.insert(p + 1, "# ");
@@ -315,11 +313,7 @@ bool writeTourVrml(const TourExport& e, const std::string& path, std::string& wh
 }
 
 bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why) {
-  std::ofstream f(path);
-  if (!f) {
-    why = "cannot create " + path;
-    return false;
-  }
+  std::ostringstream f;
   const Lists c = lists(e.camera, e.duration_s, " "), g = lists(e.guide, e.duration_s, " ");
   const Lists cr = lists(e.camera, e.duration_s, ", "), gr = lists(e.guide, e.duration_s, ", ");
   const Keyframe start = e.camera.empty() ? Keyframe{} : e.camera.front();
@@ -388,7 +382,7 @@ bool writeCameraKeyframesJson(const TourExport& e, const std::string& path, std:
   j["stops"] = nlohmann::json::array();
   for (const TourStopView& s : e.stops) j["stops"].push_back({{"label", s.label}, {"t_s", s.t_s}, {"position", s.pose.position},
                                                                {"quaternion_wxyz", s.pose.q}});
-  std::ofstream f(path);
+  std::ostringstream f;
   f << jsonText(j, 1) << "\n";
   return finish(f, path, why);
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "tourgen/base/units.h"
+#include "tourgen/base/safe_write.h"
 #include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen {
@@ -120,14 +121,15 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
 }
 
 bool writeOnlineCsv(const PlannedTour& t, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
+  std::string why;
+  if (!file.open(path, why)) return false;
+  std::FILE* f = file.file();
   std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds\n");
   for (const PlannedTour::OnlineRow& r : t.online_rows)
     std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f\n", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
                  r.accepted ? "" : csvReason(r.reason).c_str(), r.visited, r.micros);
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
+  return file.commit(why);  // checks every write
 }
 
 nlohmann::json onlineReport(const PlannedTour& t) {

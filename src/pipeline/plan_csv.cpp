@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tourgen/base/limits.h"
+#include "tourgen/base/safe_write.h"
 
 namespace tourgen {
 namespace {
@@ -149,22 +150,25 @@ bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, Ca
 }
 
 bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
+  std::string why;
+  if (!file.open(path, why)) return false;
+  std::FILE* f = file.file();
   std::fprintf(f, "t,x,y,z,heading\n");
   for (const GuideSample& s : plan.samples) {
     double deg = degrees(s.heading_rad);
     if (std::fabs(deg) < 5e-7) deg = 0;
     std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.3f\n", s.t_s, clean(s.u_m), clean(floor_y), clean(-s.v_m), deg);
   }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
+  return file.commit(why);  // checks every write
 }
 
 bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
                     const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
+  std::string why;
+  if (!file.open(path, why)) return false;
+  std::FILE* f = file.file();
   std::fprintf(f, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n");
   for (std::size_t k = 0; k < cam.steps.size(); ++k) {
     const CameraStep& s = cam.steps[k];
@@ -178,8 +182,7 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
     std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
                  clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
   }
-  const bool ok = std::ferror(f) == 0;
-  return std::fclose(f) == 0 && ok;
+  return file.commit(why);  // checks every write
 }
 
 }  // namespace tourgen

@@ -20,6 +20,7 @@
 #include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
+#include "tourgen/base/safe_write.h"
 #include "tourgen/video/png_io.h"
 
 namespace fs = std::filesystem;
@@ -74,14 +75,15 @@ class PngWriter {
         space_.notify_one();
         if (!error_.empty()) continue;
       }
-      // Written beside, then renamed: a frame file is either whole or absent.
+      // Written to a temporary of this process's own, then renamed: a frame file is whole
+      // or absent, and never written through a link someone planted (safe_write.h).
       std::string why;
-      const std::string tmp = job.path + ".part";
-      bool ok = job.ids.empty() ? writePng(tmp, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why)
-                                : writePngGrey16(tmp, job.ids.data(), job.w, job.h, why);
-      std::error_code ec;
-      if (ok) fs::rename(tmp, job.path, ec);
-      if (ok && ec) ok = false, why = "cannot rename " + tmp + ": " + ec.message();
+      AtomicFile file;
+      const bool ok =
+          file.open(job.path, why) &&
+          (job.ids.empty() ? writePng(file.file(), job.path, job.rgb.data(), job.w, job.h, static_cast<std::size_t>(job.w) * 3, why)
+                           : writePngGrey16(file.file(), job.path, job.ids.data(), job.w, job.h, why)) &&
+          file.commit(why);
       if (!ok) {
         std::lock_guard<std::mutex> lock(m_);
         if (error_.empty()) error_ = why;
@@ -219,11 +221,19 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   const Vec3f size = b.size();
   fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
   if (rs.ids) {  // the values' names once, whole or absent like a frame
-    const std::string path = frames_dir + "/" + kIdObjectsFile, tmp = path + ".part";
-    std::error_code ec;
-    // The last copy holds every object (crates are added after the model's own).
-    if (!writeIdObjects(tmp, idObjectsOf(variants.empty() ? *t.scene : variants.back()), why) || (fs::rename(tmp, path, ec), ec)) {
-      diag.error(frames_dir, 0, "cannot write " + std::string(kIdObjectsFile) + ": " + (why.empty() ? ec.message() : why));
+    const std::string path = frames_dir + "/" + kIdObjectsFile;
+    // writeIdObjects opens by name: it writes through the temporary's /proc/self/fd name,
+    // which reaches the file made here whatever happens to its name meanwhile.
+    AtomicFile file;
+    bool ok = file.open(path, why);
+    if (ok) {
+      const std::string via = file.procPath().empty() ? file.tempPath() : file.procPath();
+      // The last copy holds every object (crates are added after the model's own).
+      if (!writeIdObjects(via, idObjectsOf(variants.empty() ? *t.scene : variants.back()), why)) ok = false, why = "cannot write " + path;
+      ok = ok && file.commit(why);
+    }
+    if (!ok) {
+      diag.error(frames_dir, 0, "cannot write " + std::string(kIdObjectsFile) + ": " + why);
       return PipelineStatus::BadInput;
     }
   }

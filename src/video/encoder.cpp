@@ -128,6 +128,11 @@ VideoEncoder::~VideoEncoder() = default;
 int VideoEncoder::framesWritten() const { return impl_ ? impl_->frames : 0; }
 
 bool VideoEncoder::open(const std::string& path, int width, int height, double fps, std::string& why, int crf) {
+  return openAt(path, path, width, height, fps, why, crf);
+}
+
+bool VideoEncoder::openAt(const std::string& url, const std::string& path, int width, int height, double fps,
+                          std::string& why, int crf) {
   if (impl_ && impl_->writing()) {
     why = "cannot open " + path + ": the encoder is still writing " + impl_->path;
     return false;
@@ -147,7 +152,8 @@ bool VideoEncoder::open(const std::string& path, int width, int height, double f
   const int even_w = width + (width & 1), even_h = height + (height & 1);
 
   AVFormatContext* raw_format = nullptr;
-  int rc = avformat_alloc_output_context2(&raw_format, nullptr, "mp4", path.c_str());
+  // The muxer opens `url` again to move the index to the front (faststart).
+  int rc = avformat_alloc_output_context2(&raw_format, nullptr, "mp4", url.c_str());
   if (rc < 0 || !raw_format) {
     why = "cannot open " + path + ": no MP4 muxer: " + avError(rc);
     return false;
@@ -222,7 +228,7 @@ bool VideoEncoder::open(const std::string& path, int width, int height, double f
                            1 << 16, 1 << 16);
   if (even_w != width || even_h != height) m->padded_rgb.resize(static_cast<std::size_t>(even_w) * even_h * 3);
 
-  rc = avio_open(&m->format->pb, path.c_str(), AVIO_FLAG_WRITE);
+  rc = avio_open(&m->format->pb, url.c_str(), AVIO_FLAG_WRITE);
   if (rc < 0) {
     why = "cannot open " + path + " for writing: " + avError(rc);
     return false;
@@ -235,7 +241,7 @@ bool VideoEncoder::open(const std::string& path, int width, int height, double f
     why = "cannot write " + path + ": " + avError(rc);
     m->release();
     std::error_code ec;
-    if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
+    if (url == path && std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);  // else the caller's
     return false;
   }
   impl_ = std::move(m);

@@ -1,6 +1,8 @@
 #include "tourgen/video/png_io.h"
 
+#include <fcntl.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -131,8 +133,9 @@ void removeIfRegular(const std::string& path) {
   if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
 }
 
-bool writeFile(const std::string& path, const uint8_t* pixels, int width, int height, std::size_t stride, int compression,
-               Layout layout, std::string& why) {
+/// Whether the image can be written; else `why` names what is wrong.
+bool validImage(const std::string& path, const uint8_t* pixels, int width, int height, std::size_t stride, int compression,
+                Layout layout, std::string& why) {
   const std::size_t pixel_bytes = layout == Layout::Rgb8 ? 3 : 2;
   if (!pixels || width <= 0 || height <= 0 || stride < static_cast<std::size_t>(width) * pixel_bytes ||
       compression < 0 || compression > 9) {
@@ -141,17 +144,49 @@ bool writeFile(const std::string& path, const uint8_t* pixels, int width, int he
           std::to_string(compression) + ")";
     return false;
   }
-  PngContext ctx;
-  ctx.file = std::fopen(path.c_str(), "wb");
-  if (!ctx.file) {
-    why = "cannot write " + path + ": " + std::strerror(errno);
-    return false;
-  }
+  return true;
+}
+
+/// The PNG into `file` (left open, not flushed); false with ctx.message set.
+bool writeToFile(PngContext& ctx, const uint8_t* pixels, int width, int height, std::size_t stride, int compression,
+                 Layout layout) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, onError, onWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
-  bool ok = png && info && writeImage(png, info, pixels, width, height, stride, compression, layout);
+  const bool ok = png && info && writeImage(png, info, pixels, width, height, stride, compression, layout);
   if (!png || !info) std::snprintf(ctx.message, sizeof ctx.message, "out of memory");
   png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
+  return ok;
+}
+
+bool writeStream(std::FILE* file, const std::string& name, const uint8_t* pixels, int width, int height, std::size_t stride,
+                 int compression, Layout layout, std::string& why) {
+  if (!validImage(name, pixels, width, height, stride, compression, layout, why)) return false;
+  if (!file) {
+    why = "cannot write " + name + ": no file";
+    return false;
+  }
+  PngContext ctx;
+  ctx.file = file;
+  if (!writeToFile(ctx, pixels, width, height, stride, compression, layout)) {
+    why = "cannot write " + name + ": " + ctx.message;
+    return false;
+  }
+  return true;
+}
+
+bool writeFile(const std::string& path, const uint8_t* pixels, int width, int height, std::size_t stride, int compression,
+               Layout layout, std::string& why) {
+  if (!validImage(path, pixels, width, height, stride, compression, layout, why)) return false;
+  PngContext ctx;
+  // Never through a symbolic link planted at the name.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
+  ctx.file = fd < 0 ? nullptr : ::fdopen(fd, "wb");
+  if (!ctx.file) {
+    why = "cannot write " + path + ": " + std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    return false;
+  }
+  bool ok = writeToFile(ctx, pixels, width, height, stride, compression, layout);
   if (std::fclose(ctx.file) != 0 && ok) {
     ok = false;
     std::snprintf(ctx.message, sizeof ctx.message, "%s", std::strerror(errno));
@@ -201,6 +236,17 @@ bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, in
 bool writePng(const std::string& path, const uint8_t* rgb, int width, int height, std::size_t stride,
               std::string& why, int compression) {
   return writeFile(path, rgb, width, height, stride, compression, Layout::Rgb8, why);
+}
+
+bool writePng(std::FILE* file, const std::string& name, const uint8_t* rgb, int width, int height, std::size_t stride,
+              std::string& why, int compression) {
+  return writeStream(file, name, rgb, width, height, stride, compression, Layout::Rgb8, why);
+}
+
+bool writePngGrey16(std::FILE* file, const std::string& name, const uint16_t* values, int width, int height,
+                    std::string& why) {
+  return writeStream(file, name, reinterpret_cast<const uint8_t*>(values), width, height, 2 * static_cast<std::size_t>(width),
+                     6, Layout::Grey16, why);
 }
 
 bool writePngGrey16(const std::string& path, const uint16_t* values, int width, int height, std::string& why) {

@@ -210,5 +210,132 @@ TEST_F(OutputSafety, SigkillDuringARunLeavesThePreviousResultWholeAndTheNextRunC
     EXPECT_NE(e.path().filename().string().rfind(".out.partial-", 0), 0u) << "left behind: " << e.path();
 }
 
+/// A walk long enough (about 25 s at 30 fps) that a render or an encode is still running
+/// while the test plants links into its folder.
+std::string longTour(const fs::path& dir) {
+  const std::string p = (dir / "long.yaml").string();
+  std::ofstream(p) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: 1}\n"
+                   << "    - {position: [2, 8], dwell: 1}\n    - {position: [2, 2], dwell: 1}\n"
+                   << "render: {size: [64, 48], fps: 30, samples: 1}\n";
+  return p;
+}
+
+/// The part files of a whole render in `frames` ("part_000000_000NNN"), by its .done.
+std::string wholePart(const fs::path& frames) {
+  for (const auto& e : fs::directory_iterator(frames)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("part_000000_", 0) == 0 && n.size() > 5 && n.substr(n.size() - 5) == ".done") return n.substr(0, n.size() - 5);
+  }
+  return "";
+}
+
+/// A shell line that waits (up to 30 s) until `test` holds, then replaces each of `names`
+/// (under `dir`) with a link to `victim`, and records "planted" in `status` if the command
+/// `$pid` was still running by then, and then its exit status.
+std::string plantLinksWhen(const std::string& test, const fs::path& dir, const std::vector<std::string>& names,
+                           const fs::path& victim, const fs::path& status) {
+  std::string s = "i=0; while ! " + test + " && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done; ";
+  for (const std::string& n : names)
+    s += "rm -f " + shellQuote((dir / n).string()) + "; ln -s " + shellQuote(victim.string()) + " " + shellQuote((dir / n).string()) + "; ";
+  return s + "kill -0 $pid 2>/dev/null && echo planted > " + shellQuote(status.string()) + "; wait $pid; echo $? >> " +
+         shellQuote(status.string());
+}
+
+TEST_F(OutputSafety, LinksPlantedIntoARenderFolderWhileRenderAndEncodeRunAreReplacedNotFollowed) {
+  const fs::path victim = precious("victim"), out = dir_ / "out", status = dir_ / "status";
+  const std::string p = longTour(dir_);
+  auto r = runTourgen({"render", p, "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string part = wholePart(out / "frames");
+  ASSERT_FALSE(part.empty());
+  const int frames = std::stoi(part.substr(12));
+  char last_frame[64];
+  std::snprintf(last_frame, sizeof last_frame, "frames/frame_%06d.png.part", frames - 1);
+  // Render again; once its first frame is there, someone who can write into the folder
+  // replaces frames.csv, the part's files and the last frame's old temporary name with links
+  // to the user's thesis.
+  std::string script = shellQuote(TOURGEN_EXE) + " render " + shellQuote(p) + " --out " + shellQuote(out.string()) +
+                       " --quiet >/dev/null 2>&1 & pid=$!; " +
+                       plantLinksWhen("[ -e " + shellQuote((out / "frames" / "frame_000001.png").string()) + " ]", out,
+                                      {"frames.csv", "frames/" + part + ".csv", "frames/" + part + ".json",
+                                       "frames/" + part + ".done", last_frame},
+                                      victim / "thesis.txt", status);
+  fs::remove(out / "frames" / "frame_000001.png");
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  ASSERT_EQ(slurp(status), "planted\n0\n") << "the render ended before the links were planted; the test did not test";
+  EXPECT_EQ(slurp(victim / "thesis.txt"), "four years of work\n");
+  for (const std::string& n : {std::string("frames.csv"), "frames/" + part + ".csv", "frames/" + part + ".json", "frames/" + part + ".done"})
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / n))) << n << " is not a file tourgen wrote";
+  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction\n", 0), 0u);
+  // The planted link at the old temporary name is not tourgen's: the folder is refused until
+  // it goes.
+  fs::remove(out / last_frame);
+
+  // Encode; once its video's temporary is there, frames.csv is replaced with a link.
+  fs::remove(status);
+  script = shellQuote(TOURGEN_EXE) + " encode " + shellQuote(out.string()) + " --quiet >/dev/null 2>&1 & pid=$!; " +
+           plantLinksWhen("ls " + shellQuote(out.string()) + " | grep -q '^tour\\.mp4\\.part'", out, {"frames.csv"},
+                          victim / "thesis.txt", status);
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  ASSERT_EQ(slurp(status), "planted\n0\n") << "the encode ended before the link was planted; the test did not test";
+  EXPECT_EQ(slurp(victim / "thesis.txt"), "four years of work\n");
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "frames.csv")));
+  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction\n", 0), 0u);
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "tour.mp4")));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".part"), std::string::npos) << "left behind: " << e.path();
+}
+
+TEST_F(OutputSafety, TwoRendersOfTheSameFramesIntoOneFolderNeverShareATemporary) {
+  const fs::path out = dir_ / "out";
+  const std::string p = longTour(dir_);
+  auto r = runTourgen({"render", p, "--out", out.string(), "--frames", "0:20", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  // Another render of the same range is half-way through frame 5 (the temporary name
+  // tourgen used for every process): this render must not take its file.
+  const fs::path theirs = out / "frames" / "frame_000005.png.part";
+  std::ofstream(theirs) << "another render's frame, half written";
+  r = runTourgen({"render", p, "--out", out.string(), "--frames", "0:20", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(theirs), "another render's frame, half written");
+  fs::remove(theirs);
+  // And two render-farm jobs given the same range at once (a retried shard) both succeed.
+  const std::string one = shellQuote(TOURGEN_EXE) + " render " + shellQuote(p) + " --out " + shellQuote(out.string()) +
+                          " --frames 0:200 --quiet";
+  const std::string script = one + " 2>" + shellQuote((dir_ / "a.err").string()) + " & a=$!; " + one + " 2>" +
+                             shellQuote((dir_ / "b.err").string()) + " & b=$!; wait $a; echo $? > " +
+                             shellQuote((dir_ / "status").string()) + "; wait $b; echo $? >> " +
+                             shellQuote((dir_ / "status").string());
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_EQ(slurp(dir_ / "status"), "0\n0\n") << slurp(dir_ / "a.err") << slurp(dir_ / "b.err");
+  for (const auto& e : fs::directory_iterator(out / "frames"))
+    EXPECT_EQ(e.path().filename().string().find(".part"), std::string::npos) << "left behind: " << e.path();
+  EXPECT_TRUE(fs::is_regular_file(out / "frames" / "frame_000199.png"));
+}
+
+TEST_F(OutputSafety, AnEmptyOutIsRefusedByEveryCommandThatTakesIt) {
+  const fs::path work = dir_ / "work";
+  fs::create_directories(work);
+  const std::string t = tour(), model = test::sourcePath("tests/data/good/two_rooms.wrl"),
+                    png = test::sourcePath("tests/data/good/checker.png");
+  const std::vector<std::vector<std::string>> commands = {
+      {"slice", model}, {"plan", t}, {"render", t, "--quiet"}, {"run", t, "--quiet"}, {"diff", png, png}, {"serve", t, "--port", "0"},
+  };
+  for (const std::vector<std::string>& args : commands) {
+    for (const std::string form : {"--out", "--out="}) {
+      std::vector<std::string> a = args;
+      if (form == "--out") a.insert(a.end(), {"--out", ""});
+      else a.push_back("--out=");
+      const auto r = runTourgen(a, in(work) + "timeout 30 ");
+      EXPECT_EQ(r.status, 2) << args[0] << " " << form << ": " << r.err;
+      EXPECT_NE(r.err.find("--out"), std::string::npos) << args[0] << ": " << r.err;
+      // (CLI11 itself refuses "--out=" with a hint on a second line.)
+      if (form == "--out") EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args[0] << ": " << r.err;
+    }
+  }
+  EXPECT_TRUE(fs::is_empty(work)) << "a command wrote into the default folder";
+}
+
 }  // namespace
 }  // namespace tourgen

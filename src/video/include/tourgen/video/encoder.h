@@ -21,6 +21,12 @@ class VideoEncoder {
   /// pixel (yuv420p needs even ones). crf: x264 quality (lower = better, 18..28 sensible).
   /// False with `why` (naming what failed) on failure.
   bool open(const std::string& path, int width, int height, double fps, std::string& why, int crf = 20);
+  /// As open, but FFmpeg opens (and, for faststart, reopens) `url` while messages name
+  /// `path`: for a file the caller created safely, e.g. safe_write.h's AtomicFile, whose
+  /// procPath() reaches that very file whatever happens to its name. The file at `url` is
+  /// truncated and written, never removed here. Same bytes as open.
+  bool openAt(const std::string& url, const std::string& path, int width, int height, double fps, std::string& why,
+              int crf = 20);
   /// One frame: rows top first, 3 bytes per pixel, `stride` bytes apart.
   bool addFrame(const uint8_t* rgb, std::size_t stride, std::string& why);
   /// Flushes the encoder and closes the file. False with `why` on failure (for example
