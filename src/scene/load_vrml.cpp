@@ -32,6 +32,7 @@
 #include <Inventor/VRMLnodes/SoVRMLShape.h>
 #include <Inventor/VRMLnodes/SoVRMLSpotLight.h>
 #include <Inventor/VRMLnodes/SoVRMLText.h>
+#include <Inventor/VRMLnodes/SoVRMLTexture.h>
 #include <Inventor/VRMLnodes/SoVRMLViewpoint.h>
 #include <Inventor/actions/SoCallbackAction.h>
 #include <Inventor/actions/SoGetPrimitiveCountAction.h>
@@ -45,6 +46,7 @@
 #include <Inventor/misc/SoProtoInstance.h>
 #include <Inventor/lists/SbStringList.h>
 #include <Inventor/nodes/SoFile.h>
+#include <Inventor/nodes/SoTexture2.h>
 #include <Inventor/nodes/SoSeparator.h>
 #include <Inventor/nodes/SoShape.h>
 
@@ -221,6 +223,8 @@ void onCoinDebugError(const SoError* error, void*) {
 /// Coin's hooks that open files a model names (an Inventor File node, an image); defined
 /// with the reader's context below.
 void* createContainedFile();
+void* createContainedImageTexture();
+void* createContainedTexture2();
 SbBool onReadImage(const SbString& filename, SbImage* image, void* closure);
 
 }  // namespace
@@ -242,9 +246,13 @@ void initCoin() {
       [](const SbString&, void*, SoVRMLImageTexture*) -> SbBool { return TRUE; }, nullptr);
   // Inlines are resolved by resolveInlines(), relative to the including file.
   SoVRMLInline::setReadAsSoFile(FALSE);
-  // An Inventor File node reads its file only from inside the asset root (ContainedFile);
-  // an image outside it (Texture2, Image) is not opened (onReadImage).
+  // An Inventor File node reads its file only from inside the asset root (ContainedFile).
   SoType::overrideType(SoFile::getClassTypeId(), createContainedFile);
+  // Nor does Coin look for an image while it reads (its search opens each candidate):
+  // resolveTextureUrls() checks VRML97's, ContainedTexture2 a Texture2's, and no image is
+  // ever decoded (onReadImage(), for Image and the rest, after Coin's search).
+  SoType::overrideType(SoVRMLImageTexture::getClassTypeId(), createContainedImageTexture);
+  SoType::overrideType(SoTexture2::getClassTypeId(), createContainedTexture2);
   SbImage::addReadImageCB(onReadImage, nullptr);
   done = true;
 }
@@ -316,36 +324,53 @@ std::string asNamedByTheFile(const std::string& found) {
   return ec || rel.empty() ? found : rel.string();
 }
 
+/// Where a file that the file Coin is reading names lies, found without Coin's search
+/// (which opens each candidate, in every search folder, the working folder among them):
+/// absolute as written, else relative to that file's folder (a File's own file is pushed
+/// on `in`; the loader's file is read from memory).
+std::string nameInTheReadFile(SoInput* in, const std::string& name) {
+  std::error_code ec;
+  const fs::path p(name);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  const char* current = in ? in->getCurFileName() : nullptr;
+  fs::path dir;
+  if (current && *current && fs::is_regular_file(current, ec)) dir = fs::absolute(current, ec).parent_path();
+  else if (g_reading && !g_reading->paths.empty()) dir = fs::absolute(fs::path(g_reading->paths.back()).parent_path(), ec);
+  return (dir / p).lexically_normal().string();
+}
+
 /// An Inventor File node that reads its file only from inside the asset root, and only
 /// when the file is an Inventor or VRML 1.0 file: Coin's own reads whatever it finds in its
 /// search folders (the working folder among them) and quotes the words of a file that is
 /// no model in its errors ("Unknown node type 'root:x:0:0:…'"). A file skipped so is a
-/// warning at the File's line; a missing one stays Coin's error.
+/// warning at the File's line; a missing one is an error, as Coin's was.
 class ContainedFile : public SoFile {
  protected:
   SbBool readNamedFile(SoInput* in) override {
     const std::string file_name = this->name.getValue().getString();
     if (!g_reading || !g_reading->root || file_name.empty()) return SoFile::readNamedFile(in);
-    // Where Coin's pushFile() would look: its search folders, the including file's first.
-    const SbString found = SoInput::searchForFile(this->name.getValue(), SoInput::getDirectories(), SbStringList());
-    if (found.getLength() == 0) return SoFile::readNamedFile(in);  // Coin says it is not found
-    const std::string full = found.getString();
-    auto skip = [&](const std::string& why) -> SbBool {
-      if (g_messages) g_messages->push_back({false, lineIn(in), why});
+    const std::string full = nameInTheReadFile(in, file_name);
+    auto say = [&](bool is_error, const std::string& text) -> SbBool {
+      if (g_messages) g_messages->push_back({is_error, lineIn(in), text});
       return TRUE;  // read on after the File, without its children
     };
-    if (!g_reading->root->contains(full)) return skip(g_reading->root->outside("File", file_name) + "; skipped");
-    std::string bytes, why;
-    if (!readFileMaybeGzip(full, bytes, why)) return skip("File " + quoteUserText(file_name) + " cannot be read (" + why + "); skipped");
-    if (bytes.rfind("#Inventor V", 0) != 0 && bytes.rfind("#VRML V1.0", 0) != 0)
-      return skip("File " + quoteUserText(file_name) + " is not an Inventor file (it holds " + describeWithoutQuoting(bytes) +
-                  ", without the '#Inventor V2.1 ascii' header); skipped");
-    // Coin opens the file that was checked, not another one its search might find.
     std::error_code ec;
-    const std::string absolute = fs::absolute(full, ec).lexically_normal().string();
+    (void)fs::weakly_canonical(full, ec);  // a name no file can have (too long, a loop) is not found
+    if (!ec && !g_reading->root->contains(full))
+      return say(false, g_reading->root->outside("File", file_name) + "; skipped");
+    if (ec || !fs::is_regular_file(full, ec))
+      return say(true, "file " + quoteUserText(file_name) +
+                           " not found (looked relative to the including file's folder); fix the URL or add the file");
+    std::string bytes, why;
+    if (!readFileMaybeGzip(full, bytes, why))
+      return say(false, "File " + quoteUserText(file_name) + " cannot be read (" + why + "); skipped");
+    if (bytes.rfind("#Inventor V", 0) != 0 && bytes.rfind("#VRML V1.0", 0) != 0)
+      return say(false, "File " + quoteUserText(file_name) + " is not an Inventor file (it holds " +
+                            describeWithoutQuoting(bytes) + ", without the '#Inventor V2.1 ascii' header); skipped");
+    // Coin opens the file that was checked (by its absolute name), not one its search finds.
     const SbBool notify = this->name.isNotifyEnabled();
     this->name.enableNotify(FALSE);  // no re-read through the field's sensor
-    this->name.setValue(absolute.c_str());
+    this->name.setValue(full.c_str());
     this->name.enableNotify(notify);
     return SoFile::readNamedFile(in);
   }
@@ -353,23 +378,63 @@ class ContainedFile : public SoFile {
 
 void* createContainedFile() { return new ContainedFile; }
 
-/// Coin's image read (Texture2, Image: VRML 1.0 and Inventor; VRML97 textures never get
-/// here, see initCoin()). tourgen draws no such texture (onShape() takes VRML97's), so
-/// none is decoded: each is a warning, an image outside the asset root is not opened.
+/// A VRML97 ImageTexture that does not look for its image while it is read: Coin's
+/// searches every search folder for it, opening each candidate (/etc/shadow, a FIFO that
+/// would block), before resolveTextureUrls() can check the URL. That function then sets
+/// the URL it checked (absolute), or none, and Coin schedules its read (never done:
+/// tourgen draws its textures itself).
+class ContainedImageTexture : public SoVRMLImageTexture {
+ protected:
+  SbBool readInstance(SoInput* in, unsigned short flags) override {
+    const SbBool notify = this->url.isNotifyEnabled();
+    this->url.enableNotify(FALSE);  // the url's sensor would look for the image
+    const SbBool ok = SoVRMLTexture::readInstance(in, flags);  // the fields, not SoVRMLImageTexture's search
+    this->url.enableNotify(notify);
+    this->setReadStatus(ok ? 1 : 0);
+    return ok;
+  }
+};
+
+void* createContainedImageTexture() { return new ContainedImageTexture; }
+
+/// The warning for a VRML 1.0 or Inventor image `name` (as the file wrote it) at `full`:
+/// tourgen draws none (onShape() takes VRML97's ImageTexture), so none is decoded; one
+/// outside the asset root is not opened at all.
+std::string inventorTextureWarning(const std::string& name, const std::string& full) {
+  std::error_code ec;
+  if (g_reading && g_reading->root && !g_reading->root->contains(full))
+    return g_reading->root->outside("texture", name) + "; the model is drawn without it";
+  if (!fs::is_regular_file(full, ec)) return "texture " + quoteUserText(name) + " not found; the model is drawn without it";
+  return "texture " + quoteUserText(name) +
+         " not drawn: tourgen draws VRML97 ImageTexture images, not VRML 1.0 or Inventor textures; the model is drawn "
+         "without it";
+}
+
+/// A VRML 1.0 / Inventor Texture2 that does not look for its image (Coin's search opens
+/// each candidate) nor decode it: a warning at its line instead (inventorTextureWarning).
+class ContainedTexture2 : public SoTexture2 {
+ protected:
+  SbBool readInstance(SoInput* in, unsigned short flags) override {
+    const SbBool notify = this->filename.isNotifyEnabled();
+    this->filename.enableNotify(FALSE);  // the filename's sensor would read the image
+    const SbBool ok = SoTexture::readInstance(in, flags);  // the fields, not SoTexture2's image read
+    this->filename.enableNotify(notify);
+    const std::string name = this->filename.getValue().getString();
+    if (ok && !name.empty() && g_messages)
+      g_messages->push_back({false, lineIn(in), inventorTextureWarning(name, nameInTheReadFile(in, name))});
+    return ok;
+  }
+};
+
+void* createContainedTexture2() { return new ContainedTexture2; }
+
+/// Coin's image read for the other nodes that name an image file (Image, Texture3, ...;
+/// Coin has searched its folders for it already): decoded never, see inventorTextureWarning().
 /// (With a callback installed, Coin says nothing of a missing image itself.)
 SbBool onReadImage(const SbString& filename, SbImage*, void*) {
   if (!g_messages) return TRUE;
   const std::string name = filename.getString();
-  std::error_code ec;
-  if (!fs::is_regular_file(name, ec))
-    g_messages->push_back({false, 0, "texture " + quoteUserText(name) + " not found; the model is drawn without it"});
-  else if (g_reading && g_reading->root && !g_reading->root->contains(name))
-    g_messages->push_back({false, 0, g_reading->root->outside("texture", asNamedByTheFile(name)) +
-                                         "; the model is drawn without it"});
-  else
-    g_messages->push_back({false, 0, "texture " + quoteUserText(asNamedByTheFile(name)) +
-                                         " not drawn: tourgen draws VRML97 ImageTexture images, not VRML 1.0 or "
-                                         "Inventor textures; the model is drawn without it"});
+  g_messages->push_back({false, 0, inventorTextureWarning(asNamedByTheFile(name), name)});
   return TRUE;  // "read": nothing, so Coin decodes nothing
 }
 

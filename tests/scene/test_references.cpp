@@ -5,6 +5,7 @@
 // of a file that is not a model.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "test_paths.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/scene/load.h"
 
 namespace fs = std::filesystem;
@@ -442,6 +444,38 @@ TEST_F(References, AnObjMaterialLibraryOutsideTheFolderIsNotRead) {
   EXPECT_NE(outsideWarning(d, "../victim/evil.mtl"), nullptr) << allMessages(d);
   for (const Material& mat : s->materials) EXPECT_EQ(mat.texture_file.find("SECRET"), std::string::npos);
   expectNoLeak(d);
+}
+
+TEST_F(References, AFileOutsideTheFolderIsNeverOpenedNotEvenToLookForIt) {
+  // A FIFO blocks whoever opens it until a writer comes: Coin's search for an image or a
+  // File opened each candidate (only to see that it is there), and the load hung until its
+  // reader was stopped. Outside the folder nothing is opened, so each model loads at once.
+  ASSERT_EQ(::mkfifo((victim() / "fifo").c_str(), 0600), 0);
+  std::ofstream(models() / "triangle.bin", std::ios::binary) << triangleBytes();
+  struct Timeout {  // a reader that hangs is stopped after 10 s (and the default is back after)
+    double before_s = loadTimeoutSeconds();
+    Timeout() { setLoadTimeoutSeconds(10); }
+    ~Timeout() { setLoadTimeoutSeconds(before_s); }
+  } timeout;
+  const std::vector<std::pair<std::string, std::string>> models_ = {
+      {"inline.wrl", "#VRML V2.0 utf8\nShape { geometry Box { } }\nInline { url \"../victim/fifo\" }\n"},
+      {"texture.wrl", "#VRML V2.0 utf8\nShape { appearance Appearance { texture ImageTexture { url \"../victim/fifo\" } }"
+                      " geometry Box { } }\n"},
+      {"proto.wrl", "#VRML V2.0 utf8\nEXTERNPROTO Part [ ] \"../victim/fifo#Part\"\nShape { geometry Box { } }\nPart { }\n"},
+      {"file.iv", "#Inventor V2.1 ascii\nSeparator {\n Cube { }\n File { name \"../victim/fifo\" }\n}\n"},
+      {"texture2.iv", "#Inventor V2.1 ascii\nSeparator {\n Texture2 { filename \"../victim/fifo\" }\n Cube { }\n}\n"},
+      {"texture.x3d", "<X3D><Scene><Shape><Appearance><ImageTexture url='\"../victim/fifo\"'/></Appearance><Box/></Shape>"
+                      "</Scene></X3D>\n"},
+      {"image.gltf", gltfWith("triangle.bin", "../victim/fifo")},
+  };
+  for (const auto& [name, text] : models_) {
+    SCOPED_TRACE(name);
+    const std::string m = write(name, text);
+    Diagnostics d;
+    const auto s = loadScene(m, {}, d);
+    ASSERT_TRUE(s) << allMessages(d);
+    EXPECT_NE(outsideWarning(d, "../victim/fifo"), nullptr) << allMessages(d);
+  }
 }
 
 TEST_F(References, ReadInTheChildOrInProcessTheWarningsAreTheSame) {
