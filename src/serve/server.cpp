@@ -661,7 +661,14 @@ std::unique_ptr<TourServer> TourServer::start(const ServeOptions& o, Diagnostics
     return nullptr;
   }
   std::string why = "no address";
-  for (addrinfo* a = found; a && m.listen_fd < 0; a = a->ai_next) {
+  // IPv4 first ("localhost" is then 127.0.0.1, where the page's address points).
+  std::vector<addrinfo*> order;
+  for (addrinfo* a = found; a; a = a->ai_next)
+    if (a->ai_family == AF_INET) order.push_back(a);
+  for (addrinfo* a = found; a; a = a->ai_next)
+    if (a->ai_family != AF_INET) order.push_back(a);
+  for (addrinfo* a : order) {
+    if (m.listen_fd >= 0) break;
     const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
     if (fd < 0) continue;
     const int one = 1;
