@@ -16,7 +16,7 @@ demo: build
 	@$(TOURGEN) inspect models/factory.wrl
 	@$(TOURGEN) run tours/factory-demo.yaml --out output/factory-demo $(DEMO_RENDER)
 	@$(TOURGEN) plan tours/factory-demo.yaml --commands tours/factory-demo-drag.csv --out output/factory-demo-drag
-	@$(TOURGEN) inspect output/factory-demo/tour.x3d
+	@$(TOURGEN) inspect output/factory-demo/tour.x3d --asset-root .
 	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
 	@$(TOURGEN) plan tours/factory-unknown-guide.yaml --out output/factory-unknown-guide
 	@$(TOURGEN) run tours/factory-forklift.yaml --out output/factory-forklift --size 320x180

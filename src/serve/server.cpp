@@ -223,10 +223,10 @@ struct TourServer::Impl {
   std::thread acceptor;
   std::vector<std::thread> workers;
 
-  std::mutex mu;  // jobs, file_jobs, in_flight, clients, peers
+  std::mutex mu;  // jobs, files_sending, in_flight, clients, peers
   std::condition_variable cv;
   std::deque<Job> jobs;
-  int file_jobs = 0;           // file answers queued or being sent
+  int files_sending = 0;       // file answers being sent (at most kWorkers - 1)
   std::vector<int> in_flight;  // sockets the workers are answering (shut at stop)
   std::map<std::string, int> clients;
   std::list<std::unique_ptr<Peer>> peers;
@@ -352,16 +352,13 @@ struct TourServer::Impl {
     }
     {
       std::lock_guard<std::mutex> lock(mu);
-      // The page itself always finds a worker: files from disk (videos) take the others.
-      const bool busy = jobs.size() >= kMaxJobs || (j.file && file_jobs >= kWorkers - 1);
-      if (!busy) {
-        file_jobs += j.file;
+      if (jobs.size() < kMaxJobs) {
         jobs.push_back(std::move(j));
-        cv.notify_one();
+        cv.notify_all();
         return;
       }
     }
-    refuseNow(p.fd, 503, "busy sending other files; try again\n");
+    refuseNow(p.fd, 503, "busy answering other requests; try again\n");
     closeConnection(p.fd, p.client);
   }
 
@@ -370,11 +367,18 @@ struct TourServer::Impl {
     for (;;) {
       Job j;
       {
+        // The first job this worker may take: the page itself always finds a worker, files
+        // from disk (videos) wait for one of the others.
         std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return stopping || !jobs.empty(); });
+        std::deque<Job>::iterator next;
+        cv.wait(lock, [&] {
+          next = std::find_if(jobs.begin(), jobs.end(), [&](const Job& q) { return !q.file || files_sending < kWorkers - 1; });
+          return stopping || next != jobs.end();
+        });
         if (stopping) return;
-        j = std::move(jobs.front());
-        jobs.pop_front();
+        j = std::move(*next);
+        jobs.erase(next);
+        files_sending += j.file;
         in_flight.push_back(j.fd);
       }
       setBlocking(j.fd, true);
@@ -383,8 +387,9 @@ struct TourServer::Impl {
       {
         std::lock_guard<std::mutex> lock(mu);
         in_flight.erase(std::find(in_flight.begin(), in_flight.end(), j.fd));
-        file_jobs -= j.file;
+        files_sending -= j.file;
       }
+      cv.notify_all();  // a file waiting for a worker may go now
       ::shutdown(j.fd, SHUT_WR);
       closeConnection(j.fd, j.client);
     }

@@ -252,10 +252,11 @@ TEST(CliPlanCamera, TheSameTourTwiceGivesByteIdenticalCameraCsv) {
   const auto report = nlohmann::json::parse(test::slurp(a / "report.json"));
   EXPECT_EQ(report["camera"]["occluded_steps"], 0);
   EXPECT_EQ(report["camera"]["vmax_violations"], 0);
-  // The VRML97/X3D export: written, and tour.wrl reads back (model inlined) without a warning.
+  // The VRML97/X3D export: written, and tour.wrl reads back (model inlined) without a warning
+  // once the folder above both is the asset root (tour.wrl's Inline leaves its own folder).
   for (const char* f : {"tour.wrl", "tour.x3d", "camera_keyframes.json"}) EXPECT_TRUE(fs::exists(a / f)) << f;
   EXPECT_EQ(test::slurp(a / "tour.wrl"), test::slurp(b / "tour.wrl"));
-  const auto inspect = test::runTourgen({"inspect", (a / "tour.wrl").string()});
+  const auto inspect = test::runTourgen({"inspect", (a / "tour.wrl").string(), "--asset-root", "/"});
   EXPECT_EQ(inspect.status, 0) << inspect.err;
   EXPECT_NE(inspect.out.find("warnings    0"), std::string::npos) << inspect.out;
   EXPECT_NE(inspect.out.find("viewpoints  "), std::string::npos);

@@ -234,8 +234,10 @@ TEST_F(CliRender, AModelAsTheAvatarIsRenderedInstead) {
 TEST_F(CliRender, AnUnreadableTextureWarnsAndTheFrameRendersWithoutIt) {
   std::ofstream(dir_ / "broken.png") << "this is not an image\n";
   const fs::path model = dir_ / "textured.wrl";
+  // The rooms inlined from beside the model (a reference outside its folder is not followed).
+  fs::copy_file(test::sourcePath("tests/data/good/two_rooms.wrl"), dir_ / "two_rooms.wrl");
   std::ofstream(model) << "#VRML V2.0 utf8\n"
-                       << "Inline { url \"" << test::sourcePath("tests/data/good/two_rooms.wrl") << "\" }\n"
+                       << "Inline { url \"two_rooms.wrl\" }\n"
                        << "Transform { translation 8 1 8 children Shape { appearance Appearance { texture ImageTexture "
                           "{ url \"broken.png\" } } geometry Box { size 1 1 1 } } }\n";
   const auto r = runTourgen({"render", tour(model.string()), "--out", (dir_ / "tex").string(), "--frames", "0:2", "--quiet"});

@@ -126,9 +126,12 @@ TEST_F(TourExportTest, CoinReadsTourWrlWithoutAWarningAndX3dIsWellFormedWithTheS
   ASSERT_TRUE(writeTourVrml(e, (dir_ / "tour.wrl").string(), why)) << why;
   ASSERT_TRUE(writeTourX3d(e, (dir_ / "tour.x3d").string(), why)) << why;
   ASSERT_TRUE(writeCameraKeyframesJson(e, (dir_ / "camera_keyframes.json").string(), why)) << why;
-  // Coin, through our loader (Inline resolved relative to tour.wrl).
+  // Coin, through our loader (Inline resolved relative to tour.wrl; the model lies outside
+  // tour.wrl's folder, so the asset root is the whole file system).
+  LoadOptions anywhere;
+  anywhere.asset_root = "/";
   Diagnostics diag;
-  const auto scene = loadScene((dir_ / "tour.wrl").string(), {}, diag);
+  const auto scene = loadScene((dir_ / "tour.wrl").string(), anywhere, diag);
   ASSERT_TRUE(scene);
   EXPECT_EQ(diag.errorCount(), 0);
   EXPECT_TRUE(diag.warnings().empty()) << formatDiagnostic(diag.warnings().front());
@@ -167,7 +170,7 @@ TEST_F(TourExportTest, CoinReadsTourWrlWithoutAWarningAndX3dIsWellFormedWithTheS
   // tour.x3d loads back through tourgen's X3D front end as tour.wrl does through Coin: the
   // model by its Inline, the guide's figure (at the tour's start), the same Viewpoints.
   Diagnostics d3;
-  const auto x3d_back = loadScene((dir_ / "tour.x3d").string(), {}, d3);
+  const auto x3d_back = loadScene((dir_ / "tour.x3d").string(), anywhere, d3);
   ASSERT_TRUE(x3d_back) << formatDiagnostic(*d3.firstError());
   EXPECT_TRUE(d3.warnings().empty()) << formatDiagnostic(d3.warnings().front());
   EXPECT_EQ(x3d_back->format, "X3D");

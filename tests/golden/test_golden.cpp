@@ -89,7 +89,9 @@ TEST_F(Golden, EveryScenePicturesAsItsCommittedGoldenAndAOnePixelTurnFails) {
   for (const GoldenScene& g : kGoldens) {
     SCOPED_TRACE(g.name);
     Diagnostics d;
-    const auto scene = loadScene(test::sourcePath(g.model), {}, d);
+    LoadOptions o;
+    o.asset_root = test::sourcePath("tests");  // textured_box.wrl's image is in tests/data/good/
+    const auto scene = loadScene(test::sourcePath(g.model), o, d);
     ASSERT_TRUE(scene) << formatDiagnostic(*d.firstError());
     const Frame frame = render(*scene, g, 0);
     const std::vector<uint8_t>& actual = frame.rgb;
