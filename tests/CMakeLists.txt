@@ -68,4 +68,8 @@ if(DEBIAN_PYTHON3)
            COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve/browser_test.py $<TARGET_FILE:tourgen>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/serve/short.yaml ${CMAKE_CURRENT_BINARY_DIR}/serve-browser-render --render)
   set_tests_properties(Serve.BrowserRendersTheVideoAndOffersItsFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_test(NAME Serve.BrowserAnotherSiteIllFormedMessagesAndASecondTab
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve/browser_test.py $<TARGET_FILE:tourgen>
+                   ${CMAKE_SOURCE_DIR}/tours/factory-demo.yaml ${CMAKE_CURRENT_BINARY_DIR}/serve-browser-hostile --hostile)
+  set_tests_properties(Serve.BrowserAnotherSiteIllFormedMessagesAndASecondTab PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

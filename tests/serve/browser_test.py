@@ -10,7 +10,13 @@ Screenshots go to OUT_DIR. Every wait is bounded; the server is stopped at the e
 With --render (a short tour): saves and clicks "Render video", waits for the progress to end
 and checks that tour.mp4, tour.wrl, tour.x3d and map.png are offered and download.
 
-usage: browser_test.py TOURGEN TOUR OUT_DIR [--render]
+With --hostile: what another site and a second tab can do (docs/reliability.md). Chromium maps
+evil.example to 127.0.0.1 (DNS rebinding): the page there is refused, and a WebSocket from it
+to the server does not open; the page's own WebSocket sends messages of ill-formed and
+multi-byte text and gets a refusal each while the server goes on planning; a second tab saves
+under its own name, never over the first tab's tour.
+
+usage: browser_test.py TOURGEN TOUR OUT_DIR [--render | --hostile]
 Exit status 0 pass, 1 fail, 77 skip (no chromium, chromedriver or selenium here).
 """
 import json
@@ -28,11 +34,12 @@ SKIP = 77
 
 
 def main():
-    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] != "--render"):
+    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] not in ("--render", "--hostile")):
         print(__doc__)
         return 2
     tourgen, tour, out_dir = sys.argv[1:4]
-    render_only = len(sys.argv) == 5
+    render_only = len(sys.argv) == 5 and sys.argv[4] == "--render"
+    hostile_only = len(sys.argv) == 5 and sys.argv[4] == "--hostile"
     try:
         from selenium import webdriver
         from selenium.webdriver.chrome.service import Service
@@ -67,7 +74,8 @@ def main():
         opts.binary_location = chromium
         for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                   "--window-size=1500,1100", "--no-first-run", "--disable-extensions",
-                  "--disable-background-networking", "--disable-component-update"):
+                  "--disable-background-networking", "--disable-component-update",
+                  "--host-resolver-rules=MAP evil.example 127.0.0.1"):
             opts.add_argument(a)
         driver = webdriver.Chrome(service=Service(driver_exe), options=opts)
         driver.set_page_load_timeout(30)
@@ -89,6 +97,8 @@ def main():
         wait_for("window.tourgen && window.tourgen.planned && window.tourgen.view", 60, "the first plan")
         if render_only:
             return render_video(driver, js, wait_for, out_dir, By)
+        if hostile_only:
+            return hostile_pages(driver, js, wait_for, out_dir, By, port_line, url, serve_out)
         driver.save_screenshot(os.path.join(out_dir, "serve-1-planned.png"))
         stops_before = js("window.tourgen.planned.stops.length")
         print("planned the tour: %d stops, %.1f s" % (stops_before, js("window.tourgen.planned.duration")))
@@ -244,6 +254,82 @@ def render_video(driver, js, wait_for, out_dir, By):
     assert all(n > 100 for n in sizes), "downloads: %s bytes" % sizes
     print("rendered the saved tour in the background; offered and downloaded: %s"
           % ", ".join("%s %d bytes" % (f["name"], n) for f, n in zip(r["files"], sizes)))
+    print("PASS")
+    return 0
+
+
+def hostile_pages(driver, js, wait_for, out_dir, By, port, url, serve_out):
+    """Another site (DNS rebinding), ill-formed messages from the page, a second tab's save."""
+    # The page's own WebSocket: each message gets a refusal, and the server goes on.
+    messages = [  # JavaScript expressions of the text sent
+        """'{"type":"' + '\\u00e9'.repeat(30) + '"}'""",            # quoted: once cut inside a character
+        """'{"type":"hello","' + '\\u00e9'.repeat(30) + '":1}'""",  # an unknown key of 30 x e-acute
+        """'{"type":"seek","t":"a' + '\\u20ac'.repeat(20) + '"}'""",  # a value quoted in the refusal
+        """'{"type":"save","name":"' + String.fromCharCode(0xD800) + '"}'""",  # a lone surrogate: sent as U+FFFD
+    ]
+    before = js("window.tourgen.errors.length")
+    for m in messages:
+        driver.execute_script("ws.send(%s)" % m)
+    wait_for("window.tourgen.errors.length >= %d" % (before + len(messages)), 20, "a refusal of each message")
+    refusals = js("window.tourgen.errors.slice(%d)" % before)
+    driver.execute_script("window.tourgen.planned = null; ws.send(JSON.stringify({type: 'plan'}))")
+    wait_for("window.tourgen.planned != null", 60, "a plan after the hostile messages")
+    print("%d ill-formed and multi-byte messages refused (e.g. %r); the server planned after them"
+          % (len(messages), refusals[0][:60]))
+
+    # A second tab saves under its own name; the first tab's tour is not written over.
+    first = driver.current_window_handle
+    name_a = js("document.getElementById('save-name').value")
+    driver.find_element(By.ID, "save").click()
+    wait_for("window.tourgen.saved != null", 20, "the first tab's save")
+    saved_a = js("window.tourgen.saved.file")
+    driver.switch_to.new_window("tab")
+    driver.get(url)
+    wait_for("window.tourgen && window.tourgen.planned", 60, "the second tab's plan")
+    name_b = js("document.getElementById('save-name').value")
+    assert name_a != name_b, "both tabs offer to save as %r" % name_a
+    driver.find_element(By.ID, "save").click()
+    wait_for("window.tourgen.saved != null", 20, "the second tab's save")
+    saved_b = js("window.tourgen.saved.file")
+    assert saved_a != saved_b and os.path.isfile(saved_a) and os.path.isfile(saved_b), (saved_a, saved_b)
+    # The second tab typing the first tab's name is refused, and the first tab's file stays.
+    with open(saved_a) as f:
+        text_a = f.read()
+    name = driver.find_element(By.ID, "save-name")
+    name.clear()
+    name.send_keys(name_a)
+    errors = js("window.tourgen.errors.length")
+    driver.find_element(By.ID, "save").click()
+    wait_for("window.tourgen.errors.length > %d" % errors, 20, "the refusal of another tab's name")
+    with open(saved_a) as f:
+        assert f.read() == text_a, "the first tab's tour was written over"
+    print("two tabs saved as %s and %s; the second was refused the first's name: %r"
+          % (name_a, name_b, js("window.tourgen.errors[window.tourgen.errors.length - 1]")))
+    driver.close()
+    driver.switch_to.window(first)
+
+    # DNS rebinding: evil.example resolves to 127.0.0.1 and sends its own name.
+    driver.get("http://evil.example:%s/" % port)
+    body = js("document.body ? document.body.innerText : ''")
+    assert "answers only requests addressed to" in body, "evil.example was served: %r" % body[:200]
+    assert not js("document.getElementById('map')"), "the page was served to evil.example"
+    opened = driver.execute_async_script(
+        """const done = arguments[arguments.length - 1];
+           const results = [];
+           const urls = ['ws://evil.example:' + arguments[0] + '/ws', 'ws://127.0.0.1:' + arguments[0] + '/ws'];
+           let left = urls.length;
+           for (const u of urls) {
+             const w = new WebSocket(u);
+             let settled = false;
+             const end = (r) => { if (settled) return; settled = true; results.push(u + ' ' + r); if (--left === 0) done(results); };
+             w.onopen = () => { end('opened'); w.close(); };
+             w.onerror = () => end('refused');
+             w.onclose = () => end('refused');
+             setTimeout(() => end('no answer'), 10000);
+           }""", port)
+    assert all(r.endswith("refused") for r in opened), "WebSockets from evil.example: %s" % opened
+    print("evil.example (mapped to 127.0.0.1): page refused (%r), WebSockets from it: %s" % (body.strip()[:60], opened))
+    driver.save_screenshot(os.path.join(out_dir, "serve-hostile.png"))
     print("PASS")
     return 0
 
