@@ -7,12 +7,21 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace tourgen::test {
 
 inline std::string sourcePath(const std::string& relative) {
   return std::string(TOURGEN_SOURCE_DIR) + "/" + relative;
+}
+
+/// The bytes of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 inline std::string sharedModelsDir() { return std::string(TOURGEN_SHARED_DIR) + "/models-external"; }

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_paths.h"
 #include "tourgen/base/output_folder.h"
 
 namespace fs = std::filesystem;
@@ -18,12 +19,7 @@ namespace fs = std::filesystem;
 namespace tourgen {
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 std::string allWarnings(const Diagnostics& diag) {
   std::string s;

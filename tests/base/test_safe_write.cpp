@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "test_paths.h"
 #include "tourgen/base/safe_write.h"
 
 namespace fs = std::filesystem;
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 namespace tourgen {
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 class SafeWrite : public ::testing::Test {
  protected:

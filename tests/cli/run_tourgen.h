@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include "test_paths.h"  // slurp
+
 namespace tourgen::test {
 
 struct RunResult {
@@ -20,13 +22,6 @@ inline std::string shellQuote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
-}
-
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 /// args: already separate words; each is quoted for the shell. shell_prefix: run first
