@@ -148,27 +148,25 @@ class WsConnection : public Connection {
     write(frameOf(8, p));
     close();
   }
+  /// Shuts the socket (the descriptor stays open until the page's thread closes it): a send
+  /// blocked on this peer returns at once. Takes no lock, so it never waits for that send.
   void close() override {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (dead_) return;
-    dead_ = true;
-    ::shutdown(fd_, SHUT_RDWR);
+    if (!dead_.exchange(true)) ::shutdown(fd_, SHUT_RDWR);
   }
 
  private:
   bool write(const std::string& frame) {
-    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> lock(mu_);  // frames whole, one after the other
     if (dead_) return false;
     if (!sendAll(fd_, frame.data(), frame.size())) {
-      dead_ = true;
-      ::shutdown(fd_, SHUT_RDWR);
+      close();
       return false;
     }
     return true;
   }
   std::mutex mu_;
   int fd_;
-  bool dead_ = false;
+  std::atomic<bool> dead_{false};
 };
 
 /// A connection whose request head is being read.
