@@ -331,7 +331,9 @@ TEST_F(OutputSafety, AnEmptyOutIsRefusedByEveryCommandThatTakesIt) {
       EXPECT_EQ(r.status, 2) << args[0] << " " << form << ": " << r.err;
       EXPECT_NE(r.err.find("--out"), std::string::npos) << args[0] << ": " << r.err;
       // (CLI11 itself refuses "--out=" with a hint on a second line.)
-      if (form == "--out") EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args[0] << ": " << r.err;
+      if (form == "--out") {
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args[0] << ": " << r.err;
+      }
     }
   }
   EXPECT_TRUE(fs::is_empty(work)) << "a command wrote into the default folder";

@@ -106,7 +106,7 @@ TEST(ServeHttp, ParsesARequestHeadAndRefusesMalformedOnes) {
     EXPECT_EQ(parseRequestHead(good.substr(0, cut), r, n, why), HeadResult::Incomplete) << cut;
   for (const std::string& bad : {std::string("GET /\r\n\r\n"), std::string("GET / HTTP/2\r\n\r\n"), std::string("GET  / HTTP/1.1\r\n\r\n"),
                                 std::string("G\x01T / HTTP/1.1\r\n\r\n"), std::string("GET / HTTP/1.1\r\n: x\r\n\r\n"),
-                                std::string("GET / HTTP/1.1\r\nHost: a\r\n folded\r\n\r\n"), std::string("GET / HTTP/1.1\r\nA\0B: c\r\n\r\n", 30),
+                                std::string("GET / HTTP/1.1\r\nHost: a\r\n folded\r\n\r\n"), std::string("GET / HTTP/1.1\r\nA\0B: c\r\n\r\n", 26),
                                 std::string("GET / HTTP/1.1\r\nNoColon\r\n\r\n"), std::string("\r\n\r\n")})
     EXPECT_EQ(parseRequestHead(bad, r, n, why), HeadResult::Bad) << bad;
   // Too long: refused as soon as the bound is passed without an end.
