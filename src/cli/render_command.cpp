@@ -114,8 +114,7 @@ bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s,
   s.width = tour.render.width_px, s.height = tour.render.height_px, s.samples = tour.render.samples, s.fps = tour.render.fps;
   if (!o.size.empty()) {
     int w = 0, h = 0;
-    char tail = 0;
-    if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192) {
+    if (!parseWholePair(o.size, 'x', w, h) || w < 1 || h < 1 || w > 8192 || h > 8192) {
       diag.error("--size", 0, "must be WIDTHxHEIGHT in whole pixels, each 1..8192 (got " + quoteUserText(o.size) + ")");
       return false;
     }
@@ -130,10 +129,9 @@ bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s,
 /// The frame range of this run: all, --frames A:B or --shard I/N. False with a message.
 bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagnostics& diag) {
   first = 0, last = total;
-  char tail = 0;
   if (!o.frames.empty()) {
     int a = 0, b = 0;
-    if (std::sscanf(o.frames.c_str(), "%d:%d%c", &a, &b, &tail) != 2 || a < 0 || b <= a || b > total) {
+    if (!parseWholePair(o.frames, ':', a, b) || b <= a || b > total) {
       diag.error("--frames", 0, "must be A:B with 0 <= A < B <= " + std::to_string(total) + " (this tour has " +
                                     std::to_string(total) + " frames; got " + quoteUserText(o.frames) + ")");
       return false;
@@ -142,7 +140,7 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   }
   if (!o.shard.empty()) {
     int i = 0, n = 0;
-    if (std::sscanf(o.shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n || n > total) {
+    if (!parseWholePair(o.shard, '/', i, n) || n < 1 || i >= n || n > total) {
       diag.error("--shard", 0, "must be I/N with 0 <= I < N <= " + std::to_string(total) + " (got " + quoteUserText(o.shard) + ")");
       return false;
     }
@@ -329,7 +327,10 @@ int runEncode(const EncodeOptions& o) {
   for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
     const std::string name = e.path().filename().string();
     int a = 0, b = 0;
-    if (std::sscanf(name.c_str(), "part_%d_%d.done", &a, &b) != 2 || name.size() < 5 || name.substr(name.size() - 5) != ".done")
+    const std::string prefix = "part_", suffix = ".done";
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0 ||
+        !parseWholePair(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), '_', a, b))
       continue;
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
     Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include "commands.h"
+#include "model_args.h"
 #include "tourgen/base/diagnostics.h"
 #include "tourgen/serve/server.h"
 
@@ -48,8 +49,7 @@ Run addServeCommand(CLI::App& app) {
     serve::ServeOptions so;
     so.tour_path = o->tour, so.host = o->host, so.port = o->port, so.out_dir = o->out;
     int w = 0, h = 0;
-    char tail = 0;
-    if (std::sscanf(o->size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 1920 || h > 1080) {
+    if (!cli::parseWholePair(o->size, 'x', w, h) || w < 16 || h < 16 || w > 1920 || h > 1080) {
       std::fprintf(stderr, "tourgen: error: --size %s: give WxH, 16x16 .. 1920x1080 (e.g. 640x360)\n", o->size.c_str());
       return static_cast<int>(kExitBadInput);
     }

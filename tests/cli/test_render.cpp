@@ -174,7 +174,15 @@ TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
                {{"--frames", "5:5"}, "--frames: error"},
                {{"--shard", "3/3"}, "--shard: error: must be I/N"},
                {{"--size", "0x48"}, "--size: error: must be WIDTHxHEIGHT"},
-               {{"--size", "9000x10"}, "--size: error"}};
+               {{"--size", "9000x10"}, "--size: error"},
+               // Numbers that sscanf("%d") wrapped: 4294967297 read as 1, 4294967296 as 0.
+               {{"--size", "4294967297x1"}, "--size: error: must be WIDTHxHEIGHT"},
+               {{"--size", "64x48 "}, "--size: error"},
+               {{"--size", "+64x48"}, "--size: error"},
+               {{"--frames", "4294967296:4294967298"}, "--frames: error: must be A:B"},
+               {{"--frames", "0:2x"}, "--frames: error"},
+               {{"--shard", "4294967296/4294967298"}, "--shard: error: must be I/N"},
+               {{"--shard", "1/99999999999"}, "--shard: error"}};
   for (const Case& c : cases) {
     std::vector<std::string> args = {"render", t, "--out", (dir_ / "bad").string(), "--quiet"};
     args.insert(args.end(), c.args.begin(), c.args.end());

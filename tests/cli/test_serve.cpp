@@ -37,6 +37,11 @@ TEST(CliServe, BadOptionsAreExit2NamingThem) {
   const test::RunResult size = runTourgen({"serve", tour, "--port", "0", "--out", out, "--size", "10x10"});
   EXPECT_EQ(size.status, 2);
   EXPECT_NE(size.err.find("--size"), std::string::npos) << size.err;
+  // 4294967936 wrapped to 640 in sscanf("%d"): the server started at 640 x 360 (and ran on:
+  // hence the timeout, which is far beyond a refusal's time).
+  const test::RunResult wrapped = runTourgen({"serve", tour, "--port", "0", "--out", out, "--size", "4294967936x360"}, "timeout 20 ");
+  EXPECT_EQ(wrapped.status, 2) << wrapped.err;
+  EXPECT_NE(wrapped.err.find("--size"), std::string::npos) << wrapped.err;
   const test::RunResult port = runTourgen({"serve", tour, "--port", "70000", "--out", out});
   EXPECT_EQ(port.status, 2);
   EXPECT_NE(port.err.find("--port"), std::string::npos) << port.err;
