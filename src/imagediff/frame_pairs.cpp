@@ -48,6 +48,12 @@ bool FramePairs::open(const std::string& a, const std::string& b, FrameError& er
       return fail(error, {*p, "does not exist; give two PNG files, two folders of PNG frames, two MP4 files, or an MP4 "
                               "and a folder of its frames"});
   const bool dir_a = fs::is_directory(a, ec), dir_b = fs::is_directory(b, ec);
+  // A side that is not a folder is read as a file: a FIFO or a device there would block the
+  // reader (open() waits for a writer) or never end.
+  for (const std::string* p : {&a, &b})
+    if (!fs::is_directory(*p, ec) && !fs::is_regular_file(*p, ec))
+      return fail(error, {*p, "is not a regular file (a FIFO, a device or a socket); give two PNG files, two folders of "
+                              "PNG frames, two MP4 files, or an MP4 and a folder of its frames"});
   const bool vid_a = !dir_a && isVideoPath(a), vid_b = !dir_b && isVideoPath(b);
   auto pngs = [&](const std::string& dir) {
     std::set<std::string> names;

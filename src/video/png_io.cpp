@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <png.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -201,9 +202,24 @@ bool writeFile(const std::string& path, const uint8_t* pixels, int width, int he
 bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, Layout layout,
               unsigned long long max_pixels, std::string& why) {
   PngContext ctx;
-  ctx.file = std::fopen(path.c_str(), "rb");
+  // Opened without waiting (a FIFO named like a frame would block open() until a writer
+  // came), then read only when it is a regular file.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    why = "cannot read " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    why = "cannot read " + path + ": not a regular file (a FIFO, a device or a folder)";
+    return false;
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  ctx.file = ::fdopen(fd, "rb");
   if (!ctx.file) {
     why = "cannot read " + path + ": " + std::strerror(errno);
+    ::close(fd);
     return false;
   }
   png_byte signature[8] = {};

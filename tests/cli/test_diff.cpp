@@ -1,5 +1,6 @@
 // tourgen diff through the real binary (issue 18): exit codes, limits, bad input, output.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -107,6 +108,21 @@ TEST(CliDiff, BadInputIsExitTwoNamingTheFile) {
   EXPECT_NE(both.out.find("2 frames compared"), std::string::npos) << both.out;
   EXPECT_NE(both.out.find("1 changed"), std::string::npos) << both.out;
   EXPECT_EQ(runTourgen({"diff", a, (dir.dir / "A").string()}).status, 2);  // a file against a folder
+}
+
+TEST(CliDiff, AFifoOrADeviceIsRefusedAtOnceNeverWaitedOn) {
+  // A FIFO blocked `tourgen diff` for ever (open() waits for a writer): refused by its kind.
+  const test::ScratchDir dir("diff_fifo");
+  const std::string a = png(dir.dir / "a.png", 16, 16);
+  const std::string fifo_png = (dir.dir / "fifo.png").string(), fifo_mp4 = (dir.dir / "fifo.mp4").string();
+  ASSERT_EQ(::mkfifo(fifo_png.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(fifo_mp4.c_str(), 0600), 0);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"diff", fifo_png, a}, {"diff", a, fifo_png}, {"diff", fifo_mp4, fifo_mp4}, {"diff", "/dev/zero", a}}) {
+    const auto r = runTourgen(args, "timeout 20 ");
+    EXPECT_EQ(r.status, 2) << args[1] << " " << args[2] << ": " << r.err;
+    EXPECT_NE(r.err.find("is not a regular file"), std::string::npos) << r.err;
+  }
 }
 
 /// Frame k of a small moving picture: a gradient with a square that moves 2 px a frame.

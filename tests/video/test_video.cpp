@@ -1,16 +1,20 @@
 // tourgen::video: PNG frames (libpng) and H.264/MP4 encoding (FFmpeg), checked on files in a
 // per-process temporary directory.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tourgen/video/encoder.h"
@@ -237,6 +241,22 @@ TEST_F(VideoTest, ReadPngRejectsTruncatedCorruptAndNonPngFiles) {
   int width = 0, height = 0;
   EXPECT_FALSE(readPng(file("missing.png"), rgb, width, height, why));
   EXPECT_TRUE(contains(why, "No such file")) << why;
+  // A FIFO named like a frame is refused at once, never waited on (open() of a FIFO waits
+  // for a writer: a writer that comes after 2 s ends such a wait, so the old reader failed
+  // late with "not a PNG" instead of hanging the test).
+  ASSERT_EQ(::mkfifo(file("fifo.png").c_str(), 0600), 0);
+  std::thread writer([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    const int fd = ::open(file("fifo.png").c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(readPng(file("fifo.png"), rgb, width, height, why));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  EXPECT_TRUE(contains(why, "not a regular file")) << why;
+  writer.join();
+  EXPECT_FALSE(readPng("/dev/zero", rgb, width, height, why));
+  EXPECT_TRUE(contains(why, "not a regular file")) << why;
 }
 
 TEST_F(VideoTest, WritePngFailuresNameThePathAndLeaveNoFile) {
