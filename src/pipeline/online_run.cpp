@@ -24,14 +24,17 @@ bool commandsPerStep(const PipelineOptions& req, PlannedTour& t, int steps, std:
     if (!rows) return false;
     std::vector<int> line_of(per_step.size(), 0);
     for (const OnlineCommandRow& r : *rows) {
-      const long k = std::lround(r.t_s / dt);
-      if (k > steps - 2) {
+      // Compared with the last step before it is rounded: lround of 1e300 / dt overflows
+      // (to a negative index). t >= 0 and finite (readCommandsFile).
+      const double q = r.t_s / dt;
+      if (!(q < steps - 1.5)) {
         char buf[200];
         std::snprintf(buf, sizeof buf, "t = %g s is past the tour's last execution step (t = %.1f s; the tour lasts %.1f s)",
                       r.t_s, (steps - 2) * dt, (steps - 1) * dt);
         t.diag.error(req.commands_file, r.line, buf);
         return false;
       }
+      const long k = std::lround(q);  // 0 .. steps - 2
       if (line_of[k]) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "falls on the same time step as line %d (steps are %g s apart); keep one row per step",

@@ -209,7 +209,10 @@ TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) 
                {"1,0,3\n1.04,0,3\n", ":2: error: falls on the same time step as line 1"},
                {"1,11,0\n", ":1: error: dl must be within -10 .. 10 m per step"},
                {"1,0,nan\n", ":1: error: column 3 is not a finite number"},
-               {"9999,0,3\n", ":1: error: t = 9999 s is past the tour's last execution step"}};
+               {"9999,0,3\n", ":1: error: t = 9999 s is past the tour's last execution step"},
+               // lround(1e300 / dt) overflowed to a negative step: the row was applied at t = 0.
+               {"1e300,0,3\n", ":1: error: t = 1e+300 s is past the tour's last execution step"},
+               {"1,0,3\n1e300,0,3\n", ":2: error: t = 1e+300 s is past the tour's last execution step"}};
   for (const Case& c : cases) {
     const std::string f = (dir_ / "bad.csv").string();
     std::ofstream(f) << c.text;
