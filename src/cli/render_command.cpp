@@ -149,6 +149,26 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   return true;
 }
 
+/// What is wrong with a render part's report as encode reads it back ("" when nothing):
+/// frames_total a whole number 1 .. 10^9, size [W, H] whole numbers 1 .. 8192, fps (when
+/// there) a number 1 .. 240.
+std::string partInfoError(const nlohmann::json& info) {
+  if (info.is_discarded() || !info.is_object()) return "is not the JSON report tourgen writes beside a render part";
+  const auto whole = [](const nlohmann::json& v, long lo, long hi) {
+    return v.is_number_integer() && v.get<long>() >= lo && v.get<long>() <= hi;
+  };
+  if (!info.contains("frames_total") || !whole(info["frames_total"], 1, 1000000000))
+    return "frames_total: must be a whole number 1 .. 1000000000";
+  const nlohmann::json* size = info.contains("size") ? &info["size"] : nullptr;
+  if (!size || !size->is_array() || size->size() != 2 || !whole((*size)[0], 1, 8192) || !whole((*size)[1], 1, 8192))
+    return "size: must be [WIDTH, HEIGHT] in whole pixels, each 1 .. 8192";
+  if (info.contains("fps")) {
+    const nlohmann::json& f = info["fps"];
+    if (!f.is_number() || !(f.get<double>() >= 1 && f.get<double>() <= 240)) return "fps: must be a number 1 .. 240";
+  }
+  return "";
+}
+
 int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
@@ -334,7 +354,13 @@ int runEncode(const EncodeOptions& o) {
       continue;
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
     Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};
-    if (p.info.is_discarded()) continue;
+    // Read back like any input: a part file is checked field by field (exit 2 naming it).
+    if (const std::string why = partInfoError(p.info); !why.empty()) {
+      diag.error(stem + ".json", 0, why + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
+                                        std::to_string(b) + ")");
+      printError(diag, "");
+      return kExitBadInput;
+    }
     parts.push_back(std::move(p));
   }
   if (ec || parts.empty()) {

@@ -195,6 +195,39 @@ TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
   EXPECT_EQ(none.status, 2);
 }
 
+TEST_F(CliRender, EncodeChecksThePartsItReadsBackLikeInput) {
+  // A part's report is input to encode: "size": "huge" ended in "internal error:
+  // [json.exception.type_error...]" (exit 1); now exit 2 naming the file and the field.
+  const fs::path out = dir_ / "parts";
+  ASSERT_EQ(runTourgen({"render", tour(), "--out", out.string(), "--quiet", "--size", "64x48"}).status, 0);
+  fs::path part;
+  for (const auto& e : fs::directory_iterator(out / "frames"))
+    if (e.path().extension() == ".json" && e.path().filename().string().rfind("part_", 0) == 0) part = e.path();
+  ASSERT_FALSE(part.empty());
+  const std::string good = slurp(part);
+  const struct {
+    std::string from, to, field;
+  } edits[] = {{"\"size\": [", "\"size\": \"huge\", \"was\": [", "size:"},
+               {"\"frames_total\":", "\"frames_total\": \"many\", \"was\":", "frames_total:"},
+               {"\"fps\":", "\"fps\": -1, \"was\":", "fps:"}};
+  for (const auto& e : edits) {
+    std::string bad = good;
+    const std::size_t at = bad.find(e.from);
+    ASSERT_NE(at, std::string::npos) << e.from << " in " << good;
+    bad.replace(at, e.from.size(), e.to);
+    std::ofstream(part) << bad;
+    const auto r = runTourgen({"encode", out.string(), "--quiet"});
+    EXPECT_EQ(r.status, 2) << e.field << ": " << r.err;
+    EXPECT_NE(r.err.find(part.filename().string() + ": error: " + e.field), std::string::npos) << r.err;
+  }
+  std::ofstream(part) << "{ not json";
+  const auto r = runTourgen({"encode", out.string(), "--quiet"});
+  EXPECT_EQ(r.status, 2) << r.err;  // was skipped, then "no finished render part here"
+  EXPECT_NE(r.err.find(part.filename().string() + ": error: is not the JSON report"), std::string::npos) << r.err;
+  std::ofstream(part) << good;
+  EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
+}
+
 TEST_F(CliRender, AFullDiskEndsWithOneMessageAndNoFolderThatLooksFinished) {
   // A file-size limit of 8 KB stands in for a full disk: the first frame or the video
   // that grows past it fails to write (EFBIG).
