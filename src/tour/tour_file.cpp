@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
@@ -508,9 +507,10 @@ std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string&
     const char* p = text.c_str();
     for (int k = 0; k < 3; ++k) {
       char* end = nullptr;
-      errno = 0;
       v[k] = std::strtod(p, &end);
-      if (end == p || errno == ERANGE || !std::isfinite(v[k]))
+      // Overflow is ±HUGE_VAL (not finite: refused); an underflow's ERANGE comes with the
+      // denormal or 0 it rounds to, a finite number taken as it is.
+      if (end == p || !std::isfinite(v[k]))
         return fail("column " + std::to_string(k + 1) + " is not a finite number; a row is t,dl,dalpha (seconds, metres "
                     "and degrees per step), got " + quoteUserText(text));
       p = end;

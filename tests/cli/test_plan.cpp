@@ -221,6 +221,17 @@ TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) 
     EXPECT_NE(r.err.find(f + c.words), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+  // A denormal (strtod's ERANGE on underflow) is a finite number, not a refusal; 1e400 is not.
+  {
+    const std::string f = (dir_ / "tiny.csv").string();
+    std::ofstream(f) << "1,1e-320,0\n";
+    const auto tiny = runTourgen({"plan", tour(stops), "--out", (dir_ / "tiny").string(), "--commands", f});
+    EXPECT_EQ(tiny.status, 0) << tiny.err;
+    std::ofstream(f) << "1,1e400,0\n";
+    const auto huge = runTourgen({"plan", tour(stops), "--out", (dir_ / "huge").string(), "--commands", f});
+    EXPECT_EQ(huge.status, 2) << huge.err;
+    EXPECT_NE(huge.err.find(f + ":1: error: column 2 is not a finite number"), std::string::npos) << huge.err;
+  }
   r = runTourgen({"plan", tour(stops), "--out", (dir_ / "bad").string(), "--commands", (dir_ / "none.csv").string()});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("no such commands file"), std::string::npos) << r.err;
