@@ -467,7 +467,7 @@ bool OutputFolder::begin(const std::string& target, const std::vector<std::strin
     return false;
   }
   if (!writeMarker(staging, {}, true)) {
-    fs::remove_all(staging, ec);  // created just now, by us, and private
+    ::rmdir(staging.c_str());  // made just now and empty (a failed marker write leaves no temporary)
     diag.error(target, 0, "cannot write into the staging folder " + staging.string() + "; is the disk full?");
     return false;
   }

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "tourgen/base/json_text.h"
+
 namespace tourgen::serve {
 namespace {
 
@@ -16,7 +18,7 @@ struct Refusal {
 };
 
 /// A value as quoted in a refusal: at most 40 bytes, cut on a character boundary.
-std::string shown(const Json& v) { return clipUtf8(v.dump(-1, ' ', false, Json::error_handler_t::replace), 40); }
+std::string shown(const Json& v) { return clipUtf8(jsonText(v, -1), 40); }
 
 /// The length of the well-formed UTF-8 character at s[i] (1..4), 0 when the bytes there are
 /// not one (a stray continuation byte, an overlong form, a surrogate, beyond U+10FFFF, cut).
@@ -231,7 +233,7 @@ std::string clipUtf8(std::string_view s, std::size_t max_bytes) {
 std::string errorReply(std::string_view message, std::string_view field) {
   Json j = {{"type", "error"}, {"message", clipUtf8(message, 400)}};
   if (!field.empty()) j["field"] = clipUtf8(field, 120);
-  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  return jsonText(j, -1);
 }
 
 std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::string& why, std::string& field) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tourgen/base/output_folder.h"
+#include "tourgen/base/json_text.h"
 #include "tourgen/base/units.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/layout/audit.h"
@@ -161,7 +162,7 @@ struct Session::Impl {
 
   // Every reply is dumped with bytes that are not UTF-8 replaced (a label, a file name or a
   // parser's message could hold some): dump()'s strict handler throws on them.
-  void send(const Json& j) { conn->sendText(j.dump(-1, ' ', false, Json::error_handler_t::replace)); }
+  void send(const Json& j) { conn->sendText(jsonText(j, -1)); }
   void sendError(const std::string& message, const std::string& field = "") { conn->sendText(errorReply(message, field)); }
 
   double duration() const { return planned && !plan.walk.samples.empty() ? plan.walk.samples.back().t_s : 0; }
