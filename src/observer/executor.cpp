@@ -37,6 +37,7 @@
 
 #include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
+#include "tourgen/observer/speed_limit.h"
 
 #include "internal.h"
 #include "tourgen/base/limits.h"
@@ -73,12 +74,12 @@ constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0
 __attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
     const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
     const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4, double limit2, int m) {
+    int ja, int jb, double w4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
-    const double cost = bq[j] + w4 * std::sqrt(d2);  // inf stays inf
-    const bool better = (d2 <= limit2) & (cost < best[j]);
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
+    const double cost = bq[j] + w4 * std::sqrt(eu * eu + ev * ev);  // inf stays inf
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -88,12 +89,12 @@ __attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
 __attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
     const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
     const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4f4, double limit2, int m) {
+    int ja, int jb, double w4f4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
     const double cost = bq[j] + w4f4;
-    const bool better = (d2 <= limit2) & (cost < best[j]);
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -104,10 +105,10 @@ __attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
 __attribute__((target_clones("avx2", "default"))) void reachMove(
     const double* __restrict rq, const double* __restrict puq, const double* __restrict pvq,
     const double* __restrict nur, const double* __restrict nvr, double* __restrict reach, int ja, int jb,
-    double limit2) {
+    double limit_m) {
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
-    const double r = d2 <= limit2 ? rq[j] : 0.0;
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
+    const double r = moveWithinLimit(eu, ev, limit_m) ? rq[j] : 0.0;
     reach[j] = r > reach[j] ? r : reach[j];
   }
 }
@@ -152,7 +153,7 @@ struct OnlineExecutor::Impl {
   std::string message;
   int T = 0, NL = 0, NA = 0;
   std::size_t S = 0;  // cells per slice
-  double limit = 0, limit2 = 0;  // one step's v_max distance [m] (with the planners' 1e-9), squared
+  double limit = 0;  // one step's longest move [m]: stepLimit_m (speed_limit.h), as the planners
 
   // path[k]: the executed configuration for k <= tc, the safe path's for k > tc.
   std::vector<CameraStep> path;
@@ -266,7 +267,7 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
   }
   T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = static_cast<std::size_t>(NL) * NA;
   L = std::make_unique<Legality>(sight, target, ct);
-  limit = p.v_max_mps * p.dt_s + 1e-9, limit2 = limit * limit;
+  limit = stepLimit_m(p.v_max_mps, p.dt_s);
   // The plan must be safe itself: every step inside CT'' and legal, every move one index
   // step at most and within v_max.
   path.resize(T);
@@ -280,7 +281,7 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
       const CameraStep& a = path[k - 1];
       if (std::abs(s.i - a.i) > 1 || std::abs(s.j - a.j) > 1)
         return fail("plan step " + std::to_string(k) + " moves more than one CT'' index step");
-      if (std::hypot(path[k].u_m - a.u_m, path[k].v_m - a.v_m) > limit)
+      if (!moveWithinLimit(path[k].u_m - a.u_m, path[k].v_m - a.v_m, limit))
         return fail("plan step " + std::to_string(k) + " moves faster than v_max");
     }
   }
@@ -362,7 +363,7 @@ void OnlineExecutor::Impl::viabilityPass() {
           const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
           const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
           reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
-                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit2);
+                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit);
         }
         for (int j = span.j0; j <= span.j1; ++j) {
           rr[j] = 0;
@@ -449,10 +450,10 @@ void OnlineExecutor::Impl::viabilityPass() {
           const double* nuq = nu.data() + off;
           const double* nvq = nv.data() + off;
           if (world)
-            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit2, m);
+            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit, m);
           else
             relaxBackPaper(bq, nuq, nvq, pur, pvr, best, bm, ja, jb,
-                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
+                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit, m);
         }
         double* out = &cur[static_cast<std::size_t>(i) * NA];
         uint8_t* mv = &vmove[ct.index(k, i, 0)];
@@ -483,7 +484,7 @@ int OnlineExecutor::Impl::startTime(int qi, int qj, double qu, double qv) const 
   for (int k = tn; k < T; ++k) {
     const CameraStep& s = path[k];
     const int d = std::max(std::abs(s.i - qi), std::abs(s.j - qj));
-    if (d <= k - tn && std::hypot(s.u_m - qu, s.v_m - qv) <= limit * (k - tn)) return k;
+    if (d <= k - tn && moveWithinLimit(s.u_m - qu, s.v_m - qv, limit * (k - tn))) return k;
   }
   return -1;
 }
@@ -513,8 +514,8 @@ bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv
       if (search[idx] & kVisited) continue;
       double u, v;
       L->observerAt(k, i, j, u, v);
-      if ((xu - u) * (xu - u) + (xv - v) * (xv - v) > limit2) continue;
-      if (std::hypot(u - qu, v - qv) > limit * left) continue;
+      if (!moveWithinLimit(xu - u, xv - v, limit)) continue;
+      if (!moveWithinLimit(u - qu, v - qv, limit * left)) continue;
       if (!legalP(idx, k, i, j, checks)) continue;
       search[idx] = static_cast<uint8_t>(kVisited | m);
       markSafeP(idx, static_cast<uint8_t>(m));  // it reaches x, which is safe
@@ -671,7 +672,7 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
     }
     double qu, qv;
     L->observerAt(tn, qi, qj, qu, qv);
-    if ((qu - q1.u_m) * (qu - q1.u_m) + (qv - q1.v_m) * (qv - q1.v_m) > limit2)  // as the passes test it
+    if (!moveWithinLimit(qu - q1.u_m, qv - q1.v_m, limit))  // the one predicate (speed_limit.h)
       return (void)(r.reason = OnlineReason::Speed);
     if (mode == OnlineMode::Paper) {
       if (!legalP(ct.index(tn, qi, qj), tn, qi, qj, r.legality_checks))

@@ -19,6 +19,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/speed_limit.h"
 
 #include "internal.h"
 
@@ -243,7 +244,7 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   cell[s0] = 0;
   std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
   open.push(openKey(0.0f, s0));
-  const double step_limit = p.v_max_mps * p.dt_s + 1e-9;
+  const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
   // f4: the world move over v_max dt, or the Paper table (already normalised).
   const bool world = p.f4 == F4Mode::World;
@@ -284,10 +285,11 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
       if ((c & 0x0F) != kUnseen) continue;
       double nu, nv;
       L.observerAt(k + 1, ni, nj, nu, nv);
-      const double moved = std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v));  // v_max: always the world move
-      if (moved > step_limit || !legalAt(c, k + 1, ni, nj)) continue;
+      // v_max: always the world move, judged by the one predicate (speed_limit.h).
+      if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, k + 1, ni, nj)) continue;
       c = static_cast<uint8_t>((c & 0xF0) | m);
-      const double w4f4 = world ? pref.w[3] * moved * inv_move : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + ni];
+      const double w4f4 = world ? pref.w[3] * std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v)) * inv_move
+                                : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + ni];
       const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
                        pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + w4f4;
       open.push(openKey(static_cast<float>(f), n));
@@ -379,12 +381,12 @@ namespace {
 /// cost is w4 times the world distance moved (w4 already divided by v_max dt).
 __attribute__((target_clones("avx2", "default"))) void relaxMove(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
                const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
-               double* __restrict bm, int ja, int jb, double w4, double limit2, int m) {
+               double* __restrict bm, int ja, int jb, double w4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
-    const double cost = cq[j] + w4 * std::sqrt(d2);  // inf stays inf
-    const bool better = (d2 <= limit2) & (cost < best[j]);  // no branch: it vectorises
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
+    const double cost = cq[j] + w4 * std::sqrt(eu * eu + ev * ev);  // inf stays inf
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);  // no branch: it vectorises
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -394,12 +396,12 @@ __attribute__((target_clones("avx2", "default"))) void relaxMove(const double* _
 /// depends on the move and l only), so only the v_max test needs the world positions.
 __attribute__((target_clones("avx2", "default"))) void relaxMovePaper(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
                const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
-               double* __restrict bm, int ja, int jb, double w4f4, double limit2, int m) {
+               double* __restrict bm, int ja, int jb, double w4f4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
     const double cost = cq[j] + w4f4;  // inf stays inf
-    const bool better = (d2 <= limit2) & (cost < best[j]);
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -434,7 +436,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   L.observerAt(0, si, sj, pu[si * NA + sj], pv[si * NA + sj]);
   Box reached;  // the finite cells of slice k
   reached.add(si, sj);
-  const double limit2 = std::pow(p.v_max_mps * p.dt_s + 1e-9, 2);
+  const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
   const bool world = p.f4 == F4Mode::World;
@@ -496,10 +498,10 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
           const double* puq = &pu[static_cast<std::size_t>(qi) * NA - kDj[m]];
           const double* pvq = &pv[static_cast<std::size_t>(qi) * NA - kDj[m]];
           if (world)
-            relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, limit2, m);
+            relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, step_limit, m);
           else
             relaxMovePaper(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb,
-                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + i], limit2, m);
+                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + i], step_limit, m);
         }
         double* out = &next[static_cast<std::size_t>(i) * NA];
         uint8_t* mv = &move[ct.index(k + 1, i, 0)];
@@ -672,7 +674,9 @@ void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>&
 
 void auditCameraPlan(const ObstacleAudit& audit, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan) {
-  // Against the obstacle outlines with CGAL's exact predicates, not the planners' checks.
+  // Against the obstacle outlines with CGAL's exact predicates, not the planners' checks;
+  // v_max with the planners' own predicate (speed_limit.h), so a move they build is judged alike.
+  const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   plan.occluded_steps = 0;
   plan.vmax_violations = 0;
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
@@ -684,7 +688,7 @@ void auditCameraPlan(const ObstacleAudit& audit, const std::vector<TargetState>&
     plan.occluded_steps += !s.legal;
     if (k > 0) {
       const CameraStep& prev = plan.steps[k - 1];
-      if (std::hypot(s.u_m - prev.u_m, s.v_m - prev.v_m) > p.v_max_mps * p.dt_s + 1e-9) ++plan.vmax_violations;
+      if (!moveWithinLimit(s.u_m - prev.u_m, s.v_m - prev.v_m, step_limit)) ++plan.vmax_violations;
     }
   }
 }

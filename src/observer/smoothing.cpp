@@ -24,6 +24,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/speed_limit.h"
 
 namespace tourgen {
 namespace {
@@ -219,7 +220,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
 
   const std::vector<CameraStep> raw = plan.steps;
   const CTSpace ct = makeCTSpace(T, p);
-  const double dt = p.dt_s, limit = p.v_max_mps * p.dt_s + 1e-9;
+  const double dt = p.dt_s, limit = stepLimit_m(p.v_max_mps, p.dt_s);  // the planners' v_max
   // The weights, per unit of tracking (see the top of this file): the time scale tau in
   // steps, and fixed shares for acceleration, jerk and the guide-frame motion, measured on
   // the demo tour and the paper scenario (README: the trade-off against equation (1)).
@@ -360,7 +361,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   enum class Move { Ok, Speed, Between, RawBetween };
   auto moveOk = [&](int k) {  // from k - 1 to k
     const CameraStep &s0 = cur[k - 1], &s1 = cur[k];
-    if (std::hypot(s1.u_m - s0.u_m, s1.v_m - s0.v_m) > limit) return Move::Speed;
+    if (!moveWithinLimit(s1.u_m - s0.u_m, s1.v_m - s0.v_m, limit)) return Move::Speed;
     if (hold[k - 1] == kPinned && hold[k] == kPinned) return Move::Ok;  // the plan's own move, as it was
     if (betweenOk(cur, k)) return Move::Ok;
     if (!raw_between[k]) raw_between[k] = betweenOk(raw, k) ? 1 : 2;

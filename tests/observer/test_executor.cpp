@@ -17,6 +17,8 @@
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
+#include "tourgen/observer/smoothing.h"
+#include "tourgen/observer/speed_limit.h"
 #include "observer/random_instances.h"
 #include "observer/small_instances.h"
 
@@ -32,8 +34,8 @@ using test::walk;
 
 /// The test's own answer to "is there a legal path from (k, i, j) to the last slice?": a
 /// memoised depth-first search over CT'' on Legality (the exact tests) and the v_max
-/// formula, written here and sharing nothing with the executor. `near_limit` is set when a
-/// move it looked at lies within 1e-7 m of v_max dt (where rounding could decide).
+/// predicate (speed_limit.h: the definition every component shares), positions from its own
+/// formula. No move is skipped near v_max dt: at the boundary every component agrees.
 class Oracle {
  public:
   Oracle(const SightIndex& S, const std::vector<TargetState>& target, const ObserverParams& p)
@@ -45,15 +47,17 @@ class Oracle {
     if (m < 0) m = L_.legal(k, i, j) ? 1 : 0;
     return m == 1;
   }
-  double moved(int k, int i, int j, int ni, int nj) {  // from (k, i, j) to (k + 1, ni, nj) [m]
+  std::pair<double, double> moved(int k, int i, int j, int ni, int nj) {  // from (k, i, j) to (k + 1, ni, nj) [m]
     double u0, v0, u1, v1;
     cameraAt(target_[k], ct_.lOf(i), ct_.alphaOf(j), u0, v0);
     cameraAt(target_[k + 1], ct_.lOf(ni), ct_.alphaOf(nj), u1, v1);
-    const double d = std::hypot(u1 - u0, v1 - v0);
-    if (std::fabs(d - p_.v_max_mps * p_.dt_s) < 1e-7) near_limit = true;
-    return d;
+    near_limit_moves += std::fabs(std::hypot(u1 - u0, v1 - v0) - p_.v_max_mps * p_.dt_s) < 1e-7;
+    return {u1 - u0, v1 - v0};
   }
-  bool withinVmax(int k, int i, int j, int ni, int nj) { return moved(k, i, j, ni, nj) <= p_.v_max_mps * p_.dt_s + 1e-9; }
+  bool withinVmax(int k, int i, int j, int ni, int nj) {
+    const auto [du, dv] = moved(k, i, j, ni, nj);
+    return moveWithinLimit(du, dv, stepLimit_m(p_.v_max_mps, p_.dt_s));
+  }
   bool reachesEnd(int k, int i, int j) {
     int8_t& m = safe_[ct_.index(k, i, j)];
     if (m >= 0) return m == 1;
@@ -108,7 +112,8 @@ class Oracle {
     }
     return fwd_[ct_.index(k, i, j)] != 0;
   }
-  bool near_limit = false;
+  /// Moves looked at within 1e-7 m of v_max dt (the tests once skipped them; now they count).
+  long near_limit_moves = 0;
 
  private:
   std::vector<uint8_t> fwd_;
@@ -155,22 +160,21 @@ bool sameCell(const CameraStep& a, const CameraStep& b) { return a.i == b.i && a
 /// (sp[0] at t_c) lies within t_s − t_n index steps and v_max · dt · (t_s − t_n) of q''; then
 /// every cell from which q(t_s) is reachable, slice by slice down to t_n (the whole backward
 /// region, not pruned to the cone of q''); accepted when it holds q''. ts is -1 when
-/// StartTime finds none; `boundary` is set when a world distance lies within 1e-9 m of a limit.
+/// StartTime finds none. The cone's radius is n step limits (moveWithinLimit, speed_limit.h).
 bool figure5(Oracle& oracle, const ObserverParams& p, const std::vector<CameraStep>& sp, int tc, int qi, int qj,
-             const std::vector<TargetState>& target, int& ts, bool& boundary) {
+             const std::vector<TargetState>& target, int& ts) {
   const CTSpace& ct = oracle.ct();
   const int tn = tc + 1;
   ts = -1;
   if (sp[1].i == qi && sp[1].j == qj) return true;
   if (tn == ct.steps - 1) return true;  // the executor's documented rule: the last slice needs no way back
-  const double lim = p.v_max_mps * p.dt_s + 1e-9;
+  const double lim = stepLimit_m(p.v_max_mps, p.dt_s);
   double qu, qv;
   cameraAt(target[tn], ct.lOf(qi), ct.alphaOf(qj), qu, qv);
   for (int k = tn; k < ct.steps; ++k) {
     const CameraStep& s = sp[k - tc];
-    const double dist = std::hypot(s.u_m - qu, s.v_m - qv);
-    if (std::fabs(dist - lim * (k - tn)) < 1e-9) boundary = true;
-    if (std::max(std::abs(s.i - qi), std::abs(s.j - qj)) <= k - tn && dist <= lim * (k - tn)) {
+    if (std::max(std::abs(s.i - qi), std::abs(s.j - qj)) <= k - tn &&
+        moveWithinLimit(s.u_m - qu, s.v_m - qv, lim * (k - tn))) {
       ts = k;
       break;
     }
@@ -205,8 +209,8 @@ struct StepChecker {
   int accepted_unsafe = 0, viability_mismatch = 0, paper_refused_safe = 0, paper_accepted = 0;
   int no_return = 0, collision = 0, speed = 0, range = 0;
   /// Paper mode against figure5(): decisions compared (not settled), disagreeing, t_s
-  /// disagreeing, settled commands Figure 5 without marks would refuse, boundary skips.
-  int f5_compared = 0, f5_mismatch = 0, f5_ts_mismatch = 0, settled_beyond_f5 = 0, f5_boundary = 0;
+  /// disagreeing, settled commands Figure 5 without marks would refuse.
+  int f5_compared = 0, f5_mismatch = 0, f5_ts_mismatch = 0, settled_beyond_f5 = 0;
   const std::vector<TargetState>* target = nullptr;  // set to compare the paper's mode with figure5()
   OnlineStepResult last;  // the last step's result
 
@@ -254,11 +258,8 @@ struct StepChecker {
       if (r.paper_checked && r.paper_accepts && !safe_command) ++accepted_unsafe;
       if (ex.mode() == OnlineMode::Paper && target && !fast && legal) {
         int ts = -1;
-        bool boundary = oracle.near_limit;
-        const bool f5 = figure5(oracle, p, before, tc, qi, qj, *target, ts, boundary);
-        if (boundary) {
-          ++f5_boundary;
-        } else if (r.settled) {
+        const bool f5 = figure5(oracle, p, before, tc, qi, qj, *target, ts);
+        if (r.settled) {
           EXPECT_TRUE(r.accepted);
           settled_beyond_f5 += !f5;
         } else {
@@ -311,7 +312,8 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
   long commands[2] = {0, 0};
   int runs = 0, instances = 0;
   OnlineCounts total[2];
-  int refused_safe_by_paper = 0, paper_accepted = 0, f5_compared = 0, f5_boundary = 0, settled_beyond_f5 = 0;
+  int refused_safe_by_paper = 0, paper_accepted = 0, f5_compared = 0, settled_beyond_f5 = 0;
+  long near_limit_moves = 0;
   while (commands[0] < 10000 || commands[1] < 10000) {
     OccupancyGrid g;
     std::vector<TargetState> target;
@@ -343,10 +345,11 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
       EXPECT_EQ(chk.viability_mismatch, 0) << "viability accepts exactly the safe commands";
       EXPECT_EQ(chk.f5_mismatch, 0) << "the paper's mode decides as Figure 5 where no earlier search settled it";
       EXPECT_EQ(chk.f5_ts_mismatch, 0) << "StartTime's t_s";
-      f5_compared += chk.f5_compared, f5_boundary += chk.f5_boundary, settled_beyond_f5 += chk.settled_beyond_f5;
+      f5_compared += chk.f5_compared, settled_beyond_f5 += chk.settled_beyond_f5;
       refused_safe_by_paper += chk.paper_refused_safe, paper_accepted += chk.paper_accepted;
       expectAuditClean(ex, g, target, p);
       EXPECT_EQ(ex.counts().paper_accepted_unsafe, 0);
+      near_limit_moves += oracle.near_limit_moves, oracle.near_limit_moves = 0;
       const OnlineCounts& c = ex.counts();
       OnlineCounts& t = total[m];
       t.executed += c.executed, t.accepted += c.accepted, t.zero += c.zero, t.settled += c.settled;
@@ -366,9 +369,9 @@ TEST(Executor, TenThousandRandomCommandsStaySafeInBothModes) {
               "run: Figure 5 from the same state refused %d of %d viable-or-not decided commands although safe\n",
               runs, instances, refused_safe_by_paper, paper_accepted, total[1].paper_refused_safe,
               total[1].paper_compared);
-  std::printf("executor paper mode against the test's Figure 5: %d decisions equal (%d skipped at a v_max boundary); "
-              "%d commands settled by marks that Figure 5 without them refuses\n",
-              f5_compared, f5_boundary, settled_beyond_f5);
+  std::printf("executor paper mode against the test's Figure 5: %d decisions equal (none skipped: %ld moves looked at "
+              "lay within 1e-7 m of v_max dt); %d commands settled by marks that Figure 5 without them refuses\n",
+              f5_compared, near_limit_moves, settled_beyond_f5);
   EXPECT_GT(f5_compared, 1000);
   // The runs reach every branch.
   for (int m = 0; m < 2; ++m) {
@@ -427,7 +430,8 @@ SmallCase smallCase(std::mt19937& rng, int n) {
 
 TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
   std::mt19937 rng(2024);
-  int cases = 0, skipped = 0, decided = 0, safe = 0, unsafe_legal = 0, paper_strict = 0, cost_checks = 0,
+  long near_limit_moves = 0;
+  int cases = 0, decided = 0, safe = 0, unsafe_legal = 0, paper_strict = 0, cost_checks = 0,
       continuations = 0;
   for (int n = 0; cases < 1500; ++n) {
     SmallCase c = smallCase(rng, n);
@@ -436,16 +440,8 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     if (!plan.found) continue;
     Oracle oracle(S, c.target, c.p);
     const CTSpace& ct = oracle.ct();
-    // Every move of every legal cell once (minCost and the forward sweep look at all nine),
-    // so a move near v_max anywhere is seen before deciding.
+    // No case is skipped for a move near v_max dt (the predicate is shared: speed_limit.h).
     const int si = plan.steps[0].i, sj = plan.steps[0].j;
-    for (int k = 0; k < ct.steps; ++k)
-      for (int i = 0; i < ct.n_l; ++i)
-        for (int j = 0; j < ct.n_alpha; ++j) oracle.minCost(k, i, j, c.prefs), oracle.reachable(k, i, j, si, sj);
-    if (oracle.near_limit) {
-      ++skipped;
-      continue;
-    }
     ++cases;
     SCOPED_TRACE("case " + std::to_string(n));
     OnlineExecutor viab(plan, S, c.target, c.p, c.prefs, OnlineMode::Viability, true);
@@ -507,15 +503,17 @@ TEST(Executor, ViabilityAcceptsExactlyTheSafeCommandsAndPaperASubset) {
     unsafe_legal += cv.no_return;
     expectAuditClean(viab, c.g, c.target, c.p);
     expectAuditClean(paper, c.g, c.target, c.p);
+    near_limit_moves += oracle.near_limit_moves;
   }
   EXPECT_GT(continuations, 300);
   EXPECT_GT(safe, 300);
   EXPECT_GT(unsafe_legal, 100) << "legal commands without a way back, refused";
   EXPECT_GT(paper_strict, 10) << "safe commands the paper's search refuses";
-  std::printf("brute force: %d small cases (%d skipped near v_max), %d cost-to-go values and %d continuations checked; viability: %d "
+  EXPECT_GT(near_limit_moves, 0) << "the cases hold moves at the v_max boundary (once skipped)";
+  std::printf("brute force: %d small cases (none skipped; %ld moves looked at within 1e-7 m of v_max dt), %d cost-to-go values and %d continuations checked; viability: %d "
               "commands decided on their merits, %d accepted pushes, %d refused with no way back; safe commands the "
               "paper's mode refused: %d\n",
-              cases, skipped, cost_checks, continuations, decided, safe, unsafe_legal, paper_strict);
+              cases, near_limit_moves, cost_checks, continuations, decided, safe, unsafe_legal, paper_strict);
 }
 
 /// A hand-made case: the guide stands at (5, 5) facing +u for 20 steps, the camera 2.1 m
@@ -810,6 +808,155 @@ TEST(Executor, PaperScenarioSizesScriptedDrag) {
   std::printf("viability pass (median of 5) %.2f ms with 1 thread, %.2f ms automatic (%d threads); planOptimal %.2f ms "
               "with 1 thread, %.2f ms automatic\n",
               percentile(pass1, 0.5), percentile(passn, 0.5), team, percentile(opt1, 0.5), percentile(optn, 0.5));
+}
+
+
+// The v_max boundary (issue 31, item 11): the planners, the executor (its check of the plan
+// and of a command, in both modes), the audit and the smoother judge a move by one predicate
+// (speed_limit.h), so at the boundary they agree.
+
+/// The guide walks straight, `move_m` per step along `heading_rad`, and CT'' has one cell per
+/// slice (l = 2 m, α = 0): every move of a plan is the guide's own, so a plan exists exactly
+/// when that move is within the step limit.
+struct FollowCase {
+  OccupancyGrid g = room(300, 300);
+  std::vector<TargetState> target;
+  ObserverParams p = smallParams();
+  FollowCase(double move_m, double heading_rad, int steps) {
+    for (int k = 0; k < steps; ++k)
+      target.push_back({15 + k * move_m * std::cos(heading_rad), 15 + k * move_m * std::sin(heading_rad), heading_rad});
+    p.l_min_m = p.l_max_m = p.start_l_m = 2.0;
+    p.alpha_range_rad = 0;
+  }
+};
+
+/// The adjacent v_max values [m/s] at which the predicate's verdict on the move (du, dv) [m]
+/// flips: within the step limit at v_in, not at v_out, the next double below (bisection).
+void knifeEdge(double du_m, double dv_m, double dt_s, double& v_in, double& v_out) {
+  double lo = 0, hi = 1e3;  // lo: not within, hi: within
+  for (;;) {
+    const double mid = lo + (hi - lo) / 2;
+    if (mid <= lo || mid >= hi) break;
+    (moveWithinLimit(du_m, dv_m, stepLimit_m(mid, dt_s)) ? hi : lo) = mid;
+  }
+  v_in = hi, v_out = lo;
+}
+
+/// Each component's verdict on the case at v_max = v_mps: true when it finds every move within.
+struct Verdicts {
+  bool best_first, optimal, audit, executor_paper, executor_viability, smoother;
+  bool smoother_judged;  ///< false: the smoother was not asked (at the last bit its positions are its own)
+};
+Verdicts judge(const FollowCase& c, const CameraPlan& reference, double v_mps, bool with_smoother) {
+  ObserverParams p = c.p;
+  p.v_max_mps = v_mps;
+  const SightIndex S(c.g, p.camera_radius_m);
+  Verdicts v{};
+  v.best_first = planBestFirst(S, c.target, p, {}).found;
+  v.optimal = planOptimal(S, c.target, p, {}).found;
+  CameraPlan audited = reference;
+  auditCameraPlan(c.g, c.target, p, audited);
+  v.audit = audited.vmax_violations == 0;
+  for (const OnlineMode mode : {OnlineMode::Paper, OnlineMode::Viability}) {
+    const OnlineExecutor ex(reference, S, c.target, p, {}, mode);
+    if (!ex.ready()) {
+      EXPECT_NE(ex.message().find("faster than v_max"), std::string::npos) << ex.message();
+    }
+    (mode == OnlineMode::Paper ? v.executor_paper : v.executor_viability) = ex.ready();
+  }
+  v.smoother_judged = with_smoother;
+  if (with_smoother) {  // the plan's own path, nothing to smooth: it comes back as it was unless a move is too fast
+    CameraPlan smooth = reference;
+    const SmoothingReport rep = smoothCameraPath(smooth, S, c.target, p, {}, SmoothingParams{});
+    EXPECT_TRUE(rep.smoothed) << rep.message;
+    v.smoother = rep.pulled_steps == 0 && rep.pinned_steps == 1;
+  }
+  return v;
+}
+
+void expectAll(const Verdicts& v, bool within, const std::string& what) {
+  EXPECT_EQ(v.best_first, within) << what << ": best-first";
+  EXPECT_EQ(v.optimal, within) << what << ": optimal";
+  EXPECT_EQ(v.audit, within) << what << ": audit";
+  EXPECT_EQ(v.executor_paper, within) << what << ": the executor's plan check (paper)";
+  EXPECT_EQ(v.executor_viability, within) << what << ": the executor's plan check (viability)";
+  if (v.smoother_judged) {
+    EXPECT_EQ(v.smoother, within) << what << ": smoother";
+  }
+}
+
+TEST(SpeedLimit, AMoveOfExactlyVmaxDtIsWithinAndOneBeyondTheToleranceIsNotForEveryComponent) {
+  const double v_mps = 2.0, dt_s = 0.1;
+  for (int n = 0; n < 8; ++n) {
+    const double heading = 0.37 + 0.79 * n;
+    // Exactly v_max dt, one ulp over it (the positions round by that much: within), and
+    // just beyond the tolerance (not within).
+    const double at = v_mps * dt_s, ulp_over = std::nextafter(at, 1.0), beyond = at + 1.01 * kStepLimitTolerance_m;
+    for (const double move : {at, ulp_over, beyond}) {
+      const FollowCase c(move, heading, 8);
+      ObserverParams loose = c.p;
+      loose.v_max_mps = 100;
+      const CameraPlan reference = planBestFirst(SightIndex(c.g, c.p.camera_radius_m), c.target, loose, {});
+      ASSERT_TRUE(reference.found);
+      char what[96];
+      std::snprintf(what, sizeof what, "heading %.2f rad, a move of v_max dt %+.3g m", heading, move - at);
+      expectAll(judge(c, reference, v_mps, true), move != beyond, what);
+    }
+  }
+}
+
+TEST(SpeedLimit, AtTheLastBitEveryComponentFlipsAtTheSameVmax) {
+  // For moves in many directions, the pair of adjacent v_max values at which the predicate
+  // flips: every component finds the move within at the one and over v_max at the other.
+  for (int n = 0; n < 24; ++n) {
+    const double heading = 0.37 + 0.53 * n, move = 0.11 + 0.017 * n;
+    SCOPED_TRACE("heading " + std::to_string(heading) + " rad, move " + std::to_string(move) + " m");
+    // The plans' one move, from the guide's, as the components compute positions.
+    const FollowCase c(move, heading, 2);
+    const CTSpace ct = makeCTSpace(2, c.p);
+    const SightIndex S(c.g, c.p.camera_radius_m);
+    const Legality L(S, c.target, ct);
+    double u0, v0, u1, v1;
+    L.observerAt(0, 0, 0, u0, v0), L.observerAt(1, 0, 0, u1, v1);
+    double v_in, v_out;
+    knifeEdge(u1 - u0, v1 - v0, c.p.dt_s, v_in, v_out);
+    ASSERT_EQ(std::nextafter(v_in, 0.0), v_out);
+    ObserverParams loose = c.p;
+    loose.v_max_mps = 100;
+    const CameraPlan reference = planBestFirst(S, c.target, loose, {});
+    ASSERT_TRUE(reference.found);
+    expectAll(judge(c, reference, v_in, false), true, "v_in");
+    expectAll(judge(c, reference, v_out, false), false, "v_out");
+
+    // A command: the guide stands, l has two cells; a push of one l step at t_c = 0 moves the
+    // camera l_step along its line of sight, accepted at v_in, Speed at v_out, in both modes.
+    FollowCase stand(0.0, heading, 3);
+    stand.p.l_max_m = stand.p.l_min_m + stand.p.l_step_m * (1 + 0.13 * n / 24);  // 2 l cells, the step varies
+    stand.p.l_step_m = stand.p.l_max_m - stand.p.l_min_m;
+    const CTSpace cs = makeCTSpace(3, stand.p);
+    ASSERT_EQ(cs.n_l, 2);
+    const SightIndex SS(stand.g, stand.p.camera_radius_m);
+    const Legality LS(SS, stand.target, cs);
+    LS.observerAt(0, 0, 0, u0, v0), LS.observerAt(1, 1, 0, u1, v1);
+    knifeEdge(u1 - u0, v1 - v0, stand.p.dt_s, v_in, v_out);
+    for (const double v : {v_in, v_out}) {
+      ObserverParams p = stand.p;
+      p.v_max_mps = v;
+      const CameraPlan plan = planOptimal(SS, stand.target, p, {});
+      ASSERT_TRUE(plan.found);
+      ASSERT_EQ(plan.steps[0].i, 0);
+      ASSERT_EQ(plan.steps[1].i, 0) << "the plan stands";
+      for (const OnlineMode mode : {OnlineMode::Paper, OnlineMode::Viability}) {
+        OnlineExecutor ex(plan, SS, stand.target, p, {}, mode);
+        ASSERT_TRUE(ex.ready()) << ex.message();
+        const OnlineStepResult r = ex.step({p.l_step_m, 0});
+        EXPECT_EQ(r.accepted, v == v_in) << toString(mode) << " at " << (v == v_in ? "v_in" : "v_out");
+        if (v == v_out) {
+          EXPECT_EQ(r.reason, OnlineReason::Speed) << toString(mode);
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

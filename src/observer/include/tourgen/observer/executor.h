@@ -9,7 +9,7 @@
 // offset, di = lround(dl_m / l_step_m), dj = lround(dalpha_rad / alpha_step_rad), and
 // q'' = (i' + di, j' + dj) at t_n, where q' = (i', j') is the configuration executed at t_c.
 // |di| > 1 or |dj| > 1 is Speed (more than one CT'' index step per execution step), as is a
-// world move from q' to q'' longer than v_max · dt (+1e-9 m, the planners' tolerance). A
+// world move from q' to q'' over the step limit (moveWithinLimit, speed_limit.h: the planners'). A
 // command that quantises to (0, 0) is "no push": the camera follows the safe path (accepted,
 // no search), which is why a held (l, α) needs a push, not a zero command.
 // The checks run in this order; the first that fails is the reason: NoPlan, Finished, Speed
