@@ -215,7 +215,8 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   if (T != static_cast<int>(target.size())) return leave("the plan and the guide differ in steps");
   if (T < 4) return leave("the plan is shorter than four steps");
   if (!(sp.time_scale_s >= 0.05 && sp.time_scale_s <= 10) || !(sp.max_accel_mps2 > 0) || !(sp.max_jerk_mps3 > 0) ||
-      sp.samples_per_step < 0 || sp.samples_per_step > 64 || sp.max_rounds < 1 || sp.max_rounds > 1000)
+      sp.samples_per_step < 0 || sp.samples_per_step > 64 || sp.max_rounds < 1 || sp.max_rounds > 1000 ||
+      !(sp.frame_rate_fps >= 0 && sp.frame_rate_fps <= 1000))
     return leave("the smoothing parameters are out of their limits (smoothing.h)");
 
   const std::vector<CameraStep> raw = plan.steps;
@@ -230,6 +231,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   const double hold_w = 1e9 * (1 + c0 + e0);  // a held step does not move
   const int reach = static_cast<int>(std::ceil(4 * ratio)) + 8;  // how far a local change is felt [steps]
   const double accel_lim = sp.max_accel_mps2 * dt * dt, jerk_lim = sp.max_jerk_mps3 * dt * dt * dt;  // per step
+  const double reversal_m = kReversalSpeedMps * dt;  // a move this long or shorter is not moving
 
   enum : uint8_t { kFree = 0, kFrozen = 1, kPinned = 2 };
   const double kPull = 3;  // a failed check multiplies the tracking weight near it by this
@@ -347,13 +349,34 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
     return s.l_m >= p.l_min_m - 1e-9 && s.l_m <= p.l_max_m + 1e-9 && std::fabs(s.alpha_rad) <= p.alpha_range_rad + 1e-9 &&
            legalAt(s.u_m, s.v_m, target[k].u_m, target[k].v_m);
   };
-  auto betweenOk = [&](const std::vector<CameraStep>& path, int k) {  // the positions inside move k - 1 -> k
-    for (int q = 1; q <= sp.samples_per_step; ++q) {
-      double cu, cv, gu, gv;
-      cameraBetween(target[k - 1], target[k], path[k - 1], path[k], static_cast<double>(q) / (sp.samples_per_step + 1), cu,
-                    cv, gu, gv);
-      if (!legalAt(cu, cv, gu, gv)) return false;
+  // The frames' own fractions inside each move k - 1 -> k (frame_at[frame_from[k] ..
+  // frame_from[k + 1])): frame n lies at s = (n / fps) / dt steps, at fraction s - (k - 1) of
+  // the move from k - 1 = floor(s), computed as framePoses does (a frame exactly on a step is
+  // the step, checked as such).
+  std::vector<double> frame_at;
+  std::vector<int> frame_from(T + 1, 0);
+  if (sp.frame_rate_fps > 0) {
+    const double per_step = sp.frame_rate_fps * dt;  // frames per step, not always whole
+    for (int k = 1; k < T; ++k) {
+      frame_from[k] = static_cast<int>(frame_at.size());
+      for (long n = std::max(0L, static_cast<long>(std::floor((k - 1) * per_step)) - 1);; ++n) {
+        const double s = (n / sp.frame_rate_fps) / dt;
+        if (s >= k) break;
+        if (s > k - 1) frame_at.push_back(s - (k - 1));
+      }
     }
+    frame_from[T] = static_cast<int>(frame_at.size());
+  }
+  auto betweenOk = [&](const std::vector<CameraStep>& path, int k) {  // the positions inside move k - 1 -> k
+    auto clearAt = [&](double f) {
+      double cu, cv, gu, gv;
+      cameraBetween(target[k - 1], target[k], path[k - 1], path[k], f, cu, cv, gu, gv);
+      return legalAt(cu, cv, gu, gv);
+    };
+    for (int q = 1; q <= sp.samples_per_step; ++q)
+      if (!clearAt(static_cast<double>(q) / (sp.samples_per_step + 1))) return false;
+    for (int n = frame_from[k]; n < frame_from[k + 1]; ++n)
+      if (!clearAt(frame_at[n])) return false;
     return true;
   };
   // The plan's own moves between its steps, checked once when needed: 1 clear, 2 not.
@@ -444,6 +467,10 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
           const double ju = xu[k + 2] - 3 * xu[k + 1] + 3 * xu[k] - xu[k - 1];
           const double jv = xv[k + 2] - 3 * xv[k + 1] + 3 * xv[k] - xv[k - 1];
           over = ju * ju + jv * jv > jerk_lim * jerk_lim;
+        }
+        if (!over) {  // a direction reversal while moving, as cameraMotion counts it
+          const double pu = xu[k] - xu[k - 1], pv = xv[k] - xv[k - 1], qu = xu[k + 1] - xu[k], qv = xv[k + 1] - xv[k];
+          over = pu * qu + pv * qv < 0 && std::hypot(pu, pv) > reversal_m && std::hypot(qu, qv) > reversal_m;
         }
         if (!over) continue;
         for (int q = std::max(1, k - 2); q <= std::min(T - 2, k + 2); ++q) c[q] *= 4, e[q] *= 4, harder[q] = 1;

@@ -29,6 +29,7 @@ SmoothingParams smoothingParamsOf(const Tour& t, double fps) {
   sp.max_accel_mps2 = cs.smooth_max_accel_mps2, sp.max_jerk_mps3 = cs.smooth_max_jerk_mps3;
   sp.time_scale_s = cs.smooth_time_scale_s;
   sp.samples_per_step = samplesBetweenSteps(fps > 0 ? fps : t.render.fps, t.time_step_s);
+  sp.frame_rate_fps = fps > 0 ? fps : t.render.fps;  // and every frame's own time (smoothing.h)
   return sp;
 }
 

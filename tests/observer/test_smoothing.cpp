@@ -14,6 +14,7 @@
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/observer/smoothing.h"
+#include "tourgen/observer/speed_limit.h"
 #include "observer/random_instances.h"
 #include "observer/small_instances.h"
 
@@ -26,25 +27,35 @@ using test::randomInstance;
 using test::room;
 using test::smallParams;
 
+/// The camera inside move k - 1 -> k at fraction f as the frames interpolate it (l, alpha
+/// linearly in the guide's frame, the guide linearly between its states), written here.
+void between(const std::vector<TargetState>& target, const std::vector<CameraStep>& c, int k, double f, double& u,
+             double& v, double& gu, double& gv) {
+  const TargetState &g0 = target[k - 1], &g1 = target[k];
+  gu = g0.u_m + (g1.u_m - g0.u_m) * f, gv = g0.v_m + (g1.v_m - g0.v_m) * f;
+  const double h = g0.heading_rad + std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI) * f;
+  const double l = c[k - 1].l_m + (c[k].l_m - c[k - 1].l_m) * f;
+  const double a = c[k - 1].alpha_rad + (c[k].alpha_rad - c[k - 1].alpha_rad) * f;
+  u = gu + l * std::cos(h + M_PI + a), v = gv + l * std::sin(h + M_PI + a);
+}
+
 /// The test's own check of a smoothed path against the plan it came from, with the sight
 /// index's tests (not the smoother's code): ranges, camera disk, line of sight, v_max, and
 /// `samples` positions inside each move, interpolated as the frames do (l, alpha linearly
-/// in the guide's frame). A move between two steps that are the plan's own may fail inside
-/// only where the plan's own move does too. Returns the number of failures (0: legal).
+/// in the guide's frame), and with fps > 0 every frame's own time (frame n at n / fps s, its
+/// fraction in the move from its time, computed here). A move between two steps that are the
+/// plan's own may fail inside only where the plan's own move does too. Returns the number of
+/// failures (0: legal).
 int checkPath(const SightIndex& S, const std::vector<TargetState>& target, const ObserverParams& p,
-              const CameraPlan& raw, const CameraPlan& smooth, int samples, std::string* first = nullptr) {
+              const CameraPlan& raw, const CameraPlan& smooth, int samples, std::string* first = nullptr,
+              double fps = 0) {
   int failures = 0;
   auto fail = [&](const std::string& why) {
     if (failures++ == 0 && first) *first = why;
   };
   auto clear = [&](double u, double v, double gu, double gv) { return S.cameraFree(u, v) && S.lineOfSight(u, v, gu, gv); };
   auto inside = [&](const std::vector<CameraStep>& c, int k, double f, double& u, double& v, double& gu, double& gv) {
-    const TargetState &g0 = target[k - 1], &g1 = target[k];
-    gu = g0.u_m + (g1.u_m - g0.u_m) * f, gv = g0.v_m + (g1.v_m - g0.v_m) * f;
-    const double h = g0.heading_rad + std::remainder(g1.heading_rad - g0.heading_rad, 2 * M_PI) * f;
-    const double l = c[k - 1].l_m + (c[k].l_m - c[k - 1].l_m) * f;
-    const double a = c[k - 1].alpha_rad + (c[k].alpha_rad - c[k - 1].alpha_rad) * f;
-    u = gu + l * std::cos(h + M_PI + a), v = gv + l * std::sin(h + M_PI + a);
+    between(target, c, k, f, u, v, gu, gv);
   };
   const std::vector<CameraStep>& c = smooth.steps;
   if (c.size() != target.size()) {
@@ -60,20 +71,27 @@ int checkPath(const SightIndex& S, const std::vector<TargetState>& target, const
       fail("step " + std::to_string(k) + ": out of CT''s ranges");
     if (!clear(s.u_m, s.v_m, target[k].u_m, target[k].v_m)) fail("step " + std::to_string(k) + ": not legal");
     if (k == 0) continue;
-    if (std::hypot(s.u_m - c[k - 1].u_m, s.v_m - c[k - 1].v_m) > p.v_max_mps * p.dt_s + 1e-9)
+    if (!moveWithinLimit(s.u_m - c[k - 1].u_m, s.v_m - c[k - 1].v_m, stepLimit_m(p.v_max_mps, p.dt_s)))
       fail("move " + std::to_string(k) + ": faster than v_max");
     auto same = [&](std::size_t q) { return c[q].l_m == raw.steps[q].l_m && c[q].alpha_rad == raw.steps[q].alpha_rad; };
+    // The fractions checked inside the move: the samples, and the frames that fall in it.
+    std::vector<double> at;
+    for (int q = 1; q <= samples; ++q) at.push_back(double(q) / (samples + 1));
+    for (int n = 0; fps > 0 && n / fps < k * p.dt_s; ++n) {
+      const double f = n / fps / p.dt_s - (k - 1.0);
+      if (f > 1e-12 && f < 1 - 1e-12) at.push_back(f);
+    }
     bool raw_clear = true;
-    for (int q = 1; q <= samples && same(k) && same(k - 1); ++q) {
+    for (std::size_t q = 0; q < at.size() && same(k) && same(k - 1); ++q) {
       double gu, gv;
-      inside(raw.steps, static_cast<int>(k), double(q) / (samples + 1), u, v, gu, gv);
+      inside(raw.steps, static_cast<int>(k), at[q], u, v, gu, gv);
       raw_clear = raw_clear && clear(u, v, gu, gv);
     }
-    for (int q = 1; q <= samples; ++q) {
+    for (const double f : at) {
       double gu, gv;
-      inside(c, static_cast<int>(k), double(q) / (samples + 1), u, v, gu, gv);
+      inside(c, static_cast<int>(k), f, u, v, gu, gv);
       if (!clear(u, v, gu, gv) && !(same(k) && same(k - 1) && !raw_clear))
-        fail("move " + std::to_string(k) + ": not legal between its steps");
+        fail("move " + std::to_string(k) + ": not legal between its steps at fraction " + std::to_string(f));
     }
   }
   return failures;
@@ -127,6 +145,40 @@ TEST(Smoothing, TwoHundredRandomInstancesPassTheExactAuditAndEveryCheckBetweenSt
               instances, raw_rms / instances, smooth_rms / instances, ratios[ratios.size() / 2],
               ratios[ratios.size() * 9 / 10], worst_cost, over_cost, pinned_total);
   EXPECT_LT(smooth_rms, 0.5 * raw_rms);  // smoothing is not a no-op
+}
+
+TEST(Smoothing, AtTwentyFiveFramesASecondEveryFramesOwnTimeIsChecked) {
+  // At 25 fps and dt 0.1 s a step holds 2.5 frames: the frames fall at fractions 0.2, 0.4,
+  // 0.6, 0.8 of the moves, which no evenly spaced samples (samplesBetweenSteps: 5, at sixths)
+  // hold. The test's own check at every frame's time: legal wherever the plan's own move is.
+  std::mt19937 rng(2525);
+  const double fps = 25;
+  int instances = 0, pinned = 0;
+  while (instances < 200) {
+    OccupancyGrid g;
+    std::vector<TargetState> target;
+    if (!randomInstance(rng, 120, 150, g, target)) continue;
+    ObserverParams p = smallParams();
+    p.alpha_step_rad = 4 * M_PI / 180;
+    p.f4 = instances % 2 ? F4Mode::World : F4Mode::Paper;
+    const SightIndex S(g, p.camera_radius_m);
+    const CameraPlan raw = instances % 3 == 0 ? planOptimal(S, target, p, {}) : planBestFirst(S, target, p, {});
+    if (!raw.found) continue;
+    ++instances;
+    SCOPED_TRACE("instance " + std::to_string(instances));
+    CameraPlan smooth = raw;
+    SmoothingParams sp;
+    sp.samples_per_step = samplesBetweenSteps(fps, p.dt_s);
+    sp.frame_rate_fps = fps;
+    const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, {}, sp);
+    ASSERT_TRUE(rep.smoothed) << rep.message;
+    pinned += rep.pinned_steps;
+    std::string why;
+    EXPECT_EQ(checkPath(S, target, p, raw, smooth, sp.samples_per_step, &why, fps), 0) << why;
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  std::printf("smoothing at %.0f fps on %d random instances: every frame legal where the plan's is; %d steps pinned\n", fps,
+              instances, pinned);
 }
 
 /// A hand-made plan: every step at CT'' cell (i, j).
@@ -192,6 +244,65 @@ TEST(Smoothing, AZigzagIsDampedAndStaysLegal) {
   EXPECT_EQ(checkPath(S, target, p, raw, smooth, 4), 0);
 }
 
+TEST(Smoothing, AFrameBetweenTheSamplesIsCheckedAtItsOwnTime) {
+  // At 25 fps and dt 0.1 s the frames fall at 0.2, 0.4, 0.6, 0.8 of the moves, the samples
+  // (samplesBetweenSteps: 5) at sixths. A zigzag plan behind a guide walking diagonally is
+  // smoothed in an open room; then a pillar's corner is put where the smoothed camera's disk
+  // touches it only at the frame at 0.4 of one move (not at its steps or samples, nor
+  // anywhere on the plan). The smoother must see that frame and keep it legal.
+  const double fps = 25, heading = M_PI / 4;
+  OccupancyGrid g = room(300, 300);
+  ObserverParams p = smallParams();
+  p.alpha_step_rad = 2 * M_PI / 180, p.v_max_mps = 4.0, p.camera_radius_m = 0.05;
+  std::vector<TargetState> target;
+  for (int k = 0; k < 100; ++k) target.push_back({5 + 0.18 * k * std::cos(heading), 5 + 0.18 * k * std::sin(heading), heading});
+  const CTSpace ct = makeCTSpace(100, p);
+  std::vector<int> i(100, 10), j(100);
+  for (int k = 0; k < 100; ++k) j[k] = ct.n_half + (k % 2);
+  const CameraPlan raw = planAt(target, p, i, j);
+  SmoothingParams sp;
+  sp.samples_per_step = samplesBetweenSteps(fps, p.dt_s);
+  sp.frame_rate_fps = fps;
+  ASSERT_EQ(sp.samples_per_step, 5);
+  CameraPlan open = raw;
+  ASSERT_TRUE(smoothCameraPath(open, SightIndex(g, p.camera_radius_m), target, p, {}, sp).smoothed);
+  // The frame at t = 5.04 s: 0.4 of the move 50 -> 51 (alpha 0 -> 2 deg: the plan is nearer
+  // the guide's line there than the smoothed path, which the pillar stands outside of).
+  const int k = 51;
+  const double f = (126 / fps) / p.dt_s - (k - 1);
+  ASSERT_NEAR(f, 0.4, 1e-9);
+  double pu, pv, gu, gv;
+  between(target, open.steps, k, f, pu, pv, gu, gv);
+  // The pillar: a cell whose top-left corner lies 0.05 m - 0.3 mm from the frame's camera on
+  // its outer side (-n, n the left normal of the walk), the grid shifted to put it there.
+  const double nu = -std::sin(heading), nv = std::cos(heading), d = p.camera_radius_m - 3e-4;
+  const double cu = pu - d * nu, cv = pv - d * nv;
+  const int ic = static_cast<int>(std::floor(cu / g.cell_m)), jc = static_cast<int>(std::floor(cv / g.cell_m));
+  g.origin_u_m = cu - ic * g.cell_m, g.origin_v_m = cv - jc * g.cell_m;
+  block(g, ic, jc - 1, ic, jc - 1);
+  const SightIndex S(g, p.camera_radius_m);
+  // What the construction promises: the frame's camera is illegal, the smoothed steps and
+  // samples of every move are legal, and so is the plan at every sample and frame.
+  auto clear = [&](double u, double v, double tu, double tv) { return S.cameraFree(u, v) && S.lineOfSight(u, v, tu, tv); };
+  ASSERT_FALSE(S.cameraFree(pu, pv));
+  for (int m = 1; m < 100; ++m) {
+    ASSERT_TRUE(clear(open.steps[m].u_m, open.steps[m].v_m, target[m].u_m, target[m].v_m)) << m;
+    for (int q = 1; q <= 5; ++q) {
+      double u, v;
+      between(target, open.steps, m, q / 6.0, u, v, gu, gv);
+      ASSERT_TRUE(clear(u, v, gu, gv)) << m << " " << q;
+    }
+  }
+  std::string raw_why;
+  ASSERT_EQ(checkPath(S, target, p, raw, raw, 5, &raw_why, fps), 0) << "the plan is legal at every frame: " << raw_why;
+  CameraPlan smooth = raw;
+  const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, {}, sp);
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  std::string why;
+  EXPECT_EQ(checkPath(S, target, p, raw, smooth, 5, &why, fps), 0) << why;
+  EXPECT_GT(rep.pulled_steps + rep.pinned_steps, 1) << "pulled back at the frame";
+}
+
 TEST(Smoothing, ADoorTheCameraMustThreadDegradesToThePlanThereAndStaysLegal) {
   // A wall across the room with a door 0.8 m wide (the camera's disk is 0.6 m): the guide
   // walks through; behind it, the camera must pass the door too, where no smoothed line
@@ -249,9 +360,9 @@ TEST(Smoothing, MotionFiguresOfPathsWhoseFiguresAreKnown) {
   EXPECT_NEAR(m.speed_max_mps, 2 * 4.9 - 0.1, 1e-9);  // (u(4.9) - u(4.8)) / dt
   EXPECT_EQ(m.reversals, 0);
   EXPECT_NEAR(m.yaw_rate_max_dps, 0.0, 1e-9);
-  // Back and forth by 0.05 m a step (0.5 m/s): every step reverses; at 0.005 m (0.05 m/s,
-  // below kReversalSpeedMps) none counts.
-  for (double amp : {0.05, 0.005}) {
+  // Back and forth by 0.05 m a step (0.5 m/s): every step reverses; just above
+  // kReversalSpeedMps every step counts, just below none.
+  for (double amp : {0.05, 1.02 * kReversalSpeedMps * dt, 0.98 * kReversalSpeedMps * dt}) {
     for (int k = 0; k < 50; ++k) s[k].u_m = (k % 2) * amp, target[k] = {s[k].u_m, 2.0, 0};
     m = cameraMotion(s, target, dt);
     EXPECT_EQ(m.reversals, amp > kReversalSpeedMps * dt ? 48 : 0) << amp;

@@ -35,6 +35,11 @@ struct SmoothingParams {
   int samples_per_step = 4;
   /// Rounds of checking and pulling back before steps are pinned [Limit: 1..1000].
   int max_rounds = 40;
+  /// The frame rate the camera is rendered at [frames/s], 0: none. Every frame's own time
+  /// is checked too (frame n at n / fps s, step k at k dt s, so the frame lies at fraction
+  /// n / (fps dt) − k of the move from k, as the frames interpolate it), whether or not
+  /// fps · dt is a whole number [Limit: 0..1000].
+  double frame_rate_fps = 0;
 };
 
 /// The positions to check inside each move for frames at `fps`: n with n + 1 a multiple (at
@@ -44,6 +49,8 @@ struct SmoothingParams {
 int samplesBetweenSteps(double fps, double dt_s);
 
 /// Motion figures of a camera path, from finite differences of its steps (dt apart).
+/// Direction reversals: consecutive moves more than 90° apart, both faster than
+/// kReversalSpeedMps (the smoother damps them like accelerations over its aim).
 /// Yaw: where the camera looks (the direction to the guide turned by β).
 struct CameraMotion {
   double accel_rms_mps2 = 0, accel_max_mps2 = 0;
@@ -54,7 +61,7 @@ struct CameraMotion {
   int reversals = 0;
   double yaw_rate_max_dps = 0, yaw_accel_max_dps2 = 0;
 };
-constexpr double kReversalSpeedMps = 0.1;
+constexpr double kReversalSpeedMps = 0.05;
 
 /// Needs steps.size() == target.size() (else zeros).
 CameraMotion cameraMotion(const std::vector<CameraStep>& steps, const std::vector<TargetState>& target, double dt_s);
