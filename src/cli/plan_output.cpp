@@ -64,13 +64,21 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
   }
   if (!t.online_mode.empty()) {
     const OnlineCounts& c = t.online_counts;
-    std::size_t pushes = 0, visited = 0;
-    for (const PlannedTour::OnlineRow& r : t.online_rows) pushes += r.dl_m != 0 || r.dalpha_deg != 0, visited += r.visited;
+    std::size_t pushes = 0, visited = 0, f5_visited = 0;
+    double us = 0, f5_us = 0;
+    for (const PlannedTour::OnlineRow& r : t.online_rows) {
+      pushes += r.dl_m != 0 || r.dalpha_deg != 0, visited += r.visited, us += r.micros;
+      f5_visited += r.compared_visited, f5_us += r.compared_micros;
+    }
+    const double steps = std::max<double>(1, t.online_rows.size());
     std::printf("  online       %s (%s): %zu pushes over %zu steps, %d accepted, refused %d no way back, %d collision, "
-                "%d speed, %d out of range; %.1f cells visited per step\n",
+                "%d speed, %d out of range; %.1f cells visited, %.1f us per step\n",
                 t.online_mode.c_str(), t.online_source.c_str(), pushes, t.online_rows.size(), c.accepted - c.zero,
-                c.no_return, c.collision, c.speed, c.out_of_range,
-                t.online_rows.empty() ? 0.0 : double(visited) / t.online_rows.size());
+                c.no_return, c.collision, c.speed, c.out_of_range, visited / steps, us / steps);
+    if (t.online_mode == "viability")
+      std::printf("               the comparison with Figure 5 (not the mode's work): %d commands decided, %d safe ones "
+                  "refused; %.1f cells visited, %.1f us per step\n",
+                  c.paper_compared, c.paper_refused_safe, f5_visited / steps, f5_us / steps);
   }
   const CameraMotion &m = t.motion, &r = t.motion_raw;
   if (t.smoothed) {

@@ -223,7 +223,7 @@ struct OnlineExecutor::Impl {
     bool accept = false, on_path = false, settled = false, searched = false;
     int ts = -1;
   };
-  PaperDecision decidePaper(int qi, int qj, double qu, double qv, OnlineStepResult& r);
+  PaperDecision decidePaper(int qi, int qj, double qu, double qv, std::size_t& visited, std::size_t& checks);
   void executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r);
   void followMarksP(int qi, int qj);
 
@@ -527,8 +527,10 @@ bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv
   return false;
 }
 
+/// Figure 5's decision on q'' from the current state; visited and checks grow by the cells
+/// FindPath marked and the legality it computed.
 OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, int qj, double qu, double qv,
-                                                                      OnlineStepResult& r) {
+                                                                      std::size_t& visited_total, std::size_t& checks) {
   PaperDecision d;
   const int tn = tc + 1;
   const std::size_t idx = ct.index(tn, qi, qj);
@@ -549,8 +551,8 @@ OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, in
   if (d.ts < 0) return d;
   d.searched = true;
   std::size_t visited = 0;
-  d.accept = findPath(d.ts, qi, qj, qu, qv, visited, r.legality_checks);
-  r.visited += visited;
+  d.accept = findPath(d.ts, qi, qj, qu, qv, visited, checks);
+  visited_total += visited;
   return d;
 }
 
@@ -572,7 +574,7 @@ void OnlineExecutor::Impl::followMarksP(int qi, int qj) {
 void OnlineExecutor::Impl::executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r) {
   // ExecuteSafePath's loop body (Figure 5, lines 8-14) for q'' = q' + u (legal, within speed).
   const int tn = tc + 1;
-  const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+  const PaperDecision d = decidePaper(qi, qj, qu, qv, r.visited, r.legality_checks);
   r.t_s = d.ts;
   r.settled = d.settled;
   if (d.accept && d.searched) {
@@ -606,9 +608,11 @@ void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, O
     return;
   }
   const bool viable = v <= kVEnd;
-  if (compare) {  // what Figure 5 would decide from this same state
-    const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+  if (compare) {  // what Figure 5 would decide from this same state: its work counted apart
+    const auto t0 = std::chrono::steady_clock::now();
+    const PaperDecision d = decidePaper(qi, qj, qu, qv, r.paper_visited, r.paper_legality_checks);
     clearSearch();
+    r.paper_micros = secondsSince(t0) * 1e6;
     r.paper_checked = true, r.paper_accepts = d.accept;
     ++counts.paper_compared;
     if (viable && !d.accept) ++counts.paper_refused_safe;
@@ -641,7 +645,7 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
   const auto t0 = std::chrono::steady_clock::now();
   OnlineStepResult r;
   auto done = [&](OnlineStepResult& res) {
-    res.micros = secondsSince(t0) * 1e6;
+    res.micros = std::max(0.0, secondsSince(t0) * 1e6 - res.paper_micros);  // the mode's own, without the comparison
     return res;
   };
   if (!ready) {

@@ -99,6 +99,7 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
     PlannedTour::OnlineRow row;
     row.t_s = c.t_s, row.dl_m = c.dl_m, row.dalpha_deg = c.dalpha_deg;
     row.accepted = r.accepted, row.reason = r.reason, row.visited = r.visited, row.micros = r.micros;
+    row.compared = r.paper_checked, row.compared_visited = r.paper_visited, row.compared_micros = r.paper_micros;
     t.online_rows.push_back(row);
   }
   t.online_counts = exec.counts();
@@ -128,26 +129,42 @@ bool writeOnlineCsv(const PlannedTour& t, const std::string& path) {
   std::string why;
   if (!file.open(path, why)) return false;
   std::FILE* f = file.file();
-  std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds\n");
-  for (const PlannedTour::OnlineRow& r : t.online_rows)
-    std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f\n", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
+  // visited, microseconds: the mode's own; figure5_*: the viability mode's comparison with
+  // Figure 5 from the same state (empty where none ran: the paper's mode, or no decision).
+  std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds\n");
+  for (const PlannedTour::OnlineRow& r : t.online_rows) {
+    std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f,", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
                  r.accepted ? "" : csvReason(r.reason).c_str(), r.visited, r.micros);
+    if (r.compared) std::fprintf(f, "%zu,%.2f\n", r.compared_visited, r.compared_micros);
+    else std::fprintf(f, ",\n");
+  }
   return file.commit(why);  // checks every write
 }
 
 nlohmann::json onlineReport(const PlannedTour& t) {
   const OnlineCounts& c = t.online_counts;
-  std::vector<double> us;
-  std::size_t visited_sum = 0, visited_max = 0, pushes = 0;
-  for (const PlannedTour::OnlineRow& r : t.online_rows) {
-    us.push_back(r.micros);
-    visited_sum += r.visited, visited_max = std::max(visited_max, r.visited);
-    pushes += r.dl_m != 0 || r.dalpha_deg != 0;
-  }
-  std::sort(us.begin(), us.end());
-  auto at = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]; };
-  double us_sum = 0;
-  for (double v : us) us_sum += v;
+  std::size_t pushes = 0;
+  for (const PlannedTour::OnlineRow& r : t.online_rows) pushes += r.dl_m != 0 || r.dalpha_deg != 0;
+  // Cells visited and microseconds per step, over every execution step (own: the mode's
+  // decision; compared: the viability mode's Figure 5 comparison, 0 where none ran).
+  auto perStep = [&](bool compared) {
+    std::vector<double> us;
+    std::size_t visited_sum = 0, visited_max = 0;
+    for (const PlannedTour::OnlineRow& r : t.online_rows) {
+      const std::size_t v = compared ? r.compared_visited : r.visited;
+      us.push_back(compared ? r.compared_micros : r.micros);
+      visited_sum += v, visited_max = std::max(visited_max, v);
+    }
+    std::sort(us.begin(), us.end());
+    auto at = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]; };
+    double us_sum = 0;
+    for (double v : us) us_sum += v;
+    return std::make_pair(
+        nlohmann::json{{"mean", us.empty() ? 0.0 : double(visited_sum) / us.size()}, {"max", visited_max}},
+        nlohmann::json{{"mean", us.empty() ? 0.0 : us_sum / us.size()}, {"p50", at(0.5)}, {"p99", at(0.99)},
+                       {"max", us.empty() ? 0.0 : us.back()}});
+  };
+  const auto [own_visited, own_us] = perStep(false);
   nlohmann::json j = {{"mode", t.online_mode},
                       {"commands", t.online_source},
                       {"execution_steps", t.online_rows.size()},
@@ -156,12 +173,19 @@ nlohmann::json onlineReport(const PlannedTour& t) {
                       {"zero_commands", c.zero},
                       {"refused", {{"collision", c.collision}, {"no_return", c.no_return}, {"speed", c.speed},
                                    {"out_of_range", c.out_of_range}}},
-                      {"visited_per_step", {{"mean", us.empty() ? 0.0 : double(visited_sum) / us.size()}, {"max", visited_max}}},
-                      {"microseconds_per_step", {{"mean", us.empty() ? 0.0 : us_sum / us.size()}, {"p50", at(0.5)},
-                                                 {"p99", at(0.99)}, {"max", us.empty() ? 0.0 : us.back()}}},
+                      {"visited_per_step", own_visited},
+                      {"microseconds_per_step", own_us},
                       {"precompute_s", t.online_precompute_s}};
-  if (t.online_mode == "viability")
+  if (t.online_mode == "viability") {
     j["paper_mode_would_refuse_although_safe"] = {{"compared", c.paper_compared}, {"refused_safe", c.paper_refused_safe}};
+    // Not the mode's own figures: what deciding every command as Figure 5 also took.
+    const auto [f5_visited, f5_us] = perStep(true);
+    j["figure5_comparison"] = {{"commands_compared", c.paper_compared},
+                               {"refused_safe", c.paper_refused_safe},
+                               {"accepted_unsafe", c.paper_accepted_unsafe},
+                               {"visited_per_step", f5_visited},
+                               {"microseconds_per_step", f5_us}};
+  }
   return j;
 }
 

@@ -77,12 +77,18 @@ struct OnlineStepResult {
   bool zero_command = false; ///< the command quantised to (0, 0): the safe path was followed
   bool settled = false;      ///< Paper: q'' was connected by an earlier search (no search now)
   int t_s = -1;              ///< Paper: StartTime's answer (-1: none, or no search ran)
-  std::size_t visited = 0;   ///< CT'' cells FindPath marked this step (Viability: 0, or the comparison's)
-  std::size_t legality_checks = 0;  ///< cells whose legality was computed this step
-  double micros = 0;         ///< wall time of this step() [µs]
+  /// The mode's own work this step, the comparison's (below) not included. visited: CT''
+  /// cells FindPath marked (Viability: 0, a table look-up); legality_checks: cells whose
+  /// legality it computed; micros: wall time of this step() without the comparison [µs].
+  std::size_t visited = 0;
+  std::size_t legality_checks = 0;
+  double micros = 0;
   /// Viability with compare_with_paper, for a legal q'' within speed and range: what
-  /// Figure 5 decides from the same state (the same q' and safe path).
+  /// Figure 5 decides from the same state (the same q' and safe path), and its own work:
+  /// cells FindPath marked, legality computed, wall time [µs] (0 when not checked).
   bool paper_checked = false, paper_accepts = false;
+  std::size_t paper_visited = 0, paper_legality_checks = 0;
+  double paper_micros = 0;
 };
 
 /// Counts over all step() calls so far, by outcome.

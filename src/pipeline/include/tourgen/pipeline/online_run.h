@@ -21,11 +21,14 @@ bool wantsOnline(const Tour& tour, const PipelineOptions& options);
 /// when the executed path fails the exact audit (a bug of ours).
 PipelineStatus runOnline(const PipelineOptions& options, PlannedTour& t);
 
-/// online.csv: t,dl,dalpha,accepted,reason,visited,microseconds (one row per execution step).
+/// online.csv: t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds
+/// (one row per execution step; visited and microseconds the mode's own, figure5_* the
+/// viability mode's comparison with Figure 5, empty where none ran).
 bool writeOnlineCsv(const PlannedTour& t, const std::string& path);
 
-/// report.json's "online": the mode, commands, accepted / refused by reason, visited and
-/// microseconds per step.
+/// report.json's "online": the mode, commands, accepted / refused by reason, the mode's own
+/// visited and microseconds per step; in viability mode also "figure5_comparison", the same
+/// figures of the comparison with Figure 5 (not the mode's).
 nlohmann::json onlineReport(const PlannedTour& t);
 
 }  // namespace tourgen

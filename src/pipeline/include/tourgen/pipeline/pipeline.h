@@ -113,8 +113,12 @@ struct PlannedTour {
     double t_s = 0, dl_m = 0, dalpha_deg = 0;
     bool accepted = true;
     OnlineReason reason = OnlineReason::None;
-    std::size_t visited = 0;
-    double micros = 0;
+    std::size_t visited = 0;  ///< the mode's own (OnlineStepResult::visited)
+    double micros = 0;        ///< the mode's own [µs], the comparison's not included
+    /// Viability: the Figure 5 comparison's work on this step (OnlineStepResult::paper_*).
+    bool compared = false;
+    std::size_t compared_visited = 0;
+    double compared_micros = 0;
   };
   std::string online_mode;
   std::string online_source;  ///< "online.commands", the commands file, or "none"
