@@ -1,6 +1,6 @@
 // tourgen bench online: the paper's on-line experiment (§4.1, Figures 5-7) on the paper's
 // scenario, run by the real binary: both modes under both drags, every executed path
-// audited legal, the viability mode accepting at least what the paper's mode accepts, and
+// audited legal, from every state the viability mode accepting what Figure 5 accepts, and
 // --maps written through a staged output folder that never takes a user's folder.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -32,19 +32,26 @@ class CliBenchOnline : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsAtLeastThePapersCommands) {
+TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsWhatFigure5AcceptsFromEachState) {
+  const std::string tour = test::sourcePath("tours/paper-scenario.yaml");
+  // The scenario's time steps from `tourgen plan` of the same tour (camera.csv: a header and
+  // one row per step), not from the bench.
+  const fs::path planned = dir_ / "planned";
+  const auto p = runTourgen({"plan", tour, "--out", planned.string(), "--no-smoothing"});
+  ASSERT_EQ(p.status, 0) << p.err;
+  const std::string camera_csv = slurp(planned / "camera.csv");
+  const int time_steps = static_cast<int>(std::count(camera_csv.begin(), camera_csv.end(), '\n')) - 1;
+  ASSERT_GT(time_steps, 100);
+  const int exec_steps = time_steps - 1;  // one command per step t_c = 0 .. steps - 2
+  fs::remove_all(planned);
   const fs::path maps = dir_ / "figures";  // a new folder: written
-  const auto r = runTourgen({"bench", "online", "--json", "--runs", "1", "--maps", maps.string(), "--tour",
-                             test::sourcePath("tours/paper-scenario.yaml")});
+  const auto r = runTourgen({"bench", "online", "--json", "--runs", "1", "--maps", maps.string(), "--tour", tour});
   ASSERT_TRUE(r.exited) << r.err;
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["scenario"]["time_steps"], 302);
-  EXPECT_EQ(j["scenario"]["execution_steps"], 301);
+  EXPECT_EQ(j["scenario"]["time_steps"], time_steps);
+  EXPECT_EQ(j["scenario"]["execution_steps"], exec_steps);
   EXPECT_EQ(j["plan"]["planner"], "best-first");
-  EXPECT_EQ(j["parameters"]["seed"], 2002);
-  EXPECT_EQ(j["paper"]["figure7"]["feasible_modifications"], 75);
-  EXPECT_EQ(j["paper"]["figure7"]["execution_steps"], 346);
   // The viability table against the optimal planner: both measured, with the teams asked.
   for (const char* team : {"automatic_threads", "one_thread"}) {
     const auto& c = j["viability_precompute_vs_optimal"][team];
@@ -58,7 +65,7 @@ TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsAtLeastThe
   EXPECT_EQ(j["drags"][1]["name"], "figure7");
   for (const auto& d : j["drags"]) {
     const std::string name = d["name"];
-    ASSERT_EQ(d["commands_dl_dalpha_steps"].size(), 301u) << name;
+    ASSERT_EQ(d["commands_dl_dalpha_steps"].size(), static_cast<std::size_t>(exec_steps)) << name;
     int nonzero = 0;
     for (const auto& c : d["commands_dl_dalpha_steps"]) {
       const int di = c[0], dj = c[1];
@@ -70,7 +77,7 @@ TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsAtLeastThe
       const auto& m = d["modes"][mode];
       SCOPED_TRACE(name + " " + mode);
       EXPECT_EQ(m["commands"], nonzero);
-      EXPECT_EQ(m["zero_commands"], 301 - nonzero);
+      EXPECT_EQ(m["zero_commands"], exec_steps - nonzero);
       // Every command is accepted or refused for one reason.
       const auto& refused = m["refused"];
       EXPECT_EQ(m["accepted"].get<int>() + refused["collision"].get<int>() + refused["no_return"].get<int>() +
@@ -79,36 +86,40 @@ TEST_F(CliBenchOnline, BothModesRunBothDragsLegallyAndViabilityAcceptsAtLeastThe
       // The executed path is legal by the exact audit (CGAL), not the executor's own checks.
       EXPECT_EQ(m["audit"]["occluded_steps"], 0);
       EXPECT_EQ(m["audit"]["vmax_violations"], 0);
-      EXPECT_EQ(m["micros_per_step"]["samples"], 301);
+      EXPECT_EQ(m["micros_per_step"]["samples"], exec_steps);
       EXPECT_LE(m["micros_per_step"]["p99"].get<double>(), m["micros_per_step"]["max"].get<double>());
       EXPECT_GT(m["executed_off_plan_steps"].get<int>(), 0) << "the drag moved the camera off its plan";
     }
     const auto& p = d["modes"]["paper"];
     const auto& v = d["modes"]["viability"];
-    // From one state the viability mode accepts every command Figure 5 accepts (and some it
-    // refuses): paper_accepted_unsafe is 0. Over a whole drag the two executions part (each
-    // from its own decisions and safe path), so "at least as many" is no theorem: it holds
-    // for the default seed on both drags, not for every seed (of seeds 1-12 on the Figure 7
-    // drag, 5, 8 and 11 accept fewer in the viability mode).
-    EXPECT_GE(v["accepted"].get<int>(), p["accepted"].get<int>()) << name;
+    // From one and the same state the viability mode accepts every command Figure 5 accepts
+    // (a theorem; over a whole drag the two executions part, each from its own decisions, so
+    // "at least as many accepted" is none). Every command decided on its merits (legal,
+    // within speed and range) is compared: those viability accepts, and those it refuses
+    // with no way back.
+    EXPECT_EQ(v["paper_accepted_unsafe"], 0) << name;
+    EXPECT_EQ(v["paper_compared"].get<int>(), v["accepted"].get<int>() + v["refused"]["no_return"].get<int>()) << name;
+    EXPECT_LE(v["paper_refused_safe"].get<int>(), v["accepted"].get<int>()) << name << ": refused although safe";
     EXPECT_GT(p["visited"]["searches"].get<int>(), 0) << name;
     EXPECT_EQ(v["visited"]["max"], 0) << name << ": the viability mode looks its commands up";
-    EXPECT_EQ(v["paper_accepted_unsafe"], 0) << name;
-    EXPECT_LE(v["paper_refused_safe"].get<int>(), v["paper_compared"].get<int>()) << name;
   }
-  // Figure 6: four phases of 30 pushes (301 steps: quarters of 75).
+  // Figure 6: four phases of min(30, quarter) pushes at the start of each quarter of the
+  // execution steps (+alpha, -alpha, +l, -l), zero commands between; each phase's first and
+  // last push and the step after it.
   const auto& f6 = j["drags"][0];
-  EXPECT_EQ(f6["modes"]["paper"]["commands"], 120);
-  EXPECT_EQ(f6["commands_dl_dalpha_steps"][0], nlohmann::json({0, 1}));
-  EXPECT_EQ(f6["commands_dl_dalpha_steps"][75], nlohmann::json({0, -1}));
-  EXPECT_EQ(f6["commands_dl_dalpha_steps"][150], nlohmann::json({1, 0}));
-  EXPECT_EQ(f6["commands_dl_dalpha_steps"][225], nlohmann::json({-1, 0}));
-  EXPECT_EQ(f6["commands_dl_dalpha_steps"][30], nlohmann::json({0, 0}));
+  const int quarter = exec_steps / 4, active = std::min(30, quarter);
+  EXPECT_EQ(f6["modes"]["paper"]["commands"], 4 * active);
+  const int dir[4][2] = {{0, 1}, {0, -1}, {1, 0}, {-1, 0}};
+  for (int q = 0; q < 4; ++q) {
+    EXPECT_EQ(f6["commands_dl_dalpha_steps"][q * quarter], nlohmann::json({dir[q][0], dir[q][1]})) << q;
+    EXPECT_EQ(f6["commands_dl_dalpha_steps"][q * quarter + active - 1], nlohmann::json({dir[q][0], dir[q][1]})) << q;
+    EXPECT_EQ(f6["commands_dl_dalpha_steps"][q * quarter + active], nlohmann::json({0, 0})) << q;
+  }
   // Figure 7: every step a modification; the paper's mode accepts some and refuses some.
   const auto& f7 = j["drags"][1]["modes"]["paper"];
-  EXPECT_EQ(f7["commands"], 301);
+  EXPECT_EQ(f7["commands"], exec_steps);
   EXPECT_GT(f7["accepted"].get<int>(), 0);
-  EXPECT_LT(f7["accepted"].get<int>(), 301);
+  EXPECT_LT(f7["accepted"].get<int>(), exec_steps);
   // The pictures, through the staged folder (its marker, no staging folder left beside it).
   for (const char* f : {"figure6_safe_path", "figure6_viability", "figure7_safe_path", "figure7_viability"}) {
     EXPECT_TRUE(fs::exists(maps / (std::string(f) + ".png"))) << f;

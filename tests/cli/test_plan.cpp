@@ -1,7 +1,9 @@
 // tourgen plan: the files of a plan, and exit 3 for stops the guide cannot reach.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include <filesystem>
@@ -154,7 +156,7 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
     EXPECT_EQ(report["camera"]["vmax_violations"], 0);
     // online.csv: one row per execution step; the counts add up.
     const std::string csv = slurp(out / "online.csv");
-    ASSERT_EQ(csv.rfind("t,dl,dalpha,accepted,reason,visited,microseconds\n", 0), 0u);
+    ASSERT_EQ(csv.rfind("t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds\n", 0), 0u);
     const long rows = std::count(csv.begin(), csv.end(), '\n') - 1;
     EXPECT_EQ(rows, online[m]["execution_steps"].get<long>());
     const auto& refused = online[m]["refused"];
@@ -164,9 +166,11 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
     EXPECT_GT(online[m]["accepted"].get<int>(), 10) << mode;
     ++m;
   }
-  // Viability accepts every command the paper's mode accepts, and maybe more.
-  EXPECT_GE(online[1]["accepted"].get<int>(), online[0]["accepted"].get<int>());
+  // From one and the same state, every command Figure 5 accepts is viable (a theorem, unlike
+  // "viability accepts at least as many over a drag": the two executions part).
   EXPECT_TRUE(online[1].contains("paper_mode_would_refuse_although_safe"));
+  ASSERT_TRUE(online[1].contains("figure5_comparison"));
+  EXPECT_EQ(online[1]["figure5_comparison"]["accepted_unsafe"], 0);
   // Without smoothing, report.json's cost is the executed path's, not the plan's.
   const std::string t = tour(stops);
   std::ofstream(t, std::ios::app) << "online: {mode: safe-path}\n";
@@ -175,6 +179,65 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
   const auto executed = nlohmann::json::parse(slurp(dir_ / "executed" / "report.json"));
   const auto planned = nlohmann::json::parse(slurp(dir_ / "planned" / "report.json"));
   EXPECT_GT(std::fabs(executed["camera"]["cost"]["total"].get<double>() - planned["camera"]["cost"]["total"].get<double>()), 1.0);
+}
+
+TEST_F(CliPlan, ViabilityReportsItsOwnWorkAndTheFigure5ComparisonsApart) {
+  // In viability mode every command is also decided as Figure 5 would (to count the safe ones
+  // it refuses); that search's cells and time are not the mode's: report.json, online.csv and
+  // the CLI line give the mode's own (a table look-up: no cell visited) and the comparison's
+  // apart, and the paper's mode has no comparison.
+  const std::string stops = "    - {position: [8, 8], dwell: 1}\n    - {position: [2, 8], dwell: 1}\n";
+  const std::string drag = (dir_ / "drag.csv").string();
+  {
+    std::ofstream f(drag);
+    for (int k = 10; k < 30; ++k) f << k * 0.1 << ",0,3\n";
+    for (int k = 40; k < 60; ++k) f << k * 0.1 << ",0.1,0\n";
+  }
+  for (const char* mode : {"viability", "safe-path"}) {
+    SCOPED_TRACE(mode);
+    const bool viability = std::string(mode) == "viability";
+    const std::string t = tour(stops);
+    std::ofstream(t, std::ios::app) << "online: {mode: " << mode << "}\n";
+    const fs::path out = dir_ / mode;
+    const auto r = runTourgen({"plan", t, "--out", out.string(), "--commands", drag});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto online = nlohmann::json::parse(slurp(out / "report.json"))["online"];
+    // online.csv, read here: the mode's own cells and the comparison's, per row.
+    std::istringstream csv(slurp(out / "online.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line, "t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds");
+    long rows = 0, own_visited = 0, f5_rows = 0, f5_visited = 0;
+    while (std::getline(csv, line)) {
+      std::vector<std::string> cols;
+      std::stringstream cells(line);
+      for (std::string c; std::getline(cells, c, ',');) cols.push_back(c);
+      if (!line.empty() && line.back() == ',') cols.push_back("");
+      ASSERT_EQ(cols.size(), 9u) << line;
+      ++rows, own_visited += std::stol(cols[5]);
+      if (!cols[7].empty()) ++f5_rows, f5_visited += std::stol(cols[7]);
+      EXPECT_EQ(cols[7].empty(), cols[8].empty()) << line;
+    }
+    ASSERT_EQ(rows, online["execution_steps"].get<long>());
+    EXPECT_NEAR(online["visited_per_step"]["mean"].get<double>(), double(own_visited) / rows, 1e-9);
+    EXPECT_NE(r.out.find("cells visited, "), std::string::npos) << r.out;
+    if (viability) {
+      EXPECT_EQ(own_visited, 0) << "the viability mode looks its commands up";
+      EXPECT_EQ(online["visited_per_step"]["max"], 0);
+      ASSERT_TRUE(online.contains("figure5_comparison"));
+      const auto& f5 = online["figure5_comparison"];
+      EXPECT_EQ(f5_rows, f5["commands_compared"].get<long>()) << "a comparison in online.csv for each one counted";
+      EXPECT_GT(f5_rows, 0);
+      EXPECT_GT(f5_visited, 0) << "Figure 5 searched";
+      EXPECT_NEAR(f5["visited_per_step"]["mean"].get<double>(), double(f5_visited) / rows, 1e-9);
+      EXPECT_NE(r.out.find("the comparison with Figure 5 (not the mode's work)"), std::string::npos) << r.out;
+    } else {
+      EXPECT_EQ(f5_rows, 0);
+      EXPECT_GT(own_visited, 0) << "the paper's mode searched";
+      EXPECT_FALSE(online.contains("figure5_comparison"));
+      EXPECT_EQ(r.out.find("the comparison with Figure 5"), std::string::npos) << r.out;
+    }
+  }
 }
 
 TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) {
@@ -209,7 +272,6 @@ TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) 
                {"1,0,3\n1.04,0,3\n", ":2: error: falls on the same time step as line 1"},
                {"1,11,0\n", ":1: error: dl must be within -10 .. 10 m per step"},
                {"1,0,nan\n", ":1: error: column 3 is not a finite number"},
-               {"9999,0,3\n", ":1: error: t = 9999 s is past the tour's last execution step"},
                // lround(1e300 / dt) overflowed to a negative step: the row was applied at t = 0.
                {"1e300,0,3\n", ":1: error: t = 1e+300 s is past the tour's last execution step"},
                {"1,0,3\n1e300,0,3\n", ":2: error: t = 1e+300 s is past the tour's last execution step"}};
@@ -231,6 +293,38 @@ TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) 
     const auto huge = runTourgen({"plan", tour(stops), "--out", (dir_ / "huge").string(), "--commands", f});
     EXPECT_EQ(huge.status, 2) << huge.err;
     EXPECT_NE(huge.err.find(f + ":1: error: column 2 is not a finite number"), std::string::npos) << huge.err;
+  }
+  // The tour's end, from a plan without commands (camera.csv: one row per time step, t = k dt):
+  // a row at the last execution step (t_c = steps - 2) is executed; one a step later is past it.
+  {
+    ASSERT_EQ(runTourgen({"plan", tour(stops), "--out", (dir_ / "ends").string(), "--no-smoothing"}).status, 0);
+    std::istringstream csv(slurp(dir_ / "ends" / "camera.csv"));
+    std::string line;
+    std::vector<double> times;
+    std::getline(csv, line);  // the header
+    while (std::getline(csv, line)) times.push_back(std::stod(line));
+    ASSERT_GT(times.size(), 10u);
+    const std::size_t steps = times.size();
+    const double last = times[steps - 2], after = times[steps - 1];
+    const std::string f = (dir_ / "ends.csv").string();
+    char row[64];
+    std::snprintf(row, sizeof row, "%.17g,0,3\n", last);
+    std::ofstream(f) << row;
+    const auto at_last = runTourgen({"plan", tour(stops), "--out", (dir_ / "at_last").string(), "--commands", f});
+    ASSERT_EQ(at_last.status, 0) << at_last.err;
+    std::istringstream log(slurp(dir_ / "at_last" / "online.csv"));
+    std::vector<std::string> rows;
+    while (std::getline(log, line)) rows.push_back(line);
+    ASSERT_EQ(rows.size(), steps) << "a header and one row per execution step";
+    EXPECT_NEAR(std::stod(rows.back()), last, 1e-3);
+    EXPECT_NE(rows.back().find(",0.0000,3.000,"), std::string::npos) << "the push is executed at the last step: " << rows.back();
+    std::snprintf(row, sizeof row, "%.17g,0,3\n", after);
+    std::ofstream(f) << row;
+    const auto past = runTourgen({"plan", tour(stops), "--out", (dir_ / "past").string(), "--commands", f});
+    EXPECT_EQ(past.status, 2) << past.err;
+    EXPECT_NE(past.err.find(f + ":1: error: t = "), std::string::npos) << past.err;
+    EXPECT_NE(past.err.find("s is past the tour's last execution step"), std::string::npos) << past.err;
+    EXPECT_FALSE(fs::exists(dir_ / "past"));
   }
   r = runTourgen({"plan", tour(stops), "--out", (dir_ / "bad").string(), "--commands", (dir_ / "none.csv").string()});
   EXPECT_EQ(r.status, 2);
@@ -286,6 +380,39 @@ TEST(CliPlanCamera, TheSameTourTwiceGivesByteIdenticalCameraCsv) {
 
 namespace tourgen {
 namespace {
+
+TEST(CliPlanCamera, TheDemoCameraDoesNotReverseWhileMoving) {
+  // camera.csv of the demo tour, read here: consecutive moves more than 90 degrees apart, both
+  // faster than 5 cm/s, are a reversal (issue 31: one at t = 45.0 s, 0.06 m/s, then 0.09 m/s
+  // backwards). Counted here from the file, not from the report's own figure.
+  const fs::path out = fs::temp_directory_path() / ("tourgen_reversals_" + std::to_string(::getpid()));
+  ASSERT_EQ(test::runTourgen({"plan", test::sourcePath("tours/factory-demo.yaml"), "--out", out.string()}).status, 0);
+  std::istringstream csv(test::slurp(out / "camera.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::array<double, 3>> txz;  // t, x, z
+  while (std::getline(csv, line)) {
+    double t, x, y, z;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z), 4) << line;
+    txz.push_back({t, x, z});
+  }
+  fs::remove_all(out);
+  ASSERT_GT(txz.size(), 100u);
+  int reversals = 0;
+  std::string where;
+  for (std::size_t k = 1; k + 1 < txz.size(); ++k) {
+    const double dt0 = txz[k][0] - txz[k - 1][0], dt1 = txz[k + 1][0] - txz[k][0];
+    const double pu = (txz[k][1] - txz[k - 1][1]) / dt0, pv = (txz[k][2] - txz[k - 1][2]) / dt0;
+    const double qu = (txz[k + 1][1] - txz[k][1]) / dt1, qv = (txz[k + 1][2] - txz[k][2]) / dt1;
+    if (pu * qu + pv * qv < 0 && std::hypot(pu, pv) > 0.05 && std::hypot(qu, qv) > 0.05) {
+      ++reversals;
+      char b[96];
+      std::snprintf(b, sizeof b, " t = %.1f s (%.3f, then %.3f m/s)", txz[k][0], std::hypot(pu, pv), std::hypot(qu, qv));
+      where += b;
+    }
+  }
+  EXPECT_EQ(reversals, 0) << where;
+}
 
 TEST(CliPlanCamera, NoCameraPathExitsThreeWithTimeAndPlace) {
   const fs::path dir = fs::temp_directory_path() / ("tourgen_nocam_" + std::to_string(::getpid()));
