@@ -76,8 +76,8 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
                 t.online_mode.c_str(), t.online_source.c_str(), pushes, t.online_rows.size(), c.accepted - c.zero,
                 c.no_return, c.collision, c.speed, c.out_of_range, visited / steps, us / steps);
     if (t.online_mode == "viability")
-      std::printf("               the comparison with Figure 5 (not the mode's work): %d commands decided, %d safe ones "
-                  "refused; %.1f cells visited, %.1f us per step\n",
+      std::printf("               the comparison with Figure 5 (not the mode's work): %d commands decided, of them %d "
+                  "safe but refused; %.1f cells visited, %.1f us per step\n",
                   c.paper_compared, c.paper_refused_safe, f5_visited / steps, f5_us / steps);
   }
   const CameraMotion &m = t.motion, &r = t.motion_raw;
