@@ -14,7 +14,11 @@ inline double stepLimit_m(double v_max_mps, double dt_s) { return v_max_mps * dt
 
 /// True when a move of (du, dv) [m] is within the step limit: du² + dv² <= limit². Squared,
 /// not hypot, so that hot loops can call it branch-free; every caller uses this form.
-/// Precondition: limit_m from stepLimit_m (finite, > 0).
+/// Precondition: limit_m from stepLimit_m (finite, > 0), or n times it for n steps (the
+/// executor's cones). Components agree to the last bit when they pass the same du, dv: the
+/// differences of positions from one formula (Legality::observerAt for CT'' cells, the plan's
+/// stored u, v in the audit). The build enables no FMA (no -march; the avx2 clones have none),
+/// so du² + dv² rounds alike in the scalar and the vectorised callers.
 inline bool moveWithinLimit(double du_m, double dv_m, double limit_m) {
   return du_m * du_m + dv_m * dv_m <= limit_m * limit_m;
 }
