@@ -37,6 +37,7 @@
 
 #include "tourgen/base/threads.h"
 #include "tourgen/base/timing.h"
+#include "tourgen/observer/speed_limit.h"
 
 #include "internal.h"
 #include "tourgen/base/limits.h"
@@ -73,12 +74,12 @@ constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0
 __attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
     const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
     const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4, double limit2, int m) {
+    int ja, int jb, double w4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
-    const double cost = bq[j] + w4 * std::sqrt(d2);  // inf stays inf
-    const bool better = (d2 <= limit2) & (cost < best[j]);
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
+    const double cost = bq[j] + w4 * std::sqrt(eu * eu + ev * ev);  // inf stays inf
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -88,12 +89,12 @@ __attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
 __attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
     const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
     const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4f4, double limit2, int m) {
+    int ja, int jb, double w4f4, double limit_m, int m) {
   const double md = m;
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j], d2 = eu * eu + ev * ev;
+    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
     const double cost = bq[j] + w4f4;
-    const bool better = (d2 <= limit2) & (cost < best[j]);
+    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
     best[j] = better ? cost : best[j];
     bm[j] = better ? md : bm[j];
   }
@@ -104,10 +105,10 @@ __attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
 __attribute__((target_clones("avx2", "default"))) void reachMove(
     const double* __restrict rq, const double* __restrict puq, const double* __restrict pvq,
     const double* __restrict nur, const double* __restrict nvr, double* __restrict reach, int ja, int jb,
-    double limit2) {
+    double limit_m) {
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j], d2 = eu * eu + ev * ev;
-    const double r = d2 <= limit2 ? rq[j] : 0.0;
+    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
+    const double r = moveWithinLimit(eu, ev, limit_m) ? rq[j] : 0.0;
     reach[j] = r > reach[j] ? r : reach[j];
   }
 }
@@ -152,7 +153,7 @@ struct OnlineExecutor::Impl {
   std::string message;
   int T = 0, NL = 0, NA = 0;
   std::size_t S = 0;  // cells per slice
-  double limit = 0, limit2 = 0;  // one step's v_max distance [m] (with the planners' 1e-9), squared
+  double limit = 0;  // one step's longest move [m]: stepLimit_m (speed_limit.h), as the planners
 
   // path[k]: the executed configuration for k <= tc, the safe path's for k > tc.
   std::vector<CameraStep> path;
@@ -222,7 +223,7 @@ struct OnlineExecutor::Impl {
     bool accept = false, on_path = false, settled = false, searched = false;
     int ts = -1;
   };
-  PaperDecision decidePaper(int qi, int qj, double qu, double qv, OnlineStepResult& r);
+  PaperDecision decidePaper(int qi, int qj, double qu, double qv, std::size_t& visited, std::size_t& checks);
   void executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r);
   void followMarksP(int qi, int qj);
 
@@ -266,7 +267,7 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
   }
   T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = static_cast<std::size_t>(NL) * NA;
   L = std::make_unique<Legality>(sight, target, ct);
-  limit = p.v_max_mps * p.dt_s + 1e-9, limit2 = limit * limit;
+  limit = stepLimit_m(p.v_max_mps, p.dt_s);
   // The plan must be safe itself: every step inside CT'' and legal, every move one index
   // step at most and within v_max.
   path.resize(T);
@@ -280,7 +281,7 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
       const CameraStep& a = path[k - 1];
       if (std::abs(s.i - a.i) > 1 || std::abs(s.j - a.j) > 1)
         return fail("plan step " + std::to_string(k) + " moves more than one CT'' index step");
-      if (std::hypot(path[k].u_m - a.u_m, path[k].v_m - a.v_m) > limit)
+      if (!moveWithinLimit(path[k].u_m - a.u_m, path[k].v_m - a.v_m, limit))
         return fail("plan step " + std::to_string(k) + " moves faster than v_max");
     }
   }
@@ -362,7 +363,7 @@ void OnlineExecutor::Impl::viabilityPass() {
           const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
           const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
           reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
-                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit2);
+                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit);
         }
         for (int j = span.j0; j <= span.j1; ++j) {
           rr[j] = 0;
@@ -449,10 +450,10 @@ void OnlineExecutor::Impl::viabilityPass() {
           const double* nuq = nu.data() + off;
           const double* nvq = nv.data() + off;
           if (world)
-            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit2, m);
+            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit, m);
           else
             relaxBackPaper(bq, nuq, nvq, pur, pvr, best, bm, ja, jb,
-                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit2, m);
+                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit, m);
         }
         double* out = &cur[static_cast<std::size_t>(i) * NA];
         uint8_t* mv = &vmove[ct.index(k, i, 0)];
@@ -483,7 +484,7 @@ int OnlineExecutor::Impl::startTime(int qi, int qj, double qu, double qv) const 
   for (int k = tn; k < T; ++k) {
     const CameraStep& s = path[k];
     const int d = std::max(std::abs(s.i - qi), std::abs(s.j - qj));
-    if (d <= k - tn && std::hypot(s.u_m - qu, s.v_m - qv) <= limit * (k - tn)) return k;
+    if (d <= k - tn && moveWithinLimit(s.u_m - qu, s.v_m - qv, limit * (k - tn))) return k;
   }
   return -1;
 }
@@ -513,8 +514,8 @@ bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv
       if (search[idx] & kVisited) continue;
       double u, v;
       L->observerAt(k, i, j, u, v);
-      if ((xu - u) * (xu - u) + (xv - v) * (xv - v) > limit2) continue;
-      if (std::hypot(u - qu, v - qv) > limit * left) continue;
+      if (!moveWithinLimit(xu - u, xv - v, limit)) continue;
+      if (!moveWithinLimit(u - qu, v - qv, limit * left)) continue;
       if (!legalP(idx, k, i, j, checks)) continue;
       search[idx] = static_cast<uint8_t>(kVisited | m);
       markSafeP(idx, static_cast<uint8_t>(m));  // it reaches x, which is safe
@@ -526,8 +527,10 @@ bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv
   return false;
 }
 
+/// Figure 5's decision on q'' from the current state; visited and checks grow by the cells
+/// FindPath marked and the legality it computed.
 OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, int qj, double qu, double qv,
-                                                                      OnlineStepResult& r) {
+                                                                      std::size_t& visited_total, std::size_t& checks) {
   PaperDecision d;
   const int tn = tc + 1;
   const std::size_t idx = ct.index(tn, qi, qj);
@@ -548,8 +551,8 @@ OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, in
   if (d.ts < 0) return d;
   d.searched = true;
   std::size_t visited = 0;
-  d.accept = findPath(d.ts, qi, qj, qu, qv, visited, r.legality_checks);
-  r.visited += visited;
+  d.accept = findPath(d.ts, qi, qj, qu, qv, visited, checks);
+  visited_total += visited;
   return d;
 }
 
@@ -571,7 +574,7 @@ void OnlineExecutor::Impl::followMarksP(int qi, int qj) {
 void OnlineExecutor::Impl::executeSafePath(int qi, int qj, double qu, double qv, OnlineStepResult& r) {
   // ExecuteSafePath's loop body (Figure 5, lines 8-14) for q'' = q' + u (legal, within speed).
   const int tn = tc + 1;
-  const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+  const PaperDecision d = decidePaper(qi, qj, qu, qv, r.visited, r.legality_checks);
   r.t_s = d.ts;
   r.settled = d.settled;
   if (d.accept && d.searched) {
@@ -605,9 +608,11 @@ void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, O
     return;
   }
   const bool viable = v <= kVEnd;
-  if (compare) {  // what Figure 5 would decide from this same state
-    const PaperDecision d = decidePaper(qi, qj, qu, qv, r);
+  if (compare) {  // what Figure 5 would decide from this same state: its work counted apart
+    const auto t0 = std::chrono::steady_clock::now();
+    const PaperDecision d = decidePaper(qi, qj, qu, qv, r.paper_visited, r.paper_legality_checks);
     clearSearch();
+    r.paper_micros = secondsSince(t0) * 1e6;
     r.paper_checked = true, r.paper_accepts = d.accept;
     ++counts.paper_compared;
     if (viable && !d.accept) ++counts.paper_refused_safe;
@@ -640,7 +645,7 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
   const auto t0 = std::chrono::steady_clock::now();
   OnlineStepResult r;
   auto done = [&](OnlineStepResult& res) {
-    res.micros = secondsSince(t0) * 1e6;
+    res.micros = std::max(0.0, secondsSince(t0) * 1e6 - res.paper_micros);  // the mode's own, without the comparison
     return res;
   };
   if (!ready) {
@@ -671,7 +676,7 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
     }
     double qu, qv;
     L->observerAt(tn, qi, qj, qu, qv);
-    if ((qu - q1.u_m) * (qu - q1.u_m) + (qv - q1.v_m) * (qv - q1.v_m) > limit2)  // as the passes test it
+    if (!moveWithinLimit(qu - q1.u_m, qv - q1.v_m, limit))  // the one predicate (speed_limit.h)
       return (void)(r.reason = OnlineReason::Speed);
     if (mode == OnlineMode::Paper) {
       if (!legalP(ct.index(tn, qi, qj), tn, qi, qj, r.legality_checks))
