@@ -158,6 +158,58 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   return pages * static_cast<unsigned long long>(sysconf(_SC_PAGESIZE));
 }
 
+// The child's out-of-memory report (Coin's C code does not throw when malloc fails under
+// RLIMIT_AS: it dereferences the null pointer). Set before the reader runs; read by the
+// signal handler, which may use only async-signal-safe calls.
+volatile unsigned long long g_child_as_limit_bytes = 0;  // RLIMIT_AS set (0: none)
+volatile unsigned long long g_child_oom_margin_bytes = 0;
+volatile int g_child_done_fd = -1;
+constexpr char kOutOfMemoryByte = 'm';  // on the done pipe: the child crashed out of memory
+
+/// This process's address space [bytes] from /proc/self/statm, with open/read/close only
+/// (async-signal-safe); 0 when it cannot be read.
+unsigned long long addressSpaceBytesInHandler() {
+  const int fd = ::open("/proc/self/statm", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  char buf[64];
+  const ssize_t n = ::read(fd, buf, sizeof buf);
+  ::close(fd);
+  unsigned long long pages = 0;
+  for (ssize_t i = 0; i < n && buf[i] >= '0' && buf[i] <= '9'; ++i) pages = 10 * pages + static_cast<unsigned>(buf[i] - '0');
+  return pages * 4096ULL;  // sysconf is not async-signal-safe; Linux's pages here are 4 KiB on x86-64 and arm64
+}
+
+/// SIGSEGV / SIGBUS in the child: when its address space is within the margin of its
+/// limit, a failed allocation is the likeliest cause, and the parent is told so before
+/// the signal ends the child as it would have.
+void onChildFault(int sig) {
+  const unsigned long long limit = g_child_as_limit_bytes;
+  if (limit > 0 && g_child_done_fd >= 0) {
+    const unsigned long long now = addressSpaceBytesInHandler();
+    if (now > 0 && now + g_child_oom_margin_bytes >= limit) {
+      const char m = kOutOfMemoryByte;
+      [[maybe_unused]] const ssize_t w = ::write(g_child_done_fd, &m, 1);
+    }
+  }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+/// Installs onChildFault() on a stack of its own (a stack overflow faults too).
+void installChildFaultHandler() {
+  static char alt_stack[64 * 1024];
+  stack_t st{};
+  st.ss_sp = alt_stack;
+  st.ss_size = sizeof alt_stack;
+  ::sigaltstack(&st, nullptr);
+  struct sigaction sa {};
+  sa.sa_handler = onChildFault;
+  sa.sa_flags = SA_ONSTACK | SA_RESETHAND;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGSEGV, &sa, nullptr);
+  ::sigaction(SIGBUS, &sa, nullptr);
+}
+
 void applyChildLimits(const ChildLimits& limits) {
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
@@ -174,7 +226,12 @@ void applyChildLimits(const ChildLimits& limits) {
   if (limits.max_bytes > 0 && now > 0) {
     const rlim_t bytes = static_cast<rlim_t>(now + limits.max_bytes);
     const rlimit as{bytes, bytes};
-    setrlimit(RLIMIT_AS, &as);
+    if (setrlimit(RLIMIT_AS, &as) == 0) {
+      g_child_as_limit_bytes = bytes;
+      // An allocation that failed was at most this far from the limit (Coin's are small;
+      // a large one that fails far below it is a std::bad_alloc, caught as such).
+      g_child_oom_margin_bytes = std::max<unsigned long long>(64ULL << 20, limits.max_bytes / 8);
+    }
   }
 #endif
 }
@@ -184,6 +241,8 @@ void applyChildLimits(const ChildLimits& limits) {
   // The reader does not outlive tourgen (killed, or stopped with Ctrl-C).
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) _exit(14);
+  g_child_done_fd = done_fd;
+  installChildFaultHandler();
   applyChildLimits(limits);
   if (region) allocateSceneArraysFrom(region);
   Outcome outcome = Outcome::Refused;
@@ -232,9 +291,11 @@ class MappedReader {
     if (size_ == 0) return;
     // MAP_POPULATE: one pass over the page tables instead of a fault per page.
     void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
-    if (p == MAP_FAILED) size_ = 0;
+    if (p == MAP_FAILED) map_errno_ = errno, size_ = 0;
     else base_ = static_cast<const char*>(p);
   }
+  /// The errno of a failed mapping (0: mapped, or nothing to map).
+  int mapError() const { return map_errno_; }
   ~MappedReader() {
     if (base_) ::munmap(const_cast<char*>(base_), size_);
   }
@@ -322,6 +383,7 @@ class MappedReader {
   int fd_;
   const char* base_ = nullptr;
   std::uint64_t size_, at_ = 0, freed_ = 0;
+  int map_errno_ = 0;
   bool ok_ = true;
 };
 
@@ -389,6 +451,7 @@ std::string signalText(int sig) {
     case SIGABRT: return "an abort";
     case SIGFPE: return "an arithmetic fault";
     case SIGILL: return "an illegal instruction";
+    case SIGKILL: return "killed (SIGKILL: by the system's out-of-memory killer, or by another program)";
     default: {
       const char* s = strsignal(sig);
       return std::string("signal ") + std::to_string(sig) + (s ? std::string(" (") + s + ")" : std::string());
@@ -459,6 +522,13 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
     while ((r = ::read(done_read.fd, &done, 1)) < 0 && errno == EINTR) {
     }
     finished = r == 1 && done == 'k';
+    if (r == 1 && done == kOutOfMemoryByte) {
+      reap(pid);
+      diag.error(path, 0, reader + " ran out of memory reading this file: it needs more than the memory budget of " +
+                              describeBytes(static_cast<double>(limits.max_bytes)) +
+                              " (raise it with --max-memory if the machine has it)");
+      return std::nullopt;
+    }
   } else {
     ::kill(pid, SIGKILL);
     reap(pid);
@@ -493,9 +563,14 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
   std::optional<Scene> scene;
   Outcome outcome = Outcome::Refused;
   std::string what;
-  bool ok = ::fstat(memfd.fd, &st) == 0;
-  if (ok) {
+  std::string failure;  // why the result could not be read back: each cause its own (no stale errno)
+  if (::fstat(memfd.fd, &st) != 0) {
+    failure = std::string("fstat: ") + std::strerror(errno);
+  } else if (st.st_size == 0) {
+    failure = "the reader wrote nothing";
+  } else {
     MappedReader r(memfd.fd, static_cast<std::uint64_t>(st.st_size));
+    if (!r.ok()) failure = std::string("mmap: ") + std::strerror(r.mapError());
     char magic[sizeof kMagic] = {};
     r.bytes(magic, sizeof magic);
     outcome = r.pod<Outcome>();
@@ -505,14 +580,14 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
       scene.emplace();
       readScene(r, *scene, region.get());
     }
-    ok = r.ok() && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
-    if (!ok && errno == 0) errno = EPROTO;
+    if (failure.empty() && (!r.ok() || std::memcmp(magic, kMagic, sizeof kMagic) != 0))
+      failure = "it is cut short or not in the form tourgen writes";
   }
   memfd.reset();
   reap(pid);
-  if (!ok) {
+  if (!failure.empty()) {
     scene.reset();
-    diag.error(path, 0, "the model reader's result could not be read back (" + std::string(std::strerror(errno)) + ")");
+    diag.error(path, 0, "the model reader's result could not be read back (" + failure + ")");
     return std::nullopt;
   }
   switch (outcome) {

@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <sys/wait.h>
+#include <sys/stat.h>
+#include <fcntl.h>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <filesystem>
 
@@ -145,6 +149,50 @@ TEST(Isolation, AReaderBeyondTheMemoryBudgetIsAnErrorNamingTheBudget) {
   ASSERT_EQ(d.errorCount(), 1);
   EXPECT_NE(errorOf(d).find("ran out of memory reading this file"), std::string::npos) << errorOf(d);
   EXPECT_NE(errorOf(d).find("268 MB (raise it with --max-memory"), std::string::npos) << errorOf(d);
+}
+
+TEST(Isolation, AReaderThatCrashesOnAFailedAllocationIsOutOfMemoryNotASegmentationFault) {
+  // Coin's C code does not throw when malloc fails under the address-space limit: it
+  // writes through the null pointer (the 10^9-sphere PROTO bomb was "a segmentation fault").
+#ifdef UNDER_ASAN
+  GTEST_SKIP() << "no address-space limit under AddressSanitizer";
+#endif
+  Hook hook([](const std::string&, SoNode*) {
+    std::vector<void*> hog;
+    for (;;) {
+      auto* p = static_cast<volatile char*>(std::malloc(100000));
+      for (int k = 0; k < 100000; k += 4096) p[k] = 1;  // null when the limit is reached: SIGSEGV
+      hog.push_back(const_cast<char*>(p));
+    }
+  });
+  setMemoryBudgetBytes(std::uint64_t(256) << 20);
+  Diagnostics d;
+  EXPECT_FALSE(loadScene(sourcePath("tests/data/good/one_box.wrl"), {}, d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_NE(errorOf(d).find("ran out of memory reading this file"), std::string::npos) << errorOf(d);
+  EXPECT_NE(errorOf(d).find("--max-memory"), std::string::npos) << errorOf(d);
+  EXPECT_EQ(errorOf(d).find("segmentation fault"), std::string::npos) << errorOf(d);
+}
+
+TEST(Isolation, AChildThatSaysDoneWithoutAResultIsNamedSoWithoutAStaleErrno) {
+  // The reader reports done but writes nothing: the message says so, not whatever errno
+  // an earlier call left ("No such file or directory").
+  Hook hook([](const std::string&, SoNode*) {
+    for (int fd = 3; fd < 1024; ++fd) {
+      struct stat st {};
+      const int flags = ::fcntl(fd, F_GETFL);
+      if (flags < 0 || ::fstat(fd, &st) != 0 || !S_ISFIFO(st.st_mode) || (flags & O_ACCMODE) != O_WRONLY) continue;
+      const char k = 'k';
+      [[maybe_unused]] const ssize_t w = ::write(fd, &k, 1);  // the done pipe (and any other)
+    }
+    _exit(0);
+  });
+  Diagnostics d;
+  errno = ENOENT;
+  EXPECT_FALSE(loadScene(sourcePath("tests/data/good/one_box.wrl"), {}, d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_NE(errorOf(d).find("could not be read back (the reader wrote nothing)"), std::string::npos) << errorOf(d);
+  EXPECT_EQ(errorOf(d).find(std::strerror(ENOENT)), std::string::npos) << errorOf(d);
 }
 
 TEST(Isolation, AReaderThatNeverFinishesIsStoppedAtTheLoadTimeout) {
