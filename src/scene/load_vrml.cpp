@@ -3,6 +3,9 @@
 // are taken relative to the including file and cycles are caught, then walk the graph
 // with SoCallbackAction, whose triangle callback hands us every generated triangle
 // with its model matrix and material.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <Inventor/SbMatrix.h>
@@ -83,11 +86,25 @@ namespace tourgen {
 void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root) = nullptr;
 
 bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why) {
-  std::error_code ec;
-  const double packed = static_cast<double>(fs::file_size(path, ec));
-  gzFile f = gzopen(path.c_str(), "rb");  // reads plain files unchanged
-  if (!f) {
+  // Opened without waiting, and read only as a regular file: a FIFO or a device put where
+  // a model's file was would block the reader until its timeout (/dev/zero: for ever).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
     why = std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const std::string kind = notARegularFile(path);
+    why = "it is " + (kind.empty() || kind == "not found" ? std::string("not a regular file") : kind + ", not a regular file");
+    ::close(fd);
+    return false;
+  }
+  const double packed = static_cast<double>(st.st_size);
+  gzFile f = gzdopen(fd, "rb");  // reads plain files unchanged; closes fd
+  if (!f) {
+    why = "cannot read it (zlib)";
+    ::close(fd);
     return false;
   }
   const bool compressed = gzdirect(f) == 0;
@@ -286,6 +303,7 @@ struct ReadContext {
   std::vector<std::string> stack;            // canonical paths being read (cycle check)
   std::vector<std::string> paths;            // the same files as named (for relative URLs)
   std::vector<CoinRef> keep;                 // every root read, released with the context
+  std::map<std::string, SoSeparator*> inlined;  // canonical path -> its root: each Inlined file read once
   std::string root_header;                   // first line of the top-level file
   double text_bytes = 0;                     // of every file read, for the expansion check
   int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
@@ -295,12 +313,12 @@ struct ReadContext {
 
 /// The load being read, for Coin's hooks (global, as its message handlers are); null
 /// between loads.
-const ReadContext* g_reading = nullptr;
+ReadContext* g_reading = nullptr;
 
 /// RAII: `ctx` is the load Coin's hooks serve while this lives.
 struct ReadingScope {
-  const ReadContext* previous;
-  explicit ReadingScope(const ReadContext& ctx) : previous(g_reading) { g_reading = &ctx; }
+  ReadContext* previous;
+  explicit ReadingScope(ReadContext& ctx) : previous(g_reading) { g_reading = &ctx; }
   ~ReadingScope() { g_reading = previous; }
   ReadingScope(const ReadingScope&) = delete;
   ReadingScope& operator=(const ReadingScope&) = delete;
@@ -339,11 +357,18 @@ std::string nameInTheReadFile(SoInput* in, const std::string& name) {
   return (dir / p).lexically_normal().string();
 }
 
-/// An Inventor File node that reads its file only from inside the asset root, and only
-/// when the file is an Inventor or VRML 1.0 file: Coin's own reads whatever it finds in its
-/// search folders (the working folder among them) and quotes the words of a file that is
-/// no model in its errors ("Unknown node type 'root:x:0:0:…'"). A file skipped so is a
-/// warning at the File's line; a missing one is an error, as Coin's was.
+SoSeparator* readOne(const std::string& path, ReadContext& ctx);
+std::string canonicalPath(const std::string& p);
+
+/// An Inventor File node that reads its file only from inside the asset root, only when
+/// it is a regular file (stat first: a FIFO or /dev/zero is never opened) and an Inventor
+/// or VRML 1.0 file: Coin's own reads whatever it finds in its search folders (the working
+/// folder among them) and quotes the words of a file that is no model in its errors
+/// ("Unknown node type 'root:x:0:0:…'"). The file is then read as an Inline's is
+/// (readOne(): its nesting, PROTOs, indices and own references checked; a cycle refused;
+/// read once however often it is named), never by Coin reopening the name. A file outside
+/// the root or of another kind is a warning at the File's line; a missing one, or one that
+/// is no regular file, is an error, as Coin's was for a missing one.
 class ContainedFile : public SoFile {
  protected:
   SbBool readNamedFile(SoInput* in) override {
@@ -358,21 +383,34 @@ class ContainedFile : public SoFile {
     (void)fs::weakly_canonical(full, ec);  // a name no file can have (too long, a loop) is not found
     if (!ec && !g_reading->root->contains(full))
       return say(false, g_reading->root->outside("File", file_name) + "; skipped");
-    if (ec || !fs::is_regular_file(full, ec))
+    const std::string kind = ec ? std::string("not found") : notARegularFile(full);
+    if (kind == "not found")
       return say(true, "file " + quoteUserText(file_name) +
                            " not found (looked relative to the including file's folder); fix the URL or add the file");
+    if (!kind.empty())  // never opened: a FIFO or a device would block the read
+      return say(true, "File " + quoteUserText(file_name) + " names " + kind +
+                           ", not a regular file: not read; name an Inventor file");
     std::string bytes, why;
     if (!readFileMaybeGzip(full, bytes, why))
       return say(false, "File " + quoteUserText(file_name) + " cannot be read (" + why + "); skipped");
     if (bytes.rfind("#Inventor V", 0) != 0 && bytes.rfind("#VRML V1.0", 0) != 0)
       return say(false, "File " + quoteUserText(file_name) + " is not an Inventor file (it holds " +
                             describeWithoutQuoting(bytes) + ", without the '#Inventor V2.1 ascii' header); skipped");
-    // Coin opens the file that was checked (by its absolute name), not one its search finds.
-    const SbBool notify = this->name.isNotifyEnabled();
-    this->name.enableNotify(FALSE);  // no re-read through the field's sensor
-    this->name.setValue(full.c_str());
-    this->name.enableNotify(notify);
-    return SoFile::readNamedFile(in);
+    const std::string canonical = canonicalPath(full);
+    if (std::find(g_reading->stack.begin(), g_reading->stack.end(), canonical) != g_reading->stack.end()) {
+      say(true, "File " + quoteUserText(file_name) + " includes itself (cycle through " + full +
+                    "); remove the File or point it at another file");
+      return FALSE;
+    }
+    ReadContext& ctx = *g_reading;
+    auto cached = ctx.inlined.find(canonical);
+    SoSeparator* root = cached != ctx.inlined.end() ? cached->second : readOne(full, ctx);
+    if (!root) return FALSE;  // readOne said why
+    ctx.inlined.emplace(canonical, root);
+    SoChildList* children = this->getChildren();
+    children->truncate(0);
+    for (int i = 0; i < root->getNumChildren(); ++i) children->append(root->getChild(i));  // as Coin's File holds them
+    return TRUE;
   }
 };
 
@@ -404,7 +442,10 @@ std::string inventorTextureWarning(const std::string& name, const std::string& f
   std::error_code ec;
   if (g_reading && g_reading->root && !g_reading->root->contains(full))
     return g_reading->root->outside("texture", name) + "; the model is drawn without it";
-  if (!fs::is_regular_file(full, ec)) return "texture " + quoteUserText(name) + " not found; the model is drawn without it";
+  const std::string kind = notARegularFile(full);
+  if (kind == "not found") return "texture " + quoteUserText(name) + " not found; the model is drawn without it";
+  if (!kind.empty())
+    return "texture " + quoteUserText(name) + " names " + kind + ", not a regular file: not read; the model is drawn without it";
   return "texture " + quoteUserText(name) +
          " not drawn: tourgen draws VRML97 ImageTexture images, not VRML 1.0 or Inventor textures; the model is drawn "
          "without it";
@@ -544,7 +585,7 @@ void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::s
   for (SoNode* node : nodesOfType(root, SoVRMLImageTexture::getClassTypeId())) {
     auto* tex = static_cast<SoVRMLImageTexture*>(node);
     if (tex->url.getNum() == 0) continue;
-    std::string found, refused;
+    std::string found, refused, special, special_kind;
     for (int u = 0; u < tex->url.getNum() && found.empty(); ++u) {
       std::string local = localPathOfUrl(tex->url[u].getString(), dir);
       if (local.empty()) continue;
@@ -552,14 +593,20 @@ void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::s
         if (refused.empty()) refused = tex->url[u].getString();
         continue;
       }
-      if (isFile(local)) found = local;
+      const std::string kind = notARegularFile(local);  // stat only: a FIFO is never opened
+      if (kind.empty()) found = local;
+      else if (kind != "not found" && special.empty()) special = tex->url[u].getString(), special_kind = kind;
     }
     if (found.empty()) {
-      const std::string named = refused.empty() ? std::string(tex->url[0].getString()) : refused;
+      const std::string named = !refused.empty() ? refused : !special.empty() ? special : std::string(tex->url[0].getString());
       const int line = lineOfText(bytes, "\"" + named + "\"");
+      tex->url.setValue("");  // not absolute: onShape() leaves the shape untextured
       if (!refused.empty()) {
-        tex->url.setValue("");  // not absolute: onShape() leaves the shape untextured
         diag.warning(path, line, asset_root.outside("texture", refused) + "; the model is drawn without it");
+      } else if (!special.empty()) {
+        diag.warning(path, line, "texture " + quoteUserText(special) + " names " + special_kind +
+                                     ", not a regular file: not read (a FIFO or a device would block the render); the "
+                                     "model is drawn without it");
       } else {
         diag.warning(path, line, "texture " + quoteUserText(named) + " not found; the model is drawn without it");
       }
@@ -611,8 +658,13 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
         return false;
       }
     }
-    SoSeparator* child = readOne(found, ctx);
+    // A file Inlined again (a DAG of Inlines: 14 files each inlining the next 4 times are
+    // 4^13 uses) is read once and its graph shared, as a USE is: the triangle estimate
+    // then counts its uses without Coin reading it 67 million times.
+    auto cached = ctx.inlined.find(canonical);
+    SoSeparator* child = cached != ctx.inlined.end() ? cached->second : readOne(found, ctx);
     if (!child) return false;
+    ctx.inlined.emplace(canonical, child);
     inl->setChildData(child);
   }
   return true;
@@ -716,12 +768,18 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
   return "";
 }
 
-/// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
-/// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
-/// line of its first PROTO, "" when there is none. `t` is blanked text
-/// (withoutCommentsAndStrings); PROTO scopes are not modelled (a name means the file's
-/// PROTO of that name).
-std::string protoCycle(const std::string& t, int& line_out) {
+/// The PROTOs of a file as its text declares them (`t` blanked: withoutCommentsAndStrings):
+/// for each, the node types its interface defaults and body instantiate, how often, and
+/// its line; and the node types instantiated outside every PROTO. PROTO scopes are not
+/// modelled (a name means the file's PROTO of that name; a PROTO nested in another counts
+/// in both, which only overestimates).
+struct ProtoUses {
+  std::map<std::string, std::map<std::string, double>> uses;  ///< PROTO -> node type -> instances
+  std::map<std::string, int> declared_at;                     ///< PROTO -> line
+  std::map<std::string, double> top;                          ///< node type -> instances outside PROTOs
+};
+
+ProtoUses protoUses(const std::string& t) {
   // Its words and braces.
   struct Tok {
     std::string text;
@@ -742,29 +800,48 @@ std::string protoCycle(const std::string& t, int& line_out) {
       i = j - 1;
     }
   }
-  // Each PROTO: its name, and the node types its body instantiates (a word before '{').
-  std::map<std::string, std::set<std::string>> uses;
-  std::map<std::string, int> declared_at;
+  ProtoUses out;
+  // Where each PROTO's declaration ends (the token after its body's '}'), by its start.
+  std::map<std::size_t, std::size_t> span_end;
   for (std::size_t k = 0; k + 1 < toks.size(); ++k) {
     if (toks[k].text != "PROTO") continue;
     const std::string name = toks[k + 1].text;
     std::size_t m = k + 2;
     int depth = 0;
-    // The interface [ … ], then the body { … }.
+    // The interface [ … ] (its SFNode defaults count as the PROTO's), then the body { … }.
+    std::map<std::string, double> used;
     for (; m < toks.size(); ++m) {
       if (toks[m].text == "[") ++depth;
       else if (toks[m].text == "]" && --depth == 0) break;
+      else if (m + 1 < toks.size() && toks[m + 1].text == "{") used[toks[m].text] += 1;
     }
     if (m + 1 >= toks.size() || toks[m + 1].text != "{") continue;
     depth = 0;
-    std::set<std::string>& used = uses[name];
-    declared_at.emplace(name, toks[k].line);
-    for (std::size_t q = m + 1; q < toks.size(); ++q) {
+    std::size_t q = m + 1;
+    for (; q < toks.size(); ++q) {
       if (toks[q].text == "{") ++depth;
       else if (toks[q].text == "}" && --depth == 0) break;
-      else if (q + 1 < toks.size() && toks[q + 1].text == "{" && toks[q].text != "PROTO") used.insert(toks[q].text);
+      else if (q + 1 < toks.size() && toks[q + 1].text == "{" && toks[q].text != "PROTO") used[toks[q].text] += 1;
     }
+    out.uses[name] = std::move(used);
+    out.declared_at.emplace(name, toks[k].line);
+    span_end[k] = q + 1;
   }
+  for (std::size_t k = 0; k < toks.size(); ++k) {
+    auto span = span_end.find(k);
+    if (span != span_end.end()) {
+      k = span->second - 1;  // past this PROTO (and those nested in it)
+      continue;
+    }
+    if (k + 1 < toks.size() && toks[k + 1].text == "{" && toks[k].text != "PROTO") out.top[toks[k].text] += 1;
+  }
+  return out;
+}
+
+/// A PROTO whose body instantiates itself, directly or through other PROTOs of the file,
+/// makes Coin recurse until it crashes. Returns the cycle as text ("A -> B -> A") and the
+/// line of its first PROTO, "" when there is none.
+std::string protoCycle(const ProtoUses& p, int& line_out) {
   // A cycle among the PROTOs (depth-first, colours).
   std::map<std::string, int> colour;  // 0 new, 1 on the path, 2 done
   std::vector<std::string> path;
@@ -772,13 +849,13 @@ std::string protoCycle(const std::string& t, int& line_out) {
   std::function<bool(const std::string&)> visit = [&](const std::string& v) -> bool {
     colour[v] = 1;
     path.push_back(v);
-    for (const std::string& w : uses[v]) {
-      if (!uses.count(w)) continue;  // a built-in node type
+    for (const auto& [w, count] : p.uses.at(v)) {
+      if (!p.uses.count(w)) continue;  // a built-in node type
       if (colour[w] == 1) {
         const auto from = std::find(path.begin(), path.end(), w);
         for (auto it = from; it != path.end(); ++it) found += *it + " -> ";
         found += w;
-        line_out = declared_at[w];
+        line_out = p.declared_at.at(w);
         return true;
       }
       if (colour[w] == 0 && visit(w)) return true;
@@ -787,9 +864,52 @@ std::string protoCycle(const std::string& t, int& line_out) {
     colour[v] = 2;
     return false;
   };
-  for (const auto& [name, used] : uses)
+  for (const auto& [name, used] : p.uses)
     if (colour[name] == 0 && visit(name)) return found;
   return "";
+}
+
+/// The nodes Coin creates for the file's PROTO instances when it parses it [count]:
+/// each instance copies its PROTO's body, and a body's instances of other PROTOs copy
+/// theirs (nested PROTOs multiply: 10 instances a level over 9 levels are 10^9 nodes from
+/// 400 bytes). Counted from the text, before parsing. `p` has no cycle (protoCycle()).
+/// `largest`/`largest_nodes` name the PROTO whose one instance expands most.
+double protoExpansionNodes(const ProtoUses& p, std::string& largest, double& largest_nodes) {
+  std::map<std::string, double> nodes;  // PROTO -> nodes one instance creates
+  // Post-order without recursion (a file may chain thousands of PROTOs).
+  for (const auto& [name, used] : p.uses) {
+    std::vector<std::pair<std::string, bool>> stack{{name, false}};
+    while (!stack.empty()) {
+      auto [v, expanded] = stack.back();
+      if (nodes.count(v)) {
+        stack.pop_back();
+        continue;
+      }
+      const auto& uses = p.uses.at(v);
+      if (!expanded) {
+        stack.back().second = true;
+        for (const auto& [w, count] : uses)
+          if (p.uses.count(w) && !nodes.count(w)) stack.push_back({w, false});
+        continue;
+      }
+      stack.pop_back();
+      double sum = 0;
+      for (const auto& [w, count] : uses) {
+        auto it = nodes.find(w);
+        sum += count * (1 + (it == nodes.end() ? 0.0 : it->second));
+      }
+      nodes[v] = sum;
+    }
+  }
+  largest_nodes = 0;
+  for (const auto& [name, n] : nodes)
+    if (n > largest_nodes) largest = name, largest_nodes = n;
+  double total = 0;
+  for (const auto& [type, count] : p.top) {
+    auto it = nodes.find(type);
+    if (it != nodes.end()) total += count * it->second;
+  }
+  return total;
 }
 
 /// True when `path` ends in `e` (lower case), whatever the case of the path.
@@ -931,9 +1051,35 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
   {
     int line = 0;
-    const std::string cycle = protoCycle(blanked, line);
+    const ProtoUses protos = protoUses(blanked);
+    const std::string cycle = protoCycle(protos, line);
     if (!cycle.empty()) {
       ctx.diag->error(path, line, "PROTO " + cycle + " instantiates itself; the parser would recurse without end");
+      return nullptr;
+    }
+    // Bounded work: the nodes the PROTO instances create, counted before Coin creates them.
+    std::string largest;
+    double largest_nodes = 0;
+    const double proto_nodes = protoExpansionNodes(protos, largest, largest_nodes);
+    std::string why;
+    char count[64], one[64];
+    std::snprintf(count, sizeof count, "%.3g", proto_nodes);
+    std::snprintf(one, sizeof one, "%.3g", largest_nodes);
+    const std::string which = " (one instance of PROTO " + largest + ", line " +
+                              std::to_string(protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0) +
+                              ", makes " + one + ")";
+    if (proto_nodes > kProtoBombNodes && proto_nodes > kMaxProtoNodesPerTextByte * static_cast<double>(bytes.size())) {
+      ctx.diag->error(path, protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0,
+                      "the PROTO instances of this file would expand its " + describeBytes(static_cast<double>(bytes.size())) +
+                          " of text to about " + count + " nodes" + which + ", more than " +
+                          std::to_string(static_cast<int>(kMaxProtoNodesPerTextByte)) +
+                          " per byte of text: refused as an instancing bomb before parsing");
+      return nullptr;
+    }
+    if (!fitsMemoryBudget(proto_nodes * kBytesPerCoinNode, why)) {
+      ctx.diag->error(path, protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0,
+                      std::string("the PROTO instances of this file would make about ") + count + " nodes" + which +
+                          "; parsing them " + why);
       return nullptr;
     }
     const std::string itself = useInsideItsOwnDef(blanked, line);
@@ -972,6 +1118,8 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     if (!lenient.empty()) blanked = withoutCommentsAndStrings(bytes);
   }
   if (ctx.stack.empty() && !x3d_lines.active) ctx.root_header = first_line;
+  int short_face_line = 0;
+  if (!checkIndexText(path, blanked, short_face_line, *ctx.diag)) return nullptr;  // before Coin cuts them to 32 bits
   MessageScope scope;
   SoInput in;
   in.setBuffer(bytes.data(), bytes.size());
@@ -1004,11 +1152,23 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   }
   warnAboutSkipped(lenient, path, [&](int line) { return x3d_lines.active ? x3d.lineOf(line) : line; }, *ctx.diag);
   ctx.skipped_geometry_nodes += lenient.geometryNodes();
-  if (!validateVrmlGeometry(root, path, bytes, *ctx.diag)) return nullptr;
+  if (!validateVrmlGeometry(root, path, blanked, *ctx.diag)) return nullptr;
+  {
+    long sets = 0;
+    if (const long dropped = dropShortFaces(root, sets))
+      ctx.diag->warning(path, short_face_line,
+                        "dropped " + std::to_string(dropped) + " face" + (dropped == 1 ? "" : "s") + " of fewer than 3 " +
+                            "indices in " + std::to_string(sets) + " IndexedFaceSet" + (sets == 1 ? "" : "s") +
+                            (short_face_line > 0 ? " (the first at this line)" : "") +
+                            ": a face needs at least 3 vertices (an empty one, or one of 1 or 2, has no surface)");
+  }
   {
     int which = -1;
     const std::string bad_grid = checkElevationGrids(root, which);
     if (!bad_grid.empty()) return fail(lineOfNthToken(blanked, "ElevationGrid", which), bad_grid);
+    std::string text_type;
+    const std::string long_text = checkTextLengths(root, text_type, which);
+    if (!long_text.empty()) return fail(lineOfNthToken(blanked, text_type, which), long_text);
   }
   ctx.text_bytes += static_cast<double>(bytes.size());
 

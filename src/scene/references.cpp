@@ -1,6 +1,8 @@
 // AssetRoot and localPathOfUrl(): see references.h.
 #include "references.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <string>
@@ -92,6 +94,17 @@ std::string localPathOfUrl(const std::string& url, const fs::path& dir) {
   if (u.empty()) return {};
   const fs::path p(u);
   return (p.is_absolute() ? p : dir / p).lexically_normal().string();
+}
+
+std::string notARegularFile(const std::string& path) {
+  struct stat st {};
+  if (path.empty() || ::stat(path.c_str(), &st) != 0) return "not found";
+  if (S_ISREG(st.st_mode)) return "";
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISDIR(st.st_mode)) return "a folder";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  return "not a regular file";
 }
 
 std::string describeWithoutQuoting(const std::string& bytes) {

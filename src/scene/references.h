@@ -40,6 +40,11 @@ class AssetRoot {
 /// a URL of another scheme (http:, https:, data:, ...): such URLs are never fetched.
 std::string localPathOfUrl(const std::string& url, const std::filesystem::path& dir);
 
+/// What `path` is when it is not a regular file, for a message: "a FIFO", "a folder",
+/// "a device", "a socket", "not found"; empty for a regular file (symlinks followed). Asks
+/// stat() only: never opens the file, so a FIFO cannot block it.
+std::string notARegularFile(const std::string& path);
+
 /// What a file that was not recognised as a model holds, for a message that must not
 /// quote it: "87 B of text", "2.0 MB of binary data", "1.1 kB of XML" — its size and kind,
 /// never its bytes (a model may name /etc/shadow or a CI job's environment).

@@ -12,6 +12,7 @@
 #include <Inventor/VRMLnodes/SoVRMLSphere.h>
 #include <Inventor/fields/SoMFInt32.h>
 #include <Inventor/fields/SoMFNode.h>
+#include <Inventor/fields/SoMFString.h>
 #include <Inventor/fields/SoSFNode.h>
 #include <Inventor/lists/SoFieldList.h>
 #include <Inventor/misc/SoChildList.h>
@@ -19,6 +20,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -158,6 +161,32 @@ std::string checkElevationGrids(SoNode* root, int& index_out) {
            std::to_string(x * z) + "; give one height per grid point";
   }
   return "";
+}
+
+std::string checkTextLengths(SoNode* root, std::string& type_out, int& index_out) {
+  std::set<SoNode*> visited;
+  std::map<std::string, int> seen;  // node type -> how many so far
+  std::string problem;
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
+    if (!problem.empty() || !n->isOfType(SoShape::getClassTypeId())) return;
+    SoField* f = n->getField("string");
+    if (!f || !f->isOfType(SoMFString::getClassTypeId())) return;
+    std::string type = n->getTypeId().getName().getString();
+    if (type.rfind("VRML", 0) == 0) type.erase(0, 4);
+    const int index = seen[type]++;
+    const auto* strings = static_cast<SoMFString*>(f);
+    double characters = 0;
+    for (int i = 0; i < strings->getNum(); ++i) characters += (*strings)[i].getLength();
+    if (characters <= kMaxTextCharacters) return;
+    type_out = type;
+    index_out = index;
+    char count[32];
+    std::snprintf(count, sizeof count, "%.0f", characters);
+    problem = type + " holds " + count + " characters in its " + std::to_string(strings->getNum()) + " string" +
+              (strings->getNum() == 1 ? "" : "s") + ", more than " + std::to_string(static_cast<int>(kMaxTextCharacters)) +
+              " (laying out text takes time with its length; a label has tens); shorten it";
+  });
+  return problem;
 }
 
 int flattenOverSharedNormals(SoNode* root, std::set<const SoNode*>& changed, long& widest) {

@@ -28,11 +28,29 @@ constexpr double kDefUseBombTriangles = 2e6;
 constexpr double kMaxTrianglesPerTextByte = 1000;
 constexpr double kBytesPerTriangle = 250;
 
+/// The limits on the nodes a file's PROTO instances expand to, counted from its text
+/// before parsing (scene/load_vrml.cpp, protoExpansionNodes): beyond kProtoBombNodes, at most
+/// kMaxProtoNodesPerTextByte nodes per byte of the file (an instance line of 30 bytes
+/// that places a machine of 200 nodes makes 7); and kBytesPerCoinNode of Coin's memory each
+/// (measured: 10^5 instanced Spheres in 1.1e5 nodes took 125 MB) within the memory budget.
+constexpr double kProtoBombNodes = 1e5;
+constexpr double kMaxProtoNodesPerTextByte = 100;
+constexpr double kBytesPerCoinNode = 1000;
+
 /// The first ElevationGrid with fewer heights than xDimension x zDimension (or a
 /// dimension beyond 2^20), described for an error ("the 2nd ElevationGrid (DEF Hill) has
 /// 4 heights, needs 20000 x 20000 = 400000000"); empty when all are fine. `index_out`:
 /// which one (0-based), to find its line.
 std::string checkElevationGrids(SoNode* root, int& index_out);
+
+/// Text shapes (VRML97 Text, Inventor Text2, Text3, AsciiText: every shape with an
+/// MFString field `string`) hold at most kMaxTextCharacters characters in all their
+/// strings: Coin lays a 2 MB string out for minutes (a factory's labels have tens).
+/// Returns the first one beyond, described for an error ("Text holds a string of 2000000
+/// characters ..."), empty when all are within; `type_out` is its node type as the file
+/// writes it ("Text") and `index_out` which of that type (0-based), to find its line.
+constexpr double kMaxTextCharacters = 10000;
+std::string checkTextLengths(SoNode* root, std::string& type_out, int& index_out);
 
 /// Vertices shared by more than kWideVertexFaces faces make Coin's smooth-normal
 /// generator quadratic. Every IndexedFaceSet without normals whose such vertices add up

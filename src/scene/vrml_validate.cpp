@@ -18,11 +18,124 @@
 #include <Inventor/nodes/SoNode.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <string_view>
 #include <set>
 #include <vector>
 
 namespace tourgen {
 namespace {
+
+/// The index fields whose values checkIndexText() reads.
+bool isIndexField(std::string_view w) {
+  return w == "coordIndex" || w == "normalIndex" || w == "colorIndex" || w == "texCoordIndex";
+}
+
+/// Every value of every index list in blanked VRML text, in order:
+/// visit(list, field, node_type, position, word, line) with `list` counting the lists from
+/// 0 and `node_type` the word before the innermost open '{' (the node the field is of);
+/// then ended(list, field, node_type, line) at each list's end. A field followed by IS
+/// (a PROTO's) or by nothing that is a value has no list.
+template <class Visit, class Ended>
+void forEachIndexValue(std::string_view t, Visit&& visit, Ended&& ended) {
+  auto blank = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || c == ','; };
+  auto delimiter = [&](char c) { return blank(c) || c == '{' || c == '}' || c == '[' || c == ']'; };
+  std::vector<std::string_view> types;  // the node of each open '{'
+  std::string_view previous;
+  int line = 1, lists = 0;
+  std::size_t i = 0;
+  auto skipBlanks = [&]() {
+    while (i < t.size() && blank(t[i])) {
+      if (t[i] == '\n') ++line;
+      ++i;
+    }
+  };
+  auto word = [&]() {
+    const std::size_t from = i;
+    while (i < t.size() && !delimiter(t[i])) ++i;
+    return t.substr(from, i - from);
+  };
+  while (i < t.size()) {
+    const char c = t[i];
+    if (blank(c)) {
+      skipBlanks();
+      continue;
+    }
+    if (c == '{') types.push_back(previous), previous = {}, ++i;
+    else if (c == '}') {
+      if (!types.empty()) types.pop_back();
+      previous = {}, ++i;
+    } else if (c == '[' || c == ']') previous = {}, ++i;
+    else {
+      const std::string_view w = word();
+      previous = w;
+      if (!isIndexField(w)) continue;
+      const std::string_view type = types.empty() ? std::string_view() : types.back();
+      skipBlanks();
+      if (i >= t.size()) break;
+      const int list = lists;
+      if (t[i] == '[') {
+        ++i, ++lists;
+        for (int k = 0;; ++k) {
+          skipBlanks();
+          if (i >= t.size() || t[i] == ']' || t[i] == '[' || t[i] == '{' || t[i] == '}') break;
+          visit(list, w, type, k, word(), line);
+        }
+        ended(list, w, type, line);
+        if (i < t.size() && t[i] == ']') ++i;
+      } else if (!delimiter(t[i])) {
+        const std::size_t at = i;
+        const int at_line = line;
+        const std::string_view v = word();
+        const char first = v.empty() ? 0 : v[0];
+        if (std::isdigit(static_cast<unsigned char>(first)) || first == '-' || first == '+') {
+          ++lists;
+          visit(list, w, type, 0, v, at_line);
+          ended(list, w, type, at_line);
+        } else {
+          i = at;  // IS, or the next field's name: not a value
+        }
+      }
+      previous = {};
+    }
+  }
+}
+
+/// `w` as an SFInt32 written in VRML97 (decimal or 0x hexadecimal, an optional sign):
+/// false when it is none, or beyond 32 bits.
+bool indexValue(std::string_view w, long long& out) {
+  std::size_t k = 0;
+  bool negative = false;
+  if (k < w.size() && (w[k] == '-' || w[k] == '+')) negative = w[k++] == '-';
+  int base = 10;
+  if (k + 1 < w.size() && w[k] == '0' && (w[k + 1] == 'x' || w[k + 1] == 'X')) base = 16, k += 2;
+  if (k >= w.size()) return false;
+  long long v = 0;
+  for (; k < w.size(); ++k) {
+    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(w[k])));
+    const int d = c >= '0' && c <= '9' ? c - '0' : base == 16 && c >= 'a' && c <= 'f' ? 10 + c - 'a' : -1;
+    if (d < 0) return false;
+    v = v * base + d;
+    if (v > (1LL << 31)) return false;  // beyond any 32-bit value: stop before it could overflow
+  }
+  out = negative ? -v : v;
+  return out >= INT32_MIN && out <= INT32_MAX;
+}
+
+/// The line that writes entry `position` = `value` of a `field` list in blanked text (the
+/// first such list); 0 when none does (a PROTO's default, an Inline's file).
+int lineOfIndexEntry(const std::string& blanked, const std::string& field, int position, long long value) {
+  int found = 0;
+  forEachIndexValue(
+      blanked,
+      [&](int, std::string_view f, std::string_view, int k, std::string_view w, int line) {
+        long long v = 0;
+        if (!found && k == position && f == field && indexValue(w, v) && v == value) found = line;
+      },
+      [](int, std::string_view, std::string_view, int) {});
+  return found;
+}
 
 struct Found {
   SoNode* shape;      // an SoVRMLIndexedShape (face set) or SoVRMLIndexedLine (line set)
@@ -42,6 +155,9 @@ int arraySize(const SoNode* n) {
 
 struct Problem {
   std::string what;
+  std::string list;  ///< the index list holding the bad entry ("coordIndex"), when one does
+  int position = -1;
+  long long value = 0;
 };
 
 /// First index of `indices` (skipping the -1 separators) outside [0, size), as text.
@@ -52,6 +168,7 @@ bool checkIndices(const SoMFInt32& indices, const char* list, int size, const ch
     if (v < -1 || v >= size) {
       p.what = std::string(list) + "[" + std::to_string(i) + "] = " + std::to_string(v) +
                " is out of range (its " + array + " has " + std::to_string(size) + " entries)";
+      p.list = list, p.position = i, p.value = v;
       return false;
     }
   }
@@ -142,7 +259,111 @@ bool checkLines(const SoVRMLIndexedLine* s, Problem& p) {
 
 }  // namespace
 
-bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::string& bytes,
+bool checkIndexText(const std::string& path, const std::string& blanked, int& short_face_line, Diagnostics& diag) {
+  short_face_line = 0;
+  bool ok = true;
+  int corners = 0;  // of the face being read in an IndexedFaceSet's coordIndex
+  auto faceEnds = [&](int line) {
+    if (corners < 3 && short_face_line == 0) short_face_line = line;
+    corners = 0;
+  };
+  forEachIndexValue(
+      blanked,
+      [&](int, std::string_view field, std::string_view type, int k, std::string_view w, int line) {
+        if (!ok) return;
+        long long v = 0;
+        if (!indexValue(w, v)) {
+          ok = false;
+          diag.error(path, line, std::string(type.empty() ? "" : std::string(type) + " ") + std::string(field) +
+                                     "[" + std::to_string(k) + "] = " + quoteUserText(std::string(w), 40) +
+                                     " is not an index: indices are whole numbers from -1 to 2147483647 (a larger "
+                                     "one would be cut to its low 32 bits); fix the index");
+          return;
+        }
+        if (field != "coordIndex" || type != "IndexedFaceSet") return;
+        if (k == 0) corners = 0;
+        if (v == -1) faceEnds(line);
+        else ++corners;
+      },
+      [&](int, std::string_view field, std::string_view type, int line) {
+        if (field == "coordIndex" && type == "IndexedFaceSet" && corners > 0) faceEnds(line);
+        corners = 0;
+      });
+  return ok;
+}
+
+long dropShortFaces(SoNode* root, long& sets_out) {
+  std::set<SoNode*> visited;
+  std::vector<SoVRMLIndexedFaceSet*> sets;
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
+    if (n->isOfType(SoVRMLIndexedFaceSet::getClassTypeId())) sets.push_back(static_cast<SoVRMLIndexedFaceSet*>(n));
+  });
+  long dropped = 0;
+  sets_out = 0;
+  for (SoVRMLIndexedFaceSet* fs : sets) {
+    const int n = fs->coordIndex.getNum();
+    const int32_t* ci = fs->coordIndex.getValues(0);
+    // The faces as runs [begin, end) of coordIndex; `face` numbers the non-empty ones, as
+    // per-face attributes count them (faceCount()).
+    struct Run {
+      int begin, end, face;
+    };
+    std::vector<Run> kept;
+    long short_faces = 0;  // runs of 0 to 2 indices (an empty one too: Coin reads it as a face)
+    int face = 0;
+    for (int b = 0; b <= n;) {
+      int e = b;
+      while (e < n && ci[e] != -1) ++e;
+      if (e < n || e > b) {  // a run closed by -1, or the last one when not empty
+        if (e - b >= 3) kept.push_back({b, e, face});
+        else ++short_faces;
+        if (e > b) ++face;
+      }
+      b = e + 1;
+    }
+    if (short_faces == 0) continue;
+    const int faces = face;
+    ++sets_out;
+    dropped += short_faces;
+    auto perVertex = [&](SoMFInt32& index) {  // entries follow coordIndex's
+      if (index.getNum() < n) return;
+      std::vector<int32_t> out;
+      for (const Run& r : kept) {
+        for (int k = r.begin; k < r.end; ++k) out.push_back(index[k]);
+        out.push_back(-1);
+      }
+      index.setValues(0, static_cast<int>(out.size()), out.data());
+      index.setNum(static_cast<int>(out.size()));
+    };
+    auto perFace = [&](SoMFInt32& index, const SoNode* values) {  // one entry per face
+      std::vector<int32_t> out;
+      if (index.getNum() >= faces) {
+        for (const Run& r : kept) out.push_back(index[r.face]);
+      } else if (index.getNum() == 0 && values) {
+        for (const Run& r : kept) out.push_back(r.face);  // the face's own entry, by its number
+      } else {
+        return;
+      }
+      index.setValues(0, static_cast<int>(out.size()), out.data());
+      index.setNum(static_cast<int>(out.size()));
+    };
+    if (fs->normalPerVertex.getValue()) perVertex(fs->normalIndex);
+    else perFace(fs->normalIndex, fs->normal.getValue());
+    if (fs->colorPerVertex.getValue()) perVertex(fs->colorIndex);
+    else perFace(fs->colorIndex, fs->color.getValue());
+    perVertex(fs->texCoordIndex);
+    std::vector<int32_t> out;
+    for (const Run& r : kept) {
+      out.insert(out.end(), ci + r.begin, ci + r.end);
+      out.push_back(-1);
+    }
+    fs->coordIndex.setValues(0, static_cast<int>(out.size()), out.data());
+    fs->coordIndex.setNum(static_cast<int>(out.size()));
+  }
+  return dropped;
+}
+
+bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::string& blanked,
                           Diagnostics& diag) {
   std::set<SoNode*> visited;
   std::vector<Found> shapes;
@@ -158,10 +379,10 @@ bool validateVrmlGeometry(SoNode* root, const std::string& path, const std::stri
     if (ok) continue;
     std::string type = f.shape->getTypeId().getName().getString();
     if (type.rfind("VRML", 0) == 0) type.erase(0, 4);
-    int line = 0;
-    if (!f.owner.empty()) {
-      const std::size_t at = bytes.find("DEF " + f.owner);
-      if (at != std::string::npos) line = 1 + static_cast<int>(std::count(bytes.begin(), bytes.begin() + at, '\n'));
+    int line = p.list.empty() ? 0 : lineOfIndexEntry(blanked, p.list, p.position, p.value);
+    if (line == 0 && !f.owner.empty()) {
+      const std::size_t at = blanked.find("DEF " + f.owner);
+      if (at != std::string::npos) line = 1 + static_cast<int>(std::count(blanked.begin(), blanked.begin() + at, '\n'));
     }
     diag.error(path, line, type + (f.owner.empty() ? std::string() : " in " + quoteUserText(f.owner)) + ": " +
                                p.what + "; fix the indices or the arrays");

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
@@ -46,8 +48,10 @@ bool integers(const std::string& text, std::vector<long long>& out) {
     while (*p && (std::isspace(static_cast<unsigned char>(*p)) || *p == ',')) ++p;
     if (!*p) break;
     char* end = nullptr;
+    errno = 0;
     const long long v = std::strtoll(p, &end, 10);
     if (end == p || (*end && !std::isspace(static_cast<unsigned char>(*end)) && *end != ',')) return false;
+    if (errno == ERANGE || v < INT32_MIN || v > INT32_MAX) return false;  // not an index (Coin keeps 32 bits)
     out.push_back(v);
     p = end;
   }
@@ -234,7 +238,7 @@ struct Translator {
     const bool indexed = name.rfind("Indexed", 0) == 0;
     const char* count_field = name == "TriangleStripSet" ? "stripCount" : name == "TriangleFanSet" ? "fanCount" : nullptr;
     if (indexed && !integers(e.attribute("index").value(), index))
-      return fail(line, "<" + name + "> index holds something that is not a whole number");
+      return fail(line, "<" + name + "> index holds something that is not a whole number from -1 to 2147483647");
     if (count_field && !integers(e.attribute(count_field).value(), counts))
       return fail(line, "<" + name + "> " + count_field + " holds something that is not a whole number");
     if (!indexed) {  // the points of its Coordinate, in order

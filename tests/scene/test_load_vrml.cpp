@@ -17,6 +17,7 @@
 
 #include "../../src/scene/loaders.h"  // g_vrml_parsed_hook (test-only)
 #include "test_paths.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/scene/load.h"
 
 namespace tourgen {
@@ -418,6 +419,265 @@ TEST(LoadVrml, ClosedPrimitivesAndGeneratedSolidFacesAreOneSidedAndFaceTheirFron
     }
   }
   EXPECT_EQ(seen.size(), expected.size());
+}
+
+// ---- Issue 31: work estimated before it is done, indices read exactly ----------------
+
+/// A VRML97 file of `levels` nested PROTOs, each instancing the one before `fan` times
+/// (L0 is one Sphere); the file places the last `fan` times: fan^levels spheres.
+std::string nestedProtos(int levels, int fan) {
+  std::string t = "#VRML V2.0 utf8\nPROTO L0 [] { Shape { geometry Sphere { } } }\n";
+  for (int k = 1; k < levels; ++k) {
+    t += "PROTO L" + std::to_string(k) + " [] { Group { children [";
+    for (int i = 0; i < fan; ++i) t += " L" + std::to_string(k - 1) + " { }";
+    t += " ] } }\n";
+  }
+  for (int i = 0; i < fan; ++i) t += "L" + std::to_string(levels - 1) + " { } ";
+  return t + "\n";
+}
+
+/// The first error's message, or "(no error)".
+std::string firstErrorOf(const Diagnostics& d) { return d.firstError() ? formatDiagnostic(*d.firstError()) : "(no error)"; }
+
+/// The warning whose message holds `part`; nullptr if none.
+const Diagnostic* warningWith(const Diagnostics& d, const std::string& part) {
+  for (const Diagnostic& w : d.items())
+    if (w.severity == Severity::Warning && w.message.find(part) != std::string::npos) return &w;
+  return nullptr;
+}
+
+/// A memory budget of 512 MB and a load timeout of 30 s for one test (the defaults after).
+struct Limits {
+  Limits() {
+    setMemoryBudgetBytes(std::uint64_t(512) << 20);
+    setLoadTimeoutSeconds(30);
+  }
+  ~Limits() {
+    setMemoryBudgetBytes(0);
+    setLoadTimeoutSeconds(0);
+  }
+};
+
+TEST(LoadVrml, ANestedProtoBombIsRefusedFromItsTextBeforeParsing) {
+  // 9 levels of 10: 10^9 spheres from 640 bytes (Coin took 65 s and 11.9 GB, then crashed).
+  const test::ScratchDir scratch("proto_bomb");
+  const std::string path = scratch.write("bomb.wrl", nestedProtos(9, 10));
+  const Limits limits;  // a reader that did parse it stops at 512 MB (the old one crashed there)
+  Diagnostics d;
+  EXPECT_FALSE(loadScene(path, {}, d));
+  ASSERT_EQ(d.errorCount(), 1) << firstErrorOf(d);
+  EXPECT_EQ(d.firstError()->line, 10) << firstErrorOf(d);  // PROTO L8, whose one instance makes 3.2e8 nodes
+  EXPECT_NE(d.firstError()->message.find("about 3.22e+09 nodes (one instance of PROTO L8, line 10, makes 3.22e+08)"),
+            std::string::npos)
+      << firstErrorOf(d);
+  EXPECT_NE(d.firstError()->message.find("refused as an instancing bomb before parsing"), std::string::npos);
+  // A model that instances PROTOs as a factory does loads: 3 levels of 10 (1,000 spheres).
+  Diagnostics ok;
+  auto s = loadScene(scratch.write("fine.wrl", nestedProtos(3, 10)), {}, ok);
+  ASSERT_TRUE(s) << firstErrorOf(ok);
+  EXPECT_GT(s->triangleCount(), 1000u);
+}
+
+TEST(LoadVrml, TheX3dProtoInstanceBombIsRefusedAtItsProtoDeclare) {
+  // The same bomb in X3D's XML encoding (took 4.3 GB in 15 s).
+  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Immersive\" version=\"3.3\">\n<Scene>\n"
+                  "<ProtoDeclare name=\"L0\"><ProtoBody><Shape><Sphere/></Shape></ProtoBody></ProtoDeclare>\n";
+  for (int k = 1; k < 9; ++k) {
+    x += "<ProtoDeclare name=\"L" + std::to_string(k) + "\"><ProtoBody><Group>";
+    for (int i = 0; i < 10; ++i) x += "<ProtoInstance name=\"L" + std::to_string(k - 1) + "\"/>";
+    x += "</Group></ProtoBody></ProtoDeclare>\n";
+  }
+  for (int i = 0; i < 10; ++i) x += "<ProtoInstance name=\"L8\"/>";
+  x += "\n</Scene>\n</X3D>\n";
+  const test::ScratchDir scratch("x3d_proto_bomb");
+  const Limits limits;
+  Diagnostics d;
+  EXPECT_FALSE(loadScene(scratch.write("bomb.x3d", x), {}, d));
+  ASSERT_EQ(d.errorCount(), 1) << firstErrorOf(d);
+  EXPECT_NE(d.firstError()->message.find("refused as an instancing bomb before parsing"), std::string::npos)
+      << firstErrorOf(d);
+  EXPECT_EQ(d.firstError()->line, 12) << firstErrorOf(d);  // <ProtoDeclare name="L8">, in the X3D file
+}
+
+/// Files f0 .. f<n-1>: each inlines the next `uses` times; the last is one Box.
+void writeInlineChain(const test::ScratchDir& scratch, int n, int uses) {
+  for (int k = 0; k < n; ++k) {
+    std::string t = "#VRML V2.0 utf8\n";
+    if (k == n - 1) t += "Shape { geometry Box { } }\n";
+    else
+      for (int i = 0; i < uses; ++i)
+        t += "Transform { translation " + std::to_string(2 * i) + " 0 0 children Inline { url \"f" +
+             std::to_string(k + 1) + ".wrl\" } }\n";
+    scratch.write("f" + std::to_string(k) + ".wrl", t);
+  }
+}
+
+TEST(LoadVrml, AFileInlinedManyTimesIsReadOnceAndInstanced) {
+  const test::ScratchDir scratch("inline_dag");
+  LoadOptions here;
+  here.in_process = true;
+  g_vrml_parsed_hook = recordAndMaybeThrow;
+  {  // 3 files, each inlining the next 4 times: 16 boxes, and each file parsed once (was 1 + 4 + 16)
+    writeInlineChain(scratch, 3, 4);
+    g_parsed.clear();
+    Diagnostics d;
+    auto s = loadScene((scratch.dir / "f0.wrl").string(), here, d);
+    ASSERT_TRUE(s) << firstErrorOf(d);
+    EXPECT_EQ(s->triangleCount(), 16u * 12u);
+    // Boxes of 2 m at x = 0, 2, .., 12 (0, 2, 4, 6 in f0 plus the same in f1): from -1 to 13.
+    EXPECT_NEAR(s->bounds().max.x - s->bounds().min.x, 14.0f, 1e-5f) << "the 16 boxes are not where 4 x 4 placements put them";
+    EXPECT_EQ(g_parsed.size(), 3u);
+  }
+  {  // 14 files: 4^13 = 67 million boxes. Each file read once, then refused by the estimate.
+    writeInlineChain(scratch, 14, 4);
+    g_parsed.clear();
+    // A 15th parse throws (the old reader went on to 89 million).
+    g_vrml_parsed_hook = [](const std::string& path, SoNode* root) {
+      recordAndMaybeThrow(path, root);
+      if (g_parsed.size() > 14) throw std::runtime_error("a file was parsed again: " + path);
+    };
+    Diagnostics d;
+    bool refused = false;
+    try {
+      refused = !loadScene((scratch.dir / "f0.wrl").string(), here, d);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << e.what();
+    }
+    EXPECT_EQ(g_parsed.size(), 14u);
+    EXPECT_TRUE(refused);
+    EXPECT_NE(firstErrorOf(d).find("refused as an instancing bomb"), std::string::npos) << firstErrorOf(d);
+  }
+  g_vrml_parsed_hook = nullptr;
+  for (auto& [path, root] : g_parsed)
+    if (root) root->unref();
+  g_parsed.clear();
+}
+
+TEST(LoadVrml, AnInventorFileIsReadAsAnInlineIsOnceAndThroughTheSameChecks) {
+  const test::ScratchDir scratch("inventor_file");
+  scratch.write("part.iv", "#Inventor V2.1 ascii\nCube { }\n");
+  const std::string model = scratch.write("model.iv", "#Inventor V2.1 ascii\nSeparator {\n File { name \"part.iv\" }\n"
+                                                      " Translation { translation 3 0 0 }\n File { name \"part.iv\" }\n}\n");
+  LoadOptions here;
+  here.in_process = true;
+  g_parsed.clear();
+  g_vrml_parsed_hook = recordAndMaybeThrow;
+  Diagnostics d;
+  auto s = loadScene(model, here, d);
+  g_vrml_parsed_hook = nullptr;
+  ASSERT_TRUE(s) << firstErrorOf(d);
+  EXPECT_EQ(s->triangleCount(), 24u);  // the cube twice
+  EXPECT_NEAR(s->bounds().max.x, 4.0f, 1e-5f);
+  ASSERT_EQ(g_parsed.size(), 2u) << "part.iv was not read by tourgen's reader, or read twice";
+  EXPECT_NE(g_parsed[0].first.find("part.iv"), std::string::npos);  // done first: inside the model's read
+  EXPECT_NE(g_parsed[1].first.find("model.iv"), std::string::npos);
+  for (auto& [path, root] : g_parsed)
+    if (root) root->unref();
+  g_parsed.clear();
+  {  // its file's indices are checked as the model's are, at its own line
+    const std::string bad = scratch.write("bad.iv", "#Inventor V2.1 ascii\nCoordinate3 { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n"
+                                                    "IndexedFaceSet { coordIndex [ 0 1 4294967298 -1 ] }\n");
+    (void)bad;
+    Diagnostics e;
+    EXPECT_FALSE(loadScene(scratch.write("uses_bad.iv", "#Inventor V2.1 ascii\nSeparator {\n File { name \"bad.iv\" }\n}\n"), {}, e));
+    ASSERT_EQ(e.errorCount(), 1) << firstErrorOf(e);
+    EXPECT_NE(e.firstError()->file.find("bad.iv"), std::string::npos) << firstErrorOf(e);
+    EXPECT_EQ(e.firstError()->line, 3) << firstErrorOf(e);
+    EXPECT_NE(e.firstError()->message.find("\"4294967298\" is not an index"), std::string::npos) << firstErrorOf(e);
+  }
+  {  // a File that names itself is a cycle, refused at its line
+    Diagnostics e;
+    EXPECT_FALSE(loadScene(scratch.write("self.iv", "#Inventor V2.1 ascii\nSeparator {\n Cube { }\n File { name \"self.iv\" }\n}\n"),
+                           {}, e));
+    ASSERT_EQ(e.errorCount(), 1) << firstErrorOf(e);
+    EXPECT_EQ(e.firstError()->line, 4) << firstErrorOf(e);
+    EXPECT_NE(e.firstError()->message.find("includes itself"), std::string::npos) << firstErrorOf(e);
+  }
+}
+
+TEST(LoadVrml, ATextOfMoreThanTenThousandCharactersIsRefusedAtItsLine) {
+  const test::ScratchDir scratch("long_text");
+  const std::string path = scratch.write("text.wrl", "#VRML V2.0 utf8\nShape { geometry Box { } }\nShape {\n geometry Text { string [ \"hello\" \"" +
+                                                         std::string(10000, 'A') + "\" ] }\n}\n");
+  Diagnostics d;
+  EXPECT_FALSE(loadScene(path, {}, d));
+  ASSERT_EQ(d.errorCount(), 1) << firstErrorOf(d);
+  EXPECT_EQ(d.firstError()->line, 4);
+  EXPECT_NE(d.firstError()->message.find("Text holds 10005 characters in its 2 strings, more than 10000"), std::string::npos)
+      << firstErrorOf(d);
+  Diagnostics ok;  // a label loads
+  EXPECT_TRUE(loadScene(scratch.write("label.wrl", "#VRML V2.0 utf8\nShape { geometry Text { string \"Press 1\" } }\n"), {}, ok))
+      << firstErrorOf(ok);
+}
+
+/// A face set on the points (0 0 0) (1 0 0) (0 1 0) with `coord_index` on line 3.
+/// `box`: a Box on the next line too (a model of no triangles at all is refused).
+std::string faceSet(const std::string& coord_index, const std::string& more = "", bool box = false) {
+  return "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n"
+         "  coordIndex [ " + coord_index + " ]" + more + " } }\n" + (box ? "Shape { geometry Box { } }\n" : "");
+}
+
+TEST(LoadVrml, FacesOfFewerThanThreeIndicesAreDroppedWithAWarning) {
+  const test::ScratchDir scratch("short_faces");
+  {  // [ 0 1 -1 ]: Coin read a third vertex from outside the array (y = 9.1e-44)
+    Diagnostics d;
+    auto s = loadScene(scratch.write("two.wrl", faceSet("0 1 -1", "", true)), {}, d);
+    ASSERT_TRUE(s) << firstErrorOf(d);
+    EXPECT_EQ(s->triangleCount(), 12u);  // the Box's
+    const Diagnostic* w = warningWith(d, "dropped 1 face of fewer than 3 indices in 1 IndexedFaceSet");
+    ASSERT_TRUE(w) << (d.items().empty() ? "(none)" : formatDiagnostic(d.items()[0]));
+    EXPECT_EQ(w->line, 3);
+  }
+  {  // [ -1 -1 -1 ]: crashed the reader's child
+    Diagnostics d;
+    auto s = loadScene(scratch.write("empty.wrl", faceSet("-1 -1 -1", "", true)), {}, d);
+    ASSERT_TRUE(s) << firstErrorOf(d);
+    EXPECT_EQ(s->triangleCount(), 12u);
+    EXPECT_TRUE(warningWith(d, "dropped 3 faces of fewer than 3 indices")) << d.items().size();
+  }
+  {  // The faces kept keep their own per-face colours: red, (dropped: green), blue.
+    Diagnostics d;
+    auto s = loadScene(scratch.write("colours.wrl",
+                                     faceSet("0 1 2 -1 0 1 -1 2 1 0", "\n  color Color { color [ 1 0 0, 0 1 0, 0 0 1 ] } "
+                                                                      "colorPerVertex FALSE solid FALSE")),
+                       {}, d);
+    ASSERT_TRUE(s) << firstErrorOf(d);
+    ASSERT_EQ(s->triangleCount(), 2u);
+    std::vector<Vec3f> colours;
+    for (std::size_t t = 0; t < 2; ++t) colours.push_back(s->materials.at(s->material_ids[t]).diffuse);
+    EXPECT_NEAR(colours[0].x, 1, 1e-6);
+    EXPECT_NEAR(colours[0].z, 0, 1e-6);
+    EXPECT_NEAR(colours[1].x, 0, 1e-6);
+    EXPECT_NEAR(colours[1].y, 0, 1e-6) << "the second face took the dropped face's green";
+    EXPECT_NEAR(colours[1].z, 1, 1e-6);
+    for (float c : s->positions) EXPECT_TRUE(c == 0 || c == 1) << c;  // every vertex is one of the file's
+  }
+}
+
+TEST(LoadVrml, IndicesBeyondThirtyTwoBitsAreRefusedWithTheFilesOwnNumberAndLine) {
+  // Coin kept the low 32 bits: 4294967295 and 99999999999999999999 became -1, 4294967298
+  // became 2, and 99999999999 was reported as 1215752191.
+  const test::ScratchDir scratch("wide_indices");
+  for (const char* value : {"4294967295", "99999999999999999999", "4294967298", "99999999999", "-2147483649", "1.5"}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(scratch.write("wide.wrl", faceSet(std::string("0 1 ") + value + " -1")), {}, d)) << value;
+    ASSERT_EQ(d.errorCount(), 1) << value;
+    EXPECT_EQ(d.firstError()->line, 3) << value;
+    EXPECT_NE(d.firstError()->message.find(std::string("IndexedFaceSet coordIndex[2] = \"") + value + "\" is not an index"),
+              std::string::npos)
+        << firstErrorOf(d);
+  }
+  {  // Within 32 bits but past the Coordinate: the number and its line (an unnamed shape had line 0).
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(scratch.write("past.wrl", faceSet("0 1 2 -1 0 2\n 7 -1")), {}, d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, 4) << firstErrorOf(d);
+    EXPECT_NE(d.firstError()->message.find("coordIndex[6] = 7 is out of range (its Coordinate has 3 entries)"),
+              std::string::npos)
+        << firstErrorOf(d);
+  }
+  Diagnostics ok;  // hexadecimal SFInt32 values are VRML97's too
+  EXPECT_TRUE(loadScene(scratch.write("hex.wrl", faceSet("0x0 0x1 0x2 -1")), {}, ok)) << firstErrorOf(ok);
 }
 
 }  // namespace

@@ -478,6 +478,48 @@ TEST_F(References, AFileOutsideTheFolderIsNeverOpenedNotEvenToLookForIt) {
   }
 }
 
+TEST_F(References, AFifoADeviceOrAFolderInsideTheFolderIsNamedAsSuchAndNeverOpened) {
+  // Inside the root a reference is resolved with stat() to a regular file before anything
+  // opens it: a texture naming a FIFO is dropped with a warning that says so, an Inventor
+  // File naming one (or a device, or a folder) refuses the model at its line, as a File
+  // naming nothing does (its children are part of the model).
+  ASSERT_EQ(::mkfifo((models() / "fifo.png").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((models() / "fifo.iv").c_str(), 0600), 0);
+  fs::create_directories(models() / "folder.iv");
+  struct Timeout {
+    double before_s = loadTimeoutSeconds();
+    Timeout() { setLoadTimeoutSeconds(10); }
+    ~Timeout() { setLoadTimeoutSeconds(before_s); }
+  } timeout;
+  {
+    const std::string m = write("texture.wrl", "#VRML V2.0 utf8\nShape { appearance Appearance {\n texture ImageTexture { url "
+                                               "\"fifo.png\" } } geometry Box { } }\n");
+    Diagnostics d;
+    const auto s = loadScene(m, {}, d);
+    ASSERT_TRUE(s) << allMessages(d);
+    ASSERT_EQ(d.warningCount(), 1) << allMessages(d);
+    EXPECT_EQ(d.items()[0].line, 3);
+    EXPECT_NE(d.items()[0].message.find("texture \"fifo.png\" names a FIFO, not a regular file: not read"),
+              std::string::npos)
+        << allMessages(d);
+    for (const Material& mat : s->materials) EXPECT_TRUE(mat.texture_file.empty()) << mat.texture_file;
+  }
+  for (const auto& [name, kind] : std::vector<std::pair<std::string, std::string>>{
+           {"fifo.iv", "a FIFO"}, {"folder.iv", "a folder"}, {"/dev/zero", "a device"}}) {
+    SCOPED_TRACE(name);
+    const std::string m = write("file.iv", "#Inventor V2.1 ascii\nSeparator {\n Cube { }\n File { name \"" + name + "\" }\n}\n");
+    LoadOptions o;
+    if (name[0] == '/') o.asset_root = "/";  // /dev/zero inside the root: only its kind keeps it out
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(m, o, d));
+    ASSERT_EQ(d.errorCount(), 1) << allMessages(d);
+    EXPECT_EQ(d.firstError()->line, 4);
+    EXPECT_NE(d.firstError()->message.find("File \"" + name + "\" names " + kind + ", not a regular file: not read"),
+              std::string::npos)
+        << allMessages(d);
+  }
+}
+
 TEST_F(References, ReadInTheChildOrInProcessTheWarningsAreTheSame) {
   // The reader runs in a forked child by default; its warnings come back to the parent.
   const std::string m = write("m.wrl", "#VRML V2.0 utf8\nShape { geometry Box { } }\nInline { url \"../victim/real.wrl\" }\n");
