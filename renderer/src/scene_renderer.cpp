@@ -12,12 +12,76 @@
 #include <numeric>
 #include <unordered_map>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_FAILURE_USERMSG
 #include <stb_image.h>
 
+#include "tourgen/base/limits.h"
+
 namespace tourgen {
 namespace {
+
+/// The bytes of the image file `path`, opened without waiting (O_NONBLOCK: a FIFO or a
+/// device put where a texture was would block the render for ever) and read only when
+/// it is a regular file within the memory budget. False with `why` otherwise ("it is a
+/// FIFO, not a regular file").
+bool readTextureBytes(const std::string& path, std::string& bytes, std::string& why) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    why = std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    why = S_ISFIFO(st.st_mode)  ? "it is a FIFO, not a regular file"
+          : S_ISDIR(st.st_mode) ? "it is a folder, not a regular file"
+          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "it is a device, not a regular file"
+                                                        : "it is not a regular file";
+    ::close(fd);
+    return false;
+  }
+  if (!fitsMemoryBudget(static_cast<double>(st.st_size), why)) {
+    why = "the file's " + describeBytes(static_cast<double>(st.st_size)) + " " + why;
+    ::close(fd);
+    return false;
+  }
+  bytes.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  bytes.resize(got);  // a file that shrank while read: what it holds now
+  return true;
+}
+
+/// Memory of a texture of w x h texels: RGBA8 with its mipmap chain (4/3 of the base) [bytes].
+double textureBytes(double w, double h) { return w * h * 4 * 4 / 3; }
+
+/// `px` (w x h RGBA8) halved in each dimension (a 2 x 2 box filter; an odd last row or
+/// column is averaged with itself).
+std::vector<unsigned char> halveRgba(const unsigned char* px, int w, int h, int& w_out, int& h_out) {
+  w_out = std::max(1, w / 2), h_out = std::max(1, h / 2);
+  std::vector<unsigned char> out(static_cast<std::size_t>(w_out) * h_out * 4);
+  for (int y = 0; y < h_out; ++y)
+    for (int x = 0; x < w_out; ++x) {
+      const int x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
+      const int y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
+      for (int c = 0; c < 4; ++c) {
+        const int sum = px[(static_cast<std::size_t>(y0) * w + x0) * 4 + c] + px[(static_cast<std::size_t>(y0) * w + x1) * 4 + c] +
+                        px[(static_cast<std::size_t>(y1) * w + x0) * 4 + c] + px[(static_cast<std::size_t>(y1) * w + x1) * 4 + c];
+        out[(static_cast<std::size_t>(y) * w_out + x) * 4 + c] = static_cast<unsigned char>((sum + 2) / 4);
+      }
+    }
+  return out;
+}
 
 constexpr int kMaxLights = 8;
 constexpr std::size_t kChunkTriangles = 256;  // the most triangles in one chunk (one draw)
@@ -471,6 +535,7 @@ std::vector<unsigned> SceneRenderer::uploadTextures(const Scene& scene, Diagnost
   textures_.clear();
   std::vector<unsigned> material_texture(scene.materials.size(), 0);
   std::vector<std::pair<std::string, unsigned>> loaded;
+  double resident_bytes = 0;  // of the textures uploaded so far, with their mipmaps
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     const std::string& file = scene.materials[m].texture_file;
     if (file.empty()) continue;
@@ -492,30 +557,104 @@ std::vector<unsigned> SceneRenderer::uploadTextures(const Scene& scene, Diagnost
     } else if (file[0] == '*') {
       diag.warning(scene.source_path, 0, "embedded texture " + file + " is not rendered yet; the material renders untextured");
     } else {
-      int w = 0, h = 0, n = 0;
-      stbi_set_flip_vertically_on_load_thread(1);  // GL's t = 0 is the image's bottom row (this thread's flag)
-      unsigned char* px = stbi_load(file.c_str(), &w, &h, &n, 4);
-      if (!px) {
-        diag.warning(scene.source_path, 0, "texture " + quoteUserText(file) + " cannot be read (" + stbi_failure_reason() +
-                                               "); the material renders untextured");
-      } else {
-        glGenTextures(1, &tex);
-        glBindTexture(GL_TEXTURE_2D, tex);
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
-        glGenerateMipmap(GL_TEXTURE_2D);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-        stbi_image_free(px);
-        textures_.push_back(tex);
-      }
+      tex = uploadTexture(file, scene.source_path, resident_bytes, diag);
     }
     loaded.push_back({file, tex});
     material_texture[m] = tex;
   }
   return material_texture;
+}
+
+unsigned SceneRenderer::uploadTexture(const std::string& file, const std::string& source, double& resident_bytes,
+                                      Diagnostics& diag) {
+  std::string bytes, why;
+  if (!readTextureBytes(file, bytes, why)) {
+    diag.warning(source, 0, "texture " + quoteUserText(file) + " cannot be read (" + why + "); the material renders untextured");
+    return 0;
+  }
+  // Bounded work: the image's size from its header, before a byte of it is decoded.
+  int w = 0, h = 0, n = 0;
+  if (!stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()), &w, &h, &n) ||
+      w <= 0 || h <= 0) {
+    diag.warning(source, 0, "texture " + quoteUserText(file) + " cannot be read (" + stbi_failure_reason() +
+                                "); the material renders untextured");
+    return 0;
+  }
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  const std::string dims = std::to_string(w) + " x " + std::to_string(h);
+  const double decoded_bytes = static_cast<double>(w) * h * 4;  // stb's RGBA8 copy while it is uploaded
+  // Halved until it fits the budget with its mipmaps (and the GL's largest texture); the
+  // image is decoded at full size first, so that must fit too.
+  int tw = w, th = h, halvings = 0;
+  auto needed = [&](int a, int b) {
+    const double scaled_copy = halvings > 0 ? static_cast<double>(a) * b * 4 : 0;  // the halved pixels
+    return resident_bytes + decoded_bytes + scaled_copy + textureBytes(a, b);
+  };
+  auto fits = [&](int a, int b) {
+    std::string unused;
+    return (max_size <= 0 || (a <= max_size && b <= max_size)) && fitsMemoryBudget(needed(a, b), unused);
+  };
+  while (!fits(tw, th) && (tw > 1 || th > 1)) tw = std::max(1, tw / 2), th = std::max(1, th / 2), ++halvings;
+  std::string budget;
+  if (!fitsMemoryBudget(needed(tw, th), budget)) {
+    const double budget_bytes = static_cast<double>(memoryBudgetBytes());
+    const std::string before = resident_bytes > 0 ? " beside " + describeBytes(resident_bytes) + " of textures before it" : "";
+    diag.warning(source, 0, "texture " + quoteUserText(file) + " (" + dims + " texels) is not drawn: " +
+                                (resident_bytes + decoded_bytes >= budget_bytes
+                                     ? "decoding it alone takes " + describeBytes(decoded_bytes) + " (" + dims +
+                                           " x 4 bytes)" + before + ", which leaves no room in the memory budget of " +
+                                           describeBytes(budget_bytes) + " (--max-memory)"
+                                     : "decoding it takes " + describeBytes(decoded_bytes) + before + ", and drawn even at " +
+                                           std::to_string(tw) + " x " + std::to_string(th) + " it " + budget) +
+                                "; the material renders untextured (make the image smaller)");
+    return 0;
+  }
+  stbi_set_flip_vertically_on_load_thread(1);  // GL's t = 0 is the image's bottom row (this thread's flag)
+  unsigned char* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()),
+                                            &w, &h, &n, 4);
+  bytes = std::string();  // the file's bytes are not needed beside the pixels
+  if (!px) {
+    diag.warning(source, 0, "texture " + quoteUserText(file) + " cannot be read (" + stbi_failure_reason() +
+                                "); the material renders untextured");
+    return 0;
+  }
+  std::vector<unsigned char> scaled;
+  const unsigned char* upload = px;
+  int uw = w, uh = h;
+  for (int k = 0; k < halvings; ++k) {
+    int nw = 0, nh = 0;
+    std::vector<unsigned char> next = halveRgba(upload, uw, uh, nw, nh);
+    if (k == 0) {
+      stbi_image_free(px);
+      px = nullptr;
+    }
+    scaled.swap(next);
+    upload = scaled.data(), uw = nw, uh = nh;
+  }
+  if (halvings > 0) {
+    std::string why_full;
+    fitsMemoryBudget(resident_bytes + decoded_bytes + textureBytes(w, h), why_full);
+    const bool gl_limit = max_size > 0 && (w > max_size || h > max_size);
+    diag.warning(source, 0, "texture " + quoteUserText(file) + " (" + dims + " texels) is drawn at " + std::to_string(uw) +
+                                " x " + std::to_string(uh) + ": at full size " +
+                                (gl_limit ? "it is larger than the renderer's largest texture (" + std::to_string(max_size) + ")"
+                                          : "with its mipmaps (" + describeBytes(textureBytes(w, h)) + ") it " + why_full));
+  }
+  unsigned tex = 0;
+  glGenTextures(1, &tex);
+  glBindTexture(GL_TEXTURE_2D, tex);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, uw, uh, 0, GL_RGBA, GL_UNSIGNED_BYTE, upload);
+  glGenerateMipmap(GL_TEXTURE_2D);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  if (px) stbi_image_free(px);
+  textures_.push_back(tex);
+  resident_bytes += textureBytes(uw, uh);
+  return tex;
 }
 
 void SceneRenderer::makeBatches(const Scene& scene, const std::vector<uint32_t>& order,

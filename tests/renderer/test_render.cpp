@@ -3,6 +3,13 @@
 // stands (and hidden behind a wall), GL objects released, textures it cannot draw said.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -19,6 +26,8 @@
 #include "tourgen/export/tour_export.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
+#include "tourgen/base/limits.h"
+#include "tourgen/video/png_io.h"
 
 namespace fs = std::filesystem;
 
@@ -198,6 +207,88 @@ TEST_F(Render, ATextureWithoutTextureCoordinatesIsAWarningNamingItAndTheObject) 
   EXPECT_NE(w.message.find("checker.png"), std::string::npos) << w.message;
   EXPECT_NE(w.message.find("object \"box\""), std::string::npos) << w.message;
   EXPECT_NE(w.message.find("no texture coordinates"), std::string::npos) << w.message;
+}
+
+/// oneBox() with texture coordinates and `file` as its material's texture.
+Scene texturedBox(const std::string& file) {
+  Scene scene = oneBox();
+  scene.source_path = "hand-made";
+  scene.materials[0].texture_file = file;
+  scene.has_uvs = true;
+  for (std::size_t t = 0; t < scene.triangleCount(); ++t) scene.uvs.insert(scene.uvs.end(), {0, 0, 1, 0, 1, 1});
+  return scene;
+}
+
+/// Sets the memory budget for one test and restores the default afterwards.
+struct Budget {
+  explicit Budget(std::uint64_t bytes) { setMemoryBudgetBytes(bytes); }
+  ~Budget() { setMemoryBudgetBytes(0); }
+};
+
+TEST_F(Render, ATextureBeyondTheMemoryBudgetIsSkippedFromItsHeaderNamingTheFigure) {
+  // A 16,384^2 PNG (783 kB) rendered at 3.5 GB under --max-memory 1G. Its header is all
+  // the estimate reads: this file has the header and no pixels, so decoding it would fail.
+  const test::ScratchDir scratch("big_texture");
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  const unsigned char ihdr[] = {0, 0, 0, 13, 'I', 'H', 'D', 'R', 0, 0, 0x40, 0, 0, 0, 0x40, 0, 8, 6, 0, 0, 0, 0, 0, 0, 0};
+  png.append(reinterpret_cast<const char*>(ihdr), sizeof ihdr);
+  const std::string file = scratch.write("huge.png", png);
+  const Budget budget(std::uint64_t(1) << 30);  // --max-memory 1G
+  Diagnostics diag;
+  SceneRenderer r(texturedBox(file), 64, 48, 1, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(diag.warningCount(), 1);
+  const std::string& w = diag.items()[0].message;
+  EXPECT_NE(w.find("huge.png\" (16384 x 16384 texels) is not drawn: decoding it alone takes 1.07 GB (16384 x 16384 x 4 "
+                   "bytes), which leaves no room in the memory budget of 1.07 GB (--max-memory)"),
+            std::string::npos)
+      << w;
+}
+
+TEST_F(Render, ATextureThatFitsOnlySmallerIsHalvedWithAWarning) {
+  const test::ScratchDir scratch("halved_texture");
+  const int side = 512;
+  std::vector<uint8_t> rgb(static_cast<std::size_t>(side) * side * 3, 200);
+  std::string why;
+  const std::string file = (scratch.dir / "tex.png").string();
+  ASSERT_TRUE(writePng(file, rgb.data(), side, side, side * 3, why)) << why;
+  // Decoding takes 1.05 MB; with its mipmaps the full texture would add 1.4 MB: over 2 MB.
+  const Budget budget(2000000);
+  Diagnostics diag;
+  SceneRenderer r(texturedBox(file), 64, 48, 1, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(diag.warningCount(), 1);
+  const std::string& w = diag.items()[0].message;
+  EXPECT_NE(w.find("(512 x 512 texels) is drawn at 256 x 256: at full size with its mipmaps (1.4 MB) it needs about"),
+            std::string::npos)
+      << w;
+}
+
+TEST_F(Render, ATextureThatIsAFifoIsNotWaitedOn) {
+  // stb_image's fopen waited for a writer for ever. A writer that comes after 3 s lets the
+  // old reader go on (to fail the test, not hang it); the renderer must not have waited.
+  const test::ScratchDir scratch("fifo_texture");
+  const std::string fifo = (scratch.dir / "fifo.png").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([fifo] {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(6);
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    while (std::chrono::steady_clock::now() < until) {
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // succeeds only while a reader waits
+      if (fd >= 0) {
+        ::close(fd);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  Diagnostics diag;
+  SceneRenderer r(texturedBox(fifo), 64, 48, 1, diag);
+  writer.join();
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(diag.warningCount(), 1);
+  EXPECT_NE(diag.items()[0].message.find("cannot be read (it is a FIFO, not a regular file)"), std::string::npos)
+      << diag.items()[0].message;
 }
 
 TEST_F(Render, TheSameFrameTwiceIsByteIdentical) {

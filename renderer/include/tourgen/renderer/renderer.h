@@ -179,6 +179,12 @@ class SceneRenderer {
   /// One GL texture per distinct image of the materials (into textures_); each material's
   /// texture (0: none). Images not drawn are warnings in `diag`.
   std::vector<unsigned> uploadTextures(const Scene& scene, Diagnostics& diag);
+  /// One image file as a GL texture (0: not drawn, with a warning naming `file` in
+  /// `source`'s diagnostics). Opened without waiting and read only as a regular file; its
+  /// size read from its header first: skipped when decoding it does not fit the memory
+  /// budget beside `resident_bytes` (the textures before it), halved until it fits with
+  /// its mipmaps (w x h x 4 x 4/3) otherwise, with a warning naming the figure.
+  unsigned uploadTexture(const std::string& file, const std::string& source, double& resident_bytes, Diagnostics& diag);
   /// A Batch per chunk of `order` (wholly transparent materials left out) into batches_.
   void makeBatches(const Scene& scene, const std::vector<uint32_t>& order,
                    const std::vector<std::pair<std::size_t, std::size_t>>& chunks,
