@@ -1065,9 +1065,10 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     char count[64], one[64];
     std::snprintf(count, sizeof count, "%.3g", proto_nodes);
     std::snprintf(one, sizeof one, "%.3g", largest_nodes);
+    const int largest_line = protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0;
     const std::string which = " (one instance of PROTO " + largest + ", line " +
-                              std::to_string(protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0) +
-                              ", makes " + one + ")";
+                              std::to_string(x3d_lines.active ? x3d.lineOf(largest_line) : largest_line) + ", makes " +
+                              one + ")";  // the diagnostic's own line is mapped to X3D's by X3dLines
     if (proto_nodes > kProtoBombNodes && proto_nodes > kMaxProtoNodesPerTextByte * static_cast<double>(bytes.size())) {
       ctx.diag->error(path, protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0,
                       "the PROTO instances of this file would expand its " + describeBytes(static_cast<double>(bytes.size())) +

@@ -497,6 +497,7 @@ TEST(LoadVrml, TheX3dProtoInstanceBombIsRefusedAtItsProtoDeclare) {
   EXPECT_NE(d.firstError()->message.find("refused as an instancing bomb before parsing"), std::string::npos)
       << firstErrorOf(d);
   EXPECT_EQ(d.firstError()->line, 12) << firstErrorOf(d);  // <ProtoDeclare name="L8">, in the X3D file
+  EXPECT_NE(d.firstError()->message.find("one instance of PROTO L8, line 12,"), std::string::npos) << firstErrorOf(d);
 }
 
 /// Files f0 .. f<n-1>: each inlines the next `uses` times; the last is one Box.
