@@ -75,6 +75,7 @@
 #include "vrml_bounds.h"
 #include "vrml_lenient.h"
 #include "vrml_validate.h"
+#include "vrml_tokens.h"
 #include "x3d_classic.h"
 #include "x3d_translate.h"
 #include "vrml_walk.h"
@@ -874,8 +875,15 @@ std::string protoCycle(const ProtoUses& p, int& line_out) {
 /// theirs (nested PROTOs multiply: 10 instances a level over 9 levels are 10^9 nodes from
 /// 400 bytes). Counted from the text, before parsing. `p` has no cycle (protoCycle()).
 /// `largest`/`largest_nodes` name the PROTO whose one instance expands most.
-double protoExpansionNodes(const ProtoUses& p, std::string& largest, double& largest_nodes) {
+double protoExpansionNodes(const ProtoUses& p, const std::map<std::string, double>& external, std::string& largest,
+                           double& largest_nodes) {
   std::map<std::string, double> nodes;  // PROTO -> nodes one instance creates
+  auto instanceNodes = [&](const std::string& type) -> double {  // what one instance of `type` adds below itself
+    auto it = nodes.find(type);
+    if (it != nodes.end()) return it->second;
+    auto e = external.find(type);
+    return e != external.end() ? e->second : 0.0;
+  };
   // Post-order without recursion (a file may chain thousands of PROTOs).
   for (const auto& [name, used] : p.uses) {
     std::vector<std::pair<std::string, bool>> stack{{name, false}};
@@ -894,22 +902,71 @@ double protoExpansionNodes(const ProtoUses& p, std::string& largest, double& lar
       }
       stack.pop_back();
       double sum = 0;
-      for (const auto& [w, count] : uses) {
-        auto it = nodes.find(w);
-        sum += count * (1 + (it == nodes.end() ? 0.0 : it->second));
-      }
+      for (const auto& [w, count] : uses) sum += count * (1 + instanceNodes(w));
       nodes[v] = sum;
     }
   }
   largest_nodes = 0;
   for (const auto& [name, n] : nodes)
     if (n > largest_nodes) largest = name, largest_nodes = n;
+  for (const auto& [name, n] : external)
+    if (n > largest_nodes) largest = name, largest_nodes = n;
   double total = 0;
-  for (const auto& [type, count] : p.top) {
-    auto it = nodes.find(type);
-    if (it != nodes.end()) total += count * it->second;
-  }
+  for (const auto& [type, count] : p.top) total += count * instanceNodes(type);
   return total;
+}
+
+/// The nodes one instance of each EXTERNPROTO of the file `bytes` (at `path`) creates,
+/// counted from the text of the file its first usable URL names (as protoExpansionNodes()
+/// counts a PROTO of the file itself), so that nested PROTOs in another file multiply in
+/// the estimate too. A URL outside the asset root, not a regular file or unreadable counts
+/// nothing here (the reader skips or refuses it). EXTERNPROTOs of that file count as plain
+/// nodes (one level of files is followed).
+std::map<std::string, double> externProtoNodes(const std::string& bytes, const std::string& path, const AssetRoot& root) {
+  std::map<std::string, double> out;
+  if (bytes.find("EXTERNPROTO") == std::string::npos) return out;
+  const fs::path dir = fs::path(path).parent_path();
+  vrml_text::Lexer lex(bytes);
+  for (vrml_text::Token t = lex.next(); t.kind != vrml_text::Token::End && t.kind != vrml_text::Token::Bad; t = lex.next()) {
+    if (t.kind != vrml_text::Token::Word || t.text != "EXTERNPROTO") continue;
+    const vrml_text::Token name = lex.next();
+    if (name.kind != vrml_text::Token::Word || lex.peek().kind != vrml_text::Token::LBracket) continue;
+    for (int depth = 0;;) {  // the interface [ … ]
+      const vrml_text::Token i = lex.next();
+      if (i.kind == vrml_text::Token::End || i.kind == vrml_text::Token::Bad) return out;
+      if (i.kind == vrml_text::Token::LBracket) ++depth;
+      else if (i.kind == vrml_text::Token::RBracket && --depth == 0) break;
+    }
+    std::vector<std::string> urls;
+    if (lex.peek().kind == vrml_text::Token::String) {
+      urls.push_back(lex.next().text);
+    } else if (lex.peek().kind == vrml_text::Token::LBracket) {
+      lex.next();
+      while (lex.peek().kind == vrml_text::Token::String) urls.push_back(lex.next().text);
+    }
+    for (const std::string& url : urls) {
+      const std::string local = localPathOfUrl(url, dir);
+      if (local.empty() || !root.contains(local) || !notARegularFile(local).empty()) continue;
+      std::string text, why;
+      if (!readFileMaybeGzip(local, text, why)) break;
+      const ProtoUses theirs = protoUses(withoutCommentsAndStrings(text));
+      const std::size_t hash = url.find('#');
+      std::string wanted = hash == std::string::npos ? std::string() : url.substr(hash + 1);
+      if (wanted.empty() && !theirs.declared_at.empty()) {  // the first PROTO of the file
+        int first_line = INT_MAX;
+        for (const auto& [proto, line] : theirs.declared_at)
+          if (line < first_line) first_line = line, wanted = proto;
+      }
+      ProtoUses one = theirs;
+      one.top.clear();
+      one.top[wanted] = 1;
+      std::string unused;
+      double unused_nodes = 0;
+      if (theirs.uses.count(wanted)) out[name.text] = protoExpansionNodes(one, {}, unused, unused_nodes);
+      break;
+    }
+  }
+  return out;
 }
 
 /// True when `path` ends in `e` (lower case), whatever the case of the path.
@@ -1060,15 +1117,17 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     // Bounded work: the nodes the PROTO instances create, counted before Coin creates them.
     std::string largest;
     double largest_nodes = 0;
-    const double proto_nodes = protoExpansionNodes(protos, largest, largest_nodes);
+    const double proto_nodes = protoExpansionNodes(protos, externProtoNodes(bytes, path, *ctx.root), largest, largest_nodes);
     std::string why;
     char count[64], one[64];
     std::snprintf(count, sizeof count, "%.3g", proto_nodes);
     std::snprintf(one, sizeof one, "%.3g", largest_nodes);
     const int largest_line = protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0;
-    const std::string which = " (one instance of PROTO " + largest + ", line " +
-                              std::to_string(x3d_lines.active ? x3d.lineOf(largest_line) : largest_line) + ", makes " +
-                              one + ")";  // the diagnostic's own line is mapped to X3D's by X3dLines
+    const std::string which =
+        largest_line > 0 ? " (one instance of PROTO " + largest + ", line " +
+                               std::to_string(x3d_lines.active ? x3d.lineOf(largest_line) : largest_line) + ", makes " +
+                               one + ")"  // the diagnostic's own line is mapped to X3D's by X3dLines
+                         : " (one instance of EXTERNPROTO " + largest + " makes " + one + ")";
     if (proto_nodes > kProtoBombNodes && proto_nodes > kMaxProtoNodesPerTextByte * static_cast<double>(bytes.size())) {
       ctx.diag->error(path, protos.declared_at.count(largest) ? protos.declared_at.at(largest) : 0,
                       "the PROTO instances of this file would expand its " + describeBytes(static_cast<double>(bytes.size())) +

@@ -478,6 +478,23 @@ TEST(LoadVrml, ANestedProtoBombIsRefusedFromItsTextBeforeParsing) {
   EXPECT_GT(s->triangleCount(), 1000u);
 }
 
+TEST(LoadVrml, ANestedProtoBombInAnExternProtoFileIsCountedToo) {
+  // The PROTOs in another file, instanced 10 times here through an EXTERNPROTO.
+  const test::ScratchDir scratch("externproto_bomb");
+  const std::string lib = nestedProtos(9, 10);
+  scratch.write("lib.wrl", lib.substr(0, lib.find("\nL8 {")) + "\n");  // the PROTOs alone: none instanced there
+  std::string model = "#VRML V2.0 utf8\nEXTERNPROTO Big [ ] \"lib.wrl#L8\"\n";
+  for (int i = 0; i < 10; ++i) model += "Big { }\n";
+  const Limits limits;
+  Diagnostics d;
+  EXPECT_FALSE(loadScene(scratch.write("model.wrl", model), {}, d));
+  ASSERT_EQ(d.errorCount(), 1) << firstErrorOf(d);
+  EXPECT_NE(d.firstError()->message.find("about 3.22e+09 nodes (one instance of EXTERNPROTO Big makes 3.22e+08)"),
+            std::string::npos)
+      << firstErrorOf(d);
+  EXPECT_NE(d.firstError()->message.find("refused as an instancing bomb before parsing"), std::string::npos);
+}
+
 TEST(LoadVrml, TheX3dProtoInstanceBombIsRefusedAtItsProtoDeclare) {
   // The same bomb in X3D's XML encoding (took 4.3 GB in 15 s).
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Immersive\" version=\"3.3\">\n<Scene>\n"
