@@ -1221,6 +1221,11 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
                             "indices in " + std::to_string(sets) + " IndexedFaceSet" + (sets == 1 ? "" : "s") +
                             (short_face_line > 0 ? " (the first at this line)" : "") +
                             ": a face needs at least 3 vertices (an empty one, or one of 1 or 2, has no surface)");
+    if (const long dropped = dropShortPolylines(root, sets))
+      ctx.diag->warning(path, 0,
+                        "dropped " + std::to_string(dropped) + " polyline" + (dropped == 1 ? "" : "s") +
+                            " of fewer than 2 indices in " + std::to_string(sets) + " IndexedLineSet" +
+                            (sets == 1 ? "" : "s") + ": a line needs at least 2 vertices");
   }
   {
     int which = -1;

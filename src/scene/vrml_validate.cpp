@@ -292,6 +292,72 @@ bool checkIndexText(const std::string& path, const std::string& blanked, int& sh
   return ok;
 }
 
+namespace {
+
+/// Removes the runs (faces, polylines) of `coord_index` with fewer than `min_corners`
+/// indices, and their entries in `per_vertex` (lists that follow coordIndex entry for
+/// entry) and `per_run` (one entry per non-empty run, or none: then the run's own number
+/// indexes its values, so an index list of the kept runs' numbers is made when `values` is
+/// there). Returns the runs removed (an empty run between two -1 counts: Coin reads it).
+long dropShortRuns(SoMFInt32& coord_index, int min_corners, const std::vector<SoMFInt32*>& per_vertex,
+                   const std::vector<std::pair<SoMFInt32*, const SoNode*>>& per_run) {
+  const int n = coord_index.getNum();
+  const int32_t* ci = coord_index.getValues(0);
+  // The runs [begin, end) of coordIndex; `number` counts the non-empty ones, as per-face
+  // attributes count them (faceCount()).
+  struct Run {
+    int begin, end, number;
+  };
+  std::vector<Run> kept;
+  long dropped = 0;
+  int number = 0;
+  for (int b = 0; b <= n;) {
+    int e = b;
+    while (e < n && ci[e] != -1) ++e;
+    if (e < n || e > b) {  // a run closed by -1, or the last one when not empty
+      if (e - b >= min_corners) kept.push_back({b, e, number});
+      else ++dropped;
+      if (e > b) ++number;
+    }
+    b = e + 1;
+  }
+  if (dropped == 0) return 0;
+  const int runs = number;
+  auto set = [](SoMFInt32& f, const std::vector<int32_t>& v) {
+    f.setValues(0, static_cast<int>(v.size()), v.data());
+    f.setNum(static_cast<int>(v.size()));
+  };
+  for (SoMFInt32* index : per_vertex) {
+    if (index->getNum() < n) continue;  // empty (coordIndex serves), or refused by validateVrmlGeometry()
+    std::vector<int32_t> out;
+    for (const Run& r : kept) {
+      for (int k = r.begin; k < r.end; ++k) out.push_back((*index)[k]);
+      out.push_back(-1);
+    }
+    set(*index, out);
+  }
+  for (const auto& [index, values] : per_run) {
+    std::vector<int32_t> out;
+    if (index->getNum() >= runs) {
+      for (const Run& r : kept) out.push_back((*index)[r.number]);
+    } else if (index->getNum() == 0 && values) {
+      for (const Run& r : kept) out.push_back(r.number);  // the run's own entry, by its number
+    } else {
+      continue;
+    }
+    set(*index, out);
+  }
+  std::vector<int32_t> out;
+  for (const Run& r : kept) {
+    out.insert(out.end(), ci + r.begin, ci + r.end);
+    out.push_back(-1);
+  }
+  set(coord_index, out);
+  return dropped;
+}
+
+}  // namespace
+
 long dropShortFaces(SoNode* root, long& sets_out) {
   std::set<SoNode*> visited;
   std::vector<SoVRMLIndexedFaceSet*> sets;
@@ -301,64 +367,31 @@ long dropShortFaces(SoNode* root, long& sets_out) {
   long dropped = 0;
   sets_out = 0;
   for (SoVRMLIndexedFaceSet* fs : sets) {
-    const int n = fs->coordIndex.getNum();
-    const int32_t* ci = fs->coordIndex.getValues(0);
-    // The faces as runs [begin, end) of coordIndex; `face` numbers the non-empty ones, as
-    // per-face attributes count them (faceCount()).
-    struct Run {
-      int begin, end, face;
-    };
-    std::vector<Run> kept;
-    long short_faces = 0;  // runs of 0 to 2 indices (an empty one too: Coin reads it as a face)
-    int face = 0;
-    for (int b = 0; b <= n;) {
-      int e = b;
-      while (e < n && ci[e] != -1) ++e;
-      if (e < n || e > b) {  // a run closed by -1, or the last one when not empty
-        if (e - b >= 3) kept.push_back({b, e, face});
-        else ++short_faces;
-        if (e > b) ++face;
-      }
-      b = e + 1;
-    }
-    if (short_faces == 0) continue;
-    const int faces = face;
-    ++sets_out;
-    dropped += short_faces;
-    auto perVertex = [&](SoMFInt32& index) {  // entries follow coordIndex's
-      if (index.getNum() < n) return;
-      std::vector<int32_t> out;
-      for (const Run& r : kept) {
-        for (int k = r.begin; k < r.end; ++k) out.push_back(index[k]);
-        out.push_back(-1);
-      }
-      index.setValues(0, static_cast<int>(out.size()), out.data());
-      index.setNum(static_cast<int>(out.size()));
-    };
-    auto perFace = [&](SoMFInt32& index, const SoNode* values) {  // one entry per face
-      std::vector<int32_t> out;
-      if (index.getNum() >= faces) {
-        for (const Run& r : kept) out.push_back(index[r.face]);
-      } else if (index.getNum() == 0 && values) {
-        for (const Run& r : kept) out.push_back(r.face);  // the face's own entry, by its number
-      } else {
-        return;
-      }
-      index.setValues(0, static_cast<int>(out.size()), out.data());
-      index.setNum(static_cast<int>(out.size()));
-    };
-    if (fs->normalPerVertex.getValue()) perVertex(fs->normalIndex);
-    else perFace(fs->normalIndex, fs->normal.getValue());
-    if (fs->colorPerVertex.getValue()) perVertex(fs->colorIndex);
-    else perFace(fs->colorIndex, fs->color.getValue());
-    perVertex(fs->texCoordIndex);
-    std::vector<int32_t> out;
-    for (const Run& r : kept) {
-      out.insert(out.end(), ci + r.begin, ci + r.end);
-      out.push_back(-1);
-    }
-    fs->coordIndex.setValues(0, static_cast<int>(out.size()), out.data());
-    fs->coordIndex.setNum(static_cast<int>(out.size()));
+    std::vector<SoMFInt32*> per_vertex{&fs->texCoordIndex};
+    std::vector<std::pair<SoMFInt32*, const SoNode*>> per_face;
+    if (fs->normalPerVertex.getValue()) per_vertex.push_back(&fs->normalIndex);
+    else per_face.push_back({&fs->normalIndex, fs->normal.getValue()});
+    if (fs->colorPerVertex.getValue()) per_vertex.push_back(&fs->colorIndex);
+    else per_face.push_back({&fs->colorIndex, fs->color.getValue()});
+    if (const long d = dropShortRuns(fs->coordIndex, 3, per_vertex, per_face)) dropped += d, ++sets_out;
+  }
+  return dropped;
+}
+
+long dropShortPolylines(SoNode* root, long& sets_out) {
+  std::set<SoNode*> visited;
+  std::vector<SoVRMLIndexedLineSet*> sets;
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
+    if (n->isOfType(SoVRMLIndexedLineSet::getClassTypeId())) sets.push_back(static_cast<SoVRMLIndexedLineSet*>(n));
+  });
+  long dropped = 0;
+  sets_out = 0;
+  for (SoVRMLIndexedLineSet* ls : sets) {
+    std::vector<SoMFInt32*> per_vertex;
+    std::vector<std::pair<SoMFInt32*, const SoNode*>> per_line;
+    if (ls->colorPerVertex.getValue()) per_vertex.push_back(&ls->colorIndex);
+    else per_line.push_back({&ls->colorIndex, ls->color.getValue()});
+    if (const long d = dropShortRuns(ls->coordIndex, 2, per_vertex, per_line)) dropped += d, ++sets_out;
   }
   return dropped;
 }

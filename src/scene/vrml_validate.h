@@ -27,6 +27,11 @@ bool checkIndexText(const std::string& path, const std::string& blanked, int& sh
 /// validateVrmlGeometry(). Returns the faces removed; `sets_out` the face sets changed.
 long dropShortFaces(SoNode* root, long& sets_out);
 
+/// The same for the polylines of every IndexedLineSet: those of fewer than 2 indices go
+/// ([ -1 -1 -1 ] made Coin generate a segment from outside the array). Lines add no
+/// surface, so nothing else depends on them.
+long dropShortPolylines(SoNode* root, long& sets_out);
+
 /// Every IndexedFaceSet / IndexedLineSet reachable from `root` has a Coordinate when it
 /// has indices, and every coord/normal/color/texCoord index lies inside its array.
 /// Returns false with one error in `diag` (naming the shape's nearest DEF name, the

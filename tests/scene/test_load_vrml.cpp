@@ -670,6 +670,15 @@ TEST(LoadVrml, FacesOfFewerThanThreeIndicesAreDroppedWithAWarning) {
     EXPECT_NEAR(colours[1].z, 1, 1e-6);
     for (float c : s->positions) EXPECT_TRUE(c == 0 || c == 1) << c;  // every vertex is one of the file's
   }
+  {  // An IndexedLineSet of [ -1 -1 -1 ]: Coin made a segment of it from outside the array.
+    Diagnostics d;
+    auto s = loadScene(scratch.write("lines.wrl", "#VRML V2.0 utf8\nShape { geometry Box { } }\nShape { geometry IndexedLineSet {"
+                                                  " coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n coordIndex [ -1 -1 -1 ] } }\n"),
+                       {}, d);
+    ASSERT_TRUE(s) << firstErrorOf(d);
+    EXPECT_TRUE(warningWith(d, "dropped 3 polylines of fewer than 2 indices in 1 IndexedLineSet"));
+    EXPECT_FALSE(warningWith(d, "line segment")) << "a segment was made of no indices";
+  }
 }
 
 TEST(LoadVrml, IndicesBeyondThirtyTwoBitsAreRefusedWithTheFilesOwnNumberAndLine) {
