@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "loaders.h"
+#include "references.h"
 #include "scene_builder.h"
 #include "tourgen/base/paths.h"
 
@@ -83,11 +84,31 @@ class RootedIOSystem : public Assimp::DefaultIOSystem {
   }
   /// The files refused, in the order first asked for.
   const std::vector<std::string>& refused() const { return refused_; }
+  /// The files inside the root refused because they are no regular file (a FIFO would
+  /// block the importer's fopen until the load timeout, a device for ever): name, kind.
+  const std::vector<std::pair<std::string, std::string>>& notRegular() const { return not_regular_; }
 
  private:
+  /// `file` as the model names its references: relative to the model's folder when inside it.
+  std::string asNamed(const char* file) const {
+    std::error_code ec;
+    const fs::path abs = fs::absolute(file, ec).lexically_normal();
+    const fs::path rel = abs.lexically_relative(model_dir_);
+    return ec || rel.empty() ? abs.string() : rel.string();
+  }
   bool allowed(const char* file, const char* mode) const {
     const std::string m = mode ? mode : "";
-    if (file && m.find_first_of("wa+") == std::string::npos && root_.contains(file)) return true;
+    if (file && m.find_first_of("wa+") == std::string::npos && root_.contains(file)) {
+      // stat only, never opened: a FIFO, a device or a socket is refused (a folder, asked
+      // about on the way to a file, and a missing file are the importer's to find out).
+      const std::string kind = notARegularFile(file);
+      if (kind.empty() || kind == "not found" || kind == "a folder") return true;
+      const std::string name = asNamed(file);
+      if (std::find_if(not_regular_.begin(), not_regular_.end(), [&](const auto& p) { return p.first == name; }) ==
+          not_regular_.end())
+        not_regular_.push_back({name, kind});
+      return false;
+    }
     std::error_code ec;
     // A folder is asked about on the way to a file (the OBJ importer's ../victim for
     // ../victim/evil.mtl): refused, and said of the file only.
@@ -101,6 +122,7 @@ class RootedIOSystem : public Assimp::DefaultIOSystem {
   const AssetRoot& root_;
   fs::path model_dir_;
   mutable std::vector<std::string> refused_;
+  mutable std::vector<std::pair<std::string, std::string>> not_regular_;
 };
 
 /// The number after the first "line" or "Line" (then blanks, an optional ':' and
@@ -619,6 +641,12 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
   if (!ai || !ai->mRootNode) {
     std::string why = imp.GetErrorString();
     if (why.empty() && !log.empty()) why = log.back();
+    if (!files->notRegular().empty()) {
+      const auto& [name, kind] = files->notRegular().front();
+      diag.error(path, 0, "the file " + quoteUserText(name) + " names " + kind +
+                              ", not a regular file: not read; the importer cannot read the model without it");
+      return false;
+    }
     if (!files->refused().empty()) {  // most likely why: say which file and what to do
       diag.error(path, 0, asset_root.outside("the file", files->refused().front()) + "; the importer cannot read the "
                                                                                        "model without it");
@@ -702,6 +730,9 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
 
   for (const std::string& f : files->refused())
     diag.warning(path, 0, asset_root.outside("the file", f) + "; the importer went on without it");
+  for (const auto& [name, kind] : files->notRegular())
+    diag.warning(path, 0, "the file " + quoteUserText(name) + " names " + kind +
+                              ", not a regular file: not read; the importer went on without it");
   for (const std::string& t : refused_textures)
     diag.warning(path, 0, asset_root.outside("texture", t) + "; the model is drawn without it");
   for (const auto& [key, triangles] : w.without_uv)

@@ -1,6 +1,7 @@
 // Formats through assimp: OBJ+MTL, STL (Z-up), glTF node transforms and cameras.
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <sys/stat.h>
 #include <iterator>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <cmath>
 
 #include "test_paths.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/scene/load.h"
 
 namespace tourgen {
@@ -182,6 +184,23 @@ TEST(LoadAssimp, X3dGoesThroughOurFrontEndInBothEncodingsAndTheBinaryOneIsRefuse
   EXPECT_FALSE(loadScene((dir / "m.x3db").string(), {}, d3));
   ASSERT_EQ(d3.errorCount(), 1);
   EXPECT_NE(d3.firstError()->message.find("binary encoding (.x3db) is not read"), std::string::npos);
+}
+
+TEST(LoadAssimp, AMaterialLibraryThatIsAFifoIsNotOpened) {
+  // assimp's OBJ importer fopen()ed its mtllib and waited on the FIFO until the load timeout.
+  const test::ScratchDir scratch("obj_fifo");
+  ASSERT_EQ(::mkfifo((scratch.dir / "pipe.mtl").c_str(), 0600), 0);
+  const std::string obj = scratch.write("tri.obj", "mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  setLoadTimeoutSeconds(10);
+  Diagnostics d;
+  auto s = loadScene(obj, {}, d);
+  setLoadTimeoutSeconds(0);
+  ASSERT_TRUE(s) << (d.firstError() ? formatDiagnostic(*d.firstError()) : "");
+  EXPECT_EQ(s->triangleCount(), 1u);
+  bool said = false;
+  for (const Diagnostic& w : d.items())
+    said |= w.message.find("the file \"pipe.mtl\" names a FIFO, not a regular file: not read") != std::string::npos;
+  EXPECT_TRUE(said) << (d.items().empty() ? "(no diagnostics)" : formatDiagnostic(d.items()[0]));
 }
 
 }  // namespace
