@@ -625,7 +625,7 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
     inlines.push_back(static_cast<SoVRMLInline*>(n));
   for (SoVRMLInline* inl : inlines) {
     if (inl->url.getNum() == 0) continue;
-    std::string found, tried, refused;
+    std::string found, tried, refused, special;
     for (int u = 0; u < inl->url.getNum() && found.empty(); ++u) {
       std::string url = inl->url[u].getString();
       std::string local = localPathOfUrl(url, dir);
@@ -636,12 +636,18 @@ bool resolveInlines(SoSeparator* root, const std::string& path, const std::strin
         if (refused.empty()) refused = url;
         continue;
       }
-      if (isFile(local)) found = local;
+      const std::string kind = notARegularFile(local);  // stat only: a FIFO is never opened
+      if (kind.empty()) found = local;
+      else if (kind != "not found" && special.empty()) special = quoteUserText(url) + " names " + kind;
     }
     std::string first_url = inl->url[0].getString();
     int line = lineOfText(bytes, "\"" + first_url + "\"");
     if (found.empty() && !refused.empty()) {
       ctx.diag->warning(path, lineOfText(bytes, "\"" + refused + "\""), ctx.root->outside("Inline", refused) + "; skipped");
+      continue;
+    }
+    if (found.empty() && !special.empty()) {
+      ctx.diag->warning(path, line, "Inline " + special + ", not a regular file: not read; skipped");
       continue;
     }
     if (found.empty()) {

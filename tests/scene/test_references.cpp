@@ -504,6 +504,16 @@ TEST_F(References, AFifoADeviceOrAFolderInsideTheFolderIsNamedAsSuchAndNeverOpen
         << allMessages(d);
     for (const Material& mat : s->materials) EXPECT_TRUE(mat.texture_file.empty()) << mat.texture_file;
   }
+  {  // an Inline naming one is skipped, as a missing one is, with a warning that says what it is
+    const std::string m = write("inline.wrl", "#VRML V2.0 utf8\nShape { geometry Box { } }\nInline { url \"fifo.iv\" }\n");
+    Diagnostics d;
+    ASSERT_TRUE(loadScene(m, {}, d)) << allMessages(d);
+    ASSERT_EQ(d.warningCount(), 1) << allMessages(d);
+    EXPECT_EQ(d.items()[0].line, 3);
+    EXPECT_NE(d.items()[0].message.find("Inline \"fifo.iv\" names a FIFO, not a regular file: not read; skipped"),
+              std::string::npos)
+        << allMessages(d);
+  }
   for (const auto& [name, kind] : std::vector<std::pair<std::string, std::string>>{
            {"fifo.iv", "a FIFO"}, {"folder.iv", "a folder"}, {"/dev/zero", "a device"}}) {
     SCOPED_TRACE(name);
