@@ -15,7 +15,7 @@ function(tourgen_test name)
 endfunction()
 
 # Output files and folders (issue 30): safe_write.h, output_folder.h.
-tourgen_test(test_base SOURCES base/test_safe_write.cpp base/test_output_folder.cpp LIBS tourgen::base)
+tourgen_test(test_base SOURCES base/test_safe_write.cpp base/test_output_folder.cpp base/test_line_reader.cpp LIBS tourgen::base)
 tourgen_test(test_scene
   SOURCES scene/test_load_vrml.cpp scene/test_load_assimp.cpp scene/test_corpus.cpp scene/test_demo_factory.cpp
           scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp scene/test_references.cpp
@@ -35,7 +35,7 @@ tourgen_test(test_golden SOURCES golden/test_golden.cpp
   LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
 tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
-tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp LIBS tourgen::pipeline)
+tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
           cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp cli/test_asset_root.cpp

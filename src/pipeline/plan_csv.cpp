@@ -12,10 +12,14 @@
 #include <vector>
 
 #include "tourgen/base/limits.h"
+#include "tourgen/base/line_reader.h"
 #include "tourgen/base/safe_write.h"
 
 namespace tourgen {
 namespace {
+
+constexpr double kMaxCsvCoordinate_m = 1e6;  ///< |x|, |y|, |z| of a plan CSV's rows
+constexpr double kMaxCsvHeading_deg = 1e6;   ///< |heading| of guide.csv's rows
 
 /// No "-0.0000" in the files: values that print as zero are zero.
 double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
@@ -42,14 +46,31 @@ bool readRows(const std::string& path, const std::string& header, std::size_t co
     diag.error(path, 0, "is " + describeBytes(static_cast<double>(bytes)) + " of CSV: reading it " + why);
     return false;
   }
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line) || line != header) {
+  BoundedLineReader lines(in, kMaxCsvLineBytes);  // a 1.5 GB line costs 4 kB, not 1.5 GB
+  const auto tooLong = [&] {
+    diag.error(path, lines.lineNumber(), "the line is longer than " + std::to_string(kMaxCsvLineBytes) + " bytes; a row of " +
+                                             std::filesystem::path(path).filename().string() + " has " +
+                                             std::to_string(columns) + " numbers: is it the right file?");
+    return false;
+  };
+  BoundedLineReader::Result got = lines.next(line);
+  if (got == BoundedLineReader::Result::TooLong) return tooLong();
+  if (got != BoundedLineReader::Result::Line || line != header) {
     diag.error(path, 1, "the first line must be \"" + header + "\" (a " + std::filesystem::path(path).filename().string() +
                             " written by tourgen plan)");
     return false;
   }
-  for (int number = 2; std::getline(in, line); ++number) {
+  for (;;) {
+    got = lines.next(line);
+    if (got == BoundedLineReader::Result::End) break;
+    if (got == BoundedLineReader::Result::TooLong) return tooLong();
+    const int number = lines.lineNumber();
+    if (got == BoundedLineReader::Result::Error) {
+      diag.error(path, 0, "cannot be read");
+      return false;
+    }
     std::vector<double> row;
     std::stringstream ss(line);
     std::string cell;
@@ -57,7 +78,7 @@ bool readRows(const std::string& path, const std::string& header, std::size_t co
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (cell.empty() || *end || !std::isfinite(v)) {
-        diag.error(path, number, "\"" + cell.substr(0, 20) + "\" is not a number");
+        diag.error(path, number, quoteUserText(cell, 20) + " is not a number");  // the bytes as text, never raw
         return false;
       }
       row.push_back(v);
@@ -79,6 +100,20 @@ namespace {
 /// in the map frame, speeds from the neighbours. False with one error at the line.
 bool guideSamples(const std::string& path, const std::vector<std::vector<double>>& g, double time_step_s, GuidePlan& walk,
                   Diagnostics& diag) {
+  static const char* const kColumns[] = {"t", "x", "y", "z", "heading"};
+  for (std::size_t k = 0; k < g.size(); ++k)
+    for (std::size_t c = 1; c < 5; ++c) {
+      // Positions within 1000 km and headings within 10^6 degrees: a walk on a factory
+      // floor; anything beyond is a broken file, refused here at its line and column
+      // rather than printed with 309 digits or blamed on the time step downstream.
+      const double limit = c == 4 ? kMaxCsvHeading_deg : kMaxCsvCoordinate_m;
+      if (std::fabs(g[k][c]) > limit) {
+        diag.error(path, static_cast<int>(k) + 2,
+                   std::string(kColumns[c]) + " = " + shortNumber(g[k][c]) + " is out of range; " + kColumns[c] +
+                       (c == 4 ? " is in degrees, within -1e+06 .. 1e+06" : " is in metres, within -1e+06 .. 1e+06"));
+        return false;
+      }
+    }
   for (std::size_t k = 0; k < g.size(); ++k) {
     const double t = static_cast<double>(k) * time_step_s;
     if (std::fabs(g[k][0] - t) > 1.5e-3) {
@@ -134,6 +169,14 @@ bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, Ca
     return false;
   }
   if (!guideSamples(guide_path, g, time_step_s, walk, diag)) return false;
+  static const char* const kCameraColumns[] = {"t", "x", "y", "z", "look_x", "look_y", "look_z", "l", "alpha", "beta"};
+  for (std::size_t k = 0; k < c.size(); ++k)
+    for (std::size_t col = 1; col < 10; ++col)
+      if (std::fabs(c[k][col]) > kMaxCsvCoordinate_m) {  // metres and degrees alike
+        diag.error(camera_path, static_cast<int>(k) + 2,
+                   std::string(kCameraColumns[col]) + " = " + shortNumber(c[k][col]) + " is out of range (within -1e+06 .. 1e+06)");
+        return false;
+      }
   for (std::size_t k = 0; k < g.size(); ++k)
     if (std::fabs(c[k][0] - g[k][0]) > 1.5e-3) {
       diag.error(camera_path, static_cast<int>(k) + 2, "t differs from guide.csv's at the same row: not one plan");
