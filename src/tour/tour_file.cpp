@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -15,6 +16,7 @@
 #include <map>
 #include <set>
 
+#include "tourgen/base/line_reader.h"
 #include "tourgen/base/paths.h"
 #include "tourgen/tour/tour.h"
 
@@ -60,7 +62,12 @@ class Reader {
                                      " must be a mapping of keys (key: value)"};
     std::vector<std::string> seen;
     for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
+      // A key is a word; yaml-cpp's as<std::string> throws "bad conversion" for the rest.
+      if (!kv.first.IsScalar())
+        throw TourError{lineOf(kv.first), std::string("a key ") + (where.empty() ? "at the top" : "in " + where) + " is " +
+                                              (kv.first.IsMap() ? "a mapping" : kv.first.IsSequence() ? "a list" : "empty") +
+                                              "; keys are plain words (key: value)"};
+      const std::string key = kv.first.Scalar();
       // YAML keys are unique; yaml-cpp would keep the first and drop the second silently.
       if (std::find(seen.begin(), seen.end(), key) != seen.end())
         throw TourError{lineOf(kv.first), "duplicate key " + quoteUserText(join(where, key)) +
@@ -221,6 +228,10 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
   const YAML::Node stops = n["stops"];
   if (!stops || !stops.IsSequence() || stops.size() == 0)
     throw TourError{lineOf(stops ? stops : n), "guide.stops must be a list of at least one stop"};
+  g.stops_line = lineOf(stops);
+  if (stops.size() > kMaxTourStops)
+    throw TourError{lineOf(stops), "guide.stops holds " + std::to_string(stops.size()) + " stops; a tour takes at most " +
+                                       std::to_string(kMaxTourStops) + " (each leg is planned on its own): split the tour"};
   for (std::size_t k = 0; k < stops.size(); ++k) {
     const YAML::Node s = stops[k];
     const std::string where = "guide.stops[" + std::to_string(k) + "]";
@@ -409,6 +420,7 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
 
 void readRender(Reader& r, const YAML::Node& n, Tour& t) {
   r.mapping(n, "render", {"size", "fps", "samples", "avatar"});
+  t.render.line = n["size"] ? lineOf(n["size"]) : n["samples"] ? lineOf(n["samples"]) : lineOf(n);
   if (const YAML::Node s = n["size"]) {
     const auto v = r.numbers(s, "render.size", 2);
     for (double d : v)
@@ -494,8 +506,18 @@ std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string&
     diag.error(path, line, why);
     return std::nullopt;
   };
-  while (std::getline(in, text)) {
-    ++line;
+  BoundedLineReader lines(in, kMaxCsvLineBytes);  // a 1.5 GB line costs 4 kB, not 1.5 GB
+  for (;;) {
+    const BoundedLineReader::Result got = lines.next(text);
+    line = lines.lineNumber();
+    if (got == BoundedLineReader::Result::TooLong)
+      return fail("the line is longer than " + std::to_string(kMaxCsvLineBytes) +
+                  " bytes (comments too); a row is t,dl,dalpha: is it the right file?");
+    if (got == BoundedLineReader::Result::Error) {
+      line = 0;
+      return fail("cannot be read");
+    }
+    if (got == BoundedLineReader::Result::End) break;
     if (!text.empty() && text.back() == '\r') text.pop_back();
     const std::size_t first = text.find_first_not_of(" \t");
     if (first == std::string::npos || text[first] == '#') continue;
@@ -560,14 +582,20 @@ int lineBeyondYamlNesting(const std::string& text, int limit) {
     }
     // The rest of the line: flow brackets outside quotes and comments.
     char quote = 0;
-    for (; k < text.size() && text[k] != '\n'; ++k) {
+    char before = 0;  // the last character before this one that is not a blank (0: none on this line)
+    for (; k < text.size() && text[k] != '\n'; before = text[k] == ' ' || text[k] == '\t' ? before : text[k], ++k) {
       const char c = text[k];
       if (quote) {
         if (c == '\\' && quote == '"') ++k;
         else if (c == quote) quote = 0;
         continue;
       }
-      if (c == '"' || c == '\'') quote = c;
+      // A quote begins a quoted scalar only where a scalar begins (it's, x'y, -'y are plain
+      // text, whose brackets after them count).
+      const bool blank_before = k > 0 && (text[k - 1] == ' ' || text[k - 1] == '\t');
+      if ((c == '"' || c == '\'') &&
+          (before == 0 || std::strchr("[{,", before) || (std::strchr(":-?", before) && blank_before)))
+        quote = c;
       else if (c == '#' && (k == 0 || text[k - 1] == ' ' || text[k - 1] == '\t')) break;
       else if (c == '[' || c == '{') {
         if (++flow + static_cast<int>(indents.size()) > limit) return line;
@@ -625,6 +653,12 @@ std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
   } catch (const YAML::ParserException& e) {
     // The parser may notice a problem only past the last line; name the last line then.
     int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+    if (e.msg == YAML::ErrorMsg::BAD_FILE) {
+      // yaml-cpp's words for its recursion limit (DeepRecursion), for nesting the pre-check
+      // above does not count: said in ours.
+      diag.error(path, line, "the YAML nests too deep here for the parser (a tour needs 5 levels); flatten it");
+      return std::nullopt;
+    }
     std::ifstream in(path);
     int lines = 0, last_content = 0;
     for (std::string l; std::getline(in, l);) {
@@ -634,7 +668,11 @@ std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag) {
     if (line > last_content) line = last_content;
     diag.error(path, line, "not valid YAML: " + e.msg);
   } catch (const YAML::Exception& e) {
-    diag.error(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, std::string("cannot read the tour: ") + e.msg);
+    // Not expected (every value is checked before it is converted); still one message with
+    // the line, in words rather than yaml-cpp's ("bad conversion", "bad file").
+    diag.error(path, e.mark.line >= 0 ? e.mark.line + 1 : 0,
+               "cannot read the tour here: a value is not of the kind its key takes (yaml-cpp: " + quoteUserText(e.msg) +
+                   "); see tours/README.md for the keys");
   }
   return std::nullopt;
 }

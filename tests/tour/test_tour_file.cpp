@@ -273,6 +273,113 @@ TEST_F(TourFiles, DeepNestingIsRefusedAtItsLineNotCalledABadFile) {
   EXPECT_TRUE(readTourFile(write(kBase), ok));
 }
 
+TEST_F(TourFiles, NestingBehindAnApostropheIsCountedAndTheParsersLimitIsNamedInWords) {
+  // An apostrophe inside plain text (x'y) was taken for a quote by the nesting pre-check,
+  // which then skipped the brackets after it: yaml-cpp said "not valid YAML: bad file".
+  const std::string base = kBase;
+  const int extra_line = 1 + static_cast<int>(std::count(base.begin(), base.end(), '\n'));
+  const std::string deep = std::string(600, '[') + std::string(600, ']');
+  for (const std::string& plain : {std::string("x'y"), std::string("-'y"), std::string("x:'y")}) {
+    Diagnostics d;
+    EXPECT_FALSE(readTourFile(write(base + "extra: [" + plain + ", " + deep + "]\n"), d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, extra_line) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("the YAML nests more than 32 levels deep here"), std::string::npos)
+        << formatDiagnostic(*d.firstError());
+  }
+  // A quoted scalar over two lines still hides brackets from the pre-check; the parser's
+  // limit is then said in words, at its line, not as "bad file".
+  Diagnostics d;
+  EXPECT_FALSE(readTourFile(write(base + "extra: ['x\n  [' , " + deep + "]]\n"), d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_EQ(d.firstError()->line, extra_line + 1) << formatDiagnostic(*d.firstError());
+  EXPECT_NE(d.firstError()->message.find("the YAML nests too deep here for the parser"), std::string::npos)
+      << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(d.firstError()->message.find("bad file"), std::string::npos) << formatDiagnostic(*d.firstError());
+  // Quotes where a scalar begins still hide what they hold: brackets in a label are text.
+  Diagnostics ok;
+  EXPECT_TRUE(readTourFile(write(replaceLine(kBase, 9, "    - {position: [1, 2], dwell: 3, label: '" + std::string(40, '[') + "'}")),
+                           ok))
+      << formatDiagnostic(*ok.firstError());
+}
+
+TEST_F(TourFiles, ACommandsLineOverTheBoundIsRefusedAtItsLineEvenAComment) {
+  // A `#` comment of 1.5 GB was read whole (2.1 GB) and skipped: exit 0. Every line is now
+  // read with a bound (line_reader.h): 5,000 bytes are refused at their line.
+  const std::string ok_row = "t,dl,dalpha\n0.5,0.1,0\n";
+  const struct {
+    std::string text;
+    int line;
+  } cases[] = {{ok_row + "# " + std::string(5000, 'x') + "\n1.0,0,0\n", 3},
+               {ok_row + std::string(5000, ' ') + "\n", 3},
+               {"#" + std::string(4096, 'y'), 1}};  // one past the bound, no line break
+  for (const auto& c : cases) {
+    const std::string p = (dir_ / "long.csv").string();
+    std::ofstream(p, std::ios::binary) << c.text;
+    Diagnostics d;
+    EXPECT_FALSE(readCommandsFile(p, d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, c.line) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("the line is longer than 4096 bytes"), std::string::npos)
+        << formatDiagnostic(*d.firstError());
+  }
+  // At the bound (a comment of exactly 4,096 bytes, then a row) it reads.
+  const std::string p = (dir_ / "at.csv").string();
+  std::ofstream(p, std::ios::binary) << "#" + std::string(4095, 'y') + "\n1.5,0.2,-3\n";
+  Diagnostics d;
+  const auto rows = readCommandsFile(p, d);
+  ASSERT_TRUE(rows) << formatDiagnostic(*d.firstError());
+  ASSERT_EQ(rows->size(), 1u);
+  EXPECT_EQ((*rows)[0].line, 2);
+  EXPECT_DOUBLE_EQ((*rows)[0].dalpha_deg, -3);
+}
+
+TEST_F(TourFiles, TheStopsAreCountedBeforeAnyIsRead) {
+  // 100,000 stops in 0.9 MB by YAML aliases planned for 52 s: more than 1,000 are refused
+  // at guide.stops' line before a stop is read.
+  const auto withAliases = [](int aliases) {
+    std::string many;
+    for (int k = 0; k < aliases; ++k) many += std::string(k ? "\n" : "") + "    - *s";
+    const std::string text = replaceLine(replaceLine(kBase, 9, "    - &s {position: [1, 2], dwell: 3, label: A}"), 11, "");
+    return replaceLine(text, 10, many);
+  };
+  Diagnostics d;
+  std::string text = withAliases(1000);
+  EXPECT_FALSE(readTourFile(write(text), d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_EQ(d.firstError()->line, 9) << formatDiagnostic(*d.firstError());  // the list begins on its first item
+  EXPECT_NE(d.firstError()->message.find("guide.stops holds 1001 stops; a tour takes at most 1000"), std::string::npos)
+      << formatDiagnostic(*d.firstError());
+  // 1,000 stops read.
+  Diagnostics ok;
+  const auto t = readTourFile(write(withAliases(999)), ok);
+  ASSERT_TRUE(t) << formatDiagnostic(*ok.firstError());
+  EXPECT_EQ(t->guide.stops.size(), 1000u);
+}
+
+TEST_F(TourFiles, KeysThatAreNotWordsAreNamedNotCalledABadConversion) {
+  // yaml-cpp's as<std::string> threw "bad conversion" for a key that is a list, a mapping
+  // or empty; the user read "cannot read the tour: bad conversion".
+  const struct {
+    std::string line;
+    const char* words;
+  } cases[] = {{"[a, b]: 1", "a key at the top is a list; keys are plain words"},
+               {"{a: 1}: 2", "a key at the top is a mapping"},
+               {": 3", "a key at the top is empty"}};
+  for (const auto& c : cases) {
+    Diagnostics d;
+    EXPECT_FALSE(readTourFile(write(std::string(kBase) + c.line + "\n"), d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, 20) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(d.firstError()->message.find("bad conversion"), std::string::npos) << formatDiagnostic(*d.firstError());
+  }
+  Diagnostics d;
+  EXPECT_FALSE(readTourFile(write(replaceLine(kBase, 13, "  ? [min]\n  : 1")), d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_NE(d.firstError()->message.find("a key in camera is a list"), std::string::npos) << formatDiagnostic(*d.firstError());
+}
+
 TEST_F(TourFiles, MissingTourFileAndFolder) {
   Diagnostics d1, d2;
   EXPECT_FALSE(readTourFile((dir_ / "nope.yaml").string(), d1));

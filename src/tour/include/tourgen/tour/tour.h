@@ -44,6 +44,7 @@ struct GuideSpec {
   double turn_rate_degps = 90;  ///< turning in place at a stop
   double start_x_m = 0, start_z_m = 0, start_heading_deg = 0;
   int start_line = 0;
+  int stops_line = 0;  ///< where guide.stops is in the file
   std::vector<TourStop> stops;
   GuidePerturbSpec perturb;
 };
@@ -113,6 +114,7 @@ struct RenderSpec {
   double fps = 30;
   int samples = 4;
   std::string avatar = "builtin";  ///< or a model file (relative to the tour file)
+  int line = 0;                    ///< where render.size (else `render`) is in the file (0: not given)
 };
 
 struct Tour {
@@ -146,6 +148,10 @@ struct Tour {
 /// naming the file and line ("tours/hall.yaml:17: error: guide.stops[3].dwell must be
 /// >= 0 (got -2)"); unknown keys are errors with a suggestion.
 std::optional<Tour> readTourFile(const std::string& path, Diagnostics& diag);
+
+/// The most stops guide.stops may hold: every leg is planned on the walk grid, so the
+/// stops are counted before any is read (a 0.9 MB file of YAML aliases can hold 100,000).
+constexpr std::size_t kMaxTourStops = 1000;
 
 /// The most rows a commands file may have (a drag of over a day at 0.1 s steps).
 constexpr std::size_t kMaxCommandRows = 1000000;
