@@ -8,6 +8,7 @@
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen::cli {
 namespace {
@@ -23,6 +24,10 @@ int runPlan(const PlanOptions& o) {
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
+  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   if (const int status = exitStatusOf(planTour(o.req, t), t.diag)) return status;

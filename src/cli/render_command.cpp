@@ -22,12 +22,14 @@
 #include "model_args.h"
 #include "plan_output.h"
 #include "tourgen/base/json_text.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
+#include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
 
@@ -123,6 +125,20 @@ bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s,
   if (o.fps > 0) s.fps = o.fps;
   if (o.samples > 0) s.samples = o.samples;
   s.ids = o.ids;
+  // The frame buffers against the memory budget before the tour is planned (renderFrames
+  // checks it again before it makes a renderer): the field to change named.
+  std::string why;
+  if (!fitsMemoryBudget(renderMemoryBytes(s, tour.online_edits.size()), why)) {
+    const std::string size = std::to_string(s.width) + " x " + std::to_string(s.height);
+    const std::string fields = std::string(o.size.empty() ? "render.size" : "--size") + " smaller or " +
+                               (o.samples > 0 ? "--samples" : "render.samples") + " fewer";
+    diag.error(o.size.empty() && o.samples <= 0 ? tour.file : (o.size.empty() ? "--samples" : "--size"),
+               o.size.empty() && o.samples <= 0 ? tour.render.line : 0,
+               "rendering " + size + " frames with " + std::to_string(s.samples) + " samples" +
+                   (tour.online_edits.empty() ? "" : " (" + std::to_string(tour.online_edits.size() + 1) + " renderers: one per online edit and the model)") +
+                   " " + why + "; make " + fields);
+    return false;
+  }
   return true;
 }
 
@@ -149,32 +165,16 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   return true;
 }
 
-/// What is wrong with a render part's report as encode reads it back ("" when nothing):
-/// frames_total a whole number 1 .. 10^9, size [W, H] whole numbers 1 .. 8192, fps (when
-/// there) a number 1 .. 240.
-std::string partInfoError(const nlohmann::json& info) {
-  if (info.is_discarded() || !info.is_object()) return "is not the JSON report tourgen writes beside a render part";
-  const auto whole = [](const nlohmann::json& v, long lo, long hi) {
-    return v.is_number_integer() && v.get<long>() >= lo && v.get<long>() <= hi;
-  };
-  if (!info.contains("frames_total") || !whole(info["frames_total"], 1, 1000000000))
-    return "frames_total: must be a whole number 1 .. 1000000000";
-  const nlohmann::json* size = info.contains("size") ? &info["size"] : nullptr;
-  if (!size || !size->is_array() || size->size() != 2 || !whole((*size)[0], 1, 8192) || !whole((*size)[1], 1, 8192))
-    return "size: must be [WIDTH, HEIGHT] in whole pixels, each 1 .. 8192";
-  if (info.contains("fps")) {
-    const nlohmann::json& f = info["fps"];
-    if (!f.is_number() || !(f.get<double>() >= 1 && f.get<double>() <= 240)) return "fps: must be a number 1 .. 240";
-  }
-  return "";
-}
-
 int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
+  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -254,6 +254,10 @@ int runRun(const RenderOptions& o) {
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
+  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -355,7 +359,7 @@ int runEncode(const EncodeOptions& o) {
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
     Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};
     // Read back like any input: a part file is checked field by field (exit 2 naming it).
-    if (const std::string why = partInfoError(p.info); !why.empty()) {
+    if (const std::string why = renderPartReportError(p.info); !why.empty()) {
       diag.error(stem + ".json", 0, why + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
                                         std::to_string(b) + ")");
       printError(diag, "");

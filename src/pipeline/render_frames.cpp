@@ -1,6 +1,8 @@
 // The frames of a planned tour (see render_frames.h).
 #include "tourgen/pipeline/render_frames.h"
 
+#include "tourgen/base/limits.h"
+
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -169,12 +171,25 @@ IdObjects idObjectsOf(const Scene& scene) {
 
 std::string frameName(int frame) { return frameFileName(frame); }
 
+double renderMemoryBytes(const RenderSettings& rs, std::size_t online_edits) {
+  const double pixels = static_cast<double>(rs.width) * rs.height;
+  const double per_renderer = pixels * (rs.samples * 8.0 + 4.0);  // colour + depth per sample, resolved RGBA
+  const double in_flight = 6.0 * pixels * (3.0 + (rs.ids ? 4.0 : 0.0));
+  return per_renderer * static_cast<double>(online_edits + 1) + in_flight;
+}
+
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
                             Diagnostics& diag) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;
+  if (!fitsMemoryBudget(renderMemoryBytes(rs, t.edits.size()), why)) {  // before any renderer (or the avatar) exists
+    diag.error(t.tour_path, 0, "rendering " + std::to_string(rs.width) + " x " + std::to_string(rs.height) + " frames with " +
+                                   std::to_string(rs.samples) + " samples " + why +
+                                   "; make render.size (--size) smaller or render.samples (--samples) fewer");
+    return PipelineStatus::BadInput;
+  }
   // A model as the avatar (render.avatar), standing on its origin and facing -Z.
   std::optional<Scene> avatar_model;
   const std::string& avatar_file = t.tour->render.avatar;
@@ -318,6 +333,23 @@ nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int 
           {"guide_visible_fraction", {{"min", r.frames ? r.min_visible : 0.0},
                                       {"mean", r.frames ? r.sum_visible / r.frames : 0.0},
                                       {"frames_below_half", r.below_half}}}};
+}
+
+std::string renderPartReportError(const nlohmann::json& info) {
+  if (info.is_discarded() || !info.is_object()) return "is not the JSON report tourgen writes beside a render part";
+  const auto whole = [](const nlohmann::json& v, long lo, long hi) {
+    return v.is_number_integer() && v.get<long>() >= lo && v.get<long>() <= hi;
+  };
+  if (!info.contains("frames_total") || !whole(info["frames_total"], 1, 1000000000))
+    return "frames_total: must be a whole number 1 .. 1000000000";
+  const nlohmann::json* size = info.contains("size") ? &info["size"] : nullptr;
+  if (!size || !size->is_array() || size->size() != 2 || !whole((*size)[0], 1, 8192) || !whole((*size)[1], 1, 8192))
+    return "size: must be [WIDTH, HEIGHT] in whole pixels, each 1 .. 8192";
+  if (info.contains("fps")) {
+    const nlohmann::json& f = info["fps"];
+    if (!f.is_number() || !(f.get<double>() >= 1 && f.get<double>() <= 240)) return "fps: must be a number 1 .. 240";
+  }
+  return "";
 }
 
 }  // namespace tourgen

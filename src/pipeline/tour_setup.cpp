@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "tourgen/base/limits.h"
+
 #include "tourgen/base/units.h"
 
 namespace tourgen {
@@ -93,6 +95,73 @@ std::vector<TargetState> targetOf(const GuidePlan& walk) {
   std::vector<TargetState> target;
   for (const GuideSample& s : walk.samples) target.push_back({s.u_m, s.v_m, s.heading_rad});
   return target;
+}
+
+double walkLowerBound_s(const Tour& t) {
+  const GuideSpec& g = t.guide;
+  double walked_m = 0, dwell_s = 0;
+  double x = g.start_x_m, z = g.start_z_m;
+  const auto walkTo = [&](double nx, double nz) {
+    walked_m += std::hypot(nx - x, nz - z);
+    x = nx, z = nz;
+  };
+  for (std::size_t k = 0; k < g.stops.size(); ++k) {
+    if (g.perturb.detour && static_cast<int>(k) == g.perturb.before_stop) walkTo(g.perturb.via_x_m, g.perturb.via_z_m);
+    walkTo(g.stops[k].x_m, g.stops[k].z_m);
+    dwell_s += g.stops[k].dwell_s;
+  }
+  return dwell_s + walked_m / g.speed_mps;
+}
+
+bool checkTourWork(const Tour& t, const std::string& planner, bool recorded_guide, Diagnostics& diag) {
+  const GuideSpec& g = t.guide;
+  double walked_m = 0, dwell_s = 0;
+  for (std::size_t k = 0; k < g.stops.size(); ++k) dwell_s += g.stops[k].dwell_s;
+  const double lasts_s = walkLowerBound_s(t);
+  walked_m = (lasts_s - dwell_s) * g.speed_mps;
+  const double steps = std::floor(lasts_s / t.time_step_s) + 1;
+  char what[320];
+  std::snprintf(what, sizeof what,
+                "the tour lasts at least %.4g s (%zu stop%s: %.4g s of dwells and %.4g m of straight lines at %g m/s), "
+                "%.4g steps of %g s",
+                lasts_s, g.stops.size(), g.stops.size() == 1 ? "" : "s", dwell_s, walked_m, g.speed_mps, steps,
+                t.time_step_s);
+  const int line = g.stops_line ? g.stops_line : g.start_line;
+  const std::string change = "; make the dwells shorter, the tour shorter or time_step larger";
+  std::string why;
+  if (!(steps <= kMaxGuideSteps)) {
+    char limit[64];
+    std::snprintf(limit, sizeof limit, "%.4g", kMaxGuideSteps);
+    diag.error(t.file, line, std::string(what) + ", more than the " + limit + " a plan takes" + change);
+    return false;
+  }
+  if (!fitsMemoryBudget(steps * kBytesPerStep, why)) {
+    diag.error(t.file, line, std::string(what) + "; planning them " + why + change);
+    return false;
+  }
+  const std::string kind = planner.empty() ? t.planner : planner;
+  if (recorded_guide || kind == "reactive") return true;  // no CT'' of the tour's own length
+  // The perturbed walk may be quicker than the planned one, by at most 1 + guide.perturb.speed.
+  const double ct_steps = std::floor(lasts_s / (1 + g.perturb.speed) / t.time_step_s) + 1;
+  const ObserverParams op = observerParamsOf(t);
+  const double n_l = std::floor((op.l_max_m - op.l_min_m) / op.l_step_m + 1e-9) + 1;
+  const double n_alpha = 2 * std::floor(op.alpha_range_rad / op.alpha_step_rad + 1e-9) + 1;
+  const double cells = ct_steps * n_l * n_alpha;
+  char ct[200];
+  std::snprintf(ct, sizeof ct, "; the camera's CT'' would have at least %.4g cells (%.4g steps of %.0f distances x %.0f angles)",
+                cells, ct_steps, n_l, n_alpha);
+  const std::string ct_change = change + ", or camera.distance's range or camera.angle.range smaller, or layout.cell coarser";
+  if (kind != "receding" && cells > static_cast<double>(kMaxCTCells)) {
+    char limit[64];
+    std::snprintf(limit, sizeof limit, "%.4g", static_cast<double>(kMaxCTCells));
+    diag.error(t.file, line, std::string(what) + ct + ", more than the " + limit + " the planners take" + ct_change);
+    return false;
+  }
+  if (kind != "receding" && !fitsMemoryBudget(cells, why)) {  // a byte per cell (planners.cpp)
+    diag.error(t.file, line, std::string(what) + ct + ", which " + why + ct_change);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace tourgen

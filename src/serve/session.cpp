@@ -72,10 +72,11 @@ namespace {
 
 // Lines given to the edited tour's parts, so that the planner's one message (which names
 // a line) tells the page which stop or window it is about.
-constexpr int kStartLine = 900, kStopLine0 = 1000, kPreferenceLine0 = 2000;
+constexpr int kStartLine = 900, kStopsLine = 950, kStopLine0 = 1000, kPreferenceLine0 = 2000;
 
 std::string fieldOfLine(int line) {
   if (line == kStartLine) return "start";
+  if (line == kStopsLine) return "stops";  // the stops as a whole (checkTourWork's estimate)
   if (line >= kStopLine0 && line < kStopLine0 + static_cast<int>(kMaxStops)) return "stops[" + std::to_string(line - kStopLine0) + "]";
   if (line >= kPreferenceLine0 && line < kPreferenceLine0 + static_cast<int>(kMaxPreferences))
     return "preferences[" + std::to_string(line - kPreferenceLine0) + "]";
@@ -205,6 +206,7 @@ struct Session::Impl {
         next.push_back(std::move(s));
       }
       tour.guide.stops = std::move(next);
+      tour.guide.stops_line = kStopsLine;
     }
     if (m.start) {
       tour.guide.start_x_m = m.start->x_m, tour.guide.start_z_m = m.start->z_m;
@@ -251,7 +253,9 @@ struct Session::Impl {
     plan.inputs = {tour.file, tour.model};
     PipelineOptions opts;
     opts.frame_width_px = ctx.preview_w, opts.frame_height_px = ctx.preview_h;
-    const PipelineStatus status = planTour(opts, plan);
+    // The page's edits estimated like a tour file's before any leg is planned (tour_setup.h).
+    const PipelineStatus status =
+        checkTourWork(tour, opts.planner, false, plan.diag) ? planTour(opts, plan) : PipelineStatus::BadInput;
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     planned = status == PipelineStatus::Ok;
     t_s = 0, last_frame = -1;

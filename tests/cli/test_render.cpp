@@ -195,6 +195,74 @@ TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
   EXPECT_EQ(none.status, 2);
 }
 
+TEST_F(CliRender, FrameBuffersBeyondTheMemoryBudgetAreRefusedBeforeAnyRenderer) {
+  // render.size [8192, 8192] with 8 samples used 2.8 GB under --max-memory 1G. The frame
+  // buffers (w x h x samples x 8 per renderer, and the frames in flight) are estimated
+  // before the tour is planned: exit 2 naming the figure and the field.
+  const std::string p = (dir_ / "huge.yaml").string();
+  std::ofstream(p) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                   << "render:\n  fps: 10\n  size: [8192, 8192]\n  samples: 8\n";
+  for (const std::string cmd : {"render", "run"}) {
+    std::vector<std::string> args = {"--max-memory", "1G", cmd, p, "--out", (dir_ / "huge").string(), "--quiet"};
+    if (cmd == "render") args.insert(args.end(), {"--frames", "0:1"});
+    const auto r = runTourgen(args);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("huge.yaml:8: error: rendering 8192 x 8192 frames with 8 samples needs about 5.77 GB, more than "
+                         "the memory budget of 1.07 GB (--max-memory); make render.size smaller or render.samples fewer"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "huge" / "frames")) << cmd;
+  }
+  const auto flags = runTourgen({"--max-memory", "1G", "render", tour(), "--out", (dir_ / "flags").string(), "--size",
+                                 "8192x8192", "--samples", "8", "--quiet"});
+  EXPECT_EQ(flags.status, 2) << flags.err;
+  EXPECT_NE(flags.err.find("--size: error: rendering 8192 x 8192 frames with 8 samples needs about"), std::string::npos)
+      << flags.err;
+  EXPECT_NE(flags.err.find("make --size smaller or --samples fewer"), std::string::npos) << flags.err;
+  // What fits renders: the same tour at 64 x 48.
+  EXPECT_EQ(runTourgen({"--max-memory", "1G", "render", p, "--out", (dir_ / "small").string(), "--size", "64x48",
+                        "--frames", "0:1", "--quiet"})
+                .status,
+            0);
+}
+
+TEST_F(CliRender, AToursWorkIsEstimatedFromItsStopsBeforeAnyLegIsPlanned) {
+  // 100,000 stops with dwell 3600 took 54 s before a refusal. The least duration (dwells
+  // and straight lines at guide.speed) gives the steps and the least CT'' before the model
+  // is loaded: exit 2 naming the figure and what to change.
+  const auto stops = [&](int n, double dwell) {
+    const std::string p = (dir_ / ("stops" + std::to_string(n) + ".yaml")).string();
+    std::ofstream f(p);
+    f << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+      << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - &s {position: [3, 5], dwell: " << dwell << "}\n";
+    for (int k = 1; k < n; ++k) f << "    - *s\n";
+    return p;
+  };
+  const std::string days = stops(1000, 3600);
+  for (const char* cmd : {"plan", "render", "run"}) {
+    const auto r = runTourgen({"--max-memory", "1G", cmd, days, "--out", (dir_ / "days").string()});
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("stops1000.yaml:5: error: the tour lasts at least 3.6e+06 s (1000 stops: 3.6e+06 s of dwells and "
+                         "3.162 m of straight lines at 1.2 m/s), 3.6e+07 steps of 0.1 s; planning them needs about 36.9 GB, "
+                         "more than the memory budget of 1.07 GB (--max-memory); make the dwells shorter"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // Within the memory budget, the camera's CT'' is more than the planners take: refused too.
+  const auto ct = runTourgen({"--max-memory", "8G", "plan", stops(64, 3600), "--out", (dir_ / "ct").string()});
+  EXPECT_EQ(ct.status, 2) << ct.err;
+  EXPECT_NE(ct.err.find("stops64.yaml:5: error: the tour lasts at least 2.304e+05 s (64 stops"), std::string::npos) << ct.err;
+  EXPECT_NE(ct.err.find("the camera's CT'' would have at least 8.578e+09 cells (2.304e+06 steps of 51 distances x 73 angles), "
+                        "more than the 4.295e+09 the planners take"),
+            std::string::npos)
+      << ct.err;
+  // A few stops plan as before.
+  EXPECT_EQ(runTourgen({"plan", stops(3, 1), "--out", (dir_ / "three").string()}).status, 0);
+}
+
 TEST_F(CliRender, EncodeChecksThePartsItReadsBackLikeInput) {
   // A part's report is input to encode: "size": "huge" ended in "internal error:
   // [json.exception.type_error...]" (exit 1); now exit 2 naming the file and the field.

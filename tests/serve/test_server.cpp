@@ -176,6 +176,29 @@ TEST_F(ServeServer, PlanErrorsNameTheStop) {
   EXPECT_TRUE(c->next("error", 10));
 }
 
+TEST_F(ServeServer, AnEditsWorkIsEstimatedBeforeAnyLegIsPlanned) {
+  // The page's edits get a tour file's estimates (checkTourWork): 64 stops of an hour each
+  // are refused from their dwells before the walk is sampled, naming the figure.
+  auto c = hello();
+  std::string stops;
+  for (int k = 0; k < 64; ++k) stops += std::string(k ? "," : "") + R"({"x":0,"z":-10,"dwell":3600})";
+  c->sendText(R"({"type":"edit","stops":[)" + stops + "]}");
+  ASSERT_TRUE(c->next("edited"));
+  c->sendText(R"({"type":"plan"})");
+  const std::optional<Json> e = c->next("plan_error", 60);
+  ASSERT_TRUE(e);
+  EXPECT_EQ((*e)["field"], "stops") << *e;
+  EXPECT_EQ((*e)["status"], "bad input");
+  const std::string message = (*e)["message"].get<std::string>();
+  EXPECT_NE(message.find("the tour lasts at least 2.304e+05 s (64 stops"), std::string::npos) << message;
+  EXPECT_NE(message.find("make the dwells shorter"), std::string::npos) << message;
+  // A short edit plans again.
+  c->sendText(R"({"type":"edit","stops":[{"x":0,"z":-10,"dwell":1}]})");
+  ASSERT_TRUE(c->next("edited"));
+  c->sendText(R"({"type":"plan"})");
+  EXPECT_TRUE(c->next("planned", 60));
+}
+
 TEST_F(ServeServer, ClosesOnAnOversizeMessageAndServesOthers) {
   {
     auto c = hello();

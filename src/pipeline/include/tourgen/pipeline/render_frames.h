@@ -35,11 +35,20 @@ IdObjects idObjectsOf(const Scene& scene);
 /// "frame_%06d.png".
 std::string frameName(int frame);
 
+/// What rendering frames with `rs` holds at once [bytes], before any renderer exists: each
+/// renderer's multisampled colour and depth (width x height x samples x 8) and its resolved
+/// RGBA (x 4), times the renderers alive at once (one per scene copy: 1 + the online edits,
+/// each kept to the end), plus the frames in flight (the PNG writer's queue of 4, the one
+/// it writes and the one drawn: 6 x width x height x 3, + 4 per pixel for --ids' two
+/// 16-bit images).
+double renderMemoryBytes(const RenderSettings& rs, std::size_t online_edits);
+
 /// Renders frames [first, last) of `t` into `frames_dir` (which must exist), feeding
 /// `video` too when given; `progress(done, total)` after every frame. Renderer warnings
 /// (a texture that cannot be read, ...) go into `diag` as warnings.
-/// BadInput (a render.avatar that cannot be loaded, a full disk) or Internal (no GL
-/// context) with one error in `diag`.
+/// BadInput (a render.avatar that cannot be loaded, a full disk, renderMemoryBytes beyond
+/// the memory budget: checked before any renderer is made) or Internal (no GL context)
+/// with one error in `diag`.
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
@@ -47,5 +56,12 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
 
 /// report.json's "render" object for a part [first, last) of `total` frames.
 nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int last, const RenderResult& r);
+
+/// What is wrong with a render part's report as encode reads it back ("" when nothing):
+/// frames_total a whole number 1 .. 10^9, size [W, H] whole numbers 1 .. 8192, fps (when
+/// there) a number 1 .. 240; any other JSON (discarded by the parser, not an object) is
+/// named as such. When "", encode's reads (info["size"][0] as int, ...) cannot throw.
+/// Every renderReport of valid settings passes.
+std::string renderPartReportError(const nlohmann::json& info);
 
 }  // namespace tourgen

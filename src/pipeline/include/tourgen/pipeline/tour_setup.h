@@ -27,4 +27,19 @@ std::vector<ViewPreference> preferencesOf(const Tour& t);
 SmoothingParams smoothingParamsOf(const Tour& t, double fps = 0);
 std::vector<TargetState> targetOf(const GuidePlan& walk);
 
+/// The least time the guide's walk can take [s]: the dwells plus the straight lines from
+/// the start through every stop (and guide.perturb's detour) at guide.speed. The planned
+/// walk is never shorter (it walks round obstacles, turns and accelerates).
+double walkLowerBound_s(const Tour& t);
+
+/// The tour's work estimated before any leg is planned (issue 31): from walkLowerBound_s,
+/// the guide's steps (against kMaxGuideSteps and the memory budget at kBytesPerStep) and,
+/// for the best-first, optimal and receding planners (`planner`: "" for the tour's), the
+/// least CT'' (those steps x distances x angles, against kMaxCTCells and the budget).
+/// `recorded_guide`: the walk comes from --guide, so only the planned walk's steps count.
+/// Since every figure is a lower bound, a tour refused here would be refused by the
+/// planners too, only later. False with one error naming the tour file, the figure and
+/// what to change.
+bool checkTourWork(const Tour& t, const std::string& planner, bool recorded_guide, Diagnostics& diag);
+
 }  // namespace tourgen
