@@ -22,6 +22,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "tourgen/base/json_text.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
 #include "tourgen/base/xml_text.h"
@@ -105,6 +106,11 @@ struct ObjectTally {
   std::size_t first = 0, last = 0;
 };
 
+/// What one worker holds per pixel of a pair [bytes]: A and B (RGB, 3 + 3), the mask (1),
+/// the regions' labels and their worst-case stack (4 + 4); the difference picture (3) with
+/// --out; both sides' ID and edge images (4 x 2) with ID passes.
+double diffBytesPerPixel(bool pictures, bool ids) { return 15.0 + (pictures ? 3 : 0) + (ids ? 8 : 0); }
+
 constexpr long kMaxVideoPictures = 500;  ///< video frames whose A and B go into --out as PNGs
 
 int runDiff(const DiffCommandOptions& o) {
@@ -117,6 +123,27 @@ int runDiff(const DiffCommandOptions& o) {
   FramePairs source;
   FrameError error;
   if (!source.open(o.a, o.b, error)) return badInput(error);
+  // What a pair costs, from the first pair's headers before any pixel is decoded: the
+  // workers are as many as the budget holds (at most four), later frames bounded by it.
+  int first_w = 0, first_h = 0;
+  if (!source.firstPairSize(first_w, first_h, error)) return badInput(error);
+  const double pair_bytes = diffBytesPerPixel(!o.out.empty(), source.hasIds()) * first_w * first_h;
+  const double budget_bytes = static_cast<double>(memoryBudgetBytes());
+  const unsigned max_workers = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  const unsigned workers_n =
+      pair_bytes > 0 ? static_cast<unsigned>(std::min<double>(max_workers, std::floor(budget_bytes / pair_bytes))) : max_workers;
+  if (workers_n == 0) {
+    std::string why;
+    fitsMemoryBudget(pair_bytes, why);
+    return badInput({source.count() == 1 ? o.b : o.a,
+                     "holds frames of " + std::to_string(first_w) + " x " + std::to_string(first_h) +
+                         " pixels: comparing one pair " + why + "; give tourgen more memory or compare smaller frames"});
+  }
+  source.limitFramePixels(static_cast<unsigned long long>(budget_bytes / (workers_n * diffBytesPerPixel(!o.out.empty(), source.hasIds()))),
+                          "with frames of " + std::to_string(first_w) + " x " + std::to_string(first_h) + " pixels before it on " +
+                              std::to_string(workers_n) + " worker" + (workers_n == 1 ? "" : "s") +
+                              " needs more than the memory budget of " + describeBytes(budget_bytes) + " (--max-memory)");
+  // The output folder after the estimate: a refused diff leaves nothing behind.
   OutputFolder folder;
   if (!o.out.empty() && !folder.begin(o.out, {o.a, o.b}, diag)) {
     printError(diag, "");
@@ -209,8 +236,7 @@ int runDiff(const DiffCommandOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     std::vector<std::thread> workers;
-    const unsigned n = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-    for (unsigned i = 1; i < n; ++i) workers.emplace_back(work);
+    for (unsigned i = 1; i < workers_n; ++i) workers.emplace_back(work);
     auto last_progress = t0;
     const long known = source.count();
     std::atomic<bool> finished{false};

@@ -95,9 +95,8 @@ bool FramePairs::open(const std::string& a, const std::string& b, FrameError& er
     return true;
   }
   if (dir_a != dir_b)
-    return fail(error, {dir_a ? b : a, std::string("is ") + (dir_a ? "a file" : "a folder") + " but " + (dir_a ? a : b) +
-                                           " is " + (dir_a ? "a folder" : "a file") +
-                                           "; compare two PNG files, two folders, or videos"});
+    return fail(error, {dir_a ? b : a, "is a file but " + (dir_a ? a : b) +  // the side named is the file
+                                           " is a folder; compare two PNG files, two folders, or videos"});
   if (!dir_a) {
     names_ = {fs::path(b).filename().string()};  // named by the new one
     dir_a_ = fs::path(a).parent_path().string(), dir_b_ = fs::path(b).parent_path().string();
@@ -134,9 +133,39 @@ bool FramePairs::openIds(const std::string& dir_a, const std::string& dir_b, Fra
   return true;
 }
 
+bool FramePairs::firstPairSize(int& width, int& height, FrameError& error) {
+  width = height = 0;
+  if (isVideo()) {
+    const VideoStreamInfo& info = (video_a_ ? video_a_ : video_b_)->reader.info();
+    width = info.width, height = info.height;
+  }
+  if (names_.empty()) return true;
+  std::vector<std::string> files;
+  if (folders_) files = {(fs::path(dir_a_) / names_[0]).string(), (fs::path(dir_b_) / names_[0]).string()};
+  else if (isVideo()) files = {(fs::path(dir_a_) / names_[0]).string()};
+  else files = {a_, b_};
+  for (const std::string& f : files) {
+    int w = 0, h = 0;
+    std::string why;
+    if (!readPngSize(f, w, h, why)) return fail(error, {f, "is not a PNG tourgen can read (" + why + ")"});
+    if (static_cast<double>(w) * h > static_cast<double>(width) * height) width = w, height = h;
+  }
+  return true;
+}
+
 bool FramePairs::readSide(const std::string& file, std::vector<uint8_t>& rgb, int& w, int& h, FrameError& error) const {
   std::string why;
-  if (readPng(file, rgb, w, h, why)) return true;
+  // Its size from the header first: a frame beyond the budget is refused undecoded.
+  if (!readPngSize(file, w, h, why)) {
+    error = {file, "is not a PNG tourgen can read (" + why + ")"};
+    return false;
+  }
+  if (static_cast<unsigned long long>(w) * static_cast<unsigned long long>(h) > max_pixels_) {
+    error = {file, "is " + sizeText(w, h) + (max_pixels_why_.empty() ? "; tourgen compares frames of at most 2^28 pixels"
+                                                                     : ": comparing it " + max_pixels_why_)};
+    return false;
+  }
+  if (readPng(file, rgb, w, h, why, max_pixels_)) return true;
   error = {file, "is not a PNG tourgen can read (" + why + ")"};
   return false;
 }

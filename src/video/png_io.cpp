@@ -270,8 +270,48 @@ bool writePngGrey16(const std::string& path, const uint16_t* values, int width, 
                    Layout::Grey16, why);
 }
 
-bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why) {
-  return readFile(path, rgb, width, height, Layout::Rgb8, 1ull << 28, why);
+bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why,
+             unsigned long long max_pixels) {
+  return readFile(path, rgb, width, height, Layout::Rgb8, std::min(max_pixels, 1ull << 28), why);
+}
+
+bool readPngSize(const std::string& path, int& width, int& height, std::string& why) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // as readFile: no wait on a FIFO
+  if (fd < 0) {
+    why = "cannot read " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    why = "cannot read " + path + ": not a regular file (a FIFO, a device or a folder)";
+    return false;
+  }
+  // The signature (8 bytes), then the IHDR chunk: length 13, "IHDR", width, height (big-endian).
+  unsigned char head[24] = {};
+  std::size_t got = 0;
+  while (got < sizeof head) {
+    const ssize_t n = ::pread(fd, head + got, sizeof head - got, static_cast<off_t>(got));
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (got != sizeof head || png_sig_cmp(head, 0, 8) != 0 || std::memcmp(head + 8, "\0\0\0\15IHDR", 8) != 0) {
+    why = "cannot read " + path + ": not a PNG file";
+    return false;
+  }
+  const auto be32 = [&](int at) {
+    return (std::uint32_t(head[at]) << 24) | (std::uint32_t(head[at + 1]) << 16) | (std::uint32_t(head[at + 2]) << 8) |
+           std::uint32_t(head[at + 3]);
+  };
+  const std::uint32_t w = be32(16), h = be32(20);
+  if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) {  // PNG's own limit (2^31 - 1)
+    why = "cannot read " + path + ": not a PNG file (its header gives a size of " + std::to_string(w) + " x " +
+          std::to_string(h) + ")";
+    return false;
+  }
+  width = static_cast<int>(w), height = static_cast<int>(h);
+  return true;
 }
 
 bool readPngGrey16(const std::string& path, std::vector<uint16_t>& values, int& width, int& height, std::string& why,

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <fstream>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -10,6 +11,7 @@
 #include <regex>
 #include <nlohmann/json.hpp>
 #include <vector>
+#include <zlib.h>
 
 #include "cli/run_tourgen.h"
 #include "test_paths.h"
@@ -108,6 +110,96 @@ TEST(CliDiff, BadInputIsExitTwoNamingTheFile) {
   EXPECT_NE(both.out.find("2 frames compared"), std::string::npos) << both.out;
   EXPECT_NE(both.out.find("1 changed"), std::string::npos) << both.out;
   EXPECT_EQ(runTourgen({"diff", a, (dir.dir / "A").string()}).status, 2);  // a file against a folder
+}
+
+/// A w x h grey PNG written row by row (zlib streaming, level 1): a 16,384^2 frame without
+/// holding its 805 MB of pixels.
+std::string bigPng(const fs::path& path, int w, int h) {
+  std::string idat;
+  z_stream z{};
+  EXPECT_EQ(deflateInit(&z, 1), Z_OK);
+  std::vector<unsigned char> row(1 + 3 * static_cast<std::size_t>(w), 128), out(1 << 16);
+  row[0] = 0;  // filter: none
+  for (int y = 0; y <= h; ++y) {
+    z.next_in = y < h ? row.data() : nullptr;
+    z.avail_in = y < h ? static_cast<uInt>(row.size()) : 0;
+    int status;
+    do {
+      z.next_out = out.data(), z.avail_out = static_cast<uInt>(out.size());
+      status = deflate(&z, y < h ? Z_NO_FLUSH : Z_FINISH);
+      idat.append(reinterpret_cast<const char*>(out.data()), out.size() - z.avail_out);
+    } while (z.avail_out == 0 || (y == h && status != Z_STREAM_END));
+  }
+  deflateEnd(&z);
+  std::string file("\x89PNG\r\n\x1a\n", 8);
+  auto chunk = [&](const char* type, const std::string& data) {
+    const auto be = [&](uint32_t v) { for (int k = 3; k >= 0; --k) file.push_back(static_cast<char>(v >> (8 * k))); };
+    be(static_cast<uint32_t>(data.size()));
+    const std::string body = std::string(type, 4) + data;
+    file += body;
+    be(static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+  };
+  std::string ihdr;
+  for (uint32_t v : {static_cast<uint32_t>(w), static_cast<uint32_t>(h)})
+    for (int k = 3; k >= 0; --k) ihdr.push_back(static_cast<char>(v >> (8 * k)));
+  ihdr += std::string("\x08\x02\x00\x00\x00", 5);  // 8-bit RGB, no interlace
+  chunk("IHDR", ihdr);
+  chunk("IDAT", idat);
+  chunk("IEND", "");
+  std::ofstream(path, std::ios::binary) << file;
+  return path.string();
+}
+
+TEST(CliDiff, FramesBeyondTheMemoryBudgetAreRefusedFromTheirHeadersBeforeDecoding) {
+  // Two 16,384^2 PNGs under --max-memory 1G ended in exit 1 (an internal error) after 21 s,
+  // folders of them took 98 s and 7 GB: a pair now costs 15 bytes a pixel (A, B, the mask,
+  // the regions) and is estimated from the PNG headers before any pixel is decoded.
+  const test::ScratchDir dir("diff_big");
+  const std::string a = bigPng(dir.dir / "a.png", 16384, 16384), b = (dir.dir / "b.png").string();
+  fs::copy_file(a, b);
+  int w = 0, h = 0;
+  std::string why;
+  ASSERT_TRUE(readPngSize(a, w, h, why)) << why;
+  ASSERT_EQ(w, 16384);
+  const auto files = runTourgen({"--max-memory", "1G", "diff", a, b});
+  EXPECT_EQ(files.status, 2) << files.out << files.err;
+  EXPECT_NE(files.err.find("b.png: error: holds frames of 16384 x 16384 pixels: comparing one pair needs about 4.03 GB, "
+                           "more than the memory budget of 1.07 GB (--max-memory)"),
+            std::string::npos)
+      << files.err;
+  EXPECT_EQ(std::count(files.err.begin(), files.err.end(), '\n'), 1) << files.err;
+  // Folders: a first frame that fits sets the workers; a later one beyond them is refused
+  // before it is decoded, named with its size.
+  for (const char* side : {"A", "B"}) {
+    fs::create_directories(dir.dir / side);
+    png(dir.dir / side / "frame_000000.png", 64, 48);
+    fs::copy_file(a, dir.dir / side / "frame_000001.png");
+  }
+  const auto folders = runTourgen({"--max-memory", "1G", "diff", (dir.dir / "A").string(), (dir.dir / "B").string()});
+  EXPECT_EQ(folders.status, 2) << folders.out << folders.err;
+  EXPECT_NE(folders.err.find("frame_000001.png: error: is 16384 x 16384 pixels: comparing it with frames of 64 x 48 pixels "
+                             "before it on "),
+            std::string::npos)
+      << folders.err;
+  EXPECT_NE(folders.err.find("needs more than the memory budget of 1.07 GB (--max-memory)"), std::string::npos) << folders.err;
+  // Under a budget that holds them the same frames compare (identical: exit 0).
+  const std::string c = bigPng(dir.dir / "c.png", 2048, 2048);
+  const auto fits = runTourgen({"--max-memory", "1G", "diff", c, c});
+  EXPECT_EQ(fits.status, 0) << fits.out << fits.err;
+}
+
+TEST(CliDiff, AFileAgainstAFolderNamesEachSideForWhatItIs) {
+  // `diff file folder` said the file "is a folder but <folder> is a file".
+  const test::ScratchDir dir("diff_kinds");
+  const std::string a = png(dir.dir / "a.png", 16, 16);
+  fs::create_directories(dir.dir / "F");
+  png(dir.dir / "F" / "frame_000000.png", 16, 16);
+  const std::string folder = (dir.dir / "F").string();
+  for (const auto& args : {std::vector<std::string>{"diff", a, folder}, std::vector<std::string>{"diff", folder, a}}) {
+    const auto r = runTourgen(args);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("a.png: error: is a file but " + folder + " is a folder"), std::string::npos) << r.err;
+  }
 }
 
 TEST(CliDiff, AFifoOrADeviceIsRefusedAtOnceNeverWaitedOn) {

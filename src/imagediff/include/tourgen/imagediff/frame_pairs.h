@@ -51,6 +51,16 @@ class FramePairs {
   const IdObjects& objectsB() const { return objects_b_; }
   bool isVideo() const { return video_a_ || video_b_; }
 
+  /// The first pair's frame size [pixels], from the PNG headers (or the videos' streams),
+  /// before any pixel is decoded: what one pair costs in memory. False with `error` when a
+  /// header cannot be read. Call after open, before next.
+  bool firstPairSize(int& width, int& height, FrameError& error);
+  /// From now on a frame of more than `pixels` is refused before it is decoded, as bad
+  /// input naming its size and `why` (what comparing it would need against the budget).
+  void limitFramePixels(unsigned long long pixels, std::string why) {
+    max_pixels_ = pixels, max_pixels_why_ = std::move(why);
+  }
+
   /// The next pair, decoded. Thread-safe: a video's frame is decoded under a lock, PNG
   /// files are read outside it. End after the last pair; Error (with `error`) on bad input
   /// — a frame missing on one side (named), different sizes, a file that does not decode,
@@ -76,6 +86,8 @@ class FramePairs {
   bool has_ids_ = false;
   std::string id_note_;
   IdObjects objects_a_, objects_b_;
+  unsigned long long max_pixels_ = 1ull << 28;  // readPng's own limit
+  std::string max_pixels_why_;
 };
 
 }  // namespace tourgen

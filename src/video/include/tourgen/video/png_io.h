@@ -22,8 +22,15 @@ bool writePng(std::FILE* file, const std::string& name, const uint8_t* rgb, int 
               std::string& why, int compression = 1);
 
 /// Reads a PNG as 8-bit RGB (grey, palette, 16-bit and alpha are converted), rows top
-/// first, tightly packed. False with `why` on failure.
-bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why);
+/// first, tightly packed. False with `why` on failure. Refuses images of more than
+/// max_pixels [Limit: 2^28] before allocating them.
+bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, std::string& why,
+             unsigned long long max_pixels = 1ull << 28);
+
+/// A PNG's size from its header (the signature and IHDR: 24 bytes), without decoding or
+/// allocating pixels; opened as readPng opens (no wait on a FIFO, regular files only).
+/// False with `why` when it is not a PNG.
+bool readPngSize(const std::string& path, int& width, int& height, std::string& why);
 
 /// 16-bit grey PNGs (ID images: one value per pixel, see render --ids): written with a
 /// fixed zlib level 6, read back only if the file is exactly that layout (a grey 16-bit
