@@ -3,13 +3,14 @@
 # in build/fuzz, seeds each from the repository's files, runs each for SECONDS and prints
 # one line per target: executions, rate, and whether it found anything. Exit status 1 when
 # a target crashed, hung or reported (its input is kept in build/fuzz/artifacts/).
-# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message (the default, as in .ci/run)
-# and fuzz_load_vrml.
+# Targets: fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message fuzz_csv fuzz_render_part
+# fuzz_tour_roundtrip (the default, as in .ci/run) and fuzz_load_vrml.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}; shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message fuzz_csv fuzz_render_part
+                                     fuzz_tour_roundtrip)
 dir=build/fuzz
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   mkdir -p "$dir"
@@ -28,6 +29,18 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   case $t in
     fuzz_tour) cp tours/*.yaml "$corpus/" ;;
+    fuzz_tour_roundtrip)  # the repository's tours, naming the model the harness makes beside them
+      for f in tours/*.yaml tests/data/serve/*.yaml; do
+        [ -f "$f" ] && sed 's|^model:.*|model: m.wrl|' "$f" >"$corpus/$(basename "$f")"
+      done ;;
+    fuzz_csv)  # first byte: 0 --commands, 1 --guide, 2 a plan folder (guide.csv NUL camera.csv); then dt, steps
+      { printf '\000\001\001\000'; cat tours/factory-demo-drag.csv; } >"$corpus/commands"
+      printf '\000\002\000\100# a drag\nt,dl,dalpha\n0.5,0.1,0\n1.0,-0.2,3\n\n1e-320,0,0\n' >"$corpus/commands-small"
+      printf '\001\002\000\000t,x,y,z,heading\n0.000,1.0000,0.0000,2.0000,90.000\n0.100,1.1000,0.0000,2.0000,90.000\n' >"$corpus/guide"
+      printf '\002\002\000\000t,x,y,z,heading\n0.000,1,0,2,90\n0.100,1.1,0,2,90\n\000t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n0.000,0,1.7,2,1,1.3,2,1,0,0\n0.100,0,1.7,2,1.1,1.3,2,1.1,0,0\n' >"$corpus/plan" ;;
+    fuzz_render_part)  # a part's report as render writes it
+      printf '{\n "fps": 10.0,\n "frames": [0, 12],\n "frames_total": 12,\n "samples": 2,\n "size": [64, 48],\n "seconds": 0.5}\n' >"$corpus/part.json"
+      printf '{"frames_total": 1, "size": [8192, 1]}' >"$corpus/minimal.json" ;;
     fuzz_serve_message)  # messages the page sends
       for m in '{"type":"hello"}' '{"type":"play","speed":2}' '{"type":"drag","dx":0.3,"dy":-0.1}' \
                '{"type":"edit","stops":[{"x":1,"z":2,"dwell":3,"label":"a"}],"preferences":[{"from":0,"to":5,"w":[1,2,3,4]}],"planner":"optimal","online":"viability"}' \
