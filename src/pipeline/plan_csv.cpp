@@ -71,6 +71,11 @@ bool readRows(const std::string& path, const std::string& header, std::size_t co
       diag.error(path, 0, "cannot be read");
       return false;
     }
+    // strtod stops at a NUL: "1\0junk" would be taken as 1 and the rest dropped.
+    if (line.find('\0') != std::string::npos) {
+      diag.error(path, number, "holds a NUL byte; a plan CSV is text");
+      return false;
+    }
     std::vector<double> row;
     std::stringstream ss(line);
     std::string cell;

@@ -1,6 +1,7 @@
 // From a Tour to each stage's parameters (see tour_setup.h).
 #include "tourgen/pipeline/tour_setup.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -102,7 +103,8 @@ double walkLowerBound_s(const Tour& t) {
   double walked_m = 0, dwell_s = 0;
   double x = g.start_x_m, z = g.start_z_m;
   const auto walkTo = [&](double nx, double nz) {
-    walked_m += std::hypot(nx - x, nz - z);
+    // Less two cells: a leg planned on the walk grid may end a cell's diagonal short.
+    walked_m += std::max(0.0, std::hypot(nx - x, nz - z) - 2 * t.cell_m);
     x = nx, z = nz;
   };
   for (std::size_t k = 0; k < g.stops.size(); ++k) {
@@ -115,32 +117,33 @@ double walkLowerBound_s(const Tour& t) {
 
 bool checkTourWork(const Tour& t, const std::string& planner, bool recorded_guide, Diagnostics& diag) {
   const GuideSpec& g = t.guide;
-  double walked_m = 0, dwell_s = 0;
-  for (std::size_t k = 0; k < g.stops.size(); ++k) dwell_s += g.stops[k].dwell_s;
+  double dwell_s = 0;
+  for (const TourStop& s : g.stops) dwell_s += s.dwell_s;
   const double lasts_s = walkLowerBound_s(t);
-  walked_m = (lasts_s - dwell_s) * g.speed_mps;
+  const double walked_m = (lasts_s - dwell_s) * g.speed_mps;
   const double steps = std::floor(lasts_s / t.time_step_s) + 1;
-  char what[320];
-  std::snprintf(what, sizeof what,
-                "the tour lasts at least %.4g s (%zu stop%s: %.4g s of dwells and %.4g m of straight lines at %g m/s), "
-                "%.4g steps of %g s",
-                lasts_s, g.stops.size(), g.stops.size() == 1 ? "" : "s", dwell_s, walked_m, g.speed_mps, steps,
-                t.time_step_s);
-  const int line = g.stops_line ? g.stops_line : g.start_line;
-  const std::string change = "; make the dwells shorter, the tour shorter or time_step larger";
+  char lasts[240];
+  std::snprintf(lasts, sizeof lasts, "the tour lasts at least %.4g s (%zu stop%s: %.4g s of dwells and %.4g m of straight lines at %g m/s)",
+                lasts_s, g.stops.size(), g.stops.size() == 1 ? "" : "s", dwell_s, walked_m, g.speed_mps);
+  // Named at the key that sizes each figure, as the stages that would refuse it later do:
+  // the steps at time_step, the CT'' at the stops (its length comes from them).
+  const int stops_line = g.stops_line ? g.stops_line : g.start_line;
+  char what[400];
+  std::snprintf(what, sizeof what, "time_step: %s, %.4g steps of %g s", lasts, steps, t.time_step_s);
+  const std::string change = "; make time_step larger, or the dwells shorter or the tour shorter";
   std::string why;
   if (!(steps <= kMaxGuideSteps)) {
     char limit[64];
     std::snprintf(limit, sizeof limit, "%.4g", kMaxGuideSteps);
-    diag.error(t.file, line, std::string(what) + ", more than the " + limit + " a plan takes" + change);
+    diag.error(t.file, t.time_step_line ? t.time_step_line : stops_line, std::string(what) + ", more than the " + limit + " a plan takes" + change);
     return false;
   }
   if (!fitsMemoryBudget(steps * kBytesPerStep, why)) {
-    diag.error(t.file, line, std::string(what) + "; planning them " + why + change);
+    diag.error(t.file, t.time_step_line ? t.time_step_line : stops_line, std::string(what) + "; that " + why + change);
     return false;
   }
   const std::string kind = planner.empty() ? t.planner : planner;
-  if (recorded_guide || kind == "reactive") return true;  // no CT'' of the tour's own length
+  if (recorded_guide || kind == "reactive" || kind == "receding") return true;  // no CT'' of the tour's own length
   // The perturbed walk may be quicker than the planned one, by at most 1 + guide.perturb.speed.
   const double ct_steps = std::floor(lasts_s / (1 + g.perturb.speed) / t.time_step_s) + 1;
   const ObserverParams op = observerParamsOf(t);
@@ -148,17 +151,19 @@ bool checkTourWork(const Tour& t, const std::string& planner, bool recorded_guid
   const double n_alpha = 2 * std::floor(op.alpha_range_rad / op.alpha_step_rad + 1e-9) + 1;
   const double cells = ct_steps * n_l * n_alpha;
   char ct[200];
-  std::snprintf(ct, sizeof ct, "; the camera's CT'' would have at least %.4g cells (%.4g steps of %.0f distances x %.0f angles)",
+  std::snprintf(ct, sizeof ct, "the camera cannot be planned with these settings (CT'' would have at least %.4g cells (%.4g steps of %.0f x %.0f)",
                 cells, ct_steps, n_l, n_alpha);
-  const std::string ct_change = change + ", or camera.distance's range or camera.angle.range smaller, or layout.cell coarser";
-  if (kind != "receding" && cells > static_cast<double>(kMaxCTCells)) {
+  const std::string ct_change = "; " + std::string(lasts) +
+                                "); make the dwells shorter, the tour shorter or time_step larger, or camera.distance's range, "
+                                "camera.angle.range or layout.cell coarser";
+  if (cells > static_cast<double>(kMaxCTCells)) {
     char limit[64];
     std::snprintf(limit, sizeof limit, "%.4g", static_cast<double>(kMaxCTCells));
-    diag.error(t.file, line, std::string(what) + ct + ", more than the " + limit + " the planners take" + ct_change);
+    diag.error(t.file, stops_line, std::string(ct) + ", more than the " + limit + " the planners take" + ct_change);
     return false;
   }
-  if (kind != "receding" && !fitsMemoryBudget(cells, why)) {  // a byte per cell (planners.cpp)
-    diag.error(t.file, line, std::string(what) + ct + ", which " + why + ct_change);
+  if (!fitsMemoryBudget(cells, why)) {  // a byte per cell (planners.cpp)
+    diag.error(t.file, stops_line, std::string(ct) + ", which " + why + ct_change);
     return false;
   }
   return true;

@@ -518,6 +518,8 @@ std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string&
       return fail("cannot be read");
     }
     if (got == BoundedLineReader::Result::End) break;
+    // strtod stops at a NUL: "1,2,3\0junk" would be taken as 1,2,3 and the rest dropped.
+    if (text.find('\0') != std::string::npos) return fail("holds a NUL byte; a commands file is text, rows t,dl,dalpha");
     if (!text.empty() && text.back() == '\r') text.pop_back();
     const std::size_t first = text.find_first_not_of(" \t");
     if (first == std::string::npos || text[first] == '#') continue;

@@ -244,9 +244,10 @@ TEST_F(CliRender, AToursWorkIsEstimatedFromItsStopsBeforeAnyLegIsPlanned) {
   for (const char* cmd : {"plan", "render", "run"}) {
     const auto r = runTourgen({"--max-memory", "1G", cmd, days, "--out", (dir_ / "days").string()});
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
-    EXPECT_NE(r.err.find("stops1000.yaml:5: error: the tour lasts at least 3.6e+06 s (1000 stops: 3.6e+06 s of dwells and "
-                         "3.162 m of straight lines at 1.2 m/s), 3.6e+07 steps of 0.1 s; planning them needs about 36.9 GB, "
-                         "more than the memory budget of 1.07 GB (--max-memory); make the dwells shorter"),
+    EXPECT_NE(r.err.find("stops1000.yaml:5: error: time_step: the tour lasts at least 3.6e+06 s (1000 stops: 3.6e+06 s "
+                         "of dwells and 2.962 m of straight lines at 1.2 m/s), 3.6e+07 steps of 0.1 s; that needs about "
+                         "36.9 GB, more than the memory budget of 1.07 GB (--max-memory); make time_step larger, or the "
+                         "dwells shorter"),
               std::string::npos)
         << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -254,9 +255,9 @@ TEST_F(CliRender, AToursWorkIsEstimatedFromItsStopsBeforeAnyLegIsPlanned) {
   // Within the memory budget, the camera's CT'' is more than the planners take: refused too.
   const auto ct = runTourgen({"--max-memory", "8G", "plan", stops(64, 3600), "--out", (dir_ / "ct").string()});
   EXPECT_EQ(ct.status, 2) << ct.err;
-  EXPECT_NE(ct.err.find("stops64.yaml:5: error: the tour lasts at least 2.304e+05 s (64 stops"), std::string::npos) << ct.err;
-  EXPECT_NE(ct.err.find("the camera's CT'' would have at least 8.578e+09 cells (2.304e+06 steps of 51 distances x 73 angles), "
-                        "more than the 4.295e+09 the planners take"),
+  EXPECT_NE(ct.err.find("stops64.yaml:5: error: the camera cannot be planned with these settings (CT'' would have at "
+                        "least 8.578e+09 cells (2.304e+06 steps of 51 x 73), more than the 4.295e+09 the planners take; the "
+                        "tour lasts at least 2.304e+05 s (64 stops: 2.304e+05 s of dwells"),
             std::string::npos)
       << ct.err;
   // A few stops plan as before.

@@ -63,6 +63,17 @@ TEST_F(PlanCsv, ALineOverTheBoundIsRefusedAtItsLine) {
   }
 }
 
+TEST_F(PlanCsv, ANulByteIsRefusedNotCutAt) {
+  // strtod stopped at the NUL: "0.100,1,0,2,90\0,7" read as a row of five.
+  GuidePlan walk;
+  Diagnostics d;
+  EXPECT_FALSE(readGuideCsv(write("nul.csv", std::string(kGuideHeader) + "0.000,1,0,2,90\n" + std::string("0.100,1,0,2,9\0000,7\n", 18)),
+                            0.1, walk, d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_EQ(d.firstError()->line, 3);
+  EXPECT_NE(d.firstError()->message.find("holds a NUL byte"), std::string::npos) << formatDiagnostic(*d.firstError());
+}
+
 TEST_F(PlanCsv, ValuesOutOfRangeAreRefusedAtTheirLineAndColumn) {
   // A heading of 1e308 was taken (and later blamed on the tour's time_step); a coordinate
   // of 1e308 printed with 309 digits in the guide's "outside the model" message.

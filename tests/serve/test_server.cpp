@@ -190,6 +190,7 @@ TEST_F(ServeServer, AnEditsWorkIsEstimatedBeforeAnyLegIsPlanned) {
   EXPECT_EQ((*e)["field"], "stops") << *e;
   EXPECT_EQ((*e)["status"], "bad input");
   const std::string message = (*e)["message"].get<std::string>();
+  EXPECT_NE(message.find("CT'' would have at least "), std::string::npos) << message;
   EXPECT_NE(message.find("the tour lasts at least 2.304e+05 s (64 stops"), std::string::npos) << message;
   EXPECT_NE(message.find("make the dwells shorter"), std::string::npos) << message;
   // A short edit plans again.

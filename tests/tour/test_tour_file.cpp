@@ -323,6 +323,15 @@ TEST_F(TourFiles, ACommandsLineOverTheBoundIsRefusedAtItsLineEvenAComment) {
     EXPECT_NE(d.firstError()->message.find("the line is longer than 4096 bytes"), std::string::npos)
         << formatDiagnostic(*d.firstError());
   }
+  {  // strtod stopped at a NUL: "0.7,0,0\0junk" was taken as 0.7,0,0
+    const std::string p = (dir_ / "nul.csv").string();
+    std::ofstream(p, std::ios::binary) << ok_row << std::string("0.7,0,0\0junk\n", 13);
+    Diagnostics d;
+    EXPECT_FALSE(readCommandsFile(p, d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, 3);
+    EXPECT_NE(d.firstError()->message.find("holds a NUL byte"), std::string::npos) << formatDiagnostic(*d.firstError());
+  }
   // At the bound (a comment of exactly 4,096 bytes, then a row) it reads.
   const std::string p = (dir_ / "at.csv").string();
   std::ofstream(p, std::ios::binary) << "#" + std::string(4095, 'y') + "\n1.5,0.2,-3\n";

@@ -28,13 +28,14 @@ SmoothingParams smoothingParamsOf(const Tour& t, double fps = 0);
 std::vector<TargetState> targetOf(const GuidePlan& walk);
 
 /// The least time the guide's walk can take [s]: the dwells plus the straight lines from
-/// the start through every stop (and guide.perturb's detour) at guide.speed. The planned
-/// walk is never shorter (it walks round obstacles, turns and accelerates).
+/// the start through every stop (and guide.perturb's detour), each less two cells (a leg on
+/// the walk grid may end a cell's diagonal short), at guide.speed. The planned walk is never
+/// shorter (it walks round obstacles, turns, accelerates and dwells at least each dwell).
 double walkLowerBound_s(const Tour& t);
 
 /// The tour's work estimated before any leg is planned (issue 31): from walkLowerBound_s,
 /// the guide's steps (against kMaxGuideSteps and the memory budget at kBytesPerStep) and,
-/// for the best-first, optimal and receding planners (`planner`: "" for the tour's), the
+/// for the best-first and optimal planners (`planner`: "" for the tour's), the
 /// least CT'' (those steps x distances x angles, against kMaxCTCells and the budget).
 /// `recorded_guide`: the walk comes from --guide, so only the planned walk's steps count.
 /// Since every figure is a lower bound, a tour refused here would be refused by the
