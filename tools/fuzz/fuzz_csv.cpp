@@ -6,6 +6,7 @@
 // Asserted, not only "no crash": a refusal is exactly one error, at a line the file has (0:
 // the file as a whole), in a message without control characters; what is taken holds what
 // the readers promise (plan_csv.h, tour.h, command_steps.h).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -37,7 +38,8 @@ int linesOf(const std::string& text) {
 void checkRefusal(const tourgen::Diagnostics& diag, int lines) {
   if (diag.errorCount() != 1) fail("a refusal is exactly one error", diag);
   const tourgen::Diagnostic& e = *diag.firstError();
-  if (e.line < 0 || e.line > lines) fail("the error's line is one of the file's", diag);
+  // An empty file has a line 1 (where its header should be), as an editor shows it.
+  if (e.line < 0 || e.line > std::max(lines, 1)) fail("the error's line is one of the file's", diag);
   if (e.message.empty()) fail("the error says something", diag);
   for (char c : e.message)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) fail("no control character in a message", diag);

@@ -50,11 +50,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                                                 "\n" + yaml);
   // The name: tourYaml writes the Tour's (the first file's stem when it had none).
   if (first->name != second->name) fail("the name reads back", first->name + " / " + second->name);
-  // A relative avatar is written as the Tour holds it; both files are in one folder.
-  tourgen::Tour a = *first;
-  if (a.render.avatar != "builtin" && a.render.avatar == second->render.avatar) a.render.avatar = second->render.avatar = "builtin";
-  const tourgen::test::TourDiff d = tourgen::test::compareTours(a, *second);
-  if (!d.differ.empty()) fail("read -> write -> read gives the same Tour; differing:", d.list() + "\n" + yaml);
   if (tourgen::tourYaml(*second, model_as_written) != yaml) fail("writing it again gives the same text", yaml);
+  // A relative avatar is written as the Tour holds it (both files are in one folder):
+  // compared as text, since compareTours compares existing files.
+  tourgen::Tour a = *first, b = *second;
+  if (a.render.avatar != "builtin" && a.render.avatar == b.render.avatar) a.render.avatar = b.render.avatar = "builtin";
+  const tourgen::test::TourDiff d = tourgen::test::compareTours(a, b);
+  if (!d.differ.empty()) fail("read -> write -> read gives the same Tour; differing:", d.list() + "\n" + yaml);
   return 0;
 }
