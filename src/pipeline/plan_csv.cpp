@@ -198,8 +198,12 @@ bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, Ca
 }
 
 bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path) {
-  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
   std::string why;
+  return writeGuideCsv(plan, floor_y, path, why);
+}
+
+bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& path, std::string& why) {
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
   if (!file.open(path, why)) return false;
   std::FILE* f = file.file();
   std::fprintf(f, "t,x,y,z,heading\n");
@@ -213,8 +217,13 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& pat
 
 bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
                     const std::string& path) {
-  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
   std::string why;
+  return writeCameraCsv(cam, guide, floor_y, cam_h, look_h, path, why);
+}
+
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
+                    const std::string& path, std::string& why) {
+  AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
   if (!file.open(path, why)) return false;
   std::FILE* f = file.file();
   std::fprintf(f, "t,x,y,z,look_x,look_y,look_z,l,alpha,beta\n");

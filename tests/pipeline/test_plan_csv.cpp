@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -40,6 +41,26 @@ TEST_F(PlanCsv, AGuideWalkReadsBack) {
   ASSERT_EQ(walk.samples.size(), 2u);
   EXPECT_DOUBLE_EQ(walk.samples[1].u_m, 1.1);
   EXPECT_DOUBLE_EQ(walk.samples[1].v_m, -2);
+}
+
+TEST_F(PlanCsv, AWriteThatFailsSaysItsOwnReasonNotAnEarlierErrno) {
+  // The pipeline took the reason from errno after a chain of writers: an errno left by an
+  // earlier call could name an unrelated reason. The writers now give their own.
+  GuidePlan walk;
+  walk.samples.push_back({0, 1, 2, 0, 0});
+  CameraPlan cam;
+  cam.steps.resize(1);
+  const std::string missing = (dir_ / "no-such-folder" / "guide.csv").string();
+  for (int which = 0; which < 2; ++which) {
+    errno = ENOSPC;  // stale: nothing below runs out of space
+    std::string why;
+    const bool ok = which == 0 ? writeGuideCsv(walk, 0, missing, why) : writeCameraCsv(cam, walk, 0, 1.7, 1.3, missing, why);
+    EXPECT_FALSE(ok);
+    EXPECT_NE(why.find("no-such-folder"), std::string::npos) << why;
+    EXPECT_EQ(why.find("No space left"), std::string::npos) << why;
+  }
+  std::string why;
+  EXPECT_TRUE(writeGuideCsv(walk, 0, (dir_ / "guide.csv").string(), why)) << why;
 }
 
 TEST_F(PlanCsv, ALineOverTheBoundIsRefusedAtItsLine) {

@@ -13,11 +13,17 @@ namespace tourgen {
 
 /// One row per guide sample, feet at floor_y [m]. False on I/O error (errno tells).
 bool writeGuideCsv(const GuidePlan& plan, double floor_y_m, const std::string& path);
+/// As above; on failure `why` says what failed (the failing call's own reason, never an
+/// errno an earlier call left behind).
+bool writeGuideCsv(const GuidePlan& plan, double floor_y_m, const std::string& path, std::string& why);
 
 /// One row per camera step (as many as the guide's samples): the camera at cam_h above the
 /// floor, looking at lookPoint() at look_h above it. False on I/O error (errno tells).
 bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y_m, double cam_h_m, double look_h_m,
                     const std::string& path);
+/// As above, with `why` as writeGuideCsv's.
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y_m, double cam_h_m, double look_h_m,
+                    const std::string& path, std::string& why);
 
 /// Reads back dir/guide.csv and dir/camera.csv of an earlier plan (render --camera) into
 /// `walk`'s samples and `cam`'s steps (positions, heading, l, alpha, beta; a sample's speed
