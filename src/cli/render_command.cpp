@@ -5,18 +5,22 @@
 //                all in one folder that appears only when everything is done;
 //   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <tuple>
 
 #include "commands.h"
 #include "model_args.h"
@@ -94,16 +98,39 @@ bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostic
   return false;
 }
 
-/// A file of a shared folder read as it is, never through a symbolic link ("" when it
-/// cannot be read).
-std::string readOwnFile(const std::string& path) {
-  std::string bytes;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-  if (fd < 0) return bytes;
+/// A file of a shared folder read as it is, never through a symbolic link, never waiting on
+/// a FIFO (opened non-blocking, read only when a regular file), at most max_bytes of it:
+/// false with `why` otherwise (a part's report or rows someone replaced by a FIFO blocked
+/// encode for ever; one of gigabytes was read whole). `missing`: false because there is no
+/// such file.
+bool readOwnFile(const std::string& path, std::size_t max_bytes, std::string& bytes, std::string& why, bool& missing) {
+  bytes.clear();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  missing = fd < 0 && errno == ENOENT;
+  if (fd < 0) {
+    why = std::string("cannot be read (") + std::strerror(errno) + ")";
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    why = "is not a regular file (a FIFO, a device or a folder)";
+    return false;
+  }
+  if (static_cast<unsigned long long>(st.st_size) > max_bytes) {
+    ::close(fd);
+    why = "is " + std::to_string(st.st_size) + " bytes; a render part's file is at most " + std::to_string(max_bytes);
+    return false;
+  }
   char buf[65536];
-  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) bytes.append(buf, static_cast<std::size_t>(n));
+  ssize_t n;
+  while (bytes.size() <= max_bytes && (n = ::read(fd, buf, sizeof buf)) > 0) bytes.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
-  return bytes;
+  if (bytes.size() > max_bytes) {  // it grew while read
+    why = "is more than " + std::to_string(max_bytes) + " bytes; a render part's file is at most that";
+    return false;
+  }
+  return true;
 }
 
 /// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
@@ -357,7 +384,20 @@ int runEncode(const EncodeOptions& o) {
         !parseWholePair(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), '_', a, b))
       continue;
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
-    Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};
+    // A report is under a kilobyte; the rows about 30 bytes a frame (frame,t,visible_fraction).
+    std::string json_text, csv_text, why_read;
+    const std::size_t max_csv_bytes = 64 * static_cast<std::size_t>(std::max(b - a, 0)) + 4096;
+    for (const auto& [file, max_bytes, text] : {std::tuple{stem + ".json", std::size_t{1} << 20, &json_text},
+                                                 std::tuple{stem + ".csv", max_csv_bytes, &csv_text}})
+      if (bool missing = false; !readOwnFile(file, max_bytes, *text, why_read, missing)) {
+        // A missing .csv reads as no rows, as before (frames.csv then has none of this part).
+        if (file == stem + ".csv" && missing) continue;
+        diag.error(file, 0, why_read + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
+                                std::to_string(b) + ")");
+        printError(diag, "");
+        return kExitBadInput;
+      }
+    Part p{a, b, nlohmann::json::parse(json_text, nullptr, false), csv_text};
     // Read back like any input: a part file is checked field by field (exit 2 naming it).
     if (const std::string why = renderPartReportError(p.info); !why.empty()) {
       diag.error(stem + ".json", 0, why + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +

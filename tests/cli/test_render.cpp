@@ -1,6 +1,7 @@
 // tourgen render / run / encode: shards that add up to one run, the MP4, bad options,
 // and an unreadable texture that only warns.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <cmath>
@@ -294,6 +295,38 @@ TEST_F(CliRender, EncodeChecksThePartsItReadsBackLikeInput) {
   EXPECT_EQ(r.status, 2) << r.err;  // was skipped, then "no finished render part here"
   EXPECT_NE(r.err.find(part.filename().string() + ": error: is not the JSON report"), std::string::npos) << r.err;
   std::ofstream(part) << good;
+  EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
+}
+
+TEST_F(CliRender, EncodeNeverWaitsOnAPartFileAFifoTookTheNameOf) {
+  // encode opened a part's .json and .csv blocking: a FIFO under either name (a shared
+  // folder) stopped it for ever; a file of gigabytes was read whole. Both are refused now,
+  // named, exit 2 (the timeout only guards the test against the old hang).
+  const fs::path out = dir_ / "fifo";
+  ASSERT_EQ(runTourgen({"render", tour(), "--out", out.string(), "--quiet"}).status, 0);
+  fs::path json;
+  for (const auto& e : fs::directory_iterator(out / "frames"))
+    if (e.path().extension() == ".json" && e.path().filename().string().rfind("part_", 0) == 0) json = e.path();
+  ASSERT_FALSE(json.empty());
+  const fs::path csv = fs::path(json).replace_extension(".csv");
+  const std::string good_json = slurp(json), good_csv = slurp(csv);
+  for (const fs::path& p : {json, csv}) {
+    fs::remove(p);
+    ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+    const auto r = runTourgen({"encode", out.string(), "--quiet"}, "timeout 20 ");
+    EXPECT_EQ(r.status, 2) << p << ": " << r.err;
+    EXPECT_NE(r.err.find(p.filename().string() + ": error: is not a regular file"), std::string::npos) << r.err;
+    fs::remove(p);
+    std::ofstream(p) << (p == json ? good_json : good_csv);
+  }
+  {  // rows far beyond what the part's frames take
+    std::ofstream(csv, std::ios::app) << std::string(1 << 20, '9') << "\n";
+    const auto r = runTourgen({"encode", out.string(), "--quiet"});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(csv.filename().string() + ": error: is "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("a render part's file is at most"), std::string::npos) << r.err;
+    std::ofstream(csv) << good_csv;
+  }
   EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
 }
 
