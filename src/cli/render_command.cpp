@@ -5,29 +5,35 @@
 //                all in one folder that appears only when everything is done;
 //   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <tuple>
 
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
 #include "tourgen/base/json_text.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
+#include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
 
@@ -92,16 +98,39 @@ bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostic
   return false;
 }
 
-/// A file of a shared folder read as it is, never through a symbolic link ("" when it
-/// cannot be read).
-std::string readOwnFile(const std::string& path) {
-  std::string bytes;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-  if (fd < 0) return bytes;
+/// A file of a shared folder read as it is, never through a symbolic link, never waiting on
+/// a FIFO (opened non-blocking, read only when a regular file), at most max_bytes of it:
+/// false with `why` otherwise (a part's report or rows someone replaced by a FIFO blocked
+/// encode for ever; one of gigabytes was read whole). `missing`: false because there is no
+/// such file.
+bool readOwnFile(const std::string& path, std::size_t max_bytes, std::string& bytes, std::string& why, bool& missing) {
+  bytes.clear();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  missing = fd < 0 && errno == ENOENT;
+  if (fd < 0) {
+    why = std::string("cannot be read (") + std::strerror(errno) + ")";
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    why = "is not a regular file (a FIFO, a device or a folder)";
+    return false;
+  }
+  if (static_cast<unsigned long long>(st.st_size) > max_bytes) {
+    ::close(fd);
+    why = "is " + std::to_string(st.st_size) + " bytes; a render part's file is at most " + std::to_string(max_bytes);
+    return false;
+  }
   char buf[65536];
-  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) bytes.append(buf, static_cast<std::size_t>(n));
+  ssize_t n;
+  while (bytes.size() <= max_bytes && (n = ::read(fd, buf, sizeof buf)) > 0) bytes.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
-  return bytes;
+  if (bytes.size() > max_bytes) {  // it grew while read
+    why = "is more than " + std::to_string(max_bytes) + " bytes; a render part's file is at most that";
+    return false;
+  }
+  return true;
 }
 
 /// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
@@ -123,6 +152,20 @@ bool renderSettings(const RenderOptions& o, const Tour& tour, RenderSettings& s,
   if (o.fps > 0) s.fps = o.fps;
   if (o.samples > 0) s.samples = o.samples;
   s.ids = o.ids;
+  // The frame buffers against the memory budget before the tour is planned (renderFrames
+  // checks it again before it makes a renderer): the field to change named.
+  std::string why;
+  if (!fitsMemoryBudget(renderMemoryBytes(s, tour.online_edits.size()), why)) {
+    const std::string size = std::to_string(s.width) + " x " + std::to_string(s.height);
+    const std::string fields = std::string(o.size.empty() ? "render.size" : "--size") + " smaller or " +
+                               (o.samples > 0 ? "--samples" : "render.samples") + " fewer";
+    diag.error(o.size.empty() && o.samples <= 0 ? tour.file : (o.size.empty() ? "--samples" : "--size"),
+               o.size.empty() && o.samples <= 0 ? tour.render.line : 0,
+               "rendering " + size + " frames with " + std::to_string(s.samples) + " samples" +
+                   (tour.online_edits.empty() ? "" : " (" + std::to_string(tour.online_edits.size() + 1) + " renderers: one per online edit and the model)") +
+                   " " + why + "; make " + fields);
+    return false;
+  }
   return true;
 }
 
@@ -149,32 +192,16 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   return true;
 }
 
-/// What is wrong with a render part's report as encode reads it back ("" when nothing):
-/// frames_total a whole number 1 .. 10^9, size [W, H] whole numbers 1 .. 8192, fps (when
-/// there) a number 1 .. 240.
-std::string partInfoError(const nlohmann::json& info) {
-  if (info.is_discarded() || !info.is_object()) return "is not the JSON report tourgen writes beside a render part";
-  const auto whole = [](const nlohmann::json& v, long lo, long hi) {
-    return v.is_number_integer() && v.get<long>() >= lo && v.get<long>() <= hi;
-  };
-  if (!info.contains("frames_total") || !whole(info["frames_total"], 1, 1000000000))
-    return "frames_total: must be a whole number 1 .. 1000000000";
-  const nlohmann::json* size = info.contains("size") ? &info["size"] : nullptr;
-  if (!size || !size->is_array() || size->size() != 2 || !whole((*size)[0], 1, 8192) || !whole((*size)[1], 1, 8192))
-    return "size: must be [WIDTH, HEIGHT] in whole pixels, each 1 .. 8192";
-  if (info.contains("fps")) {
-    const nlohmann::json& f = info["fps"];
-    if (!f.is_number() || !(f.get<double>() >= 1 && f.get<double>() <= 240)) return "fps: must be a number 1 .. 240";
-  }
-  return "";
-}
-
 int runRender(const RenderOptions& o) {
   quietVideoLibraries();
   PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
+  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -254,6 +281,10 @@ int runRun(const RenderOptions& o) {
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
+  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
+    printError(t.diag, "");
+    return kExitBadInput;
+  }
   const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
   RenderSettings rs;
@@ -353,9 +384,22 @@ int runEncode(const EncodeOptions& o) {
         !parseWholePair(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), '_', a, b))
       continue;
     const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
-    Part p{a, b, nlohmann::json::parse(readOwnFile(stem + ".json"), nullptr, false), readOwnFile(stem + ".csv")};
+    // A report is under a kilobyte; the rows about 30 bytes a frame (frame,t,visible_fraction).
+    std::string json_text, csv_text, why_read;
+    const std::size_t max_csv_bytes = 64 * static_cast<std::size_t>(std::max(b - a, 0)) + 4096;
+    for (const auto& [file, max_bytes, text] : {std::tuple{stem + ".json", std::size_t{1} << 20, &json_text},
+                                                 std::tuple{stem + ".csv", max_csv_bytes, &csv_text}})
+      if (bool missing = false; !readOwnFile(file, max_bytes, *text, why_read, missing)) {
+        // A missing .csv reads as no rows, as before (frames.csv then has none of this part).
+        if (file == stem + ".csv" && missing) continue;
+        diag.error(file, 0, why_read + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
+                                std::to_string(b) + ")");
+        printError(diag, "");
+        return kExitBadInput;
+      }
+    Part p{a, b, nlohmann::json::parse(json_text, nullptr, false), csv_text};
     // Read back like any input: a part file is checked field by field (exit 2 naming it).
-    if (const std::string why = partInfoError(p.info); !why.empty()) {
+    if (const std::string why = renderPartReportError(p.info); !why.empty()) {
       diag.error(stem + ".json", 0, why + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
                                         std::to_string(b) + ")");
       printError(diag, "");

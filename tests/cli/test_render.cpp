@@ -1,6 +1,7 @@
 // tourgen render / run / encode: shards that add up to one run, the MP4, bad options,
 // and an unreadable texture that only warns.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <cmath>
@@ -195,6 +196,75 @@ TEST_F(CliRender, BadOptionsExitTwoWithOneMessage) {
   EXPECT_EQ(none.status, 2);
 }
 
+TEST_F(CliRender, FrameBuffersBeyondTheMemoryBudgetAreRefusedBeforeAnyRenderer) {
+  // render.size [8192, 8192] with 8 samples used 2.8 GB under --max-memory 1G. The frame
+  // buffers (w x h x samples x 8 per renderer, and the frames in flight) are estimated
+  // before the tour is planned: exit 2 naming the figure and the field.
+  const std::string p = (dir_ / "huge.yaml").string();
+  std::ofstream(p) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                   << "render:\n  fps: 10\n  size: [8192, 8192]\n  samples: 8\n";
+  for (const std::string cmd : {"render", "run"}) {
+    std::vector<std::string> args = {"--max-memory", "1G", cmd, p, "--out", (dir_ / "huge").string(), "--quiet"};
+    if (cmd == "render") args.insert(args.end(), {"--frames", "0:1"});
+    const auto r = runTourgen(args);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("huge.yaml:8: error: rendering 8192 x 8192 frames with 8 samples needs about 5.77 GB, more than "
+                         "the memory budget of 1.07 GB (--max-memory); make render.size smaller or render.samples fewer"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "huge" / "frames")) << cmd;
+  }
+  const auto flags = runTourgen({"--max-memory", "1G", "render", tour(), "--out", (dir_ / "flags").string(), "--size",
+                                 "8192x8192", "--samples", "8", "--quiet"});
+  EXPECT_EQ(flags.status, 2) << flags.err;
+  EXPECT_NE(flags.err.find("--size: error: rendering 8192 x 8192 frames with 8 samples needs about"), std::string::npos)
+      << flags.err;
+  EXPECT_NE(flags.err.find("make --size smaller or --samples fewer"), std::string::npos) << flags.err;
+  // What fits renders: the same tour at 64 x 48.
+  EXPECT_EQ(runTourgen({"--max-memory", "1G", "render", p, "--out", (dir_ / "small").string(), "--size", "64x48",
+                        "--frames", "0:1", "--quiet"})
+                .status,
+            0);
+}
+
+TEST_F(CliRender, AToursWorkIsEstimatedFromItsStopsBeforeAnyLegIsPlanned) {
+  // 100,000 stops with dwell 3600 took 54 s before a refusal. The least duration (dwells
+  // and straight lines at guide.speed) gives the steps and the least CT'' before the model
+  // is loaded: exit 2 naming the figure and what to change.
+  const auto stops = [&](int n, double dwell) {
+    const std::string p = (dir_ / ("stops" + std::to_string(n) + ".yaml")).string();
+    std::ofstream f(p);
+    f << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+      << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - &s {position: [3, 5], dwell: " << dwell << "}\n";
+    for (int k = 1; k < n; ++k) f << "    - *s\n";
+    return p;
+  };
+  const std::string days = stops(1000, 3600);
+  for (const char* cmd : {"plan", "render", "run"}) {
+    const auto r = runTourgen({"--max-memory", "1G", cmd, days, "--out", (dir_ / "days").string()});
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("stops1000.yaml:5: error: time_step: the tour lasts at least 3.6e+06 s (1000 stops: 3.6e+06 s "
+                         "of dwells and 2.962 m of straight lines at 1.2 m/s), 3.6e+07 steps of 0.1 s; that needs about "
+                         "36.9 GB, more than the memory budget of 1.07 GB (--max-memory); make time_step larger, or the "
+                         "dwells shorter"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // Within the memory budget, the camera's CT'' is more than the planners take: refused too.
+  const auto ct = runTourgen({"--max-memory", "8G", "plan", stops(64, 3600), "--out", (dir_ / "ct").string()});
+  EXPECT_EQ(ct.status, 2) << ct.err;
+  EXPECT_NE(ct.err.find("stops64.yaml:5: error: the camera cannot be planned with these settings (CT'' would have at "
+                        "least 8.578e+09 cells (2.304e+06 steps of 51 x 73), more than the 4.295e+09 the planners take; the "
+                        "tour lasts at least 2.304e+05 s (64 stops: 2.304e+05 s of dwells"),
+            std::string::npos)
+      << ct.err;
+  // A few stops plan as before.
+  EXPECT_EQ(runTourgen({"plan", stops(3, 1), "--out", (dir_ / "three").string()}).status, 0);
+}
+
 TEST_F(CliRender, EncodeChecksThePartsItReadsBackLikeInput) {
   // A part's report is input to encode: "size": "huge" ended in "internal error:
   // [json.exception.type_error...]" (exit 1); now exit 2 naming the file and the field.
@@ -225,6 +295,38 @@ TEST_F(CliRender, EncodeChecksThePartsItReadsBackLikeInput) {
   EXPECT_EQ(r.status, 2) << r.err;  // was skipped, then "no finished render part here"
   EXPECT_NE(r.err.find(part.filename().string() + ": error: is not the JSON report"), std::string::npos) << r.err;
   std::ofstream(part) << good;
+  EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
+}
+
+TEST_F(CliRender, EncodeNeverWaitsOnAPartFileAFifoTookTheNameOf) {
+  // encode opened a part's .json and .csv blocking: a FIFO under either name (a shared
+  // folder) stopped it for ever; a file of gigabytes was read whole. Both are refused now,
+  // named, exit 2 (the timeout only guards the test against the old hang).
+  const fs::path out = dir_ / "fifo";
+  ASSERT_EQ(runTourgen({"render", tour(), "--out", out.string(), "--quiet"}).status, 0);
+  fs::path json;
+  for (const auto& e : fs::directory_iterator(out / "frames"))
+    if (e.path().extension() == ".json" && e.path().filename().string().rfind("part_", 0) == 0) json = e.path();
+  ASSERT_FALSE(json.empty());
+  const fs::path csv = fs::path(json).replace_extension(".csv");
+  const std::string good_json = slurp(json), good_csv = slurp(csv);
+  for (const fs::path& p : {json, csv}) {
+    fs::remove(p);
+    ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+    const auto r = runTourgen({"encode", out.string(), "--quiet"}, "timeout 20 ");
+    EXPECT_EQ(r.status, 2) << p << ": " << r.err;
+    EXPECT_NE(r.err.find(p.filename().string() + ": error: is not a regular file"), std::string::npos) << r.err;
+    fs::remove(p);
+    std::ofstream(p) << (p == json ? good_json : good_csv);
+  }
+  {  // rows far beyond what the part's frames take
+    std::ofstream(csv, std::ios::app) << std::string(1 << 20, '9') << "\n";
+    const auto r = runTourgen({"encode", out.string(), "--quiet"});
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(csv.filename().string() + ": error: is "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("a render part's file is at most"), std::string::npos) << r.err;
+    std::ofstream(csv) << good_csv;
+  }
   EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
 }
 
