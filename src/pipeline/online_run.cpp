@@ -7,55 +7,11 @@
 
 #include "tourgen/base/units.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/pipeline/command_steps.h"
 #include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen {
 namespace {
-
-/// The command of every execution step t_c = 0 .. steps-2 (pushes per step, in the tour's
-/// units: metres and degrees), from the commands file or the tour's windows. False with
-/// one error for a row past the tour or two rows on one step.
-bool commandsPerStep(const PipelineOptions& req, PlannedTour& t, int steps, std::vector<OnlineCommandRow>& per_step) {
-  const double dt = t.op.dt_s;
-  per_step.assign(static_cast<std::size_t>(std::max(steps - 1, 0)), OnlineCommandRow{});
-  for (int k = 0; k + 1 < steps; ++k) per_step[k].t_s = k * dt;
-  if (!req.commands_file.empty()) {
-    std::optional<std::vector<OnlineCommandRow>> rows = readCommandsFile(req.commands_file, t.diag);
-    if (!rows) return false;
-    std::vector<int> line_of(per_step.size(), 0);
-    for (const OnlineCommandRow& r : *rows) {
-      // Compared with the last step before it is rounded: lround of 1e300 / dt overflows
-      // (to a negative index). t >= 0 and finite (readCommandsFile).
-      const double q = r.t_s / dt;
-      if (!(q < steps - 1.5)) {
-        char buf[200];
-        std::snprintf(buf, sizeof buf, "t = %g s is past the tour's last execution step (t = %.1f s; the tour lasts %.1f s)",
-                      r.t_s, (steps - 2) * dt, (steps - 1) * dt);
-        t.diag.error(req.commands_file, r.line, buf);
-        return false;
-      }
-      const long k = std::lround(q);  // 0 .. steps - 2
-      if (line_of[k]) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "falls on the same time step as line %d (steps are %g s apart); keep one row per step",
-                      line_of[k], dt);
-        t.diag.error(req.commands_file, r.line, buf);
-        return false;
-      }
-      line_of[k] = r.line;
-      per_step[k].dl_m = r.dl_m, per_step[k].dalpha_deg = r.dalpha_deg, per_step[k].line = r.line;
-    }
-    t.online_source = req.commands_file;
-    return true;
-  }
-  // The tour's windows: the last one listed that holds t_c's time.
-  for (std::size_t k = 0; k < per_step.size(); ++k)
-    for (const OnlineCommandWindow& w : t.tour->online_commands)
-      if (per_step[k].t_s >= w.from_s - 1e-9 && per_step[k].t_s < w.to_s - 1e-9)
-        per_step[k].dl_m = w.dl_m, per_step[k].dalpha_deg = w.dalpha_deg, per_step[k].line = w.line;
-  t.online_source = t.tour->online_commands.empty() ? "none" : "online.commands";
-  return true;
-}
 
 /// A refusal's name in online.csv: one word ("no-return", "out-of-range").
 std::string csvReason(OnlineReason r) {
@@ -85,7 +41,8 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   }
   const int steps = static_cast<int>(t.cam.steps.size());
   std::vector<OnlineCommandRow> per_step;
-  if (!commandsPerStep(req, t, steps, per_step)) return PipelineStatus::BadInput;
+  if (!commandsPerStep(req.commands_file, t.tour->online_commands, t.op.dt_s, steps, per_step, t.online_source, t.diag))
+    return PipelineStatus::BadInput;
 
   OnlineExecutor exec(t.cam, *t.sight, t.target, t.op, preferencesOf(tour), mode, mode == OnlineMode::Viability);
   if (!exec.ready()) {

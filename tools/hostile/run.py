@@ -132,7 +132,7 @@ def cases(d, big_line_mb):
         write(d, "hall.wrl", HALL)
         write(d, "hall.yaml", tour("hall.wrl", "online: {mode: safe-path}\n"))
         with open(f"{d}/long.csv", "w") as f:
-            f.write("t,distance,angle\n0,")
+            f.write("t,dl,dalpha\n0,")
             block = "1" * (1 << 20)
             for _ in range(big_line_mb):
                 f.write(block)
