@@ -4,15 +4,25 @@
 #include "tourgen/observer/receding.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
+
+#include "tourgen/base/limits.h"
+#include "tourgen/observer/speed_limit.h"
 
 namespace tourgen {
 namespace {
 
 constexpr int kMoves = 9;
+/// Directions tried for the way out of a box that appeared over the camera.
+constexpr int kEscapeDirections = 64;
+/// WindowCells: windows of up to this many CT'' cells are kept dense, longer ones sparse.
+constexpr std::size_t kDenseWindowCells = std::size_t{1} << 22;
 constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
 constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
 
@@ -49,7 +59,7 @@ struct WindowCells {
   uint32_t stamp = 0;
   void begin(std::size_t cells) {
     ++stamp;
-    use_dense = cells <= (std::size_t{1} << 22);
+    use_dense = cells <= kDenseWindowCells;
     if (use_dense && dense.size() < cells) dense.resize(cells);
     if (!use_dense) sparse.clear();
   }
@@ -59,6 +69,106 @@ struct WindowCells {
     return c;
   }
 };
+
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+
+/// planReceding's request, checked once as planCamera checks its own (planners.cpp's
+/// checkRequest: the same parameter limits and sizes) before anything is allocated. False,
+/// with plan.status (BadRequest or TooLarge) and plan.message set, when it cannot be planned.
+bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vector<TargetState>& actual,
+                          const ObserverParams& p, const std::vector<ViewPreference>& prefs, const RecedingParams& rp,
+                          CameraPlan& plan) {
+  auto bad = [&](CameraStatus st, const std::string& why) {
+    plan.status = st, plan.message = why, plan.fail_step = -1;
+    return false;
+  };
+  if (actual.empty()) return bad(CameraStatus::BadRequest, "the guide has no time step");
+  if (sights.empty() || !sights[0].sight || sights[0].from_step != 0) return bad(CameraStatus::BadRequest, "no layout from step 0");
+  struct Limit {
+    const char* name;
+    double value;
+    bool ok;
+    const char* rule;
+  };
+  const Limit limits[] = {
+      {"l_min_m", p.l_min_m, p.l_min_m >= 0 && std::isfinite(p.l_min_m), ">= 0"},
+      {"l_max_m", p.l_max_m, p.l_max_m >= p.l_min_m && std::isfinite(p.l_max_m), ">= l_min_m"},
+      {"l_step_m", p.l_step_m, p.l_step_m > 0 && std::isfinite(p.l_step_m), "> 0"},
+      {"alpha_range_rad", p.alpha_range_rad, p.alpha_range_rad >= 0 && p.alpha_range_rad <= M_PI, "in [0, pi]"},
+      {"alpha_step_rad", p.alpha_step_rad, p.alpha_step_rad > 0 && std::isfinite(p.alpha_step_rad), "> 0"},
+      {"v_max_mps", p.v_max_mps, p.v_max_mps > 0 && std::isfinite(p.v_max_mps), "> 0"},
+      {"dt_s", p.dt_s, p.dt_s > 0 && std::isfinite(p.dt_s), "> 0"},
+      {"camera_radius_m", p.camera_radius_m, p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m), ">= 0"},
+      {"start_l_m", p.start_l_m, std::isfinite(p.start_l_m), "finite"},
+      {"start_alpha_rad", p.start_alpha_rad, std::isfinite(p.start_alpha_rad), "finite"},
+      {"window", static_cast<double>(rp.window), rp.window >= 0, ">= 0 (0: the whole tour)"},
+      {"budget_us", rp.budget_us, rp.budget_us >= 0 && std::isfinite(rp.budget_us), ">= 0"},
+      {"max_window", static_cast<double>(rp.max_window), rp.max_window >= 1, ">= 1"},
+      {"max_expansions", static_cast<double>(rp.max_expansions), rp.max_expansions >= 1, ">= 1"},
+      {"margin_weight", rp.margin_weight, rp.margin_weight >= 0 && std::isfinite(rp.margin_weight), ">= 0"},
+  };
+  for (const Limit& l : limits)
+    if (!l.ok) return bad(CameraStatus::BadRequest, std::string(l.name) + " must be " + l.rule + " (got " + num(l.value) + ")");
+  if (p.f4 != F4Mode::Paper && p.f4 != F4Mode::World) return bad(CameraStatus::BadRequest, "unknown f4 mode");
+  const double r_asked = std::max(p.camera_radius_m, 1e-9);
+  for (std::size_t n = 0; n < sights.size(); ++n) {
+    if (!sights[n].sight || (n > 0 && sights[n].from_step < sights[n - 1].from_step))
+      return bad(CameraStatus::BadRequest, "layout " + std::to_string(n) + " is missing or out of order");
+    if (std::fabs(sights[n].sight->cameraRadius() - r_asked) > 1e-12)
+      return bad(CameraStatus::BadRequest, "the sight index was built for a camera radius of " +
+                                               num(sights[n].sight->cameraRadius()) + " m, the request asks for " +
+                                               num(r_asked) + " m");
+  }
+  for (std::size_t k = 0; k < actual.size(); ++k)
+    if (!std::isfinite(actual[k].u_m) || !std::isfinite(actual[k].v_m) || !std::isfinite(actual[k].heading_rad))
+      return bad(CameraStatus::BadRequest, "guide state " + std::to_string(k) + " is not finite");
+  for (std::size_t n = 0; n < prefs.size(); ++n) {
+    const ViewPreference& w = prefs[n];
+    if (!std::isfinite(w.l0_m) || !std::isfinite(w.alpha0_rad) || std::isnan(w.from_s) || std::isnan(w.to_s))
+      return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + " is not finite");
+    for (int q = 0; q < 4; ++q)
+      if (!(w.w[q] >= 0) || !std::isfinite(w.w[q]))
+        return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + ": w" + std::to_string(q + 1) +
+                                                 " must be finite and >= 0 (got " + num(w.w[q]) + ")");
+  }
+  // Sizes, in floating point before anything is cast or allocated: one window's CT'' (the
+  // largest window the run can search) must fit the 32-bit cell indices and the memory budget.
+  const double n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
+  const double n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
+  if (n_l > kMaxAxisCells || n_alpha > kMaxAxisCells)
+    return bad(CameraStatus::TooLarge, "CT'' would have " + num(n_l) + " distances and " + num(n_alpha) +
+                                           " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each");
+  if (actual.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    return bad(CameraStatus::TooLarge, std::to_string(actual.size()) + " steps; the planners take at most " +
+                                           std::to_string(std::numeric_limits<int>::max()));
+  const double rest = static_cast<double>(actual.size()) - 1;
+  const double window = rp.window > 0 ? std::min<double>(rp.window, rest)
+                        : rp.budget_us > 0 ? std::min<double>(std::max(rp.max_window, 5), rest)
+                                           : rest;
+  const double slices = std::max(window, 1.0) + 1, cells = slices * n_l * n_alpha;
+  const char* which = rp.window > 0 ? "window" : rp.budget_us > 0 ? "largest window (max_window)" : "whole-tour window";
+  if (cells > static_cast<double>(kMaxCTCells))
+    return bad(CameraStatus::TooLarge, std::string("the ") + which + "'s CT'' would have " + num(cells) + " cells (" +
+                                           num(slices) + " steps); the planners take at most " +
+                                           num(static_cast<double>(kMaxCTCells)) + "; give a smaller camera.window");
+  // Memory: the window's cells (8 bytes each while dense; past kDenseWindowCells a hash map
+  // of the cells one step's expansions touch, ~48 bytes each), Legality's ray cache and
+  // trigonometry per slice, the prediction, and the per-step records.
+  const double window_cells = cells <= static_cast<double>(kDenseWindowCells)
+                                  ? 8.0 * cells
+                                  : 8.0 * static_cast<double>(kDenseWindowCells) + 48.0 * 9 * rp.max_expansions;
+  const double bytes = window_cells + slices * (8.0 * n_alpha + 4 * 8.0 + 3 * 24.0) + 24.0 * n_alpha +
+                       static_cast<double>(actual.size()) * (24.0 + 8.0 + 4.0 + 2.0);
+  std::string why;
+  if (!fitsMemoryBudget(bytes, why))
+    return bad(CameraStatus::TooLarge, std::string("the ") + which + "'s CT'' (" + num(slices) + " steps of " + num(n_l) +
+                                           " x " + num(n_alpha) + ") " + why + "; give a smaller camera.window");
+  return true;
+}
 
 }  // namespace
 
@@ -116,8 +226,15 @@ struct RecedingCamera::Impl {
   CTSpace grid;
   int NL = 0, NA = 0;
   std::size_t S = 0;
-  double step_limit = 0, f4_range = 0, inv_l = 0, inv_a = 0;
+  double step_m = 0;      // v_max · dt: the length of a full-speed move the camera makes [m]
+  double step_limit = 0;  // stepLimit_m: the longest move it may make (speed_limit.h) [m]
+  double f4_range = 0, inv_l = 0, inv_a = 0;
   double cu = 0, cv = 0;  // the camera's real position (decided at the step before)
+  // Leaving a box that appeared over the camera: the layout the camera was last free in
+  // (the way out may not pass through its obstacles) and the exit it is moving to.
+  const SightIndex* free_sight = nullptr;
+  bool escaping = false;
+  double exit_u = 0, exit_v = 0;
   int k = -1;             // the step executed last
   WindowCells cells;
   std::vector<uint64_t> open;
@@ -139,18 +256,53 @@ struct RecedingCamera::Impl {
     grid = makeCTSpace(1, p);
     NL = grid.n_l, NA = grid.n_alpha;
     S = static_cast<std::size_t>(NL) * NA;
-    step_limit = p.v_max_mps * p.dt_s;  // no tolerance: the audit is exact
+    step_m = p.v_max_mps * p.dt_s;
+    step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
     f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
     inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
     window = rp.window > 0 ? rp.window : (rp.budget_us > 0 ? 5 : 0);
   }
 
-  bool cameraFree(double u, double v) const {
-    const OccupancyGrid& g = current->grid();
+  static bool freeIn(const SightIndex& sight, double u, double v) {
+    const OccupancyGrid& g = sight.grid();
     const int ci = g.cellU(u), cj = g.cellV(v);
     if (!g.inside(ci, cj)) return false;
-    const uint8_t cls = current->cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
-    return cls == 1 || (cls == 2 && current->cameraFree(u, v));
+    const uint8_t cls = sight.cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
+    return cls == 1 || (cls == 2 && sight.cameraFree(u, v));
+  }
+  bool cameraFree(double u, double v) const { return freeIn(*current, u, v); }
+
+  /// The way out of a box that appeared over the camera (receding.h's guarantee): along each
+  /// of kEscapeDirections straight lines from (cu, cv), sampled 1/8 cell apart, the first
+  /// point free in the layout now in force, provided every sample before it is free in
+  /// free_sight (the layout the camera was last free in: the line crosses the box only, no
+  /// wall). Of the exits reachable in the fewest full-speed steps, one that sees the guide
+  /// if any, then the nearest. Sets exit_u/exit_v; false when no line has an exit.
+  bool chooseExit(const TargetState& guide) {
+    const OccupancyGrid& g = current->grid();
+    const double ds_m = g.cell_m / 8, reach_m = std::hypot(g.width, g.height) * g.cell_m;
+    const long samples = static_cast<long>(std::ceil(reach_m / ds_m));
+    long best_steps = std::numeric_limits<long>::max();
+    bool best_sees = false;
+    double best_d = 0;
+    for (int q = 0; q < kEscapeDirections; ++q) {
+      const double a = 2 * M_PI * q / kEscapeDirections, cq = std::cos(a), sq = std::sin(a);
+      for (long n = 1; n <= samples; ++n) {
+        double d = n * ds_m, u = cu + d * cq, v = cv + d * sq;
+        if (cameraFree(u, v)) {
+          // One sample further when it is free too: the first free sample may touch the box
+          // exactly (grid-aligned geometry), which the exact audit counts as a hit.
+          if (const double u2 = u + ds_m * cq, v2 = v + ds_m * sq; cameraFree(u2, v2)) d += ds_m, u = u2, v = v2;
+          const long steps = static_cast<long>(std::ceil(d / step_m - 1e-9));
+          const bool sees = current->lineOfSight(u, v, guide.u_m, guide.v_m);
+          if (steps < best_steps || (steps == best_steps && (sees > best_sees || (sees == best_sees && d < best_d))))
+            best_steps = steps, best_sees = sees, best_d = d, exit_u = u, exit_v = v;
+          break;
+        }
+        if (!free_sight || !freeIn(*free_sight, u, v)) break;  // a wall that was there before, or the map's edge
+      }
+    }
+    return best_steps != std::numeric_limits<long>::max();
   }
   void nearestIndices(double l, double alpha, int& i, int& j) const {
     i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, NL - 1);
@@ -178,6 +330,13 @@ struct RecedingCamera::Impl {
 
   std::optional<CameraStep> step(const TargetState& guide, int steps_left) {
     if (!message.empty()) return std::nullopt;
+    // The layout in force at the step about to be executed (a box may appear at step 0).
+    bool world_changed = false;
+    while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k + 1) {
+      current = sights[++in_force].sight;
+      kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
+      world_changed = true;
+    }
     if (k < 0 && !start(guide)) {
       message = "no legal camera configuration at the start";
       return std::nullopt;
@@ -196,7 +355,7 @@ struct RecedingCamera::Impl {
         double u, v;
         L.observerAt(1, i, j, u, v);
         WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-        if (c.move != 255 || std::hypot(u - cu, v - cv) > step_limit || !cameraFree(u, v)) continue;
+        if (c.move != 255 || !moveWithinLimit(u - cu, v - cv, step_limit) || !cameraFree(u, v)) continue;
         c.move = static_cast<uint8_t>(q);
         frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
       }
@@ -240,7 +399,7 @@ struct RecedingCamera::Impl {
             if (c.move != 255) continue;
             double wu, wv;
             L.observerAt(m + 1, ni, nj, wu, wv);
-            if (std::hypot(wu - u, wv - v) > step_limit || !cameraFree(wu, wv)) continue;
+            if (!moveWithinLimit(wu - u, wv - v, step_limit) || !cameraFree(wu, wv)) continue;
             c.move = static_cast<uint8_t>(q);
             next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
           }
@@ -263,30 +422,61 @@ struct RecedingCamera::Impl {
       nu = cu, nv = cv;
       if (!mark) return;
       for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
-        const double a = q * M_PI / 8, u = cu + step_limit * std::cos(a), v = cv + step_limit * std::sin(a);
+        const double a = q * M_PI / 8, u = cu + step_m * std::cos(a), v = cv + step_m * std::sin(a);
         if (!cameraFree(u, v)) continue;
         const double d = std::hypot(u - mark->u_m, v - mark->v_m);
-        if (d < best - 1e-12 && std::hypot(u - cu, v - cv) <= step_limit) best = d, nu = u, nv = v;
+        if (d < best - 1e-12 && moveWithinLimit(u - cu, v - cv, step_limit)) best = d, nu = u, nv = v;
       }
     };
-    while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k) {
-      current = sights[++in_force].sight;
-      kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
-    }
     seen.push_back(guide);
+    const auto t0 = std::chrono::steady_clock::now();
     // The executed step k: where the camera is, against the real guide.
     CameraStep s;
     s.u_m = cu, s.v_m = cv;
     relativeTo(guide, cu, cv, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
-    s.legal = cameraFree(cu, cv) && current->lineOfSight(cu, cv, guide.u_m, guide.v_m);
-        st.occluded.push_back(s.legal ? 0 : 1);
+    const bool free_now = cameraFree(cu, cv);
+    if (world_changed) {
+      // A box appeared over the camera where it stands (or over it while it was leaving
+      // one): it leaves (receding.h's guarantee), by a way out chosen now. The camera is
+      // free at every other step (each move is checked in the layout in force).
+      escaping = !free_now;
+      if (escaping && !chooseExit(guide)) {
+        st.caught_step = k, st.caught_u_m = cu, st.caught_v_m = cv;
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "at step %d an obstacle appeared over the camera at (%.2f, %.2f) and no free position can be "
+                      "reached from there without crossing an obstacle that was there before",
+                      k, cu, cv);
+        message = buf;
+        return std::nullopt;
+      }
+    } else if (escaping && cu == exit_u && cv == exit_v) {
+      escaping = false;  // out: at the exit (free: the layout has not changed since it was chosen)
+    }
+    if (free_now && !escaping) free_sight = current;
+    assert(free_now || escaping);  // else a move was not checked against the layout in force
+    s.legal = free_now && current->lineOfSight(cu, cv, guide.u_m, guide.v_m);
+    st.occluded.push_back(s.legal ? 0 : 1);
+    st.escaping.push_back(escaping ? 1 : 0);
+    st.escape_steps += escaping;
     run = s.legal ? 0 : run + 1;
     st.occluded_steps += !s.legal;
     st.longest_occlusion_steps = std::max(st.longest_occlusion_steps, run);
     if (steps_left == 0) return s;
+    if (escaping) {
+      // Leaving: a full-speed move along the straight line to the exit, the last one shorter.
+      const double du = exit_u - cu, dv = exit_v - cv, rest_m = std::hypot(du, dv);
+      const double nu = rest_m <= step_m ? exit_u : cu + du / rest_m * step_m;
+      const double nv = rest_m <= step_m ? exit_v : cv + dv / rest_m * step_m;
+      assert(moveWithinLimit(nu - cu, nv - cv, step_limit));
+      cu = nu, cv = nv;
+      kept_path.clear(), kept_prediction.clear();
+      st.window_used.push_back(0);
+      st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      return s;
+    }
 
-    const auto t0 = std::chrono::steady_clock::now();
     const int ahead = steps_left < 0 ? std::max(window, rp.max_window) : steps_left;  // unknown end: the largest window
     const int W = std::max(1, std::min(window > 0 ? window : ahead, ahead));
     predictor.predict(seen, W, p.dt_s, predicted);
@@ -366,7 +556,7 @@ struct RecedingCamera::Impl {
       L.observerAt(1, i, j, u, v);
       const double moved = std::hypot(u - cu, v - cv);
       WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-      if (moved > step_limit || !legalAt(c, 1, i, j)) continue;
+      if (!moveWithinLimit(u - cu, v - cv, step_limit) || !legalAt(c, 1, i, j)) continue;
       push(1, i, j, static_cast<uint8_t>(q), f4Of(l_now, a_now, ct.lOf(i), ct.alphaOf(j), moved));
     }
     uint32_t goal = UINT32_MAX, best = UINT32_MAX;
@@ -398,7 +588,7 @@ struct RecedingCamera::Impl {
         double nu, nv;
         L.observerAt(m + 1, ni, nj, nu, nv);
         const double moved = std::hypot(nu - u, nv - v);
-        if (moved > step_limit || !legalAt(c, m + 1, ni, nj)) continue;
+        if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, m + 1, ni, nj)) continue;
         push(m + 1, ni, nj, static_cast<uint8_t>(q), f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved));
       }
     }
@@ -462,19 +652,18 @@ CameraPlan planReceding(const std::vector<SightChange>& sights, const std::vecto
   const auto t_start = std::chrono::steady_clock::now();
   CameraPlan plan;
   plan.kind = PlannerKind::Receding;
-  const int N = static_cast<int>(actual.size());
-  if (N == 0 || sights.empty() || !sights[0].sight || sights[0].from_step != 0) {
-    plan.status = CameraStatus::BadRequest;
-    plan.message = N == 0 ? "the guide has no time step" : "no layout from step 0";
+  if (!checkRecedingRequest(sights, actual, p, prefs, rp, plan)) {
     if (stats) *stats = RecedingStats{};
     return plan;
   }
+  const int N = static_cast<int>(actual.size());
   RecedingCamera camera(sights, p, prefs, rp, predictor);
   for (int k = 0; k < N; ++k) {
     const std::optional<CameraStep> s = camera.step(actual[static_cast<std::size_t>(k)], N - 1 - k);
-    if (!s) {
+    if (!s) {  // no legal start (step 0), or a box shut the camera in (caught_step)
       plan.status = CameraStatus::NoPath;
-      plan.fail_step = 0;
+      plan.fail_step = k;
+      plan.message = camera.message();
       if (stats) *stats = camera.stats();
       return plan;
     }

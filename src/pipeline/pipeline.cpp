@@ -462,6 +462,8 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     std::vector<SightChange> world{{0, &sight}};  // it sees each box when it appears
     for (std::size_t i = 0; i < t.edits.size(); ++i) world.push_back({t.edits[i].step, t.sight_index_after[i].get()});
     t.cam = planReceding(world, target, op, prefs, rp, predictor, &t.receding);
+    // A box over the camera: left (a warning) or it shut the camera in (exit 3, which and when).
+    if (const PipelineStatus escapes = reportRecedingEscapes(t); escapes != PipelineStatus::Ok) return escapes;
   } else {
     // With online.edits the camera is planned on the walk known before the first box, and
     // re-planned from its configuration when each appears (world_edits.h).
@@ -521,7 +523,8 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   }
   if (cam.kind == PlannerKind::Receding) {
     // What it guarantees whatever the guide does, audited exactly: no move over v_max, the
-    // camera's disk never in an obstacle (occluded steps are its honest record).
+    // camera's disk never in an obstacle (occluded steps are its honest record) but while it
+    // leaves a box that appeared over it (receding.h; reportRecedingEscapes named each).
     std::vector<std::unique_ptr<ObstacleAudit>> exact;
     exact.push_back(std::make_unique<ObstacleAudit>(layout->sight_grid));
     for (const OccupancyGrid& g : t.sight_after) exact.push_back(std::make_unique<ObstacleAudit>(g));
@@ -529,7 +532,13 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     std::size_t in_force = 0;
     for (std::size_t k = 0; k < cam.steps.size(); ++k) {
       while (in_force < t.edits.size() && static_cast<std::size_t>(t.edits[in_force].step) <= k) ++in_force;
-      inside += !exact[in_force]->diskClear(cam.steps[k].u_m, cam.steps[k].v_m, std::max(op.camera_radius_m, 1e-9));
+      const bool leaving = k < t.receding.escaping.size() && t.receding.escaping[k];
+      // diskClear tests the obstacles' edges; a disk wholly inside a box standing in a room
+      // passes it, so the centre's cell is asked too (a blocked cell is in an obstacle).
+      const OccupancyGrid& g = in_force == 0 ? layout->sight_grid : t.sight_after[in_force - 1];
+      const double u = cam.steps[k].u_m, v = cam.steps[k].v_m;
+      const bool centre_blocked = !g.inside(g.cellU(u), g.cellV(v)) || g.isBlocked(g.cellU(u), g.cellV(v));
+      inside += !leaving && (centre_blocked || !exact[in_force]->diskClear(u, v, std::max(op.camera_radius_m, 1e-9)));
     }
     if (inside || cam.vmax_violations) {
       std::snprintf(buf, sizeof buf, "internal error: the receding camera failed its audit (%d steps in an obstacle, %d speed violations)",

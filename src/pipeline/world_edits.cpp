@@ -10,6 +10,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/distance_map.h"
+#include "tourgen/observer/speed_limit.h"
 #include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen {
@@ -237,12 +238,62 @@ void auditAcrossEdits(const PlannedTour& t, CameraPlan& cam) {
       std::copy(part.steps.begin(), part.steps.end(), cam.steps.begin() + static_cast<std::ptrdiff_t>(from));
       if (from > 0) {  // the move into the segment
         const CameraStep &a = cam.steps[from - 1], &b = cam.steps[from];
-        if (std::hypot(b.u_m - a.u_m, b.v_m - a.v_m) > t.op.v_max_mps * t.op.dt_s + 1e-9) ++vmax;
+        if (!moveWithinLimit(b.u_m - a.u_m, b.v_m - a.v_m, stepLimit_m(t.op.v_max_mps, t.op.dt_s))) ++vmax;
       }
     }
     from = std::max(from, to);
   }
   cam.occluded_steps = occluded, cam.vmax_violations = vmax;
+}
+
+PipelineStatus reportRecedingEscapes(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  Diagnostics& diag = t.diag;
+  const RecedingStats& st = t.receding;
+  const double dt = t.op.dt_s;
+  // The box that appeared at `step` nearest the camera at (u, v) (the one over it); -1 if none appeared then.
+  auto boxAt = [&](int step, double u, double v) {
+    int found = -1;
+    double nearest = 1e300;
+    for (std::size_t e = 0; e < t.edits.size(); ++e)
+      if (t.edits[e].step == step && t.edits[e].blocks_sight && toBox(t.edits[e], u, v) < nearest)
+        nearest = toBox(t.edits[e], u, v), found = static_cast<int>(e);
+    return found;
+  };
+  auto name = [&](const PlannedTour::AppearingBox& b) {
+    return "online.edits[" + std::to_string(b.index) + "] (" + quoteUserText(b.label) + ")";
+  };
+  if (st.caught_step >= 0) {
+    const int e = boxAt(st.caught_step, st.caught_u_m, st.caught_v_m);
+    const std::string what = e >= 0 ? name(t.edits[static_cast<std::size_t>(e)]) : std::string("a box");
+    diag.error(tour.file, e >= 0 ? t.edits[static_cast<std::size_t>(e)].line : 0,
+               what + fmt(" appears over the receding camera at t = %.1f s (the camera at ", st.caught_step * dt) +
+                   xz(st.caught_u_m, st.caught_v_m) +
+                   ") and shuts it in: no free position can be reached from there without crossing a wall; make it "
+                   "appear elsewhere or at another time");
+    return PipelineStatus::Infeasible;
+  }
+  const std::vector<CameraStep>& steps = t.cam.steps;
+  for (std::size_t k = 0; k < st.escaping.size() && k < steps.size(); ++k) {
+    if (!st.escaping[k] || (k > 0 && st.escaping[k - 1])) continue;
+    std::size_t end = k;
+    while (end < st.escaping.size() && st.escaping[end]) ++end;  // steps k .. end - 1 on the way out
+    const int e = boxAt(static_cast<int>(k), steps[k].u_m, steps[k].v_m);
+    if (e < 0) {
+      diag.error(tour.file, 0,
+                 fmt("internal error: the receding camera is in an obstacle from t = %.1f s, where no box appears", k * dt));
+      return PipelineStatus::Internal;
+    }
+    const PlannedTour::AppearingBox& b = t.edits[static_cast<std::size_t>(e)];
+    std::string out = end < steps.size() ? fmt(", out at t = %.1f s at ", end * dt) + xz(steps[end].u_m, steps[end].v_m)
+                                         : std::string(", still inside at the tour's end");
+    diag.warning(tour.file, b.line,
+                 name(b) + fmt(" appears over the receding camera at t = %.1f s (the camera at ", k * dt) +
+                     xz(steps[k].u_m, steps[k].v_m) +
+                     fmt("): it leaves the box at v_max in %.0f steps (%.1f s)", double(end - k), (end - k) * dt) +
+                     out);
+  }
+  return PipelineStatus::Ok;
 }
 
 Scene sceneWithCrates(const Scene& scene, const std::vector<PlannedTour::AppearingBox>& edits, std::size_t count,

@@ -145,6 +145,88 @@ TEST(CliWorldEdits, ABoxAcrossTheWayIsWalkedRoundSeenRoundAndShownFromItsTimeOn)
     if (rc[k].t >= 5) EXPECT_GT(segmentToBox(rc[k].x, rc[k].z, rc[k].x, rc[k].z, kForklift), 0.0);
 }
 
+TEST(CliWorldEdits, ABoxThatAppearsOverTheRecedingCameraIsLeftAtVmaxAndNamedNeverAnInternalError) {
+  // Issue 31 item 10: the box appears where the receding camera stands at t = 5 s (learnt from
+  // the same tour without it: the camera is the same up to then), centred on it and with a
+  // corner exactly at it. The old code left the camera inside ("internal error: the receding
+  // camera failed its audit", exit 1); now it leaves at v_max and the plan says so.
+  const test::ScratchDir dir("edits_receding");
+  const std::string plain = tour(dir, "plain.yaml", "    []\n", "planner: receding\n");
+  ASSERT_EQ(runTourgen({"plan", plain, "--out", (dir.dir / "plain").string()}).status, 0);
+  const std::vector<Row> pc = rows(dir.dir / "plain" / "camera_raw.csv").empty() ? rows(dir.dir / "plain" / "camera.csv")
+                                                                               : rows(dir.dir / "plain" / "camera_raw.csv");
+  const auto at = std::find_if(pc.begin(), pc.end(), [](const Row& r) { return std::fabs(r.t - 5.0) < 1e-6; });
+  ASSERT_NE(at, pc.end());
+  const double x = at->x, z = at->z;
+  char centred[160], corner[160];
+  std::snprintf(centred, sizeof centred, "    - {at: 5, box: [%.6f, %.6f, %.6f, %.6f], height: 2, label: crate}\n", x - 0.35,
+                z - 0.35, x + 0.35, z + 0.35);
+  std::snprintf(corner, sizeof corner, "    - {at: 5, box: [%.6f, %.6f, %.6f, %.6f], height: 2, label: crate}\n", x, z, x + 0.7,
+                z + 0.7);
+  int n = 0;
+  for (const char* edit : {centred, corner}) {
+    SCOPED_TRACE(edit);
+    const std::string t = tour(dir, "t" + std::to_string(n) + ".yaml", edit, "planner: receding\n");
+    const fs::path out = dir.dir / ("out" + std::to_string(n++));
+    const auto r = runTourgen({"plan", t, "--out", out.string()});
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_NE((r.out + r.err).find("warning: online.edits[0] (\"crate\") appears over the receding camera at t = 5.0 s"),
+              std::string::npos)
+        << r.out << r.err;
+    EXPECT_NE((r.out + r.err).find("it leaves the box at v_max in "), std::string::npos) << r.out << r.err;
+    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    EXPECT_EQ(j["camera"]["vmax_violations"], 0);
+    // The raw camera: in the box from 5 s for a few steps only, never after it is out.
+    const fs::path raw = fs::exists(out / "camera_raw.csv") ? out / "camera_raw.csv" : out / "camera.csv";
+    const std::vector<Row> c = rows(raw);
+    ASSERT_FALSE(c.empty());
+    const double x0 = centred == edit ? x - 0.35 : x, z0 = centred == edit ? z - 0.35 : z;
+    const Box box{x0, z0, x0 + 0.7, z0 + 0.7};
+    int inside = 0;
+    bool out_of_it = false;
+    for (const Row& row : c) {
+      if (row.t < 5 - 1e-9) continue;
+      const bool in = segmentToBox(row.x, row.z, row.x, row.z, box) < 0.2;  // the camera's radius 0.2 m
+      if (!in) out_of_it = true;
+      EXPECT_FALSE(in && out_of_it) << "back in the box at t = " << row.t;
+      inside += in;
+    }
+    EXPECT_GE(inside, 1) << "the box was over the camera";
+    EXPECT_LE(inside, 4) << "out of a 0.7 m box within 4 steps at v_max";
+  }
+}
+
+TEST(CliWorldEdits, ABoxThatShutsTheRecedingCameraInIsExitThreeNamingTheBoxAndTheTime) {
+  // A west closet joined to the east hall by a slit 0.36 m wide, too narrow for the camera
+  // (radius 0.2 m) and the guide, wide enough to see through: the guide starts east of it, the
+  // receding camera behind it in the closet; a box fills the closet at 0.3 s. No way out
+  // crosses no wall: exit 3 naming the box, the time and where the camera is.
+  const test::ScratchDir dir("edits_shut_in");
+  dir.write("slit.wrl",
+            "#VRML V2.0 utf8\n"
+            "Transform { translation 6 -0.05 5 children Shape { geometry Box { size 12 0.1 10 } } }\n"
+            "Transform { translation 6 1.5 0.15 children Shape { geometry Box { size 12 3 0.3 } } }\n"
+            "Transform { translation 6 1.5 9.85 children Shape { geometry Box { size 12 3 0.3 } } }\n"
+            "Transform { translation 0.15 1.5 5 children Shape { geometry Box { size 0.3 3 10 } } }\n"
+            "Transform { translation 11.85 1.5 5 children Shape { geometry Box { size 0.3 3 10 } } }\n"
+            "Transform { translation 4.15 1.5 2.41 children Shape { geometry Box { size 0.3 3 4.82 } } }\n"
+            "Transform { translation 4.15 1.5 7.59 children Shape { geometry Box { size 0.3 3 4.82 } } }\n");
+  const std::string t = dir.write(
+      "t.yaml",
+      "model: slit.wrl\ntime_step: 0.1\nguide:\n  start: {position: [5.5, 5], heading: 0}\n  stops:\n"
+      "    - {position: [8, 5], dwell: 1}\ncamera: {radius: 0.2, start: {distance: 3, angle: 0}}\nplanner: receding\n"
+      "online:\n  edits:\n    - {at: 0.3, box: [0.3, 0.3, 4.0, 9.7], height: 3, label: flood}\n");
+  const auto r = runTourgen({"plan", t, "--out", (dir.dir / "o").string()});
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find("t.yaml:11: error: online.edits[0] (\"flood\") appears over the receding camera at t = 0.3 s (the "
+                       "camera at ("),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("and shuts it in"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.dir / "o" / "camera.csv"));
+}
+
 TEST(CliWorldEdits, BadEditsAreNamedAtTheirLine) {
   const test::ScratchDir dir("edits_bad");
   struct Case {

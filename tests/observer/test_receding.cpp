@@ -1,6 +1,7 @@
 // The receding-horizon camera (issue 19): with the real walk as its prediction and the whole
 // tour as its window it is never occluded where the full planner finds a path; whatever the
-// guide does, no move breaks v_max and the camera is never in an obstacle (exact audit).
+// guide does and whatever boxes appear, no move breaks v_max and the camera is never in an
+// obstacle but while it leaves a box that appeared over it (exact audit; issue 31).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "tourgen/guide/perturb.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/receding.h"
+#include "tourgen/observer/speed_limit.h"
 
 namespace tourgen {
 namespace {
@@ -19,18 +21,93 @@ namespace {
 using test::randomInstance;
 using test::smallParams;
 
-/// Every executed move within v_max and the camera's disk clear, by CGAL's exact predicates
-/// (layout/audit.h), not the planner's checks.
+/// The camera's disk clear of `g`: by CGAL's exact predicates (layout/audit.h), not the
+/// planner's checks, and its centre in a free cell. (ObstacleAudit::diskClear alone calls a
+/// disk clear that lies wholly inside an obstacle standing in a room: it tests the edges,
+/// and its inside test stops at the room's free pocket.)
+bool diskClear(const ObstacleAudit& audit, const OccupancyGrid& g, double u, double v, double r) {
+  const int i = g.cellU(u), j = g.cellV(v);
+  return g.inside(i, j) && !g.isBlocked(i, j) && audit.diskClear(u, v, r);
+}
+
+/// Every executed move within v_max and the camera's disk clear (diskClear above).
 void expectSafe(const OccupancyGrid& g, const CameraPlan& plan, const ObserverParams& p) {
   const ObstacleAudit audit(g);
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
     const CameraStep& s = plan.steps[k];
-    EXPECT_TRUE(audit.diskClear(s.u_m, s.v_m, p.camera_radius_m)) << "step " << k << " in an obstacle";
+    EXPECT_TRUE(diskClear(audit, g, s.u_m, s.v_m, p.camera_radius_m)) << "step " << k << " in an obstacle";
     if (k > 0) {
       const CameraStep& q = plan.steps[k - 1];
-      EXPECT_LE(std::hypot(s.u_m - q.u_m, s.v_m - q.v_m), p.v_max_mps * p.dt_s) << "step " << k << " breaks v_max";
+      EXPECT_TRUE(moveWithinLimit(s.u_m - q.u_m, s.v_m - q.v_m, stepLimit_m(p.v_max_mps, p.dt_s)))
+          << "step " << k << " breaks v_max: " << std::hypot(s.u_m - q.u_m, s.v_m - q.v_m) << " m";
     }
   }
+}
+
+/// A copy of `g` with the cells [i0, i1] x [j0, j1] blocked (clamped inside the wall).
+OccupancyGrid withBox(const OccupancyGrid& g, int i0, int j0, int i1, int j1) {
+  OccupancyGrid out = g;
+  test::block(out, std::max(i0, 1), std::max(j0, 1), std::min(i1, g.width - 2), std::min(j1, g.height - 2));
+  return out;
+}
+
+/// The guarantee of receding.h on a world where `after` appears at step `from`, checked
+/// exactly (layout/audit.h), not by the camera's own tests: every move within the one v_max
+/// predicate; every step's disk clear in the layout in force, except a run of escaping steps
+/// that begins at `from` and goes straight out at full speed (each move v_max · dt, the last
+/// no longer), through the box only (clear in `before` at every 1/8 cell), for ⌈d / (v_max · dt)⌉
+/// steps; or the plan stopped at `from` (NoPath, caught). Returns the escaping steps (-1: caught).
+int expectSafeAcrossTheChange(const OccupancyGrid& before, const OccupancyGrid& after, int from, const CameraPlan& plan,
+                              const RecedingStats& st, const ObserverParams& p, std::size_t steps) {
+  if (!plan.found) {
+    EXPECT_EQ(plan.status, CameraStatus::NoPath);
+    EXPECT_EQ(plan.fail_step, from);
+    EXPECT_EQ(st.caught_step, from) << "the only way the camera stops: shut in by the box";
+    return -1;
+  }
+  EXPECT_EQ(st.caught_step, -1);
+  EXPECT_EQ(plan.steps.size(), steps);
+  EXPECT_EQ(st.escaping.size(), plan.steps.size());
+  const ObstacleAudit audit_before(before), audit_after(after);
+  const double step_m = p.v_max_mps * p.dt_s, limit_m = stepLimit_m(p.v_max_mps, p.dt_s);
+  int escaping = 0;
+  for (std::size_t k = 0; k < plan.steps.size() && k < st.escaping.size(); ++k) {
+    const CameraStep& s = plan.steps[k];
+    if (k > 0)
+      EXPECT_TRUE(moveWithinLimit(s.u_m - plan.steps[k - 1].u_m, s.v_m - plan.steps[k - 1].v_m, limit_m))
+          << "step " << k << " breaks v_max";
+    const bool in_force_after = static_cast<int>(k) >= from;
+    const bool clear = in_force_after ? diskClear(audit_after, after, s.u_m, s.v_m, p.camera_radius_m)
+                                      : diskClear(audit_before, before, s.u_m, s.v_m, p.camera_radius_m);
+    if (!st.escaping[k]) {
+      EXPECT_TRUE(clear) << "step " << k << " in an obstacle and not leaving one";
+      continue;
+    }
+    ++escaping;
+    EXPECT_TRUE(static_cast<int>(k) == from || (k > 0 && st.escaping[k - 1])) << "an escape begins where the box appears";
+    if (static_cast<int>(k) == from) {
+      EXPECT_FALSE(clear) << "step " << k << ": an escape begins in the box";
+      EXPECT_FALSE(s.legal) << "a step in the box counts as occluded";
+    }
+  }
+  EXPECT_EQ(escaping, st.escape_steps);
+  if (escaping > 0 && static_cast<std::size_t>(from + escaping) < plan.steps.size()) {
+    const CameraStep &a = plan.steps[static_cast<std::size_t>(from)], &b = plan.steps[static_cast<std::size_t>(from + escaping)];
+    const double d = std::hypot(b.u_m - a.u_m, b.v_m - a.v_m);
+    EXPECT_EQ(escaping, static_cast<int>(std::ceil(d / step_m - 1e-9))) << "straight out at full speed";
+    for (int m = 1; m <= escaping; ++m) {
+      const CameraStep &q = plan.steps[static_cast<std::size_t>(from + m - 1)], &s = plan.steps[static_cast<std::size_t>(from + m)];
+      const double moved = std::hypot(s.u_m - q.u_m, s.v_m - q.v_m);
+      if (m < escaping) EXPECT_NEAR(moved, step_m, 1e-12) << "escape move " << m << " not at v_max";
+      else EXPECT_LE(moved, step_m + 1e-12);
+    }
+    const double ds_m = before.cell_m / 8;  // receding.h: sampled 1/8 cell apart
+    for (int n = 0; n * ds_m < d; ++n)
+      EXPECT_TRUE(diskClear(audit_before, before, a.u_m + (b.u_m - a.u_m) * n * ds_m / d,
+                            a.v_m + (b.v_m - a.v_m) * n * ds_m / d, p.camera_radius_m))
+          << "the way out crosses an obstacle that was there before, " << n * ds_m << " m out";
+  }
+  return escaping;
 }
 
 TEST(Receding, WithTheRealWalkAsPredictionAndTheWholeTourAsWindowItIsNeverOccludedWhereAPathExists) {
@@ -65,11 +142,15 @@ TEST(Receding, WithTheRealWalkAsPredictionAndTheWholeTourAsWindowItIsNeverOcclud
   EXPECT_GE(compared, 8);
 }
 
-TEST(Receding, WhateverTheGuideDoesNoMoveBreaksVmaxOrEntersAnObstacle) {
+TEST(Receding, WhateverTheGuideDoesAndWhateverAppearsNoMoveBreaksVmaxOrEntersAnObstacle) {
   // Guides the predictor cannot foresee: the planned walk re-timed with large seeded speed
-  // changes and pauses, and a guide that jumps about at random (no walk at all).
+  // changes and pauses, and a guide that jumps about at random (no walk at all); each on the
+  // fixed world and on worlds where a box appears a third of the way in: over the camera
+  // (centred on it, and the one cell under its centre: the smallest box that catches it),
+  // and just out of its reach (the box's near side v_max · dt + its radius ahead of it, where
+  // a full-speed move would touch it).
   std::mt19937 rng(7);
-  int runs = 0, occluded = 0, fallbacks = 0;
+  int runs = 0, occluded = 0, fallbacks = 0, escapes = 0, caught = 0, changed_runs = 0;
   for (int trial = 0; trial < 30 && runs < 10; ++trial) {
     OccupancyGrid g;
     std::vector<TargetState> walk;
@@ -100,14 +181,132 @@ TEST(Receding, WhateverTheGuideDoesNoMoveBreaksVmaxOrEntersAnObstacle) {
         ASSERT_EQ(r.steps.size(), guide->size());
         expectSafe(g, r, p);
         EXPECT_EQ(st.step_us.size(), guide->size() - 1);
+        EXPECT_EQ(st.escape_steps, 0) << "nothing appeared";
         occluded += st.occluded_steps, fallbacks += st.fallback_steps;
+        // The world changes at step K: the camera there is where this run put it (it is the
+        // same run up to K − 1: the box is not seen before it appears).
+        const int K = static_cast<int>(guide->size()) / 3;
+        const CameraStep& at = r.steps[static_cast<std::size_t>(K)];
+        const int ci = g.cellU(at.u_m), cj = g.cellV(at.v_m);
+        const double reach_m = p.v_max_mps * p.dt_s + p.camera_radius_m;
+        const double ahead_u = std::cos(at.alpha_rad), ahead_v = std::sin(at.alpha_rad);  // any direction will do
+        const int bi = g.cellU(at.u_m + reach_m * ahead_u + 0.5 * g.cell_m * ahead_u);
+        const int bj = g.cellV(at.v_m + reach_m * ahead_v + 0.5 * g.cell_m * ahead_v);
+        const OccupancyGrid boxes[] = {withBox(g, ci - 3, cj - 3, ci + 3, cj + 3), withBox(g, ci, cj, ci, cj),
+                                       withBox(g, bi - 1, bj - 1, bi + 1, bj + 1)};
+        for (const OccupancyGrid& after : boxes) {
+          SCOPED_TRACE(&after == &boxes[0] ? "a box centred on the camera" : &after == &boxes[1] ? "the cell under the camera"
+                                                                                               : "a box just out of reach");
+          const SightIndex sight_after(after, p.camera_radius_m);
+          ConstantTurnPredictor again;
+          RecedingStats sc;
+          const CameraPlan c = planReceding({{0, &sight}, {K, &sight_after}}, *guide, p, {}, rp, again, &sc);
+          ++changed_runs;
+          for (int k = 0; k < K && c.found; ++k) {  // the same camera until the box appears
+            EXPECT_EQ(c.steps[static_cast<std::size_t>(k)].u_m, r.steps[static_cast<std::size_t>(k)].u_m);
+            EXPECT_EQ(c.steps[static_cast<std::size_t>(k)].v_m, r.steps[static_cast<std::size_t>(k)].v_m);
+          }
+          const int n = expectSafeAcrossTheChange(g, after, K, c, sc, p, guide->size());
+          if (n < 0) ++caught;
+          else escapes += n > 0;
+        }
       }
   }
   EXPECT_GE(runs, 5);
-  // The guides did lose the camera (so the safety held where it was tested hardest).
+  // The guides did lose the camera, and boxes did catch it (so the safety held where it was
+  // tested hardest).
   EXPECT_GT(occluded, 0);
   EXPECT_GT(fallbacks, 0);
-  std::printf("%d runs: %d occluded steps, %d steps without a legal window start\n", 6 * runs, occluded, fallbacks);
+  EXPECT_GT(escapes, changed_runs / 3) << "the boxes over the camera caught it";
+  std::printf("%d runs: %d occluded steps, %d steps without a legal window start; %d runs on a changing world: %d "
+              "escapes, %d shut in\n",
+              6 * runs, occluded, fallbacks, changed_runs, escapes, caught);
+}
+
+TEST(Receding, ABoxThatAppearsOverTheCameraIsLeftAtVmaxOrTheCameraStopsWhereItIsShutIn) {
+  // An open room, a predictable guide; at step 20 a box appears over the camera: one of
+  // 0.7 m centred on it, and the one cell under its centre. It leaves at v_max, straight,
+  // through the box only, and follows the guide again.
+  const OccupancyGrid g = test::room(120, 60);
+  std::vector<TargetState> walk;
+  for (int k = 0; k < 60; ++k) walk.push_back({3.0 + 0.05 * k, 3.0, 0.0});
+  const ObserverParams p = smallParams();
+  const SightIndex sight(g, p.camera_radius_m);
+  ConstantTurnPredictor predictor;
+  const CameraPlan r = planReceding(sight, walk, p, {}, RecedingParams{}, predictor);
+  ASSERT_TRUE(r.found);
+  const int K = 20;
+  const CameraStep at = r.steps[K];
+  const int ci = g.cellU(at.u_m), cj = g.cellV(at.v_m);
+  for (const OccupancyGrid& after : {withBox(g, ci - 3, cj - 3, ci + 3, cj + 3), withBox(g, ci, cj, ci, cj)}) {
+    const SightIndex sight_after(after, p.camera_radius_m);
+    ConstantTurnPredictor again;
+    RecedingStats st;
+    const CameraPlan c = planReceding({{0, &sight}, {K, &sight_after}}, walk, p, {}, RecedingParams{}, again, &st);
+    ASSERT_TRUE(c.found) << c.message;
+    EXPECT_EQ(c.steps[K].u_m, at.u_m);  // where the box caught it
+    const int n = expectSafeAcrossTheChange(g, after, K, c, st, p, walk.size());
+    EXPECT_GE(n, 1);
+    EXPECT_LE(n, 3) << "0.35 m + its radius out of the box at 0.2 m a step";
+    // Out of the box it sees the guide again (an open room).
+    EXPECT_TRUE(c.steps[static_cast<std::size_t>(K + n)].legal);
+    EXPECT_LT(st.occluded_steps, n + 5);
+  }
+  // Shut in: a wall across the room (x = 4.0 .. 4.1 m) with the guide and the camera west
+  // of it, and a box that fills the whole west part: every way out crosses the wall or the
+  // map's edge. The camera stops at the step the box appears (NoPath there), not inside it.
+  OccupancyGrid walled = g;
+  test::block(walled, 40, 1, 40, 58);
+  std::vector<TargetState> west;
+  for (int k = 0; k < 40; ++k) west.push_back({3.5 - 0.02 * k, 3.0, M_PI});
+  const SightIndex walled_sight(walled, p.camera_radius_m);
+  const OccupancyGrid filled = withBox(walled, 1, 1, 39, 58);
+  const SightIndex filled_sight(filled, p.camera_radius_m);
+  ConstantTurnPredictor third;
+  RecedingStats st;
+  const CameraPlan c = planReceding({{0, &walled_sight}, {10, &filled_sight}}, west, p, {}, RecedingParams{}, third, &st);
+  EXPECT_EQ(c.status, CameraStatus::NoPath);
+  EXPECT_EQ(c.fail_step, 10);
+  EXPECT_EQ(st.caught_step, 10);
+  EXPECT_LT(st.caught_u_m, 4.0);
+  EXPECT_NE(c.message.find("no free position can be reached"), std::string::npos) << c.message;
+}
+
+TEST(Receding, AGuideWalkingAtExactlyVmaxIsFollowedWithMovesOfExactlyVmaxDt) {
+  // The boundary of the one v_max predicate (speed_limit.h): a guide walking straight at
+  // v_max, so that keeping its configuration moves the camera by exactly v_max · dt a step
+  // (in exact arithmetic; the positions computed from (l, α) round a few ulps either way).
+  // Every such move is within the limit: the camera keeps its configuration the whole walk,
+  // never falls back, never loses the guide. (Tested without tolerance, the moves an ulp over
+  // were refused and the camera fell behind.)
+  const OccupancyGrid g = test::room(200, 60);
+  const ObserverParams p = smallParams();
+  const double step_m = p.v_max_mps * p.dt_s;
+  std::vector<TargetState> walk;
+  for (int k = 0; k < 60; ++k) walk.push_back({4.0 + step_m * k, 3.0, 0.0});
+  int over = 0;  // moves of the guide that measure longer than v_max · dt in floating point
+  for (std::size_t k = 1; k < walk.size(); ++k) over += walk[k].u_m - walk[k - 1].u_m > step_m;
+  ASSERT_GT(over, 0) << "the walk does not test the boundary";
+  const SightIndex sight(g, p.camera_radius_m);
+  for (int window : {1, 5, 0}) {
+    SCOPED_TRACE(window);
+    KnownWalkPredictor perfect(walk);
+    RecedingParams rp;
+    rp.window = window;
+    RecedingStats st;
+    const CameraPlan r = planReceding(sight, walk, p, {}, rp, perfect, &st);
+    ASSERT_TRUE(r.found);
+    expectSafe(g, r, p);
+    EXPECT_EQ(st.fallback_steps, 0);
+    EXPECT_EQ(st.occluded_steps, 0);
+    int at_vmax = 0;
+    for (std::size_t k = 1; k < r.steps.size(); ++k) {
+      EXPECT_EQ(r.steps[k].i, r.steps[1].i) << "step " << k;
+      EXPECT_EQ(r.steps[k].j, r.steps[1].j) << "step " << k;
+      at_vmax += std::fabs(std::hypot(r.steps[k].u_m - r.steps[k - 1].u_m, r.steps[k].v_m - r.steps[k - 1].v_m) - step_m) < 1e-12;
+    }
+    EXPECT_GE(at_vmax, static_cast<int>(r.steps.size()) - 3);
+  }
 }
 
 TEST(Receding, AWindowedCameraFollowsAPredictableGuideInAnOpenRoom) {

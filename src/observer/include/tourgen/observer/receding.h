@@ -5,9 +5,28 @@
 // legality and equation (1) — best-first, as the paper's planner, from the camera's real
 // position — executes the first move, and repeats. Visibility can then no longer be
 // guaranteed (the guide may not go where predicted): a step whose line of sight to the
-// real guide is blocked is recorded as occluded. What is guaranteed, whatever the guide
-// does: no move is longer than v_max · dt and the camera's disk is never in an obstacle
-// (both exact, in the world, against the camera's real positions).
+// real guide is blocked is recorded as occluded.
+//
+// What is guaranteed, whatever the guide does (exact, in the world, against the camera's
+// real positions and the layout in force at each step):
+//  - no move is longer than stepLimit_m(v_max, dt) (speed_limit.h, the one v_max predicate);
+//  - the camera's disk is in no obstacle, with one exception the camera cannot prevent: a
+//    box that appears (SightChange) over the camera where it stands. Precondition of the
+//    first guarantee: the layout does not change under the camera. When it does, at the
+//    step k the box appears the camera is in it (it was moved there at k − 1, before the
+//    box existed); it then leaves at v_max along a straight line, through the box only
+//    (every point sampled along the line, 1/8 cell apart, is free in the layout the camera
+//    was last free in: it never passes through the model's walls), to the soonest free
+//    position it can reach (the second free sample along the line, so that the camera's
+//    disk does not merely touch the box) — one that sees the guide when the soonest ones
+//    include one.
+//    It is on its way out at steps k .. k + n − 1, n = ⌈d / (v_max · dt)⌉ for the exit's
+//    distance d, and in an obstacle at no other step; those steps are flagged in
+//    RecedingStats::escaping (step k, in the box, is occluded).
+//  - when no free position can be reached that way (the box shuts the camera in against
+//    walls or the map's edge), the camera stops: planReceding returns NoPath with
+//    fail_step = k, and RecedingStats::caught_step = k (never a plan with the camera left
+//    inside the box).
 #include <memory>
 #include <optional>
 #include <string>
@@ -73,6 +92,14 @@ struct RecedingStats {
   int fallback_steps = 0;           ///< steps where no legal window start existed (least bad taken)
   int reused_steps = 0;             ///< whole-tour window: the previous path still fitted the prediction
   std::size_t expansions = 0;
+  /// Per step of the plan: 1 where the camera is inside a box that appeared over it and is
+  /// leaving (see the guarantee above); escape_steps counts them.
+  std::vector<uint8_t> escaping;
+  int escape_steps = 0;
+  /// The step a box appeared over the camera and no free position could be reached (the
+  /// plan stops there: NoPath), -1 when none; the camera's position then [m].
+  int caught_step = -1;
+  double caught_u_m = 0, caught_v_m = 0;
 };
 
 /// Per-step planning times summed up: mean, 99th percentile (the value below which 99 % of
@@ -85,8 +112,16 @@ StepTimes summarizeStepTimes(std::vector<double> step_us);
 /// Runs the receding-horizon camera along `actual` (the guide's real states, one per step,
 /// p.dt_s apart), revealing them one step at a time to `predictor`. The plan's steps are the
 /// executed camera: positions (u, v) as executed; l, α relative to the real guide; i, j the
-/// nearest CT'' indices; legal false where the real guide is not in sight. status Found
-/// always (NoPath when not even the start has a legal configuration: fail_step 0).
+/// nearest CT'' indices; legal false where the real guide is not in sight (or the camera is
+/// escaping a box that appeared over it). status Found, or:
+///  NoPath — no legal configuration at the start (fail_step 0), or a box appeared over the
+///   camera at step fail_step and no free position can be reached (RecedingStats::caught_step);
+///  BadRequest — no step, no layout from step 0, a parameter out of its limits (as
+///   planCamera's, and the RecedingParams'), a non-finite guide state or preference, or a
+///   sight index built for another camera radius;
+///  TooLarge — a window's CT'' (the largest window: the rest of the tour for `whole`,
+///   max_window with a budget) over the planners' limits or the memory budget (--max-memory).
+/// For the last two, plan.message says what; nothing was planned.
 CameraPlan planReceding(const SightIndex& sight, const std::vector<TargetState>& actual, const ObserverParams& p,
                         const std::vector<ViewPreference>& prefs, const RecedingParams& rp, GuidePredictor& predictor,
                         RecedingStats* stats = nullptr);
@@ -110,7 +145,8 @@ class RecedingCamera {
   /// is cut to them; -1 when unknown: the window as asked, or max_window for `whole`).
   /// Returns the camera executed at k (decided at k − 1; at k = 0 the legal configuration
   /// nearest the start), legal false when the real guide is not in sight; and decides
-  /// k + 1. nullopt when no legal start exists (message() says so).
+  /// k + 1. nullopt when no legal start exists, or when a box appeared over the camera and
+  /// no free position can be reached (stats().caught_step; message() says which).
   std::optional<CameraStep> step(const TargetState& guide, int steps_left);
   const RecedingStats& stats() const;
   std::size_t cellsVisited() const;

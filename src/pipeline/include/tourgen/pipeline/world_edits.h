@@ -27,6 +27,13 @@ PipelineStatus replanCameraAtEdits(PlannedTour& t, const CameraRequest& base, Ca
 /// The exact audit of a plan across the edits: each step against the layout in force at it.
 void auditAcrossEdits(const PlannedTour& t, CameraPlan& cam);
 
+/// The receding camera across the edits (observer/receding.h's guarantee), after
+/// planReceding: a box that appeared over the camera and shut it in (t.receding.caught_step)
+/// is Infeasible naming the box, the time and the camera's place; each box it left is a
+/// warning with the steps it was inside. Internal when an escape does not begin at a step a
+/// box appeared (the camera was in an obstacle it had not been caught by).
+PipelineStatus reportRecedingEscapes(PlannedTour& t);
+
 /// A copy of `scene` with the crates of the edits [0, count) added (an object each, named by
 /// its label), standing on the floor at floor_y_m.
 Scene sceneWithCrates(const Scene& scene, const std::vector<PlannedTour::AppearingBox>& edits, std::size_t count,
