@@ -478,20 +478,51 @@ struct RecedingCamera::Impl {
     }
 
     const int ahead = steps_left < 0 ? std::max(window, rp.max_window) : steps_left;  // unknown end: the largest window
-    const int W = std::max(1, std::min(window > 0 ? window : ahead, ahead));
+    int W = std::max(1, std::min(window > 0 ? window : ahead, ahead));
     predictor.predict(seen, W, p.dt_s, predicted);
+    if (rp.window == 0 && rp.budget_us <= 0) {
+      // The whole-tour window ends where the predicted guide would stand in an obstacle or
+      // off the map: it cannot walk there, and no camera sees it there, so a search past it
+      // could only spend max_expansions and fail (constant turn runs into a wall within
+      // tens of metres; the rest of a tour is hundreds of steps).
+      const OccupancyGrid& g = current->grid();
+      for (int m = 0; m < W; ++m) {
+        const int ci = g.cellU(predicted[static_cast<std::size_t>(m)].u_m), cj = g.cellV(predicted[static_cast<std::size_t>(m)].v_m);
+        if (!g.inside(ci, cj) || g.isBlocked(ci, cj)) {
+          W = std::max(1, m);
+          break;
+        }
+      }
+      predicted.resize(static_cast<std::size_t>(W));
+    }
     st.window_used.push_back(W);
-    // Whole-tour window, same prediction as last step: the kept path still holds.
-    if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() == static_cast<std::size_t>(W) + 1 &&
-        kept_prediction.size() == kept_path.size()) {  // kept at the last step: one longer
+    // Whole-tour window: the path kept from the last step (it reached the tour's end) holds
+    // while it is legal for the new prediction, slice by slice (in range of the predicted
+    // guide, free, in sight of it; its moves were checked against v_max when it was found
+    // and the layout has not changed): then no search. This is what makes `whole` cost a
+    // search only when the prediction breaks the path, not one of the whole rest every step.
+    if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() >= static_cast<std::size_t>(W) + 1 &&
+        kept_prediction.size() == kept_path.size()) {  // kept at the last step: from the step now executed on
       bool same = true;
       for (int m = 0; m < W && same; ++m) {
         const TargetState &a = kept_prediction[static_cast<std::size_t>(m) + 1], &b = predicted[static_cast<std::size_t>(m)];
         same = a.u_m == b.u_m && a.v_m == b.v_m && a.heading_rad == b.heading_rad;
       }
-      if (same) {
+      bool holds = same;
+      for (int m = 1; m <= W && !holds; ++m) {
+        const auto [u, v] = kept_path[static_cast<std::size_t>(m)];
+        const TargetState& g = predicted[static_cast<std::size_t>(m) - 1];
+        double l, a;
+        relativeTo(g, u, v, l, a);
+        if (!(l >= p.l_min_m - 1e-9 && l <= p.l_max_m + 1e-9 && std::fabs(a) <= p.alpha_range_rad + 1e-9 &&
+              cameraFree(u, v) && current->lineOfSight(u, v, g.u_m, g.v_m)))
+          break;
+        holds = m == W;
+      }
+      if (holds) {
         kept_path.erase(kept_path.begin());
         kept_prediction.erase(kept_prediction.begin());
+        std::copy(predicted.begin(), predicted.end(), kept_prediction.begin());  // what it now holds for
         cu = kept_path[0].first, cv = kept_path[0].second;
         ++st.reused_steps;
         st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
@@ -611,9 +642,9 @@ struct RecedingCamera::Impl {
         idx = static_cast<uint32_t>(ct.index(m - 1, i - kDi[q], j - kDj[q]));
       }
       cu = path.back().first, cv = path.back().second;
-      if (rp.window == 0 && goal != UINT32_MAX && steps_left >= 0 && W == steps_left) {
-        // A path to the tour's end: kept (slices 1..W, steps k + 1 .. k + W) with the
-        // prediction it was planned on.
+      if (rp.window == 0 && rp.budget_us <= 0 && goal != UINT32_MAX) {
+        // A path to the window's end (the tour's, or where the prediction runs into an
+        // obstacle): kept (slices 1..W, steps k + 1 .. k + W) with the prediction it was planned on.
         kept_path.assign(path.rbegin(), path.rend());
         kept_prediction = predicted;
       }

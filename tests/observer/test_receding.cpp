@@ -10,6 +10,7 @@
 
 #include "observer/random_instances.h"
 #include "observer/small_instances.h"
+#include "tourgen/base/limits.h"
 #include "tourgen/guide/perturb.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/receding.h"
@@ -307,6 +308,104 @@ TEST(Receding, AGuideWalkingAtExactlyVmaxIsFollowedWithMovesOfExactlyVmaxDt) {
     }
     EXPECT_GE(at_vmax, static_cast<int>(r.steps.size()) - 3);
   }
+}
+
+TEST(Receding, TheWholeTourWindowSearchesOnlyWhereThePredictionBreaksItsPath) {
+  // A hall 20 m long: the guide walks its length at 1 m/s, stands 5 s, walks back. Predicted
+  // at constant turn, it walks on through the end wall and off the map; searching to the
+  // tour's end from every step spent max_expansions each time (no slice past the wall has a
+  // legal camera) — the O(T · max_expansions) of issue 31 (2.6 s on the demo against 5 ms
+  // for window 5). The whole-tour window ends where the prediction enters the wall, and the
+  // path found is kept while it stays legal for each new prediction.
+  const OccupancyGrid g = test::room(200, 60);
+  std::vector<TargetState> walk;
+  for (int k = 0; k <= 150; ++k) walk.push_back({2.5 + 0.1 * k, 3.0, 0.0});
+  for (int k = 0; k < 50; ++k) walk.push_back(walk.back());
+  for (int k = 1; k <= 150; ++k) walk.push_back({17.5 - 0.1 * k, 3.0, M_PI});
+  const ObserverParams p = smallParams();
+  const SightIndex sight(g, p.camera_radius_m);
+  RecedingParams whole, five;
+  whole.window = 0, five.window = 5;
+  ConstantTurnPredictor a, b;
+  RecedingStats sw, s5;
+  const CameraPlan rw = planReceding(sight, walk, p, {}, whole, a, &sw);
+  const CameraPlan r5 = planReceding(sight, walk, p, {}, five, b, &s5);
+  ASSERT_TRUE(rw.found);
+  ASSERT_TRUE(r5.found);
+  expectSafe(g, rw, p);
+  const std::size_t N = walk.size();
+  EXPECT_LT(sw.expansions, 100 * N) << "window 5 made " << s5.expansions;
+  EXPECT_GT(sw.reused_steps, static_cast<int>(N) / 2);
+  EXPECT_LE(sw.occluded_steps, s5.occluded_steps);
+  // Every step's window while it walks east reaches no further than the wall ahead of the
+  // predicted guide (0.1 m a step; the east wall's cell starts at 19.9 m).
+  for (std::size_t k = 1; k + 1 < 150 && k < sw.window_used.size(); ++k)  // from step 1: two states seen
+    EXPECT_LE(sw.window_used[k], static_cast<int>(std::ceil((19.9 - walk[k].u_m) / 0.1)) + 1) << "step " << k;
+}
+
+TEST(Receding, ARequestOutOfItsLimitsIsRefusedBeforeAnythingIsPlanned) {
+  // As planCamera's checkRequest: BadRequest or TooLarge with a message, nothing planned.
+  const OccupancyGrid g = test::room(60, 60);
+  std::vector<TargetState> walk;
+  for (int k = 0; k < 30; ++k) walk.push_back({2.0 + 0.05 * k, 3.0, 0.0});
+  const ObserverParams good = smallParams();
+  const SightIndex sight(g, good.camera_radius_m), other(g, 0.3);
+  struct Case {
+    const char* says;
+    CameraStatus status;
+    ObserverParams p;
+    RecedingParams rp;
+    std::vector<TargetState> walk;
+    const SightIndex* sight;
+  };
+  std::vector<Case> cases;
+  auto add = [&](const char* says, CameraStatus st, auto&& edit) {
+    Case c{says, st, good, RecedingParams{}, walk, &sight};
+    edit(c);
+    cases.push_back(c);
+  };
+  add("window must be >= 0", CameraStatus::BadRequest, [](Case& c) { c.rp.window = -1; });
+  add("max_expansions must be >= 1", CameraStatus::BadRequest, [](Case& c) { c.rp.max_expansions = 0; });
+  add("max_window must be >= 1", CameraStatus::BadRequest, [](Case& c) { c.rp.max_window = 0; });
+  add("budget_us must be >= 0", CameraStatus::BadRequest, [](Case& c) { c.rp.budget_us = std::nan(""); });
+  add("margin_weight must be >= 0", CameraStatus::BadRequest, [](Case& c) { c.rp.margin_weight = -1e-300; });
+  add("v_max_mps must be > 0", CameraStatus::BadRequest, [](Case& c) { c.p.v_max_mps = 0; });
+  add("dt_s must be > 0", CameraStatus::BadRequest, [](Case& c) { c.p.dt_s = INFINITY; });
+  add("guide state 29 is not finite", CameraStatus::BadRequest, [](Case& c) { c.walk.back().v_m = std::nan(""); });
+  add("the guide has no time step", CameraStatus::BadRequest, [](Case& c) { c.walk.clear(); });
+  add("built for a camera radius of 0.3 m", CameraStatus::BadRequest, [&](Case& c) { c.sight = &other; });
+  add("the planners take at most 32768 each", CameraStatus::TooLarge, [](Case& c) { c.p.l_step_m = 1e-5; });
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.says);
+    ConstantTurnPredictor predictor;
+    RecedingStats st;
+    st.occluded_steps = 7;
+    const CameraPlan r = planReceding(*c.sight, c.walk, c.p, {}, c.rp, predictor, &st);
+    EXPECT_EQ(r.status, c.status);
+    EXPECT_FALSE(r.found);
+    EXPECT_TRUE(r.steps.empty());
+    EXPECT_NE(r.message.find(c.says), std::string::npos) << r.message;
+    EXPECT_EQ(st.occluded_steps, 0) << "the stats are reset";
+  }
+  // The boundary values themselves are taken: window 0 (whole), one expansion, margin 0.
+  RecedingParams edge;
+  edge.window = 0, edge.max_expansions = 1, edge.margin_weight = 0;
+  ConstantTurnPredictor predictor;
+  EXPECT_TRUE(planReceding(sight, walk, good, {}, edge, predictor).found);
+  // The memory budget: a whole-tour window over 3000 steps needs 3001 slices of 31 x 23
+  // cells (~17 MB); under a budget of 4 MB it is refused, window 5 is planned.
+  std::vector<TargetState> long_walk(3000, walk[0]);
+  setMemoryBudgetBytes(4u << 20);
+  RecedingParams whole, five;
+  whole.window = 0, five.window = 5;
+  ConstantTurnPredictor p1, p2;
+  const CameraPlan big = planReceding(sight, long_walk, good, {}, whole, p1);
+  const CameraPlan small = planReceding(sight, long_walk, good, {}, five, p2);
+  setMemoryBudgetBytes(0);
+  EXPECT_EQ(big.status, CameraStatus::TooLarge);
+  EXPECT_NE(big.message.find("whole-tour window's CT'' (3000 steps of 31 x 23)"), std::string::npos) << big.message;
+  EXPECT_NE(big.message.find("memory budget"), std::string::npos) << big.message;
+  EXPECT_TRUE(small.found) << small.message;
 }
 
 TEST(Receding, AWindowedCameraFollowsAPredictableGuideInAnOpenRoom) {
