@@ -138,6 +138,28 @@ TEST(CliReceding, BadInputIsExitTwoAtItsLine) {
   EXPECT_LT(best, 0.35);
 }
 
+TEST(CliReceding, AWholeTourWindowOverTheMemoryBudgetIsRefusedBeforePlanning) {
+  // Issue 31 item 10: planReceding checks its request as the other planners do. A dwell of
+  // 600 s at 0.1 s steps with angles every 0.5 deg: the whole-tour window's CT'' (6051 steps
+  // of 51 x 721 cells) needs about 78 MB, over --max-memory 64M: exit 2 naming the figure
+  // (the old code planned it for 10 s past the budget). Window 5 fits and is planned.
+  const test::ScratchDir dir("receding_budget");
+  dir.write("rooms.wrl", slurp(test::sourcePath("tests/data/good/two_rooms.wrl")));
+  const std::string head = "model: rooms.wrl\ntime_step: 0.1\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
+                           "    - {position: [3, 5], dwell: 600}\nplanner: receding\n";
+  const std::string whole = dir.write("whole.yaml", head + "camera: {window: whole, angle: {range: 180, step: 0.5}}\n");
+  const std::string five = dir.write("five.yaml", head + "camera: {window: 5, angle: {range: 180, step: 0.5}}\n");
+  const auto big = runTourgen({"plan", whole, "--max-memory", "64M", "--out", (dir.dir / "w").string()});
+  EXPECT_EQ(big.status, 2) << big.out << big.err;
+  EXPECT_NE(big.err.find("the whole-tour window's CT'' (6051 steps of 51 x 721) needs about 78 MB, more than the memory "
+                         "budget of 67.1 MB (--max-memory); give a smaller camera.window"),
+            std::string::npos)
+      << big.err;
+  EXPECT_FALSE(fs::exists(dir.dir / "w" / "camera.csv"));
+  const auto small = runTourgen({"plan", five, "--max-memory", "64M", "--out", (dir.dir / "f").string()});
+  EXPECT_EQ(small.status, 0) << small.err;
+}
+
 TEST(CliReceding, BenchHorizonMeasuresEveryWindowBesideTheBaselines) {
   // Two walks on the paper scenario (the documented run uses 50 on both scenarios).
   const auto r = runTourgen({"bench", "horizon", "--json", "--walks", "2", "--tour", test::sourcePath("tours/paper-scenario.yaml")});
