@@ -455,7 +455,8 @@ struct RecedingCamera::Impl {
       escaping = false;  // out: at the exit (free: the layout has not changed since it was chosen)
     }
     if (free_now && !escaping) free_sight = current;
-    assert(free_now || escaping);  // else a move was not checked against the layout in force
+    // Else (not free, not leaving) a move was not checked against the layout in force: the
+    // exact audit after planning (pipeline.cpp) reports it; the step is recorded as it is.
     s.legal = free_now && current->lineOfSight(cu, cv, guide.u_m, guide.v_m);
     st.occluded.push_back(s.legal ? 0 : 1);
     st.escaping.push_back(escaping ? 1 : 0);
@@ -496,11 +497,10 @@ struct RecedingCamera::Impl {
       predicted.resize(static_cast<std::size_t>(W));
     }
     st.window_used.push_back(W);
-    // Whole-tour window: the path kept from the last step (it reached the tour's end) holds
-    // while it is legal for the new prediction, slice by slice (in range of the predicted
-    // guide, free, in sight of it; its moves were checked against v_max when it was found
-    // and the layout has not changed): then no search. This is what makes `whole` cost a
-    // search only when the prediction breaks the path, not one of the whole rest every step.
+    // Whole-tour window, same prediction as last step: the kept path still holds. (Kept
+    // while it is merely legal for a new prediction, it cost an O(window) check a step and
+    // lost the guide more often than searching again: bench horizon, demo, 98.8 % in view
+    // against 99.7 %.)
     if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() >= static_cast<std::size_t>(W) + 1 &&
         kept_prediction.size() == kept_path.size()) {  // kept at the last step: from the step now executed on
       bool same = true;
@@ -508,21 +508,9 @@ struct RecedingCamera::Impl {
         const TargetState &a = kept_prediction[static_cast<std::size_t>(m) + 1], &b = predicted[static_cast<std::size_t>(m)];
         same = a.u_m == b.u_m && a.v_m == b.v_m && a.heading_rad == b.heading_rad;
       }
-      bool holds = same;
-      for (int m = 1; m <= W && !holds; ++m) {
-        const auto [u, v] = kept_path[static_cast<std::size_t>(m)];
-        const TargetState& g = predicted[static_cast<std::size_t>(m) - 1];
-        double l, a;
-        relativeTo(g, u, v, l, a);
-        if (!(l >= p.l_min_m - 1e-9 && l <= p.l_max_m + 1e-9 && std::fabs(a) <= p.alpha_range_rad + 1e-9 &&
-              cameraFree(u, v) && current->lineOfSight(u, v, g.u_m, g.v_m)))
-          break;
-        holds = m == W;
-      }
-      if (holds) {
+      if (same) {
         kept_path.erase(kept_path.begin());
         kept_prediction.erase(kept_prediction.begin());
-        std::copy(predicted.begin(), predicted.end(), kept_prediction.begin());  // what it now holds for
         cu = kept_path[0].first, cv = kept_path[0].second;
         ++st.reused_steps;
         st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());

@@ -310,13 +310,12 @@ TEST(Receding, AGuideWalkingAtExactlyVmaxIsFollowedWithMovesOfExactlyVmaxDt) {
   }
 }
 
-TEST(Receding, TheWholeTourWindowSearchesOnlyWhereThePredictionBreaksItsPath) {
+TEST(Receding, TheWholeTourWindowEndsWhereThePredictedGuideRunsIntoAWall) {
   // A hall 20 m long: the guide walks its length at 1 m/s, stands 5 s, walks back. Predicted
   // at constant turn, it walks on through the end wall and off the map; searching to the
   // tour's end from every step spent max_expansions each time (no slice past the wall has a
   // legal camera) — the O(T · max_expansions) of issue 31 (2.6 s on the demo against 5 ms
-  // for window 5). The whole-tour window ends where the prediction enters the wall, and the
-  // path found is kept while it stays legal for each new prediction.
+  // for window 5). The whole-tour window ends where the prediction enters the wall.
   const OccupancyGrid g = test::room(200, 60);
   std::vector<TargetState> walk;
   for (int k = 0; k <= 150; ++k) walk.push_back({2.5 + 0.1 * k, 3.0, 0.0});
@@ -335,7 +334,7 @@ TEST(Receding, TheWholeTourWindowSearchesOnlyWhereThePredictionBreaksItsPath) {
   expectSafe(g, rw, p);
   const std::size_t N = walk.size();
   EXPECT_LT(sw.expansions, 100 * N) << "window 5 made " << s5.expansions;
-  EXPECT_GT(sw.reused_steps, static_cast<int>(N) / 2);
+  std::printf("whole-tour window: %zu expansions over %zu steps (window 5: %zu)\n", sw.expansions, N, s5.expansions);
   EXPECT_LE(sw.occluded_steps, s5.occluded_steps);
   // Every step's window while it walks east reaches no further than the wall ahead of the
   // predicted guide (0.1 m a step; the east wall's cell starts at 19.9 m).

@@ -67,9 +67,9 @@ class KnownWalkPredictor : public GuidePredictor {
 
 struct RecedingParams {
   /// Time steps searched ahead [Limit: >= 1]; 0 = the whole rest of the tour, cut where the
-  /// predicted guide would stand in an obstacle or off the map (it cannot walk there). The
-  /// whole-tour window keeps the path it found and searches again only when the path is no
-  /// longer legal for the new prediction (RecedingStats::reused_steps).
+  /// predicted guide would stand in an obstacle or off the map (it cannot walk there; a
+  /// search past it could only spend max_expansions). The whole-tour window keeps the path
+  /// it found while the prediction stays the same (RecedingStats::reused_steps).
   int window = 5;
   /// Per-step planning budget [µs], 0 = none. With a budget the window adapts (anytime):
   /// it grows by one after a step that took less than half the budget, shrinks by one after
@@ -93,7 +93,7 @@ struct RecedingStats {
   int occluded_steps = 0;
   int longest_occlusion_steps = 0;  ///< the longest run of occluded steps
   int fallback_steps = 0;           ///< steps where no legal window start existed (least bad taken)
-  int reused_steps = 0;             ///< whole-tour window: the kept path still legal for the new prediction
+  int reused_steps = 0;             ///< whole-tour window: the previous path still fitted the prediction
   std::size_t expansions = 0;
   /// Per step of the plan: 1 where the camera is inside a box that appeared over it and is
   /// leaving (see the guarantee above); escape_steps counts them.
