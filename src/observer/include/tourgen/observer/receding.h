@@ -10,18 +10,16 @@
 // What is guaranteed, whatever the guide does (exact, in the world, against the camera's
 // real positions and the layout in force at each step):
 //  - no move is longer than stepLimit_m(v_max, dt) (speed_limit.h, the one v_max predicate);
-//  - the camera's disk is in no obstacle, with one exception the camera cannot prevent: a
-//    box that appears (SightChange) over the camera where it stands. Precondition of the
-//    first guarantee: the layout does not change under the camera. When it does, at the
-//    step k the box appears the camera is in it (it was moved there at k − 1, before the
-//    box existed); it then leaves at v_max along a straight line, through the box only
-//    (every point sampled along the line, 1/8 cell apart, is free in the layout the camera
-//    was last free in: it never passes through the model's walls), to the soonest free
-//    position it can reach (the second free sample along the line, so that the camera's
-//    disk does not merely touch the box) — one that sees the guide when the soonest ones
-//    include one.
-//    It is on its way out at steps k .. k + n − 1, n = ⌈d / (v_max · dt)⌉ for the exit's
-//    distance d, and in an obstacle at no other step; those steps are flagged in
+//  - the camera's disk is in no obstacle. Precondition: no obstacle appears over the camera
+//    where it stands (SightChange). When one does, at the step k it appears the camera is
+//    in it (it was moved there at k − 1, before the box existed); it then leaves at v_max
+//    along a straight line — one of 64 directions — through the box only (every point
+//    sampled along the line, 1/8 cell apart, is free in the layout the camera was last free
+//    in: it never passes through the model's walls), to the soonest free position it can
+//    reach that way (the sample after the first free one when that is free too, so that the
+//    disk does not merely touch the box), one in sight of the guide when the soonest
+//    include one. It is on its way out at steps k .. k + n − 1, n = ⌈d / (v_max · dt)⌉ for
+//    the exit's distance d, and in an obstacle at no other step; those steps are flagged in
 //    RecedingStats::escaping (step k, in the box, is occluded).
 //  - when no free position can be reached that way (the box shuts the camera in against
 //    walls or the map's edge), the camera stops: planReceding returns NoPath with
