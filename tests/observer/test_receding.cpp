@@ -74,9 +74,10 @@ int expectSafeAcrossTheChange(const OccupancyGrid& before, const OccupancyGrid& 
   int escaping = 0;
   for (std::size_t k = 0; k < plan.steps.size() && k < st.escaping.size(); ++k) {
     const CameraStep& s = plan.steps[k];
-    if (k > 0)
+    if (k > 0) {
       EXPECT_TRUE(moveWithinLimit(s.u_m - plan.steps[k - 1].u_m, s.v_m - plan.steps[k - 1].v_m, limit_m))
           << "step " << k << " breaks v_max";
+    }
     const bool in_force_after = static_cast<int>(k) >= from;
     const bool clear = in_force_after ? diskClear(audit_after, after, s.u_m, s.v_m, p.camera_radius_m)
                                       : diskClear(audit_before, before, s.u_m, s.v_m, p.camera_radius_m);
@@ -99,8 +100,11 @@ int expectSafeAcrossTheChange(const OccupancyGrid& before, const OccupancyGrid& 
     for (int m = 1; m <= escaping; ++m) {
       const CameraStep &q = plan.steps[static_cast<std::size_t>(from + m - 1)], &s = plan.steps[static_cast<std::size_t>(from + m)];
       const double moved = std::hypot(s.u_m - q.u_m, s.v_m - q.v_m);
-      if (m < escaping) EXPECT_NEAR(moved, step_m, 1e-12) << "escape move " << m << " not at v_max";
-      else EXPECT_LE(moved, step_m + 1e-12);
+      if (m < escaping) {
+        EXPECT_NEAR(moved, step_m, 1e-12) << "escape move " << m << " not at v_max";
+      } else {
+        EXPECT_LE(moved, step_m + 1e-12);
+      }
     }
     const double ds_m = before.cell_m / 8;  // receding.h: sampled 1/8 cell apart
     for (int n = 0; n * ds_m < d; ++n)
