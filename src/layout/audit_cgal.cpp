@@ -37,16 +37,28 @@ struct ObstacleAudit::Impl {
       for (int i = i0; i <= i1; ++i) f(static_cast<std::size_t>(j) * bw + i);
   }
 
-  /// Inside (or on) an obstacle: inside an outer ring and not strictly inside its holes.
+  /// Rings of one traced polygon: rings[first] its outer ring, rings[first + 1 .. last) its
+  /// holes (the free pockets inside it, such as a room enclosed by walls).
+  struct Polygon {
+    int first, last;
+  };
+  std::vector<Polygon> polygons;
+
+  /// Inside (or on) an obstacle: inside (or on) some polygon's outer ring and not strictly
+  /// inside one of that polygon's own holes. A hole of one polygon may hold another polygon
+  /// (a box standing in a walled room), so being in a hole decides only for its own polygon.
   bool inObstacle(const K::Point_2& p) const {
-    bool inside = false;
-    for (const Ring& r : rings) {
-      if (p.x() < r.u0 || p.x() > r.u1 || p.y() < r.v0 || p.y() > r.v1) continue;
-      const CGAL::Bounded_side side = CGAL::bounded_side_2(r.pts.begin(), r.pts.end(), p, K());
-      if (!r.hole && side != CGAL::ON_UNBOUNDED_SIDE) inside = true;
-      if (r.hole && side == CGAL::ON_BOUNDED_SIDE) return false;  // in a free pocket of it
+    auto side = [&](const Ring& r) {
+      if (p.x() < r.u0 || p.x() > r.u1 || p.y() < r.v0 || p.y() > r.v1) return CGAL::ON_UNBOUNDED_SIDE;
+      return CGAL::bounded_side_2(r.pts.begin(), r.pts.end(), p, K());
+    };
+    for (const Polygon& poly : polygons) {
+      if (side(rings[poly.first]) == CGAL::ON_UNBOUNDED_SIDE) continue;
+      bool in_hole = false;
+      for (int h = poly.first + 1; h < poly.last && !in_hole; ++h) in_hole = side(rings[h]) == CGAL::ON_BOUNDED_SIDE;
+      if (!in_hole) return true;
     }
-    return inside;
+    return false;
   }
 };
 
@@ -65,8 +77,10 @@ ObstacleAudit::ObstacleAudit(const OccupancyGrid& g) : impl_(std::make_unique<Im
       for (std::size_t k = 0; k < r.pts.size(); ++k) m.edges.emplace_back(r.pts[k], r.pts[(k + 1) % r.pts.size()]);
       m.rings.push_back(std::move(r));
     };
+    const int first = static_cast<int>(m.rings.size());
     add(p.outer, false);
     for (const auto& h : p.holes) add(h, true);
+    m.polygons.push_back({first, static_cast<int>(m.rings.size())});
   }
   m.bucket_m = std::max(1.0, 10 * g.cell_m);
   m.bw = std::max(1, static_cast<int>(std::ceil((m.map_u1 - m.map_u0) / m.bucket_m)));

@@ -372,5 +372,31 @@ TEST(ObstacleAudit, SegmentsAndDisksAgainstTheOutlines) {
   EXPECT_FALSE(a.diskClear(0.1, 2.5, 0.2));             // over the map's edge
 }
 
+// A box standing inside a walled room: the room is a hole of the walls' polygon, the box a
+// polygon of its own inside that hole. Being inside the walls' hole must not make the box's
+// inside free (the audit once answered "clear" for a disk or a segment wholly inside it).
+TEST(ObstacleAudit, ABoxInsideAWalledRoomIsAnObstacleThroughout) {
+  OccupancyGrid g;
+  g.cell_m = 0.1, g.width = 60, g.height = 60;  // 6 x 6 m
+  g.blocked.assign(3600, 0);
+  for (int j = 5; j < 55; ++j)
+    for (int i = 5; i < 55; ++i)
+      if (i < 7 || i >= 53 || j < 7 || j >= 53) g.blocked[j * 60 + i] = 1;  // walls 0.2 m thick round the room [0.7, 5.3]²
+  for (int j = 25; j < 35; ++j)
+    for (int i = 25; i < 35; ++i) g.blocked[j * 60 + i] = 1;  // the box [2.5, 3.5]² in the room
+  for (int j = 29; j < 31; ++j)
+    for (int i = 29; i < 31; ++i) g.blocked[j * 60 + i] = 0;  // and a free pocket in the box
+  const ObstacleAudit a(g);
+  EXPECT_TRUE(a.diskClear(1.5, 1.5, 0.3));             // in the room, clear of all
+  EXPECT_FALSE(a.diskClear(2.7, 2.7, 0.1));            // wholly inside the box
+  EXPECT_FALSE(a.diskClear(3.0, 2.65, 0.1));           // likewise, between its pocket and its edge
+  EXPECT_FALSE(a.segmentClear(2.6, 2.6, 2.8, 2.6));    // wholly inside the box
+  EXPECT_FALSE(a.diskClear(5.95, 3.0, 0.1));           // over the map's edge
+  EXPECT_TRUE(a.segmentClear(0.2, 0.2, 0.2, 5.8));     // outside the walls, inside the map
+  EXPECT_TRUE(a.diskClear(3.0, 3.0, 0.05));            // in the box's own pocket
+  EXPECT_TRUE(a.segmentClear(2.95, 2.95, 3.05, 3.05));
+  EXPECT_FALSE(a.diskClear(0.6, 3.0, 0.05));           // inside a wall
+}
+
 }  // namespace
 }  // namespace tourgen
