@@ -13,7 +13,9 @@
 // Held steps (the start, pinned steps, steps frozen while another part is repaired) get a
 // weight so large that they do not move, and are then set exactly; a repair round solves
 // only the window around what changed. Each solution is projected into CT''s ranges of l
-// and alpha before it is checked.
+// and alpha before it is checked. A stretch solved again after the rounds (smoothing.h)
+// adds rows n_k . x_k = r_k (n_k a unit vector away from the obstacle or range limit a step
+// or frame failed at), one per pushed step, which keep the half-width.
 #include "tourgen/observer/smoothing.h"
 
 #include <algorithm>
@@ -235,6 +237,11 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
 
   enum : uint8_t { kFree = 0, kFrozen = 1, kPinned = 2 };
   const double kPull = 3;  // a failed check multiplies the tracking weight near it by this
+  // A step pushed away from an obstacle: at most kMaxPushes times, the first with weight
+  // kPushWeight (1 + c0), each further one kPushGrowth times the last.
+  constexpr int kMaxPushes = 8;
+  constexpr double kPushWeight = 1.0, kPushGrowth = 4, kPushMargin = 0.01;
+  constexpr int kRepairRounds = 60;
   std::vector<uint8_t> hold(T, kFree);
   hold[0] = kPinned;  // the start stays where the tour puts it
   std::vector<double> a(T, 1.0), c(T, c0), e(T, e0);
@@ -244,6 +251,11 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   std::vector<CameraStep> cur = raw;
   std::vector<uint8_t> pulled(T, 0), harder(T, 0);
   std::vector<int> fails(T, 0);
+  // Pushes away from an obstacle: a row n_k . x_k = r_k (n a unit vector, weight push_w),
+  // towards the nearest legal position found around a step or a frame that failed.
+  std::vector<double> push_w(T, 0.0), push_nu(T, 0.0), push_nv(T, 0.0), push_r(T, 0.0);
+  std::vector<int> pushes(T, 0);
+  std::vector<uint8_t> exact_pin(T, 0);  // pinned because the exact audit refused the step
   const double pull_cap = 1e-3 * hold_w;  // the largest tracking weight before a step is pinned
 
   // The motion in the guide's frame from k to k + 1, the Paper f4 (guideFrameDistance): with
@@ -294,6 +306,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
       const double er_u = dir_u[k], er_v = dir_v[k];
       ne.row({2 * k, 2 * k + 1}, {er_u, er_v}, er_u * tu + er_v * tv, w * track_r[k], value);
       ne.row({2 * k, 2 * k + 1}, {-er_v, er_u}, -er_v * tu + er_u * tv, w * track_t[k], value);
+      if (push_w[k] > 0) ne.row({2 * k, 2 * k + 1}, {push_nu[k], push_nv[k]}, push_r[k], push_w[k], value);
     }
     for (int r = std::max(1, wlo - 1); r + 1 < T && r <= whi + 1; ++r)
       for (int ax = 0; ax < 2; ++ax)
@@ -367,17 +380,61 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
     }
     frame_from[T] = static_cast<int>(frame_at.size());
   }
-  auto betweenOk = [&](const std::vector<CameraStep>& path, int k) {  // the positions inside move k - 1 -> k
+  // The positions inside move k - 1 -> k; at_f: where the first one that fails lies.
+  auto betweenOk = [&](const std::vector<CameraStep>& path, int k, double* at_f = nullptr) {
     auto clearAt = [&](double f) {
       double cu, cv, gu, gv;
       cameraBetween(target[k - 1], target[k], path[k - 1], path[k], f, cu, cv, gu, gv);
-      return legalAt(cu, cv, gu, gv);
+      if (legalAt(cu, cv, gu, gv)) return true;
+      if (at_f) *at_f = f;
+      return false;
     };
     for (int q = 1; q <= sp.samples_per_step; ++q)
       if (!clearAt(static_cast<double>(q) / (sp.samples_per_step + 1))) return false;
     for (int n = frame_from[k]; n < frame_from[k + 1]; ++n)
       if (!clearAt(frame_at[n])) return false;
     return true;
+  };
+  // The nearest legal position around (u, v) seen from the guide at (gu, gv), on rings of
+  // 1 cm up to kPushReach: on the first ring with legal positions, the middle of its longest
+  // run of legal directions (the way out of the obstacle, not along its edge). g: keep l
+  // and alpha inside CT''s ranges around that guide state. Gives the move (du, dv) to it,
+  // and further by `margin` that way when that is legal too.
+  constexpr int kDirs = 48;
+  constexpr double kRing = 0.01, kPushReach = 0.6;
+  auto inRange = [&](const TargetState& g, double u, double v) {
+    const double l = std::hypot(u - g.u_m, v - g.v_m);
+    const double al = wrapAngle(std::atan2(v - g.v_m, u - g.u_m) - g.heading_rad - M_PI);
+    return l >= p.l_min_m && l <= p.l_max_m && std::fabs(al) <= p.alpha_range_rad;
+  };
+  auto nearestLegal = [&](double u, double v, double gu, double gv, const TargetState* g, double margin, double& du,
+                          double& dv) {
+    bool ok[kDirs];
+    for (int ring = 1; ring * kRing <= kPushReach + 1e-12; ++ring) {
+      const double r = ring * kRing;
+      bool any = false;
+      for (int d = 0; d < kDirs; ++d) {
+        const double th = 2 * M_PI * d / kDirs, cu = u + r * std::cos(th), cv = v + r * std::sin(th);
+        ok[d] = (!g || inRange(*g, cu, cv)) && legalAt(cu, cv, gu, gv);
+        any |= ok[d];
+      }
+      if (!any) continue;
+      int best = -1, best_len = -1;
+      for (int d = 0; d < kDirs; ++d) {
+        if (!ok[d] || ok[(d + kDirs - 1) % kDirs]) continue;  // the start of a run
+        int len = 0;
+        while (len < kDirs && ok[(d + len) % kDirs]) ++len;
+        if (len > best_len) best_len = len, best = (d + len / 2) % kDirs;
+      }
+      if (best < 0) best = 0;  // every direction legal (not from a failed position)
+      const double th = 2 * M_PI * best / kDirs;
+      double reach = r + margin;
+      const double fu2 = u + reach * std::cos(th), fv2 = v + reach * std::sin(th);
+      if (!((!g || inRange(*g, fu2, fv2)) && legalAt(fu2, fv2, gu, gv))) reach = r;
+      du = reach * std::cos(th), dv = reach * std::sin(th);
+      return true;
+    }
+    return false;
   };
   // The plan's own moves between its steps, checked once when needed: 1 clear, 2 not.
   std::vector<uint8_t> raw_between(T, 0);
@@ -486,7 +543,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
         if (exact->diskClear(s.u_m, s.v_m, std::max(p.camera_radius_m, 1e-9)) &&
             exact->segmentClear(s.u_m, s.v_m, target[k].u_m, target[k].v_m))
           continue;
-        hold[k] = kPinned, ++rep.exact_pinned;
+        hold[k] = kPinned, ++rep.exact_pinned, exact_pin[k] = 1;
         changed.push_back(k);
         pinning = true, audited = false;  // audit again after the pins
       }
@@ -503,6 +560,146 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
       hold[k] = near[k] ? kFree : kFrozen;
       if (!near[k]) fu[k] = xu[k], fv[k] = xv[k];
     }
+  }
+  // The repair above only pulls towards the plan, so where the smoothed path cut an
+  // obstacle the plan's own cells come back (a V of the plan at 10 Hz, several m/s²). Here,
+  // each stretch still above the acceleration aimed at is solved again on its own, from the
+  // plan, with the steps and frames that fail pushed away from the obstacle instead (to the
+  // nearest legal position around them, harder each time), the rest of the path held. Kept
+  // only when every step, move and frame of the stretch passes the same checks (and the
+  // exact audit) and the stretch's largest acceleration is lower, with no more reversals.
+  auto accelAt = [&](int k) {
+    const double au = xu[k + 1] - 2 * xu[k] + xu[k - 1], av = xv[k + 1] - 2 * xv[k] + xv[k - 1];
+    return std::sqrt(au * au + av * av);
+  };
+  auto reversalAt = [&](int k) {
+    const double pu = xu[k] - xu[k - 1], pv = xv[k] - xv[k - 1], qu = xu[k + 1] - xu[k], qv = xv[k + 1] - xv[k];
+    return pu * qu + pv * qv < 0 && std::hypot(pu, pv) > reversal_m && std::hypot(qu, qv) > reversal_m;
+  };
+  auto overAt = [&](int k) {
+    if (accelAt(k) > accel_lim || reversalAt(k)) return true;
+    if (k + 2 >= T) return false;
+    const double ju = xu[k + 2] - 3 * xu[k + 1] + 3 * xu[k] - xu[k - 1], jv = xv[k + 2] - 3 * xv[k + 1] + 3 * xv[k] - xv[k - 1];
+    return ju * ju + jv * jv > jerk_lim * jerk_lim;
+  };
+  auto figuresOf = [&](int lo_k, int hi_k, double& worst, int& reversals) {
+    worst = 0, reversals = 0;
+    for (int k = std::max(1, lo_k); k <= std::min(T - 2, hi_k); ++k) worst = std::max(worst, accelAt(k)), reversals += reversalAt(k);
+  };
+  auto repairStretch = [&](int wlo, int whi) {
+    const int flo = wlo - 2, fhi = whi + 2;  // the accelerations the stretch touches
+    double before, after;
+    int rev_before, rev_after;
+    figuresOf(flo, fhi, before, rev_before);
+    const auto s_xu = xu, s_xv = xv, s_yu = yu, s_yv = yv, s_a = a, s_c = c, s_e = e, s_pw = push_w;
+    const auto s_cur = cur;
+    const auto s_hold = hold;
+    const auto s_pushes = pushes;
+    auto restore = [&] {
+      xu = s_xu, xv = s_xv, yu = s_yu, yv = s_yv, a = s_a, c = s_c, e = s_e, push_w = s_pw, cur = s_cur, hold = s_hold;
+      pushes = s_pushes;
+      return false;
+    };
+    for (int k = wlo; k <= whi; ++k) {
+      if (!exact_pin[k]) hold[k] = kFree;
+      a[k] = 1, yu[k] = raw[k].u_m, yv[k] = raw[k].v_m, push_w[k] = 0, pushes[k] = 0, c[k] = c0, e[k] = e0;
+    }
+    bool legal = false;
+    for (int round = 0; round < kRepairRounds; ++round) {
+      solve(wlo, whi);
+      std::vector<double> want_u(T, 0.0), want_v(T, 0.0);
+      std::vector<int> push;
+      bool give_up = false;
+      auto wantPush = [&](int k, double du, double dv) {
+        if (k < wlo || k > whi || hold[k] == kPinned || (du == 0 && dv == 0)) return;
+        if (want_u[k] == 0 && want_v[k] == 0) push.push_back(k);
+        if (du * du + dv * dv > want_u[k] * want_u[k] + want_v[k] * want_v[k]) want_u[k] = du, want_v[k] = dv;
+      };
+      for (int k = wlo; k <= whi; ++k) {
+        cur[k] = toStep(k, xu[k], xv[k]);
+        if (hold[k] != kPinned) {
+          // A solution outside CT''s ranges is projected onto them, which bends the path at
+          // the limit: pushed inside instead, a little further each time.
+          const TargetState& g = target[k];
+          const double l = std::hypot(xu[k] - g.u_m, xv[k] - g.v_m);
+          const double al = wrapAngle(std::atan2(xv[k] - g.v_m, xu[k] - g.u_m) - g.heading_rad - M_PI);
+          const double m_l = kPushMargin * (1 + pushes[k]), m_a = m_l / std::max(l, 0.1);
+          if (l < p.l_min_m - 1e-4 || l > p.l_max_m + 1e-4 || std::fabs(al) > p.alpha_range_rad + 1e-4 / std::max(l, 0.1)) {
+            const double lq = std::clamp(l, p.l_min_m + m_l, std::max(p.l_min_m + m_l, p.l_max_m - m_l));
+            const double aq = std::clamp(al, -p.alpha_range_rad + m_a, std::max(-p.alpha_range_rad + m_a, p.alpha_range_rad - m_a));
+            const double ang = g.heading_rad + M_PI + aq;
+            wantPush(k, g.u_m + lq * std::cos(ang) - cur[k].u_m, g.v_m + lq * std::sin(ang) - cur[k].v_m);
+          }
+        }
+        xu[k] = cur[k].u_m, xv[k] = cur[k].v_m;
+      }
+      for (int k = wlo; k <= std::min(T - 1, whi + 1); ++k) {
+        double du, dv;
+        if (k <= whi && !stateOk(k)) {
+          const TargetState& g = target[k];
+          if (nearestLegal(cur[k].u_m, cur[k].v_m, g.u_m, g.v_m, &g, kPushMargin * (1 + pushes[k]), du, dv)) wantPush(k, du, dv);
+          else give_up = true;
+          continue;
+        }
+        const Move mv = moveOk(k);
+        if (mv == Move::Ok) continue;
+        if (mv == Move::Speed) {  // pulled back towards the plan there
+          for (int q = std::max(wlo, k - 2); q <= std::min(whi, k + 1); ++q) {
+            if (a[q] >= pull_cap) give_up = true;
+            a[q] = std::min(a[q] * kPull, pull_cap);
+          }
+          push.push_back(-1);
+          continue;
+        }
+        double f = 0.5, cu, cv, gu, gv;
+        betweenOk(cur, k, &f);
+        cameraBetween(target[k - 1], target[k], cur[k - 1], cur[k], f, cu, cv, gu, gv);
+        if (nearestLegal(cu, cv, gu, gv, nullptr, kPushMargin * (1 + std::max(pushes[k - 1], pushes[k])), du, dv))
+          wantPush(k - 1, du, dv), wantPush(k, du, dv);
+        else give_up = true;
+      }
+      if (give_up) break;
+      if (push.empty()) {
+        bool harder_now = false;
+        for (int k = std::max(1, wlo - 1); k <= std::min(T - 2, whi + 1); ++k) {
+          if (!overAt(k)) continue;
+          for (int q = std::max(wlo, k - 2); q <= std::min(whi, k + 2); ++q)
+            if (c[q] <= 4096 * c0) c[q] *= 4, e[q] *= 4, harder_now = true;
+        }
+        if (!harder_now) {
+          legal = true;
+          break;
+        }
+        continue;
+      }
+      for (int k : push) {
+        if (k < 0) continue;
+        if (pushes[k] >= kMaxPushes) give_up = true;
+        ++pushes[k];
+        const double len = std::hypot(want_u[k], want_v[k]);
+        push_nu[k] = want_u[k] / len, push_nv[k] = want_v[k] / len;
+        push_r[k] = push_nu[k] * (xu[k] + want_u[k]) + push_nv[k] * (xv[k] + want_v[k]);
+        push_w[k] = push_w[k] > 0 ? std::min(push_w[k] * kPushGrowth, pull_cap) : kPushWeight * (1 + c0);
+      }
+      if (give_up) break;
+    }
+    if (legal && exact)
+      for (int k = wlo; k <= whi && legal; ++k)
+        legal = hold[k] == kPinned || (exact->diskClear(cur[k].u_m, cur[k].v_m, std::max(p.camera_radius_m, 1e-9)) &&
+                                       exact->segmentClear(cur[k].u_m, cur[k].v_m, target[k].u_m, target[k].v_m));
+    if (!legal) return restore();
+    figuresOf(flo, fhi, after, rev_after);
+    if (!(after < before) || rev_after > rev_before) return restore();
+    for (int k = wlo; k <= whi; ++k) rep.pushed_steps += pushes[k] > 0;
+    return true;
+  };
+  for (int k = 1; k + 1 < T; ++k) {
+    if (accelAt(k) <= accel_lim) continue;
+    int k1 = k;
+    while (k1 + 1 < T - 1 && (accelAt(k1 + 1) > accel_lim || (k1 + 2 < T - 1 && accelAt(k1 + 2) > accel_lim))) ++k1;
+    const int wlo = std::max(1, k - reach), whi = std::min(T - 1, k1 + reach);
+    repairStretch(wlo, whi);
+    k = k1 + 1;
   }
   for (int k = 0; k < T; ++k) {
     rep.pinned_steps += hold[k] == kPinned;

@@ -342,6 +342,69 @@ TEST(Smoothing, ADoorTheCameraMustThreadDegradesToThePlanThereAndStaysLegal) {
   EXPECT_GT(elsewhere, 0.01) << "nothing was smoothed";
 }
 
+TEST(Smoothing, AnObstacleTipBehindAPivotingGuideIsPassedSmoothlyNotAlongThePlansV) {
+  // Issue 31 (item 12), as in the paper scenario at t = 19.7 s: the guide pivots in place, 3
+  // degrees a step, and a thin obstacle stands 1.63-2.53 m behind it where l0 = 2 m (w2 = 10)
+  // holds the camera. The plan dips l 2.0 -> 1.5 -> 2.0 one cell a step round the obstacle's
+  // tip (a V, 19.6 m/s^2 at its bottom). The smoothed path rounds the V and so cuts the tip;
+  // pulled back only towards the plan, it came back to the V's cells (16.0 m/s^2 here). A
+  // legal path that passes the tip nearer the guide is smooth: the smoother must find it.
+  OccupancyGrid g = room(240, 240);
+  g.cell_m = 0.05, g.origin_u_m = -0.025, g.origin_v_m = -0.03;
+  block(g, 120, 70, 120, 87);  // u 5.975-6.025 m, v 3.47-4.37 m: behind the guide when it faces +v
+  ObserverParams p = smallParams();
+  p.alpha_step_rad = 3 * M_PI / 180, p.camera_radius_m = 0.05;
+  const int T = 100;
+  std::vector<TargetState> target;
+  for (int k = 0; k < T; ++k) target.push_back({6.0, 6.0, std::clamp(k - 19, 0, 60) * 3 * M_PI / 180});
+  const SightIndex S(g, p.camera_radius_m);
+  const CTSpace ct = makeCTSpace(T, p);
+  // The plan: at each step the longest l up to 2 m straight behind (alpha 0) with every
+  // shorter one legal too, then at most one cell more a step away from a shorter one (the
+  // planners' V).
+  std::vector<int> need(T, -1), i(T), j(T, ct.n_half);
+  for (int k = 0; k < T; ++k)
+    for (int q = 0; q <= 10; ++q) {
+      double u, v;
+      cameraAt(target[k], ct.lOf(q), 0.0, u, v);
+      if (!S.cameraFree(u, v) || !S.lineOfSight(u, v, target[k].u_m, target[k].v_m)) break;
+      need[k] = q;  // every l from l_min up to this one is legal
+    }
+  for (int k = 0; k < T; ++k) {
+    i[k] = 10;
+    for (int m = 0; m < T; ++m) i[k] = std::min(i[k], need[m] + std::abs(k - m));
+  }
+  ASSERT_EQ(*std::min_element(i.begin(), i.end()), 5) << "the V reaches l = 1.5 m";
+  ASSERT_EQ(std::count(i.begin(), i.end(), 5), 1) << "at one step";
+  const CameraPlan raw = planAt(target, p, i, j);
+  std::string raw_why;
+  ASSERT_EQ(checkPath(S, target, p, raw, raw, 4, &raw_why), 0) << "the plan is legal: " << raw_why;
+  for (int k = 1; k < T; ++k)  // and clear between its steps too (checkPath excuses the plan's own moves)
+    for (int q = 1; q <= 4; ++q) {
+      double u, v, gu, gv;
+      between(target, raw.steps, k, q / 5.0, u, v, gu, gv);
+      ASSERT_TRUE(S.cameraFree(u, v) && S.lineOfSight(u, v, gu, gv)) << "the plan's move " << k << " at " << q / 5.0;
+    }
+  ViewPreference pref;
+  pref.l0_m = 2.0, pref.alpha0_rad = 0, pref.w[1] = 10;
+  const std::vector<ViewPreference> prefs{pref};
+  CameraPlan smooth = raw;
+  const ObstacleAudit exact(g);
+  const SmoothingParams sp;
+  const SmoothingReport rep = smoothCameraPath(smooth, S, target, p, prefs, sp, &exact);
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  std::string why;
+  EXPECT_EQ(checkPath(S, target, p, raw, smooth, 4, &why), 0) << why;
+  auditCameraPlan(g, target, p, smooth);
+  EXPECT_EQ(smooth.occluded_steps, 0);
+  EXPECT_EQ(smooth.vmax_violations, 0);
+  const CameraMotion before = cameraMotion(raw.steps, target, p.dt_s), after = cameraMotion(smooth.steps, target, p.dt_s);
+  EXPECT_GT(before.accel_max_mps2, 15.0);
+  EXPECT_LE(after.accel_max_mps2, sp.max_accel_mps2);
+  EXPECT_EQ(after.reversals, 0);
+  EXPECT_GT(rep.pushed_steps, 0) << "the path was pushed away from the tip, not only pulled to the plan";
+}
+
 TEST(Smoothing, MotionFiguresOfPathsWhoseFiguresAreKnown) {
   const double dt = 0.1;
   std::vector<TargetState> target;

@@ -15,6 +15,15 @@
 // Where it is legal but still above the acceleration or jerk aimed at, it is smoothed
 // harder there. With an ObstacleAudit, the steps are finally checked against the exact
 // outlines too (what auditCameraPlan checks), and any that fail are pinned.
+// Pulling towards the plan brings the plan's own cells back where the smoothed path cut an
+// obstacle (a V of one CT'' cell a step round an obstacle's tip: 10 m/s² and more), so each
+// stretch still above the acceleration aimed at is then solved again on its own (the rest
+// of the path held): from the plan, with the steps and frames that fail pushed away from the
+// obstacle (towards the nearest legal position around them, found with the same checks,
+// harder each round) and solutions outside CT''s ranges pushed inside. The new stretch is
+// kept only when every step, move (v_max) and frame position of it passes the same checks
+// (and the exact audit), its largest acceleration is lower and it has no more reversals;
+// else the stretch stays as it was. So every guarantee above holds either way.
 #include <vector>
 
 #include "tourgen/observer/observer.h"
@@ -73,6 +82,7 @@ struct SmoothingReport {
   int pulled_steps = 0;    ///< steps pulled back towards the plan (obstacles, limits)
   int pinned_steps = 0;    ///< steps left at the plan's configuration (the start included)
   int harder_steps = 0;    ///< steps smoothed harder for the acceleration or jerk aimed at
+  int pushed_steps = 0;    ///< steps pushed away from an obstacle or a range limit in stretches solved again (kept)
   int exact_pinned = 0;    ///< of pinned_steps: pinned because the exact audit refused them
   std::vector<int> pinned; ///< the pinned steps, in order (the start is the first)
   double seconds = 0;
