@@ -82,10 +82,16 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
   }
   const CameraMotion &m = t.motion, &r = t.motion_raw;
   if (t.smoothed) {
-    std::printf("  smoothing    %d rounds in %.3f s, %d step%s held at the plan, %d pulled towards it; cost %.1f (raw %.1f, %+.1f %%)\n",
+    // The change as a percentage of the raw cost, or as a difference when the raw cost is 0
+    // (a raw cost of 0 raised to 0.34 is not "+0.0 %").
+    char change[64];
+    if (t.raw_cam.cost.total > 0)
+      std::snprintf(change, sizeof change, "%+.1f %%", 100 * (cam.cost.total / t.raw_cam.cost.total - 1));
+    else
+      std::snprintf(change, sizeof change, "%+.2f", cam.cost.total - t.raw_cam.cost.total);
+    std::printf("  smoothing    %d rounds in %.3f s, %d step%s held at the plan, %d pulled towards it; cost %.1f (raw %.1f, %s)\n",
                 t.smoothing.rounds, t.smoothing.seconds, t.smoothing.pinned_steps, t.smoothing.pinned_steps == 1 ? "" : "s",
-                t.smoothing.pulled_steps, cam.cost.total, t.raw_cam.cost.total,
-                t.raw_cam.cost.total > 0 ? 100 * (cam.cost.total / t.raw_cam.cost.total - 1) : 0.0);
+                t.smoothing.pulled_steps, cam.cost.total, t.raw_cam.cost.total, change);
     std::printf("  motion       acceleration %.2f m/s^2 RMS, %.2f max (raw %.2f, %.2f); jerk %.1f m/s^3 max (raw %.1f);\n"
                 "               %d direction reversals (raw %d); yaw %.0f deg/s, %.0f deg/s^2 max (raw %.0f, %.0f)\n",
                 m.accel_rms_mps2, m.accel_max_mps2, r.accel_rms_mps2, r.accel_max_mps2, m.jerk_max_mps3, r.jerk_max_mps3,

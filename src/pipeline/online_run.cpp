@@ -81,9 +81,8 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
-bool writeOnlineCsv(const PlannedTour& t, const std::string& path) {
+bool writeOnlineCsv(const PlannedTour& t, const std::string& path, std::string& why) {
   AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
-  std::string why;
   if (!file.open(path, why)) return false;
   std::FILE* f = file.file();
   // visited, microseconds: the mode's own; figure5_*: the viability mode's comparison with

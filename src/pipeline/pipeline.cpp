@@ -210,10 +210,13 @@ PipelineStatus planWalk(PlannedTour& t) {
     return !g.inside(g.cellU(mapU(x)), g.cellV(mapV(z)));
   };
   char buf[1024];
-  const double x0 = g.origin_u_m, x1 = g.origin_u_m + g.width * g.cell_m;
-  const double z0 = -(g.origin_v_m + g.height * g.cell_m), z1 = -g.origin_v_m;
+  // The map's bounds as the cells hold them, printed with %g (not rounded to 0.1 m, which
+  // made a bound of -0.04 read "-0.0" beside a point at z = 0 it does not hold); + 0.0 turns
+  // a negative zero into 0.
+  const double x0 = g.origin_u_m + 0.0, x1 = g.origin_u_m + g.width * g.cell_m + 0.0;
+  const double z0 = -(g.origin_v_m + g.height * g.cell_m) + 0.0, z1 = -g.origin_v_m + 0.0;
   if (outside(tour->guide.start_x_m, tour->guide.start_z_m)) {
-    std::snprintf(buf, sizeof buf, "guide.start.position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+    std::snprintf(buf, sizeof buf, "guide.start.position (%g, %g) lies outside the model (x %g .. %g, z %g .. %g)",
                   tour->guide.start_x_m, tour->guide.start_z_m, x0, x1, z0, z1);
     diag.error(tour->file, tour->guide.start_line, buf);
     return PipelineStatus::BadInput;
@@ -221,7 +224,7 @@ PipelineStatus planWalk(PlannedTour& t) {
   for (std::size_t k = 0; k < tour->guide.stops.size(); ++k) {
     const TourStop& s = tour->guide.stops[k];
     if (outside(s.x_m, s.z_m)) {
-      std::snprintf(buf, sizeof buf, "guide.stops[%zu].position (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+      std::snprintf(buf, sizeof buf, "guide.stops[%zu].position (%g, %g) lies outside the model (x %g .. %g, z %g .. %g)",
                     k, s.x_m, s.z_m, x0, x1, z0, z1);
       diag.error(tour->file, s.line, buf);
       return PipelineStatus::BadInput;
@@ -258,7 +261,7 @@ PipelineStatus planWalk(PlannedTour& t) {
   const GuidePerturbSpec& q = tour->guide.perturb;
   if (q.detour) {
     if (outside(q.via_x_m, q.via_z_m)) {
-      std::snprintf(buf, sizeof buf, "guide.perturb.detour.via (%g, %g) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+      std::snprintf(buf, sizeof buf, "guide.perturb.detour.via (%g, %g) lies outside the model (x %g .. %g, z %g .. %g)",
                     q.via_x_m, q.via_z_m, x0, x1, z0, z1);
       diag.error(tour->file, q.detour_line, buf);
       return PipelineStatus::BadInput;
@@ -296,7 +299,7 @@ PipelineStatus planWalk(PlannedTour& t) {
     for (std::size_t k = 0; k < recorded.samples.size(); ++k) {
       const GuideSample& s = recorded.samples[k];
       if (!g.inside(g.cellU(s.u_m), g.cellV(s.v_m))) {
-        std::snprintf(buf, sizeof buf, "the guide at (%.2f, %.2f) lies outside the model (x %.1f .. %.1f, z %.1f .. %.1f)",
+        std::snprintf(buf, sizeof buf, "the guide at (%g, %g) lies outside the model (x %g .. %g, z %g .. %g)",
                       s.u_m, -s.v_m, x0, x1, z0, z1);
         diag.error(t.recorded_guide, static_cast<int>(k) + 2, buf);
         return PipelineStatus::BadInput;
@@ -628,18 +631,22 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
-  errno = 0;
   const auto t_files = std::chrono::steady_clock::now();
-  const bool files_ok = writeLayoutFiles(*layout, tour->model, dir) &&
-                  writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv") &&
-                  writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv") &&
-                  (!t.smoothed || writeCameraCsv(t.raw_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
-                                                 dir + "/camera_raw.csv")) &&
-                  (t.online_mode.empty() ||
-                   (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
-                                   dir + "/camera_planned.csv") &&
-                    writeOnlineCsv(t, dir + "/online.csv"))) &&
-                  writeTourFiles(t, dir, report, why);
+  // Each writer's own reason for a failure, never an errno left by an earlier call: the
+  // layout files' writers are stdio ones, so errno is cleared just before them and read just
+  // after; the others return theirs in `why`.
+  errno = 0;
+  bool files_ok = writeLayoutFiles(*layout, tour->model, dir);
+  if (!files_ok && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
+  files_ok = files_ok && writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv", why) &&
+             writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv", why) &&
+             (!t.smoothed || writeCameraCsv(t.raw_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+                                            dir + "/camera_raw.csv", why)) &&
+             (t.online_mode.empty() ||
+              (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+                              dir + "/camera_planned.csv", why) &&
+               writeOnlineCsv(t, dir + "/online.csv", why))) &&
+             writeTourFiles(t, dir, report, why);
   t.files_s = secondsSince(t_files);
   const auto t_map = std::chrono::steady_clock::now();
   std::vector<MapTile> tiles;
@@ -751,7 +758,6 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   report["stage_times_s"]["files"] = t.files_s;
   report["stage_times_s"]["map"] = t.map_s;
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
-  if (!ok && why.empty() && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   if (!ok)
     t.diag.error(shown_as.empty() ? dir : shown_as, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
   return ok;

@@ -93,9 +93,31 @@ TEST(CliReceding, ARecordedWalkIsPlannedOnAndABadOneIsNamedAtItsLine) {
   dir.write("away.csv", "t,x,y,z,heading\n0.000,2,0,2,0\n0.100,500,0,2,0\n");
   const auto away = runTourgen({"plan", tour, "--guide", (dir.dir / "away.csv").string(), "--out", (dir.dir / "y").string()});
   EXPECT_EQ(away.status, 2);
-  EXPECT_NE(away.err.find("away.csv:3: error: the guide at (500.00, 2.00) lies outside the model"), std::string::npos) << away.err;
+  EXPECT_NE(away.err.find("away.csv:3: error: the guide at (500, 2) lies outside the model"), std::string::npos) << away.err;
   EXPECT_FALSE(fs::exists(dir.dir / "x"));
   EXPECT_FALSE(fs::exists(dir.dir / "y"));
+  // A point 1 mm past the map's far z edge (z = -origin v, from the plan's walk.yaml): the
+  // message's bounds must not hold it (they were rounded to 0.1 m and the point to 0.01 m,
+  // so "z -0.0 .. 12.8" seemed to hold a point printed as z = 0.00).
+  const std::string map_yaml = slurp(dir.dir / "first" / "walk.yaml");
+  double u0 = 0, v0 = 0;
+  ASSERT_EQ(std::sscanf(map_yaml.c_str() + map_yaml.find("origin: ["), "origin: [%lf, %lf", &u0, &v0), 2) << map_yaml;
+  const double z_past = -v0 + 0.001;
+  char row[160];
+  std::snprintf(row, sizeof row, "t,x,y,z,heading\n0.000,2,0,2,0\n0.100,2,0,%.6f,0\n", z_past);
+  dir.write("edge.csv", row);
+  const auto edge = runTourgen({"plan", tour, "--guide", (dir.dir / "edge.csv").string(), "--out", (dir.dir / "e").string()});
+  EXPECT_EQ(edge.status, 2);
+  const std::size_t at = edge.err.find("lies outside the model (x ");
+  ASSERT_NE(at, std::string::npos) << edge.err;
+  double x_lo = 0, x_hi = 0, z_lo = 0, z_hi = 0, shown_x = 0, shown_z = 0;
+  ASSERT_EQ(std::sscanf(edge.err.c_str() + at, "lies outside the model (x %lf .. %lf, z %lf .. %lf)", &x_lo, &x_hi, &z_lo, &z_hi), 4)
+      << edge.err;
+  ASSERT_EQ(std::sscanf(edge.err.c_str() + edge.err.find("the guide at ("), "the guide at (%lf, %lf)", &shown_x, &shown_z), 2);
+  EXPECT_FALSE(shown_z >= z_lo && shown_z <= z_hi) << edge.err;  // the point as shown lies outside the bounds shown
+  EXPECT_NEAR(shown_z, z_past, 1e-9);
+  EXPECT_NEAR(z_hi, -v0, 1e-9);
+  EXPECT_NEAR(x_lo, u0, 1e-9);
 }
 
 TEST(CliReceding, BadInputIsExitTwoAtItsLine) {

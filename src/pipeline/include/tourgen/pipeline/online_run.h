@@ -23,8 +23,9 @@ PipelineStatus runOnline(const PipelineOptions& options, PlannedTour& t);
 
 /// online.csv: t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds
 /// (one row per execution step; visited and microseconds the mode's own, figure5_* the
-/// viability mode's comparison with Figure 5, empty where none ran).
-bool writeOnlineCsv(const PlannedTour& t, const std::string& path);
+/// viability mode's comparison with Figure 5, empty where none ran). False with the reason
+/// in `why`.
+bool writeOnlineCsv(const PlannedTour& t, const std::string& path, std::string& why);
 
 /// report.json's "online": the mode, commands, accepted / refused by reason, the mode's own
 /// visited and microseconds per step; in viability mode also "figure5_comparison", the same
