@@ -23,7 +23,12 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 
 }
 
 /// (x, z) of a map point, for messages.
-std::string xz(double u, double v) { return fmt("(%.2f, %.2f)", mapU(u), -v); }
+/// A map point as world (x, z) to the centimetre; a value that rounds to zero is shown as 0.00,
+/// never -0.00.
+std::string xz(double u, double v) {
+  auto cm = [](double a) { return std::fabs(a) < 0.005 ? 0.0 : a; };
+  return fmt("(%.2f, %.2f)", cm(mapU(u)), cm(-v));
+}
 
 /// The distance from (u, v) to the box [m] (0 inside).
 double toBox(const PlannedTour::AppearingBox& b, double u, double v) {

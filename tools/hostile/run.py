@@ -3,8 +3,9 @@
 
 Writes the hostile inputs of docs/reliability.md ("A hostile run") into a scratch folder,
 runs tourgen on each, and prints one Markdown row per case: the exit status, the wall time,
-the peak memory of tourgen and its children (wait4's ru_maxrss) and the first line tourgen
-printed. Each case is stopped after --timeout seconds (default 120; "timeout" in the table).
+the peak memory of tourgen and its children (wait4's ru_maxrss) and the first error or
+warning tourgen printed (else its first line). Each case is stopped after --timeout seconds
+(default 120; "timeout" in the table).
 Nothing here is a test: the tests of each case are named in docs/reliability.md.
 """
 import argparse, os, shutil, signal, struct, subprocess, sys, tempfile, time, zlib
@@ -83,7 +84,8 @@ def cases(d, big_line_mb):
         write(d, "iv/file_zero.iv", '#Inventor V2.1 ascii\nSeparator { Cube {} File { name "/dev/zero" } }\n')
     add("inventor-file-fifo", "an Inventor File naming a FIFO in the model's folder",
         ["inspect", f"{d}/iv/file_fifo.iv"], inventor_fifo)
-    add("inventor-file-dev-zero", 'an Inventor File { name "/dev/zero" }', ["inspect", f"{d}/iv/file_zero.iv"])
+    add("inventor-file-dev-zero", 'an Inventor File { name "/dev/zero" }', ["inspect", f"{d}/iv/file_zero.iv"],
+        inventor_fifo)
 
     def texture_fifo():
         os.makedirs(f"{d}/tex", exist_ok=True)
@@ -193,7 +195,9 @@ def main():
             continue
         setup()
         status, secs, peak_mb, out = measure(tourgen, argv, a.timeout)
-        first = next((l for l in out.splitlines() if l.strip()), "").replace("|", "\\|").replace(d, "…")
+        lines = [l for l in out.splitlines() if l.strip()]
+        first = next((l for l in lines if "error:" in l or "warning:" in l), lines[0] if lines else "")
+        first = first.replace("|", "\\|").replace(d, "…")
         print(f"| {name} | {what} | {status} | {secs:.2f} | {peak_mb:.0f} | {first[:160]} |", flush=True)
     if not a.keep:
         shutil.rmtree(d, ignore_errors=True)
