@@ -340,6 +340,30 @@ TEST_F(CliPlan, AStopAtAWallIsMovedWithAWarning) {
   EXPECT_NE(r.out.find("moved by"), std::string::npos) << r.out;
 }
 
+// A straight walk with w3 = w4 = 0 and the camera starting at l0: the plan costs 0 (it follows
+// rigidly) and the smoothed camera a little (it lags while the guide speeds up). The CLI line
+// says the change as a difference, from report.json's own costs, never "+0.0 %".
+TEST_F(CliPlan, TheSmoothingLineSaysAChangeFromARawCostOfZeroAsADifference) {
+  std::ofstream(dir_ / "hall.wrl") << "#VRML V2.0 utf8\n"
+                                      "Transform { translation 0 -0.05 0 children Shape { geometry Box { size 20 0.1 20 } } }\n"
+                                      "Transform { translation 0 1 -9 children Shape { geometry Box { size 20 2 0.2 } } }\n";
+  const std::string t = (dir_ / "straight.yaml").string();
+  std::ofstream(t) << "model: hall.wrl\nguide:\n  start: {position: [-5, 0], heading: 0}\n  stops:\n"
+                      "    - {position: [5, 0], dwell: 1}\n"
+                      "preferences:\n  - {from: 0, to: 1000, l0: 3.0, alpha0: 0, w: [1, 1, 0, 0]}\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "s").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "s" / "report.json"));
+  const double raw = report["camera"]["smoothing"]["raw_cost"].get<double>();
+  const double smoothed = report["camera"]["cost"]["total"].get<double>();
+  ASSERT_EQ(raw, 0.0) << "the scenario needs a plan of cost 0";
+  ASSERT_GT(smoothed, 0.005) << "the scenario needs smoothing to change the cost";
+  EXPECT_EQ(r.out.find("+0.0 %"), std::string::npos) << r.out;
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "(raw 0.0, %+.2f)", smoothed - raw);
+  EXPECT_NE(r.out.find(expected), std::string::npos) << expected << " in " << r.out;
+}
+
 }  // namespace
 }  // namespace tourgen
 
