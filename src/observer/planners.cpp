@@ -22,6 +22,7 @@
 #include "tourgen/observer/speed_limit.h"
 
 #include "internal.h"
+#include "request_checks.h"
 
 namespace tourgen {
 namespace {
@@ -130,58 +131,21 @@ bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
     plan.status = s, plan.message = why;
     return false;
   };
-  auto num = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", x);
-    return std::string(b);
-  };
+  auto num = requestNumber;
   if (r.kind != PlannerKind::BestFirst && r.kind != PlannerKind::Optimal && r.kind != PlannerKind::Reactive)
     return bad(CameraStatus::BadRequest, "unknown planner kind");
   if (!r.sight) return bad(CameraStatus::BadRequest, "no sight index");
   if (!r.target) return bad(CameraStatus::BadRequest, "no guide trajectory");
   if (r.target->empty()) return bad(CameraStatus::BadRequest, "the guide trajectory has no time step");
   const ObserverParams& p = r.params;
-  struct Limit {
-    const char* name;
-    double value;
-    bool ok;
-    const char* rule;
-  };
-  const Limit limits[] = {
-      {"l_min_m", p.l_min_m, p.l_min_m >= 0 && std::isfinite(p.l_min_m), ">= 0"},
-      {"l_max_m", p.l_max_m, p.l_max_m >= p.l_min_m && std::isfinite(p.l_max_m), ">= l_min_m"},
-      {"l_step_m", p.l_step_m, p.l_step_m > 0 && std::isfinite(p.l_step_m), "> 0"},
-      {"alpha_range_rad", p.alpha_range_rad, p.alpha_range_rad >= 0 && p.alpha_range_rad <= M_PI, "in [0, pi]"},
-      {"alpha_step_rad", p.alpha_step_rad, p.alpha_step_rad > 0 && std::isfinite(p.alpha_step_rad), "> 0"},
-      {"v_max_mps", p.v_max_mps, p.v_max_mps > 0 && std::isfinite(p.v_max_mps), "> 0"},
-      {"dt_s", p.dt_s, p.dt_s > 0 && std::isfinite(p.dt_s), "> 0"},
-      {"camera_radius_m", p.camera_radius_m, p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m), ">= 0"},
-      {"start_l_m", p.start_l_m, std::isfinite(p.start_l_m), "finite"},
-      {"start_alpha_rad", p.start_alpha_rad, std::isfinite(p.start_alpha_rad), "finite"},
-      {"time_budget_s", r.time_budget_s, r.time_budget_s >= 0 && std::isfinite(r.time_budget_s), ">= 0"},
-      {"threads", static_cast<double>(r.threads), r.threads >= 0 && r.threads <= 64, "in [0, 64]"},
-  };
-  for (const Limit& l : limits)
-    if (!l.ok) return bad(CameraStatus::BadRequest, std::string(l.name) + " must be " + l.rule + " (got " + num(l.value) + ")");
-  if (p.f4 != F4Mode::Paper && p.f4 != F4Mode::World) return bad(CameraStatus::BadRequest, "unknown f4 mode");
-  const double r_index = r.sight->cameraRadius(), r_asked = std::max(p.camera_radius_m, 1e-9);
-  if (std::fabs(r_index - r_asked) > 1e-12)
-    return bad(CameraStatus::BadRequest, "the sight index was built for a camera radius of " + num(r_index) +
-                                             " m, the request asks for " + num(r_asked) + " m");
-  for (std::size_t k = 0; k < r.target->size(); ++k) {
-    const TargetState& t = (*r.target)[k];
-    if (!std::isfinite(t.u_m) || !std::isfinite(t.v_m) || !std::isfinite(t.heading_rad))
-      return bad(CameraStatus::BadRequest, "guide state " + std::to_string(k) + " is not finite");
-  }
-  for (std::size_t n = 0; n < r.prefs.size(); ++n) {
-    const ViewPreference& w = r.prefs[n];
-    if (!std::isfinite(w.l0_m) || !std::isfinite(w.alpha0_rad) || std::isnan(w.from_s) || std::isnan(w.to_s))
-      return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + " is not finite");
-    for (int q = 0; q < 4; ++q)
-      if (!(w.w[q] >= 0) || !std::isfinite(w.w[q]))
-        return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + ": w" + std::to_string(q + 1) +
-                                                 " must be finite and >= 0 (got " + num(w.w[q]) + ")");
-  }
+  const std::string problem = observerRequestProblem(
+      p,
+      {{"time_budget_s", r.time_budget_s, r.time_budget_s >= 0 && std::isfinite(r.time_budget_s), ">= 0"},
+       {"threads", static_cast<double>(r.threads), r.threads >= 0 && r.threads <= 64, "in [0, 64]"}},
+      *r.target, r.prefs);
+  if (!problem.empty()) return bad(CameraStatus::BadRequest, problem);
+  const std::string radius = cameraRadiusProblem(r.sight->cameraRadius(), p.camera_radius_m);
+  if (!radius.empty()) return bad(CameraStatus::BadRequest, radius);
   // Sizes, in floating point before anything is cast or allocated.
   const double n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
   const double n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;

@@ -15,6 +15,8 @@
 #include "tourgen/base/limits.h"
 #include "tourgen/observer/speed_limit.h"
 
+#include "request_checks.h"
+
 namespace tourgen {
 namespace {
 
@@ -70,11 +72,7 @@ struct WindowCells {
   }
 };
 
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
+std::string num(double x) { return requestNumber(x); }
 
 /// planReceding's request, checked once as planCamera checks its own (planners.cpp's
 /// checkRequest: the same parameter limits and sizes) before anything is allocated. False,
@@ -88,52 +86,20 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   };
   if (actual.empty()) return bad(CameraStatus::BadRequest, "the guide has no time step");
   if (sights.empty() || !sights[0].sight || sights[0].from_step != 0) return bad(CameraStatus::BadRequest, "no layout from step 0");
-  struct Limit {
-    const char* name;
-    double value;
-    bool ok;
-    const char* rule;
-  };
-  const Limit limits[] = {
-      {"l_min_m", p.l_min_m, p.l_min_m >= 0 && std::isfinite(p.l_min_m), ">= 0"},
-      {"l_max_m", p.l_max_m, p.l_max_m >= p.l_min_m && std::isfinite(p.l_max_m), ">= l_min_m"},
-      {"l_step_m", p.l_step_m, p.l_step_m > 0 && std::isfinite(p.l_step_m), "> 0"},
-      {"alpha_range_rad", p.alpha_range_rad, p.alpha_range_rad >= 0 && p.alpha_range_rad <= M_PI, "in [0, pi]"},
-      {"alpha_step_rad", p.alpha_step_rad, p.alpha_step_rad > 0 && std::isfinite(p.alpha_step_rad), "> 0"},
-      {"v_max_mps", p.v_max_mps, p.v_max_mps > 0 && std::isfinite(p.v_max_mps), "> 0"},
-      {"dt_s", p.dt_s, p.dt_s > 0 && std::isfinite(p.dt_s), "> 0"},
-      {"camera_radius_m", p.camera_radius_m, p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m), ">= 0"},
-      {"start_l_m", p.start_l_m, std::isfinite(p.start_l_m), "finite"},
-      {"start_alpha_rad", p.start_alpha_rad, std::isfinite(p.start_alpha_rad), "finite"},
-      {"window", static_cast<double>(rp.window), rp.window >= 0, ">= 0 (0: the whole tour)"},
-      {"budget_us", rp.budget_us, rp.budget_us >= 0 && std::isfinite(rp.budget_us), ">= 0"},
-      {"max_window", static_cast<double>(rp.max_window), rp.max_window >= 1, ">= 1"},
-      {"max_expansions", static_cast<double>(rp.max_expansions), rp.max_expansions >= 1, ">= 1"},
-      {"margin_weight", rp.margin_weight, rp.margin_weight >= 0 && std::isfinite(rp.margin_weight), ">= 0"},
-  };
-  for (const Limit& l : limits)
-    if (!l.ok) return bad(CameraStatus::BadRequest, std::string(l.name) + " must be " + l.rule + " (got " + num(l.value) + ")");
-  if (p.f4 != F4Mode::Paper && p.f4 != F4Mode::World) return bad(CameraStatus::BadRequest, "unknown f4 mode");
-  const double r_asked = std::max(p.camera_radius_m, 1e-9);
+  const std::string problem = observerRequestProblem(
+      p,
+      {{"window", static_cast<double>(rp.window), rp.window >= 0, ">= 0 (0: the whole tour)"},
+       {"budget_us", rp.budget_us, rp.budget_us >= 0 && std::isfinite(rp.budget_us), ">= 0"},
+       {"max_window", static_cast<double>(rp.max_window), rp.max_window >= 1, ">= 1"},
+       {"max_expansions", static_cast<double>(rp.max_expansions), rp.max_expansions >= 1, ">= 1"},
+       {"margin_weight", rp.margin_weight, rp.margin_weight >= 0 && std::isfinite(rp.margin_weight), ">= 0"}},
+      actual, prefs);
+  if (!problem.empty()) return bad(CameraStatus::BadRequest, problem);
   for (std::size_t n = 0; n < sights.size(); ++n) {
     if (!sights[n].sight || (n > 0 && sights[n].from_step < sights[n - 1].from_step))
       return bad(CameraStatus::BadRequest, "layout " + std::to_string(n) + " is missing or out of order");
-    if (std::fabs(sights[n].sight->cameraRadius() - r_asked) > 1e-12)
-      return bad(CameraStatus::BadRequest, "the sight index was built for a camera radius of " +
-                                               num(sights[n].sight->cameraRadius()) + " m, the request asks for " +
-                                               num(r_asked) + " m");
-  }
-  for (std::size_t k = 0; k < actual.size(); ++k)
-    if (!std::isfinite(actual[k].u_m) || !std::isfinite(actual[k].v_m) || !std::isfinite(actual[k].heading_rad))
-      return bad(CameraStatus::BadRequest, "guide state " + std::to_string(k) + " is not finite");
-  for (std::size_t n = 0; n < prefs.size(); ++n) {
-    const ViewPreference& w = prefs[n];
-    if (!std::isfinite(w.l0_m) || !std::isfinite(w.alpha0_rad) || std::isnan(w.from_s) || std::isnan(w.to_s))
-      return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + " is not finite");
-    for (int q = 0; q < 4; ++q)
-      if (!(w.w[q] >= 0) || !std::isfinite(w.w[q]))
-        return bad(CameraStatus::BadRequest, "preference " + std::to_string(n) + ": w" + std::to_string(q + 1) +
-                                                 " must be finite and >= 0 (got " + num(w.w[q]) + ")");
+    const std::string radius = cameraRadiusProblem(sights[n].sight->cameraRadius(), p.camera_radius_m);
+    if (!radius.empty()) return bad(CameraStatus::BadRequest, radius);
   }
   // Sizes, in floating point before anything is cast or allocated: one window's CT'' (the
   // largest window the run can search) must fit the 32-bit cell indices and the memory budget.
