@@ -21,6 +21,7 @@
 #include <stb_image.h>
 
 #include "tourgen/base/limits.h"
+#include "tourgen/base/regular_file.h"
 
 namespace tourgen {
 namespace {
@@ -30,26 +31,18 @@ namespace {
 /// it is a regular file within the memory budget. False with `why` otherwise ("it is a
 /// FIFO, not a regular file").
 bool readTextureBytes(const std::string& path, std::string& bytes, std::string& why) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) {
-    why = std::strerror(errno);
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0) {
+    why = file.kind ? std::string("it is ") + file.kind + ", not a regular file" : std::strerror(file.open_errno);
     return false;
   }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    why = S_ISFIFO(st.st_mode)  ? "it is a FIFO, not a regular file"
-          : S_ISDIR(st.st_mode) ? "it is a folder, not a regular file"
-          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "it is a device, not a regular file"
-                                                        : "it is not a regular file";
+  const int fd = file.fd;
+  if (!fitsMemoryBudget(static_cast<double>(file.size_bytes), why)) {
+    why = "the file's " + describeBytes(static_cast<double>(file.size_bytes)) + " " + why;
     ::close(fd);
     return false;
   }
-  if (!fitsMemoryBudget(static_cast<double>(st.st_size), why)) {
-    why = "the file's " + describeBytes(static_cast<double>(st.st_size)) + " " + why;
-    ::close(fd);
-    return false;
-  }
-  bytes.resize(static_cast<std::size_t>(st.st_size));
+  bytes.resize(static_cast<std::size_t>(file.size_bytes));
   std::size_t got = 0;
   while (got < bytes.size()) {
     const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);

@@ -70,6 +70,7 @@
 #include "loaders.h"
 #include "scene_builder.h"
 #include "tourgen/base/limits.h"
+#include "tourgen/base/regular_file.h"
 #include "coin_vocabulary.h"
 #include "references.h"
 #include "vrml_bounds.h"
@@ -89,19 +90,13 @@ void (*g_vrml_parsed_hook)(const std::string& path, SoNode* root) = nullptr;
 bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string& why) {
   // Opened without waiting, and read only as a regular file: a FIFO or a device put where
   // a model's file was would block the reader until its timeout (/dev/zero: for ever).
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) {
-    why = std::strerror(errno);
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0) {
+    why = file.kind ? std::string("it is ") + file.kind + ", not a regular file" : std::strerror(file.open_errno);
     return false;
   }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    const std::string kind = notARegularFile(path);
-    why = "it is " + (kind.empty() || kind == "not found" ? std::string("not a regular file") : kind + ", not a regular file");
-    ::close(fd);
-    return false;
-  }
-  const double packed = static_cast<double>(st.st_size);
+  const int fd = file.fd;
+  const double packed = static_cast<double>(file.size_bytes);
   gzFile f = gzdopen(fd, "rb");  // reads plain files unchanged; closes fd
   if (!f) {
     why = "cannot read it (zlib)";

@@ -10,6 +10,7 @@
 
 #include "tourgen/base/diagnostics.h"
 #include "tourgen/base/limits.h"
+#include "tourgen/base/regular_file.h"
 
 namespace fs = std::filesystem;
 
@@ -99,12 +100,8 @@ std::string localPathOfUrl(const std::string& url, const fs::path& dir) {
 std::string notARegularFile(const std::string& path) {
   struct stat st {};
   if (path.empty() || ::stat(path.c_str(), &st) != 0) return "not found";
-  if (S_ISREG(st.st_mode)) return "";
-  if (S_ISFIFO(st.st_mode)) return "a FIFO";
-  if (S_ISDIR(st.st_mode)) return "a folder";
-  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
-  if (S_ISSOCK(st.st_mode)) return "a socket";
-  return "not a regular file";
+  const char* kind = notRegularKind(st.st_mode);
+  return kind ? kind : "";
 }
 
 std::string describeWithoutQuoting(const std::string& bytes) {

@@ -41,7 +41,7 @@ class AssetRoot {
 std::string localPathOfUrl(const std::string& url, const std::filesystem::path& dir);
 
 /// What `path` is when it is not a regular file, for a message: "a FIFO", "a folder",
-/// "a device", "a socket", "not found"; empty for a regular file (symlinks followed). Asks
+/// "a device", "a socket", "a special file", "not found"; empty for a regular file (symlinks followed). Asks
 /// stat() only: never opens the file, so a FIFO cannot block it.
 std::string notARegularFile(const std::string& path);
 

@@ -14,6 +14,8 @@
 #include <new>
 #include <utility>
 
+#include "tourgen/base/regular_file.h"
+
 namespace tourgen {
 namespace {
 
@@ -199,23 +201,23 @@ bool writeFile(const std::string& path, const uint8_t* pixels, int width, int he
   return ok;
 }
 
+/// `path` opened for reading without waiting (a FIFO named like a frame would block open()
+/// until a writer came), only when it is a regular file; -1 with `why` otherwise.
+int openPng(const std::string& path, std::string& why) {
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0)
+    why = "cannot read " + path + ": " +
+          (file.kind ? "not a regular file (a FIFO, a device or a folder)" : std::string(std::strerror(file.open_errno)));
+  return file.fd;
+}
+
 bool readFile(const std::string& path, std::vector<uint8_t>& rgb, int& width, int& height, Layout layout,
               unsigned long long max_pixels, std::string& why) {
   PngContext ctx;
   // Opened without waiting (a FIFO named like a frame would block open() until a writer
   // came), then read only when it is a regular file.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) {
-    why = "cannot read " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    why = "cannot read " + path + ": not a regular file (a FIFO, a device or a folder)";
-    return false;
-  }
-  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  const int fd = openPng(path, why);
+  if (fd < 0) return false;
   ctx.file = ::fdopen(fd, "rb");
   if (!ctx.file) {
     why = "cannot read " + path + ": " + std::strerror(errno);
@@ -276,17 +278,8 @@ bool readPng(const std::string& path, std::vector<uint8_t>& rgb, int& width, int
 }
 
 bool readPngSize(const std::string& path, int& width, int& height, std::string& why) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // as readFile: no wait on a FIFO
-  if (fd < 0) {
-    why = "cannot read " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    why = "cannot read " + path + ": not a regular file (a FIFO, a device or a folder)";
-    return false;
-  }
+  const int fd = openPng(path, why);  // as readFile: no wait on a FIFO
+  if (fd < 0) return false;
   // The signature (8 bytes), then the IHDR chunk: length 13, "IHDR", width, height (big-endian).
   unsigned char head[24] = {};
   std::size_t got = 0;
