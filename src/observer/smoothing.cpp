@@ -226,7 +226,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   const double dt = p.dt_s, limit = stepLimit_m(p.v_max_mps, p.dt_s);  // the planners' v_max
   // The weights, per unit of tracking (see the top of this file): the time scale tau in
   // steps, and fixed shares for acceleration, jerk and the guide-frame motion, measured on
-  // the demo tour and the paper scenario (README: the trade-off against equation (1)).
+  // the demo tour and the paper scenario (docs/smoothing.md: the trade-off against equation (1)).
   const double ratio = sp.time_scale_s / dt;
   const double c0 = kAccelShare * std::pow(ratio, 4), e0 = kJerkShare * std::pow(ratio, 6);
   const double mu = kGuideFrameShare * ratio * ratio;

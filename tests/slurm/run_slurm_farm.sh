@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# run_slurm_farm.sh — run the README's Slurm render farm for real, on this one machine.
+# run_slurm_farm.sh — run the Slurm render farm of docs/render-farm.md for real, on this one machine.
 #
 # Usage: tests/slurm/run_slurm_farm.sh TOURGEN [SCRATCH]
 #   TOURGEN  the tourgen binary (e.g. build/tourgen)
@@ -15,7 +15,7 @@
 # (exit 77 = skipped when that is impossible: not root, no network), then starts a private
 # one-node cluster entirely inside SCRATCH — a munge key and munged with its own socket, a
 # slurm.conf (no cgroups, no accounting, proctrack/linuxproc, task/none), slurmctld and slurmd —
-# and submits the README's two sbatch lines: an array job of SHARDS `tourgen render --shard
+# and submits docs/render-farm.md's two sbatch lines: an array job of SHARDS `tourgen render --shard
 # I/N` tasks, then `tourgen encode` with --dependency=afterok. It renders the same tour again as
 # one process (render + encode), requires every frame_*.png of the two to be byte-identical
 # (exit 1 otherwise), reports whether the two tour.mp4 are byte-identical, and prints the wall
@@ -241,7 +241,7 @@ done
 [[ $state == idle ]] || { sinfo -R >&2; die "node $HOST is '$state', not idle, after 60 s"; }
 say "cluster up: node $HOST, $CPUS CPUs, ${MEM} MB, munge socket $MUNGE_SOCKET"
 
-# ---- 4. the farm: the README's two sbatch lines ---------------------------------------------
+# ---- 4. the farm: docs/render-farm.md's two sbatch lines ----------------------------------
 now() { date +%s.%N; }
 # Each wrapped command records its own start/end time and exit status in $JOBS.
 render_cmd="date +%s.%N >'$JOBS'/render_\$SLURM_ARRAY_TASK_ID.start; \

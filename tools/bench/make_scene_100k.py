@@ -6,7 +6,7 @@ lights and a viewpoint at 1.7 m looking across the hall. Deterministic (seed 202
   python3 tools/bench/make_scene_100k.py OUT.wrl
 
 The renderer benchmark (build/release/bench/bench_render) renders it from the
-viewpoint; view3dscene renders the same file for the reference (README, Performance).
+viewpoint; view3dscene renders the same file for the reference (docs/performance.md).
 """
 import math
 import random
