@@ -1,7 +1,9 @@
-// tourgen plan: the files of a plan, and exit 3 for stops the guide cannot reach.
+// tourgen plan: the files of a plan, and exit 3 for stops the guide cannot reach; and
+// docs/cli.md against every command's --help.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +13,8 @@
 #include <iterator>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_tourgen.h"
@@ -770,6 +774,43 @@ TEST(CliPlanExport, TheModelsBackgroundAndHeadlightGoIntoTheTourFiles) {
   ASSERT_EQ(runTourgen({"plan", plain_tour, "--out", plain.string()}).status, 0);
   EXPECT_EQ(slurp(plain / "tour.wrl").find("Background"), std::string::npos);
   EXPECT_NE(slurp(plain / "tour.wrl").find("headlight TRUE"), std::string::npos);
+}
+
+
+// docs/cli.md documents every command: each command has its section ("## tourgen CMD"), and every
+// option its --help lists (--name, and the --no-name of a flag pair) appears in that section.
+TEST(CliDocs, DocsCliMdListsEveryOptionOfEveryCommandsHelp) {
+  const std::string doc = slurp(test::sourcePath("docs/cli.md"));
+  ASSERT_FALSE(doc.empty()) << "docs/cli.md is missing";
+  const auto isOptChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-'; };
+  for (const std::string cmd : {"", "inspect", "slice", "plan", "render", "run", "encode", "diff", "serve", "bench"}) {
+    const std::string heading = "\n## tourgen" + (cmd.empty() ? "" : " " + cmd) + "\n";
+    const size_t start = doc.find(heading);
+    ASSERT_NE(start, std::string::npos) << "docs/cli.md has no section \"" << heading.substr(1, heading.size() - 2) << "\"";
+    const size_t end = doc.find("\n## ", start + heading.size());
+    const std::string section = doc.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    std::vector<std::string> args;
+    if (!cmd.empty()) args.push_back(cmd);
+    args.push_back("--help");
+    const auto r = runTourgen(args);
+    ASSERT_TRUE(r.exited && r.status == 0) << "tourgen " << cmd << " --help: " << r.err;
+    size_t options = 0;
+    for (size_t i = r.out.find("--"); i != std::string::npos; i = r.out.find("--", i + 2)) {
+      if (i > 0 && isOptChar(r.out[i - 1])) continue;  // inside a word
+      size_t j = i + 2;
+      while (j < r.out.size() && isOptChar(r.out[j])) ++j;
+      if (j == i + 2) continue;
+      const std::string option = r.out.substr(i, j - i);
+      ++options;
+      bool found = false;
+      for (size_t k = section.find(option); k != std::string::npos && !found; k = section.find(option, k + 1))
+        found = (k == 0 || !isOptChar(section[k - 1])) &&
+                (k + option.size() == section.size() || !isOptChar(section[k + option.size()]));
+      EXPECT_TRUE(found) << "docs/cli.md, section \"tourgen " << cmd << "\", lacks " << option
+                         << " (tourgen " << cmd << " --help lists it)";
+    }
+    EXPECT_GT(options, 0u) << "tourgen " << cmd << " --help lists no option";
+  }
 }
 
 }  // namespace
