@@ -44,7 +44,7 @@ golden: build
 	@cd $(BUILD) && TOURGEN_GOLDEN_UPDATE=1 tests/test_golden --gtest_filter='Golden.EveryScene*'
 	@git status --short tests/golden
 
-# Benchmarks (not part of `make test`); see README "Performance".
+# Benchmarks (not part of `make test`); see docs/performance.md.
 bench: build
 	@$(BUILD)/bench/bench_load
 	@$(BUILD)/bench/bench_layout

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The image-diff workflow on the demo factory (issue 18), as `make demo` runs it:
+# The image-diff workflow on the demo factory, as `make demo` runs it:
 #   1. a copy of models/factory.wrl with one machine changed (Press_2's frame repainted red),
 #      and a copy of the demo tour that uses it, in OUT/changed-model/;
 #   2. both models rendered from the demo plan's own guide and camera (render --camera
