@@ -14,13 +14,15 @@
 
 namespace tourgen {
 
+/// The guide's body and motion. The limits are the tour file's (tours/README.md), which
+/// the tour reader checks; planGuide takes them as given.
 struct GuideParams {
-  double radius_m = 0.3;
-  double speed_mps = 1.2;
-  double acceleration_mps2 = 0.8;  ///< also the limit of sideways acceleration in turns
-  double turning_radius_m = 0.5;
-  double turn_rate_radps = 1.5708;  ///< turning in place
-  double time_step_s = 0.1;
+  double radius_m = 0.3;            ///< a disk of this radius in the walk layout [m] [Limit: 0.05..5]
+  double speed_mps = 1.2;           ///< top walking speed [m/s] [Limit: 0.05..20]
+  double acceleration_mps2 = 0.8;   ///< speeding up, slowing down and sideways in turns [m/s²] [Limit: 0.05..100]
+  double turning_radius_m = 0.5;    ///< smallest radius of a turn while walking [m] [Limit: 0..100]
+  double turn_rate_radps = 1.5708;  ///< turning in place [rad/s] [Limit: 1..3600 °/s]
+  double time_step_s = 0.1;         ///< the walk's sampling [s] [Limit: 0.001..10]
 };
 
 struct GuideStop {

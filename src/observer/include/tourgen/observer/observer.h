@@ -39,24 +39,32 @@ struct TargetState {
 /// The v_max constraint is the world displacement in both modes (legality, not cost).
 enum class F4Mode { Paper, World };
 
+/// The camera's configuration space and motion (paper §3). Every planner checks the limits
+/// below once, before it allocates (request_checks.h), and answers BadRequest naming the
+/// first field outside them.
 struct ObserverParams {
-  double l_min_m = 1.0, l_max_m = 6.0, l_step_m = 0.1;  ///< [Limit: 0 <= l_min <= l_max, step > 0]
-  double alpha_range_rad = 1.91986;  ///< ±110° [Limit: [0, π]]
-  double alpha_step_rad = 0.0523599; ///< 3°
+  /// View distance l from the guide [m] [Limit: 0 <= l_min <= l_max, finite; step > 0].
+  double l_min_m = 1.0, l_max_m = 6.0, l_step_m = 0.1;
+  double alpha_range_rad = 1.91986;   ///< tracking angle α in [−range, +range], ±110° [rad] [Limit: 0..π]
+  double alpha_step_rad = 0.0523599;  ///< α step of CT'', 3° [rad] [Limit: > 0]
+  /// The camera's top speed [m/s] [Limit: > 0, finite]: a move is legal when within
+  /// stepLimit_m(v_max, dt) (speed_limit.h), in every planner and audit alike.
   double v_max_mps = 2.0;
-  double dt_s = 0.1;
+  double dt_s = 0.1;  ///< time step of CT'' [s] [Limit: > 0, finite]
+  /// The camera is a disk of this radius in the sight layout [m] [Limit: >= 0]; the sight
+  /// index must be built for max(radius, 1e-9).
   double camera_radius_m = 0.2;
-  /// The start: the legal slice-0 configuration nearest to it in index steps (Chebyshev
-  /// rings; ties: the smaller l index, then the smaller α index).
+  /// The start [m, rad] [Limit: finite]: the legal slice-0 configuration nearest to it in
+  /// index steps (Chebyshev rings; ties: the smaller l index, then the smaller α index).
   double start_l_m = 3.0, start_alpha_rad = 0.0;
-  F4Mode f4 = F4Mode::Paper;
+  F4Mode f4 = F4Mode::Paper;  ///< what equation (1)'s f4 measures
 };
 
 /// A viewing-preference set P = (l0, α0, w1..w4) in force for t in [from, to) (§3.2).
 struct ViewPreference {
-  double from_s = 0, to_s = 1e300;
-  double l0_m = 3.0, alpha0_rad = 0.0;
-  double w[4] = {1, 1, 1, 1};
+  double from_s = 0, to_s = 1e300;     ///< its time window [s] [Limit: not NaN]
+  double l0_m = 3.0, alpha0_rad = 0.0; ///< preferred distance [m] and angle [rad] [Limit: finite]
+  double w[4] = {1, 1, 1, 1};          ///< w1..w4 of equation (1) [Limit: finite, >= 0]
 };
 
 /// CT'' as a dense grid: index k·NL·NA + i·NA + j (DESIGN.md). The α grid is centred

@@ -64,7 +64,7 @@ class KnownWalkPredictor : public GuidePredictor {
 };
 
 struct RecedingParams {
-  /// Time steps searched ahead [Limit: >= 1]; 0 = the whole rest of the tour, cut where the
+  /// Time steps searched ahead [Limit: >= 0]; 0 = the whole rest of the tour, cut where the
   /// predicted guide would stand in an obstacle or off the map (it cannot walk there; a
   /// search past it could only spend max_expansions). The whole-tour window keeps the path
   /// it found while the prediction stays the same (RecedingStats::reused_steps).
@@ -73,14 +73,14 @@ struct RecedingParams {
   /// it grows by one after a step that took less than half the budget, shrinks by one after
   /// one that took more, within [1, max_window]; and each search stops expanding when the
   /// budget is spent (it then executes the best path found so far).
-  double budget_us = 0;
-  int max_window = 50;  ///< the budget mode's largest window
+  double budget_us = 0;  ///< [Limit: >= 0, finite]
+  int max_window = 50;  ///< the budget mode's largest window [Limit: >= 1]
   /// Expansions one step's search may make at most [Limit: >= 1]: bounds the work any
   /// step can cause (its best path so far is executed when it runs out).
   std::size_t max_expansions = 20000;
   /// End cost of a window's last slice: margin_weight × the share of its 8 neighbouring
   /// configurations that are illegal (a camera with legal configurations all round keeps
-  /// its options when the guide does not go where predicted).
+  /// its options when the guide does not go where predicted) [Limit: >= 0, finite].
   double margin_weight = 1.0;
 };
 
