@@ -147,11 +147,9 @@ bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
   const std::string radius = cameraRadiusProblem(r.sight->cameraRadius(), p.camera_radius_m);
   if (!radius.empty()) return bad(CameraStatus::BadRequest, radius);
   // Sizes, in floating point before anything is cast or allocated.
-  const double n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
-  const double n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
-  if (n_l > kMaxAxisCells || n_alpha > kMaxAxisCells)
-    return bad(CameraStatus::TooLarge, "CT'' would have " + num(n_l) + " distances and " + num(n_alpha) +
-                                           " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each");
+  double n_l = 0, n_alpha = 0;
+  const std::string axes = axisSizeProblem(p, n_l, n_alpha);
+  if (!axes.empty()) return bad(CameraStatus::TooLarge, axes);
   const double cells = static_cast<double>(r.target->size()) * n_l * n_alpha;
   if (r.target->size() > static_cast<std::size_t>(std::numeric_limits<int>::max()) ||
       (r.kind != PlannerKind::Reactive && cells > static_cast<double>(kMaxCTCells)))

@@ -103,11 +103,9 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   }
   // Sizes, in floating point before anything is cast or allocated: one window's CT'' (the
   // largest window the run can search) must fit the 32-bit cell indices and the memory budget.
-  const double n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
-  const double n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
-  if (n_l > kMaxAxisCells || n_alpha > kMaxAxisCells)
-    return bad(CameraStatus::TooLarge, "CT'' would have " + num(n_l) + " distances and " + num(n_alpha) +
-                                           " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each");
+  double n_l = 0, n_alpha = 0;
+  const std::string axes = axisSizeProblem(p, n_l, n_alpha);
+  if (!axes.empty()) return bad(CameraStatus::TooLarge, axes);
   if (actual.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     return bad(CameraStatus::TooLarge, std::to_string(actual.size()) + " steps; the planners take at most " +
                                            std::to_string(std::numeric_limits<int>::max()));

@@ -46,6 +46,14 @@ std::string observerRequestProblem(const ObserverParams& p, const std::vector<Re
   return {};
 }
 
+std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha) {
+  n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
+  n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
+  if (n_l <= kMaxAxisCells && n_alpha <= kMaxAxisCells) return {};
+  return "CT'' would have " + requestNumber(n_l) + " distances and " + requestNumber(n_alpha) +
+         " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each";
+}
+
 std::string cameraRadiusProblem(double index_radius_m, double camera_radius_m) {
   const double asked = std::max(camera_radius_m, 1e-9);
   if (std::fabs(index_radius_m - asked) <= 1e-12) return {};

@@ -27,6 +27,11 @@ struct RequestLimit {
 std::string observerRequestProblem(const ObserverParams& p, const std::vector<RequestLimit>& extra,
                                    const std::vector<TargetState>& target, const std::vector<ViewPreference>& prefs);
 
+/// CT'''s axes for `p`, counted in floating point before anything is cast or allocated:
+/// n_l distances and n_alpha angles. Empty when each is at most kMaxAxisCells, else the
+/// message (a TooLarge). Precondition: observerRequestProblem(p, ...) is empty.
+std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha);
+
 /// Empty when the sight index was built for the request's camera radius (max(radius, 1e-9),
 /// within 1e-12 m), else the message saying both.
 std::string cameraRadiusProblem(double index_radius_m, double camera_radius_m);
