@@ -33,7 +33,7 @@ namespace {
 bool readTextureBytes(const std::string& path, std::string& bytes, std::string& why) {
   const RegularFile file = openRegularFile(path);
   if (file.fd < 0) {
-    why = file.kind ? std::string("it is ") + file.kind + ", not a regular file" : std::strerror(file.open_errno);
+    why = whyNotOpened(file);
     return false;
   }
   const int fd = file.fd;

@@ -2,6 +2,7 @@
 #include "tourgen/base/regular_file.h"
 
 #include <cerrno>
+#include <cstring>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,6 +16,10 @@ const char* notRegularKind(mode_t mode) {
   if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
   if (S_ISSOCK(mode)) return "a socket";
   return "a special file";
+}
+
+std::string whyNotOpened(const RegularFile& file) {
+  return file.kind ? std::string("it is ") + file.kind + ", not a regular file" : std::strerror(file.open_errno);
 }
 
 RegularFile openRegularFile(const std::string& path, int extra_flags) {

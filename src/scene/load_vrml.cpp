@@ -92,7 +92,7 @@ bool readFileMaybeGzip(const std::string& path, std::string& bytes, std::string&
   // a model's file was would block the reader until its timeout (/dev/zero: for ever).
   const RegularFile file = openRegularFile(path);
   if (file.fd < 0) {
-    why = file.kind ? std::string("it is ") + file.kind + ", not a regular file" : std::strerror(file.open_errno);
+    why = whyNotOpened(file);
     return false;
   }
   const int fd = file.fd;

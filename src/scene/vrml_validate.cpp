@@ -356,17 +356,23 @@ long dropShortRuns(SoMFInt32& coord_index, int min_corners, const std::vector<So
   return dropped;
 }
 
+/// Every node of type T in the graph below root, each once (DEF/USE shares are one node).
+template <class T>
+std::vector<T*> nodesOfType(SoNode* root) {
+  std::set<SoNode*> visited;
+  std::vector<T*> out;
+  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
+    if (n->isOfType(T::getClassTypeId())) out.push_back(static_cast<T*>(n));
+  });
+  return out;
+}
+
 }  // namespace
 
 long dropShortFaces(SoNode* root, long& sets_out) {
-  std::set<SoNode*> visited;
-  std::vector<SoVRMLIndexedFaceSet*> sets;
-  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
-    if (n->isOfType(SoVRMLIndexedFaceSet::getClassTypeId())) sets.push_back(static_cast<SoVRMLIndexedFaceSet*>(n));
-  });
   long dropped = 0;
   sets_out = 0;
-  for (SoVRMLIndexedFaceSet* fs : sets) {
+  for (SoVRMLIndexedFaceSet* fs : nodesOfType<SoVRMLIndexedFaceSet>(root)) {
     std::vector<SoMFInt32*> per_vertex{&fs->texCoordIndex};
     std::vector<std::pair<SoMFInt32*, const SoNode*>> per_face;
     if (fs->normalPerVertex.getValue()) per_vertex.push_back(&fs->normalIndex);
@@ -379,14 +385,9 @@ long dropShortFaces(SoNode* root, long& sets_out) {
 }
 
 long dropShortPolylines(SoNode* root, long& sets_out) {
-  std::set<SoNode*> visited;
-  std::vector<SoVRMLIndexedLineSet*> sets;
-  forEachNode(root, "", visited, [&](SoNode* n, const std::string&) {
-    if (n->isOfType(SoVRMLIndexedLineSet::getClassTypeId())) sets.push_back(static_cast<SoVRMLIndexedLineSet*>(n));
-  });
   long dropped = 0;
   sets_out = 0;
-  for (SoVRMLIndexedLineSet* ls : sets) {
+  for (SoVRMLIndexedLineSet* ls : nodesOfType<SoVRMLIndexedLineSet>(root)) {
     std::vector<SoMFInt32*> per_vertex;
     std::vector<std::pair<SoMFInt32*, const SoNode*>> per_line;
     if (ls->colorPerVertex.getValue()) per_vertex.push_back(&ls->colorIndex);

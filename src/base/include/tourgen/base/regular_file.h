@@ -22,6 +22,10 @@ struct RegularFile {
 /// unless it returns one.
 RegularFile openRegularFile(const std::string& path, int extra_flags = 0);
 
+/// Why a failed openRegularFile did not open: "it is a FIFO, not a regular file" (and so for
+/// every kind), else open()'s strerror.
+std::string whyNotOpened(const RegularFile& file);
+
 /// "a FIFO", "a folder", "a device", "a socket" or "a special file" for a mode that is not a
 /// regular file's; null for a regular file's.
 const char* notRegularKind(mode_t mode);
