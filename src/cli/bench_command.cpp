@@ -379,7 +379,7 @@ bool samePath(const std::vector<CameraStep>& a, const std::vector<CameraStep>& b
 bool execute(const PlannedTour& t, const std::vector<ViewPreference>& prefs, OnlineMode mode, bool compare,
              const Drag& drag, int runs, bool warm_up, Execution& e, std::string& why) {
   for (int r = warm_up ? -1 : 0; r < runs; ++r) {
-    OnlineExecutor ex(t.cam, *t.sight, t.target, t.op, prefs, mode, compare);
+    OnlineExecutor ex(t.camera_as_executed, *t.sight, t.target, t.op, prefs, mode, compare);
     if (!ex.ready()) {
       why = std::string("the ") + toString(mode) + " executor refused the plan: " + ex.message();
       return false;
@@ -476,7 +476,7 @@ MapPicture onlinePicture(const PlannedTour& t, const std::string& title, const s
   pic.title = title;
   pic.max_size_px = 900;
   for (const TargetState& s : t.target) pic.guide_path.push_back({s.u_m, s.v_m});
-  for (const CameraStep& s : t.cam.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
+  for (const CameraStep& s : t.camera_as_executed.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
   for (const CameraStep& s : executed) pic.camera_path.push_back({s.u_m, s.v_m});
   for (std::size_t k = 0; k < executed.size() && k < t.target.size(); k += 20)
     pic.sight_lines.push_back({{executed[k].u_m, executed[k].v_m}, {t.target[k].u_m, t.target[k].v_m}});
@@ -498,7 +498,7 @@ PassVersusOptimal passVersusOptimal(const PlannedTour& t, const std::vector<View
   req.kind = PlannerKind::Optimal, req.sight = t.sight.get(), req.target = &t.target, req.params = t.op;
   req.prefs = prefs, req.threads = threads;
   for (int n = -1; n < runs; ++n) {
-    const OnlineExecutor ex(t.cam, *t.sight, t.target, t.op, prefs, OnlineMode::Viability, false, threads);
+    const OnlineExecutor ex(t.camera_as_executed, *t.sight, t.target, t.op, prefs, OnlineMode::Viability, false, threads);
     const CameraPlan plan = planCamera(req);
     if (n < 0 || !ex.ready() || !plan.found) continue;
     pass.push_back(ex.precomputeSeconds()), opt.push_back(plan.plan_s);
@@ -570,11 +570,11 @@ int runBenchOnline(const BenchOptions& o) {
   j["plan"] = {{"planner", t.planner},
                {"preferences", "the tour's own"},
                {"windows", pj},
-               {"cells_visited", t.cam.cells_visited},
-               {"plan_s", t.cam.plan_s},
-               {"cost", t.cam.cost.total},
-               {"occluded_steps", t.cam.occluded_steps},
-               {"vmax_violations", t.cam.vmax_violations}};
+               {"cells_visited", t.camera_as_executed.cells_visited},
+               {"plan_s", t.camera_as_executed.plan_s},
+               {"cost", t.camera_as_executed.cost.total},
+               {"occluded_steps", t.camera_as_executed.occluded_steps},
+               {"vmax_violations", t.camera_as_executed.vmax_violations}};
   j["parameters"] = {{"seed", o.seed}, {"runs", o.runs}, {"warm_up_runs", 1}, {"threads", "automatic (the viability pass)"}};
   j["paper"] = {{"machine", "Celeron 400 MHz, Java"},
                 {"figure6", "no figures given: \"the user modified the planned path during run-time execution by consecutively "
@@ -607,7 +607,7 @@ int runBenchOnline(const BenchOptions& o) {
                    o.tour.c_str());
       return kExitInternal;
     }
-    nlohmann::json v = executionJson(viability, drag, t.cam);
+    nlohmann::json v = executionJson(viability, drag, t.camera_as_executed);
     v["paper_compared"] = compared.counts.paper_compared;
     v["paper_refused_safe"] = compared.counts.paper_refused_safe;
     v["paper_accepted_unsafe"] = compared.counts.paper_accepted_unsafe;
@@ -618,7 +618,7 @@ int runBenchOnline(const BenchOptions& o) {
                           {"script", drag.script},
                           {"commands_dl_dalpha_steps", commands},
                           {"steps", exec_steps},
-                          {"modes", {{"paper", executionJson(paper, drag, t.cam)}, {"viability", v}}}});
+                          {"modes", {{"paper", executionJson(paper, drag, t.camera_as_executed)}, {"viability", v}}}});
     if (maps_folder) {
       const std::string fig = drag.name == "figure6" ? "Figure 6" : "Figure 7";
       for (const Execution* e : {&paper, &viability}) {
@@ -651,7 +651,7 @@ int runBenchOnline(const BenchOptions& o) {
   std::printf("  the plan: %s (as `tourgen plan`, the tour's own preferences", t.planner.c_str());
   for (const ViewPreference& p : prefs)
     std::printf("; l0 %.1f m, alpha0 %.0f deg, w = %g, %g, %g, %g", p.l0_m, degrees(p.alpha0_rad), p.w[0], p.w[1], p.w[2], p.w[3]);
-  std::printf("), %zu cells visited, %.1f ms\n", t.cam.cells_visited, 1e3 * t.cam.plan_s);
+  std::printf("), %zu cells visited, %.1f ms\n", t.camera_as_executed.cells_visited, 1e3 * t.camera_as_executed.plan_s);
   std::printf("  the paper (Figure 7, on its own tour; Celeron 400 MHz, Java): \"out of the 346 execution steps, only 75\n"
               "  modifications are feasible\"; \"The average number of configurations visited in each on-line search is only 23,\n"
               "  and the maximal planning time in an execution step is around 60ms (about 230 configurations were visited)\".\n"

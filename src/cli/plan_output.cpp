@@ -38,7 +38,7 @@ int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder
 
 void printPlanSummary(const PlannedTour& t, const std::string& out) {
   const GuidePlan& plan = t.walk;
-  const CameraPlan& cam = t.cam;
+  const CameraPlan& cam = t.camera_as_executed;
   const GuideParams& gp = t.gp;
   const std::string& planner = t.planner;
   std::printf("%s -> %s/\n", t.tour_path.c_str(), out.c_str());
@@ -80,18 +80,18 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
                   "safe but refused; %.1f cells visited, %.1f us per step\n",
                   c.paper_compared, c.paper_refused_safe, f5_visited / steps, f5_us / steps);
   }
-  const CameraMotion &m = t.motion, &r = t.motion_raw;
+  const CameraMotion &m = t.motion, &r = t.motion_before_smoothing;
   if (t.smoothed) {
     // The change as a percentage of the raw cost, or as a difference when the raw cost is 0
     // (a raw cost of 0 raised to 0.34 is not "+0.0 %").
     char change[64];
-    if (t.raw_cam.cost.total > 0)
-      std::snprintf(change, sizeof change, "%+.1f %%", 100 * (cam.cost.total / t.raw_cam.cost.total - 1));
+    if (t.camera_before_smoothing.cost.total > 0)
+      std::snprintf(change, sizeof change, "%+.1f %%", 100 * (cam.cost.total / t.camera_before_smoothing.cost.total - 1));
     else
-      std::snprintf(change, sizeof change, "%+.2f", cam.cost.total - t.raw_cam.cost.total);
+      std::snprintf(change, sizeof change, "%+.2f", cam.cost.total - t.camera_before_smoothing.cost.total);
     std::printf("  smoothing    %d rounds in %.3f s, %d step%s held at the plan, %d pulled towards it; cost %.1f (raw %.1f, %s)\n",
                 t.smoothing.rounds, t.smoothing.seconds, t.smoothing.pinned_steps, t.smoothing.pinned_steps == 1 ? "" : "s",
-                t.smoothing.pulled_steps, cam.cost.total, t.raw_cam.cost.total, change);
+                t.smoothing.pulled_steps, cam.cost.total, t.camera_before_smoothing.cost.total, change);
     std::printf("  motion       acceleration %.2f m/s^2 RMS, %.2f max (raw %.2f, %.2f); jerk %.1f m/s^3 max (raw %.1f);\n"
                 "               %d direction reversals (raw %d); yaw %.0f deg/s, %.0f deg/s^2 max (raw %.0f, %.0f)\n",
                 m.accel_rms_mps2, m.accel_max_mps2, r.accel_rms_mps2, r.accel_max_mps2, m.jerk_max_mps3, r.jerk_max_mps3,

@@ -225,7 +225,7 @@ int runRender(const RenderOptions& o) {
   if (!o.camera.empty()) {
     t.walk.samples = std::move(given_walk.samples);
     t.walk.duration_s = given_walk.duration_s;
-    t.cam.steps = std::move(given_cam.steps);
+    t.camera_as_executed.steps = std::move(given_cam.steps);
     rs.keep_given_poses = true;
   }
   const int frames = frameCount(t.walk, rs.fps);

@@ -7,16 +7,11 @@
 #include <random>
 #include <string>
 
+#include "tourgen/base/units.h"
 #include "tourgen/base/limits.h"
 
 namespace tourgen {
 namespace {
-
-double wrapAngle(double a) {
-  a = std::fmod(a + M_PI, 2 * M_PI);
-  if (a < 0) a += 2 * M_PI;
-  return a - M_PI;
-}
 
 /// The planned walk at its own time t (linear between samples; heading the short way).
 GuideSample sampleAt(const std::vector<GuideSample>& s, double t) {

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "timing.h"
+#include "tourgen/base/units.h"
 #include "tourgen/base/limits.h"
 #include "tourgen/base/threads.h"
 #include "tourgen/layout/layout.h"
@@ -202,12 +203,6 @@ class LegPlanner {
   mutable std::unique_ptr<unsigned[], Free> stamp_;
   mutable unsigned epoch_ = 0;
 };
-
-double wrapAngle(double a) {
-  while (a > M_PI) a -= 2 * M_PI;
-  while (a < -M_PI) a += 2 * M_PI;
-  return a;
-}
 
 /// Lines and arcs for the polyline; corners in `pivot` stay sharp.
 std::vector<PathPiece> filletPolyline(const std::vector<P2>& w, double R, const std::vector<bool>& pivot, int leg) {

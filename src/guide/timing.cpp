@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "tourgen/base/units.h"
 #include "tourgen/base/limits.h"
 
 #include <algorithm>
@@ -12,12 +13,6 @@
 
 namespace tourgen {
 namespace {
-
-double wrapAngle(double a) {
-  while (a > M_PI) a -= 2 * M_PI;
-  while (a < -M_PI) a += 2 * M_PI;
-  return a;
-}
 
 struct Run {
   std::vector<const PathPiece*> pieces;

@@ -12,6 +12,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "tourgen/base/units.h"
 #include "tourgen/base/limits.h"
 #include "tourgen/observer/speed_limit.h"
 
@@ -27,12 +28,6 @@ constexpr int kEscapeDirections = 64;
 constexpr std::size_t kDenseWindowCells = std::size_t{1} << 22;
 constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
 constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
-
-double wrapAngle(double a) {
-  a = std::fmod(a + M_PI, 2 * M_PI);
-  if (a < 0) a += 2 * M_PI;
-  return a - M_PI;
-}
 
 /// (l, α) of a camera at (u, v) relative to the guide (observer.h's convention).
 void relativeTo(const TargetState& g, double u, double v, double& l, double& alpha) {

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "tourgen/base/units.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/distance_map.h"
@@ -94,8 +95,6 @@ struct BandedSystem {
   }
   void solve() { solveBanded(n, H, m, b); }  // b becomes x
 };
-
-double wrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
 
 // The objective's weights per unit of tracking, times powers of the time scale in steps.
 constexpr double kAccelShare = 0.125, kJerkShare = 0.4, kGuideFrameShare = 1.0;

@@ -33,18 +33,18 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   // Commands without a mode get the paper's (ExecuteSafePath).
   t.online_mode = tour.online_mode == "viability" ? "viability" : "safe-path";
   const OnlineMode mode = t.online_mode == "viability" ? OnlineMode::Viability : OnlineMode::Paper;
-  if (t.cam.kind == PlannerKind::Reactive) {
+  if (t.camera_as_executed.kind == PlannerKind::Reactive) {
     t.diag.error(tour.file, tour.online_line,
                  "on-line modification keeps the guide in view along a planned path; the reactive camera plans none: "
                  "choose planner best-first or optimal");
     return PipelineStatus::BadInput;
   }
-  const int steps = static_cast<int>(t.cam.steps.size());
+  const int steps = static_cast<int>(t.camera_as_executed.steps.size());
   std::vector<OnlineCommandRow> per_step;
   if (!commandsPerStep(req.commands_file, t.tour->online_commands, t.op.dt_s, steps, per_step, t.online_source, t.diag))
     return PipelineStatus::BadInput;
 
-  OnlineExecutor exec(t.cam, *t.sight, t.target, t.op, preferencesOf(tour), mode, mode == OnlineMode::Viability);
+  OnlineExecutor exec(t.camera_as_executed, *t.sight, t.target, t.op, preferencesOf(tour), mode, mode == OnlineMode::Viability);
   if (!exec.ready()) {
     t.diag.error(tour.file, 0, "internal error: the on-line executor refuses the plan (" + exec.message() + ")");
     return PipelineStatus::Internal;
@@ -67,14 +67,14 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::Internal;
   }
   // The executed camera replaces the plan, under the same exact audit.
-  t.planned_cam = t.cam;
-  t.cam.steps = executed;
-  sumCameraCost(t.cam, preferencesOf(tour), t.op);  // equation (1) of the path as executed
-  auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.cam);
-  if (t.cam.occluded_steps || t.cam.vmax_violations) {
+  t.camera_as_planned = t.camera_as_executed;
+  t.camera_as_executed.steps = executed;
+  sumCameraCost(t.camera_as_executed, preferencesOf(tour), t.op);  // equation (1) of the path as executed
+  auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.camera_as_executed);
+  if (t.camera_as_executed.occluded_steps || t.camera_as_executed.vmax_violations) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "internal error: the executed camera failed its audit (%d occluded steps, %d speed violations)",
-                  t.cam.occluded_steps, t.cam.vmax_violations);
+                  t.camera_as_executed.occluded_steps, t.camera_as_executed.vmax_violations);
     t.diag.error(tour.file, 0, buf);
     return PipelineStatus::Internal;
   }

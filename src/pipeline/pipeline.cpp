@@ -55,7 +55,7 @@ std::string nearObject(const Layout& layout, double u, double v) {
 /// tour.wrl, tour.x3d and camera_keyframes.json: the planned poses per step, decimated.
 bool writeTourFiles(const PlannedTour& t, const std::string& dir, nlohmann::json& report, std::string& why) {
   const GuidePlan& walk = t.walk;
-  const CameraPlan& cam = t.cam;
+  const CameraPlan& cam = t.camera_as_executed;
   const CameraSpec& cs = t.tour->camera;
   const double floor = t.layout->floor_y_m;
   std::vector<TourPoseSample> samples;
@@ -162,9 +162,9 @@ void keepWorldOnly(PlannedTour& t) {
   t.known_targets.clear(), t.replan_guide_s = t.replan_camera_s = 0;
   t.embed_model = false;
   t.sight.reset();
-  t.cam = CameraPlan{}, t.smoothed = false, t.smoothing = SmoothingReport{}, t.raw_cam = CameraPlan{};
-  t.motion_raw = t.motion = CameraMotion{};
-  t.online_mode.clear(), t.online_source.clear(), t.planned_cam = CameraPlan{}, t.online_rows.clear();
+  t.camera_as_executed = CameraPlan{}, t.smoothed = false, t.smoothing = SmoothingReport{}, t.camera_before_smoothing = CameraPlan{};
+  t.motion_before_smoothing = t.motion = CameraMotion{};
+  t.online_mode.clear(), t.online_source.clear(), t.camera_as_planned = CameraPlan{}, t.online_rows.clear();
   t.online_counts = OnlineCounts{}, t.online_precompute_s = 0;
   t.load_s = t.layout_s = t.distance_map_s = t.checks_s = t.files_s = t.map_s = 0;
   t.map_tiles.clear();
@@ -464,7 +464,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     ConstantTurnPredictor predictor;
     std::vector<SightChange> world{{0, &sight}};  // it sees each box when it appears
     for (std::size_t i = 0; i < t.edits.size(); ++i) world.push_back({t.edits[i].step, t.sight_index_after[i].get()});
-    t.cam = planReceding(world, target, op, prefs, rp, predictor, &t.receding);
+    t.camera_as_executed = planReceding(world, target, op, prefs, rp, predictor, &t.receding);
     // A box over the camera: left (a warning) or it shut the camera in (exit 3, which and when).
     if (const PipelineStatus escapes = reportRecedingEscapes(t); escapes != PipelineStatus::Ok) return escapes;
   } else {
@@ -475,11 +475,11 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     const bool reactive = creq.kind == PlannerKind::Reactive;  // no look-ahead: the walk as it happens
     creq.sight = &sight, creq.target = edited && !reactive ? &t.known_targets[0] : &target, creq.params = op, creq.prefs = prefs;
     creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
-    t.cam = planCamera(creq);
-    if (edited && t.cam.found)
-      if (const PipelineStatus replanned = replanCameraAtEdits(t, creq, t.cam); replanned != PipelineStatus::Ok) return replanned;
+    t.camera_as_executed = planCamera(creq);
+    if (edited && t.camera_as_executed.found)
+      if (const PipelineStatus replanned = replanCameraAtEdits(t, creq, t.camera_as_executed); replanned != PipelineStatus::Ok) return replanned;
   }
-  CameraPlan& cam = t.cam;
+  CameraPlan& cam = t.camera_as_executed;
   const auto t_checks = std::chrono::steady_clock::now();
   // Cameras that cannot see ahead (reactive, receding) may lose the guide; the others may not.
   const bool may_lose_sight = cam.kind == PlannerKind::Reactive || cam.kind == PlannerKind::Receding;
@@ -551,7 +551,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     }
   }
   // On-line commands (online.mode, online.commands, --commands): the executed camera
-  // replaces the plan, which is kept in t.planned_cam (online_run.h).
+  // replaces the plan, which is kept in t.camera_as_planned (online_run.h).
   if (cam.kind == PlannerKind::Reactive || (!may_lose_sight && !cam.occluded_steps && !cam.vmax_violations))
     if (const PipelineStatus online = runOnline(req, t); online != PipelineStatus::Ok) return online;
   // beta: keep the guide within 60 % of half the horizontal field of view of the frame
@@ -572,7 +572,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   // follows the offline look direction (dampViewAngles), so the yaw is smooth too.
   t.smoothed = false;
   if (req.smoothing && cs.smoothing && !may_lose_sight && !edited && !cam.occluded_steps && !cam.vmax_violations) {
-    t.raw_cam = cam;
+    t.camera_before_smoothing = cam;
     const SmoothingParams sp = smoothingParamsOf(*tour, req.frames_per_s);  // frames checked like steps
     const ObstacleAudit exact(layout->sight_grid);
     t.smoothing = smoothCameraPath(cam, sight, target, op, prefs, sp, &exact);
@@ -580,15 +580,15 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     if (t.smoothed) auditCameraPlan(exact, target, op, cam);
   }
   if (t.smoothed) {
-    viewAngles(t.raw_cam, target, op, max_beta, framing, false);
+    viewAngles(t.camera_before_smoothing, target, op, max_beta, framing, false);
     viewAngles(cam, target, op, max_beta, framing, true);
-    t.motion_raw = cameraMotion(t.raw_cam.steps, target, op.dt_s);
+    t.motion_before_smoothing = cameraMotion(t.camera_before_smoothing.steps, target, op.dt_s);
   } else {
     viewAngles(cam, target, op, max_beta, framing, false);
   }
   t.motion = cameraMotion(cam.steps, target, op.dt_s);
-  if (!t.smoothed) t.motion_raw = t.motion;
-  if (!t.online_mode.empty()) viewAngles(t.planned_cam, target, op, max_beta, framing, false);
+  if (!t.smoothed) t.motion_before_smoothing = t.motion;
+  if (!t.online_mode.empty()) viewAngles(t.camera_as_planned, target, op, max_beta, framing, false);
   if (!may_lose_sight && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   planner.c_str(), cam.occluded_steps, cam.vmax_violations);
@@ -604,7 +604,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   const Tour* tour = &*t.tour;
   const Layout* layout = &*t.layout;
   const GuidePlan& plan = t.walk;
-  const CameraPlan& cam = t.cam;
+  const CameraPlan& cam = t.camera_as_executed;
   const ObserverParams& op = t.op;
   const CameraSpec& cs = tour->camera;
   const GuideParams& gp = t.gp;
@@ -619,7 +619,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
   for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
   if (!t.online_mode.empty()) {
-    for (const CameraStep& s : t.planned_cam.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
+    for (const CameraStep& s : t.camera_as_planned.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
     pic.title += "; as executed under on-line commands (" + t.online_mode + "), the plan dashed in blue";
   }
   for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / op.dt_s)))
@@ -640,10 +640,10 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
   if (!files_ok && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   files_ok = files_ok && writeGuideCsv(plan, layout->floor_y_m, dir + "/guide.csv", why) &&
              writeCameraCsv(cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/camera.csv", why) &&
-             (!t.smoothed || writeCameraCsv(t.raw_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+             (!t.smoothed || writeCameraCsv(t.camera_before_smoothing, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
                                             dir + "/camera_raw.csv", why)) &&
              (t.online_mode.empty() ||
-              (writeCameraCsv(t.planned_cam, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
+              (writeCameraCsv(t.camera_as_planned, plan, layout->floor_y_m, cs.height_m, cs.look_at_height_m,
                               dir + "/camera_planned.csv", why) &&
                writeOnlineCsv(t, dir + "/online.csv", why))) &&
              writeTourFiles(t, dir, report, why);
@@ -735,7 +735,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                           {"reversals", m.reversals},           {"yaw_rate_max_degps", m.yaw_rate_max_dps},
                           {"yaw_accel_max_degps2", m.yaw_accel_max_dps2}};
   };
-  report["camera"]["motion"] = {{"raw", motionJson(t.motion_raw)}, {"as_written", motionJson(t.motion)},
+  report["camera"]["motion"] = {{"raw", motionJson(t.motion_before_smoothing)}, {"as_written", motionJson(t.motion)},
                                 {"reversal_speed_mps", kReversalSpeedMps}};
   report["camera"]["smoothing"] = {{"on", t.smoothed},
                                    {"message", t.smoothing.message},
@@ -750,7 +750,7 @@ bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& repo
                                       return a;
                                     }()},
                                    {"seconds", t.smoothing.seconds},
-                                   {"raw_cost", t.smoothed ? t.raw_cam.cost.total : cam.cost.total}};
+                                   {"raw_cost", t.smoothed ? t.camera_before_smoothing.cost.total : cam.cost.total}};
   // The stages in the order they run; "total" (the command's) also holds reading the tour.
   report["stage_times_s"]["distance_map"] = t.distance_map_s + t.sight->buildSeconds();
   report["stage_times_s"]["camera"] = cam.plan_s;

@@ -256,7 +256,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   std::vector<uint8_t> rgb;
   char row[96];
   // Every frame's pose first (interpolated and checked; cheap next to a frame).
-  const std::vector<FramePose> poses = framePoses(t.walk, t.cam, *t.sight, fp, first, last);
+  const std::vector<FramePose> poses = framePoses(t.walk, t.camera_as_executed, *t.sight, fp, first, last);
   for (std::size_t q = 0; q < poses.size(); ++q) {
     const int frame = first + static_cast<int>(q);
     const FramePose& pose = poses[q];

@@ -278,7 +278,7 @@ PipelineStatus reportRecedingEscapes(PlannedTour& t) {
                    "appear elsewhere or at another time");
     return PipelineStatus::Infeasible;
   }
-  const std::vector<CameraStep>& steps = t.cam.steps;
+  const std::vector<CameraStep>& steps = t.camera_as_executed.steps;
   for (std::size_t k = 0; k < st.escaping.size() && k < steps.size(); ++k) {
     if (!st.escaping[k] || (k > 0 && st.escaping[k - 1])) continue;
     std::size_t end = k;

@@ -130,7 +130,7 @@ struct Session::Impl {
   JpegEncoder jpeg;
   // On-line execution during playback
   std::unique_ptr<OnlineExecutor> exec;
-  CameraPlan exec_cam;  // executed + safe path, with view angles
+  CameraPlan camera_as_dragged;  // executed + safe path, with view angles
   double drag_dx = 0, drag_dy = 0;
   bool dragging = false;
   int pushes = 0;
@@ -280,12 +280,12 @@ struct Session::Impl {
     Json guide = Json::array(), camera = Json::array(), sight = Json::array();
     for (std::size_t k = 0; k < n; k += stride) {
       guide.push_back(xz(w.samples[k].u_m, w.samples[k].v_m));
-      if (k < plan.cam.steps.size()) camera.push_back(xz(plan.cam.steps[k].u_m, plan.cam.steps[k].v_m));
+      if (k < plan.camera_as_executed.steps.size()) camera.push_back(xz(plan.camera_as_executed.steps[k].u_m, plan.camera_as_executed.steps[k].v_m));
     }
     // Lines of sight every two seconds.
     const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(2.0 / plan.op.dt_s)));
-    for (std::size_t k = 0; k < n && k < plan.cam.steps.size(); k += every)
-      sight.push_back({xz(plan.cam.steps[k].u_m, plan.cam.steps[k].v_m), xz(w.samples[k].u_m, w.samples[k].v_m)});
+    for (std::size_t k = 0; k < n && k < plan.camera_as_executed.steps.size(); k += every)
+      sight.push_back({xz(plan.camera_as_executed.steps[k].u_m, plan.camera_as_executed.steps[k].v_m), xz(w.samples[k].u_m, w.samples[k].v_m)});
     Json stops = Json::array();
     for (std::size_t s = 0; s < w.stops.size(); ++s)
       stops.push_back({{"label", w.stops[s].label},
@@ -295,7 +295,7 @@ struct Session::Impl {
     Json warnings = Json::array();
     for (const Diagnostic& d : plan.diag.items())
       if (d.severity == Severity::Warning) warnings.push_back(d.message);
-    const CameraPlan& c = plan.cam;
+    const CameraPlan& c = plan.camera_as_executed;
     Json report = {{"guide", {{"length_m", w.length_m}, {"duration_s", w.duration_s}, {"stops", w.stops.size()}}},
                    {"camera", {{"planner", plan.planner},
                                {"steps", c.steps.size()},
@@ -364,7 +364,7 @@ struct Session::Impl {
   /// Drags go through the executor: a plan made in advance by best-first or optimal, in a
   /// world that does not change (as `tourgen plan` refuses online.mode with online.edits).
   bool onlineActive() const {
-    return online != "off" && planned && plan.cam.kind != PlannerKind::Reactive && plan.cam.kind != PlannerKind::Receding &&
+    return online != "off" && planned && plan.camera_as_executed.kind != PlannerKind::Reactive && plan.camera_as_executed.kind != PlannerKind::Receding &&
            plan.edits.empty();
   }
 
@@ -373,7 +373,7 @@ struct Session::Impl {
   bool ensureExecutor(int k) {
     if (exec && exec->currentStep() > k) exec.reset();  // seeking back: start again from the plan
     if (!exec) {
-      const CameraPlan& raw = plan.smoothed ? plan.raw_cam : plan.cam;
+      const CameraPlan& raw = plan.smoothed ? plan.camera_before_smoothing : plan.camera_as_executed;
       exec = std::make_unique<OnlineExecutor>(raw, *plan.sight, plan.target, plan.op, preferencesOf(*plan.tour),
                                               online == "viability" ? OnlineMode::Viability : OnlineMode::Paper);
       if (!exec->ready()) {
@@ -391,13 +391,13 @@ struct Session::Impl {
   }
 
   void rebuildExecCam() {
-    exec_cam = plan.smoothed ? plan.raw_cam : plan.cam;
+    camera_as_dragged = plan.smoothed ? plan.camera_before_smoothing : plan.camera_as_executed;
     std::vector<CameraStep> steps = exec->executedPath();
     const std::vector<CameraStep> safe = exec->safePath();
     for (std::size_t k = 1; k < safe.size(); ++k) steps.push_back(safe[k]);
-    exec_cam.steps = std::move(steps);
+    camera_as_dragged.steps = std::move(steps);
     const double max_beta = maxViewAngle(tour, ctx.preview_w, ctx.preview_h);
-    viewAngles(exec_cam, plan.target, plan.op, max_beta, radians(tour.camera.framing_deg), false);
+    viewAngles(camera_as_dragged, plan.target, plan.op, max_beta, radians(tour.camera.framing_deg), false);
   }
 
   /// One execution step with the drag's command (paper §5: horizontal = l, vertical = α).
@@ -448,7 +448,7 @@ struct Session::Impl {
       if (playing && now >= duration() - 1e-9) finish();
       return;
     }
-    const CameraPlan* cam = &plan.cam;
+    const CameraPlan* cam = &plan.camera_as_executed;
     if (onlineActive() && exec) {
       // Without a drag the steps are decided as the clock reaches them: the frames between
       // step k and k + 1 go towards the safe path's k + 1, which is what a step without a
@@ -458,7 +458,7 @@ struct Session::Impl {
       const int now_step = static_cast<int>(std::floor(frame / fps / plan.op.dt_s + 1e-9));
       const int need = std::min(exec->steps() - 1, now_step + (dragging ? 1 : 0));
       while (exec->currentStep() < need) executeStep();
-      cam = &exec_cam;
+      cam = &camera_as_dragged;
     }
     renderAndSend(frame, *cam);
     last_frame = frame;

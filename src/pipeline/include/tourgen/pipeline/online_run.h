@@ -15,7 +15,7 @@ namespace tourgen {
 /// or a commands file.
 bool wantsOnline(const Tour& tour, const PipelineOptions& options);
 
-/// Executes the commands on t.cam (found and audited): t.planned_cam gets the plan, t.cam
+/// Executes the commands on t.camera_as_executed (found and audited): t.camera_as_planned gets the plan, t.camera_as_executed
 /// the executed path (audited again), t.online_* the log. BadInput with one error for a bad
 /// commands file or a command past the tour's end, or for the reactive planner; Internal
 /// when the executed path fails the exact audit (a bug of ours).

@@ -99,14 +99,15 @@ struct PlannedTour {
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
-  CameraPlan cam;  ///< the camera as executed: the plan, or with on-line commands the executed path
-  /// Smoothing (smoothing.h): whether it ran, its report, the path before it (cam as the
-  /// planner or the executor left it, with the raw path's view angle), and the motion
-  /// figures of both.
+  /// The camera as camera.csv holds it: the plan as executed (by the on-line executor when there
+  /// are commands), then smoothed when the tour asks.
+  CameraPlan camera_as_executed;
+  /// Smoothing (smoothing.h): whether it ran, its report, the path before it (as the planner
+  /// or the executor left it, with its own view angles), and the motion figures of both.
   bool smoothed = false;
   SmoothingReport smoothing;
-  CameraPlan raw_cam;
-  CameraMotion motion_raw, motion;
+  CameraPlan camera_before_smoothing;
+  CameraMotion motion_before_smoothing, motion;
   /// On-line modification (online_run.h): the mode ("" when none), the plan before the
   /// commands, one row per execution step, the executor's counts.
   struct OnlineRow {
@@ -122,7 +123,7 @@ struct PlannedTour {
   };
   std::string online_mode;
   std::string online_source;  ///< "online.commands", the commands file, or "none"
-  CameraPlan planned_cam;
+  CameraPlan camera_as_planned;
   std::vector<OnlineRow> online_rows;
   OnlineCounts online_counts;
   double online_precompute_s = 0;
@@ -157,7 +158,7 @@ PipelineStatus planWalk(PlannedTour& t);
 
 /// The second half: the distance map and sight index, the camera plan (paper §3–4),
 /// its exact audit, and the view angle beta within the rendered frame (t.dm, t.sight,
-/// t.cam, t.planner). Needs planWalk's results.
+/// t.camera_as_executed, t.planner). Needs planWalk's results.
 PipelineStatus planCameraOf(const PipelineOptions& options, PlannedTour& t);
 
 /// The largest view angle beta [rad] that keeps the guide in a frame of frame_w x frame_h
