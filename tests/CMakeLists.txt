@@ -15,7 +15,8 @@ function(tourgen_test name)
 endfunction()
 
 # Output files and folders (issue 30): safe_write.h, output_folder.h.
-tourgen_test(test_base SOURCES base/test_safe_write.cpp base/test_output_folder.cpp base/test_line_reader.cpp LIBS tourgen::base)
+tourgen_test(test_base SOURCES base/test_safe_write.cpp base/test_output_folder.cpp base/test_line_reader.cpp base/test_child_process.cpp
+  LIBS tourgen::base)
 tourgen_test(test_scene
   SOURCES scene/test_load_vrml.cpp scene/test_load_assimp.cpp scene/test_corpus.cpp scene/test_demo_factory.cpp
           scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp scene/test_references.cpp

@@ -1,21 +1,17 @@
-// readInChildProcess(): fork, limits, the Scene back through a memfd. See isolation.h.
+// readInChildProcess(): the reader in a child (ChildProcess), the Scene back through a
+// memfd and a shared region. See isolation.h.
 #include "isolation.h"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
-#include <sys/prctl.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <malloc.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -25,15 +21,8 @@
 #include <type_traits>
 
 #include "shared_region.h"
+#include "tourgen/base/child_process.h"
 #include "tourgen/base/limits.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define TOURGEN_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define TOURGEN_UNDER_ASAN 1
-#endif
-#endif
 
 namespace tourgen {
 namespace {
@@ -148,16 +137,6 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   w.pod<std::int32_t>(s.headlight);
 }
 
-/// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
-[[maybe_unused]] unsigned long long addressSpaceBytes() {  // unused under ASan
-  unsigned long long pages = 0;
-  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%llu", &pages) != 1) pages = 0;
-    std::fclose(f);
-  }
-  return pages * static_cast<unsigned long long>(sysconf(_SC_PAGESIZE));
-}
-
 // The child's out-of-memory report (Coin's C code does not throw when malloc fails under
 // RLIMIT_AS: it dereferences the null pointer). Set before the reader runs; read by the
 // signal handler, which may use only async-signal-safe calls.
@@ -165,6 +144,7 @@ volatile unsigned long long g_child_as_limit_bytes = 0;  // RLIMIT_AS set (0: no
 volatile unsigned long long g_child_oom_margin_bytes = 0;
 volatile int g_child_done_fd = -1;
 constexpr char kOutOfMemoryByte = 'm';  // on the done pipe: the child crashed out of memory
+constexpr char kDoneByte = 'k';         // on the done pipe: the result is in the memfd
 
 /// This process's address space [bytes] from /proc/self/statm, with open/read/close only
 /// (async-signal-safe); 0 when it cannot be read.
@@ -210,40 +190,32 @@ void installChildFaultHandler() {
   ::sigaction(SIGBUS, &sa, nullptr);
 }
 
-void applyChildLimits(const ChildLimits& limits) {
-  const rlimit no_core{0, 0};
-  setrlimit(RLIMIT_CORE, &no_core);
-  if (limits.max_seconds > 0 && limits.max_seconds < 1e7) {
-    // CPU time as a second line behind the parent's wall-clock watch.
-    const rlim_t s = static_cast<rlim_t>(std::ceil(limits.max_seconds)) + 1;
-    const rlimit cpu{s, s + 1};
-    setrlimit(RLIMIT_CPU, &cpu);
-  }
-#ifndef TOURGEN_UNDER_ASAN
-  // The address space as forked (libraries, the parent's data, the shared region the
-  // triangles go to, which is reserved already) may grow by the budget, no more.
-  const unsigned long long now = addressSpaceBytes();
-  if (limits.max_bytes > 0 && now > 0) {
-    const rlim_t bytes = static_cast<rlim_t>(now + limits.max_bytes);
-    const rlimit as{bytes, bytes};
-    if (setrlimit(RLIMIT_AS, &as) == 0) {
-      g_child_as_limit_bytes = bytes;
-      // An allocation that failed was at most this far from the limit (Coin's are small;
-      // a large one that fails far below it is a std::bad_alloc, caught as such).
-      g_child_oom_margin_bytes = std::max<unsigned long long>(64ULL << 20, limits.max_bytes / 8);
-    }
-  }
-#endif
+/// The limits the child runs under (ChildProcess: it does not outlive tourgen, no core
+/// dumps): its address space as forked (libraries, the parent's data, the shared region
+/// the triangles go to, which is reserved already) may grow by the budget, no more; CPU
+/// time as a second line behind the parent's wall-clock watch.
+ChildProcessLimits childProcessLimits(const ChildLimits& limits, double wall_s) {
+  ChildProcessLimits out;
+  out.memory_growth_bytes = limits.max_bytes;
+  if (limits.max_seconds > 0 && limits.max_seconds < 1e7) out.cpu_s = std::ceil(limits.max_seconds) + 1;
+  out.wall_timeout_s = wall_s;
+  return out;
 }
 
-[[noreturn]] void runChild(pid_t parent, int memfd, int done_fd, const ChildLimits& limits, SharedRegion* region,
-                           const std::function<std::optional<Scene>(Diagnostics&)>& read) {
-  // The reader does not outlive tourgen (killed, or stopped with Ctrl-C).
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != parent) _exit(14);
+/// The child: runs `read`, writes its outcome into the memfd, then kDoneByte on the done
+/// pipe (ctx.output_fd). It ends with _exit, never returning: no destructor runs (freeing
+/// the Scene here would return its pages in the shared region, which the parent adopts).
+[[noreturn]] void readInChild(const ChildContext& ctx, int memfd, const ChildLimits& limits, SharedRegion* region,
+                              const std::function<std::optional<Scene>(Diagnostics&)>& read) {
+  const int done_fd = ctx.output_fd;
+  if (ctx.address_space_limit_bytes > 0) {
+    g_child_as_limit_bytes = ctx.address_space_limit_bytes;
+    // An allocation that failed was at most this far from the limit (Coin's are small;
+    // a large one that fails far below it is a std::bad_alloc, caught as such).
+    g_child_oom_margin_bytes = std::max<unsigned long long>(64ULL << 20, limits.max_bytes / 8);
+  }
   g_child_done_fd = done_fd;
   installChildFaultHandler();
-  applyChildLimits(limits);
   if (region) allocateSceneArraysFrom(region);
   Outcome outcome = Outcome::Refused;
   Diagnostics diag;
@@ -274,7 +246,7 @@ void applyChildLimits(const ChildLimits& limits) {
   } catch (...) {
     _exit(12);  // out of memory while writing the result back
   }
-  const char done = 'k';
+  const char done = kDoneByte;
   if (::write(done_fd, &done, 1) != 1) _exit(13);
   _exit(0);  // no destructors: the kernel frees the reader's graph faster than Coin would
 }
@@ -459,117 +431,42 @@ std::string signalText(int sig) {
   }
 }
 
-/// Waits until `fd` is readable or hung up, or `deadline` passes; false on timeout.
-bool waitReadable(int fd, std::chrono::steady_clock::time_point deadline) {
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) return false;
-    pollfd p{fd, POLLIN, 0};
-    const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1 << 30)));
-    if (r > 0) return true;
-    if (r < 0 && errno != EINTR) return true;  // let the read below find out
-  }
+std::string outOfMemoryText(const std::string& reader, const ChildLimits& limits) {
+  return reader + " ran out of memory reading this file: it needs more than the memory budget of " +
+         describeBytes(static_cast<double>(limits.max_bytes)) + " (raise it with --max-memory if the machine has it)";
 }
 
-int reap(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return status;
+/// Why a child that did not say done gave no result, from how it ended.
+std::string endText(const std::string& reader, const ChildEnd& end, const ChildLimits& limits) {
+  const std::string budget = describeBytes(static_cast<double>(limits.max_bytes));
+  if (end.signal == SIGXCPU)
+    return reader + " used more than its CPU time limit reading this file and was stopped; "
+                    "the file is broken or far larger than a tour needs (--load-timeout SECONDS)";
+  if (end.signal > 0)
+    return reader + " crashed reading this file (" + signalText(end.signal) +
+           "): the file is damaged or holds something the reader cannot handle (a stack "
+           "overflow on deep nesting, or more than the memory budget of " + budget +
+           "); check it in another viewer or export it again";
+  // Exit status 0 also when the child could not be waited for.
+  return reader + " stopped without a result (exit status " + std::to_string(end.exited ? end.exit_code : 0) +
+         "): it ran out of memory passing the model back, or the system refused it";
 }
 
-}  // namespace
-
-std::optional<Scene> readInChildProcess(const std::string& path, const std::string& reader,
-                                        const ChildLimits& limits,
-                                        const std::function<std::optional<Scene>(Diagnostics&)>& read,
-                                        Diagnostics& diag) {
-  Fd memfd(::memfd_create("tourgen-scene", MFD_CLOEXEC));
-  int pipe_fds[2] = {-1, -1};
-  if (memfd.fd < 0 || ::pipe2(pipe_fds, O_CLOEXEC) != 0) {
-    diag.error(path, 0, std::string("cannot start the model reader: ") + std::strerror(errno));
-    return std::nullopt;
-  }
-  Fd done_read(pipe_fds[0]), done_write(pipe_fds[1]);
-  // Where the child builds the Scene's arrays; without it (refused) they come back inline.
-  const std::size_t region_bytes = limits.max_bytes > 0 ? limits.max_bytes : std::size_t(1) << 34;
-  const std::unique_ptr<SharedRegion, void (*)(SharedRegion*)> region(createSharedRegion(region_bytes),
-                                                                     [](SharedRegion* r) {
-                                                                       if (r) finishAdoption(r);
-                                                                     });
-  const auto started = std::chrono::steady_clock::now();
-  // Free heap pages go back to the system first: the child would otherwise reuse them
-  // copy-on-write, a page copy on each first write where a fresh page costs less.
-  malloc_trim(0);
-  const pid_t self = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    diag.error(path, 0, std::string("cannot start the model reader (fork): ") + std::strerror(errno));
-    return std::nullopt;
-  }
-  if (pid == 0) {
-    ::close(pipe_fds[0]);
-    runChild(self, memfd.fd, pipe_fds[1], limits, region.get(), read);
-  }
-  done_write.reset();
-
-  const double seconds = limits.max_seconds > 0 ? std::min(limits.max_seconds, 1e7) : 1e7;
-  const auto deadline = started + std::chrono::milliseconds(static_cast<long long>(seconds * 1000));
-  char done = 0;
-  bool finished = false;
-  if (waitReadable(done_read.fd, deadline)) {
-    ssize_t r;
-    while ((r = ::read(done_read.fd, &done, 1)) < 0 && errno == EINTR) {
-    }
-    finished = r == 1 && done == 'k';
-    if (r == 1 && done == kOutOfMemoryByte) {
-      reap(pid);
-      diag.error(path, 0, reader + " ran out of memory reading this file: it needs more than the memory budget of " +
-                              describeBytes(static_cast<double>(limits.max_bytes)) +
-                              " (raise it with --max-memory if the machine has it)");
-      return std::nullopt;
-    }
-  } else {
-    ::kill(pid, SIGKILL);
-    reap(pid);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", seconds);
-    diag.error(path, 0, reader + " took longer than " + buf +
-                            " s reading this file and was stopped; the file is broken or far larger than a "
-                            "tour needs (raise the limit with --load-timeout SECONDS)");
-    return std::nullopt;
-  }
-
-  if (!finished) {
-    const int status = reap(pid);
-    const std::string budget = describeBytes(static_cast<double>(limits.max_bytes));
-    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU) {
-      diag.error(path, 0, reader + " used more than its CPU time limit reading this file and was stopped; "
-                                   "the file is broken or far larger than a tour needs (--load-timeout SECONDS)");
-    } else if (WIFSIGNALED(status)) {
-      diag.error(path, 0, reader + " crashed reading this file (" + signalText(WTERMSIG(status)) +
-                              "): the file is damaged or holds something the reader cannot handle (a stack "
-                              "overflow on deep nesting, or more than the memory budget of " + budget +
-                              "); check it in another viewer or export it again");
-    } else {
-      diag.error(path, 0, reader + " stopped without a result (exit status " +
-                              std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
-                              "): it ran out of memory passing the model back, or the system refused it");
-    }
-    return std::nullopt;
-  }
-
+/// What the child wrote into `memfd` (its outcome, its diagnostics into `diag`, the Scene
+/// with its arrays adopted from `region`), as readInChildProcess returns it.
+std::optional<Scene> readBack(int memfd, SharedRegion* region, const std::string& path, const std::string& reader,
+                              const ChildLimits& limits, Diagnostics& diag) {
   struct stat st {};
   std::optional<Scene> scene;
   Outcome outcome = Outcome::Refused;
   std::string what;
   std::string failure;  // why the result could not be read back: each cause its own (no stale errno)
-  if (::fstat(memfd.fd, &st) != 0) {
+  if (::fstat(memfd, &st) != 0) {
     failure = std::string("fstat: ") + std::strerror(errno);
   } else if (st.st_size == 0) {
     failure = "the reader wrote nothing";
   } else {
-    MappedReader r(memfd.fd, static_cast<std::uint64_t>(st.st_size));
+    MappedReader r(memfd, static_cast<std::uint64_t>(st.st_size));
     if (!r.ok()) failure = std::string("mmap: ") + std::strerror(r.mapError());
     char magic[sizeof kMagic] = {};
     r.bytes(magic, sizeof magic);
@@ -578,13 +475,11 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
     readDiagnostics(r, diag);
     if (r.ok() && outcome == Outcome::Loaded) {
       scene.emplace();
-      readScene(r, *scene, region.get());
+      readScene(r, *scene, region);
     }
     if (failure.empty() && (!r.ok() || std::memcmp(magic, kMagic, sizeof kMagic) != 0))
       failure = "it is cut short or not in the form tourgen writes";
   }
-  memfd.reset();
-  reap(pid);
   if (!failure.empty()) {
     scene.reset();
     diag.error(path, 0, "the model reader's result could not be read back (" + failure + ")");
@@ -596,14 +491,63 @@ std::optional<Scene> readInChildProcess(const std::string& path, const std::stri
       if (!diag.hasErrors()) diag.error(path, 0, reader + " refused the file without saying why");
       return std::nullopt;
     case Outcome::OutOfMemory:
-      diag.error(path, 0, reader + " ran out of memory reading this file: it needs more than the memory budget of " +
-                              describeBytes(static_cast<double>(limits.max_bytes)) +
-                              " (raise it with --max-memory if the machine has it)");
+      diag.error(path, 0, outOfMemoryText(reader, limits));
       return std::nullopt;
     case Outcome::Threw: throw std::runtime_error(reader + " failed on " + path + ": " + what);
   }
   diag.error(path, 0, "the model reader's result is not one tourgen wrote");
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Scene> readInChildProcess(const std::string& path, const std::string& reader,
+                                        const ChildLimits& limits,
+                                        const std::function<std::optional<Scene>(Diagnostics&)>& read,
+                                        Diagnostics& diag) {
+  Fd memfd(::memfd_create("tourgen-scene", MFD_CLOEXEC));
+  if (memfd.fd < 0) {
+    diag.error(path, 0, std::string("cannot start the model reader: ") + std::strerror(errno));
+    return std::nullopt;
+  }
+  // Where the child builds the Scene's arrays; without it (refused) they come back inline.
+  const std::size_t region_bytes = limits.max_bytes > 0 ? limits.max_bytes : std::size_t(1) << 34;
+  const std::unique_ptr<SharedRegion, void (*)(SharedRegion*)> region(createSharedRegion(region_bytes),
+                                                                     [](SharedRegion* r) {
+                                                                       if (r) finishAdoption(r);
+                                                                     });
+  // Free heap pages go back to the system first: the child would otherwise reuse them
+  // copy-on-write, a page copy on each first write where a fresh page costs less.
+  malloc_trim(0);
+  const double seconds = limits.max_seconds > 0 ? std::min(limits.max_seconds, 1e7) : 1e7;
+  // One byte on the done pipe says how the child ended: kDoneByte, kOutOfMemoryByte, or
+  // none (it crashed or exited without a result).
+  const ChildRun run = runInChildProcess(
+      childProcessLimits(limits, seconds),
+      [&](const ChildContext& ctx) -> int { readInChild(ctx, memfd.fd, limits, region.get(), read); }, 1);
+  if (run.start_error.call) {
+    const bool fork_failed = std::strcmp(run.start_error.call, "fork") == 0;
+    diag.error(path, 0, std::string("cannot start the model reader") + (fork_failed ? " (fork)" : "") + ": " +
+                            std::strerror(run.start_error.error));
+    return std::nullopt;
+  }
+  if (run.timed_out) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", seconds);
+    diag.error(path, 0, reader + " took longer than " + buf +
+                            " s reading this file and was stopped; the file is broken or far larger than a "
+                            "tour needs (raise the limit with --load-timeout SECONDS)");
+    return std::nullopt;
+  }
+  if (run.output == std::string(1, kOutOfMemoryByte)) {
+    diag.error(path, 0, outOfMemoryText(reader, limits));
+    return std::nullopt;
+  }
+  if (run.output != std::string(1, kDoneByte)) {
+    diag.error(path, 0, endText(reader, run.end, limits));
+    return std::nullopt;
+  }
+  return readBack(memfd.fd, region.get(), path, reader, limits, diag);
 }
 
 }  // namespace tourgen

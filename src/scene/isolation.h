@@ -3,9 +3,10 @@
 // with a hostile file (a crash, a stack overflow, an allocation bomb, an endless loop)
 // ends as one error naming the file instead of taking tourgen down.
 //
-// The child (fork) runs `read` under limits: its address space may grow by the memory
-// budget (RLIMIT_AS; not under AddressSanitizer, whose shadow memory needs terabytes of
-// it), CPU time, no core dumps. The Scene's flat arrays (SceneArray) are built in a
+// The child (a fork: runInChildProcess, tourgen/base/child_process.h) runs `read` under
+// limits: its address space may grow by the memory budget (RLIMIT_AS; not under
+// AddressSanitizer, whose shadow memory needs terabytes of it), CPU time, no core dumps,
+// and it dies with tourgen. The Scene's flat arrays (SceneArray) are built in a
 // region of shared memory mapped before the fork, which the parent adopts without a copy
 // (shared_region.h); the rest of the Scene and the reader's messages come back through a
 // memfd. So the parent's peak is the Scene itself, never the reader's scene graph. The

@@ -18,35 +18,21 @@ extern "C" {
 }
 
 #include "ffmpeg_owners.h"
+#include "tourgen/base/child_process.h"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <climits>
-#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <new>
-#include <thread>
-
-#if defined(__SANITIZE_ADDRESS__)
-#define TOURGEN_VIDEO_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define TOURGEN_VIDEO_UNDER_ASAN 1
-#endif
-#endif
 
 namespace tourgen {
 namespace {
@@ -55,7 +41,7 @@ constexpr int kMaxSidePixels = 8192;
 constexpr std::uint32_t kMaxTextBytes = 64 * 1024;  // an error message or codec name from the child
 constexpr int kPipeBytes = 1 << 20;                 // asked for; the kernel may give less
 // The child's exit statuses other than 0 (0: it said everything with 'E' or 'X').
-constexpr int kExitParentGone = 5, kExitWriteFailed = 6, kExitOutOfMemory = 7, kExitThrew = 8;
+constexpr int kExitWriteFailed = 6, kExitOutOfMemory = 7, kExitThrew = 8;
 
 using ffmpeg::CodecContextFree;
 using ffmpeg::FrameFree;
@@ -93,35 +79,8 @@ void clearLog() { g_last_log[0] = '\0'; }
 /// " (FFmpeg: <last error logged>)", or "" when FFmpeg logged none since clearLog().
 std::string logSuffix() { return g_last_log[0] ? std::string(" (FFmpeg: ") + g_last_log + ")" : std::string(); }
 
-/// This process's address space [bytes] (the first field of /proc/self/statm, in pages).
-[[maybe_unused]] unsigned long long addressSpaceBytes() {  // unused under ASan
-  unsigned long long pages = 0;
-  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%llu", &pages) != 1) pages = 0;
-    std::fclose(f);
-  }
-  return pages * static_cast<unsigned long long>(sysconf(_SC_PAGESIZE));
-}
-
 /// The child's address space at the start and the growth it may have [bytes]; 0: no bound.
 unsigned long long g_start_bytes = 0, g_bound_bytes = 0;
-
-void applyChildLimits(const VideoReaderLimits& limits) {
-  const rlimit no_core{0, 0};
-  setrlimit(RLIMIT_CORE, &no_core);
-#ifndef TOURGEN_VIDEO_UNDER_ASAN
-  // The address space as forked (the parent's heap and libraries) may grow by the bound.
-  // Free space in the heap inherited from the parent is used first and does not count.
-  const unsigned long long now = addressSpaceBytes();
-  if (limits.max_memory_growth_bytes > 0 && now > 0) {
-    const rlim_t bytes = static_cast<rlim_t>(now + limits.max_memory_growth_bytes);
-    const rlimit as{bytes, bytes};
-    if (setrlimit(RLIMIT_AS, &as) == 0) g_start_bytes = now, g_bound_bytes = limits.max_memory_growth_bytes;
-  }
-#else
-  (void)limits;
-#endif
-}
 
 /// The peak address space [bytes] (VmPeak in /proc/self/status), 0 if unknown.
 unsigned long long peakAddressSpaceBytes() {
@@ -428,64 +387,52 @@ class ChildDecoder {
   long packets_decoded_ = 0;  // of the video stream, not marked discard
 };
 
-[[noreturn]] void runChild(pid_t parent, int fd, const std::string& path, const VideoReaderLimits& limits) {
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the reader does not outlive tourgen
-  if (::getppid() != parent) _exit(kExitParentGone);
+/// The child's work (ChildProcess: under its memory bound, killed with tourgen): decodes
+/// `path` into the pipe; the exit status.
+int decodeInChild(const ChildContext& ctx, const std::string& path, const VideoReaderLimits& limits) {
+  const int fd = ctx.output_fd;
   ::signal(SIGPIPE, SIG_DFL);  // the parent closed the pipe: nothing more to do
   // Only the pipe stays open (besides 0-2): the child holds no other reader's pipe.
   if (fd > 3) ::close_range(3, static_cast<unsigned>(fd) - 1, 0);
   ::close_range(static_cast<unsigned>(fd) + 1, ~0u, 0);
-  applyChildLimits(limits);
+  if (ctx.address_space_limit_bytes > 0)
+    g_start_bytes = ctx.address_space_at_fork_bytes, g_bound_bytes = limits.max_memory_growth_bytes;
   av_log_set_callback(captureLog);
   try {
     ChildDecoder(fd).run(path);
   } catch (const std::bad_alloc&) {
-    _exit(kExitOutOfMemory);
+    return kExitOutOfMemory;
   } catch (...) {
-    _exit(kExitThrew);
+    return kExitThrew;
   }
-  _exit(0);  // never back into the caller's code
+  return 0;
 }
 
 }  // namespace
 
 // ---- Parent --------------------------------------------------------------------------
 
-VideoFrameReader::~VideoFrameReader() { stopChild(); }
+VideoFrameReader::VideoFrameReader() : child_(std::make_unique<ChildProcess>()) {}
 
-int VideoFrameReader::stopChild() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  if (pid_ <= 0) return -1;
-  ::kill(pid_, SIGKILL);
-  int status = 0;
-  pid_t r;
-  while ((r = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
-  }
-  pid_ = -1;
-  return r > 0 ? status : -1;
-}
+VideoFrameReader::~VideoFrameReader() = default;  // ~ChildProcess stops the child
+
+int VideoFrameReader::childPid() const { return child_->pid(); }
+
+void VideoFrameReader::stopChild() { child_->stop(); }
 
 bool VideoFrameReader::readFull(void* data, std::size_t n, bool& timed_out) {
   timed_out = false;
   char* p = static_cast<char*>(data);
-  const auto limit = std::chrono::duration<double>(limits_.max_silence_s);
+  const auto limit = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::min(limits_.max_silence_s, 1e9)));  // 1e9 s: for ever
   auto last_data = std::chrono::steady_clock::now();
   while (n > 0) {
-    const auto left = limit - (std::chrono::steady_clock::now() - last_data);
-    const double left_ms = std::chrono::duration<double, std::milli>(left).count();
-    if (left_ms <= 0) {
+    const long r = child_->read(p, n, last_data + limit);
+    if (r < 0) {
       timed_out = true;
       return false;
     }
-    pollfd pfd{fd_, POLLIN, 0};
-    const int pr = ::poll(&pfd, 1, static_cast<int>(std::min(std::ceil(left_ms), double{INT_MAX})));
-    if (pr < 0 && errno == EINTR) continue;
-    if (pr < 0) return false;
-    if (pr == 0) continue;  // the limit is checked above
-    const ssize_t r = ::read(fd_, p, n);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;  // EOF: the child exited or died
+    if (r == 0) return false;  // EOF: the child exited or died
     p += r;
     n -= static_cast<std::size_t>(r);
     last_data = std::chrono::steady_clock::now();
@@ -517,35 +464,18 @@ std::string VideoFrameReader::childFailure(const std::string& doing, bool timed_
     return error_ = prefix + "sent nothing for " + seconds + " s " + doing + " and was stopped";
   }
   // The pipe ended: the child is exiting. Its own status if it comes within 2 s.
-  int status = -1;
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  while (pid_ > 0) {
-    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) {
-      pid_ = -1;
-      break;
-    }
-    if (r < 0 && errno != EINTR) {  // not our child any more (SIGCHLD ignored?)
-      pid_ = -1, status = -1;
-      break;
-    }
-    if (std::chrono::steady_clock::now() > deadline) {
-      status = stopChild();
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  if (status != -1 && WIFSIGNALED(status)) {
-    const int sig = WTERMSIG(status);
+  child_->closeOutput();
+  ChildEnd end;
+  if (!child_->waitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(2), end)) end = child_->stop();
+  if (end.signal > 0) {
+    const int sig = end.signal;
     const char* name = ::strsignal(sig);
     const std::string what = "signal " + std::to_string(sig) + (name ? std::string(", ") + name : std::string());
     if (sig == SIGKILL) return error_ = prefix + "was killed (" + what + ") " + doing;
     return error_ = prefix + "crashed (" + what + ") " + doing;
   }
-  if (status != -1 && WIFEXITED(status)) {
-    const int code = WEXITSTATUS(status);
+  if (end.exited) {
+    const int code = end.exit_code;
     if (code == kExitOutOfMemory) {
       char mib[32];
       std::snprintf(mib, sizeof mib, "%g", static_cast<double>(limits_.max_memory_growth_bytes) / (1 << 20));
@@ -575,25 +505,13 @@ bool VideoFrameReader::open(const std::string& path, std::string& why, const Vid
   if (S_ISDIR(st.st_mode)) return fail("cannot read " + path + ": a directory, not a video file");
   if (S_ISREG(st.st_mode) && st.st_size == 0) return fail("cannot read " + path + ": the file is empty (0 bytes)");
 
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0)
-    return fail("cannot read " + path + ": cannot start the video reader: " + std::strerror(errno));
-  ::fcntl(fds[0], F_SETPIPE_SZ, kPipeBytes);  // fewer wake-ups per frame; the default 64 KiB if refused
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    const int e = errno;
-    ::close(fds[0]);
-    ::close(fds[1]);
-    return fail("cannot read " + path + ": cannot start the video reader: " + std::strerror(e));
-  }
-  if (pid == 0) {
-    ::close(fds[0]);
-    runChild(parent, fds[1], path, limits);
-  }
-  ::close(fds[1]);
-  pid_ = pid;
-  fd_ = fds[0];
+  ChildProcessLimits child_limits;
+  child_limits.memory_growth_bytes = limits.max_memory_growth_bytes;
+  ChildStartError not_started;
+  if (!child_->start(
+          child_limits, [&](const ChildContext& ctx) { return decodeInChild(ctx, path, limits); }, not_started))
+    return fail("cannot read " + path + ": cannot start the video reader: " + std::strerror(not_started.error));
+  ::fcntl(child_->outputFd(), F_SETPIPE_SZ, kPipeBytes);  // fewer wake-ups per frame; the default 64 KiB if refused
 
   const std::string doing = "while opening the file";
   bool timed_out = false;

@@ -4,10 +4,13 @@
 // down: the child runs under a memory bound and no core dumps, and the parent kills it when
 // it goes silent. Used by `tourgen diff` on MP4 files.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace tourgen {
+
+class ChildProcess;  // tourgen/base/child_process.h
 
 /// The video stream a VideoFrameReader decodes.
 struct VideoStreamInfo {
@@ -49,7 +52,7 @@ class VideoFrameReader {
  public:
   enum class Next { Frame, End, Error };
 
-  VideoFrameReader() = default;
+  VideoFrameReader();
   ~VideoFrameReader();  ///< kills and reaps the child, if any; leaves no zombie
   VideoFrameReader(const VideoFrameReader&) = delete;
   VideoFrameReader& operator=(const VideoFrameReader&) = delete;
@@ -81,11 +84,11 @@ class VideoFrameReader {
 
   /// For tests: the decoding child's process id, or -1 when there is none (not open, or
   /// reaped after End or Error).
-  int childPid() const { return pid_; }
+  int childPid() const;
 
  private:
-  /// Kills (SIGKILL) and reaps the child, closes the pipe; the wait status, or -1.
-  int stopChild();
+  /// Kills (SIGKILL) and reaps the child, closes the pipe.
+  void stopChild();
   /// Stops the child and words why it stopped sending (`doing`: "while opening",
   /// "on frame 12"); sets state_ to Error.
   std::string childFailure(const std::string& doing, bool timed_out);
@@ -99,8 +102,7 @@ class VideoFrameReader {
   std::string path_;
   VideoStreamInfo info_;
   VideoReaderLimits limits_;
-  int pid_ = -1;
-  int fd_ = -1;  // the read end of the pipe from the child
+  std::unique_ptr<ChildProcess> child_;  // the decoding child and the pipe from it
   long frames_read_ = 0;
   Next state_ = Next::Error;  // Frame while frames may follow
   std::string error_ = "no video is open";
