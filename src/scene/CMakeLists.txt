@@ -6,10 +6,14 @@ add_library(tourgen_scene
   load.cpp
   load_vrml.cpp
   load_assimp.cpp
+  read_file.cpp
   references.cpp
   scene_builder.cpp
   shared_region.cpp
+  coin_messages.cpp
   vrml_bounds.cpp
+  vrml_cycles.cpp
+  vrml_scene_walk.cpp
   vrml_validate.cpp
   coin_vocabulary.cpp
   vrml_lenient.cpp

@@ -578,11 +578,11 @@ std::string colladaInstancingProblem(const std::string& text) {
   return "";
 }
 
-}  // namespace
-
-bool loadAssimpFile(const std::string& path, const LoadOptions& options, const AssetRoot& asset_root, Scene& scene,
-                    NativeUp& native_up, Diagnostics& diag) {
-  const std::string ext = lowerExtension(path);
+/// The checks of a file of these formats made before assimp reads it: a glTF's node
+/// hierarchy and buffers, an IFC cut short or referring to what it lacks, a COLLADA file's
+/// indices and instancing. False with one error in `diag`.
+bool checkBeforeImport(const std::string& path, const std::string& ext, const AssetRoot& asset_root,
+                       Diagnostics& diag) {
   if (ext == "gltf" || ext == "glb") {
     const nlohmann::json doc = gltfJson(path, ext);
     const std::string problem = gltfHierarchyProblem(doc);
@@ -624,6 +624,86 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
       return false;
     }
   }
+  return true;
+}
+
+/// The scene's lights, placed by their nodes.
+void addLights(const aiScene* ai, Scene& scene) {
+  for (unsigned i = 0; i < ai->mNumLights; ++i) {
+    const aiLight* l = ai->mLights[i];
+    const aiNode* node = ai->mRootNode->FindNode(l->mName);
+    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
+    Light out;
+    out.type = l->mType == aiLightSource_DIRECTIONAL ? Light::Type::Directional
+               : l->mType == aiLightSource_SPOT      ? Light::Type::Spot
+                                                     : Light::Type::Point;
+    out.color = toVec(l->mColorDiffuse);
+    float peak = std::max({out.color.x, out.color.y, out.color.z});
+    if (peak > 1.0f) {  // assimp folds intensity into the colour
+      out.intensity = std::min(peak, 1.0f);
+      out.color = {out.color.x / peak, out.color.y / peak, out.color.z / peak};
+    }
+    out.position = toVec(m * l->mPosition);
+    aiVector3D d = aiMatrix3x3(m) * l->mDirection;
+    if (d.Length() > 0) d.Normalize();
+    out.direction = toVec(d);
+    out.attenuation = {l->mAttenuationConstant, l->mAttenuationLinear, l->mAttenuationQuadratic};
+    out.cutoff_rad = l->mAngleOuterCone;
+    scene.lights.push_back(out);
+  }
+}
+
+/// The scene's cameras as viewpoints, placed by their nodes. `gltf`: the file is glTF.
+void addCameras(const aiScene* ai, bool gltf, Scene& scene) {
+  // assimp 5.2's glTF importer copies the node translation into mPosition as well and
+  // gives the full angle in mHorizontalFOV (the doc says half); glTF cameras look down
+  // their node's -Z by definition, so for glTF we take only the node.
+  for (unsigned i = 0; i < ai->mNumCameras; ++i) {
+    const aiCamera* c = ai->mCameras[i];
+    const aiNode* node = ai->mRootNode->FindNode(c->mName);
+    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
+    const aiVector3D local_pos = gltf ? aiVector3D(0, 0, 0) : c->mPosition;
+    const aiVector3D local_look = gltf ? aiVector3D(0, 0, -1) : c->mLookAt;
+    const aiVector3D local_up = gltf ? aiVector3D(0, 1, 0) : c->mUp;
+    Viewpoint vp;
+    vp.description = c->mName.C_Str();
+    vp.position = toVec(m * local_pos);
+    aiVector3D f = aiMatrix3x3(m) * local_look, u = aiMatrix3x3(m) * local_up;
+    orientationFrom({f.x, f.y, f.z}, {u.x, u.y, u.z}, vp);
+    const float half_h = gltf ? c->mHorizontalFOV / 2 : c->mHorizontalFOV;
+    // VRML's fieldOfView is the smaller of the two angles.
+    vp.field_of_view_rad = c->mAspect > 1.0f ? 2.0f * std::atan(std::tan(half_h) / c->mAspect)
+                                             : 2.0f * half_h;
+    scene.viewpoints.push_back(vp);
+  }
+}
+
+/// assimp's own warnings, without its "Warn,  T0: " prefix; repeats of one kind (the same
+/// text up to its numbers) are reported once with their count.
+void warnAboutAssimpLog(const std::vector<std::string>& log, const std::string& path, Diagnostics& diag) {
+  std::vector<std::pair<std::string, int>> kinds;  // first text of a kind, count
+  std::map<std::string, std::size_t> kind_index;
+  for (const std::string& m : log) {
+    std::string text = m;
+    std::size_t colon = text.find(": ");
+    if ((text.rfind("Warn", 0) == 0 || text.rfind("Error", 0) == 0) && colon != std::string::npos)
+      text.erase(0, colon + 2);
+    std::string kind = withoutNumbers(text);
+    auto [it, fresh] = kind_index.emplace(kind, kinds.size());
+    if (fresh) kinds.push_back({text, 0});
+    ++kinds[it->second].second;
+  }
+  for (const auto& [text, count] : kinds)
+    diag.warning(path, lineOf(text),
+                 "assimp: " + text + (count > 1 ? " (and " + std::to_string(count - 1) + " more like it)" : ""));
+}
+
+}  // namespace
+
+bool loadAssimpFile(const std::string& path, const LoadOptions& options, const AssetRoot& asset_root, Scene& scene,
+                    NativeUp& native_up, Diagnostics& diag) {
+  const std::string ext = lowerExtension(path);
+  if (!checkBeforeImport(path, ext, asset_root, diag)) return false;
   Assimp::Importer imp;
   auto* files = new RootedIOSystem(asset_root, path);  // owned by the importer
   imp.SetIOHandler(files);
@@ -683,50 +763,8 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
   int unnamed = 0;
   walkNode(w, ai->mRootNode, aiMatrix4x4(), unnamed);
 
-  for (unsigned i = 0; i < ai->mNumLights; ++i) {
-    const aiLight* l = ai->mLights[i];
-    const aiNode* node = ai->mRootNode->FindNode(l->mName);
-    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
-    Light out;
-    out.type = l->mType == aiLightSource_DIRECTIONAL ? Light::Type::Directional
-               : l->mType == aiLightSource_SPOT      ? Light::Type::Spot
-                                                     : Light::Type::Point;
-    out.color = toVec(l->mColorDiffuse);
-    float peak = std::max({out.color.x, out.color.y, out.color.z});
-    if (peak > 1.0f) {  // assimp folds intensity into the colour
-      out.intensity = std::min(peak, 1.0f);
-      out.color = {out.color.x / peak, out.color.y / peak, out.color.z / peak};
-    }
-    out.position = toVec(m * l->mPosition);
-    aiVector3D d = aiMatrix3x3(m) * l->mDirection;
-    if (d.Length() > 0) d.Normalize();
-    out.direction = toVec(d);
-    out.attenuation = {l->mAttenuationConstant, l->mAttenuationLinear, l->mAttenuationQuadratic};
-    out.cutoff_rad = l->mAngleOuterCone;
-    scene.lights.push_back(out);
-  }
-  // assimp 5.2's glTF importer copies the node translation into mPosition as well and
-  // gives the full angle in mHorizontalFOV (the doc says half); glTF cameras look down
-  // their node's -Z by definition, so for glTF we take only the node.
-  const bool gltf = ext == "gltf" || ext == "glb";
-  for (unsigned i = 0; i < ai->mNumCameras; ++i) {
-    const aiCamera* c = ai->mCameras[i];
-    const aiNode* node = ai->mRootNode->FindNode(c->mName);
-    const aiMatrix4x4 m = node ? globalTransform(node) : aiMatrix4x4();
-    const aiVector3D local_pos = gltf ? aiVector3D(0, 0, 0) : c->mPosition;
-    const aiVector3D local_look = gltf ? aiVector3D(0, 0, -1) : c->mLookAt;
-    const aiVector3D local_up = gltf ? aiVector3D(0, 1, 0) : c->mUp;
-    Viewpoint vp;
-    vp.description = c->mName.C_Str();
-    vp.position = toVec(m * local_pos);
-    aiVector3D f = aiMatrix3x3(m) * local_look, u = aiMatrix3x3(m) * local_up;
-    orientationFrom({f.x, f.y, f.z}, {u.x, u.y, u.z}, vp);
-    const float half_h = gltf ? c->mHorizontalFOV / 2 : c->mHorizontalFOV;
-    // VRML's fieldOfView is the smaller of the two angles.
-    vp.field_of_view_rad = c->mAspect > 1.0f ? 2.0f * std::atan(std::tan(half_h) / c->mAspect)
-                                             : 2.0f * half_h;
-    scene.viewpoints.push_back(vp);
-  }
+  addLights(ai, scene);
+  addCameras(ai, ext == "gltf" || ext == "glb", scene);
 
   for (const std::string& f : files->refused())
     diag.warning(path, 0, asset_root.outside("the file", f) + "; the importer went on without it");
@@ -746,23 +784,7 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
   if (w.skipped_points > 0)
     diag.warning(path, 0, "skipped " + std::to_string(w.skipped_points) +
                               " point primitives: points have no surface");
-  // assimp's own warnings, without its "Warn,  T0: " prefix; repeats of one kind
-  // (the same text up to its numbers) are reported once with their count.
-  std::vector<std::pair<std::string, int>> kinds;  // first text of a kind, count
-  std::map<std::string, std::size_t> kind_index;
-  for (const std::string& m : log) {
-    std::string text = m;
-    std::size_t colon = text.find(": ");
-    if ((text.rfind("Warn", 0) == 0 || text.rfind("Error", 0) == 0) && colon != std::string::npos)
-      text.erase(0, colon + 2);
-    std::string kind = withoutNumbers(text);
-    auto [it, fresh] = kind_index.emplace(kind, kinds.size());
-    if (fresh) kinds.push_back({text, 0});
-    ++kinds[it->second].second;
-  }
-  for (const auto& [text, count] : kinds)
-    diag.warning(path, lineOf(text),
-                 "assimp: " + text + (count > 1 ? " (and " + std::to_string(count - 1) + " more like it)" : ""));
+  warnAboutAssimpLog(log, path, diag);
   return true;
 }
 

@@ -29,7 +29,7 @@ constexpr double kMaxTrianglesPerTextByte = 1000;
 constexpr double kBytesPerTriangle = 250;
 
 /// The limits on the nodes a file's PROTO instances expand to, counted from its text
-/// before parsing (scene/load_vrml.cpp, protoExpansionNodes): beyond kProtoBombNodes, at most
+/// before parsing (vrml_cycles.h, protoExpansionNodes): beyond kProtoBombNodes, at most
 /// kMaxProtoNodesPerTextByte nodes per byte of the file (an instance line of 30 bytes
 /// that places a machine of 200 nodes makes 7); and kBytesPerCoinNode of Coin's memory each
 /// (measured: 10^5 instanced Spheres in 1.1e5 nodes took 125 MB) within the memory budget.
@@ -57,7 +57,7 @@ std::string checkTextLengths(SoNode* root, std::string& type_out, int& index_out
 /// to more than kWideSharingWork (sum of their face counts squared) gets per-face normals
 /// computed here (what creaseAngle 0, VRML97's default, gives; faceted where it asked for
 /// smoothing). Returns the number of face sets changed, and the biggest fan in `widest`;
-/// the changed nodes go into `changed` (they keep their one-sidedness: scene/load_vrml).
+/// the changed nodes go into `changed` (they keep their one-sidedness: vrml_scene_walk.cpp).
 constexpr int kWideVertexFaces = 64;
 constexpr double kWideSharingWork = 1e7;
 int flattenOverSharedNormals(SoNode* root, std::set<const SoNode*>& changed, long& widest);
