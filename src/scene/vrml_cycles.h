@@ -1,7 +1,6 @@
 #pragma once
-// Internal: checks of a VRML file's text made before Coin parses it, for what would make
-// Coin overflow its stack, loop for ever or exhaust memory: nesting too deep, a USE inside
-// its own DEF, PROTOs that instantiate themselves, PROTO instances that multiply.
+// Internal: a VRML file's text checked before Coin parses it, for what would overflow its
+// stack, loop or exhaust memory: deep nesting, a USE in its own DEF, PROTO cycles and bombs.
 #include <map>
 #include <string>
 

@@ -1,6 +1,5 @@
-// The Scene from the graph Coin read: SoCallbackAction's callbacks take every triangle (in
-// world coordinates, with its object, material and texture), light and viewpoint. See
-// vrml_scene_walk.h.
+// The Scene from the graph Coin read: SoCallbackAction's callbacks take every triangle,
+// light and viewpoint in world coordinates. See vrml_scene_walk.h.
 #include "vrml_scene_walk.h"
 
 #include <Inventor/SbMatrix.h>
