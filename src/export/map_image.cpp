@@ -90,38 +90,34 @@ bool autoName(const std::string& name) {  // "Shape#3", "node#12": no label
   return name.empty() || name.find('#') != std::string::npos;
 }
 
-/// Draws the map of view's region (the whole layout, or a tile of it) with what `pic` shows;
-/// `tiles` (the overview of a tiled map) are outlined and named.
-void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& pic, const View& view, double width_px,
-          double height_px, const std::vector<MapTile>& tiles) {
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  auto clipToMap = [&](bool on) {  // tiles: the map's contents stay in its rectangle
-    if (!view.clip) return;
-    if (!on) return cairo_restore(cr);
-    cairo_save(cr);
-    cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
-    cairo_clip(cr);
-  };
-  clipToMap(true);
+/// Tiles: the map's contents stay in its rectangle (on: from now, off: no longer).
+void clipToMap(cairo_t* cr, const View& view, bool on) {
+  if (!view.clip) return;
+  if (!on) return cairo_restore(cr);
+  cairo_save(cr);
+  cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
+  cairo_clip(cr);
+}
 
-  // Obstacles: both layouts darkest, walk only (under the line of sight) mid, sight only light.
+/// Obstacles: both layouts darkest, walk only (under the line of sight) mid, sight only light.
+void drawObstacles(cairo_t* cr, const Shades& shades, const View& view) {
   fillRegions(cr, view, shades.both, 0.22, 0.24, 0.28);
   fillRegions(cr, view, shades.walk_only, 0.45, 0.60, 0.80);
   fillRegions(cr, view, shades.sight_only, 0.85, 0.72, 0.55);
+}
 
-  // Metre grid: fine lines every metre when they are at least 6 px apart, bold every 10 m.
+/// Metre grid: fine lines every metre when they are at least 6 px apart, bold every 10 m.
+void drawGrid(cairo_t* cr, const View& view) {
   const double u0 = view.u0, v0 = view.v0();
   const double u1 = view.u1(), v1 = view.v_top;
-  auto gridLines = [&](double step, double width, double grey) {
-    cairo_set_line_width(cr, width);
+  auto gridLines = [&](double step_m, double width_px, double grey) {
+    cairo_set_line_width(cr, width_px);
     cairo_set_source_rgba(cr, grey, grey, grey, 0.6);
-    for (double u = std::ceil(u0 / step) * step; u <= u1; u += step) {
+    for (double u = std::ceil(u0 / step_m) * step_m; u <= u1; u += step_m) {
       cairo_move_to(cr, view.x(u), view.y(v0));
       cairo_line_to(cr, view.x(u), view.y(v1));
     }
-    for (double v = std::ceil(v0 / step) * step; v <= v1; v += step) {
+    for (double v = std::ceil(v0 / step_m) * step_m; v <= v1; v += step_m) {
       cairo_move_to(cr, view.x(u0), view.y(v));
       cairo_line_to(cr, view.x(u1), view.y(v));
     }
@@ -129,16 +125,20 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
   };
   if (view.scale_px_per_m >= 6) gridLines(1.0, 0.4, 0.75);
   gridLines(10.0, 0.9, 0.55);
-  clipToMap(false);
+}
+
+/// The map's frame, the axes' ticks and numbers, and their names.
+void drawFrameAndAxes(cairo_t* cr, const View& view) {
+  const double u0 = view.u0, v0 = view.v0();
+  const double u1 = view.u1(), v1 = view.v_top;
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.0);
   cairo_rectangle(cr, view.left_px, view.top_px, view.map_w_px, view.map_h_px);
   cairo_stroke(cr);
 
-  // Axes: ticks and numbers.
-  const double tick = niceStep(std::max(u1 - u0, v1 - v0), 8);
+  const double tick_m = niceStep(std::max(u1 - u0, v1 - v0), 8);
   cairo_set_source_rgb(cr, 0, 0, 0);
-  for (double u = std::ceil(u0 / tick) * tick; u <= u1; u += tick) {
+  for (double u = std::ceil(u0 / tick_m) * tick_m; u <= u1; u += tick_m) {
     cairo_move_to(cr, view.x(u), view.top_px + view.map_h_px);
     cairo_line_to(cr, view.x(u), view.top_px + view.map_h_px + 5);
     cairo_stroke(cr);
@@ -146,7 +146,7 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     std::snprintf(buf, sizeof buf, "%g", u + 0.0 == 0 ? 0.0 : u);  // no "-0"
     text(cr, view.x(u), view.top_px + view.map_h_px + 18, buf, 11, 0.5);
   }
-  for (double v = std::ceil(v0 / tick) * tick; v <= v1; v += tick) {
+  for (double v = std::ceil(v0 / tick_m) * tick_m; v <= v1; v += tick_m) {
     cairo_move_to(cr, view.left_px - 5, view.y(v));
     cairo_line_to(cr, view.left_px, view.y(v));
     cairo_stroke(cr);
@@ -160,9 +160,13 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
   cairo_rotate(cr, -M_PI / 2);
   text(cr, 0, 0, "v = world -z  [m]", 12, 0.5);
   cairo_restore(cr);
+}
 
-  clipToMap(true);
-  // Object names at their footprints (largest first; no overlapping labels).
+/// Object names at their footprints (largest first; no overlapping labels): the named
+/// objects of at least min_label_area_m2 and at most a quarter of the map's area.
+void drawObjectLabels(cairo_t* cr, const Layout& L, const MapPicture& pic, const View& view) {
+  const double u0 = view.u0, v0 = view.v0();
+  const double u1 = view.u1(), v1 = view.v_top;
   std::vector<const ObjectFootprint*> fps;
   const double map_area = (u1 - u0) * (v1 - v0);
   for (const ObjectFootprint& f : L.footprints) {
@@ -211,9 +215,11 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
     text(cr, cx, cy, f->name, 10, 0.5);
   }
+}
 
-  // Obstacles that appear during the tour: orange, hatched, with their time.
-  for (const MapBox& b : pic.boxes) {
+/// Obstacles that appear during the tour: orange, hatched, with their time.
+void drawBoxes(cairo_t* cr, const std::vector<MapBox>& boxes, const View& view) {
+  for (const MapBox& b : boxes) {
     const double x0 = view.x(std::min(b.u0_m, b.u1_m)), x1 = view.x(std::max(b.u0_m, b.u1_m));
     const double ya = view.y(b.v0_m), yb = view.y(b.v1_m), y0 = std::min(ya, yb), y1 = std::max(ya, yb);
     cairo_new_path(cr);
@@ -236,8 +242,22 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     cairo_set_source_rgb(cr, 0.55, 0.25, 0.0);
     text(cr, x0, y0 - 4, b.label, 11);
   }
+}
 
-  // The camera's path and lines of sight (like the paper's Figure 3).
+/// A path as a line of colour (r, g, b) and `width_px`; nothing for fewer than two points.
+void polyline(cairo_t* cr, const View& view, const std::vector<MapPoint>& pts, double r, double g, double b,
+              double width_px) {
+  if (pts.size() < 2) return;
+  cairo_set_source_rgba(cr, r, g, b, 0.9);
+  cairo_set_line_width(cr, width_px);
+  cairo_move_to(cr, view.x(pts[0].u_m), view.y(pts[0].v_m));
+  for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
+  cairo_stroke(cr);
+}
+
+/// The camera's lines of sight and paths (the planned one dashed, under the executed one;
+/// like the paper's Figure 3), then the guide's path.
+void drawPaths(cairo_t* cr, const MapPicture& pic, const View& view) {
   cairo_set_line_width(cr, 0.8);
   cairo_set_source_rgba(cr, 0.1, 0.55, 0.2, 0.8);
   for (const auto& [a, b] : pic.sight_lines) {
@@ -245,24 +265,19 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     cairo_line_to(cr, view.x(b.u_m), view.y(b.v_m));
   }
   cairo_stroke(cr);
-  auto polyline = [&](const std::vector<MapPoint>& pts, double r, double g, double b, double width) {
-    if (pts.size() < 2) return;
-    cairo_set_source_rgba(cr, r, g, b, 0.9);
-    cairo_set_line_width(cr, width);
-    cairo_move_to(cr, view.x(pts[0].u_m), view.y(pts[0].v_m));
-    for (std::size_t k = 1; k < pts.size(); ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
-    cairo_stroke(cr);
-  };
   if (pic.planned_camera_path.size() >= 2) {
     const double dash[2] = {6, 4};
     cairo_set_dash(cr, dash, 2, 0);
-    polyline(pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
+    polyline(cr, view, pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
-  polyline(pic.camera_path, 0.05, 0.45, 0.15, 1.4);
-  // The guide's path and the stops.
-  polyline(pic.guide_path, 0.85, 0.1, 0.1, 2.0);
-  for (const MapStopMarker& m : pic.stops) {
+  polyline(cr, view, pic.camera_path, 0.05, 0.45, 0.15, 1.4);
+  polyline(cr, view, pic.guide_path, 0.85, 0.1, 0.1, 2.0);
+}
+
+/// The stops: numbered circles (the start green, "S"), with their labels beside them.
+void drawStops(cairo_t* cr, const std::vector<MapStopMarker>& stops, const View& view) {
+  for (const MapStopMarker& m : stops) {
     const double x = view.x(m.u_m), y = view.y(m.v_m);
     cairo_new_path(cr);  // show_text leaves a current point that cairo_arc would join
     cairo_arc(cr, x, y, 9, 0, 2 * M_PI);
@@ -286,32 +301,34 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
       text(cr, x + 15, y - 8, m.label, 12);
     }
   }
+}
 
-  // The tiles of a large map, outlined and named on the overview.
-  if (!tiles.empty()) {
-    const double dash[2] = {8, 5};
-    cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.2);
-    cairo_set_source_rgba(cr, 0.35, 0.1, 0.6, 0.9);
-    for (const MapTile& t : tiles) {
-      cairo_rectangle(cr, view.x(t.u0_m), view.y(t.v1_m), (t.u1_m - t.u0_m) * view.scale_px_per_m,
-                      (t.v1_m - t.v0_m) * view.scale_px_per_m);
-      cairo_stroke(cr);
-    }
-    cairo_set_dash(cr, nullptr, 0, 0);
-    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
-    for (const MapTile& t : tiles) {
-      cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-      cairo_rectangle(cr, view.x(t.u0_m) + 3, view.y(t.v1_m) + 3, 30, 17);
-      cairo_fill(cr);
-      cairo_set_source_rgb(cr, 0.35, 0.1, 0.6);
-      text(cr, view.x(t.u0_m) + 6, view.y(t.v1_m) + 16, t.name, 13);
-    }
-    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+/// The tiles of a large map, outlined and named on the overview.
+void drawTileOutlines(cairo_t* cr, const std::vector<MapTile>& tiles, const View& view) {
+  if (tiles.empty()) return;
+  const double dash[2] = {8, 5};
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_set_line_width(cr, 1.2);
+  cairo_set_source_rgba(cr, 0.35, 0.1, 0.6, 0.9);
+  for (const MapTile& t : tiles) {
+    cairo_rectangle(cr, view.x(t.u0_m), view.y(t.v1_m), (t.u1_m - t.u0_m) * view.scale_px_per_m,
+                    (t.v1_m - t.v0_m) * view.scale_px_per_m);
+    cairo_stroke(cr);
   }
-  clipToMap(false);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+  for (const MapTile& t : tiles) {
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+    cairo_rectangle(cr, view.x(t.u0_m) + 3, view.y(t.v1_m) + 3, 30, 17);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.35, 0.1, 0.6);
+    text(cr, view.x(t.u0_m) + 6, view.y(t.v1_m) + 16, t.name, 13);
+  }
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+}
 
-  // Title, legend and scale bar.
+/// The title above the map, the legend of the shades and the scale bar below it.
+void drawTitleLegendAndScale(cairo_t* cr, const MapPicture& pic, const View& view, double width_px, double height_px) {
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, view.left_px, 22, pic.title, 14);
   struct Swatch {
@@ -332,7 +349,7 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
     cairo_text_extents(cr, s.what, &e);
     lx += 18 + e.x_advance + 20;
   }
-  const double bar_m = niceStep(u1 - u0, 5);
+  const double bar_m = niceStep(view.u1() - view.u0, 5);
   const double bx1 = width_px - 20, bx0 = bx1 - bar_m * view.scale_px_per_m;
   cairo_set_line_width(cr, 3);
   cairo_move_to(cr, bx0, ly - 4);
@@ -341,6 +358,30 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g m", bar_m);
   text(cr, 0.5 * (bx0 + bx1), ly - 9, buf, 11, 0.5);
+}
+
+/// Draws the map of view's region (the whole layout, or a tile of it) with what `pic` shows;
+/// `tiles` (the overview of a tiled map) are outlined and named. The layers, bottom up:
+/// obstacles and grid, frame and axes, object names, appearing obstacles, paths, stops,
+/// tiles, then title, legend and scale bar.
+void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& pic, const View& view, double width_px,
+          double height_px, const std::vector<MapTile>& tiles) {
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  clipToMap(cr, view, true);
+  drawObstacles(cr, shades, view);
+  drawGrid(cr, view);
+  clipToMap(cr, view, false);
+  drawFrameAndAxes(cr, view);
+  clipToMap(cr, view, true);
+  drawObjectLabels(cr, L, pic, view);
+  drawBoxes(cr, pic.boxes, view);
+  drawPaths(cr, pic, view);
+  drawStops(cr, pic.stops, view);
+  drawTileOutlines(cr, tiles, view);
+  clipToMap(cr, view, false);
+  drawTitleLegendAndScale(cr, pic, view, width_px, height_px);
 }
 
 }  // namespace
