@@ -15,24 +15,36 @@
 namespace tourgen {
 
 /// A height band above the floor [m]; geometry with any point in [lo, hi] is an obstacle.
+/// [Limit: lo_m < hi_m, both finite] (buildLayout, and a tour file's reader).
 struct Band {
   double lo_m = 0, hi_m = 0;
 };
 
+/// How a model is sliced into the two layouts. buildLayout checks the bands and the cell
+/// before it allocates, with one error naming the option; a tour file's reader (layout:)
+/// checks the narrower limits marked "tour file" when it reads them.
 struct LayoutOptions {
-  std::optional<double> floor_y_m;   ///< world height of the floor; nullopt = find it (auto)
-  Band walk{0.10, 2.0};              ///< the guide's body
-  Band sight{1.25, 1.75};            ///< camera 1.7 m and look-at 1.3 m, padded by 0.05 m
-  double cell_m = 0.10;              ///< [Limit: > 0, grid <= kMaxGridCells a side]
-  double margin_m = 1.0;             ///< free border around the model's footprint
+  /// World height of the floor [m]; nullopt ("auto"): found in the model (findFloor)
+  /// [Limit: finite (tour file, --floor)].
+  std::optional<double> floor_y_m;
+  /// What stops the guide's body [m above the floor] [Limit: as Band].
+  Band walk{0.10, 2.0};
+  /// What blocks a line of sight [m above the floor]: camera 1.7 m and look-at 1.3 m,
+  /// padded by 0.05 m [Limit: as Band].
+  Band sight{1.25, 1.75};
+  /// The grid's cell edge [m] [Limit: > 0, finite; the grid at most kMaxGridCells a side and
+  /// within the memory budget at kLayoutBytesPerCell; tour file: 0.01..2].
+  double cell_m = 0.10;
+  /// Free border around the model's footprint [m] [Limit: tour file: 0..100].
+  double margin_m = 1.0;
   /// Where the options came from, for messages about them: the command line by default
   /// (--cell, --floor), or a tour file (its path, and the lines of layout.cell and
-  /// layout.floor, 0 when not given there).
+  /// layout.floor, 1-based, 0 when not given there).
   std::string options_file;
   int cell_line = 0, floor_line = 0;
 };
 
-constexpr int kMaxGridCells = 16384;  ///< per side
+constexpr int kMaxGridCells = 16384;  ///< a grid's cells per side, at most
 /// Memory a grid cell costs through slicing and the guide's search [bytes]: the two
 /// layouts, components, clearance, the guide's costs (a generous sum); the grid must fit
 /// the memory budget (tourgen/base/limits.h) at this rate.
@@ -71,13 +83,13 @@ std::optional<FloorEstimate> findFloor(const Scene& scene);
 /// give nullopt with one error in `diag` naming the option or the model.
 std::optional<Layout> buildLayout(const Scene& scene, const LayoutOptions& options, Diagnostics& diag);
 
-/// Rasterises the part of every triangle inside world heights [y_lo, y_hi] into `grid`
+/// Rasterises the part of every triangle inside world heights [y_lo, y_hi] [m] into `grid`
 /// (already sized): every cell the projected, clipped part touches is blocked — also
 /// vertical faces and zero-thickness walls. O(triangles + touched cells).
 void rasterizeBand(const Scene& scene, double y_lo, double y_hi, OccupancyGrid& grid);
 
 /// Blocks the free pockets of `grid` that lie inside a closed object of `scene` at world
-/// height y_mid (see solid_fill.cpp). Returns the number of cells filled.
+/// height y_mid [m] (see solid_fill.cpp). Returns the number of cells filled.
 std::size_t fillSolidInteriors(const Scene& scene, double y_mid, OccupancyGrid& grid);
 
 }  // namespace tourgen

@@ -18,9 +18,9 @@ struct MapPolygon {
   std::vector<std::vector<MapPoint>> holes;
 };
 
-/// Traces the blocked regions of `grid`. max_error_m: every corner of the cell outline
-/// stays within this L∞ (grid-axis) distance of the simplified outline
-/// [Limit: >= 0; 0 = only collinear points go].
+/// Traces the blocked regions of `grid`. max_error_m [m]: every corner of the cell outline
+/// stays within this L∞ (grid-axis) distance of the simplified outline; <= 0: the cell
+/// outline as traced (only collinear corners go).
 std::vector<MapPolygon> obstaclePolygons(const OccupancyGrid& grid, double max_error_m);
 
 /// The cell outlines before simplification (exactly the blocked cells' boundary).
