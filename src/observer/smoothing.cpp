@@ -292,12 +292,13 @@ struct PathSmoother {
   const std::vector<CameraStep> raw;  ///< the plan as it came
   const int n_steps;
   CTSpace ct;
-  double dt_s = 0, step_limit_m = 0;  // the planners' v_max as the longest move [m]
+  double dt_s = 0;                    // CT''s time step [s]
+  double step_limit_m = 0;            // the planners' v_max as the longest move [m]
   double tau_steps = 0;               // the time scale [steps]
   double accel_w0 = 0, jerk_w0 = 0, guide_frame_w = 0;  // the weights at the start
   double hold_w = 0;                  // a held step's tracking weight: it does not move
   double pull_cap = 0;                // the largest tracking weight before a step is pinned
-  int reach_steps = 0;                // how far a local change is felt
+  int reach_steps = 0;                // how far a local change is felt [steps]
   double accel_lim_m = 0, jerk_lim_m = 0;  // max_accel and max_jerk as differences of positions a step apart [m]
   double reversal_m = 0;              // a move this long or shorter is not moving
   bool world = false;                 // World f4: the guide-frame term is the world's motion
@@ -310,7 +311,7 @@ struct PathSmoother {
   std::vector<double> yu, yv;                   // what free steps track: the plan, or a nearer legal point [m]
   std::vector<CameraStep> cur;                  // the current solution as steps
   std::vector<uint8_t> pulled, harder;          // for the report
-  std::vector<int> fails;                       // failed checks per step
+  std::vector<int> fails;                       // checks failed per step, in the rounds
   // Pushes away from an obstacle: a row n_k . x_k = r_k (n a unit vector, weight push_w),
   // towards the nearest legal position found around a step or a frame that failed.
   std::vector<double> push_w, push_nu, push_nv, push_r;
@@ -741,7 +742,7 @@ bool PathSmoother::overAt(int k) const {
   return ju * ju + jv * jv > jerk_lim_m * jerk_lim_m;
 }
 
-/// The largest acceleration [m a step²] and the reversals of steps lo_k..hi_k.
+/// The largest acceleration (as accelAt [m]) and the reversals of steps lo_k..hi_k.
 void PathSmoother::figuresOf(int lo_k, int hi_k, double& worst, int& reversals) const {
   worst = 0, reversals = 0;
   for (int k = std::max(1, lo_k); k <= std::min(n_steps - 2, hi_k); ++k)
