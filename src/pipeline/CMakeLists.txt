@@ -2,7 +2,7 @@
 # the on-line executor and server to come): tour -> model -> layouts -> guide -> camera
 # -> plan files -> frame poses -> frames. A library: statuses and diagnostics, no printing.
 find_package(nlohmann_json REQUIRED)
-add_library(tourgen_pipeline pipeline.cpp tour_setup.cpp plan_csv.cpp command_steps.cpp frame_poses.cpp render_frames.cpp online_run.cpp world_edits.cpp)
+add_library(tourgen_pipeline pipeline.cpp tour_setup.cpp plan_csv.cpp command_steps.cpp frame_poses.cpp render_frames.cpp online_run.cpp world_edits.cpp live_tour.cpp)
 add_library(tourgen::pipeline ALIAS tourgen_pipeline)
 target_include_directories(tourgen_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_pipeline

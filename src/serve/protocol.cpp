@@ -170,7 +170,8 @@ void readEdit(const Json& j, ClientMessage& m) {
     }
   }
   if (j.contains("planner")) m.planner = choice(j, "planner", {"best-first", "optimal", "reactive"});
-  if (j.contains("online")) m.online = choice(j, "online", {"off", "safe-path", "viability"});
+  if (j.contains("online"))  // the tour's words (online.mode); "off" is taken for "none"
+    m.online = j.at("online") == "off" ? std::string("none") : choice(j, "online", {"none", "safe-path", "viability"});
 }
 
 }  // namespace

@@ -28,7 +28,6 @@
 
 #include "tourgen/base/output_folder.h"
 #include "tourgen/pipeline/tour_setup.h"
-#include "tourgen/scene/load.h"
 #include "tourgen/serve/http.h"
 #include "tourgen/serve/session.h"
 
@@ -631,22 +630,9 @@ std::unique_ptr<TourServer> TourServer::start(const ServeOptions& o, Diagnostics
   // The folder is checked first and made only once the port is ours: a refused start
   // leaves nothing behind.
   if (!checkOutputTarget(o.out_dir, m.ctx.inputs, diag)) return nullptr;
-  // The world, before any thread of ours runs (ServeWorld says why).
-  {
-    auto world = std::make_shared<ServeWorld>();
-    std::optional<Scene> scene = loadScene(tour->model, loadOptionsOf(*tour), diag);
-    if (!scene) {
-      if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be loaded");
-      return nullptr;
-    }
-    std::optional<Layout> layout = buildLayout(*scene, layoutOptionsOf(*tour), diag);
-    if (!layout) {
-      if (!diag.hasErrors()) diag.error(tour->model, 0, "the model could not be sliced");
-      return nullptr;
-    }
-    world->scene = std::move(*scene), world->layout = std::move(*layout), world->key = worldKeyOf(*tour);
-    m.ctx.world = std::move(world);
-  }
+  // The world, before any thread of ours runs (LiveWorld says why).
+  m.ctx.world = loadLiveWorld(*tour, diag);
+  if (!m.ctx.world) return nullptr;
   m.ctx.out_dir = fs::absolute(o.out_dir, ec).lexically_normal().string();
   m.ctx.tourgen_exe = o.tourgen_exe;
   m.ctx.preview_w = o.preview_w, m.ctx.preview_h = o.preview_h;

@@ -74,7 +74,7 @@ const handlers = {
     S.state = m;
     $('steer').textContent = m.steering ? 'Stop steering' : 'Steer';
     if (m.steering) status('steering: the arrow keys walk the guide (up: walk, down: back, left/right: turn)');
-    else if (m.playing) status(m.online === 'off' ? 'playing' : `playing: drag on the picture (${m.online})`);
+    else if (m.playing) status(m.online === 'none' ? 'playing' : `playing: drag on the picture (${m.online})`);
     else if (S.planned) status(m.t >= m.duration - 1e-6 ? 'the tour ended: Play starts it again' : 'paused');
     $('seek').max = m.duration;
     if (!m.playing) $('clock').textContent = m.t.toFixed(1) + ' s';
@@ -423,7 +423,7 @@ window.addEventListener('mousemove', (ev) => {
   lastDragSend = now;
   // Timed from the first message that pushes (beyond the server's dead zone of 0.02).
   const pushes = Math.abs(dx) > 0.02 || Math.abs(dy) > 0.02;
-  if (!drag.sent && pushes && S.state && S.state.playing && S.state.online !== 'off') S.dragStartedAt = now;
+  if (!drag.sent && pushes && S.state && S.state.playing && S.state.online !== 'none') S.dragStartedAt = now;
   if (pushes) drag.sent = true;
   send({type: 'drag', dx, dy});
 });

@@ -11,7 +11,8 @@
 //          start: {x, z, heading?}          heading in degrees
 //          preferences: [{from, to, l0?, alpha0?, w?: [w1, w2, w3, w4]}], at most kMaxPreferences
 //          planner: "best-first" | "optimal" | "reactive"
-//          online: "off" | "safe-path" | "viability"   (the drag's executor during playback)
+//          online: "none" | "safe-path" | "viability"   (the drag's executor during playback;
+//                  the tour's online.mode; "off" is taken for "none")
 //   plan                                   plans the tour as edited (the pipeline of `tourgen plan`)
 //   play   {speed?}                        plays from the current time (speed 0.1 .. 8)
 //   pause | seek {t} | speed {value}

@@ -1,8 +1,8 @@
 #pragma once
-// One page's session of tourgen serve: its own copy of the tour as edited, its own plan
-// (the pipeline of `tourgen plan`: planWalk + planCameraOf on its copy of the server's
-// world, kept between plans with its distance map), its own player and renderer. Two tabs are two sessions and share nothing but the
-// read-only context and the file registry.
+// One page's session of tourgen serve: the protocol side of a LiveTour (pipeline/live_tour.h:
+// the tour as edited, its plans on a copy of the server's world, the executor, steering, the
+// renderer), with the page's player (the tour's clock), its saves and its render job. Two
+// tabs are two sessions and share nothing but the read-only context and the file registry.
 //
 // Threads: onText() runs on the network thread and only parses, checks and queues (at most
 // kMaxQueued messages, handled in the order they came; a drag right after a drag replaces it,
@@ -21,73 +21,23 @@
 //   saved    {file, url}
 //   render   {state, done, total, files?, message?}
 //   error    {message, field?}              a refused message
-#include <condition_variable>
-#include <deque>
-#include <functional>
-#include <map>
+#include <cstdint>
 #include <memory>
-#include <mutex>
-#include <optional>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <vector>
 
-#include "tourgen/layout/layout.h"
-#include "tourgen/scene/scene.h"
+#include "tourgen/pipeline/live_tour.h"
+#include "tourgen/serve/file_registry.h"
 #include "tourgen/serve/protocol.h"
 #include "tourgen/tour/tour.h"
 
 namespace tourgen::serve {
 
-/// The files the server may send: its own page and pictures in memory, and files a session
-/// wrote. A request names an entry exactly; nothing else reaches the file system.
-/// Thread-safe.
-class FileRegistry {
- public:
-  struct Entry {
-    std::string content_type;
-    std::shared_ptr<const std::string> bytes;  ///< in memory, or
-    std::string path;                          ///< a file tourgen wrote (read when sent)
-  };
-  void putBytes(const std::string& name, std::string bytes, const std::string& content_type);
-  void putFile(const std::string& name, const std::string& path, const std::string& content_type);
-  void remove(const std::string& name);
-  std::optional<Entry> get(const std::string& name) const;
-
- private:
-  mutable std::mutex mu_;
-  std::map<std::string, Entry> entries_;
-};
-
-/// The names pages save their tours under (OUT/<name>.yaml and the render folder OUT/<name>/):
-/// each name belongs to the first session that saves under it, for the server's life, so two
-/// tabs never write over each other's tour or video. Thread-safe.
-class SaveNames {
- public:
-  /// Takes `name` for session `id`: true when it was free or is this session's already.
-  bool claim(const std::string& name, int id);
-  /// The session that holds `name`; 0 when none does.
-  int owner(const std::string& name) const;
-
- private:
-  mutable std::mutex mu_;
-  std::map<std::string, int> owners_;
-};
-
-/// The model and its layouts, loaded and sliced once at the server's start, before any other
-/// thread exists: the model reader forks (scene/isolation.h), and a fork beside running
-/// threads can leave the child waiting on a lock one of them held. Sessions copy it.
-struct ServeWorld {
-  Scene scene;
-  Layout layout;
-  std::string key;  ///< worldKeyOf(base): a session's tour must slice the same world
-};
-
 /// What every session reads: fixed at the server's start.
 struct ServeContext {
   Tour base;                 ///< the tour the server started with
-  std::shared_ptr<const ServeWorld> world;
+  std::shared_ptr<const LiveWorld> world;  ///< loaded before any thread of the server's (live_tour.h)
   std::string out_dir;       ///< absolute; saved tours and renders go here (a folder tourgen owns)
   std::string tourgen_exe;   ///< this program, for render jobs
   int preview_w = 640, preview_h = 360, jpeg_quality = 80;

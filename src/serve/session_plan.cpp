@@ -1,0 +1,159 @@
+// A session's tour, its edits, its plans and its map, said to the page (session_impl.h).
+#include <algorithm>
+#include <cmath>
+
+#include "session_impl.h"
+
+namespace tourgen::serve {
+namespace {
+
+/// The part of the edited tour a diagnostic's line names (LiveTour's lines), as the page
+/// calls it: "start", "stops", "stops[k]", "preferences[k]"; "" for any other line.
+std::string fieldOfLine(int line) {
+  if (line == LiveTour::kStartLine) return "start";
+  if (line == LiveTour::kStopsLine) return "stops";  // the stops as a whole (checkTourWork's estimate)
+  if (line >= LiveTour::kStopLine0 && line < LiveTour::kStopLine0 + static_cast<int>(kMaxStops))
+    return "stops[" + std::to_string(line - LiveTour::kStopLine0) + "]";
+  if (line >= LiveTour::kPreferenceLine0 && line < LiveTour::kPreferenceLine0 + static_cast<int>(kMaxPreferences))
+    return "preferences[" + std::to_string(line - LiveTour::kPreferenceLine0) + "]";
+  return "";
+}
+
+/// An edit message as the live tour takes it.
+TourEdit tourEditOf(const ClientMessage& m) {
+  TourEdit e;
+  if (m.stops) {
+    e.stops.emplace();
+    for (const StopEdit& s : *m.stops) e.stops->push_back({s.x_m, s.z_m, s.dwell_s, s.label});
+  }
+  if (m.start) e.start = TourEdit::Start{m.start->x_m, m.start->z_m, m.start->heading_deg, m.start->heading_given};
+  if (m.preferences) {
+    e.preferences.emplace();
+    for (const PreferenceEdit& p : *m.preferences) {
+      TourEdit::Preference w;
+      w.from_s = p.from_s, w.to_s = p.to_s, w.l0_m = p.l0_m, w.alpha0_deg = p.alpha0_deg;
+      std::copy(p.w, p.w + 4, w.w);
+      e.preferences->push_back(w);
+    }
+  }
+  e.planner = m.planner, e.online = m.online;
+  return e;
+}
+
+/// The plan's report as the page shows it. The only place a session reads the pipeline's
+/// stage timers.
+Json reportJson(const PlannedTour& plan, double seconds) {
+  const GuidePlan& w = plan.walk;
+  const CameraPlan& c = plan.camera_as_executed;
+  Json warnings = Json::array();
+  for (const Diagnostic& d : plan.diag.items())
+    if (d.severity == Severity::Warning) warnings.push_back(d.message);
+  return {{"guide", {{"length_m", w.length_m}, {"duration_s", w.duration_s}, {"stops", w.stops.size()}}},
+          {"camera", {{"planner", plan.planner},
+                      {"steps", c.steps.size()},
+                      {"cells_visited", c.cells_visited},
+                      {"cost", c.cost.total},
+                      {"occluded_steps", c.occluded_steps},
+                      {"smoothed", plan.smoothed}}},
+          {"seconds", {{"total", seconds}, {"load", plan.load_s}, {"layout", plan.layout_s},
+                       {"distance_map", plan.distance_map_s}, {"guide", w.plan_s}, {"camera", c.plan_s},
+                       {"smoothing", plan.smoothed ? plan.smoothing.seconds : 0.0}}},
+          {"warnings", warnings}};
+}
+
+}  // namespace
+
+Json Session::Impl::tourJson() const {
+  const Tour& tour = live.tour();
+  Json stops = Json::array();
+  for (const TourStop& s : tour.guide.stops)
+    stops.push_back({{"x", s.x_m}, {"z", s.z_m}, {"dwell", s.dwell_s}, {"label", s.label}});
+  Json prefs = Json::array();
+  for (const PreferenceWindow& w : tour.preferences)
+    prefs.push_back({{"from", w.from_s}, {"to", w.to_s}, {"l0", w.l0_m}, {"alpha0", w.alpha0_deg},
+                     {"w", {w.w[0], w.w[1], w.w[2], w.w[3]}}});
+  return {{"name", tour.name},
+          {"file", tour.file},
+          {"stops", stops},
+          {"start", {{"x", tour.guide.start_x_m}, {"z", tour.guide.start_z_m}, {"heading", tour.guide.start_heading_deg}}},
+          {"preferences", prefs},
+          {"planner", tour.planner},
+          {"online", live.onlineMode()},
+          {"camera", {{"l_min", tour.camera.l_min_m}, {"l_max", tour.camera.l_max_m}, {"l_neutral", tour.camera.l_neutral_m},
+                      {"angle_range", tour.camera.angle_range_deg}}},
+          {"fps", tour.render.fps}};
+}
+
+void Session::Impl::edit(const ClientMessage& m) {
+  live.edit(tourEditOf(m));
+  stopPlaying();
+  send({{"type", "edited"}, {"tour", tourJson()}});
+}
+
+void Session::Impl::planNow() {
+  stopPlaying();
+  stopSteering();
+  const auto t0 = Clock::now();
+  std::string why;
+  const std::optional<PipelineStatus> status = live.plan(why);
+  if (!status) return sendError(why);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  t_s = 0, last_frame = -1;
+  if (!live.planned()) {
+    const Diagnostic* e = live.plan().diag.firstError();
+    send({{"type", "plan_error"},
+          {"status", *status == PipelineStatus::Infeasible ? "infeasible" : *status == PipelineStatus::BadInput ? "bad input" : "internal"},
+          {"message", e ? e->message : "the plan failed"},
+          {"field", e ? fieldOfLine(e->line) : ""},
+          {"seconds", seconds}});
+    return;
+  }
+  sendPlanned(seconds);
+}
+
+void Session::Impl::sendPlanned(double seconds) {
+  const PlannedTour& plan = live.plan();
+  const GuidePlan& w = plan.walk;
+  const std::vector<CameraStep>& cam = plan.camera_as_executed.steps;
+  const std::size_t n = w.samples.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / 4000);  // at most ~4,000 points a path
+  Json guide = Json::array(), camera = Json::array(), sight = Json::array();
+  for (std::size_t k = 0; k < n; k += stride) {
+    guide.push_back(xz(w.samples[k].u_m, w.samples[k].v_m));
+    if (k < cam.size()) camera.push_back(xz(cam[k].u_m, cam[k].v_m));
+  }
+  // Lines of sight every two seconds.
+  const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(2.0 / plan.op.dt_s)));
+  for (std::size_t k = 0; k < n && k < cam.size(); k += every)
+    sight.push_back({xz(cam[k].u_m, cam[k].v_m), xz(w.samples[k].u_m, w.samples[k].v_m)});
+  Json stops = Json::array();
+  for (std::size_t s = 0; s < w.stops.size(); ++s)
+    stops.push_back({{"label", w.stops[s].label},
+                     {"at", xz(w.stops[s].u_m, w.stops[s].v_m)},
+                     {"arrival", s < w.arrival_s.size() ? w.arrival_s[s] : -1.0},
+                     {"departure", s < w.departure_s.size() ? w.departure_s[s] : -1.0}});
+  send({{"type", "planned"},
+        {"guide", guide},
+        {"camera", camera},
+        {"sight", sight},
+        {"stops", stops},
+        {"dt", plan.op.dt_s * static_cast<double>(stride)},
+        {"duration", live.duration_s()},
+        {"frames", live.frames()},
+        {"report", reportJson(plan, seconds)}});
+  if (map_name.empty()) sendMap();
+}
+
+void Session::Impl::sendMap() {
+  LiveTour::Map map;
+  std::string why;
+  if (!live.map(map, why)) return sendError(why);
+  map_name = "map-" + std::to_string(id) + ".svg";
+  ctx.files->putBytes(map_name, std::move(map.svg), "image/svg+xml");
+  send({{"type", "map"},
+        {"url", "/files/" + map_name},
+        {"view", {{"scale", map.scale_px_per_m}, {"left", map.left_px}, {"top", map.top_px}, {"u0", map.u0_m}, {"v_top", map.v_top_m},
+                  {"width", map.width_px}, {"height", map.height_px}}}});
+}
+
+}  // namespace tourgen::serve
