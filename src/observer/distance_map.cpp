@@ -90,6 +90,129 @@ void stripQueries(const StripQuery q, const uint16_t* __restrict run_f, const ui
   }
 }
 
+/// A rectangle of grid cells, inclusive.
+struct CellBox {
+  int i0, i1, j0, j1;
+};
+
+/// The blocked cells with a free 4-neighbour, as rectangles: horizontal runs, and single
+/// cells stacked into vertical runs.
+std::vector<CellBox> borderBoxes(const OccupancyGrid& g) {
+  const int W = g.width, H = g.height;
+  std::vector<CellBox> boxes;
+  auto border = [&](int i, int j) {
+    return g.isBlocked(i, j) && ((i > 0 && !g.isBlocked(i - 1, j)) || (i + 1 < W && !g.isBlocked(i + 1, j)) ||
+                                 (j > 0 && !g.isBlocked(i, j - 1)) || (j + 1 < H && !g.isBlocked(i, j + 1)));
+  };
+  std::vector<int> column_open(W, -1);  // index into boxes of a single-cell run ending at row j - 1
+  for (int j = 0; j < H; ++j) {
+    std::vector<int> next_open(W, -1);
+    for (int i = 0; i < W;) {
+      if (!border(i, j)) {
+        ++i;
+        continue;
+      }
+      int e = i;
+      while (e + 1 < W && border(e + 1, j)) ++e;
+      if (e == i && column_open[i] >= 0) {
+        boxes[column_open[i]].j1 = j;
+        next_open[i] = column_open[i];
+      } else {
+        boxes.push_back({i, e, j, j});
+        if (e == i) next_open[i] = static_cast<int>(boxes.size()) - 1;
+      }
+      i = e + 1;
+    }
+    column_open.swap(next_open);
+  }
+  return boxes;
+}
+
+/// One orientation's rotated raster: x' = u cs + v sn, y' = -u sn + v cs (grid-relative u, v);
+/// cell (X, Y) spans [x0 + X rho, x0 + (X + 1) rho] x [y0 + Y rho, y0 + (Y + 1) rho], stored
+/// column by column (blk[X * NY + Y], 1: blocked).
+struct Raster {
+  double cs, sn, x0, y0, rho, inv_rho;
+  int NX, NY;
+};
+
+/// Blocks the raster cells not wholly inside the map rectangle [0, Wm] x [0, Hm] (shrunk by
+/// eps): per column, the y' interval where both of the column's edge lines lie inside it.
+void blockOutsideMap(const Raster& r, double Wm, double Hm, double eps, std::vector<uint8_t>& blk) {
+  const double cs = r.cs, sn = r.sn, x0 = r.x0, y0 = r.y0, rho = r.rho, inv_rho = r.inv_rho;
+  const int NX = r.NX, NY = r.NY;
+  auto insideOnLine = [&](double x, double& a, double& b) {
+    // u = x cs - y sn in (0, Wm), v = x sn + y cs in (0, Hm): linear in y.
+    a = -1e300, b = 1e300;
+    auto clip = [&](double coef, double off, double lo, double hi) {
+      if (std::fabs(coef) < 1e-12) {
+        if (!(off > lo && off < hi)) a = 1e300, b = -1e300;
+        return;
+      }
+      double t0 = (lo - off) / coef, t1 = (hi - off) / coef;
+      if (t0 > t1) std::swap(t0, t1);
+      a = std::max(a, t0), b = std::min(b, t1);
+    };
+    clip(-sn, x * cs, eps, Wm - eps);
+    clip(cs, x * sn, eps, Hm - eps);
+  };
+  for (int X = 0; X < NX; ++X) {
+    double a1, b1, a2, b2;
+    insideOnLine(x0 + X * rho, a1, b1);
+    insideOnLine(x0 + (X + 1) * rho, a2, b2);
+    const double a = std::max(a1, a2), b = std::min(b1, b2);
+    // Inside: y0 + Y rho > a and y0 + (Y + 1) rho < b (a, b clamped before rounding).
+    uint8_t* col = &blk[static_cast<std::size_t>(X) * NY];
+    if (!(a < b)) {
+      std::fill(col, col + NY, 1);
+      continue;
+    }
+    const double fa = std::clamp((a - y0) * inv_rho, -1.0, NY + 1.0), fb = std::clamp((b - y0) * inv_rho, -1.0, NY + 1.0);
+    const int Ya = std::max(0, static_cast<int>(std::floor(fa)) + 1);
+    const int Yb = std::min(NY - 1, static_cast<int>(std::ceil(fb - 1)) - 1);
+    if (Ya > Yb) {
+      std::fill(col, col + NY, 1);
+    } else {
+      std::fill(col, col + Ya, 1);
+      std::fill(col + Yb + 1, col + NY, 1);
+    }
+  }
+}
+
+/// Blocks the raster cells the border boxes, grown by eps, may touch, column by column: the
+/// rotated box's y' extent over the column's band (exact for a convex polygon: the extremes
+/// lie at vertices inside the band or where edges cross its lines). c: the grid's cell [m].
+void blockBoxes(const Raster& r, const std::vector<CellBox>& boxes, double c, double eps, std::vector<uint8_t>& blk) {
+  const double cs = r.cs, sn = r.sn, x0 = r.x0, y0 = r.y0, rho = r.rho, inv_rho = r.inv_rho;
+  const int NX = r.NX, NY = r.NY;
+  for (const CellBox& bx : boxes) {
+    const double u0 = bx.i0 * c - eps, u1 = (bx.i1 + 1) * c + eps, v0 = bx.j0 * c - eps, v1 = (bx.j1 + 1) * c + eps;
+    const double px[4] = {u0 * cs + v0 * sn, u1 * cs + v0 * sn, u1 * cs + v1 * sn, u0 * cs + v1 * sn};
+    const double py[4] = {-u0 * sn + v0 * cs, -u1 * sn + v0 * cs, -u1 * sn + v1 * cs, -u0 * sn + v1 * cs};
+    const double qx0 = std::min({px[0], px[1], px[2], px[3]}), qx1 = std::max({px[0], px[1], px[2], px[3]});
+    const int X0 = std::max(0, static_cast<int>(std::floor((qx0 - x0) * inv_rho)));
+    const int X1 = std::min(NX - 1, static_cast<int>(std::floor((qx1 - x0) * inv_rho)));
+    for (int X = X0; X <= X1; ++X) {
+      const double xa = x0 + X * rho, xb = xa + rho;
+      double ya = 1e300, yb = -1e300;
+      for (int k = 0; k < 4; ++k) {
+        const int n = (k + 1) & 3;
+        if (px[k] >= xa && px[k] <= xb) ya = std::min(ya, py[k]), yb = std::max(yb, py[k]);
+        for (double xl : {xa, xb})
+          if ((px[k] - xl) * (px[n] - xl) < 0) {
+            const double y = py[k] + (xl - px[k]) / (px[n] - px[k]) * (py[n] - py[k]);
+            ya = std::min(ya, y), yb = std::max(yb, y);
+          }
+      }
+      if (ya > yb) continue;
+      const int Y0 = std::max(0, static_cast<int>(std::floor((ya - y0) * inv_rho)));
+      const int Y1 = std::min(NY - 1, static_cast<int>(std::floor((yb - y0) * inv_rho)));
+      uint8_t* col = &blk[static_cast<std::size_t>(X) * NY];
+      std::fill(col + Y0, col + Y1 + 1, 1);
+    }
+  }
+}
+
 }  // namespace
 
 void DistanceMap::buildSweep(double range_m) {
@@ -113,39 +236,8 @@ void DistanceMap::buildSweep(double range_m) {
   const int k_max = static_cast<int>(std::ceil((range_m * sin_half + c * std::sqrt(0.5)) * inv_rho));
   // Only blocked cells with a free 4-neighbour can be the first ones a segment from a
   // free cell touches (it enters the blocked set through an edge or a corner shared with
-  // a free cell), so only those are rasterised, as rectangles: horizontal runs, and
-  // single cells stacked into vertical runs.
-  struct Box {
-    int i0, i1, j0, j1;  // inclusive cells
-  };
-  std::vector<Box> boxes;
-  {
-    auto border = [&](int i, int j) {
-      return g.isBlocked(i, j) && ((i > 0 && !g.isBlocked(i - 1, j)) || (i + 1 < W && !g.isBlocked(i + 1, j)) ||
-                                   (j > 0 && !g.isBlocked(i, j - 1)) || (j + 1 < H && !g.isBlocked(i, j + 1)));
-    };
-    std::vector<int> column_open(W, -1);  // index into boxes of a single-cell run ending at row j - 1
-    for (int j = 0; j < H; ++j) {
-      std::vector<int> next_open(W, -1);
-      for (int i = 0; i < W;) {
-        if (!border(i, j)) {
-          ++i;
-          continue;
-        }
-        int e = i;
-        while (e + 1 < W && border(e + 1, j)) ++e;
-        if (e == i && column_open[i] >= 0) {
-          boxes[column_open[i]].j1 = j;
-          next_open[i] = column_open[i];
-        } else {
-          boxes.push_back({i, e, j, j});
-          if (e == i) next_open[i] = static_cast<int>(boxes.size()) - 1;
-        }
-        i = e + 1;
-      }
-      column_open.swap(next_open);
-    }
-  }
+  // a free cell), so only those are rasterised.
+  const std::vector<CellBox> boxes = borderBoxes(g);
   struct Orientation {
     int fwd, back;  // bins along +x' and -x' (back -1: none)
   };
@@ -175,73 +267,9 @@ void DistanceMap::buildSweep(double range_m) {
       const int NY = static_cast<int>(std::ceil((ymax - y0) * inv_rho)) + k_max + 2;
       const std::size_t cells = static_cast<std::size_t>(NX) * NY;
       blk.assign(cells, 0);
-      // Outside the map: per column, the y' interval where both of the column's edge lines
-      // lie inside the rectangle; raster cells not wholly within it are blocked.
-      auto insideOnLine = [&](double x, double& a, double& b) {
-        // u = x cs - y sn in (0, Wm), v = x sn + y cs in (0, Hm): linear in y.
-        a = -1e300, b = 1e300;
-        auto clip = [&](double coef, double off, double lo, double hi) {
-          if (std::fabs(coef) < 1e-12) {
-            if (!(off > lo && off < hi)) a = 1e300, b = -1e300;
-            return;
-          }
-          double t0 = (lo - off) / coef, t1 = (hi - off) / coef;
-          if (t0 > t1) std::swap(t0, t1);
-          a = std::max(a, t0), b = std::min(b, t1);
-        };
-        clip(-sn, x * cs, eps, Wm - eps);
-        clip(cs, x * sn, eps, Hm - eps);
-      };
-      for (int X = 0; X < NX; ++X) {
-        double a1, b1, a2, b2;
-        insideOnLine(x0 + X * rho, a1, b1);
-        insideOnLine(x0 + (X + 1) * rho, a2, b2);
-        const double a = std::max(a1, a2), b = std::min(b1, b2);
-        // Inside: y0 + Y rho > a and y0 + (Y + 1) rho < b (a, b clamped before rounding).
-        uint8_t* col = &blk[static_cast<std::size_t>(X) * NY];
-        if (!(a < b)) {
-          std::fill(col, col + NY, 1);
-          continue;
-        }
-        const double fa = std::clamp((a - y0) * inv_rho, -1.0, NY + 1.0), fb = std::clamp((b - y0) * inv_rho, -1.0, NY + 1.0);
-        const int Ya = std::max(0, static_cast<int>(std::floor(fa)) + 1);
-        const int Yb = std::min(NY - 1, static_cast<int>(std::ceil(fb - 1)) - 1);
-        if (Ya > Yb) {
-          std::fill(col, col + NY, 1);
-        } else {
-          std::fill(col, col + Ya, 1);
-          std::fill(col + Yb + 1, col + NY, 1);
-        }
-      }
-      // The border boxes, grown by a margin, column by column of the raster: the rotated
-      // box's y' extent over the column's band (exact for a convex polygon: the extremes
-      // lie at vertices inside the band or where edges cross its lines).
-      for (const Box& bx : boxes) {
-        const double u0 = bx.i0 * c - eps, u1 = (bx.i1 + 1) * c + eps, v0 = bx.j0 * c - eps, v1 = (bx.j1 + 1) * c + eps;
-        const double px[4] = {u0 * cs + v0 * sn, u1 * cs + v0 * sn, u1 * cs + v1 * sn, u0 * cs + v1 * sn};
-        const double py[4] = {-u0 * sn + v0 * cs, -u1 * sn + v0 * cs, -u1 * sn + v1 * cs, -u0 * sn + v1 * cs};
-        const double qx0 = std::min({px[0], px[1], px[2], px[3]}), qx1 = std::max({px[0], px[1], px[2], px[3]});
-        const int X0 = std::max(0, static_cast<int>(std::floor((qx0 - x0) * inv_rho)));
-        const int X1 = std::min(NX - 1, static_cast<int>(std::floor((qx1 - x0) * inv_rho)));
-        for (int X = X0; X <= X1; ++X) {
-          const double xa = x0 + X * rho, xb = xa + rho;
-          double ya = 1e300, yb = -1e300;
-          for (int k = 0; k < 4; ++k) {
-            const int n = (k + 1) & 3;
-            if (px[k] >= xa && px[k] <= xb) ya = std::min(ya, py[k]), yb = std::max(yb, py[k]);
-            for (double xl : {xa, xb})
-              if ((px[k] - xl) * (px[n] - xl) < 0) {
-                const double y = py[k] + (xl - px[k]) / (px[n] - px[k]) * (py[n] - py[k]);
-                ya = std::min(ya, y), yb = std::max(yb, y);
-              }
-          }
-          if (ya > yb) continue;
-          const int Y0 = std::max(0, static_cast<int>(std::floor((ya - y0) * inv_rho)));
-          const int Y1 = std::min(NY - 1, static_cast<int>(std::floor((yb - y0) * inv_rho)));
-          uint8_t* col = &blk[static_cast<std::size_t>(X) * NY];
-          std::fill(col + Y0, col + Y1 + 1, 1);
-        }
-      }
+      const Raster raster{cs, sn, x0, y0, rho, inv_rho, NX, NY};
+      blockOutsideMap(raster, Wm, Hm, eps, blk);
+      blockBoxes(raster, boxes, c, eps, blk);
       // Free runs along x', both ways, a whole column at a time (the raster's first and
       // last columns are outside the map, so blocked).
       if (run_f.size() < cells) run_f.resize(cells), run_b.resize(cells);

@@ -45,17 +45,6 @@
 namespace tourgen {
 namespace {
 
-// The nine moves between slices, in the planners' order (planners.cpp).
-constexpr int kMoves = 9;
-constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
-constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
-
-int moveOf(int di, int dj) {
-  for (int m = 0; m < kMoves; ++m)
-    if (kDi[m] == di && kDj[m] == dj) return m;
-  return -1;
-}
-
 // Paper marks (pstate), one byte per cell.
 constexpr uint8_t kSuccMask = 0x0F, kNoSucc = 0x0F, kEndSucc = 9;
 constexpr uint8_t kKnown = 0x10, kLegal = 0x20;
@@ -66,49 +55,16 @@ constexpr uint8_t kVisited = 0x80;
 // no way to the end), kVUnknown (outside R_f: no execution gets there; not evaluated).
 constexpr uint8_t kVEnd = 9, kVLegalDead = 0xFD, kVIllegal = 0xFE, kVUnknown = 0xFF;
 
-/// One move m of the backward pass over a row (the optimal planner's relaxMove, pulling from
-/// the successors): for every j in [ja, jb], the successor's base cost (its cost-to-go plus
-/// its f2, f3) plus the move's w4 f4, kept when within v_max and strictly better (moves come
-/// in a fixed order, so ties keep the earlier one). World f4: w4 (already over v_max dt)
-/// times the world distance.
-__attribute__((target_clones("avx2", "default"))) void relaxBackWorld(
-    const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
-    const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4, double limit_m, int m) {
-  const double md = m;
-  for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
-    const double cost = bq[j] + w4 * std::sqrt(eu * eu + ev * ev);  // inf stays inf
-    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
-    best[j] = better ? cost : best[j];
-    bm[j] = better ? md : bm[j];
-  }
-}
-
-/// The same with the Paper f4 (w4 f4 is the same for the whole row: it depends on m and l).
-__attribute__((target_clones("avx2", "default"))) void relaxBackPaper(
-    const double* __restrict bq, const double* __restrict nuq, const double* __restrict nvq,
-    const double* __restrict pur, const double* __restrict pvr, double* __restrict best, double* __restrict bm,
-    int ja, int jb, double w4f4, double limit_m, int m) {
-  const double md = m;
-  for (int j = ja; j <= jb; ++j) {
-    const double eu = nuq[j] - pur[j], ev = nvq[j] - pvr[j];
-    const double cost = bq[j] + w4f4;
-    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
-    best[j] = better ? cost : best[j];
-    bm[j] = better ? md : bm[j];
-  }
-}
-
 /// One move m of the forward sweep over a row: a cell is reached when its predecessor is
-/// (rq: 1 reached, 0 not) and the move stays within v_max. Branch-free, so it vectorises.
+/// (pred_reached: 1 reached, 0 not) and the move from (pred_u, pred_v) to (u_row, v_row) [m]
+/// stays within v_max. Branch-free, so it vectorises.
 __attribute__((target_clones("avx2", "default"))) void reachMove(
-    const double* __restrict rq, const double* __restrict puq, const double* __restrict pvq,
-    const double* __restrict nur, const double* __restrict nvr, double* __restrict reach, int ja, int jb,
+    const double* __restrict pred_reached, const double* __restrict pred_u, const double* __restrict pred_v,
+    const double* __restrict u_row, const double* __restrict v_row, double* __restrict reach, int ja, int jb,
     double limit_m) {
   for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
-    const double r = moveWithinLimit(eu, ev, limit_m) ? rq[j] : 0.0;
+    const double du = u_row[j] - pred_u[j], dv = v_row[j] - pred_v[j];
+    const double r = moveWithinLimit(du, dv, limit_m) ? pred_reached[j] : 0.0;
     reach[j] = r > reach[j] ? r : reach[j];
   }
 }
@@ -148,12 +104,12 @@ struct OnlineExecutor::Impl {
   const OnlineMode mode;
   const bool compare;  // Viability: also decide every command as Figure 5 does
   CTSpace ct;
-  std::unique_ptr<Legality> L;
+  std::unique_ptr<Legality> legality;
   bool ready = false;
   std::string message;
-  int T = 0, NL = 0, NA = 0;
-  std::size_t S = 0;  // cells per slice
-  double limit = 0;  // one step's longest move [m]: stepLimit_m (speed_limit.h), as the planners
+  int steps = 0, l_count = 0, alpha_count = 0;
+  std::size_t slice_cells = 0;  // cells per slice
+  double step_limit_m = 0;  // one step's longest move [m]: stepLimit_m (speed_limit.h), as the planners
 
   // path[k]: the executed configuration for k <= tc, the safe path's for k > tc.
   std::vector<CameraStep> path;
@@ -178,7 +134,7 @@ struct OnlineExecutor::Impl {
     CameraStep s;
     s.i = i, s.j = j;
     s.l_m = ct.lOf(i), s.alpha_rad = ct.alphaOf(j);
-    L->observerAt(k, i, j, s.u_m, s.v_m);
+    legality->observerAt(k, i, j, s.u_m, s.v_m);
     return s;
   }
 
@@ -188,6 +144,18 @@ struct OnlineExecutor::Impl {
   }
   bool setUp(const CameraPlan& plan);
   void viabilityPass();
+  // The viability pass, in two sweeps over CT'' (PassScratch: what they share).
+  struct PassScratch;
+  /// Forward from the plan's start: the box of R_f's cells in every slice; vmove marks them
+  /// kVLegalDead (the cells reached and illegal kVIllegal).
+  std::vector<Box> reachableSweep(PassScratch& s);
+  /// Backward from the last slice over R_f (reachable): vmove gets every viable cell's next move.
+  void costToGoSweep(PassScratch& s, const std::vector<Box>& reachable);
+  /// The camera's direction from the guide in slice k, for the α indices of b, into s.dir_u, s.dir_v.
+  void directions(PassScratch& s, int k, const Box& b) const;
+  /// Row i of slice k's camera positions [m] over the α indices of b, from s's directions.
+  void positionsRow(const PassScratch& s, int k, int i, const Box& b, std::vector<double>& u_m,
+                    std::vector<double>& v_m) const;
 
   // Paper mode.
   bool legalP(std::size_t idx, int k, int i, int j, std::size_t& checks) {
@@ -195,7 +163,7 @@ struct OnlineExecutor::Impl {
     if (!(s & kKnown)) {
       std::size_t exact = 0;
       ++checks;
-      s |= kKnown | (L->evaluate(k, i, j, &exact) ? kLegal : 0);
+      s |= kKnown | (legality->evaluate(k, i, j, &exact) ? kLegal : 0);
     }
     return (s & kLegal) != 0;
   }
@@ -209,7 +177,7 @@ struct OnlineExecutor::Impl {
     for (int k = from; k <= to; ++k) {
       const CameraStep& a = path[k];
       const uint8_t succ =
-          k + 1 < T ? static_cast<uint8_t>(moveOf(path[k + 1].i - a.i, path[k + 1].j - a.j)) : kEndSucc;
+          k + 1 < steps ? static_cast<uint8_t>(moveOf(path[k + 1].i - a.i, path[k + 1].j - a.j)) : kEndSucc;
       markSafeP(ct.index(k, a.i, a.j), succ);
     }
   }
@@ -265,39 +233,82 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
     std::string why;
     if (!fitsMemoryBudget(3.0 * ct.steps * ct.n_l * ct.n_alpha, why)) return fail("CT'''s marks " + why);
   }
-  T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = static_cast<std::size_t>(NL) * NA;
-  L = std::make_unique<Legality>(sight, target, ct);
-  limit = stepLimit_m(p.v_max_mps, p.dt_s);
+  steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
+  slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
+  legality = std::make_unique<Legality>(sight, target, ct);
+  step_limit_m = stepLimit_m(p.v_max_mps, p.dt_s);
   // The plan must be safe itself: every step inside CT'' and legal, every move one index
   // step at most and within v_max.
-  path.resize(T);
-  for (int k = 0; k < T; ++k) {
+  path.resize(steps);
+  for (int k = 0; k < steps; ++k) {
     const CameraStep& s = plan.steps[k];
-    if (s.i < 0 || s.i >= NL || s.j < 0 || s.j >= NA)
+    if (s.i < 0 || s.i >= l_count || s.j < 0 || s.j >= alpha_count)
       return fail("plan step " + std::to_string(k) + " lies outside CT'' (another grid?)");
     path[k] = makeStep(k, s.i, s.j);
-    if (!L->legal(k, s.i, s.j)) return fail("plan step " + std::to_string(k) + " is not legal here");
+    if (!legality->legal(k, s.i, s.j)) return fail("plan step " + std::to_string(k) + " is not legal here");
     if (k > 0) {
       const CameraStep& a = path[k - 1];
       if (std::abs(s.i - a.i) > 1 || std::abs(s.j - a.j) > 1)
         return fail("plan step " + std::to_string(k) + " moves more than one CT'' index step");
-      if (!moveWithinLimit(path[k].u_m - a.u_m, path[k].v_m - a.v_m, limit))
+      if (!moveWithinLimit(path[k].u_m - a.u_m, path[k].v_m - a.v_m, step_limit_m))
         return fail("plan step " + std::to_string(k) + " moves faster than v_max");
     }
   }
-  executed.reserve(T);
+  executed.reserve(steps);
   executed.push_back(path[0]);
   if (mode == OnlineMode::Paper || compare) {
     pstate.assign(ct.size(), kNoSucc);
     search.assign(ct.size(), 0);
     queue.reserve(4096);
-    markPathP(0, T - 1);
+    markPathP(0, steps - 1);
   }
   if (mode == OnlineMode::Viability) {
     viabilityPass();
-    chain_from = T;  // the plan is not the cheapest continuation: no merging with it
+    chain_from = steps;  // the plan is not the cheapest continuation: no merging with it
   }
   return true;
+}
+
+/// What the viability pass's two sweeps share: the team and each member's row scratch, the
+/// camera positions of slices k and k + 1 (swapped as a sweep moves on), and the camera's
+/// direction from the guide per α index, of the slice being positioned.
+struct OnlineExecutor::Impl::PassScratch {
+  struct alignas(64) Part {  // one cache line each
+    Box box;
+    std::vector<double> a, b;  // per-row scratch
+  };
+  PassScratch(int threads, std::size_t slice_cells, int alpha_count)
+      : team(threads), parts(team.size()), u_m(slice_cells), v_m(slice_cells), next_u_m(slice_cells),
+        next_v_m(slice_cells), dir_u(alpha_count), dir_v(alpha_count) {
+    for (Part& part : parts) part.a.resize(alpha_count), part.b.resize(alpha_count);
+  }
+  /// Member w's rows of b: [r0, r1).
+  void rows(const Box& b, int w, int& r0, int& r1) const {
+    const int n = b.i1 - b.i0 + 1, members = team.size();
+    r0 = b.i0 + n * w / members, r1 = b.i0 + n * (w + 1) / members;
+  }
+  /// The union of the members' boxes.
+  Box merged() const {
+    Box all;
+    for (const Part& part : parts) all.merge(part.box);
+    return all;
+  }
+  SliceTeam team;
+  std::vector<Part> parts;
+  std::vector<double> u_m, v_m, next_u_m, next_v_m;  // [i * alpha_count + j], slices k and k + 1 [m]
+  std::vector<double> dir_u, dir_v;                  // [j]
+};
+
+void OnlineExecutor::Impl::directions(PassScratch& s, int k, const Box& b) const {
+  for (int j = b.j0; j <= b.j1; ++j) s.dir_u[j] = legality->dir_u(k, j), s.dir_v[j] = legality->dir_v(k, j);
+}
+
+void OnlineExecutor::Impl::positionsRow(const PassScratch& s, int k, int i, const Box& b, std::vector<double>& u_m,
+                                        std::vector<double>& v_m) const {
+  const double l = ct.lOf(i), tu = target[k].u_m, tv = target[k].v_m;
+  double* ur = &u_m[static_cast<std::size_t>(i) * alpha_count];
+  double* vr = &v_m[static_cast<std::size_t>(i) * alpha_count];
+  for (int j = b.j0; j <= b.j1; ++j) ur[j] = tu + l * s.dir_u[j], vr[j] = tv + l * s.dir_v[j];
 }
 
 void OnlineExecutor::Impl::viabilityPass() {
@@ -308,70 +319,54 @@ void OnlineExecutor::Impl::viabilityPass() {
   // cost-to-go and next move, the optimal planner's pull step with the successors' costs.
   // Both pull into a slice from the one before (after), so its rows are independent and
   // split between threads; the result does not depend on the split.
-  const double inf = std::numeric_limits<double>::infinity();
   vmove.assign(ct.size(), kVUnknown);
-  std::vector<Box> box(T);            // the R_f cells of each slice
-  std::vector<double> pu(S), pv(S), nu(S), nv(S), cur(S, inf), next(S, inf), base(S, inf);
-  std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
-  SliceTeam team(threads > 0 ? threads : (S >= 1024 ? workerThreads(4) : 1));
-  const int members = team.size();
-  pass_threads = members;
-  struct alignas(64) Part {  // one cache line each
-    Box box;
-    std::vector<double> a, b;  // per-row scratch
-  };
-  std::vector<Part> parts(members);
-  for (Part& part : parts) part.a.resize(NA), part.b.resize(NA);
-  auto split = [&](const Box& b, int w, int& r0, int& r1) {
-    const int n = b.i1 - b.i0 + 1;
-    r0 = b.i0 + n * w / members, r1 = b.i0 + n * (w + 1) / members;
-  };
-  auto directions = [&](int k, const Box& b) {
-    for (int j = b.j0; j <= b.j1; ++j) du[j] = L->dir_u(k, j), dv[j] = L->dir_v(k, j);
-  };
-  auto positionsRow = [&](int k, int i, const Box& b, std::vector<double>& u, std::vector<double>& v) {
-    const double l = ct.lOf(i), tu = target[k].u_m, tv = target[k].v_m;
-    double* ur = &u[static_cast<std::size_t>(i) * NA];
-    double* vr = &v[static_cast<std::size_t>(i) * NA];
-    for (int j = b.j0; j <= b.j1; ++j) ur[j] = tu + l * du[j], vr[j] = tv + l * dv[j];
-  };
-  // rc, rn: 1 where slice k (k + 1) is reached and legal, 0 elsewhere inside its span.
-  std::vector<double> rc(S, 0.0), rn(S, 0.0);
+  PassScratch scratch(threads > 0 ? threads : (slice_cells >= 1024 ? workerThreads(4) : 1), slice_cells, alpha_count);
+  pass_threads = scratch.team.size();
+  const std::vector<Box> reachable = reachableSweep(scratch);
+  costToGoSweep(scratch, reachable);
+}
+
+std::vector<Box> OnlineExecutor::Impl::reachableSweep(PassScratch& s) {
+  std::vector<Box> box(steps);  // the R_f cells of each slice
+  // reached, reached_next: 1 where slice k (k + 1) is reached and legal, 0 elsewhere inside its span.
+  std::vector<double> reached(slice_cells, 0.0), reached_next(slice_cells, 0.0);
   box[0].add(path[0].i, path[0].j);
   vmove[ct.index(0, path[0].i, path[0].j)] = kVLegalDead;  // legal, reached; the backward sweep decides
-  rc[static_cast<std::size_t>(path[0].i) * NA + path[0].j] = 1;
-  directions(0, box[0]);
-  positionsRow(0, path[0].i, box[0], pu, pv);
-  for (int k = 0; k + 1 < T; ++k) {
+  reached[static_cast<std::size_t>(path[0].i) * alpha_count + path[0].j] = 1;
+  directions(s, 0, box[0]);
+  positionsRow(s, 0, path[0].i, box[0], s.u_m, s.v_m);
+  for (int k = 0; k + 1 < steps; ++k) {
     const Box& r = box[k];
-    const Box span{std::max(0, r.i0 - 1), std::min(NL - 1, r.i1 + 1), std::max(0, r.j0 - 1), std::min(NA - 1, r.j1 + 1)};
-    directions(k + 1, span);
-    team.run([&](int w) {
-      Part& part = parts[w];
+    const Box span{std::max(0, r.i0 - 1), std::min(l_count - 1, r.i1 + 1), std::max(0, r.j0 - 1),
+                   std::min(alpha_count - 1, r.j1 + 1)};
+    directions(s, k + 1, span);
+    s.team.run([&](int w) {
+      PassScratch::Part& part = s.parts[w];
       Box got;  // local: the parts' boxes share cache lines
       std::size_t exact = 0;
       double* reach = part.a.data();
       int r0, r1;
-      split(span, w, r0, r1);
+      s.rows(span, w, r0, r1);
       for (int i = r0; i < r1; ++i) {
-        positionsRow(k + 1, i, span, nu, nv);
-        double* rr = &rn[static_cast<std::size_t>(i) * NA];
+        positionsRow(s, k + 1, i, span, s.next_u_m, s.next_v_m);
+        double* reached_row = &reached_next[static_cast<std::size_t>(i) * alpha_count];
         for (int j = span.j0; j <= span.j1; ++j) reach[j] = 0;
         for (int m = 0; m < kMoves; ++m) {
           const int qi = i - kDi[m];  // the predecessor's row in slice k
           if (qi < r.i0 || qi > r.i1) continue;
           const int ja = std::max(span.j0, r.j0 + kDj[m]), jb = std::min(span.j1, r.j1 + kDj[m]);
-          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA - kDj[m];
-          reachMove(rc.data() + off, pu.data() + off, pv.data() + off, &nu[static_cast<std::size_t>(i) * NA],
-                    &nv[static_cast<std::size_t>(i) * NA], reach, ja, jb, limit);
+          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * alpha_count - kDj[m];
+          reachMove(reached.data() + off, s.u_m.data() + off, s.v_m.data() + off,
+                    &s.next_u_m[static_cast<std::size_t>(i) * alpha_count],
+                    &s.next_v_m[static_cast<std::size_t>(i) * alpha_count], reach, ja, jb, step_limit_m);
         }
         for (int j = span.j0; j <= span.j1; ++j) {
-          rr[j] = 0;
+          reached_row[j] = 0;
           if (reach[j] == 0) continue;
           const std::size_t idx = ct.index(k + 1, i, j);
-          if (L->evaluate(k + 1, i, j, &exact)) {
+          if (legality->evaluate(k + 1, i, j, &exact)) {
             vmove[idx] = kVLegalDead;
-            rr[j] = 1;
+            reached_row[j] = 1;
             got.add(i, j);
           } else {
             vmove[idx] = kVIllegal;
@@ -380,98 +375,93 @@ void OnlineExecutor::Impl::viabilityPass() {
       }
       part.box = got;
     });
-    for (const Part& part : parts)
-      if (!part.box.empty()) box[k + 1].add(part.box.i0, part.box.j0), box[k + 1].add(part.box.i1, part.box.j1);
+    box[k + 1] = s.merged();
     assert(!box[k + 1].empty());  // the plan's own path lies in R_f
-    std::swap(pu, nu), std::swap(pv, nv), std::swap(rc, rn);
+    std::swap(s.u_m, s.next_u_m), std::swap(s.v_m, s.next_v_m), std::swap(reached, reached_next);
   }
+  return box;
+}
+
+void OnlineExecutor::Impl::costToGoSweep(PassScratch& s, const std::vector<Box>& reachable) {
+  const double inf = std::numeric_limits<double>::infinity();
+  // cost_to_go (slice k), cost_to_go_next (k + 1); base: cost_to_go_next plus the slice's f2, f3.
+  std::vector<double> cost_to_go(slice_cells, inf), cost_to_go_next(slice_cells, inf), base(slice_cells, inf);
+  std::vector<double> f2_of_l(l_count), f3_of_alpha(alpha_count);  // weighted, normalised, per index
   const double inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
   const double inv_a = p.alpha_range_rad > 0 ? 1 / (2 * p.alpha_range_rad) : 0;
   const bool world = p.f4 == F4Mode::World;
   const double inv_move = 1 / (p.v_max_mps * p.dt_s);
-  // The Paper f4 of move m into l index i (from i - kDi[m]), normalised (planners.cpp's table).
-  std::vector<double> f4_paper(static_cast<std::size_t>(kMoves) * NL, 0.0);
-  if (!world) {
-    const double range = f4Range(p), inv = range > 0 ? 1 / range : 0;
-    for (int m = 0; m < kMoves; ++m)
-      for (int i = 0; i < NL; ++i) {
-        const int qi = i - kDi[m];
-        if (qi < 0 || qi >= NL) continue;
-        f4_paper[static_cast<std::size_t>(m) * NL + i] =
-            guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * p.alpha_step_rad) * inv;
-      }
-  }
-  // The last slice: every R_f cell is viable, at no cost. next, nu, nv: slice k + 1.
+  // The Paper f4 of move m into l index i (from i - kDi[m]), normalised.
+  const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
+  // The last slice: every R_f cell is viable, at no cost. cost_to_go_next, next_u_m, next_v_m: slice k + 1.
   Box viable;
   {
-    const int k = T - 1;
-    directions(k, box[k]);
-    for (int i = box[k].i0; i <= box[k].i1; ++i) {
-      positionsRow(k, i, box[k], nu, nv);
-      for (int j = box[k].j0; j <= box[k].j1; ++j) {
-        const std::size_t idx = ct.index(k, i, j), c = static_cast<std::size_t>(i) * NA + j;
-        next[c] = inf;
+    const int k = steps - 1;
+    directions(s, k, reachable[k]);
+    for (int i = reachable[k].i0; i <= reachable[k].i1; ++i) {
+      positionsRow(s, k, i, reachable[k], s.next_u_m, s.next_v_m);
+      for (int j = reachable[k].j0; j <= reachable[k].j1; ++j) {
+        const std::size_t idx = ct.index(k, i, j), c = static_cast<std::size_t>(i) * alpha_count + j;
+        cost_to_go_next[c] = inf;
         if (vmove[idx] != kVLegalDead) continue;
-        vmove[idx] = kVEnd, next[c] = 0;
+        vmove[idx] = kVEnd, cost_to_go_next[c] = 0;
         viable.add(i, j);
       }
     }
   }
-  for (int k = T - 2; k >= 0 && !viable.empty(); --k) {
+  for (int k = steps - 2; k >= 0 && !viable.empty(); --k) {
     const ViewPreference pref = preferenceAt(prefs, (k + 1) * p.dt_s, p);
-    for (int i = viable.i0; i <= viable.i1; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
-    for (int j = viable.j0; j <= viable.j1; ++j) fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+    for (int i = viable.i0; i <= viable.i1; ++i) f2_of_l[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int j = viable.j0; j <= viable.j1; ++j)
+      f3_of_alpha[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
     for (int i = viable.i0; i <= viable.i1; ++i)
       for (int j = viable.j0; j <= viable.j1; ++j) {
-        const std::size_t c = static_cast<std::size_t>(i) * NA + j;
-        base[c] = next[c] + fl[i] + fa[j];  // inf stays inf
+        const std::size_t c = static_cast<std::size_t>(i) * alpha_count + j;
+        base[c] = cost_to_go_next[c] + f2_of_l[i] + f3_of_alpha[j];  // inf stays inf
       }
-    const Box& span = box[k];
-    directions(k, span);
+    const Box& span = reachable[k];
+    directions(s, k, span);
     const double w4 = pref.w[3] * inv_move;
-    team.run([&](int w) {
-      Part& part = parts[w];
+    s.team.run([&](int w) {
+      PassScratch::Part& part = s.parts[w];
       Box got;
-      double *best = part.a.data(), *bm = part.b.data();
+      double *best = part.a.data(), *best_move = part.b.data();
       int r0, r1;
-      split(span, w, r0, r1);
+      s.rows(span, w, r0, r1);
       for (int i = r0; i < r1; ++i) {
-        positionsRow(k, i, span, pu, pv);
-        const double* pur = &pu[static_cast<std::size_t>(i) * NA];
-        const double* pvr = &pv[static_cast<std::size_t>(i) * NA];
-        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
+        positionsRow(s, k, i, span, s.u_m, s.v_m);
+        const double* u_row = &s.u_m[static_cast<std::size_t>(i) * alpha_count];
+        const double* v_row = &s.v_m[static_cast<std::size_t>(i) * alpha_count];
+        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, best_move[j] = -1;
         for (int m = 0; m < kMoves; ++m) {
           const int qi = i + kDi[m];  // the successor's row in slice k + 1
           if (qi < viable.i0 || qi > viable.i1) continue;
           const int ja = std::max(span.j0, viable.j0 - kDj[m]), jb = std::min(span.j1, viable.j1 - kDj[m]);
           // Successor (qi, j + dj): pointers shifted by dj, so index j reads it.
-          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * NA + kDj[m];
-          const double* bq = base.data() + off;
-          const double* nuq = nu.data() + off;
-          const double* nvq = nv.data() + off;
+          const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(qi) * alpha_count + kDj[m];
+          const double* succ_base = base.data() + off;
+          const double* succ_u = s.next_u_m.data() + off;
+          const double* succ_v = s.next_v_m.data() + off;
           if (world)
-            relaxBackWorld(bq, nuq, nvq, pur, pvr, best, bm, ja, jb, w4, limit, m);
+            relaxMoveRow(succ_base, u_row, v_row, succ_u, succ_v, best, best_move, ja, jb, WorldF4{w4}, step_limit_m, m);
           else
-            relaxBackPaper(bq, nuq, nvq, pur, pvr, best, bm, ja, jb,
-                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + qi], limit, m);
+            relaxMoveRow(succ_base, u_row, v_row, succ_u, succ_v, best, best_move, ja, jb,
+                         PaperF4{pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + qi]}, step_limit_m, m);
         }
-        double* out = &cur[static_cast<std::size_t>(i) * NA];
+        double* out = &cost_to_go[static_cast<std::size_t>(i) * alpha_count];
         uint8_t* mv = &vmove[ct.index(k, i, 0)];
         for (int j = span.j0; j <= span.j1; ++j) {
           out[j] = inf;
-          if (mv[j] != kVLegalDead || bm[j] < 0) continue;  // outside R_f, or no viable successor
+          if (mv[j] != kVLegalDead || best_move[j] < 0) continue;  // outside R_f, or no viable successor
           out[j] = best[j];
-          mv[j] = static_cast<uint8_t>(bm[j]);
+          mv[j] = static_cast<uint8_t>(best_move[j]);
           got.add(i, j);
         }
       }
       part.box = got;
     });
-    Box now;
-    for (const Part& part : parts)
-      if (!part.box.empty()) now.add(part.box.i0, part.box.j0), now.add(part.box.i1, part.box.j1);
-    viable = now;
-    std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
+    viable = s.merged();
+    std::swap(cost_to_go, cost_to_go_next), std::swap(s.u_m, s.next_u_m), std::swap(s.v_m, s.next_v_m);
   }
 }
 
@@ -481,10 +471,10 @@ int OnlineExecutor::Impl::startTime(int qi, int qj, double qu, double qv) const 
   // Both distances grow by at most one step per slice along the safe path, so once inside,
   // the safe path stays inside; the first slice is the nearest return.
   const int tn = tc + 1;
-  for (int k = tn; k < T; ++k) {
+  for (int k = tn; k < steps; ++k) {
     const CameraStep& s = path[k];
     const int d = std::max(std::abs(s.i - qi), std::abs(s.j - qj));
-    if (d <= k - tn && moveWithinLimit(s.u_m - qu, s.v_m - qv, limit * (k - tn))) return k;
+    if (d <= k - tn && moveWithinLimit(s.u_m - qu, s.v_m - qv, step_limit_m * (k - tn))) return k;
   }
   return -1;
 }
@@ -505,17 +495,17 @@ bool OnlineExecutor::Impl::findPath(int ts, int qi, int qj, double qu, double qv
     const Node x = queue[head];
     const int k = x.k - 1, left = k - tn;  // the predecessors' slice, its steps after t_n
     double xu, xv;
-    L->observerAt(x.k, x.i, x.j, xu, xv);
+    legality->observerAt(x.k, x.i, x.j, xu, xv);
     for (int m = 0; m < kMoves; ++m) {
       const int i = x.i - kDi[m], j = x.j - kDj[m];  // the predecessor, moving to x by m
-      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+      if (i < 0 || j < 0 || i >= l_count || j >= alpha_count) continue;
       if (std::abs(i - qi) > left || std::abs(j - qj) > left) continue;
       const std::size_t idx = ct.index(k, i, j);
       if (search[idx] & kVisited) continue;
       double u, v;
-      L->observerAt(k, i, j, u, v);
-      if (!moveWithinLimit(xu - u, xv - v, limit)) continue;
-      if (!moveWithinLimit(u - qu, v - qv, limit * left)) continue;
+      legality->observerAt(k, i, j, u, v);
+      if (!moveWithinLimit(xu - u, xv - v, step_limit_m)) continue;
+      if (!moveWithinLimit(u - qu, v - qv, step_limit_m * left)) continue;
       if (!legalP(idx, k, i, j, checks)) continue;
       search[idx] = static_cast<uint8_t>(kVisited | m);
       markSafeP(idx, static_cast<uint8_t>(m));  // it reaches x, which is safe
@@ -542,7 +532,7 @@ OnlineExecutor::Impl::PaperDecision OnlineExecutor::Impl::decidePaper(int qi, in
     d.accept = d.settled = true;
     return d;
   }
-  if (tn == T - 1) {  // the end of the tour: a legal q'' needs no way back
+  if (tn == steps - 1) {  // the end of the tour: a legal q'' needs no way back
     markSafeP(idx, kEndSucc);
     d.accept = true;
     return d;
@@ -560,11 +550,11 @@ void OnlineExecutor::Impl::followMarksP(int qi, int qj) {
   // The new safe path from q'' along the marks, until it meets the old one (from there on
   // the old one is kept) or ends.
   int i = qi, j = qj;
-  for (int k = tc + 1; k < T; ++k) {
+  for (int k = tc + 1; k < steps; ++k) {
     if (k > tc + 1 && path[k].i == i && path[k].j == j) break;
     path[k] = makeStep(k, i, j);
     const uint8_t m = pstate[ct.index(k, i, j)] & kSuccMask;
-    if (k + 1 < T) {
+    if (k + 1 < steps) {
       assert(m < kMoves);
       i += kDi[m], j += kDj[m];
     }
@@ -601,7 +591,7 @@ void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, O
   if (v == kVUnknown) {  // outside R_f: cannot happen for a q'' within v_max of q'; kept for safety
     std::size_t exact = 0;
     ++r.legality_checks;
-    v = L->evaluate(tn, qi, qj, &exact) ? kVLegalDead : kVIllegal;
+    v = legality->evaluate(tn, qi, qj, &exact) ? kVLegalDead : kVIllegal;
   }
   if (v == kVIllegal) {
     r.reason = OnlineReason::Collision;
@@ -625,13 +615,13 @@ void OnlineExecutor::Impl::executeViable(int qi, int qj, double qu, double qv, O
   // The cheapest continuation from q'', until it meets the safe path where that one is
   // already the cheapest continuation (from chain_from on).
   int i = qi, j = qj;
-  for (int k = tn; k < T; ++k) {
+  for (int k = tn; k < steps; ++k) {
     if (k > tn && k >= chain_from && path[k].i == i && path[k].j == j) break;
     path[k] = makeStep(k, i, j);
     const std::size_t c = ct.index(k, i, j);
     const uint8_t m = vmove[c];
     if (compare) markSafeP(c, m);  // a safe path adopted: the paper's marks know it too
-    if (k + 1 < T) {
+    if (k + 1 < steps) {
       assert(m < kMoves);
       i += kDi[m], j += kDj[m];
     }
@@ -653,7 +643,7 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
     ++counts.no_plan;
     return done(r);
   }
-  if (tc + 1 >= T) {
+  if (tc + 1 >= steps) {
     r.reason = OnlineReason::Finished;
     r.executed = path[tc];
     ++counts.finished;
@@ -669,14 +659,14 @@ OnlineStepResult OnlineExecutor::Impl::step(const OnlineCommand& u) {
     const long di = std::lround(u.dl_m / p.l_step_m), dj = std::lround(u.dalpha_rad / p.alpha_step_rad);
     if (std::abs(di) > 1 || std::abs(dj) > 1) return (void)(r.reason = OnlineReason::Speed);
     const int qi = q1.i + static_cast<int>(di), qj = q1.j + static_cast<int>(dj);
-    if (qi < 0 || qj < 0 || qi >= NL || qj >= NA) return (void)(r.reason = OnlineReason::OutOfRange);
+    if (qi < 0 || qj < 0 || qi >= l_count || qj >= alpha_count) return (void)(r.reason = OnlineReason::OutOfRange);
     if (di == 0 && dj == 0) {
       r.zero_command = r.accepted = true;
       return;
     }
     double qu, qv;
-    L->observerAt(tn, qi, qj, qu, qv);
-    if (!moveWithinLimit(qu - q1.u_m, qv - q1.v_m, limit))  // the one predicate (speed_limit.h)
+    legality->observerAt(tn, qi, qj, qu, qv);
+    if (!moveWithinLimit(qu - q1.u_m, qv - q1.v_m, step_limit_m))  // the one predicate (speed_limit.h)
       return (void)(r.reason = OnlineReason::Speed);
     if (mode == OnlineMode::Paper) {
       if (!legalP(ct.index(tn, qi, qj), tn, qi, qj, r.legality_checks))
@@ -740,7 +730,7 @@ OnlineStepResult OnlineExecutor::step(const OnlineCommand& u) {
   return r;
 }
 int OnlineExecutor::currentStep() const { return impl_ ? impl_->tc : 0; }
-int OnlineExecutor::steps() const { return impl_ ? impl_->T : 0; }
+int OnlineExecutor::steps() const { return impl_ ? impl_->steps : 0; }
 const std::vector<CameraStep>& OnlineExecutor::executedPath() const { return impl_ ? impl_->executed : kNoSteps; }
 const OnlineCounts& OnlineExecutor::counts() const { return impl_ ? impl_->counts : kNoCounts; }
 double OnlineExecutor::precomputeSeconds() const { return impl_ ? impl_->precompute_s : 0; }
@@ -760,7 +750,7 @@ std::size_t OnlineExecutor::bytesPerCell() const {
 bool OnlineExecutor::viable(int k, int i, int j) const {
   if (!impl_) return false;
   const Impl& m = *impl_;
-  if (m.vmove.empty() || k < 0 || i < 0 || j < 0 || k >= m.T || i >= m.NL || j >= m.NA) return false;
+  if (m.vmove.empty() || k < 0 || i < 0 || j < 0 || k >= m.steps || i >= m.l_count || j >= m.alpha_count) return false;
   return m.vmove[m.ct.index(k, i, j)] <= kVEnd;
 }
 
@@ -771,7 +761,7 @@ double OnlineExecutor::costToGo(int k, int i, int j) const {
   const Impl& m = *impl_;
   double sum = 0;
   CameraStep a = m.makeStep(k, i, j);
-  for (int t = k; t + 1 < m.T; ++t) {
+  for (int t = k; t + 1 < m.steps; ++t) {
     const uint8_t mv = m.vmove[m.ct.index(t, a.i, a.j)];
     assert(mv < kMoves);
     const CameraStep b = m.makeStep(t + 1, a.i + kDi[mv], a.j + kDj[mv]);

@@ -1,17 +1,74 @@
 #pragma once
-// What the optimal planner and the executor's viability pass share inside src/observer
-// (private: not part of the module's headers): a rectangle of slice indices, and the team
-// of worker threads. SliceTeam: run(f) calls f(w) for every member w (the caller is
-// member 0) and returns when all are done. A slice of CT'' takes tens of microseconds, too
-// short to put threads to sleep and wake them, so the members spin between slices
-// (yielding after a while, so a busy machine is not starved).
+// What the camera planners share inside src/observer (private: not part of the module's
+// headers): the nine moves between CT'' slices, the dynamic programming's relax kernel
+// (the optimal planner's forward pull and the executor's backward one), a rectangle of
+// slice indices, and the team of worker threads. SliceTeam: run(f) calls f(w) for every
+// member w (the caller is member 0) and returns when all are done. A slice of CT'' takes
+// tens of microseconds, too short to put threads to sleep and wake them, so the members
+// spin between slices (yielding after a while, so a busy machine is not starved).
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <thread>
 #include <vector>
 
+#include "tourgen/observer/observer.h"
+#include "tourgen/observer/speed_limit.h"
+
 namespace tourgen {
+
+/// The nine moves from slice k to k + 1: move m changes the l index by kDi[m] and the α
+/// index by kDj[m]. Move 0 stays; the order is fixed (the planners keep the first of equals).
+constexpr int kMoves = 9;
+constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
+constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
+
+/// The move with index steps (di, dj); -1 when there is none (a step longer than one).
+inline int moveOf(int di, int dj) {
+  for (int m = 0; m < kMoves; ++m)
+    if (kDi[m] == di && kDj[m] == dj) return m;
+  return -1;
+}
+
+/// The Paper-mode f4 of every move, normalised: entry m * n_l + i is the move m into l
+/// index i (from l index i − kDi[m]; 0 where that lies outside the grid). Heading-free,
+/// so one table serves every slice (planners.cpp).
+std::vector<double> paperF4Table(const CTSpace& ct);
+
+/// relaxMoveRow's f4 with F4Mode::World: w4 (already over v_max dt) times the distance moved.
+struct WorldF4 {
+  double w4;
+  double operator()(double du_m, double dv_m) const { return w4 * std::sqrt(du_m * du_m + dv_m * dv_m); }
+};
+/// relaxMoveRow's f4 with F4Mode::Paper: w4 f4, the same for the whole row (it depends on
+/// the move and l only, paperF4Table).
+struct PaperF4 {
+  double w4f4;
+  double operator()(double, double) const { return w4f4; }
+};
+
+/// One move m of the dynamic programming over a row of CT'': for every j in [ja, jb], the
+/// other end's cost plus the move's f4 (F4: WorldF4 or PaperF4), kept in best / best_move
+/// when the move from (from_u, from_v) in slice k to (to_u, to_v) in slice k + 1 is within
+/// limit_m and strictly better (moves come in a fixed order, so ties keep the earlier one).
+/// The caller's pointers, shifted by the move, choose the direction: the optimal planner
+/// pulls from the predecessors, the executor's viability pass from the successors. The move
+/// is a double so the loop stays in one lane width; no branch and no aliasing, so it vectorises.
+template <class F4>
+__attribute__((target_clones("avx2", "default"))) void relaxMoveRow(
+    const double* __restrict other_cost, const double* __restrict from_u, const double* __restrict from_v,
+    const double* __restrict to_u, const double* __restrict to_v, double* __restrict best,
+    double* __restrict best_move, int ja, int jb, F4 f4, double limit_m, int m) {
+  const double move = m;
+  for (int j = ja; j <= jb; ++j) {
+    const double du = to_u[j] - from_u[j], dv = to_v[j] - from_v[j];
+    const double cost = other_cost[j] + f4(du, dv);  // inf stays inf
+    const bool better = moveWithinLimit(du, dv, limit_m) & (cost < best[j]);
+    best[j] = better ? cost : best[j];
+    best_move[j] = better ? move : best_move[j];
+  }
+}
 
 /// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
 struct Box {

@@ -27,15 +27,10 @@
 namespace tourgen {
 namespace {
 
-constexpr int kMoves = 9;
-constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
-constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
-constexpr uint8_t kNoMove = 255;
-
 /// The legal slice-0 configuration nearest (in index steps) to the start (l, α); false
 /// when there is none. `exact` counts its tests.
-bool startConfig(const CTSpace& ct, const Legality& L, int& si, int& sj, std::size_t& exact) {
-  auto legal = [&](int i, int j) { return L.evaluate(0, i, j, &exact); };
+bool startConfig(const CTSpace& ct, const Legality& legality, int& si, int& sj, std::size_t& exact) {
+  auto legal = [&](int i, int j) { return legality.evaluate(0, i, j, &exact); };
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
   const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
   for (int ring = 0; ring < std::max(ct.n_l, ct.n_alpha); ++ring)
@@ -50,22 +45,6 @@ bool startConfig(const CTSpace& ct, const Legality& L, int& si, int& sj, std::si
         }
       }
   return false;
-}
-
-/// The Paper-mode f4 of every move, normalised: entry m * n_l + i is the move m into l
-/// index i (from l index i − kDi[m]; 0 where that lies outside the grid). Heading-free,
-/// so one table serves every slice.
-std::vector<double> paperF4Table(const CTSpace& ct) {
-  const double range = f4Range(ct.p), inv = range > 0 ? 1 / range : 0;
-  std::vector<double> tab(static_cast<std::size_t>(kMoves) * ct.n_l, 0.0);
-  for (int m = 0; m < kMoves; ++m)
-    for (int i = 0; i < ct.n_l; ++i) {
-      const int qi = i - kDi[m];
-      if (qi < 0 || qi >= ct.n_l) continue;
-      tab[static_cast<std::size_t>(m) * ct.n_l + i] =
-          guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * ct.p.alpha_step_rad) * inv;
-    }
-  return tab;
 }
 
 /// The three weighted, normalised terms of a step (stepCost's, one definition for all).
@@ -83,13 +62,13 @@ StepTerms stepTerms(const ViewPreference& pref, const ObserverParams& p, double 
 /// 1 / range, or 0 for an axis of one value (its term is then 0, not 0 / 0).
 double inverseRange(double range) { return range > 0 ? 1 / range : 0; }
 
-void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij) {
+void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& legality, const std::vector<std::pair<int, int>>& ij) {
   plan.steps.clear();
   for (std::size_t k = 0; k < ij.size(); ++k) {
     CameraStep s;
     s.i = ij[k].first, s.j = ij[k].second;
     s.l_m = ct.lOf(s.i), s.alpha_rad = ct.alphaOf(s.j);
-    L.observerAt(static_cast<int>(k), s.i, s.j, s.u_m, s.v_m);
+    legality.observerAt(static_cast<int>(k), s.i, s.j, s.u_m, s.v_m);
     plan.steps.push_back(s);
   }
 }
@@ -108,10 +87,10 @@ void sumCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const O
 }
 
 /// A found path: its steps from the (i, j) of every slice, its cost, the time taken.
-void finishPath(CameraPlan& plan, const CTSpace& ct, const Legality& L, const std::vector<std::pair<int, int>>& ij,
+void finishPath(CameraPlan& plan, const CTSpace& ct, const Legality& legality, const std::vector<std::pair<int, int>>& ij,
                 const std::vector<ViewPreference>& prefs, const ObserverParams& p, std::chrono::steady_clock::time_point t0) {
   plan.status = CameraStatus::Found;
-  fillSteps(plan, ct, L, ij);
+  fillSteps(plan, ct, legality, ij);
   sumCost(plan, prefs, p);
   plan.plan_s = secondsSince(t0);
 }
@@ -175,18 +154,18 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  const Legality L(sight, target, ct);
+  const Legality legality(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (!startConfig(ct, L, si, sj, exact_start)) {
+  if (!startConfig(ct, legality, si, sj, exact_start)) {
     plan.status = CameraStatus::NoPath;
     plan.fail_step = 0;
     plan.exact_los_tests = exact_start;
     plan.plan_s = secondsSince(t0);
     return plan;
   }
-  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha;
-  const std::size_t S = static_cast<std::size_t>(NL) * NA;
+  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
+  const std::size_t slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
   // The paper's 3D bitmap of visited configurations, one byte per CT'' cell: the move
   // that created it in the low bits (kUnseen: not yet), and its legality once known.
   constexpr uint8_t kUnseen = 0x0F, kLegal = 0x10, kIllegal = 0x20;
@@ -195,13 +174,13 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   auto legalAt = [&](uint8_t& c, int k, int i, int j) {
     if (!(c & (kLegal | kIllegal))) {
       ++legality_checks;
-      c |= L.evaluate(k, i, j, &exact) ? kLegal : kIllegal;
+      c |= legality.evaluate(k, i, j, &exact) ? kLegal : kIllegal;
     }
     return (c & kLegal) != 0;
   };
   // The preference in force at each step, looked up once.
-  std::vector<ViewPreference> pref_at(T);
-  for (int k = 0; k < T; ++k) pref_at[k] = preferenceAt(req.prefs, k * p.dt_s, p);
+  std::vector<ViewPreference> pref_at(steps);
+  for (int k = 0; k < steps; ++k) pref_at[k] = preferenceAt(req.prefs, k * p.dt_s, p);
   const std::size_t s0 = ct.index(0, si, sj);
   cell[s0] = 0;
   std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> open;  // ties: lower index first
@@ -226,32 +205,32 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
     const std::size_t idx = static_cast<uint32_t>(open.top());
     open.pop();
     ++plan.cells_visited;
-    const int k = static_cast<int>(idx / S);
-    const int rem = static_cast<int>(idx - k * S);
-    const int i = rem / NA, j = rem - i * NA;
+    const int k = static_cast<int>(idx / slice_cells);
+    const int rem = static_cast<int>(idx - k * slice_cells);
+    const int i = rem / alpha_count, j = rem - i * alpha_count;
     deepest = std::max(deepest, k);
-    if (k == T - 1) {
+    if (k == steps - 1) {
       goal = idx;
       break;
     }
     double u, v;
-    L.observerAt(k, i, j, u, v);
+    legality.observerAt(k, i, j, u, v);
     const ViewPreference& pref = pref_at[k + 1];
     // f1 = (t_e - t) / t_e for the children: the remaining time, normalised like f2..f4.
-    const double f1 = pref.w[0] * (T - 1 - (k + 1)) / std::max(1.0, T - 1.0);
+    const double f1 = pref.w[0] * (steps - 1 - (k + 1)) / std::max(1.0, steps - 1.0);
     for (int m = 0; m < kMoves; ++m) {
       const int ni = i + kDi[m], nj = j + kDj[m];
-      if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
-      const std::size_t n = idx + S + kDi[m] * NA + kDj[m];
+      if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
+      const std::size_t n = idx + slice_cells + kDi[m] * alpha_count + kDj[m];
       uint8_t& c = cell[n];
       if ((c & 0x0F) != kUnseen) continue;
       double nu, nv;
-      L.observerAt(k + 1, ni, nj, nu, nv);
+      legality.observerAt(k + 1, ni, nj, nu, nv);
       // v_max: always the world move, judged by the one predicate (speed_limit.h).
       if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, k + 1, ni, nj)) continue;
       c = static_cast<uint8_t>((c & 0xF0) | m);
       const double w4f4 = world ? pref.w[3] * std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v)) * inv_move
-                                : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + ni];
+                                : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + ni];
       const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
                        pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + w4f4;
       open.push(openKey(static_cast<float>(f), n));
@@ -265,20 +244,34 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
     plan.plan_s = secondsSince(t0);
     return plan;
   }
-  std::vector<std::pair<int, int>> ij(T);
+  std::vector<std::pair<int, int>> ij(steps);
   std::size_t idx = goal;
-  for (int k = T - 1; k >= 0; --k) {
-    const int j = static_cast<int>(idx % NA), i = static_cast<int>((idx / NA) % NL);
+  for (int k = steps - 1; k >= 0; --k) {
+    const int j = static_cast<int>(idx % alpha_count), i = static_cast<int>((idx / alpha_count) % l_count);
     ij[k] = {i, j};
     if (k == 0) break;
     const uint8_t m = cell[idx] & 0x0F;
     idx = ct.index(k - 1, i - kDi[m], j - kDj[m]);
   }
-  finishPath(plan, ct, L, ij, req.prefs, p, t0);
+  finishPath(plan, ct, legality, ij, req.prefs, p, t0);
   return plan;
 }
 
 }  // namespace
+
+// paperF4Table (internal.h): the Paper f4 of every move into every l index, normalised.
+std::vector<double> paperF4Table(const CTSpace& ct) {
+  const double range = f4Range(ct.p), inv = range > 0 ? 1 / range : 0;
+  std::vector<double> tab(static_cast<std::size_t>(kMoves) * ct.n_l, 0.0);
+  for (int m = 0; m < kMoves; ++m)
+    for (int i = 0; i < ct.n_l; ++i) {
+      const int qi = i - kDi[m];
+      if (qi < 0 || qi >= ct.n_l) continue;
+      tab[static_cast<std::size_t>(m) * ct.n_l + i] =
+          guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * ct.p.alpha_step_rad) * inv;
+    }
+  return tab;
+}
 
 void sumCameraCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const ObserverParams& p) {
   sumCost(plan, prefs, p);
@@ -336,37 +329,26 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 
 namespace {
 
-/// One move m of the optimal planner's pull step over a row: for every j in [ja, jb],
-/// the predecessor's cost plus the move's, kept when within v_max and strictly better
-/// than the best so far (moves come in a fixed order, so ties keep the earlier one).
-/// Plain arrays that do not alias, so the compiler vectorises it. World f4: the move's
-/// cost is w4 times the world distance moved (w4 already divided by v_max dt).
-__attribute__((target_clones("avx2", "default"))) void relaxMove(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
-               const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
-               double* __restrict bm, int ja, int jb, double w4, double limit_m, int m) {
-  const double md = m;
-  for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
-    const double cost = cq[j] + w4 * std::sqrt(eu * eu + ev * ev);  // inf stays inf
-    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);  // no branch: it vectorises
-    best[j] = better ? cost : best[j];
-    bm[j] = better ? md : bm[j];
+/// The (i, j) of every slice on the way back from the last slice's cheapest cell (cost:
+/// the last slice's, finite somewhere in reached) along the moves into each cell.
+std::vector<std::pair<int, int>> cheapestPathBack(const CTSpace& ct, const std::vector<double>& cost, const Box& reached,
+                                                  const uint8_t* move) {
+  const double inf = std::numeric_limits<double>::infinity();
+  int best = -1;
+  for (int i = reached.i0; i <= reached.i1; ++i)
+    for (int j = reached.j0; j <= reached.j1; ++j) {
+      const int n = i * ct.n_alpha + j;
+      if (cost[n] < inf && (best < 0 || cost[n] < cost[best])) best = n;
+    }
+  std::vector<std::pair<int, int>> ij(ct.steps);
+  int i = best / ct.n_alpha, j = best % ct.n_alpha;
+  for (int k = ct.steps - 1; k >= 0; --k) {
+    ij[k] = {i, j};
+    if (k == 0) break;
+    const uint8_t m = move[ct.index(k, i, j)];
+    i -= kDi[m], j -= kDj[m];
   }
-}
-
-/// The same with the Paper f4: the move's cost w4 f4 is the same for the whole row (it
-/// depends on the move and l only), so only the v_max test needs the world positions.
-__attribute__((target_clones("avx2", "default"))) void relaxMovePaper(const double* __restrict cq, const double* __restrict puq, const double* __restrict pvq,
-               const double* __restrict nur, const double* __restrict nvr, double* __restrict best,
-               double* __restrict bm, int ja, int jb, double w4f4, double limit_m, int m) {
-  const double md = m;
-  for (int j = ja; j <= jb; ++j) {
-    const double eu = nur[j] - puq[j], ev = nvr[j] - pvq[j];
-    const double cost = cq[j] + w4f4;  // inf stays inf
-    const bool better = moveWithinLimit(eu, ev, limit_m) & (cost < best[j]);
-    best[j] = better ? cost : best[j];
-    bm[j] = better ? md : bm[j];
-  }
+  return ij;
 }
 
 CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
@@ -376,26 +358,29 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   CameraPlan plan;
   plan.kind = PlannerKind::Optimal;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  const Legality L(sight, target, ct);
+  const Legality legality(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (!startConfig(ct, L, si, sj, exact_start)) {
+  if (!startConfig(ct, legality, si, sj, exact_start)) {
     plan.status = CameraStatus::NoPath;
     plan.fail_step = 0;
     plan.exact_los_tests = exact_start;
     plan.plan_s = secondsSince(t0);
     return plan;
   }
-  const int T = ct.steps, NL = ct.n_l, NA = ct.n_alpha, S = NL * NA;  // S <= 2^30 (kMaxAxisCells)
+  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
+  const int slice_cells = l_count * alpha_count;  // <= 2^30 (kMaxAxisCells)
   const double inf = std::numeric_limits<double>::infinity();
-  // Costs and camera positions of slice k (cur, pu, pv) and k + 1 (next, nu, nv). Only
+  // Costs and camera positions [m] of slice k (cur, u_m, v_m) and k + 1 (next, next_u_m,
+  // next_v_m). Only
   // the cells inside each slice's box are written and read.
-  std::vector<double> cur(S, inf), next(S, inf), pu(S), pv(S), nu(S), nv(S);
+  std::vector<double> cur(slice_cells, inf), next(slice_cells, inf), u_m(slice_cells), v_m(slice_cells),
+      next_u_m(slice_cells), next_v_m(slice_cells);
   // The move into every reached cell (the path is read back through them; the rest is
   // never read, so it is not initialised).
   std::unique_ptr<uint8_t[]> move(new uint8_t[ct.size()]);
-  cur[si * NA + sj] = 0;
-  L.observerAt(0, si, sj, pu[si * NA + sj], pv[si * NA + sj]);
+  cur[si * alpha_count + sj] = 0;
+  legality.observerAt(0, si, sj, u_m[si * alpha_count + sj], v_m[si * alpha_count + sj]);
   Box reached;  // the finite cells of slice k
   reached.add(si, sj);
   const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
@@ -403,12 +388,12 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
   const bool world = p.f4 == F4Mode::World;
   const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
-  std::vector<double> fl(NL), fa(NA), du(NA), dv(NA);
+  std::vector<double> f2_of_l(l_count), f3_of_alpha(alpha_count), dir_u(alpha_count), dir_v(alpha_count);
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
   // A team of threads for the whole plan pays off once a slice holds a thousand cells.
-  const int automatic = S >= 1024 ? workerThreads(4) : 1;
+  const int automatic = slice_cells >= 1024 ? workerThreads(4) : 1;
   SliceTeam team(req.threads > 0 ? req.threads : automatic);
   const int threads = team.size();
   plan.threads = threads;
@@ -421,20 +406,20 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     plan.plan_s = secondsSince(t0);
     return plan;
   };
-  for (int k = 0; k + 1 < T; ++k) {
+  for (int k = 0; k + 1 < steps; ++k) {
     // Slice k + 1 can only be reached within one index step of slice k's reached box.
-    const Box span{std::max(0, reached.i0 - 1), std::min(NL - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
-                   std::min(NA - 1, reached.j1 + 1)};
+    const Box span{std::max(0, reached.i0 - 1), std::min(l_count - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
+                   std::min(alpha_count - 1, reached.j1 + 1)};
     // The budget, before the slice: the cells it may evaluate must fit, and the clock.
     const std::size_t span_cells = static_cast<std::size_t>(span.i1 - span.i0 + 1) * (span.j1 - span.j0 + 1);
     if ((req.max_nodes && evaluated_total + span_cells > req.max_nodes) ||
         (req.time_budget_s > 0 && secondsSince(t0) > req.time_budget_s))
       return stop(CameraStatus::BudgetExhausted, k + 1);
     const ViewPreference pref = preferenceAt(req.prefs, (k + 1) * p.dt_s, p);
-    for (int i = 0; i < NL; ++i) fl[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
-    for (int j = 0; j < NA; ++j) {
-      fa[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
-      du[j] = L.dir_u(k + 1, j), dv[j] = L.dir_v(k + 1, j);
+    for (int i = 0; i < l_count; ++i) f2_of_l[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int j = 0; j < alpha_count; ++j) {
+      f3_of_alpha[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+      dir_u[j] = legality.dir_u(k + 1, j), dir_v[j] = legality.dir_v(k + 1, j);
     }
     const double w4 = pref.w[3] * inv_move;
     const double tu = target[k + 1].u_m, tv = target[k + 1].v_m;
@@ -444,37 +429,38 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     };
     std::vector<Part> parts(threads);
     auto rows = [&](int r0, int r1, Part* part) {
-      std::vector<double> best(NA), bm(NA);  // the move as a double: the loop stays in one lane width
+      std::vector<double> best(alpha_count), best_move(alpha_count);  // the move as a double (relaxMoveRow)
       for (int i = r0; i < r1; ++i) {
         const double l = ct.lOf(i);
-        double* nur = &nu[static_cast<std::size_t>(i) * NA];
-        double* nvr = &nv[static_cast<std::size_t>(i) * NA];
-        for (int j = span.j0; j <= span.j1; ++j) nur[j] = tu + l * du[j], nvr[j] = tv + l * dv[j];
-        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, bm[j] = -1;
+        double* next_u_row = &next_u_m[static_cast<std::size_t>(i) * alpha_count];
+        double* next_v_row = &next_v_m[static_cast<std::size_t>(i) * alpha_count];
+        for (int j = span.j0; j <= span.j1; ++j) next_u_row[j] = tu + l * dir_u[j], next_v_row[j] = tv + l * dir_v[j];
+        for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, best_move[j] = -1;
         for (int m = 0; m < kMoves; ++m) {
           const int qi = i - kDi[m];
           if (qi < reached.i0 || qi > reached.i1) continue;
           // Predecessor (qi, j - dj) inside slice k's reached box.
           const int ja = std::max(span.j0, reached.j0 + kDj[m]), jb = std::min(span.j1, reached.j1 + kDj[m]);
-          const double* cq = &cur[static_cast<std::size_t>(qi) * NA - kDj[m]];
-          const double* puq = &pu[static_cast<std::size_t>(qi) * NA - kDj[m]];
-          const double* pvq = &pv[static_cast<std::size_t>(qi) * NA - kDj[m]];
+          const double* pred_cost = &cur[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
+          const double* pred_u = &u_m[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
+          const double* pred_v = &v_m[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
           if (world)
-            relaxMove(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb, w4, step_limit, m);
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+                         WorldF4{w4}, step_limit, m);
           else
-            relaxMovePaper(cq, puq, pvq, nur, nvr, best.data(), bm.data(), ja, jb,
-                           pref.w[3] * f4_paper[static_cast<std::size_t>(m) * NL + i], step_limit, m);
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+                         PaperF4{pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + i]}, step_limit, m);
         }
-        double* out = &next[static_cast<std::size_t>(i) * NA];
+        double* out = &next[static_cast<std::size_t>(i) * alpha_count];
         uint8_t* mv = &move[ct.index(k + 1, i, 0)];
         for (int j = span.j0; j <= span.j1; ++j) {
           out[j] = inf;
-          if (bm[j] < 0) continue;
+          if (best_move[j] < 0) continue;
           ++part->evaluated;
-          if (!L.evaluate(k + 1, i, j, &part->exact)) continue;
+          if (!legality.evaluate(k + 1, i, j, &part->exact)) continue;
           ++part->legal;
-          out[j] = best[j] + fl[i] + fa[j];
-          mv[j] = static_cast<uint8_t>(bm[j]);
+          out[j] = best[j] + f2_of_l[i] + f3_of_alpha[j];
+          mv[j] = static_cast<uint8_t>(best_move[j]);
           part->reached.add(i, j);
         }
       }
@@ -488,30 +474,16 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     }
     if (now.empty()) return stop(CameraStatus::NoPath, k + 1);
     reached = now;
-    std::swap(cur, next), std::swap(pu, nu), std::swap(pv, nv);
-  }
-  int best = -1;
-  for (int i = reached.i0; i <= reached.i1; ++i)
-    for (int j = reached.j0; j <= reached.j1; ++j) {
-      const int n = i * NA + j;
-      if (cur[n] < inf && (best < 0 || cur[n] < cur[best])) best = n;
-    }
-  std::vector<std::pair<int, int>> ij(T);
-  int i = best / NA, j = best % NA;
-  for (int k = T - 1; k >= 0; --k) {
-    ij[k] = {i, j};
-    if (k == 0) break;
-    const uint8_t m = move[ct.index(k, i, j)];
-    i -= kDi[m], j -= kDj[m];
+    std::swap(cur, next), std::swap(u_m, next_u_m), std::swap(v_m, next_v_m);
   }
   plan.legality_checks = evaluated_total;
   plan.exact_los_tests = exact_total;
-  finishPath(plan, ct, L, ij, req.prefs, p, t0);
+  finishPath(plan, ct, legality, cheapestPathBack(ct, cur, reached, move.get()), req.prefs, p, t0);
   return plan;
 }
 
 CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
-  const SightIndex& S = *req.sight;
+  const SightIndex& sight = *req.sight;
   const std::vector<TargetState>& target = *req.target;
   const ObserverParams& p = req.params;
   CameraPlan plan;
@@ -528,7 +500,7 @@ CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_po
     for (double l = std::clamp(pref.l0_m, p.l_min_m, p.l_max_m); l >= p.l_min_m - 1e-9; l -= p.l_step_m) {
       const double u = t.u_m + l * std::cos(a), v = t.v_m + l * std::sin(a);
       s.l_m = l, s.u_m = u, s.v_m = v;
-      if (S.cameraFree(u, v) && S.lineOfSight(u, v, t.u_m, t.v_m)) {
+      if (sight.cameraFree(u, v) && sight.lineOfSight(u, v, t.u_m, t.v_m)) {
         s.legal = true;
         break;
       }
@@ -543,7 +515,7 @@ CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_po
   }
   plan.status = CameraStatus::Found;  // a step for every time step (checked: at least one)
   sumCost(plan, req.prefs, p);
-  auditCameraPlan(S.grid(), target, p, plan);
+  auditCameraPlan(sight.grid(), target, p, plan);
   plan.plan_s = secondsSince(t0);
   return plan;
 }

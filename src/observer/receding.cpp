@@ -16,18 +16,16 @@
 #include "tourgen/base/limits.h"
 #include "tourgen/observer/speed_limit.h"
 
+#include "internal.h"
 #include "request_checks.h"
 
 namespace tourgen {
 namespace {
 
-constexpr int kMoves = 9;
 /// Directions tried for the way out of a box that appeared over the camera.
 constexpr int kEscapeDirections = 64;
 /// WindowCells: windows of up to this many CT'' cells are kept dense, longer ones sparse.
 constexpr std::size_t kDenseWindowCells = std::size_t{1} << 22;
-constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
-constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
 
 /// (l, α) of a camera at (u, v) relative to the guide (observer.h's convention).
 void relativeTo(const TargetState& g, double u, double v, double& l, double& alpha) {
@@ -182,13 +180,13 @@ struct RecedingCamera::Impl {
   GuidePredictor& predictor;
   std::size_t in_force = 0;  // sights[in_force] is the layout of the current step
   const SightIndex* current = nullptr;
-  CTSpace grid;
-  int NL = 0, NA = 0;
-  std::size_t S = 0;
+  CTSpace slice_axes;  // one slice of CT'': the (l, α) axes every window's slices share
+  int l_count = 0, alpha_count = 0;
+  std::size_t slice_cells = 0;  // cells per slice of CT''
   double step_m = 0;      // v_max · dt: the length of a full-speed move the camera makes [m]
   double step_limit = 0;  // stepLimit_m: the longest move it may make (speed_limit.h) [m]
   double f4_range = 0, inv_l = 0, inv_a = 0;
-  double cu = 0, cv = 0;  // the camera's real position (decided at the step before)
+  double cam_u_m = 0, cam_v_m = 0;  // the camera's real position (decided at the step before)
   // Leaving a box that appeared over the camera: the layout the camera was last free in
   // (the way out may not pass through its obstacles) and the exit it is moving to.
   const SightIndex* free_sight = nullptr;
@@ -212,9 +210,9 @@ struct RecedingCamera::Impl {
       : sights(std::move(s)), p(params), prefs(std::move(pr)), rp(r), predictor(pred) {
     current = sights.empty() ? nullptr : sights[0].sight;
     if (!current || sights[0].from_step != 0) message = "no layout from step 0";
-    grid = makeCTSpace(1, p);
-    NL = grid.n_l, NA = grid.n_alpha;
-    S = static_cast<std::size_t>(NL) * NA;
+    slice_axes = makeCTSpace(1, p);
+    l_count = slice_axes.n_l, alpha_count = slice_axes.n_alpha;
+    slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
     step_m = p.v_max_mps * p.dt_s;
     step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
     f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
@@ -232,7 +230,7 @@ struct RecedingCamera::Impl {
   bool cameraFree(double u, double v) const { return freeIn(*current, u, v); }
 
   /// The way out of a box that appeared over the camera (receding.h's guarantee): along each
-  /// of kEscapeDirections straight lines from (cu, cv), sampled 1/8 cell apart, the first
+  /// of kEscapeDirections straight lines from (cam_u_m, cam_v_m), sampled 1/8 cell apart, the first
   /// point free in the layout now in force, provided every sample before it is free in
   /// free_sight (the layout the camera was last free in: the line crosses the box only, no
   /// wall). Of the exits reachable in the fewest full-speed steps, one that sees the guide
@@ -247,7 +245,7 @@ struct RecedingCamera::Impl {
     for (int q = 0; q < kEscapeDirections; ++q) {
       const double a = 2 * M_PI * q / kEscapeDirections, cq = std::cos(a), sq = std::sin(a);
       for (long n = 1; n <= samples; ++n) {
-        double d = n * ds_m, u = cu + d * cq, v = cv + d * sq;
+        double d = n * ds_m, u = cam_u_m + d * cq, v = cam_v_m + d * sq;
         if (cameraFree(u, v)) {
           // One sample further when it is free too: the first free sample may touch the box
           // exactly (grid-aligned geometry), which the exact audit counts as a hit.
@@ -264,8 +262,8 @@ struct RecedingCamera::Impl {
     return best_steps != std::numeric_limits<long>::max();
   }
   void nearestIndices(double l, double alpha, int& i, int& j) const {
-    i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, NL - 1);
-    j = grid.alphaIndex(alpha);
+    i = std::clamp(static_cast<int>(std::lround((l - p.l_min_m) / p.l_step_m)), 0, l_count - 1);
+    j = slice_axes.alphaIndex(alpha);
   }
 
   /// The start: the legal configuration nearest to (start_l, start_alpha) at step 0.
@@ -275,228 +273,226 @@ struct RecedingCamera::Impl {
     const Legality L0(*current, first, ct0);
     int i0, j0;
     nearestIndices(p.start_l_m, p.start_alpha_rad, i0, j0);
-    for (int ring = 0; ring < std::max(NL, NA); ++ring)
+    for (int ring = 0; ring < std::max(l_count, alpha_count); ++ring)
       for (int di = -ring; di <= ring; ++di)
         for (int dj = -ring; dj <= ring; ++dj) {
           if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
           const int i = i0 + di, j = j0 + dj;
-          if (i < 0 || j < 0 || i >= NL || j >= NA || !L0.legal(0, i, j)) continue;
-          L0.observerAt(0, i, j, cu, cv);
+          if (i < 0 || j < 0 || i >= l_count || j >= alpha_count || !L0.legal(0, i, j)) continue;
+          L0.observerAt(0, i, j, cam_u_m, cam_v_m);
           return true;
         }
     return false;
   }
 
-  std::optional<CameraStep> step(const TargetState& guide, int steps_left) {
-    if (!message.empty()) return std::nullopt;
-    // The layout in force at the step about to be executed (a box may appear at step 0).
-    bool world_changed = false;
-    while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k + 1) {
-      current = sights[++in_force].sight;
-      kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
-      world_changed = true;
+  /// Recovery, when no first move keeps the predicted guide in sight: over the window, moves
+  /// that need only be free and within v_max, to the soonest configuration that sees the
+  /// predicted guide again (ties: the usual terms). True, with (nu, nv) its first move, if any.
+  bool recover(const Legality& legality, const CTSpace& ct, int window_steps, int i0, int j0, double& nu, double& nv) {
+    cells.begin(static_cast<std::size_t>(window_steps + 1) * slice_cells);
+    std::vector<uint32_t> frontier, next;
+    for (int q = 0; q < kMoves; ++q) {
+      const int i = i0 + kDi[q], j = j0 + kDj[q];
+      if (i < 0 || j < 0 || i >= l_count || j >= alpha_count) continue;
+      double u, v;
+      legality.observerAt(1, i, j, u, v);
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
+      if (c.move != 255 || !moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit) || !cameraFree(u, v)) continue;
+      c.move = static_cast<uint8_t>(q);
+      frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
     }
-    if (k < 0 && !start(guide)) {
-      message = "no legal camera configuration at the start";
-      return std::nullopt;
-    }
-    ++k;
-    const int k_now = k;
-    // Recovery, when no first move keeps the predicted guide in sight: (1) over the window,
-    // moves that need only be free and within v_max, to the soonest configuration that sees
-    // the predicted guide again (ties: the usual terms); its first move is executed.
-    auto recover = [&](const Legality& L, const CTSpace& ct, int W, int i0, int j0, double& nu, double& nv) {
-      cells.begin(static_cast<std::size_t>(W + 1) * S);
-      std::vector<uint32_t> frontier, next;
-      for (int q = 0; q < kMoves; ++q) {
-        const int i = i0 + kDi[q], j = j0 + kDj[q];
-        if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+    std::size_t expansions = 0;
+    for (int m = 1; m <= window_steps && !frontier.empty() && expansions < rp.max_expansions; ++m) {
+      // The first of this slice that sees the predicted guide, nearest the preference.
+      uint32_t goal = UINT32_MAX;
+      double best = 1e300;
+      for (uint32_t idx : frontier) {
+        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
         double u, v;
-        L.observerAt(1, i, j, u, v);
-        WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-        if (c.move != 255 || !moveWithinLimit(u - cu, v - cv, step_limit) || !cameraFree(u, v)) continue;
-        c.move = static_cast<uint8_t>(q);
-        frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
+        legality.observerAt(m, i, j, u, v);
+        const TargetState& g = window_target[static_cast<std::size_t>(m)];
+        if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
+        const ViewPreference pref = preferenceAt(prefs, (k + m) * p.dt_s, p);
+        const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+        if (f < best) best = f, goal = idx;
       }
-      std::size_t expansions = 0;
-      for (int m = 1; m <= W && !frontier.empty() && expansions < rp.max_expansions; ++m) {
-        // The first of this slice that sees the predicted guide, nearest the preference.
-        uint32_t goal = UINT32_MAX;
-        double best = 1e300;
-        for (uint32_t idx : frontier) {
-          const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
-          double u, v;
-          L.observerAt(m, i, j, u, v);
-          const TargetState& g = window_target[static_cast<std::size_t>(m)];
-          if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
-          const ViewPreference pref = preferenceAt(prefs, (k_now + m) * p.dt_s, p);
-          const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
-          if (f < best) best = f, goal = idx;
+      if (goal != UINT32_MAX) {
+        uint32_t idx = goal;
+        for (int q = m; q > 1; --q) {
+          const int rem = static_cast<int>(idx - q * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+          const uint8_t mv = cells.at(idx).move;
+          idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
         }
-        if (goal != UINT32_MAX) {
-          uint32_t idx = goal;
-          for (int q = m; q > 1; --q) {
-            const int rem = static_cast<int>(idx - q * S), i = rem / NA, j = rem - i * NA;
-            const uint8_t mv = cells.at(idx).move;
-            idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
-          }
-          const int rem = static_cast<int>(idx - S), i = rem / NA, j = rem - i * NA;
-          L.observerAt(1, i, j, nu, nv);
-          return true;
-        }
-        if (m == W) break;
-        next.clear();
-        for (uint32_t idx : frontier) {
-          ++expansions;
-          const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
-          double u, v;
-          L.observerAt(m, i, j, u, v);
-          for (int q = 0; q < kMoves; ++q) {
-            const int ni = i + kDi[q], nj = j + kDj[q];
-            if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
-            WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-            if (c.move != 255) continue;
-            double wu, wv;
-            L.observerAt(m + 1, ni, nj, wu, wv);
-            if (!moveWithinLimit(wu - u, wv - v, step_limit) || !cameraFree(wu, wv)) continue;
-            c.move = static_cast<uint8_t>(q);
-            next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-          }
-        }
-        frontier.swap(next);
+        const int rem = static_cast<int>(idx - slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+        legality.observerAt(1, i, j, nu, nv);
+        return true;
       }
-      return false;
-    };
-    // (2) Else follow the guide's trail: towards the latest place the guide was seen at that
-    // the camera can see from where it is (the guide walked from there, so the way is
-    // passable), by the free move within v_max that gets nearest it; staying put if none.
-    auto breadcrumb = [&](double& nu, double& nv) {
-      const TargetState* mark = nullptr;
-      for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
-        if (current->lineOfSight(cu, cv, seen[b].u_m, seen[b].v_m)) {
-          mark = &seen[b];
-          break;
+      if (m == window_steps) break;
+      next.clear();
+      for (uint32_t idx : frontier) {
+        ++expansions;
+        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+        double u, v;
+        legality.observerAt(m, i, j, u, v);
+        for (int q = 0; q < kMoves; ++q) {
+          const int ni = i + kDi[q], nj = j + kDj[q];
+          if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
+          WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+          if (c.move != 255) continue;
+          double wu, wv;
+          legality.observerAt(m + 1, ni, nj, wu, wv);
+          if (!moveWithinLimit(wu - u, wv - v, step_limit) || !cameraFree(wu, wv)) continue;
+          c.move = static_cast<uint8_t>(q);
+          next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
         }
-      double best = mark ? std::hypot(cu - mark->u_m, cv - mark->v_m) : 0;
-      nu = cu, nv = cv;
-      if (!mark) return;
-      for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
-        const double a = q * M_PI / 8, u = cu + step_m * std::cos(a), v = cv + step_m * std::sin(a);
-        if (!cameraFree(u, v)) continue;
-        const double d = std::hypot(u - mark->u_m, v - mark->v_m);
-        if (d < best - 1e-12 && moveWithinLimit(u - cu, v - cv, step_limit)) best = d, nu = u, nv = v;
       }
-    };
-    seen.push_back(guide);
-    const auto t0 = std::chrono::steady_clock::now();
-    // The executed step k: where the camera is, against the real guide.
-    CameraStep s;
-    s.u_m = cu, s.v_m = cv;
-    relativeTo(guide, cu, cv, s.l_m, s.alpha_rad);
+      frontier.swap(next);
+    }
+    return false;
+  }
+
+  /// Else follow the guide's trail: towards the latest place the guide was seen at that the
+  /// camera can see from where it is (the guide walked from there, so the way is passable),
+  /// by the free move within v_max that gets nearest it; (nu, nv) stays put if none.
+  void breadcrumb(double& nu, double& nv) {
+    const TargetState* mark = nullptr;
+    for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
+      if (current->lineOfSight(cam_u_m, cam_v_m, seen[b].u_m, seen[b].v_m)) {
+        mark = &seen[b];
+        break;
+      }
+    double best = mark ? std::hypot(cam_u_m - mark->u_m, cam_v_m - mark->v_m) : 0;
+    nu = cam_u_m, nv = cam_v_m;
+    if (!mark) return;
+    for (int q = 0; q < 16; ++q) {  // 16 directions at full speed
+      const double a = q * M_PI / 8, u = cam_u_m + step_m * std::cos(a), v = cam_v_m + step_m * std::sin(a);
+      if (!cameraFree(u, v)) continue;
+      const double d = std::hypot(u - mark->u_m, v - mark->v_m);
+      if (d < best - 1e-12 && moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit)) best = d, nu = u, nv = v;
+    }
+  }
+
+  /// Step k as executed: where the camera is, against the real guide, recorded in st. When
+  /// the layout changed over the camera, the way out is chosen; false (message set) if none.
+  bool record(const TargetState& guide, bool world_changed, CameraStep& s) {
+    s.u_m = cam_u_m, s.v_m = cam_v_m;
+    relativeTo(guide, cam_u_m, cam_v_m, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
-    const bool free_now = cameraFree(cu, cv);
+    const bool free_now = cameraFree(cam_u_m, cam_v_m);
     if (world_changed) {
       // A box appeared over the camera where it stands (or over it while it was leaving
       // one): it leaves (receding.h's guarantee), by a way out chosen now. The camera is
       // free at every other step (each move is checked in the layout in force).
       escaping = !free_now;
       if (escaping && !chooseExit(guide)) {
-        st.caught_step = k, st.caught_u_m = cu, st.caught_v_m = cv;
+        st.caught_step = k, st.caught_u_m = cam_u_m, st.caught_v_m = cam_v_m;
         char buf[200];
         std::snprintf(buf, sizeof buf,
                       "at step %d an obstacle appeared over the camera at (%.2f, %.2f) and no free position can be "
                       "reached from there without crossing an obstacle that was there before",
-                      k, cu, cv);
+                      k, cam_u_m, cam_v_m);
         message = buf;
-        return std::nullopt;
+        return false;
       }
-    } else if (escaping && cu == exit_u && cv == exit_v) {
+    } else if (escaping && cam_u_m == exit_u && cam_v_m == exit_v) {
       escaping = false;  // out: at the exit (free: the layout has not changed since it was chosen)
     }
     if (free_now && !escaping) free_sight = current;
     // Else (not free, not leaving) a move was not checked against the layout in force: the
     // exact audit after planning (pipeline.cpp) reports it; the step is recorded as it is.
-    s.legal = free_now && current->lineOfSight(cu, cv, guide.u_m, guide.v_m);
+    s.legal = free_now && current->lineOfSight(cam_u_m, cam_v_m, guide.u_m, guide.v_m);
     st.occluded.push_back(s.legal ? 0 : 1);
     st.escaping.push_back(escaping ? 1 : 0);
     st.escape_steps += escaping;
     run = s.legal ? 0 : run + 1;
     st.occluded_steps += !s.legal;
     st.longest_occlusion_steps = std::max(st.longest_occlusion_steps, run);
-    if (steps_left == 0) return s;
-    if (escaping) {
-      // Leaving: a full-speed move along the straight line to the exit, the last one shorter.
-      const double du = exit_u - cu, dv = exit_v - cv, rest_m = std::hypot(du, dv);
-      const double nu = rest_m <= step_m ? exit_u : cu + du / rest_m * step_m;
-      const double nv = rest_m <= step_m ? exit_v : cv + dv / rest_m * step_m;
-      assert(moveWithinLimit(nu - cu, nv - cv, step_limit));
-      cu = nu, cv = nv;
-      kept_path.clear(), kept_prediction.clear();
-      st.window_used.push_back(0);
-      st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-      return s;
-    }
+    return true;
+  }
 
+  /// Leaving a box that appeared over the camera: a full-speed move along the straight line
+  /// to the exit, the last one shorter.
+  void escapeMove() {
+    const double du = exit_u - cam_u_m, dv = exit_v - cam_v_m, rest_m = std::hypot(du, dv);
+    const double nu = rest_m <= step_m ? exit_u : cam_u_m + du / rest_m * step_m;
+    const double nv = rest_m <= step_m ? exit_v : cam_v_m + dv / rest_m * step_m;
+    assert(moveWithinLimit(nu - cam_u_m, nv - cam_v_m, step_limit));
+    cam_u_m = nu, cam_v_m = nv;
+    kept_path.clear(), kept_prediction.clear();
+    st.window_used.push_back(0);
+  }
+
+  /// The window searched at this step [steps], and the guide predicted over it (predicted).
+  int windowSteps(int steps_left) {
     const int ahead = steps_left < 0 ? std::max(window, rp.max_window) : steps_left;  // unknown end: the largest window
-    int W = std::max(1, std::min(window > 0 ? window : ahead, ahead));
-    predictor.predict(seen, W, p.dt_s, predicted);
+    int window_steps = std::max(1, std::min(window > 0 ? window : ahead, ahead));
+    predictor.predict(seen, window_steps, p.dt_s, predicted);
     if (rp.window == 0 && rp.budget_us <= 0) {
       // The whole-tour window ends where the predicted guide would stand in an obstacle or
       // off the map: it cannot walk there, and no camera sees it there, so a search past it
       // could only spend max_expansions and fail (constant turn runs into a wall within
       // tens of metres; the rest of a tour is hundreds of steps).
       const OccupancyGrid& g = current->grid();
-      for (int m = 0; m < W; ++m) {
+      for (int m = 0; m < window_steps; ++m) {
         const int ci = g.cellU(predicted[static_cast<std::size_t>(m)].u_m), cj = g.cellV(predicted[static_cast<std::size_t>(m)].v_m);
         if (!g.inside(ci, cj) || g.isBlocked(ci, cj)) {
-          W = std::max(1, m);
+          window_steps = std::max(1, m);
           break;
         }
       }
-      predicted.resize(static_cast<std::size_t>(W));
+      predicted.resize(static_cast<std::size_t>(window_steps));
     }
-    st.window_used.push_back(W);
-    // Whole-tour window, same prediction as last step: the kept path still holds. (Kept
-    // while it is merely legal for a new prediction, it cost an O(window) check a step and
-    // lost the guide more often than searching again: bench horizon, demo, 98.8 % in view
-    // against 99.7 %.)
-    if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() >= static_cast<std::size_t>(W) + 1 &&
+    return window_steps;
+  }
+
+  /// Whole-tour window, same prediction as last step: the kept path still holds, and the
+  /// camera moves along it (true). (Kept while it is merely legal for a new prediction, it
+  /// cost an O(window) check a step and lost the guide more often than searching again:
+  /// bench horizon, demo, 98.8 % in view against 99.7 %.)
+  bool followKeptPath(int window_steps) {
+    if (rp.window == 0 && rp.budget_us <= 0 && kept_path.size() >= static_cast<std::size_t>(window_steps) + 1 &&
         kept_prediction.size() == kept_path.size()) {  // kept at the last step: from the step now executed on
       bool same = true;
-      for (int m = 0; m < W && same; ++m) {
+      for (int m = 0; m < window_steps && same; ++m) {
         const TargetState &a = kept_prediction[static_cast<std::size_t>(m) + 1], &b = predicted[static_cast<std::size_t>(m)];
         same = a.u_m == b.u_m && a.v_m == b.v_m && a.heading_rad == b.heading_rad;
       }
       if (same) {
         kept_path.erase(kept_path.begin());
         kept_prediction.erase(kept_prediction.begin());
-        cu = kept_path[0].first, cv = kept_path[0].second;
+        cam_u_m = kept_path[0].first, cam_v_m = kept_path[0].second;
         ++st.reused_steps;
-        st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-        return s;
+        return true;
       }
     }
+    return false;
+  }
+
+  /// Best-first over the window's CT'' from the camera's real position (within the step's
+  /// time budget, from t0): the camera moves to the first configuration of the best path
+  /// found or, with no legal first move, as recover (else breadcrumb) says.
+  void searchWindow(const TargetState& guide, int window_steps, std::chrono::steady_clock::time_point t0) {
     kept_path.clear(), kept_prediction.clear();
     window_target.assign(1, guide);
     window_target.insert(window_target.end(), predicted.begin(), predicted.end());
-    const CTSpace ct = makeCTSpace(W + 1, p);
-    const Legality L(*current, window_target, ct);
+    const CTSpace ct = makeCTSpace(window_steps + 1, p);
+    const Legality legality(*current, window_target, ct);
     double l_now, a_now;
-    relativeTo(guide, cu, cv, l_now, a_now);
+    relativeTo(guide, cam_u_m, cam_v_m, l_now, a_now);
     int i0, j0;
     nearestIndices(l_now, a_now, i0, j0);
-    cells.begin(static_cast<std::size_t>(W + 1) * S);
+    cells.begin(static_cast<std::size_t>(window_steps + 1) * slice_cells);
     std::size_t exact = 0;
     auto legalAt = [&](WindowCells::Cell& c, int m, int i, int j) {
       if (c.legality == 0) {
         ++legality_checks;
-        c.legality = L.evaluate(m, i, j, &exact) ? 1 : 2;
+        c.legality = legality.evaluate(m, i, j, &exact) ? 1 : 2;
       }
       return c.legality == 1;
     };
     auto termsOf = [&](int m, int i, int j, double f4_m) {
       const ViewPreference pref = preferenceAt(prefs, (k + m) * p.dt_s, p);
-      return pref.w[0] * double(W - m) / W + pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l +
+      return pref.w[0] * double(window_steps - m) / window_steps + pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l +
              pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a +
              (f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0);
     };
@@ -504,7 +500,7 @@ struct RecedingCamera::Impl {
       int illegal = 0;
       for (int q = 1; q < kMoves; ++q) {
         const int ni = i + kDi[q], nj = j + kDj[q];
-        if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) {
+        if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) {
           ++illegal;
           continue;
         }
@@ -521,7 +517,7 @@ struct RecedingCamera::Impl {
       if (c.move != 255) return;
       c.move = move;
       double f = termsOf(m, i, j, f4_m);
-      if (m == W) f += marginAt(m, i, j);
+      if (m == window_steps) f += marginAt(m, i, j);
       open.push_back(openKey(static_cast<float>(f), static_cast<uint32_t>(ct.index(m, i, j))));
       std::push_heap(open.begin(), open.end(), std::greater<uint64_t>());
     };
@@ -529,12 +525,12 @@ struct RecedingCamera::Impl {
     open.clear();
     for (int q = 0; q < kMoves; ++q) {
       const int i = i0 + kDi[q], j = j0 + kDj[q];
-      if (i < 0 || j < 0 || i >= NL || j >= NA) continue;
+      if (i < 0 || j < 0 || i >= l_count || j >= alpha_count) continue;
       double u, v;
-      L.observerAt(1, i, j, u, v);
-      const double moved = std::hypot(u - cu, v - cv);
+      legality.observerAt(1, i, j, u, v);
+      const double moved = std::hypot(u - cam_u_m, v - cam_v_m);
       WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-      if (!moveWithinLimit(u - cu, v - cv, step_limit) || !legalAt(c, 1, i, j)) continue;
+      if (!moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit) || !legalAt(c, 1, i, j)) continue;
       push(1, i, j, static_cast<uint8_t>(q), f4Of(l_now, a_now, ct.lOf(i), ct.alphaOf(j), moved));
     }
     uint32_t goal = UINT32_MAX, best = UINT32_MAX;
@@ -549,22 +545,22 @@ struct RecedingCamera::Impl {
       const uint32_t idx = static_cast<uint32_t>(open.back());
       open.pop_back();
       ++expansions;
-      const int m = static_cast<int>(idx / S);
-      const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+      const int m = static_cast<int>(idx / slice_cells);
+      const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
       if (m > best_m) best_m = m, best = idx;  // the deepest first reached: its f was the least there
-      if (m == W) {
+      if (m == window_steps) {
         goal = idx;
         break;
       }
       double u, v;
-      L.observerAt(m, i, j, u, v);
+      legality.observerAt(m, i, j, u, v);
       for (int q = 0; q < kMoves; ++q) {
         const int ni = i + kDi[q], nj = j + kDj[q];
-        if (ni < 0 || nj < 0 || ni >= NL || nj >= NA) continue;
+        if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
         WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
         if (c.move != 255) continue;
         double nu, nv;
-        L.observerAt(m + 1, ni, nj, nu, nv);
+        legality.observerAt(m + 1, ni, nj, nu, nv);
         const double moved = std::hypot(nu - u, nv - v);
         if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, m + 1, ni, nj)) continue;
         push(m + 1, ni, nj, static_cast<uint8_t>(q), f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved));
@@ -579,29 +575,63 @@ struct RecedingCamera::Impl {
       std::vector<std::pair<double, double>> path;  // slices m .. 1
       uint32_t idx = end;
       for (;;) {
-        const int m = static_cast<int>(idx / S);
-        const int rem = static_cast<int>(idx - m * S), i = rem / NA, j = rem - i * NA;
+        const int m = static_cast<int>(idx / slice_cells);
+        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
         double u, v;
-        L.observerAt(m, i, j, u, v);
+        legality.observerAt(m, i, j, u, v);
         path.push_back({u, v});
         if (m == 1) break;
         const uint8_t q = cells.at(idx).move;
         idx = static_cast<uint32_t>(ct.index(m - 1, i - kDi[q], j - kDj[q]));
       }
-      cu = path.back().first, cv = path.back().second;
+      cam_u_m = path.back().first, cam_v_m = path.back().second;
       if (rp.window == 0 && rp.budget_us <= 0 && goal != UINT32_MAX) {
         // A path to the window's end (the tour's, or where the prediction runs into an
-        // obstacle): kept (slices 1..W, steps k + 1 .. k + W) with the prediction it was planned on.
+        // obstacle): kept (slices 1..W, steps k + 1 .. k + W, W = window_steps) with the
+        // prediction it was planned on.
         kept_path.assign(path.rbegin(), path.rend());
         kept_prediction = predicted;
       }
     } else {
       // No legal first move: the least bad one (recover).
       ++st.fallback_steps;
-      double nu = cu, nv = cv;
-      if (!recover(L, ct, W, i0, j0, nu, nv)) breadcrumb(nu, nv);
-      cu = nu, cv = nv;
+      double nu = cam_u_m, nv = cam_v_m;
+      if (!recover(legality, ct, window_steps, i0, j0, nu, nv)) breadcrumb(nu, nv);
+      cam_u_m = nu, cam_v_m = nv;
     }
+  }
+
+  std::optional<CameraStep> step(const TargetState& guide, int steps_left) {
+    if (!message.empty()) return std::nullopt;
+    // The layout in force at the step about to be executed (a box may appear at step 0).
+    bool world_changed = false;
+    while (in_force + 1 < sights.size() && sights[in_force + 1].from_step <= k + 1) {
+      current = sights[++in_force].sight;
+      kept_path.clear(), kept_prediction.clear();  // planned in a world that changed
+      world_changed = true;
+    }
+    if (k < 0 && !start(guide)) {
+      message = "no legal camera configuration at the start";
+      return std::nullopt;
+    }
+    ++k;
+    seen.push_back(guide);
+    const auto t0 = std::chrono::steady_clock::now();
+    CameraStep s;
+    if (!record(guide, world_changed, s)) return std::nullopt;
+    if (steps_left == 0) return s;
+    if (escaping) {
+      escapeMove();
+      st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      return s;
+    }
+    const int window_steps = windowSteps(steps_left);
+    st.window_used.push_back(window_steps);
+    if (followKeptPath(window_steps)) {
+      st.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      return s;
+    }
+    searchWindow(guide, window_steps, t0);
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     st.step_us.push_back(us);
     if (rp.budget_us > 0) {  // anytime: the window follows the budget
