@@ -56,7 +56,7 @@ struct PaperF4 {
 /// pulls from the predecessors, the executor's viability pass from the successors. The move
 /// is a double so the loop stays in one lane width; no branch and no aliasing, so it vectorises.
 template <class F4>
-__attribute__((target_clones("avx2", "default"))) void relaxMoveRow(
+__attribute__((always_inline)) inline void relaxMoveRowKernel(
     const double* __restrict other_cost, const double* __restrict from_u, const double* __restrict from_v,
     const double* __restrict to_u, const double* __restrict to_v, double* __restrict best,
     double* __restrict best_move, int ja, int jb, F4 f4, double limit_m, int m) {
@@ -68,6 +68,35 @@ __attribute__((target_clones("avx2", "default"))) void relaxMoveRow(
     best[j] = better ? cost : best[j];
     best_move[j] = better ? move : best_move[j];
   }
+}
+
+/// relaxMoveRowKernel compiled for AVX2 (no FMA: moveWithinLimit rounds as in scalar code).
+template <class F4>
+__attribute__((target("avx2"))) void relaxMoveRowAvx2(const double* other_cost, const double* from_u,
+                                                      const double* from_v, const double* to_u, const double* to_v,
+                                                      double* best, double* best_move, int ja, int jb, F4 f4,
+                                                      double limit_m, int m) {
+  relaxMoveRowKernel(other_cost, from_u, from_v, to_u, to_v, best, best_move, ja, jb, f4, limit_m, m);
+}
+
+/// relaxMoveRowKernel for the build's default target.
+template <class F4>
+void relaxMoveRowDefault(const double* other_cost, const double* from_u, const double* from_v, const double* to_u,
+                         const double* to_v, double* best, double* best_move, int ja, int jb, F4 f4, double limit_m,
+                         int m) {
+  relaxMoveRowKernel(other_cost, from_u, from_v, to_u, to_v, best, best_move, ja, jb, f4, limit_m, m);
+}
+
+/// relaxMoveRowKernel, its AVX2 build when the CPU has AVX2. (Chosen by hand: clang clones
+/// no template with target_clones, nor calls a clone defined in another file.)
+template <class F4>
+void relaxMoveRow(const double* other_cost, const double* from_u, const double* from_v, const double* to_u,
+                  const double* to_v, double* best, double* best_move, int ja, int jb, F4 f4, double limit_m, int m) {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2)
+    relaxMoveRowAvx2(other_cost, from_u, from_v, to_u, to_v, best, best_move, ja, jb, f4, limit_m, m);
+  else
+    relaxMoveRowDefault(other_cost, from_u, from_v, to_u, to_v, best, best_move, ja, jb, f4, limit_m, m);
 }
 
 /// A rectangle of CT'' slice indices, inclusive; empty when i0 > i1.
