@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "model_args.h"
+#include "tourgen/pipeline/plan_report.h"
 
 namespace tourgen::cli {
 
@@ -29,10 +30,11 @@ int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder
     printError(t.diag, "");
     return kExitBadInput;
   }
-  if (!writePlanFiles(t, folder.path(), report, out)) {
+  if (!writePlanFiles(t, folder.path(), out)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
+  report = planReport(t);
   return kExitOk;
 }
 
@@ -51,7 +53,8 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
     std::printf("  box appears  %s at %.1f s (step %d)%s; the guide and camera re-planned\n", b.label.c_str(), b.at_s, b.step,
                 b.blocks_sight ? ", blocking sight" : ", below the sight band");
   if (!t.edits.empty())
-    std::printf("  re-planning  guide %.1f ms, camera %.1f ms\n", 1e3 * t.replan_guide_s, 1e3 * t.replan_camera_s);
+    std::printf("  re-planning  guide %.1f ms, camera %.1f ms\n", 1e3 * t.stage_times.seconds("replan_guide"),
+                1e3 * t.stage_times.seconds("replan_camera"));
   if (cam.kind == PlannerKind::Receding) {
     const RecedingStats& rs = t.receding;
     const StepTimes st = summarizeStepTimes(rs.step_us);
@@ -104,8 +107,9 @@ void printPlanSummary(const PlannedTour& t, const std::string& out) {
   }
   char smoothing_s[48] = "";
   if (t.smoothed) std::snprintf(smoothing_s, sizeof smoothing_s, ", smoothing %.3f s", t.smoothing.seconds);
-  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s%s\n", t.load_s, t.layout_s, plan.plan_s,
-              cam.plan_s, smoothing_s);
+  const StageTimes& st = t.stage_times;
+  std::printf("  times        load %.3f s, layout %.3f s, guide %.3f s, camera %.3f s%s\n", st.seconds("load"),
+              st.seconds("layout"), st.seconds("guide"), st.seconds("camera"), smoothing_s);
   std::printf("  files        guide.csv camera.csv tour.wrl tour.x3d camera_keyframes.json report.json map.svg map.png\n"
               "               walk/sight .pgm .yaml layout.json obstacles.json%s\n",
               t.online_mode.empty() ? (t.smoothed ? "\n               camera_raw.csv" : "")

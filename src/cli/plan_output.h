@@ -17,8 +17,9 @@ int exitStatusOf(PipelineStatus status, const Diagnostics& diag);
 /// 0, or 2 after printing the message. Before planning, so a refused folder costs nothing.
 int checkOutput(PlannedTour& t, const std::string& out);
 
-/// Starts the staged output folder `out` and writes the plan's files into it: 0, or the
-/// exit status after printing the message.
+/// Starts the staged output folder `out` and writes the plan's files into it, and `report`
+/// becomes report.json's plan figures (planReport): 0, or the exit status after printing
+/// the message.
 int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report);
 
 /// The plan's summary lines on stdout, and its warnings.

@@ -3,6 +3,8 @@
 # -> plan files -> frame poses -> frames. A library: statuses and diagnostics, no printing.
 find_package(nlohmann_json REQUIRED)
 add_library(tourgen_pipeline pipeline.cpp tour_setup.cpp plan_csv.cpp command_steps.cpp frame_poses.cpp render_frames.cpp online_run.cpp world_edits.cpp)
+# The planning stages behind pipeline.h: the walk, the camera, the plan files, report.json.
+target_sources(tourgen_pipeline PRIVATE plan_walk.cpp plan_camera.cpp plan_files.cpp plan_report.cpp)
 add_library(tourgen::pipeline ALIAS tourgen_pipeline)
 target_include_directories(tourgen_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tourgen_pipeline

@@ -49,7 +49,7 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
     t.diag.error(tour.file, 0, "internal error: the on-line executor refuses the plan (" + exec.message() + ")");
     return PipelineStatus::Internal;
   }
-  t.online_precompute_s = exec.precomputeSeconds();
+  t.stage_times.add("online_precompute", exec.precomputeSeconds());
   t.online_rows.clear();
   for (const OnlineCommandRow& c : per_step) {
     const OnlineStepResult r = exec.step({c.dl_m, radians(c.dalpha_deg)});
@@ -131,7 +131,7 @@ nlohmann::json onlineReport(const PlannedTour& t) {
                                    {"out_of_range", c.out_of_range}}},
                       {"visited_per_step", own_visited},
                       {"microseconds_per_step", own_us},
-                      {"precompute_s", t.online_precompute_s}};
+                      {"precompute_s", t.stage_times.seconds("online_precompute")}};
   if (t.online_mode == "viability") {
     j["paper_mode_would_refuse_although_safe"] = {{"compared", c.paper_compared}, {"refused_safe", c.paper_refused_safe}};
     // Not the mode's own figures: what deciding every command as Figure 5 also took.

@@ -173,7 +173,7 @@ PipelineStatus applyWorldEdits(PlannedTour& t) {
       out.duration_s = out.samples.back().t_s;
       t.walk = std::move(out);
     }
-    t.replan_guide_s += secondsSince(t0);
+    t.stage_times.add("replan_guide", secondsSince(t0));
     t.edits.push_back(b);
     t.walk_after.push_back(walk);
     t.sight_after.push_back(sight);
@@ -201,7 +201,7 @@ PipelineStatus replanCameraAtEdits(PlannedTour& t, const CameraRequest& base, Ca
     req.params.start_l_m = c.l_m, req.params.start_alpha_rad = c.alpha_rad;
     for (ViewPreference& p : req.prefs) p.from_s -= k * dt, p.to_s -= k * dt;  // the rest's clock starts at the step
     CameraPlan next = planCamera(req);
-    t.replan_camera_s += secondsSince(t0);
+    t.stage_times.add("replan_camera", secondsSince(t0));
     const std::string where = "online.edits[" + std::to_string(b.index) + "] (" + quoteUserText(b.label) + ")";
     if (!next.found) {
       diag.error(tour.file, b.line,

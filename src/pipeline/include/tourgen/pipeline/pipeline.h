@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tourgen/base/diagnostics.h"
+#include "tourgen/base/stage_timer.h"
 #include "tourgen/guide/guide.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
@@ -95,7 +96,6 @@ struct PlannedTour {
   std::vector<std::unique_ptr<DistanceMap>> dm_after;
   std::vector<std::unique_ptr<SightIndex>> sight_index_after;
   std::vector<std::vector<TargetState>> known_targets;
-  double replan_guide_s = 0, replan_camera_s = 0;
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
@@ -126,17 +126,35 @@ struct PlannedTour {
   CameraPlan camera_as_planned;
   std::vector<OnlineRow> online_rows;
   OnlineCounts online_counts;
-  double online_precompute_s = 0;
-  double load_s = 0, layout_s = 0;
-  double distance_map_s = 0;  ///< building the distance map this time (0: kept from the last plan)
-  double checks_s = 0;        ///< after the camera's search: audits, on-line commands, smoothing, angles
-  double files_s = 0, map_s = 0;  ///< writePlanFiles: the files, then map.svg and map.png
-  std::vector<std::string> map_tiles;  ///< a large map's tiles written (map_tiles/<name>.png)
+  /// Wall times [s] by stage, in the order they ran: kPlanStages (plan_report.h: "load",
+  /// "layout", "guide", "distance_map" with the sight index, "camera" the search, "checks"
+  /// its audits, on-line commands, smoothing and angles, "files", "map"), and "replan_guide",
+  /// "replan_camera" (online.edits), "online_precompute" (the on-line executor's).
+  StageTimes stage_times;
+  /// stage_times' "load" and "layout", and the distance map's build this time (0: kept from
+  /// the last plan), as tourgen serve reads them.
+  double load_s = 0, layout_s = 0, distance_map_s = 0;
+  /// What writePlanFiles wrote into tour.wrl/x3d and camera_keyframes.json (report.json's
+  /// "export"), and a large map's tiles (map_tiles/<name>.png) with their extents.
+  struct ExportFigures {
+    std::string model_url;  ///< relative to the output folder, else file:; "" when embedded
+    std::string warning;    ///< why the URL is not relative ("" when it is)
+    bool model_embedded = false;
+    std::size_t camera_keys = 0, camera_steps = 0, guide_keys = 0;  ///< steps: before decimation
+    double position_tolerance_m = 0, angle_tolerance_rad = 0;       ///< the decimation's
+  };
+  ExportFigures exported;
+  struct MapTileArea {
+    double u0_m = 0, v0_m = 0, u1_m = 0, v1_m = 0;  ///< the part of the map it shows
+  };
+  std::vector<std::string> map_tiles;
+  std::vector<MapTileArea> map_tile_areas;  ///< map_tiles' extents, in the same order
+  /// When the command began (readTour): report.json's "total" is the time since.
   std::chrono::steady_clock::time_point t_all;
   /// Re-planning (tourgen serve): what the scene and layouts were made from (the model, its
   /// load and layout settings), and the distance map (its bins and reach). planWalk keeps
   /// t.scene and t.layout when a new tour asks for the same world, planCameraOf keeps t.dm
-  /// when it asks for the same map; load_s, layout_s and distance_map_s are then 0.
+  /// when it asks for the same map; "load", "layout" and distance_map_s are then 0.
   std::string world_key, dm_key;
 };
 
@@ -151,14 +169,14 @@ PipelineStatus readTour(const std::string& path, PlannedTour& t);
 /// Plans the tour read into `t`: planWalk, then planCameraOf.
 PipelineStatus planTour(const PipelineOptions& options, PlannedTour& t);
 
-/// The first half: loads the model, slices the layouts, plans the guide's walk (t.scene,
-/// t.layout, t.gp, t.walk, t.target, t.op). Positions outside the model and a tour of zero
-/// length are BadInput, a stop the guide cannot reach Infeasible.
+/// The first half (plan_walk.cpp): loads the model, slices the layouts, plans the guide's
+/// walk (t.scene, t.layout, t.gp, t.walk, t.target, t.op). Positions outside the model and a
+/// tour of zero length are BadInput, a stop the guide cannot reach Infeasible.
 PipelineStatus planWalk(PlannedTour& t);
 
-/// The second half: the distance map and sight index, the camera plan (paper §3–4),
-/// its exact audit, and the view angle beta within the rendered frame (t.dm, t.sight,
-/// t.camera_as_executed, t.planner). Needs planWalk's results.
+/// The second half (plan_camera.cpp): the distance map and sight index, the camera plan
+/// (paper §3–4), its exact audit, and the view angle beta within the rendered frame (t.dm,
+/// t.sight, t.camera_as_executed, t.planner). Needs planWalk's results.
 PipelineStatus planCameraOf(const PipelineOptions& options, PlannedTour& t);
 
 /// The largest view angle beta [rad] that keeps the guide in a frame of frame_w x frame_h
@@ -171,10 +189,10 @@ double maxViewAngle(const Tour& tour, int frame_w, int frame_h);
 void viewAngles(CameraPlan& cam, const std::vector<TargetState>& target, const ObserverParams& op, double max_beta_rad,
                 double framing_rad, bool smoothed);
 
-/// The plan's files in `dir` (layouts, guide.csv, camera.csv, tour.wrl/x3d,
-/// camera_keyframes.json, map.svg/png), and its figures in `report` (report.json is the
-/// caller's: later stages add to it). False with one error in t.diag, naming `shown_as`
-/// (the folder as the user knows it; `dir` when empty).
-bool writePlanFiles(PlannedTour& t, const std::string& dir, nlohmann::json& report, const std::string& shown_as = "");
+/// The plan's files in `dir` (plan_files.cpp: layouts, guide.csv, camera.csv, tour.wrl/x3d,
+/// camera_keyframes.json, map.svg/png), what they hold in t.exported and t.map_tiles (for
+/// planReport, plan_report.h). False with one error in t.diag, naming `shown_as` (the folder
+/// as the user knows it; `dir` when empty).
+bool writePlanFiles(PlannedTour& t, const std::string& dir, const std::string& shown_as = "");
 
 }  // namespace tourgen

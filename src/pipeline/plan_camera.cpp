@@ -1,0 +1,349 @@
+// The second half of planning: the sight index, the camera's search (paper §3–4), its
+// audits, the on-line commands, smoothing and the view angles (see pipeline.h).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "map_point_text.h"
+#include "tourgen/base/stage_timer.h"
+#include "tourgen/base/units.h"
+#include "tourgen/layout/audit.h"
+#include "tourgen/observer/receding.h"
+#include "tourgen/pipeline/online_run.h"
+#include "tourgen/pipeline/pipeline.h"
+#include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/pipeline/world_edits.h"
+
+namespace tourgen {
+namespace {
+
+// The smoothed camera's look direction (dampViewAngles): its time scale [s], and the yaw
+// acceleration aimed at [deg/s²].
+constexpr double kViewTimeScaleS = 0.8, kMaxYawAccelDegps2 = 90;
+
+/// " near \"Rack_R4\"": the named object whose footprint is nearest to the map point,
+/// for messages (empty when nothing named is within 5 m).
+std::string nearObject(const Layout& layout, double u, double v) {
+  double best = 5.0;
+  std::string name;
+  const OccupancyGrid& g = layout.walk_grid;
+  const double map_area = g.width * g.cell_m * g.height * g.cell_m;
+  for (const ObjectFootprint& f : layout.footprints) {
+    if (f.name.empty() || f.name.find('#') != std::string::npos) continue;
+    if ((f.max_u_m - f.min_u_m) * (f.max_v_m - f.min_v_m) > 0.25 * map_area) continue;  // floors, halls
+    const double du = std::max({f.min_u_m - u, 0.0, u - f.max_u_m}), dv = std::max({f.min_v_m - v, 0.0, v - f.max_v_m});
+    const double d = std::hypot(du, dv);
+    if (d < best) best = d, name = f.name;
+  }
+  return name.empty() ? std::string() : " near " + quoteUserText(name);
+}
+
+/// Preference windows: the later one applies where two overlap (preferenceAt), and one that
+/// starts after the walk never applies; both are said, as warnings at the window's line.
+void warnPreferenceWindows(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const std::vector<PreferenceWindow>& w = tour.preferences;
+  const double end_s = t.target.empty() ? 0 : (t.target.size() - 1) * t.op.dt_s;
+  char buf[1024];
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (w[i].from_s >= end_s + 1e-9) {
+      std::snprintf(buf, sizeof buf, "preferences[%zu] starts at %g s, after the tour ends (%.1f s): it never applies", i,
+                    w[i].from_s, end_s);
+      t.diag.warning(tour.file, w[i].line, buf);
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (w[i].from_s < w[j].to_s - 1e-9 && w[j].from_s < w[i].to_s - 1e-9) {
+        std::snprintf(buf, sizeof buf,
+                      "preferences[%zu] (%g-%g s) overlaps preferences[%zu] (%g-%g s); where they overlap, "
+                      "preferences[%zu] applies",
+                      i, w[i].from_s, w[i].to_s, j, w[j].from_s, w[j].to_s, i);
+        t.diag.warning(tour.file, w[i].line, buf);
+        break;
+      }
+  }
+}
+
+/// A view distance beyond the map's diagonal sees nothing more and only makes CT'' larger
+/// (camera.distance.max 1e5 asked for gigabytes and could end in a false "no path"): t.op's
+/// is cut to the diagonal, with a warning.
+void capViewDistance(PlannedTour& t) {
+  const OccupancyGrid& sg = t.layout->sight_grid;
+  const double diagonal = std::hypot(sg.width, sg.height) * sg.cell_m;
+  if (t.op.l_max_m > diagonal && diagonal >= t.op.l_min_m) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "camera.distance.max %.1f m is longer than the map's diagonal (%.1f m); using %.1f m",
+                  t.op.l_max_m, diagonal, diagonal);
+    t.diag.warning(t.tour->file, t.tour->camera.distance_line, buf);
+    t.op.l_max_m = diagonal;
+    t.op.start_l_m = std::min(t.op.start_l_m, diagonal);
+  }
+}
+
+/// t.dm and t.sight for the sight layout (stage "distance_map"). The distance map: one bin
+/// per camera angle step (at most 180), and no more than 512 MB; below 24 bins it would
+/// settle too little to pay off, so none is built (the plan is the same, the exact tests
+/// decide everything). It is kept when the same bins and reach are asked again (t.dm_key).
+void buildSightIndex(const PipelineOptions& req, PlannedTour& t) {
+  const ScopedStageTimer timer(t.stage_times, "distance_map");
+  const Layout& layout = *t.layout;
+  const ObserverParams& op = t.op;
+  std::unique_ptr<DistanceMap>& dm = t.dm;
+  const double cells = static_cast<double>(layout.sight_grid.width) * layout.sight_grid.height;
+  const int dm_bins =
+      static_cast<int>(std::min({180.0, std::round(360.0 / t.tour->camera.angle_step_deg), std::floor(512e6 / cells)}));
+  t.distance_map_s = 0;
+  if (req.distance_map && t.planner != "reactive" && dm_bins >= 24) {
+    char key[64];
+    std::snprintf(key, sizeof key, "%d %.17g", dm_bins, op.l_max_m);
+    if (!dm || t.dm_key != key) {
+      dm = std::make_unique<DistanceMap>(layout.sight_grid, dm_bins, op.l_max_m);
+      t.dm_key = key, t.distance_map_s = dm->buildSeconds();
+    }
+  } else {
+    dm.reset(), t.dm_key.clear();
+  }
+  t.sight = std::make_unique<SightIndex>(layout.sight_grid, op.camera_radius_m, dm.get());
+  // A map too large for the distance map (a plant): exact rays cached per (step, alpha)
+  // instead (8 bytes each); --no-distance-map keeps the paper's segment test per cell.
+  t.sight->setExactRays(req.distance_map && t.planner != "reactive");
+}
+
+/// The layouts after each obstacle that appears (online.edits), indexed like the first;
+/// timed as part of the re-planning ("replan_camera"). No distance map: building one again
+/// would take longer than the search it speeds up (the plans are the same without it).
+void indexLayoutsAfterEdits(PlannedTour& t) {
+  t.dm_after.clear(), t.sight_index_after.clear();
+  for (const OccupancyGrid& g : t.sight_after) {
+    const ScopedStageTimer timer(t.stage_times, "replan_camera");
+    t.dm_after.push_back(nullptr);
+    t.sight_index_after.push_back(std::make_unique<SightIndex>(g, t.op.camera_radius_m, nullptr));
+  }
+}
+
+/// t.camera_as_executed searched by t.planner (stage "camera", as the planner timed it):
+/// the receding camera on the walk revealed step by step, the others on the walk known in
+/// advance, re-planned at each edit. BadInput for on-line commands it cannot take.
+PipelineStatus searchCamera(const PipelineOptions& req, PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const std::vector<ViewPreference> prefs = preferencesOf(tour);
+  const bool edited = !t.edits.empty();
+  if (edited && wantsOnline(tour, req)) {
+    t.diag.error(tour.file, tour.online_line,
+                 "online.mode and commands execute a plan made in advance; with online.edits the plan changes as boxes "
+                 "appear: give one or the other");
+    return PipelineStatus::BadInput;
+  }
+  if (t.planner == "receding") {
+    // The guide's motion unknown in advance (observer/receding.h): revealed step by step.
+    if (wantsOnline(tour, req)) {
+      t.diag.error(tour.file, tour.online_line,
+                   "online.mode and commands execute a plan made in advance; the receding camera plans on-line itself: "
+                   "use planner best-first or optimal with them, or remove them");
+      return PipelineStatus::BadInput;
+    }
+    RecedingParams rp;
+    rp.window = tour.camera.window, rp.budget_us = tour.camera.budget_us;
+    ConstantTurnPredictor predictor;
+    std::vector<SightChange> world{{0, t.sight.get()}};  // it sees each box when it appears
+    for (std::size_t i = 0; i < t.edits.size(); ++i) world.push_back({t.edits[i].step, t.sight_index_after[i].get()});
+    t.camera_as_executed = planReceding(world, t.target, t.op, prefs, rp, predictor, &t.receding);
+    t.stage_times.add("camera", t.camera_as_executed.plan_s);
+    // A box over the camera: left (a warning) or it shut the camera in (exit 3, which and when).
+    return reportRecedingEscapes(t);
+  }
+  // With online.edits the camera is planned on the walk known before the first box, and
+  // re-planned from its configuration when each appears (world_edits.h).
+  CameraRequest creq;
+  creq.kind = t.planner == "optimal" ? PlannerKind::Optimal : t.planner == "reactive" ? PlannerKind::Reactive : PlannerKind::BestFirst;
+  const bool reactive = creq.kind == PlannerKind::Reactive;  // no look-ahead: the walk as it happens
+  creq.sight = t.sight.get(), creq.target = edited && !reactive ? &t.known_targets[0] : &t.target, creq.params = t.op;
+  creq.prefs = prefs, creq.max_nodes = req.max_nodes, creq.time_budget_s = req.time_budget_s;
+  t.camera_as_executed = planCamera(creq);
+  t.stage_times.add("camera", t.camera_as_executed.plan_s);
+  if (edited && t.camera_as_executed.found) return replanCameraAtEdits(t, creq, t.camera_as_executed);
+  return PipelineStatus::Ok;
+}
+
+/// A search that found no path, said for the user: settings that make a CT'' the planners
+/// do not take BadInput, a budget used up or no path Infeasible (where, when and why).
+PipelineStatus checkFound(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const CameraPlan& cam = t.camera_as_executed;
+  const ObserverParams& op = t.op;
+  const std::vector<TargetState>& target = t.target;
+  char buf[1024];
+  if (cam.status == CameraStatus::TooLarge || cam.status == CameraStatus::BadRequest) {
+    t.diag.error(tour.file, 0,
+                 "the camera cannot be planned with these settings (" + cam.message +
+                     "); make the tour shorter or time_step larger, or camera.distance's range, camera.angle.range or "
+                     "layout.cell coarser");
+    return PipelineStatus::BadInput;
+  }
+  if (cam.status == CameraStatus::BudgetExhausted) {
+    std::snprintf(buf, sizeof buf, "the %s camera planner used up its budget at t = %.1f s without a path; give it more",
+                  t.planner.c_str(), std::max(cam.fail_step, 0) * op.dt_s);
+    t.diag.error(tour.file, 0, buf);
+    return PipelineStatus::Infeasible;
+  }
+  if (cam.found) return PipelineStatus::Ok;
+  const int k = std::clamp(cam.fail_step, 0, static_cast<int>(target.size()) - 1);
+  // A guide turning on the spot swings a far camera faster than v_max allows: say so.
+  std::string turning;
+  if (k > 0 && std::hypot(target[k].u_m - target[k - 1].u_m, target[k].v_m - target[k - 1].v_m) < 1e-6) {
+    const double rate = std::fabs(std::remainder(target[k].heading_rad - target[k - 1].heading_rad, 2 * M_PI)) / op.dt_s;
+    if (rate > 1e-6) {
+      char tb[200];
+      std::snprintf(tb, sizeof tb, " (the guide turns on the spot there at %.0f deg/s: a camera %.1f m away must move %.2f m/s)",
+                    degrees(rate), op.start_l_m, rate * op.start_l_m);
+      turning = tb;
+    }
+  }
+  std::snprintf(buf, sizeof buf,
+                "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s%s, no camera "
+                "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
+                "raise camera.v_max or move the stop",
+                t.planner.c_str(), k * op.dt_s, xzText(target[k].u_m, target[k].v_m).c_str(),
+                nearObject(*t.layout, target[k].u_m, target[k].v_m).c_str(), turning.c_str(), op.l_min_m, op.l_max_m,
+                op.v_max_mps);
+  t.diag.error(tour.file, 0, buf);
+  return PipelineStatus::Infeasible;
+}
+
+/// What the receding camera guarantees whatever the guide does, audited exactly: no move
+/// over v_max, the camera's disk never in an obstacle (occluded steps are its honest record)
+/// but while it leaves a box that appeared over it (receding.h; reportRecedingEscapes named
+/// each). Internal when it fails.
+PipelineStatus auditReceding(PlannedTour& t) {
+  const CameraPlan& cam = t.camera_as_executed;
+  std::vector<std::unique_ptr<ObstacleAudit>> exact;
+  exact.push_back(std::make_unique<ObstacleAudit>(t.layout->sight_grid));
+  for (const OccupancyGrid& g : t.sight_after) exact.push_back(std::make_unique<ObstacleAudit>(g));
+  int inside = 0;
+  std::size_t in_force = 0;
+  for (std::size_t k = 0; k < cam.steps.size(); ++k) {
+    while (in_force < t.edits.size() && static_cast<std::size_t>(t.edits[in_force].step) <= k) ++in_force;
+    const bool leaving = k < t.receding.escaping.size() && t.receding.escaping[k];
+    // diskClear tests the obstacles' edges; a disk wholly inside a box standing in a room
+    // passes it, so the centre's cell is asked too (a blocked cell is in an obstacle).
+    const OccupancyGrid& g = in_force == 0 ? t.layout->sight_grid : t.sight_after[in_force - 1];
+    const double u = cam.steps[k].u_m, v = cam.steps[k].v_m;
+    const bool centre_blocked = !g.inside(g.cellU(u), g.cellV(v)) || g.isBlocked(g.cellU(u), g.cellV(v));
+    inside += !leaving && (centre_blocked || !exact[in_force]->diskClear(u, v, std::max(t.op.camera_radius_m, 1e-9)));
+  }
+  if (inside || cam.vmax_violations) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "internal error: the receding camera failed its audit (%d steps in an obstacle, %d speed violations)",
+                  inside, cam.vmax_violations);
+    t.diag.error(t.tour->file, 0, buf);
+    return PipelineStatus::Internal;
+  }
+  return PipelineStatus::Ok;
+}
+
+/// The found path's exact audit: a known-motion plan's step by step (against the layout in
+/// force at each step when boxes appear), the receding camera's guarantee.
+PipelineStatus auditCamera(PlannedTour& t) {
+  CameraPlan& cam = t.camera_as_executed;
+  if (cam.kind != PlannerKind::Reactive) {
+    if (!t.edits.empty()) auditAcrossEdits(t, cam);  // each step against the layout in force then
+    else auditCameraPlan(t.layout->sight_grid, t.target, t.op, cam);
+  }
+  return cam.kind == PlannerKind::Receding ? auditReceding(t) : PipelineStatus::Ok;
+}
+
+/// The path as written: smoothed (smoothing.h) when the tour asks and the plan allows, then
+/// the view angle beta of every step within `max_beta`, and the motion figures of both.
+/// The raw path is kept for the figures (and camera_raw.csv); the view angle of a smoothed
+/// path follows the offline look direction (dampViewAngles), so the yaw is smooth too.
+void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sight, double max_beta, double framing) {
+  CameraPlan& cam = t.camera_as_executed;
+  const std::vector<TargetState>& target = t.target;
+  const ObserverParams& op = t.op;
+  t.smoothed = false;
+  if (req.smoothing && t.tour->camera.smoothing && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
+      !cam.vmax_violations) {
+    t.camera_before_smoothing = cam;
+    const SmoothingParams sp = smoothingParamsOf(*t.tour, req.frames_per_s);  // frames checked like steps
+    const ObstacleAudit exact(t.layout->sight_grid);
+    t.smoothing = smoothCameraPath(cam, *t.sight, target, op, preferencesOf(*t.tour), sp, &exact);
+    t.smoothed = t.smoothing.smoothed;
+    if (t.smoothed) auditCameraPlan(exact, target, op, cam);
+  }
+  if (t.smoothed) {
+    viewAngles(t.camera_before_smoothing, target, op, max_beta, framing, false);
+    viewAngles(cam, target, op, max_beta, framing, true);
+    t.motion_before_smoothing = cameraMotion(t.camera_before_smoothing.steps, target, op.dt_s);
+  } else {
+    viewAngles(cam, target, op, max_beta, framing, false);
+  }
+  t.motion = cameraMotion(cam.steps, target, op.dt_s);
+  if (!t.smoothed) t.motion_before_smoothing = t.motion;
+  if (!t.online_mode.empty()) viewAngles(t.camera_as_planned, target, op, max_beta, framing, false);
+}
+
+/// After the search (stage "checks"): its failures, its audits, the on-line commands, the
+/// frame's bound on beta, smoothing and the view angles.
+PipelineStatus checkAndFinish(const PipelineOptions& req, PlannedTour& t) {
+  const ScopedStageTimer timer(t.stage_times, "checks");
+  const Tour& tour = *t.tour;
+  const CameraPlan& cam = t.camera_as_executed;
+  if (const PipelineStatus found = checkFound(t); found != PipelineStatus::Ok) return found;
+  if (const PipelineStatus audited = auditCamera(t); audited != PipelineStatus::Ok) return audited;
+  // Cameras that cannot see ahead (reactive, receding) may lose the guide; the others may not.
+  const bool may_lose_sight = cam.kind == PlannerKind::Reactive || cam.kind == PlannerKind::Receding;
+  // On-line commands (online.mode, online.commands, --commands): the executed camera
+  // replaces the plan, which is kept in t.camera_as_planned (online_run.h).
+  if (cam.kind == PlannerKind::Reactive || (!may_lose_sight && !cam.occluded_steps && !cam.vmax_violations))
+    if (const PipelineStatus online = runOnline(req, t); online != PipelineStatus::Ok) return online;
+  // beta: keep the guide within 60 % of half the horizontal field of view of the frame
+  // that is rendered (--size when given, else the tour's render.size).
+  const CameraSpec& cs = tour.camera;
+  const int frame_w = req.frame_width_px > 0 ? req.frame_width_px : tour.render.width_px;
+  const int frame_h = req.frame_height_px > 0 ? req.frame_height_px : tour.render.height_px;
+  const double max_beta = maxViewAngle(tour, frame_w, frame_h), framing = radians(cs.framing_deg);
+  char buf[1024];
+  if (std::fabs(framing) > max_beta) {
+    std::snprintf(buf, sizeof buf,
+                  "camera.framing %.1f deg puts the guide too near the frame's edge: at most %.1f deg with camera.fov "
+                  "%.0f deg and a %d x %d frame",
+                  cs.framing_deg, degrees(max_beta), cs.fov_deg, frame_w, frame_h);
+    t.diag.error(tour.file, 0, buf);
+    return PipelineStatus::BadInput;
+  }
+  smoothAndAim(req, t, may_lose_sight, max_beta, framing);
+  if (!may_lose_sight && (cam.occluded_steps || cam.vmax_violations)) {
+    std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
+                  t.planner.c_str(), cam.occluded_steps, cam.vmax_violations);
+    t.diag.error(tour.file, 0, buf);
+    return PipelineStatus::Internal;
+  }
+  return PipelineStatus::Ok;
+}
+
+}  // namespace
+
+double maxViewAngle(const Tour& tour, int frame_w, int frame_h) {
+  const double aspect = static_cast<double>(frame_w > 0 ? frame_w : tour.render.width_px) /
+                        (frame_h > 0 ? frame_h : tour.render.height_px);
+  return 0.6 * std::atan(std::tan(tour.camera.fov_deg * M_PI / 360) * aspect);
+}
+
+void viewAngles(CameraPlan& cam, const std::vector<TargetState>& target, const ObserverParams& op, double max_beta,
+                double framing, bool smoothed) {
+  if (smoothed) dampViewAngles(cam, target, op.dt_s, max_beta, kViewTimeScaleS, framing, radians(kMaxYawAccelDegps2));
+  else smoothViewAngles(cam, target, max_beta, 0.35, framing);
+}
+
+PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
+  t.embed_model = req.embed_model;
+  // The camera (paper §3–4): CT'' over the guide's samples.
+  warnPreferenceWindows(t);
+  capViewDistance(t);
+  t.planner = req.planner.empty() ? t.tour->planner : req.planner;
+  buildSightIndex(req, t);
+  indexLayoutsAfterEdits(t);
+  if (const PipelineStatus searched = searchCamera(req, t); searched != PipelineStatus::Ok) return searched;
+  return checkAndFinish(req, t);
+}
+
+}  // namespace tourgen

@@ -1,0 +1,169 @@
+// report.json's figures of a planned tour (see plan_report.h).
+#include "tourgen/pipeline/plan_report.h"
+
+#include <algorithm>
+
+#include "tourgen/base/units.h"
+#include "tourgen/observer/receding.h"
+#include "tourgen/pipeline/online_run.h"
+
+namespace tourgen {
+namespace {
+
+using Json = nlohmann::json;
+
+/// "guide": the walk's figures, its stops and how the guide moved along it.
+Json guideReport(const PlannedTour& t) {
+  const GuidePlan& plan = t.walk;
+  Json stops_json = Json::array();
+  for (std::size_t k = 0; k < plan.stops.size(); ++k)
+    stops_json.push_back({{"label", plan.stops[k].label},
+                          {"position_xz_m", {plan.stops[k].u_m, -plan.stops[k].v_m}},
+                          {"arrival_s", plan.arrival_s[k]},
+                          {"departure_s", plan.departure_s[k]}});
+  Json guide = {{"length_m", plan.length_m},       {"duration_s", plan.duration_s},
+                {"min_clearance_m", plan.min_clearance_m}, {"radius_m", t.gp.radius_m},
+                {"pivots", plan.pivots},            {"pieces", plan.pieces.size()},
+                {"samples", plan.samples.size()},   {"stops", stops_json},
+                {"warnings", plan.warnings}};
+  const GuidePerturbSpec& q = t.tour->guide.perturb;
+  guide["motion"] = !t.recorded_guide.empty() ? Json{{"recorded", t.recorded_guide}}
+                    : q.line ? Json{{"perturbed", {{"seed", q.seed}, {"speed", q.speed}, {"every_s", q.every_s},
+                                                   {"pauses", q.pauses}, {"pause_s", q.pause_s}, {"detour", q.detour}}}}
+                             : Json("as planned");
+  return guide;
+}
+
+/// "camera"'s figures of the search: the planner, CT'''s size and the work done, the lines of
+/// sight, the cost (equation 1), the audit and the view distances.
+Json cameraSearchReport(const PlannedTour& t) {
+  const CameraPlan& cam = t.camera_as_executed;
+  const ObserverParams& op = t.op;
+  const DistanceMap* dm = t.dm.get();
+  double l_sum = 0, l_min_seen = 1e300;
+  for (const CameraStep& s : cam.steps) l_sum += s.l_m, l_min_seen = std::min(l_min_seen, s.l_m);
+  return {{"planner", t.planner},
+          {"status", toString(cam.status)},
+          {"f4", op.f4 == F4Mode::World ? "world" : "paper"},
+          {"ct_cells", static_cast<double>(cam.steps.size()) * makeCTSpace(1, op).n_l * makeCTSpace(1, op).n_alpha},
+          {"cells_visited", cam.cells_visited},
+          {"legality_checks", cam.legality_checks},
+          {"exact_segment_tests", cam.exact_los_tests},
+          {"distance_map_build_s", dm ? dm->buildSeconds() : 0.0},
+          {"distance_map_bins", dm ? dm->bins() : 0},
+          {"lines_of_sight", dm ? "distance map, then exact rays"
+                                : t.sight->exactRays() ? "exact rays (no distance map at this size)"
+                                                       : "exact segment tests"},
+          {"sight_index_build_s", t.sight->buildSeconds()},
+          {"plan_s", cam.plan_s},
+          {"cost", {{"w2_f2", cam.cost.f2}, {"w3_f3", cam.cost.f3}, {"w4_f4", cam.cost.f4}, {"total", cam.cost.total}}},
+          {"occluded_steps", cam.occluded_steps},
+          {"vmax_violations", cam.vmax_violations},
+          {"view_distance_m", {{"min", l_min_seen}, {"mean", cam.steps.empty() ? 0.0 : l_sum / cam.steps.size()}}}};
+}
+
+/// "camera" "receding": the window, budget and predictor, and how well it kept the guide.
+Json recedingReport(const PlannedTour& t) {
+  const CameraPlan& cam = t.camera_as_executed;
+  const CameraSpec& cs = t.tour->camera;
+  const RecedingStats& rs = t.receding;
+  const StepTimes st = summarizeStepTimes(rs.step_us);
+  return {{"window", cs.window == 0 ? Json("whole") : Json(cs.window)},
+          {"budget_us", cs.budget_us},
+          {"predictor", "constant speed and turn rate"},
+          {"steps_in_view_share", cam.steps.empty() ? 0.0 : 1.0 - double(cam.occluded_steps) / cam.steps.size()},
+          {"longest_occlusion_s", rs.longest_occlusion_steps * t.op.dt_s},
+          {"steps_without_legal_start", rs.fallback_steps},
+          {"step_us", {{"mean", st.mean_us}, {"p99", st.p99_us}, {"max", st.max_us}}}};
+}
+
+Json motionReport(const CameraMotion& m) {
+  return Json{{"accel_rms_mps2", m.accel_rms_mps2}, {"accel_max_mps2", m.accel_max_mps2},
+              {"jerk_max_mps3", m.jerk_max_mps3},   {"speed_max_mps", m.speed_max_mps},
+              {"reversals", m.reversals},           {"yaw_rate_max_degps", m.yaw_rate_max_dps},
+              {"yaw_accel_max_degps2", m.yaw_accel_max_dps2}};
+}
+
+/// "camera" "smoothing": whether it ran, what it did, and the raw path's cost.
+Json smoothingReport(const PlannedTour& t) {
+  const SmoothingReport& s = t.smoothing;
+  Json pinned_at = Json::array();
+  for (int k : s.pinned) pinned_at.push_back(k * t.op.dt_s);
+  return {{"on", t.smoothed},
+          {"message", s.message},
+          {"rounds", s.rounds},
+          {"pulled_steps", s.pulled_steps},
+          {"pinned_steps", s.pinned_steps},
+          {"exact_pinned_steps", s.exact_pinned},
+          {"harder_steps", s.harder_steps},
+          {"pinned_at_s", pinned_at},
+          {"seconds", s.seconds},
+          {"raw_cost", t.smoothed ? t.camera_before_smoothing.cost.total : t.camera_as_executed.cost.total}};
+}
+
+Json cameraReport(const PlannedTour& t) {
+  Json camera = cameraSearchReport(t);
+  if (t.camera_as_executed.kind == PlannerKind::Receding) camera["receding"] = recedingReport(t);
+  camera["motion"] = {{"raw", motionReport(t.motion_before_smoothing)}, {"as_written", motionReport(t.motion)},
+                      {"reversal_speed_mps", kReversalSpeedMps}};
+  camera["smoothing"] = smoothingReport(t);
+  return camera;
+}
+
+/// "online_edits": the boxes that appear, in world coordinates, and the re-planning's times.
+Json editsReport(const PlannedTour& t) {
+  Json edits = Json::array();
+  for (const PlannedTour::AppearingBox& b : t.edits)
+    edits.push_back({{"label", b.label},
+                     {"at_s", b.at_s},
+                     {"step", b.step},
+                     {"box_xz_m", {mapU(b.u0_m), -b.v1_m, mapU(b.u1_m), -b.v0_m}},
+                     {"height_m", b.height_m},
+                     {"blocks_sight", b.blocks_sight}});
+  const double guide_s = t.stage_times.seconds("replan_guide"), camera_s = t.stage_times.seconds("replan_camera");
+  return {{"boxes", edits}, {"replan_guide_s", guide_s}, {"replan_camera_s", camera_s}, {"replan_total_s", guide_s + camera_s}};
+}
+
+/// "export": what tour.wrl/x3d and camera_keyframes.json hold.
+Json exportReport(const PlannedTour::ExportFigures& x) {
+  Json e = {{"model_url", x.model_url}, {"model_embedded", x.model_embedded}, {"camera_keys", x.camera_keys},
+            {"camera_steps", x.camera_steps}, {"guide_keys", x.guide_keys}, {"position_tolerance_m", x.position_tolerance_m},
+            {"angle_tolerance_deg", degrees(x.angle_tolerance_rad)}};
+  if (!x.warning.empty()) e["warning"] = x.warning;
+  return e;
+}
+
+/// "map_tiles": a large map's tiles, each with its file and its extent in world metres.
+Json mapTilesReport(const PlannedTour& t) {
+  Json tiles = Json::array();
+  for (std::size_t k = 0; k < t.map_tiles.size() && k < t.map_tile_areas.size(); ++k) {
+    const PlannedTour::MapTileArea& m = t.map_tile_areas[k];
+    tiles.push_back({{"name", t.map_tiles[k]},
+                     {"file", "map_tiles/" + t.map_tiles[k] + ".png"},
+                     {"x_m", {m.u0_m, m.u1_m}},
+                     {"z_m", {-m.v1_m, -m.v0_m}}});
+  }
+  return tiles;
+}
+
+}  // namespace
+
+Json planReport(const PlannedTour& t) {
+  const OccupancyGrid& g = t.layout->walk_grid;
+  Json report;
+  report["export"] = exportReport(t.exported);
+  report["map_tiles"] = mapTilesReport(t);
+  report["tour"] = t.tour_path;
+  report["model"] = t.tour->model;
+  // The stages in the order they run; "total" (the command's) also holds reading the tour.
+  Json& times = report["stage_times_s"];
+  for (const char* stage : kPlanStages) times[stage] = t.stage_times.seconds(stage);
+  report["grid"] = {{"width", g.width}, {"height", g.height}, {"cell_m", g.cell_m}};
+  report["guide"] = guideReport(t);
+  report["camera"] = cameraReport(t);
+  if (!t.edits.empty()) report["online_edits"] = editsReport(t);
+  if (!t.online_mode.empty()) report["online"] = onlineReport(t);
+  return report;
+}
+
+}  // namespace tourgen

@@ -1,0 +1,284 @@
+// The first half of planning: the model loaded and sliced, the guide's walk planned through
+// the stops, then detoured, perturbed or replaced by a recorded one (see pipeline.h).
+#include <cmath>
+#include <cstdio>
+
+#include "map_point_text.h"
+#include "tourgen/base/limits.h"
+#include "tourgen/base/stage_timer.h"
+#include "tourgen/base/units.h"
+#include "tourgen/guide/perturb.h"
+#include "tourgen/pipeline/pipeline.h"
+#include "tourgen/pipeline/plan_csv.h"
+#include "tourgen/pipeline/tour_setup.h"
+#include "tourgen/pipeline/world_edits.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+/// The walk layout's extent as its cells hold it, for "lies outside the model" messages.
+struct MapExtent {
+  explicit MapExtent(const OccupancyGrid& grid)
+      : g(grid),
+        // Printed with %g (not rounded to 0.1 m, which made a bound of -0.04 read "-0.0"
+        // beside a point at z = 0 it does not hold); + 0.0 turns a negative zero into 0.
+        x0(g.origin_u_m + 0.0),
+        x1(g.origin_u_m + g.width * g.cell_m + 0.0),
+        z0(-(g.origin_v_m + g.height * g.cell_m) + 0.0),
+        z1(-g.origin_v_m + 0.0) {}
+
+  bool outside(double x_m, double z_m) const { return !g.inside(g.cellU(mapU(x_m)), g.cellV(mapV(z_m))); }
+
+  /// "`what` (x, z) lies outside the model (x .. , z ..)".
+  std::string outsideMessage(const std::string& what, double x_m, double z_m) const {
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, "%s (%g, %g) lies outside the model (x %g .. %g, z %g .. %g)", what.c_str(), x_m, z_m,
+                  x0, x1, z0, z1);
+    return buf;
+  }
+
+  const OccupancyGrid& g;
+  double x0, x1, z0, z1;
+};
+
+/// The one message for a walk that could not be planned, and its tour line.
+std::string guideFailure(const Tour* tour, const std::vector<GuideStop>& stops, const GuideParams& gp,
+                         const GuidePlan& plan, int& line) {
+  const int k = plan.failed_stop;
+  line = k >= 0 ? tour->guide.stops[k].line : tour->guide.start_line;
+  const std::string who = k >= 0 ? "stop " + std::to_string(k + 1) + " " + quoteUserText(stops[k].label) + " at " +
+                                       xzText(stops[k].u_m, stops[k].v_m)
+                                 : std::string("the guide's start");
+  std::string msg;
+  char radius_buf[32];
+  std::snprintf(radius_buf, sizeof radius_buf, "%.2f", gp.radius_m);
+  const std::string radius = radius_buf;
+  if (plan.status == GuideStatus::StopInObstacle)
+    msg = who + " lies inside an obstacle; the nearest free point is " +
+          xzText(plan.nearest_free_u_m, plan.nearest_free_v_m);
+  else if (plan.status == GuideStatus::StartTooNarrow)
+    msg = who + " is free, but in a passage too narrow for the guide (radius " + radius + " m) to walk out of; move the start to a roomier point, such as " +
+          xzText(plan.nearest_free_u_m, plan.nearest_free_v_m) + ", or make guide.radius smaller";
+  else if (plan.status == GuideStatus::NoRoom)
+    msg = "no point of the walk layout has room for the guide (radius " + radius + " m): make guide.radius smaller, or check layout.walk_band and layout.floor";
+  else if (plan.status == GuideStatus::StopUnreachable)
+    msg = who + " cannot be reached from the start (it is in another free area, or the way is narrower than the "
+                "guide); the nearest reachable point is " + xzText(plan.nearest_free_u_m, plan.nearest_free_v_m);
+  else
+    msg = "no path for the guide to " + who;
+  return msg;
+}
+
+/// Loads and slices the tour's model into t.scene and t.layout (stages "load" and
+/// "layout"), or keeps them when the tour asks for the world they were made from.
+PipelineStatus loadWorld(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  Diagnostics& diag = t.diag;
+  const std::string world = worldKeyOf(tour);
+  if (t.scene && t.layout && world == t.world_key) {
+    t.load_s = t.layout_s = 0;
+    return PipelineStatus::Ok;
+  }
+  t.world_key.clear(), t.dm_key.clear(), t.dm.reset();
+  {
+    const ScopedStageTimer timer(t.stage_times, "load");
+    t.scene = loadScene(tour.model, loadOptionsOf(tour), diag);
+  }
+  if (!t.scene) {
+    if (!diag.hasErrors()) diag.error(tour.model, 0, "the model could not be loaded");
+    return PipelineStatus::BadInput;
+  }
+  t.load_s = t.stage_times.seconds("load");
+  {
+    const ScopedStageTimer timer(t.stage_times, "layout");
+    t.layout = buildLayout(*t.scene, layoutOptionsOf(tour), diag);
+  }
+  if (!t.layout) {
+    if (!diag.hasErrors()) diag.error(tour.model, 0, "the model could not be sliced");
+    return PipelineStatus::BadInput;
+  }
+  t.layout_s = t.stage_times.seconds("layout");
+  t.world_key = world;
+  return PipelineStatus::Ok;
+}
+
+/// The guide's start and stops inside the model: BadInput at the first that is not, at its line.
+PipelineStatus checkPositions(const Tour& tour, const MapExtent& map, Diagnostics& diag) {
+  if (map.outside(tour.guide.start_x_m, tour.guide.start_z_m)) {
+    diag.error(tour.file, tour.guide.start_line,
+               map.outsideMessage("guide.start.position", tour.guide.start_x_m, tour.guide.start_z_m));
+    return PipelineStatus::BadInput;
+  }
+  for (std::size_t k = 0; k < tour.guide.stops.size(); ++k) {
+    const TourStop& s = tour.guide.stops[k];
+    if (map.outside(s.x_m, s.z_m)) {
+      diag.error(tour.file, s.line, map.outsideMessage("guide.stops[" + std::to_string(k) + "].position", s.x_m, s.z_m));
+      return PipelineStatus::BadInput;
+    }
+  }
+  return PipelineStatus::Ok;
+}
+
+/// The walk from the tour's start through `stops` on the walk layout.
+GuidePlan walkThrough(const PlannedTour& t, const std::vector<GuideStop>& stops) {
+  const Tour& tour = *t.tour;
+  // The start heading: degrees in the map frame.
+  return planGuide(t.layout->walk_grid, t.gp, mapU(tour.guide.start_x_m), mapV(tour.guide.start_z_m),
+                   radians(tour.guide.start_heading_deg), stops);
+}
+
+/// t.walk through the tour's stops. A walk too long or of zero length is BadInput, a stop
+/// the guide cannot reach Infeasible.
+PipelineStatus planStops(PlannedTour& t, const std::vector<GuideStop>& stops) {
+  const Tour& tour = *t.tour;
+  Diagnostics& diag = t.diag;
+  t.walk = walkThrough(t, stops);
+  const GuidePlan& plan = t.walk;
+  if (plan.status == GuideStatus::TooLong) {
+    diag.error(tour.file, tour.time_step_line, "time_step: " + plan.too_long + "; make time_step larger, or the dwells shorter");
+    return PipelineStatus::BadInput;
+  }
+  if (plan.status != GuideStatus::Ok) {
+    int line = 0;
+    const std::string msg = guideFailure(&tour, stops, t.gp, plan, line);
+    diag.error(tour.file, line, msg);
+    return PipelineStatus::Infeasible;
+  }
+  // A tour of zero length (every stop at the start, no dwell) has nothing to film.
+  if (plan.samples.size() < 2) {
+    diag.error(tour.file, tour.guide.stops.empty() ? tour.guide.start_line : tour.guide.stops[0].line,
+               "the tour has zero length: every stop is at the start and none dwells; move a stop or give it a dwell");
+    return PipelineStatus::BadInput;
+  }
+  return PipelineStatus::Ok;
+}
+
+/// guide.perturb.detour: t.walk again via the detour's point, planned as one more stop.
+PipelineStatus detourWalk(PlannedTour& t, const std::vector<GuideStop>& stops, const MapExtent& map) {
+  const Tour& tour = *t.tour;
+  const GuidePerturbSpec& q = tour.guide.perturb;
+  if (map.outside(q.via_x_m, q.via_z_m)) {
+    t.diag.error(tour.file, q.detour_line, map.outsideMessage("guide.perturb.detour.via", q.via_x_m, q.via_z_m));
+    return PipelineStatus::BadInput;
+  }
+  std::vector<GuideStop> via = stops;
+  via.insert(via.begin() + q.before_stop, GuideStop{mapU(q.via_x_m), mapV(q.via_z_m), 0.0, std::nullopt, "detour"});
+  GuidePlan detoured = walkThrough(t, via);
+  if (detoured.status != GuideStatus::Ok) {
+    int line = 0;
+    t.diag.error(tour.file, q.detour_line,
+                 "guide.perturb.detour cannot be walked: " + guideFailure(&tour, via, t.gp, detoured, line) +
+                     " (with the detour counted as a stop); move guide.perturb.detour.via");
+    return PipelineStatus::Infeasible;
+  }
+  t.walk = std::move(detoured);
+  return PipelineStatus::Ok;
+}
+
+/// The stops' times on a recorded walk: the first sample within the guide's radius of each
+/// stop, in order, to the last such sample after it. The stops it does not reach are left
+/// out, with a warning naming `file`.
+void timeStops(GuidePlan& recorded, double radius_m, const std::string& file, Diagnostics& diag) {
+  std::size_t from = 0;
+  for (std::size_t s = 0; s < recorded.stops.size() && s < recorded.arrival_s.size(); ++s) {
+    std::size_t k = from;
+    while (k < recorded.samples.size() &&
+           std::hypot(recorded.samples[k].u_m - recorded.stops[s].u_m, recorded.samples[k].v_m - recorded.stops[s].v_m) >
+               radius_m)
+      ++k;
+    if (k == recorded.samples.size()) {
+      recorded.arrival_s.resize(s), recorded.departure_s.resize(s);  // the stops not reached
+      diag.warning(file, 0, "the recorded walk does not reach stop " + std::to_string(s + 1) + " (" +
+                                recorded.stops[s].label + "); its viewpoint and dwell are left out");
+      recorded.stops.resize(s);
+      break;
+    }
+    recorded.arrival_s[s] = recorded.samples[k].t_s;
+    std::size_t e = k;
+    while (e + 1 < recorded.samples.size() &&
+           std::hypot(recorded.samples[e + 1].u_m - recorded.stops[s].u_m, recorded.samples[e + 1].v_m - recorded.stops[s].v_m) <=
+               radius_m)
+      ++e;
+    recorded.departure_s[s] = recorded.samples[e].t_s;
+    from = e;
+  }
+}
+
+/// --guide FILE.csv: the recorded walk replaces t.walk (its stops kept, timed on the
+/// recording). BadInput for a file that cannot be read, is too long to plan on, or leaves
+/// the model.
+PipelineStatus recordedWalk(PlannedTour& t, const MapExtent& map) {
+  Diagnostics& diag = t.diag;
+  GuidePlan recorded = t.walk;  // the planned stops, times replaced by the file's
+  if (!readGuideCsv(t.recorded_guide, t.tour->time_step_s, recorded, diag)) return PipelineStatus::BadInput;
+  std::string why;  // bounded work downstream, as a planned walk's (guide.h)
+  const double steps = static_cast<double>(recorded.samples.size());
+  if (!(steps <= kMaxGuideSteps) || !fitsMemoryBudget(steps * kBytesPerStep, why)) {
+    diag.error(t.recorded_guide, 0, "holds " + std::to_string(recorded.samples.size()) + " steps; planning on them " +
+                                        (why.empty() ? "is more than a plan takes" : why));
+    return PipelineStatus::BadInput;
+  }
+  for (std::size_t k = 0; k < recorded.samples.size(); ++k) {
+    const GuideSample& s = recorded.samples[k];
+    if (!map.g.inside(map.g.cellU(s.u_m), map.g.cellV(s.v_m))) {
+      diag.error(t.recorded_guide, static_cast<int>(k) + 2, map.outsideMessage("the guide at", s.u_m, -s.v_m));
+      return PipelineStatus::BadInput;
+    }
+  }
+  timeStops(recorded, t.gp.radius_m, t.recorded_guide, diag);
+  t.walk = std::move(recorded);
+  return PipelineStatus::Ok;
+}
+
+/// guide.perturb's seeded speed changes and pauses applied to t.walk (none: unchanged).
+PipelineStatus perturbedWalk(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const GuidePerturbSpec& q = tour.guide.perturb;
+  GuidePerturbation perturbation;
+  perturbation.seed = q.seed, perturbation.speed_change = q.speed, perturbation.change_every_s = q.every_s;
+  perturbation.pauses = q.pauses, perturbation.pause_s = q.pause_s;
+  if (!perturbation.any()) return PipelineStatus::Ok;
+  t.walk = perturbWalk(t.walk, perturbation, tour.time_step_s);
+  if (t.walk.status == GuideStatus::TooLong) {
+    t.diag.error(tour.file, q.line, "guide.perturb: " + t.walk.too_long + "; make the pauses shorter or fewer");
+    return PipelineStatus::BadInput;
+  }
+  return PipelineStatus::Ok;
+}
+
+}  // namespace
+
+PipelineStatus planWalk(PlannedTour& t) {
+  if (const PipelineStatus loaded = loadWorld(t); loaded != PipelineStatus::Ok) return loaded;
+  const Tour& tour = *t.tour;
+  const MapExtent map(t.layout->walk_grid);
+  // Positions outside the model are tour errors (exit 2), at their line.
+  if (const PipelineStatus inside = checkPositions(tour, map, t.diag); inside != PipelineStatus::Ok) return inside;
+  const std::vector<GuideStop> stops = guideStopsOf(tour);
+  t.gp = guideParamsOf(tour);
+  if (const PipelineStatus planned = planStops(t, stops); planned != PipelineStatus::Ok) return planned;
+
+  // The guide's real motion, when it is not the planned walk: a detour via a point (planned
+  // as one more stop), seeded speed changes and pauses, or a recorded walk.
+  const GuidePerturbSpec& q = tour.guide.perturb;
+  if (q.detour)
+    if (const PipelineStatus detoured = detourWalk(t, stops, map); detoured != PipelineStatus::Ok) return detoured;
+  if (!t.recorded_guide.empty()) {
+    if (q.line) {
+      t.diag.error(tour.file, q.line, "guide.perturb and --guide both give the guide's motion; use one of them");
+      return PipelineStatus::BadInput;
+    }
+    if (const PipelineStatus recorded = recordedWalk(t, map); recorded != PipelineStatus::Ok) return recorded;
+  } else if (const PipelineStatus perturbed = perturbedWalk(t); perturbed != PipelineStatus::Ok) {
+    return perturbed;
+  }
+  t.stage_times.add("guide", t.walk.plan_s);  // the walk's search, as planGuide timed it
+  // Obstacles that appear (online.edits): the guide re-plans round each from where it is.
+  if (const PipelineStatus edited = applyWorldEdits(t); edited != PipelineStatus::Ok) return edited;
+  t.target = targetOf(t.walk);
+  t.op = observerParamsOf(tour);
+  return PipelineStatus::Ok;
+}
+
+}  // namespace tourgen
