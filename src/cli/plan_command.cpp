@@ -8,6 +8,7 @@
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/base/timing.h"
 #include "tourgen/pipeline/tour_setup.h"
 
 namespace tourgen::cli {
@@ -34,7 +35,7 @@ int runPlan(const PlanOptions& o) {
   OutputFolder folder;
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
-  report["stage_times_s"]["total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.t_all).count();
+  report["stage_times_s"]["total"] = secondsSince(t.t_all);  // the command's, reading the tour too
   std::string why;
   if (!writeFileAtomically(folder.file("report.json"), jsonText(report, 1) + "\n", why)) {
     t.diag.error(out, 0, why + "; is the disk full?");
