@@ -32,7 +32,7 @@ void keepWorldOnly(PlannedTour& t) {
   t.motion_before_smoothing = t.motion = CameraMotion{};
   t.online_mode.clear(), t.online_source.clear(), t.camera_as_planned = CameraPlan{}, t.online_rows.clear();
   t.online_counts = OnlineCounts{};
-  t.stage_times.clear(), t.load_s = t.layout_s = t.distance_map_s = 0;
+  t.stage_times.clear();
   t.exported = PlannedTour::ExportFigures{}, t.map_tiles.clear(), t.map_tile_areas.clear();
 }
 

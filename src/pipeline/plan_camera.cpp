@@ -91,13 +91,12 @@ void buildSightIndex(const PipelineOptions& req, PlannedTour& t) {
   const double cells = static_cast<double>(layout.sight_grid.width) * layout.sight_grid.height;
   const int dm_bins =
       static_cast<int>(std::min({180.0, std::round(360.0 / t.tour->camera.angle_step_deg), std::floor(512e6 / cells)}));
-  t.distance_map_s = 0;
   if (req.distance_map && t.planner != "reactive" && dm_bins >= 24) {
     char key[64];
     std::snprintf(key, sizeof key, "%d %.17g", dm_bins, op.l_max_m);
     if (!dm || t.dm_key != key) {
       dm = std::make_unique<DistanceMap>(layout.sight_grid, dm_bins, op.l_max_m);
-      t.dm_key = key, t.distance_map_s = dm->buildSeconds();
+      t.dm_key = key;
     }
   } else {
     dm.reset(), t.dm_key.clear();

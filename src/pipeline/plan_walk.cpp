@@ -76,10 +76,7 @@ PipelineStatus loadWorld(PlannedTour& t) {
   const Tour& tour = *t.tour;
   Diagnostics& diag = t.diag;
   const std::string world = worldKeyOf(tour);
-  if (t.scene && t.layout && world == t.world_key) {
-    t.load_s = t.layout_s = 0;
-    return PipelineStatus::Ok;
-  }
+  if (t.scene && t.layout && world == t.world_key) return PipelineStatus::Ok;
   t.world_key.clear(), t.dm_key.clear(), t.dm.reset();
   {
     const ScopedStageTimer timer(t.stage_times, "load");
@@ -89,7 +86,6 @@ PipelineStatus loadWorld(PlannedTour& t) {
     if (!diag.hasErrors()) diag.error(tour.model, 0, "the model could not be loaded");
     return PipelineStatus::BadInput;
   }
-  t.load_s = t.stage_times.seconds("load");
   {
     const ScopedStageTimer timer(t.stage_times, "layout");
     t.layout = buildLayout(*t.scene, layoutOptionsOf(tour), diag);
@@ -98,7 +94,6 @@ PipelineStatus loadWorld(PlannedTour& t) {
     if (!diag.hasErrors()) diag.error(tour.model, 0, "the model could not be sliced");
     return PipelineStatus::BadInput;
   }
-  t.layout_s = t.stage_times.seconds("layout");
   t.world_key = world;
   return PipelineStatus::Ok;
 }

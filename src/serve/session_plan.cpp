@@ -55,8 +55,9 @@ Json reportJson(const PlannedTour& plan, double seconds) {
                       {"cost", c.cost.total},
                       {"occluded_steps", c.occluded_steps},
                       {"smoothed", plan.smoothed}}},
-          {"seconds", {{"total", seconds}, {"load", plan.load_s}, {"layout", plan.layout_s},
-                       {"distance_map", plan.distance_map_s}, {"guide", w.plan_s}, {"camera", c.plan_s},
+          {"seconds", {{"total", seconds}, {"load", plan.stage_times.seconds("load")},
+                       {"layout", plan.stage_times.seconds("layout")},
+                       {"distance_map", plan.stage_times.seconds("distance_map")}, {"guide", w.plan_s}, {"camera", c.plan_s},
                        {"smoothing", plan.smoothed ? plan.smoothing.seconds : 0.0}}},
           {"warnings", warnings}};
 }

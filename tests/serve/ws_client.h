@@ -168,7 +168,7 @@ class WsClient {
     return f;
   }
   /// The next text message of one of `types` within `seconds` (others are kept in `seen`);
-  /// binary frames are kept in `binaries`.
+  /// binary frames are kept in `binaries`, pings answered with a pong.
   std::optional<Json> nextOf(const std::vector<std::string>& types, double seconds = 30) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(seconds * 1000));
     while (true) {
@@ -180,6 +180,10 @@ class WsClient {
       }
       if (f->opcode == 2) {
         if (keep_binaries) binaries.push_back(std::move(f->payload));
+        continue;
+      }
+      if (f->opcode == 9) {  // a ping: answered as a browser does, or the server closes after 60 s
+        sendFrame(10, f->payload);
         continue;
       }
       if (f->opcode != 1) continue;

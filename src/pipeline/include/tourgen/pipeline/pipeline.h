@@ -131,9 +131,6 @@ struct PlannedTour {
   /// its audits, on-line commands, smoothing and angles, "files", "map"), and "replan_guide",
   /// "replan_camera" (online.edits), "online_precompute" (the on-line executor's).
   StageTimes stage_times;
-  /// stage_times' "load" and "layout", and the distance map's build this time (0: kept from
-  /// the last plan), as tourgen serve reads them.
-  double load_s = 0, layout_s = 0, distance_map_s = 0;
   /// What writePlanFiles wrote into tour.wrl/x3d and camera_keyframes.json (report.json's
   /// "export"), and a large map's tiles (map_tiles/<name>.png) with their extents.
   struct ExportFigures {
@@ -154,7 +151,8 @@ struct PlannedTour {
   /// Re-planning (tourgen serve): what the scene and layouts were made from (the model, its
   /// load and layout settings), and the distance map (its bins and reach). planWalk keeps
   /// t.scene and t.layout when a new tour asks for the same world, planCameraOf keeps t.dm
-  /// when it asks for the same map; "load", "layout" and distance_map_s are then 0.
+  /// when it asks for the same map; stage_times then has no "load" and "layout", and its
+  /// "distance_map" is the sight index's alone.
   std::string world_key, dm_key;
 };
 
