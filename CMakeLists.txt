@@ -48,6 +48,7 @@ add_subdirectory(src/imagediff)
 add_subdirectory(renderer)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/serve)
+add_subdirectory(src/experiments)
 add_subdirectory(src/cli)
 
 if(TOURGEN_BUILD_TESTS)

@@ -42,6 +42,7 @@ tourgen_test(test_cli
   LIBS nlohmann_json::nlohmann_json tourgen::video ZLIB::ZLIB
   DEFS TOURGEN_EXE="$<TARGET_FILE:tourgen>")
 add_dependencies(test_cli tourgen)
+add_subdirectory(experiments)
 
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)

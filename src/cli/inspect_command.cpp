@@ -1,16 +1,14 @@
-// tourgen inspect MODEL: what the loader found in a model file.
-#include <chrono>
-#include <cmath>
+// tourgen inspect MODEL: what the loader found in a model file (tourgen/pipeline/model_summary.h).
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "model_args.h"
+#include "plan_output.h"
 #include "tourgen/base/json_text.h"
 #include "tourgen/base/units.h"
-#include "tourgen/scene/load.h"
+#include "tourgen/pipeline/model_summary.h"
 
 namespace tourgen::cli {
 namespace {
@@ -20,53 +18,6 @@ struct InspectOptions {
   bool json = false;
   ModelArgs model_args;
 };
-
-nlohmann::json vec(const Vec3f& v) { return {v.x, v.y, v.z}; }
-
-const char* lightType(Light::Type t) {
-  switch (t) {
-    case Light::Type::Directional: return "directional";
-    case Light::Type::Point: return "point";
-    case Light::Type::Spot: return "spot";
-  }
-  return "?";
-}
-
-nlohmann::json toJson(const Scene& s, const Diagnostics& diag, double load_s) {
-  const Bounds3f b = s.bounds();
-  std::size_t textured = 0;
-  for (const Material& m : s.materials) textured += !m.texture_file.empty();
-  nlohmann::json j;
-  j["file"] = s.source_path;
-  j["format"] = s.format;
-  j["triangles"] = s.triangleCount();
-  j["objects"] = s.objects.size();
-  j["materials"] = s.materials.size();
-  j["textured_materials"] = textured;
-  j["bounds_m"] = {{"min", vec(b.min)}, {"max", vec(b.max)}, {"size", vec(b.size())}};
-  j["viewpoints"] = nlohmann::json::array();
-  for (const Viewpoint& vp : s.viewpoints)
-    j["viewpoints"].push_back({{"description", vp.description},
-                               {"position_m", vec(vp.position)},
-                               {"orientation_axis", vec(vp.axis)},
-                               {"orientation_angle_rad", vp.angle_rad},
-                               {"field_of_view_deg", degrees(vp.field_of_view_rad)}});
-  j["lights"] = nlohmann::json::array();
-  for (const Light& l : s.lights) {
-    nlohmann::json lj = {{"type", lightType(l.type)}, {"color", vec(l.color)},
-                         {"intensity", l.intensity}, {"on", l.on}};
-    if (l.type != Light::Type::Directional) lj["position_m"] = vec(l.position);
-    if (l.type != Light::Type::Point) lj["direction"] = vec(l.direction);
-    j["lights"].push_back(lj);
-  }
-  j["background"] = s.has_background ? vec(s.background_color) : nlohmann::json(nullptr);
-  j["skipped_geometry_nodes"] = s.skipped_geometry_nodes;
-  j["warnings"] = nlohmann::json::array();
-  for (const Diagnostic& d : diag.warnings())
-    j["warnings"].push_back({{"file", d.file}, {"line", d.line}, {"message", d.message}});
-  j["load_time_s"] = load_s;
-  return j;
-}
 
 void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   const Bounds3f b = s.bounds();
@@ -104,14 +55,12 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
 
 int runInspect(const InspectOptions& o) {
   Diagnostics diag;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::optional<Scene> scene = loadModel(o.model, o.model_args, diag);
-  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!scene) return kExitBadInput;
+  ModelInspection m;
+  if (const int status = exitStatusOf(inspectModel(o.model, toLoadOptions(o.model_args), m, diag), diag)) return status;
   if (o.json)
-    std::cout << jsonText(toJson(*scene, diag, load_s), 2) << "\n";
+    std::cout << jsonText(modelSummaryJson(*m.scene, diag, m.load_s), 2) << "\n";
   else
-    printText(*scene, diag, load_s);
+    printText(*m.scene, diag, m.load_s);
   return kExitOk;
 }
 

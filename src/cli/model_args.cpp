@@ -123,10 +123,4 @@ void printError(const Diagnostics& diag, const std::string& fallback) {
   std::fprintf(stderr, "%s\n", e ? formatDiagnostic(*e).c_str() : ("error: " + fallback).c_str());
 }
 
-std::optional<Scene> loadModel(const std::string& path, const ModelArgs& args, Diagnostics& diag) {
-  std::optional<Scene> scene = loadScene(path, toLoadOptions(args), diag);
-  if (!scene) printError(diag, "the model could not be loaded");
-  return scene;
-}
-
 }  // namespace tourgen::cli

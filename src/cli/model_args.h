@@ -1,6 +1,6 @@
 #pragma once
-// Options every command that loads a model shares (--up, --units, --asset-root), and the
-// load itself with its one-line error.
+// Options every command that loads a model shares (--up, --units, --asset-root), the
+// checks of the command line's numbers, and its one-line error.
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -50,10 +50,6 @@ void addModelOptions(CLI::App* cmd, ModelArgs& args);
 void addAssetRootOption(CLI::App& app);
 /// The options as LoadOptions (asset_root: the --asset-root given, else empty).
 LoadOptions toLoadOptions(const ModelArgs& args);
-
-/// Loads `path`; on bad input prints the one error to stderr and returns nullopt.
-/// Warnings stay in `diag` for the caller to report.
-std::optional<Scene> loadModel(const std::string& path, const ModelArgs& args, Diagnostics& diag);
 
 /// Prints the first error of `diag` (or `fallback`) to stderr.
 void printError(const Diagnostics& diag, const std::string& fallback);

@@ -3,24 +3,16 @@
 //                frames.csv and a marker per finished part;
 //   run TOUR     plans, writes the plan's files, renders every frame and encodes tour.mp4,
 //                all in one folder that appears only when everything is done;
-//   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4.
-#include <fcntl.h>
-#include <sys/stat.h>
+//   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4
+//                (tourgen/pipeline/encode_frames.h).
 #include <unistd.h>
 
-#include <cerrno>
 #include <chrono>
-#include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <cstring>
-#include <deque>
 #include <filesystem>
-#include <fstream>
-#include <mutex>
+#include <memory>
 #include <nlohmann/json.hpp>
-#include <thread>
-#include <tuple>
+#include <string>
 
 #include "commands.h"
 #include "model_args.h"
@@ -30,12 +22,12 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/pipeline/encode_frames.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
 #include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/video/encoder.h"
-#include "tourgen/video/png_io.h"
 
 namespace fs = std::filesystem;
 
@@ -96,41 +88,6 @@ bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostic
   if (writeFileAtomically(path, bytes, why)) return true;
   diag.error(path, 0, why + "; is the disk full or the folder read-only?");
   return false;
-}
-
-/// A file of a shared folder read as it is, never through a symbolic link, never waiting on
-/// a FIFO (opened non-blocking, read only when a regular file), at most max_bytes of it:
-/// false with `why` otherwise (a part's report or rows someone replaced by a FIFO blocked
-/// encode for ever; one of gigabytes was read whole). `missing`: false because there is no
-/// such file.
-bool readOwnFile(const std::string& path, std::size_t max_bytes, std::string& bytes, std::string& why, bool& missing) {
-  bytes.clear();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  missing = fd < 0 && errno == ENOENT;
-  if (fd < 0) {
-    why = std::string("cannot be read (") + std::strerror(errno) + ")";
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    why = "is not a regular file (a FIFO, a device or a folder)";
-    return false;
-  }
-  if (static_cast<unsigned long long>(st.st_size) > max_bytes) {
-    ::close(fd);
-    why = "is " + std::to_string(st.st_size) + " bytes; a render part's file is at most " + std::to_string(max_bytes);
-    return false;
-  }
-  char buf[65536];
-  ssize_t n;
-  while (bytes.size() <= max_bytes && (n = ::read(fd, buf, sizeof buf)) > 0) bytes.append(buf, static_cast<std::size_t>(n));
-  ::close(fd);
-  if (bytes.size() > max_bytes) {  // it grew while read
-    why = "is more than " + std::to_string(max_bytes) + " bytes; a render part's file is at most that";
-    return false;
-  }
-  return true;
 }
 
 /// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
@@ -356,124 +313,16 @@ struct EncodeOptions {
 int runEncode(const EncodeOptions& o) {
   quietVideoLibraries();
   Diagnostics diag;
-  // tour.mp4 and frames.csv go into a folder `render` wrote, never into someone else's.
-  if (!checkOutputTarget(o.dir, {}, diag)) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  if (!hasMarker(o.dir)) {
-    diag.error(o.dir, 0, "is not a folder `tourgen render` wrote: run `tourgen render TOUR --out " + o.dir + "` first");
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  const std::string frames_dir = o.dir + "/frames";
-  // The finished parts: their ranges must tile 0 .. frames_total.
-  struct Part {
-    int first, last;
-    nlohmann::json info;
-    std::string csv;
+  std::unique_ptr<Progress> progress;
+  auto update = [&](int done, int total) {
+    if (done == 0) progress = std::make_unique<Progress>(total, o.quiet);
+    else progress->update(done);
   };
-  std::vector<Part> parts;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
-    const std::string name = e.path().filename().string();
-    int a = 0, b = 0;
-    const std::string prefix = "part_", suffix = ".done";
-    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0 ||
-        !parseWholePair(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), '_', a, b))
-      continue;
-    const std::string stem = e.path().parent_path().string() + "/" + name.substr(0, name.size() - 5);
-    // A report is under a kilobyte; the rows about 30 bytes a frame (frame,t,visible_fraction).
-    std::string json_text, csv_text, why_read;
-    const std::size_t max_csv_bytes = 64 * static_cast<std::size_t>(std::max(b - a, 0)) + 4096;
-    for (const auto& [file, max_bytes, text] : {std::tuple{stem + ".json", std::size_t{1} << 20, &json_text},
-                                                 std::tuple{stem + ".csv", max_csv_bytes, &csv_text}})
-      if (bool missing = false; !readOwnFile(file, max_bytes, *text, why_read, missing)) {
-        // A missing .csv reads as no rows, as before (frames.csv then has none of this part).
-        if (file == stem + ".csv" && missing) continue;
-        diag.error(file, 0, why_read + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
-                                std::to_string(b) + ")");
-        printError(diag, "");
-        return kExitBadInput;
-      }
-    Part p{a, b, nlohmann::json::parse(json_text, nullptr, false), csv_text};
-    // Read back like any input: a part file is checked field by field (exit 2 naming it).
-    if (const std::string why = renderPartReportError(p.info); !why.empty()) {
-      diag.error(stem + ".json", 0, why + "; render this part again (tourgen render --frames " + std::to_string(a) + ":" +
-                                        std::to_string(b) + ")");
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    parts.push_back(std::move(p));
-  }
-  if (ec || parts.empty()) {
-    diag.error(frames_dir, 0, ec ? "cannot read the frames folder: " + ec.message()
-                                 : "no finished render part here: run `tourgen render TOUR --out " + o.dir + "` first");
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  std::sort(parts.begin(), parts.end(), [](const Part& a, const Part& b) { return a.first < b.first; });
-  const int total = parts[0].info.value("frames_total", 0);
-  const int w = parts[0].info["size"][0], h = parts[0].info["size"][1];
-  int next = 0;
-  for (const Part& p : parts) {
-    if (p.info.value("frames_total", 0) != total || p.info["size"][0] != w || p.info["size"][1] != h) {
-      diag.error(frames_dir, 0, "the render parts disagree on the frame count or size; render them again with the same options");
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    if (p.first > next) break;
-    next = std::max(next, p.last);
-  }
-  if (next < total) {
-    diag.error(frames_dir, 0, "frames " + std::to_string(next) + ".." + std::to_string(total - 1) +
-                                  " are not rendered yet (a shard is missing or unfinished)");
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  const double fps = o.fps > 0 ? o.fps : parts[0].info.value("fps", 30.0);
-  VideoEncoder video;
-  std::string why;
-  const std::string mp4 = o.dir + "/tour.mp4";
-  // A temporary of this process's own (safe_write.h), renamed over tour.mp4 when finished.
-  AtomicFile file;
-  if (!file.open(mp4, why) || !video.openAt(file.procPath().empty() ? file.tempPath() : file.procPath(), mp4, w, h, fps, why)) {
-    diag.error(mp4, 0, "cannot start the video: " + why);
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  Progress progress(total, o.quiet);
-  std::vector<uint8_t> rgb;
-  for (int f = 0; f < total; ++f) {
-    int fw = 0, fh = 0;
-    if (!readPng(frames_dir + "/" + frameName(f), rgb, fw, fh, why) || fw != w || fh != h ||
-        !video.addFrame(rgb.data(), static_cast<std::size_t>(w) * 3, why)) {
-      diag.error(frames_dir + "/" + frameName(f), 0, why.empty() ? "has the wrong size" : why);
-      printError(diag, "");
-      return kExitBadInput;
-    }
-    progress.update(f + 1);
-  }
-  if (!video.finish(why) || !file.commit(why)) {
-    diag.error(mp4, 0, "cannot finish the video: " + why);
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  // frames.csv of the whole tour, from the parts (overlaps keep the first).
-  std::string csv = "frame,t,visible_fraction\n";
-  int written = 0;
-  for (const Part& p : parts) {
-    std::istringstream in(p.csv);
-    std::string line;
-    while (std::getline(in, line))
-      if (std::atoi(line.c_str()) == written) csv += line + "\n", ++written;
-  }
-  if (!writeOutputFile(o.dir + "/frames.csv", csv, diag)) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  if (!o.quiet) std::printf("%s -> %s (%d frames at %dx%d, %.0f fps)\n", frames_dir.c_str(), mp4.c_str(), total, w, h, fps);
+  EncodedVideo v;
+  if (const int status = exitStatusOf(encodeFrames(o.dir, o.fps, update, v, diag), diag)) return status;
+  if (!o.quiet)
+    std::printf("%s -> %s (%d frames at %dx%d, %.0f fps)\n", v.frames_dir.c_str(), v.mp4.c_str(), v.frames, v.width, v.height,
+                v.fps);
   return kExitOk;
 }
 

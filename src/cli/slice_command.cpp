@@ -1,16 +1,15 @@
-// tourgen slice MODEL: the walk and sight layouts, their files and the map picture.
-#include <chrono>
+// tourgen slice MODEL: the walk and sight layouts, their files and the map picture
+// (tourgen/pipeline/slice_model.h).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
 #include "commands.h"
 #include "model_args.h"
-#include "tourgen/base/output_folder.h"
-#include "tourgen/export/layout_files.h"
-#include "tourgen/export/map_image.h"
-#include "tourgen/layout/layout.h"
+#include "plan_output.h"
+#include "tourgen/pipeline/slice_model.h"
 
 namespace fs = std::filesystem;
 
@@ -68,43 +67,11 @@ int runSlice(const SliceOptions& o) {
     return kExitBadInput;
   }
   const std::string out = o.out.empty() ? "output/" + fs::path(o.model).stem().string() : o.out;
-  if (!checkOutputTarget(out, {o.model}, diag)) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::optional<Scene> scene = loadModel(o.model, o.model_args, diag);
-  if (!scene) return kExitBadInput;
-  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::optional<Layout> layout = buildLayout(*scene, lo, diag);
-  if (!layout) {
-    printError(diag, "the model could not be sliced");
-    return kExitBadInput;
-  }
-
-  OutputFolder folder;
-  if (!folder.begin(out, {o.model}, diag)) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  const bool files_ok = writeLayoutFiles(*layout, o.model, folder.path());
-  std::string why;
-  MapPicture pic;
-  char title[256];
-  std::snprintf(title, sizeof title, "%s: walk band floor + %.2f-%.2f m, sight band floor + %.2f-%.2f m, %.2f m cells",
-                o.model.c_str(), lo.walk.lo_m, lo.walk.hi_m, lo.sight.lo_m, lo.sight.hi_m, lo.cell_m);
-  pic.title = title;
-  if (!files_ok || !writeMapPictures(*layout, pic, folder.file("map.svg"), folder.file("map.png"), why)) {
-    diag.error(out, 0, "cannot write the layout files" + (why.empty() ? std::string() : " (" + why + ")") +
-                           "; is the disk full or the folder read-only?");
-    printError(diag, "");
-    return kExitBadInput;
-  }
-  if (!folder.commit(diag)) {
-    printError(diag, "");
-    return kExitBadInput;
-  }
-
+  SlicedModel sliced;
+  if (const int status = exitStatusOf(sliceModel(o.model, toLoadOptions(o.model_args), lo, out, sliced, diag), diag))
+    return status;
+  const std::optional<Layout>& layout = sliced.layout;
+  const double load_s = sliced.load_s;
   const OccupancyGrid& g = layout->walk_grid;
   const double cells = static_cast<double>(g.width) * g.height;
   std::printf("%s -> %s/\n", o.model.c_str(), out.c_str());

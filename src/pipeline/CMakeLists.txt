@@ -9,3 +9,4 @@ target_link_libraries(tourgen_pipeline
   PUBLIC tourgen::tour tourgen::scene tourgen::layout tourgen::guide tourgen::observer tourgen::renderer tourgen::video tourgen::imagediff
          nlohmann_json::nlohmann_json
   PRIVATE tourgen_warnings tourgen::export)
+target_sources(tourgen_pipeline PRIVATE encode_frames.cpp model_summary.cpp slice_model.cpp)
