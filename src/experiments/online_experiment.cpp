@@ -18,12 +18,12 @@
 
 namespace tourgen {
 
-int Drag::nonzero() const {
+int ScriptedDrag::nonzero() const {
   return static_cast<int>(std::count_if(di_dj.begin(), di_dj.end(), [](const auto& d) { return d.first || d.second; }));
 }
 
-Drag figure6Drag(int exec_steps) {
-  Drag d;
+ScriptedDrag figure6Drag(int exec_steps) {
+  ScriptedDrag d;
   d.name = "figure6";
   const int quarter = exec_steps / 4, active = std::min(30, quarter);
   const int dir[4][2] = {{0, 1}, {0, -1}, {1, 0}, {-1, 0}};
@@ -42,8 +42,8 @@ Drag figure6Drag(int exec_steps) {
   return d;
 }
 
-Drag figure7Drag(int exec_steps, std::uint32_t seed) {
-  Drag d;
+ScriptedDrag figure7Drag(int exec_steps, std::uint32_t seed) {
+  ScriptedDrag d;
   d.name = "figure7";
   const int dirs[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
   std::mt19937 rng(seed);
@@ -100,7 +100,7 @@ bool samePath(const std::vector<CameraStep>& a, const std::vector<CameraStep>& b
 /// counted) when `warm_up`. False with `why` when an executor is not ready or two runs
 /// decide differently (a bug of ours).
 bool execute(const PlannedTour& t, const std::vector<ViewPreference>& prefs, OnlineMode mode, bool compare,
-             const Drag& drag, int runs, bool warm_up, Execution& e, std::string& why) {
+             const ScriptedDrag& drag, int runs, bool warm_up, Execution& e, std::string& why) {
   for (int r = warm_up ? -1 : 0; r < runs; ++r) {
     OnlineExecutor ex(t.camera_as_executed, *t.sight, t.target, t.op, prefs, mode, compare);
     if (!ex.ready()) {
@@ -137,7 +137,7 @@ bool execute(const PlannedTour& t, const std::vector<ViewPreference>& prefs, Onl
   return true;
 }
 
-nlohmann::json executionJson(const Execution& e, const Drag& drag, const CameraPlan& plan) {
+nlohmann::json executionJson(const Execution& e, const ScriptedDrag& drag, const CameraPlan& plan) {
   const OnlineCounts& n = e.counts;
   const int steps = std::max(1, n.executed);
   int off_plan = 0;
@@ -186,7 +186,7 @@ MapPicture onlinePicture(const PlannedTour& t, const std::string& title, const s
 }
 
 /// The viability table's precomputation against the optimal planner on the same CT'' (the
-/// issue's goal: no slower): `runs` of each on a team of `threads` (0 = automatic),
+/// goal: no slower): `runs` of each on a team of `threads` (0 = automatic),
 /// interleaved so both see the same machine load, after one warm-up each; the medians.
 struct PassVersusOptimal {
   double viability_s = 0, optimal_s = 0;
@@ -288,7 +288,7 @@ nlohmann::json paperJson() {
 
 /// Figure 6 or 7 as maps: the executed path of each mode beside the plan. False with the
 /// error in `diag`.
-bool writeDragMaps(const OnlineExperimentOptions& o, const PlannedTour& t, const Drag& drag, const Execution& paper,
+bool writeDragMaps(const OnlineExperimentOptions& o, const PlannedTour& t, const ScriptedDrag& drag, const Execution& paper,
                    const Execution& viability, OutputFolder& folder, Diagnostics& diag) {
   const std::string fig = drag.name == "figure6" ? "Figure 6" : "Figure 7";
   for (const Execution* e : {&paper, &viability}) {
@@ -309,7 +309,7 @@ bool writeDragMaps(const OnlineExperimentOptions& o, const PlannedTour& t, const
 /// One drag in both modes: its entry of "drags". Internal with `failed_check`, or BadInput
 /// with a map's error in t.diag.
 PipelineStatus runDrag(const OnlineExperimentOptions& o, PlannedTour& t, const std::vector<ViewPreference>& prefs,
-                       const Drag& drag, int exec_steps, OutputFolder* maps, nlohmann::json& entry, std::string& failed_check) {
+                       const ScriptedDrag& drag, int exec_steps, OutputFolder* maps, nlohmann::json& entry, std::string& failed_check) {
   Execution paper, viability, compared;
   // The viability mode with Figure 5 compared on every command is not timed (each step
   // then also runs the paper's search): once, for its counts and to check it decides alike.
@@ -349,7 +349,7 @@ PipelineStatus runOnlineExperiment(const OnlineExperimentOptions& o, OnlineExper
   const std::vector<ViewPreference> prefs = preferencesOf(*t.tour);
   const CTSpace ct = makeCTSpace(static_cast<int>(t.target.size()), t.op);
   const int exec_steps = ct.steps - 1;
-  const Drag drags[2] = {figure6Drag(exec_steps), figure7Drag(exec_steps, o.seed)};
+  const ScriptedDrag drags[2] = {figure6Drag(exec_steps), figure7Drag(exec_steps, o.seed)};
   std::unique_ptr<OutputFolder> maps;  // checked above before any work
   if (!o.maps.empty()) {
     maps = std::make_unique<OutputFolder>();
@@ -363,7 +363,7 @@ PipelineStatus runOnlineExperiment(const OnlineExperimentOptions& o, OnlineExper
   j["parameters"] = {{"seed", o.seed}, {"runs", o.runs}, {"warm_up_runs", 1}, {"threads", "automatic (the viability pass)"}};
   j["paper"] = paperJson();
   j["drags"] = nlohmann::json::array();
-  for (const Drag& drag : drags) {
+  for (const ScriptedDrag& drag : drags) {
     nlohmann::json entry;
     if (const PipelineStatus status = runDrag(o, t, prefs, drag, exec_steps, maps.get(), entry, result.failed_check);
         status != PipelineStatus::Ok)

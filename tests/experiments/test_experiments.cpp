@@ -14,7 +14,7 @@ namespace tourgen {
 namespace {
 
 TEST(Experiments, Figure6DragPushesEachWayForThirtyStepsOfEachQuarterThenFollows) {
-  const Drag d = figure6Drag(200);  // quarters of 50 steps
+  const ScriptedDrag d = figure6Drag(200);  // quarters of 50 steps
   ASSERT_EQ(d.di_dj.size(), 200u);
   EXPECT_EQ(d.nonzero(), 120);
   EXPECT_EQ(d.di_dj[0], (std::pair<int, int>{0, 1}));
@@ -28,7 +28,7 @@ TEST(Experiments, Figure6DragPushesEachWayForThirtyStepsOfEachQuarterThenFollows
 }
 
 TEST(Experiments, Figure7DragIsTheSameForTheSameSeedAndEveryCommandMoves) {
-  const Drag a = figure7Drag(346, 2002), b = figure7Drag(346, 2002), c = figure7Drag(346, 7);
+  const ScriptedDrag a = figure7Drag(346, 2002), b = figure7Drag(346, 2002), c = figure7Drag(346, 7);
   EXPECT_EQ(a.di_dj, b.di_dj);
   EXPECT_NE(a.di_dj, c.di_dj);
   EXPECT_EQ(a.nonzero(), 346);

@@ -18,7 +18,7 @@ namespace tourgen {
 
 /// A scripted user drag: one command per execution step t_c = 0 … steps − 2, in CT'' index
 /// steps (di in l, dj in α; each -1, 0 or +1), turned into OnlineCommand by the grid's steps.
-struct Drag {
+struct ScriptedDrag {
   std::string name;  ///< "figure6", "figure7" (also the pictures' stems)
   std::string description;
   nlohmann::json script;  ///< its parameters, for the figures
@@ -31,7 +31,7 @@ struct Drag {
 /// after the last quarter is zero commands); in quarter p, a push of one CT'' index step per
 /// execution step — +α, −α, +l, −l for p = 0 … 3 — for its first min(30, quarter) steps,
 /// then zero commands (the camera follows its safe path) for the rest of the quarter.
-Drag figure6Drag(int exec_steps);
+ScriptedDrag figure6Drag(int exec_steps);
 
 /// The Figure 7 drag: a user's mouse drag held for the whole tour, a random walk of its
 /// direction. The direction is one of the eight non-zero (di, dj) in {-1, 0, 1}²; each step
@@ -40,7 +40,7 @@ Drag figure6Drag(int exec_steps);
 /// std::mt19937's output is fixed by the standard; it is used directly (rng() % n), not
 /// through a distribution (whose output the standard leaves to the library), so the
 /// script is the same everywhere.
-Drag figure7Drag(int exec_steps, std::uint32_t seed);
+ScriptedDrag figure7Drag(int exec_steps, std::uint32_t seed);
 
 struct OnlineExperimentOptions {
   std::string tour = "tours/paper-scenario.yaml";
