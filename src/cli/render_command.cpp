@@ -2,14 +2,14 @@
 //   render TOUR  plans, then writes frames/frame_%06d.png (all, a range, or a shard) with
 //                frames.csv and a marker per finished part;
 //   run TOUR     plans, writes the plan's files, renders every frame and encodes tour.mp4,
-//                all in one folder that appears only when everything is done;
+//                all in one folder that appears only when everything is done
+//                (tourgen/pipeline/run_tour.h);
 //   encode DIR   assembles the frames of finished render parts (shards) into DIR/tour.mp4
 //                (tourgen/pipeline/encode_frames.h).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -17,19 +17,15 @@
 #include "commands.h"
 #include "model_args.h"
 #include "plan_output.h"
-#include "tourgen/base/json_text.h"
 #include "tourgen/base/limits.h"
-#include "tourgen/base/timing.h"
 #include "tourgen/base/output_folder.h"
-#include "tourgen/base/safe_write.h"
+#include "tourgen/base/timing.h"
 #include "tourgen/pipeline/encode_frames.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/render_frames.h"
+#include "tourgen/pipeline/run_tour.h"
 #include "tourgen/pipeline/tour_setup.h"
-#include "tourgen/video/encoder.h"
-
-namespace fs = std::filesystem;
 
 namespace tourgen::cli {
 namespace {
@@ -79,16 +75,6 @@ class Progress {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   double last_ = -1e9;
 };
-
-/// Writes `bytes` to `path` through a unique temporary renamed over it (safe_write.h): a
-/// link planted at `path` in a shared folder is replaced, never followed. False with an
-/// error in `diag`.
-bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostics& diag) {
-  std::string why;
-  if (writeFileAtomically(path, bytes, why)) return true;
-  diag.error(path, 0, why + "; is the disk full or the folder read-only?");
-  return false;
-}
 
 /// The renderer's warnings on stderr as they are (a texture that cannot be read, ...).
 void printRenderWarnings(const Diagnostics& diag) {
@@ -190,45 +176,19 @@ int runRender(const RenderOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  // Frames go into the folder in place (shards share it): it must be tourgen's.
-  if (!openOutputInPlace(out, t.inputs, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  const std::string frames_dir = out + "/frames";
-  std::error_code ec;
-  fs::create_directories(frames_dir, ec);
-  if (ec) {
-    t.diag.error(out, 0, "cannot create the frames folder: " + ec.message());
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  // This part's marker goes only when all its frames are written.
-  char part[64];
-  std::snprintf(part, sizeof part, "part_%06d_%06d", first, last);
-  fs::remove(frames_dir + "/" + part + ".done", ec);
-  RenderResult r;
   Progress progress(last - first, o.quiet);
-  Diagnostics rdiag;
+  TourRender r;
   const PipelineStatus rendered =
-      renderFrames(t, rs, first, last, frames_dir, nullptr, [&](int done, int) { progress.update(done); }, r, rdiag);
-  printRenderWarnings(rdiag);
-  if (const int status = exitStatusOf(rendered, rdiag)) return status;
-  nlohmann::json rep = renderReport(rs, frames, first, last, r);
-  rep["tour"] = t.tour_path;
-  const std::string stem = frames_dir + "/" + part;
-  if (!writeOutputFile(stem + ".csv", r.csv, t.diag) || !writeOutputFile(stem + ".json", jsonText(rep, 1) + "\n", t.diag) ||
-      (first == 0 && last == frames && !writeOutputFile(out + "/frames.csv", "frame,t,visible_fraction\n" + r.csv, t.diag)) ||
-      !writeOutputFile(stem + ".done", "done\n", t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
+      renderTourPart(t, rs, frames, first, last, out, [&](int done, int) { progress.update(done); }, r);
+  printRenderWarnings(r.render_diag);
+  if (const int status = exitStatusOf(rendered, r.render_diag.firstError() ? r.render_diag : t.diag)) return status;
   if (!o.quiet)
     std::printf("%s -> %s/ frames %d..%d of %d at %dx%d, %.1f frames/s; guide visible %.0f %% of its pixels on average "
                 "(min %.0f %%), %d frames below half\n",
-                t.tour_path.c_str(), frames_dir.c_str(), first, last - 1, frames, rs.width, rs.height,
-                r.seconds > 0 ? r.frames / r.seconds : 0.0, 100 * rep["guide_visible_fraction"]["mean"].get<double>(),
-                100 * rep["guide_visible_fraction"]["min"].get<double>(), r.below_half);
+                t.tour_path.c_str(), r.frames_dir.c_str(), first, last - 1, frames, rs.width, rs.height,
+                r.result.seconds > 0 ? r.result.frames / r.result.seconds : 0.0,
+                100 * r.report["guide_visible_fraction"]["mean"].get<double>(),
+                100 * r.report["guide_visible_fraction"]["min"].get<double>(), r.result.below_half);
   return kExitOk;
 }
 
@@ -252,54 +212,22 @@ int runRun(const RenderOptions& o) {
   PipelineOptions req = o.req;  // beta's limit from the frame rendered
   req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
-  const int frames = frameCount(t.walk, rs.fps);
   OutputFolder folder;
   nlohmann::json report;
   if (const int status = beginPlanOutput(t, out, folder, report)) return status;
-  std::string why;
-  const std::string frames_dir = folder.file("frames");
-  std::error_code ec;
-  fs::create_directories(frames_dir, ec);
-  VideoEncoder video;
-  AtomicFile mp4;  // renamed into place when finished
-  if (ec || !mp4.open(folder.file("tour.mp4"), why) ||
-      !video.openAt(mp4.procPath().empty() ? mp4.tempPath() : mp4.procPath(), folder.file("tour.mp4"), rs.width, rs.height,
-                    rs.fps, why)) {
-    t.diag.error(out, 0, ec ? "cannot create the frames folder: " + ec.message() : "cannot start the video: " + why);
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  RenderResult r;
-  Progress progress(frames, o.quiet);
-  Diagnostics rdiag;
-  const PipelineStatus rendered =
-      renderFrames(t, rs, 0, frames, frames_dir, &video, [&](int done, int) { progress.update(done); }, r, rdiag);
-  printRenderWarnings(rdiag);
-  if (const int status = exitStatusOf(rendered, rdiag)) return status;
-  const auto te = std::chrono::steady_clock::now();
-  if (!video.finish(why) || !mp4.commit(why)) {
-    t.diag.error(out, 0, "cannot finish the video: " + why);
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  if (!writeOutputFile(folder.file("frames.csv"), "frame,t,visible_fraction\n" + r.csv, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  report["render"] = renderReport(rs, frames, 0, frames, r);
-  report["stage_times_s"]["render"] = r.seconds;
-  report["stage_times_s"]["encode_finish"] = secondsSince(te);
-  report["stage_times_s"]["total"] = secondsSince(t.t_all);
-  if (!writeOutputFile(folder.file("report.json"), jsonText(report, 1) + "\n", t.diag) || !folder.commit(t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
+  Progress progress(frameCount(t.walk, rs.fps), o.quiet);
+  TourRender r;
+  const PipelineStatus done =
+      runTourOutput(t, rs, folder, out, std::move(report), [&](int n, int) { progress.update(n); }, r);
+  printRenderWarnings(r.render_diag);
+  if (const int status = exitStatusOf(done, r.render_diag.firstError() ? r.render_diag : t.diag)) return status;
   printPlanSummary(t, out);
   std::printf("  render       %d frames at %dx%d, %.1f frames/s (with PNG and H.264), guide visible %.0f %% of its "
               "pixels on average (min %.0f %%), %d below half, %d snapped poses, %d without a legal pose\n",
-              r.frames, rs.width, rs.height, r.seconds > 0 ? r.frames / r.seconds : 0.0,
-              100 * report["render"]["guide_visible_fraction"]["mean"].get<double>(),
-              100 * report["render"]["guide_visible_fraction"]["min"].get<double>(), r.below_half, r.snapped, r.illegal);
+              r.result.frames, rs.width, rs.height, r.result.seconds > 0 ? r.result.frames / r.result.seconds : 0.0,
+              100 * r.report["render"]["guide_visible_fraction"]["mean"].get<double>(),
+              100 * r.report["render"]["guide_visible_fraction"]["min"].get<double>(), r.result.below_half,
+              r.result.snapped, r.result.illegal);
   std::printf("  video        %s/tour.mp4\n", out.c_str());
   return kExitOk;
 }

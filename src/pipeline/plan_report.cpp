@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/observer/receding.h"
 #include "tourgen/pipeline/online_run.h"
@@ -164,6 +165,12 @@ Json planReport(const PlannedTour& t) {
   if (!t.edits.empty()) report["online_edits"] = editsReport(t);
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   return report;
+}
+
+void addRenderStageTimes(const PlannedTour& t, Json& report) {
+  Json& times = report["stage_times_s"];
+  for (const char* stage : kRenderStages) times[stage] = t.stage_times.seconds(stage);
+  times["total"] = secondsSince(t.t_all);
 }
 
 }  // namespace tourgen

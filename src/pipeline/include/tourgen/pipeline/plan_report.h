@@ -12,8 +12,16 @@ namespace tourgen {
 /// "stage_times_s" holds each (0 when it did not run, such as "load" for a kept world).
 inline constexpr const char* kPlanStages[] = {"load", "layout", "guide", "distance_map", "camera", "checks", "files", "map"};
 
+/// The stages of run after the plan's (run_tour.h), in the order they run: drawing, writing
+/// and encoding the frames, then finishing tour.mp4 and writing frames.csv.
+inline constexpr const char* kRenderStages[] = {"render", "encode_finish"};
+
 /// The plan's figures, once writePlanFiles has written its files. The command adds its own
 /// ("stage_times_s" "total", a render's figures).
 nlohmann::json planReport(const PlannedTour& t);
+
+/// Adds kRenderStages' times to `report`'s "stage_times_s", and "total": the time since
+/// t.t_all, when the command began.
+void addRenderStageTimes(const PlannedTour& t, nlohmann::json& report);
 
 }  // namespace tourgen
