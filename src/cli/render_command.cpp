@@ -135,9 +135,11 @@ bool frameRange(const RenderOptions& o, int total, int& first, int& last, Diagno
   return true;
 }
 
-int runRender(const RenderOptions& o) {
+/// render and run up to planning: the tour read and checked, the output folder `out` it may
+/// write, the frame settings and the planner's options (beta's limit from the frame
+/// rendered). 0, or the exit status after printing the message.
+int startRender(const RenderOptions& o, PlannedTour& t, std::string& out, RenderSettings& rs, PipelineOptions& req) {
   quietVideoLibraries();
-  PlannedTour t;
   if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
   if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
   if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
@@ -145,16 +147,23 @@ int runRender(const RenderOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
+  out = o.out.empty() ? "output/" + t.tour->name : o.out;
   if (const int status = checkOutput(t, out)) return status;
-  RenderSettings rs;
-  int first, last;
   if (!renderSettings(o, *t.tour, rs, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  PipelineOptions req = o.req;  // beta's limit from the frame rendered
+  req = o.req;
   req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
+  return kExitOk;
+}
+
+int runRender(const RenderOptions& o) {
+  PlannedTour t;
+  std::string out;
+  RenderSettings rs;
+  PipelineOptions req;
+  if (const int status = startRender(o, t, out, rs, req)) return status;
   // --camera: the same guide and camera as an earlier plan, on this (perhaps changed)
   // model. Read (and matched to the tour's time step) before planning; the layouts and the
   // sight index still come from planning this model.
@@ -165,13 +174,9 @@ int runRender(const RenderOptions& o) {
     return kExitBadInput;
   }
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
-  if (!o.camera.empty()) {
-    t.walk.samples = std::move(given_walk.samples);
-    t.walk.duration_s = given_walk.duration_s;
-    t.camera_as_executed.steps = std::move(given_cam.steps);
-    rs.keep_given_poses = true;
-  }
+  if (!o.camera.empty()) useEarlierPlan(given_walk, given_cam, t, rs);
   const int frames = frameCount(t.walk, rs.fps);
+  int first, last;
   if (!frameRange(o, frames, first, last, t.diag)) {
     printError(t.diag, "");
     return kExitBadInput;
@@ -193,24 +198,11 @@ int runRender(const RenderOptions& o) {
 }
 
 int runRun(const RenderOptions& o) {
-  quietVideoLibraries();
   PlannedTour t;
-  if (const int status = exitStatusOf(readTour(o.tour, t), t.diag)) return status;
-  if (!o.req.commands_file.empty()) t.inputs.push_back(o.req.commands_file);
-  if (!o.req.guide_file.empty()) t.inputs.push_back(o.req.guide_file), t.recorded_guide = o.req.guide_file;
-  if (!checkTourWork(*t.tour, o.req.planner, !o.req.guide_file.empty(), t.diag)) {  // before the model is loaded
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  const std::string out = o.out.empty() ? "output/" + t.tour->name : o.out;
-  if (const int status = checkOutput(t, out)) return status;
+  std::string out;
   RenderSettings rs;
-  if (!renderSettings(o, *t.tour, rs, t.diag)) {
-    printError(t.diag, "");
-    return kExitBadInput;
-  }
-  PipelineOptions req = o.req;  // beta's limit from the frame rendered
-  req.frame_width_px = rs.width, req.frame_height_px = rs.height, req.frames_per_s = rs.fps;
+  PipelineOptions req;
+  if (const int status = startRender(o, t, out, rs, req)) return status;
   if (const int status = exitStatusOf(planTour(req, t), t.diag)) return status;
   OutputFolder folder;
   nlohmann::json report;

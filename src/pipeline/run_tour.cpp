@@ -27,6 +27,13 @@ bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostic
 
 }  // namespace
 
+void useEarlierPlan(GuidePlan& walk, CameraPlan& cam, PlannedTour& t, RenderSettings& rs) {
+  t.walk.samples = std::move(walk.samples);
+  t.walk.duration_s = walk.duration_s;
+  t.camera_as_executed.steps = std::move(cam.steps);
+  rs.keep_given_poses = true;
+}
+
 PipelineStatus renderTourPart(PlannedTour& t, const RenderSettings& rs, int frames, int first, int last,
                               const std::string& out, const std::function<void(int done, int total)>& progress,
                               TourRender& r) {

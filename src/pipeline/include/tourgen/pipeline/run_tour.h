@@ -22,6 +22,11 @@ struct TourRender {
   Diagnostics render_diag;  ///< the renderer's warnings, and its error when rendering failed
 };
 
+/// render --camera: an earlier plan's guide samples and duration (`walk`, moved from) and
+/// camera steps (`cam`) in place of t's, after planTour (the layouts and the sight index
+/// stay this model's); the frames keep those poses (rs.keep_given_poses).
+void useEarlierPlan(GuidePlan& walk, CameraPlan& cam, PlannedTour& t, RenderSettings& rs);
+
 /// render TOUR: frames [first, last) of the tour's `frames` into `out`/frames, in place
 /// (`out` must be tourgen's, openOutputInPlace), then the part's files part_A_B.csv and
 /// .json, frames.csv when the part is the whole tour, and part_A_B.done last.
