@@ -51,9 +51,13 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/factory_regenerated.wrl
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_factory_generator.cmake)
+  # No function over 150 lines outside the tests (Universal Ctags' extents; tools/lint).
+  add_test(NAME SourceTree.NoFunctionOutsideTheTestsIsOver150Lines
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/lint/function_length.py --max 150 src renderer tools bench
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
 
-# tourgen serve (issue 20): the protocol over loopback without a browser, and the page in a
+# tourgen serve: the protocol over loopback without a browser, and the page in a
 # real browser (Debian's chromium + chromium-driver + python3-selenium, from the Debian
 # python: a python3 earlier on PATH, such as pyenv's, does not see python3-selenium).
 tourgen_test(test_serve SOURCES serve/test_protocol.cpp serve/test_http.cpp serve/test_server.cpp
