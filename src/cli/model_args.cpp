@@ -55,20 +55,6 @@ CLI::Validator byteSize() {
 
 std::uint64_t parseByteSize(const std::string& text) { return static_cast<std::uint64_t>(bytesOf(text)); }
 
-bool parseWholePair(const std::string& text, char sep, int& a, int& b) {
-  const std::size_t at = text.find(sep);
-  if (at == std::string::npos) return false;
-  const auto whole = [](const std::string& t, int& v) {
-    if (t.empty() || t.size() > 9) return false;  // at most 999,999,999: an int, exactly
-    v = 0;
-    for (char c : t) {
-      if (c < '0' || c > '9') return false;
-      v = v * 10 + (c - '0');
-    }
-    return true;
-  };
-  return whole(text.substr(0, at), a) && whole(text.substr(at + 1), b);
-}
 
 bool givenAtMostOnce(const CLI::Option* pair, const char* yes, const char* no) {
   if (pair->count() <= 1) return true;

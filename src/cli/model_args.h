@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "tourgen/base/whole_pair.h"
 #include "tourgen/scene/load.h"
 
 namespace tourgen::cli {
@@ -26,10 +27,8 @@ CLI::Validator byteSize();
 /// The bytes of a text byteSize() accepted.
 std::uint64_t parseByteSize(const std::string& text);
 
-/// Two whole numbers "A<sep>B" (--size 640x360, --frames 0:100, --shard 2/8), each of 1..9
-/// decimal digits and nothing else (no sign, no space, no tail): exact, never wrapped (an
-/// `sscanf("%d")` of 4294967297 gave 1). False when the text is anything else.
-bool parseWholePair(const std::string& text, char sep, int& a, int& b);
+/// --size 640x360, --frames 0:100, --shard 2/8 (base/whole_pair.h).
+using tourgen::parseWholePair;
 
 /// For a flag pair "--x,!--no-x": true when it was given at most once; else prints one
 /// error naming both (which one would win is not the user's guess to make) and false.

@@ -17,6 +17,7 @@
 
 #include "tourgen/base/output_folder.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/base/whole_pair.h"
 #include "tourgen/pipeline/render_frames.h"
 #include "tourgen/video/encoder.h"
 #include "tourgen/video/png_io.h"
@@ -61,22 +62,6 @@ bool readOwnFile(const std::string& path, std::size_t max_bytes, std::string& by
   return true;
 }
 
-/// Two whole numbers "A_B" of 1..9 decimal digits each and nothing else.
-bool parsePartRange(const std::string& text, int& a, int& b) {
-  const std::size_t at = text.find('_');
-  if (at == std::string::npos) return false;
-  const auto whole = [](const std::string& t, int& v) {
-    if (t.empty() || t.size() > 9) return false;
-    v = 0;
-    for (char c : t) {
-      if (c < '0' || c > '9') return false;
-      v = v * 10 + (c - '0');
-    }
-    return true;
-  };
-  return whole(text.substr(0, at), a) && whole(text.substr(at + 1), b);
-}
-
 /// A finished render part: its frames [first, last), its report and its frames.csv rows.
 struct Part {
   int first, last;
@@ -119,7 +104,7 @@ bool readParts(const std::string& dir, const std::string& frames_dir, std::vecto
     const std::string prefix = "part_", suffix = ".done";
     if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
         name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0 ||
-        !parsePartRange(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), a, b))
+        !parseWholePair(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()), '_', a, b))
       continue;
     Part p;
     if (!readPart(e.path(), a, b, p, diag)) return false;

@@ -22,20 +22,7 @@ std::string fieldOfLine(int line) {
 /// An edit message as the live tour takes it.
 TourEdit tourEditOf(const ClientMessage& m) {
   TourEdit e;
-  if (m.stops) {
-    e.stops.emplace();
-    for (const StopEdit& s : *m.stops) e.stops->push_back({s.x_m, s.z_m, s.dwell_s, s.label});
-  }
-  if (m.start) e.start = TourEdit::Start{m.start->x_m, m.start->z_m, m.start->heading_deg, m.start->heading_given};
-  if (m.preferences) {
-    e.preferences.emplace();
-    for (const PreferenceEdit& p : *m.preferences) {
-      TourEdit::Preference w;
-      w.from_s = p.from_s, w.to_s = p.to_s, w.l0_m = p.l0_m, w.alpha0_deg = p.alpha0_deg;
-      std::copy(p.w, p.w + 4, w.w);
-      e.preferences->push_back(w);
-    }
-  }
+  e.stops = m.stops, e.start = m.start, e.preferences = m.preferences;
   e.planner = m.planner, e.online = m.online;
   return e;
 }

@@ -15,6 +15,7 @@
 #include "tourgen/layout/layout.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/pipeline.h"
+#include "tourgen/pipeline/tour_edit.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
 
@@ -31,28 +32,6 @@ struct LiveWorld {
 
 /// Loads and slices the model of `tour`; nullptr with one error in `diag`.
 std::shared_ptr<const LiveWorld> loadLiveWorld(const Tour& tour, Diagnostics& diag);
-
-/// The parts of the tour an edit replaces (each only when given), in the tour's units.
-struct TourEdit {
-  struct Stop {
-    double x_m = 0, z_m = 0, dwell_s = 0;
-    std::string label;  ///< "" = "Stop k"
-  };
-  struct Start {
-    double x_m = 0, z_m = 0, heading_deg = 0;
-    bool heading_given = false;
-  };
-  struct Preference {
-    double from_s = 0, to_s = 0;
-    std::optional<double> l0_m, alpha0_deg;  ///< unset: camera.l_neutral, 0
-    double w[4] = {1, 1, 1, 1};
-  };
-  std::optional<std::vector<Stop>> stops;
-  std::optional<Start> start;
-  std::optional<std::vector<Preference>> preferences;
-  std::optional<std::string> planner;
-  std::optional<std::string> online;  ///< the drag's executor: none | safe-path | viability
-};
 
 /// A frame drawn and encoded (LiveTour::drawFrame, drawSteering).
 struct LiveImage {

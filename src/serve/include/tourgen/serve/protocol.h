@@ -33,6 +33,8 @@
 #include <string_view>
 #include <vector>
 
+#include "tourgen/pipeline/tour_edit.h"
+
 namespace tourgen::serve {
 
 inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;  ///< a longer message closes the connection
@@ -45,19 +47,10 @@ inline constexpr double kMaxCoordinateM = 1e5;             ///< |x|, |z| (the pl
 enum class MessageType { Hello, Edit, Plan, Play, Pause, Seek, Speed, Drag, DragEnd, Steer, Key, Save, Render };
 const char* toString(MessageType t);
 
-struct StopEdit {
-  double x_m = 0, z_m = 0, dwell_s = 0;
-  std::string label;  ///< "" = "Stop k"
-};
-struct StartEdit {
-  double x_m = 0, z_m = 0, heading_deg = 0;
-  bool heading_given = false;
-};
-struct PreferenceEdit {
-  double from_s = 0, to_s = 0;
-  std::optional<double> l0_m, alpha0_deg;
-  double w[4] = {1, 1, 1, 1};
-};
+// An edit message's parts are the live tour's (pipeline/tour_edit.h).
+using StopEdit = TourEdit::Stop;
+using StartEdit = TourEdit::Start;
+using PreferenceEdit = TourEdit::Preference;
 
 struct ClientMessage {
   MessageType type = MessageType::Hello;
