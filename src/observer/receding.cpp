@@ -285,6 +285,21 @@ struct RecedingCamera::Impl {
     return false;
   }
 
+  /// Calls f(q, ni, nj, cell, nu_m, nv_m) for every move q from (m, i, j), at (u_m, v_m), into
+  /// slice m + 1 that stays on the axes of CT'', reaches a cell not reached yet and is within v_max.
+  template <class F>
+  void forEachNewMove(const Legality& legality, const CTSpace& ct, int m, int i, int j, double u_m, double v_m, F&& f) {
+    for (int q = 0; q < kMoves; ++q) {
+      const int ni = i + kDi[q], nj = j + kDj[q];
+      if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+      if (c.move != 255) continue;
+      double nu, nv;
+      legality.observerAt(m + 1, ni, nj, nu, nv);
+      if (moveWithinLimit(nu - u_m, nv - v_m, step_limit)) f(q, ni, nj, c, nu, nv);
+    }
+  }
+
   /// Recovery, when no first move keeps the predicted guide in sight: over the window, moves
   /// that need only be free and within v_max, to the soonest configuration that sees the
   /// predicted guide again (ties: the usual terms). True, with (nu, nv) its first move, if any.
@@ -334,17 +349,11 @@ struct RecedingCamera::Impl {
         const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
         double u, v;
         legality.observerAt(m, i, j, u, v);
-        for (int q = 0; q < kMoves; ++q) {
-          const int ni = i + kDi[q], nj = j + kDj[q];
-          if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
-          WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-          if (c.move != 255) continue;
-          double wu, wv;
-          legality.observerAt(m + 1, ni, nj, wu, wv);
-          if (!moveWithinLimit(wu - u, wv - v, step_limit) || !cameraFree(wu, wv)) continue;
+        forEachNewMove(legality, ct, m, i, j, u, v, [&](int q, int ni, int nj, WindowCells::Cell& c, double wu, double wv) {
+          if (!cameraFree(wu, wv)) return;
           c.move = static_cast<uint8_t>(q);
           next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-        }
+        });
       }
       frontier.swap(next);
     }
@@ -554,17 +563,11 @@ struct RecedingCamera::Impl {
       }
       double u, v;
       legality.observerAt(m, i, j, u, v);
-      for (int q = 0; q < kMoves; ++q) {
-        const int ni = i + kDi[q], nj = j + kDj[q];
-        if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
-        WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-        if (c.move != 255) continue;
-        double nu, nv;
-        legality.observerAt(m + 1, ni, nj, nu, nv);
+      forEachNewMove(legality, ct, m, i, j, u, v, [&](int q, int ni, int nj, WindowCells::Cell& c, double nu, double nv) {
+        if (!legalAt(c, m + 1, ni, nj)) return;
         const double moved = std::hypot(nu - u, nv - v);
-        if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, m + 1, ni, nj)) continue;
         push(m + 1, ni, nj, static_cast<uint8_t>(q), f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved));
-      }
+      });
     }
     st.expansions += expansions;
     cells_visited += expansions;
