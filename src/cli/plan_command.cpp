@@ -46,7 +46,7 @@ int runPlan(const PlanOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  printPlanSummary(t, out);
+  printPlanSummary(planSummary(t), out);
   return kExitOk;
 }
 

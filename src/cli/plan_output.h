@@ -7,6 +7,7 @@
 
 #include "tourgen/base/output_folder.h"
 #include "tourgen/pipeline/pipeline.h"
+#include "tourgen/pipeline/plan_summary.h"
 
 namespace tourgen::cli {
 
@@ -23,6 +24,6 @@ int checkOutput(PlannedTour& t, const std::string& out);
 int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder, nlohmann::json& report);
 
 /// The plan's summary lines on stdout, and its warnings.
-void printPlanSummary(const PlannedTour& t, const std::string& out);
+void printPlanSummary(const PlanSummary& s, const std::string& out);
 
 }  // namespace tourgen::cli

@@ -294,7 +294,7 @@ int runRun(const RenderOptions& o) {
     printError(t.diag, "");
     return kExitBadInput;
   }
-  printPlanSummary(t, out);
+  printPlanSummary(planSummary(t), out);
   std::printf("  render       %d frames at %dx%d, %.1f frames/s (with PNG and H.264), guide visible %.0f %% of its "
               "pixels on average (min %.0f %%), %d below half, %d snapped poses, %d without a legal pose\n",
               r.frames, rs.width, rs.height, r.seconds > 0 ? r.frames / r.seconds : 0.0,

@@ -2,7 +2,7 @@
 # page's live tour (live_tour.h): tour -> model -> layouts -> guide -> camera -> plan files
 # -> frame poses -> frames. A library: statuses and diagnostics, no printing.
 find_package(nlohmann_json REQUIRED)
-add_library(tourgen_pipeline pipeline.cpp plan_walk.cpp plan_camera.cpp plan_files.cpp plan_report.cpp tour_setup.cpp plan_csv.cpp
+add_library(tourgen_pipeline pipeline.cpp plan_walk.cpp plan_camera.cpp plan_files.cpp plan_report.cpp plan_summary.cpp tour_setup.cpp plan_csv.cpp
                              command_steps.cpp frame_poses.cpp render_frames.cpp online_run.cpp world_edits.cpp live_tour.cpp
                              encode_frames.cpp model_summary.cpp slice_model.cpp)
 add_library(tourgen::pipeline ALIAS tourgen_pipeline)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "session_impl.h"
+#include "tourgen/pipeline/plan_summary.h"
 
 namespace tourgen::serve {
 namespace {
@@ -27,25 +28,20 @@ TourEdit tourEditOf(const ClientMessage& m) {
   return e;
 }
 
-/// The plan's report as the page shows it. The only place a session reads the pipeline's
-/// stage timers.
-Json reportJson(const PlannedTour& plan, double seconds) {
-  const GuidePlan& w = plan.walk;
-  const CameraPlan& c = plan.camera_as_executed;
+/// The plan's report as the page shows it (from its PlanSummary).
+Json reportJson(const PlanSummary& s, double seconds) {
   Json warnings = Json::array();
-  for (const Diagnostic& d : plan.diag.items())
-    if (d.severity == Severity::Warning) warnings.push_back(d.message);
-  return {{"guide", {{"length_m", w.length_m}, {"duration_s", w.duration_s}, {"stops", w.stops.size()}}},
-          {"camera", {{"planner", plan.planner},
-                      {"steps", c.steps.size()},
-                      {"cells_visited", c.cells_visited},
-                      {"cost", c.cost.total},
-                      {"occluded_steps", c.occluded_steps},
-                      {"smoothed", plan.smoothed}}},
-          {"seconds", {{"total", seconds}, {"load", plan.stage_times.seconds("load")},
-                       {"layout", plan.stage_times.seconds("layout")},
-                       {"distance_map", plan.stage_times.seconds("distance_map")}, {"guide", w.plan_s}, {"camera", c.plan_s},
-                       {"smoothing", plan.smoothed ? plan.smoothing.seconds : 0.0}}},
+  for (const Diagnostic& d : s.warnings) warnings.push_back(d.message);
+  return {{"guide", {{"length_m", s.guide.length_m}, {"duration_s", s.guide.duration_s}, {"stops", s.guide.stops}}},
+          {"camera", {{"planner", s.camera.planner},
+                      {"steps", s.camera.steps},
+                      {"cells_visited", s.camera.cells_visited},
+                      {"cost", s.camera.cost},
+                      {"occluded_steps", s.camera.occluded_steps},
+                      {"smoothed", s.smoothing.on}}},
+          {"seconds", {{"total", seconds}, {"load", s.load_s}, {"layout", s.layout_s}, {"distance_map", s.distance_map_s},
+                       {"guide", s.guide.plan_s}, {"camera", s.camera.plan_s},
+                       {"smoothing", s.smoothing.on ? s.smoothing.seconds : 0.0}}},
           {"warnings", warnings}};
 }
 
@@ -128,7 +124,7 @@ void Session::Impl::sendPlanned(double seconds) {
         {"dt", plan.op.dt_s * static_cast<double>(stride)},
         {"duration", live.duration_s()},
         {"frames", live.frames()},
-        {"report", reportJson(plan, seconds)}});
+        {"report", reportJson(planSummary(plan), seconds)}});
   if (map_name.empty()) sendMap();
 }
 
