@@ -147,6 +147,16 @@ bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
   return true;
 }
 
+/// `plan` when no configuration at step 0 is legal: NoPath at step 0, with the exact tests the
+/// start's search made and the time since t0.
+CameraPlan noLegalStart(CameraPlan& plan, std::size_t exact_tests, std::chrono::steady_clock::time_point t0) {
+  plan.status = CameraStatus::NoPath;
+  plan.fail_step = 0;
+  plan.exact_los_tests = exact_tests;
+  plan.plan_s = secondsSince(t0);
+  return plan;
+}
+
 CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
   const SightIndex& sight = *req.sight;
   const std::vector<TargetState>& target = *req.target;
@@ -157,13 +167,7 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   const Legality legality(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (!startConfig(ct, legality, si, sj, exact_start)) {
-    plan.status = CameraStatus::NoPath;
-    plan.fail_step = 0;
-    plan.exact_los_tests = exact_start;
-    plan.plan_s = secondsSince(t0);
-    return plan;
-  }
+  if (!startConfig(ct, legality, si, sj, exact_start)) return noLegalStart(plan, exact_start, t0);
   const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
   const std::size_t slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
   // The paper's 3D bitmap of visited configurations, one byte per CT'' cell: the move
@@ -361,13 +365,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   const Legality legality(sight, target, ct);
   std::size_t exact_start = 0;
   int si, sj;
-  if (!startConfig(ct, legality, si, sj, exact_start)) {
-    plan.status = CameraStatus::NoPath;
-    plan.fail_step = 0;
-    plan.exact_los_tests = exact_start;
-    plan.plan_s = secondsSince(t0);
-    return plan;
-  }
+  if (!startConfig(ct, legality, si, sj, exact_start)) return noLegalStart(plan, exact_start, t0);
   const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
   const int slice_cells = l_count * alpha_count;  // <= 2^30 (kMaxAxisCells)
   const double inf = std::numeric_limits<double>::infinity();
