@@ -213,7 +213,7 @@ int runRun(const RenderOptions& o) {
       runTourOutput(t, rs, folder, out, std::move(report), [&](int n, int) { progress.update(n); }, r);
   printRenderWarnings(r.render_diag);
   if (const int status = exitStatusOf(done, r.render_diag.firstError() ? r.render_diag : t.diag)) return status;
-  printPlanSummary(t, out);
+  printPlanSummary(planSummary(t), out);
   std::printf("  render       %d frames at %dx%d, %.1f frames/s (with PNG and H.264), guide visible %.0f %% of its "
               "pixels on average (min %.0f %%), %d below half, %d snapped poses, %d without a legal pose\n",
               r.result.frames, rs.width, rs.height, r.result.seconds > 0 ? r.result.frames / r.result.seconds : 0.0,
