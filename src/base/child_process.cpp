@@ -58,6 +58,8 @@ void applyLimits(const ChildProcessLimits& limits, ChildContext& ctx) {
     const rlimit as{bytes, bytes};
     if (setrlimit(RLIMIT_AS, &as) == 0) ctx.address_space_limit_bytes = bytes;
   }
+#else
+  (void)ctx;  // ASan reserves terabytes of address space: no RLIMIT_AS under it
 #endif
 }
 
