@@ -114,7 +114,7 @@ struct Comparison {
   const ChangeAttribution* attribution = nullptr;
 
   std::deque<ComparedFrame> results;  // grows at the end: references to results stay valid
-  std::vector<std::string> picture_errors;  // by frame, "" when none
+  std::deque<std::string> picture_errors;   // by frame, "" when none; a deque for the same reason
   struct StripEntry {
     long changed = 0;
     std::size_t index = 0;
