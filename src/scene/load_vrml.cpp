@@ -547,8 +547,8 @@ void warnAboutSkipped(const LenientReport& r, const std::string& path, const std
 }
 
 /// The X3D front end's own warnings, which name X3D lines (said before X3dLines remaps):
-/// the node types it skipped, those in a geometry field counted apart, and the fields it
-/// ignored.
+/// the node types it skipped, those in a geometry field counted apart, the fields it
+/// ignored, and its notices.
 void warnAboutX3dSkips(const X3dTranslation& x3d, const std::string& path, ReadContext& ctx) {
   for (const auto& [type, s] : x3d.skipped) {
     auto g = x3d.skipped_geometry.find(type);
@@ -571,6 +571,10 @@ void warnAboutX3dSkips(const X3dTranslation& x3d, const std::string& path, ReadC
                       "ignored field " + key.second + " on " + key.first + " " +
                           (s.count == 1 ? std::string("once") : std::to_string(s.count) + " times") + ", first at line " +
                           std::to_string(s.first_line) + " (not an X3D field of " + key.first + ")");
+  for (const auto& [message, s] : x3d.notices)
+    ctx.diag->warning(path, s.first_line,
+                      message + " (" + (s.count == 1 ? std::string("once") : std::to_string(s.count) + " times") +
+                          ", first at line " + std::to_string(s.first_line) + ")");
 }
 
 /// The text of `path` as VRML97 (or VRML 1.0, Inventor) text in `bytes`: read whole and

@@ -632,6 +632,11 @@ struct Translator {
 
 }  // namespace
 
+void X3dTranslation::notice(const std::string& message, int x3d_line) {
+  Skipped& s = notices[message];
+  if (s.count++ == 0) s.first_line = x3d_line;
+}
+
 int X3dTranslation::lineOf(int vrml_line) const {
   if (vrml_line <= 0) return 0;
   if (static_cast<std::size_t>(vrml_line) > x3d_line.size()) return x3d_line.empty() ? 0 : x3d_line.back();

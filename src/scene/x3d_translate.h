@@ -30,6 +30,12 @@ struct X3dTranslation {
   std::map<std::string, Skipped> skipped_geometry;  ///< of those, the ones in a Shape (lost triangles)
   /// Attributes that are not fields of their node in X3D (misspellings, extensions): (node, attribute).
   std::map<std::pair<std::string, std::string>, Skipped> ignored;
+  /// Anything else the translation left out or changed and the user should hear about, by
+  /// its message (said once, with the count and the first X3D line): notice().
+  std::map<std::string, Skipped> notices;
+  /// Counts one occurrence of `message` at X3D line `x3d_line`. The message says what was
+  /// left out and why, without a line (the warning adds count and first line).
+  void notice(const std::string& message, int x3d_line);
   /// The X3D line of VRML line `vrml_line` (1-based; 0 stays 0).
   int lineOf(int vrml_line) const;
 };

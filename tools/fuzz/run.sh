@@ -52,11 +52,12 @@ for t in "${targets[@]}"; do
                '\x81\xfe\x00\x10\x12\x34\x56\x78' '\x81\xff\x00\x00\x00\x40\x00\x00\x00\x00\x01\x02\x03\x04'; do
         printf '%b' "$m" >"$corpus/$(printf '%b' "$m" | md5sum | cut -c1-12)"
       done ;;
-    fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl "$corpus/" 2>/dev/null || true ;;
+    fuzz_load_vrml) cp tests/data/good/*.wrl tests/data/bad/*.wrl tests/data/constructs/*.wrl "$corpus/" 2>/dev/null || true ;;
     fuzz_load_x3d)
       # The first byte picks the encoding (even: XML, odd: classic); the corpus's small X3D
       # files too when ../shared is beside the checkout.
       for f in tests/data/good/*.x3d tests/data/bad/x3d*.x3d tests/data/bad/x3dv*.x3dv \
+               tests/data/constructs/*.x3d tests/data/constructs/*.x3dv \
                ../shared/models-external/*/*.x3d ../shared/models-external/*/*/*.x3d \
                ../shared/models-external/*/*/*.x3dv; do
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
@@ -64,7 +65,7 @@ for t in "${targets[@]}"; do
         { printf "$b"; cat "$f"; } >"$corpus/$(basename "$f")"
       done ;;
     fuzz_load_model)
-      for f in tests/data/good/* tests/data/bad/*; do
+      for f in tests/data/good/* tests/data/bad/* tests/data/constructs/*; do
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
         e=${f##*.}
         for i in "${!exts[@]}"; do
