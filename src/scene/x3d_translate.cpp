@@ -430,6 +430,20 @@ struct Translator {
     return true;
   }
 
+  /// The DEF names on `e` and on every element inside it, which is left out: defined (a
+  /// later USE of one is no error) and skipped (a later USE is left out too, with a notice).
+  /// Iterative: the subtree may be as deep as the file.
+  void skipDefsOf(pugi::xml_node e) {
+    std::vector<pugi::xml_node> todo{e};
+    while (!todo.empty()) {
+      const pugi::xml_node n = todo.back();
+      todo.pop_back();
+      if (const pugi::xml_attribute def = n.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
+      for (pugi::xml_node c : n.children())
+        if (c.type() == pugi::node_element) todo.push_back(c);
+    }
+  }
+
   /// "[DEF name] Type {": a node's first line; its DEF name is defined from here on.
   void emitHead(pugi::xml_node e, const std::string& type) {
     std::string head = type + " {";
@@ -503,8 +517,11 @@ struct Translator {
       if (open_defs.isOpen(u))
         return fail(line, "<" + name + " USE=\"" + u + "\"> is inside the node DEF=\"" + u +
                               "\" itself: a node cannot contain itself (the scene would never end)");
-      if ((info.kind == NodeKind::Unknown && name != "ProtoInstance") || skipped_defs.count(u))
-        return true;  // left out (and said so)
+      if (info.kind == NodeKind::Unknown && name != "ProtoInstance") return true;  // left out (and said so)
+      if (skipped_defs.count(u)) {  // its node was left out, or stood inside one that was
+        out.notice("left out the USEs of nodes DEF'd on or inside a node the X3D front end skips", line);
+        return true;
+      }
       emit("USE " + u);
       wrote = true;
       return true;
@@ -512,7 +529,7 @@ struct Translator {
     if (info.kind == NodeKind::Unknown) {
       X3dTranslation::Skipped& s = out.skipped[name];
       if (s.count++ == 0) s.first_line = line;
-      if (const pugi::xml_attribute def = e.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
+      skipDefsOf(e);
       return true;
     }
     const OpenDef open(open_defs, e.attribute("DEF").value());

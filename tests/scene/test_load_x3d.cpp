@@ -396,6 +396,37 @@ TEST(LoadX3d, GzippedX3dLoads) {
   }
 }
 
+TEST(LoadX3d, AUseOfADefInsideASkippedNodeIsLeftOutWithAWarningAndTheRestLoads) {
+  // tests/data/constructs/use-of-def-in-skipped.*: a node no reader knows holds DEF Inner (a
+  // Box shape) and DEF Look (an appearance); after it, a USE of each. Both USEs go with
+  // their DEFs; the one Box shape of its own stays: 12 triangles, in all three encodings.
+  for (const char* name : {"use-of-def-in-skipped.x3d", "use-of-def-in-skipped.x3dv", "use-of-def-in-skipped.wrl"}) {
+    const std::string path = test::sourcePath(std::string("tests/data/constructs/") + name);
+    Diagnostics d;
+    auto s = load(path, d);
+    ASSERT_TRUE(s) << name << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), 12u) << name;
+    EXPECT_FLOAT_EQ(s->bounds().max.x, 1.0f) << name << ": the Transform's USE went";
+    bool said_node = false, said_use = false;
+    for (const Diagnostic& w : d.items()) {
+      said_node |= w.message.find("BrepShape") != std::string::npos;
+      said_use |= w.message.find("left out the USEs") != std::string::npos && w.message.find("2 times") != std::string::npos;
+    }
+    EXPECT_TRUE(said_node) << name;
+    if (std::string(name).find(".x3d") != std::string::npos) EXPECT_TRUE(said_use) << name;
+    Diagnostics strict;
+    LoadOptions o;
+    o.strict = true;
+    EXPECT_FALSE(loadScene(path, o, strict)) << name;
+  }
+  // A USE of a name DEF'd nowhere is still an error.
+  Folder f;
+  Diagnostics d;
+  EXPECT_FALSE(load(f.write("undefined.x3d", x3d("<Unknown3D><Shape DEF='A'><Box/></Shape></Unknown3D>\n"
+                                                 "<Shape USE='B'/>\n")),
+                    d));
+}
+
 TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
   struct Case {
     const char* file;
