@@ -59,7 +59,7 @@ bench: build
 
 # Fuzz the tour parser, the model loader, the X3D front end, tourgen serve's message checks, the
 # CSV readers, the render part reports and the tour's round trip (and, with FUZZ_TARGETS, the
-# in-process VRML front end) with libFuzzer for FUZZ_SECONDS each; .ci/run runs the seven for 60 s.
+# in-process VRML front end) with libFuzzer for FUZZ_SECONDS each; .ci/run runs the seven for 40 s.
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?= fuzz_tour fuzz_load_model fuzz_load_x3d fuzz_serve_message fuzz_csv fuzz_render_part fuzz_tour_roundtrip
 fuzz: deps
