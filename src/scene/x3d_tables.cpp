@@ -55,7 +55,7 @@ constexpr std::array<VrmlNode, 40> kVrml = {{
     {"MovieTexture", "texture", "loop:b speed:o startTime:o stopTime:o url:S repeatS:b repeatT:b"},
     {"NavigationInfo", "children", "avatarSize:m headlight:b speed:o type:S visibilityLimit:o"},
     {"Normal", "normal", "vector:m"},
-    {"PixelTexture", "texture", "image:m repeatS:b repeatT:b"},
+    {"PixelTexture", "texture", "image:o repeatS:b repeatT:b"},  // an SFImage: no brackets
     {"PointLight", "children",
      "ambientIntensity:o attenuation:o color:o intensity:o location:o on:b radius:o"},
     {"PointSet", "geometry", "color:n coord:n"},
@@ -82,7 +82,7 @@ struct Renamed {
   std::string_view x3d, vrml, container;
   std::string_view fields;  ///< "x3dName=vrmlName ..." (vrmlName empty: left out); others as they are
 };
-constexpr std::array<Renamed, 18> kRenamed = {{
+constexpr std::array<Renamed, 27> kRenamed = {{
     // X3D's composed geometry: an IndexedFaceSet whose coordIndex the translation makes
     // from index / stripCount / fanCount / vertexCount (x3d_translate.cpp).
     {"IndexedTriangleSet", "IndexedFaceSet", "geometry", "index="},
@@ -108,6 +108,20 @@ constexpr std::array<Renamed, 18> kRenamed = {{
      "emissiveTexture= emissiveTextureMapping= metallicRoughnessTexture= metallicRoughnessTextureMapping= "
      "normalTexture= normalTextureMapping= occlusionTexture= occlusionTextureMapping="},
     {"ColorRGBA", "Color", "color", ""},  // the alpha is dropped by the translation
+    // X3D 4.0's unlit material: a Material that only glows (x3d_translate.cpp writes its
+    // diffuse and specular colours black).
+    {"UnlitMaterial", "Material", "material",
+     "emissiveTexture= emissiveTextureMapping= normalScale= normalTexture= normalTextureMapping="},
+    // Geometry2D surfaces: IndexedFaceSets whose points x3d_geometry2d.h makes from these fields.
+    {"Rectangle2D", "IndexedFaceSet", "geometry", "size= solid="},
+    {"TriangleSet2D", "IndexedFaceSet", "geometry", "vertices= solid="},
+    {"Disk2D", "IndexedFaceSet", "geometry", "innerRadius= outerRadius= solid="},
+    {"ArcClose2D", "IndexedFaceSet", "geometry", "closureType= endAngle= radius= startAngle= solid="},
+    // Geometry2D lines and points: no surface, left out with a warning by the translation.
+    {"Polyline2D", "IndexedLineSet", "geometry", "lineSegments="},
+    {"Arc2D", "IndexedLineSet", "geometry", "endAngle= radius= startAngle="},
+    {"Circle2D", "IndexedLineSet", "geometry", "radius="},
+    {"Polypoint2D", "PointSet", "geometry", "point="},
 }};
 
 // Nodes with no geometry that are skipped without a word (X3D's behaviour nodes).

@@ -9,13 +9,16 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <initializer_list>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <utility>
 
 #include "references.h"
+#include "x3d_geometry2d.h"
 #include "x3d_tables.h"
 
 namespace tourgen {
@@ -298,6 +301,193 @@ struct Translator {
     return true;
   }
 
+  // What the X3D 4.0 materials, Geometry2D and visible need (the methods below).
+  std::set<pugi::xml_node> hoisted{};                       // material textures written as the Appearance's texture
+  std::map<std::string, pugi::xml_node> material_texture{};  // DEF'd material -> its drawn texture (for a USE)
+  bool appearance_textured = false;                       // the Appearance being written draws a texture
+  std::set<std::string> hidden_defs{};                    // DEF names of nodes with visible FALSE
+  std::unique_ptr<pugi::xml_document> scratch{};        // USE elements made by the translation (made when needed)
+
+  /// A Geometry2D surface (x3d_geometry2d.h) of `e`; false when it is left out (said, or
+  /// an error when a field is not a number).
+  bool surface2DOf(pugi::xml_node e, const std::string& name, x3d::Surface2D& s) {
+    std::string why;
+    const auto field = [&](std::string_view f) { return std::string(e.attribute(std::string(f).c_str()).value()); };
+    const x3d::Surface2DStatus status = x3d::surface2D(name, field, angle_unit, s, why);
+    if (status == x3d::Surface2DStatus::NotANumber) return fail(line, why);
+    if (status == x3d::Surface2DStatus::LeftOut) {
+      out.notice("left out a Geometry2D node that has no surface: " + why, line);
+      skipDefsOf(e);
+      return false;
+    }
+    if (!why.empty()) out.notice(why, line);
+    return true;
+  }
+  /// Surface `s` as the fields of an IndexedFaceSet: its points in z = 0, texture
+  /// coordinates, faces and solid (X3D's default for Geometry2D: FALSE, two-sided).
+  bool writeSurface2D(pugi::xml_node e, const std::string& name, const x3d::Surface2D& s) {
+    std::string points, st, faces;
+    for (std::size_t i = 0; i + 1 < s.xy.size(); i += 2) points += decimal(s.xy[i]) + " " + decimal(s.xy[i + 1]) + " 0 ";
+    for (std::size_t i = 0; i + 1 < s.st.size(); i += 2) st += decimal(s.st[i]) + " " + decimal(s.st[i + 1]) + " ";
+    for (std::size_t i = 0; i + 2 < s.triangles.size(); i += 3)
+      faces += std::to_string(s.triangles[i]) + " " + std::to_string(s.triangles[i + 1]) + " " +
+               std::to_string(s.triangles[i + 2]) + " -1 ";
+    std::string solid = "FALSE";
+    if (const pugi::xml_attribute a = e.attribute("solid"))
+      if (!value(name, "solid", FieldType::SFBool, a.value(), solid)) return false;
+    emit("  coord Coordinate { point [ " + points + "] }");
+    emit("  texCoord TextureCoordinate { point [ " + st + "] }");
+    emit("  coordIndex [ " + faces + "]");
+    emit("  solid " + solid);
+    return true;
+  }
+
+  static bool isX3dMaterial(const std::string& name) {
+    return name == "Material" || name == "PhysicalMaterial" || name == "UnlitMaterial";
+  }
+  /// The field of an X3D 4.0 material whose texture the renderer draws (as the
+  /// Appearance's texture): Material.diffuseTexture, PhysicalMaterial.baseTexture,
+  /// UnlitMaterial.emissiveTexture.
+  static std::string drawnTextureField(const std::string& material) {
+    return material == "Material" ? "diffuseTexture" : material == "PhysicalMaterial" ? "baseTexture" : "emissiveTexture";
+  }
+  /// The texture material `m` draws (its element, or a USE of it), or none.
+  pugi::xml_node drawnTexture(pugi::xml_node m) {
+    const std::string name = m.name();
+    if (const pugi::xml_attribute use = m.attribute("USE")) {
+      auto it = material_texture.find(use.value());
+      if (it == material_texture.end()) return {};
+      const pugi::xml_attribute def = it->second.attribute("DEF");
+      if (!def) return it->second;  // written once more
+      if (!scratch) scratch = std::make_unique<pugi::xml_document>();
+      pugi::xml_node u = scratch->append_child(it->second.name());
+      u.append_attribute("USE") = def.value();
+      return u;
+    }
+    if (!isX3dMaterial(name)) return {};
+    pugi::xml_node texture;
+    for (pugi::xml_node c : m.children())
+      if (c.type() == pugi::node_element && drawnTextureField(name) == c.attribute("containerField").value()) texture = c;
+    if (const pugi::xml_attribute def = m.attribute("DEF")) {
+      if (texture) material_texture[def.value()] = texture;
+      else material_texture.erase(def.value());
+    }
+    return texture;
+  }
+  /// X3D 4.0 keeps a material's textures inside it; VRML97 (and the renderer) has one
+  /// texture, the Appearance's. An Appearance without a texture of its own takes its
+  /// material's drawn texture (drawnTexture) as its texture. Sets appearance_textured.
+  void hoistMaterialTexture(std::vector<std::pair<std::string, std::vector<pugi::xml_node>>>& fields) {
+    auto field = [&](const char* f) {
+      auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& x) { return x.first == f; });
+      return it == fields.end() ? pugi::xml_node() : it->second.front();
+    };
+    const pugi::xml_node material = field("material");
+    appearance_textured = field("texture") != pugi::xml_node();
+    if (!material || appearance_textured) return;
+    const pugi::xml_node texture = drawnTexture(material);
+    if (!texture) return;
+    hoisted.insert(texture);
+    fields.push_back({"texture", {texture}});
+    appearance_textured = true;
+  }
+  /// True when `c`, in field `container` of `material`, is one of an X3D 4.0 material's
+  /// textures: not written there (VRML97's Material has none). The drawn one went to the
+  /// Appearance (hoistMaterialTexture); any other is said, and its DEFs noted as skipped.
+  bool materialTexture(const std::string& material, pugi::xml_node c, const std::string& container) {
+    const std::string tail = "Texture";
+    if (!isX3dMaterial(material) || container.size() <= tail.size() ||
+        container.compare(container.size() - tail.size(), tail.size(), tail) != 0)
+      return false;
+    if (hoisted.count(c)) return true;
+    skipDefsOf(c);
+    out.notice("<" + material + "> " + container + " is not drawn: " +
+                   (container == drawnTextureField(material)
+                        ? std::string("the Appearance's own texture is drawn instead")
+                        : "the renderer draws one texture, a material's diffuse (base) texture, and no " + container),
+               lineOfOffset(c.offset_debug()));
+    return true;
+  }
+  /// A field of an X3D material given as numbers: `defaults` when absent; false (and the error) when not numbers.
+  bool materialNumbers(pugi::xml_node e, const char* field, std::vector<double> defaults, std::vector<double>& v) {
+    const std::string text = e.attribute(field).value();
+    v.clear();
+    std::string blanks = text;
+    std::replace(blanks.begin(), blanks.end(), ',', ' ');
+    std::istringstream in(blanks);
+    for (double x; in >> x;) v.push_back(x);
+    if (!(in.eof() && (v.empty() || v.size() == defaults.size())))
+      return fail(line, "<" + std::string(e.name()) + "> " + field + "=\"" + text + "\" is not " +
+                            (defaults.size() == 1 ? "a number" : std::to_string(defaults.size()) + " numbers"));
+    if (v.empty()) v = std::move(defaults);
+    for (double& x : v) x = std::clamp(x, 0.0, 1.0);
+    return true;
+  }
+  static std::string colour(const std::vector<double>& c) { return decimal(c[0]) + " " + decimal(c[1]) + " " + decimal(c[2]); }
+
+  /// The VRML97 Material fields an X3D 4.0 PhysicalMaterial or UnlitMaterial implies beyond
+  /// the ones written from its attributes (`given`: a VRML97 field written or connected).
+  ///
+  /// PhysicalMaterial (metallic m, roughness r, baseColor b; X3D defaults 1, 1, 1 1 1) under
+  /// the renderer's Blinn-Phong lighting: diffuse = b (no environment to reflect, so a metal
+  /// keeps its colour rather than going black); specular = F0 (1 - r), F0 = 0.04 (1 - m) + b m
+  /// (glTF's reflectance at normal incidence), so a rough surface has no highlight;
+  /// shininess = clamp((2 / a^2 - 2) / 128, 0, 1), a = r^2: the Blinn-Phong exponent that
+  /// matches a GGX lobe of roughness a, over VRML97's 128.
+  /// UnlitMaterial (emissiveColor e, default 1 1 1): black diffuse and specular, no ambient,
+  /// glowing e; with a texture (the renderer textures only the diffuse colour) diffuse e, lit.
+  bool materialFields(pugi::xml_node e, const std::string& name, const std::function<bool(std::string_view)>& given) {
+    if (name == "PhysicalMaterial") {
+      std::vector<double> base, metallic, roughness;
+      if (!materialNumbers(e, "baseColor", {1, 1, 1}, base) || !materialNumbers(e, "metallic", {1}, metallic) ||
+          !materialNumbers(e, "roughness", {1}, roughness))
+        return false;
+      if (!given("diffuseColor")) emit("  diffuseColor " + colour(base));
+      const double m = metallic[0], r = roughness[0], a = r * r;
+      std::vector<double> specular(3);
+      for (int k = 0; k < 3; ++k) specular[k] = (0.04 * (1 - m) + base[k] * m) * (1 - r);
+      emit("  specularColor " + colour(specular));
+      emit("  shininess " + decimal(a > 0 ? std::clamp((2 / (a * a) - 2) / 128, 0.0, 1.0) : 1.0));
+    }
+    if (name == "UnlitMaterial") {
+      std::vector<double> glow;
+      if (!materialNumbers(e, "emissiveColor", {1, 1, 1}, glow)) return false;
+      emit("  specularColor 0 0 0");
+      if (appearance_textured) {
+        out.notice("<UnlitMaterial> with a texture is drawn lit, its emissiveColor as the diffuse colour: the renderer "
+                   "textures only the diffuse colour",
+                   line);
+        emit("  diffuseColor " + colour(glow));
+        return true;
+      }
+      emit("  diffuseColor 0 0 0");
+      emit("  ambientIntensity 0");
+      if (!given("emissiveColor")) emit("  emissiveColor " + colour(glow));
+    }
+    return true;
+  }
+  /// X3D FontStyle's justify: FIRST as VRML97's BEGIN, which Coin draws it as.
+  static std::string firstAsBegin(const std::string& raw) {
+    std::string v = raw;
+    for (std::size_t at; (at = v.find("\"FIRST\"")) != std::string::npos;) v.replace(at, 7, "\"BEGIN\"");
+    return trimmed(v) == "FIRST" ? "BEGIN" : v;
+  }
+
+  /// True when `e` is not drawn: visible FALSE (X3D 4.0's X3DBoundedObject), or a USE of
+  /// such a node. Notes `e`'s DEF as hidden, or as not any more.
+  bool invisible(pugi::xml_node e) {
+    if (const pugi::xml_attribute use = e.attribute("USE")) return hidden_defs.count(use.value()) > 0;
+    const std::string name = e.name();
+    const std::string v = trimmed(e.attribute("visible").value());
+    // CADLayer's visible is one flag per child in X3D 3 (MFBool): not this field.
+    const bool hide = (v == "false" || v == "FALSE") && name != "CADLayer" && x3d::isX3dField(name, "visible");
+    if (const pugi::xml_attribute def = e.attribute("DEF")) {
+      if (hide) hidden_defs.insert(def.value());
+      else hidden_defs.erase(def.value());
+    }
+    return hide;
+  }
+
   /// X3D's field type as VRML97's; empty for types VRML97 has not.
   static std::string vrmlType(const std::string& t) {
     static const char* const kSame[] = {"SFBool", "SFColor", "SFFloat", "SFImage", "SFInt32", "SFNode", "SFRotation",
@@ -485,10 +675,60 @@ struct Translator {
     return true;
   }
 
+  /// The attributes of `e` (X3D node `name`, VRML97 node `vrml`) as VRML97 fields, those
+  /// `connected` by IS left out, and the fields its X3D 4.0 material implies (materialFields).
+  bool attributes(pugi::xml_node e, const std::string& name, std::string_view vrml,
+                  const std::function<bool(std::string_view)>& connected) {
+    for (pugi::xml_attribute a : e.attributes()) {
+      const std::string field = a.name();
+      if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
+          field == "style" || field.rfind("xmlns", 0) == 0 || field.find(':') != std::string::npos)
+        continue;
+      const std::string_view to = x3d::vrmlFieldName(name, field);
+      if (to.empty() && !x3d::isX3dField(name, field)) {  // a misspelling or an extension: said
+        X3dTranslation::Skipped& s = out.ignored[{name, field}];
+        if (s.count++ == 0) s.first_line = line;
+      }
+      if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
+      if (name == "UnlitMaterial" && to == "emissiveColor" && appearance_textured) continue;  // materialFields
+      const FieldType type = x3d::fieldType(vrml, to);
+      std::string raw = a.value();
+      if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);
+      if (name == "FontStyle" && to == "justify") raw = firstAsBegin(raw);
+      if (const x3d::AngleValues angles = x3d::angleValues(vrml, to); angles != x3d::AngleValues::None)
+        raw = inRadians(raw, angles == x3d::AngleValues::EveryFourth);
+      std::string text;
+      if (!value(name, to, type, raw, text)) return false;
+      emit("  " + std::string(to) + " " + text);
+    }
+    const auto given = [&](std::string_view f) {  // a VRML97 field written above
+      if (connected(f)) return true;
+      for (pugi::xml_attribute a : e.attributes())
+        if (x3d::vrmlFieldName(name, a.name()) == f) return true;
+      return false;
+    };
+    if (!materialFields(e, name, given)) return false;
+    return true;
+  }
+
   /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
   /// left out writes nothing). False after an error. An Inline in a file with a length
   /// unit is put back in the inlined file's own units (its file has its own <unit>s).
   bool node(pugi::xml_node e, int depth, bool& wrote) {
+    if (invisible(e)) {  // kept for its DEFs, in a Switch that draws none of its choices
+      line = lineOfOffset(e.offset_debug());
+      out.notice("drew nothing of the nodes with visible FALSE (X3D 4.0): they are not drawn and not an obstacle",
+                 line);
+      emit("Switch { whichChoice -1 choice [");
+      bool w = false;
+      if (!nodeInUnits(e, depth, w)) return false;
+      emit("] }");
+      wrote = true;
+      return true;
+    }
+    return nodeInUnits(e, depth, wrote);
+  }
+  bool nodeInUnits(pugi::xml_node e, int depth, bool& wrote) {
     if (length_unit == 1 || std::string_view(e.name()) != "Inline") return nodeItself(e, depth, wrote);
     line = lineOfOffset(e.offset_debug());
     emit(scaleOpen(1 / length_unit));
@@ -532,9 +772,17 @@ struct Translator {
       skipDefsOf(e);
       return true;
     }
+    if (x3d::isLines2D(name)) {
+      out.notice("skipped <" + name + ">: Geometry2D lines and points have no surface", line);
+      skipDefsOf(e);
+      return true;
+    }
+    x3d::Surface2D surface;
+    if (x3d::isSurface2D(name) && !surface2DOf(e, name, surface)) return !failed;  // left out, and said
     const OpenDef open(open_defs, e.attribute("DEF").value());
     emitHead(e, std::string(info.vrml));
     wrote = true;
+    if (x3d::isSurface2D(name) && !writeSurface2D(e, name, surface)) return false;
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
     if (isComposedGeometry(name) && !composed(e, name)) return false;
@@ -547,26 +795,7 @@ struct Translator {
       if (to.empty()) return fail(line, "<IS> connects \"" + node_field + "\", which " + name + " has not");
       emit("  " + std::string(to) + " IS " + proto_field);
     }
-    for (pugi::xml_attribute a : e.attributes()) {
-      const std::string field = a.name();
-      if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
-          field == "style" || field.rfind("xmlns", 0) == 0 || field.find(':') != std::string::npos)
-        continue;
-      const std::string_view to = x3d::vrmlFieldName(name, field);
-      if (to.empty() && !x3d::isX3dField(name, field)) {  // a misspelling or an extension: said
-        X3dTranslation::Skipped& s = out.ignored[{name, field}];
-        if (s.count++ == 0) s.first_line = line;
-      }
-      if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
-      const FieldType type = x3d::fieldType(info.vrml, to);
-      std::string raw = a.value();
-      if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);
-      if (const x3d::AngleValues angles = x3d::angleValues(info.vrml, to); angles != x3d::AngleValues::None)
-        raw = inRadians(raw, angles == x3d::AngleValues::EveryFourth);
-      std::string text;
-      if (!value(name, to, type, raw, text)) return false;
-      emit("  " + std::string(to) + " " + text);
-    }
+    if (!attributes(e, name, info.vrml, connected)) return false;
     // Children, by the field they go into, in their order.
     std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
     for (pugi::xml_node c : e.children()) {
@@ -586,6 +815,7 @@ struct Translator {
       if (ci.kind == NodeKind::Skipped) continue;
       const pugi::xml_attribute cf = c.attribute("containerField");
       const std::string container = cf ? cf.value() : std::string(ci.container);
+      if (materialTexture(name, c, container)) continue;  // an X3D 4.0 material's texture
       std::string field(x3d::vrmlFieldName(name, container));
       const FieldType type = field.empty() ? FieldType::Absent : x3d::fieldType(info.vrml, field);
       if (ci.kind == NodeKind::Unknown) {  // left out wherever it goes: counted, its DEF noted
@@ -618,6 +848,8 @@ struct Translator {
       if (it == fields.end()) fields.push_back({field, {c}});
       else it->second.push_back(c);
     }
+    const bool outer_textured = appearance_textured;
+    if (name == "Appearance") hoistMaterialTexture(fields);
     for (const auto& [field, nodes] : fields) {
       const bool many = x3d::fieldType(info.vrml, field) == FieldType::MFNode;
       if (!many && nodes.size() > 1) {
@@ -641,6 +873,7 @@ struct Translator {
         emit("  ]");
       }
     }
+    appearance_textured = outer_textured;
     line = lineOfOffset(e.offset_debug());
     emit("}");
     return !failed;
