@@ -1,2 +1,284 @@
-// (being written)
+// What the X3D front end draws of X3D's Geometry2D, X3D 4.0's materials and visible field,
+// Text's FontStyle, and the colour and pixel-texture sets Coin once could not read after
+// translation: each construct a minimal file in tests/data/constructs, in X3D's XML and
+// classic encodings, which must give the same scene. Triangle counts are worked out by
+// hand: a Box is 12 triangles; a circle is kCircleSegments (30) straight segments.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+std::string construct(const std::string& name) { return test::sourcePath("tests/data/constructs/" + name); }
+
+std::optional<Scene> load(const std::string& name, Diagnostics& d, bool strict = false) {
+  LoadOptions o;
+  o.strict = strict;
+  return loadScene(construct(name), o, d);
+}
+
+/// True when some warning of `d` holds `text`.
+bool warned(const Diagnostics& d, const std::string& text) {
+  for (const Diagnostic& w : d.warnings())
+    if (w.message.find(text) != std::string::npos) return true;
+  return false;
+}
+
+/// Triangles the Scene marks one-sided (Scene::one_sided; empty: none).
+std::size_t oneSided(const Scene& s) {
+  return static_cast<std::size_t>(std::count(s.one_sided.begin(), s.one_sided.end(), uint8_t{1}));
+}
+
+/// Triangles whose material has diffuse colour (r, g, b).
+std::size_t withDiffuse(const Scene& s, float r, float g, float b) {
+  std::size_t n = 0;
+  for (std::size_t t = 0; t < s.triangleCount(); ++t) {
+    const Material& m = s.materials[s.material_ids[t]];
+    n += m.diffuse.x == r && m.diffuse.y == g && m.diffuse.z == b;
+  }
+  return n;
+}
+
+/// `file` in both encodings (.x3d and .x3dv): loaded, with `triangles` triangles and the
+/// same bounds in both; the XML one returned.
+Scene bothEncodings(const std::string& file, std::size_t triangles, Diagnostics& d) {
+  Diagnostics dv;
+  auto x = load(file + ".x3d", d);
+  auto v = load(file + ".x3dv", dv);
+  if (!x || !v) {
+    ADD_FAILURE() << file << ": " << (!x ? formatDiagnostic(*d.firstError()) : formatDiagnostic(*dv.firstError()));
+    return Scene();
+  }
+  EXPECT_EQ(x->triangleCount(), triangles) << file << ".x3d";
+  EXPECT_EQ(v->triangleCount(), triangles) << file << ".x3dv";
+  const Bounds3f a = x->bounds(), b = v->bounds();
+  EXPECT_FLOAT_EQ(a.min.x, b.min.x) << file;
+  EXPECT_FLOAT_EQ(a.max.x, b.max.x) << file;
+  EXPECT_FLOAT_EQ(a.min.y, b.min.y) << file;
+  EXPECT_FLOAT_EQ(a.max.y, b.max.y) << file;
+  EXPECT_EQ(d.warningCount(), dv.warningCount()) << file;
+  return std::move(*x);
+}
+
+/// Both encodings of `file` refused under --strict (the file needed a warning).
+void refusedWhenStrict(const std::string& file) {
+  for (const char* ext : {".x3d", ".x3dv"}) {
+    Diagnostics d;
+    EXPECT_FALSE(load(file + ext, d, true)) << file << ext << " loads under --strict";
+    EXPECT_EQ(d.errorCount(), 1) << file << ext;
+  }
+}
+
+TEST(ConstructsGeometry, Rectangle2dIsTwoTrianglesTwoSidedUnlessSolid) {
+  // Default: size 2 2 about the origin, solid FALSE (X3D's Geometry2D default): 2
+  // triangles in z = 0, not one-sided (the loader writes each face once; the renderer
+  // draws both sides). The second, 1 x 4 at x = 5, solid TRUE: 2 one-sided triangles.
+  Diagnostics d;
+  const Scene s = bothEncodings("geometry2d-rectangle", 4, d);
+  EXPECT_EQ(d.warningCount(), 0);
+  EXPECT_EQ(oneSided(s), 2u);
+  const Bounds3f b = s.bounds();
+  EXPECT_FLOAT_EQ(b.min.x, -1.0f);
+  EXPECT_FLOAT_EQ(b.max.x, 5.5f);
+  EXPECT_FLOAT_EQ(b.min.y, -2.0f);
+  EXPECT_FLOAT_EQ(b.max.y, 2.0f);
+  EXPECT_FLOAT_EQ(b.min.z, 0.0f);
+  EXPECT_FLOAT_EQ(b.max.z, 0.0f);
+  for (std::size_t i = 0; i < s.normals.size(); i += 3)  // flat, facing +z (the front of Geometry2D)
+    EXPECT_FLOAT_EQ(std::abs(s.normals[i + 2]), 1.0f);
+  Diagnostics strict;
+  EXPECT_TRUE(load("geometry2d-rectangle.x3d", strict, true)) << "no warning, so --strict loads it";
+}
+
+TEST(ConstructsGeometry, TriangleSet2dIsOneTriangleEveryThreeVertices) {
+  Diagnostics d;
+  const Scene s = bothEncodings("geometry2d-triangleset", 2, d);
+  EXPECT_EQ(d.warningCount(), 0);
+  EXPECT_EQ(oneSided(s), 0u);
+  EXPECT_FLOAT_EQ(s.bounds().max.x, 4.0f);
+  EXPECT_FLOAT_EQ(s.bounds().max.y, 2.0f);
+}
+
+TEST(ConstructsGeometry, Disk2dIsAFanOfThirtyAndARingTwiceThat) {
+  // The disk: 30 segments, each a triangle with the centre = 30. The ring (1 to 2, at
+  // x = 10): 30 segments, each a quad of two triangles = 60. The first point of each circle
+  // lies on +x (angle 0), point 15 on -x: the disk spans x from -1 to 1, the ring to 12.
+  Diagnostics d;
+  const Scene s = bothEncodings("geometry2d-disk", 90, d);
+  EXPECT_EQ(d.warningCount(), 0);
+  EXPECT_FLOAT_EQ(s.bounds().min.x, -1.0f);
+  EXPECT_FLOAT_EQ(s.bounds().max.x, 12.0f);
+  // No triangle of the ring reaches inside its inner radius (at x = 10, radius 1).
+  float nearest = 1e9f;
+  for (std::size_t i = 0; i < s.positions.size(); i += 3)
+    if (s.positions[i] > 5) nearest = std::min(nearest, std::hypot(s.positions[i] - 10.0f, s.positions[i + 1]));
+  EXPECT_NEAR(nearest, 1.0f, 1e-5f);
+}
+
+TEST(ConstructsGeometry, ArcClose2dPieAndChord) {
+  // The default angles, 0 to pi/2: a quarter of the circle's 30 segments, 7.5, rounded up
+  // to 8 segments. PIE: each with the centre = 8 triangles; CHORD: the 9 arc points as one
+  // polygon = 7 triangles. Radius 2: the pie spans x and y from 0 to 2, the chord (at x = 5)
+  // ends at x = 7.
+  Diagnostics d;
+  const Scene s = bothEncodings("geometry2d-arcclose", 15, d);
+  EXPECT_EQ(d.warningCount(), 0);
+  const Bounds3f b = s.bounds();
+  EXPECT_NEAR(b.min.x, 0.0f, 1e-6f);
+  EXPECT_NEAR(b.min.y, 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(b.max.y, 2.0f);
+  EXPECT_FLOAT_EQ(b.max.x, 7.0f);
+}
+
+TEST(ConstructsGeometry, Geometry2dLinesAndPointsAreSkippedWithAWarning) {
+  // Polyline2D, Polypoint2D, Arc2D, Circle2D: no surface, each said; the Box is drawn (12).
+  Diagnostics d;
+  const Scene s = bothEncodings("geometry2d-lines", 12, d);
+  for (const char* type : {"<Polyline2D>", "<Polypoint2D>", "<Arc2D>", "<Circle2D>"})
+    EXPECT_TRUE(warned(d, std::string("skipped ") + type)) << type;
+  EXPECT_EQ(s.skipped_geometry_nodes, 0) << "lines are not surfaces the reader failed to read";
+  refusedWhenStrict("geometry2d-lines");
+}
+
+TEST(ConstructsGeometry, MaterialDiffuseTextureIsTheAppearancesTextureAndNormalMapsAreSaid) {
+  // Two Boxes (24): the Material's diffuseTexture drawn on both (the second USEs the
+  // Material, with its texture), red times the texture; its normalTexture not drawn, said.
+  Diagnostics d;
+  const Scene s = bothEncodings("material-textures", 24, d);
+  ASSERT_EQ(s.materials.size(), 1u);
+  const Material& m = s.materials[0];
+  EXPECT_EQ(m.diffuse.x, 1.0f);
+  EXPECT_EQ(m.diffuse.y, 0.0f);
+  EXPECT_NE(m.texture_file.find("texture-2x2.png"), std::string::npos) << m.texture_file;
+  EXPECT_TRUE(s.has_uvs);
+  EXPECT_TRUE(warned(d, "<Material> normalTexture is not drawn"));
+  EXPECT_FALSE(warned(d, "diffuseTexture"));
+  refusedWhenStrict("material-textures");
+}
+
+TEST(ConstructsGeometry, PhysicalMaterialMetallicAndRoughnessBecomeSpecularAndShininess) {
+  // Formula (x3d_translate.cpp, materialFields): diffuse = baseColor; specular =
+  // (0.04 (1 - metallic) + baseColor metallic) (1 - roughness); shininess =
+  // clamp((2 / r^4 - 2) / 128, 0, 1) for roughness r.
+  //   orange metal, r 0.5: specular (1, 0.5, 0) x 0.5; shininess (2 / 0.0625 - 2) / 128 = 30 / 128
+  //   default (metallic 1, roughness 1, white): diffuse 1 1 1, no specular, shininess 0
+  //   blue dielectric, r 0: specular 0.04 grey; shininess 1
+  Diagnostics d;
+  const Scene s = bothEncodings("material-physical", 36, d);
+  ASSERT_EQ(s.materials.size(), 3u);
+  bool metal = false, plain = false, dielectric = false;
+  for (const Material& m : s.materials) {
+    if (m.diffuse.x == 1.0f && m.diffuse.y == 0.5f && m.diffuse.z == 0.0f) {
+      metal = true;
+      EXPECT_NEAR(m.specular.x, 0.5f, 1e-6f);
+      EXPECT_NEAR(m.specular.y, 0.25f, 1e-6f);
+      EXPECT_NEAR(m.specular.z, 0.0f, 1e-6f);
+      EXPECT_NEAR(m.shininess, 30.0f / 128, 1e-6f);
+      EXPECT_NE(m.texture_file.find("texture-2x2.png"), std::string::npos) << "its baseTexture";
+    } else if (m.diffuse.x == 1.0f && m.diffuse.y == 1.0f && m.diffuse.z == 1.0f) {
+      plain = true;
+      EXPECT_EQ(m.specular.x, 0.0f);
+      EXPECT_EQ(m.shininess, 0.0f);
+      EXPECT_TRUE(m.texture_file.empty());
+    } else if (m.diffuse.x == 0.0f && m.diffuse.y == 0.0f && m.diffuse.z == 1.0f) {
+      dielectric = true;
+      EXPECT_NEAR(m.specular.x, 0.04f, 1e-6f);
+      EXPECT_NEAR(m.specular.z, 0.04f, 1e-6f);
+      EXPECT_EQ(m.shininess, 1.0f);
+    }
+  }
+  EXPECT_TRUE(metal && plain && dielectric);
+  EXPECT_TRUE(warned(d, "<PhysicalMaterial> metallicRoughnessTexture is not drawn"));
+  refusedWhenStrict("material-physical");
+}
+
+TEST(ConstructsGeometry, UnlitMaterialGlowsAndWithATextureIsDrawnLit) {
+  // Green glow: black diffuse and specular, emissive 0 1 0. Default: emissive 1 1 1 (X3D's
+  // default for UnlitMaterial). With an emissiveTexture: the texture, on a lit diffuse blue.
+  Diagnostics d;
+  const Scene s = bothEncodings("material-unlit", 36, d);
+  ASSERT_EQ(s.materials.size(), 3u);
+  int glows = 0;
+  bool textured = false;
+  for (const Material& m : s.materials) {
+    if (m.diffuse.x == 0.0f && m.diffuse.y == 0.0f && m.diffuse.z == 0.0f) {
+      EXPECT_EQ(m.specular.x + m.specular.y + m.specular.z, 0.0f);
+      EXPECT_TRUE((m.emissive.x == 0 && m.emissive.y == 1 && m.emissive.z == 0) ||
+                  (m.emissive.x == 1 && m.emissive.y == 1 && m.emissive.z == 1));
+      ++glows;
+    } else {
+      textured = m.diffuse.z == 1.0f && m.emissive.z == 0.0f && m.texture_file.find("texture-2x2.png") != std::string::npos;
+    }
+  }
+  EXPECT_EQ(glows, 2);
+  EXPECT_TRUE(textured);
+  EXPECT_TRUE(warned(d, "<UnlitMaterial> with a texture is drawn lit"));
+  refusedWhenStrict("material-unlit");
+}
+
+TEST(ConstructsGeometry, VisibleFalseIsNotDrawnAndItsDefsStillServe) {
+  // Hidden: the 10 m Box, the Transform (its DEF'd Crate Box), the Ghost Sphere and its USE.
+  // Drawn: the Crate where it is USE'd at x = 5 (12) and the visible Box (12) = 24, within
+  // x -1 .. 6 (the 10 m Box and the Transform at x = 20 are no obstacle).
+  Diagnostics d;
+  const Scene s = bothEncodings("shape-visible-false", 24, d);
+  const Bounds3f b = s.bounds();
+  EXPECT_FLOAT_EQ(b.min.x, -1.0f);
+  EXPECT_FLOAT_EQ(b.max.x, 6.0f);
+  EXPECT_FLOAT_EQ(b.max.y, 1.0f);
+  EXPECT_TRUE(warned(d, "visible FALSE"));
+  refusedWhenStrict("shape-visible-false");
+}
+
+TEST(ConstructsGeometry, TextWithFontStyleJustifyFirstIsDrawnAlikeInBothEncodings) {
+  // FIRST is BEGIN in the major direction: the text starts at x = 0. The count is the
+  // font's, measured by neither encoding alone: both must give the same, and some.
+  Diagnostics d, dv;
+  auto x = load("text-fontstyle.x3d", d);
+  auto v = load("text-fontstyle.x3dv", dv);
+  ASSERT_TRUE(x && v);
+  EXPECT_GT(x->triangleCount(), 0u);
+  EXPECT_EQ(x->triangleCount(), v->triangleCount());
+  EXPECT_NEAR(x->bounds().min.x, 0.0f, 1e-6f);
+  EXPECT_EQ(d.warningCount(), 0);
+  EXPECT_EQ(dv.warningCount(), 0);
+}
+
+TEST(ConstructsGeometry, AFontStyleFieldXmlDoesNotHaveIsAWarningNotARefusal) {
+  // X3DOM's FontStyle.quality is no X3D field: left out with a warning; --strict refuses.
+  test::ScratchDir f("geometry");
+  std::string text = test::slurp(construct("text-fontstyle.x3d"));
+  const std::size_t at = text.find("size=\"2\"");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at, "quality=\"3\" ");
+  const std::string path = f.write("text-quality.x3d", text);
+  Diagnostics d;
+  auto s = loadScene(path, {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_GT(s->triangleCount(), 0u);
+  EXPECT_TRUE(warned(d, "ignored field quality on FontStyle"));
+  LoadOptions strict;
+  strict.strict = true;
+  Diagnostics ds;
+  EXPECT_FALSE(loadScene(path, strict, ds));
+}
+
+TEST(ConstructsGeometry, QuadColoursAndAPixelTextureAreRead) {
+  // Coin once stopped with "Premature end of file" here: the PixelTexture's SFImage was
+  // written in brackets. The QuadSet (2 triangles, a colour per vertex) and the indexed one
+  // (2 quads, 4 triangles, a colour per face: red, then blue) = 6; the blue quad's 2 triangles.
+  Diagnostics d;
+  const Scene s = bothEncodings("pixeltexture-quad-colors", 6, d);
+  EXPECT_EQ(withDiffuse(s, 0, 0, 1), 2u);
+  EXPECT_FLOAT_EQ(s.bounds().max.x, 4.0f);
+}
+
+}  // namespace
+}  // namespace tourgen
