@@ -302,11 +302,11 @@ struct Translator {
   }
 
   // What the X3D 4.0 materials, Geometry2D and visible need (the methods below).
-  std::set<pugi::xml_node> hoisted{};                       // material textures written as the Appearance's texture
+  std::set<pugi::xml_node> hoisted{};                        // material textures written as the Appearance's
   std::map<std::string, pugi::xml_node> material_texture{};  // DEF'd material -> its drawn texture (for a USE)
-  bool appearance_textured = false;                       // the Appearance being written draws a texture
-  std::set<std::string> hidden_defs{};                    // DEF names of nodes with visible FALSE
-  std::unique_ptr<pugi::xml_document> scratch{};        // USE elements made by the translation (made when needed)
+  bool appearance_textured = false;                          // the Appearance being written draws a texture
+  std::set<std::string> hidden_defs{};                       // DEF names of nodes with visible FALSE
+  std::unique_ptr<pugi::xml_document> scratch{};             // USE elements the translation makes (when needed)
 
   /// A Geometry2D surface (x3d_geometry2d.h) of `e`; false when it is left out (said, or
   /// an error when a field is not a number).

@@ -6,8 +6,10 @@
 //
 // Carried: the VRML97 nodes as X3D writes them, DEF/USE, containerField (given or the
 // node's default), Switch/LOD children, X3D nodes with a VRML97 equivalent (StaticGroup,
-// CAD grouping, OrthoViewpoint, CoordinateDouble, ColorRGBA, TwoSidedMaterial and
-// PhysicalMaterial as a Material), X3D's composed geometry as IndexedFaceSets, prototypes
+// CAD grouping, OrthoViewpoint, CoordinateDouble, ColorRGBA, TwoSidedMaterial,
+// PhysicalMaterial and UnlitMaterial as a Material, an X3D 4.0 material's drawn texture as
+// its Appearance's), X3D's composed geometry and Geometry2D's surfaces (x3d_geometry2d.h)
+// as IndexedFaceSets, nodes with visible FALSE in a Switch that draws nothing, prototypes
 // as PROTO / EXTERNPROTO (IS/connect, fieldValue, node-valued fields, the body's own DEF
 // names), X3D-only fields left out. Skipped without a word: sensors, interpolators,
 // Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):

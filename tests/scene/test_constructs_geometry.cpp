@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -22,6 +23,12 @@ std::optional<Scene> load(const std::string& name, Diagnostics& d, bool strict =
   LoadOptions o;
   o.strict = strict;
   return loadScene(construct(name), o, d);
+}
+
+/// An X3D 4.0 XML file of `scene` (its nodes), with `head` (unit statements) in its head.
+std::string x3d(const std::string& scene, const std::string& head = "") {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Full\" version=\"4.0\">\n<head>" + head +
+         "</head>\n<Scene>\n" + scene + "</Scene>\n</X3D>\n";
 }
 
 /// True when some warning of `d` holds `text`.
@@ -135,6 +142,98 @@ TEST(ConstructsGeometry, ArcClose2dPieAndChord) {
   EXPECT_NEAR(b.min.y, 0.0f, 1e-6f);
   EXPECT_FLOAT_EQ(b.max.y, 2.0f);
   EXPECT_FLOAT_EQ(b.max.x, 7.0f);
+}
+
+TEST(ConstructsGeometry, Geometry2dValuesWithNoSurfaceAreLeftOutWithAWarning) {
+  // Each left out, and said; a USE of the left-out Rectangle2D too. The Box (12) is drawn.
+  test::ScratchDir f("geometry");
+  const std::string path =
+      f.write("no-surface.x3d", x3d("<Shape><Disk2D innerRadius='2' outerRadius='1'/></Shape>\n"
+                                    "<Shape><Disk2D innerRadius='1' outerRadius='1'/></Shape>\n"
+                                    "<Shape><ArcClose2D closureType='SLICE'/></Shape>\n"
+                                    "<Shape><Rectangle2D DEF='Flat' size='0 1'/></Shape>\n"
+                                    "<Shape><Rectangle2D USE='Flat'/></Shape>\n"
+                                    "<Shape><Box/></Shape>\n"));
+  Diagnostics d;
+  auto s = loadScene(path, {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 12u);
+  EXPECT_TRUE(warned(d, "<Disk2D> radii are not 0 <= innerRadius < outerRadius"));
+  EXPECT_TRUE(warned(d, "<Disk2D> innerRadius equal to its outerRadius is a circle"));
+  EXPECT_TRUE(warned(d, "closureType \"SLICE\" is neither PIE nor CHORD"));
+  EXPECT_TRUE(warned(d, "<Rectangle2D> size is not above 0"));
+  EXPECT_TRUE(warned(d, "left out the USEs"));
+  LoadOptions strict;
+  strict.strict = true;
+  Diagnostics ds;
+  EXPECT_FALSE(loadScene(path, strict, ds));
+}
+
+TEST(ConstructsGeometry, Geometry2dFieldThatIsNotItsNumbersIsRefusedAtItsLine) {
+  test::ScratchDir f("geometry");
+  for (const char* size : {"2 x", "1", "1 2 3"}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(f.write("bad.x3d", x3d(std::string("<Shape>\n<Rectangle2D size='") + size + "'/></Shape>\n")), {}, d))
+        << size;
+    ASSERT_EQ(d.errorCount(), 1) << size;
+    EXPECT_EQ(d.firstError()->line, 6) << size;  // the <Rectangle2D> line, after the <Shape> one
+    EXPECT_NE(d.firstError()->message.find("<Rectangle2D> size=\"" + std::string(size) + "\" is not 2 numbers"),
+              std::string::npos)
+        << d.firstError()->message;
+  }
+}
+
+TEST(ConstructsGeometry, ArcClose2dRunsCounterClockwiseInTheFilesAngleUnit) {
+  // Equal angles: the whole disk (30). In degrees (UNIT angle), 0 to 180: half the circle,
+  // 15 segments, above y = 0. From pi/2 back to 0: counter-clockwise the long way, three
+  // quarters, 22.5 rounded up to 23 segments.
+  test::ScratchDir f("geometry");
+  struct Case {
+    const char* scene;
+    const char* head;
+    std::size_t triangles;
+  };
+  const Case cases[] = {
+      {"<Shape><ArcClose2D startAngle='1' endAngle='1'/></Shape>\n", "", 30},
+      {"<Shape><ArcClose2D startAngle='0' endAngle='180'/></Shape>\n",
+       "<unit category='angle' name='degree' conversionFactor='0.017453292519943295'/>", 15},
+      {"<Shape><ArcClose2D startAngle='1.5707963267948966' endAngle='0'/></Shape>\n", "", 23},
+  };
+  for (const Case& c : cases) {
+    Diagnostics d;
+    auto s = loadScene(f.write("arc.x3d", x3d(c.scene, c.head)), {}, d);
+    ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), c.triangles) << c.scene;
+    EXPECT_EQ(d.warningCount(), 0) << c.scene;
+    if (c.triangles == 15) {
+      EXPECT_NEAR(s->bounds().min.y, 0.0f, 1e-6f);
+    }
+  }
+}
+
+TEST(ConstructsGeometry, TriangleSet2dVerticesAfterTheLastWholeTriangleAreSaid) {
+  test::ScratchDir f("geometry");
+  Diagnostics d;
+  auto s = loadScene(f.write("tri.x3d", x3d("<Shape><TriangleSet2D vertices='0 0 1 0 0 1 5 5'/></Shape>\n")), {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 1u);
+  EXPECT_FLOAT_EQ(s->bounds().max.x, 1.0f);
+  EXPECT_TRUE(warned(d, "not a whole number of triangles"));
+}
+
+TEST(ConstructsGeometry, TheAppearancesOwnTextureIsDrawnRatherThanTheMaterials) {
+  test::ScratchDir f("geometry");
+  std::filesystem::copy_file(construct("texture-2x2.png"), f.dir / "texture-2x2.png");
+  Diagnostics d;
+  auto s = loadScene(f.write("own.x3d", x3d("<Shape><Appearance><ImageTexture url='\"texture-2x2.png\"'/>\n"
+                                            "<Material><ImageTexture containerField='diffuseTexture' "
+                                            "url='\"elsewhere.png\"'/></Material></Appearance><Box/></Shape>\n")),
+                     {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  ASSERT_EQ(s->materials.size(), 1u);
+  EXPECT_NE(s->materials[0].texture_file.find("texture-2x2.png"), std::string::npos);
+  EXPECT_TRUE(warned(d, "<Material> diffuseTexture is not drawn: the Appearance's own texture is drawn instead"));
+  EXPECT_FALSE(warned(d, "elsewhere.png")) << "the texture not drawn is not looked for";
 }
 
 TEST(ConstructsGeometry, Geometry2dLinesAndPointsAreSkippedWithAWarning) {
