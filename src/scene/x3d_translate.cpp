@@ -296,6 +296,7 @@ struct Translator {
         else face({r[k + 1], r[k], r[k + 2]});
       }
     emit("  coordIndex [ " + ci + "]");
+    colours_per_vertex = coloursPerVertex(e, name, index);
     const std::string npv = trimmed(e.attribute("normalPerVertex").value());
     if (npv != "false" && npv != "FALSE") emit("  creaseAngle 3.1416");
     return true;
@@ -307,6 +308,33 @@ struct Translator {
   bool appearance_textured = false;                          // the Appearance being written draws a texture
   std::set<std::string> hidden_defs{};                       // DEF names of nodes with visible FALSE
   std::unique_ptr<pugi::xml_document> scratch{};             // USE elements the translation makes (when needed)
+
+  bool colours_per_vertex = false;  // composed geometry whose colorPerVertex FALSE is overridden
+
+  /// X3D's composed geometry takes its colours per vertex whatever its colorPerVertex says
+  /// (ISO/IEC 19775-1, the Rendering component's triangle and quad sets). True when `e`
+  /// says FALSE and is to be written per vertex (colorPerVertex left out), said; a Color of
+  /// fewer colours than the points `index` uses keeps its colours per face, as authored.
+  bool coloursPerVertex(pugi::xml_node e, const std::string& name, const std::vector<long long>& index) {
+    const std::string cpv = trimmed(e.attribute("colorPerVertex").value());
+    if (cpv != "false" && cpv != "FALSE") return false;
+    std::size_t colours = SIZE_MAX;  // a USE'd colour node: not counted here
+    for (pugi::xml_node c : e.children()) {
+      const std::string cn = c.name();
+      if ((cn == "Color" || cn == "ColorRGBA") && !c.attribute("USE"))
+        colours = numberCount(c.attribute("color").value()) / (cn == "Color" ? 3 : 4);
+    }
+    const long long points = index.empty() ? 0 : *std::max_element(index.begin(), index.end()) + 1;
+    if (colours < static_cast<std::size_t>(points)) {
+      out.notice("<" + name + "> colorPerVertex FALSE, which X3D ignores (its colours are per vertex), kept: its "
+                 "colour node has fewer colours than points, so they are drawn one per face",
+                 line);
+      return false;
+    }
+    out.notice("<" + name + "> colorPerVertex FALSE is ignored: X3D's triangle and quad sets take their colours per vertex",
+               line);
+    return true;
+  }
 
   /// A Geometry2D surface (x3d_geometry2d.h) of `e`; false when it is left out (said, or
   /// an error when a field is not a number).
@@ -691,6 +719,7 @@ struct Translator {
       }
       if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
       if (name == "UnlitMaterial" && to == "emissiveColor" && appearance_textured) continue;  // materialFields
+      if (to == "colorPerVertex" && colours_per_vertex && isComposedGeometry(name)) continue;  // coloursPerVertex
       const FieldType type = x3d::fieldType(vrml, to);
       std::string raw = a.value();
       if (name == "ColorRGBA" && to == "color") raw = withoutAlpha(raw);

@@ -372,11 +372,37 @@ TEST(ConstructsGeometry, AFontStyleFieldXmlDoesNotHaveIsAWarningNotARefusal) {
 TEST(ConstructsGeometry, QuadColoursAndAPixelTextureAreRead) {
   // Coin once stopped with "Premature end of file" here: the PixelTexture's SFImage was
   // written in brackets. The QuadSet (2 triangles, a colour per vertex) and the indexed one
-  // (2 quads, 4 triangles, a colour per face: red, then blue) = 6; the blue quad's 2 triangles.
+  // (2 quads, 4 triangles) = 6. The indexed one's colorPerVertex FALSE is ignored (X3D), so
+  // its second quad is blue, its 4 blue vertices' colour; per face it would be red, the
+  // second colour. Said, so --strict refuses.
   Diagnostics d;
   const Scene s = bothEncodings("pixeltexture-quad-colors", 6, d);
   EXPECT_EQ(withDiffuse(s, 0, 0, 1), 2u);
-  EXPECT_FLOAT_EQ(s.bounds().max.x, 4.0f);
+  EXPECT_FLOAT_EQ(s.bounds().max.x, 5.0f);
+  EXPECT_TRUE(warned(d, "<IndexedQuadSet> colorPerVertex FALSE is ignored"));
+  refusedWhenStrict("pixeltexture-quad-colors");
+}
+
+TEST(ConstructsGeometry, ColorPerVertexFalseWithTooFewColoursKeepsThemPerFace) {
+  // Two quads, two colours (red, blue), colorPerVertex FALSE: per vertex would need 6; the
+  // file is read as written, a colour per quad, and said. A strip with too few colours alike:
+  // its 2 triangles are its faces, red and blue.
+  test::ScratchDir f("geometry");
+  Diagnostics d;
+  auto s = loadScene(
+      f.write("per-face.x3d",
+              x3d("<Shape><IndexedQuadSet index='0 1 2 3 2 1 4 5' colorPerVertex='false'>\n"
+                  "<Coordinate point='0 0 0 1 0 0 1 1 0 0 1 0 2 0 0 2 1 0'/><Color color='1 0 0 0 0 1'/>\n"
+                  "</IndexedQuadSet></Shape>\n"
+                  "<Shape><TriangleStripSet stripCount='4' colorPerVertex='false'>\n"
+                  "<Coordinate point='0 2 0 1 2 0 0 3 0 1 3 0'/><Color color='1 0 0 0 0 1'/>\n"
+                  "</TriangleStripSet></Shape>\n")),
+      {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 6u);
+  EXPECT_EQ(withDiffuse(*s, 0, 0, 1), 3u);  // the second quad's 2, the strip's second triangle
+  EXPECT_TRUE(warned(d, "<IndexedQuadSet> colorPerVertex FALSE, which X3D ignores"));
+  EXPECT_TRUE(warned(d, "<TriangleStripSet> colorPerVertex FALSE, which X3D ignores"));
 }
 
 }  // namespace
