@@ -20,6 +20,8 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <unistd.h>
@@ -27,6 +29,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "test_paths.h"
@@ -406,6 +412,189 @@ TEST(Corpus, AnIfcCutInHalfIsRefusedNotLoadedAsAFewTriangles) {
   const auto s = loadScene(whole, {}, d2);
   ASSERT_TRUE(s);
   EXPECT_GT(s->triangleCount(), 10000u);
+}
+
+}  // namespace
+}  // namespace tourgen
+
+// Twins made from the X3D files themselves: tovrmlx3d (Castle, an independent reader) rewrites
+// every .x3d of the corpus in the classic encoding and every .x3dv in XML; both encodings of
+// one scene must give the same triangles and bounds.
+namespace tourgen {
+namespace {
+
+/// One side of a twin pair as loadScene reads it.
+struct TwinSide {
+  bool loaded = false;  ///< loaded, or refused only because it holds no surface
+  std::size_t triangles = 0;
+  Bounds3f bounds;
+  std::string error;  ///< the refusal when not loaded
+};
+
+/// `file` loaded with `asset_root` as the folder its references may resolve in.
+TwinSide readTwinSide(const fs::path& file, const fs::path& asset_root) {
+  LoadOptions options;
+  options.asset_root = asset_root.string();
+  Diagnostics d;
+  auto s = loadScene(file.string(), options, d);
+  TwinSide t;
+  if (s) {
+    t.loaded = true;
+    t.triangles = s->triangleCount();
+    t.bounds = s->bounds();
+    return t;
+  }
+  t.error = d.firstError() ? formatDiagnostic(*d.firstError()) : std::string("refused without a message");
+  // A valid file without a surface holds no geometry whether the loader refuses it or not.
+  t.loaded = t.error.find("the model has no triangles") != std::string::npos;
+  return t;
+}
+
+std::string describe(const TwinSide& t) {
+  if (!t.loaded) return "refused: " + t.error;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%zu triangles, bounds (%g, %g, %g) .. (%g, %g, %g)", t.triangles, t.bounds.min.x,
+                t.bounds.min.y, t.bounds.min.z, t.bounds.max.x, t.bounds.max.y, t.bounds.max.z);
+  return buf;
+}
+
+/// Both loaded with the same triangle count and bounds within 1e-4 of the first's largest
+/// size (the tolerance of expectTwins).
+bool sameGeometry(const TwinSide& a, const TwinSide& b) {
+  if (!a.loaded || !b.loaded || a.triangles != b.triangles) return false;
+  if (a.triangles == 0) return true;
+  const Vec3f size = a.bounds.size();
+  const double tol = 1e-4 * std::max({size.x, size.y, size.z});
+  const float pa[6] = {a.bounds.min.x, a.bounds.min.y, a.bounds.min.z, a.bounds.max.x, a.bounds.max.y, a.bounds.max.z};
+  const float pb[6] = {b.bounds.min.x, b.bounds.min.y, b.bounds.min.z, b.bounds.max.x, b.bounds.max.y, b.bounds.max.z};
+  for (int i = 0; i < 6; ++i)
+    if (!(std::fabs(static_cast<double>(pa[i]) - pb[i]) <= tol)) return false;
+  return true;
+}
+
+/// Fills `to` with the tree of `from`: the folders named in `real` (relative to the top,
+/// with all their ancestors) are made as folders, everything else is a symbolic link to the
+/// original, so a file written into a real folder sees the originals' relative references
+/// (../models, an Inline beside it) as it would in the original folder.
+void mirrorFolders(const fs::path& from, const fs::path& to, const std::set<fs::path>& real, const fs::path& rel = {}) {
+  fs::create_directories(to);
+  for (const auto& entry : fs::directory_iterator(from)) {
+    const fs::path r = rel / entry.path().filename();
+    if (real.count(r)) mirrorFolders(entry.path(), to / entry.path().filename(), real, r);
+    else fs::create_symlink(entry.path(), to / entry.path().filename());
+  }
+}
+
+/// True when `original` (X3D text, either encoding) sets a length unit other than metres and
+/// `twin` states no unit at all: tovrmlx3d applies a length unit while reading and writes no
+/// UNIT statement or <unit> element, so its twin holds the lengths unscaled and is another
+/// scene (the angle unit it converts into the values it writes).
+bool converterDroppedTheLengthUnit(const std::string& original, const std::string& twin) {
+  static const std::regex xml_unit(R"(<unit\b[^>]*category\s*=\s*["']length["'][^>]*>)");
+  static const std::regex classic_unit(R"((^|\n)\s*UNIT\s+length\s+\S+\s+(\S+))");
+  static const std::regex factor(R"(conversionFactor\s*=\s*["']\s*([^"'\s]+))");
+  std::smatch m, f;
+  double scale = 1;
+  if (std::regex_search(original, m, xml_unit)) {
+    const std::string element = m.str();
+    if (std::regex_search(element, f, factor)) scale = std::atof(f.str(1).c_str());
+  } else if (std::regex_search(original, m, classic_unit)) {
+    scale = std::atof(m.str(2).c_str());
+  }
+  const bool twin_has_unit = std::regex_search(twin, m, xml_unit) || std::regex_search(twin, m, classic_unit);
+  return scale != 1 && !twin_has_unit;
+}
+
+/// A corpus X3D file and the twin tovrmlx3d writes of it in the other encoding.
+struct TwinJob {
+  fs::path original, twin;
+  std::string encoding;  ///< of the twin: "classic" or "xml"
+  int status = -1;       ///< of the conversion (std::system's)
+};
+
+/// Runs tovrmlx3d for every job, as many at once as there are cores (each within 120 s).
+void convertAll(std::vector<TwinJob>& jobs) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next++) < jobs.size();) {
+      TwinJob& j = jobs[i];
+      const std::string command = "timeout 120 tovrmlx3d '" + j.original.string() + "' --encoding " + j.encoding +
+                                  " --no-x3d-extensions > '" + j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
+      j.status = std::system(command.c_str());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < std::max(2u, std::thread::hardware_concurrency()); ++t) pool.emplace_back(work);
+  for (std::thread& t : pool) t.join();
+}
+
+TEST(Corpus, TwinsInTheOtherEncodingMadeByTovrmlx3dFromEveryX3dFileMatch) {
+  // Every .x3d of the corpus written by tovrmlx3d in the classic encoding and every .x3dv in
+  // XML, into a scratch tree that mirrors the corpus with symbolic links (the twin stands in
+  // a copy of its original's folder, so textures, ../ paths and Inlines resolve as for the
+  // original). A pair holds geometry when either side has triangles, or either side is
+  // refused (Castle read the file, so a refusal may hide its geometry: such a pair counts as
+  // unequal). At least 97 % of the pairs that hold geometry have the same triangles and
+  // bounds within 1e-4 of the size. Both sides load with the original's corpus folder as the
+  // asset root. A file whose length unit the converter drops has no twin (see
+  // converterDroppedTheLengthUnit). The castle-engine-demo-models .wrl files in XML are the
+  // stored .x3d twins of X3dTwinsMatchTheirVrml97 (the same converter made them).
+  TOURGEN_REQUIRE_SHARED();
+  if (std::system("command -v tovrmlx3d >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tovrmlx3d is not installed (Debian package view3dscene; make deps installs it)";
+  const fs::path root = test::sharedModelsDir();
+  const test::ScratchDir scratch("x3d_twins");
+  std::vector<TwinJob> jobs;
+  std::set<fs::path> real;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    const std::string e = ext(entry.path());
+    if (!entry.is_regular_file() || (e != ".x3d" && e != ".x3dv")) continue;
+    ASSERT_EQ(entry.path().string().find('\''), std::string::npos) << entry.path();
+    const fs::path rel = fs::relative(entry.path(), root);
+    for (fs::path p = rel.parent_path(); !p.empty(); p = p.parent_path()) real.insert(p);
+    TwinJob j;
+    j.original = entry.path();
+    j.encoding = e == ".x3d" ? "classic" : "xml";
+    j.twin = scratch.dir / rel.parent_path() / (rel.stem().string() + (e == ".x3d" ? ".twin.x3dv" : ".twin.x3d"));
+    jobs.push_back(j);
+  }
+  std::sort(jobs.begin(), jobs.end(), [](const TwinJob& a, const TwinJob& b) { return a.original < b.original; });
+  mirrorFolders(root, scratch.dir, real);
+  for (const TwinJob& j : jobs)  // a name of the corpus's would be a link: writing it would write the corpus
+    ASSERT_EQ(fs::symlink_status(j.twin).type(), fs::file_type::not_found) << j.twin;
+  convertAll(jobs);
+
+  std::size_t converted = 0, unit_dropped = 0, with_geometry = 0, equal = 0;
+  for (const TwinJob& j : jobs) {
+    const std::string rel = fs::relative(j.original, root).generic_string();
+    if (j.status != 0) {
+      std::printf("  tovrmlx3d failed (status %d) on %s: %s\n", j.status, rel.c_str(), test::slurp(j.twin.string() + ".err").c_str());
+      continue;
+    }
+    ++converted;
+    if (converterDroppedTheLengthUnit(test::slurp(j.original), test::slurp(j.twin))) {
+      std::printf("  not a twin: %s: it sets a length unit, which tovrmlx3d leaves out of the %s text it writes\n",
+                  rel.c_str(), j.encoding.c_str());
+      ++unit_dropped;
+      continue;
+    }
+    // The twin's folder links to the original's files: they resolve inside the corpus folder.
+    const fs::path asset_root = root / fs::path(rel).begin()->string();
+    const TwinSide a = readTwinSide(j.original, asset_root), b = readTwinSide(j.twin, asset_root);
+    if (a.triangles == 0 && b.triangles == 0 && a.loaded && b.loaded) continue;
+    ++with_geometry;
+    if (sameGeometry(a, b)) {
+      ++equal;
+      continue;
+    }
+    std::printf("  unequal: %s\n    original:        %s\n    %-7s twin:    %s\n", rel.c_str(), describe(a).c_str(),
+                j.encoding.c_str(), describe(b).c_str());
+  }
+  std::printf("  %zu X3D files, %zu converted, %zu not twins (length unit), %zu pairs hold geometry, %zu of them equal\n",
+              jobs.size(), converted, unit_dropped, with_geometry, equal);
+  EXPECT_GE(converted, 26u) << "the corpus has 25 .x3d files and one .x3dv";
+  EXPECT_LE(unit_dropped, 1u) << "only units.x3d sets a length unit";
+  EXPECT_GE(100 * equal, 97 * with_geometry) << equal << " of " << with_geometry << " twin pairs equal; 97 % must be";
 }
 
 }  // namespace
