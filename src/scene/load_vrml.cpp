@@ -603,7 +603,7 @@ bool readVrmlText(const std::string& path, ReadContext& ctx, std::string& bytes,
   // X3D's XML encoding: translated into VRML97 text first (x3d_translate.h), then read as
   // a .wrl is; every message this file gets from here on names its X3D line.
   if (classic || isX3dXmlPath(path) || looksLikeX3dXml(bytes)) {
-    if (!translateX3dXml(bytes, path, kMaxVrmlNesting / 2, x3d, *ctx.diag)) return false;  // 2 levels each
+    if (!translateX3dXml(bytes, path, ctx.root, kMaxVrmlNesting / 2, x3d, *ctx.diag)) return false;  // 2 levels each
     bytes.swap(x3d.vrml);
     x3d_lines.active = true;
     // The front end's own warnings name X3D lines: said before the remapping starts.

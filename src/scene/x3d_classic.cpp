@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "tourgen/base/xml_text.h"
@@ -161,26 +162,46 @@ struct Converter {
   }
 
   /// The nodes of a node-valued field (one, NULL, or a bracketed list), each written as a
-  /// child element with `container` as its containerField ("" for none).
+  /// child element with `container` as its containerField ("" for none). A list may hold
+  /// PROTO and EXTERNPROTO statements (as Castle reads them), written as <ProtoDeclare> /
+  /// <ExternProtoDeclare> among the nodes and known up to the list's end: a prototype of
+  /// the same name outside is hidden until then.
   bool nodes(const std::string& container, int depth) {
     const Token a = lex.peek();
     if (a.kind != Token::LBracket) return node(container, depth);
     lex.next();
+    std::map<std::string, std::optional<std::map<std::string, std::string>>> hidden;  // name -> its fields outside
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
         lex.next();
+        for (auto& [name, fields] : hidden) {
+          if (fields) protos[name] = std::move(*fields);
+          else protos.erase(name);
+        }
         return true;
       }
       if (t.kind == Token::End) return fail(a.line, "the list of nodes opened here has no ']'");
+      if (t.kind == Token::Word && (t.text == "PROTO" || t.text == "EXTERNPROTO")) {
+        lex.next();
+        const Token name = lex.peek();
+        if (name.kind == Token::Word && !hidden.count(name.text)) {
+          auto outside = protos.find(name.text);
+          hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);
+        }
+        if (!(t.text == "PROTO" ? proto(t, depth) : externProto(t, depth))) return false;
+        continue;
+      }
       if (!node(container, depth)) return false;
     }
   }
 
-  /// `access type name [value]`: a PROTO's, EXTERNPROTO's or Script's field declaration,
-  /// written as an X3D <field> element when `write` (values only when `with_value`).
-  bool fieldDeclaration(const Token& access, bool with_value, bool write, int depth,
-                        std::map<std::string, std::string>* types) {
+  /// `access type name [value]`: a PROTO's or EXTERNPROTO's field declaration (`types`
+  /// given), or the declaration of a node's own field (a Script's, a shader's: `is`
+  /// given), which may be `access type name IS protoField` inside a PROTO body; written as
+  /// an X3D <field> element (values only when `with_value`), an IS added to `is`.
+  bool fieldDeclaration(const Token& access, bool with_value, int depth, std::map<std::string, std::string>* types,
+                        std::vector<std::pair<std::string, std::string>>* is) {
     const Token type = expectWord("a field type", access);
     if (failed) return false;
     const Token name = expectWord("a field name", type);
@@ -191,31 +212,31 @@ struct Converter {
     if (types) (*types)[name.text] = type.text;
     const bool has_value = with_value && std::string(accessType(access.text)) != "inputOnly" &&
                            std::string(accessType(access.text)) != "outputOnly";
-    if (write) {
-      padTo(access.line);
-      put("<field accessType=\"" + std::string(accessType(access.text)) + "\" type=\"" + type.text + "\" name=\"" +
-          name.text + "\"");
-    }
-    if (has_value && lex.peek().kind == Token::Word && lex.peek().text == "IS") {  // a Script's field IS
-      lex.next();
-      expectWord("a prototype field", name);
-      if (write) put("/>");
-      return !failed;
+    padTo(access.line);
+    put("<field accessType=\"" + std::string(accessType(access.text)) + "\" type=\"" + type.text + "\" name=\"" +
+        name.text + "\"");
+    if (is && lex.peek().kind == Token::Word && lex.peek().text == "IS") {  // any access type
+      const Token keyword = lex.next();
+      const Token proto_field = expectWord("a prototype field", keyword);
+      if (failed) return false;
+      is->push_back({name.text, proto_field.text});
+      put("/>");
+      return true;
     }
     if (!has_value) {
-      if (write) put("/>");
+      put("/>");
       return true;
     }
     if (type.text == "SFNode" || type.text == "MFNode") {
-      if (write) put(">");
+      put(">");
       if (!nodes("", depth + 1)) return false;
-      if (write) put("</field>");
+      put("</field>");
       return true;
     }
     std::string text;
     int line = 0;
     if (!valueText(name.text, type.text == "SFString", text, line)) return false;
-    if (write) put(" value=\"" + text + "\"/>");
+    put(" value=\"" + text + "\"/>");
     return true;
   }
 
@@ -226,7 +247,7 @@ struct Converter {
       const Token t = lex.next();
       if (t.kind == Token::RBracket) return true;
       if (t.kind == Token::Word && isAccessKeyword(t.text)) {
-        if (!fieldDeclaration(t, with_values, true, depth, &types)) return false;
+        if (!fieldDeclaration(t, with_values, depth, &types, nullptr)) return false;
         continue;
       }
       if (t.kind == Token::Bad) return fail(t.line, t.text);
@@ -360,8 +381,8 @@ struct Converter {
       }
       if (f.text == "PROTO" || f.text == "EXTERNPROTO")
         return fail(f.line, f.text + " belongs at the top of the file or of a PROTO's body, not inside " + t.text);
-      if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields: left out with it
-        if (!fieldDeclaration(f, true, false, depth, nullptr)) return false;
+      if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields, as <field>s
+        if (!fieldDeclaration(f, true, depth, nullptr, &is)) return false;
         continue;
       }
       if (!isName(f.text) || f.text == "DEF" || f.text == "USE" || f.text == "containerField")

@@ -15,7 +15,12 @@
 #include <sstream>
 #include <utility>
 
+#include <filesystem>
+#include <optional>
+
+#include "loaders.h"
 #include "references.h"
+#include "vrml_tokens.h"
 #include "x3d_tables.h"
 
 namespace tourgen {
@@ -76,6 +81,115 @@ bool isComposedGeometry(const std::string& name) {
          name == "TriangleFanSet";
 }
 
+/// The largest external prototype file read for its first node (a bounded read: the
+/// file is read again, whole, by the VRML97 reader when its instances are drawn).
+constexpr std::uintmax_t kMaxExternProtoBytes = 64u << 20;
+
+/// Skips a balanced [ ... ] or { ... } whose opening token was just read.
+void skipBalanced(vrml_text::Lexer& lex, vrml_text::Token::Kind open, vrml_text::Token::Kind close) {
+  for (int depth = 1; depth > 0;) {
+    const vrml_text::Token t = lex.next();
+    if (t.kind == vrml_text::Token::End || t.kind == vrml_text::Token::Bad) return;
+    if (t.kind == open) ++depth;
+    else if (t.kind == close) --depth;
+  }
+}
+
+/// The type of the first node of PROTO `wanted` (the file's first PROTO when empty) in
+/// VRML97 or classic X3D text, nested PROTO statements passed over; empty when not found.
+std::string textBodyFirstType(const std::string& text, const std::string& wanted) {
+  using vrml_text::Token;
+  vrml_text::Lexer lex(text);
+  for (Token t = lex.next(); t.kind != Token::End && t.kind != Token::Bad; t = lex.next()) {
+    if (t.kind != Token::Word || t.text != "PROTO") continue;
+    const Token name = lex.next();
+    if (name.kind != Token::Word || (!wanted.empty() && name.text != wanted)) continue;
+    if (lex.next().kind != Token::LBracket) return "";
+    skipBalanced(lex, Token::LBracket, Token::RBracket);
+    if (lex.next().kind != Token::LBrace) return "";
+    for (;;) {
+      Token b = lex.next();
+      if (b.kind != Token::Word) return "";
+      if (b.text == "DEF") {
+        lex.next();
+        continue;
+      }
+      if (b.text != "PROTO" && b.text != "EXTERNPROTO") return b.text;
+      lex.next();  // its name
+      if (lex.next().kind != Token::LBracket) return "";
+      skipBalanced(lex, Token::LBracket, Token::RBracket);
+      const Token after = lex.next();
+      if (after.kind == Token::LBrace) skipBalanced(lex, Token::LBrace, Token::RBrace);
+      else if (after.kind == Token::LBracket) skipBalanced(lex, Token::LBracket, Token::RBracket);
+    }
+  }
+  return "";
+}
+
+/// The default containerField of the instances of the prototype of `url` (its #Name, or
+/// the file's first) in `text`, a file of X3D XML, classic X3D or VRML97: that of its
+/// body's first node, through instances of the file's other prototypes up to `hops`
+/// times; empty when it cannot be told.
+std::string bodyContainer(const std::string& text, std::string wanted, int hops) {
+  const bool xml = looksLikeX3dXml(text);
+  pugi::xml_document doc;
+  if (xml && !doc.load_buffer(text.data(), text.size(), pugi::parse_default)) return "";
+  for (; hops >= 0; --hops) {
+    std::string type;
+    if (xml) {
+      const pugi::xml_node declared = doc.find_node([&](pugi::xml_node n) {
+        return std::string_view(n.name()) == "ProtoDeclare" && (wanted.empty() || wanted == n.attribute("name").value());
+      });
+      for (pugi::xml_node c : declared.child("ProtoBody").children()) {
+        const std::string_view cn = c.name();
+        if (c.type() != pugi::node_element || cn == "ProtoDeclare" || cn == "ExternProtoDeclare") continue;
+        if (cn == "ProtoInstance" && c.attribute("containerField")) return c.attribute("containerField").value();
+        type = cn == "ProtoInstance" ? c.attribute("name").value() : std::string(cn);
+        if (cn == "ProtoInstance") type = "#" + type;
+        break;
+      }
+    } else {
+      type = textBodyFirstType(text, wanted);
+    }
+    if (type.empty()) return "";
+    if (type[0] == '#') type.erase(0, 1);  // another prototype's instance (XML)
+    else if (x3d::nodeInfo(type).kind != NodeKind::Unknown) return std::string(x3d::nodeInfo(type).container);
+    wanted = type;  // perhaps another prototype of the file
+  }
+  return "";
+}
+
+/// The default containerField of an ExternProtoDeclare's instances, read from the first of
+/// its `urls` that names a readable file inside `root` (relative to `dir`); empty with
+/// `why` when none does.
+std::string externalContainer(const std::vector<std::string>& urls, const std::filesystem::path& dir,
+                              const AssetRoot* root, std::string& why) {
+  why = "none of its URLs names a file here";
+  if (!root) {
+    why = "its file is not read here";
+    return "";
+  }
+  for (const std::string& url : urls) {
+    const std::string local = localPathOfUrl(url, dir);
+    if (local.empty() || !root->contains(local) || !notARegularFile(local).empty()) continue;
+    std::error_code ec;
+    if (std::filesystem::file_size(local, ec) > kMaxExternProtoBytes || ec) {
+      why = "its file is over 64 MB or cannot be sized";
+      continue;
+    }
+    std::string text, unread;
+    if (!readFileMaybeGzip(local, text, unread)) {
+      why = "its file cannot be read (" + unread + ")";
+      continue;
+    }
+    const std::size_t hash = url.find('#');
+    const std::string container = bodyContainer(text, hash == std::string::npos ? "" : url.substr(hash + 1), 8);
+    if (!container.empty()) return container;
+    why = "its file holds no such prototype with a node tourgen knows first";
+  }
+  return "";
+}
+
 /// The DEFs of the nodes being written: a USE of the latest DEF of its name while that
 /// node is still open is a cycle. A DEF on the list while this lives (none for "").
 struct OpenDefs {
@@ -114,12 +228,45 @@ struct Translator {
   std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count
   struct Proto {
     std::map<std::string, std::string> types;  // field -> VRML97 type
+    std::set<std::string> dropped;             // fields of X3D types Coin cannot read: left out
+    std::set<std::string> rgba;                // fields of X3D's RGBA types, written as RGB
     std::string container;                     // where an instance goes by default
+    std::string vrml_name;                     // its PROTO's name in the VRML97 text
+    std::vector<std::string> urls;             // an external one's, until its container is read
+    std::string container_note;                // why an external one's container is not known
   };
   std::map<std::string, Proto> protos;           // declared so far (X3D: before their use)
   int line = 1;                       // the X3D line of what is being written
   bool failed = false;
   double length_unit = 1, angle_unit = 1;  // <unit> (X3D 3.3): metres, radians per file unit
+  std::vector<Proto> bodies;                     // the prototypes whose bodies are being written
+  std::set<std::string> vrml_proto_names;        // every PROTO name written so far
+  /// Where a PROTO declared inside a node goes: before the statement being written of the
+  /// file's top or of the body being written (VRML97 has PROTOs only there).
+  struct Scope {
+    std::size_t text_mark = 0, line_mark = 0;  // the statement's start in out.vrml, out.x3d_line
+    std::string text;                          // the PROTOs to put there
+    std::vector<int> lines;
+  };
+  std::vector<Scope> scopes;  // the file's top, then the body being written
+  /// The prototypes declared among a node's children: known until the node ends, when the
+  /// ones of the same names outside come back.
+  struct LocalProtos {
+    std::map<std::string, Proto>& protos;
+    std::map<std::string, std::optional<Proto>> hidden;  // name -> the one outside, if any
+    void declaring(const std::string& n) {
+      if (hidden.count(n)) return;
+      auto it = protos.find(n);
+      hidden[n] = it == protos.end() ? std::nullopt : std::optional<Proto>(it->second);
+    }
+    ~LocalProtos() {
+      for (auto& [n, p] : hidden) {
+        if (p) protos[n] = std::move(*p);
+        else protos.erase(n);
+      }
+    }
+  };
+  const AssetRoot* asset_root;  // where an external prototype's file may lie (null: not read)
 
   /// The angles among the numbers of `raw` (all, or every fourth: a rotation's) in radians.
   std::string inRadians(const std::string& raw, bool every_fourth) const {
@@ -298,25 +445,34 @@ struct Translator {
     return true;
   }
 
-  /// X3D's field type as VRML97's; empty for types VRML97 has not.
+  /// X3D's field type as the type the VRML97 text gives it: VRML97's own, the ones Coin
+  /// reads beyond VRML97 (MFBool, SFVec4f, SFMatrix, ...), doubles as floats, RGBA as RGB
+  /// (its alpha dropped: VRML97 colours have none). Empty for a type neither has.
   static std::string vrmlType(const std::string& t) {
     static const char* const kSame[] = {"SFBool", "SFColor", "SFFloat", "SFImage", "SFInt32", "SFNode", "SFRotation",
                                         "SFString", "SFTime", "SFVec2f", "SFVec3f", "MFColor", "MFFloat", "MFInt32",
-                                        "MFNode", "MFRotation", "MFString", "MFTime", "MFVec2f", "MFVec3f"};
+                                        "MFNode", "MFRotation", "MFString", "MFTime", "MFVec2f", "MFVec3f",
+                                        "MFBool", "SFVec4f", "MFVec4f"};
     for (const char* k : kSame)
       if (t == k) return t;
-    if (t == "SFDouble") return "SFFloat";
-    if (t == "MFDouble") return "MFFloat";
-    if (t == "SFVec3d") return "SFVec3f";
-    if (t == "MFVec3d") return "MFVec3f";
-    if (t == "SFVec2d") return "SFVec2f";
-    if (t == "MFVec2d") return "MFVec2f";
+    static const char* const kAs[][2] = {
+        {"SFDouble", "SFFloat"},    {"MFDouble", "MFFloat"},   {"SFVec3d", "SFVec3f"},    {"MFVec3d", "MFVec3f"},
+        {"SFVec2d", "SFVec2f"},     {"MFVec2d", "MFVec2f"},    {"SFVec4d", "SFVec4f"},    {"MFVec4d", "MFVec4f"},
+        {"SFColorRGBA", "SFColor"}, {"MFColorRGBA", "MFColor"}, {"SFMatrix4f", "SFMatrix"}, {"SFMatrix4d", "SFMatrix"},
+        {"MFMatrix4f", "MFMatrix"}, {"MFMatrix4d", "MFMatrix"}};
+    for (const auto& [x3d_type, vrml_type] : kAs)
+      if (t == x3d_type) return vrml_type;
     return "";
+  }
+  /// X3D's field types that neither VRML97 nor Coin reads: such prototype fields are left out.
+  static bool unreadableX3dType(const std::string& t) {
+    return t == "SFMatrix3f" || t == "SFMatrix3d" || t == "MFMatrix3f" || t == "MFMatrix3d" || t == "MFImage";
   }
   static FieldType kindOf(const std::string& vrml_type) {
     if (vrml_type == "SFString") return FieldType::SFString;
     if (vrml_type == "MFString") return FieldType::MFString;
     if (vrml_type == "SFBool") return FieldType::SFBool;
+    if (vrml_type == "MFBool") return FieldType::MFBool;
     if (vrml_type == "SFNode") return FieldType::SFNode;
     if (vrml_type == "MFNode") return FieldType::MFNode;
     return vrml_type[0] == 'M' ? FieldType::MFOther : FieldType::SFOther;
@@ -327,13 +483,19 @@ struct Translator {
     if (vrml_type == "SFString") return "\"\"";
     if (vrml_type == "SFColor" || vrml_type == "SFVec3f") return "0 0 0";
     if (vrml_type == "SFVec2f") return "0 0";
+    if (vrml_type == "SFVec4f") return "0 0 0 0";
+    if (vrml_type == "SFMatrix") return "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1";
     if (vrml_type == "SFRotation") return "0 0 1 0";
     if (vrml_type == "SFImage") return "0 0 0";
     if (vrml_type == "SFNode") return "NULL";
     return "0";
   }
-  /// A prototype field's value with its rotations' angles in radians.
-  std::string rotationsInRadians(const std::string& vrml_type, const std::string& raw) const {
+  /// A value of prototype field `field` as X3D writes it, made the VRML97 text's: its
+  /// rotations' angles in radians, an RGBA colour's alpha dropped.
+  std::string protoFieldText(const Proto& proto, const std::string& field, const std::string& raw) const {
+    auto t = proto.types.find(field);
+    const std::string vrml_type = t == proto.types.end() ? std::string() : t->second;
+    if (proto.rgba.count(field)) return withoutAlpha(raw);
     return vrml_type == "SFRotation" || vrml_type == "MFRotation" ? inRadians(raw, true) : raw;
   }
   /// The <IS> connections of `e`: nodeField -> protoField.
@@ -343,16 +505,79 @@ struct Translator {
       out.push_back({c.attribute("nodeField").value(), c.attribute("protoField").value()});
     return out;
   }
-  /// The field a ProtoInstance goes into by default: its prototype's first node's.
+  /// True (and said) when `proto_field` is a field of the prototype being written that
+  /// was left out: an <IS> to it is left out too.
+  bool toDroppedField(const std::string& proto_field) {
+    if (bodies.empty() || !bodies.back().dropped.count(proto_field)) return false;
+    out.notice("an <IS> connects a prototype field that was left out (X3D's type, which Coin cannot read): "
+               "the connection is left out too", line);
+    return true;
+  }
+  /// The field a ProtoInstance goes into by default: its prototype's first node's; an
+  /// external prototype's read from its file, once, when an instance first asks.
   std::string instanceContainer(pugi::xml_node c) {
     auto it = protos.find(c.attribute("name").value());
-    return it == protos.end() || it->second.container.empty() ? std::string("children") : it->second.container;
+    if (it == protos.end()) return "children";
+    Proto& p = it->second;
+    if (p.container.empty() && !p.urls.empty() && !c.attribute("containerField")) {
+      p.container = externalContainer(p.urls, std::filesystem::path(path).parent_path(), asset_root, p.container_note);
+      if (!p.container.empty()) p.container_note.clear();
+      p.urls.clear();
+    }
+    return p.container.empty() ? std::string("children") : p.container;
+  }
+  /// Why the instance `c` of an external prototype has no known default field ("" when it
+  /// has one, or is not such an instance), for the message when "children" does not fit.
+  std::string containerNote(pugi::xml_node c) const {
+    if (std::string_view(c.name()) != "ProtoInstance") return "";
+    auto it = protos.find(c.attribute("name").value());
+    if (it == protos.end() || it->second.container_note.empty()) return "";
+    return " (the ExternProtoDeclare " + it->first + " gives no default: " + it->second.container_note + ")";
+  }
+  /// Marks the start of a statement of the innermost scope (Scope).
+  void statementStart() {
+    scopes.back().text_mark = out.vrml.size();
+    scopes.back().line_mark = out.x3d_line.size();
+  }
+  /// Puts the PROTOs declared inside the statement just written before it.
+  void statementEnd() {
+    Scope& s = scopes.back();
+    if (s.text.empty()) return;
+    out.vrml.insert(s.text_mark, s.text);
+    out.x3d_line.insert(out.x3d_line.begin() + static_cast<std::ptrdiff_t>(s.line_mark), s.lines.begin(), s.lines.end());
+    s.text.clear();
+    s.lines.clear();
+  }
+  /// A <ProtoDeclare> or <ExternProtoDeclare> `c` among the nodes of a field: written
+  /// before the statement being written (Scope) under a name no PROTO written before has,
+  /// known in `local` (the nodes after it and deeper).
+  bool hoistedProto(pugi::xml_node c, int depth, LocalProtos& local) {
+    const std::string n = c.attribute("name").value();
+    local.declaring(n);
+    std::string vrml_name = n;
+    for (int k = 2; vrml_proto_names.count(vrml_name); ++k) vrml_name = n + "_" + std::to_string(k);
+    std::string text;
+    std::vector<int> lines;
+    text.swap(out.vrml), lines.swap(out.x3d_line);
+    const bool ok = protoDeclare(c, depth, std::string_view(c.name()) == "ExternProtoDeclare", vrml_name);
+    text.swap(out.vrml), lines.swap(out.x3d_line);
+    scopes.back().text += text;
+    scopes.back().lines.insert(scopes.back().lines.end(), lines.begin(), lines.end());
+    return ok;
   }
   /// A node-valued value: the element children of `holder`, for a field of kind `type`.
   bool nodeValue(pugi::xml_node holder, const std::string& field, FieldType type, int depth) {
     std::vector<pugi::xml_node> nodes;
-    for (pugi::xml_node c : holder.children())
-      if (c.type() == pugi::node_element) nodes.push_back(c);
+    LocalProtos local{protos, {}};
+    for (pugi::xml_node c : holder.children()) {
+      if (c.type() != pugi::node_element) continue;
+      const std::string_view cn = c.name();
+      if (cn == "ProtoDeclare" || cn == "ExternProtoDeclare") {
+        if (!hoistedProto(c, depth + 1, local)) return false;
+        continue;
+      }
+      nodes.push_back(c);
+    }
     if (type == FieldType::SFNode && nodes.size() > 1)
       return fail(lineOfOffset(nodes[1].offset_debug()), "the field \"" + field + "\" takes one node, and gets another here");
     emit("  " + field + (type == FieldType::MFNode ? " [" : ""));
@@ -367,17 +592,28 @@ struct Translator {
     return true;
   }
 
-  /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement.
-  bool protoDeclare(pugi::xml_node e, int depth, bool external) {
+  /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement named
+  /// `vrml_name` (its own name when empty). A field of a type Coin cannot read is left out
+  /// (and said), with every IS to it and every fieldValue of it.
+  bool protoDeclare(pugi::xml_node e, int depth, bool external, std::string vrml_name = "") {
     const std::string n = e.attribute("name").value();
     if (n.empty()) return fail(line, std::string("<") + e.name() + "> has no name");
     Proto proto;
-    emit(std::string(external ? "EXTERNPROTO " : "PROTO ") + n + " [");
+    proto.vrml_name = vrml_name.empty() ? n : vrml_name;
+    vrml_proto_names.insert(proto.vrml_name);
+    emit(std::string(external ? "EXTERNPROTO " : "PROTO ") + proto.vrml_name + " [");
     const pugi::xml_node fields = external ? e : e.child("ProtoInterface");
     for (pugi::xml_node f : fields.children("field")) {
       line = lineOfOffset(f.offset_debug());
       const std::string fname = f.attribute("name").value(), xtype = f.attribute("type").value();
       const std::string type = vrmlType(xtype);
+      if (!fname.empty() && unreadableX3dType(xtype)) {
+        out.notice("a prototype field of type " + xtype + " (X3D's; neither VRML97 nor Coin has it) is left out, "
+                   "with every <IS> to it and <fieldValue> of it",
+                   line);
+        proto.dropped.insert(fname);
+        continue;
+      }
       if (fname.empty() || type.empty())
         return fail(line, "<field name=\"" + fname + "\" type=\"" + xtype + "\"> of " + n +
                               ": a field needs a name and a type VRML97 has (SFFloat, MFVec3f, SFNode, ...)");
@@ -385,6 +621,7 @@ struct Translator {
       const std::string kw = access == "inputOnly" ? "eventIn" : access == "outputOnly" ? "eventOut"
                              : access == "initializeOnly" ? "field" : "exposedField";
       proto.types[fname] = type;
+      if (xtype == "SFColorRGBA" || xtype == "MFColorRGBA") proto.rgba.insert(fname);
       if (external || kw == "eventIn" || kw == "eventOut") {
         emit("  " + kw + " " + type + " " + fname);
         continue;
@@ -397,7 +634,7 @@ struct Translator {
       }
       std::string text = defaultValue(type);
       if (const pugi::xml_attribute v = f.attribute("value"))
-        if (!value(n, fname, kind, rotationsInRadians(type, v.value()), text)) return false;
+        if (!value(n, fname, kind, protoFieldText(proto, fname, v.value()), text)) return false;
       emit("  " + kw + " " + type + " " + fname + " " + text);
     }
     line = lineOfOffset(e.offset_debug());
@@ -405,25 +642,36 @@ struct Translator {
       std::string urls;
       if (!value(n, "url", FieldType::MFString, e.attribute("url").value(), urls)) return false;
       emit("] " + urls);
+      std::istringstream listed(urls);  // its file is read for its first node when an instance needs it
+      for (std::string u; std::getline(listed, u, '"');) {
+        if (trimmed(u).empty() || trimmed(u) == "[" || trimmed(u) == "]") continue;
+        proto.urls.push_back(u);
+      }
       protos[n] = proto;
       return true;
     }
     emit("] {");
-    // The body has its own DEF names (X3D, as VRML97).
+    // The body has its own DEF names (X3D, as VRML97), and its own place for PROTOs declared inside its nodes.
     std::set<std::string> outer_defined, outer_skipped;
     outer_defined.swap(defined), outer_skipped.swap(skipped_defs);
     protos[n] = proto;  // an instance of itself inside is caught by the VRML97 pre-check
+    bodies.push_back(proto);
+    scopes.emplace_back();
     bool first = true;
     for (pugi::xml_node c : e.child("ProtoBody").children()) {
       if (c.type() != pugi::node_element) continue;
-      if (first) {
-        protos[n].container = std::string(c.name()) == "ProtoInstance" ? instanceContainer(c)
-                                                                         : std::string(x3d::nodeInfo(c.name()).container);
+      const std::string_view cn = c.name();
+      if (first && cn != "ProtoDeclare" && cn != "ExternProtoDeclare") {
+        protos[n].container = cn == "ProtoInstance" ? instanceContainer(c) : std::string(x3d::nodeInfo(cn).container);
         first = false;
       }
       bool w = false;
+      statementStart();
       if (!node(c, depth + 1, w)) return false;
+      statementEnd();
     }
+    scopes.pop_back();
+    bodies.pop_back();
     defined.swap(outer_defined), skipped_defs.swap(outer_skipped);
     line = lineOfOffset(e.offset_debug());
     emit("}");
@@ -440,7 +688,8 @@ struct Translator {
     emit(head);
   }
 
-  /// <ProtoInstance> as an instance of its PROTO, with its fieldValues and IS connections.
+  /// <ProtoInstance> as an instance of its PROTO, with its fieldValues and IS connections;
+  /// those of fields the prototype does not declare, or left out, are left out (and said).
   bool protoInstance(pugi::xml_node e, int depth, bool& wrote) {
     const std::string n = e.attribute("name").value();
     auto it = protos.find(n);
@@ -448,24 +697,41 @@ struct Translator {
       return fail(line, "<ProtoInstance name=\"" + n + "\"> has no ProtoDeclare or ExternProtoDeclare before it");
     const Proto proto = it->second;
     const OpenDef open(open_defs, e.attribute("DEF").value());
-    emitHead(e, n);
+    emitHead(e, proto.vrml_name);
     wrote = true;
     for (pugi::xml_node fv : e.children("fieldValue")) {
       line = lineOfOffset(fv.offset_debug());
       const std::string f = fv.attribute("name").value();
       auto t = proto.types.find(f);
-      if (t == proto.types.end())
-        return fail(line, "<fieldValue name=\"" + f + "\">: the prototype " + n + " declares no field \"" + f + "\"");
+      if (proto.dropped.count(f)) {
+        out.notice("a <fieldValue> of a prototype field that was left out (X3D's type, which Coin cannot read) is left out",
+                   line);
+        continue;
+      }
+      if (t == proto.types.end()) {
+        out.notice("<fieldValue name=\"" + f + "\"> is left out: the prototype " + n + " declares no field \"" + f + "\"",
+                   line);
+        continue;
+      }
       const FieldType kind = kindOf(t->second);
       if (kind == FieldType::SFNode || kind == FieldType::MFNode) {
         if (!nodeValue(fv, f, kind, depth)) return false;
         continue;
       }
       std::string text;
-      if (!value(n, f, kind, rotationsInRadians(t->second, fv.attribute("value").value()), text)) return false;
+      if (!value(n, f, kind, protoFieldText(proto, f, fv.attribute("value").value()), text)) return false;
       emit("  " + f + " " + text);
     }
-    for (const auto& [node_field, proto_field] : connections(e)) emit("  " + node_field + " IS " + proto_field);
+    line = lineOfOffset(e.offset_debug());
+    for (const auto& [node_field, proto_field] : connections(e)) {
+      if (proto.dropped.count(node_field) || !proto.types.count(node_field)) {
+        out.notice("an <IS> of a ProtoInstance of " + n + " connects \"" + node_field +
+                       "\", which it does not declare or left out: the connection is left out",
+                   line);
+        continue;
+      }
+      if (!toDroppedField(proto_field)) emit("  " + node_field + " IS " + proto_field);
+    }
     line = lineOfOffset(e.offset_debug());
     emit("}");
     return true;
@@ -521,15 +787,24 @@ struct Translator {
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
     if (isComposedGeometry(name) && !composed(e, name)) return false;
-    const auto is = connections(e);  // inside a ProtoBody: fields taken from the prototype's
+    std::vector<std::pair<std::string, std::string>> is;  // inside a ProtoBody: fields taken from the prototype's
+    for (const auto& [node_field, proto_field] : connections(e)) {
+      if (toDroppedField(proto_field)) continue;
+      const std::string_view to = x3d::vrmlFieldName(name, node_field);
+      if (to.empty()) {  // an X3D field the VRML97 node has not, or no field of the node at all: said
+        out.notice(x3d::isX3dField(name, node_field)
+                       ? "an <IS> connects " + name + "." + node_field + ", which VRML97's " + std::string(info.vrml) +
+                             " has not: the connection is left out"
+                       : "an <IS> connects \"" + node_field + "\", which " + name + " has not: the connection is left out",
+                   line);
+        continue;
+      }
+      is.push_back({node_field, proto_field});
+      emit("  " + std::string(to) + " IS " + proto_field);
+    }
     auto connected = [&](std::string_view f) {
       return std::any_of(is.begin(), is.end(), [&](const auto& c) { return x3d::vrmlFieldName(name, c.first) == f; });
     };
-    for (const auto& [node_field, proto_field] : is) {
-      const std::string_view to = x3d::vrmlFieldName(name, node_field);
-      if (to.empty()) return fail(line, "<IS> connects \"" + node_field + "\", which " + name + " has not");
-      emit("  " + std::string(to) + " IS " + proto_field);
-    }
     for (pugi::xml_attribute a : e.attributes()) {
       const std::string field = a.name();
       if (field == "DEF" || field == "USE" || field == "containerField" || field == "class" || field == "id" ||
@@ -552,13 +827,14 @@ struct Translator {
     }
     // Children, by the field they go into, in their order.
     std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
+    LocalProtos local{protos, {}};
     for (pugi::xml_node c : e.children()) {
       if (c.type() != pugi::node_element) continue;
       const std::string cname = c.name();
       if (cname == "IS") continue;  // written above
-      if (cname == "ProtoDeclare" || cname == "ExternProtoDeclare") {
-        line = lineOfOffset(c.offset_debug());
-        return fail(line, "<" + cname + "> belongs at the top of <Scene> or of a <ProtoBody>, not inside <" + name + ">");
+      if (cname == "ProtoDeclare" || cname == "ExternProtoDeclare") {  // known to the nodes after it, and deeper
+        if (!hoistedProto(c, depth + 1, local)) return false;
+        continue;
       }
       x3d::NodeInfo ci = x3d::nodeInfo(cname);
       std::string proto_container;
@@ -595,7 +871,7 @@ struct Translator {
         line = lineOfOffset(c.offset_debug());
         return fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +
                               (cf ? "containerField=\"" + container + "\" is" : "its default field \"" + container + "\" is") +
-                              " not a node field of " + name + (cf ? "" : "; give it a containerField"));
+                              " not a node field of " + name + (cf ? "" : "; give it a containerField") + containerNote(c));
       }
       auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == field; });
       if (it == fields.end()) fields.push_back({field, {c}});
@@ -650,9 +926,10 @@ bool looksLikeX3dXml(const std::string& bytes) {
   return bytes.compare(i, 5, "<?xml") == 0 || bytes.compare(i, 4, "<X3D") == 0 || bytes.compare(i, 9, "<!DOCTYPE") == 0;
 }
 
-bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
-                     Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, {}, 1, false, 1, 1};
+bool translateX3dXml(const std::string& text, const std::string& path, const AssetRoot* asset_root, int max_depth,
+                     X3dTranslation& out, Diagnostics& diag) {
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, {}, 1, false, 1, 1, {}, {}, {}, asset_root};
+  t.scopes.emplace_back();  // the file's top
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
   // Entities: X3D files need none, pugixml would not expand them (so a billion-laughs bomb
@@ -701,10 +978,12 @@ bool translateX3dXml(const std::string& text, const std::string& path, int max_d
     const std::string_view name = c.name();
     const bool scaled = t.length_unit != 1 && name != "ProtoDeclare" && name != "ExternProtoDeclare";
     t.line = t.lineOfOffset(c.offset_debug());
+    t.statementStart();
     if (scaled) t.emit(Translator::scaleOpen(t.length_unit));
     bool wrote = false;
     if (!t.node(c, 1, wrote)) return false;
     if (scaled) t.emit("] }");
+    t.statementEnd();
   }
   return true;
 }

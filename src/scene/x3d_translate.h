@@ -20,6 +20,8 @@
 
 namespace tourgen {
 
+class AssetRoot;
+
 struct X3dTranslation {
   std::string vrml;                  ///< "#VRML V2.0 utf8" and the scene
   std::vector<int> x3d_line;         ///< per VRML line (index 0 = line 1): its X3D line
@@ -43,9 +45,11 @@ struct X3dTranslation {
 /// Translates X3D XML `text` (the file `path`, for messages). False with one error in
 /// `diag` (at its line) when the file is not well-formed XML, has no <X3D> root or
 /// <Scene>, uses a name before its DEF or one never defined, places a node in a field
-/// its parent does not have, or nests deeper than `max_depth` elements.
-bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
-                     Diagnostics& diag);
+/// its parent does not have, or nests deeper than `max_depth` elements. An
+/// ExternProtoDeclare's file (relative to `path`, inside `asset_root`; none is read when
+/// null) is read, bounded, for the default containerField of its instances.
+bool translateX3dXml(const std::string& text, const std::string& path, const AssetRoot* asset_root, int max_depth,
+                     X3dTranslation& out, Diagnostics& diag);
 
 /// True when `bytes` look like X3D XML (an <?xml declaration or an <X3D element first).
 bool looksLikeX3dXml(const std::string& bytes);

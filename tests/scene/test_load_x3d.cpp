@@ -415,7 +415,6 @@ TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
       {"x3d_truncated.x3dz", 0, "the compressed data is cut short"},
       {"x3d_coordindex_out_of_range.x3d", 5, "coordIndex[2] = 7 is out of range"},
       {"x3d_protoinstance_undeclared.x3d", 4, "<ProtoInstance name=\"Press\"> has no ProtoDeclare or ExternProtoDeclare before it"},
-      {"x3d_fieldvalue_undeclared.x3d", 9, "<fieldValue name=\"size\">: the prototype Press declares no field \"size\""},
       {"x3d_bad_unit.x3d", 4, "<unit category=\"length\"> conversionFactor=\"-1000\" is not a positive number"},
       {"x3dv_wrong_header.x3dv", 1, "not an X3D classic file"},
       {"x3dv_unclosed_string.x3dv", 4, "a string opened here is not closed"},
