@@ -158,7 +158,8 @@ struct Converter {
     if (a.kind == Token::Word) return a.text == "USE" || a.text == "DEF" || a.text == "NULL" || lex.peek(2).kind == Token::LBrace;
     if (a.kind != Token::LBracket) return false;
     const Token b = lex.peek(2);
-    return b.kind == Token::Word && (b.text == "USE" || b.text == "DEF" || b.text == "NULL" || lex.peek(3).kind == Token::LBrace);
+    return b.kind == Token::Word && (b.text == "USE" || b.text == "DEF" || b.text == "NULL" || b.text == "PROTO" ||
+                                     b.text == "EXTERNPROTO" || lex.peek(3).kind == Token::LBrace);
   }
 
   /// The nodes of a node-valued field (one, NULL, or a bracketed list), each written as a
@@ -170,29 +171,39 @@ struct Converter {
     const Token a = lex.peek();
     if (a.kind != Token::LBracket) return node(container, depth);
     lex.next();
-    std::map<std::string, std::optional<std::map<std::string, std::string>>> hidden;  // name -> its fields outside
+    Hidden hidden;
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
         lex.next();
-        for (auto& [name, fields] : hidden) {
-          if (fields) protos[name] = std::move(*fields);
-          else protos.erase(name);
-        }
+        restore(hidden);
         return true;
       }
       if (t.kind == Token::End) return fail(a.line, "the list of nodes opened here has no ']'");
       if (t.kind == Token::Word && (t.text == "PROTO" || t.text == "EXTERNPROTO")) {
-        lex.next();
-        const Token name = lex.peek();
-        if (name.kind == Token::Word && !hidden.count(name.text)) {
-          auto outside = protos.find(name.text);
-          hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);
-        }
-        if (!(t.text == "PROTO" ? proto(t, depth) : externProto(t, depth))) return false;
+        if (!localProto(lex.next(), depth, hidden)) return false;
         continue;
       }
       if (!node(container, depth)) return false;
+    }
+  }
+
+  /// The prototypes a PROTO declared inside a node or a list of nodes hides: name -> its
+  /// fields outside (none when there was no such prototype), given back at the end.
+  using Hidden = std::map<std::string, std::optional<std::map<std::string, std::string>>>;
+  /// PROTO or EXTERNPROTO `keyword` inside a node or a list of nodes, its name hidden.
+  bool localProto(const Token& keyword, int depth, Hidden& hidden) {
+    const Token& name = lex.peek();
+    if (name.kind == Token::Word && !hidden.count(name.text)) {
+      auto outside = protos.find(name.text);
+      hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);
+    }
+    return keyword.text == "PROTO" ? proto(keyword, depth) : externProto(keyword, depth);
+  }
+  void restore(Hidden& hidden) {
+    for (auto& [name, fields] : hidden) {
+      if (fields) protos[name] = std::move(*fields);
+      else protos.erase(name);
     }
   }
 
@@ -369,6 +380,7 @@ struct Converter {
     if (!def.empty()) attributes += " DEF=\"" + xmlEscape(def) + "\"";
     attributes += cf;
     std::vector<std::pair<std::string, std::string>> is;  // node field -> prototype field
+    Hidden hidden;  // PROTOs declared in the node's body (VRML97's grammar allows them there)
     for (;;) {
       const Token f = lex.next();
       if (f.kind == Token::RBrace) break;
@@ -379,8 +391,10 @@ struct Converter {
         if (!skippedStatement(f)) return false;
         continue;
       }
-      if (f.text == "PROTO" || f.text == "EXTERNPROTO")
-        return fail(f.line, f.text + " belongs at the top of the file or of a PROTO's body, not inside " + t.text);
+      if (f.text == "PROTO" || f.text == "EXTERNPROTO") {  // as a child element, known in the node's body
+        if (!localProto(f, depth + 1, hidden)) return false;
+        continue;
+      }
       if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields, as <field>s
         if (!fieldDeclaration(f, true, depth, nullptr, &is)) return false;
         continue;
@@ -424,6 +438,7 @@ struct Converter {
         put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscape(proto_field) + "\"/>");
       put("</IS>");
     }
+    restore(hidden);
     pieces[head] = "<" + element + attributes + ">";
     put("</" + element + ">");
     return true;

@@ -724,10 +724,14 @@ struct Translator {
     }
     line = lineOfOffset(e.offset_debug());
     for (const auto& [node_field, proto_field] : connections(e)) {
-      if (proto.dropped.count(node_field) || !proto.types.count(node_field)) {
-        out.notice("an <IS> of a ProtoInstance of " + n + " connects \"" + node_field +
-                       "\", which it does not declare or left out: the connection is left out",
-                   line);
+      if (proto.dropped.count(node_field)) {
+        out.notice("an <IS> connects a prototype field that was left out (X3D's type, which Coin cannot read): "
+                   "the connection is left out too", line);
+        continue;
+      }
+      if (!proto.types.count(node_field)) {
+        out.notice("an <IS> connects \"" + node_field + "\", which the prototype " + n +
+                       " does not declare: the connection is left out", line);
         continue;
       }
       if (!toDroppedField(proto_field)) emit("  " + node_field + " IS " + proto_field);
