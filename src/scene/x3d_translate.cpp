@@ -741,6 +741,30 @@ struct Translator {
     return true;
   }
 
+  /// The "field IS protoField" lines of built-in node `e` (X3D type `name`, VRML97 type
+  /// `vrml`); returns the connections written. One to a field the VRML97 node has not (an
+  /// X3D-only field, or none of the node's at all) or to a prototype field left out is
+  /// left out, and said.
+  std::vector<std::pair<std::string, std::string>> isLines(pugi::xml_node e, const std::string& name,
+                                                           std::string_view vrml) {
+    std::vector<std::pair<std::string, std::string>> is;
+    for (const auto& [node_field, proto_field] : connections(e)) {
+      if (toDroppedField(proto_field)) continue;
+      const std::string_view to = x3d::vrmlFieldName(name, node_field);
+      if (to.empty()) {
+        out.notice(x3d::isX3dField(name, node_field)
+                       ? "an <IS> connects " + name + "." + node_field + ", which VRML97's " + std::string(vrml) +
+                             " has not: the connection is left out"
+                       : "an <IS> connects \"" + node_field + "\", which " + name + " has not: the connection is left out",
+                   line);
+        continue;
+      }
+      is.push_back({node_field, proto_field});
+      emit("  " + std::string(to) + " IS " + proto_field);
+    }
+    return is;
+  }
+
   /// Writes element `e` as a VRML97 node; `wrote` says whether it wrote anything (a node
   /// left out writes nothing). False after an error. An Inline in a file with a length
   /// unit is put back in the inlined file's own units (its file has its own <unit>s).
@@ -791,21 +815,7 @@ struct Translator {
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
     if (isComposedGeometry(name) && !composed(e, name)) return false;
-    std::vector<std::pair<std::string, std::string>> is;  // inside a ProtoBody: fields taken from the prototype's
-    for (const auto& [node_field, proto_field] : connections(e)) {
-      if (toDroppedField(proto_field)) continue;
-      const std::string_view to = x3d::vrmlFieldName(name, node_field);
-      if (to.empty()) {  // an X3D field the VRML97 node has not, or no field of the node at all: said
-        out.notice(x3d::isX3dField(name, node_field)
-                       ? "an <IS> connects " + name + "." + node_field + ", which VRML97's " + std::string(info.vrml) +
-                             " has not: the connection is left out"
-                       : "an <IS> connects \"" + node_field + "\", which " + name + " has not: the connection is left out",
-                   line);
-        continue;
-      }
-      is.push_back({node_field, proto_field});
-      emit("  " + std::string(to) + " IS " + proto_field);
-    }
+    const auto is = isLines(e, name, info.vrml);  // inside a ProtoBody: fields taken from the prototype's
     auto connected = [&](std::string_view f) {
       return std::any_of(is.begin(), is.end(), [&](const auto& c) { return x3d::vrmlFieldName(name, c.first) == f; });
     };
