@@ -10,9 +10,10 @@
 // Carried: the header (#X3D V3.0 to V4.x), PROFILE, COMPONENT, META (read, not needed),
 // UNIT (as <unit> in <head>), nodes with DEF/USE, every field value (a node, a list of
 // nodes, numbers, booleans, strings), IS, PROTO and EXTERNPROTO declarations and their
-// instances (as ProtoDeclare / ExternProtoDeclare / ProtoInstance with fieldValues), a
-// Script's own field declarations (read, then left out with the Script). ROUTE, IMPORT
-// and EXPORT statements are read and left out: they add no geometry.
+// instances (as ProtoDeclare / ExternProtoDeclare / ProtoInstance with fieldValues), PROTO
+// statements inside a node or its list of nodes (known up to its end), a node's own field
+// declarations (a Script's, a shader's: as <field>s, `... IS protoField` as <IS><connect>).
+// ROUTE, IMPORT and EXPORT statements are read and left out: they add no geometry.
 #include <string>
 
 #include "tourgen/base/diagnostics.h"

@@ -9,7 +9,11 @@
 // CAD grouping, OrthoViewpoint, CoordinateDouble, ColorRGBA, TwoSidedMaterial and
 // PhysicalMaterial as a Material), X3D's composed geometry as IndexedFaceSets, prototypes
 // as PROTO / EXTERNPROTO (IS/connect, fieldValue, node-valued fields, the body's own DEF
-// names), X3D-only fields left out. Skipped without a word: sensors, interpolators,
+// names; X3D field types as Coin reads them; a ProtoDeclare inside a node written before the
+// statement that holds it; an external prototype's default containerField read from its
+// file), X3D-only fields left out. Left out with a notice: prototype fields of types Coin
+// cannot read with their IS and fieldValues, an IS to a field the VRML97 node has not, a
+// fieldValue or IS of a field the prototype does not declare. Skipped without a word: sensors, interpolators,
 // Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):
 // every other node.
 #include <map>
