@@ -190,6 +190,17 @@ std::string externalContainer(const std::vector<std::string>& urls, const std::f
   return "";
 }
 
+/// Collects the names of every ProtoDeclare and ExternProtoDeclare under a node.
+struct ProtoNames : pugi::xml_tree_walker {
+  std::set<std::string>& names;
+  explicit ProtoNames(std::set<std::string>& to) : names(to) {}
+  bool for_each(pugi::xml_node& n) override {
+    const std::string_view name = n.name();
+    if (name == "ProtoDeclare" || name == "ExternProtoDeclare") names.insert(n.attribute("name").value());
+    return true;
+  }
+};
+
 /// The DEFs of the nodes being written: a USE of the latest DEF of its name while that
 /// node is still open is a cycle. A DEF on the list while this lives (none for "").
 struct OpenDefs {
@@ -240,7 +251,8 @@ struct Translator {
   bool failed = false;
   double length_unit = 1, angle_unit = 1;  // <unit> (X3D 3.3): metres, radians per file unit
   std::vector<Proto> bodies;                     // the prototypes whose bodies are being written
-  std::set<std::string> vrml_proto_names;        // every PROTO name written so far
+  std::set<std::string> written_proto_names;     // every PROTO name written so far
+  std::set<std::string> declared_proto_names;    // every prototype name the file declares
   /// Where a PROTO declared inside a node goes: before the statement being written of the
   /// file's top or of the body being written (VRML97 has PROTOs only there).
   struct Scope {
@@ -554,12 +566,10 @@ struct Translator {
   bool hoistedProto(pugi::xml_node c, int depth, LocalProtos& local) {
     const std::string n = c.attribute("name").value();
     local.declaring(n);
-    std::string vrml_name = n;
-    for (int k = 2; vrml_proto_names.count(vrml_name); ++k) vrml_name = n + "_" + std::to_string(k);
     std::string text;
     std::vector<int> lines;
     text.swap(out.vrml), lines.swap(out.x3d_line);
-    const bool ok = protoDeclare(c, depth, std::string_view(c.name()) == "ExternProtoDeclare", vrml_name);
+    const bool ok = protoDeclare(c, depth, std::string_view(c.name()) == "ExternProtoDeclare");
     text.swap(out.vrml), lines.swap(out.x3d_line);
     scopes.back().text += text;
     scopes.back().lines.insert(scopes.back().lines.end(), lines.begin(), lines.end());
@@ -592,15 +602,21 @@ struct Translator {
     return true;
   }
 
-  /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement named
-  /// `vrml_name` (its own name when empty). A field of a type Coin cannot read is left out
-  /// (and said), with every IS to it and every fieldValue of it.
-  bool protoDeclare(pugi::xml_node e, int depth, bool external, std::string vrml_name = "") {
+  /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement, named
+  /// as in X3D unless a PROTO of that name was written before (Coin keeps a name's first
+  /// PROTO; X3D's later declaration hides the earlier one): then as NAME_k, a name the file
+  /// does not declare. A field of a type Coin cannot read is left out (and said), with
+  /// every IS to it and every fieldValue of it.
+  bool protoDeclare(pugi::xml_node e, int depth, bool external) {
     const std::string n = e.attribute("name").value();
     if (n.empty()) return fail(line, std::string("<") + e.name() + "> has no name");
     Proto proto;
-    proto.vrml_name = vrml_name.empty() ? n : vrml_name;
-    vrml_proto_names.insert(proto.vrml_name);
+    proto.vrml_name = n;
+    auto taken = [&](const std::string& v, bool renamed) {
+      return written_proto_names.count(v) || (renamed && declared_proto_names.count(v));
+    };
+    for (int k = 2; taken(proto.vrml_name, k > 2); ++k) proto.vrml_name = n + "_" + std::to_string(k);
+    written_proto_names.insert(proto.vrml_name);
     emit(std::string(external ? "EXTERNPROTO " : "PROTO ") + proto.vrml_name + " [");
     const pugi::xml_node fields = external ? e : e.child("ProtoInterface");
     for (pugi::xml_node f : fields.children("field")) {
@@ -942,7 +958,7 @@ bool looksLikeX3dXml(const std::string& bytes) {
 
 bool translateX3dXml(const std::string& text, const std::string& path, const AssetRoot* asset_root, int max_depth,
                      X3dTranslation& out, Diagnostics& diag) {
-  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, {}, 1, false, 1, 1, {}, {}, {}, asset_root};
+  Translator t{path, max_depth, out, diag, {}, {}, {}, {}, {}, {}, 1, false, 1, 1, {}, {}, {}, {}, asset_root};
   t.scopes.emplace_back();  // the file's top
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\n') t.newlines.push_back(i);
@@ -973,6 +989,8 @@ bool translateX3dXml(const std::string& text, const std::string& path, const Ass
   if (!scene) return t.fail(t.lineOfOffset(root.offset_debug()), "<X3D> has no <Scene>: there is nothing to load");
   out.vrml.clear();
   out.x3d_line.clear();
+  ProtoNames names(t.declared_proto_names);
+  pugi::xml_node(scene).traverse(names);
   // <unit> (X3D 3.3): lengths by a Transform around the scene's nodes, angles where written.
   for (pugi::xml_node u : root.child("head").children("unit")) {
     const std::string category = u.attribute("category").value();

@@ -267,6 +267,30 @@ TEST(ConstructsProtos, APrototypeDeclaredInsideANodeOfAPrototypeBodyAndInAScaled
   EXPECT_EQ(out.firstError()->line, 3) << formatDiagnostic(*out.firstError());
 }
 
+TEST(ConstructsProtos, APrototypeNameDeclaredAgainGivesEachInstanceItsOwnPrototype) {
+  // Coin keeps the first PROTO of a name: the later ones are renamed, past the file's own
+  // A_2. Boxes of 2 m at x 0, 4 m at 10, 8 m at 20 (A_2), 6 m at 30: x from -1 to 33.
+  test::ScratchDir dir("protos");
+  auto crate = [](const char* name, const char* size) {
+    return "<ProtoDeclare name='" + std::string(name) + "'><ProtoBody><Shape><Box size='" + size +
+           "'/></Shape></ProtoBody></ProtoDeclare>";
+  };
+  auto at = [](int x, const char* name) {
+    return "<Transform translation='" + std::to_string(x) + " 0 0'><ProtoInstance name='" + name + "'/></Transform>";
+  };
+  Diagnostics d;
+  auto s = load(dir.write("a.x3d", "<X3D version='3.3'><Scene>\n<Group>" + crate("A", "2 2 2") + at(0, "A") + "</Group>\n" +
+                                       "<Group>" + crate("A", "4 4 4") + at(10, "A") + "</Group>\n" + crate("A_2", "8 8 8") +
+                                       at(20, "A_2") + "\n" + crate("A", "6 6 6") + at(30, "A") + "\n</Scene></X3D>\n"),
+                d);
+  ASSERT_TRUE(s) << said(d);
+  EXPECT_EQ(s->triangleCount(), 48u);
+  EXPECT_FLOAT_EQ(s->bounds().min.x, -1.0f);
+  EXPECT_FLOAT_EQ(s->bounds().max.x, 33.0f) << "the last A, 6 m";
+  EXPECT_FLOAT_EQ(s->bounds().max.y, 4.0f) << "the file's A_2, 8 m";
+  EXPECT_EQ(d.warningCount(), 0) << said(d);
+}
+
 TEST(ConstructsProtos, AnExternalPrototypesInstanceInAShapeGoesWhereItsBodysFirstNodeDoes) {
   // The Paint instance is the appearance (blue), the Crate instance the geometry: a 4 m Box.
   Diagnostics d;
