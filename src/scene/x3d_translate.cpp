@@ -526,17 +526,19 @@ struct Translator {
     return true;
   }
   /// The field a ProtoInstance goes into by default: its prototype's first node's; an
-  /// external prototype's read from its file, once, when an instance first asks.
+  /// external prototype's read from its file, once, when an instance first asks. When that
+  /// cannot be read: the instance's containerField if it gives one, else "children".
   std::string instanceContainer(pugi::xml_node c) {
     auto it = protos.find(c.attribute("name").value());
     if (it == protos.end()) return "children";
     Proto& p = it->second;
-    if (p.container.empty() && !p.urls.empty() && !c.attribute("containerField")) {
+    if (p.container.empty() && !p.urls.empty()) {
       p.container = externalContainer(p.urls, std::filesystem::path(path).parent_path(), asset_root, p.container_note);
       if (!p.container.empty()) p.container_note.clear();
       p.urls.clear();
     }
-    return p.container.empty() ? std::string("children") : p.container;
+    if (!p.container.empty()) return p.container;
+    return !p.container_note.empty() && c.attribute("containerField") ? c.attribute("containerField").value() : "children";
   }
   /// Why the instance `c` of an external prototype has no known default field ("" when it
   /// has one, or is not such an instance), for the message when "children" does not fit.

@@ -293,13 +293,31 @@ TEST(ConstructsProtos, APrototypeNameDeclaredAgainGivesEachInstanceItsOwnPrototy
 
 TEST(ConstructsProtos, AnExternalPrototypesInstanceInAShapeGoesWhereItsBodysFirstNodeDoes) {
   // The Paint instance is the appearance (blue), the Crate instance the geometry: a 4 m Box.
+  // In XML without a containerField; in the classic encoding as the fields it is given in.
+  for (const char* file : {"extern-proto-in-shape.x3d", "extern-proto-in-shape.x3dv"}) {
+    Diagnostics d;
+    auto s = load(construct(file), d);
+    ASSERT_TRUE(s) << file << ": " << said(d);
+    EXPECT_EQ(s->triangleCount(), 12u) << file;
+    EXPECT_FLOAT_EQ(s->bounds().max.x, 2.0f) << file;
+    EXPECT_TRUE(hasDiffuse(*s, 0, 0, 1)) << file;
+    EXPECT_EQ(d.warningCount(), 0) << file << ": " << said(d);
+  }
+}
+
+TEST(ConstructsProtos, AnExternalPrototypeWhoseFileIsMissingGoesWhereItsContainerFieldSays) {
+  // Its instance is then left out with the EXTERNPROTO (a warning); the Box beside stays.
+  test::ScratchDir dir("protos");
   Diagnostics d;
-  auto s = load(construct("extern-proto-in-shape.x3d"), d);
+  const std::string path = dir.write("m.x3d", "<X3D version='3.3'><Scene>\n"
+                                              "<ExternProtoDeclare name='Crate' url='\"missing.x3d\"'/>\n"
+                                              "<Shape><ProtoInstance name='Crate' containerField='geometry'/></Shape>\n"
+                                              "<Shape><Box/></Shape>\n</Scene></X3D>\n");
+  auto s = load(path, d);
   ASSERT_TRUE(s) << said(d);
   EXPECT_EQ(s->triangleCount(), 12u);
-  EXPECT_FLOAT_EQ(s->bounds().max.x, 2.0f);
-  EXPECT_TRUE(hasDiffuse(*s, 0, 0, 1));
-  EXPECT_EQ(d.warningCount(), 0) << said(d);
+  EXPECT_TRUE(warns(d, 2, "EXTERNPROTO Crate at line 2: none of its URLs names a file here")) << said(d);
+  EXPECT_TRUE(strictRefuses(path));
 }
 
 /// A model whose Shape holds an instance of the external prototype Crate at `url`.
