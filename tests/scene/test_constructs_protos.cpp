@@ -182,9 +182,9 @@ TEST(ConstructsProtos, AnIsToAFieldTheNodeLacksIsLeftOutWithANotice) {
     ASSERT_TRUE(s) << file << ": " << said(d);
     EXPECT_EQ(s->triangleCount(), control->triangleCount()) << file;
     EXPECT_FLOAT_EQ(s->bounds().max.x, control->bounds().max.x) << file << ": radius 1, not the size given";
-    EXPECT_TRUE(warns(d, xml ? 13 : 11, "an <IS> connects \"size\", which Sphere has not: the connection is left out"))
+    EXPECT_TRUE(warns(d, xml ? 13 : 12, "an <IS> connects \"size\", which Sphere has not: the connection is left out"))
         << file << ": " << said(d);
-    EXPECT_TRUE(warns(d, xml ? 12 : 10, "an <IS> connects \"range\", which DirectionalLight has not")) << file;
+    EXPECT_TRUE(warns(d, xml ? 12 : 11, "an <IS> connects \"range\", which DirectionalLight has not")) << file;
     EXPECT_EQ(d.warningCount(), 2) << file << ": " << said(d);
     EXPECT_TRUE(strictRefuses(construct(file))) << file;
   }
@@ -193,14 +193,13 @@ TEST(ConstructsProtos, AnIsToAFieldTheNodeLacksIsLeftOutWithANotice) {
 TEST(ConstructsProtos, AFieldValueOfAFieldThePrototypeDoesNotDeclareIsLeftOutWithANotice) {
   // The Box keeps its size (12 triangles, 2 m) and takes the declared colour given.
   for (const char* file : {"proto-fieldvalue-undeclared.x3d", "proto-fieldvalue-undeclared.x3dv"}) {
-    const bool xml = std::string(file).back() == 'd';
     Diagnostics d;
     auto s = load(construct(file), d);
     ASSERT_TRUE(s) << file << ": " << said(d);
     EXPECT_EQ(s->triangleCount(), 12u) << file;
     EXPECT_FLOAT_EQ(s->bounds().max.x, 1.0f) << file;
     EXPECT_TRUE(hasDiffuse(*s, 0, 0, 1)) << file << ": the fieldValue after the one left out";
-    EXPECT_TRUE(warns(d, xml ? 12 : 11, "<fieldValue name=\"size\"> is left out: the prototype Press declares no field \"size\""))
+    EXPECT_TRUE(warns(d, 12, "<fieldValue name=\"size\"> is left out: the prototype Press declares no field \"size\""))
         << file << ": " << said(d);
     EXPECT_EQ(d.warningCount(), 1) << file << ": " << said(d);
     EXPECT_TRUE(strictRefuses(construct(file))) << file;
@@ -237,6 +236,10 @@ TEST(ConstructsProtos, APrototypeDeclaredInsideANodeIsKnownThereAndDeeperAndHide
     EXPECT_FLOAT_EQ(b.max.x, 5.5f) << file;
     EXPECT_FLOAT_EQ(b.max.y, 2.0f) << file << ": the local Crate's 4 m default";
     EXPECT_EQ(d.warningCount(), 0) << file << ": " << said(d);
+    LoadOptions strict;
+    strict.strict = true;
+    Diagnostics ds;
+    EXPECT_TRUE(loadScene(construct(file), strict, ds)) << file << ": nothing needed a warning";
   }
 }
 
