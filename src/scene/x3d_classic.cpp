@@ -193,7 +193,7 @@ struct Converter {
   using Hidden = std::map<std::string, std::optional<std::map<std::string, std::string>>>;
   /// PROTO or EXTERNPROTO `keyword` inside a node or a list of nodes, its name hidden.
   bool localProto(const Token& keyword, int depth, Hidden& hidden) {
-    const Token& name = lex.peek();
+    const Token name = lex.peek();
     if (name.kind == Token::Word && !hidden.count(name.text)) {
       auto outside = protos.find(name.text);
       hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);

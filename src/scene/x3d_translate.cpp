@@ -126,8 +126,8 @@ std::string textBodyFirstType(const std::string& text, const std::string& wanted
   return "";
 }
 
-/// The default containerField of the instances of the prototype of `url` (its #Name, or
-/// the file's first) in `text`, a file of X3D XML, classic X3D or VRML97: that of its
+/// The default containerField of the instances of prototype `wanted` (the file's first when
+/// empty) in `text`, a file of X3D XML, classic X3D or VRML97: that of its
 /// body's first node, through instances of the file's other prototypes up to `hops`
 /// times; empty when it cannot be told.
 std::string bodyContainer(const std::string& text, std::string wanted, int hops) {
@@ -185,7 +185,7 @@ std::string externalContainer(const std::vector<std::string>& urls, const std::f
     const std::size_t hash = url.find('#');
     const std::string container = bodyContainer(text, hash == std::string::npos ? "" : url.substr(hash + 1), 8);
     if (!container.empty()) return container;
-    why = "its file holds no such prototype with a node tourgen knows first";
+    why = "its file has no prototype of that name whose body starts with a node tourgen knows";
   }
   return "";
 }
