@@ -118,7 +118,8 @@ TEST(ConstructsProtos, X3dFieldTypesAreCarriedAsCoinReadsThemOrLeftOutWithTheirI
     if (xml) {
       EXPECT_TRUE(warns(d, value, "a <fieldValue> of a prototype field that was left out")) << said(d);
     }
-    // The types Coin reads are no warning: 4 matrix types and the two notices of use.
+    // Six warnings: the four 3x3 matrix types, the IS and the fieldValue left out; none for
+    // the types Coin reads.
     EXPECT_EQ(d.warningCount(), 6) << file << ": " << said(d);
     EXPECT_TRUE(strictRefuses(construct(file))) << file;
   }
