@@ -413,7 +413,9 @@ TEST(LoadX3d, AUseOfADefInsideASkippedNodeIsLeftOutWithAWarningAndTheRestLoads) 
       said_use |= w.message.find("left out the USEs") != std::string::npos && w.message.find("2 times") != std::string::npos;
     }
     EXPECT_TRUE(said_node) << name;
-    if (std::string(name).find(".x3d") != std::string::npos) EXPECT_TRUE(said_use) << name;
+    if (std::string(name).find(".x3d") != std::string::npos) {
+      EXPECT_TRUE(said_use) << name;
+    }
     Diagnostics strict;
     LoadOptions o;
     o.strict = true;
