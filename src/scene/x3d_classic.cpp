@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "tourgen/base/xml_text.h"
@@ -157,30 +158,61 @@ struct Converter {
     if (a.kind == Token::Word) return a.text == "USE" || a.text == "DEF" || a.text == "NULL" || lex.peek(2).kind == Token::LBrace;
     if (a.kind != Token::LBracket) return false;
     const Token b = lex.peek(2);
-    return b.kind == Token::Word && (b.text == "USE" || b.text == "DEF" || b.text == "NULL" || lex.peek(3).kind == Token::LBrace);
+    return b.kind == Token::Word && (b.text == "USE" || b.text == "DEF" || b.text == "NULL" || b.text == "PROTO" ||
+                                     b.text == "EXTERNPROTO" || lex.peek(3).kind == Token::LBrace);
   }
 
   /// The nodes of a node-valued field (one, NULL, or a bracketed list), each written as a
-  /// child element with `container` as its containerField ("" for none).
+  /// child element with `container` as its containerField ("" for none). A list may hold
+  /// PROTO and EXTERNPROTO statements (as Castle reads them), written as <ProtoDeclare> /
+  /// <ExternProtoDeclare> among the nodes and known up to the list's end: a prototype of
+  /// the same name outside is hidden until then.
   bool nodes(const std::string& container, int depth) {
     const Token a = lex.peek();
     if (a.kind != Token::LBracket) return node(container, depth);
     lex.next();
+    Hidden hidden;
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
         lex.next();
+        restore(hidden);
         return true;
       }
       if (t.kind == Token::End) return fail(a.line, "the list of nodes opened here has no ']'");
+      if (t.kind == Token::Word && (t.text == "PROTO" || t.text == "EXTERNPROTO")) {
+        if (!localProto(lex.next(), depth, hidden)) return false;
+        continue;
+      }
       if (!node(container, depth)) return false;
     }
   }
 
-  /// `access type name [value]`: a PROTO's, EXTERNPROTO's or Script's field declaration,
-  /// written as an X3D <field> element when `write` (values only when `with_value`).
-  bool fieldDeclaration(const Token& access, bool with_value, bool write, int depth,
-                        std::map<std::string, std::string>* types) {
+  /// The prototypes a PROTO declared inside a node or a list of nodes hides: name -> its
+  /// fields outside (none when there was no such prototype), given back at the end.
+  using Hidden = std::map<std::string, std::optional<std::map<std::string, std::string>>>;
+  /// PROTO or EXTERNPROTO `keyword` inside a node or a list of nodes, its name hidden.
+  bool localProto(const Token& keyword, int depth, Hidden& hidden) {
+    const Token name = lex.peek();
+    if (name.kind == Token::Word && !hidden.count(name.text)) {
+      auto outside = protos.find(name.text);
+      hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);
+    }
+    return keyword.text == "PROTO" ? proto(keyword, depth) : externProto(keyword, depth);
+  }
+  void restore(Hidden& hidden) {
+    for (auto& [name, fields] : hidden) {
+      if (fields) protos[name] = std::move(*fields);
+      else protos.erase(name);
+    }
+  }
+
+  /// `access type name [value]`: a PROTO's or EXTERNPROTO's field declaration (`types`
+  /// given), or the declaration of a node's own field (a Script's, a shader's: `is`
+  /// given), which may be `access type name IS protoField` inside a PROTO body; written as
+  /// an X3D <field> element (values only when `with_value`), an IS added to `is`.
+  bool fieldDeclaration(const Token& access, bool with_value, int depth, std::map<std::string, std::string>* types,
+                        std::vector<std::pair<std::string, std::string>>* is) {
     const Token type = expectWord("a field type", access);
     if (failed) return false;
     const Token name = expectWord("a field name", type);
@@ -191,31 +223,31 @@ struct Converter {
     if (types) (*types)[name.text] = type.text;
     const bool has_value = with_value && std::string(accessType(access.text)) != "inputOnly" &&
                            std::string(accessType(access.text)) != "outputOnly";
-    if (write) {
-      padTo(access.line);
-      put("<field accessType=\"" + std::string(accessType(access.text)) + "\" type=\"" + type.text + "\" name=\"" +
-          name.text + "\"");
-    }
-    if (has_value && lex.peek().kind == Token::Word && lex.peek().text == "IS") {  // a Script's field IS
-      lex.next();
-      expectWord("a prototype field", name);
-      if (write) put("/>");
-      return !failed;
+    padTo(access.line);
+    put("<field accessType=\"" + std::string(accessType(access.text)) + "\" type=\"" + type.text + "\" name=\"" +
+        name.text + "\"");
+    if (is && lex.peek().kind == Token::Word && lex.peek().text == "IS") {  // any access type
+      const Token keyword = lex.next();
+      const Token proto_field = expectWord("a prototype field", keyword);
+      if (failed) return false;
+      is->push_back({name.text, proto_field.text});
+      put("/>");
+      return true;
     }
     if (!has_value) {
-      if (write) put("/>");
+      put("/>");
       return true;
     }
     if (type.text == "SFNode" || type.text == "MFNode") {
-      if (write) put(">");
+      put(">");
       if (!nodes("", depth + 1)) return false;
-      if (write) put("</field>");
+      put("</field>");
       return true;
     }
     std::string text;
     int line = 0;
     if (!valueText(name.text, type.text == "SFString", text, line)) return false;
-    if (write) put(" value=\"" + text + "\"/>");
+    put(" value=\"" + text + "\"/>");
     return true;
   }
 
@@ -226,7 +258,7 @@ struct Converter {
       const Token t = lex.next();
       if (t.kind == Token::RBracket) return true;
       if (t.kind == Token::Word && isAccessKeyword(t.text)) {
-        if (!fieldDeclaration(t, with_values, true, depth, &types)) return false;
+        if (!fieldDeclaration(t, with_values, depth, &types, nullptr)) return false;
         continue;
       }
       if (t.kind == Token::Bad) return fail(t.line, t.text);
@@ -348,6 +380,7 @@ struct Converter {
     if (!def.empty()) attributes += " DEF=\"" + xmlEscape(def) + "\"";
     attributes += cf;
     std::vector<std::pair<std::string, std::string>> is;  // node field -> prototype field
+    Hidden hidden;  // PROTOs declared in the node's body (VRML97's grammar allows them there)
     for (;;) {
       const Token f = lex.next();
       if (f.kind == Token::RBrace) break;
@@ -358,10 +391,12 @@ struct Converter {
         if (!skippedStatement(f)) return false;
         continue;
       }
-      if (f.text == "PROTO" || f.text == "EXTERNPROTO")
-        return fail(f.line, f.text + " belongs at the top of the file or of a PROTO's body, not inside " + t.text);
-      if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields: left out with it
-        if (!fieldDeclaration(f, true, false, depth, nullptr)) return false;
+      if (f.text == "PROTO" || f.text == "EXTERNPROTO") {  // as a child element, known in the node's body
+        if (!localProto(f, depth + 1, hidden)) return false;
+        continue;
+      }
+      if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields, as <field>s
+        if (!fieldDeclaration(f, true, depth, nullptr, &is)) return false;
         continue;
       }
       if (!isName(f.text) || f.text == "DEF" || f.text == "USE" || f.text == "containerField")
@@ -403,6 +438,7 @@ struct Converter {
         put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscape(proto_field) + "\"/>");
       put("</IS>");
     }
+    restore(hidden);
     pieces[head] = "<" + element + attributes + ">";
     put("</" + element + ">");
     return true;

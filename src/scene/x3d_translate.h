@@ -11,7 +11,11 @@
 // its Appearance's), X3D's composed geometry and Geometry2D's surfaces (x3d_geometry2d.h)
 // as IndexedFaceSets, nodes with visible FALSE in a Switch that draws nothing, prototypes
 // as PROTO / EXTERNPROTO (IS/connect, fieldValue, node-valued fields, the body's own DEF
-// names), X3D-only fields left out. Skipped without a word: sensors, interpolators,
+// names; X3D field types as Coin reads them; a ProtoDeclare inside a node written before the
+// statement that holds it; an external prototype's default containerField read from its
+// file), X3D-only fields left out. Left out with a notice: prototype fields of types Coin
+// cannot read with their IS and fieldValues, an IS to a field the VRML97 node has not, a
+// fieldValue or IS of a field the prototype does not declare. Skipped without a word: sensors, interpolators,
 // Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):
 // every other node.
 #include <map>
@@ -21,6 +25,8 @@
 #include "tourgen/base/diagnostics.h"
 
 namespace tourgen {
+
+class AssetRoot;
 
 struct X3dTranslation {
   std::string vrml;                  ///< "#VRML V2.0 utf8" and the scene
@@ -45,9 +51,11 @@ struct X3dTranslation {
 /// Translates X3D XML `text` (the file `path`, for messages). False with one error in
 /// `diag` (at its line) when the file is not well-formed XML, has no <X3D> root or
 /// <Scene>, uses a name before its DEF or one never defined, places a node in a field
-/// its parent does not have, or nests deeper than `max_depth` elements.
-bool translateX3dXml(const std::string& text, const std::string& path, int max_depth, X3dTranslation& out,
-                     Diagnostics& diag);
+/// its parent does not have, or nests deeper than `max_depth` elements. An
+/// ExternProtoDeclare's file (relative to `path`, inside `asset_root`; none is read when
+/// null) is read, bounded, for the default containerField of its instances.
+bool translateX3dXml(const std::string& text, const std::string& path, const AssetRoot* asset_root, int max_depth,
+                     X3dTranslation& out, Diagnostics& diag);
 
 /// True when `bytes` look like X3D XML (an <?xml declaration or an <X3D element first).
 bool looksLikeX3dXml(const std::string& bytes);
