@@ -29,9 +29,13 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   std::printf("  triangles   %zu\n", s.triangleCount());
   std::printf("  objects     %zu\n", s.objects.size());
   std::printf("  materials   %zu\n", s.materials.size());
-  std::printf("  bounds      min (%.3f, %.3f, %.3f) m  max (%.3f, %.3f, %.3f) m\n", b.min.x, b.min.y,
-              b.min.z, b.max.x, b.max.y, b.max.z);
-  std::printf("  size        %.3f x %.3f x %.3f m (x, y up, z)\n", sz.x, sz.y, sz.z);
+  if (b.empty()) {  // a model of no triangles (a warning says so)
+    std::printf("  bounds      none (no triangles)\n");
+  } else {
+    std::printf("  bounds      min (%.3f, %.3f, %.3f) m  max (%.3f, %.3f, %.3f) m\n", b.min.x, b.min.y,
+                b.min.z, b.max.x, b.max.y, b.max.z);
+    std::printf("  size        %.3f x %.3f x %.3f m (x, y up, z)\n", sz.x, sz.y, sz.z);
+  }
   std::printf("  viewpoints  %zu\n", s.viewpoints.size());
   for (const Viewpoint& vp : s.viewpoints)
     std::printf("    \"%s\" at (%.2f, %.2f, %.2f) m, field of view %.1f deg\n", vp.description.c_str(),
@@ -75,7 +79,9 @@ Run addInspectCommand(CLI::App& app) {
   addModelOptions(cmd, opts->model_args);
   cmd->footer(
       "Reports format, triangle, object and material counts, the world bounding box (Y up, metres),\n"
-      "viewpoints, lights and every warning (what was skipped, how many, why).\n\n"
+      "viewpoints, lights and every warning (what was skipped, how many, why). A model of no\n"
+      "triangles (only lines, points, a Background, PROTO declarations) is reported too, with a\n"
+      "warning: plan, render and run refuse it.\n\n"
       "Examples:\n"
       "  tourgen inspect models/factory.wrl\n"
       "  tourgen inspect --json models/factory.wrl > factory.json\n"

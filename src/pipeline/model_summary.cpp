@@ -32,7 +32,9 @@ nlohmann::json modelSummaryJson(const Scene& s, const Diagnostics& diag, double 
   j["objects"] = s.objects.size();
   j["materials"] = s.materials.size();
   j["textured_materials"] = textured;
-  j["bounds_m"] = {{"min", vec(b.min)}, {"max", vec(b.max)}, {"size", vec(b.size())}};
+  // No triangles (inspect reports such a model): no bounds.
+  j["bounds_m"] = b.empty() ? nlohmann::json(nullptr)
+                            : nlohmann::json{{"min", vec(b.min)}, {"max", vec(b.max)}, {"size", vec(b.size())}};
   j["viewpoints"] = nlohmann::json::array();
   for (const Viewpoint& vp : s.viewpoints)
     j["viewpoints"].push_back({{"description", vp.description},
@@ -59,7 +61,9 @@ nlohmann::json modelSummaryJson(const Scene& s, const Diagnostics& diag, double 
 
 PipelineStatus inspectModel(const std::string& path, const LoadOptions& options, ModelInspection& result, Diagnostics& diag) {
   const auto t0 = std::chrono::steady_clock::now();
-  result.scene = loadScene(path, options, diag);
+  LoadOptions reported = options;
+  reported.allow_empty = true;  // a file of no triangles is reported, with a warning
+  result.scene = loadScene(path, reported, diag);
   result.load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (result.scene) return PipelineStatus::Ok;
   if (!diag.hasErrors()) diag.error("", 0, "the model could not be loaded");

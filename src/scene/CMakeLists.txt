@@ -18,6 +18,7 @@ add_library(tourgen_scene
   coin_vocabulary.cpp
   vrml_lenient.cpp
   x3d_classic.cpp
+  x3d_names.cpp
   x3d_tables.cpp
   x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)

@@ -169,8 +169,14 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
     const auto warnings = diag.warnings();
     std::string why = warnings.empty() ? std::string("nothing with a surface to walk around or render")
                                        : "first warning: " + formatDiagnostic(warnings.front());
-    diag.error(path, 0, "the model has no triangles (" + why + ")");
-    return std::nullopt;
+    if (!options.allow_empty) {
+      diag.error(path, 0, "the model has no triangles (" + why + ")");
+      return std::nullopt;
+    }
+    // The warnings before this one are listed with it (inspect): not repeated here.
+    diag.warning(path, 0, "the model has no triangles (nothing with a surface to walk around or render); plan, "
+                          "render and run refuse it");
+    return scene;
   }
   if (!checkCoordinates(scene, path, diag)) return std::nullopt;
   return scene;

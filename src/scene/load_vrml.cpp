@@ -108,6 +108,7 @@ struct ReadContext {
   std::string root_header;                   // first line of the top-level file
   double text_bytes = 0;                     // of every file read, for the expansion check
   int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
+  std::map<std::string, std::string> x3d_names;  // DEF names the X3D translation renamed -> the X3D name
   Diagnostics* diag = nullptr;
   const AssetRoot* root = nullptr;           // where the files the model names may lie
 };
@@ -615,10 +616,12 @@ bool readVrmlText(const std::string& path, ReadContext& ctx, std::string& bytes,
 }
 
 /// The checks of the text before Coin parses it (vrml_cycles.h): its nesting, PROTO
-/// cycles, the nodes its PROTO instances would make, a USE inside its own DEF. `blanked`:
+/// cycles, the nodes its PROTO instances would make, a USE inside its own DEF (a Script
+/// field's USE of a node around it is none: it goes into `back_references`). `blanked`:
 /// `bytes` without comments and strings. False with one error.
 bool checkBeforeParsing(const std::string& path, const std::string& bytes, const std::string& blanked,
-                        const X3dTranslation& x3d, bool x3d_lines_active, ReadContext& ctx) {
+                        const X3dTranslation& x3d, bool x3d_lines_active, ReadContext& ctx,
+                        std::vector<ScriptBackReference>& back_references) {
   if (const int deep = lineBeyondNesting(blanked, kMaxVrmlNesting)) {
     ctx.diag->error(path, deep, "nodes nest more than " + std::to_string(kMaxVrmlNesting) +
                                     " levels deep here (braces and brackets); tourgen refuses such files before "
@@ -660,13 +663,27 @@ bool checkBeforeParsing(const std::string& path, const std::string& bytes, const
                         "; parsing them " + why);
     return false;
   }
-  const std::string itself = useInsideItsOwnDef(blanked, line);
+  const std::string itself = useInsideItsOwnDef(blanked, line, &back_references);
   if (!itself.empty()) {
     ctx.diag->error(path, line, "USE " + itself + " is inside the node DEF " + itself +
                                     " names: a node cannot contain itself (the scene would never end)");
     return false;
   }
   return true;
+}
+
+/// A Script field's USE of the Script itself or of a node around it, made NULL (an element
+/// of a list: blanked) in `bytes` and `blanked`, lines kept, so that Coin's graph holds no
+/// cycle: a node walk over the fields would go round it and the reference counts would
+/// never free it. Nothing is lost for a tour: tourgen runs no scripts, and the scene the
+/// Script stands in is the same.
+void breakScriptBackReferences(const std::vector<ScriptBackReference>& back_references, std::string& bytes,
+                               std::string& blanked) {
+  for (const ScriptBackReference& r : back_references) {
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      if (bytes[i] != '\n') bytes[i] = blanked[i] = ' ';
+    if (!r.in_list) bytes.replace(r.begin, 4, "NULL"), blanked.replace(r.begin, 4, "NULL");
+  }
 }
 
 /// What Coin cannot parse but a browser skips (unknown nodes and fields, EXTERNPROTOs
@@ -774,7 +791,9 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
     return nullptr;
   }
   std::string blanked = withoutCommentsAndStrings(bytes);
-  if (!checkBeforeParsing(path, bytes, blanked, x3d, x3d_lines.active, ctx)) return nullptr;
+  std::vector<ScriptBackReference> back_references;
+  if (!checkBeforeParsing(path, bytes, blanked, x3d, x3d_lines.active, ctx, back_references)) return nullptr;
+  breakScriptBackReferences(back_references, bytes, blanked);
   const LenientReport lenient = stripWhatCoinCannotParse(path, first_line, bytes, blanked, ctx);
   if (ctx.stack.empty() && !x3d_lines.active) ctx.root_header = first_line;
   int short_face_line = 0;
@@ -797,6 +816,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   ctx.skipped_geometry_nodes += lenient.geometryNodes();
   if (!checkParsedGraph(root, path, blanked, short_face_line, ctx)) return nullptr;
   ctx.text_bytes += static_cast<double>(bytes.size());
+  ctx.x3d_names.insert(x3d.names.renamed().begin(), x3d.names.renamed().end());
 
   resolveTextureUrls(root, path, bytes, *ctx.root, *ctx.diag);
   return resolveInlines(root, path, bytes, ctx) ? root : nullptr;
@@ -888,6 +908,13 @@ bool loadVrmlFile(const std::string& path, const AssetRoot& asset_root, Scene& s
     }
   }
   walkVrmlGraph(root, path, scene, diag);
+  // Objects named by a DEF the X3D translation renamed take their X3D name back. (A name
+  // of another file, in its Inline, that reads as a renamed one would take it too: the
+  // renamings end in '_' and a number or hold '_' where the X3D name has a character
+  // VRML97 lacks, which other files rarely name so.)
+  if (!ctx.x3d_names.empty())
+    for (SceneObject& o : scene.objects)
+      if (auto it = ctx.x3d_names.find(o.name); it != ctx.x3d_names.end()) o.name = it->second;
   return true;
 }
 

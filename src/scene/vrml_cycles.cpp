@@ -47,7 +47,7 @@ int lineBeyondNesting(const std::string& t, int limit) {
   return 0;
 }
 
-std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
+std::string useInsideItsOwnDef(const std::string& t, int& line_out, std::vector<ScriptBackReference>* back_references) {
   // A USE names the latest DEF of that name (a name may be DEF'd again, even inside
   // itself: Castle's graz.wrl); it is a cycle only when that DEF's node is still open.
   // Words are views of the text: only DEF and USE names are kept (a file is mostly numbers).
@@ -62,11 +62,27 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
   std::string_view pending;                 // a DEF name whose '{' is still to come
   int depth = 0, line = 1;
   std::string_view previous;                // the word before this one
+  std::size_t previous_begin = 0;           // its offset
+  // A Script's own declaration in a node body: `access TYPE NAME value`, followed so far
+  // as to know whether its value is a reference (an SFNode/MFNode field's USE).
+  std::vector<char> brackets;               // the open '{' and '[', innermost last
+  int declaration = 0;                      // 0 none; 1 its type, 2 its name, 3 its value is next
+  bool use_is_reference = false;            // the USE just read is a Script field's value
+  std::size_t reference_list = 0;           // brackets.size() inside a Script field's [ list ] (0: none)
   const std::string_view text(t);
   std::size_t i = 0;
   while (i < text.size()) {
     const char c = text[i];
     if (c == '\n') ++line;
+    if (c == '{' || c == '[') {
+      if (c == '[' && declaration == 3) reference_list = brackets.size() + 1;
+      declaration = 0;
+      brackets.push_back(c);
+    } else if (c == '}' || c == ']') {
+      if (!brackets.empty()) brackets.pop_back();
+      if (brackets.size() < reference_list) reference_list = 0;
+      declaration = 0;
+    }
     if (c == '{') {
       ++depth;
       if (!pending.empty()) open.push_back({pending, latest[pending], depth}), pending = {};
@@ -88,15 +104,33 @@ std::string useInsideItsOwnDef(const std::string& t, int& line_out) {
       latest[word] = ++serials;
     }
     if (previous == "USE") {
+      const bool reference =
+          use_is_reference || (reference_list > 0 && brackets.size() == reference_list && brackets.back() == '[');
+      use_is_reference = false;
       auto it = latest.find(word);
       if (it != latest.end())
         for (const Open& o : open)
           if (o.name == word && o.serial == it->second) {
+            if (reference && back_references) {
+              back_references->push_back({previous_begin, j, reference_list > 0});
+              break;
+            }
             line_out = line;
             return std::string(word);
           }
+    } else if (declaration == 3) {
+      use_is_reference = word == "USE";
+      declaration = 0;
+    } else if (declaration == 2) {
+      declaration = 3;
+    } else if (declaration == 1) {
+      declaration = word == "SFNode" || word == "MFNode" ? 2 : 0;
+    } else if (!brackets.empty() && brackets.back() == '{' && previous != "USE" && previous != "DEF" &&
+               (word == "field" || word == "exposedField" || word == "initializeOnly" || word == "inputOutput")) {
+      declaration = 1;  // events have no value
     }
     previous = word;
+    previous_begin = i;
     i = j;
   }
   return "";

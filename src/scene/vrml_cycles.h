@@ -3,6 +3,7 @@
 // stack, loop or exhaust memory: deep nesting, a USE in its own DEF, PROTO cycles and bombs.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "references.h"
 
@@ -25,7 +26,20 @@ int lineBeyondNesting(const std::string& t, int limit);
 /// the first such USE, "" when there is none. `t` is blanked text
 /// (withoutCommentsAndStrings); a name is any run of characters other than blanks, commas
 /// and brackets, as VRML97's names are.
-std::string useInsideItsOwnDef(const std::string& t, int& line_out);
+///
+/// A USE that is the value of a Script's own SFNode or MFNode field (`field SFNode me USE
+/// Me`, or an element of such a field's [ list ]) is a reference the script may follow,
+/// not a child: no cycle of the scene (VRML97's createVrmlFromURL idiom names the Script
+/// itself so). When it names a node still open, it goes into `back_references` instead
+/// (when given; without it such a USE counts as a cycle): Coin would hold it as a cycle
+/// of references, which its reference counts never free and a walk of node fields
+/// never leaves, so the caller breaks it before parsing.
+struct ScriptBackReference {
+  std::size_t begin = 0, end = 0;  ///< the bytes of "USE name" in the text
+  bool in_list = false;            ///< an element of an MFNode [ list ] (else an SFNode's value)
+};
+std::string useInsideItsOwnDef(const std::string& t, int& line_out,
+                               std::vector<ScriptBackReference>* back_references = nullptr);
 
 /// The PROTOs of a file as its text declares them (`t` blanked: withoutCommentsAndStrings):
 /// for each, the node types its interface defaults and body instantiate, how often, and

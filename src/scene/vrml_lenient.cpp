@@ -262,18 +262,20 @@ struct Pass {
     }
   }
 
-  /// `access type name [value | IS name]` (PROTO, EXTERNPROTO, Script interfaces).
+  /// `access type name [value | IS name]` (PROTO, EXTERNPROTO, Script interfaces). Inside
+  /// a PROTO body a Script's declaration of any access, events included, may end in
+  /// `IS name` instead of a value.
   bool declaration(const Token& access, bool with_value, int depth, std::map<std::string, VrmlValue>* fields) {
     const Token type = lex.next(), name = lex.next();
     if (type.kind != Token::Word || name.kind != Token::Word) return stop();
     if (fields) (*fields)[name.text] = valueOfType(type.text);
-    const bool valued = with_value && access.text != "eventIn" && access.text != "eventOut" &&
-                        access.text != "inputOnly" && access.text != "outputOnly";
-    if (!valued) return true;
-    if (lex.peek().kind == Token::Word && lex.peek().text == "IS") {
+    if (with_value && lex.peek().kind == Token::Word && lex.peek().text == "IS") {
       lex.next();
       return lex.next().kind == Token::Word || stop();
     }
+    const bool valued = with_value && access.text != "eventIn" && access.text != "eventOut" &&
+                        access.text != "inputOnly" && access.text != "outputOnly";
+    if (!valued) return true;
     const VrmlValue kind = valueOfType(type.text);
     std::size_t end = name.end;
     if (kind == VrmlValue::Node || kind == VrmlValue::Nodes) {

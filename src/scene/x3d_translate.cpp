@@ -714,7 +714,7 @@ struct Translator {
   void emitHead(pugi::xml_node e, const std::string& type) {
     std::string head = type + " {";
     if (const pugi::xml_attribute def = e.attribute("DEF")) {
-      head = "DEF " + std::string(def.value()) + " " + head;
+      head = "DEF " + out.names.of(def.value(), e) + " " + head;  // a name VRML97 reads
       defined.insert(def.value());
     }
     emit(head);
@@ -834,7 +834,7 @@ struct Translator {
         out.notice("left out the USEs of nodes DEF'd on or inside a node the X3D front end skips", line);
         return true;
       }
-      emit("USE " + u);
+      emit("USE " + out.names.of(u, e));
       wrote = true;
       return true;
     }

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "tourgen/base/diagnostics.h"
+#include "x3d_names.h"
 
 namespace tourgen {
 
@@ -42,6 +43,9 @@ struct X3dTranslation {
   /// Counts one occurrence of `message` at X3D line `x3d_line`. The message says what was
   /// left out and why, without a line (the warning adds count and first line).
   void notice(const std::string& message, int x3d_line);
+  /// The DEF names as the VRML97 text writes them (x3d_names.h): those VRML97 cannot read
+  /// renamed, consistently at every DEF and USE.
+  x3d::VrmlNames names;
   /// The X3D line of VRML line `vrml_line` (1-based; 0 stays 0).
   int lineOf(int vrml_line) const;
 };

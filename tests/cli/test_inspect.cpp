@@ -29,12 +29,22 @@ std::vector<std::string> badInputs() {
   return files;
 }
 
+/// Files of tests/data/bad that read, with warnings, as models of no triangles: inspect
+/// reports them (CliInspect.AModelOfNoTrianglesIsReportedAndTheCommandsThatNeedTrianglesRefuseIt);
+/// a command that needs triangles (slice here) refuses them.
+bool holdsNoTriangles(const std::string& f) {
+  const std::string name = std::filesystem::path(f).filename().string();
+  return name == "zero_triangles.wrl" || name == "missing_inline.wrl" || name == "missing_externproto.wrl";
+}
+
 TEST(CliReject, EveryBadInputExitsTwoWithOneMessageNamingTheFile) {
   const auto files = badInputs();
   ASSERT_GE(files.size(), 15u);
+  const Scratch scratch("bad");
   for (const std::string& f : files) {
     SCOPED_TRACE(f);
-    const auto r = runTourgen({"inspect", f});
+    const auto r = holdsNoTriangles(f) ? runTourgen({"slice", f, "--out", (scratch.dir / "out").string()})
+                                       : runTourgen({"inspect", f});
     ASSERT_TRUE(r.exited) << "killed by a signal (crash)";
     EXPECT_EQ(r.status, 2);
     EXPECT_TRUE(r.out.empty()) << r.out;
@@ -367,6 +377,71 @@ TEST(CliInspect, UnitsAndUpOptions) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["bounds_m"]["max"][0].get<double>(), 5.5);
   EXPECT_DOUBLE_EQ(j["bounds_m"]["min"][1].get<double>(), -2.5);
+}
+
+TEST(CliInspect, AModelOfNoTrianglesIsReportedAndTheCommandsThatNeedTrianglesRefuseIt) {
+  // Valid files that hold no surface (tests/data/constructs/empty-scene-*): only a PROTO
+  // declaration (VRML97), a Background (X3D XML), lines and points (classic X3D); and
+  // files of tests/data/bad that read, with warnings, as no triangles. inspect: exit 0,
+  // "triangles 0", no bounds, a warning that plan, render and run refuse it.
+  const std::string refuse = "the model has no triangles (nothing with a surface to walk around or render); plan, "
+                             "render and run refuse it";
+  struct Case {
+    std::string file;
+    std::size_t warnings_before;  // the loader's own, said before the one above
+  };
+  const std::vector<Case> cases = {{sourcePath("tests/data/constructs/empty-scene-proto-only.wrl"), 0},
+                                   {sourcePath("tests/data/constructs/empty-scene-background.x3d"), 0},
+                                   {sourcePath("tests/data/constructs/empty-scene-lines-points.x3dv"), 2},
+                                   {sourcePath("tests/data/bad/zero_triangles.wrl"), 1},
+                                   {sourcePath("tests/data/bad/missing_inline.wrl"), 1}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    const auto text = runTourgen({"inspect", c.file});
+    ASSERT_EQ(text.status, 0) << text.err;
+    EXPECT_NE(text.out.find("  triangles   0\n"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("  bounds      none (no triangles)\n"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("warnings    " + std::to_string(c.warnings_before + 1) + "\n"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find(c.file + ": warning: " + refuse + "\n"), std::string::npos) << text.out;
+    const auto json = runTourgen({"inspect", "--json", c.file});
+    ASSERT_EQ(json.status, 0) << json.err;
+    const auto j = nlohmann::json::parse(json.out);
+    EXPECT_EQ(j["triangles"], 0);
+    EXPECT_TRUE(j["bounds_m"].is_null());
+    ASSERT_EQ(j["warnings"].size(), c.warnings_before + 1);
+    EXPECT_EQ(j["warnings"].back()["message"], refuse);
+    // --strict: the warning (the first one) refuses it, as plan --strict would.
+    const auto strict = runTourgen({"inspect", c.file, "--strict"});
+    EXPECT_EQ(strict.status, 2);
+    EXPECT_EQ(std::count(strict.err.begin(), strict.err.end(), '\n'), 1) << strict.err;
+    EXPECT_NE(strict.err.find("--strict"), std::string::npos) << strict.err;
+  }
+  EXPECT_EQ(runTourgen({"inspect", sourcePath("tests/data/constructs/empty-scene-background.x3d"), "--strict"}).err,
+            sourcePath("tests/data/constructs/empty-scene-background.x3d") + ": error: " + refuse +
+                " (--strict refuses a model with warnings)\n");
+  // plan, render and run (and slice) refuse it as before: exit 2, one error, no output.
+  const Scratch scratch("empty");
+  const std::string model = sourcePath("tests/data/constructs/empty-scene-proto-only.wrl");
+  const std::string tour = scratch.write("tour.yaml", "model: " + model +
+                                                          "\nguide:\n  start: {position: [0, 0], heading: 0}\n  stops:\n"
+                                                          "    - {position: [5, 0], dwell: 1}\n");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"plan", tour}, std::vector<std::string>{"render", tour},
+        std::vector<std::string>{"run", tour}, std::vector<std::string>{"slice", model}}) {
+    SCOPED_TRACE(args[0]);
+    std::vector<std::string> with_out = args;
+    with_out.insert(with_out.end(), {"--out", (scratch.dir / "out").string()});
+    const auto r = runTourgen(with_out);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err, model + ": error: the model has no triangles (nothing with a surface to walk around or render)\n");
+    EXPECT_FALSE(std::filesystem::exists(scratch.dir / "out"));
+  }
+  // A broken file stays an error in inspect: exit 2 (the bad inputs above, and this one).
+  const std::string broken = scratch.write("broken.wrl", "#VRML V2.0 utf8\nPROTO Crate [ ] { Shape { geometry Box { }\n");
+  const auto r = runTourgen({"inspect", broken});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(": error: "), std::string::npos) << r.err;
 }
 
 TEST(CliInspect, HelpHasExamplesAndVersionPrints) {

@@ -1,2 +1,246 @@
-// (being written)
+// VRML97 constructs other readers load (tests/data/constructs, one construct a file): a
+// Script's own interface with IS inside a PROTO, a Script field that USEs the Script
+// itself, X3D DEF names VRML97 cannot read, and models of no triangles. Triangle counts
+// are worked out by hand: a Box is 12 triangles.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <string>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace tourgen {
+namespace {
+
+std::string construct(const std::string& name) { return test::sourcePath("tests/data/constructs/" + name); }
+
+std::optional<Scene> load(const std::string& path, Diagnostics& d, bool strict = false) {
+  LoadOptions o;
+  o.strict = strict;
+  return loadScene(path, o, d);
+}
+
+/// The warnings of `d` whose message holds `words`.
+int warningsSaying(const Diagnostics& d, const std::string& words) {
+  const auto w = d.warnings();
+  return static_cast<int>(std::count_if(w.begin(), w.end(), [&](const Diagnostic& x) {
+    return x.message.find(words) != std::string::npos;
+  }));
+}
+
+/// Coin says this of every VRML97 Script with a url (it runs no scripts); not a message of
+/// the constructs here.
+const char* const kNoScriptEngine = "No script language evaluation engine available";
+
+std::string errorOf(const Diagnostics& d) { return d.firstError() ? formatDiagnostic(*d.firstError()) : ""; }
+
+TEST(ConstructsVrml, ScriptInterfaceConnectedByIsInsideAProtoIsNoIgnoredField) {
+  // eventIn, eventOut and field ... IS ... on the Script of a PROTO body: the Script's own
+  // declarations, stepped over by the lenient pass. The Box: 12.
+  Diagnostics d;
+  const auto s = load(construct("script-is-in-proto.wrl"), d);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 12u);
+  EXPECT_EQ(warningsSaying(d, "ignored field"), 0);
+  EXPECT_EQ(warningsSaying(d, "has no such field"), 0);
+  EXPECT_EQ(d.warningCount(), 1);  // Coin's, about the url
+  EXPECT_EQ(warningsSaying(d, kNoScriptEngine), 1);
+  // Without a url the same Script has nothing to warn of: --strict takes it.
+  const test::ScratchDir dir("script_is");
+  const std::string quiet = dir.write(
+      "p.wrl", "#VRML V2.0 utf8\n"
+               "PROTO P [ eventIn SFFloat set_fraction eventOut SFBool done field SFNode target NULL ] {\n"
+               "  Group { children [ Shape { geometry Box { } }\n"
+               "    Script { eventIn SFFloat set_fraction IS set_fraction eventOut SFBool done IS done\n"
+               "             field SFNode target IS target exposedField SFFloat f 1 directOutput TRUE } ] }\n"
+               "}\n"
+               "P { } P { }\n");
+  Diagnostics q;
+  const auto t = load(quiet, q, true);
+  ASSERT_TRUE(t) << errorOf(q);
+  EXPECT_EQ(t->triangleCount(), 24u);
+  EXPECT_EQ(q.warningCount(), 0);
+}
+
+TEST(ConstructsVrml, AnUnknownFieldOnAScriptOrBesideItIsStillWarned) {
+  // The boundary: `bogus 3` is no field of Script, `frob 2` none of Box (12 triangles).
+  const test::ScratchDir dir("script_bogus");
+  const std::string path = dir.write(
+      "p.wrl", "#VRML V2.0 utf8\n"
+               "PROTO P [ eventIn SFFloat set_fraction ] {\n"
+               "  Group { children [ Shape { geometry Box { frob 2 } }\n"
+               "    Script { eventIn SFFloat set_fraction IS set_fraction\n"
+               "             bogus 3 } ] }\n"
+               "}\n"
+               "P { }\n");
+  Diagnostics d;
+  const auto s = load(path, d);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 12u);
+  ASSERT_EQ(d.warningCount(), 2);
+  EXPECT_EQ(d.warnings()[0].line, 3);
+  EXPECT_EQ(d.warnings()[0].message, "ignored field frob on Box once, first at line 3 (Box has no such field)");
+  EXPECT_EQ(d.warnings()[1].line, 5);
+  EXPECT_EQ(d.warnings()[1].message, "ignored field bogus on Script once, first at line 5 (Script has no such field)");
+  Diagnostics strict;
+  EXPECT_FALSE(load(path, strict, true));
+  EXPECT_EQ(strict.firstError()->line, 3);
+  EXPECT_NE(strict.firstError()->message.find("--strict"), std::string::npos);
+}
+
+TEST(ConstructsVrml, AScriptFieldThatUsesTheScriptItselfIsAReferenceNotACycle) {
+  // VRML97 (an SFNode naming the Script, another naming the Group around it), classic and
+  // XML X3D (which skip Scripts): the Box, 12 triangles, and no error.
+  for (const char* file : {"script-uses-itself.wrl", "script-uses-itself.x3dv", "script-uses-itself.x3d"}) {
+    SCOPED_TRACE(file);
+    Diagnostics d;
+    const auto s = load(construct(file), d);
+    ASSERT_TRUE(s) << errorOf(d);
+    EXPECT_EQ(s->triangleCount(), 12u);
+    EXPECT_EQ(d.warningCount() - warningsSaying(d, kNoScriptEngine), 0);
+  }
+  for (const char* file : {"script-uses-itself.x3dv", "script-uses-itself.x3d"}) {
+    Diagnostics d;
+    EXPECT_TRUE(load(construct(file), d, true)) << file << ": " << errorOf(d);
+  }
+  // An MFNode field's list of such references (Castle refuses this one; Coin reads it), and
+  // no url, so nothing to warn of: --strict takes it. Two Boxes: 24.
+  const test::ScratchDir dir("script_self");
+  const std::string list = dir.write(
+      "l.wrl", "#VRML V2.0 utf8\n"
+               "DEF Root Transform { children [ Shape { geometry Box { } }\n"
+               "  DEF Loader Script { field MFNode both [ USE Loader, USE Root ] field SFNode me USE Loader } ] }\n"
+               "Transform { translation 5 0 0 children USE Root }\n");
+  Diagnostics d;
+  const auto s = load(list, d, true);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 24u);
+}
+
+TEST(ConstructsVrml, AUseInsideItsOwnDefThroughAGroupIsStillACycle) {
+  // The boundary: a child (also one inside a node a Script field holds, and in classic X3D)
+  // is no reference; each file is one error at the USE's line.
+  const test::ScratchDir dir("script_cycle");
+  struct Case {
+    const char* name;
+    const char* text;
+    int line;
+  };
+  const Case cases[] = {
+      {"group.wrl", "#VRML V2.0 utf8\nDEF G Group { children [ Shape { geometry Box { } }\n  Group { children USE G } ] }\n", 3},
+      {"in_script.wrl",
+       "#VRML V2.0 utf8\nDEF G Group { children [ Shape { geometry Box { } }\n"
+       "  Script { field SFNode n Group { children [ USE G ] } } ] }\n",
+       3},
+      {"event.wrl",  // an eventOut has no value: the USE after it is a child of the Group
+       "#VRML V2.0 utf8\nDEF G Group { children [ Script { eventOut SFNode n }\n  USE G ] }\n", 3},
+      {"group.x3dv", "#X3D V3.3 utf8\nPROFILE Interchange\nDEF G Group { children [ Shape { geometry Box { } }\n"
+                     "  Group { children USE G } ] }\n", 4},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Diagnostics d;
+    EXPECT_FALSE(load(dir.write(c.name, c.text), d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->line, c.line) << errorOf(d);
+    EXPECT_NE(d.firstError()->message.find("cannot contain itself"), std::string::npos) << errorOf(d);
+  }
+}
+
+TEST(ConstructsVrml, X3dDefNamesVrml97CannotReadAreRenamedInTheTranslationAndKeptAsObjectNames) {
+  // "Crate.001" and "1st", each DEF'd and USE'd, beside a "Crate_001" of the file's own:
+  // 6 Boxes, 72 triangles, in XML and classic; the objects keep the X3D names.
+  for (const char* file : {"def-name-not-vrml97.x3d", "def-name-not-vrml97.x3dv"}) {
+    SCOPED_TRACE(file);
+    Diagnostics d;
+    const auto s = load(construct(file), d, true);  // no warning: --strict takes it
+    ASSERT_TRUE(s) << errorOf(d);
+    EXPECT_EQ(s->triangleCount(), 72u);
+    std::multiset<std::string> names;
+    for (const SceneObject& o : s->objects) names.insert(o.name);
+    EXPECT_EQ(names, (std::multiset<std::string>{"1st", "1st", "Crate.001", "Crate.001", "Crate_001", "Crate_001"}));
+    const Bounds3f b = s->bounds();
+    EXPECT_FLOAT_EQ(b.max.x, 7.0f);  // the third Box at x = 6
+    EXPECT_FLOAT_EQ(b.max.y, 4.0f);  // the USEs one row up
+  }
+}
+
+TEST(ConstructsVrml, X3dDefNamesAreRenamedInsidePrototypesAndOnTheirInstancesToo) {
+  // A name with a blank in a ProtoBody (DEF'd and USE'd there: 2 Boxes an instance, each
+  // an object named so), names with a '-' first, a quote and braces, and an empty one on
+  // ProtoInstances (Coin would refuse each): 3 instances and 2 USEs of them, 5 x 24
+  // triangles; and 5 Boxes more (60) named "a-b", "é.1", "a:b", "é" (Coin would make it
+  // "__": renamed too) and "" (no name really: written "_", and the object keeps that).
+  const test::ScratchDir dir("x3d_names");
+  const std::string path = dir.write(
+      "p.x3d",
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Immersive\" version=\"3.3\"><Scene>\n"
+      "<ProtoDeclare name=\"Pair\"><ProtoBody><Group>\n"
+      "  <Shape DEF=\"a b\"><Box/></Shape><Transform translation=\"2 0 0\"><Shape USE=\"a b\"/></Transform>\n"
+      "</Group></ProtoBody></ProtoDeclare>\n"
+      "<ProtoInstance name=\"Pair\" DEF=\"-a\"/>\n"
+      "<Transform translation=\"0 5 0\"><ProtoInstance name=\"Pair\" DEF=\"q'{x}\"/></Transform>\n"
+      "<Transform translation=\"0 10 0\"><ProtoInstance name=\"Pair\" DEF=\"\"/></Transform>\n"
+      "<Transform translation=\"0 15 0\"><ProtoInstance USE=\"-a\"/></Transform>\n"
+      "<Transform translation=\"0 20 0\"><ProtoInstance USE=\"q'{x}\"/></Transform>\n"
+      "<Transform DEF=\"a-b\" translation=\"0 25 0\"><Shape><Box/></Shape></Transform>\n"
+      "<Transform translation=\"0 30 0\"><Shape DEF=\"é.1\"><Box/></Shape></Transform>\n"
+      "<Transform DEF=\"a:b\" translation=\"0 35 0\"><Shape><Box/></Shape></Transform>\n"
+      "<Transform translation=\"0 40 0\"><Shape DEF=\"é\"><Box/></Shape></Transform>\n"
+      "<Transform translation=\"0 45 0\"><Shape DEF=\"\"><Box/></Shape></Transform>\n"
+      "</Scene></X3D>\n");
+  Diagnostics d;
+  const auto s = load(path, d, true);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 5u * 24u + 5u * 12u);
+  std::multiset<std::string> names;
+  for (const SceneObject& o : s->objects) names.insert(o.name);
+  std::multiset<std::string> expected{"a-b", "é.1", "a:b", "é", "_"};
+  for (int k = 0; k < 10; ++k) expected.insert("a b");
+  EXPECT_EQ(names, expected);
+}
+
+TEST(ConstructsVrml, AValidFileOfNoTrianglesIsRefusedUnlessTheLoadAllowsAnEmptyScene) {
+  // A PROTO never instantiated (VRML97), a Background (X3D XML), lines and points (classic
+  // X3D). By default: one error, as before. allow_empty (inspect): an empty scene and a
+  // warning; --strict makes that warning the error again.
+  const std::string refuse = "the model has no triangles (nothing with a surface to walk around or render)";
+  for (const char* file : {"empty-scene-proto-only.wrl", "empty-scene-background.x3d", "empty-scene-lines-points.x3dv"}) {
+    SCOPED_TRACE(file);
+    Diagnostics d;
+    EXPECT_FALSE(load(construct(file), d));
+    ASSERT_EQ(d.errorCount(), 1);
+    EXPECT_EQ(d.firstError()->message.rfind("the model has no triangles (", 0), 0u) << errorOf(d);
+    LoadOptions o;
+    o.allow_empty = true;
+    Diagnostics e;
+    const auto s = loadScene(construct(file), o, e);
+    ASSERT_TRUE(s) << errorOf(e);
+    EXPECT_EQ(s->triangleCount(), 0u);
+    EXPECT_TRUE(s->bounds().empty());
+    ASSERT_GE(e.warningCount(), 1);
+    EXPECT_EQ(e.warnings().back().message, refuse + "; plan, render and run refuse it");
+    o.strict = true;
+    Diagnostics strict;
+    EXPECT_FALSE(loadScene(construct(file), o, strict));
+    EXPECT_EQ(strict.errorCount(), 1);
+  }
+  Diagnostics bg;
+  LoadOptions o;
+  o.allow_empty = true;
+  const auto s = loadScene(construct("empty-scene-background.x3d"), o, bg);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->has_background);
+  EXPECT_EQ(s->viewpoints.size(), 1u);
+  EXPECT_EQ(bg.warningCount(), 1);
+  // A file that is broken stays an error with allow_empty.
+  const test::ScratchDir dir("empty_broken");
+  Diagnostics b;
+  EXPECT_FALSE(loadScene(dir.write("b.wrl", "#VRML V2.0 utf8\nPROTO Crate [ ] { Shape { geometry Box { }\n"), o, b));
+  EXPECT_EQ(b.errorCount(), 1);
+}
+
+}  // namespace
+}  // namespace tourgen

@@ -18,11 +18,14 @@ struct ModelInspection {
 };
 
 /// Loads `path` with `options`, timed. BadInput with one error in `diag` when it cannot be
-/// loaded; the loader's warnings stay in `diag`.
+/// loaded; the loader's warnings stay in `diag`. A model of no triangles is no error here
+/// (LoadOptions::allow_empty): its scene is empty and a warning says that plan, render and
+/// run refuse it.
 PipelineStatus inspectModel(const std::string& path, const LoadOptions& options, ModelInspection& result, Diagnostics& diag);
 
 /// tourgen inspect --json's object: file, format, triangle, object and material counts,
-/// bounds [m], viewpoints, lights, background, the warnings of `diag`, load_time_s.
+/// bounds [m] (null when it has no triangles), viewpoints, lights, background, the
+/// warnings of `diag`, load_time_s.
 nlohmann::json modelSummaryJson(const Scene& scene, const Diagnostics& diag, double load_s);
 
 }  // namespace tourgen

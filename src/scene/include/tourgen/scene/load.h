@@ -28,6 +28,12 @@ struct LoadOptions {
   /// buffer is elsewhere cannot load: one error naming it). The model file itself is
   /// always read. A root that is not an existing folder is one error.
   std::string asset_root;
+  /// false (the default): a model that holds no triangles (only lines, points, a
+  /// Background, PROTO declarations, nothing) is refused, one error "the model has no
+  /// triangles" (nothing to walk around or render). true: it loads, empty, with that
+  /// message as a warning (so --strict still refuses it): `tourgen inspect` reports
+  /// what such a file holds. A file that cannot be read stays an error either way.
+  bool allow_empty = false;
 };
 
 /// The asset root of every load whose LoadOptions name none (the CLI's --asset-root);
