@@ -34,7 +34,8 @@ std::vector<std::string> badInputs() {
 /// a command that needs triangles (slice here) refuses them.
 bool holdsNoTriangles(const std::string& f) {
   const std::string name = std::filesystem::path(f).filename().string();
-  return name == "zero_triangles.wrl" || name == "missing_inline.wrl" || name == "missing_externproto.wrl";
+  return name == "zero_triangles.wrl" || name == "missing_inline.wrl" || name == "missing_externproto.wrl" ||
+         name == "percent_in_externproto_url.wrl";
 }
 
 TEST(CliReject, EveryBadInputExitsTwoWithOneMessageNamingTheFile) {
