@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <string>
 
+#include "../../src/scene/x3d_translate.h"  // the translation's text (test-only)
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
 
@@ -165,6 +167,26 @@ TEST(ConstructsVrml, X3dDefNamesVrml97CannotReadAreRenamedInTheTranslationAndKep
     EXPECT_FLOAT_EQ(b.max.x, 7.0f);  // the third Box at x = 6
     EXPECT_FLOAT_EQ(b.max.y, 4.0f);  // the USEs one row up
   }
+}
+
+TEST(ConstructsVrml, TheTranslationWritesEachNameVrml97LacksOneWayAndKeepsTheOthers) {
+  // The VRML97 text: "Crate.001" is "Crate_001_2" at its DEF and USE ("Crate_001" is a
+  // name of the file's own), "1st" is "_1st", and names VRML97 reads ("a-b", "a:b",
+  // "Crate_001") stay as they are.
+  const std::string xml =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Interchange\" version=\"3.3\"><Scene>\n"
+      "<Transform DEF=\"Crate.001\"><Shape DEF=\"a-b\"><Box/></Shape></Transform>\n"
+      "<Transform DEF=\"Crate_001\"><Shape DEF=\"a:b\"><Box/></Shape></Transform>\n"
+      "<Transform DEF=\"1st\"><Transform USE=\"Crate.001\"/><Shape USE=\"a-b\"/></Transform>\n"
+      "<Transform USE=\"1st\"/>\n</Scene></X3D>\n";
+  X3dTranslation out;
+  Diagnostics d;
+  ASSERT_TRUE(translateX3dXml(xml, "names.x3d", nullptr, 100, out, d)) << errorOf(d);
+  for (const char* written : {"DEF Crate_001_2 Transform", "DEF Crate_001 Transform", "DEF _1st Transform",
+                              "DEF a-b Shape", "DEF a:b Shape", "USE Crate_001_2", "USE a-b", "USE _1st"})
+    EXPECT_NE(out.vrml.find(written), std::string::npos) << written << "\n" << out.vrml;
+  EXPECT_EQ(out.vrml.find("Crate.001"), std::string::npos) << out.vrml;
+  EXPECT_EQ(out.names.renamed(), (std::map<std::string, std::string>{{"Crate_001_2", "Crate.001"}, {"_1st", "1st"}}));
 }
 
 TEST(ConstructsVrml, X3dDefNamesAreRenamedInsidePrototypesAndOnTheirInstancesToo) {
