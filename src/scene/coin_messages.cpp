@@ -78,6 +78,9 @@ void onCoinReadError(const SoError* error, void*) {
 void onCoinDebugError(const SoError* error, void*) {
   if (!g_messages) return;
   std::string s = error->getDebugString().getString();
+  // A Script is read and not run, in every format: it has no surface (X3D's Scripts are left
+  // out silently too), so Coin's word that it cannot run one is no warning of ours.
+  if (s.find("No script language evaluation engine available") != std::string::npos) return;
   bool is_error = false;
   if (error->isOfType(SoDebugError::getClassTypeId()))
     is_error = static_cast<const SoDebugError*>(error)->getSeverity() == SoDebugError::ERROR;

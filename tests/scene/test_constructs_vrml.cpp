@@ -32,8 +32,8 @@ int warningsSaying(const Diagnostics& d, const std::string& words) {
   }));
 }
 
-/// Coin says this of every VRML97 Script with a url (it runs no scripts); not a message of
-/// the constructs here.
+/// Coin says this of every VRML97 Script with a url (it runs no scripts); tourgen reads
+/// Scripts and does not run them, in every format, and says nothing of it.
 const char* const kNoScriptEngine = "No script language evaluation engine available";
 
 std::string errorOf(const Diagnostics& d) { return d.firstError() ? formatDiagnostic(*d.firstError()) : ""; }
@@ -47,8 +47,10 @@ TEST(ConstructsVrml, ScriptInterfaceConnectedByIsInsideAProtoIsNoIgnoredField) {
   EXPECT_EQ(s->triangleCount(), 12u);
   EXPECT_EQ(warningsSaying(d, "ignored field"), 0);
   EXPECT_EQ(warningsSaying(d, "has no such field"), 0);
-  EXPECT_EQ(d.warningCount(), 1);  // Coin's, about the url
-  EXPECT_EQ(warningsSaying(d, kNoScriptEngine), 1);
+  EXPECT_EQ(d.warningCount(), 0) << formatDiagnostic(d.items().front());
+  EXPECT_EQ(warningsSaying(d, kNoScriptEngine), 0);
+  Diagnostics strict;
+  EXPECT_TRUE(load(construct("script-is-in-proto.wrl"), strict, true)) << errorOf(strict);
   // Without a url the same Script has nothing to warn of: --strict takes it.
   const test::ScratchDir dir("script_is");
   const std::string quiet = dir.write(
@@ -101,7 +103,9 @@ TEST(ConstructsVrml, AScriptFieldThatUsesTheScriptItselfIsAReferenceNotACycle) {
     const auto s = load(construct(file), d);
     ASSERT_TRUE(s) << errorOf(d);
     EXPECT_EQ(s->triangleCount(), 12u);
-    EXPECT_EQ(d.warningCount() - warningsSaying(d, kNoScriptEngine), 0);
+    EXPECT_EQ(d.warningCount(), 0) << file;
+    Diagnostics strict;
+    EXPECT_TRUE(load(construct(file), strict, true)) << file << ": " << errorOf(strict);
   }
   for (const char* file : {"script-uses-itself.x3dv", "script-uses-itself.x3d"}) {
     Diagnostics d;
