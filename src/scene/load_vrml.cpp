@@ -543,6 +543,9 @@ void warnAboutSkipped(const LenientReport& r, const std::string& path, const std
   for (const auto& [keyword, c] : r.statements)
     said.push_back({c.first_line, "skipped " + plural(c.count, keyword + " statement") + first(c.first_line) +
                                       " (X3D's, not VRML97's; they add no geometry)"});
+  if (r.uses.count > 0)
+    said.push_back({r.uses.first_line, "left out " + plural(r.uses.count, "USE") +
+                                           " of nodes DEF'd on or inside a node skipped here" + first(r.uses.first_line)});
   std::stable_sort(said.begin(), said.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [line, text] : said) diag.warning(path, line, text);
 }

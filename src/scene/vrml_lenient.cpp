@@ -137,7 +137,10 @@ struct Pass {
       if (name.kind != Token::Word) return stop();
       end = name.end;
       removed = removed_defs.count(name.text) > 0;
-      if (removed && !inside_removed) blank(begin, end);  // a USE of a removed node goes too
+      if (removed && !inside_removed) {  // a USE of a removed node goes too, counted
+        blank(begin, end);
+        count(report.uses, t.line);
+      }
       return true;
     }
     std::string def;

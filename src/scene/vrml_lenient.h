@@ -55,8 +55,11 @@ struct LenientReport {
   std::map<std::pair<std::string, std::string>, Count> fields;  ///< (node type, field) -> ignored
   std::map<std::string, Count> extern_protos;    ///< EXTERNPROTO not found -> its declaration line, instances
   std::map<std::string, Count> statements;       ///< X3D's IMPORT / EXPORT in a VRML97 file -> skipped
+  Count uses;  ///< USEs of a node that was removed, or that stood inside one (an EXTERNPROTO's instance too)
   int geometryNodes() const;                     ///< skipped nodes that stood in a geometry field
-  bool empty() const { return nodes.empty() && fields.empty() && extern_protos.empty() && statements.empty(); }
+  bool empty() const {
+    return nodes.empty() && fields.empty() && extern_protos.empty() && statements.empty() && uses.count == 0;
+  }
 };
 
 /// Blanks, in place, what `vocab` says the reader cannot parse (see above). A node body

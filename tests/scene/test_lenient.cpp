@@ -39,6 +39,7 @@ const Fixture kFixtures[] = {
      {{4, "skipped 1 KambiNavigationInfo node, first at line 4 (a node type the VRML reader does not know)"},
       {5, "skipped 1 InlineLoadControl node, first at line 5 (a node type the VRML reader does not know)"},
       {9, "skipped 1 ColorSetInterpolator node, first at line 9 (a node type the VRML reader does not know)"},
+      {10, "left out 1 USE of nodes DEF'd on or inside a node skipped here, first at line 10"},
       {12, "skipped 1 NurbsPatchSurface geometry node, first at line 12: a node type the VRML reader does not "
            "know, so the model lacks its triangles"}}},
     {"vrml1_nodes.wrl", 12, 0,

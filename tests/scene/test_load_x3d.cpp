@@ -410,12 +410,12 @@ TEST(LoadX3d, AUseOfADefInsideASkippedNodeIsLeftOutWithAWarningAndTheRestLoads) 
     bool said_node = false, said_use = false;
     for (const Diagnostic& w : d.items()) {
       said_node |= w.message.find("BrepShape") != std::string::npos;
-      said_use |= w.message.find("left out the USEs") != std::string::npos && w.message.find("2 times") != std::string::npos;
+      said_use |= (w.message.find("left out the USEs") != std::string::npos && w.message.find("2 times") != std::string::npos) ||
+                  w.message.find("left out 2 USEs of nodes DEF'd on or inside a node skipped here, first at line 9") !=
+                      std::string::npos;  // the .wrl's pre-pass
     }
     EXPECT_TRUE(said_node) << name;
-    if (std::string(name).find(".x3d") != std::string::npos) {
-      EXPECT_TRUE(said_use) << name;
-    }
+    EXPECT_TRUE(said_use) << name;
     Diagnostics strict;
     LoadOptions o;
     o.strict = true;
