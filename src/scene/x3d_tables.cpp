@@ -82,7 +82,7 @@ struct Renamed {
   std::string_view x3d, vrml, container;
   std::string_view fields;  ///< "x3dName=vrmlName ..." (vrmlName empty: left out); others as they are
 };
-constexpr std::array<Renamed, 27> kRenamed = {{
+constexpr std::array<Renamed, 28> kRenamed = {{
     // X3D's composed geometry: an IndexedFaceSet whose coordIndex the translation makes
     // from index / stripCount / fanCount / vertexCount (x3d_translate.cpp).
     {"IndexedTriangleSet", "IndexedFaceSet", "geometry", "index="},
@@ -93,6 +93,9 @@ constexpr std::array<Renamed, 27> kRenamed = {{
     {"IndexedTriangleFanSet", "IndexedFaceSet", "geometry", "index="},
     {"TriangleStripSet", "IndexedFaceSet", "geometry", "stripCount="},
     {"TriangleFanSet", "IndexedFaceSet", "geometry", "fanCount="},
+    // X3D's LineSet: an IndexedLineSet whose coordIndex the translation makes from vertexCount
+    // (lines: the scene walk skips them with its warning, as it does VRML97's).
+    {"LineSet", "IndexedLineSet", "geometry", "vertexCount="},
     {"StaticGroup", "Group", "children", ""},
     {"CADAssembly", "Group", "children", "name="},
     {"CADLayer", "Group", "children", "name= visible="},
@@ -137,7 +140,7 @@ constexpr std::array<std::string_view, 42> kSkipped = {
 // X3D fields (inputOutput or initializeOnly) of the nodes above that VRML97 has not, left out
 // without a word (from the X3D 4.0 unified object model): an attribute of a carried node
 // that is neither these nor a VRML97 field is a misspelling or an extension, and warned of.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 47> kX3dOnly = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 48> kX3dOnly = {{
     {"Anchor", "autoRefresh autoRefreshTimeLimit bboxDisplay load visible"},
     {"Appearance", "acousticProperties alphaCutoff alphaMode backMaterial fillProperties lineProperties pointProperties shaders"},
     {"AudioClip", "autoRefresh autoRefreshTimeLimit enabled gain load pauseTime resumeTime"},
@@ -162,6 +165,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 47> kX3dOnly
     {"IndexedTriangleSet", "attrib fogCoord"},
     {"IndexedTriangleStripSet", "attrib fogCoord"},
     {"Inline", "autoRefresh autoRefreshTimeLimit bboxDisplay description global load visible"},
+    {"LineSet", "attrib fogCoord normal"},
     {"LOD", "bboxCenter bboxDisplay bboxSize forceTransitions visible"},
     {"Material", "ambientTexture ambientTextureMapping diffuseTexture diffuseTextureMapping emissiveTexture emissiveTextureMapping normalScale normalTexture normalTextureMapping occlusionStrength occlusionTexture occlusionTextureMapping shininessTexture shininessTextureMapping specularTexture specularTextureMapping"},
     {"MovieTexture", "autoRefresh autoRefreshTimeLimit description enabled gain load pauseTime pitch resumeTime textureProperties"},

@@ -391,6 +391,47 @@ struct Translator {
     return o;
   }
 
+  /// The points of the Coordinate (or CoordinateDouble) child of `e`; 0 when it has none,
+  /// or USEs one this translation has not counted.
+  std::size_t coordinatePoints(pugi::xml_node e) const {
+    std::size_t points = 0;
+    for (pugi::xml_node c : e.children()) {
+      const std::string cn = c.name();
+      if (cn != "Coordinate" && cn != "CoordinateDouble") continue;
+      if (c.attribute("USE")) {
+        auto it = points_of.find(c.attribute("USE").value());
+        points = it == points_of.end() ? 0 : it->second;
+      } else {
+        points = numberCount(c.attribute("point").value()) / 3;
+      }
+    }
+    return points;
+  }
+
+  /// The coordIndex of X3D's LineSet as an IndexedLineSet: one polyline per vertexCount
+  /// value [Limit: each >= 2], over consecutive points of its Coordinate; false (and the
+  /// error) when vertexCount is not whole numbers, holds one below 2, or asks for more
+  /// points than the Coordinate has.
+  bool lineSet(pugi::xml_node e) {
+    std::vector<long long> counts;
+    if (!integers(e.attribute("vertexCount").value(), counts))
+      return fail(line, "<LineSet> vertexCount holds something that is not a whole number");
+    const std::size_t points = coordinatePoints(e);
+    std::size_t at = 0;
+    std::string ci;
+    for (long long n : counts) {
+      if (n < 2 || static_cast<std::size_t>(n) > points - at)
+        return fail(line, "<LineSet> vertexCount " + std::to_string(n) +
+                              (n < 2 ? " is below 2 (a line needs two points)"
+                                     : " needs more points than its Coordinate has left"));
+      for (long long k = 0; k < n; ++k) ci += std::to_string(at + static_cast<std::size_t>(k)) + " ";
+      ci += "-1 ";
+      at += static_cast<std::size_t>(n);
+    }
+    emit("  coordIndex [ " + ci + "]");
+    return true;
+  }
+
   /// The coordIndex (and creaseAngle) of X3D's composed geometry as an IndexedFaceSet:
   /// triangles and quads from `index` or from consecutive points, strips and fans split
   /// into triangles (a strip's every other triangle turned, to keep its winding).
@@ -404,17 +445,7 @@ struct Translator {
     if (count_field && !integers(e.attribute(count_field).value(), counts))
       return fail(line, "<" + name + "> " + count_field + " holds something that is not a whole number");
     if (!indexed) {  // the points of its Coordinate, in order
-      std::size_t points = 0;
-      for (pugi::xml_node c : e.children()) {
-        const std::string cn = c.name();
-        if (cn != "Coordinate" && cn != "CoordinateDouble") continue;
-        if (c.attribute("USE")) {
-          auto it = points_of.find(c.attribute("USE").value());
-          points = it == points_of.end() ? 0 : it->second;
-        } else {
-          points = numberCount(c.attribute("point").value()) / 3;
-        }
-      }
+      const std::size_t points = coordinatePoints(e);
       for (std::size_t i = 0; i < points; ++i) index.push_back(static_cast<long long>(i));
     }
     std::vector<std::vector<long long>> runs;  // strips or fans
@@ -1127,6 +1158,7 @@ struct Translator {
     if ((name == "Coordinate" || name == "CoordinateDouble") && e.attribute("DEF"))
       points_of[e.attribute("DEF").value()] = numberCount(e.attribute("point").value()) / 3;
     if (isComposedGeometry(name) && !composed(e, name)) return false;
+    if (name == "LineSet" && !lineSet(e)) return false;
     const auto is = isLines(e, name, info.vrml);  // inside a ProtoBody: fields taken from the prototype's
     auto connected = [&](std::string_view f) {
       return std::any_of(is.begin(), is.end(), [&](const auto& c) { return x3d::vrmlFieldName(name, c.first) == f; });

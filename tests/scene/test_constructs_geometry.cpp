@@ -246,6 +246,41 @@ TEST(ConstructsGeometry, Geometry2dLinesAndPointsAreSkippedWithAWarning) {
   refusedWhenStrict("geometry2d-lines");
 }
 
+TEST(ConstructsGeometry, LineSetIndexedLineSetAndPointSetAreSkippedAsVrml97Says) {
+  // The VRML97 reader's warning, with the segments counted by hand: LineSet 3 + 2 points
+  // (2 + 1), LineSet of 5 (4), IndexedLineSet 0 1 2, 3 4 (2 + 1) = 10; PointSet 4 points.
+  // Not geometry the reader failed to read; the Box is drawn (12).
+  Diagnostics d;
+  const Scene s = bothEncodings("lines-and-points", 12, d);
+  EXPECT_EQ(d.warningCount(), 2);
+  EXPECT_TRUE(warned(d, "skipped 10 line segments (IndexedLineSet): lines have no surface"));
+  EXPECT_TRUE(warned(d, "skipped 4 points (PointSet): points have no surface"));
+  EXPECT_FALSE(warned(d, "lacks"));
+  EXPECT_EQ(s.skipped_geometry_nodes, 0);
+  EXPECT_FLOAT_EQ(s.bounds().max.x, 1.0f) << "lines and points are not in the bounds";
+  refusedWhenStrict("lines-and-points");
+}
+
+TEST(ConstructsGeometry, LineSetVertexCountItsPointsCannotMeetIsRefusedAtItsLine) {
+  // Each polyline needs 2 points or more, and no more than the Coordinate has left: 2 + 2
+  // of 4 points is the boundary that loads.
+  test::ScratchDir f("geometry");
+  auto file = [&](const std::string& counts) {
+    return f.write("lineset.x3d", x3d("<Shape><Box/></Shape>\n<Shape>\n<LineSet vertexCount='" + counts +
+                                      "'><Coordinate point='0 0 0 1 0 0 1 1 0 0 1 0'/></LineSet></Shape>\n"));
+  };
+  Diagnostics ok;
+  ASSERT_TRUE(loadScene(file("2 2"), {}, ok)) << formatDiagnostic(*ok.firstError());
+  EXPECT_TRUE(warned(ok, "skipped 2 line segments (IndexedLineSet)"));
+  for (const char* counts : {"1 2", "2 3", "5", "2 x"}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(file(counts), {}, d)) << counts;
+    ASSERT_EQ(d.errorCount(), 1) << counts;
+    EXPECT_EQ(d.firstError()->line, 7) << counts;  // the <LineSet> line
+    EXPECT_NE(d.firstError()->message.find("<LineSet> vertexCount"), std::string::npos) << d.firstError()->message;
+  }
+}
+
 TEST(ConstructsGeometry, MaterialDiffuseTextureIsTheAppearancesTextureAndNormalMapsAreSaid) {
   // Two Boxes (24): the Material's diffuseTexture drawn on both (the second USEs the
   // Material, with its texture), red times the texture; its normalTexture not drawn, said.
