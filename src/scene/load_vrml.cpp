@@ -7,6 +7,7 @@
 #include <Inventor/SoInput.h>
 #include <Inventor/VRMLnodes/SoVRMLImageTexture.h>
 #include <Inventor/VRMLnodes/SoVRMLInline.h>
+#include <Inventor/VRMLnodes/SoVRMLPixelTexture.h>
 #include <Inventor/VRMLnodes/SoVRMLTexture.h>
 #include <Inventor/misc/SoChildList.h>
 #include <Inventor/misc/SoProto.h>
@@ -417,6 +418,27 @@ void resolveTextureUrls(SoSeparator* root, const std::string& path, const std::s
   }
 }
 
+/// PixelTextures (of one pixel or more) are read and not drawn (the Scene's materials name image files, which
+/// the renderer reads): one warning with their count and the first line writing one
+/// (`shown` gives the line a message names, as for warnAboutSkipped()).
+void warnAboutPixelTextures(SoSeparator* root, const std::string& path, const std::string& blanked,
+                            const std::function<int(int)>& shown, Diagnostics& diag) {
+  std::size_t n = 0;  // those with pixels: an empty image (the default 0 0 0) is no texture
+  for (SoNode* t : nodesOfType(root, SoVRMLPixelTexture::getClassTypeId())) {
+    SbVec2s size;
+    int components = 0;
+    static_cast<SoVRMLPixelTexture*>(t)->image.getValue(size, components);
+    n += size[0] > 0 && size[1] > 0;
+  }
+  if (n == 0) return;
+  const int line = lineOfNthToken(blanked, "PixelTexture", 0);
+  diag.warning(path, line,
+               "PixelTexture is not drawn (the renderer draws image files, as ImageTexture names them): " +
+                   std::to_string(n) + " PixelTexture node" + (n == 1 ? "" : "s") +
+                   (line > 0 ? ", first at line " + std::to_string(shown(line)) : std::string()) +
+                   "; their shapes render untextured");
+}
+
 bool resolveInlines(SoSeparator* root, const std::string& path, const std::string& bytes,
                     ReadContext& ctx) {
   const fs::path dir = fs::path(path).parent_path();
@@ -625,6 +647,7 @@ bool checkBeforeParsing(const std::string& path, const std::string& bytes, const
                                     "parsing them (the parser would run out of stack); flatten the hierarchy");
     return false;
   }
+  if (!checkImageText(path, blanked, *ctx.diag)) return false;
   int line = 0;
   const ProtoUses protos = protoUses(blanked);
   const std::string cycle = protoCycle(protos, line);
@@ -799,6 +822,8 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   ctx.text_bytes += static_cast<double>(bytes.size());
 
   resolveTextureUrls(root, path, bytes, *ctx.root, *ctx.diag);
+  warnAboutPixelTextures(root, path, blanked, [&](int line) { return x3d_lines.active ? x3d.lineOf(line) : line; },
+                         *ctx.diag);
   return resolveInlines(root, path, bytes, ctx) ? root : nullptr;
 }
 

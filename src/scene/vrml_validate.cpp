@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <string_view>
 #include <set>
@@ -290,6 +292,62 @@ bool checkIndexText(const std::string& path, const std::string& blanked, int& sh
         corners = 0;
       });
   return ok;
+}
+
+bool checkImageText(const std::string& path, const std::string& blanked, Diagnostics& diag) {
+  auto blank = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || c == ','; };
+  auto delimiter = [&](char c) { return blank(c) || c == '{' || c == '}' || c == '[' || c == ']'; };
+  if (blanked.find("image") == std::string::npos && blanked.find("SFImage") == std::string::npos) return true;
+  const std::string_view t = blanked;
+  std::string_view previous;  // the word before, for "SFImage name"
+  int line = 1;
+  std::size_t i = 0;
+  auto skipBlanks = [&]() {
+    while (i < t.size() && blank(t[i])) line += t[i++] == '\n';
+  };
+  auto word = [&]() {
+    const std::size_t from = i;
+    while (i < t.size() && !delimiter(t[i])) ++i;
+    return t.substr(from, i - from);
+  };
+  while (i < t.size()) {
+    if (delimiter(t[i])) {
+      if (!blank(t[i])) previous = {};
+      line += t[i++] == '\n';
+      continue;
+    }
+    const std::string_view w = word();
+    const bool image = w == "image" || previous == "SFImage";
+    previous = w;
+    if (!image) continue;
+    const int at_line = line;
+    const std::size_t after_name = i;
+    long long size[3] = {0, 0, 0};
+    bool header = true;
+    for (long long& v : size) {
+      skipBlanks();
+      if (i >= t.size() || delimiter(t[i]) || !indexValue(word(), v) || v < 0) header = false;
+      if (!header) break;
+    }
+    if (!header) {  // IS, another field, a bad value (Coin says so): not an image size here
+      i = after_name, line = at_line;
+      continue;
+    }
+    const double pixels = static_cast<double>(size[0]) * static_cast<double>(size[1]);
+    const double room = static_cast<double>(t.size() - i + 1) / 2;  // a number and a separator each
+    if (pixels > room) {
+      char n[32], r[32];
+      std::snprintf(n, sizeof n, "%.0f", pixels);
+      std::snprintf(r, sizeof r, "%.0f", std::floor(room));
+      diag.error(path, at_line,
+                 "image " + std::to_string(size[0]) + " " + std::to_string(size[1]) + " " + std::to_string(size[2]) +
+                     " says " + n + " pixels (width x height), one number each, but the rest of the file has room for "
+                     "at most " + r + ": refused before the image is allocated; fix its width and height");
+      return false;
+    }
+    previous = {};
+  }
+  return true;
 }
 
 namespace {

@@ -19,6 +19,15 @@ namespace tourgen {
 /// indices (0: none), for the warning of dropShortFaces().
 bool checkIndexText(const std::string& path, const std::string& blanked, int& short_face_line, Diagnostics& diag);
 
+/// The image fields as the file writes them, before Coin reads them: an SFImage (a
+/// PixelTexture's or Texture2's `image`, a PROTO field of type SFImage) is its width,
+/// height and components, then one number per pixel, and Coin allocates width x height x
+/// components bytes when it reads the first three. Returns false with one error at the
+/// field's line when the rest of `blanked` (the file's text as for checkIndexText()) is
+/// too short to hold that many numbers (each needs a character and a separator), so that
+/// a wrong or absurd size is refused before it is allocated. Values are checked by Coin.
+bool checkImageText(const std::string& path, const std::string& blanked, Diagnostics& diag);
+
 /// Removes the faces of fewer than 3 indices (an empty face between two -1, a face of one
 /// or two) from every IndexedFaceSet reachable from `root`, with their entries in the
 /// per-vertex and per-face index lists; per-face normals or colors without an index list

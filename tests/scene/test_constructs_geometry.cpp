@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
@@ -416,6 +418,72 @@ TEST(ConstructsGeometry, QuadColoursAndAPixelTextureAreRead) {
   EXPECT_FLOAT_EQ(s.bounds().max.x, 5.0f);
   EXPECT_TRUE(warned(d, "<IndexedQuadSet> colorPerVertex FALSE is ignored"));
   refusedWhenStrict("pixeltexture-quad-colors");
+}
+
+TEST(ConstructsGeometry, PixelTextureIsReadNotDrawnAndSaidOnceWithItsFirstLine) {
+  // Two Boxes (24), the second USEs the first's 2 x 2 PixelTexture: one node, said once at
+  // the line writing it; the Scene's materials name no texture (they name image files).
+  for (const auto& [file, line] : {std::pair<const char*, int>{"pixeltexture-2x2.wrl", 5}, {"pixeltexture-2x2.x3d", 7},
+                                   {"pixeltexture-2x2.x3dv", 6}}) {
+    Diagnostics d;
+    auto s = load(file, d);
+    ASSERT_TRUE(s) << file << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), 24u) << file;
+    EXPECT_FLOAT_EQ(s->bounds().max.x, 4.0f) << file;
+    for (const Material& m : s->materials) EXPECT_TRUE(m.texture_file.empty()) << file;
+    ASSERT_EQ(d.warningCount(), 1) << file;
+    EXPECT_EQ(d.warnings()[0].line, line) << file;
+    EXPECT_TRUE(warned(d, "PixelTexture is not drawn")) << file;
+    EXPECT_TRUE(warned(d, ": 1 PixelTexture node, first at line " + std::to_string(line) + ";")) << file;
+    Diagnostics ds;
+    EXPECT_FALSE(load(file, ds, true)) << file << " loads under --strict";
+  }
+  // An empty PixelTexture (the default image 0 0 0) is no texture: nothing to say.
+  test::ScratchDir f("geometry");
+  Diagnostics d;
+  ASSERT_TRUE(loadScene(f.write("empty.wrl", "#VRML V2.0 utf8\nShape { appearance Appearance { texture PixelTexture { } }"
+                                             " geometry Box { } }\n"),
+                        {}, d));
+  EXPECT_EQ(d.warningCount(), 0);
+}
+
+TEST(ConstructsGeometry, ImageSizeTheRestOfTheFileCannotHoldIsRefusedBeforeItIsAllocated) {
+  // Each pixel is a number and a separator: after "image W H 1" the rest, " } } }\n" (7
+  // characters), has room for 4. 4 passes this check (Coin then finds no pixels: its own
+  // error); 5 is refused here, at the image's line, before Coin allocates it.
+  test::ScratchDir f("geometry");
+  auto file = [&](const std::string& size) {
+    return f.write("image.wrl", "#VRML V2.0 utf8\nShape { geometry Box { }\nappearance Appearance { texture PixelTexture"
+                                " { image " + size + " 1 } } }\n");
+  };
+  Diagnostics fits;
+  EXPECT_FALSE(loadScene(file("2 2"), {}, fits));
+  ASSERT_EQ(fits.errorCount(), 1);
+  EXPECT_EQ(fits.firstError()->message.find("refused before the image is allocated"), std::string::npos);
+  for (const char* size : {"5 1", "30000 30000", "2147483647 2147483647"}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(file(size), {}, d)) << size;
+    ASSERT_EQ(d.errorCount(), 1) << size;
+    EXPECT_EQ(d.firstError()->line, 3) << size;
+    EXPECT_NE(d.firstError()->message.find("image " + std::string(size) + " 1 says"), std::string::npos)
+        << d.firstError()->message;
+    EXPECT_NE(d.firstError()->message.find("refused before the image is allocated"), std::string::npos) << size;
+  }
+  // The same in X3D (both encodings) and in a PROTO's SFImage field, at their lines.
+  for (const auto& [name, text, line] :
+       {std::tuple<const char*, std::string, int>{"image.x3d", x3d("<Shape><Appearance>\n<PixelTexture image='30000 30000 4 0'/>"
+                                                                   "</Appearance><Box/></Shape>\n"), 6},
+        {"image.x3dv", "#X3D V3.3 utf8\nPROFILE Interchange\nShape { appearance Appearance {\n"
+                       "texture PixelTexture { image 30000 30000 4 0 } } geometry Box { } }\n", 4},
+        {"proto.wrl", "#VRML V2.0 utf8\nPROTO P [\nfield SFImage picture 30000 30000 3 0 ] { Box { } }\n"
+                      "Shape { geometry P { } }\n", 3}}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(f.write(name, text), {}, d)) << name;
+    ASSERT_EQ(d.errorCount(), 1) << name;
+    EXPECT_EQ(d.firstError()->line, line) << name << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("refused before the image is allocated"), std::string::npos)
+        << formatDiagnostic(*d.firstError());
+  }
 }
 
 TEST(ConstructsGeometry, ColorPerVertexFalseWithTooFewColoursKeepsThemPerFace) {
