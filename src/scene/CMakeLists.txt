@@ -17,9 +17,13 @@ add_library(tourgen_scene
   vrml_validate.cpp
   coin_vocabulary.cpp
   vrml_lenient.cpp
+  x3d_appearance.cpp
   x3d_classic.cpp
+  x3d_field_values.cpp
+  x3d_geometry.cpp
   x3d_geometry2d.cpp
   x3d_names.cpp
+  x3d_prototypes.cpp
   x3d_tables.cpp
   x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)
