@@ -84,7 +84,7 @@ struct Renamed {
 };
 constexpr std::array<Renamed, 28> kRenamed = {{
     // X3D's composed geometry: an IndexedFaceSet whose coordIndex the translation makes
-    // from index / stripCount / fanCount / vertexCount (x3d_translate.cpp).
+    // from index / stripCount / fanCount / vertexCount (x3d_geometry.cpp).
     {"IndexedTriangleSet", "IndexedFaceSet", "geometry", "index="},
     {"TriangleSet", "IndexedFaceSet", "geometry", ""},
     {"IndexedQuadSet", "IndexedFaceSet", "geometry", "index="},
@@ -111,7 +111,7 @@ constexpr std::array<Renamed, 28> kRenamed = {{
      "emissiveTexture= emissiveTextureMapping= metallicRoughnessTexture= metallicRoughnessTextureMapping= "
      "normalTexture= normalTextureMapping= occlusionTexture= occlusionTextureMapping="},
     {"ColorRGBA", "Color", "color", ""},  // the alpha is dropped by the translation
-    // X3D 4.0's unlit material: a Material that only glows (x3d_translate.cpp writes its
+    // X3D 4.0's unlit material: a Material that only glows (x3d_appearance.cpp writes its
     // diffuse and specular colours black).
     {"UnlitMaterial", "Material", "material",
      "emissiveTexture= emissiveTextureMapping= normalScale= normalTexture= normalTextureMapping="},

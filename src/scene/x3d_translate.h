@@ -18,6 +18,8 @@
 // fieldValue or IS of a field the prototype does not declare. Skipped without a word: sensors, interpolators,
 // Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):
 // every other node.
+//
+// The translation's code: x3d_translator.h (the Translator, and which file holds what).
 #include <map>
 #include <string>
 #include <vector>

@@ -300,7 +300,7 @@ TEST(ConstructsGeometry, MaterialDiffuseTextureIsTheAppearancesTextureAndNormalM
 }
 
 TEST(ConstructsGeometry, PhysicalMaterialMetallicAndRoughnessBecomeSpecularAndShininess) {
-  // Formula (x3d_translate.cpp, materialFields): diffuse = baseColor; specular =
+  // Formula (x3d_appearance.cpp, materialFields): diffuse = baseColor; specular =
   // (0.04 (1 - metallic) + baseColor metallic) (1 - roughness); shininess =
   // clamp((2 / r^4 - 2) / 128, 0, 1) for roughness r.
   //   orange metal, r 0.5: specular (1, 0.5, 0) x 0.5; shininess (2 / 0.0625 - 2) / 128 = 30 / 128
