@@ -2,12 +2,14 @@
 // booleans in VRML97's case, lists bracketed, angles in radians (<unit>), RGBA as RGB; and
 // the text helpers the translator's files share (trimmed, decimal, number lists).
 #include <cctype>
+#include <cmath>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
+#include "x3d_lists.h"
 #include "x3d_translator.h"
 
 namespace tourgen::x3d_detail {
@@ -38,22 +40,54 @@ std::string decimal(double v) {
   return buf;
 }
 
-bool integers(const std::string& text, std::vector<long long>& out) {
-  out.clear();
+}  // namespace tourgen::x3d_detail
+
+namespace tourgen::x3d {
+namespace {
+
+/// Each item of `text` (blanks or commas between them) given to `parse(item, end)`, which
+/// reads one from `item` and sets `end` past it; false when one cannot be read or does not
+/// end at a blank, a comma or the text's end.
+template <class Parse>
+bool eachListItem(const std::string& text, Parse parse) {
   const char* p = text.c_str();
   while (*p) {
     while (*p && (std::isspace(static_cast<unsigned char>(*p)) || *p == ',')) ++p;
     if (!*p) break;
     char* end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(p, &end, 10);
-    if (end == p || (*end && !std::isspace(static_cast<unsigned char>(*end)) && *end != ',')) return false;
-    if (errno == ERANGE || v < INT32_MIN || v > INT32_MAX) return false;  // not an index (Coin keeps 32 bits)
-    out.push_back(v);
+    if (!parse(p, end) || end == p || (*end && !std::isspace(static_cast<unsigned char>(*end)) && *end != ','))
+      return false;
     p = end;
   }
   return true;
 }
+
+}  // namespace
+
+bool finiteNumbers(const std::string& text, std::vector<double>& out) {
+  out.clear();
+  return eachListItem(text, [&](const char* p, char*& end) {
+    const double v = std::strtod(p, &end);
+    if (!std::isfinite(v)) return false;
+    out.push_back(v);
+    return true;
+  });
+}
+
+bool wholeNumbers(const std::string& text, std::vector<long long>& out) {
+  out.clear();
+  return eachListItem(text, [&](const char* p, char*& end) {
+    errno = 0;
+    const long long v = std::strtoll(p, &end, 10);
+    if (errno == ERANGE || v < INT32_MIN || v > INT32_MAX) return false;
+    out.push_back(v);
+    return true;
+  });
+}
+
+}  // namespace tourgen::x3d
+
+namespace tourgen::x3d_detail {
 
 std::size_t numberCount(const std::string& text) {
   std::size_t n = 0;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <initializer_list>
 
+#include "x3d_lists.h"
 #include "x3d_translator.h"
 
 namespace tourgen::x3d_detail {
@@ -33,7 +34,7 @@ std::size_t Translator::coordinatePoints(pugi::xml_node e) const {
 
 bool Translator::lineSet(pugi::xml_node e) {
   std::vector<long long> counts;
-  if (!integers(e.attribute("vertexCount").value(), counts))
+  if (!x3d::wholeNumbers(e.attribute("vertexCount").value(), counts))
     return fail(line, "<LineSet> vertexCount holds something that is not a whole number");
   const std::size_t points = coordinatePoints(e);
   std::size_t at = 0;
@@ -55,9 +56,9 @@ bool Translator::composed(pugi::xml_node e, const std::string& name) {
   std::vector<long long> index, counts;
   const bool indexed = name.rfind("Indexed", 0) == 0;
   const char* count_field = name == "TriangleStripSet" ? "stripCount" : name == "TriangleFanSet" ? "fanCount" : nullptr;
-  if (indexed && !integers(e.attribute("index").value(), index))
+  if (indexed && !x3d::wholeNumbers(e.attribute("index").value(), index))
     return fail(line, "<" + name + "> index holds something that is not a whole number from -1 to 2147483647");
-  if (count_field && !integers(e.attribute(count_field).value(), counts))
+  if (count_field && !x3d::wholeNumbers(e.attribute(count_field).value(), counts))
     return fail(line, "<" + name + "> " + count_field + " holds something that is not a whole number");
   if (!indexed) {  // the points of its Coordinate, in order
     const std::size_t points = coordinatePoints(e);

@@ -4,6 +4,7 @@
 // counter-clockwise from startAngle to endAngle; equal angles, or angles 2 pi or more
 // apart, give the whole disk (X3D's rule for Arc2D and ArcClose2D).
 #include "x3d_geometry2d.h"
+#include "x3d_lists.h"
 
 #include <algorithm>
 #include <cctype>
@@ -15,30 +16,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// The numbers of an X3D attribute (blanks or commas between them); false when one is
-/// not a finite number.
-bool numbers(const std::string& text, std::vector<double>& out) {
-  out.clear();
-  const char* p = text.c_str();
-  while (*p) {
-    while (*p && (std::isspace(static_cast<unsigned char>(*p)) || *p == ',')) ++p;
-    if (!*p) break;
-    char* end = nullptr;
-    const double v = std::strtod(p, &end);
-    if (end == p || !std::isfinite(v) || (*end && !std::isspace(static_cast<unsigned char>(*end)) && *end != ','))
-      return false;
-    out.push_back(v);
-    p = end;
-  }
-  return true;
-}
-
 /// Field `name` as `count` numbers (its default when not given); false with `why`.
 bool fieldNumbers(const std::function<std::string(std::string_view)>& field, std::string_view node, const char* name,
                   std::vector<double> defaults, std::vector<double>& out, std::string& why) {
   const std::string text = field(name);
   std::vector<double> v;
-  if (!numbers(text, v) || (!v.empty() && v.size() != defaults.size())) {
+  if (!finiteNumbers(text, v) || (!v.empty() && v.size() != defaults.size())) {
     why = "<" + std::string(node) + "> " + name + "=\"" + text + "\" is not " +
           (defaults.size() == 1 ? "a number" : std::to_string(defaults.size()) + " numbers");
     return false;
@@ -154,7 +137,7 @@ Surface2DStatus surface2D(std::string_view node, const std::function<std::string
   } else if (node == "TriangleSet2D") {
     const std::string text = field("vertices");
     std::vector<double> v;
-    if (!numbers(text, v)) {
+    if (!finiteNumbers(text, v)) {
       why = "<TriangleSet2D> vertices holds something that is not a number";
       return Surface2DStatus::NotANumber;
     }

@@ -47,8 +47,6 @@ using x3d::NodeKind;
 std::string trimmed(std::string_view s);
 /// `v` as the VRML97 text writes a number ("%.9g").
 std::string decimal(double v);
-/// The whole numbers of an X3D list attribute; false when one is not a number.
-bool integers(const std::string& text, std::vector<long long>& out);
 /// How many numbers an X3D list attribute holds (a Coordinate's point: three per point).
 std::size_t numberCount(const std::string& text);
 /// Every fourth number out: RGBA colours as VRML97's RGB.
