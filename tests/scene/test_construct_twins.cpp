@@ -1,0 +1,189 @@
+// Twins of the construct files (tests/data/constructs): Castle's tovrmlx3d, an independent
+// reader, rewrites every .x3d in the classic encoding, every .x3dv in XML and every .wrl as
+// X3D XML; the original and its twin must give loadScene the same triangles and bounds (for
+// a .wrl: the VRML97 path against the X3D one). Works on whatever files the folder holds;
+// a pair may differ only when it is listed below with what the converter writes otherwise.
+// Skips when tovrmlx3d is not installed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "test_paths.h"
+#include "tourgen/scene/load.h"
+
+namespace fs = std::filesystem;
+
+namespace tourgen {
+namespace {
+
+/// A construct file whose twin is another scene because of what Castle's converter does.
+struct ConverterDiffers {
+  const char* file;      ///< its name in tests/data/constructs
+  const char* behaviour; ///< what tovrmlx3d writes instead, seen in its output
+  const char* evidence;  ///< a regular expression its stderr (or the twin) matches when it does so
+};
+
+// Each entry was checked by reading the twin tovrmlx3d 4.2.0 (Castle 7.0-alpha.2) writes.
+const ConverterDiffers kConverterDiffers[] = {
+    {"use-of-def-in-skipped.x3dv",
+     "Castle's classic reader stops at a USE whose DEF lay inside an unknown node (BrepShape) and writes "
+     "nothing after it: the twin holds only the empty BrepShape (tourgen skips the USE and reads the rest)",
+     "will skip the rest of X3D file: .*Incorrect USE clause"},
+    {"use-of-def-in-skipped.wrl",
+     "as for the .x3dv: Castle's classic reader stops at the USE of a DEF inside the unknown BrepShape, so the "
+     "XML twin holds only the empty BrepShape",
+     "will skip the rest of X3D file: .*Incorrect USE clause"},
+};
+
+const ConverterDiffers* converterDiffers(const std::string& name) {
+  for (const ConverterDiffers& c : kConverterDiffers)
+    if (name == c.file) return &c;
+  return nullptr;
+}
+
+/// What loadScene makes of one side of a pair.
+struct Side {
+  bool loaded = false;  ///< loaded, or refused only because it holds no surface
+  std::size_t triangles = 0;
+  Bounds3f bounds;
+  std::string error;  ///< the refusal when not loaded
+};
+
+Side readSide(const fs::path& file, const fs::path& asset_root) {
+  LoadOptions options;
+  options.asset_root = asset_root.string();
+  Diagnostics d;
+  auto s = loadScene(file.string(), options, d);
+  Side t;
+  if (s) {
+    t.loaded = true;
+    t.triangles = s->triangleCount();
+    t.bounds = s->bounds();
+    return t;
+  }
+  t.error = d.firstError() ? formatDiagnostic(*d.firstError()) : std::string("refused without a message");
+  t.loaded = t.error.find("the model has no triangles") != std::string::npos;
+  return t;
+}
+
+std::string describe(const Side& t) {
+  if (!t.loaded) return "refused: " + t.error;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%zu triangles, bounds (%g, %g, %g) .. (%g, %g, %g)", t.triangles, t.bounds.min.x,
+                t.bounds.min.y, t.bounds.min.z, t.bounds.max.x, t.bounds.max.y, t.bounds.max.z);
+  return buf;
+}
+
+/// Both loaded, the same triangle count, bounds within 1e-4 of the first's largest size.
+bool sameGeometry(const Side& a, const Side& b) {
+  if (!a.loaded || !b.loaded || a.triangles != b.triangles) return false;
+  if (a.triangles == 0) return true;
+  const Vec3f size = a.bounds.size();
+  const double tol = 1e-4 * std::max({size.x, size.y, size.z});
+  const float pa[6] = {a.bounds.min.x, a.bounds.min.y, a.bounds.min.z, a.bounds.max.x, a.bounds.max.y, a.bounds.max.z};
+  const float pb[6] = {b.bounds.min.x, b.bounds.min.y, b.bounds.min.z, b.bounds.max.x, b.bounds.max.y, b.bounds.max.z};
+  for (int i = 0; i < 6; ++i)
+    if (!(std::fabs(static_cast<double>(pa[i]) - pb[i]) <= tol)) return false;
+  return true;
+}
+
+/// A construct file and the twin tovrmlx3d writes of it.
+struct Job {
+  fs::path original, twin;
+  std::string options;  ///< tovrmlx3d's
+  int status = -1;      ///< of the conversion (std::system's)
+};
+
+/// Runs tovrmlx3d for every job, two at a time, each within 60 s.
+void convertAll(std::vector<Job>& jobs) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next++) < jobs.size();) {
+      Job& j = jobs[i];
+      const std::string command = "timeout 60 tovrmlx3d '" + j.original.string() + "' " + j.options + " > '" +
+                                  j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
+      j.status = std::system(command.c_str());
+    }
+  };
+  std::thread a(work), b(work);
+  a.join();
+  b.join();
+}
+
+/// The construct files with their twins' names in `scratch`, where every file of the
+/// construct folder is linked too (an Inline or EXTERNPROTO of a twin finds its file).
+std::vector<Job> twinJobs(const fs::path& constructs, const fs::path& scratch) {
+  std::vector<Job> jobs;
+  for (const auto& entry : fs::directory_iterator(constructs)) {
+    fs::create_symlink(entry.path(), scratch / entry.path().filename());
+    const std::string e = entry.path().extension().string();
+    if (!entry.is_regular_file() || (e != ".x3d" && e != ".x3dv" && e != ".wrl")) continue;
+    Job j;
+    j.original = entry.path();
+    const std::string name = entry.path().filename().string();
+    if (e == ".x3d") {
+      j.options = "--encoding classic --no-x3d-extensions";
+      j.twin = scratch / (name + ".twin.x3dv");
+    } else {
+      j.options = std::string(e == ".wrl" ? "--force-x3d " : "") + "--encoding xml --no-x3d-extensions";
+      j.twin = scratch / (name + ".twin.x3d");
+    }
+    jobs.push_back(j);
+  }
+  std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) { return a.original < b.original; });
+  return jobs;
+}
+
+TEST(ConstructTwins, EveryConstructFileAndItsTwinInTheOtherEncodingGiveTheSameTriangles) {
+  if (std::system("command -v tovrmlx3d >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tovrmlx3d is not installed (Debian package view3dscene; make deps installs it)";
+  const fs::path constructs = test::sourcePath("tests/data/constructs");
+  const test::ScratchDir scratch("construct_twins");
+  std::vector<Job> jobs = twinJobs(constructs, scratch.dir);
+  for (const Job& j : jobs) ASSERT_EQ(j.original.string().find('\''), std::string::npos) << j.original;
+  ASSERT_GE(jobs.size(), 3u) << "the folder holds at least use-of-def-in-skipped.{x3d,x3dv,wrl}";
+  convertAll(jobs);
+
+  std::size_t equal = 0, listed = 0;
+  for (const Job& j : jobs) {
+    const std::string name = j.original.filename().string();
+    SCOPED_TRACE(name + " and its twin " + j.twin.filename().string());
+    const ConverterDiffers* known = converterDiffers(name);
+    const std::string err = test::slurp(j.twin.string() + ".err");
+    if (j.status != 0) {
+      ADD_FAILURE() << "tovrmlx3d " << j.options << " failed (status " << j.status << "): " << err;
+      continue;
+    }
+    const Side a = readSide(j.original, constructs), b = readSide(j.twin, constructs);
+    EXPECT_TRUE(a.loaded) << "a construct file loads: " << a.error;
+    if (known) {
+      ++listed;
+      EXPECT_FALSE(sameGeometry(a, b)) << "listed as a converter difference but now equal: take it off the list";
+      const std::regex evidence(known->evidence);
+      EXPECT_TRUE(std::regex_search(err, evidence) || std::regex_search(test::slurp(j.twin), evidence))
+          << "listed because " << known->behaviour << ", but tovrmlx3d no longer says so; it said: " << err;
+      continue;
+    }
+    if (sameGeometry(a, b)) {
+      ++equal;
+      continue;
+    }
+    ADD_FAILURE() << "original: " << describe(a) << "\n   twin: " << describe(b) << "\n tovrmlx3d said: " << err;
+  }
+  for (const ConverterDiffers& c : kConverterDiffers)
+    EXPECT_TRUE(fs::is_regular_file(constructs / c.file)) << c.file << " is listed but not in the folder";
+  std::printf("  %zu construct files, %zu twins equal, %zu listed as converter differences\n", jobs.size(), equal,
+              listed);
+}
+
+}  // namespace
+}  // namespace tourgen
