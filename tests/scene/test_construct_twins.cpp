@@ -91,6 +91,7 @@ Side readSide(const fs::path& file, const fs::path& asset_root) {
 
 std::string describe(const Side& t) {
   if (!t.loaded) return "refused: " + t.error;
+  if (t.triangles == 0) return "no triangles";
   char buf[256];
   std::snprintf(buf, sizeof buf, "%zu triangles, bounds (%g, %g, %g) .. (%g, %g, %g)", t.triangles, t.bounds.min.x,
                 t.bounds.min.y, t.bounds.min.z, t.bounds.max.x, t.bounds.max.y, t.bounds.max.z);

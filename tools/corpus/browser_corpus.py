@@ -132,7 +132,7 @@ def message_kind(rec, r):
     if not m:
         return r["error"]
     where = "" if os.path.basename(m.group(1)).startswith(os.path.basename(rec["file"])) else "[in an inlined file] "
-    return where + re.sub(r"\d+(\.\d+)?", "N", m.group(3))
+    return where + re.sub(r"\b\d+(\.\d+)?\b", "N", m.group(3))
 
 def print_groups(title, recs, key):
     groups = {}
