@@ -57,9 +57,9 @@ def inspect(tourgen, asset_root, path, timeout_s):
     if r.returncode == 0:
         try:
             j = json.loads(r.stdout)
-            rec.update(status="loaded", triangles=j["triangles"],
-                       bounds={"min": j["bounds_m"]["min"], "max": j["bounds_m"]["max"]})
-        except (ValueError, KeyError) as e:
+            b = j["bounds_m"]  # null for a model of no triangles
+            rec.update(status="loaded", triangles=j["triangles"], bounds=b and {"min": b["min"], "max": b["max"]})
+        except (ValueError, KeyError, TypeError) as e:
             rec.update(status="exit 0, no JSON", error=str(e))
         return rec
     rec["error"] = first_error(err).replace(path, os.path.basename(path))
