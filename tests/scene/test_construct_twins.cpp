@@ -56,6 +56,14 @@ const ConverterDiffers kConverterDiffers[] = {
      "Castle's classic reader does not take a PROTO in a node's list of children and stops there: the twin holds "
      "only the top-level PROTO Crate and none of the instances",
      "will skip the rest of X3D file: .*got keyword \"PROTO\""},
+    {"shape-visible-false.x3dv",
+     "Castle's classic reader does not know X3D 4's Shape.visible and stops at the first one: the twin's scene is "
+     "empty",
+     "will skip the rest of X3D file: .*inside \"Shape\": got \"visible\""},
+    {"shape-visible-false.x3d",
+     "Castle's XML reader does not know X3D 4's Shape.visible and drops the attribute: the classic twin draws the "
+     "hidden shapes",
+     "unhandled X3D XML attribute\\) \"visible\" in node \"Shape\""},
 };
 
 const ConverterDiffers* converterDiffers(const std::string& name) {
