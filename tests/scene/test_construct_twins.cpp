@@ -119,6 +119,14 @@ bool sameGeometry(const Side& a, const Side& b) {
   return true;
 }
 
+/// The deepest folder that holds both `a` and `b` (absolute paths).
+fs::path commonFolder(const fs::path& a, const fs::path& b) {
+  const fs::path ca = fs::weakly_canonical(a), cb = fs::weakly_canonical(b);
+  fs::path out;
+  for (auto i = ca.begin(), k = cb.begin(); i != ca.end() && k != cb.end() && *i == *k; ++i, ++k) out /= *i;
+  return out;
+}
+
 /// A construct file and the twin tovrmlx3d writes of it.
 struct Job {
   fs::path original, twin;
@@ -186,7 +194,10 @@ TEST(ConstructTwins, EveryConstructFileAndItsTwinInTheOtherEncodingGiveTheSameTr
       ADD_FAILURE() << "tovrmlx3d " << j.options << " failed (status " << j.status << "): " << err;
       continue;
     }
-    const Side a = readSide(j.original, constructs), b = readSide(j.twin, constructs);
+    // The twin's asset root holds both folders: its links resolve into the construct folder, and
+    // a file it names that exists nowhere is as missing for it as for the original.
+    const fs::path both = commonFolder(constructs, scratch.dir);
+    const Side a = readSide(j.original, constructs), b = readSide(j.twin, both);
     EXPECT_TRUE(a.loaded) << "a construct file loads: " << a.error;
     if (known) {
       ++listed;

@@ -110,7 +110,9 @@ def survey(tourgen, folder, scratch, rel, timeout_s):
     rec = {"file": rel, "tourgen": inspect(tourgen, folder, path, timeout_s), "vrml1": rel.lower().endswith(".wrl") and vrml1(path)}
     rec["castle"], rec["castle_says"] = castle_twin(path, twin, timeout_s)
     has_twin = rec["castle"] in ("yes", "partly") and not rec["vrml1"]
-    rec["twin"] = inspect(tourgen, folder, twin, timeout_s) if has_twin else None
+    # The twin's asset root holds both trees: its links resolve into FOLDER, and a file it names
+    # that exists nowhere must be as missing for it as for the original (not outside its root).
+    rec["twin"] = inspect(tourgen, os.path.commonpath([folder, scratch]), twin, timeout_s) if has_twin else None
     return rec
 
 def agree(rec):
@@ -132,7 +134,7 @@ def message_kind(rec, r):
     if not m:
         return r["error"]
     where = "" if os.path.basename(m.group(1)).startswith(os.path.basename(rec["file"])) else "[in an inlined file] "
-    return where + re.sub(r"\b\d+(\.\d+)?\b", "N", m.group(3))
+    return where + re.sub(r"(?<![\w.])\d+(\.\d+)?(?![\w.])", "N", m.group(3))
 
 def print_groups(title, recs, key):
     groups = {}
