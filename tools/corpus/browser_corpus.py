@@ -21,7 +21,7 @@ Not run in CI: a survey for the documentation. Each program run is limited to --
 Example (from the repository's top folder, after the build):
   python3 tools/corpus/browser_corpus.py /tmp/s10/demo-models -j 2 --json /tmp/s10/demo-models.json
 """
-import argparse, concurrent.futures, json, os, re, shutil, subprocess, sys, tempfile
+import argparse, concurrent.futures, json, os, re, shutil, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from snapshot import bounds_differ, first_error  # noqa: E402
@@ -76,16 +76,19 @@ def vrml1(path):
     return head.startswith(b"#VRML V1.0") or head.startswith(b"#Inventor")
 
 def run_castle(argv, out_path, timeout_s):
-    """(exit status or None on timeout, stderr lines); one retry when it could not open the file
-    ("Try again": seen once with two tovrmlx3d at a time)."""
-    for attempt in (1, 2):
+    """(exit status or None on timeout, stderr lines); up to two retries, 2 s apart, when it could
+    not open the file ("Try again": seen on grass_flowers.x3d of demo-models within a survey, never
+    when run alone)."""
+    for attempt in (1, 2, 3):
+        if attempt > 1:
+            time.sleep(2)
         try:
             with open(out_path, "wb") as out:
                 r = subprocess.run(argv, stdout=out, stderr=subprocess.PIPE, timeout=timeout_s)
         except subprocess.TimeoutExpired:
             return None, [f"no answer within {timeout_s:g} s"]
         lines = [l.strip() for l in r.stderr.decode(errors="replace").splitlines() if l.strip()]
-        if r.returncode == 0 or attempt == 2 or not any("Try again" in l for l in lines):
+        if r.returncode == 0 or attempt == 3 or not any("Try again" in l for l in lines):
             return r.returncode, lines
 
 def castle_twin(path, twin, timeout_s):
