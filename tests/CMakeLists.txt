@@ -22,7 +22,8 @@ tourgen_test(test_scene
           scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp scene/test_references.cpp
           scene/test_constructs_protos.cpp scene/test_constructs_geometry.cpp scene/test_constructs_vrml.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
-tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp LIBS tourgen::layout PNG::PNG)
+tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp layout/test_height_columns.cpp
+  LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp guide/test_steering.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp observer/test_kernels.cpp LIBS tourgen::observer tourgen::guide)

@@ -11,6 +11,7 @@ add_library(tourgen_layout
   simplify_cgal.cpp
   audit_cgal.cpp
   clearance.cpp
+  height_columns.cpp
   layout.cpp)
 add_library(tourgen::layout ALIAS tourgen_layout)
 target_include_directories(tourgen_layout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
