@@ -1,16 +1,21 @@
 // Slicing 1M triangles into 1000 x 1000 grids (100 m x 100 m at 0.1 m), issue 3 goal:
 // <= 1 s for both layouts together. The scene: 83,334 closed boxes (12 triangles each)
 // of random size 0.2–1.5 m and height 0.3–3 m at positions from a fixed-seed generator,
-// on a 100 m x 100 m floor.
+// on a 100 m x 100 m floor. Also the plant-sized clearance and outlines, and the height
+// columns (the 3D sight model) of the demo factory with lines of sight through them.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "tourgen/layout/clearance.h"
 #include "tourgen/layout/free_space.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/layout/polygons.h"
+#include "tourgen/scene/load.h"
 
 namespace {
 
@@ -150,6 +155,81 @@ void BM_ComponentsAndOutlinesPlant(benchmark::State& state) {
   state.SetLabel("seed " + std::to_string(kSeed) + ", 7040x7040 cells");
 }
 BENCHMARK(BM_ComponentsAndOutlinesPlant)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// The demo factory (models/factory.wrl) and its layout at 0.1 m cells (the columns' frame
+/// and floor), loaded once.
+struct Factory {
+  tourgen::Scene scene;
+  tourgen::Layout layout;
+};
+const Factory& factory() {
+  static const Factory f = [] {
+    tourgen::Diagnostics diag;
+    auto s = tourgen::loadScene(std::string(TOURGEN_SOURCE_DIR) + "/models/factory.wrl", {}, diag);
+    if (!s) std::abort();
+    auto L = tourgen::buildLayout(*s, tourgen::LayoutOptions{}, diag);
+    if (!L) std::abort();
+    return Factory{std::move(*s), std::move(*L)};
+  }();
+  return f;
+}
+
+tourgen::HeightColumns factoryColumns() {
+  const Factory& f = factory();
+  tourgen::Diagnostics diag;
+  auto c = tourgen::buildHeightColumns(f.scene, f.layout.walk_grid, f.layout.floor_y_m, {}, diag);
+  if (!c) std::abort();
+  return std::move(*c);
+}
+
+/// Building the height columns of the demo factory: 0.1 m cells and levels, the default
+/// ceiling (the model's top, at most 8 m above the floor).
+void BM_HeightColumnsFactory(benchmark::State& state) {
+  const Factory& f = factory();
+  tourgen::HeightColumns c;
+  for (auto _ : state) {
+    c = factoryColumns();
+    benchmark::DoNotOptimize(c.bits.data());
+  }
+  state.counters["triangles"] = static_cast<double>(f.scene.triangleCount());
+  state.counters["cells"] = static_cast<double>(c.frame.width) * c.frame.height;
+  state.counters["levels"] = c.levels;
+  state.counters["memory_MB"] = c.memoryBytes() / 1e6;
+  state.counters["occupied_share"] = static_cast<double>(c.occupiedCount()) / (c.bits.size() / c.words * c.levels);
+  state.SetLabel("models/factory.wrl, " + std::to_string(c.frame.width) + "x" + std::to_string(c.frame.height) +
+                 " cells of 0.1 m, " + std::to_string(c.levels) + " levels of 0.1 m");
+}
+BENCHMARK(BM_HeightColumnsFactory)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// 100,000 lines of sight through the factory's columns: a camera anywhere on the map at
+/// 1.2-4.0 m, the guide's chest (1.3 m) 1.2-6.0 m away in any direction (fixed seed).
+void BM_HeightColumnsSightLines100k(benchmark::State& state) {
+  static const tourgen::HeightColumns c = factoryColumns();
+  const tourgen::OccupancyGrid& g = c.frame;
+  const double fy = c.floor_y_m;
+  constexpr int kQueries = 100000;
+  std::vector<tourgen::WorldPoint> cams(kQueries), guides(kQueries);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> u(g.origin_u_m + 6, g.origin_u_m + g.width * g.cell_m - 6),
+      v(g.origin_v_m + 6, g.origin_v_m + g.height * g.cell_m - 6), h(1.2, 4.0), l(1.2, 6.0), a(0, 2 * M_PI);
+  for (int k = 0; k < kQueries; ++k) {
+    const double cu = u(rng), cv = v(rng), len = l(rng), ang = a(rng);
+    cams[k] = {cu, fy + h(rng), -cv};
+    guides[k] = {cu + len * std::cos(ang), fy + 1.3, -(cv + len * std::sin(ang))};
+  }
+  int clear = 0;
+  for (auto _ : state) {
+    clear = 0;
+    for (int k = 0; k < kQueries; ++k) clear += tourgen::sightLineClear(c, cams[k], guides[k]);
+    benchmark::DoNotOptimize(clear);
+  }
+  state.counters["queries"] = kQueries;
+  state.counters["clear_share"] = static_cast<double>(clear) / kQueries;
+  state.counters["per_query"] = benchmark::Counter(kQueries, benchmark::Counter::kIsIterationInvariantRate |
+                                                                 benchmark::Counter::kInvert);
+  state.SetLabel("seed " + std::to_string(kSeed) + ", models/factory.wrl, 0.1 m cells and levels");
+}
+BENCHMARK(BM_HeightColumnsSightLines100k)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 
