@@ -194,6 +194,7 @@ void BM_HeightColumnsFactory(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(f.scene.triangleCount());
   state.counters["cells"] = static_cast<double>(c.frame.width) * c.frame.height;
   state.counters["levels"] = c.levels;
+  state.counters["open_above"] = c.open_above;  // 0: the 8 m bound cut the model
   state.counters["memory_MB"] = c.memoryBytes() / 1e6;
   state.counters["occupied_share"] = static_cast<double>(c.occupiedCount()) / (c.bits.size() / c.words * c.levels);
   state.SetLabel("models/factory.wrl, " + std::to_string(c.frame.width) + "x" + std::to_string(c.frame.height) +

@@ -174,6 +174,11 @@ bool sightLineClear(const HeightColumns& c, const WorldPoint& from, const WorldP
   const double cell = g.cell_m;
   const double u0 = mapU(from.x), v0 = mapV(from.z), u1 = mapU(to.x), v1 = mapV(to.z);
   const double du = u1 - u0, dv = v1 - v0, dy = to.y - from.y;
+  // An end on or off the grid's edge leaves the grid (as below; also keeps NaN and huge
+  // coordinates out of the cell arithmetic).
+  const double U0 = g.origin_u_m, V0 = g.origin_v_m, U1 = U0 + g.width * cell, V1 = V0 + g.height * cell;
+  if (!(std::min(u0, u1) > U0 && std::max(u0, u1) < U1 && std::min(v0, v1) > V0 && std::max(v0, v1) < V1))
+    return false;
   // Column strips the projection spans (a point on a column line touches both columns).
   const double umin = std::min(u0, u1), umax = std::max(u0, u1);
   const double fu0 = (umin - g.origin_u_m) / cell, fu1 = (umax - g.origin_u_m) / cell;

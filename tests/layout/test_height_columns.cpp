@@ -102,6 +102,11 @@ TEST(HeightColumns, LineOverABoxIsBlockedExactlyWhereTheRoundedBoxSaysSo) {
   // A camera at 1.7 m (today's) never sees over it; the floor level is occupied.
   EXPECT_FALSE(sightLineClear(b.c, {0, 1.7, -0.0625}, {10, 1.3, -0.0625}));
   EXPECT_FALSE(sightLineClear(b.c, {0, 0.05, -0.0625}, {1, 0.05, -0.0625}));
+  // Leaving the grid (u from -1 to 12) blocks, an end on its edge too, and so does NaN.
+  EXPECT_TRUE(sightLineClear(b.c, {11, 3.5, -0.0625}, {11.9, 3.5, -0.0625}));
+  EXPECT_FALSE(sightLineClear(b.c, {11, 3.5, -0.0625}, {12, 3.5, -0.0625}));
+  EXPECT_FALSE(sightLineClear(b.c, {11, 3.5, -0.0625}, {1e12, 3.5, -0.0625}));
+  EXPECT_FALSE(sightLineClear(b.c, {11, 3.5, -0.0625}, {std::nan(""), 3.5, -0.0625}));
 }
 
 TEST(HeightColumns, BoxLevelsAndCells) {
