@@ -23,7 +23,8 @@ tourgen_test(test_scene
           scene/test_constructs_protos.cpp scene/test_constructs_geometry.cpp scene/test_constructs_vrml.cpp
           scene/test_construct_twins.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
-tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp LIBS tourgen::layout PNG::PNG)
+tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp layout/test_height_columns.cpp
+  LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp guide/test_steering.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp observer/test_kernels.cpp LIBS tourgen::observer tourgen::guide)
