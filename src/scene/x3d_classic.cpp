@@ -165,46 +165,31 @@ struct Converter {
   /// The nodes of a node-valued field (one, NULL, or a bracketed list), each written as a
   /// child element with `container` as its containerField ("" for none). A list may hold
   /// PROTO and EXTERNPROTO statements (as Castle reads them), written as <ProtoDeclare> /
-  /// <ExternProtoDeclare> among the nodes and known up to the list's end: a prototype of
-  /// the same name outside is hidden until then.
+  /// <ExternProtoDeclare> among the nodes, known from there to the end of the file or of the
+  /// PROTO body that holds them (as Castle and Coin read them).
   bool nodes(const std::string& container, int depth) {
     const Token a = lex.peek();
     if (a.kind != Token::LBracket) return node(container, depth);
     lex.next();
-    Hidden hidden;
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
         lex.next();
-        restore(hidden);
         return true;
       }
       if (t.kind == Token::End) return fail(a.line, "the list of nodes opened here has no ']'");
       if (t.kind == Token::Word && (t.text == "PROTO" || t.text == "EXTERNPROTO")) {
-        if (!localProto(lex.next(), depth, hidden)) return false;
+        if (!localProto(lex.next(), depth)) return false;
         continue;
       }
       if (!node(container, depth)) return false;
     }
   }
 
-  /// The prototypes a PROTO declared inside a node or a list of nodes hides: name -> its
-  /// fields outside (none when there was no such prototype), given back at the end.
-  using Hidden = std::map<std::string, std::optional<std::map<std::string, std::string>>>;
-  /// PROTO or EXTERNPROTO `keyword` inside a node or a list of nodes, its name hidden.
-  bool localProto(const Token& keyword, int depth, Hidden& hidden) {
-    const Token name = lex.peek();
-    if (name.kind == Token::Word && !hidden.count(name.text)) {
-      auto outside = protos.find(name.text);
-      hidden[name.text] = outside == protos.end() ? std::nullopt : std::optional(outside->second);
-    }
+  /// PROTO or EXTERNPROTO `keyword` inside a node or a list of nodes: known from here on,
+  /// after the node too (as Castle and Coin read it), until its enclosing scope ends.
+  bool localProto(const Token& keyword, int depth) {
     return keyword.text == "PROTO" ? proto(keyword, depth) : externProto(keyword, depth);
-  }
-  void restore(Hidden& hidden) {
-    for (auto& [name, fields] : hidden) {
-      if (fields) protos[name] = std::move(*fields);
-      else protos.erase(name);
-    }
   }
 
   /// `access type name [value]`: a PROTO's or EXTERNPROTO's field declaration (`types`
@@ -288,8 +273,10 @@ struct Converter {
     put("</ProtoInterface><ProtoBody>");
     const Token open = lex.next();
     if (open.kind != Token::LBrace) return fail(open.line, "PROTO " + name.text + " needs its body in { } after its fields");
-    defs.emplace_back();  // the body has its own DEF names
+    defs.emplace_back();  // the body has its own DEF names, and its own prototypes
+    const std::map<std::string, std::map<std::string, std::string>> outer = protos;
     if (!statements(depth + 1, true, name)) return false;
+    protos = outer;
     defs.pop_back();
     put("</ProtoBody></ProtoDeclare>");
     return true;
@@ -380,7 +367,6 @@ struct Converter {
     if (!def.empty()) attributes += " DEF=\"" + xmlEscape(def) + "\"";
     attributes += cf;
     std::vector<std::pair<std::string, std::string>> is;  // node field -> prototype field
-    Hidden hidden;  // PROTOs declared in the node's body (VRML97's grammar allows them there)
     for (;;) {
       const Token f = lex.next();
       if (f.kind == Token::RBrace) break;
@@ -392,7 +378,7 @@ struct Converter {
         continue;
       }
       if (f.text == "PROTO" || f.text == "EXTERNPROTO") {  // as a child element, known in the node's body
-        if (!localProto(f, depth + 1, hidden)) return false;
+        if (!localProto(f, depth + 1)) return false;
         continue;
       }
       if (isAccessKeyword(f.text)) {  // a Script's or shader's own fields, as <field>s
@@ -438,7 +424,6 @@ struct Converter {
         put("<connect nodeField=\"" + node_field + "\" protoField=\"" + xmlEscape(proto_field) + "\"/>");
       put("</IS>");
     }
-    restore(hidden);
     pieces[head] = "<" + element + attributes + ">";
     put("</" + element + ">");
     return true;

@@ -178,22 +178,16 @@ std::string defaultValue(const std::string& vrml_type) {
 
 }  // namespace
 
-void Translator::LocalProtos::declaring(const std::string& n) {
-  if (hidden.count(n)) return;
+void Translator::declaringInScope(const std::string& n) {
+  if (scopes.empty() || scopes.back().hidden.count(n)) return;
   auto it = protos.find(n);
-  hidden[n] = it == protos.end() ? std::nullopt : std::optional<Proto>(it->second);
-}
-
-Translator::LocalProtos::~LocalProtos() {
-  for (auto& [n, p] : hidden) {
-    if (p) protos[n] = std::move(*p);
-    else protos.erase(n);
-  }
+  scopes.back().hidden[n] = it == protos.end() ? std::nullopt : std::optional<Proto>(it->second);
 }
 
 bool Translator::protoDeclare(pugi::xml_node e, int depth, bool external) {
   const std::string n = e.attribute("name").value();
   if (n.empty()) return fail(line, std::string("<") + e.name() + "> has no name");
+  declaringInScope(n);
   Proto proto;
   proto.vrml_name = n;
   auto taken = [&](const std::string& v, bool renamed) {
@@ -270,6 +264,10 @@ bool Translator::protoDeclare(pugi::xml_node e, int depth, bool external) {
     if (!node(c, depth + 1, w)) return false;
     statementEnd();
   }
+  for (auto& [name, outer] : scopes.back().hidden) {  // the body's own prototypes end with it
+    if (outer) protos[name] = std::move(*outer);
+    else protos.erase(name);
+  }
   scopes.pop_back();
   bodies.pop_back();
   defined.swap(outer_defined), skipped_defs.swap(outer_skipped);
@@ -339,6 +337,8 @@ bool Translator::nodeValue(pugi::xml_node holder, const std::string& field, Fiel
       if (!hoistedProto(c, depth + 1, local)) return false;
       continue;
     }
+    if (!hoisting.empty() && holder.parent().parent() == hoisting.back() && c.attribute("USE"))
+      if (const pugi::xml_node original = outerDefOfUse(c)) c = original;  // written here too, DEF'd again
     nodes.push_back(c);
   }
   if (type == FieldType::SFNode && nodes.size() > 1)
@@ -431,17 +431,57 @@ void Translator::statementEnd() {
   s.lines.clear();
 }
 
-bool Translator::hoistedProto(pugi::xml_node c, int depth, LocalProtos& local) {
-  const std::string n = c.attribute("name").value();
-  local.declaring(n);
+bool Translator::hoistedProto(pugi::xml_node c, int depth, LocalProtos&) {
   std::string text;
   std::vector<int> lines;
   text.swap(out.vrml), lines.swap(out.x3d_line);
+  hoisting.push_back(c);
   const bool ok = protoDeclare(c, depth, std::string_view(c.name()) == "ExternProtoDeclare");
+  hoisting.pop_back();
   text.swap(out.vrml), lines.swap(out.x3d_line);
   scopes.back().text += text;
   scopes.back().lines.insert(scopes.back().lines.end(), lines.begin(), lines.end());
   return ok;
+}
+
+namespace {
+
+bool isAncestorOf(pugi::xml_node a, pugi::xml_node n) {
+  for (pugi::xml_node p = n; p; p = p.parent())
+    if (p == a) return true;
+  return false;
+}
+
+/// The last element DEF'd `name` before `before` in document order, inside `scope`,
+/// outside the ProtoBodys that do not hold `before` (their DEF names are their own).
+pugi::xml_node lastDefBefore(pugi::xml_node scope, pugi::xml_node before, const std::string& name) {
+  pugi::xml_node found;
+  std::vector<pugi::xml_node> stack;
+  for (pugi::xml_node c = scope.last_child(); c; c = c.previous_sibling()) stack.push_back(c);
+  while (!stack.empty()) {
+    const pugi::xml_node n = stack.back();
+    stack.pop_back();
+    if (n == before) return found;
+    if (n.type() != pugi::node_element) continue;
+    if (std::string_view(n.name()) == "ProtoBody" && !isAncestorOf(n, before)) continue;
+    if (name == n.attribute("DEF").value()) found = n;
+    for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling()) stack.push_back(c);
+  }
+  return found;
+}
+
+}  // namespace
+
+pugi::xml_node Translator::outerDefOfUse(pugi::xml_node use) {
+  const pugi::xml_node declaration = hoisting.back();
+  const std::string u = use.attribute("USE").value();
+  if (lastDefBefore(declaration, use, u)) return {};  // DEF'd in the declaration itself: written before it
+  pugi::xml_node scope = declaration.parent();
+  while (scope && std::string_view(scope.name()) != "ProtoBody") scope = scope.parent();
+  if (!scope) scope = declaration.root();
+  const pugi::xml_node original = lastDefBefore(scope, declaration, u);
+  if (!original || isAncestorOf(original, declaration)) return {};  // the USE's own message says what is wrong
+  return original;
 }
 
 }  // namespace tourgen::x3d_detail

@@ -165,17 +165,25 @@ struct Translator {
     std::size_t text_mark = 0, line_mark = 0;  // the statement's start in out.vrml, out.x3d_line
     std::string text;                          // the PROTOs to put there
     std::vector<int> lines;
+    std::map<std::string, std::optional<Proto>> hidden;  // prototypes declared in it: name -> the one outside
   };
   std::vector<Scope> scopes;  // the file's top, then the body being written
-  /// The prototypes declared among a node's children: known until the node ends, when the
-  /// ones of the same names outside come back.
+  /// What the callers of hoistedProto() hold for the prototypes declared among a node's
+  /// children; these are now known up to the end of the enclosing Scope (as Castle and Coin
+  /// read them), which hoistedProto() notes there, so nothing is kept here.
   struct LocalProtos {
     std::map<std::string, Proto>& protos;
-    std::map<std::string, std::optional<Proto>> hidden;  // name -> the one outside, if any
-    /// Notes the prototype of name `n` outside (or none) before a local one replaces it.
-    void declaring(const std::string& n);
-    ~LocalProtos();
+    std::map<std::string, std::optional<Proto>> unused;
   };
+  std::vector<pugi::xml_node> hoisting;  // the ProtoDeclares being written ahead of their statement
+  /// Notes in the innermost Scope the prototype named `n` outside (or none) before a
+  /// declaration of that name replaces it, for the scope's end to give it back.
+  void declaringInScope(const std::string& n);
+  /// For a USE among the field defaults of the hoisted ProtoDeclare being written: the node
+  /// DEF'd before that declaration (in its scope) it names, which the hoisted text must write
+  /// again (DEF'd again) as its written place comes before that DEF; none when the USE can
+  /// stay one (or is wrong: its own message says so).
+  pugi::xml_node outerDefOfUse(pugi::xml_node use);
 
   /// <ProtoDeclare> / <ExternProtoDeclare> as VRML97's PROTO / EXTERNPROTO statement, named
   /// as in X3D unless a PROTO of that name was written before (Coin keeps a name's first
@@ -215,7 +223,8 @@ struct Translator {
   void statementEnd();
   /// A <ProtoDeclare> or <ExternProtoDeclare> `c` among the nodes of a field: written
   /// before the statement being written (Scope) under a name no PROTO written before has,
-  /// known in `local` (the nodes after it and deeper).
+  /// known from there to the end of that scope (the file, or the PROTO body). A USE in its
+  /// field defaults of a node DEF'd before it is written as that node (outerDefOfUse()).
   bool hoistedProto(pugi::xml_node c, int depth, LocalProtos& local);
 
   // --- X3D 4.0 materials, visible (x3d_appearance.cpp) ---

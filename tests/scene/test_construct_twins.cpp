@@ -54,7 +54,7 @@ const ConverterDiffers kConverterDiffers[] = {
      "will skip the rest of X3D file: .*inside \"DirectionalLight\": got \"range"},
     {"proto-in-children-list.x3dv",
      "Castle's classic reader does not take a PROTO in a node's list of children and stops there: the twin holds "
-     "only the top-level PROTO Crate and none of the instances",
+     "the top-level PROTO Crate and the one instance before the Collision",
      "will skip the rest of X3D file: .*got keyword \"PROTO\""},
     {"shape-visible-false.x3dv",
      "Castle's classic reader does not know X3D 4's Shape.visible and stops at the first one: the twin's scene is "

@@ -1,7 +1,8 @@
 // The X3D front end's prototypes and Script interfaces, one construct a file
 // (tests/data/constructs): a Script's or shader's own fields with IS, X3D's field types in
 // a prototype's interface, IS and fieldValue of fields that are not there, PROTOs declared
-// inside a node, and instances of external prototypes placed by their body's first node.
+// inside a node (known to the end of the file or body; their defaults' USEs), and
+// instances of external prototypes placed by their body's first node.
 // Triangle counts are worked out by hand: a Box is 12 triangles; a Sphere's count is
 // measured once from a Sphere-only control file.
 #include <gtest/gtest.h>
@@ -224,17 +225,18 @@ TEST(ConstructsProtos, AnIsOfAProtoInstanceToAFieldItsPrototypeLacksIsLeftOutWit
   EXPECT_TRUE(strictRefuses(path));
 }
 
-TEST(ConstructsProtos, APrototypeDeclaredInsideANodeIsKnownThereAndDeeperAndHidesTheOuterOne) {
-  // Inside the Collision: the local Crate, a 4 m Box (12) at 0 and a 1 m one (12) at 5;
-  // after it, the file's Crate, a 2 m Box (12) at -5: 36 triangles from x -6 to 5.5.
+TEST(ConstructsProtos, APrototypeDeclaredInsideANodeIsKnownFromThereToTheFilesEnd) {
+  // Before the Collision, the file's Crate: a 2 m Box (12) at -10. From the local Crate on,
+  // inside the Collision and after it, the local one: 4 m Boxes (12) at 0 and 10, a 1 m one
+  // (12) at 5: 48 triangles from x -11 (the file's Crate) to 12 (the local one after).
   for (const char* file : {"proto-in-children.x3d", "proto-in-children.x3dv", "proto-in-children-list.x3dv"}) {
     Diagnostics d;
     auto s = load(construct(file), d);
     ASSERT_TRUE(s) << file << ": " << said(d);
-    EXPECT_EQ(s->triangleCount(), 36u) << file;
+    EXPECT_EQ(s->triangleCount(), 48u) << file;
     const Bounds3f b = s->bounds();
-    EXPECT_FLOAT_EQ(b.min.x, -6.0f) << file << ": the file's Crate after the Collision, not the local one";
-    EXPECT_FLOAT_EQ(b.max.x, 5.5f) << file;
+    EXPECT_FLOAT_EQ(b.min.x, -11.0f) << file << ": the file's Crate before the Collision";
+    EXPECT_FLOAT_EQ(b.max.x, 12.0f) << file << ": the local Crate after the Collision, not the file's";
     EXPECT_FLOAT_EQ(b.max.y, 2.0f) << file << ": the local Crate's 4 m default";
     EXPECT_EQ(d.warningCount(), 0) << file << ": " << said(d);
     LoadOptions strict;
@@ -244,31 +246,85 @@ TEST(ConstructsProtos, APrototypeDeclaredInsideANodeIsKnownThereAndDeeperAndHide
   }
 }
 
-TEST(ConstructsProtos, APrototypeDeclaredInsideANodeOfAPrototypeBodyAndInAScaledFile) {
-  // In a ProtoBody's Group: known to the instance after it (a Box, 12, in mm: 2 mm).
+TEST(ConstructsProtos, APrototypeDeclaredInsideANodeOfAPrototypeBodyEndsWithTheBody) {
+  // In a ProtoBody's Group: known to the instance after the Group in the body (a Box, 12,
+  // in mm: 2 mm); Side, declared in a Group of the file, to the instance after that Group.
   test::ScratchDir dir("protos");
   Diagnostics d;
   auto s = load(dir.write("b.x3d", "<X3D version='3.3'><head><unit category='length' name='mm' conversionFactor='0.001'/>"
                                    "</head><Scene>\n"
                                    "<ProtoDeclare name='Outer'><ProtoBody><Group>\n"
-                                   " <ProtoDeclare name='Inner'><ProtoBody><Shape><Box/></Shape></ProtoBody></ProtoDeclare>\n"
+                                   " <Group><ProtoDeclare name='Inner'><ProtoBody><Shape><Box/></Shape></ProtoBody>"
+                                   "</ProtoDeclare></Group>\n"
                                    " <ProtoInstance name='Inner'/>\n"
                                    "</Group></ProtoBody></ProtoDeclare>\n"
                                    "<Group><ProtoDeclare name='Side'><ProtoBody><Shape><Box size='4 4 4'/></Shape></ProtoBody>"
                                    "</ProtoDeclare></Group>\n"
-                                   "<ProtoInstance name='Outer'/>\n</Scene></X3D>\n"),
+                                   "<ProtoInstance name='Outer'/>\n<ProtoInstance name='Side'/>\n</Scene></X3D>\n"),
                 d);
   ASSERT_TRUE(s) << said(d);
-  EXPECT_EQ(s->triangleCount(), 12u);  // Side is declared and never instanced
-  EXPECT_FLOAT_EQ(s->bounds().max.x, 0.001f);
-  // An instance after the node that declared its prototype has none: refused at its line.
+  EXPECT_EQ(s->triangleCount(), 24u);
+  EXPECT_FLOAT_EQ(s->bounds().min.x, -0.002f) << "Side's 4 mm Box";
+  EXPECT_EQ(d.warningCount(), 0) << said(d);
+  // After the body the prototype declared inside it is gone: in XML an instance is refused
+  // at its line; in the classic encoding the name reads as an unknown node, skipped with a
+  // warning at its line (the Box after it, 12, is drawn), which --strict refuses.
   Diagnostics out;
-  EXPECT_FALSE(load(dir.write("o.x3d", "<X3D version='3.3'><Scene>\n"
-                                       "<Group><ProtoDeclare name='Side'><ProtoBody><Shape><Box/></Shape></ProtoBody>"
-                                       "</ProtoDeclare></Group>\n<ProtoInstance name='Side'/>\n</Scene></X3D>\n"),
+  EXPECT_FALSE(load(dir.write("o.x3d", "<X3D version='3.3'><Scene>\n<ProtoDeclare name='Outer'><ProtoBody><Group>"
+                                       "<ProtoDeclare name='Inner'><ProtoBody><Shape><Box/></Shape></ProtoBody></ProtoDeclare>"
+                                       "</Group></ProtoBody></ProtoDeclare>\n<ProtoInstance name='Inner'/>\n</Scene></X3D>\n"),
                     out));
   ASSERT_EQ(out.errorCount(), 1);
   EXPECT_EQ(out.firstError()->line, 3) << formatDiagnostic(*out.firstError());
+  const std::string classic = dir.write(
+      "o.x3dv", "#X3D V3.3 utf8\nPROFILE Immersive\nPROTO Outer [ ] { Group { PROTO Inner [ ] { Shape { geometry Box { } } } } }\n"
+                "Inner { }\nShape { geometry Box { } }\n");
+  Diagnostics c;
+  auto cs = load(classic, c);
+  ASSERT_TRUE(cs) << said(c);
+  EXPECT_EQ(cs->triangleCount(), 12u);
+  EXPECT_TRUE(warns(c, 4, "<Inner>")) << said(c);
+  EXPECT_TRUE(strictRefuses(classic));
+}
+
+TEST(ConstructsProtos, APrototypeDeclaredInsideANodeMayUseInItsDefaultsANodeDefdBeforeIt) {
+  // Its PROTO is written before the statement, ahead of Part's DEF: the default is written
+  // as the Part DEF'd last before the declaration. Boxes (12 each): Part 2 m at 0, Part 4 m
+  // at 10, First (the 2 m Part) at 50, Second (the 4 m Part) at -50, USE Part (the 4 m one)
+  // at 40: 60 triangles from x -52 to 51.
+  for (const char* file : {"proto-default-uses-earlier-def.x3dv", "proto-default-uses-earlier-def.x3d"}) {
+    Diagnostics d;
+    auto s = load(construct(file), d);
+    ASSERT_TRUE(s) << file << ": " << said(d);
+    EXPECT_EQ(s->triangleCount(), 60u) << file;
+    EXPECT_FLOAT_EQ(s->bounds().min.x, -52.0f) << file << ": Second's default, the second Part";
+    EXPECT_FLOAT_EQ(s->bounds().max.x, 51.0f) << file << ": First's default, the first Part";
+    EXPECT_FLOAT_EQ(s->bounds().max.y, 2.0f) << file;
+    EXPECT_EQ(d.warningCount(), 0) << file << ": " << said(d);
+    LoadOptions strict;
+    strict.strict = true;
+    Diagnostics ds;
+    EXPECT_TRUE(loadScene(construct(file), strict, ds)) << file << ": nothing needed a warning";
+  }
+  test::ScratchDir dir("protos");
+  // A name DEF'd in the default itself stays a USE of that node (a 1 m Box, 12, twice: 24).
+  Diagnostics d;
+  auto s = load(dir.write("own.x3dv", "#X3D V3.3 utf8\nPROFILE Immersive\nDEF Part Shape { geometry Box { size 8 8 8 } }\n"
+                                      "Group { PROTO Pair [ inputOutput MFNode part [ DEF Part Shape { geometry Box "
+                                      "{ size 1 1 1 } } USE Part ] ] { Group { children IS part } } }\n"
+                                      "Transform { translation 20 0 0 children Pair { } }\n"),
+                d);
+  ASSERT_TRUE(s) << said(d);
+  EXPECT_EQ(s->triangleCount(), 36u);
+  EXPECT_FLOAT_EQ(s->bounds().max.x, 20.5f) << "the default's own 1 m Part, not the file's 8 m one";
+  // A USE of a name DEF'd only after the declaration is refused at its line.
+  Diagnostics late;
+  EXPECT_FALSE(load(dir.write("late.x3dv", "#X3D V3.3 utf8\nPROFILE Immersive\nGroup {\n"
+                                           " PROTO P [ inputOutput MFNode part USE Part ] { Group { children IS part } }\n"
+                                           " children DEF Part Shape { geometry Box { } } }\nP { }\n"),
+                    late));
+  ASSERT_EQ(late.errorCount(), 1);
+  EXPECT_EQ(late.firstError()->line, 4) << formatDiagnostic(*late.firstError());
 }
 
 TEST(ConstructsProtos, APrototypeNameDeclaredAgainGivesEachInstanceItsOwnPrototype) {
