@@ -142,7 +142,9 @@ void convertAll(std::vector<Job>& jobs) {
       Job& j = jobs[i];
       const std::string command = "timeout 60 tovrmlx3d '" + j.original.string() + "' " + j.options + " > '" +
                                   j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
-      j.status = std::system(command.c_str());
+      // Up to three tries: on a loaded machine tovrmlx3d has failed once with "Try again"
+      // (a resource it could not get), never twice in a row.
+      for (int attempt = 0; attempt < 3 && (attempt == 0 || j.status != 0); ++attempt) j.status = std::system(command.c_str());
     }
   };
   std::thread a(work), b(work);
