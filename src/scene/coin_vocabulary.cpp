@@ -13,6 +13,7 @@
 #include <Inventor/nodes/SoNode.h>
 
 #include <map>
+#include <string>
 
 namespace tourgen {
 namespace {
@@ -45,6 +46,20 @@ class CoinVocabulary final : public VrmlVocabulary {
     if (f->isOfType(SoSFEnum::getClassTypeId()) || f->isOfType(SoMFEnum::getClassTypeId())) return VrmlValue::Word;
     if (f->isOfType(SoSFString::getClassTypeId()) || f->isOfType(SoMFString::getClassTypeId())) return VrmlValue::Text;
     return VrmlValue::Other;
+  }
+
+  bool isChildNode(const std::string& type) const override {
+    // VRML97's nodes that belong in a node field of their own kind. Inventor nodes Coin
+    // reads in VRML97 files stay children (Coin's own extension).
+    if (!vrml2_) return true;
+    const SoType t = typeOf(type);
+    if (t.isBad() || std::string(t.getName().getString()).rfind("VRML", 0) != 0) return true;
+    for (const char* kind : {"VRMLGeometry", "VRMLMaterial", "VRMLAppearance", "VRMLTexture", "VRMLTextureTransform",
+                             "VRMLCoordinate", "VRMLColor", "VRMLNormal", "VRMLTextureCoordinate", "VRMLFontStyle"}) {
+      const SoType k = SoType::fromName(SbName(kind));
+      if (!k.isBad() && t.isDerivedFrom(k)) return false;
+    }
+    return true;
   }
 
   bool externProtoFound(const std::vector<std::string>& urls) const override { return found_(urls); }

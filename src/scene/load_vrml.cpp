@@ -565,6 +565,10 @@ void warnAboutSkipped(const LenientReport& r, const std::string& path, const std
   for (const auto& [keyword, c] : r.statements)
     said.push_back({c.first_line, "skipped " + plural(c.count, keyword + " statement") + first(c.first_line) +
                                       " (X3D's, not VRML97's; they add no geometry)"});
+  for (const auto& [type, c] : r.non_children)
+    said.push_back({c.first_line, "left out " + plural(c.count, type + " node") + " in a grouping node's children" +
+                                      first(c.first_line) + ": a " + type +
+                                      " is not a child node (it belongs in a node field of its own kind)"});
   if (r.uses.count > 0)
     said.push_back({r.uses.first_line, "left out " + plural(r.uses.count, "USE") +
                                            " of nodes DEF'd on or inside a node skipped here" + first(r.uses.first_line)});
@@ -576,31 +580,35 @@ void warnAboutSkipped(const LenientReport& r, const std::string& path, const std
 /// the node types it skipped, those in a geometry field counted apart, the fields it
 /// ignored, and its notices.
 void warnAboutX3dSkips(const X3dTranslation& x3d, const std::string& path, ReadContext& ctx) {
+  std::vector<std::pair<int, std::string>> said;
   for (const auto& [type, s] : x3d.skipped) {
     auto g = x3d.skipped_geometry.find(type);
     const int in_shape = g == x3d.skipped_geometry.end() ? 0 : g->second.count;
     ctx.skipped_geometry_nodes += in_shape;
     if (in_shape > 0)
-      ctx.diag->warning(path, g->second.first_line,
+      said.push_back({g->second.first_line,
                         "skipped " + std::to_string(in_shape) + " <" + type + "> geometry node" + (in_shape == 1 ? "" : "s") +
                             ", first at line " + std::to_string(g->second.first_line) +
                             ": the X3D front end does not read this node type, so the model lacks " +
-                            (in_shape == 1 ? "its" : "their") + " triangles");
+                            (in_shape == 1 ? "its" : "their") + " triangles"});
     if (s.count > in_shape)
-      ctx.diag->warning(path, s.first_line,
+      said.push_back({s.first_line,
                         "skipped " + std::to_string(s.count - in_shape) + " <" + type + "> node" +
                             (s.count - in_shape == 1 ? "" : "s") + " (first at line " + std::to_string(s.first_line) +
-                            "): the X3D front end does not read " + (s.count - in_shape == 1 ? "it" : "them") + " yet");
+                            "): the X3D front end does not read " + (s.count - in_shape == 1 ? "it" : "them") + " yet"});
   }
   for (const auto& [key, s] : x3d.ignored)
-    ctx.diag->warning(path, s.first_line,
+    said.push_back({s.first_line,
                       "ignored field " + key.second + " on " + key.first + " " +
                           (s.count == 1 ? std::string("once") : std::to_string(s.count) + " times") + ", first at line " +
-                          std::to_string(s.first_line) + " (not an X3D field of " + key.first + ")");
+                          std::to_string(s.first_line) + " (not an X3D field of " + key.first + ")"});
   for (const auto& [message, s] : x3d.notices)
-    ctx.diag->warning(path, s.first_line,
+    said.push_back({s.first_line,
                       message + " (" + (s.count == 1 ? std::string("once") : std::to_string(s.count) + " times") +
-                          ", first at line " + std::to_string(s.first_line) + ")");
+                          ", first at line " + std::to_string(s.first_line) + ")"});
+  // In the order of their lines, as the lenient pass says its own (--strict names the first).
+  std::stable_sort(said.begin(), said.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [line, text] : said) ctx.diag->warning(path, line, text);
 }
 
 /// The text of `path` as VRML97 (or VRML 1.0, Inventor) text in `bytes`: read whole and

@@ -39,6 +39,7 @@ struct Pass {
   std::map<std::string, std::map<std::string, VrmlValue>> protos;  // PROTO / EXTERNPROTO -> fields
   std::set<std::string> missing_protos;                          // EXTERNPROTOs not found
   std::set<std::string> removed_defs;                            // DEF names of removed nodes
+  bool children_next = false;  // the next node() stands in a grouping field (taken and reset by it)
   bool broken = false;                                           // malformed: stop here
 
   static void count(LenientReport::Count& c, int line) {
@@ -126,6 +127,7 @@ struct Pass {
   /// noted, nothing counted.
   bool node(int depth, bool in_geometry, bool& removed, std::size_t& end, bool inside_removed = false) {
     removed = false;
+    const bool in_children = std::exchange(children_next, false);
     Token t = lex.next();
     if (t.kind != Token::Word) return stop();
     const std::size_t begin = t.begin;
@@ -156,7 +158,8 @@ struct Pass {
     const std::string& type = t.text;
     const bool known = protos.count(type) > 0 || (!missing_protos.count(type) && vocab.knowsNode(type) &&
                                                   !vocab.leftOutSilently(type));
-    if (known && !inside_removed) {
+    const bool non_child = in_children && known && !protos.count(type) && !vocab.isChildNode(type);
+    if (known && !inside_removed && !non_child) {
       if (!def.empty()) removed_defs.erase(def);  // a name DEF'd again
       return body(type, depth, end);
     }
@@ -167,6 +170,10 @@ struct Pass {
     if (inside_removed) return true;
     removed = true;
     blank(begin, end);
+    if (non_child) {
+      count(report.non_children[type], t.line);
+      return true;
+    }
     if (vocab.leftOutSilently(type) && !missing_protos.count(type)) return true;
     if (missing_protos.count(type)) ++report.extern_protos[type].count;  // its line: the declaration's
     else count(report.nodes[type], t.line);
@@ -223,22 +230,25 @@ struct Pass {
         std::size_t node_end = f.end;
         if (lex.peek().kind == Token::LBracket) {  // written as a list of one
           lex.next();
-          if (!nodeList(depth, f.text == "geometry", node_end)) return false;
+          if (!nodeList(depth, f.text == "geometry", node_end, f.text == "proxy")) return false;
           continue;
         }
+        children_next = f.text == "proxy";
         if (!node(depth + 1, f.text == "geometry", removed, node_end)) return false;
         if (removed) blank(f.begin, node_end);  // the field takes its default (NULL)
         continue;
       }
       if (kind == VrmlValue::Nodes) {
+        const bool grouping = f.text == "children" || f.text == "choice" || f.text == "level";
         if (lex.peek().kind == Token::LBracket) {
           lex.next();
           std::size_t list_end = f.end;
-          if (!nodeList(depth, false, list_end)) return false;
+          if (!nodeList(depth, false, list_end, grouping)) return false;
           continue;
         }
         bool removed = false;
         std::size_t node_end = f.end;
+        children_next = grouping;
         if (!node(depth + 1, false, removed, node_end)) return false;
         if (removed) blank(f.begin, node_end);
         continue;
@@ -251,8 +261,9 @@ struct Pass {
     }
   }
 
-  /// The nodes of a [ list ] after its '['; each unknown one blanked on its own.
-  bool nodeList(int depth, bool in_geometry, std::size_t& end) {
+  /// The nodes of a [ list ] after its '['; each unknown one blanked on its own, and in a
+  /// grouping field (`grouping`) each that is no child node.
+  bool nodeList(int depth, bool in_geometry, std::size_t& end, bool grouping = false) {
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
@@ -261,6 +272,7 @@ struct Pass {
       }
       if (t.kind != Token::Word) return stop();
       bool removed = false;
+      children_next = grouping;
       if (!node(depth + 1, in_geometry, removed, end)) return false;
     }
   }

@@ -5,7 +5,9 @@
 // with its whole subtree (and every USE and ROUTE of the names DEF'd in it); a field a
 // node does not have, with its value (on built-in nodes and on PROTO instances); an
 // EXTERNPROTO none of whose URLs is a local file, with its instances; X3D's IMPORT and
-// EXPORT statements (Castle writes them into .wrl files). It counts what it
+// EXPORT statements (Castle writes them into .wrl files); a built-in node that is no child
+// node (a Material, a Box) in a grouping node's children, which Coin would keep (and draw,
+// a geometry node) and other browsers leave out. It counts what it
 // removed for the warnings. Blanking keeps every line break, so every line number after
 // the pass is the file's own. Nodes and fields declared by the file's PROTOs and
 // EXTERNPROTOs are known; so are an Inventor node's own `fields [ ... ]`.
@@ -41,6 +43,12 @@ struct VrmlVocabulary {
   /// The field `field` of built-in node `type`; Other (never Unknown) for a type whose
   /// fields cannot be listed.
   virtual VrmlValue fieldOf(const std::string& type, const std::string& field) const = 0;
+  /// Whether built-in node `type` may stand in a grouping node's children (VRML97: not a
+  /// geometry node, Material, Appearance, texture, Coordinate, Color, Normal, ...).
+  virtual bool isChildNode(const std::string& type) const {
+    (void)type;
+    return true;
+  }
   /// True when one of an EXTERNPROTO's URLs names a local file.
   virtual bool externProtoFound(const std::vector<std::string>& urls) const = 0;
 };
@@ -55,10 +63,12 @@ struct LenientReport {
   std::map<std::pair<std::string, std::string>, Count> fields;  ///< (node type, field) -> ignored
   std::map<std::string, Count> extern_protos;    ///< EXTERNPROTO not found -> its declaration line, instances
   std::map<std::string, Count> statements;       ///< X3D's IMPORT / EXPORT in a VRML97 file -> skipped
+  std::map<std::string, Count> non_children;     ///< built-in type that is no child node, in children -> left out
   Count uses;  ///< USEs of a node that was removed, or that stood inside one (an EXTERNPROTO's instance too)
   int geometryNodes() const;                     ///< skipped nodes that stood in a geometry field
   bool empty() const {
-    return nodes.empty() && fields.empty() && extern_protos.empty() && statements.empty() && uses.count == 0;
+    return nodes.empty() && fields.empty() && extern_protos.empty() && statements.empty() && non_children.empty() &&
+           uses.count == 0;
   }
 };
 

@@ -246,22 +246,10 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
       }
       continue;
     }
-    // A node fits a field that is its own kind: a geometry node in "geometry", a Material in
-    // "material", any child node (its default field is "children") in a grouping field.
-    // Coin crashed on a Box given as a Shape's appearance.
-    const bool grouping = field == "children" || field == "choice" || field == "level" || field == "proxy";
-    if ((type == FieldType::SFNode || type == FieldType::MFNode) && !c.attribute("USE") &&
-        (grouping ? ci.container != "children" : ci.container != field)) {
-      line = lineOfOffset(c.offset_debug());
-      return fail(line, "<" + std::string(c.name()) + "> cannot be the " + field + " of <" + name + ">" +
-                            (cf ? " (its containerField)" : "") + "; it belongs in a field \"" +
-                            std::string(ci.container) + "\"");
-    }
-    if (type != FieldType::SFNode && type != FieldType::MFNode) {
-      line = lineOfOffset(c.offset_debug());
-      return fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +
-                            (cf ? "containerField=\"" + container + "\" is" : "its default field \"" + container + "\" is") +
-                            " not a node field of " + name + (cf ? "" : "; give it a containerField") + containerNote(c));
+    switch (placement(name, c, ci, container, field, type)) {
+      case Placement::Fits: break;
+      case Placement::LeftOut: skipDefsOf(c); continue;
+      case Placement::Refused: return false;
     }
     auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == field; });
     if (it == fields.end()) fields.push_back({field, {c}});
@@ -296,6 +284,50 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
   line = lineOfOffset(e.offset_debug());
   emit("}");
   return !failed;
+}
+
+Translator::Placement Translator::placement(const std::string& name, pugi::xml_node c, const x3d::NodeInfo& ci,
+                                             const std::string& container, const std::string& field, FieldType type) {
+  const pugi::xml_attribute cf = c.attribute("containerField");
+  const int at = lineOfOffset(c.offset_debug());
+  // A field the parent has in no X3D version (an extension, such as Castle's Appearance
+  // receiveShadows, or a misspelling): a browser skips what it does not know. An external
+  // prototype's instance whose default field is not known (its file unread) is refused, saying why.
+  const bool unknown_default = !cf && !containerNote(c).empty();
+  if (!x3d::isX3dField(name, container) && !unknown_default) {
+    out.notice(cf ? "left out <" + std::string(c.name()) + "> with containerField=\"" + container + "\": <" + name +
+                        "> has no field \"" + container + "\" (an extension or a misspelling)"
+                  : "left out <" + std::string(c.name()) + ">: its default field \"" + container + "\" is no field of <" +
+                        name + "> (give it a containerField <" + name + "> has)",
+               at);
+    return Placement::LeftOut;
+  }
+  // A node fits a field that is its own kind: a geometry node in "geometry", a Material in
+  // "material", any child node (its default field is "children") in a grouping field. A
+  // node that is no child node in a grouping field is left out, as browsers do; one in
+  // another node field is refused (Coin crashed on a Box given as a Shape's appearance).
+  const bool grouping = field == "children" || field == "choice" || field == "level" || field == "proxy";
+  if ((type == FieldType::SFNode || type == FieldType::MFNode) && !c.attribute("USE") &&
+      (grouping ? ci.container != "children" : ci.container != field)) {
+    if (grouping) {
+      out.notice("left out <" + std::string(c.name()) + "> in the " + field + " of <" + name + ">: it is not a child node " +
+                     "(it belongs in a field \"" + std::string(ci.container) + "\")",
+                 at);
+      return Placement::LeftOut;
+    }
+    line = at;
+    fail(line, "<" + std::string(c.name()) + "> cannot be the " + field + " of <" + name + ">" +
+                   (cf ? " (its containerField)" : "") + "; it belongs in a field \"" + std::string(ci.container) + "\"");
+    return Placement::Refused;
+  }
+  if (type != FieldType::SFNode && type != FieldType::MFNode) {
+    line = at;
+    fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +
+                   (cf ? "containerField=\"" + container + "\" is" : "its default field \"" + container + "\" is") +
+                   " not a node field of " + name + (cf ? "" : "; give it a containerField") + containerNote(c));
+    return Placement::Refused;
+  }
+  return Placement::Fits;
 }
 
 bool Translator::attributes(pugi::xml_node e, const std::string& name, std::string_view vrml,

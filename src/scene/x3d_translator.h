@@ -124,6 +124,13 @@ struct Translator {
   /// `connected` by IS left out, and the fields its X3D 4.0 material implies (materialFields).
   bool attributes(pugi::xml_node e, const std::string& name, std::string_view vrml,
                   const std::function<bool(std::string_view)>& connected);
+  /// Whether child `c` (node info `ci`) of <`name`> goes into its `container` (VRML97
+  /// `field`, of `type`): it fits; it is left out, with a notice (a field `name` has in no
+  /// X3D version, or a node that is no child node in a grouping field); or it is refused,
+  /// with one error (a node of another kind in a node field, or a field that holds no nodes).
+  enum class Placement { Fits, LeftOut, Refused };
+  Placement placement(const std::string& name, pugi::xml_node c, const x3d::NodeInfo& ci, const std::string& container,
+                      const std::string& field, FieldType type);
 
   // --- DEF and USE (x3d_translate.cpp) ---
   std::set<std::string> defined;       // DEF names so far (X3D: a USE follows its DEF)

@@ -8,6 +8,8 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "../../src/scene/x3d_translate.h"  // the translation's text (test-only)
 #include "test_paths.h"
@@ -226,6 +228,113 @@ TEST(ConstructsVrml, X3dDefNamesAreRenamedInsidePrototypesAndOnTheirInstancesToo
   std::multiset<std::string> expected{"a-b", "é.1", "a:b", "é", "_"};
   for (int k = 0; k < 10; ++k) expected.insert("a b");
   EXPECT_EQ(names, expected);
+}
+
+TEST(ConstructsVrml, AChildInAFieldItsParentHasInNoX3dVersionIsLeftOutWithAWarning) {
+  // Castle's Appearance receiveShadows (a SpotLight, DEF'd beside the Shape and USE'd there
+  // in classic X3D; given there in XML): left out, once, the rest kept: the Box, 12; the
+  // classic file keeps its light. --strict refuses at the line of the field.
+  struct Case {
+    const char* file;
+    int line;
+    std::size_t lights;
+  };
+  for (const Case& c : {Case{"containerfield-unknown.x3dv", 8, 1}, Case{"containerfield-unknown.x3d", 7, 0}}) {
+    SCOPED_TRACE(c.file);
+    Diagnostics d;
+    const auto s = load(construct(c.file), d);
+    ASSERT_TRUE(s) << errorOf(d);
+    EXPECT_EQ(s->triangleCount(), 12u);
+    EXPECT_EQ(s->lights.size(), c.lights);
+    ASSERT_EQ(d.warningCount(), 1);
+    EXPECT_EQ(d.warnings()[0].line, c.line);
+    EXPECT_EQ(d.warnings()[0].message,
+              "left out <SpotLight> with containerField=\"receiveShadows\": <Appearance> has no field \"receiveShadows\" "
+              "(an extension or a misspelling) (once, first at line " + std::to_string(c.line) + ")");
+    Diagnostics strict;
+    EXPECT_FALSE(load(construct(c.file), strict, true));
+    ASSERT_TRUE(strict.firstError());
+    EXPECT_EQ(strict.firstError()->line, c.line);
+  }
+  // A misspelt containerField on a Shape's Box: that Box left out, the other Shape's kept.
+  Diagnostics d;
+  const std::string typo = test::sourcePath("tests/data/x3d_unknown_containerfield.x3d");
+  const auto s = load(typo, d);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 12u);
+  ASSERT_EQ(d.warningCount(), 1);
+  EXPECT_EQ(d.warnings()[0].line, 5);
+  EXPECT_EQ(warningsSaying(d, "containerField=\"shapeOfThings\": <Shape> has no field \"shapeOfThings\""), 1);
+  Diagnostics strict;
+  EXPECT_FALSE(load(typo, strict, true));
+  // The boundary: a node field of the wrong kind (a Box as a Shape's appearance) and a
+  // field that holds no nodes are still refused, with one error.
+  const test::ScratchDir dir("containerfield");
+  const std::string head = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<X3D profile=\"Interchange\" version=\"3.3\"><Scene>\n";
+  for (const auto& [text, words] : std::vector<std::pair<std::string, std::string>>{
+           {"<Shape><Box containerField='appearance'/></Shape>", "<Box> cannot be the appearance of <Shape>"},
+           {"<Transform><Shape containerField='translation'><Box/></Shape></Transform>",
+            "containerField=\"translation\" is not a node field of Transform"}}) {
+    Diagnostics e;
+    EXPECT_FALSE(load(dir.write("w.x3d", head + text + "\n</Scene></X3D>\n"), e)) << text;
+    ASSERT_EQ(e.errorCount(), 1) << text;
+    EXPECT_EQ(e.firstError()->line, 3);
+    EXPECT_NE(e.firstError()->message.find(words), std::string::npos) << errorOf(e);
+  }
+}
+
+/// The line of the one warning of `d` whose message holds `words` (0 when none, -1 when several).
+int lineOfWarning(const Diagnostics& d, const std::string& words) {
+  int line = 0;
+  for (const Diagnostic& w : d.warnings())
+    if (w.message.find(words) != std::string::npos) line = line == 0 ? w.line : -1;
+  return line;
+}
+
+TEST(ConstructsVrml, ANodeThatIsNoChildNodeInAGroupsChildrenIsLeftOutWithAWarning) {
+  // X3D XML: a Material and a Box (their default fields, which a Transform lacks) and an
+  // Appearance given containerField="children", beside a Shape with a Box: the Shape's 12
+  // triangles only, three warnings at their lines; --strict refuses at the first.
+  Diagnostics d;
+  const auto s = load(construct("non-child-in-children.x3d"), d);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 12u);
+  EXPECT_EQ(d.warningCount(), 3);
+  EXPECT_EQ(lineOfWarning(d, "left out <Material>: its default field \"material\" is no field of <Transform>"), 5);
+  EXPECT_EQ(lineOfWarning(d, "left out <Box>: its default field \"geometry\" is no field of <Transform>"), 7);
+  EXPECT_EQ(lineOfWarning(d, "left out <Appearance> in the children of <Transform>: it is not a child node"), 8);
+  Diagnostics strict;
+  EXPECT_FALSE(load(construct("non-child-in-children.x3d"), strict, true));
+  ASSERT_TRUE(strict.firstError());
+  EXPECT_EQ(strict.firstError()->line, 5);
+  // VRML97: Coin would keep both, and draw the Box (24 triangles); left out as in X3D.
+  Diagnostics v;
+  const auto w = load(construct("non-child-in-children.wrl"), v);
+  ASSERT_TRUE(w) << errorOf(v);
+  EXPECT_EQ(w->triangleCount(), 12u);
+  EXPECT_EQ(v.warningCount(), 2);
+  EXPECT_EQ(lineOfWarning(v, "left out 1 Material node in a grouping node's children, first at line 5"), 5);
+  EXPECT_EQ(lineOfWarning(v, "left out 1 Box node in a grouping node's children, first at line 7"), 7);
+  Diagnostics vs;
+  EXPECT_FALSE(load(construct("non-child-in-children.wrl"), vs, true));
+  // The boundary: the same nodes in their own fields, a child node in a Switch's choice and
+  // an Inventor node (Coin's extension) in children, and a DEF'd Material USE'd in its
+  // Shape's Appearance after a left-out copy: two Boxes and a Cube, 36; the USE of the
+  // left-out DEF is left out too, said.
+  const test::ScratchDir dir("non_child");
+  Diagnostics b;
+  const auto t = load(dir.write("b.wrl", "#VRML V2.0 utf8\n"
+                                         "Transform { children [ Shape { appearance Appearance { material Material { } } "
+                                         "geometry Box { } } ] }\n"
+                                         "Switch { whichChoice 0 choice [ Shape { geometry Box { } } ] }\n"
+                                         "Group { children [ Cube { } DEF M Material { } ] }\n"
+                                         "Shape { appearance Appearance { material USE M } }\n"),
+                      b);
+  ASSERT_TRUE(t) << errorOf(b);
+  EXPECT_EQ(t->triangleCount(), 36u);
+  EXPECT_EQ(lineOfWarning(b, "left out 1 Material node in a grouping node's children"), 4);
+  EXPECT_EQ(lineOfWarning(b, "left out 1 USE"), 5);
+  EXPECT_EQ(b.warningCount(), 2);
 }
 
 TEST(ConstructsVrml, AValidFileOfNoTrianglesIsRefusedUnlessTheLoadAllowsAnEmptyScene) {

@@ -441,7 +441,6 @@ TEST(LoadX3d, BadFilesAreOneErrorAtTheLineNamingTheElement) {
       {"x3d_use_undefined.x3d", 5, "<Shape USE=\"Pallet\">"},
       {"x3d_inline_cycle.x3d", 5, "includes itself"},
       {"x3d_sfvec3f_two_values.x3d", 5, "translation"},
-      {"x3d_unknown_containerfield.x3d", 5, "containerField=\"shapeOfThings\" is not a node field of Shape"},
       {"x3d_wrong_containerfield.x3d", 5, "<Box> cannot be the appearance of <Shape>"},
       {"x3d_billion_laughs.x3d", 3, "the DOCTYPE declares entities"},
       {"x3d_bad_number.x3d", 5, "radius"},
