@@ -62,6 +62,17 @@ class CoinVocabulary final : public VrmlVocabulary {
     return true;
   }
 
+  std::string fieldDefault(const std::string& type, const std::string& field) const override {
+    SoNode* n = instance(type);
+    SoField* f = n ? n->getField(SbName(field.c_str())) : nullptr;
+    if (!f) return "";
+    SbString value;
+    f->get(value);
+    std::string text = value.getString();
+    if (text.find_first_not_of(" \t\n") == std::string::npos) text = "[ ]";  // an empty multiple-value field
+    return text;
+  }
+
   bool externProtoFound(const std::vector<std::string>& urls) const override { return found_(urls); }
 
  private:

@@ -2,6 +2,8 @@
 // follows statements, nodes and field values, and records the byte ranges to blank.
 #include "vrml_lenient.h"
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 
 #include "vrml_tokens.h"
@@ -41,6 +43,11 @@ struct Pass {
   std::set<std::string> removed_defs;                            // DEF names of removed nodes
   bool children_next = false;  // the next node() stands in a grouping field (taken and reset by it)
   bool broken = false;                                           // malformed: stop here
+  struct Rewrite {
+    std::size_t from, to;
+    std::string text;
+  };
+  std::vector<Rewrite> rewrites;  // EXTERNPROTOs of built-in nodes, written as PROTOs (applied last)
 
   static void count(LenientReport::Count& c, int line) {
     if (c.count++ == 0) c.first_line = line;
@@ -308,12 +315,14 @@ struct Pass {
   }
 
   /// A PROTO's (`with_values`) or EXTERNPROTO's [ declarations ], their fields' kinds noted.
-  bool interfaceDeclarations(bool with_values, int depth, std::map<std::string, VrmlValue>& fields) {
+  bool interfaceDeclarations(bool with_values, int depth, std::map<std::string, VrmlValue>& fields,
+                             std::vector<std::array<std::string, 3>>* listed = nullptr) {
     if (lex.next().kind != Token::LBracket) return false;
     for (;;) {
       const Token t = lex.next();
       if (t.kind == Token::RBracket) return true;
       if (t.kind != Token::Word || !vrml_text::isAccessKeyword(t.text)) return false;
+      if (listed) listed->push_back({t.text, lex.peek().text, lex.peek(2).text});  // access, type, name
       if (!declaration(t, with_values, depth, &fields)) return false;
     }
   }
@@ -329,12 +338,15 @@ struct Pass {
     return statements(depth + 1, true);
   }
 
-  /// EXTERNPROTO name [ declarations ] urls: kept when a URL names a local file; blanked
-  /// otherwise, and its instances with it.
+  /// EXTERNPROTO name [ declarations ] urls: kept when a URL names a local file; else,
+  /// when a URN names a built-in node, rewritten as a PROTO whose body is that node, its
+  /// fields given by IS (their defaults the node's own); blanked otherwise, and its
+  /// instances with it.
   bool externProto(const Token& keyword) {
     const Token name = lex.next();
     std::map<std::string, VrmlValue> fields;
-    if (name.kind != Token::Word || !interfaceDeclarations(false, 0, fields)) return stop();
+    std::vector<std::array<std::string, 3>> listed;
+    if (name.kind != Token::Word || !interfaceDeclarations(false, 0, fields, &listed)) return stop();
     std::vector<std::string> urls;
     std::size_t end = 0;
     Token u = lex.next();
@@ -357,12 +369,47 @@ struct Pass {
       missing_protos.erase(name.text);
       return true;
     }
+    if (const std::string type = builtInOfUrns(urls); !type.empty()) {  // a URN naming a built-in node
+      std::string body = "PROTO " + name.text + " [";
+      std::string is;
+      for (const auto& [access, value_type, field] : listed) {
+        const bool valued = access == "field" || access == "exposedField";
+        const std::string value = valued ? vocab.fieldDefault(type, field) : "";
+        if (valued && value.empty()) {  // a field the node has not: not carried, its values ignored
+          fields.erase(field);
+          count(report.fields[{type, field}], keyword.line);
+          continue;
+        }
+        body += " " + access + " " + value_type + " " + field + (valued ? " " + value : "");
+        if (valued) is += " " + field + " IS " + field;  // events: not connected (nothing runs)
+      }
+      body += " ] { " + type + " {" + is + " } }";
+      const std::size_t lines = static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(keyword.begin),
+                                                                   text.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+      rewrites.push_back({keyword.begin, end, body + std::string(lines, '\n')});
+      protos[name.text] = fields;
+      missing_protos.erase(name.text);
+      return true;
+    }
     protos.erase(name.text);
     missing_protos.insert(name.text);
     LenientReport::Count& c = report.extern_protos[name.text];
     if (c.first_line == 0) c.first_line = keyword.line;
     blank(keyword.begin, end);
     return true;
+  }
+
+  /// The built-in node type the first URN of `urls` that names one names
+  /// ("urn:web3d:vrml97:node:Transform", "urn:web3d:x3d:node:Transform"): "" when none does.
+  std::string builtInOfUrns(const std::vector<std::string>& urls) const {
+    for (const std::string& url : urls)
+      for (const char* prefix : {"urn:web3d:vrml97:node:", "urn:web3d:x3d:node:"}) {
+        const std::string p = prefix;
+        if (url.rfind(p, 0) != 0) continue;
+        const std::string type = url.substr(p.size());
+        if (!type.empty() && !protos.count(type) && vocab.knowsNode(type)) return type;
+      }
+    return "";
   }
 
   /// ROUTE a.b TO c.d: blanked when it names a removed node.
@@ -437,6 +484,8 @@ void stripUnknownVrml(std::string& text, const VrmlVocabulary& vocab, int max_de
     for (std::size_t i = from; i < to && i < text.size(); ++i)
       if (text[i] != '\n') text[i] = ' ';
   for (std::size_t at : pass.nulls) text.replace(at, 4, "NULL");
+  // Last, from the end (the offsets before each stay true): EXTERNPROTOs of built-in nodes.
+  for (auto r = pass.rewrites.rbegin(); r != pass.rewrites.rend(); ++r) text.replace(r->from, r->to - r->from, r->text);
 }
 
 }  // namespace tourgen

@@ -49,6 +49,12 @@ struct VrmlVocabulary {
     (void)type;
     return true;
   }
+  /// The default value of field `field` of built-in node `type` as VRML text ("1 1 1",
+  /// "[ ]", "NULL"); "" when the node has no such field.
+  virtual std::string fieldDefault(const std::string& type, const std::string& field) const {
+    (void)type, (void)field;
+    return "";
+  }
   /// True when one of an EXTERNPROTO's URLs names a local file.
   virtual bool externProtoFound(const std::vector<std::string>& urls) const = 0;
 };

@@ -337,6 +337,37 @@ TEST(ConstructsVrml, ANodeThatIsNoChildNodeInAGroupsChildrenIsLeftOutWithAWarnin
   EXPECT_EQ(b.warningCount(), 2);
 }
 
+TEST(ConstructsVrml, AnExternprotoWhoseUrnNamesABuiltInNodeIsThatNode) {
+  // A Transform (past a URL that is no file) and a Box by URN, with their fields: a
+  // 2 x 4 x 6 Box at x = 5 and a default one, 24 triangles, no warning.
+  Diagnostics d;
+  const auto s = load(construct("extern-proto-built-in-urn.wrl"), d, true);
+  ASSERT_TRUE(s) << errorOf(d);
+  EXPECT_EQ(s->triangleCount(), 24u);
+  const Bounds3f b = s->bounds();
+  EXPECT_FLOAT_EQ(b.min.x, -1.0f);
+  EXPECT_FLOAT_EQ(b.max.x, 6.0f);
+  EXPECT_FLOAT_EQ(b.min.y, -2.0f);
+  EXPECT_FLOAT_EQ(b.max.z, 3.0f);
+  EXPECT_EQ(d.warningCount(), 0);
+  // The boundary: a URN of a node type no reader knows is no file here (its instance left
+  // out, said), and a declared field the built-in node has not is ignored, said: the Box, 12.
+  const test::ScratchDir dir("urn");
+  Diagnostics e;
+  const auto t = load(dir.write("u.wrl", "#VRML V2.0 utf8\n"
+                                         "EXTERNPROTO Frob [ field SFFloat f ] \"urn:web3d:vrml97:node:Frobnicator\"\n"
+                                         "EXTERNPROTO Crate [ field SFVec3f size field SFFloat heft ] \"urn:web3d:vrml97:node:Box\"\n"
+                                         "Frob { f 1 }\n"
+                                         "Shape { geometry Crate { heft 3 } }\n"),
+                      e);
+  ASSERT_TRUE(t) << errorOf(e);
+  EXPECT_EQ(t->triangleCount(), 12u);
+  EXPECT_EQ(lineOfWarning(e, "EXTERNPROTO Frob at line 2: none of its URLs names a file here; skipped 1 instance"), 2);
+  EXPECT_EQ(lineOfWarning(e, "ignored field heft on Box"), 3);
+  EXPECT_EQ(lineOfWarning(e, "ignored field heft on Crate"), 5);
+  EXPECT_EQ(e.warningCount(), 3);
+}
+
 TEST(ConstructsVrml, AValidFileOfNoTrianglesIsRefusedUnlessTheLoadAllowsAnEmptyScene) {
   // A PROTO never instantiated (VRML97), a Background (X3D XML), lines and points (classic
   // X3D). By default: one error, as before. allow_empty (inspect): an empty scene and a
