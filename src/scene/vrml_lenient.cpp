@@ -2,6 +2,8 @@
 // follows statements, nodes and field values, and records the byte ranges to blank.
 #include "vrml_lenient.h"
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 
 #include "vrml_tokens.h"
@@ -39,7 +41,13 @@ struct Pass {
   std::map<std::string, std::map<std::string, VrmlValue>> protos;  // PROTO / EXTERNPROTO -> fields
   std::set<std::string> missing_protos;                          // EXTERNPROTOs not found
   std::set<std::string> removed_defs;                            // DEF names of removed nodes
+  bool children_next = false;  // the next node() stands in a grouping field (taken and reset by it)
   bool broken = false;                                           // malformed: stop here
+  struct Rewrite {
+    std::size_t from, to;
+    std::string text;
+  };
+  std::vector<Rewrite> rewrites;  // EXTERNPROTOs of built-in nodes, written as PROTOs (applied last)
 
   static void count(LenientReport::Count& c, int line) {
     if (c.count++ == 0) c.first_line = line;
@@ -126,6 +134,7 @@ struct Pass {
   /// noted, nothing counted.
   bool node(int depth, bool in_geometry, bool& removed, std::size_t& end, bool inside_removed = false) {
     removed = false;
+    const bool in_children = std::exchange(children_next, false);
     Token t = lex.next();
     if (t.kind != Token::Word) return stop();
     const std::size_t begin = t.begin;
@@ -156,7 +165,8 @@ struct Pass {
     const std::string& type = t.text;
     const bool known = protos.count(type) > 0 || (!missing_protos.count(type) && vocab.knowsNode(type) &&
                                                   !vocab.leftOutSilently(type));
-    if (known && !inside_removed) {
+    const bool non_child = in_children && known && !protos.count(type) && !vocab.isChildNode(type);
+    if (known && !inside_removed && !non_child) {
       if (!def.empty()) removed_defs.erase(def);  // a name DEF'd again
       return body(type, depth, end);
     }
@@ -167,6 +177,10 @@ struct Pass {
     if (inside_removed) return true;
     removed = true;
     blank(begin, end);
+    if (non_child) {
+      count(report.non_children[type], t.line);
+      return true;
+    }
     if (vocab.leftOutSilently(type) && !missing_protos.count(type)) return true;
     if (missing_protos.count(type)) ++report.extern_protos[type].count;  // its line: the declaration's
     else count(report.nodes[type], t.line);
@@ -223,22 +237,25 @@ struct Pass {
         std::size_t node_end = f.end;
         if (lex.peek().kind == Token::LBracket) {  // written as a list of one
           lex.next();
-          if (!nodeList(depth, f.text == "geometry", node_end)) return false;
+          if (!nodeList(depth, f.text == "geometry", node_end, f.text == "proxy")) return false;
           continue;
         }
+        children_next = f.text == "proxy";
         if (!node(depth + 1, f.text == "geometry", removed, node_end)) return false;
         if (removed) blank(f.begin, node_end);  // the field takes its default (NULL)
         continue;
       }
       if (kind == VrmlValue::Nodes) {
+        const bool grouping = f.text == "children" || f.text == "choice" || f.text == "level";
         if (lex.peek().kind == Token::LBracket) {
           lex.next();
           std::size_t list_end = f.end;
-          if (!nodeList(depth, false, list_end)) return false;
+          if (!nodeList(depth, false, list_end, grouping)) return false;
           continue;
         }
         bool removed = false;
         std::size_t node_end = f.end;
+        children_next = grouping;
         if (!node(depth + 1, false, removed, node_end)) return false;
         if (removed) blank(f.begin, node_end);
         continue;
@@ -251,8 +268,9 @@ struct Pass {
     }
   }
 
-  /// The nodes of a [ list ] after its '['; each unknown one blanked on its own.
-  bool nodeList(int depth, bool in_geometry, std::size_t& end) {
+  /// The nodes of a [ list ] after its '['; each unknown one blanked on its own, and in a
+  /// grouping field (`grouping`) each that is no child node.
+  bool nodeList(int depth, bool in_geometry, std::size_t& end, bool grouping = false) {
     for (;;) {
       const Token t = lex.peek();
       if (t.kind == Token::RBracket) {
@@ -261,6 +279,7 @@ struct Pass {
       }
       if (t.kind != Token::Word) return stop();
       bool removed = false;
+      children_next = grouping;
       if (!node(depth + 1, in_geometry, removed, end)) return false;
     }
   }
@@ -296,12 +315,14 @@ struct Pass {
   }
 
   /// A PROTO's (`with_values`) or EXTERNPROTO's [ declarations ], their fields' kinds noted.
-  bool interfaceDeclarations(bool with_values, int depth, std::map<std::string, VrmlValue>& fields) {
+  bool interfaceDeclarations(bool with_values, int depth, std::map<std::string, VrmlValue>& fields,
+                             std::vector<std::array<std::string, 3>>* listed = nullptr) {
     if (lex.next().kind != Token::LBracket) return false;
     for (;;) {
       const Token t = lex.next();
       if (t.kind == Token::RBracket) return true;
       if (t.kind != Token::Word || !vrml_text::isAccessKeyword(t.text)) return false;
+      if (listed) listed->push_back({t.text, lex.peek().text, lex.peek(2).text});  // access, type, name
       if (!declaration(t, with_values, depth, &fields)) return false;
     }
   }
@@ -317,12 +338,15 @@ struct Pass {
     return statements(depth + 1, true);
   }
 
-  /// EXTERNPROTO name [ declarations ] urls: kept when a URL names a local file; blanked
-  /// otherwise, and its instances with it.
+  /// EXTERNPROTO name [ declarations ] urls: kept when a URL names a local file; else,
+  /// when a URN names a built-in node, rewritten as a PROTO whose body is that node, its
+  /// fields given by IS (their defaults the node's own); blanked otherwise, and its
+  /// instances with it.
   bool externProto(const Token& keyword) {
     const Token name = lex.next();
     std::map<std::string, VrmlValue> fields;
-    if (name.kind != Token::Word || !interfaceDeclarations(false, 0, fields)) return stop();
+    std::vector<std::array<std::string, 3>> listed;
+    if (name.kind != Token::Word || !interfaceDeclarations(false, 0, fields, &listed)) return stop();
     std::vector<std::string> urls;
     std::size_t end = 0;
     Token u = lex.next();
@@ -345,12 +369,47 @@ struct Pass {
       missing_protos.erase(name.text);
       return true;
     }
+    if (const std::string type = builtInOfUrns(urls); !type.empty()) {  // a URN naming a built-in node
+      std::string body = "PROTO " + name.text + " [";
+      std::string is;
+      for (const auto& [access, value_type, field] : listed) {
+        const bool valued = access == "field" || access == "exposedField";
+        const std::string value = valued ? vocab.fieldDefault(type, field) : "";
+        if (valued && value.empty()) {  // a field the node has not: not carried, its values ignored
+          fields.erase(field);
+          count(report.fields[{type, field}], keyword.line);
+          continue;
+        }
+        body += " " + access + " " + value_type + " " + field + (valued ? " " + value : "");
+        if (valued) is += " " + field + " IS " + field;  // events: not connected (nothing runs)
+      }
+      body += " ] { " + type + " {" + is + " } }";
+      const std::size_t lines = static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(keyword.begin),
+                                                                   text.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+      rewrites.push_back({keyword.begin, end, body + std::string(lines, '\n')});
+      protos[name.text] = fields;
+      missing_protos.erase(name.text);
+      return true;
+    }
     protos.erase(name.text);
     missing_protos.insert(name.text);
     LenientReport::Count& c = report.extern_protos[name.text];
     if (c.first_line == 0) c.first_line = keyword.line;
     blank(keyword.begin, end);
     return true;
+  }
+
+  /// The built-in node type the first URN of `urls` that names one names
+  /// ("urn:web3d:vrml97:node:Transform", "urn:web3d:x3d:node:Transform"): "" when none does.
+  std::string builtInOfUrns(const std::vector<std::string>& urls) const {
+    for (const std::string& url : urls)
+      for (const char* prefix : {"urn:web3d:vrml97:node:", "urn:web3d:x3d:node:"}) {
+        const std::string p = prefix;
+        if (url.rfind(p, 0) != 0) continue;
+        const std::string type = url.substr(p.size());
+        if (!type.empty() && !protos.count(type) && vocab.knowsNode(type)) return type;
+      }
+    return "";
   }
 
   /// ROUTE a.b TO c.d: blanked when it names a removed node.
@@ -425,6 +484,8 @@ void stripUnknownVrml(std::string& text, const VrmlVocabulary& vocab, int max_de
     for (std::size_t i = from; i < to && i < text.size(); ++i)
       if (text[i] != '\n') text[i] = ' ';
   for (std::size_t at : pass.nulls) text.replace(at, 4, "NULL");
+  // Last, from the end (the offsets before each stay true): EXTERNPROTOs of built-in nodes.
+  for (auto r = pass.rewrites.rbegin(); r != pass.rewrites.rend(); ++r) text.replace(r->from, r->to - r->from, r->text);
 }
 
 }  // namespace tourgen
