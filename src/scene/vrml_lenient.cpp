@@ -477,7 +477,7 @@ int LenientReport::geometryNodes() const {
 }
 
 void stripUnknownVrml(std::string& text, const VrmlVocabulary& vocab, int max_depth, LenientReport& report) {
-  Pass pass{text, vocab, max_depth, report, Lexer(text), {}, {}, {}, {}, {}, false};
+  Pass pass{text, vocab, max_depth, report, Lexer(text), {}, {}, {}, {}, {}, false, false, {}};
   // The header line is a comment to the lexer; the walk starts after it.
   pass.statements(0, false);
   for (const auto& [from, to] : pass.blanks)

@@ -320,6 +320,14 @@ Translator::Placement Translator::placement(const std::string& name, pugi::xml_n
                    (cf ? " (its containerField)" : "") + "; it belongs in a field \"" + std::string(ci.container) + "\"");
     return Placement::Refused;
   }
+  // An X3D field of the parent that VRML97 has not (X3D 4.0's Appearance backMaterial): the
+  // VRML97 text cannot carry it, so its node is left out and said.
+  if (field.empty() && !unknown_default) {
+    out.notice("left out <" + std::string(c.name()) + "> in the field \"" + container + "\" of <" + name +
+                   ">: an X3D field the renderer does not draw",
+               at);
+    return Placement::LeftOut;
+  }
   if (type != FieldType::SFNode && type != FieldType::MFNode) {
     line = at;
     fail(line, "<" + std::string(c.name()) + "> cannot go into <" + name + ">: " +

@@ -85,6 +85,20 @@ void refusedWhenStrict(const std::string& file) {
   }
 }
 
+TEST(ConstructsGeometry, AnAppearancesBackMaterialIsLeftOutWithAWarningAndItsFrontDrawn) {
+  // X3D 4.0's Appearance.backMaterial has no VRML97 field to go into: the Box (12) is drawn
+  // in its front Material's red, the back's blue nowhere, and the warning names the field.
+  Diagnostics d;
+  const Scene s = bothEncodings("appearance-back-material", 12, d);
+  EXPECT_EQ(withDiffuse(s, 1, 0, 0), 12u);
+  EXPECT_EQ(withDiffuse(s, 0, 0, 1), 0u);
+  ASSERT_EQ(d.warningCount(), 1);
+  EXPECT_NE(d.items().front().message.find("field \"backMaterial\" of <Appearance>"), std::string::npos)
+      << d.items().front().message;
+  EXPECT_EQ(d.items().front().line, 8);  // the backMaterial's line in the XML file
+  refusedWhenStrict("appearance-back-material");
+}
+
 TEST(ConstructsGeometry, Rectangle2dIsTwoTrianglesTwoSidedUnlessSolid) {
   // Default: size 2 2 about the origin, solid FALSE (X3D's Geometry2D default): 2
   // triangles in z = 0, not one-sided (the loader writes each face once; the renderer
