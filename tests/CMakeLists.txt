@@ -24,6 +24,7 @@ tourgen_test(test_scene
           scene/test_construct_twins.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp layout/test_height_columns.cpp
+  layout/test_audit3d.cpp
   LIBS tourgen::layout PNG::PNG)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp guide/test_steering.cpp LIBS tourgen::guide tourgen::tour)

@@ -1,5 +1,5 @@
 # tourgen::layout — the 3D scene sliced into 2D walk and sight layouts (paper §3.1).
-# CGAL stays inside simplify_cgal.cpp and audit_cgal.cpp (slow translation units).
+# CGAL stays inside simplify_cgal.cpp, audit_cgal.cpp and audit3d_cgal.cpp (slow translation units).
 find_package(CGAL REQUIRED)
 add_library(tourgen_layout
   floor.cpp
@@ -10,6 +10,7 @@ add_library(tourgen_layout
   trace.cpp
   simplify_cgal.cpp
   audit_cgal.cpp
+  audit3d_cgal.cpp
   clearance.cpp
   height_columns.cpp
   layout.cpp)
