@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <random>
 
+#include "tourgen/layout/audit3d.h"
 #include "tourgen/layout/clearance.h"
 #include "tourgen/layout/free_space.h"
 #include "tourgen/layout/height_columns.h"
@@ -231,6 +233,65 @@ void BM_HeightColumnsSightLines100k(benchmark::State& state) {
   state.SetLabel("seed " + std::to_string(kSeed) + ", models/factory.wrl, 0.1 m cells and levels");
 }
 BENCHMARK(BM_HeightColumnsSightLines100k)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+/// The exact 3D audit of the demo factory: every triangle, any height.
+tourgen::TriangleAudit factoryAudit() {
+  tourgen::Diagnostics diag;
+  auto a = tourgen::buildTriangleAudit(factory().scene, {}, diag);
+  if (!a) std::abort();
+  return std::move(*a);
+}
+
+/// Building the exact 3D audit of the demo factory (AABB tree of its triangles).
+void BM_TriangleAuditFactory(benchmark::State& state) {
+  std::optional<tourgen::TriangleAudit> a;
+  for (auto _ : state) {
+    a.reset();
+    a.emplace(factoryAudit());
+  }
+  state.counters["triangles"] = static_cast<double>(a->triangleCount());
+  state.counters["degenerate"] = static_cast<double>(a->degenerateCount());
+  state.counters["memory_MB"] = a->memoryBytes() / 1e6;
+  state.SetLabel("models/factory.wrl, every triangle, any height");
+}
+BENCHMARK(BM_TriangleAuditFactory)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// 100,000 exact lines of sight in the factory: the same camera and guide points as
+/// BM_HeightColumnsSightLines100k, checked against the triangles; columns_clear_share is
+/// what the columns clear of the same lines (never more than the exact share).
+void BM_TriangleAuditSightLines100k(benchmark::State& state) {
+  static const tourgen::TriangleAudit a = factoryAudit();
+  static const tourgen::HeightColumns c = factoryColumns();
+  const tourgen::OccupancyGrid& g = c.frame;
+  const double fy = c.floor_y_m;
+  constexpr int kQueries = 100000;
+  std::vector<tourgen::WorldPoint> cams(kQueries), guides(kQueries);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> u(g.origin_u_m + 6, g.origin_u_m + g.width * g.cell_m - 6),
+      v(g.origin_v_m + 6, g.origin_v_m + g.height * g.cell_m - 6), h(1.2, 4.0), l(1.2, 6.0), ang(0, 2 * M_PI);
+  for (int k = 0; k < kQueries; ++k) {
+    const double cu = u(rng), cv = v(rng), len = l(rng), al = ang(rng);
+    cams[k] = {cu, fy + h(rng), -cv};
+    guides[k] = {cu + len * std::cos(al), fy + 1.3, -(cv + len * std::sin(al))};
+  }
+  int clear = 0;
+  for (auto _ : state) {
+    clear = 0;
+    for (int k = 0; k < kQueries; ++k) clear += a.segmentClear(cams[k], guides[k]);
+    benchmark::DoNotOptimize(clear);
+  }
+  int columns_clear = 0;
+  for (int k = 0; k < kQueries; ++k) columns_clear += tourgen::sightLineClear(c, cams[k], guides[k]);
+  state.counters["queries"] = kQueries;
+  state.counters["triangles"] = static_cast<double>(a.triangleCount());
+  state.counters["clear_share"] = static_cast<double>(clear) / kQueries;
+  state.counters["columns_clear_share"] = static_cast<double>(columns_clear) / kQueries;
+  state.counters["per_query"] = benchmark::Counter(kQueries, benchmark::Counter::kIsIterationInvariantRate |
+                                                                 benchmark::Counter::kInvert);
+  state.SetLabel("seed " + std::to_string(kSeed) +
+                 ", models/factory.wrl, camera 1.2-4.0 m, chest 1.3 m, 1.2-6.0 m apart");
+}
+BENCHMARK(BM_TriangleAuditSightLines100k)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 
