@@ -215,6 +215,47 @@ Scene randomScene(std::mt19937& rng) {
   return s;
 }
 
+// The trees lose nothing: the audit of the whole scene agrees with one audit per triangle
+// (a tree of one primitive tests it directly), on random segments, on segments ending
+// exactly on a vertex (on the boundary of the triangle's box) and on random bodies.
+TEST(TriangleAudit, TreeAgreesWithEveryTriangleAlone) {
+  std::mt19937 rng(7);
+  const Scene s = randomScene(rng);
+  const TriangleAudit whole = audit(s);
+  std::vector<TriangleAudit> alone;
+  for (std::size_t t = 0; t < s.triangleCount(); ++t) {
+    Scene one;
+    one.source_path = "one";
+    const float* v = &s.positions[9 * t];
+    addTriangle(one, addObject(one, "T"), {v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]});
+    alone.push_back(audit(one));
+  }
+  std::uniform_real_distribution<double> px(-0.5, 6.5), py(0, 3.5), pz(-6.5, 0.5), r(0, 0.6), h(0, 1.5);
+  std::uniform_int_distribution<std::size_t> pick(0, 9 * s.triangleCount() / 3 - 1);
+  int hits = 0, body_hits = 0;
+  const int n = 3000;
+  for (int k = 0; k < n; ++k) {
+    const WorldPoint p{px(rng), py(rng), pz(rng)};
+    WorldPoint q{px(rng), py(rng), pz(rng)};
+    if (k % 2) {  // end exactly on a vertex
+      const std::size_t vi = 3 * pick(rng);
+      q = {s.positions[vi], s.positions[vi + 1], s.positions[vi + 2]};
+    }
+    bool any = false;
+    for (const TriangleAudit& a : alone) any = any || !a.segmentClear(p, q);
+    EXPECT_EQ(whole.segmentClear(p, q), !any) << k;
+    hits += any;
+    const double radius = r(rng), y0 = py(rng), y1 = y0 + h(rng);
+    bool body_any = false;
+    for (const TriangleAudit& a : alone) body_any = body_any || !a.cylinderClear(p.x, p.z, radius, y0, y1);
+    EXPECT_EQ(whole.cylinderClear(p.x, p.z, radius, y0, y1), !body_any) << k;
+    body_hits += body_any;
+  }
+  EXPECT_GE(hits, n / 2);  // every vertex-ended segment hits, at least
+  EXPECT_GT(body_hits, n / 10);
+  EXPECT_LT(body_hits, n - n / 10);
+}
+
 TEST(TriangleAudit, ClearWheneverTheHeightColumnsSayClear) {
   std::mt19937 rng(20261224);
   const Scene s = randomScene(rng);

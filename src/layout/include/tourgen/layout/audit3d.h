@@ -11,7 +11,8 @@
 //
 // Degenerate triangles are kept, as what they are: three collinear vertices are the
 // segment between the outer two, three equal vertices a point. A segment of zero length
-// is a point and is tested as one.
+// is a point and is tested as one. The trees are built up front, so the const queries
+// may run concurrently.
 #include <memory>
 #include <optional>
 
