@@ -168,7 +168,7 @@ bool TriangleAudit::cylinderClear(double x, double z, double r, double y_lo, dou
   for (const auto& s : segs)
     if (Impl::bodyMeets({exact(s->source()), exact(s->target())}, cx, cz, r2, lo, hi)) return false;
   for (const K::Point_3& p : m.points)
-    if (Impl::bodyMeets({exact(p)}, cx, cz, r2, lo, hi)) return false;
+    if (CGAL::do_overlap(p.bbox(), box) && Impl::bodyMeets({exact(p)}, cx, cz, r2, lo, hi)) return false;
   return true;
 }
 
