@@ -643,8 +643,9 @@ bool readVrmlText(const std::string& path, ReadContext& ctx, std::string& bytes,
 /// The checks of the text before Coin parses it (vrml_cycles.h): its nesting, PROTO
 /// cycles, the nodes its PROTO instances would make, a USE inside its own DEF (a Script
 /// field's USE of a node around it is none: it goes into `back_references`). `blanked`:
-/// `bytes` without comments and strings. False with one error.
-bool checkBeforeParsing(const std::string& path, const std::string& bytes, const std::string& blanked,
+/// `bytes` without comments and strings; an empty image is made 0 0 0 in both
+/// (checkImageText()). False with one error.
+bool checkBeforeParsing(const std::string& path, std::string& bytes, std::string& blanked,
                         const X3dTranslation& x3d, bool x3d_lines_active, ReadContext& ctx,
                         std::vector<ScriptBackReference>& back_references) {
   if (const int deep = lineBeyondNesting(blanked, kMaxVrmlNesting)) {
@@ -653,7 +654,7 @@ bool checkBeforeParsing(const std::string& path, const std::string& bytes, const
                                     "parsing them (the parser would run out of stack); flatten the hierarchy");
     return false;
   }
-  if (!checkImageText(path, blanked, *ctx.diag)) return false;
+  if (!checkImageText(path, bytes, blanked, *ctx.diag)) return false;  // empty images made 0 0 0
   int line = 0;
   const ProtoUses protos = protoUses(blanked);
   const std::string cycle = protoCycle(protos, line);

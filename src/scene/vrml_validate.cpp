@@ -294,43 +294,113 @@ bool checkIndexText(const std::string& path, const std::string& blanked, int& sh
   return ok;
 }
 
-bool checkImageText(const std::string& path, const std::string& blanked, Diagnostics& diag) {
-  auto blank = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || c == ','; };
-  auto delimiter = [&](char c) { return blank(c) || c == '{' || c == '}' || c == '[' || c == ']'; };
+namespace {
+
+bool imageBlank(char c) { return std::isspace(static_cast<unsigned char>(c)) || c == ','; }
+bool imageDelimiter(char c) { return imageBlank(c) || c == '{' || c == '}' || c == '[' || c == ']'; }
+
+/// The SFImage fields of the PROTOs and EXTERNPROTOs `blanked` declares, as "Proto.field",
+/// and the names of those PROTOs (`protos`): an instance's value of such a field is an image.
+std::set<std::string> protoImageFields(std::string_view t, std::set<std::string>& protos) {
+  std::set<std::string> fields;
+  std::string_view name, previous;
+  bool named = false;  // the word after PROTO/EXTERNPROTO is its name
+  int depth = 0;       // of brackets inside the interface of `name` (0: outside)
+  for (std::size_t i = 0; i < t.size();) {
+    const char c = t[i];
+    if (imageDelimiter(c)) {
+      if (c == '[' && (depth > 0 || !name.empty())) ++depth;
+      if (c == ']' && depth > 0 && --depth == 0) name = {};
+      if (c == '{' && depth == 0) name = {};  // a PROTO body: its interface is over
+      if (!imageBlank(c)) previous = {};
+      ++i;
+      continue;
+    }
+    const std::size_t from = i;
+    while (i < t.size() && !imageDelimiter(t[i])) ++i;
+    const std::string_view w = t.substr(from, i - from);
+    if (named) name = w, protos.insert(std::string(w)), named = false;
+    else if (w == "PROTO" || w == "EXTERNPROTO") named = depth == 0;
+    else if (depth > 0 && previous == "SFImage") fields.insert(std::string(name) + "." + std::string(w));
+    previous = w;
+  }
+  return fields;
+}
+
+/// The word of `length` characters at `at` made "0", blanks after it, in place (the text
+/// keeps its length and lines, and views of it stay valid).
+void zeroWord(std::string& text, std::size_t at, std::size_t length) {
+  for (std::size_t k = 0; k < length; ++k) text[at + k] = k == 0 ? '0' : ' ';
+}
+
+}  // namespace
+
+bool checkImageText(const std::string& path, std::string& bytes, std::string& blanked, Diagnostics& diag) {
   if (blanked.find("image") == std::string::npos && blanked.find("SFImage") == std::string::npos) return true;
+  std::set<std::string> protos;
+  const std::set<std::string> proto_images = protoImageFields(blanked, protos);
   const std::string_view t = blanked;
-  std::string_view previous;  // the word before, for "SFImage name"
+  std::string_view previous;       // the word before, for "SFImage name" and "Type {"
+  std::vector<std::string> nodes;  // the node types of the braces around (PROTO bodies: "")
   int line = 1;
   std::size_t i = 0;
   auto skipBlanks = [&]() {
-    while (i < t.size() && blank(t[i])) line += t[i++] == '\n';
+    while (i < t.size() && imageBlank(t[i])) line += t[i++] == '\n';
   };
   auto word = [&]() {
     const std::size_t from = i;
-    while (i < t.size() && !delimiter(t[i])) ++i;
+    while (i < t.size() && !imageDelimiter(t[i])) ++i;
     return t.substr(from, i - from);
   };
   while (i < t.size()) {
-    if (delimiter(t[i])) {
-      if (!blank(t[i])) previous = {};
+    if (imageDelimiter(t[i])) {
+      if (t[i] == '{') nodes.emplace_back(previous);
+      if (t[i] == '}' && !nodes.empty()) nodes.pop_back();
+      if (!imageBlank(t[i])) previous = {};
       line += t[i++] == '\n';
       continue;
     }
     const std::string_view w = word();
-    const bool image = w == "image" || previous == "SFImage";
+    // An image: an SFImage declared with its value (a PROTO's, a Script's), an instance's
+    // SFImage field, or the `image` of a built-in node (every such field is an SFImage).
+    const std::string node = nodes.empty() ? std::string() : nodes.back();
+    // A field declared with another type (SFVec3f image 0 0 1) is none.
+    const bool declared = previous.size() > 2 && (previous.substr(0, 2) == "SF" || previous.substr(0, 2) == "MF");
+    const bool image = declared ? previous == "SFImage"
+                                : proto_images.count(node + "." + std::string(w)) > 0 ||
+                                      (w == "image" && protos.count(node) == 0);
     previous = w;
     if (!image) continue;
     const int at_line = line;
     const std::size_t after_name = i;
     long long size[3] = {0, 0, 0};
+    std::size_t at[3] = {0, 0, 0}, length[3] = {0, 0, 0};
     bool header = true;
-    for (long long& v : size) {
+    for (int k = 0; k < 3 && header; ++k) {
       skipBlanks();
-      if (i >= t.size() || delimiter(t[i]) || !indexValue(word(), v) || v < 0) header = false;
-      if (!header) break;
+      at[k] = i;
+      header = i < t.size() && !imageDelimiter(t[i]) && indexValue(word(), size[k]) && size[k] >= 0;
+      length[k] = i - at[k];
     }
     if (!header) {  // IS, another field, a bad value (Coin says so): not an image size here
       i = after_name, line = at_line;
+      continue;
+    }
+    const std::string written =
+        std::string(w) + " " + std::to_string(size[0]) + " " + std::to_string(size[1]) + " " + std::to_string(size[2]);
+    if (size[2] > 4 || (size[2] == 0 && size[0] > 0 && size[1] > 0)) {
+      diag.error(path, at_line,
+                 written + ": " + (size[2] > 4 ? "an image has 0 to 4 components" : "an image with pixels has 1 to 4 "
+                                                                                    "components") +
+                     " (1 grey, 2 grey and alpha, 3 RGB, 4 RGBA; 0 only in the empty image 0 0 0); fix the third "
+                     "number");
+      return false;
+    }
+    if ((size[0] == 0 || size[1] == 0) && (size[0] | size[1] | size[2]) != 0) {
+      // No pixels whatever its other numbers (Castle writes the empty image 0 0 1): the
+      // empty image, which is the only one Coin reads without pixels.
+      for (int k = 0; k < 3; ++k) zeroWord(bytes, at[k], length[k]), zeroWord(blanked, at[k], length[k]);
+      previous = {};
       continue;
     }
     const double pixels = static_cast<double>(size[0]) * static_cast<double>(size[1]);
@@ -340,9 +410,8 @@ bool checkImageText(const std::string& path, const std::string& blanked, Diagnos
       std::snprintf(n, sizeof n, "%.0f", pixels);
       std::snprintf(r, sizeof r, "%.0f", std::floor(room));
       diag.error(path, at_line,
-                 "image " + std::to_string(size[0]) + " " + std::to_string(size[1]) + " " + std::to_string(size[2]) +
-                     " says " + n + " pixels (width x height), one number each, but the rest of the file has room for "
-                     "at most " + r + ": refused before the image is allocated; fix its width and height");
+                 written + " says " + n + " pixels (width x height), one number each, but the rest of the file has "
+                     "room for at most " + r + ": refused before the image is allocated; fix its width and height");
       return false;
     }
     previous = {};

@@ -19,14 +19,19 @@ namespace tourgen {
 /// indices (0: none), for the warning of dropShortFaces().
 bool checkIndexText(const std::string& path, const std::string& blanked, int& short_face_line, Diagnostics& diag);
 
-/// The image fields as the file writes them, before Coin reads them: an SFImage (a
-/// PixelTexture's or Texture2's `image`, a PROTO field of type SFImage) is its width,
-/// height and components, then one number per pixel, and Coin allocates width x height x
-/// components bytes when it reads the first three. Returns false with one error at the
-/// field's line when the rest of `blanked` (the file's text as for checkIndexText()) is
-/// too short to hold that many numbers (each needs a character and a separator), so that
-/// a wrong or absurd size is refused before it is allocated. Values are checked by Coin.
-bool checkImageText(const std::string& path, const std::string& blanked, Diagnostics& diag);
+/// The image fields as the file writes them, before Coin reads them: an SFImage (the
+/// `image` of a PixelTexture or another built-in node, a PROTO's, EXTERNPROTO's or
+/// Script's field of type SFImage, an instance's value of one) is its width, height and
+/// components, then one number per pixel, and Coin allocates width x height x components
+/// bytes when it reads the first three. An image of width or height 0 holds no pixels
+/// whatever its component count (Castle writes the empty image as 0 0 1): it is made the
+/// empty image 0 0 0, the only one Coin reads, in `bytes` and `blanked` alike (`blanked`:
+/// `bytes` as for checkIndexText(); lengths and lines kept), with nothing said. Returns
+/// false with one error at the field's line when the component count is beyond 4 (or 0
+/// with pixels), or when the rest of `blanked` is too short to hold width x height
+/// numbers (each needs a character and a separator), so that a wrong or absurd size is
+/// refused before it is allocated. Values (and a negative number) are checked by Coin.
+bool checkImageText(const std::string& path, std::string& bytes, std::string& blanked, Diagnostics& diag);
 
 /// Removes the faces of fewer than 3 indices (an empty face between two -1, a face of one
 /// or two) from every IndexedFaceSet reachable from `root`, with their entries in the

@@ -486,6 +486,90 @@ TEST(ConstructsGeometry, ImageSizeTheRestOfTheFileCannotHoldIsRefusedBeforeItIsA
   }
 }
 
+TEST(ConstructsGeometry, AnEmptyImageOfAnyComponentCountLoadsAsTheEmptyImageWithNothingSaid) {
+  // Width or height 0 is no pixels whatever the component count (Castle writes 0 0 1; Coin
+  // reads only 0 0 0): a PixelTexture's, a PROTO field's default and an instance's value.
+  // Three Boxes (36), two at x = 3; no warning, so --strict loads them too.
+  for (const char* file : {"empty-image-components.wrl", "empty-image-components.x3d", "empty-image-components.x3dv"}) {
+    for (const bool strict : {false, true}) {
+      Diagnostics d;
+      auto s = load(file, d, strict);
+      ASSERT_TRUE(s) << file << ": " << formatDiagnostic(*d.firstError());
+      EXPECT_EQ(s->triangleCount(), 36u) << file;
+      EXPECT_FLOAT_EQ(s->bounds().max.x, 4.0f) << file;
+      EXPECT_EQ(d.warningCount(), 0) << file;
+    }
+  }
+  test::ScratchDir f("geometry");
+  auto pixelTexture = [&](const std::string& image) {
+    return f.write("image.wrl", "#VRML V2.0 utf8\nShape { geometry Box { }\nappearance Appearance { texture PixelTexture"
+                                " { image " + image + " } } }\n");
+  };
+  for (const char* image : {"0 0 1", "0 0 4", "3 0 2", "0 7 1", "0 2 0", "0x0 0 0x3"}) {
+    Diagnostics d;
+    auto s = loadScene(pixelTexture(image), {}, d);
+    ASSERT_TRUE(s) << image << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_EQ(s->triangleCount(), 12u) << image;
+    EXPECT_EQ(d.warningCount(), 0) << image;
+  }
+  // Only the instance's value is empty with components (the default is 0 0 0).
+  Diagnostics di;
+  ASSERT_TRUE(loadScene(f.write("instance.wrl", "#VRML V2.0 utf8\nPROTO T [ field SFImage p 0 0 0 ] { PixelTexture {"
+                                                " image IS p } }\nShape { appearance Appearance { texture T { p 0 0 1 } }"
+                                                " geometry Box { } }\n"),
+                        {}, di))
+      << formatDiagnostic(*di.firstError());
+  EXPECT_EQ(di.warningCount(), 0);
+  // A PROTO field named image of another type keeps its value: 0 0 1 and 0 0 5 are a
+  // translation here (the Box moved up to z = 6), not images.
+  Diagnostics dv;
+  auto moved = loadScene(f.write("vector.wrl", "#VRML V2.0 utf8\nPROTO M [ field SFVec3f image 0 0 1 ] { Transform {"
+                                               " translation IS image children Shape { geometry Box { } } } }\n"
+                                               "M { image 0 0 5 }\nM { }\n"),
+                         {}, dv);
+  ASSERT_TRUE(moved) << formatDiagnostic(*dv.firstError());
+  EXPECT_EQ(moved->triangleCount(), 24u);
+  EXPECT_FLOAT_EQ(moved->bounds().min.z, 0.0f);
+  EXPECT_FLOAT_EQ(moved->bounds().max.z, 6.0f);
+}
+
+TEST(ConstructsGeometry, AnImageComponentCountBeyondFourOrZeroWithPixelsIsRefusedAtItsLine) {
+  // 1 grey, 2 grey and alpha, 3 RGB, 4 RGBA; 0 only without pixels. Castle reads 0 0 5 (no
+  // pixels) and refuses 1 1 5; Coin refuses both: refused here, even without pixels.
+  test::ScratchDir f("geometry");
+  for (const auto& [image, what] :
+       {std::pair<const char*, const char*>{"0 0 5", "0 to 4 components"}, {"1 1 5 0", "0 to 4 components"},
+        {"2 1 0 0 0", "with pixels has 1 to 4 components"}}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(f.write("image.wrl", "#VRML V2.0 utf8\nShape { geometry Box { }\nappearance Appearance {"
+                                                " texture PixelTexture { image " + std::string(image) + " } } }\n"),
+                           {}, d))
+        << image;
+    ASSERT_EQ(d.errorCount(), 1) << image;
+    EXPECT_EQ(d.firstError()->line, 3) << image;
+    EXPECT_NE(d.firstError()->message.find(what), std::string::npos) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("fix the third number"), std::string::npos) << image;
+  }
+  // The same in X3D's XML encoding and in a PROTO field's default, at their lines.
+  for (const auto& [name, text, line] :
+       {std::tuple<const char*, std::string, int>{"image.x3d", x3d("<Shape><Appearance>\n<PixelTexture image='0 0 7'/>"
+                                                                   "</Appearance><Box/></Shape>\n"), 6},
+        {"proto.wrl", "#VRML V2.0 utf8\nPROTO P [\nfield SFImage picture 0 1 9 ] { Box { } }\n"
+                      "Shape { geometry P { } }\n", 3}}) {
+    Diagnostics d;
+    EXPECT_FALSE(loadScene(f.write(name, text), {}, d)) << name;
+    ASSERT_EQ(d.errorCount(), 1) << name;
+    EXPECT_EQ(d.firstError()->line, line) << name << ": " << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find("0 to 4 components"), std::string::npos) << formatDiagnostic(*d.firstError());
+  }
+  // Width and height missing: Coin's own error, still a refusal.
+  Diagnostics dm;
+  EXPECT_FALSE(loadScene(f.write("short.wrl", "#VRML V2.0 utf8\nShape { appearance Appearance { texture PixelTexture {"
+                                              " image 0 0 } } geometry Box { } }\n"),
+                         {}, dm));
+  EXPECT_EQ(dm.errorCount(), 1);
+}
+
 TEST(ConstructsGeometry, ColorPerVertexFalseWithTooFewColoursKeepsThemPerFace) {
   // Two quads, two colours (red, blue), colorPerVertex FALSE: per vertex would need 6; the
   // file is read as written, a colour per quad, and said. A strip with too few colours alike:
