@@ -329,12 +329,11 @@ bool Translator::protoInstance(pugi::xml_node e, int depth, bool& wrote) {
 
 bool Translator::nodeValue(pugi::xml_node holder, const std::string& field, FieldType type, int depth) {
   std::vector<pugi::xml_node> nodes;
-  LocalProtos local{protos, {}};
   for (pugi::xml_node c : holder.children()) {
     if (c.type() != pugi::node_element) continue;
     const std::string_view cn = c.name();
     if (cn == "ProtoDeclare" || cn == "ExternProtoDeclare") {
-      if (!hoistedProto(c, depth + 1, local)) return false;
+      if (!hoistedProto(c, depth + 1)) return false;
       continue;
     }
     if (!hoisting.empty() && holder.parent().parent() == hoisting.back() && c.attribute("USE"))
@@ -431,7 +430,7 @@ void Translator::statementEnd() {
   s.lines.clear();
 }
 
-bool Translator::hoistedProto(pugi::xml_node c, int depth, LocalProtos&) {
+bool Translator::hoistedProto(pugi::xml_node c, int depth) {
   std::string text;
   std::vector<int> lines;
   text.swap(out.vrml), lines.swap(out.x3d_line);

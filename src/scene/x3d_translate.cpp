@@ -216,13 +216,12 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
   if (!attributes(e, name, info.vrml, connected)) return false;
   // Children, by the field they go into, in their order.
   std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
-  LocalProtos local{protos, {}};
   for (pugi::xml_node c : e.children()) {
     if (c.type() != pugi::node_element) continue;
     const std::string cname = c.name();
     if (cname == "IS") continue;  // written above
     if (cname == "ProtoDeclare" || cname == "ExternProtoDeclare") {  // known to the nodes after it, and deeper
-      if (!hoistedProto(c, depth + 1, local)) return false;
+      if (!hoistedProto(c, depth + 1)) return false;
       continue;
     }
     x3d::NodeInfo ci = x3d::nodeInfo(cname);

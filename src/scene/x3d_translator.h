@@ -175,13 +175,6 @@ struct Translator {
     std::map<std::string, std::optional<Proto>> hidden;  // prototypes declared in it: name -> the one outside
   };
   std::vector<Scope> scopes;  // the file's top, then the body being written
-  /// What the callers of hoistedProto() hold for the prototypes declared among a node's
-  /// children; these are now known up to the end of the enclosing Scope (as Castle and Coin
-  /// read them), which hoistedProto() notes there, so nothing is kept here.
-  struct LocalProtos {
-    std::map<std::string, Proto>& protos;
-    std::map<std::string, std::optional<Proto>> unused;
-  };
   std::vector<pugi::xml_node> hoisting;  // the ProtoDeclares being written ahead of their statement
   /// Notes in the innermost Scope the prototype named `n` outside (or none) before a
   /// declaration of that name replaces it, for the scope's end to give it back.
@@ -232,7 +225,7 @@ struct Translator {
   /// before the statement being written (Scope) under a name no PROTO written before has,
   /// known from there to the end of that scope (the file, or the PROTO body). A USE in its
   /// field defaults of a node DEF'd before it is written as that node (outerDefOfUse()).
-  bool hoistedProto(pugi::xml_node c, int depth, LocalProtos& local);
+  bool hoistedProto(pugi::xml_node c, int depth);
 
   // --- X3D 4.0 materials, visible (x3d_appearance.cpp) ---
   std::set<pugi::xml_node> hoisted{};                        // material textures written as the Appearance's

@@ -7,14 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "test_paths.h"
@@ -134,22 +132,20 @@ struct Job {
   int status = -1;      ///< of the conversion (std::system's)
 };
 
-/// Runs tovrmlx3d for every job, two at a time, each within 60 s.
+/// Runs tovrmlx3d for every job, one at a time, each within 60 s.
+/// One at a time: two tovrmlx3d processes that open the same file (an EXTERNPROTO's, an
+/// Inline's) can make one of them fail to open it ("Try again": a lock the other holds), and
+/// tovrmlx3d then says so as a warning and writes a twin without it. A conversion that says
+/// "Try again" anyway is run again, up to three times.
 void convertAll(std::vector<Job>& jobs) {
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next++) < jobs.size();) {
-      Job& j = jobs[i];
-      const std::string command = "timeout 60 tovrmlx3d '" + j.original.string() + "' " + j.options + " > '" +
-                                  j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
-      // Up to three tries: on a loaded machine tovrmlx3d has failed once with "Try again"
-      // (a resource it could not get), never twice in a row.
-      for (int attempt = 0; attempt < 3 && (attempt == 0 || j.status != 0); ++attempt) j.status = std::system(command.c_str());
+  for (Job& j : jobs) {
+    const std::string command = "timeout 60 tovrmlx3d '" + j.original.string() + "' " + j.options + " > '" +
+                                j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      j.status = std::system(command.c_str());
+      if (j.status == 0 && test::slurp(j.twin.string() + ".err").find("Try again") == std::string::npos) break;
     }
-  };
-  std::thread a(work), b(work);
-  a.join();
-  b.join();
+  }
 }
 
 /// The construct files with their twins' names in `scratch`, where every file of the

@@ -20,7 +20,6 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -32,7 +31,6 @@
 #include <regex>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "test_paths.h"
@@ -512,22 +510,20 @@ struct TwinJob {
   int status = -1;       ///< of the conversion (std::system's)
 };
 
-/// Runs tovrmlx3d for every job, as many at once as there are cores (each within 120 s).
+/// Runs tovrmlx3d for every job, one at a time, each within 120 s.
+/// One at a time: two tovrmlx3d processes that open the same file (an EXTERNPROTO's, an
+/// Inline's) can make one of them fail to open it ("Try again": a lock the other holds), and
+/// tovrmlx3d then says so as a warning and writes a twin without it. A conversion that says
+/// "Try again" anyway is run again, up to three times.
 void convertAll(std::vector<TwinJob>& jobs) {
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next++) < jobs.size();) {
-      TwinJob& j = jobs[i];
-      const std::string command = "timeout 120 tovrmlx3d '" + j.original.string() + "' --encoding " + j.encoding +
-                                  " --no-x3d-extensions > '" + j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
-      // Up to three tries: on a loaded machine tovrmlx3d has failed once with "Try again"
-      // (a resource it could not get), never twice in a row.
-      for (int attempt = 0; attempt < 3 && (attempt == 0 || j.status != 0); ++attempt) j.status = std::system(command.c_str());
+  for (TwinJob& j : jobs) {
+    const std::string command = "timeout 120 tovrmlx3d '" + j.original.string() + "' --encoding " + j.encoding +
+                                " --no-x3d-extensions > '" + j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      j.status = std::system(command.c_str());
+      if (j.status == 0 && test::slurp(j.twin.string() + ".err").find("Try again") == std::string::npos) break;
     }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < std::max(2u, std::thread::hardware_concurrency()); ++t) pool.emplace_back(work);
-  for (std::thread& t : pool) t.join();
+  }
 }
 
 TEST(Corpus, TwinsInTheOtherEncodingMadeByTovrmlx3dFromEveryX3dFileMatch) {
