@@ -21,17 +21,37 @@ std::atomic<bool> g_track{false};
 std::atomic<std::size_t> g_largest{0};
 }  // namespace
 
-void* operator new(std::size_t n) {
+// Every form of the plain operators is replaced, so that each new pairs with its delete
+// (malloc with free) in the other tests of this binary too: the standard library's
+// temporary buffers use the nothrow new (AddressSanitizer reported a mismatch when only
+// the throwing forms were replaced). The aligned forms stay the library's, in pairs.
+namespace {
+void* counted(std::size_t n) noexcept {
   if (g_track.load(std::memory_order_relaxed)) {
     std::size_t seen = g_largest.load();
     while (n > seen && !g_largest.compare_exchange_weak(seen, n)) {
     }
   }
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  return std::malloc(n ? n : 1);
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (void* p = counted(n)) return p;
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t n) {
+  if (void* p = counted(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace tourgen {
 namespace {
