@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "test_paths.h"
+#include "twins.h"
 #include "tourgen/scene/load.h"
 
 namespace fs = std::filesystem;
@@ -70,51 +71,17 @@ const ConverterDiffers* converterDiffers(const std::string& name) {
   return nullptr;
 }
 
-/// What loadScene makes of one side of a pair.
-struct Side {
-  bool loaded = false;  ///< loaded, or refused only because it holds no surface
-  std::size_t triangles = 0;
-  Bounds3f bounds;
-  std::string error;  ///< the refusal when not loaded
-};
+using test::readTwinSide;
+using test::sameGeometry;
+using test::TwinSide;
 
-Side readSide(const fs::path& file, const fs::path& asset_root) {
-  LoadOptions options;
-  options.asset_root = asset_root.string();
-  Diagnostics d;
-  auto s = loadScene(file.string(), options, d);
-  Side t;
-  if (s) {
-    t.loaded = true;
-    t.triangles = s->triangleCount();
-    t.bounds = s->bounds();
-    return t;
-  }
-  t.error = d.firstError() ? formatDiagnostic(*d.firstError()) : std::string("refused without a message");
-  t.loaded = t.error.find("the model has no triangles") != std::string::npos;
-  return t;
-}
-
-std::string describe(const Side& t) {
+std::string describe(const TwinSide& t) {
   if (!t.loaded) return "refused: " + t.error;
   if (t.triangles == 0) return "no triangles";
   char buf[256];
   std::snprintf(buf, sizeof buf, "%zu triangles, bounds (%g, %g, %g) .. (%g, %g, %g)", t.triangles, t.bounds.min.x,
                 t.bounds.min.y, t.bounds.min.z, t.bounds.max.x, t.bounds.max.y, t.bounds.max.z);
   return buf;
-}
-
-/// Both loaded, the same triangle count, bounds within 1e-4 of the first's largest size.
-bool sameGeometry(const Side& a, const Side& b) {
-  if (!a.loaded || !b.loaded || a.triangles != b.triangles) return false;
-  if (a.triangles == 0) return true;
-  const Vec3f size = a.bounds.size();
-  const double tol = 1e-4 * std::max({size.x, size.y, size.z});
-  const float pa[6] = {a.bounds.min.x, a.bounds.min.y, a.bounds.min.z, a.bounds.max.x, a.bounds.max.y, a.bounds.max.z};
-  const float pb[6] = {b.bounds.min.x, b.bounds.min.y, b.bounds.min.z, b.bounds.max.x, b.bounds.max.y, b.bounds.max.z};
-  for (int i = 0; i < 6; ++i)
-    if (!(std::fabs(static_cast<double>(pa[i]) - pb[i]) <= tol)) return false;
-  return true;
 }
 
 /// The deepest folder that holds both `a` and `b` (absolute paths).
@@ -132,20 +99,9 @@ struct Job {
   int status = -1;      ///< of the conversion (std::system's)
 };
 
-/// Runs tovrmlx3d for every job, one at a time, each within 60 s.
-/// One at a time: two tovrmlx3d processes that open the same file (an EXTERNPROTO's, an
-/// Inline's) can make one of them fail to open it ("Try again": a lock the other holds), and
-/// tovrmlx3d then says so as a warning and writes a twin without it. A conversion that says
-/// "Try again" anyway is run again, up to three times.
+/// Runs tovrmlx3d for every job, one at a time (test::writeTwin), each within 60 s.
 void convertAll(std::vector<Job>& jobs) {
-  for (Job& j : jobs) {
-    const std::string command = "timeout 60 tovrmlx3d '" + j.original.string() + "' " + j.options + " > '" +
-                                j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      j.status = std::system(command.c_str());
-      if (j.status == 0 && test::slurp(j.twin.string() + ".err").find("Try again") == std::string::npos) break;
-    }
-  }
+  for (Job& j : jobs) j.status = test::writeTwin(j.original, j.options, j.twin, 60);
 }
 
 /// The construct files with their twins' names in `scratch`, where every file of the
@@ -195,7 +151,7 @@ TEST(ConstructTwins, EveryConstructFileAndItsTwinInTheOtherEncodingGiveTheSameTr
     // The twin's asset root holds both folders: its links resolve into the construct folder, and
     // a file it names that exists nowhere is as missing for it as for the original.
     const fs::path both = commonFolder(constructs, scratch.dir);
-    const Side a = readSide(j.original, constructs), b = readSide(j.twin, both);
+    const TwinSide a = readTwinSide(j.original, constructs), b = readTwinSide(j.twin, both);
     EXPECT_TRUE(a.loaded) << "a construct file loads: " << a.error;
     if (known) {
       ++listed;

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "test_paths.h"
+#include "twins.h"
 #include "tourgen/scene/load.h"
 
 namespace fs = std::filesystem;
@@ -421,32 +422,9 @@ TEST(Corpus, AnIfcCutInHalfIsRefusedNotLoadedAsAFewTriangles) {
 namespace tourgen {
 namespace {
 
-/// One side of a twin pair as loadScene reads it.
-struct TwinSide {
-  bool loaded = false;  ///< loaded, or refused only because it holds no surface
-  std::size_t triangles = 0;
-  Bounds3f bounds;
-  std::string error;  ///< the refusal when not loaded
-};
-
-/// `file` loaded with `asset_root` as the folder its references may resolve in.
-TwinSide readTwinSide(const fs::path& file, const fs::path& asset_root) {
-  LoadOptions options;
-  options.asset_root = asset_root.string();
-  Diagnostics d;
-  auto s = loadScene(file.string(), options, d);
-  TwinSide t;
-  if (s) {
-    t.loaded = true;
-    t.triangles = s->triangleCount();
-    t.bounds = s->bounds();
-    return t;
-  }
-  t.error = d.firstError() ? formatDiagnostic(*d.firstError()) : std::string("refused without a message");
-  // A valid file without a surface holds no geometry whether the loader refuses it or not.
-  t.loaded = t.error.find("the model has no triangles") != std::string::npos;
-  return t;
-}
+using test::readTwinSide;
+using test::sameGeometry;
+using test::TwinSide;
 
 std::string describe(const TwinSide& t) {
   if (!t.loaded) return "refused: " + t.error;
@@ -454,20 +432,6 @@ std::string describe(const TwinSide& t) {
   std::snprintf(buf, sizeof buf, "%zu triangles, bounds (%g, %g, %g) .. (%g, %g, %g)", t.triangles, t.bounds.min.x,
                 t.bounds.min.y, t.bounds.min.z, t.bounds.max.x, t.bounds.max.y, t.bounds.max.z);
   return buf;
-}
-
-/// Both loaded with the same triangle count and bounds within 1e-4 of the first's largest
-/// size (the tolerance of expectTwins).
-bool sameGeometry(const TwinSide& a, const TwinSide& b) {
-  if (!a.loaded || !b.loaded || a.triangles != b.triangles) return false;
-  if (a.triangles == 0) return true;
-  const Vec3f size = a.bounds.size();
-  const double tol = 1e-4 * std::max({size.x, size.y, size.z});
-  const float pa[6] = {a.bounds.min.x, a.bounds.min.y, a.bounds.min.z, a.bounds.max.x, a.bounds.max.y, a.bounds.max.z};
-  const float pb[6] = {b.bounds.min.x, b.bounds.min.y, b.bounds.min.z, b.bounds.max.x, b.bounds.max.y, b.bounds.max.z};
-  for (int i = 0; i < 6; ++i)
-    if (!(std::fabs(static_cast<double>(pa[i]) - pb[i]) <= tol)) return false;
-  return true;
 }
 
 /// Fills `to` with the tree of `from`: the folders named in `real` (relative to the top,
@@ -510,20 +474,9 @@ struct TwinJob {
   int status = -1;       ///< of the conversion (std::system's)
 };
 
-/// Runs tovrmlx3d for every job, one at a time, each within 120 s.
-/// One at a time: two tovrmlx3d processes that open the same file (an EXTERNPROTO's, an
-/// Inline's) can make one of them fail to open it ("Try again": a lock the other holds), and
-/// tovrmlx3d then says so as a warning and writes a twin without it. A conversion that says
-/// "Try again" anyway is run again, up to three times.
+/// Runs tovrmlx3d for every job, one at a time (test::writeTwin), each within 120 s.
 void convertAll(std::vector<TwinJob>& jobs) {
-  for (TwinJob& j : jobs) {
-    const std::string command = "timeout 120 tovrmlx3d '" + j.original.string() + "' --encoding " + j.encoding +
-                                " --no-x3d-extensions > '" + j.twin.string() + "' 2> '" + j.twin.string() + ".err'";
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      j.status = std::system(command.c_str());
-      if (j.status == 0 && test::slurp(j.twin.string() + ".err").find("Try again") == std::string::npos) break;
-    }
-  }
+  for (TwinJob& j : jobs) j.status = test::writeTwin(j.original, "--encoding " + j.encoding + " --no-x3d-extensions", j.twin, 120);
 }
 
 TEST(Corpus, TwinsInTheOtherEncodingMadeByTovrmlx3dFromEveryX3dFileMatch) {
