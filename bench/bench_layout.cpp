@@ -204,22 +204,31 @@ void BM_HeightColumnsFactory(benchmark::State& state) {
 }
 BENCHMARK(BM_HeightColumnsFactory)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-/// 100,000 lines of sight through the factory's columns: a camera anywhere on the map at
-/// 1.2-4.0 m, the guide's chest (1.3 m) 1.2-6.0 m away in any direction (fixed seed).
-void BM_HeightColumnsSightLines100k(benchmark::State& state) {
-  static const tourgen::HeightColumns c = factoryColumns();
+/// `n` lines of sight over the columns' map (fixed seed kSeed): a camera anywhere at least
+/// 6 m inside the map at 1.2-4.0 m, the guide's chest (1.3 m) 1.2-6.0 m away in any direction.
+void sightLines(const tourgen::HeightColumns& c, int n, std::vector<tourgen::WorldPoint>& cams,
+                std::vector<tourgen::WorldPoint>& guides) {
   const tourgen::OccupancyGrid& g = c.frame;
   const double fy = c.floor_y_m;
-  constexpr int kQueries = 100000;
-  std::vector<tourgen::WorldPoint> cams(kQueries), guides(kQueries);
+  cams.resize(static_cast<std::size_t>(n));
+  guides.resize(static_cast<std::size_t>(n));
   std::mt19937 rng(kSeed);
   std::uniform_real_distribution<double> u(g.origin_u_m + 6, g.origin_u_m + g.width * g.cell_m - 6),
       v(g.origin_v_m + 6, g.origin_v_m + g.height * g.cell_m - 6), h(1.2, 4.0), l(1.2, 6.0), a(0, 2 * M_PI);
-  for (int k = 0; k < kQueries; ++k) {
+  for (std::size_t k = 0; k < cams.size(); ++k) {
     const double cu = u(rng), cv = v(rng), len = l(rng), ang = a(rng);
     cams[k] = {cu, fy + h(rng), -cv};
     guides[k] = {cu + len * std::cos(ang), fy + 1.3, -(cv + len * std::sin(ang))};
   }
+}
+
+/// 100,000 lines of sight through the factory's columns: a camera anywhere on the map at
+/// 1.2-4.0 m, the guide's chest (1.3 m) 1.2-6.0 m away in any direction (fixed seed).
+void BM_HeightColumnsSightLines100k(benchmark::State& state) {
+  static const tourgen::HeightColumns c = factoryColumns();
+  constexpr int kQueries = 100000;
+  std::vector<tourgen::WorldPoint> cams, guides;
+  sightLines(c, kQueries, cams, guides);
   int clear = 0;
   for (auto _ : state) {
     clear = 0;
@@ -262,18 +271,9 @@ BENCHMARK(BM_TriangleAuditFactory)->Unit(benchmark::kMillisecond)->Iterations(3)
 void BM_TriangleAuditSightLines100k(benchmark::State& state) {
   static const tourgen::TriangleAudit a = factoryAudit();
   static const tourgen::HeightColumns c = factoryColumns();
-  const tourgen::OccupancyGrid& g = c.frame;
-  const double fy = c.floor_y_m;
   constexpr int kQueries = 100000;
-  std::vector<tourgen::WorldPoint> cams(kQueries), guides(kQueries);
-  std::mt19937 rng(kSeed);
-  std::uniform_real_distribution<double> u(g.origin_u_m + 6, g.origin_u_m + g.width * g.cell_m - 6),
-      v(g.origin_v_m + 6, g.origin_v_m + g.height * g.cell_m - 6), h(1.2, 4.0), l(1.2, 6.0), ang(0, 2 * M_PI);
-  for (int k = 0; k < kQueries; ++k) {
-    const double cu = u(rng), cv = v(rng), len = l(rng), al = ang(rng);
-    cams[k] = {cu, fy + h(rng), -cv};
-    guides[k] = {cu + len * std::cos(al), fy + 1.3, -(cv + len * std::sin(al))};
-  }
+  std::vector<tourgen::WorldPoint> cams, guides;
+  sightLines(c, kQueries, cams, guides);
   int clear = 0;
   for (auto _ : state) {
     clear = 0;

@@ -382,13 +382,13 @@ void Translator::emitHead(pugi::xml_node e, const std::string& type) {
 }
 
 void Translator::skipDefsOf(pugi::xml_node e) {
-  std::vector<pugi::xml_node> todo{e};
-  while (!todo.empty()) {
-    const pugi::xml_node n = todo.back();
-    todo.pop_back();
+  std::vector<pugi::xml_node> pending{e};
+  while (!pending.empty()) {
+    const pugi::xml_node n = pending.back();
+    pending.pop_back();
     if (const pugi::xml_attribute def = n.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
     for (pugi::xml_node c : n.children())
-      if (c.type() == pugi::node_element) todo.push_back(c);
+      if (c.type() == pugi::node_element) pending.push_back(c);
   }
 }
 
