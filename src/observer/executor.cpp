@@ -133,7 +133,7 @@ struct OnlineExecutor::Impl {
   CameraStep makeStep(int k, int i, int j) const {
     CameraStep s;
     s.i = i, s.j = j;
-    s.l_m = ct.lOf(i), s.alpha_rad = ct.alphaOf(j);
+    s.l_m = ct.lOf(i), s.alpha_rad = ct.alphaOf(j), s.h_m = ct.hOf(0);  // one height (setUp checks)
     legality->observerAt(k, i, j, s.u_m, s.v_m);
     return s;
   }
@@ -226,6 +226,7 @@ bool OnlineExecutor::Impl::setUp(const CameraPlan& plan) {
     return fail("the sight index was built for a camera radius of " + num(sight.cameraRadius()) + " m, the params say " +
                 num(p.camera_radius_m) + " m");
   ct = makeCTSpace(static_cast<int>(target.size()), p);
+  if (ct.n_h > 1) return fail("the on-line executor executes plans at one height (h_min_m = h_max_m)");
   if (ct.n_l > kMaxAxisCells || ct.n_alpha > kMaxAxisCells || static_cast<double>(ct.steps) * ct.n_l * ct.n_alpha > static_cast<double>(kMaxCTCells))
     return fail("CT'' is larger than the planners take");
   {

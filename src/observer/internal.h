@@ -24,6 +24,16 @@ constexpr int kMoves = 9;
 constexpr int kDi[kMoves] = {0, -1, 1, 0, 0, -1, -1, 1, 1};
 constexpr int kDj[kMoves] = {0, 0, 0, -1, 1, -1, 1, -1, 1};
 
+/// With height levels, 27 moves: move m changes the level by kDh[m / kMoves] and (l, α) as
+/// move m % kMoves does; the first nine keep the level, so with one level only they exist
+/// and the planners see the paper's CT''(t, l, α) unchanged.
+constexpr int kMoves3 = 27;
+constexpr int kDh[3] = {0, -1, 1};
+/// The moves a CT'' of ct.n_h levels has: 9 or 27.
+inline int movesOf(const CTSpace& ct) { return ct.n_h > 1 ? kMoves3 : kMoves; }
+/// Move m's change of the row r = h·n_l + i (CTSpace), given n_l.
+inline int rowStepOf(int m, int n_l) { return kDh[m / kMoves] * n_l + kDi[m % kMoves]; }
+
 /// The move with index steps (di, dj); -1 when there is none (a step longer than one).
 inline int moveOf(int di, int dj) {
   for (int m = 0; m < kMoves; ++m)
@@ -32,14 +42,21 @@ inline int moveOf(int di, int dj) {
 }
 
 /// The Paper-mode f4 of every move, normalised: entry m * n_l + i is the move m into l
-/// index i (from l index i − kDi[m]; 0 where that lies outside the grid). Heading-free,
-/// so one table serves every slice (planners.cpp).
+/// index i (from l index i − kDi[m % 9]; 0 where that lies outside the grid), for the
+/// movesOf(ct) moves (a level change adds its height to the distance: f4Distance).
+/// Heading-free, so one table serves every slice (planners.cpp).
 std::vector<double> paperF4Table(const CTSpace& ct);
 
 /// relaxMoveRow's f4 with F4Mode::World: w4 (already over v_max dt) times the distance moved.
 struct WorldF4 {
   double w4;
   double operator()(double du_m, double dv_m) const { return w4 * std::sqrt(du_m * du_m + dv_m * dv_m); }
+};
+/// relaxMoveRow's f4 with F4Mode::World for a move that changes the level: dz2_m2 is the
+/// level step squared.
+struct WorldF4Z {
+  double w4, dz2_m2;
+  double operator()(double du_m, double dv_m) const { return w4 * std::sqrt(du_m * du_m + dv_m * dv_m + dz2_m2); }
 };
 /// relaxMoveRow's f4 with F4Mode::Paper: w4 f4, the same for the whole row (it depends on
 /// the move and l only, paperF4Table).

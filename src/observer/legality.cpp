@@ -19,6 +19,7 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p) {
   ct.n_l = static_cast<int>(std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9)) + 1;
   ct.n_half = static_cast<int>(std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9));
   ct.n_alpha = 2 * ct.n_half + 1;
+  ct.n_h = p.h_max_m > p.h_min_m ? static_cast<int>(std::floor((p.h_max_m - p.h_min_m) / p.h_step_m + 1e-9)) + 1 : 1;
   return ct;
 }
 
@@ -49,6 +50,18 @@ SightIndex::SightIndex(const OccupancyGrid& sight, double camera_radius_m, const
 bool SightIndex::cameraFree(double u, double v) const {
   if (!g_.inside(g_.cellU(u), g_.cellV(v))) return false;
   return exactClearance(g_, u, v, r_ + 0.01) >= r_;
+}
+
+bool SightIndex::bodyFree3d(double u, double v, double h) const {
+  const double y = columns_->floor_y_m + h;
+  return bodyFree(*columns_, u, -v, r_, y - r_, y + r_);
+}
+
+bool SightIndex::sight3d(double u, double v, double h, double gu, double gv) const {
+  const double floor = columns_->floor_y_m;
+  const WorldPoint eye{u, floor + h, -v};
+  return sightLineClear(*columns_, eye, {gu, floor + chest_m_, -gv}) &&
+         sightLineClear(*columns_, eye, {gu, floor + head_m_, -gv});
 }
 
 bool SightIndex::lineOfSight(double u0, double v0, double u1, double v1) const {
@@ -163,9 +176,16 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
   }
 }
 
-bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests) const {
+bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) const {
   double u, v;
   observerAt(k, i, j, u, v);
+  if (s_.columns()) {
+    // In 3D: the body at its level, then the two lines of sight (each an exact cell walk).
+    const double h_m = ct_.hOf(h);
+    if (!s_.bodyFree3d(u, v, h_m)) return false;
+    ++*exact_tests;
+    return s_.sight3d(u, v, h_m, target_[k].u_m, target_[k].v_m);
+  }
   const OccupancyGrid& g = s_.grid();
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;
   if (!(fu >= 0 && fv >= 0 && fu < g.width && fv < g.height)) return false;

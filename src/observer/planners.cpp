@@ -27,47 +27,54 @@
 namespace tourgen {
 namespace {
 
-/// The legal slice-0 configuration nearest (in index steps) to the start (l, α); false
-/// when there is none. `exact` counts its tests.
+/// The legal slice-0 configuration nearest (in index steps) to the start (l, α, h); false
+/// when there is none. si is its row (CTSpace: level · n_l + distance). `exact` counts its tests.
 bool startConfig(const CTSpace& ct, const Legality& legality, int& si, int& sj, std::size_t& exact) {
-  auto legal = [&](int i, int j) { return legality.evaluate(0, i, j, &exact); };
   const int i0 = std::clamp(static_cast<int>(std::lround((ct.p.start_l_m - ct.p.l_min_m) / ct.p.l_step_m)), 0, ct.n_l - 1);
   const int j0 = ct.alphaIndex(ct.p.start_alpha_rad);
-  for (int ring = 0; ring < std::max(ct.n_l, ct.n_alpha); ++ring)
+  const int h0 = ct.n_h > 1 ? std::clamp(static_cast<int>(std::lround((ct.p.start_h_m - ct.p.h_min_m) / ct.p.h_step_m)),
+                                         0, ct.n_h - 1)
+                            : 0;
+  for (int ring = 0; ring < std::max({ct.n_l, ct.n_alpha, ct.n_h}); ++ring)
     for (int di = -ring; di <= ring; ++di)
-      for (int dj = -ring; dj <= ring; ++dj) {
-        if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
-        const int i = i0 + di, j = j0 + dj;
-        if (i < 0 || j < 0 || i >= ct.n_l || j >= ct.n_alpha) continue;
-        if (legal(i, j)) {
-          si = i, sj = j;
-          return true;
+      for (int dj = -ring; dj <= ring; ++dj)
+        for (int dh = std::max(-ring, -h0); dh <= std::min(ring, ct.n_h - 1 - h0); ++dh) {
+          if (std::max({std::abs(di), std::abs(dj), std::abs(dh)}) != ring) continue;
+          const int i = i0 + di, j = j0 + dj, h = h0 + dh;
+          if (i < 0 || j < 0 || h < 0 || i >= ct.n_l || j >= ct.n_alpha || h >= ct.n_h) continue;
+          if (legality.evaluate(0, i, j, &exact, h)) {
+            si = h * ct.n_l + i, sj = j;
+            return true;
+          }
         }
-      }
   return false;
 }
 
-/// The three weighted, normalised terms of a step (stepCost's, one definition for all).
+/// The four weighted, normalised terms of a step (stepCost's, one definition for all).
 struct StepTerms {
-  double f2, f3, f4;
+  double f2, f3, f4, f5;
 };
-StepTerms stepTerms(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_m,
-                    double f4_range) {
-  const double l_range = p.l_max_m - p.l_min_m, a_range = 2 * p.alpha_range_rad;
+/// The height range of p's levels [m]: 0 with one level (its term is then 0).
+double heightRange(const ObserverParams& p) { return makeCTSpace(1, p).n_h > 1 ? p.h_max_m - p.h_min_m : 0.0; }
+StepTerms stepTerms(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double h,
+                    double f4_m, double f4_range) {
+  const double l_range = p.l_max_m - p.l_min_m, a_range = 2 * p.alpha_range_rad, h_range = heightRange(p);
   return {l_range > 0 ? pref.w[1] * std::fabs(l - pref.l0_m) / l_range : 0.0,
           a_range > 0 ? pref.w[2] * std::fabs(alpha - pref.alpha0_rad) / a_range : 0.0,
-          f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0};
+          f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0,
+          h_range > 0 ? pref.w5 * std::fabs(h - pref.h0_m) / h_range : 0.0};
 }
 
 /// 1 / range, or 0 for an axis of one value (its term is then 0, not 0 / 0).
 double inverseRange(double range) { return range > 0 ? 1 / range : 0; }
 
+/// The steps of a path given by the (row, α index) of every slice (CTSpace's rows).
 void fillSteps(CameraPlan& plan, const CTSpace& ct, const Legality& legality, const std::vector<std::pair<int, int>>& ij) {
   plan.steps.clear();
   for (std::size_t k = 0; k < ij.size(); ++k) {
     CameraStep s;
-    s.i = ij[k].first, s.j = ij[k].second;
-    s.l_m = ct.lOf(s.i), s.alpha_rad = ct.alphaOf(s.j);
+    s.h = ij[k].first / ct.n_l, s.i = ij[k].first % ct.n_l, s.j = ij[k].second;
+    s.l_m = ct.lOf(s.i), s.alpha_rad = ct.alphaOf(s.j), s.h_m = ct.hOf(s.h);
     legality.observerAt(static_cast<int>(k), s.i, s.j, s.u_m, s.v_m);
     plan.steps.push_back(s);
   }
@@ -80,9 +87,9 @@ void sumCost(CameraPlan& plan, const std::vector<ViewPreference>& prefs, const O
     const CameraStep& a = plan.steps[k - 1];
     const CameraStep& b = plan.steps[k];
     const ViewPreference pref = preferenceAt(prefs, k * p.dt_s, p);
-    const StepTerms t = stepTerms(pref, p, b.l_m, b.alpha_rad, f4Distance(p, a, b), range);
-    plan.cost.f2 += t.f2, plan.cost.f3 += t.f3, plan.cost.f4 += t.f4;
-    plan.cost.total += t.f2 + t.f3 + t.f4;
+    const StepTerms t = stepTerms(pref, p, b.l_m, b.alpha_rad, b.h_m, f4Distance(p, a, b), range);
+    plan.cost.f2 += t.f2, plan.cost.f3 += t.f3, plan.cost.f4 += t.f4, plan.cost.f5 += t.f5;
+    plan.cost.total += t.f2 + t.f3 + t.f4 + t.f5;
   }
 }
 
@@ -126,24 +133,31 @@ bool checkRequest(const CameraRequest& r, CameraPlan& plan) {
   const std::string radius = cameraRadiusProblem(r.sight->cameraRadius(), p.camera_radius_m);
   if (!radius.empty()) return bad(CameraStatus::BadRequest, radius);
   // Sizes, in floating point before anything is cast or allocated.
-  double n_l = 0, n_alpha = 0;
-  const std::string axes = axisSizeProblem(p, n_l, n_alpha);
-  if (!axes.empty()) return bad(CameraStatus::TooLarge, axes);
-  const double cells = static_cast<double>(r.target->size()) * n_l * n_alpha;
+  double n_l = 0, n_alpha = 0, n_h = 1;
+  const std::string axes = axisSizeProblem(p, n_l, n_alpha, n_h);
+  if (!axes.empty()) return bad(n_h > 1 && n_h <= kMaxHeightLevelsPlanned && n_l * n_h <= kMaxAxisCells &&
+                                        n_alpha <= kMaxAxisCells
+                                    ? CameraStatus::BadRequest
+                                    : CameraStatus::TooLarge,
+                                axes);
+  if (n_h > 1 && !r.sight->columns())
+    return bad(CameraStatus::BadRequest, "height levels need a sight index with height columns (SightIndex::setColumns)");
+  const double cells = static_cast<double>(r.target->size()) * n_l * n_alpha * n_h;
   if (r.target->size() > static_cast<std::size_t>(std::numeric_limits<int>::max()) ||
       (r.kind != PlannerKind::Reactive && cells > static_cast<double>(kMaxCTCells)))
     return bad(CameraStatus::TooLarge, "CT'' would have " + num(cells) + " cells (" + std::to_string(r.target->size()) +
                                            " steps); the planners take at most " + num(static_cast<double>(kMaxCTCells)));
   // Memory, before it is asked for: best-first's bitmap and optimal's moves are a byte per
   // cell; optimal keeps six doubles per cell of two slices; the reactive planner a step's.
-  const double slice = n_l * n_alpha;
+  const double slice = n_l * n_alpha * n_h;
   const double bytes = r.kind == PlannerKind::Reactive ? 0.0
                        : r.kind == PlannerKind::Optimal ? cells + 6.0 * 8.0 * slice
                                                         : cells;
   std::string why;
   if (!fitsMemoryBudget(bytes, why))
     return bad(CameraStatus::TooLarge, "CT'' would have " + num(cells) + " cells (" + std::to_string(r.target->size()) +
-                                           " steps of " + num(n_l) + " x " + num(n_alpha) + "), which " + why);
+                                           " steps of " + num(n_l) + " x " + num(n_alpha) +
+                                           (n_h > 1 ? " x " + num(n_h) + " heights" : std::string()) + "), which " + why);
   return true;
 }
 
@@ -168,20 +182,21 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   std::size_t exact_start = 0;
   int si, sj;
   if (!startConfig(ct, legality, si, sj, exact_start)) return noLegalStart(plan, exact_start, t0);
-  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
-  const std::size_t slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
-  // The paper's 3D bitmap of visited configurations, one byte per CT'' cell: the move
-  // that created it in the low bits (kUnseen: not yet), and its legality once known.
-  constexpr uint8_t kUnseen = 0x0F, kLegal = 0x10, kIllegal = 0x20;
+  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha, rows = ct.rows(), levels = ct.n_h;
+  const std::size_t slice_cells = static_cast<std::size_t>(rows) * alpha_count;
+  // The paper's bitmap of visited configurations, one byte per CT'' cell: the move that
+  // created it in the low bits (kUnseen: not yet), and its legality once known.
+  constexpr uint8_t kMoveBits = 0x1F, kUnseen = 0x1F, kLegal = 0x20, kIllegal = 0x40;
   std::vector<uint8_t> cell(ct.size(), kUnseen);
   std::size_t legality_checks = 0, exact = exact_start;
-  auto legalAt = [&](uint8_t& c, int k, int i, int j) {
+  auto legalAt = [&](uint8_t& c, int k, int i, int j, int h) {
     if (!(c & (kLegal | kIllegal))) {
       ++legality_checks;
-      c |= legality.evaluate(k, i, j, &exact) ? kLegal : kIllegal;
+      c |= legality.evaluate(k, i, j, &exact, h) ? kLegal : kIllegal;
     }
     return (c & kLegal) != 0;
   };
+  const int moves = movesOf(ct);
   // The preference in force at each step, looked up once.
   std::vector<ViewPreference> pref_at(steps);
   for (int k = 0; k < steps; ++k) pref_at[k] = preferenceAt(req.prefs, k * p.dt_s, p);
@@ -191,9 +206,10 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   open.push(openKey(0.0f, s0));
   const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
-  // f4: the world move over v_max dt, or the Paper table (already normalised).
+  const double inv_h = inverseRange(heightRange(p));
+  // f4: the world move over its range, or the Paper table (already normalised).
   const bool world = p.f4 == F4Mode::World;
-  const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
+  const double inv_move = 1.0 / f4Range(p), dz2 = p.h_step_m * p.h_step_m;
   const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
   const std::size_t max_nodes = req.max_nodes;
   const double budget_s = req.time_budget_s;
@@ -211,7 +227,8 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
     ++plan.cells_visited;
     const int k = static_cast<int>(idx / slice_cells);
     const int rem = static_cast<int>(idx - k * slice_cells);
-    const int i = rem / alpha_count, j = rem - i * alpha_count;
+    const int r = rem / alpha_count, j = rem - r * alpha_count;
+    const int h = r / l_count, i = r - h * l_count;
     deepest = std::max(deepest, k);
     if (k == steps - 1) {
       goal = idx;
@@ -222,21 +239,25 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
     const ViewPreference& pref = pref_at[k + 1];
     // f1 = (t_e - t) / t_e for the children: the remaining time, normalised like f2..f4.
     const double f1 = pref.w[0] * (steps - 1 - (k + 1)) / std::max(1.0, steps - 1.0);
-    for (int m = 0; m < kMoves; ++m) {
-      const int ni = i + kDi[m], nj = j + kDj[m];
-      if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
-      const std::size_t n = idx + slice_cells + kDi[m] * alpha_count + kDj[m];
+    for (int m = 0; m < moves; ++m) {
+      const int pm = m % kMoves, dh = kDh[m / kMoves];
+      const int ni = i + kDi[pm], nj = j + kDj[pm], nh = h + dh;
+      if (ni < 0 || nj < 0 || nh < 0 || ni >= l_count || nj >= alpha_count || nh >= levels) continue;
+      const std::size_t n = idx + slice_cells + static_cast<std::ptrdiff_t>(rowStepOf(m, l_count)) * alpha_count + kDj[pm];
       uint8_t& c = cell[n];
-      if ((c & 0x0F) != kUnseen) continue;
+      if ((c & kMoveBits) != kUnseen) continue;
       double nu, nv;
       legality.observerAt(k + 1, ni, nj, nu, nv);
-      // v_max: always the world move, judged by the one predicate (speed_limit.h).
-      if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, k + 1, ni, nj)) continue;
-      c = static_cast<uint8_t>((c & 0xF0) | m);
-      const double w4f4 = world ? pref.w[3] * std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v)) * inv_move
+      // v_max: always the world move, judged by the one predicate (speed_limit.h); a level
+      // change is within vz_max by the request's check (h_step <= vz_max dt).
+      if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, k + 1, ni, nj, nh)) continue;
+      c = static_cast<uint8_t>((c & ~kMoveBits) | m);
+      const double dz2_m = dh ? dz2 : 0.0;
+      const double w4f4 = world ? pref.w[3] * std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v) + dz2_m) * inv_move
                                 : pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + ni];
-      const double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
-                       pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + w4f4;
+      double f = f1 + pref.w[1] * std::fabs(ct.lOf(ni) - pref.l0_m) * inv_l +
+                 pref.w[2] * std::fabs(ct.alphaOf(nj) - pref.alpha0_rad) * inv_a + w4f4;
+      if (levels > 1) f += pref.w5 * std::fabs(ct.hOf(nh) - pref.h0_m) * inv_h;
       open.push(openKey(static_cast<float>(f), n));
     }
   }
@@ -251,11 +272,11 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   std::vector<std::pair<int, int>> ij(steps);
   std::size_t idx = goal;
   for (int k = steps - 1; k >= 0; --k) {
-    const int j = static_cast<int>(idx % alpha_count), i = static_cast<int>((idx / alpha_count) % l_count);
-    ij[k] = {i, j};
+    const int j = static_cast<int>(idx % alpha_count), r = static_cast<int>((idx / alpha_count) % rows);
+    ij[k] = {r, j};
     if (k == 0) break;
-    const uint8_t m = cell[idx] & 0x0F;
-    idx = ct.index(k - 1, i - kDi[m], j - kDj[m]);
+    const uint8_t m = cell[idx] & kMoveBits;
+    idx = ct.index(k - 1, r - rowStepOf(m, l_count), j - kDj[m % kMoves]);
   }
   finishPath(plan, ct, legality, ij, req.prefs, p, t0);
   return plan;
@@ -266,13 +287,14 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
 // paperF4Table (internal.h): the Paper f4 of every move into every l index, normalised.
 std::vector<double> paperF4Table(const CTSpace& ct) {
   const double range = f4Range(ct.p), inv = range > 0 ? 1 / range : 0;
-  std::vector<double> tab(static_cast<std::size_t>(kMoves) * ct.n_l, 0.0);
-  for (int m = 0; m < kMoves; ++m)
+  const int moves = movesOf(ct);
+  std::vector<double> tab(static_cast<std::size_t>(moves) * ct.n_l, 0.0);
+  for (int m = 0; m < moves; ++m)
     for (int i = 0; i < ct.n_l; ++i) {
-      const int qi = i - kDi[m];
+      const int pm = m % kMoves, qi = i - kDi[pm];
       if (qi < 0 || qi >= ct.n_l) continue;
-      tab[static_cast<std::size_t>(m) * ct.n_l + i] =
-          guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[m] * ct.p.alpha_step_rad) * inv;
+      const double d = guideFrameDistance(ct.lOf(qi), 0.0, ct.lOf(i), kDj[pm] * ct.p.alpha_step_rad);
+      tab[static_cast<std::size_t>(m) * ct.n_l + i] = (m < kMoves ? d : std::hypot(d, ct.p.h_step_m)) * inv;
     }
   return tab;
 }
@@ -307,6 +329,13 @@ double guideFrameDistance(double l_from, double alpha_from, double l_to, double 
 }
 
 double f4Range(const ObserverParams& p) {
+  const CTSpace one = makeCTSpace(1, p);
+  if (one.n_h > 1) {  // a level change adds its step to the longest move
+    ObserverParams flat = p;
+    flat.h_max_m = flat.h_min_m;
+    const double d = f4Range(flat);
+    return std::sqrt(d * d + p.h_step_m * p.h_step_m);
+  }
   if (p.f4 == F4Mode::World) return p.v_max_mps * p.dt_s;
   // The distance grows with l_p l for the same |Δl| and |Δα|, so the largest is a move into
   // the last l index (from it or from the one below).
@@ -322,18 +351,25 @@ double f4Range(const ObserverParams& p) {
 }
 
 double f4Distance(const ObserverParams& p, const CameraStep& a, const CameraStep& b) {
-  return p.f4 == F4Mode::World ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m)
-                               : guideFrameDistance(a.l_m, a.alpha_rad, b.l_m, b.alpha_rad);
+  const double d = p.f4 == F4Mode::World ? std::hypot(b.u_m - a.u_m, b.v_m - a.v_m)
+                                         : guideFrameDistance(a.l_m, a.alpha_rad, b.l_m, b.alpha_rad);
+  const double dh = b.h_m - a.h_m;
+  return dh != 0 && std::isfinite(dh) ? std::hypot(d, dh) : d;
 }
 
 double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_m) {
-  const StepTerms t = stepTerms(pref, p, l, alpha, f4_m, f4Range(p));
+  const StepTerms t = stepTerms(pref, p, l, alpha, pref.h0_m, f4_m, f4Range(p));
   return t.f2 + t.f3 + t.f4;
+}
+
+double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double h, double f4_m) {
+  const StepTerms t = stepTerms(pref, p, l, alpha, h, f4_m, f4Range(p));
+  return t.f2 + t.f3 + t.f4 + t.f5;
 }
 
 namespace {
 
-/// The (i, j) of every slice on the way back from the last slice's cheapest cell (cost:
+/// The (row, j) of every slice on the way back from the last slice's cheapest cell (cost:
 /// the last slice's, finite somewhere in reached) along the moves into each cell.
 std::vector<std::pair<int, int>> cheapestPathBack(const CTSpace& ct, const std::vector<double>& cost, const Box& reached,
                                                   const uint8_t* move) {
@@ -350,7 +386,7 @@ std::vector<std::pair<int, int>> cheapestPathBack(const CTSpace& ct, const std::
     ij[k] = {i, j};
     if (k == 0) break;
     const uint8_t m = move[ct.index(k, i, j)];
-    i -= kDi[m], j -= kDj[m];
+    i -= rowStepOf(m, ct.n_l), j -= kDj[m % kMoves];
   }
   return ij;
 }
@@ -366,8 +402,11 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   std::size_t exact_start = 0;
   int si, sj;
   if (!startConfig(ct, legality, si, sj, exact_start)) return noLegalStart(plan, exact_start, t0);
-  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha;
-  const int slice_cells = l_count * alpha_count;  // <= 2^30 (kMaxAxisCells)
+  const int steps = ct.steps, l_count = ct.n_l, alpha_count = ct.n_alpha, rows_count = ct.rows();
+  const int slice_cells = rows_count * alpha_count;  // checked to fit (checkRequest)
+  const int moves = movesOf(ct);
+  // A move reaches one row further (a distance step), or a level further (n_l rows more).
+  const int row_reach = ct.n_h > 1 ? l_count + 1 : 1;
   const double inf = std::numeric_limits<double>::infinity();
   // Costs and camera positions [m] of slice k (cur, u_m, v_m) and k + 1 (next, next_u_m,
   // next_v_m). Only
@@ -378,15 +417,17 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   // never read, so it is not initialised).
   std::unique_ptr<uint8_t[]> move(new uint8_t[ct.size()]);
   cur[si * alpha_count + sj] = 0;
-  legality.observerAt(0, si, sj, u_m[si * alpha_count + sj], v_m[si * alpha_count + sj]);
+  legality.observerAt(0, si % l_count, sj, u_m[si * alpha_count + sj], v_m[si * alpha_count + sj]);
   Box reached;  // the finite cells of slice k
   reached.add(si, sj);
   const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
-  const double inv_move = 1.0 / (p.v_max_mps * p.dt_s);
+  const double inv_h = inverseRange(heightRange(p));
+  const double inv_move = 1.0 / f4Range(p), dz2 = p.h_step_m * p.h_step_m;
   const bool world = p.f4 == F4Mode::World;
   const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
-  std::vector<double> f2_of_l(l_count), f3_of_alpha(alpha_count), dir_u(alpha_count), dir_v(alpha_count);
+  // f2 of every row (its distance; with levels plus f5, its height's term).
+  std::vector<double> f2_of_l(rows_count), f3_of_alpha(alpha_count), dir_u(alpha_count), dir_v(alpha_count);
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // rows of a slice are independent and split between threads; each keeps the first
   // strictly better move in a fixed order, so the result does not depend on the split.
@@ -406,8 +447,8 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   };
   for (int k = 0; k + 1 < steps; ++k) {
     // Slice k + 1 can only be reached within one index step of slice k's reached box.
-    const Box span{std::max(0, reached.i0 - 1), std::min(l_count - 1, reached.i1 + 1), std::max(0, reached.j0 - 1),
-                   std::min(alpha_count - 1, reached.j1 + 1)};
+    const Box span{std::max(0, reached.i0 - row_reach), std::min(rows_count - 1, reached.i1 + row_reach),
+                   std::max(0, reached.j0 - 1), std::min(alpha_count - 1, reached.j1 + 1)};
     // The budget, before the slice: the cells it may evaluate must fit, and the clock.
     const std::size_t span_cells = static_cast<std::size_t>(span.i1 - span.i0 + 1) * (span.j1 - span.j0 + 1);
     if ((req.max_nodes && evaluated_total + span_cells > req.max_nodes) ||
@@ -415,6 +456,9 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
       return stop(CameraStatus::BudgetExhausted, k + 1);
     const ViewPreference pref = preferenceAt(req.prefs, (k + 1) * p.dt_s, p);
     for (int i = 0; i < l_count; ++i) f2_of_l[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+    for (int r = l_count; r < rows_count; ++r) f2_of_l[r] = f2_of_l[r % l_count];
+    if (ct.n_h > 1)
+      for (int r = 0; r < rows_count; ++r) f2_of_l[r] += pref.w5 * std::fabs(ct.hOf(r / l_count) - pref.h0_m) * inv_h;
     for (int j = 0; j < alpha_count; ++j) {
       f3_of_alpha[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
       dir_u[j] = legality.dir_u(k + 1, j), dir_v[j] = legality.dir_v(k + 1, j);
@@ -428,38 +472,42 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     std::vector<Part> parts(threads);
     auto rows = [&](int r0, int r1, Part* part) {
       std::vector<double> best(alpha_count), best_move(alpha_count);  // the move as a double (relaxMoveRow)
-      for (int i = r0; i < r1; ++i) {
+      for (int row = r0; row < r1; ++row) {
+        const int lev = row / l_count, i = row - lev * l_count;
         const double l = ct.lOf(i);
-        double* next_u_row = &next_u_m[static_cast<std::size_t>(i) * alpha_count];
-        double* next_v_row = &next_v_m[static_cast<std::size_t>(i) * alpha_count];
+        double* next_u_row = &next_u_m[static_cast<std::size_t>(row) * alpha_count];
+        double* next_v_row = &next_v_m[static_cast<std::size_t>(row) * alpha_count];
         for (int j = span.j0; j <= span.j1; ++j) next_u_row[j] = tu + l * dir_u[j], next_v_row[j] = tv + l * dir_v[j];
         for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, best_move[j] = -1;
-        for (int m = 0; m < kMoves; ++m) {
-          const int qi = i - kDi[m];
-          if (qi < reached.i0 || qi > reached.i1) continue;
-          // Predecessor (qi, j - dj) inside slice k's reached box.
-          const int ja = std::max(span.j0, reached.j0 + kDj[m]), jb = std::min(span.j1, reached.j1 + kDj[m]);
-          const double* pred_cost = &cur[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
-          const double* pred_u = &u_m[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
-          const double* pred_v = &v_m[static_cast<std::size_t>(qi) * alpha_count - kDj[m]];
-          if (world)
+        for (int m = 0; m < moves; ++m) {
+          const int pm = m % kMoves, qi = i - kDi[pm], qlev = lev - kDh[m / kMoves], q = qlev * l_count + qi;
+          if (qi < 0 || qi >= l_count || qlev < 0 || qlev >= ct.n_h || q < reached.i0 || q > reached.i1) continue;
+          // Predecessor (row q, j - dj) inside slice k's reached box.
+          const int ja = std::max(span.j0, reached.j0 + kDj[pm]), jb = std::min(span.j1, reached.j1 + kDj[pm]);
+          const double* pred_cost = &cur[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
+          const double* pred_u = &u_m[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
+          const double* pred_v = &v_m[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
+          if (world && m < kMoves)
             relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
                          WorldF4{w4}, step_limit, m);
+          else if (world)
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+                         WorldF4Z{w4, dz2}, step_limit, m);
           else
             relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
                          PaperF4{pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + i]}, step_limit, m);
         }
-        double* out = &next[static_cast<std::size_t>(i) * alpha_count];
-        uint8_t* mv = &move[ct.index(k + 1, i, 0)];
+        double* out = &next[static_cast<std::size_t>(row) * alpha_count];
+        uint8_t* mv = &move[ct.index(k + 1, row, 0)];
         for (int j = span.j0; j <= span.j1; ++j) {
           out[j] = inf;
           if (best_move[j] < 0) continue;
           ++part->evaluated;
-          if (!legality.evaluate(k + 1, i, j, &part->exact)) continue;
+          if (!legality.evaluate(k + 1, i, j, &part->exact, lev)) continue;
           ++part->legal;
-          out[j] = best[j] + f2_of_l[i] + f3_of_alpha[j];
+          out[j] = best[j] + f2_of_l[row] + f3_of_alpha[j];
           mv[j] = static_cast<uint8_t>(best_move[j]);
-          part->reached.add(i, j);
+          part->reached.add(row, j);
         }
       }
     };
@@ -493,12 +541,17 @@ CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_po
     const double a = t.heading_rad + M_PI + std::clamp(pref.alpha0_rad, -p.alpha_range_rad, p.alpha_range_rad);
     CameraStep s;
     s.alpha_rad = std::clamp(pref.alpha0_rad, -p.alpha_range_rad, p.alpha_range_rad);
+    // With levels: the one nearest h0, held (a follow camera does not search heights).
+    s.h = ct.n_h > 1 ? std::clamp(static_cast<int>(std::lround((pref.h0_m - p.h_min_m) / p.h_step_m)), 0, ct.n_h - 1) : 0;
+    s.h_m = ct.hOf(s.h);
     s.legal = false;
+    const bool in3d = sight.columns() != nullptr;
     // Pull forward along the line of sight towards the guide, to the first clear point.
     for (double l = std::clamp(pref.l0_m, p.l_min_m, p.l_max_m); l >= p.l_min_m - 1e-9; l -= p.l_step_m) {
       const double u = t.u_m + l * std::cos(a), v = t.v_m + l * std::sin(a);
       s.l_m = l, s.u_m = u, s.v_m = v;
-      if (sight.cameraFree(u, v) && sight.lineOfSight(u, v, t.u_m, t.v_m)) {
+      if (in3d ? sight.bodyFree3d(u, v, s.h_m) && sight.sight3d(u, v, s.h_m, t.u_m, t.v_m)
+               : sight.cameraFree(u, v) && sight.lineOfSight(u, v, t.u_m, t.v_m)) {
         s.legal = true;
         break;
       }
@@ -513,7 +566,8 @@ CameraPlan reactive(const CameraRequest& req, std::chrono::steady_clock::time_po
   }
   plan.status = CameraStatus::Found;  // a step for every time step (checked: at least one)
   sumCost(plan, req.prefs, p);
-  auditCameraPlan(sight.grid(), target, p, plan);
+  if (sight.columns()) auditCameraPlanInColumns(sight, target, p, plan);
+  else auditCameraPlan(sight.grid(), target, p, plan);
   plan.plan_s = secondsSince(t0);
   return plan;
 }
@@ -621,6 +675,26 @@ void auditCameraPlan(const ObstacleAudit& audit, const std::vector<TargetState>&
     if (k > 0) {
       const CameraStep& prev = plan.steps[k - 1];
       if (!moveWithinLimit(s.u_m - prev.u_m, s.v_m - prev.v_m, step_limit)) ++plan.vmax_violations;
+    }
+  }
+}
+
+void auditCameraPlanInColumns(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                              CameraPlan& plan) {
+  const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s), climb_limit = stepLimit_m(p.vz_max_mps, p.dt_s);
+  plan.occluded_steps = 0;
+  plan.vmax_violations = 0;
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+    CameraStep& s = plan.steps[k];
+    const TargetState& t = target[k];
+    s.legal = std::isfinite(s.h_m) && sight.bodyFree3d(s.u_m, s.v_m, s.h_m) &&
+              sight.sight3d(s.u_m, s.v_m, s.h_m, t.u_m, t.v_m);
+    plan.occluded_steps += !s.legal;
+    if (k > 0) {
+      const CameraStep& prev = plan.steps[k - 1];
+      if (!moveWithinLimit(s.u_m - prev.u_m, s.v_m - prev.v_m, step_limit) ||
+          !climbWithinLimit(s.h_m - prev.h_m, climb_limit))
+        ++plan.vmax_violations;
     }
   }
 }

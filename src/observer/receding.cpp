@@ -96,6 +96,8 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   }
   // Sizes, in floating point before anything is cast or allocated: one window's CT'' (the
   // largest window the run can search) must fit the 32-bit cell indices and the memory budget.
+  if (makeCTSpace(1, p).n_h > 1)
+    return bad(CameraStatus::BadRequest, "the receding camera plans at one height (h_min_m = h_max_m)");
   double n_l = 0, n_alpha = 0;
   const std::string axes = axisSizeProblem(p, n_l, n_alpha);
   if (!axes.empty()) return bad(CameraStatus::TooLarge, axes);
@@ -384,7 +386,7 @@ struct RecedingCamera::Impl {
   /// Step k as executed: where the camera is, against the real guide, recorded in st. When
   /// the layout changed over the camera, the way out is chosen; false (message set) if none.
   bool record(const TargetState& guide, bool world_changed, CameraStep& s) {
-    s.u_m = cam_u_m, s.v_m = cam_v_m;
+    s.u_m = cam_u_m, s.v_m = cam_v_m, s.h_m = p.h_min_m;  // one height (checked)
     relativeTo(guide, cam_u_m, cam_v_m, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
     const bool free_now = cameraFree(cam_u_m, cam_v_m);

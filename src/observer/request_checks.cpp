@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "tourgen/observer/speed_limit.h"
+
 namespace tourgen {
 
 std::string requestNumber(double x) {
@@ -26,6 +28,11 @@ std::string observerRequestProblem(const ObserverParams& p, const std::vector<Re
       {"camera_radius_m", p.camera_radius_m, p.camera_radius_m >= 0 && std::isfinite(p.camera_radius_m), ">= 0"},
       {"start_l_m", p.start_l_m, std::isfinite(p.start_l_m), "finite"},
       {"start_alpha_rad", p.start_alpha_rad, std::isfinite(p.start_alpha_rad), "finite"},
+      {"h_min_m", p.h_min_m, p.h_min_m > 0 && std::isfinite(p.h_min_m), "> 0"},
+      {"h_max_m", p.h_max_m, p.h_max_m >= p.h_min_m && std::isfinite(p.h_max_m), ">= h_min_m"},
+      {"h_step_m", p.h_step_m, p.h_step_m > 0 && std::isfinite(p.h_step_m), "> 0"},
+      {"vz_max_mps", p.vz_max_mps, p.vz_max_mps > 0 && std::isfinite(p.vz_max_mps), "> 0"},
+      {"start_h_m", p.start_h_m, std::isfinite(p.start_h_m), "finite"},
   };
   limits.insert(limits.end(), extra.begin(), extra.end());
   for (const RequestLimit& l : limits)
@@ -38,6 +45,8 @@ std::string observerRequestProblem(const ObserverParams& p, const std::vector<Re
     const ViewPreference& w = prefs[n];
     if (!std::isfinite(w.l0_m) || !std::isfinite(w.alpha0_rad) || std::isnan(w.from_s) || std::isnan(w.to_s))
       return "preference " + std::to_string(n) + " is not finite";
+    if (!std::isfinite(w.h0_m) || !(w.w5 >= 0) || !std::isfinite(w.w5))
+      return "preference " + std::to_string(n) + ": h0 must be finite and w5 finite and >= 0";
     for (int q = 0; q < 4; ++q)
       if (!(w.w[q] >= 0) || !std::isfinite(w.w[q]))
         return "preference " + std::to_string(n) + ": w" + std::to_string(q + 1) + " must be finite and >= 0 (got " +
@@ -47,11 +56,24 @@ std::string observerRequestProblem(const ObserverParams& p, const std::vector<Re
 }
 
 std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha) {
+  double n_h = 1;
+  return axisSizeProblem(p, n_l, n_alpha, n_h);
+}
+
+std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha, double& n_h) {
   n_l = std::floor((p.l_max_m - p.l_min_m) / p.l_step_m + 1e-9) + 1;
   n_alpha = 2 * std::floor(p.alpha_range_rad / p.alpha_step_rad + 1e-9) + 1;
-  if (n_l <= kMaxAxisCells && n_alpha <= kMaxAxisCells) return {};
-  return "CT'' would have " + requestNumber(n_l) + " distances and " + requestNumber(n_alpha) +
-         " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each";
+  n_h = p.h_max_m > p.h_min_m ? std::floor((p.h_max_m - p.h_min_m) / p.h_step_m + 1e-9) + 1 : 1;
+  if (n_h > kMaxHeightLevelsPlanned)
+    return "CT'' would have " + requestNumber(n_h) + " height levels; the planners take at most " +
+           std::to_string(kMaxHeightLevelsPlanned);
+  if (n_h > 1 && p.h_step_m > p.vz_max_mps * p.dt_s + kStepLimitTolerance_m)
+    return "a height level step of " + requestNumber(p.h_step_m) + " m is more than the vertical speed limit allows in a "
+           "time step (" + requestNumber(p.vz_max_mps * p.dt_s) + " m): the camera could never change level";
+  if (n_l <= kMaxAxisCells && n_alpha <= kMaxAxisCells && n_l * n_h <= kMaxAxisCells) return {};
+  return "CT'' would have " + requestNumber(n_l) + " distances, " + requestNumber(n_alpha) + " angles and " +
+         requestNumber(n_h) + " heights; the planners take at most " + std::to_string(kMaxAxisCells) +
+         " distances times heights, and as many angles";
 }
 
 std::string cameraRadiusProblem(double index_radius_m, double camera_radius_m) {

@@ -31,6 +31,9 @@ std::string observerRequestProblem(const ObserverParams& p, const std::vector<Re
 /// n_l distances and n_alpha angles. Empty when each is at most kMaxAxisCells, else the
 /// message (a TooLarge). Precondition: observerRequestProblem(p, ...) is empty.
 std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha);
+/// The same with the height levels n_h counted too, and the level step checked against the
+/// vertical speed limit (a step the camera cannot climb in dt makes the levels unreachable).
+std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alpha, double& n_h);
 
 /// Empty when the sight index was built for the request's camera radius (max(radius, 1e-9),
 /// within 1e-12 m), else the message saying both.

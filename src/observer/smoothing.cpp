@@ -485,6 +485,7 @@ CameraStep PathSmoother::toStep(int k, double u, double v) const {
   s.i = static_cast<int>(std::clamp<long>(std::lround((s.l_m - op.l_min_m) / op.l_step_m), 0, ct.n_l - 1));
   s.j = ct.alphaIndex(s.alpha_rad);
   s.beta_rad = raw[k].beta_rad;
+  s.h = raw[k].h, s.h_m = raw[k].h_m;  // one height (smoothCameraPath refuses levels)
   return s;
 }
 
@@ -940,6 +941,7 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   if (plan.kind == PlannerKind::Reactive) return leave("the reactive planner's path is not legal to begin with");
   if (n_steps != static_cast<int>(target.size())) return leave("the plan and the guide differ in steps");
   if (n_steps < 4) return leave("the plan is shorter than four steps");
+  if (makeCTSpace(1, p).n_h > 1) return leave("the smoother keeps one height; this plan has height levels");
   if (!(sp.time_scale_s >= 0.05 && sp.time_scale_s <= 10) || !(sp.max_accel_mps2 > 0) || !(sp.max_jerk_mps3 > 0) ||
       sp.samples_per_step < 0 || sp.samples_per_step > 64 || sp.max_rounds < 1 || sp.max_rounds > 1000 ||
       !(sp.frame_rate_fps >= 0 && sp.frame_rate_fps <= 1000))

@@ -1,19 +1,24 @@
 #pragma once
 // The intelligent observer (paper §3–4): a camera that keeps the guide in view, planned in
-// the configuration-time space CT''(t, l, α). The observer stands at
+// the configuration-time space CT''(t, l, α, h). The observer stands at
 //   guide + l · (cos(θ + π + α), sin(θ + π + α))      (map frame, θ = guide heading)
-// and is legal when its disk is free in the sight layout, inside the map, and the
-// segment from it to the guide is clear in the sight layout. Moves go from slice k to
-// k + 1 with |Δl index|, |Δα index| <= 1 and a world-space speed <= v_max.
+// at height h above the floor. With one height level (the paper's CT''(t, l, α)) it is
+// legal when its disk is free in the sight layout, inside the map, and the segment from it
+// to the guide is clear in the sight layout. With height levels (SightIndex::setColumns)
+// its body and its lines of sight to the guide's chest and head are tested in the 3D
+// height columns instead. Moves go from slice k to k + 1 with |Δl index|, |Δα index|,
+// |Δh index| <= 1, a horizontal speed <= v_max and a vertical speed <= vz_max.
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "tourgen/layout/clearance.h"
 #include "tourgen/layout/grid.h"
+#include "tourgen/layout/height_columns.h"
 
 namespace tourgen {
 
@@ -36,6 +41,8 @@ struct TargetState {
 ///   distance of any move in the grid (the diagonal or sideways step at the largest l).
 ///  World — the camera's displacement in the world between its positions at k − 1 and k,
 ///   the guide's own motion included [m]. Divided by v_max · dt, the longest legal move.
+/// With height levels a level change counts as motion in both: the distance becomes
+/// sqrt(d² + Δh²), and the divisor sqrt(d_max² + h_step²).
 /// The v_max constraint is the world displacement in both modes (legality, not cost).
 enum class F4Mode { Paper, World };
 
@@ -58,6 +65,13 @@ struct ObserverParams {
   /// index steps (Chebyshev rings; ties: the smaller l index, then the smaller α index).
   double start_l_m = 3.0, start_alpha_rad = 0.0;
   F4Mode f4 = F4Mode::Paper;  ///< what equation (1)'s f4 measures
+  /// Camera height levels above the floor [m]: h_min + n · h_step for n = 0 .. n_h − 1
+  /// (makeCTSpace); one level when h_min == h_max (the 2D planner at that height)
+  /// [Limit: finite, 0 < h_min <= h_max; step > 0; more than one level needs a sight index
+  /// with height columns, and h_step <= vz_max · dt so that a level can change in a step].
+  double h_min_m = 1.7, h_max_m = 1.7, h_step_m = 0.4;
+  double vz_max_mps = 1.0;  ///< the camera's vertical speed limit [m/s] [Limit: > 0, finite]
+  double start_h_m = 1.7;   ///< the start height [m] (the level nearest it first) [Limit: finite]
 };
 
 /// A viewing-preference set P = (l0, α0, w1..w4) in force for t in [from, to) (§3.2).
@@ -65,24 +79,33 @@ struct ViewPreference {
   double from_s = 0, to_s = 1e300;     ///< its time window [s] [Limit: not NaN]
   double l0_m = 3.0, alpha0_rad = 0.0; ///< preferred distance [m] and angle [rad] [Limit: finite]
   double w[4] = {1, 1, 1, 1};          ///< w1..w4 of equation (1) [Limit: finite, >= 0]
+  /// Preferred camera height [m above the floor] and the weight w5 of the height term
+  /// f5 = |h − h0| / (h_max − h_min) (0 with one level) [Limit: finite; w5 >= 0].
+  double h0_m = 1.7, w5 = 1;
 };
 
-/// CT'' as a dense grid: index k·NL·NA + i·NA + j (DESIGN.md). The α grid is centred
-/// on 0 (straight behind): α_j = (j − n_half)·step for |α| <= range, so with 3° steps
-/// a range of ±110° holds ±108°.
+/// CT'' as a dense grid: index k·NR·NA + r·NA + j (DESIGN.md), where the row r = h·NL + i
+/// holds height level h and distance i (with one level, r = i: the paper's CT''(t, l, α)).
+/// The α grid is centred on 0 (straight behind): α_j = (j − n_half)·step for |α| <= range,
+/// so with 3° steps a range of ±110° holds ±108°.
 struct CTSpace {
   int steps = 0, n_l = 0, n_alpha = 0, n_half = 0;
+  int n_h = 1;  ///< height levels
   ObserverParams p;
+  int rows() const { return n_h * n_l; }
   double lOf(int i) const { return p.l_min_m + i * p.l_step_m; }
+  double hOf(int h) const { return p.h_min_m + h * p.h_step_m; }
   double alphaOf(int j) const { return (j - n_half) * p.alpha_step_rad; }
   int alphaIndex(double alpha) const {
     const int j = n_half + static_cast<int>(std::lround(alpha / p.alpha_step_rad));
     return j < 0 ? 0 : (j >= n_alpha ? n_alpha - 1 : j);
   }
+  /// The cell of step k, row i (= h·n_l + distance index; the distance index itself with
+  /// one level) and angle index j.
   std::size_t index(int k, int i, int j) const {
-    return (static_cast<std::size_t>(k) * n_l + i) * n_alpha + j;
+    return (static_cast<std::size_t>(k) * rows() + i) * n_alpha + j;
   }
-  std::size_t size() const { return static_cast<std::size_t>(steps) * n_l * n_alpha; }
+  std::size_t size() const { return static_cast<std::size_t>(steps) * rows() * n_alpha; }
 };
 
 CTSpace makeCTSpace(int steps, const ObserverParams& p);
@@ -121,6 +144,23 @@ class SightIndex {
   /// cameraFree.
   uint8_t cameraClass(std::size_t cell) const { return camera_[cell]; }
 
+  /// Planning with height levels: the 3D sight model (not owned, must outlive the index;
+  /// built over the sight grid's frame) and the heights above the floor [m] of the guide's
+  /// two points every line of sight must reach, its chest and its head. nullptr: the 2D
+  /// sight layout alone, one height.
+  void setColumns(const HeightColumns* columns, double chest_m, double head_m) {
+    columns_ = columns, chest_m_ = chest_m, head_m_ = head_m;
+  }
+  const HeightColumns* columns() const { return columns_; }
+  double chestHeight() const { return chest_m_; }
+  double headHeight() const { return head_m_; }
+  /// In the columns (precondition: columns() is set): the camera's body, a vertical
+  /// cylinder of cameraRadius() from h − r to h + r above the floor, is free (bodyFree).
+  bool bodyFree3d(double u_m, double v_m, double h_m) const;
+  /// In the columns: the segments from the camera at (u, v) and height h to the guide at
+  /// (gu, gv)'s chest and head are clear (sightLineClear).
+  bool sight3d(double u_m, double v_m, double h_m, double gu_m, double gv_m) const;
+
  private:
   const OccupancyGrid& g_;
   double r_;
@@ -128,6 +168,8 @@ class SightIndex {
   std::vector<uint8_t> camera_;
   double build_s_ = 0;
   bool exact_rays_ = false;
+  const HeightColumns* columns_ = nullptr;
+  double chest_m_ = 1.3, head_m_ = 1.7;
 };
 
 /// Legality of CT'' cells (exact: camera disk against the blocked cells' squares; line
@@ -139,10 +181,12 @@ class Legality {
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
   /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
   /// rays cast from the guide, one per (step, alpha) at most). Threads pass their own counter.
-  bool evaluate(int k, int i, int j, std::size_t* exact_tests) const;
-  bool legal(int k, int i, int j) const {
+  /// With height levels, h is the level: the camera's body and its lines of sight in the
+  /// height columns (every such test counts as exact: the columns have no distance map).
+  bool evaluate(int k, int i, int j, std::size_t* exact_tests, int h = 0) const;
+  bool legal(int k, int i, int j, int h = 0) const {
     std::size_t exact = 0;
-    return evaluate(k, i, j, &exact);
+    return evaluate(k, i, j, &exact, h);
   }
   void observerAt(int k, int i, int j, double& u, double& v) const {
     const double l = ct_.lOf(i);
@@ -183,8 +227,12 @@ enum class PlannerKind { BestFirst, Optimal, Reactive, Receding };
 enum class CameraStatus { Found, NoPath, BudgetExhausted, TooLarge, BadRequest };
 const char* toString(CameraStatus s);
 
-/// The longest l or α axis the planners take [cells] (so a slice's index fits an int).
+/// The longest l or α axis the planners take [cells] (so a slice's index fits an int);
+/// distances times height levels count as one axis (CTSpace's rows).
 constexpr int kMaxAxisCells = 1 << 15;
+/// The most camera height levels the planners take (a level step beyond a camera body's
+/// height gains nothing; 64 levels of 0.1 m reach 6.4 m above the lowest).
+constexpr int kMaxHeightLevelsPlanned = 64;
 
 /// One planning request, for every planner (planCamera).
 struct CameraRequest {
@@ -211,7 +259,11 @@ struct CameraRequest {
 
 struct CameraStep {
   int i = 0, j = 0;   ///< CT'' indices (reactive: the nearest ones)
+  int h = 0;          ///< height level index
   double l_m = 0, alpha_rad = 0;
+  /// The camera's height above the floor [m]: its level's (every planner sets it; NaN
+  /// until then, so a step no planner made cannot pass for one at a height).
+  double h_m = std::numeric_limits<double>::quiet_NaN();
   double u_m = 0, v_m = 0;
   double beta_rad = 0;  ///< view angle: the look direction minus the direction to the guide
   bool legal = true;  ///< reactive only may be false
@@ -221,7 +273,8 @@ struct CameraStep {
 /// every slice its sum is the same for every path, so it only steers best-first's order.
 struct CostTerms {
   double f2 = 0, f3 = 0, f4 = 0;  ///< summed normalised terms, each weighted by its w
-  double total = 0;               ///< summed step cost w2 f2 + w3 f3 + w4 f4 (stepCost)
+  double f5 = 0;                  ///< the height term, weighted by w5 (0 with one level)
+  double total = 0;               ///< summed step cost w2 f2 + w3 f3 + w4 f4 + w5 f5 (stepCost)
 };
 
 struct CameraPlan {
@@ -280,6 +333,9 @@ double f4Distance(const ObserverParams& p, const CameraStep& from, const CameraS
 /// f4 = f4_distance_m / f4Range(p) (f4_distance_m as f4Distance gives it). The optimal
 /// planner minimises its sum; CameraPlan::cost sums it for every planner.
 double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double f4_distance_m);
+/// The same with the height term: + w5 f5 at height h [m] (0 with one level).
+double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, double alpha, double h_m,
+                double f4_distance_m);
 
 /// Sums plan.cost (CostTerms) again from its steps, as the planners do: stepCost's terms of
 /// every step after the first, with the preference in force at its time.
@@ -307,5 +363,11 @@ void auditCameraPlan(const OccupancyGrid& sight, const std::vector<TargetState>&
 /// The same against outlines already built (ObstacleAudit of the sight grid).
 void auditCameraPlan(const ObstacleAudit& exact, const std::vector<TargetState>& target, const ObserverParams& p,
                      CameraPlan& plan);
+/// A plan with heights against the height columns (precondition: sight.columns() set):
+/// every step's body and lines of sight at its h_m (SightIndex::bodyFree3d, sight3d), and
+/// every move within v_max horizontally and vz_max vertically. Counts violations. (The
+/// exact audit against the model's triangles is audit3d's.)
+void auditCameraPlanInColumns(const SightIndex& sight, const std::vector<TargetState>& target, const ObserverParams& p,
+                              CameraPlan& plan);
 
 }  // namespace tourgen

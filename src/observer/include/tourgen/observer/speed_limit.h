@@ -23,4 +23,8 @@ inline bool moveWithinLimit(double du_m, double dv_m, double limit_m) {
   return du_m * du_m + dv_m * dv_m <= limit_m * limit_m;
 }
 
+/// True when a change of height dh [m] in one step is within the vertical limit
+/// (stepLimit_m(vz_max, dt)): the planners build level changes of h_step <= vz_max · dt.
+inline bool climbWithinLimit(double dh_m, double limit_m) { return dh_m * dh_m <= limit_m * limit_m; }
+
 }  // namespace tourgen
