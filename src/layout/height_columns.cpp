@@ -36,21 +36,6 @@ std::uint64_t levelMask(int k0, int k1, int w) {
   return ones << (lo - 64 * w);
 }
 
-/// Whether the world height range [y_lo, y_hi] meets an occupied level of cell (i, j),
-/// or lies where the columns cannot tell (below the floor, above a cut-off top).
-bool heightRangeBlocked(const HeightColumns& c, int i, int j, double y_lo, double y_hi) {
-  y_lo -= kHeightSlack_m, y_hi += kHeightSlack_m;
-  const double top = c.topY();
-  if (y_lo < c.floor_y_m) return true;
-  if (y_hi > top && !c.open_above) return true;
-  if (y_lo > top) return false;
-  // Level k's closed slab [k, k+1] (in levels) meets [a, b] iff a - 1 <= k <= b.
-  const double a = (y_lo - c.floor_y_m) / c.level_m, b = (std::min(y_hi, top) - c.floor_y_m) / c.level_m;
-  const int k0 = std::max(0, static_cast<int>(std::ceil(a)) - 1);
-  const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(b)));
-  return k0 <= k1 && c.anyOccupied(i, j, k0, k1);
-}
-
 /// Checks the options and the frame; the error names the one that is wrong.
 bool checkOptions(const Scene& scene, const OccupancyGrid& f, double floor_y_m, const HeightColumnsOptions& o,
                   Diagnostics& diag) {
@@ -110,6 +95,21 @@ void rasterizeLevels(const Scene& scene, HeightColumns& c) {
 }
 
 }  // namespace
+
+/// Whether the world height range [y_lo, y_hi] meets an occupied level of cell (i, j),
+/// or lies where the columns cannot tell (below the floor, above a cut-off top).
+bool heightRangeBlocked(const HeightColumns& c, int i, int j, double y_lo, double y_hi) {
+  y_lo -= kHeightSlack_m, y_hi += kHeightSlack_m;
+  const double top = c.topY();
+  if (y_lo < c.floor_y_m) return true;
+  if (y_hi > top && !c.open_above) return true;
+  if (y_lo > top) return false;
+  // Level k's closed slab [k, k+1] (in levels) meets [a, b] iff a - 1 <= k <= b.
+  const double a = (y_lo - c.floor_y_m) / c.level_m, b = (std::min(y_hi, top) - c.floor_y_m) / c.level_m;
+  const int k0 = std::max(0, static_cast<int>(std::ceil(a)) - 1);
+  const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(b)));
+  return k0 <= k1 && c.anyOccupied(i, j, k0, k1);
+}
 
 bool HeightColumns::anyOccupied(int i, int j, int k0, int k1) const {
   const std::uint64_t* col = bits.data() + cellWord(i, j);

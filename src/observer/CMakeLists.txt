@@ -1,5 +1,5 @@
 # tourgen::observer — the camera planners in CT''(t, l, alpha) (paper §3–4).
-add_library(tourgen_observer legality.cpp planners.cpp distance_map.cpp executor.cpp smoothing.cpp receding.cpp
+add_library(tourgen_observer legality.cpp sight_profiles.cpp planners.cpp distance_map.cpp executor.cpp smoothing.cpp receding.cpp
             request_checks.cpp)
 find_package(Threads REQUIRED)
 add_library(tourgen::observer ALIAS tourgen_observer)

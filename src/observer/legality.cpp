@@ -10,6 +10,8 @@
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/observer.h"
 
+#include "sight_profiles.h"
+
 namespace tourgen {
 
 CTSpace makeCTSpace(int steps, const ObserverParams& p) {
@@ -163,7 +165,9 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
     const double b = dm ? std::fmod(h * per_rad, bins) : 0;
     bin_h_[k] = b < 0 ? b + bins : b;  // [0, bins)
   }
-  if (sight.exactRays()) {
+  if (sight.columns())
+    profiles_ = std::make_unique<SightProfiles>(*sight.columns(), static_cast<std::size_t>(ct.steps) * ct.n_alpha);
+  if (sight.exactRays() && !sight.columns()) {
     const std::size_t n = static_cast<std::size_t>(ct.steps) * ct.n_alpha;
     ray_.reset(new std::atomic<double>[n]);
     for (std::size_t q = 0; q < n; ++q) ray_[q].store(-1.0, std::memory_order_relaxed);
@@ -176,15 +180,30 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
   }
 }
 
+Legality::~Legality() = default;
+
+void Legality::prepare(int k, int j0, int j1) const {
+  if (!profiles_) return;
+  for (int j = j0; j <= j1; ++j) {
+    const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
+    if (!profiles_->built(q))
+      profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
+  }
+}
+
 bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) const {
   double u, v;
   observerAt(k, i, j, u, v);
-  if (s_.columns()) {
-    // In 3D: the body at its level, then the two lines of sight (each an exact cell walk).
+  if (profiles_) {
+    // In 3D: the body at its level, then the lines of sight to the guide's chest and head
+    // along the (k, j) ray's profile (each a walk of the cells it crosses).
     const double h_m = ct_.hOf(h);
     if (!s_.bodyFree3d(u, v, h_m)) return false;
     ++*exact_tests;
-    return s_.sight3d(u, v, h_m, target_[k].u_m, target_[k].v_m);
+    prepare(k, j, j);
+    const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
+    const double l = ct_.lOf(i);
+    return profiles_->clear(q, l, h_m, s_.chestHeight()) && profiles_->clear(q, l, h_m, s_.headHeight());
   }
   const OccupancyGrid& g = s_.grid();
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;

@@ -511,6 +511,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         }
       }
     };
+    legality.prepare(k + 1, span.j0, span.j1);  // the threads only read the lines of sight
     const int n_rows = span.i1 - span.i0 + 1;
     team.run([&](int w) { rows(span.i0 + n_rows * w / threads, span.i0 + n_rows * (w + 1) / threads, &parts[w]); });
     Box now;

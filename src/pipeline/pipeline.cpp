@@ -27,7 +27,7 @@ void keepWorldOnly(PlannedTour& t) {
   t.edits.clear(), t.walk_after.clear(), t.sight_after.clear(), t.dm_after.clear(), t.sight_index_after.clear();
   t.known_targets.clear();
   t.embed_model = false;
-  t.sight.reset();
+  t.sight.reset(), t.columns.reset(), t.triangles.reset(), t.audit3d = Audit3dFigures{};
   t.camera_as_executed = CameraPlan{}, t.smoothed = false, t.smoothing = SmoothingReport{}, t.camera_before_smoothing = CameraPlan{};
   t.motion_before_smoothing = t.motion = CameraMotion{};
   t.online_mode.clear(), t.online_source.clear(), t.camera_as_planned = CameraPlan{}, t.online_rows.clear();

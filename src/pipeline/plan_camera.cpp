@@ -79,6 +79,82 @@ void capViewDistance(PlannedTour& t) {
   }
 }
 
+/// What camera.height's levels cannot be planned with yet, or do not fit in: BadInput
+/// naming the tour line. Ok with one height.
+PipelineStatus checkHeightLevels(const PipelineOptions& req, PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const CameraSpec& cs = tour.camera;
+  if (!cs.height_levels) return PipelineStatus::Ok;
+  const auto refuse = [&](int line, const std::string& why) {
+    t.diag.error(tour.file, line, why);
+    return PipelineStatus::BadInput;
+  };
+  if (t.planner == "receding")
+    return refuse(cs.height_line, "camera.height levels are planned by best-first, optimal or reactive; the receding "
+                                  "camera plans at one height: give camera.height one number, or another planner");
+  if (wantsOnline(tour, req) || !t.edits.empty())
+    return refuse(cs.height_line, "camera.height levels cannot be combined with on-line modification (online.mode, "
+                                  "online.commands, online.edits, --commands) yet: give camera.height one number, or "
+                                  "remove them");
+  char buf[400];
+  if (cs.height_min_m - cs.radius_m <= 0) {
+    std::snprintf(buf, sizeof buf,
+                  "camera.height.min %.2f m puts the camera's body (radius %.2f m) at or below the floor: make min more "
+                  "than camera.radius",
+                  cs.height_min_m, cs.radius_m);
+    return refuse(cs.height_line, buf);
+  }
+  if (tour.ceiling_m && cs.height_max_m + cs.radius_m > *tour.ceiling_m) {
+    std::snprintf(buf, sizeof buf,
+                  "layout.ceiling %.2f m is below the highest camera (camera.height.max %.2f m + radius %.2f m): raise "
+                  "the ceiling or lower camera.height.max",
+                  *tour.ceiling_m, cs.height_max_m, cs.radius_m);
+    return refuse(tour.ceiling_line, buf);
+  }
+  return PipelineStatus::Ok;
+}
+
+/// With camera.height levels: the height columns over the sight grid and the triangle audit
+/// (timed with the sight index, stage "distance_map"). BadInput when either does not fit the
+/// memory budget, or the columns' top (the model's, at most 8 m) is below the highest camera
+/// while the model reaches above it.
+PipelineStatus buildSight3d(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const CameraSpec& cs = tour.camera;
+  const Layout& layout = *t.layout;
+  HeightColumnsOptions options;
+  options.ceiling_m = tour.ceiling_m;
+  Diagnostics why;
+  const auto first = [&why] { return why.firstError() ? why.firstError()->message : std::string("unknown"); };
+  t.columns = buildHeightColumns(*t.scene, layout.sight_grid, layout.floor_y_m, options, why);
+  if (!t.columns) {
+    t.diag.error(tour.file, tour.ceiling_line ? tour.ceiling_line : cs.height_line,
+                 "the 3D sight model for camera.height's levels cannot be built: " + first());
+    return PipelineStatus::BadInput;
+  }
+  const double top_m = t.columns->topY() - layout.floor_y_m;
+  if (!t.columns->open_above && cs.height_max_m + cs.radius_m > top_m) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "camera.height.max %.2f m (+ radius %.2f m) is above the 3D sight model's top, %.2f m above the floor "
+                  "(the model reaches higher): lower camera.height.max or give layout.ceiling above it",
+                  cs.height_max_m, cs.radius_m, top_m);
+    t.diag.error(tour.file, cs.height_line, buf);
+    return PipelineStatus::BadInput;
+  }
+  const double chest_m = cs.look_at_height_m, head_m = tour.guide.height_m - 0.05;
+  t.sight->setColumns(&*t.columns, chest_m, head_m);
+  TriangleAuditOptions audit_options;
+  t.triangles.reset();
+  std::optional<TriangleAudit> audit = buildTriangleAudit(*t.scene, audit_options, why);
+  if (!audit) {
+    t.diag.error(tour.file, cs.height_line, "the exact 3D audit for camera.height's levels cannot be built: " + first());
+    return PipelineStatus::BadInput;
+  }
+  t.triangles = std::make_unique<TriangleAudit>(std::move(*audit));
+  return PipelineStatus::Ok;
+}
+
 /// t.dm and t.sight for the sight layout (stage "distance_map"). The distance map: one bin
 /// per camera angle step (at most 180), and no more than 512 MB; below 24 bins it would
 /// settle too little to pay off, so none is built (the plan is the same, the exact tests
@@ -91,7 +167,8 @@ void buildSightIndex(const PipelineOptions& req, PlannedTour& t) {
   const double cells = static_cast<double>(layout.sight_grid.width) * layout.sight_grid.height;
   const int dm_bins =
       static_cast<int>(std::min({180.0, std::round(360.0 / t.tour->camera.angle_step_deg), std::floor(512e6 / cells)}));
-  if (req.distance_map && t.planner != "reactive" && dm_bins >= 24) {
+  // In 3D (camera.height levels) the lines of sight are tested in the height columns: no map.
+  if (req.distance_map && t.planner != "reactive" && dm_bins >= 24 && !t.tour->camera.height_levels) {
     char key[64];
     std::snprintf(key, sizeof key, "%d %.17g", dm_bins, op.l_max_m);
     if (!dm || t.dm_key != key) {
@@ -104,7 +181,7 @@ void buildSightIndex(const PipelineOptions& req, PlannedTour& t) {
   t.sight = std::make_unique<SightIndex>(layout.sight_grid, op.camera_radius_m, dm.get());
   // A map too large for the distance map (a plant): exact rays cached per (step, alpha)
   // instead (8 bytes each); --no-distance-map keeps the paper's segment test per cell.
-  t.sight->setExactRays(req.distance_map && t.planner != "reactive");
+  t.sight->setExactRays(req.distance_map && t.planner != "reactive" && !t.tour->camera.height_levels);
 }
 
 /// The layouts after each obstacle that appears (online.edits), indexed like the first;
@@ -244,7 +321,8 @@ PipelineStatus auditReceding(PlannedTour& t) {
 PipelineStatus auditCamera(PlannedTour& t) {
   CameraPlan& cam = t.camera_as_executed;
   if (cam.kind != PlannerKind::Reactive) {
-    if (!t.edits.empty()) auditAcrossEdits(t, cam);  // each step against the layout in force then
+    if (t.sight->columns()) auditCameraPlanInColumns(*t.sight, t.target, t.op, cam);  // heights: in 3D
+    else if (!t.edits.empty()) auditAcrossEdits(t, cam);  // each step against the layout in force then
     else auditCameraPlan(t.layout->sight_grid, t.target, t.op, cam);
   }
   return cam.kind == PlannerKind::Receding ? auditReceding(t) : PipelineStatus::Ok;
@@ -259,7 +337,12 @@ void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sigh
   const std::vector<TargetState>& target = t.target;
   const ObserverParams& op = t.op;
   t.smoothed = false;
-  if (req.smoothing && t.tour->camera.smoothing && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
+  const bool levels = t.tour->camera.height_levels;
+  if (levels && req.smoothing && t.tour->camera.smoothing)
+    t.diag.warning(t.tour->file, t.tour->camera.smoothing_line ? t.tour->camera.smoothing_line : t.tour->camera.height_line,
+                   "camera.smoothing is not applied to a camera with height levels yet: the planned steps are written "
+                   "(say camera.smoothing: off to silence this)");
+  if (req.smoothing && t.tour->camera.smoothing && !levels && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
       !cam.vmax_violations) {
     t.camera_before_smoothing = cam;
     const SmoothingParams sp = smoothingParamsOf(*t.tour, req.frames_per_s);  // frames checked like steps
@@ -339,7 +422,12 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   warnPreferenceWindows(t);
   capViewDistance(t);
   t.planner = req.planner.empty() ? t.tour->planner : req.planner;
+  if (const PipelineStatus h = checkHeightLevels(req, t); h != PipelineStatus::Ok) return h;
   buildSightIndex(req, t);
+  if (t.tour->camera.height_levels) {
+    const ScopedStageTimer timer(t.stage_times, "distance_map");
+    if (const PipelineStatus built = buildSight3d(t); built != PipelineStatus::Ok) return built;
+  }
   indexLayoutsAfterEdits(t);
   if (const PipelineStatus searched = searchCamera(req, t); searched != PipelineStatus::Ok) return searched;
   return checkAndFinish(req, t);

@@ -79,6 +79,11 @@ ObserverParams observerParamsOf(const Tour& t) {
   op.v_max_mps = cs.v_max_mps, op.dt_s = t.time_step_s, op.camera_radius_m = cs.radius_m;
   op.start_l_m = cs.start_l_m, op.start_alpha_rad = radians(cs.start_alpha_deg);
   op.f4 = cs.f4 == "world" ? F4Mode::World : F4Mode::Paper;
+  // One height (camera.height a number): the 2D planner at it. Levels: planned in 3D.
+  op.h_min_m = cs.height_levels ? cs.height_min_m : cs.height_m;
+  op.h_max_m = cs.height_levels ? cs.height_max_m : cs.height_m;
+  op.h_step_m = cs.height_step_m, op.vz_max_mps = cs.vertical_speed_mps;
+  op.start_h_m = cs.height_levels ? cs.height_neutral_m : cs.height_m;
   return op;
 }
 
@@ -88,6 +93,7 @@ std::vector<ViewPreference> preferencesOf(const Tour& t) {
     ViewPreference vp;
     vp.from_s = w.from_s, vp.to_s = w.to_s, vp.l0_m = w.l0_m, vp.alpha0_rad = radians(w.alpha0_deg);
     for (int q = 0; q < 4; ++q) vp.w[q] = w.w[q];
+    vp.h0_m = t.camera.height_levels ? w.h0_m : t.camera.height_m, vp.w5 = w.w5;
     prefs.push_back(vp);
   }
   return prefs;
@@ -150,10 +156,13 @@ bool checkTourWork(const Tour& t, const std::string& planner, bool recorded_guid
   const ObserverParams op = observerParamsOf(t);
   const double n_l = std::floor((op.l_max_m - op.l_min_m) / op.l_step_m + 1e-9) + 1;
   const double n_alpha = 2 * std::floor(op.alpha_range_rad / op.alpha_step_rad + 1e-9) + 1;
-  const double cells = ct_steps * n_l * n_alpha;
-  char ct[200];
-  std::snprintf(ct, sizeof ct, "the camera cannot be planned with these settings (CT'' would have at least %.4g cells (%.4g steps of %.0f x %.0f)",
-                cells, ct_steps, n_l, n_alpha);
+  const double n_h = static_cast<double>(makeCTSpace(1, op).n_h);  // camera.height's levels (at most 64, checked)
+  const double cells = ct_steps * n_l * n_alpha * n_h;
+  char ct[240];
+  std::snprintf(ct, sizeof ct,
+                "the camera cannot be planned with these settings (CT'' would have at least %.4g cells (%.4g steps of %.0f x "
+                "%.0f%s)",
+                cells, ct_steps, n_l, n_alpha, n_h > 1 ? (" x " + std::to_string(static_cast<int>(n_h)) + " heights").c_str() : "");
   const std::string ct_change = "; " + std::string(lasts) +
                                 "); make the dwells shorter, the tour shorter or time_step larger, or camera.distance's range, "
                                 "camera.angle.range or layout.cell coarser";

@@ -183,7 +183,13 @@ std::function<std::string(double)> within(double lo, double hi) {
 }
 
 void readLayout(Reader& r, const YAML::Node& n, Tour& t) {
-  r.mapping(n, "layout", {"floor", "cell", "margin", "walk_band", "sight_band"});
+  r.mapping(n, "layout", {"floor", "cell", "margin", "walk_band", "sight_band", "ceiling"});
+  if (const YAML::Node c = n["ceiling"]) {
+    t.ceiling_line = lineOf(c);
+    double ceiling = 0;
+    r.number(n, "ceiling", "layout", ceiling, within(0.1, 100));
+    t.ceiling_m = ceiling;
+  }
   if (n["cell"]) t.cell_line = lineOf(n["cell"]);
   if (const YAML::Node f = n["floor"]) {
     t.floor_line = lineOf(f);
@@ -274,10 +280,52 @@ void readGuide(Reader& r, const YAML::Node& n, Tour& t) {
   }
 }
 
+/// camera.height (a number, or the mapping of levels) and camera.vertical_speed.
+void readCameraHeight(Reader& r, const YAML::Node& n, CameraSpec& c) {
+  r.number(n, "vertical_speed", "camera", c.vertical_speed_mps, within(0.01, 100));
+  if (n["vertical_speed"]) c.vertical_speed_line = lineOf(n["vertical_speed"]);
+  const YAML::Node h = n["height"];
+  if (!h) return;
+  c.height_line = lineOf(h);
+  if (h.IsScalar()) {
+    r.number(n, "height", "camera", c.height_m, within(0.05, 100));
+    c.height_min_m = c.height_max_m = c.height_neutral_m = c.height_m;
+    return;
+  }
+  r.mapping(h, "camera.height", {"min", "max", "step", "neutral"});
+  for (const char* key : {"min", "max", "step"})
+    if (!h[key])
+      throw TourError{lineOf(h), std::string("camera.height.") + key +
+                                     " is missing (levels are {min: 1.3, max: 4.1, step: 0.4}, metres above the floor)"};
+  r.number(h, "min", "camera.height", c.height_min_m, within(0.05, 100));
+  r.number(h, "max", "camera.height", c.height_max_m, within(0.05, 100));
+  r.number(h, "step", "camera.height", c.height_step_m, within(0.01, 100));
+  if (c.height_max_m < c.height_min_m)
+    throw TourError{lineOf(h), "camera.height.min must be <= camera.height.max (got " + fmt(c.height_min_m) + " > " +
+                                   fmt(c.height_max_m) + ")"};
+  // Counted in floating point before anything is made of them.
+  const double levels = std::floor((c.height_max_m - c.height_min_m) / c.height_step_m + 1e-9) + 1;
+  if (levels > kMaxCameraLevels)
+    throw TourError{lineOf(h), "camera.height gives " + fmt(levels) + " levels; at most " + std::to_string(kMaxCameraLevels) +
+                                   ": make camera.height.step larger"};
+  const double top = c.height_min_m + (levels - 1) * c.height_step_m;
+  if (top < c.height_max_m - 1e-9)
+    throw TourError{lineOf(h), "camera.height.max " + fmt(c.height_max_m) + " is not a level: from min " +
+                                   fmt(c.height_min_m) + " in steps of " + fmt(c.height_step_m) + " the levels end at " +
+                                   fmt(top) + "; make max " + fmt(top) + " or change the step"};
+  c.height_neutral_m = std::clamp(1.7, c.height_min_m, c.height_max_m);
+  r.number(h, "neutral", "camera.height", c.height_neutral_m);
+  if (c.height_neutral_m < c.height_min_m - 1e-9 || c.height_neutral_m > c.height_max_m + 1e-9)
+    throw TourError{lineOf(h["neutral"]), "camera.height.neutral must lie between min and max (got " +
+                                              fmt(c.height_neutral_m) + ")"};
+  c.height_levels = levels > 1;
+  c.height_m = c.height_neutral_m;  // what a single-height consumer takes
+}
+
 void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
   CameraSpec& c = t.camera;
   r.mapping(n, "camera", {"height", "look_at_height", "fov", "framing", "radius", "v_max", "distance", "angle", "start", "f4",
-                          "smoothing", "window", "budget_us"});
+                          "smoothing", "window", "budget_us", "vertical_speed"});
   if (const YAML::Node w = n["window"]) {
     if (w.IsScalar() && w.Scalar() == "whole") {
       c.window = 0;
@@ -307,7 +355,7 @@ void readCamera(Reader& r, const YAML::Node& n, Tour& t) {
                [](double v) { return v >= 0.05 && v <= 10 ? "" : std::string("in [0.05, 10] s"); });
     }
   }
-  r.number(n, "height", "camera", c.height_m, within(0.05, 100));
+  readCameraHeight(r, n, c);
   r.number(n, "look_at_height", "camera", c.look_at_height_m, within(0.05, 100));
   r.number(n, "fov", "camera", c.fov_deg, [](double v) { return v > 0 && v < 180 ? "" : std::string("in (0, 180) degrees"); });
   r.number(n, "framing", "camera", c.framing_deg, [](double v) { return std::fabs(v) < 60 ? "" : std::string("in (-60, 60) degrees"); });
@@ -349,10 +397,11 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
   for (std::size_t k = 0; k < n.size(); ++k) {
     const YAML::Node p = n[k];
     const std::string where = "preferences[" + std::to_string(k) + "]";
-    r.mapping(p, where, {"from", "to", "l0", "alpha0", "w"});
+    r.mapping(p, where, {"from", "to", "l0", "alpha0", "h0", "w"});
     PreferenceWindow w;
     w.line = lineOf(p);
     w.l0_m = t.camera.l_neutral_m;
+    w.h0_m = t.camera.height_neutral_m;
     r.number(p, "from", where, w.from_s, nonNegative);
     r.number(p, "to", where, w.to_s, nonNegative);
     if (!p["to"]) throw TourError{lineOf(p), where + ".to is missing (the window's end time in seconds)"};
@@ -360,12 +409,29 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
       throw TourError{lineOf(p), where + " must have from < to (got " + fmt(w.from_s) + " .. " + fmt(w.to_s) + ")"};
     r.number(p, "l0", where, w.l0_m, within(0.01, 1000));
     r.number(p, "alpha0", where, w.alpha0_deg, within(-180, 180));
+    const CameraSpec& c = t.camera;
+    if (const YAML::Node h0 = p["h0"]) {
+      if (!c.height_levels)
+        throw TourError{lineOf(h0), where + ".h0 is a preferred camera height: it needs camera.height levels "
+                                            "({min, max, step}); remove it or give the levels"};
+      r.number(p, "h0", where, w.h0_m);
+      if (w.h0_m < c.height_min_m - 1e-9 || w.h0_m > c.height_max_m + 1e-9)
+        throw TourError{lineOf(h0), where + ".h0 must lie within camera.height's levels, " + fmt(c.height_min_m) + " .. " +
+                                        fmt(c.height_max_m) + " m (got " + fmt(w.h0_m) + ")"};
+    }
     if (const YAML::Node ws = p["w"]) {
-      const auto v = r.numbers(ws, where + ".w", 4);
-      for (int i = 0; i < 4; ++i) {
-        if (v[i] < 0) throw TourError{lineOf(ws), where + ".w[" + std::to_string(i) + "] must be >= 0 (got " + fmt(v[i]) + ")"};
-        if (v[i] > 1e6) throw TourError{lineOf(ws), where + ".w[" + std::to_string(i) + "] must be at most 1e6 (got " + fmt(v[i]) + ")"};
-        w.w[i] = v[i];
+      // Four weights, or five with camera.height levels (the fifth weighs |h - h0|).
+      const std::size_t count = ws.IsSequence() && ws.size() == 5 && c.height_levels ? 5 : 4;
+      if (ws.IsSequence() && ws.size() == 5 && !c.height_levels)
+        throw TourError{lineOf(ws), where + ".w[4] weighs the camera height term: it needs camera.height levels "
+                                            "({min, max, step}); give four weights or the levels"};
+      const auto v = r.numbers(ws, where + ".w", count);
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::string at = where + ".w[" + std::to_string(i) + "]";
+        if (v[i] < 0) throw TourError{lineOf(ws), at + " must be >= 0 (got " + fmt(v[i]) + ")"};
+        if (v[i] > 1e6) throw TourError{lineOf(ws), at + " must be at most 1e6 (got " + fmt(v[i]) + ")"};
+        if (i < 4) w.w[i] = v[i];
+        else w.w5 = v[i];
       }
     }
     t.preferences.push_back(w);

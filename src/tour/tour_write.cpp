@@ -171,6 +171,7 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
   y.key(1, "margin", num(t.margin_m));
   y.key(1, "walk_band", xz(t.walk_band_m[0], t.walk_band_m[1]));
   y.key(1, "sight_band", xz(t.sight_band_m[0], t.sight_band_m[1]));
+  if (t.ceiling_m) y.key(1, "ceiling", num(*t.ceiling_m));
 
   const GuideSpec& g = t.guide;
   y.line(0, "guide:");
@@ -202,7 +203,13 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
   const CameraSpec& c = t.camera;
   const CameraSpec dc;
   y.line(0, "camera:");
-  y.key(1, "height", num(c.height_m));
+  if (c.height_levels)
+    y.key(1, "height", "{min: " + num(c.height_min_m) + ", max: " + num(c.height_max_m) + ", step: " +
+                           num(c.height_step_m) + ", neutral: " + num(c.height_neutral_m) + "}");
+  else
+    y.key(1, "height", num(c.height_m));
+  if (c.vertical_speed_line != 0 || c.vertical_speed_mps != dc.vertical_speed_mps)
+    y.key(1, "vertical_speed", num(c.vertical_speed_mps));
   y.key(1, "look_at_height", num(c.look_at_height_m));
   y.key(1, "fov", num(c.fov_deg));
   y.key(1, "framing", num(c.framing_deg));
@@ -227,8 +234,9 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
     y.line(0, "preferences:");
     for (const PreferenceWindow& w : t.preferences)
       y.line(1, "- {from: " + num(w.from_s) + ", to: " + num(w.to_s) + ", l0: " + num(w.l0_m) + ", alpha0: " +
-                    num(w.alpha0_deg) + ", w: [" + num(w.w[0]) + ", " + num(w.w[1]) + ", " + num(w.w[2]) + ", " +
-                    num(w.w[3]) + "]}");
+                    num(w.alpha0_deg) + (c.height_levels ? ", h0: " + num(w.h0_m) : std::string()) + ", w: [" +
+                    num(w.w[0]) + ", " + num(w.w[1]) + ", " + num(w.w[2]) + ", " + num(w.w[3]) +
+                    (c.height_levels ? ", " + num(w.w5) : std::string()) + "]}");
   }
   y.key(0, "planner", quoted(t.planner));
 

@@ -16,7 +16,7 @@
 // and a query asks whether a height range meets an occupied level with one mask per word.
 // At 0.1 m levels 128 levels reach 12.8 m, above the default ceiling bound of 8 m.
 //
-// Not used by the planners yet: they plan in the 2D sight layout at one camera height.
+// The planners use them with camera height levels (observer.h: SightIndex::setColumns).
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -78,6 +78,12 @@ double heightColumnsBytes(const OccupancyGrid& frame, int levels);
 /// O(sum over triangles of the slabs each spans x the cells each slab's part touches).
 std::optional<HeightColumns> buildHeightColumns(const Scene& scene, const OccupancyGrid& frame, double floor_y_m,
                                                 const HeightColumnsOptions& options, Diagnostics& diag);
+
+/// Whether the world height range [y_lo_m, y_hi_m], widened by the columns' rounding slack,
+/// meets an occupied level of cell (i, j) (closed slabs: touching a level meets it), or
+/// lies where the columns cannot tell (below the floor, above the top when !open_above).
+/// The one rule sightLineClear, bodyFree and the planners' sight profiles apply per cell.
+bool heightRangeBlocked(const HeightColumns& columns, int i, int j, double y_lo_m, double y_hi_m);
 
 /// A world point [m], +Y up.
 struct WorldPoint {

@@ -25,6 +25,7 @@ namespace tourgen {
 class ObstacleAudit;  // tourgen/layout/audit.h
 
 class DistanceMap;
+class SightProfiles;  // observer/sight_profiles.h (private)
 
 struct TargetState {
   double u_m, v_m, heading_rad;
@@ -178,6 +179,11 @@ class SightIndex {
 class Legality {
  public:
   Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct);
+  ~Legality();
+  /// With height columns: makes the lines of sight of slice k's angles [j0, j1] ready, so
+  /// that threads may then evaluate its cells (evaluate builds them itself otherwise, which
+  /// is not thread-safe). Nothing to do without columns.
+  void prepare(int k, int j0, int j1) const;
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
   /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
   /// rays cast from the guide, one per (step, alpha) at most). Threads pass their own counter.
@@ -208,6 +214,9 @@ class Legality {
   // With a distance map or exact rays: the exact free length of the ray from the guide per
   // (step, alpha), -1 until needed (atomic: threads may fill the same entry with the same value).
   std::unique_ptr<std::atomic<double>[]> ray_;
+  // With height columns: the cells each (step, alpha) ray from the guide crosses, built when
+  // first needed (sight_profiles.h).
+  std::unique_ptr<SightProfiles> profiles_;
 };
 
 /// Receding: observer/receding.h (planReceding; planCamera does not take it).

@@ -14,12 +14,15 @@
 #include "tourgen/base/diagnostics.h"
 #include "tourgen/base/stage_timer.h"
 #include "tourgen/guide/guide.h"
+#include "tourgen/layout/audit3d.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/layout/layout.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/observer/receding.h"
 #include "tourgen/observer/smoothing.h"
+#include "tourgen/pipeline/audit3d_plan.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
 
@@ -99,6 +102,12 @@ struct PlannedTour {
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
+  /// camera.height levels: the 3D sight model over the sight grid's frame (the sight index
+  /// plans in it; stage "distance_map"), the model's triangles for the exact audit, and its
+  /// figures (report.json "audit3d"). Empty with one height.
+  std::optional<HeightColumns> columns;
+  std::unique_ptr<TriangleAudit> triangles;
+  Audit3dFigures audit3d;
   /// The camera as camera.csv holds it: the plan as executed (by the on-line executor when there
   /// are commands), then smoothed when the tour asks.
   CameraPlan camera_as_executed;

@@ -49,8 +49,18 @@ struct GuideSpec {
   GuidePerturbSpec perturb;
 };
 
+/// The most camera height levels camera.height's mapping may give.
+constexpr int kMaxCameraLevels = 64;
+
 struct CameraSpec {
+  /// camera.height: a number (one height, the 2D sight layout: the paper's planner) or a
+  /// mapping {min, max, step, neutral} of levels planned in 3D (height_levels true).
   double height_m = 1.7;
+  bool height_levels = false;
+  double height_min_m = 1.7, height_max_m = 1.7, height_step_m = 0.4, height_neutral_m = 1.7;
+  int height_line = 0;  ///< where camera.height is (0: not given)
+  double vertical_speed_mps = 1.0;  ///< camera.vertical_speed
+  int vertical_speed_line = 0;
   double look_at_height_m = 1.3;
   double fov_deg = 60;  ///< vertical
   double framing_deg = 0;  ///< the guide's offset from the frame's centre, to the right
@@ -78,6 +88,8 @@ struct PreferenceWindow {
   double from_s = 0, to_s = 0;
   double l0_m = 3.0, alpha0_deg = 0;
   double w[4] = {1, 1, 1, 1};
+  double h0_m = 1.7;  ///< preferred camera height (camera.height levels; default their neutral)
+  double w5 = 1;      ///< the height term's weight (w's fifth entry)
   int line = 0;
 };
 
@@ -133,6 +145,8 @@ struct Tour {
   double margin_m = 1.0;  ///< free border round the model's footprint
   double walk_band_m[2] = {0.10, 2.0};
   double sight_band_m[2] = {1.25, 1.75};
+  std::optional<double> ceiling_m;  ///< layout.ceiling: the height columns' top (nullopt: the model's, <= 8 m)
+  int ceiling_line = 0;
   GuideSpec guide;
   CameraSpec camera;
   std::vector<PreferenceWindow> preferences;
