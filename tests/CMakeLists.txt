@@ -40,7 +40,8 @@ tourgen_test(test_golden SOURCES golden/test_golden.cpp
   LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
 tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
-tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp LIBS tourgen::pipeline)
+tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp
+  pipeline/test_audit3d_plan.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
           cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp cli/test_asset_root.cpp

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "tourgen/layout/audit3d.h"
 #include "tourgen/observer/observer.h"
 
@@ -19,6 +21,10 @@ struct Audit3dParams {
   double floor_y_m = 0;
   double camera_radius_m = 0.2;       ///< the body: a vertical cylinder from h − r to h + r
   double chest_m = 1.3, head_m = 1.7;  ///< the guide's two points every line of sight must reach
+  /// A move's sweep is certified with sub-cylinders enlarged by at most this [m] (the
+  /// cover in audit3d_plan.cpp). [Limit: > 0; at most 2^16 sub-cylinders a move, so a
+  /// move longer than 2^17 times this is covered more coarsely, still soundly.]
+  double sweep_margin_m = 0.02;
 };
 
 /// The audit's counts (report.json "audit3d"; ran false: no plan with heights).
@@ -28,7 +34,31 @@ struct Audit3dFigures {
   int steps = 0, occluded_steps = 0, body_collisions = 0;
   int moves = 0, move_collisions = 0;
   int frames = 0, frame_occluded = 0, frame_collisions = 0;
-  double build_s = 0, audit_s = 0;
+  double sweep_margin_m = 0;        ///< the params' sweep_margin_m the moves were certified with
+  std::size_t sweep_cylinders = 0;  ///< cylinder queries the moves' covers took
+  double build_s = 0, audit_s = 0;  ///< the TriangleAudit's build; the checks (steps, moves, frames)
 };
+
+/// Audits the plan's steps and the moves between them (fills all but the frames' counts).
+/// Step k: the eye at world (u_m, floor + h_m, −v_m) must see the guide's chest and head
+/// above target[k] (occluded_steps counts a step with either line blocked) and its body
+/// must meet no triangle (body_collisions). Move k → k+1: the body swept along the straight
+/// 3D segment between the eyes must be certified free by the cover (move_collisions counts
+/// the moves that are not). Touching counts as meeting. A step whose position or height is
+/// not finite (h_m NaN: no planner set it) is occluded and colliding, and so are its moves;
+/// a step with no target (target shorter than the plan) is occluded. Sets ran = true.
+/// O(steps · (log n + nearby triangles) · sub-cylinders per move).
+Audit3dFigures auditPlan3d(const TriangleAudit& audit, const CameraPlan& cam, const std::vector<TargetState>& target,
+                           const Audit3dParams& p);
+
+/// Audits the rendered frame poses like the steps (camera.eye is the world eye; the guide
+/// stands at guide_u_m, guide_v_m on the floor): sets out.frames, frame_occluded,
+/// frame_collisions and adds its time to out.audit_s. Only the poses are checked, not the
+/// motion between them (frames are interpolated in the guide's frame, not along the moves).
+void auditFrames3d(const TriangleAudit& audit, const std::vector<FramePose>& frames, const Audit3dParams& p,
+                   Audit3dFigures& out);
+
+/// report.json's "audit3d": every field of the figures under its own name.
+nlohmann::json audit3dJson(const Audit3dFigures& f);
 
 }  // namespace tourgen
