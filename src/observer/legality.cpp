@@ -165,8 +165,10 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
     const double b = dm ? std::fmod(h * per_rad, bins) : 0;
     bin_h_[k] = b < 0 ? b + bins : b;  // [0, bins)
   }
-  if (sight.columns())
+  if (sight.columns()) {
     profiles_ = std::make_unique<SightProfiles>(*sight.columns(), static_cast<std::size_t>(ct.steps) * ct.n_alpha);
+    buildBodyMasks();
+  }
   if (sight.exactRays() && !sight.columns()) {
     const std::size_t n = static_cast<std::size_t>(ct.steps) * ct.n_alpha;
     ray_.reset(new std::atomic<double>[n]);
@@ -181,6 +183,66 @@ Legality::Legality(const SightIndex& sight, const std::vector<TargetState>& targ
 }
 
 Legality::~Legality() = default;
+
+void Legality::buildBodyMasks() {
+  const HeightColumns& c = *s_.columns();
+  const OccupancyGrid& g = c.frame;
+  const double half_move = 0.5 * ct_.p.v_max_mps * ct_.p.dt_s, r = s_.cameraRadius();
+  move_radius_m_ = std::sqrt(r * r + half_move * half_move) + 1e-9;
+  words_ = c.words;
+  // Each level's body [h − r, h + r] as a mask of column levels (closed slabs, the columns'
+  // slack): heightRangeBlocked's rule, so a clear mask means bodyFree would find it free.
+  body_mask_.assign(static_cast<std::size_t>(ct_.n_h) * words_, 0);
+  for (int h = 0; h < ct_.n_h; ++h) {
+    const double lo = ct_.hOf(h) - r - 1e-9, hi = ct_.hOf(h) + r + 1e-9;
+    const int k0 = std::max(0, static_cast<int>(std::ceil(lo / c.level_m)) - 1);
+    const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(hi / c.level_m)));
+    for (int k = k0; k <= k1; ++k) body_mask_[static_cast<std::size_t>(h) * words_ + (k >> 6)] |= uint64_t{1} << (k & 63);
+  }
+  // Per cell: the levels of every cell whose square comes within the move radius of the
+  // cell's square (its centre's distance minus both half diagonals).
+  const int W = g.width, H = g.height, reach = static_cast<int>(std::ceil(move_radius_m_ / g.cell_m)) + 1;
+  near_levels_.assign(static_cast<std::size_t>(W) * H * words_, 0);
+  std::vector<uint64_t> rows(static_cast<std::size_t>(W) * H * words_, 0);  // OR along u within reach
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i)
+      for (int d = -reach; d <= reach; ++d) {
+        const int q = i + d;
+        if (q < 0 || q >= W) continue;
+        for (int w = 0; w < words_; ++w) rows[(static_cast<std::size_t>(j) * W + i) * words_ + w] |= c.bits[c.cellWord(q, j) + w];
+      }
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i)
+      for (int d = -reach; d <= reach; ++d) {
+        const int q = j + d;
+        if (q < 0 || q >= H) continue;
+        for (int w = 0; w < words_; ++w)
+          near_levels_[(static_cast<std::size_t>(j) * W + i) * words_ + w] |= rows[(static_cast<std::size_t>(q) * W + i) * words_ + w];
+      }
+}
+
+bool Legality::bodyAt(int k, int i, int j, int h) const {
+  double u, v;
+  observerAt(k, i, j, u, v);
+  const HeightColumns& c = *s_.columns();
+  const OccupancyGrid& g = c.frame;
+  const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;
+  if (!(fu >= 0 && fv >= 0 && fu < g.width && fv < g.height)) return false;
+  const std::size_t cell = static_cast<std::size_t>(static_cast<int>(fv)) * g.width + static_cast<int>(fu);
+  // Nothing occupied near the cell at the body's levels, and no cut-off top or floor in
+  // the way: free without the exact test (a square reach of whole cells covers the radius).
+  const uint64_t* near = &near_levels_[cell * words_];
+  const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * words_];
+  bool touched = false;
+  for (int w = 0; w < words_; ++w) touched |= (near[w] & body[w]) != 0;
+  const double y = c.floor_y_m + ct_.hOf(h), r = s_.cameraRadius();
+  const bool inside_columns = y - r > c.floor_y_m && (c.open_above || y + r < c.topY());
+  const double R = move_radius_m_;
+  const bool away_from_edge = u - R > g.origin_u_m && u + R < g.origin_u_m + g.width * g.cell_m &&
+                              v - R > g.origin_v_m && v + R < g.origin_v_m + g.height * g.cell_m;
+  if (!touched && inside_columns && away_from_edge) return true;
+  return bodyFree(c, u, -v, R, y - r, y + r);
+}
 
 void Legality::prepare(int k, int j0, int j1) const {
   if (!profiles_) return;
@@ -198,7 +260,7 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) co
     // In 3D: the body at its level, then the lines of sight to the guide's chest and head
     // along the (k, j) ray's profile (each a walk of the cells it crosses).
     const double h_m = ct_.hOf(h);
-    if (!s_.bodyFree3d(u, v, h_m)) return false;
+    if (!bodyAt(k, i, j, h)) return false;
     ++*exact_tests;
     prepare(k, j, j);
     const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;

@@ -251,6 +251,8 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
       // v_max: always the world move, judged by the one predicate (speed_limit.h); a level
       // change is within vz_max by the request's check (h_step <= vz_max dt).
       if (!moveWithinLimit(nu - u, nv - v, step_limit) || !legalAt(c, k + 1, ni, nj, nh)) continue;
+      // A level change sweeps both levels: each end's body free at the other's (Legality::bodyAt).
+      if (dh && (!legality.bodyAt(k, i, j, nh) || !legality.bodyAt(k + 1, ni, nj, h))) continue;
       c = static_cast<uint8_t>((c & ~kMoveBits) | m);
       const double dz2_m = dh ? dz2 : 0.0;
       const double w4f4 = world ? pref.w[3] * std::sqrt((nu - u) * (nu - u) + (nv - v) * (nv - v) + dz2_m) * inv_move
@@ -369,6 +371,22 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 
 namespace {
 
+/// Rows [r0, r1) of slice k's level-change costs (optimal): cur where the cell's body is free
+/// at the level below (cur_down) or above (cur_up), else inf; only inside `reached`.
+void levelChangeCosts(const Legality& legality, const CTSpace& ct, int k, const Box& reached, int r0, int r1,
+                      const std::vector<double>& cur, std::vector<double>& cur_down, std::vector<double>& cur_up) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int row = r0; row < r1; ++row) {
+    const int lev = row / ct.n_l, i = row - lev * ct.n_l;
+    for (int j = reached.j0; j <= reached.j1; ++j) {
+      const std::size_t n = static_cast<std::size_t>(row) * ct.n_alpha + j;
+      const bool finite = cur[n] < inf;
+      cur_down[n] = finite && lev > 0 && legality.bodyAt(k, i, j, lev - 1) ? cur[n] : inf;
+      cur_up[n] = finite && lev + 1 < ct.n_h && legality.bodyAt(k, i, j, lev + 1) ? cur[n] : inf;
+    }
+  }
+}
+
 /// The (row, j) of every slice on the way back from the last slice's cheapest cell (cost:
 /// the last slice's, finite somewhere in reached) along the moves into each cell.
 std::vector<std::pair<int, int>> cheapestPathBack(const CTSpace& ct, const std::vector<double>& cost, const Box& reached,
@@ -413,6 +431,9 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   // the cells inside each slice's box are written and read.
   std::vector<double> cur(slice_cells, inf), next(slice_cells, inf), u_m(slice_cells), v_m(slice_cells),
       next_u_m(slice_cells), next_v_m(slice_cells);
+  // With levels: slice k's costs as a level change sees them, inf where the cell's body is
+  // not free at the level it moves to (cur_down: to the level below; cur_up: above).
+  std::vector<double> cur_down(ct.n_h > 1 ? slice_cells : 0, inf), cur_up(ct.n_h > 1 ? slice_cells : 0, inf);
   // The move into every reached cell (the path is read back through them; the rest is
   // never read, so it is not initialised).
   std::unique_ptr<uint8_t[]> move(new uint8_t[ct.size()]);
@@ -472,6 +493,10 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     std::vector<Part> parts(threads);
     auto rows = [&](int r0, int r1, Part* part) {
       std::vector<double> best(alpha_count), best_move(alpha_count);  // the move as a double (relaxMoveRow)
+      // With levels, the moves from the level above and from below, kept apart: each also
+      // needs this cell's body free at the level it comes from, asked only when it wins.
+      std::vector<double> best_above(ct.n_h > 1 ? alpha_count : 0), move_above(ct.n_h > 1 ? alpha_count : 0);
+      std::vector<double> best_below(ct.n_h > 1 ? alpha_count : 0), move_below(ct.n_h > 1 ? alpha_count : 0);
       for (int row = r0; row < r1; ++row) {
         const int lev = row / l_count, i = row - lev * l_count;
         const double l = ct.lOf(i);
@@ -479,24 +504,39 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         double* next_v_row = &next_v_m[static_cast<std::size_t>(row) * alpha_count];
         for (int j = span.j0; j <= span.j1; ++j) next_u_row[j] = tu + l * dir_u[j], next_v_row[j] = tv + l * dir_v[j];
         for (int j = span.j0; j <= span.j1; ++j) best[j] = inf, best_move[j] = -1;
+        if (ct.n_h > 1)
+          for (int j = span.j0; j <= span.j1; ++j) best_above[j] = best_below[j] = inf, move_above[j] = move_below[j] = -1;
         for (int m = 0; m < moves; ++m) {
-          const int pm = m % kMoves, qi = i - kDi[pm], qlev = lev - kDh[m / kMoves], q = qlev * l_count + qi;
+          const int pm = m % kMoves, dh = kDh[m / kMoves], qi = i - kDi[pm], qlev = lev - dh, q = qlev * l_count + qi;
           if (qi < 0 || qi >= l_count || qlev < 0 || qlev >= ct.n_h || q < reached.i0 || q > reached.i1) continue;
-          // Predecessor (row q, j - dj) inside slice k's reached box.
+          // Predecessor (row q, j - dj) inside slice k's reached box; a level change reads
+          // the costs its body allows (cur_down from above, cur_up from below).
           const int ja = std::max(span.j0, reached.j0 + kDj[pm]), jb = std::min(span.j1, reached.j1 + kDj[pm]);
-          const double* pred_cost = &cur[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
+          const std::vector<double>& from = dh == 0 ? cur : dh < 0 ? cur_down : cur_up;
+          double* group_best = dh == 0 ? best.data() : dh < 0 ? best_above.data() : best_below.data();
+          double* group_move = dh == 0 ? best_move.data() : dh < 0 ? move_above.data() : move_below.data();
+          const double* pred_cost = &from[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
           const double* pred_u = &u_m[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
           const double* pred_v = &v_m[static_cast<std::size_t>(q) * alpha_count - kDj[pm]];
           if (world && m < kMoves)
-            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, group_best, group_move, ja, jb,
                          WorldF4{w4}, step_limit, m);
           else if (world)
-            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, group_best, group_move, ja, jb,
                          WorldF4Z{w4, dz2}, step_limit, m);
           else
-            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, best.data(), best_move.data(), ja, jb,
+            relaxMoveRow(pred_cost, pred_u, pred_v, next_u_row, next_v_row, group_best, group_move, ja, jb,
                          PaperF4{pref.w[3] * f4_paper[static_cast<std::size_t>(m) * l_count + i]}, step_limit, m);
         }
+        // The level changes in the fixed move order (from above, then from below), where
+        // strictly better and this cell's body is free at the level they come from.
+        if (ct.n_h > 1)
+          for (int j = span.j0; j <= span.j1; ++j) {
+            if (move_above[j] >= 0 && best_above[j] < best[j] && legality.bodyAt(k + 1, i, j, lev + 1))
+              best[j] = best_above[j], best_move[j] = move_above[j];
+            if (move_below[j] >= 0 && best_below[j] < best[j] && legality.bodyAt(k + 1, i, j, lev - 1))
+              best[j] = best_below[j], best_move[j] = move_below[j];
+          }
         double* out = &next[static_cast<std::size_t>(row) * alpha_count];
         uint8_t* mv = &move[ct.index(k + 1, row, 0)];
         for (int j = span.j0; j <= span.j1; ++j) {
@@ -513,6 +553,13 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     };
     legality.prepare(k + 1, span.j0, span.j1);  // the threads only read the lines of sight
     const int n_rows = span.i1 - span.i0 + 1;
+    if (ct.n_h > 1) {
+      const int reached_rows = reached.i1 - reached.i0 + 1;
+      team.run([&](int w) {
+        levelChangeCosts(legality, ct, k, reached, reached.i0 + reached_rows * w / threads,
+                         reached.i0 + reached_rows * (w + 1) / threads, cur, cur_down, cur_up);
+      });
+    }
     team.run([&](int w) { rows(span.i0 + n_rows * w / threads, span.i0 + n_rows * (w + 1) / threads, &parts[w]); });
     Box now;
     for (const Part& part : parts) {

@@ -70,6 +70,9 @@ std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alph
   if (n_h > 1 && p.h_step_m > p.vz_max_mps * p.dt_s + kStepLimitTolerance_m)
     return "a height level step of " + requestNumber(p.h_step_m) + " m is more than the vertical speed limit allows in a "
            "time step (" + requestNumber(p.vz_max_mps * p.dt_s) + " m): the camera could never change level";
+  if (n_h > 1 && p.h_step_m > 2 * p.camera_radius_m + 1e-9)
+    return "a height level step of " + requestNumber(p.h_step_m) + " m is more than the camera's diameter (" +
+           requestNumber(2 * p.camera_radius_m) + " m): a level change would sweep heights no body test covers";
   if (n_l <= kMaxAxisCells && n_alpha <= kMaxAxisCells && n_l * n_h <= kMaxAxisCells) return {};
   return "CT'' would have " + requestNumber(n_l) + " distances, " + requestNumber(n_alpha) + " angles and " +
          requestNumber(n_h) + " heights; the planners take at most " + std::to_string(kMaxAxisCells) +

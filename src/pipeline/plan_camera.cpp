@@ -9,6 +9,7 @@
 #include "tourgen/base/units.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/receding.h"
+#include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/tour_setup.h"
@@ -97,6 +98,20 @@ PipelineStatus checkHeightLevels(const PipelineOptions& req, PlannedTour& t) {
                                   "online.commands, online.edits, --commands) yet: give camera.height one number, or "
                                   "remove them");
   char buf[400];
+  if (cs.height_step_m > cs.vertical_speed_mps * tour.time_step_s + 1e-9) {
+    std::snprintf(buf, sizeof buf,
+                  "camera.height.step %.2f m is more than the camera climbs in a time step (camera.vertical_speed %.2f m/s "
+                  "x time_step %.2f s = %.2f m): make the step smaller or vertical_speed larger",
+                  cs.height_step_m, cs.vertical_speed_mps, tour.time_step_s, cs.vertical_speed_mps * tour.time_step_s);
+    return refuse(cs.height_line, buf);
+  }
+  if (cs.height_step_m > 2 * cs.radius_m + 1e-9) {
+    std::snprintf(buf, sizeof buf,
+                  "camera.height.step %.2f m is more than the camera's diameter (2 x camera.radius = %.2f m): a level "
+                  "change would sweep heights its body tests do not cover; make the step at most %.2f m",
+                  cs.height_step_m, 2 * cs.radius_m, 2 * cs.radius_m);
+    return refuse(cs.height_line, buf);
+  }
   if (cs.height_min_m - cs.radius_m <= 0) {
     std::snprintf(buf, sizeof buf,
                   "camera.height.min %.2f m puts the camera's body (radius %.2f m) at or below the floor: make min more "
@@ -402,6 +417,44 @@ PipelineStatus checkAndFinish(const PipelineOptions& req, PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
+/// With camera.height levels: the plan's exact audit against the model's triangles
+/// (audit3d_plan.h) — its steps, the moves between them (certified to 1 mm), and the frames
+/// it will be rendered as (at the rate the smoother checked). Internal when a step, a body or
+/// a move fails: the planners' columns are conservative, so that is a bug of ours; a frame
+/// that fails is a warning (frames are interpolated between the audited steps).
+PipelineStatus auditIn3d(const PipelineOptions& req, PlannedTour& t) {
+  if (!t.triangles) return PipelineStatus::Ok;
+  const Tour& tour = *t.tour;
+  Audit3dParams ap;
+  ap.floor_y_m = t.layout->floor_y_m, ap.camera_radius_m = tour.camera.radius_m;
+  ap.chest_m = t.sight->chestHeight(), ap.head_m = t.sight->headHeight();
+  ap.sweep_margin_m = 0.001;
+  t.audit3d = auditPlan3d(*t.triangles, t.camera_as_executed, t.target, ap);
+  t.audit3d.build_s = t.triangles->build_s;
+  FramePoseParams fp;
+  fp.fps = req.frames_per_s > 0 ? req.frames_per_s : tour.render.fps;
+  fp.floor_y_m = t.layout->floor_y_m;
+  fp.camera_height_m = tour.camera.height_m, fp.look_at_height_m = tour.camera.look_at_height_m;
+  auditFrames3d(*t.triangles, framePoses(t.walk, t.camera_as_executed, *t.sight, fp, 0, frameCount(t.walk, fp.fps)), ap,
+                t.audit3d);
+  const Audit3dFigures& a = t.audit3d;
+  char buf[400];
+  if (a.occluded_steps || a.body_collisions || a.move_collisions) {
+    std::snprintf(buf, sizeof buf,
+                  "internal error: the %s plan failed its exact 3D audit (%d occluded steps, %d bodies and %d moves "
+                  "meeting the model)",
+                  t.planner.c_str(), a.occluded_steps, a.body_collisions, a.move_collisions);
+    t.diag.error(tour.file, 0, buf);
+    return PipelineStatus::Internal;
+  }
+  if (a.frame_occluded || a.frame_collisions) {
+    std::snprintf(buf, sizeof buf, "%d of %d frames fail the exact 3D audit (%d occluded, %d bodies meeting the model)",
+                  a.frame_occluded + a.frame_collisions, a.frames, a.frame_occluded, a.frame_collisions);
+    t.diag.warning(tour.file, tour.camera.height_line, buf);
+  }
+  return PipelineStatus::Ok;
+}
+
 }  // namespace
 
 double maxViewAngle(const Tour& tour, int frame_w, int frame_h) {
@@ -430,7 +483,9 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   }
   indexLayoutsAfterEdits(t);
   if (const PipelineStatus searched = searchCamera(req, t); searched != PipelineStatus::Ok) return searched;
-  return checkAndFinish(req, t);
+  if (const PipelineStatus finished = checkAndFinish(req, t); finished != PipelineStatus::Ok) return finished;
+  const ScopedStageTimer timer(t.stage_times, "checks");
+  return auditIn3d(req, t);
 }
 
 }  // namespace tourgen

@@ -102,8 +102,29 @@ Json smoothingReport(const PlannedTour& t) {
           {"raw_cost", t.smoothed ? t.camera_before_smoothing.cost.total : t.camera_as_executed.cost.total}};
 }
 
+/// "camera" "heights": the levels planned, the height term, and the heights the plan took.
+Json heightsReport(const PlannedTour& t) {
+  const CameraPlan& cam = t.camera_as_executed;
+  const CTSpace ct = makeCTSpace(1, t.op);
+  double lo = 0, hi = 0, sum = 0;
+  for (std::size_t k = 0; k < cam.steps.size(); ++k) {
+    const double h = cam.steps[k].h_m;
+    lo = k ? std::min(lo, h) : h, hi = k ? std::max(hi, h) : h, sum += h;
+  }
+  Json columns = Json::object();
+  if (t.columns)
+    columns = {{"level_m", t.columns->level_m}, {"levels", t.columns->levels},
+               {"top_m", t.columns->topY() - t.layout->floor_y_m}, {"open_above", t.columns->open_above},
+               {"memory_bytes", t.columns->memoryBytes()}, {"build_s", t.columns->build_s}};
+  return {{"levels", ct.n_h}, {"min_m", t.op.h_min_m}, {"max_m", t.op.h_max_m}, {"step_m", t.op.h_step_m},
+          {"vertical_speed_mps", t.op.vz_max_mps}, {"w5_f5", cam.cost.f5},
+          {"planned_m", {{"min", lo}, {"mean", cam.steps.empty() ? 0.0 : sum / cam.steps.size()}, {"max", hi}}},
+          {"columns", columns}};
+}
+
 Json cameraReport(const PlannedTour& t) {
   Json camera = cameraSearchReport(t);
+  if (t.tour->camera.height_levels) camera["heights"] = heightsReport(t);
   if (t.camera_as_executed.kind == PlannerKind::Receding) camera["receding"] = recedingReport(t);
   camera["motion"] = {{"raw", motionReport(t.motion_before_smoothing)}, {"as_written", motionReport(t.motion)},
                       {"reversal_speed_mps", kReversalSpeedMps}};
@@ -164,6 +185,7 @@ Json planReport(const PlannedTour& t) {
   report["camera"] = cameraReport(t);
   if (!t.edits.empty()) report["online_edits"] = editsReport(t);
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
+  if (t.audit3d.ran) report["audit3d"] = audit3dJson(t.audit3d);
   return report;
 }
 

@@ -114,10 +114,11 @@ TEST(Heights, LegalityInTheColumnsSeesOverTheLowWall) {
 }
 
 TEST(Heights, LegalityNeverCallsClearWhatTheColumnsCallBlocked) {
-  // The planners' lines of sight (one profile of cells per step and angle) against the
-  // columns' own segment test, over every CT'' cell of a few steps: legal implies the
-  // body is free and both segments clear; and most of what the columns call clear is legal
-  // (the profiles are not much coarser).
+  // The planners' lines of sight (one profile of cells per step and angle) and body masks
+  // against the columns' own tests, over CT'' cells of a few steps: legal implies the body
+  // is free (at the camera radius and at the move radius) and both segments clear; and
+  // nearly all of what the columns call clear with the move radius is legal (the profiles
+  // are not much coarser than a segment's own cell walk).
   const Hall hall;
   const ObserverParams p = withLevels(hallParams());
   SightIndex s(hall.sight, p.camera_radius_m);
@@ -125,6 +126,7 @@ TEST(Heights, LegalityNeverCallsClearWhatTheColumnsCallBlocked) {
   const std::vector<TargetState> target = {{0, -2, 0.3}, {-3.3, -1.1, 1.2}, {4.0, -2.5, -2.0}};
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
   const Legality L(s, target, ct);
+  const double move_radius = std::hypot(p.camera_radius_m, 0.5 * p.v_max_mps * p.dt_s);
   std::size_t legal = 0, clear = 0;
   for (int k = 0; k < ct.steps; ++k)
     for (int h = 0; h < ct.n_h; ++h)
@@ -132,10 +134,14 @@ TEST(Heights, LegalityNeverCallsClearWhatTheColumnsCallBlocked) {
         for (int j = 0; j < ct.n_alpha; ++j) {
           double u, v;
           L.observerAt(k, i, j, u, v);
-          const bool exact = s.bodyFree3d(u, v, ct.hOf(h)) && s.sight3d(u, v, ct.hOf(h), target[k].u_m, target[k].v_m);
+          const double y = ct.hOf(h), r = p.camera_radius_m;
+          const bool seen = s.sight3d(u, v, y, target[k].u_m, target[k].v_m);
+          const bool exact = s.bodyFree3d(u, v, y) && seen;
+          // The planners test the body with the move radius (Legality::bodyAt).
+          const bool exact_move = bodyFree(hall.columns, u, -v, move_radius, y - r, y + r) && seen;
           const bool planned = L.legal(k, i, j, h);
-          if (planned) EXPECT_TRUE(exact) << k << " " << i << " " << j << " " << h;
-          legal += planned, clear += exact;
+          if (planned) EXPECT_TRUE(exact && exact_move) << k << " " << i << " " << j << " " << h;
+          legal += planned, clear += exact_move;
         }
   EXPECT_GT(clear, 1000u);
   EXPECT_GE(legal, clear * 99 / 100);

@@ -187,9 +187,17 @@ class Legality {
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
   /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
   /// rays cast from the guide, one per (step, alpha) at most). Threads pass their own counter.
-  /// With height levels, h is the level: the camera's body and its lines of sight in the
-  /// height columns (every such test counts as exact: the columns have no distance map).
+  /// With height levels, h is the level: the camera's body (bodyAt) and its lines of sight to
+  /// the guide's chest and head in the height columns (each cell's pair counts as one exact
+  /// test: the columns have no distance map).
   bool evaluate(int k, int i, int j, std::size_t* exact_tests, int h = 0) const;
+  /// With height columns: the body of cell (k, i, j) at level h is free, tested with the
+  /// move radius R = sqrt(r² + (v_max dt / 2)²) instead of r. The guarantee the planners
+  /// build on it: a move between two cells whose bodies are free this way sweeps a free
+  /// volume when it keeps its level (the capsule its disk sweeps lies within the two end
+  /// disks of radius R); a move that changes level also needs each end's body free at the
+  /// other end's level (then [h_lo − r, h_hi + r] is covered, as h_step <= 2r is checked).
+  bool bodyAt(int k, int i, int j, int h) const;
   bool legal(int k, int i, int j, int h = 0) const {
     std::size_t exact = 0;
     return evaluate(k, i, j, &exact, h);
@@ -217,6 +225,13 @@ class Legality {
   // With height columns: the cells each (step, alpha) ray from the guide crosses, built when
   // first needed (sight_profiles.h).
   std::unique_ptr<SightProfiles> profiles_;
+  void buildBodyMasks();
+  double move_radius_m_ = 0;
+  // With height columns: per grid cell, the levels occupied within the move radius of any
+  // point of it (so most body tests are one mask), and the mask of each level's body.
+  std::vector<uint64_t> near_levels_;
+  std::vector<uint64_t> body_mask_;
+  int words_ = 1;
 };
 
 /// Receding: observer/receding.h (planReceding; planCamera does not take it).
