@@ -246,10 +246,20 @@ bool Legality::bodyAt(int k, int i, int j, int h) const {
 
 void Legality::prepare(int k, int j0, int j1) const {
   if (!profiles_) return;
+  if (mask_ready_.empty()) {
+    mask_words_ = (ct_.rows() + 63) / 64;
+    mask_ready_.assign(static_cast<std::size_t>(ct_.steps) * ct_.n_alpha, 0);
+    sight_masks_.assign(mask_ready_.size() * mask_words_, 0);
+  }
   for (int j = j0; j <= j1; ++j) {
     const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
     if (!profiles_->built(q))
       profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
+    if (!mask_ready_[q]) {
+      profiles_->clearAll(q, ct_.lOf(0), ct_.p.l_step_m, ct_.n_l, ct_.hOf(0), ct_.p.h_step_m, ct_.n_h, s_.chestHeight(),
+                          s_.headHeight(), &sight_masks_[q * mask_words_]);
+      mask_ready_[q] = 1;
+    }
   }
 }
 
@@ -262,10 +272,14 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) co
     const double h_m = ct_.hOf(h);
     if (!bodyAt(k, i, j, h)) return false;
     ++*exact_tests;
-    prepare(k, j, j);
     const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
-    const double l = ct_.lOf(i);
-    return profiles_->clear(q, l, h_m, s_.chestHeight()) && profiles_->clear(q, l, h_m, s_.headHeight());
+    if (!mask_ready_.empty() && mask_ready_[q]) {
+      const int row = h * ct_.n_l + i;
+      return (sight_masks_[q * mask_words_ + (row >> 6)] >> (row & 63)) & 1u;
+    }
+    if (!profiles_->built(q))
+      profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
+    return profiles_->clearBoth(q, ct_.lOf(i), h_m, s_.chestHeight(), s_.headHeight());
   }
   const OccupancyGrid& g = s_.grid();
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;

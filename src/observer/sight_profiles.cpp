@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tourgen {
 namespace {
@@ -86,6 +87,164 @@ bool SightProfiles::clear(std::size_t q, double l, double h, double g) const {
     if (heightRangeBlocked(c_, i, j, floor + std::min(ya, yb), floor + std::max(ya, yb))) return false;
   }
   return true;
+}
+
+bool SightProfiles::clearBoth(std::size_t q, double l, double h, double g0, double g1) const {
+  if (!(l < edge_[q])) return false;
+  if (!(l > 0)) return clear(q, l, h, g0) && clear(q, l, h, g1);
+  const double inv_l = 1 / l, slope0 = (h - g0) * inv_l, slope1 = (h - g1) * inv_l;
+  const double last = l + kRangeSlack_m;
+  // Heights in levels above the floor (the columns' rule, heightRangeBlocked, inlined): a
+  // range [a, b] of levels meets level k's closed slab iff a − 1 <= k <= b.
+  const double inv_level = 1 / c_.level_m, slack = 1e-9 * inv_level;
+  const double top = c_.levels;
+  const bool open = c_.open_above;
+  const int words = c_.words, last_level = c_.levels - 1;
+  const uint64_t* bits = c_.bits.data();
+  const Cell* cell = cells_.data() + start_[q];
+  // The segments stay above the floor and, unless the columns are open above, below their
+  // top: then an empty column cannot block (else the rule's "cannot tell" cases apply).
+  const double y_lo = std::min({h, g0, g1}) * inv_level - slack, y_hi = std::max({h, g0, g1}) * inv_level + slack;
+  const bool inside = y_lo >= 0 && (open || y_hi <= top);
+  auto blocked = [&](double ya, double yb, const uint64_t* col) {
+    double lo = std::min(ya, yb) * inv_level - slack, hi = std::max(ya, yb) * inv_level + slack;
+    if (lo < 0) return true;
+    if (hi > top && !open) return true;
+    if (lo > top) return false;
+    const int k0 = std::max(0, static_cast<int>(std::ceil(lo)) - 1);
+    const int k1 = std::min(last_level, static_cast<int>(std::floor(std::min(hi, top))));
+    if (k0 > k1) return false;
+    for (int w = 0; w < words; ++w) {
+      const int a = std::max(k0, 64 * w), b = std::min(k1, 64 * w + 63);
+      if (a > b) continue;
+      const int n = b - a + 1;
+      const uint64_t ones = n == 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+      if (col[w] & (ones << (a - 64 * w))) return true;
+    }
+    return false;
+  };
+  for (uint32_t n = 0; n < count_[q]; ++n) {
+    const Cell& e = cell[n];
+    if (e.s0 > last) break;
+    const double a = std::max(0.0, static_cast<double>(e.s0)), b = std::max(a, std::min(l, static_cast<double>(e.s1)));
+    const uint64_t* col = bits + static_cast<std::size_t>(e.cell) * words;
+    if (inside && col[0] == 0 && (words == 1 || col[1] == 0)) continue;  // an empty column: nothing to meet
+    if (blocked(g0 + slope0 * a, g0 + slope0 * b, col) || blocked(g1 + slope1 * a, g1 + slope1 * b, col)) return false;
+  }
+  return true;
+}
+
+namespace {
+
+/// A closed interval of slopes a box blocks.
+struct Slopes {
+  double lo, hi;
+};
+
+/// Adds [a.lo, a.hi] to the sorted, disjoint intervals of u (merging what it meets).
+void addSlopes(std::vector<Slopes>& u, Slopes a) {
+  auto it = std::lower_bound(u.begin(), u.end(), a.lo, [](const Slopes& x, double v) { return x.hi < v; });
+  auto end = it;
+  while (end != u.end() && end->lo <= a.hi) a.lo = std::min(a.lo, end->lo), a.hi = std::max(a.hi, end->hi), ++end;
+  it = u.erase(it, end);
+  u.insert(it, a);
+}
+
+bool inSlopes(const std::vector<Slopes>& u, double x) {
+  auto it = std::lower_bound(u.begin(), u.end(), x, [](const Slopes& s, double v) { return s.hi < v; });
+  return it != u.end() && it->lo <= x;
+}
+
+/// The slopes from (0, g) that meet the box [sa, se] x [y0, y1] (heights above the floor
+/// [m]), widened outwards for rounding; all slopes when the box holds the point itself.
+Slopes boxSlopes(double sa, double se, double y0, double y1, double g) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Slopes r;
+  if (sa <= 0) {
+    if (y0 <= g && g <= y1) return {-inf, inf};
+    r = y0 > g ? Slopes{(y0 - g) / se, inf} : Slopes{-inf, (y1 - g) / se};
+  } else {
+    r = {std::min((y0 - g) / sa, (y0 - g) / se), std::max((y1 - g) / sa, (y1 - g) / se)};
+  }
+  r.lo -= 1e-12 * (1 + std::fabs(r.lo)), r.hi += 1e-12 * (1 + std::fabs(r.hi));
+  return r;
+}
+
+}  // namespace
+
+void SightProfiles::clearAll(std::size_t q, double l0, double l_step, int n_l, double h0, double h_step, int n_h,
+                             double g0, double g1, uint64_t* out) const {
+  const int rows = n_l * n_h;
+  for (int w = 0; w < (rows + 63) / 64; ++w) out[w] = 0;
+  const double level = c_.level_m, slack = 1e-9;
+  const double h_top = h0 + (n_h - 1) * h_step;
+  const bool inside = std::min({h0, g0, g1}) - slack >= 0 && (c_.open_above || std::max({h_top, g0, g1}) + slack <= c_.levels * level);
+  if (!inside) {  // the columns' range may be left: the cell walk with the full rule
+    for (int n = 0; n < n_h; ++n)
+      for (int i = 0; i < n_l; ++i)
+        if (clearBoth(q, l0 + i * l_step, h0 + n * h_step, g0, g1)) out[(n * n_l + i) >> 6] |= uint64_t{1} << ((n * n_l + i) & 63);
+    return;
+  }
+  // The boxes: each run of occupied levels of each cell the ray crosses (closed slabs).
+  struct Box {
+    double sa, sb, y0, y1;
+  };
+  std::vector<Box> boxes;
+  const Cell* cell = cells_.data() + start_[q];
+  const int words = c_.words;
+  for (uint32_t n = 0; n < count_[q]; ++n) {
+    const uint64_t* col = c_.bits.data() + static_cast<std::size_t>(cell[n].cell) * words;
+    for (int k = 0; k < c_.levels;) {
+      if (!((col[k >> 6] >> (k & 63)) & 1u)) {
+        ++k;
+        continue;
+      }
+      int e = k;
+      while (e + 1 < c_.levels && ((col[(e + 1) >> 6] >> ((e + 1) & 63)) & 1u)) ++e;
+      boxes.push_back({cell[n].s0, cell[n].s1, k * level - slack, (e + 1) * level + slack});
+      k = e + 1;
+    }
+  }
+  std::vector<std::size_t> by_end(boxes.size());
+  for (std::size_t b = 0; b < boxes.size(); ++b) by_end[b] = b;
+  std::sort(by_end.begin(), by_end.end(), [&](std::size_t a, std::size_t b) { return boxes[a].sb < boxes[b].sb; });
+  const double g[2] = {g0, g1};
+  std::vector<Slopes> full[2];
+  std::vector<std::size_t> partial;
+  std::size_t next_full = 0;
+  for (int i = 0; i < n_l; ++i) {
+    const double l = l0 + i * l_step, last = l + kRangeSlack_m;
+    if (!(l < edge_[q]) || !(l > 0)) {
+      if (l > 0 || !(l < edge_[q])) continue;  // off the grid: blocked
+      for (int n = 0; n < n_h; ++n)             // l = 0: the cell walk
+        if (clearBoth(q, l, h0 + n * h_step, g0, g1)) out[(n * n_l + i) >> 6] |= uint64_t{1} << ((n * n_l + i) & 63);
+      continue;
+    }
+    // Boxes wholly before l join the unions; those that begin by l and end after it are
+    // clipped at l.
+    while (next_full < by_end.size() && boxes[by_end[next_full]].sb <= l) {
+      const Box& b = boxes[by_end[next_full++]];
+      for (int t = 0; t < 2; ++t) addSlopes(full[t], boxSlopes(b.sa, b.sb, b.y0, b.y1, g[t]));
+    }
+    partial.clear();
+    for (std::size_t b = next_full; b < by_end.size(); ++b)
+      if (boxes[by_end[b]].sa <= last) partial.push_back(by_end[b]);
+    for (int n = 0; n < n_h; ++n) {
+      const double h = h0 + n * h_step;
+      bool seen = true;
+      for (int t = 0; t < 2 && seen; ++t) {
+        const double slope = (h - g[t]) / l;
+        if (inSlopes(full[t], slope)) seen = false;
+        for (std::size_t b : partial) {
+          if (!seen) break;
+          const Box& x = boxes[b];
+          const Slopes sl = boxSlopes(x.sa, std::max(static_cast<double>(x.sa), l), x.y0, x.y1, g[t]);
+          if (slope >= sl.lo && slope <= sl.hi) seen = false;
+        }
+      }
+      if (seen) out[(n * n_l + i) >> 6] |= uint64_t{1} << ((n * n_l + i) & 63);
+    }
+  }
 }
 
 }  // namespace tourgen

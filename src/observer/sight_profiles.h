@@ -30,6 +30,17 @@ class SightProfiles {
   /// along slot q's ray at height h_m meets no occupied level (false also where the ray
   /// left the grid before l). Precondition: built(q). Thread-safe once built.
   bool clear(std::size_t q, double l_m, double h_m, double g_m) const;
+  /// clear() for two guide points at once (chest and head: one walk of the cells).
+  bool clearBoth(std::size_t q, double l_m, double h_m, double g0_m, double g1_m) const;
+  /// Every distance l_i = l0 + i·l_step (i < n_l, ascending) and height h_n = h0 + n·h_step
+  /// (n < n_h) of slot q at once: bit n·n_l + i of `bits` (rows of 64) is set when clearBoth
+  /// would say clear — the same answer, by a sweep over l: each occupied run of levels in a
+  /// cell is a box in the ray's vertical plane, which blocks the slopes (y − g)/s it spans;
+  /// a segment is blocked iff its slope lies in the union of the boxes it reaches. Falls
+  /// back to clearBoth per cell where a segment may leave the columns' range (then the
+  /// rule's "cannot tell" cases apply). Precondition: built(q).
+  void clearAll(std::size_t q, double l0_m, double l_step_m, int n_l, double h0_m, double h_step_m, int n_h,
+                double g0_m, double g1_m, uint64_t* bits) const;
   std::size_t memoryBytes() const { return cells_.capacity() * sizeof(Cell) + start_.capacity() * 8; }
 
  private:

@@ -147,6 +147,30 @@ TEST(Heights, LegalityNeverCallsClearWhatTheColumnsCallBlocked) {
   EXPECT_GE(legal, clear * 99 / 100);
 }
 
+TEST(Heights, PreparedSlicesAnswerAsTheCellWalk) {
+  // prepare() decides a slice's lines of sight by the sweep over slopes; a Legality that
+  // is not prepared walks each cell's lines. Both must agree on every cell.
+  const Hall hall;
+  const ObserverParams p = withLevels(hallParams());
+  SightIndex s(hall.sight, p.camera_radius_m);
+  s.setColumns(&hall.columns, 1.3, 1.7);
+  const std::vector<TargetState> target = {{0, -2, 0.3}, {-3.3, -1.1, 1.2}, {4.0, -2.5, -2.0}, {-11.5, 7.5, 0.7}};
+  const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
+  const Legality walked(s, target, ct), swept(s, target, ct);
+  std::size_t legal = 0, differ = 0;
+  for (int k = 0; k < ct.steps; ++k) {
+    swept.prepare(k, 0, ct.n_alpha - 1);
+    for (int h = 0; h < ct.n_h; ++h)
+      for (int i = 0; i < ct.n_l; ++i)
+        for (int j = 0; j < ct.n_alpha; ++j) {
+          const bool a = walked.legal(k, i, j, h), b = swept.legal(k, i, j, h);
+          differ += a != b, legal += a;
+        }
+  }
+  EXPECT_GT(legal, 10000u);
+  EXPECT_EQ(differ, 0u);
+}
+
 TEST(Heights, OneLevelPlansAsThePaperPlannerDoes) {
   // h_min = h_max: n_h = 1, and the plan is the 2D planner's, step for step, whatever the
   // (unused) level step and vertical speed say.

@@ -180,9 +180,10 @@ class Legality {
  public:
   Legality(const SightIndex& sight, const std::vector<TargetState>& target, const CTSpace& ct);
   ~Legality();
-  /// With height columns: makes the lines of sight of slice k's angles [j0, j1] ready, so
-  /// that threads may then evaluate its cells (evaluate builds them itself otherwise, which
-  /// is not thread-safe). Nothing to do without columns.
+  /// With height columns: decides the lines of sight of every (distance, level) of slice
+  /// k's angles [j0, j1] at once (SightProfiles::clearAll, the same answers), so that threads
+  /// may then evaluate its cells (evaluate otherwise walks a cell's lines itself, building
+  /// what it needs, which is not thread-safe). Nothing to do without columns.
   void prepare(int k, int j0, int j1) const;
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
   /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
@@ -227,6 +228,10 @@ class Legality {
   std::unique_ptr<SightProfiles> profiles_;
   void buildBodyMasks();
   double move_radius_m_ = 0;
+  // prepare's answers: per (step, alpha) `mask_words_` words of row bits, and whether made.
+  mutable std::vector<uint64_t> sight_masks_;
+  mutable std::vector<uint8_t> mask_ready_;
+  mutable int mask_words_ = 0;
   // With height columns: per grid cell, the levels occupied within the move radius of any
   // point of it (so most body tests are one mask), and the mask of each level's body.
   std::vector<uint64_t> near_levels_;
