@@ -55,6 +55,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/factory_regenerated.wrl
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_factory_generator.cmake)
+  # tools/hall: the hall generator's determinism, its tours' variants, the committed demo
+  # (models/hall-heights.wrl, tours/hall-heights.yaml), the halls' promises; preference_gap.py.
+  add_test(NAME HallGenerator.DeterministicVariantsDifferOnlyInHeightsDemoReproduced
+           COMMAND ${CMAKE_COMMAND} -E env TOURGEN=$<TARGET_FILE:tourgen>
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_make_hall.py)
   # No function over 150 lines outside the tests (Universal Ctags' extents; tools/lint).
   add_test(NAME SourceTree.NoFunctionOutsideTheTestsIsOver150Lines
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/lint/function_length.py --max 150 src renderer tools bench

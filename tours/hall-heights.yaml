@@ -40,8 +40,8 @@ camera:
 
 preferences:
   - {from: 0, to: 23.7, l0: 4.65, alpha0: 65, h0: 3.3, w: [1, 1, 1, 1, 1]}
-  - {from: 23.7, to: 31.6, l0: 3, alpha0: 0, h0: 3.3, w: [1, 1, 1, 1, 1]}
-  - {from: 31.6, to: 1000, l0: 4.65, alpha0: 65, h0: 3.3, w: [1, 1, 1, 1, 1]}
+  - {from: 23.7, to: 32.9, l0: 3, alpha0: 0, h0: 3.3, w: [1, 1, 1, 1, 1]}
+  - {from: 32.9, to: 1000, l0: 4.65, alpha0: 65, h0: 3.3, w: [1, 1, 1, 1, 1]}
 
 planner: best-first
 

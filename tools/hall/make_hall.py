@@ -21,8 +21,10 @@ the camera behind-right at alpha0 = 65 deg, at the distance l0 that puts it 0.8 
 row's far face: across the row. A camera at 1.7 m cannot see the guide over a 1.5-2.2 m row, so
 it must detour (stay on the guide's side, far from the preference) or fail; a camera at
 2.5-3.5 m sees over. The turns between aisles ask for the camera behind (alpha0 = 0, l0 = 3).
-The windows' times come from the guide's walk estimated here (speed, acceleration, dwells);
-they switch in the middle of the dwells at the aisles' ends, where a small error does not show.
+The windows' times come from the guide's walk estimated here (speed, acceleration, dwells),
+switching while the guide stands: from an aisle to a turn in the middle of the dwell at the
+aisle's end, from a turn to an aisle at the end of the dwell (the guide turns into the aisle in
+its last second), so a small error in the estimate does not show.
 
 --heights single writes `camera.height: 1.7`; --heights levels writes
 `camera.height: {min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}`, `camera.vertical_speed: 1.0`
@@ -144,28 +146,34 @@ def plan_hall(seed, rows, length, aisle, overhead):
 
 
 def fill_row(rng, x0, x1, depth, post_xs):
-    """Objects (kind, x0, x1, height, extra) along a row from x0 to x1, clear of the posts."""
+    """Objects (kind, x0, x1, height, extra) along a row from x0 to x1, clear of the posts: an
+    object that does not fit before the next post or the row's end is made smaller (a shorter
+    machine, fewer pallets), so the row has no gaps wider than ITEM_GAP but round the posts."""
     items = []
     x = x0
     while True:
+        ahead = [p - POST_KEEP for p in post_xs if p + POST_KEEP > x + 1e-6]
+        room = min(ahead + [x1]) - x
+        if room < 0.8:            # too little for anything: past the post, or the row is full
+            if not ahead or min(ahead) >= x1:
+                break
+            x = min(ahead) + 2 * POST_KEEP
+            continue
         kind = rng.choices(('machine', 'pallets', 'forklift'), (5, 3, 2))[0]
-        if kind == 'machine':
-            size = rng.uniform(2.0, 3.2)
-        elif kind == 'pallets':
-            n = rng.randint(2, 4)
-            size = 0.8 * n + 0.05 * (n - 1)
-        else:
-            size = 3.2
-        near = any(x - NEAR_CONVEYOR < p < x + size + NEAR_CONVEYOR for p in post_xs)
+        size = {'machine': rng.uniform(2.0, 3.2), 'pallets': 0.0, 'forklift': 3.2}[kind]
+        n = rng.randint(2, 4)
+        if kind == 'pallets' or size > room:
+            if kind == 'machine' and room >= 2.0:
+                size = room
+            else:
+                kind = 'pallets'
+        near = any(x - NEAR_CONVEYOR < p < x + (3.35 if kind == 'pallets' else size) + NEAR_CONVEYOR
+                   for p in post_xs)
         if near:    # low pallets only: a raised camera passing under the conveyor still sees over
             kind, n = 'pallets', rng.randint(1, 3)
+        if kind == 'pallets':   # as many as fit, at most n (a stack of n is at most 3.35 m long)
+            n = max(1, min(n, int((room + 0.05) / 0.85)))
             size = 0.8 * n + 0.05 * (n - 1)
-        blocked = [p for p in post_xs if x - POST_KEEP + 1e-6 < p < x + size + POST_KEEP]
-        if blocked:     # start again past the post (x grows every time round the loop)
-            x = max(blocked) + POST_KEEP
-            continue
-        if x + size > x1:
-            break
         if kind == 'machine':
             h = rng.uniform(*LOW_H)
         elif kind == 'pallets':
@@ -307,7 +315,8 @@ def plan_tour(hall, length, aisle):
         if j > 0:                        # the turn into this aisle: its start is a stop
             t += walk_time(abs(leg['z'] - pos[1]))
             stops.append((xa, leg['z'], 'Aisle %d, %s end' % (leg['aisle'] + 1, 'east' if xa > 0 else 'west'), t))
-            windows.append(dict(to=t + DWELL / 2, l0=3.0, alpha0=0, h0=leg['h0']))
+            # the guide turns into the aisle in the dwell's last second: the aisle's window starts after it
+            windows.append(dict(to=t + DWELL, l0=3.0, alpha0=0, h0=leg['h0']))
             t += DWELL
             pos = (xa, leg['z'])
         parts = max(1, math.ceil(abs(xb - xa) / LEG_MAX - 1e-9))
