@@ -165,14 +165,12 @@ def fill_row(rng, x0, x1, depth, post_xs):
         if kind == 'pallets' or size > room:
             if kind == 'machine' and room >= 2.0:
                 size = room
-            else:
-                kind = 'pallets'
-        near = any(x - NEAR_CONVEYOR < p < x + (3.35 if kind == 'pallets' else size) + NEAR_CONVEYOR
-                   for p in post_xs)
-        if near:    # low pallets only: a raised camera passing under the conveyor still sees over
-            kind, n = 'pallets', rng.randint(1, 3)
-        if kind == 'pallets':   # as many as fit, at most n (a stack of n is at most 3.35 m long)
-            n = max(1, min(n, int((room + 0.05) / 0.85)))
+            else:               # pallets: as many as fit, at most n
+                kind, n = 'pallets', max(1, min(n, int((room + 0.05) / 0.85)))
+                size = 0.8 * n + 0.05 * (n - 1)
+        near = any(x - NEAR_CONVEYOR < p < x + size + NEAR_CONVEYOR for p in post_xs)
+        if near:    # low pallets only (a shorter stack than planned): a camera under the conveyor sees over
+            kind, n = 'pallets', max(1, min(rng.randint(1, 3), int((size + 0.05) / 0.85)))
             size = 0.8 * n + 0.05 * (n - 1)
         if kind == 'machine':
             h = rng.uniform(*LOW_H)
@@ -232,6 +230,15 @@ def conveyor_boxes(x, bottom, width, row_zs):
     return out
 
 
+def object_names(row):
+    """DEF names of a row's objects, west to east: Machine_<row>_<k>, Pallets_..., Forklift_..."""
+    counts, names = {}, []
+    for kind, *_ in row['items']:
+        counts[kind] = counts.get(kind, 0) + 1
+        names.append('%s_%d_%d' % (kind.capitalize(), row['index'] + 1, counts[kind]))
+    return names
+
+
 def write_wrl(hall, length, header):
     v = Vrml()
     w = hall['width']
@@ -260,13 +267,9 @@ def write_wrl(hall, length, header):
         for z in (r['z0'] - 0.25, r['z1'] + 0.15):
             marks.append(('appMarking', x0, 0, z, x1, 0.01, z + 0.1))
     v.group('Floor_Markings', marks)
-    counts = {}
     for r in hall['rows']:
-        for kind, a, b, h, extra in r['items']:
-            counts[kind] = counts.get(kind, 0) + 1
-            name = {'machine': 'Machine', 'pallets': 'Pallets', 'forklift': 'Forklift'}[kind]
-            v.group('%s_%d_%d' % (name, r['index'] + 1, counts[kind]), item_boxes(kind, a, b, h, extra, r['z0'], r['z1']))
-        counts = {}
+        for name, (kind, a, b, h, extra) in zip(object_names(r), r['items']):
+            v.group(name, item_boxes(kind, a, b, h, extra, r['z0'], r['z1']))
     row_zs = [(r['z0'] + r['z1']) / 2 for r in hall['rows']]
     for k, (x, bottom) in enumerate(hall['conveyors']):
         v.group('Conveyor_%d' % (k + 1), conveyor_boxes(x, bottom, w, row_zs))
@@ -399,6 +402,7 @@ def parse_args(argv):
     ap.add_argument('--name', help='file names NAME.wrl, NAME.yaml and the tour\'s name (default hall)')
     ap.add_argument('--out', help='output folder (default .; with --demo the repository)')
     ap.add_argument('--demo', action='store_true', help='the demo: models/hall-heights.wrl, tours/hall-heights.yaml')
+    ap.add_argument('--list', action='store_true', help='also print every object: its DEF name, x range and height')
     a = ap.parse_args(argv)
     given = [k for k in ('seed', 'rows', 'length', 'aisle', 'overhead', 'name') if getattr(a, k) is not None]
     if a.demo and given:
@@ -469,6 +473,9 @@ def report(a, hall, tour, wrl, yaml):
         print('  row %d: z %s .. %s, %s; heights %s .. %s m' % (
             r['index'] + 1, fmt(r['z0']), fmt(r['z1']), ', '.join('%d %s' % (v, k) for k, v in sorted(kinds.items())),
             fmt(min(hs)) if hs else '-', fmt(max(hs)) if hs else '-'))
+        if a.list:
+            for name, (kind, x0, x1, h, _) in zip(object_names(r), r['items']):
+                print('    %-14s x %6s .. %6s, %s m high' % (name, fmt(x0), fmt(x1), fmt(h)))
     for k, (x, bottom) in enumerate(hall['conveyors']):
         print('  conveyor %d: x %s (width %s), underside %s m, top %s m, posts %s m' % (
             k + 1, fmt(x), fmt(CONVEYOR_W), fmt(bottom), fmt(CONVEYOR_TOP), fmt(POST)))
