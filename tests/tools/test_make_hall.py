@@ -2,7 +2,9 @@
 """ctest: tools/hall/make_hall.py is deterministic for a seed, its two tour variants differ only
 in the height keys, the committed demo is what it writes, its halls keep their promises (low
 rows 1.5-2.2 m, conveyors overhead on posts out of the aisles, stops in the aisles), bad options
-exit 2; tools/hall/preference_gap.py computes its means as documented.
+exit 2; with TOURGEN set, the windows switch while the guide stands and, on the demo, the
+preferred pose is seldom legal at 1.7 m and mostly at 2.9 m (tools/hall/preferred_pose.py, whose
+exact tests are checked too); tools/hall/preference_gap.py computes its means as documented.
 
   python3 tests/tools/test_make_hall.py      (from anywhere; standard library only)
 """
@@ -195,6 +197,37 @@ class WithTourgen(unittest.TestCase):
                     if k % 2 == 1:      # into an aisle: already facing along it (east 0, west 180)
                         turn = (g[3] + 360) % 180
                         self.assertTrue(min(turn, 180 - turn) < 10, (seed, t, g, 'not facing along the aisle'))
+
+    def test_the_demo_keeps_its_promise_a_raised_camera_sees_over_and_passes_under(self):
+        with tempfile.TemporaryDirectory() as d:
+            generate(d, '--demo', '--heights', 'single')
+            out = os.path.join(d, 'out')
+            r = subprocess.run([os.environ['TOURGEN'], 'plan', os.path.join(d, 'tours', 'hall-heights.yaml'),
+                                '--out', out], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            r = run(os.path.join(ROOT, 'tools', 'hall', 'preferred_pose.py'), os.path.join(out, 'guide.csv'), '--demo')
+            self.assertEqual(r.returncode, 0, r.stderr)
+            share = {float(h): float(p) for h, p in re.findall(r'h ([0-9.]+) m: legal on +[0-9]+ \( *([0-9.]+) %\)', r.stdout)}
+            body = {float(h): int(n) for h, n in re.findall(r'h ([0-9.]+) m: .*collides on ([0-9]+)', r.stdout)}
+            self.assertEqual(len(share), 8, r.stdout)
+            self.assertLess(share[1.7], 40, r.stdout)        # across the row, 1.7 m seldom sees the guide
+            self.assertGreater(share[2.9], 85, r.stdout)     # 2.9 m mostly does
+            self.assertGreater(body[3.3], body[2.9], r.stdout)   # above 2.9 m it hits the conveyor (underside 3.4 m)
+
+
+class PreferredPose(unittest.TestCase):
+    def test_the_exact_tests(self):
+        import preferred_pose as pp
+        box = (0, 0, 0, 1, 2, 1)
+        self.assertTrue(pp.segment_hits((-1, 1, 0.5), (2, 1, 0.5), box))
+        self.assertFalse(pp.segment_hits((-1, 2.1, 0.5), (2, 2.1, 0.5), box))     # over it
+        self.assertTrue(pp.segment_hits((-1, 2.5, 0.5), (2, 0.5, 0.5), box))      # down through its top
+        self.assertFalse(pp.segment_hits((-1, 1, 1.2), (2, 1, 1.2), box))         # beside it
+        self.assertFalse(pp.segment_hits((-1, 1, 0.5), (-0.1, 1, 0.5), box))      # short of it
+        self.assertTrue(pp.body_hits(1.1, 1.0, 0.5, box))                         # 0.1 m off its face, r 0.2
+        self.assertFalse(pp.body_hits(1.3, 1.0, 0.5, box))
+        self.assertFalse(pp.body_hits(0.5, 2.3, 0.5, box))                        # body 2.1..2.5 above it
+        self.assertTrue(pp.body_hits(0.5, 2.1, 0.5, box))
 
 
 class PreferenceGap(unittest.TestCase):
