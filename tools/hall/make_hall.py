@@ -453,9 +453,14 @@ def main(argv=None):
         'preferences\' h0 and fifth weight. The guide walks the aisles beside the low rows; each',
         'aisle\'s window asks for the camera across the row on the guide\'s right (tools/hall/make_hall.py).'])
     for path, text in ((wrl, wrl_text), (yaml, yaml_text)):
-        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        with open(path, 'w', encoding='utf-8', newline='\n') as f:
-            f.write(text)
+        try:
+            os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+            with open(path, 'w', encoding='utf-8', newline='\n') as f:
+                f.write(text)
+        except OSError as e:
+            print('make_hall: cannot write %s (%s); give --out a folder that can be written' % (path, e),
+                  file=sys.stderr)
+            return 2
     report(a, hall, tour, wrl, yaml)
     return 0
 
