@@ -29,7 +29,7 @@ guide:
 
 camera:
   height: {min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}
-  vertical_speed: 1.0
+  vertical_speed: 4.0
   look_at_height: 1.3
   fov: 60
   radius: 0.2

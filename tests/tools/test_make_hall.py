@@ -85,7 +85,7 @@ class Generator(unittest.TestCase):
             self.assertIn('\n  height: {min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}\n', levels)
             self.assertNotIn('h0:', single)
             self.assertNotIn('\n  vertical_speed:', single)
-            self.assertIn('\n  vertical_speed: 1.0\n', levels)
+            self.assertIn('\n  vertical_speed: 4.0\n', levels)
             windows = [l for l in levels.split('\n') if l.startswith('  - {from:')]
             self.assertGreaterEqual(len(windows), 1)
             for w in windows:

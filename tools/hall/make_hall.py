@@ -27,7 +27,7 @@ aisle's end, from a turn to an aisle at the end of the dwell (the guide turns in
 its last second), so a small error in the estimate does not show.
 
 --heights single writes `camera.height: 1.7`; --heights levels writes
-`camera.height: {min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}`, `camera.vertical_speed: 1.0`
+`camera.height: {min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}`, `camera.vertical_speed: 4.0`
 and per window an h0 (the lowest level from which the chest line clears the row's tallest
 object from the preferred place) and a fifth weight. Nothing else differs, so a benchmark can
 compare a single-height camera with a height-aware one on the same hall.
@@ -367,7 +367,7 @@ def tour_text(tour, heights, name, model, header):
             ('  height: {min: %s, max: %s, step: %s, neutral: %s}' % (fmt(lo), fmt(hi), fmt(step), fmt(neutral)))
             if levels else '  height: %s' % fmt(SINGLE_H)]
     if levels:
-        out.append('  vertical_speed: 1.0')
+        out.append('  vertical_speed: 4.0')  # a level (0.4 m) in one 0.1 s step
     out += ['  look_at_height: %s' % fmt(CHEST),
             '  fov: 60',
             '  radius: 0.2',
