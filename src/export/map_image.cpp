@@ -17,6 +17,60 @@
 #include "tourgen/base/threads.h"
 
 namespace tourgen {
+
+bool mapShowsHeights(const MapPicture& pic) {
+  const std::vector<double>& h = pic.camera_heights_m;
+  if (h.size() != pic.camera_path.size() || h.size() < 2) return false;
+  bool varies = false;
+  for (const double x : h) {
+    if (!std::isfinite(x)) return false;
+    varies |= x != h.front();
+  }
+  return varies;
+}
+
+std::array<double, 3> mapHeightColour(double f) {
+  f = std::clamp(f, 0.0, 1.0);
+  constexpr std::array<double, 3> low{0.10, 0.30, 0.95}, high{0.90, 0.10, 0.10};
+  return {low[0] + f * (high[0] - low[0]), low[1] + f * (high[1] - low[1]), low[2] + f * (high[2] - low[2])};
+}
+
+namespace {
+
+/// The camera path's lowest and highest heights [m] (precondition: mapShowsHeights).
+std::pair<double, double> heightRange(const MapPicture& pic) {
+  const auto [lo, hi] = std::minmax_element(pic.camera_heights_m.begin(), pic.camera_heights_m.end());
+  return {*lo, *hi};
+}
+
+/// The picture's extra height for the height legend's row below the others [px].
+double heightLegendPx(const MapPicture& pic) { return mapShowsHeights(pic) ? 20 : 0; }
+
+/// "" when camera_heights_m is within its limits (MapPicture), else the internal error.
+std::string heightsError(const MapPicture& pic) {
+  const std::vector<double>& h = pic.camera_heights_m;
+  if (!h.empty() && h.size() != pic.camera_path.size())
+    return "internal error: the map has " + std::to_string(h.size()) + " camera heights for " +
+           std::to_string(pic.camera_path.size()) + " points of the camera's path";
+  for (std::size_t k = 0; k < h.size(); ++k)
+    if (!std::isfinite(h[k]))
+      return "internal error: the camera's height at point " + std::to_string(k) + " of its path on the map is not a number";
+  return "";
+}
+
+}  // namespace
+
+std::pair<std::string, std::string> mapHeightLegendLabels(const MapPicture& pic) {
+  if (!mapShowsHeights(pic)) return {};
+  const auto [lo, hi] = heightRange(pic);
+  auto label = [](double h_m) {
+    char b[48];
+    std::snprintf(b, sizeof b, "%g m", std::round(h_m * 100) / 100 + 0.0);
+    return std::string(b);
+  };
+  return {label(lo), label(hi)};
+}
+
 namespace {
 
 struct View {
@@ -255,6 +309,59 @@ void polyline(cairo_t* cr, const View& view, const std::vector<MapPoint>& pts, d
   cairo_stroke(cr);
 }
 
+/// The camera's path coloured by height (mapHeightColour of each segment's mean height
+/// between the path's lowest and highest): runs of segments of one shade (the ramp in 64
+/// shades) as one line each, so the SVG holds a few lines, not one per step.
+void heightPath(cairo_t* cr, const View& view, const MapPicture& pic) {
+  const std::vector<MapPoint>& pts = pic.camera_path;
+  const std::vector<double>& h = pic.camera_heights_m;
+  const auto [lo, hi] = heightRange(pic);
+  constexpr int kShades = 64;
+  auto shade = [&](std::size_t k) {  // of the segment k -> k + 1
+    return static_cast<int>(std::lround((0.5 * (h[k] + h[k + 1]) - lo) / (hi - lo) * kShades));
+  };
+  cairo_set_line_width(cr, 1.8);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (std::size_t a = 0; a + 1 < pts.size();) {
+    const int q = shade(a);
+    std::size_t b = a + 1;  // the run's last point
+    while (b + 1 < pts.size() && shade(b) == q) ++b;
+    const std::array<double, 3> c = mapHeightColour(static_cast<double>(q) / kShades);
+    cairo_set_source_rgba(cr, c[0], c[1], c[2], 0.95);
+    cairo_move_to(cr, view.x(pts[a].u_m), view.y(pts[a].v_m));
+    for (std::size_t k = a + 1; k <= b; ++k) cairo_line_to(cr, view.x(pts[k].u_m), view.y(pts[k].v_m));
+    cairo_stroke(cr);
+    a = b;
+  }
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
+}
+
+/// The height legend, at baseline y from x: "camera height", the lowest height, the ramp,
+/// the highest.
+void drawHeightLegend(cairo_t* cr, const MapPicture& pic, double x, double y) {
+  const auto [lo_label, hi_label] = mapHeightLegendLabels(pic);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  const char* what = "camera height";
+  text(cr, x, y, what, 11);
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, what, &e);
+  x += e.x_advance + 10;
+  text(cr, x, y, lo_label, 11);
+  cairo_text_extents(cr, lo_label.c_str(), &e);
+  x += e.x_advance + 6;
+  const double ramp_px = 120;
+  cairo_pattern_t* ramp = cairo_pattern_create_linear(x, 0, x + ramp_px, 0);
+  const std::array<double, 3> c0 = mapHeightColour(0), c1 = mapHeightColour(1);
+  cairo_pattern_add_color_stop_rgb(ramp, 0, c0[0], c0[1], c0[2]);
+  cairo_pattern_add_color_stop_rgb(ramp, 1, c1[0], c1[1], c1[2]);
+  cairo_rectangle(cr, x, y - 10, ramp_px, 12);
+  cairo_set_source(cr, ramp);
+  cairo_fill(cr);
+  cairo_pattern_destroy(ramp);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, x + ramp_px + 6, y, hi_label, 11);
+}
+
 /// The camera's lines of sight and paths (the planned one dashed, under the executed one;
 /// like the paper's Figure 3), then the guide's path.
 void drawPaths(cairo_t* cr, const MapPicture& pic, const View& view) {
@@ -271,7 +378,10 @@ void drawPaths(cairo_t* cr, const MapPicture& pic, const View& view) {
     polyline(cr, view, pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
-  polyline(cr, view, pic.camera_path, 0.05, 0.45, 0.15, 1.4);
+  if (mapShowsHeights(pic))
+    heightPath(cr, view, pic);
+  else
+    polyline(cr, view, pic.camera_path, 0.05, 0.45, 0.15, 1.4);
   polyline(cr, view, pic.guide_path, 0.85, 0.1, 0.1, 2.0);
 }
 
@@ -338,7 +448,7 @@ void drawTitleLegendAndScale(cairo_t* cr, const MapPicture& pic, const View& vie
                   {0.45, 0.60, 0.80, "blocks walking only"},
                   {0.85, 0.72, 0.55, "blocks sight only"}};
   double lx = view.left_px;
-  const double ly = height_px - 18;
+  const double ly = height_px - 18 - heightLegendPx(pic);  // the height legend's row below
   for (const Swatch& s : swatches) {
     cairo_set_source_rgb(cr, s.r, s.g, s.b);
     cairo_rectangle(cr, lx, ly - 10, 14, 12);
@@ -358,6 +468,7 @@ void drawTitleLegendAndScale(cairo_t* cr, const MapPicture& pic, const View& vie
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g m", bar_m);
   text(cr, 0.5 * (bx0 + bx1), ly - 9, buf, 11, 0.5);
+  if (mapShowsHeights(pic)) drawHeightLegend(cr, pic, view.left_px, height_px - 16);
 }
 
 /// Draws the map of view's region (the whole layout, or a tile of it) with what `pic` shows;
@@ -396,7 +507,7 @@ View viewOf(const Layout& L, const MapPicture& pic, double& width_px, double& he
   view.u0 = g.origin_u_m, view.v_top = g.origin_v_m + h_m;
   view.map_w_px = w_m * view.scale_px_per_m, view.map_h_px = h_m * view.scale_px_per_m;
   width_px = std::ceil(view.left_px + view.map_w_px + 24);
-  height_px = std::ceil(view.top_px + view.map_h_px + 80);
+  height_px = std::ceil(view.top_px + view.map_h_px + 80 + heightLegendPx(pic));
   return view;
 }
 
@@ -489,6 +600,7 @@ MapView mapViewOf(const Layout& L, const MapPicture& pic) {
 }
 
 bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::string& why) {
+  if (const std::string bad = heightsError(pic); !bad.empty()) return why = bad, false;
   double width_px = 0, height_px = 0;
   const View view = viewOf(L, pic, width_px, height_px);
   svg_text.clear();
@@ -500,6 +612,7 @@ bool mapSvg(const Layout& L, const MapPicture& pic, std::string& svg_text, std::
 
 bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string& svg_path, const std::string& png_path,
                       std::string& why, const std::string& tiles_dir, std::vector<MapTile>* tiles_out) {
+  if (const std::string bad = heightsError(pic); !bad.empty()) return why = bad, false;  // before any file
   double width_px = 0, height_px = 0;
   const View view = viewOf(L, pic, width_px, height_px);
   const Shades shades = shadesOf(L);
@@ -539,7 +652,7 @@ bool writeMapPictures(const Layout& L, const MapPicture& pic, const std::string&
       tp.title = buf + pic.title;
       std::string tile_why;
       if (!drawPng(tiles_dir + "/" + t.name + ".png", L, shades, tp, tv, std::ceil(tv.left_px + tv.map_w_px + 24),
-                   std::ceil(tv.top_px + tv.map_h_px + 80), {}, tile_why))
+                   std::ceil(tv.top_px + tv.map_h_px + 80 + heightLegendPx(pic)), {}, tile_why))
         failed[static_cast<std::size_t>(k)] = tile_why.empty() ? "cannot write " + tiles_dir + "/" + t.name + ".png" : tile_why;
     }
   });

@@ -87,6 +87,26 @@ std::string header(const TourExport& e, const char* open, const char* close) {
   return b;
 }
 
+/// "" when every key of the camera, the guide and the stops' views is finite, else the
+/// internal error naming the first that is not (a pose no planner made: never "nan" in a file).
+std::string nonFiniteKey(const TourExport& e) {
+  auto finite = [](const Keyframe& k) {
+    for (const double x : k.position)
+      if (!std::isfinite(x)) return false;
+    for (const double x : k.q)
+      if (!std::isfinite(x)) return false;
+    return std::isfinite(k.t_s);
+  };
+  for (const auto& [keys, what] : {std::pair{&e.camera, "camera"}, std::pair{&e.guide, "guide"}})
+    for (std::size_t k = 0; k < keys->size(); ++k)
+      if (!finite((*keys)[k]))
+        return "internal error: the " + std::string(what) + "'s key " + std::to_string(k) + " at t = " +
+               num((*keys)[k].t_s) + " s is not a number (a pose no planner made)";
+  for (const TourStopView& s : e.stops)
+    if (!finite(s.pose)) return "internal error: the view of stop \"" + s.label + "\" is not a number";
+  return "";
+}
+
 /// The text made in `f` into `path`, through a unique temporary renamed over it
 /// (safe_write.h): a link planted at `path` is replaced, never followed.
 bool finish(std::ostringstream& f, const std::string& path, std::string& why) {
@@ -271,6 +291,7 @@ TourExport makeTourExport(const std::vector<TourPoseSample>& samples, const std:
 }
 
 bool writeTourVrml(const TourExport& e, const std::string& path, std::string& why) {
+  if (const std::string bad = nonFiniteKey(e); !bad.empty()) return why = bad, false;  // no file
   std::ostringstream f;
   const Lists c = lists(e.camera, e.duration_s, ", "), g = lists(e.guide, e.duration_s, ", ");
   std::string h = header(e, "#", "");
@@ -313,6 +334,7 @@ bool writeTourVrml(const TourExport& e, const std::string& path, std::string& wh
 }
 
 bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why) {
+  if (const std::string bad = nonFiniteKey(e); !bad.empty()) return why = bad, false;  // no file
   std::ostringstream f;
   const Lists c = lists(e.camera, e.duration_s, " "), g = lists(e.guide, e.duration_s, " ");
   const Lists cr = lists(e.camera, e.duration_s, ", "), gr = lists(e.guide, e.duration_s, ", ");
@@ -363,6 +385,7 @@ bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why
 }
 
 bool writeCameraKeyframesJson(const TourExport& e, const std::string& path, std::string& why) {
+  if (const std::string bad = nonFiniteKey(e); !bad.empty()) return why = bad, false;  // no file
   nlohmann::json j;
   j["title"] = e.title;
   j["duration_s"] = e.duration_s;

@@ -5,8 +5,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace tourgen {
+
+std::string cameraHeightsError(const CameraPlan& camera) {
+  for (std::size_t k = 0; k < camera.steps.size(); ++k) {
+    if (std::isfinite(camera.steps[k].h_m)) continue;
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "internal error: camera step %zu of %zu has no planned height (h_m is not a number): "
+                  "the plan holds a step no planner made",
+                  k, camera.steps.size());
+    return b;
+  }
+  return "";
+}
 
 int frameCount(const GuidePlan& walk, double fps) {
   if (walk.samples.empty() || fps <= 0) return 0;
@@ -17,7 +31,7 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
                                   const FramePoseParams& p, int first, int last) {
   std::vector<FramePose> out;
   const int n = static_cast<int>(walk.samples.size());
-  if (n == 0 || static_cast<int>(camera.steps.size()) != n) return out;
+  if (n == 0 || static_cast<int>(camera.steps.size()) != n || !cameraHeightsError(camera).empty()) return out;
   first = std::max(first, 0), last = std::min(last, frameCount(walk, p.fps));
   // Distance walked up to each sample, for the walk cycle.
   std::vector<double> walked(n, 0.0);
@@ -43,40 +57,47 @@ std::vector<FramePose> framePoses(const GuidePlan& walk, const CameraPlan& camer
     const double beta = lerp(c0.beta_rad, c1.beta_rad, f);
     double cu, cv, gu, gv;
     cameraBetween({g0.u_m, g0.v_m, g0.heading_rad}, {g1.u_m, g1.v_m, g1.heading_rad}, c0, c1, f, cu, cv, gu, gv);
-    double b = beta;
-    auto legal = [&](double u, double v) { return sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv); };
-    if (p.keep_given_poses && !legal(cu, cv)) {
+    double b = beta, ch = lerp(c0.h_m, c1.h_m, f);
+    // As the planners check a step: in the height columns when the index has them.
+    const bool in3d = sight.columns() != nullptr;
+    auto legal = [&](double u, double v, double h) {
+      return in3d ? sight.bodyFree3d(u, v, h) && sight.sight3d(u, v, h, gu, gv)
+                  : sight.cameraFree(u, v) && sight.lineOfSight(u, v, gu, gv);
+    };
+    if (p.keep_given_poses && !legal(cu, cv, ch)) {
       fp.illegal = true;
-    } else if (!legal(cu, cv)) {
+    } else if (!legal(cu, cv, ch)) {
       // Not legal between two legal steps (a corner cut). In turn: the nearer step's
       // (l, alpha) in the guide's frame now, the other step's; the nearer step's
       // position, the other's; the nearer step's direction from the guide, pulled in
-      // towards it. Each is checked like the planned steps; when none is legal the
-      // nearer step's position is kept and the frame flagged.
+      // towards it. Each at its step's height, checked like the planned steps; when none
+      // is legal the nearer step's position and height are kept and the frame flagged.
       fp.snapped = true;
       const CameraStep& near = f < 0.5 ? c0 : c1;
       const CameraStep& other = f < 0.5 ? c1 : c0;
       bool done = false;
-      auto take = [&](double u, double v, double beta_rad) {
-        if (done || !legal(u, v)) return;
-        cu = u, cv = v, b = beta_rad, done = true;
+      auto take = [&](double u, double v, double h, double beta_rad) {
+        if (done || !legal(u, v, h)) return;
+        cu = u, cv = v, ch = h, b = beta_rad, done = true;
       };
       for (const CameraStep* c : {&near, &other})
         take(gu + c->l_m * std::cos(heading + M_PI + c->alpha_rad), gv + c->l_m * std::sin(heading + M_PI + c->alpha_rad),
-             c->beta_rad);
-      take(near.u_m, near.v_m, near.beta_rad);
-      take(other.u_m, other.v_m, other.beta_rad);
+             c->h_m, c->beta_rad);
+      take(near.u_m, near.v_m, near.h_m, near.beta_rad);
+      take(other.u_m, other.v_m, other.h_m, other.beta_rad);
       const double du = std::cos(heading + M_PI + near.alpha_rad), dv = std::sin(heading + M_PI + near.alpha_rad);
       const double l_min = sight.cameraRadius() + sight.grid().cell_m;
-      for (double l = near.l_m - 0.05; !done && l >= l_min; l -= 0.05) take(gu + l * du, gv + l * dv, near.beta_rad);
-      if (!done) cu = near.u_m, cv = near.v_m, b = near.beta_rad, fp.illegal = true;
+      for (double l = near.l_m - 0.05; !done && l >= l_min; l -= 0.05)
+        take(gu + l * du, gv + l * dv, near.h_m, near.beta_rad);
+      if (!done) cu = near.u_m, cv = near.v_m, ch = near.h_m, b = near.beta_rad, fp.illegal = true;
     }
-    fp.camera_u_m = cu, fp.camera_v_m = cv, fp.guide_u_m = gu, fp.guide_v_m = gv;
-    // World: x = u, z = -v; the look point at the look-at height, as camera.csv's.
+    fp.camera_u_m = cu, fp.camera_v_m = cv, fp.guide_u_m = gu, fp.guide_v_m = gv, fp.camera_h_m = ch;
+    // World: x = u, z = -v; the eye at its height, the look point at the look-at height, as
+    // camera.csv's (the pitch follows).
     double lu, lv;
     lookPoint(cu, cv, gu, gv, b, lu, lv, 0.1);
     RenderCamera& rc = fp.camera;
-    rc.eye[0] = cu, rc.eye[1] = p.floor_y_m + p.camera_height_m, rc.eye[2] = -cv;
+    rc.eye[0] = cu, rc.eye[1] = p.floor_y_m + ch, rc.eye[2] = -cv;
     rc.target[0] = lu, rc.target[1] = p.floor_y_m + p.look_at_height_m, rc.target[2] = -lv;
     rc.fov_y_rad = p.fov_y_rad;
     rc.far_m = p.far_m;

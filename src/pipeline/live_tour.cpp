@@ -130,7 +130,7 @@ struct LiveTour::Impl {
     FramePoseParams fp;
     fp.fps = tour.render.fps;
     fp.floor_y_m = plan.layout->floor_y_m;
-    fp.camera_height_m = tour.camera.height_m, fp.look_at_height_m = tour.camera.look_at_height_m;
+    fp.look_at_height_m = tour.camera.look_at_height_m;  // the camera's own height: each step's h_m
     fp.fov_y_rad = radians(tour.camera.fov_deg);
     const Vec3f size = plan.scene->bounds().size();
     fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
@@ -235,6 +235,11 @@ struct LiveTour::Impl {
       steering = false;
       return false;
     }
+    if (!std::isfinite(c->h_m)) {  // the frame's eye is at the step's height
+      why = "internal error: the receding camera's step has no planned height (h_m is not a number)";
+      steering = false, steer_cam.reset();
+      return false;
+    }
     steer_camera = *c, steer_us_last = us;
     steer_us_max = std::max(steer_us_max, us);
     const bool lost = !c->legal;
@@ -255,14 +260,14 @@ struct LiveTour::Impl {
     FramePose p;
     p.t_s = (steer_step - 1) * plan.op.dt_s;
     RenderCamera& rc = p.camera;
-    rc.eye[0] = c.u_m, rc.eye[1] = fp.floor_y_m + fp.camera_height_m, rc.eye[2] = -c.v_m;
+    rc.eye[0] = c.u_m, rc.eye[1] = fp.floor_y_m + c.h_m, rc.eye[2] = -c.v_m;  // steerStep checked h_m
     rc.target[0] = guide.u_m, rc.target[1] = fp.floor_y_m + fp.look_at_height_m, rc.target[2] = -guide.v_m;
     rc.fov_y_rad = fp.fov_y_rad, rc.far_m = fp.far_m;
     AvatarPose& ap = p.guide;
     ap.x_m = guide.u_m, ap.y_m = fp.floor_y_m, ap.z_m = -guide.v_m, ap.heading_rad = guide.heading_rad;
     ap.phase_rad = M_PI * guide.walked_m / fp.step_length_m;
     ap.stride = std::clamp(std::fabs(guide.speed_mps) / fp.walk_speed_mps, 0.0, 1.0);
-    p.camera_u_m = c.u_m, p.camera_v_m = c.v_m, p.guide_u_m = guide.u_m, p.guide_v_m = guide.v_m;
+    p.camera_u_m = c.u_m, p.camera_v_m = c.v_m, p.guide_u_m = guide.u_m, p.guide_v_m = guide.v_m, p.camera_h_m = c.h_m;
     return p;
   }
 };
@@ -354,8 +359,11 @@ std::optional<PipelineStatus> LiveTour::plan(std::string& why) {
   PipelineOptions opts;
   opts.frame_width_px = m.width_px, opts.frame_height_px = m.height_px;
   // The page's edits estimated like a tour file's before any leg is planned (tour_setup.h).
-  const PipelineStatus status =
+  PipelineStatus status =
       checkTourWork(m.tour, opts.planner, false, plan.diag) ? planTour(opts, plan) : PipelineStatus::BadInput;
+  // The frames show the camera at its planned heights: a plan without them is not shown.
+  if (const std::string bad = cameraHeightsError(plan.camera_as_executed); status == PipelineStatus::Ok && !bad.empty())
+    plan.diag.error(plan.tour_path, 0, bad), status = PipelineStatus::Internal;
   m.planned = status == PipelineStatus::Ok;
   return status;
 }

@@ -14,12 +14,15 @@
 #include "tourgen/base/limits.h"
 #include "tourgen/base/line_reader.h"
 #include "tourgen/base/safe_write.h"
+#include "tourgen/pipeline/frame_poses.h"
 
 namespace tourgen {
 namespace {
 
 constexpr double kMaxCsvCoordinate_m = 1e6;  ///< |x|, |y|, |z| of a plan CSV's rows
 constexpr double kMaxCsvHeading_deg = 1e6;   ///< |heading| of guide.csv's rows
+/// The camera's height above the floor in camera.csv's rows [m] (as a tour's camera.height).
+constexpr double kMinCsvCameraHeight_m = 0.05, kMaxCsvCameraHeight_m = 100;
 
 /// No "-0.0000" in the files: values that print as zero are zero.
 double clean(double v, double unit = 5e-5) { return std::fabs(v) < unit ? 0.0 : v; }
@@ -187,10 +190,21 @@ bool readPlanCsv(const std::string& dir, double time_step_s, GuidePlan& walk, Ca
       diag.error(camera_path, static_cast<int>(k) + 2, "t differs from guide.csv's at the same row: not one plan");
       return false;
     }
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const double h_m = c[k][2] - g[k][2];  // above guide.csv's floor of the same row
+    if (!(h_m >= kMinCsvCameraHeight_m && h_m <= kMaxCsvCameraHeight_m)) {
+      diag.error(camera_path, static_cast<int>(k) + 2,
+                 "y = " + shortNumber(c[k][2]) + " puts the camera " + shortNumber(h_m) +
+                     " m above the floor (guide.csv's y = " + shortNumber(g[k][2]) +
+                     " in the same row); a camera is 0.05 .. 100 m above it");
+      return false;
+    }
+  }
   cam.steps.clear();
   for (std::size_t k = 0; k < g.size(); ++k) {
     CameraStep step;
     step.u_m = c[k][1], step.v_m = -c[k][3], step.l_m = c[k][7];
+    step.h = 0, step.h_m = c[k][2] - g[k][2];
     step.alpha_rad = radians(c[k][8]), step.beta_rad = radians(c[k][9]);
     cam.steps.push_back(step);
   }
@@ -215,14 +229,14 @@ bool writeGuideCsv(const GuidePlan& plan, double floor_y, const std::string& pat
   return file.commit(why);  // checks every write
 }
 
-bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
-                    const std::string& path) {
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double look_h, const std::string& path) {
   std::string why;
-  return writeCameraCsv(cam, guide, floor_y, cam_h, look_h, path, why);
+  return writeCameraCsv(cam, guide, floor_y, look_h, path, why);
 }
 
-bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double cam_h, double look_h,
-                    const std::string& path, std::string& why) {
+bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_y, double look_h, const std::string& path,
+                    std::string& why) {
+  if (const std::string bad = cameraHeightsError(cam); !bad.empty()) return why = bad, false;  // no "nan" row, no file
   AtomicFile file;  // a unique temporary renamed over path (safe_write.h)
   if (!file.open(path, why)) return false;
   std::FILE* f = file.file();
@@ -236,7 +250,7 @@ bool writeCameraCsv(const CameraPlan& cam, const GuidePlan& guide, double floor_
     // The look point, at the look-at height.
     double lu, lv;
     lookPoint(s.u_m, s.v_m, g.u_m, g.v_m, s.beta_rad, lu, lv);
-    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + cam_h),
+    std::fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f\n", g.t_s, clean(s.u_m), clean(floor_y + s.h_m),
                  clean(-s.v_m), clean(lu), clean(floor_y + look_h), clean(-lv), s.l_m, alpha, beta);
   }
   return file.commit(why);  // checks every write

@@ -11,6 +11,7 @@
 #include "tourgen/export/layout_files.h"
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
+#include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/plan_csv.h"
@@ -35,7 +36,7 @@ bool writeTourFiles(PlannedTour& t, const std::string& dir, std::string& why) {
     lookPoint(s.u_m, s.v_m, g.u_m, g.v_m, s.beta_rad, lu, lv, 0.1);
     TourPoseSample p;
     p.t_s = g.t_s;
-    p.camera = {s.u_m, floor + cs.height_m, -s.v_m};
+    p.camera = {s.u_m, floor + s.h_m, -s.v_m};  // at its planned height: the keys' y
     p.look = {lu, floor + cs.look_at_height_m, -lv};
     p.guide = {g.u_m, floor, -g.v_m};
     p.guide_yaw_rad = g.heading_rad;
@@ -85,11 +86,13 @@ MapPicture mapPictureOf(const PlannedTour& t) {
   const CameraPlan& cam = t.camera_as_executed;
   char buf[512];
   MapPicture pic;
-  std::snprintf(buf, sizeof buf, "%s: the guide (red, %.0f m in %.0f s, %zu stops) and the %s camera (green, lines of sight every 4 s)",
-                t.tour_path.c_str(), plan.length_m, plan.duration_s, plan.stops.size(), t.planner.c_str());
-  pic.title = buf;
   for (const GuideSample& s : plan.samples) pic.guide_path.push_back({s.u_m, s.v_m});
-  for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m});
+  for (const CameraStep& s : cam.steps) pic.camera_path.push_back({s.u_m, s.v_m}), pic.camera_heights_m.push_back(s.h_m);
+  const bool by_height = mapShowsHeights(pic);
+  std::snprintf(buf, sizeof buf, "%s: the guide (red, %.0f m in %.0f s, %zu stops) and the %s camera (%s, lines of sight every 4 s)",
+                t.tour_path.c_str(), plan.length_m, plan.duration_s, plan.stops.size(), t.planner.c_str(),
+                by_height ? "coloured by height" : "green");
+  pic.title = buf;
   if (!t.online_mode.empty()) {
     for (const CameraStep& s : t.camera_as_planned.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
     pic.title += "; as executed under on-line commands (" + t.online_mode + "), the plan dashed in blue";
@@ -118,7 +121,7 @@ bool writeDataFiles(PlannedTour& t, const std::string& dir, std::string& why) {
   const bool layout_ok = writeLayoutFiles(layout, t.tour->model, dir);
   if (!layout_ok && errno != 0) why = std::strerror(errno);  // e.g. "No space left on device"
   auto writeCamera = [&](const CameraPlan& cam, const char* name) {
-    return writeCameraCsv(cam, plan, layout.floor_y_m, cs.height_m, cs.look_at_height_m, dir + "/" + name, why);
+    return writeCameraCsv(cam, plan, layout.floor_y_m, cs.look_at_height_m, dir + "/" + name, why);
   };
   return layout_ok && writeGuideCsv(plan, layout.floor_y_m, dir + "/guide.csv", why) &&
          writeCamera(t.camera_as_executed, "camera.csv") &&
@@ -145,8 +148,11 @@ bool writeMapFiles(PlannedTour& t, const std::string& dir, std::string& why) {
 }  // namespace
 
 bool writePlanFiles(PlannedTour& t, const std::string& dir, const std::string& shown_as) {
-  std::string why;
-  const bool ok = writeDataFiles(t, dir, why) && writeMapFiles(t, dir, why);
+  // Every camera the files show has its planned heights, or no file is written.
+  std::string why = cameraHeightsError(t.camera_as_executed);
+  if (why.empty() && t.smoothed) why = cameraHeightsError(t.camera_before_smoothing);
+  if (why.empty() && !t.online_mode.empty()) why = cameraHeightsError(t.camera_as_planned);
+  const bool ok = why.empty() && writeDataFiles(t, dir, why) && writeMapFiles(t, dir, why);
   if (!ok)
     t.diag.error(shown_as.empty() ? dir : shown_as, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));
   return ok;

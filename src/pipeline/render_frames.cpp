@@ -183,7 +183,11 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
                             Diagnostics& diag) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string why;
+  std::string why = cameraHeightsError(t.camera_as_executed);  // framePoses gives no poses for such a plan
+  if (!why.empty()) {
+    diag.error(t.tour_path, 0, why);
+    return PipelineStatus::Internal;
+  }
   if (!fitsMemoryBudget(renderMemoryBytes(rs, t.edits.size()), why)) {  // before any renderer (or the avatar) exists
     diag.error(t.tour_path, 0, "rendering " + std::to_string(rs.width) + " x " + std::to_string(rs.height) + " frames with " +
                                    std::to_string(rs.samples) + " samples " + why +
@@ -231,7 +235,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   fp.fps = rs.fps;
   fp.keep_given_poses = rs.keep_given_poses;
   fp.floor_y_m = t.layout->floor_y_m;
-  fp.camera_height_m = t.tour->camera.height_m, fp.look_at_height_m = t.tour->camera.look_at_height_m;
+  fp.look_at_height_m = t.tour->camera.look_at_height_m;  // the camera's own height: each step's h_m
   fp.fov_y_rad = radians(t.tour->camera.fov_deg);
   const Vec3f size = b.size();
   fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;

@@ -2,7 +2,9 @@
 // The map picture (map.svg + map.png): obstacles of the walk and sight layouts in two
 // shades, a metre grid, axis labels, a scale bar and object names at their footprints.
 // One drawing routine (cairo) serves both files.
+#include <array>
 #include <string>
+#include <utility>
 
 #include "tourgen/layout/layout.h"
 
@@ -28,12 +30,27 @@ struct MapPicture {
   std::vector<MapPoint> guide_path;    ///< drawn as a line, when given
   std::vector<MapStopMarker> stops;    ///< numbered circles with labels
   std::vector<MapPoint> camera_path;   ///< drawn as a thin line, when given (green)
+  /// The camera's height above the floor at each point of camera_path [m]: none, or one per
+  /// point [Limit: finite]. When they are not all equal (mapShowsHeights) the camera's path
+  /// is coloured by height (mapHeightColour) and a legend below the map gives the metres
+  /// of the ramp's ends; otherwise the path is green as without them.
+  std::vector<double> camera_heights_m;
   /// The camera's path as planned, when on-line commands changed it (camera_path is then
   /// the executed one): drawn dashed, in blue, under it — the paper's Figures 6 and 7.
   std::vector<MapPoint> planned_camera_path;
   std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
   std::vector<MapBox> boxes;  ///< obstacles that appear, under the paths
 };
+
+/// True when the picture colours the camera's path by height: camera_heights_m holds one
+/// finite height per point of camera_path and not all of them are equal.
+bool mapShowsHeights(const MapPicture& picture);
+/// The height ramp at f in [0, 1] (clamped) as RGB in [0, 1]: blue at the path's lowest
+/// height (f = 0) to red at its highest (f = 1), linear in between.
+std::array<double, 3> mapHeightColour(double f);
+/// The legend's labels of the ramp's ends, the camera path's lowest and highest heights to
+/// the centimetre ("1.3 m", "4.1 m"); empty strings when !mapShowsHeights(picture).
+std::pair<std::string, std::string> mapHeightLegendLabels(const MapPicture& picture);
 
 /// Where the map lies in its picture: pixel (x, y) = (left + (u - u0) scale, top + (v_top - v) scale),
 /// map frame (u, v) [m]; the picture is width x height pixels.
@@ -42,7 +59,8 @@ struct MapView {
 };
 MapView mapViewOf(const Layout& layout, const MapPicture& picture);
 
-/// The SVG picture as text (tourgen serve's map). False with a reason in `why`.
+/// The SVG picture as text (tourgen serve's map). False with a reason in `why` (an
+/// internal error for camera_heights_m out of its limits).
 bool mapSvg(const Layout& layout, const MapPicture& picture, std::string& svg, std::string& why);
 
 /// A tile of a large map: a part of it drawn at a scale where labels, paths and lines of
@@ -65,7 +83,8 @@ std::vector<MapTile> mapTilesOf(const Layout& layout, const MapPicture& picture)
 
 /// Writes both pictures, and with `tiles_dir` (a folder to make) the tiles of a large map
 /// along the route as PNGs there, outlined and named on the overview (listed in `tiles`).
-/// False with a reason in `why` on failure.
+/// False with a reason in `why` on failure (an internal error, writing nothing, for
+/// camera_heights_m out of its limits).
 bool writeMapPictures(const Layout& layout, const MapPicture& picture, const std::string& svg_path,
                       const std::string& png_path, std::string& why, const std::string& tiles_dir = "",
                       std::vector<MapTile>* tiles = nullptr);

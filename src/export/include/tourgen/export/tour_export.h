@@ -15,7 +15,9 @@ namespace tourgen {
 /// One pose per planner step: where the camera is and where it looks, and the guide.
 struct TourPoseSample {
   double t_s = 0;
-  std::array<double, 3> camera{}, look{};  ///< world; look: a point the camera looks at
+  /// World; camera: the eye at its planned height (y = floor + CameraStep::h_m), so the
+  /// decimation's position tolerance holds in 3D; look: a point the camera looks at.
+  std::array<double, 3> camera{}, look{};
   std::array<double, 3> guide{};           ///< world, the guide's feet
   double guide_yaw_rad = 0;                ///< rotation about +Y taking +X to the guide's facing
 };
@@ -88,6 +90,8 @@ TourExport makeTourExport(const std::vector<TourPoseSample>& samples, const std:
                           const std::vector<double>& stop_times_s, double field_of_view_rad, const std::string& model_url,
                           const std::string& title, const KeyframeTolerance& tol = {});
 
+/// The writers: false with `why` on failure; a key that is not finite (a pose no planner
+/// made) is an internal error, and no file is written.
 bool writeTourVrml(const TourExport& e, const std::string& path, std::string& why);
 bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why);
 bool writeCameraKeyframesJson(const TourExport& e, const std::string& path, std::string& why);

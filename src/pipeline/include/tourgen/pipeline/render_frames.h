@@ -47,8 +47,8 @@ double renderMemoryBytes(const RenderSettings& rs, std::size_t online_edits);
 /// `video` too when given; `progress(done, total)` after every frame. Renderer warnings
 /// (a texture that cannot be read, ...) go into `diag` as warnings.
 /// BadInput (a render.avatar that cannot be loaded, a full disk, renderMemoryBytes beyond
-/// the memory budget: checked before any renderer is made) or Internal (no GL context)
-/// with one error in `diag`.
+/// the memory budget: checked before any renderer is made) or Internal (no GL context, or
+/// a camera step without a planned height: cameraHeightsError) with one error in `diag`.
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
