@@ -1,5 +1,6 @@
-// Frame poses between planner steps: the camera follows in the guide's frame, every
-// pose is legal (checked like the planned steps), or flagged when none near is.
+// Frame poses between planner steps: the camera follows in the guide's frame at its
+// planned heights, every pose is legal (checked like the planned steps, in the height
+// columns when the sight index has them), or flagged when none near is.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,7 +22,7 @@ TEST(FramePoses, BetweenStepsTheCameraFollowsInTheGuidesFrameAndStaysLegal) {
   for (int k = 0; k <= 100; ++k) {
     walk.samples.push_back({0.1 * k, 5 + 0.1 * k, 5, 0, 1.0});
     CameraStep s;
-    s.l_m = 2, s.alpha_rad = 0;
+    s.l_m = 2, s.alpha_rad = 0, s.h_m = 1.7;
     s.u_m = 3 + 0.1 * k, s.v_m = 5;
     cam.steps.push_back(s);
   }
@@ -86,6 +87,7 @@ TEST(FramePoses, NoPoseIsIllegalWithoutBeingFlaggedOnRandomPlansAmongRandomPosts
       u = std::clamp(u + 0.15 * std::cos(h), 1.0, 11.0), v = std::clamp(v + 0.15 * std::sin(h), 1.0, 11.0);
       walk.samples.push_back({0.1 * k, u, v, h, 1.5});
       CameraStep s;
+      s.h_m = 1.7;
       for (int attempt = 0; attempt < 200; ++attempt) {
         s.l_m = 1 + 3 * unit(rng), s.alpha_rad = (unit(rng) - 0.5) * 3;
         s.u_m = u + s.l_m * std::cos(h + M_PI + s.alpha_rad), s.v_m = v + s.l_m * std::sin(h + M_PI + s.alpha_rad);
@@ -105,6 +107,136 @@ TEST(FramePoses, NoPoseIsIllegalWithoutBeingFlaggedOnRandomPlansAmongRandomPosts
   }
   std::printf("random plans: %d frames, %d snapped, %d without a legal pose near the steps\n", frames, snapped, illegal);
   EXPECT_GT(snapped, 50) << "the random plans should cut corners, or this tests nothing";
+}
+
+/// A guide walking along +u at 1 m/s at v = 5 for 10 s, the camera 2 m from it at alpha
+/// (0: straight behind; pi/2: beside it at v = 3) at height h_at(k) of step k; over a
+/// 20 m x 10 m grid of 0.1 m cells.
+struct Walk {
+  OccupancyGrid grid;
+  GuidePlan walk;
+  CameraPlan cam;
+};
+template <class H>
+Walk walkWith(H h_at, double alpha_rad = 0) {
+  Walk w;
+  w.grid.cell_m = 0.1, w.grid.width = 200, w.grid.height = 100;
+  w.grid.blocked.assign(std::size_t(w.grid.width) * w.grid.height, 0);
+  for (int k = 0; k <= 100; ++k) {
+    w.walk.samples.push_back({0.1 * k, 5 + 0.1 * k, 5, 0, 1.0});
+    CameraStep s;
+    s.l_m = 2, s.alpha_rad = alpha_rad, s.h_m = h_at(k);
+    s.u_m = 5 + 0.1 * k + 2 * std::cos(M_PI + alpha_rad), s.v_m = 5 + 2 * std::sin(M_PI + alpha_rad);
+    w.cam.steps.push_back(s);
+  }
+  return w;
+}
+
+/// Height columns over `grid` from world height floor_y up to 6 m above it, 0.1 m levels;
+/// cells [i0, i1] x [j0, j1] occupied from lo_m to hi_m above the floor.
+HeightColumns columnsOver(const OccupancyGrid& grid, double floor_y_m) {
+  HeightColumns c;
+  c.frame = grid, c.frame.blocked.clear();
+  c.floor_y_m = floor_y_m, c.level_m = 0.1, c.levels = 60, c.words = 1;
+  c.bits.assign(std::size_t(grid.width) * grid.height, 0);
+  return c;
+}
+void occupy(HeightColumns& c, int i0, int i1, int j0, int j1, double lo_m, double hi_m) {
+  const int k0 = static_cast<int>(std::lround(lo_m / c.level_m)), k1 = static_cast<int>(std::lround(hi_m / c.level_m)) - 1;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      for (int k = k0; k <= k1; ++k) c.bits[c.cellWord(i, j)] |= std::uint64_t{1} << k;
+}
+
+TEST(FramePoses, TheEyeIsAtEachStepsHeightAndGoesLinearlyBetweenSteps) {
+  // 1.7 m for the first 5 s, 3.3 m after: at the steps the eye is floor + h_m, between
+  // steps 49 and 50 it climbs linearly like l and alpha; the look point stays at the
+  // look-at height, so the camera pitches down.
+  Walk w = walkWith([](int k) { return k < 50 ? 1.7 : 3.3; });
+  const SightIndex sight(w.grid, 0.2);
+  FramePoseParams p;
+  p.fps = 25, p.floor_y_m = 2.0;
+  const auto poses = framePoses(w.walk, w.cam, sight, p, 0, 1000);
+  ASSERT_EQ(poses.size(), 251u);
+  for (const FramePose& f : poses) {
+    const double s = f.t_s / 0.1;  // in steps
+    const double want = s <= 49 ? 1.7 : s >= 50 ? 3.3 : 1.7 + (s - 49) * 1.6;
+    EXPECT_NEAR(f.camera_h_m, want, 1e-9) << "t = " << f.t_s;
+    EXPECT_NEAR(f.camera.eye[1], 2.0 + f.camera_h_m, 1e-12) << "t = " << f.t_s;
+    EXPECT_NEAR(f.camera.target[1], 2.0 + 1.3, 1e-12);
+    EXPECT_FALSE(f.snapped);
+  }
+  EXPECT_NEAR(poses[123].camera_h_m, 1.7 + 0.2 * 1.6, 1e-9) << "t = 4.92 s: a fifth of the way up";
+}
+
+TEST(FramePoses, WithHeightColumnsPosesAreCheckedIn3dAtTheirHeight) {
+  // The camera beside the guide (at v = 3), a 2.0 m machine at u = 7.9 .. 8.1 right on
+  // the camera's path. The sight layout (one band) blocks it at every height; the columns
+  // block it up to 2.0 m only.
+  Walk w = walkWith([](int) { return 3.3; }, M_PI / 2);
+  for (int j = 28; j <= 32; ++j)
+    for (int i = 79; i <= 81; ++i) w.grid.blocked[std::size_t(j) * w.grid.width + i] = 1;
+  HeightColumns cols = columnsOver(w.grid, 0.0);
+  occupy(cols, 79, 81, 28, 32, 0.0, 2.0);
+  SightIndex sight(w.grid, 0.2);
+  FramePoseParams p;
+  p.fps = 25;
+  int snapped_2d = 0;
+  for (const FramePose& f : framePoses(w.walk, w.cam, sight, p, 0, 1000)) snapped_2d += f.snapped;
+  EXPECT_GT(snapped_2d, 5) << "in the band alone the machine is in the way";
+  sight.setColumns(&cols, 1.3, 1.7);
+  for (const FramePose& f : framePoses(w.walk, w.cam, sight, p, 0, 1000)) {
+    EXPECT_FALSE(f.snapped) << "t = " << f.t_s << ": at 3.3 m the camera passes over the machine";
+    EXPECT_NEAR(f.camera.eye[1], 3.3, 1e-12);
+  }
+  // At 1.7 m the camera's body meets the machine: repaired or flagged, never passed.
+  Walk low = walkWith([](int) { return 1.7; }, M_PI / 2);
+  int snapped = 0;
+  for (const FramePose& f : framePoses(low.walk, low.cam, sight, p, 0, 1000)) {
+    snapped += f.snapped;
+    if (f.illegal) continue;
+    EXPECT_TRUE(sight.bodyFree3d(f.camera_u_m, f.camera_v_m, f.camera_h_m) &&
+                sight.sight3d(f.camera_u_m, f.camera_v_m, f.camera_h_m, f.guide_u_m, f.guide_v_m))
+        << "t = " << f.t_s;
+  }
+  EXPECT_GT(snapped, 5);
+}
+
+TEST(FramePoses, ASnappedPoseTakesItsStepsHeight) {
+  // Steps at 1.7 m, then 3.3 m from step 50; a beam 2.2 .. 2.8 m above the floor over
+  // the camera where it climbs (u = 7.6 .. 8.3). Both steps are legal (under the beam,
+  // over it), the heights between them are not: those frames go to a step's
+  // configuration at that step's height.
+  Walk w = walkWith([](int k) { return k < 50 ? 1.7 : 3.3; });
+  HeightColumns cols = columnsOver(w.grid, 1.0);
+  occupy(cols, 76, 82, 45, 54, 2.2, 2.8);
+  SightIndex sight(w.grid, 0.2);
+  sight.setColumns(&cols, 1.3, 1.7);
+  FramePoseParams p;
+  p.fps = 25, p.floor_y_m = 1.0;
+  int snapped = 0;
+  for (const FramePose& f : framePoses(w.walk, w.cam, sight, p, 0, 1000)) {
+    EXPECT_FALSE(f.illegal) << "t = " << f.t_s;
+    EXPECT_TRUE(sight.bodyFree3d(f.camera_u_m, f.camera_v_m, f.camera_h_m) &&
+                sight.sight3d(f.camera_u_m, f.camera_v_m, f.camera_h_m, f.guide_u_m, f.guide_v_m))
+        << "t = " << f.t_s;
+    EXPECT_NEAR(f.camera.eye[1], 1.0 + f.camera_h_m, 1e-12);
+    if (!f.snapped) continue;
+    ++snapped;
+    EXPECT_TRUE(f.camera_h_m == 1.7 || f.camera_h_m == 3.3) << "t = " << f.t_s << ": h = " << f.camera_h_m;
+  }
+  EXPECT_EQ(snapped, 2) << "the frames at 4.92 s and 4.96 s (2.02 m and 2.34 m: the body in the beam)";
+}
+
+TEST(FramePoses, AStepWithoutAHeightGivesNoPosesAndSaysWhich) {
+  Walk w = walkWith([](int k) { return k == 7 ? std::nan("") : 1.7; });
+  const SightIndex sight(w.grid, 0.2);
+  EXPECT_TRUE(framePoses(w.walk, w.cam, sight, FramePoseParams{}, 0, 1000).empty());
+  const std::string why = cameraHeightsError(w.cam);
+  EXPECT_EQ(why.rfind("internal error: camera step 7 of 101 has no planned height", 0), 0u) << why;
+  w.cam.steps[7].h_m = 1.7;
+  EXPECT_EQ(cameraHeightsError(w.cam), "");
+  EXPECT_EQ(framePoses(w.walk, w.cam, sight, FramePoseParams{}, 0, 1000).size(), 301u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "tourgen/pipeline/plan_csv.h"
@@ -50,11 +51,12 @@ TEST_F(PlanCsv, AWriteThatFailsSaysItsOwnReasonNotAnEarlierErrno) {
   walk.samples.push_back({0, 1, 2, 0, 0});
   CameraPlan cam;
   cam.steps.resize(1);
+  cam.steps[0].h_m = 1.7;
   const std::string missing = (dir_ / "no-such-folder" / "guide.csv").string();
   for (int which = 0; which < 2; ++which) {
     errno = ENOSPC;  // stale: nothing below runs out of space
     std::string why;
-    const bool ok = which == 0 ? writeGuideCsv(walk, 0, missing, why) : writeCameraCsv(cam, walk, 0, 1.7, 1.3, missing, why);
+    const bool ok = which == 0 ? writeGuideCsv(walk, 0, missing, why) : writeCameraCsv(cam, walk, 0, 1.3, missing, why);
     EXPECT_FALSE(ok);
     EXPECT_NE(why.find("no-such-folder"), std::string::npos) << why;
     EXPECT_EQ(why.find("No space left"), std::string::npos) << why;
@@ -138,6 +140,80 @@ TEST_F(PlanCsv, AnEarlierPlansCameraIsCheckedLikeItsGuide) {
                                      << "0.100,0,1.7,2,1.1,1.3,2,1.1,0,0\n";
   Diagnostics ok;
   EXPECT_TRUE(readPlanCsv(plan.string(), 0.1, walk, cam, ok)) << formatDiagnostic(*ok.firstError());
+}
+
+/// camera.csv's column `col` (0-based) of every row.
+std::vector<double> column(const fs::path& file, int col) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // the header
+  std::vector<double> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (int c = 0; c <= col; ++c) std::getline(ss, cell, ',');
+    out.push_back(std::stod(cell));
+  }
+  return out;
+}
+
+/// Three guide samples along +u and a camera 2 m behind at the heights `h`.
+void threeSteps(GuidePlan& walk, CameraPlan& cam, const std::vector<double>& h) {
+  for (int k = 0; k < 3; ++k) {
+    walk.samples.push_back({0.1 * k, 0.1 * k, 2, 0, 1});
+    CameraStep s;
+    s.u_m = 0.1 * k - 2, s.v_m = 2, s.l_m = 2, s.h_m = h[k];
+    cam.steps.push_back(s);
+  }
+}
+
+TEST_F(PlanCsv, CamerasYIsEachStepsPlannedHeightAndReadsBackAsIt) {
+  GuidePlan walk;
+  CameraPlan cam;
+  threeSteps(walk, cam, {1.7, 2.5, 3.3});
+  const fs::path plan = dir_ / "heights";
+  fs::create_directories(plan);
+  std::string why;
+  ASSERT_TRUE(writeGuideCsv(walk, 0.5, (plan / "guide.csv").string(), why)) << why;
+  ASSERT_TRUE(writeCameraCsv(cam, walk, 0.5, 1.3, (plan / "camera.csv").string(), why)) << why;
+  EXPECT_EQ(column(plan / "camera.csv", 2), (std::vector<double>{2.2, 3.0, 3.8})) << "y = floor + h_m";
+  EXPECT_EQ(column(plan / "camera.csv", 5), (std::vector<double>{1.8, 1.8, 1.8})) << "look_y: the look-at height";
+  GuidePlan walk2;
+  CameraPlan cam2;
+  Diagnostics d;
+  ASSERT_TRUE(readPlanCsv(plan.string(), 0.1, walk2, cam2, d)) << formatDiagnostic(*d.firstError());
+  ASSERT_EQ(cam2.steps.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(cam2.steps[k].h_m, cam.steps[k].h_m, 1e-9) << "above guide.csv's floor (0.5 m)";
+    EXPECT_EQ(cam2.steps[k].h, 0);
+  }
+}
+
+TEST_F(PlanCsv, AStepWithoutAHeightIsAnInternalErrorAndNoFile) {
+  GuidePlan walk;
+  CameraPlan cam;
+  threeSteps(walk, cam, {1.7, std::nan(""), 1.7});
+  const fs::path file = dir_ / "camera.csv";
+  std::string why;
+  EXPECT_FALSE(writeCameraCsv(cam, walk, 0, 1.3, file.string(), why));
+  EXPECT_EQ(why.rfind("internal error: camera step 1 of 3 has no planned height", 0), 0u) << why;
+  EXPECT_FALSE(fs::exists(file)) << "never a row of \"nan\"";
+}
+
+TEST_F(PlanCsv, ACameraAtOrBelowTheFloorIsRefusedAtItsLine) {
+  const fs::path plan = dir_ / "plan";
+  fs::create_directories(plan);
+  std::ofstream(plan / "guide.csv") << kGuideHeader << "0.000,1,0.5,2,90\n0.100,1.1,0.5,2,90\n";
+  std::ofstream(plan / "camera.csv") << kCameraHeader << "0.000,0,2.2,2,1,1.8,2,1,0,0\n"
+                                     << "0.100,0,0.5,2,1.1,1.8,2,1.1,0,0\n";
+  GuidePlan walk;
+  CameraPlan cam;
+  Diagnostics d;
+  EXPECT_FALSE(readPlanCsv(plan.string(), 0.1, walk, cam, d));
+  ASSERT_EQ(d.errorCount(), 1);
+  EXPECT_EQ(d.firstError()->line, 3);
+  EXPECT_NE(d.firstError()->message.find("y = 0.5 puts the camera 0 m above the floor"), std::string::npos)
+      << formatDiagnostic(*d.firstError());
 }
 
 }  // namespace
