@@ -33,14 +33,14 @@ tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::obse
 tourgen_test(test_smoothing SOURCES observer/test_smoothing.cpp LIBS tourgen::observer tourgen::guide)
 find_package(pugixml REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-tourgen_test(test_export SOURCES export/test_tour_export.cpp export/test_map_tiles.cpp LIBS tourgen::export tourgen::scene tourgen::video pugixml::pugixml Eigen3::Eigen)
+tourgen_test(test_export SOURCES export/test_tour_export.cpp export/test_map_tiles.cpp export/test_map_heights.cpp LIBS tourgen::export tourgen::scene tourgen::video pugixml::pugixml Eigen3::Eigen)
 tourgen_test(test_video SOURCES video/test_video.cpp video/test_video_reader.cpp LIBS tourgen::video)
 tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp imagediff/test_object_ids.cpp LIBS tourgen::imagediff)
 tourgen_test(test_golden SOURCES golden/test_golden.cpp
   LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
 tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
-tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp LIBS tourgen::pipeline)
+tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp pipeline/test_plan_heights.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
           cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp cli/test_asset_root.cpp

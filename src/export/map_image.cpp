@@ -29,10 +29,17 @@ bool mapShowsHeights(const MapPicture& pic) {
   return varies;
 }
 
+namespace {
+/// The ramp's stops: blue, violet, orange (not the guide's red, not the lines' green).
+constexpr std::array<double, 3> kRampStops[3] = {{0.10, 0.35, 0.95}, {0.60, 0.25, 0.75}, {0.98, 0.55, 0.05}};
+}  // namespace
+
 std::array<double, 3> mapHeightColour(double f) {
   f = std::clamp(f, 0.0, 1.0);
-  constexpr std::array<double, 3> low{0.10, 0.30, 0.95}, high{0.90, 0.10, 0.10};
-  return {low[0] + f * (high[0] - low[0]), low[1] + f * (high[1] - low[1]), low[2] + f * (high[2] - low[2])};
+  const int s = f < 0.5 ? 0 : 1;  // linear between neighbouring stops, as cairo's gradient
+  const double g = 2 * f - s;
+  const std::array<double, 3>&a = kRampStops[s], &b = kRampStops[s + 1];
+  return {a[0] + g * (b[0] - a[0]), a[1] + g * (b[1] - a[1]), a[2] + g * (b[2] - a[2])};
 }
 
 namespace {
@@ -351,9 +358,8 @@ void drawHeightLegend(cairo_t* cr, const MapPicture& pic, double x, double y) {
   x += e.x_advance + 6;
   const double ramp_px = 120;
   cairo_pattern_t* ramp = cairo_pattern_create_linear(x, 0, x + ramp_px, 0);
-  const std::array<double, 3> c0 = mapHeightColour(0), c1 = mapHeightColour(1);
-  cairo_pattern_add_color_stop_rgb(ramp, 0, c0[0], c0[1], c0[2]);
-  cairo_pattern_add_color_stop_rgb(ramp, 1, c1[0], c1[1], c1[2]);
+  for (int k = 0; k < 3; ++k)
+    cairo_pattern_add_color_stop_rgb(ramp, 0.5 * k, kRampStops[k][0], kRampStops[k][1], kRampStops[k][2]);
   cairo_rectangle(cr, x, y - 10, ramp_px, 12);
   cairo_set_source(cr, ramp);
   cairo_fill(cr);

@@ -46,7 +46,8 @@ struct MapPicture {
 /// finite height per point of camera_path and not all of them are equal.
 bool mapShowsHeights(const MapPicture& picture);
 /// The height ramp at f in [0, 1] (clamped) as RGB in [0, 1]: blue at the path's lowest
-/// height (f = 0) to red at its highest (f = 1), linear in between.
+/// height (f = 0), violet at the middle, orange at its highest (f = 1), linear between
+/// them (the guide's path is red, the lines of sight green).
 std::array<double, 3> mapHeightColour(double f);
 /// The legend's labels of the ramp's ends, the camera path's lowest and highest heights to
 /// the centimetre ("1.3 m", "4.1 m"); empty strings when !mapShowsHeights(picture).
