@@ -93,6 +93,9 @@ TEST_F(LiveTourTest, DragsGoThroughTheExecutorFrameByFrame) {
     const std::optional<FramePose> pose = live->playFrame(n);
     ASSERT_TRUE(pose);
     EXPECT_NEAR(pose->t_s, n / 15.0, 1e-9);
+    // The eye at the executed steps' height (one level: the tour's camera.height).
+    EXPECT_EQ(pose->camera_h_m, live->plan().camera_as_executed.steps[0].h_m);
+    EXPECT_EQ(pose->camera.eye[1], live->plan().layout->floor_y_m + pose->camera_h_m);
     EXPECT_GE(live->executorStep(), last_step);
     last_step = live->executorStep();
   }
@@ -139,6 +142,8 @@ TEST_F(LiveTourTest, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
   EXPECT_EQ(pose.guide_u_m, s.guide_u_m);
   EXPECT_EQ(pose.camera_v_m, s.camera_v_m);
   EXPECT_NEAR(pose.t_s, 19 * live->dt_s(), 1e-12);
+  EXPECT_EQ(pose.camera_h_m, live->plan().op.h_min_m) << "the receding camera's step's height";
+  EXPECT_EQ(pose.camera.eye[1], live->plan().layout->floor_y_m + pose.camera_h_m);
   live->stopSteering();
   EXPECT_FALSE(live->steering());
 
