@@ -381,7 +381,10 @@ void drawPaths(cairo_t* cr, const MapPicture& pic, const View& view) {
   if (pic.planned_camera_path.size() >= 2) {
     const double dash[2] = {6, 4};
     cairo_set_dash(cr, dash, 2, 0);
-    polyline(cr, view, pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
+    if (mapShowsHeights(pic))  // grey: blue is the ramp's low end
+      polyline(cr, view, pic.planned_camera_path, 0.35, 0.35, 0.35, 1.4);
+    else
+      polyline(cr, view, pic.planned_camera_path, 0.15, 0.3, 0.85, 1.4);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
   if (mapShowsHeights(pic))

@@ -95,7 +95,7 @@ MapPicture mapPictureOf(const PlannedTour& t) {
   pic.title = buf;
   if (!t.online_mode.empty()) {
     for (const CameraStep& s : t.camera_as_planned.steps) pic.planned_camera_path.push_back({s.u_m, s.v_m});
-    pic.title += "; as executed under on-line commands (" + t.online_mode + "), the plan dashed in blue";
+    pic.title += "; as executed under on-line commands (" + t.online_mode + "), the plan dashed in " + (by_height ? "grey" : "blue");
   }
   for (std::size_t k = 0; k < cam.steps.size(); k += static_cast<std::size_t>(std::max(1.0, 4.0 / t.op.dt_s)))
     pic.sight_lines.push_back({{cam.steps[k].u_m, cam.steps[k].v_m}, {plan.samples[k].u_m, plan.samples[k].v_m}});

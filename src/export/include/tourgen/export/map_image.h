@@ -36,7 +36,8 @@ struct MapPicture {
   /// of the ramp's ends; otherwise the path is green as without them.
   std::vector<double> camera_heights_m;
   /// The camera's path as planned, when on-line commands changed it (camera_path is then
-  /// the executed one): drawn dashed, in blue, under it — the paper's Figures 6 and 7.
+  /// the executed one): drawn dashed, in blue (grey when the path is coloured by height),
+  /// under it — the paper's Figures 6 and 7.
   std::vector<MapPoint> planned_camera_path;
   std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
   std::vector<MapBox> boxes;  ///< obstacles that appear, under the paths
