@@ -117,6 +117,52 @@ TEST_F(TourExportTest, InterpolatorsReadBackFromTheFileStayWithinTheStatedBounds
   }
 }
 
+TEST_F(TourExportTest, ACameraThatChangesHeightKeepsItsHeightsWithinTheBoundsAtEveryStep) {
+  // A guide walking straight at 1 m/s, the camera 3 m beside it at 1.7 m, rising to 3.3 m
+  // over 4 s from t = 20 s (0.04 m a step), then staying: the keys carry the height.
+  std::vector<TourPoseSample> samples;
+  for (int k = 0; k < 400; ++k) {
+    TourPoseSample s;
+    s.t_s = 0.1 * k;
+    s.guide = {s.t_s, 0, 0};
+    const double h = 1.7 + 1.6 * std::clamp((s.t_s - 20) / 4, 0.0, 1.0);
+    s.camera = {s.t_s, h, 3};
+    s.look = {s.t_s, 1.3, 0};
+    samples.push_back(s);
+  }
+  const TourExport e = makeTourExport(samples, {}, {}, 1.0, "m.wrl", "climb");
+  std::string why;
+  ASSERT_TRUE(writeTourVrml(e, (dir_ / "tour.wrl").string(), why)) << why;
+  const std::vector<Keyframe> keys = readBack(test::slurp(dir_ / "tour.wrl"), "Camera", e.duration_s);
+  int low = 0, high = 0;
+  for (const Keyframe& k : keys) low += std::fabs(k.position[1] - 1.7) < 1e-4, high += std::fabs(k.position[1] - 3.3) < 1e-4;
+  EXPECT_GT(low, 0);
+  EXPECT_GT(high, 0);
+  double worst_m = 0;
+  for (const TourPoseSample& s : samples) {
+    const Keyframe f = interpolateKeyframes(keys, s.t_s);
+    worst_m = std::max(worst_m, std::hypot(f.position[0] - s.camera[0], f.position[1] - s.camera[1], f.position[2] - s.camera[2]));
+  }
+  EXPECT_LE(worst_m, e.tol.position_m) << "the position tolerance holds in 3D, height included";
+}
+
+TEST_F(TourExportTest, AKeyThatIsNotANumberIsAnInternalErrorAndNoFile) {
+  auto samples = wavyTour();
+  samples[17].camera[1] = std::nan("");  // a camera step without a height
+  const TourExport e = makeTourExport(samples, {"a"}, {10}, 1.0, "m.wrl", "nan");
+  const struct {
+    const char* name;
+    bool (*write)(const TourExport&, const std::string&, std::string&);
+  } writers[] = {{"tour.wrl", writeTourVrml}, {"tour.x3d", writeTourX3d}, {"camera_keyframes.json", writeCameraKeyframesJson}};
+  for (const auto& w : writers) {
+    std::string why;
+    EXPECT_FALSE(w.write(e, (dir_ / w.name).string(), why)) << w.name;
+    EXPECT_EQ(why.rfind("internal error: the camera's key ", 0), 0u) << why;
+    EXPECT_NE(why.find(" at t = 1.7 s is not a number"), std::string::npos) << why;
+    EXPECT_FALSE(fs::exists(dir_ / w.name)) << w.name;
+  }
+}
+
 TEST_F(TourExportTest, CoinReadsTourWrlWithoutAWarningAndX3dIsWellFormedWithTheSameKeys) {
   const auto samples = wavyTour();
   const std::string model = test::sourcePath("tests/data/good/one_box.wrl");

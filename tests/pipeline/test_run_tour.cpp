@@ -96,6 +96,18 @@ TEST_F(RunTourTest, AFolderThatIsNotTourgensIsRefusedBeforeAnyFrame) {
   EXPECT_FALSE(t.stage_times.has("render"));
 }
 
+TEST_F(RunTourTest, APlanWithAStepWithoutAHeightRendersNoFrameAndIsAnInternalError) {
+  PlannedTour t;
+  plan(t);
+  t.camera_as_executed.steps[2].h_m = std::nan("");
+  const std::string out = (dir_ / "no_height").string();
+  TourRender r;
+  EXPECT_EQ(renderTourPart(t, rs_, frameCount(t.walk, rs_.fps), 0, 2, out, {}, r), PipelineStatus::Internal);
+  const std::string e = firstError(r.render_diag);
+  EXPECT_NE(e.find("internal error: camera step 2 of"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(out + "/frames/" + frameName(0)));
+}
+
 TEST_F(RunTourTest, ARunWritesEveryFrameTheVideoAndTheReportWithTheRenderStageTimes) {
   PlannedTour t;
   plan(t);
