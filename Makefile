@@ -23,6 +23,12 @@ demo: build
 	@echo "a 700 m x 700 m plant (tools/bench/make_plant.py): planned in seconds, its map tiled along the route (output/plant/map_tiles/)"
 	@python3 tools/bench/make_plant.py build/demo-plant >/dev/null
 	@$(TOURGEN) plan build/demo-plant/plant.yaml --out output/plant
+	@echo "a camera that changes height (tours/hall-heights.yaml): over a row of low machines, under a conveyor"
+	@$(TOURGEN) run tours/hall-heights.yaml --planner optimal --out output/hall-heights $(DEMO_RENDER)
+	@python3 tools/hall/make_hall.py --demo --heights single --out build/demo-hall >/dev/null
+	@$(TOURGEN) plan build/demo-hall/tours/hall-heights.yaml --planner optimal --out output/hall-heights-single
+	@python3 tools/hall/preference_gap.py output/hall-heights tours/hall-heights.yaml
+	@python3 tools/hall/preference_gap.py output/hall-heights-single build/demo-hall/tours/hall-heights.yaml
 	@echo "tourgen serve: the interactive page, driven in chromium (screenshots in output/serve-demo/)"
 	@/usr/bin/python3 tests/serve/browser_test.py $(TOURGEN) tours/factory-demo.yaml output/serve-demo
 	@echo "Try it yourself: $(TOURGEN) serve, then open http://127.0.0.1:8080/"

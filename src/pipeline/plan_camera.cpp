@@ -434,7 +434,7 @@ PipelineStatus auditIn3d(const PipelineOptions& req, PlannedTour& t) {
   FramePoseParams fp;
   fp.fps = req.frames_per_s > 0 ? req.frames_per_s : tour.render.fps;
   fp.floor_y_m = t.layout->floor_y_m;
-  fp.camera_height_m = tour.camera.height_m, fp.look_at_height_m = tour.camera.look_at_height_m;
+  fp.look_at_height_m = tour.camera.look_at_height_m;
   auditFrames3d(*t.triangles, framePoses(t.walk, t.camera_as_executed, *t.sight, fp, 0, frameCount(t.walk, fp.fps)), ap,
                 t.audit3d);
   const Audit3dFigures& a = t.audit3d;
