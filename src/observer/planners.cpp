@@ -371,6 +371,35 @@ double stepCost(const ViewPreference& pref, const ObserverParams& p, double l, d
 
 namespace {
 
+/// The optimal planner's terms of slice k under `pref`: f2 of every row (its distance's, plus
+/// with levels f5 of its height), f3 of every angle, and the direction from the guide per angle.
+void sliceTerms(const CTSpace& ct, const Legality& legality, const ViewPreference& pref, int k, double inv_l,
+                double inv_a, double inv_h, std::vector<double>& f2_of_row, std::vector<double>& f3_of_alpha,
+                std::vector<double>& dir_u, std::vector<double>& dir_v) {
+  const int l_count = ct.n_l, rows_count = ct.rows();
+  for (int i = 0; i < l_count; ++i) f2_of_row[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
+  for (int r = l_count; r < rows_count; ++r) f2_of_row[r] = f2_of_row[r % l_count];
+  if (ct.n_h > 1)
+    for (int r = 0; r < rows_count; ++r) f2_of_row[r] += pref.w5 * std::fabs(ct.hOf(r / l_count) - pref.h0_m) * inv_h;
+  for (int j = 0; j < ct.n_alpha; ++j) {
+    f3_of_alpha[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+    dir_u[j] = legality.dir_u(k, j), dir_v[j] = legality.dir_v(k, j);
+  }
+}
+
+/// What one thread of the optimal planner found in its rows of a slice.
+struct SlicePart {
+  Box reached;
+  std::size_t exact = 0, evaluated = 0, legal = 0;
+};
+
+/// A level change's best (cost, move) replaces (best, best_move) when it exists, is strictly
+/// cheaper and `allowed()` (the cell's body at the level it comes from), asked only then.
+template <class Allowed>
+void takeIfBetter(double& best, double& best_move, double cost, double move, Allowed&& allowed) {
+  if (move >= 0 && cost < best && allowed()) best = cost, best_move = move;
+}
+
 /// Rows [r0, r1) of slice k's level-change costs (optimal): cur where the cell's body is free
 /// at the level below (cur_down) or above (cur_up), else inf; only inside `reached`.
 void levelChangeCosts(const Legality& legality, const CTSpace& ct, int k, const Box& reached, int r0, int r1,
@@ -476,22 +505,11 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         (req.time_budget_s > 0 && secondsSince(t0) > req.time_budget_s))
       return stop(CameraStatus::BudgetExhausted, k + 1);
     const ViewPreference pref = preferenceAt(req.prefs, (k + 1) * p.dt_s, p);
-    for (int i = 0; i < l_count; ++i) f2_of_l[i] = pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l;
-    for (int r = l_count; r < rows_count; ++r) f2_of_l[r] = f2_of_l[r % l_count];
-    if (ct.n_h > 1)
-      for (int r = 0; r < rows_count; ++r) f2_of_l[r] += pref.w5 * std::fabs(ct.hOf(r / l_count) - pref.h0_m) * inv_h;
-    for (int j = 0; j < alpha_count; ++j) {
-      f3_of_alpha[j] = pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
-      dir_u[j] = legality.dir_u(k + 1, j), dir_v[j] = legality.dir_v(k + 1, j);
-    }
+    sliceTerms(ct, legality, pref, k + 1, inv_l, inv_a, inv_h, f2_of_l, f3_of_alpha, dir_u, dir_v);
     const double w4 = pref.w[3] * inv_move;
     const double tu = target[k + 1].u_m, tv = target[k + 1].v_m;
-    struct Part {
-      Box reached;
-      std::size_t exact = 0, evaluated = 0, legal = 0;
-    };
-    std::vector<Part> parts(threads);
-    auto rows = [&](int r0, int r1, Part* part) {
+    std::vector<SlicePart> parts(threads);
+    auto rows = [&](int r0, int r1, SlicePart* part) {
       std::vector<double> best(alpha_count), best_move(alpha_count);  // the move as a double (relaxMoveRow)
       // With levels, the moves from the level above and from below, kept apart: each also
       // needs this cell's body free at the level it comes from, asked only when it wins.
@@ -532,10 +550,8 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         // strictly better and this cell's body is free at the level they come from.
         if (ct.n_h > 1)
           for (int j = span.j0; j <= span.j1; ++j) {
-            if (move_above[j] >= 0 && best_above[j] < best[j] && legality.bodyAt(k + 1, i, j, lev + 1))
-              best[j] = best_above[j], best_move[j] = move_above[j];
-            if (move_below[j] >= 0 && best_below[j] < best[j] && legality.bodyAt(k + 1, i, j, lev - 1))
-              best[j] = best_below[j], best_move[j] = move_below[j];
+            takeIfBetter(best[j], best_move[j], best_above[j], move_above[j], [&] { return legality.bodyAt(k + 1, i, j, lev + 1); });
+            takeIfBetter(best[j], best_move[j], best_below[j], move_below[j], [&] { return legality.bodyAt(k + 1, i, j, lev - 1); });
           }
         double* out = &next[static_cast<std::size_t>(row) * alpha_count];
         uint8_t* mv = &move[ct.index(k + 1, row, 0)];
@@ -553,16 +569,13 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     };
     legality.prepare(k + 1, span.j0, span.j1);  // the threads only read the lines of sight
     const int n_rows = span.i1 - span.i0 + 1;
-    if (ct.n_h > 1) {
-      const int reached_rows = reached.i1 - reached.i0 + 1;
-      team.run([&](int w) {
-        levelChangeCosts(legality, ct, k, reached, reached.i0 + reached_rows * w / threads,
-                         reached.i0 + reached_rows * (w + 1) / threads, cur, cur_down, cur_up);
-      });
-    }
+    const int reached_rows = reached.i1 - reached.i0 + 1, r0 = reached.i0;
+    if (ct.n_h > 1)
+      team.run([&](int w) { levelChangeCosts(legality, ct, k, reached, r0 + reached_rows * w / threads,
+                                             r0 + reached_rows * (w + 1) / threads, cur, cur_down, cur_up); });
     team.run([&](int w) { rows(span.i0 + n_rows * w / threads, span.i0 + n_rows * (w + 1) / threads, &parts[w]); });
     Box now;
-    for (const Part& part : parts) {
+    for (const SlicePart& part : parts) {
       now.merge(part.reached);
       exact_total += part.exact, evaluated_total += part.evaluated, plan.cells_visited += part.legal;
     }

@@ -74,6 +74,9 @@ std::string axisSizeProblem(const ObserverParams& p, double& n_l, double& n_alph
     return "a height level step of " + requestNumber(p.h_step_m) + " m is more than the camera's diameter (" +
            requestNumber(2 * p.camera_radius_m) + " m): a level change would sweep heights no body test covers";
   if (n_l <= kMaxAxisCells && n_alpha <= kMaxAxisCells && n_l * n_h <= kMaxAxisCells) return {};
+  if (n_h == 1)
+    return "CT'' would have " + requestNumber(n_l) + " distances and " + requestNumber(n_alpha) +
+           " angles; the planners take at most " + std::to_string(kMaxAxisCells) + " each";
   return "CT'' would have " + requestNumber(n_l) + " distances, " + requestNumber(n_alpha) + " angles and " +
          requestNumber(n_h) + " heights; the planners take at most " + std::to_string(kMaxAxisCells) +
          " distances times heights, and as many angles";
