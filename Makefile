@@ -59,6 +59,7 @@ bench: build
 	@$(BUILD)/bench/bench_render
 	@$(BUILD)/bench/bench_diff
 	@$(BUILD)/bench/bench_serve
+	@$(BUILD)/bench/bench_heights
 	@$(TOURGEN) bench paper
 	@$(TOURGEN) bench online
 	@tools/bench/plant.sh $(TOURGEN)

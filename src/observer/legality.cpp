@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "tourgen/base/threads.h"
 #include "tourgen/observer/distance_map.h"
@@ -190,13 +192,18 @@ void Legality::buildBodyMasks() {
   const double half_move = 0.5 * ct_.p.v_max_mps * ct_.p.dt_s, r = s_.cameraRadius();
   move_radius_m_ = std::sqrt(r * r + half_move * half_move) + 1e-9;
   words_ = c.words;
-  // Each level's body [h − r, h + r] as a mask of column levels (closed slabs, the columns'
-  // slack): heightRangeBlocked's rule, so a clear mask means bodyFree would find it free.
+  // Each level's body [h − r, h + r] as a mask of column levels: the levels
+  // heightRangeBlocked asks for that range, computed with its own arithmetic (the world
+  // heights, its slack, its rounding), so a mask that meets no occupied level of any cell
+  // near the body means bodyFree finds it free (when no floor or cut-off top is in the way).
   body_mask_.assign(static_cast<std::size_t>(ct_.n_h) * words_, 0);
   for (int h = 0; h < ct_.n_h; ++h) {
-    const double lo = ct_.hOf(h) - r - 1e-9, hi = ct_.hOf(h) + r + 1e-9;
-    const int k0 = std::max(0, static_cast<int>(std::ceil(lo / c.level_m)) - 1);
-    const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(hi / c.level_m)));
+    const double y = c.floor_y_m + ct_.hOf(h);
+    const double y_lo = y - r - 1e-9, y_hi = y + r + 1e-9, top = c.topY();
+    if (y_lo > top) continue;  // above the columns: nothing to meet
+    const double a = (y_lo - c.floor_y_m) / c.level_m, b = (std::min(y_hi, top) - c.floor_y_m) / c.level_m;
+    const int k0 = std::max(0, static_cast<int>(std::ceil(a)) - 1);
+    const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(b)));
     for (int k = k0; k <= k1; ++k) body_mask_[static_cast<std::size_t>(h) * words_ + (k >> 6)] |= uint64_t{1} << (k & 63);
   }
   // Per cell: the levels of every cell whose square comes within the move radius of the
@@ -219,6 +226,56 @@ void Legality::buildBodyMasks() {
         for (int w = 0; w < words_; ++w)
           near_levels_[(static_cast<std::size_t>(j) * W + i) * words_ + w] |= rows[(static_cast<std::size_t>(q) * W + i) * words_ + w];
       }
+}
+
+bool Legality::bodyLevels(int k, int i, int j, uint64_t levels[2]) const {
+  double u, v;
+  observerAt(k, i, j, u, v);
+  const HeightColumns& c = *s_.columns();
+  const OccupancyGrid& g = c.frame;
+  levels[0] = levels[1] = 0;
+  // bodyFree's disk and cells (height_columns.cpp), their levels gathered instead of tested.
+  const double r = move_radius_m_, cell = g.cell_m, U0 = g.origin_u_m, V0 = g.origin_v_m;
+  if (!(u - r >= U0 && u + r <= U0 + g.width * cell && v - r >= V0 && v + r <= V0 + g.height * cell)) return false;
+  const int i0 = std::max(0, g.cellU(u - r)), i1 = std::min(g.width - 1, g.cellU(u + r));
+  const int j0 = std::max(0, g.cellV(v - r)), j1 = std::min(g.height - 1, g.cellV(v + r));
+  for (int q = j0; q <= j1; ++q) {
+    const double vb = V0 + q * cell, dv = std::max({vb - v, 0.0, v - (vb + cell)});
+    for (int p = i0; p <= i1; ++p) {
+      const double ub = U0 + p * cell, du = std::max({ub - u, 0.0, u - (ub + cell)});
+      const double d2 = du * du + dv * dv;
+      if (!(d2 < r * r || d2 == 0)) continue;
+      const uint64_t* col = c.bits.data() + c.cellWord(p, q);
+      for (int w = 0; w < words_; ++w) levels[w] |= col[w];
+    }
+  }
+  return true;
+}
+
+bool Legality::bodyFreeAt(const uint64_t levels[2], bool on_grid, int h) const {
+  if (!on_grid) return false;
+  const HeightColumns& c = *s_.columns();
+  const double y = c.floor_y_m + ct_.hOf(h), r = s_.cameraRadius();
+  // heightRangeBlocked's cases that block whatever the cells hold: below the floor, above a
+  // cut-off top.
+  if ((y - r) - 1e-9 < c.floor_y_m || ((y + r) + 1e-9 > c.topY() && !c.open_above)) return false;
+  const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * words_];
+  for (int w = 0; w < words_; ++w)
+    if (levels[w] & body[w]) return false;
+  return true;
+}
+
+bool Legality::sightAt(int k, int i, int j, int h, std::size_t* exact_tests) const {
+  ++*exact_tests;
+  const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
+  if (sweep_rays_) prepare(k, j, j);
+  if (!mask_ready_.empty() && mask_ready_[q]) {
+    const int row = h * ct_.n_l + i;
+    return (sight_masks_[q * mask_words_ + (row >> 6)] >> (row & 63)) & 1u;
+  }
+  if (!profiles_->built(q))
+    profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
+  return profiles_->clearBoth(q, ct_.lOf(i), ct_.hOf(h), s_.chestHeight(), s_.headHeight());
 }
 
 bool Legality::bodyAt(int k, int i, int j, int h) const {
@@ -269,17 +326,7 @@ bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) co
   if (profiles_) {
     // In 3D: the body at its level, then the lines of sight to the guide's chest and head
     // along the (k, j) ray's profile (each a walk of the cells it crosses).
-    const double h_m = ct_.hOf(h);
-    if (!bodyAt(k, i, j, h)) return false;
-    ++*exact_tests;
-    const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
-    if (!mask_ready_.empty() && mask_ready_[q]) {
-      const int row = h * ct_.n_l + i;
-      return (sight_masks_[q * mask_words_ + (row >> 6)] >> (row & 63)) & 1u;
-    }
-    if (!profiles_->built(q))
-      profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
-    return profiles_->clearBoth(q, ct_.lOf(i), h_m, s_.chestHeight(), s_.headHeight());
+    return bodyAt(k, i, j, h) && sightAt(k, i, j, h, exact_tests);
   }
   const OccupancyGrid& g = s_.grid();
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;

@@ -178,7 +178,8 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   CameraPlan plan;
   plan.kind = PlannerKind::BestFirst;
   const CTSpace ct = makeCTSpace(static_cast<int>(target.size()), p);
-  const Legality legality(sight, target, ct);
+  Legality legality(sight, target, ct);
+  legality.sweepRays(true);  // with height columns: a ray's cells decided at once
   std::size_t exact_start = 0;
   int si, sj;
   if (!startConfig(ct, legality, si, sj, exact_start)) return noLegalStart(plan, exact_start, t0);
@@ -400,9 +401,34 @@ void takeIfBetter(double& best, double& best_move, double cost, double move, All
   if (move >= 0 && cost < best && allowed()) best = cost, best_move = move;
 }
 
+/// With height columns (optimal): the occupied levels round every camera position of a slice,
+/// one disk per (distance, angle) shared by all its levels (Legality::bodyLevels), so a cell's
+/// body at any level is one mask test (Legality::bodyFreeAt), the same answer as bodyAt.
+struct SliceBodies {
+  const Legality* legality = nullptr;
+  int n_alpha = 0;
+  std::vector<uint64_t> levels;  ///< two words per (i, j)
+  std::vector<uint8_t> on_grid;
+  SliceBodies(const Legality& l, const CTSpace& ct)
+      : legality(&l), n_alpha(ct.n_alpha), levels(2 * static_cast<std::size_t>(ct.n_l) * ct.n_alpha),
+        on_grid(static_cast<std::size_t>(ct.n_l) * ct.n_alpha) {}
+  /// Slice k's distances [i0, i1) and angles [j0, j1].
+  void fill(int k, int i0, int i1, int j0, int j1) {
+    for (int i = i0; i < i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        const std::size_t n = static_cast<std::size_t>(i) * n_alpha + j;
+        on_grid[n] = legality->bodyLevels(k, i, j, &levels[2 * n]);
+      }
+  }
+  bool free(int i, int j, int h) const {
+    const std::size_t n = static_cast<std::size_t>(i) * n_alpha + j;
+    return legality->bodyFreeAt(&levels[2 * n], on_grid[n] != 0, h);
+  }
+};
+
 /// Rows [r0, r1) of slice k's level-change costs (optimal): cur where the cell's body is free
 /// at the level below (cur_down) or above (cur_up), else inf; only inside `reached`.
-void levelChangeCosts(const Legality& legality, const CTSpace& ct, int k, const Box& reached, int r0, int r1,
+void levelChangeCosts(const SliceBodies& bodies, const CTSpace& ct, const Box& reached, int r0, int r1,
                       const std::vector<double>& cur, std::vector<double>& cur_down, std::vector<double>& cur_up) {
   const double inf = std::numeric_limits<double>::infinity();
   for (int row = r0; row < r1; ++row) {
@@ -410,10 +436,21 @@ void levelChangeCosts(const Legality& legality, const CTSpace& ct, int k, const 
     for (int j = reached.j0; j <= reached.j1; ++j) {
       const std::size_t n = static_cast<std::size_t>(row) * ct.n_alpha + j;
       const bool finite = cur[n] < inf;
-      cur_down[n] = finite && lev > 0 && legality.bodyAt(k, i, j, lev - 1) ? cur[n] : inf;
-      cur_up[n] = finite && lev + 1 < ct.n_h && legality.bodyAt(k, i, j, lev + 1) ? cur[n] : inf;
+      cur_down[n] = finite && lev > 0 && bodies.free(i, j, lev - 1) ? cur[n] : inf;
+      cur_up[n] = finite && lev + 1 < ct.n_h && bodies.free(i, j, lev + 1) ? cur[n] : inf;
     }
   }
+}
+
+/// The optimal planner's plan when it stops before the last slice: status, where, its counts.
+CameraPlan stoppedPlan(CameraPlan& plan, CameraStatus status, int fail_step, std::size_t evaluated, std::size_t exact,
+                       std::chrono::steady_clock::time_point t0) {
+  plan.status = status;
+  plan.fail_step = fail_step;
+  plan.legality_checks = evaluated;
+  plan.exact_los_tests = exact;
+  plan.plan_s = secondsSince(t0);
+  return plan;
 }
 
 /// The (row, j) of every slice on the way back from the last slice's cheapest cell (cost:
@@ -456,8 +493,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   const int row_reach = ct.n_h > 1 ? l_count + 1 : 1;
   const double inf = std::numeric_limits<double>::infinity();
   // Costs and camera positions [m] of slice k (cur, u_m, v_m) and k + 1 (next, next_u_m,
-  // next_v_m). Only
-  // the cells inside each slice's box are written and read.
+  // next_v_m). Only the cells inside each slice's box are written and read.
   std::vector<double> cur(slice_cells, inf), next(slice_cells, inf), u_m(slice_cells), v_m(slice_cells),
       next_u_m(slice_cells), next_v_m(slice_cells);
   // With levels: slice k's costs as a level change sees them, inf where the cell's body is
@@ -470,13 +506,16 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   legality.observerAt(0, si % l_count, sj, u_m[si * alpha_count + sj], v_m[si * alpha_count + sj]);
   Box reached;  // the finite cells of slice k
   reached.add(si, sj);
+  const bool in3d = sight.columns() != nullptr;  // then the bodies of slice k (cur) and k + 1 (next)
+  SliceBodies bodies_cur(legality, ct), bodies_next(legality, ct);
+  if (in3d) bodies_cur.fill(0, 0, l_count, 0, alpha_count - 1);
   const double step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
   const double inv_l = inverseRange(p.l_max_m - p.l_min_m), inv_a = inverseRange(2 * p.alpha_range_rad);
   const double inv_h = inverseRange(heightRange(p));
   const double inv_move = 1.0 / f4Range(p), dz2 = p.h_step_m * p.h_step_m;
   const bool world = p.f4 == F4Mode::World;
   const std::vector<double> f4_paper = world ? std::vector<double>() : paperF4Table(ct);
-  // f2 of every row (its distance; with levels plus f5, its height's term).
+  // f2 of every row (its distance's; with levels plus f5), f3 per angle, directions (sliceTerms).
   std::vector<double> f2_of_l(rows_count), f3_of_alpha(alpha_count), dir_u(alpha_count), dir_v(alpha_count);
   // Pull form: every cell of slice k + 1 takes the best of its nine predecessors, so the
   // rows of a slice are independent and split between threads; each keeps the first
@@ -487,14 +526,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
   const int threads = team.size();
   plan.threads = threads;
   std::size_t exact_total = exact_start, evaluated_total = 0;
-  auto stop = [&](CameraStatus status, int fail_step) {
-    plan.status = status;
-    plan.fail_step = fail_step;
-    plan.legality_checks = evaluated_total;
-    plan.exact_los_tests = exact_total;
-    plan.plan_s = secondsSince(t0);
-    return plan;
-  };
+  auto stop = [&](CameraStatus s, int at) { return stoppedPlan(plan, s, at, evaluated_total, exact_total, t0); };
   for (int k = 0; k + 1 < steps; ++k) {
     // Slice k + 1 can only be reached within one index step of slice k's reached box.
     const Box span{std::max(0, reached.i0 - row_reach), std::min(rows_count - 1, reached.i1 + row_reach),
@@ -550,8 +582,8 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         // strictly better and this cell's body is free at the level they come from.
         if (ct.n_h > 1)
           for (int j = span.j0; j <= span.j1; ++j) {
-            takeIfBetter(best[j], best_move[j], best_above[j], move_above[j], [&] { return legality.bodyAt(k + 1, i, j, lev + 1); });
-            takeIfBetter(best[j], best_move[j], best_below[j], move_below[j], [&] { return legality.bodyAt(k + 1, i, j, lev - 1); });
+            takeIfBetter(best[j], best_move[j], best_above[j], move_above[j], [&] { return bodies_next.free(i, j, lev + 1); });
+            takeIfBetter(best[j], best_move[j], best_below[j], move_below[j], [&] { return bodies_next.free(i, j, lev - 1); });
           }
         double* out = &next[static_cast<std::size_t>(row) * alpha_count];
         uint8_t* mv = &move[ct.index(k + 1, row, 0)];
@@ -559,7 +591,9 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
           out[j] = inf;
           if (best_move[j] < 0) continue;
           ++part->evaluated;
-          if (!legality.evaluate(k + 1, i, j, &part->exact, lev)) continue;
+          if (!(in3d ? bodies_next.free(i, j, lev) && legality.sightAt(k + 1, i, j, lev, &part->exact)
+                     : legality.evaluate(k + 1, i, j, &part->exact, lev)))
+            continue;
           ++part->legal;
           out[j] = best[j] + f2_of_l[row] + f3_of_alpha[j];
           mv[j] = static_cast<uint8_t>(best_move[j]);
@@ -570,8 +604,10 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     legality.prepare(k + 1, span.j0, span.j1);  // the threads only read the lines of sight
     const int n_rows = span.i1 - span.i0 + 1;
     const int reached_rows = reached.i1 - reached.i0 + 1, r0 = reached.i0;
+    if (in3d)  // the bodies of slice k + 1, every distance of the span's angles
+      team.run([&](int w) { bodies_next.fill(k + 1, l_count * w / threads, l_count * (w + 1) / threads, span.j0, span.j1); });
     if (ct.n_h > 1)
-      team.run([&](int w) { levelChangeCosts(legality, ct, k, reached, r0 + reached_rows * w / threads,
+      team.run([&](int w) { levelChangeCosts(bodies_cur, ct, reached, r0 + reached_rows * w / threads,
                                              r0 + reached_rows * (w + 1) / threads, cur, cur_down, cur_up); });
     team.run([&](int w) { rows(span.i0 + n_rows * w / threads, span.i0 + n_rows * (w + 1) / threads, &parts[w]); });
     Box now;
@@ -581,7 +617,7 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
     }
     if (now.empty()) return stop(CameraStatus::NoPath, k + 1);
     reached = now;
-    std::swap(cur, next), std::swap(u_m, next_u_m), std::swap(v_m, next_v_m);
+    std::swap(cur, next), std::swap(u_m, next_u_m), std::swap(v_m, next_v_m), std::swap(bodies_cur, bodies_next);
   }
   plan.legality_checks = evaluated_total;
   plan.exact_los_tests = exact_total;

@@ -185,33 +185,39 @@ void SightProfiles::clearAll(std::size_t q, double l0, double l_step, int n_l, d
         if (clearBoth(q, l0 + i * l_step, h0 + n * h_step, g0, g1)) out[(n * n_l + i) >> 6] |= uint64_t{1} << ((n * n_l + i) & 63);
     return;
   }
-  // The boxes: each run of occupied levels of each cell the ray crosses (closed slabs).
+  // The boxes: each run of occupied levels of each cell the ray crosses (closed slabs),
+  // in the order the ray meets the cells; a box wholly below or above every segment's
+  // heights (the floor slab, a roof) is left out: no segment reaches it.
   struct Box {
     double sa, sb, y0, y1;
   };
+  const double seg_lo = std::min({h0, g0, g1}) - slack, seg_hi = std::max({h_top, g0, g1}) + slack;
   std::vector<Box> boxes;
   const Cell* cell = cells_.data() + start_[q];
   const int words = c_.words;
   for (uint32_t n = 0; n < count_[q]; ++n) {
     const uint64_t* col = c_.bits.data() + static_cast<std::size_t>(cell[n].cell) * words;
-    for (int k = 0; k < c_.levels;) {
-      if (!((col[k >> 6] >> (k & 63)) & 1u)) {
-        ++k;
+    int k = 0;
+    while (k < c_.levels) {
+      // The next occupied level at or above k, and the end of its run.
+      const int w = k >> 6;
+      const uint64_t rest = col[w] & (~uint64_t{0} << (k & 63));
+      if (!rest) {
+        k = (w + 1) << 6;
         continue;
       }
+      k = (w << 6) + __builtin_ctzll(rest);
       int e = k;
       while (e + 1 < c_.levels && ((col[(e + 1) >> 6] >> ((e + 1) & 63)) & 1u)) ++e;
-      boxes.push_back({cell[n].s0, cell[n].s1, k * level - slack, (e + 1) * level + slack});
+      const double y0 = k * level - slack, y1 = (e + 1) * level + slack;
+      if (y1 >= seg_lo && y0 <= seg_hi) boxes.push_back({cell[n].s0, cell[n].s1, y0, y1});
       k = e + 1;
     }
   }
-  std::vector<std::size_t> by_end(boxes.size());
-  for (std::size_t b = 0; b < boxes.size(); ++b) by_end[b] = b;
-  std::sort(by_end.begin(), by_end.end(), [&](std::size_t a, std::size_t b) { return boxes[a].sb < boxes[b].sb; });
   const double g[2] = {g0, g1};
   std::vector<Slopes> full[2];
-  std::vector<std::size_t> partial;
-  std::size_t next_full = 0;
+  std::vector<std::size_t> open;  // reached boxes that end beyond the distance so far
+  std::size_t next = 0;           // the first box not yet reached (boxes are in order of sa)
   for (int i = 0; i < n_l; ++i) {
     const double l = l0 + i * l_step, last = l + kRangeSlack_m;
     if (!(l < edge_[q]) || !(l > 0)) {
@@ -220,25 +226,27 @@ void SightProfiles::clearAll(std::size_t q, double l0, double l_step, int n_l, d
         if (clearBoth(q, l, h0 + n * h_step, g0, g1)) out[(n * n_l + i) >> 6] |= uint64_t{1} << ((n * n_l + i) & 63);
       continue;
     }
-    // Boxes wholly before l join the unions; those that begin by l and end after it are
-    // clipped at l.
-    while (next_full < by_end.size() && boxes[by_end[next_full]].sb <= l) {
-      const Box& b = boxes[by_end[next_full++]];
-      for (int t = 0; t < 2; ++t) addSlopes(full[t], boxSlopes(b.sa, b.sb, b.y0, b.y1, g[t]));
+    // Boxes reached by l join the open ones; open boxes wholly before l join the unions,
+    // the rest are clipped at l.
+    while (next < boxes.size() && boxes[next].sa <= last) open.push_back(next++);
+    for (std::size_t o = 0; o < open.size();) {
+      const Box& b = boxes[open[o]];
+      if (b.sb <= l) {
+        for (int t = 0; t < 2; ++t) addSlopes(full[t], boxSlopes(b.sa, b.sb, b.y0, b.y1, g[t]));
+        open[o] = open.back(), open.pop_back();
+      } else {
+        ++o;
+      }
     }
-    partial.clear();
-    for (std::size_t b = next_full; b < by_end.size(); ++b)
-      if (boxes[by_end[b]].sa <= last) partial.push_back(by_end[b]);
     for (int n = 0; n < n_h; ++n) {
       const double h = h0 + n * h_step;
       bool seen = true;
       for (int t = 0; t < 2 && seen; ++t) {
         const double slope = (h - g[t]) / l;
         if (inSlopes(full[t], slope)) seen = false;
-        for (std::size_t b : partial) {
-          if (!seen) break;
-          const Box& x = boxes[b];
-          const Slopes sl = boxSlopes(x.sa, std::max(static_cast<double>(x.sa), l), x.y0, x.y1, g[t]);
+        for (std::size_t o = 0; o < open.size() && seen; ++o) {
+          const Box& x = boxes[open[o]];
+          const Slopes sl = boxSlopes(x.sa, std::max(x.sa, l), x.y0, x.y1, g[t]);
           if (slope >= sl.lo && slope <= sl.hi) seen = false;
         }
       }

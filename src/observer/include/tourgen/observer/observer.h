@@ -185,6 +185,10 @@ class Legality {
   /// may then evaluate its cells (evaluate otherwise walks a cell's lines itself, building
   /// what it needs, which is not thread-safe). Nothing to do without columns.
   void prepare(int k, int j0, int j1) const;
+  /// With height columns: evaluate decides a cell's lines of sight by preparing its whole
+  /// (step, angle) ray the first time one of its cells is asked (a single thread's search
+  /// that asks many cells of few rays: best-first). Off: a walk per cell.
+  void sweepRays(bool on) { sweep_rays_ = on; }
   /// Computes the cell's legality; exact_tests counts the exact tests the distance map
   /// could not spare (segment tests without it; with it or SightIndex::exactRays, exact
   /// rays cast from the guide, one per (step, alpha) at most). Threads pass their own counter.
@@ -199,6 +203,14 @@ class Legality {
   /// disks of radius R); a move that changes level also needs each end's body free at the
   /// other end's level (then [h_lo − r, h_hi + r] is covered, as h_step <= 2r is checked).
   bool bodyAt(int k, int i, int j, int h) const;
+  /// bodyAt for every level of (k, i, j) at once: `levels` (2 words) gets the occupied levels
+  /// of the cells the body's disk of the move radius touches (bodyFree's cells), and the
+  /// return says whether that disk stays on the grid. Then bodyFreeAt(levels, on_grid, h)
+  /// answers bodyAt(k, i, j, h) exactly, for any h.
+  bool bodyLevels(int k, int i, int j, uint64_t levels[2]) const;
+  bool bodyFreeAt(const uint64_t levels[2], bool on_grid, int h) const;
+  /// The lines of sight of evaluate alone (to the guide's chest and head), with height columns.
+  bool sightAt(int k, int i, int j, int h, std::size_t* exact_tests) const;
   bool legal(int k, int i, int j, int h = 0) const {
     std::size_t exact = 0;
     return evaluate(k, i, j, &exact, h);
@@ -232,6 +244,7 @@ class Legality {
   mutable std::vector<uint64_t> sight_masks_;
   mutable std::vector<uint8_t> mask_ready_;
   mutable int mask_words_ = 0;
+  bool sweep_rays_ = false;
   // With height columns: per grid cell, the levels occupied within the move radius of any
   // point of it (so most body tests are one mask), and the mask of each level's body.
   std::vector<uint64_t> near_levels_;
