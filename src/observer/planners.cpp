@@ -171,6 +171,52 @@ CameraPlan noLegalStart(CameraPlan& plan, std::size_t exact_tests, std::chrono::
   return plan;
 }
 
+/// Best-first's byte per CT'' cell: the paper's bitmap, a byte for every cell (dense), or
+/// with height levels an open-addressing table of the cells the search has seen (sparse): CT''
+/// is then n_h times larger while the search sees about as many cells, and a dense bitmap's
+/// pages cost more than the search. A cell not yet seen reads as `unseen`.
+class CellMarks {
+ public:
+  CellMarks(std::size_t cells, bool sparse, uint8_t unseen) : sparse_(sparse), unseen_(unseen) {
+    if (!sparse) dense_.assign(cells, unseen);
+    else keys_.assign(std::size_t{1} << 12, kEmpty), vals_.assign(keys_.size(), unseen);
+  }
+  uint8_t& operator[](std::size_t idx) {
+    if (!sparse_) return dense_[idx];
+    if (2 * (used_ + 1) > keys_.size()) grow();
+    const uint32_t key = static_cast<uint32_t>(idx);  // < kMaxCTCells (checkRequest)
+    std::size_t slot = hash(key);
+    while (keys_[slot] != key && keys_[slot] != kEmpty) slot = (slot + 1) & (keys_.size() - 1);
+    if (keys_[slot] == kEmpty) keys_[slot] = key, vals_[slot] = unseen_, ++used_;
+    return vals_[slot];
+  }
+
+ private:
+  static constexpr uint32_t kEmpty = 0xFFFFFFFFu;
+  std::size_t hash(uint32_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);  // the top log2(size) bits
+  }
+  void grow() {
+    --shift_;
+    std::vector<uint32_t> keys(keys_.size() * 2, kEmpty);
+    std::vector<uint8_t> vals(keys.size(), unseen_);
+    keys.swap(keys_), vals.swap(vals_);
+    for (std::size_t n = 0; n < keys.size(); ++n) {
+      if (keys[n] == kEmpty) continue;
+      std::size_t slot = hash(keys[n]);
+      while (keys_[slot] != kEmpty) slot = (slot + 1) & (keys_.size() - 1);
+      keys_[slot] = keys[n], vals_[slot] = vals[n];
+    }
+  }
+  bool sparse_;
+  uint8_t unseen_;
+  std::size_t used_ = 0;
+  int shift_ = 64 - 12;  // the table holds 2^(64 - shift_) slots
+  std::vector<uint8_t> dense_;
+  std::vector<uint32_t> keys_;
+  std::vector<uint8_t> vals_;
+};
+
 CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_point t0) {
   const SightIndex& sight = *req.sight;
   const std::vector<TargetState>& target = *req.target;
@@ -188,7 +234,7 @@ CameraPlan bestFirst(const CameraRequest& req, std::chrono::steady_clock::time_p
   // The paper's bitmap of visited configurations, one byte per CT'' cell: the move that
   // created it in the low bits (kUnseen: not yet), and its legality once known.
   constexpr uint8_t kMoveBits = 0x1F, kUnseen = 0x1F, kLegal = 0x20, kIllegal = 0x40;
-  std::vector<uint8_t> cell(ct.size(), kUnseen);
+  CellMarks cell(ct.size(), levels > 1, kUnseen);
   std::size_t legality_checks = 0, exact = exact_start;
   auto legalAt = [&](uint8_t& c, int k, int i, int j, int h) {
     if (!(c & (kLegal | kIllegal))) {
