@@ -96,11 +96,18 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   }
   // Sizes, in floating point before anything is cast or allocated: one window's CT'' (the
   // largest window the run can search) must fit the 32-bit cell indices and the memory budget.
-  if (makeCTSpace(1, p).n_h > 1)
-    return bad(CameraStatus::BadRequest, "the receding camera plans at one height (h_min_m = h_max_m)");
-  double n_l = 0, n_alpha = 0;
-  const std::string axes = axisSizeProblem(p, n_l, n_alpha);
-  if (!axes.empty()) return bad(CameraStatus::TooLarge, axes);
+  double n_l = 0, n_alpha = 0, n_h = 1;
+  const std::string axes = axisSizeProblem(p, n_l, n_alpha, n_h);
+  if (!axes.empty()) {
+    // With levels, a level step the camera cannot climb or sweep is a bad request; too many cells too large.
+    const bool bad_step = n_h > 1 && n_h <= kMaxHeightLevelsPlanned && n_l * n_h <= kMaxAxisCells && n_alpha <= kMaxAxisCells;
+    return bad(bad_step ? CameraStatus::BadRequest : CameraStatus::TooLarge, axes);
+  }
+  if (n_h > 1 && !sights[0].sight->columns())
+    return bad(CameraStatus::BadRequest, "height levels need a sight index with height columns (SightIndex::setColumns)");
+  if (n_h > 1 && sights.size() > 1)
+    return bad(CameraStatus::BadRequest, "the receding camera with height levels plans in a world that does not change: "
+                                         "give one layout (no boxes that appear), or one height");
   if (actual.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     return bad(CameraStatus::TooLarge, std::to_string(actual.size()) + " steps; the planners take at most " +
                                            std::to_string(std::numeric_limits<int>::max()));
@@ -108,7 +115,7 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   const double window = rp.window > 0 ? std::min<double>(rp.window, rest)
                         : rp.budget_us > 0 ? std::min<double>(std::max(rp.max_window, 5), rest)
                                            : rest;
-  const double slices = std::max(window, 1.0) + 1, cells = slices * n_l * n_alpha;
+  const double slices = std::max(window, 1.0) + 1, cells = slices * n_l * n_alpha * n_h;
   const char* which = rp.window > 0 ? "window" : rp.budget_us > 0 ? "largest window (max_window)" : "whole-tour window";
   if (cells > static_cast<double>(kMaxCTCells))
     return bad(CameraStatus::TooLarge, std::string("the ") + which + "'s CT'' would have " + num(cells) + " cells (" +
@@ -120,8 +127,12 @@ bool checkRecedingRequest(const std::vector<SightChange>& sights, const std::vec
   const double window_cells = cells <= static_cast<double>(kDenseWindowCells)
                                   ? 8.0 * cells
                                   : 8.0 * static_cast<double>(kDenseWindowCells) + 48.0 * 9 * rp.max_expansions;
-  const double bytes = window_cells + slices * (8.0 * n_alpha + 4 * 8.0 + 3 * 24.0) + 24.0 * n_alpha +
-                       static_cast<double>(actual.size()) * (24.0 + 8.0 + 4.0 + 2.0);
+  double bytes = window_cells + slices * (8.0 * n_alpha + 4 * 8.0 + 3 * 24.0) + 24.0 * n_alpha +
+                 static_cast<double>(actual.size()) * (24.0 + 8.0 + 4.0 + 2.0);
+  if (n_h > 1) {  // each window's Legality: two masks of column levels per grid cell, a profile per (slice, angle)
+    const HeightColumns& c = *sights[0].sight->columns();
+    bytes += 16.0 * c.frame.width * c.frame.height * c.words + slices * n_alpha * (24.0 * (p.l_max_m / c.frame.cell_m + 2) + 8);
+  }
   std::string why;
   if (!fitsMemoryBudget(bytes, why))
     return bad(CameraStatus::TooLarge, std::string("the ") + which + "'s CT'' (" + num(slices) + " steps of " + num(n_l) +
@@ -182,13 +193,19 @@ struct RecedingCamera::Impl {
   GuidePredictor& predictor;
   std::size_t in_force = 0;  // sights[in_force] is the layout of the current step
   const SightIndex* current = nullptr;
-  CTSpace slice_axes;  // one slice of CT'': the (l, α) axes every window's slices share
-  int l_count = 0, alpha_count = 0;
-  std::size_t slice_cells = 0;  // cells per slice of CT''
+  CTSpace slice_axes;  // one slice of CT'': the (l, α, h) axes every window's slices share
+  int l_count = 0, alpha_count = 0, h_count = 1;
+  std::size_t slice_cells = 0;  // cells per slice of CT'' (rows × angles; a row is level · l_count + distance)
+  // Height levels: bodies and lines of sight in the sight index's height columns. The body
+  // at a position off the window's grid (the camera's real one) is tested with the move
+  // radius, as Legality::bodyAt tests a cell's, so that a move from it sweeps a free volume.
+  bool in3d = false;
+  double move_radius_m = 0, inv_h = 0;
   double step_m = 0;      // v_max · dt: the length of a full-speed move the camera makes [m]
   double step_limit = 0;  // stepLimit_m: the longest move it may make (speed_limit.h) [m]
   double f4_range = 0, inv_l = 0, inv_a = 0;
   double cam_u_m = 0, cam_v_m = 0;  // the camera's real position (decided at the step before)
+  int cam_h = 0;                    // and its level
   // Leaving a box that appeared over the camera: the layout the camera was last free in
   // (the way out may not pass through its obstacles) and the exit it is moving to.
   const SightIndex* free_sight = nullptr;
@@ -200,7 +217,11 @@ struct RecedingCamera::Impl {
   std::vector<TargetState> seen, predicted, window_target;
   // The whole-tour window's last path (world positions for the steps after the current
   // one) and the prediction it was planned on: reused while the prediction stays the same.
-  std::vector<std::pair<double, double>> kept_path;
+  struct Place {
+    double u_m, v_m;
+    int h;
+  };
+  std::vector<Place> kept_path;
   std::vector<TargetState> kept_prediction;
   int window = 5, run = 0;
   RecedingStats st;
@@ -213,8 +234,15 @@ struct RecedingCamera::Impl {
     current = sights.empty() ? nullptr : sights[0].sight;
     if (!current || sights[0].from_step != 0) message = "no layout from step 0";
     slice_axes = makeCTSpace(1, p);
-    l_count = slice_axes.n_l, alpha_count = slice_axes.n_alpha;
-    slice_cells = static_cast<std::size_t>(l_count) * alpha_count;
+    l_count = slice_axes.n_l, alpha_count = slice_axes.n_alpha, h_count = slice_axes.n_h;
+    slice_cells = static_cast<std::size_t>(slice_axes.rows()) * alpha_count;
+    in3d = current && current->columns();
+    if (h_count > 1 && message.empty() && !in3d) message = "height levels need a sight index with height columns";
+    if (h_count > 1 && message.empty() && sights.size() > 1)
+      message = "the receding camera with height levels plans in a world that does not change";
+    const double radius = current ? current->cameraRadius() : p.camera_radius_m, half_move = 0.5 * p.v_max_mps * p.dt_s;
+    move_radius_m = std::sqrt(radius * radius + half_move * half_move) + 1e-9;  // Legality's move radius
+    inv_h = h_count > 1 ? 1 / (p.h_max_m - p.h_min_m) : 0;
     step_m = p.v_max_mps * p.dt_s;
     step_limit = stepLimit_m(p.v_max_mps, p.dt_s);
     f4_range = f4Range(p), inv_l = p.l_max_m > p.l_min_m ? 1 / (p.l_max_m - p.l_min_m) : 0;
@@ -229,7 +257,25 @@ struct RecedingCamera::Impl {
     const uint8_t cls = sight.cameraClass(static_cast<std::size_t>(cj) * g.width + ci);
     return cls == 1 || (cls == 2 && sight.cameraFree(u, v));
   }
-  bool cameraFree(double u, double v) const { return freeIn(*current, u, v); }
+  /// The camera free at (u, v): its disk in the sight layout; with levels its body at the
+  /// camera's level h (the move radius, see in3d).
+  bool cameraFree(double u, double v) const { return cameraFree(u, v, cam_h); }
+  bool cameraFree(double u, double v, int h) const {
+    if (!in3d) return freeIn(*current, u, v);
+    const HeightColumns& c = *current->columns();
+    const double y = c.floor_y_m + slice_axes.hOf(h), r = current->cameraRadius();
+    return bodyFree(c, u, -v, move_radius_m, y - r, y + r);
+  }
+  /// The guide at g in sight from (u, v) at level h: the sight layout's segment, or with
+  /// levels the lines to its chest and head in the columns.
+  bool sees(double u, double v, int h, double gu, double gv) const {
+    return in3d ? current->sight3d(u, v, slice_axes.hOf(h), gu, gv) : current->lineOfSight(u, v, gu, gv);
+  }
+  /// A move between cells of a window (m, i, j, h) -> (m + 1, ni, nj, nh) that changes
+  /// level also needs each end's body free at the other end's level (Legality::bodyAt).
+  static bool levelChangeFree(const Legality& legality, int m, int i, int j, int h, int ni, int nj, int nh) {
+    return nh == h || (legality.bodyAt(m, i, j, nh) && legality.bodyAt(m + 1, ni, nj, h));
+  }
 
   /// The way out of a box that appeared over the camera (receding.h's guarantee): along each
   /// of kEscapeDirections straight lines from (cam_u_m, cam_v_m), sampled 1/8 cell apart, the first
@@ -268,55 +314,88 @@ struct RecedingCamera::Impl {
     j = slice_axes.alphaIndex(alpha);
   }
 
-  /// The start: the legal configuration nearest to (start_l, start_alpha) at step 0.
+  /// The start: the legal configuration nearest (in index steps) to (start_l, start_alpha,
+  /// start_h) at step 0, as the other planners start.
   bool start(const TargetState& guide) {
     const std::vector<TargetState> first{guide};
     const CTSpace ct0 = makeCTSpace(1, p);
     const Legality L0(*current, first, ct0);
     int i0, j0;
     nearestIndices(p.start_l_m, p.start_alpha_rad, i0, j0);
-    for (int ring = 0; ring < std::max(l_count, alpha_count); ++ring)
+    const int h0 = h_count > 1 ? std::clamp(static_cast<int>(std::lround((p.start_h_m - p.h_min_m) / p.h_step_m)), 0,
+                                            h_count - 1)
+                               : 0;
+    for (int ring = 0; ring < std::max({l_count, alpha_count, h_count}); ++ring)
       for (int di = -ring; di <= ring; ++di)
-        for (int dj = -ring; dj <= ring; ++dj) {
-          if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
-          const int i = i0 + di, j = j0 + dj;
-          if (i < 0 || j < 0 || i >= l_count || j >= alpha_count || !L0.legal(0, i, j)) continue;
-          L0.observerAt(0, i, j, cam_u_m, cam_v_m);
-          return true;
-        }
+        for (int dj = -ring; dj <= ring; ++dj)
+          for (int dh = std::max(-ring, -h0); dh <= std::min(ring, h_count - 1 - h0); ++dh) {
+            if (std::max({std::abs(di), std::abs(dj), std::abs(dh)}) != ring) continue;
+            const int i = i0 + di, j = j0 + dj, h = h0 + dh;
+            if (i < 0 || j < 0 || i >= l_count || j >= alpha_count || !L0.legal(0, i, j, h)) continue;
+            L0.observerAt(0, i, j, cam_u_m, cam_v_m);
+            cam_h = h;
+            return true;
+          }
     return false;
   }
 
-  /// Calls f(q, ni, nj, cell, nu_m, nv_m) for every move q from (m, i, j), at (u_m, v_m), into
-  /// slice m + 1 that stays on the axes of CT'', reaches a cell not reached yet and is within v_max.
+  /// Calls f(q, ni, nj, nh, cell, nu_m, nv_m) for every move q (movesOf: with levels, the 27)
+  /// from (m, i, j, h), at (u_m, v_m), into slice m + 1 that stays on the axes of CT'', reaches
+  /// a cell not reached yet and is within v_max (and vz_max: one level step, the request's check).
   template <class F>
-  void forEachNewMove(const Legality& legality, const CTSpace& ct, int m, int i, int j, double u_m, double v_m, F&& f) {
-    for (int q = 0; q < kMoves; ++q) {
-      const int ni = i + kDi[q], nj = j + kDj[q];
-      if (ni < 0 || nj < 0 || ni >= l_count || nj >= alpha_count) continue;
-      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
+  void forEachNewMove(const Legality& legality, const CTSpace& ct, int m, int i, int j, int h, double u_m, double v_m,
+                      F&& f) {
+    const int moves = movesOf(ct);
+    for (int q = 0; q < moves; ++q) {
+      const int pm = q % kMoves, ni = i + kDi[pm], nj = j + kDj[pm], nh = h + kDh[q / kMoves];
+      if (ni < 0 || nj < 0 || nh < 0 || ni >= l_count || nj >= alpha_count || nh >= h_count) continue;
+      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m + 1, nh * l_count + ni, nj)));
       if (c.move != 255) continue;
       double nu, nv;
       legality.observerAt(m + 1, ni, nj, nu, nv);
-      if (moveWithinLimit(nu - u_m, nv - v_m, step_limit)) f(q, ni, nj, c, nu, nv);
+      if (moveWithinLimit(nu - u_m, nv - v_m, step_limit)) f(q, ni, nj, nh, c, nu, nv);
     }
+  }
+  /// Cell index idx of a window's slice m as (row's level h, distance i, angle j).
+  void cellOf(uint32_t idx, int m, int& h, int& i, int& j) const {
+    const int rem = static_cast<int>(idx - m * slice_cells), row = rem / alpha_count;
+    j = rem - row * alpha_count, h = row / l_count, i = row - h * l_count;
+  }
+  /// The cell move q reached idx (slice m) from, in slice m − 1.
+  uint32_t previousCell(const CTSpace& ct, uint32_t idx, int m, uint8_t q) const {
+    int h, i, j;
+    cellOf(idx, m, h, i, j);
+    return static_cast<uint32_t>(ct.index(m - 1, h * l_count + i - rowStepOf(q, l_count), j - kDj[q % kMoves]));
+  }
+  /// The first move from the camera's real position (cam_u_m, cam_v_m, cam_h) to slice 1's
+  /// cell (i, j, h), at (u, v): within v_max, and with a level change the real position's
+  /// body free at the new level and the cell's at the old one.
+  bool firstMoveFree(const Legality& legality, int i, int j, int h, double u, double v) const {
+    if (!moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit)) return false;
+    return h == cam_h || (cameraFree(cam_u_m, cam_v_m, h) && legality.bodyAt(1, i, j, cam_h));
   }
 
   /// Recovery, when no first move keeps the predicted guide in sight: over the window, moves
   /// that need only be free and within v_max, to the soonest configuration that sees the
   /// predicted guide again (ties: the usual terms). True, with (nu, nv) its first move, if any.
-  bool recover(const Legality& legality, const CTSpace& ct, int window_steps, int i0, int j0, double& nu, double& nv) {
+  bool recover(const Legality& legality, const CTSpace& ct, int window_steps, int i0, int j0, double& nu, double& nv,
+               int& nh) {
     cells.begin(static_cast<std::size_t>(window_steps + 1) * slice_cells);
     std::vector<uint32_t> frontier, next;
-    for (int q = 0; q < kMoves; ++q) {
-      const int i = i0 + kDi[q], j = j0 + kDj[q];
-      if (i < 0 || j < 0 || i >= l_count || j >= alpha_count) continue;
+    // Free: the disk in the sight layout, or with levels the cell's body (Legality::bodyAt).
+    auto cellFree = [&](int m, int i, int j, int h, double u, double v) {
+      return in3d ? legality.bodyAt(m, i, j, h) : cameraFree(u, v);
+    };
+    for (int q = 0; q < movesOf(ct); ++q) {
+      const int pm = q % kMoves, i = i0 + kDi[pm], j = j0 + kDj[pm], h = cam_h + kDh[q / kMoves];
+      if (i < 0 || j < 0 || h < 0 || i >= l_count || j >= alpha_count || h >= h_count) continue;
       double u, v;
       legality.observerAt(1, i, j, u, v);
-      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-      if (c.move != 255 || !moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit) || !cameraFree(u, v)) continue;
+      const uint32_t idx = static_cast<uint32_t>(ct.index(1, h * l_count + i, j));
+      WindowCells::Cell& c = cells.at(idx);
+      if (c.move != 255 || !firstMoveFree(legality, i, j, h, u, v) || !cellFree(1, i, j, h, u, v)) continue;
       c.move = static_cast<uint8_t>(q);
-      frontier.push_back(static_cast<uint32_t>(ct.index(1, i, j)));
+      frontier.push_back(idx);
     }
     std::size_t expansions = 0;
     for (int m = 1; m <= window_steps && !frontier.empty() && expansions < rp.max_expansions; ++m) {
@@ -324,23 +403,22 @@ struct RecedingCamera::Impl {
       uint32_t goal = UINT32_MAX;
       double best = 1e300;
       for (uint32_t idx : frontier) {
-        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+        int h, i, j;
+        cellOf(idx, m, h, i, j);
         double u, v;
         legality.observerAt(m, i, j, u, v);
         const TargetState& g = window_target[static_cast<std::size_t>(m)];
-        if (!current->lineOfSight(u, v, g.u_m, g.v_m)) continue;
+        if (!sees(u, v, h, g.u_m, g.v_m)) continue;
         const ViewPreference pref = preferenceAt(prefs, (k + m) * p.dt_s, p);
-        const double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+        double f = std::fabs(ct.lOf(i) - pref.l0_m) * inv_l + std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a;
+        if (h_count > 1) f += std::fabs(ct.hOf(h) - pref.h0_m) * inv_h;
         if (f < best) best = f, goal = idx;
       }
       if (goal != UINT32_MAX) {
         uint32_t idx = goal;
-        for (int q = m; q > 1; --q) {
-          const int rem = static_cast<int>(idx - q * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
-          const uint8_t mv = cells.at(idx).move;
-          idx = static_cast<uint32_t>(ct.index(q - 1, i - kDi[mv], j - kDj[mv]));
-        }
-        const int rem = static_cast<int>(idx - slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+        for (int q = m; q > 1; --q) idx = previousCell(ct, idx, q, cells.at(idx).move);
+        int i, j;
+        cellOf(idx, 1, nh, i, j);
         legality.observerAt(1, i, j, nu, nv);
         return true;
       }
@@ -348,14 +426,17 @@ struct RecedingCamera::Impl {
       next.clear();
       for (uint32_t idx : frontier) {
         ++expansions;
-        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+        int h, i, j;
+        cellOf(idx, m, h, i, j);
         double u, v;
         legality.observerAt(m, i, j, u, v);
-        forEachNewMove(legality, ct, m, i, j, u, v, [&](int q, int ni, int nj, WindowCells::Cell& c, double wu, double wv) {
-          if (!cameraFree(wu, wv)) return;
-          c.move = static_cast<uint8_t>(q);
-          next.push_back(static_cast<uint32_t>(ct.index(m + 1, ni, nj)));
-        });
+        forEachNewMove(legality, ct, m, i, j, h, u, v,
+                       [&](int q, int ni, int nj, int nh2, WindowCells::Cell& c, double wu, double wv) {
+                         if (!cellFree(m + 1, ni, nj, nh2, wu, wv) || !levelChangeFree(legality, m, i, j, h, ni, nj, nh2))
+                           return;
+                         c.move = static_cast<uint8_t>(q);
+                         next.push_back(static_cast<uint32_t>(ct.index(m + 1, nh2 * l_count + ni, nj)));
+                       });
       }
       frontier.swap(next);
     }
@@ -364,11 +445,12 @@ struct RecedingCamera::Impl {
 
   /// Else follow the guide's trail: towards the latest place the guide was seen at that the
   /// camera can see from where it is (the guide walked from there, so the way is passable),
-  /// by the free move within v_max that gets nearest it; (nu, nv) stays put if none.
+  /// by the free move within v_max that gets nearest it (at the camera's level); (nu, nv)
+  /// stays put if none.
   void breadcrumb(double& nu, double& nv) {
     const TargetState* mark = nullptr;
     for (std::size_t b = seen.size(); b-- > 0 && seen.size() - b <= 3000;)
-      if (current->lineOfSight(cam_u_m, cam_v_m, seen[b].u_m, seen[b].v_m)) {
+      if (sees(cam_u_m, cam_v_m, cam_h, seen[b].u_m, seen[b].v_m)) {
         mark = &seen[b];
         break;
       }
@@ -386,10 +468,11 @@ struct RecedingCamera::Impl {
   /// Step k as executed: where the camera is, against the real guide, recorded in st. When
   /// the layout changed over the camera, the way out is chosen; false (message set) if none.
   bool record(const TargetState& guide, bool world_changed, CameraStep& s) {
-    s.u_m = cam_u_m, s.v_m = cam_v_m, s.h_m = p.h_min_m;  // one height (checked)
+    s.u_m = cam_u_m, s.v_m = cam_v_m, s.h = cam_h, s.h_m = h_count > 1 ? slice_axes.hOf(cam_h) : p.h_min_m;
     relativeTo(guide, cam_u_m, cam_v_m, s.l_m, s.alpha_rad);
     nearestIndices(s.l_m, s.alpha_rad, s.i, s.j);
-    const bool free_now = cameraFree(cam_u_m, cam_v_m);
+    // With levels: the body at the camera radius (what receding.h promises), in the columns.
+    const bool free_now = in3d ? current->bodyFree3d(cam_u_m, cam_v_m, s.h_m) : cameraFree(cam_u_m, cam_v_m);
     if (world_changed) {
       // A box appeared over the camera where it stands (or over it while it was leaving
       // one): it leaves (receding.h's guarantee), by a way out chosen now. The camera is
@@ -411,7 +494,7 @@ struct RecedingCamera::Impl {
     if (free_now && !escaping) free_sight = current;
     // Else (not free, not leaving) a move was not checked against the layout in force: the
     // exact audit after planning (pipeline.cpp) reports it; the step is recorded as it is.
-    s.legal = free_now && current->lineOfSight(cam_u_m, cam_v_m, guide.u_m, guide.v_m);
+    s.legal = free_now && sees(cam_u_m, cam_v_m, cam_h, guide.u_m, guide.v_m);
     st.occluded.push_back(s.legal ? 0 : 1);
     st.escaping.push_back(escaping ? 1 : 0);
     st.escape_steps += escaping;
@@ -471,7 +554,7 @@ struct RecedingCamera::Impl {
       if (same) {
         kept_path.erase(kept_path.begin());
         kept_prediction.erase(kept_prediction.begin());
-        cam_u_m = kept_path[0].first, cam_v_m = kept_path[0].second;
+        cam_u_m = kept_path[0].u_m, cam_v_m = kept_path[0].v_m, cam_h = kept_path[0].h;
         ++st.reused_steps;
         return true;
       }
@@ -494,20 +577,26 @@ struct RecedingCamera::Impl {
     nearestIndices(l_now, a_now, i0, j0);
     cells.begin(static_cast<std::size_t>(window_steps + 1) * slice_cells);
     std::size_t exact = 0;
-    auto legalAt = [&](WindowCells::Cell& c, int m, int i, int j) {
+    auto cellAt = [&](int m, int i, int j, int h) -> WindowCells::Cell& {
+      return cells.at(static_cast<uint32_t>(ct.index(m, h * l_count + i, j)));
+    };
+    auto legalAt = [&](WindowCells::Cell& c, int m, int i, int j, int h) {
       if (c.legality == 0) {
         ++legality_checks;
-        c.legality = legality.evaluate(m, i, j, &exact) ? 1 : 2;
+        c.legality = legality.evaluate(m, i, j, &exact, h) ? 1 : 2;
       }
       return c.legality == 1;
     };
-    auto termsOf = [&](int m, int i, int j, double f4_m) {
+    auto termsOf = [&](int m, int i, int j, int h, double f4_m) {
       const ViewPreference pref = preferenceAt(prefs, (k + m) * p.dt_s, p);
-      return pref.w[0] * double(window_steps - m) / window_steps + pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l +
-             pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a +
-             (f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0);
+      double f = pref.w[0] * double(window_steps - m) / window_steps + pref.w[1] * std::fabs(ct.lOf(i) - pref.l0_m) * inv_l +
+                 pref.w[2] * std::fabs(ct.alphaOf(j) - pref.alpha0_rad) * inv_a +
+                 (f4_range > 0 ? pref.w[3] * f4_m / f4_range : 0.0);
+      if (h_count > 1) f += pref.w5 * std::fabs(ct.hOf(h) - pref.h0_m) * inv_h;  // f5
+      return f;
     };
-    auto marginAt = [&](int m, int i, int j) {
+    // The window's last slice: the share of the 8 neighbours at the same level that are illegal.
+    auto marginAt = [&](int m, int i, int j, int h) {
       int illegal = 0;
       for (int q = 1; q < kMoves; ++q) {
         const int ni = i + kDi[q], nj = j + kDj[q];
@@ -515,34 +604,40 @@ struct RecedingCamera::Impl {
           ++illegal;
           continue;
         }
-        illegal += !legalAt(cells.at(static_cast<uint32_t>(ct.index(m, ni, nj))), m, ni, nj);
+        illegal += !legalAt(cellAt(m, ni, nj, h), m, ni, nj, h);
       }
       return rp.margin_weight * illegal / 8.0;
     };
-    // f4 of a move from (l_a, α_a) at slice m − 1 to (l_b, α_b) at m, as p.f4 says.
-    auto f4Of = [&](double l_a, double a_a, double l_b, double a_b, double moved_m) {
-      return p.f4 == F4Mode::World ? moved_m * f4_range / (p.v_max_mps * p.dt_s) : guideFrameDistance(l_a, a_a, l_b, a_b);
+    // f4 of a move from (l_a, α_a) at slice m − 1 to (l_b, α_b) at m, as p.f4 says; with
+    // levels a level change (dh) adds its step to the distance (f4Distance).
+    auto f4Of = [&](double l_a, double a_a, double l_b, double a_b, double moved_m, int dh) {
+      if (h_count == 1)
+        return p.f4 == F4Mode::World ? moved_m * f4_range / (p.v_max_mps * p.dt_s) : guideFrameDistance(l_a, a_a, l_b, a_b);
+      const double d = p.f4 == F4Mode::World ? moved_m : guideFrameDistance(l_a, a_a, l_b, a_b);
+      return dh ? std::hypot(d, p.h_step_m) : d;
     };
-    auto push = [&](int m, int i, int j, uint8_t move, double f4_m) {
-      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(m, i, j)));
+    auto push = [&](int m, int i, int j, int h, uint8_t move, double f4_m) {
+      WindowCells::Cell& c = cellAt(m, i, j, h);
       if (c.move != 255) return;
       c.move = move;
-      double f = termsOf(m, i, j, f4_m);
-      if (m == window_steps) f += marginAt(m, i, j);
-      open.push_back(openKey(static_cast<float>(f), static_cast<uint32_t>(ct.index(m, i, j))));
+      double f = termsOf(m, i, j, h, f4_m);
+      if (m == window_steps) f += marginAt(m, i, j, h);
+      open.push_back(openKey(static_cast<float>(f), static_cast<uint32_t>(ct.index(m, h * l_count + i, j))));
       std::push_heap(open.begin(), open.end(), std::greater<uint64_t>());
     };
-    // Slice 1: the nine moves from the camera's real position, v_max exact in the world.
+    // Slice 1: the moves from the camera's real position, v_max exact in the world.
     open.clear();
-    for (int q = 0; q < kMoves; ++q) {
-      const int i = i0 + kDi[q], j = j0 + kDj[q];
-      if (i < 0 || j < 0 || i >= l_count || j >= alpha_count) continue;
+    for (int q = 0; q < movesOf(ct); ++q) {
+      const int pm = q % kMoves, dh = kDh[q / kMoves], i = i0 + kDi[pm], j = j0 + kDj[pm], h = cam_h + dh;
+      if (i < 0 || j < 0 || h < 0 || i >= l_count || j >= alpha_count || h >= h_count) continue;
       double u, v;
       legality.observerAt(1, i, j, u, v);
       const double moved = std::hypot(u - cam_u_m, v - cam_v_m);
-      WindowCells::Cell& c = cells.at(static_cast<uint32_t>(ct.index(1, i, j)));
-      if (!moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit) || !legalAt(c, 1, i, j)) continue;
-      push(1, i, j, static_cast<uint8_t>(q), f4Of(l_now, a_now, ct.lOf(i), ct.alphaOf(j), moved));
+      WindowCells::Cell& c = cellAt(1, i, j, h);
+      if (!moveWithinLimit(u - cam_u_m, v - cam_v_m, step_limit) || !legalAt(c, 1, i, j, h) ||
+          !firstMoveFree(legality, i, j, h, u, v))
+        continue;
+      push(1, i, j, h, static_cast<uint8_t>(q), f4Of(l_now, a_now, ct.lOf(i), ct.alphaOf(j), moved, dh));
     }
     uint32_t goal = UINT32_MAX, best = UINT32_MAX;
     int best_m = 0;
@@ -557,7 +652,8 @@ struct RecedingCamera::Impl {
       open.pop_back();
       ++expansions;
       const int m = static_cast<int>(idx / slice_cells);
-      const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
+      int h, i, j;
+      cellOf(idx, m, h, i, j);
       if (m > best_m) best_m = m, best = idx;  // the deepest first reached: its f was the least there
       if (m == window_steps) {
         goal = idx;
@@ -565,44 +661,53 @@ struct RecedingCamera::Impl {
       }
       double u, v;
       legality.observerAt(m, i, j, u, v);
-      forEachNewMove(legality, ct, m, i, j, u, v, [&](int q, int ni, int nj, WindowCells::Cell& c, double nu, double nv) {
-        if (!legalAt(c, m + 1, ni, nj)) return;
-        const double moved = std::hypot(nu - u, nv - v);
-        push(m + 1, ni, nj, static_cast<uint8_t>(q), f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved));
-      });
+      forEachNewMove(legality, ct, m, i, j, h, u, v,
+                     [&](int q, int ni, int nj, int nh, WindowCells::Cell& c, double nu, double nv) {
+                       if (!legalAt(c, m + 1, ni, nj, nh) || !levelChangeFree(legality, m, i, j, h, ni, nj, nh)) return;
+                       const double moved = std::hypot(nu - u, nv - v);
+                       push(m + 1, ni, nj, nh, static_cast<uint8_t>(q),
+                            f4Of(ct.lOf(i), ct.alphaOf(j), ct.lOf(ni), ct.alphaOf(nj), moved, nh - h));
+                     });
     }
     st.expansions += expansions;
     cells_visited += expansions;
     exact_los_tests += exact;
     const uint32_t end = goal != UINT32_MAX ? goal : best;
     if (end != UINT32_MAX) {
-      // Back to slice 1 along the moves; that configuration is the step executed.
-      std::vector<std::pair<double, double>> path;  // slices m .. 1
-      uint32_t idx = end;
-      for (;;) {
-        const int m = static_cast<int>(idx / slice_cells);
-        const int rem = static_cast<int>(idx - m * slice_cells), i = rem / alpha_count, j = rem - i * alpha_count;
-        double u, v;
-        legality.observerAt(m, i, j, u, v);
-        path.push_back({u, v});
-        if (m == 1) break;
-        const uint8_t q = cells.at(idx).move;
-        idx = static_cast<uint32_t>(ct.index(m - 1, i - kDi[q], j - kDj[q]));
-      }
-      cam_u_m = path.back().first, cam_v_m = path.back().second;
-      if (rp.window == 0 && rp.budget_us <= 0 && goal != UINT32_MAX) {
-        // A path to the window's end (the tour's, or where the prediction runs into an
-        // obstacle): kept (slices 1..W, steps k + 1 .. k + W, W = window_steps) with the
-        // prediction it was planned on.
-        kept_path.assign(path.rbegin(), path.rend());
-        kept_prediction = predicted;
-      }
+      executeFirstMove(legality, ct, end, goal != UINT32_MAX);
     } else {
       // No legal first move: the least bad one (recover).
       ++st.fallback_steps;
       double nu = cam_u_m, nv = cam_v_m;
-      if (!recover(legality, ct, window_steps, i0, j0, nu, nv)) breadcrumb(nu, nv);
-      cam_u_m = nu, cam_v_m = nv;
+      int nh = cam_h;
+      if (!recover(legality, ct, window_steps, i0, j0, nu, nv, nh)) breadcrumb(nu, nv);
+      cam_u_m = nu, cam_v_m = nv, cam_h = nh;
+    }
+  }
+
+  /// The path the window search found, back from its last cell `end` to slice 1: that
+  /// configuration is the step executed. A whole-tour window's path to its end (reached) is
+  /// kept with the prediction it was planned on.
+  void executeFirstMove(const Legality& legality, const CTSpace& ct, uint32_t end, bool reached) {
+    std::vector<Place> path;  // slices m .. 1
+    uint32_t idx = end;
+    for (;;) {
+      const int m = static_cast<int>(idx / slice_cells);
+      int h, i, j;
+      cellOf(idx, m, h, i, j);
+      double u, v;
+      legality.observerAt(m, i, j, u, v);
+      path.push_back({u, v, h});
+      if (m == 1) break;
+      idx = previousCell(ct, idx, m, cells.at(idx).move);
+    }
+    cam_u_m = path.back().u_m, cam_v_m = path.back().v_m, cam_h = path.back().h;
+    if (rp.window == 0 && rp.budget_us <= 0 && reached) {
+      // A path to the window's end (the tour's, or where the prediction runs into an
+      // obstacle): kept (slices 1..W, steps k + 1 .. k + W, W = window_steps) with the
+      // prediction it was planned on.
+      kept_path.assign(path.rbegin(), path.rend());
+      kept_prediction = predicted;
     }
   }
 

@@ -90,9 +90,6 @@ PipelineStatus checkHeightLevels(const PipelineOptions& req, PlannedTour& t) {
     t.diag.error(tour.file, line, why);
     return PipelineStatus::BadInput;
   };
-  if (t.planner == "receding")
-    return refuse(cs.height_line, "camera.height levels are planned by best-first, optimal or reactive; the receding "
-                                  "camera plans at one height: give camera.height one number, or another planner");
   if (wantsOnline(tour, req) || !t.edits.empty())
     return refuse(cs.height_line, "camera.height levels cannot be combined with on-line modification (online.mode, "
                                   "online.commands, online.edits, --commands) yet: give camera.height one number, or "
@@ -303,9 +300,26 @@ PipelineStatus checkFound(PlannedTour& t) {
 /// What the receding camera guarantees whatever the guide does, audited exactly: no move
 /// over v_max, the camera's disk never in an obstacle (occluded steps are its honest record)
 /// but while it leaves a box that appeared over it (receding.h; reportRecedingEscapes named
-/// each). Internal when it fails.
+/// each). With height levels in 3D: every step's body at its planned height free in the
+/// height columns, every move within v_max and vz_max (auditCameraPlanInColumns; the world
+/// does not change then). Internal when it fails.
 PipelineStatus auditReceding(PlannedTour& t) {
-  const CameraPlan& cam = t.camera_as_executed;
+  CameraPlan& cam = t.camera_as_executed;
+  if (t.sight->columns()) {
+    auditCameraPlanInColumns(*t.sight, t.target, t.op, cam);
+    int inside = 0;
+    for (const CameraStep& s : cam.steps) inside += !(std::isfinite(s.h_m) && t.sight->bodyFree3d(s.u_m, s.v_m, s.h_m));
+    if (inside || cam.vmax_violations) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "internal error: the receding camera failed its 3D audit (%d steps with its body in the model, %d "
+                    "speed violations)",
+                    inside, cam.vmax_violations);
+      t.diag.error(t.tour->file, 0, buf);
+      return PipelineStatus::Internal;
+    }
+    return PipelineStatus::Ok;
+  }
   std::vector<std::unique_ptr<ObstacleAudit>> exact;
   exact.push_back(std::make_unique<ObstacleAudit>(t.layout->sight_grid));
   for (const OccupancyGrid& g : t.sight_after) exact.push_back(std::make_unique<ObstacleAudit>(g));

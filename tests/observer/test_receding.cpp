@@ -8,11 +8,13 @@
 #include <random>
 #include <vector>
 
+#include "layout/synthetic.h"
 #include "observer/random_instances.h"
 #include "observer/small_instances.h"
 #include "tourgen/base/limits.h"
 #include "tourgen/guide/perturb.h"
 #include "tourgen/layout/audit.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/receding.h"
 #include "tourgen/observer/speed_limit.h"
 
@@ -471,6 +473,215 @@ TEST(Receding, APerturbedWalkKeepsThePathAndIsSeeded) {
   q.seed = 4;
   const GuidePlan c = perturbWalk(plan, q, 0.1);
   EXPECT_NE(c.samples.size() == a.samples.size() && c.samples[40].u_m == a.samples[40].u_m, true);
+}
+
+// Height levels: the hall of test_heights.cpp. A 24 x 16 m hall (x −12..12, z −8..8, v = −z)
+// with a low wall 1.8 m high along x at z = 0 (u −6..6) and an overhead beam (y 2.8..3.2)
+// over z −3..−2 (v 2..3); the guide walks along v = −2 at 1 m/s and the preferred camera
+// (α0 = −90°, l0 = 4.5 m) stands at v = 2.5: behind the wall, under the beam, once the guide
+// has walked from u = −11 past the wall's end (u = −6).
+struct HeightsHall {
+  Scene scene;
+  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
+  HeightColumns columns;
+  std::vector<TargetState> walk;
+  HeightsHall() {
+    test::addFloor(scene, -12, -8, 12, 8);
+    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
+    test::addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
+    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
+    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
+    test::block(sight, 60, 78, 179, 81);  // the wall in the band: u −6..6, v −0.2..0.2
+    Diagnostics diag;
+    auto c = buildHeightColumns(scene, sight, 0.0, HeightColumnsOptions{}, diag);
+    EXPECT_TRUE(c);
+    if (c) columns = std::move(*c);
+    for (int k = 0; k <= 70; ++k) walk.push_back({-11.0 + 0.2 * k, -2.0, 0.0});  // from west of the wall
+  }
+};
+
+constexpr double kDeg = M_PI / 180;
+
+ObserverParams hallParams(bool levels) {
+  ObserverParams p;
+  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
+  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
+  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
+  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
+  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
+  p.h_step_m = 0.4, p.vz_max_mps = 2.0;  // vz_max · dt = 0.4 m: exactly one level a step
+  if (levels) p.h_min_m = 1.3, p.h_max_m = 4.1;  // 8 levels
+  return p;
+}
+
+std::vector<ViewPreference> hallPrefs() {
+  ViewPreference w;
+  w.l0_m = 4.5, w.alpha0_rad = -90 * kDeg, w.h0_m = 1.7, w.w5 = 0.2;
+  return {w};
+}
+
+double meanAlphaGap(const CameraPlan& c) {
+  double sum = 0;
+  for (const CameraStep& s : c.steps) sum += std::fabs(s.alpha_rad + 90 * kDeg);
+  return sum / c.steps.size();
+}
+
+/// The camera's body (a cylinder of radius r from h − r to h + r) meets the box [lo, hi]
+/// (world x, y, z; the map's v is −z): the exact geometry, not the columns' cells.
+bool bodyMeetsBox(double u, double v, double h, double r, const Vec3f& lo, const Vec3f& hi) {
+  const double z = -v, cx = std::clamp(u, double(lo.x), double(hi.x)), cz = std::clamp(z, double(lo.z), double(hi.z));
+  return std::hypot(u - cx, z - cz) < r && h + r > lo.y && h - r < hi.y;
+}
+
+/// receding.h's guarantee in 3D, checked on the geometry: no body in the wall or the beam,
+/// every move within v_max and within vz_max (one level step at most).
+void expectSafeIn3d(const CameraPlan& plan, const ObserverParams& p) {
+  const double r = p.camera_radius_m;
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+    const CameraStep& s = plan.steps[k];
+    EXPECT_DOUBLE_EQ(s.h_m, p.h_min_m + s.h * p.h_step_m) << "step " << k;
+    EXPECT_FALSE(bodyMeetsBox(s.u_m, s.v_m, s.h_m, r, {-6, 0, -0.2f}, {6, 1.8f, 0.2f})) << "step " << k << " in the wall";
+    EXPECT_FALSE(bodyMeetsBox(s.u_m, s.v_m, s.h_m, r, {-7, 2.8f, -3}, {7, 3.2f, -2})) << "step " << k << " in the beam";
+    if (k == 0) continue;
+    const CameraStep& q = plan.steps[k - 1];
+    EXPECT_TRUE(moveWithinLimit(s.u_m - q.u_m, s.v_m - q.v_m, stepLimit_m(p.v_max_mps, p.dt_s))) << "step " << k;
+    EXPECT_TRUE(climbWithinLimit(s.h_m - q.h_m, stepLimit_m(p.vz_max_mps, p.dt_s))) << "step " << k;
+    EXPECT_LE(std::abs(s.h - q.h), 1) << "step " << k;
+  }
+}
+
+TEST(RecedingHeights, WithLevelsItRisesOverTheLowWallAndKeepsOutOfTheBeam) {
+  const HeightsHall hall;
+  SightIndex s(hall.sight, 0.2);
+  s.setColumns(&hall.columns, 1.3, 1.7);
+  // Windows of a few steps. (The whole-tour window with the real walk as its prediction
+  // finds a path round the wall's end at 1.7 m first and keeps it: best-first's f, taken at
+  // each node on its own, does not see what a climb gains later; it is checked below for
+  // its guarantee.)
+  for (int window : {3, 5, 10}) {
+    SCOPED_TRACE(window);
+    RecedingParams rp;
+    rp.window = window;
+    KnownWalkPredictor a(hall.walk), b(hall.walk);
+    RecedingStats st_one, st_many;
+    // It starts at the preference, at 1.7 m (in sight there: the guide is west of the wall).
+    const ObserverParams flat = hallParams(false), levels = hallParams(true);
+    const CameraPlan one = planReceding(s, hall.walk, flat, hallPrefs(), rp, a, &st_one);
+    const CameraPlan many = planReceding(s, hall.walk, levels, hallPrefs(), rp, b, &st_many);
+    ASSERT_TRUE(one.found) << one.message;
+    ASSERT_TRUE(many.found) << many.message;
+    ASSERT_EQ(many.steps.size(), hall.walk.size());
+    // Over the wall, nearer the preferred side than the camera held at 1.7 m.
+    EXPECT_LT(meanAlphaGap(many), meanAlphaGap(one));
+    int rose = 0, level_changes = 0;
+    for (std::size_t k = 0; k < many.steps.size(); ++k) {
+      const CameraStep& c = many.steps[k];
+      rose += c.h_m > 1.8 + 0.2 && c.v_m > 0.2 && c.legal;  // above the wall, behind it, seeing the guide
+      if (k > 0) level_changes += c.h != many.steps[k - 1].h;
+    }
+    EXPECT_DOUBLE_EQ(many.steps[0].h_m, 1.7);
+    EXPECT_GT(rose, 10);
+    EXPECT_GT(level_changes, 0) << "the boundary vz_max dt == h_step is taken";
+    expectSafeIn3d(many, levels);
+    // The columns' audit agrees: no speed violation, and no more steps out of sight than
+    // the camera recorded (its own record is in the columns too).
+    CameraPlan audited = many;
+    auditCameraPlanInColumns(s, hall.walk, levels, audited);
+    EXPECT_EQ(audited.vmax_violations, 0);
+    EXPECT_EQ(audited.occluded_steps, st_many.occluded_steps);
+    EXPECT_LE(st_many.occluded_steps, st_one.occluded_steps);
+    for (const CameraStep& c : many.steps) EXPECT_TRUE(s.bodyFree3d(c.u_m, c.v_m, c.h_m));
+    EXPECT_GT(many.cost.f5, 0.0);
+  }
+  RecedingParams whole;
+  whole.window = 0;
+  KnownWalkPredictor perfect(hall.walk);
+  RecedingStats st;
+  const CameraPlan w = planReceding(s, hall.walk, hallParams(true), hallPrefs(), whole, perfect, &st);
+  ASSERT_TRUE(w.found) << w.message;
+  EXPECT_EQ(st.occluded_steps, 0);
+  expectSafeIn3d(w, hallParams(true));
+}
+
+TEST(RecedingHeights, AConstantTurnGuessKeepsTheGuaranteeWithLevels) {
+  // The guide turns and walks away from the constant-turn guess: the camera may lose it,
+  // but never puts its body in the model nor breaks v_max or vz_max.
+  const HeightsHall hall;
+  SightIndex s(hall.sight, 0.2);
+  s.setColumns(&hall.columns, 1.3, 1.7);
+  std::vector<TargetState> walk;
+  double u = -8, v = -2, heading = 0;
+  for (int k = 0; k < 120; ++k) {
+    heading += (k / 20) % 2 ? 0.12 : -0.08;
+    u += 0.25 * std::cos(heading), v += 0.25 * std::sin(heading);
+    u = std::clamp(u, -11.0, 11.0), v = std::clamp(v, -7.0, -0.8);
+    walk.push_back({u, v, heading});
+  }
+  const ObserverParams levels = hallParams(true);
+  for (int window : {3, 8}) {
+    RecedingParams rp;
+    rp.window = window;
+    ConstantTurnPredictor guess;
+    RecedingStats st;
+    const CameraPlan plan = planReceding(s, walk, levels, hallPrefs(), rp, guess, &st);
+    ASSERT_TRUE(plan.found) << plan.message;
+    ASSERT_EQ(plan.steps.size(), walk.size());
+    expectSafeIn3d(plan, levels);
+    for (const CameraStep& c : plan.steps) EXPECT_TRUE(s.bodyFree3d(c.u_m, c.v_m, c.h_m));
+  }
+}
+
+TEST(RecedingHeights, OneLevelPlansAsBefore) {
+  // h_min = h_max: one level, whatever the (unused) step and vertical speed say: the same
+  // camera, step for step, at that height.
+  const OccupancyGrid g = test::room(60, 60);
+  std::vector<TargetState> walk;
+  for (int k = 0; k < 40; ++k) walk.push_back({2.0 + 0.05 * k, 3.0, 0.02 * k});
+  const ObserverParams a = smallParams();
+  ObserverParams b = a;
+  b.h_min_m = b.h_max_m = b.start_h_m = 2.3, b.h_step_m = 7, b.vz_max_mps = 0.01;
+  const SightIndex sight(g, a.camera_radius_m);
+  ConstantTurnPredictor pa, pb;
+  const CameraPlan ra = planReceding(sight, walk, a, {}, RecedingParams{}, pa);
+  const CameraPlan rb = planReceding(sight, walk, b, {}, RecedingParams{}, pb);
+  ASSERT_TRUE(ra.found && rb.found);
+  ASSERT_EQ(ra.steps.size(), rb.steps.size());
+  EXPECT_EQ(ra.cost.total, rb.cost.total);
+  for (std::size_t k = 0; k < ra.steps.size(); ++k) {
+    EXPECT_EQ(ra.steps[k].u_m, rb.steps[k].u_m);
+    EXPECT_EQ(ra.steps[k].v_m, rb.steps[k].v_m);
+    EXPECT_EQ(rb.steps[k].h, 0);
+    EXPECT_EQ(ra.steps[k].h_m, a.h_min_m);
+    EXPECT_EQ(rb.steps[k].h_m, 2.3);
+  }
+}
+
+TEST(RecedingHeights, LevelsAreRefusedWithoutColumnsOnAChangingWorldOrAStepItCannotClimb) {
+  const HeightsHall hall;
+  SightIndex plain(hall.sight, 0.2), with(hall.sight, 0.2), after(hall.sight, 0.2);
+  with.setColumns(&hall.columns, 1.3, 1.7), after.setColumns(&hall.columns, 1.3, 1.7);
+  const std::vector<TargetState> walk(hall.walk.begin(), hall.walk.begin() + 5);
+  ObserverParams p = hallParams(true);
+  auto run = [&](const std::vector<SightChange>& world, const ObserverParams& q) {
+    ConstantTurnPredictor guess;
+    return planReceding(world, walk, q, hallPrefs(), RecedingParams{}, guess);
+  };
+  CameraPlan c = run({{0, &plain}}, p);
+  EXPECT_EQ(c.status, CameraStatus::BadRequest);
+  EXPECT_NE(c.message.find("height columns"), std::string::npos) << c.message;
+  c = run({{0, &with}, {3, &after}}, p);
+  EXPECT_EQ(c.status, CameraStatus::BadRequest);
+  EXPECT_NE(c.message.find("world that does not change"), std::string::npos) << c.message;
+  EXPECT_TRUE(run({{0, &with}}, p).found);  // vz_max dt == h_step: taken
+  p.vz_max_mps = 1.99;
+  c = run({{0, &with}}, p);
+  EXPECT_EQ(c.status, CameraStatus::BadRequest);
+  EXPECT_NE(c.message.find("never change level"), std::string::npos) << c.message;
+  // The camera stepped on its own (tourgen serve's loop) says the same.
+  ConstantTurnPredictor guess;
+  RecedingCamera cam({{0, &plain}}, hallParams(true), hallPrefs(), RecedingParams{}, guess);
+  EXPECT_FALSE(cam.step(walk[0], 4));
+  EXPECT_NE(cam.message().find("height columns"), std::string::npos) << cam.message();
 }
 
 }  // namespace
