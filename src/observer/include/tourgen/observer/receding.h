@@ -25,6 +25,15 @@
 //    walls or the map's edge), the camera stops: planReceding returns NoPath with
 //    fail_step = k, and RecedingStats::caught_step = k (never a plan with the camera left
 //    inside the box).
+// With height levels (ObserverParams h_min_m < h_max_m; the sight index needs its height
+// columns, SightIndex::setColumns) the window searches CT''(t, l, α, h) with the 27 moves,
+// a level change at most one level a step, and its costs add w5 f5 and the level step to
+// f4's distance; each step's h and h_m are its level. The guarantee then holds in 3D, in the
+// height columns: no move is longer than stepLimit_m(v_max, dt) horizontally nor
+// stepLimit_m(vz_max, dt) vertically; the camera's body (SightIndex::bodyFree3d) is free at
+// every step and every move sweeps a free volume (the move radius of Legality::bodyAt, at
+// both levels of a level change); a step is occluded when sight3d does not see the real
+// guide. The world must not change then (one SightChange; more is a BadRequest).
 #include <memory>
 #include <optional>
 #include <string>
@@ -113,13 +122,14 @@ StepTimes summarizeStepTimes(std::vector<double> step_us);
 /// Runs the receding-horizon camera along `actual` (the guide's real states, one per step,
 /// p.dt_s apart), revealing them one step at a time to `predictor`. The plan's steps are the
 /// executed camera: positions (u, v) as executed; l, α relative to the real guide; i, j the
-/// nearest CT'' indices; legal false where the real guide is not in sight (or the camera is
-/// escaping a box that appeared over it). status Found, or:
+/// nearest CT'' indices; h, h_m its level (h_min_m with one); legal false where the real
+/// guide is not in sight (or the camera is escaping a box that appeared over it). status Found, or:
 ///  NoPath — no legal configuration at the start (fail_step 0), or a box appeared over the
 ///   camera at step fail_step and no free position can be reached (RecedingStats::caught_step);
 ///  BadRequest — no step, no layout from step 0, a parameter out of its limits (as
-///   planCamera's, and the RecedingParams'), a non-finite guide state or preference, or a
-///   sight index built for another camera radius;
+///   planCamera's, and the RecedingParams'), a non-finite guide state or preference, a
+///   sight index built for another camera radius, or height levels without the sight
+///   index's height columns, on a world that changes, or with a level step over vz_max · dt;
 ///  TooLarge — a window's CT'' (the largest window: the rest of the tour for `whole`,
 ///   max_window with a budget) over the planners' limits or the memory budget (--max-memory).
 /// For the last two, plan.message says what; nothing was planned.
