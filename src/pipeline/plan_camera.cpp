@@ -453,7 +453,10 @@ PipelineStatus auditIn3d(const PipelineOptions& req, PlannedTour& t) {
                 t.audit3d);
   const Audit3dFigures& a = t.audit3d;
   char buf[400];
-  if (a.occluded_steps || a.body_collisions || a.move_collisions) {
+  // The receding camera may lose the guide (its occluded steps, counted in the columns): only
+  // a step the columns call in sight and the triangles do not is ours.
+  const int may_be_occluded = t.camera_as_executed.kind == PlannerKind::Receding ? t.camera_as_executed.occluded_steps : 0;
+  if (a.occluded_steps > may_be_occluded || a.body_collisions || a.move_collisions) {
     std::snprintf(buf, sizeof buf,
                   "internal error: the %s plan failed its exact 3D audit (%d occluded steps, %d bodies and %d moves "
                   "meeting the model)",
