@@ -534,16 +534,24 @@ bool bodyMeetsBox(double u, double v, double h, double r, const Vec3f& lo, const
 }
 
 /// receding.h's guarantee in 3D, checked on the geometry: no body in the wall or the beam,
-/// every move within v_max and within vz_max (one level step at most).
+/// at the steps nor along the moves between them (64 points a move), every move within v_max
+/// and within vz_max (one level step at most).
 void expectSafeIn3d(const CameraPlan& plan, const ObserverParams& p) {
   const double r = p.camera_radius_m;
+  auto inModel = [&](double u, double v, double h) {
+    return bodyMeetsBox(u, v, h, r, {-6, 0, -0.2f}, {6, 1.8f, 0.2f}) || bodyMeetsBox(u, v, h, r, {-7, 2.8f, -3}, {7, 3.2f, -2});
+  };
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
     const CameraStep& s = plan.steps[k];
     EXPECT_DOUBLE_EQ(s.h_m, p.h_min_m + s.h * p.h_step_m) << "step " << k;
-    EXPECT_FALSE(bodyMeetsBox(s.u_m, s.v_m, s.h_m, r, {-6, 0, -0.2f}, {6, 1.8f, 0.2f})) << "step " << k << " in the wall";
-    EXPECT_FALSE(bodyMeetsBox(s.u_m, s.v_m, s.h_m, r, {-7, 2.8f, -3}, {7, 3.2f, -2})) << "step " << k << " in the beam";
+    EXPECT_FALSE(inModel(s.u_m, s.v_m, s.h_m)) << "step " << k << " in the wall or the beam";
     if (k == 0) continue;
     const CameraStep& q = plan.steps[k - 1];
+    for (int n = 1; n < 64; ++n) {
+      const double f = n / 64.0;
+      EXPECT_FALSE(inModel(q.u_m + f * (s.u_m - q.u_m), q.v_m + f * (s.v_m - q.v_m), q.h_m + f * (s.h_m - q.h_m)))
+          << "the move to step " << k << " passes through the wall or the beam at " << f;
+    }
     EXPECT_TRUE(moveWithinLimit(s.u_m - q.u_m, s.v_m - q.v_m, stepLimit_m(p.v_max_mps, p.dt_s))) << "step " << k;
     EXPECT_TRUE(climbWithinLimit(s.h_m - q.h_m, stepLimit_m(p.vz_max_mps, p.dt_s))) << "step " << k;
     EXPECT_LE(std::abs(s.h - q.h), 1) << "step " << k;
