@@ -61,6 +61,26 @@ bool SightIndex::bodyFree3d(double u, double v, double h) const {
   return bodyFree(*columns_, u, -v, r_, y - r_, y + r_);
 }
 
+const std::vector<uint64_t>& SightIndex::nearLevels(int reach) const {
+  const std::lock_guard<std::mutex> lock(near_mutex_);
+  auto found = near_levels_.find(reach);
+  if (found != near_levels_.end()) return found->second;
+  const HeightColumns& c = *columns_;
+  const int W = c.frame.width, H = c.frame.height, words = c.words;
+  std::vector<uint64_t> rows(static_cast<std::size_t>(W) * H * words, 0), near(rows.size(), 0);
+  // A separable OR: along u within reach, then along v.
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i)
+      for (int q = std::max(0, i - reach); q <= std::min(W - 1, i + reach); ++q)
+        for (int w = 0; w < words; ++w) rows[(static_cast<std::size_t>(j) * W + i) * words + w] |= c.bits[c.cellWord(q, j) + w];
+  for (int j = 0; j < H; ++j)
+    for (int q = std::max(0, j - reach); q <= std::min(H - 1, j + reach); ++q)
+      for (int i = 0; i < W; ++i)
+        for (int w = 0; w < words; ++w)
+          near[(static_cast<std::size_t>(j) * W + i) * words + w] |= rows[(static_cast<std::size_t>(q) * W + i) * words + w];
+  return near_levels_.emplace(reach, std::move(near)).first->second;
+}
+
 bool SightIndex::sight3d(double u, double v, double h, double gu, double gv) const {
   const double floor = columns_->floor_y_m;
   const WorldPoint eye{u, floor + h, -v};
@@ -207,25 +227,8 @@ void Legality::buildBodyMasks() {
     for (int k = k0; k <= k1; ++k) body_mask_[static_cast<std::size_t>(h) * words_ + (k >> 6)] |= uint64_t{1} << (k & 63);
   }
   // Per cell: the levels of every cell whose square comes within the move radius of the
-  // cell's square (its centre's distance minus both half diagonals).
-  const int W = g.width, H = g.height, reach = static_cast<int>(std::ceil(move_radius_m_ / g.cell_m)) + 1;
-  near_levels_.assign(static_cast<std::size_t>(W) * H * words_, 0);
-  std::vector<uint64_t> rows(static_cast<std::size_t>(W) * H * words_, 0);  // OR along u within reach
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i)
-      for (int d = -reach; d <= reach; ++d) {
-        const int q = i + d;
-        if (q < 0 || q >= W) continue;
-        for (int w = 0; w < words_; ++w) rows[(static_cast<std::size_t>(j) * W + i) * words_ + w] |= c.bits[c.cellWord(q, j) + w];
-      }
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i)
-      for (int d = -reach; d <= reach; ++d) {
-        const int q = j + d;
-        if (q < 0 || q >= H) continue;
-        for (int w = 0; w < words_; ++w)
-          near_levels_[(static_cast<std::size_t>(j) * W + i) * words_ + w] |= rows[(static_cast<std::size_t>(q) * W + i) * words_ + w];
-      }
+  // cell's square (whole cells: the reach covers the radius from any point of the cell).
+  near_levels_ = &s_.nearLevels(static_cast<int>(std::ceil(move_radius_m_ / g.cell_m)) + 1);
 }
 
 bool Legality::bodyLevels(int k, int i, int j, uint64_t levels[2]) const {
@@ -288,7 +291,7 @@ bool Legality::bodyAt(int k, int i, int j, int h) const {
   const std::size_t cell = static_cast<std::size_t>(static_cast<int>(fv)) * g.width + static_cast<int>(fu);
   // Nothing occupied near the cell at the body's levels, and no cut-off top or floor in
   // the way: free without the exact test (a square reach of whole cells covers the radius).
-  const uint64_t* near = &near_levels_[cell * words_];
+  const uint64_t* near = &(*near_levels_)[cell * words_];
   const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * words_];
   bool touched = false;
   for (int w = 0; w < words_; ++w) touched |= (near[w] & body[w]) != 0;

@@ -12,7 +12,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -161,6 +163,10 @@ class SightIndex {
   /// In the columns: the segments from the camera at (u, v) and height h to the guide at
   /// (gu, gv)'s chest and head are clear (sightLineClear).
   bool sight3d(double u_m, double v_m, double h_m, double gu_m, double gv_m) const;
+  /// With columns: per grid cell (words per cell as the columns'), the levels occupied in any
+  /// cell within `reach` cells of it (Chebyshev), made once per reach and kept (thread-safe;
+  /// the planners' quick body test: Legality::bodyAt).
+  const std::vector<uint64_t>& nearLevels(int reach) const;
 
  private:
   const OccupancyGrid& g_;
@@ -171,6 +177,8 @@ class SightIndex {
   bool exact_rays_ = false;
   const HeightColumns* columns_ = nullptr;
   double chest_m_ = 1.3, head_m_ = 1.7;
+  mutable std::mutex near_mutex_;
+  mutable std::map<int, std::vector<uint64_t>> near_levels_;  // by reach
 };
 
 /// Legality of CT'' cells (exact: camera disk against the blocked cells' squares; line
@@ -247,7 +255,7 @@ class Legality {
   bool sweep_rays_ = false;
   // With height columns: per grid cell, the levels occupied within the move radius of any
   // point of it (so most body tests are one mask), and the mask of each level's body.
-  std::vector<uint64_t> near_levels_;
+  const std::vector<uint64_t>* near_levels_ = nullptr;  // SightIndex::nearLevels
   std::vector<uint64_t> body_mask_;
   int words_ = 1;
 };
