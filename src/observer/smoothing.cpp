@@ -17,6 +17,10 @@
 // and alpha before it is checked. A stretch solved again after the rounds (smoothing.h)
 // adds rows n_k . x_k = r_k (n_k a unit vector away from the obstacle or range limit a step
 // or frame failed at), one per pushed step, which keep the half-width.
+// With height levels the heights h_k [m] are a second system of half-width 3 with the same
+// weights per step: track_w track_z (h_k - h_plan_k)^2, the acceleration and jerk of h, and
+// guide_frame_w (h_{k+1} - h_k)^2 (f4 counts a change of height as motion); it is solved
+// after the positions in every solve, and the checks are the 3D ones (smoothing.h).
 #include "tourgen/observer/smoothing.h"
 
 #include <algorithm>
@@ -27,6 +31,7 @@
 #include "tourgen/base/units.h"
 #include "tourgen/base/timing.h"
 #include "tourgen/layout/audit.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/speed_limit.h"
 
@@ -153,6 +158,13 @@ CameraMotion cameraMotion(const std::vector<CameraStep>& s, const std::vector<Ta
     if (k > 0) m.yaw_accel_max_dps2 = std::max(m.yaw_accel_max_dps2, std::fabs(rate - prev_rate) / dt * 180 / M_PI);
     prev_rate = rate;
   }
+  for (int k = 0; k + 1 < n; ++k) {
+    const double dh = s[k + 1].h_m - s[k].h_m;
+    if (std::isfinite(dh)) m.vertical_speed_max_mps = std::max(m.vertical_speed_max_mps, std::fabs(dh) / dt);
+    if (k == 0) continue;
+    const double ah = (s[k + 1].h_m - 2 * s[k].h_m + s[k - 1].h_m) / (dt * dt);
+    if (std::isfinite(ah)) m.vertical_accel_max_mps2 = std::max(m.vertical_accel_max_mps2, std::fabs(ah));
+  }
   return m;
 }
 
@@ -206,9 +218,9 @@ namespace {
 // What a step's position is held to in a solve: free, frozen where it is (the rest of the
 // path, while a window is repaired), or pinned to the plan's own configuration.
 enum : uint8_t { kFree = 0, kFrozen = 1, kPinned = 2 };
-// A move from k - 1 to k: legal; over v_max; not clear between its steps; not clear
-// between its steps where the plan's own move is not either.
-enum class Move { Ok, Speed, Between, RawBetween };
+// A move from k - 1 to k: legal; over v_max; (with levels) over vz_max; not clear between
+// its steps; not clear between its steps where the plan's own move is not either.
+enum class Move { Ok, Speed, Climb, Between, RawBetween };
 
 constexpr double kPull = 3;  // a failed check multiplies the tracking weight near it by this
 // A step pushed away from an obstacle: at most kMaxPushes times, the first with weight
@@ -221,6 +233,11 @@ constexpr int kRepairRounds = 60;  // solve-and-push rounds of a stretch solved 
 // to kPushReach_m.
 constexpr int kDirs = 48;
 constexpr double kRing_m = 0.01, kPushReach_m = 0.6;
+// With levels, a step that fails at its height tracks the nearest legal height at its
+// position instead (kHeightScan_m apart, out to kHeightReach_m, kHeightMargin_m beyond it
+// when that is legal too), at most kMaxHeightRetargets times; then the plan's height.
+constexpr double kHeightScan_m = 0.02, kHeightReach_m = 1.2, kHeightMargin_m = 0.05;
+constexpr int kMaxHeightRetargets = 4;
 
 /// The pushes one round of a stretch's repair asks for: per step the longest move wanted
 /// [m], and the steps in the order first asked (-1: a pull back for v_max, no push).
@@ -240,34 +257,45 @@ struct PathSmoother {
 
   // Setting up (the constructor).
   void setTrackingStiffness(const std::vector<ViewPreference>& prefs);
+  void setHeightStiffness(const std::vector<ViewPreference>& prefs);
   void setFrameFractions();
 
   // The banded system and the projection into CT''.
   void solve(int wlo, int whi);
+  void solveHeights(int wlo, int whi);
   CameraStep toStep(int k, double u, double v) const;
 
   // The planners' checks of steps, moves and the frames between them.
-  bool legalAt(double u, double v, double gu, double gv) const;
+  bool legalAt(double u, double v, double h, double gu, double gv) const;
+  bool sweepFree(const CameraStep& a, const CameraStep& b) const;
   bool stateOk(int k) const;
   bool betweenOk(const std::vector<CameraStep>& path, int k, double* at_f = nullptr) const;
   Move moveOk(int k);
   bool inRange(const TargetState& g, double u, double v) const;
-  bool nearestLegal(double u, double v, double gu, double gv, const TargetState* g, double margin_m, double& du,
-                    double& dv) const;
+  bool nearestLegal(double u, double v, double h, double gu, double gv, const TargetState* g, double margin_m,
+                    double& du, double& dv) const;
   bool exactClear(int k) const;
 
   // The rounds.
   void runRounds();
   void solveAndProject(int lo, int hi);
-  void checkRound(int lo, int hi, std::vector<int>& bad, std::vector<int>& stuck);
+  void checkRound(int lo, int hi, std::vector<int>& bad, std::vector<int>& stuck, std::vector<int>& heights);
   void pullBack(const std::vector<int>& bad, std::vector<int>& changed);
   void retarget(int k);
+  bool retargetHeight(int k);
+  bool retargetMoveHeight(int k);
+  bool fixClimb(int k);
+  void heavierHeight(int k);
+  bool nearestLegalHeight(double u, double v, double h, double gu, double gv, double first_sign, double& out_h) const;
   void smoothHarder(std::vector<int>& changed);
   void auditExact(std::vector<int>& changed);
   void freeNear(std::vector<int>& changed, int& lo, int& hi);
 
   // The stretches still over max_accel, solved again with pushes.
   double accelAt(int k) const;
+  double verticalAccelAt(int k) const;
+  bool accelOver(int k) const;
+  bool verticalOver(int k) const;
   bool reversalAt(int k) const;
   bool overAt(int k) const;
   void figuresOf(int lo_k, int hi_k, double& worst, int& reversals) const;
@@ -302,6 +330,14 @@ struct PathSmoother {
   double accel_lim_m = 0, jerk_lim_m = 0;  // max_accel and max_jerk as differences of positions a step apart [m]
   double reversal_m = 0;              // a move this long or shorter is not moving
   bool world = false;                 // World f4: the guide-frame term is the world's motion
+  // With height levels (and the sight index's columns): h is smoothed and checked in 3D.
+  bool levels = false;
+  double climb_limit_m = 0;                       // vz_max as the largest change of height a step [m]
+  double vaccel_lim_m = 0, vjerk_lim_m = 0;       // max_accel and max_jerk for h, as differences [m]
+  std::vector<double> xh, frozen_h, track_z;      // heights [m]: solution, frozen; h's tracking stiffness
+  std::vector<double> yh;                         // what free steps' heights track: the plan's, or a nearer legal one [m]
+  std::vector<int> height_retargets;              // per step, in the rounds (at most kMaxHeightRetargets)
+  std::vector<double> height_w;                   // h's own tracking weight factor, raised by height repairs
   const DistanceMap* dm = nullptr;
 
   std::vector<uint8_t> hold;                    // kFree, kFrozen, kPinned
@@ -354,6 +390,9 @@ PathSmoother::PathSmoother(const std::vector<CameraStep>& plan_steps, const Sigh
   accel_lim_m = sp.max_accel_mps2 * dt_s * dt_s, jerk_lim_m = sp.max_jerk_mps3 * dt_s * dt_s * dt_s;
   reversal_m = kReversalSpeedMps * dt_s;
   pull_cap = 1e-3 * hold_w;
+  levels = ct.n_h > 1 && sight.columns();
+  climb_limit_m = stepLimit_m(p.vz_max_mps, p.dt_s);
+  vaccel_lim_m = accel_lim_m, vjerk_lim_m = jerk_lim_m;  // the same aims as the horizontal (smoothing.h)
 
   hold.assign(n_steps, kFree);
   hold[0] = kPinned;  // the start stays where the tour puts it
@@ -387,6 +426,27 @@ PathSmoother::PathSmoother(const std::vector<CameraStep>& plan_steps, const Sigh
   // without casting a ray (it is conservative, as in Legality::evaluate).
   dm = sight.distanceMap();
   setFrameFractions();
+  if (levels) {
+    xh.resize(n_steps), frozen_h.resize(n_steps), yh.resize(n_steps);
+    for (int k = 0; k < n_steps; ++k) xh[k] = frozen_h[k] = yh[k] = raw[k].h_m;
+    height_retargets.assign(n_steps, 0), height_w.assign(n_steps, 1.0);
+    setHeightStiffness(prefs);
+  }
+}
+
+/// The height's tracking stiffness per step, as setTrackingStiffness's: equation (1) charges
+/// w5 / (h_max - h_min) per metre of h, against the horizontal terms' (whose shares sum to 2).
+void PathSmoother::setHeightStiffness(const std::vector<ViewPreference>& prefs) {
+  track_z.assign(n_steps, 1.0);
+  const double l_range_m = std::max(op.l_max_m - op.l_min_m, 1e-9), alpha_range_rad = std::max(2 * op.alpha_range_rad, 1e-9);
+  const double h_range_m = std::max(op.h_max_m - op.h_min_m, 1e-9);
+  for (int k = 0; k < n_steps; ++k) {
+    const ViewPreference pref = preferenceAt(prefs, k * dt_s, op);
+    const double l_m = std::max(raw[k].l_m, 1e-6);
+    const double cost_r = pref.w[1] / l_range_m, cost_t = pref.w[2] / (alpha_range_rad * l_m), cost_z = pref.w5 / h_range_m;
+    const double horizontal = cost_r * cost_r + cost_t * cost_t;
+    if (horizontal > 0) track_z[k] = std::clamp(2 * cost_z * cost_z / horizontal, 0.02, 50.0);
+  }
 }
 
 /// The tracking term's stiffness along and across the plan's line of sight at each step:
@@ -467,6 +527,28 @@ void PathSmoother::solve(int wlo, int whi) {
     else if (hold[k] == kFrozen) xu[k] = frozen_u[k], xv[k] = frozen_v[k];
     else xu[k] = ne.b[2 * (k - wlo)], xv[k] = ne.b[2 * (k - wlo) + 1];
   }
+  if (levels) solveHeights(wlo, whi);
+}
+
+/// The heights of steps wlo..whi (the others constants): tracking the plan's height (or the
+/// nearer legal one retargetHeight found), the acceleration and jerk of h with the positions'
+/// weights, and the change of height (f4).
+void PathSmoother::solveHeights(int wlo, int whi) {
+  BandedSystem<3> ne(wlo, whi - wlo + 1);
+  auto value = [&](int k) { return xh[k]; };
+  for (int k = wlo; k <= whi; ++k) {
+    const double th = hold[k] == kFrozen ? frozen_h[k] : (hold[k] == kPinned ? raw[k].h_m : yh[k]);
+    ne.row({k}, {1.0}, th, hold[k] ? hold_w : track_w[k] * track_z[k] * height_w[k], value);
+  }
+  for (int r = std::max(1, wlo - 1); r + 1 < n_steps && r <= whi + 1; ++r)
+    ne.row({r - 1, r, r + 1}, {1.0, -2.0, 1.0}, 0.0, accel_w[r], value);
+  for (int r = std::max(1, wlo - 2); r + 2 < n_steps && r <= whi + 1; ++r)
+    ne.row({r - 1, r, r + 1, r + 2}, {-1.0, 3.0, -3.0, 1.0}, 0.0, jerk_w[r], value);
+  for (int k = std::max(0, wlo - 1); k + 1 < n_steps && k <= whi; ++k)
+    ne.row({k, k + 1}, {-1.0, 1.0}, 0.0, guide_frame_w, value);
+  ne.solve();
+  for (int k = wlo; k <= whi; ++k)
+    xh[k] = hold[k] == kPinned ? raw[k].h_m : (hold[k] == kFrozen ? frozen_h[k] : ne.b[k - wlo]);
 }
 
 /// The step of position (u, v) at k: l and α in the guide's frame, then the position again
@@ -485,12 +567,19 @@ CameraStep PathSmoother::toStep(int k, double u, double v) const {
   s.i = static_cast<int>(std::clamp<long>(std::lround((s.l_m - op.l_min_m) / op.l_step_m), 0, ct.n_l - 1));
   s.j = ct.alphaIndex(s.alpha_rad);
   s.beta_rad = raw[k].beta_rad;
-  s.h = raw[k].h, s.h_m = raw[k].h_m;  // one height (smoothCameraPath refuses levels)
+  s.h = raw[k].h, s.h_m = raw[k].h_m;  // one height
+  if (levels) {  // continuous, inside CT''s range of heights; h the nearest level
+    s.h_m = std::clamp(xh[k], op.h_min_m, op.h_max_m);
+    s.h = static_cast<int>(std::clamp<long>(std::lround((s.h_m - op.h_min_m) / op.h_step_m), 0, ct.n_h - 1));
+  }
   return s;
 }
 
 /// The camera at (u, v) seen from the guide at (gu, gv): its disk free, the line of sight clear.
-bool PathSmoother::legalAt(double u, double v, double gu, double gv) const {
+/// With levels, at height h in the columns: its body free, its lines of sight to the guide's
+/// chest and head clear (as auditCameraPlanInColumns).
+bool PathSmoother::legalAt(double u, double v, double h, double gu, double gv) const {
+  if (levels) return sight.bodyFree3d(u, v, h) && sight.sight3d(u, v, h, gu, gv);
   if (!sight.cameraFree(u, v)) return false;
   if (dm && dm->freeDistance(u, v, std::atan2(gv - v, gu - u)) >= std::hypot(gu - u, gv - v)) return true;
   return sight.lineOfSight(u, v, gu, gv);
@@ -501,7 +590,18 @@ bool PathSmoother::stateOk(int k) const {
   if (hold[k] == kPinned) return true;  // the plan's own step: legal
   const CameraStep& s = cur[k];
   return s.l_m >= op.l_min_m - 1e-9 && s.l_m <= op.l_max_m + 1e-9 && std::fabs(s.alpha_rad) <= op.alpha_range_rad + 1e-9 &&
-         legalAt(s.u_m, s.v_m, target[k].u_m, target[k].v_m);
+         legalAt(s.u_m, s.v_m, s.h_m, target[k].u_m, target[k].v_m);
+}
+
+/// With levels: the body swept along the straight 3D move from a to b is free in the columns.
+/// Each point of the disks of radius r along the segment lies within sqrt(r² + (d/2)²) of its
+/// nearer end (d its horizontal length), and the body's heights within [min h − r, max h + r].
+bool PathSmoother::sweepFree(const CameraStep& a, const CameraStep& b) const {
+  const HeightColumns& c = *sight.columns();
+  const double r = op.camera_radius_m, d = std::hypot(b.u_m - a.u_m, b.v_m - a.v_m);
+  const double radius = std::sqrt(r * r + 0.25 * d * d);
+  const double lo = c.floor_y_m + std::min(a.h_m, b.h_m) - r, hi = c.floor_y_m + std::max(a.h_m, b.h_m) + r;
+  return bodyFree(c, a.u_m, -a.v_m, radius, lo, hi) && bodyFree(c, b.u_m, -b.v_m, radius, lo, hi);
 }
 
 /// The positions inside move k - 1 -> k of `path` (the samples, then the frames); at_f:
@@ -510,7 +610,8 @@ bool PathSmoother::betweenOk(const std::vector<CameraStep>& path, int k, double*
   auto clearAt = [&](double f) {
     double cu, cv, gu, gv;
     cameraBetween(target[k - 1], target[k], path[k - 1], path[k], f, cu, cv, gu, gv);
-    if (legalAt(cu, cv, gu, gv)) return true;
+    const double ch = path[k - 1].h_m + (path[k].h_m - path[k - 1].h_m) * f;  // as the frames interpolate it
+    if (legalAt(cu, cv, ch, gu, gv)) return true;
     if (at_f) *at_f = f;
     return false;
   };
@@ -518,6 +619,10 @@ bool PathSmoother::betweenOk(const std::vector<CameraStep>& path, int k, double*
     if (!clearAt(static_cast<double>(q) / (sp.samples_per_step + 1))) return false;
   for (int n = frame_from[k]; n < frame_from[k + 1]; ++n)
     if (!clearAt(frame_at[n])) return false;
+  if (levels && !sweepFree(path[k - 1], path[k])) {
+    if (at_f) *at_f = 0.5;
+    return false;
+  }
   return true;
 }
 
@@ -526,6 +631,7 @@ bool PathSmoother::betweenOk(const std::vector<CameraStep>& path, int k, double*
 Move PathSmoother::moveOk(int k) {
   const CameraStep &s0 = cur[k - 1], &s1 = cur[k];
   if (!moveWithinLimit(s1.u_m - s0.u_m, s1.v_m - s0.v_m, step_limit_m)) return Move::Speed;
+  if (levels && !climbWithinLimit(s1.h_m - s0.h_m, climb_limit_m)) return Move::Climb;
   if (hold[k - 1] == kPinned && hold[k] == kPinned) return Move::Ok;  // the plan's own move, as it was
   if (betweenOk(cur, k)) return Move::Ok;
   if (!raw_between[k]) raw_between[k] = betweenOk(raw, k) ? 1 : 2;
@@ -544,15 +650,15 @@ bool PathSmoother::inRange(const TargetState& g, double u, double v) const {
 /// longest run of legal directions (the way out of the obstacle, not along its edge). g:
 /// keep l and alpha inside CT''s ranges around that guide state. Gives the move (du, dv) to
 /// it, and further by `margin_m` that way when that is legal too; false when none is found.
-bool PathSmoother::nearestLegal(double u, double v, double gu, double gv, const TargetState* g, double margin_m,
-                                double& du, double& dv) const {
+bool PathSmoother::nearestLegal(double u, double v, double h, double gu, double gv, const TargetState* g,
+                                double margin_m, double& du, double& dv) const {
   bool ok[kDirs];
   for (int ring = 1; ring * kRing_m <= kPushReach_m + 1e-12; ++ring) {
     const double r = ring * kRing_m;
     bool any = false;
     for (int d = 0; d < kDirs; ++d) {
       const double th = 2 * M_PI * d / kDirs, cu = u + r * std::cos(th), cv = v + r * std::sin(th);
-      ok[d] = (!g || inRange(*g, cu, cv)) && legalAt(cu, cv, gu, gv);
+      ok[d] = (!g || inRange(*g, cu, cv)) && legalAt(cu, cv, h, gu, gv);
       any |= ok[d];
     }
     if (!any) continue;
@@ -567,7 +673,7 @@ bool PathSmoother::nearestLegal(double u, double v, double gu, double gv, const 
     const double th = 2 * M_PI * best / kDirs;
     double reach = r + margin_m;
     const double out_u = u + reach * std::cos(th), out_v = v + reach * std::sin(th);
-    if (!((!g || inRange(*g, out_u, out_v)) && legalAt(out_u, out_v, gu, gv))) reach = r;
+    if (!((!g || inRange(*g, out_u, out_v)) && legalAt(out_u, out_v, h, gu, gv))) reach = r;
     du = reach * std::cos(th), dv = reach * std::sin(th);
     return true;
   }
@@ -592,15 +698,18 @@ void PathSmoother::runRounds() {
     // bad: pull back (or pin, after max_rounds); stuck: pin now — a move that is not clear
     // between its steps where the plan's own move is not either (pulling towards the plan
     // cannot clear it; the frames snap there as they do for the plan).
-    std::vector<int> bad, stuck;
-    checkRound(lo, hi, bad, stuck);
+    // heights: (with levels) steps whose height now tracks a legal one, their position kept.
+    std::vector<int> bad, stuck, heights;
+    checkRound(lo, hi, bad, stuck, heights);
     std::vector<int> changed;  // steps whose weights change now
     for (int k : stuck)
       if (k > 0 && hold[k] != kPinned) hold[k] = kPinned, changed.push_back(k);
+    for (int k : heights)
+      if (k > 0 && hold[k] != kPinned) changed.push_back(k);
     if (!bad.empty()) {
       pullBack(bad, changed);
       if (changed.empty()) break;  // only the plan's own steps and moves: nothing else to do
-    } else if (stuck.empty() && !pinning && rep.rounds < sp.max_rounds) {
+    } else if (stuck.empty() && heights.empty() && !pinning && rep.rounds < sp.max_rounds) {
       smoothHarder(changed);
     }
     if (changed.empty() && exact && !audited) auditExact(changed);
@@ -615,20 +724,28 @@ void PathSmoother::solveAndProject(int lo, int hi) {
   for (int k = lo; k <= hi; ++k) {
     cur[k] = toStep(k, xu[k], xv[k]);
     xu[k] = cur[k].u_m, xv[k] = cur[k].v_m;  // the projection, where it moved the step
+    if (levels) xh[k] = cur[k].h_m;
   }
 }
 
 /// The checks of steps lo..hi and the moves into them and out of hi: a failed step goes
 /// to `bad`, a failed move's two steps to `bad`, or to `stuck` where the plan's own move fails.
-void PathSmoother::checkRound(int lo, int hi, std::vector<int>& bad, std::vector<int>& stuck) {
+/// With levels, a failure that another height clears (a step, a frame, a climb over vz_max)
+/// first retargets the heights (`heights`), the positions kept, a bounded number of times.
+void PathSmoother::checkRound(int lo, int hi, std::vector<int>& bad, std::vector<int>& stuck, std::vector<int>& heights) {
   auto checkMove = [&](int k) {
     const Move mv = moveOk(k);
-    if (mv == Move::RawBetween) stuck.push_back(k - 1), stuck.push_back(k);
-    else if (mv != Move::Ok) bad.push_back(k - 1), bad.push_back(k);
+    if (mv == Move::Ok) return;
+    const bool by_height = levels && ((mv == Move::Climb && fixClimb(k)) ||
+                                      ((mv == Move::Between || mv == Move::RawBetween) && retargetMoveHeight(k)));
+    if (by_height) heights.push_back(k - 1), heights.push_back(k);
+    else if (mv == Move::RawBetween) stuck.push_back(k - 1), stuck.push_back(k);
+    else bad.push_back(k - 1), bad.push_back(k);
   };
   for (int k = std::max(lo, 1); k <= hi; ++k) {
-    if (!stateOk(k)) bad.push_back(k);
-    else checkMove(k);
+    if (stateOk(k)) checkMove(k);
+    else if (levels && retargetHeight(k)) heights.push_back(k);
+    else bad.push_back(k);
   }
   if (hi + 1 < n_steps) checkMove(hi + 1);
 }
@@ -645,7 +762,10 @@ void PathSmoother::pullBack(const std::vector<int>& bad, std::vector<int>& chang
     // pin within v_max.
     if (pinning || track_w[k] >= pull_cap) {
       hold[k] = kPinned;
-      for (int q = std::max(1, k - 3); q <= std::min(n_steps - 1, k + 3); ++q) yu[q] = raw[q].u_m, yv[q] = raw[q].v_m;
+      for (int q = std::max(1, k - 3); q <= std::min(n_steps - 1, k + 3); ++q) {
+        yu[q] = raw[q].u_m, yv[q] = raw[q].v_m;
+        if (levels) yh[q] = raw[q].h_m;
+      }
       changed.push_back(k);
       continue;
     }
@@ -655,6 +775,7 @@ void PathSmoother::pullBack(const std::vector<int>& bad, std::vector<int>& chang
     // a second one the plan's own step.
     if (fails[k]++ == 0) retarget(k);
     else yu[k] = raw[k].u_m, yv[k] = raw[k].v_m;
+    if (levels) yh[k] = raw[k].h_m;
     changed.push_back(k);
   }
 }
@@ -674,7 +795,88 @@ void PathSmoother::retarget(int k) {
   if (l == s.l_m && al == s.alpha_rad) return;
   const double ang = g.heading_rad + M_PI + al;
   const double u = g.u_m + l * std::cos(ang), v = g.v_m + l * std::sin(ang);
-  if (legalAt(u, v, g.u_m, g.v_m)) yu[k] = u, yv[k] = v;
+  if (legalAt(u, v, s.h_m, g.u_m, g.v_m)) yu[k] = u, yv[k] = v;
+}
+
+/// With levels: the nearest height to h, kHeightScan_m apart out to kHeightReach_m inside CT''s
+/// range, at which the camera at (u, v) is legal seen from the guide at (gu, gv), and
+/// kHeightMargin_m beyond it when that is legal too; the direction first_sign first on a tie.
+bool PathSmoother::nearestLegalHeight(double u, double v, double h, double gu, double gv, double first_sign,
+                                      double& out_h) const {
+  for (int n = 1; n * kHeightScan_m <= kHeightReach_m + 1e-12; ++n)
+    for (const double sgn : {first_sign, -first_sign}) {
+      const double at = h + sgn * n * kHeightScan_m;
+      if (at < op.h_min_m || at > op.h_max_m || !legalAt(u, v, at, gu, gv)) continue;
+      const double further = std::clamp(at + sgn * kHeightMargin_m, op.h_min_m, op.h_max_m);
+      out_h = legalAt(u, v, further, gu, gv) ? further : at;
+      return true;
+    }
+  return false;
+}
+
+/// With levels, what step k's height tracks after a failed check: where the step itself
+/// fails at its height, the nearest legal height at its position (the path then passes over
+/// or under the obstacle there instead of being pulled back to the plan's level change, a
+/// jump), towards the plan's height first, tracked harder. False (nothing changed) after
+/// kMaxHeightRetargets tries, when the step is out of CT''s ranges, or with none found.
+bool PathSmoother::retargetHeight(int k) {
+  const CameraStep& s = cur[k];
+  const TargetState& g = target[k];
+  if (hold[k] == kPinned || height_retargets[k] >= kMaxHeightRetargets || !inRange(g, s.u_m, s.v_m)) return false;
+  double h = raw[k].h_m;
+  if (!nearestLegalHeight(s.u_m, s.v_m, s.h_m, g.u_m, g.v_m, raw[k].h_m >= s.h_m ? 1.0 : -1.0, h)) return false;
+  ++height_retargets[k];
+  yh[k] = h;
+  heavierHeight(k);
+  return true;
+}
+
+/// Step k's height tracked harder (kPull times, up to the largest tracking weight).
+void PathSmoother::heavierHeight(int k) {
+  const double base = track_w[k] * track_z[k];
+  height_w[k] = std::min(height_w[k] * kPull, pull_cap / std::max(base, 1e-300));
+}
+
+/// With levels, a move k - 1 -> k over vz_max: the heights its ends track brought within
+/// 0.9 vz_max dt of each other (the end retargeted less often moves), both tracked harder.
+/// False when neither end may move (pinned, or retargeted kMaxHeightRetargets times).
+bool PathSmoother::fixClimb(int k) {
+  const int a = k - 1, b = k;
+  const bool a_free = a > 0 && hold[a] != kPinned && height_retargets[a] < kMaxHeightRetargets;
+  const bool b_free = hold[b] != kPinned && height_retargets[b] < kMaxHeightRetargets;
+  if (!a_free && !b_free) return false;
+  const double reach = 0.9 * op.vz_max_mps * dt_s;
+  const int q = !a_free ? b : (!b_free ? a : (height_retargets[b] <= height_retargets[a] ? b : a));
+  const int other = q == a ? b : a;
+  const double want = hold[other] == kPinned ? raw[other].h_m : yh[other];
+  yh[q] = std::clamp(yh[q], want - reach, want + reach);
+  for (const int e : {a, b})
+    if (e > 0 && hold[e] != kPinned && height_retargets[e] < kMaxHeightRetargets) ++height_retargets[e], heavierHeight(e);
+  return true;
+}
+
+/// With levels, a move k - 1 -> k whose position between its steps fails at the height
+/// interpolated there: both ends' heights (those not pinned, not retargeted too often) track
+/// heights shifted by as much as the nearest legal height there is away. False when there is
+/// nothing to do so (the failure is the sweep's, no legal height is near, or no end may move).
+bool PathSmoother::retargetMoveHeight(int k) {
+  double f = -1;
+  if (betweenOk(cur, k, &f) || f < 0) return false;
+  double cu, cv, gu, gv;
+  cameraBetween(target[k - 1], target[k], cur[k - 1], cur[k], f, cu, cv, gu, gv);
+  const double ch = cur[k - 1].h_m + (cur[k].h_m - cur[k - 1].h_m) * f;
+  const double plan_h = raw[k - 1].h_m + (raw[k].h_m - raw[k - 1].h_m) * f;
+  double h = ch;
+  if (legalAt(cu, cv, ch, gu, gv) || !nearestLegalHeight(cu, cv, ch, gu, gv, plan_h >= ch ? 1.0 : -1.0, h)) return false;
+  bool moved = false;
+  for (const int q : {k - 1, k}) {
+    if (q <= 0 || hold[q] == kPinned || height_retargets[q] >= kMaxHeightRetargets) continue;
+    ++height_retargets[q];
+    yh[q] = std::clamp(cur[q].h_m + (h - ch), op.h_min_m, op.h_max_m);
+    heavierHeight(q);
+    moved = true;
+  }
+  return moved;
 }
 
 /// Where every check passes: smoother (larger acceleration and jerk weights) around each
@@ -690,6 +892,7 @@ void PathSmoother::smoothHarder(std::vector<int>& changed) {
       over = ju * ju + jv * jv > jerk_lim_m * jerk_lim_m;
     }
     if (!over) over = reversalAt(k);  // a direction reversal while moving, as cameraMotion counts it
+    if (!over && levels) over = verticalOver(k);
     if (!over) continue;
     for (int q = std::max(1, k - 2); q <= std::min(n_steps - 2, k + 2); ++q) accel_w[q] *= 4, jerk_w[q] *= 4, harder[q] = 1;
     changed.push_back(k);
@@ -720,6 +923,7 @@ void PathSmoother::freeNear(std::vector<int>& changed, int& lo, int& hi) {
     if (hold[k] == kPinned) continue;
     hold[k] = near[k] ? kFree : kFrozen;
     if (!near[k]) frozen_u[k] = xu[k], frozen_v[k] = xv[k];
+    if (!near[k] && levels) frozen_h[k] = xh[k];
   }
 }
 
@@ -727,6 +931,20 @@ void PathSmoother::freeNear(std::vector<int>& changed, int& lo, int& hi) {
 double PathSmoother::accelAt(int k) const {
   const double au = xu[k + 1] - 2 * xu[k] + xu[k - 1], av = xv[k + 1] - 2 * xv[k] + xv[k - 1];
   return std::sqrt(au * au + av * av);
+}
+
+/// The vertical acceleration at step k as a second difference of heights [m] (levels only).
+double PathSmoother::verticalAccelAt(int k) const { return std::fabs(xh[k + 1] - 2 * xh[k] + xh[k - 1]); }
+
+/// Step k over the acceleration aimed at: horizontally, or (with levels) vertically.
+bool PathSmoother::accelOver(int k) const {
+  return accelAt(k) > accel_lim_m || (levels && verticalAccelAt(k) > vaccel_lim_m);
+}
+
+/// With levels: step k's height over the acceleration or jerk aimed at.
+bool PathSmoother::verticalOver(int k) const {
+  if (verticalAccelAt(k) > vaccel_lim_m) return true;
+  return k + 2 < n_steps && std::fabs(xh[k + 2] - 3 * xh[k + 1] + 3 * xh[k] - xh[k - 1]) > vjerk_lim_m;
 }
 
 /// A direction reversal at step k while moving, as cameraMotion counts it.
@@ -738,16 +956,20 @@ bool PathSmoother::reversalAt(int k) const {
 /// Step k over the acceleration or jerk aimed at, or reversing.
 bool PathSmoother::overAt(int k) const {
   if (accelAt(k) > accel_lim_m || reversalAt(k)) return true;
+  if (levels && verticalOver(k)) return true;
   if (k + 2 >= n_steps) return false;
   const double ju = xu[k + 2] - 3 * xu[k + 1] + 3 * xu[k] - xu[k - 1], jv = xv[k + 2] - 3 * xv[k + 1] + 3 * xv[k] - xv[k - 1];
   return ju * ju + jv * jv > jerk_lim_m * jerk_lim_m;
 }
 
-/// The largest acceleration (as accelAt [m]) and the reversals of steps lo_k..hi_k.
+/// The largest acceleration (as accelAt [m]; with levels the vertical one too, its aim being
+/// the same) and the reversals of steps lo_k..hi_k.
 void PathSmoother::figuresOf(int lo_k, int hi_k, double& worst, int& reversals) const {
   worst = 0, reversals = 0;
-  for (int k = std::max(1, lo_k); k <= std::min(n_steps - 2, hi_k); ++k)
+  for (int k = std::max(1, lo_k); k <= std::min(n_steps - 2, hi_k); ++k) {
     worst = std::max(worst, accelAt(k)), reversals += reversalAt(k);
+    if (levels) worst = std::max(worst, verticalAccelAt(k) * (accel_lim_m / vaccel_lim_m));
+  }
 }
 
 /// The repair in the rounds only pulls towards the plan, so where the smoothed path cut an
@@ -756,9 +978,9 @@ void PathSmoother::figuresOf(int lo_k, int hi_k, double& worst, int& reversals) 
 /// reach_steps of it (repairStretch).
 void PathSmoother::repairOverAccel() {
   for (int k = 1; k + 1 < n_steps; ++k) {
-    if (accelAt(k) <= accel_lim_m) continue;
+    if (!accelOver(k)) continue;
     int k1 = k;
-    while (k1 + 1 < n_steps - 1 && (accelAt(k1 + 1) > accel_lim_m || (k1 + 2 < n_steps - 1 && accelAt(k1 + 2) > accel_lim_m))) ++k1;
+    while (k1 + 1 < n_steps - 1 && (accelOver(k1 + 1) || (k1 + 2 < n_steps - 1 && accelOver(k1 + 2)))) ++k1;
     const int wlo = std::max(1, k - reach_steps), whi = std::min(n_steps - 1, k1 + reach_steps);
     repairStretch(wlo, whi);
     k = k1 + 1;
@@ -779,16 +1001,19 @@ bool PathSmoother::repairStretch(int wlo, int whi) {
   const auto s_cur = cur;
   const auto s_hold = hold;
   const auto s_pushes = pushes;
+  const auto s_xh = xh, s_yh = yh, s_hw = height_w;
   auto restore = [&] {
     xu = s_xu, xv = s_xv, yu = s_yu, yv = s_yv, track_w = s_a, accel_w = s_c, jerk_w = s_e, push_w = s_pw, cur = s_cur,
     hold = s_hold;
     pushes = s_pushes;
+    xh = s_xh, yh = s_yh, height_w = s_hw;
     return false;
   };
   for (int k = wlo; k <= whi; ++k) {
     if (!exact_pin[k]) hold[k] = kFree;
     track_w[k] = 1, yu[k] = raw[k].u_m, yv[k] = raw[k].v_m, push_w[k] = 0, pushes[k] = 0, accel_w[k] = accel_w0,
     jerk_w[k] = jerk_w0;
+    if (levels) yh[k] = raw[k].h_m, height_w[k] = 1;
   }
   bool legal = solveStretch(wlo, whi);
   if (legal && exact)
@@ -847,6 +1072,7 @@ void PathSmoother::projectStretch(PushRequests& req, int wlo, int whi) {
       }
     }
     xu[k] = cur[k].u_m, xv[k] = cur[k].v_m;
+    if (levels) xh[k] = cur[k].h_m;
   }
 }
 
@@ -858,14 +1084,14 @@ void PathSmoother::pushFailures(PushRequests& req, int wlo, int whi) {
     double du, dv;
     if (k <= whi && !stateOk(k)) {
       const TargetState& g = target[k];
-      if (nearestLegal(cur[k].u_m, cur[k].v_m, g.u_m, g.v_m, &g, kPushMargin_m * (1 + pushes[k]), du, dv))
+      if (nearestLegal(cur[k].u_m, cur[k].v_m, cur[k].h_m, g.u_m, g.v_m, &g, kPushMargin_m * (1 + pushes[k]), du, dv))
         wantPush(req, wlo, whi, k, du, dv);
       else req.give_up = true;
       continue;
     }
     const Move mv = moveOk(k);
     if (mv == Move::Ok) continue;
-    if (mv == Move::Speed) {  // pulled back towards the plan there
+    if (mv == Move::Speed || mv == Move::Climb) {  // pulled back towards the plan there
       for (int q = std::max(wlo, k - 2); q <= std::min(whi, k + 1); ++q) {
         if (track_w[q] >= pull_cap) req.give_up = true;
         track_w[q] = std::min(track_w[q] * kPull, pull_cap);
@@ -876,7 +1102,8 @@ void PathSmoother::pushFailures(PushRequests& req, int wlo, int whi) {
     double f = 0.5, cu, cv, gu, gv;
     betweenOk(cur, k, &f);
     cameraBetween(target[k - 1], target[k], cur[k - 1], cur[k], f, cu, cv, gu, gv);
-    if (nearestLegal(cu, cv, gu, gv, nullptr, kPushMargin_m * (1 + std::max(pushes[k - 1], pushes[k])), du, dv))
+    const double ch = cur[k - 1].h_m + (cur[k].h_m - cur[k - 1].h_m) * f;
+    if (nearestLegal(cu, cv, ch, gu, gv, nullptr, kPushMargin_m * (1 + std::max(pushes[k - 1], pushes[k])), du, dv))
       wantPush(req, wlo, whi, k - 1, du, dv), wantPush(req, wlo, whi, k, du, dv);
     else req.give_up = true;
   }
@@ -922,6 +1149,10 @@ void PathSmoother::finish(CameraPlan& plan, const std::vector<ViewPreference>& p
   plan.steps = cur;
   sumCameraCost(plan, prefs, op);
   rep.smoothed = true;
+  if (!levels) return;
+  for (int k = 1; k + 1 < n_steps; ++k) rep.vertical_over_steps += verticalAccelAt(k) > vaccel_lim_m;
+  const CameraMotion m = cameraMotion(cur, target, dt_s);
+  rep.vertical_speed_max_mps = m.vertical_speed_max_mps, rep.vertical_accel_max_mps2 = m.vertical_accel_max_mps2;
 }
 
 }  // namespace
@@ -941,13 +1172,15 @@ SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, cons
   if (plan.kind == PlannerKind::Reactive) return leave("the reactive planner's path is not legal to begin with");
   if (n_steps != static_cast<int>(target.size())) return leave("the plan and the guide differ in steps");
   if (n_steps < 4) return leave("the plan is shorter than four steps");
-  if (makeCTSpace(1, p).n_h > 1) return leave("the smoother keeps one height; this plan has height levels");
+  const bool levels = makeCTSpace(1, p).n_h > 1;
+  if (levels && !sight.columns()) return leave("the plan has height levels but the sight index has no height columns");
   if (!(sp.time_scale_s >= 0.05 && sp.time_scale_s <= 10) || !(sp.max_accel_mps2 > 0) || !(sp.max_jerk_mps3 > 0) ||
       sp.samples_per_step < 0 || sp.samples_per_step > 64 || sp.max_rounds < 1 || sp.max_rounds > 1000 ||
       !(sp.frame_rate_fps >= 0 && sp.frame_rate_fps <= 1000))
     return leave("the smoothing parameters are out of their limits (smoothing.h)");
 
-  PathSmoother smoother(plan.steps, sight, target, p, prefs, sp, exact, rep);
+  // With levels the 2D outlines are one height's, not the camera's: audit3d checks the model.
+  PathSmoother smoother(plan.steps, sight, target, p, prefs, sp, levels ? nullptr : exact, rep);
   smoother.runRounds();
   smoother.repairOverAccel();
   smoother.finish(plan, prefs);

@@ -353,18 +353,16 @@ void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sigh
   const ObserverParams& op = t.op;
   t.smoothed = false;
   const bool levels = t.tour->camera.height_levels;
-  if (levels && req.smoothing && t.tour->camera.smoothing)
-    t.diag.warning(t.tour->file, t.tour->camera.smoothing_line ? t.tour->camera.smoothing_line : t.tour->camera.height_line,
-                   "camera.smoothing is not applied to a camera with height levels yet: the planned steps are written "
-                   "(say camera.smoothing: off to silence this)");
-  if (req.smoothing && t.tour->camera.smoothing && !levels && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
+  if (req.smoothing && t.tour->camera.smoothing && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
       !cam.vmax_violations) {
     t.camera_before_smoothing = cam;
     const SmoothingParams sp = smoothingParamsOf(*t.tour, req.frames_per_s);  // frames checked like steps
     const ObstacleAudit exact(t.layout->sight_grid);
     t.smoothing = smoothCameraPath(cam, *t.sight, target, op, preferencesOf(*t.tour), sp, &exact);
     t.smoothed = t.smoothing.smoothed;
-    if (t.smoothed) auditCameraPlan(exact, target, op, cam);
+    // With levels: the columns' audit here, the exact one against the triangles after (auditIn3d).
+    if (t.smoothed && levels) auditCameraPlanInColumns(*t.sight, target, op, cam);
+    else if (t.smoothed) auditCameraPlan(exact, target, op, cam);
   }
   if (t.smoothed) {
     viewAngles(t.camera_before_smoothing, target, op, max_beta, framing, false);

@@ -2,7 +2,8 @@
 // audit and the test's own checks of every step, move and position between steps; a path
 // with nothing to smooth comes back as it was (the solver's exactness); a zigzag is damped;
 // a door the camera must thread degrades to the plan there and stays legal; the motion
-// figures on paths whose figures are known; the look direction stays in the frame.
+// figures on paths whose figures are known; the look direction stays in the frame; a plan
+// with height levels over a hall is smoothed in 3D and stays legal in the height columns.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +12,9 @@
 #include <random>
 #include <vector>
 
+#include "layout/synthetic.h"
 #include "tourgen/layout/audit.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/observer/smoothing.h"
 #include "tourgen/observer/speed_limit.h"
@@ -490,6 +493,183 @@ TEST(Smoothing, PlansItCannotSmoothAreLeftAsTheyAre) {
   EXPECT_FALSE(r.smoothed);
   EXPECT_NE(r.message.find("limits"), std::string::npos);
   for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(plan.steps[k].u_m, before.steps[k].u_m);
+}
+
+/// A 24 x 16 m hall (as test_heights.cpp's): a low wall 1.8 m high along x at z = 0, an
+/// overhead beam (y 2.8..3.2) over z −3..−2 on the wall's far side. The guide walks along
+/// v = −2 at 1 m/s from u = −5 to 11; the preferred camera (α0 = −90°, l0 = 4.5 m, h0 1.7)
+/// stands behind the wall, under the beam: the plan starts over the beam and comes down to
+/// h0 past the beam's end (u 7), one level a step.
+struct Hall {
+  Scene scene;
+  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
+  HeightColumns columns;
+  std::vector<TargetState> target;
+  Hall() {
+    test::addFloor(scene, -12, -8, 12, 8);
+    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
+    test::addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
+    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
+    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
+    block(sight, 60, 78, 179, 81);  // the wall in the band
+    Diagnostics diag;
+    auto c = buildHeightColumns(scene, sight, 0.0, HeightColumnsOptions{}, diag);
+    EXPECT_TRUE(c);
+    if (c) columns = std::move(*c);
+    for (int k = 0; k <= 80; ++k) target.push_back({-5.0 + 0.2 * k, -2.0, 0.0});
+  }
+};
+
+ObserverParams hallParams(bool levels) {
+  constexpr double kDeg = M_PI / 180;
+  ObserverParams p;
+  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
+  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
+  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
+  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
+  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
+  p.h_step_m = 0.4, p.vz_max_mps = 2.0;  // a level (0.4 m) in one step, exactly
+  if (levels) p.h_min_m = 1.3, p.h_max_m = 4.1;  // 8 levels
+  return p;
+}
+
+std::vector<ViewPreference> hallPrefs() {
+  ViewPreference w;
+  w.l0_m = 4.5, w.alpha0_rad = -90 * M_PI / 180, w.h0_m = 1.7, w.w5 = 1.0;
+  return {w};
+}
+
+CameraPlan planHall(const SightIndex& s, const std::vector<TargetState>& t, const ObserverParams& p) {
+  CameraRequest r;
+  r.kind = PlannerKind::Optimal, r.sight = &s, r.target = &t, r.params = p, r.prefs = hallPrefs();
+  return planCamera(r);
+}
+
+TEST(Smoothing, APlanWithHeightLevelsIsSmoothedAndStaysLegalIn3d) {
+  const Hall hall;
+  const ObserverParams p = hallParams(true);
+  SightIndex s(hall.sight, p.camera_radius_m);
+  s.setColumns(&hall.columns, 1.3, 1.7);
+  const CameraPlan raw = planHall(s, hall.target, p);
+  ASSERT_TRUE(raw.found) << raw.message;
+  CameraPlan smooth = raw;
+  SmoothingParams sp;
+  const SmoothingReport rep = smoothCameraPath(smooth, s, hall.target, p, hallPrefs(), sp);
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  // The audit the pipeline runs: every step's body and lines of sight in the columns at its
+  // own height, every move within v_max and vz_max.
+  CameraPlan audited = smooth;
+  auditCameraPlanInColumns(s, hall.target, p, audited);
+  EXPECT_EQ(audited.occluded_steps, 0);
+  EXPECT_EQ(audited.vmax_violations, 0);
+  const double dt = p.dt_s, climb = stepLimit_m(p.vz_max_mps, dt), r = p.camera_radius_m;
+  const CTSpace ct = makeCTSpace(1, p);
+  bool between_level = false;
+  double raw_vaccel = 0;
+  for (std::size_t k = 0; k < smooth.steps.size(); ++k) {
+    const CameraStep& c = smooth.steps[k];
+    ASSERT_TRUE(std::isfinite(c.h_m)) << k;
+    EXPECT_GE(c.h_m, p.h_min_m) << k;
+    EXPECT_LE(c.h_m, p.h_max_m) << k;
+    EXPECT_LE(std::fabs(c.h_m - ct.hOf(c.h)), 0.5 * p.h_step_m + 1e-12) << k;  // h: the nearest level
+    between_level |= std::fabs(c.h_m - ct.hOf(c.h)) > 0.01;
+    if (k == 0) continue;
+    const CameraStep& b = smooth.steps[k - 1];
+    EXPECT_TRUE(climbWithinLimit(c.h_m - b.h_m, climb)) << "move " << k << ": dh " << c.h_m - b.h_m;
+    // The straight 3D move's sweep in the columns (what audit3d certifies against the model).
+    const double d = std::hypot(c.u_m - b.u_m, c.v_m - b.v_m), R = std::sqrt(r * r + d * d / 4);
+    const double lo = hall.columns.floor_y_m + std::min(b.h_m, c.h_m) - r, hi = hall.columns.floor_y_m + std::max(b.h_m, c.h_m) + r;
+    EXPECT_TRUE(bodyFree(hall.columns, b.u_m, -b.v_m, R, lo, hi) && bodyFree(hall.columns, c.u_m, -c.v_m, R, lo, hi))
+        << "move " << k;
+    // The positions between the steps as the frames interpolate them (h linearly), unless
+    // both steps are the plan's own and so is the failure.
+    for (int q = 1; q <= sp.samples_per_step; ++q) {
+      const double f = double(q) / (sp.samples_per_step + 1);
+      double u, v, gu, gv;
+      between(hall.target, smooth.steps, static_cast<int>(k), f, u, v, gu, gv);
+      const double h = b.h_m + (c.h_m - b.h_m) * f;
+      const bool ok = s.bodyFree3d(u, v, h) && s.sight3d(u, v, h, gu, gv);
+      double ru, rv, rgu, rgv;
+      between(hall.target, raw.steps, static_cast<int>(k), f, ru, rv, rgu, rgv);
+      const double rh = raw.steps[k - 1].h_m + (raw.steps[k].h_m - raw.steps[k - 1].h_m) * f;
+      const bool own = c.u_m == raw.steps[k].u_m && b.u_m == raw.steps[k - 1].u_m && c.h_m == raw.steps[k].h_m &&
+                       b.h_m == raw.steps[k - 1].h_m;
+      const bool raw_ok = s.bodyFree3d(ru, rv, rh) && s.sight3d(ru, rv, rh, rgu, rgv);
+      EXPECT_TRUE(ok || (own && !raw_ok)) << "move " << k << " at " << f;
+    }
+    if (k + 1 < raw.steps.size())
+      raw_vaccel = std::max(raw_vaccel, std::fabs(raw.steps[k + 1].h_m - 2 * raw.steps[k].h_m + raw.steps[k - 1].h_m) / (dt * dt));
+  }
+  if (std::getenv("SMOOTH_DEBUG"))
+    for (std::size_t k = 0; k < smooth.steps.size(); ++k)
+      std::printf("%zu g %.2f raw l %.2f a %.0f h %.2f | sm l %.2f a %.0f h %.3f u %.2f v %.2f %s\n", k, hall.target[k].u_m, raw.steps[k].l_m,
+                  raw.steps[k].alpha_rad * 180 / M_PI, raw.steps[k].h_m, smooth.steps[k].l_m, smooth.steps[k].alpha_rad * 180 / M_PI,
+                  smooth.steps[k].h_m, smooth.steps[k].u_m, smooth.steps[k].v_m,
+                  std::find(rep.pinned.begin(), rep.pinned.end(), int(k)) != rep.pinned.end() ? "PIN" : "");
+  // Heights between levels (continuous), and the vertical limits held: speed within vz_max
+  // and acceleration within max_accel, exactly at the limit allowed.
+  EXPECT_TRUE(between_level);
+  const CameraMotion m = cameraMotion(smooth.steps, hall.target, dt), m_raw = cameraMotion(raw.steps, hall.target, dt);
+  EXPECT_GT(m_raw.vertical_accel_max_mps2, sp.max_accel_mps2);  // the plan's level changes: a level a step
+  EXPECT_EQ(m_raw.vertical_accel_max_mps2, raw_vaccel);
+  EXPECT_LE(m.vertical_speed_max_mps, p.vz_max_mps + 1e-9 / dt);  // stepLimit_m's tolerance
+  EXPECT_LE(m.vertical_accel_max_mps2, sp.max_accel_mps2);
+  EXPECT_EQ(rep.vertical_over_steps, 0);
+  EXPECT_EQ(rep.vertical_accel_max_mps2, m.vertical_accel_max_mps2);
+  EXPECT_EQ(rep.vertical_speed_max_mps, m.vertical_speed_max_mps);
+  EXPECT_LT(m.accel_max_mps2, m_raw.accel_max_mps2);
+  // The cost is summed again over the smoothed steps, the height term included.
+  CameraPlan resummed = smooth;
+  sumCameraCost(resummed, hallPrefs(), p);
+  EXPECT_EQ(resummed.cost.total, smooth.cost.total);
+  EXPECT_GT(smooth.cost.f5, 0.0);
+  std::printf("[ hall with levels ] cost %.3f -> %.3f (f5 %.3f -> %.3f); vertical accel max %.2f -> %.2f m/s2, speed max "
+              "%.2f -> %.2f m/s; horizontal accel max %.2f -> %.2f m/s2; %d pinned, %d rounds\n",
+              raw.cost.total, smooth.cost.total, raw.cost.f5, smooth.cost.f5, m_raw.vertical_accel_max_mps2,
+              m.vertical_accel_max_mps2, m_raw.vertical_speed_max_mps, m.vertical_speed_max_mps, m_raw.accel_max_mps2,
+              m.accel_max_mps2, rep.pinned_steps, rep.rounds);
+}
+
+TEST(Smoothing, APlanAtOneHeightIsSmoothedAsWithoutColumns) {
+  // One level: the smoother keeps the height and checks in the 2D sight layout, whether or
+  // not the index has height columns (they are for levels only).
+  const Hall hall;
+  ObserverParams p = hallParams(false);
+  p.start_alpha_rad = M_PI / 2;  // on the guide's near side of the wall: at 1.7 m it cannot start behind it
+  SightIndex flat(hall.sight, p.camera_radius_m), with(hall.sight, p.camera_radius_m);
+  with.setColumns(&hall.columns, 1.3, 1.7);
+  const CameraPlan raw = planHall(flat, hall.target, p);
+  ASSERT_TRUE(raw.found) << raw.message;
+  CameraPlan a = raw, b = raw;
+  const SmoothingReport ra = smoothCameraPath(a, flat, hall.target, p, hallPrefs(), SmoothingParams{});
+  const SmoothingReport rb = smoothCameraPath(b, with, hall.target, p, hallPrefs(), SmoothingParams{});
+  ASSERT_TRUE(ra.smoothed && rb.smoothed) << ra.message << rb.message;
+  EXPECT_EQ(ra.rounds, rb.rounds);
+  EXPECT_EQ(ra.vertical_accel_max_mps2, 0.0);
+  EXPECT_EQ(a.cost.total, b.cost.total);
+  for (std::size_t k = 0; k < a.steps.size(); ++k) {
+    EXPECT_EQ(a.steps[k].u_m, b.steps[k].u_m) << k;
+    EXPECT_EQ(a.steps[k].v_m, b.steps[k].v_m) << k;
+    EXPECT_EQ(a.steps[k].h_m, 1.7) << k;
+    EXPECT_EQ(b.steps[k].h_m, 1.7) << k;
+    EXPECT_EQ(a.steps[k].h, 0) << k;
+  }
+  std::string why;
+  EXPECT_EQ(checkPath(flat, hall.target, p, raw, a, 4, &why), 0) << why;
+}
+
+TEST(Smoothing, LevelsWithoutHeightColumnsAreLeftAsTheyAre) {
+  const Hall hall;
+  const ObserverParams p = hallParams(true);
+  SightIndex with(hall.sight, p.camera_radius_m), flat(hall.sight, p.camera_radius_m);
+  with.setColumns(&hall.columns, 1.3, 1.7);
+  CameraPlan plan = planHall(with, hall.target, p);
+  ASSERT_TRUE(plan.found);
+  const CameraPlan before = plan;
+  const SmoothingReport r = smoothCameraPath(plan, flat, hall.target, p, hallPrefs(), SmoothingParams{});
+  EXPECT_FALSE(r.smoothed);
+  EXPECT_NE(r.message.find("height columns"), std::string::npos) << r.message;
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(plan.steps[k].h_m, before.steps[k].h_m);
 }
 
 }  // namespace

@@ -24,6 +24,24 @@
 // kept only when every step, move (v_max) and frame position of it passes the same checks
 // (and the exact audit), its largest acceleration is lower and it has no more reversals;
 // else the stretch stays as it was. So every guarantee above holds either way.
+//
+// With height levels (CT''(t, l, α, h), the sight index with height columns) the camera's
+// height is a third axis, smoothed the same way (its own banded problem with the same
+// weights per step: tracking the plan's height, as stiff as equation (1)'s w5 term against
+// w2 and w3; acceleration; jerk; and the change of height, which f4 counts as motion), and
+// continuous: a step's h_m need not be a level (h is the nearest level). Every check is
+// then the 3D one the planners and auditCameraPlanInColumns use: a step's body
+// (SightIndex::bodyFree3d at its height) and its lines of sight to the guide's chest and head
+// (sight3d); a move within v_max horizontally and vz_max vertically, and its straight 3D
+// sweep free (both ends' bodies free with the move radius sqrt(r² + (d/2)²), d the move's
+// horizontal length, over [min h − r, max h + r]: the volume the body sweeps lies inside);
+// the positions between steps at the height interpolated linearly, as the frames are. The
+// vertical axis is held to the same max_accel_mps2 and max_jerk_mps3 as the horizontal
+// (on its own second and third differences), by the same means: smoothed harder where it
+// is over, and stretches over it solved again. Like the horizontal aim this is not a hard
+// bound where steps are pinned to the plan (whose level changes are jumps of one level in
+// one step); SmoothingReport counts the steps still over it. The ObstacleAudit (2D outlines
+// of one height) is not used with levels: audit3d checks the model's triangles afterwards.
 #include <vector>
 
 #include "tourgen/observer/observer.h"
@@ -69,6 +87,9 @@ struct CameraMotion {
   /// than kReversalSpeed.
   int reversals = 0;
   double yaw_rate_max_dps = 0, yaw_accel_max_dps2 = 0;
+  /// The camera's height h_m: the largest vertical speed [m/s] and acceleration [m/s²]
+  /// (0 at one height; steps whose h_m is not finite are skipped).
+  double vertical_speed_max_mps = 0, vertical_accel_max_mps2 = 0;
 };
 constexpr double kReversalSpeedMps = 0.05;
 
@@ -84,14 +105,21 @@ struct SmoothingReport {
   int harder_steps = 0;    ///< steps smoothed harder for the acceleration or jerk aimed at
   int pushed_steps = 0;    ///< steps pushed away from an obstacle or a range limit in stretches solved again (kept)
   int exact_pinned = 0;    ///< of pinned_steps: pinned because the exact audit refused them
+  /// With height levels: the steps whose vertical acceleration is still over max_accel_mps2
+  /// (near pins to the plan's level changes), and the largest vertical speed [m/s] and
+  /// acceleration [m/s²] of the result (0 with one height).
+  int vertical_over_steps = 0;
+  double vertical_speed_max_mps = 0, vertical_accel_max_mps2 = 0;
   std::vector<int> pinned; ///< the pinned steps, in order (the start is the first)
   double seconds = 0;
 };
 
 /// Smooths a found plan in place (best-first, optimal, or an executed path): the steps get
-/// continuous l, α, u, v (i, j the nearest CT'' cell; the start stays where it was) and the
-/// cost is summed again. sight: the index the plan was made with; exact: optional. A plan
-/// that is not found, or the reactive planner's (not legal to begin with), is left as it is.
+/// continuous l, α, u, v and, with height levels, h_m (i, j, h the nearest CT'' cell; the
+/// start stays where it was) and the cost is summed again. sight: the index the plan was
+/// made with (with levels it must have its height columns, else the plan is left as it is);
+/// exact: optional, not used with levels. A plan that is not found, or the reactive
+/// planner's (not legal to begin with), is left as it is.
 SmoothingReport smoothCameraPath(CameraPlan& plan, const SightIndex& sight, const std::vector<TargetState>& target,
                                  const ObserverParams& p, const std::vector<ViewPreference>& prefs,
                                  const SmoothingParams& sp, const ObstacleAudit* exact = nullptr);
