@@ -545,6 +545,55 @@ CameraPlan planHall(const SightIndex& s, const std::vector<TargetState>& t, cons
   return planCamera(r);
 }
 
+/// The test's own check of a smoothed path with heights, in the height columns: every step's
+/// height inside CT''s range with h its nearest level, its body and lines of sight legal at
+/// its height; every move within vz_max, its straight 3D sweep free (both ends' bodies with
+/// the radius sqrt(r² + (d/2)²) over the move's heights), and `samples` positions inside it
+/// as the frames interpolate them (h linearly) legal, unless both steps are the plan's own and
+/// so is the failure. Returns the failures (0: legal); first: the first one.
+int checkPath3d(const SightIndex& s, const std::vector<TargetState>& target, const ObserverParams& p,
+                const CameraPlan& raw, const CameraPlan& smooth, int samples, std::string* first = nullptr) {
+  int failures = 0;
+  auto fail = [&](const std::string& why) {
+    if (failures++ == 0 && first) *first = why;
+  };
+  const HeightColumns& cols = *s.columns();
+  const CTSpace ct = makeCTSpace(1, p);
+  const double climb = stepLimit_m(p.vz_max_mps, p.dt_s), r = p.camera_radius_m;
+  auto legal = [&](double u, double v, double h, double gu, double gv) {
+    return s.bodyFree3d(u, v, h) && s.sight3d(u, v, h, gu, gv);
+  };
+  const std::vector<CameraStep>& c = smooth.steps;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::string at = "step " + std::to_string(k);
+    // CT''s heights: its range, or its levels (the top one h_min + (n - 1) h_step may round past h_max).
+    if (!(c[k].h_m >= std::min(p.h_min_m, ct.hOf(0)) && c[k].h_m <= std::max(p.h_max_m, ct.hOf(ct.n_h - 1))))
+      fail(at + ": height out of range");
+    if (std::fabs(c[k].h_m - ct.hOf(c[k].h)) > 0.5 * p.h_step_m + 1e-12) fail(at + ": h not the nearest level");
+    if (!legal(c[k].u_m, c[k].v_m, c[k].h_m, target[k].u_m, target[k].v_m)) fail(at + ": not legal in 3D");
+    if (k == 0) continue;
+    const CameraStep& b = c[k - 1];
+    if (!climbWithinLimit(c[k].h_m - b.h_m, climb)) fail(at + ": faster than vz_max");
+    const double d = std::hypot(c[k].u_m - b.u_m, c[k].v_m - b.v_m), R = std::sqrt(r * r + d * d / 4);
+    const double lo = cols.floor_y_m + std::min(b.h_m, c[k].h_m) - r, hi = cols.floor_y_m + std::max(b.h_m, c[k].h_m) + r;
+    if (!bodyFree(cols, b.u_m, -b.v_m, R, lo, hi) || !bodyFree(cols, c[k].u_m, -c[k].v_m, R, lo, hi))
+      fail(at + ": the move's sweep meets the columns");
+    const bool own = c[k].u_m == raw.steps[k].u_m && b.u_m == raw.steps[k - 1].u_m && c[k].h_m == raw.steps[k].h_m &&
+                     b.h_m == raw.steps[k - 1].h_m;
+    for (int q = 1; q <= samples; ++q) {
+      const double f = double(q) / (samples + 1);
+      double u, v, gu, gv, ru, rv, rgu, rgv;
+      between(target, c, static_cast<int>(k), f, u, v, gu, gv);
+      between(target, raw.steps, static_cast<int>(k), f, ru, rv, rgu, rgv);
+      const double h = b.h_m + (c[k].h_m - b.h_m) * f;
+      const double rh = raw.steps[k - 1].h_m + (raw.steps[k].h_m - raw.steps[k - 1].h_m) * f;
+      if (!legal(u, v, h, gu, gv) && !(own && !legal(ru, rv, rh, rgu, rgv)))
+        fail(at + ": not legal between steps at fraction " + std::to_string(f));
+    }
+  }
+  return failures;
+}
+
 TEST(Smoothing, APlanWithHeightLevelsIsSmoothedAndStaysLegalIn3d) {
   const Hall hall;
   const ObserverParams p = hallParams(true);
@@ -562,57 +611,24 @@ TEST(Smoothing, APlanWithHeightLevelsIsSmoothedAndStaysLegalIn3d) {
   auditCameraPlanInColumns(s, hall.target, p, audited);
   EXPECT_EQ(audited.occluded_steps, 0);
   EXPECT_EQ(audited.vmax_violations, 0);
-  const double dt = p.dt_s, climb = stepLimit_m(p.vz_max_mps, dt), r = p.camera_radius_m;
+  std::string why;
+  EXPECT_EQ(checkPath3d(s, hall.target, p, raw, smooth, sp.samples_per_step, &why), 0) << why;
+  const double dt = p.dt_s;
   const CTSpace ct = makeCTSpace(1, p);
   bool between_level = false;
   double raw_vaccel = 0;
   for (std::size_t k = 0; k < smooth.steps.size(); ++k) {
-    const CameraStep& c = smooth.steps[k];
-    ASSERT_TRUE(std::isfinite(c.h_m)) << k;
-    EXPECT_GE(c.h_m, p.h_min_m) << k;
-    EXPECT_LE(c.h_m, p.h_max_m) << k;
-    EXPECT_LE(std::fabs(c.h_m - ct.hOf(c.h)), 0.5 * p.h_step_m + 1e-12) << k;  // h: the nearest level
-    between_level |= std::fabs(c.h_m - ct.hOf(c.h)) > 0.01;
-    if (k == 0) continue;
-    const CameraStep& b = smooth.steps[k - 1];
-    EXPECT_TRUE(climbWithinLimit(c.h_m - b.h_m, climb)) << "move " << k << ": dh " << c.h_m - b.h_m;
-    // The straight 3D move's sweep in the columns (what audit3d certifies against the model).
-    const double d = std::hypot(c.u_m - b.u_m, c.v_m - b.v_m), R = std::sqrt(r * r + d * d / 4);
-    const double lo = hall.columns.floor_y_m + std::min(b.h_m, c.h_m) - r, hi = hall.columns.floor_y_m + std::max(b.h_m, c.h_m) + r;
-    EXPECT_TRUE(bodyFree(hall.columns, b.u_m, -b.v_m, R, lo, hi) && bodyFree(hall.columns, c.u_m, -c.v_m, R, lo, hi))
-        << "move " << k;
-    // The positions between the steps as the frames interpolate them (h linearly), unless
-    // both steps are the plan's own and so is the failure.
-    for (int q = 1; q <= sp.samples_per_step; ++q) {
-      const double f = double(q) / (sp.samples_per_step + 1);
-      double u, v, gu, gv;
-      between(hall.target, smooth.steps, static_cast<int>(k), f, u, v, gu, gv);
-      const double h = b.h_m + (c.h_m - b.h_m) * f;
-      const bool ok = s.bodyFree3d(u, v, h) && s.sight3d(u, v, h, gu, gv);
-      double ru, rv, rgu, rgv;
-      between(hall.target, raw.steps, static_cast<int>(k), f, ru, rv, rgu, rgv);
-      const double rh = raw.steps[k - 1].h_m + (raw.steps[k].h_m - raw.steps[k - 1].h_m) * f;
-      const bool own = c.u_m == raw.steps[k].u_m && b.u_m == raw.steps[k - 1].u_m && c.h_m == raw.steps[k].h_m &&
-                       b.h_m == raw.steps[k - 1].h_m;
-      const bool raw_ok = s.bodyFree3d(ru, rv, rh) && s.sight3d(ru, rv, rh, rgu, rgv);
-      EXPECT_TRUE(ok || (own && !raw_ok)) << "move " << k << " at " << f;
-    }
-    if (k + 1 < raw.steps.size())
+    between_level |= std::fabs(smooth.steps[k].h_m - ct.hOf(smooth.steps[k].h)) > 0.01;
+    if (k > 0 && k + 1 < raw.steps.size())
       raw_vaccel = std::max(raw_vaccel, std::fabs(raw.steps[k + 1].h_m - 2 * raw.steps[k].h_m + raw.steps[k - 1].h_m) / (dt * dt));
   }
-  if (std::getenv("SMOOTH_DEBUG"))
-    for (std::size_t k = 0; k < smooth.steps.size(); ++k)
-      std::printf("%zu g %.2f raw l %.2f a %.0f h %.2f | sm l %.2f a %.0f h %.3f u %.2f v %.2f %s\n", k, hall.target[k].u_m, raw.steps[k].l_m,
-                  raw.steps[k].alpha_rad * 180 / M_PI, raw.steps[k].h_m, smooth.steps[k].l_m, smooth.steps[k].alpha_rad * 180 / M_PI,
-                  smooth.steps[k].h_m, smooth.steps[k].u_m, smooth.steps[k].v_m,
-                  std::find(rep.pinned.begin(), rep.pinned.end(), int(k)) != rep.pinned.end() ? "PIN" : "");
   // Heights between levels (continuous), and the vertical limits held: speed within vz_max
   // and acceleration within max_accel, exactly at the limit allowed.
   EXPECT_TRUE(between_level);
   const CameraMotion m = cameraMotion(smooth.steps, hall.target, dt), m_raw = cameraMotion(raw.steps, hall.target, dt);
   EXPECT_GT(m_raw.vertical_accel_max_mps2, sp.max_accel_mps2);  // the plan's level changes: a level a step
   EXPECT_EQ(m_raw.vertical_accel_max_mps2, raw_vaccel);
-  EXPECT_LE(m.vertical_speed_max_mps, p.vz_max_mps + 1e-9 / dt);  // stepLimit_m's tolerance
+  EXPECT_LE(m.vertical_speed_max_mps, stepLimit_m(p.vz_max_mps, dt) / dt);
   EXPECT_LE(m.vertical_accel_max_mps2, sp.max_accel_mps2);
   EXPECT_EQ(rep.vertical_over_steps, 0);
   EXPECT_EQ(rep.vertical_accel_max_mps2, m.vertical_accel_max_mps2);
@@ -628,6 +644,63 @@ TEST(Smoothing, APlanWithHeightLevelsIsSmoothedAndStaysLegalIn3d) {
               raw.cost.total, smooth.cost.total, raw.cost.f5, smooth.cost.f5, m_raw.vertical_accel_max_mps2,
               m.vertical_accel_max_mps2, m_raw.vertical_speed_max_mps, m.vertical_speed_max_mps, m_raw.accel_max_mps2,
               m.accel_max_mps2, rep.pinned_steps, rep.rounds);
+}
+
+TEST(Smoothing, RandomHallsWithLevelsStayLegalIn3d) {
+  // The hall's wall and beam and three random boxes (on the floor or overhead), a guide
+  // walking a gentle curve, random preferences and start: every smoothed plan passes the
+  // columns' audit and the test's own 3D checks between its steps.
+  std::mt19937 rng(34);
+  std::uniform_real_distribution<double> U(0, 1);
+  auto in = [&](double a, double b) { return a + (b - a) * U(rng); };
+  int smoothed = 0, pinned = 0, over = 0;
+  double worst_vaccel = 0;
+  constexpr int kInstances = 24;
+  for (int n = 0; n < kInstances; ++n) {
+    Hall hall;
+    for (int b = 0; b < 3; ++b) {
+      const double u = in(-9, 9), v = in(-6, 6), su = in(0.4, 2.0), sv = in(0.4, 2.0);
+      const bool overhead = U(rng) < 0.5;
+      const double y0 = overhead ? in(2.2, 3.2) : 0.0, y1 = overhead ? y0 + in(0.3, 0.6) : in(0.8, 2.6);
+      test::addBox(hall.scene, "Box", {float(u - su / 2), float(y0), float(-v - sv / 2)},
+                   {float(u + su / 2), float(y1), float(-v + sv / 2)});
+    }
+    Diagnostics diag;
+    auto cols = buildHeightColumns(hall.scene, hall.sight, 0.0, HeightColumnsOptions{}, diag);
+    ASSERT_TRUE(cols);
+    hall.columns = std::move(*cols);
+    hall.target.clear();
+    double gu = in(-8, 8), gv = in(-5, 5), heading = in(-M_PI, M_PI);
+    const double turn = in(-0.05, 0.05);
+    for (int k = 0; k < 40; ++k, heading += turn) {
+      hall.target.push_back({gu, gv, heading});
+      gu = std::clamp(gu + 0.2 * std::cos(heading), -10.0, 10.0), gv = std::clamp(gv + 0.2 * std::sin(heading), -6.0, 6.0);
+    }
+    ObserverParams p = hallParams(true);
+    p.start_l_m = in(2, 5), p.start_alpha_rad = in(-M_PI / 2, M_PI / 2), p.start_h_m = in(1.3, 4.1);
+    ViewPreference w;
+    w.l0_m = in(2.5, 5), w.alpha0_rad = in(-M_PI / 2, M_PI / 2), w.h0_m = in(1.5, 3.5), w.w5 = in(0.3, 1);
+    SightIndex s(hall.sight, p.camera_radius_m);
+    s.setColumns(&hall.columns, 1.3, 1.7);
+    CameraRequest r;
+    r.kind = PlannerKind::Optimal, r.sight = &s, r.target = &hall.target, r.params = p, r.prefs = {w};
+    const CameraPlan raw = planCamera(r);
+    if (!raw.found) continue;
+    CameraPlan smooth = raw;
+    const SmoothingReport rep = smoothCameraPath(smooth, s, hall.target, p, {w}, SmoothingParams{});
+    ASSERT_TRUE(rep.smoothed) << n << ": " << rep.message;
+    CameraPlan audited = smooth;
+    auditCameraPlanInColumns(s, hall.target, p, audited);
+    EXPECT_EQ(audited.occluded_steps, 0) << n;
+    EXPECT_EQ(audited.vmax_violations, 0) << n;
+    std::string why;
+    EXPECT_EQ(checkPath3d(s, hall.target, p, raw, smooth, SmoothingParams{}.samples_per_step, &why), 0) << n << ": " << why;
+    ++smoothed, pinned += rep.pinned_steps, over += rep.vertical_over_steps;
+    worst_vaccel = std::max(worst_vaccel, rep.vertical_accel_max_mps2);
+  }
+  EXPECT_GE(smoothed, kInstances / 3);  // the others have no path (a guide inside a box, or no legal start)
+  std::printf("[ random halls ] %d of %d planned and smoothed; %d steps pinned, %d over the vertical aim, vertical "
+              "accel max %.2f m/s2\n", smoothed, kInstances, pinned, over, worst_vaccel);
 }
 
 TEST(Smoothing, APlanAtOneHeightIsSmoothedAsWithoutColumns) {
