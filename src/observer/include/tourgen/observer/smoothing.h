@@ -35,12 +35,17 @@
 // (sight3d); a move within v_max horizontally and vz_max vertically, and its straight 3D
 // sweep free (both ends' bodies free with the move radius sqrt(r² + (d/2)²), d the move's
 // horizontal length, over [min h − r, max h + r]: the volume the body sweeps lies inside);
-// the positions between steps at the height interpolated linearly, as the frames are. The
-// vertical axis is held to the same max_accel_mps2 and max_jerk_mps3 as the horizontal
-// (on its own second and third differences), by the same means: smoothed harder where it
-// is over, and stretches over it solved again. Like the horizontal aim this is not a hard
-// bound where steps are pinned to the plan (whose level changes are jumps of one level in
-// one step); SmoothingReport counts the steps still over it. The ObstacleAudit (2D outlines
+// the positions between steps at the height interpolated linearly, as the frames are. A
+// failure that another height clears is first met by moving the height alone (a step that is
+// not legal at its height tracks the nearest legal height at its position; a frame, the
+// heights of its move's ends shifted that way; a climb over vz_max, its ends' heights brought
+// within reach of each other), a bounded number of times per step, before the position is
+// pulled back towards the plan as above. The vertical axis is held to the same
+// max_accel_mps2 and max_jerk_mps3 as the horizontal (on its own second and third
+// differences), by the same means: smoothed harder where it is over, and stretches over it
+// solved again. Like the horizontal aim this is not a hard bound where steps are pinned to
+// the plan (whose level changes are jumps of one level in one step); SmoothingReport counts
+// the steps still over it. The ObstacleAudit (2D outlines
 // of one height) is not used with levels: audit3d checks the model's triangles afterwards.
 #include <vector>
 
@@ -50,9 +55,10 @@ namespace tourgen {
 
 struct SmoothingParams {
   /// Acceleration aimed at [m/s²]: where the smoothed path exceeds it, it is smoothed harder,
-  /// as far as the checks allow [Limit: > 0].
+  /// as far as the checks allow; with height levels the vertical acceleration is held to it
+  /// too, on its own [Limit: > 0].
   double max_accel_mps2 = 3.0;
-  /// Jerk aimed at [m/s³], the same way [Limit: > 0].
+  /// Jerk aimed at [m/s³], the same way (with levels, the vertical jerk too) [Limit: > 0].
   double max_jerk_mps3 = 30.0;
   /// The time scale [s] of the motion that is damped: wiggles much faster than this go,
   /// the guide's own turns (slower) stay [Limit: 0.05..10].
