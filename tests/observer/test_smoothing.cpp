@@ -2,7 +2,8 @@
 // audit and the test's own checks of every step, move and position between steps; a path
 // with nothing to smooth comes back as it was (the solver's exactness); a zigzag is damped;
 // a door the camera must thread degrades to the plan there and stays legal; the motion
-// figures on paths whose figures are known; the look direction stays in the frame.
+// figures on paths whose figures are known; the look direction stays in the frame; a plan
+// with height levels over a hall is smoothed in 3D and stays legal in the height columns.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +12,9 @@
 #include <random>
 #include <vector>
 
+#include "layout/synthetic.h"
 #include "tourgen/layout/audit.h"
+#include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/observer.h"
 #include "tourgen/observer/smoothing.h"
 #include "tourgen/observer/speed_limit.h"
@@ -490,6 +493,256 @@ TEST(Smoothing, PlansItCannotSmoothAreLeftAsTheyAre) {
   EXPECT_FALSE(r.smoothed);
   EXPECT_NE(r.message.find("limits"), std::string::npos);
   for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(plan.steps[k].u_m, before.steps[k].u_m);
+}
+
+/// A 24 x 16 m hall (as test_heights.cpp's): a low wall 1.8 m high along x at z = 0, an
+/// overhead beam (y 2.8..3.2) over z −3..−2 on the wall's far side. The guide walks along
+/// v = −2 at 1 m/s from u = −5 to 11; the preferred camera (α0 = −90°, l0 = 4.5 m, h0 1.7)
+/// stands behind the wall, under the beam: the plan starts over the beam and comes down to
+/// h0 past the beam's end (u 7), one level a step.
+struct Hall {
+  Scene scene;
+  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
+  HeightColumns columns;
+  std::vector<TargetState> target;
+  Hall() {
+    test::addFloor(scene, -12, -8, 12, 8);
+    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
+    test::addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
+    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
+    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
+    block(sight, 60, 78, 179, 81);  // the wall in the band
+    Diagnostics diag;
+    auto c = buildHeightColumns(scene, sight, 0.0, HeightColumnsOptions{}, diag);
+    EXPECT_TRUE(c);
+    if (c) columns = std::move(*c);
+    for (int k = 0; k <= 80; ++k) target.push_back({-5.0 + 0.2 * k, -2.0, 0.0});
+  }
+};
+
+ObserverParams hallParams(bool levels) {
+  constexpr double kDeg = M_PI / 180;
+  ObserverParams p;
+  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
+  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
+  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
+  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
+  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
+  p.h_step_m = 0.4, p.vz_max_mps = 2.0;  // a level (0.4 m) in one step, exactly
+  if (levels) p.h_min_m = 1.3, p.h_max_m = 4.1;  // 8 levels
+  return p;
+}
+
+std::vector<ViewPreference> hallPrefs() {
+  ViewPreference w;
+  w.l0_m = 4.5, w.alpha0_rad = -90 * M_PI / 180, w.h0_m = 1.7, w.w5 = 1.0;
+  return {w};
+}
+
+CameraPlan planHall(const SightIndex& s, const std::vector<TargetState>& t, const ObserverParams& p) {
+  CameraRequest r;
+  r.kind = PlannerKind::Optimal, r.sight = &s, r.target = &t, r.params = p, r.prefs = hallPrefs();
+  return planCamera(r);
+}
+
+/// The test's own check of a smoothed path with heights, in the height columns: every step's
+/// height inside CT''s range with h its nearest level, its body and lines of sight legal at
+/// its height; every move within vz_max, its straight 3D sweep free (both ends' bodies with
+/// the radius sqrt(r² + (d/2)²) over the move's heights), and `samples` positions inside it
+/// as the frames interpolate them (h linearly) legal, unless both steps are the plan's own and
+/// so is the failure. Returns the failures (0: legal); first: the first one.
+int checkPath3d(const SightIndex& s, const std::vector<TargetState>& target, const ObserverParams& p,
+                const CameraPlan& raw, const CameraPlan& smooth, int samples, std::string* first = nullptr) {
+  int failures = 0;
+  auto fail = [&](const std::string& why) {
+    if (failures++ == 0 && first) *first = why;
+  };
+  const HeightColumns& cols = *s.columns();
+  const CTSpace ct = makeCTSpace(1, p);
+  const double climb = stepLimit_m(p.vz_max_mps, p.dt_s), r = p.camera_radius_m;
+  auto legal = [&](double u, double v, double h, double gu, double gv) {
+    return s.bodyFree3d(u, v, h) && s.sight3d(u, v, h, gu, gv);
+  };
+  const std::vector<CameraStep>& c = smooth.steps;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::string at = "step " + std::to_string(k);
+    // CT''s heights: its range, or its levels (the top one h_min + (n - 1) h_step may round past h_max).
+    if (!(c[k].h_m >= std::min(p.h_min_m, ct.hOf(0)) && c[k].h_m <= std::max(p.h_max_m, ct.hOf(ct.n_h - 1))))
+      fail(at + ": height out of range");
+    if (std::fabs(c[k].h_m - ct.hOf(c[k].h)) > 0.5 * p.h_step_m + 1e-12) fail(at + ": h not the nearest level");
+    if (!legal(c[k].u_m, c[k].v_m, c[k].h_m, target[k].u_m, target[k].v_m)) fail(at + ": not legal in 3D");
+    if (k == 0) continue;
+    const CameraStep& b = c[k - 1];
+    if (!climbWithinLimit(c[k].h_m - b.h_m, climb)) fail(at + ": faster than vz_max");
+    const double d = std::hypot(c[k].u_m - b.u_m, c[k].v_m - b.v_m), R = std::sqrt(r * r + d * d / 4);
+    const double lo = cols.floor_y_m + std::min(b.h_m, c[k].h_m) - r, hi = cols.floor_y_m + std::max(b.h_m, c[k].h_m) + r;
+    if (!bodyFree(cols, b.u_m, -b.v_m, R, lo, hi) || !bodyFree(cols, c[k].u_m, -c[k].v_m, R, lo, hi))
+      fail(at + ": the move's sweep meets the columns");
+    const bool own = c[k].u_m == raw.steps[k].u_m && b.u_m == raw.steps[k - 1].u_m && c[k].h_m == raw.steps[k].h_m &&
+                     b.h_m == raw.steps[k - 1].h_m;
+    for (int q = 1; q <= samples; ++q) {
+      const double f = double(q) / (samples + 1);
+      double u, v, gu, gv, ru, rv, rgu, rgv;
+      between(target, c, static_cast<int>(k), f, u, v, gu, gv);
+      between(target, raw.steps, static_cast<int>(k), f, ru, rv, rgu, rgv);
+      const double h = b.h_m + (c[k].h_m - b.h_m) * f;
+      const double rh = raw.steps[k - 1].h_m + (raw.steps[k].h_m - raw.steps[k - 1].h_m) * f;
+      if (!legal(u, v, h, gu, gv) && !(own && !legal(ru, rv, rh, rgu, rgv)))
+        fail(at + ": not legal between steps at fraction " + std::to_string(f));
+    }
+  }
+  return failures;
+}
+
+TEST(Smoothing, APlanWithHeightLevelsIsSmoothedAndStaysLegalIn3d) {
+  const Hall hall;
+  const ObserverParams p = hallParams(true);
+  SightIndex s(hall.sight, p.camera_radius_m);
+  s.setColumns(&hall.columns, 1.3, 1.7);
+  const CameraPlan raw = planHall(s, hall.target, p);
+  ASSERT_TRUE(raw.found) << raw.message;
+  CameraPlan smooth = raw;
+  SmoothingParams sp;
+  const SmoothingReport rep = smoothCameraPath(smooth, s, hall.target, p, hallPrefs(), sp);
+  ASSERT_TRUE(rep.smoothed) << rep.message;
+  // The audit the pipeline runs: every step's body and lines of sight in the columns at its
+  // own height, every move within v_max and vz_max.
+  CameraPlan audited = smooth;
+  auditCameraPlanInColumns(s, hall.target, p, audited);
+  EXPECT_EQ(audited.occluded_steps, 0);
+  EXPECT_EQ(audited.vmax_violations, 0);
+  std::string why;
+  EXPECT_EQ(checkPath3d(s, hall.target, p, raw, smooth, sp.samples_per_step, &why), 0) << why;
+  const double dt = p.dt_s;
+  const CTSpace ct = makeCTSpace(1, p);
+  bool between_level = false;
+  double raw_vaccel = 0;
+  for (std::size_t k = 0; k < smooth.steps.size(); ++k) {
+    between_level |= std::fabs(smooth.steps[k].h_m - ct.hOf(smooth.steps[k].h)) > 0.01;
+    if (k > 0 && k + 1 < raw.steps.size())
+      raw_vaccel = std::max(raw_vaccel, std::fabs(raw.steps[k + 1].h_m - 2 * raw.steps[k].h_m + raw.steps[k - 1].h_m) / (dt * dt));
+  }
+  // Heights between levels (continuous), and the vertical limits held: speed within vz_max
+  // and acceleration within max_accel, exactly at the limit allowed.
+  EXPECT_TRUE(between_level);
+  const CameraMotion m = cameraMotion(smooth.steps, hall.target, dt), m_raw = cameraMotion(raw.steps, hall.target, dt);
+  EXPECT_GT(m_raw.vertical_accel_max_mps2, sp.max_accel_mps2);  // the plan's level changes: a level a step
+  EXPECT_EQ(m_raw.vertical_accel_max_mps2, raw_vaccel);
+  EXPECT_LE(m.vertical_speed_max_mps, stepLimit_m(p.vz_max_mps, dt) / dt);
+  EXPECT_LE(m.vertical_accel_max_mps2, sp.max_accel_mps2);
+  EXPECT_EQ(rep.vertical_over_steps, 0);
+  EXPECT_EQ(rep.vertical_accel_max_mps2, m.vertical_accel_max_mps2);
+  EXPECT_EQ(rep.vertical_speed_max_mps, m.vertical_speed_max_mps);
+  EXPECT_LT(m.accel_max_mps2, m_raw.accel_max_mps2);
+  // The cost is summed again over the smoothed steps, the height term included.
+  CameraPlan resummed = smooth;
+  sumCameraCost(resummed, hallPrefs(), p);
+  EXPECT_EQ(resummed.cost.total, smooth.cost.total);
+  EXPECT_GT(smooth.cost.f5, 0.0);
+  std::printf("[ hall with levels ] cost %.3f -> %.3f (f5 %.3f -> %.3f); vertical accel max %.2f -> %.2f m/s2, speed max "
+              "%.2f -> %.2f m/s; horizontal accel max %.2f -> %.2f m/s2; %d pinned, %d rounds\n",
+              raw.cost.total, smooth.cost.total, raw.cost.f5, smooth.cost.f5, m_raw.vertical_accel_max_mps2,
+              m.vertical_accel_max_mps2, m_raw.vertical_speed_max_mps, m.vertical_speed_max_mps, m_raw.accel_max_mps2,
+              m.accel_max_mps2, rep.pinned_steps, rep.rounds);
+}
+
+TEST(Smoothing, RandomHallsWithLevelsStayLegalIn3d) {
+  // The hall's wall and beam and three random boxes (on the floor or overhead), a guide
+  // walking a gentle curve, random preferences and start: every smoothed plan passes the
+  // columns' audit and the test's own 3D checks between its steps.
+  std::mt19937 rng(34);
+  std::uniform_real_distribution<double> U(0, 1);
+  auto in = [&](double a, double b) { return a + (b - a) * U(rng); };
+  int smoothed = 0, pinned = 0, over = 0;
+  double worst_vaccel = 0;
+  constexpr int kInstances = 24;
+  for (int n = 0; n < kInstances; ++n) {
+    Hall hall;
+    for (int b = 0; b < 3; ++b) {
+      const double u = in(-9, 9), v = in(-6, 6), su = in(0.4, 2.0), sv = in(0.4, 2.0);
+      const bool overhead = U(rng) < 0.5;
+      const double y0 = overhead ? in(2.2, 3.2) : 0.0, y1 = overhead ? y0 + in(0.3, 0.6) : in(0.8, 2.6);
+      test::addBox(hall.scene, "Box", {float(u - su / 2), float(y0), float(-v - sv / 2)},
+                   {float(u + su / 2), float(y1), float(-v + sv / 2)});
+    }
+    Diagnostics diag;
+    auto cols = buildHeightColumns(hall.scene, hall.sight, 0.0, HeightColumnsOptions{}, diag);
+    ASSERT_TRUE(cols);
+    hall.columns = std::move(*cols);
+    hall.target.clear();
+    double gu = in(-8, 8), gv = in(-5, 5), heading = in(-M_PI, M_PI);
+    const double turn = in(-0.05, 0.05);
+    for (int k = 0; k < 40; ++k, heading += turn) {
+      hall.target.push_back({gu, gv, heading});
+      gu = std::clamp(gu + 0.2 * std::cos(heading), -10.0, 10.0), gv = std::clamp(gv + 0.2 * std::sin(heading), -6.0, 6.0);
+    }
+    ObserverParams p = hallParams(true);
+    p.start_l_m = in(2, 5), p.start_alpha_rad = in(-M_PI / 2, M_PI / 2), p.start_h_m = in(1.3, 4.1);
+    ViewPreference w;
+    w.l0_m = in(2.5, 5), w.alpha0_rad = in(-M_PI / 2, M_PI / 2), w.h0_m = in(1.5, 3.5), w.w5 = in(0.3, 1);
+    SightIndex s(hall.sight, p.camera_radius_m);
+    s.setColumns(&hall.columns, 1.3, 1.7);
+    CameraRequest r;
+    r.kind = PlannerKind::Optimal, r.sight = &s, r.target = &hall.target, r.params = p, r.prefs = {w};
+    const CameraPlan raw = planCamera(r);
+    if (!raw.found) continue;
+    CameraPlan smooth = raw;
+    const SmoothingReport rep = smoothCameraPath(smooth, s, hall.target, p, {w}, SmoothingParams{});
+    ASSERT_TRUE(rep.smoothed) << n << ": " << rep.message;
+    CameraPlan audited = smooth;
+    auditCameraPlanInColumns(s, hall.target, p, audited);
+    EXPECT_EQ(audited.occluded_steps, 0) << n;
+    EXPECT_EQ(audited.vmax_violations, 0) << n;
+    std::string why;
+    EXPECT_EQ(checkPath3d(s, hall.target, p, raw, smooth, SmoothingParams{}.samples_per_step, &why), 0) << n << ": " << why;
+    ++smoothed, pinned += rep.pinned_steps, over += rep.vertical_over_steps;
+    worst_vaccel = std::max(worst_vaccel, rep.vertical_accel_max_mps2);
+  }
+  EXPECT_GE(smoothed, kInstances / 3);  // the others have no path (a guide inside a box, or no legal start)
+  std::printf("[ random halls ] %d of %d planned and smoothed; %d steps pinned, %d over the vertical aim, vertical "
+              "accel max %.2f m/s2\n", smoothed, kInstances, pinned, over, worst_vaccel);
+}
+
+TEST(Smoothing, APlanAtOneHeightIsSmoothedAsWithoutColumns) {
+  // One level: the smoother keeps the height and checks in the 2D sight layout, whether or
+  // not the index has height columns (they are for levels only).
+  const Hall hall;
+  ObserverParams p = hallParams(false);
+  p.start_alpha_rad = M_PI / 2;  // on the guide's near side of the wall: at 1.7 m it cannot start behind it
+  SightIndex flat(hall.sight, p.camera_radius_m), with(hall.sight, p.camera_radius_m);
+  with.setColumns(&hall.columns, 1.3, 1.7);
+  const CameraPlan raw = planHall(flat, hall.target, p);
+  ASSERT_TRUE(raw.found) << raw.message;
+  CameraPlan a = raw, b = raw;
+  const SmoothingReport ra = smoothCameraPath(a, flat, hall.target, p, hallPrefs(), SmoothingParams{});
+  const SmoothingReport rb = smoothCameraPath(b, with, hall.target, p, hallPrefs(), SmoothingParams{});
+  ASSERT_TRUE(ra.smoothed && rb.smoothed) << ra.message << rb.message;
+  EXPECT_EQ(ra.rounds, rb.rounds);
+  EXPECT_EQ(ra.vertical_accel_max_mps2, 0.0);
+  EXPECT_EQ(a.cost.total, b.cost.total);
+  for (std::size_t k = 0; k < a.steps.size(); ++k) {
+    EXPECT_EQ(a.steps[k].u_m, b.steps[k].u_m) << k;
+    EXPECT_EQ(a.steps[k].v_m, b.steps[k].v_m) << k;
+    EXPECT_EQ(a.steps[k].h_m, 1.7) << k;
+    EXPECT_EQ(b.steps[k].h_m, 1.7) << k;
+    EXPECT_EQ(a.steps[k].h, 0) << k;
+  }
+  std::string why;
+  EXPECT_EQ(checkPath(flat, hall.target, p, raw, a, 4, &why), 0) << why;
+}
+
+TEST(Smoothing, LevelsWithoutHeightColumnsAreLeftAsTheyAre) {
+  const Hall hall;
+  const ObserverParams p = hallParams(true);
+  SightIndex with(hall.sight, p.camera_radius_m), flat(hall.sight, p.camera_radius_m);
+  with.setColumns(&hall.columns, 1.3, 1.7);
+  CameraPlan plan = planHall(with, hall.target, p);
+  ASSERT_TRUE(plan.found);
+  const CameraPlan before = plan;
+  const SmoothingReport r = smoothCameraPath(plan, flat, hall.target, p, hallPrefs(), SmoothingParams{});
+  EXPECT_FALSE(r.smoothed);
+  EXPECT_NE(r.message.find("height columns"), std::string::npos) << r.message;
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(plan.steps[k].h_m, before.steps[k].h_m);
 }
 
 }  // namespace
