@@ -129,6 +129,13 @@ Json cameraReport(const PlannedTour& t) {
   camera["motion"] = {{"raw", motionReport(t.motion_before_smoothing)}, {"as_written", motionReport(t.motion)},
                       {"reversal_speed_mps", kReversalSpeedMps}};
   camera["smoothing"] = smoothingReport(t);
+  if (t.tour->camera.height_levels) {  // the vertical motion, with height levels only
+    for (auto [key, m] : {std::pair{"raw", &t.motion_before_smoothing}, std::pair{"as_written", &t.motion}}) {
+      camera["motion"][key]["vertical_speed_max_mps"] = m->vertical_speed_max_mps;
+      camera["motion"][key]["vertical_accel_max_mps2"] = m->vertical_accel_max_mps2;
+    }
+    camera["smoothing"]["vertical_over_steps"] = t.smoothing.vertical_over_steps;
+  }
   return camera;
 }
 
