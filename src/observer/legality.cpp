@@ -305,6 +305,11 @@ bool Legality::bodyAt(int k, int i, int j, int h) const {
 }
 
 void Legality::prepare(int k, int j0, int j1) const {
+  buildRays(k, j0, j1);
+  decideRays(k, j0, j1);
+}
+
+void Legality::buildRays(int k, int j0, int j1) const {
   if (!profiles_) return;
   if (mask_ready_.empty()) {
     mask_words_ = (ct_.rows() + 63) / 64;
@@ -315,11 +320,17 @@ void Legality::prepare(int k, int j0, int j1) const {
     const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
     if (!profiles_->built(q))
       profiles_->build(q, target_[k].u_m, target_[k].v_m, dir_u(k, j), dir_v(k, j), ct_.p.l_max_m + s_.grid().cell_m);
-    if (!mask_ready_[q]) {
-      profiles_->clearAll(q, ct_.lOf(0), ct_.p.l_step_m, ct_.n_l, ct_.hOf(0), ct_.p.h_step_m, ct_.n_h, s_.chestHeight(),
-                          s_.headHeight(), &sight_masks_[q * mask_words_]);
-      mask_ready_[q] = 1;
-    }
+  }
+}
+
+void Legality::decideRays(int k, int j0, int j1) const {
+  if (!profiles_) return;
+  for (int j = j0; j <= j1; ++j) {
+    const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
+    if (mask_ready_[q]) continue;
+    profiles_->clearAll(q, ct_.lOf(0), ct_.p.l_step_m, ct_.n_l, ct_.hOf(0), ct_.p.h_step_m, ct_.n_h, s_.chestHeight(),
+                        s_.headHeight(), &sight_masks_[q * mask_words_]);
+    mask_ready_[q] = 1;
   }
 }
 

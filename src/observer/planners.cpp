@@ -488,6 +488,12 @@ void levelChangeCosts(const SliceBodies& bodies, const CTSpace& ct, const Box& r
   }
 }
 
+/// Member w of `threads` decides its share of the span's rays (Legality::decideRays).
+void decideRaysOf(const Legality& legality, int k, const Box& span, int w, int threads) {
+  const int n = span.j1 - span.j0 + 1;
+  legality.decideRays(k, span.j0 + n * w / threads, span.j0 + n * (w + 1) / threads - 1);
+}
+
 /// The optimal planner's plan when it stops before the last slice: status, where, its counts.
 CameraPlan stoppedPlan(CameraPlan& plan, CameraStatus status, int fail_step, std::size_t evaluated, std::size_t exact,
                        std::chrono::steady_clock::time_point t0) {
@@ -647,7 +653,8 @@ CameraPlan optimal(const CameraRequest& req, std::chrono::steady_clock::time_poi
         }
       }
     };
-    legality.prepare(k + 1, span.j0, span.j1);  // the threads only read the lines of sight
+    legality.buildRays(k + 1, span.j0, span.j1);  // then the team decides their lines of sight
+    team.run([&](int w) { decideRaysOf(legality, k + 1, span, w, threads); });
     const int n_rows = span.i1 - span.i0 + 1;
     const int reached_rows = reached.i1 - reached.i0 + 1, r0 = reached.i0;
     if (in3d)  // the bodies of slice k + 1, every distance of the span's angles

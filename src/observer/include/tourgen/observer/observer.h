@@ -193,6 +193,10 @@ class Legality {
   /// may then evaluate its cells (evaluate otherwise walks a cell's lines itself, building
   /// what it needs, which is not thread-safe). Nothing to do without columns.
   void prepare(int k, int j0, int j1) const;
+  /// prepare in two halves: buildRays (one thread) finds the rays' cells; decideRays then
+  /// decides their lines of sight, and threads may run it on disjoint angle ranges at once.
+  void buildRays(int k, int j0, int j1) const;
+  void decideRays(int k, int j0, int j1) const;
   /// With height columns: evaluate decides a cell's lines of sight by preparing its whole
   /// (step, angle) ray the first time one of its cells is asked (a single thread's search
   /// that asks many cells of few rays: best-first). Off: a walk per cell.
