@@ -451,10 +451,13 @@ PipelineStatus auditIn3d(const PipelineOptions& req, PlannedTour& t) {
                 t.audit3d);
   const Audit3dFigures& a = t.audit3d;
   char buf[400];
-  // The receding camera may lose the guide (its occluded steps, counted in the columns): only
-  // a step the columns call in sight and the triangles do not is ours.
-  const int may_be_occluded = t.camera_as_executed.kind == PlannerKind::Receding ? t.camera_as_executed.occluded_steps : 0;
-  if (a.occluded_steps > may_be_occluded || a.body_collisions || a.move_collisions) {
+  // The receding and reactive cameras may lose the guide (their occluded steps, counted in the
+  // columns): only a step the columns call in sight and the triangles do not is ours.
+  const PlannerKind kind = t.camera_as_executed.kind;
+  const bool may_lose = kind == PlannerKind::Receding || kind == PlannerKind::Reactive;
+  const int may_be_occluded = may_lose ? t.camera_as_executed.occluded_steps : 0;
+  // The reactive camera keeps no guarantee at all (a follow camera): its counts are its record.
+  if (kind != PlannerKind::Reactive && (a.occluded_steps > may_be_occluded || a.body_collisions || a.move_collisions)) {
     std::snprintf(buf, sizeof buf,
                   "internal error: the %s plan failed its exact 3D audit (%d occluded steps, %d bodies and %d moves "
                   "meeting the model)",
