@@ -30,7 +30,7 @@ tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp 
 tourgen_test(test_guide SOURCES guide/test_guide.cpp guide/test_steering.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp observer/test_kernels.cpp LIBS tourgen::observer tourgen::guide)
 tourgen_test(test_heights SOURCES observer/test_heights.cpp LIBS tourgen::observer tourgen::layout)
-tourgen_test(test_executor SOURCES observer/test_executor.cpp LIBS tourgen::observer tourgen::guide)
+tourgen_test(test_executor SOURCES observer/test_executor.cpp observer/test_executor_heights.cpp LIBS tourgen::observer tourgen::guide tourgen::layout)
 tourgen_test(test_smoothing SOURCES observer/test_smoothing.cpp LIBS tourgen::observer tourgen::guide)
 find_package(pugixml REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -5,16 +5,23 @@
 // a legal way to the end of the tour is kept (the safe path).
 //
 // Commands and the CT'' grid. step() is called at t_c = 0, 1, …, steps − 2 with the user's
-// push u = (dl_m, dalpha_rad) for t_n = t_c + 1. It is quantised to the nearest CT'' index
-// offset, di = lround(dl_m / l_step_m), dj = lround(dalpha_rad / alpha_step_rad), and
-// q'' = (i' + di, j' + dj) at t_n, where q' = (i', j') is the configuration executed at t_c.
-// |di| > 1 or |dj| > 1 is Speed (more than one CT'' index step per execution step), as is a
-// world move from q' to q'' over the step limit (moveWithinLimit, speed_limit.h: the planners'). A
-// command that quantises to (0, 0) is "no push": the camera follows the safe path (accepted,
-// no search), which is why a held (l, α) needs a push, not a zero command.
+// push u = (dl_m, dalpha_rad, dh_m) for t_n = t_c + 1. It is quantised to the nearest CT''
+// index offset, di = lround(dl_m / l_step_m), dj = lround(dalpha_rad / alpha_step_rad),
+// dh = lround(dh_m / h_step_m), and q'' = (i' + di, j' + dj, h' + dh) at t_n, where
+// q' = (i', j', h') is the configuration executed at t_c (h: the height level; with one
+// level any dh != 0 is OutOfRange). |di|, |dj| or |dh| > 1 is Speed (more than one CT''
+// index step per execution step), as is a world move from q' to q'' over the step limit
+// (moveWithinLimit, speed_limit.h: the planners'), or a climb over vz_max · dt
+// (climbWithinLimit; one level step never is: the executor requires h_step <= vz_max · dt,
+// as the planners do). A command that quantises to (0, 0, 0) is "no push": the camera
+// follows the safe path (accepted, no search), which is why a held (l, α, h) needs a push,
+// not a zero command.
+// With height levels the moves are the planners' 27 (movesOf): a move that changes the level
+// also needs each end's body free at the other end's level (Legality::bodyAt), for q' → q''
+// (else Collision) and inside the safe paths and the viability table alike.
 // The checks run in this order; the first that fails is the reason: NoPlan, Finished, Speed
 // (index offset, or a non-finite command), OutOfRange, zero command (accepted), Speed
-// (v_max), Collision, NoReturn.
+// (v_max, vz_max), Collision (q'' illegal, or the level change's bodies), NoReturn.
 // A refused command is cancelled: the camera executes the safe path's configuration at t_n.
 //
 // Modes.
@@ -52,21 +59,24 @@ const char* toString(OnlineMode m);
 
 /// Why a command was refused (None: accepted).
 ///  Collision — q'' itself is illegal: the camera's disk touches an obstacle or leaves the
-///   map, or the segment to the guide is blocked (Legality, exact).
+///   map, or the segment to the guide is blocked (Legality, exact); with height levels, its
+///   body or its lines of sight in the height columns, or a level change q' → q'' whose
+///   bodies are not free at both levels.
 ///  NoReturn — q'' is legal, but no safe way back: Paper, StartTime found no t_s or FindPath
 ///   exhausted its cone; Viability, q'' is not viable.
-///  Speed — more than one CT'' index step in l or α, a world move q' → q'' above v_max · dt,
-///   or a non-finite command.
-///  OutOfRange — q'' lies outside CT''s l range or α range.
+///  Speed — more than one CT'' index step in l, α or h, a world move q' → q'' above
+///   v_max · dt, a climb above vz_max · dt, or a non-finite command.
+///  OutOfRange — q'' lies outside CT''s l, α or height range.
 ///  Finished — step() at the last slice (or after it): there is no t_n; nothing is executed,
 ///   OnlineStepResult::t_n is -1 and `executed` is the last executed configuration.
 ///  NoPlan — the executor could not be built (ready() is false, message() says why).
 enum class OnlineReason { None, Collision, NoReturn, Speed, OutOfRange, Finished, NoPlan };
 const char* toString(OnlineReason r);
 
-/// The user's push for the next execution step: dl [m], dα [rad] (see the top of this file).
+/// The user's push for the next execution step: dl [m], dα [rad], dh [m] (see the top of this file).
 struct OnlineCommand {
   double dl_m = 0, dalpha_rad = 0;
+  double dh_m = 0;  ///< the height change this step [m]; nearest level offset
 };
 
 struct OnlineStepResult {
@@ -111,7 +121,9 @@ class OnlineExecutor {
  public:
   /// plan: found by best-first or optimal with these sight, target, params and prefs (its
   /// steps are checked: one per target step, inside CT'', legal, moves of one index step
-  /// within v_max). sight and target are not owned and must outlive the executor.
+  /// within v_max and vz_max, level changes with their bodies free). With height levels the
+  /// sight index needs its height columns and h_step <= vz_max · dt. sight and target are
+  /// not owned and must outlive the executor.
   /// compare_with_paper: Viability only, also run Figure 5 on every command (counts()).
   /// threads: Viability, the construction pass's team, 0 = automatic as the optimal planner
   /// (min(4, hardware threads) once a slice holds 1,024 cells, else 1), n >= 1 exactly n
@@ -150,13 +162,13 @@ class OnlineExecutor {
   /// Memory held per CT'' cell [bytes] (Paper: 2; Viability: 1, +2 with compare_with_paper),
   /// besides O(l × α) per slice while constructing.
   std::size_t bytesPerCell() const;
-  /// Viability: whether (k, i, j) can reach the last slice (O(1)), and its least summed step
+  /// Viability: whether (k, i, j) at level h can reach the last slice (O(1)), and its least summed step
   /// cost from there (infinity when not viable, or in Paper mode). The cost is not stored (it
   /// would take four more bytes per cell): it is summed with stepCost along the next moves,
   /// O(steps − k). Only cells of R_f (reachable from the plan's start by a legal path within
   /// v_max) are computed; the others, which no execution reaches, answer false.
-  bool viable(int k, int i, int j) const;
-  double costToGo(int k, int i, int j) const;
+  bool viable(int k, int i, int j, int h = 0) const;
+  double costToGo(int k, int i, int j, int h = 0) const;
 
  private:
   struct Impl;
