@@ -36,7 +36,8 @@ bool commandsPerStep(const std::string& commands_file, const std::vector<OnlineC
         return false;
       }
       line_of[k] = r.line;
-      per_step[k].dl_m = r.dl_m, per_step[k].dalpha_deg = r.dalpha_deg, per_step[k].line = r.line;
+      per_step[k].dl_m = r.dl_m, per_step[k].dalpha_deg = r.dalpha_deg, per_step[k].dh_m = r.dh_m;
+      per_step[k].line = r.line;
     }
     source = commands_file;
     return true;
@@ -44,7 +45,8 @@ bool commandsPerStep(const std::string& commands_file, const std::vector<OnlineC
   for (std::size_t k = 0; k < per_step.size(); ++k)
     for (const OnlineCommandWindow& w : windows)
       if (per_step[k].t_s >= w.from_s - 1e-9 && per_step[k].t_s < w.to_s - 1e-9)
-        per_step[k].dl_m = w.dl_m, per_step[k].dalpha_deg = w.dalpha_deg, per_step[k].line = w.line;
+        per_step[k].dl_m = w.dl_m, per_step[k].dalpha_deg = w.dalpha_deg, per_step[k].dh_m = w.dh_m,
+        per_step[k].line = w.line;
   source = windows.empty() ? "none" : "online.commands";
   return true;
 }

@@ -57,7 +57,7 @@ struct LiveTour::Impl {
   std::unique_ptr<OnlineExecutor> exec;
   CameraPlan camera_as_dragged;  // executed + safe path, with view angles
   double drag_dx = 0, drag_dy = 0;
-  bool dragging = false;
+  bool dragging = false, drag_height = false;
   int pushes = 0;
   OnlineStepResult last_result;
   std::size_t executed_taken = 0;
@@ -112,15 +112,18 @@ struct LiveTour::Impl {
     viewAngles(camera_as_dragged, plan.target, plan.op, max_beta, radians(tour.camera.framing_deg), false);
   }
 
-  /// One execution step with the drag's command (paper §5: horizontal = l, vertical = α).
+  /// One execution step with the drag's command (paper §5: horizontal = l, vertical = α, or
+  /// with Shift the height).
   void executeStep() {
     OnlineCommand u;
     const double dead = 0.02;  // the page times a drag from its first message beyond this
     if (dragging) {
       u.dl_m = (drag_dx > dead ? 1 : drag_dx < -dead ? -1 : 0) * plan.op.l_step_m;
-      u.dalpha_rad = (drag_dy < -dead ? 1 : drag_dy > dead ? -1 : 0) * plan.op.alpha_step_rad;
+      const int up = drag_dy < -dead ? 1 : drag_dy > dead ? -1 : 0;
+      if (drag_height) u.dh_m = up * plan.op.h_step_m;
+      else u.dalpha_rad = up * plan.op.alpha_step_rad;
     }
-    if (u.dl_m != 0 || u.dalpha_rad != 0) ++pushes;
+    if (u.dl_m != 0 || u.dalpha_rad != 0 || u.dh_m != 0) ++pushes;
     last_result = exec->step(u);
     rebuildDraggedCamera();
   }
@@ -401,8 +404,10 @@ bool LiveTour::seek(double t_s, std::string& why) {
   return impl_->placeExecutor(static_cast<int>(std::floor(t_s / impl_->plan.op.dt_s)), why);
 }
 
-void LiveTour::drag(double dx, double dy) { impl_->drag_dx = dx, impl_->drag_dy = dy, impl_->dragging = true; }
-void LiveTour::endDrag() { impl_->dragging = false, impl_->drag_dx = impl_->drag_dy = 0; }
+void LiveTour::drag(double dx, double dy, bool height) {
+  impl_->drag_dx = dx, impl_->drag_dy = dy, impl_->drag_height = height, impl_->dragging = true;
+}
+void LiveTour::endDrag() { impl_->dragging = impl_->drag_height = false, impl_->drag_dx = impl_->drag_dy = 0; }
 bool LiveTour::executing() const { return impl_->dragsApply() && impl_->exec; }
 
 std::optional<FramePose> LiveTour::playFrame(int n) {

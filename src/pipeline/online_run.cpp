@@ -43,6 +43,17 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   std::vector<OnlineCommandRow> per_step;
   if (!commandsPerStep(req.commands_file, t.tour->online_commands, t.op.dt_s, steps, per_step, t.online_source, t.diag))
     return PipelineStatus::BadInput;
+  if (!tour.camera.height_levels)
+    for (const OnlineCommandRow& c : per_step)
+      if (c.dh_m != 0) {
+        // A height push needs levels to move between: say so at its line rather than refuse every step.
+        const bool file = !req.commands_file.empty();
+        t.diag.error(file ? req.commands_file : tour.file, c.line,
+                     std::string(file ? "dh" : "online.commands height") +
+                         " pushes the camera's height, which has one level: give camera.height levels "
+                         "({min, max, step, neutral}) or a dh of 0");
+        return PipelineStatus::BadInput;
+      }
 
   OnlineExecutor exec(t.camera_as_executed, *t.sight, t.target, t.op, preferencesOf(tour), mode, mode == OnlineMode::Viability);
   if (!exec.ready()) {
@@ -52,9 +63,9 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
   t.stage_times.add("online_precompute", exec.precomputeSeconds());
   t.online_rows.clear();
   for (const OnlineCommandRow& c : per_step) {
-    const OnlineStepResult r = exec.step({c.dl_m, radians(c.dalpha_deg)});
+    const OnlineStepResult r = exec.step({c.dl_m, radians(c.dalpha_deg), c.dh_m});
     PlannedTour::OnlineRow row;
-    row.t_s = c.t_s, row.dl_m = c.dl_m, row.dalpha_deg = c.dalpha_deg;
+    row.t_s = c.t_s, row.dl_m = c.dl_m, row.dalpha_deg = c.dalpha_deg, row.dh_m = c.dh_m;
     row.accepted = r.accepted, row.reason = r.reason, row.visited = r.visited, row.micros = r.micros;
     row.compared = r.paper_checked, row.compared_visited = r.paper_visited, row.compared_micros = r.paper_micros;
     t.online_rows.push_back(row);
@@ -66,11 +77,13 @@ PipelineStatus runOnline(const PipelineOptions& req, PlannedTour& t) {
                                    " of " + std::to_string(steps) + " steps");
     return PipelineStatus::Internal;
   }
-  // The executed camera replaces the plan, under the same exact audit.
+  // The executed camera replaces the plan, under the same exact audit (with height levels, in
+  // the height columns; the triangles' audit follows in the pipeline).
   t.camera_as_planned = t.camera_as_executed;
   t.camera_as_executed.steps = executed;
   sumCameraCost(t.camera_as_executed, preferencesOf(tour), t.op);  // equation (1) of the path as executed
-  auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.camera_as_executed);
+  if (t.sight->columns()) auditCameraPlanInColumns(*t.sight, t.target, t.op, t.camera_as_executed);
+  else auditCameraPlan(t.layout->sight_grid, t.target, t.op, t.camera_as_executed);
   if (t.camera_as_executed.occluded_steps || t.camera_as_executed.vmax_violations) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "internal error: the executed camera failed its audit (%d occluded steps, %d speed violations)",
@@ -87,10 +100,15 @@ bool writeOnlineCsv(const PlannedTour& t, const std::string& path, std::string& 
   std::FILE* f = file.file();
   // visited, microseconds: the mode's own; figure5_*: the viability mode's comparison with
   // Figure 5 from the same state (empty where none ran: the paper's mode, or no decision).
-  std::fprintf(f, "t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds\n");
+  // With camera height levels a dh column [m per step] follows dalpha.
+  const bool levels = t.tour->camera.height_levels;
+  std::fprintf(f, "t,dl,dalpha%s,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds\n",
+               levels ? ",dh" : "");
   for (const PlannedTour::OnlineRow& r : t.online_rows) {
-    std::fprintf(f, "%.3f,%.4f,%.3f,%d,%s,%zu,%.2f,", r.t_s, r.dl_m, r.dalpha_deg, r.accepted ? 1 : 0,
-                 r.accepted ? "" : csvReason(r.reason).c_str(), r.visited, r.micros);
+    std::fprintf(f, "%.3f,%.4f,%.3f,", r.t_s, r.dl_m, r.dalpha_deg);
+    if (levels) std::fprintf(f, "%.4f,", r.dh_m);
+    std::fprintf(f, "%d,%s,%zu,%.2f,", r.accepted ? 1 : 0, r.accepted ? "" : csvReason(r.reason).c_str(), r.visited,
+                 r.micros);
     if (r.compared) std::fprintf(f, "%zu,%.2f\n", r.compared_visited, r.compared_micros);
     else std::fprintf(f, ",\n");
   }
@@ -100,7 +118,7 @@ bool writeOnlineCsv(const PlannedTour& t, const std::string& path, std::string& 
 nlohmann::json onlineReport(const PlannedTour& t) {
   const OnlineCounts& c = t.online_counts;
   std::size_t pushes = 0;
-  for (const PlannedTour::OnlineRow& r : t.online_rows) pushes += r.dl_m != 0 || r.dalpha_deg != 0;
+  for (const PlannedTour::OnlineRow& r : t.online_rows) pushes += r.dl_m != 0 || r.dalpha_deg != 0 || r.dh_m != 0;
   // Cells visited and microseconds per step, over every execution step (own: the mode's
   // decision; compared: the viability mode's Figure 5 comparison, 0 where none ran).
   auto perStep = [&](bool compared) {

@@ -93,10 +93,9 @@ PipelineStatus checkHeightLevels(const PipelineOptions& req, PlannedTour& t) {
   if (t.planner == "receding")
     return refuse(cs.height_line, "camera.height levels are planned by best-first, optimal or reactive; the receding "
                                   "camera plans at one height: give camera.height one number, or another planner");
-  if (wantsOnline(tour, req) || !t.edits.empty())
-    return refuse(cs.height_line, "camera.height levels cannot be combined with on-line modification (online.mode, "
-                                  "online.commands, online.edits, --commands) yet: give camera.height one number, or "
-                                  "remove them");
+  if (!t.edits.empty())
+    return refuse(cs.height_line, "camera.height levels cannot be combined with online.edits yet: give camera.height "
+                                  "one number, or remove them");
   char buf[400];
   if (cs.height_step_m > cs.vertical_speed_mps * tour.time_step_s + 1e-9) {
     std::snprintf(buf, sizeof buf,

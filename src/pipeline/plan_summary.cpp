@@ -27,7 +27,7 @@ PlanSummary planSummary(const PlannedTour& t) {
   on.mode = t.online_mode, on.source = t.online_source, on.counts = t.online_counts;
   on.rows = t.online_rows.size();
   for (const PlannedTour::OnlineRow& r : t.online_rows) {
-    on.pushes += r.dl_m != 0 || r.dalpha_deg != 0, on.visited += r.visited, on.micros += r.micros;
+    on.pushes += r.dl_m != 0 || r.dalpha_deg != 0 || r.dh_m != 0, on.visited += r.visited, on.micros += r.micros;
     on.compared_visited += r.compared_visited, on.compared_micros += r.compared_micros;
   }
   PlanSummary::Smoothing& sm = s.smoothing;

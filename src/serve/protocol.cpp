@@ -302,8 +302,12 @@ std::optional<ClientMessage> parseClientMessage(std::string_view text_in, std::s
         m.speed = number(j, "value", "", 0.1, 8);
         break;
       case MessageType::Drag:
-        keysOf(j, "", {"type", "dx", "dy"});
+        keysOf(j, "", {"type", "dx", "dy", "height"});
         m.dx = number(j, "dx", "", -1, 1), m.dy = number(j, "dy", "", -1, 1);
+        if (j.contains("height")) {
+          if (!j.at("height").is_boolean()) throw Refusal{"height", "must be true or false"};
+          m.height = j.at("height").get<bool>();
+        }
         break;
       case MessageType::Steer:
         keysOf(j, "", {"type", "on"});

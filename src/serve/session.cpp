@@ -50,7 +50,7 @@ void Session::Impl::handle(const ClientMessage& m) {
 }
 
 void Session::Impl::drag(const ClientMessage& m) {
-  live.drag(m.dx, m.dy);
+  live.drag(m.dx, m.dy, m.height);
   std::string field;
   if (!playing) {
     sendError("drag during playback: the camera is modified while the tour plays");

@@ -469,7 +469,7 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
     if (!c.IsSequence()) throw TourError{lineOf(c), "online.commands must be a list of {from, to, distance, angle}"};
     for (std::size_t k = 0; k < c.size(); ++k) {
       const std::string where = "online.commands[" + std::to_string(k) + "]";
-      r.mapping(c[k], where, {"from", "to", "distance", "angle"});
+      r.mapping(c[k], where, {"from", "to", "distance", "angle", "height"});
       OnlineCommandWindow w;
       w.line = lineOf(c[k]);
       if (!c[k]["from"] || !c[k]["to"])
@@ -479,6 +479,7 @@ void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
       if (w.to_s <= w.from_s) throw TourError{lineOf(c[k]), where + ".to must be after from (got " + fmt(w.from_s) + " .. " + fmt(w.to_s) + ")"};
       r.number(c[k], "distance", where, w.dl_m, [](double v) { return std::fabs(v) <= 10 ? "" : std::string("in -10 .. 10 m per step"); });
       r.number(c[k], "angle", where, w.dalpha_deg, [](double v) { return std::fabs(v) <= 180 ? "" : std::string("in -180 .. 180 degrees per step"); });
+      r.number(c[k], "height", where, w.dh_m, [](double v) { return std::fabs(v) <= 10 ? "" : std::string("in -10 .. 10 m per step"); });
       t.online_commands.push_back(w);
     }
   }
@@ -578,45 +579,47 @@ std::optional<std::vector<OnlineCommandRow>> readCommandsFile(const std::string&
     line = lines.lineNumber();
     if (got == BoundedLineReader::Result::TooLong)
       return fail("the line is longer than " + std::to_string(kMaxCsvLineBytes) +
-                  " bytes (comments too); a row is t,dl,dalpha: is it the right file?");
+                  " bytes (comments too); a row is t,dl,dalpha[,dh]: is it the right file?");
     if (got == BoundedLineReader::Result::Error) {
       line = 0;
       return fail("cannot be read");
     }
     if (got == BoundedLineReader::Result::End) break;
     // strtod stops at a NUL: "1,2,3\0junk" would be taken as 1,2,3 and the rest dropped.
-    if (text.find('\0') != std::string::npos) return fail("holds a NUL byte; a commands file is text, rows t,dl,dalpha");
+    if (text.find('\0') != std::string::npos) return fail("holds a NUL byte; a commands file is text, rows t,dl,dalpha[,dh]");
     if (!text.empty() && text.back() == '\r') text.pop_back();
     const std::size_t first = text.find_first_not_of(" \t");
     if (first == std::string::npos || text[first] == '#') continue;
-    if (rows.empty() && text.compare(first, 11, "t,dl,dalpha") == 0) continue;  // the header
-    if (text.size() > 256) return fail("the row is longer than 256 characters; a row is t,dl,dalpha");
+    if (rows.empty() && text.compare(first, 11, "t,dl,dalpha") == 0) continue;  // the header (t,dl,dalpha,dh too)
+    if (text.size() > 256) return fail("the row is longer than 256 characters; a row is t,dl,dalpha[,dh]");
     if (rows.size() >= kMaxCommandRows)
       return fail("more than " + std::to_string(kMaxCommandRows) + " rows; split the drag or use online.commands windows");
-    double v[3];
+    double v[4] = {0, 0, 0, 0};  // t, dl, dalpha and the optional dh
     const char* p = text.c_str();
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 4; ++k) {
       char* end = nullptr;
       v[k] = std::strtod(p, &end);
       // Overflow is ±HUGE_VAL (not finite: refused); an underflow's ERANGE comes with the
       // denormal or 0 it rounds to, a finite number taken as it is.
       if (end == p || !std::isfinite(v[k]))
-        return fail("column " + std::to_string(k + 1) + " is not a finite number; a row is t,dl,dalpha (seconds, metres "
-                    "and degrees per step), got " + quoteUserText(text));
+        return fail("column " + std::to_string(k + 1) + " is not a finite number; a row is t,dl,dalpha[,dh] (seconds, "
+                    "metres, degrees and metres per step), got " + quoteUserText(text));
       p = end;
       while (*p == ' ' || *p == '\t') ++p;
-      if (k < 2) {
-        if (*p != ',') return fail("expected 3 comma-separated values t,dl,dalpha, got " + quoteUserText(text));
+      if (k == 2 && *p == '\0') break;  // no dh: 0
+      if (k < 3) {
+        if (*p != ',') return fail("expected 3 or 4 comma-separated values t,dl,dalpha[,dh], got " + quoteUserText(text));
         ++p;
       }
     }
-    if (*p != '\0') return fail("more than 3 values; a row is t,dl,dalpha, got " + quoteUserText(text));
+    if (*p != '\0') return fail("more than 4 values; a row is t,dl,dalpha[,dh], got " + quoteUserText(text));
     if (v[0] < 0) return fail("t must be >= 0 (got " + fmt(v[0]) + ")");
     if (!rows.empty() && v[0] <= rows.back().t_s)
       return fail("t must increase from row to row (got " + fmt(v[0]) + " after " + fmt(rows.back().t_s) + ")");
     if (std::fabs(v[1]) > 10) return fail("dl must be within -10 .. 10 m per step (got " + fmt(v[1]) + ")");
     if (std::fabs(v[2]) > 180) return fail("dalpha must be within -180 .. 180 degrees per step (got " + fmt(v[2]) + ")");
-    rows.push_back({v[0], v[1], v[2], line});
+    if (std::fabs(v[3]) > 10) return fail("dh must be within -10 .. 10 m per step (got " + fmt(v[3]) + ")");
+    rows.push_back({v[0], v[1], v[2], line, v[3]});
   }
   if (in.bad()) {
     line = 0;

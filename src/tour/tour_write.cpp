@@ -252,7 +252,7 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
     y.line(1, "commands:");
     for (const OnlineCommandWindow& w : t.online_commands)
       y.line(2, "- {from: " + num(w.from_s) + ", to: " + num(w.to_s) + ", distance: " + num(w.dl_m) +
-                    ", angle: " + num(w.dalpha_deg) + "}");
+                    ", angle: " + num(w.dalpha_deg) + (w.dh_m != 0 ? ", height: " + num(w.dh_m) : std::string()) + "}");
   }
 
   y.line(0, "render:");

@@ -185,6 +185,64 @@ TEST_F(CliPlan, ARecordedDragIsExecutedSafelyLoggedAndDrawnInBothModes) {
   EXPECT_GT(std::fabs(executed["camera"]["cost"]["total"].get<double>() - planned["camera"]["cost"]["total"].get<double>()), 1.0);
 }
 
+TEST_F(CliPlan, ADragThatPushesTheHeightIsExecutedOverTheLevelsInBothModes) {
+  // tours/hall-heights.yaml (camera height levels; a level of 0.4 m is vz_max · dt exactly)
+  // under a drag whose fourth column pushes the height, and windows with `height`.
+  std::string text = slurp(test::sourcePath("tours/hall-heights.yaml"));
+  const std::string rel = "model: ../models/hall-heights.wrl";
+  ASSERT_NE(text.find(rel), std::string::npos);
+  text.replace(text.find(rel), rel.size(), "model: " + test::sourcePath("models/hall-heights.wrl"));
+  const std::string drag = (dir_ / "drag.csv").string();
+  {
+    std::ofstream f(drag);
+    f << "t,dl,dalpha,dh\n";
+    for (int k = 0; k < 40; ++k) f << 2 + 0.5 * k << ",0,0," << (k % 4 < 2 ? 0.4 : -0.4) << "\n";
+    f << "25,0.1,0\n";  // three columns: no height push
+  }
+  for (const char* mode : {"safe-path", "viability"}) {
+    SCOPED_TRACE(mode);
+    const fs::path t = dir_ / (std::string("hall-") + mode + ".yaml");
+    std::ofstream(t) << text << "\nonline: {mode: " << mode << "}\n";
+    const fs::path out = dir_ / mode;
+    const auto r = runTourgen({"plan", t.string(), "--out", out.string(), "--commands", drag});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto& online = report["online"];
+    EXPECT_EQ(online["pushes"], 41);
+    EXPECT_GT(online["accepted"].get<int>(), 10);
+    // The executed camera: legal in the columns, within v_max and vz_max, and clear of the
+    // model's triangles (steps, bodies and the moves between them).
+    EXPECT_EQ(report["camera"]["occluded_steps"], 0);
+    EXPECT_EQ(report["camera"]["vmax_violations"], 0);
+    EXPECT_EQ(report["audit3d"]["occluded_steps"], 0);
+    EXPECT_EQ(report["audit3d"]["body_collisions"], 0);
+    EXPECT_EQ(report["audit3d"]["move_collisions"], 0);
+    if (std::string(mode) == "viability") {
+      EXPECT_EQ(online["figure5_comparison"]["accepted_unsafe"], 0);
+    }
+    // online.csv has the dh column; an accepted height push moved the camera's y by one level.
+    std::istringstream csv(slurp(out / "online.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line, "t,dl,dalpha,dh,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds");
+    int height_pushes_accepted = 0;
+    while (std::getline(csv, line)) {
+      std::istringstream row(line);
+      std::string c[5];
+      for (std::string& x : c) std::getline(row, x, ',');
+      height_pushes_accepted += std::stod(c[3]) != 0 && c[4] == "1";
+    }
+    EXPECT_GT(height_pushes_accepted, 5);
+    EXPECT_GT(differingRows(slurp(out / "camera.csv"), slurp(out / "camera_planned.csv")), 5);
+  }
+  // A window's height push, read from the tour.
+  const fs::path t = dir_ / "hall-window.yaml";
+  std::ofstream(t) << text << "\nonline:\n  commands:\n    - {from: 3, to: 4, height: 0.4}\n";
+  const auto r = runTourgen({"plan", t.string(), "--out", (dir_ / "window").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "window" / "report.json"))["online"]["pushes"], 10);
+}
+
 TEST_F(CliPlan, ViabilityReportsItsOwnWorkAndTheFigure5ComparisonsApart) {
   // In viability mode every command is also decided as Figure 5 would (to count the safe ones
   // it refuses); that search's cells and time are not the mode's: report.json, online.csv and
@@ -270,8 +328,10 @@ TEST_F(CliPlan, OnlineCommandsInTheTourAndBadCommandFilesAreCheckedAtTheirLine) 
     std::string text;
     std::string words;
   } cases[] = {{"t,dl,dalpha\n1,0,3\nx,0,3\n", ":3: error: column 1 is not a finite number"},
-               {"1,0\n", ":1: error: expected 3 comma-separated values"},
-               {"1,0,3,4\n", ":1: error: more than 3 values"},
+               {"1,0\n", ":1: error: expected 3 or 4 comma-separated values"},
+               // A height push on a camera of one height: refused at its line, not on every step.
+               {"1,0,0,0.4\n", ":1: error: dh pushes the camera's height, which has one level"},
+               {"1,0,3,4,5\n", ":1: error: more than 4 values"},
                {"2,0,3\n1,0,3\n", ":2: error: t must increase"},
                {"1,0,3\n1.04,0,3\n", ":2: error: falls on the same time step as line 1"},
                {"1,11,0\n", ":1: error: dl must be within -10 .. 10 m per step"},

@@ -343,6 +343,60 @@ TEST_F(TourFiles, ACommandsLineOverTheBoundIsRefusedAtItsLineEvenAComment) {
   EXPECT_DOUBLE_EQ((*rows)[0].dalpha_deg, -3);
 }
 
+TEST_F(TourFiles, ACommandsRowTakesAnOptionalHeightPushAndRefusesItsBadValuesAtTheirLine) {
+  const std::string p = (dir_ / "dh.csv").string();
+  {  // three columns (dh 0) and four mixed, under the four-column header
+    std::ofstream(p) << "t,dl,dalpha,dh\n0.5,0.1,0\n1.0,0,-3,0.4\n1.5, 0 , 0 , -0.4 \n2.0,0,0,10\n";
+    Diagnostics d;
+    const auto rows = readCommandsFile(p, d);
+    ASSERT_TRUE(rows) << formatDiagnostic(*d.firstError());
+    ASSERT_EQ(rows->size(), 4u);
+    EXPECT_EQ((*rows)[0].dh_m, 0);
+    EXPECT_DOUBLE_EQ((*rows)[1].dh_m, 0.4);
+    EXPECT_DOUBLE_EQ((*rows)[1].dalpha_deg, -3);
+    EXPECT_DOUBLE_EQ((*rows)[2].dh_m, -0.4);
+    EXPECT_DOUBLE_EQ((*rows)[3].dh_m, 10);  // the bound itself
+    EXPECT_EQ((*rows)[2].line, 4);
+  }
+  const struct {
+    std::string text;
+    int line;
+    std::string words;
+  } cases[] = {{"t,dl,dalpha,dh\n0.5,0,0,0.4\n1,0,0,10.5\n", 3, "dh must be within -10 .. 10 m per step (got 10.5)"},
+               {"1,0,0,0,0\n", 1, "more than 4 values; a row is t,dl,dalpha[,dh]"},
+               {"1,0,0,nan\n", 1, "column 4 is not a finite number"},
+               {"1,0,0,1e400\n", 1, "column 4 is not a finite number"},
+               {"1,0,0,\n", 1, "column 4 is not a finite number"},
+               {"1,0,0;0.4\n", 1, "expected 3 or 4 comma-separated values t,dl,dalpha[,dh]"},
+               {"1,0\n", 1, "expected 3 or 4 comma-separated values"}};
+  for (const auto& c : cases) {
+    std::ofstream(p) << c.text;
+    Diagnostics d;
+    EXPECT_FALSE(readCommandsFile(p, d)) << c.text;
+    ASSERT_EQ(d.errorCount(), 1) << c.text;
+    EXPECT_EQ(d.firstError()->line, c.line) << formatDiagnostic(*d.firstError());
+    EXPECT_NE(d.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*d.firstError());
+  }
+}
+
+TEST_F(TourFiles, AnOnlineCommandsWindowTakesAHeightPushWithinItsBound) {
+  const std::string with = replaceLine(kBase, 19, "  size: [640, 480]\nonline:\n  commands:\n    - {from: 1, to: 2, height: 0.4}");
+  Diagnostics d;
+  const auto t = readTourFile(write(with), d);
+  ASSERT_TRUE(t) << formatDiagnostic(*d.firstError());
+  ASSERT_EQ(t->online_commands.size(), 1u);
+  EXPECT_DOUBLE_EQ(t->online_commands[0].dh_m, 0.4);
+  EXPECT_EQ(t->online_commands[0].dl_m, 0);
+  Diagnostics bad;
+  EXPECT_FALSE(readTourFile(
+      write(replaceLine(kBase, 19, "  size: [640, 480]\nonline:\n  commands:\n    - {from: 1, to: 2, height: -11}")), bad));
+  ASSERT_EQ(bad.errorCount(), 1);
+  EXPECT_EQ(bad.firstError()->line, 22);
+  EXPECT_NE(bad.firstError()->message.find("height"), std::string::npos) << formatDiagnostic(*bad.firstError());
+  EXPECT_NE(bad.firstError()->message.find("in -10 .. 10 m per step"), std::string::npos)
+      << formatDiagnostic(*bad.firstError());
+}
+
 TEST_F(TourFiles, TheStopsAreCountedBeforeAnyIsRead) {
   // 100,000 stops in 0.9 MB by YAML aliases planned for 52 s: more than 1,000 are refused
   // at guide.stops' line before a stop is read.

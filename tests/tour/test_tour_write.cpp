@@ -105,8 +105,8 @@ Tour handMade(const TourFolder& f) {
   t.online_mode = "viability";
   t.online_edits.push_back({50.5, 1.0, -9.8, 3.5, -7.6, 2.2, "forklift", 0});
   t.online_edits.push_back({0.1 + 0.7, -1e-3, -0.5, 1e-3, 2.0 / 3, 100, "pallet", 0});
-  t.online_commands.push_back({1, 2.5, -0.1, 3.25, 0});
-  t.online_commands.push_back({2.5, 1e6, 10, -180, 0});
+  t.online_commands.push_back({1, 2.5, -0.1, 3.25, 0, 0.4});
+  t.online_commands.push_back({2.5, 1e6, 10, -180, 0, -10});
   t.render.width_px = 8192, t.render.height_px = 1;
   t.render.fps = 23.976, t.render.samples = 8;
   t.render.avatar = "../../avatars/guide.wrl";

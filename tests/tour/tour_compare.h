@@ -150,6 +150,7 @@ inline TourDiff compareTours(const Tour& a, const Tour& b) {
     d.num(w + ".to", wa.to_s, wb.to_s);
     d.num(w + ".distance", wa.dl_m, wb.dl_m);
     d.num(w + ".angle", wa.dalpha_deg, wb.dalpha_deg);
+    d.num(w + ".height", wa.dh_m, wb.dh_m);
   }
   d.eq("render.width", a.render.width_px, b.render.width_px);
   d.eq("render.height", a.render.height_px, b.render.height_px);

@@ -425,7 +425,8 @@ window.addEventListener('mousemove', (ev) => {
   const pushes = Math.abs(dx) > 0.02 || Math.abs(dy) > 0.02;
   if (!drag.sent && pushes && S.state && S.state.playing && S.state.online !== 'none') S.dragStartedAt = now;
   if (pushes) drag.sent = true;
-  send({type: 'drag', dx, dy});
+  // Shift held: the vertical offset pushes the camera's height (camera height levels), not alpha.
+  send(ev.shiftKey ? {type: 'drag', dx, dy, height: true} : {type: 'drag', dx, dy});
 });
 window.addEventListener('mouseup', () => { if (drag) { drag = null; send({type: 'drag_end'}); } });
 

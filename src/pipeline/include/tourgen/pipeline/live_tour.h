@@ -108,7 +108,9 @@ class LiveTour {
   bool seek(double t_s, std::string& why);
   /// The drag's offset from where it began, in picture widths and heights (-1 .. 1): right =
   /// farther (l), up = more alpha; a push of one index step each way beyond a dead zone.
-  void drag(double dx, double dy);
+  /// height: up = one height level higher instead of more alpha (the page's Shift-drag; a
+  /// camera with one level refuses it as out of range).
+  void drag(double dx, double dy, bool height = false);
   void endDrag();
   bool executing() const;  ///< dragsApply() and an executor is made
 

@@ -22,6 +22,7 @@ bool wantsOnline(const Tour& tour, const PipelineOptions& options);
 PipelineStatus runOnline(const PipelineOptions& options, PlannedTour& t);
 
 /// online.csv: t,dl,dalpha,accepted,reason,visited,microseconds,figure5_visited,figure5_microseconds
+/// (with camera height levels t,dl,dalpha,dh,accepted,…)
 /// (one row per execution step; visited and microseconds the mode's own, figure5_* the
 /// viability mode's comparison with Figure 5, empty where none ran). False with the reason
 /// in `why`.

@@ -121,6 +121,7 @@ struct PlannedTour {
   /// commands, one row per execution step, the executor's counts.
   struct OnlineRow {
     double t_s = 0, dl_m = 0, dalpha_deg = 0;
+    double dh_m = 0;  ///< the height push [m per step] (camera height levels)
     bool accepted = true;
     OnlineReason reason = OnlineReason::None;
     std::size_t visited = 0;  ///< the mode's own (OnlineStepResult::visited)

@@ -16,8 +16,10 @@
 //   plan                                   plans the tour as edited (the pipeline of `tourgen plan`)
 //   play   {speed?}                        plays from the current time (speed 0.1 .. 8)
 //   pause | seek {t} | speed {value}
-//   drag   {dx, dy}                        the drag's offset from where it began, in picture
-//                                          widths and heights (-1 .. 1): right = farther, up = more alpha
+//   drag   {dx, dy, height?}               the drag's offset from where it began, in picture
+//                                          widths and heights (-1 .. 1): right = farther, up = more alpha;
+//                                          height: true (Shift held) makes up = higher instead of alpha
+//                                          (camera height levels)
 //   drag_end
 //   steer  {on}                            steering: the arrow keys walk the guide, unknown in
 //                                          advance; the camera follows with the receding planner
@@ -62,6 +64,7 @@ struct ClientMessage {
   // play, seek, speed, drag, steer, key, save
   double speed = 1, t_s = 0;
   double dx = 0, dy = 0;
+  bool height = false;  ///< drag: the vertical offset pushes the camera's height, not alpha
   bool on = false;
   double forward = 0, turn = 0;
   std::string name;

@@ -108,17 +108,20 @@ struct OnlineEdit {
 };
 
 /// A user command (the paper's mouse drag, §5): during [from, to) the camera is pushed by
-/// `dl_m` metres of view distance and `dalpha_deg` degrees of tracking angle per time step.
+/// `dl_m` metres of view distance, `dalpha_deg` degrees of tracking angle and `dh_m` metres
+/// of height (camera height levels only) per time step.
 struct OnlineCommandWindow {
   double from_s = 0, to_s = 0;
   double dl_m = 0, dalpha_deg = 0;
   int line = 0;
+  double dh_m = 0;
 };
 
-/// One row of a recorded drag (`--commands FILE.csv`: t,dl,dalpha).
+/// One row of a recorded drag (`--commands FILE.csv`: t,dl,dalpha[,dh]; dh 0 when absent).
 struct OnlineCommandRow {
   double t_s = 0, dl_m = 0, dalpha_deg = 0;
   int line = 0;
+  double dh_m = 0;
 };
 
 struct RenderSpec {
