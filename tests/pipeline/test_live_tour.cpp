@@ -125,6 +125,49 @@ TEST_F(LiveTourTest, DragsGoThroughTheExecutorFrameByFrame) {
   EXPECT_TRUE(live->seek(1, why)) << "nothing to place";
 }
 
+TEST(LiveTourHeights, AShiftDragPushesTheCamerasHeightLevelByLevel) {
+  // tours/hall-heights.yaml has camera height levels: a vertical drag with height (the page's
+  // Shift) pushes the level up, one per step, where a plain one would push alpha.
+  Diagnostics diag;
+  const std::optional<Tour> base = readTourFile(test::sourcePath("tours/hall-heights.yaml"), diag);
+  ASSERT_TRUE(base) << firstError(diag);
+  const auto world = loadLiveWorld(*base, diag);
+  ASSERT_TRUE(world) << firstError(diag);
+  LiveTour live(*base, world, 160, 90, 80);
+  TourEdit e;
+  e.online = "viability";
+  e.planner = "best-first";
+  live.edit(e);
+  std::string why;
+  const std::optional<PipelineStatus> status = live.plan(why);
+  ASSERT_TRUE(status) << why;
+  ASSERT_EQ(*status, PipelineStatus::Ok) << firstError(live.plan().diag);
+  ASSERT_TRUE(live.seek(0, why)) << why;
+  ASSERT_TRUE(live.executing());
+  live.drag(0, -0.5, true);  // up, with Shift
+  // Frames (30 a second) are closer than time steps (0.1 s): at most one execution step per
+  // frame, so the step before it (lastExecuted) is q' of the next one. An accepted push is one
+  // level up, l and alpha kept.
+  int level_ups = 0, other = 0, steps = 0;
+  for (int n = 1; n < 120; ++n) {
+    const int before = live.executorStep();
+    const CameraStep q1 = live.lastExecuted().executed;
+    ASSERT_TRUE(live.playFrame(n));
+    ASSERT_LE(live.executorStep(), before + 1);
+    if (live.executorStep() != before + 1 || before == 0) continue;
+    ++steps;
+    const OnlineStepResult& r = live.lastExecuted();
+    if (!r.accepted || r.zero_command) continue;
+    const bool up = r.executed.h == q1.h + 1 && r.executed.i == q1.i && r.executed.j == q1.j;
+    level_ups += up, other += !up;
+  }
+  EXPECT_GT(steps, 20);
+  EXPECT_GT(level_ups, 0);
+  EXPECT_EQ(other, 0) << "a Shift-drag pushes the height only";
+  EXPECT_GT(live.pushes(), 0);
+  live.endDrag();
+}
+
 TEST_F(LiveTourTest, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
   const auto live = planned();
   std::string why;

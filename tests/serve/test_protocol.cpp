@@ -35,6 +35,9 @@ TEST(ServeProtocol, TakesEveryMessageTypeWithItsFields) {
   const ClientMessage d = accept(R"({"type":"drag","dx":0.25,"dy":-1})");
   EXPECT_DOUBLE_EQ(d.dx, 0.25);
   EXPECT_DOUBLE_EQ(d.dy, -1);
+  EXPECT_FALSE(d.height);
+  EXPECT_TRUE(accept(R"({"type":"drag","dx":0,"dy":-0.5,"height":true})").height);  // the page's Shift-drag
+  EXPECT_FALSE(accept(R"({"type":"drag","dx":0,"dy":-0.5,"height":false})").height);
   EXPECT_EQ(accept(R"({"type":"drag_end"})").type, MessageType::DragEnd);
   EXPECT_EQ(accept(R"({"type":"save","name":"my-tour_2"})").name, "my-tour_2");
   EXPECT_EQ(accept(R"({"type":"render"})").type, MessageType::Render);
@@ -113,6 +116,7 @@ TEST(ServeProtocol, RefusesValuesOutOfRange) {
   EXPECT_EQ(refuse(R"({"type":"seek","t":-1})").field, "t");
   EXPECT_EQ(refuse(R"({"type":"drag","dx":2,"dy":0})").field, "dx");
   EXPECT_EQ(refuse(R"({"type":"drag","dx":0,"dy":-1.5})").field, "dy");
+  EXPECT_EQ(refuse(R"({"type":"drag","dx":0,"dy":0,"height":1})").field, "height");
   // Names that could leave the output folder, or hide in it.
   for (const char* name : {"../x", "a/b", ".hidden", "", "x.yaml", "a b", "\\\\x"})
     EXPECT_EQ(refuse(std::string(R"({"type":"save","name":")") + name + "\"}").field, "name") << name;
