@@ -241,6 +241,13 @@ TEST_F(CliPlan, ADragThatPushesTheHeightIsExecutedOverTheLevelsInBothModes) {
   const auto r = runTourgen({"plan", t.string(), "--out", (dir_ / "window").string()});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "window" / "report.json"))["online"]["pushes"], 10);
+  // online.edits stay refused with levels, at camera.height's line.
+  const fs::path edits = dir_ / "hall-edits.yaml";
+  std::ofstream(edits) << text << "\nonline:\n  edits:\n    - {at: 5, box: [0, 0, 1, 1]}\n";
+  const auto refused = runTourgen({"plan", edits.string(), "--out", (dir_ / "edits").string()});
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find(":31: error: camera.height levels cannot be combined with online.edits"), std::string::npos)
+      << refused.err;
 }
 
 TEST_F(CliPlan, ViabilityReportsItsOwnWorkAndTheFigure5ComparisonsApart) {

@@ -81,7 +81,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!(r.t_s >= 0) || !std::isfinite(r.t_s)) fail("t finite and >= 0", diag);
       if (k > 0 && !(r.t_s > (*rows)[k - 1].t_s)) fail("t increases", diag);
       if (k > 0 && !(r.line > (*rows)[k - 1].line)) fail("lines increase", diag);
-      if (!(std::fabs(r.dl_m) <= 10) || !(std::fabs(r.dalpha_deg) <= 180)) fail("dl and dalpha in range", diag);
+      if (!(std::fabs(r.dl_m) <= 10) || !(std::fabs(r.dalpha_deg) <= 180) || !(std::fabs(r.dh_m) <= 10))
+        fail("dl, dalpha and dh in range", diag);
       if (r.line < 1 || r.line > linesOf(text)) fail("a row's line is one of the file's", diag);
     }
     std::vector<tourgen::OnlineCommandRow> per_step;
@@ -102,7 +103,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const tourgen::OnlineCommandRow& r : *rows) {
       const long k = std::lround(r.t_s / dt_s);
       if (k < 0 || k >= static_cast<long>(per_step.size()) || per_step[k].line != r.line || per_step[k].dl_m != r.dl_m ||
-          per_step[k].dalpha_deg != r.dalpha_deg)
+          per_step[k].dalpha_deg != r.dalpha_deg || per_step[k].dh_m != r.dh_m)
         fail("a row is on the step nearest its time, as it was written", steps_diag);
     }
     if (source != path) fail("the source is the file", steps_diag);
