@@ -3,12 +3,15 @@
 // ("this region is visited incrementally"). Viability mode, beyond the paper: the optimal
 // planner's dynamic programming (planners.cpp) run backward from the last slice, so every
 // cell knows whether the end of the tour is reachable from it, its cost-to-go and its move.
+// With height levels the cells are CT''(t, l, α, h) and the moves the planners' 27 (a level
+// change also needs each end's body free at the other end's level, Legality::bodyAt).
 //
 // What persists in Paper mode, and why it stays correct. One byte per CT'' cell (pstate):
 //  - legality, once computed (kKnown, kLegal): a fixed property of the cell;
-//  - a successor move (low four bits, kNoSucc when none, kEndSucc in the last slice), set
-//    only when the cell is proven safe: it is legal and the move leads, within v_max and
-//    one index step, to a cell that is itself safe (or it is a legal cell of the last
+//  - a successor move (low five bits: one of movesOf's 9 or 27, kNoSucc when none, kEndSucc
+//    in the last slice), set only when the cell is proven safe: it is legal and the move
+//    leads, within v_max and one index step (a level change with its bodies free), to a
+//    cell that is itself safe (or it is a legal cell of the last
 //    slice). The cells of every safe path the executor adopts (the plan's, then each new
 //    one) are marked so, and FindPath marks every cell it generates, with the move towards
 //    the cell it was generated from (that cell is safe: q(t_s) on the safe path, or one
@@ -199,7 +202,8 @@ struct OnlineExecutor::Impl {
                const CostSources& from, std::vector<double>& cost_to_go, Box& got);
   /// The camera's direction from the guide in slice k, for the α indices of b, into s.dir_u, s.dir_v.
   void directions(PassScratch& s, int k, const Box& b) const;
-  /// Row i of slice k's camera positions [m] over the α indices of b, from s's directions.
+  /// Row `row` (level · l_count + i) of slice k's camera positions [m] over the α indices of
+  /// b, from s's directions.
   void positionsRow(const PassScratch& s, int k, int i, const Box& b, std::vector<double>& u_m,
                     std::vector<double>& v_m) const;
 
