@@ -82,7 +82,7 @@ void capViewDistance(PlannedTour& t) {
 
 /// What camera.height's levels cannot be planned with yet, or do not fit in: BadInput
 /// naming the tour line. Ok with one height.
-PipelineStatus checkHeightLevels(const PipelineOptions& req, PlannedTour& t) {
+PipelineStatus checkHeightLevels(PlannedTour& t) {
   const Tour& tour = *t.tour;
   const CameraSpec& cs = tour.camera;
   if (!cs.height_levels) return PipelineStatus::Ok;
@@ -492,7 +492,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
   warnPreferenceWindows(t);
   capViewDistance(t);
   t.planner = req.planner.empty() ? t.tour->planner : req.planner;
-  if (const PipelineStatus h = checkHeightLevels(req, t); h != PipelineStatus::Ok) return h;
+  if (const PipelineStatus h = checkHeightLevels(t); h != PipelineStatus::Ok) return h;
   buildSightIndex(req, t);
   if (t.tour->camera.height_levels) {
     const ScopedStageTimer timer(t.stage_times, "distance_map");
