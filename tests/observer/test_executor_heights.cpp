@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "layout/synthetic.h"
+#include "observer/height_hall.h"
 #include "observer/small_instances.h"
 #include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/executor.h"
@@ -39,37 +40,12 @@ constexpr HallShape kUnderALowBeam{11, 2.25f, 2.65f, 6.6, 21};
 /// an overhead beam over z −3..−2 (v 2..3) on the wall's far side (HallShape). The guide walks
 /// along v = −2 at 1 m/s; the preferred camera (α0 = −90°, l0 = 4.5 m) stands at v = 2.5,
 /// behind the wall and under the beam (test_heights.cpp's hall).
-struct Hall {
-  Scene scene;
-  OccupancyGrid sight;
-  HeightColumns columns;
-  std::vector<TargetState> target;
-  explicit Hall(const HallShape& shape) {
-    test::addFloor(scene, -12, -8, 12, 8);
-    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
-    test::addBox(scene, "Beam", {-7, shape.beam_y0, -3}, {shape.beam_x1, shape.beam_y1, -2});
-    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
-    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
-    test::block(sight, 60, 78, 179, 81);  // the wall in the band
-    Diagnostics diag;
-    HeightColumnsOptions o;
-    auto c = buildHeightColumns(scene, sight, 0.0, o, diag);
-    EXPECT_TRUE(c);
-    if (c) columns = std::move(*c);
-    for (int k = 0; k < shape.steps; ++k) target.push_back({shape.u0_m + 0.2 * k, -2.0, 0.0});  // 1 m/s along +u
-  }
+struct Hall : test::HeightHall {
+  explicit Hall(const HallShape& shape) : HeightHall(shape.u0_m, shape.steps, shape.beam_y0, shape.beam_y1, shape.beam_x1) {}
 };
 
 /// Eight levels 1.3 .. 4.1 m, 0.4 m apart; vz_max · dt = 2 m/s · 0.2 s = one level exactly.
-ObserverParams hallParams() {
-  ObserverParams p;
-  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
-  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
-  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
-  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
-  p.h_min_m = 1.3, p.h_max_m = 4.1, p.h_step_m = 0.4, p.start_h_m = 1.7, p.vz_max_mps = 2.0;
-  return p;
-}
+ObserverParams hallParams() { return test::heightHallParams(true); }
 
 std::vector<ViewPreference> hallPrefs() {
   ViewPreference w;

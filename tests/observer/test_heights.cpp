@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "layout/synthetic.h"
+#include "observer/height_hall.h"
 #include "observer/small_instances.h"
 #include "tourgen/layout/height_columns.h"
 #include "tourgen/observer/observer.h"
@@ -14,47 +14,14 @@
 namespace tourgen {
 namespace {
 
-using test::addBox;
-using test::addFloor;
-
 constexpr double kDeg = M_PI / 180;
 
-/// A 24 x 16 m hall (x −12..12, z −8..8): a low wall 1.8 m high along x at z = 0, and an
-/// overhead beam (y 2.8..3.2) over z −3..−2 on the wall's far side. The guide walks along
-/// z = 2 (v = −2); the preferred camera (α0 = −90°, l0 = 4.5 m) stands at v = 2.5, behind
-/// the wall and under the beam.
-struct Hall {
-  Scene scene;
-  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
-  HeightColumns columns;
-  std::vector<TargetState> target;
-  Hall() {
-    addFloor(scene, -12, -8, 12, 8);
-    addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
-    addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
-    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
-    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
-    // The wall in the band: u −6..6, v −0.2..0.2 (cells 60..179, 78..81).
-    test::block(sight, 60, 78, 179, 81);
-    Diagnostics diag;
-    HeightColumnsOptions o;
-    auto c = buildHeightColumns(scene, sight, 0.0, o, diag);
-    EXPECT_TRUE(c);
-    if (c) columns = std::move(*c);
-    for (int k = 0; k <= 50; ++k) target.push_back({-5.0 + 0.2 * k, -2.0, 0.0});  // 1 m/s along +u
-  }
+/// The shared hall (height_hall.h), the guide from u = −5 for 51 steps.
+struct Hall : test::HeightHall {
+  Hall() : HeightHall(-5.0, 51) {}
 };
 
-ObserverParams hallParams() {
-  ObserverParams p;
-  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
-  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
-  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
-  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
-  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
-  p.h_step_m = 0.4, p.vz_max_mps = 2.0;
-  return p;
-}
+ObserverParams hallParams() { return test::heightHallParams(false); }
 
 ObserverParams withLevels(ObserverParams p) {
   p.h_min_m = 1.3, p.h_max_m = 4.1, p.h_step_m = 0.4;  // 8 levels
@@ -140,7 +107,9 @@ TEST(Heights, LegalityNeverCallsClearWhatTheColumnsCallBlocked) {
           // The planners test the body with the move radius (Legality::bodyAt).
           const bool exact_move = bodyFree(hall.columns, u, -v, move_radius, y - r, y + r) && seen;
           const bool planned = L.legal(k, i, j, h);
-          if (planned) EXPECT_TRUE(exact && exact_move) << k << " " << i << " " << j << " " << h;
+          if (planned) {
+            EXPECT_TRUE(exact && exact_move) << k << " " << i << " " << j << " " << h;
+          }
           legal += planned, clear += exact_move;
         }
   EXPECT_GT(clear, 1000u);
@@ -222,9 +191,12 @@ TEST(Heights, LevelsRiseOverTheLowWallAndStayOutOfTheBeam) {
       EXPECT_DOUBLE_EQ(c.h_m, levels.h_min_m + c.h * levels.h_step_m);
       rose |= c.h_m > 1.8;
       // Under the beam (v within 2..3 widened by the radius), the body is below or above it.
-      if (std::fabs(c.u_m) < 7.2 && c.v_m > 1.8 && c.v_m < 3.2)
+      if (std::fabs(c.u_m) < 7.2 && c.v_m > 1.8 && c.v_m < 3.2) {
         EXPECT_TRUE(c.h_m + 0.2 < 2.8 || c.h_m - 0.2 > 3.2) << "step " << k << " h " << c.h_m;
-      if (k > 0) EXPECT_LE(std::abs(c.h - many.steps[k - 1].h), 1);
+      }
+      if (k > 0) {
+        EXPECT_LE(std::abs(c.h - many.steps[k - 1].h), 1);
+      }
     }
     EXPECT_TRUE(rose);
     CameraPlan audited = many;

@@ -10,6 +10,7 @@
 
 #include "layout/synthetic.h"
 #include "observer/random_instances.h"
+#include "observer/height_hall.h"
 #include "observer/small_instances.h"
 #include "tourgen/base/limits.h"
 #include "tourgen/guide/perturb.h"
@@ -480,39 +481,14 @@ TEST(Receding, APerturbedWalkKeepsThePathAndIsSeeded) {
 // over z −3..−2 (v 2..3); the guide walks along v = −2 at 1 m/s and the preferred camera
 // (α0 = −90°, l0 = 4.5 m) stands at v = 2.5: behind the wall, under the beam, once the guide
 // has walked from u = −11 past the wall's end (u = −6).
-struct HeightsHall {
-  Scene scene;
-  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
-  HeightColumns columns;
-  std::vector<TargetState> walk;
-  HeightsHall() {
-    test::addFloor(scene, -12, -8, 12, 8);
-    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
-    test::addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
-    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
-    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
-    test::block(sight, 60, 78, 179, 81);  // the wall in the band: u −6..6, v −0.2..0.2
-    Diagnostics diag;
-    auto c = buildHeightColumns(scene, sight, 0.0, HeightColumnsOptions{}, diag);
-    EXPECT_TRUE(c);
-    if (c) columns = std::move(*c);
-    for (int k = 0; k <= 70; ++k) walk.push_back({-11.0 + 0.2 * k, -2.0, 0.0});  // from west of the wall
-  }
+struct HeightsHall : test::HeightHall {
+  const std::vector<TargetState>& walk = target;
+  HeightsHall() : HeightHall(-11.0, 71) {}  // from west of the wall
 };
 
 constexpr double kDeg = M_PI / 180;
 
-ObserverParams hallParams(bool levels) {
-  ObserverParams p;
-  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
-  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
-  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
-  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
-  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
-  p.h_step_m = 0.4, p.vz_max_mps = 2.0;  // vz_max · dt = 0.4 m: exactly one level a step
-  if (levels) p.h_min_m = 1.3, p.h_max_m = 4.1;  // 8 levels
-  return p;
-}
+ObserverParams hallParams(bool levels) { return test::heightHallParams(levels); }
 
 std::vector<ViewPreference> hallPrefs() {
   ViewPreference w;

@@ -19,6 +19,7 @@
 #include "tourgen/observer/smoothing.h"
 #include "tourgen/observer/speed_limit.h"
 #include "observer/random_instances.h"
+#include "observer/height_hall.h"
 #include "observer/small_instances.h"
 
 namespace tourgen {
@@ -500,38 +501,11 @@ TEST(Smoothing, PlansItCannotSmoothAreLeftAsTheyAre) {
 /// v = −2 at 1 m/s from u = −5 to 11; the preferred camera (α0 = −90°, l0 = 4.5 m, h0 1.7)
 /// stands behind the wall, under the beam: the plan starts over the beam and comes down to
 /// h0 past the beam's end (u 7), one level a step.
-struct Hall {
-  Scene scene;
-  OccupancyGrid sight;  ///< the 2D sight layout of the band 1.25..1.75 m, by hand
-  HeightColumns columns;
-  std::vector<TargetState> target;
-  Hall() {
-    test::addFloor(scene, -12, -8, 12, 8);
-    test::addBox(scene, "LowWall", {-6, 0, -0.2f}, {6, 1.8f, 0.2f});
-    test::addBox(scene, "Beam", {-7, 2.8f, -3}, {7, 3.2f, -2});
-    sight.origin_u_m = -12, sight.origin_v_m = -8, sight.cell_m = 0.1, sight.width = 240, sight.height = 160;
-    sight.blocked.assign(static_cast<std::size_t>(sight.width) * sight.height, 0);
-    block(sight, 60, 78, 179, 81);  // the wall in the band
-    Diagnostics diag;
-    auto c = buildHeightColumns(scene, sight, 0.0, HeightColumnsOptions{}, diag);
-    EXPECT_TRUE(c);
-    if (c) columns = std::move(*c);
-    for (int k = 0; k <= 80; ++k) target.push_back({-5.0 + 0.2 * k, -2.0, 0.0});
-  }
+struct Hall : test::HeightHall {
+  Hall() : HeightHall(-5.0, 81) {}
 };
 
-ObserverParams hallParams(bool levels) {
-  constexpr double kDeg = M_PI / 180;
-  ObserverParams p;
-  p.l_min_m = 1.0, p.l_max_m = 6.0, p.l_step_m = 0.1;
-  p.alpha_range_rad = 110 * kDeg, p.alpha_step_rad = 3 * kDeg;
-  p.v_max_mps = 3.0, p.dt_s = 0.2, p.camera_radius_m = 0.2;
-  p.start_l_m = 4.5, p.start_alpha_rad = -90 * kDeg;
-  p.h_min_m = p.h_max_m = p.start_h_m = 1.7;
-  p.h_step_m = 0.4, p.vz_max_mps = 2.0;  // a level (0.4 m) in one step, exactly
-  if (levels) p.h_min_m = 1.3, p.h_max_m = 4.1;  // 8 levels
-  return p;
-}
+ObserverParams hallParams(bool levels) { return test::heightHallParams(levels); }
 
 std::vector<ViewPreference> hallPrefs() {
   ViewPreference w;
