@@ -250,6 +250,46 @@ TEST_F(CliPlan, ADragThatPushesTheHeightIsExecutedOverTheLevelsInBothModes) {
       << refused.err;
 }
 
+TEST_F(CliPlan, HeightLevelsThatCannotBePlannedAreExitTwoAtCameraHeight) {
+  // tours/hall-heights.yaml with one key changed each time: what the reader cannot know
+  // (the time step, the camera's radius, the model's top) is checked before planning.
+  std::string text = slurp(test::sourcePath("tours/hall-heights.yaml"));
+  const std::string rel = "model: ../models/hall-heights.wrl";
+  ASSERT_NE(text.find(rel), std::string::npos);
+  text.replace(text.find(rel), rel.size(), "model: " + test::sourcePath("models/hall-heights.wrl"));
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    EXPECT_NE(t.find(from), std::string::npos) << from;
+    if (t.find(from) != std::string::npos) t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  const struct {
+    std::string tour;
+    const char* says;
+  } cases[] = {
+      {with("  vertical_speed: 4.0", "  vertical_speed: 3.99"), ":31: error: camera.height.step 0.40 m is more than the camera climbs"},
+      {with("  radius: 0.2\n", "  radius: 0.19\n"), ":31: error: camera.height.step 0.40 m is more than the camera's diameter"},
+      {with("{min: 1.3, max: 4.1, step: 0.4, neutral: 1.7}", "{min: 0.1, max: 4.1, step: 0.4, neutral: 1.7}"),
+       ":31: error: camera.height.min 0.10 m puts the camera's body"},
+      {with("layout:\n", "layout:\n  ceiling: 4.2\n"), "error: layout.ceiling 4.20 m is below the highest camera"},
+  };
+  int n = 0;
+  for (const auto& c : cases) {
+    const fs::path t = dir_ / ("refused" + std::to_string(n++) + ".yaml");
+    std::ofstream(t) << c.tour;
+    const auto r = runTourgen({"plan", t.string(), "--out", (dir_ / ("o" + std::to_string(n))).string()});
+    EXPECT_EQ(r.status, 2) << c.says << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / ("o" + std::to_string(n)))) << "no output folder";
+  }
+  // At the boundary (the tour as written): vertical_speed exactly a level per step (4 m/s x
+  // 0.1 s = 0.4 m), the radius exactly half the step (0.2 m).
+  const fs::path ok = dir_ / "boundary.yaml";
+  std::ofstream(ok) << text;
+  const auto r = runTourgen({"plan", ok.string(), "--out", (dir_ / "boundary").string(), "--planner", "best-first"});
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
 TEST_F(CliPlan, ViabilityReportsItsOwnWorkAndTheFigure5ComparisonsApart) {
   // In viability mode every command is also decided as Figure 5 would (to count the safe ones
   // it refuses); that search's cells and time are not the mode's: report.json, online.csv and

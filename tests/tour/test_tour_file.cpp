@@ -101,6 +101,70 @@ TEST_F(TourFiles, TheBaseTourIsValid) {
   EXPECT_EQ(t->planner, "optimal");
 }
 
+TEST_F(TourFiles, CameraHeightLevelsReadAndTheirBadValuesAreRefusedAtTheirLine) {
+  // Levels, the vertical speed, h0 and the fifth weight, the ceiling; then a plain height.
+  // (Replaced from the bottom up, so the earlier lines keep their numbers.)
+  const std::string levels = replaceLine(
+      replaceLine(replaceLine(kBase, 16, "  - {from: 0, to: 30, l0: 3, alpha0: 0, h0: 3.3, w: [1, 1, 1, 1, 0.5]}"), 14,
+                  "  fov: 60\n  height: {min: 1.3, max: 4.1, step: 0.4, neutral: 2.1}\n  vertical_speed: 4"),
+      4, "  walk_band: [0.1, 2.0]\n  ceiling: 6");
+  Diagnostics diag;
+  auto t = readTourFile(write(levels), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_TRUE(t->camera.height_levels);
+  EXPECT_DOUBLE_EQ(t->camera.height_min_m, 1.3);
+  EXPECT_DOUBLE_EQ(t->camera.height_max_m, 4.1);
+  EXPECT_DOUBLE_EQ(t->camera.height_step_m, 0.4);
+  EXPECT_DOUBLE_EQ(t->camera.height_neutral_m, 2.1);
+  EXPECT_DOUBLE_EQ(t->camera.height_m, 2.1);
+  EXPECT_DOUBLE_EQ(t->camera.vertical_speed_mps, 4);
+  EXPECT_DOUBLE_EQ(t->preferences[0].h0_m, 3.3);
+  EXPECT_DOUBLE_EQ(t->preferences[0].w5, 0.5);
+  ASSERT_TRUE(t->ceiling_m);
+  EXPECT_DOUBLE_EQ(*t->ceiling_m, 6);
+  // One level (min == max) is one height: the 2D planner at it.
+  auto one = readTourFile(write(replaceLine(kBase, 14, "  fov: 60\n  height: {min: 2, max: 2, step: 0.4}")), diag);
+  ASSERT_TRUE(one);
+  EXPECT_FALSE(one->camera.height_levels);
+  EXPECT_DOUBLE_EQ(one->camera.height_m, 2);
+  struct Case {
+    int line;
+    std::string with;
+    int expect_line;
+    const char* words;
+  };
+  const std::string h = "  fov: 60\n  height: ";
+  const std::vector<Case> cases = {
+      {14, h + "{min: 4, max: 2, step: 0.4}", 15, "camera.height.min must be <= camera.height.max"},
+      {14, h + "{min: 1.3, max: 4.1, step: 0}", 15, "camera.height.step must be between 0.01 and 100 (got 0)"},
+      {14, h + "{min: 0.1, max: 99, step: 0.01}", 15, "levels; at most 64: make camera.height.step larger"},
+      {14, h + "{min: 1.3, max: 4.0, step: 0.4}", 15, "camera.height.max 4 is not a level"},
+      {14, h + "{min: 1.3, max: 4.1, step: 0.4, neutral: 5}", 15, "camera.height.neutral must lie between min and max"},
+      {14, h + "{min: 1.3, max: 4.1}", 15, "camera.height.step is missing"},
+      {14, h + "{min: 1.3, max: 4.1, step: 0.4, top: 3}", 15, "unknown key \"camera.height.top\""},
+      {14, h + "{min: 1.3, max: 1e9, step: 0.4}", 15, "camera.height.max must be between 0.05 and 100"},
+      {14, "  fov: 60\n  vertical_speed: 0", 15, "camera.vertical_speed must be between 0.01 and 100 (got 0)"},
+      {16, "  - {from: 0, to: 30, h0: 3}", 16, "preferences[0].h0 is a preferred camera height: it needs camera.height levels"},
+      {16, "  - {from: 0, to: 30, w: [1, 1, 1, 1, 1]}", 16, "preferences[0].w[4] weighs the camera height term"},
+      {4, "  ceiling: 0", 4, "layout.ceiling must be between 0.1 and 100 (got 0)"},
+  };
+  for (const Case& c : cases) {
+    Diagnostics bad;
+    EXPECT_FALSE(readTourFile(write(replaceLine(kBase, c.line, c.with)), bad)) << c.with;
+    ASSERT_EQ(bad.errorCount(), 1) << c.with;
+    EXPECT_EQ(bad.firstError()->line, c.expect_line) << c.with << ": " << formatDiagnostic(*bad.firstError());
+    EXPECT_NE(bad.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*bad.firstError());
+  }
+  // h0 outside the levels, with levels.
+  Diagnostics bad;
+  EXPECT_FALSE(readTourFile(write(replaceLine(replaceLine(kBase, 16, "  - {from: 0, to: 30, h0: 5}"), 14,
+                                              h + "{min: 1.3, max: 4.1, step: 0.4}")),
+                            bad));
+  ASSERT_EQ(bad.errorCount(), 1);
+  EXPECT_NE(bad.firstError()->message.find("preferences[0].h0 must lie within camera.height's levels"), std::string::npos)
+      << formatDiagnostic(*bad.firstError());
+}
+
 TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {
   struct Case {
     int line;  // the line replaced (0: the whole text is `with`)
