@@ -322,7 +322,8 @@ void polyline(cairo_t* cr, const View& view, const std::vector<MapPoint>& pts, d
 void heightPath(cairo_t* cr, const View& view, const MapPicture& pic) {
   const std::vector<MapPoint>& pts = pic.camera_path;
   const std::vector<double>& h = pic.camera_heights_m;
-  const auto [lo, hi] = heightRange(pic);
+  const std::pair<double, double> range = heightRange(pic);
+  const double lo = range.first, hi = range.second;  // not a structured binding: lambdas capture these
   constexpr int kShades = 64;
   auto shade = [&](std::size_t k) {  // of the segment k -> k + 1
     return static_cast<int>(std::lround((0.5 * (h[k] + h[k + 1]) - lo) / (hi - lo) * kShades));
