@@ -96,19 +96,36 @@ void rasterizeLevels(const Scene& scene, HeightColumns& c) {
 
 }  // namespace
 
-/// Whether the world height range [y_lo, y_hi] meets an occupied level of cell (i, j),
-/// or lies where the columns cannot tell (below the floor, above a cut-off top).
-bool heightRangeBlocked(const HeightColumns& c, int i, int j, double y_lo, double y_hi) {
+HeightRange heightRangeLevels(const HeightColumns& c, double y_lo, double y_hi, std::uint64_t mask[2]) {
+  mask[0] = mask[1] = 0;
   y_lo -= kHeightSlack_m, y_hi += kHeightSlack_m;
   const double top = c.topY();
-  if (y_lo < c.floor_y_m) return true;
-  if (y_hi > top && !c.open_above) return true;
-  if (y_lo > top) return false;
+  if (y_lo < c.floor_y_m) return HeightRange::Blocked;
+  if (y_hi > top && !c.open_above) return HeightRange::Blocked;
+  if (y_lo > top) return HeightRange::Free;
   // Level k's closed slab [k, k+1] (in levels) meets [a, b] iff a - 1 <= k <= b.
   const double a = (y_lo - c.floor_y_m) / c.level_m, b = (std::min(y_hi, top) - c.floor_y_m) / c.level_m;
   const int k0 = std::max(0, static_cast<int>(std::ceil(a)) - 1);
   const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(b)));
-  return k0 <= k1 && c.anyOccupied(i, j, k0, k1);
+  if (k0 > k1) return HeightRange::Free;
+  for (int w = 0; w < c.words; ++w) mask[w] = levelMask(k0, k1, w);
+  return HeightRange::Levels;
+}
+
+bool levelsBlocked(const HeightColumns& c, const std::uint64_t levels[2], double y_lo, double y_hi) {
+  std::uint64_t mask[2];
+  switch (heightRangeLevels(c, y_lo, y_hi, mask)) {
+    case HeightRange::Blocked: return true;
+    case HeightRange::Free: return false;
+    case HeightRange::Levels: break;
+  }
+  for (int w = 0; w < c.words; ++w)
+    if (levels[w] & mask[w]) return true;
+  return false;
+}
+
+bool heightRangeBlocked(const HeightColumns& c, int i, int j, double y_lo, double y_hi) {
+  return levelsBlocked(c, c.bits.data() + c.cellWord(i, j), y_lo, y_hi);
 }
 
 bool HeightColumns::anyOccupied(int i, int j, int k0, int k1) const {
@@ -214,10 +231,11 @@ bool sightLineClear(const HeightColumns& c, const WorldPoint& from, const WorldP
   return true;
 }
 
-bool bodyFree(const HeightColumns& c, double x_m, double z_m, double radius_m, double y_lo_m, double y_hi_m) {
+bool levelsNear(const HeightColumns& c, double x_m, double z_m, double radius_m, std::uint64_t levels[2]) {
   const OccupancyGrid& g = c.frame;
   const double u = mapU(x_m), v = mapV(z_m), r = radius_m, cell = g.cell_m;
   const double U0 = g.origin_u_m, V0 = g.origin_v_m, U1 = U0 + g.width * cell, V1 = V0 + g.height * cell;
+  levels[0] = levels[1] = 0;
   if (!(u - r >= U0 && u + r <= U1 && v - r >= V0 && v + r <= V1)) return false;  // the disk leaves the grid
   const int i0 = std::max(0, g.cellU(u - r)), i1 = std::min(g.width - 1, g.cellU(u + r));
   const int j0 = std::max(0, g.cellV(v - r)), j1 = std::min(g.height - 1, g.cellV(v + r));
@@ -227,11 +245,17 @@ bool bodyFree(const HeightColumns& c, double x_m, double z_m, double radius_m, d
       const double ub = U0 + i * cell, du = std::max({ub - u, 0.0, u - (ub + cell)});
       // Cells closer than r, and those whose square holds the axis (also for r = 0).
       const double d2 = du * du + dv * dv;
-      const bool near = d2 < r * r || d2 == 0;
-      if (near && heightRangeBlocked(c, i, j, y_lo_m, y_hi_m)) return false;
+      if (!(d2 < r * r || d2 == 0)) continue;
+      const std::uint64_t* col = c.bits.data() + c.cellWord(i, j);
+      for (int w = 0; w < c.words; ++w) levels[w] |= col[w];
     }
   }
   return true;
+}
+
+bool bodyFree(const HeightColumns& c, double x_m, double z_m, double radius_m, double y_lo_m, double y_hi_m) {
+  std::uint64_t levels[2];
+  return levelsNear(c, x_m, z_m, radius_m, levels) && !levelsBlocked(c, levels, y_lo_m, y_hi_m);
 }
 
 }  // namespace tourgen

@@ -212,19 +212,13 @@ void Legality::buildBodyMasks() {
   const double half_move = 0.5 * ct_.p.v_max_mps * ct_.p.dt_s, r = s_.cameraRadius();
   move_radius_m_ = std::sqrt(r * r + half_move * half_move) + 1e-9;
   words_ = c.words;
-  // Each level's body [h − r, h + r] as a mask of column levels: the levels
-  // heightRangeBlocked asks for that range, computed with its own arithmetic (the world
-  // heights, its slack, its rounding), so a mask that meets no occupied level of any cell
-  // near the body means bodyFree finds it free (when no floor or cut-off top is in the way).
-  body_mask_.assign(static_cast<std::size_t>(ct_.n_h) * words_, 0);
+  // Each level's body [h − r, h + r] as the columns' rule gives it (heightRangeLevels):
+  // blocked whatever the cells hold, free, or the levels no cell near the body may hold.
+  body_range_.assign(ct_.n_h, HeightRange::Free);
+  body_mask_.assign(static_cast<std::size_t>(ct_.n_h) * 2, 0);
   for (int h = 0; h < ct_.n_h; ++h) {
     const double y = c.floor_y_m + ct_.hOf(h);
-    const double y_lo = y - r - 1e-9, y_hi = y + r + 1e-9, top = c.topY();
-    if (y_lo > top) continue;  // above the columns: nothing to meet
-    const double a = (y_lo - c.floor_y_m) / c.level_m, b = (std::min(y_hi, top) - c.floor_y_m) / c.level_m;
-    const int k0 = std::max(0, static_cast<int>(std::ceil(a)) - 1);
-    const int k1 = std::min(c.levels - 1, static_cast<int>(std::floor(b)));
-    for (int k = k0; k <= k1; ++k) body_mask_[static_cast<std::size_t>(h) * words_ + (k >> 6)] |= uint64_t{1} << (k & 63);
+    body_range_[h] = heightRangeLevels(c, y - r, y + r, &body_mask_[static_cast<std::size_t>(h) * 2]);
   }
   // Per cell: the levels of every cell whose square comes within the move radius of the
   // cell's square (whole cells: the reach covers the radius from any point of the cell).
@@ -234,35 +228,13 @@ void Legality::buildBodyMasks() {
 bool Legality::bodyLevels(int k, int i, int j, uint64_t levels[2]) const {
   double u, v;
   observerAt(k, i, j, u, v);
-  const HeightColumns& c = *s_.columns();
-  const OccupancyGrid& g = c.frame;
-  levels[0] = levels[1] = 0;
-  // bodyFree's disk and cells (height_columns.cpp), their levels gathered instead of tested.
-  const double r = move_radius_m_, cell = g.cell_m, U0 = g.origin_u_m, V0 = g.origin_v_m;
-  if (!(u - r >= U0 && u + r <= U0 + g.width * cell && v - r >= V0 && v + r <= V0 + g.height * cell)) return false;
-  const int i0 = std::max(0, g.cellU(u - r)), i1 = std::min(g.width - 1, g.cellU(u + r));
-  const int j0 = std::max(0, g.cellV(v - r)), j1 = std::min(g.height - 1, g.cellV(v + r));
-  for (int q = j0; q <= j1; ++q) {
-    const double vb = V0 + q * cell, dv = std::max({vb - v, 0.0, v - (vb + cell)});
-    for (int p = i0; p <= i1; ++p) {
-      const double ub = U0 + p * cell, du = std::max({ub - u, 0.0, u - (ub + cell)});
-      const double d2 = du * du + dv * dv;
-      if (!(d2 < r * r || d2 == 0)) continue;
-      const uint64_t* col = c.bits.data() + c.cellWord(p, q);
-      for (int w = 0; w < words_; ++w) levels[w] |= col[w];
-    }
-  }
-  return true;
+  return levelsNear(*s_.columns(), u, -v, move_radius_m_, levels);
 }
 
 bool Legality::bodyFreeAt(const uint64_t levels[2], bool on_grid, int h) const {
-  if (!on_grid) return false;
-  const HeightColumns& c = *s_.columns();
-  const double y = c.floor_y_m + ct_.hOf(h), r = s_.cameraRadius();
-  // heightRangeBlocked's cases that block whatever the cells hold: below the floor, above a
-  // cut-off top.
-  if ((y - r) - 1e-9 < c.floor_y_m || ((y + r) + 1e-9 > c.topY() && !c.open_above)) return false;
-  const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * words_];
+  if (!on_grid || body_range_[h] == HeightRange::Blocked) return false;
+  if (body_range_[h] == HeightRange::Free) return true;
+  const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * 2];
   for (int w = 0; w < words_; ++w)
     if (levels[w] & body[w]) return false;
   return true;
@@ -289,19 +261,16 @@ bool Legality::bodyAt(int k, int i, int j, int h) const {
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;
   if (!(fu >= 0 && fv >= 0 && fu < g.width && fv < g.height)) return false;
   const std::size_t cell = static_cast<std::size_t>(static_cast<int>(fv)) * g.width + static_cast<int>(fu);
-  // Nothing occupied near the cell at the body's levels, and no cut-off top or floor in
-  // the way: free without the exact test (a square reach of whole cells covers the radius).
-  const uint64_t* near = &(*near_levels_)[cell * words_];
-  const uint64_t* body = &body_mask_[static_cast<std::size_t>(h) * words_];
-  bool touched = false;
-  for (int w = 0; w < words_; ++w) touched |= (near[w] & body[w]) != 0;
-  const double y = c.floor_y_m + ct_.hOf(h), r = s_.cameraRadius();
-  const bool inside_columns = y - r > c.floor_y_m && (c.open_above || y + r < c.topY());
+  // Nothing occupied near the cell at the body's levels (a square reach of whole cells
+  // covers the radius from any point of it) and the disk well inside the grid: free without
+  // gathering the disk's own cells; otherwise bodyFree's answer, from those cells.
+  if (body_range_[h] == HeightRange::Blocked) return false;
   const double R = move_radius_m_;
   const bool away_from_edge = u - R > g.origin_u_m && u + R < g.origin_u_m + g.width * g.cell_m &&
                               v - R > g.origin_v_m && v + R < g.origin_v_m + g.height * g.cell_m;
-  if (!touched && inside_columns && away_from_edge) return true;
-  return bodyFree(c, u, -v, R, y - r, y + r);
+  if (away_from_edge && bodyFreeAt(&(*near_levels_)[cell * words_], true, h)) return true;
+  uint64_t levels[2];
+  return bodyFreeAt(levels, levelsNear(c, u, -v, R, levels), h);
 }
 
 void Legality::prepare(int k, int j0, int j1) const {

@@ -90,48 +90,7 @@ bool SightProfiles::clear(std::size_t q, double l, double h, double g) const {
 }
 
 bool SightProfiles::clearBoth(std::size_t q, double l, double h, double g0, double g1) const {
-  if (!(l < edge_[q])) return false;
-  if (!(l > 0)) return clear(q, l, h, g0) && clear(q, l, h, g1);
-  const double inv_l = 1 / l, slope0 = (h - g0) * inv_l, slope1 = (h - g1) * inv_l;
-  const double last = l + kRangeSlack_m;
-  // Heights in levels above the floor (the columns' rule, heightRangeBlocked, inlined): a
-  // range [a, b] of levels meets level k's closed slab iff a − 1 <= k <= b.
-  const double inv_level = 1 / c_.level_m, slack = 1e-9 * inv_level;
-  const double top = c_.levels;
-  const bool open = c_.open_above;
-  const int words = c_.words, last_level = c_.levels - 1;
-  const uint64_t* bits = c_.bits.data();
-  const Cell* cell = cells_.data() + start_[q];
-  // The segments stay above the floor and, unless the columns are open above, below their
-  // top: then an empty column cannot block (else the rule's "cannot tell" cases apply).
-  const double y_lo = std::min({h, g0, g1}) * inv_level - slack, y_hi = std::max({h, g0, g1}) * inv_level + slack;
-  const bool inside = y_lo >= 0 && (open || y_hi <= top);
-  auto blocked = [&](double ya, double yb, const uint64_t* col) {
-    double lo = std::min(ya, yb) * inv_level - slack, hi = std::max(ya, yb) * inv_level + slack;
-    if (lo < 0) return true;
-    if (hi > top && !open) return true;
-    if (lo > top) return false;
-    const int k0 = std::max(0, static_cast<int>(std::ceil(lo)) - 1);
-    const int k1 = std::min(last_level, static_cast<int>(std::floor(std::min(hi, top))));
-    if (k0 > k1) return false;
-    for (int w = 0; w < words; ++w) {
-      const int a = std::max(k0, 64 * w), b = std::min(k1, 64 * w + 63);
-      if (a > b) continue;
-      const int n = b - a + 1;
-      const uint64_t ones = n == 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
-      if (col[w] & (ones << (a - 64 * w))) return true;
-    }
-    return false;
-  };
-  for (uint32_t n = 0; n < count_[q]; ++n) {
-    const Cell& e = cell[n];
-    if (e.s0 > last) break;
-    const double a = std::max(0.0, static_cast<double>(e.s0)), b = std::max(a, std::min(l, static_cast<double>(e.s1)));
-    const uint64_t* col = bits + static_cast<std::size_t>(e.cell) * words;
-    if (inside && col[0] == 0 && (words == 1 || col[1] == 0)) continue;  // an empty column: nothing to meet
-    if (blocked(g0 + slope0 * a, g0 + slope0 * b, col) || blocked(g1 + slope1 * a, g1 + slope1 * b, col)) return false;
-  }
-  return true;
+  return clear(q, l, h, g0) && clear(q, l, h, g1);
 }
 
 namespace {

@@ -30,7 +30,7 @@ class SightProfiles {
   /// along slot q's ray at height h_m meets no occupied level (false also where the ray
   /// left the grid before l). Precondition: built(q). Thread-safe once built.
   bool clear(std::size_t q, double l_m, double h_m, double g_m) const;
-  /// clear() for two guide points at once (chest and head: one walk of the cells).
+  /// clear() for both of the guide's points (chest and head).
   bool clearBoth(std::size_t q, double l_m, double h_m, double g0_m, double g1_m) const;
   /// Every distance l_i = l0 + i·l_step (i < n_l, ascending) and height h_n = h0 + n·h_step
   /// (n < n_h) of slot q at once: bit n·n_l + i of `bits` (rows of 64) is set when clearBoth

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "map_point_text.h"
 #include "tourgen/base/stage_timer.h"
@@ -370,12 +371,14 @@ void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sigh
       !cam.vmax_violations) {
     t.camera_before_smoothing = cam;
     const SmoothingParams sp = smoothingParamsOf(*t.tour, req.frames_per_s);  // frames checked like steps
-    const ObstacleAudit exact(t.layout->sight_grid);
-    t.smoothing = smoothCameraPath(cam, *t.sight, target, op, preferencesOf(*t.tour), sp, &exact);
+    // The 2D outlines for one height; with levels the smoother and this audit work in the
+    // columns, and the exact audit against the triangles comes after (auditIn3d).
+    std::optional<ObstacleAudit> exact;
+    if (!levels) exact.emplace(t.layout->sight_grid);
+    t.smoothing = smoothCameraPath(cam, *t.sight, target, op, preferencesOf(*t.tour), sp, exact ? &*exact : nullptr);
     t.smoothed = t.smoothing.smoothed;
-    // With levels: the columns' audit here, the exact one against the triangles after (auditIn3d).
     if (t.smoothed && levels) auditCameraPlanInColumns(*t.sight, target, op, cam);
-    else if (t.smoothed) auditCameraPlan(exact, target, op, cam);
+    else if (t.smoothed) auditCameraPlan(*exact, target, op, cam);
   }
   if (t.smoothed) {
     viewAngles(t.camera_before_smoothing, target, op, max_beta, framing, false);

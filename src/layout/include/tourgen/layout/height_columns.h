@@ -85,6 +85,17 @@ std::optional<HeightColumns> buildHeightColumns(const Scene& scene, const Occupa
 /// The one rule sightLineClear, bodyFree and the planners' sight profiles apply per cell.
 bool heightRangeBlocked(const HeightColumns& columns, int i, int j, double y_lo_m, double y_hi_m);
 
+/// heightRangeBlocked's rule as data: Blocked (below the floor, above a cut-off top: whatever
+/// the cells hold), Free (above an open top, or no level), or Levels with `mask` (2 words) the
+/// levels a cell must not hold for the range to be clear.
+enum class HeightRange { Blocked, Free, Levels };
+HeightRange heightRangeLevels(const HeightColumns& columns, double y_lo_m, double y_hi_m, std::uint64_t mask[2]);
+/// heightRangeBlocked for `levels` (2 words) gathered from one or more cells' columns.
+bool levelsBlocked(const HeightColumns& columns, const std::uint64_t levels[2], double y_lo_m, double y_hi_m);
+/// The occupied levels (2 words) of every cell bodyFree counts near the vertical axis at world
+/// (x, z): closer than radius_m, or holding the axis. False (levels 0) when the disk leaves the grid.
+bool levelsNear(const HeightColumns& columns, double x_m, double z_m, double radius_m, std::uint64_t levels[2]);
+
 /// A world point [m], +Y up.
 struct WorldPoint {
   double x = 0, y = 0, z = 0;

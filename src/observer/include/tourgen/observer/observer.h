@@ -260,7 +260,8 @@ class Legality {
   // With height columns: per grid cell, the levels occupied within the move radius of any
   // point of it (so most body tests are one mask), and the mask of each level's body.
   const std::vector<uint64_t>* near_levels_ = nullptr;  // SightIndex::nearLevels
-  std::vector<uint64_t> body_mask_;
+  std::vector<HeightRange> body_range_;  // per level: the columns' rule for its body
+  std::vector<uint64_t> body_mask_;       // per level: 2 words (body_range_ Levels)
   int words_ = 1;
 };
 
