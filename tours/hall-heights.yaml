@@ -33,7 +33,7 @@ camera:
   look_at_height: 1.3
   fov: 60
   radius: 0.2
-  v_max: 2.0
+  v_max: 3
   distance: {min: 1.0, neutral: 3.0, max: 7.0}
   angle: {range: 110, step: 3}
   start: {distance: 3.0, angle: 0}

@@ -58,6 +58,11 @@ CONVEYOR_W = 0.9        # conveyor width (x) [m]
 CONVEYOR_BOTTOM = (2.5, 3.5)  # underside of the carrying deck [m], seeded
 CONVEYOR_TOP = 4.6      # top of the return track [m]
 GUIDE_OFFSET = 2.0      # the guide's line: this far from the row it looks across [m]
+# The camera's speed limit [m/s]: twice the guide's walking speed, so that the camera can swing
+# round the walking guide at the preferred distance. At 2 m/s (0.2 m a 0.1 s step) a 3 deg turn
+# at 4.65 m (0.24 m) plus the guide's 0.15 m a step is over the limit: a camera there could not
+# change its angle while the guide walks (measured: it kept 30-36 deg instead of 65).
+CAMERA_V_MAX = 3.0
 CAMERA_BEYOND = 0.8     # the preferred camera place: this far beyond the row's far face [m]
 ALPHA0 = 65             # the preferred tracking angle in the aisles [deg]
 DWELL = 2.5             # at every stop [s]
@@ -371,7 +376,7 @@ def tour_text(tour, heights, name, model, header):
     out += ['  look_at_height: %s' % fmt(CHEST),
             '  fov: 60',
             '  radius: 0.2',
-            '  v_max: 2.0',
+            '  v_max: %s' % fmt(CAMERA_V_MAX),
             '  distance: {min: 1.0, neutral: 3.0, max: 7.0}',
             '  angle: {range: 110, step: 3}',
             '  start: {distance: 3.0, angle: 0}',
