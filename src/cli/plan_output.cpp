@@ -30,6 +30,11 @@ int beginPlanOutput(PlannedTour& t, const std::string& out, OutputFolder& folder
     printError(t.diag, "");
     return kExitBadInput;
   }
+  if (const std::string bad = planHeightsError(t); !bad.empty()) {  // a planner's bug: no file, exit 1
+    t.diag.error(out, 0, "internal error: cannot write the plan's files (" + bad + ")");
+    printError(t.diag, "");
+    return kExitInternal;
+  }
   if (!writePlanFiles(t, folder.path(), out)) {
     printError(t.diag, "");
     return kExitBadInput;

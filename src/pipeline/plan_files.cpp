@@ -147,11 +147,16 @@ bool writeMapFiles(PlannedTour& t, const std::string& dir, std::string& why) {
 
 }  // namespace
 
-bool writePlanFiles(PlannedTour& t, const std::string& dir, const std::string& shown_as) {
-  // Every camera the files show has its planned heights, or no file is written.
+std::string planHeightsError(const PlannedTour& t) {
   std::string why = cameraHeightsError(t.camera_as_executed);
   if (why.empty() && t.smoothed) why = cameraHeightsError(t.camera_before_smoothing);
   if (why.empty() && !t.online_mode.empty()) why = cameraHeightsError(t.camera_as_planned);
+  return why;
+}
+
+bool writePlanFiles(PlannedTour& t, const std::string& dir, const std::string& shown_as) {
+  // Every camera the files show has its planned heights, or no file is written.
+  std::string why = planHeightsError(t);
   const bool ok = why.empty() && writeDataFiles(t, dir, why) && writeMapFiles(t, dir, why);
   if (!ok)
     t.diag.error(shown_as.empty() ? dir : shown_as, 0, "cannot write the plan's files" + (why.empty() ? std::string() : " (" + why + ")"));

@@ -115,7 +115,9 @@ TEST(PlanHeights, EveryFileOfThePlanShowsEachStepsHeight) {
 TEST(PlanHeights, AStepWithoutAHeightWritesNoFileAndIsAnInternalError) {
   PlannedTour t;
   planShortTour(t);
+  EXPECT_EQ(planHeightsError(t), "");
   t.camera_as_executed.steps[3].h_m = std::nan("");
+  EXPECT_NE(planHeightsError(t).find("camera step 3 of"), std::string::npos) << "what the CLI exits 1 on";
   test::ScratchDir dir("plan_no_height");
   EXPECT_FALSE(writePlanFiles(t, dir.dir.string()));
   ASSERT_NE(t.diag.firstError(), nullptr);

@@ -197,10 +197,16 @@ double maxViewAngle(const Tour& tour, int frame_w, int frame_h);
 void viewAngles(CameraPlan& cam, const std::vector<TargetState>& target, const ObserverParams& op, double max_beta_rad,
                 double framing_rad, bool smoothed);
 
+/// Why a camera the plan's files would show (as executed; before smoothing when smoothed; as
+/// planned with an on-line mode) lacks a planned height at some step (cameraHeightsError), or
+/// empty. Every planner sets the heights, so a non-empty answer is a bug of ours, not the input's.
+std::string planHeightsError(const PlannedTour& t);
+
 /// The plan's files in `dir` (plan_files.cpp: layouts, guide.csv, camera.csv, tour.wrl/x3d,
 /// camera_keyframes.json, map.svg/png), what they hold in t.exported and t.map_tiles (for
 /// planReport, plan_report.h). False with one error in t.diag, naming `shown_as` (the folder
-/// as the user knows it; `dir` when empty).
+/// as the user knows it; `dir` when empty). A camera without heights (planHeightsError) writes
+/// no file.
 bool writePlanFiles(PlannedTour& t, const std::string& dir, const std::string& shown_as = "");
 
 }  // namespace tourgen
