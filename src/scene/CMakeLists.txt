@@ -2,6 +2,7 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(pugixml REQUIRED)
 add_library(tourgen_scene
+  animation.cpp
   isolation.cpp
   load.cpp
   load_vrml.cpp
