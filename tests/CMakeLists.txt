@@ -23,6 +23,8 @@ tourgen_test(test_scene
           scene/test_constructs_protos.cpp scene/test_constructs_geometry.cpp scene/test_constructs_vrml.cpp
           scene/test_construct_twins.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
+# The animation's evaluation alone (its own binary: it counts allocations with a replaced operator new).
+tourgen_test(test_animation SOURCES scene/test_animation.cpp LIBS tourgen::scene)
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp layout/test_height_columns.cpp
   layout/test_audit3d.cpp
   LIBS tourgen::layout PNG::PNG)

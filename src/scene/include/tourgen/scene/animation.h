@@ -79,13 +79,22 @@ enum class AnimField : std::uint8_t {
 
 /// ROUTE curve.value_changed TO target.field. target indexes nodes (Translation … Center),
 /// materials of the Scene (colours, transparency, ...) or switches (WhichChoice), by field.
-/// Routes of a type the field does not take are refused by the loader (a warning; the route is
-/// dropped, the rest loads). When several routes set one field, the last in the list wins.
+/// Routes of a type the field does not take (routeTakes) are refused by the loader (a warning;
+/// the route is dropped, the rest loads). When several routes set one field, the last in the
+/// list wins.
 struct AnimRoute {
   int curve = -1;
   AnimField field = AnimField::Translation;
   int target = -1;
 };
+
+/// Whether a curve of kind k may set field f (the VRML97 field types): Translation, Scale and
+/// Center take Position (SFVec3f); Rotation and ScaleOrientation take Orientation (SFRotation);
+/// the colours take Color (SFColor); Transparency, Shininess and AmbientIntensity take Scalar
+/// (SFFloat); WhichChoice takes Integer (SFInt32). Coordinate, Normal and Boolean curves set
+/// none of these fields: their values are evaluated (AnimPose::curve_value) for the consumers
+/// that read them.
+bool routeTakes(AnimField f, CurveKind k);
 
 /// An animated Transform, one per instance in the scene graph (a PROTO used twice gives two).
 /// Its world matrix at t: W(t) = W(parent, t) · above · local(t), with W(-1, t) the identity,
@@ -141,18 +150,44 @@ struct AnimPose {
   std::vector<float> curve_value;
   std::vector<std::uint32_t> curve_offset;
   std::vector<std::uint8_t> curve_started;
-  std::vector<std::uint8_t> object_visible;  ///< per Scene object when switches exist, else empty
+  /// Per Scene object when switches exist, else empty: 1 drawn, 0 hidden by its switch. Sized
+  /// like AnimationSet::object_node, or up to the last switch member when that is empty; read it
+  /// through objectVisible.
+  std::vector<std::uint8_t> object_visible;
+  /// Per AnimNode, kNodeFields doubles: its fields at t (translation 3, rotation 4, scale 3,
+  /// scale_orientation 4, center 3), the rest values where no started route sets them.
+  std::vector<double> node_fields;
+  std::vector<int> switch_choice;  ///< per AnimSwitch: its whichChoice at t
 };
+constexpr std::size_t kNodeFields = 17;
+
+/// Whether Scene object `object` is drawn at the pose (objects no switch holds always are).
+inline bool objectVisible(const AnimPose& p, std::uint32_t object) {
+  return object >= p.object_visible.size() || p.object_visible[object] != 0;
+}
 
 /// The curve's fraction at t from its clock (the closed form above), in [0, 1]; -1 when the
-/// clock has not started (its targets keep their rest values).
+/// clock has not started (its targets keep their rest values). With e = t − startTime: 0 at
+/// e = 0; e / cycle in the first cycle; looped, fmod(e, cycle) / cycle, except 1 (not 0) at the
+/// end of every cycle (the spec's "(0, 1] after startTime"); not looped, 1 from the end of the
+/// cycle on. A stopTime > startTime freezes the fraction at its value at stopTime. Disabled, a
+/// cycle <= 0 or a t that is not finite: -1.
 double clockFraction(const AnimClock& c, double t_s);
 
 /// The value of curve `c` at fraction f into out[0 .. c.width): linear (spherical for
 /// Orientation) between the two keys around f, the first value before the first key, the last
 /// after the last; a step for Integer and Boolean. Keys equal to each other give a jump at that
-/// key (the later value from it on).
+/// key (the later value from it on). Orientation: the keys as unit quaternions, the second
+/// negated when that is nearer (the shorter arc; keys a half turn apart, within 2e-6 rad, go
+/// the way they are written), slerp, back to axis-angle (a zero rotation keeps the first key's
+/// axis). Normal: each vector renormalised (a zero one stays zero).
+/// O(log key_count). A curve without keys writes nothing.
 void curveValue(const AnimationSet& a, const AnimCurve& c, double f, float* out);
+
+/// The Transform's local matrix T · C · R · SR · S · SR⁻¹ · C⁻¹ (VRML97 §6.52) of its fields:
+/// translation 3, rotation 4 (axis, angle rad; a zero axis is no rotation), scale 3,
+/// scale_orientation 4, center 3 — the layout of AnimPose::node_fields.
+Mat4d transformMatrix(const double* fields);
 
 /// The pose at world time t [s]: every node's W(t) and D(t), every curve's value, switches'
 /// visibility. Stateless and deterministic. Cost: O(curves' keys searched + nodes), no allocation
