@@ -53,6 +53,7 @@ golden: build
 # Benchmarks (not part of `make test`); see docs/performance.md.
 bench: build
 	@$(BUILD)/bench/bench_load
+	@$(BUILD)/bench/bench_animation
 	@$(BUILD)/bench/bench_layout
 	@$(BUILD)/bench/bench_guide
 	@$(BUILD)/bench/bench_observer

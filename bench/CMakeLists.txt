@@ -2,6 +2,8 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE tourgen_warnings tourgen::scene benchmark::benchmark)
+add_executable(bench_animation bench_animation.cpp)
+target_link_libraries(bench_animation PRIVATE tourgen_warnings tourgen::scene)
 add_executable(bench_layout bench_layout.cpp)
 target_link_libraries(bench_layout PRIVATE tourgen_warnings tourgen::layout benchmark::benchmark)
 target_compile_definitions(bench_layout PRIVATE TOURGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
