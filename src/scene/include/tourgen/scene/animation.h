@@ -145,8 +145,8 @@ struct AnimPose {
   /// triangles to where they are at t.
   std::vector<Mat4d> node_delta;
   /// Every curve's value at t, width floats each, at value offsets of curve_offset; a curve whose
-  /// clock has not started holds no value (curve_started 0) and its routes leave their targets
-  /// at rest.
+  /// clock has not started holds no value (curve_started 0, its floats 0) and its routes leave
+  /// their targets at rest.
   std::vector<float> curve_value;
   std::vector<std::uint32_t> curve_offset;
   std::vector<std::uint8_t> curve_started;
@@ -200,11 +200,14 @@ void evaluateAt(const AnimationSet& a, double t_s, AnimPose& pose);
 void materialsAt(const AnimationSet& a, const AnimPose& pose, const std::vector<Material>& rest,
                  std::vector<Material>& out);
 
-/// Messages for what is wrong with a set as the loader built it (a curve's keys not
-/// non-decreasing or outside [0, 1], values not key_count × width, a route to a target or
-/// field that does not exist or of the wrong curve kind, a clock's cycle <= 0, a node whose
-/// parent comes after it): one line each naming the clock, curve or node. Empty when valid.
-/// evaluateAt's preconditions are that this is empty.
+/// Messages for what is wrong with a set as the loader built it (a clock's cycle <= 0 or a time
+/// not finite; a curve's clock missing, its width not its kind's (Coordinate, Normal: a positive
+/// multiple of 3), its keys or values outside the pools, its keys not non-decreasing or outside
+/// [0, 1], a value not finite; a route from a missing curve, to a target or field that does not
+/// exist or of a kind the field does not take (routeTakes); a node whose parent does not come
+/// before it or whose fields or matrix are not finite; object_node not one per object or naming a
+/// missing node; a switch member not an object): one line each naming the clock, curve, route,
+/// node or switch. Empty when valid. evaluateAt's preconditions are that this is empty.
 std::vector<std::string> animationProblems(const AnimationSet& a, std::size_t object_count, std::size_t material_count);
 
 }  // namespace tourgen
