@@ -332,6 +332,7 @@ void LiveTour::edit(const TourEdit& e) {
       w.from_s = ep.from_s, w.to_s = ep.to_s;
       w.l0_m = ep.l0_m.value_or(tour.camera.l_neutral_m), w.alpha0_deg = ep.alpha0_deg.value_or(0);
       std::copy(ep.w, ep.w + 4, w.w);
+      w.h0_m = ep.h0_m.value_or(tour.camera.height_neutral_m), w.w5 = ep.w5.value_or(1);
       w.line = kPreferenceLine0 + static_cast<int>(k);
       tour.preferences.push_back(w);
     }

@@ -147,20 +147,25 @@ void readEdit(const Json& j, ClientMessage& m) {
     m.preferences.emplace();
     for (std::size_t k = 0; k < a.size(); ++k) {
       const std::string w = "preferences[" + std::to_string(k) + "]";
-      keysOf(a[k], w, {"from", "to", "l0", "alpha0", "w"});
+      keysOf(a[k], w, {"from", "to", "l0", "alpha0", "h0", "w"});
       PreferenceEdit p;
       p.from_s = number(a[k], "from", w, 0, 1e6);
       p.to_s = number(a[k], "to", w, 0, 1e6);
       if (p.to_s <= p.from_s) throw Refusal{w + ".to", "must be after from (got " + shown(a[k]["from"]) + " .. " + shown(a[k]["to"]) + ")"};
       if (a[k].contains("l0")) p.l0_m = number(a[k], "l0", w, 0.01, 1000);
       if (a[k].contains("alpha0")) p.alpha0_deg = number(a[k], "alpha0", w, -180, 180);
+      // h0 and a fifth weight: camera height levels (the session checks h0 against them).
+      if (a[k].contains("h0")) p.h0_m = number(a[k], "h0", w, 0, 1000);
       if (a[k].contains("w")) {
         const Json& ws = a[k].at("w");
-        if (!ws.is_array() || ws.size() != 4) throw Refusal{w + ".w", "must be a list of 4 weights [w1, w2, w3, w4]"};
-        for (int i = 0; i < 4; ++i) {
-          const Json one = {{"w", ws[static_cast<std::size_t>(i)]}};
+        if (!ws.is_array() || (ws.size() != 4 && ws.size() != 5))
+          throw Refusal{w + ".w", "must be a list of 4 weights [w1, w2, w3, w4], or 5 with camera height levels"};
+        for (std::size_t i = 0; i < ws.size(); ++i) {
+          const Json one = {{"w", ws[i]}};
           try {
-            p.w[i] = number(one, "w", "", 0, 1e6);
+            const double v = number(one, "w", "", 0, 1e6);
+            if (i < 4) p.w[i] = v;
+            else p.w5 = v;
           } catch (const Refusal& r) {
             throw Refusal{w + ".w[" + std::to_string(i) + "]", r.why};
           }

@@ -1,6 +1,7 @@
 // A session's tour, its edits, its plans and its map, said to the page (session_impl.h).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "session_impl.h"
 #include "tourgen/pipeline/plan_summary.h"
@@ -28,6 +29,28 @@ TourEdit tourEditOf(const ClientMessage& m) {
   return e;
 }
 
+/// Why an edit's preference windows do not fit the tour's camera heights ("" when they do),
+/// and the field: h0 and a fifth weight need camera.height levels, h0 lies within them.
+std::string preferenceHeightsRefusal(const ClientMessage& m, const CameraSpec& c, std::string& field) {
+  if (!m.preferences) return "";
+  for (std::size_t k = 0; k < m.preferences->size(); ++k) {
+    const PreferenceEdit& p = (*m.preferences)[k];
+    const std::string w = "preferences[" + std::to_string(k) + "]";
+    if (!c.height_levels && (p.h0_m || p.w5)) {
+      field = w + (p.h0_m ? ".h0" : ".w[4]");
+      return field + " needs camera height levels (camera.height {min, max, step}); this tour has one height";
+    }
+    if (p.h0_m && (*p.h0_m < c.height_min_m - 1e-9 || *p.h0_m > c.height_max_m + 1e-9)) {
+      field = w + ".h0";
+      char range[96];
+      std::snprintf(range, sizeof range, " must lie within the camera's height levels, %g .. %g m (got %g)", c.height_min_m,
+                    c.height_max_m, *p.h0_m);
+      return field + range;
+    }
+  }
+  return "";
+}
+
 /// The plan's report as the page shows it (from its PlanSummary).
 Json reportJson(const PlanSummary& s, double seconds) {
   Json warnings = Json::array();
@@ -53,9 +76,19 @@ Json Session::Impl::tourJson() const {
   for (const TourStop& s : tour.guide.stops)
     stops.push_back({{"x", s.x_m}, {"z", s.z_m}, {"dwell", s.dwell_s}, {"label", s.label}});
   Json prefs = Json::array();
-  for (const PreferenceWindow& w : tour.preferences)
-    prefs.push_back({{"from", w.from_s}, {"to", w.to_s}, {"l0", w.l0_m}, {"alpha0", w.alpha0_deg},
-                     {"w", {w.w[0], w.w[1], w.w[2], w.w[3]}}});
+  for (const PreferenceWindow& w : tour.preferences) {
+    Json p = {{"from", w.from_s}, {"to", w.to_s}, {"l0", w.l0_m}, {"alpha0", w.alpha0_deg}, {"w", {w.w[0], w.w[1], w.w[2], w.w[3]}}};
+    if (tour.camera.height_levels) {  // the page sends them back unchanged
+      p["h0"] = w.h0_m;
+      p["w"].push_back(w.w5);
+    }
+    prefs.push_back(std::move(p));
+  }
+  // camera.height levels: {min, max, step, neutral} [m], null for one height.
+  Json levels = nullptr;
+  const CameraSpec& c = tour.camera;
+  if (c.height_levels)
+    levels = {{"min", c.height_min_m}, {"max", c.height_max_m}, {"step", c.height_step_m}, {"neutral", c.height_neutral_m}};
   return {{"name", tour.name},
           {"file", tour.file},
           {"stops", stops},
@@ -64,11 +97,13 @@ Json Session::Impl::tourJson() const {
           {"planner", tour.planner},
           {"online", live.onlineMode()},
           {"camera", {{"l_min", tour.camera.l_min_m}, {"l_max", tour.camera.l_max_m}, {"l_neutral", tour.camera.l_neutral_m},
-                      {"angle_range", tour.camera.angle_range_deg}}},
+                      {"angle_range", tour.camera.angle_range_deg}, {"height", c.height_m}, {"height_levels", levels}}},
           {"fps", tour.render.fps}};
 }
 
 void Session::Impl::edit(const ClientMessage& m) {
+  std::string field;
+  if (const std::string why = preferenceHeightsRefusal(m, live.tour().camera, field); !why.empty()) return sendError(why, field);
   live.edit(tourEditOf(m));
   stopPlaying();
   send({{"type", "edited"}, {"tour", tourJson()}});

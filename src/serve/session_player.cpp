@@ -79,6 +79,7 @@ void Session::Impl::playTick(bool force) {
               {"t", pose->t_s},
               {"guide", xz(pose->guide_u_m, pose->guide_v_m)},
               {"camera", xz(pose->camera_u_m, pose->camera_v_m)},
+              {"camera_h", round3(pose->camera_h_m)},
               {"playing", playing}};
     if (live.executing()) {
       const OnlineCounts& c = live.executorCounts();

@@ -49,15 +49,17 @@ void Session::Impl::steerTicks() {
 void Session::Impl::steerRender() {
   const double dt = live.dt_s();
   const SteerStatus s = live.steerStatus();
+  const FramePose pose = live.steeringFrame();
   Json j = {{"n", s.step - 1},
             {"t", (s.step - 1) * dt},
             {"guide", xz(s.guide_u_m, s.guide_v_m)},
             {"camera", xz(s.camera_u_m, s.camera_v_m)},
+            {"camera_h", round3(pose.camera_h_m)},
             {"playing", true},
             {"steer", {{"in_sight", s.in_sight}, {"lost_steps", s.lost_steps}, {"lost_moments", s.lost_moments},
                        {"longest_lost_s", s.longest_lost_steps * dt}, {"step_us", round3(s.step_us)},
                        {"step_us_max", round3(s.step_us_max)}, {"speed", round3(s.speed_mps)}}}};
-  sendFrame(live.steeringFrame(), true, std::move(j));
+  sendFrame(pose, true, std::move(j));
 }
 
 }  // namespace tourgen::serve

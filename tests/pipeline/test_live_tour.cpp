@@ -168,6 +168,28 @@ TEST(LiveTourHeights, AShiftDragPushesTheCamerasHeightLevelByLevel) {
   live.endDrag();
 }
 
+TEST(LiveTourHeights, AnEditKeepsEachWindowsPreferredHeightAndItsWeight) {
+  // The page sends h0 and the fifth weight back as the tour gave them; a window without them
+  // (the page's "+") gets the levels' neutral height and weight 1.
+  Diagnostics diag;
+  const std::optional<Tour> base = readTourFile(test::sourcePath("tests/data/serve/heights.yaml"), diag);
+  ASSERT_TRUE(base) << firstError(diag);
+  ASSERT_TRUE(base->camera.height_levels);
+  const auto world = loadLiveWorld(*base, diag);
+  ASSERT_TRUE(world) << firstError(diag);
+  LiveTour live(*base, world, 160, 90, 80);
+  TourEdit e;
+  e.preferences.emplace(2);
+  (*e.preferences)[0].to_s = 5, (*e.preferences)[0].h0_m = 2.5, (*e.preferences)[0].w5 = 2;
+  (*e.preferences)[1].from_s = 5, (*e.preferences)[1].to_s = 100;
+  live.edit(e);
+  ASSERT_EQ(live.tour().preferences.size(), 2u);
+  EXPECT_DOUBLE_EQ(live.tour().preferences[0].h0_m, 2.5);
+  EXPECT_DOUBLE_EQ(live.tour().preferences[0].w5, 2);
+  EXPECT_DOUBLE_EQ(live.tour().preferences[1].h0_m, base->camera.height_neutral_m);
+  EXPECT_DOUBLE_EQ(live.tour().preferences[1].w5, 1);
+}
+
 TEST_F(LiveTourTest, SteeringWalksTheGuideAndTheRecedingCameraFollows) {
   const auto live = planned();
   std::string why;

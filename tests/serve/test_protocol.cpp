@@ -58,6 +58,14 @@ TEST(ServeProtocol, TakesEveryMessageTypeWithItsFields) {
   EXPECT_DOUBLE_EQ(*(*e.preferences)[0].alpha0_deg, -30);
   EXPECT_EQ(*e.planner, "optimal");
   EXPECT_EQ(*e.online, "viability");
+  EXPECT_FALSE((*e.preferences)[0].h0_m);
+  EXPECT_FALSE((*e.preferences)[0].w5);
+  // Camera height levels: h0 and a fifth weight (the session checks them against the levels).
+  const ClientMessage h = accept(R"({"type":"edit","preferences":[{"from":0,"to":10,"h0":3.3,"w":[1,2,3,4,5]}]})");
+  ASSERT_TRUE(h.preferences);
+  EXPECT_DOUBLE_EQ(*(*h.preferences)[0].h0_m, 3.3);
+  EXPECT_DOUBLE_EQ(*(*h.preferences)[0].w5, 5);
+  EXPECT_DOUBLE_EQ((*h.preferences)[0].w[3], 4);
   // Parts not given stay unset (the session keeps them).
   const ClientMessage only = accept(R"({"type":"edit","online":"off"})");
   EXPECT_FALSE(only.stops);
@@ -93,6 +101,9 @@ TEST(ServeProtocol, RefusesUnknownKeysAndWrongTypesNamingTheField) {
   EXPECT_EQ(refuse(R"({"type":"edit","start":[0,0]})").field, "start");
   EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,2,3]}]})").field, "preferences[0].w");
   EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,2,3,"x"]}]})").field, "preferences[0].w[3]");
+  EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,2,3,4,5,6]}]})").field, "preferences[0].w");
+  EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,2,3,4,"x"]}]})").field, "preferences[0].w[4]");
+  EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"h0":"high"}]})").field, "preferences[0].h0");
   EXPECT_EQ(refuse(R"({"type":"edit","planner":"random"})").field, "planner");
   EXPECT_EQ(refuse(R"({"type":"edit","online":true})").field, "online");
   EXPECT_EQ(refuse(R"({"type":"drag","dx":0})").field, "dy");
@@ -111,6 +122,8 @@ TEST(ServeProtocol, RefusesValuesOutOfRange) {
   EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"l0":0}]})").field, "preferences[0].l0");
   EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"alpha0":270}]})").field, "preferences[0].alpha0");
   EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,-1,1,1]}]})").field, "preferences[0].w[1]");
+  EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"h0":-1}]})").field, "preferences[0].h0");
+  EXPECT_EQ(refuse(R"({"type":"edit","preferences":[{"from":0,"to":5,"h0":1e9}]})").field, "preferences[0].h0");
   EXPECT_EQ(refuse(R"({"type":"play","speed":0})").field, "speed");
   EXPECT_EQ(refuse(R"({"type":"play","speed":100})").field, "speed");
   EXPECT_EQ(refuse(R"({"type":"seek","t":-1})").field, "t");

@@ -146,6 +146,9 @@ TEST_F(ServeServer, RefusesBadMessagesWithTheFieldAndKeepsServing) {
       {R"({"type":"seek","t":-3})", "t"},
       {R"({"type":"save","name":"../../etc/x"})", "name"},
       {R"({"type":"drag","dx":5,"dy":0})", "dx"},
+      // h0 and a fifth weight need camera height levels (the demo has one height, 1.7 m).
+      {R"({"type":"edit","preferences":[{"from":0,"to":5,"h0":2.1}]})", "preferences[0].h0"},
+      {R"({"type":"edit","preferences":[{"from":0,"to":5,"w":[1,1,1,1,1]}]})", "preferences[0].w[4]"},
   };
   for (const auto& [text, field] : bad) {
     ASSERT_TRUE(c->sendText(text));
@@ -321,6 +324,7 @@ TEST_F(ServeServer, PlaysFramesAndDragsThroughTheExecutor) {
   c->sendText(R"({"type":"play","speed":2})");
   const std::optional<Json> first = c->next("frame", 30);
   ASSERT_TRUE(first);
+  EXPECT_DOUBLE_EQ((*first)["camera_h"].get<double>(), 1.7);  // the demo's one camera height
   c->sendText(R"({"type":"drag","dx":0.3,"dy":0})");
   // Frames come as a JSON message and then the JPEG.
   std::optional<Json> f;

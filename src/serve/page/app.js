@@ -10,6 +10,7 @@ const S = window.tourgen = {
   framesReceived: 0, lastFrameBytes: 0, frameSizes: [], lastFrameN: -1, online: null,
   executed: [], saved: null, render: null, state: null, dragStartedAt: null, dragEffectMs: [], errors: [],
   steer: null, steerTrail: [],
+  cameraH: null, heights: [],  // the camera's height [m] in the last frame, and [frame n, height] of the last 600
 };
 let ws = null, pendingFrame = null, frameUrl = null;
 let stops = [], prefs = [], guideAt = null, cameraAt = null, badField = '';
@@ -117,7 +118,8 @@ function addLink(url, text) {
 function setTour(t) {
   S.tour = t;
   stops = t.stops.map((s) => ({x: s.x, z: s.z, dwell: s.dwell, label: s.label}));
-  prefs = t.preferences.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, w: p.w.slice()}));
+  // h0 and the fifth weight (camera height levels) are not edited here but sent back as they came.
+  prefs = t.preferences.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, h0: p.h0, w: p.w.slice()}));
   $('tour-name').textContent = t.name;
   if (!$('save-name').value) $('save-name').value = t.name.replace(/[^A-Za-z0-9_-]/g, '_').slice(0, 64) || 'tour';
   $('planner').value = t.planner;
@@ -139,6 +141,7 @@ function onFrameBytes(buf) {
   if (frameUrl) URL.revokeObjectURL(frameUrl);
   frameUrl = url;
   guideAt = m.guide; cameraAt = m.camera;
+  showCameraHeight(m);
   $('clock').textContent = m.t.toFixed(1) + ' s';
   $('seek').value = m.t;
   $('fps').textContent = m.playing ? m.fps.toFixed(0) + ' frames/s' : '';
@@ -156,6 +159,20 @@ function onFrameBytes(buf) {
     r.textContent = 'guide out of sight';
   }
   drawMap();
+}
+
+// The camera's height in the frame, with camera height levels (what a Shift-drag changes).
+function showCameraHeight(m) {
+  const levels = S.tour && S.tour.camera.height_levels;
+  if (typeof m.camera_h !== 'number') return;
+  S.cameraH = m.camera_h;
+  S.heights.push([m.n, m.camera_h]);
+  if (S.heights.length > 600) S.heights.shift();
+  if (!levels) { $('camera-height').textContent = ''; return; }
+  const n = Math.round((levels.max - levels.min) / levels.step) + 1;
+  const k = Math.round((m.camera_h - levels.min) / levels.step) + 1;
+  const at = Math.abs(levels.min + (k - 1) * levels.step - m.camera_h) < 1e-3 ? `, level ${k} of ${n}` : '';
+  $('camera-height').textContent = `camera height ${m.camera_h.toFixed(2)} m${at} (${levels.min}..${levels.max} m)`;
 }
 
 function onOnline(o) {
@@ -337,7 +354,9 @@ function renderPrefs() {
 $('pref-add').onclick = () => {
   const end = S.planned ? S.planned.duration : 60;
   const from = prefs.length ? Math.min(prefs[prefs.length - 1].to, end) : 0;
-  prefs.push({from, to: Math.max(from + 1, Math.min(end, from + 20)), l0: S.tour ? S.tour.camera.l_neutral : 3, alpha0: 0, w: [1, 1, 1, 1]});
+  const levels = S.tour && S.tour.camera.height_levels;
+  prefs.push({from, to: Math.max(from + 1, Math.min(end, from + 20)), l0: S.tour ? S.tour.camera.l_neutral : 3, alpha0: 0,
+              h0: levels ? levels.neutral : undefined, w: levels ? [1, 1, 1, 1, 1] : [1, 1, 1, 1]});
   renderPrefs(); editAndPlan();
 };
 function drawTimeline() {
@@ -390,7 +409,7 @@ window.addEventListener('mouseup', () => { if (edge) { edge = null; renderPrefs(
 function editMessage() {
   return {type: 'edit', stops: stops.map((s) => ({x: s.x, z: s.z, dwell: s.dwell, label: s.label})),
           start: S.tour ? {x: S.tour.start.x, z: S.tour.start.z} : undefined,
-          preferences: prefs.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, w: p.w})),
+          preferences: prefs.map((p) => ({from: p.from, to: p.to, l0: p.l0, alpha0: p.alpha0, h0: p.h0, w: p.w})),
           planner: $('planner').value, online: $('online').value};
 }
 // Map edits plan at once; typing in the preference table waits for a pause.
@@ -412,12 +431,13 @@ $('seek').oninput = () => send({type: 'seek', t: Number($('seek').value)});
 
 let drag = null, lastDragSend = 0;
 const pic = $('picture-box');
-pic.addEventListener('mousedown', (ev) => { drag = {x0: ev.clientX, y0: ev.clientY, sent: false}; ev.preventDefault(); });
+pic.addEventListener('mousedown', (ev) => { drag = {x0: ev.clientX, y0: ev.clientY, sent: false, dx: 0, dy: 0}; ev.preventDefault(); });
 window.addEventListener('mousemove', (ev) => {
   if (!drag) return;
   const r = pic.getBoundingClientRect();
   const dx = Math.max(-1, Math.min(1, (ev.clientX - drag.x0) / r.width));
   const dy = Math.max(-1, Math.min(1, (ev.clientY - drag.y0) / r.height));
+  drag.dx = dx; drag.dy = dy;
   const now = performance.now();
   if (now - lastDragSend < 30) return;
   lastDragSend = now;
@@ -429,6 +449,13 @@ window.addEventListener('mousemove', (ev) => {
   send(ev.shiftKey ? {type: 'drag', dx, dy, height: true} : {type: 'drag', dx, dy});
 });
 window.addEventListener('mouseup', () => { if (drag) { drag = null; send({type: 'drag_end'}); } });
+// Shift pressed or let go while the mouse is held still: the same offset, now height or alpha.
+function onShift(ev) {
+  if (ev.key !== 'Shift' || !drag) return;
+  send(ev.type === 'keydown' ? {type: 'drag', dx: drag.dx, dy: drag.dy, height: true} : {type: 'drag', dx: drag.dx, dy: drag.dy});
+}
+window.addEventListener('keydown', onShift);
+window.addEventListener('keyup', onShift);
 
 // ---- steering: the arrow keys walk the guide ------------------------------------------
 const keys = {ArrowUp: false, ArrowDown: false, ArrowLeft: false, ArrowRight: false};

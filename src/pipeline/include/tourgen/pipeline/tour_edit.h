@@ -20,6 +20,8 @@ struct TourEdit {
     double from_s = 0, to_s = 0;
     std::optional<double> l0_m, alpha0_deg;  ///< unset: camera.l_neutral, 0
     double w[4] = {1, 1, 1, 1};
+    /// camera.height levels: the preferred height and its weight (unset: the levels' neutral, 1).
+    std::optional<double> h0_m, w5;
   };
   std::optional<std::vector<Stop>> stops;
   std::optional<Start> start;

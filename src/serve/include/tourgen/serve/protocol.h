@@ -9,7 +9,9 @@
 //   edit   {stops?, start?, preferences?, planner?, online?}   replaces those parts of the tour
 //          stops: [{x, z, dwell?, label?}] (world metres, seconds), at most kMaxStops
 //          start: {x, z, heading?}          heading in degrees
-//          preferences: [{from, to, l0?, alpha0?, w?: [w1, w2, w3, w4]}], at most kMaxPreferences
+//          preferences: [{from, to, l0?, alpha0?, h0?, w?: [w1, w2, w3, w4, w5?]}], at most
+//                  kMaxPreferences; h0 (0 .. 1000 m) and w5 only with camera height levels (the
+//                  session refuses them otherwise, and an h0 outside the levels, at its field)
 //          planner: "best-first" | "optimal" | "reactive"
 //          online: "none" | "safe-path" | "viability"   (the drag's executor during playback;
 //                  the tour's online.mode; "off" is taken for "none")

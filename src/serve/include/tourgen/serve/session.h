@@ -17,7 +17,10 @@
 //   planned  {guide, camera, stops, report} after plan (and after hello)
 //   plan_error {message, field, status}     the planner's one message; field like "stops[2]"
 //   state    {playing, t, speed, duration, online}
-//   frame    {n, t, guide, camera, fps, online?}  followed by one binary message: the JPEG
+//   frame    {n, t, guide, camera, camera_h, fps, online?}  followed by one binary message: the
+//            JPEG; camera_h is the camera's height above the floor [m] in that frame
+//   (tour's camera: {l_min, l_max, l_neutral, angle_range, height, height_levels}; height_levels
+//   is {min, max, step, neutral} [m] with camera height levels, else null)
 //   saved    {file, url}
 //   render   {state, done, total, files?, message?}
 //   error    {message, field?}              a refused message
