@@ -89,4 +89,9 @@ if(DEBIAN_PYTHON3)
            COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve/browser_test.py $<TARGET_FILE:tourgen>
                    ${CMAKE_SOURCE_DIR}/tours/factory-demo.yaml ${CMAKE_CURRENT_BINARY_DIR}/serve-browser-hostile --hostile)
   set_tests_properties(Serve.BrowserAnotherSiteIllFormedMessagesAndASecondTab PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # A short tour with four camera height levels (tests/data/serve/heights.yaml, about 17 s).
+  add_test(NAME Serve.BrowserShiftDragChangesTheCameraHeightWithinItsLevels
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve/browser_test.py $<TARGET_FILE:tourgen>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/serve/heights.yaml ${CMAKE_CURRENT_BINARY_DIR}/serve-browser-heights --heights)
+  set_tests_properties(Serve.BrowserShiftDragChangesTheCameraHeightWithinItsLevels PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

@@ -10,13 +10,22 @@ Screenshots go to OUT_DIR. Every wait is bounded; the server is stopped at the e
 With --render (a short tour): saves and clicks "Render video", waits for the progress to end
 and checks that tour.mp4, tour.wrl, tour.x3d and map.png are offered and download.
 
+With --heights (a short tour with camera height levels): plays with the safe-path executor and
+drags on the picture: a plain vertical drag leaves the camera's height as planned; a Shift +
+vertical drag up raises it level by level to the top level and no further (the executor
+refuses the push beyond, "out of range"), Shift + down lowers it to the bottom level the same
+way (Shift pressed while the mouse is held still); the heights are the frames' (the page's
+camera height readout). Then the preferred height
+h0 and the fifth weight go from the page to the server and back unchanged through an edit and
+a plan, and an h0 outside the levels is refused at its field.
+
 With --hostile: what another site and a second tab can do (docs/reliability.md). Chromium maps
 evil.example to 127.0.0.1 (DNS rebinding): the page there is refused, and a WebSocket from it
 to the server does not open; the page's own WebSocket sends messages of ill-formed and
 multi-byte text and gets a refusal each while the server goes on planning; a second tab saves
 under its own name, never over the first tab's tour.
 
-usage: browser_test.py TOURGEN TOUR OUT_DIR [--render | --hostile]
+usage: browser_test.py TOURGEN TOUR OUT_DIR [--render | --hostile | --heights]
 Exit status 0 pass, 1 fail, 77 skip (no chromium, chromedriver or selenium here).
 """
 import json
@@ -34,12 +43,13 @@ SKIP = 77
 
 
 def main():
-    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] not in ("--render", "--hostile")):
+    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] not in ("--render", "--hostile", "--heights")):
         print(__doc__)
         return 2
     tourgen, tour, out_dir = sys.argv[1:4]
     render_only = len(sys.argv) == 5 and sys.argv[4] == "--render"
     hostile_only = len(sys.argv) == 5 and sys.argv[4] == "--hostile"
+    heights_only = len(sys.argv) == 5 and sys.argv[4] == "--heights"
     try:
         from selenium import webdriver
         from selenium.webdriver.chrome.service import Service
@@ -99,6 +109,8 @@ def main():
             return render_video(driver, js, wait_for, out_dir, By)
         if hostile_only:
             return hostile_pages(driver, js, wait_for, out_dir, By, port_line, url, serve_out)
+        if heights_only:
+            return height_drags(driver, js, wait_for, out_dir, By, ActionChains, Keys, Select, tourgen, scratch)
         driver.save_screenshot(os.path.join(out_dir, "serve-1-planned.png"))
         stops_before = js("window.tourgen.planned.stops.length")
         print("planned the tour: %d stops, %.1f s" % (stops_before, js("window.tourgen.planned.duration")))
@@ -254,6 +266,119 @@ def render_video(driver, js, wait_for, out_dir, By):
     assert all(n > 100 for n in sizes), "downloads: %s bytes" % sizes
     print("rendered the saved tour in the background; offered and downloaded: %s"
           % ", ".join("%s %d bytes" % (f["name"], n) for f, n in zip(r["files"], sizes)))
+    print("PASS")
+    return 0
+
+
+def height_drags(driver, js, wait_for, out_dir, By, ActionChains, Keys, Select, tourgen, scratch):
+    """Shift + vertical drags change the camera's height level by level, clamped at the levels' ends."""
+    levels = js("window.tourgen.tour.camera.height_levels")
+    assert levels, "the page was not told the tour's camera height levels: %s" % js("window.tourgen.tour.camera")
+    lo, hi, step, neutral = levels["min"], levels["max"], levels["step"], levels["neutral"]
+    eps = 1e-3
+    Select(driver.find_element(By.ID, "online")).select_by_value("safe-path")
+    wait_for("window.tourgen.tour && window.tourgen.tour.online == 'safe-path'", 10, "the drag mode")
+    driver.find_element(By.ID, "play").click()
+    wait_for("window.tourgen.online != null && window.tourgen.cameraH != null", 20, "frames with on-line counters")
+    h_planned = js("window.tourgen.cameraH")
+    assert abs(h_planned - neutral) < eps, "the plan's height %.3f m, the tour's neutral level %.3f m" % (h_planned, neutral)
+    readout = js("document.getElementById('camera-height').textContent")
+    assert "%.2f m" % neutral in readout, "the camera height readout says %r" % readout
+    picture = driver.find_element(By.ID, "picture-box")
+
+    def held_drag(dy_px, shift, hold_s, shift_when_still=False):
+        """Presses, moves vertically by dy_px in 8 steps, holds; returns the frames' heights and the
+        counters from the press to just before the release (the push is held until then).
+        shift_when_still: Shift goes down after the moves, while the mouse is held still."""
+        n0 = js("window.tourgen.lastFrameN")
+        before = js("JSON.parse(JSON.stringify(window.tourgen.online))")
+        chain = ActionChains(driver, duration=40)  # each pointer move 40 ms (selenium's default: 250)
+        if shift and not shift_when_still:
+            chain = chain.key_down(Keys.SHIFT)
+        chain = chain.click_and_hold(picture)
+        for k in range(8):
+            chain = chain.move_by_offset(0, dy_px / 8).pause(0.03)
+        if shift and shift_when_still:
+            chain = chain.pause(0.3).key_down(Keys.SHIFT)
+        chain.pause(hold_s).perform()
+        heights = js("window.tourgen.heights.filter((e) => e[0] > %d).map((e) => e[1])" % n0)
+        held = js("JSON.parse(JSON.stringify(window.tourgen.online))")
+        text = js("document.getElementById('camera-height').textContent")
+        end = ActionChains(driver).release()
+        if shift:
+            end = end.key_up(Keys.SHIFT)
+        end.perform()
+        assert len(heights) >= 5, "only %d frames during a %.1f s drag" % (len(heights), hold_s)
+        assert held["pushes"] > before["pushes"], "the drag made no pushes: %s -> %s" % (before, held)
+        return heights, before, held, text
+
+    # A plain vertical drag pushes alpha: the height stays the planned one.
+    heights, before, held, _ = held_drag(-48, False, 1.0)
+    assert all(abs(h - h_planned) < eps for h in heights), "a drag without Shift changed the height: %s" % heights
+    assert held["accepted"] > before["accepted"], "the executor accepted no push in alpha: %s -> %s" % (before, held)
+    print("plain vertical drag: %d pushes, %d accepted, %d frames, height %.2f m throughout"
+          % (held["pushes"] - before["pushes"], held["accepted"] - before["accepted"], len(heights), h_planned))
+    time.sleep(0.3)
+
+    # Shift + up: level by level to the top. A push beyond it is refused as out of range and,
+    # as the executor does with any refused push, cancelled: that step is the safe path's (one
+    # level back down, towards the plan), and the next push raises it again. Never above.
+    def to_the_end(sign, end, hold_s, shift_when_still=False):
+        h_start = js("window.tourgen.cameraH")
+        heights, before, held, text = held_drag(-48 * sign, True, hold_s, shift_when_still)
+        assert all(sign * (h - end) < eps for h in heights), "the camera went beyond the level %.3f m: %s" % (end, heights)
+        first = next((k for k, h in enumerate(heights) if abs(h - end) < eps), None)
+        assert first is not None, "held long enough, the camera did not reach the level %.3f m: %s" % (end, heights)
+        moves = [sign * (b - a) for a, b in zip(heights[:first], heights[1:first + 1])]
+        assert all(d > -eps for d in moves) and abs(heights[first] - h_start) > step - eps, \
+            "the Shift-drag did not move the camera level by level from %.3f to %.3f m: %s" % (h_start, end, heights)
+        assert all(-eps < sign * (end - h) < step + eps for h in heights[first:]), \
+            "at the end level %.3f m the camera left the last two levels: %s" % (end, heights)
+        assert held["out_of_range"] > before["out_of_range"], \
+            "no push beyond the level %.3f m was refused as out of range: %s -> %s" % (end, before, held)
+        assert re.fullmatch(r"camera height \d+\.\d\d m, level \d+ of %d \(%g\.\.%g m\)" % (round((hi - lo) / step) + 1, lo, hi), text), \
+            "the camera height readout says %r" % text
+        print("Shift + drag %s: %.2f -> %.2f m, %d frames after the press; %d pushes beyond refused as out of range; readout %r"
+              % ("up" if sign > 0 else "down", h_start, end, first, held["out_of_range"] - before["out_of_range"], text))
+        return text
+
+    text = to_the_end(+1, hi, 1.2)
+    driver.save_screenshot(os.path.join(out_dir, "serve-heights-top.png"))
+    time.sleep(0.3)
+    # Down, with Shift pressed only once the mouse is held still: the page switches at once.
+    to_the_end(-1, lo, 1.4, shift_when_still=True)
+    driver.find_element(By.ID, "pause").click()
+    driver.save_screenshot(os.path.join(out_dir, "serve-heights.png"))
+
+    # h0 and w5 round trip: an edit sets them, the page's own Plan sends them back unchanged.
+    h0 = hi  # neither the neutral level nor a window's default
+    driver.execute_script("""const p = window.tourgen.tour.preferences.map((w) => Object.assign({}, w, {h0: arguments[0], w: [1, 1, 1, 1, 2]}));
+                             window.tourgen.planned = null; ws.send(JSON.stringify({type: 'edit', preferences: p}));""", h0)
+    wait_for("window.tourgen.tour.preferences[0].h0 == %r" % h0, 10, "the edited h0")
+    driver.find_element(By.ID, "plan").click()
+    wait_for("window.tourgen.planned != null", 30, "the plan after the edit")
+    prefs = js("window.tourgen.tour.preferences")
+    assert all(abs(p["h0"] - h0) < 1e-9 and p["w"] == [1, 1, 1, 1, 2] for p in prefs), \
+        "the page's Plan lost h0 %.2f or w5 2: %s" % (h0, prefs)
+    errors = js("window.tourgen.errors.length")
+    driver.execute_script("ws.send(JSON.stringify({type: 'edit', preferences: [{from: 0, to: 1000, h0: %r}]}))" % (hi + step))
+    wait_for("window.tourgen.errors.length > %d" % errors, 10, "the refusal of an h0 above the levels")
+    refusal = js("window.tourgen.errors[window.tourgen.errors.length - 1]")
+    assert "preferences[0].h0" in refusal, "the refusal of h0 %.2f m: %r" % (hi + step, refusal)
+    print("h0 %.2f m and w5 2 kept through an edit and the page's Plan; h0 %.2f m refused: %r" % (h0, hi + step, refusal))
+    # Saved as the page holds it: the file has them, and tourgen plan reads it.
+    name = driver.find_element(By.ID, "save-name")
+    name.clear()
+    name.send_keys("heights_test")
+    driver.find_element(By.ID, "save").click()
+    wait_for("window.tourgen.saved != null", 20, "the saved tour")
+    saved = js("window.tourgen.saved.file")
+    with open(saved) as f:
+        text = f.read()
+    assert re.search(r"h0: %g, w: \[1, 1, 1, 1, 2\]" % h0, text), "the saved tour lost h0 or w5:\n%s" % text
+    r = subprocess.run([tourgen, "plan", saved, "--out", os.path.join(scratch, "plan")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, "tourgen plan of the saved tour exited %d: %s" % (r.returncode, r.stderr)
+    print("saved %s with h0 %g and w5 2; tourgen plan of it: exit 0" % (os.path.basename(saved), h0))
     print("PASS")
     return 0
 
