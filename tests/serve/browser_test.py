@@ -289,7 +289,8 @@ def height_drags(driver, js, wait_for, out_dir, By, ActionChains, Keys, Select, 
     def held_drag(dy_px, shift, hold_s, shift_when_still=False):
         """Presses, moves vertically by dy_px in 8 steps, holds; returns the frames' heights and the
         counters from the press to just before the release (the push is held until then).
-        shift_when_still: Shift goes down after the moves, while the mouse is held still."""
+        shift_when_still: Shift goes down after the moves, while the mouse is held still; the frames
+        from then on only are returned, those before checked to keep the height."""
         n0 = js("window.tourgen.lastFrameN")
         before = js("JSON.parse(JSON.stringify(window.tourgen.online))")
         chain = ActionChains(driver, duration=40)  # each pointer move 40 ms (selenium's default: 250)
@@ -299,47 +300,70 @@ def height_drags(driver, js, wait_for, out_dir, By, ActionChains, Keys, Select, 
         for k in range(8):
             chain = chain.move_by_offset(0, dy_px / 8).pause(0.03)
         if shift and shift_when_still:
-            chain = chain.pause(0.3).key_down(Keys.SHIFT)
+            chain.pause(0.5).perform()  # the button stays down between the two action lists
+            pre = js("window.tourgen.heights.filter((e) => e[0] > %d)" % n0)
+            assert len(pre) >= 3 and all(abs(f[1] - pre[0][1]) < eps for f in pre), \
+                "a vertical drag before Shift changed the height: %s" % pre
+            n0 = pre[-1][0]
+            chain = ActionChains(driver).key_down(Keys.SHIFT)
         chain.pause(hold_s).perform()
-        heights = js("window.tourgen.heights.filter((e) => e[0] > %d).map((e) => e[1])" % n0)
+        frames = js("window.tourgen.heights.filter((e) => e[0] > %d)" % n0)
         held = js("JSON.parse(JSON.stringify(window.tourgen.online))")
         text = js("document.getElementById('camera-height').textContent")
         end = ActionChains(driver).release()
         if shift:
             end = end.key_up(Keys.SHIFT)
         end.perform()
-        assert len(heights) >= 5, "only %d frames during a %.1f s drag" % (len(heights), hold_s)
+        assert len(frames) >= 5, "only %d frames during a %.1f s drag" % (len(frames), hold_s)
         assert held["pushes"] > before["pushes"], "the drag made no pushes: %s -> %s" % (before, held)
-        return heights, before, held, text
+        return frames, before, held, text
+
+    def decided(frames):
+        """(decision, height before, height after) of each step seen whole: during a drag frame n
+        (one per time step: fps 10, dt 0.1 s) shows step n, and its message the executor's decision
+        of step n + 1, which frame n + 1 shows. Pairs with a frame skipped between are left out."""
+        out = []
+        for a, b in zip(frames, frames[1:]):
+            if b[0] == a[0] + 1 and a[2] == a[0] + 1 and b[2] == b[0] + 1:
+                out.append(("no push" if a[4] else a[3], a[1], b[1]))
+        return out
 
     # A plain vertical drag pushes alpha: the height stays the planned one.
-    heights, before, held, _ = held_drag(-48, False, 1.0)
+    frames, before, held, _ = held_drag(-48, False, 1.0)
+    heights = [f[1] for f in frames]
     assert all(abs(h - h_planned) < eps for h in heights), "a drag without Shift changed the height: %s" % heights
     assert held["accepted"] > before["accepted"], "the executor accepted no push in alpha: %s -> %s" % (before, held)
     print("plain vertical drag: %d pushes, %d accepted, %d frames, height %.2f m throughout"
           % (held["pushes"] - before["pushes"], held["accepted"] - before["accepted"], len(heights), h_planned))
     time.sleep(0.3)
 
-    # Shift + up: level by level to the top. A push beyond it is refused as out of range and,
-    # as the executor does with any refused push, cancelled: that step is the safe path's (one
-    # level back down, towards the plan), and the next push raises it again. Never above.
+    # Shift + up: each accepted push one level up, to the top. A push beyond it is refused as out
+    # of range and, as the executor does with any refused push, cancelled: that step is the safe
+    # path's (a level back towards the plan), and the next push raises it again. Never above.
+    # Other refusals (collision, no way back: the hall's overhead beams) follow the safe path too.
     def to_the_end(sign, end, hold_s, shift_when_still=False):
         h_start = js("window.tourgen.cameraH")
-        heights, before, held, text = held_drag(-48 * sign, True, hold_s, shift_when_still)
+        frames, before, held, text = held_drag(-48 * sign, True, hold_s, shift_when_still)
+        heights = [f[1] for f in frames]
+        steps = decided(frames)
+        while shift_when_still and steps and steps[0][0] == "accepted" and abs(steps[0][1] - steps[0][2]) < eps:
+            steps.pop(0)  # pushes in alpha decided before the page's message with Shift arrived
         assert all(sign * (h - end) < eps for h in heights), "the camera went beyond the level %.3f m: %s" % (end, heights)
-        first = next((k for k, h in enumerate(heights) if abs(h - end) < eps), None)
-        assert first is not None, "held long enough, the camera did not reach the level %.3f m: %s" % (end, heights)
-        moves = [sign * (b - a) for a, b in zip(heights[:first], heights[1:first + 1])]
-        assert all(d > -eps for d in moves) and abs(heights[first] - h_start) > step - eps, \
-            "the Shift-drag did not move the camera level by level from %.3f to %.3f m: %s" % (h_start, end, heights)
-        assert all(-eps < sign * (end - h) < step + eps for h in heights[first:]), \
-            "at the end level %.3f m the camera left the last two levels: %s" % (end, heights)
-        assert held["out_of_range"] > before["out_of_range"], \
-            "no push beyond the level %.3f m was refused as out of range: %s -> %s" % (end, before, held)
+        assert any(abs(h - end) < eps for h in heights), "held long enough, the camera did not reach the level %.3f m: %s" % (end, heights)
+        pushed = [(a, b) for d, a, b in steps if d == "accepted"]
+        beyond = [(a, b) for d, a, b in steps if d == "out of range"]
+        assert pushed and all(abs(b - a - sign * step) < eps for a, b in pushed), \
+            "an accepted Shift-drag push did not move the camera one level %s: %s" % ("up" if sign > 0 else "down", steps)
+        assert beyond and all(abs(a - end) < eps for a, b in beyond), \
+            "the pushes refused as out of range were not those from the level %.3f m: %s" % (end, steps)
+        assert all(abs(b - a) < step + eps for d, a, b in steps), "a step moved more than one level: %s" % steps
+        assert held["out_of_range"] > before["out_of_range"], (before, held)
         assert re.fullmatch(r"camera height \d+\.\d\d m, level \d+ of %d \(%g\.\.%g m\)" % (round((hi - lo) / step) + 1, lo, hi), text), \
             "the camera height readout says %r" % text
-        print("Shift + drag %s: %.2f -> %.2f m, %d frames after the press; %d pushes beyond refused as out of range; readout %r"
-              % ("up" if sign > 0 else "down", h_start, end, first, held["out_of_range"] - before["out_of_range"], text))
+        print("Shift + drag %s: %.2f -> %.2f m; of %d steps seen whole, %d accepted pushes each one level, %d refused "
+              "as out of range from %.2f m, %d other; readout %r"
+              % ("up" if sign > 0 else "down", h_start, end, len(steps), len(pushed), len(beyond), end,
+                 len(steps) - len(pushed) - len(beyond), text))
         return text
 
     text = to_the_end(+1, hi, 1.2)

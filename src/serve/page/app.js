@@ -10,7 +10,9 @@ const S = window.tourgen = {
   framesReceived: 0, lastFrameBytes: 0, frameSizes: [], lastFrameN: -1, online: null,
   executed: [], saved: null, render: null, state: null, dragStartedAt: null, dragEffectMs: [], errors: [],
   steer: null, steerTrail: [],
-  cameraH: null, heights: [],  // the camera's height [m] in the last frame, and [frame n, height] of the last 600
+  // The camera's height [m] in the last frame, and of the last 600 frames [n, height, the executor's
+  // step and its last decision, whether that was no push] (-1, '' and false when not executing).
+  cameraH: null, heights: [],
 };
 let ws = null, pendingFrame = null, frameUrl = null;
 let stops = [], prefs = [], guideAt = null, cameraAt = null, badField = '';
@@ -166,7 +168,8 @@ function showCameraHeight(m) {
   const levels = S.tour && S.tour.camera.height_levels;
   if (typeof m.camera_h !== 'number') return;
   S.cameraH = m.camera_h;
-  S.heights.push([m.n, m.camera_h]);
+  const o = m.online;
+  S.heights.push([m.n, m.camera_h, o ? o.step : -1, o ? o.last : '', o ? o.last_zero : false]);
   if (S.heights.length > 600) S.heights.shift();
   if (!levels) { $('camera-height').textContent = ''; return; }
   const n = Math.round((levels.max - levels.min) / levels.step) + 1;
