@@ -19,6 +19,21 @@ struct InspectOptions {
   ModelArgs model_args;
 };
 
+void printAnimation(const AnimationSet& a) {
+  if (a.empty()) {
+    std::printf("  animations  none\n");
+    return;
+  }
+  std::size_t moving = 0, materials = 0;
+  for (int n : a.object_node) moving += n >= 0;
+  for (const AnimRoute& r : a.routes) materials += r.field >= AnimField::DiffuseColor && r.field <= AnimField::AmbientIntensity;
+  std::printf("  animations  %zu clock%s, %zu interpolator%s, %zu route%s: %zu moving transform%s (%zu object%s), "
+              "%zu material route%s\n",
+              a.clocks.size(), a.clocks.size() == 1 ? "" : "s", a.curves.size(), a.curves.size() == 1 ? "" : "s",
+              a.routes.size(), a.routes.size() == 1 ? "" : "s", a.nodes.size(), a.nodes.size() == 1 ? "" : "s", moving,
+              moving == 1 ? "" : "s", materials, materials == 1 ? "" : "s");
+}
+
 void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   const Bounds3f b = s.bounds();
   const Vec3f sz = b.size();
@@ -42,6 +57,7 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
                 vp.position.x, vp.position.y, vp.position.z, degrees(vp.field_of_view_rad));
   std::printf("  lights      %zu (%d directional, %d point, %d spot)\n", s.lights.size(), counts[0],
               counts[1], counts[2]);
+  printAnimation(s.animation);
   if (s.has_background)
     std::printf("  background  (%.2f, %.2f, %.2f)\n", s.background_color.x, s.background_color.y,
                 s.background_color.z);

@@ -14,6 +14,7 @@ add_library(tourgen_scene
   coin_messages.cpp
   vrml_bounds.cpp
   vrml_cycles.cpp
+  vrml_animation.cpp
   vrml_scene_walk.cpp
   vrml_validate.cpp
   coin_vocabulary.cpp

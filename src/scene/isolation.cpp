@@ -108,6 +108,39 @@ void writeDiagnostics(FdWriter& w, const Diagnostics& d) {
   }
 }
 
+void writeAnimation(FdWriter& w, const AnimationSet& a) {
+  w.pod<std::uint64_t>(a.clocks.size());
+  for (const AnimClock& c : a.clocks) {
+    w.pod(c.cycle_s), w.pod(c.start_s), w.pod(c.stop_s);
+    w.pod<std::uint8_t>(c.loop), w.pod<std::uint8_t>(c.enabled);
+    w.str(c.name);
+  }
+  w.pod<std::uint64_t>(a.curves.size());
+  for (const AnimCurve& c : a.curves) {
+    w.pod(c.kind), w.pod<std::int32_t>(c.clock), w.pod(c.key_first), w.pod(c.key_count), w.pod(c.value_first);
+    w.pod(c.width);
+    w.str(c.name);
+  }
+  w.array(a.keys);
+  w.array(a.values);
+  w.pod<std::uint64_t>(a.routes.size());
+  for (const AnimRoute& r : a.routes) w.pod<std::int32_t>(r.curve), w.pod(r.field), w.pod<std::int32_t>(r.target);
+  w.pod<std::uint64_t>(a.nodes.size());
+  for (const AnimNode& n : a.nodes) {
+    w.pod<std::int32_t>(n.parent);
+    w.pod(n.above.m), w.pod(n.translation), w.pod(n.rotation), w.pod(n.scale), w.pod(n.scale_orientation);
+    w.pod(n.center);
+    w.str(n.name);
+  }
+  w.pod<std::uint64_t>(a.switches.size());
+  for (const AnimSwitch& sw : a.switches) {
+    w.pod<std::int32_t>(sw.rest_choice);
+    w.array(sw.members);
+    w.str(sw.name);
+  }
+  w.array(a.object_node);
+}
+
 void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   w.str(s.format);
   w.sharedArray(s.positions, region);
@@ -135,6 +168,7 @@ void writeScene(FdWriter& w, const Scene& s, const SharedRegion* region) {
   w.pod(s.background_color);
   w.pod<std::int32_t>(s.skipped_geometry_nodes);
   w.pod<std::int32_t>(s.headlight);
+  writeAnimation(w, s.animation);
 }
 
 // The child's out-of-memory report (Coin's C code does not throw when malloc fails under
@@ -275,6 +309,7 @@ class MappedReader {
   MappedReader& operator=(const MappedReader&) = delete;
 
   bool ok() const { return ok_ && base_; }
+  void fail() { ok_ = false; }
   void bytes(void* p, std::size_t n) {
     if (!ok() || n > size_ - at_) {
       ok_ = false;
@@ -372,6 +407,71 @@ void readDiagnostics(MappedReader& r, Diagnostics& out) {
   }
 }
 
+/// The counterpart of writeAnimation. Every count is bounded by what the memfd still holds
+/// (MappedReader::count); the indices are the evaluation's to check (animationProblems).
+void readAnimation(MappedReader& r, AnimationSet& a) {
+  a.clocks.resize(r.count(3 * 8 + 2 + 8));
+  for (AnimClock& c : a.clocks) {
+    c.cycle_s = r.pod<double>(), c.start_s = r.pod<double>(), c.stop_s = r.pod<double>();
+    c.loop = r.pod<std::uint8_t>() != 0, c.enabled = r.pod<std::uint8_t>() != 0;
+    c.name = r.str();
+  }
+  a.curves.resize(r.count(1 + 4 * 5 + 8));
+  for (AnimCurve& c : a.curves) {
+    c.kind = r.pod<CurveKind>(), c.clock = r.pod<std::int32_t>();
+    c.key_first = r.pod<std::uint32_t>(), c.key_count = r.pod<std::uint32_t>(), c.value_first = r.pod<std::uint32_t>();
+    c.width = r.pod<std::uint32_t>();
+    c.name = r.str();
+  }
+  r.array(a.keys);
+  r.array(a.values);
+  a.routes.resize(r.count(4 + 1 + 4));
+  for (AnimRoute& x : a.routes) x.curve = r.pod<std::int32_t>(), x.field = r.pod<AnimField>(), x.target = r.pod<std::int32_t>();
+  a.nodes.resize(r.count(4 + 8 * (16 + 3 + 4 + 3 + 4 + 3) + 8));
+  for (AnimNode& n : a.nodes) {
+    n.parent = r.pod<std::int32_t>();
+    r.bytes(n.above.m, sizeof n.above.m);
+    r.bytes(n.translation, sizeof n.translation), r.bytes(n.rotation, sizeof n.rotation);
+    r.bytes(n.scale, sizeof n.scale), r.bytes(n.scale_orientation, sizeof n.scale_orientation);
+    r.bytes(n.center, sizeof n.center);
+    n.name = r.str();
+  }
+  a.switches.resize(r.count(4 + 8 + 8));
+  for (AnimSwitch& sw : a.switches) {
+    sw.rest_choice = r.pod<std::int32_t>();
+    r.array(sw.members);
+    sw.name = r.str();
+  }
+  r.array(a.object_node);
+  if (!r.ok()) a = AnimationSet();
+}
+
+/// The indices of `a` point into its own arrays and the Scene's (what evaluation indexes
+/// without checking); a child that wrote others is refused as broken.
+bool animationIndicesValid(const AnimationSet& a, const Scene& s) {
+  for (const AnimCurve& c : a.curves)
+    if (c.clock >= static_cast<int>(a.clocks.size()) || c.key_first > a.keys.size() ||
+        c.key_count > a.keys.size() - c.key_first || c.width == 0 || c.width > 1u << 20 ||
+        c.value_first > a.values.size() || std::uint64_t{c.key_count} * c.width > a.values.size() - c.value_first)
+      return false;
+  for (const AnimRoute& r : a.routes) {
+    const bool on_node = r.field <= AnimField::Center, on_switch = r.field == AnimField::WhichChoice;
+    const std::size_t targets = on_node ? a.nodes.size() : on_switch ? a.switches.size() : s.materials.size();
+    if (r.curve < 0 || r.curve >= static_cast<int>(a.curves.size()) || r.target < 0 ||
+        static_cast<std::size_t>(r.target) >= targets || r.field > AnimField::WhichChoice)
+      return false;
+  }
+  for (std::size_t i = 0; i < a.nodes.size(); ++i)
+    if (a.nodes[i].parent < -1 || a.nodes[i].parent >= static_cast<int>(i)) return false;
+  for (const AnimSwitch& sw : a.switches)
+    for (const auto& [choice, object] : sw.members)
+      if (object >= s.objects.size()) return false;
+  if (!a.object_node.empty() && a.object_node.size() != s.objects.size()) return false;
+  for (int n : a.object_node)
+    if (n < -1 || n >= static_cast<int>(a.nodes.size())) return false;
+  return true;
+}
+
 void readScene(MappedReader& r, Scene& s, SharedRegion* region) {
   s.format = r.str();
   r.sharedArray(s.positions, region);
@@ -400,6 +500,8 @@ void readScene(MappedReader& r, Scene& s, SharedRegion* region) {
   s.background_color = r.pod<Vec3f>();
   s.skipped_geometry_nodes = r.pod<std::int32_t>();
   s.headlight = r.pod<std::int32_t>();
+  readAnimation(r, s.animation);
+  if (!animationIndicesValid(s.animation, s)) r.fail();
 }
 
 /// RAII file descriptor.

@@ -46,6 +46,22 @@ void rotateUp(Scene& s, int sign) {
   }
 }
 
+/// The animation follows the triangles into the turned frame: W'(t) = M · W(t), so each root
+/// node's `above` (from the world to its parent frame) becomes M · above.
+void turnAnimation(Scene& s, const Mat4d& m) {
+  for (AnimNode& n : s.animation.nodes)
+    if (n.parent < 0) n.above = multiply(m, n.above);
+}
+
+/// The matrix of rotateUp(s, sign).
+Mat4d upRotation(int sign) {
+  Mat4d m;
+  m.m[5] = 0, m.m[10] = 0;
+  m.m[2 * 4 + 1] = sign > 0 ? 1 : -1;  // y' = ±z
+  m.m[1 * 4 + 2] = sign > 0 ? -1 : 1;  // z' = ∓y
+  return m;
+}
+
 void scale(Scene& s, float k) {
   for (float& v : s.positions) v *= k;
   for (Light& l : s.lights) {
@@ -162,7 +178,13 @@ std::optional<Scene> loadChecked(const std::string& path, const LoadOptions& opt
   if (options.up == UpAxis::Y && native == NativeUp::YAlreadyConverted && ext == "ifc") rotate = -1;
   if (options.up == UpAxis::Auto && native == NativeUp::Z) rotate = +1;
   if (rotate != 0) rotateUp(scene, rotate);
+  if (rotate != 0) turnAnimation(scene, upRotation(rotate));
   if (options.metres_per_unit != 1.0) scale(scene, static_cast<float>(options.metres_per_unit));
+  if (options.metres_per_unit != 1.0) {
+    Mat4d k;
+    k.m[0] = k.m[5] = k.m[10] = options.metres_per_unit;
+    turnAnimation(scene, k);
+  }
 
   if (scene.triangleCount() == 0) {
     // The warnings so far usually say why (a missing Inline, only lines); name the first.

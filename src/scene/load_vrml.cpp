@@ -35,6 +35,7 @@
 #include "vrml_bounds.h"
 #include "vrml_cycles.h"
 #include "vrml_lenient.h"
+#include "vrml_animation.h"
 #include "vrml_scene_walk.h"
 #include "vrml_validate.h"
 #include "vrml_walk.h"
@@ -110,6 +111,7 @@ struct ReadContext {
   double text_bytes = 0;                     // of every file read, for the expansion check
   int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
   std::map<std::string, std::string> x3d_names;  // DEF names the X3D translation renamed -> the X3D name
+  std::vector<VrmlRouteText> routes;         // the ROUTE statements of every file read
   Diagnostics* diag = nullptr;
   const AssetRoot* root = nullptr;           // where the files the model names may lie
 };
@@ -852,6 +854,7 @@ SoSeparator* readOne(const std::string& path, ReadContext& ctx) {
   if (!checkParsedGraph(root, path, blanked, short_face_line, ctx)) return nullptr;
   ctx.text_bytes += static_cast<double>(bytes.size());
   ctx.x3d_names.insert(x3d.names.renamed().begin(), x3d.names.renamed().end());
+  collectRouteStatements(path, blanked, [&](int line) { return x3d_lines.active ? x3d.lineOf(line) : line; }, ctx.routes);
 
   resolveTextureUrls(root, path, bytes, *ctx.root, *ctx.diag);
   warnAboutPixelTextures(root, path, blanked, [&](int line) { return x3d_lines.active ? x3d.lineOf(line) : line; },
@@ -944,7 +947,8 @@ bool loadVrmlFile(const std::string& path, const AssetRoot& asset_root, Scene& s
       return false;
     }
   }
-  walkVrmlGraph(root, path, scene, diag);
+  const VrmlAnimation animation = extractVrmlAnimation(root, ctx.routes, path, diag);
+  walkVrmlGraph(root, path, scene, diag, &animation);
   // Objects named by a DEF the X3D translation renamed take their X3D name back. (A name
   // of another file, in its Inline, that reads as a renamed one would take it too: the
   // renamings end in '_' and a number or hold '_' where the X3D name has a character

@@ -43,6 +43,11 @@ uint32_t SceneBuilder::addMaterial(const Material& m) {
   return id;
 }
 
+uint32_t SceneBuilder::addOwnMaterial(const Material& m) {
+  scene_.materials.push_back(m);
+  return static_cast<uint32_t>(scene_.materials.size() - 1);
+}
+
 void SceneBuilder::addTriangle(const float* p, const float* n, const float* uv,
                                uint32_t object_id, uint32_t material_id, bool one_sided) {
   float q[9], m[9], w[6];

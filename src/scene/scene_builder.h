@@ -17,6 +17,8 @@ class SceneBuilder {
   uint32_t addObject(const std::string& name);
   /// Returns the index of an equal material, adding it when new.
   uint32_t addMaterial(const Material& m);
+  /// Adds `m` as a material of its own, which no equal material shares (an animated one).
+  uint32_t addOwnMaterial(const Material& m);
   /// p: 9 floats, world [m]. n: 9 floats or nullptr (then the face normal is used,
   /// also for zero-length vertex normals). uv: 6 floats or nullptr. one_sided: only
   /// the side the vertex normals face need be drawn; the triangle is stored with its

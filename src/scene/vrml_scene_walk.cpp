@@ -23,6 +23,8 @@
 #include <Inventor/VRMLnodes/SoVRMLShape.h>
 #include <Inventor/VRMLnodes/SoVRMLSphere.h>
 #include <Inventor/VRMLnodes/SoVRMLSpotLight.h>
+#include <Inventor/VRMLnodes/SoVRMLMaterial.h>
+#include <Inventor/VRMLnodes/SoVRMLTransform.h>
 #include <Inventor/VRMLnodes/SoVRMLViewpoint.h>
 #include <Inventor/actions/SoCallbackAction.h>
 #include <Inventor/actions/SoGetPrimitiveCountAction.h>
@@ -39,6 +41,7 @@
 
 #include "coin_messages.h"
 #include "scene_builder.h"
+#include "vrml_animation.h"
 #include "vrml_bounds.h"
 
 namespace fs = std::filesystem;
@@ -68,6 +71,19 @@ struct WalkContext {
   std::set<std::string> line_types, point_types;
   // Face sets given face normals by flattenOverSharedNormals(): still one-sided when solid.
   std::set<const SoNode*> flattened;
+  // Animation (null: none): the animated Transform instances open on the path (their
+  // AnimNode indices), each with its node and rest world matrix.
+  const VrmlAnimation* anim = nullptr;
+  struct Open {
+    const SoNode* node;
+    int index;
+  };
+  std::vector<Open> open_nodes;
+  std::vector<Mat4d> node_rest_world;                // per AnimNode
+  std::vector<int> object_node;                      // per object made so far
+  const SoNode* shape_material = nullptr;            // the current Shape's Material when it is routed
+  std::map<std::pair<const SoNode*, std::string>, uint32_t> own_materials;  // (Material, texture) -> id
+  bool anim_nodes_full = false;
 };
 
 void finishShape(WalkContext& w) {
@@ -105,6 +121,10 @@ uint32_t objectForPath(WalkContext& w, const SoPath* path) {
     const SoNode* n = path->getNode(i);
     key.append(reinterpret_cast<const char*>(&n), sizeof n);
   }
+  // Under an animated Transform: the object of that instance (static and moving triangles
+  // never share an object).
+  const int moving = w.open_nodes.empty() ? -1 : w.open_nodes.back().index;
+  if (moving >= 0) key.append(reinterpret_cast<const char*>(&moving), sizeof moving);
   auto it = w.object_of_path.find(key);
   if (it != w.object_of_path.end()) return it->second;
   std::string name;
@@ -115,8 +135,18 @@ uint32_t objectForPath(WalkContext& w, const SoPath* path) {
     int index = key_len >= 2 ? path->getIndex(key_len - 1) : 0;
     name = nodeTypeName(top) + "#" + std::to_string(index);
   }
+  if (moving >= 0) {  // the named node lies above the moving Transform: name the part
+    const SoNode* t = w.open_nodes.back().node;
+    bool inside = false;  // the Transform is on the public path at or above the named node
+    for (int i = 0; i <= (named >= 0 ? named : key_len - 1) && !inside; ++i) inside = path->getNode(i) == t;
+    if (!inside) name += "/" + w.scene->animation.nodes[static_cast<std::size_t>(moving)].name;
+  }
   uint32_t id = w.builder->addObject(name);
   w.object_of_path.emplace(std::move(key), id);
+  if (w.anim) {
+    w.object_node.resize(id + 1, -1);
+    w.object_node[id] = moving;
+  }
   return id;
 }
 
@@ -158,11 +188,14 @@ SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoN
   // VRML texture: the ImageTexture of the Shape's Appearance (the tail's parent is the Shape).
   w.texture_file.clear();
   w.textured = false;
+  w.shape_material = nullptr;
   for (int i = path->getLength() - 1; i >= 0; --i) {
     const SoNode* n = path->getNode(i);
     if (!n->isOfType(SoVRMLShape::getClassTypeId())) continue;
     const SoNode* app = static_cast<const SoVRMLShape*>(n)->appearance.getValue();
     if (app && app->isOfType(SoVRMLAppearance::getClassTypeId())) {
+      const SoNode* mat = static_cast<const SoVRMLAppearance*>(app)->material.getValue();
+      if (w.anim && mat && w.anim->materials.count(mat)) w.shape_material = mat;
       const SoNode* tex = static_cast<const SoVRMLAppearance*>(app)->texture.getValue();
       if (tex && tex->isOfType(SoVRMLImageTexture::getClassTypeId())) {
         const auto* it = static_cast<const SoVRMLImageTexture*>(tex);
@@ -176,6 +209,98 @@ SoCallbackAction::Response onShape(void* ud, SoCallbackAction* action, const SoN
     break;
   }
   return SoCallbackAction::CONTINUE;
+}
+
+/// The Scene material of the current Shape's routed Material node (one per node and
+/// texture, shared with no other), with its routes the first time.
+uint32_t ownMaterial(WalkContext& w, const Material& m) {
+  const auto key = std::make_pair(w.shape_material, w.texture_file);
+  if (auto it = w.own_materials.find(key); it != w.own_materials.end()) return it->second;
+  const uint32_t id = w.builder->addOwnMaterial(m);
+  w.own_materials.emplace(key, id);
+  for (const VrmlRoutedField& r : w.anim->materials.at(w.shape_material))
+    w.scene->animation.routes.push_back({r.curve, r.field, static_cast<int>(id)});
+  return id;
+}
+
+Mat4d fromCoin(const SbMatrix& m) {  // Coin's row vectors (p · M) as column vectors: the same 16 numbers
+  Mat4d r;
+  for (int k = 0; k < 16; ++k) r.m[k] = m[k / 4][k % 4];
+  return r;
+}
+
+/// An animated Transform's instance: its AnimNode, routes and rest world matrix.
+SoCallbackAction::Response onTransformPre(void* ud, SoCallbackAction* action, const SoNode* node) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  if (!w.anim) return SoCallbackAction::CONTINUE;
+  const auto found = w.anim->transforms.find(node);
+  if (found == w.anim->transforms.end()) return SoCallbackAction::CONTINUE;
+  AnimationSet& a = w.scene->animation;
+  if (a.nodes.size() >= kMaxAnimNodes || a.routes.size() + found->second.size() > kMaxAnimRoutes) {
+    w.anim_nodes_full = true;
+    return SoCallbackAction::CONTINUE;
+  }
+  const auto* t = static_cast<const SoVRMLTransform*>(node);
+  AnimNode n;
+  n.parent = w.open_nodes.empty() ? -1 : w.open_nodes.back().index;
+  const SbMatrix& before = action->getModelMatrix();
+  n.above = n.parent < 0 ? fromCoin(before)
+                         : multiply(affineInverse(w.node_rest_world[static_cast<std::size_t>(n.parent)]), fromCoin(before));
+  SbVec3f axis;
+  float angle = 0;
+  for (int i = 0; i < 3; ++i) {
+    n.translation[i] = t->translation.getValue()[i];
+    n.scale[i] = t->scale.getValue()[i];
+    n.center[i] = t->center.getValue()[i];
+  }
+  t->rotation.getValue().getValue(axis, angle);
+  n.rotation[0] = axis[0], n.rotation[1] = axis[1], n.rotation[2] = axis[2], n.rotation[3] = angle;
+  t->scaleOrientation.getValue().getValue(axis, angle);
+  n.scale_orientation[0] = axis[0], n.scale_orientation[1] = axis[1], n.scale_orientation[2] = axis[2];
+  n.scale_orientation[3] = angle;
+  const auto label = w.anim->labels.find(node);
+  n.name = node->getName().getLength() > 0 ? node->getName().getString()
+           : label != w.anim->labels.end() ? label->second
+                                           : std::string("Transform");
+  SbMatrix local;
+  local.setTransform(t->translation.getValue(), t->rotation.getValue(), t->scale.getValue(),
+                     t->scaleOrientation.getValue(), t->center.getValue());
+  local.multRight(before);  // Coin: local first, then the parent frame's matrix
+  const int index = static_cast<int>(a.nodes.size());
+  for (const VrmlRoutedField& r : found->second) a.routes.push_back({r.curve, r.field, index});
+  a.nodes.push_back(std::move(n));
+  w.node_rest_world.push_back(fromCoin(local));
+  w.open_nodes.push_back({node, index});
+  return SoCallbackAction::CONTINUE;
+}
+
+SoCallbackAction::Response onTransformPost(void* ud, SoCallbackAction*, const SoNode* node) {
+  WalkContext& w = *static_cast<WalkContext*>(ud);
+  if (!w.open_nodes.empty() && w.open_nodes.back().node == node) w.open_nodes.pop_back();
+  return SoCallbackAction::CONTINUE;
+}
+
+/// scene.animation from the walk: the clocks and curves, object_node; empty when no route
+/// reached an instance or a material.
+void finishAnimation(WalkContext& w, const std::string& path, Diagnostics& diag) {
+  AnimationSet& a = w.scene->animation;
+  if (!w.anim || a.routes.empty()) {
+    a = AnimationSet();
+    return;
+  }
+  a.clocks = w.anim->set.clocks;
+  a.curves = w.anim->set.curves;
+  a.keys = w.anim->set.keys;
+  a.values = w.anim->set.values;
+  if (!a.nodes.empty()) {
+    a.object_node.assign(w.scene->objects.size(), -1);
+    std::copy(w.object_node.begin(), w.object_node.begin() + static_cast<std::ptrdiff_t>(std::min(w.object_node.size(), a.object_node.size())),
+              a.object_node.begin());
+  }
+  if (w.anim_nodes_full)
+    diag.warning(path, 0, "the model animates more Transform instances or routes than tourgen follows (" +
+                              std::to_string(kMaxAnimNodes) + " instances, " + std::to_string(kMaxAnimRoutes) +
+                              " routes); the others stay at rest");
 }
 
 uint32_t materialFor(WalkContext& w, SoCallbackAction* action, int index) {
@@ -195,7 +320,7 @@ uint32_t materialFor(WalkContext& w, SoCallbackAction* action, int index) {
   m.transparency = transparency;
   m.texture_file = w.texture_file;
   w.last_material_index = index;
-  w.last_material_id = w.builder->addMaterial(m);
+  w.last_material_id = w.shape_material ? ownMaterial(w, m) : w.builder->addMaterial(m);
   return w.last_material_id;
 }
 
@@ -338,11 +463,14 @@ std::string joinSet(const std::set<std::string>& s) {
 
 }  // namespace
 
-void walkVrmlGraph(SoNode* root, const std::string& path, Scene& scene, Diagnostics& diag) {
+void walkVrmlGraph(SoNode* root, const std::string& path, Scene& scene, Diagnostics& diag,
+                   const VrmlAnimation* anim) {
   SceneBuilder builder(scene);
   WalkContext w;
   w.scene = &scene;
   w.builder = &builder;
+  const bool animated = anim && (!anim->transforms.empty() || !anim->materials.empty());
+  w.anim = animated ? anim : nullptr;
   long widest = 0;
   if (const int flat = flattenOverSharedNormals(root, w.flattened, widest))
     diag.warning(path, 0, std::to_string(flat) + " IndexedFaceSet" + (flat == 1 ? " has" : "s have") +
@@ -369,8 +497,13 @@ void walkVrmlGraph(SoNode* root, const std::string& path, Scene& scene, Diagnost
   ca.addPreCallback(SoVRMLViewpoint::getClassTypeId(), onViewpoint, &w);
   ca.addPreCallback(SoVRMLBackground::getClassTypeId(), onBackground, &w);
   ca.addPreCallback(SoVRMLNavigationInfo::getClassTypeId(), onNavigationInfo, &w);
+  if (w.anim) {
+    ca.addPreCallback(SoVRMLTransform::getClassTypeId(), onTransformPre, &w);
+    ca.addPostCallback(SoVRMLTransform::getClassTypeId(), onTransformPost, &w);
+  }
   ca.apply(root);
   finishShape(w);
+  finishAnimation(w, path, diag);
 
   for (const CoinMessage& m : scope.messages) diag.warning(path, m.line, m.text);
   for (const auto& [type, count] : w.skipped_shapes) {

@@ -21,9 +21,9 @@
 #include <utility>
 #include <vector>
 
-#include "tourgen/scene/scene.h"
-
 namespace tourgen {
+
+struct Material;  // scene.h (which includes this header for Scene::animation)
 
 /// A column-major 4 × 4 matrix: m[col * 4 + row]; a point p maps to m · (p, 1).
 struct Mat4d {
@@ -173,3 +173,5 @@ void materialsAt(const AnimationSet& a, const AnimPose& pose, const std::vector<
 std::vector<std::string> animationProblems(const AnimationSet& a, std::size_t object_count, std::size_t material_count);
 
 }  // namespace tourgen
+
+#include "tourgen/scene/scene.h"  // Material, for the users of materialsAt

@@ -61,6 +61,13 @@ struct Viewpoint {
   float field_of_view_rad = 0.785398f;
 };
 
+}  // namespace tourgen
+
+// Below Material: animation.h needs it, and Scene needs AnimationSet whole.
+#include "tourgen/scene/animation.h"
+
+namespace tourgen {
+
 /// Triangles are stored flat: triangle t has vertices positions[9t .. 9t+8]
 /// (x0 y0 z0 x1 y1 z1 x2 y2 z2) and normals at the same offsets.
 struct Scene {
@@ -91,6 +98,9 @@ struct Scene {
   /// Geometry nodes of a type the reader does not know, left out with a warning: the
   /// model lacks their triangles (VRML and X3D; 0 for the other formats).
   int skipped_geometry_nodes = 0;
+  /// The model's own animation (TimeSensors, interpolators, ROUTEs); the triangles above are
+  /// its rest pose. Empty when nothing moves. Its object_node is empty or one per object.
+  AnimationSet animation;
 
   std::size_t triangleCount() const { return object_ids.size(); }
   /// World bounding box of all triangle vertices.
