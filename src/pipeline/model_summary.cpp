@@ -52,6 +52,14 @@ nlohmann::json modelSummaryJson(const Scene& s, const Diagnostics& diag, double 
   }
   j["background"] = s.has_background ? vec(s.background_color) : nlohmann::json(nullptr);
   j["skipped_geometry_nodes"] = s.skipped_geometry_nodes;
+  {  // the model's own animation (scene/animation.h): what moves, counted
+    const AnimationSet& a = s.animation;
+    std::size_t moving = 0;
+    for (int n : a.object_node) moving += n >= 0;
+    j["animation"] = {{"clocks", a.clocks.size()},     {"interpolators", a.curves.size()},
+                      {"routes", a.routes.size()},     {"moving_transforms", a.nodes.size()},
+                      {"moving_objects", moving}};
+  }
   j["warnings"] = nlohmann::json::array();
   for (const Diagnostic& d : diag.warnings())
     j["warnings"].push_back({{"file", d.file}, {"line", d.line}, {"message", d.message}});

@@ -182,10 +182,7 @@ class Extractor {
       : routes_(routes), path_(path), diag_(diag) {}
 
   void visit(SoNode* node) {
-    if (node->isOfType(SoVRMLScript::getClassTypeId())) {
-      ++scripts_;
-      return;
-    }
+    if (node->isOfType(SoVRMLScript::getClassTypeId())) return;  // routes into a Script: it is not run
     if (node->isOfType(SoVRMLCoordinateInterpolator::getClassTypeId()) ||
         node->isOfType(SoVRMLNormalInterpolator::getClassTypeId())) {
       warn(path_, 0, typeOf(node) + " " + describe(node) +
@@ -193,7 +190,16 @@ class Extractor {
                          "at rest)");
       return;
     }
-    if (node->isOfType(SoNodeEngine::getClassTypeId())) return;  // TimeSensor, interpolators: sources
+    if (node->isOfType(SoVRMLTimeSensor::getClassTypeId())) {  // its fields are read as written
+      SoFieldList fields;
+      const int n = node->getFields(fields);
+      RouteSource s;
+      for (int i = 0; i < n; ++i)
+        if (fields[i]->isConnected() && sourceOf(fields[i], s))
+          warnRoute(s, "no event fires in tourgen (a TimeSensor runs from its startTime as written)");
+      return;
+    }
+    if (node->isOfType(SoNodeEngine::getClassTypeId())) return;  // interpolators: sources
     SoFieldList fields;
     const int n = node->getFields(fields);
     for (int i = 0; i < n; ++i)
@@ -201,10 +207,11 @@ class Extractor {
   }
 
   void finish() {
-    if (scripts_ > 0)
-      warn(path_, 0, std::to_string(scripts_) + " Script node" + (scripts_ == 1 ? " is" : "s are") +
-                         " not run (tourgen runs no scripts): what " + (scripts_ == 1 ? "it" : "they") +
-                         " would animate stays at rest");
+    if (script_routes_ > 0)  // one warning: a Script that sets nothing is read silently (coin_messages.cpp)
+      warn(script_file_, script_line_,
+           std::to_string(script_routes_) + " route" + (script_routes_ == 1 ? "" : "s") + " from Scripts (the first " +
+               script_route_ + ") " + (script_routes_ == 1 ? "is" : "are") +
+               " dropped: tourgen runs no scripts, so what they would animate stays at rest");
     checkRouteStatements();
     if (suppressed_ > 0)
       diag_.warning(path_, 0, std::to_string(suppressed_) + " more animation warning" + (suppressed_ == 1 ? "" : "s") +
@@ -241,6 +248,15 @@ class Extractor {
   void routedField(SoNode* node, SoField* f) {
     RouteSource s;
     if (!sourceOf(f, s)) return;  // an IS link no route feeds
+    if (s.from->isOfType(SoVRMLScript::getClassTypeId())) {
+      if (script_routes_++ == 0) {
+        const VrmlRouteText* r = statementOf(s);
+        script_route_ = "ROUTE " + describe(s.from) + "." + s.out + " TO " + describe(s.to) + "." + s.to_field;
+        script_file_ = r ? r->file : path_;
+        script_line_ = r ? r->line : 0;
+      }
+      return;
+    }
     if (s.engine && (s.from->isOfType(SoVRMLCoordinateInterpolator::getClassTypeId()) ||
                      s.from->isOfType(SoVRMLNormalInterpolator::getClassTypeId())))
       return;  // said in visit()
@@ -261,10 +277,7 @@ class Extractor {
                        field + " stays at rest)");
       return;
     }
-    if (s.from->isOfType(SoVRMLScript::getClassTypeId())) {
-      warnRoute(s, "Scripts are not run");
-      return;
-    }
+
     const CurveKind kind = curveKindOf(s.from);
     if (!s.engine || s.out != "value_changed" || kind == CurveKind::Integer) {
       warnRoute(s, "only an interpolator's value_changed animates a field");
@@ -309,7 +322,8 @@ class Extractor {
   Diagnostics& diag_;
   std::set<std::string> said_;
   int suppressed_ = 0;
-  int scripts_ = 0;
+  int script_routes_ = 0, script_line_ = 0;
+  std::string script_route_, script_file_;
   std::unordered_map<const SoNode*, int> curve_of_, clock_of_;
 };
 

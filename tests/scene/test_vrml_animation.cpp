@@ -114,10 +114,11 @@ TEST(VrmlAnimation, ArmOnARotatingBase) {
   Diagnostics diag;
   const Scene s = loadAnim("arm.wrl", diag);
   const AnimationSet& a = s.animation;
-  ASSERT_EQ(a.nodes.size(), 2u);
-  const int base = indexNamed(a.nodes, "Base"), arm = indexNamed(a.nodes, "Arm");
+  ASSERT_EQ(a.nodes.size(), 3u);
+  const int base = indexNamed(a.nodes, "Base"), arm = indexNamed(a.nodes, "Arm"), tool = indexNamed(a.nodes, "Tool");
   ASSERT_GE(base, 0);
   ASSERT_GE(arm, 0);
+  ASSERT_GE(tool, 0);
   const AnimNode& b = a.nodes[static_cast<std::size_t>(base)];
   const AnimNode& m = a.nodes[static_cast<std::size_t>(arm)];
   EXPECT_EQ(b.parent, -1);
@@ -125,6 +126,16 @@ TEST(VrmlAnimation, ArmOnARotatingBase) {
   expectMatrix(b.above, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
   expectMatrix(m.above, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
   EXPECT_DOUBLE_EQ(b.translation[0], 2);
+  EXPECT_NEAR(b.rotation[1], 1, 1e-6);
+  EXPECT_NEAR(b.rotation[3], 0.5, 1e-6);
+  EXPECT_NEAR(b.center[1], 0.3, 1e-6);
+  // Tool sits under a static turn and lift inside Base: `above` is that static matrix alone
+  // (Base's rest pose, its centre included, taken out), R_z(90 deg) then up 0.5.
+  const AnimNode& t = a.nodes[static_cast<std::size_t>(tool)];
+  EXPECT_EQ(t.parent, base);
+  expectMatrix(t.above, {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0.5, 0, 1});
+  ASSERT_NE(routeTo(a, AnimField::Scale, tool), nullptr);
+  EXPECT_EQ(a.object_node[static_cast<std::size_t>(objectNamed(s, "Tool"))], tool);
   EXPECT_DOUBLE_EQ(m.translation[1], 1);
   EXPECT_DOUBLE_EQ(m.center[1], -0.5);
   const int spin = indexNamed(a.curves, "Spin"), lift = indexNamed(a.curves, "Lift");
@@ -266,8 +277,10 @@ TEST(VrmlAnimation, BadAnimationsAreSkippedWithAWarningAndTheRestLoads) {
   EXPECT_TRUE(warned(diag, "Miscounted has 2 keys but 3 keyValues"));
   EXPECT_TRUE(warned(diag, "Outside: key 1 is 1.5"));
   EXPECT_TRUE(warned(diag, "TimeSensor Stopped: cycleInterval 0"));
-  EXPECT_TRUE(warned(diag, "Script node is not run"));
+  EXPECT_TRUE(warned(diag, "1 route from Scripts (the first ROUTE S.v TO A.scale) is dropped: tourgen runs no scripts", 36));
   EXPECT_TRUE(warned(diag, "ROUTE Number.value_changed TO D.set_translation was not connected", 26));
+  EXPECT_TRUE(warned(diag, "ROUTE Touch.touchTime TO Clock.startTime: no event fires", 31));
+  EXPECT_TRUE(warned(diag, "ROUTE Dim.value_changed TO Bulb.intensity: tourgen animates only Transform and Material", 35));
   // Only the good one animates.
   const AnimationSet& a = s.animation;
   ASSERT_EQ(a.routes.size(), 1u);
