@@ -5,9 +5,19 @@
 // warning while the rest of the model loads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+
+#include <Inventor/SoDB.h>
+#include <Inventor/SoInput.h>
+#include <Inventor/SbTime.h>
+#include <Inventor/VRMLnodes/SoVRMLMaterial.h>
+#include <Inventor/VRMLnodes/SoVRMLTransform.h>
+#include <Inventor/fields/SoSFTime.h>
+#include <Inventor/nodes/SoSeparator.h>
+#include <Inventor/sensors/SoSensorManager.h>
 
 #include "test_paths.h"
 #include "tourgen/scene/load.h"
@@ -287,6 +297,65 @@ TEST(VrmlAnimation, BadAnimationsAreSkippedWithAWarningAndTheRestLoads) {
   ASSERT_EQ(a.nodes.size(), 1u);
   EXPECT_EQ(a.nodes[0].name, "E");
   EXPECT_EQ(a.curves[static_cast<std::size_t>(a.routes[0].curve)].name, "Good");
+}
+
+/// The value of a linear curve at fraction f, by hand (the test's own reading of VRML97's
+/// interpolators, not the library's evaluation).
+std::vector<float> linearAt(const AnimationSet& a, const AnimCurve& c, double f) {
+  const std::vector<float> k = keysOf(a, c), v = valuesOf(a, c);
+  std::size_t i = 0;
+  while (i + 2 < k.size() && f > k[i + 1]) ++i;
+  const double u = std::clamp((f - k[i]) / (k[i + 1] - k[i]), 0.0, 1.0);
+  std::vector<float> out(c.width);
+  for (std::size_t j = 0; j < c.width; ++j)
+    out[j] = static_cast<float>((1 - u) * v[i * c.width + j] + u * v[(i + 1) * c.width + j]);
+  return out;
+}
+
+TEST(VrmlAnimation, CoinPlayingTheModelAgreesWithTheExtractedCurves) {
+  // Coin runs the model's TimeSensor when its clock starts at 0 before the read and only
+  // moves forward; the extracted keys, values and clock give the same values at each time.
+  Diagnostics diag;
+  LoadOptions in_process;
+  in_process.in_process = true;
+  const Scene s = loadAnim("oracle.wrl", diag, in_process);
+  const AnimationSet& a = s.animation;
+  ASSERT_EQ(a.clocks.size(), 1u);
+  ASSERT_EQ(a.curves.size(), 2u);
+  const AnimCurve& move = a.curves[static_cast<std::size_t>(indexNamed(a.curves, "Move"))];
+  const AnimCurve& tint = a.curves[static_cast<std::size_t>(indexNamed(a.curves, "Tint"))];
+  const AnimClock& clock = a.clocks[0];
+
+  SoDB::init();
+  SoDB::enableRealTimeSensor(FALSE);
+  auto* real_time = static_cast<SoSFTime*>(SoDB::getGlobalField("realTime"));
+  const SbTime was = real_time->getValue();
+  real_time->setValue(SbTime(0.0));
+  const std::string text = test::slurp(sourcePath("tests/data/scene/anim/oracle.wrl"));
+  SoInput in;
+  in.setBuffer(text.data(), text.size());
+  SoSeparator* root = SoDB::readAll(&in);
+  ASSERT_NE(root, nullptr);
+  root->ref();
+  SoNodeList found;
+  ASSERT_GT(SoNode::getByName("Box1", found), 0);
+  auto* box = static_cast<SoVRMLTransform*>(found[found.getLength() - 1]);
+  found.truncate(0);
+  ASSERT_GT(SoNode::getByName("Paint", found), 0);
+  auto* paint = static_cast<SoVRMLMaterial*>(found[found.getLength() - 1]);
+  for (double t : {0.5, 1.7, 2.9, 3.6, 5.3, 9.1}) {
+    real_time->setValue(SbTime(t));
+    SoDB::getSensorManager()->processDelayQueue(FALSE);
+    const double f = std::fmod(t - clock.start_s, clock.cycle_s) / clock.cycle_s;
+    const std::vector<float> p = linearAt(a, move, f), c = linearAt(a, tint, f);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(box->translation.getValue()[j], p[static_cast<std::size_t>(j)], 1e-4) << "t " << t;
+      EXPECT_NEAR(paint->diffuseColor.getValue()[j], c[static_cast<std::size_t>(j)], 1e-4) << "t " << t;
+    }
+  }
+  root->unref();
+  real_time->setValue(was);
+  SoDB::enableRealTimeSensor(TRUE);
 }
 
 TEST(VrmlAnimation, AStillModelHasNoAnimation) {
