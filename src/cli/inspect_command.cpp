@@ -95,7 +95,8 @@ Run addInspectCommand(CLI::App& app) {
   addModelOptions(cmd, opts->model_args);
   cmd->footer(
       "Reports format, triangle, object and material counts, the world bounding box (Y up, metres),\n"
-      "viewpoints, lights and every warning (what was skipped, how many, why). A model of no\n"
+      "viewpoints, lights, the model's own animation (clocks, interpolators, routes, moving parts)\n"
+      "and every warning (what was skipped, how many, why). A model of no\n"
       "triangles (only lines, points, a Background, PROTO declarations) is reported too, with a\n"
       "warning: plan, render and run refuse it.\n\n"
       "Examples:\n"
