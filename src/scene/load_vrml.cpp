@@ -111,7 +111,7 @@ struct ReadContext {
   double text_bytes = 0;                     // of every file read, for the expansion check
   int skipped_geometry_nodes = 0;            // of every file read, by the lenient pre-pass
   std::map<std::string, std::string> x3d_names;  // DEF names the X3D translation renamed -> the X3D name
-  std::vector<VrmlRouteText> routes;         // the ROUTE statements of every file read
+  VrmlTextIndex routes;                      // the ROUTE statements and DEF names of every file read
   Diagnostics* diag = nullptr;
   const AssetRoot* root = nullptr;           // where the files the model names may lie
 };

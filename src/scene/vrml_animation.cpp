@@ -38,8 +38,8 @@ bool isIdentChar(char c) {
 }
 }  // namespace
 
-std::vector<VrmlRouteText> scanRoutes(const std::string& s, std::size_t room) {
-  std::vector<VrmlRouteText> out;
+VrmlTextIndex scanRoutes(const std::string& s, std::size_t room) {
+  VrmlTextIndex out;
   int line = 1;
   std::size_t counted = 0;  // s[0 .. counted) has line - 1 newlines
   auto skipBlank = [&](std::size_t i) {
@@ -59,14 +59,27 @@ std::vector<VrmlRouteText> scanRoutes(const std::string& s, std::size_t room) {
     field = word(++i);
     return !node.empty() && !field.empty();
   };
-  for (std::size_t at = s.find("ROUTE"); at != std::string::npos && out.size() < room; at = s.find("ROUTE", at + 5)) {
-    if ((at > 0 && isIdentChar(s[at - 1])) || (at + 5 < s.size() && isIdentChar(s[at + 5]))) continue;
+  auto wordAt = [&](std::size_t at, std::size_t n) {
+    return (at == 0 || !isIdentChar(s[at - 1])) && (at + n >= s.size() || !isIdentChar(s[at + n]));
+  };
+  for (std::size_t at = 0; at < s.size(); ++at) {
+    const bool route = s[at] == 'R' && s.compare(at, 5, "ROUTE") == 0 && wordAt(at, 5);
+    const bool def = s[at] == 'D' && s.compare(at, 3, "DEF") == 0 && wordAt(at, 3);
+    if (!route && !def) continue;
     for (; counted < at; ++counted) line += s[counted] == '\n';
-    VrmlRouteText r;
-    std::size_t i = at + 5;
-    if (!dotted(i, r.from_node, r.from_field) || word(i) != "TO" || !dotted(i, r.to_node, r.to_field)) continue;
-    r.line = line;
-    out.push_back(std::move(r));
+    std::size_t i = at + (route ? 5 : 3);
+    if (def && out.defs.size() < room) {
+      VrmlDefText d;
+      d.name = word(i);
+      d.line = line;
+      if (!d.name.empty()) out.defs.push_back(std::move(d));
+    } else if (route && out.routes.size() < room) {
+      VrmlRouteText r;
+      if (!dotted(i, r.from_node, r.from_field) || word(i) != "TO" || !dotted(i, r.to_node, r.to_field)) continue;
+      r.line = line;
+      out.routes.push_back(std::move(r));
+    }
+    at = std::max(at, i) - 1;
   }
   return out;
 }
@@ -178,14 +191,14 @@ const char* kindName(CurveKind k) {
 
 class Extractor {
  public:
-  Extractor(const std::vector<VrmlRouteText>& routes, const std::string& path, Diagnostics& diag)
-      : routes_(routes), path_(path), diag_(diag) {}
+  Extractor(const VrmlTextIndex& text, const std::string& path, Diagnostics& diag)
+      : routes_(text.routes), defs_(text.defs), path_(path), diag_(diag) {}
 
   void visit(SoNode* node) {
     if (node->isOfType(SoVRMLScript::getClassTypeId())) return;  // routes into a Script: it is not run
     if (node->isOfType(SoVRMLCoordinateInterpolator::getClassTypeId()) ||
         node->isOfType(SoVRMLNormalInterpolator::getClassTypeId())) {
-      warn(path_, 0, typeOf(node) + " " + describe(node) +
+      warnNode(node, typeOf(node) + " " + describe(node) +
                          ": deforming animations are not supported yet; its routes are dropped (the shape stays "
                          "at rest)");
       return;
@@ -317,7 +330,16 @@ class Extractor {
   int clockOf(SoNode* interpolator);
   void checkRouteStatements();
 
+  /// A warning about node `n`: at its DEF's line when it has a name the text gives.
+  void warnNode(const SoFieldContainer* n, const std::string& text) {
+    const std::string name = nameOf(n);
+    for (const VrmlDefText& d : defs_)
+      if (!name.empty() && d.name == name) return warn(d.file, d.line, text);
+    warn(path_, 0, text);
+  }
+
   const std::vector<VrmlRouteText>& routes_;
+  const std::vector<VrmlDefText>& defs_;
   const std::string& path_;
   Diagnostics& diag_;
   std::set<std::string> said_;
@@ -364,20 +386,20 @@ int Extractor::makeCurve(SoNode* n) {
   AnimationSet& a = result.set;
   const SoMFFloat& key = static_cast<SoVRMLInterpolator*>(n)->key;
   const int keys = key.getNum();
-  if (keys == 0) return warn(path_, 0, who + " has no keys: it animates nothing"), -1;
+  if (keys == 0) return warnNode(n, who + " has no keys: it animates nothing"), -1;
   if (a.curves.size() >= kMaxAnimCurves || static_cast<std::size_t>(keys) > kMaxAnimKeysPerCurve)
-    return warn(path_, 0, who + ": more keys or interpolators than tourgen animates (" +
+    return warnNode(n, who + ": more keys or interpolators than tourgen animates (" +
                               std::to_string(kMaxAnimKeysPerCurve) + " keys, " + std::to_string(kMaxAnimCurves) +
                               " interpolators); it stays at rest"),
            -1;
   for (int i = 0; i < keys; ++i) {
     const float k = key[i];
     if (!(k >= 0 && k <= 1))
-      return warn(path_, 0, who + ": key " + std::to_string(i) + " is " + std::to_string(k) +
+      return warnNode(n, who + ": key " + std::to_string(i) + " is " + std::to_string(k) +
                                 ", outside [0, 1]; the animation is skipped"),
              -1;
     if (i > 0 && k < key[i - 1])
-      return warn(path_, 0, who + ": its keys decrease at key " + std::to_string(i) +
+      return warnNode(n, who + ": its keys decrease at key " + std::to_string(i) +
                                 " (they must be non-decreasing); the animation is skipped"),
              -1;
   }
@@ -385,13 +407,13 @@ int Extractor::makeCurve(SoNode* n) {
   int count = 0;
   std::uint32_t width = 1;
   if (!keyValues(n, kind, values, count, width))
-    return warn(path_, 0, who + ": a keyValue is not a number; the animation is skipped"), -1;
+    return warnNode(n, who + ": a keyValue is not a number; the animation is skipped"), -1;
   if (count != keys)
-    return warn(path_, 0, who + " has " + std::to_string(keys) + " keys but " + std::to_string(count) +
+    return warnNode(n, who + " has " + std::to_string(keys) + " keys but " + std::to_string(count) +
                               " keyValues (they must agree); the animation is skipped"),
            -1;
   if (a.values.size() + values.size() > kMaxAnimValues)
-    return warn(path_, 0, who + ": the model's animations hold more values than tourgen keeps (" +
+    return warnNode(n, who + ": the model's animations hold more values than tourgen keeps (" +
                               std::to_string(kMaxAnimValues) + "); it stays at rest"),
            -1;
   const int clock = clockOf(n);
@@ -429,7 +451,7 @@ int Extractor::clockOf(SoNode* n) {
   c.name = describe(ts);
   int index = -2;
   if (!(c.cycle_s > 0) || !std::isfinite(c.cycle_s) || !std::isfinite(c.start_s) || !std::isfinite(c.stop_s)) {
-    warn(path_, 0, "TimeSensor " + c.name + ": cycleInterval " + std::to_string(c.cycle_s) +
+    warnNode(ts, "TimeSensor " + c.name + ": cycleInterval " + std::to_string(c.cycle_s) +
                        " (it must be a number > 0, its times finite); what it drives is not animated");
   } else {
     result.set.clocks.push_back(c);
@@ -469,9 +491,9 @@ void Extractor::checkRouteStatements() {
 
 }  // namespace
 
-VrmlAnimation extractVrmlAnimation(SoNode* root, const std::vector<VrmlRouteText>& routes, const std::string& path,
+VrmlAnimation extractVrmlAnimation(SoNode* root, const VrmlTextIndex& text, const std::string& path,
                                    Diagnostics& diag) {
-  Extractor x(routes, path, diag);
+  Extractor x(text, path, diag);
   std::set<SoNode*> visited;
   forEachNode(root, std::string(), visited, [&](SoNode* n, const std::string&) { x.visit(n); });
   x.finish();

@@ -4,6 +4,7 @@
 // as the clocks and curves of an AnimationSet, and per Transform and Material node the
 // fields routed from a curve. The walk (vrml_scene_walk.h) makes the AnimNodes (one per
 // Transform instance), the routes and the objects' nodes from it.
+#include <algorithm>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -23,12 +24,25 @@ struct VrmlRouteText {
   std::string from_node, from_field, to_node, to_field;
 };
 
-/// Appends the ROUTE statements of `blanked` (a file's text with comments and strings
-/// blanked) to `out`, at most kMaxRouteStatements in all; `line_of` maps a text line to the
-/// line the user wrote (X3D translations).
+/// Where a DEF name is given, for naming the line of a node's warning.
+struct VrmlDefText {
+  std::string file;
+  int line = 0;
+  std::string name;
+};
+
+/// The ROUTE statements and DEF names of the files read.
+struct VrmlTextIndex {
+  std::vector<VrmlRouteText> routes;
+  std::vector<VrmlDefText> defs;
+};
+
+/// Appends the ROUTE statements and DEF names of `blanked` (a file's text with comments and strings
+/// blanked) to `out`, at most kMaxRouteStatements of each in all; `line_of` maps a text line
+/// to the line the user wrote (X3D translations).
 template <class LineOf>
 void collectRouteStatements(const std::string& file, const std::string& blanked, LineOf&& line_of,
-                            std::vector<VrmlRouteText>& out);
+                            VrmlTextIndex& out);
 
 struct VrmlRoutedField {
   AnimField field = AnimField::Translation;
@@ -62,24 +76,31 @@ constexpr std::size_t kMaxAnimRoutes = 1000000;
 /// ambientIntensity (dropped); CoordinateInterpolator and NormalInterpolator (not supported
 /// yet); Scripts (not run). These checks are the extraction's own minimal ones; the set's
 /// full check is animationProblems().
-VrmlAnimation extractVrmlAnimation(SoNode* root, const std::vector<VrmlRouteText>& routes, const std::string& path,
+VrmlAnimation extractVrmlAnimation(SoNode* root, const VrmlTextIndex& text, const std::string& path,
                                    Diagnostics& diag);
 
 // ---- implementation of the template -------------------------------------------------
 
 namespace vrml_animation_detail {
-/// The ROUTE statements of `blanked` with their text lines.
-std::vector<VrmlRouteText> scanRoutes(const std::string& blanked, std::size_t room);
+/// The ROUTE statements and DEF names of `blanked` with their text lines, at most `room` of each.
+VrmlTextIndex scanRoutes(const std::string& blanked, std::size_t room);
 }  // namespace vrml_animation_detail
 
 template <class LineOf>
 void collectRouteStatements(const std::string& file, const std::string& blanked, LineOf&& line_of,
-                            std::vector<VrmlRouteText>& out) {
-  const std::size_t room = out.size() < kMaxRouteStatements ? kMaxRouteStatements - out.size() : 0;
-  for (VrmlRouteText& r : vrml_animation_detail::scanRoutes(blanked, room)) {
+                            VrmlTextIndex& out) {
+  const std::size_t used = std::max(out.routes.size(), out.defs.size());
+  const std::size_t room = used < kMaxRouteStatements ? kMaxRouteStatements - used : 0;
+  VrmlTextIndex found = vrml_animation_detail::scanRoutes(blanked, room);
+  for (VrmlRouteText& r : found.routes) {
     r.file = file;
     r.line = line_of(r.line);
-    out.push_back(std::move(r));
+    out.routes.push_back(std::move(r));
+  }
+  for (VrmlDefText& d : found.defs) {
+    d.file = file;
+    d.line = line_of(d.line);
+    out.defs.push_back(std::move(d));
   }
 }
 

@@ -206,6 +206,20 @@ TEST(VrmlAnimation, ProtoUsedTwiceSplitsItsMovingArm) {
   expectMatrix(a.nodes[static_cast<std::size_t>(b)].above, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 0, 0, 1});
 }
 
+TEST(VrmlAnimation, AUsedTransformMovesInEachPlace) {
+  Diagnostics diag;
+  const Scene s = loadAnim("use.wrl", diag);
+  const AnimationSet& a = s.animation;
+  ASSERT_EQ(a.nodes.size(), 2u);
+  ASSERT_EQ(a.routes.size(), 2u);
+  EXPECT_EQ(a.routes[0].curve, a.routes[1].curve);
+  EXPECT_NE(a.routes[0].target, a.routes[1].target);
+  ASSERT_EQ(s.objects.size(), 2u);  // a USE is an object of its own
+  EXPECT_NE(a.object_node[0], a.object_node[1]);
+  expectMatrix(a.nodes[0].above, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  expectMatrix(a.nodes[1].above, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 0, 0, 1});
+}
+
 void expectSameAnimation(const AnimationSet& x, const AnimationSet& y) {
   ASSERT_EQ(x.clocks.size(), y.clocks.size());
   for (std::size_t i = 0; i < x.clocks.size(); ++i) {
@@ -283,10 +297,10 @@ TEST(VrmlAnimation, BadAnimationsAreSkippedWithAWarningAndTheRestLoads) {
   Diagnostics diag;
   const Scene s = loadAnim("bad.wrl", diag);
   EXPECT_EQ(s.triangleCount(), 60u);  // five boxes
-  EXPECT_TRUE(warned(diag, "Backwards: its keys decrease"));
-  EXPECT_TRUE(warned(diag, "Miscounted has 2 keys but 3 keyValues"));
-  EXPECT_TRUE(warned(diag, "Outside: key 1 is 1.5"));
-  EXPECT_TRUE(warned(diag, "TimeSensor Stopped: cycleInterval 0"));
+  EXPECT_TRUE(warned(diag, "Backwards: its keys decrease", 10));
+  EXPECT_TRUE(warned(diag, "Miscounted has 2 keys but 3 keyValues", 11));
+  EXPECT_TRUE(warned(diag, "Outside: key 1 is 1.5", 12));
+  EXPECT_TRUE(warned(diag, "TimeSensor Stopped: cycleInterval 0", 9));
   EXPECT_TRUE(warned(diag, "1 route from Scripts (the first ROUTE S.v TO A.scale) is dropped: tourgen runs no scripts", 36));
   EXPECT_TRUE(warned(diag, "ROUTE Number.value_changed TO D.set_translation was not connected", 26));
   EXPECT_TRUE(warned(diag, "ROUTE Touch.touchTime TO Clock.startTime: no event fires", 31));
