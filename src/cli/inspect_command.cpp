@@ -19,6 +19,21 @@ struct InspectOptions {
   ModelArgs model_args;
 };
 
+void printAnimation(const AnimationSet& a) {
+  if (a.empty()) {
+    std::printf("  animations  none\n");
+    return;
+  }
+  std::size_t moving = 0, materials = 0;
+  for (int n : a.object_node) moving += n >= 0;
+  for (const AnimRoute& r : a.routes) materials += r.field >= AnimField::DiffuseColor && r.field <= AnimField::AmbientIntensity;
+  std::printf("  animations  %zu clock%s, %zu interpolator%s, %zu route%s: %zu moving transform%s (%zu object%s), "
+              "%zu material route%s\n",
+              a.clocks.size(), a.clocks.size() == 1 ? "" : "s", a.curves.size(), a.curves.size() == 1 ? "" : "s",
+              a.routes.size(), a.routes.size() == 1 ? "" : "s", a.nodes.size(), a.nodes.size() == 1 ? "" : "s", moving,
+              moving == 1 ? "" : "s", materials, materials == 1 ? "" : "s");
+}
+
 void printText(const Scene& s, const Diagnostics& diag, double load_s) {
   const Bounds3f b = s.bounds();
   const Vec3f sz = b.size();
@@ -42,6 +57,7 @@ void printText(const Scene& s, const Diagnostics& diag, double load_s) {
                 vp.position.x, vp.position.y, vp.position.z, degrees(vp.field_of_view_rad));
   std::printf("  lights      %zu (%d directional, %d point, %d spot)\n", s.lights.size(), counts[0],
               counts[1], counts[2]);
+  printAnimation(s.animation);
   if (s.has_background)
     std::printf("  background  (%.2f, %.2f, %.2f)\n", s.background_color.x, s.background_color.y,
                 s.background_color.z);
@@ -79,7 +95,8 @@ Run addInspectCommand(CLI::App& app) {
   addModelOptions(cmd, opts->model_args);
   cmd->footer(
       "Reports format, triangle, object and material counts, the world bounding box (Y up, metres),\n"
-      "viewpoints, lights and every warning (what was skipped, how many, why). A model of no\n"
+      "viewpoints, lights, the model's own animation (clocks, interpolators, routes, moving parts)\n"
+      "and every warning (what was skipped, how many, why). A model of no\n"
       "triangles (only lines, points, a Background, PROTO declarations) is reported too, with a\n"
       "warning: plan, render and run refuse it.\n\n"
       "Examples:\n"
