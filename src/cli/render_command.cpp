@@ -285,8 +285,9 @@ Run addRenderCommand(CLI::App& app) {
   cmd->add_option("--shard", opts->shard, "Only shard I of N (0-based): frames I*F/N .. (I+1)*F/N")->excludes(frames);
   cmd->footer(
       "Writes DIR/frames/frame_%06d.png, and per part (all frames, a range or a shard) a .csv of\n"
-      "frame,t,visible_fraction, a .json summary and a .done marker once every frame of it is\n"
-      "written; a whole run also writes DIR/frames.csv. `tourgen encode DIR` makes the MP4.\n\n"
+      "frame,t,visible_fraction,camera_h,sight_exact, a .json summary and a .done marker once\n"
+      "every frame of it is written; a whole run also writes DIR/frames.csv. `tourgen encode DIR`\n"
+      "makes the MP4 (parts an older tourgen rendered, 3 columns, must be rendered again).\n\n"
       "Examples:\n"
       "  tourgen render tours/factory-demo.yaml --size 640x360\n"
       "  tourgen render tours/factory-demo.yaml --shard 0/3 --out /tmp/demo   (and 1/3, 2/3)\n"

@@ -7,6 +7,7 @@
 
 #include "tourgen/base/timing.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/pipeline.h"
 
 namespace tourgen {
 namespace {
@@ -20,14 +21,6 @@ constexpr int kMaxSweepDepth = 16;
 constexpr double kRoundingPad_m = 1e-9;
 
 bool finite3(const WorldPoint& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
-
-/// True when both lines of sight from `eye` to the guide's chest and head above (u, v) are clear.
-bool seesGuide(const TriangleAudit& audit, const WorldPoint& eye, double guide_u_m, double guide_v_m,
-               const Audit3dParams& p) {
-  const WorldPoint chest{guide_u_m, p.floor_y_m + p.chest_m, -guide_v_m};
-  const WorldPoint head{guide_u_m, p.floor_y_m + p.head_m, -guide_v_m};
-  return audit.segmentClear(eye, chest) && audit.segmentClear(eye, head);
-}
 
 /// True when the camera's body about `eye` (radius r, from eye.y − r to eye.y + r) meets no
 /// triangle. Non-finite input: false (cylinderClear's "cannot know").
@@ -77,6 +70,27 @@ bool sweepClear(const TriangleAudit& audit, const WorldPoint& a, const WorldPoin
 
 }  // namespace
 
+Audit3dParams audit3dParamsOf(const PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  Audit3dParams p;
+  p.floor_y_m = t.layout->floor_y_m, p.camera_radius_m = tour.camera.radius_m;
+  p.chest_m = tour.camera.look_at_height_m, p.head_m = tour.guide.height_m - 0.05;
+  p.sweep_margin_m = 0.001;
+  return p;
+}
+
+bool seesGuide3d(const TriangleAudit& audit, const WorldPoint& eye, double guide_u_m, double guide_v_m,
+                 const Audit3dParams& p) {
+  const WorldPoint chest{guide_u_m, p.floor_y_m + p.chest_m, -guide_v_m};
+  const WorldPoint head{guide_u_m, p.floor_y_m + p.head_m, -guide_v_m};
+  return audit.segmentClear(eye, chest) && audit.segmentClear(eye, head);
+}
+
+bool frameSeesGuide3d(const TriangleAudit& audit, const FramePose& frame, const Audit3dParams& p) {
+  const WorldPoint eye{frame.camera.eye[0], frame.camera.eye[1], frame.camera.eye[2]};
+  return seesGuide3d(audit, eye, frame.guide_u_m, frame.guide_v_m, p);
+}
+
 Audit3dFigures auditPlan3d(const TriangleAudit& audit, const CameraPlan& cam, const std::vector<TargetState>& target,
                            const Audit3dParams& p) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -93,7 +107,7 @@ Audit3dFigures auditPlan3d(const TriangleAudit& audit, const CameraPlan& cam, co
   f.steps = static_cast<int>(eyes.size());
   for (std::size_t k = 0; k < eyes.size(); ++k) {
     // segmentClear and cylinderClear answer false for a non-finite eye: a NaN height is never clear.
-    const bool sees = k < target.size() && seesGuide(audit, eyes[k], target[k].u_m, target[k].v_m, p);
+    const bool sees = k < target.size() && seesGuide3d(audit, eyes[k], target[k].u_m, target[k].v_m, p);
     if (!sees) ++f.occluded_steps;
     if (!bodyClear(audit, eyes[k], r)) ++f.body_collisions;
   }
@@ -111,9 +125,8 @@ void auditFrames3d(const TriangleAudit& audit, const std::vector<FramePose>& fra
   out.frames = static_cast<int>(frames.size());
   out.frame_occluded = out.frame_collisions = 0;
   for (const FramePose& fp : frames) {
-    const WorldPoint eye{fp.camera.eye[0], fp.camera.eye[1], fp.camera.eye[2]};
-    if (!seesGuide(audit, eye, fp.guide_u_m, fp.guide_v_m, p)) ++out.frame_occluded;
-    if (!bodyClear(audit, eye, p.camera_radius_m)) ++out.frame_collisions;
+    if (!frameSeesGuide3d(audit, fp, p)) ++out.frame_occluded;
+    if (!bodyClear(audit, {fp.camera.eye[0], fp.camera.eye[1], fp.camera.eye[2]}, p.camera_radius_m)) ++out.frame_collisions;
   }
   out.audit_s += secondsSince(t0);
 }

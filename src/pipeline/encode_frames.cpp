@@ -62,6 +62,21 @@ bool readOwnFile(const std::string& path, std::size_t max_bytes, std::string& by
   return true;
 }
 
+/// The column count of the first row of a part's rows that has not kFramesCsvColumns
+/// columns (a part an older build rendered has 3), or 0 when every row has them.
+int partCsvBadColumns(const std::string& csv) {
+  std::size_t start = 0;
+  while (start < csv.size()) {
+    std::size_t end = csv.find('\n', start);
+    if (end == std::string::npos) end = csv.size();
+    const int columns = 1 + static_cast<int>(std::count(csv.begin() + static_cast<std::ptrdiff_t>(start),
+                                                        csv.begin() + static_cast<std::ptrdiff_t>(end), ','));
+    if (end > start && columns != kFramesCsvColumns) return columns;
+    start = end + 1;
+  }
+  return 0;
+}
+
 /// A finished render part: its frames [first, last), its report and its frames.csv rows.
 struct Part {
   int first, last;
@@ -74,7 +89,7 @@ struct Part {
 bool readPart(const fs::path& marker, int a, int b, Part& part, Diagnostics& diag) {
   const std::string name = marker.filename().string();
   const std::string stem = marker.parent_path().string() + "/" + name.substr(0, name.size() - 5);
-  // A report is under a kilobyte; the rows about 30 bytes a frame (frame,t,visible_fraction).
+  // A report is under a kilobyte; the rows about 35 bytes a frame (kFramesCsvHeader's columns).
   std::string json_text, csv_text, why_read;
   const std::size_t max_csv_bytes = 64 * static_cast<std::size_t>(std::max(b - a, 0)) + 4096;
   const std::string again = "; render this part again (tourgen render --frames " + std::to_string(a) + ":" + std::to_string(b) + ")";
@@ -86,6 +101,13 @@ bool readPart(const fs::path& marker, int a, int b, Part& part, Diagnostics& dia
       diag.error(file, 0, why_read + again);
       return false;
     }
+  if (const int columns = partCsvBadColumns(csv_text); columns != 0) {
+    diag.error(stem + ".csv", 0,
+               "has rows of " + std::to_string(columns) + " columns, not frames.csv's " + std::to_string(kFramesCsvColumns) +
+                   " (" + std::string(kFramesCsvHeader, std::strlen(kFramesCsvHeader) - 1) +
+                   "): an older tourgen rendered it" + again);
+    return false;
+  }
   part = Part{a, b, nlohmann::json::parse(json_text, nullptr, false), csv_text};
   if (const std::string why = renderPartReportError(part.info); !why.empty()) {
     diag.error(stem + ".json", 0, why + again);
@@ -172,7 +194,7 @@ bool encodeVideo(const EncodedVideo& r, const std::function<void(int, int)>& pro
 
 /// frames.csv of the whole tour, from the parts (overlaps keep the first).
 std::string framesCsv(const std::vector<Part>& parts) {
-  std::string csv = "frame,t,visible_fraction\n";
+  std::string csv = kFramesCsvHeader;
   int written = 0;
   for (const Part& p : parts) {
     std::istringstream in(p.csv);

@@ -154,8 +154,8 @@ PipelineStatus buildSight3d(PlannedTour& t) {
     t.diag.error(tour.file, cs.height_line, buf);
     return PipelineStatus::BadInput;
   }
-  const double chest_m = cs.look_at_height_m, head_m = tour.guide.height_m - 0.05;
-  t.sight->setColumns(&*t.columns, chest_m, head_m);
+  const Audit3dParams points = audit3dParamsOf(t);  // the exact audit's chest and head, planned for
+  t.sight->setColumns(&*t.columns, points.chest_m, points.head_m);
   TriangleAuditOptions audit_options;
   t.triangles.reset();
   std::optional<TriangleAudit> audit = buildTriangleAudit(*t.scene, audit_options, why);
@@ -439,10 +439,7 @@ PipelineStatus checkAndFinish(const PipelineOptions& req, PlannedTour& t) {
 PipelineStatus auditIn3d(const PipelineOptions& req, PlannedTour& t) {
   if (!t.triangles) return PipelineStatus::Ok;
   const Tour& tour = *t.tour;
-  Audit3dParams ap;
-  ap.floor_y_m = t.layout->floor_y_m, ap.camera_radius_m = tour.camera.radius_m;
-  ap.chest_m = t.sight->chestHeight(), ap.head_m = t.sight->headHeight();
-  ap.sweep_margin_m = 0.001;
+  const Audit3dParams ap = audit3dParamsOf(t);
   t.audit3d = auditPlan3d(*t.triangles, t.camera_as_executed, t.target, ap);
   t.audit3d.build_s = t.triangles->build_s;
   FramePoseParams fp;

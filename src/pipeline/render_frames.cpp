@@ -18,6 +18,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/imagediff/object_ids.h"
+#include "tourgen/pipeline/audit3d_plan.h"
 #include "tourgen/pipeline/frame_poses.h"
 #include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
@@ -115,6 +116,69 @@ struct Fnv {
   }
 };
 
+
+/// The guide's mesh at `pose`: the avatar model (render.avatar) standing at the guide's
+/// position and turned to its heading, or the built-in avatar when there is none.
+AvatarMesh avatarMeshAt(const std::optional<Scene>& avatar_model, const AvatarPose& pose) {
+  if (!avatar_model) return buildAvatar(pose);
+  AvatarMesh mesh;
+  const double c = std::cos(pose.heading_rad - M_PI / 2), s = std::sin(pose.heading_rad - M_PI / 2);
+  mesh.positions.assign(avatar_model->positions.begin(), avatar_model->positions.end());
+  mesh.normals.assign(avatar_model->normals.begin(), avatar_model->normals.end());
+  for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
+    // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
+    for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
+      const double x = (*v)[k], z = (*v)[k + 2];
+      (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
+    }
+    mesh.positions[k] += static_cast<float>(pose.x_m), mesh.positions[k + 1] += static_cast<float>(pose.y_m);
+    mesh.positions[k + 2] += static_cast<float>(pose.z_m);
+  }
+  mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
+  return mesh;
+}
+
+/// The scene copy drawn at time t_s: 0 the model, e the model with online.edits' first e boxes.
+std::size_t variantAt(const PlannedTour& t, double t_s) {
+  std::size_t variant = 0;
+  while (variant < t.edits.size() && t_s >= t.edits[variant].step * t.op.dt_s - 1e-9) ++variant;
+  return variant;
+}
+
+/// The exact audits frames.csv's sight_exact is decided with, one per scene copy some pose
+/// draws (`used`; nullptr for the others): the plan's own for the model when it has one,
+/// else built of the triangles with a point within the poses' heights (the eyes, the guide's
+/// chest and head: every line of sight lies in that slab). False with one error in `diag`
+/// when an audit cannot be built (the memory budget).
+bool frameAudits(const PlannedTour& t, const std::vector<Scene>& variants, const std::vector<FramePose>& poses,
+                 const std::vector<bool>& used, const Audit3dParams& ap, std::vector<std::optional<TriangleAudit>>& own,
+                 std::vector<const TriangleAudit*>& audits, Diagnostics& diag) {
+  own.clear();
+  own.resize(variants.size() + 1);
+  audits.assign(variants.size() + 1, nullptr);
+  TriangleAuditOptions options;
+  double lo = ap.floor_y_m + std::min(ap.chest_m, ap.head_m), hi = ap.floor_y_m + std::max(ap.chest_m, ap.head_m);
+  for (const FramePose& p : poses) lo = std::min(lo, p.camera.eye[1]), hi = std::max(hi, p.camera.eye[1]);
+  if (std::isfinite(lo) && std::isfinite(hi)) options.y_lo_m = lo, options.y_hi_m = hi;
+  for (std::size_t v = 0; v < audits.size(); ++v) {
+    if (!used[v]) continue;
+    if (v == 0 && t.triangles) {
+      audits[v] = t.triangles.get();
+      continue;
+    }
+    Diagnostics why;
+    own[v] = buildTriangleAudit(v == 0 ? *t.scene : variants[v - 1], options, why);
+    if (!own[v]) {
+      const Diagnostic* e = why.firstError();
+      diag.error(t.tour_path, 0, "frames.csv's sight_exact needs the exact 3D audit, which cannot be built: " +
+                                     (e ? e->message : std::string("unknown")));
+      return false;
+    }
+    audits[v] = &*own[v];
+  }
+  return true;
+}
+
 }  // namespace
 
 IdObjects idObjectsOf(const Scene& scene) {
@@ -208,16 +272,36 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
       return PipelineStatus::BadInput;
     }
   }
+  // The scene as it is at each time: with online.edits, a copy per box that has appeared
+  // (crates added), drawn from that box's step on; a renderer per copy, made when needed.
+  std::vector<Scene> variants;
+  for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
+  const Bounds3f b = t.scene->bounds();
+  FramePoseParams fp;
+  fp.fps = rs.fps;
+  fp.keep_given_poses = rs.keep_given_poses;
+  fp.floor_y_m = t.layout->floor_y_m;
+  fp.look_at_height_m = t.tour->camera.look_at_height_m;  // the camera's own height: each step's h_m
+  fp.fov_y_rad = radians(t.tour->camera.fov_deg);
+  const Vec3f size = b.size();
+  fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
+  // Every frame's pose first (interpolated and checked; cheap next to a frame), and the
+  // exact audits of the scene copies they draw (within the memory budget, before any renderer).
+  const std::vector<FramePose> poses = framePoses(t.walk, t.camera_as_executed, *t.sight, fp, first, last);
+  const auto audit_t0 = std::chrono::steady_clock::now();
+  std::vector<bool> used(variants.size() + 1, false);
+  for (const FramePose& pose : poses) used[variantAt(t, pose.t_s)] = true;
+  const Audit3dParams ap = audit3dParamsOf(t);
+  std::vector<std::optional<TriangleAudit>> own_audits;
+  std::vector<const TriangleAudit*> audits;
+  if (!frameAudits(t, variants, poses, used, ap, own_audits, audits, diag)) return PipelineStatus::BadInput;
+  result.sight_audit_s += secondsSince(audit_t0);
   // The GL context after the avatar's load: the loader forks, and llvmpipe starts threads.
   auto gl = GLContext::create(why);
   if (!gl) {
     diag.error(t.tour_path, 0, "cannot render: " + why);
     return PipelineStatus::Internal;
   }
-  // The scene as it is at each time: with online.edits, a copy per box that has appeared
-  // (crates added), drawn from that box's step on; a renderer per copy, made when needed.
-  std::vector<Scene> variants;
-  for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
   std::vector<std::unique_ptr<SceneRenderer>> renderers(variants.size() + 1);
   auto rendererFor = [&](std::size_t v) -> SceneRenderer* {
     if (!renderers[v]) {
@@ -230,15 +314,6 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     return renderers[v].get();
   };
   if (!rendererFor(0)) return PipelineStatus::Internal;
-  const Bounds3f b = t.scene->bounds();
-  FramePoseParams fp;
-  fp.fps = rs.fps;
-  fp.keep_given_poses = rs.keep_given_poses;
-  fp.floor_y_m = t.layout->floor_y_m;
-  fp.look_at_height_m = t.tour->camera.look_at_height_m;  // the camera's own height: each step's h_m
-  fp.fov_y_rad = radians(t.tour->camera.fov_deg);
-  const Vec3f size = b.size();
-  fp.far_m = 2.0 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z) + 10;
   if (rs.ids) {  // the values' names once, whole or absent like a frame
     const std::string path = frames_dir + "/" + kIdObjectsFile;
     // writeIdObjects opens by name: it writes through the temporary's /proc/self/fd name,
@@ -258,32 +333,12 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   }
   PngWriter png;
   std::vector<uint8_t> rgb;
-  char row[96];
-  // Every frame's pose first (interpolated and checked; cheap next to a frame).
-  const std::vector<FramePose> poses = framePoses(t.walk, t.camera_as_executed, *t.sight, fp, first, last);
+  char row[128];
   for (std::size_t q = 0; q < poses.size(); ++q) {
     const int frame = first + static_cast<int>(q);
     const FramePose& pose = poses[q];
-    AvatarMesh mesh;
-    if (avatar_model) {
-      const double c = std::cos(pose.guide.heading_rad - M_PI / 2), s = std::sin(pose.guide.heading_rad - M_PI / 2);
-      mesh.positions.assign(avatar_model->positions.begin(), avatar_model->positions.end());
-      mesh.normals.assign(avatar_model->normals.begin(), avatar_model->normals.end());
-      for (std::size_t k = 0; k < mesh.positions.size(); k += 3) {
-        // Yaw about +Y: the model's -Z turns to the heading (world (cos h, 0, -sin h)).
-        for (std::vector<float>* v : {&mesh.positions, &mesh.normals}) {
-          const double x = (*v)[k], z = (*v)[k + 2];
-          (*v)[k] = static_cast<float>(c * x + s * z), (*v)[k + 2] = static_cast<float>(-s * x + c * z);
-        }
-        mesh.positions[k] += static_cast<float>(pose.guide.x_m), mesh.positions[k + 1] += static_cast<float>(pose.guide.y_m);
-        mesh.positions[k + 2] += static_cast<float>(pose.guide.z_m);
-      }
-      mesh.parts.assign(avatar_model->triangleCount(), AvatarPart::Shirt);
-    } else {
-      mesh = buildAvatar(pose.guide);
-    }
-    std::size_t variant = 0;
-    while (variant < t.edits.size() && pose.t_s >= t.edits[variant].step * t.op.dt_s - 1e-9) ++variant;
+    const AvatarMesh mesh = avatarMeshAt(avatar_model, pose.guide);
+    const std::size_t variant = variantAt(t, pose.t_s);
     SceneRenderer* r = rendererFor(variant);
     if (!r) return PipelineStatus::Internal;
     SceneRenderer& renderer = *r;
@@ -300,7 +355,11 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     const double vis = st.visibleFraction();
     result.frames++, result.snapped += pose.snapped, result.illegal += pose.illegal, result.below_half += vis < 0.5;
     result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
-    std::snprintf(row, sizeof row, "%d,%.4f,%.4f\n", frame, pose.t_s, vis);
+    const auto check_t0 = std::chrono::steady_clock::now();
+    const bool sight_exact = frameSeesGuide3d(*audits[variant], pose, ap);
+    result.sight_audit_s += secondsSince(check_t0);
+    result.sight_blocked += !sight_exact;
+    std::snprintf(row, sizeof row, "%d,%.4f,%.4f,%.3f,%d\n", frame, pose.t_s, vis, pose.camera_h_m, sight_exact ? 1 : 0);
     result.csv += row;
     if (video && !video->addFrame(rgb.data(), static_cast<std::size_t>(rs.width) * 3, why)) {
       diag.error(t.tour_path, 0, "cannot encode the video: " + why);
@@ -336,7 +395,8 @@ nlohmann::json renderReport(const RenderSettings& rs, int total, int first, int 
           {"illegal_frames", r.illegal},
           {"guide_visible_fraction", {{"min", r.frames ? r.min_visible : 0.0},
                                       {"mean", r.frames ? r.sum_visible / r.frames : 0.0},
-                                      {"frames_below_half", r.below_half}}}};
+                                      {"frames_below_half", r.below_half}}},
+          {"sight_exact", {{"frames_blocked", r.sight_blocked}, {"seconds", r.sight_audit_s}}}};
 }
 
 std::string renderPartReportError(const nlohmann::json& info) {

@@ -62,7 +62,7 @@ PipelineStatus renderTourPart(PlannedTour& t, const RenderSettings& rs, int fram
   if (!writeOutputFile(stem + ".csv", r.result.csv, t.diag) ||
       !writeOutputFile(stem + ".json", jsonText(r.report, 1) + "\n", t.diag) ||
       (first == 0 && last == frames &&
-       !writeOutputFile(out + "/frames.csv", "frame,t,visible_fraction\n" + r.result.csv, t.diag)) ||
+       !writeOutputFile(out + "/frames.csv", kFramesCsvHeader + r.result.csv, t.diag)) ||
       !writeOutputFile(stem + ".done", "done\n", t.diag))
     return PipelineStatus::BadInput;
   return PipelineStatus::Ok;
@@ -97,7 +97,7 @@ PipelineStatus runTourOutput(PlannedTour& t, const RenderSettings& rs, OutputFol
       t.diag.error(out, 0, "cannot finish the video: " + why);
       return PipelineStatus::BadInput;
     }
-    if (!writeOutputFile(folder.file("frames.csv"), "frame,t,visible_fraction\n" + r.result.csv, t.diag))
+    if (!writeOutputFile(folder.file("frames.csv"), kFramesCsvHeader + r.result.csv, t.diag))
       return PipelineStatus::BadInput;
   }
   r.report["render"] = renderReport(rs, frames, 0, frames, r.result);

@@ -267,7 +267,7 @@ TEST_F(OutputSafety, LinksPlantedIntoARenderFolderWhileRenderAndEncodeRunAreRepl
   EXPECT_EQ(slurp(victim / "thesis.txt"), "four years of work\n");
   for (const std::string& n : {std::string("frames.csv"), "frames/" + part + ".csv", "frames/" + part + ".json", "frames/" + part + ".done"})
     EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / n))) << n << " is not a file tourgen wrote";
-  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction\n", 0), 0u);
+  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction,camera_h,sight_exact\n", 0), 0u);
   // The planted link at the old temporary name is not tourgen's: the folder is refused until
   // it goes.
   fs::remove(out / last_frame);
@@ -281,7 +281,7 @@ TEST_F(OutputSafety, LinksPlantedIntoARenderFolderWhileRenderAndEncodeRunAreRepl
   ASSERT_EQ(slurp(status), "planted\n0\n") << "the encode ended before the link was planted; the test did not test";
   EXPECT_EQ(slurp(victim / "thesis.txt"), "four years of work\n");
   EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "frames.csv")));
-  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction\n", 0), 0u);
+  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction,camera_h,sight_exact\n", 0), 0u);
   EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "tour.mp4")));
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".part"), std::string::npos) << "left behind: " << e.path();

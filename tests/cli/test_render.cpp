@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <cmath>
 #include <fstream>
@@ -75,7 +76,7 @@ TEST_F(CliRender, ThreeShardsGiveExactlyTheFramesOfOneRunAndEncodeIntoTheMp4) {
   // frames.csv from the parts equals the one-run file.
   EXPECT_EQ(slurp(sharded / "frames.csv"), slurp(whole / "frames.csv"));
   const std::string csv = slurp(whole / "frames.csv");
-  EXPECT_EQ(csv.rfind("frame,t,visible_fraction\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("frame,t,visible_fraction,camera_h,sight_exact\n", 0), 0u);
 }
 
 TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {
@@ -328,6 +329,35 @@ TEST_F(CliRender, EncodeNeverWaitsOnAPartFileAFifoTookTheNameOf) {
     std::ofstream(csv) << good_csv;
   }
   EXPECT_EQ(runTourgen({"encode", out.string(), "--quiet"}).status, 0);
+}
+
+TEST_F(CliRender, EncodeRefusesAPartWhoseRowsAnOlderTourgenWroteAndNamesIt) {
+  // Two shards; the second's rows cut back to the old three columns (frame,t,visible_fraction).
+  const std::string t = tour();
+  const fs::path out = dir_ / "old_part";
+  for (const char* s : {"0/2", "1/2"}) ASSERT_EQ(runTourgen({"render", t, "--out", out.string(), "--shard", s, "--quiet"}).status, 0);
+  fs::path second;
+  for (const auto& e : fs::directory_iterator(out / "frames"))
+    if (e.path().extension() == ".csv" && e.path().filename().string().rfind("part_000000_", 0) != 0) second = e.path();
+  ASSERT_FALSE(second.empty());
+  std::istringstream in(slurp(second));
+  std::string old_rows;
+  for (std::string line; std::getline(in, line);) {
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), 4) << line;
+    old_rows += line.substr(0, line.find(',', line.find(',', line.find(',') + 1) + 1)) + "\n";
+  }
+  std::ofstream(second, std::ios::trunc) << old_rows;
+  const auto r = runTourgen({"encode", out.string(), "--quiet"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(second.filename().string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("has rows of 3 columns"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("render this part again (tourgen render --frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "frames.csv"));
+  // Rendered again, the part is merged.
+  ASSERT_EQ(runTourgen({"render", t, "--out", out.string(), "--shard", "1/2", "--quiet"}).status, 0);
+  const auto again = runTourgen({"encode", out.string(), "--quiet"});
+  EXPECT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(slurp(out / "frames.csv").rfind("frame,t,visible_fraction,camera_h,sight_exact\n", 0), 0u);
 }
 
 TEST_F(CliRender, AFullDiskEndsWithOneMessageAndNoFolderThatLooksFinished) {

@@ -14,7 +14,8 @@
 
 namespace tourgen {
 
-struct FramePose;  // tourgen/pipeline/frame_poses.h
+struct FramePose;    // tourgen/pipeline/frame_poses.h
+struct PlannedTour;  // tourgen/pipeline/pipeline.h
 
 /// What the audit checks a camera against, heights above the floor [m].
 struct Audit3dParams {
@@ -26,6 +27,21 @@ struct Audit3dParams {
   /// move longer than 2^17 times this is covered more coarsely, still soundly.]
   double sweep_margin_m = 0.02;
 };
+
+/// The audit's parameters for a planned tour: its floor (t.layout), the camera's radius, the
+/// guide's chest (camera.look_at_height) and head (guide.height − 0.05 m), moves certified
+/// to 1 mm. The sight index's two points with height levels (SightIndex::setColumns) are these.
+Audit3dParams audit3dParamsOf(const PlannedTour& t);
+
+/// The rule every exact check of a line of sight states (the plan's steps, its frames, and
+/// frames.csv's sight_exact): true when both closed segments from `eye` (world) to the guide's
+/// chest and head above the map point (guide_u_m, guide_v_m) meet no triangle
+/// (TriangleAudit::segmentClear; a non-finite eye, or one outside a ranged audit, is not clear).
+bool seesGuide3d(const TriangleAudit& audit, const WorldPoint& eye, double guide_u_m, double guide_v_m,
+                 const Audit3dParams& p);
+
+/// seesGuide3d for a frame pose: the eye at camera.eye, the guide at guide_u_m, guide_v_m.
+bool frameSeesGuide3d(const TriangleAudit& audit, const FramePose& frame, const Audit3dParams& p);
 
 /// The audit's counts (report.json "audit3d"; ran false: no plan with heights).
 struct Audit3dFigures {

@@ -21,10 +21,21 @@ struct RenderSettings {
   bool ids = false;  ///< render --ids: ID and edge images beside each frame, objects.json (object_ids.h)
 };
 
+/// frames.csv's header, the one statement of its columns: the frame's number, its time [s],
+/// the share of the guide's pixels the ID pass sees, the camera's height above the floor [m]
+/// (the frame pose drawn), and 1 when both lines of sight from that camera to the guide's
+/// chest and head are clear against the model's triangles by the exact audit
+/// (frameSeesGuide3d, audit3d_plan.h), else 0. Render parts' .csv files hold the rows alone.
+inline constexpr const char* kFramesCsvHeader = "frame,t,visible_fraction,camera_h,sight_exact\n";
+/// The columns a frames.csv row has (the header's).
+inline constexpr int kFramesCsvColumns = 5;
+
 struct RenderResult {
   int frames = 0, snapped = 0, illegal = 0, below_half = 0;
+  int sight_blocked = 0;  ///< frames whose sight_exact is 0
   double min_visible = 1, sum_visible = 0, seconds = 0;
-  std::string csv;  ///< frames.csv rows (frame,t,visible_fraction)
+  double sight_audit_s = 0;  ///< building the exact audit (when the plan has none) and its checks
+  std::string csv;  ///< frames.csv rows (kFramesCsvHeader's columns, no header)
 };
 
 /// objects.json's content for a Scene: each object's ID value, name, unique key, box and
@@ -46,9 +57,14 @@ double renderMemoryBytes(const RenderSettings& rs, std::size_t online_edits);
 /// Renders frames [first, last) of `t` into `frames_dir` (which must exist), feeding
 /// `video` too when given; `progress(done, total)` after every frame. Renderer warnings
 /// (a texture that cannot be read, ...) go into `diag` as warnings.
-/// BadInput (a render.avatar that cannot be loaded, a full disk, renderMemoryBytes beyond
-/// the memory budget: checked before any renderer is made) or Internal (no GL context, or
-/// a camera step without a planned height: cameraHeightsError) with one error in `diag`.
+/// sight_exact is decided against the triangles of the scene each frame draws: the plan's
+/// own exact audit (t.triangles, camera.height levels) for the model, else an audit built
+/// here of the triangles within the frames' heights (eyes, chest and head: one slab, so a
+/// 2D tour keeps only the band's triangles), one per scene copy with online.edits' boxes.
+/// BadInput (a render.avatar that cannot be loaded, a full disk, renderMemoryBytes or the
+/// exact audit beyond the memory budget: checked before any renderer is made) or Internal
+/// (no GL context, or a camera step without a planned height: cameraHeightsError) with one
+/// error in `diag`.
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
