@@ -6,6 +6,7 @@
 #include <Inventor/VRMLnodes/SoVRMLColorInterpolator.h>
 #include <Inventor/VRMLnodes/SoVRMLCoordinateInterpolator.h>
 #include <Inventor/VRMLnodes/SoVRMLMaterial.h>
+#include <Inventor/VRMLnodes/SoVRMLNavigationInfo.h>
 #include <Inventor/VRMLnodes/SoVRMLNormalInterpolator.h>
 #include <Inventor/VRMLnodes/SoVRMLOrientationInterpolator.h>
 #include <Inventor/VRMLnodes/SoVRMLPositionInterpolator.h>
@@ -13,6 +14,7 @@
 #include <Inventor/VRMLnodes/SoVRMLScript.h>
 #include <Inventor/VRMLnodes/SoVRMLTimeSensor.h>
 #include <Inventor/VRMLnodes/SoVRMLTransform.h>
+#include <Inventor/VRMLnodes/SoVRMLViewpoint.h>
 #include <Inventor/engines/SoEngine.h>
 #include <Inventor/engines/SoEngineOutput.h>
 #include <Inventor/engines/SoNodeEngine.h>
@@ -285,6 +287,11 @@ class Extractor {
       for (const FieldRule& r : kMaterialFields) rule = field == r.name ? &r : rule;
       targets = &result.materials;
     }
+    // A route to a Viewpoint or NavigationInfo moves a browser's own camera (tourgen's tour.wrl
+    // has them): tourgen plans its camera, and these change nothing it draws or plans.
+    if (!rule && (node->isOfType(SoVRMLViewpoint::getClassTypeId()) ||
+                  node->isOfType(SoVRMLNavigationInfo::getClassTypeId())))
+      return;
     if (!rule) {
       warnRoute(s, "tourgen animates only Transform and Material fields from interpolators (" + typeOf(node) + "." +
                        field + " stays at rest)");
