@@ -438,6 +438,13 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
   }
 }
 
+void readWorld(Reader& r, const YAML::Node& n, Tour& t) {
+  r.mapping(n, "world", {"time_offset"});
+  t.world.line = lineOf(n);
+  // A day either way: a model's clocks start at its own times (startTime), often 0.
+  r.number(n, "time_offset", "world", t.world.time_offset_s, within(-86400, 86400));
+}
+
 void readOnline(Reader& r, const YAML::Node& n, Tour& t) {
   r.mapping(n, "online", {"mode", "edits", "commands"});
   t.online_line = n["mode"] ? lineOf(n["mode"]) : lineOf(n);
@@ -520,7 +527,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   t.file = path;
   t.name = fs::path(path).stem().string();
   r.mapping(root, "", {"name", "model", "units", "up", "time_step", "layout", "guide", "camera", "preferences",
-                       "planner", "online", "render"});
+                       "planner", "online", "render", "world"});
   if (root["name"]) t.name = r.text(root["name"], "name");
   // The name is the default output folder (output/<name>): a plain file name only.
   if (const std::string bad = plainNameProblem(t.name); !bad.empty())
@@ -554,6 +561,7 @@ Tour readTour(const YAML::Node& root, const std::string& path) {
   r.choice(root, "planner", "", t.planner, {"best-first", "optimal", "reactive", "receding"});
   if (root["online"]) readOnline(r, root["online"], t);
   if (root["render"]) readRender(r, root["render"], t);
+  if (root["world"]) readWorld(r, root["world"], t);
   return t;
 }
 

@@ -260,6 +260,10 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
   y.key(1, "fps", num(t.render.fps));
   y.key(1, "samples", std::to_string(t.render.samples));
   y.key(1, "avatar", quoted(t.render.avatar));
+  if (t.world.time_offset_s != 0) {
+    y.line(0, "world:");
+    y.key(1, "time_offset", num(t.world.time_offset_s));
+  }
   return y.out_;
 }
 

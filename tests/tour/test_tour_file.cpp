@@ -11,6 +11,7 @@
 
 #include "test_paths.h"
 #include "tourgen/tour/tour.h"
+#include "tourgen/tour/tour_write.h"
 
 namespace fs = std::filesystem;
 
@@ -163,6 +164,46 @@ TEST_F(TourFiles, CameraHeightLevelsReadAndTheirBadValuesAreRefusedAtTheirLine) 
   ASSERT_EQ(bad.errorCount(), 1);
   EXPECT_NE(bad.firstError()->message.find("preferences[0].h0 must lie within camera.height's levels"), std::string::npos)
       << formatDiagnostic(*bad.firstError());
+}
+
+TEST_F(TourFiles, TheWorldsTimeOffsetReadsWrittenBackAndItsBadValuesAreRefusedAtTheirLine) {
+  Diagnostics diag;
+  auto none = readTourFile(write(kBase), diag);
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->world.time_offset_s, 0.0);
+  EXPECT_EQ(none->world.line, 0);
+  auto t = readTourFile(write(std::string(kBase) + "world:\n  time_offset: -12.5\n"), diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  EXPECT_DOUBLE_EQ(t->world.time_offset_s, -12.5);
+  EXPECT_EQ(t->world.line, 21);
+  // A saved tour keeps it (the page's save writes the tour back).
+  std::string why;
+  const std::string saved = (dir_ / "saved.yaml").string();
+  ASSERT_TRUE(writeTourFile(*t, saved, why)) << why;
+  auto back = readTourFile(saved, diag);
+  ASSERT_TRUE(back);
+  EXPECT_DOUBLE_EQ(back->world.time_offset_s, -12.5);
+  // The boundary is taken; past it, and other keys, are refused at their line.
+  EXPECT_TRUE(readTourFile(write(std::string(kBase) + "world:\n  time_offset: 86400\n"), diag));
+  struct Case {
+    std::string with;
+    int line;
+    const char* words;
+  };
+  const std::vector<Case> cases = {
+      {"world:\n  time_offset: 86400.5\n", 21, "world.time_offset must be between -86400 and 86400"},
+      {"world:\n  time_offset: nan\n", 21, "world.time_offset"},
+      {"world:\n  time_offset: soon\n", 21, "world.time_offset"},
+      {"world:\n  movers: 3\n  time_offst: 2\n", 21, "unknown key"},
+      {"world: 5\n", 20, "world"},
+  };
+  for (const Case& c : cases) {
+    Diagnostics bad;
+    EXPECT_FALSE(readTourFile(write(std::string(kBase) + c.with), bad)) << c.with;
+    ASSERT_EQ(bad.errorCount(), 1) << c.with;
+    EXPECT_EQ(bad.firstError()->line, c.line) << c.with << ": " << formatDiagnostic(*bad.firstError());
+    EXPECT_NE(bad.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*bad.firstError());
+  }
 }
 
 TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {

@@ -110,6 +110,7 @@ Tour handMade(const TourFolder& f) {
   t.render.width_px = 8192, t.render.height_px = 1;
   t.render.fps = 23.976, t.render.samples = 8;
   t.render.avatar = "../../avatars/guide.wrl";
+  t.world.time_offset_s = -1.0 / 7;
   return t;
 }
 

@@ -155,6 +155,7 @@ inline TourDiff compareTours(const Tour& a, const Tour& b) {
   d.eq("render.width", a.render.width_px, b.render.width_px);
   d.eq("render.height", a.render.height_px, b.render.height_px);
   d.num("render.fps", a.render.fps, b.render.fps);
+  d.num("world.time_offset", a.world.time_offset_s, b.world.time_offset_s);
   d.eq("render.samples", a.render.samples, b.render.samples);
   if (a.render.avatar == "builtin" || b.render.avatar == "builtin") d.eq("render.avatar", a.render.avatar, b.render.avatar);
   else d.file("render.avatar", avatarFile(a), avatarFile(b));

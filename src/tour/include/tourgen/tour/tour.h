@@ -132,6 +132,13 @@ struct RenderSpec {
   int line = 0;                    ///< where render.size (else `render`) is in the file (0: not given)
 };
 
+/// The world's clock and what moves in it (`world`). World time t = tour time + time_offset:
+/// the model's own animation (scene/animation.h) is evaluated at t.
+struct WorldSpec {
+  double time_offset_s = 0;  ///< world.time_offset [s]
+  int line = 0;              ///< where `world` is in the file (0: not given)
+};
+
 struct Tour {
   std::string file;        ///< the tour file as the user named it
   std::string name;        ///< output folder name; default: the file's stem
@@ -159,6 +166,7 @@ struct Tour {
   std::vector<OnlineCommandWindow> online_commands;
   int online_line = 0;                 ///< where online.mode (or else `online`) is in the file
   RenderSpec render;
+  WorldSpec world;
 };
 
 /// Reads and checks a tour file. On bad input returns nullopt with exactly one error
