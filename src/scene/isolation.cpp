@@ -449,27 +449,13 @@ void readAnimation(MappedReader& r, AnimationSet& a) {
 /// The indices of `a` point into its own arrays and the Scene's (what evaluation indexes
 /// without checking); a child that wrote others is refused as broken.
 bool animationIndicesValid(const AnimationSet& a, const Scene& s) {
+  // The enums as bytes from the child: in range, then the set's own checks (animation.h), which
+  // bound every index the evaluation follows.
   for (const AnimCurve& c : a.curves)
-    if (c.clock >= static_cast<int>(a.clocks.size()) || c.key_first > a.keys.size() ||
-        c.key_count > a.keys.size() - c.key_first || c.width == 0 || c.width > 1u << 20 ||
-        c.value_first > a.values.size() || std::uint64_t{c.key_count} * c.width > a.values.size() - c.value_first)
-      return false;
-  for (const AnimRoute& r : a.routes) {
-    const bool on_node = r.field <= AnimField::Center, on_switch = r.field == AnimField::WhichChoice;
-    const std::size_t targets = on_node ? a.nodes.size() : on_switch ? a.switches.size() : s.materials.size();
-    if (r.curve < 0 || r.curve >= static_cast<int>(a.curves.size()) || r.target < 0 ||
-        static_cast<std::size_t>(r.target) >= targets || r.field > AnimField::WhichChoice)
-      return false;
-  }
-  for (std::size_t i = 0; i < a.nodes.size(); ++i)
-    if (a.nodes[i].parent < -1 || a.nodes[i].parent >= static_cast<int>(i)) return false;
-  for (const AnimSwitch& sw : a.switches)
-    for (const auto& [choice, object] : sw.members)
-      if (object >= s.objects.size()) return false;
-  if (!a.object_node.empty() && a.object_node.size() != s.objects.size()) return false;
-  for (int n : a.object_node)
-    if (n < -1 || n >= static_cast<int>(a.nodes.size())) return false;
-  return true;
+    if (c.kind > CurveKind::Boolean) return false;
+  for (const AnimRoute& r : a.routes)
+    if (r.field > AnimField::WhichChoice) return false;
+  return animationProblems(a, s.objects.size(), s.materials.size()).empty();
 }
 
 void readScene(MappedReader& r, Scene& s, SharedRegion* region) {

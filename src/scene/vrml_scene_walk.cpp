@@ -301,6 +301,13 @@ void finishAnimation(WalkContext& w, const std::string& path, Diagnostics& diag)
     diag.warning(path, 0, "the model animates more Transform instances or routes than tourgen follows (" +
                               std::to_string(kMaxAnimNodes) + " instances, " + std::to_string(kMaxAnimRoutes) +
                               " routes); the others stay at rest");
+  // The set's own checks (animation.h): what the extraction let through must evaluate; if a
+  // case slipped past it, the model loads still, without its animation, and says why.
+  if (const std::vector<std::string> bad = animationProblems(a, w.scene->objects.size(), w.scene->materials.size());
+      !bad.empty()) {
+    diag.warning(path, 0, "the model's animation is left out (it stays at rest): " + bad.front());
+    a = AnimationSet();
+  }
 }
 
 uint32_t materialFor(WalkContext& w, SoCallbackAction* action, int index) {
