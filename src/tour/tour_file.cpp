@@ -168,7 +168,7 @@ class Reader {
   std::vector<double> numbers(const YAML::Node& n, const std::string& what, std::size_t count) {
     if (!n.IsSequence() || n.size() != count)
       throw TourError{lineOf(n), what + " must be a list of " + std::to_string(count) + " numbers, e.g. [" +
-                                     (count == 2 ? "0.1, 2.0" : "1, 1, 1, 1") + "]"};
+                                     (count == 2 ? "0.1, 2.0" : count == 3 ? "0.5, 0.5, 0.5" : "1, 1, 1, 1") + "]"};
     std::vector<double> out;
     for (std::size_t k = 0; k < count; ++k) out.push_back(number(n[k], what + "[" + std::to_string(k) + "]"));
     return out;
@@ -438,11 +438,126 @@ void readPreferences(Reader& r, const YAML::Node& n, Tour& t) {
   }
 }
 
+/// The bounds of a mover: a vehicle's size, a floor's extent, a speed no plant vehicle
+/// exceeds, a path the animation's float keys resolve to its shortest segment (1 mm in 5 km).
+constexpr double kMaxMoverSize_m = 50, kMaxMoverCoordinate_m = 100000, kMaxMoverSpeed_mps = 20;
+constexpr double kMinMoverSegment_m = 1e-3, kMaxMoverPath_m = 5000;
+
+/// world.movers[k].shape: {box: [length, height, width]} or {cylinder: [radius, height]}.
+void readMoverShape(Reader& r, const YAML::Node& n, const std::string& where, MoverSpec& m) {
+  r.mapping(n, where, {"box", "cylinder"});
+  if (n.size() != 1)
+    throw TourError{lineOf(n), where + " must be one of {box: [length, height, width]} or {cylinder: [radius, height]} "
+                                       "(metres)"};
+  const bool box = static_cast<bool>(n["box"]);
+  const YAML::Node dims = box ? n["box"] : n["cylinder"];
+  const std::string what = where + (box ? ".box" : ".cylinder");
+  if (!dims.IsSequence() || dims.size() != (box ? 3u : 2u))
+    throw TourError{lineOf(dims), what + (box ? " must be [length, height, width] in metres, e.g. [1.2, 0.5, 0.8]"
+                                              : " must be [radius, height] in metres, e.g. [0.4, 1.2]")};
+  m.shape = box ? MoverSpec::Shape::Box : MoverSpec::Shape::Cylinder;
+  m.size_m[2] = 0;
+  for (std::size_t k = 0; k < dims.size(); ++k) {
+    const double v = r.number(dims[k], what + "[" + std::to_string(k) + "]");
+    if (!(v > 0) || v > kMaxMoverSize_m)
+      throw TourError{lineOf(dims[k]), what + "[" + std::to_string(k) + "] must be in (0, " + fmt(kMaxMoverSize_m) +
+                                           "] m (got " + fmt(v) + ")"};
+    m.size_m[k] = v;
+  }
+}
+
+/// world.movers[k].path: [[x, z], ...], at least 2 points, no segment shorter than 1 mm (the
+/// closing one of a loop too), `budget` points left for this mover (counted before reading).
+void readMoverPath(Reader& r, const YAML::Node& p, const std::string& where, std::size_t& budget, MoverSpec& m) {
+  const std::string what = where + ".path";
+  if (!p.IsSequence() || p.size() < 2)
+    throw TourError{lineOf(p), what + " must be a list of at least 2 points [x, z] in metres, e.g. [[-20, 3], [20, 3]]"};
+  if (p.size() > budget)
+    throw TourError{lineOf(p), what + " holds " + std::to_string(p.size()) + " points; world.movers take at most " +
+                                   std::to_string(kMaxMoverPathPoints) + " path points in all (" + std::to_string(budget) +
+                                   " left for this one): simplify the path"};
+  budget -= p.size();
+  double length_m = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::string at = what + "[" + std::to_string(k) + "]";
+    const auto [x, z] = readXZ(r, p[k], at);
+    if (std::fabs(x) > kMaxMoverCoordinate_m || std::fabs(z) > kMaxMoverCoordinate_m)
+      throw TourError{lineOf(p[k]), at + " must lie within " + fmt(kMaxMoverCoordinate_m) + " m of the origin (got [" +
+                                        fmt(x) + ", " + fmt(z) + "])"};
+    if (k > 0) {
+      const double d = std::hypot(x - m.path_xz_m.back().first, z - m.path_xz_m.back().second);
+      if (d < kMinMoverSegment_m)
+        throw TourError{lineOf(p[k]), at + " is " + (d == 0 ? std::string("the same point as") : fmt(d) + " m from") +
+                                          " the point before it; a segment must be at least 1 mm long: remove one"};
+      length_m += d;
+    }
+    m.path_xz_m.push_back({x, z});
+  }
+  if (m.loop) {
+    const double d = std::hypot(m.path_xz_m.front().first - m.path_xz_m.back().first,
+                                m.path_xz_m.front().second - m.path_xz_m.back().second);
+    if (d < kMinMoverSegment_m)
+      throw TourError{lineOf(p[p.size() - 1]), what + "'s last point is the first one again (" + fmt(d) +
+                                                   " m away); a loop closes by itself: remove the last point"};
+    length_m += d;
+  }
+  if (length_m > kMaxMoverPath_m)
+    throw TourError{lineOf(p), what + " is " + fmt(length_m) + " m long" + (m.loop ? " round the loop" : "") +
+                                   "; at most " + fmt(kMaxMoverPath_m) + " m: split it into movers"};
+}
+
+void readMovers(Reader& r, const YAML::Node& n, Tour& t) {
+  if (!n.IsSequence()) throw TourError{lineOf(n), "world.movers must be a list of movers ({label, shape, path, speed, ...})"};
+  if (n.size() > kMaxMovers)
+    throw TourError{lineOf(n), "world.movers holds " + std::to_string(n.size()) + " movers; at most " +
+                                   std::to_string(kMaxMovers) + " are taken"};
+  std::size_t budget = kMaxMoverPathPoints;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const YAML::Node e = n[k];
+    const std::string where = "world.movers[" + std::to_string(k) + "]";
+    r.mapping(e, where, {"label", "shape", "path", "speed", "loop", "start", "colour"});
+    MoverSpec m;
+    m.line = lineOf(e);
+    m.label = e["label"] ? r.text(e["label"], where + ".label") : "mover " + std::to_string(k + 1);
+    if (m.label.empty()) throw TourError{lineOf(e["label"]), where + ".label is empty; give the mover a name"};
+    for (const MoverSpec& o : t.world.movers)
+      if (o.label == m.label)
+        throw TourError{lineOf(e["label"] ? e["label"] : e), where + ".label " + quoteUserText(m.label) +
+                                                                  " is the label of the mover at line " +
+                                                                  std::to_string(o.line) + " too; give each mover its own"};
+    if (!e["shape"])
+      throw TourError{lineOf(e), where + ".shape is missing: {box: [length, height, width]} or {cylinder: [radius, height]}"};
+    readMoverShape(r, e["shape"], where + ".shape", m);
+    r.number(e, "speed", where, m.speed_mps, [](double v) {
+      return v > 0 && v <= kMaxMoverSpeed_mps ? "" : "in (0, " + fmt(kMaxMoverSpeed_mps) + "] m/s";
+    });
+    r.number(e, "start", where, m.start_s, within(-86400, 86400));
+    if (const YAML::Node l = e["loop"]) {
+      std::string v = "false";
+      r.choice(e, "loop", where, v, {"true", "false"});
+      m.loop = v == "true";
+    }
+    if (!e["path"]) throw TourError{lineOf(e), where + ".path is missing: a list of points [x, z] in metres"};
+    readMoverPath(r, e["path"], where, budget, m);
+    if (const YAML::Node c = e["colour"]) {
+      const auto v = r.numbers(c, where + ".colour", 3);
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (v[i] < 0 || v[i] > 1)
+          throw TourError{lineOf(c), where + ".colour[" + std::to_string(i) + "] must be in [0, 1] (got " + fmt(v[i]) + ")"};
+        m.colour[i] = v[i];
+      }
+      m.has_colour = true;
+    }
+    t.world.movers.push_back(std::move(m));
+  }
+}
+
 void readWorld(Reader& r, const YAML::Node& n, Tour& t) {
-  r.mapping(n, "world", {"time_offset"});
+  r.mapping(n, "world", {"time_offset", "movers"});
   t.world.line = lineOf(n);
   // A day either way: a model's clocks start at its own times (startTime), often 0.
   r.number(n, "time_offset", "world", t.world.time_offset_s, within(-86400, 86400));
+  if (n["movers"]) readMovers(r, n["movers"], t);
 }
 
 void readOnline(Reader& r, const YAML::Node& n, Tour& t) {

@@ -260,9 +260,25 @@ std::string tourYaml(const Tour& t, const std::string& model_as_written) {
   y.key(1, "fps", num(t.render.fps));
   y.key(1, "samples", std::to_string(t.render.samples));
   y.key(1, "avatar", quoted(t.render.avatar));
-  if (t.world.time_offset_s != 0) {
+  if (t.world.time_offset_s != 0 || !t.world.movers.empty()) {
     y.line(0, "world:");
     y.key(1, "time_offset", num(t.world.time_offset_s));
+  }
+  if (!t.world.movers.empty()) y.line(1, "movers:");
+  for (const MoverSpec& m : t.world.movers) {
+    y.line(2, "- label: " + quoted(m.label));
+    if (m.shape == MoverSpec::Shape::Box)
+      y.key(3, "shape", "{box: [" + num(m.size_m[0]) + ", " + num(m.size_m[1]) + ", " + num(m.size_m[2]) + "]}");
+    else
+      y.key(3, "shape", "{cylinder: [" + num(m.size_m[0]) + ", " + num(m.size_m[1]) + "]}");
+    std::string path = "[";
+    for (std::size_t k = 0; k < m.path_xz_m.size(); ++k)
+      path += (k ? ", " : "") + xz(m.path_xz_m[k].first, m.path_xz_m[k].second);
+    y.key(3, "path", path + "]");
+    y.key(3, "speed", num(m.speed_mps));
+    y.key(3, "loop", m.loop ? "true" : "false");
+    y.key(3, "start", num(m.start_s));
+    if (m.has_colour) y.key(3, "colour", "[" + num(m.colour[0]) + ", " + num(m.colour[1]) + ", " + num(m.colour[2]) + "]");
   }
   return y.out_;
 }

@@ -194,7 +194,7 @@ TEST_F(TourFiles, TheWorldsTimeOffsetReadsWrittenBackAndItsBadValuesAreRefusedAt
       {"world:\n  time_offset: 86400.5\n", 21, "world.time_offset must be between -86400 and 86400"},
       {"world:\n  time_offset: nan\n", 21, "world.time_offset"},
       {"world:\n  time_offset: soon\n", 21, "world.time_offset"},
-      {"world:\n  movers: 3\n  time_offst: 2\n", 21, "unknown key"},
+      {"world:\n  movers: []\n  time_offst: 2\n", 22, "unknown key \"world.time_offst\""},
       {"world: 5\n", 20, "world"},
   };
   for (const Case& c : cases) {
@@ -204,6 +204,134 @@ TEST_F(TourFiles, TheWorldsTimeOffsetReadsWrittenBackAndItsBadValuesAreRefusedAt
     EXPECT_EQ(bad.firstError()->line, c.line) << c.with << ": " << formatDiagnostic(*bad.firstError());
     EXPECT_NE(bad.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*bad.firstError());
   }
+}
+
+/// kBase with world.movers: one mover per entry of `movers` (each the text after "- ").
+std::string withMovers(const std::vector<std::string>& movers) {
+  std::string text = std::string(kBase) + "world:\n  time_offset: 0\n  movers:\n";  // movers: line 22
+  for (const std::string& m : movers) text += "    - " + m + "\n";
+  return text;
+}
+
+TEST_F(TourFiles, MoversReadWithTheirDefaults) {
+  Diagnostics diag;
+  auto t = readTourFile(write(withMovers({
+               "label: AGV_1\n      shape: {box: [1.2, 0.5, 0.8]}\n      path: [[-20, 3], [20, 3], [20, 6], [-20, 6]]\n"
+               "      speed: 1.5\n      loop: true\n      start: 5.0\n      colour: [0.9, 0.6, 0.1]",
+               "{shape: {cylinder: [0.4, 1.8]}, path: [[0, 0], [0, -5]]}"})),
+                        diag);
+  ASSERT_TRUE(t) << formatDiagnostic(*diag.firstError());
+  ASSERT_EQ(t->world.movers.size(), 2u);
+  const MoverSpec& a = t->world.movers[0];
+  EXPECT_EQ(a.label, "AGV_1");
+  EXPECT_EQ(a.line, 23);
+  EXPECT_EQ(a.shape, MoverSpec::Shape::Box);
+  EXPECT_EQ(a.size_m[0], 1.2);
+  EXPECT_EQ(a.size_m[1], 0.5);
+  EXPECT_EQ(a.size_m[2], 0.8);
+  ASSERT_EQ(a.path_xz_m.size(), 4u);
+  EXPECT_EQ(a.path_xz_m[2], std::make_pair(20.0, 6.0));
+  EXPECT_EQ(a.speed_mps, 1.5);
+  EXPECT_TRUE(a.loop);
+  EXPECT_EQ(a.start_s, 5.0);
+  EXPECT_TRUE(a.has_colour);
+  EXPECT_EQ(a.colour[1], 0.6);
+  const MoverSpec& b = t->world.movers[1];  // the defaults
+  EXPECT_EQ(b.label, "mover 2");
+  EXPECT_EQ(b.shape, MoverSpec::Shape::Cylinder);
+  EXPECT_EQ(b.size_m[0], 0.4);
+  EXPECT_EQ(b.size_m[1], 1.8);
+  EXPECT_EQ(b.speed_mps, 1.0);
+  EXPECT_FALSE(b.loop);
+  EXPECT_EQ(b.start_s, 0.0);
+  EXPECT_FALSE(b.has_colour);
+  // The bounds themselves are taken: 64 movers, 10,000 points in all, 20 m/s, 50 m, 1 mm.
+  std::vector<std::string> many(kMaxMovers, "");
+  for (std::size_t k = 0; k < many.size(); ++k) {
+    std::string path = "[";
+    const std::size_t points = k == 0 ? kMaxMoverPathPoints - 2 * (kMaxMovers - 1) : 2;
+    // A zigzag 0.11 m a segment: 1.1 km for the first, within the 5 km a path may be.
+    for (std::size_t i = 0; i < points; ++i)
+      path += (i ? ", [" : "[") + std::string(i % 2 ? "0.1" : "0") + ", " + std::to_string(0.05 * i) + "]";
+    many[k] = "{label: m" + std::to_string(k) + ", shape: {box: [50, 50, 50]}, speed: 20, path: " + path + "]}";
+  }
+  many[1] = "{label: m1, shape: {cylinder: [50, 0.001]}, path: [[0, 0], [0.001, 0]]}";
+  auto full = readTourFile(write(withMovers(many)), diag);
+  ASSERT_TRUE(full) << formatDiagnostic(*diag.firstError());
+  EXPECT_EQ(full->world.movers.size(), kMaxMovers);
+  EXPECT_EQ(full->world.movers[0].path_xz_m.size(), kMaxMoverPathPoints - 2 * (kMaxMovers - 1));
+}
+
+TEST_F(TourFiles, BadMoversAreRefusedAtTheirLineNamingTheField) {
+  struct Case {
+    std::vector<std::string> movers;
+    int line;
+    const char* words;
+  };
+  const std::string box = "shape: {box: [1.2, 0.5, 0.8]}";
+  const std::string path = "path: [[0, 0], [4, 0]]";
+  auto one = [&](const std::string& extra) { return std::vector<std::string>{"{" + box + ", " + path + extra + "}"}; };
+  auto shaped = [&](const std::string& shape) { return std::vector<std::string>{"{shape: " + shape + ", " + path + "}"}; };
+  auto pathed = [&](const std::string& p) { return std::vector<std::string>{"{" + box + ", path: " + p + "}"}; };
+  std::string long_path = "[";
+  for (std::size_t i = 0; i <= kMaxMoverPathPoints; ++i) long_path += (i ? ", [" : "[") + std::to_string(i) + ", 0]";
+  long_path += "]";
+  std::string half_path = "[";  // 5001 points 0.1 m apart: two of them are over the bound
+  for (std::size_t i = 0; i <= kMaxMoverPathPoints / 2; ++i) half_path += (i ? ", [" : "[") + std::to_string(0.1 * i) + ", 0]";
+  half_path += "]";
+  const std::vector<Case> cases = {
+      {pathed("[[0, 0]]"), 23, "world.movers[0].path must be a list of at least 2 points"},
+      {pathed("[]"), 23, "world.movers[0].path must be a list of at least 2 points"},
+      {pathed("[[0, 0], [1, 1], [1, 1]]"), 23, "world.movers[0].path[2] is the same point as the point before it"},
+      {pathed("[[0, 0], [0.0004, 0]]"), 23, "world.movers[0].path[1] is 0.0004 m from the point before it"},
+      {pathed("[[0, 0], [1, 0], [1, 1], [0, 0]], loop: true"), 23, "a loop closes by itself: remove the last point"},
+      {pathed("[[0, 0], [1, 0, 2]]"), 23, "world.movers[0].path[1] must be a list of 2 numbers"},
+      {pathed("[[0, 0], [1e6, 0]]"), 23, "world.movers[0].path[1] must lie within 100000 m"},
+      {pathed("[[0, 0], [3000, 0], [3000, 2500]]"), 23, "world.movers[0].path is 5500 m long"},
+      {pathed(long_path), 23, "world.movers[0].path holds 10001 points; world.movers take at most 10000 path points in all (10000 left"},
+      {std::vector<std::string>(2, "{" + box + ", path: " + half_path + "}"), 24,
+       "world.movers[1].path holds 5001 points; world.movers take at most 10000 path points in all (4999 left"},
+      {one(", speed: 0"), 23, "world.movers[0].speed must be in (0, 20] m/s (got 0)"},
+      {one(", speed: -1"), 23, "world.movers[0].speed must be in (0, 20] m/s"},
+      {one(", speed: 1e9"), 23, "world.movers[0].speed must be in (0, 20] m/s (got 1e+09)"},
+      {one(", speed: .nan"), 23, "world.movers[0].speed must be a finite number"},
+      {one(", start: 1e6"), 23, "world.movers[0].start must be between -86400 and 86400"},
+      {one(", loop: maybe"), 23, "world.movers[0].loop must be one of true, false"},
+      {one(", colour: [1, 0.5, 2]"), 23, "world.movers[0].colour[2] must be in [0, 1]"},
+      {one(", colour: [1, 0.5]"), 23, "world.movers[0].colour must be a list of 3 numbers"},
+      {one(", label: \"\""), 23, "world.movers[0].label is empty"},
+      {one(", sped: 2"), 23, "unknown key \"world.movers[0].sped\"; did you mean \"speed\"?"},
+      {shaped("{box: [1.2, 0, 0.8]}"), 23, "world.movers[0].shape.box[1] must be in (0, 50] m (got 0)"},
+      {shaped("{box: [1.2, 0.5, 1e9]}"), 23, "world.movers[0].shape.box[2] must be in (0, 50] m (got 1e+09)"},
+      {shaped("{box: [1.2, 0.5]}"), 23, "world.movers[0].shape.box must be [length, height, width]"},
+      {shaped("{cylinder: [-0.4, 1]}"), 23, "world.movers[0].shape.cylinder[0] must be in (0, 50] m"},
+      {shaped("{cylinder: [0.4, 1, 2]}"), 23, "world.movers[0].shape.cylinder must be [radius, height]"},
+      {shaped("{box: [1, 1, 1], cylinder: [1, 1]}"), 23, "world.movers[0].shape must be one of {box"},
+      {shaped("{sphere: 1}"), 23, "unknown key \"world.movers[0].shape.sphere\""},
+      {shaped("box"), 23, "world.movers[0].shape must be a mapping"},
+      {{"{" + path + "}"}, 23, "world.movers[0].shape is missing"},
+      {{"{" + box + "}"}, 23, "world.movers[0].path is missing"},
+      {{"{label: AGV, " + box + ", " + path + "}", "{label: AGV, " + box + ", " + path + "}"}, 24,
+       "world.movers[1].label \"AGV\" is the label of the mover at line 23 too"},
+      {{"{label: mover 2, " + box + ", " + path + "}", "{" + box + ", " + path + "}"}, 24,
+       "world.movers[1].label \"mover 2\" is the label of the mover at line 23 too"},
+      {{"7"}, 23, "world.movers[0] must be a mapping"},
+      {std::vector<std::string>(kMaxMovers + 1, "{" + box + ", " + path + "}"), 23, "world.movers holds 65 movers; at most 64"},
+  };
+  for (const Case& c : cases) {
+    Diagnostics bad;
+    const std::string text = withMovers(c.movers);
+    EXPECT_FALSE(readTourFile(write(text), bad)) << text.substr(0, 600);
+    ASSERT_EQ(bad.errorCount(), 1) << text.substr(0, 600);
+    EXPECT_EQ(bad.firstError()->line, c.line) << formatDiagnostic(*bad.firstError());
+    EXPECT_NE(bad.firstError()->message.find(c.words), std::string::npos) << formatDiagnostic(*bad.firstError());
+  }
+  Diagnostics bad;
+  EXPECT_FALSE(readTourFile(write(std::string(kBase) + "world:\n  movers: {label: AGV}\n"), bad));
+  ASSERT_EQ(bad.errorCount(), 1);
+  EXPECT_EQ(bad.firstError()->line, 21);
+  EXPECT_NE(bad.firstError()->message.find("world.movers must be a list of movers"), std::string::npos)
+      << formatDiagnostic(*bad.firstError());
 }
 
 TEST_F(TourFiles, MalformedToursGiveOneLineNumberedError) {

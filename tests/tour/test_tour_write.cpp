@@ -111,6 +111,18 @@ Tour handMade(const TourFolder& f) {
   t.render.fps = 23.976, t.render.samples = 8;
   t.render.avatar = "../../avatars/guide.wrl";
   t.world.time_offset_s = -1.0 / 7;
+  MoverSpec agv;  // every field away from MoverSpec's defaults
+  agv.label = "AGV \"1\"", agv.shape = MoverSpec::Shape::Cylinder, agv.size_m[0] = 0.4 / 3, agv.size_m[1] = 50;
+  agv.size_m[2] = 0;
+  agv.path_xz_m = {{-20.000000000000004, 1.0 / 3}, {1000.5, -1000.25}, {-1e-300, 7.7}};
+  agv.speed_mps = 20, agv.loop = true, agv.start_s = -86400, agv.has_colour = true;
+  agv.colour[0] = 0, agv.colour[1] = 1.0 / 3, agv.colour[2] = 1;
+  MoverSpec cart = agv;
+  cart.label = "cart", cart.shape = MoverSpec::Shape::Box;
+  cart.size_m[0] = 1.2, cart.size_m[1] = 0.5000000000000001, cart.size_m[2] = 0.8;
+  cart.path_xz_m = {{0.1 + 0.2, 0}, {0.1 + 0.2, 5}};
+  cart.speed_mps = 0.1 + 0.7, cart.start_s = 86400, cart.colour[0] = 0.25;
+  t.world.movers = {agv, cart};
   return t;
 }
 
@@ -160,9 +172,12 @@ TEST(TourWrite, AHandMadeTourWithEveryFieldSetRoundTrips) {
   defaults.preferences.resize(t.preferences.size());
   defaults.online_edits.resize(t.online_edits.size());
   defaults.online_commands.resize(t.online_commands.size());
+  defaults.world.movers.resize(t.world.movers.size());
   const TourDiff away = compareTours(t, defaults);
+  // A mover is a box or a cylinder: the box one's shape is the default's.
   EXPECT_EQ(away.same, (std::vector<std::string>{"guide.stops.size", "guide.stops[1].face given", "camera.smoothing",
-                                                 "preferences.size", "online.edits.size", "online.commands.size"}));
+                                                 "preferences.size", "online.edits.size", "online.commands.size",
+                                                 "world.movers.size", "world.movers[1].shape"}));
   EXPECT_GT(away.differ.size(), 100u);
 
   const auto back = roundTrip(t, f.dir / "out" / "hand.yaml");
@@ -203,7 +218,11 @@ TEST(TourWrite, TheSchemaVariantsRoundTrip) {
       {"perturbation given, at its defaults", [](Tour& t) { t.guide.perturb = GuidePerturbSpec{}, t.guide.perturb.line = 3; }},
       {"no detour", [](Tour& t) { t.guide.perturb.detour = false, t.guide.perturb.via_x_m = 0, t.guide.perturb.via_z_m = 0, t.guide.perturb.before_stop = 0; }},
       {"no faces", [](Tour& t) { for (auto& s : t.guide.stops) s.face_xz_m.reset(); }},
-      {"no lists", [](Tour& t) { t.preferences.clear(), t.online_edits.clear(), t.online_commands.clear(); }},
+      {"no lists", [](Tour& t) { t.preferences.clear(), t.online_edits.clear(), t.online_commands.clear(), t.world.movers.clear(); }},
+      {"movers once, no colour, no time offset", [](Tour& t) {
+         t.world.time_offset_s = 0;
+         for (MoverSpec& m : t.world.movers) m.loop = false, m.has_colour = false, m.colour[0] = 0.9, m.colour[1] = 0.6, m.colour[2] = 0.1;
+       }},
       {"defaults", [](Tour& t) {
          Tour d;
          d.file = t.file, d.name = t.name, d.model = t.model, d.guide.stops = {TourStop{}};

@@ -156,6 +156,25 @@ inline TourDiff compareTours(const Tour& a, const Tour& b) {
   d.eq("render.height", a.render.height_px, b.render.height_px);
   d.num("render.fps", a.render.fps, b.render.fps);
   d.num("world.time_offset", a.world.time_offset_s, b.world.time_offset_s);
+  d.eq("world.movers.size", a.world.movers.size(), b.world.movers.size());
+  for (std::size_t k = 0; k < std::min(a.world.movers.size(), b.world.movers.size()); ++k) {
+    const std::string w = "world.movers[" + std::to_string(k) + "]";
+    const MoverSpec &ma = a.world.movers[k], &mb = b.world.movers[k];
+    d.eq(w + ".label", ma.label, mb.label);
+    d.eq(w + ".shape", ma.shape, mb.shape);
+    const int dims = ma.shape == MoverSpec::Shape::Box ? 3 : 2;  // a cylinder's third is unused
+    for (int i = 0; i < dims; ++i) d.num(w + ".size[" + std::to_string(i) + "]", ma.size_m[i], mb.size_m[i]);
+    d.eq(w + ".path.size", ma.path_xz_m.size(), mb.path_xz_m.size());
+    for (std::size_t i = 0; i < std::min(ma.path_xz_m.size(), mb.path_xz_m.size()); ++i) {
+      d.num(w + ".path[" + std::to_string(i) + "].x", ma.path_xz_m[i].first, mb.path_xz_m[i].first);
+      d.num(w + ".path[" + std::to_string(i) + "].z", ma.path_xz_m[i].second, mb.path_xz_m[i].second);
+    }
+    d.num(w + ".speed", ma.speed_mps, mb.speed_mps);
+    d.eq(w + ".loop", ma.loop, mb.loop);
+    d.num(w + ".start", ma.start_s, mb.start_s);
+    d.eq(w + ".colour given", ma.has_colour, mb.has_colour);
+    for (int i = 0; i < 3; ++i) d.num(w + ".colour[" + std::to_string(i) + "]", ma.colour[i], mb.colour[i]);
+  }
   d.eq("render.samples", a.render.samples, b.render.samples);
   if (a.render.avatar == "builtin" || b.render.avatar == "builtin") d.eq("render.avatar", a.render.avatar, b.render.avatar);
   else d.file("render.avatar", avatarFile(a), avatarFile(b));

@@ -3,9 +3,11 @@
 // is designed whole (tours/README.md); later stages read the parts they use.
 // Positions are world (x, z) on the floor [m]; headings and angles in degrees as
 // written, counter-clockwise seen from above (map frame, DESIGN.md).
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tourgen/base/diagnostics.h"
@@ -132,10 +134,34 @@ struct RenderSpec {
   int line = 0;                    ///< where render.size (else `render`) is in the file (0: not given)
 };
 
+/// The most world.movers a tour takes, and the most path points all of them hold together
+/// (counted before any is read; each point is a few keys of the movers' animation).
+constexpr std::size_t kMaxMovers = 64;
+constexpr std::size_t kMaxMoverPathPoints = 10000;
+
+/// world.movers[i]: a vehicle without a model (an AGV, a forklift): a box or an upright
+/// cylinder standing on the floor that follows a polyline on the floor at a constant speed
+/// (pipeline/movers.h: its pose at any world time, and it in the scene's animation).
+struct MoverSpec {
+  enum class Shape : std::uint8_t { Box, Cylinder };
+  std::string label;                 ///< its object's name (unique among the movers)
+  Shape shape = Shape::Box;
+  /// Box: length (along its path), height, width [m]; cylinder: radius, height [m], the third 0.
+  double size_m[3] = {1, 1, 1};
+  std::vector<std::pair<double, double>> path_xz_m;  ///< world (x, z) [m], at least 2 points
+  double speed_mps = 1.0;
+  bool loop = false;                 ///< true: back to the first point and round again
+  double start_s = 0;                ///< world time it leaves the first point (waits there before)
+  bool has_colour = false;
+  double colour[3] = {0.9, 0.6, 0.1};  ///< RGB in [0, 1] (the default when not given)
+  int line = 0;
+};
+
 /// The world's clock and what moves in it (`world`). World time t = tour time + time_offset:
-/// the model's own animation (scene/animation.h) is evaluated at t.
+/// the model's own animation (scene/animation.h) and the movers are evaluated at t.
 struct WorldSpec {
   double time_offset_s = 0;  ///< world.time_offset [s]
+  std::vector<MoverSpec> movers;  ///< world.movers
   int line = 0;              ///< where `world` is in the file (0: not given)
 };
 
