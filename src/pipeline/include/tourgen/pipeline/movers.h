@@ -1,0 +1,66 @@
+#pragma once
+// world.movers (tour.h MoverSpec): vehicles without a model, a box or an upright cylinder that
+// follows a polyline on the floor at a constant speed. moverPose is its closed form at any world
+// time (the planners' and audits' truth); addMoversToScene draws each as an object of the scene
+// that moves with the scene's own animation (scene/animation.h), so the renderer, the ID pass
+// and every consumer of evaluateAt treat it like a model's animated part.
+//
+// The motion: before `start` the mover waits at the path's first point; from `start` it runs
+// along the polyline at `speed` by arc length; `loop` adds the closing segment (the last point
+// back to the first) and goes round for ever; once, it stops at the last point and stays.
+// Heading: along the current segment, counter-clockwise seen from above in the map frame
+// (heading 0 faces +x, 90° faces -z: atan2(-dz, dx)); at a corner it turns on the spot in no
+// time: exactly at a vertex it already faces the next segment; waiting before the start it
+// faces the first segment; stopped at the end of a once path, the last.
+#include <cstddef>
+#include <vector>
+
+#include "tourgen/scene/scene.h"
+#include "tourgen/tour/tour.h"
+
+namespace tourgen {
+
+struct MoverPose {
+  double x_m = 0, z_m = 0;  ///< the centre of its footprint, world [m]
+  double heading_rad = 0;   ///< as above, in (-pi, pi]
+  bool moving = false;      ///< false before the start and at or after the end of a once path
+};
+
+/// Where mover `m` is at world time t_s. Stateless: O(path points), no allocation. The path
+/// must be as readTourFile leaves it (>= 2 points, no segment of length 0, speed > 0); a t_s
+/// that is not finite gives the rest pose.
+MoverPose moverPose(const MoverSpec& m, double world_t_s);
+
+/// The seconds one pass takes: the path's length (the closing segment included when looped)
+/// over the speed.
+double moverCycle_s(const MoverSpec& m);
+
+/// Triangles of one mover's shape: a box 12, a cylinder of kMoverCylinderSides sides 4 a side.
+constexpr int kMoverCylinderSides = 24;
+std::size_t moverTriangles(const MoverSpec& m);
+
+/// What addMoversToScene adds to a scene [bytes] (triangles with their normals, uvs when the
+/// scene has them and ids; animation keys and values, clocks, curves, routes, nodes, the
+/// object_node entries; names and the transient buffers of one mover not counted): at most
+/// ~10.5 kB a mover (a cylinder, 96 triangles, with uvs) plus 56 bytes a path point, under
+/// 1.3 MB for kMaxMovers and kMaxMoverPathPoints. The scene's arrays grow once, by reserve, not
+/// by doubling.
+std::size_t moverSceneBytes(const std::vector<MoverSpec>& movers, bool scene_has_uvs);
+
+/// Appends every mover to `scene`: its triangles at its rest pose (standing on the floor at
+/// floor_y_m, at the path's first point, facing along the first segment), its own object
+/// (named by its label) and material (its colour), and in scene.animation one AnimClock
+/// (cycle moverCycle_s, startTime `start`, looped or not), a Position and an Orientation curve
+/// (keys at the vertices by arc length, a jump of heading at each vertex), their routes and one
+/// root AnimNode, with object_node sized to the objects. The scene's own animation is kept as it
+/// is (its indices stay valid). A mover not as readTourFile leaves it (fewer than 2 points, a
+/// speed <= 0) is its precondition, and is left out. Then evaluateAt(scene.animation, t) moves the mover's rest
+/// triangles by node_delta to where moverPose(m, t) says, within float precision: the curves'
+/// keys and values are floats, so positions agree within ~6e-8 × (the path's length + its
+/// extent) [m] (measured in tests/pipeline/test_movers.cpp: 1.8e-7 m on a 20 m loop, 2.4e-6 m
+/// on an 86 m loop 40 m wide, whose bound is 7.6e-6 m), headings within
+/// 1e-6 rad except within float rounding of a vertex's time (~6e-8 × the cycle), where the
+/// jump of heading falls a little earlier or later.
+void addMoversToScene(const std::vector<MoverSpec>& movers, double floor_y_m, Scene& scene);
+
+}  // namespace tourgen
