@@ -70,6 +70,25 @@ std::string guideFailure(const Tour* tour, const std::vector<GuideStop>& stops, 
   return msg;
 }
 
+/// What moves is drawn at each frame's time, but the plans do not see it move yet: said once per
+/// load, for the model's own animation and for world.movers, so that nothing is dropped silently.
+void warnWhatMovesIsNotPlanned(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const AnimationSet& a = t.scene->animation;
+  if (!a.empty()) {
+    std::size_t moving = 0;
+    for (const int n : a.object_node) moving += n >= 0;
+    t.diag.warning(tour.model, 0,
+                   "the model's animation (" + std::to_string(a.clocks.size()) + " clocks, " + std::to_string(moving) +
+                       " moving objects) is drawn at each frame's world time; the guide and camera are planned with those "
+                       "parts where they are at rest");
+  }
+  if (!tour.world.movers.empty())
+    t.diag.warning(tour.file, tour.world.line,
+                   "world.movers (" + std::to_string(tour.world.movers.size()) +
+                       ") are drawn in the frames; the guide and camera are not planned around them yet");
+}
+
 /// Loads and slices the tour's model into t.scene and t.layout (stages "load" and
 /// "layout"), or keeps them when the tour asks for the world they were made from.
 PipelineStatus loadWorld(PlannedTour& t) {
@@ -95,6 +114,7 @@ PipelineStatus loadWorld(PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   t.world_key = world;
+  warnWhatMovesIsNotPlanned(t);
   return PipelineStatus::Ok;
 }
 
