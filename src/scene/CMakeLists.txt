@@ -26,6 +26,7 @@ add_library(tourgen_scene
   x3d_geometry2d.cpp
   x3d_names.cpp
   x3d_prototypes.cpp
+  x3d_routes.cpp
   x3d_tables.cpp
   x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)

@@ -953,9 +953,17 @@ bool loadVrmlFile(const std::string& path, const AssetRoot& asset_root, Scene& s
   // of another file, in its Inline, that reads as a renamed one would take it too: the
   // renamings end in '_' and a number or hold '_' where the X3D name has a character
   // VRML97 lacks, which other files rarely name so.)
-  if (!ctx.x3d_names.empty())
-    for (SceneObject& o : scene.objects)
-      if (auto it = ctx.x3d_names.find(o.name); it != ctx.x3d_names.end()) o.name = it->second;
+  if (!ctx.x3d_names.empty()) {
+    auto x3dName = [&](std::string& name) {
+      if (auto it = ctx.x3d_names.find(name); it != ctx.x3d_names.end()) name = it->second;
+    };
+    for (SceneObject& o : scene.objects) x3dName(o.name);
+    AnimationSet& a = scene.animation;  // the animation's names too, for its messages
+    for (AnimClock& c : a.clocks) x3dName(c.name);
+    for (AnimCurve& c : a.curves) x3dName(c.name);
+    for (AnimNode& n : a.nodes) x3dName(n.name);
+    for (AnimSwitch& w : a.switches) x3dName(w.name);
+  }
   return true;
 }
 

@@ -299,7 +299,10 @@ struct Converter {
     return true;
   }
 
-  /// ROUTE a.b TO c.d, IMPORT a.b [AS c], EXPORT a [AS b]: read and left out.
+  /// ROUTE a.b TO c.d as <ROUTE fromNode="a" fromField="b" toNode="c" toField="d"/> (at its
+  /// line; the translator checks its names), IMPORT a.b [AS c] as <IMPORT inlineDEF="a"
+  /// importedDEF="b" AS="c"/> (the translator leaves it out, noting its name); EXPORT a [AS b]:
+  /// read and left out.
   bool skippedStatement(const Token& keyword) {
     const Token from = expectWord("a name", keyword);
     if (failed) return false;
@@ -307,13 +310,34 @@ struct Converter {
       const Token to = lex.next();
       if (to.kind != Token::Word || to.text != "TO")
         return fail(to.kind == Token::End ? keyword.line : to.line, "ROUTE " + from.text + " needs 'TO node.field'");
-      expectWord("a node.field", to);
-      return !failed;
+      const Token target = expectWord("a node.field", to);
+      if (failed) return false;
+      const std::size_t a = from.text.find('.'), b = target.text.find('.');
+      if (a == std::string::npos || b == std::string::npos) {  // left out, as the translator leaves out a wrong ROUTE
+        diag.warning(path, keyword.line, "left out ROUTE " + from.text + " TO " + target.text +
+                                             ": a ROUTE is 'ROUTE node.field TO node.field' (a '.' between each node "
+                                             "and its field)");
+        return true;
+      }
+      padTo(keyword.line);
+      put("<ROUTE fromNode=\"" + xmlEscape(from.text.substr(0, a)) + "\" fromField=\"" + xmlEscape(from.text.substr(a + 1)) +
+          "\" toNode=\"" + xmlEscape(target.text.substr(0, b)) + "\" toField=\"" + xmlEscape(target.text.substr(b + 1)) +
+          "\"/>");
+      return true;
     }
     const Token as = lex.peek();
+    std::string as_name;
     if (as.kind == Token::Word && as.text == "AS") {
       lex.next();
-      expectWord("a name", as);
+      as_name = expectWord("a name", as).text;
+      if (failed) return false;
+    }
+    const std::size_t dot = from.text.find('.');
+    if (keyword.text == "IMPORT" && dot != std::string::npos) {  // its name, for the ROUTEs that name it
+      padTo(keyword.line);
+      put("<IMPORT inlineDEF=\"" + xmlEscape(from.text.substr(0, dot)) + "\" importedDEF=\"" +
+          xmlEscape(from.text.substr(dot + 1)) + "\"" + (as_name.empty() ? "" : " AS=\"" + xmlEscape(as_name) + "\"") +
+          "/>");
     }
     return !failed;
   }

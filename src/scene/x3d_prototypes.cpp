@@ -247,7 +247,8 @@ bool Translator::protoDeclare(pugi::xml_node e, int depth, bool external) {
   emit("] {");
   // The body has its own DEF names (X3D, as VRML97), and its own place for PROTOs declared inside its nodes.
   std::set<std::string> outer_defined, outer_skipped;
-  outer_defined.swap(defined), outer_skipped.swap(skipped_defs);
+  std::map<std::string, std::string> outer_types;
+  outer_defined.swap(defined), outer_skipped.swap(skipped_defs), outer_types.swap(def_types);
   protos[n] = proto;  // an instance of itself inside is caught by the VRML97 pre-check
   bodies.push_back(proto);
   scopes.emplace_back();
@@ -255,7 +256,7 @@ bool Translator::protoDeclare(pugi::xml_node e, int depth, bool external) {
   for (pugi::xml_node c : e.child("ProtoBody").children()) {
     if (c.type() != pugi::node_element) continue;
     const std::string_view cn = c.name();
-    if (first && cn != "ProtoDeclare" && cn != "ExternProtoDeclare") {
+    if (first && cn != "ProtoDeclare" && cn != "ExternProtoDeclare" && cn != "ROUTE") {
       protos[n].container = cn == "ProtoInstance" ? instanceContainer(c) : std::string(x3d::nodeInfo(cn).container);
       first = false;
     }
@@ -270,7 +271,7 @@ bool Translator::protoDeclare(pugi::xml_node e, int depth, bool external) {
   }
   scopes.pop_back();
   bodies.pop_back();
-  defined.swap(outer_defined), skipped_defs.swap(outer_skipped);
+  defined.swap(outer_defined), skipped_defs.swap(outer_skipped), def_types.swap(outer_types);
   line = lineOfOffset(e.offset_debug());
   emit("}");
   return true;
@@ -423,6 +424,12 @@ void Translator::statementStart() {
 
 void Translator::statementEnd() {
   Scope& s = scopes.back();
+  if (!s.after.empty()) {
+    out.vrml += s.after;
+    out.x3d_line.insert(out.x3d_line.end(), s.after_lines.begin(), s.after_lines.end());
+    s.after.clear();
+    s.after_lines.clear();
+  }
   if (s.text.empty()) return;
   out.vrml.insert(s.text_mark, s.text);
   out.x3d_line.insert(out.x3d_line.begin() + static_cast<std::ptrdiff_t>(s.line_mark), s.lines.begin(), s.lines.end());

@@ -19,7 +19,7 @@ struct VrmlNode {
 };
 
 // VRML97 (ISO/IEC 14772-1) nodes, as X3D writes them; bboxCenter/bboxSize on every group.
-constexpr std::array<VrmlNode, 40> kVrml = {{
+constexpr std::array<VrmlNode, 47> kVrml = {{
     {"Anchor", "children", "children:N description:s parameter:S url:S bboxCenter:o bboxSize:o"},
     {"Appearance", "appearance", "material:n texture:n textureTransform:n"},
     {"AudioClip", "source", "description:s loop:b pitch:o startTime:o stopTime:o url:S"},
@@ -30,8 +30,10 @@ constexpr std::array<VrmlNode, 40> kVrml = {{
     {"Box", "geometry", "size:o"},
     {"Collision", "children", "children:N collide:b bboxCenter:o bboxSize:o proxy:n"},
     {"Color", "color", "color:m"},
+    {"ColorInterpolator", "children", "key:m keyValue:m"},
     {"Cone", "geometry", "bottomRadius:o height:o side:b bottom:b"},
     {"Coordinate", "coord", "point:m"},
+    {"CoordinateInterpolator", "children", "key:m keyValue:m"},
     {"Cylinder", "geometry", "bottom:b height:o radius:o side:b top:b"},
     {"DirectionalLight", "children", "ambientIntensity:o color:o direction:o intensity:o on:b"},
     {"ElevationGrid", "geometry",
@@ -55,10 +57,14 @@ constexpr std::array<VrmlNode, 40> kVrml = {{
     {"MovieTexture", "texture", "loop:b speed:o startTime:o stopTime:o url:S repeatS:b repeatT:b"},
     {"NavigationInfo", "children", "avatarSize:m headlight:b speed:o type:S visibilityLimit:o"},
     {"Normal", "normal", "vector:m"},
+    {"NormalInterpolator", "children", "key:m keyValue:m"},
+    {"OrientationInterpolator", "children", "key:m keyValue:m"},
     {"PixelTexture", "texture", "image:o repeatS:b repeatT:b"},  // an SFImage: no brackets
     {"PointLight", "children",
      "ambientIntensity:o attenuation:o color:o intensity:o location:o on:b radius:o"},
     {"PointSet", "geometry", "color:n coord:n"},
+    {"PositionInterpolator", "children", "key:m keyValue:m"},
+    {"ScalarInterpolator", "children", "key:m keyValue:m"},
     {"Shape", "children", "appearance:n geometry:n"},
     {"Sound", "children",
      "direction:o intensity:o location:o maxBack:o maxFront:o minBack:o minFront:o priority:o source:n "
@@ -71,6 +77,7 @@ constexpr std::array<VrmlNode, 40> kVrml = {{
     {"Text", "geometry", "string:S fontStyle:n length:m maxExtent:o"},
     {"TextureCoordinate", "texCoord", "point:m"},
     {"TextureTransform", "textureTransform", "center:o rotation:o scale:o translation:o"},
+    {"TimeSensor", "children", "cycleInterval:o enabled:b loop:b startTime:o stopTime:o"},
     {"Transform", "children",
      "center:o children:N rotation:o scale:o scaleOrientation:o translation:o bboxCenter:o bboxSize:o"},
     {"Viewpoint", "children", "fieldOfView:o jump:b orientation:o position:o description:s"},
@@ -127,20 +134,20 @@ constexpr std::array<Renamed, 28> kRenamed = {{
     {"Polypoint2D", "PointSet", "geometry", "point="},
 }};
 
-// Nodes with no geometry that are skipped without a word (X3D's behaviour nodes).
-constexpr std::array<std::string_view, 42> kSkipped = {
-    "Script", "TimeSensor", "TouchSensor", "PlaneSensor", "CylinderSensor", "SphereSensor", "ProximitySensor",
-    "VisibilitySensor", "KeySensor", "StringSensor", "TransformSensor", "LoadSensor", "PositionInterpolator",
-    "OrientationInterpolator", "ColorInterpolator", "ScalarInterpolator", "CoordinateInterpolator",
-    "NormalInterpolator", "PositionInterpolator2D", "CoordinateInterpolator2D", "EaseInEaseOut", "BooleanFilter",
-    "BooleanToggle", "BooleanTrigger", "BooleanSequencer", "IntegerSequencer", "IntegerTrigger", "TimeTrigger",
-    "MetadataString", "MetadataFloat", "MetadataInteger", "MetadataDouble", "MetadataBoolean", "MetadataSet",
-    "Sound", "AudioClip", "MovieTexture", "WorldInfo", "Fog", "ROUTE", "IMPORT", "EXPORT"};
+// Nodes with no geometry that are skipped without a word (X3D's behaviour nodes tourgen does
+// not evaluate). A ROUTE from or to one of them is left out with a notice (x3d_routes.cpp).
+constexpr std::array<std::string_view, 35> kSkipped = {
+    "Script", "TouchSensor", "PlaneSensor", "CylinderSensor", "SphereSensor", "ProximitySensor",
+    "VisibilitySensor", "KeySensor", "StringSensor", "TransformSensor", "LoadSensor", "PositionInterpolator2D",
+    "CoordinateInterpolator2D", "EaseInEaseOut", "BooleanFilter", "BooleanToggle", "BooleanTrigger",
+    "BooleanSequencer", "IntegerSequencer", "IntegerTrigger", "TimeTrigger", "MetadataString", "MetadataFloat",
+    "MetadataInteger", "MetadataDouble", "MetadataBoolean", "MetadataSet", "Sound", "AudioClip", "MovieTexture",
+    "WorldInfo", "Fog", "ROUTE", "IMPORT", "EXPORT"};
 
 // X3D fields (inputOutput or initializeOnly) of the nodes above that VRML97 has not, left out
 // without a word (from the X3D 4.0 unified object model): an attribute of a carried node
 // that is neither these nor a VRML97 field is a misspelling or an extension, and warned of.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 48> kX3dOnly = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 49> kX3dOnly = {{
     {"Anchor", "autoRefresh autoRefreshTimeLimit bboxDisplay load visible"},
     {"Appearance", "acousticProperties alphaCutoff alphaMode backMaterial fillProperties lineProperties pointProperties shaders"},
     {"AudioClip", "autoRefresh autoRefreshTimeLimit enabled gain load pauseTime resumeTime"},
@@ -182,6 +189,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 48> kX3dOnly
     {"StaticGroup", "bboxDisplay visible"},
     {"Switch", "bboxCenter bboxDisplay bboxSize visible"},
     {"Text", "solid"},
+    {"TimeSensor", "description pauseTime resumeTime"},
     {"TextureCoordinate", "mapping"},
     {"TextureTransform", "mapping"},
     {"Transform", "bboxDisplay visible"},
@@ -223,7 +231,8 @@ std::string_view valueIn(std::string_view list, std::string_view key, char sep, 
 }
 
 // The fields that hold angles, for UNIT angle: r a rotation (its fourth number), a angles.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kAngles = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 9> kAngles = {{
+    {"OrientationInterpolator", "keyValue:r"},
     {"Transform", "rotation:r scaleOrientation:r"},
     {"Viewpoint", "orientation:r fieldOfView:a"},
     {"IndexedFaceSet", "creaseAngle:a"},
@@ -234,7 +243,42 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kAngles =
     {"Background", "skyAngle:a groundAngle:a"},
 }};
 
+// VRML97's eventIns (i) and eventOuts (o) of the nodes above, for ROUTEs.
+constexpr std::string_view kInterpolatorEvents = "set_fraction:i value_changed:o";
+constexpr std::string_view kGroupEvents = "addChildren:i removeChildren:i";
+constexpr std::array<std::pair<std::string_view, std::string_view>, 19> kEvents = {{
+    {"TimeSensor", "cycleTime:o fraction_changed:o isActive:o time:o"},
+    {"ColorInterpolator", kInterpolatorEvents},
+    {"CoordinateInterpolator", kInterpolatorEvents},
+    {"NormalInterpolator", kInterpolatorEvents},
+    {"OrientationInterpolator", kInterpolatorEvents},
+    {"PositionInterpolator", kInterpolatorEvents},
+    {"ScalarInterpolator", kInterpolatorEvents},
+    {"Anchor", kGroupEvents},
+    {"Billboard", kGroupEvents},
+    {"Collision", "addChildren:i removeChildren:i collideTime:o"},
+    {"Group", kGroupEvents},
+    {"Transform", kGroupEvents},
+    {"Viewpoint", "set_bind:i bindTime:o isBound:o"},
+    {"NavigationInfo", "set_bind:i isBound:o"},
+    {"Background", "set_bind:i isBound:o"},
+    {"IndexedFaceSet", "set_colorIndex:i set_coordIndex:i set_normalIndex:i set_texCoordIndex:i"},
+    {"IndexedLineSet", "set_colorIndex:i set_coordIndex:i"},
+    {"ElevationGrid", "set_height:i"},
+    {"Extrusion", "set_crossSection:i set_orientation:i set_scale:i set_spine:i"},
+}};
+
 }  // namespace
+
+EventKind eventKind(std::string_view vrml_node, std::string_view event) {
+  for (const auto& [node, events] : kEvents) {
+    if (node != vrml_node) continue;
+    bool found = false;
+    const std::string_view kind = valueIn(events, event, ':', found);
+    if (found) return kind == "i" ? EventKind::In : EventKind::Out;
+  }
+  return EventKind::None;
+}
 
 bool isX3dField(std::string_view x3d_node, std::string_view x3d_field) {
   bool found = false;

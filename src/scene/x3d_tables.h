@@ -14,7 +14,7 @@ namespace tourgen::x3d {
 enum class NodeKind {
   Same,      ///< the VRML97 node of that name, fields as they are (minus the dropped ones)
   Renamed,   ///< a VRML97 node of another name (StaticGroup -> Group, OrthoViewpoint -> Viewpoint)
-  Skipped,   ///< no geometry, and nothing to say (sensors, interpolators, Script, metadata)
+  Skipped,   ///< no geometry, and nothing to say (sensors, sequencers, Script, metadata)
   Unknown,   ///< not in the tables: skipped with a warning and a count per type
 };
 
@@ -44,6 +44,13 @@ std::string_view vrmlFieldName(std::string_view x3d_node, std::string_view x3d_f
 /// True when `x3d_field` is a field of X3D node `x3d_node` (carried into VRML97 or left out
 /// as X3D-only); false for a misspelling or an extension.
 bool isX3dField(std::string_view x3d_node, std::string_view x3d_field);
+
+/// Whether `event` is an eventIn (In) or eventOut (Out) of VRML97 node `vrml_node` that a
+/// ROUTE may name (an interpolator's set_fraction and value_changed, a TimeSensor's
+/// fraction_changed, a Viewpoint's set_bind, ...); None when it is no event of the node (its
+/// exposedFields are fields: fieldType).
+enum class EventKind { None, In, Out };
+EventKind eventKind(std::string_view vrml_node, std::string_view event);
 
 /// Which numbers of a field are angles, for X3D's UNIT angle (X3D 3.3): none, every one
 /// (fieldOfView, creaseAngle, Background's skyAngle), or every fourth (a rotation's angle).

@@ -104,7 +104,7 @@ bool translateX3dXml(const std::string& text, const std::string& path, const Ass
   for (pugi::xml_node c : scene.children()) {
     if (c.type() != pugi::node_element) continue;
     const std::string_view name = c.name();
-    const bool scaled = t.length_unit != 1 && name != "ProtoDeclare" && name != "ExternProtoDeclare";
+    const bool scaled = t.length_unit != 1 && name != "ProtoDeclare" && name != "ExternProtoDeclare" && name != "ROUTE";
     t.line = t.lineOfOffset(c.offset_debug());
     t.statementStart();
     if (scaled) t.emit(x3d_detail::scaleOpen(t.length_unit));
@@ -169,7 +169,9 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
                           " levels deep here; tourgen refuses such files (flatten the hierarchy)");
   const std::string name = e.name();
   const x3d::NodeInfo info = x3d::nodeInfo(name);
-  if (info.kind == NodeKind::Skipped) return true;
+  if (name == "ROUTE") return route(e), true;
+  if (name == "IMPORT") return importedName(e), true;
+  if (info.kind == NodeKind::Skipped) return skipDefsOf(e), true;  // its DEFs kept, for ROUTEs to name
   if (name == "ProtoDeclare" || name == "ExternProtoDeclare") return protoDeclare(e, depth, name[0] == 'E');
   if (name == "ProtoInstance" && !e.attribute("USE")) return protoInstance(e, depth, wrote);
   if (const pugi::xml_attribute use = e.attribute("USE")) {
@@ -216,10 +218,15 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
   if (!attributes(e, name, info.vrml, connected)) return false;
   // Children, by the field they go into, in their order.
   std::vector<std::pair<std::string, std::vector<pugi::xml_node>>> fields;
+  std::vector<pugi::xml_node> routes;
   for (pugi::xml_node c : e.children()) {
     if (c.type() != pugi::node_element) continue;
     const std::string cname = c.name();
     if (cname == "IS") continue;  // written above
+    if (cname == "ROUTE") {  // checked once the children are written (their DEFs known)
+      routes.push_back(c);
+      continue;
+    }
     if (cname == "ProtoDeclare" || cname == "ExternProtoDeclare") {  // known to the nodes after it, and deeper
       if (!hoistedProto(c, depth + 1)) return false;
       continue;
@@ -230,7 +237,11 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
       proto_container = instanceContainer(c);
       ci = {NodeKind::Same, "", proto_container};
     }
-    if (ci.kind == NodeKind::Skipped) continue;
+    if (ci.kind == NodeKind::Skipped) {  // its DEFs (an IMPORT's name) kept, for ROUTEs to name
+      if (cname == "IMPORT") importedName(c);
+      else skipDefsOf(c);
+      continue;
+    }
     const pugi::xml_attribute cf = c.attribute("containerField");
     const std::string container = cf ? cf.value() : std::string(ci.container);
     if (materialTexture(name, c, container)) continue;  // an X3D 4.0 material's texture
@@ -280,6 +291,7 @@ bool Translator::nodeItself(pugi::xml_node e, int depth, bool& wrote) {
     }
   }
   appearance_textured = outer_textured;
+  for (pugi::xml_node r : routes) route(r);  // after the statement (Scope)
   line = lineOfOffset(e.offset_debug());
   emit("}");
   return !failed;
@@ -349,6 +361,10 @@ bool Translator::attributes(pugi::xml_node e, const std::string& name, std::stri
       X3dTranslation::Skipped& s = out.ignored[{name, field}];
       if (s.count++ == 0) s.first_line = line;
     }
+    if (to.empty() && name == "TimeSensor" && x3d::isX3dField(name, field))  // X3D's pause and resume: a clock VRML97 has not
+      out.notice("left out the TimeSensor field " + field +
+                     " (X3D only): tourgen's clocks run as VRML97's, from startTime to stopTime without pauses",
+                 line);
     if (to.empty() || connected(to)) continue;  // an X3D-only field (left out), or given by IS
     if (name == "UnlitMaterial" && to == "emissiveColor" && appearance_textured) continue;  // materialFields
     if (to == "colorPerVertex" && colours_per_vertex && isComposedGeometry(name)) continue;  // coloursPerVertex
@@ -377,6 +393,9 @@ void Translator::emitHead(pugi::xml_node e, const std::string& type) {
   if (const pugi::xml_attribute def = e.attribute("DEF")) {
     head = "DEF " + out.names.of(def.value(), e) + " " + head;  // a name VRML97 reads
     defined.insert(def.value());
+    skipped_defs.erase(def.value());  // a DEF again of a name a node left out had
+    def_types[def.value()] =
+        std::string_view(e.name()) == "ProtoInstance" ? "proto:" + std::string(e.attribute("name").value()) : e.name();
   }
   emit(head);
 }
@@ -386,7 +405,10 @@ void Translator::skipDefsOf(pugi::xml_node e) {
   while (!pending.empty()) {
     const pugi::xml_node n = pending.back();
     pending.pop_back();
-    if (const pugi::xml_attribute def = n.attribute("DEF")) defined.insert(def.value()), skipped_defs.insert(def.value());
+    if (const pugi::xml_attribute def = n.attribute("DEF")) {
+      defined.insert(def.value()), skipped_defs.insert(def.value());
+      def_types[def.value()] = n.name();
+    }
     for (pugi::xml_node c : n.children())
       if (c.type() == pugi::node_element) pending.push_back(c);
   }

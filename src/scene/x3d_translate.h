@@ -15,9 +15,13 @@
 // statement that holds it; an external prototype's default containerField read from its
 // file), X3D-only fields left out. Left out with a notice: prototype fields of types Coin
 // cannot read with their IS and fieldValues, an IS to a field the VRML97 node has not, a
-// fieldValue or IS of a field the prototype does not declare. Skipped without a word: sensors, interpolators,
-// Script, metadata, ROUTEs. Skipped with a warning per type (count and first line):
-// every other node.
+// fieldValue or IS of a field the prototype does not declare. Carried for the model's
+// animation: TimeSensor (its X3D-only pauseTime, resumeTime, description left out with a
+// notice), the Position, Orientation, Scalar, Color, Coordinate and Normal interpolators, and
+// ROUTE (x3d_routes.cpp: checked against the DEFs and fields of its scope; one tourgen cannot
+// carry is left out with a notice at its line). Skipped without a word: sensors, sequencers,
+// triggers, Script, metadata. Skipped with a warning per type (count and first line): every
+// other node.
 //
 // The translation's code: x3d_translator.h (the Translator, and which file holds what).
 #include <map>

@@ -13,6 +13,8 @@
 //   x3d_appearance.cpp    X3D 4.0 materials (and their textures), visible, FontStyle
 //   x3d_geometry.cpp      composed geometry, colours per vertex, LineSet, Geometry2D surfaces
 //                         (computed by x3d_geometry2d.h) as IndexedFaceSets
+//   x3d_routes.cpp        ROUTE as VRML97's ROUTE statement: its nodes and fields checked, the
+//                         ones tourgen cannot carry left out with a notice
 #include <pugixml.hpp>
 
 #include <algorithm>
@@ -136,6 +138,9 @@ struct Translator {
   std::set<std::string> defined;       // DEF names so far (X3D: a USE follows its DEF)
   std::set<std::string> skipped_defs;  // of those, the ones on nodes left out
   OpenDefs open_defs;                  // the DEFs of the nodes being written (a USE of one is a cycle)
+  /// The X3D type of each name in `defined` ("ProtoInstance" nodes as "proto:" + the prototype's
+  /// name), for checking a ROUTE's fields.
+  std::map<std::string, std::string> def_types;
 
   /// "[DEF name] Type {": a node's first line; its DEF name is defined from here on.
   void emitHead(pugi::xml_node e, const std::string& type);
@@ -172,6 +177,8 @@ struct Translator {
     std::size_t text_mark = 0, line_mark = 0;  // the statement's start in out.vrml, out.x3d_line
     std::string text;                          // the PROTOs to put there
     std::vector<int> lines;
+    std::string after;                         // the ROUTEs to put after it (x3d_routes.cpp)
+    std::vector<int> after_lines;
     std::map<std::string, std::optional<Proto>> hidden;  // prototypes declared in it: name -> the one outside
   };
   std::vector<Scope> scopes;  // the file's top, then the body being written
@@ -219,7 +226,8 @@ struct Translator {
   std::string containerNote(pugi::xml_node c) const;
   /// Marks the start of a statement of the innermost scope (Scope).
   void statementStart();
-  /// Puts the PROTOs declared inside the statement just written before it.
+  /// Puts the PROTOs declared inside the statement just written before it, and the ROUTEs
+  /// met inside it after it.
   void statementEnd();
   /// A <ProtoDeclare> or <ExternProtoDeclare> `c` among the nodes of a field: written
   /// before the statement being written (Scope) under a name no PROTO written before has,
@@ -253,6 +261,27 @@ struct Translator {
   /// True when `e` is not drawn: visible FALSE (X3D 4.0's X3DBoundedObject), or a USE of
   /// such a node. Notes `e`'s DEF as hidden, or as not any more.
   bool invisible(pugi::xml_node e);
+
+  // --- Routes (x3d_routes.cpp) ---
+  int route_notices = 0;  // per-ROUTE notices so far (bounded: kMaxRouteNotices)
+
+  /// <ROUTE fromNode fromField toNode toField/> `e` as "ROUTE a.f TO b.g", put after the
+  /// statement being written (Scope: VRML97 reads ROUTEs among statements, after their
+  /// nodes' DEFs), its names as the VRML97 text writes them and its fields by their VRML97
+  /// names (an inputOutput field as set_x when routed to, x_changed when routed from).
+  /// Left out with a notice at its line: a ROUTE naming no node DEF'd before it (in its
+  /// scope), or a field its node has not, or an input as its source or an output as its
+  /// target; one from or to a node the front end does not carry (sequencers, Scripts,
+  /// sensors, X3D-only nodes), an X3D-only field, or a Switch's whichChoice (not supported yet).
+  void route(pugi::xml_node e);
+  /// The VRML97 name of field `field` of DEF'd node `def` for a ROUTE (`to`: its target),
+  /// or "" after a notice saying why it cannot be routed (`route`: the ROUTE as written).
+  std::string routeField(const std::string& def, const std::string& field, bool to, const std::string& route, int at);
+  /// <IMPORT inlineDEF importedDEF AS/>: not carried (VRML97 has no IMPORT), its name (AS, or
+  /// importedDEF) noted as a node left out, so that a ROUTE naming it says so.
+  void importedName(pugi::xml_node e);
+  /// A per-ROUTE notice (its text names the route), bounded in number.
+  void routeNotice(const std::string& message, int at);
 
   // --- Geometry (x3d_geometry.cpp) ---
   std::map<std::string, std::size_t> points_of;  // DEF'd Coordinate -> its point count

@@ -126,7 +126,7 @@ TEST(LoadX3d, ComposedGeometryBecomesTrianglesWithItsWinding) {
       << bad.firstError()->message;
 }
 
-TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndBehaviourSilently) {
+TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndARouteNamingNoNodeWithAWarning) {
   Folder f;
   Diagnostics d;
   auto s = load(f.write("skip.x3d", x3d("<Shape><Box/></Shape>\n"
@@ -136,9 +136,13 @@ TEST(LoadX3d, WhatIsNotReadYetIsSkippedWithACountPerTypeAndBehaviourSilently) {
                 d);
   ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
   EXPECT_EQ(s->triangleCount(), 12u);
-  ASSERT_EQ(d.warningCount(), 1) << formatDiagnostic(d.warnings().back());
+  ASSERT_EQ(d.warningCount(), 2) << formatDiagnostic(d.warnings().back());
   EXPECT_EQ(d.warnings()[0].message,
             "skipped 2 <HAnimHumanoid> nodes (first at line 5): the X3D front end does not read them yet");
+  EXPECT_EQ(d.warnings()[1].line, 7);
+  EXPECT_EQ(d.warnings()[1].message,
+            "left out ROUTE Clock.time TO X.y: no node is DEF'd \"X\" before it (a ROUTE names DEF'd nodes) (once, first "
+            "at line 7)");
 }
 
 TEST(LoadX3d, PrototypesWithInterfaceIsConnectFieldValueAndNodeFields) {
