@@ -21,7 +21,7 @@ tourgen_test(test_scene
   SOURCES scene/test_load_vrml.cpp scene/test_load_assimp.cpp scene/test_corpus.cpp scene/test_demo_factory.cpp
           scene/test_isolation.cpp scene/test_load_x3d.cpp scene/test_lenient.cpp scene/test_references.cpp
           scene/test_constructs_protos.cpp scene/test_constructs_geometry.cpp scene/test_constructs_vrml.cpp
-          scene/test_construct_twins.cpp scene/test_vrml_animation.cpp scene/test_x3d_animation.cpp
+          scene/test_construct_twins.cpp scene/test_vrml_animation.cpp scene/test_x3d_animation.cpp scene/test_gltf_animation.cpp
   LIBS tourgen::scene Coin::Coin assimp::assimp ZLIB::ZLIB)
 # The animation's evaluation alone (its own binary: it counts allocations with a replaced operator new).
 tourgen_test(test_animation SOURCES scene/test_animation.cpp LIBS tourgen::scene)

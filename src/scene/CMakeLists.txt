@@ -7,6 +7,7 @@ add_library(tourgen_scene
   load.cpp
   load_vrml.cpp
   load_assimp.cpp
+  assimp_animation.cpp
   read_file.cpp
   references.cpp
   scene_builder.cpp

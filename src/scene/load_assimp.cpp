@@ -32,6 +32,7 @@
 #include <set>
 #include <vector>
 
+#include "assimp_animation.h"
 #include "loaders.h"
 #include "references.h"
 #include "scene_builder.h"
@@ -226,6 +227,7 @@ struct Walk {
   uint64_t skipped_points = 0, skipped_lines = 0;
   /// Textured meshes without texture coordinates: (object, assimp material) -> triangles.
   std::map<std::pair<uint32_t, unsigned>, uint64_t> without_uv;
+  std::unordered_map<const aiNode*, uint32_t> object_of;  ///< node that places meshes -> its object
 };
 
 /// Faces placed by `node` and its subtree (meshes count once per node that places them).
@@ -246,6 +248,7 @@ void walkNode(Walk& w, const aiNode* node, const aiMatrix4x4& parent, int& unnam
       name = w.ai->mMeshes[node->mMeshes[0]]->mName.C_Str();
     if (name.empty()) name = "node#" + std::to_string(unnamed++);
     const uint32_t object_id = w.builder->addObject(name);
+    w.object_of[node] = object_id;
     for (unsigned k = 0; k < node->mNumMeshes; ++k) {
       const aiMesh* mesh = w.ai->mMeshes[node->mMeshes[k]];
       const unsigned mi = mesh->mMaterialIndex;
@@ -765,6 +768,12 @@ bool loadAssimpFile(const std::string& path, const LoadOptions& options, const A
 
   addLights(ai, scene);
   addCameras(ai, ext == "gltf" || ext == "glb", scene);
+  if (ai->mNumAnimations > 0 && (ext == "gltf" || ext == "glb"))
+    readAssimpAnimation(ai, gltfChannels(gltfJson(path, ext)), w.object_of, path, scene, diag);
+  else if (ai->mNumAnimations > 0)
+    diag.warning(path, 0, "the model's " + std::to_string(ai->mNumAnimations) + " animation" +
+                              (ai->mNumAnimations == 1 ? " is" : "s are") + " not played: tourgen reads animations " +
+                              "from glTF, VRML97 and X3D files only (the model stays at rest)");
 
   for (const std::string& f : files->refused())
     diag.warning(path, 0, asset_root.outside("the file", f) + "; the importer went on without it");
