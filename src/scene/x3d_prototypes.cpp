@@ -323,6 +323,11 @@ bool Translator::protoInstance(pugi::xml_node e, int depth, bool& wrote) {
     }
     if (!toDroppedField(proto_field)) emit("  " + node_field + " IS " + proto_field);
   }
+  for (pugi::xml_node c : e.children()) {  // a classic instance's own ROUTE and IMPORT statements
+    const std::string_view cn = c.name();
+    if (cn == "ROUTE") route(c);
+    if (cn == "IMPORT") importedName(c);
+  }
   line = lineOfOffset(e.offset_debug());
   emit("}");
   return true;

@@ -227,6 +227,27 @@ TEST(X3dAnimation, RoutesInsideNodesAndPrototypeBodiesAndFieldAliases) {
   EXPECT_TRUE(scaled) << "the prototype body's route";
 }
 
+TEST(X3dAnimation, AClassicRouteInsideANodeOrAnInstanceIsCarried) {
+  // VRML97's grammar (and classic X3D's) lets a ROUTE stand among a node's fields, of a
+  // prototype's instance too.
+  Folder f;
+  Diagnostics d;
+  const Scene s = loadFile(f.write("inside.x3dv", "#X3D V3.3 utf8\n"
+                                                  "PROTO Part [ inputOutput SFVec3f at 0 0 0 ] {\n"
+                                                  "  Transform { translation IS at children Shape { geometry Box { } } } }\n"
+                                                  "DEF Clock TimeSensor { cycleInterval 4 loop TRUE }\n"
+                                                  "DEF Lift PositionInterpolator { key [0 1] keyValue [0 0 0, 0 1 0] }\n"
+                                                  "DEF Arm Transform { children Shape { geometry Box { } }\n"
+                                                  "  ROUTE Clock.fraction_changed TO Lift.set_fraction }\n"
+                                                  "DEF P Part { ROUTE Lift.value_changed TO P.set_at }\n"
+                                                  "ROUTE Lift.value_changed TO Arm.set_translation\n"),
+                           d);
+  EXPECT_EQ(d.warningCount(), 0) << (d.warnings().empty() ? "" : formatDiagnostic(d.warnings().front()));
+  EXPECT_EQ(s.animation.clocks.size(), 1u);
+  EXPECT_EQ(s.animation.nodes.size(), 2u) << "Arm, and the Transform inside P";
+  EXPECT_EQ(s.animation.routes.size(), 2u);
+}
+
 TEST(X3dAnimation, AngleUnitTurnsOrientationKeysIntoRadians) {
   Folder f;
   Diagnostics d;
