@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <set>
 #include <vector>
@@ -121,7 +122,9 @@ int Reader::clockOf(unsigned a) {
   c.name = an->mName.length > 0 ? an->mName.C_Str() : "animation " + std::to_string(a);
   int index = -1;
   if (!(c.cycle_s > 0) || !std::isfinite(c.cycle_s)) {
-    warn("animation \"" + c.name + "\" lasts " + std::to_string(c.cycle_s) +
+    char lasts[32];
+    std::snprintf(lasts, sizeof lasts, "%g", c.cycle_s);
+    warn("animation \"" + c.name + "\" lasts " + lasts +
          " s (it must last > 0 s): it is not played (what it moves stays at rest)");
   } else {
     set_.clocks.push_back(c);
@@ -256,6 +259,12 @@ void Reader::read(Scene& scene, const std::unordered_map<const aiNode*, std::uin
     for (unsigned c = 0; c < n->mNumChildren; ++c) attach(n->mChildren[c], node);
   };
   attach(ai_->mRootNode, -1);
+  // What slipped past the checks above (a node's matrix that decomposes into no finite
+  // fields, a scale of 0): the model stays at rest, said.
+  const std::vector<std::string> problems = animationProblems(set_, scene.objects.size(), scene.materials.size());
+  if (!problems.empty())
+    return warn("the model's animations are not played: " + problems.front() +
+                (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more problems)" : ""));
   scene.animation = std::move(set_);
 }
 

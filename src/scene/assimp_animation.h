@@ -36,7 +36,8 @@ GltfChannels gltfChannels(const nlohmann::json& doc);
 /// scene, whose keys are not finite or decrease, or beyond the bounds tourgen keeps; one
 /// warning for morph or mesh channels and for skinned meshes (drawn at rest, not supported
 /// yet), and for a node field two animations set (all play at once; the later wins).
-/// Channels of nodes with no mesh at or below them move nothing drawn and are left out.
+/// Channels of nodes with no mesh at or below them move nothing drawn and are left out. A set
+/// animationProblems() finds fault with is not kept (one warning naming the first problem).
 void readAssimpAnimation(const aiScene* ai, const GltfChannels& channels,
                          const std::unordered_map<const aiNode*, std::uint32_t>& object_of, const std::string& path,
                          Scene& scene, Diagnostics& diag);

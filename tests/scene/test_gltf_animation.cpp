@@ -88,5 +88,17 @@ TEST(GltfAnimation, NodeChannelsBecomeAClockCurvesAndAMovingNode) {
   expectPoint(apply(p.node_delta[0], 3, 1, 0), 2.5, 1, -1, "corner at 1.5 s");
 }
 
+TEST(GltfAnimation, AnAnimationOfNoDurationIsNotPlayedWithAWarningAndTheModelLoads) {
+  Diagnostics d;
+  const auto s = loadScene(test::sourcePath("tests/data/scene/anim/still.gltf"), {}, d);
+  ASSERT_TRUE(s) << formatDiagnostic(*d.firstError());
+  EXPECT_EQ(s->triangleCount(), 6u);
+  EXPECT_TRUE(s->animation.empty());
+  bool said = false;
+  for (const Diagnostic& w : d.warnings())
+    said |= w.message == "animation \"Wave\" lasts 0 s (it must last > 0 s): it is not played (what it moves stays at rest)";
+  EXPECT_TRUE(said);
+}
+
 }  // namespace
 }  // namespace tourgen
