@@ -7,6 +7,7 @@ add_library(tourgen_scene
   load.cpp
   load_vrml.cpp
   load_assimp.cpp
+  assimp_animation.cpp
   read_file.cpp
   references.cpp
   scene_builder.cpp
@@ -26,6 +27,7 @@ add_library(tourgen_scene
   x3d_geometry2d.cpp
   x3d_names.cpp
   x3d_prototypes.cpp
+  x3d_routes.cpp
   x3d_tables.cpp
   x3d_translate.cpp)
 add_library(tourgen::scene ALIAS tourgen_scene)
