@@ -81,6 +81,45 @@ MoverPose moverPose(const MoverSpec& m, double world_t_s) {
   return p;
 }
 
+double moverFootprintDistance(const MoverSpec& m, double world_t_s, double x_m, double z_m) {
+  const MoverPose p = moverPose(m, world_t_s);
+  const double dx = x_m - p.x_m, dz = z_m - p.z_m;
+  if (m.shape == MoverSpec::Shape::Cylinder) return std::max(0.0, std::hypot(dx, dz) - m.size_m[0]);
+  // In the box's own frame: a along its heading (map direction (cos h, sin h) = world (cos h, -sin h)).
+  const double c = std::cos(p.heading_rad), s = std::sin(p.heading_rad);
+  const double a = dx * c - dz * s, b = dx * s + dz * c;
+  const double ea = std::max(0.0, std::fabs(a) - m.size_m[0] / 2), eb = std::max(0.0, std::fabs(b) - m.size_m[2] / 2);
+  return std::hypot(ea, eb);
+}
+
+MoverApproach closestApproach(const MoverSpec& m, const std::vector<TimedPoint>& path, double radius_m, double step_m) {
+  MoverApproach best;
+  if (path.empty()) return best;
+  // How many checks between two points: neither the body nor the mover moves more than step_m.
+  double span_m = 0;
+  for (std::size_t i = 1; i < path.size(); ++i)
+    span_m += std::hypot(path[i].x_m - path[i - 1].x_m, path[i].z_m - path[i - 1].z_m) +
+              m.speed_mps * std::max(0.0, path[i].t_s - path[i - 1].t_s);
+  step_m = std::max(step_m, span_m / static_cast<double>(kMaxApproachChecks));
+  const auto check = [&](double t_s, double x, double z) {
+    const double c = moverFootprintDistance(m, t_s, x, z) - radius_m;
+    if (!best.any || c < best.clearance_m) best.clearance_m = c, best.t_s = t_s, best.x_m = x, best.z_m = z, best.any = true;
+  };
+  check(path[0].t_s, path[0].x_m, path[0].z_m);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const TimedPoint& a = path[i - 1];
+    const TimedPoint& b = path[i];
+    const double moved_m = std::max(std::hypot(b.x_m - a.x_m, b.z_m - a.z_m), m.speed_mps * std::max(0.0, b.t_s - a.t_s));
+    const int n = std::max(1, static_cast<int>(std::ceil(moved_m / step_m)));
+    for (int k = 1; k <= n; ++k) {
+      const double u = static_cast<double>(k) / n;
+      check(a.t_s + u * (b.t_s - a.t_s), a.x_m + u * (b.x_m - a.x_m), a.z_m + u * (b.z_m - a.z_m));
+    }
+  }
+  best.within_m = 2 * step_m;
+  return best;
+}
+
 std::size_t moverTriangles(const MoverSpec& m) {
   return m.shape == MoverSpec::Shape::Box ? 12 : 4 * static_cast<std::size_t>(kMoverCylinderSides);
 }

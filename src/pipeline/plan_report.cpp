@@ -6,6 +6,7 @@
 #include "tourgen/base/timing.h"
 #include "tourgen/base/units.h"
 #include "tourgen/observer/receding.h"
+#include "tourgen/pipeline/movers.h"
 #include "tourgen/pipeline/online_run.h"
 
 namespace tourgen {
@@ -177,6 +178,27 @@ Json mapTilesReport(const PlannedTour& t) {
 
 }  // namespace
 
+/// world.movers: each one's closest approach to the guide and to the camera over the tour (world
+/// time = tour time + world.time_offset), the guide's and camera's radii counted; a negative
+/// clearance is an overlap (the plans do not avoid movers yet).
+Json moversReport(const PlannedTour& t) {
+  Json out = Json::array();
+  const double offset_s = t.tour->world.time_offset_s, dt_s = t.op.dt_s;
+  std::vector<TimedPoint> guide, camera;
+  for (std::size_t k = 0; k < t.target.size(); ++k)
+    guide.push_back({offset_s + k * dt_s, t.target[k].u_m, -t.target[k].v_m});
+  for (std::size_t k = 0; k < t.camera_as_executed.steps.size(); ++k)
+    camera.push_back({offset_s + k * dt_s, t.camera_as_executed.steps[k].u_m, -t.camera_as_executed.steps[k].v_m});
+  const auto approach = [](const MoverApproach& a) {
+    return Json{{"clearance_m", a.clearance_m}, {"t_s", a.t_s}, {"at", {a.x_m, a.z_m}}, {"within_m", a.within_m}};
+  };
+  for (const MoverSpec& m : t.tour->world.movers)
+    out.push_back({{"label", m.label},
+                   {"closest_to_guide", approach(closestApproach(m, guide, t.gp.radius_m))},
+                   {"closest_to_camera", approach(closestApproach(m, camera, t.op.camera_radius_m))}});
+  return out;
+}
+
 Json planReport(const PlannedTour& t) {
   const OccupancyGrid& g = t.layout->walk_grid;
   Json report;
@@ -193,6 +215,7 @@ Json planReport(const PlannedTour& t) {
   if (!t.edits.empty()) report["online_edits"] = editsReport(t);
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   if (t.audit3d.ran) report["audit3d"] = audit3dJson(t.audit3d);
+  if (!t.tour->world.movers.empty()) report["movers"] = moversReport(t);
   return report;
 }
 

@@ -67,6 +67,46 @@ TEST_F(CliPlan, WritesTheGuideCsvReportAndMap) {
   EXPECT_EQ(rows, static_cast<long>(std::lround(report["guide"]["duration_s"].get<double>() / 0.1)) + 1);
 }
 
+TEST_F(CliPlan, AMoverIsSaidNotPlannedAroundAndItsClosestApproachIsReported) {
+  // A cylinder (radius 0.4 m) loops back and forth across the rooms at z = 5, 1 m/s.
+  const fs::path out = dir_ / "movers";
+  std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "world:\n  time_offset: 1.5\n  movers:\n"
+                                     "    - {label: Cart, shape: {cylinder: [0.4, 1.0]}, path: [[1, 5], [9, 5]], speed: 1, loop: true}\n";
+  const auto r = runTourgen({"plan", t, "--out", out.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE((r.out + r.err).find("world.movers (1) are drawn in the frames; the guide and camera are not planned around"),
+            std::string::npos) << r.out << r.err;
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  ASSERT_EQ(report["movers"].size(), 1u);
+  const auto& g = report["movers"][0]["closest_to_guide"];
+  EXPECT_EQ(report["movers"][0]["label"], "Cart");
+  // The test's own look: the cart's centre at world time t (tour time + 1.5) on its loop of
+  // 16 m (x from 1 to 9 and back), the guide's rows of guide.csv, the radii 0.4 and 0.3.
+  const auto cart_x = [](double world_t) {
+    const double s = std::fmod(world_t, 16.0);
+    return s < 8 ? 1 + s : 9 - (s - 8);
+  };
+  std::istringstream rows(slurp(out / "guide.csv"));
+  std::string line;
+  std::getline(rows, line);
+  double least = 1e9, max_step_m = 0, px = 0, pz = 0;
+  bool first = true;
+  while (std::getline(rows, line)) {
+    double tt, x, y, z, h;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &tt, &x, &y, &z, &h), 5) << line;
+    least = std::min(least, std::max(0.0, std::hypot(x - cart_x(tt + 1.5), z - 5) - 0.4) - 0.3);
+    if (!first) max_step_m = std::max(max_step_m, std::hypot(x - px, z - pz));
+    px = x, pz = z, first = false;
+  }
+  const double reported = g["clearance_m"].get<double>();
+  EXPECT_LE(reported, least + 1e-9) << "it checks every row and more between them";
+  // Between rows the guide moves at most max_step_m and the cart 0.1 m (a 0.1 s step).
+  EXPECT_GE(reported, least - (max_step_m + 0.1)) << least;
+  EXPECT_LE(g["within_m"].get<double>(), 0.02 + 1e-12);
+  EXPECT_TRUE(report["movers"][0].contains("closest_to_camera"));
+}
+
 TEST_F(CliPlan, InfeasibleStopsExitThreeNamingTheStopAndANearFreePoint) {
   // In the crate (x 4.05..5.95, z 4.05..5.95):
   std::string t = tour("    - {position: [3, 3], dwell: 1}\n    - {position: [5, 5], dwell: 1, label: Crate}\n");

@@ -271,6 +271,60 @@ TEST(Movers, AModelsOwnAnimationKeepsWorkingWithMoversAdded) {
   EXPECT_LT(g.heading_rad, 1e-6);
 }
 
+TEST(Movers, TheFootprintDistanceIsTheBoxsRectangleOrTheCylindersDisk) {
+  // A 1.2 x 0.8 box going -z (map heading +90 deg): its length lies along z, its width along x.
+  MoverSpec box = mover({{0, 0}, {0, -10}}, 1.0, false, 0);
+  EXPECT_NEAR(moverPose(box, 0).heading_rad, kPi / 2, 1e-12);
+  EXPECT_NEAR(moverFootprintDistance(box, 0, 0.4, 0), 0.0, 1e-12) << "on the side face (x = width / 2)";
+  EXPECT_NEAR(moverFootprintDistance(box, 0, 0.5, 0), 0.1, 1e-12);
+  EXPECT_NEAR(moverFootprintDistance(box, 0, 0, 0.9), 0.3, 1e-12) << "past the end (z = length / 2)";
+  EXPECT_NEAR(moverFootprintDistance(box, 0, 0.7, 0.9), std::hypot(0.3, 0.3), 1e-12) << "off a corner";
+  EXPECT_EQ(moverFootprintDistance(box, 0, 0.1, -0.2), 0.0) << "inside";
+  // Three seconds later it is 3 m further along -z.
+  EXPECT_NEAR(moverFootprintDistance(box, 3, 0.5, -3), 0.1, 1e-12);
+  MoverSpec cyl = box;
+  cyl.shape = MoverSpec::Shape::Cylinder, cyl.size_m[0] = 0.5, cyl.size_m[1] = 1, cyl.size_m[2] = 0;
+  EXPECT_NEAR(moverFootprintDistance(cyl, 0, 3, 4), 4.5, 1e-12);
+  EXPECT_EQ(moverFootprintDistance(cyl, 0, 0.3, 0), 0.0);
+}
+
+TEST(Movers, TheClosestApproachIsFoundBetweenTheBodysPointsAndNotOnlyAtThem) {
+  // A cylinder of radius 0.5 crosses x = 0 going +x at 1 m/s, at z = 0 from t = 0 (x = -5);
+  // a body of radius 0.3 walks down x = 0 from z = 5 at t = 0 to z = -5 at t = 10, with only
+  // its two end points given: their centres are sqrt(2) |t - 5| apart, so the body's centre is
+  // on the mover's disk for |t - 5| <= 0.5 / sqrt(2), the first time at 4.646 s: the footprint
+  // distance 0 there, the clearance minus the body's radius.
+  MoverSpec m = mover({{-5, 0}, {5, 0}}, 1.0, false, 0);
+  m.shape = MoverSpec::Shape::Cylinder, m.size_m[0] = 0.5, m.size_m[2] = 0;
+  const std::vector<TimedPoint> path{{0, 0, 5}, {10, 0, -5}};
+  const MoverApproach a = closestApproach(m, path, 0.3);
+  ASSERT_TRUE(a.any);
+  EXPECT_DOUBLE_EQ(a.clearance_m, -0.3);
+  EXPECT_NEAR(a.t_s, 5 - 0.5 / std::sqrt(2.0), 0.02);
+  EXPECT_LE(a.within_m, 0.02 + 1e-12);
+  // The end points alone are 5 m apart from the mover (clearance 4.2 m each): a check only at
+  // the points would miss the overlap.
+  EXPECT_GT(moverFootprintDistance(m, 0, 0, 5) - 0.3, 4);
+  EXPECT_GT(moverFootprintDistance(m, 10, 0, -5) - 0.3, 4);
+  // The same crossing a second later: the body is 1 m past when the mover arrives; the closest
+  // is where the distance between a point at (0, 5 - t) and one at (t - 6, 0) is least
+  // (t = 5.5: sqrt(0.5^2 + 0.5^2)), less both radii.
+  m.start_s = 1;
+  const MoverApproach late = closestApproach(m, path, 0.3);
+  EXPECT_NEAR(late.clearance_m, std::sqrt(0.5) - 0.8, late.within_m + 1e-9);
+  EXPECT_NEAR(late.t_s, 5.5, 0.05);
+  EXPECT_FALSE(closestApproach(m, {}, 0.3).any);
+}
+
+TEST(Movers, AVeryLongPathGetsACoarserStepThatIsSaid) {
+  MoverSpec m = mover({{-5, 0}, {5, 0}}, 1.0, true, 0);
+  std::vector<TimedPoint> path;
+  for (int k = 0; k <= 100000; ++k) path.push_back({k * 1.0, 50.0 + std::sin(k * 0.1), 50.0});  // a day's walk
+  const MoverApproach a = closestApproach(m, path, 0.3);
+  EXPECT_GT(a.within_m, 0.02) << "over kMaxApproachChecks checks at 1 cm: coarser";
+  EXPECT_LT(a.within_m, 1.0);
+}
+
 TEST(Movers, WhatTheyAddIsEstimatedAndBounded) {
   MoverSpec box = mover({{0, 0}, {3, 0}, {3, 2}, {0, 2}, {0, 1}}, 1, true, 0);
   MoverSpec cyl = mover({{0, 0}, {0, 9}}, 1, false, 0);

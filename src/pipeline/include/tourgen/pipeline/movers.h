@@ -35,6 +35,35 @@ MoverPose moverPose(const MoverSpec& m, double world_t_s);
 /// over the speed.
 double moverCycle_s(const MoverSpec& m);
 
+/// The distance [m] from the point (x, z) on the floor to mover m's footprint at world time t:
+/// its box's rectangle (length along its heading, width across) or its cylinder's disk; 0 on or
+/// inside it. Exact for the pose moverPose gives.
+double moverFootprintDistance(const MoverSpec& m, double world_t_s, double x_m, double z_m);
+
+/// A point of a moving body's path (world time [s], world x and z [m]); linear between points.
+struct TimedPoint {
+  double t_s = 0, x_m = 0, z_m = 0;
+};
+
+/// Where a body of radius r following `path` came closest to a mover.
+struct MoverApproach {
+  double clearance_m = 0;   ///< footprint distance - r at that time (negative: they overlap)
+  double t_s = 0, x_m = 0, z_m = 0;  ///< the body's time and place then
+  double within_m = 0;      ///< the true minimum over the path lies within this below clearance_m
+  bool any = false;         ///< false when the path is empty
+};
+
+/// The closest approach of a body of radius r moving along `path` to mover m, over the path's
+/// whole time span: checked at every point and between points at sub-steps such that neither the
+/// body nor the mover's centre moves more than `step_m` from one check to the next (finer when
+/// the work allows; at most kMaxApproachChecks checks a pair, so a long path gets a coarser step,
+/// and within_m says what was reached: the true minimum is at most 2 x the step below, a corner's
+/// jump of heading included). A corner turn is instantaneous in the mover's model: its footprints
+/// just before and after are checked, the area a real turn would sweep is not.
+constexpr std::size_t kMaxApproachChecks = 2000000;
+MoverApproach closestApproach(const MoverSpec& m, const std::vector<TimedPoint>& path, double radius_m,
+                              double step_m = 0.01);
+
 /// Triangles of one mover's shape: a box 12, a cylinder of kMoverCylinderSides sides 4 a side.
 constexpr int kMoverCylinderSides = 24;
 std::size_t moverTriangles(const MoverSpec& m);
