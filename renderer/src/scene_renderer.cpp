@@ -95,6 +95,29 @@ void main() {
 }
 )";
 
+// The same for a scene with animation: each chunk's object moved by its model matrix
+// (identity for static chunks), normals by the inverse transpose of its 3 x 3 part, so
+// positions and lighting are in the world frame at the frame's time.
+const char* kAnimatedVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_view, u_proj, u_model;
+uniform mat3 u_normal_matrix;
+out vec3 v_pos, v_normal;
+out vec2 v_uv;
+void main() {
+  vec4 p = u_model * vec4(a_pos, 1.0);
+  v_pos = p.xyz;
+  v_normal = u_normal_matrix * a_normal;
+  v_uv = a_uv;
+  gl_Position = u_proj * u_view * p;
+}
+)";
+
+const float kIdentity4[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+const float kIdentity3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+
 // The ID pass: the object's value, nothing else (the vertex shader above), into every
 // sample it covers.
 const char* kIdFragmentShader = R"(#version 330 core
@@ -472,21 +495,26 @@ SceneRenderer::SceneRenderer(const Scene& scene, int width, int height, int samp
     error_ = "the GL gives no " + std::to_string(w_) + " x " + std::to_string(h_) + " framebuffer";
     return;
   }
+  setUpAnimation(diag);
+  const bool animated = anim_ != nullptr;
   // The shaders: one program per (textured, specular) pair, so llvmpipe, which runs
   // both sides of a branch, never samples a texture or raises a power it does not need.
   // A failure leaves the programs built so far to the destructor.
   for (int v = 0; v < 4; ++v) {
     const std::string fragment = fragmentShader(scene, kMaxLights - 1, v & 1, v & 2);
-    programs_[v] = buildProgram(kVertexShader, fragment.c_str(), error_);
+    programs_[v] = buildProgram(animated ? kAnimatedVertexShader : kVertexShader, fragment.c_str(), error_);
     if (!programs_[v]) return;
     const char* names[6] = {"u_diffuse", "u_specular", "u_emissive", "u_ambient", "u_shininess", "u_alpha"};
     for (int k = 0; k < 6; ++k) material_uniforms_[v][k] = glGetUniformLocation(programs_[v], names[k]);
+    model_uniforms_[v][0] = glGetUniformLocation(programs_[v], "u_model");
+    model_uniforms_[v][1] = glGetUniformLocation(programs_[v], "u_normal_matrix");
   }
   glGenQueries(2, query_);
   if (scene.has_background)
     background_[0] = scene.background_color.x, background_[1] = scene.background_color.y,
     background_[2] = scene.background_color.z;
   uploadScene(scene, diag);
+  setWorldTime(0);
 }
 
 SceneRenderer::~SceneRenderer() {
@@ -521,6 +549,13 @@ void SceneRenderer::uploadScene(const Scene& scene, Diagnostics& diag) {
   buildVertexBuffers(scene, order, vertices, indices);
   makeBatches(scene, order, chunks, material_texture);
   uploadBuffers(vertices, indices);
+  animated_batches_.clear();
+  if (anim_)
+    for (std::size_t k = 0; k < batches_.size(); ++k) {
+      const Batch& b = batches_[k];
+      const bool switched = !anim_->switches.empty();  // any object may be a switch's member
+      if (b.node >= 0 || b.material_animated || switched) animated_batches_.push_back(static_cast<int>(k));
+    }
 }
 
 std::vector<unsigned> SceneRenderer::uploadTextures(const Scene& scene, Diagnostics& diag) {
@@ -652,6 +687,14 @@ unsigned SceneRenderer::uploadTexture(const std::string& file, const std::string
 
 void SceneRenderer::makeBatches(const Scene& scene, const std::vector<uint32_t>& order,
                                 const std::vector<TriangleRange>& chunks, const std::vector<unsigned>& material_texture) {
+  std::vector<uint8_t> material_animated;  // per material: a route sets one of its fields
+  if (anim_) {
+    material_animated.assign(scene.materials.size(), 0);
+    for (const AnimRoute& r : anim_->routes)
+      if (r.field >= AnimField::DiffuseColor && r.field <= AnimField::AmbientIntensity && r.target >= 0 &&
+          static_cast<std::size_t>(r.target) < material_animated.size())
+        material_animated[static_cast<std::size_t>(r.target)] = 1;
+  }
   for (const auto& [k, e] : chunks) {
     const uint32_t m = scene.material_ids[order[k]];
     Batch b;
@@ -664,8 +707,77 @@ void SceneRenderer::makeBatches(const Scene& scene, const std::vector<uint32_t>&
     b.one_sided = oneSided(scene, order[k]);
     b.id = objectIdValue(scene.object_ids[order[k]]);
     b.opacity = m < scene.materials.size() ? 1.0f - scene.materials[m].transparency : 1.0f;
-    if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f) batches_.push_back(b);
+    b.object = scene.object_ids[order[k]];
+    b.rest_box = b.box;
+    if (anim_) {
+      const std::vector<int>& nodes = anim_->object_node;
+      b.node = b.object < nodes.size() ? nodes[b.object] : -1;
+      b.material_animated = m < material_animated.size() && material_animated[m];
+    }
+    // A wholly transparent material is left out, unless the animation may make it less so.
+    if (m >= scene.materials.size() || scene.materials[m].transparency < 0.999f || b.material_animated) batches_.push_back(b);
   }
+}
+
+void SceneRenderer::setUpAnimation(Diagnostics& diag) {
+  const AnimationSet& a = scene_.animation;
+  if (a.empty()) return;
+  // Objects past object_node (the crates world edits append to a copy) are static.
+  const std::size_t objects = a.object_node.empty() ? scene_.objects.size() : std::min(scene_.objects.size(), a.object_node.size());
+  const std::vector<std::string> problems = animationProblems(a, objects, scene_.materials.size());
+  if (!problems.empty()) {
+    diag.warning(scene_.source_path, 0, "the model's animation is not drawn (the frames show it at rest): " + problems.front() +
+                                            (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more)" : ""));
+    return;
+  }
+  anim_ = &a;
+}
+
+void SceneRenderer::setWorldTime(double t_s) {
+  world_t_s_ = t_s;
+  if (!anim_) return;
+  evaluateAt(*anim_, t_s, pose_);
+  materialsAt(*anim_, pose_, scene_.materials, materials_now_);
+  // Per node, D(t) and the inverse transpose of its 3 x 3 part, as the shaders take them.
+  const std::size_t nodes = pose_.node_delta.size();
+  model_now_.resize(16 * nodes), normal_now_.resize(9 * nodes);
+  for (std::size_t n = 0; n < nodes; ++n) {
+    const Mat4d& d = pose_.node_delta[n];
+    const Mat4d inv = affineInverse(d);
+    for (int k = 0; k < 16; ++k) model_now_[16 * n + k] = static_cast<float>(d.m[k]);
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) normal_now_[9 * n + 3 * c + r] = static_cast<float>(inv.m[4 * r + c]);  // transposed
+  }
+  for (int& loaded : loaded_node_) loaded = -2;
+  for (int k : animated_batches_) {
+    Batch& b = batches_[static_cast<std::size_t>(k)];
+    if (b.node >= 0 && static_cast<std::size_t>(b.node) < nodes) {
+      // The rest box's corners moved by D(t), bounded again.
+      const double* m = pose_.node_delta[static_cast<std::size_t>(b.node)].m;
+      b.box = Bounds3f{};
+      for (int c = 0; c < 8; ++c) {
+        const double x = c & 1 ? b.rest_box.max.x : b.rest_box.min.x, y = c & 2 ? b.rest_box.max.y : b.rest_box.min.y;
+        const double z = c & 4 ? b.rest_box.max.z : b.rest_box.min.z;
+        b.box.extend({static_cast<float>(m[0] * x + m[4] * y + m[8] * z + m[12]),
+                      static_cast<float>(m[1] * x + m[5] * y + m[9] * z + m[13]),
+                      static_cast<float>(m[2] * x + m[6] * y + m[10] * z + m[14])});
+      }
+    }
+    bool gone = false;
+    if (b.material_animated && static_cast<std::size_t>(b.material) < materials_now_.size()) {
+      const float transparency = materials_now_[static_cast<std::size_t>(b.material)].transparency;
+      b.transparent = transparency > 0.001f, b.opacity = 1.0f - transparency, gone = transparency >= 0.999f;
+    }
+    b.hidden = gone || !objectVisible(pose_, b.object);
+  }
+}
+
+void SceneRenderer::useModel(int slot, int node) {
+  if (!anim_ || loaded_node_[slot] == node) return;
+  loaded_node_[slot] = node;
+  const bool moved = node >= 0 && static_cast<std::size_t>(node) < pose_.node_delta.size();
+  glUniformMatrix4fv(model_uniforms_[slot][0], 1, GL_FALSE, moved ? &model_now_[16 * static_cast<std::size_t>(node)] : kIdentity4);
+  glUniformMatrix3fv(model_uniforms_[slot][1], 1, GL_FALSE, moved ? &normal_now_[9 * static_cast<std::size_t>(node)] : kIdentity3);
 }
 
 void SceneRenderer::uploadBuffers(const std::vector<float>& vertices, const std::vector<uint32_t>& indices) {
@@ -700,6 +812,7 @@ void SceneRenderer::setMaterial(const Material& m, unsigned texture) {
     program_ = programs_[variant];
     glUseProgram(program_);
   }
+  program_slot_ = variant;
   const int* u = material_uniforms_[variant];  // looked up once per program
   glUniform3f(u[0], m.diffuse.x, m.diffuse.y, m.diffuse.z);
   glUniform3f(u[1], m.specular.x, m.specular.y, m.specular.z);
@@ -718,8 +831,10 @@ void SceneRenderer::setCullFace(bool on) {
 
 void SceneRenderer::drawBatch(const Batch& b) {
   static const Material kDefault;
-  const Material& m = b.material < static_cast<int>(scene_.materials.size()) ? scene_.materials[b.material] : kDefault;
+  const std::vector<Material>& now = anim_ ? materials_now_ : scene_.materials;
+  const Material& m = b.material < static_cast<int>(now.size()) ? now[b.material] : kDefault;
   setMaterial(m, b.texture);
+  useModel(program_slot_, b.node);
   setCullFace(culling_ && b.one_sided);
   glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
 }
@@ -732,7 +847,7 @@ void SceneRenderer::batchesInView(const RenderCamera& cam, const float view_proj
   order_.clear();
   for (std::size_t k = 0; k < batches_.size(); ++k) {
     const Batch& b = batches_[k];
-    if (b.transparent != transparent) continue;
+    if (b.transparent != transparent || b.hidden) continue;
     if (!transparent && culling_ && !inView(b.box, view_proj)) {
       if (stats) ++stats->chunks_culled;
       continue;
@@ -790,6 +905,7 @@ void SceneRenderer::drawAvatar(const AvatarMesh& avatar) {
     m.specular = {0.05f, 0.05f, 0.05f};
     m.ambient_intensity = 0.4f;
     setMaterial(m, 0);
+    useModel(program_slot_, -1);  // the avatar's vertices are in the world frame
     glDrawArrays(GL_TRIANGLES, first[part], first[part + 1] - first[part]);
   }
 }
@@ -835,12 +951,15 @@ bool SceneRenderer::makeIdPass() {
              std::to_string(id_samples_) + " samples";
     return false;
   }
-  id_program_ = buildProgram(kVertexShader, kIdFragmentShader, error_);
+  id_program_ = buildProgram(anim_ ? kAnimatedVertexShader : kVertexShader, kIdFragmentShader, error_);
   if (!id_program_) return false;
   id_resolve_program_ = buildProgram(kIdResolveVertexShader, kIdResolveFragmentShader, error_);
   if (!id_resolve_program_) return false;
   const char* names[3] = {"u_view", "u_proj", "u_id"};
   for (int k = 0; k < 3; ++k) id_uniforms_[k] = glGetUniformLocation(id_program_, names[k]);
+  model_uniforms_[4][0] = glGetUniformLocation(id_program_, "u_model");
+  model_uniforms_[4][1] = glGetUniformLocation(id_program_, "u_normal_matrix");
+  loaded_node_[4] = -2;
   glGenVertexArrays(1, &id_resolve_vao_);
   return true;
 }
@@ -875,6 +994,7 @@ bool SceneRenderer::drawIds(const RenderCamera& cam, const AvatarMesh* avatar, s
       const Batch& b = batches_[k];
       if (b.opacity < 0.5f) continue;
       glUniform1ui(id_uniforms_[2], b.id);
+      useModel(4, b.node);
       setCullFace(culling_ && b.one_sided);
       glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
     }
@@ -886,6 +1006,7 @@ bool SceneRenderer::drawIds(const RenderCamera& cam, const AvatarMesh* avatar, s
     setCullFace(false);
     uploadAvatar(*avatar, first);
     glUniform1ui(id_uniforms_[2], kIdGuide);
+    useModel(4, -1);
     glDrawArrays(GL_TRIANGLES, 0, first[kAvatarParts]);
   }
   batchesInView(cam, view_proj, true, nullptr);
@@ -952,7 +1073,7 @@ FrameStats SceneRenderer::draw(const RenderCamera& cam, const AvatarMesh* avatar
     glUniform1f(glGetUniformLocation(p, "u_head_intensity"), own ? 0.5f : 1.0f);
     glUniform1f(glGetUniformLocation(p, "u_head_ambient"), own ? 0.0f : 0.3f);
   }
-  program_ = programs_[3];
+  program_ = programs_[3], program_slot_ = 3;
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_BLEND);
   drawOpaque(cam, view_proj, stats);

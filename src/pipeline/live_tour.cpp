@@ -73,6 +73,7 @@ struct LiveTour::Impl {
   int steer_step = 0, lost_steps = 0, lost_moments = 0, lost_run = 0, longest_lost = 0;
   double steer_us_max = 0, steer_us_last = 0;
   CameraStep steer_camera;  // the camera at the last steering step
+  double steer_start_s = 0;  // the tour time steering started at
 
   bool dragsApply() const {
     return online != "none" && planned && plan.camera_as_executed.kind != PlannerKind::Reactive &&
@@ -185,12 +186,15 @@ struct LiveTour::Impl {
     return r.get();
   }
 
-  LiveImage draw(const RenderCamera& cam, const AvatarPose& guide_pose, double t_s) {
+  /// A frame: the scene copy of tour time t_s (online.edits), the model's own animation at
+  /// world time world_t_s.
+  LiveImage draw(const RenderCamera& cam, const AvatarPose& guide_pose, double t_s, double world_t_s) {
     LiveImage img;
     SceneRenderer* r = rendererAt(t_s, img);
     if (!r) return img;
     const auto t0 = Clock::now();
     const AvatarMesh mesh = buildAvatar(guide_pose);
+    r->setWorldTime(world_t_s);
     std::vector<uint8_t> rgb;
     const FrameStats st = r->draw(cam, &mesh, rgb);
     const auto t1 = Clock::now();
@@ -214,6 +218,7 @@ struct LiveTour::Impl {
     const std::vector<GuideSample>& w = plan.walk.samples;
     const std::size_t k = std::min(w.size() - 1, static_cast<std::size_t>(std::lround(t_s / plan.op.dt_s)));
     guide = SteeredGuide{w[k].u_m, w[k].v_m, w[k].heading_rad, 0, 0};
+    steer_start_s = std::isfinite(t_s) ? t_s : 0;
     keys = SteeringKeys{};
     guide_limits = guideParamsOf(tour);
     steer_step = lost_steps = lost_moments = lost_run = longest_lost = 0;
@@ -469,8 +474,14 @@ SteerStatus LiveTour::steerStatus() const {
   return s;
 }
 
-LiveImage LiveTour::drawFrame(const FramePose& pose) { return impl_->draw(pose.camera, pose.guide, pose.t_s); }
-LiveImage LiveTour::drawSteering(const FramePose& pose) { return impl_->draw(pose.camera, pose.guide, 0); }
+LiveImage LiveTour::drawFrame(const FramePose& pose) {
+  return impl_->draw(pose.camera, pose.guide, pose.t_s, pose.t_s + impl_->tour.world.time_offset_s);
+}
+// Steering draws the model without online.edits' boxes; its clock runs on from the tour
+// time steering started at.
+LiveImage LiveTour::drawSteering(const FramePose& pose) {
+  return impl_->draw(pose.camera, pose.guide, 0, impl_->steer_start_s + pose.t_s + impl_->tour.world.time_offset_s);
+}
 
 void LiveTour::releaseRenderer() {
   impl_->variant_renderers.clear();

@@ -342,6 +342,9 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     SceneRenderer* r = rendererFor(variant);
     if (!r) return PipelineStatus::Internal;
     SceneRenderer& renderer = *r;
+    // The model's own animation at the frame's world time (tour time + world.time_offset):
+    // a function of the frame alone, so shards and ranges draw the frames a whole run does.
+    renderer.setWorldTime(pose.t_s + t.tour->world.time_offset_s);
     const FrameStats st = renderer.draw(pose.camera, &mesh, rgb);
     if (rs.ids) {
       std::vector<uint16_t> ids, edges;

@@ -162,6 +162,16 @@ class SceneRenderer {
                std::vector<uint16_t>* others = nullptr);
   /// Off: every opaque chunk and every back face is drawn (for comparisons). On by default.
   void setCulling(bool on) { culling_ = on; }
+  /// The model's own animation (Scene::animation) as it is at world time t_s [s]: the next
+  /// draw() and drawIds() move each animated object's chunks rigidly by its node's D(t)
+  /// (normals with them, boxes re-bounded for culling), give routed material fields their
+  /// values at t, and leave out objects a switch hides at t. The pose is evaluated here, once
+  /// per call (no allocation after the first); t_s is 0 until this is called. A frame thus
+  /// depends on the camera and t_s alone. A scene without animation draws as before (the
+  /// same shaders, byte for byte); one whose animation is not valid (animationProblems) is
+  /// drawn at rest, with a warning at construction.
+  void setWorldTime(double t_s);
+  double worldTime() const { return world_t_s_; }
 
  private:
   struct Batch {  // a chunk: triangles of one object and material, one draw
@@ -172,7 +182,14 @@ class SceneRenderer {
     bool one_sided = false;  // its back faces are not drawn (Scene::one_sided)
     uint16_t id = 0;         // objectIdValue of its object
     float opacity = 1;       // 1 - transparency
-    Bounds3f box;
+    Bounds3f box;            // world box at the current pose (culling, order)
+    // The animation: its object's AnimNode (-1: static), its box at rest, whether its
+    // material's fields are routed, whether it is left out at the current pose.
+    int node = -1;
+    uint32_t object = 0;
+    Bounds3f rest_box;
+    bool material_animated = false;
+    bool hidden = false;
   };
   /// The scene to the GL, once: textures, chunks (batches_), vertex and index buffers.
   void uploadScene(const Scene& scene, Diagnostics& diag);
@@ -205,6 +222,11 @@ class SceneRenderer {
   /// Indices of batches_ in view (culling_), opaque or transparent ones, nearest first, into order_.
   void batchesInView(const RenderCamera& cam, const float view_proj[16], bool transparent, FrameStats* stats);
   bool makeIdPass();
+  /// The animation the renderer draws (nullptr: none, or not valid, with a warning).
+  void setUpAnimation(Diagnostics& diag);
+  /// Program slot `slot` (0..3 programs_, 4 the ID pass; in use) gets node `node`'s model
+  /// and normal matrices (-1: the identity) unless it has them already.
+  void useModel(int slot, int node);
 
   const Scene& scene_;
   int w_, h_, samples_;
@@ -226,6 +248,18 @@ class SceneRenderer {
   std::vector<float> avatar_data_;
   float background_[3] = {0.75f, 0.78f, 0.82f};
   std::vector<uint8_t> readback_;
+  // The animation (setWorldTime): the set, its pose at world_t_s_, the materials then, per
+  // AnimNode its D(t) (16 floats, column-major) and normal matrix (9 floats), the batches
+  // that change with it, and per program slot the node whose matrices it holds (-2: none).
+  const AnimationSet* anim_ = nullptr;
+  double world_t_s_ = 0;
+  AnimPose pose_;
+  std::vector<Material> materials_now_;
+  std::vector<float> model_now_, normal_now_;
+  std::vector<int> animated_batches_;
+  int loaded_node_[5] = {-2, -2, -2, -2, -2};
+  int model_uniforms_[5][2] = {{-1, -1}, {-1, -1}, {-1, -1}, {-1, -1}, {-1, -1}};  // u_model, u_normal_matrix
+  int program_slot_ = 3;  // the slot of program_
 };
 
 }  // namespace tourgen
