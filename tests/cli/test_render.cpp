@@ -79,6 +79,50 @@ TEST_F(CliRender, ThreeShardsGiveExactlyTheFramesOfOneRunAndEncodeIntoTheMp4) {
   EXPECT_EQ(csv.rfind("frame,t,visible_fraction,camera_h,sight_exact\n", 0), 0u);
 }
 
+TEST_F(CliRender, TheModelsAnimationIsDrawnAtTourTimePlusTheWorldsOffsetInAnyFrameRange) {
+  // two_rooms.wrl with its crate's colour animated (red, blue, red over a looped 2 s cycle):
+  // an offset of a whole cycle draws the same frames, half a cycle others; two frame ranges
+  // draw the frames of one.
+  const fs::path model = dir_ / "animated.wrl";
+  {
+    std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
+    std::ofstream out(model);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("DEF Crate", 0) == 0)
+        out << "DEF Crate Transform { translation 5 0.5 5 children Shape { appearance Appearance { material DEF Paint "
+               "Material { diffuseColor 1 0 0 } } geometry Box { size 1.9 1 1.9 } } }\n";
+      else
+        out << line << "\n";
+    out << "DEF Clock TimeSensor { cycleInterval 2 loop TRUE }\n"
+           "DEF Tint ColorInterpolator { key [0 0.5 1] keyValue [1 0 0, 0 0 1, 1 0 0] }\n"
+           "ROUTE Clock.fraction_changed TO Tint.set_fraction\nROUTE Tint.value_changed TO Paint.set_diffuseColor\n";
+  }
+  auto tourWith = [&](const std::string& name, double offset) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p) << "model: " << model.string() << "\n"
+                     << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                     << "render: {size: [64, 48], fps: 10, samples: 2}\nworld: {time_offset: " << offset << "}\n";
+    return p;
+  };
+  const fs::path at0 = dir_ / "at0", cycle = dir_ / "cycle", half = dir_ / "half", sharded = dir_ / "sharded";
+  const std::string t0 = tourWith("t0.yaml", 0);
+  ASSERT_EQ(runTourgen({"render", t0, "--out", at0.string(), "--frames", "0:16", "--quiet"}).status, 0);
+  ASSERT_EQ(runTourgen({"render", tourWith("cycle.yaml", 2), "--out", cycle.string(), "--frames", "0:16", "--quiet"}).status, 0);
+  ASSERT_EQ(runTourgen({"render", tourWith("half.yaml", 1), "--out", half.string(), "--frames", "0:16", "--quiet"}).status, 0);
+  for (const char* r : {"9:16", "0:9"}) ASSERT_EQ(runTourgen({"render", t0, "--out", sharded.string(), "--frames", r, "--quiet"}).status, 0);
+  const std::vector<std::string> all = frames(at0);
+  ASSERT_EQ(all.size(), 16u);
+  ASSERT_EQ(frames(sharded), all);
+  ASSERT_EQ(frames(half), all);
+  int differing = 0;
+  for (const std::string& f : all) {
+    EXPECT_EQ(slurp(at0 / "frames" / f), slurp(cycle / "frames" / f)) << f;
+    EXPECT_EQ(slurp(at0 / "frames" / f), slurp(sharded / "frames" / f)) << f;
+    differing += slurp(at0 / "frames" / f) != slurp(half / "frames" / f);
+  }
+  EXPECT_GT(differing, static_cast<int>(all.size()) / 2) << "frames where the crate's colour shows half a cycle on";
+}
+
 TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {
   const fs::path out = dir_ / "run";
   const auto r = runTourgen({"run", tour(), "--out", out.string(), "--quiet"});
