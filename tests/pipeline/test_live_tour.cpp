@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "test_paths.h"
 #include "tourgen/pipeline/live_tour.h"
@@ -243,6 +244,65 @@ TEST_F(LiveTourTest, DrawsFramesAndSavesTheTourAsEdited) {
   ASSERT_TRUE(back) << firstError(diag);
   EXPECT_EQ(back->online_mode, "viability") << "the drag's mode is saved as the tour's";
   EXPECT_EQ(back->guide.stops.size(), 1u);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tourgen
+
+namespace tourgen {
+namespace {
+
+TEST(LiveTourAnimation, ThePreviewDrawsTheModelsAnimationAtTourTimePlusTheWorldsOffset) {
+  // two_rooms.wrl with its crate's colour animated (red, blue, red over a looped 2 s cycle).
+  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "live_tour_anim";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
+    std::ofstream out(dir / "animated.wrl");
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("DEF Crate", 0) == 0)
+        out << "DEF Crate Transform { translation 5 0.5 5 children Shape { appearance Appearance { material DEF Paint "
+               "Material { diffuseColor 1 0 0 } } geometry Box { size 1.9 1 1.9 } } }\n";
+      else
+        out << line << "\n";
+    out << "DEF Clock TimeSensor { cycleInterval 2 loop TRUE }\n"
+           "DEF Tint ColorInterpolator { key [0 0.5 1] keyValue [1 0 0, 0 0 1, 1 0 0] }\n"
+           "ROUTE Clock.fraction_changed TO Tint.set_fraction\nROUTE Tint.value_changed TO Paint.set_diffuseColor\n";
+    std::ofstream(dir / "t.yaml") << "model: animated.wrl\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
+                                     "    - {position: [3, 5], dwell: 0.5}\nrender: {fps: 10}\n";
+  }
+  Diagnostics diag;
+  std::optional<Tour> tour = readTourFile((dir / "t.yaml").string(), diag);
+  ASSERT_TRUE(tour) << firstError(diag);
+  const auto world = loadLiveWorld(*tour, diag);
+  ASSERT_TRUE(world) << firstError(diag);
+  ASSERT_FALSE(world->scene.animation.empty());
+  auto planned = [&](double offset) {
+    Tour t = *tour;
+    t.world.time_offset_s = offset;
+    auto live = std::make_unique<LiveTour>(t, world, 96, 64, 90);
+    std::string why;
+    const std::optional<PipelineStatus> status = live->plan(why);
+    EXPECT_EQ(status.value_or(PipelineStatus::Internal), PipelineStatus::Ok) << why;
+    return live;
+  };
+  const auto at0 = planned(0), at1 = planned(1);
+  const std::optional<FramePose> pose = at0->playFrame(12);
+  ASSERT_TRUE(pose);
+  auto jpeg = [](LiveTour& live, FramePose p, double dt_s) {
+    p.t_s += dt_s;
+    const LiveImage img = live.drawFrame(p);
+    EXPECT_TRUE(img.ok) << img.error;
+    return img.jpeg;
+  };
+  // Each LiveTour makes its GL context current when it first draws: at0's frames first.
+  const std::vector<uint8_t> now = jpeg(*at0, *pose, 0), half = jpeg(*at0, *pose, 1);
+  EXPECT_EQ(jpeg(*at0, *pose, 2), now) << "a whole cycle later: the same colour";
+  EXPECT_NE(half, now) << "half a cycle later: the crate is blue";
+  at0->releaseRenderer();
+  EXPECT_EQ(jpeg(*at1, *pose, 0), half) << "world.time_offset 1 s: the world half a cycle on";
   std::filesystem::remove_all(dir);
 }
 

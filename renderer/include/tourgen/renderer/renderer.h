@@ -146,7 +146,7 @@ class SceneRenderer {
   /// bytes, rows top first. The avatar's visibility against the scene is counted with
   /// occlusion queries in the same pass (the paper plans in 2D; this is the 3D check).
   /// Opaque chunks whose box is outside the view are not drawn; the rest are drawn
-  /// nearest first. The backs of one-sided triangles (Scene::one_sided) are not drawn. The frame depends on `cam` alone, so shards give one run's bytes.
+  /// nearest first. The backs of one-sided triangles (Scene::one_sided) are not drawn. The frame depends on `cam` and the world time (setWorldTime) alone, so shards give one run's bytes.
   FrameStats draw(const RenderCamera& cam, const AvatarMesh* avatar, std::vector<uint8_t>& rgb);
   /// The object-ID pass of the same camera: `ids` gets width x height values (rows top
   /// first, objectIdValue / kIdGuide / kIdBackground) with the colour pass's geometry,
