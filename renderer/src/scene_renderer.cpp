@@ -740,9 +740,12 @@ void SceneRenderer::setWorldTime(double t_s) {
   materialsAt(*anim_, pose_, scene_.materials, materials_now_);
   // Per node, D(t) and the inverse transpose of its 3 x 3 part, as the shaders take them.
   const std::size_t nodes = pose_.node_delta.size();
-  model_now_.resize(16 * nodes), normal_now_.resize(9 * nodes);
+  model_now_.resize(16 * nodes), normal_now_.resize(9 * nodes), node_mirrors_.resize(nodes);
   for (std::size_t n = 0; n < nodes; ++n) {
     const Mat4d& d = pose_.node_delta[n];
+    const double* m = d.m;
+    const double det = m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
+    node_mirrors_[n] = det < 0;
     const Mat4d inv = affineInverse(d);
     for (int k = 0; k < 16; ++k) model_now_[16 * n + k] = static_cast<float>(d.m[k]);
     for (int c = 0; c < 3; ++c)
@@ -763,6 +766,8 @@ void SceneRenderer::setWorldTime(double t_s) {
                       static_cast<float>(m[2] * x + m[6] * y + m[10] * z + m[14])});
       }
     }
+    // A mirroring pose (a negative scale) turns fronts to backs: both sides are drawn then.
+    b.mirrored = b.node >= 0 && static_cast<std::size_t>(b.node) < nodes && node_mirrors_[static_cast<std::size_t>(b.node)];
     bool gone = false;
     if (b.material_animated && static_cast<std::size_t>(b.material) < materials_now_.size()) {
       const float transparency = materials_now_[static_cast<std::size_t>(b.material)].transparency;
@@ -835,7 +840,7 @@ void SceneRenderer::drawBatch(const Batch& b) {
   const Material& m = b.material < static_cast<int>(now.size()) ? now[b.material] : kDefault;
   setMaterial(m, b.texture);
   useModel(program_slot_, b.node);
-  setCullFace(culling_ && b.one_sided);
+  setCullFace(culling_ && b.one_sided && !b.mirrored);
   glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
 }
 
@@ -995,7 +1000,7 @@ bool SceneRenderer::drawIds(const RenderCamera& cam, const AvatarMesh* avatar, s
       if (b.opacity < 0.5f) continue;
       glUniform1ui(id_uniforms_[2], b.id);
       useModel(4, b.node);
-      setCullFace(culling_ && b.one_sided);
+      setCullFace(culling_ && b.one_sided && !b.mirrored);
       glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof(uint32_t) * b.first));
     }
   };

@@ -187,9 +187,9 @@ TEST_F(RenderAnimation, AFrameDependsOnItsTimeAloneNotOnTheTimesBefore) {
   EXPECT_EQ(ids_first, ids_again);
 }
 
-TEST_F(RenderAnimation, ASwitchHidesItsOtherChoicesAndTheIdPassFollows) {
-  // Two boxes, the two choices of a switch stepped by an integer sequencer: choice 0 for
-  // the first half of each 2 s cycle, choice 1 for the second.
+/// Two one-sided unit squares facing the camera, objects "left" (x -2..-1) and "right"
+/// (x 1..2), in the plane z = 0.
+Scene twoSquares() {
   Scene s;
   s.materials.resize(1);
   s.objects = {{"left"}, {"right"}};
@@ -202,9 +202,49 @@ TEST_F(RenderAnimation, ASwitchHidesItsOtherChoicesAndTheIdPassFollows) {
         s.positions.insert(s.positions.end(), {c[tri[v]][0], c[tri[v]][1], c[tri[v]][2]});
         s.normals.insert(s.normals.end(), {0, 0, 1});
       }
-      s.object_ids.push_back(o), s.material_ids.push_back(0);
+      s.object_ids.push_back(o), s.material_ids.push_back(0), s.one_sided.push_back(1);
     }
   }
+  return s;
+}
+
+long idCount(const std::vector<uint16_t>& ids, uint32_t object) { return std::count(ids.begin(), ids.end(), objectIdValue(object)); }
+
+TEST_F(RenderAnimation, AMirroringScaleDrawsTheFrontsItTurnsAway) {
+  // The right square scaled by (-1, 1, 1) from t = 0: it lands on x -2..-1, where the left
+  // one was (moved 50 m up, out of view), and its triangles wind the other way; one-sided,
+  // they would be culled as backs.
+  Scene s = twoSquares();
+  AnimationSet& a = s.animation;
+  a.clocks.push_back({1, 0, 0, true, true, "Clock"});
+  a.keys = {0};
+  a.values = {-1, 1, 1, 0, 50, 0};
+  AnimCurve scale;
+  scale.kind = CurveKind::Position, scale.clock = 0, scale.key_count = 1, scale.width = 3, scale.name = "Mirror";
+  AnimCurve away = scale;
+  away.value_first = 3, away.name = "Away";
+  a.curves = {scale, away};
+  a.nodes.resize(2);
+  a.object_node = {1, 0};  // left moves with node 1 (up and away), right with node 0 (mirrored)
+  a.routes = {{0, AnimField::Scale, 0}, {1, AnimField::Translation, 1}};
+  ASSERT_TRUE(animationProblems(a, s.objects.size(), s.materials.size()).empty());
+  Diagnostics diag;
+  SceneRenderer r(s, kW, kH, 1, diag);
+  ASSERT_TRUE(r.ok()) << r.error();
+  std::vector<uint16_t> ids;
+  drawAt(r, 0.5, ids);
+  EXPECT_EQ(idCount(ids, 0), 0) << "the left square is out of view";
+  EXPECT_GT(idCount(ids, 1), 500) << "the mirrored square is drawn";
+  const double centre[3] = {-1.5, 0.5, 0};  // where the mirror puts it
+  double px, py;
+  project(centre, px, py);
+  EXPECT_EQ(ids[std::size_t(py) * kW + std::size_t(px)], objectIdValue(1));
+}
+
+TEST_F(RenderAnimation, ASwitchHidesItsOtherChoicesAndTheIdPassFollows) {
+  // Two squares, the two choices of a switch stepped by an integer sequencer: choice 0 for
+  // the first half of each 2 s cycle, choice 1 for the second.
+  Scene s = twoSquares();
   AnimationSet& a = s.animation;
   a.clocks.push_back({2, 0, 0, true, true, "Clock"});
   a.keys = {0, 0.5f};
@@ -219,7 +259,6 @@ TEST_F(RenderAnimation, ASwitchHidesItsOtherChoicesAndTheIdPassFollows) {
   SceneRenderer r(s, kW, kH, 1, diag);
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(diag.warningCount(), 0);
-  auto count = [](const std::vector<uint16_t>& ids, uint32_t o) { return std::count(ids.begin(), ids.end(), objectIdValue(o)); };
   for (double t : {0.25, 1.25, 2.25}) {
     std::vector<uint16_t> ids;
     std::vector<uint8_t> rgb;
@@ -227,8 +266,8 @@ TEST_F(RenderAnimation, ASwitchHidesItsOtherChoicesAndTheIdPassFollows) {
     r.draw(testCamera(), nullptr, rgb);
     ASSERT_TRUE(r.drawIds(testCamera(), nullptr, ids));
     const bool first_half = std::fmod(t, 2.0) < 1.0;
-    EXPECT_EQ(count(ids, 0) > 100, first_half) << "t " << t;
-    EXPECT_EQ(count(ids, 1) > 100, !first_half) << "t " << t;
+    EXPECT_EQ(idCount(ids, 0) > 100, first_half) << "t " << t;
+    EXPECT_EQ(idCount(ids, 1) > 100, !first_half) << "t " << t;
   }
 }
 

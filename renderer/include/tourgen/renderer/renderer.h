@@ -190,6 +190,7 @@ class SceneRenderer {
     Bounds3f rest_box;
     bool material_animated = false;
     bool hidden = false;
+    bool mirrored = false;   // its node's D(t) mirrors (both sides drawn)
   };
   /// The scene to the GL, once: textures, chunks (batches_), vertex and index buffers.
   void uploadScene(const Scene& scene, Diagnostics& diag);
@@ -256,6 +257,7 @@ class SceneRenderer {
   AnimPose pose_;
   std::vector<Material> materials_now_;
   std::vector<float> model_now_, normal_now_;
+  std::vector<uint8_t> node_mirrors_;  // per AnimNode: D(t) has a negative determinant
   std::vector<int> animated_batches_;
   int loaded_node_[5] = {-2, -2, -2, -2, -2};
   int model_uniforms_[5][2] = {{-1, -1}, {-1, -1}, {-1, -1}, {-1, -1}, {-1, -1}};  // u_model, u_normal_matrix
