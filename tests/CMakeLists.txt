@@ -41,8 +41,10 @@ tourgen_test(test_video SOURCES video/test_video.cpp video/test_video_reader.cpp
 tourgen_test(test_imagediff SOURCES imagediff/test_image_diff.cpp imagediff/test_object_ids.cpp LIBS tourgen::imagediff)
 tourgen_test(test_golden SOURCES golden/test_golden.cpp
   LIBS tourgen::renderer tourgen::scene tourgen::imagediff tourgen::video)
+# The model's animation in the frames, and view3dscene's frames as its oracle (skipped without it).
+tourgen_test(test_render_animation SOURCES renderer/test_render_animation.cpp LIBS tourgen::renderer tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
-tourgen_test(test_render SOURCES renderer/test_render.cpp renderer/test_render_animation.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
+tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp
   pipeline/test_audit3d_plan.cpp pipeline/test_plan_heights.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
