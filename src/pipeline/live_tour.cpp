@@ -11,6 +11,7 @@
 #include "tourgen/export/map_image.h"
 #include "tourgen/guide/steering.h"
 #include "tourgen/layout/audit.h"
+#include "tourgen/pipeline/movers.h"
 #include "tourgen/pipeline/tour_setup.h"
 #include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
@@ -52,6 +53,23 @@ struct LiveTour::Impl {
   std::vector<Scene> variants;
   std::vector<std::unique_ptr<SceneRenderer>> variant_renderers;
   std::string renderer_world, audit_world;  // the world (PlannedTour::world_key) each was made for
+  // The model with world.movers as moving objects (movers.h), when the tour has movers: what
+  // the renderers draw; made for the world and movers in drawn_key.
+  std::optional<Scene> with_movers;
+  std::string drawn_key;
+
+  /// The scene the preview draws: the plan's, with the tour's movers added.
+  const Scene& drawnScene() {
+    const std::vector<MoverSpec>& movers = plan.tour->world.movers;
+    if (movers.empty()) return with_movers.reset(), drawn_key.clear(), *plan.scene;
+    const std::string key = plan.world_key + '\x1d' + moversKey(movers);
+    if (!with_movers || drawn_key != key) {
+      with_movers.emplace(*plan.scene);
+      addMoversToScene(movers, plan.layout->floor_y_m, *with_movers);
+      drawn_key = key;
+    }
+    return *with_movers;
+  }
   JpegEncoder jpeg;
   // On-line execution during playback
   std::unique_ptr<OnlineExecutor> exec;
@@ -149,11 +167,13 @@ struct LiveTour::Impl {
       gl = GLContext::create(why);
       if (!gl) return img.error = "cannot render: " + why, img.no_renderer = true, steering = false, nullptr;
     }
-    if (renderer && renderer_world != plan.world_key) renderer.reset();  // the model changed
+    const Scene& drawn = drawnScene();
+    const std::string world = plan.world_key + '\x1d' + drawn_key;
+    if (renderer && renderer_world != world) renderer.reset(), variants.clear(), variant_renderers.clear();  // the model or movers changed
     if (!renderer) {
-      renderer_world = plan.world_key;
+      renderer_world = world;
       Diagnostics d;
-      renderer = std::make_unique<SceneRenderer>(*plan.scene, width_px, height_px, 1, d);
+      renderer = std::make_unique<SceneRenderer>(drawn, width_px, height_px, 1, d);
       if (!renderer->ok()) {
         img.error = "cannot render: " + renderer->error(), img.no_renderer = true;
         renderer.reset(), steering = false;
@@ -174,7 +194,7 @@ struct LiveTour::Impl {
     if (variants.size() != plan.edits.size() || variant_renderers.size() != plan.edits.size()) {  // a new plan's boxes
       variants.clear(), variant_renderers.clear();
       for (std::size_t e = 1; e <= plan.edits.size(); ++e)
-        variants.push_back(sceneWithCrates(*plan.scene, plan.edits, e, plan.layout->floor_y_m));
+        variants.push_back(sceneWithCrates(drawnScene(), plan.edits, e, plan.layout->floor_y_m));
       variant_renderers.resize(variants.size());
     }
     std::unique_ptr<SceneRenderer>& r = variant_renderers[v - 1];

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 namespace tourgen {
 namespace {
@@ -118,6 +119,21 @@ MoverApproach closestApproach(const MoverSpec& m, const std::vector<TimedPoint>&
   }
   best.within_m = 2 * step_m;
   return best;
+}
+
+std::string moversKey(const std::vector<MoverSpec>& movers) {
+  std::string key;
+  char buf[64];
+  const auto num = [&](double v) { std::snprintf(buf, sizeof buf, "%.17g,", v), key += buf; };
+  for (const MoverSpec& m : movers) {
+    key += m.label + '\x1f' + (m.shape == MoverSpec::Shape::Box ? "b" : "c");
+    for (const double v : m.size_m) num(v);
+    for (const auto& [x, z] : m.path_xz_m) num(x), num(z);
+    num(m.speed_mps), num(m.start_s), num(m.loop), num(m.has_colour);
+    for (const double v : m.colour) num(v);
+    key += '\x1e';
+  }
+  return key;
 }
 
 std::size_t moverTriangles(const MoverSpec& m) {

@@ -20,6 +20,7 @@
 #include "tourgen/imagediff/object_ids.h"
 #include "tourgen/pipeline/audit3d_plan.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/movers.h"
 #include "tourgen/pipeline/world_edits.h"
 #include "tourgen/renderer/renderer.h"
 #include "tourgen/scene/load.h"
@@ -276,6 +277,18 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   // (crates added), drawn from that box's step on; a renderer per copy, made when needed.
   std::vector<Scene> variants;
   for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
+  // What the frames draw: those scenes with world.movers as moving objects (movers.h). The
+  // exact audits of sight_exact keep to the scenes the plans saw (the model at rest, no movers).
+  std::optional<Scene> with_movers;
+  std::vector<Scene> drawn_variants;
+  if (!t.tour->world.movers.empty()) {
+    with_movers.emplace(*t.scene);
+    addMoversToScene(t.tour->world.movers, t.layout->floor_y_m, *with_movers);
+    for (std::size_t e = 1; e <= t.edits.size(); ++e)
+      drawn_variants.push_back(sceneWithCrates(*with_movers, t.edits, e, t.layout->floor_y_m));
+  }
+  const Scene& drawn = with_movers ? *with_movers : *t.scene;
+  const std::vector<Scene>& drawn_at = with_movers ? drawn_variants : variants;
   const Bounds3f b = t.scene->bounds();
   FramePoseParams fp;
   fp.fps = rs.fps;
@@ -305,7 +318,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   std::vector<std::unique_ptr<SceneRenderer>> renderers(variants.size() + 1);
   auto rendererFor = [&](std::size_t v) -> SceneRenderer* {
     if (!renderers[v]) {
-      renderers[v] = std::make_unique<SceneRenderer>(v == 0 ? *t.scene : variants[v - 1], rs.width, rs.height, rs.samples, diag);
+      renderers[v] = std::make_unique<SceneRenderer>(v == 0 ? drawn : drawn_at[v - 1], rs.width, rs.height, rs.samples, diag);
       if (!renderers[v]->ok()) {
         diag.error(t.tour_path, 0, "cannot render: " + renderers[v]->error());
         return nullptr;
@@ -323,7 +336,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     if (ok) {
       const std::string via = file.procPath().empty() ? file.tempPath() : file.procPath();
       // The last copy holds every object (crates are added after the model's own).
-      if (!writeIdObjects(via, idObjectsOf(variants.empty() ? *t.scene : variants.back()), why)) ok = false, why = "cannot write " + path;
+      if (!writeIdObjects(via, idObjectsOf(drawn_at.empty() ? drawn : drawn_at.back()), why)) ok = false, why = "cannot write " + path;
       ok = ok && file.commit(why);
     }
     if (!ok) {

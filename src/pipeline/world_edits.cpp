@@ -335,6 +335,8 @@ Scene sceneWithCrates(const Scene& scene, const std::vector<PlannedTour::Appeari
         if (s.one_sided.size() + 1 == s.object_ids.size()) s.one_sided.push_back(1);
       }
   }
+  // Crates are still: objects past the animation's table stay where they are (animation.h).
+  if (!s.animation.object_node.empty()) s.animation.object_node.resize(s.objects.size(), -1);
   return s;
 }
 

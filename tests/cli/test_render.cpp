@@ -14,6 +14,7 @@
 #include "cli/run_tourgen.h"
 #include "test_paths.h"
 #include "tourgen/video/encoder.h"
+#include "tourgen/video/png_io.h"
 
 namespace fs = std::filesystem;
 
@@ -121,6 +122,40 @@ TEST_F(CliRender, TheModelsAnimationIsDrawnAtTourTimePlusTheWorldsOffsetInAnyFra
     differing += slurp(at0 / "frames" / f) != slurp(half / "frames" / f);
   }
   EXPECT_GT(differing, static_cast<int>(all.size()) / 2) << "frames where the crate's colour shows half a cycle on";
+}
+
+TEST_F(CliRender, AMoverIsDrawnAsItsOwnObjectWhereItIsAtEachFramesTime) {
+  // A 1 m cube shuttles across the guide's way (1 m/s, looped) in two_rooms.wrl.
+  const std::string p = (dir_ / "mover.yaml").string();
+  std::ofstream(p) << "model: " << test::sourcePath("tests/data/good/two_rooms.wrl") << "\n"
+                   << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [3, 5], dwell: 0.5}\n"
+                   << "render: {size: [96, 72], fps: 10, samples: 2}\n"
+                   << "world:\n  movers:\n    - {label: Cart, shape: {box: [1, 1, 1]}, path: [[1.5, 4], [4.5, 4]], speed: 1, loop: true}\n";
+  const fs::path out = dir_ / "mover";
+  const auto r = runTourgen({"render", p, "--out", out.string(), "--ids", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto objects = nlohmann::json::parse(slurp(out / "frames" / "objects.json"));
+  int cart = -1;
+  for (const auto& o : objects["objects"])
+    if (o["name"] == "Cart") cart = o["value"];
+  ASSERT_GT(cart, 0) << objects.dump();
+  // Its pixels: in view in some frames, and not in the same place in all of them.
+  std::vector<double> centroids;
+  for (const std::string& f : frames(out)) {
+    if (f.find(".ids.png") != std::string::npos) continue;  // the ID images themselves
+    std::vector<uint16_t> ids;
+    int w = 0, h = 0;
+    std::string why;
+    ASSERT_TRUE(readPngGrey16((out / "frames" / (f.substr(0, f.size() - 4) + ".ids.png")).string(), ids, w, h, why)) << why;
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < w * h; ++i)
+      if (ids[i] == cart) sum += i % w, ++n;
+    if (n > 20) centroids.push_back(sum / n);
+  }
+  ASSERT_GE(centroids.size(), 3u) << "frames that show the cart";
+  const auto [lo, hi] = std::minmax_element(centroids.begin(), centroids.end());
+  EXPECT_GT(*hi - *lo, 5.0) << "it moves across the picture";
 }
 
 TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {

@@ -13,6 +13,7 @@
 // time: exactly at a vertex it already faces the next segment; waiting before the start it
 // faces the first segment; stopped at the end of a once path, the last.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "tourgen/scene/scene.h"
@@ -63,6 +64,10 @@ struct MoverApproach {
 constexpr std::size_t kMaxApproachChecks = 2000000;
 MoverApproach closestApproach(const MoverSpec& m, const std::vector<TimedPoint>& path, double radius_m,
                               double step_m = 0.01);
+
+/// A text that differs when any mover's field differs (labels, shapes, paths, speeds, loops,
+/// starts, colours, with every digit): to tell whether a scene drawn with them is still right.
+std::string moversKey(const std::vector<MoverSpec>& movers);
 
 /// Triangles of one mover's shape: a box 12, a cylinder of kMoverCylinderSides sides 4 a side.
 constexpr int kMoverCylinderSides = 24;
