@@ -243,6 +243,20 @@ double renderMemoryBytes(const RenderSettings& rs, std::size_t online_edits) {
   return per_renderer * static_cast<double>(online_edits + 1) + in_flight;
 }
 
+namespace {
+
+/// With world.movers: the model with them added (movers.h) and, for online.edits, its copies
+/// with the crates; nothing without movers.
+void scenesWithMovers(const PlannedTour& t, std::optional<Scene>& with_movers, std::vector<Scene>& drawn_variants) {
+  if (t.tour->world.movers.empty()) return;
+  with_movers.emplace(*t.scene);
+  addMoversToScene(t.tour->world.movers, t.layout->floor_y_m, *with_movers);
+  for (std::size_t e = 1; e <= t.edits.size(); ++e)
+    drawn_variants.push_back(sceneWithCrates(*with_movers, t.edits, e, t.layout->floor_y_m));
+}
+
+}  // namespace
+
 PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int first, int last,
                             const std::string& frames_dir, VideoEncoder* video,
                             const std::function<void(int done, int total)>& progress, RenderResult& result,
@@ -281,12 +295,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   // exact audits of sight_exact keep to the scenes the plans saw (the model at rest, no movers).
   std::optional<Scene> with_movers;
   std::vector<Scene> drawn_variants;
-  if (!t.tour->world.movers.empty()) {
-    with_movers.emplace(*t.scene);
-    addMoversToScene(t.tour->world.movers, t.layout->floor_y_m, *with_movers);
-    for (std::size_t e = 1; e <= t.edits.size(); ++e)
-      drawn_variants.push_back(sceneWithCrates(*with_movers, t.edits, e, t.layout->floor_y_m));
-  }
+  scenesWithMovers(t, with_movers, drawn_variants);
   const Scene& drawn = with_movers ? *with_movers : *t.scene;
   const std::vector<Scene>& drawn_at = with_movers ? drawn_variants : variants;
   const Bounds3f b = t.scene->bounds();
