@@ -84,20 +84,7 @@ TEST_F(CliRender, TheModelsAnimationIsDrawnAtTourTimePlusTheWorldsOffsetInAnyFra
   // two_rooms.wrl with its crate's colour animated (red, blue, red over a looped 2 s cycle):
   // an offset of a whole cycle draws the same frames, half a cycle others; two frame ranges
   // draw the frames of one.
-  const fs::path model = dir_ / "animated.wrl";
-  {
-    std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
-    std::ofstream out(model);
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("DEF Crate", 0) == 0)
-        out << "DEF Crate Transform { translation 5 0.5 5 children Shape { appearance Appearance { material DEF Paint "
-               "Material { diffuseColor 1 0 0 } } geometry Box { size 1.9 1 1.9 } } }\n";
-      else
-        out << line << "\n";
-    out << "DEF Clock TimeSensor { cycleInterval 2 loop TRUE }\n"
-           "DEF Tint ColorInterpolator { key [0 0.5 1] keyValue [1 0 0, 0 0 1, 1 0 0] }\n"
-           "ROUTE Clock.fraction_changed TO Tint.set_fraction\nROUTE Tint.value_changed TO Paint.set_diffuseColor\n";
-  }
+  const fs::path model = test::sourcePath("tests/data/scene/anim/two_rooms_tinted.wrl");
   auto tourWith = [&](const std::string& name, double offset) {
     const std::string p = (dir_ / name).string();
     std::ofstream(p) << "model: " << model.string() << "\n"

@@ -258,21 +258,9 @@ TEST(LiveTourAnimation, ThePreviewDrawsTheModelsAnimationAtTourTimePlusTheWorlds
   const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "live_tour_anim";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  {
-    std::ifstream in(test::sourcePath("tests/data/good/two_rooms.wrl"));
-    std::ofstream out(dir / "animated.wrl");
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("DEF Crate", 0) == 0)
-        out << "DEF Crate Transform { translation 5 0.5 5 children Shape { appearance Appearance { material DEF Paint "
-               "Material { diffuseColor 1 0 0 } } geometry Box { size 1.9 1 1.9 } } }\n";
-      else
-        out << line << "\n";
-    out << "DEF Clock TimeSensor { cycleInterval 2 loop TRUE }\n"
-           "DEF Tint ColorInterpolator { key [0 0.5 1] keyValue [1 0 0, 0 0 1, 1 0 0] }\n"
-           "ROUTE Clock.fraction_changed TO Tint.set_fraction\nROUTE Tint.value_changed TO Paint.set_diffuseColor\n";
-    std::ofstream(dir / "t.yaml") << "model: animated.wrl\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
-                                     "    - {position: [3, 5], dwell: 0.5}\nrender: {fps: 10}\n";
-  }
+  std::ofstream(dir / "t.yaml") << "model: " << test::sourcePath("tests/data/scene/anim/two_rooms_tinted.wrl")
+                                 << "\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
+                                    "    - {position: [3, 5], dwell: 0.5}\nrender: {fps: 10}\n";
   Diagnostics diag;
   std::optional<Tour> tour = readTourFile((dir / "t.yaml").string(), diag);
   ASSERT_TRUE(tour) << firstError(diag);
