@@ -160,26 +160,33 @@ bool sourceOf(SoField* f, RouteSource& s) {
   return false;
 }
 
+/// A routed field's VRML97 name; which curve kind may set it is animation.h's routeTakes.
 struct FieldRule {
   const char* name;
   AnimField field;
-  CurveKind kind;
 };
 constexpr FieldRule kTransformFields[] = {
-    {"translation", AnimField::Translation, CurveKind::Position},
-    {"rotation", AnimField::Rotation, CurveKind::Orientation},
-    {"scale", AnimField::Scale, CurveKind::Position},
-    {"scaleOrientation", AnimField::ScaleOrientation, CurveKind::Orientation},
-    {"center", AnimField::Center, CurveKind::Position},
+    {"translation", AnimField::Translation},
+    {"rotation", AnimField::Rotation},
+    {"scale", AnimField::Scale},
+    {"scaleOrientation", AnimField::ScaleOrientation},
+    {"center", AnimField::Center},
 };
 constexpr FieldRule kMaterialFields[] = {
-    {"diffuseColor", AnimField::DiffuseColor, CurveKind::Color},
-    {"emissiveColor", AnimField::EmissiveColor, CurveKind::Color},
-    {"specularColor", AnimField::SpecularColor, CurveKind::Color},
-    {"transparency", AnimField::Transparency, CurveKind::Scalar},
-    {"shininess", AnimField::Shininess, CurveKind::Scalar},
-    {"ambientIntensity", AnimField::AmbientIntensity, CurveKind::Scalar},
+    {"diffuseColor", AnimField::DiffuseColor},
+    {"emissiveColor", AnimField::EmissiveColor},
+    {"specularColor", AnimField::SpecularColor},
+    {"transparency", AnimField::Transparency},
+    {"shininess", AnimField::Shininess},
+    {"ambientIntensity", AnimField::AmbientIntensity},
 };
+
+/// The interpolator kind that sets field f (routeTakes), for messages.
+CurveKind kindTaken(AnimField f) {
+  for (const CurveKind k : {CurveKind::Position, CurveKind::Orientation, CurveKind::Scalar, CurveKind::Color})
+    if (routeTakes(f, k)) return k;
+  return CurveKind::Scalar;
+}
 
 const char* kindName(CurveKind k) {
   switch (k) {
@@ -303,8 +310,8 @@ class Extractor {
       warnRoute(s, "only an interpolator's value_changed animates a field");
       return;
     }
-    if (kind != rule->kind) {
-      warnRoute(s, std::string("the field takes a ") + kindName(rule->kind) + ", not a " + kindName(kind));
+    if (!routeTakes(rule->field, kind)) {
+      warnRoute(s, std::string("the field takes a ") + kindName(kindTaken(rule->field)) + ", not a " + kindName(kind));
       return;
     }
     const int curve = curveOf(static_cast<SoNode*>(s.from));

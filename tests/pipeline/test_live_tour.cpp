@@ -233,9 +233,8 @@ TEST_F(LiveTourTest, DrawsFramesAndSavesTheTourAsEdited) {
   EXPECT_GT(img.visible, 0);
   live->releaseRenderer();
 
-  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "live_tour_save";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("live_tour_save");  // made here, removed with what is in it
+  const std::filesystem::path& dir = scratch.dir;
   const std::string path = (dir / "saved.yaml").string();
   std::string why;
   ASSERT_TRUE(live->save(path, why)) << why;
@@ -244,7 +243,6 @@ TEST_F(LiveTourTest, DrawsFramesAndSavesTheTourAsEdited) {
   ASSERT_TRUE(back) << firstError(diag);
   EXPECT_EQ(back->online_mode, "viability") << "the drag's mode is saved as the tour's";
   EXPECT_EQ(back->guide.stops.size(), 1u);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
@@ -255,9 +253,8 @@ namespace {
 
 TEST(LiveTourAnimation, ThePreviewDrawsTheModelsAnimationAtTourTimePlusTheWorldsOffset) {
   // two_rooms.wrl with its crate's colour animated (red, blue, red over a looped 2 s cycle).
-  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "live_tour_anim";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("live_tour_anim");  // made here, removed with what is in it
+  const std::filesystem::path& dir = scratch.dir;
   std::ofstream(dir / "t.yaml") << "model: " << test::sourcePath("tests/data/scene/anim/two_rooms_tinted.wrl")
                                  << "\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n"
                                     "    - {position: [3, 5], dwell: 0.5}\nrender: {fps: 10}\n";
@@ -291,7 +288,6 @@ TEST(LiveTourAnimation, ThePreviewDrawsTheModelsAnimationAtTourTimePlusTheWorlds
   EXPECT_NE(half, now) << "half a cycle later: the crate is blue";
   at0->releaseRenderer();
   EXPECT_EQ(jpeg(*at1, *pose, 0), half) << "world.time_offset 1 s: the world half a cycle on";
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -289,8 +289,8 @@ TEST_F(RenderAnimation, AnAnimationThatIsNotValidIsDrawnAtRestWithAWarning) {
 
 TEST_F(RenderAnimation, TwoHundredMovingObjectsArePosedInUnderAMillisecond) {
   // 200 boxes, each its own Transform on one clock: the pose, materials and boxes per frame.
-  const fs::path dir = fs::temp_directory_path() / ("tourgen_anim200_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const test::ScratchDir scratch("anim200");  // made here, removed with what is in it
+  const fs::path& dir = scratch.dir;
   {
     std::ofstream f(dir / "many.wrl");
     f << "#VRML V2.0 utf8\nDEF Clock TimeSensor { cycleInterval 5 loop TRUE }\n"
@@ -306,7 +306,6 @@ TEST_F(RenderAnimation, TwoHundredMovingObjectsArePosedInUnderAMillisecond) {
   }
   Diagnostics diag;
   auto s = loadScene((dir / "many.wrl").string(), {}, diag);
-  fs::remove_all(dir);
   ASSERT_TRUE(s);
   ASSERT_EQ(s->animation.nodes.size(), 200u);
   SceneRenderer r(*s, 64, 48, 1, diag);
@@ -339,8 +338,8 @@ bool onPath(const char* exe) {
 TEST_F(RenderAnimation, MasksMatchView3dsceneAtTheSameWorldTime) {
   for (const char* exe : {"view3dscene", "xvfb-run", "xauth", "timeout"})
     if (!onPath(exe)) GTEST_SKIP() << exe << " is not installed (Debian: view3dscene, xvfb, xauth)";
-  const fs::path dir = fs::temp_directory_path() / ("tourgen_v3d_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const test::ScratchDir scratch("v3d");  // made here, removed with what is in it
+  const fs::path& dir = scratch.dir;
   {
     // The wrapper: testCamera() as a Viewpoint (no rotation: looking down -Z; fieldOfView
     // is the smaller angle, here the vertical one), no headlight, black sky: the emissive
@@ -386,7 +385,6 @@ TEST_F(RenderAnimation, MasksMatchView3dsceneAtTheSameWorldTime) {
       EXPECT_GE(iou(ours, theirs), 0.9) << o.name << " at t " << t << ": " << ours.count << " vs " << theirs.count << " pixels";
     }
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace
