@@ -45,8 +45,8 @@ tourgen_test(test_golden SOURCES golden/test_golden.cpp
 tourgen_test(test_render_animation SOURCES renderer/test_render_animation.cpp LIBS tourgen::renderer tourgen::video)
 tourgen_test(test_avatar SOURCES renderer/test_avatar.cpp LIBS tourgen::renderer)
 tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer tourgen::video tourgen::export Eigen3::Eigen)
-# world.movers alone (the tour and the scene; no renderer to build).
-tourgen_test(test_movers SOURCES pipeline/test_movers.cpp LIBS tourgen::movers)
+# world.movers alone and the guide's waits for them (the tour, the scene, the guide; no renderer to build).
+tourgen_test(test_movers SOURCES pipeline/test_movers.cpp pipeline/test_guide_waits.cpp LIBS tourgen::movers)
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp
   pipeline/test_audit3d_plan.cpp pipeline/test_plan_heights.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli

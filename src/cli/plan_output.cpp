@@ -49,6 +49,7 @@ void printPlanSummary(const PlanSummary& s, const std::string& out) {
   std::printf("%s -> %s/\n", s.tour_path.c_str(), out.c_str());
   std::printf("  guide        %.1f m in %.1f s through %zu stops, min clearance %.3f m (radius %.2f m), %d pivot%s\n",
               g.length_m, g.duration_s, g.stops, g.min_clearance_m, g.radius_m, g.pivots, g.pivots == 1 ? "" : "s");
+  for (const std::string& w : g.waits) std::printf("  guide        %s\n", w.c_str());
   std::printf("  camera       %s: %zu steps, %zu cells visited, cost %.1f, %d occluded steps, %d speed violations\n",
               cam.planner.c_str(), cam.steps, cam.cells_visited, cam.cost, cam.occluded_steps, cam.vmax_violations);
   for (const PlanSummary::Box& b : s.boxes)

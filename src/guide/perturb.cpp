@@ -80,6 +80,7 @@ GuidePlan perturbWalk(const GuidePlan& walk, const GuidePerturbation& q, double 
   }
   const long n = static_cast<long>(std::floor(total / dt + 1e-9));
   out.samples.clear();
+  out.sample_path_s_m.clear();  // a warped clock: the planned walk's arc lengths do not apply per sample
   out.samples.reserve(static_cast<std::size_t>(n) + 2);
   for (long k = 0; k <= n; ++k) {
     double factor = 1;

@@ -133,6 +133,7 @@ bool guideSamples(const std::string& path, const std::vector<std::vector<double>
     }
   }
   walk.samples.clear();
+  walk.sample_path_s_m.clear(), walk.waits.clear();  // a recording: no planned arc lengths or waits
   for (std::size_t k = 0; k < g.size(); ++k) {
     GuideSample s{};
     s.t_s = static_cast<double>(k) * time_step_s;

@@ -28,6 +28,12 @@ Json guideReport(const PlannedTour& t) {
                 {"pivots", plan.pivots},            {"pieces", plan.pieces.size()},
                 {"samples", plan.samples.size()},   {"stops", stops_json},
                 {"warnings", plan.warnings}};
+  // The waits for world.movers (guide_waits.h): where, when, how long and for which mover.
+  Json waits = Json::array();
+  for (const GuideWait& w : plan.waits)
+    waits.push_back({{"for", w.reason}, {"t_s", w.t_s}, {"duration_s", w.duration_s},
+                     {"at", {w.u_m, -w.v_m}}, {"path_s_m", w.path_s_m}});
+  guide["waits"] = waits;
   const GuidePerturbSpec& q = t.tour->guide.perturb;
   guide["motion"] = !t.recorded_guide.empty() ? Json{{"recorded", t.recorded_guide}}
                     : q.line ? Json{{"perturbed", {{"seed", q.seed}, {"speed", q.speed}, {"every_s", q.every_s},

@@ -9,7 +9,16 @@ PlanSummary planSummary(const PlannedTour& t) {
   PlanSummary s;
   s.tour_path = t.tour_path;
   const GuidePlan& w = t.walk;
-  s.guide = {w.length_m, w.duration_s, w.min_clearance_m, t.gp.radius_m, w.stops.size(), w.pivots, w.plan_s, w.warnings};
+  s.guide = {w.length_m, w.duration_s, w.min_clearance_m, t.gp.radius_m, w.stops.size(), w.pivots, w.plan_s, w.warnings, {}};
+  for (const GuideWait& gw : w.waits) {
+    char buf[200];
+    if (gw.duration_s > 0)
+      std::snprintf(buf, sizeof buf, "waited %.1f s for %s at (%.2f, %.2f) from t = %.1f s", gw.duration_s, gw.reason.c_str(),
+                    gw.u_m, -gw.v_m, gw.t_s);
+    else  // slowing down to a stop there was enough
+      std::snprintf(buf, sizeof buf, "stopped for %s at (%.2f, %.2f) at t = %.1f s", gw.reason.c_str(), gw.u_m, -gw.v_m, gw.t_s);
+    s.guide.waits.push_back(buf);
+  }
   const CameraPlan& c = t.camera_as_executed;
   s.camera.planner = t.planner;
   s.camera.receding = c.kind == PlannerKind::Receding;

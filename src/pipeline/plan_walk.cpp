@@ -8,6 +8,7 @@
 #include "tourgen/base/stage_timer.h"
 #include "tourgen/base/units.h"
 #include "tourgen/guide/perturb.h"
+#include "tourgen/pipeline/guide_waits.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/plan_csv.h"
 #include "tourgen/pipeline/tour_setup.h"
@@ -86,7 +87,20 @@ void warnWhatMovesIsNotPlanned(PlannedTour& t) {
   if (!tour.world.movers.empty())
     t.diag.warning(tour.file, tour.world.line,
                    "world.movers (" + std::to_string(tour.world.movers.size()) +
-                       ") are drawn in the frames; the guide and camera are not planned around them yet");
+                       ") are drawn in the frames and the guide waits for them; the camera is not planned around them yet");
+}
+
+/// world.movers: the planned walk gains the waits that keep every mover clear of the guide
+/// (guide_waits.h); Infeasible at the mover's line when none do.
+PipelineStatus waitForMovers(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  if (tour.world.movers.empty()) return PipelineStatus::Ok;
+  const WaitOutcome w = planMoverWaits(t.walk, t.gp, tour.world.movers, tour.world.time_offset_s);
+  if (!w.ok) {
+    t.diag.error(tour.file, tour.world.movers[static_cast<std::size_t>(w.conflict.mover)].line, w.message);
+    return PipelineStatus::Infeasible;
+  }
+  return PipelineStatus::Ok;
 }
 
 /// Loads and slices the tour's model into t.scene and t.layout (stages "load" and
@@ -279,6 +293,7 @@ PipelineStatus planWalk(PlannedTour& t) {
   const GuidePerturbSpec& q = tour.guide.perturb;
   if (q.detour)
     if (const PipelineStatus detoured = detourWalk(t, stops, map); detoured != PipelineStatus::Ok) return detoured;
+  if (const PipelineStatus waited = waitForMovers(t); waited != PipelineStatus::Ok) return waited;
   if (!t.recorded_guide.empty()) {
     if (q.line) {
       t.diag.error(tour.file, q.line, "guide.perturb and --guide both give the guide's motion; use one of them");
@@ -291,6 +306,10 @@ PipelineStatus planWalk(PlannedTour& t) {
   t.stage_times.add("guide", t.walk.plan_s);  // the walk's search, as planGuide timed it
   // Obstacles that appear (online.edits): the guide re-plans round each from where it is.
   if (const PipelineStatus edited = applyWorldEdits(t); edited != PipelineStatus::Ok) return edited;
+  if (!tour.world.movers.empty() && t.walk.sample_path_s_m.size() != t.walk.samples.size())
+    t.diag.warning(tour.file, tour.world.line,
+                   "the guide's waits for world.movers are planned on the planned walk; this walk (recorded, perturbed or "
+                   "re-planned round online.edits) is not that walk, so report.json's movers say how close they came");
   t.target = targetOf(t.walk);
   t.op = observerParamsOf(tour);
   return PipelineStatus::Ok;

@@ -29,6 +29,7 @@ bool writeOutputFile(const std::string& path, std::string_view bytes, Diagnostic
 
 void useEarlierPlan(GuidePlan& walk, CameraPlan& cam, PlannedTour& t, RenderSettings& rs) {
   t.walk.samples = std::move(walk.samples);
+  t.walk.sample_path_s_m.clear(), t.walk.waits.clear();
   t.walk.duration_s = walk.duration_s;
   t.camera_as_executed.steps = std::move(cam.steps);
   rs.keep_given_poses = true;

@@ -154,6 +154,7 @@ PipelineStatus applyWorldEdits(PlannedTour& t) {
       // The walk up to the step, then the new one (its first sample is the guide there).
       GuidePlan out = now;
       out.samples.resize(static_cast<std::size_t>(b.step));
+      out.sample_path_s_m.clear(), out.waits.clear();  // a walk re-planned round the box
       for (GuideSample s : np.samples) {
         s.t_s += t_at;
         out.samples.push_back(s);

@@ -67,24 +67,33 @@ TEST_F(CliPlan, WritesTheGuideCsvReportAndMap) {
   EXPECT_EQ(rows, static_cast<long>(std::lround(report["guide"]["duration_s"].get<double>() / 0.1)) + 1);
 }
 
-TEST_F(CliPlan, AMoverIsSaidNotPlannedAroundAndItsClosestApproachIsReported) {
-  // A cylinder (radius 0.4 m) loops back and forth across the rooms at z = 5, 1 m/s.
+TEST_F(CliPlan, TheGuideWaitsForAMoverCrossingItsWayAndItsClosestApproachIsReported) {
+  // A cylinder (radius 0.4 m) loops back and forth across the rooms at z = 5, 0.5 m/s, timed
+  // (world time = tour time + 4) to be where the guide's walk to (8, 8) crosses z = 5.
   const fs::path out = dir_ / "movers";
   std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
-  std::ofstream(t, std::ios::app) << "world:\n  time_offset: 1.5\n  movers:\n"
-                                     "    - {label: Cart, shape: {cylinder: [0.4, 1.0]}, path: [[1, 5], [9, 5]], speed: 1, loop: true}\n";
+  std::ofstream(t, std::ios::app) << "world:\n  time_offset: 4\n  movers:\n"
+                                     "    - {label: Cart, shape: {cylinder: [0.4, 1.0]}, path: [[1, 5], [9, 5]], speed: 0.5, loop: true}\n";
   const auto r = runTourgen({"plan", t, "--out", out.string()});
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE((r.out + r.err).find("world.movers (1) are drawn in the frames; the guide and camera are not planned around"),
-            std::string::npos) << r.out << r.err;
+  EXPECT_NE((r.out + r.err).find("world.movers (1) are drawn in the frames and the guide waits for them"), std::string::npos)
+      << r.out << r.err;
+  EXPECT_NE(r.out.find("  guide        waited "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" s for Cart at ("), std::string::npos) << r.out;
   const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  ASSERT_EQ(report["guide"]["waits"].size(), 1u) << report["guide"].dump();
+  const auto& wait = report["guide"]["waits"][0];
+  EXPECT_EQ(wait["for"], "Cart");
+  EXPECT_GT(wait["duration_s"].get<double>(), 0);
+  // It waits south of the cart's lane (z = 5), out of its way: 0.4 + 0.3 + 0.1 m from the line.
+  EXPECT_LE(wait["at"][1].get<double>(), 5 - 0.8 + 1e-9);
   ASSERT_EQ(report["movers"].size(), 1u);
   const auto& g = report["movers"][0]["closest_to_guide"];
   EXPECT_EQ(report["movers"][0]["label"], "Cart");
-  // The test's own look: the cart's centre at world time t (tour time + 1.5) on its loop of
-  // 16 m (x from 1 to 9 and back), the guide's rows of guide.csv, the radii 0.4 and 0.3.
+  // The test's own look: the cart's centre at world time t (tour time + 4) on its loop of
+  // 16 m at 0.5 m/s (x from 1 to 9 and back), the guide's rows of guide.csv, the radii 0.4 and 0.3.
   const auto cart_x = [](double world_t) {
-    const double s = std::fmod(world_t, 16.0);
+    const double s = std::fmod(0.5 * world_t, 16.0);
     return s < 8 ? 1 + s : 9 - (s - 8);
   };
   std::istringstream rows(slurp(out / "guide.csv"));
@@ -95,16 +104,32 @@ TEST_F(CliPlan, AMoverIsSaidNotPlannedAroundAndItsClosestApproachIsReported) {
   while (std::getline(rows, line)) {
     double tt, x, y, z, h;
     ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &tt, &x, &y, &z, &h), 5) << line;
-    least = std::min(least, std::max(0.0, std::hypot(x - cart_x(tt + 1.5), z - 5) - 0.4) - 0.3);
+    least = std::min(least, std::max(0.0, std::hypot(x - cart_x(tt + 4), z - 5) - 0.4) - 0.3);
     if (!first) max_step_m = std::max(max_step_m, std::hypot(x - px, z - pz));
     px = x, pz = z, first = false;
   }
   const double reported = g["clearance_m"].get<double>();
   EXPECT_LE(reported, least + 1e-9) << "it checks every row and more between them";
-  // Between rows the guide moves at most max_step_m and the cart 0.1 m (a 0.1 s step).
-  EXPECT_GE(reported, least - (max_step_m + 0.1)) << least;
+  // Between rows the guide moves at most max_step_m and the cart 0.05 m (a 0.1 s step).
+  EXPECT_GE(reported, least - (max_step_m + 0.05)) << least;
+  // Kept clear: 0.1 m beyond its radius at every row (guide.csv's 4 decimals aside), and
+  // between rows to within the check's bound.
+  EXPECT_GE(least, 0.1 - 1e-4);
+  EXPECT_GE(reported, 0.1 - g["within_m"].get<double>());
   EXPECT_LE(g["within_m"].get<double>(), 0.02 + 1e-12);
   EXPECT_TRUE(report["movers"][0].contains("closest_to_camera"));
+}
+
+TEST_F(CliPlan, AMoverThatStopsInTheGuidesWayIsInfeasibleAtItsLineWithWhereAndWhen) {
+  // A once-mover that drives to (7, 5.4), on the guide's walk to (8, 8), and stays there.
+  std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "world:\n  movers:\n"
+                                     "    - {label: Cart, shape: {cylinder: [0.4, 1.0]}, path: [[1, 5.4], [7, 5.4]], speed: 2}\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "parked").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find(t + ":8: error: the guide cannot keep clear of mover Cart: at t = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("move the mover's path or start, or the stops"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "parked"));
 }
 
 TEST_F(CliPlan, InfeasibleStopsExitThreeNamingTheStopAndANearFreePoint) {

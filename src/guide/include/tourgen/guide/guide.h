@@ -44,6 +44,19 @@ struct GuideSample {
   double t_s, u_m, v_m, heading_rad, speed_mps;
 };
 
+/// A wait on the way (for a mover crossing the path): the guide comes to rest at arc length
+/// path_s_m along its whole path (from the start, over every leg), holds there duration_s,
+/// then goes on; slowing down and speeding up keep the acceleration limit, as at a stop. A wait
+/// at a stop's arc length holds after that stop's dwell, before the next leg.
+struct GuideWait {
+  double path_s_m = 0;
+  double duration_s = 0;
+  std::string reason;  ///< what it waits for (a mover's label), for the report and map
+  // Filled by the timing (timeParameterise / retimeGuide):
+  double t_s = 0;             ///< when the guide comes to rest there
+  double u_m = 0, v_m = 0;    ///< where
+};
+
 /// Why a walk could not be planned. StartTooNarrow: the start is free, but no point the
 /// guide's disk fits in lies within reach of it in a straight line (a pocket narrower
 /// than the guide); NoRoom: no point of the walk layout fits the guide's disk at all;
@@ -68,6 +81,9 @@ struct GuidePlan {
   double start_u_m = 0, start_v_m = 0;        ///< the start as planned (moved if need be)
   std::vector<PathPiece> pieces;
   std::vector<GuideSample> samples;           ///< every time_step from 0 to the end
+  std::vector<double> sample_path_s_m;        ///< per sample: arc length walked so far [m]
+  std::vector<GuideWait> waits;               ///< in path order; honoured by the timing
+  double start_heading_rad = 0;               ///< as planned, for retimeGuide
   std::vector<double> arrival_s, departure_s; ///< per stop
   double length_m = 0, duration_s = 0;
   double min_clearance_m = 0;                 ///< audited on the path
@@ -78,6 +94,13 @@ struct GuidePlan {
 /// Plans the walk from the start pose through the stops in order.
 GuidePlan planGuide(const OccupancyGrid& walk, const GuideParams& params, double start_u_m, double start_v_m,
                     double start_heading_rad, const std::vector<GuideStop>& stops);
+
+/// plan re-timed with plan.waits (sorted by path_s_m, each >= 0 and finite, durations >= 0;
+/// their t_s, u_m, v_m filled): the same path, samples, arrival and departure times and
+/// duration as planGuide's timing would give with those waits. A wait past the path's end
+/// holds at the end. Status TooLong (too_long says why, nothing sampled) when the waits make
+/// the walk longer than a plan takes.
+void retimeGuide(GuidePlan& plan, const GuideParams& params);
 
 /// The pose at arc length s along a piece.
 void pieceAt(const PathPiece& p, double s, double& u, double& v, double& heading);

@@ -19,6 +19,8 @@ struct PlanSummary {
     int pivots = 0;
     double plan_s = 0;                  ///< the guide planner's own time
     std::vector<std::string> warnings;  ///< the walk's own (GuidePlan::warnings)
+    /// One line a wait for world.movers: "waited 4.2 s for AGV_1 at (12.00, -3.50) from t = 30.1 s".
+    std::vector<std::string> waits;
   } guide;
   struct Camera {
     std::string planner;
