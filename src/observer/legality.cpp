@@ -241,6 +241,7 @@ bool Legality::bodyFreeAt(const uint64_t levels[2], bool on_grid, int h) const {
 }
 
 bool Legality::sightAt(int k, int i, int j, int h, std::size_t* exact_tests) const {
+  if (!moversAllow(k, i, j, h, false, true)) return false;
   ++*exact_tests;
   const std::size_t q = static_cast<std::size_t>(k) * ct_.n_alpha + j;
   if (sweep_rays_) prepare(k, j, j);
@@ -264,7 +265,7 @@ bool Legality::bodyAt(int k, int i, int j, int h) const {
   // Nothing occupied near the cell at the body's levels (a square reach of whole cells
   // covers the radius from any point of it) and the disk well inside the grid: free without
   // gathering the disk's own cells; otherwise bodyFree's answer, from those cells.
-  if (body_range_[h] == HeightRange::Blocked) return false;
+  if (body_range_[h] == HeightRange::Blocked || !moversAllow(k, i, j, h, true, false)) return false;
   const double R = move_radius_m_;
   const bool away_from_edge = u - R > g.origin_u_m && u + R < g.origin_u_m + g.width * g.cell_m &&
                               v - R > g.origin_v_m && v + R < g.origin_v_m + g.height * g.cell_m;
@@ -303,14 +304,52 @@ void Legality::decideRays(int k, int j0, int j1) const {
   }
 }
 
-bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) const {
+bool segmentHitsMovingDisk(double u0, double v0, double y0, double u1, double v1, double y1, const MovingDisk& d) {
+  // |P(s) − D|² < R² on s in [0, 1], P(s) = P0 + s (P1 − P0): a quadratic's interval; the
+  // height is linear in s, so its least value there is at one end of the interval.
+  const double du = u1 - u0, dv = v1 - v0, cu = u0 - d.u_m, cv = v0 - d.v_m;
+  const double a = du * du + dv * dv, b = 2 * (cu * du + cv * dv), c = cu * cu + cv * cv - d.radius_m * d.radius_m;
+  double s0 = 0, s1 = 1;
+  if (a < 1e-18) {
+    if (c >= 0) return false;
+  } else {
+    const double disc = b * b - 4 * a * c;
+    if (disc <= 0) return false;
+    const double root = std::sqrt(disc);
+    s0 = std::max(0.0, (-b - root) / (2 * a)), s1 = std::min(1.0, (-b + root) / (2 * a));
+    if (s0 > s1) return false;
+  }
+  return std::min(y0 + s0 * (y1 - y0), y0 + s1 * (y1 - y0)) < d.top_m;
+}
+
+bool Legality::moversAllow(int k, int i, int j, int h, bool body, bool sight) const {
+  const MovingObstacles* m = s_.movers();
+  if (!m || k < 0 || k >= m->steps()) return true;
   double u, v;
   observerAt(k, i, j, u, v);
-  if (profiles_) {
-    // In 3D: the body at its level, then the lines of sight to the guide's chest and head
-    // along the (k, j) ray's profile (each a walk of the cells it crosses).
-    return bodyAt(k, i, j, h) && sightAt(k, i, j, h, exact_tests);
+  const double y = ct_.hOf(h), r = s_.cameraRadius();
+  const double grown = r + 0.5 * ct_.p.v_max_mps * ct_.p.dt_s;
+  const TargetState& t = target_[k];
+  for (std::size_t q = m->first[static_cast<std::size_t>(k)]; q < m->first[static_cast<std::size_t>(k) + 1]; ++q) {
+    const MovingDisk& d = m->disks[q];
+    if (body && y - r < d.top_m && std::hypot(u - d.u_m, v - d.v_m) < d.radius_m + grown) return false;
+    if (sight && (segmentHitsMovingDisk(u, v, y, t.u_m, t.v_m, s_.chestHeight(), d) ||
+                  segmentHitsMovingDisk(u, v, y, t.u_m, t.v_m, s_.headHeight(), d)))
+      return false;
   }
+  return true;
+}
+
+bool Legality::evaluate(int k, int i, int j, std::size_t* exact_tests, int h) const {
+  // In 3D: the body at its level, then the lines of sight to the guide's chest and head
+  // along the (k, j) ray's profile (each a walk of the cells it crosses); both see the movers.
+  if (profiles_) return bodyAt(k, i, j, h) && sightAt(k, i, j, h, exact_tests);
+  return evaluateStatic(k, i, j, exact_tests) && moversAllow(k, i, j, h, true, true);
+}
+
+bool Legality::evaluateStatic(int k, int i, int j, std::size_t* exact_tests) const {
+  double u, v;
+  observerAt(k, i, j, u, v);
   const OccupancyGrid& g = s_.grid();
   const double fu = (u - g.origin_u_m) * inv_cell_, fv = (v - g.origin_v_m) * inv_cell_;
   if (!(fu >= 0 && fv >= 0 && fu < g.width && fv < g.height)) return false;

@@ -458,8 +458,10 @@ struct SliceBodies {
   SliceBodies(const Legality& l, const CTSpace& ct)
       : legality(&l), n_alpha(ct.n_alpha), levels(2 * static_cast<std::size_t>(ct.n_l) * ct.n_alpha),
         on_grid(static_cast<std::size_t>(ct.n_l) * ct.n_alpha) {}
+  int k = 0;  ///< the slice filled
   /// Slice k's distances [i0, i1) and angles [j0, j1].
-  void fill(int k, int i0, int i1, int j0, int j1) {
+  void fill(int k_fill, int i0, int i1, int j0, int j1) {
+    k = k_fill;
     for (int i = i0; i < i1; ++i)
       for (int j = j0; j <= j1; ++j) {
         const std::size_t n = static_cast<std::size_t>(i) * n_alpha + j;
@@ -468,7 +470,7 @@ struct SliceBodies {
   }
   bool free(int i, int j, int h) const {
     const std::size_t n = static_cast<std::size_t>(i) * n_alpha + j;
-    return legality->bodyFreeAt(&levels[2 * n], on_grid[n] != 0, h);
+    return legality->bodyFreeAt(&levels[2 * n], on_grid[n] != 0, h) && legality->moversAllow(k, i, j, h, true, false);
   }
 };
 

@@ -4,7 +4,7 @@
 find_package(nlohmann_json REQUIRED)
 add_library(tourgen_pipeline pipeline.cpp plan_walk.cpp plan_camera.cpp plan_files.cpp plan_report.cpp plan_summary.cpp tour_setup.cpp plan_csv.cpp
                              command_steps.cpp frame_poses.cpp render_frames.cpp online_run.cpp world_edits.cpp live_tour.cpp
-                             encode_frames.cpp model_summary.cpp slice_model.cpp run_tour.cpp audit3d_plan.cpp)
+                             encode_frames.cpp model_summary.cpp slice_model.cpp run_tour.cpp audit3d_plan.cpp camera_movers.cpp)
 add_library(tourgen::pipeline ALIAS tourgen_pipeline)
 # world.movers (movers.h) and the guide's waits for them (guide_waits.h): the tour, the scene
 # and the guide only, so their tests need no renderer.

@@ -10,7 +10,10 @@
 #include "tourgen/base/units.h"
 #include "tourgen/layout/audit.h"
 #include "tourgen/observer/receding.h"
+#include "tourgen/pipeline/audit3d_plan.h"
+#include "tourgen/pipeline/camera_movers.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/movers.h"
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/tour_setup.h"
@@ -286,13 +289,25 @@ PipelineStatus checkFound(PlannedTour& t) {
       turning = tb;
     }
   }
+  // A mover near the guide then is likely the cause: name the nearest.
+  std::string mover;
+  double nearest = 1e300;
+  for (const MoverSpec& m : tour.world.movers) {
+    const double d = moverFootprintDistance(m, k * op.dt_s + tour.world.time_offset_s, target[k].u_m, -target[k].v_m);
+    if (d < nearest && d < op.l_max_m) {
+      nearest = d;
+      char mb[200];
+      std::snprintf(mb, sizeof mb, " (world.movers: %s is %.1f m from the guide then)", quoteUserText(m.label).c_str(), d);
+      mover = mb;
+    }
+  }
   std::snprintf(buf, sizeof buf,
-                "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s%s, no camera "
+                "no camera path keeps the guide in view (%s): from t = %.1f s, with the guide at %s%s%s%s, no camera "
                 "position %.1f-%.1f m away within the speed limit of %.1f m/s sees it; widen camera.distance, "
-                "raise camera.v_max or move the stop",
+                "raise camera.v_max or move the stop%s",
                 t.planner.c_str(), k * op.dt_s, xzText(target[k].u_m, target[k].v_m).c_str(),
-                nearObject(*t.layout, target[k].u_m, target[k].v_m).c_str(), turning.c_str(), op.l_min_m, op.l_max_m,
-                op.v_max_mps);
+                nearObject(*t.layout, target[k].u_m, target[k].v_m).c_str(), turning.c_str(), mover.c_str(), op.l_min_m,
+                op.l_max_m, op.v_max_mps, mover.empty() ? "" : ", or the mover's path or start");
   t.diag.error(tour.file, 0, buf);
   return PipelineStatus::Infeasible;
 }
@@ -367,7 +382,11 @@ void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sigh
   const ObserverParams& op = t.op;
   t.smoothed = false;
   const bool levels = t.tour->camera.height_levels;
-  if (req.smoothing && t.tour->camera.smoothing && !may_lose_sight && t.edits.empty() && !cam.occluded_steps &&
+  const bool movers = !t.tour->world.movers.empty();  // the smoother's checks do not see them
+  if (req.smoothing && t.tour->camera.smoothing && movers)
+    t.diag.warning(t.tour->file, t.tour->world.line,
+                   "camera.smoothing is not applied with world.movers: its checks between the steps do not see them");
+  if (req.smoothing && t.tour->camera.smoothing && !may_lose_sight && t.edits.empty() && !movers && !cam.occluded_steps &&
       !cam.vmax_violations) {
     t.camera_before_smoothing = cam;
     const SmoothingParams sp = smoothingParamsOf(*t.tour, req.frames_per_s);  // frames checked like steps
@@ -390,6 +409,55 @@ void smoothAndAim(const PipelineOptions& req, PlannedTour& t, bool may_lose_sigh
   t.motion = cameraMotion(cam.steps, target, op.dt_s);
   if (!t.smoothed) t.motion_before_smoothing = t.motion;
   if (!t.online_mode.empty()) viewAngles(t.camera_as_planned, target, op, max_beta, framing, false);
+}
+
+/// The executed camera against world.movers, exactly at its steps (camera_movers.h): the
+/// planners' disks hold the movers, so a step that fails is a bug of ours (Internal).
+PipelineStatus auditMovers(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  t.mover_audit = {};
+  if (tour.world.movers.empty()) return PipelineStatus::Ok;
+  const Audit3dParams a = audit3dParamsOf(t);
+  t.mover_audit = auditCameraAgainstMovers(tour.world.movers, t.target, t.camera_as_executed.steps, t.op.dt_s,
+                                           tour.world.time_offset_s, t.op.camera_radius_m, t.op.h_min_m, a.chest_m, a.head_m);
+  const MoverCameraAudit& m = t.mover_audit;
+  if (m.body_steps == 0 && m.sight_steps == 0) return PipelineStatus::Ok;
+  char buf[300];
+  std::snprintf(buf, sizeof buf,
+                "internal error: the %s camera failed its audit against world.movers (%d steps in a mover, %d with a "
+                "mover in the line of sight; the first at t = %.1f s, %s)",
+                t.planner.c_str(), m.body_steps, m.sight_steps, m.first_step * t.op.dt_s, m.first_mover.c_str());
+  t.diag.error(tour.file, tour.world.line, buf);
+  return PipelineStatus::Internal;
+}
+
+/// world.movers for the camera's search: the planners that see them (best-first, optimal and
+/// the on-line executor: SightIndex::setMovers) get their disks per step; the others, and
+/// movers with online.edits, are refused (BadInput at world).
+PipelineStatus prepareCameraMovers(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  t.moving = {};
+  if (tour.world.movers.empty()) return PipelineStatus::Ok;
+  if (t.planner == "reactive" || t.planner == "receding") {
+    t.diag.error(tour.file, tour.world.line,
+                 "world.movers: the " + t.planner + " camera does not see them yet; use planner best-first or optimal");
+    return PipelineStatus::BadInput;
+  }
+  if (!t.edits.empty()) {
+    t.diag.error(tour.file, tour.world.line,
+                 "world.movers and online.edits are not planned together yet; give one or the other");
+    return PipelineStatus::BadInput;
+  }
+  const Audit3dParams a = audit3dParamsOf(t);
+  if (!t.sight->columns()) t.sight->setColumns(nullptr, a.chest_m, a.head_m);  // the lines of sight's two points
+  const double reach = t.op.l_max_m + t.op.camera_radius_m + 0.5 * t.op.v_max_mps * t.op.dt_s;
+  std::string why;
+  if (!movingObstaclesOf(tour.world.movers, t.target, t.op.dt_s, tour.world.time_offset_s, reach, t.moving, why)) {
+    t.diag.error(tour.file, tour.world.line, "world.movers: " + why);
+    return PipelineStatus::BadInput;
+  }
+  t.sight->setMovers(&t.moving);
+  return PipelineStatus::Ok;
 }
 
 /// After the search (stage "checks"): its failures, its audits, the on-line commands, the
@@ -422,6 +490,7 @@ PipelineStatus checkAndFinish(const PipelineOptions& req, PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   smoothAndAim(req, t, may_lose_sight, max_beta, framing);
+  if (const PipelineStatus m = auditMovers(t); m != PipelineStatus::Ok) return m;
   if (!may_lose_sight && (cam.occluded_steps || cam.vmax_violations)) {
     std::snprintf(buf, sizeof buf, "internal error: the %s plan failed its audit (%d occluded steps, %d speed violations)",
                   t.planner.c_str(), cam.occluded_steps, cam.vmax_violations);
@@ -499,6 +568,7 @@ PipelineStatus planCameraOf(const PipelineOptions& req, PlannedTour& t) {
     if (const PipelineStatus built = buildSight3d(t); built != PipelineStatus::Ok) return built;
   }
   indexLayoutsAfterEdits(t);
+  if (const PipelineStatus m = prepareCameraMovers(t); m != PipelineStatus::Ok) return m;
   if (const PipelineStatus searched = searchCamera(req, t); searched != PipelineStatus::Ok) return searched;
   if (const PipelineStatus finished = checkAndFinish(req, t); finished != PipelineStatus::Ok) return finished;
   const ScopedStageTimer timer(t.stage_times, "checks");

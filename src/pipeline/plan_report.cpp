@@ -185,8 +185,9 @@ Json mapTilesReport(const PlannedTour& t) {
 }  // namespace
 
 /// world.movers: each one's closest approach to the guide and to the camera over the tour (world
-/// time = tour time + world.time_offset), the guide's and camera's radii counted; a negative
-/// clearance is an overlap (the plans do not avoid movers yet).
+/// time = tour time + world.time_offset), the guide's and camera's radii counted, on the floor
+/// plan (a negative clearance is an overlap there; the camera passes over a mover lower than its
+/// body, which `under_camera` says); and the camera's exact audit against them at its steps.
 Json moversReport(const PlannedTour& t) {
   Json out = Json::array();
   const double offset_s = t.tour->world.time_offset_s, dt_s = t.op.dt_s;
@@ -201,7 +202,11 @@ Json moversReport(const PlannedTour& t) {
   for (const MoverSpec& m : t.tour->world.movers)
     out.push_back({{"label", m.label},
                    {"closest_to_guide", approach(closestApproach(m, guide, t.gp.radius_m))},
-                   {"closest_to_camera", approach(closestApproach(m, camera, t.op.camera_radius_m))}});
+                   {"closest_to_camera", approach(closestApproach(m, camera, t.op.camera_radius_m))},
+                   {"under_camera", m.size_m[1] <= t.op.h_min_m - t.op.camera_radius_m},
+                   {"camera_steps_in_it_or_sight_cut", t.mover_audit.first_mover == m.label
+                                                           ? t.mover_audit.body_steps + t.mover_audit.sight_steps
+                                                           : 0}});
   return out;
 }
 

@@ -84,10 +84,6 @@ void warnWhatMovesIsNotPlanned(PlannedTour& t) {
                        " moving objects) is drawn at each frame's world time; the guide and camera are planned with those "
                        "parts where they are at rest");
   }
-  if (!tour.world.movers.empty())
-    t.diag.warning(tour.file, tour.world.line,
-                   "world.movers (" + std::to_string(tour.world.movers.size()) +
-                       ") are drawn in the frames and the guide waits for them; the camera is not planned around them yet");
 }
 
 /// world.movers: the planned walk gains the waits that keep every mover clear of the guide

@@ -76,8 +76,6 @@ TEST_F(CliPlan, TheGuideWaitsForAMoverCrossingItsWayAndItsClosestApproachIsRepor
                                      "    - {label: Cart, shape: {cylinder: [0.4, 1.0]}, path: [[1, 5], [9, 5]], speed: 0.5, loop: true}\n";
   const auto r = runTourgen({"plan", t, "--out", out.string()});
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE((r.out + r.err).find("world.movers (1) are drawn in the frames and the guide waits for them"), std::string::npos)
-      << r.out << r.err;
   EXPECT_NE(r.out.find("  guide        waited "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" s for Cart at ("), std::string::npos) << r.out;
   const auto report = nlohmann::json::parse(slurp(out / "report.json"));
@@ -118,6 +116,77 @@ TEST_F(CliPlan, TheGuideWaitsForAMoverCrossingItsWayAndItsClosestApproachIsRepor
   EXPECT_GE(reported, 0.1 - g["within_m"].get<double>());
   EXPECT_LE(g["within_m"].get<double>(), 0.02 + 1e-12);
   EXPECT_TRUE(report["movers"][0].contains("closest_to_camera"));
+}
+
+/// The test's own look at a plan folder against a box mover looping x 1..9 and back along z = 5
+/// at 0.5 m/s (its centre's x at world time t), 2 m long, 2.5 m high, 1 m wide: the steps whose
+/// camera (camera.csv) has a mover between it and the guide's chest (1.3 m) or head (1.75 m)
+/// (guide.csv; the segments sampled at 1,000 points) and the steps whose camera disk (0.2 m)
+/// overlaps it.
+std::pair<int, int> truckCuts(const fs::path& out, double time_offset_s) {
+  const auto rows = [](const std::string& text) {
+    std::vector<std::vector<double>> v;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::istringstream f(line);
+      std::string cell;
+      while (std::getline(f, cell, ',')) row.push_back(std::stod(cell));
+      v.push_back(row);
+    }
+    return v;
+  };
+  const auto cam = rows(slurp(out / "camera.csv")), guide = rows(slurp(out / "guide.csv"));
+  EXPECT_EQ(cam.size(), guide.size());
+  int cut = 0, inside = 0;
+  for (std::size_t k = 0; k < cam.size() && k < guide.size(); ++k) {
+    const double s = std::fmod(0.5 * (cam[k][0] + time_offset_s), 16.0), X = s < 8 ? 1 + s : 9 - (s - 8);
+    const double x0 = cam[k][1], y0 = cam[k][2], z0 = cam[k][3];
+    bool hit = false;
+    for (const double gy : {1.3, 1.75})
+      for (int i = 0; i <= 1000 && !hit; ++i) {
+        const double f = i / 1000.0;
+        const double x = x0 + f * (guide[k][1] - x0), z = z0 + f * (guide[k][3] - z0), y = y0 + f * (gy - y0);
+        hit = std::fabs(x - X) <= 1 && std::fabs(z - 5) <= 0.5 && y <= 2.5;
+      }
+    cut += hit;
+    const double dx = std::max(0.0, std::fabs(x0 - X) - 1), dz = std::max(0.0, std::fabs(z0 - 5) - 0.5);
+    inside += std::hypot(dx, dz) < 0.2;
+  }
+  return {cut, inside};
+}
+
+TEST_F(CliPlan, TheCameraKeepsClearOfATallMoverAndSeesPastIt) {
+  const std::string still = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::string moving = tour("    - {position: [8, 8], dwell: 1}\n");
+  std::ofstream(moving, std::ios::app)
+      << "world:\n  time_offset: 9\n  movers:\n"
+         "    - {label: Truck, shape: {box: [2, 2.5, 1]}, path: [[1, 5], [9, 5]], speed: 0.5, loop: true}\n";
+  // Planned without the truck, the camera has it in the way: the scene bites.
+  auto r = runTourgen({"plan", still, "--out", (dir_ / "still").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto [cut_still, in_still] = truckCuts(dir_ / "still", 9);
+  EXPECT_GT(cut_still + in_still, 0);
+  // Planned with it (both planners): never in it, never behind it.
+  for (const char* planner : {"best-first", "optimal"}) {
+    SCOPED_TRACE(planner);
+    const fs::path out = dir_ / (std::string("moving-") + planner);
+    r = runTourgen({"plan", moving, "--planner", planner, "--out", out.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE((r.out + r.err).find("camera.smoothing is not applied with world.movers"), std::string::npos) << r.out << r.err;
+    const auto [cut, inside] = truckCuts(out, 9);
+    EXPECT_EQ(cut, 0);
+    EXPECT_EQ(inside, 0);
+    const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+    EXPECT_EQ(report["movers"][0]["camera_steps_in_it_or_sight_cut"], 0);
+    EXPECT_EQ(report["movers"][0]["under_camera"], false);
+  }
+  // The receding camera does not see movers yet: said, exit 2.
+  r = runTourgen({"plan", moving, "--planner", "receding", "--out", (dir_ / "receding").string()});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("world.movers: the receding camera does not see them yet"), std::string::npos) << r.err;
 }
 
 TEST_F(CliPlan, AMoverThatStopsInTheGuidesWayIsInfeasibleAtItsLineWithWhereAndWhen) {

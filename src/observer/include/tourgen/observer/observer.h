@@ -116,6 +116,27 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p);
 /// The largest CT'' the planners take (best-first packs an index into 32 bits).
 constexpr std::size_t kMaxCTCells = (std::size_t{1} << 32) - 1;
 
+/// Obstacles that move (the tour's world.movers) as the camera planners see them, per time step
+/// k (CT''s slice k): upright disks in the map frame standing on the floor up to top_m above it.
+/// Each holds its mover's footprint at step k's time, grown by how far the mover goes in half a
+/// step (radius_m: the footprint's circumscribed radius plus speed · dt / 2), so it holds the
+/// mover over [t_k − dt/2, t_k + dt/2]. The guarantee Legality builds on it (moversAllow): a
+/// camera whose disk, grown by v_max · dt / 2, misses every disk of each step it stands at
+/// misses the movers at every time between the steps too, moving straight at <= v_max; the
+/// lines of sight are decided at the steps' times.
+struct MovingDisk {
+  double u_m = 0, v_m = 0, radius_m = 0, top_m = 0;
+};
+struct MovingObstacles {
+  std::vector<std::size_t> first;  ///< step k's disks: disks[first[k] .. first[k + 1]); steps + 1 entries
+  std::vector<MovingDisk> disks;
+  int steps() const { return first.empty() ? 0 : static_cast<int>(first.size()) - 1; }
+};
+
+/// Whether the segment from (u0, v0) at height y0 to (u1, v1) at y1 (above the floor) passes
+/// through the upright disk d below its top: exact.
+bool segmentHitsMovingDisk(double u0, double v0, double y0, double u1, double v1, double y1, const MovingDisk& d);
+
 /// What the planners ask of the sight layout, built once per layout and camera radius:
 /// per cell, whether the camera's disk is certainly free, certainly not, or needs the
 /// exact test (from the distance transform, the map's edge counted as a wall, which is not
@@ -168,6 +189,12 @@ class SightIndex {
   /// the planners' quick body test: Legality::bodyAt).
   const std::vector<uint64_t>& nearLevels(int reach) const;
 
+  /// The movers every Legality made on this index sees (not owned, must outlive the plans;
+  /// indexed by the plan's own steps, so only planners whose step k is the tour's step k take
+  /// them: best-first, optimal and the on-line executor). nullptr: none.
+  void setMovers(const MovingObstacles* movers) { movers_ = movers; }
+  const MovingObstacles* movers() const { return movers_; }
+
  private:
   const OccupancyGrid& g_;
   double r_;
@@ -179,6 +206,7 @@ class SightIndex {
   double chest_m_ = 1.3, head_m_ = 1.7;
   mutable std::mutex near_mutex_;
   mutable std::map<int, std::vector<uint64_t>> near_levels_;  // by reach
+  const MovingObstacles* movers_ = nullptr;
 };
 
 /// Legality of CT'' cells (exact: camera disk against the blocked cells' squares; line
@@ -223,6 +251,12 @@ class Legality {
   bool bodyFreeAt(const uint64_t levels[2], bool on_grid, int h) const;
   /// The lines of sight of evaluate alone (to the guide's chest and head), with height columns.
   bool sightAt(int k, int i, int j, int h, std::size_t* exact_tests) const;
+  /// The movers (SightIndex::movers) at step k leave cell (i, j) at level h legal: the camera's
+  /// disk grown by v_max · dt / 2 (its body from h − r to h + r) misses every moving disk of
+  /// step k, and its lines of sight at height h to the guide's chest and head pass no moving
+  /// disk below its top (segmentHitsMovingDisk). True without movers, or past their steps.
+  /// evaluate, bodyAt and sightAt include it.
+  bool moversAllow(int k, int i, int j, int h, bool body, bool sight) const;
   bool legal(int k, int i, int j, int h = 0) const {
     std::size_t exact = 0;
     return evaluate(k, i, j, &exact, h);
@@ -251,6 +285,7 @@ class Legality {
   // first needed (sight_profiles.h).
   std::unique_ptr<SightProfiles> profiles_;
   void buildBodyMasks();
+  bool evaluateStatic(int k, int i, int j, std::size_t* exact_tests) const;  // 2D: the layout alone
   double move_radius_m_ = 0;
   // prepare's answers: per (step, alpha) `mask_words_` words of row bits, and whether made.
   mutable std::vector<uint64_t> sight_masks_;

@@ -23,6 +23,7 @@
 #include "tourgen/observer/receding.h"
 #include "tourgen/observer/smoothing.h"
 #include "tourgen/pipeline/audit3d_plan.h"
+#include "tourgen/pipeline/camera_movers.h"
 #include "tourgen/scene/scene.h"
 #include "tourgen/tour/tour.h"
 
@@ -102,6 +103,10 @@ struct PlannedTour {
   bool embed_model = false;
   std::unique_ptr<DistanceMap> dm;
   std::unique_ptr<SightIndex> sight;
+  /// world.movers as the camera planners see them (camera_movers.h; t.sight points at it), and
+  /// the executed camera's exact audit against them.
+  MovingObstacles moving;
+  MoverCameraAudit mover_audit;
   /// camera.height levels: the 3D sight model over the sight grid's frame (the sight index
   /// plans in it; stage "distance_map"), the model's triangles for the exact audit, and its
   /// figures (report.json "audit3d"). Empty with one height.
