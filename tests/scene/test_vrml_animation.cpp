@@ -374,7 +374,7 @@ TEST(VrmlAnimation, CoinPlayingTheModelAgreesWithTheExtractedCurves) {
 
 TEST(VrmlAnimation, AStillModelHasNoAnimation) {
   Diagnostics diag;
-  std::optional<Scene> s = loadScene(sourcePath("models/factory.wrl"), {}, diag);
+  std::optional<Scene> s = loadScene(sourcePath("models/hall-heights.wrl"), {}, diag);
   ASSERT_TRUE(s);
   EXPECT_TRUE(s->animation.empty());
   EXPECT_TRUE(s->animation.nodes.empty());

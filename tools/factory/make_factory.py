@@ -110,6 +110,7 @@ class Emitter:
         self.top_defs = set()
         self.proto_uses = {}
         self.footprints = []        # (name, x0, z0, x1, z1) world, for --map
+        self.animations = []        # (comment, lines) blocks written at the end of the file
         self.xf = [(0.0, 0.0, 0.0)]  # (tx, tz, yaw) stack, only for footprints
 
     def line(self, s):
@@ -1121,7 +1122,8 @@ def build_robots(e, rng):
     with e.tf(name='RobotArea'):
         for name, x, f in cells:
             with e.tf((x, 0, -16.5), name=name):
-                e.use_proto('RobotCell', f)
+                e.use_proto('RobotCell', f, defname='pose' + name)   # the DEF the arm's ROUTEs name
+                e.animations.append(arm_swing(name, f))
                 e.footprint(name, -3.07, -2.32, 3.07, 2.32)
                 e.footprint(name + '_ctrl', 1.6, 2.32, 2.6, 2.9)
         for name, x0, n in (('ConveyorLine_1', 4.5, 4), ('ConveyorLine_2', 15.0, 7)):
@@ -1135,11 +1137,15 @@ def build_robots(e, rng):
                 for xe in (-0.04, 2.0 * n):
                     e.boxmm('appSafetyYellow', (xe, 0.7, -0.45), (xe + 0.04, 1.0, 0.45))
                 e.boxmm('appSafetyYellow', (2.0 * n - 0.3, 0.7, 0.45), (2.0 * n - 0.26, 1.2, 0.5))
-                # a few parts travelling on the line
+                # a few parts travelling on the line, each in a Transform of its own (at rest: none)
+                parts = []
                 for k in range(n):
                     if rng.random() < 0.6:
                         xp = 2.0 * k + 0.4 + rng.random() * 1.2
-                        e.boxmm('appPartMetal', (xp, 0.85, -0.25), (xp + 0.5, 1.0, 0.25))
+                        parts.append(xp)
+                        with e.tf(name='%s_Part_%d' % (name, len(parts))):
+                            e.boxmm('appPartMetal', (xp, 0.85, -0.25), (xp + PART_LEN, 1.0, 0.25))
+                e.animations.append(conveyor_flow(name, 2.0 * n, parts))
                 e.footprint(name, -0.05, -0.46, 2.0 * n + 0.05, 0.5)
         # parts racks between the cells and the conveyor
         for i, x in enumerate((8.5, 17.0, 25.5)):
@@ -1147,6 +1153,84 @@ def build_robots(e, rng):
                 e.boxmm('appWireBin', (-0.4, 0, -0.6), (0.4, 0.8, 0.6))
                 e.boxmm('appPartMetal', (-0.35, 0.5, -0.55), (0.35, 0.7, 0.55))
                 e.footprint('bin', -0.4, -0.6, 0.4, 0.6)
+
+
+# ---------------------------------------------------------------------------
+# Animation: the robots' arms swing, the conveyors' parts travel. Every curve's first key
+# value is its target's rest value, so the model as loaded (before any time passes) is the
+# still model, triangle for triangle.
+
+PART_LEN = 0.5         # a conveyor part's length along the line [m]
+PART_SPEED = 0.25      # the conveyors' speed [m/s]
+PART_END_GAP = 0.05    # the parts stay this far inside the line's ends [m]
+# Per cell: cycle [s], and the swing of base, shoulder and elbow about their rest angles [rad].
+# tests/scene/test_demo_factory.cpp checks that every arm stays inside its fence at every time.
+ARM_SWING = {'RobotCell_A': (7.0, 0.6, 0.3, 0.4),
+             'RobotCell_B': (9.0, 0.6, 0.3, 0.4),
+             'RobotCell_C': (11.0, 0.6, 0.3, 0.4)}
+
+
+def rotation_curve(defname, rest, keys, offsets):
+    """An OrientationInterpolator turning about the rest rotation's axis by `offsets` [rad]
+    at `keys`; its first value is the rest text itself."""
+    ax = [float(v) for v in rest.split()]
+    values = [rest if k == 0 else vec(ax[0], ax[1], ax[2], ax[3] + d) for k, d in zip(keys, offsets)]
+    assert keys[0] == 0 and offsets[0] == 0
+    return 'DEF %s OrientationInterpolator { key [ %s ] keyValue [ %s ] }' % (
+        defname, ' '.join(fmt(k) for k in keys), ', '.join(values))
+
+
+def arm_swing(cell, fields):
+    """The TimeSensor and interpolators that swing cell's robot (the RobotCell instance DEF'd
+    pose<cell>): base, shoulder and elbow each sweep out and back once a cycle, with their
+    turning points at different fractions."""
+    cycle, a_base, a_shoulder, a_elbow = ARM_SWING[cell]
+    clock = 'clock' + cell
+    lines = ['DEF %s TimeSensor { cycleInterval %s loop TRUE startTime 0 }' % (clock, fmt(cycle))]
+    joints = (('baseRotation', (0, 0.25, 0.75, 1), (0, a_base, -a_base, 0)),
+              ('shoulderRotation', (0, 0.3, 0.7, 1), (0, a_shoulder, -a_shoulder, 0)),
+              ('elbowRotation', (0, 0.2, 0.6, 1), (0, a_elbow, -a_elbow, 0)))
+    for field, keys, offsets in joints:
+        curve = 'swing%s_%s' % (cell, field[:-len('Rotation')])
+        lines.append(rotation_curve(curve, fields[field], keys, offsets))
+        lines.append('ROUTE %s.fraction_changed TO %s.set_fraction' % (clock, curve))
+        lines.append('ROUTE %s.value_changed TO pose%s.set_%s' % (curve, cell, field))
+    return ('%s: the arm swings, one cycle in %s s' % (cell, fmt(cycle)), lines)
+
+
+def conveyor_flow(line, length, parts):
+    """A TimeSensor and one PositionInterpolator per part of the line (DEF'd
+    <line>_Part_<k>): every part moves along +x at PART_SPEED from where it lies to the end of
+    the line, is put back at its start and comes on to where it lay, a cycle a loop."""
+    x_lo, x_hi = PART_END_GAP, length - PART_END_GAP - PART_LEN
+    travel = x_hi - x_lo
+    cycle = travel / PART_SPEED
+    clock = 'clock' + line
+    lines = ['DEF %s TimeSensor { cycleInterval %s loop TRUE startTime 0 }' % (clock, fmt(cycle))]
+    for a, b in zip(parts, parts[1:] + [parts[0] + travel]):
+        assert b - a >= PART_LEN, (line, a, b)   # the same speed: no part ever reaches another
+    for k, xp in enumerate(parts, 1):
+        assert x_lo <= xp < x_hi, (line, xp)   # on the line at rest, not at its end
+        jump = (x_hi - xp) / travel
+        curve = 'flow%s_%d' % (line, k)
+        lines.append('DEF %s PositionInterpolator { key [ 0 %s %s 1 ] keyValue [ 0 0 0, %s, %s, 0 0 0 ] }'
+                     % (curve, fmt(jump), fmt(jump), vec(x_hi - xp, 0, 0), vec(x_lo - xp, 0, 0)))
+        lines.append('ROUTE %s.fraction_changed TO %s.set_fraction' % (clock, curve))
+        lines.append('ROUTE %s.value_changed TO %s_Part_%d.set_translation' % (curve, line, k))
+    return ('%s: %d parts travel at %s m/s, one cycle in %s s' % (line, len(parts), fmt(PART_SPEED), fmt(cycle)),
+            lines)
+
+
+def write_animations(e):
+    """The clocks, interpolators and ROUTEs collected on the way, at the end of the file."""
+    e.line('# Animation (world time starts at 0 when the model is loaded): the curves\' first values')
+    e.line('# are the rest pose above.')
+    for comment, lines in e.animations:
+        e.line('# ' + comment)
+        for text in lines:
+            if text.startswith('DEF '):
+                e.top_defs.add(text.split()[1])
+            e.line(text)
 
 
 def build_office(e, rng):
@@ -1289,6 +1373,7 @@ def build_world(e):
     build_presses(e, rng)
     build_robots(e, rng)
     build_office(e, rng)
+    write_animations(e)
 
 
 def ascii_map(footprints, cell=0.5):
