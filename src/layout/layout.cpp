@@ -29,7 +29,9 @@ bool checkBand(const Band& b, const char* option, const std::string& file, Diagn
   return true;
 }
 
-/// Object footprints: the map box of each named object's triangles inside either band.
+/// Object footprints: the map box of each named object's triangles inside either band. A
+/// moving part (scene.animation) has none: its rest pose is not where it stands (the still
+/// object it belongs to, a robot cell or a conveyor, keeps its own).
 std::vector<ObjectFootprint> footprints(const Scene& scene, double y_lo, double y_hi) {
   struct Box {
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
@@ -48,7 +50,8 @@ std::vector<ObjectFootprint> footprints(const Scene& scene, double y_lo, double 
   std::vector<ObjectFootprint> out;
   for (std::size_t o = 0; o < boxes.size(); ++o) {
     const Box& b = boxes[o];
-    if (b.u0 > b.u1) continue;
+    const bool moving = o < scene.animation.object_node.size() && scene.animation.object_node[o] >= 0;
+    if (b.u0 > b.u1 || moving) continue;
     out.push_back({scene.objects[o].name, b.u0, b.v0, b.u1, b.v1});
   }
   return out;
