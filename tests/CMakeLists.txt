@@ -28,6 +28,8 @@ tourgen_test(test_animation SOURCES scene/test_animation.cpp LIBS tourgen::scene
 tourgen_test(test_layout SOURCES layout/test_layout.cpp layout/test_real_layouts.cpp layout/test_runs.cpp layout/test_height_columns.cpp
   layout/test_audit3d.cpp
   LIBS tourgen::layout PNG::PNG)
+# The moving parts' swept occupancy (its own binary: it counts allocations with a replaced operator new).
+tourgen_test(test_moving_occupancy SOURCES layout/test_moving_occupancy.cpp LIBS tourgen::layout)
 tourgen_test(test_tour SOURCES tour/test_tour_file.cpp tour/test_tour_write.cpp LIBS tourgen::tour)
 tourgen_test(test_guide SOURCES guide/test_guide.cpp guide/test_steering.cpp LIBS tourgen::guide tourgen::tour)
 tourgen_test(test_observer SOURCES observer/test_observer.cpp observer/test_receding.cpp observer/test_kernels.cpp LIBS tourgen::observer tourgen::guide)

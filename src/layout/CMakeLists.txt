@@ -13,6 +13,7 @@ add_library(tourgen_layout
   audit3d_cgal.cpp
   clearance.cpp
   height_columns.cpp
+  moving_occupancy.cpp
   layout.cpp)
 add_library(tourgen::layout ALIAS tourgen_layout)
 target_include_directories(tourgen_layout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
