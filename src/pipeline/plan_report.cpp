@@ -227,6 +227,15 @@ Json planReport(const PlannedTour& t) {
   if (!t.online_mode.empty()) report["online"] = onlineReport(t);
   if (t.audit3d.ran) report["audit3d"] = audit3dJson(t.audit3d);
   if (!t.tour->world.movers.empty()) report["movers"] = moversReport(t);
+  if (t.rest_walk_grid) {  // the model's moving parts: the area they sweep, blocked in the layouts
+    const auto sweep = [](const SweepResult& s) {
+      return Json{{"cells_blocked", s.cells_blocked}, {"samples", s.samples}, {"chord_m", s.chord_m},
+                  {"moving_objects", s.moving_objects}};
+    };
+    report["moving_parts"] = {{"window_s", {t.sweep_t0_s, t.sweep_t1_s}},
+                              {"walk", sweep(t.walk_sweep)},
+                              {"sight", sweep(t.sight_sweep)}};
+  }
   return report;
 }
 

@@ -71,19 +71,48 @@ std::string guideFailure(const Tour* tour, const std::vector<GuideStop>& stops, 
   return msg;
 }
 
-/// What moves is drawn at each frame's time, but the plans do not see it move yet: said once per
-/// load, for the model's own animation and for world.movers, so that nothing is dropped silently.
-void warnWhatMovesIsNotPlanned(PlannedTour& t) {
+/// The model's animation: drawn at each frame's time; its moving parts planned around by the
+/// area they sweep (sweepModelParts), whose rest grids are kept here. Said once per load, with
+/// what the 3D sight model of camera height levels does not see.
+void keepRestGrids(PlannedTour& t) {
   const Tour& tour = *t.tour;
   const AnimationSet& a = t.scene->animation;
-  if (!a.empty()) {
-    std::size_t moving = 0;
-    for (const int n : a.object_node) moving += n >= 0;
-    t.diag.warning(tour.model, 0,
-                   "the model's animation (" + std::to_string(a.clocks.size()) + " clocks, " + std::to_string(moving) +
-                       " moving objects) is drawn at each frame's world time; the guide and camera are planned with those "
-                       "parts where they are at rest");
+  t.rest_walk_grid.reset(), t.rest_sight_grid.reset();
+  t.walk_sweep = {}, t.sight_sweep = {}, t.sweep_t0_s = t.sweep_t1_s = 0;
+  if (a.empty()) return;
+  std::size_t moving = 0;
+  for (const int n : a.object_node) moving += n >= 0;
+  if (moving > 0) t.rest_walk_grid = t.layout->walk_grid, t.rest_sight_grid = t.layout->sight_grid;
+  t.diag.warning(tour.model, 0,
+                 "the model's animation (" + std::to_string(a.clocks.size()) + " clocks, " + std::to_string(moving) +
+                     " moving objects) is drawn at each frame's world time; the plans keep clear of the area its moving "
+                     "parts sweep over the tour" +
+                     (tour.camera.height_levels ? " in the 2D layouts (camera.height's 3D sight model has them at rest)"
+                                                : ""));
+}
+
+/// A model with moving parts: the area they sweep over world times [offset, offset +
+/// duration_s + a time step] blocked in the layout's walk and sight grids, on top of the rest
+/// grids (moving_occupancy.h); the distance map is made again. BadInput when a sweep refuses.
+PipelineStatus sweepModelParts(PlannedTour& t, double duration_s) {
+  if (!t.rest_walk_grid) return PipelineStatus::Ok;
+  const Tour& tour = *t.tour;
+  const double t0 = tour.world.time_offset_s, t1 = t0 + duration_s + tour.time_step_s;
+  const ScopedStageTimer timer(t.stage_times, "layout");  // the layouts of this tour's time
+  Layout& L = *t.layout;
+  OccupancyGrid walk = *t.rest_walk_grid, sight = *t.rest_sight_grid;
+  t.walk_sweep = sweepMovingParts(*t.scene, t0, t1, L.floor_y_m + L.walk.lo_m, L.floor_y_m + L.walk.hi_m, walk);
+  if (t.walk_sweep.ok)
+    t.sight_sweep = sweepMovingParts(*t.scene, t0, t1, L.floor_y_m + L.sight.lo_m, L.floor_y_m + L.sight.hi_m, sight);
+  const SweepResult& bad = t.walk_sweep.ok ? t.sight_sweep : t.walk_sweep;
+  if (!bad.ok) {
+    t.diag.error(tour.model, 0, "its moving parts cannot be planned around: " + bad.message);
+    return PipelineStatus::BadInput;
   }
+  L.walk_grid = std::move(walk), L.sight_grid = std::move(sight);
+  t.dm.reset(), t.dm_key.clear();  // made from the sight grid
+  t.sweep_t0_s = t0, t.sweep_t1_s = t1;
+  return PipelineStatus::Ok;
 }
 
 /// world.movers: the planned walk gains the waits that keep every mover clear of the guide
@@ -124,7 +153,7 @@ PipelineStatus loadWorld(PlannedTour& t) {
     return PipelineStatus::BadInput;
   }
   t.world_key = world;
-  warnWhatMovesIsNotPlanned(t);
+  keepRestGrids(t);
   return PipelineStatus::Ok;
 }
 
@@ -272,6 +301,16 @@ PipelineStatus perturbedWalk(PlannedTour& t) {
   return PipelineStatus::Ok;
 }
 
+
+/// The planned walk: through the stops, via guide.perturb's detour when it has one (planned as
+/// one more stop), with its waits for world.movers.
+PipelineStatus plannedWalk(PlannedTour& t, const std::vector<GuideStop>& stops, const MapExtent& map) {
+  if (const PipelineStatus planned = planStops(t, stops); planned != PipelineStatus::Ok) return planned;
+  if (t.tour->guide.perturb.detour)
+    if (const PipelineStatus detoured = detourWalk(t, stops, map); detoured != PipelineStatus::Ok) return detoured;
+  return waitForMovers(t);
+}
+
 }  // namespace
 
 PipelineStatus planWalk(PlannedTour& t) {
@@ -282,14 +321,25 @@ PipelineStatus planWalk(PlannedTour& t) {
   if (const PipelineStatus inside = checkPositions(tour, map, t.diag); inside != PipelineStatus::Ok) return inside;
   const std::vector<GuideStop> stops = guideStopsOf(tour);
   t.gp = guideParamsOf(tour);
-  if (const PipelineStatus planned = planStops(t, stops); planned != PipelineStatus::Ok) return planned;
-
-  // The guide's real motion, when it is not the planned walk: a detour via a point (planned
-  // as one more stop), seeded speed changes and pauses, or a recorded walk.
+  if (const PipelineStatus planned = plannedWalk(t, stops, map); planned != PipelineStatus::Ok) return planned;
+  // A model with moving parts: planned again round the area they sweep over the walk's time
+  // (which a detour round them may lengthen: the window grows until it holds the walk).
+  if (t.rest_walk_grid) {
+    double window_s = t.walk.duration_s;
+    for (int round = 0;; ++round) {
+      if (const PipelineStatus swept = sweepModelParts(t, window_s); swept != PipelineStatus::Ok) return swept;
+      if (const PipelineStatus planned = plannedWalk(t, stops, map); planned != PipelineStatus::Ok) return planned;
+      if (t.walk.duration_s <= window_s + 1e-9) break;
+      if (round == 3) {
+        t.diag.error(tour.model, 0, "internal error: the walk round the model's moving parts kept growing (" +
+                                        std::to_string(t.walk.duration_s) + " s against a window of " +
+                                        std::to_string(window_s) + " s)");
+        return PipelineStatus::Internal;
+      }
+      window_s = std::max(t.walk.duration_s, 1.25 * window_s);
+    }
+  }
   const GuidePerturbSpec& q = tour.guide.perturb;
-  if (q.detour)
-    if (const PipelineStatus detoured = detourWalk(t, stops, map); detoured != PipelineStatus::Ok) return detoured;
-  if (const PipelineStatus waited = waitForMovers(t); waited != PipelineStatus::Ok) return waited;
   if (!t.recorded_guide.empty()) {
     if (q.line) {
       t.diag.error(tour.file, q.line, "guide.perturb and --guide both give the guide's motion; use one of them");

@@ -189,6 +189,40 @@ TEST_F(CliPlan, TheCameraKeepsClearOfATallMoverAndSeesPastIt) {
   EXPECT_NE(r.err.find("world.movers: the receding camera does not see them yet"), std::string::npos) << r.err;
 }
 
+TEST_F(CliPlan, TheGuideKeepsClearOfTheAreaAModelsMovingPartSweepsOverTheTour) {
+  // The crate slides x 5 .. 8 .. 5 along z = 5 (tests/data/scene/anim/two_rooms_sliding.wrl): its
+  // footprint sweeps x 4.05 .. 8.95, z 4.05 .. 5.95. The test's own look: each guide.csv row's
+  // distance to that rectangle.
+  const auto least = [](const fs::path& out) {
+    std::istringstream rows(slurp(out / "guide.csv"));
+    std::string line;
+    std::getline(rows, line);
+    double d = 1e9;
+    while (std::getline(rows, line)) {
+      double tt, x, y, z, h;
+      EXPECT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &tt, &x, &y, &z, &h), 5) << line;
+      d = std::min(d, std::hypot(std::max({0.0, 4.05 - x, x - 8.95}), std::max({0.0, 4.05 - z, z - 5.95})));
+    }
+    return d;
+  };
+  std::string still = tour("    - {position: [8, 8], dwell: 1}\n");
+  auto r = runTourgen({"plan", still, "--out", (dir_ / "still").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_LT(least(dir_ / "still"), 0.3) << "with the crate at rest, the walk crosses where it slides";
+  const std::string sliding = (dir_ / "sliding.yaml").string();
+  std::ofstream(sliding) << "model: " << test::sourcePath("tests/data/scene/anim/two_rooms_sliding.wrl") << "\n"
+                         << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: 1}\n";
+  r = runTourgen({"plan", sliding, "--out", (dir_ / "sliding").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE((r.out + r.err).find("the plans keep clear of the area its moving parts sweep over the tour"), std::string::npos)
+      << r.out << r.err;
+  EXPECT_GE(least(dir_ / "sliding"), 0.3) << "the guide's radius";
+  const auto report = nlohmann::json::parse(slurp(dir_ / "sliding" / "report.json"));
+  EXPECT_GT(report["moving_parts"]["walk"]["cells_blocked"].get<int>(), 0);
+  EXPECT_EQ(report["moving_parts"]["sight"]["cells_blocked"].get<int>(), 0) << "a 1 m crate is below the sight band";
+  EXPECT_GE(report["moving_parts"]["window_s"][1].get<double>(), report["guide"]["duration_s"].get<double>());
+}
+
 TEST_F(CliPlan, AMoverThatStopsInTheGuidesWayIsInfeasibleAtItsLineWithWhereAndWhen) {
   // A once-mover that drives to (7, 5.4), on the guide's walk to (8, 8), and stays there.
   std::string t = tour("    - {position: [8, 8], dwell: 1}\n");

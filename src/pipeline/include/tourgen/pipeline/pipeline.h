@@ -17,6 +17,7 @@
 #include "tourgen/layout/audit3d.h"
 #include "tourgen/layout/height_columns.h"
 #include "tourgen/layout/layout.h"
+#include "tourgen/layout/moving_occupancy.h"
 #include "tourgen/observer/distance_map.h"
 #include "tourgen/observer/executor.h"
 #include "tourgen/observer/observer.h"
@@ -73,6 +74,12 @@ struct PlannedTour {
   std::optional<Tour> tour;
   std::optional<Scene> scene;
   std::optional<Layout> layout;
+  /// A model with moving parts: the layout's two grids as sliced (the parts at rest), kept so
+  /// that each plan blocks the area the parts sweep over its own tour (moving_occupancy.h) on
+  /// top of them in layout's grids; the sweeps' figures and their window (world time [s]).
+  std::optional<OccupancyGrid> rest_walk_grid, rest_sight_grid;
+  SweepResult walk_sweep, sight_sweep;
+  double sweep_t0_s = 0, sweep_t1_s = 0;
   GuideParams gp;
   GuidePlan walk;
   std::vector<TargetState> target;
