@@ -305,6 +305,49 @@ void drawBoxes(cairo_t* cr, const std::vector<MapBox>& boxes, const View& view) 
   }
 }
 
+/// Movers' lanes: the swept band translucent blue, the centre line dashed, the label.
+void drawLanes(cairo_t* cr, const std::vector<MapLane>& lanes, const View& view) {
+  for (const MapLane& l : lanes) {
+    if (l.path.size() < 2) continue;
+    cairo_save(cr);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    cairo_new_path(cr);
+    cairo_move_to(cr, view.x(l.path[0].u_m), view.y(l.path[0].v_m));
+    for (std::size_t k = 1; k < l.path.size(); ++k) cairo_line_to(cr, view.x(l.path[k].u_m), view.y(l.path[k].v_m));
+    cairo_set_source_rgba(cr, 0.15, 0.45, 0.85, 0.22);
+    cairo_set_line_width(cr, 2 * l.half_width_m * view.scale_px_per_m);
+    cairo_stroke_preserve(cr);
+    const double dash[2] = {6, 4};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_source_rgb(cr, 0.1, 0.35, 0.75);
+    cairo_set_line_width(cr, 1.2);
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.3, 0.65);
+    text(cr, view.x(l.path[0].u_m) + 4, view.y(l.path[0].v_m) - 4, l.label, 11);
+  }
+}
+
+/// The guide's waits: a pause mark (two bars in a white disk) and its text.
+void drawWaits(cairo_t* cr, const std::vector<MapWait>& waits, const View& view) {
+  for (const MapWait& w : waits) {
+    const double x = view.x(w.u_m), y = view.y(w.v_m);
+    cairo_new_path(cr);
+    cairo_arc(cr, x, y, 7, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.3, 0.65);
+    cairo_set_line_width(cr, 1.5);
+    cairo_stroke(cr);
+    cairo_rectangle(cr, x - 3.5, y - 4, 2.5, 8);
+    cairo_rectangle(cr, x + 1, y - 4, 2.5, 8);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.05, 0.2, 0.5);
+    text(cr, x + 10, y + 4, w.label, 11);
+  }
+}
+
 /// A path as a line of colour (r, g, b) and `width_px`; nothing for fewer than two points.
 void polyline(cairo_t* cr, const View& view, const std::vector<MapPoint>& pts, double r, double g, double b,
               double width_px) {
@@ -498,8 +541,10 @@ void draw(cairo_t* cr, const Layout& L, const Shades& shades, const MapPicture& 
   clipToMap(cr, view, true);
   drawObjectLabels(cr, L, pic, view);
   drawBoxes(cr, pic.boxes, view);
+  drawLanes(cr, pic.lanes, view);
   drawPaths(cr, pic, view);
   drawStops(cr, pic.stops, view);
+  drawWaits(cr, pic.waits, view);
   drawTileOutlines(cr, tiles, view);
   clipToMap(cr, view, false);
   drawTitleLegendAndScale(cr, pic, view, width_px, height_px);

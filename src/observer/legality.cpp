@@ -304,22 +304,58 @@ void Legality::decideRays(int k, int j0, int j1) const {
   }
 }
 
-bool segmentHitsMovingDisk(double u0, double v0, double y0, double u1, double v1, double y1, const MovingDisk& d) {
-  // |P(s) − D|² < R² on s in [0, 1], P(s) = P0 + s (P1 − P0): a quadratic's interval; the
-  // height is linear in s, so its least value there is at one end of the interval.
-  const double du = u1 - u0, dv = v1 - v0, cu = u0 - d.u_m, cv = v0 - d.v_m;
-  const double a = du * du + dv * dv, b = 2 * (cu * du + cv * dv), c = cu * cu + cv * cv - d.radius_m * d.radius_m;
-  double s0 = 0, s1 = 1;
-  if (a < 1e-18) {
-    if (c >= 0) return false;
+namespace {
+
+/// b's frame: along its heading, across it.
+void toBody(const MovingBody& b, double u, double v, double& a, double& c) {
+  const double du = u - b.u_m, dv = v - b.v_m;
+  a = du * b.cos_h + dv * b.sin_h, c = -du * b.sin_h + dv * b.cos_h;
+}
+
+}  // namespace
+
+double movingBodyDistance(const MovingBody& b, double u_m, double v_m) {
+  if (b.round) return std::max(0.0, std::hypot(u_m - b.u_m, v_m - b.v_m) - b.half_length_m);
+  double a, c;
+  toBody(b, u_m, v_m, a, c);
+  return std::hypot(std::max(0.0, std::fabs(a) - b.half_length_m), std::max(0.0, std::fabs(c) - b.half_width_m));
+}
+
+bool segmentHitsMovingBody(double u0, double v0, double y0, double u1, double v1, double y1, const MovingBody& b) {
+  double s0 = 0, s1 = 1;  // the part of the segment over the footprint, by its parameter
+  if (b.round) {
+    // |P(s) − D|² < R² on s in [0, 1]: a quadratic's interval.
+    const double du = u1 - u0, dv = v1 - v0, cu = u0 - b.u_m, cv = v0 - b.v_m;
+    const double qa = du * du + dv * dv, qb = 2 * (cu * du + cv * dv), qc = cu * cu + cv * cv - b.half_length_m * b.half_length_m;
+    if (qa < 1e-18) {
+      if (qc >= 0) return false;
+    } else {
+      const double disc = qb * qb - 4 * qa * qc;
+      if (disc <= 0) return false;
+      const double root = std::sqrt(disc);
+      s0 = std::max(0.0, (-qb - root) / (2 * qa)), s1 = std::min(1.0, (-qb + root) / (2 * qa));
+      if (s0 >= s1) return false;
+    }
   } else {
-    const double disc = b * b - 4 * a * c;
-    if (disc <= 0) return false;
-    const double root = std::sqrt(disc);
-    s0 = std::max(0.0, (-b - root) / (2 * a)), s1 = std::min(1.0, (-b + root) / (2 * a));
-    if (s0 > s1) return false;
+    // Slabs along and across the box: the open interval strictly inside both.
+    double a0, c0, a1, c1;
+    toBody(b, u0, v0, a0, c0);
+    toBody(b, u1, v1, a1, c1);
+    const double p0[2] = {a0, c0}, p1[2] = {a1, c1}, half[2] = {b.half_length_m, b.half_width_m};
+    for (int q = 0; q < 2; ++q) {
+      const double d = p1[q] - p0[q];
+      if (std::fabs(d) < 1e-15) {
+        if (std::fabs(p0[q]) >= half[q]) return false;
+        continue;
+      }
+      double ta = (-half[q] - p0[q]) / d, tb = (half[q] - p0[q]) / d;
+      if (ta > tb) std::swap(ta, tb);
+      s0 = std::max(s0, ta), s1 = std::min(s1, tb);
+      if (s0 >= s1) return false;
+    }
   }
-  return std::min(y0 + s0 * (y1 - y0), y0 + s1 * (y1 - y0)) < d.top_m;
+  // The height is linear in s: its least value over [s0, s1] is at one end.
+  return std::min(y0 + s0 * (y1 - y0), y0 + s1 * (y1 - y0)) < b.top_m;
 }
 
 bool Legality::moversAllow(int k, int i, int j, int h, bool body, bool sight) const {
@@ -331,10 +367,10 @@ bool Legality::moversAllow(int k, int i, int j, int h, bool body, bool sight) co
   const double grown = r + 0.5 * ct_.p.v_max_mps * ct_.p.dt_s;
   const TargetState& t = target_[k];
   for (std::size_t q = m->first[static_cast<std::size_t>(k)]; q < m->first[static_cast<std::size_t>(k) + 1]; ++q) {
-    const MovingDisk& d = m->disks[q];
-    if (body && y - r < d.top_m && std::hypot(u - d.u_m, v - d.v_m) < d.radius_m + grown) return false;
-    if (sight && (segmentHitsMovingDisk(u, v, y, t.u_m, t.v_m, s_.chestHeight(), d) ||
-                  segmentHitsMovingDisk(u, v, y, t.u_m, t.v_m, s_.headHeight(), d)))
+    const MovingBody& b = m->bodies[q];
+    if (body && y - r < b.top_m && movingBodyDistance(b, u, v) < grown) return false;
+    if (sight && (segmentHitsMovingBody(u, v, y, t.u_m, t.v_m, s_.chestHeight(), b) ||
+                  segmentHitsMovingBody(u, v, y, t.u_m, t.v_m, s_.headHeight(), b)))
       return false;
   }
   return true;

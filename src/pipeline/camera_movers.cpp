@@ -1,4 +1,4 @@
-// world.movers for the camera: conservative disks per step for the planners, an exact audit.
+// world.movers for the camera: conservative bodies per step for the planners, an exact audit.
 #include "tourgen/pipeline/camera_movers.h"
 
 #include <algorithm>
@@ -17,31 +17,43 @@ double reach_m(const MoverSpec& m) {
   return std::hypot(0.5 * m.size_m[0], 0.5 * m.size_m[2]);
 }
 
-/// Step k's disk of mover m, or false when it lies farther than reach from the guide.
-bool diskAt(const MoverSpec& m, const TargetState& g, double world_t, double dt, double reach, MovingDisk& d) {
+/// Mover m's body at world time t exactly (its footprint, from the floor to its height).
+MovingBody exactBody(const MoverSpec& m, double world_t) {
   const MoverPose p = moverPose(m, world_t);
-  d.u_m = p.x_m, d.v_m = -p.z_m;  // map frame: u = x, v = -z
-  d.radius_m = reach_m(m) + 0.5 * m.speed_mps * dt;
-  d.top_m = m.size_m[1];
-  return std::hypot(d.u_m - g.u_m, d.v_m - g.v_m) <= reach + d.radius_m;
+  MovingBody b;
+  b.u_m = p.x_m, b.v_m = -p.z_m;  // map frame: u = x, v = -z
+  b.cos_h = std::cos(p.heading_rad), b.sin_h = std::sin(p.heading_rad);
+  b.top_m = m.size_m[1];
+  b.round = m.shape == MoverSpec::Shape::Cylinder;
+  b.half_length_m = b.round ? m.size_m[0] : 0.5 * m.size_m[0];
+  b.half_width_m = b.round ? m.size_m[0] : 0.5 * m.size_m[2];
+  return b;
 }
 
-/// Whether the segment from a to b (3D: along, across, up) meets the box |x| <= hx, |y| <= hy, 0 <= z <= hz:
-/// the slab test, exact.
-bool segmentHitsBox(const double a[3], const double b[3], const double lo[3], const double hi[3]) {
-  double t0 = 0, t1 = 1;
-  for (int c = 0; c < 3; ++c) {
-    const double d = b[c] - a[c];
-    if (std::fabs(d) < 1e-15) {
-      if (a[c] < lo[c] || a[c] > hi[c]) return false;
-      continue;
-    }
-    double ta = (lo[c] - a[c]) / d, tb = (hi[c] - a[c]) / d;
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
+/// Checks of the heading across a step's window [t - dt/2, t + dt/2]: a change at any of them
+/// makes the step's body round.
+constexpr int kHeadingChecks = 9;
+
+/// Step k's body of mover m (observer.h MovingBody), or false when it lies farther than reach
+/// from the guide.
+bool bodyAt(const MoverSpec& m, const TargetState& g, double world_t, double dt, double reach, MovingBody& b) {
+  b = exactBody(m, world_t);
+  const double grow = 0.5 * m.speed_mps * dt;
+  bool turns = false;
+  for (int c = 0; c < kHeadingChecks && !turns && !b.round; ++c) {
+    const MoverPose q = moverPose(m, world_t - 0.5 * dt + c * dt / (kHeadingChecks - 1));
+    turns = std::fabs(std::remainder(q.heading_rad - std::atan2(b.sin_h, b.cos_h), 2 * M_PI)) > 1e-9;
   }
-  return true;
+  if (b.round) {
+    b.half_length_m += grow, b.half_width_m += grow;
+  } else if (turns) {  // a corner in the window: the footprint's circumscribed disk, grown
+    b.round = true;
+    b.half_length_m = b.half_width_m = reach_m(m) + grow;
+  } else {  // along its heading only
+    b.half_length_m += grow;
+  }
+  const double extent = b.round ? b.half_length_m : std::hypot(b.half_length_m, b.half_width_m);
+  return std::hypot(b.u_m - g.u_m, b.v_m - g.v_m) <= reach + extent;
 }
 
 }  // namespace
@@ -49,42 +61,31 @@ bool segmentHitsBox(const double a[3], const double b[3], const double lo[3], co
 bool movingObstaclesOf(const std::vector<MoverSpec>& movers, const std::vector<TargetState>& target, double dt_s,
                        double time_offset_s, double reach, MovingObstacles& out, std::string& why) {
   std::size_t count = 0;
-  MovingDisk d;
+  MovingBody b;
   for (std::size_t k = 0; k < target.size(); ++k)
-    for (const MoverSpec& m : movers) count += diskAt(m, target[k], k * dt_s + time_offset_s, dt_s, reach, d);
-  const double bytes = static_cast<double>(count) * sizeof(MovingDisk) + (target.size() + 1.0) * sizeof(std::size_t);
+    for (const MoverSpec& m : movers) count += bodyAt(m, target[k], k * dt_s + time_offset_s, dt_s, reach, b);
+  const double bytes = static_cast<double>(count) * sizeof(MovingBody) + (target.size() + 1.0) * sizeof(std::size_t);
   if (!fitsMemoryBudget(bytes, why)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "the movers near the guide at its %zu steps (%zu disks): ", target.size(), count);
+    std::snprintf(buf, sizeof buf, "the movers near the guide at its %zu steps (%zu bodies): ", target.size(), count);
     why = buf + why;
     return false;
   }
   out.first.assign(1, 0);
   out.first.reserve(target.size() + 1);
-  out.disks.clear();
-  out.disks.reserve(count);
+  out.bodies.clear();
+  out.bodies.reserve(count);
   for (std::size_t k = 0; k < target.size(); ++k) {
     for (const MoverSpec& m : movers)
-      if (diskAt(m, target[k], k * dt_s + time_offset_s, dt_s, reach, d)) out.disks.push_back(d);
-    out.first.push_back(out.disks.size());
+      if (bodyAt(m, target[k], k * dt_s + time_offset_s, dt_s, reach, b)) out.bodies.push_back(b);
+    out.first.push_back(out.bodies.size());
   }
   return true;
 }
 
 bool segmentHitsMover(const MoverSpec& m, double world_t_s, double u0, double v0, double y0, double u1, double v1,
                       double y1) {
-  const MoverPose p = moverPose(m, world_t_s);
-  const double cu = p.x_m, cv = -p.z_m;
-  if (m.shape == MoverSpec::Shape::Cylinder) {
-    const MovingDisk d{cu, cv, m.size_m[0], m.size_m[1]};
-    return segmentHitsMovingDisk(u0, v0, y0, u1, v1, y1, d);
-  }
-  // The box's own frame: along its heading (counter-clockwise from +u in the map frame), across, up.
-  const double fu = std::cos(p.heading_rad), fv = std::sin(p.heading_rad);
-  const double a[3] = {(u0 - cu) * fu + (v0 - cv) * fv, -(u0 - cu) * fv + (v0 - cv) * fu, y0};
-  const double b[3] = {(u1 - cu) * fu + (v1 - cv) * fv, -(u1 - cu) * fv + (v1 - cv) * fu, y1};
-  const double lo[3] = {-0.5 * m.size_m[0], -0.5 * m.size_m[2], 0}, hi[3] = {0.5 * m.size_m[0], 0.5 * m.size_m[2], m.size_m[1]};
-  return segmentHitsBox(a, b, lo, hi);
+  return segmentHitsMovingBody(u0, v0, y0, u1, v1, y1, exactBody(m, world_t_s));
 }
 
 MoverCameraAudit auditCameraAgainstMovers(const std::vector<MoverSpec>& movers, const std::vector<TargetState>& target,

@@ -106,6 +106,19 @@ MapPicture mapPictureOf(const PlannedTour& t) {
   pic.stops.push_back({plan.start_u_m, plan.start_v_m, "", 0});
   for (std::size_t k = 0; k < plan.stops.size(); ++k)
     pic.stops.push_back({plan.stops[k].u_m, plan.stops[k].v_m, plan.stops[k].label, static_cast<int>(k + 1)});
+  for (const MoverSpec& m : t.tour->world.movers) {  // world x, z to the map's u = x, v = -z
+    MapLane lane;
+    for (const auto& [x, z] : m.path_xz_m) lane.path.push_back({x, -z});
+    if (m.loop) lane.path.push_back(lane.path.front());
+    lane.half_width_m = m.shape == MoverSpec::Shape::Cylinder ? m.size_m[0] : 0.5 * m.size_m[2];
+    lane.label = m.label;
+    pic.lanes.push_back(std::move(lane));
+  }
+  for (const GuideWait& w : plan.waits) {
+    if (w.duration_s > 0) std::snprintf(buf, sizeof buf, "waited %.1f s for %s", w.duration_s, w.reason.c_str());
+    else std::snprintf(buf, sizeof buf, "stopped for %s", w.reason.c_str());
+    pic.waits.push_back({w.u_m, w.v_m, buf});
+  }
   return pic;
 }
 

@@ -23,6 +23,20 @@ struct MapBox {
   std::string label;
 };
 
+/// A mover's path (world.movers): its lane, the path widened by its footprint's half width,
+/// shaded translucent blue (the area it sweeps), its centre line dashed, its label at the start.
+struct MapLane {
+  std::vector<MapPoint> path;  ///< closed when the mover loops (the first point again at the end)
+  double half_width_m = 0.5;
+  std::string label;
+};
+
+/// Where the guide waited for a mover: a pause mark with "waited 2.7 s for AGV_1".
+struct MapWait {
+  double u_m, v_m;
+  std::string label;
+};
+
 struct MapPicture {
   std::string title;             ///< first line above the map
   double max_size_px = 1600;     ///< the longer side of the map area [px]
@@ -41,6 +55,8 @@ struct MapPicture {
   std::vector<MapPoint> planned_camera_path;
   std::vector<std::pair<MapPoint, MapPoint>> sight_lines;  ///< camera -> guide, every few seconds
   std::vector<MapBox> boxes;  ///< obstacles that appear, under the paths
+  std::vector<MapLane> lanes;  ///< movers' lanes, under the paths
+  std::vector<MapWait> waits;  ///< the guide's waits, over the paths
 };
 
 /// True when the picture colours the camera's path by height: camera_heights_m holds one

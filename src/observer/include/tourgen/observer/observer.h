@@ -117,25 +117,33 @@ CTSpace makeCTSpace(int steps, const ObserverParams& p);
 constexpr std::size_t kMaxCTCells = (std::size_t{1} << 32) - 1;
 
 /// Obstacles that move (the tour's world.movers) as the camera planners see them, per time step
-/// k (CT''s slice k): upright disks in the map frame standing on the floor up to top_m above it.
-/// Each holds its mover's footprint at step k's time, grown by how far the mover goes in half a
-/// step (radius_m: the footprint's circumscribed radius plus speed · dt / 2), so it holds the
-/// mover over [t_k − dt/2, t_k + dt/2]. The guarantee Legality builds on it (moversAllow): a
-/// camera whose disk, grown by v_max · dt / 2, misses every disk of each step it stands at
+/// k (CT''s slice k): upright bodies standing on the floor up to top_m above it, each a box
+/// (a rectangle half_length_m along the heading (cos_h, sin_h) in the map frame, half_width_m
+/// across) or, when round, a disk of radius half_length_m. Each holds its mover over
+/// [t_k − dt/2, t_k + dt/2]: its footprint at t_k lengthened by the speed · dt / 2 it goes either
+/// way along its heading, or, when its heading changes in that window, the footprint's
+/// circumscribed disk grown by speed · dt / 2. The guarantee Legality builds on it (moversAllow):
+/// a camera whose disk, grown by v_max · dt / 2, misses every body of each step it stands at
 /// misses the movers at every time between the steps too, moving straight at <= v_max; the
 /// lines of sight are decided at the steps' times.
-struct MovingDisk {
-  double u_m = 0, v_m = 0, radius_m = 0, top_m = 0;
+struct MovingBody {
+  double u_m = 0, v_m = 0;
+  double cos_h = 1, sin_h = 0;
+  double half_length_m = 0, half_width_m = 0, top_m = 0;
+  bool round = false;
 };
 struct MovingObstacles {
-  std::vector<std::size_t> first;  ///< step k's disks: disks[first[k] .. first[k + 1]); steps + 1 entries
-  std::vector<MovingDisk> disks;
+  std::vector<std::size_t> first;  ///< step k's bodies: bodies[first[k] .. first[k + 1]); steps + 1 entries
+  std::vector<MovingBody> bodies;
   int steps() const { return first.empty() ? 0 : static_cast<int>(first.size()) - 1; }
 };
 
-/// Whether the segment from (u0, v0) at height y0 to (u1, v1) at y1 (above the floor) passes
-/// through the upright disk d below its top: exact.
-bool segmentHitsMovingDisk(double u0, double v0, double y0, double u1, double v1, double y1, const MovingDisk& d);
+/// Exact: the distance [m] from the map point (u, v) to body b's footprint (0 on or inside it).
+double movingBodyDistance(const MovingBody& b, double u_m, double v_m);
+/// Exact: whether the segment from (u0, v0) at height y0 to (u1, v1) at y1 (above the floor)
+/// passes through body b (its footprint, from the floor to top_m; a segment only touching its
+/// top or side does not).
+bool segmentHitsMovingBody(double u0, double v0, double y0, double u1, double v1, double y1, const MovingBody& b);
 
 /// What the planners ask of the sight layout, built once per layout and camera radius:
 /// per cell, whether the camera's disk is certainly free, certainly not, or needs the
@@ -252,9 +260,9 @@ class Legality {
   /// The lines of sight of evaluate alone (to the guide's chest and head), with height columns.
   bool sightAt(int k, int i, int j, int h, std::size_t* exact_tests) const;
   /// The movers (SightIndex::movers) at step k leave cell (i, j) at level h legal: the camera's
-  /// disk grown by v_max · dt / 2 (its body from h − r to h + r) misses every moving disk of
-  /// step k, and its lines of sight at height h to the guide's chest and head pass no moving
-  /// disk below its top (segmentHitsMovingDisk). True without movers, or past their steps.
+  /// disk grown by v_max · dt / 2 (its body from h − r to h + r) misses every moving body of
+  /// step k, and its lines of sight at height h to the guide's chest and head pass through none
+  /// (segmentHitsMovingBody). True without movers, or past their steps.
   /// evaluate, bodyAt and sightAt include it.
   bool moversAllow(int k, int i, int j, int h, bool body, bool sight) const;
   bool legal(int k, int i, int j, int h = 0) const {
