@@ -20,6 +20,8 @@ demo: build
 	@tools/diff/changed_machine_demo.sh $(TOURGEN) output/factory-demo output/factory-diff
 	@$(TOURGEN) plan tours/factory-unknown-guide.yaml --out output/factory-unknown-guide
 	@$(TOURGEN) run tours/factory-forklift.yaml --out output/factory-forklift --size 320x180
+	@echo "a plant that moves (tours/factory-agv.yaml): robot arms swing, conveyor parts travel, the guide waits for a tugger"
+	@$(TOURGEN) run tours/factory-agv.yaml --out output/factory-agv --size 320x180
 	@echo "a 700 m x 700 m plant (tools/bench/make_plant.py): planned in seconds, its map tiled along the route (output/plant/map_tiles/)"
 	@python3 tools/bench/make_plant.py build/demo-plant >/dev/null
 	@$(TOURGEN) plan build/demo-plant/plant.yaml --out output/plant
