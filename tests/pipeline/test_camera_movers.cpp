@@ -71,7 +71,21 @@ TEST(CameraMovers, ALineOfSightPassesOverAMoverLowerThanItAndThroughOneAsTallAsI
   EXPECT_TRUE(segmentHitsMover(m, 0, -3, 0, 0.9, 3, 0, 1.5));  // enters at 1.15 m
 }
 
-TEST(CameraMovers, TheStepsDisksHoldTheMoverOverHalfAStepEitherSideAndOnlyNearTheGuide) {
+/// Every corner of mover m's footprint over [t - dt/2, t + dt/2] (21 times) lies in body b.
+void expectHeldOverTheWindow(const MoverSpec& m, double t_step, double dt, const MovingBody& b) {
+  for (int s = -10; s <= 10; ++s) {
+    const double t = t_step + s * dt / 20;
+    const MoverPose p = moverPose(m, t);
+    const double fu = std::cos(p.heading_rad), fv = std::sin(p.heading_rad);
+    for (const double a : {-0.5 * m.size_m[0], 0.5 * m.size_m[0]})
+      for (const double c : {-0.5 * m.size_m[2], 0.5 * m.size_m[2]}) {
+        const double u = p.x_m + a * fu - c * fv, v = -p.z_m + a * fv + c * fu;
+        EXPECT_LE(movingBodyDistance(b, u, v), 1e-9) << t_step << " " << s;
+      }
+  }
+}
+
+TEST(CameraMovers, TheStepsBodiesHoldTheMoverOverHalfAStepEitherSideAndOnlyNearTheGuide) {
   MoverSpec m = box(0);
   m.start_s = 0, m.speed_mps = 2;
   const double dt = 0.1;
@@ -81,25 +95,46 @@ TEST(CameraMovers, TheStepsDisksHoldTheMoverOverHalfAStepEitherSideAndOnlyNearTh
   std::string why;
   ASSERT_TRUE(movingObstaclesOf({m}, guide, dt, 0, 2.0, out, why)) << why;
   ASSERT_EQ(out.steps(), 30);
+  int kept = 0;
   for (int k = 0; k < 30; ++k) {
     const double centre_u = 2.0 * k * dt;
-    const double radius = std::hypot(1.0, 0.5) + 0.5 * 2.0 * dt;
-    const bool near = std::fabs(centre_u - 1.0) <= 2.0 + radius;
+    // A box along +u, lengthened by 2 m/s x 0.05 s at each end; kept while within 2 m plus its
+    // half-diagonal of the guide.
+    const bool near = std::fabs(centre_u - 1.0) <= 2.0 + std::hypot(1.1, 0.5) + 1e-12;
     ASSERT_EQ(out.first[k + 1] - out.first[k], near ? 1u : 0u) << k;
     if (!near) continue;
-    const MovingDisk& d = out.disks[out.first[k]];
-    EXPECT_NEAR(d.u_m, centre_u, 1e-9);
-    EXPECT_NEAR(d.radius_m, radius, 1e-12);
-    EXPECT_EQ(d.top_m, 1.5);
-    // Every point of the footprint over [t - dt/2, t + dt/2] lies in the disk.
-    for (int s = -10; s <= 10; ++s) {
-      const double t = k * dt + s * dt / 20;
-      if (t < 0) continue;
-      const MoverPose p = moverPose(m, t);
-      for (const double a : {-1.0, 1.0})
-        for (const double b : {-0.5, 0.5})
-          EXPECT_LE(std::hypot(p.x_m + a - d.u_m, -p.z_m + b - d.v_m), d.radius_m + 1e-9) << k << " " << s;
+    ++kept;
+    const MovingBody& b = out.bodies[out.first[k]];
+    EXPECT_NEAR(b.u_m, centre_u, 1e-9);
+    EXPECT_FALSE(b.round) << "a straight path";
+    EXPECT_NEAR(b.half_length_m, 1.0 + 0.1, 1e-12);
+    EXPECT_NEAR(b.half_width_m, 0.5, 1e-12);
+    EXPECT_EQ(b.top_m, 1.5);
+    if (k > 0) expectHeldOverTheWindow(m, k * dt, dt, b);
+  }
+  EXPECT_GT(kept, 10);
+  EXPECT_LT(kept, 30);
+}
+
+TEST(CameraMovers, AStepWhoseHalfStepWindowHoldsACornerGetsTheGrownCircumscribedDisk) {
+  MoverSpec m = box(0);
+  m.start_s = 0, m.speed_mps = 1;
+  m.path_xz_m = {{0, 0}, {5, 0}, {5, -5}};  // east, then a left turn north (map +v)
+  const double dt = 0.1;
+  // The corner at t = 5 s: steps 49, 50 and 51 (their windows [4.85, 4.95], [4.95, 5.05],
+  // [5.05, 5.15]) — only step 50's window holds it.
+  std::vector<TargetState> guide(60, TargetState{5.0, 0.0, 0.0});
+  MovingObstacles out;
+  std::string why;
+  ASSERT_TRUE(movingObstaclesOf({m}, guide, dt, 0, 5.0, out, why)) << why;
+  for (const int k : {49, 50, 51}) {
+    ASSERT_EQ(out.first[k + 1] - out.first[k], 1u) << k;
+    const MovingBody& b = out.bodies[out.first[k]];
+    EXPECT_EQ(b.round, k == 50) << k;
+    if (b.round) {
+      EXPECT_NEAR(b.half_length_m, std::hypot(1.0, 0.5) + 0.05, 1e-12);
     }
+    expectHeldOverTheWindow(m, k * dt, dt, b);
   }
 }
 
