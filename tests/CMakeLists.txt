@@ -50,7 +50,7 @@ tourgen_test(test_render SOURCES renderer/test_render.cpp LIBS tourgen::renderer
 # world.movers alone and the guide's waits for them (the tour, the scene, the guide; no renderer to build).
 tourgen_test(test_movers SOURCES pipeline/test_movers.cpp pipeline/test_guide_waits.cpp LIBS tourgen::movers)
 tourgen_test(test_pipeline SOURCES pipeline/test_frame_poses.cpp pipeline/test_plan_csv.cpp pipeline/test_live_tour.cpp pipeline/test_stage_timer.cpp pipeline/test_run_tour.cpp
-  pipeline/test_audit3d_plan.cpp pipeline/test_plan_heights.cpp pipeline/test_camera_movers.cpp LIBS tourgen::pipeline)
+  pipeline/test_audit3d_plan.cpp pipeline/test_plan_heights.cpp pipeline/test_camera_movers.cpp pipeline/test_tour_animation_export.cpp LIBS tourgen::pipeline)
 tourgen_test(test_cli
   SOURCES cli/test_inspect.cpp cli/test_slice.cpp cli/test_plan.cpp cli/test_render.cpp cli/test_output_safety.cpp cli/test_bench_online.cpp
           cli/test_diff.cpp cli/test_receding.cpp cli/test_world_edits.cpp cli/test_serve.cpp cli/test_asset_root.cpp

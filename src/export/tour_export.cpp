@@ -147,10 +147,20 @@ std::string vrmlString(const std::string& s) {
 }
 
 /// The model's triangles, one shape per material: VRML97 (x3d = false) or X3D XML.
-void writeEmbedded(std::ostream& f, const Scene& scene, bool x3d) {
+/// The scene's triangles as one IndexedFaceSet per material: those of `only` when given, else
+/// every triangle `skip` does not mark (all when it is empty).
+void writeEmbedded(std::ostream& f, const Scene& scene, bool x3d, const std::vector<uint32_t>* only = nullptr,
+                   const std::vector<uint8_t>& skip = {}) {
   std::vector<std::vector<uint32_t>> by_material(std::max<std::size_t>(1, scene.materials.size()));
-  for (std::size_t t = 0; t < scene.triangleCount(); ++t)
+  const auto add = [&](std::size_t t) {
     by_material[std::min<std::size_t>(scene.material_ids[t], by_material.size() - 1)].push_back(static_cast<uint32_t>(t));
+  };
+  if (only) {
+    for (const uint32_t t : *only) add(t);
+  } else {
+    for (std::size_t t = 0; t < scene.triangleCount(); ++t)
+      if (skip.empty() || !skip[t]) add(t);
+  }
   char b[160];
   for (std::size_t m = 0; m < by_material.size(); ++m) {
     if (by_material[m].empty()) continue;
@@ -198,7 +208,93 @@ void writeEmbedded(std::ostream& f, const Scene& scene, bool x3d) {
   }
 }
 
+/// The moving parts (TourExport::moving_parts): each a DEF'd Transform (Part1, Part2, ...)
+/// holding its shapes, two interpolators keyed on the tour clock's fraction, and their ROUTEs.
+void writeMovingParts(std::ostream& f, const TourExport& e, bool x3d) {
+  const std::string sep = x3d ? " " : ", ";
+  for (std::size_t i = 0; i < e.moving_parts.size(); ++i) {
+    const TourMovingPart& p = e.moving_parts[i];
+    const std::string def = "Part" + std::to_string(i + 1);
+    const Lists l = lists(p.keys, e.duration_s, sep.c_str());
+    const Keyframe k0 = p.keys.empty() ? Keyframe{} : p.keys.front();
+    const std::string colour = rgb(p.rgb);
+    char shape[256];
+    if (p.cylinder)
+      std::snprintf(shape, sizeof shape, x3d ? "<Cylinder radius=\"%s\" height=\"%s\"/>" : "Cylinder { radius %s height %s }",
+                    num(p.size_m[0]).c_str(), num(p.size_m[1]).c_str());
+    else
+      std::snprintf(shape, sizeof shape, x3d ? "<Box size=\"%s %s %s\"/>" : "Box { size %s %s %s }", num(p.size_m[0]).c_str(),
+                    num(p.size_m[1]).c_str(), num(p.size_m[2]).c_str());
+    if (!x3d) {
+      f << "# " << (p.mover ? "world.movers " : "the model's moving part ") << vrmlString(p.name) << "\n";
+      f << "DEF " << def << " Transform { translation " << vec3(k0.position) << " rotation " << rot(k0.q) << " children [\n";
+      if (p.mover)
+        f << "  Shape { appearance Appearance { material Material { diffuseColor " << colour << " } } geometry " << shape << " }\n";
+      else
+        writeEmbedded(f, *e.embed, false, &p.triangles);
+      f << "] }\n";
+      f << "DEF " << def << "Move PositionInterpolator { key [ " << l.keys << " ] keyValue [ " << l.positions << " ] }\n";
+      f << "DEF " << def << "Turn OrientationInterpolator { key [ " << l.keys << " ] keyValue [ " << l.rotations << " ] }\n";
+      f << "ROUTE TourClock.fraction_changed TO " << def << "Move.set_fraction\n"
+        << "ROUTE TourClock.fraction_changed TO " << def << "Turn.set_fraction\n"
+        << "ROUTE " << def << "Move.value_changed TO " << def << ".set_translation\n"
+        << "ROUTE " << def << "Turn.value_changed TO " << def << ".set_rotation\n";
+    } else {
+      f << "<!-- " << (p.mover ? "world.movers " : "the model's moving part ") << xmlEscape(p.name) << " -->\n";
+      f << "<Transform DEF=\"" << def << "\" translation=\"" << vec3(k0.position) << "\" rotation=\"" << rot(k0.q) << "\">\n";
+      if (p.mover)
+        f << "  <Shape><Appearance><Material diffuseColor=\"" << colour << "\"/></Appearance>" << shape << "</Shape>\n";
+      else
+        writeEmbedded(f, *e.embed, true, &p.triangles);
+      f << "</Transform>\n";
+      f << "<PositionInterpolator DEF=\"" << def << "Move\" key=\"" << l.keys << "\" keyValue=\"" << l.positions << "\"/>\n";
+      f << "<OrientationInterpolator DEF=\"" << def << "Turn\" key=\"" << l.keys << "\" keyValue=\"" << l.rotations << "\"/>\n";
+      const char* routes[][4] = {{"TourClock", "fraction_changed", "Move", "set_fraction"},
+                                 {"TourClock", "fraction_changed", "Turn", "set_fraction"},
+                                 {"Move", "value_changed", "", "set_translation"},
+                                 {"Turn", "value_changed", "", "set_rotation"}};
+      for (int r = 0; r < 4; ++r) {
+        const std::string from = r < 2 ? std::string(routes[r][0]) : def + routes[r][0];
+        const std::string to = r < 2 ? def + routes[r][2] : def;
+        f << "<ROUTE fromNode=\"" << from << "\" fromField=\"" << routes[r][1] << "\" toNode=\"" << to << "\" toField=\""
+          << routes[r][3] << "\"/>\n";
+      }
+    }
+  }
+}
+
+/// Per triangle of the embedded scene: 1 when a moving part draws it (not the still shapes).
+std::vector<uint8_t> movingTriangles(const TourExport& e) {
+  std::vector<uint8_t> skip;
+  if (!e.embed) return skip;
+  for (const TourMovingPart& p : e.moving_parts)
+    for (const uint32_t t : p.triangles) {
+      if (skip.empty()) skip.assign(e.embed->triangleCount(), 0);
+      if (t < skip.size()) skip[t] = 1;
+    }
+  return skip;
+}
+
 }  // namespace
+
+Keyframe rigidKeyframe(double t_s, const double m[16]) {
+  Eigen::Matrix3d a;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a(r, c) = m[c * 4 + r];
+  // The nearest rotation (polar decomposition by SVD), so a scaled part still turns right.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
+  if (rotation.determinant() < 0) {
+    Eigen::Matrix3d u = svd.matrixU();
+    u.col(2) *= -1;
+    rotation = u * svd.matrixV().transpose();
+  }
+  Keyframe k;
+  k.t_s = t_s;
+  k.position = {m[12], m[13], m[14]};
+  k.q = fromEigen(Eigen::Quaterniond(rotation).normalized());
+  return k;
+}
 
 std::array<double, 4> lookRotation(const std::array<double, 3>& eye, const std::array<double, 3>& look) {
   Eigen::Vector3d f(look[0] - eye[0], look[1] - eye[1], look[2] - eye[2]);
@@ -320,8 +416,9 @@ bool writeTourVrml(const TourExport& e, const std::string& path, std::string& wh
     << "  Transform { translation 0 1.63 0 children Shape { appearance Appearance { material Material { diffuseColor 0.6 0.33 0.21 } } geometry Sphere { radius 0.12 } } }\n"
     << "  Transform { translation 0.13 1.63 0 rotation 0 0 1 -1.5708 children Shape { appearance Appearance { material Material { diffuseColor 0.6 0.33 0.21 } } geometry Cone { bottomRadius 0.03 height 0.06 } } }\n"
     << "] }\n";
-  if (e.embed) writeEmbedded(f, *e.embed, false);
+  if (e.embed) writeEmbedded(f, *e.embed, false, nullptr, movingTriangles(e));
   else f << "Inline { url [ " << vrmlString(e.model_url) << " ] }\n";
+  writeMovingParts(f, e, false);
   f << "ROUTE TourClock.fraction_changed TO CameraPath.set_fraction\n"
     << "ROUTE TourClock.fraction_changed TO CameraTurn.set_fraction\n"
     << "ROUTE TourClock.fraction_changed TO GuidePath.set_fraction\n"
@@ -368,8 +465,9 @@ bool writeTourX3d(const TourExport& e, const std::string& path, std::string& why
     << "  <Transform translation=\"0.13 1.63 0\" rotation=\"0 0 1 -1.5708\"><Shape><Appearance><Material diffuseColor=\"0.6 0.33 0.21\"/></Appearance><Cone bottomRadius=\"0.03\" height=\"0.06\"/></Shape></Transform>\n"
     << "</Transform>\n"
     ;
-  if (e.embed) writeEmbedded(f, *e.embed, true);
+  if (e.embed) writeEmbedded(f, *e.embed, true, nullptr, movingTriangles(e));
   else f << "<Inline url='\"" << xmlEscape(e.model_url) << "\"'/>\n";
+  writeMovingParts(f, e, true);
   const char* routes[][4] = {{"TourClock", "fraction_changed", "CameraPath", "set_fraction"},
                              {"TourClock", "fraction_changed", "CameraTurn", "set_fraction"},
                              {"TourClock", "fraction_changed", "GuidePath", "set_fraction"},

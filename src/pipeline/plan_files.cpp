@@ -12,6 +12,7 @@
 #include "tourgen/export/map_image.h"
 #include "tourgen/export/tour_export.h"
 #include "tourgen/pipeline/frame_poses.h"
+#include "tourgen/pipeline/movers.h"
 #include "tourgen/pipeline/online_run.h"
 #include "tourgen/pipeline/pipeline.h"
 #include "tourgen/pipeline/plan_csv.h"
@@ -20,6 +21,54 @@ namespace fs = std::filesystem;
 
 namespace tourgen {
 namespace {
+
+/// The tour files' moving parts at every step of `steps` (tour time k · dt, world time +
+/// offset), decimated like the paths: each mover, its body's centre and heading; with an
+/// embedded model, each of its animated nodes that moves triangles, its delta.
+std::vector<TourMovingPart> movingPartsOf(const PlannedTour& t, std::size_t steps, const Scene* embedded) {
+  std::vector<TourMovingPart> parts;
+  const Tour& tour = *t.tour;
+  const double dt = tour.time_step_s, offset = tour.world.time_offset_s, floor = t.layout->floor_y_m;
+  KeyframeTolerance tol;
+  tol.position_m = 0.005;
+  for (const MoverSpec& m : tour.world.movers) {
+    TourMovingPart p;
+    p.name = m.label, p.mover = true, p.cylinder = m.shape == MoverSpec::Shape::Cylinder;
+    p.size_m = {m.size_m[0], m.size_m[1], m.size_m[2]};
+    if (m.has_colour) p.rgb = {m.colour[0], m.colour[1], m.colour[2]};
+    std::vector<Keyframe> keys;
+    for (std::size_t k = 0; k < steps; ++k) {
+      const MoverPose q = moverPose(m, k * dt + offset);
+      keys.push_back({k * dt, {q.x_m, floor + 0.5 * m.size_m[1], q.z_m}, yawRotation(q.heading_rad)});
+    }
+    p.keys = decimateKeyframes(keys, tol);
+    parts.push_back(std::move(p));
+  }
+  if (!embedded || embedded->animation.nodes.empty()) return parts;
+  const AnimationSet& a = embedded->animation;
+  std::vector<std::vector<uint32_t>> by_node(a.nodes.size());
+  for (std::size_t tri = 0; tri < embedded->triangleCount(); ++tri) {
+    const uint32_t object = embedded->object_ids[tri];
+    const int n = object < a.object_node.size() ? a.object_node[object] : -1;
+    if (n >= 0) by_node[static_cast<std::size_t>(n)].push_back(static_cast<uint32_t>(tri));
+  }
+  std::vector<std::vector<Keyframe>> keys(a.nodes.size());
+  AnimPose pose;
+  for (std::size_t k = 0; k < steps; ++k) {
+    evaluateAt(a, k * dt + offset, pose);
+    for (std::size_t n = 0; n < a.nodes.size(); ++n)
+      if (!by_node[n].empty()) keys[n].push_back(rigidKeyframe(k * dt, pose.node_delta[n].m));
+  }
+  for (std::size_t n = 0; n < a.nodes.size(); ++n) {
+    if (by_node[n].empty()) continue;
+    TourMovingPart p;
+    p.name = a.nodes[n].name;
+    p.triangles = std::move(by_node[n]);
+    p.keys = decimateKeyframes(keys[n], tol);
+    parts.push_back(std::move(p));
+  }
+  return parts;
+}
 
 /// tour.wrl, tour.x3d and camera_keyframes.json: the planned poses per step, decimated;
 /// what they hold in t.exported.
@@ -71,6 +120,11 @@ bool writeTourFiles(PlannedTour& t, const std::string& dir, std::string& why) {
     e.embed = &*t.scene;
     url.clear();
   }
+  // Movers, and an embedded model's moving parts, on the tour's clock (an Inlined model's own
+  // clocks run on the browser's: said in report.json).
+  const AnimationSet& anim = t.scene->animation;
+  if (!e.embed || animationProblems(anim, t.scene->objects.size(), t.scene->materials.size()).empty())
+    e.moving_parts = movingPartsOf(t, std::min(cam.steps.size(), walk.samples.size()), e.embed);
   PlannedTour::ExportFigures& x = t.exported;
   x.model_url = url, x.warning = note, x.model_embedded = e.embed != nullptr;
   x.camera_keys = e.camera.size(), x.camera_steps = e.camera_steps, x.guide_keys = e.guide.size();

@@ -64,6 +64,24 @@ struct TourStopView {
 /// percent-encoded, so that "m%20x y.wrl" reads back as that file ("m%2520x%20y.wrl").
 std::string urlOfPath(const std::string& path);
 
+/// A part that moves on the tour's clock (TourClock): a mover (world.movers: drawn as a Box
+/// or Cylinder primitive) or, with an embedded model, one of the model's moving parts (its
+/// `triangles`, the scene's at rest, left out of the still shapes). Its Transform's
+/// translation and rotation follow `keys` (tour time): a mover's pose (the centre of its body),
+/// a model part's delta D(t) (rigidKeyframe).
+struct TourMovingPart {
+  std::string name;
+  std::vector<Keyframe> keys;
+  std::vector<uint32_t> triangles;
+  bool mover = false, cylinder = false;
+  std::array<double, 3> size_m{1, 1, 1};  ///< box: length (along +X), height, width; cylinder: radius, height, 0
+  std::array<double, 3> rgb{0.9, 0.6, 0.1};
+};
+
+/// The keyframe of a rigid affine map (column-major 4 × 4, m[col * 4 + row]) at tour time t:
+/// its translation and the rotation of its 3 × 3 part (the nearest rotation, when it scales).
+Keyframe rigidKeyframe(double t_s, const double m[16]);
+
 struct TourExport {
   std::string title;
   std::string model_url;        ///< relative to the output folder, or a file: URL
@@ -71,6 +89,8 @@ struct TourExport {
   /// material) instead of the Inline: for models VRML/X3D browsers cannot inline (glTF,
   /// OBJ, ...) and on request. Not owned.
   const Scene* embed = nullptr;
+  /// Movers, and with `embed` the model's moving parts, played on the tour's clock.
+  std::vector<TourMovingPart> moving_parts;
   double duration_s = 0;
   double field_of_view_rad = 1.0471976;  ///< VRML fieldOfView (the smaller image side)
   std::vector<Keyframe> camera, guide;   ///< decimated
