@@ -127,6 +127,8 @@ bool writeTourFiles(PlannedTour& t, const std::string& dir, std::string& why) {
     e.moving_parts = movingPartsOf(t, std::min(cam.steps.size(), walk.samples.size()), e.embed);
   PlannedTour::ExportFigures& x = t.exported;
   x.model_url = url, x.warning = note, x.model_embedded = e.embed != nullptr;
+  x.moving_parts = e.moving_parts.size();
+  x.model_animation = anim.empty() ? "" : e.embed ? "tour clock" : "browser clock";
   x.camera_keys = e.camera.size(), x.camera_steps = e.camera_steps, x.guide_keys = e.guide.size();
   x.position_tolerance_m = e.tol.position_m, x.angle_tolerance_rad = e.tol.angle_rad;
   return writeTourVrml(e, dir + "/tour.wrl", why) && writeTourX3d(e, dir + "/tour.x3d", why) &&

@@ -164,7 +164,8 @@ Json editsReport(const PlannedTour& t) {
 Json exportReport(const PlannedTour::ExportFigures& x) {
   Json e = {{"model_url", x.model_url}, {"model_embedded", x.model_embedded}, {"camera_keys", x.camera_keys},
             {"camera_steps", x.camera_steps}, {"guide_keys", x.guide_keys}, {"position_tolerance_m", x.position_tolerance_m},
-            {"angle_tolerance_deg", degrees(x.angle_tolerance_rad)}};
+            {"angle_tolerance_deg", degrees(x.angle_tolerance_rad)}, {"moving_parts", x.moving_parts}};
+  if (!x.model_animation.empty()) e["model_animation"] = x.model_animation;
   if (!x.warning.empty()) e["warning"] = x.warning;
   return e;
 }

@@ -160,6 +160,11 @@ struct PlannedTour {
     std::string warning;    ///< why the URL is not relative ("" when it is)
     bool model_embedded = false;
     std::size_t camera_keys = 0, camera_steps = 0, guide_keys = 0;  ///< steps: before decimation
+    /// The parts played on the tour's clock (movers, an embedded model's moving parts), and
+    /// what the model's own animation runs on: "tour clock" (embedded), "browser clock" (an
+    /// Inlined model's clocks start when the browser loads it), "" (none).
+    std::size_t moving_parts = 0;
+    std::string model_animation;
     double position_tolerance_m = 0, angle_tolerance_rad = 0;       ///< the decimation's
   };
   ExportFigures exported;
