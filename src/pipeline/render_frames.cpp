@@ -1,5 +1,6 @@
 // The frames of a planned tour (see render_frames.h).
 #include "tourgen/pipeline/render_frames.h"
+#include "tourgen/pipeline/camera_movers.h"
 
 #include "tourgen/base/limits.h"
 
@@ -292,7 +293,8 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   std::vector<Scene> variants;
   for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
   // What the frames draw: those scenes with world.movers as moving objects (movers.h). The
-  // exact audits of sight_exact keep to the scenes the plans saw (the model at rest, no movers).
+  // exact audits of sight_exact keep to the scenes' triangles the plans saw (the model at rest)
+  // and test each mover's body at the frame's time on its own (camera_movers.h).
   std::optional<Scene> with_movers;
   std::vector<Scene> drawn_variants;
   scenesWithMovers(t, with_movers, drawn_variants);
@@ -381,7 +383,16 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     result.frames++, result.snapped += pose.snapped, result.illegal += pose.illegal, result.below_half += vis < 0.5;
     result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
     const auto check_t0 = std::chrono::steady_clock::now();
-    const bool sight_exact = frameSeesGuide3d(*audits[variant], pose, ap);
+    // The model's triangles as the plans saw them, then every mover at the frame's world time.
+    bool sight_exact = frameSeesGuide3d(*audits[variant], pose, ap);
+    for (const MoverSpec& m : t.tour->world.movers) {
+      if (!sight_exact) break;
+      const double wt = pose.t_s + t.tour->world.time_offset_s;
+      sight_exact = !segmentHitsMover(m, wt, pose.camera_u_m, pose.camera_v_m, pose.camera_h_m, pose.guide_u_m,
+                                      pose.guide_v_m, ap.chest_m) &&
+                    !segmentHitsMover(m, wt, pose.camera_u_m, pose.camera_v_m, pose.camera_h_m, pose.guide_u_m,
+                                      pose.guide_v_m, ap.head_m);
+    }
     result.sight_audit_s += secondsSince(check_t0);
     result.sight_blocked += !sight_exact;
     std::snprintf(row, sizeof row, "%d,%.4f,%.4f,%.3f,%d\n", frame, pose.t_s, vis, pose.camera_h_m, sight_exact ? 1 : 0);
