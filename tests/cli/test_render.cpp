@@ -145,6 +145,61 @@ TEST_F(CliRender, AMoverIsDrawnAsItsOwnObjectWhereItIsAtEachFramesTime) {
   EXPECT_GT(*hi - *lo, 5.0) << "it moves across the picture";
 }
 
+TEST_F(CliRender, FramesSightExactSeesAMoverCutTheLineOfSightAtTheFramesOwnTime) {
+  // A truck (2 m long, 2.5 m high, 1 m wide) shuttles x 1 .. 9 along z = 5 at 0.5 m/s, world
+  // time = tour time + 9: planned without it, the camera has it in the way at some steps.
+  const std::string still = (dir_ / "still.yaml").string(), moving = (dir_ / "moving.yaml").string();
+  const std::string walk = "model: " + test::sourcePath("tests/data/good/two_rooms.wrl") +
+                           "\nguide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: 1}\n"
+                           "render: {size: [64, 48], fps: 10, samples: 1}\n";
+  std::ofstream(still) << walk;
+  std::ofstream(moving) << walk << "world:\n  time_offset: 9\n  movers:\n"
+                        << "    - {label: Truck, shape: {box: [2, 2.5, 1]}, path: [[1, 5], [9, 5]], speed: 0.5, loop: true}\n";
+  auto r = runTourgen({"plan", still, "--out", (dir_ / "plan").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  // The frames of that camera in the world with the truck.
+  const fs::path out = dir_ / "cut";
+  r = runTourgen({"render", moving, "--camera", (dir_ / "plan").string(), "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  // The test's own look at each frame: the truck's box at the frame's world time against the
+  // segments from the camera (camera.csv's row at the frame's time: 10 fps on 0.1 s steps) to
+  // the guide's chest (1.3 m) and head (1.75 m), sampled at 2,000 points.
+  const auto rows = [](const std::string& text) {
+    std::vector<std::vector<double>> v;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::istringstream f(line);
+      std::string cell;
+      while (std::getline(f, cell, ',')) row.push_back(std::stod(cell));
+      v.push_back(row);
+    }
+    return v;
+  };
+  const auto cam = rows(slurp(dir_ / "plan" / "camera.csv")), guide = rows(slurp(dir_ / "plan" / "guide.csv"));
+  const auto frames_csv = rows(slurp(out / "frames.csv"));
+  int blocked = 0, agree = 0;
+  for (const auto& f : frames_csv) {
+    const std::size_t k = static_cast<std::size_t>(std::lround(f[1] / 0.1));
+    ASSERT_LT(k, cam.size());
+    const double s = std::fmod(0.5 * (f[1] + 9), 16.0), X = s < 8 ? 1 + s : 9 - (s - 8);
+    bool hit = false;
+    for (const double gy : {1.3, 1.75})
+      for (int i = 0; i <= 2000 && !hit; ++i) {
+        const double a = i / 2000.0;
+        const double x = cam[k][1] + a * (guide[k][1] - cam[k][1]), z = cam[k][3] + a * (guide[k][3] - cam[k][3]);
+        const double y = cam[k][2] + a * (gy - cam[k][2]);
+        hit = std::fabs(x - X) < 1 && std::fabs(z - 5) < 0.5 && y < 2.5;
+      }
+    blocked += f[4] == 0;
+    agree += (f[4] == 0) == hit;
+  }
+  EXPECT_GT(blocked, 0) << "the truck is in the way in some frames";
+  EXPECT_EQ(agree, static_cast<int>(frames_csv.size())) << "sight_exact says so exactly where it is";
+}
+
 TEST_F(CliRender, RunWritesThePlanFramesAndVideoInOneFolder) {
   const fs::path out = dir_ / "run";
   const auto r = runTourgen({"run", tour(), "--out", out.string(), "--quiet"});
