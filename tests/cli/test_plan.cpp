@@ -124,20 +124,7 @@ TEST_F(CliPlan, TheGuideWaitsForAMoverCrossingItsWayAndItsClosestApproachIsRepor
 /// (guide.csv; the segments sampled at 1,000 points) and the steps whose camera disk (0.2 m)
 /// overlaps it.
 std::pair<int, int> truckCuts(const fs::path& out, double time_offset_s) {
-  const auto rows = [](const std::string& text) {
-    std::vector<std::vector<double>> v;
-    std::istringstream in(text);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::vector<double> row;
-      std::istringstream f(line);
-      std::string cell;
-      while (std::getline(f, cell, ',')) row.push_back(std::stod(cell));
-      v.push_back(row);
-    }
-    return v;
-  };
+  const auto rows = [](const std::string& text) { return test::csvNumbers(text); };
   const auto cam = rows(slurp(out / "camera.csv")), guide = rows(slurp(out / "guide.csv"));
   EXPECT_EQ(cam.size(), guide.size());
   int cut = 0, inside = 0;

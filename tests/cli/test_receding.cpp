@@ -198,7 +198,9 @@ TEST(CliReceding, BenchHorizonMeasuresEveryWindowBesideTheBaselines) {
     EXPECT_LE(c[k]["in_view_mean"].get<double>(), 1.0);
   }
   // The upper bound sees every step of the walks it has a path for.
-  if (c["optimal_knowing_the_walk"]["no_path_walks"] == 0) EXPECT_EQ(c["optimal_knowing_the_walk"]["in_view_mean"], 1.0);
+  if (c["optimal_knowing_the_walk"]["no_path_walks"] == 0) {
+    EXPECT_EQ(c["optimal_knowing_the_walk"]["in_view_mean"], 1.0);
+  }
   EXPECT_GT(c["window_5"]["step_us"]["p99"].get<double>(), 0);
   EXPECT_EQ(j["scenarios"][0]["anytime"].size(), 3u);
   EXPECT_EQ(j["scenarios"][0]["harder_guides"].size(), 3u);

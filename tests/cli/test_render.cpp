@@ -164,20 +164,7 @@ TEST_F(CliRender, FramesSightExactSeesAMoverCutTheLineOfSightAtTheFramesOwnTime)
   // The test's own look at each frame: the truck's box at the frame's world time against the
   // segments from the camera (camera.csv's row at the frame's time: 10 fps on 0.1 s steps) to
   // the guide's chest (1.3 m) and head (1.75 m), sampled at 2,000 points.
-  const auto rows = [](const std::string& text) {
-    std::vector<std::vector<double>> v;
-    std::istringstream in(text);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::vector<double> row;
-      std::istringstream f(line);
-      std::string cell;
-      while (std::getline(f, cell, ',')) row.push_back(std::stod(cell));
-      v.push_back(row);
-    }
-    return v;
-  };
+  const auto rows = [](const std::string& text) { return test::csvNumbers(text); };
   const auto cam = rows(slurp(dir_ / "plan" / "camera.csv")), guide = rows(slurp(dir_ / "plan" / "guide.csv"));
   const auto frames_csv = rows(slurp(out / "frames.csv"));
   int blocked = 0, agree = 0;

@@ -103,7 +103,9 @@ TEST(CliWorldEdits, ABoxAcrossTheWayIsWalkedRoundSeenRoundAndShownFromItsTimeOn)
       EXPECT_NEAR(g[k].x, pw[k].x, 1e-9) << "the walk before the box is the planned one";
       continue;
     }
-    if (k > 0) EXPECT_GE(segmentToBox(g[k - 1].x, g[k - 1].z, g[k].x, g[k].z, kForklift), 0.3) << "t = " << g[k].t;
+    if (k > 0) {
+      EXPECT_GE(segmentToBox(g[k - 1].x, g[k - 1].z, g[k].x, g[k].z, kForklift), 0.3) << "t = " << g[k].t;
+    }
     EXPECT_GT(segmentToBox(c[k].x, c[k].z, c[k].x, c[k].z, kForklift), 0.0) << "camera in the box at t = " << c[k].t;
     EXPECT_GT(segmentToBox(c[k].x, c[k].z, g[k].x, g[k].z, kForklift), 0.0) << "the box hides the guide at t = " << c[k].t;
   }
@@ -142,7 +144,9 @@ TEST(CliWorldEdits, ABoxAcrossTheWayIsWalkedRoundSeenRoundAndShownFromItsTimeOn)
   EXPECT_EQ(rj["camera"]["vmax_violations"], 0);
   const std::vector<Row> rc = rows(dir.dir / "rec" / "camera.csv"), rg = rows(dir.dir / "rec" / "guide.csv");
   for (std::size_t k = 0; k < rc.size(); ++k)
-    if (rc[k].t >= 5) EXPECT_GT(segmentToBox(rc[k].x, rc[k].z, rc[k].x, rc[k].z, kForklift), 0.0);
+    if (rc[k].t >= 5) {
+      EXPECT_GT(segmentToBox(rc[k].x, rc[k].z, rc[k].x, rc[k].z, kForklift), 0.0);
+    }
 }
 
 TEST(CliWorldEdits, ABoxThatAppearsOverTheRecedingCameraIsLeftAtVmaxAndNamedNeverAnInternalError) {
