@@ -60,6 +60,20 @@ bool bodyAt(const MoverSpec& m, const TargetState& g, double world_t, double dt,
 
 bool movingObstaclesOf(const std::vector<MoverSpec>& movers, const std::vector<TargetState>& target, double dt_s,
                        double time_offset_s, double reach, MovingObstacles& out, std::string& why) {
+  // Bounded work, estimated first: each mover's pose at a step costs its path's points, and a
+  // step's body asks for kHeadingChecks + 1 poses, twice (counted, then filled).
+  double points = 0;
+  for (const MoverSpec& m : movers) points += static_cast<double>(m.path_xz_m.size());
+  const double work = 2.0 * (kHeadingChecks + 1) * points * static_cast<double>(target.size());
+  if (work > kMaxMovingObstacleWork) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "placing them at the camera's %zu steps (%.0f path points) takes more than %.3g path-point "
+                  "evaluations; use fewer path points or movers, or a shorter tour",
+                  target.size(), points, kMaxMovingObstacleWork);
+    why = buf;
+    return false;
+  }
   std::size_t count = 0;
   MovingBody b;
   for (std::size_t k = 0; k < target.size(); ++k)

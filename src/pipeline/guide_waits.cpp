@@ -22,7 +22,11 @@ struct Scan {
   double world_offset_s;  // world time = tour time + this
   double need_m;          // footprint distance the guide's centre keeps
   double step_m;
+  double* work;           // path points evaluated so far (shared by copies of the scan)
+  double max_work;
 };
+
+constexpr int kOverBudget = -2;
 
 /// The first check on the chord from (x0, z0) at t0 to (x1, z1) at t1 (tour times) at which a
 /// mover is nearer than need: its index and the fraction along the chord, or -1.
@@ -31,10 +35,13 @@ int chordConflict(const Scan& sc, double t0, double x0, double z0, double t1, do
   for (std::size_t i = 0; i < sc.movers->size(); ++i) {
     const MoverSpec& m = (*sc.movers)[i];
     const double move_m = m.speed_mps * (t1 - t0);
+    const double points = static_cast<double>(m.path_xz_m.size());
+    if ((*sc.work += points) > sc.max_work) return kOverBudget;
     // Centre distances change no faster than the two motions: skip a pair that cannot meet.
     const MoverPose c = moverPose(m, t0 + sc.world_offset_s);
     if (std::hypot(c.x_m - x0, c.z_m - z0) - move_g - move_m > sc.need_m + moverReach_m(m)) continue;
     const int n = std::max(1, static_cast<int>(std::ceil(std::max(move_g, move_m) / sc.step_m)));
+    if ((*sc.work += points * (n + 1)) > sc.max_work) return kOverBudget;
     for (int j = 0; j <= n; ++j) {
       const double f = static_cast<double>(j) / n;
       const double t = t0 + f * (t1 - t0);
@@ -57,6 +64,10 @@ MoverConflict scanSamples(const GuidePlan& walk, const Scan& sc, std::size_t fro
     const std::size_t k1 = k < to_k ? k + 1 : k;
     double f = 0;
     const int hit = chordConflict(sc, g[k].t_s, g[k].u_m, -g[k].v_m, g[k1].t_s, g[k1].u_m, -g[k1].v_m, f);
+    if (hit == kOverBudget) {
+      out.over_budget = true;
+      return out;
+    }
     if (hit < 0) continue;
     out.any = true, out.mover = hit;
     out.t_s = g[k].t_s + f * (g[k1].t_s - g[k].t_s);
@@ -71,7 +82,7 @@ MoverConflict scanSamples(const GuidePlan& walk, const Scan& sc, std::size_t fro
 /// Whether the guide standing at (x, z) from tour time t0 to t1 keeps clear of every mover.
 bool standingClear(const Scan& sc, double x, double z, double t0, double t1) {
   double f = 0;
-  return chordConflict(sc, t0, x, z, t1, x, z, f) < 0;
+  return chordConflict(sc, t0, x, z, t1, x, z, f) == -1;  // over budget counts as not clear
 }
 
 std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
@@ -102,7 +113,9 @@ bool addWaitFor(GuidePlan& walk, const GuideParams& gp, const std::vector<MoverS
     const GuideWait w = tentative.waits.back();
     const std::size_t k_arr = static_cast<std::size_t>(std::ceil(w.t_s / dt - 1e-9));
     // The approach to the waiting place, slowing down for it, must itself be clear.
-    if (!scanSamples(tentative, sc, 0, k_arr).any) {
+    const MoverConflict approach = scanSamples(tentative, sc, 0, k_arr);
+    if (approach.over_budget) break;
+    if (!approach.any) {
       std::size_t k_pass = k_arr;
       while (k_pass + 1 < tentative.samples.size() && tentative.sample_path_s_m[k_pass] < pass_s) ++k_pass;
       const double x = w.u_m, z = -w.v_m;
@@ -111,7 +124,9 @@ bool addWaitFor(GuidePlan& walk, const GuideParams& gp, const std::vector<MoverS
         Scan shifted = sc;
         shifted.world_offset_s += n * dt;
         const std::size_t k_from = k_arr == 0 ? 0 : k_arr - 1;
-        if (scanSamples(tentative, shifted, k_from, k_pass).any) {
+        const MoverConflict passing = scanSamples(tentative, shifted, k_from, k_pass);
+        if (passing.over_budget) break;
+        if (passing.any) {
           if (tentative.samples[k_from].t_s + shifted.world_offset_s > still_from) break;  // nothing moves any more
         } else {
           walk.waits.push_back({s_w, n * dt, w.reason});
@@ -126,6 +141,7 @@ bool addWaitFor(GuidePlan& walk, const GuideParams& gp, const std::vector<MoverS
     }
     if (s_w <= s_min || back >= wp.max_back_m) break;
   }
+  if (*sc.work > sc.max_work) return false;  // planMoverWaits says why
   const MoverSpec& m = movers[static_cast<std::size_t>(c.mover)];
   failure = "the guide cannot keep clear of mover " + m.label +
             fmt(": at t = %.1f s it would come within %.2f m of it at (%.2f, %.2f)", c.t_s, sc.need_m, c.x_m, c.z_m) +
@@ -140,7 +156,8 @@ bool addWaitFor(GuidePlan& walk, const GuideParams& gp, const std::vector<MoverS
 
 MoverConflict firstMoverConflict(const GuidePlan& walk, const std::vector<MoverSpec>& movers, double time_offset_s,
                                  double radius_m, const WaitParams& wp, std::size_t from_k, std::size_t to_k) {
-  const Scan sc{&movers, time_offset_s, radius_m + wp.margin_m, wp.check_step_m};
+  double work = 0;
+  const Scan sc{&movers, time_offset_s, radius_m + wp.margin_m, wp.check_step_m, &work, wp.max_work};
   return scanSamples(walk, sc, from_k, to_k);
 }
 
@@ -148,18 +165,33 @@ WaitOutcome planMoverWaits(GuidePlan& walk, const GuideParams& gp, const std::ve
                            double time_offset_s, const WaitParams& wp) {
   WaitOutcome out;
   if (movers.empty() || walk.samples.empty()) return out;
-  const Scan sc{&movers, time_offset_s, gp.radius_m + wp.margin_m, wp.check_step_m};
+  double work = 0;
+  const Scan sc{&movers, time_offset_s, gp.radius_m + wp.margin_m, wp.check_step_m, &work, wp.max_work};
   const GuidePlan before = walk;
+  std::size_t points = 0;
+  for (const MoverSpec& m : movers) points += m.path_xz_m.size();
   for (int round = 0;; ++round) {
     const MoverConflict c = scanSamples(walk, sc, 0, walk.samples.size() - 1);
-    if (!c.any) return out;
+    if (!c.any && !c.over_budget) return out;
     out.conflict = c;
     std::string failure;
+    if (c.over_budget || work > wp.max_work) {
+      walk = before;
+      out.ok = false, out.too_much_work = true, out.conflict = MoverConflict{};
+      char buf[400];
+      std::snprintf(buf, sizeof buf,
+                    "checking the guide's walk (%zu steps) against world.movers (%zu movers, %zu path points) takes "
+                    "more than %.3g path-point evaluations; use fewer path points or movers, or a shorter tour",
+                    walk.samples.size(), movers.size(), points, wp.max_work);
+      out.message = buf;
+      return out;
+    }
     if (round >= wp.max_waits)
       failure = "the guide would wait more than " + std::to_string(wp.max_waits) + " times for world.movers (the next for " +
                 movers[static_cast<std::size_t>(c.mover)].label + fmt(" at t = %.1f s); move the movers or the stops", c.t_s);
     else if (addWaitFor(walk, gp, movers, sc, c, wp, failure))
       continue;
+    if (work > wp.max_work) continue;  // the next round says so
     walk = before;
     out.ok = false, out.message = failure;
     return out;

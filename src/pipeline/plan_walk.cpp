@@ -121,6 +121,10 @@ PipelineStatus waitForMovers(PlannedTour& t) {
   const Tour& tour = *t.tour;
   if (tour.world.movers.empty()) return PipelineStatus::Ok;
   const WaitOutcome w = planMoverWaits(t.walk, t.gp, tour.world.movers, tour.world.time_offset_s);
+  if (w.too_much_work) {
+    t.diag.error(tour.file, tour.world.line, w.message);
+    return PipelineStatus::BadInput;
+  }
   if (!w.ok) {
     t.diag.error(tour.file, tour.world.movers[static_cast<std::size_t>(w.conflict.mover)].line, w.message);
     return PipelineStatus::Infeasible;

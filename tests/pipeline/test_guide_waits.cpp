@@ -212,5 +212,30 @@ TEST(GuideWaits, AWaitCanBeExactlyTheLongestAllowedAndNoLonger) {
   EXPECT_FALSE(out.ok);
 }
 
+TEST(GuideWaits, TheSearchsWorkIsBoundedAndAnInputOverTheBoundIsSaidNotPlanned) {
+  GuideParams gp;
+  const GuidePlan planned = straightWalk(gp);
+  double t_cross = 0;
+  for (const GuideSample& s : planned.samples)
+    if (s.u_m <= 10) t_cross = s.t_s;
+  const std::vector<MoverSpec> movers{crossingCart(t_cross - 10, 0.5)};
+  // The first scan alone evaluates a path point of the cart per sample (more than 100): a bound below it
+  // stops the search with the numbers, the walk as it was.
+  WaitParams wp;
+  wp.max_work = 100;
+  GuidePlan walk = planned;
+  const WaitOutcome out = planMoverWaits(walk, gp, movers, 0, wp);
+  EXPECT_FALSE(out.ok);
+  EXPECT_TRUE(out.too_much_work);
+  EXPECT_NE(out.message.find("1 movers, 2 path points) takes more than 100 path-point evaluations"), std::string::npos)
+      << out.message;
+  EXPECT_TRUE(walk.waits.empty());
+  EXPECT_EQ(walk.samples.size(), planned.samples.size());
+  // With room, the same search is planned.
+  wp.max_work = 1e9;
+  walk = planned;
+  EXPECT_TRUE(planMoverWaits(walk, gp, movers, 0, wp).ok);
+}
+
 }  // namespace
 }  // namespace tourgen

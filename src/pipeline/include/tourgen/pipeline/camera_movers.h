@@ -14,7 +14,9 @@ namespace tourgen {
 /// height), keeping only those whose disk comes within reach_m of the guide at that step (a
 /// camera and its lines of sight lie within the largest view distance and the camera's grown
 /// radius of the guide). Counted first, then allocated once; false (out untouched, why says the
-/// size) when that would not fit the memory budget.
+/// size) when that would not fit the memory budget, or the work (steps × path points ×
+/// the poses a step asks) is over kMaxMovingObstacleWork.
+constexpr double kMaxMovingObstacleWork = 2e9;  ///< path points evaluated, at most (movingObstaclesOf)
 bool movingObstaclesOf(const std::vector<MoverSpec>& movers, const std::vector<TargetState>& target, double dt_s,
                        double time_offset_s, double reach_m, MovingObstacles& out, std::string& why);
 

@@ -24,6 +24,10 @@ struct WaitParams {
   double max_wait_s = 600;
   /// Waits at most, over the whole tour.
   int max_waits = 200;
+  /// The work the search may do, in mover path points evaluated (a mover's pose costs its
+  /// path's points): bounds what a hostile tour (many movers of long paths near a long walk)
+  /// can cause.
+  double max_work = 2e9;
 };
 
 /// The first time the guide of radius r comes within r + margin of a mover's footprint.
@@ -33,6 +37,7 @@ struct MoverConflict {
   double t_s = 0;          ///< tour time
   double x_m = 0, z_m = 0; ///< the guide's world position then
   double path_s_m = 0;     ///< the guide's arc length along its path then
+  bool over_budget = false;  ///< the scan stopped at WaitParams::max_work (no answer)
 };
 
 /// Scans walk's samples (tour time; world time = tour time + time_offset_s) from sample
@@ -45,6 +50,7 @@ MoverConflict firstMoverConflict(const GuidePlan& walk, const std::vector<MoverS
 
 struct WaitOutcome {
   bool ok = true;
+  bool too_much_work = false;  ///< not ok because of WaitParams::max_work (bad input, not a plan)
   std::string message;   ///< when not ok: where, when, which mover, and what to change
   MoverConflict conflict;
 };
