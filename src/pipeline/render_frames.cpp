@@ -147,6 +147,19 @@ std::size_t variantAt(const PlannedTour& t, double t_s) {
   return variant;
 }
 
+/// frames.csv's sight_exact for a frame: its lines of sight to the guide's chest and head clear
+/// of the model's triangles as the plans saw them (`audit`), then of every mover's exact body at
+/// the frame's own world time.
+bool frameSightExact(const TriangleAudit& audit, const FramePose& pose, const Audit3dParams& ap, const WorldSpec& world) {
+  if (!frameSeesGuide3d(audit, pose, ap)) return false;
+  const double wt = pose.t_s + world.time_offset_s;
+  for (const MoverSpec& m : world.movers)
+    for (const double to_m : {ap.chest_m, ap.head_m})
+      if (segmentHitsMover(m, wt, pose.camera_u_m, pose.camera_v_m, pose.camera_h_m, pose.guide_u_m, pose.guide_v_m, to_m))
+        return false;
+  return true;
+}
+
 /// The exact audits frames.csv's sight_exact is decided with, one per scene copy some pose
 /// draws (`used`; nullptr for the others): the plan's own for the model when it has one,
 /// else built of the triangles with a point within the poses' heights (the eyes, the guide's
@@ -292,9 +305,8 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
   // (crates added), drawn from that box's step on; a renderer per copy, made when needed.
   std::vector<Scene> variants;
   for (std::size_t e = 1; e <= t.edits.size(); ++e) variants.push_back(sceneWithCrates(*t.scene, t.edits, e, t.layout->floor_y_m));
-  // What the frames draw: those scenes with world.movers as moving objects (movers.h). The
-  // exact audits of sight_exact keep to the scenes' triangles the plans saw (the model at rest)
-  // and test each mover's body at the frame's time on its own (camera_movers.h).
+  // What the frames draw: those scenes with world.movers as moving objects (movers.h); sight_exact
+  // audits the plans' triangles and each mover's body on its own (frameSightExact).
   std::optional<Scene> with_movers;
   std::vector<Scene> drawn_variants;
   scenesWithMovers(t, with_movers, drawn_variants);
@@ -383,16 +395,7 @@ PipelineStatus renderFrames(const PlannedTour& t, const RenderSettings& rs, int 
     result.frames++, result.snapped += pose.snapped, result.illegal += pose.illegal, result.below_half += vis < 0.5;
     result.min_visible = std::min(result.min_visible, vis), result.sum_visible += vis;
     const auto check_t0 = std::chrono::steady_clock::now();
-    // The model's triangles as the plans saw them, then every mover at the frame's world time.
-    bool sight_exact = frameSeesGuide3d(*audits[variant], pose, ap);
-    for (const MoverSpec& m : t.tour->world.movers) {
-      if (!sight_exact) break;
-      const double wt = pose.t_s + t.tour->world.time_offset_s;
-      sight_exact = !segmentHitsMover(m, wt, pose.camera_u_m, pose.camera_v_m, pose.camera_h_m, pose.guide_u_m,
-                                      pose.guide_v_m, ap.chest_m) &&
-                    !segmentHitsMover(m, wt, pose.camera_u_m, pose.camera_v_m, pose.camera_h_m, pose.guide_u_m,
-                                      pose.guide_v_m, ap.head_m);
-    }
+    const bool sight_exact = frameSightExact(*audits[variant], pose, ap, t.tour->world);
     result.sight_audit_s += secondsSince(check_t0);
     result.sight_blocked += !sight_exact;
     std::snprintf(row, sizeof row, "%d,%.4f,%.4f,%.3f,%d\n", frame, pose.t_s, vis, pose.camera_h_m, sight_exact ? 1 : 0);
