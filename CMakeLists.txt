@@ -28,7 +28,10 @@ if(TOURGEN_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(TOURGEN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 at -O1 with ASan warns maybe-uninitialized inside libstdc++'s std::regex (a known
+  # false positive); the Release build keeps the warning where it means something.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      $<$<COMPILE_LANGUAGE:CXX>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
