@@ -184,8 +184,8 @@ void buildSightIndex(const PipelineOptions& req, PlannedTour& t) {
       static_cast<int>(std::min({180.0, std::round(360.0 / t.tour->camera.angle_step_deg), std::floor(512e6 / cells)}));
   // In 3D (camera.height levels) the lines of sight are tested in the height columns: no map.
   if (req.distance_map && t.planner != "reactive" && dm_bins >= 24 && !t.tour->camera.height_levels) {
-    char key[64];
-    std::snprintf(key, sizeof key, "%d %.17g", dm_bins, op.l_max_m);
+    char key[128];  // the layout's sweep of moving parts is part of what the map is made from
+    std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g", dm_bins, op.l_max_m, t.sweep_t0_s, t.sweep_t1_s);
     if (!dm || t.dm_key != key) {
       dm = std::make_unique<DistanceMap>(layout.sight_grid, dm_bins, op.l_max_m);
       t.dm_key = key;

@@ -79,6 +79,7 @@ void keepRestGrids(PlannedTour& t) {
   const AnimationSet& a = t.scene->animation;
   t.rest_walk_grid.reset(), t.rest_sight_grid.reset();
   t.walk_sweep = {}, t.sight_sweep = {}, t.sweep_t0_s = t.sweep_t1_s = 0;
+  t.swept_walk_grid.reset(), t.swept_sight_grid.reset();
   if (a.empty()) return;
   std::size_t moving = 0;
   for (const int n : a.object_node) moving += n >= 0;
@@ -93,13 +94,18 @@ void keepRestGrids(PlannedTour& t) {
 
 /// A model with moving parts: the area they sweep over world times [offset, offset +
 /// duration_s + a time step] blocked in the layout's walk and sight grids, on top of the rest
-/// grids (moving_occupancy.h); the distance map is made again. BadInput when a sweep refuses.
+/// grids (moving_occupancy.h), or the last sweep's grids when the window is the same (the
+/// distance map's key holds the window). BadInput when a sweep refuses.
 PipelineStatus sweepModelParts(PlannedTour& t, double duration_s) {
   if (!t.rest_walk_grid) return PipelineStatus::Ok;
   const Tour& tour = *t.tour;
   const double t0 = tour.world.time_offset_s, t1 = t0 + duration_s + tour.time_step_s;
   const ScopedStageTimer timer(t.stage_times, "layout");  // the layouts of this tour's time
   Layout& L = *t.layout;
+  if (t.swept_walk_grid && t.sweep_t0_s == t0 && t.sweep_t1_s == t1) {
+    L.walk_grid = *t.swept_walk_grid, L.sight_grid = *t.swept_sight_grid;
+    return PipelineStatus::Ok;
+  }
   OccupancyGrid walk = *t.rest_walk_grid, sight = *t.rest_sight_grid;
   t.walk_sweep = sweepMovingParts(*t.scene, t0, t1, L.floor_y_m + L.walk.lo_m, L.floor_y_m + L.walk.hi_m, walk);
   if (t.walk_sweep.ok)
@@ -109,8 +115,8 @@ PipelineStatus sweepModelParts(PlannedTour& t, double duration_s) {
     t.diag.error(tour.model, 0, "its moving parts cannot be planned around: " + bad.message);
     return PipelineStatus::BadInput;
   }
-  L.walk_grid = std::move(walk), L.sight_grid = std::move(sight);
-  t.dm.reset(), t.dm_key.clear();  // made from the sight grid
+  L.walk_grid = walk, L.sight_grid = sight;
+  t.swept_walk_grid = std::move(walk), t.swept_sight_grid = std::move(sight);
   t.sweep_t0_s = t0, t.sweep_t1_s = t1;
   return PipelineStatus::Ok;
 }
@@ -325,6 +331,9 @@ PipelineStatus planWalk(PlannedTour& t) {
   if (const PipelineStatus inside = checkPositions(tour, map, t.diag); inside != PipelineStatus::Ok) return inside;
   const std::vector<GuideStop> stops = guideStopsOf(tour);
   t.gp = guideParamsOf(tour);
+  // The first walk on the layouts at rest, whatever an earlier plan swept (so that a plan
+  // depends on its tour alone).
+  if (t.rest_walk_grid) t.layout->walk_grid = *t.rest_walk_grid, t.layout->sight_grid = *t.rest_sight_grid;
   if (const PipelineStatus planned = plannedWalk(t, stops, map); planned != PipelineStatus::Ok) return planned;
   // A model with moving parts: planned again round the area they sweep over the walk's time
   // (which a detour round them may lengthen: the window grows until it holds the walk).

@@ -87,5 +87,43 @@ TEST(TourAnimationExport, TheTourFilesPlayTheMoversAndTheModelsMovingPartsOnTheT
   }
 }
 
+TEST(MovingModelPlans, APlanDependsOnItsTourAloneNotOnWhatTheSamePlannedTourSweptBefore) {
+  // The page plans edit after edit in one PlannedTour: each plan must be the one a fresh
+  // PlannedTour makes of the same tour file (the walk, the swept layouts, the camera).
+  const test::ScratchDir dir("tourgen_moving_replan");
+  const auto write = [&](const std::string& name, double dwell) {
+    const std::string p = (dir.dir / name).string();
+    std::ofstream(p) << "model: " << test::sourcePath("tests/data/scene/anim/two_rooms_sliding.wrl") << "\n"
+                     << "guide:\n  start: {position: [2, 2], heading: 0}\n  stops:\n    - {position: [8, 8], dwell: " << dwell
+                     << "}\n";
+    return p;
+  };
+  const std::string long_tour = write("long.yaml", 30), short_tour = write("short.yaml", 1);
+  const auto plan = [](PlannedTour& t, const std::string& path) {
+    ASSERT_EQ(readTour(path, t), PipelineStatus::Ok) << firstError(t.diag);
+    ASSERT_EQ(planTour(PipelineOptions{}, t), PipelineStatus::Ok) << firstError(t.diag);
+  };
+  PlannedTour reused;
+  plan(reused, long_tour);
+  plan(reused, short_tour);  // after a longer tour's sweep
+  PlannedTour fresh;
+  plan(fresh, short_tour);
+  ASSERT_EQ(reused.walk.samples.size(), fresh.walk.samples.size());
+  for (std::size_t k = 0; k < fresh.walk.samples.size(); ++k) {
+    EXPECT_EQ(reused.walk.samples[k].u_m, fresh.walk.samples[k].u_m) << k;
+    EXPECT_EQ(reused.walk.samples[k].v_m, fresh.walk.samples[k].v_m) << k;
+  }
+  EXPECT_EQ(reused.layout->walk_grid.blocked, fresh.layout->walk_grid.blocked);
+  EXPECT_EQ(reused.layout->sight_grid.blocked, fresh.layout->sight_grid.blocked);
+  EXPECT_EQ(reused.sweep_t1_s, fresh.sweep_t1_s);
+  ASSERT_EQ(reused.camera_as_executed.steps.size(), fresh.camera_as_executed.steps.size());
+  for (std::size_t k = 0; k < fresh.camera_as_executed.steps.size(); ++k)
+    EXPECT_EQ(reused.camera_as_executed.steps[k].u_m, fresh.camera_as_executed.steps[k].u_m) << k;
+  // The longer tour's window is longer: its sweep was not the short one's.
+  PlannedTour longer;
+  plan(longer, long_tour);
+  EXPECT_GT(longer.sweep_t1_s, fresh.sweep_t1_s);
+}
+
 }  // namespace
 }  // namespace tourgen

@@ -80,6 +80,10 @@ struct PlannedTour {
   std::optional<OccupancyGrid> rest_walk_grid, rest_sight_grid;
   SweepResult walk_sweep, sight_sweep;
   double sweep_t0_s = 0, sweep_t1_s = 0;
+  /// The last sweep's grids, kept for its window: a plan of the same tour again (the page)
+  /// finds the same layouts without sweeping, and the distance map made for them (its key
+  /// holds the window) stays valid.
+  std::optional<OccupancyGrid> swept_walk_grid, swept_sight_grid;
   GuideParams gp;
   GuidePlan walk;
   std::vector<TargetState> target;
