@@ -52,6 +52,14 @@ double sampledClearance(const GuidePlan& plan, const MoverSpec& cart, double gui
   return least;
 }
 
+/// The last time the planned walk is at or before x = 10 (where the cart crosses).
+double crossingTime(const GuidePlan& plan) {
+  double t = 0;
+  for (const GuideSample& s : plan.samples)
+    if (s.u_m <= 10) t = s.t_s;
+  return t;
+}
+
 std::vector<TimedPoint> timed(const GuidePlan& plan) {
   std::vector<TimedPoint> out;
   for (const GuideSample& s : plan.samples) out.push_back({s.t_s, s.u_m, -s.v_m});
@@ -118,9 +126,7 @@ TEST(GuideWaits, TheGuideWaitsForACartCrossingItsWayAndPassesBehindIt) {
   GuideParams gp;
   const GuidePlan planned = straightWalk(gp);
   // Time a slow cart (0.5 m/s) to be on the guide's line when the guide gets there.
-  double t_cross = 0;
-  for (const GuideSample& s : planned.samples)
-    if (s.u_m <= 10) t_cross = s.t_s;
+  const double t_cross = crossingTime(planned);
   const std::vector<MoverSpec> movers{crossingCart(t_cross - 10, 0.5)};
   const WaitParams wp;
   ASSERT_TRUE(firstMoverConflict(planned, movers, 0, gp.radius_m, wp).any) << "the test must make them meet";
@@ -149,9 +155,7 @@ TEST(GuideWaits, TheGuideWaitsForACartCrossingItsWayAndPassesBehindIt) {
 TEST(GuideWaits, WorldTimeIsTourTimePlusTheOffset) {
   GuideParams gp;
   const GuidePlan planned = straightWalk(gp);
-  double t_cross = 0;
-  for (const GuideSample& s : planned.samples)
-    if (s.u_m <= 10) t_cross = s.t_s;
+  const double t_cross = crossingTime(planned);
   // The same meeting, with the cart's start given in world time 100 s later.
   const std::vector<MoverSpec> movers{crossingCart(100 + t_cross - 5)};
   EXPECT_TRUE(firstMoverConflict(planned, movers, 100, gp.radius_m, WaitParams{}).any);
@@ -215,9 +219,7 @@ TEST(GuideWaits, AWaitCanBeExactlyTheLongestAllowedAndNoLonger) {
 TEST(GuideWaits, TheSearchsWorkIsBoundedAndAnInputOverTheBoundIsSaidNotPlanned) {
   GuideParams gp;
   const GuidePlan planned = straightWalk(gp);
-  double t_cross = 0;
-  for (const GuideSample& s : planned.samples)
-    if (s.u_m <= 10) t_cross = s.t_s;
+  const double t_cross = crossingTime(planned);
   const std::vector<MoverSpec> movers{crossingCart(t_cross - 10, 0.5)};
   // The first scan alone evaluates a path point of the cart per sample (more than 100): a bound below it
   // stops the search with the numbers, the walk as it was.
