@@ -69,8 +69,10 @@ void captureLog(void* avcl, int level, const char* fmt, va_list vl) {
   if (n == 0) return;
   const AVClass* cls = avcl ? *static_cast<const AVClass* const*>(avcl) : nullptr;
   const char* item = cls && cls->item_name ? cls->item_name(avcl) : nullptr;
-  if (item && *item) std::snprintf(g_last_log, sizeof g_last_log, "%s: %s", item, line);
-  else std::snprintf(g_last_log, sizeof g_last_log, "%s", line);
+  // A long line is cut at the buffer (the return value is what tells; an encoding error clears it).
+  const int written = item && *item ? std::snprintf(g_last_log, sizeof g_last_log, "%s: %s", item, line)
+                                    : std::snprintf(g_last_log, sizeof g_last_log, "%s", line);
+  if (written < 0) g_last_log[0] = '\0';
   std::memcpy(g_any_last_log, g_last_log, sizeof g_last_log);
   ++g_errors_logged;
 }
