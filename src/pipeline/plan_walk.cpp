@@ -121,6 +121,38 @@ PipelineStatus sweepModelParts(PlannedTour& t, double duration_s) {
   return PipelineStatus::Ok;
 }
 
+/// world.movers whose path's centre line crosses an obstacle of the model's walk layout (at
+/// rest): said once each, at its line, with the first such point (a path through a wall is the
+/// tour's to mend; it is drawn and planned as given). Checked every cell along the path: at most
+/// 5 km / the cell a mover.
+void warnMoversThroughObstacles(PlannedTour& t) {
+  const Tour& tour = *t.tour;
+  const OccupancyGrid& g = t.rest_walk_grid ? *t.rest_walk_grid : t.layout->walk_grid;
+  for (const MoverSpec& m : tour.world.movers) {
+    const std::size_t n = m.path_xz_m.size();
+    for (std::size_t i = 0; i + 1 < n + (m.loop ? 1 : 0); ++i) {
+      const auto [x0, z0] = m.path_xz_m[i];
+      const auto [x1, z1] = m.path_xz_m[(i + 1) % n];
+      const int steps = std::max(1, static_cast<int>(std::ceil(std::hypot(x1 - x0, z1 - z0) / g.cell_m)));
+      int hit = -1;
+      for (int s = 0; s <= steps && hit < 0; ++s) {
+        const double f = static_cast<double>(s) / steps;
+        const int ci = g.cellU(mapU(x0 + f * (x1 - x0))), cj = g.cellV(mapV(z0 + f * (z1 - z0)));
+        if (g.inside(ci, cj) && g.isBlocked(ci, cj)) hit = s;
+      }
+      if (hit < 0) continue;
+      const double f = static_cast<double>(hit) / steps;
+      char buf[300];
+      std::snprintf(buf, sizeof buf,
+                    "world.movers %s: its path runs into an obstacle of the model at (%.2f, %.2f); it is drawn and "
+                    "planned round as given: move the path if the model has no way there",
+                    quoteUserText(m.label).c_str(), x0 + f * (x1 - x0), z0 + f * (z1 - z0));
+      t.diag.warning(tour.file, m.line, buf);
+      break;
+    }
+  }
+}
+
 /// world.movers: the planned walk gains the waits that keep every mover clear of the guide
 /// (guide_waits.h); Infeasible at the mover's line when none do.
 PipelineStatus waitForMovers(PlannedTour& t) {
@@ -331,6 +363,7 @@ PipelineStatus planWalk(PlannedTour& t) {
   if (const PipelineStatus inside = checkPositions(tour, map, t.diag); inside != PipelineStatus::Ok) return inside;
   const std::vector<GuideStop> stops = guideStopsOf(tour);
   t.gp = guideParamsOf(tour);
+  warnMoversThroughObstacles(t);
   // The first walk on the layouts at rest, whatever an earlier plan swept (so that a plan
   // depends on its tour alone).
   if (t.rest_walk_grid) t.layout->walk_grid = *t.rest_walk_grid, t.layout->sight_grid = *t.rest_sight_grid;

@@ -210,6 +210,20 @@ TEST_F(CliPlan, TheGuideKeepsClearOfTheAreaAModelsMovingPartSweepsOverTheTour) {
   EXPECT_GE(report["moving_parts"]["window_s"][1].get<double>(), report["guide"]["duration_s"].get<double>());
 }
 
+TEST_F(CliPlan, AMoverWhosePathRunsThroughAWallIsSaidAtItsLine) {
+  // From the east room to the west one along z = 1.5, through the dividing wall (x 9.85..10.15).
+  std::string t = tour("    - {position: [3, 8], dwell: 1}\n");
+  std::ofstream(t, std::ios::app) << "world:\n  movers:\n"
+                                     "    - {label: Ghost, shape: {cylinder: [0.3, 1.0]}, path: [[15, 1.5], [5, 1.5]], speed: 1}\n"
+                                     "    - {label: Cart, shape: {cylinder: [0.3, 1.0]}, path: [[12, 1.5], [18, 1.5]], speed: 1}\n";
+  const auto r = runTourgen({"plan", t, "--out", (dir_ / "ghost").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string said = r.out + r.err;
+  EXPECT_NE(said.find(t + ":8: warning: world.movers \"Ghost\": its path runs into an obstacle of the model at (10."),
+            std::string::npos) << said;
+  EXPECT_EQ(said.find("\"Cart\": its path runs into"), std::string::npos) << "the east room's cart stays in the open";
+}
+
 TEST_F(CliPlan, AMoverThatStopsInTheGuidesWayIsInfeasibleAtItsLineWithWhereAndWhen) {
   // A once-mover that drives to (7, 5.4), on the guide's walk to (8, 8), and stays there.
   std::string t = tour("    - {position: [8, 8], dwell: 1}\n");
