@@ -11,12 +11,6 @@
 namespace tourgen {
 namespace {
 
-/// The farthest a point of mover m's footprint lies from its centre [m].
-double reach_m(const MoverSpec& m) {
-  if (m.shape == MoverSpec::Shape::Cylinder) return m.size_m[0];
-  return std::hypot(0.5 * m.size_m[0], 0.5 * m.size_m[2]);
-}
-
 /// Mover m's body at world time t exactly (its footprint, from the floor to its height).
 MovingBody exactBody(const MoverSpec& m, double world_t) {
   const MoverPose p = moverPose(m, world_t);
@@ -48,7 +42,7 @@ bool bodyAt(const MoverSpec& m, const TargetState& g, double world_t, double dt,
     b.half_length_m += grow, b.half_width_m += grow;
   } else if (turns) {  // a corner in the window: the footprint's circumscribed disk, grown
     b.round = true;
-    b.half_length_m = b.half_width_m = reach_m(m) + grow;
+    b.half_length_m = b.half_width_m = moverReach_m(m) + grow;
   } else {  // along its heading only
     b.half_length_m += grow;
   }

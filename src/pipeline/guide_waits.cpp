@@ -11,12 +11,6 @@
 namespace tourgen {
 namespace {
 
-/// The farthest a point of mover m's footprint lies from its centre [m].
-double moverReach_m(const MoverSpec& m) {
-  if (m.shape == MoverSpec::Shape::Cylinder) return m.size_m[0];
-  return std::hypot(0.5 * m.size_m[0], 0.5 * m.size_m[2]);
-}
-
 struct Scan {
   const std::vector<MoverSpec>* movers;
   double world_offset_s;  // world time = tour time + this

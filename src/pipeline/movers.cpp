@@ -310,4 +310,9 @@ void addMoversToScene(const std::vector<MoverSpec>& movers, double floor_y_m, Sc
   }
 }
 
+double moverReach_m(const MoverSpec& m) {
+  if (m.shape == MoverSpec::Shape::Cylinder) return m.size_m[0];
+  return std::hypot(0.5 * m.size_m[0], 0.5 * m.size_m[2]);
+}
+
 }  // namespace tourgen

@@ -32,6 +32,10 @@ struct MoverPose {
 /// that is not finite gives the rest pose.
 MoverPose moverPose(const MoverSpec& m, double world_t_s);
 
+/// The farthest a point of mover m's footprint lies from its centre [m]: a box's half-diagonal
+/// (length by width), a cylinder's radius.
+double moverReach_m(const MoverSpec& m);
+
 /// The seconds one pass takes: the path's length (the closing segment included when looped)
 /// over the speed.
 double moverCycle_s(const MoverSpec& m);
